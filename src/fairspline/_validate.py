@@ -1,0 +1,142 @@
+"""Input coercion and checking: the one place public entry points turn user data into arrays.
+
+Every function raises :class:`~fairspline.errors.InvalidInputError` with a message of the form
+``<name> must <rule>; got <actual>`` and returns fresh float64 arrays (never views of the
+caller's data), so no caller can later change what a frozen object holds.
+"""
+
+from __future__ import annotations
+
+import numbers
+from typing import Any
+
+import numpy as np
+
+from .errors import InvalidInputError
+
+__all__ = [
+    "as_points",
+    "as_knots",
+    "as_params",
+    "as_vector",
+    "as_int",
+    "as_positive_float",
+    "as_choice",
+]
+
+
+def _describe(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def as_points(
+    value: Any,
+    name: str = "points",
+    *,
+    min_count: int = 1,
+    dims: tuple[int, ...] = (2, 3),
+    rule_suffix: str = "",
+) -> np.ndarray:
+    """Return ``value`` as a fresh finite float64 array of shape (n, d) with d in ``dims``."""
+    try:
+        arr = np.array(value, dtype=float, copy=True)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be an array of numbers; got {_describe(value)}") from exc
+    dim_text = " or ".join(f"(n, {d})" for d in dims)
+    if arr.ndim != 2 or arr.shape[1] not in dims or arr.shape[0] < min_count:
+        rule = f"{name} must have shape {dim_text}"
+        if min_count > 1:
+            rule += f" with n >= {min_count}{rule_suffix}"
+        raise InvalidInputError(f"{rule}; got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        bad = int(np.argwhere(~np.isfinite(arr))[0][0])
+        raise InvalidInputError(f"{name} must be finite; got {arr[bad].tolist()} at index {bad}")
+    return arr
+
+
+def as_vector(value: Any, name: str, *, dim: int | None = None, nonzero: bool = False) -> np.ndarray:
+    """Return ``value`` as a finite float64 1-D vector (of length ``dim`` when given)."""
+    try:
+        arr = np.array(value, dtype=float, copy=True)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be a vector of numbers; got {_describe(value)}") from exc
+    if arr.ndim != 1 or (dim is not None and arr.shape[0] != dim):
+        want = f"length {dim}" if dim is not None else "one dimension"
+        raise InvalidInputError(f"{name} must be a vector of {want}; got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InvalidInputError(f"{name} must be finite; got {arr.tolist()}")
+    if nonzero and not np.any(arr):
+        raise InvalidInputError(f"{name} must be non-zero; got {arr.tolist()}")
+    return arr
+
+
+def as_knots(value: Any, name: str = "knots") -> np.ndarray:
+    """Return a finite, non-decreasing 1-D float64 knot vector."""
+    try:
+        arr = np.array(value, dtype=float, copy=True)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be an array of numbers; got {_describe(value)}") from exc
+    if arr.ndim != 1:
+        raise InvalidInputError(f"{name} must be one-dimensional; got shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise InvalidInputError(f"{name} must be finite; got {_describe(arr.tolist())}")
+    d = np.diff(arr)
+    if np.any(d < 0):
+        i = int(np.argmax(d < 0))
+        raise InvalidInputError(
+            f"{name} must be non-decreasing; got {name}[{i}] = {arr[i]!r} > {name}[{i + 1}] = {arr[i + 1]!r}"
+        )
+    return arr
+
+
+def as_params(value: Any, name: str = "t") -> tuple[np.ndarray, bool]:
+    """Return (1-D float64 array, was_scalar) for a scalar or array of parameters."""
+    try:
+        arr = np.array(value, dtype=float, copy=True)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be a number or an array of numbers; got {_describe(value)}") from exc
+    scalar = arr.ndim == 0
+    if arr.ndim > 1:
+        raise InvalidInputError(f"{name} must be a scalar or one-dimensional; got shape {arr.shape}")
+    arr = np.atleast_1d(arr)
+    if not np.all(np.isfinite(arr)):
+        raise InvalidInputError(f"{name} must be finite; got {_describe(arr[~np.isfinite(arr)][:3].tolist())}")
+    return arr, scalar
+
+
+def as_int(value: Any, name: str, *, minimum: int | None = None, maximum: int | None = None) -> int:
+    """Return ``value`` as an int; booleans and non-integral numbers are refused."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        if isinstance(value, numbers.Real) and not isinstance(value, bool) and float(value).is_integer():
+            value = int(value)
+        else:
+            raise InvalidInputError(f"{name} must be an integer; got {_describe(value)}")
+    value = int(value)
+    if minimum is not None and value < minimum:
+        raise InvalidInputError(f"{name} must be >= {minimum}; got {value}")
+    if maximum is not None and value > maximum:
+        raise InvalidInputError(f"{name} must be <= {maximum}; got {value}")
+    return value
+
+
+def as_positive_float(value: Any, name: str, *, allow_zero: bool = False) -> float:
+    """Return ``value`` as a finite float > 0 (>= 0 with ``allow_zero``)."""
+    if isinstance(value, bool):
+        raise InvalidInputError(f"{name} must be a number; got {value!r}")
+    try:
+        x = float(value)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be a number; got {_describe(value)}") from exc
+    if not np.isfinite(x) or x < 0 or (x == 0 and not allow_zero):
+        rule = ">= 0" if allow_zero else "> 0"
+        raise InvalidInputError(f"{name} must be a finite number {rule}; got {value!r}")
+    return x
+
+
+def as_choice(value: Any, name: str, choices: tuple[str, ...]) -> str:
+    """Return ``value`` if it is one of ``choices``."""
+    if not isinstance(value, str) or value not in choices:
+        options = ", ".join(repr(c) for c in choices)
+        raise InvalidInputError(f"{name} must be one of {options}; got {_describe(value)}")
+    return value

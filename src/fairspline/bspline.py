@@ -1,0 +1,373 @@
+"""The immutable non-rational B-spline curve (paper §2.1, Eqs. 1–7).
+
+A :class:`BSpline` holds a knot vector, control points (dimension 2 or 3) and a degree.  The
+paper's curve is :meth:`BSpline.uniform`: uniform *floating* knots -5, -4, ..., n + 5 with the
+domain [0, n], so that segment j (t in [j, j + 1]) uses q_j ... q_{j+5} and its basis, with
+u = t - j, is exactly Eq. (3).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import _validate
+from ._numeric import evaluate_spline
+from .errors import InvalidInputError
+
+__all__ = ["BSpline", "DEFAULT_DOMAIN_TOL", "uniform_knots", "uniform_clamped_knots", "greville"]
+
+#: Parameters this close to the domain (relative to its length) count as inside it and are
+#: clamped onto it, so round-off in a computed parameter never raises.
+DEFAULT_DOMAIN_TOL = 1e-12
+
+
+def uniform_knots(n_control_points: int, degree: int = 5) -> np.ndarray:
+    """The paper's floating uniform knots -degree, ..., n_control_points (domain [0, N - degree])."""
+    return np.arange(-degree, n_control_points + 1, dtype=float)
+
+
+def uniform_clamped_knots(n_segments: int, degree: int = 5) -> np.ndarray:
+    """Clamped knots on [0, n_segments]: end knots repeated degree + 1 times, unit spacing inside."""
+    inner = np.arange(1, n_segments, dtype=float)
+    return np.concatenate([np.zeros(degree + 1), inner, np.full(degree + 1, float(n_segments))])
+
+
+def greville(knots: np.ndarray, degree: int) -> np.ndarray:
+    """Greville abscissae: the averages of ``degree`` consecutive knots, one per control point."""
+    knots = np.asarray(knots, dtype=float)
+    n = len(knots) - degree - 1
+    c = np.cumsum(np.concatenate([[0.0], knots]))
+    return (c[degree + 1 : degree + 1 + n] - c[1 : 1 + n]) / degree
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class BSpline:
+    """A non-rational B-spline curve R(t) = sum_i N_{i,degree}(t) q_i (Eq. 1).
+
+    Parameters
+    ----------
+    knots : array_like, shape (N + degree + 1,)
+        Non-decreasing knot vector; the domain is [knots[degree], knots[N]].
+    control_points : array_like, shape (N, 2) or (N, 3)
+        The control points q_0 ... q_{N-1}; N >= degree + 1.
+    degree : int, default 5
+        Polynomial degree, >= 1 (the paper uses 5).
+
+    The object is immutable: its arrays are read-only copies, there are no setters, and every
+    operation returns a new curve.  Compare with :meth:`allclose` (``==`` is identity).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fairspline import BSpline
+    >>> c = BSpline.uniform(np.array([[0, 0], [1, 2], [2, 3], [3, 3], [4, 2], [5, 0], [6, 1]]))
+    >>> c.domain, c.n_segments
+    ((0.0, 2.0), 2)
+    >>> c.evaluate(0.0).round(6).tolist()  # Eq. (11): (q0 + 26 q1 + 66 q2 + 26 q3 + q4) / 120
+    [1.983333, 2.641667]
+    """
+
+    knots: np.ndarray
+    control_points: np.ndarray
+    degree: int = 5
+
+    def __post_init__(self) -> None:
+        degree = _validate.as_int(self.degree, "degree", minimum=1)
+        cp = _validate.as_points(
+            self.control_points,
+            "control_points",
+            min_count=degree + 1,
+            rule_suffix=f" for degree {degree}",
+        )
+        knots = _validate.as_knots(self.knots, "knots")
+        n = cp.shape[0]
+        if knots.shape[0] != n + degree + 1:
+            raise InvalidInputError(
+                f"knots must have len(control_points) + degree + 1 = {n + degree + 1} entries; "
+                f"got {knots.shape[0]}"
+            )
+        if not knots[degree] < knots[n]:
+            raise InvalidInputError(
+                f"knots must give a non-empty domain, knots[{degree}] < knots[{n}]; "
+                f"got {knots[degree]!r} and {knots[n]!r}"
+            )
+        values, counts = np.unique(knots, return_counts=True)
+        if counts.max() > degree + 1:
+            v = values[np.argmax(counts)]
+            raise InvalidInputError(
+                f"knots must repeat no value more than degree + 1 = {degree + 1} times; "
+                f"got {v!r} {counts.max()} times"
+            )
+        knots.setflags(write=False)
+        cp.setflags(write=False)
+        object.__setattr__(self, "knots", knots)
+        object.__setattr__(self, "control_points", cp)
+        object.__setattr__(self, "degree", degree)
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def _unchecked(cls, knots: np.ndarray, control_points: np.ndarray, degree: int) -> "BSpline":
+        """Internal constructor for already-valid float64 arrays (scipy's ``construct_fast``)."""
+        obj = object.__new__(cls)
+        knots = np.array(knots, dtype=float)
+        cp = np.array(control_points, dtype=float)
+        knots.setflags(write=False)
+        cp.setflags(write=False)
+        object.__setattr__(obj, "knots", knots)
+        object.__setattr__(obj, "control_points", cp)
+        object.__setattr__(obj, "degree", int(degree))
+        return obj
+
+    @classmethod
+    def uniform(cls, control_points: Any, degree: int = 5) -> "BSpline":
+        """The paper's curve: uniform floating knots -degree ... N, domain [0, N - degree].
+
+        With N = n + 5 control points a quintic has n segments and N + 6 knots -5 ... n + 5.
+        """
+        degree = _validate.as_int(degree, "degree", minimum=1)
+        cp = _validate.as_points(
+            control_points, "control_points", min_count=degree + 1, rule_suffix=f" for degree {degree}"
+        )
+        return cls(uniform_knots(cp.shape[0], degree), cp, degree)
+
+    @classmethod
+    def from_scipy(cls, spline: Any) -> "BSpline":
+        """Build from a :class:`scipy.interpolate.BSpline` with coefficients of shape (n, d)."""
+        t = np.asarray(spline.t, dtype=float)
+        k = int(spline.k)
+        c = np.asarray(spline.c, dtype=float)
+        n = len(t) - k - 1
+        return cls(t, c[:n], k)
+
+    def to_scipy(self, extrapolate: bool = False) -> Any:
+        """The same curve as a :class:`scipy.interpolate.BSpline` (copies of the arrays)."""
+        from scipy.interpolate import BSpline as _ScipyBSpline
+
+        return _ScipyBSpline(np.array(self.knots), np.array(self.control_points), self.degree, extrapolate=extrapolate)
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def dimension(self) -> int:
+        """2 for a planar curve, 3 for a space curve."""
+        return int(self.control_points.shape[1])
+
+    @property
+    def n_control_points(self) -> int:
+        return int(self.control_points.shape[0])
+
+    @property
+    def domain(self) -> tuple[float, float]:
+        """Parameter interval [knots[degree], knots[N]]."""
+        return float(self.knots[self.degree]), float(self.knots[self.n_control_points])
+
+    @property
+    def breakpoints(self) -> np.ndarray:
+        """Distinct knot values inside the domain, ends included (segment boundaries)."""
+        a, b = self.domain
+        k = self.knots
+        return np.unique(k[(k >= a) & (k <= b)])
+
+    @property
+    def n_segments(self) -> int:
+        """Number of polynomial pieces (non-empty knot spans) in the domain."""
+        return int(len(self.breakpoints) - 1)
+
+    @property
+    def is_uniform(self) -> bool:
+        """True for the paper's floating uniform knot vector (unit spacing throughout)."""
+        return bool(np.allclose(np.diff(self.knots), 1.0, rtol=0, atol=1e-12))
+
+    def __repr__(self) -> str:
+        a, b = self.domain
+        return (
+            f"<BSpline degree={self.degree}, dimension={self.dimension}, "
+            f"control_points={self.n_control_points}, domain=[{a:g}, {b:g}]>"
+        )
+
+    # ------------------------------------------------------------------ evaluation
+    def _params(self, t: Any, extrapolate: bool) -> tuple[np.ndarray, bool]:
+        tt, scalar = _validate.as_params(t, "t")
+        if not extrapolate:
+            a, b = self.domain
+            eps = DEFAULT_DOMAIN_TOL * (b - a)
+            outside = (tt < a - eps) | (tt > b + eps)
+            if np.any(outside):
+                bad = tt[outside][0]
+                raise InvalidInputError(
+                    f"t must lie in the domain [{a:g}, {b:g}] (pass extrapolate=True to extend the end pieces); got {bad!r}"
+                )
+            tt = np.clip(tt, a, b)
+        return tt, scalar
+
+    def evaluate(self, t: Any, nu: int = 0, *, extrapolate: bool = False) -> np.ndarray:
+        """Point (nu = 0) or nu-th derivative dⁿR/dtⁿ at parameter(s) t (Eqs. 3–7).
+
+        Parameters
+        ----------
+        t : float or array_like, shape (m,)
+            Parameters in the domain.
+        nu : int, default 0
+            Derivative order, >= 0.  Orders above the degree give zero vectors.
+        extrapolate : bool, default False
+            Outside the domain, evaluate the end polynomial pieces instead of raising.
+
+        Returns
+        -------
+        ndarray, shape (d,) for scalar t, (m, d) for array t.
+        """
+        nu = _validate.as_int(nu, "nu", minimum=0)
+        tt, scalar = self._params(t, extrapolate)
+        out = self._evaluate(tt, nu)
+        return out[0] if scalar else out
+
+    __call__ = evaluate
+
+    def _evaluate(self, t: np.ndarray, nu: int = 0) -> np.ndarray:
+        """Evaluate without checks (t already an in-domain 1-D float array)."""
+        if nu > self.degree:
+            return np.zeros((t.shape[0], self.dimension))
+        curve = self._derivative_unchecked(nu) if nu else self
+        return evaluate_spline(curve.knots, curve.control_points, curve.degree, t)
+
+    def derivatives(self, t: Any, nu_max: int, *, extrapolate: bool = False) -> np.ndarray:
+        """Derivatives of orders 0 ... nu_max at t, shape (nu_max + 1, m, d) (or (nu_max + 1, d))."""
+        nu_max = _validate.as_int(nu_max, "nu_max", minimum=0)
+        tt, scalar = self._params(t, extrapolate)
+        out = self._derivatives(tt, nu_max)
+        return out[:, 0] if scalar else out
+
+    def _derivatives(self, t: np.ndarray, nu_max: int) -> np.ndarray:
+        out = np.zeros((nu_max + 1, t.shape[0], self.dimension))
+        curve = self
+        for nu in range(min(nu_max, self.degree) + 1):
+            out[nu] = evaluate_spline(curve.knots, curve.control_points, curve.degree, t)
+            if nu < self.degree:
+                curve = curve._derivative_unchecked(1)
+        return out
+
+    def knot_points(self) -> np.ndarray:
+        """Geometric knot positions R(t_i) at the breakpoints, shape (n_segments + 1, d)."""
+        return self._evaluate(self.breakpoints)
+
+    # ------------------------------------------------------------------ derived curves
+    def derivative(self, nu: int = 1) -> "BSpline":
+        """The hodograph dⁿR/dtⁿ as a B-spline of degree ``degree - nu`` (nu <= degree)."""
+        nu = _validate.as_int(nu, "nu", minimum=0, maximum=self.degree)
+        return self._derivative_unchecked(nu)
+
+    def _derivative_unchecked(self, nu: int) -> "BSpline":
+        curve = self
+        for _ in range(nu):
+            k = curve.degree
+            t = curve.knots
+            p = curve.control_points
+            denom = t[k + 1 : k + len(p)] - t[1 : len(p)]
+            diff = np.diff(p, axis=0)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                q = np.where(denom[:, None] > 0, k * diff / np.where(denom > 0, denom, 1.0)[:, None], 0.0)
+            if k == 1:
+                # Degree 0 is not a curve type here: represent the piecewise-constant derivative
+                # as degree 0 anyway, which the basis kernel handles (one function per span).
+                pass
+            curve = BSpline._unchecked(t[1:-1], q, k - 1)
+        return curve
+
+    def with_control_points(self, control_points: Any) -> "BSpline":
+        """Same knots and degree, new control points (same count and dimension)."""
+        cp = _validate.as_points(control_points, "control_points", min_count=1)
+        if cp.shape[0] != self.n_control_points:
+            raise InvalidInputError(
+                f"control_points must keep the count {self.n_control_points}; got {cp.shape[0]}"
+            )
+        return BSpline(self.knots, cp, self.degree)
+
+    def reversed(self) -> "BSpline":
+        """The same point set traversed backwards on the same domain: R'(t) = R(a + b - t)."""
+        a, b = self.domain
+        return BSpline._unchecked((a + b) - self.knots[::-1], self.control_points[::-1], self.degree)
+
+    def insert_knot(self, x: float, times: int = 1) -> "BSpline":
+        """Boehm knot insertion: the same curve with the knot ``x`` inserted ``times`` times.
+
+        The multiplicity of ``x`` may not exceed the degree (degree + 1 at a domain end).
+        """
+        x = float(x)
+        times = _validate.as_int(times, "times", minimum=0)
+        a, b = self.domain
+        if not a <= x <= b:
+            raise InvalidInputError(f"x must lie in the domain [{a:g}, {b:g}]; got {x!r}")
+        mult = int(np.sum(self.knots == x))
+        cap = self.degree + 1 if x in (a, b) else self.degree
+        if mult + times > cap:
+            raise InvalidInputError(f"times must keep the multiplicity of {x!r} <= {cap}; got {mult} + {times}")
+        t = np.array(self.knots)
+        p = np.array(self.control_points)
+        k = self.degree
+        for _ in range(times):
+            # span s with t[s] <= x < t[s+1]; at the right domain end use the last span ending at b.
+            s = int(np.searchsorted(t, x, side="right") - 1)
+            if s >= len(p):
+                s = int(np.searchsorted(t, x, side="left") - 1)
+            new = np.empty((len(p) + 1, p.shape[1]))
+            new[: s - k + 1] = p[: s - k + 1]
+            i = np.arange(s - k + 1, s + 1)
+            alpha = (x - t[i]) / (t[i + k] - t[i])
+            new[i] = (1 - alpha)[:, None] * p[i - 1] + alpha[:, None] * p[i]
+            new[s + 1 :] = p[s:]
+            t = np.insert(t, s + 1, x)
+            p = new
+        return BSpline._unchecked(t, p, k)
+
+    def clamped(self) -> "BSpline":
+        """The same geometry on a clamped knot vector (end knots of multiplicity degree + 1).
+
+        Exact knot insertion (Boehm) raises the multiplicity of both domain ends to the degree;
+        the control points outside the domain then drop out.  CAD exports use this form, in which
+        the first and last control points are the curve's end points.
+        """
+        k = self.degree
+        a, b = self.domain
+        curve = self
+        ma = int(np.sum(curve.knots == a))
+        if ma < k:
+            curve = curve.insert_knot(a, k - ma)
+        mb = int(np.sum(curve.knots == b))
+        if mb < k:
+            curve = curve.insert_knot(b, k - mb)
+        t = curve.knots
+        p = curve.control_points
+        first = int(np.searchsorted(t, a, side="left"))  # index of the first knot equal to a
+        last = int(np.searchsorted(t, b, side="right"))  # one past the last knot equal to b
+        # Keep knots with one extra a (and b) so each end has multiplicity degree + 1.
+        lo = first - (k + 1 - int(np.sum(t == a)))
+        hi = last + (k + 1 - int(np.sum(t == b)))
+        lo = max(lo, 0)
+        new_t = np.array(t[lo:hi])
+        new_t[: k + 1] = a
+        new_t[-(k + 1) :] = b
+        n_new = len(new_t) - k - 1
+        new_p = p[lo : lo + n_new]
+        return BSpline._unchecked(new_t, new_p, k)
+
+    def allclose(self, other: "BSpline", tol: float = 1e-12) -> bool:
+        """Same degree, and knots and control points equal within ``tol`` (absolute)."""
+        return (
+            isinstance(other, BSpline)
+            and self.degree == other.degree
+            and self.knots.shape == other.knots.shape
+            and self.control_points.shape == other.control_points.shape
+            and bool(np.allclose(self.knots, other.knots, rtol=0, atol=tol))
+            and bool(np.allclose(self.control_points, other.control_points, rtol=0, atol=tol))
+        )
+
+    def bounding_box(self) -> tuple[np.ndarray, np.ndarray]:
+        """Axis-aligned box of the control points (it contains the curve)."""
+        return self.control_points.min(axis=0), self.control_points.max(axis=0)
+
+    def size(self) -> float:
+        """Diagonal of :meth:`bounding_box`: the curve's length scale for relative tolerances."""
+        lo, hi = self.bounding_box()
+        return float(np.hypot.reduce(hi - lo)) if self.dimension else 0.0

@@ -1,0 +1,420 @@
+"""Curvature, radius of curvature and arc length (paper §2.1–2.2, Eqs. 8–10).
+
+Sign convention, fixed here once for all of fairspline: the planar signed curvature is
+``kappa = (x' y'' - y' x'') / |R'|**3``, positive where the tangent turns counter-clockwise in a
+y-up frame; reversing the curve flips the sign.  For space curves ``curvature`` is the
+magnitude |kappa| of the curvature vector.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import _validate
+from ._numeric import gauss_legendre
+from .bspline import BSpline
+from .errors import InvalidInputError
+
+__all__ = [
+    "DEFAULT_ARC_TOL",
+    "DEFAULT_RADIUS_LIMIT_FACTOR",
+    "default_radius_limit",
+    "curvature_vector",
+    "curvature",
+    "radius_of_curvature",
+    "cap_radius",
+    "ArcLength",
+    "arc_length",
+    "CurvatureProfile",
+    "profile",
+]
+
+#: Relative accuracy of arc-length tables; SPEC promises 1e-10, we build to 1e-13 per piece.
+DEFAULT_ARC_TOL = 1e-13
+
+#: Without an explicit limit, |radius| is capped at this many times the curve's size (the
+#: diagonal of its control-point box).  The paper: "a limit value should be assigned".
+DEFAULT_RADIUS_LIMIT_FACTOR = 10.0
+
+# Gauss–Legendre order used on each accepted arc-length interval, and the lower order it is
+# checked against.  The speed |R'| of a quintic is the square root of a degree-8 polynomial:
+# smooth where it does not dip towards zero, where the adaptive bisection takes over.
+_GL_HIGH = 24
+_GL_LOW = 12
+_MAX_BISECTIONS = 40
+
+
+def _check_curve(curve: Any) -> BSpline:
+    if not isinstance(curve, BSpline):
+        raise InvalidInputError(f"curve must be a fairspline.BSpline; got {type(curve).__name__}")
+    return curve
+
+
+def default_radius_limit(curve: BSpline) -> float:
+    """The radius cap used when none is given: ``DEFAULT_RADIUS_LIMIT_FACTOR * curve.size()``."""
+    return DEFAULT_RADIUS_LIMIT_FACTOR * max(curve.size(), np.finfo(float).tiny)
+
+
+def _first_second(curve: BSpline, t: Any) -> tuple[np.ndarray, np.ndarray, bool]:
+    tt, scalar = curve._params(t, extrapolate=False)
+    d = curve._derivatives(tt, 2)
+    return d[1], d[2], scalar
+
+
+def _kappa_from_derivatives(d1: np.ndarray, d2: np.ndarray) -> np.ndarray:
+    speed2 = np.einsum("ij,ij->i", d1, d1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if d1.shape[1] == 2:
+            cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+            k = cross / speed2**1.5
+        else:
+            k = np.linalg.norm(np.cross(d1, d2), axis=1) / speed2**1.5
+    return k
+
+
+def curvature_vector(curve: BSpline, t: Any) -> np.ndarray:
+    """Curvature vector ((R' x R'') x R') / |R'|^4 (Eq. 8), shape (d,) or (m, d).
+
+    Points from the curve towards the centre of curvature; its length is |kappa|.  Uses the
+    identity (a x b) x a = b (a.a) - a (a.b), valid in 2D and 3D.  Where R' = 0 the result is
+    NaN (the curvature of a cusp is undefined).
+    """
+    d1, d2, scalar = _first_second(_check_curve(curve), t)
+    aa = np.einsum("ij,ij->i", d1, d1)
+    ab = np.einsum("ij,ij->i", d1, d2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        v = (d2 * aa[:, None] - d1 * ab[:, None]) / (aa**2)[:, None]
+    return v[0] if scalar else v
+
+
+def curvature(curve: BSpline, t: Any) -> np.ndarray | float:
+    """Curvature at t (Eq. 9): signed in 2D (counter-clockwise positive), magnitude in 3D.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fairspline import BSpline, curvature
+    >>> line = BSpline.uniform(np.c_[np.arange(6.0), 2 * np.arange(6.0)])
+    >>> float(curvature(line, 0.5))
+    0.0
+    """
+    d1, d2, scalar = _first_second(_check_curve(curve), t)
+    k = _kappa_from_derivatives(d1, d2)
+    return float(k[0]) if scalar else k
+
+
+def cap_radius(kappa: np.ndarray, limit: float) -> np.ndarray:
+    """Radius 1/kappa (Eq. 10) with |radius| capped at ``limit``, keeping kappa's sign.
+
+    kappa = 0 (straight, or an inflection) gives +limit.
+    """
+    kappa = np.asarray(kappa, dtype=float)
+    with np.errstate(divide="ignore"):
+        r = np.where(np.abs(kappa) * limit > 1.0, 1.0 / np.where(kappa == 0, 1.0, kappa), 0.0)
+    capped = np.abs(kappa) * limit <= 1.0
+    return np.where(capped, np.where(kappa < 0, -limit, limit), r)
+
+
+def radius_of_curvature(curve: BSpline, t: Any, *, limit: float | None = None) -> np.ndarray | float:
+    """Signed radius of curvature 1/kappa (Eq. 10), |radius| capped at ``limit``.
+
+    Parameters
+    ----------
+    curve : BSpline
+    t : float or array_like
+    limit : float, optional
+        The paper's limit value; default :func:`default_radius_limit`.
+    """
+    curve = _check_curve(curve)
+    limit = default_radius_limit(curve) if limit is None else _validate.as_positive_float(limit, "limit")
+    d1, d2, scalar = _first_second(curve, t)
+    r = cap_radius(_kappa_from_derivatives(d1, d2), limit)
+    return float(r[0]) if scalar else r
+
+
+def _speed(curve: BSpline, t: np.ndarray) -> np.ndarray:
+    d1 = curve._evaluate(t, 1)
+    return np.sqrt(np.einsum("ij,ij->i", d1, d1))
+
+
+def _gl_integrate(curve: BSpline, a: np.ndarray, b: np.ndarray, n: int) -> np.ndarray:
+    """∫_a^b |R'(t)| dt for arrays of intervals with the n-point rule (one vectorized call)."""
+    x, w = gauss_legendre(n)
+    h = b - a
+    nodes = a[:, None] + h[:, None] * x[None, :]
+    sp = _speed(curve, nodes.ravel()).reshape(nodes.shape)
+    return h * (sp @ w)
+
+
+class ArcLength:
+    """Arc-length table of a curve: perimeter, s(t) and its inverse t(s).
+
+    The domain is split at the knots and bisected adaptively until, on every piece, the
+    24-point Gauss–Legendre value agrees with the sum over its halves to ``tol`` times the
+    perimeter; cumulative lengths at the piece ends are stored.  ``s(t)`` integrates the piece
+    containing t with the same 24-point rule (accurate there, since the piece passed the test),
+    and ``t(s)`` inverts it by safeguarded Newton iteration.  Both are exact to about 1e-12
+    relative where the SPEC promises 1e-10.
+
+    Parameters
+    ----------
+    curve : BSpline
+    tol : float, default DEFAULT_ARC_TOL
+        Relative accuracy of each piece.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fairspline import BSpline, ArcLength
+    >>> line = BSpline.uniform(np.c_[np.arange(6.0) * 3, np.arange(6.0) * 4])
+    >>> round(ArcLength(line).total, 12)  # one segment of a uniformly parametrized line
+    5.0
+    """
+
+    __slots__ = ("curve", "tol", "_edges", "_cum", "total")
+
+    def __init__(self, curve: BSpline, *, tol: float = DEFAULT_ARC_TOL) -> None:
+        self.curve = _check_curve(curve)
+        self.tol = _validate.as_positive_float(tol, "tol")
+        edges, cum = self._build()
+        self._edges = edges
+        self._cum = cum
+        self.total = float(cum[-1])
+
+    def _build(self) -> tuple[np.ndarray, np.ndarray]:
+        curve = self.curve
+        bp = curve.breakpoints
+        a, b = bp[:-1], bp[1:]
+        rough = float(_gl_integrate(curve, a, b, _GL_HIGH).sum())
+        scale = max(rough, np.finfo(float).tiny)
+        accepted_a: list[np.ndarray] = []
+        accepted_b: list[np.ndarray] = []
+        accepted_v: list[np.ndarray] = []
+        whole = _gl_integrate(curve, a, b, _GL_HIGH)
+        for _depth in range(_MAX_BISECTIONS):
+            m = 0.5 * (a + b)
+            left = _gl_integrate(curve, a, m, _GL_HIGH)
+            right = _gl_integrate(curve, m, b, _GL_HIGH)
+            low = _gl_integrate(curve, a, b, _GL_LOW)
+            err = np.maximum(np.abs(left + right - whole), np.abs(low - whole))
+            ok = err <= self.tol * scale
+            # accept both halves of a converged interval (their sum is the better value)
+            accepted_a += [a[ok], m[ok]]
+            accepted_b += [m[ok], b[ok]]
+            accepted_v += [left[ok], right[ok]]
+            if np.all(ok):
+                break
+            nk = ~ok
+            a = np.concatenate([a[nk], m[nk]])
+            b = np.concatenate([m[nk], b[nk]])
+            whole = np.concatenate([left[nk], right[nk]])
+        else:  # pragma: no cover - a degree-5 speed converges long before 40 bisections
+            accepted_a.append(a)
+            accepted_b.append(b)
+            accepted_v.append(whole)
+        aa = np.concatenate(accepted_a)
+        bb = np.concatenate(accepted_b)
+        vv = np.concatenate(accepted_v)
+        order = np.argsort(aa, kind="stable")
+        aa, bb, vv = aa[order], bb[order], vv[order]
+        edges = np.concatenate([aa, bb[-1:]])
+        cum = np.concatenate([[0.0], np.cumsum(vv)])
+        return edges, cum
+
+    @property
+    def n_pieces(self) -> int:
+        """Number of quadrature pieces the adaptive table used."""
+        return int(len(self._edges) - 1)
+
+    def s(self, t: Any) -> np.ndarray | float:
+        """Arc length from the start of the domain to parameter(s) t."""
+        tt, scalar = self.curve._params(t, extrapolate=False)
+        out = self._s(tt)
+        return float(out[0]) if scalar else out
+
+    def _s(self, tt: np.ndarray) -> np.ndarray:
+        e = self._edges
+        i = np.clip(np.searchsorted(e, tt, side="right") - 1, 0, len(e) - 2)
+        return self._cum[i] + _gl_integrate(self.curve, e[i], tt, _GL_HIGH)
+
+    def t(self, s: Any) -> np.ndarray | float:
+        """Parameter(s) at arc length s (0 <= s <= total): the inverse of :meth:`s`.
+
+        Safeguarded Newton iteration inside the table piece that holds s; converges to
+        |s(t) - s| <= 1e-13 total.  Where the speed vanishes on a stretch, any t of that
+        stretch is an answer and one of them is returned.
+        """
+        ss, scalar = _validate.as_params(s, "s")
+        L = self.total
+        eps = 1e-12 * max(L, np.finfo(float).tiny)
+        if np.any((ss < -eps) | (ss > L + eps)):
+            bad = ss[(ss < -eps) | (ss > L + eps)][0]
+            raise InvalidInputError(f"s must lie in [0, {L!r}] (the perimeter); got {bad!r}")
+        out = self._t(np.clip(ss, 0.0, L))
+        return float(out[0]) if scalar else out
+
+    def _t(self, ss: np.ndarray) -> np.ndarray:
+        e, cum = self._edges, self._cum
+        i = np.clip(np.searchsorted(cum, ss, side="right") - 1, 0, len(e) - 2)
+        lo = e[i].copy()
+        hi = e[i + 1].copy()
+        seg = cum[i + 1] - cum[i]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            frac = np.where(seg > 0, (ss - cum[i]) / seg, 0.0)
+        t = lo + frac * (hi - lo)
+        target_tol = 1e-13 * max(self.total, np.finfo(float).tiny)
+        active = np.ones(ss.shape, dtype=bool)
+        for _ in range(60):
+            idx = np.nonzero(active)[0]
+            if idx.size == 0:
+                break
+            ti = t[idx]
+            f = self._cum[i[idx]] + _gl_integrate(self.curve, e[i[idx]], ti, _GL_HIGH) - ss[idx]
+            done = np.abs(f) <= target_tol
+            # shrink the bracket around the root, then try Newton, falling back to bisection
+            lo[idx] = np.where(f < 0, ti, lo[idx])
+            hi[idx] = np.where(f > 0, ti, hi[idx])
+            sp = _speed(self.curve, ti)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                tn = ti - f / sp
+            bad = ~np.isfinite(tn) | (tn <= lo[idx]) | (tn >= hi[idx])
+            tn = np.where(bad, 0.5 * (lo[idx] + hi[idx]), tn)
+            t[idx] = np.where(done, ti, tn)
+            stuck = (hi[idx] - lo[idx]) <= 4 * np.finfo(float).eps * np.maximum(1.0, np.abs(ti))
+            active[idx] = ~(done | stuck)
+        return t
+
+    def s_normalized(self, t: Any) -> np.ndarray | float:
+        """Normalized arc length s̄ = s / L in [0, 1] at parameter(s) t."""
+        return self.s(t) / self.total
+
+    def t_normalized(self, s_bar: Any) -> np.ndarray | float:
+        """Parameter(s) at normalized arc length s̄ in [0, 1]."""
+        sb, scalar = _validate.as_params(s_bar, "s_bar")
+        if np.any((sb < -1e-12) | (sb > 1 + 1e-12)):
+            bad = sb[(sb < -1e-12) | (sb > 1 + 1e-12)][0]
+            raise InvalidInputError(f"s_bar must lie in [0, 1]; got {bad!r}")
+        out = self._t(np.clip(sb, 0.0, 1.0) * self.total)
+        return float(out[0]) if scalar else out
+
+    def equal_stations(self, m: int) -> np.ndarray:
+        """Parameters of m stations equally spaced in arc length, ends included (m >= 2)."""
+        m = _validate.as_int(m, "m", minimum=2)
+        a, b = self.curve.domain
+        t = self._t(np.linspace(0.0, 1.0, m) * self.total)
+        t[0], t[-1] = a, b
+        return t
+
+
+def arc_length(curve: BSpline, t0: float | None = None, t1: float | None = None, *, tol: float = DEFAULT_ARC_TOL) -> float:
+    """Arc length ("perimeter") of the curve between t0 and t1 (default: the whole domain)."""
+    table = ArcLength(curve, tol=tol)
+    a, b = curve.domain
+    s0 = 0.0 if t0 is None else table.s(t0)
+    s1 = table.total if t1 is None else table.s(t1)
+    return float(s1 - s0)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class CurvatureProfile:
+    """Stations equally spaced in arc length with everything a comb or distribution needs.
+
+    Attributes
+    ----------
+    t, s, s_bar : ndarray, shape (m,)
+        Parameter, arc length and normalized arc length s / perimeter of each station.
+    points, tangents, normals : ndarray, shape (m, d)
+        Curve points, unit tangents, and unit normals (2D: tangent turned counter-clockwise;
+        3D: towards the centre of curvature, zero where straight).
+    kappa, radius : ndarray, shape (m,)
+        Curvature (signed in 2D) and radius capped at ``radius_limit`` (Eq. 10).
+    speed : ndarray, shape (m,)
+        |R'(t)|, for the first-derivative display (Figs. 7–8).
+    perimeter, radius_limit : float
+    knot_t, knot_s, knot_points : the breakpoints, their arc lengths and positions.
+    """
+
+    t: np.ndarray
+    s: np.ndarray
+    s_bar: np.ndarray
+    points: np.ndarray
+    tangents: np.ndarray
+    normals: np.ndarray
+    kappa: np.ndarray
+    radius: np.ndarray
+    speed: np.ndarray
+    perimeter: float
+    radius_limit: float
+    knot_t: np.ndarray
+    knot_s: np.ndarray
+    knot_points: np.ndarray
+
+    @property
+    def capped(self) -> np.ndarray:
+        """True where |radius| reached the limit value (straight parts, inflections)."""
+        return np.abs(self.kappa) * self.radius_limit <= 1.0
+
+
+def profile(
+    curve: BSpline,
+    samples: int = 201,
+    *,
+    radius_limit: float | None = None,
+    arc: ArcLength | None = None,
+) -> CurvatureProfile:
+    """Curvature and radius at ``samples`` stations equally spaced in arc length.
+
+    Parameters
+    ----------
+    curve : BSpline
+    samples : int, default 201
+        Number of stations, ends included (>= 2).
+    radius_limit : float, optional
+        Cap for |radius|; default :func:`default_radius_limit`.
+    arc : ArcLength, optional
+        A table already built for ``curve``, to avoid building it again.
+    """
+    curve = _check_curve(curve)
+    samples = _validate.as_int(samples, "samples", minimum=2)
+    limit = default_radius_limit(curve) if radius_limit is None else _validate.as_positive_float(radius_limit, "radius_limit")
+    table = ArcLength(curve) if arc is None else arc
+    L = table.total
+    t = table.equal_stations(samples)
+    s = np.linspace(0.0, L, samples)
+    d = curve._derivatives(t, 2)
+    pts, d1, d2 = d[0], d[1], d[2]
+    speed = np.sqrt(np.einsum("ij,ij->i", d1, d1))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tangents = d1 / speed[:, None]
+    kappa = _kappa_from_derivatives(d1, d2)
+    if curve.dimension == 2:
+        normals = np.c_[-tangents[:, 1], tangents[:, 0]]
+    else:
+        aa = speed**2
+        ab = np.einsum("ij,ij->i", d1, d2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            kv = (d2 * aa[:, None] - d1 * ab[:, None]) / (aa**2)[:, None]
+            n = np.linalg.norm(kv, axis=1)
+            normals = np.where(n[:, None] > 0, kv / n[:, None], 0.0)
+    knot_t = curve.breakpoints
+    knot_s = table._s(knot_t)
+    knot_s[0], knot_s[-1] = 0.0, L
+    return CurvatureProfile(
+        t=t,
+        s=s,
+        s_bar=s / L if L > 0 else s,
+        points=pts,
+        tangents=tangents,
+        normals=normals,
+        kappa=kappa,
+        radius=cap_radius(kappa, limit),
+        speed=speed,
+        perimeter=L,
+        radius_limit=limit,
+        knot_t=knot_t,
+        knot_s=knot_s,
+        knot_points=curve._evaluate(knot_t),
+    )
