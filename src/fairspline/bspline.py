@@ -67,7 +67,7 @@ class BSpline:
     >>> c.domain, c.n_segments
     ((0.0, 2.0), 2)
     >>> c.evaluate(0.0).round(6).tolist()  # Eq. (11): (q0 + 26 q1 + 66 q2 + 26 q3 + q4) / 120
-    [1.983333, 2.641667]
+    [2.0, 2.75]
     """
 
     knots: np.ndarray
