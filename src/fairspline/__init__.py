@@ -8,6 +8,9 @@ Curvature").
 
 from __future__ import annotations
 
+import importlib
+from typing import Any
+
 from .bspline import BSpline, greville, uniform_clamped_knots, uniform_knots
 from .errors import (
     ConvergenceError,
@@ -30,6 +33,42 @@ from .geometry import (
 
 __version__ = "0.1.0"
 
+# Names served from modules that are imported on first use, so `import fairspline` (and
+# `fairspline --version`) stays light.  name -> module inside the package.
+_LAZY: dict[str, str] = {
+    # generation (paper §3)
+    "interpolate": "generation",
+    "fit": "generation",
+    "FitResult": "generation",
+    "Gradient": "generation",
+    # targets (paper §4) — also reachable as fairspline.targets
+    "Target": "targets",
+    # shape modification (paper §4, Eqs. 17–20)
+    "fair": "fairing",
+    "FairingResult": "fairing",
+    # fairness metrics
+    "analyze": "analysis",
+    "Analysis": "analysis",
+}
+
+_SUBMODULES = {"targets", "io", "plot", "generation", "fairing", "analysis", "geometry", "bspline", "errors"}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        module = importlib.import_module(f".{_LAZY[name]}", __name__)
+        value = getattr(module, name)
+        globals()[name] = value
+        return value
+    if name in _SUBMODULES:
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module 'fairspline' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY) | _SUBMODULES)
+
+
 __all__ = [
     "__version__",
     "BSpline",
@@ -50,4 +89,5 @@ __all__ = [
     "default_radius_limit",
     "profile",
     "radius_of_curvature",
+    *_LAZY,
 ]

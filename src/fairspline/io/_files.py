@@ -1,0 +1,86 @@
+"""Shared file plumbing for every reader and writer: atomic writes and the point-set record."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from ..errors import FormatError, InvalidInputError
+
+__all__ = ["PointSet", "atomic_write", "atomic_write_with", "check_overwrite"]
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class PointSet:
+    """Given points P_i, optional gradients d_i (None where a point has none), open or closed.
+
+    ``gradients`` is None when no point has one; otherwise a list of length m whose entries are
+    ndarray of shape (d,) or None.
+    """
+
+    points: np.ndarray
+    gradients: list | None = None
+    closed: bool = False
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def gradient_dict(self) -> dict[int, np.ndarray]:
+        """{index: gradient} for the points that have one (the form ``interpolate`` takes)."""
+        if self.gradients is None:
+            return {}
+        return {i: np.asarray(g, dtype=float) for i, g in enumerate(self.gradients) if g is not None}
+
+    @property
+    def has_all_gradients(self) -> bool:
+        return self.gradients is not None and all(g is not None for g in self.gradients)
+
+
+def check_overwrite(path: str | os.PathLike, force: bool) -> Path:
+    """Refuse to replace an existing file unless ``force``."""
+    p = Path(path)
+    if p.exists() and not force:
+        raise InvalidInputError(f"output must not exist already (pass --force / force=True to overwrite); got {str(p)!r}")
+    if p.exists() and p.is_dir():
+        raise InvalidInputError(f"output must be a file path; got the directory {str(p)!r}")
+    if not p.parent.exists():
+        raise InvalidInputError(f"output must be in an existing directory; got {str(p)!r}")
+    return p
+
+
+def atomic_write_with(path: str | os.PathLike, writer: Callable[[str], None], *, force: bool = False) -> Path:
+    """Let ``writer(tmp_path)`` write a temporary file beside ``path``, then rename it into place.
+
+    Nothing is left behind when ``writer`` raises, and an existing ``path`` is replaced only
+    with ``force``.  Libraries that insist on writing by file name (OpenCASCADE, ezdxf,
+    rhino3dm) go through this too.
+    """
+    p = check_overwrite(path, force)
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=p.suffix or ".tmp", dir=p.parent)
+    os.close(fd)
+    try:
+        writer(tmp)
+        if not os.path.exists(tmp) or os.path.getsize(tmp) == 0:
+            raise FormatError("writer produced no output", path=p)
+        os.replace(tmp, p)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return p
+
+
+def atomic_write(path: str | os.PathLike, data: str | bytes, *, force: bool = False) -> Path:
+    """Write text or bytes to ``path`` atomically (temporary file + rename)."""
+    mode = "wb" if isinstance(data, bytes) else "w"
+
+    def _write(tmp: str) -> None:
+        kwargs = {} if mode == "wb" else {"encoding": "utf-8", "newline": "\n"}
+        with open(tmp, mode, **kwargs) as fh:
+            fh.write(data)
+
+    return atomic_write_with(path, _write, force=force)
