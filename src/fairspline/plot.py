@@ -1,0 +1,493 @@
+"""Curvature display (paper §2.2): combs, radius plots, derivative vectors, distributions.
+
+matplotlib is imported inside the functions (install ``fairspline[plot]``), so importing this
+module costs nothing.  Functions that create a figure themselves build a
+:class:`matplotlib.figure.Figure` without pyplot when asked to save, which works on any
+backend, head-less included.
+
+Conventions (SPEC.md §7), for a planar curve with unit normal n (the unit tangent turned
+counter-clockwise) and signed curvature kappa:
+
+- curvature comb: a line from R outward, away from the centre of curvature, length
+  ``scale * |kappa|``; its tip is ``R - scale * kappa * n``;
+- radius plot: a line from R inward, towards the centre, length ``radius_scale * |rho|`` with
+  |rho| capped at the limit value; its tip is ``R + radius_scale * rho * n``; with
+  ``radius_scale = 1`` the tips lie on the evolute;
+- first-derivative display (Figs. 7-8): R' turned by +90 degrees, length ``scale * |R'|``.
+
+All stations are equally spaced in arc length (:func:`fairspline.geometry.profile`).
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import numpy as np
+
+from . import _validate
+from .bspline import BSpline
+from .errors import InvalidInputError, MissingDependencyError
+from .geometry import ArcLength, curvature, default_radius_limit, profile, radius_of_curvature
+
+__all__ = [
+    "COMB_FRACTION",
+    "plot_curve",
+    "plot_distribution",
+    "figure_summary",
+    "save_figure",
+    "comb_segments",
+    "display_radius_limit",
+    "auto_comb_scale",
+]
+
+#: The automatic scale makes the longest comb / radius / derivative line this fraction of the
+#: curve's size (control-point box diagonal): long enough to read, short enough not to swamp
+#: the curve.
+COMB_FRACTION = 0.25
+
+# Colours: curve, curvature comb, radius plot, derivative, target, original (colour-blind safe).
+_C_CURVE = "#222222"
+_C_COMB = "#d55e00"
+_C_RADIUS = "#0072b2"
+_C_DERIV = "#009e73"
+_C_TARGET = "#000000"
+_C_ORIGINAL = "#999999"
+_C_POINTS = "#cc79a7"
+
+_COMBS = ("curvature", "radius", "both")
+
+#: Radius plots cap |ρ| at this many times the median radius by default (see
+#: :func:`display_radius_limit`).
+DISPLAY_RADIUS_FACTOR = 3.0
+
+
+def _mpl() -> Any:
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError as exc:  # pragma: no cover - matplotlib is in the test environment
+        raise MissingDependencyError(
+            "plotting must have matplotlib installed (pip install 'fairspline[plot]'); got ImportError"
+        ) from exc
+    import matplotlib.collections as mcoll
+
+    return mcoll
+
+
+def _new_axes(ax: Any) -> Any:
+    if ax is not None:
+        return ax
+    _mpl()
+    import matplotlib.pyplot as plt
+
+    _, ax = plt.subplots(figsize=(7, 5), layout="constrained")
+    return ax
+
+
+def _check_curve(curve: Any, name: str = "curve") -> BSpline:
+    if not isinstance(curve, BSpline):
+        raise InvalidInputError(f"{name} must be a fairspline.BSpline; got {type(curve).__name__}")
+    return curve
+
+
+def _check_planar(curve: BSpline, name: str = "curve") -> None:
+    if curve.dimension != 2:
+        raise InvalidInputError(f"{name} must be planar (dimension 2) for a comb display; got dimension {curve.dimension}")
+
+
+def _scale(value: Any, name: str) -> float | None:
+    return None if value is None else _validate.as_positive_float(value, name)
+
+
+def comb_segments(points: np.ndarray, directions: np.ndarray, lengths: np.ndarray) -> np.ndarray:
+    """Line segments from each point along its direction, shape (m, 2, 2).
+
+    Parameters
+    ----------
+    points, directions : ndarray, shape (m, 2)
+    lengths : ndarray, shape (m,)
+        Signed lengths; the tip of segment i is ``points[i] + lengths[i] * directions[i]``.
+
+    Examples
+    --------
+    >>> comb_segments(np.array([[0.0, 0.0]]), np.array([[0.0, 1.0]]), np.array([2.0])).tolist()
+    [[[0.0, 0.0], [0.0, 2.0]]]
+    """
+    tips = points + lengths[:, None] * directions
+    return np.stack([points, tips], axis=1)
+
+
+def auto_comb_scale(values: np.ndarray, size: float, fraction: float = COMB_FRACTION) -> float:
+    """Scale making the largest |value| draw as ``fraction * size`` (1.0 when all are zero).
+
+    Examples
+    --------
+    >>> auto_comb_scale(np.array([0.5, -2.0]), 10.0, 0.25)
+    1.25
+    """
+    peak = float(np.max(np.abs(values))) if np.size(values) else 0.0
+    if not np.isfinite(peak) or peak <= 0:
+        return 1.0
+    return fraction * size / peak
+
+
+def display_radius_limit(curve: BSpline, *, factor: float = DISPLAY_RADIUS_FACTOR) -> float:
+    """Default limit value for radius plots: ``min(default_radius_limit(curve), factor * median|ρ|)``.
+
+    Near-straight stretches and inflections have huge radii; capping them at a few times the
+    typical radius keeps the rest of the radius plot readable (the cap is shown in the legend).
+    """
+    prof = profile(_check_curve(curve), 201)
+    lim = prof.radius_limit
+    free = np.abs(prof.radius[~prof.capped])
+    if free.size:
+        lim = min(lim, factor * float(np.median(free)))
+    return max(lim, np.finfo(float).tiny)
+
+
+def plot_curve(
+    curve: BSpline,
+    ax: Any = None,
+    comb: str | None = "curvature",
+    *,
+    samples: int = 121,
+    scale: float | None = None,
+    radius_scale: float | None = None,
+    radius_limit: float | None = None,
+    derivative: bool = False,
+    derivative_scale: float | None = None,
+    points: Any = None,
+    gradients: Any = None,
+    knots: bool = True,
+    control_polygon: bool = False,
+    label: str | None = "curve",
+    color: str = _C_CURVE,
+    units: str = "units",
+    legend: bool = True,
+    title: str | None = None,
+) -> Any:
+    """Draw a planar curve with its curvature comb and/or radius plot (paper §2.2).
+
+    Parameters
+    ----------
+    curve : BSpline
+        A planar curve.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw in; a new figure when omitted.
+    comb : {"curvature", "radius", "both", None}, default "curvature"
+        Curvature comb (lines outward, length proportional to |kappa|), radius plot (lines
+        inward, length proportional to |rho| capped at ``radius_limit``), both, or none.
+    samples : int, default 121
+        Number of stations, equally spaced in arc length, ends included.
+    scale, radius_scale, derivative_scale : float, optional
+        Drawn length per unit of |kappa|, |rho| and |R'|.  Default: the longest line is
+        :data:`COMB_FRACTION` of the curve's size (the scale used is shown in the legend).
+    radius_limit : float, optional
+        The limit value of the radius plot; default :func:`display_radius_limit` (at most
+        :func:`~fairspline.geometry.default_radius_limit`).
+    derivative : bool, default False
+        Draw the first-derivative vectors turned by 90 degrees, length proportional to |R'|
+        (Figs. 7-8): where a given gradient is matched exactly the line is perpendicular to it.
+    points : array_like, shape (m, 2), optional
+        Given points, drawn as open circles.
+    gradients : dict {index: (dx, dy)} or sequence with None entries, optional
+        Given gradients at ``points``, drawn as arrows from the points with length
+        ``derivative_scale * |d|`` (the same scale as the derivative display).
+    knots : bool, default True
+        Mark the geometric knot positions R(t_i) with dots.
+    control_polygon : bool, default False
+        Draw the control polygon.
+    label, color : the curve's legend label and colour.
+    units : str, default "units"
+        Length unit for the axis labels.
+    legend : bool, default True
+    title : str, optional
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> from matplotlib.figure import Figure
+    >>> import numpy as np
+    >>> from fairspline import BSpline
+    >>> c = BSpline.uniform(np.array([[0, 0], [1, 2], [3, 3], [5, 3], [7, 2], [8, 0], [9, -1.0]]))
+    >>> ax = plot_curve(c, Figure().subplots(), comb="both", derivative=True)
+    >>> ax.get_aspect()
+    1.0
+    """
+    curve = _check_curve(curve)
+    _check_planar(curve)
+    if comb is not None:
+        comb = _validate.as_choice(comb, "comb", _COMBS)
+    samples = _validate.as_int(samples, "samples", minimum=2)
+    scale = _scale(scale, "scale")
+    radius_scale = _scale(radius_scale, "radius_scale")
+    derivative_scale = _scale(derivative_scale, "derivative_scale")
+    pts_given = None if points is None else _validate.as_points(points, "points", dims=(2,))
+    grads = _gradient_items(gradients, pts_given)
+    mcoll = _mpl()
+    ax = _new_axes(ax)
+
+    size = max(curve.size(), np.finfo(float).tiny)
+    if radius_limit is None and comb in ("radius", "both"):
+        radius_limit = display_radius_limit(curve)
+    prof = profile(curve, samples, radius_limit=radius_limit)
+    dense = curve.evaluate(np.linspace(*curve.domain, max(4 * samples, 600)))
+    P, N = prof.points, prof.normals
+
+    if control_polygon:
+        cp = curve.control_points
+        ax.plot(cp[:, 0], cp[:, 1], "--", color="#bbbbbb", lw=0.8, marker="s", ms=3, label="control polygon", zorder=1)
+
+    if comb in ("curvature", "both"):
+        k = prof.kappa
+        sc = scale if scale is not None else auto_comb_scale(k, size)
+        seg = comb_segments(P, N, -sc * k)
+        ax.add_collection(mcoll.LineCollection(seg, colors=_C_COMB, linewidths=0.7, alpha=0.8, zorder=2))
+        ax.plot(seg[:, 1, 0], seg[:, 1, 1], color=_C_COMB, lw=1.0, zorder=2, label=f"curvature comb (outward, {sc:.3g} × κ)")
+    if comb in ("radius", "both"):
+        r = prof.radius
+        rsc = radius_scale if radius_scale is not None else auto_comb_scale(r, size)
+        seg = comb_segments(P, N, rsc * r)
+        ax.add_collection(mcoll.LineCollection(seg, colors=_C_RADIUS, linewidths=0.7, alpha=0.7, zorder=2))
+        ax.plot(seg[:, 1, 0], seg[:, 1, 1], color=_C_RADIUS, lw=1.0, zorder=2,
+                label=f"radius plot (inward, {rsc:.3g} × ρ, |ρ| ≤ {prof.radius_limit:.3g})")
+    dsc = derivative_scale
+    if derivative or grads:
+        peak = max([float(prof.speed.max())] + [float(np.linalg.norm(g)) for _, g in grads])
+        dsc = dsc if dsc is not None else (COMB_FRACTION * size / peak if peak > 0 else 1.0)
+    if derivative:
+        d1 = prof.tangents * prof.speed[:, None]
+        rot = np.c_[-d1[:, 1], d1[:, 0]]  # R' turned +90 degrees
+        seg = comb_segments(P, rot, np.full(len(P), dsc))
+        ax.add_collection(mcoll.LineCollection(seg, colors=_C_DERIV, linewidths=0.8, alpha=0.9, zorder=2))
+        ax.plot(seg[:, 1, 0], seg[:, 1, 1], color=_C_DERIV, lw=1.0, zorder=2, label=f"R′ turned 90° ({dsc:.3g} × |R′|)")
+
+    ax.plot(dense[:, 0], dense[:, 1], color=color, lw=1.8, label=label, zorder=3)
+    if knots:
+        kp = prof.knot_points
+        ax.plot(kp[:, 0], kp[:, 1], "o", color=color, ms=3.5, zorder=4, label="knots R(tᵢ)")
+    if pts_given is not None:
+        ax.plot(pts_given[:, 0], pts_given[:, 1], "o", mfc="none", mec=_C_POINTS, mew=1.5, ms=8, zorder=5, label="given points")
+    if grads:
+        idx = np.array([i for i, _ in grads])
+        vec = np.array([g for _, g in grads]) * dsc
+        base = pts_given[idx]
+        ax.quiver(base[:, 0], base[:, 1], vec[:, 0], vec[:, 1], angles="xy", scale_units="xy", scale=1, color=_C_POINTS,
+                  width=0.004, zorder=6, label=f"given gradients ({dsc:.3g} × |d|)")
+
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.autoscale_view()
+    ax.set_xlabel(f"x [{units}]")
+    ax.set_ylabel(f"y [{units}]")
+    ax.grid(True, lw=0.3, alpha=0.5)
+    if title:
+        ax.set_title(title)
+    if legend:
+        ax.legend(loc="best", fontsize="small", framealpha=0.85)
+    return ax
+
+
+def _gradient_items(gradients: Any, points: np.ndarray | None) -> list[tuple[int, np.ndarray]]:
+    if gradients is None:
+        return []
+    if points is None:
+        raise InvalidInputError("gradients must come with points (the points they belong to); got points=None")
+    items = gradients.items() if isinstance(gradients, dict) else enumerate(gradients)
+    out = []
+    m = len(points)
+    for i, g in items:
+        if g is None:
+            continue
+        i = _validate.as_int(i, "gradient index", minimum=-m, maximum=m - 1) % m
+        out.append((i, _validate.as_vector(g, f"gradients[{i}]", dim=2)))
+    return out
+
+
+def _values(curve: BSpline, kind: str, samples: int, limit: float) -> tuple[np.ndarray, np.ndarray, Any]:
+    prof = profile(curve, samples, radius_limit=limit)
+    return prof.s, (prof.kappa if kind == "curvature" else prof.radius), prof
+
+
+def _target_values(target: Any, kind: str, s_bar: np.ndarray, limit: float) -> np.ndarray:
+    if kind == "curvature":
+        fn = getattr(target, "curvature", None)
+        if callable(fn):
+            return np.asarray(fn(s_bar), dtype=float)
+        r = np.asarray(target.radius(s_bar), dtype=float)
+        with np.errstate(divide="ignore"):
+            return np.where(r == 0, np.nan, 1.0 / r)
+    fn = getattr(target, "radius", None)
+    if not callable(fn):
+        raise InvalidInputError(f"target must have .radius(s) and .curvature(s); got {type(target).__name__}")
+    r = np.asarray(fn(s_bar), dtype=float)
+    return np.clip(r, -limit, limit)
+
+
+def _robust_ylim(ax: Any, arrays: list[np.ndarray], *, robust: bool) -> None:
+    """Fit the y range to the data.  With ``robust`` (radius graphs) the range is the 5-95 %
+    quantile range widened by 25 %, unless the full range is not much wider: inflections and
+    natural ends send the radius towards the limit and would flatten everything else."""
+    v = np.concatenate([np.asarray(a, dtype=float).ravel() for a in arrays])
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return
+    lo, hi = float(v.min()), float(v.max())
+    if robust:
+        qlo, qhi = (float(x) for x in np.quantile(v, [0.05, 0.95]))
+        span = max(qhi - qlo, 1e-12 * max(abs(qhi), 1.0))
+        if hi - lo > 2.0 * span:
+            lo, hi = max(lo, qlo - 0.25 * span), min(hi, qhi + 0.25 * span)
+    pad = 0.06 * (hi - lo) if hi > lo else max(abs(hi), 1.0) * 0.1
+    ax.set_ylim(lo - pad, hi + pad)
+
+
+def plot_distribution(
+    curve: BSpline,
+    kind: str = "curvature",
+    target: Any = None,
+    original: BSpline | None = None,
+    ax: Any = None,
+    *,
+    samples: int = 301,
+    radius_limit: float | None = None,
+    knots: bool = True,
+    units: str = "units",
+    label: str | None = None,
+    legend: bool = True,
+    title: str | None = None,
+) -> Any:
+    """Curvature and/or radius of curvature against the perimeter (Figs. 1b, 9c, 9d, 14).
+
+    Parameters
+    ----------
+    curve : BSpline
+    kind : {"curvature", "radius", "both"}, default "curvature"
+        "both" draws curvature on ``ax`` and the radius on a twin y axis (right).
+    target : fairspline.targets.Target, optional
+        Drawn dotted: ``target.radius(s̄)`` / ``target.curvature(s̄)`` against s = s̄ L.
+    original : BSpline, optional
+        The curve before modification, drawn thin and grey against its own perimeter.
+    ax : matplotlib.axes.Axes, optional
+    samples : int, default 301
+        Stations equally spaced in arc length.
+    radius_limit : float, optional
+        The radius cap; default that of ``curve`` (:func:`~fairspline.geometry.default_radius_limit`).
+        Capped stations are drawn at ±limit; the y range is fitted to the rest.
+    knots : bool, default True
+        Mark the values at the knots with dots (the paper's "point marks").
+    units, label, legend, title : labelling.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes holding the curvature graph (for "both", the radius graph is on its twin).
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> from matplotlib.figure import Figure
+    >>> import numpy as np
+    >>> from fairspline import BSpline
+    >>> c = BSpline.uniform(np.array([[0, 0], [1, 2], [3, 3], [5, 3], [7, 2], [8, 0], [9, -1.0]]))
+    >>> ax = plot_distribution(c, "both", ax=Figure().subplots())
+    >>> ax.get_xlabel()
+    'arc length s [units]'
+    """
+    curve = _check_curve(curve)
+    kind = _validate.as_choice(kind, "kind", ("curvature", "radius", "both"))
+    samples = _validate.as_int(samples, "samples", minimum=2)
+    if original is not None:
+        _check_curve(original, "original")
+    _mpl()
+    ax = _new_axes(ax)
+    limit = default_radius_limit(curve) if radius_limit is None else _validate.as_positive_float(radius_limit, "radius_limit")
+    kinds = ["curvature", "radius"] if kind == "both" else [kind]
+    axes = [ax] if kind != "both" else [ax, ax.twinx()]
+    handles = []
+    for k, a in zip(kinds, axes):
+        colour = _C_COMB if k == "curvature" else _C_RADIUS
+        sym = "κ" if k == "curvature" else "ρ"
+        unit = f"1/{units}" if k == "curvature" else units
+        s, v, prof = _values(curve, k, samples, limit)
+        data = [v]
+        name = label or ("curvature κ" if k == "curvature" else "radius of curvature ρ")
+        handles += a.plot(s, v, color=colour, lw=1.8, label=name)
+        if original is not None:
+            so, vo, _ = _values(original, k, samples, limit)
+            handles += a.plot(so, vo, color=colour, lw=1.0, alpha=0.45, label=f"original {sym}")
+            data.append(vo)
+        if target is not None:
+            tv = _target_values(target, k, prof.s_bar, limit)
+            handles += a.plot(s, tv, ":", color=_C_TARGET, lw=1.8, label=f"target {sym}")
+            data.append(tv)
+        if knots:
+            kt = prof.knot_t
+            kv = curvature(curve, kt) if k == "curvature" else radius_of_curvature(curve, kt, limit=limit)
+            handles += a.plot(prof.knot_s, kv, "o", color=colour, ms=3.5, label=f"{sym} at knots")
+        a.set_ylabel(f"{'curvature' if k == 'curvature' else 'radius of curvature'} {sym} [{unit}]", color=colour)
+        a.tick_params(axis="y", colors=colour)
+        _robust_ylim(a, data, robust=(k == "radius"))
+    ax.axhline(0.0, color="#cccccc", lw=0.6, zorder=0)
+    ax.set_xlabel(f"arc length s [{units}]")
+    ax.set_xlim(0.0, max(ArcLength(curve).total, ArcLength(original).total if original is not None else 0.0))
+    ax.grid(True, lw=0.3, alpha=0.5)
+    if title:
+        ax.set_title(title)
+    if legend:
+        axes[-1].legend(handles=handles, loc="best", fontsize="small", framealpha=0.85)
+    return ax
+
+
+def figure_summary(
+    curve: BSpline,
+    *,
+    comb: str | None = "both",
+    distribution: str | None = "both",
+    target: Any = None,
+    original: BSpline | None = None,
+    points: Any = None,
+    gradients: Any = None,
+    derivative: bool = False,
+    radius_limit: float | None = None,
+    units: str = "units",
+    title: str | None = None,
+) -> Any:
+    """A new :class:`matplotlib.figure.Figure`: the curve with combs, and (optionally) its
+    distribution beside it, as in the paper's Figs. 1-2.  Uses no pyplot state."""
+    _mpl()
+    from matplotlib.figure import Figure
+
+    if distribution is not None:
+        distribution = _validate.as_choice(distribution, "distribution", ("curvature", "radius", "both"))
+        fig = Figure(figsize=(13, 5.2), layout="constrained")
+        ax1, ax2 = fig.subplots(1, 2, width_ratios=[1.1, 1])
+    else:
+        fig = Figure(figsize=(7.5, 5.5), layout="constrained")
+        ax1, ax2 = fig.subplots(), None
+    if original is not None:
+        op = original.evaluate(np.linspace(*original.domain, 400))
+        ax1.plot(op[:, 0], op[:, 1], color=_C_ORIGINAL, lw=1.2, ls="--", label="original curve", zorder=2)
+    plot_curve(curve, ax1, comb=comb, points=points, gradients=gradients, derivative=derivative,
+               radius_limit=radius_limit, units=units)
+    if ax2 is not None:
+        plot_distribution(curve, distribution, target=target, original=original, ax=ax2, radius_limit=radius_limit, units=units)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def save_figure(fig: Any, path: str | os.PathLike, *, force: bool = False, dpi: int = 110) -> None:
+    """Save a figure atomically (format from the suffix: .png, .svg, .pdf); no overwrite
+    without ``force``."""
+    from .io._files import atomic_write_with
+
+    suffix = os.path.splitext(str(path))[1].lower().lstrip(".")
+    if suffix not in ("png", "svg", "pdf"):
+        raise InvalidInputError(f"figure file must end in .png, .svg or .pdf; got {str(path)!r}")
+    atomic_write_with(path, lambda tmp: fig.savefig(tmp, format=suffix, dpi=dpi), force=force)

@@ -1,0 +1,158 @@
+"""Curvature display (SPEC.md §7): comb directions, lengths, stations, distributions, files."""
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np
+import pytest
+from matplotlib.collections import LineCollection
+from matplotlib.figure import Figure
+from matplotlib.image import imread
+
+from fairspline import BSpline, InvalidInputError
+from fairspline.plot import figure_summary, plot_curve, plot_distribution, save_figure
+
+ANG = np.linspace(0.0, 2.2 * np.pi / 2, 11)
+
+
+def ccw_arc():
+    """Control points on a circle of radius 5 about (1, 2), counter-clockwise: a near-circular
+    curve whose centres of curvature all lie near (1, 2)."""
+    return BSpline.uniform(np.c_[1 + 5 * np.cos(ANG), 2 + 5 * np.sin(ANG)])
+
+
+def segments(ax, color):
+    (coll,) = [c for c in ax.collections if isinstance(c, LineCollection) and matplotlib.colors.to_hex(c.get_colors()[0]) == color]
+    return np.asarray(coll.get_segments())
+
+
+def centres_of_curvature(curve, t):
+    """Independent oracle: C = R + |R'|^2 / (R' x R'') * perp(R'), straight from derivatives."""
+    d = curve.derivatives(t, 2)
+    r, d1, d2 = d[0], d[1], d[2]
+    cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    perp = np.c_[-d1[:, 1], d1[:, 0]]
+    return r + (np.einsum("ij,ij->i", d1, d1) / cross)[:, None] * perp
+
+
+@pytest.mark.parametrize("flip", [False, True], ids=["ccw", "cw"])
+def test_curvature_comb_outward_radius_plot_inward(flip):
+    curve = ccw_arc().reversed() if flip else ccw_arc()
+    ax = plot_curve(curve, Figure().subplots(), comb="both", samples=41, radius_scale=1.0, radius_limit=1e6)
+    comb = segments(ax, "#d55e00")
+    rad = segments(ax, "#0072b2")
+    assert comb.shape == rad.shape == (41, 2, 2)
+    centre = np.array([1.0, 2.0])
+    base, tip = comb[:, 0], comb[:, 1]
+    # outward: every comb tip is farther from the centre than its base, and perpendicular
+    assert np.all(np.linalg.norm(tip - centre, axis=1) > np.linalg.norm(base - centre, axis=1))
+    tangent = curve.evaluate(ax_t := _station_params(curve, 41), 1)
+    assert np.allclose(np.einsum("ij,ij->i", tip - base, tangent), 0.0, atol=1e-9)
+    # radius plot with radius_scale = 1: each tip is the centre of curvature (the evolute)
+    assert np.allclose(rad[:, 0], base)
+    assert np.allclose(rad[:, 1], centres_of_curvature(curve, ax_t), atol=1e-8)
+
+
+def _station_params(curve, m):
+    """Stations equally spaced in arc length, from a brute-force polyline (independent of ArcLength)."""
+    t = np.linspace(*curve.domain, 200001)
+    p = curve.evaluate(t)
+    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))]
+    return np.interp(np.linspace(0, s[-1], m), s, t)
+
+
+def test_comb_length_proportional_to_curvature_and_scale_override():
+    curve = BSpline.uniform(np.array([[0, 0], [1, 2], [3, 3], [5, 3], [7, 2], [8, 0], [9, -1.0], [11, -1], [13, 0.5]]))
+    ax = plot_curve(curve, Figure().subplots(), comb="curvature", samples=31, scale=2.0)
+    comb = segments(ax, "#d55e00")
+    t = _station_params(curve, 31)
+    d = curve.derivatives(t, 2)
+    kappa = (d[1][:, 0] * d[2][:, 1] - d[1][:, 1] * d[2][:, 0]) / np.linalg.norm(d[1], axis=1) ** 3
+    assert np.allclose(np.linalg.norm(comb[:, 1] - comb[:, 0], axis=1), 2.0 * np.abs(kappa), rtol=1e-6, atol=1e-9)
+    # automatic scale: the longest line is a quarter of the control-point box diagonal
+    ax = plot_curve(curve, Figure().subplots(), comb="curvature", samples=31)
+    lengths = np.linalg.norm(np.diff(segments(ax, "#d55e00"), axis=1)[:, 0], axis=1)
+    lo, hi = curve.bounding_box()
+    assert lengths.max() == pytest.approx(0.25 * np.linalg.norm(hi - lo), rel=1e-9)
+
+
+def test_derivative_vectors_perpendicular_with_length_of_speed_and_gradient_arrows():
+    curve = ccw_arc()
+    pts = curve.knot_points()
+    grads = {0: curve.evaluate(0.0, 1), 3: curve.evaluate(3.0, 1)}
+    ax = plot_curve(curve, Figure().subplots(), comb=None, derivative=True, derivative_scale=0.5, samples=25,
+                    points=pts, gradients=grads)
+    seg = segments(ax, "#009e73")
+    t = _station_params(curve, 25)
+    d1 = curve.evaluate(t, 1)
+    v = seg[:, 1] - seg[:, 0]
+    assert np.allclose(np.einsum("ij,ij->i", v, d1), 0.0, atol=1e-8)
+    assert np.allclose(np.linalg.norm(v, axis=1), 0.5 * np.linalg.norm(d1, axis=1), rtol=1e-6)
+    # turned +90 degrees: cross(R', v) > 0
+    assert np.all(d1[:, 0] * v[:, 1] - d1[:, 1] * v[:, 0] > 0)
+    (quiver,) = [c for c in ax.collections if type(c).__name__ == "Quiver"]
+    assert np.allclose(quiver.U, 0.5 * np.array([grads[0][0], grads[3][0]]))
+    labels = [h.get_label() for h in ax.get_legend().legend_handles]
+    assert "given points" in labels and "knots R(tᵢ)" in labels
+    assert ax.get_aspect() == 1.0 and ax.get_xlabel() == "x [units]"
+
+
+def test_distribution_against_perimeter_with_target_and_original():
+    class LinearRadius:  # a stand-in target with the documented two methods, rho = 4 + 2 s
+        def radius(self, s):
+            return 4 + 2 * np.asarray(s)
+
+        def curvature(self, s):
+            return 1 / self.radius(s)
+
+    curve = ccw_arc()
+    other = BSpline.uniform(curve.control_points * 1.5)
+    ax = plot_distribution(curve, "radius", target=LinearRadius(), original=other, ax=Figure().subplots(), samples=51)
+    lines = {ln.get_label(): ln for ln in ax.get_lines()}
+    t = np.linspace(*curve.domain, 200001)
+    p = curve.evaluate(t)
+    L = np.sum(np.linalg.norm(np.diff(p, axis=0), axis=1))
+    x = lines["radius of curvature ρ"].get_xdata()
+    assert x[0] == 0 and x[-1] == pytest.approx(L, rel=1e-8)
+    target = lines["target ρ"]
+    assert target.get_linestyle() == ":"
+    assert np.allclose(target.get_ydata(), 4 + 2 * x / x[-1])
+    assert lines["original ρ"].get_xdata()[-1] == pytest.approx(1.5 * L, rel=1e-6)
+    assert len(lines["ρ at knots"].get_xdata()) == curve.n_segments + 1
+    assert ax.get_xlabel() == "arc length s [units]" and "ρ [units]" in ax.get_ylabel()
+
+
+def test_bad_input_messages():
+    curve = ccw_arc()
+    ax = Figure().subplots()
+    with pytest.raises(InvalidInputError, match="comb must be one of"):
+        plot_curve(curve, ax, comb="hair")
+    with pytest.raises(InvalidInputError, match="scale must be a finite number > 0"):
+        plot_curve(curve, ax, scale=-1)
+    with pytest.raises(InvalidInputError, match="curve must be planar"):
+        plot_curve(BSpline.uniform(np.c_[np.arange(6.0), np.zeros(6), np.arange(6.0) ** 2]), ax)
+    with pytest.raises(InvalidInputError, match="gradients must come with points"):
+        plot_curve(curve, ax, gradients={0: [1, 0]})
+    with pytest.raises(InvalidInputError, match="kind must be one of"):
+        plot_distribution(curve, "torsion", ax=ax)
+    with pytest.raises(InvalidInputError, match="curve must be a fairspline.BSpline"):
+        plot_distribution([[0, 0]], ax=ax)
+
+
+def test_summary_figure_file_is_a_real_picture(tmp_path):
+    fig = figure_summary(ccw_arc(), comb="both", distribution="both", title="arc")
+    path = tmp_path / "f.png"
+    save_figure(fig, path)
+    img = imread(path)
+    assert img.shape[0] > 300 and img.shape[1] > 800
+    # not blank: a good share of non-white pixels, and the comb colour (orange) is present
+    rgb = img[..., :3]
+    assert np.mean(np.any(rgb < 0.9, axis=2)) > 0.02
+    assert np.any((rgb[..., 0] > 0.75) & (rgb[..., 2] < 0.15) & (rgb[..., 1] > 0.25) & (rgb[..., 1] < 0.5))
+    with pytest.raises(InvalidInputError, match="must not exist"):
+        save_figure(fig, path)
+    with pytest.raises(InvalidInputError, match=r"must end in \.png"):
+        save_figure(fig, tmp_path / "f.bmp")
+    save_figure(fig, tmp_path / "f.svg")
+    assert (tmp_path / "f.svg").read_text().lstrip().startswith("<?xml")
