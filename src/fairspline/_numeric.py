@@ -11,7 +11,14 @@ from functools import lru_cache
 
 import numpy as np
 
-__all__ = ["gauss_legendre", "find_spans", "basis_functions", "evaluate_spline"]
+__all__ = [
+    "gauss_legendre",
+    "find_spans",
+    "basis_functions",
+    "basis_function_derivatives",
+    "evaluate_spline",
+    "PiecewisePolynomial",
+]
 
 
 @lru_cache(maxsize=None)
@@ -84,3 +91,191 @@ def evaluate_spline(
         for k in range(dim):
             out[start : start + chunk, k] = np.einsum("ij,ij->i", basis, coefficients[idx, k])
     return out
+
+
+def basis_function_derivatives(
+    knots: np.ndarray, degree: int, span: np.ndarray, t: np.ndarray, n_ders: int
+) -> np.ndarray:
+    """Non-zero basis functions and their derivatives, shape (n_ders + 1, len(t), degree + 1).
+
+    ``out[k, :, r]`` is the k-th derivative of N_{span - degree + r, degree} at t (Piegl &
+    Tiller, Algorithm A2.3, vectorized over t; orders above the degree are zero).  Every branch
+    of the algorithm depends only on the orders, never on t, so the whole table is a fixed
+    sequence of array operations.  Spans must have positive length.
+    """
+    p = degree
+    m = t.shape[0]
+    n = min(n_ders, p)
+    ndu = np.empty((p + 1, p + 1, m))
+    ndu[0, 0] = 1.0
+    left = np.empty((p + 1, m))
+    right = np.empty((p + 1, m))
+    for j in range(1, p + 1):
+        left[j] = t - knots[span + 1 - j]
+        right[j] = knots[span + j] - t
+        saved = np.zeros(m)
+        for r in range(j):
+            ndu[j, r] = right[r + 1] + left[j - r]  # knot differences (lower triangle)
+            temp = ndu[r, j - 1] / ndu[j, r]
+            ndu[r, j] = saved + right[r + 1] * temp
+            saved = left[j - r] * temp
+        ndu[j, j] = saved
+    out = np.zeros((n_ders + 1, m, p + 1))
+    out[0] = ndu[:, p].T
+    a = np.empty((2, p + 1, m))
+    for r in range(p + 1):
+        s1, s2 = 0, 1
+        a[0, 0] = 1.0
+        for k in range(1, n + 1):
+            d = np.zeros(m)
+            rk, pk = r - k, p - k
+            if r >= k:
+                a[s2, 0] = a[s1, 0] / ndu[pk + 1, rk]
+                d += a[s2, 0] * ndu[rk, pk]
+            j1 = 1 if rk >= -1 else -rk
+            j2 = k - 1 if r - 1 <= pk else p - r
+            for j in range(j1, j2 + 1):
+                a[s2, j] = (a[s1, j] - a[s1, j - 1]) / ndu[pk + 1, rk + j]
+                d += a[s2, j] * ndu[rk + j, pk]
+            if r <= pk:
+                a[s2, k] = -a[s1, k - 1] / ndu[pk + 1, r]
+                d += a[s2, k] * ndu[r, pk]
+            out[k, :, r] = d
+            s1, s2 = s2, s1
+    factor = float(p)
+    for k in range(1, n + 1):
+        out[k] *= factor
+        factor *= p - k
+    return out
+
+
+class PiecewisePolynomial:
+    """A spline as local Taylor polynomials, one per non-empty knot span (scipy's ``PPoly``).
+
+    On piece i, ``R(t) = sum_r coefficients[i, r] * (t - breaks[i])**r``: the coefficients are
+    R^(r)(breaks[i]+) / r!, computed exactly from the B-spline by :func:`basis_function_derivatives`.
+    Horner's rule on them costs ``degree`` multiply-adds per coordinate and point, far fewer
+    array operations than the triangular de Boor scheme, and one table gives the point and
+    all its derivatives together.  Pieces are closed on the left (right-continuous
+    derivatives at interior knots) except the last, which includes the domain end; parameters
+    outside the domain use the end pieces (extrapolation).
+
+    Parameters
+    ----------
+    knots, coefficients, degree
+        A valid B-spline: non-decreasing knots with a non-empty domain, coefficients (n, d).
+    """
+
+    __slots__ = ("breaks", "coefficients", "degree", "_scaled", "_unit")
+
+    #: Parameters per block: bounds the temporaries to a few block-sized vectors and keeps
+    #: them in cache (measured best between 4096 and 65536 on 1e6 parameters).
+    block = 16384
+
+    def __init__(self, knots: np.ndarray, coefficients: np.ndarray, degree: int) -> None:
+        n_coef = coefficients.shape[0]
+        a, b = knots[degree], knots[n_coef]
+        inside = knots[(knots >= a) & (knots <= b)]
+        breaks = np.unique(inside)
+        left = breaks[:-1]
+        span = np.searchsorted(knots, left, side="right") - 1  # knots[span] <= x < knots[span+1]
+        ders = basis_function_derivatives(knots, degree, span, left, degree)
+        idx = span[:, None] - degree + np.arange(degree + 1)
+        local = coefficients[idx]  # (pieces, degree + 1, d)
+        taylor = np.einsum("kir,ird->ikd", ders, local)
+        fact = 1.0
+        for r in range(1, degree + 1):
+            fact *= r
+            taylor[:, r] /= fact
+        self.breaks = breaks
+        self.coefficients = taylor
+        self.degree = degree
+        # Coefficient tables per derivative order, laid out (order r, coordinate, piece) so that
+        # Horner's rule gathers one contiguous row per step.
+        self._scaled: dict[int, np.ndarray] = {}
+        # Unit-spaced integer breakpoints (the paper's knots): the piece is floor(t - breaks[0]).
+        self._unit = bool(
+            breaks[0] == np.floor(breaks[0])
+            and np.array_equal(breaks, breaks[0] + np.arange(breaks.shape[0], dtype=float))
+        )
+
+    def _coefficients(self, nu: int) -> np.ndarray:
+        """Taylor coefficients of the nu-th derivative, shape (degree + 1 - nu, d, pieces)."""
+        c = self._scaled.get(nu)
+        if c is None:
+            k = self.degree
+            r = np.arange(nu, k + 1, dtype=float)
+            falling = np.ones_like(r)
+            for j in range(nu):
+                falling *= r - j  # r! / (r - nu)!
+            scaled = self.coefficients[:, nu:] * falling[None, :, None]
+            c = np.ascontiguousarray(scaled.transpose(1, 2, 0))
+            self._scaled[nu] = c
+        return c
+
+    def _locate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Piece index i (breaks[i] <= t < breaks[i + 1], ends clipped) and local u = t - breaks[i]."""
+        br = self.breaks
+        last = br.shape[0] - 2
+        if self._unit:
+            # t - breaks[0] never rounds below an integer it reaches, so the guess is right or
+            # one too high (within an ulp below a knot); one comparison corrects it.
+            i = (t - br[0]).astype(np.intp)
+            np.clip(i, 0, last, out=i)
+            i -= (t < br[i]) & (i > 0)
+        else:
+            i = np.searchsorted(br, t, side="right") - 1
+            np.clip(i, 0, last, out=i)
+        return i, t - br[i]
+
+    def evaluate(self, t: np.ndarray, nu: int = 0) -> np.ndarray:
+        """The nu-th derivative at a 1-D array t, shape (len(t), d); zero above the degree."""
+        d = self.coefficients.shape[2]
+        m = t.shape[0]
+        if nu > self.degree:
+            return np.zeros((m, d))
+        c = self._coefficients(nu)
+        top = c.shape[0] - 1
+        out = np.empty((m, d))
+        for start in range(0, m, self.block):
+            stop = min(start + self.block, m)
+            i, u = self._locate(t[start:stop])
+            for j in range(d):
+                # one coordinate at a time on contiguous vectors: far fewer strided passes
+                acc = np.take(c[top, j], i)
+                for r in range(top - 1, -1, -1):
+                    acc *= u
+                    acc += np.take(c[r, j], i)
+                out[start:stop, j] = acc
+        return out
+
+    def derivatives(self, t: np.ndarray, nu_max: int) -> np.ndarray:
+        """Orders 0 ... nu_max at a 1-D array t together, shape (nu_max + 1, len(t), d).
+
+        One pass of Horner's rule for a polynomial and its derivatives: the j-th accumulator
+        holds the j-th derivative divided by j!.
+        """
+        c = self._coefficients(0)
+        k = self.degree
+        d = c.shape[1]
+        m = t.shape[0]
+        out = np.zeros((nu_max + 1, m, d))
+        top = min(nu_max, k)
+        for start in range(0, m, self.block):
+            stop = min(start + self.block, m)
+            i, u = self._locate(t[start:stop])
+            for dim in range(d):
+                acc = [np.take(c[k, dim], i)] + [np.zeros(stop - start) for _ in range(top)]
+                for r in range(k - 1, -1, -1):
+                    for j in range(min(top, k - r), 0, -1):
+                        acc[j] *= u
+                        acc[j] += acc[j - 1]
+                    acc[0] *= u
+                    acc[0] += np.take(c[r, dim], i)
+                for j in range(top + 1):
+                    out[j, start:stop, dim] = acc[j]
+        fact = 1.0
+        for j in range(2, top + 1):
+            fact *= j
+            out[j] *= fact
+        return out

@@ -8,13 +8,14 @@ u = t - j, is exactly Eq. (3).
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from . import _validate
-from ._numeric import evaluate_spline
+from ._numeric import PiecewisePolynomial
 from .errors import InvalidInputError
 
 __all__ = ["BSpline", "DEFAULT_DOMAIN_TOL", "uniform_knots", "uniform_clamped_knots", "greville"]
@@ -22,6 +23,11 @@ __all__ = ["BSpline", "DEFAULT_DOMAIN_TOL", "uniform_knots", "uniform_clamped_kn
 #: Parameters this close to the domain (relative to its length) count as inside it and are
 #: clamped onto it, so round-off in a computed parameter never raises.
 DEFAULT_DOMAIN_TOL = 1e-12
+
+# Piecewise-polynomial (Taylor) form of each curve, built on first evaluation and dropped with
+# the curve.  A curve is immutable, so the table can never go stale; keeping it outside the
+# dataclass leaves the public fields exactly (knots, control_points, degree).
+_PP_CACHE: "weakref.WeakKeyDictionary[BSpline, PiecewisePolynomial]" = weakref.WeakKeyDictionary()
 
 
 def uniform_knots(n_control_points: int, degree: int = 5) -> np.ndarray:
@@ -43,7 +49,7 @@ def greville(knots: np.ndarray, degree: int) -> np.ndarray:
     return (c[degree + 1 : degree + 1 + n] - c[1 : 1 + n]) / degree
 
 
-@dataclass(frozen=True, slots=True, eq=False)
+@dataclass(frozen=True, slots=True, eq=False, weakref_slot=True)
 class BSpline:
     """A non-rational B-spline curve R(t) = sum_i N_{i,degree}(t) q_i (Eq. 1).
 
@@ -225,28 +231,40 @@ class BSpline:
 
     __call__ = evaluate
 
+    def _pp(self) -> PiecewisePolynomial:
+        """The cached Taylor form that every evaluation runs on (exact conversion, Eqs. 3–7)."""
+        pp = _PP_CACHE.get(self)
+        if pp is None:
+            pp = PiecewisePolynomial(self.knots, self.control_points, self.degree)
+            _PP_CACHE[self] = pp
+        return pp
+
     def _evaluate(self, t: np.ndarray, nu: int = 0) -> np.ndarray:
         """Evaluate without checks (t already an in-domain 1-D float array)."""
-        if nu > self.degree:
-            return np.zeros((t.shape[0], self.dimension))
-        curve = self._derivative_unchecked(nu) if nu else self
-        return evaluate_spline(curve.knots, curve.control_points, curve.degree, t)
+        return self._pp().evaluate(t, nu)
 
     def derivatives(self, t: Any, nu_max: int, *, extrapolate: bool = False) -> np.ndarray:
-        """Derivatives of orders 0 ... nu_max at t, shape (nu_max + 1, m, d) (or (nu_max + 1, d))."""
+        """Derivatives of orders 0 ... nu_max at t, shape (nu_max + 1, m, d) (or (nu_max + 1, d)).
+
+        All orders come from one pass over the parameters (Horner's rule for a polynomial and
+        its derivatives), which is what curvature needs (orders 0–2 together).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fairspline import BSpline
+        >>> c = BSpline.uniform(np.c_[np.arange(6.0), np.arange(6.0) ** 2])
+        >>> (c.derivatives(0.0, 2).round(12) + 0.0).tolist()  # R, R' (Eq. 15), R'' at t = 0
+        [[2.0, 4.5], [1.0, 4.0], [0.0, 2.0]]
+        """
         nu_max = _validate.as_int(nu_max, "nu_max", minimum=0)
         tt, scalar = self._params(t, extrapolate)
         out = self._derivatives(tt, nu_max)
         return out[:, 0] if scalar else out
 
     def _derivatives(self, t: np.ndarray, nu_max: int) -> np.ndarray:
-        out = np.zeros((nu_max + 1, t.shape[0], self.dimension))
-        curve = self
-        for nu in range(min(nu_max, self.degree) + 1):
-            out[nu] = evaluate_spline(curve.knots, curve.control_points, curve.degree, t)
-            if nu < self.degree:
-                curve = curve._derivative_unchecked(1)
-        return out
+        """Orders 0 ... nu_max without checks, shape (nu_max + 1, m, d)."""
+        return self._pp().derivatives(t, nu_max)
 
     def knot_points(self) -> np.ndarray:
         """Geometric knot positions R(t_i) at the breakpoints, shape (n_segments + 1, d)."""
