@@ -3,10 +3,330 @@
 The native JSON formats (SPEC.md §8) are lossless; CAD formats (STEP, IGES, DXF, 3dm) carry
 the exact clamped equivalent of a curve in its own degree; SVG is a certified cubic
 approximation.  Optional dependencies are imported only by the format that needs them.
+
+Public entry points
+-------------------
+:func:`write_curve` (format from the suffix), :func:`read_curve`, :func:`read_points` and
+:func:`to_cubic_beziers`.  The format modules (``step``, ``iges``, ``dxf``, ``rhino``,
+``svg``) are imported on first use, so ``import fairspline.io`` needs only numpy.
 """
 
 from __future__ import annotations
 
+import importlib
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import FormatError, InvalidInputError, MissingDependencyError
 from ._files import PointSet, atomic_write, atomic_write_with, check_overwrite
 
-__all__ = ["PointSet", "atomic_write", "atomic_write_with", "check_overwrite"]
+__all__ = [
+    "PointSet",
+    "atomic_write",
+    "atomic_write_with",
+    "check_overwrite",
+    "EXPORT_FORMATS",
+    "IMPORT_FORMATS",
+    "POINT_FORMATS",
+    "format_from_path",
+    "write_curve",
+    "read_curve",
+    "read_points",
+    "to_cubic_beziers",
+    "DEFAULT_SVG_TOLERANCE",
+]
+
+#: Formats :func:`write_curve` writes.
+EXPORT_FORMATS = ("json", "step", "iges", "dxf", "3dm", "svg")
+#: Formats :func:`read_curve` reads.
+IMPORT_FORMATS = ("json", "step", "iges", "dxf", "3dm")
+#: Formats :func:`read_points` reads.
+POINT_FORMATS = ("json", "csv", "dxf")
+
+#: SVG default: the certified Bézier error is at most this fraction of ``curve.size()``.
+DEFAULT_SVG_TOLERANCE = 1e-4
+
+_SUFFIXES = {
+    ".json": "json",
+    ".step": "step",
+    ".stp": "step",
+    ".iges": "iges",
+    ".igs": "iges",
+    ".dxf": "dxf",
+    ".3dm": "3dm",
+    ".svg": "svg",
+    ".csv": "csv",
+}
+
+#: format -> (module inside fairspline.io, the pip extra that provides its dependency)
+_MODULES = {
+    "step": ("step", "cad"),
+    "iges": ("iges", "cad"),
+    "dxf": ("dxf", "cad"),
+    "3dm": ("rhino", "cad"),
+    "svg": ("svg", None),
+}
+
+
+def format_from_path(path: str | os.PathLike, allowed: tuple[str, ...] = EXPORT_FORMATS) -> str:
+    """The format named by a file's suffix (``.stp`` -> ``"step"``, ``.igs`` -> ``"iges"``, ...).
+
+    >>> format_from_path("wing.stp"), format_from_path("A.IGS")
+    ('step', 'iges')
+    """
+    suffix = Path(path).suffix.lower()
+    fmt = _SUFFIXES.get(suffix)
+    if fmt is None or fmt not in allowed:
+        known = ", ".join(sorted(s for s, f in _SUFFIXES.items() if f in allowed))
+        raise InvalidInputError(
+            f"path must end in one of {known} (or pass format=...); got {str(path)!r}"
+        )
+    return fmt
+
+
+def _check_format(fmt: Any, allowed: tuple[str, ...]) -> str:
+    if isinstance(fmt, str) and fmt.lower() in ("stp",):
+        fmt = "step"
+    if isinstance(fmt, str) and fmt.lower() in ("igs",):
+        fmt = "iges"
+    if isinstance(fmt, str) and fmt.lower() == "rhino":
+        fmt = "3dm"
+    if not isinstance(fmt, str) or fmt.lower() not in allowed:
+        options = ", ".join(repr(f) for f in allowed)
+        raise InvalidInputError(f"format must be one of {options}; got {fmt!r}")
+    return fmt.lower()
+
+
+def _format_module(fmt: str) -> Any:
+    """Import the module for ``fmt``; a missing optional dependency names the extra."""
+    name, extra = _MODULES[fmt]
+    try:
+        return importlib.import_module(f".{name}", __name__)
+    except ImportError as exc:  # pragma: no cover - exercised only without the extra
+        if isinstance(exc, MissingDependencyError):
+            raise
+        raise MissingDependencyError(
+            f"{fmt} files need the optional dependency {exc.name or 'that provides them'}: "
+            f"pip install 'fairspline[{extra}]'"
+        ) from exc
+
+
+def require(module: str, fmt: str, extra: str = "cad") -> Any:
+    """Import an optional third-party module or raise :class:`MissingDependencyError`."""
+    try:
+        return importlib.import_module(module)
+    except ImportError as exc:
+        raise MissingDependencyError(
+            f"{fmt} files need the optional dependency {module!r}: pip install 'fairspline[{extra}]'"
+        ) from exc
+
+
+def _check_curve(curve: Any) -> Any:
+    from ..bspline import BSpline
+
+    if not isinstance(curve, BSpline):
+        raise InvalidInputError(f"curve must be a fairspline BSpline; got {type(curve).__name__}")
+    return curve
+
+
+def write_curve(
+    curve: Any,
+    path: str | os.PathLike,
+    *,
+    format: str | None = None,
+    force: bool = False,
+    tolerance: float | None = None,
+    comb: bool = False,
+) -> Path:
+    """Write ``curve`` to ``path`` in one of :data:`EXPORT_FORMATS`.
+
+    Parameters
+    ----------
+    curve : BSpline
+    path : str or path-like
+        Output file; it must not exist unless ``force``.  Written atomically (a temporary file
+        beside it, renamed into place; nothing is left behind on failure).
+    format : {"json", "step", "iges", "dxf", "3dm", "svg"}, optional
+        Default: from the suffix (.json, .step/.stp, .iges/.igs, .dxf, .3dm, .svg).
+    force : bool, default False
+        Replace an existing file.
+    tolerance : float, optional
+        SVG only: the certified maximum distance between the curve and its cubic Bézier path,
+        in curve units; default ``DEFAULT_SVG_TOLERANCE * curve.size()``.
+    comb : bool, default False
+        SVG only: draw the curvature comb too.
+
+    Returns
+    -------
+    Path
+        The written file.
+
+    Notes
+    -----
+    STEP, IGES, DXF and 3dm carry :meth:`BSpline.clamped` -- the identical curve on clamped
+    knots, in the curve's own degree and with its knot values (so the parameter domain is
+    unchanged) -- in each format's own knot convention.  Planar curves are written with z = 0.
+    """
+    curve = _check_curve(curve)
+    fmt = format_from_path(path) if format is None else _check_format(format, EXPORT_FORMATS)
+    if fmt != "svg" and (tolerance is not None or comb):
+        raise InvalidInputError(f"tolerance and comb must be used with format 'svg' only; got format {fmt!r}")
+    if fmt == "json":
+        from .json_ import write_curve_json
+
+        write_curve_json(curve, path, force=force)
+        return Path(path)
+    module = _format_module(fmt)
+    if fmt == "svg":
+        return module.write_svg(curve, path, tolerance=tolerance, comb=comb, force=force)
+    return module.write(curve, path, force=force)
+
+
+def read_curve(path: str | os.PathLike, *, index: int | None = None, name: str | None = None) -> Any:
+    """Read a non-rational B-spline curve from .json, .3dm, .step/.stp, .iges/.igs or .dxf.
+
+    Parameters
+    ----------
+    path : str or path-like
+    index : int, optional
+        Which curve (0-based, in file order) when the file holds several; default the first.
+    name : str, optional
+        Choose the curve by name instead: 3dm object name, DXF layer, STEP/IGES entity name
+        (IGES: the entity label or its name property).
+
+    Returns
+    -------
+    BSpline
+        Degree, knot values and control points as stored (planar when every z is 0).
+
+    Raises
+    ------
+    FormatError
+        Missing, empty, truncated, malformed or wrong-type file; no (matching) curve; a
+        rational curve with non-unit weights.  The message names the file.
+    MissingDependencyError
+        The optional dependency for the format is not installed.
+    """
+    fmt = _read_format(path, IMPORT_FORMATS)
+    if index is not None and name is not None:
+        raise InvalidInputError(f"index and name must not both be given; got index={index!r}, name={name!r}")
+    if index is not None:
+        from .._validate import as_int
+
+        index = as_int(index, "index", minimum=0)
+    if name is not None and not isinstance(name, str):
+        raise InvalidInputError(f"name must be a string; got {name!r}")
+    if fmt == "json":
+        if index not in (None, 0) or name is not None:
+            raise InvalidInputError("index and name must be omitted for a .json curve file (it holds one curve)")
+        from .json_ import read_curve_json
+
+        return read_curve_json(path)
+    return _format_module(fmt).read(path, index=index, name=name)
+
+
+def read_points(path: str | os.PathLike) -> PointSet:
+    """Read given points (and gradients) from .json, .csv or .dxf.
+
+    DXF: POINT entities (all of them, in file order) when the first point-carrying entity is
+    a POINT; otherwise the vertices of the first LWPOLYLINE / POLYLINE, or the fit points of
+    the first SPLINE that has them.  Planar when every z is 0.
+    """
+    fmt = _read_format(path, POINT_FORMATS)
+    if fmt == "json":
+        from .json_ import read_points_json
+
+        return read_points_json(path)
+    if fmt == "csv":
+        from .csv_ import read_points_csv
+
+        return read_points_csv(path)
+    return _format_module("dxf").read_points(path)
+
+
+def _read_format(path: Any, allowed: tuple[str, ...]) -> str:
+    try:
+        fmt = format_from_path(path, allowed)
+    except InvalidInputError as exc:
+        raise FormatError(f"file type must be one of {', '.join(allowed)} (by suffix)", path=path) from exc
+    p = Path(path)
+    if not p.is_file():
+        raise FormatError("file must exist and be a regular file", path=path)
+    if p.stat().st_size == 0:
+        raise FormatError(f"file is empty (expected a {fmt} file)", path=path)
+    return fmt
+
+
+def to_cubic_beziers(curve: Any, tolerance: float) -> np.ndarray:
+    """Cubic Bézier pieces within a certified distance ``tolerance`` of ``curve``.
+
+    See :func:`fairspline.io._bezier.to_cubic_beziers` (the certificate is the convex-hull
+    bound of the Bernstein form of the error polynomial).
+    """
+    from ._bezier import to_cubic_beziers as _impl
+
+    return _impl(curve, tolerance)
+
+
+# ---------------------------------------------------------------------- shared by the readers
+def curve_from_cad(
+    knots: Any,
+    points: Any,
+    degree: int,
+    *,
+    weights: Any = None,
+    path: Any = None,
+    what: str = "curve",
+) -> Any:
+    """Turn a CAD system's full knot vector, poles and weights into a :class:`BSpline`.
+
+    Weights different from 1 (relative 1e-12) are refused: fairspline curves are
+    non-rational.  Three-dimensional poles whose z are all exactly 0 give a planar curve.
+    """
+    from ..bspline import BSpline
+
+    try:
+        p = np.asarray(points, dtype=float)
+        k = np.asarray(knots, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise FormatError(f"{what} must have numeric knots and control points", path=path) from exc
+    if weights is not None:
+        w = np.asarray(weights, dtype=float)
+        if w.size and not np.all(np.abs(w - 1.0) <= 1e-12):
+            raise FormatError(
+                f"{what} is rational (weights from {w.min():.6g} to {w.max():.6g}); only non-rational "
+                "B-splines (all weights 1) can be read",
+                path=path,
+                field="weights",
+            )
+    if p.ndim == 2 and p.shape[1] == 3 and p.shape[0] and np.all(p[:, 2] == 0.0):
+        p = p[:, :2]
+    try:
+        return BSpline(k, p, int(degree))
+    except InvalidInputError as exc:
+        raise FormatError(f"{what} is not a valid B-spline: {exc}", path=path) from exc
+
+
+def as_3d(points: np.ndarray) -> np.ndarray:
+    """Control points as (n, 3): planar curves get z = 0."""
+    p = np.asarray(points, dtype=float)
+    return p if p.shape[1] == 3 else np.c_[p, np.zeros(len(p))]
+
+
+def choose(items: list, index: int | None, name: str | None, *, path: Any, what: str = "curve") -> Any:
+    """Pick from ``[(name, item), ...]`` by index or name; FormatError when nothing matches."""
+    if not items:
+        raise FormatError(f"file contains no {what}", path=path)
+    if name is not None:
+        for n, item in items:
+            if n == name:
+                return item
+        names = sorted({n for n, _ in items if n})
+        raise FormatError(f"file has no {what} named {name!r} (names: {names})", path=path)
+    i = 0 if index is None else index
+    if i >= len(items):
+        raise FormatError(f"file has {len(items)} {what}(s); got index {i}", path=path)
+    return items[i][1]

@@ -1,0 +1,253 @@
+"""STEP and IGES through OpenCASCADE (``cadquery-ocp``): exact B-spline curves both ways.
+
+Writing builds a ``Geom_BSplineCurve`` from :meth:`BSpline.clamped` (OCCT's convention:
+distinct knots + multiplicities), wraps it in an edge and lets OCCT translate it --
+``STEPControl_Writer`` to ``B_SPLINE_CURVE_WITH_KNOTS``, ``IGESControl_Writer`` to entity 126.
+The translated model is then serialized by OCCT's own file writers
+(``StepData_StepWriter`` / ``IGESData_IGESWriter``) with the float format widened to
+``%.15E`` (16 significant digits).  OCCT's defaults keep 13 significant digits in STEP
+(``%.12E``, or 12 decimals between 0.1 and 1000) and 10 in IGES (``%.9E`` / 9 decimals), see
+SPEC.md §10; ``%.15E`` is the widest format that fits the writers' 24-character buffer.
+
+Reading uses ``STEPControl_Reader`` / ``IGESControl_Reader``, walks the edges of the result
+and converts each edge's 3D curve (a ``Geom_BSplineCurve``, possibly trimmed or periodic) back;
+lengths come in OCCT's default unit, millimetres.
+"""
+
+from __future__ import annotations
+
+import io
+import os
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any, Iterator
+
+import numpy as np
+
+from ..bspline import BSpline
+from ..errors import FormatError
+from . import as_3d, choose, curve_from_cad, require
+from ._files import atomic_write
+
+__all__ = ["to_occ", "from_occ", "write_step", "read_step", "write_iges", "read_iges", "FLOAT_FORMAT"]
+
+#: printf format of every real OCCT writes for us: 16 significant digits, always with a
+#: decimal point and exponent.  Longer formats overflow OCCT's 24-byte conversion buffer.
+FLOAT_FORMAT = "%.15E"
+
+
+def _ocp(fmt: str) -> Any:
+    return require("OCP", fmt)
+
+
+@contextmanager
+def _quiet() -> Iterator[None]:
+    """Detach OCCT's console printers meanwhile (the library never prints; errors are raised)."""
+    from OCP.Message import Message
+
+    messenger = Message.DefaultMessenger_s()
+    printers = list(messenger.Printers())
+    for p in printers:
+        messenger.RemovePrinter(p)
+    try:
+        yield
+    finally:
+        for p in printers:
+            messenger.AddPrinter(p)
+
+
+def to_occ(curve: BSpline) -> Any:
+    """``curve.clamped()`` as an OCCT ``Geom_BSplineCurve`` (3D; planar curves get z = 0).
+
+    The knot values are kept, so OCCT's parameter is the curve's own parameter ``t``.
+    """
+    _ocp("step/iges")
+    from OCP.Geom import Geom_BSplineCurve
+    from OCP.gp import gp_Pnt
+    from OCP.OCP.collections import Array1_double, Array1_gp_Pnt, Array1_int
+
+    c = curve.clamped()
+    p = as_3d(c.control_points)
+    values, counts = np.unique(c.knots, return_counts=True)
+    poles = Array1_gp_Pnt(1, len(p))
+    for i, (x, y, z) in enumerate(p.tolist(), start=1):
+        poles.SetValue(i, gp_Pnt(x, y, z))
+    knots = Array1_double(1, len(values))
+    mults = Array1_int(1, len(values))
+    for i, (v, m) in enumerate(zip(values.tolist(), counts.tolist()), start=1):
+        knots.SetValue(i, v)
+        mults.SetValue(i, int(m))
+    return Geom_BSplineCurve(poles, knots, mults, c.degree, False)
+
+
+def from_occ(geom: Any, *, path: Any = None, first: float | None = None, last: float | None = None) -> BSpline:
+    """Convert an OCCT ``Geom_BSplineCurve`` (or a trimmed one) to a :class:`BSpline`.
+
+    Periodic curves are made non-periodic (exactly, by OCCT); an edge range narrower than
+    the curve's domain is cut out exactly with ``Segment``.
+    """
+    from OCP.Geom import Geom_BSplineCurve, Geom_TrimmedCurve
+
+    if isinstance(geom, Geom_TrimmedCurve):
+        first = geom.FirstParameter() if first is None else first
+        last = geom.LastParameter() if last is None else last
+        geom = geom.BasisCurve()
+    if not isinstance(geom, Geom_BSplineCurve):
+        kind = geom.DynamicType().Name() if geom is not None else "nothing"
+        raise FormatError(f"curve must be a B-spline curve; got an OCCT {kind}", path=path)
+    b = Geom_BSplineCurve.DownCast(geom.Copy()) if hasattr(Geom_BSplineCurve, "DownCast") else geom.Copy()
+    if b.IsPeriodic():
+        b.SetNotPeriodic()
+    if first is not None and last is not None:
+        a0, b0 = b.FirstParameter(), b.LastParameter()
+        tol = 1e-12 * max(1.0, abs(b0 - a0))
+        if first > a0 + tol or last < b0 - tol:
+            b.Segment(max(first, a0), min(last, b0))
+    n = b.NbPoles()
+    poles = np.array([[q.X(), q.Y(), q.Z()] for q in (b.Pole(i) for i in range(1, n + 1))])
+    ks = b.KnotSequence()
+    knots = np.array([ks.Value(i) for i in range(ks.Lower(), ks.Upper() + 1)])
+    weights = np.array([b.Weight(i) for i in range(1, n + 1)]) if b.IsRational() else None
+    return curve_from_cad(knots, poles, b.Degree(), weights=weights, path=path, what="B-spline curve")
+
+
+def _edge(curve: BSpline) -> Any:
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
+
+    maker = BRepBuilderAPI_MakeEdge(to_occ(curve))
+    if not maker.IsDone():  # pragma: no cover - a valid B-spline always makes an edge
+        raise FormatError("OpenCASCADE could not build an edge from the curve")
+    return maker.Edge()
+
+
+def _stream_bytes(printer: Any) -> bytes:
+    buf = io.BytesIO()
+    if not printer.Print(buf):  # pragma: no cover
+        raise FormatError("OpenCASCADE could not serialize the model")
+    return buf.getvalue()
+
+
+def write_step(curve: BSpline, path: str | os.PathLike, *, force: bool = False) -> Path:
+    """Write ``curve`` as a STEP (AP214) ``B_SPLINE_CURVE_WITH_KNOTS`` edge, 16 digits."""
+    _ocp("step")
+    from OCP.IFSelect import IFSelect_ReturnStatus
+    from OCP.STEPControl import STEPControl_AsIs, STEPControl_Writer
+    from OCP.StepData import StepData_StepWriter
+
+    with _quiet():
+        writer = STEPControl_Writer()
+        status = writer.Transfer(_edge(curve), STEPControl_AsIs)
+        if status != IFSelect_ReturnStatus.IFSelect_RetDone:  # pragma: no cover
+            raise FormatError(f"OpenCASCADE could not translate the curve to STEP ({status})", path=path)
+        ws = writer.WS()
+        out = StepData_StepWriter(ws.Model())
+        out.FloatWriter().SetFormat(FLOAT_FORMAT, True)
+        out.SendModel(ws.Protocol())
+        data = _stream_bytes(out)
+    return atomic_write(path, data, force=force)
+
+
+def write_iges(curve: BSpline, path: str | os.PathLike, *, force: bool = False) -> Path:
+    """Write ``curve`` as an IGES entity 126 (rational B-spline curve, weights 1), 16 digits."""
+    _ocp("iges")
+    from OCP.IGESControl import IGESControl_Writer
+    from OCP.IGESData import IGESData_IGESWriter
+    from OCP.IGESSelect import IGESSelect_WorkLibrary
+
+    with _quiet():
+        writer = IGESControl_Writer("MM", 0)
+        if not writer.AddShape(_edge(curve)):  # pragma: no cover
+            raise FormatError("OpenCASCADE could not translate the curve to IGES", path=path)
+        writer.ComputeModel()
+        out = IGESData_IGESWriter(writer.Model())
+        # OCCT's default is Interface_FloatWriter(9): about 10 significant digits (SPEC §10).
+        out.FloatWriter().SetFormat(FLOAT_FORMAT, True)
+        out.SendModel(IGESSelect_WorkLibrary.DefineProtocol_s())
+        data = _stream_bytes(out)
+    return atomic_write(path, data, force=force)
+
+
+def _entity_name(transfer_reader: Any, shape: Any) -> str | None:
+    """The name the file gives the entity an edge came from (STEP name, IGES label/name)."""
+    try:
+        ent = transfer_reader.EntityFromShapeResult(shape, 1)
+    except Exception:  # pragma: no cover - OCCT may refuse for odd shapes
+        return None
+    seen = 0
+    while ent is not None and seen < 4:
+        seen += 1
+        for getter in ("Name", "NameValue", "ShortLabel"):
+            fn = getattr(ent, getter, None)
+            if fn is None:
+                continue
+            try:
+                value = fn()
+            except Exception:  # noqa: BLE001 - a null handle or an unset field
+                continue
+            text = value.ToCString() if hasattr(value, "ToCString") else None
+            if text:
+                return str(text).strip()
+        # a STEP trimmed curve carries its name on the basis curve as often as on itself
+        basis = getattr(ent, "BasisCurve", None)
+        ent = basis() if basis is not None else None
+    return None
+
+
+def _read(path: str | os.PathLike, reader_cls: Any, kind: str, index: int | None, name: str | None) -> BSpline:
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepAdaptor import BRepAdaptor_Curve
+    from OCP.IFSelect import IFSelect_ReturnStatus
+    from OCP.TopAbs import TopAbs_EDGE
+    from OCP.TopExp import TopExp_Explorer
+    from OCP.TopoDS import TopoDS
+
+    with _quiet():
+        reader = reader_cls()
+        try:
+            status = reader.ReadFile(str(path))
+        except Exception as exc:  # OCCT raises Standard_Failure subclasses on garbage
+            raise FormatError(f"is not a readable {kind} file ({type(exc).__name__}: {exc})", path=path) from exc
+        if status != IFSelect_ReturnStatus.IFSelect_RetDone:
+            raise FormatError(f"is not a readable {kind} file (OpenCASCADE: {status.name})", path=path)
+        try:
+            reader.TransferRoots()
+            shape = reader.OneShape()
+        except Exception as exc:
+            raise FormatError(f"{kind} content could not be translated ({type(exc).__name__}: {exc})", path=path) from exc
+        tr = reader.WS().TransferReader()
+        items: list[tuple[str | None, tuple]] = []
+        if shape is not None and not shape.IsNull():
+            explorer = TopExp_Explorer(shape, TopAbs_EDGE)
+            while explorer.More():
+                edge = TopoDS.Edge(explorer.Current())
+                explorer.Next()
+                if BRep_Tool.Degenerated_s(edge):
+                    continue
+                entity_name = _entity_name(tr, edge) if name is not None else None
+                items.append((entity_name, (edge,)))
+    (edge,) = choose(items, index, name, path=path, what="curve")
+    geom = BRep_Tool.Curve_s(edge, 0.0, 0.0)
+    if geom is None:
+        raise FormatError(f"{kind} edge has no 3D curve", path=path)
+    adaptor = BRepAdaptor_Curve(edge)
+    first, last = adaptor.FirstParameter(), adaptor.LastParameter()
+    loc = edge.Location()
+    if not loc.IsIdentity():
+        geom = geom.Transformed(loc.Transformation())
+    return from_occ(geom, path=path, first=first, last=last)
+
+
+def read_step(path: str | os.PathLike, *, index: int | None = None, name: str | None = None) -> BSpline:
+    """The first (or chosen) B-spline curve of a STEP file, as OCCT reads it."""
+    _ocp("step")
+    from OCP.STEPControl import STEPControl_Reader
+
+    return _read(path, STEPControl_Reader, "STEP", index, name)
+
+
+def read_iges(path: str | os.PathLike, *, index: int | None = None, name: str | None = None) -> BSpline:
+    """The first (or chosen) B-spline curve of an IGES file, as OCCT reads it."""
+    _ocp("iges")
+    from OCP.IGESControl import IGESControl_Reader
+
+    return _read(path, IGESControl_Reader, "IGES", index, name)
