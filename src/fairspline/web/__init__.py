@@ -1,0 +1,51 @@
+"""The interactive editor in the browser (``fairspline serve``, SPEC.md §9).
+
+:func:`create_app` (in :mod:`fairspline.web.api`) builds the FastAPI application: a JSON API
+documented at ``/docs`` and a static front end (``static/``, plain files, no build step) that
+opens with a bundled example.  :func:`serve` runs it on uvicorn.  FastAPI and uvicorn are the
+``web`` extra and are imported only here, on use.
+"""
+
+from __future__ import annotations
+
+from ..errors import MissingDependencyError
+
+__all__ = ["serve", "create_app"]
+
+
+def create_app():  # noqa: ANN201 - FastAPI is optional, so no annotation at import time
+    """The editor's FastAPI application (see :func:`fairspline.web.api.create_app`)."""
+    try:
+        from .api import create_app as _create_app
+    except ImportError as exc:  # pragma: no cover - exercised only without the extra
+        raise MissingDependencyError(
+            f"the web editor must have fastapi and pydantic installed (pip install 'fairspline[web]'); got {exc}"
+        ) from exc
+    return _create_app()
+
+
+def serve(host: str = "127.0.0.1", port: int = 8765, open_browser: bool = False) -> None:
+    """Run the editor on uvicorn at ``http://host:port/`` and block until interrupted.
+
+    Parameters
+    ----------
+    host : str, default "127.0.0.1"
+        Loopback by default; the API has no authentication, so bind elsewhere knowingly.
+    port : int, default 8765
+    open_browser : bool, default False
+        Open the page in the default web browser once the server is listening.
+    """
+    try:
+        import uvicorn
+    except ImportError as exc:  # pragma: no cover - exercised only without the extra
+        raise MissingDependencyError(
+            f"fairspline serve must have uvicorn installed (pip install 'fairspline[web]'); got {exc}"
+        ) from exc
+    app = create_app()
+    if open_browser:
+        import threading
+        import webbrowser
+
+        url_host = "127.0.0.1" if host in ("0.0.0.0", "::") else host
+        threading.Timer(1.0, webbrowser.open, args=(f"http://{url_host}:{port}/",)).start()
+    uvicorn.run(app, host=host, port=port, log_level="warning")
