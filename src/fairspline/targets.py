@@ -1,0 +1,618 @@
+"""Target radius-of-curvature distributions over normalized arc length (paper §4, Eq. 16).
+
+A :class:`Target` says how the radius of curvature rho_hat(s_bar) should run along a curve, as
+a function of the normalized arc length s_bar = s / L in [0, 1] (the paper rescales the
+perimeter to 1).  Radii are in curve units and *signed* like the curve's radius: positive
+where the curve turns counter-clockwise, negative where it turns clockwise (y up).
+
+A target lives either in radius space (``space="radius"``: the formula gives rho_hat) or in
+curvature space (``space="curvature"``: the formula gives kappa_hat = 1 / rho_hat, which may
+pass through zero, so it can describe inflections).  :func:`fairspline.fair` always computes in
+curvature, as the paper does.
+
+Kinds (the ``kind`` field of the target JSON, SPEC §8):
+
+``"polynomial"``
+    ``coefficients`` c_0 ... c_k in ascending powers of s_bar (:func:`polynomial`,
+    :func:`polynomial_fit`).
+``"arc"``
+    constant radius (:func:`arc`).
+``"clothoid"``
+    curvature linear in arc length (:func:`clothoid`).
+``"log_aesthetic"``
+    linear logarithmic curvature graph: rho**alpha linear in s (:func:`log_aesthetic`).
+``"samples"``
+    values at given s_bar, linearly interpolated (:func:`from_samples`, :func:`smoothed`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import _validate
+from .bspline import BSpline
+from .errors import FormatError, InvalidInputError
+
+__all__ = [
+    "Target",
+    "TARGET_FORMAT",
+    "TARGET_VERSION",
+    "KINDS",
+    "SPACES",
+    "SMOOTHING_WINDOWS",
+    "DEFAULT_SAMPLES",
+    "polynomial_fit",
+    "polynomial",
+    "smoothed",
+    "smooth_values",
+    "arc",
+    "clothoid",
+    "log_aesthetic",
+    "from_samples",
+]
+
+TARGET_FORMAT = "fairspline.target"
+TARGET_VERSION = 1
+KINDS = ("polynomial", "arc", "clothoid", "log_aesthetic", "samples")
+SPACES = ("radius", "curvature")
+#: The windows of Eq. (16): g1 ... g4 average 3, 5, 7 and 9 neighbouring values.
+SMOOTHING_WINDOWS = (3, 5, 7, 9)
+#: Stations (equally spaced in arc length, ends included) at which distributions are sampled.
+DEFAULT_SAMPLES = 201
+
+
+def _check_s_bar(s_bar: Any) -> tuple[np.ndarray, bool]:
+    sb, scalar = _validate.as_params(s_bar, "s_bar")
+    if np.any((sb < -1e-9) | (sb > 1 + 1e-9)):
+        bad = sb[(sb < -1e-9) | (sb > 1 + 1e-9)][0]
+        raise InvalidInputError(f"s_bar must lie in [0, 1] (normalized arc length); got {bad!r}")
+    return np.clip(sb, 0.0, 1.0), scalar
+
+
+def _reciprocal(x: np.ndarray) -> np.ndarray:
+    """1 / x with 1 / 0 = +inf (no warning): radius of zero curvature and vice versa."""
+    with np.errstate(divide="ignore"):
+        return np.where(x == 0, np.inf, 1.0 / np.where(x == 0, 1.0, x))
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Target:
+    """A specified radius-of-curvature distribution rho_hat(s_bar), s_bar in [0, 1].
+
+    Build targets with the module functions (:func:`polynomial_fit`, :func:`polynomial`,
+    :func:`smoothed`, :func:`arc`, :func:`clothoid`, :func:`log_aesthetic`,
+    :func:`from_samples`) rather than directly.
+
+    Attributes
+    ----------
+    kind : str
+        One of :data:`KINDS`.
+    space : str
+        ``"radius"`` or ``"curvature"``: which quantity the formula gives.
+    parameters : ndarray
+        Kind-specific numbers: polynomial coefficients (ascending powers of s_bar); ``[radius]``
+        for an arc; ``[curvature_start, curvature_end]`` for a clothoid; ``[alpha,
+        radius_start, radius_end]`` for a log-aesthetic curve; empty for samples.
+    s_bar, values : ndarray or None
+        For ``kind="samples"``: increasing stations in [0, 1] and the radius (or curvature,
+        by ``space``) there, linearly interpolated in between.
+    note : str
+        Free text saying where the target came from (kept in the JSON ``meta``).
+
+    Examples
+    --------
+    >>> from fairspline import targets
+    >>> t = targets.polynomial([10.0, 20.0])  # rho_hat = 10 + 20 s_bar (curve units)
+    >>> t.radius([0.0, 0.5, 1.0]).tolist()
+    [10.0, 20.0, 30.0]
+    >>> float(t.curvature(0.5))
+    0.05
+    """
+
+    kind: str
+    space: str = "radius"
+    parameters: np.ndarray = None  # type: ignore[assignment]
+    s_bar: np.ndarray | None = None
+    values: np.ndarray | None = None
+    note: str = ""
+
+    def __post_init__(self) -> None:
+        kind = _validate.as_choice(self.kind, "kind", KINDS)
+        space = _validate.as_choice(self.space, "space", SPACES)
+        params = np.zeros(0) if self.parameters is None else np.array(self.parameters, dtype=float).ravel()
+        if not np.all(np.isfinite(params)):
+            raise InvalidInputError(f"parameters must be finite; got {params.tolist()}")
+        sb = vals = None
+        if kind == "samples":
+            if self.s_bar is None or self.values is None:
+                raise InvalidInputError("s_bar and values must both be given for a 'samples' target; got None")
+            sb = _validate.as_vector(self.s_bar, "s_bar")
+            vals = _validate.as_vector(self.values, "values")
+            if sb.shape != vals.shape or sb.shape[0] < 2:
+                raise InvalidInputError(
+                    f"s_bar and values must have the same length >= 2; got {sb.shape[0]} and {vals.shape[0]}"
+                )
+            if np.any(np.diff(sb) <= 0) or sb[0] < 0 or sb[-1] > 1:
+                raise InvalidInputError(f"s_bar must increase strictly within [0, 1]; got {sb[:5].tolist()}...")
+            if space == "radius" and np.any(vals == 0):
+                raise InvalidInputError("values must be non-zero radii; got a zero radius")
+            sb.setflags(write=False)
+            vals.setflags(write=False)
+        expected = {"arc": 1, "clothoid": 2, "log_aesthetic": 3}
+        if kind in expected and params.shape[0] != expected[kind]:
+            raise InvalidInputError(f"parameters must have {expected[kind]} entries for a {kind!r} target; got {params.shape[0]}")
+        if kind == "polynomial" and params.shape[0] < 1:
+            raise InvalidInputError("parameters must hold at least one polynomial coefficient; got none")
+        if kind == "arc" and params[0] == 0:
+            raise InvalidInputError("radius must be non-zero (an arc of radius 0 is a point); got 0.0")
+        if kind == "log_aesthetic":
+            alpha, r0, r1 = params
+            if r0 == 0 or r1 == 0 or np.sign(r0) != np.sign(r1):
+                raise InvalidInputError(
+                    f"radius_start and radius_end must be non-zero with the same sign; got {r0!r} and {r1!r}"
+                )
+        if kind in ("arc", "log_aesthetic") and space != "radius":
+            raise InvalidInputError(f"space must be 'radius' for a {kind!r} target; got {space!r}")
+        if kind == "clothoid" and space != "curvature":
+            raise InvalidInputError(f"space must be 'curvature' for a 'clothoid' target; got {space!r}")
+        params.setflags(write=False)
+        object.__setattr__(self, "kind", kind)
+        object.__setattr__(self, "space", space)
+        object.__setattr__(self, "parameters", params)
+        object.__setattr__(self, "s_bar", sb)
+        object.__setattr__(self, "values", vals)
+        object.__setattr__(self, "note", str(self.note))
+
+    def __repr__(self) -> str:
+        if self.kind == "samples":
+            detail = f"{self.values.shape[0]} samples"  # type: ignore[union-attr]
+        else:
+            detail = "parameters=" + np.array2string(self.parameters, precision=6, separator=", ")
+        return f"<Target kind={self.kind!r}, space={self.space!r}, {detail}>"
+
+    # ------------------------------------------------------------------ evaluation
+    def _value(self, sb: np.ndarray) -> np.ndarray:
+        """The formula's own quantity (radius or curvature, by ``space``) at s_bar (unchecked)."""
+        p = self.parameters
+        if self.kind == "polynomial":
+            return np.polynomial.polynomial.polyval(sb, p)
+        if self.kind == "arc":
+            return np.full(sb.shape, p[0])
+        if self.kind == "clothoid":
+            return p[0] + (p[1] - p[0]) * sb
+        if self.kind == "log_aesthetic":
+            alpha, r0, r1 = p
+            sign = math.copysign(1.0, r0)
+            a0, a1 = abs(r0), abs(r1)
+            if alpha == 0:  # rho = exp(c0 + c1 s): the logarithmic spiral's limit case
+                return sign * a0 * (a1 / a0) ** sb
+            base = a0**alpha + (a1**alpha - a0**alpha) * sb
+            return sign * base ** (1.0 / alpha)
+        return np.interp(sb, self.s_bar, self.values)  # type: ignore[arg-type]
+
+    def _curvature(self, sb: np.ndarray) -> np.ndarray:
+        v = self._value(sb)
+        return v if self.space == "curvature" else _reciprocal(v)
+
+    def radius(self, s_bar: Any) -> np.ndarray | float:
+        """Target radius of curvature rho_hat at normalized arc length(s) s_bar (curve units).
+
+        Signed like the curve's radius; where a curvature-space target passes through zero
+        curvature the radius is +inf.
+        """
+        sb, scalar = _check_s_bar(s_bar)
+        v = self._value(sb)
+        out = v if self.space == "radius" else _reciprocal(v)
+        return float(out[0]) if scalar else out
+
+    def curvature(self, s_bar: Any) -> np.ndarray | float:
+        """Target curvature kappa_hat = 1 / rho_hat at s_bar (1 / curve units, signed)."""
+        sb, scalar = _check_s_bar(s_bar)
+        out = self._curvature(sb)
+        return float(out[0]) if scalar else out
+
+    # ------------------------------------------------------------------ JSON
+    def to_dict(self) -> dict:
+        """The target document of SPEC §8 (JSON-ready: lists and floats only)."""
+        d: dict[str, Any] = {"format": TARGET_FORMAT, "version": TARGET_VERSION, "kind": self.kind, "space": self.space}
+        p = [float(x) for x in self.parameters]
+        if self.kind == "polynomial":
+            d["coefficients"] = p
+        elif self.kind == "arc":
+            d["radius"] = p[0]
+        elif self.kind == "clothoid":
+            d["curvature_start"], d["curvature_end"] = p
+        elif self.kind == "log_aesthetic":
+            d["alpha"], d["radius_start"], d["radius_end"] = p
+        else:
+            d["s_bar"] = [float(x) for x in self.s_bar]  # type: ignore[union-attr]
+            d["values"] = [float(x) for x in self.values]  # type: ignore[union-attr]
+        d["meta"] = {"note": self.note} if self.note else {}
+        return d
+
+    @classmethod
+    def from_dict(cls, d: Any) -> "Target":
+        """Rebuild a target from :meth:`to_dict`'s document.
+
+        Raises
+        ------
+        FormatError
+            Unknown ``format`` or ``kind``, a future ``version``, or a missing or malformed
+            field; ``.field`` names it.
+        """
+        if not isinstance(d, dict):
+            raise FormatError(f"target must be a JSON object; got {type(d).__name__}")
+        if d.get("format") != TARGET_FORMAT:
+            raise FormatError(f"format must be {TARGET_FORMAT!r}; got {d.get('format')!r}", field="format")
+        version = d.get("version")
+        if isinstance(version, bool) or not isinstance(version, int) or not 1 <= version <= TARGET_VERSION:
+            raise FormatError(
+                f"version must be an integer from 1 to {TARGET_VERSION} (this fairspline reads up to "
+                f"{TARGET_VERSION}); got {version!r}",
+                field="version",
+            )
+        kind = d.get("kind")
+        if kind not in KINDS:
+            raise FormatError(f"kind must be one of {', '.join(map(repr, KINDS))}; got {kind!r}", field="kind")
+        default_space = {"clothoid": "curvature"}.get(kind, "radius")
+        space = d.get("space", default_space)
+        if space not in SPACES:
+            raise FormatError(f"space must be 'radius' or 'curvature'; got {space!r}", field="space")
+
+        def number(key: str) -> float:
+            if key not in d:
+                raise FormatError(f"{key} must be present for a {kind!r} target; got no {key!r} field", field=key)
+            v = d[key]
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise FormatError(f"{key} must be a finite number; got {v!r}", field=key)
+            return float(v)
+
+        def numbers(key: str) -> list[float]:
+            if key not in d:
+                raise FormatError(f"{key} must be present for a {kind!r} target; got no {key!r} field", field=key)
+            v = d[key]
+            if not isinstance(v, list) or not v or any(
+                isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) for x in v
+            ):
+                text = repr(v)
+                raise FormatError(f"{key} must be a non-empty list of finite numbers; got {text[:60]}", field=key)
+            return [float(x) for x in v]
+
+        meta = d.get("meta", {})
+        if not isinstance(meta, dict):
+            raise FormatError(f"meta must be an object; got {type(meta).__name__}", field="meta")
+        note = str(meta.get("note", ""))
+        try:
+            if kind == "polynomial":
+                return cls("polynomial", space, numbers("coefficients"), note=note)
+            if kind == "arc":
+                return cls("arc", "radius", [number("radius")], note=note)
+            if kind == "clothoid":
+                return cls("clothoid", "curvature", [number("curvature_start"), number("curvature_end")], note=note)
+            if kind == "log_aesthetic":
+                return cls(
+                    "log_aesthetic", "radius", [number("alpha"), number("radius_start"), number("radius_end")], note=note
+                )
+            return cls("samples", space, None, numbers("s_bar"), numbers("values"), note=note)
+        except InvalidInputError as exc:
+            raise FormatError(str(exc), field=str(exc).split(" ", 1)[0]) from exc
+
+
+# ---------------------------------------------------------------------- constructors
+def polynomial(coefficients: Any, *, space: str = "radius") -> Target:
+    """A polynomial target in s_bar, e.g. one curve's fit applied to other curves (paper §5).
+
+    Parameters
+    ----------
+    coefficients : array_like, shape (k + 1,)
+        c_0 ... c_k in ascending powers of s_bar: value(s_bar) = sum_j c_j s_bar**j.  Radius in
+        curve units (``space="radius"``) or curvature in 1 / curve units (``"curvature"``).
+    space : {"radius", "curvature"}
+
+    Examples
+    --------
+    >>> from fairspline import targets
+    >>> targets.polynomial([0.1, -0.05], space="curvature").radius(1.0)
+    20.0
+    """
+    c = _validate.as_vector(coefficients, "coefficients")
+    if c.shape[0] < 1:
+        raise InvalidInputError("coefficients must hold at least one number; got none")
+    return Target("polynomial", _validate.as_choice(space, "space", SPACES), c)
+
+
+def arc(radius: float) -> Target:
+    """Constant radius: the limit of infinitely many smoothings (paper §4: "an arc").
+
+    Parameters
+    ----------
+    radius : float
+        Signed radius in curve units (negative for a clockwise turn), non-zero.
+    """
+    try:
+        r = float(radius)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"radius must be a number; got {radius!r}") from exc
+    if not math.isfinite(r) or r == 0:
+        raise InvalidInputError(f"radius must be finite and non-zero; got {radius!r}")
+    return Target("arc", "radius", [r])
+
+
+def clothoid(curvature_start: float, curvature_end: float) -> Target:
+    """Curvature linear in arc length (an Euler spiral / clothoid), a curvature-space target.
+
+    Parameters
+    ----------
+    curvature_start, curvature_end : float
+        Signed curvature (1 / curve units) at s_bar = 0 and s_bar = 1.  They may differ in sign
+        (an S-shaped clothoid with an inflection).
+    """
+    k0 = float(curvature_start)
+    k1 = float(curvature_end)
+    if not (math.isfinite(k0) and math.isfinite(k1)):
+        raise InvalidInputError(f"curvature_start and curvature_end must be finite; got {k0!r} and {k1!r}")
+    return Target("clothoid", "curvature", [k0, k1])
+
+
+def log_aesthetic(alpha: float, radius_start: float, radius_end: float) -> Target:
+    """Log-aesthetic curve target: the logarithmic curvature graph is a line of slope alpha.
+
+    rho_hat(s_bar)**alpha = rho_0**alpha + (rho_1**alpha - rho_0**alpha) * s_bar for
+    alpha != 0, and rho_hat = rho_0 (rho_1 / rho_0)**s_bar for alpha = 0.  alpha = 1 is a
+    logarithmic spiral (radius linear in s), alpha = -1 a clothoid (curvature linear in s),
+    alpha = 2 an involute of a circle.
+
+    Parameters
+    ----------
+    alpha : float
+        Slope of the logarithmic curvature graph.
+    radius_start, radius_end : float
+        Signed radii (curve units, same sign, non-zero) at s_bar = 0 and 1.
+
+    Examples
+    --------
+    >>> from fairspline import targets
+    >>> targets.log_aesthetic(1.0, 10.0, 30.0).radius(0.5)
+    20.0
+    """
+    try:
+        a = float(alpha)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"alpha must be a number; got {alpha!r}") from exc
+    if not math.isfinite(a):
+        raise InvalidInputError(f"alpha must be finite; got {alpha!r}")
+    return Target("log_aesthetic", "radius", [a, float(radius_start), float(radius_end)])
+
+
+def from_samples(s: Any, radius: Any = None, *, curvature: Any = None) -> Target:
+    """A target through given samples, linearly interpolated in s_bar.
+
+    Parameters
+    ----------
+    s : array_like, shape (k,)
+        Strictly increasing normalized arc lengths s_bar in [0, 1]; outside [s[0], s[-1]] the
+        end values hold.
+    radius : array_like, shape (k,), optional
+        Signed radii (curve units) at ``s``: a radius-space target.
+    curvature : array_like, shape (k,), optional
+        Signed curvatures (1 / curve units) at ``s``: a curvature-space target.  Give exactly
+        one of ``radius`` and ``curvature``.
+    """
+    if (radius is None) == (curvature is None):
+        raise InvalidInputError("radius or curvature must be given, exactly one of them; got "
+                                + ("both" if radius is not None else "neither"))
+    if radius is not None:
+        return Target("samples", "radius", None, s, radius)
+    return Target("samples", "curvature", None, s, curvature)
+
+
+# ---------------------------------------------------------------------- from a curve
+def _check_curve(curve: Any) -> BSpline:
+    if not isinstance(curve, BSpline):
+        raise InvalidInputError(f"curve must be a fairspline.BSpline; got {type(curve).__name__}")
+    if curve.dimension != 2:
+        raise InvalidInputError(f"curve must be planar (dimension 2) for a signed radius target; got dimension {curve.dimension}")
+    return curve
+
+
+def _distribution(curve: BSpline, samples: int, radius_limit: float | None):
+    from .geometry import profile
+
+    samples = _validate.as_int(samples, "samples", minimum=2)
+    prof = profile(curve, samples, radius_limit=radius_limit)
+    if not np.all(np.isfinite(prof.kappa)):
+        raise InvalidInputError("curve must have non-zero speed |R'(t)| at every station (a cusp has no curvature); got a cusp")
+    return prof
+
+
+def _refuse_inflection(prof: Any, what: str) -> None:
+    """A radius-space target across an inflection is meaningless: rho changes sign through inf."""
+    live = ~prof.capped
+    signs = np.sign(prof.kappa[live])
+    if signs.size and signs.min() < 0 < signs.max():
+        i = int(np.argmax(np.diff(np.sign(np.where(prof.capped, 0, prof.kappa))) != 0))
+        raise InvalidInputError(
+            f"curve must have no inflection for a radius-space {what} (the radius changes sign "
+            f"through infinity there); got an inflection near s_bar = {prof.s_bar[i]:.3g}. "
+            "Use space='curvature' instead"
+        )
+
+
+def polynomial_fit(
+    curve: BSpline,
+    degree: int,
+    *,
+    space: str = "radius",
+    samples: int = DEFAULT_SAMPLES,
+    radius_limit: float | None = None,
+    weighting: str | None = None,
+) -> Target:
+    """Least-squares polynomial fit to the curve's current distribution (paper §4).
+
+    The curve's radius (or curvature) is sampled at ``samples`` stations equally spaced in arc
+    length and a polynomial of the given degree in s_bar is fitted by least squares.
+
+    In radius space the limit value is honoured twice (SPEC §10): every station whose |radius|
+    reached ``radius_limit`` (straight parts, natural ends where kappa = 0) is **left out** of
+    the fit, since it would pull the fit towards the arbitrary cap, and with the default
+    ``weighting="relative"`` the remaining large radii are **weighted down**.  In curvature
+    space every station takes part (curvature is finite everywhere).
+
+    Parameters
+    ----------
+    curve : BSpline
+        A planar curve.
+    degree : int
+        1 (linear), 2 (quadratic) or 3 (cubic).
+    space : {"radius", "curvature"}, default "radius"
+        Fit the radius (the paper) or the curvature.
+    samples : int, default DEFAULT_SAMPLES
+        Number of stations, ends included.
+    radius_limit : float, optional
+        The paper's limit value (curve units); default
+        :func:`fairspline.default_radius_limit`.
+    weighting : {"relative", "uniform"}, optional
+        Default ``"relative"`` in radius space, ``"uniform"`` in curvature space.
+        ``"relative"``: minimize the relative residual (value - fit) / value, i.e. weight each
+        station by 1 / |value|.  This *weights down* the large radii near nearly straight parts
+        and natural ends (where kappa -> 0), which otherwise dominate a radius fit and give a
+        target no curve can reach (measured: on a natural-end parabola the plain fit asked for
+        a 4.8 radius where the curve has 20; the relative fit was matched to 2e-6).
+        ``"uniform"``: plain least squares, the paper's wording, and the right choice in
+        curvature space (where a relative weight, 1 / max(|kappa|, 1 / radius_limit), would
+        instead let the nearly straight stations dominate).
+
+    Returns
+    -------
+    Target
+        ``kind="polynomial"`` with ascending coefficients.
+
+    Raises
+    ------
+    InvalidInputError
+        Radius space across an inflection (use ``space="curvature"``), fewer than
+        ``degree + 1`` uncapped stations, or bad options.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fairspline import BSpline, targets
+    >>> a = np.linspace(0, 1.5, 9)
+    >>> c = BSpline.uniform(np.c_[5 * np.cos(a), 5 * np.sin(a)])  # close to an arc
+    >>> t = targets.polynomial_fit(c, 1, space="curvature")
+    >>> t.kind, len(t.parameters)
+    ('polynomial', 2)
+    """
+    curve = _check_curve(curve)
+    degree = _validate.as_int(degree, "degree", minimum=1, maximum=3)
+    space = _validate.as_choice(space, "space", SPACES)
+    if weighting is None:
+        weighting = "relative" if space == "radius" else "uniform"
+    weighting = _validate.as_choice(weighting, "weighting", ("uniform", "relative"))
+    prof = _distribution(curve, samples, radius_limit)
+    if space == "radius":
+        _refuse_inflection(prof, "polynomial fit")
+        keep = ~prof.capped
+        x, y = prof.s_bar[keep], prof.radius[keep]
+    else:
+        x, y = prof.s_bar, prof.kappa
+    if x.shape[0] < degree + 1:
+        raise InvalidInputError(
+            f"curve must have at least degree + 1 = {degree + 1} stations below the radius limit "
+            f"{prof.radius_limit:g}; got {x.shape[0]} (raise radius_limit or fit in space='curvature')"
+        )
+    w = None
+    if weighting == "relative":
+        scale = np.abs(y)
+        floor = 1.0 / prof.radius_limit if space == "curvature" else np.finfo(float).tiny
+        w = 1.0 / np.maximum(scale, floor)
+    coef = np.polynomial.polynomial.polyfit(x, y, degree, w=w)
+    note = f"polynomial_fit degree={degree} space={space} samples={prof.s.shape[0]} weighting={weighting}"
+    return Target("polynomial", space, coef, note=note)
+
+
+def smooth_values(values: Any, window: int, iterations: int = 1) -> np.ndarray:
+    """Iterate one moving average of Eq. (16) on a sequence of values.
+
+    g(i) = (1 / w) * sum_{j = -h}^{h} f(i + j) with w = 2h + 1 in {3, 5, 7, 9} (g1 ... g4).
+    Beyond the ends the sequence is *reflected* including the end value
+    (f(-1) = f(0), f(-2) = f(1), ..., numpy's ``mode="symmetric"``): the averaging matrix is
+    then symmetric and doubly stochastic, so every pass keeps the mean and infinitely many
+    passes tend to the constant mean — the paper's "straight line with no gradient", an arc.
+
+    Parameters
+    ----------
+    values : array_like, shape (k,)
+    window : int
+        3, 5, 7 or 9.
+    iterations : int, default 1
+        Number of passes, >= 0.
+
+    Examples
+    --------
+    >>> from fairspline.targets import smooth_values
+    >>> smooth_values([0.0, 3.0, 0.0, 3.0], 3).tolist()
+    [1.0, 1.0, 2.0, 2.0]
+    """
+    f = _validate.as_vector(values, "values")
+    if window not in SMOOTHING_WINDOWS:
+        raise InvalidInputError(f"window must be one of 3, 5, 7, 9 (Eq. (16) g1 ... g4); got {window!r}")
+    iterations = _validate.as_int(iterations, "iterations", minimum=0)
+    h = window // 2
+    for _ in range(iterations):
+        c = np.cumsum(np.concatenate([[0.0], np.pad(f, h, mode="symmetric")]))
+        f = (c[window:] - c[:-window]) / window
+    return f
+
+
+def smoothed(
+    curve: BSpline,
+    window: int = 3,
+    iterations: int = 1,
+    *,
+    space: str = "radius",
+    samples: int = DEFAULT_SAMPLES,
+    radius_limit: float | None = None,
+) -> Target:
+    """The curve's own distribution smoothed by Eq. (16), iterated (paper §4, Fig. 9(c)).
+
+    The radius (capped at ``radius_limit``, Eq. (10)) or curvature is sampled at ``samples``
+    stations equally spaced in arc length — the paper's "perimeter position i" — and
+    :func:`smooth_values` is applied ``iterations`` times.  The result is a ``"samples"``
+    target at those stations.
+
+    Parameters
+    ----------
+    curve : BSpline
+        A planar curve.
+    window : {3, 5, 7, 9}, default 3
+        g1, g2, g3 or g4 of Eq. (16).
+    iterations : int, default 1
+        Number of passes (>= 0); many passes tend to an arc.
+    space : {"radius", "curvature"}, default "radius"
+        Smooth the radius (the paper; refused across an inflection) or the curvature.
+    samples : int, default DEFAULT_SAMPLES
+    radius_limit : float, optional
+        Cap for |radius| (curve units); default :func:`fairspline.default_radius_limit`.
+    """
+    curve = _check_curve(curve)
+    if window not in SMOOTHING_WINDOWS:
+        raise InvalidInputError(f"window must be one of 3, 5, 7, 9 (Eq. (16) g1 ... g4); got {window!r}")
+    iterations = _validate.as_int(iterations, "iterations", minimum=0)
+    space = _validate.as_choice(space, "space", SPACES)
+    prof = _distribution(curve, samples, radius_limit)
+    if space == "radius":
+        _refuse_inflection(prof, "smoothing")
+        # Capped stations take the limit with the curve's turning sign (kappa = 0 exactly at a
+        # natural end would otherwise give +limit on a clockwise curve).
+        sign = 1.0 if np.sum(prof.kappa) >= 0 else -1.0
+        f = np.where(prof.capped, sign * prof.radius_limit, prof.radius)
+    else:
+        f = prof.kappa
+    g = smooth_values(f, window, iterations)
+    note = f"smoothed window={window} iterations={iterations} space={space} samples={f.shape[0]}"
+    return Target("samples", space, None, prof.s_bar, g, note=note)
