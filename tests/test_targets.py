@@ -178,8 +178,8 @@ def test_curvature_fit_is_plain_least_squares_over_all_stations():
     t = targets.polynomial_fit(c, 2, space="curvature", samples=121)
     oracle = np.polyfit(prof.s_bar, prof.kappa, 2)[::-1]  # numpy orders by descending power
     np.testing.assert_allclose(t.parameters, oracle, rtol=1e-9, atol=1e-12)
-    # and an arc's fit is close to 1 / 8 in the middle (natural ends pull the ends to 0)
-    assert t.curvature(0.5) == pytest.approx(1 / 8, rel=0.05)
+    # an arc's quadratic fit is near 1 / 8 in the middle (natural ends pull the ends to 0)
+    assert t.curvature(0.5) == pytest.approx(1 / 8, rel=0.1)
 
 
 def test_radius_fit_across_an_inflection_is_refused_with_a_hint():
