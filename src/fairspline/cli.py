@@ -1,30 +1,687 @@
-"""Command line interface: ``fairspline <command> ...`` (SPEC.md §9)."""
+"""Command line interface: ``fairspline <command> ...`` (SPEC.md §9).
+
+Every command reads files or ``-`` (stdin) and writes files or ``-`` (stdout).  Output files
+are written atomically and never replace an existing file without ``--force``.  Bad input
+(any :class:`~fairspline.errors.FairsplineError`, or an OS error on a user's file) is one
+line on stderr and exit status 2; ``--debug`` shows the traceback instead.  Only numpy and
+scipy are needed for ``fairspline --version``: everything else is imported by the command
+that uses it.
+"""
 
 from __future__ import annotations
 
 import argparse
+import io as _stdio
+import json
+import os
 import sys
+import time
+import traceback
+from pathlib import Path
+from typing import Any, Callable
 
 from . import __version__
+from .errors import FairsplineError, FormatError, InvalidInputError, MissingDependencyError
 
-__all__ = ["main"]
+__all__ = ["main", "EXIT_OK", "EXIT_USAGE", "EXIT_ERROR"]
+
+EXIT_OK = 0
+#: Bad input: a usage error, a malformed file, a value that breaks a rule, a missing file.
+EXIT_USAGE = 2
+#: An unexpected internal error (a bug): the one-line message asks for --debug.
+EXIT_ERROR = 1
+
+#: Progress is shown only for fairing runs that last longer than this (seconds).
+PROGRESS_DELAY = 1.0
+
+
+class _UsageError(Exception):
+    """argparse's complaint, raised instead of printing usage and exiting."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise _UsageError(f"{self.prog}: {message} (see '{self.prog} --help')")
+
+
+def _fmt(**kw: Any) -> dict:
+    return dict(formatter_class=argparse.RawDescriptionHelpFormatter, **kw)
+
+
+# ---------------------------------------------------------------------- input / output
+def _read_text(path: str) -> str:
+    if path == "-":
+        return sys.stdin.read()
+    with open(path, encoding="utf-8-sig") as fh:
+        return fh.read()
+
+
+def _read_curve(path: str) -> Any:
+    """A curve from a fairspline JSON file, stdin (JSON), or a CAD file via fairspline.io."""
+    from .io import json_
+
+    if path == "-":
+        return json_.curve_from_dict(json_._parse(sys.stdin.read(), "<stdin>"), path="<stdin>")
+    if Path(path).suffix.lower() in (".json", ""):
+        return json_.read_curve_json(path)
+    return _io_function("read_curve")(path)
+
+
+def _read_points(path: str) -> Any:
+    """Points from JSON or CSV (stdin: JSON when it starts with '{', CSV otherwise)."""
+    from .io import csv_, json_
+
+    if path == "-":
+        text = sys.stdin.read()
+        if text.lstrip().startswith("{"):
+            return json_.points_from_dict(json_._parse(text, "<stdin>"), path="<stdin>")
+        return csv_.parse_points_csv(text, path="<stdin>")
+    suffix = Path(path).suffix.lower()
+    if suffix == ".json":
+        return json_.read_points_json(path)
+    if suffix == ".csv":
+        return csv_.read_points_csv(path)
+    if suffix == "":
+        text = _read_text(path)
+        if text.lstrip().startswith("{"):
+            return json_.points_from_dict(json_._parse(text, path), path=path)
+        return csv_.parse_points_csv(text, path=path)
+    return _io_function("read_points")(path)
+
+
+def _read_target(path: str) -> Any:
+    from .io import json_
+
+    if path == "-":
+        return json_.target_from_dict(json_._parse(sys.stdin.read(), "<stdin>"), path="<stdin>")
+    return json_.read_target_json(path)
+
+
+def _io_function(name: str) -> Callable:
+    from . import io as fio
+
+    fn = getattr(fio, name, None)
+    if fn is None:
+        raise MissingDependencyError(f"{name} must be provided by fairspline.io (CAD formats); got a build without it")
+    return fn
+
+
+def _check_output(path: str, force: bool) -> None:
+    """Refuse an existing output before any work is done (the write itself re-checks)."""
+    if path != "-":
+        from .io._files import check_overwrite
+
+        check_overwrite(path, force)
+
+
+def _write_text(path: str, text: str, force: bool) -> None:
+    if path == "-":
+        sys.stdout.write(text)
+        sys.stdout.flush()
+        return
+    from .io._files import atomic_write
+
+    atomic_write(path, text, force=force)
+
+
+def _write_curve(curve: Any, path: str, force: bool, meta: dict) -> None:
+    from .io import json_
+
+    _write_text(path, json_.dumps(json_.curve_to_dict(curve, meta)), force)
+
+
+def _info(args: argparse.Namespace, text: str) -> None:
+    if not getattr(args, "quiet", False):
+        print(text, file=sys.stderr)
+
+
+def _jsonable(value: Any) -> Any:
+    """Plain-JSON copy of a report value (numpy scalars and arrays, NaN -> None)."""
+    import math
+
+    import numpy as np
+
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return _jsonable(value.tolist())
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+# ---------------------------------------------------------------------- option parsing
+def _parse_gradient(text: str) -> tuple[int, list[float]]:
+    try:
+        i, rest = text.split(":", 1)
+        vec = [float(v) for v in rest.split(",")]
+        index = int(i)
+    except ValueError:
+        raise InvalidInputError(f"--gradient must look like I:DX,DY (e.g. 0:1,0.5); got {text!r}") from None
+    if len(vec) not in (2, 3) or not all(abs(v) < float("inf") for v in vec):
+        raise InvalidInputError(f"--gradient must give 2 or 3 finite components; got {text!r}")
+    return index, vec
+
+
+def _add_common(p: argparse.ArgumentParser, *, output: bool = True, out_help: str = "output file, or - for stdout") -> None:
+    if output:
+        p.add_argument("-o", "--output", default="-", metavar="FILE", help=out_help + " (default: -)")
+        p.add_argument("--force", action="store_true", help="replace an existing output file")
+    p.add_argument("-q", "--quiet", action="store_true", help="no summary line on stderr")
+
+
+def _add_target_options(p: argparse.ArgumentParser, *, required: bool) -> None:
+    g = p.add_argument_group("target (choose one)")
+    x = g.add_mutually_exclusive_group(required=required)
+    x.add_argument("--polynomial", type=int, metavar="DEG", help="least-squares fit of degree 1, 2 or 3 to the curve's distribution")
+    x.add_argument("--coefficients", type=float, nargs="+", metavar="C", help="polynomial in s̄ with these ascending coefficients")
+    x.add_argument("--smooth", type=int, metavar="WINDOW", help="Eq. (16) moving average over 3, 5, 7 or 9 stations")
+    x.add_argument("--arc", type=float, metavar="R", help="constant radius R (signed like the curve's radius)")
+    x.add_argument("--clothoid", type=float, nargs=2, metavar=("K0", "K1"), help="curvature linear in arc length, K0 to K1")
+    x.add_argument("--log-aesthetic", type=float, nargs=3, metavar=("ALPHA", "R0", "R1"), help="linear logarithmic curvature graph")
+    g.add_argument("--iterations", type=int, default=1, metavar="K", help="smoothing iterations for --smooth (default 1)")
+    g.add_argument("--space", choices=("radius", "curvature"), default=None, help="fit / smooth / coefficients in radius (default) or curvature")
+    g.add_argument("--samples", type=int, default=None, metavar="M", help="stations equally spaced in arc length for the fit or smoothing")
+    g.add_argument("--radius-limit", type=float, default=None, metavar="R", help="the radius limit value (default 10 x curve size)")
+
+
+def _build_target(args: argparse.Namespace, curve: Any) -> Any:
+    from . import targets as T
+
+    space = args.space or "radius"
+    extra = {}
+    if args.samples is not None:
+        extra["samples"] = args.samples
+    if args.radius_limit is not None:
+        extra["radius_limit"] = args.radius_limit
+    if args.polynomial is not None:
+        return T.polynomial_fit(curve, args.polynomial, space=space, **extra)
+    if args.coefficients is not None:
+        return T.polynomial(args.coefficients, space=space)
+    if args.smooth is not None:
+        return T.smoothed(curve, args.smooth, args.iterations, space=space, **extra)
+    if args.arc is not None:
+        return T.arc(args.arc)
+    if args.clothoid is not None:
+        return T.clothoid(*args.clothoid)
+    if args.log_aesthetic is not None:
+        return T.log_aesthetic(*args.log_aesthetic)
+    return None
+
+
+def _any_target_option(args: argparse.Namespace) -> bool:
+    return any(getattr(args, k) is not None for k in ("polynomial", "coefficients", "smooth", "arc", "clothoid", "log_aesthetic"))
+
+
+# ---------------------------------------------------------------------- commands
+def _fit_meta(res: Any, command: str) -> dict:
+    keys = ("system", "exact", "passes_through", "max_position_error", "mean_position_error",
+            "max_direction_error_deg", "mean_direction_error_deg", "perimeter", "condition", "rank")
+    meta = {"created_by": f"fairspline {__version__} {command}"}
+    for k in keys:
+        v = getattr(res, k, None)
+        if v is not None and not callable(v):
+            meta[k] = _jsonable(v)
+    return meta
+
+
+def _fit_summary(res: Any, command: str) -> str:
+    c = res.curve
+    parts = [f"{command}: {c.n_control_points} control points, {c.n_segments} segments"]
+    if getattr(res, "system", None):
+        parts.append(f"{res.system} system, {'exact' if res.exact else 'approximation'}")
+    for name, label, unit in (("max_position_error", "max position error", ""), ("max_direction_error_deg", "max direction error", "°")):
+        v = getattr(res, name, None)
+        if v is not None and v == v:  # NaN: no gradients were given
+            parts.append(f"{label} {float(v):.3g}{unit}")
+    v = getattr(res, "perimeter", None)
+    if v is not None:
+        parts.append(f"perimeter {float(v):.6g}")
+    return ", ".join(parts)
+
+
+def cmd_interpolate(args: argparse.Namespace) -> int:
+    _check_output(args.output, args.force)
+    from . import generation
+
+    given = [_parse_gradient(text) for text in args.gradient or []]
+    ps = _read_points(args.points)
+    gradients = ps.gradient_dict
+    gradients.update(dict(given))
+    kwargs: dict[str, Any] = {"parametrization": args.parametrization, "closed": args.closed or ps.closed}
+    if gradients:
+        kwargs["gradients"] = gradients
+    if args.magnitude is not None:
+        kwargs["magnitude"] = args.magnitude
+    res = generation.interpolate(ps.points, **kwargs)
+    _write_curve(res.curve, args.output, args.force, _fit_meta(res, "interpolate"))
+    _info(args, _fit_summary(res, "interpolate"))
+    return EXIT_OK
+
+
+def cmd_fit(args: argparse.Namespace) -> int:
+    _check_output(args.output, args.force)
+    from . import generation
+
+    ps = _read_points(args.points)
+    if not ps.has_all_gradients:
+        missing = [i for i, g in enumerate(ps.gradients or [None] * len(ps.points)) if g is None]
+        raise InvalidInputError(
+            f"points must all have a gradient (columns dx,dy) for fit; got none at indices {missing[:8]}"
+            + ("..." if len(missing) > 8 else "")
+        )
+    res = generation.fit(ps.points, [ps.gradient_dict[i] for i in range(len(ps.points))])
+    _write_curve(res.curve, args.output, args.force, _fit_meta(res, "fit"))
+    _info(args, _fit_summary(res, "fit"))
+    return EXIT_OK
+
+
+def _table(d: dict, indent: str = "") -> list[str]:
+    rows = []
+    width = max((len(str(k)) for k in d), default=0)
+    for k, v in d.items():
+        if isinstance(v, dict):
+            rows.append(f"{indent}{k}:")
+            rows += _table(v, indent + "  ")
+        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+            rows.append(f"{indent}{k}: {len(v)}")
+            for x in v:
+                rows.append(indent + "  - " + ", ".join(f"{a}={_num(b)}" for a, b in x.items()))
+        elif isinstance(v, list):
+            shown = ", ".join(_num(x) for x in v[:8]) + (f", ... ({len(v)} in all)" if len(v) > 8 else "")
+            rows.append(f"{indent}{str(k).ljust(width)}  [{shown}]")
+        else:
+            rows.append(f"{indent}{str(k).ljust(width)}  {_num(v)}")
+    return rows
+
+
+def _num(v: Any) -> str:
+    if isinstance(v, bool) or v is None:
+        return str(v).lower() if isinstance(v, bool) else "—"
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    if isinstance(v, list):
+        return "[" + ", ".join(_num(x) for x in v) + "]"
+    return str(v)
+
+
+def cmd_analyze(args: argparse.Namespace) -> int:
+    curve = _read_curve(args.curve)
+    from . import analysis
+
+    d = _jsonable(analysis.analyze(curve).to_dict())
+    if args.json:
+        text = json.dumps(d, indent=1, allow_nan=False) + "\n"
+    else:
+        head = f"curve: degree {curve.degree}, {curve.n_control_points} control points, {curve.n_segments} segments"
+        text = "\n".join([head, *_table(d)]) + "\n"
+    _write_text(args.output, text, args.force)
+    return EXIT_OK
+
+
+def cmd_target(args: argparse.Namespace) -> int:
+    _check_output(args.output, args.force)
+    from .io import json_
+
+    curve = _read_curve(args.curve)
+    target = _build_target(args, curve)
+    _write_text(args.output, json_.dumps(json_.target_to_dict(target)), args.force)
+    _info(args, f"target: {target!r}")
+    return EXIT_OK
+
+
+class _Progress:
+    """A one-line progress bar on stderr, shown once a run has lasted PROGRESS_DELAY seconds."""
+
+    def __init__(self, total: int, mode: str, stream: Any = None) -> None:
+        self.stream = stream or sys.stderr
+        isatty = getattr(self.stream, "isatty", lambda: False)()
+        self.enabled = mode == "always" or (mode == "auto" and isatty)
+        self.delay = 0.0 if mode == "always" else PROGRESS_DELAY
+        self.total = max(int(total), 1)
+        self.start = time.monotonic()
+        self.shown = False
+
+    def __call__(self, info: Any) -> None:
+        if not self.enabled or time.monotonic() - self.start < self.delay:
+            return
+        get = (lambda k: info.get(k)) if isinstance(info, dict) else (lambda k: getattr(info, k, None))
+        it = int(get("iteration") or 0)
+        frac = min(it / self.total, 1.0)
+        bar = "#" * int(round(24 * frac)) + "." * (24 - int(round(24 * frac)))
+        rms, mx = get("rms_relative_error"), get("max_relative_error")
+        err = ""
+        if rms is not None:
+            err += f"  rms {float(rms):.3e}"
+        if mx is not None:
+            err += f"  max {float(mx):.3e}"
+        self.stream.write(f"\rfair [{bar}] iteration {it}/{self.total}{err}  {time.monotonic() - self.start:.1f} s   ")
+        self.stream.flush()
+        self.shown = True
+
+    def close(self) -> None:
+        if self.shown:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def cmd_fair(args: argparse.Namespace) -> int:
+    _check_output(args.output, args.force)
+    from . import fairing
+    from .io import json_
+
+    curve = _read_curve(args.curve)
+    if args.target is not None and _any_target_option(args):
+        raise InvalidInputError("--target must not be combined with another target option; got both")
+    if args.target is None and not _any_target_option(args):
+        raise InvalidInputError("fair must have a target: --target FILE or one of --polynomial, --smooth, --arc, ...; got none")
+    target = _read_target(args.target) if args.target is not None else _build_target(args, curve)
+    kwargs: dict[str, Any] = {}
+    if args.ends is not None:
+        kwargs["ends"] = args.ends
+    if args.tolerance is not None:
+        kwargs["tolerance"] = args.tolerance
+    if args.max_iterations is not None:
+        kwargs["max_iterations"] = args.max_iterations
+    total = args.max_iterations if args.max_iterations is not None else getattr(fairing, "DEFAULT_MAX_ITERATIONS", 100)
+    progress = _Progress(total, args.progress)
+    try:
+        res = fairing.fair(curve, target, callback=progress, **kwargs)
+    finally:
+        progress.close()
+    meta = {
+        "created_by": f"fairspline {__version__} fair",
+        "status": res.status,
+        "iterations": int(res.iterations),
+        "rms_relative_error": _jsonable(float(res.rms_relative_error)),
+        "max_relative_error": _jsonable(float(res.max_relative_error)),
+        "target": json_.target_to_dict(target),
+    }
+    _write_curve(res.curve, args.output, args.force, meta)
+    _info(args, f"fair: {res.status} after {res.iterations} iterations, radius error rms {float(res.rms_relative_error):.3%}, "
+                f"max {float(res.max_relative_error):.3%}")
+    return EXIT_OK
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    out = args.output
+    if out != "-" and Path(out).suffix.lower() not in (".png", ".svg", ".pdf"):
+        raise InvalidInputError(f"-o must name a .png, .svg or .pdf file (or - for PNG on stdout); got {out!r}")
+    _check_output(out, args.force)
+    from . import plot
+
+    curve = _read_curve(args.curve)
+    target = _read_target(args.target) if args.target else None
+    original = _read_curve(args.original) if args.original else None
+    points = gradients = None
+    if args.points:
+        ps = _read_points(args.points)
+        points, gradients = ps.points, (ps.gradient_dict or None)
+    comb = None if args.comb == "none" else args.comb
+    fig = plot.figure_summary(curve, comb=comb, distribution=args.distribution, target=target, original=original,
+                              points=points, gradients=gradients, derivative=args.derivative,
+                              radius_limit=args.radius_limit, units=args.units, title=args.title)
+    if out == "-":
+        buf = _stdio.BytesIO()
+        fig.savefig(buf, format="png", dpi=args.dpi)
+        sys.stdout.buffer.write(buf.getvalue())
+        sys.stdout.flush()
+    else:
+        plot.save_figure(fig, out, force=args.force, dpi=args.dpi)
+        _info(args, f"plot: wrote {out}")
+    return EXIT_OK
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    if args.output == "-":
+        raise InvalidInputError("-o must name a file for export (CAD writers need a path); got '-'")
+    curve = _read_curve(args.curve)
+    kwargs: dict[str, Any] = {"format": args.to, "force": args.force}
+    if args.tolerance is not None:
+        kwargs["tolerance"] = args.tolerance
+    if args.comb:
+        kwargs["comb"] = True
+    _io_function("write_curve")(curve, args.output, **kwargs)
+    _info(args, f"export: wrote {args.output} ({args.to})")
+    return EXIT_OK
+
+
+def cmd_import(args: argparse.Namespace) -> int:
+    _check_output(args.output, args.force)
+    kwargs: dict[str, Any] = {}
+    if args.index is not None:
+        kwargs["index"] = args.index
+    if args.name is not None:
+        kwargs["name"] = args.name
+    if Path(args.file).suffix.lower() == ".json" and not kwargs:
+        curve = _read_curve(args.file)
+    else:
+        curve = _io_function("read_curve")(args.file, **kwargs)
+    _write_curve(curve, args.output, args.force, {"created_by": f"fairspline {__version__} import", "source": os.path.basename(args.file)})
+    _info(args, f"import: {curve.n_control_points} control points, degree {curve.degree}")
+    return EXIT_OK
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    from . import demo
+
+    demo.run(args.out, force=args.force, log=None if args.quiet else (lambda s: print(s, file=sys.stderr)))
+    return EXIT_OK
+
+
+def cmd_serve(args: argparse.Namespace) -> int:
+    try:
+        from . import web
+    except ImportError as exc:
+        raise MissingDependencyError(f"serve must have the web extra installed (pip install 'fairspline[web]'); got {exc}") from exc
+    serve = getattr(web, "serve", None)
+    if serve is None:
+        raise MissingDependencyError("serve must have fairspline.web.serve; got a build without the web application")
+    serve(host=args.host, port=args.port, open_browser=args.open)
+    return EXIT_OK
+
+
+# ---------------------------------------------------------------------- parser
+_EXAMPLES = {
+    "interpolate": """examples:
+  fairspline interpolate points.csv -o curve.json
+  fairspline interpolate points.csv --gradient 0:1,0 --gradient 1:1,0.2 --gradient=-2:0,1 --gradient=-1:0,1 -o c.json
+  cat points.json | fairspline interpolate - --parametrization centripetal > curve.json
+
+POINTS is a fairspline.points JSON file or a CSV with the header x,y (or x,y,dx,dy: rows with
+empty dx,dy have no gradient).  Gradients given in the file or with --gradient are dR/dt at
+those points (paper Eq. 15); exactly four make the system determined (Fig. 4).""",
+    "fit": """examples:
+  fairspline fit points_with_gradients.csv -o curve.json
+
+Every point needs a gradient (CSV header x,y,dx,dy).  m = 2, 3 points: underdetermined, exact
+(fairest solution); m = 4: determined, exact; m >= 5: overdetermined least squares, passes
+close (paper §3.2, Table 1).  The §5 report is printed on stderr and stored in the curve's meta.""",
+    "analyze": """examples:
+  fairspline analyze curve.json
+  fairspline analyze curve.json --json | python -m json.tool
+
+Reports perimeter, curvature extrema and inflections, min/max radius and the fairness
+integral of (dkappa/ds)^2 ds.""",
+    "target": """examples:
+  fairspline target curve.json --polynomial 2 -o target.json
+  fairspline target curve.json --polynomial 1 --space curvature -o target.json
+  fairspline target curve.json --smooth 5 --iterations 20 -o target.json
+  fairspline target curve.json --arc 25 -o target.json
+
+A target is a radius-of-curvature distribution over normalized arc length (paper §4).""",
+    "fair": """examples:
+  fairspline fair curve.json --target target.json -o faired.json
+  fairspline fair curve.json --polynomial 2 --max-iterations 100 -o faired.json
+
+Modifies the control points so the curve's radius of curvature follows the target (paper
+Eqs. 17-20, damped least squares).  A progress bar is shown on stderr for runs longer than a
+second when stderr is a terminal (--progress always|never to choose).""",
+    "plot": """examples:
+  fairspline plot curve.json -o curve.png
+  fairspline plot faired.json --comb both --distribution radius --original curve.json --target target.json -o f.svg
+  fairspline plot curve.json --points points.csv --derivative --comb none -o derivative.png
+
+Curvature comb outward, radius plot inward (capped at the limit value), stations equally
+spaced in arc length, knots marked (paper §2.2).""",
+    "export": """examples:
+  fairspline export curve.json --to step -o curve.step
+  fairspline export curve.json --to svg --comb -o curve.svg
+
+STEP, IGES, DXF and 3dm carry the exact clamped curve in its own degree.""",
+    "import": """examples:
+  fairspline import part.step -o curve.json
+  fairspline import drawing.dxf --name CONTOUR -o curve.json""",
+    "demo": """examples:
+  fairspline demo --out demo-output
+
+Runs the paper's pipeline figure by figure on the bundled examples and writes PNG figures,
+index.html (open it in a browser) and report.json (the §5 metrics and Table 1).""",
+    "serve": """examples:
+  fairspline serve --open
+  fairspline serve --host 0.0.0.0 --port 9000""",
+}
+
+
+def _build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="fairspline",
+        description="Fair quintic B-spline curves: generation from points and gradients, curvature display, "
+        "and modification toward a specified radius-of-curvature distribution (Kuragano & Kasono).",
+        epilog="Run 'fairspline COMMAND --help' for a command's options and an example.",
+        **_fmt(),
+    )
+    parser.add_argument("--version", action="version", version=f"fairspline {__version__}")
+    parser.add_argument("--debug", action="store_true", help="show the full traceback on errors")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    def add(name: str, help_: str, func: Callable) -> argparse.ArgumentParser:
+        p = sub.add_parser(name, help=help_, description=help_, epilog=_EXAMPLES[name], **_fmt())
+        p.set_defaults(func=func)
+        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show the full traceback on errors")
+        return p
+
+    p = add("interpolate", "curve through given points (paper §3.1: natural ends or four gradients)", cmd_interpolate)
+    p.add_argument("points", metavar="POINTS", help="points file (.json or .csv) or - for stdin")
+    p.add_argument("--parametrization", choices=("uniform", "chord", "centripetal"), default="uniform",
+                   help="knot spacing: uniform (the paper, default), chord length or centripetal")
+    p.add_argument("--closed", action="store_true", help="periodic curve through a closed point sequence")
+    p.add_argument("--gradient", action="append", metavar="I:DX,DY", help="gradient dR/dt at point I (repeat; negative I counts from the end, write --gradient=-1:DX,DY)")
+    p.add_argument("--magnitude", default=None, help="magnitude rule for gradient directions (e.g. 'paper')")
+    _add_common(p)
+
+    p = add("fit", "curve through or close to points with gradients (paper §3.2, Table 1)", cmd_fit)
+    p.add_argument("points", metavar="POINTS_WITH_GRADIENTS", help="points file with dx,dy for every point, or -")
+    _add_common(p)
+
+    p = add("analyze", "fairness report: perimeter, curvature extrema, inflections, radius range", cmd_analyze)
+    p.add_argument("curve", metavar="CURVE", help="curve file (.json, or a CAD file) or - for stdin")
+    p.add_argument("--json", action="store_true", help="machine-readable JSON instead of the table")
+    _add_common(p)
+
+    p = add("target", "make a target radius-of-curvature distribution (paper §4)", cmd_target)
+    p.add_argument("curve", metavar="CURVE", help="curve file or -")
+    _add_target_options(p, required=True)
+    _add_common(p)
+
+    p = add("fair", "modify a curve toward a target distribution (paper Eqs. 17-20)", cmd_fair)
+    p.add_argument("curve", metavar="CURVE", help="curve file or -")
+    p.add_argument("--target", metavar="TARGET.json", help="target file (from 'fairspline target') or -")
+    _add_target_options(p, required=False)
+    p.add_argument("--ends", default=None, help="end conditions kept fixed (passed to fairspline.fair, e.g. g0, g1, g2)")
+    p.add_argument("--tolerance", type=float, default=None, metavar="D", help="tolerance passed to fairspline.fair")
+    p.add_argument("--max-iterations", type=int, default=None, metavar="N", help="iteration limit")
+    p.add_argument("--progress", choices=("auto", "always", "never"), default="auto",
+                   help="progress bar on stderr: auto = only on a terminal and after 1 s (default)")
+    _add_common(p)
+
+    p = add("plot", "draw the curve with curvature comb / radius plot and its distributions", cmd_plot)
+    p.add_argument("curve", metavar="CURVE", help="curve file or -")
+    p.add_argument("--comb", choices=("curvature", "radius", "both", "none"), default="curvature", help="what to draw along the curve (default curvature)")
+    p.add_argument("--distribution", nargs="?", const="both", default=None, choices=("curvature", "radius", "both"),
+                   help="add the distribution graph against arc length (default when given: both)")
+    p.add_argument("--target", metavar="TARGET.json", help="overlay this target (dotted)")
+    p.add_argument("--original", metavar="CURVE", help="overlay this original curve")
+    p.add_argument("--points", metavar="POINTS", help="show given points (and their gradients)")
+    p.add_argument("--derivative", action="store_true", help="first-derivative vectors turned 90° (Figs. 7-8)")
+    p.add_argument("--radius-limit", type=float, default=None, metavar="R", help="cap for the radius plot")
+    p.add_argument("--units", default="units", help="length unit for the axis labels (default 'units')")
+    p.add_argument("--title", default=None)
+    p.add_argument("--dpi", type=int, default=110)
+    _add_common(p, out_help="figure file .png, .svg or .pdf, or - for PNG on stdout")
+
+    p = add("export", "write a curve as STEP, IGES, DXF, 3dm, SVG or JSON", cmd_export)
+    p.add_argument("curve", metavar="CURVE", help="curve file or -")
+    p.add_argument("--to", required=True, choices=("json", "step", "iges", "dxf", "3dm", "svg"), help="output format")
+    p.add_argument("--tolerance", type=float, default=None, help="SVG: certified Bézier tolerance in curve units")
+    p.add_argument("--comb", action="store_true", help="SVG: draw the curvature comb too")
+    p.add_argument("-o", "--output", required=True, metavar="FILE", help="output file")
+    p.add_argument("--force", action="store_true", help="replace an existing output file")
+    p.add_argument("-q", "--quiet", action="store_true", help="no summary line on stderr")
+
+    p = add("import", "read a curve from a CAD file into fairspline JSON", cmd_import)
+    p.add_argument("file", metavar="FILE", help=".step/.stp, .iges/.igs, .dxf, .3dm or .json")
+    p.add_argument("--index", type=int, default=None, help="which curve (0-based) when the file holds several")
+    p.add_argument("--name", default=None, help="choose the curve by name or layer")
+    _add_common(p)
+
+    p = add("demo", "run the paper's pipeline on the bundled examples", cmd_demo)
+    p.add_argument("--out", default="demo-output", metavar="DIR", help="output directory (default demo-output)")
+    p.add_argument("--force", action="store_true", help="replace files from an earlier run")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
+
+    p = add("serve", "interactive curve editor in the browser", cmd_serve)
+    p.add_argument("--host", default="127.0.0.1")
+    p.add_argument("--port", type=int, default=8765)
+    p.add_argument("--open", action="store_true", help="open a browser window")
+    return parser
+
+
+def _one_line(exc: BaseException) -> str:
+    if isinstance(exc, OSError) and exc.filename is not None:
+        return f"{exc.filename}: {exc.strerror or exc}"
+    text = " ".join(str(exc).split())
+    return text or type(exc).__name__
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="fairspline", description="Fair quintic B-spline curves.")
-    parser.add_argument("--version", action="version", version=f"fairspline {__version__}")
-    sub = parser.add_subparsers(dest="command")
-    demo = sub.add_parser("demo", help="run the bundled examples")
-    demo.add_argument("--out", default="demo-output")
-    args = parser.parse_args(argv)
-    if args.command == "demo":
-        import numpy as np
+    """Run the ``fairspline`` command line; returns the exit status (0, 1 or 2)."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    debug = "--debug" in argv
+    parser = _build_parser()
+    try:
+        try:
+            args = parser.parse_args(argv)
+        except SystemExit as exc:  # --help / --version
+            return int(exc.code or 0)
+        if args.command is None:
+            parser.print_help(sys.stderr)
+            return EXIT_USAGE
+        return int(args.func(args))
+    except _UsageError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except (FairsplineError, OSError) as exc:
+        if debug:
+            traceback.print_exc()
+        else:
+            cmd = f"fairspline {argv[0]}" if argv and not argv[0].startswith("-") else "fairspline"
+            print(f"{cmd}: error: {_one_line(exc)}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("fairspline: interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # a bug: one line, traceback with --debug
+        if debug:
+            traceback.print_exc()
+        else:
+            print(f"fairspline: internal error: {type(exc).__name__}: {_one_line(exc)} (run with --debug for the traceback)", file=sys.stderr)
+        return EXIT_ERROR
 
-        from . import BSpline, ArcLength, profile
 
-        c = BSpline.uniform(np.array([[0, 0], [1, 2], [3, 3], [5, 3], [7, 2], [8, 0], [9, -1]], float))
-        p = profile(c, 101)
-        print(f"length {ArcLength(c).total:.6f}, curvature {p.kappa.min():.4f} .. {p.kappa.max():.4f}")
-        return 0
-    parser.print_help(sys.stderr)
-    return 2
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
