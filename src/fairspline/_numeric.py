@@ -40,13 +40,16 @@ def find_spans(knots: np.ndarray, degree: int, n_coef: int, t: np.ndarray) -> np
     polynomial piece there (extrapolation).
     """
     s = np.searchsorted(knots, t, side="right") - 1
-    s = np.clip(s, degree, n_coef - 1)
     # At the right end (or beyond) searchsorted lands on a trailing repeated knot: walk back to
-    # the last span of positive length.
+    # the last span of positive length.  Before the left end, walk forward to the first one
+    # (knots[degree] may be repeated inside the domain, and an empty span has no basis).
     last = n_coef - 1
     while knots[last] == knots[last + 1] and last > degree:
         last -= 1
-    return np.minimum(s, last)
+    first = degree
+    while knots[first] == knots[first + 1] and first < last:
+        first += 1
+    return np.clip(s, first, last)
 
 
 def basis_functions(knots: np.ndarray, degree: int, span: np.ndarray, t: np.ndarray) -> np.ndarray:

@@ -305,7 +305,17 @@ class BSpline:
     def reversed(self) -> "BSpline":
         """The same point set traversed backwards on the same domain: R'(t) = R(a + b - t)."""
         a, b = self.domain
-        return BSpline._unchecked((a + b) - self.knots[::-1], self.control_points[::-1], self.degree)
+        old = self.knots[::-1]
+        knots = (a + b) - old
+        # Keep the domain exactly [a, b] (a + b - a need not round to b) and the knots ordered.
+        knots[old == b] = a
+        knots[old == a] = b
+        inside = (old > a) & (old < b)
+        knots[inside] = np.clip(knots[inside], a, b)
+        knots[old < a] = np.maximum(knots[old < a], b)
+        knots[old > b] = np.minimum(knots[old > b], a)
+        knots = np.maximum.accumulate(knots)
+        return BSpline._unchecked(knots, self.control_points[::-1], self.degree)
 
     def insert_knot(self, x: float, times: int = 1) -> "BSpline":
         """Boehm knot insertion: the same curve with the knot ``x`` inserted ``times`` times.
