@@ -449,7 +449,7 @@ def _make_target(req: TargetRequest, curve: BSpline) -> Any:
     if req.kind == "smoothed":
         if req.window not in (3, 5, 7, 9):
             raise InvalidInputError(f"window must be 3, 5, 7 or 9 (Eq. 16); got {req.window}")
-        return targets.smoothed(curve, req.window, req.iterations)
+        return targets.smoothed(curve, req.window, req.iterations, space=req.space)
     if req.kind == "document":
         if req.document is None:
             raise InvalidInputError("document must be given for kind 'document'; got none")
@@ -488,6 +488,9 @@ def target_error(curve: BSpline, target: Any, samples: int = 201) -> dict:
 
 def _info(info: Any) -> dict:
     keys = ("iteration", "cost", "rms_relative_error", "max_relative_error", "step", "damping")
+    to_dict = getattr(info, "to_dict", None)
+    if callable(to_dict):
+        info = to_dict()
     if isinstance(info, dict):
         return {k: info[k] for k in info if isinstance(info[k], (int, float, np.number, bool, str))}
     return {k: getattr(info, k) for k in keys if hasattr(info, k)}
@@ -504,6 +507,8 @@ def _fair_result(result: Any, original: BSpline, target: Any, samples: int) -> d
         "rms_relative_error": getattr(result, "rms_relative_error", None),
         "max_relative_error": getattr(result, "max_relative_error", None),
         "history": history,
+        "message": getattr(result, "message", None),
+        "max_deviation": getattr(result, "max_deviation", None),
         "error": target_error(curve, target, samples),
         "original_error": target_error(original, target, samples),
     }
@@ -544,6 +549,8 @@ def create_app() -> FastAPI:
         errors = []
         for e in exc.errors()[:10]:
             loc = ".".join(str(p) for p in e.get("loc", ()) if p != "body") or "body"
+            if e.get("type") == "json_invalid":
+                loc = "body"
             errors.append({"loc": loc, "msg": str(e.get("msg", "invalid")), "type": str(e.get("type", ""))})
         msg = "; ".join(f"{e['loc']}: {e['msg']}" for e in errors[:3])
         return SafeJSONResponse({"detail": f"request must be valid; got {msg}", "errors": errors}, status_code=422)

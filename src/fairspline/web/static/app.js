@@ -381,10 +381,19 @@ function drawGraph() {
     v: q === "radius" ? targetInfo.radius : targetInfo.curvature,
   } : null;
   // y range: finite (uncapped) values of every series
+  // y range: the curves' values between their 3rd and 97th percentiles (radii near the cap,
+  // e.g. at natural ends where kappa -> 0, would flatten everything else), and the target.
   let lo = Infinity, hi = -Infinity;
-  const consider = (v) => { if (v !== null && Number.isFinite(v) && (q !== "radius" || Math.abs(v) < limit * 0.999)) { lo = Math.min(lo, v); hi = Math.max(hi, v); } };
-  for (const se of series) se.v.forEach(consider);
-  if (tgt) tgt.v.forEach(consider);
+  const ok = (v) => v !== null && Number.isFinite(v) && (q !== "radius" || Math.abs(v) < limit * 0.999);
+  for (const se of series) {
+    const vals = Array.from(se.v).filter(ok).sort((a, b) => a - b);
+    if (!vals.length) continue;
+    const a = vals[Math.floor(0.03 * (vals.length - 1))], b = vals[Math.ceil(0.97 * (vals.length - 1))];
+    const w = b - a;
+    lo = Math.min(lo, a - 0.25 * w); hi = Math.max(hi, b + 0.25 * w);
+    if (q === "curvature") { lo = Math.min(lo, vals[0]); hi = Math.max(hi, vals[vals.length - 1]); }
+  }
+  if (tgt) for (const v of tgt.v) if (ok(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
   if (!(hi > lo)) { lo = (lo === Infinity ? 0 : lo) - 1; hi = lo + 2; }
   const pad = 0.08 * (hi - lo); lo -= pad; hi += pad;
   if (q === "curvature" || lo > 0) lo = Math.min(lo, 0);
@@ -398,10 +407,11 @@ function drawGraph() {
     el("line", { x1: ml, x2: W - mr, y1: y, y2: y, class: "grid" }, gsvg);
     el("text", { x: ml - 4, y: y + 4, "text-anchor": "end", class: "g-text" }, gsvg).textContent = fmt(v, 3);
     const sb = i / 4, x = X(sb);
-    el("text", { x, y: H - 8, "text-anchor": "middle", class: "g-text" }, gsvg).textContent = fmt(sb * L, 2);
+    el("text", { x, y: H - 8, "text-anchor": i === 4 ? "end" : i === 0 ? "start" : "middle", class: "g-text" }, gsvg).textContent = fmt(sb * L, 2);
   }
   if (lo < 0 && hi > 0) el("line", { x1: ml, x2: W - mr, y1: Y(0), y2: Y(0), class: "axis" }, gsvg);
-  el("text", { x: W - mr, y: H - 8, "text-anchor": "end", class: "g-text" }, gsvg).textContent = "s";
+  el("text", { x: ml + 4, y: mt + 12, class: "g-text" }, gsvg).textContent = q === "radius" ? "ρ" : "κ";
+  el("text", { x: (ml + W - mr) / 2, y: H - 8, "text-anchor": "middle", class: "g-text" }, gsvg).textContent = "";
   const line = (sbArr, v, cls, n) => {
     let d = "";
     for (let i = 0; i < n; i++) {
@@ -537,8 +547,8 @@ function renderCoefficients() {
 
 const FAMILY_PARAMS = {
   arc: [["radius", "radius", null]],
-  clothoid: [["kappa0", "κ at start", null], ["kappa1", "κ at end", null]],
-  log_aesthetic: [["alpha", "α", 1]],
+  clothoid: [["curvature_start", "κ at start", null], ["curvature_end", "κ at end", null]],
+  log_aesthetic: [["alpha", "α", 1], ["radius_start", "ρ at start", null], ["radius_end", "ρ at end", null]],
 };
 
 function renderFamily(kind) {
@@ -575,8 +585,10 @@ function guessParam(name) {
   let mean = 0;
   for (let i = 0; i < s.m; i++) mean += s.kappa[i] / s.m;
   if (name === "radius") return mean !== 0 ? 1 / mean : 1;
-  if (name === "kappa0") return k0;
-  if (name === "kappa1") return k1;
+  if (name === "curvature_start") return k0;
+  if (name === "curvature_end") return k1;
+  if (name === "radius_start") return k0 !== 0 ? 1 / k0 : 1;
+  if (name === "radius_end") return k1 !== 0 ? 1 / k1 : 1;
   return 1;
 }
 

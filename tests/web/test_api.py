@@ -1,0 +1,321 @@
+"""The editor's JSON API, in process (FastAPI TestClient): happy paths and bad input -> 4xx."""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+
+import numpy as np
+import pytest
+from scipy.interpolate import make_interp_spline
+
+from fairspline import BSpline, curvature
+from fairspline.web.api import MAX_BODY_BYTES, MAX_POINTS
+
+SPIRAL_A = np.linspace(0.0, 1.2, 10)
+SPIRAL = np.c_[10 * np.exp(0.3 * SPIRAL_A) * np.cos(SPIRAL_A), 10 * np.exp(0.3 * SPIRAL_A) * np.sin(SPIRAL_A)]
+
+
+def _points():
+    return SPIRAL.tolist()
+
+
+def _curve(client, points=None):
+    r = client.post("/api/interpolate", json={"points": points or _points()})
+    assert r.status_code == 200, r.text
+    return r.json()["curve"]
+
+
+def _as_bspline(doc):
+    return BSpline(np.array(doc["knots"]), np.array(doc["control_points"]), doc["degree"])
+
+
+def _assert_4xx(r, status=None, fragment=None):
+    assert 400 <= r.status_code < 500, (r.status_code, r.text)
+    if status is not None:
+        assert r.status_code == status, r.text
+    body = r.json()
+    assert isinstance(body["detail"], str) and body["detail"]
+    if fragment is not None:
+        assert fragment in body["detail"], body["detail"]
+    return body
+
+
+# ---------------------------------------------------------------------- page and docs
+def test_page_static_files_and_openapi_are_served(client):
+    r = client.get("/")
+    assert r.status_code == 200 and "<svg id=\"curve-svg\"" in r.text
+    for name in ("app.js", "curvemath.js", "style.css", "example.json"):
+        assert client.get(f"/static/{name}").status_code == 200
+    spec = client.get("/openapi.json").json()
+    for path in ("/api/interpolate", "/api/fit", "/api/analyze", "/api/target", "/api/fair", "/api/export", "/api/import"):
+        assert path in spec["paths"]
+    assert "InterpolateRequest" in spec["components"]["schemas"]
+    assert client.get("/docs").status_code == 200
+
+
+def test_example_is_a_design_the_api_accepts(client):
+    ex = client.get("/api/example").json()
+    assert ex["format"] == "fairspline.design" and len(ex["points"]) >= 5
+    assert client.post("/api/interpolate", json={"points": ex["points"]}).status_code == 200
+
+
+# ---------------------------------------------------------------------- interpolate / fit
+def test_natural_interpolation_matches_scipy_and_reports_a_determined_system(client):
+    r = client.post("/api/interpolate", json={"points": _points(), "method": "natural"})
+    assert r.status_code == 200
+    out = r.json()
+    rep = out["report"]
+    assert rep["system"] == "determined" and rep["exact"] and rep["passes_through"]
+    assert rep["n_equations"] == rep["n_unknowns"] == 14
+    assert rep["max_position_error"] < 1e-9
+    curve = _as_bspline(out["curve"])
+    ref = make_interp_spline(np.arange(10), SPIRAL, k=5, bc_type=([(2, 0), (4, 0)], [(2, 0), (4, 0)]))
+    t = np.linspace(0, 9, 37)
+    assert np.allclose(curve.evaluate(t), ref(t), atol=1e-9)
+
+
+def test_four_gradients_are_used_exactly_and_change_the_curve(client):
+    natural = _as_bspline(_curve(client))
+    grads = [{"index": i, "vector": [float(-3 * np.sin(a) * 4), float(3 * np.cos(a) * 4)]}
+             for i, a in zip((0, 1, 8, 9), SPIRAL_A[[0, 1, 8, 9]])]
+    r = client.post("/api/interpolate", json={"points": _points(), "method": "gradients", "gradients": grads})
+    assert r.status_code == 200, r.text
+    out = r.json()
+    assert out["report"]["system"] == "determined"
+    curve = _as_bspline(out["curve"])
+    for g in grads:
+        assert np.allclose(curve.evaluate(float(g["index"]), 1), g["vector"], atol=1e-8)
+    assert np.allclose(curve.evaluate(np.arange(10.0)), SPIRAL, atol=1e-8)
+    assert not np.allclose(curvature(curve, 0.5), curvature(natural, 0.5), rtol=1e-3)
+
+
+@pytest.mark.parametrize("m, system", [(2, "underdetermined"), (3, "underdetermined"), (4, "determined"), (6, "overdetermined")])
+def test_fit_classifies_the_system_as_in_table_1(client, m, system):
+    pts = SPIRAL[:m]
+    d = np.gradient(SPIRAL, axis=0)[:m]
+    r = client.post("/api/fit", json={"points": pts.tolist(), "gradients": d.tolist()})
+    assert r.status_code == 200, r.text
+    rep = r.json()["report"]
+    assert rep["system"] == system
+    assert rep["n_unknowns"] == m + 4 and rep["n_equations"] == 2 * m
+    assert rep["exact"] is (system != "overdetermined")
+
+
+# ---------------------------------------------------------------------- bad input
+def test_malformed_json_is_a_422_with_a_message(client):
+    r = client.post("/api/interpolate", content=b'{"points": [[0, 1], [1, 2]', headers={"content-type": "application/json"})
+    _assert_4xx(r, 422, "JSON")
+
+
+@pytest.mark.parametrize("literal", ["NaN", "Infinity", "-Infinity"])
+def test_non_finite_numbers_are_a_422_that_does_not_echo_them(client, literal):
+    body = '{"points": [[0, 0], [1, %s], [2, 0]]}' % literal
+    r = client.post("/api/interpolate", content=body.encode(), headers={"content-type": "application/json"})
+    b = _assert_4xx(r, 422, "points.1.1")
+    assert literal not in r.text and "input" not in json.dumps(b["errors"])
+
+
+def test_nan_inside_a_curve_or_target_document_is_refused(client):
+    curve = _curve(client)
+    text = json.dumps({"curve": curve, "samples": 11}).replace(str(curve["control_points"][3][0]), "NaN", 1)
+    r = client.post("/api/analyze", content=text.encode(), headers={"content-type": "application/json"})
+    _assert_4xx(r, 422)
+    target = {"format": "fairspline.target", "version": 1, "kind": "polynomial", "space": "radius", "coefficients": [1.0, 2.0]}
+    text = json.dumps({"curve": curve, "target": target, "stream": False}).replace("2.0]", "NaN]")
+    r = client.post("/api/fair", content=text.encode(), headers={"content-type": "application/json"})
+    _assert_4xx(r, 400, "finite")
+
+
+def test_too_many_points_and_samples_are_refused(client):
+    pts = [[float(i), float(np.sin(i))] for i in range(MAX_POINTS + 1)]
+    _assert_4xx(client.post("/api/interpolate", json={"points": pts}), 422, "points")
+    _assert_4xx(client.post("/api/analyze", json={"curve": _curve(client), "samples": 10**7}), 422, "samples")
+
+
+def test_a_body_over_the_limit_is_a_413(client):
+    blob = b'{"points": [' + b"[0.0, 0.0]," * (MAX_BODY_BYTES // 10) + b"[1, 1]]}"
+    _assert_4xx(client.post("/api/interpolate", content=blob, headers={"content-type": "application/json"}), 413)
+
+
+@pytest.mark.parametrize(
+    "body, fragment",
+    [
+        ({"points": [[0, 0], [1, 1], [2, 0]], "method": "bezier"}, "method"),
+        ({"points": [[0, 0], [1, 1], [2, 0]], "parametrization": "random"}, "parametrization"),
+        ({"points": [[0, 0], [1, 1], [2, 0]], "colour": "red"}, "colour"),
+        ({"points": [[0, 0, 0, 0], [1, 1], [2, 0]]}, "points.0"),
+        ({"points": [[0, 0]]}, "points"),
+        ({"points": "many"}, "points"),
+    ],
+)
+def test_unknown_method_and_malformed_fields_are_422(client, body, fragment):
+    _assert_4xx(client.post("/api/interpolate", json=body), 422, fragment)
+
+
+def test_library_rule_violations_are_400_with_the_library_message(client):
+    pts = _points()
+    r = client.post("/api/interpolate", json={"points": pts, "method": "gradients",
+                                               "gradients": [{"index": 42, "vector": [1, 0]}]})
+    _assert_4xx(r, 400, "index")
+    r = client.post("/api/interpolate", json={"points": pts, "method": "gradients"})
+    _assert_4xx(r, 400, "gradients")
+    r = client.post("/api/fit", json={"points": pts, "gradients": [[1, 0]]})
+    _assert_4xx(r, 400, "gradients")
+    bad = _curve(client)
+    bad["knots"] = bad["knots"][::-1]
+    _assert_4xx(client.post("/api/analyze", json={"curve": bad}), 400, "knots")
+
+
+# ---------------------------------------------------------------------- analyze / target / fair
+def test_analyze_returns_the_profile_at_equal_arc_length(client):
+    curve = _curve(client)
+    r = client.post("/api/analyze", json={"curve": curve, "samples": 51})
+    assert r.status_code == 200
+    p = r.json()["profile"]
+    s = np.array(p["s"])
+    assert len(s) == 51 and np.allclose(np.diff(s), s[-1] / 50)
+    pts = np.array(p["points"])
+    chord = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    assert np.all(chord <= s[-1] / 50 * (1 + 1e-9)) and chord.min() > 0.99 * s[-1] / 50
+    # a counter-clockwise spiral: positive curvature away from the natural (kappa = 0) ends
+    assert np.all(np.array(p["kappa"])[5:-5] > 0)
+
+
+def test_polynomial_fit_target_and_its_editable_coefficients(client):
+    curve = _curve(client)
+    r = client.post("/api/target", json={"curve": curve, "kind": "polynomial_fit", "degree": 1, "space": "radius"})
+    assert r.status_code == 200, r.text
+    out = r.json()
+    assert out["target"]["kind"] == "polynomial" and len(out["coefficients"]) == 2
+    # the spiral's radius grows along the arc: a rising line
+    assert out["coefficients"][1] > 0
+    assert len(out["s_bar"]) == 201 and out["rms_relative_error"] > 0
+    edited = [out["coefficients"][0], 2 * out["coefficients"][1]]
+    r2 = client.post("/api/target", json={"curve": curve, "kind": "polynomial", "coefficients": edited})
+    assert r2.status_code == 200
+    assert np.allclose(r2.json()["radius"][-1], edited[0] + edited[1])
+
+
+def test_smoothed_and_family_targets(client):
+    curve = _curve(client)
+    r = client.post("/api/target", json={"curve": curve, "kind": "smoothed", "window": 5, "iterations": 20})
+    assert r.status_code == 200, r.text
+    r = client.post("/api/target", json={"curve": curve, "kind": "arc", "params": {"radius": 12.5}})
+    assert r.status_code == 200 and np.allclose(r.json()["radius"], 12.5)
+    r = client.post("/api/target", json={"curve": curve, "kind": "clothoid", "params": {"curvature_start": 0.01, "curvature_end": 0.05}})
+    assert r.status_code == 200 and np.isclose(r.json()["curvature"][-1], 0.05)
+    _assert_4xx(client.post("/api/target", json={"curve": curve, "kind": "arc", "params": {"diameter": 3}}), 400, "params")
+    _assert_4xx(client.post("/api/target", json={"curve": curve, "kind": "smoothed", "window": 4}), 400, "window")
+    _assert_4xx(client.post("/api/target", json={"curve": curve, "kind": "fourier"}), 422, "kind")
+
+
+def _target_doc(client, curve):
+    return client.post("/api/target", json={"curve": curve, "kind": "polynomial_fit", "degree": 1}).json()["target"]
+
+
+def test_fair_without_streaming_lowers_the_error(client):
+    curve = _curve(client)
+    r = client.post("/api/fair", json={"curve": curve, "target": _target_doc(client, curve), "stream": False, "max_iterations": 30})
+    assert r.status_code == 200, r.text
+    out = r.json()
+    assert out["error"]["rms_relative_error"] < 0.5 * out["original_error"]["rms_relative_error"]
+    assert len(out["progress"]) >= 1 and out["progress"][-1]["iteration"] == out["iterations"]
+    assert _as_bspline(out["curve"]).n_control_points == len(curve["control_points"])
+
+
+def _events(lines):
+    kind = None
+    for line in lines:
+        if line.startswith("event: "):
+            kind = line[7:]
+        elif line.startswith("data: "):
+            yield kind, json.loads(line[6:])
+
+
+def test_fair_streams_progress_events_then_the_result(client):
+    curve = _curve(client)
+    body = {"curve": curve, "target": _target_doc(client, curve), "max_iterations": 20}
+    with client.stream("POST", "/api/fair", json=body) as r:
+        assert r.status_code == 200 and r.headers["content-type"].startswith("text/event-stream")
+        events = list(_events(r.iter_lines()))
+    kinds = [k for k, _ in events]
+    assert kinds[0] == "start" and kinds[-1] == "result" and kinds.count("progress") >= 2
+    iters = [d["iteration"] for k, d in events if k == "progress"]
+    assert iters == sorted(iters)
+    assert events[-1][1]["iterations"] <= 20
+
+
+def test_a_running_fair_can_be_cancelled(client):
+    curve = _curve(client)
+    body = {"curve": curve, "target": _target_doc(client, curve), "max_iterations": 1000, "tolerance": None}
+    with client.stream("POST", "/api/fair", json=body) as r:
+        lines = r.iter_lines()
+        events = _events(lines)
+        kind, start = next(events)
+        assert kind == "start"
+        kind, _ = next(events)
+        assert kind == "progress"
+        c = client.post(f"/api/fair/{start['job']}/cancel")
+        assert c.status_code == 200 and c.json()["cancelled"]
+        rest = list(events)
+    result = rest[-1]
+    assert result[0] == "result" and result[1]["cancelled"] is True
+    assert result[1]["status"] == "cancelled" and result[1]["iterations"] < 1000
+    _assert_4xx(client.post("/api/fair/nonexistent/cancel"), 404)
+
+
+def test_fair_refuses_a_bad_target_document(client):
+    curve = _curve(client)
+    r = client.post("/api/fair", json={"curve": curve, "target": {"kind": "spline"}, "stream": False})
+    _assert_4xx(r, 400)
+
+
+# ---------------------------------------------------------------------- export / import
+def test_export_dxf_is_a_download_that_ezdxf_reads(client):
+    ezdxf = pytest.importorskip("ezdxf")
+    curve = _curve(client)
+    r = client.post("/api/export", json={"curve": curve, "format": "dxf", "filename": "fender"})
+    assert r.status_code == 200, r.text
+    assert r.headers["content-disposition"] == 'attachment; filename="fender.dxf"'
+    doc = ezdxf.read(io.StringIO(r.content.decode("utf-8", errors="replace")))
+    splines = doc.modelspace().query("SPLINE")
+    assert len(splines) == 1 and splines[0].dxf.degree == 5
+    fit = np.array(splines[0].control_points)[:, :2]
+    assert np.allclose(fit[0], _as_bspline(curve).clamped().control_points[0], atol=1e-9)
+
+
+@pytest.mark.parametrize("fmt", ["json", "step", "iges", "3dm", "svg"])
+def test_export_every_format(client, fmt):
+    r = client.post("/api/export", json={"curve": _curve(client), "format": fmt})
+    assert r.status_code == 200, r.text
+    assert len(r.content) > 100
+    assert r.headers["content-disposition"].endswith(f'.{fmt}"')
+
+
+def test_export_unknown_format_is_422(client):
+    _assert_4xx(client.post("/api/export", json={"curve": _curve(client), "format": "pdf"}), 422, "format")
+
+
+def test_import_points_csv_and_curve_json(client):
+    csv = "x,y\n0,0\n1,2\n3,3\n5,2\n"
+    r = client.post("/api/import", json={"filename": "p.csv", "content_base64": base64.b64encode(csv.encode()).decode()})
+    assert r.status_code == 200, r.text
+    assert r.json()["kind"] == "points" and r.json()["points"][1] == [1.0, 2.0]
+    curve = _curve(client)
+    blob = base64.b64encode(json.dumps(curve).encode()).decode()
+    r = client.post("/api/import", json={"filename": "c.json", "content_base64": blob})
+    assert r.status_code == 200 and r.json()["kind"] == "curve"
+    assert np.allclose(r.json()["curve"]["control_points"], curve["control_points"])
+
+
+def test_import_bad_files_are_400(client):
+    def up(name, data):
+        return client.post("/api/import", json={"filename": name, "content_base64": base64.b64encode(data).decode()})
+
+    _assert_4xx(up("p.csv", b"x,y\n0,zero\n"), 400)
+    _assert_4xx(up("c.json", b'{"format": "fairspline.curve", "version": 99}'), 400, "version")
+    _assert_4xx(up("c.json", b"{not json"), 400, "JSON")
+    _assert_4xx(up("noext", b"1,2"), 400, "extension")
+    _assert_4xx(client.post("/api/import", json={"filename": "a.csv", "content_base64": "***"}), 400, "base64")
