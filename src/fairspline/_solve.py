@@ -1,0 +1,588 @@
+"""The linear-constraint engine behind curve generation (paper §3).
+
+Every generation method states *constraint rows* on the control points of a B-spline with a
+fixed knot vector -- a position R(t) = P, a derivative dⁿR/dtⁿ(t) = v of order 1–4, an end
+condition R''(t) = 0 -- and hands them to :func:`solve_constraints`, which
+
+1. assembles the rows (each touches degree + 1 consecutive control points, so the matrix is
+   banded once the rows are sorted by parameter),
+2. classifies the system by *numerical rank* (singular values below
+   ``rank_rtol * sigma_max``, ``DEFAULT_RANK_RTOL = 1e-12``, count as zero):
+
+   * ``rank == n_equations < n_unknowns`` -- *underdetermined*: of the infinitely many exact
+     solutions it returns the one of least fairness energy E(q) = ∫ |R''(t)|² dt over the
+     domain, by Lagrange multipliers (the KKT system [[G, Aᵀ], [A, 0]]).  E is invariant under
+     rotation and translation of the data, so the solution moves rigidly with it;
+   * ``rank == n_equations == n_unknowns`` -- *determined*: the exact solution;
+   * ``n_equations > rank == n_unknowns`` -- *overdetermined*: weighted least squares (rows
+     flagged ``hard`` are kept exactly, as equality constraints, the rest are fitted);
+   * anything else (rank below both counts) raises :class:`~fairspline.errors.SingularSystemError`
+     naming the dependent (and, where the data disagree, conflicting) constraints.
+
+Small systems (at most ``DENSE_MAX_UNKNOWNS`` unknowns) are solved densely through the SVD, which
+gives the exact rank and the 2-norm condition number σ_max/σ_min.  Large systems are solved
+banded or sparse in O(N) and their rank is judged from the factorization: LAPACK ``dgbtrf`` /
+``dgbcon`` (1-norm reciprocal condition estimate) for square banded systems, a banded Cholesky
+factor of the normal equations for least squares (condition estimated as the square root of the
+normal matrix's 1-norm condition), SuperLU for the KKT and periodic cases.
+
+The natural-end interpolation of Eqs. (11)–(14) on uniform knots has its own path,
+:func:`natural_uniform`: with Eq. (14) substituted the system is symmetric positive-definite
+pentadiagonal and is solved by banded Cholesky (``scipy.linalg.solveh_banded``) in O(m) time and
+memory.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Sequence
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from ._numeric import basis_functions, find_spans, gauss_legendre
+from .errors import SingularSystemError
+
+__all__ = [
+    "DEFAULT_RANK_RTOL",
+    "DENSE_MAX_UNKNOWNS",
+    "KIND_NAMES",
+    "Rows",
+    "Solution",
+    "basis_derivative_rows",
+    "fairness_gram",
+    "solve_constraints",
+    "natural_uniform",
+    "natural_uniform_matrix",
+]
+
+#: Singular values below ``DEFAULT_RANK_RTOL * sigma_max`` count as zero.  A condition number of
+#: 1e12 leaves about four significant digits in double precision; the ill-conditioned but
+#: legitimate gradient placements of SPEC §10 (about 4e9) stay well inside.
+DEFAULT_RANK_RTOL = 1e-12
+
+#: Systems with at most this many unknowns are solved densely through the SVD (exact rank,
+#: 2-norm condition, names of dependent rows); larger ones banded or sparse in O(N).
+DENSE_MAX_UNKNOWNS = 300
+
+#: Labels of the row kinds used by the generation methods (``Rows.kinds`` holds the codes).
+KIND_NAMES = ("position", "gradient", "second derivative", "third derivative", "fourth derivative", "derivative")
+
+
+# ---------------------------------------------------------------------------- constraint rows
+@dataclass(frozen=True, slots=True, eq=False)
+class Rows:
+    """A block of constraint rows  dⁿR/dtⁿ(params[r]) = values[r]  (n = orders[r]).
+
+    Attributes
+    ----------
+    params : ndarray, shape (k,)
+    orders : ndarray of int, shape (k,)
+        Derivative order 0 ... 4 (0 = position).
+    values : ndarray, shape (k, d)
+    weights : ndarray, shape (k,)
+        Least-squares weights (used only when the system is overdetermined).
+    hard : ndarray of bool, shape (k,)
+        Rows kept exactly even when the system is overdetermined.
+    kinds, refs : ndarray of int, shape (k,)
+        Label of each row: ``KIND_NAMES[kinds[r]]`` and the index of the given point it belongs to.
+    """
+
+    params: np.ndarray
+    orders: np.ndarray
+    values: np.ndarray
+    weights: np.ndarray
+    hard: np.ndarray
+    kinds: np.ndarray
+    refs: np.ndarray
+
+    @classmethod
+    def make(
+        cls,
+        params: Any,
+        orders: Any,
+        values: Any,
+        *,
+        kind: int,
+        refs: Any,
+        weights: Any = 1.0,
+        hard: bool = False,
+    ) -> "Rows":
+        p = np.atleast_1d(np.asarray(params, dtype=float))
+        k = p.shape[0]
+        vals = np.asarray(values, dtype=float)
+        vals = vals.reshape(k, vals.shape[-1] if vals.ndim else 1)
+        return cls(
+            params=p,
+            orders=np.broadcast_to(np.asarray(orders, dtype=np.int64), (k,)).copy(),
+            values=vals,
+            weights=np.broadcast_to(np.asarray(weights, dtype=float), (k,)).copy(),
+            hard=np.broadcast_to(np.asarray(hard, dtype=bool), (k,)).copy(),
+            kinds=np.full(k, kind, dtype=np.int64),
+            refs=np.broadcast_to(np.asarray(refs, dtype=np.int64), (k,)).copy(),
+        )
+
+    @classmethod
+    def concat(cls, blocks: Sequence["Rows"]) -> "Rows":
+        return cls(*(np.concatenate([getattr(b, f) for b in blocks]) for f in cls.__slots__))
+
+    def __len__(self) -> int:
+        return int(self.params.shape[0])
+
+    def label(self, r: int) -> str:
+        kind = KIND_NAMES[int(self.kinds[r])]
+        return f"{kind} at point {int(self.refs[r])} (t={self.params[r]:g})"
+
+
+def basis_derivative_rows(
+    knots: np.ndarray, degree: int, params: np.ndarray, orders: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Row coefficients of dⁿR/dtⁿ(t) = sum_j c_j q_j: first column and the degree + 1 values.
+
+    Returns ``(first, vals)`` with ``vals[r, c]`` the coefficient of control point
+    ``first[r] + c``: the derivatives of order ``orders[r]`` of the non-zero basis functions
+    N_{j,degree} at ``params[r]`` (Piegl & Tiller, Algorithm A2.3, vectorized over rows): the
+    basis of degree ``degree - nu`` is differentiated up ``nu`` times with
+    dN_{j,q}/dt = q (N_{j,q-1}/(t_{j+q} - t_j) - N_{j+1,q-1}/(t_{j+q+1} - t_{j+1})).
+    """
+    p = degree
+    n_coef = len(knots) - p - 1
+    t = np.asarray(params, dtype=float)
+    orders = np.asarray(orders)
+    span = find_spans(knots, p, n_coef, t)
+    vals = np.zeros((t.shape[0], p + 1))
+    for nu in np.unique(orders):
+        sel = np.nonzero(orders == nu)[0]
+        s = span[sel]
+        nu = int(nu)
+        if nu > p:
+            continue
+        q0 = p - nu
+        v = basis_functions(knots, q0, s, t[sel])  # columns: N_{s-q0+r, q0}
+        for q in range(q0 + 1, p + 1):
+            # v holds q entries for j = s-(q-1) ... s; build q+1 entries for j = s-q ... s.
+            new = np.zeros((sel.shape[0], q + 1))
+            for r in range(q + 1):
+                j = s - q + r
+                if r >= 1:  # term with N_{j,q-1} (index r-1 in v)
+                    den = knots[j + q] - knots[j]
+                    with np.errstate(divide="ignore", invalid="ignore"):
+                        new[:, r] += np.where(den > 0, v[:, r - 1] / np.where(den > 0, den, 1.0), 0.0)
+                if r <= q - 1:  # term with N_{j+1,q-1} (index r in v)
+                    den = knots[j + q + 1] - knots[j + 1]
+                    with np.errstate(divide="ignore", invalid="ignore"):
+                        new[:, r] -= np.where(den > 0, v[:, r] / np.where(den > 0, den, 1.0), 0.0)
+            v = q * new
+        vals[sel] = v
+    return span - p, vals
+
+
+def _assemble(knots: np.ndarray, degree: int, rows: Rows, column_map: np.ndarray | None, n_unknowns: int) -> sp.csr_matrix:
+    first, vals = basis_derivative_rows(knots, degree, rows.params, rows.orders)
+    k = len(rows)
+    cols = first[:, None] + np.arange(degree + 1)
+    if column_map is not None:
+        cols = column_map[cols]
+    A = sp.csr_matrix((vals.ravel(), (np.repeat(np.arange(k), degree + 1), cols.ravel())), shape=(k, n_unknowns))
+    A.sum_duplicates()
+    A.eliminate_zeros()
+    return A
+
+
+def fairness_gram(
+    knots: np.ndarray, degree: int, *, nu: int = 2, column_map: np.ndarray | None = None, n_unknowns: int | None = None
+) -> sp.csr_matrix:
+    """Gram matrix G with qᵀ G q = ∫ |dⁿR/dtⁿ|² dt over the domain (per coordinate), exactly.
+
+    Each non-empty knot span is integrated with the Gauss–Legendre rule of ``degree - nu + 1``
+    points, exact for the degree 2 (degree - nu) integrand.  G is banded (bandwidth ``degree``)
+    and positive semi-definite; its null space holds the polynomials of degree < nu.
+    """
+    p = degree
+    n_coef = len(knots) - p - 1
+    a, b = knots[p], knots[n_coef]
+    bp = np.unique(knots[(knots >= a) & (knots <= b)])
+    lo, hi = bp[:-1], bp[1:]
+    x, w = gauss_legendre(max(p - nu + 1, 1))
+    nodes = (lo[:, None] + (hi - lo)[:, None] * x[None, :]).ravel()
+    weights = ((hi - lo)[:, None] * w[None, :]).ravel()
+    first, vals = basis_derivative_rows(knots, p, nodes, np.full(nodes.shape, nu))
+    N = n_coef if n_unknowns is None else n_unknowns
+    cols = first[:, None] + np.arange(p + 1)
+    if column_map is not None:
+        cols = column_map[cols]
+    B = sp.csr_matrix((vals.ravel(), (np.repeat(np.arange(nodes.size), p + 1), cols.ravel())), shape=(nodes.size, N))
+    return (B.T @ sp.diags(weights) @ B).tocsr()
+
+
+# ---------------------------------------------------------------------------- solution record
+@dataclass(frozen=True, slots=True, eq=False)
+class Solution:
+    """What :func:`solve_constraints` found: control points and the classification.
+
+    ``condition`` is computed on first access when the solve did not produce it for free
+    (banded paths), then cached.
+    """
+
+    control_points: np.ndarray
+    system: str
+    rank: int
+    n_equations: int
+    n_unknowns: int
+    exact: bool
+    method: str
+    _condition: Callable[[], float] | float = field(repr=False, default=float("nan"))
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def condition(self) -> float:
+        if "condition" not in self._cache:
+            c = self._condition
+            self._cache["condition"] = float(c() if callable(c) else c)
+        return self._cache["condition"]
+
+
+# ---------------------------------------------------------------------------- engine
+def _dependent_rows(A: np.ndarray, b: np.ndarray, rank: int, rows: Rows) -> str:
+    """Describe which rows are linear combinations of others (pivoted QR on Aᵀ)."""
+    _, R, piv = sla.qr(A.T, pivoting=True, mode="economic")
+    indep = piv[:rank]
+    parts = []
+    for r in piv[rank:][:3]:
+        coef, *_ = np.linalg.lstsq(A[indep].T, A[r], rcond=None)
+        big = np.abs(coef) > 1e-8 * max(np.abs(coef).max(), 1e-300)
+        others = [rows.label(int(i)) for i in indep[big][:4]]
+        mismatch = np.abs(coef @ b[indep] - b[r]).max()
+        scale = max(np.abs(b).max(), 1.0)
+        verdict = "conflicts with" if mismatch > 1e-9 * scale else "repeats"
+        parts.append(f"{rows.label(int(r))} {verdict} {', '.join(others) or 'the others'}")
+    more = len(piv) - rank - 3
+    tail = f" (and {more} more)" if more > 0 else ""
+    return "; ".join(parts) + tail
+
+
+def _singular(msg_rank: str, detail: str) -> SingularSystemError:
+    return SingularSystemError(f"constraints must be linearly independent; got {msg_rank}: {detail}")
+
+
+def solve_constraints(
+    knots: np.ndarray,
+    degree: int,
+    rows: Rows,
+    *,
+    column_map: np.ndarray | None = None,
+    n_unknowns: int | None = None,
+    rank_rtol: float = DEFAULT_RANK_RTOL,
+    dense_max: int = DENSE_MAX_UNKNOWNS,
+) -> Solution:
+    """Solve the constraint rows for the control points (see the module docstring).
+
+    Parameters
+    ----------
+    knots : ndarray
+        Knot vector of the curve; the rows' parameters must lie in its domain.
+    degree : int
+    rows : Rows
+    column_map : ndarray of int, optional
+        Basis function j multiplies unknown ``column_map[j]`` (periodic curves share control
+        points); default the identity.
+    n_unknowns : int, optional
+        Number of distinct unknowns when ``column_map`` is given.
+    rank_rtol : float
+        Relative singular-value threshold of the numerical rank.
+    dense_max : int
+        Largest number of unknowns solved densely.
+
+    Returns
+    -------
+    Solution
+        ``control_points`` has one row per basis function (``column_map`` expanded).
+
+    Raises
+    ------
+    SingularSystemError
+        Rank below both the number of equations and of unknowns, or a factorization breaks down.
+    """
+    n_basis = len(knots) - degree - 1
+    N = n_basis if n_unknowns is None else int(n_unknowns)
+    # Sort rows by parameter so the matrix is banded (ties keep the caller's order).
+    order = np.lexsort((np.arange(len(rows)), rows.params))
+    rows = Rows(*(getattr(rows, f)[order] for f in Rows.__slots__))
+    k = len(rows)
+    A = _assemble(knots, degree, rows, column_map, N)
+    b = rows.values
+    # Equilibrate the rows that must hold exactly (all of them unless the system has more rows
+    # than unknowns): scaling an exact equation changes neither the solution nor the rank, but
+    # derivative rows on short knot spans (scale 1/h^nu) would otherwise inflate the condition.
+    exact_rows = rows.hard | (k <= N)
+    if np.any(exact_rows):
+        rmax = np.asarray(abs(A).max(axis=1).todense()).ravel()
+        scale = np.where(exact_rows & (rmax > 0), 1.0 / np.where(rmax > 0, rmax, 1.0), 1.0)
+        A = sp.diags(scale) @ A
+        b = b * scale[:, None]
+        A = A.tocsr()
+    if N <= dense_max:
+        x, info = _solve_dense(A.toarray(), b, rows, knots, degree, column_map, N, rank_rtol)
+    else:
+        x, info = _solve_large(A, b, rows, knots, degree, column_map, N, rank_rtol)
+    cp = x if column_map is None else x[column_map]
+    return Solution(control_points=cp, n_equations=k, n_unknowns=N, **info)
+
+
+def _classify(rank: int, k: int, N: int) -> str:
+    if rank == k and rank < N:
+        return "underdetermined"
+    if rank == k == N:
+        return "determined"
+    if rank == N and k > N:
+        return "overdetermined"
+    return "singular"
+
+
+def _solve_dense(A, b, rows, knots, degree, column_map, N, rtol):
+    k = A.shape[0]
+    s = np.linalg.svd(A, compute_uv=False)
+    rank = int(np.sum(s > rtol * s[0])) if s.size and s[0] > 0 else 0
+    system = _classify(rank, k, N)
+    if system == "singular":
+        raise _singular(f"rank {rank} for {k} equations in {N} unknowns", _dependent_rows(A, b, rank, rows))
+    cond = float(s[0] / s[-1])
+    if system == "determined":
+        x = np.linalg.solve(A, b)
+        return x, dict(system=system, rank=rank, exact=True, method="dense LU", _condition=cond)
+    if system == "underdetermined":
+        G = fairness_gram(knots, degree, column_map=column_map, n_unknowns=N).toarray()
+        x = _kkt_dense(G, A, b)
+        return x, dict(system=system, rank=rank, exact=True, method="dense KKT, min ∫|R''|² dt", _condition=cond)
+    # overdetermined
+    w = np.sqrt(rows.weights)
+    hard = rows.hard
+    if not np.any(hard):
+        x, *_ = np.linalg.lstsq(A * w[:, None], b * w[:, None], rcond=None)
+        sw = np.linalg.svd(A * w[:, None], compute_uv=False)
+        return x, dict(system=system, rank=rank, exact=False, method="dense least squares (SVD)", _condition=float(sw[0] / sw[-1]))
+    H, h = A[hard], b[hard]
+    S, sv = A[~hard] * w[~hard, None], b[~hard] * w[~hard, None]
+    sh = np.linalg.svd(H, compute_uv=False)
+    rank_h = int(np.sum(sh > rtol * sh[0]))
+    if rank_h < H.shape[0]:
+        idx = np.nonzero(hard)[0]
+        sub = Rows(*(getattr(rows, f)[idx] for f in Rows.__slots__))
+        raise _singular(f"rank {rank_h} for {H.shape[0]} exact equations", _dependent_rows(H, h, rank_h, sub))
+    x = _kkt_dense(S.T @ S, H, h, rhs_top=S.T @ sv)
+    return x, dict(system=system, rank=rank, exact=False, method="dense equality-constrained least squares (KKT)", _condition=cond)
+
+
+def _kkt_dense(G: np.ndarray, A: np.ndarray, b: np.ndarray, rhs_top: np.ndarray | None = None) -> np.ndarray:
+    """Minimize xᵀGx - 2 xᵀ rhs_top subject to A x = b: [[G, Aᵀ], [A, 0]] [x; λ] = [rhs_top; b]."""
+    N, k = G.shape[0], A.shape[0]
+    # Any positive scaling of G gives the same x; matching ||A||² keeps the KKT matrix balanced.
+    scale = (np.abs(A).max() ** 2) / max(np.abs(G).max(), 1e-300)
+    K = np.zeros((N + k, N + k))
+    K[:N, :N] = G * scale
+    K[:N, N:] = A.T
+    K[N:, :N] = A
+    rhs = np.zeros((N + k, b.shape[1]))
+    if rhs_top is not None:
+        rhs[:N] = rhs_top * scale
+    rhs[N:] = b
+    sK = np.linalg.svd(K, compute_uv=False)
+    if sK[-1] <= DEFAULT_RANK_RTOL * sK[0]:
+        raise SingularSystemError(
+            "constraints must fix the curve's linear part (a straight line in t leaves ∫|R''|² dt unchanged); "
+            f"got a singular KKT system (condition {sK[0] / max(sK[-1], 1e-300):.3g})"
+        )
+    return np.linalg.solve(K, rhs)[:N]
+
+
+# ---------------------------------------------------------------------------- large systems
+def _to_band(A: sp.csr_matrix) -> tuple[np.ndarray, int, int] | None:
+    """LAPACK general band storage (with kl extra rows for the LU) of a square sparse A."""
+    C = A.tocoo()
+    off = C.col - C.row
+    ku = int(max(off.max(), 0))
+    kl = int(max(-off.min(), 0))
+    if kl + ku > 64:
+        return None
+    n = A.shape[1]
+    ab = np.zeros((2 * kl + ku + 1, n))
+    ab[kl + ku + C.row - C.col, C.col] = C.data
+    return ab, kl, ku
+
+
+def _banded_lu(A: sp.csr_matrix, b: np.ndarray, rtol: float) -> tuple[np.ndarray, Any, str]:
+    """Solve a square banded system with LAPACK dgbtrf/dgbtrs; return (x, 1-norm condition)."""
+    band = _to_band(A)
+    if band is None:  # e.g. periodic rows wrapping around: SuperLU keeps the fill O(N)
+        try:
+            lu = spla.splu(A.tocsc())
+        except RuntimeError as exc:
+            raise SingularSystemError(f"constraints must be linearly independent; got a singular system ({exc})") from None
+        x = lu.solve(np.ascontiguousarray(b))
+        d = np.abs(lu.U.diagonal())
+        if d.min() <= rtol * d.max():
+            raise SingularSystemError(f"constraints must be linearly independent; got a pivot ratio {d.min() / d.max():.3g}")
+        return x, (lambda: _splu_condition(A, lu)), "sparse LU (SuperLU)"
+    ab, kl, ku = band
+    anorm = float(np.abs(A).sum(axis=0).max())
+    lu, piv, info = sla.lapack.dgbtrf(ab, kl, ku, overwrite_ab=1)
+    if info > 0:
+        raise SingularSystemError(f"constraints must be linearly independent; got an exactly singular system (pivot {info})")
+    rcond, _ = sla.lapack.dgbcon(kl, ku, lu, piv, anorm)
+    if rcond <= rtol:
+        raise SingularSystemError(f"constraints must be linearly independent; got a condition estimate {1 / max(rcond, 1e-300):.3g}")
+    x, info = sla.lapack.dgbtrs(lu, kl, ku, np.array(b, order="F"), piv)
+    return x, 1.0 / rcond, "banded LU (LAPACK dgbtrf)"
+
+
+def _splu_condition(A: sp.spmatrix, lu: Any) -> float:
+    """1-norm condition estimate ||A||_1 * est(||A^-1||_1) (Higham's estimator, scipy onenormest)."""
+    n = A.shape[0]
+    inv = spla.LinearOperator((n, n), matvec=lu.solve, rmatvec=lambda v: lu.solve(v, trans="T"), dtype=float)
+    return float(abs(A).sum(axis=0).max() * spla.onenormest(inv))
+
+
+def _sym_band_upper(M: sp.spmatrix, u: int) -> np.ndarray:
+    C = sp.triu(M).tocoo()
+    n = M.shape[0]
+    ab = np.zeros((u + 1, n))
+    ab[u + C.row - C.col, C.col] = C.data
+    return ab
+
+
+def _banded_condition_sym(ab_upper: np.ndarray) -> float:
+    """1-norm condition estimate (LAPACK dgbcon) of a symmetric band matrix given in upper form."""
+    u = ab_upper.shape[0] - 1
+    n = ab_upper.shape[1]
+    full = np.zeros((3 * u + 1, n))
+    full[u : 2 * u + 1] = ab_upper  # rows of the upper part, diagonal at row 2u
+    for d in range(1, u + 1):  # mirror: A[i + d, i] = A[i, i + d]
+        full[2 * u + d, : n - d] = ab_upper[u - d, d:]
+    anorm = float(np.abs(full[u:]).sum(axis=0).max())
+    lu, piv, info = sla.lapack.dgbtrf(full, u, u, overwrite_ab=1)
+    if info > 0:
+        return float("inf")
+    rcond, _ = sla.lapack.dgbcon(u, u, lu, piv, anorm)
+    return 1.0 / rcond if rcond > 0 else float("inf")
+
+
+def _solve_large(A, b, rows, knots, degree, column_map, N, rtol):
+    k = A.shape[0]
+    if k == N:
+        x, cond, method = _banded_lu(A, b, rtol)
+        return x, dict(system="determined", rank=N, exact=True, method=method, _condition=cond)
+    if k > N and not np.any(rows.hard):
+        w = rows.weights
+        Aw = sp.diags(w) @ A
+        M = (A.T @ Aw).tocsr()
+        rhs = A.T @ (b * w[:, None])
+        C = M.tocoo()
+        u = int((C.col - C.row).max())
+        ab = _sym_band_upper(M, u)
+        try:
+            chol = sla.cholesky_banded(ab)
+        except np.linalg.LinAlgError as exc:
+            raise SingularSystemError(f"constraints must determine every control point; got a singular normal matrix ({exc})") from None
+        dg = chol[-1] ** 2
+        if dg.min() <= rtol * dg.max():
+            raise SingularSystemError(f"constraints must determine every control point; got a Cholesky pivot ratio {dg.min() / dg.max():.3g}")
+        x = sla.cho_solve_banded((chol, False), rhs)
+        # One step of iterative refinement with the true residual (the semi-normal equations).
+        r = b - A @ x
+        x = x + sla.cho_solve_banded((chol, False), A.T @ (r * w[:, None]))
+        return x, dict(
+            system="overdetermined", rank=N, exact=False, method="banded normal equations (Cholesky) + refinement",
+            _condition=lambda: float(np.sqrt(_banded_condition_sym(ab))),
+        )
+    # Underdetermined, or least squares with exact rows: sparse KKT system through SuperLU.
+    if k < N:
+        G = fairness_gram(knots, degree, column_map=column_map, n_unknowns=N)
+        H, h, top = A, b, np.zeros((N, b.shape[1]))
+        system, exact, method = "underdetermined", True, "sparse KKT (SuperLU), min ∫|R''|² dt"
+    else:
+        w = rows.weights
+        hard = rows.hard
+        H, h = A[hard], b[hard]
+        S = sp.diags(np.sqrt(w[~hard])) @ A[~hard]
+        G = (S.T @ S).tocsr()
+        top = S.T @ (b[~hard] * np.sqrt(w[~hard])[:, None])
+        system, exact, method = "overdetermined", False, "sparse equality-constrained least squares (KKT, SuperLU)"
+    scale = (abs(H).max() ** 2) / max(abs(G).max(), 1e-300)
+    K = sp.bmat([[G * scale, H.T], [H, None]]).tocsc()
+    rhs = np.vstack([top * scale, h])
+    try:
+        lu = spla.splu(K)
+    except RuntimeError as exc:
+        raise SingularSystemError(f"constraints must be linearly independent; got a singular KKT system ({exc})") from None
+    d = np.abs(lu.U.diagonal())
+    if d.min() <= rtol * d.max():
+        raise SingularSystemError(f"constraints must be linearly independent; got a KKT pivot ratio {d.min() / d.max():.3g}")
+    x = lu.solve(rhs)[:N]
+    rank = H.shape[0] if system == "underdetermined" else N
+    # Condition of the KKT matrix (the system actually factored), estimated on demand.
+    return x, dict(system=system, rank=rank, exact=exact, method=method, _condition=lambda: _splu_condition(K, lu))
+
+
+# ---------------------------------------------------------------------------- natural ends, uniform
+def natural_uniform_matrix(m: int) -> np.ndarray:
+    """Upper band form (3, m - 2) of the SPD pentadiagonal matrix of Eqs. (11)–(14).
+
+    Unknowns q_3 ... q_m (q_2 = P_0 and q_{m+1} = P_{m-1} follow from the first and last rows).
+    Row i (given point i = 1 ... m-2) of Eq. (11) times 120 reads
+    q_i + 26 q_{i+1} + 66 q_{i+2} + 26 q_{i+3} + q_{i+4}; substituting q_1 = 2 q_2 - q_3 and
+    q_{m+2} = 2 q_{m+1} - q_m (Eq. 14) takes 1 off the first and the last diagonal entry, which
+    leaves a symmetric, strictly diagonally dominant (65 > 54), hence positive-definite matrix.
+    """
+    M = m - 2
+    ab = np.empty((3, M))
+    ab[0] = 1.0
+    ab[1] = 26.0
+    ab[2] = 66.0
+    ab[2, 0] -= 1.0
+    ab[2, -1] -= 1.0
+    return ab
+
+
+def natural_uniform(points: np.ndarray) -> tuple[np.ndarray, Callable[[], float]]:
+    """Control points q_0 ... q_{m+3} of the natural-end interpolant on the paper's uniform knots.
+
+    Eq. (11) at t = 0 ... m-1 with R'' = R'''' = 0 at both ends (Eqs. 12–13), solved through the
+    Eq. (14) substitution by banded Cholesky: O(m) time and memory, no m x m matrix.  Returns the
+    control points and a function giving the 1-norm condition estimate of the factored matrix.
+    """
+    P = points
+    m, d = P.shape
+    q = np.empty((m + 4, d))
+    q[2] = P[0]
+    q[m + 1] = P[m - 1]
+    M = m - 2
+    if M > 0:
+        rhs = 120.0 * P[1 : m - 1]
+        rhs[0] -= 28.0 * P[0]
+        rhs[-1] -= 28.0 * P[m - 1]
+        if M >= 2:
+            rhs[1] -= P[0]
+            rhs[-2] -= P[m - 1]
+        ab = natural_uniform_matrix(m)
+        if M >= 2:
+            q[3 : m + 1] = sla.solveh_banded(ab, rhs, check_finite=False)
+        else:
+            q[3] = rhs[0] / ab[2, 0]
+    else:
+        ab = None
+    # Eq. (14), in an order that also works for m = 2 (where the two ends share points)
+    q[1] = 2 * q[2] - q[3]
+    q[m + 2] = 2 * q[m + 1] - q[m]
+    q[0] = 2 * q[2] - q[4]
+    q[m + 3] = 2 * q[m + 1] - q[m - 1]
+
+    def condition() -> float:
+        if ab is None:
+            return 1.0
+        if ab.shape[1] == 1:
+            return 1.0
+        return _banded_condition_sym(ab)
+
+    return q, condition

@@ -1,0 +1,753 @@
+"""Curve generation from given points and gradients (paper §3, Eqs. 11–15, Table 1).
+
+Three methods, all built on one constraint engine (:mod:`fairspline._solve`) that classifies the
+linear system by numerical rank and says what it solved:
+
+* :func:`interpolate` ``(points)`` -- §3.1 with natural ends: Eq. (11) at every point and
+  R'' = R'''' = 0 at both ends (Eqs. 12–14).  Determined for every m >= 2; O(m) banded solve.
+* :func:`interpolate` ``(points, gradients={i: d_i, ...})`` -- §3.1 with gradients (Eq. 15) at
+  chosen indices; four make the system determined (the paper's placement 0, 1, m-2, m-1,
+  Fig. 4), fewer give the exact solution of least fairness energy, more the least-squares fit to
+  the gradients through the points.
+* :func:`fit` ``(points, gradients)`` -- §3.2, every point with a gradient: 2m equations in
+  m + 4 unknowns (Table 1).
+
+Gradients
+---------
+A gradient is dR/dt for the curve's own parameter t (for the paper's uniform curve, t = i at
+point i).  How a gradient entry is read:
+
+1. ``Gradient(i, vector)`` -- used exactly as given.
+2. ``Gradient(i, direction=u, magnitude=a)`` -- the vector a u / |u|, exactly.
+3. ``Gradient(i, direction=u)`` -- direction u, length by the magnitude rule.
+4. a plain vector -- exact when ``magnitude=None`` (the default); with a rule or number passed as
+   ``magnitude`` it is read as a direction and rescaled (case 3).
+5. ``None`` (or a bare index) -- direction *estimated* by the default rule below, length by the
+   magnitude rule.
+
+Magnitude rules (``magnitude=``; Δt is the parameter step, 1 on the paper's uniform knots):
+
+* ``"paper"`` -- the paper's default (§3.1): one third of the distance between the two given
+  points adjacent to P_i, |P_{i+1} - P_{i-1}| / 3 (at an end the only adjacent pair,
+  |P_1 - P_0| / 3), divided by the mean adjacent Δt;
+* ``"bessel"`` -- the length of the Bessel estimate: the derivative at t_i of the parabola
+  through P_{i-1}, P_i, P_{i+1} (the first or last three points at an end); on uniform knots
+  |P_{i+1} - P_{i-1}| / 2, about the speed a curve through the points has there;
+* ``"natural"`` -- |R'(t_i)| of the natural-end interpolant (or periodic one, closed) of the
+  same points: the speed the curve would have without the gradient;
+* a positive number -- that length for every direction-only gradient.
+
+``DEFAULT_MAGNITUDE = "bessel"`` is used for direction-only input.  It was chosen by measurement
+(docs/generation.md, ``bench/bench_fit.py --magnitudes``): over nine point sets sampled from
+smooth curves, with their exact tangent directions, "bessel" gave the fewest curvature extrema
+(sign changes of dκ/ds at 2001 equal-arc-length stations), far fewer than "paper", whose short
+gradients (a third to two thirds of the local speed) slow the curve down at each gradient and
+put a curvature peak there.
+
+Default direction estimate (case 5): the direction of the Bessel (three-point parabola)
+derivative, computed in the curve's parametrization; for m = 2 the chord.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+
+from . import _solve, _validate
+from .bspline import BSpline
+from .errors import InvalidInputError
+
+__all__ = [
+    "DEFAULT_MAGNITUDE",
+    "MAGNITUDE_RULES",
+    "PARAMETRIZATIONS",
+    "PASS_TOL",
+    "Gradient",
+    "FitResult",
+    "interpolate",
+    "fit",
+    "parameters",
+    "estimate_gradients",
+]
+
+#: Magnitude rules for direction-only gradients (see the module docstring).
+MAGNITUDE_RULES = ("paper", "bessel", "natural")
+#: Measured default for direction-only gradients (docs/generation.md).
+DEFAULT_MAGNITUDE = "bessel"
+#: Parameter of the given points: the paper's t = i, chord length, or its square root.
+PARAMETRIZATIONS = ("uniform", "chord", "centripetal")
+#: A curve "passes through" its points when every point is this close (relative to the points'
+#: bounding-box diagonal) to the curve point at its parameter.
+PASS_TOL = 1e-9
+
+_DEGREE = 5
+
+
+# ---------------------------------------------------------------------------- Gradient
+@dataclass(frozen=True, slots=True, eq=False)
+class Gradient:
+    """A gradient dR/dt at given point ``index`` (Eq. 15).
+
+    Parameters
+    ----------
+    index : int
+        Index of the given point (negative indices count from the end).
+    vector : array_like, shape (d,), optional
+        The exact derivative dR/dt.
+    direction : array_like, shape (d,), optional
+        A direction only; its length comes from ``magnitude`` or the magnitude rule.
+    magnitude : float, optional
+        Length for ``direction`` (or for the estimated direction when neither is given).
+
+    Give at most one of ``vector`` and ``direction``; with neither, the direction is estimated
+    (see :func:`estimate_gradients`).
+
+    Examples
+    --------
+    >>> Gradient(0, [1.0, 0.0]).vector.tolist()
+    [1.0, 0.0]
+    >>> Gradient(3, direction=[0.0, 2.0], magnitude=0.5).direction.tolist()
+    [0.0, 1.0]
+    """
+
+    index: int
+    vector: np.ndarray | None = None
+    direction: np.ndarray | None = None
+    magnitude: float | None = None
+
+    def __post_init__(self) -> None:
+        index = _validate.as_int(self.index, "gradient index")
+        if self.vector is not None and self.direction is not None:
+            raise InvalidInputError(f"gradient {index} must give a vector or a direction, not both; got both")
+        if self.vector is not None and self.magnitude is not None:
+            raise InvalidInputError(f"gradient {index} must not give a magnitude with an exact vector; got {self.magnitude!r}")
+        vec = None if self.vector is None else _vector(self.vector, f"gradient {index}")
+        direc = None
+        if self.direction is not None:
+            direc = _vector(self.direction, f"gradient {index} direction")
+            direc = direc / np.linalg.norm(direc)
+        mag = None if self.magnitude is None else _validate.as_positive_float(self.magnitude, f"gradient {index} magnitude")
+        for a in (vec, direc):
+            if a is not None:
+                a.setflags(write=False)
+        object.__setattr__(self, "index", index)
+        object.__setattr__(self, "vector", vec)
+        object.__setattr__(self, "direction", direc)
+        object.__setattr__(self, "magnitude", mag)
+
+
+def _vector(value: Any, name: str, dim: int | None = None) -> np.ndarray:
+    v = _validate.as_vector(value, name, dim=dim)
+    if v.shape[0] not in (2, 3):
+        raise InvalidInputError(f"{name} must be a vector of length 2 or 3; got shape {v.shape}")
+    if not np.any(v):
+        raise InvalidInputError(f"{name} must have non-zero length; got {v.tolist()}")
+    return v
+
+
+# ---------------------------------------------------------------------------- FitResult
+@dataclass(frozen=True, slots=True, eq=False)
+class FitResult:
+    """A generated curve and what was solved to get it (SPEC §4, paper Table 1 and §5).
+
+    Attributes
+    ----------
+    curve : BSpline
+        The quintic curve.  Uniform parametrization: the paper's floating uniform knots, point i
+        at t = i.  Chord/centripetal: clamped knots at the point parameters (scipy's layout).
+        Closed: periodic knots, the control points repeating after the first m.
+    system : str
+        ``"underdetermined"``, ``"determined"`` or ``"overdetermined"`` (by numerical rank).
+    n_equations, n_unknowns, rank : int
+        Of the constraint system (equations = rows: positions, gradients, end conditions;
+        unknowns = distinct control points).
+    exact : bool
+        True when every equation holds exactly (under- and determined systems).
+    method : str
+        The solver used (dense SVD/LU/KKT, banded Cholesky/LU, sparse KKT).
+    points, params : ndarray
+        The given points and their parameters t_i.
+    gradient_indices, gradients : ndarray
+        Indices and the resolved dR/dt vectors used in the equations (empty without gradients).
+
+    Properties computed on first access and cached (for 1e6 points they cost more than the
+    solve): ``condition`` (2-norm σ_max/σ_min for dense solves; for banded ones the LAPACK
+    1-norm estimate ``dgbcon`` from the band LU, square-rooted for least squares; NaN where no
+    estimate is available), ``passes_through``, ``max_position_error``, ``mean_position_error``
+    (given points vs the geometric knot positions R(t_i)), ``max_direction_error_deg``,
+    ``mean_direction_error_deg`` (given gradients vs R'(t_i); NaN without gradients) and
+    ``perimeter`` (arc length, exact to 1e-10 relative).
+    """
+
+    curve: BSpline
+    system: str
+    n_equations: int
+    n_unknowns: int
+    rank: int
+    exact: bool
+    method: str
+    points: np.ndarray
+    params: np.ndarray
+    gradient_indices: np.ndarray
+    gradients: np.ndarray
+    parametrization: str = "uniform"
+    closed: bool = False
+    _solution: Any = field(default=None, repr=False)
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    def __repr__(self) -> str:
+        return (
+            f"<FitResult {self.system}, {self.n_equations} equations, {self.n_unknowns} unknowns, "
+            f"rank {self.rank}, {self.curve.n_control_points} control points>"
+        )
+
+    def _cached(self, key: str, fn: Any) -> Any:
+        if key not in self._cache:
+            self._cache[key] = fn()
+        return self._cache[key]
+
+    @property
+    def condition(self) -> float:
+        """Condition number of the solved system (see the class docstring for how)."""
+        return self._solution.condition if self._solution is not None else float("nan")
+
+    def _position_errors(self) -> np.ndarray:
+        return self._cached(
+            "pos", lambda: np.linalg.norm(self.curve._evaluate(self.params) - self.points, axis=1)
+        )
+
+    def _direction_errors(self) -> np.ndarray:
+        def compute() -> np.ndarray:
+            if self.gradient_indices.size == 0:
+                return np.empty(0)
+            d1 = self.curve._evaluate(self.params[self.gradient_indices], 1)
+            g = self.gradients
+            dot = np.einsum("ij,ij->i", d1, g)
+            if g.shape[1] == 2:
+                cross = np.abs(d1[:, 0] * g[:, 1] - d1[:, 1] * g[:, 0])
+            else:
+                cross = np.linalg.norm(np.cross(d1, g), axis=1)
+            return np.degrees(np.arctan2(cross, dot))
+
+        return self._cached("dir", compute)
+
+    @property
+    def max_position_error(self) -> float:
+        return float(self._position_errors().max())
+
+    @property
+    def mean_position_error(self) -> float:
+        return float(self._position_errors().mean())
+
+    @property
+    def max_direction_error_deg(self) -> float:
+        e = self._direction_errors()
+        return float(e.max()) if e.size else float("nan")
+
+    @property
+    def mean_direction_error_deg(self) -> float:
+        e = self._direction_errors()
+        return float(e.mean()) if e.size else float("nan")
+
+    @property
+    def passes_through(self) -> bool:
+        """Every given point within ``PASS_TOL`` x (points' box diagonal) of R(t_i)."""
+        scale = float(np.hypot.reduce(self.points.max(axis=0) - self.points.min(axis=0)))
+        return bool(self.max_position_error <= PASS_TOL * max(scale, np.finfo(float).tiny))
+
+    @property
+    def perimeter(self) -> float:
+        from .geometry import arc_length
+
+        return self._cached("perimeter", lambda: arc_length(self.curve))
+
+    def to_dict(self) -> dict:
+        """Plain-JSON report (NaN becomes None); the curve itself is not included."""
+
+        def num(x: float) -> float | None:
+            return None if not np.isfinite(x) else float(x)
+
+        return {
+            "system": self.system,
+            "n_equations": self.n_equations,
+            "n_unknowns": self.n_unknowns,
+            "rank": self.rank,
+            "condition": num(self.condition),
+            "exact": self.exact,
+            "passes_through": self.passes_through,
+            "method": self.method,
+            "parametrization": self.parametrization,
+            "closed": self.closed,
+            "n_points": int(self.points.shape[0]),
+            "n_gradients": int(self.gradient_indices.size),
+            "n_control_points": self.curve.n_control_points,
+            "max_position_error": num(self.max_position_error),
+            "mean_position_error": num(self.mean_position_error),
+            "max_direction_error_deg": num(self.max_direction_error_deg),
+            "mean_direction_error_deg": num(self.mean_direction_error_deg),
+            "perimeter": num(self.perimeter),
+        }
+
+
+# ---------------------------------------------------------------------------- input checks
+def _check_points(points: Any, closed: bool) -> np.ndarray:
+    P = _validate.as_points(points, "points", min_count=3 if closed else 2, rule_suffix=" (closed)" if closed else "")
+    same = np.all(P[1:] == P[:-1], axis=1)
+    if np.any(same):
+        i = int(np.argmax(same))
+        raise InvalidInputError(
+            f"points must not repeat consecutively; got points[{i}] == points[{i + 1}] == {P[i].tolist()}"
+        )
+    if closed and np.all(P[0] == P[-1]):
+        raise InvalidInputError(
+            f"points must not repeat the first point at the end when closed=True (the closing "
+            f"segment is implied); got points[0] == points[{len(P) - 1}] == {P[0].tolist()}"
+        )
+    return P
+
+
+def parameters(points: Any, parametrization: str = "uniform", *, closed: bool = False) -> np.ndarray:
+    """Parameters t_0 ... t_{m-1} of the given points (t_m too when closed: the closing point).
+
+    ``"uniform"``: t_i = i (the paper).  ``"chord"``: cumulative chord length.
+    ``"centripetal"``: cumulative square root of the chord length.
+
+    Examples
+    --------
+    >>> parameters([[0, 0], [3, 4], [3, 5]], "chord").tolist()
+    [0.0, 5.0, 6.0]
+    """
+    parametrization = _validate.as_choice(parametrization, "parametrization", PARAMETRIZATIONS)
+    P = np.asarray(points, dtype=float)
+    Q = np.vstack([P, P[:1]]) if closed else P
+    if parametrization == "uniform":
+        return np.arange(Q.shape[0], dtype=float)
+    h = np.linalg.norm(np.diff(Q, axis=0), axis=1)
+    if parametrization == "centripetal":
+        h = np.sqrt(h)
+    return np.concatenate([[0.0], np.cumsum(h)])
+
+
+def _knots(params: np.ndarray, parametrization: str, closed: bool) -> tuple[np.ndarray, np.ndarray | None, int]:
+    """Knot vector, column map and number of unknowns for the curve through ``params``."""
+    p = _DEGREE
+    if closed:
+        m = params.shape[0] - 1
+        period = params[-1] - params[0]
+        k = np.arange(-p, m + p + 1)
+        knots = params[k % m] + (k // m) * period
+        n_basis = m + p
+        return knots, np.arange(n_basis) % m, m
+    m = params.shape[0]
+    if parametrization == "uniform":
+        return np.arange(-p, m + p, dtype=float), None, m + 4
+    # scipy's layout for derivative end conditions (_augknt): clamped ends, a knot at every point.
+    knots = np.concatenate([np.full(p, params[0]), params, np.full(p, params[-1])])
+    return knots, None, m + 4
+
+
+# ---------------------------------------------------------------------------- gradients
+def _bessel(P: np.ndarray, t: np.ndarray, closed: bool) -> np.ndarray:
+    """Derivative at t_i of the parabola through the neighbouring points (Bessel's estimate)."""
+    m = P.shape[0]
+    if closed:
+        Q = np.vstack([P[-1:], P, P[:1]])
+        T = np.concatenate([[t[0] - (t[m] - t[m - 1])], t[: m + 1]])
+        h0 = (T[1:-1] - T[:-2])[:, None]
+        h1 = (T[2:] - T[1:-1])[:, None]
+        s0 = (Q[1:-1] - Q[:-2]) / h0
+        s1 = (Q[2:] - Q[1:-1]) / h1
+        return (h1 * s0 + h0 * s1) / (h0 + h1)
+    if m == 2:
+        s = (P[1] - P[0]) / (t[1] - t[0])
+        return np.vstack([s, s])
+    h = np.diff(t)[:, None]
+    s = np.diff(P, axis=0) / h
+    d = np.empty_like(P)
+    d[1:-1] = (h[1:] * s[:-1] + h[:-1] * s[1:]) / (h[:-1] + h[1:])
+    d[0] = ((2 * h[0] + h[1]) * s[0] - h[0] * s[1]) / (h[0] + h[1])
+    d[-1] = ((2 * h[-1] + h[-2]) * s[-1] - h[-1] * s[-2]) / (h[-1] + h[-2])
+    return d
+
+
+def _paper_magnitude(P: np.ndarray, t: np.ndarray, closed: bool) -> np.ndarray:
+    m = P.shape[0]
+    if closed:
+        nxt, prv = np.roll(P, -1, axis=0), np.roll(P, 1, axis=0)
+        tt = t[: m + 1]
+        dt = np.diff(tt)
+        mean_dt = 0.5 * (dt + np.roll(dt, 1))
+        return np.linalg.norm(nxt - prv, axis=1) / 3.0 / mean_dt
+    mag = np.empty(m)
+    if m > 2:
+        mag[1:-1] = np.linalg.norm(P[2:] - P[:-2], axis=1) / 3.0 / (0.5 * (t[2:] - t[:-2]))
+    mag[0] = np.linalg.norm(P[1] - P[0]) / 3.0 / (t[1] - t[0])
+    mag[-1] = np.linalg.norm(P[-1] - P[-2]) / 3.0 / (t[-1] - t[-2])
+    return mag
+
+
+def estimate_gradients(
+    points: Any,
+    *,
+    magnitude: str | float = DEFAULT_MAGNITUDE,
+    parametrization: str = "uniform",
+    closed: bool = False,
+) -> np.ndarray:
+    """Estimated gradients dR/dt at every point: Bessel directions, lengths by ``magnitude``.
+
+    Parameters
+    ----------
+    points : array_like, shape (m, d)
+    magnitude : {"paper", "bessel", "natural"} or float
+        Magnitude rule (module docstring).
+    parametrization : {"uniform", "chord", "centripetal"}
+    closed : bool
+
+    Returns
+    -------
+    ndarray, shape (m, d)
+
+    Examples
+    --------
+    >>> estimate_gradients([[0, 0], [1, 0], [2, 0]], magnitude="paper").tolist()
+    [[0.3333333333333333, 0.0], [0.6666666666666666, 0.0], [0.3333333333333333, 0.0]]
+    """
+    P = _check_points(points, closed)
+    parametrization = _validate.as_choice(parametrization, "parametrization", PARAMETRIZATIONS)
+    t = parameters(P, parametrization, closed=closed)
+    d = _bessel(P, t, closed)
+    norm = np.linalg.norm(d, axis=1)
+    if np.any(norm == 0):
+        i = int(np.argmax(norm == 0))
+        raise InvalidInputError(
+            f"points must allow a tangent estimate at every point; got a zero Bessel derivative at point {i}"
+        )
+    unit = d / norm[:, None]
+    return unit * _magnitudes(P, t, closed, parametrization, magnitude, np.arange(P.shape[0]), norm)[:, None]
+
+
+def _magnitudes(P, t, closed, parametrization, rule, idx, bessel_norm=None) -> np.ndarray:
+    if not isinstance(rule, str):
+        return np.full(idx.shape, _validate.as_positive_float(rule, "magnitude"))
+    rule = _validate.as_choice(rule, "magnitude", MAGNITUDE_RULES)
+    if rule == "paper":
+        return _paper_magnitude(P, t, closed)[idx]
+    if rule == "bessel":
+        if bessel_norm is None:
+            bessel_norm = np.linalg.norm(_bessel(P, t, closed), axis=1)
+        return bessel_norm[idx]
+    curve = _natural_curve(P, t, parametrization, closed)
+    return np.linalg.norm(curve._evaluate(t[idx], 1), axis=1)
+
+
+def _resolve_gradients(
+    spec: Any, P: np.ndarray, t: np.ndarray, closed: bool, parametrization: str, magnitude: Any, *, every: bool
+) -> tuple[np.ndarray, np.ndarray]:
+    """(indices, vectors) from the accepted gradient forms (module docstring, cases 1–5)."""
+    m, dim = P.shape
+    entries: list[tuple[int, Any]] = []
+    if isinstance(spec, str):
+        if spec != "auto":
+            raise InvalidInputError(f"gradients must be 'auto', a mapping, a sequence or an array; got {spec!r}")
+        entries = [(i, None) for i in sorted({0, 1, m - 2, m - 1} if m >= 2 else {0})]
+    elif isinstance(spec, Mapping):
+        for key, val in spec.items():
+            if isinstance(val, Gradient) and _validate.as_int(key, "gradient index") != val.index:
+                raise InvalidInputError(f"gradient index must match its key; got key {key!r} for Gradient({val.index})")
+            entries.append((key, val))
+    else:
+        if isinstance(spec, np.ndarray) and spec.dtype != object:
+            arr = np.asarray(spec, dtype=float)
+            if arr.ndim != 2:
+                raise InvalidInputError(f"gradients must have shape (m, d) as an array; got {arr.shape}")
+            seq: Sequence[Any] = list(arr)
+        else:
+            try:
+                seq = list(spec)
+            except TypeError:
+                raise InvalidInputError(f"gradients must be a mapping, a sequence or an array; got {type(spec).__name__}") from None
+        def is_index(g: Any) -> bool:
+            return isinstance(g, (int, np.integer)) and not isinstance(g, bool)
+
+        if seq and all(isinstance(g, Gradient) or is_index(g) for g in seq):
+            # Gradient records and bare indices (estimated there), in any mix
+            entries = [(g.index, g) if isinstance(g, Gradient) else (int(g), None) for g in seq]
+        else:
+            if len(seq) != m:
+                raise InvalidInputError(f"gradients must have one entry per point ({m}) as a sequence; got {len(seq)}")
+            entries = [(i, g) for i, g in enumerate(seq)]
+    idx_list: list[int] = []
+    kinds: list[tuple[str, Any, Any]] = []  # ("exact", vec) | ("dir", unit, magnitude or None)
+    for key, val in entries:
+        i = _validate.as_int(key, "gradient index")
+        if not -m <= i < m:
+            raise InvalidInputError(f"gradient index must be in 0 ... {m - 1} (or -{m} ... -1); got {i}")
+        i %= m
+        if i in idx_list:
+            raise InvalidInputError(f"gradient index must not repeat; got {i} twice")
+        idx_list.append(i)
+        if isinstance(val, Gradient):
+            for a in (val.vector, val.direction):
+                if a is not None and a.shape[0] != dim:
+                    raise InvalidInputError(f"gradient {i} must have dimension {dim} like the points; got {a.shape[0]}")
+            if val.vector is not None:
+                kinds.append(("exact", val.vector, None))
+            else:
+                kinds.append(("dir", val.direction, val.magnitude))
+        elif val is None:
+            kinds.append(("dir", None, None))
+        else:
+            v = _vector(val, f"gradient {i}")
+            if v.shape[0] != dim:
+                raise InvalidInputError(f"gradient {i} must have dimension {dim} like the points; got {v.shape[0]}")
+            if magnitude is None:
+                kinds.append(("exact", v, None))
+            else:
+                kinds.append(("dir", v / np.linalg.norm(v), None))
+    if every:
+        missing = sorted(set(range(m)) - set(idx_list))
+        if missing:
+            raise InvalidInputError(f"gradients must be given at every point for fit; got none at {missing[:5]}")
+    idx = np.asarray(idx_list, dtype=np.int64)
+    if idx.size == 0:
+        return idx, np.empty((0, dim))
+    vectors = np.empty((idx.size, dim))
+    need_dir = [r for r, k in enumerate(kinds) if k[0] == "dir" and k[1] is None]
+    if need_dir:
+        est = _bessel(P, t, closed)[idx[need_dir]]
+        nrm = np.linalg.norm(est, axis=1)
+        if np.any(nrm == 0):
+            i = int(idx[need_dir][int(np.argmax(nrm == 0))])
+            raise InvalidInputError(f"points must allow a tangent estimate at point {i}; got a zero Bessel derivative")
+    rule = DEFAULT_MAGNITUDE if magnitude is None else magnitude
+    need_mag = [r for r, k in enumerate(kinds) if k[0] == "dir" and k[2] is None]
+    mags = _magnitudes(P, t, closed, parametrization, rule, idx[need_mag]) if need_mag else np.empty(0)
+    mag_of = dict(zip(need_mag, mags))
+    est_of = dict(zip(need_dir, est / nrm[:, None])) if need_dir else {}
+    for r, (kind, a, mg) in enumerate(kinds):
+        if kind == "exact":
+            vectors[r] = a
+        else:
+            u = est_of[r] if a is None else a
+            vectors[r] = u * (mg if mg is not None else mag_of[r])
+    return idx, vectors
+
+
+# ---------------------------------------------------------------------------- solves
+def _natural_rows(P: np.ndarray, t: np.ndarray) -> _solve.Rows:
+    m, d = P.shape
+    zeros = np.zeros((2, d))
+    R = _solve.Rows.make
+    # Order matters for the band: at each end, position, R'', R'''' nearest the end point.
+    return _solve.Rows.concat(
+        [
+            R(t[:1], 0, P[:1], kind=0, refs=0),
+            R([t[0], t[0]], [2, 4], zeros, kind=2, refs=0),
+            R(t[1:-1], 0, P[1:-1], kind=0, refs=np.arange(1, m - 1)),
+            R([t[-1], t[-1]], [4, 2], zeros, kind=2, refs=m - 1),
+            R(t[-1:], 0, P[-1:], kind=0, refs=m - 1),
+        ]
+    )
+
+
+def _natural_solve(P: np.ndarray, t: np.ndarray, parametrization: str, closed: bool) -> tuple[BSpline, _solve.Solution]:
+    knots, cmap, n_unknowns = _knots(t, parametrization, closed)
+    m = P.shape[0]
+    if closed:
+        rows = _solve.Rows.make(t[:m], 0, P, kind=0, refs=np.arange(m))
+        sol = _solve.solve_constraints(knots, _DEGREE, rows, column_map=cmap, n_unknowns=n_unknowns)
+    elif parametrization == "uniform":
+        q, cond = _solve.natural_uniform(P)
+        sol = _solve.Solution(
+            control_points=q, system="determined", rank=m + 4, n_equations=m + 4, n_unknowns=m + 4, exact=True,
+            method="banded Cholesky of the SPD pentadiagonal system (Eq. 14 substituted)", _condition=cond,
+        )
+    else:
+        sol = _solve.solve_constraints(knots, _DEGREE, _natural_rows(P, t))
+    return BSpline._unchecked(knots, sol.control_points, _DEGREE), sol
+
+
+def _natural_curve(P, t, parametrization, closed) -> BSpline:
+    return _natural_solve(P, t, parametrization, closed)[0]
+
+
+def _result(curve, sol, P, t, idx, vec, parametrization, closed) -> FitResult:
+    m = P.shape[0]
+    return FitResult(
+        curve=curve, system=sol.system, n_equations=sol.n_equations, n_unknowns=sol.n_unknowns, rank=sol.rank,
+        exact=sol.exact, method=sol.method, points=P, params=t[:m], gradient_indices=idx, gradients=vec,
+        parametrization=parametrization, closed=closed, _solution=sol,
+    )
+
+
+def interpolate(
+    points: Any,
+    *,
+    gradients: Any = None,
+    magnitude: str | float | None = None,
+    parametrization: str = "uniform",
+    closed: bool = False,
+    gradient_weight: float = 1.0,
+) -> FitResult:
+    """A quintic B-spline through the given points (paper §3.1).
+
+    Parameters
+    ----------
+    points : array_like, shape (m, 2) or (m, 3)
+        The given points P_0 ... P_{m-1}; m >= 2 (>= 3 closed), finite, no consecutive repeats.
+    gradients : None, "auto", mapping or sequence, optional
+        None: natural ends, R'' = R'''' = 0 at both ends (Eqs. 12–14).  Otherwise gradients
+        dR/dt (Eq. 15) replace the end conditions: ``{i: d_i}`` (vectors, :class:`Gradient`,
+        or None to estimate), a sequence of :class:`Gradient`, a sequence of indices (estimated
+        there), or ``"auto"`` (estimated at the paper's 0, 1, m-2, m-1, Fig. 4).  Four make the
+        system determined; fewer: the exact solution minimizing ∫|R''|² dt; more: least squares
+        on the gradients while passing exactly through the points.
+    magnitude : None, {"paper", "bessel", "natural"} or float
+        None: vectors are exact; direction-only and estimated gradients get
+        ``DEFAULT_MAGNITUDE``.  A rule or number: every plain vector is read as a direction and
+        rescaled (module docstring).
+    parametrization : {"uniform", "chord", "centripetal"}
+        Parameters of the points; "uniform" is the paper's t = i on floating uniform knots.
+    closed : bool
+        Periodic curve through the closed point sequence (do not repeat the first point), C4
+        everywhere.
+    gradient_weight : float
+        Weight of the gradient rows relative to each other (all equal) when overdetermined.
+
+    Returns
+    -------
+    FitResult
+
+    Raises
+    ------
+    InvalidInputError
+        Bad points, gradients or options.
+    SingularSystemError
+        The gradient placement makes the system singular (the message names the rows).
+
+    Notes
+    -----
+    Natural ends on uniform knots: with Eq. (14) substituted the m-2 remaining equations form a
+    symmetric positive-definite pentadiagonal system, solved by banded Cholesky in O(m) time and
+    memory.  On chord/centripetal knots the same conditions R'' = R'''' = 0 are rows of a
+    square system of bandwidth 2 (the ends' rows placed next to their end point), solved by
+    banded LU; the result equals ``scipy.interpolate.make_interp_spline(t, P, k=5,
+    bc_type=([(2, 0), (4, 0)], [(2, 0), (4, 0)]))``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> r = interpolate(np.array([[0, 0], [1, 1], [2, 0], [3, 1], [4, 0]]))
+    >>> r.system, r.n_equations, r.n_unknowns, r.curve.n_control_points
+    ('determined', 9, 9, 9)
+    >>> bool(np.allclose(r.curve.evaluate([0, 2, 4]), [[0, 0], [2, 0], [4, 0]]))
+    True
+    >>> r4 = interpolate([[0, 0], [1, 1], [2, 0], [3, 1], [4, 0]], gradients="auto")
+    >>> r4.system, r4.passes_through
+    ('determined', True)
+    """
+    closed = bool(closed)
+    P = _check_points(points, closed)
+    parametrization = _validate.as_choice(parametrization, "parametrization", PARAMETRIZATIONS)
+    if magnitude is not None and not isinstance(magnitude, str):
+        magnitude = _validate.as_positive_float(magnitude, "magnitude")
+    elif magnitude is not None:
+        magnitude = _validate.as_choice(magnitude, "magnitude", MAGNITUDE_RULES)
+    gw = _validate.as_positive_float(gradient_weight, "gradient_weight")
+    t = parameters(P, parametrization, closed=closed)
+    m, d = P.shape
+    if gradients is None:
+        curve, sol = _natural_solve(P, t, parametrization, closed)
+        return _result(curve, sol, P, t, np.empty(0, dtype=np.int64), np.empty((0, d)), parametrization, closed)
+    idx, vec = _resolve_gradients(gradients, P, t, closed, parametrization, magnitude, every=False)
+    knots, cmap, n_unknowns = _knots(t, parametrization, closed)
+    R = _solve.Rows.make
+    rows = _solve.Rows.concat(
+        [
+            R(t[:m], 0, P, kind=0, refs=np.arange(m), hard=True),
+            R(t[idx], 1, vec, kind=1, refs=idx, weights=gw),
+        ]
+    )
+    sol = _solve.solve_constraints(knots, _DEGREE, rows, column_map=cmap, n_unknowns=n_unknowns)
+    curve = BSpline._unchecked(knots, sol.control_points, _DEGREE)
+    return _result(curve, sol, P, t, idx, vec, parametrization, closed)
+
+
+def fit(
+    points: Any,
+    gradients: Any,
+    *,
+    weights: Any = None,
+    gradient_weights: Any = None,
+    magnitude: str | float | None = None,
+    parametrization: str = "uniform",
+) -> FitResult:
+    """A quintic B-spline through or close to points that all have gradients (paper §3.2).
+
+    Eq. (11) and Eq. (15) at every point: 2m equations in m + 4 control points (Table 1).
+    m < 4: underdetermined -- the exact solution minimizing the fairness energy ∫|R''|² dt
+    (Lagrange multipliers; rigid-motion invariant); m = 4: determined, exact; m > 4:
+    overdetermined -- weighted least squares, the curve passes close.
+
+    Parameters
+    ----------
+    points : array_like, shape (m, d)
+    gradients : array_like (m, d), sequence of m entries, or mapping covering every index
+        Entries as for :func:`interpolate` (vectors exact unless ``magnitude`` is given).
+    weights : float or array_like (m,), optional
+        Least-squares weights of the position equations (default 1).
+    gradient_weights : float or array_like (m,), optional
+        Least-squares weights of the gradient equations (default 1).
+    magnitude, parametrization
+        As for :func:`interpolate`.
+
+    Returns
+    -------
+    FitResult
+
+    Examples
+    --------
+    >>> r = fit([[0, 0], [1, 0.5], [2, 0]], [[1, 0.5], [1, 0], [1, -0.5]])
+    >>> r.system, r.n_equations, r.n_unknowns, r.exact, r.passes_through
+    ('underdetermined', 6, 7, True, True)
+    """
+    P = _check_points(points, False)
+    parametrization = _validate.as_choice(parametrization, "parametrization", PARAMETRIZATIONS)
+    if magnitude is not None and not isinstance(magnitude, str):
+        magnitude = _validate.as_positive_float(magnitude, "magnitude")
+    elif magnitude is not None:
+        magnitude = _validate.as_choice(magnitude, "magnitude", MAGNITUDE_RULES)
+    m, d = P.shape
+    t = parameters(P, parametrization)
+    if gradients is None:
+        raise InvalidInputError("gradients must be given at every point for fit; got None")
+    idx, vec = _resolve_gradients(gradients, P, t, False, parametrization, magnitude, every=True)
+    order = np.argsort(idx)
+    idx, vec = idx[order], vec[order]
+    w = _weights(weights, "weights", m)
+    gw = _weights(gradient_weights, "gradient_weights", m)
+    knots, _, _ = _knots(t, parametrization, False)
+    R = _solve.Rows.make
+    rows = _solve.Rows.concat(
+        [R(t, 0, P, kind=0, refs=np.arange(m), weights=w), R(t, 1, vec, kind=1, refs=np.arange(m), weights=gw)]
+    )
+    sol = _solve.solve_constraints(knots, _DEGREE, rows)
+    curve = BSpline._unchecked(knots, sol.control_points, _DEGREE)
+    return _result(curve, sol, P, t, idx, vec, parametrization, False)
+
+
+def _weights(value: Any, name: str, m: int) -> np.ndarray:
+    if value is None:
+        return np.ones(m)
+    arr = np.array(value, dtype=float)
+    if arr.ndim == 0:
+        arr = np.full(m, float(arr))
+    if arr.shape != (m,):
+        raise InvalidInputError(f"{name} must be a number or have shape ({m},); got {arr.shape}")
+    if not np.all(np.isfinite(arr) & (arr > 0)):
+        bad = float(arr[~(np.isfinite(arr) & (arr > 0))][0])
+        raise InvalidInputError(f"{name} must be finite and > 0; got {bad!r}")
+    return arr
