@@ -1,0 +1,112 @@
+"""SVG drawing of a planar curve: a path of cubic Béziers with a certified error.
+
+The curve becomes one ``<path>`` of ``C`` commands from :func:`fairspline.io.to_cubic_beziers`
+(default tolerance ``1e-4 * curve.size()``; the certified bound and the tolerance are written
+into the file as ``data-`` attributes).  SVG's y axis points down, so coordinates are written
+as (x, -y): the drawing looks as it does in a y-up CAD view, and counter-clockwise stays
+counter-clockwise on screen.  The ``viewBox`` is the drawing's bounding box plus a 5 % margin.
+With ``comb=True`` the curvature comb (SPEC §7) is drawn too: at stations equally spaced in
+arc length, lines perpendicular to the curve pointing away from the centre of curvature,
+length proportional to |kappa| (the longest is 20 % of the curve's size), and the line
+through their tips.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..bspline import BSpline
+from ..errors import InvalidInputError
+from . import DEFAULT_SVG_TOLERANCE
+from ._bezier import cubic_beziers_with_bound
+from ._files import atomic_write
+
+__all__ = ["write_svg", "svg_document", "COMB_SAMPLES", "COMB_LENGTH"]
+
+#: Number of comb teeth.
+COMB_SAMPLES = 201
+#: Longest comb tooth as a fraction of the curve's size.
+COMB_LENGTH = 0.2
+
+
+def _num(x: float) -> str:
+    # 15 significant digits: rounding far below any tolerance that can be certified.
+    return f"{x:.15g}"
+
+
+def _path_data(beziers: np.ndarray) -> str:
+    """``M x y C ...`` for consecutive cubics given in SVG coordinates."""
+    parts = [f"M {_num(beziers[0, 0, 0])} {_num(beziers[0, 0, 1])}"]
+    for b in beziers:
+        parts.append("C " + " ".join(f"{_num(x)} {_num(y)}" for x, y in b[1:]))
+    return " ".join(parts)
+
+
+def svg_document(curve: BSpline, *, tolerance: float | None = None, comb: bool = False) -> str:
+    """The SVG text :func:`write_svg` writes."""
+    if not isinstance(curve, BSpline):
+        raise InvalidInputError(f"curve must be a fairspline BSpline; got {type(curve).__name__}")
+    if curve.dimension != 2:
+        raise InvalidInputError(f"curve must be planar (dimension 2) for SVG; got dimension {curve.dimension}")
+    size = curve.size()
+    tol = DEFAULT_SVG_TOLERANCE * size if tolerance is None else tolerance
+    beziers, bound = cubic_beziers_with_bound(curve, tol)
+    flip = np.array([1.0, -1.0])
+    b = beziers * flip
+    drawn = [b.reshape(-1, 2)]
+    comb_svg = ""
+    if comb:
+        from ..geometry import profile
+
+        prof = profile(curve, COMB_SAMPLES)
+        kmax = float(np.abs(prof.kappa).max())
+        scale = COMB_LENGTH * size / kmax if kmax > 0 else 0.0
+        # normals point to the left of the tangent; the centre of curvature is at p + n / kappa,
+        # so "outward" is -sign(kappa) n and a tooth of length scale |kappa| ends at p - scale kappa n.
+        tips = prof.points - scale * prof.kappa[:, None] * prof.normals
+        base, tips = prof.points * flip, tips * flip
+        drawn.append(tips)
+        teeth = " ".join(
+            f"M {_num(x0)} {_num(y0)} L {_num(x1)} {_num(y1)}" for (x0, y0), (x1, y1) in zip(base, tips)
+        )
+        envelope = "M " + " L ".join(f"{_num(x)} {_num(y)}" for x, y in tips)
+        comb_svg = (
+            f'  <path class="comb" d="{teeth}" fill="none" stroke="#1f77b4" '
+            f'stroke-width="0.5" vector-effect="non-scaling-stroke"/>\n'
+            f'  <path class="comb-envelope" d="{envelope}" fill="none" stroke="#1f77b4" '
+            f'stroke-width="1" vector-effect="non-scaling-stroke"/>\n'
+        )
+    allpts = np.concatenate(drawn)
+    lo, hi = allpts.min(axis=0), allpts.max(axis=0)
+    span = hi - lo
+    margin = 0.05 * float(max(span.max(), size, 1e-300))
+    x0, y0 = lo - margin
+    w, h = span + 2 * margin
+    return (
+        '<?xml version="1.0" encoding="UTF-8"?>\n'
+        f'<svg xmlns="http://www.w3.org/2000/svg" version="1.1" viewBox="{_num(x0)} {_num(y0)} {_num(w)} {_num(h)}" '
+        f'width="800" height="{_num(800 * h / w)}" preserveAspectRatio="xMidYMid meet">\n'
+        "  <title>fairspline curve</title>\n"
+        f"  <desc>Degree-{curve.degree} B-spline as {len(b)} cubic Bezier pieces; certified maximum error "
+        f"{bound.max():.3g} (tolerance {tol:.3g}) in curve units; y axis flipped (y up).</desc>\n"
+        f"{comb_svg}"
+        f'  <path class="curve" d="{_path_data(b)}" fill="none" stroke="#000000" stroke-width="1.5" '
+        f'vector-effect="non-scaling-stroke" data-tolerance="{tol:.6g}" data-error-bound="{bound.max():.6g}" '
+        f'data-y-axis="flipped"/>\n'
+        "</svg>\n"
+    )
+
+
+def write_svg(
+    curve: BSpline,
+    path: str | os.PathLike,
+    *,
+    tolerance: float | None = None,
+    comb: bool = False,
+    force: bool = False,
+) -> Path:
+    """Write ``curve`` as an SVG path of cubic Béziers within ``tolerance`` (see module doc)."""
+    return atomic_write(path, svg_document(curve, tolerance=tolerance, comb=comb), force=force)
