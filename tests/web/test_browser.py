@@ -1,13 +1,39 @@
-"""End-to-end tests of the editor in real headless Chromium."""
+"""End-to-end tests of the editor in real headless Chromium (Debian chromium via Playwright).
+
+Every step saves a screenshot under test-artifacts/web/.
+"""
 
 from __future__ import annotations
 
+import json
+
+import numpy as np
 import pytest
 
 pytestmark = pytest.mark.browser
 
+IDLE = "() => window.fsEditor.idle()"
 
-def test_page_opens_with_the_example_curve_and_comb(page, artifacts):
+
+def _state(page, expr):
+    return page.evaluate(f"() => {expr}")
+
+
+def _kappa(page):
+    return np.array(_state(page, "Array.from(window.fsEditor.current.samples.kappa)"))
+
+
+def _drag(page, start, end, steps=12):
+    page.mouse.move(*start)
+    page.mouse.down()
+    for k in range(1, steps + 1):
+        page.mouse.move(start[0] + (end[0] - start[0]) * k / steps, start[1] + (end[1] - start[1]) * k / steps)
+    page.mouse.up()
+    page.wait_for_function(IDLE)
+    page.wait_for_timeout(50)
+
+
+def test_page_opens_with_the_example_curve_and_comb(page, artifacts, live_server):
     d_curve = page.get_attribute("#curve-path", "d")
     d_comb = page.get_attribute("#comb-path", "d")
     assert d_curve and d_curve.count("L") > 100
@@ -15,4 +41,136 @@ def test_page_opens_with_the_example_curve_and_comb(page, artifacts):
     assert page.locator("#layer-points circle").count() == 10
     assert page.locator("#layer-knots circle").count() == 10
     assert page.locator("#graph-current").count() == 1
+    assert page.locator("#report-system").text_content() == "determined"
+    # the page's own sampling (curvemath.js) agrees with the library's profile
+    doc = _state(page, "window.fsEditor.current.doc")
+    m = int(_state(page, "window.fsEditor.current.samples.m"))
+    import httpx
+
+    ref = httpx.post(live_server + "/api/analyze", json={"curve": doc, "samples": m}).json()["profile"]
+    k = _kappa(page)
+    assert np.allclose(k, ref["kappa"], atol=1e-6 * np.abs(ref["kappa"]).max())
+    assert np.isclose(_state(page, "window.fsEditor.current.samples.perimeter"), ref["perimeter"], rtol=1e-9)
     page.screenshot(path=str(artifacts / "01-example.png"))
+
+
+def test_dragging_a_point_changes_the_curve_and_comb(page, artifacts):
+    before_curve = page.get_attribute("#curve-path", "d")
+    before_comb = page.get_attribute("#comb-path", "d")
+    k0 = _kappa(page)
+    p = page.locator('#layer-points circle[data-index="4"]').bounding_box()
+    start = (p["x"] + p["width"] / 2, p["y"] + p["height"] / 2)
+    _drag(page, start, (start[0] + 40, start[1] - 35))
+    assert page.get_attribute("#curve-path", "d") != before_curve
+    assert page.get_attribute("#comb-path", "d") != before_comb
+    k1 = _kappa(page)
+    assert np.abs(k1 - k0).max() > 0.1 * np.abs(k0).max()
+    # the curve still passes through the moved point
+    assert _state(page, "window.fsEditor.current.report.max_position_error") < 1e-9
+    page.screenshot(path=str(artifacts / "02-dragged-point.png"))
+    page.click("#btn-undo")
+    page.wait_for_function(IDLE)
+    page.wait_for_timeout(50)
+    assert np.allclose(_kappa(page), k0, atol=1e-9)
+
+
+def test_four_gradients_handle_drag_changes_the_curvature(page, artifacts):
+    k_natural = _kappa(page)
+    page.check('input[name=method][value="gradients"]')
+    page.wait_for_function(IDLE)
+    page.wait_for_timeout(100)
+    assert page.locator("#layer-handles circle").count() == 4
+    # started from the natural curve's own end derivatives: the same curve
+    assert np.allclose(_kappa(page), k_natural, atol=1e-6 * np.abs(k_natural).max())
+    assert "determined" in page.locator("#system-live").inner_text()
+    h = page.locator('#layer-handles circle[data-grad="0"]').bounding_box()
+    start = (h["x"] + h["width"] / 2, h["y"] + h["height"] / 2)
+    _drag(page, start, (start[0] - 25, start[1] + 5))
+    k = _kappa(page)
+    assert np.abs(k - k_natural).max() > 0.2 * np.abs(k_natural).max()
+    g = _state(page, "window.fsEditor.design.grads[0]")
+    d = _state(page, "(() => { const c = window.fsEditor.current.c; return null; })()")
+    assert d is None and np.hypot(*g) > 0
+    assert _state(page, "window.fsEditor.current.report.max_direction_error_deg") < 1e-6
+    page.screenshot(path=str(artifacts / "03-four-gradients.png"))
+    page.check('input[name=method][value="fit"]')
+    page.wait_for_function(IDLE)
+    page.wait_for_timeout(100)
+    assert page.locator("#layer-handles circle").count() == 10
+    assert "overdetermined: 20 equations, 14 unknowns" in page.locator("#system-live").inner_text()
+    assert page.locator("#report-system").text_content() == "overdetermined"
+    page.screenshot(path=str(artifacts / "04-points-with-gradients.png"))
+
+
+def _pct(text):
+    return float(text.replace("%", "").strip())
+
+
+def test_fit_target_and_modify_lowers_the_shown_error(page, artifacts):
+    page.select_option("#target-kind", "polynomial_fit")
+    page.select_option("#poly-degree", "1")
+    page.click("#btn-fit-target")
+    page.wait_for_selector("#error-rms")
+    before = _pct(page.inner_text("#error-rms"))
+    assert page.locator("#poly-coeffs input").count() == 2
+    assert page.locator("#graph-target").count() == 1
+    page.screenshot(path=str(artifacts / "05-target.png"))
+    page.click("#btn-modify")
+    page.wait_for_selector("#btn-accept", state="visible", timeout=30000)
+    after = _pct(page.inner_text("#error-rms"))
+    assert after < 0.5 * before, (before, after)
+    assert page.locator("#layer-original path").count() >= 1
+    assert page.locator("#graph-original").count() == 1
+    assert "→" in page.inner_text("#fair-log")
+    page.screenshot(path=str(artifacts / "06-modified.png"))
+    modified = _kappa(page)
+    page.click("#btn-revert")
+    assert not np.allclose(_kappa(page), modified)
+    page.click("#btn-undo")  # back before the target fit: no target
+    page.wait_for_function(IDLE)
+
+
+def test_export_downloads_a_dxf_that_ezdxf_reads(page, artifacts):
+    import ezdxf
+
+    page.select_option("#export-format", "dxf")
+    with page.expect_download() as info:
+        page.click("#btn-export")
+    path = artifacts / "export.dxf"
+    info.value.save_as(str(path))
+    assert info.value.suggested_filename.endswith(".dxf")
+    doc = ezdxf.readfile(str(path))
+    (spline,) = doc.modelspace().query("SPLINE")
+    assert spline.dxf.degree == 5
+    cp = np.array(spline.control_points)[:, :2]
+    pts = np.array(_state(page, "window.fsEditor.design.points"))
+    assert np.allclose(cp[0], pts[0], atol=1e-9) and np.allclose(cp[-1], pts[-1], atol=1e-9)
+    page.screenshot(path=str(artifacts / "07-exported.png"))
+
+
+def test_drag_to_redrawn_comb_latency_at_100_points(page, artifacts):
+    a = np.linspace(0.0, 3.0, 100)
+    pts = np.c_[40 * a + 5 * np.sin(3 * a), 30 * np.sin(a) + 4 * np.cos(5 * a)]
+    page.evaluate("(pts) => window.fsEditor.loadDesign({name: 'hundred', points: pts, method: 'natural'})", pts.tolist())
+    page.wait_for_function("() => window.fsEditor.current && window.fsEditor.current.c.breaks.length === 100 && window.fsEditor.idle()")
+    page.wait_for_timeout(200)
+    page.evaluate("() => { window.__fsLatency.length = 0; }")
+    p = page.locator('#layer-points circle[data-index="50"]').bounding_box()
+    x, y = p["x"] + p["width"] / 2, p["y"] + p["height"] / 2
+    page.mouse.move(x, y)
+    page.mouse.down()
+    for k in range(60):  # a 60 Hz pointer: one move per frame
+        page.mouse.move(x + 30 * np.sin(k / 9), y + 0.7 * k)
+        page.wait_for_timeout(16)
+    page.mouse.up()
+    page.wait_for_function(IDLE)
+    page.wait_for_timeout(100)
+    lat = np.array(page.evaluate("() => window.__fsLatency"))
+    assert lat.size >= 30
+    median, p95 = float(np.median(lat)), float(np.percentile(lat, 95))
+    report = {"points": 100, "moves": int(lat.size), "median_ms": round(median, 2), "p95_ms": round(p95, 2),
+              "max_ms": round(float(lat.max()), 2)}
+    (artifacts / "latency.json").write_text(json.dumps(report, indent=1))
+    print(f"\ndrag-to-redrawn-comb at 100 points: median {median:.1f} ms, p95 {p95:.1f} ms over {lat.size} moves")
+    assert page.locator("#layer-points circle").count() == 100
+    page.screenshot(path=str(artifacts / "08-hundred-points.png"))

@@ -106,7 +106,7 @@ function updateUndoButtons() {
 }
 
 // ------------------------------------------------------------------ generation (coalesced)
-let inflight = false, pending = false, genSeq = 0, lastEventSeq = 0;
+let inflight = 0, pending = false, genSeq = 0, appliedSeq = 0, lastEventSeq = 0;
 const dragMarks = [];   // {seq, name}
 
 function requestBody() {
@@ -126,22 +126,27 @@ async function regenerate() {
     showCurve(design.curve, current && current.report, lastEventSeq);
     return;
   }
-  if (inflight) { pending = true; return; }
+  // Up to two requests in flight: a drag event need not wait for the previous answer, and
+  // an answer older than one already shown is dropped.
+  if (inflight >= 2) { pending = true; return; }
   if (design.points.length < (design.method === "fit" ? 1 : 2)) {
     current = null; drawAll(); return;
   }
-  inflight = true;
+  inflight++;
   const covers = lastEventSeq;
   const seq = ++genSeq;
   try {
     const [path, body] = requestBody();
     const out = await api(path, body);
-    if (seq === genSeq || !pending) showCurve(out.curve, out.report, covers);
-    setStatus(`${design.points.length} points · ${out.report.system}`);
+    if (seq > appliedSeq) {
+      appliedSeq = seq;
+      showCurve(out.curve, out.report, covers);
+      setStatus(`${design.points.length} points · ${out.report.system}`);
+    }
   } catch (e) {
-    setStatus(e.message, true);
+    if (seq > appliedSeq) setStatus(e.message, true);
   } finally {
-    inflight = false;
+    inflight--;
     if (pending) { pending = false; regenerate(); }
   }
 }
@@ -178,7 +183,13 @@ function finishMarks(covers) {
 
 // ------------------------------------------------------------------ view transform
 const svg = $("curve-svg");
-function size() { const r = svg.getBoundingClientRect(); return [r.width, r.height]; }
+// The view size is read once per redraw: reading layout after each DOM write would force a
+// synchronous re-layout per point (it made a redraw ~4x slower).
+let viewSize = null;
+function size() {
+  if (!viewSize) { const r = svg.getBoundingClientRect(); viewSize = [r.width, r.height]; }
+  return viewSize;
+}
 function toScreen(x, y) {
   const [w, h] = size();
   return [w / 2 + (x - view.cx) * view.scale, h / 2 - (y - view.cy) * view.scale];
@@ -275,6 +286,8 @@ function drawGrid() {
 }
 
 function drawAll() {
+  viewSize = null;
+  size();
   drawGrid();
   const s = current && current.samples;
   const show = (id) => $(id).checked;
@@ -620,6 +633,8 @@ async function modify() {
     max_iterations: Math.max(1, Math.min(1000, +$("fair-max-iter").value || 60)),
   };
   if ($("fair-ends").value) body.ends = $("fair-ends").value;
+  const tol = parseFloat($("fair-tolerance").value);
+  if (Number.isFinite(tol) && tol > 0) body.tolerance = tol;
   const controller = new AbortController();
   fairJob = { controller, id: null };
   $("btn-modify").disabled = true;
@@ -678,7 +693,8 @@ async function modify() {
   current = modified;
   targetInfo = Object.assign({}, targetInfo, result.error);
   log.innerHTML = `${result.cancelled ? "cancelled" : result.status} after <b>${result.iterations}</b> iterations · ` +
-    `rms ${pct(result.original_error.rms_relative_error)} → <b>${pct(result.error.rms_relative_error)}</b>`;
+    `rms ${pct(result.original_error.rms_relative_error)} → <b>${pct(result.error.rms_relative_error)}</b>` +
+    (result.max_deviation !== null && result.max_deviation !== undefined ? ` · moved ≤ ${fmt(result.max_deviation, 3)}` : "");
   showTargetError();
   $("btn-accept").hidden = false; $("btn-revert").hidden = false;
   $("btn-modify").disabled = true;
@@ -871,7 +887,7 @@ window.addEventListener("keydown", (ev) => {
   if ((ev.ctrlKey || ev.metaKey) && ev.key.toLowerCase() === "z") { ev.shiftKey ? redo() : undo(); ev.preventDefault(); }
   if ((ev.ctrlKey || ev.metaKey) && ev.key.toLowerCase() === "y") { redo(); ev.preventDefault(); }
 });
-window.addEventListener("resize", () => drawAll());
+window.addEventListener("resize", () => { viewSize = null; drawAll(); });
 
 // ------------------------------------------------------------------ controls
 function syncControls() {
@@ -1044,7 +1060,7 @@ loadExample();
 // exposed for the end-to-end tests and for poking at the editor from the console
 window.fsEditor = {
   design, get current() { return current; }, get compare() { return compare; }, get target() { return targetInfo; },
-  loadDesign, regenerate, fitView, autoScales,
+  loadDesign, regenerate, fitView, autoScales, drawAll,
   idle: () => !inflight && !pending && !fairJob,
   screenOf: (x, y) => { const r = svg.getBoundingClientRect(); const [sx, sy] = toScreen(x, y); return [r.left + sx, r.top + sy]; },
 };

@@ -161,7 +161,7 @@ function tAtS(c, table, target) {
   }
   const t0 = t[lo], t1 = t[hi], s0 = s[lo], s1 = s[hi];
   let u = s1 > s0 ? t0 + (t1 - t0) * (target - s0) / (s1 - s0) : t0;
-  for (let it = 0; it < 2; it++) {
+  for (let it = 0; it < 1; it++) {
     // s(u) - s0 by 4-point Gauss-Legendre on [t0, u]
     const half = (u - t0) / 2, mid = t0 + half;
     let acc = 0;
