@@ -271,7 +271,7 @@ def scipy_spline(knots, control_points, degree: int) -> scipy.interpolate.BSplin
 
 
 def quad_arc_length(knots, control_points, degree: int, t0: float | None = None, t1: float | None = None,
-                    *, epsrel: float = 1e-14, extra_breaks=()) -> float:
+                    *, epsrel: float = 1e-13, extra_breaks=()) -> float:
     """∫ |R'(t)| dt by scipy.integrate.quad on every knot span (and ``extra_breaks``) separately.
 
     The speed is evaluated by scipy's own B-spline derivative, so nothing of fairspline is used.

@@ -185,7 +185,13 @@ class PiecewisePolynomial:
         ders = basis_function_derivatives(knots, degree, span, left, degree)
         idx = span[:, None] - degree + np.arange(degree + 1)
         local = coefficients[idx]  # (pieces, degree + 1, d)
-        taylor = np.einsum("kir,ird->ikd", ders, local)
+        # Derivative basis functions sum to zero, so differences to the first local control
+        # point give the same derivatives without cancellation: exactly zero for a constant
+        # curve, and no loss of digits for a curve far from the origin.
+        taylor = np.empty((left.shape[0], degree + 1, coefficients.shape[1]))
+        taylor[:, 0] = np.einsum("ir,ird->id", ders[0], local)
+        if degree:
+            taylor[:, 1:] = np.einsum("kir,ird->ikd", ders[1:], local - local[:, :1])
         fact = 1.0
         for r in range(1, degree + 1):
             fact *= r

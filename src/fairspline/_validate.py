@@ -85,7 +85,7 @@ def as_knots(value: Any, name: str = "knots") -> np.ndarray:
     if np.any(d < 0):
         i = int(np.argmax(d < 0))
         raise InvalidInputError(
-            f"{name} must be non-decreasing; got {name}[{i}] = {arr[i]!r} > {name}[{i + 1}] = {arr[i + 1]!r}"
+            f"{name} must be non-decreasing; got {name}[{i}] = {float(arr[i])!r} > {name}[{i + 1}] = {float(arr[i + 1])!r}"
         )
     return arr
 

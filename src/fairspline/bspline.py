@@ -98,14 +98,14 @@ class BSpline:
         if not knots[degree] < knots[n]:
             raise InvalidInputError(
                 f"knots must give a non-empty domain, knots[{degree}] < knots[{n}]; "
-                f"got {knots[degree]!r} and {knots[n]!r}"
+                f"got {float(knots[degree])!r} and {float(knots[n])!r}"
             )
         values, counts = np.unique(knots, return_counts=True)
         if counts.max() > degree + 1:
             v = values[np.argmax(counts)]
             raise InvalidInputError(
                 f"knots must repeat no value more than degree + 1 = {degree + 1} times; "
-                f"got {v!r} {counts.max()} times"
+                f"got {float(v)!r} {int(counts.max())} times"
             )
         knots.setflags(write=False)
         cp.setflags(write=False)
@@ -203,7 +203,7 @@ class BSpline:
             if np.any(outside):
                 bad = tt[outside][0]
                 raise InvalidInputError(
-                    f"t must lie in the domain [{a:g}, {b:g}] (pass extrapolate=True to extend the end pieces); got {bad!r}"
+                    f"t must lie in the domain [{a:g}, {b:g}] (pass extrapolate=True to extend the end pieces); got {float(bad)!r}"
                 )
             tt = np.clip(tt, a, b)
         return tt, scalar

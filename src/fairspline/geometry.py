@@ -93,6 +93,8 @@ def curvature_vector(curve: BSpline, t: Any) -> np.ndarray:
 def curvature(curve: BSpline, t: Any) -> np.ndarray | float:
     """Curvature at t (Eq. 9): signed in 2D (counter-clockwise positive), magnitude in 3D.
 
+    Where the speed |R'| is zero the curvature is undefined and NaN is returned (no warning).
+
     Examples
     --------
     >>> import numpy as np
@@ -109,13 +111,20 @@ def curvature(curve: BSpline, t: Any) -> np.ndarray | float:
 def cap_radius(kappa: np.ndarray, limit: float) -> np.ndarray:
     """Radius 1/kappa (Eq. 10) with |radius| capped at ``limit``, keeping kappa's sign.
 
-    kappa = 0 (straight, or an inflection) gives +limit.
+    kappa = 0 (straight, or an inflection) gives +limit.  NaN (the undefined curvature where
+    R' = 0) stays NaN: a cusp's radius is not the limit value, so it is not disguised as one.
+
+    Examples
+    --------
+    >>> cap_radius([0.5, -0.5, 0.0, -1e-9], 100.0).tolist()
+    [2.0, -2.0, 100.0, -100.0]
     """
     kappa = np.asarray(kappa, dtype=float)
-    with np.errstate(divide="ignore"):
-        r = np.where(np.abs(kappa) * limit > 1.0, 1.0 / np.where(kappa == 0, 1.0, kappa), 0.0)
-    capped = np.abs(kappa) * limit <= 1.0
-    return np.where(capped, np.where(kappa < 0, -limit, limit), r)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        big = np.abs(kappa) * limit > 1.0
+        r = np.where(big, 1.0 / np.where(big, kappa, 1.0), 0.0)
+        capped = np.abs(kappa) * limit <= 1.0
+    return np.where(capped, np.where(kappa < 0, -limit, limit), np.where(np.isnan(kappa), np.nan, r))
 
 
 def radius_of_curvature(curve: BSpline, t: Any, *, limit: float | None = None) -> np.ndarray | float:
@@ -146,7 +155,9 @@ def _gl_integrate(curve: BSpline, a: np.ndarray, b: np.ndarray, n: int) -> np.nd
     h = b - a
     nodes = a[:, None] + h[:, None] * x[None, :]
     sp = _speed(curve, nodes.ravel()).reshape(nodes.shape)
-    return h * (sp @ w)
+    # an explicit row sum, not a matrix product: BLAS may sum in an order that depends on
+    # the number of rows, and then a scalar call would differ from an array call in the last bit
+    return h * (sp * w).sum(axis=1)
 
 
 class ArcLength:
@@ -190,6 +201,10 @@ class ArcLength:
         a, b = bp[:-1], bp[1:]
         rough = float(_gl_integrate(curve, a, b, _GL_HIGH).sum())
         scale = max(rough, np.finfo(float).tiny)
+        # Each piece gets its share of the error budget in proportion to its width, so the
+        # accepted error estimates add up to at most tol * perimeter (a budget of tol * L per
+        # piece let near-zero-speed pieces, each just under it, sum to more than tol * L).
+        width = max(float(bp[-1] - bp[0]), np.finfo(float).tiny)
         accepted_a: list[np.ndarray] = []
         accepted_b: list[np.ndarray] = []
         accepted_v: list[np.ndarray] = []
@@ -200,7 +215,7 @@ class ArcLength:
             right = _gl_integrate(curve, m, b, _GL_HIGH)
             low = _gl_integrate(curve, a, b, _GL_LOW)
             err = np.maximum(np.abs(left + right - whole), np.abs(low - whole))
-            ok = err <= self.tol * scale
+            ok = err <= self.tol * scale * ((b - a) / width)
             # accept both halves of a converged interval (their sum is the better value)
             accepted_a += [a[ok], m[ok]]
             accepted_b += [m[ok], b[ok]]
@@ -252,7 +267,7 @@ class ArcLength:
         eps = 1e-12 * max(L, np.finfo(float).tiny)
         if np.any((ss < -eps) | (ss > L + eps)):
             bad = ss[(ss < -eps) | (ss > L + eps)][0]
-            raise InvalidInputError(f"s must lie in [0, {L!r}] (the perimeter); got {bad!r}")
+            raise InvalidInputError(f"s must lie in [0, {L!r}] (the perimeter); got {float(bad)!r}")
         out = self._t(np.clip(ss, 0.0, L))
         return float(out[0]) if scalar else out
 
@@ -296,7 +311,7 @@ class ArcLength:
         sb, scalar = _validate.as_params(s_bar, "s_bar")
         if np.any((sb < -1e-12) | (sb > 1 + 1e-12)):
             bad = sb[(sb < -1e-12) | (sb > 1 + 1e-12)][0]
-            raise InvalidInputError(f"s_bar must lie in [0, 1]; got {bad!r}")
+            raise InvalidInputError(f"s_bar must lie in [0, 1]; got {float(bad)!r}")
         out = self._t(np.clip(sb, 0.0, 1.0) * self.total)
         return float(out[0]) if scalar else out
 
