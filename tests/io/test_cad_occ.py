@@ -198,3 +198,40 @@ def test_bad_files_give_format_error_naming_the_file(paper_curve, suffix, damage
     with pytest.raises(FormatError) as info:
         read_curve(bad)
     assert str(bad) in str(info.value)
+
+
+def _name_curves(path, kind, names):
+    """Give the curves of an OCCT-written file names, as other CAD systems do.
+
+    STEP: the name attribute of each B_SPLINE_CURVE_WITH_KNOTS; IGES: the entity label
+    (directory entry columns 57-64) of each entity 126.
+    """
+    text = path.read_text()
+    if kind == "step":
+        for n in names:
+            text = text.replace("B_SPLINE_CURVE_WITH_KNOTS(''", f"B_SPLINE_CURVE_WITH_KNOTS('{n}'", 1)
+    else:
+        lines = text.split("\n")
+        todo = list(names)
+        for i, line in enumerate(lines):
+            if len(line) >= 80 and line[72] == "D" and line[:8].strip() == "126" and int(line[73:80]) % 2 == 0:
+                lines[i] = line[:56] + todo.pop(0).ljust(8) + line[64:]
+                if not todo:
+                    break
+        text = "\n".join(lines)
+    path.write_text(text)
+
+
+@pytest.mark.parametrize("kind,suffix", [("step", ".step"), ("iges", ".igs")])
+def test_curves_chosen_by_name(kind, suffix, tmp_path):
+    geoms = [nonuniform_occ(5, 61), nonuniform_occ(3, 62)]
+    path = tmp_path / f"named{suffix}"
+    occ_write(geoms, path, kind)
+    _name_curves(path, kind, ["FIRST", "SECOND"])
+    for name, geom in zip(["FIRST", "SECOND"], geoms):
+        ours = read_curve(path, name=name)
+        assert ours.degree == geom.Degree()
+        t = np.linspace(*ours.domain, 1000)
+        assert np.abs(pad3(ours.evaluate(t)) - occ_values(geom, t)).max() <= 1e-8 * ours.size()
+    with pytest.raises(FormatError, match=r"no curve named 'THIRD'.*FIRST.*SECOND"):
+        read_curve(path, name="THIRD")

@@ -317,14 +317,17 @@ def as_3d(points: np.ndarray) -> np.ndarray:
 
 
 def choose(items: list, index: int | None, name: str | None, *, path: Any, what: str = "curve") -> Any:
-    """Pick from ``[(name, item), ...]`` by index or name; FormatError when nothing matches."""
+    """Pick from ``[(name or tuple of names, item), ...]`` by index or name.
+
+    FormatError when the file has no item, the index is out of range or no name matches.
+    """
     if not items:
         raise FormatError(f"file contains no {what}", path=path)
     if name is not None:
         for n, item in items:
-            if n == name:
+            if n == name or (isinstance(n, tuple) and name in n):
                 return item
-        names = sorted({n for n, _ in items if n})
+        names = sorted({x for n, _ in items for x in (n if isinstance(n, tuple) else (n,)) if x})
         raise FormatError(f"file has no {what} named {name!r} (names: {names})", path=path)
     i = 0 if index is None else index
     if i >= len(items):

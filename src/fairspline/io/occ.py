@@ -167,30 +167,37 @@ def write_iges(curve: BSpline, path: str | os.PathLike, *, force: bool = False) 
     return atomic_write(path, data, force=force)
 
 
-def _entity_name(transfer_reader: Any, shape: Any) -> str | None:
-    """The name the file gives the entity an edge came from (STEP name, IGES label/name)."""
-    try:
-        ent = transfer_reader.EntityFromShapeResult(shape, 1)
-    except Exception:  # pragma: no cover - OCCT may refuse for odd shapes
-        return None
-    seen = 0
-    while ent is not None and seen < 4:
-        seen += 1
-        for getter in ("Name", "NameValue", "ShortLabel"):
+def _entity_names(transfer_reader: Any, shape: Any) -> tuple[str, ...]:
+    """Names the file gives the entity an edge came from: STEP ``name``; IGES label / name.
+
+    A STEP trimmed curve is searched down to its basis curve, which often carries the name.
+    """
+    ent = None
+    for mode in (1, -1):  # 1: the shape is a transfer result itself; -1: search sub-results too
+        try:
+            ent = transfer_reader.EntityFromShapeResult(shape, mode)
+        except Exception:  # pragma: no cover - OCCT may refuse for odd shapes
+            ent = None
+        if ent is not None:
+            break
+    names: list[str] = []
+    for _ in range(4):
+        if ent is None:
+            break
+        for getter in ("Name", "ShortLabel", "NameValue"):
             fn = getattr(ent, getter, None)
             if fn is None:
                 continue
             try:
                 value = fn()
+                text = value.ToCString() if value is not None and hasattr(value, "ToCString") else None
             except Exception:  # noqa: BLE001 - a null handle or an unset field
                 continue
-            text = value.ToCString() if hasattr(value, "ToCString") else None
-            if text:
-                return str(text).strip()
-        # a STEP trimmed curve carries its name on the basis curve as often as on itself
+            if text and str(text).strip():
+                names.append(str(text).strip())
         basis = getattr(ent, "BasisCurve", None)
         ent = basis() if basis is not None else None
-    return None
+    return tuple(dict.fromkeys(names))
 
 
 def _read(path: str | os.PathLike, reader_cls: Any, kind: str, index: int | None, name: str | None) -> BSpline:
@@ -215,7 +222,7 @@ def _read(path: str | os.PathLike, reader_cls: Any, kind: str, index: int | None
         except Exception as exc:
             raise FormatError(f"{kind} content could not be translated ({type(exc).__name__}: {exc})", path=path) from exc
         tr = reader.WS().TransferReader()
-        items: list[tuple[str | None, tuple]] = []
+        items: list[tuple[tuple[str, ...], tuple]] = []
         if shape is not None and not shape.IsNull():
             explorer = TopExp_Explorer(shape, TopAbs_EDGE)
             while explorer.More():
@@ -223,8 +230,8 @@ def _read(path: str | os.PathLike, reader_cls: Any, kind: str, index: int | None
                 explorer.Next()
                 if BRep_Tool.Degenerated_s(edge):
                     continue
-                entity_name = _entity_name(tr, edge) if name is not None else None
-                items.append((entity_name, (edge,)))
+                names = _entity_names(tr, edge) if name is not None else ()
+                items.append((names, (edge,)))
     (edge,) = choose(items, index, name, path=path, what="curve")
     geom = BRep_Tool.Curve_s(edge, 0.0, 0.0)
     if geom is None:
