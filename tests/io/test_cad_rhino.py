@@ -32,6 +32,9 @@ def test_our_file_read_back_by_rhino3dm(any_curve, tmp_path):
     assert len(knots) == len(clamped.knots) - 2
     np.testing.assert_array_equal(knots, clamped.knots[1:-1])
     assert (nc.Domain.T0, nc.Domain.T1) == curve.domain
+    # 3dm stores binary doubles: the control points survive bit for bit
+    poles = np.array([[q.X, q.Y, q.Z] for q in (nc.Points[i] for i in range(len(nc.Points)))])
+    np.testing.assert_array_equal(poles, pad3(clamped.control_points))
     t = np.linspace(*curve.domain, 1000)
     assert np.abs(rhino_eval(nc, t) - pad3(curve.evaluate(t))).max() <= 1e-9 * curve.size()
 
