@@ -85,7 +85,7 @@ def test_four_gradients_handle_drag_changes_the_curvature(page, artifacts):
     assert "determined" in page.locator("#system-live").inner_text()
     h = page.locator('#layer-handles circle[data-grad="0"]').bounding_box()
     start = (h["x"] + h["width"] / 2, h["y"] + h["height"] / 2)
-    _drag(page, start, (start[0] - 25, start[1] + 5))
+    _drag(page, start, (start[0] - 6, start[1] - 10))
     k = _kappa(page)
     assert np.abs(k - k_natural).max() > 0.2 * np.abs(k_natural).max()
     g = _state(page, "window.fsEditor.design.grads[0]")
@@ -160,7 +160,7 @@ def test_drag_to_redrawn_comb_latency_at_100_points(page, artifacts):
     page.mouse.move(x, y)
     page.mouse.down()
     for k in range(60):  # a 60 Hz pointer: one move per frame
-        page.mouse.move(x + 30 * np.sin(k / 9), y + 0.7 * k)
+        page.mouse.move(x + 6 * np.sin(k / 9), y + 0.15 * k)
         page.wait_for_timeout(16)
     page.mouse.up()
     page.wait_for_function(IDLE)
@@ -168,9 +168,57 @@ def test_drag_to_redrawn_comb_latency_at_100_points(page, artifacts):
     lat = np.array(page.evaluate("() => window.__fsLatency"))
     assert lat.size >= 30
     median, p95 = float(np.median(lat)), float(np.percentile(lat, 95))
-    report = {"points": 100, "moves": int(lat.size), "median_ms": round(median, 2), "p95_ms": round(p95, 2),
+    import os
+
+    report = {"load_average_1min": round(os.getloadavg()[0], 2), "points": 100, "moves": int(lat.size), "median_ms": round(median, 2), "p95_ms": round(p95, 2),
               "max_ms": round(float(lat.max()), 2)}
     (artifacts / "latency.json").write_text(json.dumps(report, indent=1))
-    print(f"\ndrag-to-redrawn-comb at 100 points: median {median:.1f} ms, p95 {p95:.1f} ms over {lat.size} moves")
+    print(f"\ndrag-to-redrawn-comb at 100 points: median {median:.1f} ms, p95 {p95:.1f} ms over {lat.size} moves (load average {os.getloadavg()[0]:.1f})")
     assert page.locator("#layer-points circle").count() == 100
     page.screenshot(path=str(artifacts / "08-hundred-points.png"))
+
+
+def test_smoothing_preview_save_load_design_and_import(page, artifacts, tmp_path):
+    page.select_option("#target-kind", "smoothed")
+    page.wait_for_selector("#graph-target")
+    page.fill("#smooth-iterations", "0")
+    page.wait_for_function("() => window.fsEditor.target && window.fsEditor.target.target.kind === 'samples'")
+    page.wait_for_timeout(300)
+    raw = page.get_attribute("#graph-target", "d")
+    page.fill("#smooth-iterations", "250")
+    page.wait_for_function("(d) => document.querySelector('#graph-target').getAttribute('d') !== d", arg=raw)
+    assert page.inner_text("#smooth-iterations-out") == "250"
+    page.screenshot(path=str(artifacts / "09-smoothed-target.png"))
+    # save the design, change it, load it back
+    with page.expect_download() as info:
+        page.click("#btn-save")
+    saved = tmp_path / "design.json"
+    info.value.save_as(str(saved))
+    doc = json.loads(saved.read_text())
+    assert doc["format"] == "fairspline.design" and doc["target"]["kind"] == "smoothed"
+    assert doc["target"]["iterations"] == 250 and len(doc["points"]) == 10
+    p = page.locator('#layer-points circle[data-index="2"]')
+    p.click(button="right")  # delete a point
+    page.wait_for_function("() => window.fsEditor.design.points.length === 9 && window.fsEditor.idle()")
+    page.set_input_files("#file-design", str(saved))
+    page.wait_for_function("() => window.fsEditor.design.points.length === 10 && window.fsEditor.idle()")
+    assert page.input_value("#smooth-iterations") == "250"
+    # import a CSV of points with gradients: the page switches to points-with-gradients
+    csv = tmp_path / "pts.csv"
+    csv.write_text("x,y,dx,dy\n0,0,10,5\n10,4,10,2.5\n20,5,10,0\n30,3,10,-2.5\n40,0,10,-4\n")
+    page.set_input_files("#file-import", str(csv))
+    page.wait_for_function("() => window.fsEditor.design.points.length === 5 && window.fsEditor.idle() && window.fsEditor.current")
+    assert page.is_checked('input[name=method][value="fit"]')
+    assert page.locator("#report-system").text_content() == "overdetermined"
+    page.screenshot(path=str(artifacts / "10-imported-csv.png"))
+
+
+def test_docs_page_lists_the_endpoints_and_models(browser, live_server, artifacts):
+    pg = browser.new_page()
+    pg.goto(live_server + "/docs")
+    pg.wait_for_selector("#model-InterpolateRequest")
+    text = pg.inner_text("#ops")
+    for path in ("/api/interpolate", "/api/fit", "/api/analyze", "/api/target", "/api/fair", "/api/export"):
+        assert path in text
+    pg.screenshot(path=str(artifacts / "11-docs.png"), full_page=False)
+    pg.close()

@@ -523,6 +523,10 @@ def create_app() -> FastAPI:
         description="Fair quintic B-splines: generation from points and gradients, curvature analysis, "
         "radius-of-curvature targets and shape modification (Kuragano & Kasono).",
         default_response_class=SafeJSONResponse,
+        # Swagger UI and ReDoc load their scripts from a CDN; the editor works offline, so
+        # /docs is a local page rendering /openapi.json.
+        docs_url=None,
+        redoc_url=None,
     )
     jobs: dict[str, threading.Event] = {}
     jobs_lock = threading.Lock()
@@ -571,6 +575,10 @@ def create_app() -> FastAPI:
     @app.get("/", include_in_schema=False)
     async def index() -> FileResponse:
         return FileResponse(STATIC_DIR / "index.html", media_type="text/html")
+
+    @app.get("/docs", include_in_schema=False)
+    async def docs() -> FileResponse:
+        return FileResponse(STATIC_DIR / "docs.html", media_type="text/html")
 
     @app.get("/favicon.ico", include_in_schema=False)
     async def favicon() -> RedirectResponse:

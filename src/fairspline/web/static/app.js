@@ -334,9 +334,13 @@ function drawAll() {
 function drawPoints() {
   const g = $("layer-points");
   g.replaceChildren();
-  design.points.forEach(([x, y], i) => {
-    const [sx, sy] = toScreen(x, y);
-    const c = el("circle", { cx: sx.toFixed(1), cy: sy.toFixed(1), r: 5.5, class: "point", "data-index": i }, g);
+  const scr = design.points.map(([x, y]) => toScreen(x, y));
+  // smaller marks when the points crowd (median spacing on screen), so the curve stays visible
+  const gaps = scr.slice(1).map((p, i) => Math.hypot(p[0] - scr[i][0], p[1] - scr[i][1])).sort((a, b) => a - b);
+  const gap = gaps.length ? gaps[gaps.length >> 1] : 100;
+  const r = Math.max(2.5, Math.min(5.5, gap / 3));
+  scr.forEach(([sx, sy], i) => {
+    const c = el("circle", { cx: sx.toFixed(1), cy: sy.toFixed(1), r, class: "point", "data-index": i }, g);
     if (selected === i) c.classList.add("selected");
   });
 }
@@ -893,7 +897,7 @@ window.addEventListener("resize", () => { viewSize = null; drawAll(); });
 function syncControls() {
   document.querySelectorAll("input[name=method]").forEach((r) => { r.checked = r.value === design.method; });
   $("gradient-options").hidden = design.method === "natural";
-  $("grad-indices").disabled = design.method !== "gradients";
+  $("grad-indices-label").hidden = design.method !== "gradients";
   $("grad-indices").value = design.gradIndexSpec;
   const t = design.target;
   const kind = !t ? "none" : t.kind === "polynomial" ? "polynomial_fit" : t.kind;
