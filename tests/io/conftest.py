@@ -23,7 +23,16 @@ def _nonuniform(degree, dim, seed):
     return BSpline(knots, cp, degree)
 
 
+def _c0_cubic():
+    """A cubic with a knot of multiplicity 3 (a C0 corner): OCCT's IGES reader splits such
+    curves unless told to read B-splines as they are."""
+    rng = np.random.default_rng(14)
+    knots = np.r_[np.zeros(4), 1.0, 2.5, 2.5, 2.5, 3.0, 4.5, np.full(4, 6.0)]
+    return BSpline(knots, rng.normal(size=(len(knots) - 4, 2)) * 4.0, 3)
+
+
 CURVES = {
+    "c0-cubic-2d": _c0_cubic,
     "paper-quintic-2d": _paper_quintic,
     "nonuniform-quintic-3d": lambda: _nonuniform(5, 3, 11),
     "nonuniform-cubic-2d": lambda: _nonuniform(3, 2, 12),

@@ -11,6 +11,7 @@ from OCP.BRep import BRep_Builder
 from OCP.Geom import Geom_BSplineCurve
 from OCP.gp import gp_Pnt
 from OCP.IGESControl import IGESControl_Reader, IGESControl_Writer
+from OCP.Interface import Interface_Static
 from OCP.OCP.collections import Array1_double, Array1_gp_Pnt, Array1_int
 from OCP.STEPControl import STEPControl_AsIs, STEPControl_Reader, STEPControl_Writer
 from OCP.TopAbs import TopAbs_EDGE
@@ -29,7 +30,10 @@ def occ_curves(path, kind):
     with _quiet():
         reader = READERS[kind]()
         assert reader.ReadFile(str(path)).name == "IFSelect_RetDone"
+        # read B-splines as they are (OCCT's IGES default splits them at C0 knots)
+        Interface_Static.SetIVal_s("read.iges.bspline.continuity", 0)
         reader.TransferRoots()
+        Interface_Static.SetIVal_s("read.iges.bspline.continuity", 1)
         shape = reader.OneShape()
     out = []
     ex = TopExp_Explorer(shape, TopAbs_EDGE)
@@ -235,3 +239,18 @@ def test_curves_chosen_by_name(kind, suffix, tmp_path):
         assert np.abs(pad3(ours.evaluate(t)) - occ_values(geom, t)).max() <= 1e-8 * ours.size()
     with pytest.raises(FormatError, match=r"no curve named 'THIRD'.*FIRST.*SECOND"):
         read_curve(path, name="THIRD")
+
+
+@pytest.mark.parametrize("suffix", [".step", ".igs"])
+def test_c0_curve_comes_back_as_one_curve(suffix, tmp_path):
+    rng = np.random.default_rng(15)
+    knots = np.r_[np.zeros(6), 1.0, 2.0, 2.0, 2.0, 2.0, 2.0, 3.5, np.full(6, 5.0)]  # C0 at t = 2
+    from fairspline import BSpline
+
+    curve = BSpline(knots, rng.normal(size=(len(knots) - 6, 3)), 5)
+    back = read_curve(write_curve(curve, tmp_path / f"c0{suffix}"))
+    assert back.domain == curve.domain and len(back.knots) == len(curve.knots)
+    with pytest.raises(FormatError, match="has 1 curve"):
+        read_curve(tmp_path / f"c0{suffix}", index=1)
+    t = np.linspace(*curve.domain, 1000)
+    assert np.abs(back.evaluate(t) - curve.evaluate(t)).max() <= 1e-14 * curve.size()

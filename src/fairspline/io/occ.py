@@ -11,7 +11,8 @@ SPEC.md §10; ``%.15E`` is the widest format that fits the writers' 24-character
 
 Reading uses ``STEPControl_Reader`` / ``IGESControl_Reader``, walks the edges of the result
 and converts each edge's 3D curve (a ``Geom_BSplineCurve``, possibly trimmed or periodic) back;
-lengths come in OCCT's default unit, millimetres.
+lengths come in OCCT's default unit, millimetres.  For IGES, ``read.iges.bspline.continuity``
+is set to 0 while reading, so a curve with C0 knots stays one curve (OCCT's default splits it).
 """
 
 from __future__ import annotations
@@ -54,6 +55,26 @@ def _quiet() -> Iterator[None]:
     finally:
         for p in printers:
             messenger.AddPrinter(p)
+
+
+@contextmanager
+def _static_int(name: str, value: int, *, enabled: bool = True) -> Iterator[None]:
+    """Set an OCCT ``Interface_Static`` integer parameter meanwhile, then restore it.
+
+    Used for ``read.iges.bspline.continuity``: its default 1 makes OCCT split IGES B-splines
+    at every C0 knot into separate edges, so one curve would come back as several.
+    """
+    if not enabled:
+        yield
+        return
+    from OCP.Interface import Interface_Static
+
+    old = Interface_Static.IVal_s(name)
+    Interface_Static.SetIVal_s(name, value)
+    try:
+        yield
+    finally:
+        Interface_Static.SetIVal_s(name, old)
 
 
 def to_occ(curve: BSpline) -> Any:
@@ -217,7 +238,9 @@ def _read(path: str | os.PathLike, reader_cls: Any, kind: str, index: int | None
         if status != IFSelect_ReturnStatus.IFSelect_RetDone:
             raise FormatError(f"is not a readable {kind} file (OpenCASCADE: {status.name})", path=path)
         try:
-            reader.TransferRoots()
+            # (set after ReadFile, which re-initializes the IGES parameters)
+            with _static_int("read.iges.bspline.continuity", 0, enabled=kind == "IGES"):
+                reader.TransferRoots()
             shape = reader.OneShape()
         except Exception as exc:
             raise FormatError(f"{kind} content could not be translated ({type(exc).__name__}: {exc})", path=path) from exc
