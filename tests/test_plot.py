@@ -70,11 +70,26 @@ def test_comb_length_proportional_to_curvature_and_scale_override():
     d = curve.derivatives(t, 2)
     kappa = (d[1][:, 0] * d[2][:, 1] - d[1][:, 1] * d[2][:, 0]) / np.linalg.norm(d[1], axis=1) ** 3
     assert np.allclose(np.linalg.norm(comb[:, 1] - comb[:, 0], axis=1), 2.0 * np.abs(kappa), rtol=1e-6, atol=1e-9)
-    # automatic scale: the longest line is a quarter of the control-point box diagonal
+    # automatic scale: the longest line is a quarter of the diagonal of the curve's own box
     ax = plot_curve(curve, Figure().subplots(), comb="curvature", samples=31)
     lengths = np.linalg.norm(np.diff(segments(ax, "#d55e00"), axis=1)[:, 0], axis=1)
-    lo, hi = curve.bounding_box()
-    assert lengths.max() == pytest.approx(0.25 * np.linalg.norm(hi - lo), rel=1e-9)
+    pts = curve.evaluate(np.linspace(*curve.domain, 20001))
+    diag = np.linalg.norm(pts.max(axis=0) - pts.min(axis=0))
+    assert lengths.max() == pytest.approx(0.25 * diag, rel=1e-4)
+
+
+def test_a_curvature_spike_does_not_set_the_scale():
+    # a nearly cusped curve: |kappa| peaks far above its 90 % quantile
+    cp = np.array([[0, 0], [2, 0], [4, 0], [6, 0], [6.2, 1.0], [6.0, 0.0], [8, 0], [10, 0], [12, 0], [14, 0.0]])
+    curve = BSpline.uniform(cp)
+    ax = plot_curve(curve, Figure().subplots(), comb="curvature", samples=101)
+    lengths = np.linalg.norm(np.diff(segments(ax, "#d55e00"), axis=1)[:, 0], axis=1)
+    pts = curve.evaluate(np.linspace(*curve.domain, 20001))
+    diag = np.linalg.norm(pts.max(axis=0) - pts.min(axis=0))
+    assert lengths.max() > 0.5 * diag  # the spike is drawn in full ...
+    assert np.quantile(lengths, 0.9) == pytest.approx(0.25 * diag / 3, rel=1e-6)  # ... but 3 x q90 sets the scale
+    x0, x1 = ax.get_xlim()
+    assert x1 - x0 < 2 * diag  # and the view stays on the curve
 
 
 def test_derivative_vectors_perpendicular_with_length_of_speed_and_gradient_arrows():

@@ -42,8 +42,9 @@ __all__ = [
 ]
 
 #: The automatic scale makes the longest comb / radius / derivative line this fraction of the
-#: curve's size (control-point box diagonal): long enough to read, short enough not to swamp
-#: the curve.
+#: curve's drawn size (the diagonal of the box around the curve itself, not its control
+#: points, which can lie far away): long enough to read, short enough not to swamp the curve.
+#: A few outlying lines (a curvature spike) do not set the scale: see :func:`auto_comb_scale`.
 COMB_FRACTION = 0.25
 
 # Colours: curve, curvature comb, radius plot, derivative, target, original (colour-blind safe).
@@ -60,6 +61,10 @@ _COMBS = ("curvature", "radius", "both")
 #: Radius plots cap |ρ| at this many times the median radius by default (see
 #: :func:`display_radius_limit`).
 DISPLAY_RADIUS_FACTOR = 3.0
+
+#: Lines longer than this many times the 90 % quantile do not set the automatic scale, and the
+#: view is not widened to hold them.
+OUTLIER_FACTOR = 3.0
 
 
 def _mpl() -> Any:
@@ -118,15 +123,25 @@ def comb_segments(points: np.ndarray, directions: np.ndarray, lengths: np.ndarra
 
 
 def auto_comb_scale(values: np.ndarray, size: float, fraction: float = COMB_FRACTION) -> float:
-    """Scale making the largest |value| draw as ``fraction * size`` (1.0 when all are zero).
+    """Scale making the reference |value| draw as ``fraction * size`` (1.0 when all are zero).
+
+    The reference is the largest |value|, but at most ``OUTLIER_FACTOR`` times the 90 %
+    quantile, so that a spike does not shrink every other line to nothing (the spike's line
+    is still drawn in full and may leave the view).
 
     Examples
     --------
     >>> auto_comb_scale(np.array([0.5, -2.0]), 10.0, 0.25)
     1.25
     """
-    peak = float(np.max(np.abs(values))) if np.size(values) else 0.0
-    if not np.isfinite(peak) or peak <= 0:
+    a = np.abs(np.asarray(values, dtype=float))
+    a = a[np.isfinite(a)]
+    if a.size == 0:
+        return 1.0
+    peak = min(float(a.max()), OUTLIER_FACTOR * float(np.quantile(a, 0.9)))
+    if not peak > 0:
+        peak = float(a.max())
+    if not peak > 0:
         return 1.0
     return fraction * size / peak
 
@@ -160,6 +175,7 @@ def plot_curve(
     gradients: Any = None,
     knots: bool = True,
     control_polygon: bool = False,
+    original: BSpline | None = None,
     label: str | None = "curve",
     color: str = _C_CURVE,
     units: str = "units",
@@ -197,6 +213,8 @@ def plot_curve(
         Mark the geometric knot positions R(t_i) with dots.
     control_polygon : bool, default False
         Draw the control polygon.
+    original : BSpline, optional
+        The curve before modification, drawn dashed in grey (and kept in view).
     label, color : the curve's legend label and colour.
     units : str, default "units"
         Length unit for the axis labels.
@@ -232,11 +250,16 @@ def plot_curve(
     mcoll = _mpl()
     ax = _new_axes(ax)
 
-    size = max(curve.size(), np.finfo(float).tiny)
     if radius_limit is None and comb in ("radius", "both"):
         radius_limit = display_radius_limit(curve)
     prof = profile(curve, samples, radius_limit=radius_limit)
     dense = curve.evaluate(np.linspace(*curve.domain, max(4 * samples, 600)))
+    size = max(float(np.hypot.reduce(dense.max(axis=0) - dense.min(axis=0))), np.finfo(float).tiny)
+    view = [dense]  # what the axes limits must hold
+    if original is not None:
+        op = _check_curve(original, "original").evaluate(np.linspace(*original.domain, 600))
+        ax.plot(op[:, 0], op[:, 1], color=_C_ORIGINAL, lw=1.2, ls="--", label="original curve", zorder=2)
+        view.append(op)
     P, N = prof.points, prof.normals
 
     if control_polygon:
@@ -247,12 +270,14 @@ def plot_curve(
         k = prof.kappa
         sc = scale if scale is not None else auto_comb_scale(k, size)
         seg = comb_segments(P, N, -sc * k)
+        view.append(seg[np.abs(sc * k) <= 1.05 * COMB_FRACTION * size, 1])
         ax.add_collection(mcoll.LineCollection(seg, colors=_C_COMB, linewidths=0.7, alpha=0.8, zorder=2))
         ax.plot(seg[:, 1, 0], seg[:, 1, 1], color=_C_COMB, lw=1.0, zorder=2, label=f"curvature comb (outward, {sc:.3g} × κ)")
     if comb in ("radius", "both"):
         r = prof.radius
         rsc = radius_scale if radius_scale is not None else auto_comb_scale(r, size)
         seg = comb_segments(P, N, rsc * r)
+        view.append(seg[np.abs(rsc * r) <= 1.05 * COMB_FRACTION * size, 1])
         ax.add_collection(mcoll.LineCollection(seg, colors=_C_RADIUS, linewidths=0.7, alpha=0.7, zorder=2))
         ax.plot(seg[:, 1, 0], seg[:, 1, 1], color=_C_RADIUS, lw=1.0, zorder=2,
                 label=f"radius plot (inward, {rsc:.3g} × ρ, |ρ| ≤ {prof.radius_limit:.3g})")
@@ -264,6 +289,7 @@ def plot_curve(
         d1 = prof.tangents * prof.speed[:, None]
         rot = np.c_[-d1[:, 1], d1[:, 0]]  # R' turned +90 degrees
         seg = comb_segments(P, rot, np.full(len(P), dsc))
+        view.append(seg[:, 1])
         ax.add_collection(mcoll.LineCollection(seg, colors=_C_DERIV, linewidths=0.8, alpha=0.9, zorder=2))
         ax.plot(seg[:, 1, 0], seg[:, 1, 1], color=_C_DERIV, lw=1.0, zorder=2, label=f"R′ turned 90° ({dsc:.3g} × |R′|)")
 
@@ -280,8 +306,19 @@ def plot_curve(
         ax.quiver(base[:, 0], base[:, 1], vec[:, 0], vec[:, 1], angles="xy", scale_units="xy", scale=1, color=_C_POINTS,
                   width=0.004, zorder=6, label=f"given gradients ({dsc:.3g} × |d|)")
 
-    ax.set_aspect("equal", adjustable="datalim")
+    if pts_given is not None:
+        view.append(pts_given)
+    if grads:
+        view.append(base + vec)
+    box = np.concatenate(view)
+    lo, hi = box.min(axis=0), box.max(axis=0)
+    pad = 0.04 * max(float(np.max(hi - lo)), np.finfo(float).tiny)
+    # replace the data limits (outlying comb lines would widen them) by the box to show
+    ax.ignore_existing_data_limits = True
+    ax.update_datalim(np.array([lo - pad, hi + pad]))
+    ax.margins(0.0)
     ax.autoscale_view()
+    ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel(f"x [{units}]")
     ax.set_ylabel(f"y [{units}]")
     ax.grid(True, lw=0.3, alpha=0.5)
@@ -439,8 +476,12 @@ def plot_distribution(
     ax.grid(True, lw=0.3, alpha=0.5)
     if title:
         ax.set_title(title)
-    if legend:
-        axes[-1].legend(handles=handles, loc="best", fontsize="small", framealpha=0.85)
+    if legend and kind == "both":
+        # "best" placement cannot see the lines of the other y axis: put the legend below
+        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=min(4, len(handles)),
+                  fontsize="small", frameon=False)
+    elif legend:
+        ax.legend(handles=handles, loc="best", fontsize="small", framealpha=0.85)
     return ax
 
 
@@ -470,11 +511,8 @@ def figure_summary(
     else:
         fig = Figure(figsize=(7.5, 5.5), layout="constrained")
         ax1, ax2 = fig.subplots(), None
-    if original is not None:
-        op = original.evaluate(np.linspace(*original.domain, 400))
-        ax1.plot(op[:, 0], op[:, 1], color=_C_ORIGINAL, lw=1.2, ls="--", label="original curve", zorder=2)
     plot_curve(curve, ax1, comb=comb, points=points, gradients=gradients, derivative=derivative,
-               radius_limit=radius_limit, units=units)
+               radius_limit=radius_limit, units=units, original=original)
     if ax2 is not None:
         plot_distribution(curve, distribution, target=target, original=original, ax=ax2, radius_limit=radius_limit, units=units)
     if title:
