@@ -254,3 +254,32 @@ def test_c0_curve_comes_back_as_one_curve(suffix, tmp_path):
         read_curve(tmp_path / f"c0{suffix}", index=1)
     t = np.linspace(*curve.domain, 1000)
     assert np.abs(back.evaluate(t) - curve.evaluate(t)).max() <= 1e-14 * curve.size()
+
+
+@pytest.mark.parametrize("kind,suffix", [("step", ".step"), ("iges", ".igs")])
+def test_lines_convert_exactly_and_circles_are_refused_as_rational(kind, suffix, tmp_path):
+    from OCP.gp import gp_Ax2, gp_Circ, gp_Dir
+
+    line = BRepBuilderAPI_MakeEdge(gp_Pnt(1, 2, 0), gp_Pnt(4, 6, 0)).Edge()
+    circle = BRepBuilderAPI_MakeEdge(gp_Circ(gp_Ax2(gp_Pnt(0, 0, 0), gp_Dir(0, 0, 1)), 2.0)).Edge()
+    builder = BRep_Builder()
+    comp = TopoDS_Compound()
+    builder.MakeCompound(comp)
+    builder.Add(comp, line)
+    builder.Add(comp, circle)
+    path = tmp_path / f"mixed{suffix}"
+    with _quiet():
+        if kind == "step":
+            w = STEPControl_Writer()
+            w.Transfer(comp, STEPControl_AsIs)
+            w.Write(str(path))
+        else:
+            w = IGESControl_Writer("MM", 0)
+            w.AddShape(comp)
+            w.ComputeModel()
+            w.Write(str(path))
+    seg = read_curve(path, index=0)
+    assert seg.degree == 1
+    np.testing.assert_allclose(seg.evaluate(np.array(seg.domain)), [[1, 2], [4, 6]], atol=1e-12)
+    with pytest.raises(FormatError, match="rational"):
+        read_curve(path, index=1)

@@ -113,6 +113,23 @@ def from_occ(geom: Any, *, path: Any = None, first: float | None = None, last: f
         first = geom.FirstParameter() if first is None else first
         last = geom.LastParameter() if last is None else last
         geom = geom.BasisCurve()
+    if geom is not None and not isinstance(geom, Geom_BSplineCurve) and first is not None and last is not None:
+        # Lines and Bézier curves convert exactly (polynomial); conics become rational and are
+        # refused below.  OCCT converts only bounded curves, hence the trim to the edge range.
+        from OCP.GeomConvert import GeomConvert
+
+        kind = geom.DynamicType().Name()
+        try:
+            geom = GeomConvert.CurveToBSplineCurve_s(Geom_TrimmedCurve(geom, first, last))
+        except Exception as exc:
+            raise FormatError(f"curve must be a B-spline curve; got an OCCT {kind} that does not convert", path=path) from exc
+        if geom.IsRational():
+            raise FormatError(
+                f"curve is an OCCT {kind}, which is rational as a B-spline (non-unit weights); only "
+                "non-rational B-splines can be read",
+                path=path,
+                field="weights",
+            )
     if not isinstance(geom, Geom_BSplineCurve):
         kind = geom.DynamicType().Name() if geom is not None else "nothing"
         raise FormatError(f"curve must be a B-spline curve; got an OCCT {kind}", path=path)
