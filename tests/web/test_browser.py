@@ -222,3 +222,28 @@ def test_docs_page_lists_the_endpoints_and_models(browser, live_server, artifact
         assert path in text
     pg.screenshot(path=str(artifacts / "11-docs.png"), full_page=False)
     pg.close()
+
+
+def test_display_toggles_and_comb_scale(page, artifacts):
+    for box, path in (("#show-radius", "#radius-path"), ("#show-deriv", "#deriv-path"), ("#show-polygon", "#polygon-path")):
+        assert not page.get_attribute(path, "d")
+        page.check(box)
+        assert page.get_attribute(path, "d").count("L") >= 13
+    page.screenshot(path=str(artifacts / "12-all-displays.png"))
+    page.uncheck("#show-comb")
+    assert page.get_attribute("#comb-path", "d") == ""
+    page.check("#show-comb")
+    page.uncheck("#show-knots")
+    assert page.locator("#layer-knots circle").count() == 0
+
+    def tooth_length():
+        d = page.get_attribute("#comb-path", "d")
+        seg = d.split("M")[len(d.split("M")) // 2]
+        (ax, ay), (bx, by) = [tuple(map(float, p.split())) for p in seg.split("L")]
+        return np.hypot(bx - ax, by - ay)
+
+    t1 = tooth_length()
+    page.fill("#comb-scale", "1")  # 10x
+    assert np.isclose(tooth_length(), 10 * t1, rtol=0.02)
+    page.select_option("#graph-quantity", "curvature")
+    page.screenshot(path=str(artifacts / "13-curvature-graph.png"))

@@ -22,6 +22,7 @@ let compare = null;      // {original: {...}, modified: {...}, result}
 let targetInfo = null;   // response of /api/target for the current curve
 let view = { cx: 0, cy: 0, scale: 1 };   // world centre and pixels per unit
 let combBase = 1, radiusBase = 1;
+let radiusCap = Infinity;  // radius plot lines end here (the display's limit value)
 const history = { undo: [], redo: [] };
 let dragging = null;
 let fairJob = null;
@@ -216,14 +217,20 @@ function autoScales() {
   if (!current) return;
   const [w, h] = size();
   const span = Math.min(w, h) / view.scale;
-  let kmax = 0, rmax = 0;
+  let kmax = 0;
   const s = current.samples;
+  const radii = [];
   for (let i = 0; i < s.m; i++) {
     kmax = Math.max(kmax, Math.abs(s.kappa[i]));
-    if (Math.abs(s.radius[i]) < s.radiusLimit) rmax = Math.max(rmax, Math.abs(s.radius[i]));
+    if (Math.abs(s.radius[i]) < s.radiusLimit) radii.push(Math.abs(s.radius[i]));
   }
+  // the radius grows without bound towards straight parts and natural ends: scale by the
+  // 80th percentile so the bulk of the plot is readable
+  radii.sort((a, b) => a - b);
+  const rmax = radii.length ? radii[Math.floor(0.8 * (radii.length - 1))] : 0;
   combBase = kmax > 0 ? (0.18 * span) / kmax : 1;
-  radiusBase = rmax > 0 ? (0.35 * span) / rmax : 1;
+  radiusBase = rmax > 0 ? (0.09 * span) / rmax : 1;
+  radiusCap = rmax > 0 ? 4 * rmax : Infinity;
 }
 
 // ------------------------------------------------------------------ drawing
@@ -250,10 +257,11 @@ function combPaths(s, scale) {
   return [teeth, env];
 }
 
-function linesAlongNormal(s, values, scale, every = 1) {
+function linesAlongNormal(s, values, scale, every = 1, outward = false) {
+  // values along +n (signed); outward: |values| on the side away from the centre of curvature
   let d = "";
   for (let i = 0; i < s.m; i += every) {
-    const v = values[i] * scale;
+    const v = outward ? -Math.abs(values[i]) * scale * (s.kappa[i] < 0 ? -1 : 1) : values[i] * scale;
     const [ax, ay] = toScreen(s.x[i], s.y[i]);
     const [bx, by] = toScreen(s.x[i] + s.nx[i] * v, s.y[i] + s.ny[i] * v);
     d += `M${ax.toFixed(1)} ${ay.toFixed(1)}L${bx.toFixed(1)} ${by.toFixed(1)}`;
@@ -298,8 +306,8 @@ function drawAll() {
     const [teeth, env] = show("show-comb") ? combPaths(s, cs) : ["", ""];
     $("comb-path").setAttribute("d", teeth);
     $("comb-envelope").setAttribute("d", env);
-    $("radius-path").setAttribute("d", show("show-radius") ? linesAlongNormal(s, s.radius, rs, 1) : "");
-    $("deriv-path").setAttribute("d", show("show-deriv") ? linesAlongNormal(s, s.speed, 0.5, Math.max(1, Math.round(s.m / 120))) : "");
+    $("radius-path").setAttribute("d", show("show-radius") ? linesAlongNormal(s, s.radius.map((r) => Math.max(-radiusCap, Math.min(radiusCap, r))), rs, 1) : "");
+    $("deriv-path").setAttribute("d", show("show-deriv") ? linesAlongNormal(s, s.speed, 0.5, Math.max(1, Math.round(s.m / 120)), true) : "");
     const cp = current.doc.control_points;
     $("polygon-path").setAttribute("d", show("show-polygon") ? pathFromXY(cp.map((q) => q[0]), cp.map((q) => q[1]), cp.length) : "");
   } else {
@@ -373,7 +381,7 @@ function drawHandles() {
 function drawLegend() {
   const parts = [`<i style="background:var(--curve)"></i>curve`];
   if ($("show-comb").checked) parts.push(`<i style="background:var(--comb)"></i>curvature comb`);
-  if ($("show-radius").checked) parts.push(`<i style="background:var(--radius)"></i>radius`);
+  if ($("show-radius").checked) parts.push(`<i style="background:var(--radius)"></i>radius${Number.isFinite(radiusCap) ? ` (shown up to ${fmt(radiusCap, 1)})` : ""}`);
   if ($("show-deriv").checked) parts.push(`<i style="background:var(--deriv)"></i>|R′|`);
   if (compare) parts.push(`<i style="background:var(--orig)"></i>original`);
   if (current) parts.push(`&nbsp; perimeter <b>${fmt(current.samples.perimeter, 3)}</b>`);
@@ -502,21 +510,23 @@ function targetRequest() {
   return body;
 }
 
+let targetSeq = 0;
 async function refreshTarget() {
+  // Only the answer to the latest request is shown (a slider moves faster than the server).
+  const seq = ++targetSeq;
   const body = targetRequest();
   if (!body) { targetInfo = null; showTargetError(); drawGraph(); return; }
   try {
-    targetInfo = await api("/api/target", body);
-    if (body.kind === "smoothed" || body.kind === "polynomial") {
-      // A smoothed target follows the curve; a polynomial one is fixed by its coefficients.
-    }
+    const out = await api("/api/target", body);
+    if (seq !== targetSeq) return;
+    targetInfo = out;
     showTargetError();
-    drawGraph();
   } catch (e) {
+    if (seq !== targetSeq) return;
     targetInfo = null;
     showTargetError(e.message);
-    drawGraph();
   }
+  drawGraph();
 }
 
 function showTargetError(msg) {
@@ -531,7 +541,9 @@ async function fitTarget() {
   if (!current) return;
   const degree = +$("poly-degree").value, space = $("poly-space").value;
   try {
+    const seq = ++targetSeq;
     const out = await api("/api/target", { curve: current.doc, kind: "polynomial_fit", degree, space, samples: 201 });
+    if (seq !== targetSeq) return;
     pushHistory();
     design.target = { kind: "polynomial", coefficients: out.coefficients, space: out.space || space, degree };
     targetInfo = out;
@@ -769,9 +781,15 @@ function paperMagnitudes() {
   regenerate();
 }
 
+function leaveCompare() {
+  // editing while original and modified are shown side by side drops the modification
+  if (compare) endCompare(false);
+}
+
 function onPointerDown(ev) {
   if (ev.button !== 0) return;
   const t = ev.target;
+  if (t.dataset && (t.dataset.index !== undefined || t.dataset.grad !== undefined)) leaveCompare();
   const [sx, sy] = svgPoint(ev);
   svg.setPointerCapture(ev.pointerId);
   if (t.dataset && t.dataset.index !== undefined) {
@@ -830,6 +848,7 @@ function onPointerUp(ev) {
 }
 
 function addPointAt(sx, sy) {
+  leaveCompare();
   const [wx, wy] = toWorld(sx, sy);
   pushHistory();
   design.curve = null;
@@ -859,6 +878,7 @@ function addPointAt(sx, sy) {
 function deletePoint(i) {
   const min = design.method === "natural" ? 2 : design.method === "gradients" ? 4 : 1;
   if (design.points.length <= min) { setStatus(`the ${design.method} method needs at least ${min} points`, true); return; }
+  leaveCompare();
   pushHistory();
   design.curve = null;
   design.points.splice(i, 1);
@@ -915,6 +935,7 @@ function syncControls() {
 }
 
 document.querySelectorAll("input[name=method]").forEach((r) => r.addEventListener("change", () => {
+  leaveCompare();
   pushHistory();
   design.method = r.value;
   design.curve = null;
@@ -1038,7 +1059,8 @@ function loadDesign(doc) {
   design.fitGrads = doc.fitGrads || [];
   design.target = doc.target || null;
   design.curve = doc.curve || null;
-  compare = null; current = null; targetInfo = null; selected = null;
+  compare = null; current = null; targetInfo = null; selected = null; targetSeq++;
+  showTargetError();
   $("btn-accept").hidden = true; $("btn-revert").hidden = true; $("fair-log").textContent = "";
   syncControls();
   const needs = (design.method === "gradients" && design.grads.length !== 4) ||
