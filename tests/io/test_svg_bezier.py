@@ -128,7 +128,7 @@ def test_svg_file_path_holds_the_default_bound(wiggly_curve, tmp_path):
     assert tol == pytest.approx(DEFAULT_SVG_TOLERANCE * curve.size(), rel=1e-5)
     assert float(el.get("data-error-bound")) <= tol
     d = el.get("d")
-    assert d.startswith("M ") and set(re.findall(r"[A-Za-z]", d)) == {"M", "C"}
+    assert d.startswith("M ") and set(re.findall(r"[A-Za-z]", d)) == {"M", "C"}  # open: no Z
     nums = np.array(re.findall(r"-?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?", d), dtype=float)
     start, rest = nums[:2], nums[2:].reshape(-1, 3, 2)
     ends = np.vstack([start, rest[:-1, 2]])
@@ -158,3 +158,11 @@ def test_svg_refuses_space_curves_and_leaves_nothing(tmp_path):
     with pytest.raises(InvalidInputError, match="planar"):
         write_curve(curve, tmp_path / "c.svg")
     assert list(tmp_path.iterdir()) == []
+
+
+def test_svg_closes_a_closed_curve(tmp_path):
+    a = np.linspace(0, 2 * np.pi, 9)[:-1]
+    ring = np.c_[np.cos(a), 0.6 * np.sin(a)]
+    curve = BSpline.uniform(np.vstack([ring, ring[:5]]))  # wrapped control points: a closed C4 loop
+    _, el = _svg_path(write_curve(curve, tmp_path / "loop.svg").read_text(), "curve")
+    assert el.get("d").endswith(" Z")

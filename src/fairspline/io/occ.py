@@ -122,7 +122,9 @@ def from_occ(geom: Any, *, path: Any = None, first: float | None = None, last: f
         try:
             geom = GeomConvert.CurveToBSplineCurve_s(Geom_TrimmedCurve(geom, first, last))
         except Exception as exc:
-            raise FormatError(f"curve must be a B-spline curve; got an OCCT {kind} that does not convert", path=path) from exc
+            raise FormatError(
+                f"curve must be a B-spline curve; got an OCCT {kind} that does not convert", path=path
+            ) from exc
         if geom.IsRational():
             raise FormatError(
                 f"curve is an OCCT {kind}, which is rational as a B-spline (non-unit weights); only "
@@ -260,7 +262,9 @@ def _read(path: str | os.PathLike, reader_cls: Any, kind: str, index: int | None
                 reader.TransferRoots()
             shape = reader.OneShape()
         except Exception as exc:
-            raise FormatError(f"{kind} content could not be translated ({type(exc).__name__}: {exc})", path=path) from exc
+            raise FormatError(
+                f"{kind} content could not be translated ({type(exc).__name__}: {exc})", path=path
+            ) from exc
         tr = reader.WS().TransferReader()
         items: list[tuple[tuple[str, ...], tuple]] = []
         if shape is not None and not shape.IsNull():

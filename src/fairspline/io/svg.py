@@ -37,11 +37,13 @@ def _num(x: float) -> str:
     return f"{x:.15g}"
 
 
-def _path_data(beziers: np.ndarray) -> str:
-    """``M x y C ...`` for consecutive cubics given in SVG coordinates."""
+def _path_data(beziers: np.ndarray, closed: bool = False) -> str:
+    """``M x y C ... [Z]`` for consecutive cubics given in SVG coordinates."""
     parts = [f"M {_num(beziers[0, 0, 0])} {_num(beziers[0, 0, 1])}"]
     for b in beziers:
         parts.append("C " + " ".join(f"{_num(x)} {_num(y)}" for x, y in b[1:]))
+    if closed:
+        parts.append("Z")  # a closed curve: join the ends so the stroke has no end caps
     return " ".join(parts)
 
 
@@ -54,6 +56,8 @@ def svg_document(curve: BSpline, *, tolerance: float | None = None, comb: bool =
     size = curve.size()
     tol = DEFAULT_SVG_TOLERANCE * size if tolerance is None else tolerance
     beziers, bound = cubic_beziers_with_bound(curve, tol)
+    a, e = curve.domain
+    closed = bool(np.linalg.norm(curve.evaluate(a) - curve.evaluate(e)) <= 1e-12 * max(size, 1e-300))
     flip = np.array([1.0, -1.0])
     b = beziers * flip
     drawn = [b.reshape(-1, 2)]
@@ -93,7 +97,7 @@ def svg_document(curve: BSpline, *, tolerance: float | None = None, comb: bool =
         f"  <desc>Degree-{curve.degree} B-spline as {len(b)} cubic Bezier pieces; certified maximum error "
         f"{bound.max():.3g} (tolerance {tol:.3g}) in curve units; y axis flipped (y up).</desc>\n"
         f"{comb_svg}"
-        f'  <path class="curve" d="{_path_data(b)}" fill="none" stroke="#000000" stroke-width="1.5" '
+        f'  <path class="curve" d="{_path_data(b, closed)}" fill="none" stroke="#000000" stroke-width="1.5" '
         f'vector-effect="non-scaling-stroke" data-tolerance="{tol:.6g}" data-error-bound="{bound.max():.6g}" '
         f'data-y-axis="flipped"/>\n'
         "</svg>\n"
