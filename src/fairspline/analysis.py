@@ -1,0 +1,287 @@
+"""Fairness metrics of a planar curve: the numbers designers judge a curve by (SPEC §9).
+
+:func:`analyze` reports the perimeter, the curvature extrema and inflections (count and arc
+length), the radius range and the curvature-variation energy ∫ (dκ/ds)² ds; :func:`deviation`
+measures how far apart two curves are (for instance a faired curve and its original).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from . import _validate
+from ._numeric import gauss_legendre
+from .bspline import BSpline
+from .errors import InvalidInputError
+from .geometry import ArcLength, default_radius_limit
+
+__all__ = ["Analysis", "analyze", "deviation", "DEFAULT_SAMPLES_PER_SPAN"]
+
+#: Grid points per knot span on which sign changes of kappa and dkappa/dt are searched before
+#: they are refined by bisection.  A quintic span's curvature has few extrema, so 64 finds all
+#: but pairs closer than 1/64 of a span (which a designer would not see either).
+DEFAULT_SAMPLES_PER_SPAN = 64
+_BISECTIONS = 60
+#: Relative accuracy of the curvature-variation energy (doubling the subdivision until met).
+_ENERGY_TOL = 1e-10
+
+
+def _check_planar(curve: Any, name: str = "curve") -> BSpline:
+    if not isinstance(curve, BSpline):
+        raise InvalidInputError(f"{name} must be a fairspline.BSpline; got {type(curve).__name__}")
+    if curve.dimension != 2:
+        raise InvalidInputError(f"{name} must be planar (dimension 2); got dimension {curve.dimension}")
+    if curve.degree < 2:
+        raise InvalidInputError(f"{name} must have degree >= 2 (curvature must exist); got degree {curve.degree}")
+    return curve
+
+
+def _kappa_parts(curve: BSpline, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(cross(R', R''), kappa, dkappa/dt, |R'|) at t."""
+    d = curve._derivatives(t, 3)
+    d1, d2, d3 = d[1], d[2], d[3]
+    sp2 = np.einsum("ij,ij->i", d1, d1)
+    cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        kappa = cross / sp2**1.5
+        dk = (d1[:, 0] * d3[:, 1] - d1[:, 1] * d3[:, 0]) / sp2**1.5 - 3.0 * kappa * np.einsum("ij,ij->i", d1, d2) / sp2
+    return cross, kappa, dk, np.sqrt(sp2)
+
+
+def _grid(curve: BSpline, per_span: int) -> np.ndarray:
+    bp = curve.breakpoints
+    u = np.linspace(0.0, 1.0, per_span + 1)[:-1]
+    t = (bp[:-1, None] + np.diff(bp)[:, None] * u[None, :]).ravel()
+    return np.append(t, bp[-1])
+
+
+def _sign_change_roots(curve: BSpline, t: np.ndarray, f: np.ndarray, fn, zero: float) -> np.ndarray:
+    """Interior roots where f changes sign on the grid t, refined by bisection of fn."""
+    s = np.where(np.abs(f) <= zero, 0, np.sign(f))
+    nz = np.nonzero(s)[0]
+    if nz.size < 2:
+        return np.zeros(0)
+    flips = np.nonzero(s[nz[:-1]] * s[nz[1:]] < 0)[0]
+    lo = t[nz[flips]].copy()
+    hi = t[nz[flips + 1]].copy()
+    slo = s[nz[flips]]
+    for _ in range(_BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        fm = fn(mid)
+        left = np.sign(fm) == slo
+        lo = np.where(left, mid, lo)
+        hi = np.where(left, hi, mid)
+    return 0.5 * (lo + hi)
+
+
+def _energy(curve: BSpline) -> float:
+    """∫ (dκ/ds)² ds = ∫ κ'(t)² / |R'(t)| dt, composite Gauss–Legendre doubled until stable."""
+    bp = curve.breakpoints
+    x, w = gauss_legendre(24)
+
+    def total(k: int) -> float:
+        u = np.linspace(0.0, 1.0, k + 1)
+        edges = (bp[:-1, None] + np.diff(bp)[:, None] * u[None, :])
+        a, b = edges[:, :-1].ravel(), edges[:, 1:].ravel()
+        nodes = (a[:, None] + (b - a)[:, None] * x[None, :]).ravel()
+        _, _, dk, speed = _kappa_parts(curve, nodes)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            f = dk**2 / speed
+        vals = f.reshape(a.shape[0], x.shape[0]) @ w
+        return float(np.sum(vals * (b - a)))
+
+    prev = total(1)
+    for k in (2, 4, 8, 16, 32, 64):
+        cur = total(k)
+        if abs(cur - prev) <= _ENERGY_TOL * max(abs(cur), np.finfo(float).tiny):
+            return cur
+        prev = cur
+    return prev
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Analysis:
+    """Fairness report of a planar curve (see :func:`analyze`).
+
+    Attributes
+    ----------
+    perimeter : float
+        Arc length L (curve units).
+    curvature_extrema_s, curvature_extrema_kappa : ndarray
+        Arc length s and signed curvature at each interior extremum of kappa(s).
+    inflections_s : ndarray
+        Arc length s of each interior inflection (kappa changes sign).
+    min_radius, max_radius : float
+        Smallest and largest |radius of curvature| on the curve; ``max_radius`` is capped at
+        ``radius_limit`` (it is infinite at an inflection or on a straight part).
+    min_curvature, max_curvature : float
+        Extremes of the signed curvature.
+    curvature_variation_energy : float
+        ∫ (dκ/ds)² ds over the curve (1 / curve units³), the classic fairness measure.
+    radius_limit : float
+    """
+
+    perimeter: float
+    curvature_extrema_s: np.ndarray
+    curvature_extrema_kappa: np.ndarray
+    inflections_s: np.ndarray
+    min_radius: float
+    max_radius: float
+    min_curvature: float
+    max_curvature: float
+    curvature_variation_energy: float
+    radius_limit: float
+
+    @property
+    def n_curvature_extrema(self) -> int:
+        return int(self.curvature_extrema_s.shape[0])
+
+    @property
+    def n_inflections(self) -> int:
+        return int(self.inflections_s.shape[0])
+
+    def to_dict(self) -> dict:
+        """JSON-ready dictionary (lists and floats)."""
+        return {
+            "perimeter": self.perimeter,
+            "n_curvature_extrema": self.n_curvature_extrema,
+            "curvature_extrema_s": self.curvature_extrema_s.tolist(),
+            "curvature_extrema_kappa": self.curvature_extrema_kappa.tolist(),
+            "n_inflections": self.n_inflections,
+            "inflections_s": self.inflections_s.tolist(),
+            "min_radius": self.min_radius,
+            "max_radius": self.max_radius,
+            "min_curvature": self.min_curvature,
+            "max_curvature": self.max_curvature,
+            "curvature_variation_energy": self.curvature_variation_energy,
+            "radius_limit": self.radius_limit,
+        }
+
+
+def analyze(curve: BSpline, *, radius_limit: float | None = None, samples: int = DEFAULT_SAMPLES_PER_SPAN) -> Analysis:
+    """Perimeter, curvature extrema, inflections, radius range and ∫ (dκ/ds)² ds.
+
+    Parameters
+    ----------
+    curve : BSpline
+        A planar curve of degree >= 2 (>= 3 for a continuous dκ/ds).
+    radius_limit : float, optional
+        Cap for the reported ``max_radius`` (curve units); default
+        :func:`fairspline.default_radius_limit`.
+    samples : int, default DEFAULT_SAMPLES_PER_SPAN
+        Grid points per knot span on which sign changes of kappa (inflections) and of
+        dkappa/dt (extrema) are searched; each is then refined by bisection to rounding.
+
+    Returns
+    -------
+    Analysis
+
+    Notes
+    -----
+    dκ/dt = (x'y''' - y'x''') / |R'|³ - 3 κ (R'·R'') / |R'|², and dκ/ds = (dκ/dt) / |R'|.
+    Values within 1e-12 / size of zero count as zero, so a straight stretch is not reported as
+    a run of inflections.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import fairspline as fs
+    >>> x = np.linspace(-2, 2, 11)
+    >>> s_curve = fs.BSpline.uniform(np.c_[x, np.sin(x)])
+    >>> a = fs.analyze(s_curve)
+    >>> a.n_inflections
+    1
+    """
+    curve = _check_planar(curve)
+    limit = default_radius_limit(curve) if radius_limit is None else _validate.as_positive_float(radius_limit, "radius_limit")
+    samples = _validate.as_int(samples, "samples", minimum=2)
+    table = ArcLength(curve)
+    size = max(curve.size(), np.finfo(float).tiny)
+    t = _grid(curve, samples)
+    cross, kappa, dk, speed = _kappa_parts(curve, t)
+    if not np.all(np.isfinite(kappa)):
+        raise InvalidInputError("curve must have non-zero speed |R'(t)| everywhere (curvature is undefined at a cusp); got a cusp")
+    kzero = 1e-12 / size
+    infl = _sign_change_roots(curve, t, kappa, lambda u: _kappa_parts(curve, u)[1], kzero)
+    dkzero = 1e-12 / size**2 * float(np.max(speed))
+    ext = _sign_change_roots(curve, t, dk, lambda u: _kappa_parts(curve, u)[2], dkzero)
+    ext_kappa = _kappa_parts(curve, ext)[1] if ext.size else np.zeros(0)
+    cand = np.concatenate([kappa[[0, -1]], ext_kappa, kappa])  # grid included: a safe bracket
+    kmax_abs = float(np.max(np.abs(cand)))
+    kmin_abs = 0.0 if infl.size else float(np.min(np.abs(cand)))
+    with np.errstate(divide="ignore"):
+        min_radius = float(1.0 / kmax_abs) if kmax_abs > 0 else np.inf
+        max_radius = float(min(1.0 / kmin_abs, limit)) if kmin_abs > 0 else limit
+    return Analysis(
+        perimeter=table.total,
+        curvature_extrema_s=table._s(ext) if ext.size else np.zeros(0),
+        curvature_extrema_kappa=ext_kappa,
+        inflections_s=table._s(infl) if infl.size else np.zeros(0),
+        min_radius=min(min_radius, limit),
+        max_radius=max_radius,
+        min_curvature=float(np.min(cand)),
+        max_curvature=float(np.max(cand)),
+        curvature_variation_energy=_energy(curve),
+        radius_limit=limit,
+    )
+
+
+def _closest_distances(points: np.ndarray, curve: BSpline, per_span: int) -> np.ndarray:
+    """Distance from each point to ``curve``: nearest dense sample, then Newton on t."""
+    from scipy.spatial import cKDTree
+
+    t_grid = _grid(curve, 4 * per_span)
+    tree = cKDTree(curve._evaluate(t_grid))
+    _, i = tree.query(points)
+    t = t_grid[i]
+    a, b = curve.domain
+    for _ in range(12):
+        d = curve._derivatives(t, 2)
+        diff = d[0] - points
+        f = np.einsum("ij,ij->i", diff, d[1])
+        fp = np.einsum("ij,ij->i", d[1], d[1]) + np.einsum("ij,ij->i", diff, d[2])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.where(fp > 0, f / fp, 0.0)
+        t = np.clip(t - np.nan_to_num(step), a, b)
+    dist_newton = np.linalg.norm(curve._evaluate(t) - points, axis=1)
+    dist_grid = np.linalg.norm(curve._evaluate(t_grid[i]) - points, axis=1)
+    return np.minimum(dist_newton, dist_grid)
+
+
+def deviation(curve: BSpline, other: BSpline, *, samples: int = 32) -> float:
+    """Largest distance between two curves (the Hausdorff distance), in curve units.
+
+    Each curve is sampled at ``samples`` points per knot span; for every sample the closest
+    point on the other curve is found (nearest of a 4x denser sampling, refined by Newton's
+    method on (R(t) - p) . R'(t) = 0) and the largest of these distances, both ways, is
+    returned.
+
+    Parameters
+    ----------
+    curve, other : BSpline
+        Curves of the same dimension.
+    samples : int, default 32
+        Samples per knot span (>= 2).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import fairspline as fs
+    >>> from fairspline.analysis import deviation
+    >>> c = fs.BSpline.uniform(np.c_[np.arange(8.0), np.zeros(8)])
+    >>> shifted = c.with_control_points(c.control_points + [0.0, 0.25])
+    >>> round(deviation(c, shifted), 12)
+    0.25
+    """
+    for name, c in (("curve", curve), ("other", other)):
+        if not isinstance(c, BSpline):
+            raise InvalidInputError(f"{name} must be a fairspline.BSpline; got {type(c).__name__}")
+    if curve.dimension != other.dimension:
+        raise InvalidInputError(f"other must have the dimension of curve ({curve.dimension}); got {other.dimension}")
+    samples = _validate.as_int(samples, "samples", minimum=2)
+    pa = curve._evaluate(_grid(curve, samples))
+    pb = other._evaluate(_grid(other, samples))
+    return float(max(_closest_distances(pa, other, samples).max(), _closest_distances(pb, curve, samples).max()))

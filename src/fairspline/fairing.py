@@ -1,0 +1,902 @@
+"""Shape modification toward a specified radius-of-curvature distribution (paper §4, Eqs. 17–20).
+
+:func:`fair` moves the control points of a planar B-spline so that its curvature at m stations
+equally spaced in arc length follows a :class:`~fairspline.targets.Target`.
+
+Method
+------
+The paper minimizes S = sum_i (rho_i - rho_hat_i)**2 (Eqs. 17–18) by repeated linearization
+(Taylor, Eq. 19) and the normal equations dS / d(Delta q) = 0 (Eq. 20), computing in curvature
+because the radius is infinite on straight parts and at inflections.  Here:
+
+* Residuals are relative curvature errors
+  ``r_i = (kappa_i - kappa_hat_i) / max(|kappa_hat_i|, 1 / radius_limit) / sqrt(m)``; for small
+  errors |r_i| sqrt(m) is the relative radius error |rho_i - rho_hat_i| / |rho_hat_i|, and the
+  cost ``sum r_i**2`` is the mean squared relative error.
+* The Jacobian is analytic: kappa = (x'y'' - y'x'') / |R'|**3 with R' = sum B'_j q_j and
+  R'' = sum B''_j q_j, so d kappa / d q_j = (B'_j (y'', -x'') + B''_j (-y', x')) / |R'|**3
+  - 3 kappa B'_j R' / |R'|**2.  Each station touches degree + 1 control points, so J^T J is
+  banded and one iteration costs O(N + m) (``scipy.linalg.solveh_banded``).
+* Plain Gauss–Newton diverges (SPEC §10), so steps are damped (Levenberg–Marquardt with
+  Marquardt's diagonal scaling and Nielsen's damping update) and a step is accepted only if it
+  lowers the cost: the cost never rises and the result is never worse than the input.
+* After every step the stations are re-sampled at equal normalized arc length on the new
+  curve (the paper rescales the perimeter to 1), so the cost is always the true one.
+  The linearization holds the station parameters fixed (the paper's scheme).
+
+End conditions and the deviation bound enter as affine constraints on the control points that
+the original curve satisfies: the control points are ``Q = Q_0 + P z`` with a banded P whose
+end blocks span the null space of the end constraints (exact elimination).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse
+
+from . import _validate
+from ._numeric import basis_functions, find_spans, gauss_legendre
+from .bspline import BSpline
+from .errors import InvalidInputError
+from .geometry import ArcLength, cap_radius, default_radius_limit
+from .targets import Target
+
+__all__ = [
+    "fair",
+    "FairingResult",
+    "IterationInfo",
+    "ENDS",
+    "DEFAULT_MAX_ITERATIONS",
+    "DEFAULT_FTOL",
+    "DEFAULT_GTOL",
+    "FAIRING_ARC_TOL",
+    "default_samples",
+]
+
+ENDS = ("fixed-control-points", "G0", "G1", "G2")
+#: Outer iterations (each solves one damped linear system; rejected trials do not count).
+DEFAULT_MAX_ITERATIONS = 100
+#: Converged when an accepted step lowers the cost by less than this fraction of it.
+DEFAULT_FTOL = 1e-6
+#: Converged when the gradient is this small relative to |J| |r| (a stationary point).
+DEFAULT_GTOL = 1e-10
+#: Relative accuracy of the arc-length tables used to place stations during the iteration.
+FAIRING_ARC_TOL = 1e-11
+#: Damping limits and trial budget (Nielsen's update multiplies by 2, 4, 8, ...).
+_LAMBDA0 = 1e-3
+_LAMBDA_MAX = 1e16
+_LAMBDA_MIN = 1e-12
+_MAX_TRIALS = 30
+#: Gauss–Legendre nodes per interval for the arc-length derivatives of the Jacobian.
+_GL_JACOBIAN = 8
+#: A cost this small matches the target to far below any design need (rms relative error 1e-6).
+_COST_FLOOR = 1e-12
+
+
+def default_samples(curve: BSpline) -> int:
+    """Stations used when ``samples`` is not given: max(101, 8 n_segments + 1)."""
+    return max(101, 8 * curve.n_segments + 1)
+
+
+@dataclass(frozen=True, slots=True)
+class IterationInfo:
+    """One record of the iteration, as handed to ``callback`` and kept in ``history``.
+
+    Attributes
+    ----------
+    iteration : int
+        0 for the input curve, then 1, 2, ...
+    cost : float
+        Mean squared relative curvature error over the stations (see :func:`fair`).
+    rms_relative_error, max_relative_error : float
+        Relative radius error |rho - rho_hat| / |rho_hat| over the stations (radii capped at
+        the limit value), root mean square and maximum.
+    damping : float
+        Levenberg–Marquardt parameter lambda after the iteration.
+    status : str
+        ``"running"`` while iterating.
+    """
+
+    iteration: int
+    cost: float
+    rms_relative_error: float
+    max_relative_error: float
+    damping: float
+    status: str = "running"
+
+    def to_dict(self) -> dict:
+        return {
+            "iteration": self.iteration,
+            "cost": self.cost,
+            "rms_relative_error": self.rms_relative_error,
+            "max_relative_error": self.max_relative_error,
+            "damping": self.damping,
+            "status": self.status,
+        }
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class FairingResult:
+    """The outcome of :func:`fair`.
+
+    Attributes
+    ----------
+    curve : BSpline
+        The modified curve (same knots and degree as the input).
+    status : str
+        ``"converged"`` (cost, step or gradient test met), ``"max_iterations"``, ``"stalled"``
+        (no step lowered the cost however strongly damped) or ``"cancelled"`` (the callback
+        returned False).
+    iterations : int
+        Outer iterations performed.
+    history : tuple of IterationInfo
+        Entry 0 is the input, entry k the state after iteration k.
+    initial : IterationInfo
+        Metrics of the input curve (``history[0]``).
+    cost, rms_relative_error, max_relative_error : float
+        Final metrics (see :class:`IterationInfo`).
+    s_bar, relative_errors : ndarray, shape (m,)
+        The stations and the final relative radius error at each.
+    max_deviation : float
+        Distance between the modified and the original curve (Hausdorff, measured by
+        :func:`fairspline.analysis.deviation`, curve units).
+    max_control_point_displacement : float
+        The largest control-point move; by the convex hull property it bounds
+        |R_new(t) - R_original(t)| for every t, hence also ``max_deviation``.
+    ends : str
+    message : str
+    """
+
+    curve: BSpline
+    status: str
+    iterations: int
+    history: tuple
+    cost: float
+    rms_relative_error: float
+    max_relative_error: float
+    s_bar: np.ndarray
+    relative_errors: np.ndarray
+    max_deviation: float
+    max_control_point_displacement: float
+    ends: str
+    target: Target
+    message: str
+
+    @property
+    def converged(self) -> bool:
+        return self.status == "converged"
+
+    @property
+    def initial(self) -> IterationInfo:
+        return self.history[0]
+
+    def __repr__(self) -> str:
+        return (
+            f"<FairingResult status={self.status!r}, iterations={self.iterations}, "
+            f"rms_relative_error={self.rms_relative_error:.3g} (initial {self.initial.rms_relative_error:.3g})>"
+        )
+
+
+# ---------------------------------------------------------------------- kernels
+def _local_basis_derivatives(knots: np.ndarray, degree: int, span: np.ndarray, t: np.ndarray, nu: int) -> np.ndarray:
+    """nu-th derivatives of the degree + 1 basis functions non-zero on ``span``, (m, degree + 1).
+
+    Column r is d^nu N_{span - degree + r, degree} / dt^nu, from the derivative recursion
+    N'_{j,p} = p (N_{j,p-1} / (t_{j+p} - t_j) - N_{j+1,p-1} / (t_{j+p+1} - t_{j+1})),
+    applied nu times to the Cox–de Boor basis of degree - nu (0/0 = 0 as in Eq. (2)).
+    """
+    if nu == 0:
+        return basis_functions(knots, degree, span, t)
+    lower = _local_basis_derivatives(knots, degree - 1, span, t, nu - 1)
+    m = t.shape[0]
+    pad = np.zeros((m, degree + 2))
+    pad[:, 1:-1] = lower
+    j = span[:, None] - degree + np.arange(degree + 1)
+    d0 = knots[j + degree] - knots[j]
+    d1 = knots[j + degree + 1] - knots[j + 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a = np.where(d0 > 0, pad[:, :-1] / np.where(d0 > 0, d0, 1.0), 0.0)
+        b = np.where(d1 > 0, pad[:, 1:] / np.where(d1 > 0, d1, 1.0), 0.0)
+    return degree * (a - b)
+
+
+class _Stations:
+    """Station parameters with their spans and basis derivatives (constant while t is fixed)."""
+
+    __slots__ = ("t", "span", "b1", "b2", "b3", "idx")
+
+    def __init__(self, knots: np.ndarray, degree: int, n_cp: int, t: np.ndarray) -> None:
+        self.t = t
+        self.span = find_spans(knots, degree, n_cp, t)
+        self.b1 = _local_basis_derivatives(knots, degree, self.span, t, 1)
+        self.b2 = _local_basis_derivatives(knots, degree, self.span, t, 2)
+        self.b3: np.ndarray | None = None  # only the re-sampled Jacobian needs kappa'(t)
+        self.idx = self.span[:, None] - degree + np.arange(degree + 1)
+
+    def third(self, knots: np.ndarray, degree: int) -> np.ndarray:
+        if self.b3 is None:
+            self.b3 = _local_basis_derivatives(knots, degree, self.span, self.t, 3)
+        return self.b3
+
+
+class _State:
+    __slots__ = ("z", "cp", "st", "d1", "d2", "kappa", "r", "cost")
+
+
+class _Problem:
+    """Residuals, Jacobian and the constrained parametrization Q = Q_0 + P z."""
+
+    def __init__(self, curve: BSpline, target: Target, m: int, limit: float, ends: str, resample: bool) -> None:
+        self.curve0 = curve
+        self.knots = np.asarray(curve.knots)
+        self.p = curve.degree
+        self.n = curve.n_control_points
+        self.q0 = np.array(curve.control_points)
+        self.m = m
+        self.limit = limit
+        self.ends = ends
+        self.resample = resample
+        self.s_bar = np.linspace(0.0, 1.0, m)
+        self.kappa_hat = target._curvature(self.s_bar)
+        with np.errstate(divide="ignore"):
+            self.rho_hat = cap_radius(self.kappa_hat, limit)
+        self.w = 1.0 / (np.maximum(np.abs(self.kappa_hat), 1.0 / limit) * np.sqrt(m))
+        self._build_parametrization()
+        self._kkt: tuple[np.ndarray, np.ndarray] | None = None
+        self.fixed_stations: _Stations | None = None
+        if not resample:
+            self.fixed_stations = self._stations_for(self.q0)
+
+    # -------------------------------------------------------------- constraints
+    def _end_rows(self, at_start: bool) -> tuple[np.ndarray, np.ndarray]:
+        """(indices of the end block, constraint matrix on its interleaved coordinates)."""
+        p, n, knots = self.p, self.n, self.knots
+        a, b = self.curve0.domain
+        x = np.array([a if at_start else b])
+        span = find_spans(knots, p, n, x)
+        first = int(span[0]) - p
+        local = np.arange(first, first + p + 1)
+        if self.ends == "fixed-control-points":
+            j = 0 if at_start else n - 1
+            rows = np.zeros((2, 2))
+            rows[0, 0] = rows[1, 1] = 1.0
+            return np.array([j]), rows
+        orders = {"G0": 0, "G1": 1, "G2": 2}[self.ends]
+        bas = [_local_basis_derivatives(knots, p, span, x, nu)[0] for nu in range(orders + 1)]
+        used = np.zeros(p + 1, dtype=bool)
+        for v in bas:
+            used |= np.abs(v) > 1e-14 * np.abs(v).max()
+        keep = np.nonzero(used)[0]
+        block = local[keep[0] : keep[-1] + 1]
+        k = block.shape[0]
+        coef = [v[keep[0] : keep[-1] + 1] for v in bas]
+        rows = []
+
+        def vec_rows(c: np.ndarray) -> list[np.ndarray]:
+            rx = np.zeros(2 * k)
+            ry = np.zeros(2 * k)
+            rx[0::2] = c
+            ry[1::2] = c
+            return [rx, ry]
+
+        rows += vec_rows(coef[0])  # the end point R(a) (G0)
+        if orders >= 1:
+            d1 = coef[1] @ self.q0[block]
+            nrm = np.array([-d1[1], d1[0]]) / np.hypot(*d1)
+            if orders == 1:  # tangent direction: normal . R'(a) = 0 (it is 0 now)
+                r = np.zeros(2 * k)
+                r[0::2] = coef[1] * nrm[0]
+                r[1::2] = coef[1] * nrm[1]
+                rows.append(r)
+            else:  # G2: R'(a) and the normal part of R''(a), hence kappa(a), kept
+                rows += vec_rows(coef[1])
+                r = np.zeros(2 * k)
+                r[0::2] = coef[2] * nrm[0]
+                r[1::2] = coef[2] * nrm[1]
+                rows.append(r)
+        return block, np.array(rows)
+
+    def _build_parametrization(self) -> None:
+        n = self.n
+        bs, rs = self._end_rows(True)
+        be, re = self._end_rows(False)
+        self.end_rows = ((bs, rs), (be, re))
+        self.tangent_checks = []
+        if self.ends in ("G1", "G2"):
+            a, b = self.curve0.domain
+            d = self.curve0._evaluate(np.array([a, b]), 1)
+            self.tangent_checks = [(a, d[0]), (b, d[1])]
+        if bs[-1] < be[0]:
+            blocks = [(bs, scipy.linalg.null_space(rs)), (be, scipy.linalg.null_space(re))]
+        else:  # the end blocks overlap (very few control points): one block with every row
+            idx = np.arange(min(bs[0], be[0]), max(bs[-1], be[-1]) + 1)
+            k = idx.shape[0]
+            full = np.zeros((rs.shape[0] + re.shape[0], 2 * k))
+            o = 2 * (bs[0] - idx[0])
+            full[: rs.shape[0], o : o + rs.shape[1]] = rs
+            o = 2 * (be[0] - idx[0])
+            full[rs.shape[0] :, o : o + re.shape[1]] = re
+            blocks = [(idx, scipy.linalg.null_space(full))]
+        in_block = np.zeros(n, dtype=bool)
+        for idx, _ in blocks:
+            in_block[idx] = True
+        interior = np.nonzero(~in_block)[0]
+        rows_l, cols_l, vals_l = [], [], []
+        col = 0
+        # z layout: first block's null-space coordinates, interior points (x, y), last block.
+        self.point_slices: list[tuple[np.ndarray, slice]] = []  # (points, z slice) of the blocks
+        first_block = blocks[0]
+        ordered = [("block", first_block)] + [("interior", interior)] + ([("block", blocks[1])] if len(blocks) > 1 else [])
+        for kind, item in ordered:
+            if kind == "interior":
+                ni = item.shape[0]
+                rows_l.append(np.ravel(np.c_[2 * item, 2 * item + 1]))
+                cols_l.append(col + np.arange(2 * ni))
+                vals_l.append(np.ones(2 * ni))
+                self.interior_slice = slice(col, col + 2 * ni)
+                col += 2 * ni
+            else:
+                idx, z = item
+                kz = z.shape[1]
+                coords = np.ravel(np.c_[2 * idx, 2 * idx + 1])
+                rr, cc = np.nonzero(np.abs(z) > 0)
+                rows_l.append(coords[rr])
+                cols_l.append(col + cc)
+                vals_l.append(z[rr, cc])
+                self.point_slices.append((idx, slice(col, col + kz)))
+                col += kz
+        self.nz = col
+        self.P = scipy.sparse.csr_matrix(
+            (np.concatenate(vals_l), (np.concatenate(rows_l), np.concatenate(cols_l))), shape=(2 * n, col)
+        )
+
+    def kkt_order(self) -> tuple[np.ndarray, np.ndarray]:
+        """Order of the unknowns (z, u, U, multipliers) that makes the step's KKT matrix banded.
+
+        z unknowns sit at the (mean) index of the control points they move, u_k and its
+        constraint's multiplier just after control point k; U and the multiplier of
+        U = u_{N-1} form the border.
+        """
+        if self._kkt is None:
+            nz, n = self.nz, self.n
+            coo = self.P.tocoo()
+            key_z = np.zeros(nz)
+            cnt = np.zeros(nz)
+            np.add.at(key_z, coo.col, coo.row // 2)
+            np.add.at(cnt, coo.col, 1)
+            key_z = key_z / np.maximum(cnt, 1)
+            keys = np.concatenate([key_z, np.arange(n) + 0.5, [np.inf], np.arange(n) + 0.75, [np.inf]])
+            total = keys.shape[0]
+            border = np.array([nz + n, total - 1])
+            rest = np.setdiff1d(np.arange(total), border)
+            perm = rest[np.argsort(keys[rest], kind="stable")]
+            self._kkt = (perm, border)
+        return self._kkt
+
+    def control_points(self, z: np.ndarray) -> np.ndarray:
+        return self.q0 + (self.P @ z).reshape(self.n, 2)
+
+    def retract(self, z: np.ndarray, tol: float) -> np.ndarray:
+        """Bring every control point within ``tol`` of its original position.
+
+        Interior points: projected onto the disc of radius tol.  End blocks (constrained): the
+        block's null-space coordinates scaled down together, which keeps the end constraints.
+        """
+        z = z.copy()
+        si = self.interior_slice
+        d = z[si].reshape(-1, 2)
+        norm = np.hypot(d[:, 0], d[:, 1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            scale = np.where(norm > tol, tol / np.where(norm > 0, norm, 1.0), 1.0)
+        z[si] = (d * scale[:, None]).ravel()
+        for idx, sl in self.point_slices:
+            if sl.stop == sl.start:
+                continue
+            disp = (self.P[np.ravel(np.c_[2 * idx, 2 * idx + 1])] @ z).reshape(-1, 2)
+            worst = float(np.hypot(disp[:, 0], disp[:, 1]).max())
+            if worst > tol:
+                z[sl] *= tol / worst * (1 - 1e-12)
+        return z
+
+    # -------------------------------------------------------------- evaluation
+    def _stations_for(self, cp: np.ndarray) -> _Stations:
+        curve = BSpline._unchecked(self.knots, cp, self.p)
+        table = ArcLength(curve, tol=FAIRING_ARC_TOL)
+        return _Stations(self.knots, self.p, self.n, table.equal_stations(self.m))
+
+    def evaluate(self, z: np.ndarray) -> _State:
+        s = _State()
+        s.z = z
+        s.cp = self.control_points(z)
+        s.cost = np.inf
+        if not np.all(np.isfinite(s.cp)):
+            return s
+        for t_end, d_end in self.tangent_checks:  # G1/G2: the tangent may not flip
+            d = BSpline._unchecked(self.knots, s.cp, self.p)._evaluate(np.array([t_end]), 1)[0]
+            if float(d @ d_end) <= 0:
+                return s
+        if self.fixed_stations is not None:
+            st = self.fixed_stations
+        else:
+            try:
+                st = self._stations_for(s.cp)
+            except (FloatingPointError, ValueError):  # pragma: no cover - degenerate trial
+                return s
+        s.st = st
+        pts = s.cp[st.idx]  # (m, p + 1, 2)
+        d1 = np.einsum("ij,ijk->ik", st.b1, pts)
+        d2 = np.einsum("ij,ijk->ik", st.b2, pts)
+        sp2 = d1[:, 0] ** 2 + d1[:, 1] ** 2
+        with np.errstate(divide="ignore", invalid="ignore"):
+            kappa = (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / sp2**1.5
+        s.d1, s.d2, s.kappa = d1, d2, kappa
+        r = self.w * (kappa - self.kappa_hat)
+        s.r = r
+        cost = float(r @ r)
+        s.cost = cost if np.isfinite(cost) else np.inf
+        return s
+
+    def local_jacobian(self, s: _State) -> np.ndarray:
+        """d r_i / d q_j for the degree + 1 control points of each station, (m, p + 1, 2)."""
+        st, d1, d2, kappa = s.st, s.d1, s.d2, s.kappa
+        sp2 = d1[:, 0] ** 2 + d1[:, 1] ** 2
+        sp3 = sp2 * np.sqrt(sp2)
+        b1, b2 = st.b1, st.b2
+        a = (self.w / sp3)[:, None]
+        c = (3.0 * self.w * kappa / sp2)[:, None]
+        out = np.empty(b1.shape + (2,))
+        out[:, :, 0] = a * (b1 * d2[:, 1:2] - b2 * d1[:, 1:2]) - c * b1 * d1[:, 0:1]
+        out[:, :, 1] = a * (b2 * d1[:, 0:1] - b1 * d2[:, 0:1]) - c * b1 * d1[:, 1:2]
+        return out
+
+    def jacobian_q(self, s: _State) -> scipy.sparse.csr_matrix:
+        """d r / d Q (m x 2N, interleaved x, y), analytic (Eq. 19's partial derivatives)."""
+        st, d1, d2, kappa = s.st, s.d1, s.d2, s.kappa
+        sp2 = d1[:, 0] ** 2 + d1[:, 1] ** 2
+        sp3 = sp2 * np.sqrt(sp2)
+        b1, b2 = st.b1, st.b2
+        wk = self.w
+        a = (wk / sp3)[:, None]
+        c = (3.0 * wk * kappa / sp2)[:, None]
+        jx = a * (b1 * d2[:, 1:2] - b2 * d1[:, 1:2]) - c * b1 * d1[:, 0:1]
+        jy = a * (b2 * d1[:, 0:1] - b1 * d2[:, 0:1]) - c * b1 * d1[:, 1:2]
+        m, k = b1.shape
+        vals = np.empty((m, k, 2))
+        vals[:, :, 0] = jx
+        vals[:, :, 1] = jy
+        cols = np.empty((m, k, 2), dtype=np.int64)
+        cols[:, :, 0] = 2 * st.idx
+        cols[:, :, 1] = 2 * st.idx + 1
+        indptr = np.arange(0, m * 2 * k + 1, 2 * k)
+        return scipy.sparse.csr_matrix((vals.ravel(), cols.ravel(), indptr), shape=(m, 2 * self.n))
+
+    def jacobian(self, s: _State) -> scipy.sparse.csr_matrix:
+        """d r / d z = (d r / d Q) P at fixed stations: banded (P is the identity but for the end blocks)."""
+        return (self.jacobian_q(s) @ self.P).tocsr()
+
+    # -------------------------------------------------------------- re-sampled Jacobian
+    def _tangent_integrals(self, cp: np.ndarray, span: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """int_lo^hi T(tau) B'_j(tau) d tau for the degree + 1 functions of ``span``: (k, p + 1, 2).
+
+        T = R' / |R'| is the unit tangent; this is d s / d q_j over [lo, hi] (d|R'| / d q_j =
+        T B'_j).  Gauss–Legendre with _GL_JACOBIAN nodes per interval (the intervals lie in one
+        knot span, where the integrand is smooth).
+        """
+        p = self.p
+        x, w = gauss_legendre(_GL_JACOBIAN)
+        g = x.shape[0]
+        h = hi - lo
+        nodes = (lo[:, None] + h[:, None] * x[None, :]).ravel()
+        sp = np.repeat(span, g)
+        b1 = _local_basis_derivatives(self.knots, p, sp, nodes, 1)
+        idx = sp[:, None] - p + np.arange(p + 1)
+        d1 = np.einsum("ij,ijk->ik", b1, cp[idx])
+        speed = np.hypot(d1[:, 0], d1[:, 1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tang = np.where(speed[:, None] > 0, d1 / np.where(speed > 0, speed, 1.0)[:, None], 0.0)
+        wt = (np.tile(w, span.shape[0]) * np.repeat(h, g))[:, None, None]
+        vals = wt * b1[:, :, None] * tang[:, None, :]
+        return vals.reshape(span.shape[0], g, p + 1, 2).sum(axis=1)
+
+    def resampled_parts(self, s: _State) -> dict:
+        """The pieces of the exact Jacobian of the re-sampled residuals.
+
+        With the stations at equal arc length, t_i depends on Q through s(t_i) = s_bar_i L:
+        dt_i = (s_bar_i dL - ds_i) / |R'(t_i)|, ds_i = sum_j G_j(t_i) . dq_j with
+        G_j(t) = int_a^t T B'_j, and dL = sum_j c_j . dq_j, c_j = G_j(b).  So
+        dr_i = (w_i dkappa/dQ - beta_i G(t_i)) dQ + beta_i (s_bar_i U - u_{k(i)}), with
+        beta_i = w_i kappa'(t_i) / |R'(t_i)|, u_k = sum_{j <= k} c_j . dq_j the running sum
+        (k(i) = span_i - degree - 1: the functions that end before t_i) and U = u_{N-1} = dL.
+        The running sum is what makes the true Jacobian dense; kept as extra unknowns u with
+        the local constraints u_k - u_{k-1} = c_k . dq_k, the step stays banded (plus U).
+        """
+        p, n, knots = self.p, self.n, self.knots
+        st, cp = s.st, s.cp
+        # per-span integrals I[l, r] over the whole span l (domain spans only)
+        spans = np.arange(p, n)
+        spans = spans[knots[spans + 1] > knots[spans]]
+        full = np.zeros((n, p + 1, 2))
+        full[spans] = self._tangent_integrals(cp, spans, knots[spans], knots[spans + 1])
+        c = np.zeros((n, 2))
+        for r in range(p + 1):
+            np.add.at(c, spans - p + r, full[spans, r])
+        # G_j(t_i) for the local functions: the partial span plus the whole spans before it
+        sig = st.span
+        gij = self._tangent_integrals(cp, sig, knots[sig], st.t)
+        for d in range(1, p + 1):
+            gij[:, : p + 1 - d] += full[sig - d, d:]
+        # d kappa / dt = cross(R', R''') / |R'|^3 - 3 kappa (R' . R'') / |R'|^2
+        d1, d2, kappa = s.d1, s.d2, s.kappa
+        d3 = np.einsum("ij,ijk->ik", st.third(knots, p), cp[st.idx])
+        sp2 = d1[:, 0] ** 2 + d1[:, 1] ** 2
+        kt = (d1[:, 0] * d3[:, 1] - d1[:, 1] * d3[:, 0]) / sp2**1.5 - 3.0 * kappa * (d1 * d2).sum(axis=1) / sp2
+        beta = self.w * kt / np.sqrt(sp2)
+        return {"c": c, "g": gij, "beta": beta, "k": sig - p - 1}
+
+    def resampled_system(self, s: _State) -> dict:
+        """Sparse blocks of the linearized re-sampled problem in the unknowns (z, u, U)."""
+        parts = self.resampled_parts(s)
+        n, m = self.n, self.m
+        st = s.st
+        corr = -(parts["beta"][:, None, None] * parts["g"])  # (m, p + 1, 2)
+        k = st.idx.shape[1]
+        cols = np.empty((m, k, 2), dtype=np.int64)
+        cols[:, :, 0] = 2 * st.idx
+        cols[:, :, 1] = 2 * st.idx + 1
+        indptr = np.arange(0, m * 2 * k + 1, 2 * k)
+        aq = self.jacobian_q(s) + scipy.sparse.csr_matrix((corr.ravel(), cols.ravel(), indptr), shape=(m, 2 * n))
+        az = (aq @ self.P).tocsr()
+        c = parts["c"]
+        cq = scipy.sparse.csr_matrix((c.ravel(), np.arange(2 * n), np.arange(0, 2 * n + 1, 2)), shape=(n, 2 * n))
+        cz = (cq @ self.P).tocsr()
+        kk = parts["k"]
+        ok = kk >= 0
+        mu = scipy.sparse.csr_matrix((-parts["beta"][ok], (np.nonzero(ok)[0], kk[ok])), shape=(m, n))
+        mU = scipy.sparse.csr_matrix((parts["beta"] * self.s_bar).reshape(-1, 1))
+        return {"az": az, "cz": cz, "mu": mu, "mU": mU}
+
+    def dense_resampled_jacobian(self, s: _State) -> np.ndarray:
+        """The exact Jacobian of the re-sampled residuals as a dense m x nz matrix (tests only)."""
+        sysm = self.resampled_system(s)
+        cz = sysm["cz"].toarray()
+        lower = np.tril(np.ones((self.n, self.n)))
+        ones = np.ones((1, self.n))
+        return sysm["az"].toarray() + sysm["mu"].toarray() @ lower @ cz + sysm["mU"].toarray() @ ones @ cz
+
+    def errors(self, s: _State) -> np.ndarray:
+        """Relative radius errors |rho - rho_hat| / |rho_hat| (both capped at the limit)."""
+        rho = cap_radius(s.kappa, self.limit)
+        return np.abs(rho - self.rho_hat) / np.abs(self.rho_hat)
+
+
+def _banded_upper(a: scipy.sparse.spmatrix) -> np.ndarray:
+    """Upper banded storage of a symmetric sparse matrix, as solveh_banded takes it."""
+    coo = a.tocoo()
+    up = coo.col >= coo.row
+    r, c, v = coo.row[up], coo.col[up], coo.data[up]
+    u = int((c - r).max()) if c.size else 0
+    ab = np.zeros((u + 1, a.shape[0]))
+    np.add.at(ab, (u + r - c, c), v)
+    return ab
+
+
+class _FixedLinearization:
+    """Damped normal equations at fixed stations: (J^T J + lambda d I) dz = -J^T r, banded SPD."""
+
+    def __init__(self, prob: "_Problem", s: _State) -> None:
+        self.jac = prob.jacobian(s)
+        self.r = s.r
+        self.gradient = self.jac.T @ s.r
+        jtj = (self.jac.T @ self.jac).tocsr()
+        self.scale = max(float(jtj.diagonal().mean()), np.finfo(float).tiny)
+        self.ab = _banded_upper(jtj)
+
+    def solve(self, lam: float) -> np.ndarray:
+        ab = self.ab.copy()
+        ab[-1] += lam * self.scale
+        return scipy.linalg.solveh_banded(ab, -self.gradient, check_finite=False)
+
+    def model_change(self, dz: np.ndarray) -> np.ndarray:
+        return self.jac @ dz
+
+
+class _ResampledLinearization:
+    """The damped step of the re-sampled problem, banded through the running-sum unknowns.
+
+    Unknowns: the control-point displacements dq (x, y each), the running sums u_k with the
+    constraints u_k - u_{k-1} = c_k . dq_k, U = u_{N-1} (see :meth:`_Problem.resampled_parts`)
+    and the end constraints E dq = 0 (fixed control points or G0/G1/G2 rows, which the current
+    curve satisfies).  The step minimizes |r + M y|^2 + lambda d |dq|^2 under them.  Ordered
+    per control point as (x_j, y_j, u_j, multiplier_j), the KKT matrix is banded (bandwidth
+    about 4 (degree + 1)) except for U and its multiplier, which border it and are eliminated
+    by a 2 x 2 Schur complement.  The matrix is assembled straight into LAPACK band storage
+    with one ``bincount`` and solved by ``solve_banded``: O((N + m) w^2), w the bandwidth.
+    """
+
+    def __init__(self, prob: "_Problem", s: _State) -> None:
+        parts = prob.resampled_parts(s)
+        p, n, m = prob.p, prob.n, prob.m
+        st = s.st
+        vals = prob.local_jacobian(s) - parts["beta"][:, None, None] * parts["g"]  # (m, p + 1, 2)
+        beta, kk, c = parts["beta"], parts["k"], parts["c"]
+        bs, rs = prob.end_rows[0]
+        be, re = prob.end_rows[1]
+        ns, ne = rs.shape[0], re.shape[0]
+        off = ns
+        nb = off + 4 * n + ne
+        self.prob, self.off, self.n, self.nb = prob, off, n, nb
+        self.vals, self.idx, self.beta, self.kk, self.c, self.r = vals, st.idx, beta, kk, c, s.r
+        # station rows: local coordinates and the running sum u_{k(i)} (U goes to the border)
+        w = 2 * (p + 1) + 1
+        pos = np.empty((m, w), dtype=np.int64)
+        pos[:, 0 : 2 * (p + 1) : 2] = off + 4 * st.idx
+        pos[:, 1 : 2 * (p + 1) : 2] = off + 4 * st.idx + 1
+        has_u = kk >= 0
+        pos[:, -1] = np.where(has_u, off + 4 * np.maximum(kk, 0) + 2, pos[:, 0])
+        v = np.empty((m, w))
+        v[:, :-1] = vals.reshape(m, -1)
+        v[:, -1] = np.where(has_u, -beta, 0.0)
+        bw = max(4 * p + 3, ns + 4 * (bs[-1] + 1), ne + 4 * (n - be[0]), 5)
+        lo = up = bw
+        # constraint entries (row position, column position, value), mirrored below
+        k = np.arange(n)
+        cr = [np.repeat(off + 4 * k + 3, 3), off + 4 * k[1:] + 3]
+        cc = [np.ravel(np.c_[off + 4 * k + 2, off + 4 * k, off + 4 * k + 1]), off + 4 * k[1:] - 2]
+        cv = [np.ravel(np.c_[np.ones(n), -c[:, 0], -c[:, 1]]), -np.ones(n - 1)]
+        for rows, block, mpos in ((rs, bs, np.arange(ns)), (re, be, off + 4 * n + np.arange(ne))):
+            coords = np.ravel(np.c_[off + 4 * block, off + 4 * block + 1])
+            rr, ci = np.nonzero(rows)
+            cr.append(mpos[rr])
+            cc.append(coords[ci])
+            cv.append(rows[rr, ci])
+        cr, cc, cv = np.concatenate(cr), np.concatenate(cc), np.concatenate(cv)
+        rows_all = np.concatenate([np.repeat(pos, w, axis=1).ravel(), cr, cc])
+        cols_all = np.concatenate([np.tile(pos, (1, w)).ravel(), cc, cr])
+        vals_all = np.concatenate([(v[:, :, None] * v[:, None, :]).ravel(), cv, cv])
+        flat = (up + rows_all - cols_all) * nb + cols_all
+        ab = np.bincount(flat, weights=vals_all, minlength=(lo + up + 1) * nb).reshape(lo + up + 1, nb)
+        coord_pos = np.ravel(np.c_[off + 4 * k, off + 4 * k + 1])
+        self.coord_pos = coord_pos
+        self.scale = max(float(ab[up, coord_pos].mean()), np.finfo(float).tiny)
+        # border: U (dense column from the s_bar_i beta_i dL terms) and the multiplier of U = u_{N-1}
+        bU = beta * prob.s_bar
+        k12 = np.zeros((nb, 2))
+        k12[:, 0] = np.bincount(pos.ravel(), weights=(bU[:, None] * v).ravel(), minlength=nb)
+        k12[off + 4 * (n - 1) + 2, 1] = -1.0
+        self.k12 = k12
+        self.k22 = np.array([[float(bU @ bU), 1.0], [1.0, 0.0]])
+        self.rhs = -np.bincount(pos.ravel(), weights=(s.r[:, None] * v).ravel(), minlength=nb)
+        self.rhs_border = np.array([-float(bU @ s.r), 0.0])
+        self.ab, self.shape = ab, (lo, up)
+        # gradient in the free unknowns z (through P), for the stationarity test
+        g_q = np.zeros((n, 2))
+        np.add.at(g_q, st.idx, s.r[:, None, None] * vals)
+        g_u = np.bincount(kk[has_u], weights=-(beta * s.r)[has_u], minlength=n)
+        back = np.cumsum(g_u[::-1])[::-1] + float(bU @ s.r)
+        g_q += c * back[:, None]
+        self.gradient = prob.P.T @ g_q.ravel()
+
+    def solve(self, lam: float) -> np.ndarray:
+        lo, up = self.shape
+        ab = self.ab.copy()
+        ab[up, self.coord_pos] += lam * self.scale
+        sol = scipy.linalg.solve_banded((lo, up), ab, np.column_stack([self.rhs, self.k12]), check_finite=False)
+        x1, y = sol[:, 0], sol[:, 1:]
+        x2 = np.linalg.solve(self.k22 - self.k12.T @ y, self.rhs_border - self.k12.T @ x1)
+        dq = (x1 - y @ x2)[self.coord_pos]
+        if not np.all(np.isfinite(dq)):
+            raise np.linalg.LinAlgError("non-finite step")
+        return self.prob.P.T @ dq  # dq lies in the range of P, whose columns are orthonormal
+
+    def model_change(self, dz: np.ndarray) -> np.ndarray:
+        dq = (self.prob.P @ dz).reshape(self.n, 2)
+        u = np.cumsum(np.einsum("ij,ij->i", self.c, dq))
+        out = np.einsum("ijk,ijk->i", self.vals, dq[self.idx])
+        out -= np.where(self.kk >= 0, self.beta * u[np.maximum(self.kk, 0)], 0.0)
+        return out + self.beta * self.prob.s_bar * u[-1]
+
+
+# ---------------------------------------------------------------------- driver
+def fair(
+    curve: BSpline,
+    target: Target,
+    *,
+    samples: int | None = None,
+    ends: str = "fixed-control-points",
+    tolerance: float | None = None,
+    max_iterations: int = DEFAULT_MAX_ITERATIONS,
+    radius_limit: float | None = None,
+    callback: Callable[[IterationInfo], Any] | None = None,
+    resample: bool = True,
+    ftol: float = DEFAULT_FTOL,
+    gtol: float = DEFAULT_GTOL,
+) -> FairingResult:
+    """Modify a curve so its radius of curvature follows ``target`` (paper §4, Eqs. 17–20).
+
+    Parameters
+    ----------
+    curve : BSpline
+        Planar, non-rational, degree >= 3, any knot vector (the paper's uniform quintic, or a
+        clamped non-uniform curve from CAD).  Knots and degree are kept.
+    target : Target
+        The specified distribution over normalized arc length (:mod:`fairspline.targets`).
+    samples : int, optional
+        Number m of stations equally spaced in arc length, ends included; default
+        :func:`default_samples` (max(101, 8 n_segments + 1)).
+    ends : {"fixed-control-points", "G0", "G1", "G2"}
+        ``"fixed-control-points"`` (the paper): q_0 and q_{N-1} stay, q_1 ... q_{N-2} move.
+        ``"G0"``: the end points R(a), R(b) stay.  ``"G1"``: end points and tangent
+        directions stay (the tangent may not flip).  ``"G2"``: end points, end derivatives
+        R' and the normal part of R'' stay, hence also the end curvature.  All are linear
+        constraints eliminated exactly, so they hold to rounding.
+    tolerance : float, optional
+        Bound (curve units) on how far the curve may move: every control point stays within
+        ``tolerance`` of where it was, so by the convex hull property
+        |R_new(t) - R(t)| <= tolerance for every t, and so does the distance between the two
+        curves.  Enforced on every trial step (projection for free points, scaling for
+        constrained end blocks).
+    max_iterations : int, default DEFAULT_MAX_ITERATIONS
+        Outer iterations (>= 0).
+    radius_limit : float, optional
+        The paper's limit value (curve units): |radius| is capped there for reporting, and a
+        target curvature below 1 / radius_limit is measured against 1 / radius_limit.  Default
+        :func:`fairspline.default_radius_limit`.
+    callback : callable, optional
+        Called as ``callback(info)`` with an :class:`IterationInfo` after every iteration; if it
+        returns ``False`` the run stops with status ``"cancelled"``.
+    resample : bool, default True
+        Re-sample the stations at equal arc length after every step (the paper).  False keeps
+        the input curve's station parameters throughout (a fixed least-squares problem).
+    ftol, gtol : float
+        Convergence tests on the relative cost decrease and the scaled gradient.
+
+    Returns
+    -------
+    FairingResult
+
+    Raises
+    ------
+    InvalidInputError
+        Not a planar curve of degree >= 3, a cusp at a station, or bad options.
+
+    Notes
+    -----
+    Cost: ``sum_i r_i**2`` with ``r_i = (kappa_i - kappa_hat_i) / max(|kappa_hat_i|,
+    1 / radius_limit) / sqrt(m)``, the mean squared relative curvature error.  Each iteration
+    solves the damped normal equations of Eq. (20),
+    (J^T J + lambda diag(J^T J)) Delta z = -J^T r, banded, in O(N + m).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import fairspline as fs
+    >>> from fairspline import targets
+    >>> a = np.linspace(0.0, 1.2, 10)
+    >>> r = 10 * np.exp(0.3 * a)  # points on a logarithmic spiral
+    >>> from scipy.interpolate import make_interp_spline
+    >>> sp = make_interp_spline(np.arange(10), np.c_[r * np.cos(a), r * np.sin(a)], k=5,
+    ...                         bc_type=([(2, 0), (4, 0)], [(2, 0), (4, 0)]))
+    >>> curve = fs.BSpline.from_scipy(sp)
+    >>> result = fs.fair(curve, targets.polynomial([12.0, 6.0]))
+    >>> result.cost <= result.initial.cost
+    True
+    """
+    if not isinstance(curve, BSpline):
+        raise InvalidInputError(f"curve must be a fairspline.BSpline; got {type(curve).__name__}")
+    if curve.dimension != 2:
+        raise InvalidInputError(f"curve must be planar (dimension 2); got dimension {curve.dimension}")
+    if curve.degree < 3:
+        raise InvalidInputError(f"curve must have degree >= 3 (curvature must vary continuously); got degree {curve.degree}")
+    if not isinstance(target, Target):
+        raise InvalidInputError(f"target must be a fairspline.targets.Target; got {type(target).__name__}")
+    if isinstance(ends, str) and ends.upper() in ("G0", "G1", "G2"):
+        ends = ends.upper()  # the CLI spells them g0, g1, g2
+    ends = _validate.as_choice(ends, "ends", ENDS)
+    m = default_samples(curve) if samples is None else _validate.as_int(samples, "samples", minimum=2)
+    max_iterations = _validate.as_int(max_iterations, "max_iterations", minimum=0)
+    limit = default_radius_limit(curve) if radius_limit is None else _validate.as_positive_float(radius_limit, "radius_limit")
+    tol = None if tolerance is None else _validate.as_positive_float(tolerance, "tolerance")
+    ftol = _validate.as_positive_float(ftol, "ftol", allow_zero=True)
+    gtol = _validate.as_positive_float(gtol, "gtol", allow_zero=True)
+    if callback is not None and not callable(callback):
+        raise InvalidInputError(f"callback must be callable; got {type(callback).__name__}")
+
+    prob = _Problem(curve, target, m, limit, ends, bool(resample))
+    state = prob.evaluate(np.zeros(prob.nz))
+    if not np.isfinite(state.cost):
+        raise InvalidInputError(
+            "curve must have non-zero speed |R'(t)| at every station (curvature is undefined at a cusp); got a cusp"
+        )
+
+    def record(it: int, s: _State, lam: float) -> IterationInfo:
+        e = prob.errors(s)
+        return IterationInfo(it, s.cost, float(np.sqrt(np.mean(e**2))), float(e.max()), lam)
+
+    lam = _LAMBDA0
+    nu = 2.0
+    history = [record(0, state, lam)]
+    status = "max_iterations"
+    message = f"stopped after max_iterations = {max_iterations}"
+    it = 0
+    if state.cost <= _COST_FLOOR:
+        status, message = "converged", "the input already matches the target to rounding"
+    else:
+        for it in range(1, max_iterations + 1):
+            lin = _ResampledLinearization(prob, state) if prob.resample else _FixedLinearization(prob, state)
+            g = lin.gradient
+            gnorm = float(np.linalg.norm(g)) / np.sqrt(lin.scale)
+            if gnorm <= gtol * np.sqrt(state.cost):
+                it -= 1
+                status, message = "converged", "gradient vanished (stationary point)"
+                break
+            accepted = False
+            for _trial in range(_MAX_TRIALS):
+                try:
+                    step = lin.solve(lam)
+                except (np.linalg.LinAlgError, ValueError):
+                    lam *= nu
+                    nu *= 2.0
+                    continue
+                z_new = state.z + step
+                if tol is not None:
+                    z_new = prob.retract(z_new, tol)
+                trial = prob.evaluate(z_new)
+                if trial.cost < state.cost:
+                    jd = lin.model_change(z_new - state.z)
+                    predicted = -(2.0 * float(lin.r @ jd) + float(jd @ jd))
+                    rho = (state.cost - trial.cost) / predicted if predicted > 0 else 0.0
+                    # Trust the model more when it predicted well: towards Gauss-Newton steps,
+                    # which is what converges in the flat valleys of this problem.
+                    lam *= 0.1 if rho > 0.75 else (0.5 if rho > 0.25 else 2.0)
+                    lam = max(lam, _LAMBDA_MIN)
+                    nu = 2.0
+                    accepted = True
+                    break
+                lam *= nu
+                nu *= 2.0
+                if lam > _LAMBDA_MAX:
+                    break
+            if not accepted:
+                it -= 1
+                status, message = "stalled", "no damped step lowered the cost"
+                break
+            old = state.cost
+            state = trial
+            info = record(it, state, lam)
+            history.append(info)
+            if callback is not None and callback(info) is False:
+                status, message = "cancelled", f"cancelled by the callback after iteration {it}"
+                break
+            if state.cost <= _COST_FLOOR:
+                status, message = "converged", "the target is matched to rounding"
+                break
+            if old - state.cost <= ftol * old:
+                status, message = "converged", "the cost stopped decreasing (relative decrease <= ftol)"
+                break
+    final = history[-1]
+    disp = state.cp - prob.q0
+    dmax = float(np.max(np.hypot(disp[:, 0], disp[:, 1])))
+    result_curve = BSpline(prob.knots, state.cp, prob.p)
+    from .analysis import deviation
+
+    dev = deviation(result_curve, curve) if dmax > 0 else 0.0
+    return FairingResult(
+        curve=result_curve,
+        status=status,
+        iterations=len(history) - 1,
+        history=tuple(history),
+        cost=final.cost,
+        rms_relative_error=final.rms_relative_error,
+        max_relative_error=final.max_relative_error,
+        s_bar=prob.s_bar.copy(),
+        relative_errors=prob.errors(state),
+        max_deviation=dev,
+        max_control_point_displacement=dmax,
+        ends=ends,
+        target=target,
+        message=message,
+    )
