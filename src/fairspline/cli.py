@@ -222,6 +222,9 @@ def _fit_meta(res: Any, command: str) -> dict:
     keys = ("system", "exact", "passes_through", "max_position_error", "mean_position_error",
             "max_direction_error_deg", "mean_direction_error_deg", "perimeter", "condition", "rank")
     meta = {"created_by": f"fairspline {__version__} {command}"}
+    if callable(getattr(res, "to_dict", None)):
+        meta.update(_jsonable(res.to_dict()))
+        return meta
     for k in keys:
         v = getattr(res, k, None)
         if v is not None and not callable(v):

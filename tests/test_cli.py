@@ -1,0 +1,266 @@
+"""The ``fairspline`` command line, in-process through ``main([...])`` (SPEC.md §9)."""
+
+import io
+import json
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np
+import pytest
+from scipy.interpolate import make_interp_spline
+
+from fairspline import BSpline
+from fairspline.cli import main
+from fairspline.io import json_
+
+COMMANDS = ["interpolate", "fit", "analyze", "target", "fair", "plot", "export", "import", "demo", "serve"]
+
+POINTS = np.array([[0, 0], [3, 2], [7, 3], [12, 3.5], [16, 2], [19, -1], [21, -5.0]])
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def one_line_error(code, err, *fragments):
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    for f in fragments:
+        assert f in lines[0], lines[0]
+    assert "Traceback" not in err
+    return lines[0]
+
+
+@pytest.fixture
+def points_csv(tmp_path):
+    p = tmp_path / "points.csv"
+    p.write_text("x,y\n" + "".join(f"{x},{y}\n" for x, y in POINTS))
+    return p
+
+
+@pytest.fixture
+def curve_json(tmp_path, points_csv, capsys):
+    out = tmp_path / "curve.json"
+    assert run(capsys, "interpolate", str(points_csv), "-o", str(out))[0] == 0
+    return out
+
+
+# ---------------------------------------------------------------------- general
+def test_version_and_help_on_every_command(capsys):
+    code, out, _ = run(capsys, "--version")
+    assert code == 0 and out.startswith("fairspline ")
+    for cmd in COMMANDS:
+        code, out, _ = run(capsys, cmd, "--help")
+        assert code == 0, cmd
+        assert "examples:" in out and f"fairspline {cmd}" in out, cmd
+
+
+def test_no_command_and_unknown_command(capsys):
+    code, _, err = run(capsys)
+    assert code == 2 and "interpolate" in err
+    one_line_error(*run(capsys, "frobnicate")[::2], "invalid choice")
+
+
+# ---------------------------------------------------------------------- interpolate / fit
+def test_interpolate_matches_scipy_natural_quintic(capsys, points_csv, tmp_path):
+    out = tmp_path / "c.json"
+    code, _, err = run(capsys, "interpolate", str(points_csv), "-o", str(out))
+    assert code == 0 and "determined" in err
+    doc = json.loads(out.read_text())
+    assert doc["format"] == "fairspline.curve" and doc["meta"]["system"] == "determined"
+    curve = json_.read_curve_json(out)
+    ref = make_interp_spline(np.arange(len(POINTS)), POINTS, k=5, bc_type=([(2, 0), (4, 0)], [(2, 0), (4, 0)]))
+    t = np.linspace(0, len(POINTS) - 1, 57)
+    assert np.allclose(curve.evaluate(t), ref(t), atol=1e-9)
+
+
+def test_interpolate_with_gradients_from_options(capsys, points_csv, tmp_path):
+    out = tmp_path / "g.json"
+    grads = {0: (3, 2), 1: (4, 1), 5: (2, -4), 6: (1, -4)}
+    opts = [f"--gradient={i}:{dx},{dy}" for i, (dx, dy) in grads.items()]
+    code, _, err = run(capsys, "interpolate", str(points_csv), *opts, "-o", str(out))
+    assert code == 0, err
+    curve = json_.read_curve_json(out)
+    for i, d in grads.items():  # Eq. (15): the gradient is dR/dt at the point, used exactly
+        assert np.allclose(curve.evaluate(float(i), 1), d, atol=1e-9)
+    assert np.allclose(curve.evaluate(np.arange(7.0)), POINTS, atol=1e-9)
+
+
+def test_interpolate_stdin_to_stdout(capsys, monkeypatch):
+    doc = {"format": "fairspline.points", "version": 1, "points": POINTS.tolist()}
+    monkeypatch.setattr("sys.stdin", io.StringIO(json.dumps(doc)))
+    code, out, _ = run(capsys, "interpolate", "-", "-q")
+    assert code == 0
+    curve = json_.curve_from_dict(json.loads(out))
+    assert np.allclose(curve.evaluate(np.arange(7.0)), POINTS, atol=1e-9)
+    monkeypatch.setattr("sys.stdin", io.StringIO("x,y\n0,0\n1,1\n2,0\n"))
+    code, out, _ = run(capsys, "interpolate", "-", "--closed", "-q")
+    assert code == 0 and json.loads(out)["closed"] is True
+
+
+def _arch_csv(tmp_path, m):
+    """Points and exact gradients of R(t) = (h t, 30 sin(pi h t / 200)), t = 0 .. m - 1."""
+    h = 200 / (m - 1)
+    t = np.arange(m)
+    P = np.c_[h * t, 30 * np.sin(np.pi * h * t / 200)]
+    d = np.c_[np.full(m, h), 30 * np.pi * h / 200 * np.cos(np.pi * h * t / 200)]
+    p = tmp_path / f"arch{m}.csv"
+    p.write_text("x,y,dx,dy\n" + "".join(f"{a},{b},{c},{e}\n" for (a, b), (c, e) in zip(P, d)))
+    return p, P, d
+
+
+@pytest.mark.parametrize("m, system", [(3, "underdetermined"), (4, "determined"), (6, "overdetermined")])
+def test_fit_reports_table1_system(capsys, tmp_path, m, system):
+    path, P, d = _arch_csv(tmp_path, m)
+    out = tmp_path / "f.json"
+    code, _, err = run(capsys, "fit", str(path), "-o", str(out))
+    assert code == 0 and system in err
+    meta = json.loads(out.read_text())["meta"]
+    assert meta["system"] == system
+    curve = json_.read_curve_json(out)
+    assert curve.n_control_points == m + 4  # Table 1, column (II)
+    gap = np.abs(curve.evaluate(np.arange(float(m))) - P).max()
+    if m <= 4:
+        assert gap < 1e-8 and meta["exact"] is True
+    else:  # passes close, not through
+        assert 1e-8 < gap < 2.0 and meta["exact"] is False
+
+
+def test_fit_needs_every_gradient(capsys, points_csv, tmp_path):
+    one_line_error(*run(capsys, "fit", str(points_csv), "-o", str(tmp_path / "x.json"))[::2], "must all have a gradient")
+    assert not (tmp_path / "x.json").exists()
+
+
+# ---------------------------------------------------------------------- bad input, shared by every command
+def test_missing_file(capsys, tmp_path):
+    for cmd in ["interpolate", "fit", "analyze", "target", "fair", "plot", "export", "import"]:
+        extra = {"target": ["--arc", "5"], "fair": ["--arc", "5"], "export": ["--to", "json"], "plot": []}.get(cmd, [])
+        out = str(tmp_path / ("o.png" if cmd == "plot" else "o.json"))
+        code, _, err = run(capsys, cmd, str(tmp_path / "nope.json"), *extra, "-o", out)
+        one_line_error(code, err, "nope.json")
+
+
+def test_malformed_json_and_wrong_format(capsys, tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"format": "fairspline.curve", "version": 1, "degree": ')
+    one_line_error(*run(capsys, "plot", str(bad), "-o", str(tmp_path / "x.png"))[::2], "bad.json", "valid JSON")
+    wrong = tmp_path / "wrong.json"
+    wrong.write_text(json.dumps({"format": "fairspline.points", "version": 1, "points": [[0, 0]]}))
+    one_line_error(*run(capsys, "analyze", str(wrong))[::2], "format must be 'fairspline.curve'")
+    future = tmp_path / "future.json"
+    future.write_text(json.dumps({"format": "fairspline.points", "version": 7, "points": [[0, 0], [1, 1]]}))
+    one_line_error(*run(capsys, "interpolate", str(future))[::2], "version must be between 1 and 1")
+
+
+def test_nan_in_points(capsys, tmp_path):
+    p = tmp_path / "nan.csv"
+    p.write_text("x,y\n0,0\n1,nan\n2,0\n")
+    one_line_error(*run(capsys, "interpolate", str(p))[::2], "nan.csv", "y must be finite")
+    q = tmp_path / "nan.json"
+    q.write_text('{"format": "fairspline.points", "version": 1, "points": [[0, 0], [NaN, 1]]}')
+    one_line_error(*run(capsys, "interpolate", str(q))[::2], "finite")
+
+
+def test_wrong_format_name_and_bad_values(capsys, curve_json, tmp_path):
+    one_line_error(*run(capsys, "export", str(curve_json), "--to", "stl", "-o", str(tmp_path / "x.stl"))[::2], "invalid choice: 'stl'")
+    one_line_error(*run(capsys, "plot", str(curve_json), "-o", str(tmp_path / "x.gif"))[::2], ".png, .svg or .pdf")
+    one_line_error(*run(capsys, "interpolate", str(curve_json), "--gradient", "zero:1,0")[::2], "I:DX,DY")
+    one_line_error(*run(capsys, "target", str(curve_json), "--polynomial", "7")[::2], "degree")
+    one_line_error(*run(capsys, "serve", "--port", "http")[::2], "invalid int value")
+
+
+def test_no_overwrite_without_force(capsys, points_csv, curve_json):
+    before = curve_json.read_text()
+    one_line_error(*run(capsys, "interpolate", str(points_csv), "--closed", "-o", str(curve_json))[::2], "--force")
+    assert curve_json.read_text() == before
+    assert run(capsys, "interpolate", str(points_csv), "--closed", "-o", str(curve_json), "--force")[0] == 0
+    assert curve_json.read_text() != before
+
+
+def test_debug_shows_traceback(capsys, tmp_path):
+    code, _, err = run(capsys, "--debug", "analyze", str(tmp_path / "nope.json"))
+    assert code == 2 and "Traceback" in err and "FileNotFoundError" in err
+
+
+# ---------------------------------------------------------------------- target / fair / plot
+def test_target_commands(capsys, curve_json, tmp_path):
+    out = tmp_path / "t.json"
+    assert run(capsys, "target", str(curve_json), "--arc", "12.5", "-o", str(out))[0] == 0
+    doc = json.loads(out.read_text())
+    assert doc["format"] == "fairspline.target" and doc["kind"] == "arc"
+    t = json_.read_target_json(out)
+    assert np.allclose(t.radius(np.linspace(0, 1, 5)), 12.5)
+    code, stdout, _ = run(capsys, "target", str(curve_json), "--polynomial", "2", "--space", "curvature", "-q")
+    assert code == 0 and json.loads(stdout)["kind"] == "polynomial"
+    code, stdout, _ = run(capsys, "target", str(curve_json), "--coefficients", "0.1", "-0.05", "--space", "curvature", "-q")
+    assert np.allclose(json_.target_from_dict(json.loads(stdout)).curvature([0.0, 1.0]), [0.1, 0.05])
+    one_line_error(*run(capsys, "target", str(curve_json))[::2], "one of the arguments")
+
+
+def test_fair_rejects_missing_or_double_target(capsys, curve_json, tmp_path):
+    one_line_error(*run(capsys, "fair", str(curve_json))[::2], "must have a target")
+    t = tmp_path / "t.json"
+    run(capsys, "target", str(curve_json), "--arc", "9", "-o", str(t))
+    one_line_error(*run(capsys, "fair", str(curve_json), "--target", str(t), "--arc", "9")[::2], "must not be combined")
+
+
+def test_fair_progress_bar_only_when_asked_or_on_a_terminal(capsys, tmp_path):
+    # a smooth arc-like curve faired toward a constant radius
+    ang = np.linspace(0.3, 2.0, 8)
+    p = tmp_path / "arc.csv"
+    p.write_text("x,y\n" + "".join(f"{20 * np.cos(a)},{20 * np.sin(a)}\n" for a in ang))
+    c = tmp_path / "c.json"
+    run(capsys, "interpolate", str(p), "-o", str(c))
+    code, _, err = run(capsys, "fair", str(c), "--arc", "20", "--max-iterations", "5", "-o", str(tmp_path / "f.json"))
+    assert code == 0 and "[" not in err and err.count("\n") == 1  # stderr is not a terminal: summary only
+    code, _, err = run(capsys, "fair", str(c), "--arc", "20", "--max-iterations", "5", "--progress", "always", "-o", "-", "-q")
+    assert code == 0 and "fair [" in err and "iteration 1/5" in err and "rms" in err
+
+
+def test_plot_png_to_stdout_and_svg(capsys, curve_json, tmp_path, monkeypatch):
+    buf = io.BytesIO()
+
+    class Out:
+        buffer = buf
+
+        def write(self, s):
+            pass
+
+        def flush(self):
+            pass
+
+    monkeypatch.setattr("sys.stdout", Out())
+    assert main(["plot", str(curve_json), "-o", "-"]) == 0
+    assert buf.getvalue()[:8] == b"\x89PNG\r\n\x1a\n"
+    monkeypatch.undo()
+    svg = tmp_path / "c.svg"
+    pts = tmp_path / "p.csv"
+    pts.write_text("x,y,dx,dy\n0,0,3,2\n7,3,,\n21,-5,1,-4\n")
+    code, _, err = run(capsys, "plot", str(curve_json), "--comb", "radius", "--distribution", "radius", "--points", str(pts),
+                       "--derivative", "-o", str(svg))
+    assert code == 0, err
+    text = svg.read_text()
+    assert "<svg" in text and "radius plot" in text and "given gradients" in text
+
+
+# ---------------------------------------------------------------------- export / import
+def test_export_and_import_round_trip(capsys, curve_json, tmp_path):
+    original = json_.read_curve_json(curve_json)
+    dxf = tmp_path / "c.dxf"
+    code, _, err = run(capsys, "export", str(curve_json), "--to", "dxf", "-o", str(dxf))
+    assert code == 0, err
+    back = tmp_path / "back.json"
+    code, _, err = run(capsys, "import", str(dxf), "-o", str(back))
+    assert code == 0, err
+    imported = json_.read_curve_json(back)
+    t = np.linspace(*original.domain, 41)
+    assert np.allclose(imported.evaluate(t), original.evaluate(t), atol=1e-9)
+    svg = tmp_path / "c.svg"
+    assert run(capsys, "export", str(curve_json), "--to", "svg", "--comb", "-o", str(svg))[0] == 0
+    assert "<svg" in svg.read_text()
+    one_line_error(*run(capsys, "export", str(curve_json), "--to", "dxf", "-o", str(dxf))[::2], "--force")
