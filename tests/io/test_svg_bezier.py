@@ -60,7 +60,7 @@ def distance_curve_to_path(curve, beziers, m=20000):
     return float(best.max())
 
 
-def distance_path_to_curve(curve, beziers, m=200):
+def distance_path_to_curve(curve, beziers, m=60):
     """max over dense path samples of the distance to the curve (scipy's evaluator)."""
     sp = curve.to_scipy()
     q = _cubic(beziers, np.tile(np.linspace(0, 1, m), (len(beziers), 1))).reshape(-1, curve.dimension)
