@@ -264,3 +264,35 @@ def test_export_and_import_round_trip(capsys, curve_json, tmp_path):
     assert run(capsys, "export", str(curve_json), "--to", "svg", "--comb", "-o", str(svg))[0] == 0
     assert "<svg" in svg.read_text()
     one_line_error(*run(capsys, "export", str(curve_json), "--to", "dxf", "-o", str(dxf))[::2], "--force")
+
+
+# ---------------------------------------------------------------------- analyze
+def test_analyze_table_and_json(capsys, tmp_path):
+    x = np.linspace(0, 120, 10)
+    p = tmp_path / "s.csv"
+    p.write_text("x,y\n" + "".join(f"{a},{25 * np.tanh((a - 60) / 25)}\n" for a in x))
+    c = tmp_path / "s.json"
+    run(capsys, "interpolate", str(p), "-o", str(c))
+    curve = json_.read_curve_json(c)
+    # independent oracles: a dense polyline for the perimeter, sign changes of kappa for inflections
+    t = np.linspace(*curve.domain, 200001)
+    pts = curve.evaluate(t)
+    length = np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1))
+    d1, d2 = curve.evaluate(t, 1), curve.evaluate(t, 2)
+    cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    inner = cross[100:-100]  # natural ends: kappa = 0 exactly at the ends is no inflection
+    n_infl = int(np.sum(np.sign(inner[1:]) != np.sign(inner[:-1])))
+    assert n_infl == 1
+
+    code, out, _ = run(capsys, "analyze", str(c))
+    assert code == 0
+    rows = dict(line.split("  ", 1) for line in out.splitlines())
+    assert float(rows["perimeter (arc length)"].strip()) == pytest.approx(length, rel=1e-6)
+    assert rows["inflections"].strip().startswith("1 at s = ")
+
+    code, out, _ = run(capsys, "analyze", str(c), "--json")
+    d = json.loads(out)
+    assert d["perimeter"] == pytest.approx(length, rel=1e-8)
+    assert d["n_inflections"] == 1 and len(d["inflections_s"]) == 1
+    assert d["max_curvature"] == pytest.approx(np.max(cross / np.linalg.norm(d1, axis=1) ** 3), rel=1e-6)
+    one_line_error(*run(capsys, "analyze", str(c), "--radius-limit", "-3")[::2], "radius_limit")

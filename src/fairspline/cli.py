@@ -283,25 +283,6 @@ def cmd_fit(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _table(d: dict, indent: str = "") -> list[str]:
-    rows = []
-    width = max((len(str(k)) for k in d), default=0)
-    for k, v in d.items():
-        if isinstance(v, dict):
-            rows.append(f"{indent}{k}:")
-            rows += _table(v, indent + "  ")
-        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
-            rows.append(f"{indent}{k}: {len(v)}")
-            for x in v:
-                rows.append(indent + "  - " + ", ".join(f"{a}={_num(b)}" for a, b in x.items()))
-        elif isinstance(v, list):
-            shown = ", ".join(_num(x) for x in v[:8]) + (f", ... ({len(v)} in all)" if len(v) > 8 else "")
-            rows.append(f"{indent}{str(k).ljust(width)}  [{shown}]")
-        else:
-            rows.append(f"{indent}{str(k).ljust(width)}  {_num(v)}")
-    return rows
-
-
 def _num(v: Any) -> str:
     if isinstance(v, bool) or v is None:
         return str(v).lower() if isinstance(v, bool) else "—"
@@ -312,16 +293,56 @@ def _num(v: Any) -> str:
     return str(v)
 
 
+def _analysis_table(curve: Any, d: dict) -> list[str]:
+    """The analyze report as aligned 'label  value' rows (known fields first, then the rest)."""
+    a, b = curve.domain
+    rows = [("curve", f"degree {curve.degree}, {curve.n_control_points} control points, {curve.n_segments} segments, "
+                      f"domain [{a:g}, {b:g}]")]
+    done = set()
+
+    def take(*keys: str) -> list:
+        done.update(keys)
+        return [d.get(k) for k in keys]
+
+    def seq(values: list, limit: int = 6) -> str:
+        text = ", ".join(_num(v) for v in values[:limit])
+        return text + (f", ... ({len(values)} in all)" if len(values) > limit else "")
+
+    if "perimeter" in d:
+        rows.append(("perimeter (arc length)", f"{take('perimeter')[0]:.10g}"))
+    if "min_curvature" in d or "max_curvature" in d:
+        lo, hi = take("min_curvature", "max_curvature")
+        rows.append(("curvature κ", f"min {_num(lo)}, max {_num(hi)}"))
+    if "min_radius" in d or "max_radius" in d:
+        lo, hi, lim = take("min_radius", "max_radius", "radius_limit")
+        rows.append(("radius ρ = 1/|κ|", f"min {_num(lo)}, max {_num(hi)}" + (f" (limit value {_num(lim)})" if lim is not None else "")))
+    if "n_inflections" in d:
+        n, s_ = take("n_inflections", "inflections_s")
+        rows.append(("inflections", f"{n}" + (f" at s = {seq(s_ or [])}" if n else "")))
+    if "n_curvature_extrema" in d:
+        n, s_, k = take("n_curvature_extrema", "curvature_extrema_s", "curvature_extrema_kappa")
+        rows.append(("curvature extrema", f"{n}" + (f" at s = {seq(s_ or [])}" if n else "")))
+        if n and k:
+            rows.append(("  κ at the extrema", seq(k)))
+    if "curvature_variation_energy" in d:
+        rows.append(("∫ (dκ/ds)² ds", _num(take("curvature_variation_energy")[0])))
+    for k, v in d.items():
+        if k not in done:
+            rows.append((k, seq(v) if isinstance(v, list) else _num(v)))
+    width = max(len(r[0]) for r in rows)
+    return [f"{label.ljust(width)}  {value}" for label, value in rows]
+
+
 def cmd_analyze(args: argparse.Namespace) -> int:
     curve = _read_curve(args.curve)
     from . import analysis
 
-    d = _jsonable(analysis.analyze(curve).to_dict())
+    kwargs = {} if args.radius_limit is None else {"radius_limit": args.radius_limit}
+    d = _jsonable(analysis.analyze(curve, **kwargs).to_dict())
     if args.json:
         text = json.dumps(d, indent=1, allow_nan=False) + "\n"
     else:
-        head = f"curve: degree {curve.degree}, {curve.n_control_points} control points, {curve.n_segments} segments"
-        text = "\n".join([head, *_table(d)]) + "\n"
+        text = "\n".join(_analysis_table(curve, d)) + "\n"
     _write_text(args.output, text, args.force)
     return EXIT_OK
 
@@ -584,6 +605,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p = add("analyze", "fairness report: perimeter, curvature extrema, inflections, radius range", cmd_analyze)
     p.add_argument("curve", metavar="CURVE", help="curve file (.json, or a CAD file) or - for stdin")
     p.add_argument("--json", action="store_true", help="machine-readable JSON instead of the table")
+    p.add_argument("--radius-limit", type=float, default=None, metavar="R", help="cap for the reported maximum radius")
     _add_common(p)
 
     p = add("target", "make a target radius-of-curvature distribution (paper §4)", cmd_target)
