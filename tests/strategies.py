@@ -8,6 +8,7 @@ degenerate inputs belong in explicit example tests, not in random draws.
 from __future__ import annotations
 
 import numpy as np
+from hypothesis import assume
 from hypothesis import strategies as st
 
 import fairspline as fs
@@ -60,7 +61,9 @@ def knot_vectors(draw, n_control_points: int, degree: int, *, max_multiplicity: 
         right = np.concatenate([[total], total + np.cumsum(rg)])
     offset = draw(st.floats(min_value=-5.0, max_value=5.0))
     knots = np.concatenate([left, inner, right]) + offset
-    # merging can make an interior knot coincide with nothing else; multiplicity is capped above
+    # overlapping merges can pile up more than the cap; such draws are discarded
+    _, counts = np.unique(inner, return_counts=True)
+    assume(counts.size == 0 or counts.max() <= mult_cap)
     return knots
 
 

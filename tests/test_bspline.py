@@ -446,3 +446,23 @@ def test_uniform_strategy_equals_paper(curve):
     for nu in (0, 1, 2):
         want = ref.paper_segment(curve.control_points, t, nu)
         assert np.abs(curve.evaluate(t, nu) - want).max() <= 1e-12 * scale_of(want)
+
+
+@pytest.mark.parametrize("width", [1e-7, 1e-12, 1e-200])
+def test_tiny_knot_spans_evaluate_exactly_without_warnings(width):
+    # a first piece [0, width]: at 1e-200 its Taylor coefficients would be ~ 1e1000, so such
+    # curves are evaluated by de Boor; all must agree with scipy and raise no warning
+    rng = np.random.default_rng(12)
+    k, n = 5, 10
+    knots = np.r_[np.arange(-5.0, 1.0), width, np.arange(1.0, 10.0)]
+    cp = rng.normal(size=(n, 2))
+    with np.errstate(divide="raise", over="raise", invalid="raise"):
+        c = fs.BSpline(knots, cp, k)
+        t = np.r_[np.linspace(*c.domain, 41), width / 2, width]
+        got = c.derivatives(t, 3)
+        single = [c.evaluate(t, nu) for nu in range(4)]
+    spl = scipy.interpolate.BSpline(knots, cp, k)
+    for nu in range(4):
+        want = spl(t, nu)
+        assert np.abs(got[nu] - want).max() <= 1e-11 * scale_of(want)
+        assert np.abs(single[nu] - want).max() <= 1e-11 * scale_of(want)

@@ -22,12 +22,33 @@ __all__ = [
     "as_int",
     "as_positive_float",
     "as_choice",
+    "as_float",
 ]
 
 
 def _describe(value: Any) -> str:
     text = repr(value)
     return text if len(text) <= 80 else text[:77] + "..."
+
+
+def _float_array(value: Any, name: str, what: str) -> np.ndarray:
+    """A fresh float64 copy of ``value``; complex, boolean and non-numeric data are refused
+    rather than cast (a cast would silently drop imaginary parts or turn True into 1.0)."""
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be {what}; got {_describe(value)}") from exc
+    if raw.dtype.kind not in "iuf" and not (raw.dtype.kind == "O" and raw.size == 0):
+        if raw.dtype.kind == "c":
+            raise InvalidInputError(f"{name} must be real numbers; got complex values (dtype {raw.dtype})")
+        if raw.dtype.kind == "b":
+            raise InvalidInputError(f"{name} must be {what}; got booleans (dtype bool)")
+        if raw.dtype.kind != "O":
+            raise InvalidInputError(f"{name} must be {what}; got {_describe(value)}")
+    try:
+        return np.array(raw, dtype=float, copy=True)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be {what}; got {_describe(value)}") from exc
 
 
 def as_points(
@@ -39,10 +60,7 @@ def as_points(
     rule_suffix: str = "",
 ) -> np.ndarray:
     """Return ``value`` as a fresh finite float64 array of shape (n, d) with d in ``dims``."""
-    try:
-        arr = np.array(value, dtype=float, copy=True)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"{name} must be an array of numbers; got {_describe(value)}") from exc
+    arr = _float_array(value, name, "an array of numbers")
     dim_text = " or ".join(f"(n, {d})" for d in dims)
     if arr.ndim != 2 or arr.shape[1] not in dims or arr.shape[0] < min_count:
         rule = f"{name} must have shape {dim_text}"
@@ -57,10 +75,7 @@ def as_points(
 
 def as_vector(value: Any, name: str, *, dim: int | None = None, nonzero: bool = False) -> np.ndarray:
     """Return ``value`` as a finite float64 1-D vector (of length ``dim`` when given)."""
-    try:
-        arr = np.array(value, dtype=float, copy=True)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"{name} must be a vector of numbers; got {_describe(value)}") from exc
+    arr = _float_array(value, name, "a vector of numbers")
     if arr.ndim != 1 or (dim is not None and arr.shape[0] != dim):
         want = f"length {dim}" if dim is not None else "one dimension"
         raise InvalidInputError(f"{name} must be a vector of {want}; got shape {arr.shape}")
@@ -73,14 +88,12 @@ def as_vector(value: Any, name: str, *, dim: int | None = None, nonzero: bool = 
 
 def as_knots(value: Any, name: str = "knots") -> np.ndarray:
     """Return a finite, non-decreasing 1-D float64 knot vector."""
-    try:
-        arr = np.array(value, dtype=float, copy=True)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"{name} must be an array of numbers; got {_describe(value)}") from exc
+    arr = _float_array(value, name, "an array of numbers")
     if arr.ndim != 1:
         raise InvalidInputError(f"{name} must be one-dimensional; got shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
-        raise InvalidInputError(f"{name} must be finite; got {_describe(arr.tolist())}")
+        bad = int(np.argmax(~np.isfinite(arr)))
+        raise InvalidInputError(f"{name} must be finite; got {float(arr[bad])!r} at index {bad}")
     d = np.diff(arr)
     if np.any(d < 0):
         i = int(np.argmax(d < 0))
@@ -92,10 +105,7 @@ def as_knots(value: Any, name: str = "knots") -> np.ndarray:
 
 def as_params(value: Any, name: str = "t") -> tuple[np.ndarray, bool]:
     """Return (1-D float64 array, was_scalar) for a scalar or array of parameters."""
-    try:
-        arr = np.array(value, dtype=float, copy=True)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"{name} must be a number or an array of numbers; got {_describe(value)}") from exc
+    arr = _float_array(value, name, "a number or an array of numbers")
     scalar = arr.ndim == 0
     if arr.ndim > 1:
         raise InvalidInputError(f"{name} must be a scalar or one-dimensional; got shape {arr.shape}")
@@ -140,3 +150,13 @@ def as_choice(value: Any, name: str, choices: tuple[str, ...]) -> str:
         options = ", ".join(repr(c) for c in choices)
         raise InvalidInputError(f"{name} must be one of {options}; got {_describe(value)}")
     return value
+
+
+def as_float(value: Any, name: str) -> float:
+    """Return ``value`` as a finite float (booleans and non-numbers are refused)."""
+    if isinstance(value, bool) or not isinstance(value, (numbers.Real, np.floating, np.integer)):
+        raise InvalidInputError(f"{name} must be a finite number; got {_describe(value)}")
+    x = float(value)
+    if not np.isfinite(x):
+        raise InvalidInputError(f"{name} must be a finite number; got {x!r}")
+    return x

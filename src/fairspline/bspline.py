@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from . import _validate
-from ._numeric import PiecewisePolynomial
+from ._numeric import PiecewisePolynomial, evaluate_spline
 from .errors import InvalidInputError
 
 __all__ = ["BSpline", "DEFAULT_DOMAIN_TOL", "uniform_knots", "uniform_clamped_knots", "greville"]
@@ -27,7 +27,12 @@ DEFAULT_DOMAIN_TOL = 1e-12
 # Piecewise-polynomial (Taylor) form of each curve, built on first evaluation and dropped with
 # the curve.  A curve is immutable, so the table can never go stale; keeping it outside the
 # dataclass leaves the public fields exactly (knots, control_points, degree).
-_PP_CACHE: "weakref.WeakKeyDictionary[BSpline, PiecewisePolynomial]" = weakref.WeakKeyDictionary()
+_PP_CACHE: "weakref.WeakKeyDictionary[BSpline, PiecewisePolynomial | None]" = weakref.WeakKeyDictionary()
+_NO_PP = object()
+
+#: Shortest piece, relative to the domain, evaluated through Taylor coefficients; shorter
+#: pieces (1e-8 of the domain: far below any design use) fall back to the de Boor scheme.
+_PP_MIN_PIECE = 1e-8
 
 
 def uniform_knots(n_control_points: int, degree: int = 5) -> np.ndarray:
@@ -231,17 +236,34 @@ class BSpline:
 
     __call__ = evaluate
 
-    def _pp(self) -> PiecewisePolynomial:
-        """The cached Taylor form that every evaluation runs on (exact conversion, Eqs. 3–7)."""
-        pp = _PP_CACHE.get(self)
-        if pp is None:
-            pp = PiecewisePolynomial(self.knots, self.control_points, self.degree)
+    def _pp(self) -> PiecewisePolynomial | None:
+        """The cached Taylor form that evaluation runs on (exact conversion, Eqs. 3–7).
+
+        None when the knot vector has a piece so short against the domain that Taylor
+        coefficients (which scale like h**-r) would lose digits or overflow; such curves are
+        evaluated by the triangular de Boor scheme instead, which has no such limit.
+        """
+        pp = _PP_CACHE.get(self, _NO_PP)
+        if pp is _NO_PP:
+            pp = None
+            br = self.breakpoints
+            if np.diff(br).min() >= _PP_MIN_PIECE * (br[-1] - br[0]):
+                with np.errstate(all="ignore"):
+                    candidate = PiecewisePolynomial(self.knots, self.control_points, self.degree)
+                if np.all(np.isfinite(candidate.coefficients)):
+                    pp = candidate
             _PP_CACHE[self] = pp
         return pp
 
     def _evaluate(self, t: np.ndarray, nu: int = 0) -> np.ndarray:
         """Evaluate without checks (t already an in-domain 1-D float array)."""
-        return self._pp().evaluate(t, nu)
+        pp = self._pp()
+        if pp is not None:
+            return pp.evaluate(t, nu)
+        if nu > self.degree:
+            return np.zeros((t.shape[0], self.dimension))
+        curve = self._derivative_unchecked(nu) if nu else self
+        return evaluate_spline(curve.knots, curve.control_points, curve.degree, t)
 
     def derivatives(self, t: Any, nu_max: int, *, extrapolate: bool = False) -> np.ndarray:
         """Derivatives of orders 0 ... nu_max at t, shape (nu_max + 1, m, d) (or (nu_max + 1, d)).
@@ -264,7 +286,13 @@ class BSpline:
 
     def _derivatives(self, t: np.ndarray, nu_max: int) -> np.ndarray:
         """Orders 0 ... nu_max without checks, shape (nu_max + 1, m, d)."""
-        return self._pp().derivatives(t, nu_max)
+        pp = self._pp()
+        if pp is not None:
+            return pp.derivatives(t, nu_max)
+        out = np.zeros((nu_max + 1, t.shape[0], self.dimension))
+        for nu in range(min(nu_max, self.degree) + 1):
+            out[nu] = self._evaluate(t, nu)
+        return out
 
     def knot_points(self) -> np.ndarray:
         """Geometric knot positions R(t_i) at the breakpoints, shape (n_segments + 1, d)."""
@@ -300,6 +328,10 @@ class BSpline:
             raise InvalidInputError(
                 f"control_points must keep the count {self.n_control_points}; got {cp.shape[0]}"
             )
+        if cp.shape[1] != self.dimension:
+            raise InvalidInputError(
+                f"control_points must keep the dimension {self.dimension}; got {cp.shape[1]}"
+            )
         return BSpline(self.knots, cp, self.degree)
 
     def reversed(self) -> "BSpline":
@@ -322,7 +354,7 @@ class BSpline:
 
         The multiplicity of ``x`` may not exceed the degree (degree + 1 at a domain end).
         """
-        x = float(x)
+        x = _validate.as_float(x, "x")
         times = _validate.as_int(times, "times", minimum=0)
         a, b = self.domain
         if not a <= x <= b:
