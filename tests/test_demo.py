@@ -81,6 +81,11 @@ def test_report_has_section5_metrics_and_fairing_results(demo_dir):
     for name in ["logspiral", "arch6_a", "arch6_b", "arch6_c", "scurve"]:
         f = ex[name]["fairing"]
         assert f["rms_relative_error"] < 0.01 and f["rms_relative_error"] < 0.2 * f["initial_rms_relative_error"], name
+    # Figs. 1-2: the modified spiral has a monotone curvature (no interior extremum left) and a
+    # much smaller curvature variation energy
+    before, after = ex["logspiral"]["analysis_before"], ex["logspiral"]["analysis_after"]
+    assert before["n_curvature_extrema"] >= 3 and after["n_curvature_extrema"] == 0
+    assert after["curvature_variation_energy"] < 0.1 * before["curvature_variation_energy"]
     # one quadratic target for all three curves (Figs. 12-14)
     targets = [ex[f"arch6_{x}"]["fairing"]["target"] for x in "abc"]
     assert targets[0] == targets[1] == targets[2] and len(targets[0]["coefficients"]) == 3

@@ -151,11 +151,10 @@ def _deviation(a: Any, b: Any) -> float:
 
 
 def _analysis(curve: Any) -> dict | None:
-    try:
-        from .analysis import analyze
-    except ImportError:
-        return None
-    return json.loads(json.dumps(analyze(curve).to_dict(), default=_num, allow_nan=True).replace("NaN", "null"))
+    from .analysis import analyze
+    from .cli import _jsonable
+
+    return _jsonable(analyze(curve).to_dict())
 
 
 class _Writer:
@@ -417,17 +416,27 @@ def _html(report: dict) -> str:
                      f"<figcaption><b>{e(f['title'])}.</b> {e(f['caption'])}</figcaption></figure>")
     parts.append("<h2>§5 metrics of each example</h2><table><tr><th>example</th><th>method</th><th>system</th>"
                  "<th>max position error</th><th>mean position error</th><th>max direction error [°]</th>"
-                 "<th>mean direction error [°]</th><th>perimeter</th><th>fairing rms radius error</th></tr>")
+                 "<th>mean direction error [°]</th><th>perimeter</th><th>curvature extrema</th><th>∫(dκ/ds)² ds</th>"
+                 "<th>fairing rms radius error</th></tr>")
     for name, ex in report["examples"].items():
         g = ex["generation"]
         fr = ex.get("fairing")
         cells = [g["system"], _cell(g["max_position_error"]), _cell(g["mean_position_error"]), _cell(g["max_direction_error_deg"]),
                  _cell(g["mean_direction_error_deg"]), _cell(g["perimeter"], ".9g"),
+                 _before_after(ex, "n_curvature_extrema", "d"), _before_after(ex, "curvature_variation_energy", ".3g"),
                  f"{fr['rms_relative_error']:.2%}" if fr and fr["rms_relative_error"] is not None else "—"]
         parts.append(f"<tr><td style='text-align:left'>{e(name)}</td><td style='text-align:left'>{e(ex['method'])}</td>"
                      + "".join(f"<td>{e(c)}</td>" for c in cells) + "</tr>")
     parts.append("</table></body></html>\n")
     return "\n".join(parts)
+
+
+def _before_after(ex: dict, key: str, spec: str) -> str:
+    before = (ex.get("analysis") or ex.get("analysis_before") or {}).get(key)
+    after = (ex.get("analysis_after") or {}).get(key)
+    if after is None:
+        return _cell(before, spec)
+    return f"{_cell(before, spec)} → {_cell(after, spec)}"
 
 
 def _cell(x: Any, spec: str = ".3g") -> str:
