@@ -49,6 +49,9 @@ _LAZY: dict[str, str] = {
     # fairness metrics
     "analyze": "analysis",
     "Analysis": "analysis",
+    # curvature display (paper §2.2); matplotlib is imported only when a figure is drawn
+    "plot_curve": "plot",
+    "plot_distribution": "plot",
 }
 
 _SUBMODULES = {"targets", "io", "plot", "generation", "fairing", "analysis", "geometry", "bspline", "errors"}
