@@ -296,3 +296,28 @@ def test_analyze_table_and_json(capsys, tmp_path):
     assert d["n_inflections"] == 1 and len(d["inflections_s"]) == 1
     assert d["max_curvature"] == pytest.approx(np.max(cross / np.linalg.norm(d1, axis=1) ** 3), rel=1e-6)
     one_line_error(*run(capsys, "analyze", str(c), "--radius-limit", "-3")[::2], "radius_limit")
+
+
+def test_progress_auto_waits_one_second_and_needs_a_terminal():
+    import os
+
+    from fairspline.cli import _Progress
+    from fairspline.fairing import IterationInfo
+
+    info = IterationInfo(iteration=3, cost=1e-4, rms_relative_error=0.0123, max_relative_error=0.05, damping=1e-3)
+    master, slave = os.openpty()
+    with os.fdopen(slave, "w") as tty:
+        bar = _Progress(10, "auto", tty)
+        bar(info)  # a fast run: nothing is shown
+        assert not bar.shown
+        bar.start -= 2.0  # the run has now lasted two seconds
+        bar(info)
+        bar.close()
+        text = os.read(master, 4096).decode()
+    os.close(master)
+    assert "fair [#######" in text and "iteration 3/10" in text and "rms 1.230e-02" in text and "max 5.000e-02" in text
+    pipe = io.StringIO()
+    quiet = _Progress(10, "auto", pipe)
+    quiet.start -= 2.0
+    quiet(info)
+    assert pipe.getvalue() == ""  # not a terminal: quiet
