@@ -134,6 +134,12 @@ def test_too_many_points_and_samples_are_refused(client):
     _assert_4xx(client.post("/api/analyze", json={"curve": _curve(client), "samples": 10**7}), 422, "samples")
 
 
+def test_coordinates_beyond_the_limit_are_refused(client):
+    # squares of such coordinates overflow, and the arc-length quadrature would never finish
+    r = client.post("/api/interpolate", json={"points": [[1e300, 0], [-1e300, 1e300], [3, 4]]})
+    _assert_4xx(r, 422, "points.0.0")
+
+
 def test_a_body_over_the_limit_is_a_413(client):
     blob = b'{"points": [' + b"[0.0, 0.0]," * (MAX_BODY_BYTES // 10) + b"[1, 1]]}"
     _assert_4xx(client.post("/api/interpolate", content=blob, headers={"content-type": "application/json"}), 413)
@@ -206,6 +212,11 @@ def test_smoothed_and_family_targets(client):
     assert r.status_code == 200 and np.allclose(r.json()["radius"], 12.5)
     r = client.post("/api/target", json={"curve": curve, "kind": "clothoid", "params": {"curvature_start": 0.01, "curvature_end": 0.05}})
     assert r.status_code == 200 and np.isclose(r.json()["curvature"][-1], 0.05)
+    r = client.post("/api/target", json={"curve": curve, "kind": "log_aesthetic",
+                                         "params": {"alpha": 1.0, "radius_start": 10.0, "radius_end": 40.0}})
+    assert r.status_code == 200, r.text
+    assert np.allclose([r.json()["radius"][0], r.json()["radius"][-1]], [10.0, 40.0])
+    _assert_4xx(client.post("/api/target", json={"curve": curve, "kind": "log_aesthetic", "params": {"alpha": 1.0}}), 400, "params")
     _assert_4xx(client.post("/api/target", json={"curve": curve, "kind": "arc", "params": {"diameter": 3}}), 400, "params")
     _assert_4xx(client.post("/api/target", json={"curve": curve, "kind": "smoothed", "window": 4}), 400, "window")
     _assert_4xx(client.post("/api/target", json={"curve": curve, "kind": "fourier"}), 422, "kind")
@@ -319,3 +330,36 @@ def test_import_bad_files_are_400(client):
     _assert_4xx(up("c.json", b"{not json"), 400, "JSON")
     _assert_4xx(up("noext", b"1,2"), 400, "extension")
     _assert_4xx(client.post("/api/import", json={"filename": "a.csv", "content_base64": "***"}), 400, "base64")
+
+
+def test_serve_runs_the_editor_until_stopped():
+    """``fairspline serve`` (web.serve) listens on loopback and serves the page and the API."""
+    import socket
+    import subprocess
+    import sys
+    import time
+
+    import httpx
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    code = f"from fairspline.web import serve; serve(port={port})"
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        deadline = time.monotonic() + 20
+        while True:
+            try:
+                r = httpx.get(f"http://127.0.0.1:{port}/", timeout=1)
+                break
+            except httpx.TransportError:
+                assert proc.poll() is None, proc.stderr.read().decode()
+                assert time.monotonic() < deadline, "server did not start"
+                time.sleep(0.1)
+        assert r.status_code == 200 and "fairspline" in r.text
+        ex = httpx.get(f"http://127.0.0.1:{port}/api/example").json()
+        assert httpx.post(f"http://127.0.0.1:{port}/api/interpolate", json={"points": ex["points"]}).status_code == 200
+        assert proc.poll() is None  # still serving: serve() blocks
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)

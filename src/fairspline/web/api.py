@@ -55,7 +55,7 @@ from ..errors import (
 )
 from ..geometry import ArcLength, cap_radius, default_radius_limit, profile
 
-__all__ = ["create_app", "MAX_BODY_BYTES", "MAX_POINTS", "MAX_CONTROL_POINTS", "MAX_SAMPLES", "MAX_ITERATIONS"]
+__all__ = ["create_app", "MAX_COORDINATE", "MAX_BODY_BYTES", "MAX_POINTS", "MAX_CONTROL_POINTS", "MAX_SAMPLES", "MAX_ITERATIONS"]
 
 STATIC_DIR = Path(__file__).with_name("static")
 
@@ -83,8 +83,12 @@ _MEDIA_TYPES = {
 _SUFFIX = {"json": ".json", "step": ".step", "iges": ".iges", "dxf": ".dxf", "3dm": ".3dm", "svg": ".svg"}
 
 # ---------------------------------------------------------------------- models
-Finite = Annotated[float, Field(allow_inf_nan=False)]
-Vec2 = Annotated[list[Finite], Field(min_length=2, max_length=2, description="[x, y]")]
+#: Largest coordinate magnitude accepted.  Squares of coordinates must stay far from float
+#: overflow: curves with coordinates near 1e300 make the arc-length quadrature hang.
+MAX_COORDINATE = 1e9
+Finite = Annotated[float, Field(allow_inf_nan=False, ge=-1e12, le=1e12)]
+Coordinate = Annotated[float, Field(allow_inf_nan=False, ge=-MAX_COORDINATE, le=MAX_COORDINATE)]
+Vec2 = Annotated[list[Coordinate], Field(min_length=2, max_length=2, description="[x, y], |x|, |y| <= 1e9")]
 
 
 class _Model(BaseModel):
@@ -98,7 +102,7 @@ class CurveDoc(_Model):
     format: Literal["fairspline.curve"] = "fairspline.curve"
     version: Literal[1] = 1
     degree: int = Field(5, ge=1, le=15)
-    knots: list[Finite] = Field(..., max_length=MAX_CONTROL_POINTS + 16)
+    knots: list[Coordinate] = Field(..., max_length=MAX_CONTROL_POINTS + 16)
     control_points: list[Vec2] = Field(..., min_length=2, max_length=MAX_CONTROL_POINTS)
     closed: bool = False
     meta: dict[str, Any] = Field(default_factory=dict)
@@ -167,7 +171,7 @@ class TargetRequest(_Model):
     space: Literal["radius", "curvature"] = "radius"
     coefficients: list[Finite] | None = Field(None, min_length=1, max_length=4, description="polynomial: c0 + c1 s + ...")
     window: int = Field(5, ge=3, le=9, description="smoothed: moving-average window 3, 5, 7 or 9 (Eq. 16)")
-    iterations: int = Field(10, ge=0, le=100000)
+    iterations: int = Field(10, ge=0, le=10000, description="smoothed: how many times Eq. (16) is applied")
     params: dict[str, Finite] = Field(default_factory=dict, description="keyword arguments of arc / clothoid / log_aesthetic")
     document: dict[str, Any] | None = Field(None, description="kind=document: a fairspline.target document")
     samples: int = Field(201, ge=2, le=MAX_SAMPLES)
