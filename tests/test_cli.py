@@ -321,3 +321,51 @@ def test_progress_auto_waits_one_second_and_needs_a_terminal():
     quiet.start -= 2.0
     quiet(info)
     assert pipe.getvalue() == ""  # not a terminal: quiet
+
+
+def test_malformed_and_nan_json_for_every_reading_command(capsys, tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"format": "fairspline.curve", "version": 1, "knots": [0, 0, 1, 1], "control_points": [[0, NaN], [1, 1]], "degree": 1}')
+    trunc = tmp_path / "trunc.json"
+    trunc.write_text('{"format": "fairspline.curve", "version": 1, "knots": [0, 0,')
+    for cmd in ["interpolate", "fit", "analyze", "target", "fair", "plot", "export", "import"]:
+        extra = {"target": ["--arc", "5"], "fair": ["--arc", "5"], "export": ["--to", "json"]}.get(cmd, [])
+        out = str(tmp_path / ("o.png" if cmd == "plot" else "o.json"))
+        one_line_error(*run(capsys, cmd, str(bad), *extra, "-o", out)[::2], "bad.json", "finite")
+        one_line_error(*run(capsys, cmd, str(trunc), *extra, "-o", out)[::2], "trunc.json", "valid JSON")
+    target = tmp_path / "t.json"
+    target.write_text('{"format": "fairspline.target", "version": 1, "kind": "spline"}')
+    curve = tmp_path / "c.json"
+    curve.write_text(json.dumps({"format": "fairspline.curve", "version": 1, "degree": 1, "knots": [0, 0, 1, 1],
+                                 "control_points": [[0, 0], [1, 1]]}))
+    one_line_error(*run(capsys, "fair", str(curve), "--target", str(target))[::2], "t.json", "kind must be one of")
+
+
+def test_serve_answers_http(tmp_path):
+    import socket
+    import subprocess
+    import sys
+    import time
+    import urllib.request
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    proc = subprocess.Popen([sys.executable, "-m", "fairspline", "serve", "--port", str(port)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        deadline = time.monotonic() + 30
+        while True:
+            try:
+                with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=2) as r:
+                    body = r.read().decode()
+                    status = r.status
+                break
+            except OSError:
+                if time.monotonic() > deadline or proc.poll() is not None:
+                    raise
+                time.sleep(0.2)
+        assert status == 200 and "<html" in body.lower()
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
