@@ -129,6 +129,11 @@ def test_numeric_kernels_equal_naive_basis():
         span = _numeric.find_spans(knots, degree, n, t)
         basis = _numeric.basis_functions(knots, degree, span, t)
         ders = _numeric.basis_function_derivatives(knots, degree, span, t, degree + 1)
+        tri = _numeric.basis_triangle(knots, degree, span, t)
+        for q in range(degree + 1):  # every lower degree on the same spans
+            for j, x in enumerate(t):
+                want = np.array([ref.cox_de_boor(knots, span[j] - q + r, q, x, closed_end=b) for r in range(q + 1)])
+                np.testing.assert_allclose(tri[q, : q + 1, j], want, atol=1e-14)
         for j, x in enumerate(t):
             for nu in range(degree + 2):
                 full = ref.naive_basis(knots, degree, x, nu) if nu <= degree else np.zeros(n)

@@ -124,12 +124,12 @@ def test_curvature_equals_scipy_formula(dim):
 
 
 def test_zero_speed_gives_nan_without_warnings():
-    # q_1 = q_3 and q_0 = q_4 make R'(0) = 0 by Eq. (15): a cusp
-    q = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 0.5], [1.0, 1.0], [0.0, 0.0], [3.0, 1.0], [4.0, 0.0]])
+    # q_0 = ... = q_4 make R' = R'' = 0 at t = 0 exactly (Eq. 15): a stationary point
+    q = np.array([[1.0, 1.0]] * 5 + [[3.0, 1.0], [4.0, 0.0]])
     c = fs.BSpline.uniform(q)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        assert np.allclose(c.evaluate(0.0, 1), 0.0, atol=1e-15)
+        np.testing.assert_array_equal(c.evaluate(0.0, 1), 0.0)
         assert math.isnan(fs.curvature(c, 0.0))
         assert np.isnan(fs.curvature_vector(c, 0.0)).all()
         assert math.isnan(fs.radius_of_curvature(c, 0.0))

@@ -16,6 +16,7 @@ __all__ = [
     "find_spans",
     "basis_functions",
     "basis_function_derivatives",
+    "basis_triangle",
     "evaluate_spline",
     "PiecewisePolynomial",
 ]
@@ -152,6 +153,40 @@ def basis_function_derivatives(
     return out
 
 
+def basis_triangle(knots: np.ndarray, degree: int, span: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Non-zero basis functions of every degree 0 ... ``degree`` on the given spans.
+
+    Returns shape (degree + 1, degree + 1, len(t)): ``out[q, r]`` is N_{span - q + r, q}(t) for
+    r <= q (zero above).  The triangular Cox–de Boor scheme with the inner loop over r as
+    array operations (one pass per degree), so its cost hardly grows with the number of spans.
+    """
+    m = t.shape[0]
+    out = np.zeros((degree + 1, degree + 1, m))
+    out[0, 0] = 1.0
+    if degree == 0:
+        return out
+    j = np.arange(1, degree + 1)
+    left = t[None, :] - knots[span[None, :] + 1 - j[:, None]]  # left[j-1] = t - knots[span+1-j]
+    right = knots[span[None, :] + j[:, None]] - t[None, :]  # right[j-1] = knots[span+j] - t
+    for q in range(1, degree + 1):
+        prev = out[q - 1, :q]  # N_{span-q+1+r, q-1}, r = 0 ... q-1
+        rr = right[:q]  # right[r+1] for r = 0 ... q-1
+        ll = left[q - 1 :: -1][:q]  # left[q-r] for r = 0 ... q-1
+        temp = prev / (rr + ll)
+        out[q, :q] = rr * temp
+        out[q, 1 : q + 1] += ll * temp
+    return out
+
+
+def _hodograph_step(knots: np.ndarray, coefficients: np.ndarray, degree: int) -> np.ndarray:
+    """Control points of the derivative of a degree-``degree`` spline (0/0 taken as 0)."""
+    n = coefficients.shape[0]
+    denom = knots[degree + 1 : degree + n] - knots[1:n]
+    scale = np.zeros_like(denom)
+    np.divide(degree, denom, out=scale, where=denom > 0)
+    return (coefficients[1:] - coefficients[:-1]) * scale[:, None]
+
+
 class PiecewisePolynomial:
     """A spline as local Taylor polynomials, one per non-empty knot span (scipy's ``PPoly``).
 
@@ -182,20 +217,27 @@ class PiecewisePolynomial:
         breaks = np.unique(inside)
         left = breaks[:-1]
         span = np.searchsorted(knots, left, side="right") - 1  # knots[span] <= x < knots[span+1]
-        ders = basis_function_derivatives(knots, degree, span, left, degree)
-        idx = span[:, None] - degree + np.arange(degree + 1)
-        local = coefficients[idx]  # (pieces, degree + 1, d)
-        # Derivative basis functions sum to zero, so differences to the first local control
-        # point give the same derivatives without cancellation: exactly zero for a constant
-        # curve, and no loss of digits for a curve far from the origin.
-        taylor = np.empty((left.shape[0], degree + 1, coefficients.shape[1]))
-        taylor[:, 0] = np.einsum("ir,ird->id", ders[0], local)
-        if degree:
-            taylor[:, 1:] = np.einsum("kir,ird->ikd", ders[1:], local - local[:, :1])
+        d = coefficients.shape[1]
+        # R^(r)(x+) = sum_j N_{span-p+r+j, p-r}(x) Q^(r)_{span-p+j}: the basis of every lower
+        # degree comes from one triangle, the hodograph control points Q^(r) from differences
+        # (so a constant curve has exactly zero derivatives).  Equally spaced knots give the
+        # same triangle on every piece: compute it once.
+        gaps = np.diff(knots)
+        if gaps.size and np.all(gaps == gaps[0]):
+            tri = np.broadcast_to(basis_triangle(knots, degree, span[:1], left[:1]), (degree + 1, degree + 1, left.shape[0]))
+        else:
+            tri = basis_triangle(knots, degree, span, left)
+        taylor = np.empty((left.shape[0], degree + 1, d))
+        q = coefficients
         fact = 1.0
-        for r in range(1, degree + 1):
-            fact *= r
-            taylor[:, r] /= fact
+        offsets = np.arange(degree + 1)
+        for r in range(degree + 1):
+            if r:
+                q = _hodograph_step(knots[r - 1 : knots.shape[0] - r + 1], q, degree - r + 1)
+                fact *= r
+            w = tri[degree - r, : degree - r + 1]  # (degree - r + 1, pieces)
+            local = q[span[:, None] - degree + offsets[: degree - r + 1]]  # (pieces, degree - r + 1, d)
+            taylor[:, r] = (w.T[:, :, None] * local).sum(axis=1) / fact
         self.breaks = breaks
         self.coefficients = taylor
         self.degree = degree
