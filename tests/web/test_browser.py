@@ -247,3 +247,27 @@ def test_display_toggles_and_comb_scale(page, artifacts):
     assert np.isclose(tooth_length(), 10 * t1, rtol=0.02)
     page.select_option("#graph-quantity", "curvature")
     page.screenshot(path=str(artifacts / "13-curvature-graph.png"))
+
+
+def test_closed_chord_curve_and_a_family_target(page, artifacts):
+    page.select_option("#parametrization", "chord")
+    page.wait_for_function(IDLE)
+    page.wait_for_timeout(50)
+    knots = _state(page, "window.fsEditor.current.doc.knots")
+    assert not np.allclose(np.diff(knots[5:-5]), 1.0)  # chord-length knots, not uniform
+    page.check("#closed")
+    page.wait_for_function(IDLE)
+    page.wait_for_timeout(100)
+    x = np.array(_state(page, "Array.from(window.fsEditor.current.samples.x)"))
+    y = np.array(_state(page, "Array.from(window.fsEditor.current.samples.y)"))
+    assert np.hypot(x[0] - x[-1], y[0] - y[-1]) < 1e-9 * np.ptp(x)  # the curve closes
+    assert "determined" in page.locator("#system-live").inner_text()
+    page.select_option("#target-kind", "arc")
+    page.wait_for_selector("#param-radius")
+    page.fill("#param-radius", "12")
+    page.dispatch_event("#param-radius", "change")
+    page.wait_for_function("() => window.fsEditor.target && window.fsEditor.target.target.kind === 'arc' && window.fsEditor.target.target.radius === 12")
+    page.select_option("#target-kind", "log_aesthetic")
+    page.wait_for_function("() => window.fsEditor.target && window.fsEditor.target.target.kind === 'log_aesthetic'")
+    assert page.locator("#target-family input").count() == 3
+    page.screenshot(path=str(artifacts / "14-closed-chord-log-aesthetic.png"))

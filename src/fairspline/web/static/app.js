@@ -12,6 +12,8 @@ const design = {
   points: [],            // [[x, y], ...] the paper's P
   method: "natural",     // natural | gradients | fit
   gradIndexSpec: "0, 1, -2, -1",
+  parametrization: "uniform",  // uniform (paper) | chord | centripetal
+  closed: false,
   grads: [],             // gradients method: 4 vectors, aligned with the resolved indices
   fitGrads: [],          // fit method: one vector per point
   target: null,          // {kind, options..., doc}
@@ -68,10 +70,11 @@ function resolvedIndices() {
 
 function liveSystem() {
   const m = design.points.length;
-  const unknowns = m + 4;
+  let unknowns = m + 4;
   let eq = m + 4;
   if (design.method === "gradients") eq = m + 4;
   if (design.method === "fit") eq = 2 * m;
+  if (design.closed && design.method === "natural") { eq = m; unknowns = m; }  // periodic: no end conditions
   const kind = eq === unknowns ? "determined" : eq < unknowns ? "underdetermined" : "overdetermined";
   return { eq, unknowns, kind };
 }
@@ -116,10 +119,10 @@ function requestBody() {
   if (design.method === "gradients") {
     const idx = resolvedIndices();
     if (!idx) throw new Error("gradient indices must be four distinct point indices");
-    return ["/api/interpolate", { points: P, method: "gradients",
+    return ["/api/interpolate", { points: P, method: "gradients", parametrization: design.parametrization, closed: design.closed,
       gradients: idx.map((i, k) => ({ index: i, vector: design.grads[k] })) }];
   }
-  return ["/api/interpolate", { points: P, method: "natural" }];
+  return ["/api/interpolate", { points: P, method: "natural", parametrization: design.parametrization, closed: design.closed }];
 }
 
 async function regenerate() {
@@ -766,7 +769,7 @@ function initGradients() {
 
 function paperMagnitudes() {
   // keep each direction; |d_i| = one third of the distance between the adjacent given points
-  const idx = resolvedIndices();
+  const idx = design.method === "fit" ? [] : resolvedIndices();
   if (!idx) return;
   pushHistory();
   const P = design.points, m = P.length;
@@ -918,6 +921,9 @@ function syncControls() {
   document.querySelectorAll("input[name=method]").forEach((r) => { r.checked = r.value === design.method; });
   $("gradient-options").hidden = design.method === "natural";
   $("grad-indices-label").hidden = design.method !== "gradients";
+  $("param-options").hidden = design.method === "fit";
+  $("parametrization").value = design.parametrization;
+  $("closed").checked = design.closed;
   $("grad-indices").value = design.gradIndexSpec;
   const t = design.target;
   const kind = !t ? "none" : t.kind === "polynomial" ? "polynomial_fit" : t.kind;
@@ -953,6 +959,17 @@ $("grad-indices").addEventListener("change", () => {
   regenerate();
 });
 $("btn-paper-magnitude").addEventListener("click", paperMagnitudes);
+$("parametrization").addEventListener("change", () => {
+  leaveCompare(); pushHistory(); design.curve = null;
+  design.parametrization = $("parametrization").value;
+  regenerate();
+});
+$("closed").addEventListener("change", () => {
+  leaveCompare(); pushHistory(); design.curve = null;
+  design.closed = $("closed").checked;
+  drawLiveSystem();
+  regenerate().then(() => { fitView(); });
+});
 for (const id of ["show-comb", "show-radius", "show-knots", "show-deriv", "show-polygon"]) $(id).addEventListener("change", drawAll);
 for (const [id, out] of [["comb-scale", "comb-scale-out"], ["radius-scale", "radius-scale-out"]]) {
   $(id).addEventListener("input", () => { $(out).textContent = `${Math.pow(10, +$(id).value).toFixed(2)}×`; drawAll(); });
@@ -979,7 +996,7 @@ $("btn-fit-view").addEventListener("click", fitView);
 $("btn-example").addEventListener("click", () => { pushHistory(); loadExample(); });
 $("btn-new").addEventListener("click", () => {
   pushHistory();
-  Object.assign(design, { name: "untitled", points: [[0, 0], [10, 6], [20, 4]], method: "natural", target: null, curve: null, grads: [], fitGrads: [] });
+  Object.assign(design, { name: "untitled", points: [[0, 0], [10, 6], [20, 4]], method: "natural", target: null, curve: null, grads: [], fitGrads: [], closed: false, parametrization: "uniform" });
   loadDesign(clone(design));
 });
 
@@ -1039,7 +1056,8 @@ $("file-import").addEventListener("change", async (ev) => {
     if (out.kind === "design") loadDesign(out.design);
     else if (out.kind === "points") {
       const hasAll = out.gradients && out.gradients.every((g) => g);
-      loadDesign({ name: f.name, points: out.points, method: hasAll ? "fit" : "natural", fitGrads: hasAll ? out.gradients : [], target: null, curve: null });
+      loadDesign({ name: f.name, points: out.points, method: hasAll ? "fit" : "natural", fitGrads: hasAll ? out.gradients : [],
+        closed: !!out.closed && !hasAll, target: null, curve: null });
     } else {
       const c = makeCurve(out.curve);
       const pts = c.breaks.map((t) => evaluate(c, t, 0)[0]);
@@ -1055,6 +1073,8 @@ function loadDesign(doc) {
   design.points = doc.points.map((p) => [+p[0], +p[1]]);
   design.method = ["natural", "gradients", "fit"].includes(doc.method) ? doc.method : "natural";
   design.gradIndexSpec = doc.gradIndexSpec || "0, 1, -2, -1";
+  design.parametrization = ["uniform", "chord", "centripetal"].includes(doc.parametrization) ? doc.parametrization : "uniform";
+  design.closed = !!doc.closed;
   design.grads = doc.grads || [];
   design.fitGrads = doc.fitGrads || [];
   design.target = doc.target || null;
