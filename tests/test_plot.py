@@ -104,8 +104,9 @@ def test_derivative_vectors_perpendicular_with_length_of_speed_and_gradient_arro
     v = seg[:, 1] - seg[:, 0]
     assert np.allclose(np.einsum("ij,ij->i", v, d1), 0.0, atol=1e-8)
     assert np.allclose(np.linalg.norm(v, axis=1), 0.5 * np.linalg.norm(d1, axis=1), rtol=1e-6)
-    # turned +90 degrees: cross(R', v) > 0
-    assert np.all(d1[:, 0] * v[:, 1] - d1[:, 1] * v[:, 0] > 0)
+    # turned outward, away from the centre of curvature (the ccw arc's centre is near (1, 2))
+    centre = np.array([1.0, 2.0])
+    assert np.all(np.linalg.norm(seg[:, 1] - centre, axis=1) > np.linalg.norm(seg[:, 0] - centre, axis=1))
     (quiver,) = [c for c in ax.collections if type(c).__name__ == "Quiver"]
     assert np.allclose(quiver.U, 0.5 * np.array([grads[0][0], grads[3][0]]))
     labels = [h.get_label() for h in ax.get_legend().legend_handles]
@@ -171,3 +172,11 @@ def test_summary_figure_file_is_a_real_picture(tmp_path):
         save_figure(fig, tmp_path / "f.bmp")
     save_figure(fig, tmp_path / "f.svg")
     assert (tmp_path / "f.svg").read_text().lstrip().startswith("<?xml")
+
+
+def test_derivative_vectors_outward_on_a_clockwise_curve_too():
+    curve = ccw_arc().reversed()
+    ax = plot_curve(curve, Figure().subplots(), comb=None, derivative=True, samples=25)
+    seg = segments(ax, "#009e73")
+    centre = np.array([1.0, 2.0])
+    assert np.all(np.linalg.norm(seg[:, 1] - centre, axis=1) > np.linalg.norm(seg[:, 0] - centre, axis=1))

@@ -13,7 +13,8 @@ counter-clockwise) and signed curvature kappa:
 - radius plot: a line from R inward, towards the centre, length ``radius_scale * |rho|`` with
   |rho| capped at the limit value; its tip is ``R + radius_scale * rho * n``; with
   ``radius_scale = 1`` the tips lie on the evolute;
-- first-derivative display (Figs. 7-8): R' turned by +90 degrees, length ``scale * |R'|``.
+- first-derivative display (Figs. 7-8): R' turned by 90 degrees to the outside (away from the
+  centre of curvature, like the comb; to the right where kappa = 0), length ``scale * |R'|``.
 
 All stations are equally spaced in arc length (:func:`fairspline.geometry.profile`).
 """
@@ -202,7 +203,7 @@ def plot_curve(
         The limit value of the radius plot; default :func:`display_radius_limit` (at most
         :func:`~fairspline.geometry.default_radius_limit`).
     derivative : bool, default False
-        Draw the first-derivative vectors turned by 90 degrees, length proportional to |R'|
+        Draw the first-derivative vectors turned by 90 degrees outward, length proportional to |R'|
         (Figs. 7-8): where a given gradient is matched exactly the line is perpendicular to it.
     points : array_like, shape (m, 2), optional
         Given points, drawn as open circles.
@@ -287,11 +288,13 @@ def plot_curve(
         dsc = dsc if dsc is not None else (COMB_FRACTION * size / peak if peak > 0 else 1.0)
     if derivative:
         d1 = prof.tangents * prof.speed[:, None]
-        rot = np.c_[-d1[:, 1], d1[:, 0]]  # R' turned +90 degrees
+        # R' turned +90 degrees is kappa's side (the centre); outward is the other side
+        side = np.where(prof.kappa > 0, -1.0, 1.0) * np.where(prof.kappa == 0, -1.0, 1.0)
+        rot = side[:, None] * np.c_[-d1[:, 1], d1[:, 0]]
         seg = comb_segments(P, rot, np.full(len(P), dsc))
         view.append(seg[:, 1])
         ax.add_collection(mcoll.LineCollection(seg, colors=_C_DERIV, linewidths=0.8, alpha=0.9, zorder=2))
-        ax.plot(seg[:, 1, 0], seg[:, 1, 1], color=_C_DERIV, lw=1.0, zorder=2, label=f"R′ turned 90° ({dsc:.3g} × |R′|)")
+        ax.plot(seg[:, 1, 0], seg[:, 1, 1], color=_C_DERIV, lw=1.0, zorder=2, label=f"R′ turned 90° outward ({dsc:.3g} × |R′|)")
 
     ax.plot(dense[:, 0], dense[:, 1], color=color, lw=1.8, label=label, zorder=3)
     if knots:
