@@ -369,3 +369,25 @@ def test_serve_answers_http(tmp_path):
     finally:
         proc.terminate()
         proc.wait(timeout=10)
+
+
+def test_interpolate_estimated_gradients_and_magnitude(capsys, points_csv, tmp_path):
+    out = tmp_path / "a.json"
+    code, _, err = run(capsys, "interpolate", str(points_csv), "--auto-gradients", "--magnitude", "paper", "-o", str(out))
+    assert code == 0, err
+    meta = json.loads(out.read_text())["meta"]
+    assert meta["n_gradients"] == 4 and meta["system"] == "determined"
+    curve = json_.read_curve_json(out)
+    assert np.allclose(curve.evaluate(np.arange(7.0)), POINTS, atol=1e-9)
+    # the paper's magnitude: one third of the distance between the two neighbours of point 1
+    assert np.linalg.norm(curve.evaluate(1.0, 1)) == pytest.approx(np.linalg.norm(POINTS[2] - POINTS[0]) / 3, rel=1e-9)
+    # an explicit magnitude rescales given directions: |dR/dt| = 2.5 at the four points
+    out2 = tmp_path / "b.json"
+    opts = ["--gradient=0:1,1", "--gradient=1:1,0", "--gradient=-2:1,-1", "--gradient=-1:0,-1"]
+    assert run(capsys, "interpolate", str(points_csv), *opts, "--magnitude", "2.5", "-o", str(out2))[0] == 0
+    c2 = json_.read_curve_json(out2)
+    for t, d in [(0.0, (1, 1)), (6.0, (0, -1))]:
+        v = c2.evaluate(t, 1)
+        assert np.linalg.norm(v) == pytest.approx(2.5, rel=1e-9)
+        assert np.allclose(v / 2.5, np.array(d) / np.linalg.norm(d), atol=1e-9)
+    one_line_error(*run(capsys, "interpolate", str(points_csv), "--auto-gradients", "--gradient=0:1,0")[::2], "must not be combined")

@@ -155,16 +155,30 @@ def _jsonable(value: Any) -> Any:
 
 
 # ---------------------------------------------------------------------- option parsing
-def _parse_gradient(text: str) -> tuple[int, list[float]]:
+def _parse_gradient(text: str) -> tuple[int, list[float] | None]:
+    """``I:DX,DY`` (an exact dR/dt) or ``I`` alone (a gradient estimated at point I)."""
+    if ":" not in text:
+        try:
+            return int(text), None
+        except ValueError:
+            raise InvalidInputError(f"--gradient must look like I:DX,DY or I (e.g. 0:1,0.5); got {text!r}") from None
     try:
         i, rest = text.split(":", 1)
         vec = [float(v) for v in rest.split(",")]
         index = int(i)
     except ValueError:
-        raise InvalidInputError(f"--gradient must look like I:DX,DY (e.g. 0:1,0.5); got {text!r}") from None
+        raise InvalidInputError(f"--gradient must look like I:DX,DY or I (e.g. 0:1,0.5); got {text!r}") from None
     if len(vec) not in (2, 3) or not all(abs(v) < float("inf") for v in vec):
         raise InvalidInputError(f"--gradient must give 2 or 3 finite components; got {text!r}")
     return index, vec
+
+
+def _magnitude(text: str) -> str | float:
+    """--magnitude: a rule name (passed on) or a number (an explicit |dR/dt|)."""
+    try:
+        return float(text)
+    except ValueError:
+        return text
 
 
 def _add_common(p: argparse.ArgumentParser, *, output: bool = True, out_help: str = "output file, or - for stdout") -> None:
@@ -256,10 +270,14 @@ def cmd_interpolate(args: argparse.Namespace) -> int:
     gradients = ps.gradient_dict
     gradients.update(dict(given))
     kwargs: dict[str, Any] = {"parametrization": args.parametrization, "closed": args.closed or ps.closed}
+    if args.auto_gradients and gradients:
+        raise InvalidInputError("--auto-gradients must not be combined with given gradients; got both")
     if gradients:
         kwargs["gradients"] = gradients
+    elif args.auto_gradients:
+        kwargs["gradients"] = "auto"
     if args.magnitude is not None:
-        kwargs["magnitude"] = args.magnitude
+        kwargs["magnitude"] = _magnitude(args.magnitude)
     res = generation.interpolate(ps.points, **kwargs)
     _write_curve(res.curve, args.output, args.force, _fit_meta(res, "interpolate"))
     _info(args, _fit_summary(res, "interpolate"))
@@ -277,7 +295,10 @@ def cmd_fit(args: argparse.Namespace) -> int:
             f"points must all have a gradient (columns dx,dy) for fit; got none at indices {missing[:8]}"
             + ("..." if len(missing) > 8 else "")
         )
-    res = generation.fit(ps.points, [ps.gradient_dict[i] for i in range(len(ps.points))])
+    kwargs: dict[str, Any] = {"parametrization": args.parametrization}
+    if args.magnitude is not None:
+        kwargs["magnitude"] = _magnitude(args.magnitude)
+    res = generation.fit(ps.points, [ps.gradient_dict[i] for i in range(len(ps.points))], **kwargs)
     _write_curve(res.curve, args.output, args.force, _fit_meta(res, "fit"))
     _info(args, _fit_summary(res, "fit"))
     return EXIT_OK
@@ -514,6 +535,7 @@ _EXAMPLES = {
     "interpolate": """examples:
   fairspline interpolate points.csv -o curve.json
   fairspline interpolate points.csv --gradient 0:1,0 --gradient 1:1,0.2 --gradient=-2:0,1 --gradient=-1:0,1 -o c.json
+  fairspline interpolate points.csv --auto-gradients --magnitude paper -o c.json
   cat points.json | fairspline interpolate - --parametrization centripetal > curve.json
 
 POINTS is a fairspline.points JSON file or a CSV with the header x,y (or x,y,dx,dy: rows with
@@ -594,12 +616,18 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--parametrization", choices=("uniform", "chord", "centripetal"), default="uniform",
                    help="knot spacing: uniform (the paper, default), chord length or centripetal")
     p.add_argument("--closed", action="store_true", help="periodic curve through a closed point sequence")
-    p.add_argument("--gradient", action="append", metavar="I:DX,DY", help="gradient dR/dt at point I (repeat; negative I counts from the end, write --gradient=-1:DX,DY)")
-    p.add_argument("--magnitude", default=None, help="magnitude rule for gradient directions (e.g. 'paper')")
+    p.add_argument("--gradient", action="append", metavar="I:DX,DY",
+                   help="gradient dR/dt at point I, or I alone to estimate it there (repeat; negative I counts from the end: --gradient=-1:DX,DY)")
+    p.add_argument("--auto-gradients", action="store_true", help="estimate four gradients at points 0, 1, m-2, m-1 (Fig. 4)")
+    p.add_argument("--magnitude", default=None, metavar="RULE|NUMBER",
+                   help="rescale the gradients: a rule such as 'paper' (1/3 of the distance between the neighbours) or a number")
     _add_common(p)
 
     p = add("fit", "curve through or close to points with gradients (paper §3.2, Table 1)", cmd_fit)
     p.add_argument("points", metavar="POINTS_WITH_GRADIENTS", help="points file with dx,dy for every point, or -")
+    p.add_argument("--parametrization", choices=("uniform", "chord", "centripetal"), default="uniform",
+                   help="knot spacing: uniform (the paper, default), chord length or centripetal")
+    p.add_argument("--magnitude", default=None, metavar="RULE|NUMBER", help="rescale the gradients (see interpolate)")
     _add_common(p)
 
     p = add("analyze", "fairness report: perimeter, curvature extrema, inflections, radius range", cmd_analyze)
