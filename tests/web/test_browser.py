@@ -271,3 +271,23 @@ def test_closed_chord_curve_and_a_family_target(page, artifacts):
     page.wait_for_function("() => window.fsEditor.target && window.fsEditor.target.target.kind === 'log_aesthetic'")
     assert page.locator("#target-family input").count() == 3
     page.screenshot(path=str(artifacts / "14-closed-chord-log-aesthetic.png"))
+
+
+def test_a_running_modification_can_be_cancelled_from_the_page(page, artifacts):
+    a = np.linspace(0.0, 2.5, 60)
+    pts = np.c_[30 * a + 3 * np.sin(7 * a), 20 * np.sin(a) + 2 * np.cos(9 * a)]
+    page.evaluate("(pts) => window.fsEditor.loadDesign({name: 'sixty', points: pts, method: 'natural'})", pts.tolist())
+    page.wait_for_function("() => window.fsEditor.current && window.fsEditor.current.c.breaks.length === 60 && window.fsEditor.idle()")
+    page.select_option("#target-kind", "polynomial_fit")
+    page.select_option("#poly-space", "curvature")
+    page.click("#btn-fit-target")
+    page.wait_for_selector("#error-rms")
+    page.fill("#fair-max-iter", "1000")
+    page.click("#btn-modify")
+    page.wait_for_function("() => /iteration <b>[1-9]/.test(document.querySelector('#fair-log').innerHTML)")
+    page.click("#btn-cancel")
+    page.wait_for_selector("#btn-accept", state="visible", timeout=20000)
+    log = page.inner_text("#fair-log")
+    assert log.startswith("cancelled after"), log
+    assert int(log.split("after")[1].split("iterations")[0]) < 1000
+    page.screenshot(path=str(artifacts / "15-cancelled.png"))

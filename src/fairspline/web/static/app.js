@@ -464,10 +464,11 @@ function drawReport(rep) {
   const t = $("report-table");
   t.replaceChildren();
   const badge = $("report-system");
-  if (!rep) { badge.textContent = design.curve ? "modified curve" : ""; badge.className = "badge"; return; }
-  badge.textContent = rep.system;
-  badge.className = `badge ${rep.system}`;
-  const rows = [
+  if (!rep && !compare) { badge.textContent = design.curve ? "modified curve" : ""; badge.className = "badge"; return; }
+  badge.textContent = rep ? rep.system : "modified curve";
+  badge.className = rep ? `badge ${rep.system}` : "badge";
+  rep = rep || {};
+  const rows = !rep.system ? [] : [
     ["equations / unknowns", `${rep.n_equations ?? "–"} / ${rep.n_unknowns ?? "–"}`],
     ["rank", rep.rank ?? "–"],
     ["condition number", fmt(rep.condition, 1)],
@@ -479,6 +480,15 @@ function drawReport(rep) {
     ["mean direction error (°)", fmt(rep.mean_direction_error_deg, 4)],
     ["perimeter", fmt(rep.perimeter, 6)],
   ];
+  if (compare) {
+    const r = compare.result;
+    rows.push(["— modification —", r.cancelled ? "cancelled" : r.status],
+      ["iterations", r.iterations],
+      ["rms relative radius error", `${pct(r.original_error.rms_relative_error)} → ${pct(r.error.rms_relative_error)}`],
+      ["max relative radius error", `${pct(r.original_error.max_relative_error)} → ${pct(r.error.max_relative_error)}`],
+      ["max deviation from original", fmt(r.max_deviation, 4)],
+      ["perimeter after", fmt(compare.modified.samples.perimeter, 6)]);
+  }
   for (const [k, v] of rows) {
     const tr = document.createElement("tr");
     tr.innerHTML = `<td>${k}</td><td>${v}</td>`;
@@ -718,6 +728,7 @@ async function modify() {
   $("btn-accept").hidden = false; $("btn-revert").hidden = false;
   $("btn-modify").disabled = true;
   drawAll();
+  drawReport(original.report);
 }
 
 function cancelFair() {
