@@ -180,3 +180,14 @@ def test_derivative_vectors_outward_on_a_clockwise_curve_too():
     seg = segments(ax, "#009e73")
     centre = np.array([1.0, 2.0])
     assert np.all(np.linalg.norm(seg[:, 1] - centre, axis=1) > np.linalg.norm(seg[:, 0] - centre, axis=1))
+
+
+def test_two_curves_on_one_axes_both_stay_in_view():
+    ax = Figure().subplots()
+    a = ccw_arc()
+    b = BSpline.uniform(a.control_points + [40.0, 0.0])
+    plot_curve(a, ax, comb="curvature")
+    plot_curve(b, ax, comb="curvature")
+    x0, x1 = ax.get_xlim()
+    pa, pb = a.evaluate(np.linspace(*a.domain, 50)), b.evaluate(np.linspace(*b.domain, 50))
+    assert x0 <= pa[:, 0].min() and x1 >= pb[:, 0].max()

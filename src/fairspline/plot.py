@@ -250,6 +250,8 @@ def plot_curve(
     grads = _gradient_items(gradients, pts_given)
     mcoll = _mpl()
     ax = _new_axes(ax)
+    # what the axes already show stays in view (several curves drawn on one axes)
+    previous = np.array(ax.dataLim.get_points()) if ax.has_data() else None
 
     if radius_limit is None and comb in ("radius", "both"):
         radius_limit = display_radius_limit(curve)
@@ -313,7 +315,10 @@ def plot_curve(
         view.append(pts_given)
     if grads:
         view.append(base + vec)
+    if previous is not None and np.all(np.isfinite(previous)):
+        view.append(previous)
     box = np.concatenate(view)
+    box = box[np.all(np.isfinite(box), axis=1)]  # a cusp (R' = 0) has no comb line
     lo, hi = box.min(axis=0), box.max(axis=0)
     pad = 0.04 * max(float(np.max(hi - lo)), np.finfo(float).tiny)
     # replace the data limits (outlying comb lines would widen them) by the box to show
