@@ -391,3 +391,11 @@ def test_interpolate_estimated_gradients_and_magnitude(capsys, points_csv, tmp_p
         assert np.linalg.norm(v) == pytest.approx(2.5, rel=1e-9)
         assert np.allclose(v / 2.5, np.array(d) / np.linalg.norm(d), atol=1e-9)
     one_line_error(*run(capsys, "interpolate", str(points_csv), "--auto-gradients", "--gradient=0:1,0")[::2], "must not be combined")
+
+
+def test_curve_from_stdin(capsys, curve_json, monkeypatch):
+    monkeypatch.setattr("sys.stdin", io.StringIO(curve_json.read_text()))
+    code, out, _ = run(capsys, "analyze", "-", "--json")
+    assert code == 0 and json.loads(out)["perimeter"] > 0
+    monkeypatch.setattr("sys.stdin", io.StringIO('{"format": "fairspline.curve", "version": 1}'))
+    one_line_error(*run(capsys, "analyze", "-")[::2], "<stdin>", "degree must be present")
