@@ -159,6 +159,13 @@ def basis_triangle(knots: np.ndarray, degree: int, span: np.ndarray, t: np.ndarr
     Returns shape (degree + 1, degree + 1, len(t)): ``out[q, r]`` is N_{span - q + r, q}(t) for
     r <= q (zero above).  The triangular Cox–de Boor scheme with the inner loop over r as
     array operations (one pass per degree), so its cost hardly grows with the number of spans.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> knots = np.arange(-5.0, 7.0)  # the paper's one-segment quintic; at t = 0, Eq. (11)
+    >>> (basis_triangle(knots, 5, np.array([5]), np.array([0.0]))[5, :, 0] * 120).round(9).tolist()
+    [1.0, 26.0, 66.0, 26.0, 1.0, 0.0]
     """
     m = t.shape[0]
     out = np.zeros((degree + 1, degree + 1, m))
@@ -202,6 +209,15 @@ class PiecewisePolynomial:
     ----------
     knots, coefficients, degree
         A valid B-spline: non-decreasing knots with a non-empty domain, coefficients (n, d).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> pp = PiecewisePolynomial(np.arange(-5.0, 7.0), np.c_[np.arange(6.0), np.zeros(6)], 5)
+    >>> pp.coefficients[0, :, 0].round(12).tolist()  # x(t) = 2 + t (linear precision)
+    [2.0, 1.0, 0.0, 0.0, 0.0, 0.0]
+    >>> pp.derivatives(np.array([0.5]), 1)[:, 0, 0].round(12).tolist()
+    [2.5, 1.0]
     """
 
     __slots__ = ("breaks", "coefficients", "degree", "_scaled", "_unit")
