@@ -53,7 +53,7 @@ from ..errors import (
     MissingDependencyError,
     SingularSystemError,
 )
-from ..geometry import ArcLength, cap_radius, default_radius_limit, profile
+from ..geometry import ArcLength, cap_radius, profile
 
 __all__ = ["create_app", "MAX_COORDINATE", "MAX_BODY_BYTES", "MAX_POINTS", "MAX_CONTROL_POINTS", "MAX_SAMPLES", "MAX_ITERATIONS"]
 
@@ -132,6 +132,7 @@ class FitRequest(_Model):
 
     points: list[Vec2] = Field(..., min_length=1, max_length=MAX_POINTS)
     gradients: list[Vec2] = Field(..., min_length=1, max_length=MAX_POINTS)
+    parametrization: Literal["uniform", "chord", "centripetal"] = "uniform"
 
 
 class FitReport(BaseModel):
@@ -154,6 +155,61 @@ class FitReport(BaseModel):
 class CurveResponse(BaseModel):
     curve: dict[str, Any]
     report: FitReport
+
+
+OptFloat = float | None  # non-finite numbers are written as null
+
+
+class ProfileOut(BaseModel):
+    """Stations equally spaced in arc length (fairspline.profile)."""
+
+    s: list[OptFloat]
+    s_bar: list[OptFloat]
+    t: list[OptFloat]
+    points: list[list[OptFloat]]
+    normals: list[list[OptFloat]] = Field(..., description="unit tangent turned counter-clockwise")
+    kappa: list[OptFloat] = Field(..., description="signed curvature, counter-clockwise positive")
+    radius: list[OptFloat] = Field(..., description="signed radius, |radius| capped at radius_limit")
+    speed: list[OptFloat] = Field(..., description="|R'(t)|")
+    perimeter: float
+    radius_limit: float
+    knot_s: list[OptFloat]
+    knot_points: list[list[OptFloat]]
+    capped: list[bool]
+
+
+class AnalyzeResponse(BaseModel):
+    profile: ProfileOut
+    analysis: dict[str, Any] | None = Field(None, description="fairspline.analyze: extrema, inflections, radii, energy")
+
+
+class TargetResponse(BaseModel):
+    target: dict[str, Any] = Field(..., description="the fairspline.target document (pass it to /api/fair)")
+    coefficients: list[float] | None = None
+    space: str | None = None
+    s_bar: list[OptFloat]
+    radius: list[OptFloat] = Field(..., description="target radius at s_bar, capped at the curve's radius limit")
+    curvature: list[OptFloat]
+    rms_relative_error: OptFloat = Field(None, description="|rho - rho_hat| / |rho_hat| of the curve against the target, rms")
+    max_relative_error: OptFloat = None
+
+
+class FairResponse(BaseModel):
+    """The answer with stream=false (with stream=true, the payload of the `result` event)."""
+
+    curve: dict[str, Any]
+    status: str | None
+    converged: bool | None
+    iterations: int | None
+    rms_relative_error: OptFloat
+    max_relative_error: OptFloat
+    history: list[dict[str, Any]]
+    message: str | None
+    max_deviation: OptFloat
+    error: dict[str, Any] = Field(..., description="the modified curve against the target, as /api/target reports it")
+    original_error: dict[str, Any]
+    cancelled: bool
+    progress: list[dict[str, Any]] = Field(default_factory=list)
 
 
 class AnalyzeRequest(_Model):
@@ -192,7 +248,8 @@ class FairRequest(_Model):
 class ExportRequest(_Model):
     curve: CurveDoc
     format: Literal["json", "step", "iges", "dxf", "3dm", "svg"]
-    tolerance: Finite | None = Field(None, gt=0)
+    tolerance: Finite | None = Field(None, gt=0, description="SVG: bound on the cubic approximation error (curve units)")
+    comb: bool = Field(False, description="SVG: draw the curvature comb too")
     filename: str | None = Field(None, max_length=120, pattern=r"^[A-Za-z0-9_.\- ]+$")
 
 
@@ -308,95 +365,30 @@ def _check_indices(gradients: list[GradientIn], m: int) -> dict[int, np.ndarray]
     return out
 
 
-# --- fallback generation (paper §3) used only until fairspline.generation exists -------
-_EQ11 = np.array([1.0, 26.0, 66.0, 26.0, 1.0]) / 120.0
-_EQ15 = np.array([-1.0, -10.0, 0.0, 10.0, 1.0]) / 24.0
-_D2 = np.array([1.0, 2.0, -6.0, 2.0, 1.0]) / 6.0
-_D4 = np.array([1.0, -4.0, 6.0, -4.0, 1.0])
-
-
-class _Fallback:
-    """Dense version of the paper's rows on the uniform floating knots (small m only)."""
-
-    def __init__(self, points: np.ndarray, gradients: dict[int, np.ndarray], natural: bool) -> None:
-        m = len(points)
-        n_unknowns = m + 4
-        rows, rhs = [], []
-
-        def row(i: int, c: np.ndarray) -> np.ndarray:
-            r = np.zeros(n_unknowns)
-            r[i : i + 5] = c
-            return r
-
-        for i in range(m):
-            rows.append(row(i, _EQ11))
-            rhs.append(points[i])
-        for i, d in sorted(gradients.items()):
-            rows.append(row(i, _EQ15))
-            rhs.append(d)
-        if natural:
-            for i in (0, m - 1):
-                for c in (_D2, _D4):
-                    rows.append(row(i, c))
-                    rhs.append(np.zeros(2))
-        a, b = np.array(rows), np.array(rhs)
-        q, *_ = np.linalg.lstsq(a, b, rcond=None)
-        self.curve = BSpline.uniform(q)
-        self.n_equations, self.n_unknowns = a.shape
-        self.rank = int(np.linalg.matrix_rank(a))
-        self.condition = float(np.linalg.cond(a))
-        self.system = (
-            "determined" if self.n_equations == self.n_unknowns else "underdetermined" if self.n_equations < self.n_unknowns else "overdetermined"
-        )
-        res = np.abs(a @ q - b).max() if len(b) else 0.0
-        self.exact = bool(res <= 1e-9 * max(1.0, np.abs(b).max()))
-        self.passes_through = self.exact
-        knots = self.curve.knot_points()
-        err = np.linalg.norm(knots[:m] - points, axis=1)
-        self.max_position_error, self.mean_position_error = float(err.max()), float(err.mean())
-        if gradients:
-            d1 = self.curve.evaluate(np.array(sorted(gradients), dtype=float), 1)
-            g = np.array([gradients[i] for i in sorted(gradients)])
-            cos = np.einsum("ij,ij->i", d1, g) / (np.linalg.norm(d1, axis=1) * np.linalg.norm(g, axis=1))
-            ang = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
-            self.max_direction_error_deg, self.mean_direction_error_deg = float(ang.max()), float(ang.mean())
-        else:
-            self.max_direction_error_deg = self.mean_direction_error_deg = None
-        self.perimeter = ArcLength(self.curve).total
-
-
 def _interpolate(req: InterpolateRequest) -> Any:
+    import fairspline as fs
+
     points = np.asarray(req.points, dtype=float)
     if req.method == "natural" and req.gradients:
-        raise InvalidInputError("gradients must be empty for method 'natural' (use method 'gradients'); got "
-                                f"{len(req.gradients)} gradients")
+        raise InvalidInputError(
+            f"gradients must be empty for method 'natural' (use method 'gradients'); got {len(req.gradients)} gradients"
+        )
     if req.method == "gradients" and not req.gradients:
         raise InvalidInputError("gradients must be given for method 'gradients' (four make the system determined); got none")
     grads = _check_indices(req.gradients, len(points))
-    if _have("generation"):
-        import fairspline as fs
-
-        kwargs: dict[str, Any] = {"parametrization": req.parametrization, "closed": req.closed}
-        if grads:
-            kwargs["gradients"] = grads
-        return fs.interpolate(points, **kwargs)
-    if req.parametrization != "uniform" or req.closed:
-        raise MissingDependencyError("parametrization and closed must wait for fairspline.generation; got a request for them")
-    return _Fallback(points, grads, natural=not grads)
+    kwargs: dict[str, Any] = {"parametrization": req.parametrization, "closed": req.closed}
+    if grads:
+        kwargs["gradients"] = grads
+    return fs.interpolate(points, **kwargs)
 
 
 def _fit(req: FitRequest) -> Any:
+    import fairspline as fs
+
     points = np.asarray(req.points, dtype=float)
     if len(req.gradients) != len(points):
-        raise InvalidInputError(
-            f"gradients must have one vector per point ({len(points)}); got {len(req.gradients)}"
-        )
-    grads = np.asarray(req.gradients, dtype=float)
-    if _have("generation"):
-        import fairspline as fs
-
-        return fs.fit(points, grads)
-    return _Fallback(points, dict(enumerate(grads)), natural=False)
+        raise InvalidInputError(f"gradients must have one vector per point ({len(points)}); got {len(req.gradients)}")
+    return fs.fit(points, np.asarray(req.gradients, dtype=float), parametrization=req.parametrization)
 
 
 def _check_finite_document(value: Any, name: str) -> None:
@@ -627,7 +619,7 @@ def create_app() -> FastAPI:
         return SafeJSONResponse({"curve": _curve_doc(result.curve), "report": _report(result, result.curve)})
 
     # ------------------------------------------------------------ analysis
-    @app.post("/api/analyze", summary="Curvature profile at equal arc-length stations and fairness figures")
+    @app.post("/api/analyze", response_model=AnalyzeResponse, summary="Curvature profile at equal arc-length stations and fairness figures")
     def analyze(req: AnalyzeRequest) -> SafeJSONResponse:
         curve = _curve_from(req.curve)
         out: dict[str, Any] = {"profile": _profile_dict(curve, req.samples, req.radius_limit)}
@@ -644,7 +636,7 @@ def create_app() -> FastAPI:
         return SafeJSONResponse(out)
 
     # ------------------------------------------------------------ targets
-    @app.post("/api/target", summary="A radius-of-curvature target (paper §4), sampled, with its error on the curve")
+    @app.post("/api/target", response_model=TargetResponse, summary="A radius-of-curvature target (paper §4), sampled, with its error on the curve")
     def target(req: TargetRequest) -> SafeJSONResponse:
         curve = _curve_from(req.curve)
         t = _make_target(req, curve)
@@ -656,6 +648,7 @@ def create_app() -> FastAPI:
     # ------------------------------------------------------------ fairing
     @app.post(
         "/api/fair",
+        response_model=FairResponse,
         summary="Modify the curve toward the target (Eqs. 17–20); progress as server-sent events",
         description="With stream=true the answer is text/event-stream: an event `start` {job}, then `progress` "
         "{iteration, cost, rms_relative_error, max_relative_error} per iteration, then `result` (the modified curve, "
@@ -762,7 +755,9 @@ def create_app() -> FastAPI:
               response_class=Response)
     def export(req: ExportRequest) -> Response:
         curve = _curve_from(req.curve)
-        data = _export_bytes(curve, req.format, req.tolerance)
+        if req.comb and req.format != "svg":
+            raise InvalidInputError(f"comb must be false for format {req.format!r} (only SVG draws a comb); got true")
+        data = _export_bytes(curve, req.format, req.tolerance, req.comb)
         stem = (req.filename or "curve").rsplit(".", 1)[0] or "curve"
         name = f"{stem}{_SUFFIX[req.format]}"
         return Response(
@@ -783,35 +778,28 @@ def create_app() -> FastAPI:
 
 
 def _export_formats_available() -> list[str]:
-    try:
-        from ..io import EXPORT_FORMATS as formats  # type: ignore[attr-defined]
-    except ImportError:
-        return ["json"]
+    from ..io import EXPORT_FORMATS as formats
+
     return list(formats)
 
 
-def _export_bytes(curve: BSpline, fmt: str, tolerance: float | None) -> bytes:
-    try:
-        from ..io import write_curve  # type: ignore[attr-defined]
-    except ImportError:
-        write_curve = None
+def _export_bytes(curve: BSpline, fmt: str, tolerance: float | None, comb: bool = False) -> bytes:
+    from ..io import write_curve
+
     with tempfile.TemporaryDirectory(prefix="fairspline-export-") as tmp:
         path = Path(tmp) / f"curve{_SUFFIX[fmt]}"
-        if write_curve is None:
-            if fmt != "json":
-                raise MissingDependencyError(f"format must be json until fairspline.io.write_curve exists; got {fmt!r}")
-            from ..io.json_ import write_curve_json
-
-            write_curve_json(curve, path)
-        else:
-            kwargs: dict[str, Any] = {"format": fmt, "force": True}
-            if tolerance is not None:
-                kwargs["tolerance"] = tolerance
-            write_curve(curve, path, **kwargs)
+        kwargs: dict[str, Any] = {"format": fmt, "force": True}
+        if tolerance is not None:
+            kwargs["tolerance"] = tolerance
+        if comb:
+            kwargs["comb"] = True
+        write_curve(curve, path, **kwargs)
         return path.read_bytes()
 
 
 def _import_bytes(filename: str, data: bytes) -> dict:
+    from ..io import read_curve, read_points
+
     name = Path(filename).name or "upload"
     suffix = Path(name).suffix.lower()
     if not suffix:
@@ -838,33 +826,14 @@ def _import_bytes(filename: str, data: bytes) -> dict:
                 )
         try:
             if kind == "points":
-                ps = _read_points(path)
+                ps = read_points(path)
                 grads = None if ps.gradients is None else [None if g is None else np.asarray(g).tolist() for g in ps.gradients]
+                if ps.points.shape[1] != 2:
+                    raise InvalidInputError(f"points must be planar for the editor; got dimension {ps.points.shape[1]}")
                 return {"kind": "points", "points": ps.points, "gradients": grads, "closed": ps.closed}
-            curve = _read_curve(path)
+            curve = read_curve(path)
         except FormatError as exc:
             raise FormatError(_first_line(exc).replace(str(path), name)) from exc
         if curve.dimension != 2:
             raise InvalidInputError(f"curve must be planar for the editor; got dimension {curve.dimension}")
         return {"kind": "curve", "curve": _curve_doc(curve)}
-
-
-def _read_points(path: Path) -> Any:
-    try:
-        from ..io import read_points  # type: ignore[attr-defined]
-    except ImportError:
-        if path.suffix == ".csv":
-            from ..io.csv_ import read_points_csv as read_points
-        else:
-            from ..io.json_ import read_points_json as read_points
-    return read_points(path)
-
-
-def _read_curve(path: Path) -> BSpline:
-    try:
-        from ..io import read_curve  # type: ignore[attr-defined]
-    except ImportError:
-        if path.suffix != ".json":
-            raise MissingDependencyError(f"file must be JSON until fairspline.io.read_curve exists; got {path.suffix!r}")
-        from ..io.json_ import read_curve_json as read_curve
-    return read_curve(path)

@@ -115,7 +115,7 @@ const dragMarks = [];   // {seq, name}
 
 function requestBody() {
   const P = design.points;
-  if (design.method === "fit") return ["/api/fit", { points: P, gradients: design.fitGrads }];
+  if (design.method === "fit") return ["/api/fit", { points: P, gradients: design.fitGrads, parametrization: design.parametrization }];
   if (design.method === "gradients") {
     const idx = resolvedIndices();
     if (!idx) throw new Error("gradient indices must be four distinct point indices");
@@ -504,8 +504,41 @@ function drawLiveSystem() {
 }
 
 // ------------------------------------------------------------------ targets
+let analysisTimer = null, analysisSeq = 0;
+function scheduleAnalysis() {
+  // fs.analyze's fairness figures, once the curve has stopped changing for a moment
+  clearTimeout(analysisTimer);
+  analysisTimer = setTimeout(async () => {
+    if (!current) return;
+    const seq = ++analysisSeq;
+    try {
+      const out = await api("/api/analyze", { curve: current.doc, samples: 2 });
+      if (seq === analysisSeq) drawAnalysis(out.analysis);
+    } catch (e) { if (seq === analysisSeq) drawAnalysis(null); }
+  }, 150);
+}
+
+function drawAnalysis(a) {
+  const t = $("analysis-table");
+  t.replaceChildren();
+  if (!a) return;
+  const rows = [
+    ["curvature extrema", a.n_curvature_extrema],
+    ["inflections", a.n_inflections],
+    ["min |radius|", fmt(a.min_radius, 4)],
+    ["curvature range", `${fmt(a.min_curvature, 4)} … ${fmt(a.max_curvature, 4)}`],
+    ["∫ (dκ/ds)² ds", fmt(a.curvature_variation_energy, 6)],
+  ];
+  for (const [k, v] of rows) {
+    const tr = document.createElement("tr");
+    tr.innerHTML = `<td>${k}</td><td>${v ?? "–"}</td>`;
+    t.appendChild(tr);
+  }
+}
+
 let targetTimer = null;
 function scheduleTargetRefresh() {
+  scheduleAnalysis();
   drawReport(design.curve ? null : current && current.report);
   drawLiveSystem();
   if (compare) return;
@@ -729,6 +762,7 @@ async function modify() {
   $("btn-modify").disabled = true;
   drawAll();
   drawReport(original.report);
+  scheduleAnalysis();
 }
 
 function cancelFair() {
@@ -932,7 +966,7 @@ function syncControls() {
   document.querySelectorAll("input[name=method]").forEach((r) => { r.checked = r.value === design.method; });
   $("gradient-options").hidden = design.method === "natural";
   $("grad-indices-label").hidden = design.method !== "gradients";
-  $("param-options").hidden = design.method === "fit";
+  $("closed-label").hidden = design.method === "fit";
   $("parametrization").value = design.parametrization;
   $("closed").checked = design.closed;
   $("grad-indices").value = design.gradIndexSpec;
