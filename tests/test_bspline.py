@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import copy
 import dataclasses
+import pickle
 
 import numpy as np
 import pytest
@@ -337,6 +339,12 @@ def test_immutable_and_inputs_copied():
             c.control_points = np.zeros((7, 2))
         with pytest.raises((AttributeError, TypeError)):
             c.extra = 1  # slots: no new attributes
+    # the flags cannot be switched back, and copies and pickles stay frozen
+    with pytest.raises(ValueError):
+        curve.control_points.setflags(write=True)
+    for dup in (copy.deepcopy(curve), copy.copy(curve), pickle.loads(pickle.dumps(curve))):
+        assert isinstance(dup, fs.BSpline) and dup.allclose(curve, tol=0.0)
+        assert not dup.knots.flags.writeable and not dup.control_points.flags.writeable
     # results handed out are the caller's to change
     out = curve.evaluate(np.array([0.5, 1.0]))
     out[:] = 7.0

@@ -35,6 +35,17 @@ _NO_PP = object()
 _PP_MIN_PIECE = 1e-8
 
 
+def _frozen(arr: np.ndarray) -> np.ndarray:
+    """A read-only view of a read-only array: ``setflags(write=True)`` on it is refused."""
+    arr.setflags(write=False)
+    return arr.view()
+
+
+def _rebuild(knots: np.ndarray, control_points: np.ndarray, degree: int) -> "BSpline":
+    """Unpickling hook: a curve from already-validated arrays."""
+    return BSpline._unchecked(knots, control_points, degree)
+
+
 def uniform_knots(n_control_points: int, degree: int = 5) -> np.ndarray:
     """The paper's floating uniform knots -degree, ..., n_control_points (domain [0, N - degree])."""
     return np.arange(-degree, n_control_points + 1, dtype=float)
@@ -112,10 +123,8 @@ class BSpline:
                 f"knots must repeat no value more than degree + 1 = {degree + 1} times; "
                 f"got {float(v)!r} {int(counts.max())} times"
             )
-        knots.setflags(write=False)
-        cp.setflags(write=False)
-        object.__setattr__(self, "knots", knots)
-        object.__setattr__(self, "control_points", cp)
+        object.__setattr__(self, "knots", _frozen(knots))
+        object.__setattr__(self, "control_points", _frozen(cp))
         object.__setattr__(self, "degree", degree)
 
     # ------------------------------------------------------------------ construction
@@ -123,14 +132,14 @@ class BSpline:
     def _unchecked(cls, knots: np.ndarray, control_points: np.ndarray, degree: int) -> "BSpline":
         """Internal constructor for already-valid float64 arrays (scipy's ``construct_fast``)."""
         obj = object.__new__(cls)
-        knots = np.array(knots, dtype=float)
-        cp = np.array(control_points, dtype=float)
-        knots.setflags(write=False)
-        cp.setflags(write=False)
-        object.__setattr__(obj, "knots", knots)
-        object.__setattr__(obj, "control_points", cp)
+        object.__setattr__(obj, "knots", _frozen(np.array(knots, dtype=float)))
+        object.__setattr__(obj, "control_points", _frozen(np.array(control_points, dtype=float)))
         object.__setattr__(obj, "degree", int(degree))
         return obj
+
+    def __reduce__(self) -> tuple:
+        # pickle and copy.deepcopy would otherwise restore writeable arrays
+        return (_rebuild, (np.array(self.knots), np.array(self.control_points), self.degree))
 
     @classmethod
     def uniform(cls, control_points: Any, degree: int = 5) -> "BSpline":
