@@ -192,3 +192,17 @@ def test_target_reader_checks_header_before_kind(tmp_path):
     with pytest.raises(FormatError, match="kind must be a string") as info:
         json_.read_target_json(_write(tmp_path, {"format": "fairspline.target", "version": 1}, "u.json"))
     assert info.value.field == "kind"
+
+
+@pytest.mark.parametrize("with_gradients", [False, True], ids=["points", "gradients"])
+def test_csv_fast_and_line_by_line_parsers_agree(with_gradients):
+    rng = np.random.default_rng(7)
+    P = rng.normal(size=(50, 2)) * 10 ** rng.integers(-8, 8, size=(50, 1))
+    grads = [None if i % 4 else rng.normal(size=2) for i in range(50)] if with_gradients else None
+    text = csv_.format_points_csv(PointSet(P, grads))
+    fast = csv_.parse_points_csv(text)
+    slow = csv_.parse_points_csv("# a comment sends the text down the line-by-line parser\n" + text)
+    assert np.array_equal(fast.points, P) and np.array_equal(slow.points, P)
+    assert sorted(fast.gradient_dict) == sorted(slow.gradient_dict)
+    for i, g in fast.gradient_dict.items():
+        assert np.array_equal(g, slow.gradient_dict[i]) and np.array_equal(g, grads[i])

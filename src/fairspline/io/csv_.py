@@ -16,13 +16,18 @@ Example file::
 from __future__ import annotations
 
 import io
+import json
 import math
 import os
+import re
 
 import numpy as np
 
 from ..errors import FormatError, InvalidInputError
 from ._files import PointSet, atomic_write
+
+# an empty cell: a comma followed by another comma or the end of the line
+_EMPTY_CELL = re.compile(r",(?=,|$)", re.MULTILINE)
 
 __all__ = ["read_points_csv", "write_points_csv", "parse_points_csv", "format_points_csv"]
 
@@ -34,6 +39,40 @@ _HEADERS = {
 }
 
 
+def _fast_parse(text: str) -> PointSet | None:
+    """The common case at C speed: a header line, then numeric rows whose gradient cells are
+    all given or all empty (no comments or blank lines).  None when anything else is found, so
+    that the line-by-line parser gives the precise error or handles the rest."""
+    head, sep, body = text.lstrip("\ufeff").partition("\n")
+    header = tuple(c.strip().lower() for c in head.split(","))
+    if not sep or header not in _HEADERS or "#" in body:
+        return None
+    dim, with_grad = _HEADERS[header]
+    body = body.replace("\r", "").strip()
+    low = body.lower()
+    if not body or "\n\n" in body or "nan" in low or "inf" in low:
+        return None
+    if with_grad:
+        body = _EMPTY_CELL.sub(",nan", body)  # empty gradient cells -> NaN, checked below
+    try:
+        arr = np.loadtxt(io.StringIO(body), delimiter=",", dtype=float, ndmin=2)
+    except ValueError:
+        return None
+    if arr.shape[1] != len(header) or not np.all(np.isfinite(arr[:, :dim])):
+        return None
+    pts = arr[:, :dim].copy()
+    if not with_grad:
+        return PointSet(points=pts, gradients=None, closed=False, meta={})
+    g = arr[:, dim:]
+    missing = np.isnan(g)
+    if np.any(missing.any(axis=1) != missing.all(axis=1)):
+        return None  # a half-given gradient: let the slow parser name the line
+    gradients = [None if m else row for m, row in zip(missing[:, 0].tolist(), g.copy())]
+    if all(x is None for x in gradients):
+        gradients = None
+    return PointSet(points=pts, gradients=gradients, closed=False, meta={})
+
+
 def parse_points_csv(text: str, *, path: str | os.PathLike | None = None) -> PointSet:
     """Parse CSV text into a :class:`~fairspline.io.PointSet` (see the module notes).
 
@@ -43,6 +82,9 @@ def parse_points_csv(text: str, *, path: str | os.PathLike | None = None) -> Poi
     >>> ps.points.tolist(), sorted(ps.gradient_dict)
     ([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]], [0, 2])
     """
+    fast = _fast_parse(text)
+    if fast is not None:
+        return fast
     closed = False
     header: tuple[str, ...] | None = None
     rows: list[list[float | None]] = []
@@ -126,14 +168,21 @@ def format_points_csv(pointset: PointSet) -> str:
     lines = []
     if pointset.closed:
         lines.append("# fairspline.points closed=true")
+    # rows through the C JSON encoder (float repr, exact round trip), reshaped into CSV;
+    # a missing gradient is NaN there and becomes empty cells
     if grads is not None and any(g is not None for g in grads):
+        if len(grads) != len(pts):
+            raise InvalidInputError(f"gradients must have one entry per point ({len(pts)}); got {len(grads)}")
+        g = np.array([np.full(dim, np.nan) if v is None else np.asarray(v, dtype=float) for v in grads], dtype=float)
+        if g.shape != pts.shape or not np.all(np.isfinite(g) | np.isnan(g).all(axis=1, keepdims=True)):
+            raise InvalidInputError(f"gradients must be finite vectors of dimension {dim} or None; got shape {g.shape}")
         lines.append(",".join(names + ["d" + n for n in names]))
-        for p, g in zip(pts, grads):
-            tail = [""] * dim if g is None else [repr(float(v)) for v in np.asarray(g, dtype=float)]
-            lines.append(",".join([repr(float(v)) for v in p] + tail))
+        rows = np.c_[pts, g]
     else:
         lines.append(",".join(names))
-        lines.extend(",".join(repr(float(v)) for v in p) for p in pts)
+        rows = pts
+    body = json.dumps(rows.tolist(), allow_nan=True)[2:-2].replace("], [", "\n").replace(", ", ",").replace("NaN", "")
+    lines.append(body)
     return "\n".join(lines) + "\n"
 
 

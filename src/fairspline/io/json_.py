@@ -17,8 +17,8 @@ file renamed into place, never replacing an existing file without ``force``.
 
 from __future__ import annotations
 
+import itertools
 import json
-import math
 import os
 from typing import Any
 
@@ -62,11 +62,34 @@ _CLOSED_RTOL = 1e-9
 
 # ---------------------------------------------------------------------- helpers
 def dumps(document: dict) -> str:
-    """Serialize a document as strict JSON (NaN and infinity refused), newline-terminated."""
+    """Serialize a document as strict JSON (NaN and infinity refused), newline-terminated.
+
+    One top-level field per line and one row of an array of rows per line: readable, and
+    written by the C encoder (``indent`` would switch to the pure-Python one, 20 times slower
+    on large point sets).
+
+    Examples
+    --------
+    >>> print(dumps({"format": "x", "points": [[0.0, 1.0], [2.0, 3.5]]}), end="")
+    {
+     "format": "x",
+     "points": [[0.0, 1.0],
+      [2.0, 3.5]]
+    }
+    """
+    parts = []
     try:
-        return json.dumps(document, indent=1, allow_nan=False) + "\n"
+        for key, value in document.items():
+            if isinstance(value, dict):
+                text = json.dumps(value, allow_nan=False, ensure_ascii=False, indent=1).replace("\n", "\n ")
+            else:
+                text = json.dumps(value, allow_nan=False, ensure_ascii=False)
+                if isinstance(value, list) and value and any(isinstance(v, list) for v in value[:1] + value[-1:]):
+                    text = text.replace("], ", "],\n  ").replace("null, ", "null,\n  ")
+            parts.append(f" {json.dumps(str(key))}: {text}")
     except ValueError as exc:
         raise InvalidInputError(f"document must contain only finite numbers; got {exc}") from exc
+    return "{\n" + ",\n".join(parts) + "\n}\n"
 
 
 def _finite_list(arr: np.ndarray) -> list:
@@ -114,7 +137,11 @@ def _check_header(d: Any, expected: str, path: Any) -> None:
 
 
 def _array(value: Any, field: str, path: Any, *, ndim: int) -> np.ndarray:
-    """A finite float array of the given rank from JSON lists (bools and strings refused)."""
+    """A finite float array of the given rank from JSON lists (bools and strings refused).
+
+    The checks run at C speed (``set(map(type, ...))``), so reading a million points costs
+    little more than parsing them.
+    """
 
     def bad(rule: str, got: Any) -> FormatError:
         text = repr(got)
@@ -123,19 +150,21 @@ def _array(value: Any, field: str, path: Any, *, ndim: int) -> np.ndarray:
 
     if not isinstance(value, list):
         raise bad("be a list", value)
-    flat = value if ndim == 1 else [x for row in value for x in (row if isinstance(row, list) else [row])]
-    if ndim == 2 and not all(isinstance(row, list) for row in value):
-        raise bad("be a list of [x, y] or [x, y, z] lists", value)
-    for x in flat:
-        if isinstance(x, bool) or not isinstance(x, (int, float)):
-            raise bad("contain only numbers", x)
-        if not math.isfinite(x):
-            raise bad("contain only finite numbers", x)
     if ndim == 2:
-        lengths = {len(row) for row in value}
+        if not set(map(type, value)) <= {list}:
+            raise bad("be a list of [x, y] or [x, y, z] lists", next(v for v in value if type(v) is not list))
+        lengths = set(map(len, value))
         if len(lengths) > 1:
             raise bad("have rows of one length", sorted(lengths))
+        flat: Any = list(itertools.chain.from_iterable(value))
+    else:
+        flat = value
+    types = set(map(type, flat))
+    if not types <= {int, float}:
+        raise bad("contain only numbers", next(x for x in flat if type(x) not in (int, float)))
     arr = np.array(value, dtype=float)
+    if not np.all(np.isfinite(arr)):
+        raise bad("contain only finite numbers", arr[~np.isfinite(arr)][0])
     if ndim == 2 and arr.size == 0:
         arr = arr.reshape(0, 2)
     return arr
