@@ -197,7 +197,7 @@ def test_target_reader_checks_header_before_kind(tmp_path):
 @pytest.mark.parametrize("with_gradients", [False, True], ids=["points", "gradients"])
 def test_csv_fast_and_line_by_line_parsers_agree(with_gradients):
     rng = np.random.default_rng(7)
-    P = rng.normal(size=(50, 2)) * 10 ** rng.integers(-8, 8, size=(50, 1))
+    P = rng.normal(size=(50, 2)) * 10.0 ** rng.integers(-8, 8, size=(50, 1))
     grads = [None if i % 4 else rng.normal(size=2) for i in range(50)] if with_gradients else None
     text = csv_.format_points_csv(PointSet(P, grads))
     fast = csv_.parse_points_csv(text)
