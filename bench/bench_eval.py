@@ -79,13 +79,35 @@ def main() -> None:
             rows.append(
                 (label, what, t_ours * 1e3, t_theirs * 1e3, t_ours / t_theirs, err, peak_mib(ours), peak_mib(theirs))
             )
+    # unsorted parameters (searchsorted on random keys is slower) and small calls on a fresh
+    # curve, where building the Taylor table is part of the cost
+    t_rand = rng.uniform(*nonuniform.domain, m)
+    spl = nonuniform.to_scipy()
+    a_ms, b_ms = best_of(lambda: nonuniform(t_rand)) * 1e3, best_of(lambda: spl(t_rand)) * 1e3
+    err = np.abs(nonuniform(t_rand) - spl(t_rand)).max() / np.abs(cp).max()
+    rows.append(("non-uniform", "eval unsorted", a_ms, b_ms, a_ms / b_ms, err, np.nan, np.nan))
+    t_small = np.linspace(*nonuniform.domain, 200)
+    reps = 200
+
+    def fresh_ours():
+        for _ in range(reps):
+            fs.BSpline(knots, cp, 5)(t_small)
+
+    def fresh_scipy():
+        for _ in range(reps):
+            ScipyBSpline(knots, cp, 5)(t_small)
+
+    a_ms, b_ms = best_of(fresh_ours, 3) * 1e3 / reps, best_of(fresh_scipy, 3) * 1e3 / reps
+    rows.append(("non-uniform", "new curve, 200", a_ms, b_ms, a_ms / b_ms, 0.0, np.nan, np.nan))
     print(f"fairspline vs scipy.interpolate.BSpline, degree 5, {n_cp} control points, {m:.0e} parameters")
     head = f"{'knots':16s} {'task':14s} {'ours ms':>9s} {'scipy ms':>9s} {'ratio':>7s} {'max rel diff':>13s} {'peak MiB ours/scipy':>20s}"
     print(head)
     print("-" * len(head))
     for label, what, a_ms, b_ms, ratio, err, pa, pb in rows:
-        print(f"{label:16s} {what:14s} {a_ms:9.1f} {b_ms:9.1f} {ratio:7.2f} {err:13.1e} {pa:9.1f} / {pb:8.1f}")
-    print("ratio = fairspline time / scipy time (lower is better); output arrays included in peak memory")
+        mem = f"{pa:9.1f} / {pb:8.1f}" if np.isfinite(pa) else ""
+        print(f"{label:16s} {what:14s} {a_ms:9.3f} {b_ms:9.3f} {ratio:7.2f} {err:13.1e} {mem}")
+    print("ratio = fairspline time / scipy time (lower is better); output arrays included in peak memory;")
+    print("'new curve, 200' = construct a curve and evaluate it at 200 parameters (ms per curve)")
 
 
 if __name__ == "__main__":

@@ -479,3 +479,13 @@ def test_tiny_knot_spans_evaluate_exactly_without_warnings(width):
         want = spl(t, nu)
         assert np.abs(got[nu] - want).max() <= 1e-11 * scale_of(want)
         assert np.abs(single[nu] - want).max() <= 1e-11 * scale_of(want)
+
+
+def test_derivatives_from_a_lowest_order():
+    rng = np.random.default_rng(21)
+    for knots in (np.arange(-5.0, 11.0), random_knots(rng, 10, 5, multiple=2), np.r_[np.arange(-5.0, 1.0), 1e-300, np.arange(1.0, 10.0)]):
+        c = fs.BSpline(knots, rng.normal(size=(10, 3)), 5)
+        t = np.linspace(*c.domain, 31)
+        full = c._derivatives(t, 7)
+        np.testing.assert_array_equal(c._derivatives(t, 7, 1), full[1:])
+        np.testing.assert_array_equal(c._derivatives(t, 2, 2), full[2:3])

@@ -153,6 +153,9 @@ def basis_function_derivatives(
     return out
 
 
+_FACTORIALS = np.array([float(np.prod(np.arange(1, r + 1))) for r in range(32)])
+
+
 def basis_triangle(knots: np.ndarray, degree: int, span: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Non-zero basis functions of every degree 0 ... ``degree`` on the given spans.
 
@@ -230,30 +233,30 @@ class PiecewisePolynomial:
         n_coef = coefficients.shape[0]
         a, b = knots[degree], knots[n_coef]
         inside = knots[(knots >= a) & (knots <= b)]
-        breaks = np.unique(inside)
+        breaks = inside[np.concatenate(([True], inside[1:] > inside[:-1]))]  # sorted: no np.unique
         left = breaks[:-1]
         span = np.searchsorted(knots, left, side="right") - 1  # knots[span] <= x < knots[span+1]
-        d = coefficients.shape[1]
         # R^(r)(x+) = sum_j N_{span-p+r+j, p-r}(x) Q^(r)_{span-p+j}: the basis of every lower
         # degree comes from one triangle, the hodograph control points Q^(r) from differences
         # (so a constant curve has exactly zero derivatives).  Equally spaced knots give the
         # same triangle on every piece: compute it once.
         gaps = np.diff(knots)
         if gaps.size and np.all(gaps == gaps[0]):
-            tri = np.broadcast_to(basis_triangle(knots, degree, span[:1], left[:1]), (degree + 1, degree + 1, left.shape[0]))
+            tri = basis_triangle(knots, degree, span[:1], left[:1])  # broadcasts over the pieces
         else:
             tri = basis_triangle(knots, degree, span, left)
-        taylor = np.empty((left.shape[0], degree + 1, d))
-        q = coefficients
-        fact = 1.0
-        offsets = np.arange(degree + 1)
-        for r in range(degree + 1):
-            if r:
-                q = _hodograph_step(knots[r - 1 : knots.shape[0] - r + 1], q, degree - r + 1)
-                fact *= r
-            w = tri[degree - r, : degree - r + 1]  # (degree - r + 1, pieces)
-            local = q[span[:, None] - degree + offsets[: degree - r + 1]]  # (pieces, degree - r + 1, d)
-            taylor[:, r] = (w.T[:, :, None] * local).sum(axis=1) / fact
+        # all hodographs in one zero-padded stack, then one gather and one weighted sum
+        hodo = np.zeros((degree + 1,) + coefficients.shape)
+        hodo[0] = coefficients
+        for r in range(1, degree + 1):
+            hodo[r, : n_coef - r] = _hodograph_step(
+                knots[r - 1 : knots.shape[0] - r + 1], hodo[r - 1, : n_coef - r + 1], degree - r + 1
+            )
+        idx = span[:, None] - degree + np.arange(degree + 1)  # (pieces, j)
+        weights = tri[::-1].transpose(0, 2, 1)  # (r, pieces, j): N_{., degree - r}, zero past j = degree - r
+        taylor = (weights[..., None] * hodo[:, idx]).sum(axis=2)  # (r, pieces, d)
+        taylor /= _FACTORIALS[: degree + 1, None, None]
+        taylor = taylor.transpose(1, 0, 2)
         self.breaks = breaks
         self.coefficients = taylor
         self.degree = degree
@@ -316,17 +319,18 @@ class PiecewisePolynomial:
                 out[start:stop, j] = acc
         return out
 
-    def derivatives(self, t: np.ndarray, nu_max: int) -> np.ndarray:
-        """Orders 0 ... nu_max at a 1-D array t together, shape (nu_max + 1, len(t), d).
+    def derivatives(self, t: np.ndarray, nu_max: int, nu_min: int = 0) -> np.ndarray:
+        """Orders nu_min ... nu_max at a 1-D array t together, shape (nu_max - nu_min + 1, len(t), d).
 
         One pass of Horner's rule for a polynomial and its derivatives: the j-th accumulator
-        holds the j-th derivative divided by j!.
+        holds the j-th derivative divided by j!.  Orders below ``nu_min`` are computed on the
+        way but not stored (curvature needs orders 1 and 2 only).
         """
         c = self._coefficients(0)
         k = self.degree
         d = c.shape[1]
         m = t.shape[0]
-        out = np.zeros((nu_max + 1, m, d))
+        out = np.zeros((nu_max - nu_min + 1, m, d))
         top = min(nu_max, k)
         for start in range(0, m, self.block):
             stop = min(start + self.block, m)
@@ -339,10 +343,11 @@ class PiecewisePolynomial:
                         acc[j] += acc[j - 1]
                     acc[0] *= u
                     acc[0] += np.take(c[r, dim], i)
-                for j in range(top + 1):
-                    out[j, start:stop, dim] = acc[j]
+                for j in range(nu_min, top + 1):
+                    out[j - nu_min, start:stop, dim] = acc[j]
         fact = 1.0
         for j in range(2, top + 1):
             fact *= j
-            out[j] *= fact
+            if j >= nu_min:
+                out[j - nu_min] *= fact
         return out

@@ -293,14 +293,14 @@ class BSpline:
         out = self._derivatives(tt, nu_max)
         return out[:, 0] if scalar else out
 
-    def _derivatives(self, t: np.ndarray, nu_max: int) -> np.ndarray:
-        """Orders 0 ... nu_max without checks, shape (nu_max + 1, m, d)."""
+    def _derivatives(self, t: np.ndarray, nu_max: int, nu_min: int = 0) -> np.ndarray:
+        """Orders nu_min ... nu_max without checks, shape (nu_max - nu_min + 1, m, d)."""
         pp = self._pp()
         if pp is not None:
-            return pp.derivatives(t, nu_max)
-        out = np.zeros((nu_max + 1, t.shape[0], self.dimension))
-        for nu in range(min(nu_max, self.degree) + 1):
-            out[nu] = self._evaluate(t, nu)
+            return pp.derivatives(t, nu_max, nu_min)
+        out = np.zeros((nu_max - nu_min + 1, t.shape[0], self.dimension))
+        for nu in range(nu_min, min(nu_max, self.degree) + 1):
+            out[nu - nu_min] = self._evaluate(t, nu)
         return out
 
     def knot_points(self) -> np.ndarray:

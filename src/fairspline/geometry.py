@@ -60,18 +60,19 @@ def default_radius_limit(curve: BSpline) -> float:
 
 def _first_second(curve: BSpline, t: Any) -> tuple[np.ndarray, np.ndarray, bool]:
     tt, scalar = curve._params(t, extrapolate=False)
-    d = curve._derivatives(tt, 2)
-    return d[1], d[2], scalar
+    d = curve._derivatives(tt, 2, 1)  # R' and R'' from one pass (R itself is not stored)
+    return d[0], d[1], scalar
 
 
 def _kappa_from_derivatives(d1: np.ndarray, d2: np.ndarray) -> np.ndarray:
     speed2 = np.einsum("ij,ij->i", d1, d1)
+    speed3 = speed2 * np.sqrt(speed2)  # |R'|^3, cheaper than speed2 ** 1.5
     with np.errstate(divide="ignore", invalid="ignore"):
         if d1.shape[1] == 2:
             cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
-            k = cross / speed2**1.5
+            k = cross / speed3
         else:
-            k = np.linalg.norm(np.cross(d1, d2), axis=1) / speed2**1.5
+            k = np.linalg.norm(np.cross(d1, d2), axis=1) / speed3
     return k
 
 
