@@ -72,6 +72,27 @@ def test_dragging_a_point_changes_the_curve_and_comb(page, artifacts):
     page.wait_for_function(IDLE)
     page.wait_for_timeout(50)
     assert np.allclose(_kappa(page), k0, atol=1e-9)
+    page.click("#btn-redo")
+    page.wait_for_function(IDLE)
+    page.wait_for_timeout(50)
+    assert np.allclose(_kappa(page), k1, atol=1e-9)
+    page.click("#btn-undo")
+    page.wait_for_function(IDLE)
+    # a click on the curve between points 4 and 5 inserts a point there; on empty space, at the nearer end
+    t_mid = _state(page, "(window.fsEditor.current.c.breaks[4] + window.fsEditor.current.c.breaks[5]) / 2")
+    on_curve = page.evaluate(
+        """async (t) => { const m = await import('/static/curvemath.js'); const E = window.fsEditor;
+             const [p] = m.evaluate(E.current.c, t, 0); return E.screenOf(p[0], p[1]); }""", t_mid)
+    page.mouse.click(*on_curve)
+    page.wait_for_function("() => window.fsEditor.design.points.length === 11 && window.fsEditor.idle()")
+    pts = np.array(_state(page, "window.fsEditor.design.points"))
+    box = page.locator("#curve-svg").bounding_box()
+    assert np.allclose(page.evaluate("(p) => window.fsEditor.screenOf(p[0], p[1])", pts[5].tolist()), on_curve, atol=1.0)
+    page.mouse.click(box["x"] + box["width"] - 20, box["y"] + 30)
+    page.wait_for_function("() => window.fsEditor.design.points.length === 12 && window.fsEditor.idle()")
+    page.screenshot(path=str(artifacts / "02b-added-points.png"))
+    page.keyboard.press("Delete")  # the new point is selected
+    page.wait_for_function("() => window.fsEditor.design.points.length === 11 && window.fsEditor.idle()")
 
 
 def test_four_gradients_handle_drag_changes_the_curvature(page, artifacts):

@@ -56,6 +56,17 @@ async function api(path, body) {
 
 const fmt = (v, d = 4) => (v === null || v === undefined || Number.isNaN(v) ? "–" :
   Math.abs(v) >= 1e5 || (Math.abs(v) < 1e-3 && v !== 0) ? v.toExponential(2) : (+v).toFixed(d));
+// axis labels: three significant digits of the axis span, short enough for the margin
+const tick = (v, step) => {
+  if (Math.abs(v) < 1e-9 * step) return "0";
+  const a = Math.abs(v);
+  if (a >= 1e6 || a < 1e-4) return v.toExponential(1);
+  return v.toFixed(Math.max(0, -Math.floor(Math.log10(step) + 1e-9)));
+};
+const niceStep = (span, n) => {
+  const raw = span / n, mag = Math.pow(10, Math.floor(Math.log10(raw)));
+  return [1, 2, 5, 10].map((f) => f * mag).find((v) => v >= raw);
+};
 const pct = (v) => (v === null || v === undefined ? "–" : `${(100 * v).toFixed(2)} %`);
 const clone = (o) => JSON.parse(JSON.stringify(o));
 
@@ -430,16 +441,22 @@ function drawGraph() {
   const Y = (v) => mt + (hi - Math.max(lo, Math.min(hi, v))) / (hi - lo) * (H - mt - mb);
   // axes and ticks
   el("rect", { x: ml, y: mt, width: W - ml - mr, height: H - mt - mb, fill: "#fbfbfd", stroke: "#e5e7eb" }, gsvg);
-  for (let i = 0; i <= 4; i++) {
-    const v = lo + ((hi - lo) * i) / 4, y = Y(v);
+  // round tick values: steps of 1, 2 or 5 x 10^k, about five of them
+  const step = niceStep(hi - lo, 5);
+  for (let v = Math.ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step) {
+    const y = Y(v);
     el("line", { x1: ml, x2: W - mr, y1: y, y2: y, class: "grid" }, gsvg);
-    el("text", { x: ml - 4, y: y + 4, "text-anchor": "end", class: "g-text" }, gsvg).textContent = fmt(v, 3);
-    const sb = i / 4, x = X(sb);
-    el("text", { x, y: H - 8, "text-anchor": i === 4 ? "end" : i === 0 ? "start" : "middle", class: "g-text" }, gsvg).textContent = fmt(sb * L, 2);
+    el("text", { x: ml - 4, y: y + 4, "text-anchor": "end", class: "g-text" }, gsvg).textContent = tick(v, step);
   }
+  const sstep = niceStep(L, 5);
+  for (let v = 0; v <= L * (1 + 1e-9); v += sstep) {
+    const x = X(v / L);
+    el("line", { x1: x, x2: x, y1: mt, y2: H - mb, class: "grid" }, gsvg);
+    el("text", { x, y: H - 10, "text-anchor": "middle", class: "g-text" }, gsvg).textContent = tick(v, sstep);
+  }
+  el("text", { x: W - mr - 4, y: mt + 12, "text-anchor": "end", class: "g-text" }, gsvg).textContent = `arc length s (perimeter ${fmt(L, 2)})`;
   if (lo < 0 && hi > 0) el("line", { x1: ml, x2: W - mr, y1: Y(0), y2: Y(0), class: "axis" }, gsvg);
   el("text", { x: ml + 4, y: mt + 12, class: "g-text" }, gsvg).textContent = q === "radius" ? "ρ" : "κ";
-  el("text", { x: (ml + W - mr) / 2, y: H - 8, "text-anchor": "middle", class: "g-text" }, gsvg).textContent = "";
   const line = (sbArr, v, cls, n) => {
     let d = "";
     for (let i = 0; i < n; i++) {
@@ -450,6 +467,11 @@ function drawGraph() {
   };
   for (const se of series) line((i) => se.s.s[i] / se.s.perimeter, se.v, se.cls, se.s.m);
   if (tgt) line((i) => tgt.sBar[i], tgt.v, "target", tgt.sBar.length);
+  const leg = [`<i style="background:var(--accent)"></i>${compare ? "modified" : "curve"}`];
+  if (tgt) leg.push(`<i class="dashed" style="border-color:var(--target)"></i>target`);
+  if (compare) leg.push(`<i style="background:var(--orig)"></i>original`);
+  leg.push(`<i class="dot"></i>knots`);
+  $("graph-legend").innerHTML = leg.join("");
   // knots on the current distribution
   const s = current.samples;
   for (const k of s.knots) {
