@@ -98,6 +98,7 @@ def test_index_html_shows_every_figure_with_a_caption_and_table1(demo_dir):
     for f in report["figures"]:
         assert f"<img src='{f['file']}'" in page
     assert page.count("<figcaption>") == len(report["figures"])
+    assert page.index("<h2>Table 1</h2>") > page.index("fig08_overdetermined.png")
     rows = re.findall(r"<tr(?: class='det')?><td>(\d)</td><td>(\d+)</td><td>(\w+)</td><td>(\w+)</td><td>(\w+)</td>", page)
     assert [(int(a), int(b), c, d, e) for a, b, c, d, e in rows] == TABLE1
 

@@ -408,10 +408,10 @@ def _html(report: dict) -> str:
     section = None
     for f in report["figures"]:
         if f["section"] != section:
+            if section == "Figs. 7–8":  # Table 1 belongs with §3.2, right after Figs. 7-8
+                parts.append("<h2>Table 1</h2>" + _table1_html(report["table1"]))
             section = f["section"]
             parts.append(f"<h2>{e(section)}</h2>")
-            if section == "Figs. 10–11":
-                parts.append(_table1_html(report["table1"]))
         parts.append(f"<figure><img src='{e(f['file'])}' alt='{e(f['title'])}'>"
                      f"<figcaption><b>{e(f['title'])}.</b> {e(f['caption'])}</figcaption></figure>")
     parts.append("<h2>§5 metrics of each example</h2><table><tr><th>example</th><th>method</th><th>system</th>"
@@ -424,7 +424,7 @@ def _html(report: dict) -> str:
         cells = [g["system"], _cell(g["max_position_error"]), _cell(g["mean_position_error"]), _cell(g["max_direction_error_deg"]),
                  _cell(g["mean_direction_error_deg"]), _cell(g["perimeter"], ".9g"),
                  _before_after(ex, "n_curvature_extrema", "d"), _before_after(ex, "curvature_variation_energy", ".3g"),
-                 f"{fr['rms_relative_error']:.2%}" if fr and fr["rms_relative_error"] is not None else "—"]
+                 f"{100 * fr['rms_relative_error']:.2g} %" if fr and fr["rms_relative_error"] is not None else "—"]
         parts.append(f"<tr><td style='text-align:left'>{e(name)}</td><td style='text-align:left'>{e(ex['method'])}</td>"
                      + "".join(f"<td>{e(c)}</td>" for c in cells) + "</tr>")
     parts.append("</table></body></html>\n")
@@ -444,7 +444,7 @@ def _cell(x: Any, spec: str = ".3g") -> str:
 
 
 def _table1_html(rows: list[dict]) -> str:
-    out = ["<h3>Table 1. Linear system condition (points with gradients on the arch)</h3><table>",
+    out = ["<p>Linear system condition for m points with gradients on the arch (cross-hatched: determined).</p><table>",
            "<tr><th>(I) points with gradients</th><th>(II) control points</th><th>(III) system</th><th>(IV) solution</th>"
            "<th>(V) passes</th><th>max position error</th><th>condition</th></tr>"]
     for r in rows:
