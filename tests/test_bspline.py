@@ -489,3 +489,18 @@ def test_derivatives_from_a_lowest_order():
         full = c._derivatives(t, 7)
         np.testing.assert_array_equal(c._derivatives(t, 7, 1), full[1:])
         np.testing.assert_array_equal(c._derivatives(t, 2, 2), full[2:3])
+
+
+def test_reversed_keeps_the_domain_exactly():
+    # (0.1 + 0.2) - 0.1 rounds to 0.20000000000000004: the ends are set, not recomputed
+    knots = np.array([0.1, 0.1, 0.1, 0.15, 0.2, 0.2, 0.2])
+    cp = np.array([[0.0, 0.0], [1.0, 2.0], [2.0, 2.0], [3.0, 0.0]])
+    c = fs.BSpline(knots, cp, 2)
+    r = c.reversed()
+    assert r.domain == (0.1, 0.2)
+    np.testing.assert_array_equal(r.knots[:3], 0.1)
+    np.testing.assert_array_equal(r.knots[-3:], 0.2)
+    assert np.all(np.diff(r.knots) >= 0)
+    np.testing.assert_allclose(r.evaluate(np.array([0.1, 0.2])), cp[[3, 0]], atol=1e-15)
+    np.testing.assert_allclose(r.evaluate(0.3 - 0.12), c.evaluate(0.12), atol=1e-13)
+    r.evaluate(0.2)  # the end itself is inside the domain
