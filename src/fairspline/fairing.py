@@ -36,6 +36,7 @@ from typing import Any, Callable
 
 import numpy as np
 import scipy.linalg
+import scipy.linalg.lapack
 import scipy.sparse
 
 from . import _validate
@@ -73,8 +74,14 @@ _LAMBDA_MIN = 1e-12
 _MAX_TRIALS = 30
 #: Gauss–Legendre nodes per interval for the arc-length derivatives of the Jacobian.
 _GL_JACOBIAN = 8
-#: A cost this small matches the target to far below any design need (rms relative error 1e-6).
-_COST_FLOOR = 1e-12
+#: A cost this small is exact to rounding (rms relative error 1e-7): stop.
+_COST_FLOOR = 1e-14
+#: Below this cost (rms relative error 1e-4, far below what a designer can see) the iteration
+#: also stops once a step lowers the cost by less than _MATCHED_DECREASE of it: near an exact
+#: match the problem is ill-conditioned (the geometry barely changes along some control-point
+#: moves) and the last digits creep down by about 1 % per step.
+_MATCHED_COST = 1e-8
+_MATCHED_DECREASE = 0.1
 
 
 def default_samples(curve: BSpline) -> int:
@@ -431,6 +438,8 @@ class _Problem:
         d1 = np.einsum("ij,ijk->ik", st.b1, pts)
         d2 = np.einsum("ij,ijk->ik", st.b2, pts)
         sp2 = d1[:, 0] ** 2 + d1[:, 1] ** 2
+        if not np.all(sp2 > 1e-24 * sp2.max()):  # a cusp at a station: no curvature there
+            return s
         with np.errstate(divide="ignore", invalid="ignore"):
             kappa = (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / sp2**1.5
         s.d1, s.d2, s.kappa = d1, d2, kappa
@@ -595,10 +604,12 @@ class _FixedLinearization:
         self.scale = max(float(jtj.diagonal().mean()), np.finfo(float).tiny)
         self.ab = _banded_upper(jtj)
 
-    def solve(self, lam: float) -> np.ndarray:
+    def solve(self, lam: float, res: np.ndarray | None = None) -> np.ndarray:
+        """The damped step -(J^T J + lambda d I)^-1 J^T res (res defaults to the residuals)."""
         ab = self.ab.copy()
         ab[-1] += lam * self.scale
-        return scipy.linalg.solveh_banded(ab, -self.gradient, check_finite=False)
+        rhs = -self.gradient if res is None else -(self.jac.T @ res)
+        return scipy.linalg.solveh_banded(ab, rhs, check_finite=False)
 
     def model_change(self, dz: np.ndarray) -> np.ndarray:
         return self.jac @ dz
@@ -669,9 +680,9 @@ class _ResampledLinearization:
         k12[off + 4 * (n - 1) + 2, 1] = -1.0
         self.k12 = k12
         self.k22 = np.array([[float(bU @ bU), 1.0], [1.0, 0.0]])
-        self.rhs = -np.bincount(pos.ravel(), weights=(s.r[:, None] * v).ravel(), minlength=nb)
-        self.rhs_border = np.array([-float(bU @ s.r), 0.0])
+        self.pos, self.v, self.bU = pos, v, bU
         self.ab, self.shape = ab, (lo, up)
+        self._factor: tuple | None = None
         # gradient in the free unknowns z (through P), for the stationarity test
         g_q = np.zeros((n, 2))
         np.add.at(g_q, st.idx, s.r[:, None, None] * vals)
@@ -680,13 +691,31 @@ class _ResampledLinearization:
         g_q += c * back[:, None]
         self.gradient = prob.P.T @ g_q.ravel()
 
-    def solve(self, lam: float) -> np.ndarray:
+    def _factorize(self, lam: float) -> tuple:
+        """LU of the band part for this lambda (LAPACK gbtrf), kept for further right-hand sides."""
+        if self._factor is not None and self._factor[0] == lam:
+            return self._factor
         lo, up = self.shape
-        ab = self.ab.copy()
-        ab[up, self.coord_pos] += lam * self.scale
-        sol = scipy.linalg.solve_banded((lo, up), ab, np.column_stack([self.rhs, self.k12]), check_finite=False)
-        x1, y = sol[:, 0], sol[:, 1:]
-        x2 = np.linalg.solve(self.k22 - self.k12.T @ y, self.rhs_border - self.k12.T @ x1)
+        ab = np.zeros((2 * lo + up + 1, self.nb))
+        ab[lo:] = self.ab
+        ab[lo + up, self.coord_pos] += lam * self.scale
+        lu, piv, info = scipy.linalg.lapack.dgbtrf(ab, lo, up)
+        if info != 0:
+            raise np.linalg.LinAlgError("singular KKT matrix")
+        y, info = scipy.linalg.lapack.dgbtrs(lu, lo, up, self.k12, piv)
+        schur = self.k22 - self.k12.T @ y
+        self._factor = (lam, lu, piv, y, schur)
+        return self._factor
+
+    def solve(self, lam: float, res: np.ndarray | None = None) -> np.ndarray:
+        """The damped step for the residual vector ``res`` (default: the current residuals)."""
+        res = self.r if res is None else res
+        _, lu, piv, y, schur = self._factorize(lam)
+        lo, up = self.shape
+        rhs = -np.bincount(self.pos.ravel(), weights=(res[:, None] * self.v).ravel(), minlength=self.nb)
+        rhs_border = np.array([-float(self.bU @ res), 0.0])
+        x1, info = scipy.linalg.lapack.dgbtrs(lu, lo, up, rhs, piv)
+        x2 = np.linalg.solve(schur, rhs_border - self.k12.T @ x1)
         dq = (x1 - y @ x2)[self.coord_pos]
         if not np.all(np.isfinite(dq)):
             raise np.linalg.LinAlgError("non-finite step")
@@ -698,6 +727,31 @@ class _ResampledLinearization:
         out = np.einsum("ijk,ijk->i", self.vals, dq[self.idx])
         out -= np.where(self.kk >= 0, self.beta * u[np.maximum(self.kk, 0)], 0.0)
         return out + self.beta * self.prob.s_bar * u[-1]
+
+
+#: Geodesic acceleration (Transtrum & Sethna 2012): finite-difference step for the directional
+#: second derivative, and the largest accepted ratio 2 |a| / |v|.
+_ACCEL_H = 0.1
+_ACCEL_ALPHA = 0.75
+
+
+def _accelerate(prob: "_Problem", lin: Any, state: _State, v: np.ndarray, lam: float) -> np.ndarray:
+    """Add the second-order correction a / 2 to the step v along the curved valley.
+
+    r''(v) ~ (2 / h) ((r(z + h v) - r(z)) / h - J v); a solves the same damped system with
+    r''(v) in place of r.  The correction is used only when 2 |a| <= alpha |v|.
+    """
+    probe = prob.evaluate(state.z + _ACCEL_H * v)
+    if not np.isfinite(probe.cost):
+        return v
+    rpp = (2.0 / _ACCEL_H) * ((probe.r - state.r) / _ACCEL_H - lin.model_change(v))
+    try:
+        a = lin.solve(lam, rpp)
+    except (np.linalg.LinAlgError, ValueError):
+        return v
+    if 2.0 * np.linalg.norm(a) <= _ACCEL_ALPHA * np.linalg.norm(v):
+        return v + 0.5 * a
+    return v
 
 
 # ---------------------------------------------------------------------- driver
@@ -791,6 +845,8 @@ def fair(
         raise InvalidInputError(f"curve must be planar (dimension 2); got dimension {curve.dimension}")
     if curve.degree < 3:
         raise InvalidInputError(f"curve must have degree >= 3 (curvature must vary continuously); got degree {curve.degree}")
+    if not curve.size() > 0:
+        raise InvalidInputError("curve must have control points that are not all equal; got a single point")
     if not isinstance(target, Target):
         raise InvalidInputError(f"target must be a fairspline.targets.Target; got {type(target).__name__}")
     if isinstance(ends, str) and ends.upper() in ("G0", "G1", "G2"):
@@ -818,6 +874,7 @@ def fair(
 
     lam = _LAMBDA0
     nu = 2.0
+    slow = False
     history = [record(0, state, lam)]
     status = "max_iterations"
     message = f"stopped after max_iterations = {max_iterations}"
@@ -841,6 +898,8 @@ def fair(
                     lam *= nu
                     nu *= 2.0
                     continue
+                if slow:  # in a curved valley: worth one more evaluation per trial
+                    step = _accelerate(prob, lin, state, step, lam)
                 z_new = state.z + step
                 if tol is not None:
                     z_new = prob.retract(z_new, tol)
@@ -865,6 +924,9 @@ def fair(
                 status, message = "stalled", "no damped step lowered the cost"
                 break
             old = state.cost
+            # Switch the geodesic acceleration on once progress is slow (a rejected trial or
+            # less than half the cost removed): the sign of a narrow curved valley.
+            slow = _trial > 0 or trial.cost > 0.5 * old
             state = trial
             info = record(it, state, lam)
             history.append(info)
@@ -872,10 +934,13 @@ def fair(
                 status, message = "cancelled", f"cancelled by the callback after iteration {it}"
                 break
             if state.cost <= _COST_FLOOR:
-                status, message = "converged", "the target is matched to rounding"
+                status, message = "converged", "the target is matched to rounding (rms relative error <= 1e-7)"
                 break
             if old - state.cost <= ftol * old:
                 status, message = "converged", "the cost stopped decreasing (relative decrease <= ftol)"
+                break
+            if state.cost <= _MATCHED_COST and old - state.cost <= _MATCHED_DECREASE * old:
+                status, message = "converged", "the target is matched (rms relative error <= 1e-4) and the cost falls only slowly"
                 break
     final = history[-1]
     disp = state.cp - prob.q0

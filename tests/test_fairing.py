@@ -1,0 +1,370 @@
+"""Shape modification toward a specified radius distribution (paper §4, Eqs. 17–20).
+
+Oracles: the curvature distribution measured independently by fairspline.geometry.profile at
+1001 equal-arc-length stations (not the solver's own stations), finite differences of the
+residuals, scipy.optimize.least_squares on the same residuals, and closed-form curves
+(logarithmic spiral, clothoid via scipy.special.fresnel, ellipse).
+"""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.interpolate import make_interp_spline
+from scipy.special import fresnel
+
+import fairspline as fs
+from fairspline import targets
+from fairspline.errors import FairsplineError, InvalidInputError
+from fairspline.fairing import FairingResult, IterationInfo, _Problem, fair
+
+
+def natural(points):
+    """Natural-end quintic through the points via scipy (SPEC §4: equals fs.interpolate)."""
+    p = np.asarray(points, float)
+    sp = make_interp_spline(np.arange(len(p)), p, k=5, bc_type=([(2, 0), (4, 0)], [(2, 0), (4, 0)]))
+    return fs.BSpline.from_scipy(sp)
+
+
+def interior_error(curve, target, lo=0.02, hi=0.98):
+    """RMS and max relative radius error over the interior of the perimeter, measured afresh."""
+    p = fs.profile(curve, 1001)
+    sel = (p.s_bar >= lo) & (p.s_bar <= hi)
+    rho_hat = target.radius(p.s_bar[sel])
+    rel = np.abs(p.radius[sel] - rho_hat) / np.abs(rho_hat)
+    return float(np.sqrt(np.mean(rel**2))), float(rel.max()), p.radius[sel], p.kappa[sel]
+
+
+def strictly_monotone(x):
+    d = np.diff(x)
+    return bool(np.all(d > 0) or np.all(d < 0))
+
+
+def log_spiral_curve(m=12):
+    a = np.linspace(0.0, 2.0, m)
+    r = 10.0 * np.exp(0.25 * a)
+    return natural(np.c_[r * np.cos(a), r * np.sin(a)])
+
+
+def ellipse_points(th1=0.0, m=9, a=40.0, b=20.0):
+    th = np.linspace(-np.pi / 2, th1, m)
+    pts = np.c_[a * np.cos(th), b * np.sin(th)]
+    grads = np.c_[-a * np.sin(th), b * np.cos(th)] * (th[1] - th[0])  # dR/dt for t = index
+    return pts, grads
+
+
+def assert_cost_never_rises(result):
+    costs = np.array([h.cost for h in result.history])
+    assert np.all(np.diff(costs) <= 0), costs
+    assert result.cost <= result.initial.cost
+
+
+# ---------------------------------------------------------------------- the paper's claim (Fig. 2, Fig. 9(d))
+def test_log_spiral_points_linear_radius_target():
+    curve = log_spiral_curve()
+    target = targets.polynomial_fit(curve, 1)  # radius is linear in arc length on a log spiral
+    before = interior_error(curve, target)
+    res = fair(curve, target)
+    rms, mx, radius, _ = interior_error(res.curve, target)
+    assert res.converged, res.message
+    assert rms <= 0.005 and before[0] > 10 * rms
+    assert strictly_monotone(radius)  # monotone target, no inflection: monotone result
+    assert fs.analyze(res.curve).n_inflections == 0
+    assert_cost_never_rises(res)
+    assert res.rms_relative_error < res.initial.rms_relative_error
+
+
+def test_clothoid_points_linear_curvature_target():
+    u = np.linspace(0.3, 1.6, 12)
+    s_, c_ = fresnel(u)
+    curve = natural(50 * np.c_[c_, s_])
+    target = targets.polynomial_fit(curve, 1, space="curvature")
+    res = fair(curve, target)
+    rms, _, _, kappa = interior_error(res.curve, target)
+    assert rms <= 0.005
+    assert strictly_monotone(kappa)
+    # the faired curve's curvature is linear in arc length: a clothoid again
+    k_fit = np.polyfit(np.linspace(0.02, 0.98, kappa.size), kappa, 1)
+    assert np.max(np.abs(np.polyval(k_fit, np.linspace(0.02, 0.98, kappa.size)) - kappa)) < 0.01 * np.abs(kappa).max()
+    assert_cost_never_rises(res)
+
+
+def test_fillet_like_natural_interpolation_quadratic_fit_target():
+    # a rounded corner: an ellipse quadrant past its vertex, natural ends (kappa = 0 there)
+    pts, _ = ellipse_points(th1=np.pi / 6)
+    curve = fs.interpolate(pts).curve
+    target = targets.polynomial_fit(curve, 2)
+    res = fair(curve, target)
+    rms, _, _, _ = interior_error(res.curve, target)
+    assert rms <= 0.005
+    assert interior_error(curve, target)[0] > 0.05
+    assert_cost_never_rises(res)
+
+
+def test_one_quadratic_target_for_three_generation_methods():
+    # Paper §5, Figs. 10-14: the quadratic fit of the four-gradient curve (Fig. 11(b)) applied
+    # to the natural-end, the four-gradient and the fitted curve.
+    pts, grads = ellipse_points()
+    natural_curve = fs.interpolate(pts).curve
+    four = fs.interpolate(pts, gradients={0: grads[0], 1: grads[1], 7: grads[7], 8: grads[8]}).curve
+    fitted = fs.fit(pts, grads).curve
+    target = targets.polynomial_fit(four, 2)
+    assert np.all(np.diff(target.radius(np.linspace(0, 1, 50))) < 0)  # monotone target
+    for curve in (natural_curve, four, fitted):
+        res = fair(curve, target)
+        rms, _, radius, _ = interior_error(res.curve, target)
+        assert rms <= 0.005, rms
+        assert strictly_monotone(radius)
+        assert_cost_never_rises(res)
+    # the same coefficients, re-applied through polynomial(), give the same result
+    again = fair(fitted, targets.polynomial(target.parameters))
+    assert again.cost == pytest.approx(fair(fitted, target).cost, rel=1e-12)
+
+
+def test_smoothed_target_is_followed():
+    curve = log_spiral_curve()
+    target = targets.smoothed(curve, 9, 40)
+    res = fair(curve, target)
+    assert res.cost < 0.1 * res.initial.cost
+    assert interior_error(res.curve, target, 0.1, 0.9)[0] < 0.01
+
+
+# ---------------------------------------------------------------------- oracle: scipy least_squares
+def test_reaches_the_minimum_scipy_least_squares_finds():
+    # Same residuals (fixed stations, so that scipy's finite differences stay cheap), same
+    # start; the paper's plain radius fit is not met exactly: a genuine least-squares minimum.
+    from scipy.optimize import least_squares
+
+    a = np.linspace(0.0, 3.0, 6)
+    r = 10.0 * np.exp(0.2 * a) * (1 + 0.01 * np.sin(7.3 * a))
+    curve = natural(np.c_[r * np.cos(a), r * np.sin(a)])
+    target = targets.polynomial_fit(curve, 2, weighting="uniform")
+    m = 41
+    res = fair(curve, target, samples=m, resample=False)
+    prob = _Problem(curve, target, m, fs.default_radius_limit(curve), "fixed-control-points", False)
+    ref = least_squares(lambda z: prob.evaluate(z).r, np.zeros(prob.nz))
+    ref_cost = float(ref.fun @ ref.fun)
+    assert ref_cost > 1e-9
+    assert res.cost <= 1.01 * ref_cost
+    assert res.converged
+
+
+# ---------------------------------------------------------------------- Jacobian (Eq. 19) vs finite differences
+@pytest.mark.parametrize("ends", ["fixed-control-points", "G0", "G1", "G2"])
+def test_jacobian_matches_finite_differences(ends):
+    curve = log_spiral_curve(9)
+    target = targets.polynomial([10.0, 14.0])
+    rng = np.random.default_rng(3)
+    for resample in (False, True):
+        prob = _Problem(curve, target, 33, fs.default_radius_limit(curve), ends, resample)
+        z = 0.05 * rng.normal(size=prob.nz)
+        s = prob.evaluate(z)
+        jac = prob.dense_resampled_jacobian(s) if resample else prob.jacobian(s).toarray()
+        h = 1e-6
+        fd = np.empty_like(jac)
+        for k in range(prob.nz):
+            e = np.zeros(prob.nz)
+            e[k] = h
+            fd[:, k] = (prob.evaluate(z + e).r - prob.evaluate(z - e).r) / (2 * h)
+        assert np.abs(jac - fd).max() <= 1e-6 * np.abs(fd).max()
+    # the fixed-station Jacobian misses the arc-length coupling of the re-sampled residuals
+    fixed = prob.jacobian(s).toarray()
+    assert np.abs(fixed - fd).max() > 1e-3 * np.abs(fd).max()
+
+
+def test_jacobian_is_banded():
+    curve = log_spiral_curve(30)
+    prob = _Problem(curve, targets.arc(12.0), 200, 1e3, "fixed-control-points", False)
+    jac = prob.jacobian(prob.evaluate(np.zeros(prob.nz))).toarray()
+    jtj = jac.T @ jac
+    i, j = np.nonzero(np.abs(jtj) > 0)
+    assert np.abs(i - j).max() <= 2 * (curve.degree + 1) - 1  # each station: degree + 1 points
+
+
+# ---------------------------------------------------------------------- end conditions and tolerance
+def _end_geometry(curve):
+    a, b = curve.domain
+    d = curve.derivatives(np.array([a, b]), 2)
+    tang = d[1] / np.linalg.norm(d[1], axis=1)[:, None]
+    kappa = np.asarray(fs.curvature(curve, np.array([a, b])))
+    return d[0], tang, kappa
+
+
+@pytest.mark.parametrize("ends", ["G0", "G1", "G2"])
+def test_geometric_end_conditions_hold(ends):
+    pts, grads = ellipse_points()
+    curve = fs.interpolate(pts, gradients={0: grads[0], 1: grads[1], 7: grads[7], 8: grads[8]}).curve
+    target = targets.polynomial_fit(curve, 1)
+    res = fair(curve, target, ends=ends)
+    assert res.cost < res.initial.cost
+    p0, t0, k0 = _end_geometry(curve)
+    p1, t1, k1 = _end_geometry(res.curve)
+    np.testing.assert_allclose(p1, p0, rtol=0, atol=1e-9)
+    if ends in ("G1", "G2"):
+        np.testing.assert_allclose(t1, t0, rtol=0, atol=1e-9)
+    if ends == "G2":
+        np.testing.assert_allclose(k1, k0, rtol=1e-9, atol=1e-12)
+    assert res.ends == ends
+
+
+def test_fixed_control_points_is_the_paper_default():
+    curve = log_spiral_curve()
+    res = fair(curve, targets.polynomial_fit(curve, 1), max_iterations=5)
+    q0, q1 = curve.control_points, res.curve.control_points
+    np.testing.assert_array_equal(q1[[0, -1]], q0[[0, -1]])
+    assert np.abs(q1[1:-1] - q0[1:-1]).max() > 0
+    np.testing.assert_array_equal(res.curve.knots, curve.knots)
+
+
+@pytest.mark.parametrize("tol", [0.05, 0.3])
+def test_tolerance_bounds_the_deviation(tol):
+    pts, _ = ellipse_points(th1=np.pi / 6, m=7)
+    curve = fs.interpolate(pts).curve
+    target = targets.polynomial_fit(curve, 2)
+    free = fair(curve, target, samples=61, max_iterations=20)
+    res = fair(curve, target, tolerance=tol, samples=61, max_iterations=20)
+    assert free.max_deviation > 3 * tol  # the bound is active
+    disp = np.linalg.norm(res.curve.control_points - curve.control_points, axis=1)
+    assert disp.max() <= tol * (1 + 1e-9)
+    # independent check: dense parametric distance, which bounds the distance between curves
+    t = np.linspace(*curve.domain, 4001)
+    assert np.linalg.norm(res.curve(t) - curve(t), axis=1).max() <= tol * (1 + 1e-9)
+    assert res.max_deviation <= tol * (1 + 1e-9)
+    assert free.cost <= res.cost < res.initial.cost
+    assert_cost_never_rises(res)
+
+
+def test_tolerance_with_g1_ends():
+    pts, grads = ellipse_points()
+    curve = fs.fit(pts, grads).curve
+    res = fair(curve, targets.polynomial_fit(curve, 1), ends="G1", tolerance=0.1)
+    assert res.max_control_point_displacement <= 0.1 * (1 + 1e-9)
+    p0, t0, _ = _end_geometry(curve)
+    p1, t1, _ = _end_geometry(res.curve)
+    np.testing.assert_allclose(p1, p0, atol=1e-9)
+    np.testing.assert_allclose(t1, t0, atol=1e-9)
+
+
+# ---------------------------------------------------------------------- any B-spline of degree >= 3
+def test_non_uniform_clamped_curve_from_cad():
+    a = np.linspace(0.0, 2.0, 10)
+    r = 10.0 * np.exp(0.25 * a)
+    p = np.c_[r * np.cos(a), r * np.sin(a)]
+    chord = np.concatenate([[0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+    curve = fs.BSpline.from_scipy(make_interp_spline(chord, p, k=5)).clamped()
+    assert not curve.is_uniform
+    target = targets.polynomial_fit(curve, 1)
+    res = fair(curve, target)
+    assert interior_error(res.curve, target)[0] <= 0.005
+    np.testing.assert_array_equal(res.curve.knots, curve.knots)
+
+
+def test_cubic_curve():
+    a = np.linspace(0.0, 2.0, 10)
+    r = 10.0 * np.exp(0.25 * a)
+    curve = fs.BSpline.from_scipy(make_interp_spline(np.arange(10.0), np.c_[r * np.cos(a), r * np.sin(a)], k=3))
+    target = targets.polynomial_fit(curve, 1)
+    res = fair(curve, target)
+    assert res.curve.degree == 3
+    assert res.cost < 0.1 * res.initial.cost
+
+
+# ---------------------------------------------------------------------- status, history, callback
+def test_callback_sees_every_iteration_and_can_cancel():
+    curve = log_spiral_curve()
+    target = targets.polynomial_fit(curve, 1)
+    seen = []
+    res = fair(curve, target, callback=seen.append)
+    assert [i.iteration for i in seen] == list(range(1, res.iterations + 1))
+    assert all(isinstance(i, IterationInfo) and i.status == "running" for i in seen)
+    assert seen[-1].cost == res.cost
+    stopped = fair(curve, target, callback=lambda info: info.iteration < 2)
+    assert stopped.status == "cancelled" and stopped.iterations == 2 and not stopped.converged
+    assert stopped.cost < stopped.initial.cost
+
+
+def test_max_iterations_and_history_records():
+    curve = log_spiral_curve()
+    target = targets.polynomial_fit(curve, 1)
+    res = fair(curve, target, max_iterations=2)
+    assert res.status == "max_iterations" and res.iterations == 2 and len(res.history) == 3
+    zero = fair(curve, target, max_iterations=0)
+    assert zero.status == "max_iterations" and zero.iterations == 0
+    np.testing.assert_array_equal(zero.curve.control_points, curve.control_points)
+    d = res.history[1].to_dict()
+    assert set(d) >= {"iteration", "cost", "rms_relative_error", "max_relative_error"}
+    assert isinstance(res, FairingResult) and "FairingResult" in repr(res)
+    # reported errors are relative radius errors at the stations: check one against profile
+    p = fs.profile(res.curve, res.s_bar.size, radius_limit=fs.default_radius_limit(curve))
+    rho_hat = target.radius(p.s_bar)
+    np.testing.assert_allclose(res.relative_errors, np.abs(p.radius - rho_hat) / np.abs(rho_hat), rtol=1e-6, atol=1e-9)
+
+
+def test_fixed_stations_mode_also_descends():
+    curve = log_spiral_curve()
+    target = targets.polynomial_fit(curve, 1)
+    res = fair(curve, target, resample=False)
+    assert res.cost < 1e-3 * res.initial.cost
+    assert_cost_never_rises(res)
+
+
+# ---------------------------------------------------------------------- bad input
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"ends": "G3"}, "ends must be one of"),
+        ({"samples": 1}, "samples must be >= 2"),
+        ({"tolerance": -1.0}, "tolerance must be a finite number > 0"),
+        ({"max_iterations": -1}, "max_iterations must be >= 0"),
+        ({"callback": 3}, "callback must be callable"),
+    ],
+    ids=["ends", "samples", "tolerance", "iterations", "callback"],
+)
+def test_bad_options(kwargs, match):
+    curve = log_spiral_curve(8)
+    with pytest.raises(InvalidInputError, match=match):
+        fair(curve, targets.arc(10.0), **kwargs)
+
+
+def test_bad_curves_and_targets():
+    curve = log_spiral_curve(8)
+    with pytest.raises(InvalidInputError, match="target must be a fairspline.targets.Target"):
+        fair(curve, 10.0)
+    quad = fs.BSpline.uniform(curve.control_points, degree=2)
+    with pytest.raises(InvalidInputError, match="degree >= 3"):
+        fair(quad, targets.arc(10.0))
+    space = fs.BSpline.uniform(np.c_[curve.control_points, np.zeros(len(curve.control_points))])
+    with pytest.raises(InvalidInputError, match="planar"):
+        fair(space, targets.arc(10.0))
+    point = fs.BSpline.uniform(np.zeros((8, 2)) + [[1.0, 2.0]])
+    with pytest.raises(InvalidInputError, match="not all equal"):
+        fair(point, targets.arc(10.0))
+    # a cusp: R'(t) = 0 at the middle knot of a symmetric there-and-back control polygon
+    cusp = fs.BSpline.uniform(np.c_[[0, 1, 2, 3, 4, 5, 4, 3, 2, 1, 0], [0, 1, 1, 1, 1, 1, 1, 1, 1, 1, 0]])
+    with pytest.raises(InvalidInputError, match="cusp"):
+        fair(cusp, targets.arc(10.0), samples=11)
+
+
+def test_lowercase_end_names_from_the_cli():
+    curve = log_spiral_curve(8)
+    assert fair(curve, targets.polynomial_fit(curve, 1), ends="g1", max_iterations=2).ends == "G1"
+
+
+# ---------------------------------------------------------------------- robustness (hypothesis)
+@settings(max_examples=200, deadline=None)
+@given(
+    ys=st.lists(st.floats(-3.0, 3.0, allow_nan=False), min_size=4, max_size=8),
+    space=st.sampled_from(["curvature", "radius"]),
+    ends=st.sampled_from(["fixed-control-points", "G0", "G1", "G2"]),
+)
+def test_random_point_sets_never_raise_the_cost(ys, space, ends):
+    pts = np.c_[np.arange(len(ys)) * 2.0, np.asarray(ys)]
+    try:
+        curve = natural(pts)
+        target = targets.polynomial_fit(curve, 2, space=space, samples=21)
+        res = fair(curve, target, samples=17, max_iterations=2, ends=ends)
+    except FairsplineError:
+        return  # documented refusals (inflections in radius space, cusps) are fine
+    assert_cost_never_rises(res)
+    assert np.all(np.isfinite(res.curve.control_points))
+    assert res.status in ("converged", "max_iterations", "stalled")
