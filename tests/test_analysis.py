@@ -1,0 +1,117 @@
+"""Fairness metrics against closed forms (polynomial curves reproduced exactly by quintics)."""
+
+import json
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+from scipy.interpolate import make_interp_spline
+from scipy.spatial import cKDTree
+
+import fairspline as fs
+from fairspline.analysis import analyze, deviation
+from fairspline.errors import InvalidInputError
+
+
+def polynomial_curve(fx, fy, t0, t1, n=9):
+    """A quintic B-spline that *is* the polynomial curve (fx(t), fy(t)) of degree <= 5.
+
+    scipy's not-a-knot quintic interpolation reproduces polynomials of degree <= 5 exactly.
+    """
+    t = np.linspace(t0, t1, n)
+    return fs.BSpline.from_scipy(make_interp_spline(t, np.c_[fx(t), fy(t)], k=5))
+
+
+def cubic():
+    return polynomial_curve(lambda t: t, lambda t: t**3, -1.0, 1.5)
+
+
+def arc_s(speed, t0, t):
+    return quad(speed, t0, t, epsabs=1e-13, epsrel=1e-13)[0]
+
+
+def test_cubic_inflection_extrema_radius_energy_against_closed_forms():
+    c = cubic()
+    a = analyze(c)
+    speed = lambda t: np.sqrt(1 + 9 * t**4)  # noqa: E731
+    kappa = lambda t: 6 * t / (1 + 9 * t**4) ** 1.5  # noqa: E731
+    assert a.perimeter == pytest.approx(arc_s(speed, -1, 1.5), rel=1e-11)
+    # one inflection at t = 0
+    assert a.n_inflections == 1
+    assert a.inflections_s[0] == pytest.approx(arc_s(speed, -1, 0), rel=1e-9)
+    # curvature extrema where 45 t^4 = 1
+    te = 45 ** -0.25
+    assert a.n_curvature_extrema == 2
+    np.testing.assert_allclose(a.curvature_extrema_s, [arc_s(speed, -1, -te), arc_s(speed, -1, te)], rtol=1e-8)
+    np.testing.assert_allclose(a.curvature_extrema_kappa, [kappa(-te), kappa(te)], rtol=1e-9)
+    assert a.min_radius == pytest.approx(1 / kappa(te), rel=1e-9)
+    assert a.max_radius == a.radius_limit  # infinite at the inflection, capped
+    assert a.max_curvature == pytest.approx(kappa(te), rel=1e-9)
+
+    # ∫ (dκ/ds)² ds = ∫ κ'(t)² / |R'(t)| dt
+    def dk(t):
+        h = 1 + 9 * t**4
+        return 6 / h**1.5 - 6 * t * 1.5 * 36 * t**3 / h**2.5
+
+    energy = quad(lambda t: dk(t) ** 2 / speed(t), -1, 1.5, epsabs=1e-13, epsrel=1e-13, limit=200)[0]
+    assert a.curvature_variation_energy == pytest.approx(energy, rel=1e-9)
+
+
+def test_parabola_has_one_extremum_and_no_inflection():
+    c = polynomial_curve(lambda t: t, lambda t: t**2, -1.0, 2.0)
+    a = analyze(c, radius_limit=1e3)
+    assert a.n_inflections == 0
+    assert a.n_curvature_extrema == 1
+    speed = lambda t: np.sqrt(1 + 4 * t**2)  # noqa: E731
+    assert a.curvature_extrema_s[0] == pytest.approx(arc_s(speed, -1, 0), rel=1e-9)
+    assert a.min_radius == pytest.approx(0.5, rel=1e-10)  # kappa = 2 at the vertex
+    assert a.max_radius == pytest.approx(speed(2.0) ** 3 / 2, rel=1e-10)  # at t = 2
+    assert a.radius_limit == 1e3
+
+
+def test_reversal_keeps_counts_and_mirrors_locations():
+    c = cubic()
+    a, b = analyze(c), analyze(c.reversed())
+    assert (a.n_inflections, a.n_curvature_extrema) == (b.n_inflections, b.n_curvature_extrema)
+    np.testing.assert_allclose(np.sort(a.perimeter - b.curvature_extrema_s), a.curvature_extrema_s, rtol=1e-9)
+    assert a.curvature_variation_energy == pytest.approx(b.curvature_variation_energy, rel=1e-9)
+
+
+def test_straight_line_has_no_inflections():
+    line = fs.BSpline.uniform(np.c_[np.arange(8.0), 0.5 * np.arange(8.0)])
+    a = analyze(line)
+    assert a.n_inflections == 0 and a.n_curvature_extrema == 0
+    assert a.curvature_variation_energy == pytest.approx(0.0, abs=1e-20)
+    assert a.max_radius == a.radius_limit
+
+
+def test_to_dict_is_json_ready():
+    d = json.loads(json.dumps(analyze(cubic()).to_dict()))
+    assert d["n_inflections"] == 1 and len(d["curvature_extrema_s"]) == 2
+    assert {"perimeter", "min_radius", "max_radius", "curvature_variation_energy"} <= set(d)
+
+
+def test_deviation_of_a_shifted_line_and_against_brute_force():
+    line = fs.BSpline.uniform(np.c_[np.arange(8.0), np.zeros(8)])
+    up = line.with_control_points(line.control_points + [0.0, 0.3])
+    assert deviation(line, up) == pytest.approx(0.3, rel=1e-12)
+    c = cubic()
+    other = c.with_control_points(c.control_points * [1.0, 1.05] + [0.01, 0.0])
+    # brute force: dense samples both ways and nearest neighbours (scipy cKDTree)
+    t = np.linspace(*c.domain, 200001)
+    pa, pb = c(t), other(t)
+    brute = max(cKDTree(pb).query(pa)[0].max(), cKDTree(pa).query(pb)[0].max())
+    assert deviation(c, other) == pytest.approx(brute, rel=1e-6)
+    assert deviation(c, c) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_bad_input():
+    with pytest.raises(InvalidInputError, match="curve must be a fairspline.BSpline"):
+        analyze([[0, 0], [1, 1]])
+    space = fs.BSpline.uniform(np.c_[np.arange(7.0), np.zeros(7), np.arange(7.0) ** 2])
+    with pytest.raises(InvalidInputError, match="planar"):
+        analyze(space)
+    with pytest.raises(InvalidInputError, match="samples must be >= 2"):
+        analyze(cubic(), samples=1)
+    with pytest.raises(InvalidInputError, match="dimension"):
+        deviation(cubic(), space)
