@@ -212,11 +212,12 @@ def run(out_dir: str | os.PathLike, *, force: bool = False, log: Callable[[str],
              "monotone although the points lie on a logarithmic spiral. Curvature comb outward, radius plot inward "
              "(capped), stations equally spaced in arc length; dots mark the knots.", "Figs. 1–2")
     w.figure(figure_summary(faired.curve, comb="both", distribution="both", target=target, original=spiral,
-                            title=f"Fig. 2 — modified toward a linear radius target ({faired.status}, rms error {faired.rms_relative_error:.2%})"),
+                            title=f"Fig. 2 — modified toward a linear radius target: {faired.iterations} iterations, "
+                                  f"rms radius error {_pct(faired.rms_relative_error)}"),
              "fig02_modified.png", "Fig. 2 — modified curve: monotone curvature and radius",
              f"Target: least-squares line fitted to the radius distribution, leaving out stations with |ρ| above the limit "
              f"value {limit:.3g} (2 × median radius). End points kept (G0). After {faired.iterations} damped least-squares iterations "
-             f"(Eqs. 17–20) the radius follows the dotted target to {faired.rms_relative_error:.2%} rms; the thin lines "
+             f"(Eqs. 17–20) the radius follows the dotted target to {_pct(faired.rms_relative_error)} rms; the thin lines "
              "are the original curve's distributions.", "Figs. 1–2")
 
     # -- Fig. 5: four-gradient fillets
@@ -313,11 +314,11 @@ def run(out_dir: str | os.PathLike, *, force: bool = False, log: Callable[[str],
         examples[f"arch6_{letter}"]["fairing"] = rep
         examples[f"arch6_{letter}"]["analysis_after"] = _analysis(fr.curve)
         modified.append(fr)
-        say(f"  ({letter}) {fr.status} after {fr.iterations} iterations, rms radius error {fr.rms_relative_error:.2%}")
+        say(f"  ({letter}) {fr.status} after {fr.iterations} iterations, rms radius error {_pct(fr.rms_relative_error)}")
     fig, axes = _fig(3, height=3.6)
     for ax, (letter, label, r, g), fr in zip(axes, methods, modified):
         plot_curve(fr.curve, ax, comb="both", original=r.curve, legend=(letter == "a"),
-                   title=f"({letter}) modified: {fr.rms_relative_error:.2%} rms")
+                   title=f"({letter}) modified: {_pct(fr.rms_relative_error)} rms")
     coeffs = ", ".join(f"{c:.4g}" for c in quad.parameters)
     w.figure(fig, "fig12_modified.png", "Fig. 12 — the curves of Fig. 10 modified toward one quadratic target",
              f"ρ̂(s̄) = {coeffs} (ascending powers of s̄), fitted by least squares to the radius distribution of Fig. 11(b) and "
@@ -349,7 +350,7 @@ def run(out_dir: str | os.PathLike, *, force: bool = False, log: Callable[[str],
                           "fairing": _fairing_report(fr, lin, time.monotonic() - t0), "analysis_before": _analysis(r.curve),
                           "analysis_after": _analysis(fr.curve)}
     w.figure(figure_summary(fr.curve, comb="curvature", distribution="curvature", target=lin, original=r.curve,
-                            title=f"S-curve toward linear curvature (a clothoid-like target): {fr.rms_relative_error:.2%} rms"),
+                            title=f"S-curve toward linear curvature (a clothoid-like target): {_pct(fr.rms_relative_error)} rms"),
              "fig15_scurve.png", "S-curve: a curvature-space target through an inflection",
              "A radius-space target is meaningless across an inflection (ρ passes through ∞), so the straight line is "
              "fitted to the curvature distribution instead and the curve is modified toward it.", "Beyond the paper")
@@ -424,7 +425,7 @@ def _html(report: dict) -> str:
         cells = [g["system"], _cell(g["max_position_error"]), _cell(g["mean_position_error"]), _cell(g["max_direction_error_deg"]),
                  _cell(g["mean_direction_error_deg"]), _cell(g["perimeter"], ".9g"),
                  _before_after(ex, "n_curvature_extrema", "d"), _before_after(ex, "curvature_variation_energy", ".3g"),
-                 f"{100 * fr['rms_relative_error']:.2g} %" if fr and fr["rms_relative_error"] is not None else "—"]
+                 _pct(fr["rms_relative_error"]) if fr and fr["rms_relative_error"] is not None else "—"]
         parts.append(f"<tr><td style='text-align:left'>{e(name)}</td><td style='text-align:left'>{e(ex['method'])}</td>"
                      + "".join(f"<td>{e(c)}</td>" for c in cells) + "</tr>")
     parts.append("</table></body></html>\n")
@@ -437,6 +438,11 @@ def _before_after(ex: dict, key: str, spec: str) -> str:
     if after is None:
         return _cell(before, spec)
     return f"{_cell(before, spec)} → {_cell(after, spec)}"
+
+
+def _pct(x: float) -> str:
+    """A relative error as a percentage with two significant digits ("0.0021 %")."""
+    return f"{100 * float(x):.2g} %"
 
 
 def _cell(x: Any, spec: str = ".3g") -> str:

@@ -180,7 +180,7 @@ def plot_curve(
     label: str | None = "curve",
     color: str = _C_CURVE,
     units: str = "units",
-    legend: bool = True,
+    legend: bool | str = True,
     title: str | None = None,
 ) -> Any:
     """Draw a planar curve with its curvature comb and/or radius plot (paper §2.2).
@@ -219,7 +219,8 @@ def plot_curve(
     label, color : the curve's legend label and colour.
     units : str, default "units"
         Length unit for the axis labels.
-    legend : bool, default True
+    legend : bool or "below", default True
+        Show a legend inside the axes (True), below them ("below"), or none.
     title : str, optional
 
     Returns
@@ -332,7 +333,9 @@ def plot_curve(
     ax.grid(True, lw=0.3, alpha=0.5)
     if title:
         ax.set_title(title)
-    if legend:
+    if legend == "below":
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize="small", frameon=False)
+    elif legend:
         ax.legend(loc="best", fontsize="small", framealpha=0.85)
     return ax
 
@@ -520,7 +523,7 @@ def figure_summary(
         fig = Figure(figsize=(7.5, 5.5), layout="constrained")
         ax1, ax2 = fig.subplots(), None
     plot_curve(curve, ax1, comb=comb, points=points, gradients=gradients, derivative=derivative,
-               radius_limit=radius_limit, units=units, original=original)
+               radius_limit=radius_limit, units=units, original=original, legend="below")
     if ax2 is not None:
         plot_distribution(curve, distribution, target=target, original=original, ax=ax2, radius_limit=radius_limit, units=units)
     if title:
