@@ -399,3 +399,18 @@ def test_curve_from_stdin(capsys, curve_json, monkeypatch):
     assert code == 0 and json.loads(out)["perimeter"] > 0
     monkeypatch.setattr("sys.stdin", io.StringIO('{"format": "fairspline.curve", "version": 1}'))
     one_line_error(*run(capsys, "analyze", "-")[::2], "<stdin>", "degree must be present")
+
+
+def test_target_smooth_clothoid_and_log_aesthetic(capsys, curve_json):
+    # Eq. (16) iterated many times: "a straight line with no gradient ... an arc" (constant radius)
+    code, out, err = run(capsys, "target", str(curve_json), "--smooth", "9", "--iterations", "3000", "--space", "curvature", "-q")
+    assert code == 0, err
+    t = json_.target_from_dict(json.loads(out))
+    k = t.curvature(np.linspace(0, 1, 101))
+    assert np.ptp(k) < 0.02 * np.abs(k).mean()
+    code, out, _ = run(capsys, "target", str(curve_json), "--clothoid", "0.1", "0.3", "-q")
+    t = json_.target_from_dict(json.loads(out))
+    assert np.allclose(t.curvature([0.0, 0.25, 1.0]), [0.1, 0.15, 0.3])
+    code, out, _ = run(capsys, "target", str(curve_json), "--log-aesthetic", "1", "5", "15", "-q")
+    t = json_.target_from_dict(json.loads(out))
+    assert np.allclose(t.radius([0.0, 0.5, 1.0]), [5, 10, 15])  # alpha = 1: radius linear in s
