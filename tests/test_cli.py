@@ -414,3 +414,9 @@ def test_target_smooth_clothoid_and_log_aesthetic(capsys, curve_json):
     code, out, _ = run(capsys, "target", str(curve_json), "--log-aesthetic", "1", "5", "15", "-q")
     t = json_.target_from_dict(json.loads(out))
     assert np.allclose(t.radius([0.0, 0.5, 1.0]), [5, 10, 15])  # alpha = 1: radius linear in s
+
+
+def test_target_options_that_would_be_ignored_are_refused(capsys, curve_json):
+    one_line_error(*run(capsys, "target", str(curve_json), "--polynomial", "1", "--iterations", "5")[::2], "--iterations must be used with --smooth")
+    one_line_error(*run(capsys, "target", str(curve_json), "--arc", "5", "--space", "curvature")[::2], "--space must not be given with --arc")
+    one_line_error(*run(capsys, "target", str(curve_json), "--clothoid", "0", "1", "--samples", "50")[::2], "--samples must not be given")

@@ -197,15 +197,25 @@ def _add_target_options(p: argparse.ArgumentParser, *, required: bool) -> None:
     x.add_argument("--arc", type=float, metavar="R", help="constant radius R (signed like the curve's radius)")
     x.add_argument("--clothoid", type=float, nargs=2, metavar=("K0", "K1"), help="curvature linear in arc length, K0 to K1")
     x.add_argument("--log-aesthetic", type=float, nargs=3, metavar=("ALPHA", "R0", "R1"), help="linear logarithmic curvature graph")
-    g.add_argument("--iterations", type=int, default=1, metavar="K", help="smoothing iterations for --smooth (default 1)")
+    g.add_argument("--iterations", type=int, default=None, metavar="K", help="smoothing iterations for --smooth (default 1)")
     g.add_argument("--space", choices=("radius", "curvature"), default=None, help="fit / smooth / coefficients in radius (default) or curvature")
-    g.add_argument("--samples", type=int, default=None, metavar="M", help="stations equally spaced in arc length for the fit or smoothing")
-    g.add_argument("--radius-limit", type=float, default=None, metavar="R", help="the radius limit value (default 10 x curve size)")
+    g.add_argument("--samples", type=int, default=None, metavar="M",
+                   help="stations equally spaced in arc length for the fit or smoothing (fair: and for the fairing)")
+    g.add_argument("--radius-limit", type=float, default=None, metavar="R",
+                   help="the radius limit value (default 10 x curve size; fair: also the fairing's)")
 
 
 def _build_target(args: argparse.Namespace, curve: Any) -> Any:
     from . import targets as T
 
+    if args.iterations is not None and args.smooth is None:
+        raise InvalidInputError(f"--iterations must be used with --smooth; got --iterations {args.iterations} alone")
+    fixed = next((o for o, v in (("--arc", args.arc), ("--clothoid", args.clothoid), ("--log-aesthetic", args.log_aesthetic))
+                  if v is not None), None)
+    if fixed and args.space is not None:
+        raise InvalidInputError(f"--space must not be given with {fixed} (its space is fixed); got --space {args.space}")
+    if fixed and args.samples is not None and getattr(args, "command", None) == "target":
+        raise InvalidInputError(f"--samples must not be given with {fixed} (nothing is sampled); got --samples {args.samples}")
     space = args.space or "radius"
     extra = {}
     if args.samples is not None:
@@ -217,7 +227,7 @@ def _build_target(args: argparse.Namespace, curve: Any) -> Any:
     if args.coefficients is not None:
         return T.polynomial(args.coefficients, space=space)
     if args.smooth is not None:
-        return T.smoothed(curve, args.smooth, args.iterations, space=space, **extra)
+        return T.smoothed(curve, args.smooth, 1 if args.iterations is None else args.iterations, space=space, **extra)
     if args.arc is not None:
         return T.arc(args.arc)
     if args.clothoid is not None:
@@ -432,6 +442,11 @@ def cmd_fair(args: argparse.Namespace) -> int:
         kwargs["tolerance"] = args.tolerance
     if args.max_iterations is not None:
         kwargs["max_iterations"] = args.max_iterations
+    # the stations and the limit value serve the fairing as well as the target built here
+    if args.samples is not None:
+        kwargs["samples"] = args.samples
+    if args.radius_limit is not None:
+        kwargs["radius_limit"] = args.radius_limit
     total = args.max_iterations if args.max_iterations is not None else getattr(fairing, "DEFAULT_MAX_ITERATIONS", 100)
     progress = _Progress(total, args.progress)
     try:
