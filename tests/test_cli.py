@@ -420,3 +420,7 @@ def test_target_options_that_would_be_ignored_are_refused(capsys, curve_json):
     one_line_error(*run(capsys, "target", str(curve_json), "--polynomial", "1", "--iterations", "5")[::2], "--iterations must be used with --smooth")
     one_line_error(*run(capsys, "target", str(curve_json), "--arc", "5", "--space", "curvature")[::2], "--space must not be given with --arc")
     one_line_error(*run(capsys, "target", str(curve_json), "--clothoid", "0", "1", "--samples", "50")[::2], "--samples must not be given")
+
+
+def test_magnitude_without_gradients_is_refused(capsys, points_csv):
+    one_line_error(*run(capsys, "interpolate", str(points_csv), "--magnitude", "paper")[::2], "--magnitude must be used with gradients")

@@ -286,6 +286,10 @@ def cmd_interpolate(args: argparse.Namespace) -> int:
         kwargs["gradients"] = gradients
     elif args.auto_gradients:
         kwargs["gradients"] = "auto"
+    elif args.magnitude is not None:
+        raise InvalidInputError(
+            f"--magnitude must be used with gradients (--gradient, --auto-gradients or dx,dy columns); got --magnitude {args.magnitude} alone"
+        )
     if args.magnitude is not None:
         kwargs["magnitude"] = _magnitude(args.magnitude)
     res = generation.interpolate(ps.points, **kwargs)
