@@ -136,6 +136,17 @@ def test_fit_target_and_modify_lowers_the_shown_error(page, artifacts):
     assert page.locator("#poly-coeffs input").count() == 2
     assert page.locator("#graph-target").count() == 1
     page.screenshot(path=str(artifacts / "05-target.png"))
+    # the coefficients are editable: doubling the slope moves the target line, undo restores it
+    line = page.get_attribute("#graph-target", "d")
+    c1 = float(page.input_value("#coef-1"))
+    page.fill("#coef-1", str(2 * c1))
+    page.dispatch_event("#coef-1", "change")
+    page.wait_for_function("(d) => document.querySelector('#graph-target').getAttribute('d') !== d", arg=line)
+    assert np.isclose(_state(page, "window.fsEditor.target.target.coefficients[1]"), 2 * c1)
+    page.click("#btn-undo")
+    page.wait_for_function("(d) => document.querySelector('#graph-target').getAttribute('d') === d", arg=line)
+    assert np.isclose(float(page.input_value("#coef-1")), c1)
+    assert np.isclose(_pct(page.inner_text("#error-rms")), before)
     page.click("#btn-modify")
     page.wait_for_selector("#btn-accept", state="visible", timeout=30000)
     after = _pct(page.inner_text("#error-rms"))
@@ -175,7 +186,7 @@ def test_drag_to_redrawn_comb_latency_at_100_points(page, artifacts):
     page.evaluate("(pts) => window.fsEditor.loadDesign({name: 'hundred', points: pts, method: 'natural'})", pts.tolist())
     page.wait_for_function("() => window.fsEditor.current && window.fsEditor.current.c.breaks.length === 100 && window.fsEditor.idle()")
     page.wait_for_timeout(200)
-    page.evaluate("() => { window.__fsLatency.length = 0; }")
+    page.evaluate("() => { window.__fsLatency.length = 0; for (const k in window.__fsTimings) window.__fsTimings[k].length = 0; }")
     p = page.locator('#layer-points circle[data-index="50"]').bounding_box()
     x, y = p["x"] + p["width"] / 2, p["y"] + p["height"] / 2
     page.mouse.move(x, y)
@@ -193,8 +204,13 @@ def test_drag_to_redrawn_comb_latency_at_100_points(page, artifacts):
 
     report = {"load_average_1min": round(os.getloadavg()[0], 2), "points": 100, "moves": int(lat.size), "median_ms": round(median, 2), "p95_ms": round(p95, 2),
               "max_ms": round(float(lat.max()), 2)}
+    parts = page.evaluate("() => window.__fsTimings")
+    for kind, values in parts.items():
+        report[f"{kind}_median_ms"] = round(float(np.median(values)), 2) if values else None
     (artifacts / "latency.json").write_text(json.dumps(report, indent=1))
-    print(f"\ndrag-to-redrawn-comb at 100 points: median {median:.1f} ms, p95 {p95:.1f} ms over {lat.size} moves (load average {os.getloadavg()[0]:.1f})")
+    print(f"\ndrag-to-redrawn-comb at 100 points: median {median:.1f} ms, p95 {p95:.1f} ms over {lat.size} moves "
+          f"(load average {os.getloadavg()[0]:.1f}; medians: request {report['request_median_ms']} ms, "
+          f"sampling {report['sample_median_ms']} ms, drawing {report['draw_median_ms']} ms)")
     assert page.locator("#layer-points circle").count() == 100
     page.screenshot(path=str(artifacts / "08-hundred-points.png"))
 

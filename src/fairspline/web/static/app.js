@@ -29,6 +29,12 @@ const history = { undo: [], redo: [] };
 let dragging = null;
 let fairJob = null;
 window.__fsLatency = [];  // drag-to-redrawn-comb durations (ms), read by the tests
+window.__fsTimings = { request: [], sample: [], draw: [] };  // the parts of one redraw (ms)
+function timing(kind, ms) {
+  const list = window.__fsTimings[kind];
+  list.push(ms);
+  if (list.length > 500) list.shift();
+}
 
 // ------------------------------------------------------------------ helpers
 function setStatus(text, isError = false) {
@@ -152,7 +158,9 @@ async function regenerate() {
   const seq = ++genSeq;
   try {
     const [path, body] = requestBody();
+    const t0 = performance.now();
     const out = await api(path, body);
+    timing("request", performance.now() - t0);
     if (seq > appliedSeq) {
       appliedSeq = seq;
       showCurve(out.curve, out.report, covers);
@@ -167,10 +175,14 @@ async function regenerate() {
 }
 
 function showCurve(doc, report, covers) {
+  const t0 = performance.now();
   const c = makeCurve(doc);
   const m = stationCount(c);
   current = { doc, c, report, samples: sample(c, m) };
+  const t1 = performance.now();
   drawAll();
+  timing("sample", t1 - t0);
+  timing("draw", performance.now() - t1);
   finishMarks(covers);
   scheduleTargetRefresh();
 }
@@ -634,6 +646,7 @@ function renderCoefficients() {
     inp.addEventListener("change", () => {
       const v = parseFloat(inp.value);
       if (!Number.isFinite(v)) { inp.value = t.coefficients[i]; return; }
+      if (v === t.coefficients[i]) return;  // a repeated change event (e.g. on blur)
       pushHistory();
       t.coefficients[i] = v;
       refreshTarget();
@@ -665,7 +678,7 @@ function renderFamily(kind) {
     inp.value = +(+v).toPrecision(6);
     inp.addEventListener("change", () => {
       const x = parseFloat(inp.value);
-      if (!Number.isFinite(x)) return;
+      if (!Number.isFinite(x) || x === t.params[name]) return;
       pushHistory();
       t.params[name] = x;
       refreshTarget();
