@@ -257,11 +257,11 @@ def plot_curve(
     if radius_limit is None and comb in ("radius", "both"):
         radius_limit = display_radius_limit(curve)
     prof = profile(curve, samples, radius_limit=radius_limit)
-    dense = curve.evaluate(np.linspace(*curve.domain, max(4 * samples, 600)))
+    dense = curve.evaluate(np.linspace(*curve.domain, _drawing_points(curve, samples)))
     size = max(float(np.hypot.reduce(dense.max(axis=0) - dense.min(axis=0))), np.finfo(float).tiny)
     view = [dense]  # what the axes limits must hold
     if original is not None:
-        op = _check_curve(original, "original").evaluate(np.linspace(*original.domain, 600))
+        op = _check_curve(original, "original").evaluate(np.linspace(*original.domain, _drawing_points(original, samples)))
         ax.plot(op[:, 0], op[:, 1], color=_C_ORIGINAL, lw=1.2, ls="--", label="original curve", zorder=2)
         view.append(op)
     P, N = prof.points, prof.normals
@@ -338,6 +338,12 @@ def plot_curve(
     elif legend:
         ax.legend(loc="best", fontsize="small", framealpha=0.85)
     return ax
+
+
+def _drawing_points(curve: BSpline, samples: int) -> int:
+    """Parameters at which the curve line is drawn: 16 per segment, at least 600 (and 4 per
+    comb station), at most 200 000."""
+    return int(min(max(600, 4 * samples, 16 * curve.n_segments), 200_000))
 
 
 def _gradient_items(gradients: Any, points: np.ndarray | None) -> list[tuple[int, np.ndarray]]:
