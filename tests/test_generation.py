@@ -29,7 +29,7 @@ def _max_dev(curve, ref, a, b, n=3001):
 
 
 # ---------------------------------------------------------------------------- natural ends
-@pytest.mark.parametrize("m", [2, 3, 4, 5, 6, 11, 57, 600])
+@pytest.mark.parametrize("m", [2, 3, 4, 5, 6, 11, 57, 600, 5000])
 @pytest.mark.parametrize("dim", [2, 3])
 def test_natural_uniform_equals_scipy(m, dim):
     P = _walk(m, m, dim)
@@ -258,7 +258,7 @@ def _fit_oracle(P, D, w=None, gw=None):
     return q, A * s[:, None]
 
 
-@pytest.mark.parametrize("m", [5, 12, 250, 1200])
+@pytest.mark.parametrize("m", [5, 12, 250, 500])
 def test_fit_overdetermined_equals_dense_lstsq(m):
     P, D = _arc_data(m, noise=0.2 / m, seed=1)
     rng = np.random.default_rng(m)

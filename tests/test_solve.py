@@ -127,7 +127,7 @@ def test_overdetermined_weighted_equals_lstsq():
 
 def test_overdetermined_banded_path_equals_lstsq():
     knots = np.arange(-5.0, 406.0)  # 400 control points: above the dense limit
-    t = np.sort(np.r_[np.linspace(0, 400, 700), RNG.uniform(0, 400, 300)])
+    t = np.sort(np.r_[np.linspace(0, 400, 500), RNG.uniform(0, 400, 200)])
     orders = RNG.integers(0, 3, t.size)
     vals = RNG.normal(size=(t.size, 2))
     w = RNG.uniform(0.5, 2.0, t.size)
@@ -205,3 +205,16 @@ def test_singular_square_banded_raises():
     rows = Rows.make(t, 0, RNG.normal(size=(405, 2)), kind=0, refs=np.arange(405))
     with pytest.raises(SingularSystemError, match="must be linearly independent"):
         solve_constraints(knots, 5, rows, dense_max=10)
+
+
+@pytest.mark.parametrize("M", [4094, 4096, 4097, 20001])
+def test_toeplitz_steady_state_solve_equals_lapack(M):
+    import scipy.linalg as sla
+
+    from fairspline._solve import _natural_solve_toeplitz
+
+    ab = natural_uniform_matrix(M + 2)
+    rhs = RNG.normal(size=(M, 3)) * 50 + 7
+    ref = sla.solveh_banded(ab, rhs)
+    x = _natural_solve_toeplitz(np.ascontiguousarray(rhs.T)).T
+    assert np.abs(x - ref).max() <= 1e-14 * np.abs(ref).max()

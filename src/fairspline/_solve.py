@@ -35,6 +35,7 @@ memory.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any, Callable, Sequence
 
 import numpy as np
@@ -153,11 +154,18 @@ def basis_derivative_rows(
     orders = np.asarray(orders)
     span = find_spans(knots, p, n_coef, t)
     vals = np.zeros((t.shape[0], p + 1))
+    h = knots[1] - knots[0]
+    uniform = t.shape[0] > 64 and h > 0 and bool(np.all(np.diff(knots) == h))
     for nu in np.unique(orders):
         sel = np.nonzero(orders == nu)[0]
         s = span[sel]
         nu = int(nu)
         if nu > p:
+            continue
+        if uniform and np.all(t[sel] == knots[s]):
+            # Uniform knots and every parameter on a knot: one stencil for all (e.g. Eq. 11, 15).
+            one = basis_derivative_rows(knots, p, t[sel[:1]], orders[sel[:1]])[1]
+            vals[sel] = one
             continue
         q0 = p - nu
         v = basis_functions(knots, q0, s, t[sel])  # columns: N_{s-q0+r, q0}
@@ -311,6 +319,11 @@ def solve_constraints(
     order = np.lexsort((np.arange(len(rows)), rows.params))
     rows = Rows(*(getattr(rows, f)[order] for f in Rows.__slots__))
     k = len(rows)
+    if N > dense_max and k > N and column_map is None and not np.any(rows.hard):
+        # Plain (weighted) least squares on many rows: banded normal equations assembled
+        # straight from the row stencils, no sparse matrix.
+        x, info = _banded_least_squares(knots, degree, rows, N, rank_rtol)
+        return Solution(control_points=x, n_equations=k, n_unknowns=N, **info)
     A = _assemble(knots, degree, rows, column_map, N)
     b = rows.values
     # Equilibrate the rows that must hold exactly (all of them unless the system has more rows
@@ -468,6 +481,55 @@ def _banded_condition_sym(ab_upper: np.ndarray) -> float:
     return 1.0 / rcond if rcond > 0 else float("inf")
 
 
+def _banded_least_squares(knots, degree, rows, N, rtol):
+    """min sum_r w_r |row_r q - b_r|² by banded Cholesky of the normal equations, O(k + N).
+
+    The normal matrix AᵀWA has bandwidth ``degree``; its upper band is accumulated pair by pair
+    of stencil entries with ``np.bincount`` (no k x N matrix, sparse or dense).  One step of
+    iterative refinement with the true residual follows (semi-normal equations), which brings
+    the answer to the accuracy of a QR-based least-squares solve for the moderate condition
+    numbers of these systems.  The condition reported is sqrt(κ₁(AᵀWA)), the LAPACK ``dgbcon``
+    estimate of the normal matrix square-rooted: an estimate of κ₂(W^½ A).
+    """
+    p = degree
+    first, vals = basis_derivative_rows(knots, p, rows.params, rows.orders)
+    w = rows.weights
+    b = rows.values
+    ab = np.zeros((p + 1, N))
+    wv = vals * w[:, None]
+    for a in range(p + 1):
+        for c in range(a, p + 1):
+            ab[p - (c - a)] += np.bincount(first + c, weights=wv[:, a] * vals[:, c], minlength=N)[:N]
+    rhs = np.empty((N, b.shape[1]))
+    def at_b(res):
+        out = np.zeros((N, res.shape[1]))
+        for a in range(p + 1):
+            for j in range(res.shape[1]):
+                out[:, j] += np.bincount(first + a, weights=wv[:, a] * res[:, j], minlength=N)[:N]
+        return out
+
+    def apply(x):
+        out = np.zeros((first.shape[0], x.shape[1]))
+        for a in range(p + 1):
+            out += vals[:, a : a + 1] * x[first + a]
+        return out
+
+    rhs = at_b(b)
+    try:
+        chol = sla.cholesky_banded(ab, check_finite=False)
+    except np.linalg.LinAlgError as exc:
+        raise SingularSystemError(f"constraints must determine every control point; got a singular normal matrix ({exc})") from None
+    dg = chol[-1] ** 2
+    if dg.min() <= rtol * dg.max():
+        raise SingularSystemError(f"constraints must determine every control point; got a Cholesky pivot ratio {dg.min() / dg.max():.3g}")
+    x = sla.cho_solve_banded((chol, False), rhs, check_finite=False)
+    x = x + sla.cho_solve_banded((chol, False), at_b(b - apply(x)), check_finite=False)
+    return x, dict(
+        system="overdetermined", rank=N, exact=False, method="banded normal equations (Cholesky) + refinement",
+        _condition=lambda: float(np.sqrt(_banded_condition_sym(ab))),
+    )
+
+
 def _solve_large(A, b, rows, knots, degree, column_map, N, rtol):
     k = A.shape[0]
     if k == N:
@@ -545,12 +607,82 @@ def natural_uniform_matrix(m: int) -> np.ndarray:
     return ab
 
 
+_HEAD = 64
+
+
+@lru_cache(maxsize=1)
+def _natural_factor_head() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Leading rows of the Cholesky factor of :func:`natural_uniform_matrix`.
+
+    The matrix is Toeplitz [1, 26, 66, 26, 1] except for its first and last diagonal entry, so
+    its Cholesky factor L (row i: L[i, i-2], L[i, i-1], L[i, i]) converges geometrically to the
+    spectral factor of 66 + 52 cos θ + 2 cos 2θ: the rate is the square of the larger root of the
+    Euler–Frobenius polynomial z⁴ + 26 z³ + 66 z² + 26 z + 1 (|z| ≈ 0.4306, rate ≈ 0.185), so
+    after ``_HEAD`` = 64 rows the entries are constant to the last bit.  The last diagonal entry
+    (66 - 1 again) touches nothing but the last row of L.  Returns (diag, sub1, sub2) for rows
+    0 ... _HEAD + 1, from LAPACK ``dpbtrf``.
+    """
+    ab = natural_uniform_matrix(_HEAD + 4)
+    c, info = sla.lapack.dpbtrf(np.asfortranarray(ab))
+    out = (c[2, : _HEAD + 2].copy(), c[1, : _HEAD + 2].copy(), c[0, : _HEAD + 2].copy())
+    for a in out:
+        a.setflags(write=False)
+    return out
+
+
+def _zi(a: np.ndarray, prev: np.ndarray) -> np.ndarray:
+    """lfilter state continuing a0 y_n + a1 y_{n-1} + a2 y_{n-2} = x_n from prev = (d, 2) rows [y_{n-1}, y_{n-2}]."""
+    from scipy.signal import lfiltic
+
+    return np.stack([lfiltic([1.0], a, prev[j]) for j in range(prev.shape[0])], axis=0)
+
+
+def _natural_solve_toeplitz(rhs: np.ndarray) -> np.ndarray:
+    """Solve natural_uniform_matrix(m) x = rhs for rhs of shape (d, M), M >= 2 _HEAD + 4, in O(M).
+
+    Banded Cholesky A = L Lᵀ using the factor's steady state (:func:`_natural_factor_head`):
+    the first ``_HEAD`` rows of the forward and back substitutions run with the exact leading
+    factor, the rest as constant-coefficient recursions (``scipy.signal.lfilter``, compiled),
+    and the last row with its own diagonal.  Agrees with LAPACK ``dpbsv`` to rounding, about
+    four times faster (LAPACK's unblocked kd = 2 code makes BLAS calls per column).
+    """
+    from scipy.signal import lfilter
+
+    d, M = rhs.shape
+    K = _HEAD
+    diag, off1, off2 = _natural_factor_head()
+    D, L1, L2 = diag[K], off1[K], off2[K]
+    a = np.array([D, L1, L2])
+    y = np.empty_like(rhs)
+    for i in range(K):  # forward substitution L y = rhs, transient rows
+        v = rhs[:, i].copy()
+        if i >= 1:
+            v -= off1[i] * y[:, i - 1]
+        if i >= 2:
+            v -= off2[i] * y[:, i - 2]
+        y[:, i] = v / diag[i]
+    y[:, K : M - 1], _ = lfilter([1.0], a, rhs[:, K : M - 1], axis=1, zi=_zi(a, np.stack([y[:, K - 1], y[:, K - 2]], axis=1)))
+    d_last = np.sqrt(65.0 - L1 * L1 - L2 * L2)
+    y[:, M - 1] = (rhs[:, M - 1] - L1 * y[:, M - 2] - L2 * y[:, M - 3]) / d_last
+    x = np.empty_like(rhs)  # back substitution Lᵀ x = y
+    x[:, M - 1] = y[:, M - 1] / d_last
+    x[:, M - 2] = (y[:, M - 2] - L1 * x[:, M - 1]) / D
+    seg, _ = lfilter([1.0], a, y[:, K : M - 2][:, ::-1], axis=1, zi=_zi(a, np.stack([x[:, M - 2], x[:, M - 1]], axis=1)))
+    x[:, K : M - 2] = seg[:, ::-1]
+    for i in range(K - 1, -1, -1):
+        x[:, i] = (y[:, i] - off1[i + 1] * x[:, i + 1] - off2[i + 2] * x[:, i + 2]) / diag[i]
+    return x
+
+
 def natural_uniform(points: np.ndarray) -> tuple[np.ndarray, Callable[[], float]]:
     """Control points q_0 ... q_{m+3} of the natural-end interpolant on the paper's uniform knots.
 
     Eq. (11) at t = 0 ... m-1 with R'' = R'''' = 0 at both ends (Eqs. 12–13), solved through the
-    Eq. (14) substitution by banded Cholesky: O(m) time and memory, no m x m matrix.  Returns the
-    control points and a function giving the 1-norm condition estimate of the factored matrix.
+    Eq. (14) substitution by banded Cholesky: O(m) time and memory, no m x m matrix (for
+    m > 2 _HEAD + 5 with the factor's steady state, :func:`_natural_solve_toeplitz`; below that
+    ``scipy.linalg.solveh_banded``).  Returns the control points and a function giving the
+    1-norm condition estimate of the factored matrix (LAPACK ``dgbcon`` on the band, computed
+    only when called; the matrix is fixed, its condition stays below 120 / 16 = 7.5).
     """
     P = points
     m, d = P.shape
@@ -559,19 +691,18 @@ def natural_uniform(points: np.ndarray) -> tuple[np.ndarray, Callable[[], float]
     q[m + 1] = P[m - 1]
     M = m - 2
     if M > 0:
-        rhs = 120.0 * P[1 : m - 1]
-        rhs[0] -= 28.0 * P[0]
-        rhs[-1] -= 28.0 * P[m - 1]
+        rhs = 120.0 * P[1 : m - 1].T  # (d, M): one contiguous row per coordinate
+        rhs[:, 0] -= 28.0 * P[0]
+        rhs[:, -1] -= 28.0 * P[m - 1]
         if M >= 2:
-            rhs[1] -= P[0]
-            rhs[-2] -= P[m - 1]
-        ab = natural_uniform_matrix(m)
-        if M >= 2:
-            q[3 : m + 1] = sla.solveh_banded(ab, rhs, check_finite=False)
+            rhs[:, 1] -= P[0]
+            rhs[:, -2] -= P[m - 1]
+        if M >= 4096:  # below this LAPACK dpbsv is as fast as the two recursions
+            q[3 : m + 1] = _natural_solve_toeplitz(rhs).T
+        elif M >= 2:
+            q[3 : m + 1] = sla.solveh_banded(natural_uniform_matrix(m), rhs.T, check_finite=False)
         else:
-            q[3] = rhs[0] / ab[2, 0]
-    else:
-        ab = None
+            q[3] = rhs[:, 0] / 64.0  # m = 3: one equation, 66 - 1 - 1
     # Eq. (14), in an order that also works for m = 2 (where the two ends share points)
     q[1] = 2 * q[2] - q[3]
     q[m + 2] = 2 * q[m + 1] - q[m]
@@ -579,10 +710,8 @@ def natural_uniform(points: np.ndarray) -> tuple[np.ndarray, Callable[[], float]
     q[m + 3] = 2 * q[m + 1] - q[m - 1]
 
     def condition() -> float:
-        if ab is None:
+        if M <= 1:
             return 1.0
-        if ab.shape[1] == 1:
-            return 1.0
-        return _banded_condition_sym(ab)
+        return _banded_condition_sym(natural_uniform_matrix(m))
 
     return q, condition

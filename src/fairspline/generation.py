@@ -443,11 +443,43 @@ def _magnitudes(P, t, closed, parametrization, rule, idx, bessel_norm=None) -> n
     return np.linalg.norm(curve._evaluate(t[idx], 1), axis=1)
 
 
+def _array_gradients(spec, P, t, closed, parametrization, magnitude):
+    """Vectorized path for one numeric gradient per point (an (m, d) array or nested lists)."""
+    if isinstance(spec, (str, Mapping)) or spec is None:
+        return None
+    try:
+        arr = np.array(spec, dtype=float)
+    except (TypeError, ValueError):
+        return None
+    m, dim = P.shape
+    if arr.ndim != 2:
+        return None  # indices, Gradient records, or something the general path reports
+    if arr.shape[0] != m:
+        raise InvalidInputError(f"gradients must have one entry per point ({m}) as a sequence; got {arr.shape[0]}")
+    if arr.shape[1] != dim:
+        raise InvalidInputError(f"gradient 0 must have dimension {dim} like the points; got {arr.shape[1]}")
+    finite = np.all(np.isfinite(arr), axis=1)
+    if not np.all(finite):
+        i = int(np.argmin(finite))
+        raise InvalidInputError(f"gradient {i} must be finite; got {arr[i].tolist()}")
+    norm = np.sqrt(np.einsum("ij,ij->i", arr, arr))
+    if np.any(norm == 0):
+        i = int(np.argmax(norm == 0))
+        raise InvalidInputError(f"gradient {i} must have non-zero length; got {arr[i].tolist()}")
+    idx = np.arange(m, dtype=np.int64)
+    if magnitude is None:
+        return idx, arr
+    return idx, arr / norm[:, None] * _magnitudes(P, t, closed, parametrization, magnitude, idx)[:, None]
+
+
 def _resolve_gradients(
     spec: Any, P: np.ndarray, t: np.ndarray, closed: bool, parametrization: str, magnitude: Any, *, every: bool
 ) -> tuple[np.ndarray, np.ndarray]:
     """(indices, vectors) from the accepted gradient forms (module docstring, cases 1–5)."""
     m, dim = P.shape
+    fast = _array_gradients(spec, P, t, closed, parametrization, magnitude)
+    if fast is not None:
+        return fast
     entries: list[tuple[int, Any]] = []
     if isinstance(spec, str):
         if spec != "auto":
@@ -480,14 +512,16 @@ def _resolve_gradients(
                 raise InvalidInputError(f"gradients must have one entry per point ({m}) as a sequence; got {len(seq)}")
             entries = [(i, g) for i, g in enumerate(seq)]
     idx_list: list[int] = []
+    seen: set[int] = set()
     kinds: list[tuple[str, Any, Any]] = []  # ("exact", vec) | ("dir", unit, magnitude or None)
     for key, val in entries:
         i = _validate.as_int(key, "gradient index")
         if not -m <= i < m:
             raise InvalidInputError(f"gradient index must be in 0 ... {m - 1} (or -{m} ... -1); got {i}")
         i %= m
-        if i in idx_list:
+        if i in seen:
             raise InvalidInputError(f"gradient index must not repeat; got {i} twice")
+        seen.add(i)
         idx_list.append(i)
         if isinstance(val, Gradient):
             for a in (val.vector, val.direction):
