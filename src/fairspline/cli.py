@@ -721,7 +721,25 @@ def _one_line(exc: BaseException) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the ``fairspline`` command line; returns the exit status (0, 1 or 2)."""
+    """Run the ``fairspline`` command line; returns the exit status.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after the program name; default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        0 on success, 2 for bad input (one line on stderr), 1 for an internal error, 130 when
+        interrupted.
+
+    Examples
+    --------
+    >>> main(["--version"])  # doctest: +ELLIPSIS
+    fairspline ...
+    0
+    """
     argv = list(sys.argv[1:] if argv is None else argv)
     debug = "--debug" in argv
     parser = _build_parser()
