@@ -206,3 +206,9 @@ def test_csv_fast_and_line_by_line_parsers_agree(with_gradients):
     assert sorted(fast.gradient_dict) == sorted(slow.gradient_dict)
     for i, g in fast.gradient_dict.items():
         assert np.array_equal(g, slow.gradient_dict[i]) and np.array_equal(g, grads[i])
+
+
+def test_writer_refuses_meta_that_is_not_json(curve, tmp_path):
+    with pytest.raises(InvalidInputError, match="only JSON values"):
+        json_.write_curve_json(curve, tmp_path / "c.json", meta={"when": object()})
+    assert not (tmp_path / "c.json").exists()

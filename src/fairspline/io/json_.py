@@ -89,6 +89,8 @@ def dumps(document: dict) -> str:
             parts.append(f" {json.dumps(str(key))}: {text}")
     except ValueError as exc:
         raise InvalidInputError(f"document must contain only finite numbers; got {exc}") from exc
+    except TypeError as exc:
+        raise InvalidInputError(f"document must hold only JSON values (dict, list, str, number, bool, None); got {exc}") from exc
     return "{\n" + ",\n".join(parts) + "\n}\n"
 
 
