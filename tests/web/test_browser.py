@@ -121,6 +121,18 @@ def test_four_gradients_handle_drag_changes_the_curvature(page, artifacts):
     assert "overdetermined: 20 equations, 14 unknowns" in page.locator("#system-live").inner_text()
     assert page.locator("#report-system").text_content() == "overdetermined"
     page.screenshot(path=str(artifacts / "04-points-with-gradients.png"))
+    # Table 1 live: deleting points walks the system from over- to exactly to under-determined
+    for m in range(9, 2, -1):
+        page.locator('#layer-points circle[data-index="1"]').click(button="right")
+        page.wait_for_function(f"() => window.fsEditor.design.points.length === {m} && window.fsEditor.idle()")
+        page.wait_for_timeout(30)
+        if m == 4:
+            assert page.locator("#system-live").inner_text() == "determined: 8 equations, 8 unknowns"
+            assert page.locator("#report-system").text_content() == "determined"
+    assert page.locator("#system-live").inner_text() == "underdetermined: 6 equations, 7 unknowns"
+    assert page.locator("#report-system").text_content() == "underdetermined"
+    assert _state(page, "window.fsEditor.current.report.exact") is True
+    page.screenshot(path=str(artifacts / "04b-underdetermined.png"))
 
 
 def _pct(text):

@@ -955,6 +955,7 @@ function addPointAt(sx, sy) {
   if (design.method === "fit") design.fitGrads.splice(at, 0, estimateGradient(at));
   if (design.method === "gradients") initGradients();
   selected = at;
+  drawLiveSystem();
   regenerate();
 }
 
@@ -968,6 +969,7 @@ function deletePoint(i) {
   if (design.method === "fit") design.fitGrads.splice(i, 1);
   if (design.method === "gradients") initGradients();
   selected = null;
+  drawLiveSystem();
   regenerate();
 }
 
