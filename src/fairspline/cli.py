@@ -664,8 +664,11 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("curve", metavar="CURVE", help="curve file or -")
     p.add_argument("--target", metavar="TARGET.json", help="target file (from 'fairspline target') or -")
     _add_target_options(p, required=False)
-    p.add_argument("--ends", default=None, help="end conditions kept fixed (passed to fairspline.fair, e.g. g0, g1, g2)")
-    p.add_argument("--tolerance", type=float, default=None, metavar="D", help="tolerance passed to fairspline.fair")
+    p.add_argument("--ends", default=None, metavar="ENDS",
+                   help="what stays at the ends: fixed-control-points (the paper, default), G0 (end points), "
+                        "G1 (and tangents), G2 (and curvature)")
+    p.add_argument("--tolerance", type=float, default=None, metavar="D",
+                   help="bound on how far the curve may move, in curve units")
     p.add_argument("--max-iterations", type=int, default=None, metavar="N", help="iteration limit")
     p.add_argument("--progress", choices=("auto", "always", "never"), default="auto",
                    help="progress bar on stderr: auto = only on a terminal and after 1 s (default)")
