@@ -504,3 +504,28 @@ def test_reversed_keeps_the_domain_exactly():
     np.testing.assert_allclose(r.evaluate(np.array([0.1, 0.2])), cp[[3, 0]], atol=1e-15)
     np.testing.assert_allclose(r.evaluate(0.3 - 0.12), c.evaluate(0.12), atol=1e-13)
     r.evaluate(0.2)  # the end itself is inside the domain
+
+
+def test_reference_oracles_agree_with_independent_numpy_and_scipy():
+    # the oracles other test modules import are themselves checked against other routes
+    rng = np.random.default_rng(30)
+    a = rng.normal(size=(3, 7))
+    b = rng.normal(size=(3, 2))
+    np.testing.assert_allclose(ref.dense_min_norm(a, b), np.linalg.pinv(a) @ b, atol=1e-12)
+    g = np.diag(rng.uniform(1, 2, 7))
+    x = ref.dense_min_norm(a, b, metric=g)
+    np.testing.assert_allclose(a @ x, b, atol=1e-12)
+    tall = rng.normal(size=(9, 4))
+    np.testing.assert_allclose(ref.dense_lstsq(tall, b.repeat(3, 0)), np.linalg.solve(tall.T @ tall, tall.T @ b.repeat(3, 0)), atol=1e-12)
+    sq = tall[:4] + 4 * np.eye(4)
+    np.testing.assert_allclose(sq @ ref.dense_solve(sq, b.repeat(2, 0)[:4]), b.repeat(2, 0)[:4], atol=1e-12)
+    # Marsden's identity: a cubic polynomial on non-uniform knots, evaluated by scipy
+    knots = random_knots(rng, 9, 4)
+    coeffs = [[1.0, -2.0], [0.5, 0.0], [-1.0, 0.3], [0.25, 0.0], [0.0, 0.1]]  # degree-4 vector polynomial
+    cp = ref.polynomial_control_points(knots, 4, coeffs)
+    t = np.linspace(knots[4], knots[9], 17)
+    want = sum(np.outer(t**j, c) for j, c in enumerate(coeffs))
+    np.testing.assert_allclose(scipy.interpolate.BSpline(knots, cp, 4)(t), want, atol=1e-10 * np.abs(want).max())
+    # collocation rows are the naive basis
+    np.testing.assert_allclose(ref.collocation_matrix(knots, 4, t).sum(axis=1), 1.0, atol=1e-14)
+    np.testing.assert_allclose(ref.rotation(0.3, axis=[0, 0, 1])[:2, :2], ref.rotation(0.3), atol=1e-15)
