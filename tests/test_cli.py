@@ -424,3 +424,14 @@ def test_target_options_that_would_be_ignored_are_refused(capsys, curve_json):
 
 def test_magnitude_without_gradients_is_refused(capsys, points_csv):
     one_line_error(*run(capsys, "interpolate", str(points_csv), "--magnitude", "paper")[::2], "--magnitude must be used with gradients")
+
+
+def test_fair_tolerance_bounds_the_deviation(capsys, curve_json, tmp_path):
+    out = tmp_path / "f.json"
+    code, _, err = run(capsys, "fair", str(curve_json), "--polynomial", "1", "--space", "curvature", "--tolerance", "0.25",
+                       "--max-iterations", "20", "-o", str(out))
+    assert code == 0, err
+    a, b = json_.read_curve_json(curve_json), json_.read_curve_json(out)
+    t = np.linspace(*a.domain, 2001)
+    assert np.linalg.norm(b.evaluate(t) - a.evaluate(t), axis=1).max() <= 0.25 + 1e-9
+    assert not np.allclose(b.control_points, a.control_points)  # it did move
