@@ -363,3 +363,18 @@ def test_serve_runs_the_editor_until_stopped():
     finally:
         proc.terminate()
         proc.wait(timeout=10)
+
+
+@pytest.mark.parametrize("fmt", ["step", "iges", "dxf", "3dm"])
+def test_exported_cad_files_import_back_as_the_same_curve(client, fmt):
+    doc = _curve(client)
+    r = client.post("/api/export", json={"curve": doc, "format": fmt})
+    assert r.status_code == 200, r.text
+    up = client.post("/api/import", json={"filename": f"part.{fmt}", "content_base64": base64.b64encode(r.content).decode()})
+    assert up.status_code == 200, up.text
+    assert up.json()["kind"] == "curve"
+    back = _as_bspline(up.json()["curve"])
+    t = np.linspace(*_as_bspline(doc).domain, 41)
+    a, b = back.domain
+    s = a + (b - a) * (t - t[0]) / (t[-1] - t[0])  # the same parameter range up to an affine map
+    assert np.allclose(back.evaluate(s), _as_bspline(doc).evaluate(t), atol=1e-7 * _as_bspline(doc).size())

@@ -997,6 +997,12 @@ window.addEventListener("keydown", (ev) => {
   if ((ev.ctrlKey || ev.metaKey) && ev.key.toLowerCase() === "y") { redo(); ev.preventDefault(); }
 });
 window.addEventListener("resize", () => { viewSize = null; drawAll(); });
+// the graph's box changes when the panels beside it grow (report rows, legend)
+let graphBox = "";
+new ResizeObserver(() => {
+  const r = gsvg.getBoundingClientRect(), key = `${r.width}x${r.height}`;
+  if (key !== graphBox) { graphBox = key; drawGraph(); }
+}).observe(gsvg);
 
 // ------------------------------------------------------------------ controls
 function syncControls() {
