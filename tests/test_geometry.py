@@ -273,3 +273,24 @@ def test_profile_stations_and_fields():
     np.testing.assert_array_equal(prof.knot_t, np.arange(9.0))
     want_knot_s = [ref.quad_arc_length(c.knots, c.control_points, 5, t1=x) if x > 0 else 0.0 for x in prof.knot_t]
     np.testing.assert_allclose(prof.knot_s, want_knot_s, rtol=1e-10, atol=1e-12)
+
+
+def test_profile_of_a_space_curve():
+    th = np.linspace(0, 2 * np.pi, 11)
+    cp = np.c_[2 * np.cos(th), 2 * np.sin(th), 0.5 * th]
+    c = fs.BSpline.uniform(cp)
+    prof = fs.profile(c, 25)
+    spl = scipy.interpolate.BSpline(c.knots, cp, 5)
+    d1, d2 = spl(prof.t, 1), spl(prof.t, 2)
+    np.testing.assert_allclose(prof.kappa, np.linalg.norm(np.cross(d1, d2), axis=1) / np.linalg.norm(d1, axis=1) ** 3, rtol=1e-11)
+    assert np.all(prof.kappa > 0)  # magnitude in 3D
+    np.testing.assert_allclose(np.linalg.norm(prof.normals, axis=1), 1.0, rtol=1e-12)
+    np.testing.assert_allclose(np.einsum("ij,ij->i", prof.normals, prof.tangents), 0.0, atol=1e-12)
+    # the normal points towards the centre of curvature: along the curvature vector (Eq. 8)
+    kv = fs.curvature_vector(c, prof.t)
+    np.testing.assert_allclose(prof.normals * prof.kappa[:, None], kv, atol=1e-12)
+    # a straight space curve has zero normals, not NaN
+    line = fs.BSpline.uniform(np.outer(np.arange(7.0), [1.0, 2.0, 3.0]))
+    pl = fs.profile(line, 5)
+    np.testing.assert_array_equal(pl.normals, 0.0)
+    np.testing.assert_allclose(pl.kappa, 0.0, atol=1e-15)
