@@ -160,7 +160,7 @@ def test_jacobian_matches_finite_differences(ends):
         z = 0.05 * rng.normal(size=prob.nz)
         s = prob.evaluate(z)
         jac = prob.dense_resampled_jacobian(s) if resample else prob.jacobian(s).toarray()
-        h = 1e-6
+        h = 1e-5  # central differences: truncation ~h^2, rounding of the stations ~1e-12 / h
         fd = np.empty_like(jac)
         for k in range(prob.nz):
             e = np.zeros(prob.nz)
@@ -368,3 +368,13 @@ def test_random_point_sets_never_raise_the_cost(ys, space, ends):
     assert_cost_never_rises(res)
     assert np.all(np.isfinite(res.curve.control_points))
     assert res.status in ("converged", "max_iterations", "stalled")
+
+
+def test_station_placer_matches_exact_arc_length():
+    from fairspline.fairing import _StationPlacer
+
+    for curve in (log_spiral_curve(40), fs.interpolate(ellipse_points(th1=np.pi / 6)[0]).curve):
+        placer = _StationPlacer(np.asarray(curve.knots), curve.degree, curve.n_control_points)
+        t = placer.stations(np.asarray(curve.control_points), 161)
+        table = fs.ArcLength(curve)  # adaptive, exact to 1e-12
+        np.testing.assert_allclose(table.s(t), np.linspace(0, 1, 161) * table.total, rtol=0, atol=1e-11 * table.total)

@@ -244,8 +244,10 @@ def _closest_distances(points: np.ndarray, curve: BSpline, per_span: int) -> np.
         f = np.einsum("ij,ij->i", diff, d[1])
         fp = np.einsum("ij,ij->i", d[1], d[1]) + np.einsum("ij,ij->i", diff, d[2])
         with np.errstate(divide="ignore", invalid="ignore"):
-            step = np.where(fp > 0, f / fp, 0.0)
-        t = np.clip(t - np.nan_to_num(step), a, b)
+            step = np.nan_to_num(np.where(fp > 0, f / fp, 0.0))
+        t = np.clip(t - step, a, b)
+        if np.max(np.abs(step)) <= 1e-15 * (b - a):
+            break
     dist_newton = np.linalg.norm(curve._evaluate(t) - points, axis=1)
     dist_grid = np.linalg.norm(curve._evaluate(t_grid[i]) - points, axis=1)
     return np.minimum(dist_newton, dist_grid)

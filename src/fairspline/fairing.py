@@ -54,7 +54,6 @@ __all__ = [
     "DEFAULT_MAX_ITERATIONS",
     "DEFAULT_FTOL",
     "DEFAULT_GTOL",
-    "FAIRING_ARC_TOL",
     "default_samples",
 ]
 
@@ -65,8 +64,11 @@ DEFAULT_MAX_ITERATIONS = 100
 DEFAULT_FTOL = 1e-6
 #: Converged when the gradient is this small relative to |J| |r| (a stationary point).
 DEFAULT_GTOL = 1e-10
-#: Relative accuracy of the arc-length tables used to place stations during the iteration.
-FAIRING_ARC_TOL = 1e-11
+#: Arc-length rule used to place stations during the iteration (see _StationPlacer): pieces
+#: per knot span, Gauss nodes per piece, Newton steps for t(s).
+_SUB_PER_SPAN = 4
+_GL_STATIONS = 10
+_NEWTON_STATIONS = 5
 #: Damping limits and trial budget (Nielsen's update multiplies by 2, 4, 8, ...).
 _LAMBDA0 = 1e-3
 _LAMBDA_MAX = 1e16
@@ -211,6 +213,76 @@ def _local_basis_derivatives(knots: np.ndarray, degree: int, span: np.ndarray, t
     return degree * (a - b)
 
 
+def _gauss_antiderivative(g: int) -> np.ndarray:
+    """Matrix A (g x g + 1): speed values at the g Gauss nodes on [0, 1] -> coefficients of the
+    antiderivative (in powers of u, constant term 0) of their interpolating polynomial.
+
+    Integrating the interpolant is the Gauss–Legendre rule, so the arc length table built from
+    it agrees with composite Gauss–Legendre quadrature, and s(t) and its inverse are cheap
+    polynomial evaluations.
+    """
+    x, _ = gauss_legendre(g)
+    vinv = np.linalg.inv(np.vander(x, g, increasing=True))  # values -> coefficients c_k of u^k
+    out = np.zeros((g + 1, g))
+    out[1:] = vinv / np.arange(1, g + 1)[:, None]
+    return out
+
+
+class _StationPlacer:
+    """Stations at equal arc length, fast: composite Gauss–Legendre on a fixed subdivision.
+
+    Every knot span is cut into _SUB_PER_SPAN equal pieces; on each, the speed |R'| at
+    _GL_STATIONS Gauss nodes is interpolated by a polynomial whose antiderivative gives s(t)
+    (exactly the Gauss–Legendre value at the piece ends), and t(s) is found by Newton's method
+    on that polynomial.  The rule is fixed, so the stations are smooth functions of the
+    control points (an adaptive rule would switch and make the cost jump between trials).
+    Checked against :class:`fairspline.ArcLength` in the tests.
+    """
+
+    def __init__(self, knots: np.ndarray, degree: int, n_cp: int) -> None:
+        self.knots, self.p, self.n = knots, degree, n_cp
+        spans = np.arange(degree, n_cp)
+        spans = spans[knots[spans + 1] > knots[spans]]
+        u = np.linspace(0.0, 1.0, _SUB_PER_SPAN + 1)
+        lo, hi = knots[spans], knots[spans + 1]
+        edges = lo[:, None] + (hi - lo)[:, None] * u[None, :]
+        self.a = edges[:, :-1].ravel()
+        self.h = (edges[:, 1:] - edges[:, :-1]).ravel()
+        self.span = np.repeat(spans, _SUB_PER_SPAN)
+        x, _ = gauss_legendre(_GL_STATIONS)
+        nodes = (self.a[:, None] + self.h[:, None] * x[None, :]).ravel()
+        sp = np.repeat(self.span, x.shape[0])
+        self.g = x.shape[0]
+        self.b1 = _local_basis_derivatives(knots, degree, sp, nodes, 1)
+        self.idx = sp[:, None] - degree + np.arange(degree + 1)
+        self.anti = _gauss_antiderivative(self.g)
+
+    def stations(self, cp: np.ndarray, m: int) -> np.ndarray:
+        d1 = np.einsum("ij,ijk->ik", self.b1, cp[self.idx])
+        speed = np.hypot(d1[:, 0], d1[:, 1]).reshape(-1, self.g)
+        coef = speed @ self.anti.T * self.h[:, None]  # s over each piece, powers of u, (pieces, g + 1)
+        piece = coef.sum(axis=1)
+        cum = np.concatenate([[0.0], np.cumsum(piece)])
+        total = cum[-1]
+        target = np.linspace(0.0, 1.0, m) * total
+        k = np.clip(np.searchsorted(cum, target, side="right") - 1, 0, piece.shape[0] - 1)
+        c = coef[k]
+        rem = target - cum[k]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = np.clip(np.where(piece[k] > 0, rem / piece[k], 0.0), 0.0, 1.0)
+        powers = np.arange(self.g + 1)
+        dc = c[:, 1:] * powers[1:]
+        for _ in range(_NEWTON_STATIONS):
+            f = np.polynomial.polynomial.polyval(u, c.T, tensor=False) - rem
+            fp = np.polynomial.polynomial.polyval(u, dc.T, tensor=False)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                step = np.where(fp > 0, f / fp, 0.0)
+            u = np.clip(u - step, 0.0, 1.0)
+        t = self.a[k] + self.h[k] * u
+        t[0], t[-1] = self.knots[self.p], self.knots[self.n]
+        return t
+
+
 class _Stations:
     """Station parameters with their spans and basis derivatives (constant while t is fixed)."""
 
@@ -254,6 +326,7 @@ class _Problem:
         self.w = 1.0 / (np.maximum(np.abs(self.kappa_hat), 1.0 / limit) * np.sqrt(m))
         self._build_parametrization()
         self._kkt: tuple[np.ndarray, np.ndarray] | None = None
+        self._placer: _StationPlacer | None = None
         self.fixed_stations: _Stations | None = None
         if not resample:
             self.fixed_stations = self._stations_for(self.q0)
@@ -411,9 +484,9 @@ class _Problem:
 
     # -------------------------------------------------------------- evaluation
     def _stations_for(self, cp: np.ndarray) -> _Stations:
-        curve = BSpline._unchecked(self.knots, cp, self.p)
-        table = ArcLength(curve, tol=FAIRING_ARC_TOL)
-        return _Stations(self.knots, self.p, self.n, table.equal_stations(self.m))
+        if self._placer is None:
+            self._placer = _StationPlacer(self.knots, self.p, self.n)
+        return _Stations(self.knots, self.p, self.n, self._placer.stations(cp, self.m))
 
     def evaluate(self, z: np.ndarray) -> _State:
         s = _State()
@@ -438,7 +511,7 @@ class _Problem:
         d1 = np.einsum("ij,ijk->ik", st.b1, pts)
         d2 = np.einsum("ij,ijk->ik", st.b2, pts)
         sp2 = d1[:, 0] ** 2 + d1[:, 1] ** 2
-        if not np.all(sp2 > 1e-24 * sp2.max()):  # a cusp at a station: no curvature there
+        if not np.all(sp2 > 1e-20 * sp2.max()):  # a cusp at a station (speed < 1e-10 max): no curvature
             return s
         with np.errstate(divide="ignore", invalid="ignore"):
             kappa = (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / sp2**1.5
@@ -754,6 +827,25 @@ def _accelerate(prob: "_Problem", lin: Any, state: _State, v: np.ndarray, lam: f
     return v
 
 
+def _check_no_cusp(curve: BSpline, m: int) -> None:
+    """Refuse a curve whose speed |R'| (nearly) vanishes: its curvature is undefined there.
+
+    Checked at the exact equal-arc-length stations (:class:`fairspline.ArcLength`) and on a
+    grid of 16 points per knot span.
+    """
+    bp = curve.breakpoints
+    u = np.linspace(0.0, 1.0, 17)
+    grid = (bp[:-1, None] + np.diff(bp)[:, None] * u[None, :]).ravel()
+    t = np.concatenate([grid, ArcLength(curve).equal_stations(m)])
+    d1 = curve._evaluate(t, 1)
+    speed = np.hypot(d1[:, 0], d1[:, 1])
+    if not speed.min() > 1e-10 * speed.max():
+        raise InvalidInputError(
+            f"curve must have non-zero speed |R'(t)| everywhere (curvature is undefined at a cusp); "
+            f"got a cusp near t = {t[int(np.argmin(speed))]:.6g}"
+        )
+
+
 # ---------------------------------------------------------------------- driver
 def fair(
     curve: BSpline,
@@ -861,6 +953,7 @@ def fair(
     if callback is not None and not callable(callback):
         raise InvalidInputError(f"callback must be callable; got {type(callback).__name__}")
 
+    _check_no_cusp(curve, m)
     prob = _Problem(curve, target, m, limit, ends, bool(resample))
     state = prob.evaluate(np.zeros(prob.nz))
     if not np.isfinite(state.cost):
@@ -948,7 +1041,7 @@ def fair(
     result_curve = BSpline(prob.knots, state.cp, prob.p)
     from .analysis import deviation
 
-    dev = deviation(result_curve, curve) if dmax > 0 else 0.0
+    dev = deviation(result_curve, curve, samples=8) if dmax > 0 else 0.0
     return FairingResult(
         curve=result_curve,
         status=status,
