@@ -66,6 +66,11 @@ def atomic_write_with(path: str | os.PathLike, writer: Callable[[str], None], *,
         writer(tmp)
         if not os.path.exists(tmp) or os.path.getsize(tmp) == 0:
             raise FormatError("writer produced no output", path=p)
+        # mkstemp creates the file private (0600); give the output the mode an ordinary
+        # open() would have given it under the user's umask.
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, p)
     except BaseException:
         if os.path.exists(tmp):
