@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from . import _validate
-from ._numeric import PiecewisePolynomial, evaluate_spline
+from ._numeric import PiecewisePolynomial, _hodograph_step, evaluate_spline
 from .errors import InvalidInputError
 
 __all__ = ["BSpline", "DEFAULT_DOMAIN_TOL", "uniform_knots", "uniform_clamped_knots", "greville"]
@@ -237,6 +237,28 @@ class BSpline:
         Returns
         -------
         ndarray, shape (d,) for scalar t, (m, d) for array t.
+
+        Raises
+        ------
+        InvalidInputError
+            For a negative or non-integer ``nu``, non-finite t, or t outside the domain
+            (beyond round-off) without ``extrapolate``.
+
+        Notes
+        -----
+        Runs on the curve's piecewise Taylor form (built once, exactly, from the B-spline
+        basis and its derivatives); for the paper's knots it equals Eqs. (3)–(7) segment by
+        segment.  Interior knots are right-continuous; the domain end belongs to the last piece.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fairspline import BSpline
+        >>> c = BSpline.uniform(np.c_[np.arange(7.0), np.arange(7.0) ** 2])
+        >>> c.evaluate(np.array([0.0, 2.0]), 1).round(12).tolist()  # Eq. (15) at both ends
+        [[1.0, 4.0], [1.0, 8.0]]
+        >>> c(1.0).shape, c(np.array([1.0])).shape
+        ((2,), (1, 2))
         """
         nu = _validate.as_int(nu, "nu", minimum=0)
         tt, scalar = self._params(t, extrapolate)
@@ -314,20 +336,13 @@ class BSpline:
         return self._derivative_unchecked(nu)
 
     def _derivative_unchecked(self, nu: int) -> "BSpline":
+        # nu == degree gives a piecewise-constant spline of degree 0: not a public curve type,
+        # but evaluated correctly by the kernels (one basis function per span).
         curve = self
         for _ in range(nu):
             k = curve.degree
-            t = curve.knots
-            p = curve.control_points
-            denom = t[k + 1 : k + len(p)] - t[1 : len(p)]
-            diff = np.diff(p, axis=0)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                q = np.where(denom[:, None] > 0, k * diff / np.where(denom > 0, denom, 1.0)[:, None], 0.0)
-            if k == 1:
-                # Degree 0 is not a curve type here: represent the piecewise-constant derivative
-                # as degree 0 anyway, which the basis kernel handles (one function per span).
-                pass
-            curve = BSpline._unchecked(t[1:-1], q, k - 1)
+            q = _hodograph_step(curve.knots, curve.control_points, k)  # 0/0 = 0 at repeated knots
+            curve = BSpline._unchecked(curve.knots[1:-1], q, k - 1)
         return curve
 
     def with_control_points(self, control_points: Any) -> "BSpline":
@@ -396,6 +411,18 @@ class BSpline:
         Exact knot insertion (Boehm) raises the multiplicity of both domain ends to the degree;
         the control points outside the domain then drop out.  CAD exports use this form, in which
         the first and last control points are the curve's end points.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from fairspline import BSpline
+        >>> c = BSpline.uniform(np.random.default_rng(0).normal(size=(8, 2)))
+        >>> k = c.clamped()
+        >>> k.knots.tolist()
+        [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 2.0, 3.0, 3.0, 3.0, 3.0, 3.0, 3.0]
+        >>> t = np.linspace(0, 3, 7)
+        >>> bool(np.allclose(k(t), c(t), rtol=0, atol=1e-13)), bool(np.allclose(k.control_points[0], c(0.0)))
+        (True, True)
         """
         k = self.degree
         a, b = self.domain
