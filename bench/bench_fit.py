@@ -135,9 +135,10 @@ def bench_magnitudes() -> None:
     rules = ["paper", "bessel", "natural"]
     sets = point_sets()
     print("curvature extrema (sign changes of dκ/ds, 2001 stations); direction-only gradients")
+    print("columns: magnitude rule; 'no grad' = natural ends without gradients, for reference")
     for method in ("interpolate, 4 gradients (0, 1, m-2, m-1)", "fit, every point"):
         print(f"\n{method}")
-        print(f"{'point set':<16}" + "".join(f"{r:>9}" for r in rules) + f"{'natural':>9}")
+        print(f"{'point set':<16}" + "".join(f"{r:>9}" for r in rules) + f"{'no grad':>9}")
         totals = dict.fromkeys(rules, 0)
         for name, (P, T) in sets.items():
             m = len(P)

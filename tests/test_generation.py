@@ -140,7 +140,7 @@ def test_gradient_forms_and_negative_indices():
     # a vector is used exactly as given (no rescaling) ...
     np.testing.assert_allclose(a.curve.evaluate(0.0, 1), D[0], atol=1e-12)
     # ... unless a magnitude rule is asked for, which reads it as a direction
-    g = fs.interpolate(P, gradients={0: 5 * D[0], 1: D[1], 6: D[6], 7: D[7]}, magnitude="bessel")
+    g = fs.interpolate(P, gradients={0: 5 * D[0], 1: D[1], 6: D[6], 7: D[7]}, magnitude="natural")
     assert g.curve.allclose(a.curve, 1e-10)
     h = fs.interpolate(P, gradients=[Gradient(0, direction=D[0], magnitude=2.0), 1, 6, 7])
     assert np.linalg.norm(h.curve.evaluate(0.0, 1)) == pytest.approx(2.0, rel=1e-12)
@@ -341,3 +341,23 @@ def test_fit_bad_input():
         fs.fit(P, [[1, 0]] * 3, gradient_weights=[1, 1])
     with pytest.raises(InvalidInputError, match="points must have shape"):
         fs.fit([[0, 0]], [[1, 0]])
+
+
+def test_default_magnitude_is_fairer_than_paper():
+    # the measurement behind DEFAULT_MAGNITUDE (docs/generation.md), on two of its point sets
+    def extrema(curve):
+        k = fs.profile(curve, 2001).kappa
+        dk = np.diff(k)
+        dk = dk[np.abs(dk) > 1e-9 * np.abs(k).max()]
+        return int(np.sum(np.sign(dk[1:]) != np.sign(dk[:-1])))
+
+    s = np.linspace(0.2, 2.8, 9)
+    P = np.c_[3 * np.cos(s), np.sin(s)]
+    T = np.c_[-3 * np.sin(s), np.cos(s)]
+    T /= np.linalg.norm(T, axis=1, keepdims=True)
+    dirs = [Gradient(i, direction=T[i]) for i in (0, 1, 7, 8)]
+    default = fs.interpolate(P, gradients=dirs)
+    paper = fs.interpolate(P, gradients=dirs, magnitude="paper")
+    assert extrema(default.curve) == 1  # the ellipse's own curvature maximum
+    assert extrema(paper.curve) > 5
+    assert extrema(fs.fit(P, T, magnitude="natural").curve) < extrema(fs.fit(P, T, magnitude="paper").curve)

@@ -41,6 +41,7 @@ _LAZY: dict[str, str] = {
     "fit": "generation",
     "FitResult": "generation",
     "Gradient": "generation",
+    "estimate_gradients": "generation",
     # targets (paper §4) — also reachable as fairspline.targets
     "Target": "targets",
     # shape modification (paper §4, Eqs. 17–20)

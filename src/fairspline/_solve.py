@@ -162,11 +162,14 @@ def basis_derivative_rows(
         nu = int(nu)
         if nu > p:
             continue
-        if uniform and np.all(t[sel] == knots[s]):
-            # Uniform knots and every parameter on a knot: one stencil for all (e.g. Eq. 11, 15).
-            one = basis_derivative_rows(knots, p, t[sel[:1]], orders[sel[:1]])[1]
-            vals[sel] = one
-            continue
+        if uniform:
+            # Uniform knots: every parameter on a knot has the same stencil (e.g. Eqs. 11, 15).
+            on = t[sel] == knots[s]
+            if np.count_nonzero(on) > 64:
+                vals[sel[on]] = basis_derivative_rows(knots, p, t[sel[on][:1]], orders[sel[on][:1]])[1]
+                sel, s = sel[~on], s[~on]
+                if sel.size == 0:
+                    continue
         q0 = p - nu
         v = basis_functions(knots, q0, s, t[sel])  # columns: N_{s-q0+r, q0}
         for q in range(q0 + 1, p + 1):

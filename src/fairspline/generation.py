@@ -37,12 +37,15 @@ Magnitude rules (``magnitude=``; Δt is the parameter step, 1 on the paper's uni
   same points: the speed the curve would have without the gradient;
 * a positive number -- that length for every direction-only gradient.
 
-``DEFAULT_MAGNITUDE = "bessel"`` is used for direction-only input.  It was chosen by measurement
-(docs/generation.md, ``bench/bench_fit.py --magnitudes``): over nine point sets sampled from
-smooth curves, with their exact tangent directions, "bessel" gave the fewest curvature extrema
-(sign changes of dκ/ds at 2001 equal-arc-length stations), far fewer than "paper", whose short
-gradients (a third to two thirds of the local speed) slow the curve down at each gradient and
-put a curvature peak there.
+``DEFAULT_MAGNITUDE = "natural"`` is used for direction-only input.  It was chosen by
+measurement (docs/generation.md, ``bench/bench_fit.py --magnitudes``): on nine point sets
+sampled from smooth curves (ellipse, log spiral, sine, parabola, tanh fillet, cubic, unevenly
+sampled circle, clothoid, a roof line), given their exact unit tangents, the number of curvature
+extrema (sign changes of dκ/ds at 2001 equal-arc-length stations) summed over the sets was, for
+four gradients at 0, 1, m-2, m-1: "paper" 94, "bessel" 41, "natural" 33; for :func:`fit` with a
+gradient at every point: 88, 43, 35.  The paper's short gradients (a third to two thirds of the
+speed the curve has anyway) slow the curve down at every gradient and put a curvature peak
+there.
 
 Default direction estimate (case 5): the direction of the Bessel (three-point parabola)
 derivative, computed in the curve's parametrization; for m = 2 the chord.
@@ -76,7 +79,7 @@ __all__ = [
 #: Magnitude rules for direction-only gradients (see the module docstring).
 MAGNITUDE_RULES = ("paper", "bessel", "natural")
 #: Measured default for direction-only gradients (docs/generation.md).
-DEFAULT_MAGNITUDE = "bessel"
+DEFAULT_MAGNITUDE = "natural"
 #: Parameter of the given points: the paper's t = i, chord length, or its square root.
 PARAMETRIZATIONS = ("uniform", "chord", "centripetal")
 #: A curve "passes through" its points when every point is this close (relative to the points'
@@ -633,7 +636,7 @@ def interpolate(
     points : array_like, shape (m, 2) or (m, 3)
         The given points P_0 ... P_{m-1}; m >= 2 (>= 3 closed), finite, no consecutive repeats.
     gradients : None, "auto", mapping or sequence, optional
-        None: natural ends, R'' = R'''' = 0 at both ends (Eqs. 12–14).  Otherwise gradients
+        None (or empty): natural ends, R'' = R'''' = 0 at both ends (Eqs. 12–14).  Otherwise gradients
         dR/dt (Eq. 15) replace the end conditions: ``{i: d_i}`` (vectors, :class:`Gradient`,
         or None to estimate), a sequence of :class:`Gradient`, a sequence of indices (estimated
         there), or ``"auto"`` (estimated at the paper's 0, 1, m-2, m-1, Fig. 4).  Four make the
@@ -693,7 +696,8 @@ def interpolate(
     gw = _validate.as_positive_float(gradient_weight, "gradient_weight")
     t = parameters(P, parametrization, closed=closed)
     m, d = P.shape
-    if gradients is None:
+    if gradients is None or (not isinstance(gradients, (str, np.ndarray)) and hasattr(gradients, "__len__") and len(gradients) == 0):
+        # no gradients (None, {} or []): natural ends (or periodic)
         curve, sol = _natural_solve(P, t, parametrization, closed)
         return _result(curve, sol, P, t, np.empty(0, dtype=np.int64), np.empty((0, d)), parametrization, closed)
     idx, vec = _resolve_gradients(gradients, P, t, closed, parametrization, magnitude, every=False)
