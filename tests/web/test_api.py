@@ -378,3 +378,21 @@ def test_exported_cad_files_import_back_as_the_same_curve(client, fmt):
     a, b = back.domain
     s = a + (b - a) * (t - t[0]) / (t[-1] - t[0])  # the same parameter range up to an affine map
     assert np.allclose(back.evaluate(s), _as_bspline(doc).evaluate(t), atol=1e-7 * _as_bspline(doc).size())
+
+
+def test_concurrent_modifications_are_limited_and_a_disconnect_stops_one():
+    from fastapi.testclient import TestClient
+
+    from fairspline.web.api import create_app
+
+    with TestClient(create_app(max_fair_jobs=1)) as c:
+        curve = _curve(c)
+        body = {"curve": curve, "target": _target_doc(c, curve), "max_iterations": 1000}
+        with c.stream("POST", "/api/fair", json=body) as r:
+            kind, start = next(_events(r.iter_lines()))
+            assert kind == "start"
+            _assert_4xx(c.post("/api/fair", json=body), 429, "at most 1")
+        # leaving the stream closes the connection: the job ends and a new one may start
+        with c.stream("POST", "/api/fair", json={**body, "max_iterations": 3}) as r:
+            events = list(_events(r.iter_lines()))
+        assert events[-1][0] == "result" and events[-1][1]["iterations"] <= 3

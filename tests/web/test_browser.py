@@ -65,7 +65,11 @@ def test_dragging_a_point_changes_the_curve_and_comb(page, artifacts):
     assert page.get_attribute("#comb-path", "d") != before_comb
     k1 = _kappa(page)
     assert np.abs(k1 - k0).max() > 0.1 * np.abs(k0).max()
-    # the curve still passes through the moved point
+    # the point is where it was dropped, and the curve still passes through it
+    end = (start[0] + 40, start[1] - 35)
+    assert np.allclose(page.evaluate("() => window.fsEditor.screenOf(...window.fsEditor.design.points[4])"), end, atol=1.0)
+    knot4 = page.evaluate("() => { const k = window.fsEditor.current.samples.knots[4]; return window.fsEditor.screenOf(k.x, k.y); }")
+    assert np.allclose(knot4, end, atol=1.0)
     assert _state(page, "window.fsEditor.current.report.max_position_error") < 1e-9
     page.screenshot(path=str(artifacts / "02-dragged-point.png"))
     page.click("#btn-undo")
@@ -109,9 +113,11 @@ def test_four_gradients_handle_drag_changes_the_curvature(page, artifacts):
     _drag(page, start, (start[0] - 6, start[1] - 10))
     k = _kappa(page)
     assert np.abs(k - k_natural).max() > 0.2 * np.abs(k_natural).max()
-    g = _state(page, "window.fsEditor.design.grads[0]")
-    d = _state(page, "(() => { const c = window.fsEditor.current.c; return null; })()")
-    assert d is None and np.hypot(*g) > 0
+    # the dragged handle is the gradient the curve now has at point 0, exactly
+    g = np.array(_state(page, "window.fsEditor.design.grads[0]"))
+    d1 = np.array(page.evaluate("""async () => { const m = await import('/static/curvemath.js');
+        const c = window.fsEditor.current.c; return m.evaluate(c, c.breaks[0], 1)[1]; }"""))
+    assert np.allclose(d1, g, rtol=1e-8, atol=1e-9 * np.hypot(*g))
     assert _state(page, "window.fsEditor.current.report.max_direction_error_deg") < 1e-6
     page.screenshot(path=str(artifacts / "03-four-gradients.png"))
     page.check('input[name=method][value="fit"]')

@@ -55,7 +55,7 @@ from ..errors import (
 )
 from ..geometry import ArcLength, cap_radius, profile
 
-__all__ = ["create_app", "MAX_COORDINATE", "MAX_BODY_BYTES", "MAX_POINTS", "MAX_CONTROL_POINTS", "MAX_SAMPLES", "MAX_ITERATIONS"]
+__all__ = ["create_app", "MAX_FAIR_JOBS", "MAX_COORDINATE", "MAX_BODY_BYTES", "MAX_POINTS", "MAX_CONTROL_POINTS", "MAX_SAMPLES", "MAX_ITERATIONS"]
 
 STATIC_DIR = Path(__file__).with_name("static")
 
@@ -511,8 +511,18 @@ def _fair_result(result: Any, original: BSpline, target: Any, samples: int) -> d
 
 
 # ---------------------------------------------------------------------- app
-def create_app() -> FastAPI:
-    """Build the editor's FastAPI application (API under ``/api``, page at ``/``)."""
+#: Modifications allowed to run at once; more get 429 (each one keeps a CPU core busy).
+MAX_FAIR_JOBS = 4
+
+
+def create_app(*, max_fair_jobs: int = MAX_FAIR_JOBS) -> FastAPI:
+    """Build the editor's FastAPI application (API under ``/api``, page at ``/``).
+
+    Parameters
+    ----------
+    max_fair_jobs : int, default MAX_FAIR_JOBS
+        Streaming modifications allowed to run at once; further requests get 429.
+    """
     app = FastAPI(
         title="fairspline editor API",
         version=__version__,
@@ -711,6 +721,8 @@ def create_app() -> FastAPI:
             return SafeJSONResponse({**final[1], "progress": progress})
 
         with jobs_lock:
+            if len(jobs) >= max_fair_jobs:
+                return _error(429, f"running modifications must be at most {max_fair_jobs}; got another while {len(jobs)} run")
             jobs[job] = cancel
         thread = threading.Thread(target=work, name=f"fair-{job[:8]}", daemon=True)
 
