@@ -116,9 +116,11 @@ class BSpline:
                 f"knots must give a non-empty domain, knots[{degree}] < knots[{n}]; "
                 f"got {float(knots[degree])!r} and {float(knots[n])!r}"
             )
-        values, counts = np.unique(knots, return_counts=True)
+        # multiplicities are run lengths of the (sorted) knot vector
+        starts = np.flatnonzero(np.concatenate(([True], knots[1:] != knots[:-1])))
+        counts = np.diff(np.append(starts, knots.shape[0]))
         if counts.max() > degree + 1:
-            v = values[np.argmax(counts)]
+            v = knots[starts[np.argmax(counts)]]
             raise InvalidInputError(
                 f"knots must repeat no value more than degree + 1 = {degree + 1} times; "
                 f"got {float(v)!r} {int(counts.max())} times"
