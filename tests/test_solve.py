@@ -218,3 +218,22 @@ def test_toeplitz_steady_state_solve_equals_lapack(M):
     ref = sla.solveh_banded(ab, rhs)
     x = _natural_solve_toeplitz(np.ascontiguousarray(rhs.T)).T
     assert np.abs(x - ref).max() <= 1e-14 * np.abs(ref).max()
+
+
+def test_constrained_least_squares_sparse_equals_dense_oracle():
+    # exact positions at every knot plus more derivative rows than the 4 spare unknowns
+    t = np.arange(6.0)
+    pos = Rows.make(t, 0, RNG.normal(size=(6, 2)), kind=0, refs=np.arange(6), hard=True)
+    grad = Rows.make(t, 1, RNG.normal(size=(6, 2)), kind=1, refs=np.arange(6), weights=RNG.uniform(0.5, 2, 6))
+    rows = Rows.concat([pos, grad])
+    sparse = solve_constraints(KNOTS, 5, rows, dense_max=2)
+    dense = solve_constraints(KNOTS, 5, rows)
+    A, G = _dense(KNOTS, t, np.zeros(6, int)), _dense(KNOTS, t, np.ones(6, int))
+    W = np.diag(grad.weights)
+    K = np.block([[2 * G.T @ W @ G, A.T], [A, np.zeros((6, 6))]])
+    ref = np.linalg.solve(K, np.vstack([2 * G.T @ W @ grad.values, pos.values]))[:10]
+    for sol in (sparse, dense):
+        assert sol.system == "overdetermined" and not sol.exact
+        np.testing.assert_allclose(sol.control_points, ref, atol=1e-10)
+        np.testing.assert_allclose(A @ sol.control_points, pos.values, atol=1e-12)
+    assert sparse.condition == pytest.approx(dense.condition, rel=0.5)

@@ -586,8 +586,20 @@ def _solve_large(A, b, rows, knots, degree, column_map, N, rtol):
         raise SingularSystemError(f"constraints must be linearly independent; got a KKT pivot ratio {d.min() / d.max():.3g}")
     x = lu.solve(rhs)[:N]
     rank = H.shape[0] if system == "underdetermined" else N
-    # Condition of the KKT matrix (the system actually factored), estimated on demand.
-    return x, dict(system=system, rank=rank, exact=exact, method=method, _condition=lambda: _splu_condition(K, lu))
+    # Same quantity as the dense path reports, κ₂ of the constraint matrix, estimated on demand
+    # as sqrt(κ₁(A Aᵀ)) (underdetermined: A has full row rank) or sqrt(κ₁(Aᵀ A)).
+    gram = (A @ A.T) if system == "underdetermined" else (A.T @ A)
+    return x, dict(system=system, rank=rank, exact=exact, method=method, _condition=lambda: float(np.sqrt(_gram_condition(gram))))
+
+
+def _gram_condition(M: sp.spmatrix) -> float:
+    """1-norm condition estimate of a symmetric positive-definite sparse matrix."""
+    C = M.tocoo()
+    u = int(np.abs(C.col - C.row).max())
+    if u <= 64:
+        return _banded_condition_sym(_sym_band_upper(M, u))
+    lu = spla.splu(M.tocsc())
+    return _splu_condition(M, lu)
 
 
 # ---------------------------------------------------------------------------- natural ends, uniform
