@@ -13,15 +13,16 @@ from ..errors import MissingDependencyError
 __all__ = ["serve", "create_app"]
 
 
-def create_app():  # noqa: ANN201 - FastAPI is optional, so no annotation at import time
+def create_app(*, max_fair_jobs: int | None = None):  # noqa: ANN201 - FastAPI is optional
     """The editor's FastAPI application (see :func:`fairspline.web.api.create_app`)."""
     try:
+        from .api import MAX_FAIR_JOBS
         from .api import create_app as _create_app
     except ImportError as exc:  # pragma: no cover - exercised only without the extra
         raise MissingDependencyError(
             f"the web editor must have fastapi and pydantic installed (pip install 'fairspline[web]'); got {exc}"
         ) from exc
-    return _create_app()
+    return _create_app(max_fair_jobs=MAX_FAIR_JOBS if max_fair_jobs is None else max_fair_jobs)
 
 
 def serve(host: str = "127.0.0.1", port: int = 8765, open_browser: bool = False) -> None:

@@ -498,8 +498,9 @@ function drawReport(rep) {
   const t = $("report-table");
   t.replaceChildren();
   const badge = $("report-system");
-  if (!rep && !compare) { badge.textContent = design.curve ? "modified curve" : ""; badge.className = "badge"; return; }
-  badge.textContent = rep ? rep.system : "modified curve";
+  const label = design.curveLabel || "modified curve";
+  if (!rep && !compare) { badge.textContent = design.curve ? label : ""; badge.className = "badge"; return; }
+  badge.textContent = rep ? rep.system : label;
   badge.className = rep ? `badge ${rep.system}` : "badge";
   rep = rep || {};
   const rows = !rep.system ? [] : [
@@ -585,7 +586,7 @@ function targetRequest() {
   if (!t || !current) return null;
   const body = { curve: current.doc, kind: t.kind, samples: 201 };
   if (t.kind === "polynomial") Object.assign(body, { coefficients: t.coefficients, space: t.space });
-  if (t.kind === "smoothed") Object.assign(body, { window: t.window, iterations: t.iterations });
+  if (t.kind === "smoothed") Object.assign(body, { window: t.window, iterations: t.iterations, space: t.space || "radius" });
   if (["arc", "clothoid", "log_aesthetic"].includes(t.kind)) body.params = t.params || {};
   return body;
 }
@@ -712,7 +713,7 @@ function onTargetKind() {
   else if (kind === "polynomial_fit") {
     design.target = null;  // set by "Fit target"
   } else if (kind === "smoothed") {
-    design.target = { kind: "smoothed", window: +$("smooth-window").value, iterations: +$("smooth-iterations").value };
+    design.target = { kind: "smoothed", window: +$("smooth-window").value, iterations: +$("smooth-iterations").value, space: $("smooth-space").value };
   } else {
     design.target = { kind, params: {} };
     renderFamily(kind);
@@ -811,6 +812,7 @@ function endCompare(accept) {
   if (accept) {
     pushHistory();
     design.curve = compare.modified.doc;
+    design.curveLabel = "modified curve";
     current = compare.modified;
   } else {
     current = compare.original;
@@ -1021,6 +1023,7 @@ function syncControls() {
   $("target-family").hidden = !FAMILY_PARAMS[kind];
   if (t && t.kind === "smoothed") {
     $("smooth-window").value = t.window; $("smooth-iterations").value = t.iterations;
+    $("smooth-space").value = t.space || "radius";
     $("smooth-iterations-out").textContent = t.iterations;
   }
   if (t && FAMILY_PARAMS[t.kind]) renderFamily(t.kind);
@@ -1070,6 +1073,7 @@ $("graph-quantity").addEventListener("change", drawGraph);
 $("target-kind").addEventListener("change", onTargetKind);
 $("btn-fit-target").addEventListener("click", fitTarget);
 $("smooth-window").addEventListener("change", () => { if (design.target && design.target.kind === "smoothed") { pushHistory(); design.target.window = +$("smooth-window").value; refreshTarget(); } });
+$("smooth-space").addEventListener("change", () => { if (design.target && design.target.kind === "smoothed") { pushHistory(); design.target.space = $("smooth-space").value; refreshTarget(); } });
 $("smooth-iterations").addEventListener("input", () => {
   $("smooth-iterations-out").textContent = $("smooth-iterations").value;
   if (design.target && design.target.kind === "smoothed") { design.target.iterations = +$("smooth-iterations").value; scheduleTargetRefresh(); }
@@ -1149,7 +1153,7 @@ $("file-import").addEventListener("change", async (ev) => {
     } else {
       const c = makeCurve(out.curve);
       const pts = c.breaks.map((t) => evaluate(c, t, 0)[0]);
-      loadDesign({ name: f.name, points: pts, method: "natural", target: null, curve: out.curve });
+      loadDesign({ name: f.name, points: pts, method: "natural", target: null, curve: out.curve, curveLabel: `imported ${f.name}` });
     }
     setStatus(`imported ${f.name}`);
   } catch (e) { setStatus(`import: ${e.message}`, true); }
@@ -1167,6 +1171,7 @@ function loadDesign(doc) {
   design.fitGrads = doc.fitGrads || [];
   design.target = doc.target || null;
   design.curve = doc.curve || null;
+  design.curveLabel = doc.curveLabel || (doc.curve ? "modified curve" : null);
   compare = null; current = null; targetInfo = null; selected = null; targetSeq++;
   showTargetError();
   $("btn-accept").hidden = true; $("btn-revert").hidden = true; $("fair-log").textContent = "";
