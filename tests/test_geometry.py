@@ -141,7 +141,8 @@ def test_zero_speed_gives_nan_without_warnings():
 def test_cap_radius_and_default_limit():
     np.testing.assert_array_equal(cap_radius(np.array([0.5, -0.25, 0.0, 1e-9, -1e-9]), 10.0), [2, -4, 10, 10, -10])
     c = fs.BSpline.uniform(np.c_[np.arange(6.0) * 3, np.arange(6.0) * 4])
-    assert default_radius_limit(c) == pytest.approx(10 * 25.0)
+    # the curve runs from (6, 8) to (9, 12): its own extent is 5, its control box 25
+    assert default_radius_limit(c) == pytest.approx(10 * 5.0)
     with pytest.raises(InvalidInputError, match=r"limit must be a finite number > 0; got -1"):
         fs.radius_of_curvature(c, 0.5, limit=-1)
 

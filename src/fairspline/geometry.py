@@ -22,6 +22,7 @@ __all__ = [
     "DEFAULT_ARC_TOL",
     "DEFAULT_RADIUS_LIMIT_FACTOR",
     "default_radius_limit",
+    "curve_extent",
     "curvature_vector",
     "curvature",
     "radius_of_curvature",
@@ -53,9 +54,37 @@ def _check_curve(curve: Any) -> BSpline:
     return curve
 
 
+# Samples per knot span for the extent behind the default radius limit: enough to see the
+# curve's own bounding box to a few per cent (the control points can lie far outside it).
+_EXTENT_SAMPLES_PER_SPAN = 8
+
+
+def curve_extent(curve: BSpline) -> float:
+    """Diagonal of the bounding box of the curve itself (sampled), not of its control points.
+
+    Interpolating quintics with gradients can have control points hundreds of units from a curve
+    a few dozen units across, so :meth:`BSpline.size` overstates the curve's scale there.
+    """
+    bp = curve.breakpoints
+    t = np.unique(
+        np.concatenate([np.linspace(a, b, _EXTENT_SAMPLES_PER_SPAN + 1) for a, b in zip(bp[:-1], bp[1:])])
+    )
+    pts = curve._evaluate(t)
+    return float(np.hypot.reduce(pts.max(axis=0) - pts.min(axis=0)))
+
+
 def default_radius_limit(curve: BSpline) -> float:
-    """The radius cap used when none is given: ``DEFAULT_RADIUS_LIMIT_FACTOR * curve.size()``."""
-    return DEFAULT_RADIUS_LIMIT_FACTOR * max(curve.size(), np.finfo(float).tiny)
+    """The radius cap used when none is given: ``DEFAULT_RADIUS_LIMIT_FACTOR * curve_extent(curve)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fairspline import BSpline
+    >>> line = BSpline.uniform(np.c_[np.arange(6.0) * 3, np.arange(6.0) * 4])  # from (6, 8) to (9, 12)
+    >>> round(default_radius_limit(line), 9)
+    50.0
+    """
+    return DEFAULT_RADIUS_LIMIT_FACTOR * max(curve_extent(curve), np.finfo(float).tiny)
 
 
 def _first_second(curve: BSpline, t: Any) -> tuple[np.ndarray, np.ndarray, bool]:
