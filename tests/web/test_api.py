@@ -232,6 +232,7 @@ def test_fair_without_streaming_lowers_the_error(client):
     assert r.status_code == 200, r.text
     out = r.json()
     assert out["error"]["rms_relative_error"] < 0.5 * out["original_error"]["rms_relative_error"]
+    assert out["error"]["rms_curvature_error"] < out["original_error"]["rms_curvature_error"]
     assert len(out["progress"]) >= 1 and out["progress"][-1]["iteration"] == out["iterations"]
     assert _as_bspline(out["curve"]).n_control_points == len(curve["control_points"])
 
@@ -396,3 +397,17 @@ def test_concurrent_modifications_are_limited_and_a_disconnect_stops_one():
         with c.stream("POST", "/api/fair", json={**body, "max_iterations": 3}) as r:
             events = list(_events(r.iter_lines()))
         assert events[-1][0] == "result" and events[-1][1]["iterations"] <= 3
+
+
+def test_target_errors_on_a_circle_against_arc_targets(client):
+    a = np.linspace(0, 2 * np.pi, 24, endpoint=False)
+    pts = np.c_[10 * np.cos(a), 10 * np.sin(a)]
+    r = client.post("/api/interpolate", json={"points": pts.tolist(), "closed": True})
+    assert r.status_code == 200, r.text
+    circle = r.json()["curve"]
+    exact = client.post("/api/target", json={"curve": circle, "kind": "arc", "params": {"radius": 10.0}}).json()
+    assert exact["rms_relative_error"] < 1e-3 and exact["rms_curvature_error"] < 1e-3
+    double = client.post("/api/target", json={"curve": circle, "kind": "arc", "params": {"radius": 20.0}}).json()
+    # rho = 10 against rho_hat = 20: |10 - 20| / 20 = 0.5; kappa 0.1 against 0.05: 1.0
+    assert np.isclose(double["rms_relative_error"], 0.5, rtol=1e-3)
+    assert np.isclose(double["rms_curvature_error"], 1.0, rtol=1e-3)

@@ -192,6 +192,8 @@ class TargetResponse(BaseModel):
     curvature: list[OptFloat]
     rms_relative_error: OptFloat = Field(None, description="|rho - rho_hat| / |rho_hat| of the curve against the target, rms")
     max_relative_error: OptFloat = None
+    rms_curvature_error: OptFloat = Field(None, description="|kappa - kappa_hat| / max(|kappa_hat|, 1 / radius_limit), rms")
+    max_curvature_error: OptFloat = None
 
 
 class FairResponse(BaseModel):
@@ -463,8 +465,10 @@ def target_error(curve: BSpline, target: Any, samples: int = 201) -> dict:
     """Relative radius error of ``curve`` against ``target`` at equal arc-length stations.
 
     Both radii are capped at the curve's radius limit; the error at a station is
-    |ρ - ρ̂| / |ρ̂|.  Returns the stations, the target's radius and curvature there, and
-    the rms and max of the error.
+    |ρ - ρ̂| / |ρ̂| (the figure ``fair`` reports).  Radius errors explode across inflections,
+    so the curvature error |κ - κ̂| / max(|κ̂|, 1 / radius_limit) (the fairing cost's
+    residual) is given too.  Returns the stations, the target's radius and curvature there,
+    and the rms and max of both errors.
     """
     p = profile(curve, samples)
     s_bar = p.s_bar
@@ -472,13 +476,21 @@ def target_error(curve: BSpline, target: Any, samples: int = 201) -> dict:
     r_hat = cap_radius(k_hat, p.radius_limit)
     with np.errstate(divide="ignore", invalid="ignore"):
         rel = np.abs(p.radius - r_hat) / np.abs(r_hat)
+        rel_k = np.abs(p.kappa - k_hat) / np.maximum(np.abs(k_hat), 1.0 / p.radius_limit)
     rel = rel[np.isfinite(rel)]
+    rel_k = rel_k[np.isfinite(rel_k)]
+
+    def rms(x: np.ndarray) -> float | None:
+        return float(np.sqrt(np.mean(x**2))) if x.size else None
+
     return {
         "s_bar": s_bar,
         "radius": r_hat,
         "curvature": k_hat,
-        "rms_relative_error": float(np.sqrt(np.mean(rel**2))) if rel.size else None,
+        "rms_relative_error": rms(rel),
         "max_relative_error": float(rel.max()) if rel.size else None,
+        "rms_curvature_error": rms(rel_k),
+        "max_curvature_error": float(rel_k.max()) if rel_k.size else None,
     }
 
 

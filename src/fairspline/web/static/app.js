@@ -615,7 +615,8 @@ function showTargetError(msg) {
   $("btn-modify").disabled = !(targetInfo && current) || !!fairJob;
   if (msg) { box.innerHTML = `<span style="color:#b91c1c">${msg}</span>`; return; }
   if (!targetInfo) { box.textContent = ""; return; }
-  box.innerHTML = `error vs target: rms <b id="error-rms">${pct(targetInfo.rms_relative_error)}</b>, max <b id="error-max">${pct(targetInfo.max_relative_error)}</b>`;
+  box.innerHTML = `radius error vs target: rms <b id="error-rms">${pct(targetInfo.rms_relative_error)}</b>, max <b id="error-max">${pct(targetInfo.max_relative_error)}</b>` +
+    `<br>curvature error: rms <b id="error-k-rms">${pct(targetInfo.rms_curvature_error)}</b>, max <b>${pct(targetInfo.max_curvature_error)}</b>`;
 }
 
 async function fitTarget() {
