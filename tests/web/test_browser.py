@@ -346,3 +346,33 @@ def test_a_running_modification_can_be_cancelled_from_the_page(page, artifacts):
     assert log.startswith("cancelled after"), log
     assert int(log.split("after")[1].split("iterations")[0]) < 1000
     page.screenshot(path=str(artifacts / "15-cancelled.png"))
+
+
+def test_curvemath_matches_the_library_on_other_degrees_and_knots(page):
+    """The page's sampler against fairspline.profile: chord knots, a clamped cubic, a closed quintic."""
+    import fairspline as fs
+    from fairspline.io.json_ import curve_to_dict
+
+    a = np.linspace(0.0, 2.0, 9)
+    pts = np.c_[12 * a + np.sin(5 * a), 8 * np.sin(a) + np.cos(4 * a) * (1 + a)]
+    ring = np.c_[10 * np.cos(np.linspace(0, 2 * np.pi, 11)[:-1]), 6 * np.sin(np.linspace(0, 2 * np.pi, 11)[:-1])]
+    knots3 = np.r_[[0.0] * 4, [0.7, 1.1, 2.9, 3.0], [4.5] * 4]
+    curves = {
+        "chord": fs.interpolate(pts, parametrization="chord").curve,
+        "cubic": fs.BSpline(knots3, pts[:8], 3),
+        "closed": fs.interpolate(ring, closed=True).curve,
+    }
+    for name, curve in curves.items():
+        m = 157
+        got = page.evaluate(
+            """async ([doc, m]) => { const cm = await import('/static/curvemath.js');
+                 const s = cm.sample(cm.makeCurve(doc), m);
+                 return {x: Array.from(s.x), y: Array.from(s.y), kappa: Array.from(s.kappa), L: s.perimeter,
+                         knots: s.knots.map((k) => k.s)}; }""",
+            [curve_to_dict(curve), m],
+        )
+        ref = fs.profile(curve, m)
+        assert np.isclose(got["L"], ref.perimeter, rtol=1e-9), name
+        assert np.allclose(np.c_[got["x"], got["y"]], ref.points, atol=1e-7 * curve.size()), name
+        assert np.allclose(got["kappa"], ref.kappa, atol=1e-6 * np.abs(ref.kappa).max()), name
+        assert np.allclose(got["knots"], ref.knot_s, atol=1e-9 * ref.perimeter), name

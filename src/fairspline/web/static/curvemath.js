@@ -161,12 +161,14 @@ function tAtS(c, table, target) {
   }
   const t0 = t[lo], t1 = t[hi], s0 = s[lo], s1 = s[hi];
   let u = s1 > s0 ? t0 + (t1 - t0) * (target - s0) / (s1 - s0) : t0;
-  for (let it = 0; it < 1; it++) {
-    // s(u) - s0 by 4-point Gauss-Legendre on [t0, u]
+  // Newton on s(u) = target; s(u) - s0 by 4-point Gauss-Legendre on [t0, u].  Stop once the
+  // arc-length residual is below 1e-12 of the perimeter (usually after 1-2 steps).
+  for (let it = 0; it < 4; it++) {
     const half = (u - t0) / 2, mid = t0 + half;
     let acc = 0;
     for (let g = 0; g < 4; g++) acc += GL_W[g] * speedAt(c, mid + half * GL_X[g]);
     const f = s0 + acc * half - target;
+    if (Math.abs(f) <= 1e-12 * table.total) break;
     const v = speedAt(c, u);
     if (!(v > 0)) break;
     u = Math.min(Math.max(u - f / v, t0), t1);
