@@ -199,8 +199,8 @@ def test_export_downloads_a_dxf_that_ezdxf_reads(page, artifacts):
 
 
 def test_drag_to_redrawn_comb_latency_at_100_points(page, artifacts):
-    a = np.linspace(0.0, 3.0, 100)
-    pts = np.c_[40 * a + 5 * np.sin(3 * a), 30 * np.sin(a) + 4 * np.cos(5 * a)]
+    a = np.linspace(0.0, 1.6 * np.pi, 100)  # a logarithmic spiral, 100 points
+    pts = np.c_[20 * np.exp(0.25 * a) * np.cos(a), 20 * np.exp(0.25 * a) * np.sin(a)]
     page.evaluate("(pts) => window.fsEditor.loadDesign({name: 'hundred', points: pts, method: 'natural'})", pts.tolist())
     page.wait_for_function("() => window.fsEditor.current && window.fsEditor.current.c.breaks.length === 100 && window.fsEditor.idle()")
     page.wait_for_timeout(200)
@@ -210,7 +210,7 @@ def test_drag_to_redrawn_comb_latency_at_100_points(page, artifacts):
     page.mouse.move(x, y)
     page.mouse.down()
     for k in range(60):  # a 60 Hz pointer: one move per frame
-        page.mouse.move(x + 6 * np.sin(k / 9), y + 0.15 * k)
+        page.mouse.move(x + 3 * np.sin(k / 9), y + 0.05 * k)
         page.wait_for_timeout(16)
     page.mouse.up()
     page.wait_for_function(IDLE)
