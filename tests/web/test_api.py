@@ -411,3 +411,12 @@ def test_target_errors_on_a_circle_against_arc_targets(client):
     # rho = 10 against rho_hat = 20: |10 - 20| / 20 = 0.5; kappa 0.1 against 0.05: 1.0
     assert np.isclose(double["rms_relative_error"], 0.5, rtol=1e-3)
     assert np.isclose(double["rms_curvature_error"], 1.0, rtol=1e-3)
+
+
+def test_svg_export_with_the_comb_and_comb_refused_elsewhere(client):
+    curve = _curve(client)
+    plain = client.post("/api/export", json={"curve": curve, "format": "svg"})
+    combed = client.post("/api/export", json={"curve": curve, "format": "svg", "comb": True})
+    assert plain.status_code == combed.status_code == 200
+    assert len(combed.content) > len(plain.content) and combed.content.startswith((b"<?xml", b"<svg"))
+    _assert_4xx(client.post("/api/export", json={"curve": curve, "format": "dxf", "comb": True}), 400, "comb")

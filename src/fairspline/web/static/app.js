@@ -1108,7 +1108,9 @@ $("btn-export").addEventListener("click", async () => {
   try {
     const res = await fetch("/api/export", {
       method: "POST", headers: { "Content-Type": "application/json" },
-      body: JSON.stringify({ curve: current.doc, format, filename: design.name.replace(/[^A-Za-z0-9_.\- ]/g, "_") || "curve" }),
+      // an SVG carries the curvature comb when the comb is shown
+      body: JSON.stringify({ curve: current.doc, format, comb: format === "svg" && $("show-comb").checked,
+        filename: design.name.replace(/[^A-Za-z0-9_.\- ]/g, "_") || "curve" }),
     });
     if (!res.ok) throw new Error((await res.json()).detail || res.status);
     const cd = res.headers.get("Content-Disposition") || "";
