@@ -286,7 +286,7 @@ def test_fair_refuses_a_bad_target_document(client):
 
 # ---------------------------------------------------------------------- export / import
 def test_export_dxf_is_a_download_that_ezdxf_reads(client):
-    ezdxf = pytest.importorskip("ezdxf")
+    import ezdxf
     curve = _curve(client)
     r = client.post("/api/export", json={"curve": curve, "format": "dxf", "filename": "fender"})
     assert r.status_code == 200, r.text
