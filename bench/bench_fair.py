@@ -10,7 +10,7 @@ evaluation, the same end conditions) from the *same start* with
 * ``scipy.optimize.least_squares`` with its defaults (method "trf", 2-point finite-difference
   Jacobian, dense), fed fairing's own residual function.
 
-It prints wall time, final cost (sum of squared residuals) and the ratios
+It prints CPU time (``time.process_time``: the machine may be shared), final cost (sum of squared residuals) and the ratios
 ``scipy / fairspline`` (time: above 1 means fairspline is faster; cost: fairspline's final
 cost over scipy's, at most 1.01 is the goal).  A second table times one fairspline iteration
 (Jacobian, banded normal equations, solve, one trial evaluation with re-sampling) from 12 to
@@ -51,9 +51,9 @@ def run_case(n_segments: int) -> dict:
     m = default_samples(curve)
     limit = fs.default_radius_limit(curve)
 
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     ours = fair(curve, target, samples=m)
-    t_ours = time.perf_counter() - t0
+    t_ours = time.process_time() - t0
 
     prob = _Problem(curve, target, m, limit, "fixed-control-points", True)
     big = np.full(m, 1e3)
@@ -62,9 +62,9 @@ def run_case(n_segments: int) -> dict:
         s = prob.evaluate(z)
         return s.r if np.isfinite(s.cost) else big
 
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     ref = least_squares(fun, np.zeros(prob.nz))
-    t_ref = time.perf_counter() - t0
+    t_ref = time.process_time() - t0
     cost_ref = float(ref.fun @ ref.fun)
     return {
         "n": n_segments,
@@ -88,9 +88,9 @@ def per_iteration(n_segments: int, repeat: int = 3) -> float:
     best = np.inf
     k = 3
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         r = fair(curve, target, max_iterations=k, ftol=0.0, gtol=0.0)
-        dt = time.perf_counter() - t0
+        dt = time.process_time() - t0
         # count the trial evaluations too: time per outer iteration as the user sees it
         best = min(best, dt / max(r.iterations, 1))
     return best

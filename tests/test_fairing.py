@@ -375,6 +375,23 @@ def test_station_placer_matches_exact_arc_length():
 
     for curve in (log_spiral_curve(40), fs.interpolate(ellipse_points(th1=np.pi / 6)[0]).curve):
         placer = _StationPlacer(np.asarray(curve.knots), curve.degree, curve.n_control_points)
-        t = placer.stations(np.asarray(curve.control_points), 161)
+        t = placer.stations(np.asarray(curve.control_points), 161)[0]
         table = fs.ArcLength(curve)  # adaptive, exact to 1e-12
         np.testing.assert_allclose(table.s(t), np.linspace(0, 1, 161) * table.total, rtol=0, atol=1e-11 * table.total)
+
+
+@pytest.mark.parametrize("clamp", [False, True], ids=["uniform", "clamped"])
+def test_tabulated_basis_derivatives_match_scipy(clamp):
+    from fairspline.fairing import _SpanPolynomials, _Stations
+
+    curve = log_spiral_curve(10)
+    curve = curve.clamped() if clamp else curve
+    knots, cp = np.asarray(curve.knots), np.asarray(curve.control_points)
+    table = _SpanPolynomials(knots, curve.degree, curve.n_control_points)
+    t = np.linspace(*curve.domain, 301)
+    st = _Stations(knots, curve.degree, curve.n_control_points, t, table=table)
+    ref = curve.to_scipy()
+    for nu, b in ((1, st.b1), (2, st.b2), (3, st.b3)):
+        mine = np.einsum("ij,ijk->ik", b, cp[st.idx])
+        expect = ref.derivative(nu)(t)
+        np.testing.assert_allclose(mine, expect, rtol=0, atol=1e-10 * np.abs(expect).max())

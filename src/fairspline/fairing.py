@@ -31,7 +31,7 @@ end blocks span the null space of the end constraints (exact elimination).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Callable
 
 import numpy as np
@@ -40,10 +40,10 @@ import scipy.linalg.lapack
 import scipy.sparse
 
 from . import _validate
-from ._numeric import basis_functions, find_spans, gauss_legendre
+from ._numeric import basis_function_derivatives, basis_functions, find_spans, gauss_legendre
 from .bspline import BSpline
 from .errors import InvalidInputError
-from .geometry import ArcLength, cap_radius, default_radius_limit
+from .geometry import cap_radius, default_radius_limit
 from .targets import Target
 
 __all__ = [
@@ -68,14 +68,12 @@ DEFAULT_GTOL = 1e-10
 #: per knot span, Gauss nodes per piece, Newton steps for t(s).
 _SUB_PER_SPAN = 4
 _GL_STATIONS = 10
-_NEWTON_STATIONS = 5
+_NEWTON_STATIONS = 4
 #: Damping limits and trial budget (Nielsen's update multiplies by 2, 4, 8, ...).
 _LAMBDA0 = 1e-3
 _LAMBDA_MAX = 1e16
 _LAMBDA_MIN = 1e-12
 _MAX_TRIALS = 30
-#: Gauss–Legendre nodes per interval for the arc-length derivatives of the Jacobian.
-_GL_JACOBIAN = 8
 #: A cost this small is exact to rounding (rms relative error 1e-7): stop.
 _COST_FLOOR = 1e-14
 #: Below this cost (rms relative error 1e-4, far below what a designer can see) the iteration
@@ -152,7 +150,9 @@ class FairingResult:
         The stations and the final relative radius error at each.
     max_deviation : float
         Distance between the modified and the original curve (Hausdorff, measured by
-        :func:`fairspline.analysis.deviation`, curve units).
+        :func:`fairspline.analysis.deviation`, curve units).  Computed on first access.
+    original : BSpline
+        The input curve.
     max_control_point_displacement : float
         The largest control-point move; by the convex hull property it bounds
         |R_new(t) - R_original(t)| for every t, hence also ``max_deviation``.
@@ -169,11 +169,21 @@ class FairingResult:
     max_relative_error: float
     s_bar: np.ndarray
     relative_errors: np.ndarray
-    max_deviation: float
+    original: BSpline
     max_control_point_displacement: float
     ends: str
     target: Target
     message: str
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def max_deviation(self) -> float:
+        if "deviation" not in self._cache:
+            from .analysis import deviation
+
+            moved = self.max_control_point_displacement > 0
+            self._cache["deviation"] = deviation(self.curve, self.original, samples=8) if moved else 0.0
+        return self._cache["deviation"]
 
     @property
     def converged(self) -> bool:
@@ -236,13 +246,15 @@ class _StationPlacer:
     (exactly the Gauss–Legendre value at the piece ends), and t(s) is found by Newton's method
     on that polynomial.  The rule is fixed, so the stations are smooth functions of the
     control points (an adaptive rule would switch and make the cost jump between trials).
-    Checked against :class:`fairspline.ArcLength` in the tests.
+    The same interpolatory rule integrates d s / d q_j for the Jacobian.  Checked against
+    :class:`fairspline.ArcLength` in the tests.
     """
 
     def __init__(self, knots: np.ndarray, degree: int, n_cp: int) -> None:
         self.knots, self.p, self.n = knots, degree, n_cp
         spans = np.arange(degree, n_cp)
         spans = spans[knots[spans + 1] > knots[spans]]
+        self.spans = spans
         u = np.linspace(0.0, 1.0, _SUB_PER_SPAN + 1)
         lo, hi = knots[spans], knots[spans + 1]
         edges = lo[:, None] + (hi - lo)[:, None] * u[None, :]
@@ -257,8 +269,13 @@ class _StationPlacer:
         self.idx = sp[:, None] - degree + np.arange(degree + 1)
         self.anti = _gauss_antiderivative(self.g)
 
-    def stations(self, cp: np.ndarray, m: int) -> np.ndarray:
-        d1 = np.einsum("ij,ijk->ik", self.b1, cp[self.idx])
+    def node_derivatives(self, cp: np.ndarray) -> np.ndarray:
+        """R'(t) at every Gauss node, shape (pieces * g, 2)."""
+        return np.einsum("ij,ijk->ik", self.b1, cp[self.idx])
+
+    def stations(self, cp: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(t, piece index, local coordinate u in [0, 1]) of m stations at equal arc length."""
+        d1 = self.node_derivatives(cp)
         speed = np.hypot(d1[:, 0], d1[:, 1]).reshape(-1, self.g)
         coef = speed @ self.anti.T * self.h[:, None]  # s over each piece, powers of u, (pieces, g + 1)
         piece = coef.sum(axis=1)
@@ -270,36 +287,70 @@ class _StationPlacer:
         rem = target - cum[k]
         with np.errstate(divide="ignore", invalid="ignore"):
             u = np.clip(np.where(piece[k] > 0, rem / piece[k], 0.0), 0.0, 1.0)
-        powers = np.arange(self.g + 1)
-        dc = c[:, 1:] * powers[1:]
+        dc = c[:, 1:] * np.arange(1, self.g + 1)
+        expo = np.arange(self.g + 1)
         for _ in range(_NEWTON_STATIONS):
-            f = np.polynomial.polynomial.polyval(u, c.T, tensor=False) - rem
-            fp = np.polynomial.polynomial.polyval(u, dc.T, tensor=False)
+            powers = u[:, None] ** expo
+            f = np.einsum("ij,ij->i", powers, c) - rem
+            fp = np.einsum("ij,ij->i", powers[:, :-1], dc)
             with np.errstate(divide="ignore", invalid="ignore"):
                 step = np.where(fp > 0, f / fp, 0.0)
             u = np.clip(u - step, 0.0, 1.0)
         t = self.a[k] + self.h[k] * u
         t[0], t[-1] = self.knots[self.p], self.knots[self.n]
-        return t
+        u[0], u[-1] = 0.0, 1.0
+        return t, k, u
+
+
+class _SpanPolynomials:
+    """Each knot span's basis derivatives as polynomials in x = (t - t_span) / h_span.
+
+    The knots never change during fairing, so the 1st–3rd derivatives of the degree + 1 basis
+    functions of every span are tabulated once as power-basis coefficients (fitted exactly at
+    degree + 1 Chebyshev points); evaluating them at new stations is then one small product
+    per order instead of the Cox–de Boor recursion.
+    """
+
+    def __init__(self, knots: np.ndarray, degree: int, n_cp: int) -> None:
+        p = degree
+        spans = np.arange(p, n_cp)
+        spans = spans[knots[spans + 1] > knots[spans]]
+        x = 0.5 - 0.5 * np.cos(np.pi * (np.arange(p + 1) + 0.5) / (p + 1))
+        h = knots[spans + 1] - knots[spans]
+        tt = (knots[spans][:, None] + h[:, None] * x[None, :]).ravel()
+        sp = np.repeat(spans, p + 1)
+        d = basis_function_derivatives(knots, p, sp, tt, 3)  # (4, spans * (p + 1), p + 1)
+        vinv = np.linalg.inv(np.vander(x, p + 1, increasing=True))
+        self.coef = np.zeros((3, n_cp, p + 1, p + 1))  # [order - 1, span, power, function]
+        for nu in range(1, 4):
+            vals = d[nu].reshape(spans.shape[0], p + 1, p + 1)  # (span, point, function)
+            self.coef[nu - 1, spans] = np.einsum("ep,spr->ser", vinv, vals)
+        self.knots, self.p, self.n = knots, p, n_cp
+        self.h = np.ones(n_cp)
+        self.h[spans] = h
+
+    def derivatives(self, span: np.ndarray, t: np.ndarray) -> np.ndarray:
+        x = (t - self.knots[span]) / self.h[span]
+        powers = x[:, None] ** np.arange(self.p + 1)
+        return np.einsum("ie,kier->kir", powers, self.coef[:, span])
 
 
 class _Stations:
     """Station parameters with their spans and basis derivatives (constant while t is fixed)."""
 
-    __slots__ = ("t", "span", "b1", "b2", "b3", "idx")
+    __slots__ = ("t", "span", "b1", "b2", "b3", "idx", "piece", "u")
 
-    def __init__(self, knots: np.ndarray, degree: int, n_cp: int, t: np.ndarray) -> None:
+    def __init__(self, knots: np.ndarray, degree: int, n_cp: int, t: np.ndarray, piece=None, u=None, table=None) -> None:
         self.t = t
         self.span = find_spans(knots, degree, n_cp, t)
-        self.b1 = _local_basis_derivatives(knots, degree, self.span, t, 1)
-        self.b2 = _local_basis_derivatives(knots, degree, self.span, t, 2)
-        self.b3: np.ndarray | None = None  # only the re-sampled Jacobian needs kappa'(t)
+        if table is None:
+            d = basis_function_derivatives(knots, degree, self.span, t, 3)[1:]
+        else:
+            d = table.derivatives(self.span, t)
+        self.b1, self.b2, self.b3 = d[0], d[1], d[2]
         self.idx = self.span[:, None] - degree + np.arange(degree + 1)
+        self.piece, self.u = piece, u
 
-    def third(self, knots: np.ndarray, degree: int) -> np.ndarray:
-        if self.b3 is None:
-            self.b3 = _local_basis_derivatives(knots, degree, self.span, self.t, 3)
-        return self.b3
 
 
 class _State:
@@ -327,6 +378,7 @@ class _Problem:
         self._build_parametrization()
         self._kkt: tuple[np.ndarray, np.ndarray] | None = None
         self._placer: _StationPlacer | None = None
+        self._table: _SpanPolynomials | None = None
         self.fixed_stations: _Stations | None = None
         if not resample:
             self.fixed_stations = self._stations_for(self.q0)
@@ -433,6 +485,7 @@ class _Problem:
         self.P = scipy.sparse.csr_matrix(
             (np.concatenate(vals_l), (np.concatenate(rows_l), np.concatenate(cols_l))), shape=(2 * n, col)
         )
+        self.PT = self.P.T.tocsr()
 
     def kkt_order(self) -> tuple[np.ndarray, np.ndarray]:
         """Order of the unknowns (z, u, U, multipliers) that makes the step's KKT matrix banded.
@@ -486,7 +539,10 @@ class _Problem:
     def _stations_for(self, cp: np.ndarray) -> _Stations:
         if self._placer is None:
             self._placer = _StationPlacer(self.knots, self.p, self.n)
-        return _Stations(self.knots, self.p, self.n, self._placer.stations(cp, self.m))
+        if self._table is None:
+            self._table = _SpanPolynomials(self.knots, self.p, self.n)
+        t, piece, u = self._placer.stations(cp, self.m)
+        return _Stations(self.knots, self.p, self.n, t, piece, u, self._table)
 
     def evaluate(self, z: np.ndarray) -> _State:
         s = _State()
@@ -561,29 +617,6 @@ class _Problem:
         return (self.jacobian_q(s) @ self.P).tocsr()
 
     # -------------------------------------------------------------- re-sampled Jacobian
-    def _tangent_integrals(self, cp: np.ndarray, span: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-        """int_lo^hi T(tau) B'_j(tau) d tau for the degree + 1 functions of ``span``: (k, p + 1, 2).
-
-        T = R' / |R'| is the unit tangent; this is d s / d q_j over [lo, hi] (d|R'| / d q_j =
-        T B'_j).  Gauss–Legendre with _GL_JACOBIAN nodes per interval (the intervals lie in one
-        knot span, where the integrand is smooth).
-        """
-        p = self.p
-        x, w = gauss_legendre(_GL_JACOBIAN)
-        g = x.shape[0]
-        h = hi - lo
-        nodes = (lo[:, None] + h[:, None] * x[None, :]).ravel()
-        sp = np.repeat(span, g)
-        b1 = _local_basis_derivatives(self.knots, p, sp, nodes, 1)
-        idx = sp[:, None] - p + np.arange(p + 1)
-        d1 = np.einsum("ij,ijk->ik", b1, cp[idx])
-        speed = np.hypot(d1[:, 0], d1[:, 1])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            tang = np.where(speed[:, None] > 0, d1 / np.where(speed > 0, speed, 1.0)[:, None], 0.0)
-        wt = (np.tile(w, span.shape[0]) * np.repeat(h, g))[:, None, None]
-        vals = wt * b1[:, :, None] * tang[:, None, :]
-        return vals.reshape(span.shape[0], g, p + 1, 2).sum(axis=1)
-
     def resampled_parts(self, s: _State) -> dict:
         """The pieces of the exact Jacobian of the re-sampled residuals.
 
@@ -598,22 +631,40 @@ class _Problem:
         """
         p, n, knots = self.p, self.n, self.knots
         st, cp = s.st, s.cp
-        # per-span integrals I[l, r] over the whole span l (domain spans only)
-        spans = np.arange(p, n)
-        spans = spans[knots[spans + 1] > knots[spans]]
+        pl = self._placer
+        # T B'_j at the placer's Gauss nodes, integrated piecewise by the same interpolatory
+        # rule that placed the stations: antiderivative coefficients per piece.
+        d1n = pl.node_derivatives(cp)
+        speed = np.hypot(d1n[:, 0], d1n[:, 1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tang = np.where(speed[:, None] > 0, d1n / np.where(speed > 0, speed, 1.0)[:, None], 0.0)
+        npieces = pl.h.shape[0]
+        f = (pl.b1[:, :, None] * tang[:, None, :]).reshape(npieces, pl.g, p + 1, 2)
+        coef = np.einsum("eg,kgrd->kerd", pl.anti, f) * pl.h[:, None, None, None]  # (pieces, g + 1, p + 1, 2)
+        whole = coef.sum(axis=1)  # integral over each piece
+        per_span = whole.reshape(-1, _SUB_PER_SPAN, p + 1, 2)
         full = np.zeros((n, p + 1, 2))
-        full[spans] = self._tangent_integrals(cp, spans, knots[spans], knots[spans + 1])
+        full[pl.spans] = per_span.sum(axis=1)
+        before = (np.cumsum(per_span, axis=1) - per_span).reshape(npieces, p + 1, 2)  # earlier pieces of the span
         c = np.zeros((n, 2))
         for r in range(p + 1):
-            np.add.at(c, spans - p + r, full[spans, r])
-        # G_j(t_i) for the local functions: the partial span plus the whole spans before it
+            np.add.at(c, pl.spans - p + r, full[pl.spans, r])
+        # G_j(t_i) = int_a^t_i T B'_j for the functions local to each station
         sig = st.span
-        gij = self._tangent_integrals(cp, sig, knots[sig], st.t)
+        k, u = st.piece, st.u
+        move = pl.span[k] != sig  # a station on a knot: use the first piece of find_spans' span
+        if np.any(move):
+            k = k.copy()
+            u = u.copy()
+            k[move] = np.searchsorted(pl.span, sig[move], side="left")
+            u[move] = 0.0
+        powers = u[:, None] ** np.arange(pl.g + 1)
+        gij = np.einsum("ie,ierd->ird", powers, coef[k]) + before[k]
         for d in range(1, p + 1):
             gij[:, : p + 1 - d] += full[sig - d, d:]
         # d kappa / dt = cross(R', R''') / |R'|^3 - 3 kappa (R' . R'') / |R'|^2
         d1, d2, kappa = s.d1, s.d2, s.kappa
-        d3 = np.einsum("ij,ijk->ik", st.third(knots, p), cp[st.idx])
+        d3 = np.einsum("ij,ijk->ik", st.b3, cp[st.idx])
         sp2 = d1[:, 0] ** 2 + d1[:, 1] ** 2
         kt = (d1[:, 0] * d3[:, 1] - d1[:, 1] * d3[:, 0]) / sp2**1.5 - 3.0 * kappa * (d1 * d2).sum(axis=1) / sp2
         beta = self.w * kt / np.sqrt(sp2)
@@ -762,7 +813,7 @@ class _ResampledLinearization:
         g_u = np.bincount(kk[has_u], weights=-(beta * s.r)[has_u], minlength=n)
         back = np.cumsum(g_u[::-1])[::-1] + float(bU @ s.r)
         g_q += c * back[:, None]
-        self.gradient = prob.P.T @ g_q.ravel()
+        self.gradient = prob.PT @ g_q.ravel()
 
     def _factorize(self, lam: float) -> tuple:
         """LU of the band part for this lambda (LAPACK gbtrf), kept for further right-hand sides."""
@@ -792,7 +843,7 @@ class _ResampledLinearization:
         dq = (x1 - y @ x2)[self.coord_pos]
         if not np.all(np.isfinite(dq)):
             raise np.linalg.LinAlgError("non-finite step")
-        return self.prob.P.T @ dq  # dq lies in the range of P, whose columns are orthonormal
+        return self.prob.PT @ dq  # dq lies in the range of P, whose columns are orthonormal
 
     def model_change(self, dz: np.ndarray) -> np.ndarray:
         dq = (self.prob.P @ dz).reshape(self.n, 2)
@@ -827,16 +878,15 @@ def _accelerate(prob: "_Problem", lin: Any, state: _State, v: np.ndarray, lam: f
     return v
 
 
-def _check_no_cusp(curve: BSpline, m: int) -> None:
+def _check_no_cusp(curve: BSpline) -> None:
     """Refuse a curve whose speed |R'| (nearly) vanishes: its curvature is undefined there.
 
-    Checked at the exact equal-arc-length stations (:class:`fairspline.ArcLength`) and on a
-    grid of 16 points per knot span.
+    Checked on a grid of 32 points per knot span (knots included, where degenerate control
+    polygons put their cusps); every evaluation also checks the speed at the stations.
     """
     bp = curve.breakpoints
-    u = np.linspace(0.0, 1.0, 17)
-    grid = (bp[:-1, None] + np.diff(bp)[:, None] * u[None, :]).ravel()
-    t = np.concatenate([grid, ArcLength(curve).equal_stations(m)])
+    u = np.linspace(0.0, 1.0, 33)
+    t = (bp[:-1, None] + np.diff(bp)[:, None] * u[None, :]).ravel()
     d1 = curve._evaluate(t, 1)
     speed = np.hypot(d1[:, 0], d1[:, 1])
     if not speed.min() > 1e-10 * speed.max():
@@ -953,7 +1003,7 @@ def fair(
     if callback is not None and not callable(callback):
         raise InvalidInputError(f"callback must be callable; got {type(callback).__name__}")
 
-    _check_no_cusp(curve, m)
+    _check_no_cusp(curve)
     prob = _Problem(curve, target, m, limit, ends, bool(resample))
     state = prob.evaluate(np.zeros(prob.nz))
     if not np.isfinite(state.cost):
@@ -1017,9 +1067,9 @@ def fair(
                 status, message = "stalled", "no damped step lowered the cost"
                 break
             old = state.cost
-            # Switch the geodesic acceleration on once progress is slow (a rejected trial or
-            # less than half the cost removed): the sign of a narrow curved valley.
-            slow = _trial > 0 or trial.cost > 0.5 * old
+            # Switch the geodesic acceleration on once a trial was rejected: the sign of a
+            # narrow curved valley, where it saves many iterations.
+            slow = _trial > 0
             state = trial
             info = record(it, state, lam)
             history.append(info)
@@ -1039,9 +1089,6 @@ def fair(
     disp = state.cp - prob.q0
     dmax = float(np.max(np.hypot(disp[:, 0], disp[:, 1])))
     result_curve = BSpline(prob.knots, state.cp, prob.p)
-    from .analysis import deviation
-
-    dev = deviation(result_curve, curve, samples=8) if dmax > 0 else 0.0
     return FairingResult(
         curve=result_curve,
         status=status,
@@ -1052,7 +1099,7 @@ def fair(
         max_relative_error=final.max_relative_error,
         s_bar=prob.s_bar.copy(),
         relative_errors=prob.errors(state),
-        max_deviation=dev,
+        original=curve,
         max_control_point_displacement=dmax,
         ends=ends,
         target=target,
