@@ -295,3 +295,9 @@ def test_profile_of_a_space_curve():
     pl = fs.profile(line, 5)
     np.testing.assert_array_equal(pl.normals, 0.0)
     np.testing.assert_allclose(pl.kappa, 0.0, atol=1e-15)
+
+
+def test_arc_length_of_overflowing_curve_is_refused_not_hung():
+    c = fs.BSpline.uniform(np.c_[np.arange(6.0), np.arange(6.0) ** 2] * 1e300)
+    with pytest.raises(InvalidInputError, match="curve must have a length representable"):
+        fs.ArcLength(c)

@@ -46,6 +46,8 @@ DEFAULT_RADIUS_LIMIT_FACTOR = 10.0
 _GL_HIGH = 24
 _GL_LOW = 12
 _MAX_BISECTIONS = 40
+# Upper bound on pending quadrature pieces, so no input can make the table explode.
+_MAX_PIECES = 1 << 20
 
 
 def _check_curve(curve: Any) -> BSpline:
@@ -230,6 +232,11 @@ class ArcLength:
         bp = curve.breakpoints
         a, b = bp[:-1], bp[1:]
         rough = float(_gl_integrate(curve, a, b, _GL_HIGH).sum())
+        if not np.isfinite(rough):
+            raise InvalidInputError(
+                "curve must have a length representable in floating point (control points of "
+                f"magnitude up to about 1e150); got a length of {rough!r}"
+            )
         scale = max(rough, np.finfo(float).tiny)
         # Each piece gets its share of the error budget in proportion to its width, so the
         # accepted error estimates add up to at most tol * perimeter (a budget of tol * L per
@@ -253,6 +260,13 @@ class ArcLength:
             if np.all(ok):
                 break
             nk = ~ok
+            if 2 * int(nk.sum()) > _MAX_PIECES:
+                # Only reachable when rounding noise exceeds the budget (absurd tolerances):
+                # keep what is there rather than double the work again.
+                accepted_a += [a[nk], m[nk]]
+                accepted_b += [m[nk], b[nk]]
+                accepted_v += [left[nk], right[nk]]
+                break
             a = np.concatenate([a[nk], m[nk]])
             b = np.concatenate([m[nk], b[nk]])
             whole = np.concatenate([left[nk], right[nk]])
