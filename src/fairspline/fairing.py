@@ -13,20 +13,33 @@ because the radius is infinite on straight parts and at inflections.  Here:
   ``r_i = (kappa_i - kappa_hat_i) / max(|kappa_hat_i|, 1 / radius_limit) / sqrt(m)``; for small
   errors |r_i| sqrt(m) is the relative radius error |rho_i - rho_hat_i| / |rho_hat_i|, and the
   cost ``sum r_i**2`` is the mean squared relative error.
-* The Jacobian is analytic: kappa = (x'y'' - y'x'') / |R'|**3 with R' = sum B'_j q_j and
-  R'' = sum B''_j q_j, so d kappa / d q_j = (B'_j (y'', -x'') + B''_j (-y', x')) / |R'|**3
-  - 3 kappa B'_j R' / |R'|**2.  Each station touches degree + 1 control points, so J^T J is
-  banded and one iteration costs O(N + m) (``scipy.linalg.solveh_banded``).
-* Plain Gauss–Newton diverges (SPEC §10), so steps are damped (Levenberg–Marquardt with
-  Marquardt's diagonal scaling and Nielsen's damping update) and a step is accepted only if it
-  lowers the cost: the cost never rises and the result is never worse than the input.
-* After every step the stations are re-sampled at equal normalized arc length on the new
-  curve (the paper rescales the perimeter to 1), so the cost is always the true one.
-  The linearization holds the station parameters fixed (the paper's scheme).
+* The stations are re-sampled at equal normalized arc length on every evaluation (the
+  paper rescales the perimeter to 1), so the cost is always the true one, and the Jacobian
+  (Eq. 19) is the exact, analytic derivative of these re-sampled residuals.  At fixed
+  parameters, kappa = (x'y'' - y'x'') / |R'|**3 with R' = sum B'_j q_j, R'' = sum B''_j q_j
+  gives d kappa / d q_j = (B'_j (y'', -x'') + B''_j (-y', x')) / |R'|**3
+  - 3 kappa B'_j R' / |R'|**2: each station touches degree + 1 control points.  Moving the
+  control points also slides the stations along the curve (s(t_i) = s_bar_i L); that adds
+  kappa'(t_i) dt_i / dq, which couples every station to the running arc length.  Kept as
+  running-sum unknowns with local constraints, the damped step is still a banded system
+  (bandwidth about 4 (degree + 1), plus a border of two), so one iteration costs O(N + m)
+  (LAPACK ``gbtrf`` / ``gbtrs``; no dense N x N matrix).  Holding the stations fixed in the
+  linearization, as the paper's Eq. (19) reads, makes the iteration settle 30–100 % above the
+  true minimum (measured against ``scipy.optimize.least_squares``).
+* Plain Gauss–Newton diverges (SPEC §10), so steps are damped (Levenberg–Marquardt with a
+  uniform diagonal, since all unknowns are positions in curve units) and a step is accepted
+  only if it lowers the cost: the cost never rises and the result is never worse than the
+  input.  After a rejected trial, a geodesic-acceleration correction (Transtrum & Sethna) is
+  added to the steps; it follows the curved valleys this problem has near an exact match.
+* Stop: ``"converged"`` when an accepted step lowers the cost by less than ``ftol`` of it, the
+  gradient vanishes, or the target is matched (rms relative error below 1e-4 with the cost
+  no longer falling quickly); ``"stalled"`` when no damped step lowers the cost;
+  ``"max_iterations"``; ``"cancelled"`` by the callback.
 
 End conditions and the deviation bound enter as affine constraints on the control points that
 the original curve satisfies: the control points are ``Q = Q_0 + P z`` with a banded P whose
-end blocks span the null space of the end constraints (exact elimination).
+end blocks span the null space of the end constraints (exact elimination), and the banded step
+carries the same constraints as rows of its KKT system.
 """
 
 from __future__ import annotations
@@ -73,6 +86,10 @@ _NEWTON_STATIONS = 4
 _LAMBDA0 = 1e-3
 _LAMBDA_MAX = 1e16
 _LAMBDA_MIN = 1e-12
+#: lambda is divided by 100 after a step the linear model predicted well (gain ratio > 0.75),
+#: halved after a fair one (> 0.25) and doubled otherwise: measured on spirals, clothoids and
+#: natural-end fillets, the strong decrease reaches Gauss–Newton steps soonest.
+_LAM_GOOD = 0.01
 _MAX_TRIALS = 30
 #: A cost this small is exact to rounding (rms relative error 1e-7): stop.
 _COST_FLOOR = 1e-14
@@ -1053,7 +1070,7 @@ def fair(
                     rho = (state.cost - trial.cost) / predicted if predicted > 0 else 0.0
                     # Trust the model more when it predicted well: towards Gauss-Newton steps,
                     # which is what converges in the flat valleys of this problem.
-                    lam *= 0.1 if rho > 0.75 else (0.5 if rho > 0.25 else 2.0)
+                    lam *= _LAM_GOOD if rho > 0.75 else (0.5 if rho > 0.25 else 2.0)
                     lam = max(lam, _LAMBDA_MIN)
                     nu = 2.0
                     accepted = True
