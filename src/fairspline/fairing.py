@@ -980,8 +980,9 @@ def fair(
     -----
     Cost: ``sum_i r_i**2`` with ``r_i = (kappa_i - kappa_hat_i) / max(|kappa_hat_i|,
     1 / radius_limit) / sqrt(m)``, the mean squared relative curvature error.  Each iteration
-    solves the damped normal equations of Eq. (20),
-    (J^T J + lambda diag(J^T J)) Delta z = -J^T r, banded, in O(N + m).
+    solves the damped normal equations of Eq. (20), (J^T J + lambda d I) Delta z = -J^T r
+    (d the mean diagonal of J^T J), with J the exact Jacobian of the re-sampled residuals,
+    as a banded KKT system in O(N + m); see the module notes.
 
     Examples
     --------
