@@ -237,3 +237,20 @@ def test_constrained_least_squares_sparse_equals_dense_oracle():
         np.testing.assert_allclose(sol.control_points, ref, atol=1e-10)
         np.testing.assert_allclose(A @ sol.control_points, pos.values, atol=1e-12)
     assert sparse.condition == pytest.approx(dense.condition, rel=0.5)
+
+
+def test_square_banded_path_equals_dense_and_estimates_condition():
+    knots = np.r_[[0.0] * 6, np.sort(RNG.uniform(0, 400, 398)), [400.0] * 6]  # clamped, N = 404
+    N = len(knots) - 6
+    inner = knots[6:-6]
+    t = np.r_[0.0, 0.0, 0.0, inner, 400.0, 400.0, 400.0]  # 404 rows: positions, R'' and R'''' at the ends
+    orders = np.r_[0, 2, 4, np.zeros(inner.size, int), 4, 2, 0]
+    vals = RNG.normal(size=(N, 2))
+    vals[[1, 2, -3, -2]] = 0.0
+    sol = solve_constraints(knots, 5, Rows.make(t, orders, vals, kind=0, refs=0), dense_max=10)
+    assert sol.system == "determined" and "banded LU" in sol.method
+    A = _dense(knots, t, orders)
+    np.testing.assert_allclose(sol.control_points, np.linalg.solve(A, vals), atol=1e-9 * np.abs(vals).max())
+    Ae = A / np.abs(A).max(axis=1, keepdims=True)
+    exact = np.linalg.cond(Ae, 1)
+    assert exact / 3 <= sol.condition <= exact * (1 + 1e-9)  # Higham's estimate is a lower bound, usually tight

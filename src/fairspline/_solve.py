@@ -22,7 +22,7 @@ condition R''(t) = 0 -- and hands them to :func:`solve_constraints`, which
 Small systems (at most ``DENSE_MAX_UNKNOWNS`` unknowns) are solved densely through the SVD, which
 gives the exact rank and the 2-norm condition number σ_max/σ_min.  Large systems are solved
 banded or sparse in O(N) and their rank is judged from the factorization: LAPACK ``dgbtrf`` /
-``dgbcon`` (1-norm reciprocal condition estimate) for square banded systems, a banded Cholesky
+``dgbtrs`` with Higham's 1-norm condition estimator (``onenormest``) for square banded systems, a banded Cholesky
 factor of the normal equations for least squares (condition estimated as the square root of the
 normal matrix's 1-norm condition), SuperLU for the KKT and periodic cases.
 
@@ -142,11 +142,26 @@ def basis_derivative_rows(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Row coefficients of dⁿR/dtⁿ(t) = sum_j c_j q_j: first column and the degree + 1 values.
 
+    See :func:`_grouped_rows`, which also says which rows share one stencil.
+    """
+    first, vals, _, _ = _grouped_rows(knots, degree, params, orders)
+    return first, vals
+
+
+def _grouped_rows(
+    knots: np.ndarray, degree: int, params: np.ndarray, orders: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[np.ndarray]]:
+    """Row coefficients of dⁿR/dtⁿ(t) = sum_j c_j q_j: first column and the degree + 1 values.
+
     Returns ``(first, vals)`` with ``vals[r, c]`` the coefficient of control point
     ``first[r] + c``: the derivatives of order ``orders[r]`` of the non-zero basis functions
     N_{j,degree} at ``params[r]`` (Piegl & Tiller, Algorithm A2.3, vectorized over rows): the
     basis of degree ``degree - nu`` is differentiated up ``nu`` times with
     dN_{j,q}/dt = q (N_{j,q-1}/(t_{j+q} - t_j) - N_{j+1,q-1}/(t_{j+q+1} - t_{j+1})).
+
+    On uniform knots every parameter that sits on a knot has the same stencil per order (the
+    integer stencils of Eqs. 11 and 15 for the paper's curve): those rows are filled from one
+    evaluation, and ``group[r]`` is the index of that stencil in ``stencils`` (-1 elsewhere).
     """
     p = degree
     n_coef = len(knots) - p - 1
@@ -154,6 +169,8 @@ def basis_derivative_rows(
     orders = np.asarray(orders)
     span = find_spans(knots, p, n_coef, t)
     vals = np.zeros((t.shape[0], p + 1))
+    group = np.full(t.shape[0], -1, dtype=np.int64)
+    stencils: list[np.ndarray] = []
     h = knots[1] - knots[0]
     uniform = t.shape[0] > 64 and h > 0 and bool(np.all(np.diff(knots) == h))
     for nu in np.unique(orders):
@@ -166,7 +183,10 @@ def basis_derivative_rows(
             # Uniform knots: every parameter on a knot has the same stencil (e.g. Eqs. 11, 15).
             on = t[sel] == knots[s]
             if np.count_nonzero(on) > 64:
-                vals[sel[on]] = basis_derivative_rows(knots, p, t[sel[on][:1]], orders[sel[on][:1]])[1]
+                one = basis_derivative_rows(knots, p, t[sel[on][:1]], orders[sel[on][:1]])[1][0]
+                vals[sel[on]] = one
+                group[sel[on]] = len(stencils)
+                stencils.append(one)
                 sel, s = sel[~on], s[~on]
                 if sel.size == 0:
                     continue
@@ -187,7 +207,16 @@ def basis_derivative_rows(
                         new[:, r] -= np.where(den > 0, v[:, r] / np.where(den > 0, den, 1.0), 0.0)
             v = q * new
         vals[sel] = v
-    return span - p, vals
+    return span - p, vals, group, stencils
+
+
+def evaluate_rows(knots: np.ndarray, degree: int, control_points: np.ndarray, params: np.ndarray, nu: int = 0) -> np.ndarray:
+    """dⁿR/dtⁿ at ``params`` through the row stencils (fast for many parameters on uniform knots)."""
+    first, vals = basis_derivative_rows(knots, degree, params, np.full(np.shape(params), nu))
+    out = np.zeros((first.shape[0], control_points.shape[1]))
+    for a in range(degree + 1):
+        out += vals[:, a : a + 1] * control_points[first + a]
+    return out
 
 
 def _assemble(knots: np.ndarray, degree: int, rows: Rows, column_map: np.ndarray | None, n_unknowns: int) -> sp.csr_matrix:
@@ -327,6 +356,11 @@ def solve_constraints(
         # straight from the row stencils, no sparse matrix.
         x, info = _banded_least_squares(knots, degree, rows, N, rank_rtol)
         return Solution(control_points=x, n_equations=k, n_unknowns=N, **info)
+    if N > dense_max and k == N and column_map is None:
+        out = _square_banded_direct(knots, degree, rows, N, rank_rtol)
+        if out is not None:
+            x, info = out
+            return Solution(control_points=x, n_equations=k, n_unknowns=N, **info)
     A = _assemble(knots, degree, rows, column_map, N)
     b = rows.values
     # Equilibrate the rows that must hold exactly (all of them unless the system has more rows
@@ -442,15 +476,78 @@ def _banded_lu(A: sp.csr_matrix, b: np.ndarray, rtol: float) -> tuple[np.ndarray
             raise SingularSystemError(f"constraints must be linearly independent; got a pivot ratio {d.min() / d.max():.3g}")
         return x, (lambda: _splu_condition(A, lu)), "sparse LU (SuperLU)"
     ab, kl, ku = band
-    anorm = float(np.abs(A).sum(axis=0).max())
     lu, piv, info = sla.lapack.dgbtrf(ab, kl, ku, overwrite_ab=1)
     if info > 0:
         raise SingularSystemError(f"constraints must be linearly independent; got an exactly singular system (pivot {info})")
-    rcond, _ = sla.lapack.dgbcon(kl, ku, lu, piv, anorm)
-    if rcond <= rtol:
-        raise SingularSystemError(f"constraints must be linearly independent; got a condition estimate {1 / max(rcond, 1e-300):.3g}")
+    # Rank from the pivots of U (row kl + ku of the LU band); the condition itself is estimated
+    # on demand.  (LAPACK dgbcon would give it directly, but scipy's wrapper of it takes time
+    # quadratic in N: 4 s at N = 8e4, measured.)
+    d = np.abs(lu[kl + ku])
+    if d.min() <= rtol * d.max():
+        raise SingularSystemError(f"constraints must be linearly independent; got an LU pivot ratio {d.min() / d.max():.3g}")
     x, info = sla.lapack.dgbtrs(lu, kl, ku, np.array(b, order="F"), piv)
-    return x, 1.0 / rcond, "banded LU (LAPACK dgbtrf)"
+    return x, (lambda: _band_lu_condition(A, lu, piv, kl, ku)), "banded LU (LAPACK dgbtrf)"
+
+
+def _band_lu_condition(A: sp.spmatrix, lu: np.ndarray, piv: np.ndarray, kl: int, ku: int) -> float:
+    """||A||_1 times Higham's estimate of ||A^-1||_1 (scipy onenormest) with band LU solves."""
+    n = A.shape[0]
+
+    def solve(v: np.ndarray, trans: int = 0) -> np.ndarray:
+        v = np.asarray(v, dtype=float)
+        x, _ = sla.lapack.dgbtrs(lu, kl, ku, np.array(v.reshape(n, -1), order="F"), piv, trans=trans)
+        return x.reshape(v.shape)
+
+    inv = spla.LinearOperator((n, n), matvec=solve, rmatvec=lambda v: solve(v, 1), matmat=solve, dtype=float)
+    return float(abs(A).sum(axis=0).max() * spla.onenormest(inv))
+
+
+def _square_banded_direct(knots, degree, rows, N, rtol):
+    """Square system straight into LAPACK band storage from the row stencils (no sparse matrix).
+
+    Rows are equilibrated (divided by their largest entry) as in :func:`solve_constraints`.
+    Returns None when the rows are not banded (then the sparse path takes over).
+    """
+    first, vals = basis_derivative_rows(knots, degree, rows.params, rows.orders)
+    rmax = np.abs(vals).max(axis=1)
+    if np.any(rmax == 0):
+        return None
+    vals = vals / rmax[:, None]
+    b = rows.values / rmax[:, None]
+    k = first.shape[0]
+    base = first - np.arange(k)  # column offset of each row's first stencil entry
+    nz = vals != 0
+    offs = [base[nz[:, a]] + a for a in range(degree + 1) if nz[:, a].any()]
+    ku = int(max(max(o.max() for o in offs), 0))
+    kl = int(max(-min(o.min() for o in offs), 0))
+    if kl + ku > 64:
+        return None
+    ab = np.zeros((2 * kl + ku + 1, N))
+    colsum = np.zeros(N)
+    rows_idx = np.arange(k)
+    for a in range(degree + 1):  # one stencil column at a time: A[r, first_r + a] = vals[r, a]
+        sel = nz[:, a]
+        c = first[sel] + a
+        ab[kl + ku + rows_idx[sel] - c, c] = vals[sel, a]
+        colsum += np.bincount(c, weights=np.abs(vals[sel, a]), minlength=N)
+    lu, piv, info = sla.lapack.dgbtrf(ab, kl, ku, overwrite_ab=1)
+    if info > 0:
+        raise SingularSystemError(f"constraints must be linearly independent; got an exactly singular system (pivot {info})")
+    d = np.abs(lu[kl + ku])
+    if d.min() <= rtol * d.max():
+        raise SingularSystemError(f"constraints must be linearly independent; got an LU pivot ratio {d.min() / d.max():.3g}")
+    x, info = sla.lapack.dgbtrs(lu, kl, ku, np.array(b, order="F"), piv)
+
+    def condition() -> float:
+        def solve(v: np.ndarray, trans: int = 0) -> np.ndarray:
+            v = np.asarray(v, dtype=float)
+            y, _ = sla.lapack.dgbtrs(lu, kl, ku, np.array(v.reshape(N, -1), order="F"), piv, trans=trans)
+            return y.reshape(v.shape)
+
+        inv = spla.LinearOperator((N, N), matvec=solve, rmatvec=lambda v: solve(v, 1), matmat=solve, dtype=float)
+        return float(colsum.max() * spla.onenormest(inv))
+
+    return x, dict(system="determined", rank=N, exact=True, method="banded LU (LAPACK dgbtrf)", _condition=condition)
 
 
 def _splu_condition(A: sp.spmatrix, lu: Any) -> float:
@@ -469,52 +566,86 @@ def _sym_band_upper(M: sp.spmatrix, u: int) -> np.ndarray:
 
 
 def _banded_condition_sym(ab_upper: np.ndarray) -> float:
-    """1-norm condition estimate (LAPACK dgbcon) of a symmetric band matrix given in upper form."""
+    """1-norm condition estimate of an SPD band matrix given in upper form (LAPACK dpbtrf/dpbtrs solves in Higham's estimator)."""
     u = ab_upper.shape[0] - 1
     n = ab_upper.shape[1]
-    full = np.zeros((3 * u + 1, n))
-    full[u : 2 * u + 1] = ab_upper  # rows of the upper part, diagonal at row 2u
-    for d in range(1, u + 1):  # mirror: A[i + d, i] = A[i, i + d]
-        full[2 * u + d, : n - d] = ab_upper[u - d, d:]
-    anorm = float(np.abs(full[u:]).sum(axis=0).max())
-    lu, piv, info = sla.lapack.dgbtrf(full, u, u, overwrite_ab=1)
-    if info > 0:
+    colsum = np.abs(ab_upper[u]).copy()
+    for d in range(1, u + 1):  # entry A[i, i + d] sits in column i + d (upper) and column i (lower)
+        colsum[d:] += np.abs(ab_upper[u - d, d:])
+        colsum[: n - d] += np.abs(ab_upper[u - d, d:])
+    c, info = sla.lapack.dpbtrf(np.asfortranarray(ab_upper))
+    if info != 0:
         return float("inf")
-    rcond, _ = sla.lapack.dgbcon(u, u, lu, piv, anorm)
-    return 1.0 / rcond if rcond > 0 else float("inf")
+
+    def solve(v: np.ndarray) -> np.ndarray:
+        v = np.asarray(v, dtype=float)
+        x, _ = sla.lapack.dpbtrs(c, np.array(v.reshape(n, -1), order="F"))
+        return x.reshape(v.shape)
+
+    inv = spla.LinearOperator((n, n), matvec=solve, rmatvec=solve, matmat=solve, dtype=float)
+    return float(colsum.max() * spla.onenormest(inv))
 
 
 def _banded_least_squares(knots, degree, rows, N, rtol):
     """min sum_r w_r |row_r q - b_r|² by banded Cholesky of the normal equations, O(k + N).
 
-    The normal matrix AᵀWA has bandwidth ``degree``; its upper band is accumulated pair by pair
-    of stencil entries with ``np.bincount`` (no k x N matrix, sparse or dense).  One step of
-    iterative refinement with the true residual follows (semi-normal equations), which brings
-    the answer to the accuracy of a QR-based least-squares solve for the moderate condition
-    numbers of these systems.  The condition reported is sqrt(κ₁(AᵀWA)), the LAPACK ``dgbcon``
-    estimate of the normal matrix square-rooted: an estimate of κ₂(W^½ A).
+    The normal matrix AᵀWA has bandwidth ``degree``; its upper band is accumulated with
+    ``np.bincount`` straight from the row stencils (no k x N matrix, sparse or dense).  Rows that
+    share one stencil (uniform knots, parameters on knots: Eqs. 11 and 15) contribute through a
+    single weighted count per stencil.  One step of iterative refinement with the true residual
+    follows (semi-normal equations), which brings the answer to the accuracy of a QR-based
+    solve for the moderate condition numbers of these systems.  The condition reported is
+    sqrt(κ₁(AᵀWA)), Higham's 1-norm estimate for the normal matrix square-rooted: an
+    estimate of κ₂(W^½ A).
     """
     p = degree
-    first, vals = basis_derivative_rows(knots, p, rows.params, rows.orders)
+    first, vals, group, stencils = _grouped_rows(knots, p, rows.params, rows.orders)
     w = rows.weights
     b = rows.values
-    ab = np.zeros((p + 1, N))
-    wv = vals * w[:, None]
-    for a in range(p + 1):
-        for c in range(a, p + 1):
-            ab[p - (c - a)] += np.bincount(first + c, weights=wv[:, a] * vals[:, c], minlength=N)[:N]
-    rhs = np.empty((N, b.shape[1]))
-    def at_b(res):
-        out = np.zeros((N, res.shape[1]))
-        for a in range(p + 1):
-            for j in range(res.shape[1]):
-                out[:, j] += np.bincount(first + a, weights=wv[:, a] * res[:, j], minlength=N)[:N]
+    d = b.shape[1]
+    parts = [(np.nonzero(group == g)[0], st) for g, st in enumerate(stencils)]
+    rest = np.nonzero(group < 0)[0]
+
+    def count(idx: np.ndarray, weights: np.ndarray, shift: int) -> np.ndarray:
+        c = np.bincount(first[idx], weights=weights, minlength=N)
+        out = np.zeros(N)
+        out[shift:] = c[: N - shift]
         return out
 
-    def apply(x):
-        out = np.zeros((first.shape[0], x.shape[1]))
+    ab = np.zeros((p + 1, N))
+    for idx, st in parts:
+        cw = np.bincount(first[idx], weights=w[idx], minlength=N)
         for a in range(p + 1):
-            out += vals[:, a : a + 1] * x[first + a]
+            for c in range(a, p + 1):
+                ab[p - (c - a), c:] += st[a] * st[c] * cw[: N - c]
+    if rest.size:
+        wv = vals[rest] * w[rest, None]
+        for a in range(p + 1):
+            for c in range(a, p + 1):
+                ab[p - (c - a)] += count(rest, wv[:, a] * vals[rest, c], c)
+
+    def at_b(res: np.ndarray) -> np.ndarray:
+        out = np.zeros((N, d))
+        for j in range(d):
+            for idx, st in parts:
+                cw = np.bincount(first[idx], weights=w[idx] * res[idx, j], minlength=N)
+                for a in range(p + 1):
+                    out[a:, j] += st[a] * cw[: N - a]
+            if rest.size:
+                for a in range(p + 1):
+                    out[:, j] += count(rest, w[rest] * vals[rest, a] * res[rest, j], a)
+        return out
+
+    def apply(x: np.ndarray) -> np.ndarray:
+        out = np.empty((first.shape[0], d))
+        for idx, st in parts:  # a correlation of x with the stencil, read at the rows' first columns
+            full = sum(st[a] * x[a : N - p + a] for a in range(p + 1))
+            out[idx] = full[first[idx]]
+        if rest.size:
+            acc = np.zeros((rest.size, d))
+            for a in range(p + 1):
+                acc += vals[rest, a : a + 1] * x[first[rest] + a]
+            out[rest] = acc
         return out
 
     rhs = at_b(b)
@@ -696,7 +827,7 @@ def natural_uniform(points: np.ndarray) -> tuple[np.ndarray, Callable[[], float]
     Eq. (14) substitution by banded Cholesky: O(m) time and memory, no m x m matrix (for
     m > 2 _HEAD + 5 with the factor's steady state, :func:`_natural_solve_toeplitz`; below that
     ``scipy.linalg.solveh_banded``).  Returns the control points and a function giving the
-    1-norm condition estimate of the factored matrix (LAPACK ``dgbcon`` on the band, computed
+    1-norm condition estimate of the factored matrix (Higham's estimator on band solves, computed
     only when called; the matrix is fixed, its condition stays below 120 / 16 = 7.5).
     """
     P = points

@@ -178,7 +178,8 @@ class FitResult:
 
     Properties computed on first access and cached (for 1e6 points they cost more than the
     solve): ``condition`` (2-norm σ_max/σ_min for dense solves; for banded ones the LAPACK
-    1-norm estimate ``dgbcon`` from the band LU, square-rooted for least squares; NaN where no
+    1-norm estimate (Higham's estimator, ``scipy.sparse.linalg.onenormest``, on the band
+    factor's solves), square-rooted for least squares; NaN where no
     estimate is available), ``passes_through``, ``max_position_error``, ``mean_position_error``
     (given points vs the geometric knot positions R(t_i)), ``max_direction_error_deg``,
     ``mean_direction_error_deg`` (given gradients vs R'(t_i); NaN without gradients) and
@@ -217,16 +218,22 @@ class FitResult:
         """Condition number of the solved system (see the class docstring for how)."""
         return self._solution.condition if self._solution is not None else float("nan")
 
+    def _at(self, params: np.ndarray, nu: int) -> np.ndarray:
+        # Through the row stencils: on the paper's uniform knots every given point sits on a
+        # knot, so this is Eq. (11) / Eq. (15) applied by slices, much cheaper than de Boor.
+        c = self.curve
+        return _solve.evaluate_rows(c.knots, c.degree, c.control_points, params, nu)
+
     def _position_errors(self) -> np.ndarray:
         return self._cached(
-            "pos", lambda: np.linalg.norm(self.curve._evaluate(self.params) - self.points, axis=1)
+            "pos", lambda: np.linalg.norm(self._at(self.params, 0) - self.points, axis=1)
         )
 
     def _direction_errors(self) -> np.ndarray:
         def compute() -> np.ndarray:
             if self.gradient_indices.size == 0:
                 return np.empty(0)
-            d1 = self.curve._evaluate(self.params[self.gradient_indices], 1)
+            d1 = self._at(self.params[self.gradient_indices], 1)
             g = self.gradients
             dot = np.einsum("ij,ij->i", d1, g)
             if g.shape[1] == 2:
