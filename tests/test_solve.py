@@ -254,3 +254,17 @@ def test_square_banded_path_equals_dense_and_estimates_condition():
     Ae = A / np.abs(A).max(axis=1, keepdims=True)
     exact = np.linalg.cond(Ae, 1)
     assert exact / 3 <= sol.condition <= exact * (1 + 1e-9)  # Higham's estimate is a lower bound, usually tight
+
+
+@pytest.mark.parametrize("clamped", [True, False], ids=["clamped", "floating"])
+@pytest.mark.parametrize("nu", [0, 1, 3])
+def test_evaluate_rows_matches_scipy(clamped, nu):
+    from fairspline._solve import evaluate_rows
+
+    knots = _random_knots(9, clamped=clamped) if clamped else np.arange(-5.0, 206.0)
+    N = len(knots) - 6
+    cp = RNG.normal(size=(N, 2))
+    a, b = knots[5], knots[N]
+    t = np.r_[a, knots[6:N][:100], RNG.uniform(a, b, 50), b]  # on knots (stencil path) and between
+    ref = ScipyBSpline(knots, cp, 5)(t, nu)
+    np.testing.assert_allclose(evaluate_rows(knots, 5, cp, t, nu), ref, atol=1e-10 * np.abs(ref).max())

@@ -28,8 +28,8 @@ normal matrix's 1-norm condition), SuperLU for the KKT and periodic cases.
 
 The natural-end interpolation of Eqs. (11)–(14) on uniform knots has its own path,
 :func:`natural_uniform`: with Eq. (14) substituted the system is symmetric positive-definite
-pentadiagonal and is solved by banded Cholesky (``scipy.linalg.solveh_banded``) in O(m) time and
-memory.
+pentadiagonal and is solved by banded Cholesky in O(m) time and memory (for large m through the
+steady state of its Cholesky factor, :func:`_natural_solve_toeplitz`).
 """
 
 from __future__ import annotations
@@ -347,15 +347,15 @@ def solve_constraints(
     """
     n_basis = len(knots) - degree - 1
     N = n_basis if n_unknowns is None else int(n_unknowns)
-    # Sort rows by parameter so the matrix is banded (ties keep the caller's order).
-    order = np.lexsort((np.arange(len(rows)), rows.params))
-    rows = Rows(*(getattr(rows, f)[order] for f in Rows.__slots__))
     k = len(rows)
     if N > dense_max and k > N and column_map is None and not np.any(rows.hard):
         # Plain (weighted) least squares on many rows: banded normal equations assembled
-        # straight from the row stencils, no sparse matrix.
+        # straight from the row stencils, no sparse matrix (and no need to sort the rows).
         x, info = _banded_least_squares(knots, degree, rows, N, rank_rtol)
         return Solution(control_points=x, n_equations=k, n_unknowns=N, **info)
+    # Sort rows by parameter so the matrix is banded (ties keep the caller's order).
+    order = np.lexsort((np.arange(len(rows)), rows.params))
+    rows = Rows(*(getattr(rows, f)[order] for f in Rows.__slots__))
     if N > dense_max and k == N and column_map is None:
         out = _square_banded_direct(knots, degree, rows, N, rank_rtol)
         if out is not None:
@@ -790,7 +790,7 @@ def _natural_solve_toeplitz(rhs: np.ndarray) -> np.ndarray:
     the first ``_HEAD`` rows of the forward and back substitutions run with the exact leading
     factor, the rest as constant-coefficient recursions (``scipy.signal.lfilter``, compiled),
     and the last row with its own diagonal.  Agrees with LAPACK ``dpbsv`` to rounding, about
-    four times faster (LAPACK's unblocked kd = 2 code makes BLAS calls per column).
+    3–4 times faster (LAPACK's unblocked kd = 2 code makes BLAS calls per column).
     """
     from scipy.signal import lfilter
 
