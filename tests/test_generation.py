@@ -361,3 +361,45 @@ def test_default_magnitude_is_fairer_than_paper():
     assert extrema(default.curve) == 1  # the ellipse's own curvature maximum
     assert extrema(paper.curve) > 5
     assert extrema(fs.fit(P, T, magnitude="natural").curve) < extrema(fs.fit(P, T, magnitude="paper").curve)
+
+
+# ---------------------------------------------------------------------------- properties
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@st.composite
+def _point_walks(draw, min_m=2, max_m=14):
+    m = draw(st.integers(min_m, max_m))
+    dim = draw(st.sampled_from([2, 3]))
+    angles = draw(st.lists(st.floats(-1.2, 1.2), min_size=m, max_size=m))
+    lengths = draw(st.lists(st.floats(0.3, 3.0), min_size=m, max_size=m))
+    a = np.cumsum(angles)
+    steps = np.c_[np.cos(a), np.sin(a)] * np.asarray(lengths)[:, None]
+    if dim == 3:
+        steps = np.c_[steps, 0.3 * np.sin(a)]
+    return np.cumsum(steps, axis=0)
+
+
+@settings(max_examples=40)
+@given(P=_point_walks(), parametrization=st.sampled_from(["uniform", "chord", "centripetal"]))
+def test_property_interpolation_hits_points_and_gradients(P, parametrization):
+    scale = float(np.hypot.reduce(P.max(axis=0) - P.min(axis=0)))
+    r = fs.interpolate(P, parametrization=parametrization)
+    assert r.system == "determined" and r.max_position_error <= 1e-10 * scale
+    g = fs.interpolate(P, gradients="auto", parametrization=parametrization)
+    assert g.passes_through and g.max_position_error <= 1e-10 * scale
+    d1 = g.curve.evaluate(g.params[g.gradient_indices], 1)
+    assert np.abs(d1 - g.gradients).max() <= 1e-9 * np.abs(g.gradients).max()
+
+
+@settings(max_examples=30)
+@given(P=_point_walks(2, 4), data=st.data())
+def test_property_fit_exact_up_to_four_points(P, data):
+    m = len(P)
+    D = estimate_gradients(P) * data.draw(st.floats(0.5, 2.0))
+    r = fs.fit(P, D)
+    assert r.system == ("determined" if m == 4 else "underdetermined") and r.exact
+    scale = float(np.hypot.reduce(P.max(axis=0) - P.min(axis=0)))
+    assert r.max_position_error <= 1e-10 * scale
+    assert np.abs(r.curve.evaluate(r.params, 1) - D).max() <= 1e-9 * np.abs(D).max()
