@@ -7,10 +7,12 @@ hand from the integer stencils of Eqs. (11) and (15).
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.interpolate import make_interp_spline
 
 import fairspline as fs
-from fairspline import BSpline, InvalidInputError, SingularSystemError
+from fairspline import BSpline, InvalidInputError
 from fairspline.generation import Gradient, estimate_gradients, parameters
 
 NATURAL = ([(2, 0.0), (4, 0.0)], [(2, 0.0), (4, 0.0)])
@@ -364,8 +366,6 @@ def test_default_magnitude_is_fairer_than_paper():
 
 
 # ---------------------------------------------------------------------------- properties
-from hypothesis import given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
 
 
 @st.composite

@@ -68,14 +68,13 @@ def test_fairness_gram_is_exact(nu):
     f = ScipyBSpline(knots, c, 5)
     ref = sum(quad(lambda u: f(u, nu) ** 2, a, b, epsabs=0, epsrel=1e-13)[0] for a, b in zip(knots[5:-6], knots[6:-5]) if b > a)
     assert c @ G @ c == pytest.approx(ref, rel=1e-11)
-    # the null space holds the polynomials of degree < nu: a straight line has zero energy
-    line = ScipyBSpline(knots, np.zeros(N), 5)
+    # the null space holds the polynomials of degree < nu: the Greville abscissae are the
+    # control points of the straight line R(t) = t, which has zero energy
     from fairspline.bspline import greville
 
     g = greville(knots, 5)
     assert abs(g @ G @ g) <= 1e-10 * np.abs(G).max()
     assert np.linalg.eigvalsh(G).min() >= -1e-9 * np.abs(G).max()
-    del line
 
 
 def test_natural_uniform_matrix_is_spd_pentadiagonal():

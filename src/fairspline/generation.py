@@ -651,8 +651,10 @@ def interpolate(
         on the gradients while passing exactly through the points.
     magnitude : None, {"paper", "bessel", "natural"} or float
         None: vectors are exact; direction-only and estimated gradients get
-        ``DEFAULT_MAGNITUDE``.  A rule or number: every plain vector is read as a direction and
-        rescaled (module docstring).
+        ``DEFAULT_MAGNITUDE = "natural"``, the rule measured to give the fewest curvature
+        extrema (33 against the paper rule's 94 over nine point sets; module docstring and
+        docs/generation.md).  A rule or number: every plain vector is read as a direction and
+        rescaled.
     parametrization : {"uniform", "chord", "centripetal"}
         Parameters of the points; "uniform" is the paper's t = i on floating uniform knots.
     closed : bool
