@@ -420,3 +420,15 @@ def test_svg_export_with_the_comb_and_comb_refused_elsewhere(client):
     assert plain.status_code == combed.status_code == 200
     assert len(combed.content) > len(plain.content) and combed.content.startswith((b"<?xml", b"<svg"))
     _assert_4xx(client.post("/api/export", json={"curve": curve, "format": "dxf", "comb": True}), 400, "comb")
+
+
+def test_gradient_estimates_follow_the_paper_magnitude_rule(client):
+    # uniform parameters: |d_i| = |P_{i+1} - P_{i-1}| / 3 inside, one-sided at the ends (§3.1)
+    pts = [[0.0, 0.0], [1.0, 0.0], [3.0, 0.0], [6.0, 0.0]]
+    r = client.post("/api/gradients", json={"points": pts, "magnitude": "paper"})
+    assert r.status_code == 200, r.text
+    g = np.array(r.json()["gradients"])
+    np.testing.assert_allclose(np.linalg.norm(g, axis=1), [1 / 3, 1.0, 5 / 3, 1.0], rtol=1e-12)
+    np.testing.assert_allclose(g[:, 1], 0.0, atol=1e-15)
+    assert np.all(g[:, 0] > 0)
+    _assert_4xx(client.post("/api/gradients", json={"points": pts, "magnitude": "huge"}), 422)

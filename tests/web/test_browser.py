@@ -120,6 +120,18 @@ def test_four_gradients_handle_drag_changes_the_curvature(page, artifacts):
     assert np.allclose(d1, g, rtol=1e-8, atol=1e-9 * np.hypot(*g))
     assert _state(page, "window.fsEditor.current.report.max_direction_error_deg") < 1e-6
     page.screenshot(path=str(artifacts / "03-four-gradients.png"))
+    # "Paper magnitudes" keeps the directions and sets |d_i| = |P_{i+1} - P_{i-1}| / 3 (one-sided
+    # |P_1 - P_0| / 3 at the first point) on the uniform knots
+    before = np.array(_state(page, "window.fsEditor.design.grads"))
+    page.click("#btn-paper-magnitude")
+    page.wait_for_function("() => window.fsEditor.idle()")
+    page.wait_for_timeout(50)
+    after = np.array(_state(page, "window.fsEditor.design.grads"))
+    P = np.array(_state(page, "window.fsEditor.design.points"))
+    assert np.isclose(np.hypot(*after[0]), np.hypot(*(P[1] - P[0])) / 3, rtol=1e-9)
+    assert np.isclose(np.hypot(*after[1]), np.hypot(*(P[2] - P[0])) / 3, rtol=1e-9)
+    unit = lambda v: v / np.linalg.norm(v, axis=1)[:, None]  # noqa: E731
+    assert np.allclose(unit(after), unit(before), atol=1e-12)
     page.check('input[name=method][value="fit"]')
     page.wait_for_function(IDLE)
     page.wait_for_timeout(100)

@@ -135,6 +135,17 @@ class FitRequest(_Model):
     parametrization: Literal["uniform", "chord", "centripetal"] = "uniform"
 
 
+class GradientsRequest(_Model):
+    """Estimated gradients dR/dt at every given point, as :func:`fairspline.estimate_gradients`."""
+
+    points: list[Vec2] = Field(..., min_length=2, max_length=MAX_POINTS)
+    magnitude: Literal["paper", "bessel", "natural"] = Field(
+        "paper", description="paper: one third of the distance between the adjacent given points (§3.1)"
+    )
+    parametrization: Literal["uniform", "chord", "centripetal"] = "uniform"
+    closed: bool = False
+
+
 class FitReport(BaseModel):
     """The linear system and the paper's §5 figures."""
 
@@ -639,6 +650,18 @@ def create_app(*, max_fair_jobs: int = MAX_FAIR_JOBS) -> FastAPI:
     def fit(req: FitRequest) -> SafeJSONResponse:
         result = _fit(req)
         return SafeJSONResponse({"curve": _curve_doc(result.curve), "report": _report(result, result.curve)})
+
+    @app.post("/api/gradients", summary="Estimated gradients at every point (Bessel directions, a magnitude rule)")
+    def gradients(req: GradientsRequest) -> SafeJSONResponse:
+        import fairspline as fs
+
+        g = fs.estimate_gradients(
+            np.asarray(req.points, dtype=float),
+            magnitude=req.magnitude,
+            parametrization=req.parametrization,
+            closed=req.closed,
+        )
+        return SafeJSONResponse({"gradients": g.tolist()})
 
     # ------------------------------------------------------------ analysis
     @app.post("/api/analyze", response_model=AnalyzeResponse, summary="Curvature profile at equal arc-length stations and fairness figures")

@@ -850,19 +850,27 @@ function initGradients() {
   if (design.method === "fit") design.fitGrads = design.points.map((_, i) => estimateGradient(i));
 }
 
-function paperMagnitudes() {
-  // keep each direction; |d_i| = one third of the distance between the adjacent given points
+async function paperMagnitudes() {
+  // keep each direction; |d_i| from the library's "paper" rule: one third of the distance
+  // between the adjacent given points (§3.1), per unit of the chosen parametrization
   const idx = design.method === "fit" ? [] : resolvedIndices();
   if (!idx) return;
+  let est;
+  try {
+    est = (await api("/api/gradients", {
+      points: design.points, magnitude: "paper",
+      parametrization: design.parametrization, closed: design.closed,
+    })).gradients;
+  } catch (e) {
+    setStatus(e.message, true);
+    return;
+  }
   pushHistory();
-  const P = design.points, m = P.length;
   const list = design.method === "fit" ? design.points.map((_, i) => i) : idx;
   const store = design.method === "fit" ? design.fitGrads : design.grads;
   list.forEach((i, k) => {
-    const a = P[Math.max(0, i - 1)], b = P[Math.min(m - 1, i + 1)];
-    const span = i === 0 || i === m - 1 ? Math.hypot(b[0] - a[0], b[1] - a[1]) : Math.hypot(b[0] - a[0], b[1] - a[1]) / 2;
-    const g = store[k], n = Math.hypot(g[0], g[1]) || 1;
-    store[k] = [(g[0] / n) * span / 3, (g[1] / n) * span / 3];
+    const g = store[k], n = Math.hypot(g[0], g[1]) || 1, len = Math.hypot(est[i][0], est[i][1]);
+    store[k] = [(g[0] / n) * len, (g[1] / n) * len];
   });
   regenerate();
 }
