@@ -82,18 +82,22 @@ def run_case(n_segments: int) -> dict:
 
 
 def per_iteration(n_segments: int, repeat: int = 3) -> float:
-    """Best time of one iteration (fixed number of iterations, divided)."""
+    """Time of one iteration: (time for 6 iterations - time for 2) / 4, setup excluded."""
     curve = spiral_curve(n_segments)
     target = targets.polynomial_fit(curve, 2)
-    best = np.inf
-    k = 3
-    for _ in range(repeat):
-        t0 = time.process_time()
-        r = fair(curve, target, max_iterations=k, ftol=0.0, gtol=0.0)
-        dt = time.process_time() - t0
-        # count the trial evaluations too: time per outer iteration as the user sees it
-        best = min(best, dt / max(r.iterations, 1))
-    return best
+
+    def run(k: int) -> tuple[float, int]:
+        best, its = np.inf, 0
+        for _ in range(repeat):
+            t0 = time.process_time()
+            r = fair(curve, target, max_iterations=k, ftol=0.0, gtol=0.0)
+            best = min(best, time.process_time() - t0)
+            its = r.iterations
+        return best, its
+
+    t2, i2 = run(2)
+    t6, i6 = run(6)
+    return (t6 - t2) / max(i6 - i2, 1)
 
 
 def main(argv: list[str]) -> int:
