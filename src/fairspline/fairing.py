@@ -394,6 +394,7 @@ class _Problem:
         self.w = 1.0 / (np.maximum(np.abs(self.kappa_hat), 1.0 / limit) * np.sqrt(m))
         self._build_parametrization()
         self._kkt: tuple[np.ndarray, np.ndarray] | None = None
+        self._kkt_static: tuple | None = None
         self._placer: _StationPlacer | None = None
         self._table: _SpanPolynomials | None = None
         self.fixed_stations: _Stations | None = None
@@ -526,6 +527,41 @@ class _Problem:
             perm = rest[np.argsort(keys[rest], kind="stable")]
             self._kkt = (perm, border)
         return self._kkt
+
+    def kkt_static(self) -> tuple:
+        """Band widths and the constraint entries of the step's KKT matrix (fixed per problem).
+
+        Returns (lo, up, rows, cols, values, slots, coord_pos): the constraint entries in both
+        triangles, with ``values[slots]`` to be filled by -c (the arc-length derivatives, which
+        change every iteration), and the band positions of the x, y unknowns.
+        """
+        if self._kkt_static is None:
+            p, n = self.p, self.n
+            (bs, rs), (be, re) = self.end_rows
+            ns, ne = rs.shape[0], re.shape[0]
+            off = ns
+            bw = max(4 * p + 3, ns + 4 * (bs[-1] + 1), ne + 4 * (n - be[0]), 5)
+            k = np.arange(n)
+            # running sums: u_k - u_{k-1} - c_k . dq_k = 0, multiplier at off + 4k + 3
+            cr = [np.repeat(off + 4 * k + 3, 3), off + 4 * k[1:] + 3]
+            cc = [np.ravel(np.c_[off + 4 * k + 2, off + 4 * k, off + 4 * k + 1]), off + 4 * k[1:] - 2]
+            cv = [np.ravel(np.c_[np.ones(n), np.zeros(n), np.zeros(n)]), -np.ones(n - 1)]
+            slots = np.ravel(np.c_[3 * k + 1, 3 * k + 2])
+            for rows, block, mpos in ((rs, bs, np.arange(ns)), (re, be, off + 4 * n + np.arange(ne))):
+                coords = np.ravel(np.c_[off + 4 * block, off + 4 * block + 1])
+                rr, ci = np.nonzero(rows)
+                cr.append(mpos[rr])
+                cc.append(coords[ci])
+                cv.append(rows[rr, ci])
+            cr, cc, cv = np.concatenate(cr), np.concatenate(cc), np.concatenate(cv)
+            half = cv.shape[0]
+            rows_both = np.concatenate([cr, cc])
+            cols_both = np.concatenate([cc, cr])
+            vals_both = np.concatenate([cv, cv])
+            slots_both = np.concatenate([slots, slots + half])
+            coord_pos = np.ravel(np.c_[off + 4 * k, off + 4 * k + 1])
+            self._kkt_static = (bw, bw, rows_both, cols_both, vals_both, slots_both, coord_pos)
+        return self._kkt_static
 
     def control_points(self, z: np.ndarray) -> np.ndarray:
         return self.q0 + (self.P @ z).reshape(self.n, 2)
@@ -792,26 +828,16 @@ class _ResampledLinearization:
         v = np.empty((m, w))
         v[:, :-1] = vals.reshape(m, -1)
         v[:, -1] = np.where(has_u, -beta, 0.0)
-        bw = max(4 * p + 3, ns + 4 * (bs[-1] + 1), ne + 4 * (n - be[0]), 5)
-        lo = up = bw
-        # constraint entries (row position, column position, value), mirrored below
-        k = np.arange(n)
-        cr = [np.repeat(off + 4 * k + 3, 3), off + 4 * k[1:] + 3]
-        cc = [np.ravel(np.c_[off + 4 * k + 2, off + 4 * k, off + 4 * k + 1]), off + 4 * k[1:] - 2]
-        cv = [np.ravel(np.c_[np.ones(n), -c[:, 0], -c[:, 1]]), -np.ones(n - 1)]
-        for rows, block, mpos in ((rs, bs, np.arange(ns)), (re, be, off + 4 * n + np.arange(ne))):
-            coords = np.ravel(np.c_[off + 4 * block, off + 4 * block + 1])
-            rr, ci = np.nonzero(rows)
-            cr.append(mpos[rr])
-            cc.append(coords[ci])
-            cv.append(rows[rr, ci])
-        cr, cc, cv = np.concatenate(cr), np.concatenate(cc), np.concatenate(cv)
-        rows_all = np.concatenate([np.repeat(pos, w, axis=1).ravel(), cr, cc])
-        cols_all = np.concatenate([np.tile(pos, (1, w)).ravel(), cc, cr])
-        vals_all = np.concatenate([(v[:, :, None] * v[:, None, :]).ravel(), cv, cv])
+        lo, up, cr, cc, cv0, cslot, coord_pos = prob.kkt_static()
+        cv = cv0.copy()
+        cv[cslot] = np.tile(-c.ravel(), 2)
+        # station rows: all pairs (a, b) of each row's w entries, plus the constraint entries
+        # (mirrored: the KKT matrix is symmetric), summed into LAPACK band storage at once
+        rows_all = np.concatenate([np.repeat(pos, w, axis=1).ravel(), cr])
+        cols_all = np.concatenate([np.tile(pos, (1, w)).ravel(), cc])
+        vals_all = np.concatenate([(v[:, :, None] * v[:, None, :]).ravel(), cv])
         flat = (up + rows_all - cols_all) * nb + cols_all
         ab = np.bincount(flat, weights=vals_all, minlength=(lo + up + 1) * nb).reshape(lo + up + 1, nb)
-        coord_pos = np.ravel(np.c_[off + 4 * k, off + 4 * k + 1])
         self.coord_pos = coord_pos
         self.scale = max(float(ab[up, coord_pos].mean()), np.finfo(float).tiny)
         # border: U (dense column from the s_bar_i beta_i dL terms) and the multiplier of U = u_{N-1}
