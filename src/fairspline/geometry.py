@@ -68,9 +68,8 @@ def curve_extent(curve: BSpline) -> float:
     a few dozen units across, so :meth:`BSpline.size` overstates the curve's scale there.
     """
     bp = curve.breakpoints
-    t = np.unique(
-        np.concatenate([np.linspace(a, b, _EXTENT_SAMPLES_PER_SPAN + 1) for a, b in zip(bp[:-1], bp[1:])])
-    )
+    u = np.linspace(0.0, 1.0, _EXTENT_SAMPLES_PER_SPAN, endpoint=False)
+    t = np.append((bp[:-1, None] + np.diff(bp)[:, None] * u).ravel(), bp[-1])
     pts = curve._evaluate(t)
     return float(np.hypot.reduce(pts.max(axis=0) - pts.min(axis=0)))
 
