@@ -63,7 +63,7 @@ def test_version_and_help_on_every_command(capsys):
 def test_no_command_and_unknown_command(capsys):
     code, _, err = run(capsys)
     assert code == 2 and "interpolate" in err
-    one_line_error(*run(capsys, "frobnicate")[::2], "invalid choice")
+    one_line_error(*run(capsys, "frobnicate")[::2], "COMMAND must be one of interpolate,", "got 'frobnicate'")
 
 
 # ---------------------------------------------------------------------- interpolate / fit
@@ -167,11 +167,11 @@ def test_nan_in_points(capsys, tmp_path):
 
 
 def test_wrong_format_name_and_bad_values(capsys, curve_json, tmp_path):
-    one_line_error(*run(capsys, "export", str(curve_json), "--to", "stl", "-o", str(tmp_path / "x.stl"))[::2], "invalid choice: 'stl'")
+    one_line_error(*run(capsys, "export", str(curve_json), "--to", "stl", "-o", str(tmp_path / "x.stl"))[::2], "--to must be one of json, step, iges, dxf, 3dm, svg; got 'stl'")
     one_line_error(*run(capsys, "plot", str(curve_json), "-o", str(tmp_path / "x.gif"))[::2], ".png, .svg or .pdf")
     one_line_error(*run(capsys, "interpolate", str(curve_json), "--gradient", "zero:1,0")[::2], "I:DX,DY")
-    one_line_error(*run(capsys, "target", str(curve_json), "--polynomial", "7")[::2], "degree")
-    one_line_error(*run(capsys, "serve", "--port", "http")[::2], "invalid int value")
+    one_line_error(*run(capsys, "target", str(curve_json), "--polynomial", "7")[::2], "--polynomial must be 1, 2 or 3", "got '7'")
+    one_line_error(*run(capsys, "serve", "--port", "http")[::2], "--port must be an integer from 1 to 65535; got 'http'")
 
 
 def test_no_overwrite_without_force(capsys, points_csv, curve_json):
@@ -199,7 +199,7 @@ def test_target_commands(capsys, curve_json, tmp_path):
     assert code == 0 and json.loads(stdout)["kind"] == "polynomial"
     code, stdout, _ = run(capsys, "target", str(curve_json), "--coefficients", "0.1", "-0.05", "--space", "curvature", "-q")
     assert np.allclose(json_.target_from_dict(json.loads(stdout)).curvature([0.0, 1.0]), [0.1, 0.05])
-    one_line_error(*run(capsys, "target", str(curve_json))[::2], "one of the arguments")
+    one_line_error(*run(capsys, "target", str(curve_json))[::2], "one of --polynomial, --coefficients, --smooth", "must be given; got none")
 
 
 def test_fair_rejects_missing_or_double_target(capsys, curve_json, tmp_path):
@@ -295,7 +295,7 @@ def test_analyze_table_and_json(capsys, tmp_path):
     assert d["perimeter"] == pytest.approx(length, rel=1e-8)
     assert d["n_inflections"] == 1 and len(d["inflections_s"]) == 1
     assert d["max_curvature"] == pytest.approx(np.max(cross / np.linalg.norm(d1, axis=1) ** 3), rel=1e-6)
-    one_line_error(*run(capsys, "analyze", str(c), "--radius-limit", "-3")[::2], "radius_limit")
+    one_line_error(*run(capsys, "analyze", str(c), "--radius-limit", "-3")[::2], "--radius-limit must be a finite number > 0; got '-3'")
 
 
 def test_progress_auto_waits_one_second_and_needs_a_terminal():
@@ -435,3 +435,115 @@ def test_fair_tolerance_bounds_the_deviation(capsys, curve_json, tmp_path):
     t = np.linspace(*a.domain, 2001)
     assert np.linalg.norm(b.evaluate(t) - a.evaluate(t), axis=1).max() <= 0.25 + 1e-9
     assert not np.allclose(b.control_points, a.control_points)  # it did move
+
+
+# ---------------------------------------------------------------------- first-time user checks
+def test_usage_errors_read_name_must_rule_got_actual(capsys, curve_json, points_csv):
+    """argparse's own wording is rewritten, and the prefix is the same as for every other error."""
+    cases = [
+        (("interpolate",), "fairspline interpolate: error: POINTS must be given"),
+        (("interpolate", str(points_csv), "--bogus"), "got unrecognized '--bogus'"),
+        (("interpolate", str(points_csv), "-o"), "-o/--output must be followed by a value; got none"),
+        (("interpolate", str(points_csv), "--parametrization", "foo"), "--parametrization must be one of uniform, chord, centripetal; got 'foo'"),
+        (("target", str(curve_json), "--polynomial", "two"), "--polynomial must be 1, 2 or 3"),
+        (("target", str(curve_json), "--smooth", "4"), "--smooth must be 3, 5, 7 or 9"),
+        (("target", str(curve_json), "--smooth", "5", "--iterations", "-1"), "--iterations must be an integer >= 0; got '-1'"),
+        (("target", str(curve_json), "--arc", "nan"), "--arc must be a finite non-zero number; got 'nan'"),
+        (("target", str(curve_json), "--arc", "5", "--polynomial", "1"), "--polynomial must not be combined with --arc"),
+        (("target", str(curve_json), "--log-aesthetic", "1", "-10", "40"), "--log-aesthetic R0 and R1 must be non-zero with the same sign; got -10 and 40"),
+        (("fair", str(curve_json), "--arc", "5", "--tolerance", "inf"), "--tolerance must be a finite number > 0; got 'inf'"),
+        (("fair", str(curve_json), "--arc", "5", "--max-iterations", "1.5"), "--max-iterations must be an integer >= 0; got '1.5'"),
+        (("fair", str(curve_json), "--arc", "5", "--ends", "G3"), "--ends must be one of"),
+        (("plot", str(curve_json), "--comb", "banana"), "--comb must be one of curvature, radius, both, none; got 'banana'"),
+        (("plot", str(curve_json), "--dpi", "0"), "--dpi must be an integer from 20 to 600; got '0'"),
+        (("serve", "--port", "99999"), "--port must be an integer from 1 to 65535; got '99999'"),
+    ]
+    for argv, fragment in cases:
+        line = one_line_error(*run(capsys, *argv)[::2], fragment)
+        assert line.startswith(f"fairspline {argv[0]}: error: "), line
+
+
+def test_plot_dpi_out_of_range_is_bad_input_not_an_internal_error(capsys, curve_json, tmp_path):
+    for dpi in ("-5", "100000"):
+        one_line_error(*run(capsys, "plot", str(curve_json), "--dpi", dpi, "-o", str(tmp_path / "x.png"))[::2], "--dpi")
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_negative_gradient_index_without_equals_sign(capsys, points_csv, tmp_path):
+    out = tmp_path / "g.json"
+    code, _, err = run(capsys, "interpolate", str(points_csv), "--gradient", "-1:1,-4", "--gradient", "0:3,2", "-o", str(out))
+    assert code == 0, err
+    curve = json_.read_curve_json(out)
+    assert np.allclose(curve.evaluate(6.0, 1), [1, -4], atol=1e-9)
+
+
+def test_a_gradient_given_twice_is_refused(capsys, points_csv, tmp_path):
+    out = tmp_path / "g.json"
+    one_line_error(*run(capsys, "interpolate", str(points_csv), "--gradient=0:1,0", "--gradient=0:2,0", "-o", str(out))[::2],
+                   "--gradient must name each point once; got point 0 twice")
+    one_line_error(*run(capsys, "interpolate", str(points_csv), "--gradient=6:1,0", "--gradient=-1:2,0")[::2], "point 6 twice (as 6 and -1)")
+    assert not out.exists()
+
+
+def test_a_zero_radius_target_is_refused_without_warnings(capsys, curve_json, tmp_path):
+    out = tmp_path / "f.json"
+    line = one_line_error(*run(capsys, "fair", str(curve_json), "--coefficients", "0", "-o", str(out))[::2],
+                          "target must have a non-zero radius")
+    assert "Warning" not in line and not out.exists()
+    one_line_error(*run(capsys, "target", str(curve_json), "--coefficients", "0", "0", "1")[::2], "got radius 0 at s̄ = 0")
+    # a straight-line target in curvature space is fine (zero curvature, infinite radius)
+    assert run(capsys, "target", str(curve_json), "--clothoid", "0", "0", "-q")[0] == 0
+
+
+def test_points_where_a_curve_is_expected_say_what_to_do(capsys, points_csv, tmp_path):
+    for cmd, extra in [("analyze", []), ("target", ["--arc", "5"]), ("fair", ["--arc", "5"]), ("plot", ["-o", str(tmp_path / "p.png")])]:
+        one_line_error(*run(capsys, cmd, str(points_csv), *extra)[::2], "CURVE must be a curve file", "fairspline interpolate")
+    pts = tmp_path / "p.json"
+    pts.write_text(json.dumps({"format": "fairspline.points", "version": 1, "points": POINTS.tolist()}))
+    one_line_error(*run(capsys, "analyze", str(pts))[::2], "format must be 'fairspline.curve'", "fairspline interpolate")
+
+
+def test_library_parameter_names_read_as_options(capsys, points_csv, curve_json):
+    one_line_error(*run(capsys, "interpolate", str(points_csv), "--auto-gradients", "--magnitude", "banana")[::2],
+                   "--magnitude must be one of")
+    s_curve = np.c_[np.linspace(0, 120, 10), 25 * np.tanh((np.linspace(0, 120, 10) - 60) / 25)]
+    p = points_csv.parent / "s.csv"
+    p.write_text("x,y\n" + "".join(f"{a},{b}\n" for a, b in s_curve))
+    c = points_csv.parent / "s.json"
+    run(capsys, "interpolate", str(p), "-o", str(c))
+    one_line_error(*run(capsys, "target", str(c), "--polynomial", "1")[::2], "--space curvature")
+
+
+def test_summaries_are_readable(capsys, curve_json, tmp_path):
+    code, _, err = run(capsys, "target", str(curve_json), "--coefficients", "10", "-2.5", "0.5", "-o", str(tmp_path / "t.json"))
+    assert code == 0 and err.strip() == "target: polynomial in radius: ρ̂(s̄) = 10 - 2.5 s̄ + 0.5 s̄²"
+    code, _, err = run(capsys, "fair", str(curve_json), "--polynomial", "1", "--space", "curvature", "--max-iterations", "3",
+                       "-o", str(tmp_path / "f.json"))
+    assert code == 0 and "radius error rms" in err and "(from " in err
+
+
+def test_device_outputs_are_written_in_place_not_replaced(capsys, curve_json, points_csv, tmp_path):
+    """-o /dev/null (or a named pipe) is written to, never renamed over: as root, an atomic
+    rename would turn /dev/null into a plain file."""
+    import os
+    import stat
+    import threading
+
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    for argv in (["interpolate", str(points_csv)], ["analyze", str(curve_json)], ["plot", str(curve_json)],
+                 ["export", str(curve_json), "--to", "dxf"]):
+        got = {}
+
+        def reader():
+            with open(fifo, "rb") as fh:
+                got["data"] = fh.read()
+
+        th = threading.Thread(target=reader)
+        th.start()
+        code, _, err = run(capsys, *argv, "-o", str(fifo))
+        th.join(timeout=30)
+        assert code == 0, err
+        assert stat.S_ISFIFO(os.stat(fifo).st_mode), argv  # still the pipe
+        assert len(got["data"]) > 100, argv
+    assert got["data"].lstrip()[:1] in (b"0", b" ")  # DXF text went through the pipe

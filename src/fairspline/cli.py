@@ -14,9 +14,13 @@ import argparse
 import io as _stdio
 import json
 import os
+import re
+import stat
 import sys
+import tempfile
 import time
 import traceback
+import warnings
 from pathlib import Path
 from typing import Any, Callable
 
@@ -38,10 +42,84 @@ PROGRESS_DELAY = 1.0
 class _UsageError(Exception):
     """argparse's complaint, raised instead of printing usage and exiting."""
 
+    def __init__(self, prog: str, message: str) -> None:
+        super().__init__(message)
+        self.prog = prog
+        self.message = message
+
+
+def _quoted_list(text: str) -> str:
+    return ", ".join(v.strip().strip("'\"") for v in text.split(","))
+
+
+#: argparse's messages, rewritten into the "<name> must <rule>; got <actual>" form.
+_ARGPARSE_REWRITES = (
+    (r"argument (\S+): invalid choice: (.+?) \(choose from (.+)\)$",
+     lambda m: f"{m[1]} must be one of {_quoted_list(m[3])}; got {m[2]}"),
+    (r"argument (\S+): invalid int value: (.+)$", lambda m: f"{m[1]} must be an integer; got {m[2]}"),
+    (r"argument (\S+): invalid float value: (.+)$", lambda m: f"{m[1]} must be a number; got {m[2]}"),
+    (r"argument (\S+): expected one argument$", lambda m: f"{m[1]} must be followed by a value; got none"),
+    (r"argument (\S+): expected (\d+) arguments$", lambda m: f"{m[1]} must be followed by {m[2]} values; got fewer"),
+    (r"argument (\S+): expected at least one argument$", lambda m: f"{m[1]} must be followed by at least one value; got none"),
+    (r"argument (\S+): not allowed with argument (\S+)$", lambda m: f"{m[1]} must not be combined with {m[2]}; got both"),
+    (r"one of the arguments (.+) is required$", lambda m: f"one of {', '.join(m[1].split())} must be given; got none"),
+    (r"the following arguments are required: (.+)$", lambda m: f"{m[1]} must be given (a file, or - for stdin); got none"),
+    (r"unrecognized arguments: (.+)$", lambda m: f"arguments must be options of this command; got unrecognized {m[1]!r}"),
+    (r"argument (\S+): (must .*)$", lambda m: f"{m[1]} {m[2]}"),  # our own type checks
+)
+
+
+def _usage_message(message: str) -> str:
+    for pattern, fix in _ARGPARSE_REWRITES:
+        m = re.match(pattern, message)
+        if m:
+            return fix(m)
+    return message
+
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # type: ignore[override]
-        raise _UsageError(f"{self.prog}: {message} (see '{self.prog} --help')")
+        raise _UsageError(self.prog, _usage_message(message))
+
+
+# ---------------------------------------------------------------------- option value types
+def _int_option(minimum: int | None = None, maximum: int | None = None, allowed: tuple[int, ...] | None = None,
+                rule: str | None = None) -> Callable[[str], int]:
+    """An argparse ``type`` for integers; the error reads "must <rule>; got <value>"."""
+    if rule is None:
+        rule = ("an integer" + (f" >= {minimum}" if minimum is not None and maximum is None else "")
+                + (f" from {minimum} to {maximum}" if minimum is not None and maximum is not None else ""))
+
+    def convert(text: str) -> int:
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be {rule}; got {text!r}") from None
+        if (minimum is not None and v < minimum) or (maximum is not None and v > maximum) or (allowed and v not in allowed):
+            raise argparse.ArgumentTypeError(f"must be {rule}; got {text!r}")
+        return v
+
+    return convert
+
+
+def _float_option(rule: str = "a finite number", check: Callable[[float], bool] = lambda v: True) -> Callable[[str], float]:
+    """An argparse ``type`` for finite floats (NaN and infinity are refused)."""
+
+    def convert(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be {rule}; got {text!r}") from None
+        if not (v == v and abs(v) != float("inf")) or not check(v):
+            raise argparse.ArgumentTypeError(f"must be {rule}; got {text!r}")
+        return v
+
+    return convert
+
+
+_finite = _float_option()
+_positive = _float_option("a finite number > 0", lambda v: v > 0)
+_nonzero = _float_option("a finite non-zero number", lambda v: v != 0)
 
 
 def _fmt(**kw: Any) -> dict:
@@ -60,10 +138,24 @@ def _read_curve(path: str) -> Any:
     """A curve from a fairspline JSON file, stdin (JSON), or a CAD file via fairspline.io."""
     from .io import json_
 
+    hint = "; points make a curve first: fairspline interpolate POINTS -o curve.json"
     if path == "-":
-        return json_.curve_from_dict(json_._parse(sys.stdin.read(), "<stdin>"), path="<stdin>")
-    if Path(path).suffix.lower() in (".json", ""):
-        return json_.read_curve_json(path)
+        try:
+            return json_.curve_from_dict(json_._parse(sys.stdin.read(), "<stdin>"), path="<stdin>")
+        except FormatError as exc:
+            if "'fairspline.points'" in str(exc):
+                raise InvalidInputError(f"{exc}{hint}") from exc
+            raise
+    suffix = Path(path).suffix.lower()
+    if suffix == ".csv":
+        raise InvalidInputError(f"{path}: CURVE must be a curve file (.json, .step, .iges, .dxf, .3dm); got a CSV of points{hint}")
+    if suffix in (".json", ""):
+        try:
+            return json_.read_curve_json(path)
+        except FormatError as exc:
+            if "'fairspline.points'" in str(exc):
+                raise InvalidInputError(f"{exc}{hint}") from exc
+            raise
     return _io_function("read_curve")(path)
 
 
@@ -106,18 +198,49 @@ def _io_function(name: str) -> Callable:
     return fn
 
 
+def _is_special(path: str) -> bool:
+    """True for an existing output that is neither a regular file nor a directory: /dev/null,
+    /dev/stdout, a named pipe.  Those are written in place; renaming a temporary file over
+    them would replace the device node itself (as root: /dev/null becomes a plain file)."""
+    if path == "-":
+        return False
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return False
+    return not (stat.S_ISREG(mode) or stat.S_ISDIR(mode))
+
+
 def _check_output(path: str, force: bool) -> None:
     """Refuse an existing output before any work is done (the write itself re-checks)."""
-    if path != "-":
+    if path != "-" and not _is_special(path):
         from .io._files import check_overwrite
 
         check_overwrite(path, force)
+
+
+def _write_bytes_special(path: str, data: bytes) -> None:
+    with open(path, "wb") as fh:
+        fh.write(data)
+
+
+def _via_temporary(path: str, suffix: str, writer: Callable[[str], None]) -> None:
+    """Let ``writer`` write a temporary file (writers that need a path), then copy its bytes
+    into the special file ``path``."""
+    with tempfile.TemporaryDirectory(prefix="fairspline-") as tmp:
+        name = os.path.join(tmp, "output" + suffix)
+        writer(name)
+        with open(name, "rb") as fh:
+            _write_bytes_special(path, fh.read())
 
 
 def _write_text(path: str, text: str, force: bool) -> None:
     if path == "-":
         sys.stdout.write(text)
         sys.stdout.flush()
+        return
+    if _is_special(path):
+        _write_bytes_special(path, text.encode("utf-8"))
         return
     from .io._files import atomic_write
 
@@ -191,18 +314,18 @@ def _add_common(p: argparse.ArgumentParser, *, output: bool = True, out_help: st
 def _add_target_options(p: argparse.ArgumentParser, *, required: bool) -> None:
     g = p.add_argument_group("target (choose one)")
     x = g.add_mutually_exclusive_group(required=required)
-    x.add_argument("--polynomial", type=int, metavar="DEG", help="least-squares fit of degree 1, 2 or 3 to the curve's distribution")
-    x.add_argument("--coefficients", type=float, nargs="+", metavar="C", help="polynomial in s̄ with these ascending coefficients")
-    x.add_argument("--smooth", type=int, metavar="WINDOW", help="Eq. (16) moving average over 3, 5, 7 or 9 stations")
-    x.add_argument("--arc", type=float, metavar="R", help="constant radius R (signed like the curve's radius)")
-    x.add_argument("--clothoid", type=float, nargs=2, metavar=("K0", "K1"), help="curvature linear in arc length, K0 to K1")
-    x.add_argument("--log-aesthetic", type=float, nargs=3, metavar=("ALPHA", "R0", "R1"), help="linear logarithmic curvature graph")
-    g.add_argument("--iterations", type=int, default=None, metavar="K", help="smoothing iterations for --smooth (default 1)")
+    x.add_argument("--polynomial", type=_int_option(1, 3, rule="1, 2 or 3 (linear, quadratic, cubic)"), metavar="DEG", help="least-squares fit of degree 1, 2 or 3 to the curve's distribution")
+    x.add_argument("--coefficients", type=_finite, nargs="+", metavar="C", help="polynomial in s̄ with these ascending coefficients")
+    x.add_argument("--smooth", type=_int_option(allowed=(3, 5, 7, 9), rule="3, 5, 7 or 9 (Eq. (16) g1 ... g4)"), metavar="WINDOW", help="Eq. (16) moving average over 3, 5, 7 or 9 stations")
+    x.add_argument("--arc", type=_nonzero, metavar="R", help="constant radius R (signed like the curve's radius)")
+    x.add_argument("--clothoid", type=_finite, nargs=2, metavar=("K0", "K1"), help="curvature linear in arc length, K0 to K1")
+    x.add_argument("--log-aesthetic", type=_finite, nargs=3, metavar=("ALPHA", "R0", "R1"), help="linear logarithmic curvature graph")
+    g.add_argument("--iterations", type=_int_option(0), default=None, metavar="K", help="smoothing iterations for --smooth (default 1)")
     g.add_argument("--space", choices=("radius", "curvature"), default=None, help="fit / smooth / coefficients in radius (default) or curvature")
-    g.add_argument("--samples", type=int, default=None, metavar="M",
+    g.add_argument("--samples", type=_int_option(2), default=None, metavar="M",
                    help="stations equally spaced in arc length for the fit or smoothing (fair: and for the fairing)")
-    g.add_argument("--radius-limit", type=float, default=None, metavar="R",
-                   help="the radius limit value (default 10 x curve size; fair: also the fairing's)")
+    g.add_argument("--radius-limit", type=_positive, default=None, metavar="R",
+                   help="the radius limit value: |radius| is capped there (default 10 x the curve's size; fair: also the fairing's)")
 
 
 def _build_target(args: argparse.Namespace, curve: Any) -> Any:
@@ -233,8 +356,46 @@ def _build_target(args: argparse.Namespace, curve: Any) -> Any:
     if args.clothoid is not None:
         return T.clothoid(*args.clothoid)
     if args.log_aesthetic is not None:
+        _, r0, r1 = args.log_aesthetic
+        if r0 == 0 or r1 == 0 or (r0 > 0) != (r1 > 0):
+            raise InvalidInputError(f"--log-aesthetic R0 and R1 must be non-zero with the same sign; got {r0:g} and {r1:g}")
         return T.log_aesthetic(*args.log_aesthetic)
     return None
+
+
+def _check_target(target: Any) -> None:
+    """A target the fairing can follow: finite curvature (a non-zero radius) on 0 <= s̄ <= 1."""
+    import numpy as np
+
+    s_bar = np.linspace(0.0, 1.0, 1001)
+    with np.errstate(all="ignore"):
+        k = np.asarray(target.curvature(s_bar), dtype=float)
+    bad = ~np.isfinite(k)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise InvalidInputError(
+            f"target must have a non-zero radius (finite curvature) on 0 <= s̄ <= 1; got radius 0 at s̄ = {s_bar[i]:.3g}"
+        )
+
+
+def _describe_target(target: Any) -> str:
+    """One line for the stderr summary, e.g. "polynomial in radius: ρ̂(s̄) = 10.9 + 9.4 s̄ + 6.44 s̄²"."""
+    p = [float(x) for x in getattr(target, "parameters", [])]
+    kind, space = getattr(target, "kind", "?"), getattr(target, "space", "radius")
+    sym = "ρ̂" if space == "radius" else "κ̂"
+    if kind == "polynomial":
+        powers = ["", " s̄", " s̄²", " s̄³"] + [f" s̄^{k}" for k in range(4, 12)]
+        terms = " + ".join(f"{c:.4g}{powers[k]}" for k, c in enumerate(p)).replace("+ -", "- ")
+        return f"polynomial in {space}: {sym}(s̄) = {terms}"
+    if kind == "arc":
+        return f"arc: ρ̂ = {p[0]:.6g}"
+    if kind == "clothoid":
+        return f"clothoid: κ̂ from {p[0]:.6g} to {p[1]:.6g}, linear in arc length"
+    if kind == "log_aesthetic":
+        return f"log-aesthetic: alpha {p[0]:.4g}, ρ̂ from {p[1]:.6g} to {p[2]:.6g}"
+    if kind == "samples":
+        return f"{len(getattr(target, 'values', []))} samples in {space} (smoothed or tabulated)"
+    return repr(target)
 
 
 def _any_target_option(args: argparse.Namespace) -> bool:
@@ -277,6 +438,14 @@ def cmd_interpolate(args: argparse.Namespace) -> int:
 
     given = [_parse_gradient(text) for text in args.gradient or []]
     ps = _read_points(args.points)
+    m = len(ps.points)
+    seen: dict[int, int] = {}
+    for i, _ in given:
+        key = i % m if -m <= i < m else i  # out-of-range indices are reported by interpolate
+        if key in seen:
+            both = "" if seen[key] == i else f" (as {seen[key]} and {i})"
+            raise InvalidInputError(f"--gradient must name each point once; got point {key} twice{both}")
+        seen[key] = i
     gradients = ps.gradient_dict
     gradients.update(dict(given))
     kwargs: dict[str, Any] = {"parametrization": args.parametrization, "closed": args.closed or ps.closed}
@@ -388,8 +557,9 @@ def cmd_target(args: argparse.Namespace) -> int:
 
     curve = _read_curve(args.curve)
     target = _build_target(args, curve)
+    _check_target(target)
     _write_text(args.output, json_.dumps(json_.target_to_dict(target)), args.force)
-    _info(args, f"target: {target!r}")
+    _info(args, f"target: {_describe_target(target)}")
     return EXIT_OK
 
 
@@ -439,6 +609,7 @@ def cmd_fair(args: argparse.Namespace) -> int:
     if args.target is None and not _any_target_option(args):
         raise InvalidInputError("fair must have a target: --target FILE or one of --polynomial, --smooth, --arc, ...; got none")
     target = _read_target(args.target) if args.target is not None else _build_target(args, curve)
+    _check_target(target)
     kwargs: dict[str, Any] = {}
     if args.ends is not None:
         kwargs["ends"] = args.ends
@@ -466,14 +637,16 @@ def cmd_fair(args: argparse.Namespace) -> int:
         "target": json_.target_to_dict(target),
     }
     _write_curve(res.curve, args.output, args.force, meta)
-    _info(args, f"fair: {res.status} after {res.iterations} iterations, radius error rms {float(res.rms_relative_error):.3%}, "
-                f"max {float(res.max_relative_error):.3%}")
+    start = f" (from {float(res.history[0].rms_relative_error):.3%})" if getattr(res, "history", None) else ""
+    _info(args, f"fair: {res.status} after {res.iterations} iterations, radius error rms {float(res.rms_relative_error):.3%}"
+                f"{start}, max {float(res.max_relative_error):.3%}")
     return EXIT_OK
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
     out = args.output
-    if out != "-" and Path(out).suffix.lower() not in (".png", ".svg", ".pdf"):
+    special = _is_special(out)
+    if out != "-" and not special and Path(out).suffix.lower() not in (".png", ".svg", ".pdf"):
         raise InvalidInputError(f"-o must name a .png, .svg or .pdf file (or - for PNG on stdout); got {out!r}")
     _check_output(out, args.force)
     from . import plot
@@ -489,11 +662,16 @@ def cmd_plot(args: argparse.Namespace) -> int:
     fig = plot.figure_summary(curve, comb=comb, distribution=args.distribution, target=target, original=original,
                               points=points, gradients=gradients, derivative=args.derivative,
                               radius_limit=args.radius_limit, units=args.units, title=args.title)
-    if out == "-":
+    if out == "-" or special:
         buf = _stdio.BytesIO()
-        fig.savefig(buf, format="png", dpi=args.dpi)
-        sys.stdout.buffer.write(buf.getvalue())
-        sys.stdout.flush()
+        suffix = Path(out).suffix.lower().lstrip(".")
+        fig.savefig(buf, format=suffix if special and suffix in ("png", "svg", "pdf") else "png", dpi=args.dpi)
+        if special:
+            _write_bytes_special(out, buf.getvalue())
+            _info(args, f"plot: wrote {out}")
+        else:
+            sys.stdout.buffer.write(buf.getvalue())
+            sys.stdout.flush()
     else:
         plot.save_figure(fig, out, force=args.force, dpi=args.dpi)
         _info(args, f"plot: wrote {out}")
@@ -509,7 +687,11 @@ def cmd_export(args: argparse.Namespace) -> int:
         kwargs["tolerance"] = args.tolerance
     if args.comb:
         kwargs["comb"] = True
-    _io_function("write_curve")(curve, args.output, **kwargs)
+    write = _io_function("write_curve")
+    if _is_special(args.output):
+        _via_temporary(args.output, "." + args.to, lambda tmp: write(curve, tmp, **kwargs))
+    else:
+        write(curve, args.output, **kwargs)
     _info(args, f"export: wrote {args.output} ({args.to})")
     return EXIT_OK
 
@@ -537,6 +719,22 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _check_listen(host: str, port: int) -> None:
+    """Bind once before uvicorn does, so that an unknown host or a busy port is one line, exit 2."""
+    import socket
+
+    try:
+        family, kind, proto, _, addr = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)[0]
+    except socket.gaierror as exc:
+        raise InvalidInputError(f"--host must be an address or name of this machine; got {host!r} ({exc.strerror})") from None
+    with socket.socket(family, kind, proto) as sock:
+        sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        try:
+            sock.bind(addr)
+        except OSError as exc:
+            raise InvalidInputError(f"--port must be free to listen on at {host}; got {port} ({exc.strerror})") from None
+
+
 def cmd_serve(args: argparse.Namespace) -> int:
     try:
         from . import web
@@ -545,6 +743,7 @@ def cmd_serve(args: argparse.Namespace) -> int:
     serve = getattr(web, "serve", None)
     if serve is None:
         raise MissingDependencyError("serve must have fairspline.web.serve; got a build without the web application")
+    _check_listen(args.host, args.port)
     serve(host=args.host, port=args.port, open_browser=args.open)
     return EXIT_OK
 
@@ -652,7 +851,8 @@ def _build_parser() -> argparse.ArgumentParser:
     p = add("analyze", "fairness report: perimeter, curvature extrema, inflections, radius range", cmd_analyze)
     p.add_argument("curve", metavar="CURVE", help="curve file (.json, or a CAD file) or - for stdin")
     p.add_argument("--json", action="store_true", help="machine-readable JSON instead of the table")
-    p.add_argument("--radius-limit", type=float, default=None, metavar="R", help="cap for the reported maximum radius")
+    p.add_argument("--radius-limit", type=_positive, default=None, metavar="R",
+                   help="cap for the reported maximum radius (default 10 x the curve's size)")
     _add_common(p)
 
     p = add("target", "make a target radius-of-curvature distribution (paper §4)", cmd_target)
@@ -664,12 +864,12 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("curve", metavar="CURVE", help="curve file or -")
     p.add_argument("--target", metavar="TARGET.json", help="target file (from 'fairspline target') or -")
     _add_target_options(p, required=False)
-    p.add_argument("--ends", default=None, metavar="ENDS",
-                   help="what stays at the ends: fixed-control-points (the paper, default), G0 (end points), "
+    p.add_argument("--ends", default=None, metavar="fixed-control-points|G0|G1|G2",
+                   help="what stays at the ends: fixed-control-points (the paper, default: q0 and q_N-1), G0 (end points), "
                         "G1 (and tangents), G2 (and curvature)")
-    p.add_argument("--tolerance", type=float, default=None, metavar="D",
-                   help="bound on how far the curve may move, in curve units")
-    p.add_argument("--max-iterations", type=int, default=None, metavar="N", help="iteration limit")
+    p.add_argument("--tolerance", type=_positive, default=None, metavar="D",
+                   help="bound on how far the curve may move, in curve units (every control point stays within D; default: no bound)")
+    p.add_argument("--max-iterations", type=_int_option(0), default=None, metavar="N", help="iteration limit (default 100; 0 only reports the error)")
     p.add_argument("--progress", choices=("auto", "always", "never"), default="auto",
                    help="progress bar on stderr: auto = only on a terminal and after 1 s (default)")
     _add_common(p)
@@ -683,16 +883,18 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--original", metavar="CURVE", help="overlay this original curve")
     p.add_argument("--points", metavar="POINTS", help="show given points (and their gradients)")
     p.add_argument("--derivative", action="store_true", help="first-derivative vectors turned 90° (Figs. 7-8)")
-    p.add_argument("--radius-limit", type=float, default=None, metavar="R", help="cap for the radius plot")
+    p.add_argument("--radius-limit", type=_positive, default=None, metavar="R",
+                   help="cap for the radius plot and graph (default: 3 x the median radius, at most 10 x the curve's size)")
     p.add_argument("--units", default="units", help="length unit for the axis labels (default 'units')")
-    p.add_argument("--title", default=None)
-    p.add_argument("--dpi", type=int, default=110)
+    p.add_argument("--title", default=None, help="figure title")
+    p.add_argument("--dpi", type=_int_option(20, 600), default=110, help="PNG resolution in dots per inch (default 110)")
     _add_common(p, out_help="figure file .png, .svg or .pdf, or - for PNG on stdout")
 
     p = add("export", "write a curve as STEP, IGES, DXF, 3dm, SVG or JSON", cmd_export)
     p.add_argument("curve", metavar="CURVE", help="curve file or -")
     p.add_argument("--to", required=True, choices=("json", "step", "iges", "dxf", "3dm", "svg"), help="output format")
-    p.add_argument("--tolerance", type=float, default=None, help="SVG: certified Bézier tolerance in curve units")
+    p.add_argument("--tolerance", type=_positive, default=None, metavar="D",
+                   help="SVG: certified maximum distance of the Bézier path from the curve, in curve units (default 1e-4 x size)")
     p.add_argument("--comb", action="store_true", help="SVG: draw the curvature comb too")
     p.add_argument("-o", "--output", required=True, metavar="FILE", help="output file")
     p.add_argument("--force", action="store_true", help="replace an existing output file")
@@ -700,7 +902,7 @@ def _build_parser() -> argparse.ArgumentParser:
 
     p = add("import", "read a curve from a CAD file into fairspline JSON", cmd_import)
     p.add_argument("file", metavar="FILE", help=".step/.stp, .iges/.igs, .dxf, .3dm or .json")
-    p.add_argument("--index", type=int, default=None, help="which curve (0-based) when the file holds several")
+    p.add_argument("--index", type=_int_option(0), default=None, metavar="N", help="which curve (0-based) when the file holds several")
     p.add_argument("--name", default=None, help="choose the curve by name or layer")
     _add_common(p)
 
@@ -710,17 +912,51 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
 
     p = add("serve", "interactive curve editor in the browser", cmd_serve)
-    p.add_argument("--host", default="127.0.0.1")
-    p.add_argument("--port", type=int, default=8765)
-    p.add_argument("--open", action="store_true", help="open a browser window")
+    p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only; the API has no authentication)")
+    p.add_argument("--port", type=_int_option(1, 65535), default=8765, help="TCP port (default 8765)")
+    p.add_argument("--open", action="store_true", help="open the editor in the default web browser")
     return parser
+
+
+#: Library parameter names and the command-line options that set them: a library message
+#: "tolerance must ..." reads "--tolerance must ..." on the command line.
+_OPTION_NAMES = {
+    "magnitude": "--magnitude",
+    "ends": "--ends",
+    "radius_limit": "--radius-limit",
+    "tolerance": "--tolerance",
+    "max_iterations": "--max-iterations",
+    "samples": "--samples",
+    "index": "--index",
+}
 
 
 def _one_line(exc: BaseException) -> str:
     if isinstance(exc, OSError) and exc.filename is not None:
         return f"{exc.filename}: {exc.strerror or exc}"
     text = " ".join(str(exc).split())
+    first, _, rest = text.partition(" ")
+    if first in _OPTION_NAMES and rest.startswith("must"):
+        text = f"{_OPTION_NAMES[first]} {rest}"
+    text = text.replace("space='curvature'", "--space curvature")
     return text or type(exc).__name__
+
+
+_NEGATIVE_GRADIENT = re.compile(r"^-\d+(:|$)")
+
+
+def _join_negative_gradients(argv: list[str]) -> list[str]:
+    """``--gradient -1:DX,DY`` as ``--gradient=-1:DX,DY``: argparse would take the value for an option."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        if argv[i] == "--gradient" and i + 1 < len(argv) and _NEGATIVE_GRADIENT.match(argv[i + 1]):
+            out.append(f"--gradient={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(argv[i])
+            i += 1
+    return out
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -743,26 +979,32 @@ def main(argv: list[str] | None = None) -> int:
     fairspline ...
     0
     """
-    argv = list(sys.argv[1:] if argv is None else argv)
+    argv = _join_negative_gradients(list(sys.argv[1:] if argv is None else argv))
     debug = "--debug" in argv
     parser = _build_parser()
+    command = next((a for a in argv if not a.startswith("-")), None)
+    cmd = f"fairspline {command}" if command in _EXAMPLES else "fairspline"
     try:
-        try:
-            args = parser.parse_args(argv)
-        except SystemExit as exc:  # --help / --version
-            return int(exc.code or 0)
-        if args.command is None:
-            parser.print_help(sys.stderr)
-            return EXIT_USAGE
-        return int(args.func(args))
+        with warnings.catch_warnings():
+            # numpy's RuntimeWarnings would add lines to the one-line error; --debug shows them
+            if not debug:
+                warnings.simplefilter("ignore")
+            try:
+                args = parser.parse_args(argv)
+            except SystemExit as exc:  # --help / --version
+                return int(exc.code or 0)
+            if args.command is None:
+                parser.print_help(sys.stderr)
+                return EXIT_USAGE
+            return int(args.func(args))
     except _UsageError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        prog = exc.prog if exc.prog != "fairspline" else cmd
+        print(f"{prog}: error: {exc.message} (see '{prog} --help')", file=sys.stderr)
         return EXIT_USAGE
     except (FairsplineError, OSError) as exc:
         if debug:
             traceback.print_exc()
         else:
-            cmd = f"fairspline {argv[0]}" if argv and not argv[0].startswith("-") else "fairspline"
             print(f"{cmd}: error: {_one_line(exc)}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
