@@ -109,7 +109,7 @@ def test_derivative_vectors_perpendicular_with_length_of_speed_and_gradient_arro
     assert np.all(np.linalg.norm(seg[:, 1] - centre, axis=1) > np.linalg.norm(seg[:, 0] - centre, axis=1))
     (quiver,) = [c for c in ax.collections if type(c).__name__ == "Quiver"]
     assert np.allclose(quiver.U, 0.5 * np.array([grads[0][0], grads[3][0]]))
-    labels = [h.get_label() for h in ax.get_legend().legend_handles]
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert "given points" in labels and "knots R(tᵢ)" in labels
     assert ax.get_aspect() == 1.0 and ax.get_xlabel() == "x [units]"
 
@@ -191,3 +191,36 @@ def test_two_curves_on_one_axes_both_stay_in_view():
     x0, x1 = ax.get_xlim()
     pa, pb = a.evaluate(np.linspace(*a.domain, 50)), b.evaluate(np.linspace(*b.domain, 50))
     assert x0 <= pa[:, 0].min() and x1 >= pb[:, 0].max()
+
+
+def test_capped_radius_lines_stay_inward_and_pale_at_natural_ends():
+    """Natural ends make kappa = 0 at both ends, where rounding gives it either sign: the capped
+    radius lines there must still point inward (towards the centres of their neighbours), and
+    be told apart from the true radius by colour and legend."""
+    from fairspline import interpolate
+    from fairspline.demo import load_points
+
+    curve = interpolate(load_points("logspiral.csv").points).curve  # counter-clockwise, kappa >= 0
+    ax = plot_curve(curve, Figure().subplots(), comb="radius", samples=121)
+    true, capped = segments(ax, "#0072b2"), segments(ax, "#9cc3de")
+    assert len(capped) >= 2 and len(true) + len(capped) == 121
+    t = np.linspace(*curve.domain, 20001)
+    dense, d1 = curve.evaluate(t), curve.evaluate(t, 1)
+    for b, e in np.r_[true, capped]:
+        i = np.argmin(np.linalg.norm(dense - b, axis=1))  # the station's parameter, to 1e-3
+        left = np.array([-d1[i, 1], d1[i, 0]])  # R' turned +90°: towards the centre of a ccw curve
+        assert np.dot(e - b, left) > 0, b
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any("capped at the limit" in s for s in labels)
+
+
+def test_axis_labels_carry_the_unit_or_none():
+    c = ccw_arc()
+    ax = plot_curve(c, Figure().subplots(), units="mm")
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("x [mm]", "y [mm]")
+    ax = plot_curve(c, Figure().subplots(), units="")
+    assert (ax.get_xlabel(), ax.get_ylabel()) == ("x", "y")  # no empty brackets
+    ax = plot_distribution(c, "curvature", ax=Figure().subplots(), units="")
+    assert ax.get_xlabel() == "arc length s" and ax.get_ylabel() == "curvature κ [1/length]"
+    ax = plot_distribution(c, "radius", ax=Figure().subplots(), units="mm")
+    assert ax.get_ylabel() == "radius of curvature ρ [mm]"

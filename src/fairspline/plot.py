@@ -52,6 +52,7 @@ COMB_FRACTION = 0.25
 _C_CURVE = "#222222"
 _C_COMB = "#d55e00"
 _C_RADIUS = "#0072b2"
+_C_RADIUS_CAPPED = "#9cc3de"  # the radius plot's lines that reach the limit value, paler
 _C_DERIV = "#009e73"
 _C_TARGET = "#000000"
 _C_ORIGINAL = "#999999"
@@ -278,13 +279,18 @@ def plot_curve(
         ax.add_collection(mcoll.LineCollection(seg, colors=_C_COMB, linewidths=0.7, alpha=0.8, zorder=2))
         ax.plot(seg[:, 1, 0], seg[:, 1, 1], color=_C_COMB, lw=1.0, zorder=2, label=f"curvature comb (outward, {sc:.3g} × κ)")
     if comb in ("radius", "both"):
-        r = prof.radius
+        r, capped = _capped_inward(prof.radius, prof.capped)
         rsc = radius_scale if radius_scale is not None else auto_comb_scale(r, size)
         seg = comb_segments(P, N, rsc * r)
         view.append(seg[np.abs(rsc * r) <= 1.05 * COMB_FRACTION * size, 1])
-        ax.add_collection(mcoll.LineCollection(seg, colors=_C_RADIUS, linewidths=0.7, alpha=0.7, zorder=2))
-        ax.plot(seg[:, 1, 0], seg[:, 1, 1], color=_C_RADIUS, lw=1.0, zorder=2,
-                label=f"radius plot (inward, {rsc:.3g} × ρ, |ρ| ≤ {prof.radius_limit:.3g})")
+        ax.add_collection(mcoll.LineCollection(seg[~capped], colors=_C_RADIUS, linewidths=0.7, alpha=0.7, zorder=2))
+        tips = seg[:, 1].copy()
+        tips[capped] = np.nan  # the outline follows the true radius only
+        ax.plot(tips[:, 0], tips[:, 1], color=_C_RADIUS, lw=1.0, zorder=2,
+                label=f"radius plot (inward, {rsc:.3g} × ρ)")
+        if capped.any():
+            ax.add_collection(mcoll.LineCollection(seg[capped], colors=_C_RADIUS_CAPPED, linewidths=0.7, zorder=2,
+                                                   label=f"radius capped at the limit |ρ| = {prof.radius_limit:.3g}"))
     dsc = derivative_scale
     if derivative or grads:
         peak = max([float(prof.speed.max())] + [float(np.linalg.norm(g)) for _, g in grads])
@@ -328,8 +334,8 @@ def plot_curve(
     ax.margins(0.0)
     ax.autoscale_view()
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel(f"x [{units}]")
-    ax.set_ylabel(f"y [{units}]")
+    ax.set_xlabel(f"x{_in(units)}")
+    ax.set_ylabel(f"y{_in(units)}")
     ax.grid(True, lw=0.3, alpha=0.5)
     if title:
         ax.set_title(title)
@@ -338,6 +344,28 @@ def plot_curve(
     elif legend:
         ax.legend(loc="best", fontsize="small", framealpha=0.85)
     return ax
+
+
+def _in(units: str) -> str:
+    """" [mm]" for an axis label; nothing when the unit is empty."""
+    return f" [{units}]" if units else ""
+
+
+def _capped_inward(radius: np.ndarray, capped: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Radii for the radius plot and the mask of capped stations.
+
+    At a capped station |kappa| is tiny and its sign is no guide (natural ends give kappa =
+    -7e-18 as readily as +7e-18), so a capped line is drawn to the side of the nearest
+    uncapped station: inward like its neighbours, never flipping outward at an end.
+    """
+    r = np.asarray(radius, dtype=float).copy()
+    capped = np.asarray(capped, dtype=bool)
+    if capped.any() and not capped.all():
+        idx = np.arange(r.size)
+        free = idx[~capped]
+        nearest = free[np.abs(idx[capped, None] - free[None, :]).argmin(axis=1)]
+        r[capped] = np.abs(r[capped]) * np.where(r[nearest] < 0, -1.0, 1.0)
+    return r, capped
 
 
 def _drawing_points(curve: BSpline, samples: int) -> int:
@@ -467,7 +495,7 @@ def plot_distribution(
     for k, a in zip(kinds, axes):
         colour = _C_COMB if k == "curvature" else _C_RADIUS
         sym = "κ" if k == "curvature" else "ρ"
-        unit = f"1/{units}" if k == "curvature" else units
+        unit = (f"1/{units}" if units else "1/length") if k == "curvature" else units
         s, v, prof = _values(curve, k, samples, limit)
         data = [v]
         name = label or ("curvature κ" if k == "curvature" else "radius of curvature ρ")
@@ -484,11 +512,11 @@ def plot_distribution(
             kt = prof.knot_t
             kv = curvature(curve, kt) if k == "curvature" else radius_of_curvature(curve, kt, limit=limit)
             handles += a.plot(prof.knot_s, kv, "o", color=colour, ms=3.5, label=f"{sym} at knots")
-        a.set_ylabel(f"{'curvature' if k == 'curvature' else 'radius of curvature'} {sym} [{unit}]", color=colour)
+        a.set_ylabel(f"{'curvature' if k == 'curvature' else 'radius of curvature'} {sym}{_in(unit)}", color=colour)
         a.tick_params(axis="y", colors=colour)
         _robust_ylim(a, data, robust=(k == "radius"))
     ax.axhline(0.0, color="#cccccc", lw=0.6, zorder=0)
-    ax.set_xlabel(f"arc length s [{units}]")
+    ax.set_xlabel(f"arc length s{_in(units)}")
     ax.set_xlim(0.0, max(ArcLength(curve).total, ArcLength(original).total if original is not None else 0.0))
     ax.grid(True, lw=0.3, alpha=0.5)
     if title:
