@@ -57,7 +57,7 @@ def test_version_and_help_on_every_command(capsys):
     for cmd in COMMANDS:
         code, out, _ = run(capsys, cmd, "--help")
         assert code == 0, cmd
-        assert "examples:" in out and f"fairspline {cmd}" in out, cmd
+        assert "examples" in out and f"\n  fairspline {cmd} " in out, cmd
 
 
 def test_no_command_and_unknown_command(capsys):
@@ -547,3 +547,34 @@ def test_device_outputs_are_written_in_place_not_replaced(capsys, curve_json, po
         assert stat.S_ISFIFO(os.stat(fifo).st_mode), argv  # still the pipe
         assert len(got["data"]) > 100, argv
     assert got["data"].lstrip()[:1] in (b"0", b" ")  # DXF text went through the pipe
+
+
+def test_every_help_example_runs_as_printed(capsys, tmp_path, monkeypatch):
+    """After 'fairspline demo --data .', the quick start of 'fairspline --help' runs as printed,
+    and so does each example line of every command's --help, in the order of the commands
+    (later examples use the files of earlier ones)."""
+    import re
+    import shlex
+
+    def examples(*argv):
+        out = run(capsys, *argv, "--help")[1]
+        return re.findall(r"^  (fairspline [^#]*?)\s*(?:#.*)?$", out, re.M)
+
+    def run_all(lines, where):
+        where.mkdir()
+        monkeypatch.chdir(where)
+        ran = 0
+        for line in lines:
+            if "demo --out" in line or " serve" in line or "drawing.dxf" in line:
+                continue  # slow (tests/test_demo.py), blocking, or a user's own file
+            code, _, err = run(capsys, *shlex.split(line)[1:])
+            assert code == 0, f"{line}: {err}"
+            ran += 1
+        return ran
+
+    quick = examples()
+    assert quick[0] == "fairspline demo --data ."
+    assert run_all(quick, tmp_path / "quick") == 5
+    assert (tmp_path / "quick" / "faired.png").stat().st_size > 10_000
+    per_command = ["fairspline demo --data ."] + [line for cmd in COMMANDS for line in examples(cmd)]
+    assert run_all(per_command, tmp_path / "commands") >= 25

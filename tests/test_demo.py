@@ -124,3 +124,22 @@ def test_bundled_data_files_are_readable():
     assert np.allclose(demo.load_points("arch6.json").points, P)
     with pytest.raises(ValueError, match="name must be one of"):
         demo.data_path("nope.csv")
+
+
+def test_demo_data_copies_the_bundled_points_once_and_never_over_other_files(tmp_path, capsys):
+    from fairspline.cli import main
+    from fairspline.demo import EXAMPLES, data_path
+
+    assert main(["demo", "--data", str(tmp_path)]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(EXAMPLES)
+    assert (tmp_path / "logspiral.csv").read_bytes() == data_path("logspiral.csv").read_bytes()
+    assert main(["demo", "--data", str(tmp_path)]) == 0  # the same files again: nothing to do
+    (tmp_path / "arch5.csv").write_text("x,y\n0,0\n1,1\n")  # the user's own file of that name
+    capsys.readouterr()
+    assert main(["demo", "--data", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "arch5.csv" in err and "--force" in err
+    assert (tmp_path / "arch5.csv").read_text() == "x,y\n0,0\n1,1\n"
+    assert main(["demo", "--data", str(tmp_path), "--force"]) == 0
+    assert (tmp_path / "arch5.csv").read_bytes() == data_path("arch5.csv").read_bytes()
+    assert main(["demo", "--data", str(tmp_path / "missing")]) == 2

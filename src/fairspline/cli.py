@@ -715,6 +715,10 @@ def cmd_import(args: argparse.Namespace) -> int:
 def cmd_demo(args: argparse.Namespace) -> int:
     from . import demo
 
+    if args.data is not None:
+        written = demo.copy_data(args.data, force=args.force)
+        _info(args, f"demo: wrote {len(written)} example point sets to {args.data}: " + ", ".join(p.name for p in written))
+        return EXIT_OK
     demo.run(args.out, force=args.force, log=None if args.quiet else (lambda s: print(s, file=sys.stderr)))
     return EXIT_OK
 
@@ -749,66 +753,99 @@ def cmd_serve(args: argparse.Namespace) -> int:
 
 
 # ---------------------------------------------------------------------- parser
+_DATA_NOTE = "(the point files are bundled: 'fairspline demo --data .' copies them here)"
+
 _EXAMPLES = {
-    "interpolate": """examples:
-  fairspline interpolate points.csv -o curve.json
-  fairspline interpolate points.csv --gradient 0:1,0 --gradient 1:1,0.2 --gradient=-2:0,1 --gradient=-1:0,1 -o c.json
-  fairspline interpolate points.csv --auto-gradients --magnitude paper -o c.json
-  cat points.json | fairspline interpolate - --parametrization centripetal > curve.json
+    "interpolate": f"""examples {_DATA_NOTE}:
+  fairspline interpolate logspiral.csv -o curve.json
+  fairspline interpolate fillet7.csv -o fillet.json
+  fairspline interpolate logspiral.csv --gradient 0:0,5 --gradient 1:-1.5,5 --gradient -2:10,-3 --gradient -1:11,0 -o g.json
+  fairspline interpolate logspiral.csv --auto-gradients --magnitude paper -o auto.json
+  fairspline interpolate closed_profile.csv --closed --parametrization centripetal -o closed.json
+  cat logspiral.csv | fairspline interpolate - > piped.json
 
 POINTS is a fairspline.points JSON file or a CSV with the header x,y (or x,y,dx,dy: rows with
-empty dx,dy have no gradient).  Gradients given in the file or with --gradient are dR/dt at
-those points (paper Eq. 15); exactly four make the system determined (Fig. 4).""",
-    "fit": """examples:
-  fairspline fit points_with_gradients.csv -o curve.json
+empty dx,dy have no gradient; fillet7.csv has four).  Gradients given in the file or with
+--gradient are dR/dt at those points (paper Eq. 15), used exactly as given; exactly four make
+the system determined (Fig. 4); a --gradient replaces the file's gradient at that point.
+With --parametrization chord or centripetal, t is no longer the point index: give directions
+and a --magnitude rule rather than dR/dt vectors meant for t = index.""",
+    "fit": f"""examples {_DATA_NOTE}:
+  fairspline fit arch5.csv -o arch5.json
+  fairspline fit arch3.csv -o arch3.json
 
 Every point needs a gradient (CSV header x,y,dx,dy).  m = 2, 3 points: underdetermined, exact
 (fairest solution); m = 4: determined, exact; m >= 5: overdetermined least squares, passes
 close (paper §3.2, Table 1).  The §5 report is printed on stderr and stored in the curve's meta.""",
-    "analyze": """examples:
+    "analyze": """examples (curve.json from 'fairspline interpolate logspiral.csv -o curve.json'):
   fairspline analyze curve.json
-  fairspline analyze curve.json --json | python -m json.tool
+  fairspline analyze curve.json --json -o report.json
 
 Reports perimeter, curvature extrema and inflections, min/max radius and the fairness
-integral of (dkappa/ds)^2 ds.""",
-    "target": """examples:
-  fairspline target curve.json --polynomial 2 -o target.json
-  fairspline target curve.json --polynomial 1 --space curvature -o target.json
-  fairspline target curve.json --smooth 5 --iterations 20 -o target.json
-  fairspline target curve.json --arc 25 -o target.json
+integral of (dkappa/ds)^2 ds, in the curve's own units.""",
+    "target": """examples (curve.json from 'fairspline interpolate logspiral.csv -o curve.json'):
+  fairspline target curve.json --polynomial 1 -o target.json
+  fairspline target curve.json --polynomial 2 --space curvature -o quadratic.json
+  fairspline target curve.json --smooth 5 --iterations 20 -o smooth.json
+  fairspline target curve.json --coefficients 10 15 -o linear.json
+  fairspline target curve.json --arc 25 -o arc.json
 
-A target is a radius-of-curvature distribution over normalized arc length (paper §4).""",
-    "fair": """examples:
+A target is a radius-of-curvature distribution over normalized arc length s̄ in [0, 1] (paper
+§4).  Radius-space fits leave out the stations whose |radius| reaches --radius-limit; across
+an inflection use --space curvature.""",
+    "fair": """examples (curve.json and target.json from the examples of interpolate and target):
   fairspline fair curve.json --target target.json -o faired.json
-  fairspline fair curve.json --polynomial 2 --max-iterations 100 -o faired.json
+  fairspline fair curve.json --polynomial 1 --ends G0 --max-iterations 50 -o faired_g0.json
+  fairspline fair curve.json --polynomial 1 --space curvature --tolerance 0.5 -o faired_close.json
 
 Modifies the control points so the curve's radius of curvature follows the target (paper
-Eqs. 17-20, damped least squares).  A progress bar is shown on stderr for runs longer than a
-second when stderr is a terminal (--progress always|never to choose).""",
-    "plot": """examples:
+Eqs. 17-20, damped least squares).  The summary line gives the rms radius error before and
+after.  A progress bar is shown on stderr for runs longer than a second when stderr is a
+terminal (--progress always|never to choose).""",
+    "plot": f"""examples {_DATA_NOTE}:
   fairspline plot curve.json -o curve.png
-  fairspline plot faired.json --comb both --distribution radius --original curve.json --target target.json -o f.svg
-  fairspline plot curve.json --points points.csv --derivative --comb none -o derivative.png
+  fairspline plot faired.json --comb both --distribution --original curve.json --target target.json -o faired.png
+  fairspline plot faired.json --comb radius --distribution radius --units mm -o faired.svg
+  fairspline plot arch5.json --points arch5.csv --derivative --comb none -o derivative.png
 
-Curvature comb outward, radius plot inward (capped at the limit value), stations equally
-spaced in arc length, knots marked (paper §2.2).""",
+Curvature comb outward, radius plot inward (capped at the limit value: capped lines are pale),
+stations equally spaced in arc length, knots marked (paper §2.2).  The legend gives each
+scale ("111 × κ": a line 111 units long per unit of curvature).""",
     "export": """examples:
   fairspline export curve.json --to step -o curve.step
+  fairspline export curve.json --to dxf -o curve.dxf
   fairspline export curve.json --to svg --comb -o curve.svg
 
-STEP, IGES, DXF and 3dm carry the exact clamped curve in its own degree.""",
+STEP, IGES, DXF and 3dm carry the exact clamped curve in its own degree; SVG is a cubic Bézier
+approximation within --tolerance.""",
     "import": """examples:
-  fairspline import part.step -o curve.json
-  fairspline import drawing.dxf --name CONTOUR -o curve.json""",
+  fairspline import curve.step -o from_step.json
+  fairspline import curve.dxf --index 0 -o from_dxf.json
+  fairspline import drawing.dxf --name CONTOUR -o contour.json
+
+Reads non-rational B-spline curves of any degree from .step/.stp, .iges/.igs, .dxf and .3dm
+(the first curve, or the one chosen by --index or --name).""",
     "demo": """examples:
   fairspline demo --out demo-output
+  fairspline demo --data .
 
 Runs the paper's pipeline figure by figure on the bundled examples and writes PNG figures,
-index.html (open it in a browser) and report.json (the §5 metrics and Table 1).""",
+index.html (open it in a browser) and report.json (the §5 metrics and Table 1).  --data
+copies the bundled point sets instead, to try the other commands on.""",
     "serve": """examples:
   fairspline serve --open
   fairspline serve --host 0.0.0.0 --port 9000""",
 }
+
+_QUICK_START = """quick start:
+  fairspline demo --data .                      # bundled example points: logspiral.csv, arch5.csv, ...
+  fairspline interpolate logspiral.csv -o curve.json
+  fairspline target curve.json --polynomial 1 -o target.json
+  fairspline fair curve.json --target target.json -o faired.json
+  fairspline plot faired.json --comb both --distribution --original curve.json --target target.json -o faired.png
+  fairspline demo --out demo-output             # the paper, figure by figure
+
+Run 'fairspline COMMAND --help' for a command's options and examples."""
 
 
 def _build_parser() -> argparse.ArgumentParser:
@@ -816,7 +853,7 @@ def _build_parser() -> argparse.ArgumentParser:
         prog="fairspline",
         description="Fair quintic B-spline curves: generation from points and gradients, curvature display, "
         "and modification toward a specified radius-of-curvature distribution (Kuragano & Kasono).",
-        epilog="Run 'fairspline COMMAND --help' for a command's options and an example.",
+        epilog=_QUICK_START,
         **_fmt(),
     )
     parser.add_argument("--version", action="version", version=f"fairspline {__version__}")
@@ -908,6 +945,8 @@ def _build_parser() -> argparse.ArgumentParser:
 
     p = add("demo", "run the paper's pipeline on the bundled examples", cmd_demo)
     p.add_argument("--out", default="demo-output", metavar="DIR", help="output directory (default demo-output)")
+    p.add_argument("--data", default=None, metavar="DIR",
+                   help="instead: copy the bundled example point sets (logspiral.csv, arch5.csv, ...) into DIR and stop")
     p.add_argument("--force", action="store_true", help="replace files from an earlier run")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
 

@@ -33,7 +33,7 @@ import numpy as np
 
 from .errors import InvalidInputError
 
-__all__ = ["run", "data_path", "load_points", "EXAMPLES", "arch_points", "REPORT_FORMAT"]
+__all__ = ["run", "data_path", "load_points", "copy_data", "EXAMPLES", "arch_points", "REPORT_FORMAT"]
 
 REPORT_FORMAT = "fairspline.demo"
 
@@ -67,6 +67,32 @@ def data_path(name: str) -> Path:
     if name not in EXAMPLES:
         raise InvalidInputError(f"name must be one of {', '.join(EXAMPLES)}; got {name!r}")
     return Path(str(resources.files("fairspline") / "data" / name))
+
+
+def copy_data(out_dir: str | os.PathLike, *, force: bool = False) -> list[Path]:
+    """Copy every bundled example point set (:data:`EXAMPLES`) into ``out_dir`` (``fairspline
+    demo --data DIR``), so that the examples of ``fairspline COMMAND --help`` run as printed.
+
+    ``out_dir`` must exist.  A file already there with the same content is left alone (a second
+    run changes nothing); a different file of the same name is replaced only with ``force``,
+    and nothing is written when one is in the way.  Returns the paths, written or already there.
+    """
+    from .io._files import atomic_write, check_overwrite
+
+    out = Path(out_dir)
+    if not out.is_dir():
+        raise InvalidInputError(f"--data must be an existing directory; got {str(out)!r}")
+    todo = []
+    for name in EXAMPLES:  # check every name first: all or nothing
+        data = data_path(name).read_bytes()
+        target = out / name
+        if target.is_file() and target.read_bytes() == data:
+            continue
+        check_overwrite(target, force)
+        todo.append((target, data))
+    for target, data in todo:
+        atomic_write(target, data, force=force)
+    return [out / name for name in EXAMPLES]
 
 
 def load_points(name: str) -> Any:
