@@ -8,6 +8,7 @@ public entry points have done that.
 from __future__ import annotations
 
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 
@@ -56,26 +57,12 @@ def find_spans(knots: np.ndarray, degree: int, n_coef: int, t: np.ndarray) -> np
 def basis_functions(knots: np.ndarray, degree: int, span: np.ndarray, t: np.ndarray) -> np.ndarray:
     """The ``degree + 1`` non-zero basis functions at each ``t``, shape (len(t), degree + 1).
 
-    Column r holds N_{span - degree + r, degree}(t): the triangular Cox–de Boor scheme
-    (Piegl & Tiller, Algorithm A2.2), vectorized over t.  The denominators are sums of the span
+    Column r holds N_{span - degree + r, degree}(t): the last row of :func:`basis_triangle`
+    (Piegl & Tiller, Algorithm A2.2, vectorized over t).  The denominators are sums of the span
     length and non-negative terms, hence positive for a span of positive length, so the 0/0 = 0
     rule of the recursion (paper Eq. 2) never has to be applied.
     """
-    m = t.shape[0]
-    basis = np.zeros((m, degree + 1))
-    basis[:, 0] = 1.0
-    left = np.empty((degree + 1, m))
-    right = np.empty((degree + 1, m))
-    for j in range(1, degree + 1):
-        left[j] = t - knots[span + 1 - j]
-        right[j] = knots[span + j] - t
-        saved = np.zeros(m)
-        for r in range(j):
-            temp = basis[:, r] / (right[r + 1] + left[j - r])
-            basis[:, r] = saved + right[r + 1] * temp
-            saved = left[j - r] * temp
-        basis[:, j] = saved
-    return basis
+    return np.ascontiguousarray(basis_triangle(knots, degree, span, t)[degree].T)
 
 
 def evaluate_spline(
@@ -103,29 +90,18 @@ def basis_function_derivatives(
     """Non-zero basis functions and their derivatives, shape (n_ders + 1, len(t), degree + 1).
 
     ``out[k, :, r]`` is the k-th derivative of N_{span - degree + r, degree} at t (Piegl &
-    Tiller, Algorithm A2.3, vectorized over t; orders above the degree are zero).  Every branch
-    of the algorithm depends only on the orders, never on t, so the whole table is a fixed
-    sequence of array operations.  Spans must have positive length.
+    Tiller, Algorithm A2.3, vectorized over t; orders above the degree are zero).  The basis
+    functions of every lower degree and the knot differences come from :func:`basis_triangle`
+    (A2.3's table ``ndu``: ``ndu[r, j]`` is ``tri[j, r]``, ``ndu[j, r]`` is ``dif[j, r]``).
+    Every branch of the algorithm depends only on the orders, never on t, so the whole table is
+    a fixed sequence of array operations.  Spans must have positive length.
     """
     p = degree
     m = t.shape[0]
     n = min(n_ders, p)
-    ndu = np.empty((p + 1, p + 1, m))
-    ndu[0, 0] = 1.0
-    left = np.empty((p + 1, m))
-    right = np.empty((p + 1, m))
-    for j in range(1, p + 1):
-        left[j] = t - knots[span + 1 - j]
-        right[j] = knots[span + j] - t
-        saved = np.zeros(m)
-        for r in range(j):
-            ndu[j, r] = right[r + 1] + left[j - r]  # knot differences (lower triangle)
-            temp = ndu[r, j - 1] / ndu[j, r]
-            ndu[r, j] = saved + right[r + 1] * temp
-            saved = left[j - r] * temp
-        ndu[j, j] = saved
+    tri, dif = basis_triangle(knots, p, span, t, differences=True)
     out = np.zeros((n_ders + 1, m, p + 1))
-    out[0] = ndu[:, p].T
+    out[0] = tri[p].T
     a = np.empty((2, p + 1, m))
     for r in range(p + 1):
         s1, s2 = 0, 1
@@ -134,16 +110,16 @@ def basis_function_derivatives(
             d = np.zeros(m)
             rk, pk = r - k, p - k
             if r >= k:
-                a[s2, 0] = a[s1, 0] / ndu[pk + 1, rk]
-                d += a[s2, 0] * ndu[rk, pk]
+                a[s2, 0] = a[s1, 0] / dif[pk + 1, rk]
+                d += a[s2, 0] * tri[pk, rk]
             j1 = 1 if rk >= -1 else -rk
             j2 = k - 1 if r - 1 <= pk else p - r
             for j in range(j1, j2 + 1):
-                a[s2, j] = (a[s1, j] - a[s1, j - 1]) / ndu[pk + 1, rk + j]
-                d += a[s2, j] * ndu[rk + j, pk]
+                a[s2, j] = (a[s1, j] - a[s1, j - 1]) / dif[pk + 1, rk + j]
+                d += a[s2, j] * tri[pk, rk + j]
             if r <= pk:
-                a[s2, k] = -a[s1, k - 1] / ndu[pk + 1, r]
-                d += a[s2, k] * ndu[r, pk]
+                a[s2, k] = -a[s1, k - 1] / dif[pk + 1, r]
+                d += a[s2, k] * tri[pk, r]
             out[k, :, r] = d
             s1, s2 = s2, s1
     factor = float(p)
@@ -156,12 +132,17 @@ def basis_function_derivatives(
 _FACTORIALS = np.array([float(np.prod(np.arange(1, r + 1))) for r in range(32)])
 
 
-def basis_triangle(knots: np.ndarray, degree: int, span: np.ndarray, t: np.ndarray) -> np.ndarray:
+def basis_triangle(
+    knots: np.ndarray, degree: int, span: np.ndarray, t: np.ndarray, differences: bool = False
+) -> Any:
     """Non-zero basis functions of every degree 0 ... ``degree`` on the given spans.
 
     Returns shape (degree + 1, degree + 1, len(t)): ``out[q, r]`` is N_{span - q + r, q}(t) for
     r <= q (zero above).  The triangular Cox–de Boor scheme with the inner loop over r as
     array operations (one pass per degree), so its cost hardly grows with the number of spans.
+    With ``differences=True`` it returns ``(out, dif)``, where ``dif[q, r]`` (r < q, zero
+    elsewhere) is the denominator of that pass, (knots[span + r + 1] - t) + (t - knots[span + 1 - q + r])
+    = knots[span + r + 1] - knots[span + 1 - q + r]: the knot differences the derivatives need.
 
     Examples
     --------
@@ -173,19 +154,22 @@ def basis_triangle(knots: np.ndarray, degree: int, span: np.ndarray, t: np.ndarr
     m = t.shape[0]
     out = np.zeros((degree + 1, degree + 1, m))
     out[0, 0] = 1.0
-    if degree == 0:
-        return out
-    j = np.arange(1, degree + 1)
-    left = t[None, :] - knots[span[None, :] + 1 - j[:, None]]  # left[j-1] = t - knots[span+1-j]
-    right = knots[span[None, :] + j[:, None]] - t[None, :]  # right[j-1] = knots[span+j] - t
-    for q in range(1, degree + 1):
-        prev = out[q - 1, :q]  # N_{span-q+1+r, q-1}, r = 0 ... q-1
-        rr = right[:q]  # right[r+1] for r = 0 ... q-1
-        ll = left[q - 1 :: -1][:q]  # left[q-r] for r = 0 ... q-1
-        temp = prev / (rr + ll)
-        out[q, :q] = rr * temp
-        out[q, 1 : q + 1] += ll * temp
-    return out
+    dif = np.zeros((degree + 1, degree + 1, m)) if differences else None
+    if degree > 0:
+        j = np.arange(1, degree + 1)
+        left = t[None, :] - knots[span[None, :] + 1 - j[:, None]]  # left[j-1] = t - knots[span+1-j]
+        right = knots[span[None, :] + j[:, None]] - t[None, :]  # right[j-1] = knots[span+j] - t
+        for q in range(1, degree + 1):
+            prev = out[q - 1, :q]  # N_{span-q+1+r, q-1}, r = 0 ... q-1
+            rr = right[:q]  # right[r+1] for r = 0 ... q-1
+            ll = left[q - 1 :: -1][:q]  # left[q-r] for r = 0 ... q-1
+            den = rr + ll
+            if dif is not None:
+                dif[q, :q] = den
+            temp = prev / den
+            out[q, :q] = rr * temp
+            out[q, 1 : q + 1] += ll * temp
+    return out if dif is None else (out, dif)
 
 
 def _hodograph_step(knots: np.ndarray, coefficients: np.ndarray, degree: int) -> np.ndarray:
