@@ -43,7 +43,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from ._numeric import basis_functions, find_spans, gauss_legendre
+from ._numeric import basis_function_derivatives, find_spans, gauss_legendre
 from .errors import SingularSystemError
 
 __all__ = [
@@ -155,9 +155,8 @@ def _grouped_rows(
 
     Returns ``(first, vals)`` with ``vals[r, c]`` the coefficient of control point
     ``first[r] + c``: the derivatives of order ``orders[r]`` of the non-zero basis functions
-    N_{j,degree} at ``params[r]`` (Piegl & Tiller, Algorithm A2.3, vectorized over rows): the
-    basis of degree ``degree - nu`` is differentiated up ``nu`` times with
-    dN_{j,q}/dt = q (N_{j,q-1}/(t_{j+q} - t_j) - N_{j+1,q-1}/(t_{j+q+1} - t_{j+1})).
+    N_{j,degree} at ``params[r]`` (Piegl & Tiller, Algorithm A2.3, vectorized over rows:
+    :func:`fairspline._numeric.basis_function_derivatives`).
 
     On uniform knots every parameter that sits on a knot has the same stencil per order (the
     integer stencils of Eqs. 11 and 15 for the paper's curve): those rows are filled from one
@@ -190,22 +189,7 @@ def _grouped_rows(
                 sel, s = sel[~on], s[~on]
                 if sel.size == 0:
                     continue
-        q0 = p - nu
-        v = basis_functions(knots, q0, s, t[sel])  # columns: N_{s-q0+r, q0}
-        for q in range(q0 + 1, p + 1):
-            # v holds q entries for j = s-(q-1) ... s; build q+1 entries for j = s-q ... s.
-            new = np.zeros((sel.shape[0], q + 1))
-            for r in range(q + 1):
-                j = s - q + r
-                if r >= 1:  # term with N_{j,q-1} (index r-1 in v)
-                    den = knots[j + q] - knots[j]
-                    with np.errstate(divide="ignore", invalid="ignore"):
-                        new[:, r] += np.where(den > 0, v[:, r - 1] / np.where(den > 0, den, 1.0), 0.0)
-                if r <= q - 1:  # term with N_{j+1,q-1} (index r in v)
-                    den = knots[j + q + 1] - knots[j + 1]
-                    with np.errstate(divide="ignore", invalid="ignore"):
-                        new[:, r] -= np.where(den > 0, v[:, r] / np.where(den > 0, den, 1.0), 0.0)
-            v = q * new
+        v = basis_function_derivatives(knots, p, s, t[sel], nu)[nu]
         vals[sel] = v
     return span - p, vals, group, stencils
 

@@ -53,7 +53,7 @@ import scipy.linalg.lapack
 import scipy.sparse
 
 from . import _validate
-from ._numeric import basis_function_derivatives, basis_functions, find_spans, gauss_legendre
+from ._numeric import basis_function_derivatives, find_spans, gauss_legendre
 from .bspline import BSpline
 from .errors import InvalidInputError
 from .geometry import cap_radius, default_radius_limit
@@ -218,28 +218,6 @@ class FairingResult:
 
 
 # ---------------------------------------------------------------------- kernels
-def _local_basis_derivatives(knots: np.ndarray, degree: int, span: np.ndarray, t: np.ndarray, nu: int) -> np.ndarray:
-    """nu-th derivatives of the degree + 1 basis functions non-zero on ``span``, (m, degree + 1).
-
-    Column r is d^nu N_{span - degree + r, degree} / dt^nu, from the derivative recursion
-    N'_{j,p} = p (N_{j,p-1} / (t_{j+p} - t_j) - N_{j+1,p-1} / (t_{j+p+1} - t_{j+1})),
-    applied nu times to the Cox–de Boor basis of degree - nu (0/0 = 0 as in Eq. (2)).
-    """
-    if nu == 0:
-        return basis_functions(knots, degree, span, t)
-    lower = _local_basis_derivatives(knots, degree - 1, span, t, nu - 1)
-    m = t.shape[0]
-    pad = np.zeros((m, degree + 2))
-    pad[:, 1:-1] = lower
-    j = span[:, None] - degree + np.arange(degree + 1)
-    d0 = knots[j + degree] - knots[j]
-    d1 = knots[j + degree + 1] - knots[j + 1]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        a = np.where(d0 > 0, pad[:, :-1] / np.where(d0 > 0, d0, 1.0), 0.0)
-        b = np.where(d1 > 0, pad[:, 1:] / np.where(d1 > 0, d1, 1.0), 0.0)
-    return degree * (a - b)
-
-
 def _gauss_antiderivative(g: int) -> np.ndarray:
     """Matrix A (g x g + 1): speed values at the g Gauss nodes on [0, 1] -> coefficients of the
     antiderivative (in powers of u, constant term 0) of their interpolating polynomial.
@@ -282,7 +260,7 @@ class _StationPlacer:
         nodes = (self.a[:, None] + self.h[:, None] * x[None, :]).ravel()
         sp = np.repeat(self.span, x.shape[0])
         self.g = x.shape[0]
-        self.b1 = _local_basis_derivatives(knots, degree, sp, nodes, 1)
+        self.b1 = basis_function_derivatives(knots, degree, sp, nodes, 1)[1]
         self.idx = sp[:, None] - degree + np.arange(degree + 1)
         self.anti = _gauss_antiderivative(self.g)
 
@@ -416,7 +394,7 @@ class _Problem:
             rows[0, 0] = rows[1, 1] = 1.0
             return np.array([j]), rows
         orders = {"G0": 0, "G1": 1, "G2": 2}[self.ends]
-        bas = [_local_basis_derivatives(knots, p, span, x, nu)[0] for nu in range(orders + 1)]
+        bas = list(basis_function_derivatives(knots, p, span, x, orders)[:, 0])
         used = np.zeros(p + 1, dtype=bool)
         for v in bas:
             used |= np.abs(v) > 1e-14 * np.abs(v).max()
