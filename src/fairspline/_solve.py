@@ -460,6 +460,20 @@ def _banded_lu(A: sp.csr_matrix, b: np.ndarray, rtol: float) -> tuple[np.ndarray
             raise SingularSystemError(f"constraints must be linearly independent; got a pivot ratio {d.min() / d.max():.3g}")
         return x, (lambda: _splu_condition(A, lu)), "sparse LU (SuperLU)"
     ab, kl, ku = band
+    x, condition = _band_lu_solve(ab, kl, ku, b, rtol, lambda: float(abs(A).sum(axis=0).max()))
+    return x, condition, "banded LU (LAPACK dgbtrf)"
+
+
+def _band_lu_solve(
+    ab: np.ndarray, kl: int, ku: int, b: np.ndarray, rtol: float, norm1: Callable[[], float]
+) -> tuple[np.ndarray, Callable[[], float]]:
+    """Solve a square system in LAPACK band storage (dgbtrf/dgbtrs), judging its rank by the pivots.
+
+    ``ab`` has ``kl`` extra rows for the LU and is overwritten.  Returns x and a function
+    giving the 1-norm condition estimate ``norm1() * est(||A^-1||_1)`` (Higham's estimator,
+    scipy ``onenormest``, on band LU solves), computed only when called.
+    """
+    N = ab.shape[1]
     lu, piv, info = sla.lapack.dgbtrf(ab, kl, ku, overwrite_ab=1)
     if info > 0:
         raise SingularSystemError(f"constraints must be linearly independent; got an exactly singular system (pivot {info})")
@@ -470,20 +484,17 @@ def _banded_lu(A: sp.csr_matrix, b: np.ndarray, rtol: float) -> tuple[np.ndarray
     if d.min() <= rtol * d.max():
         raise SingularSystemError(f"constraints must be linearly independent; got an LU pivot ratio {d.min() / d.max():.3g}")
     x, info = sla.lapack.dgbtrs(lu, kl, ku, np.array(b, order="F"), piv)
-    return x, (lambda: _band_lu_condition(A, lu, piv, kl, ku)), "banded LU (LAPACK dgbtrf)"
 
+    def condition() -> float:
+        def solve(v: np.ndarray, trans: int = 0) -> np.ndarray:
+            v = np.asarray(v, dtype=float)
+            y, _ = sla.lapack.dgbtrs(lu, kl, ku, np.array(v.reshape(N, -1), order="F"), piv, trans=trans)
+            return y.reshape(v.shape)
 
-def _band_lu_condition(A: sp.spmatrix, lu: np.ndarray, piv: np.ndarray, kl: int, ku: int) -> float:
-    """||A||_1 times Higham's estimate of ||A^-1||_1 (scipy onenormest) with band LU solves."""
-    n = A.shape[0]
+        inv = spla.LinearOperator((N, N), matvec=solve, rmatvec=lambda v: solve(v, 1), matmat=solve, dtype=float)
+        return float(norm1() * spla.onenormest(inv))
 
-    def solve(v: np.ndarray, trans: int = 0) -> np.ndarray:
-        v = np.asarray(v, dtype=float)
-        x, _ = sla.lapack.dgbtrs(lu, kl, ku, np.array(v.reshape(n, -1), order="F"), piv, trans=trans)
-        return x.reshape(v.shape)
-
-    inv = spla.LinearOperator((n, n), matvec=solve, rmatvec=lambda v: solve(v, 1), matmat=solve, dtype=float)
-    return float(abs(A).sum(axis=0).max() * spla.onenormest(inv))
+    return x, condition
 
 
 def _square_banded_direct(knots, degree, rows, N, rtol):
@@ -514,23 +525,7 @@ def _square_banded_direct(knots, degree, rows, N, rtol):
         c = first[sel] + a
         ab[kl + ku + rows_idx[sel] - c, c] = vals[sel, a]
         colsum += np.bincount(c, weights=np.abs(vals[sel, a]), minlength=N)
-    lu, piv, info = sla.lapack.dgbtrf(ab, kl, ku, overwrite_ab=1)
-    if info > 0:
-        raise SingularSystemError(f"constraints must be linearly independent; got an exactly singular system (pivot {info})")
-    d = np.abs(lu[kl + ku])
-    if d.min() <= rtol * d.max():
-        raise SingularSystemError(f"constraints must be linearly independent; got an LU pivot ratio {d.min() / d.max():.3g}")
-    x, info = sla.lapack.dgbtrs(lu, kl, ku, np.array(b, order="F"), piv)
-
-    def condition() -> float:
-        def solve(v: np.ndarray, trans: int = 0) -> np.ndarray:
-            v = np.asarray(v, dtype=float)
-            y, _ = sla.lapack.dgbtrs(lu, kl, ku, np.array(v.reshape(N, -1), order="F"), piv, trans=trans)
-            return y.reshape(v.shape)
-
-        inv = spla.LinearOperator((N, N), matvec=solve, rmatvec=lambda v: solve(v, 1), matmat=solve, dtype=float)
-        return float(colsum.max() * spla.onenormest(inv))
-
+    x, condition = _band_lu_solve(ab, kl, ku, b, rtol, lambda: float(colsum.max()))
     return x, dict(system="determined", rank=N, exact=True, method="banded LU (LAPACK dgbtrf)", _condition=condition)
 
 
@@ -568,6 +563,18 @@ def _banded_condition_sym(ab_upper: np.ndarray) -> float:
 
     inv = spla.LinearOperator((n, n), matvec=solve, rmatvec=solve, matmat=solve, dtype=float)
     return float(colsum.max() * spla.onenormest(inv))
+
+
+def _normal_cholesky(ab: np.ndarray, rtol: float) -> np.ndarray:
+    """Banded Cholesky factor (upper form) of a normal matrix, its rank judged by the pivots."""
+    try:
+        chol = sla.cholesky_banded(ab, check_finite=False)
+    except np.linalg.LinAlgError as exc:
+        raise SingularSystemError(f"constraints must determine every control point; got a singular normal matrix ({exc})") from None
+    dg = chol[-1] ** 2
+    if dg.min() <= rtol * dg.max():
+        raise SingularSystemError(f"constraints must determine every control point; got a Cholesky pivot ratio {dg.min() / dg.max():.3g}")
+    return chol
 
 
 def _banded_least_squares(knots, degree, rows, N, rtol):
@@ -633,13 +640,7 @@ def _banded_least_squares(knots, degree, rows, N, rtol):
         return out
 
     rhs = at_b(b)
-    try:
-        chol = sla.cholesky_banded(ab, check_finite=False)
-    except np.linalg.LinAlgError as exc:
-        raise SingularSystemError(f"constraints must determine every control point; got a singular normal matrix ({exc})") from None
-    dg = chol[-1] ** 2
-    if dg.min() <= rtol * dg.max():
-        raise SingularSystemError(f"constraints must determine every control point; got a Cholesky pivot ratio {dg.min() / dg.max():.3g}")
+    chol = _normal_cholesky(ab, rtol)
     x = sla.cho_solve_banded((chol, False), rhs, check_finite=False)
     x = x + sla.cho_solve_banded((chol, False), at_b(b - apply(x)), check_finite=False)
     return x, dict(
@@ -661,13 +662,7 @@ def _solve_large(A, b, rows, knots, degree, column_map, N, rtol):
         C = M.tocoo()
         u = int((C.col - C.row).max())
         ab = _sym_band_upper(M, u)
-        try:
-            chol = sla.cholesky_banded(ab)
-        except np.linalg.LinAlgError as exc:
-            raise SingularSystemError(f"constraints must determine every control point; got a singular normal matrix ({exc})") from None
-        dg = chol[-1] ** 2
-        if dg.min() <= rtol * dg.max():
-            raise SingularSystemError(f"constraints must determine every control point; got a Cholesky pivot ratio {dg.min() / dg.max():.3g}")
+        chol = _normal_cholesky(ab, rtol)
         x = sla.cho_solve_banded((chol, False), rhs)
         # One step of iterative refinement with the true residual (the semi-normal equations).
         r = b - A @ x
