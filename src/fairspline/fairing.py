@@ -624,19 +624,11 @@ class _Problem:
 
     def jacobian_q(self, s: _State) -> scipy.sparse.csr_matrix:
         """d r / d Q (m x 2N, interleaved x, y), analytic (Eq. 19's partial derivatives)."""
-        st, d1, d2, kappa = s.st, s.d1, s.d2, s.kappa
-        sp2 = d1[:, 0] ** 2 + d1[:, 1] ** 2
-        sp3 = sp2 * np.sqrt(sp2)
-        b1, b2 = st.b1, st.b2
-        wk = self.w
-        a = (wk / sp3)[:, None]
-        c = (3.0 * wk * kappa / sp2)[:, None]
-        jx = a * (b1 * d2[:, 1:2] - b2 * d1[:, 1:2]) - c * b1 * d1[:, 0:1]
-        jy = a * (b2 * d1[:, 0:1] - b1 * d2[:, 0:1]) - c * b1 * d1[:, 1:2]
-        m, k = b1.shape
-        vals = np.empty((m, k, 2))
-        vals[:, :, 0] = jx
-        vals[:, :, 1] = jy
+        return self._station_rows(s.st, self.local_jacobian(s))
+
+    def _station_rows(self, st: _Stations, vals: np.ndarray) -> scipy.sparse.csr_matrix:
+        """The m x 2N matrix whose row i holds ``vals[i]`` (p + 1, 2) at station i's control points."""
+        m, k = st.idx.shape
         cols = np.empty((m, k, 2), dtype=np.int64)
         cols[:, :, 0] = 2 * st.idx
         cols[:, :, 1] = 2 * st.idx + 1
@@ -706,13 +698,7 @@ class _Problem:
         parts = self.resampled_parts(s)
         n, m = self.n, self.m
         st = s.st
-        corr = -(parts["beta"][:, None, None] * parts["g"])  # (m, p + 1, 2)
-        k = st.idx.shape[1]
-        cols = np.empty((m, k, 2), dtype=np.int64)
-        cols[:, :, 0] = 2 * st.idx
-        cols[:, :, 1] = 2 * st.idx + 1
-        indptr = np.arange(0, m * 2 * k + 1, 2 * k)
-        aq = self.jacobian_q(s) + scipy.sparse.csr_matrix((corr.ravel(), cols.ravel(), indptr), shape=(m, 2 * n))
+        aq = self._station_rows(st, self.local_jacobian(s) - parts["beta"][:, None, None] * parts["g"])
         az = (aq @ self.P).tocsr()
         c = parts["c"]
         cq = scipy.sparse.csr_matrix((c.ravel(), np.arange(2 * n), np.arange(0, 2 * n + 1, 2)), shape=(n, 2 * n))
