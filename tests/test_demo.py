@@ -143,3 +143,32 @@ def test_demo_data_copies_the_bundled_points_once_and_never_over_other_files(tmp
     assert main(["demo", "--data", str(tmp_path), "--force"]) == 0
     assert (tmp_path / "arch5.csv").read_bytes() == data_path("arch5.csv").read_bytes()
     assert main(["demo", "--data", str(tmp_path / "missing")]) == 2
+
+
+def test_multi_panel_figures_share_one_scale_and_one_legend_outside_the_panels():
+    """Panels meant to be compared (Figs. 5, 10, 12) draw their combs to one scale, so the one
+    legend below the figure states the scale of every panel and covers no data."""
+    from matplotlib.collections import LineCollection
+    from matplotlib.figure import Figure
+
+    from fairspline import fit, interpolate
+    from fairspline.geometry import curve_extent
+    from fairspline.plot import COMB_FRACTION, plot_curve
+
+    ps = demo.load_points("arch6.json")
+    g = [ps.gradient_dict[i] for i in range(len(ps.points))]
+    curves = [interpolate(ps.points).curve, fit(ps.points, g).curve]
+    scales = demo._shared_scales(curves)
+    fig = Figure(layout="constrained")
+    axes = fig.subplots(1, 2)
+    lengths = []
+    for ax, c in zip(axes, curves):
+        plot_curve(c, ax, comb="curvature", legend=ax is axes[0], **scales)
+        (comb,) = [x for x in ax.collections if isinstance(x, LineCollection)]
+        seg = np.asarray(comb.get_segments())
+        lengths.append(np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1).max() / curve_extent(c))
+    # one scale, and it is the one that fits the larger comb: no panel's lines exceed the fraction
+    assert max(lengths) == pytest.approx(COMB_FRACTION, rel=0.35) and all(x <= 1.35 * COMB_FRACTION for x in lengths)
+    demo._shared_legend(fig, axes[0])
+    assert axes[0].get_legend() is None and len(fig.legends) == 1
+    assert any(f"{scales['scale']:.3g} × κ" in t.get_text() for t in fig.legends[0].get_texts())

@@ -143,6 +143,48 @@ def _fig(n: int, *, height: float = 4.6, width: float = 5.4) -> tuple[Any, list]
     return fig, list(np.atleast_1d(axes))
 
 
+def _shared_legend(fig: Any, ax: Any, ncol: int = 4) -> None:
+    """Move the legend of ``ax`` (the first panel) below the whole figure, where it covers no
+    panel's data."""
+    leg = ax.get_legend()
+    if leg is None:
+        return
+    handles, labels = leg.legend_handles, [t.get_text() for t in leg.get_texts()]
+    leg.remove()
+    fig.legend(handles, labels, loc="outside lower center", ncol=min(ncol, len(labels)), fontsize="small", frameon=False)
+
+
+def _shared_scales(curves: list, gradients: list | None = None) -> dict:
+    """One comb scale, one radius-plot scale and limit, and one gradient-arrow scale for several
+    panels, so that their lines can be compared line for line and one legend serves them all
+    (the scales that fit the largest lines of every panel)."""
+    from .geometry import curve_extent, profile
+    from .plot import COMB_FRACTION, auto_comb_scale, display_radius_limit
+
+    limit = min(display_radius_limit(c) for c in curves)
+    comb, radius, deriv = [], [], []
+    for i, c in enumerate(curves):
+        size = curve_extent(c)
+        prof = profile(c, 121, radius_limit=limit)
+        comb.append(auto_comb_scale(prof.kappa, size))
+        radius.append(auto_comb_scale(prof.radius, size))
+        g = (gradients or [None] * len(curves))[i] or {}
+        peak = max([float(prof.speed.max())] + [float(np.linalg.norm(v)) for v in g.values()])
+        deriv.append(COMB_FRACTION * size / peak)
+    out = {"scale": min(comb), "radius_scale": min(radius), "radius_limit": limit}
+    if gradients is not None:
+        out["derivative_scale"] = min(deriv)
+    return out
+
+
+def _tight_equal(fig: Any, axes: list, height: float) -> None:
+    """Panels of flat curves: let each axes box take the data's own aspect (no empty bands above
+    and below), and give the figure the height that needs."""
+    for ax in axes:
+        ax.set_aspect("equal", adjustable="box")
+    fig.set_figheight(height)
+
+
 def _num(x: Any) -> Any:
     if isinstance(x, (float, np.floating)):
         return None if not np.isfinite(x) else float(x)
@@ -249,14 +291,23 @@ def run(out_dir: str | os.PathLike, *, force: bool = False, log: Callable[[str],
     # -- Fig. 5: four-gradient fillets
     say("[2/7] Fig. 5: fillets with four gradients at (0, 2, 4, 6) and (0, 1, 3, 4)")
     fig, axes = _fig(3)
-    for ax, name, letter in zip(axes, ("fillet7.csv", "fillet7_wide.csv", "fillet5.csv"), "abc"):
+    shapes = {"fillet7.csv": "90° fillet, r = 12, 7 points", "fillet7_wide.csv": "60° fillet, r = 15, 7 points",
+              "fillet5.csv": "90° fillet, r = 10, 5 points"}
+    fillets = []
+    for name in ("fillet7.csv", "fillet7_wide.csv", "fillet5.csv"):
         ps = load_points(name)
         g = ps.gradient_dict
         r = generation.interpolate(ps.points, gradients=g)
         examples[name.removesuffix(".csv")] = {"source": name, "method": f"interpolate, gradients at {sorted(g)} (Eq. 15)",
                                                "generation": r.to_dict(), "analysis": _analysis(r.curve)}
+        fillets.append((name, ps, g, r))
+    scales = _shared_scales([r.curve for *_, r in fillets], [g for _, _, g, _ in fillets])
+    scales.pop("radius_scale"), scales.pop("radius_limit")
+    for ax, (name, ps, g, r), letter in zip(axes, fillets, "abc"):
         plot_curve(r.curve, ax, comb="curvature", points=ps.points, gradients=g, legend=(letter == "a"),
-                   title=f"({letter}) gradients at {', '.join(map(str, sorted(g)))}; cond {r.condition:.1e}")
+                   title=f"({letter}) {shapes[name]}\ngradients at {', '.join(map(str, sorted(g)))}; condition {r.condition:.1e}",
+                   **scales)
+    _shared_legend(fig, axes[0], ncol=5)
     w.figure(fig, "fig05_fillets.png", "Fig. 5 — filleting curves with four location-specified gradients",
              "Points on a line, a 90° fillet arc and a line. Gradients (arrows) at the curve's ends and at the start and end "
              "of the fillet segment make the system determined; the curvature comb shows the fillet. The condition "
@@ -307,16 +358,23 @@ def run(out_dir: str | os.PathLike, *, force: bool = False, log: Callable[[str],
     ]
     for letter, label, r, g in methods:
         examples[f"arch6_{letter}"] = {"source": "arch6.json", "method": label, "generation": r.to_dict(), "analysis": _analysis(r.curve)}
-    fig, axes = _fig(3, height=3.6)
+    fig, axes = _fig(3, height=3.4)
+    scales = _shared_scales([r.curve for _, _, r, _ in methods])
     for ax, (letter, label, r, g) in zip(axes, methods):
-        plot_curve(r.curve, ax, comb="both", points=ps.points, gradients=g, legend=(letter == "a"), title=f"({letter}) {label}: {r.system}")
+        plot_curve(r.curve, ax, comb="both", points=ps.points, gradients=g, legend=(letter == "a"), title=f"({letter}) {label}: {r.system}",
+                   **scales)
+    _shared_legend(fig, axes[0], ncol=6)
+    _tight_equal(fig, axes, 3.5)
     w.figure(fig, "fig10_generation.png", "Fig. 10 — three generation methods with curvature and radius plots",
              "(a) through the points, κ = 0 at both ends; (b) through the points with four gradients; (c) six points with "
              f"gradients, overdetermined: passes close (max position error {methods[2][2].max_position_error:.3g}, "
-             f"max direction error {methods[2][2].max_direction_error_deg:.3g}°, perimeter {methods[2][2].perimeter:.6g}).", "Figs. 10–11")
+             f"max direction error {methods[2][2].max_direction_error_deg:.3g}°, perimeter {methods[2][2].perimeter:.6g}). "
+             "The combs and radius plots are drawn to one scale in all three panels; pale radius lines reach the limit value.",
+             "Figs. 10–11")
     fig, axes = _fig(3, height=3.8)
     for ax, (letter, label, r, g) in zip(axes, methods):
         plot_distribution(r.curve, "both", ax=ax, legend=(letter == "a"), title=f"({letter}) {label}")
+    _shared_legend(fig, axes[0])
     w.figure(fig, "fig11_distributions.png", "Fig. 11 — curvature and radius distributions of Fig. 10",
              "Against arc length, knots marked. Notice κ = 0 at both ends in (a).", "Figs. 10–11")
 
@@ -341,10 +399,13 @@ def run(out_dir: str | os.PathLike, *, force: bool = False, log: Callable[[str],
         examples[f"arch6_{letter}"]["analysis_after"] = _analysis(fr.curve)
         modified.append(fr)
         say(f"  ({letter}) {fr.status} after {fr.iterations} iterations, rms radius error {_pct(fr.rms_relative_error)}")
-    fig, axes = _fig(3, height=3.6)
+    fig, axes = _fig(3, height=3.4)
+    scales = _shared_scales([fr.curve for fr in modified])
     for ax, (letter, label, r, g), fr in zip(axes, methods, modified):
         plot_curve(fr.curve, ax, comb="both", original=r.curve, legend=(letter == "a"),
-                   title=f"({letter}) modified: {_pct(fr.rms_relative_error)} rms")
+                   title=f"({letter}) {label}, modified: {_pct(fr.rms_relative_error)} rms", **scales)
+    _shared_legend(fig, axes[0], ncol=6)
+    _tight_equal(fig, axes, 3.1)
     coeffs = ", ".join(f"{c:.4g}" for c in quad.parameters)
     w.figure(fig, "fig12_modified.png", "Fig. 12 — the curves of Fig. 10 modified toward one quadratic target",
              f"ρ̂(s̄) = {coeffs} (ascending powers of s̄), fitted by least squares to the radius distribution of Fig. 11(b) and "
@@ -355,13 +416,15 @@ def run(out_dir: str | os.PathLike, *, force: bool = False, log: Callable[[str],
              + ", ".join(f"{examples[f'arch6_{x}']['fairing']['max_deviation']:.3g}" for x in "abc") + ".", "Figs. 12–14")
     fig, axes = _fig(3, height=3.8)
     for ax, (letter, label, r, g), fr in zip(axes, methods, modified):
-        plot_distribution(fr.curve, "both", target=target, ax=ax, legend=(letter == "a"), title=f"({letter}) modified")
+        plot_distribution(fr.curve, "both", target=target, ax=ax, legend=(letter == "a"), title=f"({letter}) {label}, modified")
+    _shared_legend(fig, axes[0], ncol=6)
     w.figure(fig, "fig13_modified_distributions.png", "Fig. 13 — distributions of the modified curves",
              "Curvature and radius against arc length; the dotted lines are the target.", "Figs. 12–14")
     fig, axes = _fig(3, height=3.8)
     for ax, (letter, label, r, g), fr in zip(axes, methods, modified):
         plot_distribution(fr.curve, "radius", target=target, original=r.curve, ax=ax, legend=(letter == "a"),
                           title=f"({letter}) {label}")
+    _shared_legend(fig, axes[0])
     w.figure(fig, "fig14_radius_vs_original.png", "Fig. 14 — radius distributions, original and modified",
              "Thin lines: the original curves; thick: the modified ones; dotted: the target.", "Figs. 12–14")
 
