@@ -578,3 +578,12 @@ def test_every_help_example_runs_as_printed(capsys, tmp_path, monkeypatch):
     assert (tmp_path / "quick" / "faired.png").stat().st_size > 10_000
     per_command = ["fairspline demo --data ."] + [line for cmd in COMMANDS for line in examples(cmd)]
     assert run_all(per_command, tmp_path / "commands") >= 25
+
+
+def test_plot_target_is_never_silently_dropped(capsys, curve_json, tmp_path):
+    t = tmp_path / "t.json"
+    run(capsys, "target", str(curve_json), "--polynomial", "1", "--space", "curvature", "-o", str(t))
+    svg = tmp_path / "p.svg"
+    code, _, err = run(capsys, "plot", str(curve_json), "--target", str(t), "-o", str(svg))
+    assert code == 0, err
+    assert "target κ" in svg.read_text()  # the distribution graph came with the target

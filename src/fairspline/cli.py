@@ -659,7 +659,9 @@ def cmd_plot(args: argparse.Namespace) -> int:
         ps = _read_points(args.points)
         points, gradients = ps.points, (ps.gradient_dict or None)
     comb = None if args.comb == "none" else args.comb
-    fig = plot.figure_summary(curve, comb=comb, distribution=args.distribution, target=target, original=original,
+    # a target is drawn only in the distribution graph: asking for one asks for the graph
+    distribution = args.distribution if args.distribution is not None or target is None else "both"
+    fig = plot.figure_summary(curve, comb=comb, distribution=distribution, target=target, original=original,
                               points=points, gradients=gradients, derivative=args.derivative,
                               radius_limit=args.radius_limit, units=args.units, title=args.title)
     if out == "-" or special:
@@ -916,7 +918,7 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--comb", choices=("curvature", "radius", "both", "none"), default="curvature", help="what to draw along the curve (default curvature)")
     p.add_argument("--distribution", nargs="?", const="both", default=None, choices=("curvature", "radius", "both"),
                    help="add the distribution graph against arc length (default when given: both)")
-    p.add_argument("--target", metavar="TARGET.json", help="overlay this target (dotted)")
+    p.add_argument("--target", metavar="TARGET.json", help="overlay this target (dotted) on the distribution graph (implies --distribution)")
     p.add_argument("--original", metavar="CURVE", help="overlay this original curve")
     p.add_argument("--points", metavar="POINTS", help="show given points (and their gradients)")
     p.add_argument("--derivative", action="store_true", help="first-derivative vectors turned 90° (Figs. 7-8)")
