@@ -587,3 +587,21 @@ def test_plot_target_is_never_silently_dropped(capsys, curve_json, tmp_path):
     code, _, err = run(capsys, "plot", str(curve_json), "--target", str(t), "-o", str(svg))
     assert code == 0, err
     assert "target κ" in svg.read_text()  # the distribution graph came with the target
+
+
+def test_plot_refuses_to_write_png_bytes_to_a_terminal(capsys, curve_json, monkeypatch):
+    class Terminal(io.StringIO):
+        def isatty(self):
+            return True
+
+    monkeypatch.setattr("sys.stdout", Terminal())
+    code = main(["plot", str(curve_json)])
+    assert code == 2 and sys_stdout_text() == ""
+    err = capsys.readouterr().err
+    one_line_error(code, err, "-o must name a figure file", "terminal")
+
+
+def sys_stdout_text():
+    import sys
+
+    return sys.stdout.getvalue()

@@ -648,6 +648,9 @@ def cmd_plot(args: argparse.Namespace) -> int:
     special = _is_special(out)
     if out != "-" and not special and Path(out).suffix.lower() not in (".png", ".svg", ".pdf"):
         raise InvalidInputError(f"-o must name a .png, .svg or .pdf file (or - for PNG on stdout); got {out!r}")
+    if out == "-" and getattr(sys.stdout, "isatty", lambda: False)():
+        raise InvalidInputError("-o must name a figure file (.png, .svg, .pdf) when stdout is a terminal; got none "
+                                "(a PNG would be written to the terminal)")
     _check_output(out, args.force)
     from . import plot
 
