@@ -605,3 +605,9 @@ def sys_stdout_text():
     import sys
 
     return sys.stdout.getvalue()
+
+
+def test_analyze_says_when_the_maximum_radius_is_only_the_cap(capsys, curve_json):
+    code, out, _ = run(capsys, "analyze", str(curve_json))  # natural ends: kappa = 0 at both ends
+    rows = dict(line.split("  ", 1) for line in out.splitlines())
+    assert "max ≥" in rows["radius ρ = 1/|κ|"] and "capped at the limit value" in rows["radius ρ = 1/|κ|"]

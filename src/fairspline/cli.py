@@ -519,7 +519,11 @@ def _analysis_table(curve: Any, d: dict) -> list[str]:
         rows.append(("curvature κ", f"min {_num(lo)}, max {_num(hi)}"))
     if "min_radius" in d or "max_radius" in d:
         lo, hi, lim = take("min_radius", "max_radius", "radius_limit")
-        rows.append(("radius ρ = 1/|κ|", f"min {_num(lo)}, max {_num(hi)}" + (f" (limit value {_num(lim)})" if lim is not None else "")))
+        if lim is not None and hi is not None and hi >= lim * (1 - 1e-12):
+            text = f"min {_num(lo)}, max ≥ {_num(lim)} (capped at the limit value: κ ≈ 0 somewhere)"
+        else:
+            text = f"min {_num(lo)}, max {_num(hi)}" + (f" (limit value {_num(lim)})" if lim is not None else "")
+        rows.append(("radius ρ = 1/|κ|", text))
     if "n_inflections" in d:
         n, s_ = take("n_inflections", "inflections_s")
         rows.append(("inflections", f"{n}" + (f" at s = {seq(s_ or [])}" if n else "")))
