@@ -811,7 +811,7 @@ Modifies the control points so the curve's radius of curvature follows the targe
 Eqs. 17-20, damped least squares).  The summary line gives the rms radius error before and
 after.  A progress bar is shown on stderr for runs longer than a second when stderr is a
 terminal (--progress always|never to choose).""",
-    "plot": f"""examples {_DATA_NOTE}:
+    "plot": """examples (the files from the examples of interpolate, fit, target and fair):
   fairspline plot curve.json -o curve.png
   fairspline plot faired.json --comb both --distribution --original curve.json --target target.json -o faired.png
   fairspline plot faired.json --comb radius --distribution radius --units mm -o faired.svg
@@ -956,7 +956,8 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="demo-output", metavar="DIR", help="output directory (default demo-output)")
     p.add_argument("--data", default=None, metavar="DIR",
                    help="instead: copy the bundled example point sets (logspiral.csv, arch5.csv, ...) into DIR and stop")
-    p.add_argument("--force", action="store_true", help="replace files from an earlier run")
+    p.add_argument("--force", action="store_true",
+                   help="write into a directory that holds other files (--out), replace differing files (--data)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
 
     p = add("serve", "interactive curve editor in the browser", cmd_serve)
