@@ -224,3 +224,19 @@ def test_axis_labels_carry_the_unit_or_none():
     assert ax.get_xlabel() == "arc length s" and ax.get_ylabel() == "curvature κ [1/length]"
     ax = plot_distribution(c, "radius", ax=Figure().subplots(), units="mm")
     assert ax.get_ylabel() == "radius of curvature ρ [mm]"
+
+
+def test_radius_graph_does_not_jump_across_the_cap_at_a_natural_end():
+    """The S-curve's natural ends have kappa = 0, computed as -0 at one end and +4e-18 at the
+    other: the capped radius there must stay on the side of its neighbours (no vertical line
+    from -limit to +limit at the end of the graph)."""
+    from fairspline import interpolate
+    from fairspline.demo import load_points
+
+    curve = interpolate(load_points("scurve.csv").points).curve
+    ax = plot_distribution(curve, "radius", ax=Figure().subplots())
+    y = ax.get_lines()[0].get_ydata()
+    assert y[0] > 0 and y[-1] < 0  # positive before the one inflection, negative after it
+    assert np.count_nonzero(np.diff(np.sign(y))) == 1
+    knot_y = [ln for ln in ax.get_lines() if ln.get_label() == "ρ at knots"][0].get_ydata()
+    assert knot_y[0] > 0 and knot_y[-1] < 0

@@ -392,7 +392,11 @@ def _gradient_items(gradients: Any, points: np.ndarray | None) -> list[tuple[int
 
 def _values(curve: BSpline, kind: str, samples: int, limit: float) -> tuple[np.ndarray, np.ndarray, Any]:
     prof = profile(curve, samples, radius_limit=limit)
-    return prof.s, (prof.kappa if kind == "curvature" else prof.radius), prof
+    if kind == "curvature":
+        return prof.s, prof.kappa, prof
+    # capped stations keep the sign of their uncapped neighbours: no jump from -limit to +limit
+    # at a natural end where kappa = 0 has come out as +4e-18
+    return prof.s, _capped_inward(prof.radius, prof.capped)[0], prof
 
 
 def _target_values(target: Any, kind: str, s_bar: np.ndarray, limit: float) -> np.ndarray:
@@ -511,6 +515,9 @@ def plot_distribution(
         if knots:
             kt = prof.knot_t
             kv = curvature(curve, kt) if k == "curvature" else radius_of_curvature(curve, kt, limit=limit)
+            if k == "radius":  # a capped knot value takes the side of the graph next to it
+                at = np.searchsorted(s, prof.knot_s).clip(0, len(s) - 1)
+                kv = np.where(np.abs(kv) >= limit, np.abs(kv) * np.where(v[at] < 0, -1.0, 1.0), kv)
             handles += a.plot(prof.knot_s, kv, "o", color=colour, ms=3.5, label=f"{sym} at knots")
         a.set_ylabel(f"{'curvature' if k == 'curvature' else 'radius of curvature'} {sym}{_in(unit)}", color=colour)
         a.tick_params(axis="y", colors=colour)
