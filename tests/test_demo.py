@@ -98,7 +98,12 @@ def test_index_html_shows_every_figure_with_a_caption_and_table1(demo_dir):
     for f in report["figures"]:
         assert f"<img src='{f['file']}'" in page
     assert page.count("<figcaption>") == len(report["figures"])
-    assert page.index("<h2>Table 1</h2>") > page.index("fig08_overdetermined.png")
+    assert page.index("<h2 id='table1'>Table 1</h2>") > page.index("fig08_overdetermined.png")
+    # a table of contents whose every link lands on a heading of the page
+    links = re.findall(r"<li><a href='#([\w-]+)'>", page)
+    assert len(links) >= 6 and "table1" in links and "metrics" in links
+    for name in links:
+        assert f"<h2 id='{name}'>" in page, name
     rows = re.findall(r"<tr(?: class='det')?><td>(\d)</td><td>(\d+)</td><td>(\w+)</td><td>(\w+)</td><td>(\w+)</td>", page)
     assert [(int(a), int(b), c, d, e) for a, b, c, d, e in rows] == TABLE1
 
