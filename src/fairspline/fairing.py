@@ -262,35 +262,58 @@ class _StationPlacer:
         self.g = x.shape[0]
         self.b1 = basis_function_derivatives(knots, degree, sp, nodes, 1)[1]
         self.idx = sp[:, None] - degree + np.arange(degree + 1)
+        # R' at the nodes is one sparse product with the control points (the knots are fixed)
+        rows = np.repeat(np.arange(nodes.shape[0]), degree + 1)
+        self.node_matrix = scipy.sparse.csr_matrix((self.b1.ravel(), (rows, self.idx.ravel())), shape=(nodes.shape[0], n_cp))
         self.anti = _gauss_antiderivative(self.g)
+        self.anti_t = np.ascontiguousarray(self.anti.T)
+        self.weights = self.anti.sum(axis=0)  # the antiderivative at u = 1: Gauss–Legendre weights
+        self.slopes = np.arange(1.0, self.g + 1)
+        self._grids: dict[int, np.ndarray] = {}
 
     def node_derivatives(self, cp: np.ndarray) -> np.ndarray:
         """R'(t) at every Gauss node, shape (pieces * g, 2)."""
-        return np.einsum("ij,ijk->ik", self.b1, cp[self.idx])
+        return self.node_matrix @ cp
 
-    def stations(self, cp: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(t, piece index, local coordinate u in [0, 1]) of m stations at equal arc length."""
-        d1 = self.node_derivatives(cp)
+    def stations(self, cp: np.ndarray, m: int, d1: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(t, piece index, local coordinate u in [0, 1]) of m stations at equal arc length.
+
+        ``d1`` may pass :meth:`node_derivatives` of ``cp`` when the caller has it already.
+        """
+        if d1 is None:
+            d1 = self.node_derivatives(cp)
         speed = np.hypot(d1[:, 0], d1[:, 1]).reshape(-1, self.g)
-        coef = speed @ self.anti.T * self.h[:, None]  # s over each piece, powers of u, (pieces, g + 1)
+        coef = speed @ self.anti_t * self.h[:, None]  # s over each piece, powers of u, (pieces, g + 1)
         piece = coef.sum(axis=1)
-        cum = np.concatenate([[0.0], np.cumsum(piece)])
-        total = cum[-1]
-        target = np.linspace(0.0, 1.0, m) * total
-        k = np.clip(np.searchsorted(cum, target, side="right") - 1, 0, piece.shape[0] - 1)
+        cum = np.empty(piece.shape[0] + 1)
+        cum[0] = 0.0
+        np.cumsum(piece, out=cum[1:])
+        grid = self._grids.get(m)
+        if grid is None:
+            grid = self._grids[m] = np.linspace(0.0, 1.0, m)
+        target = grid * cum[-1]
+        k = np.searchsorted(cum, target, side="right") - 1
+        np.clip(k, 0, piece.shape[0] - 1, out=k)
         c = coef[k]
         rem = target - cum[k]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            u = np.clip(np.where(piece[k] > 0, rem / piece[k], 0.0), 0.0, 1.0)
-        dc = c[:, 1:] * np.arange(1, self.g + 1)
-        expo = np.arange(self.g + 1)
+        pk = piece[k]
+        u = np.zeros(m)
+        np.divide(rem, pk, out=u, where=pk > 0)
+        np.clip(u, 0.0, 1.0, out=u)
+        dc = c[:, 1:] * self.slopes
+        g = self.g
+        powers = np.empty((m, g + 1))
+        powers[:, 0] = 1.0
+        step = np.empty(m)
         for _ in range(_NEWTON_STATIONS):
-            powers = u[:, None] ** expo
+            powers[:, 1:] = u[:, None]
+            np.multiply.accumulate(powers, axis=1, out=powers)  # u**0 ... u**g
             f = np.einsum("ij,ij->i", powers, c) - rem
             fp = np.einsum("ij,ij->i", powers[:, :-1], dc)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                step = np.where(fp > 0, f / fp, 0.0)
-            u = np.clip(u - step, 0.0, 1.0)
+            step[:] = 0.0
+            np.divide(f, fp, out=step, where=fp > 0)
+            u -= step
+            np.clip(u, 0.0, 1.0, out=u)
         t = self.a[k] + self.h[k] * u
         t[0], t[-1] = self.knots[self.p], self.knots[self.n]
         u[0], u[-1] = 0.0, 1.0
@@ -316,40 +339,47 @@ class _SpanPolynomials:
         sp = np.repeat(spans, p + 1)
         d = basis_function_derivatives(knots, p, sp, tt, 3)  # (4, spans * (p + 1), p + 1)
         vinv = np.linalg.inv(np.vander(x, p + 1, increasing=True))
-        self.coef = np.zeros((3, n_cp, p + 1, p + 1))  # [order - 1, span, power, function]
+        self.coef = np.zeros((n_cp, p + 1, 3, p + 1))  # [span, power, order - 1, function]
         for nu in range(1, 4):
             vals = d[nu].reshape(spans.shape[0], p + 1, p + 1)  # (span, point, function)
-            self.coef[nu - 1, spans] = np.einsum("ep,spr->ser", vinv, vals)
+            self.coef[spans, :, nu - 1] = np.einsum("ep,spr->ser", vinv, vals)
+        self.coef = self.coef.reshape(n_cp, p + 1, 3 * (p + 1))
         self.knots, self.p, self.n = knots, p, n_cp
         self.h = np.ones(n_cp)
         self.h[spans] = h
 
     def derivatives(self, span: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Orders 1, 2, 3 of the basis at t on the given spans, shape (len(t), 3, degree + 1)."""
+        p = self.p
         x = (t - self.knots[span]) / self.h[span]
-        powers = x[:, None] ** np.arange(self.p + 1)
-        return np.einsum("ie,kier->kir", powers, self.coef[:, span])
+        powers = np.empty((t.shape[0], 1, p + 1))
+        powers[:, 0, 0] = 1.0
+        powers[:, 0, 1:] = x[:, None]
+        np.multiply.accumulate(powers, axis=2, out=powers)
+        return np.matmul(powers, self.coef[span]).reshape(t.shape[0], 3, p + 1)
 
 
 class _Stations:
     """Station parameters with their spans and basis derivatives (constant while t is fixed)."""
 
-    __slots__ = ("t", "span", "b1", "b2", "b3", "idx", "piece", "u")
+    __slots__ = ("t", "span", "b", "b1", "b2", "b3", "idx", "piece", "u")
 
     def __init__(self, knots: np.ndarray, degree: int, n_cp: int, t: np.ndarray, piece=None, u=None, table=None) -> None:
         self.t = t
         self.span = find_spans(knots, degree, n_cp, t)
         if table is None:
-            d = basis_function_derivatives(knots, degree, self.span, t, 3)[1:]
+            d = np.ascontiguousarray(basis_function_derivatives(knots, degree, self.span, t, 3)[1:].transpose(1, 0, 2))
         else:
             d = table.derivatives(self.span, t)
-        self.b1, self.b2, self.b3 = d[0], d[1], d[2]
+        self.b = d  # (m, 3, degree + 1): orders 1, 2, 3
+        self.b1, self.b2, self.b3 = d[:, 0], d[:, 1], d[:, 2]
         self.idx = self.span[:, None] - degree + np.arange(degree + 1)
         self.piece, self.u = piece, u
 
 
 
 class _State:
-    __slots__ = ("z", "cp", "st", "d1", "d2", "kappa", "r", "cost")
+    __slots__ = ("z", "cp", "st", "nodes", "d1", "d2", "d3", "kappa", "r", "cost")
 
 
 class _Problem:
@@ -373,6 +403,7 @@ class _Problem:
         self._build_parametrization()
         self._kkt: tuple[np.ndarray, np.ndarray] | None = None
         self._kkt_static: tuple | None = None
+        self._layout: tuple | None = None
         self._placer: _StationPlacer | None = None
         self._table: _SpanPolynomials | None = None
         self.fixed_stations: _Stations | None = None
@@ -541,6 +572,36 @@ class _Problem:
             self._kkt_static = (bw, bw, rows_both, cols_both, vals_both, slots_both, coord_pos)
         return self._kkt_static
 
+    def station_layout(self, span: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Band positions of the station rows of the step's KKT matrix for stations on ``span``.
+
+        Returns (pos, has_u, flat): the w = 2 (degree + 1) + 1 unknowns each station row touches
+        (x, y of its control points, then its running sum u_{k(i)}), whether it has one, and the
+        flat LAPACK band-storage index of every product pair followed by the constraint entries.
+        They depend only on the spans, which change rarely between iterations: the last layout
+        is kept.
+        """
+        cached = self._layout
+        if cached is not None and np.array_equal(cached[0], span):
+            return cached[1:]
+        p, n = self.p, self.n
+        lo, up, cr, cc, _, _, _ = self.kkt_static()
+        off = self.end_rows[0][1].shape[0]
+        nb = off + 4 * n + self.end_rows[1][1].shape[0]
+        idx = span[:, None] - p + np.arange(p + 1)
+        kk = span - p - 1
+        w = 2 * (p + 1) + 1
+        pos = np.empty((span.shape[0], w), dtype=np.int64)
+        pos[:, 0 : 2 * (p + 1) : 2] = off + 4 * idx
+        pos[:, 1 : 2 * (p + 1) : 2] = off + 4 * idx + 1
+        has_u = kk >= 0
+        pos[:, -1] = np.where(has_u, off + 4 * np.maximum(kk, 0) + 2, pos[:, 0])
+        rows_all = np.concatenate([np.repeat(pos, w, axis=1).ravel(), cr])
+        cols_all = np.concatenate([np.tile(pos, (1, w)).ravel(), cc])
+        flat = (up + rows_all - cols_all) * nb + cols_all
+        self._layout = (span.copy(), pos, has_u, flat)
+        return pos, has_u, flat
+
     def control_points(self, z: np.ndarray) -> np.ndarray:
         return self.q0 + (self.P @ z).reshape(self.n, 2)
 
@@ -567,12 +628,13 @@ class _Problem:
         return z
 
     # -------------------------------------------------------------- evaluation
-    def _stations_for(self, cp: np.ndarray) -> _Stations:
+    def _stations_for(self, cp: np.ndarray, nodes: np.ndarray | None = None) -> _Stations:
+        """Stations of the curve with control points ``cp`` (``nodes``: R' at the placer's nodes)."""
         if self._placer is None:
             self._placer = _StationPlacer(self.knots, self.p, self.n)
         if self._table is None:
             self._table = _SpanPolynomials(self.knots, self.p, self.n)
-        t, piece, u = self._placer.stations(cp, self.m)
+        t, piece, u = self._placer.stations(cp, self.m, nodes)
         return _Stations(self.knots, self.p, self.n, t, piece, u, self._table)
 
     def evaluate(self, z: np.ndarray) -> _State:
@@ -586,23 +648,23 @@ class _Problem:
             d = BSpline._unchecked(self.knots, s.cp, self.p)._evaluate(np.array([t_end]), 1)[0]
             if float(d @ d_end) <= 0:
                 return s
+        s.nodes = None
         if self.fixed_stations is not None:
             st = self.fixed_stations
         else:
             try:
-                st = self._stations_for(s.cp)
+                s.nodes = self._placer.node_derivatives(s.cp) if self._placer is not None else None
+                st = self._stations_for(s.cp, s.nodes)
             except (FloatingPointError, ValueError):  # pragma: no cover - degenerate trial
                 return s
         s.st = st
-        pts = s.cp[st.idx]  # (m, p + 1, 2)
-        d1 = np.einsum("ij,ijk->ik", st.b1, pts)
-        d2 = np.einsum("ij,ijk->ik", st.b2, pts)
+        d = np.matmul(st.b, s.cp[st.idx])  # (m, 3, 2): derivatives of orders 1, 2, 3 at the stations
+        d1, d2 = d[:, 0], d[:, 1]
         sp2 = d1[:, 0] ** 2 + d1[:, 1] ** 2
         if not np.all(sp2 > 1e-20 * sp2.max()):  # a cusp at a station (speed < 1e-10 max): no curvature
             return s
-        with np.errstate(divide="ignore", invalid="ignore"):
-            kappa = (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / sp2**1.5
-        s.d1, s.d2, s.kappa = d1, d2, kappa
+        kappa = (d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]) / (sp2 * np.sqrt(sp2))
+        s.d1, s.d2, s.d3, s.kappa = d1, d2, d[:, 2], kappa
         r = self.w * (kappa - self.kappa_hat)
         s.r = r
         cost = float(r @ r)
@@ -657,21 +719,21 @@ class _Problem:
         pl = self._placer
         # T B'_j at the placer's Gauss nodes, integrated piecewise by the same interpolatory
         # rule that placed the stations: antiderivative coefficients per piece.
-        d1n = pl.node_derivatives(cp)
-        speed = np.hypot(d1n[:, 0], d1n[:, 1])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            tang = np.where(speed[:, None] > 0, d1n / np.where(speed > 0, speed, 1.0)[:, None], 0.0)
+        d1n = s.nodes if s.nodes is not None else pl.node_derivatives(cp)
+        speed = np.hypot(d1n[:, 0], d1n[:, 1])[:, None]
+        tang = np.zeros_like(d1n)
+        np.divide(d1n, speed, out=tang, where=speed > 0)
         npieces = pl.h.shape[0]
-        f = (pl.b1[:, :, None] * tang[:, None, :]).reshape(npieces, pl.g, p + 1, 2)
-        coef = np.einsum("eg,kgrd->kerd", pl.anti, f) * pl.h[:, None, None, None]  # (pieces, g + 1, p + 1, 2)
-        whole = coef.sum(axis=1)  # integral over each piece
+        f = (pl.b1[:, :, None] * tang[:, None, :]).reshape(npieces, pl.g, 2 * (p + 1))
+        # integral over each piece: the antiderivative at u = 1 (the Gauss–Legendre weights)
+        whole = (np.matmul(pl.weights, f) * pl.h[:, None]).reshape(npieces, p + 1, 2)
         per_span = whole.reshape(-1, _SUB_PER_SPAN, p + 1, 2)
         full = np.zeros((n, p + 1, 2))
         full[pl.spans] = per_span.sum(axis=1)
         before = (np.cumsum(per_span, axis=1) - per_span).reshape(npieces, p + 1, 2)  # earlier pieces of the span
         c = np.zeros((n, 2))
-        for r in range(p + 1):
-            np.add.at(c, pl.spans - p + r, full[pl.spans, r])
+        for r in range(p + 1):  # the spans are distinct: no repeated index within one r
+            c[pl.spans - p + r] += full[pl.spans, r]
         # G_j(t_i) = int_a^t_i T B'_j for the functions local to each station
         sig = st.span
         k, u = st.piece, st.u
@@ -681,16 +743,22 @@ class _Problem:
             u = u.copy()
             k[move] = np.searchsorted(pl.span, sig[move], side="left")
             u[move] = 0.0
-        powers = u[:, None] ** np.arange(pl.g + 1)
-        gij = np.einsum("ie,ierd->ird", powers, coef[k]) + before[k]
+        powers = np.empty((u.shape[0], pl.g + 1))
+        powers[:, 0] = 1.0
+        powers[:, 1:] = u[:, None]
+        np.multiply.accumulate(powers, axis=1, out=powers)
+        # the antiderivative of the interpolant up to u: node weights (powers of u) @ anti
+        q = (powers @ pl.anti) * pl.h[k][:, None]
+        gij = np.matmul(q[:, None, :], f[k]).reshape(-1, p + 1, 2) + before[k]
         for d in range(1, p + 1):
             gij[:, : p + 1 - d] += full[sig - d, d:]
         # d kappa / dt = cross(R', R''') / |R'|^3 - 3 kappa (R' . R'') / |R'|^2
         d1, d2, kappa = s.d1, s.d2, s.kappa
-        d3 = np.einsum("ij,ijk->ik", st.b3, cp[st.idx])
+        d3 = s.d3
         sp2 = d1[:, 0] ** 2 + d1[:, 1] ** 2
-        kt = (d1[:, 0] * d3[:, 1] - d1[:, 1] * d3[:, 0]) / sp2**1.5 - 3.0 * kappa * (d1 * d2).sum(axis=1) / sp2
-        beta = self.w * kt / np.sqrt(sp2)
+        sp = np.sqrt(sp2)
+        kt = (d1[:, 0] * d3[:, 1] - d1[:, 1] * d3[:, 0]) / (sp2 * sp) - 3.0 * kappa * (d1[:, 0] * d2[:, 0] + d1[:, 1] * d2[:, 1]) / sp2
+        beta = self.w * kt / sp
         return {"c": c, "g": gij, "beta": beta, "k": sig - p - 1}
 
     def resampled_system(self, s: _State) -> dict:
@@ -784,23 +852,16 @@ class _ResampledLinearization:
         self.vals, self.idx, self.beta, self.kk, self.c, self.r = vals, st.idx, beta, kk, c, s.r
         # station rows: local coordinates and the running sum u_{k(i)} (U goes to the border)
         w = 2 * (p + 1) + 1
-        pos = np.empty((m, w), dtype=np.int64)
-        pos[:, 0 : 2 * (p + 1) : 2] = off + 4 * st.idx
-        pos[:, 1 : 2 * (p + 1) : 2] = off + 4 * st.idx + 1
-        has_u = kk >= 0
-        pos[:, -1] = np.where(has_u, off + 4 * np.maximum(kk, 0) + 2, pos[:, 0])
+        lo, up, cr, cc, cv0, cslot, coord_pos = prob.kkt_static()
+        pos, has_u, flat = prob.station_layout(st.span)
         v = np.empty((m, w))
         v[:, :-1] = vals.reshape(m, -1)
         v[:, -1] = np.where(has_u, -beta, 0.0)
-        lo, up, cr, cc, cv0, cslot, coord_pos = prob.kkt_static()
         cv = cv0.copy()
         cv[cslot] = np.tile(-c.ravel(), 2)
         # station rows: all pairs (a, b) of each row's w entries, plus the constraint entries
         # (mirrored: the KKT matrix is symmetric), summed into LAPACK band storage at once
-        rows_all = np.concatenate([np.repeat(pos, w, axis=1).ravel(), cr])
-        cols_all = np.concatenate([np.tile(pos, (1, w)).ravel(), cc])
         vals_all = np.concatenate([(v[:, :, None] * v[:, None, :]).ravel(), cv])
-        flat = (up + rows_all - cols_all) * nb + cols_all
         ab = np.bincount(flat, weights=vals_all, minlength=(lo + up + 1) * nb).reshape(lo + up + 1, nb)
         self.coord_pos = coord_pos
         self.scale = max(float(ab[up, coord_pos].mean()), np.finfo(float).tiny)
@@ -816,7 +877,9 @@ class _ResampledLinearization:
         self._factor: tuple | None = None
         # gradient in the free unknowns z (through P), for the stationarity test
         g_q = np.zeros((n, 2))
-        np.add.at(g_q, st.idx, s.r[:, None, None] * vals)
+        rv = s.r[:, None, None] * vals
+        for j in range(2):
+            g_q[:, j] = np.bincount(st.idx.ravel(), weights=rv[:, :, j].ravel(), minlength=n)
         g_u = np.bincount(kk[has_u], weights=-(beta * s.r)[has_u], minlength=n)
         back = np.cumsum(g_u[::-1])[::-1] + float(bU @ s.r)
         g_q += c * back[:, None]
