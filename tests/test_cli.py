@@ -611,3 +611,10 @@ def test_analyze_says_when_the_maximum_radius_is_only_the_cap(capsys, curve_json
     code, out, _ = run(capsys, "analyze", str(curve_json))  # natural ends: kappa = 0 at both ends
     rows = dict(line.split("  ", 1) for line in out.splitlines())
     assert "max ≥" in rows["radius ρ = 1/|κ|"] and "capped at the limit value" in rows["radius ρ = 1/|κ|"]
+
+
+def test_summary_counts_read_as_english(capsys, tmp_path):
+    p = tmp_path / "two.csv"
+    p.write_text("x,y\n0,0\n1,0\n")
+    code, _, err = run(capsys, "interpolate", str(p), "-o", str(tmp_path / "c.json"))
+    assert code == 0 and "6 control points, 1 segment," in err

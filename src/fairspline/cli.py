@@ -419,7 +419,7 @@ def _fit_meta(res: Any, command: str) -> dict:
 
 def _fit_summary(res: Any, command: str) -> str:
     c = res.curve
-    parts = [f"{command}: {c.n_control_points} control points, {c.n_segments} segments"]
+    parts = [f"{command}: {c.n_control_points} control points, {c.n_segments} segment{'s' if c.n_segments != 1 else ''}"]
     if getattr(res, "system", None):
         parts.append(f"{res.system} system, {'exact' if res.exact else 'approximation'}")
     for name, label, unit in (("max_position_error", "max position error", ""), ("max_direction_error_deg", "max direction error", "°")):
