@@ -618,3 +618,5 @@ def test_summary_counts_read_as_english(capsys, tmp_path):
     p.write_text("x,y\n0,0\n1,0\n")
     code, _, err = run(capsys, "interpolate", str(p), "-o", str(tmp_path / "c.json"))
     assert code == 0 and "6 control points, 1 segment," in err
+    code, out, _ = run(capsys, "analyze", str(tmp_path / "c.json"))
+    assert code == 0 and "6 control points, 1 segment," in out

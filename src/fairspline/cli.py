@@ -500,7 +500,7 @@ def _num(v: Any) -> str:
 def _analysis_table(curve: Any, d: dict) -> list[str]:
     """The analyze report as aligned 'label  value' rows (known fields first, then the rest)."""
     a, b = curve.domain
-    rows = [("curve", f"degree {curve.degree}, {curve.n_control_points} control points, {curve.n_segments} segments, "
+    rows = [("curve", f"degree {curve.degree}, {curve.n_control_points} control points, {curve.n_segments} segment{'s' if curve.n_segments != 1 else ''}, "
                       f"domain [{a:g}, {b:g}]")]
     done = set()
 
