@@ -860,7 +860,7 @@ Run 'fairspline COMMAND --help' for a command's options and examples."""
 def _build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="fairspline",
-        description="Fair quintic B-spline curves: generation from points and gradients, curvature display, "
+        description="Fair quintic B-spline curves: generation from points and gradients, curvature display,\n"
         "and modification toward a specified radius-of-curvature distribution (Kuragano & Kasono).",
         epilog=_QUICK_START,
         **_fmt(),
