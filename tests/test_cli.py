@@ -620,3 +620,18 @@ def test_summary_counts_read_as_english(capsys, tmp_path):
     assert code == 0 and "6 control points, 1 segment," in err
     code, out, _ = run(capsys, "analyze", str(tmp_path / "c.json"))
     assert code == 0 and "6 control points, 1 segment," in out
+
+
+def test_fair_summary_says_before_and_after_and_flags_a_worse_result():
+    from types import SimpleNamespace
+
+    from fairspline.cli import _fair_summary
+
+    step = lambda rms: SimpleNamespace(rms_relative_error=rms)  # noqa: E731
+    good = SimpleNamespace(status="converged", iterations=9, rms_relative_error=1e-4, max_relative_error=3e-4,
+                           history=[step(0.25), step(1e-4)])
+    assert _fair_summary(good) == "fair: converged after 9 iterations, radius error rms 0.010% (from 25.000%), max 0.030%"
+    bad = SimpleNamespace(status="max_iterations", iterations=100, rms_relative_error=17.5, max_relative_error=17.6,
+                          history=[step(3.5), step(17.5)])
+    line = _fair_summary(bad)
+    assert "rms 1750.000% (from 350.000%)" in line and "worse than the input" in line and "\n" not in line

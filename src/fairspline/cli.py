@@ -602,6 +602,21 @@ class _Progress:
             self.stream.flush()
 
 
+def _fair_summary(res: Any) -> str:
+    """The stderr line of ``fair``: status, iterations, rms radius error after (and before)."""
+    rms = float(res.rms_relative_error)
+    line = f"fair: {res.status} after {res.iterations} iterations, radius error rms {rms:.3%}"
+    history = getattr(res, "history", None)
+    if history:
+        before = float(history[0].rms_relative_error)
+        line += f" (from {before:.3%})"
+    line += f", max {float(res.max_relative_error):.3%}"
+    if history and rms > before * (1 + 1e-9):
+        line += ("; worse than the input: the curve cannot follow this target (is its radius signed like the "
+                 "curve's? across an inflection use --space curvature)")
+    return line
+
+
 def cmd_fair(args: argparse.Namespace) -> int:
     _check_output(args.output, args.force)
     from . import fairing
@@ -641,9 +656,7 @@ def cmd_fair(args: argparse.Namespace) -> int:
         "target": json_.target_to_dict(target),
     }
     _write_curve(res.curve, args.output, args.force, meta)
-    start = f" (from {float(res.history[0].rms_relative_error):.3%})" if getattr(res, "history", None) else ""
-    _info(args, f"fair: {res.status} after {res.iterations} iterations, radius error rms {float(res.rms_relative_error):.3%}"
-                f"{start}, max {float(res.max_relative_error):.3%}")
+    _info(args, _fair_summary(res))
     return EXIT_OK
 
 
