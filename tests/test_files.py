@@ -38,3 +38,24 @@ def test_no_overwrite_without_force(tmp_path):
     assert target.read_text() == "old"
     atomic_write(target, "new", force=True)
     assert target.read_text() == "new"
+
+
+def test_a_device_is_written_in_place_never_replaced(tmp_path):
+    # /dev/null stays a character device however often we write "into" it (as root a rename over
+    # it would have replaced the node with a plain file)
+    import os as _os
+
+    atomic_write("/dev/null", "discarded")
+    atomic_write_with("/dev/null", lambda tmp: open(tmp, "w").write("also discarded"), force=True)
+    assert stat.S_ISCHR(_os.stat("/dev/null").st_mode)
+    fifo = tmp_path / "pipe"
+    _os.mkfifo(fifo)
+    import threading
+
+    got = []
+    reader = threading.Thread(target=lambda: got.append(open(fifo).read()))
+    reader.start()
+    atomic_write(fifo, "through the pipe")
+    reader.join(5)
+    assert got == ["through the pipe"]
+    assert stat.S_ISFIFO(_os.stat(fifo).st_mode)

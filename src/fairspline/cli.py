@@ -15,9 +15,7 @@ import io as _stdio
 import json
 import os
 import re
-import stat
 import sys
-import tempfile
 import time
 import traceback
 import warnings
@@ -198,49 +196,18 @@ def _io_function(name: str) -> Callable:
     return fn
 
 
-def _is_special(path: str) -> bool:
-    """True for an existing output that is neither a regular file nor a directory: /dev/null,
-    /dev/stdout, a named pipe.  Those are written in place; renaming a temporary file over
-    them would replace the device node itself (as root: /dev/null becomes a plain file)."""
-    if path == "-":
-        return False
-    try:
-        mode = os.stat(path).st_mode
-    except OSError:
-        return False
-    return not (stat.S_ISREG(mode) or stat.S_ISDIR(mode))
-
-
 def _check_output(path: str, force: bool) -> None:
     """Refuse an existing output before any work is done (the write itself re-checks)."""
-    if path != "-" and not _is_special(path):
+    if path != "-":
         from .io._files import check_overwrite
 
         check_overwrite(path, force)
-
-
-def _write_bytes_special(path: str, data: bytes) -> None:
-    with open(path, "wb") as fh:
-        fh.write(data)
-
-
-def _via_temporary(path: str, suffix: str, writer: Callable[[str], None]) -> None:
-    """Let ``writer`` write a temporary file (writers that need a path), then copy its bytes
-    into the special file ``path``."""
-    with tempfile.TemporaryDirectory(prefix="fairspline-") as tmp:
-        name = os.path.join(tmp, "output" + suffix)
-        writer(name)
-        with open(name, "rb") as fh:
-            _write_bytes_special(path, fh.read())
 
 
 def _write_text(path: str, text: str, force: bool) -> None:
     if path == "-":
         sys.stdout.write(text)
         sys.stdout.flush()
-        return
-    if _is_special(path):
-        _write_bytes_special(path, text.encode("utf-8"))
         return
     from .io._files import atomic_write
 
@@ -661,8 +628,10 @@ def cmd_fair(args: argparse.Namespace) -> int:
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
+    from .io._files import atomic_write, is_special
+
     out = args.output
-    special = _is_special(out)
+    special = out != "-" and is_special(out)
     if out != "-" and not special and Path(out).suffix.lower() not in (".png", ".svg", ".pdf"):
         raise InvalidInputError(f"-o must name a .png, .svg or .pdf file (or - for PNG on stdout); got {out!r}")
     if out == "-" and getattr(sys.stdout, "isatty", lambda: False)():
@@ -689,7 +658,7 @@ def cmd_plot(args: argparse.Namespace) -> int:
         suffix = Path(out).suffix.lower().lstrip(".")
         fig.savefig(buf, format=suffix if special and suffix in ("png", "svg", "pdf") else "png", dpi=args.dpi)
         if special:
-            _write_bytes_special(out, buf.getvalue())
+            atomic_write(out, buf.getvalue())
             _info(args, f"plot: wrote {out}")
         else:
             sys.stdout.buffer.write(buf.getvalue())
@@ -710,10 +679,7 @@ def cmd_export(args: argparse.Namespace) -> int:
     if args.comb:
         kwargs["comb"] = True
     write = _io_function("write_curve")
-    if _is_special(args.output):
-        _via_temporary(args.output, "." + args.to, lambda tmp: write(curve, tmp, **kwargs))
-    else:
-        write(curve, args.output, **kwargs)
+    write(curve, args.output, **kwargs)
     _info(args, f"export: wrote {args.output} ({args.to})")
     return EXIT_OK
 

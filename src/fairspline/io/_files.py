@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import stat
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -12,7 +13,7 @@ import numpy as np
 
 from ..errors import FormatError, InvalidInputError
 
-__all__ = ["PointSet", "atomic_write", "atomic_write_with", "check_overwrite"]
+__all__ = ["PointSet", "atomic_write", "atomic_write_with", "check_overwrite", "is_special"]
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -40,11 +41,26 @@ class PointSet:
         return self.gradients is not None and all(g is not None for g in self.gradients)
 
 
+def is_special(path: str | os.PathLike) -> bool:
+    """True for an existing path that is neither a regular file nor a directory: /dev/null,
+    /dev/stdout, a named pipe.  Those are written in place: renaming a temporary file over one
+    would replace the device node itself (as root, /dev/null would become a plain file)."""
+    try:
+        mode = os.stat(path).st_mode
+    except (OSError, ValueError):
+        return False
+    return not (stat.S_ISREG(mode) or stat.S_ISDIR(mode))
+
+
 def check_overwrite(path: str | os.PathLike, force: bool) -> Path:
-    """Refuse to replace an existing file unless ``force``."""
+    """Refuse to replace an existing file unless ``force`` (devices and pipes are always allowed)."""
     p = Path(path)
+    if is_special(p):
+        return p
     if p.exists() and not force:
-        raise InvalidInputError(f"output must not exist already (pass --force / force=True to overwrite); got {str(p)!r}")
+        raise InvalidInputError(
+            f"output must not exist already (overwrite with force=True, or --force on the command line); got {str(p)!r}"
+        )
     if p.exists() and p.is_dir():
         raise InvalidInputError(f"output must be a file path; got the directory {str(p)!r}")
     if not p.parent.exists():
@@ -60,6 +76,14 @@ def atomic_write_with(path: str | os.PathLike, writer: Callable[[str], None], *,
     rhino3dm) go through this too.
     """
     p = check_overwrite(path, force)
+    if is_special(p):
+        # write a temporary file as usual, then copy its bytes into the device or pipe
+        with tempfile.TemporaryDirectory(prefix="fairspline-") as tmpdir:
+            tmp = os.path.join(tmpdir, "output" + p.suffix)
+            writer(tmp)
+            with open(tmp, "rb") as src, open(p, "wb") as dst:
+                dst.write(src.read())
+        return p
     fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=p.suffix or ".tmp", dir=p.parent)
     os.close(fd)
     try:
