@@ -263,11 +263,15 @@ class _StationPlacer:
         self.b1 = basis_function_derivatives(knots, degree, sp, nodes, 1)[1]
         self.idx = sp[:, None] - degree + np.arange(degree + 1)
         # R' at the nodes is one sparse product with the control points (the knots are fixed)
-        rows = np.repeat(np.arange(nodes.shape[0]), degree + 1)
-        self.node_matrix = scipy.sparse.csr_matrix((self.b1.ravel(), (rows, self.idx.ravel())), shape=(nodes.shape[0], n_cp))
+        indptr = np.arange(0, self.b1.size + 1, degree + 1)
+        self.node_matrix = scipy.sparse.csr_matrix((self.b1.ravel(), self.idx.ravel(), indptr), shape=(nodes.shape[0], n_cp))
         self.anti = _gauss_antiderivative(self.g)
         self.anti_t = np.ascontiguousarray(self.anti.T)
-        self.weights = self.anti.sum(axis=0)  # the antiderivative at u = 1: Gauss–Legendre weights
+        weights = self.anti.sum(axis=0)  # the antiderivative at u = 1: Gauss–Legendre weights
+        # B'_j at the nodes per piece as (piece, function, node); times weight and piece length
+        self.b1_t = np.ascontiguousarray(self.b1.reshape(-1, self.g, degree + 1).transpose(0, 2, 1))
+        self.b1_whole = self.b1_t * (weights[None, None, :] * self.h[:, None, None])
+        self.span_functions = (spans[:, None] - degree + np.arange(degree + 1)).ravel()
         self.slopes = np.arange(1.0, self.g + 1)
         self._grids: dict[int, np.ndarray] = {}
 
@@ -293,27 +297,33 @@ class _StationPlacer:
             grid = self._grids[m] = np.linspace(0.0, 1.0, m)
         target = grid * cum[-1]
         k = np.searchsorted(cum, target, side="right") - 1
-        np.clip(k, 0, piece.shape[0] - 1, out=k)
-        c = coef[k]
+        np.maximum(k, 0, out=k)
+        np.minimum(k, piece.shape[0] - 1, out=k)
+        g = self.g
+        # s - cum[k] over the piece (column 0) and its derivative (column 1), powers of u
+        c = np.zeros((m, g + 1, 2))
+        c[:, :, 0] = coef[k]
+        c[:, :g, 1] = c[:, 1:, 0] * self.slopes
         rem = target - cum[k]
         pk = piece[k]
         u = np.zeros(m)
         np.divide(rem, pk, out=u, where=pk > 0)
-        np.clip(u, 0.0, 1.0, out=u)
-        dc = c[:, 1:] * self.slopes
-        g = self.g
-        powers = np.empty((m, g + 1))
-        powers[:, 0] = 1.0
+        np.maximum(u, 0.0, out=u)
+        np.minimum(u, 1.0, out=u)
+        powers = np.empty((m, 1, g + 1))
+        powers[:, 0, 0] = 1.0
         step = np.empty(m)
         for _ in range(_NEWTON_STATIONS):
-            powers[:, 1:] = u[:, None]
-            np.multiply.accumulate(powers, axis=1, out=powers)  # u**0 ... u**g
-            f = np.einsum("ij,ij->i", powers, c) - rem
-            fp = np.einsum("ij,ij->i", powers[:, :-1], dc)
+            powers[:, 0, 1:] = u[:, None]
+            np.multiply.accumulate(powers, axis=2, out=powers)  # u**0 ... u**g
+            val = np.matmul(powers, c)[:, 0]
+            f = val[:, 0] - rem
+            fp = val[:, 1]
             step[:] = 0.0
             np.divide(f, fp, out=step, where=fp > 0)
             u -= step
-            np.clip(u, 0.0, 1.0, out=u)
+            np.maximum(u, 0.0, out=u)
+            np.minimum(u, 1.0, out=u)
         t = self.a[k] + self.h[k] * u
         t[0], t[-1] = self.knots[self.p], self.knots[self.n]
         u[0], u[-1] = 0.0, 1.0
@@ -724,16 +734,21 @@ class _Problem:
         tang = np.zeros_like(d1n)
         np.divide(d1n, speed, out=tang, where=speed > 0)
         npieces = pl.h.shape[0]
-        f = (pl.b1[:, :, None] * tang[:, None, :]).reshape(npieces, pl.g, 2 * (p + 1))
+        tang = tang.reshape(npieces, pl.g, 2)
         # integral over each piece: the antiderivative at u = 1 (the Gauss–Legendre weights)
-        whole = (np.matmul(pl.weights, f) * pl.h[:, None]).reshape(npieces, p + 1, 2)
+        whole = np.matmul(pl.b1_whole, tang)  # (pieces, p + 1, 2)
         per_span = whole.reshape(-1, _SUB_PER_SPAN, p + 1, 2)
-        full = np.zeros((n, p + 1, 2))
+        full = np.zeros((n, p + 1, 2))  # row: span index
         full[pl.spans] = per_span.sum(axis=1)
         before = (np.cumsum(per_span, axis=1) - per_span).reshape(npieces, p + 1, 2)  # earlier pieces of the span
-        c = np.zeros((n, 2))
-        for r in range(p + 1):  # the spans are distinct: no repeated index within one r
-            c[pl.spans - p + r] += full[pl.spans, r]
+        c = np.empty((n, 2))
+        fs = full[pl.spans]
+        for j in range(2):
+            c[:, j] = np.bincount(pl.span_functions, weights=fs[:, :, j].ravel(), minlength=n)
+        # whole earlier spans: function span - p + r over span - d is full[span - d, r + d]
+        prior = np.zeros((n, p + 1, 2))
+        for d in range(1, p + 1):
+            prior[d:, : p + 1 - d] += full[: n - d, d:]
         # G_j(t_i) = int_a^t_i T B'_j for the functions local to each station
         sig = st.span
         k, u = st.piece, st.u
@@ -749,9 +764,7 @@ class _Problem:
         np.multiply.accumulate(powers, axis=1, out=powers)
         # the antiderivative of the interpolant up to u: node weights (powers of u) @ anti
         q = (powers @ pl.anti) * pl.h[k][:, None]
-        gij = np.matmul(q[:, None, :], f[k]).reshape(-1, p + 1, 2) + before[k]
-        for d in range(1, p + 1):
-            gij[:, : p + 1 - d] += full[sig - d, d:]
+        gij = np.matmul(pl.b1_t[k] * q[:, None, :], tang[k]) + before[k] + prior[sig]
         # d kappa / dt = cross(R', R''') / |R'|^3 - 3 kappa (R' . R'') / |R'|^2
         d1, d2, kappa = s.d1, s.d2, s.kappa
         d3 = s.d3
@@ -822,6 +835,14 @@ class _FixedLinearization:
 
     def model_change(self, dz: np.ndarray) -> np.ndarray:
         return self.jac @ dz
+
+
+def _solve2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Solve the 2 x 2 system a x = b (Cramer's rule; raises LinAlgError if a is singular)."""
+    det = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
+    if not det != 0.0:
+        raise np.linalg.LinAlgError("singular Schur complement")
+    return np.array([a[1, 1] * b[0] - a[0, 1] * b[1], a[0, 0] * b[1] - a[1, 0] * b[0]]) / det
 
 
 class _ResampledLinearization:
@@ -909,7 +930,7 @@ class _ResampledLinearization:
         rhs = -np.bincount(self.pos.ravel(), weights=(res[:, None] * self.v).ravel(), minlength=self.nb)
         rhs_border = np.array([-float(self.bU @ res), 0.0])
         x1, info = scipy.linalg.lapack.dgbtrs(lu, lo, up, rhs, piv)
-        x2 = np.linalg.solve(schur, rhs_border - self.k12.T @ x1)
+        x2 = _solve2(schur, rhs_border - self.k12.T @ x1)
         dq = (x1 - y @ x2)[self.coord_pos]
         if not np.all(np.isfinite(dq)):
             raise np.linalg.LinAlgError("non-finite step")
