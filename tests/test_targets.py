@@ -251,3 +251,12 @@ def test_smoothed_target_of_a_curve():
 def test_smoothing_bad_window():
     with pytest.raises(InvalidInputError, match="window must be one of 3, 5, 7, 9"):
         targets.smooth_values([1.0, 2.0], 4)
+
+
+def test_inflection_is_located_where_the_curvature_changes_sign_not_at_natural_ends():
+    # a symmetric S: natural ends have kappa = 0 at s_bar = 0 and 1, the inflection is at 0.5
+    x = np.linspace(-3, 3, 9)
+    pts = np.c_[x, np.tanh(x)]
+    curve = fs.interpolate(pts).curve
+    with pytest.raises(fs.InvalidInputError, match=r"inflection near s_bar = 0\.5\b"):
+        targets.polynomial_fit(curve, 1)

@@ -431,13 +431,16 @@ def _distribution(curve: BSpline, samples: int, radius_limit: float | None):
 
 def _refuse_inflection(prof: Any, what: str) -> None:
     """A radius-space target across an inflection is meaningless: rho changes sign through inf."""
-    live = ~prof.capped
+    live = np.flatnonzero(~prof.capped)
     signs = np.sign(prof.kappa[live])
     if signs.size and signs.min() < 0 < signs.max():
-        i = int(np.argmax(np.diff(np.sign(np.where(prof.capped, 0, prof.kappa))) != 0))
+        # locate the sign change between consecutive live stations (capped stations, e.g. the
+        # zero-curvature natural ends, carry no sign)
+        j = int(np.argmax(signs[1:] != signs[:-1]))
+        where = 0.5 * (prof.s_bar[live[j]] + prof.s_bar[live[j + 1]])
         raise InvalidInputError(
             f"curve must have no inflection for a radius-space {what} (the radius changes sign "
-            f"through infinity there); got an inflection near s_bar = {prof.s_bar[i]:.3g}. "
+            f"through infinity there); got an inflection near s_bar = {where:.3g}. "
             "Use space='curvature' instead"
         )
 
