@@ -115,3 +115,18 @@ def test_bad_input():
         analyze(cubic(), samples=1)
     with pytest.raises(InvalidInputError, match="dimension"):
         deviation(cubic(), space)
+
+
+def test_closed_curve_counts_the_extremum_at_the_seam():
+    # an ellipse through 12 symmetric points, closed: by symmetry the curvature extrema sit at the
+    # four vertices, one of them on the seam (s = 0 = L)
+    th = np.linspace(0, 2 * np.pi, 12, endpoint=False)
+    curve = fs.interpolate(np.c_[2 * np.cos(th), np.sin(th)], closed=True).curve
+    assert fs.analysis.is_closed(curve)
+    a = fs.analyze(curve)
+    L = a.perimeter
+    assert a.n_curvature_extrema == 4
+    pos = np.sort(np.mod(a.curvature_extrema_s + 1e-9 * L, L) - 1e-9 * L)
+    np.testing.assert_allclose(pos, [0, L / 4, L / 2, 3 * L / 4], atol=1e-7 * L)
+    assert a.n_inflections == 0
+    assert not fs.analysis.is_closed(fs.interpolate(np.c_[2 * np.cos(th), np.sin(th)]).curve)

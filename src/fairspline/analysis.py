@@ -18,7 +18,7 @@ from .bspline import BSpline
 from .errors import InvalidInputError
 from .geometry import ArcLength, default_radius_limit
 
-__all__ = ["Analysis", "analyze", "deviation", "DEFAULT_SAMPLES_PER_SPAN"]
+__all__ = ["Analysis", "analyze", "deviation", "is_closed", "DEFAULT_SAMPLES_PER_SPAN"]
 
 #: Grid points per knot span on which sign changes of kappa and dkappa/dt are searched before
 #: they are refined by bisection.  A quintic span's curvature has few extrema, so 64 finds all
@@ -56,6 +56,31 @@ def _grid(curve: BSpline, per_span: int) -> np.ndarray:
     u = np.linspace(0.0, 1.0, per_span + 1)[:-1]
     t = (bp[:-1, None] + np.diff(bp)[:, None] * u[None, :]).ravel()
     return np.append(t, bp[-1])
+
+
+def is_closed(curve: BSpline, *, tol: float = 1e-9) -> bool:
+    """True when the curve closes on itself with matching derivatives up to order 3 (a periodic
+    curve such as ``interpolate(points, closed=True)`` makes), relative to its size."""
+    a, b = curve.domain
+    orders = min(3, curve.degree - 1)
+    d = curve._derivatives(np.array([a, b]), orders)
+    scale = max(curve.size(), np.finfo(float).tiny)
+    for j in range(orders + 1):
+        ref = max(float(np.max(np.abs(d[j]))), scale)
+        if np.max(np.abs(d[j][0] - d[j][1])) > tol * ref:
+            return False
+    return True
+
+
+def _periodic_roots(curve: BSpline, t: np.ndarray, f: np.ndarray, fn, zero: float) -> np.ndarray:
+    """Roots of a periodic f over one period, including one that straddles the seam."""
+    a, b = curve.domain
+    period = b - a
+    # one period exactly once: the last grid interval before b, shifted in front of a
+    tt = np.concatenate([[t[-2] - period], t[:-1]])
+    ff = np.concatenate([[f[-2]], f[:-1]])
+    roots = _sign_change_roots(curve, tt, ff, lambda u: fn(np.where(u < a, u + period, u)), zero)
+    return np.sort(np.where(roots < a, roots + period, roots))
 
 
 def _sign_change_roots(curve: BSpline, t: np.ndarray, f: np.ndarray, fn, zero: float) -> np.ndarray:
@@ -205,9 +230,10 @@ def analyze(curve: BSpline, *, radius_limit: float | None = None, samples: int =
     if not np.all(np.isfinite(kappa)):
         raise InvalidInputError("curve must have non-zero speed |R'(t)| everywhere (curvature is undefined at a cusp); got a cusp")
     kzero = 1e-12 / size
-    infl = _sign_change_roots(curve, t, kappa, lambda u: _kappa_parts(curve, u)[1], kzero)
+    roots = _periodic_roots if is_closed(curve) else _sign_change_roots
+    infl = roots(curve, t, kappa, lambda u: _kappa_parts(curve, u)[1], kzero)
     dkzero = 1e-12 / size**2 * float(np.max(speed))
-    ext = _sign_change_roots(curve, t, dk, lambda u: _kappa_parts(curve, u)[2], dkzero)
+    ext = roots(curve, t, dk, lambda u: _kappa_parts(curve, u)[2], dkzero)
     ext_kappa = _kappa_parts(curve, ext)[1] if ext.size else np.zeros(0)
     cand = np.concatenate([kappa[[0, -1]], ext_kappa, kappa])  # grid included: a safe bracket
     kmax_abs = float(np.max(np.abs(cand)))
