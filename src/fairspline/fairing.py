@@ -878,11 +878,15 @@ class _ResampledLinearization:
         v = np.empty((m, w))
         v[:, :-1] = vals.reshape(m, -1)
         v[:, -1] = np.where(has_u, -beta, 0.0)
-        cv = cv0.copy()
-        cv[cslot] = np.tile(-c.ravel(), 2)
         # station rows: all pairs (a, b) of each row's w entries, plus the constraint entries
         # (mirrored: the KKT matrix is symmetric), summed into LAPACK band storage at once
-        vals_all = np.concatenate([(v[:, :, None] * v[:, None, :]).ravel(), cv])
+        vals_all = np.empty(flat.shape[0])
+        np.multiply(v[:, :, None], v[:, None, :], out=vals_all[: m * w * w].reshape(m, w, w))
+        cv = vals_all[m * w * w :]
+        cv[:] = cv0
+        half = cslot.shape[0] // 2
+        cv[cslot[:half]] = -c.ravel()
+        cv[cslot[half:]] = cv[cslot[:half]]
         ab = np.bincount(flat, weights=vals_all, minlength=(lo + up + 1) * nb).reshape(lo + up + 1, nb)
         self.coord_pos = coord_pos
         self.scale = max(float(ab[up, coord_pos].mean()), np.finfo(float).tiny)
