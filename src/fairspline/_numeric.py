@@ -15,6 +15,7 @@ import numpy as np
 __all__ = [
     "gauss_legendre",
     "find_spans",
+    "span_bounds",
     "basis_functions",
     "basis_function_derivatives",
     "basis_triangle",
@@ -34,14 +35,8 @@ def gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
     return x, w
 
 
-def find_spans(knots: np.ndarray, degree: int, n_coef: int, t: np.ndarray) -> np.ndarray:
-    """Index ``s`` with ``knots[s] <= t < knots[s + 1]`` and ``degree <= s < n_coef``.
-
-    The right end of the domain belongs to the last non-empty span (curves are closed on the
-    right), and parameters outside the domain go to the first or last span, which evaluates the
-    polynomial piece there (extrapolation).
-    """
-    s = np.searchsorted(knots, t, side="right") - 1
+def span_bounds(knots: np.ndarray, degree: int, n_coef: int) -> tuple[int, int]:
+    """First and last knot span of positive length in the domain (the clip range of :func:`find_spans`)."""
     # At the right end (or beyond) searchsorted lands on a trailing repeated knot: walk back to
     # the last span of positive length.  Before the left end, walk forward to the first one
     # (knots[degree] may be repeated inside the domain, and an empty span has no basis).
@@ -51,7 +46,26 @@ def find_spans(knots: np.ndarray, degree: int, n_coef: int, t: np.ndarray) -> np
     first = degree
     while knots[first] == knots[first + 1] and first < last:
         first += 1
-    return np.clip(s, first, last)
+    return first, last
+
+
+def find_spans(
+    knots: np.ndarray, degree: int, n_coef: int, t: np.ndarray, bounds: tuple[int, int] | None = None
+) -> np.ndarray:
+    """Index ``s`` with ``knots[s] <= t < knots[s + 1]`` and ``degree <= s < n_coef``.
+
+    The right end of the domain belongs to the last non-empty span (curves are closed on the
+    right), and parameters outside the domain go to the first or last span, which evaluates the
+    polynomial piece there (extrapolation).  ``bounds`` may pass :func:`span_bounds` of the
+    knots when the caller keeps it (the same knots searched again and again).
+    """
+    s = np.searchsorted(knots, t, side="right") - 1
+    first, last = span_bounds(knots, degree, n_coef) if bounds is None else bounds
+    if not isinstance(s, np.ndarray) or s.ndim == 0:  # a scalar parameter
+        return np.clip(s, first, last)
+    np.maximum(s, first, out=s)
+    np.minimum(s, last, out=s)
+    return s
 
 
 def basis_functions(knots: np.ndarray, degree: int, span: np.ndarray, t: np.ndarray) -> np.ndarray:

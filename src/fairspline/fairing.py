@@ -53,7 +53,7 @@ import scipy.linalg.lapack
 import scipy.sparse
 
 from . import _validate
-from ._numeric import basis_function_derivatives, find_spans, gauss_legendre
+from ._numeric import basis_function_derivatives, find_spans, gauss_legendre, span_bounds
 from .bspline import BSpline
 from .errors import InvalidInputError
 from .geometry import cap_radius, default_radius_limit
@@ -355,6 +355,7 @@ class _SpanPolynomials:
             self.coef[spans, :, nu - 1] = np.einsum("ep,spr->ser", vinv, vals)
         self.coef = self.coef.reshape(n_cp, p + 1, 3 * (p + 1))
         self.knots, self.p, self.n = knots, p, n_cp
+        self.bounds = span_bounds(knots, p, n_cp)
         self.h = np.ones(n_cp)
         self.h[spans] = h
 
@@ -376,7 +377,7 @@ class _Stations:
 
     def __init__(self, knots: np.ndarray, degree: int, n_cp: int, t: np.ndarray, piece=None, u=None, table=None) -> None:
         self.t = t
-        self.span = find_spans(knots, degree, n_cp, t)
+        self.span = find_spans(knots, degree, n_cp, t, None if table is None else table.bounds)
         if table is None:
             d = np.ascontiguousarray(basis_function_derivatives(knots, degree, self.span, t, 3)[1:].transpose(1, 0, 2))
         else:
