@@ -14,32 +14,15 @@ Run:  .venv/bin/python bench/bench_eval.py [n_params]
 from __future__ import annotations
 
 import sys
-import time
-import tracemalloc
 
 import numpy as np
 from scipy.interpolate import BSpline as ScipyBSpline
 
 import fairspline as fs
+from _timing import best_of, peak_mib
 from fairspline.geometry import curvature
 
 
-def best_of(fn, repeat: int = 5) -> float:
-    best = np.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
-
-
-def peak_mib(fn) -> float:
-    tracemalloc.start()
-    tracemalloc.reset_peak()
-    fn()
-    _, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
-    return peak / 2**20
 
 
 def scipy_curvature(spl: ScipyBSpline, t: np.ndarray) -> np.ndarray:

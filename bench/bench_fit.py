@@ -22,32 +22,16 @@ from __future__ import annotations
 
 import argparse
 import time
-import tracemalloc
 
 import numpy as np
 from scipy.interpolate import make_interp_spline
 
 import fairspline as fs
+from _timing import best_of, peak_mib
 
 NATURAL = ([(2, np.zeros(2)), (4, np.zeros(2))], [(2, np.zeros(2)), (4, np.zeros(2))])
 
 
-def best_of(fn, repeat: int) -> float:
-    best = np.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t0)
-    return best
-
-
-def peak_mib(fn) -> float:
-    tracemalloc.start()
-    tracemalloc.reset_peak()
-    fn()
-    _, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
-    return peak / 2**20
 
 
 def bench_natural(sizes: list[int]) -> None:

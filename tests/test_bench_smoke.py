@@ -1,0 +1,23 @@
+"""The benchmark scripts still run (tiny sizes; their numbers are read by people, not asserted)."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+BENCH = Path(__file__).resolve().parent.parent / "bench"
+
+
+def _run(*args: str) -> str:
+    out = subprocess.run([sys.executable, *args], capture_output=True, text=True, timeout=120, cwd=BENCH)
+    assert out.returncode == 0, out.stderr
+    return out.stdout
+
+
+def test_bench_eval_prints_the_ratio_table():
+    out = _run("bench_eval.py", "2000")
+    assert "evaluate nu=0" in out and "curvature" in out and "ratio" in out
+
+
+def test_bench_fit_prints_the_ratio_table():
+    out = _run("bench_fit.py", "--sizes", "1000")
+    assert "scipy/fs" in out and "1000" in out
