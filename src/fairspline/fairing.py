@@ -300,25 +300,26 @@ class _StationPlacer:
         np.maximum(k, 0, out=k)
         np.minimum(k, piece.shape[0] - 1, out=k)
         g = self.g
-        # s - cum[k] over the piece (column 0) and its derivative (column 1), powers of u
-        c = np.zeros((m, g + 1, 2))
-        c[:, :, 0] = coef[k]
-        c[:, :g, 1] = c[:, 1:, 0] * self.slopes
+        # s - cum[k] over the piece (row 0) and its derivative (row 1), powers of u, one column
+        # per station (the loops below run along the stations, contiguous)
+        c = np.zeros((2, g + 1, m))
+        c[0] = coef[k].T
+        np.multiply(c[0, 1:], self.slopes[:, None], out=c[1, :g])
         rem = target - cum[k]
         pk = piece[k]
         u = np.zeros(m)
         np.divide(rem, pk, out=u, where=pk > 0)
         np.maximum(u, 0.0, out=u)
         np.minimum(u, 1.0, out=u)
-        powers = np.empty((m, 1, g + 1))
-        powers[:, 0, 0] = 1.0
+        powers = np.empty((g + 1, m))
+        powers[0] = 1.0
         step = np.empty(m)
         for _ in range(_NEWTON_STATIONS):
-            powers[:, 0, 1:] = u[:, None]
-            np.multiply.accumulate(powers, axis=2, out=powers)  # u**0 ... u**g
-            val = np.matmul(powers, c)[:, 0]
-            f = val[:, 0] - rem
-            fp = val[:, 1]
+            powers[1:] = u
+            np.multiply.accumulate(powers, axis=0, out=powers)  # u**0 ... u**g
+            val = np.einsum("em,kem->km", powers, c)
+            f = val[0] - rem
+            fp = val[1]
             step[:] = 0.0
             np.divide(f, fp, out=step, where=fp > 0)
             u -= step
