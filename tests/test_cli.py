@@ -154,7 +154,7 @@ def test_malformed_json_and_wrong_format(capsys, tmp_path):
     one_line_error(*run(capsys, "analyze", str(wrong))[::2], "format must be 'fairspline.curve'")
     future = tmp_path / "future.json"
     future.write_text(json.dumps({"format": "fairspline.points", "version": 7, "points": [[0, 0], [1, 1]]}))
-    one_line_error(*run(capsys, "interpolate", str(future))[::2], "version must be between 1 and 1")
+    one_line_error(*run(capsys, "interpolate", str(future))[::2], "version must be 1 (this fairspline reads version 1)")
 
 
 def test_nan_in_points(capsys, tmp_path):

@@ -74,7 +74,7 @@ GOOD = {"format": "fairspline.curve", "version": 1, "degree": 1, "knots": [0, 0,
     "change, field, fragment",
     [
         ({"format": "fairspline.points"}, "format", "format must be 'fairspline.curve'"),
-        ({"version": 2}, "version", "version must be between 1 and 1"),
+        ({"version": 2}, "version", "version must be 1 .this fairspline reads version 1.; got 2"),
         ({"version": "1"}, "version", "version must be an integer"),
         ({"degree": 1.5}, "degree", "degree must be an integer"),
         ({"knots": [0, 0, "a", 1]}, "knots", "knots must contain only numbers"),
@@ -186,7 +186,7 @@ def test_points_reader_errors(tmp_path):
 def test_target_reader_checks_header_before_kind(tmp_path):
     with pytest.raises(FormatError, match="format must be 'fairspline.target'"):
         json_.read_target_json(_write(tmp_path, {"format": "other", "version": 1, "kind": "arc"}))
-    with pytest.raises(FormatError, match="version must be between") as info:
+    with pytest.raises(FormatError, match="version must be 1 ") as info:
         json_.read_target_json(_write(tmp_path, {"format": "fairspline.target", "version": 9, "kind": "arc"}, "t.json"))
     assert info.value.field == "version"
     with pytest.raises(FormatError, match="kind must be a string") as info:
@@ -212,3 +212,12 @@ def test_writer_refuses_meta_that_is_not_json(curve, tmp_path):
     with pytest.raises(InvalidInputError, match="only JSON values"):
         json_.write_curve_json(curve, tmp_path / "c.json", meta={"when": object()})
     assert not (tmp_path / "c.json").exists()
+
+
+def test_an_empty_json_file_says_it_is_empty(tmp_path):
+    from fairspline.io import json_
+
+    p = tmp_path / "empty.json"
+    p.write_text("   \n")
+    with pytest.raises(FormatError, match=r"empty\.json: file must hold a JSON document; got an empty file"):
+        json_.read_curve_json(p)

@@ -251,7 +251,8 @@ def _read_format(path: Any, allowed: tuple[str, ...]) -> str:
     try:
         fmt = format_from_path(path, allowed)
     except InvalidInputError as exc:
-        raise FormatError(f"file type must be one of {', '.join(allowed)} (by suffix)", path=path) from exc
+        suffix = Path(path).suffix or "no suffix"
+        raise FormatError(f"file type must be one of {', '.join(allowed)} (by suffix); got {suffix!r}", path=path) from exc
     p = Path(path)
     if not p.is_file():
         raise FormatError("file must exist and be a regular file", path=path)

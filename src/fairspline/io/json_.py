@@ -113,6 +113,8 @@ def read_json_document(path: str | os.PathLike) -> Any:
 
 
 def _parse(text: str, path: Any) -> Any:
+    if not text.strip():
+        raise FormatError("file must hold a JSON document; got an empty file", path=path)
     try:
         return json.loads(text, parse_constant=_reject_constant)
     except json.JSONDecodeError as exc:
@@ -132,7 +134,8 @@ def _check_header(d: Any, expected: str, path: Any) -> None:
         raise FormatError(f"version must be an integer; got {version!r}", path=path, field="version")
     if version < 1 or version > VERSION:
         raise FormatError(
-            f"version must be between 1 and {VERSION} (this fairspline reads up to {VERSION}); got {version}",
+            (f"version must be {VERSION} (this fairspline reads version {VERSION}); got {version}" if VERSION == 1
+             else f"version must be between 1 and {VERSION} (this fairspline reads up to {VERSION}); got {version}"),
             path=path,
             field="version",
         )
