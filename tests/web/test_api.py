@@ -393,9 +393,19 @@ def test_concurrent_modifications_are_limited_and_a_disconnect_stops_one():
             kind, start = next(_events(r.iter_lines()))
             assert kind == "start"
             _assert_4xx(c.post("/api/fair", json=body), 429, "at most 1")
-        # leaving the stream closes the connection: the job ends and a new one may start
-        with c.stream("POST", "/api/fair", json={**body, "max_iterations": 3}) as r:
-            events = list(_events(r.iter_lines()))
+        # leaving the stream closes the connection: the job ends (at its next iteration, so allow
+        # the worker a moment on a loaded machine) and a new one may start
+        import time
+
+        deadline = time.monotonic() + 10
+        while True:
+            with c.stream("POST", "/api/fair", json={**body, "max_iterations": 3}) as r:
+                status = r.status_code
+                events = list(_events(r.iter_lines())) if status == 200 else []
+            if status != 429 or time.monotonic() > deadline:
+                break
+            time.sleep(0.05)
+        assert status == 200
         assert events[-1][0] == "result" and events[-1][1]["iterations"] <= 3
 
 
