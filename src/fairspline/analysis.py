@@ -16,7 +16,7 @@ from . import _validate
 from ._numeric import gauss_legendre
 from .bspline import BSpline
 from .errors import InvalidInputError
-from .geometry import ArcLength, default_radius_limit
+from .geometry import ArcLength, _check_curve, default_radius_limit
 
 __all__ = ["Analysis", "analyze", "deviation", "is_closed", "DEFAULT_SAMPLES_PER_SPAN"]
 
@@ -30,13 +30,7 @@ _ENERGY_TOL = 1e-10
 
 
 def _check_planar(curve: Any, name: str = "curve") -> BSpline:
-    if not isinstance(curve, BSpline):
-        raise InvalidInputError(f"{name} must be a fairspline.BSpline; got {type(curve).__name__}")
-    if curve.dimension != 2:
-        raise InvalidInputError(f"{name} must be planar (dimension 2); got dimension {curve.dimension}")
-    if curve.degree < 2:
-        raise InvalidInputError(f"{name} must have degree >= 2 (curvature must exist); got degree {curve.degree}")
-    return curve
+    return _check_curve(curve, name, planar="", min_degree=2, degree_reason=" (curvature must exist)")
 
 
 def _kappa_parts(curve: BSpline, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -56,7 +56,7 @@ from . import _validate
 from ._numeric import basis_function_derivatives, find_spans, gauss_legendre, span_bounds
 from .bspline import BSpline
 from .errors import InvalidInputError
-from .geometry import cap_radius, default_radius_limit
+from .geometry import _check_curve, cap_radius, default_radius_limit
 from .targets import Target
 
 __all__ = [
@@ -1079,12 +1079,7 @@ def fair(
     >>> result.cost <= result.initial.cost
     True
     """
-    if not isinstance(curve, BSpline):
-        raise InvalidInputError(f"curve must be a fairspline.BSpline; got {type(curve).__name__}")
-    if curve.dimension != 2:
-        raise InvalidInputError(f"curve must be planar (dimension 2); got dimension {curve.dimension}")
-    if curve.degree < 3:
-        raise InvalidInputError(f"curve must have degree >= 3 (curvature must vary continuously); got degree {curve.degree}")
+    _check_curve(curve, planar="", min_degree=3, degree_reason=" (curvature must vary continuously)")
     if not curve.size() > 0:
         raise InvalidInputError("curve must have control points that are not all equal; got a single point")
     if not isinstance(target, Target):

@@ -50,9 +50,25 @@ _MAX_BISECTIONS = 40
 _MAX_PIECES = 1 << 20
 
 
-def _check_curve(curve: Any) -> BSpline:
+def _check_curve(
+    curve: Any,
+    name: str = "curve",
+    *,
+    planar: str | None = None,
+    min_degree: int = 1,
+    degree_reason: str = "",
+) -> BSpline:
+    """The one check of a curve argument used by every public entry point.
+
+    ``planar`` (a reason, may be "") requires dimension 2; ``min_degree`` with its reason
+    requires that degree.
+    """
     if not isinstance(curve, BSpline):
-        raise InvalidInputError(f"curve must be a fairspline.BSpline; got {type(curve).__name__}")
+        raise InvalidInputError(f"{name} must be a fairspline.BSpline; got {type(curve).__name__}")
+    if planar is not None and curve.dimension != 2:
+        raise InvalidInputError(f"{name} must be planar (dimension 2){planar}; got dimension {curve.dimension}")
+    if curve.degree < min_degree:
+        raise InvalidInputError(f"{name} must have degree >= {min_degree}{degree_reason}; got degree {curve.degree}")
     return curve
 
 

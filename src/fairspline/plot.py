@@ -29,7 +29,7 @@ import numpy as np
 from . import _validate
 from .bspline import BSpline
 from .errors import InvalidInputError, MissingDependencyError
-from .geometry import ArcLength, curvature, default_radius_limit, profile, radius_of_curvature
+from .geometry import ArcLength, _check_curve, curvature, default_radius_limit, profile, radius_of_curvature
 
 __all__ = [
     "COMB_FRACTION",
@@ -91,15 +91,6 @@ def _new_axes(ax: Any) -> Any:
     return ax
 
 
-def _check_curve(curve: Any, name: str = "curve") -> BSpline:
-    if not isinstance(curve, BSpline):
-        raise InvalidInputError(f"{name} must be a fairspline.BSpline; got {type(curve).__name__}")
-    return curve
-
-
-def _check_planar(curve: BSpline, name: str = "curve") -> None:
-    if curve.dimension != 2:
-        raise InvalidInputError(f"{name} must be planar (dimension 2) for a comb display; got dimension {curve.dimension}")
 
 
 def _scale(value: Any, name: str) -> float | None:
@@ -240,8 +231,7 @@ def plot_curve(
     >>> ax.get_aspect()
     1.0
     """
-    curve = _check_curve(curve)
-    _check_planar(curve)
+    curve = _check_curve(curve, planar=" for a comb display")
     if comb is not None:
         comb = _validate.as_choice(comb, "comb", _COMBS)
     samples = _validate.as_int(samples, "samples", minimum=2)

@@ -36,6 +36,7 @@ import numpy as np
 from . import _validate
 from .bspline import BSpline
 from .errors import FormatError, InvalidInputError
+from .geometry import _check_curve as _geometry_check
 
 __all__ = [
     "Target",
@@ -412,11 +413,7 @@ def from_samples(s: Any, radius: Any = None, *, curvature: Any = None) -> Target
 
 # ---------------------------------------------------------------------- from a curve
 def _check_curve(curve: Any) -> BSpline:
-    if not isinstance(curve, BSpline):
-        raise InvalidInputError(f"curve must be a fairspline.BSpline; got {type(curve).__name__}")
-    if curve.dimension != 2:
-        raise InvalidInputError(f"curve must be planar (dimension 2) for a signed radius target; got dimension {curve.dimension}")
-    return curve
+    return _geometry_check(curve, planar=" for a signed radius target")
 
 
 def _distribution(curve: BSpline, samples: int, radius_limit: float | None):
