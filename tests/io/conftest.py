@@ -58,3 +58,25 @@ def wiggly_curve():
     y = np.sin(3 * x) + 0.3 * np.sin(11 * x) + rng.normal(scale=0.05, size=x.size)
     return BSpline.uniform(np.c_[x, y])
 
+
+
+@pytest.fixture
+def damage_file():
+    """``damage_file(bad, good_bytes, damage)`` writes a broken copy of ``good_bytes`` to ``bad``
+    (empty, truncated, garbage, binary); returns False for "no-curve" — a valid file with no curve
+    in it — which each format's test writes with that format's own library."""
+
+    def write(bad, good: bytes, damage: str) -> bool:
+        if damage == "empty":
+            bad.write_bytes(b"")
+        elif damage == "truncated":
+            bad.write_bytes(good[: len(good) // 2])
+        elif damage == "garbage":
+            bad.write_text("this is not a CAD file\n" * 30)
+        elif damage == "binary":
+            bad.write_bytes(b"\x89PNG\r\n\x1a\n" + bytes(range(256)) * 8)
+        else:
+            return False
+        return True
+
+    return write

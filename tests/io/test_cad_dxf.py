@@ -116,19 +116,11 @@ def test_points_from_point_entities_polylines_and_fit_points(tmp_path):
     assert got.meta["entity"] == "SPLINE fit points"
 
 
-@pytest.mark.parametrize("damage", ["empty", "truncated", "garbage", "binary", "no-spline"])
-def test_bad_files_give_format_error_naming_the_file(paper_curve, damage, tmp_path):
+@pytest.mark.parametrize("damage", ["empty", "truncated", "garbage", "binary", "no-curve"])
+def test_bad_files_give_format_error_naming_the_file(paper_curve, damage, tmp_path, damage_file):
     good = write_curve(paper_curve, tmp_path / "good.dxf").read_bytes()
     bad = tmp_path / "bad.dxf"
-    if damage == "empty":
-        bad.write_bytes(b"")
-    elif damage == "truncated":
-        bad.write_bytes(good[: len(good) // 2])
-    elif damage == "garbage":
-        bad.write_text("this is not a CAD file\n" * 30)
-    elif damage == "binary":
-        bad.write_bytes(b"\x89PNG\r\n\x1a\n" + bytes(range(256)) * 8)
-    else:
+    if not damage_file(bad, good, damage):
         doc = ezdxf.new("R2010")
         doc.modelspace().add_line((0, 0), (1, 1))
         doc.saveas(bad)

@@ -174,18 +174,10 @@ def test_index_out_of_range_and_no_name(paper_curve, suffix, tmp_path):
 
 @pytest.mark.parametrize("suffix", [".step", ".igs"])
 @pytest.mark.parametrize("damage", ["empty", "truncated", "garbage", "binary", "no-curve"])
-def test_bad_files_give_format_error_naming_the_file(paper_curve, suffix, damage, tmp_path):
+def test_bad_files_give_format_error_naming_the_file(paper_curve, suffix, damage, tmp_path, damage_file):
     good = write_curve(paper_curve, tmp_path / f"good{suffix}").read_bytes()
     bad = tmp_path / f"bad{suffix}"
-    if damage == "empty":
-        bad.write_bytes(b"")
-    elif damage == "truncated":
-        bad.write_bytes(good[: len(good) // 2])
-    elif damage == "garbage":
-        bad.write_text("this is not a CAD file\n" * 30)
-    elif damage == "binary":
-        bad.write_bytes(b"\x89PNG\r\n\x1a\n" + bytes(range(256)) * 8)
-    else:  # a valid file holding only a point
+    if not damage_file(bad, good, damage):  # "no-curve": a valid file holding only a point
         from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeVertex
 
         vertex = BRepBuilderAPI_MakeVertex(gp_Pnt(1, 2, 3)).Vertex()

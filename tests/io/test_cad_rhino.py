@@ -96,18 +96,10 @@ def test_rational_curves_are_refused_lines_are_read(tmp_path):
 
 
 @pytest.mark.parametrize("damage", ["empty", "truncated", "garbage", "binary", "no-curve"])
-def test_bad_files_give_format_error_naming_the_file(paper_curve, damage, tmp_path):
+def test_bad_files_give_format_error_naming_the_file(paper_curve, damage, tmp_path, damage_file):
     good = write_curve(paper_curve, tmp_path / "good.3dm").read_bytes()
     bad = tmp_path / "bad.3dm"
-    if damage == "empty":
-        bad.write_bytes(b"")
-    elif damage == "truncated":
-        bad.write_bytes(good[: len(good) // 2])
-    elif damage == "garbage":
-        bad.write_text("this is not a CAD file\n" * 30)
-    elif damage == "binary":
-        bad.write_bytes(b"\x89PNG\r\n\x1a\n" + bytes(range(256)) * 8)
-    else:
+    if not damage_file(bad, good, damage):
         model = r3.File3dm()
         model.Objects.AddPoint(r3.Point3d(1, 2, 3))
         assert model.Write(str(bad), 0)
