@@ -439,6 +439,15 @@ def estimate_gradients(
     return unit * _magnitudes(P, t, closed, parametrization, magnitude, np.arange(P.shape[0]), norm)[:, None]
 
 
+def _check_magnitude(magnitude: Any) -> str | float | None:
+    """None, one of MAGNITUDE_RULES, or a positive number."""
+    if magnitude is None:
+        return None
+    if isinstance(magnitude, str):
+        return _validate.as_choice(magnitude, "magnitude", MAGNITUDE_RULES)
+    return _validate.as_positive_float(magnitude, "magnitude")
+
+
 def _magnitudes(P, t, closed, parametrization, rule, idx, bessel_norm=None) -> np.ndarray:
     if not isinstance(rule, str):
         return np.full(idx.shape, _validate.as_positive_float(rule, "magnitude"))
@@ -698,10 +707,7 @@ def interpolate(
     closed = bool(closed)
     P = _check_points(points, closed)
     parametrization = _validate.as_choice(parametrization, "parametrization", PARAMETRIZATIONS)
-    if magnitude is not None and not isinstance(magnitude, str):
-        magnitude = _validate.as_positive_float(magnitude, "magnitude")
-    elif magnitude is not None:
-        magnitude = _validate.as_choice(magnitude, "magnitude", MAGNITUDE_RULES)
+    magnitude = _check_magnitude(magnitude)
     gw = _validate.as_positive_float(gradient_weight, "gradient_weight")
     t = parameters(P, parametrization, closed=closed)
     m, d = P.shape
@@ -763,10 +769,7 @@ def fit(
     """
     P = _check_points(points, False)
     parametrization = _validate.as_choice(parametrization, "parametrization", PARAMETRIZATIONS)
-    if magnitude is not None and not isinstance(magnitude, str):
-        magnitude = _validate.as_positive_float(magnitude, "magnitude")
-    elif magnitude is not None:
-        magnitude = _validate.as_choice(magnitude, "magnitude", MAGNITUDE_RULES)
+    magnitude = _check_magnitude(magnitude)
     m, d = P.shape
     t = parameters(P, parametrization)
     if gradients is None:

@@ -13,7 +13,7 @@ import numpy as np
 
 from ..errors import FormatError, InvalidInputError
 
-__all__ = ["PointSet", "atomic_write", "atomic_write_with", "check_overwrite", "is_special"]
+__all__ = ["PointSet", "atomic_write", "atomic_write_with", "check_overwrite", "is_special", "read_text"]
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -39,6 +39,15 @@ class PointSet:
     @property
     def has_all_gradients(self) -> bool:
         return self.gradients is not None and all(g is not None for g in self.gradients)
+
+
+def read_text(path: str | os.PathLike, *, encoding: str = "utf-8") -> str:
+    """A text file's contents; bytes that are not UTF-8 raise a FormatError naming the file."""
+    try:
+        with open(path, encoding=encoding) as fh:
+            return fh.read()
+    except UnicodeDecodeError as exc:
+        raise FormatError(f"file must be UTF-8 text; got undecodable byte at offset {exc.start}", path=path) from exc
 
 
 def is_special(path: str | os.PathLike) -> bool:

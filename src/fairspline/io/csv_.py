@@ -24,7 +24,7 @@ import re
 import numpy as np
 
 from ..errors import FormatError, InvalidInputError
-from ._files import PointSet, atomic_write
+from ._files import PointSet, atomic_write, read_text
 
 # an empty cell: a comma followed by another comma or the end of the line
 _EMPTY_CELL = re.compile(r",(?=,|$)", re.MULTILINE)
@@ -147,12 +147,7 @@ def parse_points_csv(text: str, *, path: str | os.PathLike | None = None) -> Poi
 
 def read_points_csv(path: str | os.PathLike) -> PointSet:
     """Read a CSV points file (header ``x,y[,dx,dy]``)."""
-    try:
-        with open(path, encoding="utf-8-sig") as fh:
-            text = fh.read()
-    except UnicodeDecodeError as exc:
-        raise FormatError(f"file must be UTF-8 text; got undecodable byte at offset {exc.start}", path=path) from exc
-    return parse_points_csv(text, path=path)
+    return parse_points_csv(read_text(path, encoding="utf-8-sig"), path=path)
 
 
 def format_points_csv(pointset: PointSet) -> str:

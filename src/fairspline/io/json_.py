@@ -26,7 +26,7 @@ import numpy as np
 
 from ..bspline import BSpline
 from ..errors import FairsplineError, FormatError, InvalidInputError
-from ._files import PointSet, atomic_write
+from ._files import PointSet, atomic_write, read_text
 
 __all__ = [
     "VERSION",
@@ -104,12 +104,7 @@ def _reject_constant(token: str) -> float:
 
 def read_json_document(path: str | os.PathLike) -> Any:
     """Parse a JSON file strictly (NaN / Infinity are refused); errors name the file and line."""
-    try:
-        with open(path, encoding="utf-8") as fh:
-            text = fh.read()
-    except UnicodeDecodeError as exc:
-        raise FormatError(f"file must be UTF-8 text; got undecodable byte at offset {exc.start}", path=path) from exc
-    return _parse(text, path)
+    return _parse(read_text(path), path)
 
 
 def _parse(text: str, path: Any) -> Any:
