@@ -105,23 +105,28 @@ def occ_bspline(poles, knots, mults, degree, weights=None):
     return Geom_BSplineCurve(P, W, K, M, degree, False, True)
 
 
+def occ_write_shape(shape, path, kind):
+    """Write a shape with OCCT's own STEP or IGES writer and its default settings."""
+    with _quiet():
+        if kind == "step":
+            w = STEPControl_Writer()
+            w.Transfer(shape, STEPControl_AsIs)
+            assert w.Write(str(path)).name == "IFSelect_RetDone"
+        else:
+            w = IGESControl_Writer("MM", 0)
+            w.AddShape(shape)
+            w.ComputeModel()
+            assert w.Write(str(path))
+
+
 def occ_write(geoms, path, kind):
-    """Write with OCCT's own writers and default settings (several curves -> a compound)."""
+    """Write curves with OCCT's own writers (several curves -> a compound of edges)."""
     builder = BRep_Builder()
     comp = TopoDS_Compound()
     builder.MakeCompound(comp)
     for g in geoms:
         builder.Add(comp, BRepBuilderAPI_MakeEdge(g).Edge())
-    with _quiet():
-        if kind == "step":
-            w = STEPControl_Writer()
-            w.Transfer(comp, STEPControl_AsIs)
-            assert w.Write(str(path)).name == "IFSelect_RetDone"
-        else:
-            w = IGESControl_Writer("MM", 0)
-            w.AddShape(comp)
-            w.ComputeModel()
-            assert w.Write(str(path))
+    occ_write_shape(comp, path, kind)
 
 
 def nonuniform_occ(degree, seed, dim3=True):
@@ -181,16 +186,7 @@ def test_bad_files_give_format_error_naming_the_file(paper_curve, suffix, damage
         from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeVertex
 
         vertex = BRepBuilderAPI_MakeVertex(gp_Pnt(1, 2, 3)).Vertex()
-        with _quiet():
-            if suffix == ".step":
-                w = STEPControl_Writer()
-                w.Transfer(vertex, STEPControl_AsIs)
-                w.Write(str(bad))
-            else:
-                w = IGESControl_Writer("MM", 0)
-                w.AddShape(vertex)
-                w.ComputeModel()
-                w.Write(str(bad))
+        occ_write_shape(vertex, bad, "step" if suffix == ".step" else "iges")
     with pytest.raises(FormatError) as info:
         read_curve(bad)
     assert str(bad) in str(info.value)
@@ -260,16 +256,7 @@ def test_lines_convert_exactly_and_circles_are_refused_as_rational(kind, suffix,
     builder.Add(comp, line)
     builder.Add(comp, circle)
     path = tmp_path / f"mixed{suffix}"
-    with _quiet():
-        if kind == "step":
-            w = STEPControl_Writer()
-            w.Transfer(comp, STEPControl_AsIs)
-            w.Write(str(path))
-        else:
-            w = IGESControl_Writer("MM", 0)
-            w.AddShape(comp)
-            w.ComputeModel()
-            w.Write(str(path))
+    occ_write_shape(comp, path, kind)
     seg = read_curve(path, index=0)
     assert seg.degree == 1
     np.testing.assert_allclose(seg.evaluate(np.array(seg.domain)), [[1, 2], [4, 6]], atol=1e-12)
