@@ -260,8 +260,14 @@ def test_fair_streams_progress_events_then_the_result(client):
 
 
 def test_a_running_fair_can_be_cancelled(client):
-    curve = _curve(client)
-    body = {"curve": curve, "target": _target_doc(client, curve), "max_iterations": 1000, "tolerance": None}
+    # a long wiggly curve: every iteration takes long enough that the run is still going when
+    # the cancel request arrives, however fast the machine
+    a = np.linspace(0.0, 6.0, 800)
+    wiggly = np.c_[40 * a + 3 * np.sin(9 * a), 30 * np.sin(a) + 2 * np.cos(13 * a)]
+    curve = _curve(client, wiggly.tolist())
+    t = client.post("/api/target", json={"curve": curve, "kind": "polynomial_fit", "degree": 1, "space": "curvature"})
+    assert t.status_code == 200, t.text
+    body = {"curve": curve, "target": t.json()["target"], "max_iterations": 1000, "tolerance": None}
     with client.stream("POST", "/api/fair", json=body) as r:
         lines = r.iter_lines()
         events = _events(lines)
