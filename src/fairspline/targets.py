@@ -54,6 +54,8 @@ __all__ = [
     "clothoid",
     "log_aesthetic",
     "from_samples",
+    "from_options",
+    "OPTION_KINDS",
 ]
 
 TARGET_FORMAT = "fairspline.target"
@@ -616,3 +618,111 @@ def smoothed(
     g = smooth_values(f, window, iterations)
     note = f"smoothed window={window} iterations={iterations} space={space} samples={f.shape[0]}"
     return Target("samples", space, None, prof.s_bar, g, note=note)
+
+
+# ---------------------------------------------------------------------- one entry for front ends
+#: The families :func:`from_options` builds; the first two are fitted to a curve.
+OPTION_KINDS = ("polynomial_fit", "smoothed", "polynomial", "arc", "clothoid", "log_aesthetic", "samples")
+
+
+def from_options(
+    kind: str,
+    curve: BSpline | None = None,
+    *,
+    degree: int | None = None,
+    coefficients: Any = None,
+    window: int | None = None,
+    iterations: int | None = None,
+    space: str | None = None,
+    samples: int | None = None,
+    radius_limit: float | None = None,
+    radius: float | None = None,
+    curvature_start: float | None = None,
+    curvature_end: float | None = None,
+    alpha: float | None = None,
+    radius_start: float | None = None,
+    radius_end: float | None = None,
+    s: Any = None,
+    values: Any = None,
+) -> Target:
+    """Build a target from flat options: the one path the CLI and the editor's API share.
+
+    Parameters
+    ----------
+    kind : {"polynomial_fit", "smoothed", "polynomial", "arc", "clothoid", "log_aesthetic", "samples"}
+        The family; ``"polynomial_fit"`` and ``"smoothed"`` need ``curve``.
+    curve : BSpline, optional
+        The curve whose distribution is fitted or smoothed.
+    degree : int
+        ``polynomial_fit``: 1 linear, 2 quadratic, 3 cubic.
+    coefficients : array_like
+        ``polynomial``: c_0 ... c_k in ascending powers of s_bar.
+    window, iterations : int
+        ``smoothed``: Eq. (16) window (3, 5, 7, 9; default 3) and passes (default 1).
+    space : {"radius", "curvature"}, optional
+        Fitted, smoothed, polynomial and sampled targets; the family's default when None.
+    samples, radius_limit
+        Stations and radius cap for the fitted families.
+    radius
+        ``arc``: the signed radius.
+    curvature_start, curvature_end
+        ``clothoid``: signed curvature at s_bar = 0 and 1.
+    alpha, radius_start, radius_end
+        ``log_aesthetic``.
+    s, values
+        ``samples``: stations in s_bar and the radii (or curvatures, ``space="curvature"``).
+
+    Raises
+    ------
+    InvalidInputError
+        An unknown kind, a missing option, or an option the family does not take.
+
+    Examples
+    --------
+    >>> from fairspline import targets
+    >>> targets.from_options("arc", radius=25.0).radius(0.3)
+    25.0
+    """
+    given = {name: value for name, value in (
+        ("degree", degree), ("coefficients", coefficients), ("window", window), ("iterations", iterations),
+        ("space", space), ("samples", samples), ("radius_limit", radius_limit), ("radius", radius),
+        ("curvature_start", curvature_start), ("curvature_end", curvature_end), ("alpha", alpha),
+        ("radius_start", radius_start), ("radius_end", radius_end), ("s", s), ("values", values),
+    ) if value is not None}
+    takes = {
+        "polynomial_fit": ({"degree"}, {"space", "samples", "radius_limit"}),
+        "smoothed": (set(), {"window", "iterations", "space", "samples", "radius_limit"}),
+        "polynomial": ({"coefficients"}, {"space"}),
+        "arc": ({"radius"}, set()),
+        "clothoid": ({"curvature_start", "curvature_end"}, set()),
+        "log_aesthetic": ({"alpha", "radius_start", "radius_end"}, set()),
+        "samples": ({"s", "values"}, {"space"}),
+    }
+    if kind not in takes:
+        raise InvalidInputError(f"kind must be one of {', '.join(OPTION_KINDS)}; got {kind!r}")
+    required, optional = takes[kind]
+    missing = sorted(required - set(given))
+    if missing:
+        raise InvalidInputError(f"{', '.join(missing)} must be given for a {kind} target; got none")
+    extra = sorted(set(given) - required - optional)
+    if extra:
+        raise InvalidInputError(f"{', '.join(extra)} must not be given for a {kind} target (it does not take them); "
+                                f"got {', '.join(extra)}")
+    if kind in ("polynomial_fit", "smoothed") and curve is None:
+        raise InvalidInputError(f"curve must be given for a {kind} target (it is fitted to the curve); got none")
+    fitted = {k: given[k] for k in ("space", "samples", "radius_limit") if k in given}
+    if kind == "polynomial_fit":
+        return polynomial_fit(curve, given["degree"], **fitted)  # type: ignore[arg-type]
+    if kind == "smoothed":
+        return smoothed(curve, given.get("window", 3), given.get("iterations", 1), **fitted)  # type: ignore[arg-type]
+    if kind == "polynomial":
+        return polynomial(coefficients, **({"space": space} if space is not None else {}))
+    if kind == "arc":
+        return arc(radius)  # type: ignore[arg-type]
+    if kind == "clothoid":
+        return clothoid(curvature_start, curvature_end)  # type: ignore[arg-type]
+    if kind == "log_aesthetic":
+        return log_aesthetic(alpha, radius_start, radius_end)  # type: ignore[arg-type]
+    if space == "curvature":
+        return from_samples(s, curvature=values)
+    return from_samples(s, values)
