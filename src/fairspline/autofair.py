@@ -1,0 +1,346 @@
+"""Automatic fairing: the fairest curve within a deviation tolerance (``fair(curve, tolerance=δ)``).
+
+A designer who brings a digitized or interpolated curve usually has no target distribution in
+mind; they want the wiggles out, and the curve to stay where it is to within their tolerance
+δ.  :func:`fair_within` answers that: among the curves with the same knots and degree, kept at
+the ends as ``ends`` says, whose distance from the original curve (and from the given points,
+where they are known) is at most δ, it returns the fairest it finds — first the fewest
+curvature extrema, then the least ∫ (dκ/ds)² ds — and adds no inflection the input does not
+have.
+
+Method
+------
+1. **Smoothing with a geometric anchor.**  For a smoothing weight λ the control points Q
+   minimize
+
+       (1/n) Σ_i |R(u_i) - P_i|²  +  λ ∫ |R'''(t)|² dt
+
+   where P_i are n samples of the original curve (``ANCHORS_PER_SPAN`` per knot span) and the
+   end conditions are exact linear constraints (a KKT system, banded, O(N)).  After each
+   solve the anchor parameters u_i are moved to the closest points of the new curve
+   (``REPROJECTIONS`` rounds of parameter correction), so the anchor measures geometric
+   distance, not parametric: that is what lets the curve slide along itself and smooth
+   further within the same δ.  The jerk energy ∫ |R'''|² dt (derivative order
+   ``ENERGY_ORDER``) is the one that came out fairest on the evaluation corpus; second
+   derivatives leave curvature ripples, fourth derivatives bend the deviation budget into
+   the ends (measured in ``docs/fairing.md``).
+2. **The largest λ within δ.**  The deviation grows with λ.  λ is bracketed in decades
+   and bisected on log λ (``BISECTION_STEPS``); every trial's deviation is *measured*
+   (:func:`fairspline.analysis.deviation`, both ways, plus the given points' distances),
+   never bounded through the control points.
+3. **The fairest feasible trial.**  The feasible trials with the most smoothing are ranked by
+   (curvature extrema, ∫ (dκ/ds)² ds); a trial with more significant inflections than the
+   input is skipped; the winner is checked once more on a denser sampling.
+
+The result keeps the knots and degree, so it goes back to CAD unchanged in kind.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+import scipy.sparse
+import scipy.sparse.linalg
+
+from ._numeric import basis_function_derivatives, find_spans, gauss_legendre
+from .bspline import BSpline
+
+__all__ = [
+    "AutoFairOutcome",
+    "fair_within",
+    "significant_inflections",
+    "ANCHORS_PER_SPAN",
+    "ENERGY_ORDER",
+    "REPROJECTIONS",
+    "BISECTION_STEPS",
+]
+
+#: Samples of the original curve per knot span that anchor the smoothed curve.
+ANCHORS_PER_SPAN = 8
+#: Derivative order of the smoothing energy ∫ |R^(k)|² dt (3: jerk; see the module notes).
+ENERGY_ORDER = 3
+#: Rounds of parameter correction (anchors moved to the closest points) per trial.
+REPROJECTIONS = 2
+#: Bisection steps on log10 λ once the feasible boundary is bracketed (a factor 10**(3/2**k)).
+BISECTION_STEPS = 10
+#: Bracketing: log10 λ starts at 0 (data and energy terms of equal weight) and moves in steps
+#: of this many decades, within [_LOG_MIN, _LOG_MAX].
+_BRACKET_STEP = 3.0
+_LOG_MIN, _LOG_MAX = -15.0, 30.0
+#: Feasible trials ranked by fairness (the most smoothed ones; each costs one analyze()).
+_CANDIDATES = 5
+#: Samples per span of the final deviation check (denser than the trials' 8).
+_CHECK_SAMPLES = 32
+#: A curvature below this fraction of 1 / size counts as zero when inflections are counted:
+#: straight runs have curvature of rounding size whose sign means nothing.
+_INFLECTION_RTOL = 1e-6
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class AutoFairOutcome:
+    """What :func:`fair_within` found.
+
+    Attributes
+    ----------
+    curve : BSpline
+        The fairest curve found within the tolerance (the input when none is fairer).
+    deviation : float
+        Its measured distance from the original (and the given points), curve units.
+    smoothing : float
+        The weight λ of the chosen trial (0.0 when the input is returned).
+    trials : tuple of (log10 λ, deviation)
+        Every trial, in order.
+    status, reason : str
+        ``"converged"`` when the search bracketed the tolerance boundary and found a fairer
+        curve; ``"constrained"`` when the tolerance left no room (the input is returned);
+        ``"cancelled"`` when the callback stopped it.
+    """
+
+    curve: BSpline
+    deviation: float
+    smoothing: float
+    trials: tuple
+    status: str
+    reason: str
+
+
+def significant_inflections(curve: BSpline, *, per_span: int = 24) -> int:
+    """Sign changes of the curvature, ignoring curvature of rounding size.
+
+    κ is sampled at ``per_span`` points per knot span; values with |κ| below
+    1e-6 / size (a straight run's rounding noise) are dropped before the signs are compared.
+    """
+    from .geometry import curvature
+
+    a, b = curve.domain
+    t = np.linspace(a, b, per_span * curve.n_segments + 1)
+    k = curvature(curve, t)
+    size = curve.size()
+    thr = _INFLECTION_RTOL / size if size > 0 else 0.0
+    sgn = np.sign(k[np.abs(k) > thr])
+    return int(np.count_nonzero(sgn[1:] != sgn[:-1]))
+
+
+def _design(curve: BSpline, t: np.ndarray, nu: int) -> scipy.sparse.csr_matrix:
+    """Rows of the nu-th derivative of the basis at parameters t (len(t) x N, banded)."""
+    knots, p, n = curve.knots, curve.degree, curve.n_control_points
+    span = find_spans(knots, p, n, t)
+    vals = basis_function_derivatives(knots, p, span, t, nu)[nu]
+    rows = np.repeat(np.arange(t.size), p + 1)
+    cols = (span[:, None] - p + np.arange(p + 1)).ravel()
+    return scipy.sparse.csr_matrix((vals.ravel(), (rows, cols)), shape=(t.size, n))
+
+
+def _energy(curve: BSpline, nu: int) -> scipy.sparse.csr_matrix:
+    """Gram matrix of ∫ N_i^(nu) N_j^(nu) dt, exact (Gauss–Legendre on every span)."""
+    x, w = gauss_legendre(curve.degree + 1)
+    bp = curve.breakpoints
+    lo, hi = bp[:-1], bp[1:]
+    t = (lo[:, None] + (hi - lo)[:, None] * (x[None] + 1.0) / 2.0).ravel()
+    wt = ((hi - lo)[:, None] / 2.0 * w[None]).ravel()
+    d = _design(curve, t, nu)
+    return (d.T @ scipy.sparse.diags(wt) @ d).tocsr()
+
+
+def _end_rows(curve: BSpline, ends: str) -> tuple[scipy.sparse.csr_matrix, np.ndarray]:
+    """Linear constraints on the flattened control points (x0, y0, x1, y1, ...) for ``ends``.
+
+    The same conditions :func:`fairspline.fair` keeps: ``"G0"`` end points; ``"G1"`` end
+    points and tangent directions (the normal part of R' is zero); ``"G2"`` end points, R'
+    and the normal part of R''; ``"fixed-control-points"`` q_0 and q_{N-1}.
+    """
+    n = curve.n_control_points
+    rows: list[scipy.sparse.csr_matrix] = []
+    rhs: list[float] = []
+
+    def add(basis_row: scipy.sparse.csr_matrix, direction: np.ndarray, value: float) -> None:
+        rows.append(scipy.sparse.kron(basis_row, scipy.sparse.csr_matrix(direction[None, :])).tocsr())
+        rhs.append(value)
+
+    if ends == "fixed-control-points":
+        for i in (0, n - 1):
+            e = scipy.sparse.csr_matrix(([1.0], ([0], [i])), shape=(1, n))
+            q = curve.control_points[i]
+            add(e, np.array([1.0, 0.0]), float(q[0]))
+            add(e, np.array([0.0, 1.0]), float(q[1]))
+        return scipy.sparse.vstack(rows).tocsr(), np.array(rhs)
+    a, b = curve.domain
+    for t in (a, b):
+        tt = np.array([t])
+        d = curve.derivatives(tt, 2)[:, 0]
+        b0 = _design(curve, tt, 0)
+        add(b0, np.array([1.0, 0.0]), float(d[0, 0]))
+        add(b0, np.array([0.0, 1.0]), float(d[0, 1]))
+        if ends in ("G1", "G2"):
+            tangent = d[1] / np.linalg.norm(d[1])
+            normal = np.array([-tangent[1], tangent[0]])
+            b1 = _design(curve, tt, 1)
+            if ends == "G1":
+                add(b1, normal, 0.0)
+            else:
+                add(b1, np.array([1.0, 0.0]), float(d[1, 0]))
+                add(b1, np.array([0.0, 1.0]), float(d[1, 1]))
+                add(_design(curve, tt, 2), normal, float(d[2] @ normal))
+    return scipy.sparse.vstack(rows).tocsr(), np.array(rhs)
+
+
+class _Smoother:
+    """The anchored smoothing problem of step 1 for one curve and end condition."""
+
+    def __init__(self, curve: BSpline, ends: str) -> None:
+        self.curve = curve
+        a, b = curve.domain
+        self.u0 = np.linspace(a, b, ANCHORS_PER_SPAN * curve.n_segments + 1)
+        self.anchors = curve.evaluate(self.u0)
+        self.energy = _energy(curve, ENERGY_ORDER)
+        self.c_rows, self.c_rhs = _end_rows(curve, ends)
+        b0 = _design(curve, self.u0, 0)
+        data_scale = float((b0.T @ b0).diagonal().mean()) / self.u0.size
+        energy_scale = float(self.energy.diagonal().mean())
+        # log10 λ = 0 weighs the two terms alike whatever the parametrization's units.
+        self.unit = data_scale / energy_scale if energy_scale > 0 else 1.0
+
+    def solve(self, log_lambda: float) -> BSpline:
+        u = self.u0
+        new = self.curve
+        for rnd in range(REPROJECTIONS + 1):
+            new = self._solve_at(u, self.unit * 10.0**log_lambda)
+            if rnd < REPROJECTIONS:
+                u = _closest_parameters(new, self.anchors, u)
+        return new
+
+    def _solve_at(self, u: np.ndarray, lam: float) -> BSpline:
+        n = self.curve.n_control_points
+        b0 = _design(self.curve, u, 0)
+        a = (b0.T @ b0) / u.size + lam * self.energy
+        a2 = scipy.sparse.kron(a, scipy.sparse.identity(2)).tocsc()
+        rhs = np.concatenate([(b0.T @ self.anchors).ravel() / u.size, self.c_rhs])
+        kkt = scipy.sparse.bmat([[a2, self.c_rows.T], [self.c_rows, None]]).tocsc()
+        sol = scipy.sparse.linalg.splu(kkt).solve(rhs)
+        return self.curve.with_control_points(sol[: 2 * n].reshape(n, 2))
+
+
+def _closest_parameters(curve: BSpline, points: np.ndarray, t0: np.ndarray, iterations: int = 4) -> np.ndarray:
+    """Newton's method on (R(t) - p) . R'(t) = 0 from t0, kept in the domain."""
+    a, b = curve.domain
+    t = t0.copy()
+    for _ in range(iterations):
+        d = curve.derivatives(t, 2)
+        r = d[0] - points
+        f = np.einsum("ij,ij->i", r, d[1])
+        fp = np.einsum("ij,ij->i", d[1], d[1]) + np.einsum("ij,ij->i", r, d[2])
+        t = np.clip(t - f / np.where(fp > 0, fp, 1.0), a, b)
+    return t
+
+
+def _point_distance(curve: BSpline, points: np.ndarray | None) -> float:
+    """Largest distance from given points to the curve (0.0 without points)."""
+    if points is None or len(points) == 0:
+        return 0.0
+    a, b = curve.domain
+    grid = np.linspace(a, b, 16 * curve.n_segments + 1)
+    pts = curve.evaluate(grid)
+    nearest = np.argmin(((points[:, None, :] - pts[None, :, :]) ** 2).sum(-1), axis=1)
+    t = _closest_parameters(curve, points, grid[nearest], iterations=6)
+    return float(np.max(np.linalg.norm(curve.evaluate(t) - points, axis=1)))
+
+
+def fair_within(
+    curve: BSpline,
+    tolerance: float,
+    *,
+    ends: str = "G0",
+    points: np.ndarray | None = None,
+    callback: Callable[[int, float, float], Any] | None = None,
+) -> AutoFairOutcome:
+    """The fairest curve within ``tolerance`` of ``curve`` (see the module notes).
+
+    Parameters
+    ----------
+    curve : BSpline
+        A planar curve of degree >= 3 (checked by :func:`fairspline.fair`, the public entry).
+    tolerance : float
+        δ > 0, curve units: the largest allowed distance between the result and ``curve``
+        (both ways) and from each of ``points`` to the result.
+    ends : {"G0", "G1", "G2", "fixed-control-points"}
+    points : ndarray, shape (m, 2), optional
+        Given points the result must also stay within δ of.
+    callback : callable, optional
+        ``callback(trial, log10_lambda, deviation)`` after every trial; returning False
+        stops the search (status ``"cancelled"``, the best feasible trial so far is kept).
+
+    Returns
+    -------
+    AutoFairOutcome
+    """
+    from .analysis import analyze, deviation
+
+    smoother = _Smoother(curve, ends)
+    inflections0 = significant_inflections(curve)
+    trials: list[tuple[float, float]] = []
+    found: dict[float, BSpline] = {}
+    cancelled = False
+
+    def measure(new: BSpline, samples: int) -> float:
+        return max(deviation(new, curve, samples=samples), _point_distance(new, points))
+
+    def feasible(lg: float) -> bool:
+        nonlocal cancelled
+        new = smoother.solve(lg)
+        dev = measure(new, 8)
+        trials.append((lg, dev))
+        ok = math.isfinite(dev) and dev <= tolerance
+        if ok:
+            found[lg] = new
+        if callback is not None and callback(len(trials), lg, dev) is False:
+            cancelled = True
+        return ok
+
+    # Bracket the feasible boundary in steps of decades, then bisect on log10 λ.
+    lg = 0.0
+    ok = feasible(lg)
+    step = _BRACKET_STEP if ok else -_BRACKET_STEP
+    while not cancelled and ok == (step > 0) and _LOG_MIN < lg < _LOG_MAX:
+        lg += step
+        ok = feasible(lg)
+    lo, hi = (lg - step, lg) if step > 0 else (lg, lg - step)
+    if ok and step > 0:
+        lo = hi = lg  # smoothing without limit stays within δ (the curve is as fair as it gets)
+    for _ in range(BISECTION_STEPS):
+        if cancelled or not found or hi - lo < 1e-3:
+            break
+        mid = 0.5 * (lo + hi)
+        if feasible(mid):
+            lo = mid
+        else:
+            hi = mid
+
+    rep0 = analyze(curve)
+    key0 = (len(rep0.curvature_extrema_s), float(rep0.curvature_variation_energy))
+    best: tuple[tuple[int, float], float, BSpline, float] | None = None
+    for lg_c in sorted(found, reverse=True)[:_CANDIDATES]:
+        cand = found[lg_c]
+        if significant_inflections(cand) > inflections0:
+            continue
+        dev = measure(cand, _CHECK_SAMPLES)
+        if not dev <= tolerance:
+            continue
+        rep = analyze(cand)
+        key = (len(rep.curvature_extrema_s), float(rep.curvature_variation_energy))
+        if key < key0 and (best is None or key < best[0]):
+            best = (key, lg_c, cand, dev)
+    if best is None:
+        reason = ("cancelled before a fairer curve was found" if cancelled else
+                  f"tolerance: no fairer curve with these knots and ends stays within {tolerance:.6g}")
+        return AutoFairOutcome(curve, 0.0, 0.0, tuple(trials), "cancelled" if cancelled else "constrained", reason)
+    _, lg_best, chosen, dev = best
+    if cancelled:
+        status, reason = "cancelled", "cancelled by the callback; the fairest curve found so far is returned"
+    else:
+        status = "converged"
+        reason = (f"the fairest curve found within the tolerance: deviation {dev:.6g} of {tolerance:.6g} "
+                  f"after {len(trials)} trials")
+    return AutoFairOutcome(chosen, dev, smoother.unit * 10.0**lg_best, tuple(trials), status, reason)

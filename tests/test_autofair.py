@@ -1,0 +1,146 @@
+"""Automatic fairing within a tolerance (fairspline.autofair, ``fair(curve, tolerance=δ)``).
+
+Oracle for the deviation bound: both curves densely sampled (polylines with hundreds of
+vertices per knot span) and the distance of every vertex of one to the other polyline
+(nearest vertex by a k-d tree, then projection onto its two adjacent segments), both ways.
+That is independent of the solver's own measure (Newton projection on a coarser sampling).
+"""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial import cKDTree
+from scipy.special import fresnel
+
+import fairspline as fs
+from fairspline.autofair import fair_within, significant_inflections
+
+
+def polyline_distance(points, poly):
+    """Distance from each point to the polyline ``poly`` (vertex k-d tree + segment projection)."""
+    tree = cKDTree(poly)
+    _, j = tree.query(points)
+    best = np.linalg.norm(points - poly[j], axis=1)
+    for a_idx, b_idx in ((j - 1, j), (j, j + 1)):
+        ok = (a_idx >= 0) & (b_idx < len(poly))
+        a, b = poly[np.clip(a_idx, 0, len(poly) - 1)], poly[np.clip(b_idx, 0, len(poly) - 1)]
+        ab = b - a
+        den = np.einsum("ij,ij->i", ab, ab)
+        u = np.clip(np.einsum("ij,ij->i", points - a, ab) / np.where(den > 0, den, 1.0), 0.0, 1.0)
+        d = np.linalg.norm(points - (a + u[:, None] * ab), axis=1)
+        best = np.where(ok, np.minimum(best, d), best)
+    return best
+
+
+def dense(curve, per_span):
+    a, b = curve.domain
+    return curve.evaluate(np.linspace(a, b, per_span * curve.n_segments + 1))
+
+
+def hausdorff(c1, c2, per_span=300):
+    p1, p2 = dense(c1, per_span), dense(c2, per_span)
+    return max(polyline_distance(p1, p2).max(), polyline_distance(p2, p1).max())
+
+
+def noisy_clothoid(m=40, sigma=0.002, seed=0):
+    s = np.linspace(0.2, 1.6, m)
+    fs_, fc = fresnel(s)
+    truth = np.c_[fc, fs_]
+    size = np.linalg.norm(np.ptp(truth, axis=0))
+    rng = np.random.default_rng(seed)
+    return truth + rng.normal(0.0, sigma * size, truth.shape), truth
+
+
+def test_polyline_distance_oracle_on_concentric_circles():
+    th = np.linspace(0, 2 * np.pi, 4001)
+    outer = np.c_[np.cos(th), np.sin(th)] * 2.0
+    inner = np.c_[np.cos(th[::7]), np.sin(th[::7])] * 1.5
+    assert np.allclose(polyline_distance(inner, outer), 0.5, atol=1e-6)
+
+
+def test_noisy_clothoid_gets_fairer_within_the_tolerance_and_nearer_the_truth():
+    pts, truth = noisy_clothoid()
+    curve = fs.interpolate(pts, parametrization="chord").curve
+    delta = 0.005 * curve.size()
+    out = fair_within(curve, delta, ends="G0", points=pts)
+    assert out.status == "converged"
+    assert hausdorff(out.curve, curve) <= delta * (1 + 1e-6)
+    assert polyline_distance(pts, dense(out.curve, 300)).max() <= delta * (1 + 1e-6)
+    before, after = fs.analyze(curve), fs.analyze(out.curve)
+    assert len(after.curvature_extrema_s) * 4 <= len(before.curvature_extrema_s)
+    assert significant_inflections(out.curve) <= significant_inflections(curve)
+    # the clothoid's curvature is pi * s (fresnel's parametrization): compare at equal s_bar
+    true_curve = fs.interpolate(truth, parametrization="chord").curve
+    ref = fs.profile(true_curve, 401).kappa[10:-10]
+
+    def rms(c):
+        return np.sqrt(np.mean((fs.profile(c, 401).kappa[10:-10] - ref) ** 2))
+
+    assert rms(out.curve) * 2 <= rms(curve)
+
+
+@pytest.mark.parametrize("ends", ["G0", "G1", "G2", "fixed-control-points"])
+def test_ends_are_kept_as_asked(ends):
+    pts, _ = noisy_clothoid(seed=3)
+    curve = fs.interpolate(pts, parametrization="chord").curve
+    out = fair_within(curve, 0.005 * curve.size(), ends=ends)
+    a, b = curve.domain
+    new = out.curve
+    if ends == "fixed-control-points":
+        assert np.allclose(new.control_points[[0, -1]], curve.control_points[[0, -1]], atol=1e-9)
+        return
+    for t in (a, b):
+        assert np.allclose(new.evaluate(t), curve.evaluate(t), atol=1e-9 * curve.size())
+        d0, d1 = curve.evaluate(t, 1), new.evaluate(t, 1)
+        if ends in ("G1", "G2"):
+            cos = d0 @ d1 / np.linalg.norm(d0) / np.linalg.norm(d1)
+            assert cos > 1 - 1e-12
+        if ends == "G2":
+            assert np.isclose(fs.curvature(new, t), fs.curvature(curve, t), rtol=1e-7)
+
+
+def test_no_room_returns_the_input_and_says_why():
+    pts, _ = noisy_clothoid(seed=5)
+    curve = fs.interpolate(pts, parametrization="chord").curve
+    out = fair_within(curve, 1e-18 * curve.size())  # below rounding: no trial fits
+    assert out.status == "constrained"
+    assert "tolerance" in out.reason
+    assert out.curve is curve
+
+
+def test_a_fair_curve_needs_no_change_beyond_the_tolerance():
+    # points on a circle arc: already fair; whatever is returned stays within δ and fair
+    th = np.linspace(0, 2.0, 15)
+    pts = np.c_[np.cos(th), np.sin(th)] * 10
+    curve = fs.interpolate(pts, parametrization="chord").curve
+    delta = 0.005 * curve.size()
+    out = fair_within(curve, delta)
+    assert hausdorff(out.curve, curve) <= delta * (1 + 1e-6)
+    assert significant_inflections(out.curve) == 0
+
+
+def test_cancel_keeps_the_best_so_far():
+    pts, _ = noisy_clothoid(seed=7)
+    curve = fs.interpolate(pts, parametrization="chord").curve
+    calls = []
+    out = fair_within(curve, 0.005 * curve.size(), callback=lambda k, lg, dev: calls.append(k) or len(calls) < 3)
+    assert len(calls) == 3
+    assert out.status == "cancelled"
+
+
+@settings(max_examples=25)
+@given(seed=st.integers(0, 10_000), m=st.integers(6, 30), sigma=st.floats(0.0, 0.02),
+       rel=st.sampled_from([1e-3, 5e-3, 2e-2]), ends=st.sampled_from(["G0", "G1", "G2"]))
+def test_deviation_bound_holds_on_random_inputs(seed, m, sigma, rel, ends):
+    rng = np.random.default_rng(seed)
+    # a smooth random path plus noise: cumulative turning with random curvature
+    heading = np.cumsum(rng.normal(0.0, 0.4, m))
+    pts = np.cumsum(np.c_[np.cos(heading), np.sin(heading)], axis=0) * rng.uniform(0.5, 20)
+    pts = pts + rng.normal(0.0, sigma * np.linalg.norm(np.ptp(pts, axis=0)), pts.shape)
+    curve = fs.interpolate(pts, parametrization="chord").curve
+    delta = rel * curve.size()
+    out = fair_within(curve, delta, ends=ends, points=pts)
+    assert hausdorff(out.curve, curve, per_span=200) <= delta * (1 + 1e-5)
+    assert polyline_distance(pts, dense(out.curve, 200)).max() <= delta * (1 + 1e-5)
+    assert significant_inflections(out.curve) <= significant_inflections(curve)
