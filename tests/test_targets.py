@@ -182,13 +182,13 @@ def test_curvature_fit_is_plain_least_squares_over_all_stations():
     assert t.curvature(0.5) == pytest.approx(1 / 8, rel=0.1)
 
 
-def test_radius_fit_across_an_inflection_is_refused_with_a_hint():
+def test_explicit_radius_fit_across_an_inflection_is_refused_with_a_hint():
     x = np.linspace(-2, 2, 11)
     c = natural(np.c_[10 * x, 10 * np.sin(x)])  # an S curve
     with pytest.raises(InvalidInputError, match="inflection.*space='curvature'"):
-        targets.polynomial_fit(c, 2)
+        targets.polynomial_fit(c, 2, space="radius")
     with pytest.raises(InvalidInputError, match="inflection"):
-        targets.smoothed(c, 3, 1)
+        targets.smoothed(c, 3, 1, space="radius")
     t = targets.polynomial_fit(c, 3, space="curvature")
     k = t.curvature(np.array([0.1, 0.9]))
     assert k[0] * k[1] < 0  # the curvature fit keeps the sign change
@@ -259,4 +259,29 @@ def test_inflection_is_located_where_the_curvature_changes_sign_not_at_natural_e
     pts = np.c_[x, np.tanh(x)]
     curve = fs.interpolate(pts).curve
     with pytest.raises(fs.InvalidInputError, match=r"inflection near s_bar = 0\.5\b"):
-        targets.polynomial_fit(curve, 1)
+        targets.polynomial_fit(curve, 1, space="radius")
+
+
+def test_auto_space_is_radius_without_an_inflection_and_curvature_with_one():
+    # the paper's case: a spiral has no inflection, so "auto" fits the radius
+    spiral = natural(spiral_points())
+    assert fs.analyze(spiral).n_inflections == 0
+    for t in (targets.polynomial_fit(spiral, 2), targets.smoothed(spiral, 5, 3)):
+        assert t.space == "radius"
+    assert np.allclose(targets.polynomial_fit(spiral, 2).parameters,
+                       targets.polynomial_fit(spiral, 2, space="radius").parameters)
+    # an S curve has one: "auto" fits the curvature, and keeps its sign change
+    x = np.linspace(-2, 2, 11)
+    s_curve = natural(np.c_[10 * x, 10 * np.sin(x)])
+    assert fs.analyze(s_curve).n_inflections == 1
+    fit = targets.polynomial_fit(s_curve, 3)
+    assert fit.space == "curvature"
+    assert np.allclose(fit.parameters, targets.polynomial_fit(s_curve, 3, space="curvature").parameters)
+    sm = targets.smoothed(s_curve, 3, 2)
+    assert sm.space == "curvature"
+    k = fit.curvature(np.array([0.1, 0.9]))
+    assert k[0] * k[1] < 0
+    # the natural ends' kappa = 0 (capped radius) is not an inflection: a natural-end arc stays radial
+    a = np.linspace(0, 1.5, 9)
+    arc = natural(np.c_[5 * np.cos(a), 5 * np.sin(a)])
+    assert targets.polynomial_fit(arc, 1).space == "radius"

@@ -428,27 +428,44 @@ def _distribution(curve: BSpline, samples: int, radius_limit: float | None):
     return prof
 
 
-def _refuse_inflection(prof: Any, what: str) -> None:
-    """A radius-space target across an inflection is meaningless: rho changes sign through inf."""
+def _inflection_near(prof: Any) -> float | None:
+    """s_bar of the first sign change of kappa between live (uncapped) stations, or None.
+
+    Capped stations (e.g. the zero-curvature natural ends) carry no sign, so a natural end is
+    not an inflection.
+    """
     live = np.flatnonzero(~prof.capped)
     signs = np.sign(prof.kappa[live])
-    if signs.size and signs.min() < 0 < signs.max():
-        # locate the sign change between consecutive live stations (capped stations, e.g. the
-        # zero-curvature natural ends, carry no sign)
-        j = int(np.argmax(signs[1:] != signs[:-1]))
-        where = 0.5 * (prof.s_bar[live[j]] + prof.s_bar[live[j + 1]])
+    if not (signs.size and signs.min() < 0 < signs.max()):
+        return None
+    j = int(np.argmax(signs[1:] != signs[:-1]))
+    return float(0.5 * (prof.s_bar[live[j]] + prof.s_bar[live[j + 1]]))
+
+
+def _resolve_space(prof: Any, space: str, what: str) -> str:
+    """``"auto"``: radius space without an inflection (the paper), curvature space with one.
+
+    An explicit ``"radius"`` across an inflection is refused: a radius-space target is
+    meaningless there (rho changes sign through infinity).
+    """
+    space = _validate.as_choice(space, "space", SPACES + ("auto",))
+    where = _inflection_near(prof)
+    if space == "auto":
+        return "radius" if where is None else "curvature"
+    if space == "radius" and where is not None:
         raise InvalidInputError(
             f"curve must have no inflection for a radius-space {what} (the radius changes sign "
             f"through infinity there); got an inflection near s_bar = {where:.3g}. "
             "Use space='curvature' instead"
         )
+    return space
 
 
 def polynomial_fit(
     curve: BSpline,
     degree: int,
     *,
-    space: str = "radius",
+    space: str = "auto",
     samples: int = DEFAULT_SAMPLES,
     radius_limit: float | None = None,
     weighting: str | None = None,
@@ -470,8 +487,10 @@ def polynomial_fit(
         A planar curve.
     degree : int
         1 (linear), 2 (quadratic) or 3 (cubic).
-    space : {"radius", "curvature"}, default "radius"
-        Fit the radius (the paper) or the curvature.
+    space : {"auto", "radius", "curvature"}, default "auto"
+        Fit the radius (the paper) or the curvature.  ``"auto"`` fits the radius where the
+        curve has no inflection and the curvature where it has one (most real curves:
+        cambered airfoils, S-shaped glyph runs); the target's ``space`` says which was used.
     samples : int, default DEFAULT_SAMPLES
         Number of stations, ends included.
     radius_limit : float, optional
@@ -496,7 +515,7 @@ def polynomial_fit(
     Raises
     ------
     InvalidInputError
-        Radius space across an inflection (use ``space="curvature"``), fewer than
+        Explicit radius space across an inflection (use curvature space), fewer than
         ``degree + 1`` uncapped stations, or bad options.
 
     Examples
@@ -511,13 +530,13 @@ def polynomial_fit(
     """
     curve = _check_curve(curve)
     degree = _validate.as_int(degree, "degree", minimum=1, maximum=3)
-    space = _validate.as_choice(space, "space", SPACES)
+    if weighting is not None:
+        weighting = _validate.as_choice(weighting, "weighting", ("uniform", "relative"))
+    prof = _distribution(curve, samples, radius_limit)
+    space = _resolve_space(prof, space, "polynomial fit")
     if weighting is None:
         weighting = "relative" if space == "radius" else "uniform"
-    weighting = _validate.as_choice(weighting, "weighting", ("uniform", "relative"))
-    prof = _distribution(curve, samples, radius_limit)
     if space == "radius":
-        _refuse_inflection(prof, "polynomial fit")
         keep = ~prof.capped
         x, y = prof.s_bar[keep], prof.radius[keep]
     else:
@@ -576,7 +595,7 @@ def smoothed(
     window: int = 3,
     iterations: int = 1,
     *,
-    space: str = "radius",
+    space: str = "auto",
     samples: int = DEFAULT_SAMPLES,
     radius_limit: float | None = None,
 ) -> Target:
@@ -595,8 +614,10 @@ def smoothed(
         g1, g2, g3 or g4 of Eq. (16).
     iterations : int, default 1
         Number of passes (>= 0); many passes tend to an arc.
-    space : {"radius", "curvature"}, default "radius"
-        Smooth the radius (the paper; refused across an inflection) or the curvature.
+    space : {"auto", "radius", "curvature"}, default "auto"
+        Smooth the radius (the paper; an explicit ``"radius"`` is refused across an
+        inflection) or the curvature; ``"auto"`` picks radius space without an inflection and
+        curvature space with one, and the target records which.
     samples : int, default DEFAULT_SAMPLES
     radius_limit : float, optional
         Cap for |radius| (curve units); default :func:`fairspline.default_radius_limit`.
@@ -605,10 +626,9 @@ def smoothed(
     if window not in SMOOTHING_WINDOWS:
         raise InvalidInputError(f"window must be one of 3, 5, 7, 9 (Eq. (16) g1 ... g4); got {window!r}")
     iterations = _validate.as_int(iterations, "iterations", minimum=0)
-    space = _validate.as_choice(space, "space", SPACES)
     prof = _distribution(curve, samples, radius_limit)
+    space = _resolve_space(prof, space, "smoothing")
     if space == "radius":
-        _refuse_inflection(prof, "smoothing")
         # Capped stations take the limit with the curve's turning sign (kappa = 0 exactly at a
         # natural end would otherwise give +limit on a clockwise curve).
         sign = 1.0 if np.sum(prof.kappa) >= 0 else -1.0
