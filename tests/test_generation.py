@@ -403,3 +403,23 @@ def test_property_fit_exact_up_to_four_points(P, data):
     scale = float(np.hypot.reduce(P.max(axis=0) - P.min(axis=0)))
     assert r.max_position_error <= 1e-10 * scale
     assert np.abs(r.curve.evaluate(r.params, 1) - D).max() <= 1e-9 * np.abs(D).max()
+
+
+def test_unit_directions_given_as_exact_vectors_are_flagged():
+    import warnings
+
+    from fairspline.errors import GradientScaleWarning
+
+    pts = np.c_[np.arange(8.0) * 30, 10 * np.sin(np.arange(8.0))]
+    with pytest.warns(GradientScaleWarning, match="points 0, 1, 6, 7"):
+        res = fs.interpolate(pts, gradients={0: [1, 0], 1: [1, 0], 6: [1, 0], 7: [1, 0]})
+    # spacing per parameter unit is about 30: the unit vectors are ~1/30 of it
+    assert np.all(res.gradient_scale < 0.1)
+    assert res.suspicious_gradients.tolist() == [0, 1, 6, 7]
+    assert res.to_dict()["suspicious_gradients"] == [0, 1, 6, 7]
+    # the same directions resolved by the magnitude rule are in scale: no warning, no flag
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", GradientScaleWarning)
+        ok = fs.interpolate(pts, gradients={0: [1, 0], 1: [1, 0], 6: [1, 0], 7: [1, 0]}, magnitude="paper")
+    assert ok.suspicious_gradients.size == 0
+    assert np.all((ok.gradient_scale > 0.1) & (ok.gradient_scale < 10))

@@ -17,6 +17,9 @@ __all__ = [
     "ConvergenceError",
     "FormatError",
     "MissingDependencyError",
+    "FairsplineWarning",
+    "GradientScaleWarning",
+    "ParametrizationWarning",
 ]
 
 
@@ -55,3 +58,19 @@ class FormatError(FairsplineError, ValueError):
 
 class MissingDependencyError(FairsplineError, ImportError):
     """An optional dependency is not installed; the message names the extra to install."""
+
+
+class FairsplineWarning(UserWarning):
+    """Root of the warnings fairspline issues: the input is accepted but probably not meant."""
+
+
+class GradientScaleWarning(FairsplineWarning):
+    """A given gradient dR/dt is far longer or shorter than the point spacing per parameter unit.
+
+    A unit direction vector passed as an exact gradient is the usual cause: the curve then
+    kinks or loops near that point.  Pass it as a direction (a magnitude rule) instead.
+    """
+
+
+class ParametrizationWarning(FairsplineWarning):
+    """Uniform knots on very unevenly spaced points: the interpolant wiggles; chord knots help."""

@@ -53,6 +53,7 @@ derivative, computed in the curve's parametrization; for m = 2 the chord.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Sequence
@@ -61,10 +62,11 @@ import numpy as np
 
 from . import _solve, _validate
 from .bspline import BSpline
-from .errors import InvalidInputError
+from .errors import GradientScaleWarning, InvalidInputError
 
 __all__ = [
     "DEFAULT_MAGNITUDE",
+    "GRADIENT_SCALE_LIMIT",
     "MAGNITUDE_RULES",
     "PARAMETRIZATIONS",
     "PASS_TOL",
@@ -85,6 +87,10 @@ PARAMETRIZATIONS = ("uniform", "chord", "centripetal")
 #: A curve "passes through" its points when every point is this close (relative to the points'
 #: bounding-box diagonal) to the curve point at its parameter.
 PASS_TOL = 1e-9
+#: A gradient longer or shorter than this many times the local point spacing per parameter
+#: unit is flagged (FitResult.suspicious_gradients, GradientScaleWarning): a unit direction
+#: given as dR/dt on points 30 units apart is 30x short, and the curve kinks there.
+GRADIENT_SCALE_LIMIT = 10.0
 
 _DEGREE = 5
 
@@ -182,8 +188,12 @@ class FitResult:
     factor's solves), square-rooted for least squares; NaN where no
     estimate is available), ``passes_through``, ``max_position_error``, ``mean_position_error``
     (given points vs the geometric knot positions R(t_i)), ``max_direction_error_deg``,
-    ``mean_direction_error_deg`` (given gradients vs R'(t_i); NaN without gradients) and
-    ``perimeter`` (arc length, exact to 1e-10 relative).
+    ``mean_direction_error_deg`` (given gradients vs R'(t_i); NaN without gradients),
+    ``perimeter`` (arc length, exact to 1e-10 relative), ``gradient_scale`` (each gradient's
+    length over the local point spacing per parameter unit) and ``suspicious_gradients`` (the
+    indices where that ratio is above ``GRADIENT_SCALE_LIMIT`` or below its reciprocal: a
+    unit direction given as an exact vector, say; :func:`interpolate` and :func:`fit` also
+    issue a :class:`~fairspline.errors.GradientScaleWarning` for them).
     """
 
     curve: BSpline
@@ -274,6 +284,23 @@ class FitResult:
 
         return self._cached("perimeter", lambda: arc_length(self.curve))
 
+    @property
+    def gradient_scale(self) -> np.ndarray:
+        """|d_i| / (local point spacing per parameter unit) for each given gradient.
+
+        The spacing at point i is (|P_{i+1} - P_i| + |P_i - P_{i-1}|) / (t_{i+1} - t_{i-1}),
+        one-sided at the ends: what a gradient of a curve through the points naturally has.
+        """
+        return self._cached("gscale", lambda: _gradient_scale(self.points, self.params, self.gradient_indices,
+                                                              self.gradients, self.closed))
+
+    @property
+    def suspicious_gradients(self) -> np.ndarray:
+        """Indices of given gradients more than GRADIENT_SCALE_LIMIT times off the spacing."""
+        r = self.gradient_scale
+        bad = (r > GRADIENT_SCALE_LIMIT) | (r < 1.0 / GRADIENT_SCALE_LIMIT)
+        return self.gradient_indices[bad]
+
     def to_dict(self) -> dict:
         """Plain-JSON report (NaN becomes None); the curve itself is not included."""
 
@@ -298,6 +325,7 @@ class FitResult:
             "mean_position_error": num(self.mean_position_error),
             "max_direction_error_deg": num(self.max_direction_error_deg),
             "mean_direction_error_deg": num(self.mean_direction_error_deg),
+            "suspicious_gradients": [int(i) for i in self.suspicious_gradients],
             "perimeter": num(self.perimeter),
         }
 
@@ -627,13 +655,43 @@ def _natural_curve(P, t, parametrization, closed) -> BSpline:
     return _natural_solve(P, t, parametrization, closed)[0]
 
 
+def _gradient_scale(P: np.ndarray, t: np.ndarray, idx: np.ndarray, vec: np.ndarray, closed: bool) -> np.ndarray:
+    """|d_i| over the local point spacing per parameter unit (see FitResult.gradient_scale)."""
+    if idx.size == 0:
+        return np.empty(0)
+    m = P.shape[0]
+    if closed:
+        nxt, prv = (idx + 1) % m, (idx - 1) % m
+        period = t[m] - t[0] if t.shape[0] > m else float(m)
+        dt = (t[nxt] - t[prv]) % period
+        dt = np.where(dt > 0, dt, period)
+    else:
+        nxt, prv = np.minimum(idx + 1, m - 1), np.maximum(idx - 1, 0)
+        dt = t[nxt] - t[prv]
+    chord = np.linalg.norm(P[nxt] - P[idx], axis=1) + np.linalg.norm(P[idx] - P[prv], axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        speed = chord / dt
+        return np.linalg.norm(vec, axis=1) / speed
+
+
 def _result(curve, sol, P, t, idx, vec, parametrization, closed) -> FitResult:
     m = P.shape[0]
-    return FitResult(
+    res = FitResult(
         curve=curve, system=sol.system, n_equations=sol.n_equations, n_unknowns=sol.n_unknowns, rank=sol.rank,
         exact=sol.exact, method=sol.method, points=P, params=t[:m], gradient_indices=idx, gradients=vec,
         parametrization=parametrization, closed=closed, _solution=sol,
     )
+    bad = res.suspicious_gradients
+    if bad.size:
+        ratio = res.gradient_scale[np.isin(idx, bad)]
+        warnings.warn(
+            f"gradients at points {', '.join(str(int(i)) for i in bad[:8])}{'...' if bad.size > 8 else ''} are "
+            f"{', '.join(f'{r:.3g}' for r in ratio[:8])} times the local point spacing per parameter unit "
+            f"(more than {GRADIENT_SCALE_LIMIT:g}x off): if they are directions, give them as directions "
+            "(Gradient(i, direction=...) or a magnitude rule) rather than as exact dR/dt vectors",
+            GradientScaleWarning, stacklevel=3,
+        )
+    return res
 
 
 def interpolate(
