@@ -423,3 +423,20 @@ def test_unit_directions_given_as_exact_vectors_are_flagged():
         ok = fs.interpolate(pts, gradients={0: [1, 0], 1: [1, 0], 6: [1, 0], 7: [1, 0]}, magnitude="paper")
     assert ok.suspicious_gradients.size == 0
     assert np.all((ok.gradient_scale > 0.1) & (ok.gradient_scale < 10))
+
+
+def test_uneven_spacing_with_uniform_knots_warns_and_chord_does_not():
+    import warnings
+
+    from fairspline.errors import ParametrizationWarning
+
+    x = np.r_[0.0, 0.1, 0.2, 5.0, 10.0, 10.1, 15.0]
+    pts = np.c_[x, np.sin(x / 3)]
+    with pytest.warns(ParametrizationWarning, match="parametrization='chord'"):
+        res = fs.interpolate(pts)
+    chords = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+    assert res.spacing_ratio == pytest.approx(chords.max() / chords.min())
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ParametrizationWarning)
+        fs.interpolate(pts, parametrization="chord")
+        fs.interpolate(np.c_[np.arange(6.0), np.zeros(6)])  # even spacing: silent

@@ -62,11 +62,12 @@ import numpy as np
 
 from . import _solve, _validate
 from .bspline import BSpline
-from .errors import GradientScaleWarning, InvalidInputError
+from .errors import GradientScaleWarning, InvalidInputError, ParametrizationWarning
 
 __all__ = [
     "DEFAULT_MAGNITUDE",
     "GRADIENT_SCALE_LIMIT",
+    "SPACING_RATIO_LIMIT",
     "MAGNITUDE_RULES",
     "PARAMETRIZATIONS",
     "PASS_TOL",
@@ -91,6 +92,10 @@ PASS_TOL = 1e-9
 #: unit is flagged (FitResult.suspicious_gradients, GradientScaleWarning): a unit direction
 #: given as dR/dt on points 30 units apart is 30x short, and the curve kinks there.
 GRADIENT_SCALE_LIMIT = 10.0
+#: Uniform knots on points whose largest chord is more than this many times the smallest make
+#: the interpolant wiggle (font-outline runs: median 31 curvature extrema with uniform knots,
+#: 15 with chord-length knots): FitResult.spacing_ratio and a ParametrizationWarning say so.
+SPACING_RATIO_LIMIT = 5.0
 
 _DEGREE = 5
 
@@ -295,6 +300,19 @@ class FitResult:
                                                               self.gradients, self.closed))
 
     @property
+    def spacing_ratio(self) -> float:
+        """Largest over smallest distance between consecutive given points (inf with a repeat)."""
+        def compute() -> float:
+            pts = np.vstack([self.points, self.points[:1]]) if self.closed else self.points
+            chord = np.linalg.norm(np.diff(pts, axis=0), axis=1)
+            if chord.size == 0:
+                return 1.0
+            lo = float(chord.min())
+            return float(chord.max()) / lo if lo > 0 else float("inf")
+
+        return self._cached("spacing", compute)
+
+    @property
     def suspicious_gradients(self) -> np.ndarray:
         """Indices of given gradients more than GRADIENT_SCALE_LIMIT times off the spacing."""
         r = self.gradient_scale
@@ -326,6 +344,7 @@ class FitResult:
             "max_direction_error_deg": num(self.max_direction_error_deg),
             "mean_direction_error_deg": num(self.mean_direction_error_deg),
             "suspicious_gradients": [int(i) for i in self.suspicious_gradients],
+            "spacing_ratio": num(self.spacing_ratio),
             "perimeter": num(self.perimeter),
         }
 
@@ -690,6 +709,12 @@ def _result(curve, sol, P, t, idx, vec, parametrization, closed) -> FitResult:
             f"(more than {GRADIENT_SCALE_LIMIT:g}x off): if they are directions, give them as directions "
             "(Gradient(i, direction=...) or a magnitude rule) rather than as exact dR/dt vectors",
             GradientScaleWarning, stacklevel=3,
+        )
+    if parametrization == "uniform" and res.spacing_ratio > SPACING_RATIO_LIMIT:
+        warnings.warn(
+            f"points are very unevenly spaced for uniform knots (largest / smallest chord = {res.spacing_ratio:.3g} "
+            f"> {SPACING_RATIO_LIMIT:g}): the curve will wiggle; parametrization='chord' follows the spacing",
+            ParametrizationWarning, stacklevel=3,
         )
     return res
 
