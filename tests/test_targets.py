@@ -237,8 +237,13 @@ def test_smoothed_target_of_a_curve():
     prof = fs.profile(c, 101)
     t = targets.smoothed(c, 5, 2, samples=101)
     assert t.kind == "samples" and t.values.shape == (101,)
-    # the natural ends are capped; smoothing runs on the capped, same-signed distribution
-    f = np.where(prof.capped, prof.radius_limit, prof.radius)
+    # the natural ends are capped: those end stations take the nearest live radius, so the
+    # cap does not leak into the target's ends
+    assert prof.capped[0] and prof.capped[-1]
+    live = np.flatnonzero(~prof.capped)
+    f = prof.radius.copy()
+    f[: live[0]] = f[live[0]]
+    f[live[-1] + 1 :] = f[live[-1]]
     oracle = f
     for _ in range(2):
         oracle = np.convolve(np.pad(oracle, 2, mode="symmetric"), np.ones(5) / 5, mode="valid")
@@ -285,3 +290,20 @@ def test_auto_space_is_radius_without_an_inflection_and_curvature_with_one():
     a = np.linspace(0, 1.5, 9)
     arc = natural(np.c_[5 * np.cos(a), 5 * np.sin(a)])
     assert targets.polynomial_fit(arc, 1).space == "radius"
+
+
+def test_smoothed_target_on_a_natural_end_curve_keeps_the_cap_out_and_is_followed():
+    c = natural(spiral_points())
+    prof = fs.profile(c, 201)
+    assert prof.capped[0] and prof.capped[-1]
+    live = prof.radius[~prof.capped]
+    t = targets.smoothed(c, 3, 0)  # no pass: the filled distribution itself
+    assert t.space == "radius"
+    # the capped end stations ask for the nearest live radius, not the cap
+    assert t.values[0] == pytest.approx(live[0]) and t.values[-1] == pytest.approx(live[-1])
+    assert np.abs(t.values).max() == pytest.approx(np.abs(live).max())
+    once = targets.smoothed(c, 3, 1)
+    assert np.abs(once.values).max() <= np.abs(live).max() * (1 + 1e-12)
+    res = fs.fair(c, once, ends="G0")
+    assert res.status == "converged", res
+    assert res.rms_relative_error < 1e-2

@@ -606,6 +606,13 @@ def smoothed(
     :func:`smooth_values` is applied ``iterations`` times.  The result is a ``"samples"``
     target at those stations.
 
+    In radius space the capped stations at the two ends (a natural end has kappa = 0, so its
+    radius sits at the limit value, an artefact of the end condition rather than a shape)
+    take the radius of the nearest uncapped station before smoothing: otherwise the cap leaks
+    into the target's ends (g1 once on a natural-end spiral asked for radii of 334 and 464
+    where the curve has 15 and 30) and no fairing can follow it.  Capped stations inside the
+    curve (a nearly straight part) keep the limit value.
+
     Parameters
     ----------
     curve : BSpline
@@ -633,6 +640,10 @@ def smoothed(
         # natural end would otherwise give +limit on a clockwise curve).
         sign = 1.0 if np.sum(prof.kappa) >= 0 else -1.0
         f = np.where(prof.capped, sign * prof.radius_limit, prof.radius)
+        live = np.flatnonzero(~prof.capped)
+        if live.size:
+            f[: live[0]] = f[live[0]]
+            f[live[-1] + 1 :] = f[live[-1]]
     else:
         f = prof.kappa
     g = smooth_values(f, window, iterations)
