@@ -1,6 +1,6 @@
 """The interactive editor in the browser (``fairspline serve``, SPEC.md §9).
 
-:func:`create_app` (in :mod:`fairspline.web.api`) builds the FastAPI application: a JSON API
+:func:`create_app` (in :mod:`fairspline.web.app`) builds the FastAPI application: a JSON API
 documented at ``/docs`` and a static front end (``static/``, plain files, no build step) that
 opens with a bundled example.  :func:`serve` runs it on uvicorn.  FastAPI and uvicorn are the
 ``web`` extra and are imported only here, on use.
@@ -14,10 +14,10 @@ __all__ = ["serve", "create_app"]
 
 
 def create_app(*, max_fair_jobs: int | None = None):  # noqa: ANN201 - FastAPI is optional
-    """The editor's FastAPI application (see :func:`fairspline.web.api.create_app`)."""
+    """The editor's FastAPI application (see :func:`fairspline.web.app.create_app`)."""
     try:
-        from .api import MAX_FAIR_JOBS
-        from .api import create_app as _create_app
+        from .app import create_app as _create_app
+        from .jobs import MAX_FAIR_JOBS
     except ImportError as exc:  # pragma: no cover - exercised only without the extra
         raise MissingDependencyError(
             f"the web editor must have fastapi and pydantic installed (pip install 'fairspline[web]'); got {exc}"

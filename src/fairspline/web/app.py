@@ -1,0 +1,378 @@
+"""JSON API and static front end of the browser editor (``fairspline serve``).
+
+Every endpoint takes and returns JSON described by the pydantic models of
+:mod:`fairspline.web.models` (OpenAPI at ``/docs``); curves travel as the native
+``fairspline.curve`` document (SPEC.md §8) and targets as ``fairspline.target`` documents.
+
+========================  ==============================================================
+``GET  /api/example``     the bundled design the page opens with
+``POST /api/interpolate`` §3.1: natural ends, or given points plus gradients (four: determined)
+``POST /api/fit``         §3.2: every point with a gradient (under-, exactly or over-determined)
+``POST /api/analyze``     curvature profile at equal arc-length stations + fairness figures
+``POST /api/target``      a radius-of-curvature target (§4) sampled, with its error on a curve
+``POST /api/fair``        shape modification (Eqs. 17–20); progress as server-sent events
+``POST /api/fair/{job}/cancel``  stop a running modification (the best iterate is kept)
+``POST /api/export``      the curve as a file download, through the real writers
+``POST /api/import``      read an uploaded points or curve file
+========================  ==============================================================
+
+Bad input always gets a 4xx with a one-line ``detail`` message.  The request-validation
+handler never echoes the raw input back: a NaN in it cannot be written as JSON, and FastAPI's
+default handler would turn the 422 into a 500 (SPEC.md §10).  Every number written is finite
+(non-finite values become ``null``).
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from fastapi import APIRouter, FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import FileResponse, RedirectResponse, Response
+from fastapi.staticfiles import StaticFiles
+
+from .. import __version__
+from .. import io as fs_io
+from .. import targets
+from ..analysis import analyze as analyze_curve
+from ..bspline import BSpline
+from ..errors import (
+    ConvergenceError,
+    FairsplineError,
+    InvalidInputError,
+    MissingDependencyError,
+    SingularSystemError,
+)
+from ..generation import FitResult, estimate_gradients
+from ..generation import fit as fit_curve
+from ..generation import interpolate as interpolate_curve
+from ..geometry import profile
+from ..io.json_ import target_to_dict
+from .convert import (
+    SafeJSONResponse,
+    curve_document,
+    curve_from_model,
+    error_response,
+    first_line,
+    target_error,
+    target_from_document,
+)
+from .files import EXPORT_FORMATS, MEDIA_TYPES, SUFFIXES, export_bytes, import_bytes
+from .jobs import MAX_FAIR_JOBS, FairJobs, FairRun, fair_answer, fair_stream
+from .models import (
+    MAX_BODY_BYTES,
+    MAX_CONTROL_POINTS,
+    MAX_ITERATIONS,
+    MAX_POINTS,
+    MAX_SAMPLES,
+    AnalyzeRequest,
+    AnalyzeResponse,
+    CurveResponse,
+    ExportRequest,
+    FairRequest,
+    FairResponse,
+    FitReport,
+    FitRequest,
+    GradientIn,
+    GradientsRequest,
+    ImportRequest,
+    InterpolateRequest,
+    TargetRequest,
+    TargetResponse,
+)
+
+__all__ = ["create_app", "STATIC_DIR"]
+
+STATIC_DIR = Path(__file__).with_name("static")
+
+#: The keyword arguments of each target family the ``params`` field carries, in their order.
+FAMILY_PARAMS = {
+    "arc": ("radius",),
+    "clothoid": ("curvature_start", "curvature_end"),
+    "log_aesthetic": ("alpha", "radius_start", "radius_end"),
+}
+
+
+def create_app(*, max_fair_jobs: int = MAX_FAIR_JOBS) -> FastAPI:
+    """Build the editor's FastAPI application (API under ``/api``, page at ``/``).
+
+    Parameters
+    ----------
+    max_fair_jobs : int, default MAX_FAIR_JOBS
+        Streaming modifications allowed to run at once; further requests get 429.
+    """
+    app = FastAPI(
+        title="fairspline editor API",
+        version=__version__,
+        description="Fair quintic B-splines: generation from points and gradients, curvature analysis, "
+        "radius-of-curvature targets and shape modification (Kuragano & Kasono).",
+        default_response_class=SafeJSONResponse,
+        # Swagger UI and ReDoc load their scripts from a CDN; the editor works offline, so
+        # /docs is a local page rendering /openapi.json.
+        docs_url=None,
+        redoc_url=None,
+    )
+    app.state.fair_jobs = FairJobs(max_fair_jobs)
+    app.middleware("http")(limit_body)
+    app.add_exception_handler(RequestValidationError, validation_handler)
+    app.add_exception_handler(FairsplineError, fairspline_handler)
+    app.add_exception_handler(ValueError, value_handler)
+    app.include_router(pages)
+    app.mount("/static", StaticFiles(directory=STATIC_DIR), name="static")
+    app.include_router(api)
+    return app
+
+
+# ---------------------------------------------------------------------- middleware, errors
+async def limit_body(request: Request, call_next):  # noqa: ANN001, ANN201 - Starlette's middleware signature
+    """Refuse a body over :data:`MAX_BODY_BYTES` (413) or without a length (411) before it is read."""
+    if request.method not in ("POST", "PUT", "PATCH"):
+        return await call_next(request)
+    length = request.headers.get("content-length")
+    if length is None:
+        if request.headers.get("transfer-encoding"):
+            return error_response(411, "request must carry a Content-Length header; got a chunked body")
+        return await call_next(request)
+    try:
+        n = int(length)
+    except ValueError:
+        return error_response(400, "Content-Length must be an integer; got an invalid header")
+    if n > MAX_BODY_BYTES:
+        return error_response(413, f"request body must be at most {MAX_BODY_BYTES} bytes; got {n}")
+    return await call_next(request)
+
+
+async def validation_handler(request: Request, exc: RequestValidationError) -> SafeJSONResponse:
+    """422 naming the fields at fault; never echoes the input (it may hold NaN or megabytes of points)."""
+    errors = []
+    for e in exc.errors()[:10]:
+        loc = ".".join(str(p) for p in e.get("loc", ()) if p != "body") or "body"
+        if e.get("type") == "json_invalid":
+            loc = "body"
+        errors.append({"loc": loc, "msg": str(e.get("msg", "invalid")), "type": str(e.get("type", ""))})
+    msg = "; ".join(f"{e['loc']}: {e['msg']}" for e in errors[:3])
+    return SafeJSONResponse({"detail": f"request must be valid; got {msg}", "errors": errors}, status_code=422)
+
+
+async def fairspline_handler(request: Request, exc: FairsplineError) -> SafeJSONResponse:
+    """The library's message: 501 for a missing extra, 422 for a failed solve, else 400."""
+    if isinstance(exc, MissingDependencyError):
+        return error_response(501, first_line(exc))
+    if isinstance(exc, (SingularSystemError, ConvergenceError)):
+        return error_response(422, first_line(exc))
+    return error_response(400, first_line(exc))
+
+
+async def value_handler(request: Request, exc: ValueError) -> SafeJSONResponse:
+    return error_response(400, first_line(exc))
+
+
+# ---------------------------------------------------------------------- page
+pages = APIRouter(include_in_schema=False)
+
+
+@pages.get("/")
+async def index() -> FileResponse:
+    return FileResponse(STATIC_DIR / "index.html", media_type="text/html")
+
+
+@pages.get("/docs")
+async def docs() -> FileResponse:
+    return FileResponse(STATIC_DIR / "docs.html", media_type="text/html")
+
+
+@pages.get("/favicon.ico")
+async def favicon() -> RedirectResponse:
+    return RedirectResponse("/static/favicon.svg")
+
+
+# ---------------------------------------------------------------------- API
+api = APIRouter()
+
+
+@api.get("/api/info", summary="Server version, limits and available features")
+def info() -> dict:
+    return {
+        "version": __version__,
+        "limits": {
+            "max_body_bytes": MAX_BODY_BYTES,
+            "max_points": MAX_POINTS,
+            "max_control_points": MAX_CONTROL_POINTS,
+            "max_samples": MAX_SAMPLES,
+            "max_iterations": MAX_ITERATIONS,
+        },
+        "features": {
+            "generation": True,
+            "targets": True,
+            "fairing": True,
+            "analysis": True,
+            "export": list(fs_io.EXPORT_FORMATS),
+        },
+        "export_formats": list(EXPORT_FORMATS),
+    }
+
+
+@api.get("/api/example", summary="The bundled example design the page opens with")
+def example() -> dict:
+    return json.loads((STATIC_DIR / "example.json").read_text(encoding="utf-8"))
+
+
+# ------------------------------------------------------------ generation
+def _curve_answer(result: FitResult) -> SafeJSONResponse:
+    report = {name: getattr(result, name) for name in FitReport.model_fields}
+    return SafeJSONResponse({"curve": curve_document(result.curve), "report": report})
+
+
+def _gradient_vectors(gradients: list[GradientIn], m: int) -> dict[int, np.ndarray]:
+    out: dict[int, np.ndarray] = {}
+    for g in gradients:
+        if g.index >= m:
+            raise InvalidInputError(f"gradients[].index must be < the number of points {m}; got {g.index}")
+        if g.index in out:
+            raise InvalidInputError(f"gradients[].index must be unique; got {g.index} twice")
+        out[g.index] = np.asarray(g.vector, dtype=float)
+    return out
+
+
+@api.post("/api/interpolate", response_model=CurveResponse, summary="Quintic through given points (paper §3.1)")
+def interpolate(req: InterpolateRequest) -> SafeJSONResponse:
+    points = np.asarray(req.points, dtype=float)
+    if req.method == "natural" and req.gradients:
+        raise InvalidInputError(
+            f"gradients must be empty for method 'natural' (use method 'gradients'); got {len(req.gradients)} gradients"
+        )
+    if req.method == "gradients" and not req.gradients:
+        raise InvalidInputError("gradients must be given for method 'gradients' (four make the system determined); got none")
+    grads = _gradient_vectors(req.gradients, len(points))
+    kwargs: dict[str, Any] = {"gradients": grads} if grads else {}
+    return _curve_answer(interpolate_curve(points, parametrization=req.parametrization, closed=req.closed, **kwargs))
+
+
+@api.post("/api/fit", response_model=CurveResponse, summary="Quintic from points with gradients (paper §3.2)")
+def fit(req: FitRequest) -> SafeJSONResponse:
+    points = np.asarray(req.points, dtype=float)
+    if len(req.gradients) != len(points):
+        raise InvalidInputError(f"gradients must have one vector per point ({len(points)}); got {len(req.gradients)}")
+    return _curve_answer(fit_curve(points, np.asarray(req.gradients, dtype=float), parametrization=req.parametrization))
+
+
+@api.post("/api/gradients", summary="Estimated gradients at every point (Bessel directions, a magnitude rule)")
+def gradients(req: GradientsRequest) -> SafeJSONResponse:
+    g = estimate_gradients(
+        np.asarray(req.points, dtype=float), magnitude=req.magnitude, parametrization=req.parametrization, closed=req.closed
+    )
+    return SafeJSONResponse({"gradients": g.tolist()})
+
+
+# ------------------------------------------------------------ analysis
+def _profile_dict(curve: BSpline, samples: int, radius_limit: float | None) -> dict:
+    p = profile(curve, samples, radius_limit=radius_limit)
+    names = ("s", "s_bar", "t", "points", "normals", "kappa", "radius", "speed", "perimeter", "radius_limit",
+             "knot_s", "knot_points", "capped")
+    return {name: getattr(p, name) for name in names}
+
+
+@api.post("/api/analyze", response_model=AnalyzeResponse, summary="Curvature profile at equal arc-length stations and fairness figures")
+def analyze(req: AnalyzeRequest) -> SafeJSONResponse:
+    curve = curve_from_model(req.curve)
+    profile_out = _profile_dict(curve, req.samples, req.radius_limit)
+    return SafeJSONResponse({"profile": profile_out, "analysis": analyze_curve(curve).to_dict()})
+
+
+# ------------------------------------------------------------ targets
+def _family_options(kind: str, params: dict[str, float]) -> dict[str, float]:
+    # The API's ``params`` are the family's keyword arguments; its own messages name the field.
+    names = FAMILY_PARAMS[kind]
+    unknown = sorted(set(params) - set(names))
+    if unknown:
+        raise InvalidInputError(f"params must be among {', '.join(names)} for {kind}; got {', '.join(unknown)}")
+    if set(params) != set(names):
+        raise InvalidInputError(f"params must complete the arguments of {kind}({', '.join(names)}); got {sorted(params)}")
+    return params
+
+
+def _target_for(req: TargetRequest, curve: BSpline) -> targets.Target:
+    """The request's target, through :func:`fairspline.targets.from_options` (the CLI's path too)."""
+    if req.kind == "document":
+        if req.document is None:
+            raise InvalidInputError("document must be given for kind 'document'; got none")
+        return target_from_document(req.document)
+    if req.kind == "polynomial_fit":
+        return targets.from_options("polynomial_fit", curve, degree=req.degree, space=req.space)
+    if req.kind == "polynomial":
+        if not req.coefficients:
+            raise InvalidInputError("coefficients must be given for kind 'polynomial'; got none")
+        return targets.from_options("polynomial", coefficients=req.coefficients, space=req.space)
+    if req.kind == "smoothed":
+        if req.window not in (3, 5, 7, 9):
+            raise InvalidInputError(f"window must be 3, 5, 7 or 9 (Eq. 16); got {req.window}")
+        return targets.from_options("smoothed", curve, window=req.window, iterations=req.iterations, space=req.space)
+    return targets.from_options(req.kind, **_family_options(req.kind, req.params))
+
+
+@api.post("/api/target", response_model=TargetResponse, summary="A radius-of-curvature target (paper §4), sampled, with its error on the curve")
+def target(req: TargetRequest) -> SafeJSONResponse:
+    curve = curve_from_model(req.curve)
+    tgt = _target_for(req, curve)
+    doc = target_to_dict(tgt)
+    err = target_error(curve, tgt, req.samples)
+    return SafeJSONResponse({"target": doc, "coefficients": doc.get("coefficients"), "space": doc.get("space"), **err})
+
+
+# ------------------------------------------------------------ fairing
+@api.post(
+    "/api/fair",
+    response_model=FairResponse,
+    summary="Modify the curve toward the target (Eqs. 17–20); progress as server-sent events",
+    description="With stream=true the answer is text/event-stream: an event `start` {job}, then `progress` "
+    "{iteration, cost, rms_relative_error, max_relative_error} per iteration, then `result` (the modified curve, "
+    "status, history, errors before and after) or `error` {detail}. POST /api/fair/{job}/cancel, or closing "
+    "the connection, stops it; the best iterate so far is returned.",
+)
+async def fair(req: FairRequest, request: Request) -> Response:
+    curve = curve_from_model(req.curve)
+    tgt = target_from_document(req.target)
+    options: dict[str, Any] = {"max_iterations": req.max_iterations}
+    if req.ends is not None:
+        options["ends"] = req.ends
+    if req.tolerance is not None:
+        options["tolerance"] = req.tolerance
+    run = FairRun(curve, tgt, options, req.samples)
+    if not req.stream:
+        return await fair_answer(run)
+    return fair_stream(run, request.app.state.fair_jobs, request)
+
+
+@api.post("/api/fair/{job}/cancel", summary="Cancel a running modification")
+def cancel_fair(job: str, request: Request) -> SafeJSONResponse:
+    if not request.app.state.fair_jobs.cancel(job):
+        return error_response(404, "job must be a running modification; got an unknown or finished job id")
+    return SafeJSONResponse({"job": job, "cancelled": True})
+
+
+# ------------------------------------------------------------ files
+@api.post("/api/export", summary="The curve as a file download (json, step, iges, dxf, 3dm, svg)", response_class=Response)
+def export(req: ExportRequest) -> Response:
+    curve = curve_from_model(req.curve)
+    if req.comb and req.format != "svg":
+        raise InvalidInputError(f"comb must be false for format {req.format!r} (only SVG draws a comb); got true")
+    data = export_bytes(curve, req.format, req.tolerance, req.comb)
+    stem = (req.filename or "curve").rsplit(".", 1)[0] or "curve"
+    return Response(
+        content=data,
+        media_type=MEDIA_TYPES[req.format],
+        headers={"Content-Disposition": f'attachment; filename="{stem}{SUFFIXES[req.format]}"'},
+    )
+
+
+@api.post("/api/import", summary="Read an uploaded points file (JSON/CSV) or curve file (any readable format)")
+def import_file(req: ImportRequest) -> SafeJSONResponse:
+    try:
+        data = base64.b64decode(req.content_base64, validate=True)
+    except ValueError as exc:
+        raise InvalidInputError("content_base64 must be base64; got undecodable text") from exc
+    return SafeJSONResponse(import_bytes(req.filename, data))

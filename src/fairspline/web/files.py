@@ -1,0 +1,97 @@
+"""Export and import for the editor: files in and out through the library's real readers and writers.
+
+The writers and readers work on paths, so both directions go through a private temporary
+directory; the uploaded file's own name is used only for its extension and in messages.
+"""
+
+from __future__ import annotations
+
+import json
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..bspline import BSpline
+from ..errors import FormatError, InvalidInputError
+from ..io import read_curve, read_points, write_curve
+from .convert import curve_document, first_line
+
+__all__ = ["EXPORT_FORMATS", "MEDIA_TYPES", "SUFFIXES", "export_bytes", "import_bytes"]
+
+#: Formats the export endpoint offers, in the order of ``fairspline.io.EXPORT_FORMATS``.
+EXPORT_FORMATS = ("json", "step", "iges", "dxf", "3dm", "svg")
+MEDIA_TYPES = {
+    "json": "application/json",
+    "step": "model/step",
+    "iges": "model/iges",
+    "dxf": "image/vnd.dxf",
+    "3dm": "application/octet-stream",
+    "svg": "image/svg+xml",
+}
+SUFFIXES = {"json": ".json", "step": ".step", "iges": ".iges", "dxf": ".dxf", "3dm": ".3dm", "svg": ".svg"}
+
+
+def export_bytes(curve: BSpline, fmt: str, tolerance: float | None, comb: bool = False) -> bytes:
+    """The file ``fairspline.io.write_curve`` writes for ``curve`` in format ``fmt``, as bytes."""
+    with tempfile.TemporaryDirectory(prefix="fairspline-export-") as tmp:
+        path = Path(tmp) / f"curve{SUFFIXES[fmt]}"
+        kwargs: dict[str, Any] = {"format": fmt, "force": True}
+        if tolerance is not None:
+            kwargs["tolerance"] = tolerance
+        if comb:
+            kwargs["comb"] = True
+        write_curve(curve, path, **kwargs)
+        return path.read_bytes()
+
+
+def _json_kind(data: bytes, name: str) -> tuple[str, Any]:
+    # A .json upload is points, a curve or a whole editor design: its "format" field says which.
+    try:
+        head = json.loads(data.decode("utf-8"), parse_constant=lambda c: None)
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise FormatError(f"file must be JSON; got {type(exc).__name__}", path=name) from exc
+    fmt = head.get("format") if isinstance(head, dict) else None
+    kinds = {"fairspline.points": "points", "fairspline.design": "design", "fairspline.curve": "curve"}
+    if fmt not in kinds:
+        raise FormatError(
+            f"format must be 'fairspline.points', 'fairspline.curve' or 'fairspline.design'; got {fmt!r}", path=name
+        )
+    return kinds[fmt], head
+
+
+def _points_answer(path: Path) -> dict:
+    ps = read_points(path)
+    grads = None if ps.gradients is None else [None if g is None else np.asarray(g).tolist() for g in ps.gradients]
+    if ps.points.shape[1] != 2:
+        raise InvalidInputError(f"points must be planar for the editor; got dimension {ps.points.shape[1]}")
+    return {"kind": "points", "points": ps.points, "gradients": grads, "closed": ps.closed}
+
+
+def import_bytes(filename: str, data: bytes) -> dict:
+    """Read an uploaded file: ``{"kind": "points" | "curve" | "design", ...}`` for the page.
+
+    ``.csv`` is points; ``.json`` is points, a curve or a design by its ``format``; any other
+    extension is a curve file for ``fairspline.io.read_curve``.
+    """
+    name = Path(filename).name or "upload"
+    suffix = Path(name).suffix.lower()
+    if not suffix:
+        raise InvalidInputError(f"filename must have an extension naming its format; got {name!r}")
+    kind, head = _json_kind(data, name) if suffix == ".json" else ("points" if suffix == ".csv" else "curve", None)
+    if kind == "design":
+        return {"kind": "design", "design": head}
+    with tempfile.TemporaryDirectory(prefix="fairspline-import-") as tmp:
+        path = Path(tmp) / f"upload{suffix}"
+        path.write_bytes(data)
+        try:
+            if kind == "points":
+                return _points_answer(path)
+            curve = read_curve(path)
+        except FormatError as exc:
+            # the reader names the temporary path; the user knows the file by its own name
+            raise FormatError(first_line(exc).replace(str(path), name)) from exc
+    if curve.dimension != 2:
+        raise InvalidInputError(f"curve must be planar for the editor; got dimension {curve.dimension}")
+    return {"kind": "curve", "curve": curve_document(curve)}

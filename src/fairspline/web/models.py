@@ -1,0 +1,221 @@
+"""Request and response models of the editor's JSON API, and the limits they enforce.
+
+Every endpoint of :mod:`fairspline.web.app` takes one of the request models below; pydantic
+refuses malformed input (422) before any solve runs.  Coordinates are bounded: squares of
+coordinates near 1e300 overflow, and the arc-length quadrature would never finish (SPEC.md §10).
+The response models document the answers at ``/docs``; the routes write the answers themselves
+through :class:`fairspline.web.convert.SafeJSONResponse`.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+__all__ = [
+    "MAX_BODY_BYTES", "MAX_POINTS", "MAX_CONTROL_POINTS", "MAX_SAMPLES", "MAX_ITERATIONS", "MAX_COORDINATE",
+    "CurveDoc", "GradientIn", "InterpolateRequest", "FitRequest", "GradientsRequest", "FitReport", "CurveResponse",
+    "ProfileOut", "AnalyzeResponse", "TargetResponse", "FairResponse", "AnalyzeRequest", "TargetRequest",
+    "FairRequest", "ExportRequest", "ImportRequest",
+]
+
+#: Largest request body accepted (bytes); bigger requests get 413 before they are parsed.
+MAX_BODY_BYTES = 4 * 1024 * 1024
+#: Most given points per request.  The solves are banded, but every response carries the
+#: curve and the editor redraws it on each drag, so the cap keeps a request interactive.
+MAX_POINTS = 2000
+#: Most control points of an uploaded curve (points + 4 for the paper's curves, with room).
+MAX_CONTROL_POINTS = 4000
+#: Most stations of a sampled profile or target.
+MAX_SAMPLES = 10001
+#: Most fairing iterations per request.
+MAX_ITERATIONS = 1000
+#: Largest coordinate magnitude accepted.  Squares of coordinates must stay far from float
+#: overflow: curves with coordinates near 1e300 make the arc-length quadrature hang.
+MAX_COORDINATE = 1e9
+
+Finite = Annotated[float, Field(allow_inf_nan=False, ge=-1e12, le=1e12)]
+Coordinate = Annotated[float, Field(allow_inf_nan=False, ge=-MAX_COORDINATE, le=MAX_COORDINATE)]
+Vec2 = Annotated[list[Coordinate], Field(min_length=2, max_length=2, description="[x, y], |x|, |y| <= 1e9")]
+OptFloat = float | None  # non-finite numbers are written as null
+Parametrization = Literal["uniform", "chord", "centripetal"]
+
+
+class _Model(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+# ---------------------------------------------------------------------- requests
+class CurveDoc(_Model):
+    """A ``fairspline.curve`` document (SPEC.md §8), planar."""
+
+    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+    format: Literal["fairspline.curve"] = "fairspline.curve"
+    version: Literal[1] = 1
+    degree: int = Field(5, ge=1, le=15)
+    knots: list[Coordinate] = Field(..., max_length=MAX_CONTROL_POINTS + 16)
+    control_points: list[Vec2] = Field(..., min_length=2, max_length=MAX_CONTROL_POINTS)
+    closed: bool = False
+    meta: dict[str, Any] = Field(default_factory=dict)
+
+
+class GradientIn(_Model):
+    """A gradient dR/dt given at point ``index`` (used exactly as given)."""
+
+    index: int = Field(..., ge=0)
+    vector: Vec2
+
+
+class InterpolateRequest(_Model):
+    """Paper §3.1: a quintic through the given points."""
+
+    points: list[Vec2] = Field(..., min_length=2, max_length=MAX_POINTS)
+    method: Literal["natural", "gradients"] = Field(
+        "natural", description="natural: R'' = R'''' = 0 at both ends (Eqs. 12–14); gradients: Eq. (15) at the given indices"
+    )
+    gradients: list[GradientIn] = Field(default_factory=list, max_length=MAX_POINTS)
+    parametrization: Parametrization = "uniform"
+    closed: bool = False
+
+
+class FitRequest(_Model):
+    """Paper §3.2: every point has a gradient; 2m equations, m + 4 unknowns."""
+
+    points: list[Vec2] = Field(..., min_length=1, max_length=MAX_POINTS)
+    gradients: list[Vec2] = Field(..., min_length=1, max_length=MAX_POINTS)
+    parametrization: Parametrization = "uniform"
+
+
+class GradientsRequest(_Model):
+    """Estimated gradients dR/dt at every given point, as :func:`fairspline.estimate_gradients`."""
+
+    points: list[Vec2] = Field(..., min_length=2, max_length=MAX_POINTS)
+    magnitude: Literal["paper", "bessel", "natural"] = Field(
+        "paper", description="paper: one third of the distance between the adjacent given points (§3.1)"
+    )
+    parametrization: Parametrization = "uniform"
+    closed: bool = False
+
+
+class AnalyzeRequest(_Model):
+    curve: CurveDoc
+    samples: int = Field(201, ge=2, le=MAX_SAMPLES)
+    radius_limit: Finite | None = Field(None, gt=0)
+
+
+class TargetRequest(_Model):
+    """A target distribution (paper §4) for ``curve``; ``kind`` picks the family."""
+
+    curve: CurveDoc
+    kind: Literal["polynomial_fit", "polynomial", "smoothed", "arc", "clothoid", "log_aesthetic", "document"]
+    degree: int = Field(1, ge=1, le=3, description="polynomial_fit: 1 linear, 2 quadratic, 3 cubic")
+    space: Literal["radius", "curvature"] = "radius"
+    coefficients: list[Finite] | None = Field(None, min_length=1, max_length=4, description="polynomial: c0 + c1 s + ...")
+    window: int = Field(5, ge=3, le=9, description="smoothed: moving-average window 3, 5, 7 or 9 (Eq. 16)")
+    iterations: int = Field(10, ge=0, le=10000, description="smoothed: how many times Eq. (16) is applied")
+    params: dict[str, Finite] = Field(default_factory=dict, description="keyword arguments of arc / clothoid / log_aesthetic")
+    document: dict[str, Any] | None = Field(None, description="kind=document: a fairspline.target document")
+    samples: int = Field(201, ge=2, le=MAX_SAMPLES)
+
+
+class FairRequest(_Model):
+    """Modify ``curve`` so its radius of curvature follows ``target`` (Eqs. 17–20)."""
+
+    curve: CurveDoc
+    target: dict[str, Any] = Field(..., description="a fairspline.target document (as /api/target returns)")
+    ends: str | None = Field(None, max_length=40)
+    tolerance: Finite | None = Field(None, gt=0)
+    max_iterations: int = Field(50, ge=1, le=MAX_ITERATIONS)
+    samples: int = Field(201, ge=2, le=MAX_SAMPLES)
+    stream: bool = Field(True, description="true: text/event-stream of progress events; false: one JSON answer")
+
+
+class ExportRequest(_Model):
+    curve: CurveDoc
+    format: Literal["json", "step", "iges", "dxf", "3dm", "svg"]
+    tolerance: Finite | None = Field(None, gt=0, description="SVG: bound on the cubic approximation error (curve units)")
+    comb: bool = Field(False, description="SVG: draw the curvature comb too")
+    filename: str | None = Field(None, max_length=120, pattern=r"^[A-Za-z0-9_.\- ]+$")
+
+
+class ImportRequest(_Model):
+    filename: str = Field(..., min_length=1, max_length=255)
+    content_base64: str = Field(..., max_length=MAX_BODY_BYTES)
+
+
+# ---------------------------------------------------------------------- responses
+class FitReport(BaseModel):
+    """The linear system and the paper's §5 figures."""
+
+    system: str
+    n_equations: int | None = None
+    n_unknowns: int | None = None
+    rank: int | None = None
+    condition: float | None = None
+    exact: bool | None = None
+    passes_through: bool | None = None
+    max_position_error: float | None = None
+    mean_position_error: float | None = None
+    max_direction_error_deg: float | None = None
+    mean_direction_error_deg: float | None = None
+    perimeter: float | None = None
+
+
+class CurveResponse(BaseModel):
+    curve: dict[str, Any]
+    report: FitReport
+
+
+class ProfileOut(BaseModel):
+    """Stations equally spaced in arc length (fairspline.profile)."""
+
+    s: list[OptFloat]
+    s_bar: list[OptFloat]
+    t: list[OptFloat]
+    points: list[list[OptFloat]]
+    normals: list[list[OptFloat]] = Field(..., description="unit tangent turned counter-clockwise")
+    kappa: list[OptFloat] = Field(..., description="signed curvature, counter-clockwise positive")
+    radius: list[OptFloat] = Field(..., description="signed radius, |radius| capped at radius_limit")
+    speed: list[OptFloat] = Field(..., description="|R'(t)|")
+    perimeter: float
+    radius_limit: float
+    knot_s: list[OptFloat]
+    knot_points: list[list[OptFloat]]
+    capped: list[bool]
+
+
+class AnalyzeResponse(BaseModel):
+    profile: ProfileOut
+    analysis: dict[str, Any] | None = Field(None, description="fairspline.analyze: extrema, inflections, radii, energy")
+
+
+class TargetResponse(BaseModel):
+    target: dict[str, Any] = Field(..., description="the fairspline.target document (pass it to /api/fair)")
+    coefficients: list[float] | None = None
+    space: str | None = None
+    s_bar: list[OptFloat]
+    radius: list[OptFloat] = Field(..., description="target radius at s_bar, capped at the curve's radius limit")
+    curvature: list[OptFloat]
+    rms_relative_error: OptFloat = Field(None, description="|rho - rho_hat| / |rho_hat| of the curve against the target, rms")
+    max_relative_error: OptFloat = None
+    rms_curvature_error: OptFloat = Field(None, description="|kappa - kappa_hat| / max(|kappa_hat|, 1 / radius_limit), rms")
+    max_curvature_error: OptFloat = None
+
+
+class FairResponse(BaseModel):
+    """The answer with stream=false (with stream=true, the payload of the `result` event)."""
+
+    curve: dict[str, Any]
+    status: str | None
+    converged: bool | None
+    iterations: int | None
+    rms_relative_error: OptFloat
+    max_relative_error: OptFloat
+    history: list[dict[str, Any]]
+    message: str | None
+    max_deviation: OptFloat
+    error: dict[str, Any] = Field(..., description="the modified curve against the target, as /api/target reports it")
+    original_error: dict[str, Any]
+    cancelled: bool
+    progress: list[dict[str, Any]] = Field(default_factory=list)
