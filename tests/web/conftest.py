@@ -23,6 +23,23 @@ CHROMIUM_ARGS = [
 ]
 ARTIFACTS = Path(__file__).resolve().parents[2] / "test-artifacts" / "web"
 
+# The tests' handle on the editor, built from what the page's modules export (the same module
+# instances the page runs): its state, whether it is idle, the transform to page coordinates,
+# opening a design, and the drag-to-redrawn-comb timings.
+EDITOR_HANDLE = """async () => {
+  const [{ state, idle }, { screenOf }, { loadDesign }] = await Promise.all([
+    import('/static/state.js'), import('/static/view.js'), import('/static/files.js')]);
+  window.fsEditor = {
+    get design() { return state.design; },
+    get current() { return state.current; },
+    get compare() { return state.compare; },
+    get target() { return state.targetInfo; },
+    idle, screenOf, loadDesign,
+  };
+  window.__fsLatency = state.metrics.latency;
+  window.__fsTimings = state.metrics.timings;
+}"""
+
 
 @pytest.fixture(scope="session")
 def app():
@@ -85,6 +102,7 @@ def page(browser, live_server):
     errors: list[str] = []
     pg.on("pageerror", lambda exc: errors.append(str(exc)))
     pg.goto(live_server + "/")
+    pg.evaluate(EDITOR_HANDLE)
     pg.wait_for_function("() => window.fsEditor && window.fsEditor.current && window.fsEditor.idle()")
     pg.js_errors = errors  # type: ignore[attr-defined]
     yield pg

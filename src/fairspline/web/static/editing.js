@@ -1,0 +1,237 @@
+// fairspline editor: editing the design — adding, moving and deleting points, dragging
+// gradient handles, panning and zooming, and the method / knots / closed controls.
+import { api } from "/static/api.js";
+import { evaluate, nearestParam } from "/static/curvemath.js";
+import { leaveCompare } from "/static/fair.js";
+import { markDragEvent, regenerate } from "/static/generation.js";
+import { dropHistory, pushHistory } from "/static/history.js";
+import { drawLiveSystem, syncControls } from "/static/panels.js";
+import { gradientList, resolvedIndices, state } from "/static/state.js";
+import { $, setStatus } from "/static/util.js";
+import { HANDLE, drawAll, drawHandles, drawPoints, fitView, svg, svgPoint, toScreen, toWorld } from "/static/view.js";
+
+// ------------------------------------------------------------------ gradients
+function estimateGradient(i) {
+  // from the current curve when it has this knot, else a central difference of the points
+  const { current, design } = state;
+  const P = design.points, m = P.length;
+  if (current && !design.curve && current.c.breaks.length === m) {
+    const d = evaluate(current.c, current.c.breaks[i], 1)[1];
+    if (Number.isFinite(d[0])) return d;
+  }
+  const a = P[Math.max(0, i - 1)], b = P[Math.min(m - 1, i + 1)];
+  const f = i === 0 || i === m - 1 ? 1 : 0.5;
+  return [(b[0] - a[0]) * f, (b[1] - a[1]) * f];
+}
+
+// Start the method's gradients from the current curve's derivatives.
+export function initGradients() {
+  const { design } = state;
+  const idx = resolvedIndices();
+  if (design.method === "gradients" && idx) design.grads = idx.map((i) => estimateGradient(i));
+  if (design.method === "fit") design.fitGrads = design.points.map((_, i) => estimateGradient(i));
+}
+
+async function paperMagnitudes() {
+  // keep each direction; |d_i| from the library's "paper" rule: one third of the distance
+  // between the adjacent given points (§3.1), per unit of the chosen parametrization
+  const { design } = state;
+  const idx = design.method === "fit" ? [] : resolvedIndices();
+  if (!idx) return;
+  let est;
+  try {
+    est = (await api("/api/gradients", {
+      points: design.points, magnitude: "paper",
+      parametrization: design.parametrization, closed: design.closed,
+    })).gradients;
+  } catch (e) {
+    setStatus(e.message, true);
+    return;
+  }
+  pushHistory();
+  const list = design.method === "fit" ? design.points.map((_, i) => i) : idx;
+  const store = design.method === "fit" ? design.fitGrads : design.grads;
+  list.forEach((i, k) => {
+    const g = store[k], n = Math.hypot(g[0], g[1]) || 1, len = Math.hypot(est[i][0], est[i][1]);
+    store[k] = [(g[0] / n) * len, (g[1] / n) * len];
+  });
+  regenerate();
+}
+
+// ------------------------------------------------------------------ pointer
+function onPointerDown(ev) {
+  if (ev.button !== 0) return;
+  const data = ev.target.dataset || {};
+  if (data.index !== undefined || data.grad !== undefined) leaveCompare();
+  const [sx, sy] = svgPoint(ev);
+  svg.setPointerCapture(ev.pointerId);
+  if (data.index !== undefined) {
+    pushHistory();
+    state.selected = +data.index;
+    state.dragging = { kind: "point", i: state.selected, moved: false };
+    state.design.curve = null;  // editing points regenerates from the points
+  } else if (data.grad !== undefined) {
+    pushHistory();
+    state.dragging = { kind: "grad", k: +data.grad, moved: false };
+  } else {
+    state.dragging = { kind: "pan", sx, sy, cx: state.view.cx, cy: state.view.cy, moved: false };
+  }
+  ev.preventDefault();
+}
+
+function pan(d, sx, sy) {
+  if (Math.hypot(sx - d.sx, sy - d.sy) > 3) d.moved = true;
+  if (!d.moved) return;
+  svg.classList.add("panning");
+  state.view.cx = d.cx - (sx - d.sx) / state.view.scale;
+  state.view.cy = d.cy + (sy - d.sy) / state.view.scale;
+  drawAll();
+}
+
+function moveHandle(k, wx, wy) {
+  const hd = gradientList().find((g) => g.k === k);
+  if (!hd) return false;
+  const [px, py] = state.design.points[hd.i];
+  const vec = [(wx - px) / HANDLE, (wy - py) / HANDLE];
+  if (state.design.method === "fit") state.design.fitGrads[hd.k] = vec; else state.design.grads[hd.k] = vec;
+  return true;
+}
+
+function onPointerMove(ev) {
+  const d = state.dragging;
+  if (!d) return;
+  const [sx, sy] = svgPoint(ev);
+  if (d.kind === "pan") { pan(d, sx, sy); return; }
+  const [wx, wy] = toWorld(sx, sy);
+  d.moved = true;
+  markDragEvent();
+  if (d.kind === "point") state.design.points[d.i] = [wx, wy];
+  else if (!moveHandle(d.k, wx, wy)) return;
+  drawPoints(); drawHandles();
+  regenerate();
+}
+
+function onPointerUp(ev) {
+  const d = state.dragging;
+  if (!d) return;
+  state.dragging = null;
+  svg.classList.remove("panning");
+  if (d.kind === "pan" && !d.moved) addPointAt(...svgPoint(ev));
+  else if (d.kind !== "pan" && !d.moved) { dropHistory(); drawPoints(); }
+}
+
+// Where a click at screen (sx, sy) inserts a point: on the curve, between the given points
+// whose knots bracket the nearest curve point; elsewhere, at the nearer end.
+function insertionIndex(sx, sy, wx, wy) {
+  const { current } = state, P = state.design.points;
+  if (!(current && P.length >= 2 && current.c.breaks.length === P.length)) return P.length;
+  const near = nearestParam(current.c, wx, wy);
+  const [nx, ny] = toScreen(near.x, near.y);
+  if (Math.hypot(nx - sx, ny - sy) < 10) {
+    const br = current.c.breaks;
+    let j = 0;
+    while (j + 1 < br.length && br[j + 1] <= near.t) j++;
+    return Math.min(j + 1, P.length - 1);
+  }
+  const d0 = Math.hypot(P[0][0] - wx, P[0][1] - wy), d1 = Math.hypot(P[P.length - 1][0] - wx, P[P.length - 1][1] - wy);
+  return d0 < d1 ? 0 : P.length;
+}
+
+function addPointAt(sx, sy) {
+  leaveCompare();
+  const [wx, wy] = toWorld(sx, sy);
+  pushHistory();
+  const { design } = state;
+  design.curve = null;
+  const at = insertionIndex(sx, sy, wx, wy);
+  design.points.splice(at, 0, [wx, wy]);
+  if (design.method === "fit") design.fitGrads.splice(at, 0, estimateGradient(at));
+  if (design.method === "gradients") initGradients();
+  state.selected = at;
+  drawLiveSystem();
+  regenerate();
+}
+
+export function deletePoint(i) {
+  const { design } = state;
+  const min = design.method === "natural" ? 2 : design.method === "gradients" ? 4 : 1;
+  if (design.points.length <= min) { setStatus(`the ${design.method} method needs at least ${min} points`, true); return; }
+  leaveCompare();
+  pushHistory();
+  design.curve = null;
+  design.points.splice(i, 1);
+  if (design.method === "fit") design.fitGrads.splice(i, 1);
+  if (design.method === "gradients") initGradients();
+  state.selected = null;
+  drawLiveSystem();
+  regenerate();
+}
+
+function onWheel(ev) {
+  ev.preventDefault();
+  const [sx, sy] = svgPoint(ev);
+  const [wx, wy] = toWorld(sx, sy);
+  state.view.scale *= Math.exp(-ev.deltaY * 0.0015);
+  const [nx, ny] = toWorld(sx, sy);
+  state.view.cx += wx - nx; state.view.cy += wy - ny;
+  drawAll();
+}
+
+// ------------------------------------------------------------------ design controls
+// An edit of a design setting: leaves any comparison, is undoable, regenerates from the points.
+function editSetting(apply) {
+  return () => {
+    leaveCompare(); pushHistory(); state.design.curve = null;
+    apply();
+  };
+}
+
+function onMethod(r) {
+  const { design } = state;
+  leaveCompare();
+  pushHistory();
+  design.method = r.value;
+  design.curve = null;
+  if (design.method === "gradients" && !resolvedIndices()) design.gradIndexSpec = "0, 1, -2, -1";
+  initGradients();
+  syncControls();
+  regenerate();
+}
+
+function onGradIndices() {
+  const { design } = state;
+  const old = design.gradIndexSpec;
+  design.gradIndexSpec = $("grad-indices").value;
+  if (!resolvedIndices()) {
+    setStatus("gradient indices must be four distinct point indices, e.g. 0, 1, -2, -1", true);
+    design.gradIndexSpec = old; $("grad-indices").value = old;
+    return;
+  }
+  pushHistory();
+  initGradients();
+  regenerate();
+}
+
+export function wireEditing() {
+  svg.addEventListener("pointerdown", onPointerDown);
+  svg.addEventListener("pointermove", onPointerMove);
+  svg.addEventListener("pointerup", onPointerUp);
+  svg.addEventListener("contextmenu", (ev) => {
+    ev.preventDefault();
+    const data = ev.target.dataset;
+    if (data && data.index !== undefined) deletePoint(+data.index);
+  });
+  svg.addEventListener("wheel", onWheel, { passive: false });
+  document.querySelectorAll("input[name=method]").forEach((r) => r.addEventListener("change", () => onMethod(r)));
+  $("grad-indices").addEventListener("change", onGradIndices);
+  $("btn-paper-magnitude").addEventListener("click", paperMagnitudes);
+  $("parametrization").addEventListener("change", editSetting(() => {
+    state.design.parametrization = $("parametrization").value;
+    regenerate();
+  }));
+  $("closed").addEventListener("change", editSetting(() => {
+    state.design.closed = $("closed").checked;
+    drawLiveSystem();
+    regenerate().then(() => { fitView(); });
+  }));
+}

@@ -1,0 +1,110 @@
+// fairspline editor: the distribution graph — radius or curvature against arc length, for the
+// current curve, the target and (while comparing) the original curve.
+import { state } from "/static/state.js";
+import { $, fmt, niceStep, svgEl, swatch, tick } from "/static/util.js";
+
+const gsvg = $("graph-svg");
+const MARGIN = { l: 52, r: 10, t: 8, b: 26 };
+
+// The y range: the curves' values between their 3rd and 97th percentiles (radii near the cap,
+// e.g. at natural ends where kappa -> 0, would flatten everything else), and the target.
+function valueRange(series, tgt, q, limit) {
+  let lo = Infinity, hi = -Infinity;
+  const ok = (v) => v !== null && Number.isFinite(v) && (q !== "radius" || Math.abs(v) < limit * 0.999);
+  for (const se of series) {
+    const vals = Array.from(se.v).filter(ok).sort((a, b) => a - b);
+    if (!vals.length) continue;
+    const a = vals[Math.floor(0.03 * (vals.length - 1))], b = vals[Math.ceil(0.97 * (vals.length - 1))];
+    const w = b - a;
+    lo = Math.min(lo, a - 0.25 * w); hi = Math.max(hi, b + 0.25 * w);
+    if (q === "curvature") { lo = Math.min(lo, vals[0]); hi = Math.max(hi, vals[vals.length - 1]); }
+  }
+  if (tgt) for (const v of tgt.v) if (ok(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+  if (!(hi > lo)) { lo = (lo === Infinity ? 0 : lo) - 1; hi = lo + 2; }
+  const pad = 0.08 * (hi - lo); lo -= pad; hi += pad;
+  if (q === "curvature" || lo > 0) lo = Math.min(lo, 0);
+  return [lo, hi];
+}
+
+// Frame, grid lines and tick labels; round tick values: steps of 1, 2 or 5 x 10^k, about five.
+function drawAxes(g, q, L, lo, hi) {
+  const { W, H, X, Y } = g;
+  const { l: ml, r: mr, t: mt, b: mb } = MARGIN;
+  svgEl("rect", { x: ml, y: mt, width: W - ml - mr, height: H - mt - mb, fill: "#fbfbfd", stroke: "#e5e7eb" }, gsvg);
+  const text = (attrs, s) => { svgEl("text", { ...attrs, class: "g-text" }, gsvg).textContent = s; };
+  const step = niceStep(hi - lo, 5);
+  for (let v = Math.ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step) {
+    const y = Y(v);
+    svgEl("line", { x1: ml, x2: W - mr, y1: y, y2: y, class: "grid" }, gsvg);
+    text({ x: ml - 4, y: y + 4, "text-anchor": "end" }, tick(v, step));
+  }
+  const sstep = niceStep(L, 5);
+  for (let v = 0; v <= L * (1 + 1e-9); v += sstep) {
+    const x = X(v / L);
+    svgEl("line", { x1: x, x2: x, y1: mt, y2: H - mb, class: "grid" }, gsvg);
+    text({ x, y: H - 10, "text-anchor": "middle" }, tick(v, sstep));
+  }
+  text({ x: W - mr - 4, y: mt + 12, "text-anchor": "end" }, `arc length s (perimeter ${fmt(L, 2)})`);
+  if (lo < 0 && hi > 0) svgEl("line", { x1: ml, x2: W - mr, y1: Y(0), y2: Y(0), class: "axis" }, gsvg);
+  text({ x: ml + 4, y: mt + 12 }, q === "radius" ? "ρ" : "κ");
+}
+
+function drawLine(g, sBarAt, v, cls, n) {
+  let d = "";
+  for (let i = 0; i < n; i++) {
+    if (v[i] === null || !Number.isFinite(v[i])) continue;
+    d += (d ? "L" : "M") + g.X(sBarAt(i)).toFixed(1) + " " + g.Y(v[i]).toFixed(1);
+  }
+  svgEl("path", { d, class: `g-line ${cls}`, id: `graph-${cls}` }, gsvg);
+}
+
+function drawGraphLegend(tgt) {
+  const parts = [swatch("background:var(--accent)"), state.compare ? "modified" : "curve"];
+  if (tgt) parts.push(swatch("border-color:var(--target)", "dashed"), "target");
+  if (state.compare) parts.push(swatch("background:var(--orig)"), "original");
+  parts.push(swatch(null, "dot"), "knots");
+  $("graph-legend").replaceChildren(...parts);
+}
+
+export function drawGraph() {
+  gsvg.replaceChildren();
+  const { current, compare, targetInfo } = state;
+  if (!current) return;
+  const r = gsvg.getBoundingClientRect();
+  const q = $("graph-quantity").value;
+  const pick = (s) => (q === "radius" ? s.radius : s.kappa);
+  const series = [];
+  if (compare) series.push({ s: compare.original.samples, cls: "original", v: pick(compare.original.samples) });
+  series.push({ s: current.samples, cls: "current", v: pick(current.samples) });
+  const tgt = targetInfo && targetInfo.s_bar ? {
+    sBar: targetInfo.s_bar,
+    v: q === "radius" ? targetInfo.radius : targetInfo.curvature,
+  } : null;
+  const [lo, hi] = valueRange(series, tgt, q, current.samples.radiusLimit);
+  const W = r.width, H = r.height;
+  const g = {
+    W, H,
+    X: (sb) => MARGIN.l + sb * (W - MARGIN.l - MARGIN.r),
+    Y: (v) => MARGIN.t + (hi - Math.max(lo, Math.min(hi, v))) / (hi - lo) * (H - MARGIN.t - MARGIN.b),
+  };
+  drawAxes(g, q, current.samples.perimeter, lo, hi);
+  for (const se of series) drawLine(g, (i) => se.s.s[i] / se.s.perimeter, se.v, se.cls, se.s.m);
+  if (tgt) drawLine(g, (i) => tgt.sBar[i], tgt.v, "target", tgt.sBar.length);
+  drawGraphLegend(tgt);
+  // knots on the current distribution
+  const s = current.samples;
+  for (const k of s.knots) {
+    const sb = k.s / s.perimeter;
+    const j = Math.min(s.m - 1, Math.max(0, Math.round(sb * (s.m - 1))));
+    svgEl("circle", { cx: g.X(sb), cy: g.Y(pick(s)[j]), r: 2.5, class: "g-knot" }, gsvg);
+  }
+}
+
+// The graph's box changes when the panels beside it grow (report rows, legend): redraw then.
+export function watchGraphSize() {
+  new ResizeObserver(() => {
+    const r = gsvg.getBoundingClientRect(), key = `${r.width}x${r.height}`;
+    if (key !== state.graphBox) { state.graphBox = key; drawGraph(); }
+  }).observe(gsvg);
+  $("graph-quantity").addEventListener("change", drawGraph);
+}

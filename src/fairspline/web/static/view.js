@@ -1,0 +1,241 @@
+// fairspline editor: the curve view — world/screen transform and drawing of the curve, its
+// curvature comb, radius plot, derivative vectors, control polygon, knots, points and handles.
+import { sample } from "/static/curvemath.js";
+import { drawGraph } from "/static/graph.js";
+import { gradientList, state } from "/static/state.js";
+import { $, fmt, svgEl, swatch } from "/static/util.js";
+
+export const svg = $("curve-svg");
+// handles show dR/dt / 3, like the inner control points of a cubic Bezier
+export const HANDLE = 1 / 3;
+
+// ------------------------------------------------------------------ transform
+// The view size is read once per redraw: reading layout after each DOM write would force a
+// synchronous re-layout per point (it made a redraw ~4x slower).
+function size() {
+  if (!state.view.size) { const r = svg.getBoundingClientRect(); state.view.size = [r.width, r.height]; }
+  return state.view.size;
+}
+export function toScreen(x, y) {
+  const [w, h] = size(), v = state.view;
+  return [w / 2 + (x - v.cx) * v.scale, h / 2 - (y - v.cy) * v.scale];
+}
+export function toWorld(sx, sy) {
+  const [w, h] = size(), v = state.view;
+  return [v.cx + (sx - w / 2) / v.scale, v.cy - (sy - h / 2) / v.scale];
+}
+// Page (client) coordinates of the world point (x, y).
+export function screenOf(x, y) {
+  const r = svg.getBoundingClientRect();
+  const [sx, sy] = toScreen(x, y);
+  return [r.left + sx, r.top + sy];
+}
+// View coordinates of a pointer event.
+export function svgPoint(ev) {
+  const r = svg.getBoundingClientRect();
+  return [ev.clientX - r.left, ev.clientY - r.top];
+}
+
+export function fitView() {
+  const { current, view } = state;
+  const pts = state.design.points.slice();
+  if (current) for (let i = 0; i < current.samples.m; i += 4) pts.push([current.samples.x[i], current.samples.y[i]]);
+  if (!pts.length) return;
+  let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
+  for (const [x, y] of pts) { x0 = Math.min(x0, x); x1 = Math.max(x1, x); y0 = Math.min(y0, y); y1 = Math.max(y1, y); }
+  const [w, h] = size();
+  const dx = Math.max(x1 - x0, 1e-9), dy = Math.max(y1 - y0, 1e-9);
+  view.scale = 0.62 * Math.min(w / dx, h / dy);
+  view.cx = (x0 + x1) / 2; view.cy = (y0 + y1) / 2;
+  drawAll();
+}
+
+export function autoScales() {
+  // comb: the largest tooth 18 % of the view's smaller side at 1x; radius plot: the largest
+  // finite radius 35 %.
+  if (!state.current) return;
+  const [w, h] = size();
+  const span = Math.min(w, h) / state.view.scale;
+  let kmax = 0;
+  const s = state.current.samples;
+  const radii = [];
+  for (let i = 0; i < s.m; i++) {
+    kmax = Math.max(kmax, Math.abs(s.kappa[i]));
+    if (Math.abs(s.radius[i]) < s.radiusLimit) radii.push(Math.abs(s.radius[i]));
+  }
+  // the radius grows without bound towards straight parts and natural ends: scale by the
+  // 80th percentile so the bulk of the plot is readable
+  radii.sort((a, b) => a - b);
+  const rmax = radii.length ? radii[Math.floor(0.8 * (radii.length - 1))] : 0;
+  state.scales.comb = kmax > 0 ? (0.18 * span) / kmax : 1;
+  state.scales.radius = rmax > 0 ? (0.09 * span) / rmax : 1;
+  state.scales.radiusCap = rmax > 0 ? 4 * rmax : Infinity;
+}
+
+// Stations of the display's sampling: the slider's count, at least 8 per span.
+export function stationCount(c) {
+  const want = +$("stations").value;
+  return Math.max(want, Math.min(2000, 8 * (c.breaks.length - 1) + 1));
+}
+
+// ------------------------------------------------------------------ paths
+function pathFromXY(xs, ys, n) {
+  let d = "";
+  for (let i = 0; i < n; i++) {
+    const [sx, sy] = toScreen(xs[i], ys[i]);
+    d += (i ? "L" : "M") + sx.toFixed(1) + " " + sy.toFixed(1);
+  }
+  return d;
+}
+
+function combPaths(s, scale) {
+  let teeth = "", env = "";
+  for (let i = 0; i < s.m; i++) {
+    const k = s.kappa[i] * scale;
+    // outward: opposite to the centre of curvature (which lies along +n / kappa)
+    const ex = s.x[i] - s.nx[i] * k, ey = s.y[i] - s.ny[i] * k;
+    const [ax, ay] = toScreen(s.x[i], s.y[i]);
+    const [bx, by] = toScreen(ex, ey);
+    teeth += `M${ax.toFixed(1)} ${ay.toFixed(1)}L${bx.toFixed(1)} ${by.toFixed(1)}`;
+    env += (i ? "L" : "M") + bx.toFixed(1) + " " + by.toFixed(1);
+  }
+  return [teeth, env];
+}
+
+function linesAlongNormal(s, values, scale, every = 1, outward = false) {
+  // values along +n (signed); outward: |values| on the side away from the centre of curvature
+  let d = "";
+  for (let i = 0; i < s.m; i += every) {
+    const v = outward ? -Math.abs(values[i]) * scale * (s.kappa[i] < 0 ? -1 : 1) : values[i] * scale;
+    const [ax, ay] = toScreen(s.x[i], s.y[i]);
+    const [bx, by] = toScreen(s.x[i] + s.nx[i] * v, s.y[i] + s.ny[i] * v);
+    d += `M${ax.toFixed(1)} ${ay.toFixed(1)}L${bx.toFixed(1)} ${by.toFixed(1)}`;
+  }
+  return d;
+}
+
+const combScale = () => state.scales.comb * Math.pow(10, +$("comb-scale").value);
+const radiusScale = () => state.scales.radius * Math.pow(10, +$("radius-scale").value);
+const shown = (id) => $(id).checked;
+
+// ------------------------------------------------------------------ drawing
+function drawGrid() {
+  const g = $("layer-grid");
+  g.replaceChildren();
+  const [w, h] = size();
+  const target = 80 / state.view.scale;
+  const step = Math.pow(10, Math.floor(Math.log10(target)));
+  const st = [1, 2, 5, 10].map((f) => f * step).find((v) => v >= target) || step;
+  const [x0, y1] = toWorld(0, 0), [x1, y0] = toWorld(w, h);
+  let d = "";
+  for (let x = Math.ceil(x0 / st) * st; x <= x1; x += st) { const [sx] = toScreen(x, 0); d += `M${sx.toFixed(1)} 0V${h}`; }
+  for (let y = Math.ceil(y0 / st) * st; y <= y1; y += st) { const [, sy] = toScreen(0, y); d += `M0 ${sy.toFixed(1)}H${w}`; }
+  svgEl("path", { d, class: "grid" }, g);
+}
+
+const CURVE_PATHS = ["curve-path", "comb-path", "comb-envelope", "radius-path", "deriv-path", "polygon-path"];
+
+function drawCurve(s) {
+  if (!s) { for (const id of CURVE_PATHS) $(id).setAttribute("d", ""); return; }
+  const cap = state.scales.radiusCap;
+  $("curve-path").setAttribute("d", pathFromXY(s.x, s.y, s.m));
+  $("curve-path").classList.toggle("modified", !!state.compare || !!state.design.curve);
+  const [teeth, env] = shown("show-comb") ? combPaths(s, combScale()) : ["", ""];
+  $("comb-path").setAttribute("d", teeth);
+  $("comb-envelope").setAttribute("d", env);
+  $("radius-path").setAttribute("d", shown("show-radius") ? linesAlongNormal(s, s.radius.map((r) => Math.max(-cap, Math.min(cap, r))), radiusScale(), 1) : "");
+  $("deriv-path").setAttribute("d", shown("show-deriv") ? linesAlongNormal(s, s.speed, 0.5, Math.max(1, Math.round(s.m / 120)), true) : "");
+  const cp = state.current.doc.control_points;
+  $("polygon-path").setAttribute("d", shown("show-polygon") ? pathFromXY(cp.map((q) => q[0]), cp.map((q) => q[1]), cp.length) : "");
+}
+
+function drawOriginal() {
+  // the original curve while comparing
+  const go = $("layer-original");
+  go.replaceChildren();
+  if (!state.compare) return;
+  const o = state.compare.original.samples;
+  svgEl("path", { d: pathFromXY(o.x, o.y, o.m), class: "orig-curve" }, go);
+  if (shown("show-comb")) svgEl("path", { d: combPaths(o, combScale())[1], class: "orig-comb" }, go);
+}
+
+function drawKnots(s) {
+  const gk = $("layer-knots");
+  gk.replaceChildren();
+  if (!s || !shown("show-knots")) return;
+  for (const k of s.knots) {
+    const [sx, sy] = toScreen(k.x, k.y);
+    svgEl("circle", { cx: sx.toFixed(1), cy: sy.toFixed(1), r: 2.6, class: "knot" }, gk);
+  }
+}
+
+export function drawAll() {
+  state.view.size = null;
+  size();
+  drawGrid();
+  const s = state.current && state.current.samples;
+  drawCurve(s);
+  drawOriginal();
+  drawKnots(s);
+  drawHandles();
+  drawPoints();
+  drawGraph();
+  drawLegend();
+}
+
+export function drawPoints() {
+  const g = $("layer-points");
+  g.replaceChildren();
+  const scr = state.design.points.map(([x, y]) => toScreen(x, y));
+  // smaller marks when the points crowd (median spacing on screen), so the curve stays visible
+  const gaps = scr.slice(1).map((p, i) => Math.hypot(p[0] - scr[i][0], p[1] - scr[i][1])).sort((a, b) => a - b);
+  const gap = gaps.length ? gaps[gaps.length >> 1] : 100;
+  const r = Math.max(2.5, Math.min(5.5, gap / 3));
+  scr.forEach(([sx, sy], i) => {
+    const c = svgEl("circle", { cx: sx.toFixed(1), cy: sy.toFixed(1), r, class: "point", "data-index": i }, g);
+    if (state.selected === i) c.classList.add("selected");
+  });
+}
+
+export function drawHandles() {
+  const g = $("layer-handles");
+  g.replaceChildren();
+  for (const { i, k, vec } of gradientList()) {
+    if (!vec) continue;
+    const [px, py] = state.design.points[i];
+    const [ax, ay] = toScreen(px, py);
+    const [bx, by] = toScreen(px + vec[0] * HANDLE, py + vec[1] * HANDLE);
+    svgEl("line", { x1: ax, y1: ay, x2: bx, y2: by, class: "handle-line" }, g);
+    svgEl("circle", { cx: bx.toFixed(1), cy: by.toFixed(1), r: 5, class: "handle", "data-grad": k }, g);
+  }
+}
+
+function drawLegend() {
+  const cap = state.scales.radiusCap;
+  const parts = [swatch("background:var(--curve)"), "curve"];
+  if (shown("show-comb")) parts.push(swatch("background:var(--comb)"), "curvature comb");
+  if (shown("show-radius")) parts.push(swatch("background:var(--radius)"), `radius${Number.isFinite(cap) ? ` (shown up to ${fmt(cap, 1)})` : ""}`);
+  if (shown("show-deriv")) parts.push(swatch("background:var(--deriv)"), "|R′|");
+  if (state.compare) parts.push(swatch("background:var(--orig)"), "original");
+  if (state.current) {
+    const b = document.createElement("b");
+    b.textContent = fmt(state.current.samples.perimeter, 3);
+    parts.push("\u00a0 perimeter ", b);
+  }
+  $("curve-legend").replaceChildren(...parts);
+}
+
+// Display controls: toggles, scales and the number of stations redraw the view.
+export function wireView() {
+  for (const id of ["show-comb", "show-radius", "show-knots", "show-deriv", "show-polygon"]) $(id).addEventListener("change", drawAll);
+  for (const [id, out] of [["comb-scale", "comb-scale-out"], ["radius-scale", "radius-scale-out"]]) {
+    $(id).addEventListener("input", () => { $(out).textContent = `${Math.pow(10, +$(id).value).toFixed(2)}×`; drawAll(); });
+  }
+  $("stations").addEventListener("input", () => {
+    $("stations-out").textContent = $("stations").value;
+    const { current } = state;
+    if (current) { current.samples = sample(current.c, stationCount(current.c)); drawAll(); }
+  });
+  $("btn-fit-view").addEventListener("click", fitView);
+  window.addEventListener("resize", () => { state.view.size = null; drawAll(); });
+}
