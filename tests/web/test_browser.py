@@ -388,3 +388,14 @@ def test_curvemath_matches_the_library_on_other_degrees_and_knots(page):
         assert np.allclose(np.c_[got["x"], got["y"]], ref.points, atol=1e-7 * curve.size()), name
         assert np.allclose(got["kappa"], ref.kappa, atol=1e-6 * np.abs(ref.kappa).max()), name
         assert np.allclose(got["knots"], ref.knot_s, atol=1e-9 * ref.perimeter), name
+
+
+def test_server_messages_that_echo_input_are_shown_as_text(page):
+    """A target parameter name the server refuses comes back in its message; the page shows it
+    as text and never parses it as markup."""
+    bad = '<img id="injected" src="x">'
+    page.evaluate("(bad) => window.fsEditor.loadDesign({name: 'x', points: [[0, 0], [10, 6], [20, 4], [30, 0]],"
+                  " method: 'natural', target: {kind: 'arc', params: {[bad]: 1}}})", bad)
+    page.wait_for_function("(bad) => document.querySelector('#target-error').textContent.includes(bad)", arg=bad)
+    assert "params must be among radius" in page.inner_text("#target-error")
+    assert page.locator("#injected").count() == 0
