@@ -301,7 +301,7 @@ def test_analyze_table_and_json(capsys, tmp_path):
 def test_progress_auto_waits_one_second_and_needs_a_terminal():
     import os
 
-    from fairspline.cli import _Progress
+    from fairspline.cli._shared import Progress as _Progress
     from fairspline.fairing import IterationInfo
 
     info = IterationInfo(iteration=3, cost=1e-4, rms_relative_error=0.0123, max_relative_error=0.05, damping=1e-3)
@@ -625,7 +625,7 @@ def test_summary_counts_read_as_english(capsys, tmp_path):
 def test_fair_summary_says_before_and_after_and_flags_a_worse_result():
     from types import SimpleNamespace
 
-    from fairspline.cli import _fair_summary
+    from fairspline.cli.commands.fair import fair_summary as _fair_summary
 
     step = lambda rms: SimpleNamespace(rms_relative_error=rms)  # noqa: E731
     good = SimpleNamespace(status="converged", iterations=9, rms_relative_error=1e-4, max_relative_error=3e-4,

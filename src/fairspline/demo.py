@@ -31,6 +31,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from ._jsonable import jsonable
 from .errors import InvalidInputError
 
 __all__ = ["run", "data_path", "load_points", "copy_data", "EXAMPLES", "arch_points", "REPORT_FORMAT"]
@@ -77,7 +78,7 @@ def copy_data(out_dir: str | os.PathLike, *, force: bool = False) -> list[Path]:
     run changes nothing); a different file of the same name is replaced only with ``force``,
     and nothing is written when one is in the way.  Returns the paths, written or already there.
     """
-    from .io._files import atomic_write, check_overwrite
+    from .io import atomic_write, check_overwrite
 
     out = Path(out_dir)
     if not out.is_dir():
@@ -185,12 +186,6 @@ def _tight_equal(fig: Any, axes: list, height: float) -> None:
     fig.set_figheight(height)
 
 
-def _num(x: Any) -> Any:
-    if isinstance(x, (float, np.floating)):
-        return None if not np.isfinite(x) else float(x)
-    return x
-
-
 def _fit_limit(curve: Any) -> float:
     from .geometry import profile
 
@@ -203,9 +198,9 @@ def _fairing_report(res: Any, target: Any, seconds: float) -> dict:
     return {
         "status": res.status,
         "iterations": int(res.iterations),
-        "rms_relative_error": _num(float(res.rms_relative_error)),
-        "max_relative_error": _num(float(res.max_relative_error)),
-        "initial_rms_relative_error": _num(float(res.history[0].rms_relative_error)) if res.history else None,
+        "rms_relative_error": jsonable(float(res.rms_relative_error)),
+        "max_relative_error": jsonable(float(res.max_relative_error)),
+        "initial_rms_relative_error": jsonable(float(res.history[0].rms_relative_error)) if res.history else None,
         "target": target.to_dict(),
         "seconds": round(seconds, 3),
     }
@@ -220,9 +215,8 @@ def _deviation(a: Any, b: Any) -> float:
 
 def _analysis(curve: Any) -> dict | None:
     from .analysis import analyze
-    from .cli import _jsonable
 
-    return _jsonable(analyze(curve).to_dict())
+    return jsonable(analyze(curve).to_dict())
 
 
 class _Writer:
@@ -342,8 +336,8 @@ def run(out_dir: str | os.PathLike, *, force: bool = False, log: Callable[[str],
         r = generation.fit(P, d)
         table1.append({"points_with_gradients": m, "control_points": r.curve.n_control_points, "system": r.system,
                        "solution": "exact" if r.exact else "approximation", "passes": "thru" if r.passes_through else "close",
-                       "max_position_error": _num(r.max_position_error), "max_direction_error_deg": _num(r.max_direction_error_deg),
-                       "condition": _num(r.condition)})
+                       "max_position_error": jsonable(r.max_position_error), "max_direction_error_deg": jsonable(r.max_direction_error_deg),
+                       "condition": jsonable(r.condition)})
 
     # -- Figs. 10-11: the three generation methods on one point set
     say("[5/7] Figs. 10-11: natural ends, four gradients, points with gradients")
@@ -393,7 +387,7 @@ def run(out_dir: str | os.PathLike, *, force: bool = False, log: Callable[[str],
         # the paper's own choice, q_0 and q_{N-1} fixed, for comparison
         paper = fairing.fair(r.curve, target)
         rep["paper_ends"] = {"ends": "fixed-control-points", "status": paper.status,
-                             "rms_relative_error": _num(float(paper.rms_relative_error)),
+                             "rms_relative_error": jsonable(float(paper.rms_relative_error)),
                              "max_deviation": _deviation(paper.curve, r.curve)}
         examples[f"arch6_{letter}"]["fairing"] = rep
         examples[f"arch6_{letter}"]["analysis_after"] = _analysis(fr.curve)
@@ -459,9 +453,9 @@ def run(out_dir: str | os.PathLike, *, force: bool = False, log: Callable[[str],
         "figures": w.figures,
         "seconds": round(time.monotonic() - t_start, 2),
     }
-    from .io._files import atomic_write
+    from .io import atomic_write
 
-    atomic_write(out / "report.json", json.dumps(report, indent=1, default=_num) + "\n", force=True)
+    atomic_write(out / "report.json", json.dumps(jsonable(report), indent=1, allow_nan=False) + "\n", force=True)
     atomic_write(out / "index.html", _html(report), force=True)
     say(f"wrote {len(w.figures)} figures, index.html and report.json to {out} in {report['seconds']:.1f} s")
     return report

@@ -60,6 +60,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from . import _solve, _validate
+from ._jsonable import jsonable
 from .bspline import BSpline
 from .errors import InvalidInputError
 
@@ -276,30 +277,26 @@ class FitResult:
 
     def to_dict(self) -> dict:
         """Plain-JSON report (NaN becomes None); the curve itself is not included."""
-
-        def num(x: float) -> float | None:
-            return None if not np.isfinite(x) else float(x)
-
-        return {
+        return jsonable({
             "system": self.system,
             "n_equations": self.n_equations,
             "n_unknowns": self.n_unknowns,
             "rank": self.rank,
-            "condition": num(self.condition),
+            "condition": self.condition,
             "exact": self.exact,
             "passes_through": self.passes_through,
             "method": self.method,
             "parametrization": self.parametrization,
             "closed": self.closed,
-            "n_points": int(self.points.shape[0]),
-            "n_gradients": int(self.gradient_indices.size),
+            "n_points": self.points.shape[0],
+            "n_gradients": self.gradient_indices.size,
             "n_control_points": self.curve.n_control_points,
-            "max_position_error": num(self.max_position_error),
-            "mean_position_error": num(self.mean_position_error),
-            "max_direction_error_deg": num(self.max_direction_error_deg),
-            "mean_direction_error_deg": num(self.mean_direction_error_deg),
-            "perimeter": num(self.perimeter),
-        }
+            "max_position_error": self.max_position_error,
+            "mean_position_error": self.mean_position_error,
+            "max_direction_error_deg": self.max_direction_error_deg,
+            "mean_direction_error_deg": self.mean_direction_error_deg,
+            "perimeter": self.perimeter,
+        })
 
 
 # ---------------------------------------------------------------------------- input checks

@@ -6,7 +6,8 @@ approximation.  Optional dependencies are imported only by the format that needs
 
 Public entry points
 -------------------
-:func:`write_curve` (format from the suffix), :func:`read_curve`, :func:`read_points` and
+:func:`write_curve` (format from the suffix), :func:`read_curve`, :func:`read_points`,
+:func:`read_input` (a file or ``-`` for standard input, as the command line reads) and
 :func:`to_cubic_beziers`.  The format modules (``step``, ``iges``, ``dxf``, ``rhino``,
 ``svg``) are imported on first use, so ``import fairspline.io`` needs only numpy.
 """
@@ -15,19 +16,21 @@ from __future__ import annotations
 
 import importlib
 import os
+import sys
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..errors import FormatError, InvalidInputError, MissingDependencyError
-from ._files import PointSet, atomic_write, atomic_write_with, check_overwrite
+from ._files import PointSet, atomic_write, atomic_write_with, check_overwrite, is_special, read_text
 
 __all__ = [
     "PointSet",
     "atomic_write",
     "atomic_write_with",
     "check_overwrite",
+    "is_special",
     "EXPORT_FORMATS",
     "IMPORT_FORMATS",
     "POINT_FORMATS",
@@ -35,6 +38,9 @@ __all__ = [
     "write_curve",
     "read_curve",
     "read_points",
+    "read_input",
+    "INPUT_KINDS",
+    "STDIN",
     "to_cubic_beziers",
     "DEFAULT_SVG_TOLERANCE",
 ]
@@ -245,6 +251,101 @@ def read_points(path: str | os.PathLike) -> PointSet:
 
         return read_points_csv(path)
     return _format_module("dxf").read_points(path)
+
+
+#: What :func:`read_input` reads.
+INPUT_KINDS = ("curve", "points", "target")
+#: The source name that means standard input.
+STDIN = "-"
+#: How standard input is named in error messages.
+_STDIN_NAME = "<stdin>"
+
+
+def read_input(source: str | os.PathLike, *, kind: str, name: str | None = None) -> Any:
+    """Read a curve, a point set or a target from a file, or from standard input for ``"-"``.
+
+    The dispatch the command line uses for every input argument:
+
+    - ``"-"``: the whole of ``sys.stdin``.  Curves and targets are native JSON; points are
+      JSON when the text starts with ``{``, CSV otherwise.
+    - a curve file: ``.json`` or no suffix is native JSON; ``.step/.stp``, ``.iges/.igs``,
+      ``.dxf``, ``.3dm`` go to :func:`read_curve`; ``.csv`` is refused (it holds points).
+    - a points file: ``.json`` or ``.csv``; no suffix is sniffed like standard input;
+      ``.dxf`` goes to :func:`read_points`.
+    - a target file: native JSON, whatever the suffix.
+
+    Parameters
+    ----------
+    source : str or path-like
+        A file path, or ``"-"`` (:data:`STDIN`).
+    kind : {"curve", "points", "target"}
+    name : str, optional
+        How messages name the input (e.g. ``"CURVE"`` on the command line); default ``kind``.
+
+    Returns
+    -------
+    BSpline, PointSet or Target
+
+    Raises
+    ------
+    FormatError
+        A malformed or wrong-format document; the message names the file (``<stdin>``).
+    InvalidInputError
+        An unknown ``kind``, or a CSV file of points where a curve is expected.
+    OSError
+        A file that cannot be opened.
+
+    Examples
+    --------
+    >>> import io, sys
+    >>> sys.stdin, saved = io.StringIO("x,y\\n0,0\\n1,1\\n"), sys.stdin
+    >>> read_input("-", kind="points").points.tolist()
+    [[0.0, 0.0], [1.0, 1.0]]
+    >>> sys.stdin = saved
+    """
+    if kind not in INPUT_KINDS:
+        raise InvalidInputError(f"kind must be one of {', '.join(INPUT_KINDS)}; got {kind!r}")
+    from . import json_
+
+    label = kind if name is None else name
+    if isinstance(source, str) and source == STDIN:
+        text = sys.stdin.read()
+        if kind == "points":
+            return _points_from_text(text, _STDIN_NAME)
+        document = json_.loads(text, path=_STDIN_NAME)
+        if kind == "curve":
+            return json_.curve_from_dict(document, path=_STDIN_NAME)
+        return json_.target_from_dict(document, path=_STDIN_NAME)
+    suffix = Path(source).suffix.lower()
+    if kind == "target":
+        return json_.read_target_json(source)
+    if kind == "curve":
+        if suffix == ".csv":
+            raise InvalidInputError(
+                f"{source}: {label} must be a curve file (.json, .step, .iges, .dxf, .3dm); got a CSV of points"
+            )
+        if suffix in (".json", ""):
+            return json_.read_curve_json(source)
+        return read_curve(source)
+    if suffix == ".json":
+        return json_.read_points_json(source)
+    if suffix == ".csv":
+        from .csv_ import read_points_csv
+
+        return read_points_csv(source)
+    if suffix == "":
+        return _points_from_text(read_text(source, encoding="utf-8-sig"), source)
+    return read_points(source)
+
+
+def _points_from_text(text: str, path: Any) -> PointSet:
+    """Points from JSON text (starting with ``{``) or CSV text."""
+    from . import json_
+    from .csv_ import parse_points_csv
+
+    if text.lstrip().startswith("{"):
+        return json_.points_from_dict(json_.loads(text, path=path), path=path)
+    return parse_points_csv(text, path=path)
 
 
 def _read_format(path: Any, allowed: tuple[str, ...]) -> str:

@@ -47,6 +47,7 @@ __all__ = [
     "write_target_json",
     "read_json_document",
     "dumps",
+    "loads",
 ]
 
 #: The newest version of each document this module reads and the one it writes.
@@ -104,10 +105,28 @@ def _reject_constant(token: str) -> float:
 
 def read_json_document(path: str | os.PathLike) -> Any:
     """Parse a JSON file strictly (NaN / Infinity are refused); errors name the file and line."""
-    return _parse(read_text(path), path)
+    return loads(read_text(path), path=path)
 
 
-def _parse(text: str, path: Any) -> Any:
+def loads(text: str, *, path: Any = None) -> Any:
+    """Parse JSON text strictly: NaN and Infinity are refused (the counterpart of :func:`dumps`).
+
+    Parameters
+    ----------
+    text : str
+    path : str or path-like, optional
+        Named in error messages (``"<stdin>"`` for standard input).
+
+    Raises
+    ------
+    FormatError
+        Empty text, invalid JSON (with line and column) or a non-finite constant.
+
+    Examples
+    --------
+    >>> loads('{"a": [1, 2.5]}')
+    {'a': [1, 2.5]}
+    """
     if not text.strip():
         raise FormatError("file must hold a JSON document; got an empty file", path=path)
     try:

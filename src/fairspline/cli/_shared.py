@@ -1,0 +1,278 @@
+"""What several commands of :mod:`fairspline.cli` share: option groups, input and output, progress.
+
+Internal to the CLI package.  The option groups are defined once here (:func:`add_output_options`,
+:func:`add_target_options`, :func:`add_progress_option`) and so are the helpers that read inputs
+through :func:`fairspline.io.read_input`, write results to a file or ``-`` (stdout), build a
+target from the target options through :func:`fairspline.targets.from_options`, and draw the
+fairing's progress bar.  Library modules are imported inside the functions, so that importing
+the CLI (and ``fairspline --version``) needs only the standard library.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from typing import Any
+
+from .. import __version__
+from ..errors import FairsplineError, InvalidInputError
+from ._parser import finite, int_option, nonzero, positive
+
+__all__ = [
+    "PROGRESS_DELAY",
+    "POINTS_HINT",
+    "TARGET_OPTIONS",
+    "add_output_options",
+    "add_target_options",
+    "add_progress_option",
+    "chosen_target_option",
+    "target_from_args",
+    "check_target",
+    "read_curve",
+    "read_points",
+    "read_target",
+    "check_output",
+    "write_text",
+    "write_curve",
+    "info",
+    "is_terminal",
+    "created_by",
+    "fit_meta",
+    "fit_summary",
+    "Progress",
+]
+
+#: Progress is shown only for fairing runs that last longer than this (seconds).
+PROGRESS_DELAY = 1.0
+
+#: Added to the message when a file of points is given where a curve is expected.
+POINTS_HINT = "; points make a curve first: fairspline interpolate POINTS -o curve.json"
+
+
+# ---------------------------------------------------------------------- option groups
+def add_output_options(p: argparse.ArgumentParser, *, output: bool = True, required: bool = False,
+                       out_help: str = "output file, or - for stdout") -> None:
+    """``-o/--output`` (default ``-``, or ``required``) and ``--force``, then ``-q/--quiet``."""
+    if required:
+        p.add_argument("-o", "--output", required=True, metavar="FILE", help=out_help)
+    elif output:
+        p.add_argument("-o", "--output", default="-", metavar="FILE", help=out_help + " (default: -)")
+    if output or required:
+        p.add_argument("--force", action="store_true", help="replace an existing output file")
+    p.add_argument("-q", "--quiet", action="store_true", help="no summary line on stderr")
+
+
+#: The target options (argparse ``dest``) -> (``targets.from_options`` kind, the names its value
+#: fills, the further options of the kind it passes on).  A kind with no further option has a
+#: fixed space and samples nothing.
+TARGET_OPTIONS: dict[str, tuple[str, tuple[str, ...], tuple[str, ...]]] = {
+    "polynomial": ("polynomial_fit", ("degree",), ("space", "samples", "radius_limit")),
+    # --samples and --radius-limit do not shape a polynomial given by its coefficients (fair uses them)
+    "coefficients": ("polynomial", ("coefficients",), ("space",)),
+    "smooth": ("smoothed", ("window",), ("iterations", "space", "samples", "radius_limit")),
+    "arc": ("arc", ("radius",), ()),
+    "clothoid": ("clothoid", ("curvature_start", "curvature_end"), ()),
+    "log_aesthetic": ("log_aesthetic", ("alpha", "radius_start", "radius_end"), ()),
+}
+
+
+def add_target_options(p: argparse.ArgumentParser, *, required: bool) -> None:
+    """The target options of ``target`` and ``fair``: one family (``required`` or not) and its settings."""
+    g = p.add_argument_group("target (choose one)")
+    x = g.add_mutually_exclusive_group(required=required)
+    x.add_argument("--polynomial", type=int_option(1, 3, rule="1, 2 or 3 (linear, quadratic, cubic)"), metavar="DEG", help="least-squares fit of degree 1, 2 or 3 to the curve's distribution")
+    x.add_argument("--coefficients", type=finite, nargs="+", metavar="C", help="polynomial in s̄ with these ascending coefficients")
+    x.add_argument("--smooth", type=int_option(allowed=(3, 5, 7, 9), rule="3, 5, 7 or 9 (Eq. (16) g1 ... g4)"), metavar="WINDOW", help="Eq. (16) moving average over 3, 5, 7 or 9 stations")
+    x.add_argument("--arc", type=nonzero, metavar="R", help="constant radius R (signed like the curve's radius)")
+    x.add_argument("--clothoid", type=finite, nargs=2, metavar=("K0", "K1"), help="curvature linear in arc length, K0 to K1")
+    x.add_argument("--log-aesthetic", type=finite, nargs=3, metavar=("ALPHA", "R0", "R1"), help="linear logarithmic curvature graph")
+    g.add_argument("--iterations", type=int_option(0), default=None, metavar="K", help="smoothing iterations for --smooth (default 1)")
+    g.add_argument("--space", choices=("radius", "curvature"), default=None, help="fit / smooth / coefficients in radius (default) or curvature")
+    g.add_argument("--samples", type=int_option(2), default=None, metavar="M",
+                   help="stations equally spaced in arc length for the fit or smoothing (fair: and for the fairing)")
+    g.add_argument("--radius-limit", type=positive, default=None, metavar="R",
+                   help="the radius limit value: |radius| is capped there (default 10 x the curve's size; fair: also the fairing's)")
+
+
+def add_progress_option(p: argparse.ArgumentParser) -> None:
+    """``--progress auto|always|never`` for the bar drawn by :class:`Progress`."""
+    p.add_argument("--progress", choices=("auto", "always", "never"), default="auto",
+                   help="progress bar on stderr: auto = only on a terminal and after 1 s (default)")
+
+
+# ---------------------------------------------------------------------- targets
+def chosen_target_option(args: argparse.Namespace) -> str | None:
+    """The ``dest`` of the target option given (they are mutually exclusive), or None."""
+    given = vars(args)
+    return next((dest for dest in TARGET_OPTIONS if given[dest] is not None), None)
+
+
+def target_from_args(args: argparse.Namespace, curve: Any, *, command: str) -> Any:
+    """The target the options describe, built by :func:`fairspline.targets.from_options`.
+
+    The checks here are about the command line's options (which ones go together); the
+    values themselves are checked by the library.  None when no target option is given.
+    """
+    from .. import targets
+
+    if args.iterations is not None and args.smooth is None:
+        raise InvalidInputError(f"--iterations must be used with --smooth; got --iterations {args.iterations} alone")
+    dest = chosen_target_option(args)
+    if dest is None:
+        return None
+    kind, fills, passes = TARGET_OPTIONS[dest]
+    option = "--" + dest.replace("_", "-")
+    if not passes and args.space is not None:
+        raise InvalidInputError(f"--space must not be given with {option} (its space is fixed); got --space {args.space}")
+    if not passes and args.samples is not None and command == "target":
+        raise InvalidInputError(f"--samples must not be given with {option} (nothing is sampled); got --samples {args.samples}")
+    value = vars(args)[dest]
+    options = {fills[0]: value} if len(fills) == 1 else dict(zip(fills, value))
+    if dest == "log_aesthetic":
+        r0, r1 = options["radius_start"], options["radius_end"]
+        if r0 == 0 or r1 == 0 or (r0 > 0) != (r1 > 0):
+            raise InvalidInputError(f"--log-aesthetic R0 and R1 must be non-zero with the same sign; got {r0:g} and {r1:g}")
+    options.update({name: vars(args)[name] for name in passes})
+    return targets.from_options(kind, curve, **options)
+
+
+def check_target(target: Any) -> None:
+    """A target the fairing can follow: finite curvature (a non-zero radius) on 0 <= s̄ <= 1."""
+    import numpy as np
+
+    s_bar = np.linspace(0.0, 1.0, 1001)
+    with np.errstate(all="ignore"):
+        k = np.asarray(target.curvature(s_bar), dtype=float)
+    bad = ~np.isfinite(k)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise InvalidInputError(
+            f"target must have a non-zero radius (finite curvature) on 0 <= s̄ <= 1; got radius 0 at s̄ = {s_bar[i]:.3g}"
+        )
+
+
+# ---------------------------------------------------------------------- input / output
+def read_curve(source: str) -> Any:
+    """A curve from a file or ``-``; a file of points says to run ``interpolate`` first."""
+    from .. import io as fio
+    from ..io.json_ import POINTS_FORMAT
+
+    try:
+        return fio.read_input(source, kind="curve", name="CURVE")
+    except FairsplineError as exc:
+        text = str(exc)
+        if f"'{POINTS_FORMAT}'" in text or "got a CSV of points" in text:
+            raise InvalidInputError(f"{text}{POINTS_HINT}") from exc
+        raise
+
+
+def read_points(source: str) -> Any:
+    """A point set from a file or ``-`` (see :func:`fairspline.io.read_input`)."""
+    from .. import io as fio
+
+    return fio.read_input(source, kind="points")
+
+
+def read_target(source: str) -> Any:
+    """A target from a file or ``-``."""
+    from .. import io as fio
+
+    return fio.read_input(source, kind="target")
+
+
+def check_output(path: str, force: bool) -> None:
+    """Refuse an existing output before any work is done (the write itself re-checks)."""
+    if path != "-":
+        from .. import io as fio
+
+        fio.check_overwrite(path, force)
+
+
+def write_text(path: str, text: str, force: bool) -> None:
+    """``text`` to stdout (``-``) or atomically to ``path``."""
+    if path == "-":
+        sys.stdout.write(text)
+        sys.stdout.flush()
+        return
+    from .. import io as fio
+
+    fio.atomic_write(path, text, force=force)
+
+
+def write_curve(curve: Any, path: str, force: bool, meta: dict) -> None:
+    """A curve as fairspline JSON (with ``meta``) to ``path`` or stdout."""
+    from ..io import json_
+
+    write_text(path, json_.dumps(json_.curve_to_dict(curve, meta)), force)
+
+
+def info(args: argparse.Namespace, text: str) -> None:
+    """The one-line summary on stderr, unless ``--quiet``."""
+    if not args.quiet:
+        print(text, file=sys.stderr)
+
+
+def is_terminal(stream: Any) -> bool:
+    """Whether ``stream`` is a terminal; a stand-in stream without ``isatty`` is not one (callers
+    and tests may replace sys.stdout and sys.stderr with minimal objects)."""
+    isatty = getattr(stream, "isatty", None)
+    return bool(isatty is not None and isatty())
+
+
+def created_by(command: str) -> str:
+    """The ``meta.created_by`` of a file written by ``command``."""
+    return f"fairspline {__version__} {command}"
+
+
+# ---------------------------------------------------------------------- interpolate / fit
+def fit_meta(res: Any, command: str) -> dict:
+    """The curve file's ``meta``: who wrote it and the §5 report of the solve."""
+    from .._jsonable import jsonable
+
+    return {"created_by": created_by(command), **jsonable(res.to_dict())}
+
+
+def fit_summary(res: Any, command: str) -> str:
+    """The stderr line of ``interpolate`` and ``fit``: size, system, §5 errors, perimeter."""
+    c = res.curve
+    parts = [f"{command}: {c.n_control_points} control points, {c.n_segments} segment{'s' if c.n_segments != 1 else ''}",
+             f"{res.system} system, {'exact' if res.exact else 'approximation'}"]
+    for value, label, unit in ((res.max_position_error, "max position error", ""),
+                               (res.max_direction_error_deg, "max direction error", "°")):
+        if value == value:  # NaN: no gradients were given
+            parts.append(f"{label} {float(value):.3g}{unit}")
+    parts.append(f"perimeter {float(res.perimeter):.6g}")
+    return ", ".join(parts)
+
+
+# ---------------------------------------------------------------------- fair
+class Progress:
+    """A one-line progress bar on stderr, shown once a run has lasted PROGRESS_DELAY seconds.
+
+    Called with each :class:`~fairspline.fairing.IterationInfo` (the fairing's ``callback``).
+    """
+
+    def __init__(self, total: int, mode: str, stream: Any = None) -> None:
+        self.stream = stream or sys.stderr
+        self.enabled = mode == "always" or (mode == "auto" and is_terminal(self.stream))
+        self.delay = 0.0 if mode == "always" else PROGRESS_DELAY
+        self.total = max(int(total), 1)
+        self.start = time.monotonic()
+        self.shown = False
+
+    def __call__(self, info: Any) -> None:
+        if not self.enabled or time.monotonic() - self.start < self.delay:
+            return
+        it = int(info.iteration)
+        filled = int(round(24 * min(it / self.total, 1.0)))
+        bar = "#" * filled + "." * (24 - filled)
+        err = f"  rms {float(info.rms_relative_error):.3e}  max {float(info.max_relative_error):.3e}"
+        self.stream.write(f"\rfair [{bar}] iteration {it}/{self.total}{err}  {time.monotonic() - self.start:.1f} s   ")
+        self.stream.flush()
+        self.shown = True
+
+    def close(self) -> None:
+        if self.shown:
+            self.stream.write("\n")
+            self.stream.flush()

@@ -1,0 +1,107 @@
+"""``fairspline analyze``: the fairness report of a curve (SPEC.md §9)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+from .._parser import EXIT_OK, positive
+from .._shared import add_output_options, read_curve, write_text
+from . import Command, register
+
+__all__ = ["Analyze", "report_table"]
+
+
+def _num(v: Any) -> str:
+    """A report value as the table shows it: 6 significant digits, '—' for None."""
+    if isinstance(v, bool) or v is None:
+        return str(v).lower() if isinstance(v, bool) else "—"
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    if isinstance(v, list):
+        return "[" + ", ".join(_num(x) for x in v) + "]"
+    return str(v)
+
+
+def _seq(values: list, limit: int = 6) -> str:
+    text = ", ".join(_num(v) for v in values[:limit])
+    return text + (f", ... ({len(values)} in all)" if len(values) > limit else "")
+
+
+def _radius_row(lo: Any, hi: Any, lim: Any) -> str:
+    if lim is not None and hi is not None and hi >= lim * (1 - 1e-12):
+        return f"min {_num(lo)}, max ≥ {_num(lim)} (capped at the limit value: κ ≈ 0 somewhere)"
+    return f"min {_num(lo)}, max {_num(hi)}" + (f" (limit value {_num(lim)})" if lim is not None else "")
+
+
+def _located(n: Any, s: Any) -> str:
+    """"N" or "N at s = s1, s2, ..." for inflections and extrema."""
+    return f"{n}" + (f" at s = {_seq(s or [])}" if n else "")
+
+
+def report_table(curve: Any, d: dict) -> list[str]:
+    """The analyze report as aligned 'label  value' rows (known fields first, then the rest)."""
+    a, b = curve.domain
+    rows = [("curve", f"degree {curve.degree}, {curve.n_control_points} control points, {curve.n_segments} segment{'s' if curve.n_segments != 1 else ''}, "
+                      f"domain [{a:g}, {b:g}]")]
+    done: set[str] = set()
+
+    def take(*keys: str) -> list:
+        done.update(keys)
+        return [d.get(k) for k in keys]
+
+    if "perimeter" in d:
+        rows.append(("perimeter (arc length)", f"{take('perimeter')[0]:.10g}"))
+    if "min_curvature" in d or "max_curvature" in d:
+        lo, hi = take("min_curvature", "max_curvature")
+        rows.append(("curvature κ", f"min {_num(lo)}, max {_num(hi)}"))
+    if "min_radius" in d or "max_radius" in d:
+        rows.append(("radius ρ = 1/|κ|", _radius_row(*take("min_radius", "max_radius", "radius_limit"))))
+    if "n_inflections" in d:
+        rows.append(("inflections", _located(*take("n_inflections", "inflections_s"))))
+    if "n_curvature_extrema" in d:
+        n, s_, k = take("n_curvature_extrema", "curvature_extrema_s", "curvature_extrema_kappa")
+        rows.append(("curvature extrema", _located(n, s_)))
+        if n and k:
+            rows.append(("  κ at the extrema", _seq(k)))
+    if "curvature_variation_energy" in d:
+        rows.append(("∫ (dκ/ds)² ds", _num(take("curvature_variation_energy")[0])))
+    rows += [(k, _seq(v) if isinstance(v, list) else _num(v)) for k, v in d.items() if k not in done]
+    width = max(len(r[0]) for r in rows)
+    return [f"{label.ljust(width)}  {value}" for label, value in rows]
+
+
+@register
+class Analyze(Command):
+    NAME = "analyze"
+    HELP = "fairness report: perimeter, curvature extrema, inflections, radius range"
+    EXAMPLES = """examples (curve.json from 'fairspline interpolate logspiral.csv -o curve.json'):
+  fairspline analyze curve.json
+  fairspline analyze curve.json --json -o report.json
+
+Reports perimeter, curvature extrema and inflections, min/max radius and the fairness
+integral of (dkappa/ds)^2 ds, in the curve's own units."""
+
+    @staticmethod
+    def add_arguments(p: argparse.ArgumentParser) -> None:
+        p.add_argument("curve", metavar="CURVE", help="curve file (.json, or a CAD file) or - for stdin")
+        p.add_argument("--json", action="store_true", help="machine-readable JSON instead of the table")
+        p.add_argument("--radius-limit", type=positive, default=None, metavar="R",
+                       help="cap for the reported maximum radius (default 10 x the curve's size)")
+        add_output_options(p)
+
+    @staticmethod
+    def run(args: argparse.Namespace) -> int:
+        curve = read_curve(args.curve)
+        from ... import analysis
+        from ..._jsonable import jsonable
+
+        kwargs = {} if args.radius_limit is None else {"radius_limit": args.radius_limit}
+        d = jsonable(analysis.analyze(curve, **kwargs).to_dict())
+        if args.json:
+            text = json.dumps(d, indent=1, allow_nan=False) + "\n"
+        else:
+            text = "\n".join(report_table(curve, d)) + "\n"
+        write_text(args.output, text, args.force)
+        return EXIT_OK

@@ -1,0 +1,120 @@
+"""``fairspline interpolate``: a curve through given points (paper §3.1)."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from ...errors import InvalidInputError
+from .._parser import EXIT_OK
+from .._shared import add_output_options, check_output, fit_meta, fit_summary, info, read_points, write_curve
+from . import DATA_NOTE, Command, register
+
+__all__ = ["Interpolate", "parse_gradient", "parse_magnitude"]
+
+PARAMETRIZATIONS = ("uniform", "chord", "centripetal")
+
+
+def parse_gradient(text: str) -> tuple[int, list[float] | None]:
+    """``I:DX,DY`` (an exact dR/dt) or ``I`` alone (a gradient estimated at point I)."""
+    if ":" not in text:
+        try:
+            return int(text), None
+        except ValueError:
+            raise InvalidInputError(f"--gradient must look like I:DX,DY or I (e.g. 0:1,0.5); got {text!r}") from None
+    try:
+        i, rest = text.split(":", 1)
+        vec = [float(v) for v in rest.split(",")]
+        index = int(i)
+    except ValueError:
+        raise InvalidInputError(f"--gradient must look like I:DX,DY or I (e.g. 0:1,0.5); got {text!r}") from None
+    if len(vec) not in (2, 3) or not all(abs(v) < float("inf") for v in vec):
+        raise InvalidInputError(f"--gradient must give 2 or 3 finite components; got {text!r}")
+    return index, vec
+
+
+def parse_magnitude(text: str) -> str | float:
+    """--magnitude: a rule name (passed on) or a number (an explicit |dR/dt|)."""
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _check_once(given: list[tuple[int, Any]], m: int) -> None:
+    """Each point gets at most one --gradient (-1 and m - 1 name the same point)."""
+    seen: dict[int, int] = {}
+    for i, _ in given:
+        key = i % m if -m <= i < m else i  # out-of-range indices are reported by interpolate
+        if key in seen:
+            both = "" if seen[key] == i else f" (as {seen[key]} and {i})"
+            raise InvalidInputError(f"--gradient must name each point once; got point {key} twice{both}")
+        seen[key] = i
+
+
+def _gradient_options(args: argparse.Namespace, gradients: dict) -> dict[str, Any]:
+    """The ``gradients`` and ``magnitude`` arguments of interpolate from the file and the options."""
+    if args.auto_gradients and gradients:
+        raise InvalidInputError("--auto-gradients must not be combined with given gradients; got both")
+    kwargs: dict[str, Any] = {}
+    if gradients:
+        kwargs["gradients"] = gradients
+    elif args.auto_gradients:
+        kwargs["gradients"] = "auto"
+    elif args.magnitude is not None:
+        raise InvalidInputError(
+            f"--magnitude must be used with gradients (--gradient, --auto-gradients or dx,dy columns); got --magnitude {args.magnitude} alone"
+        )
+    if args.magnitude is not None:
+        kwargs["magnitude"] = parse_magnitude(args.magnitude)
+    return kwargs
+
+
+@register
+class Interpolate(Command):
+    NAME = "interpolate"
+    HELP = "curve through given points (paper §3.1: natural ends or four gradients)"
+    EXAMPLES = f"""examples {DATA_NOTE}:
+  fairspline interpolate logspiral.csv -o curve.json
+  fairspline interpolate fillet7.csv -o fillet.json
+  fairspline interpolate logspiral.csv --gradient 0:0,5 --gradient 1:-1.5,5 --gradient -2:10,-3 --gradient -1:11,0 -o g.json
+  fairspline interpolate logspiral.csv --auto-gradients --magnitude paper -o auto.json
+  fairspline interpolate closed_profile.csv --closed --parametrization centripetal -o closed.json
+  cat logspiral.csv | fairspline interpolate - > piped.json
+
+POINTS is a fairspline.points JSON file or a CSV with the header x,y (or x,y,dx,dy: rows with
+empty dx,dy have no gradient; fillet7.csv has four).  Gradients given in the file or with
+--gradient are dR/dt at those points (paper Eq. 15), used exactly as given; exactly four make
+the system determined (Fig. 4); a --gradient replaces the file's gradient at that point.
+With --parametrization chord or centripetal, t is no longer the point index: give directions
+and a --magnitude rule rather than dR/dt vectors meant for t = index."""
+
+    @staticmethod
+    def add_arguments(p: argparse.ArgumentParser) -> None:
+        p.add_argument("points", metavar="POINTS", help="points file (.json or .csv) or - for stdin")
+        p.add_argument("--parametrization", choices=PARAMETRIZATIONS, default="uniform",
+                       help="knot spacing: uniform (the paper, default), chord length or centripetal")
+        p.add_argument("--closed", action="store_true", help="periodic curve through a closed point sequence")
+        p.add_argument("--gradient", action="append", metavar="I:DX,DY",
+                       help="gradient dR/dt at point I, or I alone to estimate it there (repeat; negative I counts from the end: --gradient=-1:DX,DY)")
+        p.add_argument("--auto-gradients", action="store_true", help="estimate four gradients at points 0, 1, m-2, m-1 (Fig. 4)")
+        p.add_argument("--magnitude", default=None, metavar="RULE|NUMBER",
+                       help="rescale the gradients: a rule such as 'paper' (1/3 of the distance between the neighbours) or a number")
+        add_output_options(p)
+
+    @staticmethod
+    def run(args: argparse.Namespace) -> int:
+        check_output(args.output, args.force)
+        from ... import generation
+
+        given = [parse_gradient(text) for text in args.gradient or []]
+        ps = read_points(args.points)
+        _check_once(given, len(ps.points))
+        gradients = ps.gradient_dict
+        gradients.update(dict(given))
+        kwargs = {"parametrization": args.parametrization, "closed": args.closed or ps.closed,
+                  **_gradient_options(args, gradients)}
+        res = generation.interpolate(ps.points, **kwargs)
+        write_curve(res.curve, args.output, args.force, fit_meta(res, "interpolate"))
+        info(args, fit_summary(res, "interpolate"))
+        return EXIT_OK

@@ -1,0 +1,96 @@
+"""``fairspline plot``: the curve with its curvature comb, radius plot and distributions (paper §2.2)."""
+
+from __future__ import annotations
+
+import argparse
+import io
+import sys
+from pathlib import Path
+
+from ...errors import InvalidInputError
+from .._parser import EXIT_OK, int_option, positive
+from .._shared import add_output_options, check_output, info, is_terminal, read_curve, read_points, read_target
+from . import Command, register
+
+__all__ = ["Plot"]
+
+FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
+
+
+def _check_figure_output(out: str, special: bool) -> None:
+    """-o must name a figure file (or be - on a stdout that is not a terminal)."""
+    if out != "-" and not special and Path(out).suffix.lower() not in FIGURE_SUFFIXES:
+        raise InvalidInputError(f"-o must name a .png, .svg or .pdf file (or - for PNG on stdout); got {out!r}")
+    if out == "-" and is_terminal(sys.stdout):
+        raise InvalidInputError("-o must name a figure file (.png, .svg, .pdf) when stdout is a terminal; got none "
+                                "(a PNG would be written to the terminal)")
+
+
+@register
+class Plot(Command):
+    NAME = "plot"
+    HELP = "draw the curve with curvature comb / radius plot and its distributions"
+    EXAMPLES = """examples (the files from the examples of interpolate, fit, target and fair):
+  fairspline plot curve.json -o curve.png
+  fairspline plot faired.json --comb both --distribution --original curve.json --target target.json -o faired.png
+  fairspline plot faired.json --comb radius --distribution radius --units mm -o faired.svg
+  fairspline plot arch5.json --points arch5.csv --derivative --comb none -o derivative.png
+
+Curvature comb outward, radius plot inward (capped at the limit value: capped lines are pale),
+stations equally spaced in arc length, knots marked (paper §2.2).  The legend gives each
+scale ("111 × κ": a line 111 units long per unit of curvature)."""
+
+    @staticmethod
+    def add_arguments(p: argparse.ArgumentParser) -> None:
+        p.add_argument("curve", metavar="CURVE", help="curve file or -")
+        p.add_argument("--comb", choices=("curvature", "radius", "both", "none"), default="curvature", help="what to draw along the curve (default curvature)")
+        p.add_argument("--distribution", nargs="?", const="both", default=None, choices=("curvature", "radius", "both"),
+                       help="add the distribution graph against arc length (default when given: both)")
+        p.add_argument("--target", metavar="TARGET.json", help="overlay this target (dotted) on the distribution graph (implies --distribution)")
+        p.add_argument("--original", metavar="CURVE", help="overlay this original curve")
+        p.add_argument("--points", metavar="POINTS", help="show given points (and their gradients)")
+        p.add_argument("--derivative", action="store_true", help="first-derivative vectors turned 90° (Figs. 7-8)")
+        p.add_argument("--radius-limit", type=positive, default=None, metavar="R",
+                       help="cap for the radius plot and graph (default: 3 x the median radius, at most 10 x the curve's size)")
+        p.add_argument("--units", default="units", help="length unit for the axis labels (default 'units')")
+        p.add_argument("--title", default=None, help="figure title")
+        p.add_argument("--dpi", type=int_option(20, 600), default=110, help="PNG resolution in dots per inch (default 110)")
+        add_output_options(p, out_help="figure file .png, .svg or .pdf, or - for PNG on stdout")
+
+    @staticmethod
+    def run(args: argparse.Namespace) -> int:
+        from ... import io as fio
+
+        out = args.output
+        special = out != "-" and fio.is_special(out)
+        _check_figure_output(out, special)
+        check_output(out, args.force)
+        from ... import plot
+
+        curve = read_curve(args.curve)
+        target = read_target(args.target) if args.target else None
+        original = read_curve(args.original) if args.original else None
+        points = gradients = None
+        if args.points:
+            ps = read_points(args.points)
+            points, gradients = ps.points, (ps.gradient_dict or None)
+        # a target is drawn only in the distribution graph: asking for one asks for the graph
+        distribution = args.distribution if args.distribution is not None or target is None else "both"
+        fig = plot.figure_summary(curve, comb=None if args.comb == "none" else args.comb, distribution=distribution,
+                                  target=target, original=original, points=points, gradients=gradients,
+                                  derivative=args.derivative, radius_limit=args.radius_limit, units=args.units,
+                                  title=args.title)
+        if out != "-" and not special:
+            plot.save_figure(fig, out, force=args.force, dpi=args.dpi)
+            info(args, f"plot: wrote {out}")
+            return EXIT_OK
+        buf = io.BytesIO()
+        suffix = Path(out).suffix.lower().lstrip(".")
+        fig.savefig(buf, format=suffix if special and suffix in ("png", "svg", "pdf") else "png", dpi=args.dpi)
+        if special:
+            fio.atomic_write(out, buf.getvalue())
+            info(args, f"plot: wrote {out}")
+        else:
+            sys.stdout.buffer.write(buf.getvalue())
+            sys.stdout.flush()
+        return EXIT_OK
