@@ -8,7 +8,7 @@ from typing import Any
 
 from .._parser import EXIT_OK, positive
 from .._shared import add_output_options, read_curve, write_text
-from . import Command, register
+from .._registry import Command, register
 
 __all__ = ["Analyze", "report_table"]
 

@@ -7,7 +7,7 @@ import sys
 
 from .._parser import EXIT_OK
 from .._shared import info
-from . import Command, register
+from .._registry import Command, register
 
 __all__ = ["Demo"]
 

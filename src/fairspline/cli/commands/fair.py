@@ -22,7 +22,7 @@ from .._shared import (
     target_from_args,
     write_curve,
 )
-from . import Command, register
+from .._registry import Command, register
 
 __all__ = ["Fair", "fair_summary"]
 

@@ -9,7 +9,7 @@ from typing import Any
 
 from .._parser import EXIT_OK, int_option
 from .._shared import add_output_options, check_output, created_by, info, read_curve, write_curve
-from . import Command, register
+from .._registry import Command, register
 
 __all__ = ["Import"]
 

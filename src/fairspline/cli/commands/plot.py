@@ -10,7 +10,7 @@ from pathlib import Path
 from ...errors import InvalidInputError
 from .._parser import EXIT_OK, int_option, positive
 from .._shared import add_output_options, check_output, info, is_terminal, read_curve, read_points, read_target
-from . import Command, register
+from .._registry import Command, register
 
 __all__ = ["Plot"]
 

@@ -6,7 +6,7 @@ import argparse
 
 from ...errors import InvalidInputError, MissingDependencyError
 from .._parser import EXIT_OK, int_option
-from . import Command, register
+from .._registry import Command, register
 
 __all__ = ["Serve"]
 

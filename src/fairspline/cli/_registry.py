@@ -1,0 +1,61 @@
+"""The command registry of :mod:`fairspline.cli`: the :class:`Command` base class and :func:`register`.
+
+Internal to the CLI package, shared by the command modules in :mod:`fairspline.cli.commands`.
+Each command holds its name, its one-line help, the examples of its ``--help`` (they run as
+printed once ``fairspline demo --data .`` has copied the bundled point sets), its arguments
+(:meth:`Command.add_arguments`) and its action (:meth:`Command.run`).  :func:`register` puts a
+command in :data:`COMMANDS`, in the order ``fairspline --help`` lists them, and
+:func:`fairspline.cli.build_parser` builds the parser from it.
+"""
+
+from __future__ import annotations
+
+import argparse
+
+from ._parser import formatted
+
+__all__ = ["Command", "COMMANDS", "register", "DATA_NOTE"]
+
+#: The note of the examples that use the bundled point files.
+DATA_NOTE = "(the point files are bundled: 'fairspline demo --data .' copies them here)"
+
+
+class Command:
+    """A subcommand: ``NAME``, ``HELP``, ``EXAMPLES``, :meth:`add_arguments` and :meth:`run`."""
+
+    NAME: str = ""
+    #: One line: the subcommand list of ``fairspline --help`` and the description of its own.
+    HELP: str = ""
+    #: The epilog of ``fairspline NAME --help``: example lines, then notes.
+    EXAMPLES: str = ""
+
+    @classmethod
+    def add_parser(cls, subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+        """Add this command's parser (help, examples, ``--debug`` and its arguments) to ``subparsers``."""
+        p = subparsers.add_parser(cls.NAME, help=cls.HELP, description=cls.HELP, epilog=cls.EXAMPLES, **formatted())
+        p.set_defaults(run=cls.run)
+        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show the full traceback on errors")
+        cls.add_arguments(p)
+        return p
+
+    @staticmethod
+    def add_arguments(p: argparse.ArgumentParser) -> None:
+        """Add the command's positional arguments and options to ``p``."""
+        raise NotImplementedError
+
+    @staticmethod
+    def run(args: argparse.Namespace) -> int:
+        """Carry the command out; returns the exit status (errors are raised, see :func:`fairspline.cli.main`)."""
+        raise NotImplementedError
+
+
+#: NAME -> Command class, in the order of registration (the order of ``fairspline --help``).
+COMMANDS: dict[str, type[Command]] = {}
+
+
+def register(cls: type[Command]) -> type[Command]:
+    """Class decorator: add ``cls`` to :data:`COMMANDS` under ``cls.NAME``."""
+    if cls.NAME in COMMANDS:
+        raise ValueError(f"command names must be unique; got {cls.NAME!r} twice")
+    COMMANDS[cls.NAME] = cls
+    return cls
