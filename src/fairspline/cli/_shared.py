@@ -122,11 +122,8 @@ def target_from_args(args: argparse.Namespace, curve: Any, *, command: str) -> A
     if dest is None:
         return None
     kind, fills, passes = TARGET_OPTIONS[dest]
-    option = "--" + dest.replace("_", "-")
-    if not passes and args.space is not None:
-        raise InvalidInputError(f"--space must not be given with {option} (its space is fixed); got --space {args.space}")
-    if not passes and args.samples is not None and command == "target":
-        raise InvalidInputError(f"--samples must not be given with {option} (nothing is sampled); got --samples {args.samples}")
+    if not passes:
+        _check_fixed_family(args, "--" + dest.replace("_", "-"), command)
     value = vars(args)[dest]
     options = {fills[0]: value} if len(fills) == 1 else dict(zip(fills, value))
     if dest == "log_aesthetic":
@@ -135,6 +132,14 @@ def target_from_args(args: argparse.Namespace, curve: Any, *, command: str) -> A
             raise InvalidInputError(f"--log-aesthetic R0 and R1 must be non-zero with the same sign; got {r0:g} and {r1:g}")
     options.update({name: vars(args)[name] for name in passes})
     return targets.from_options(kind, curve, **options)
+
+
+def _check_fixed_family(args: argparse.Namespace, option: str, command: str) -> None:
+    """--space and (for ``target``) --samples would be ignored by a family with nothing to fit."""
+    if args.space is not None:
+        raise InvalidInputError(f"--space must not be given with {option} (its space is fixed); got --space {args.space}")
+    if args.samples is not None and command == "target":
+        raise InvalidInputError(f"--samples must not be given with {option} (nothing is sampled); got --samples {args.samples}")
 
 
 def check_target(target: Any) -> None:

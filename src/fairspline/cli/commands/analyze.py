@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
-from typing import Any
+from typing import Any, Callable
 
 from .._parser import EXIT_OK, positive
 from .._shared import add_output_options, read_curve, write_text
@@ -29,15 +29,34 @@ def _seq(values: list, limit: int = 6) -> str:
     return text + (f", ... ({len(values)} in all)" if len(values) > limit else "")
 
 
-def _radius_row(lo: Any, hi: Any, lim: Any) -> str:
+def _radius_row(lo: Any, hi: Any, lim: Any) -> list[tuple[str, str]]:
     if lim is not None and hi is not None and hi >= lim * (1 - 1e-12):
-        return f"min {_num(lo)}, max ≥ {_num(lim)} (capped at the limit value: κ ≈ 0 somewhere)"
-    return f"min {_num(lo)}, max {_num(hi)}" + (f" (limit value {_num(lim)})" if lim is not None else "")
+        text = f"min {_num(lo)}, max ≥ {_num(lim)} (capped at the limit value: κ ≈ 0 somewhere)"
+    else:
+        text = f"min {_num(lo)}, max {_num(hi)}" + (f" (limit value {_num(lim)})" if lim is not None else "")
+    return [("radius ρ = 1/|κ|", text)]
 
 
 def _located(n: Any, s: Any) -> str:
     """"N" or "N at s = s1, s2, ..." for inflections and extrema."""
     return f"{n}" + (f" at s = {_seq(s or [])}" if n else "")
+
+
+def _extrema_rows(n: Any, s: Any, kappa: Any) -> list[tuple[str, str]]:
+    rows = [("curvature extrema", _located(n, s))]
+    return rows + [("  κ at the extrema", _seq(kappa))] if n and kappa else rows
+
+
+#: The known report fields, in table order: (fields that start the row, all its fields, rows).
+_KNOWN_ROWS: tuple[tuple[tuple[str, ...], tuple[str, ...], Callable[..., list[tuple[str, str]]]], ...] = (
+    (("perimeter",), ("perimeter",), lambda p: [("perimeter (arc length)", f"{p:.10g}")]),
+    (("min_curvature", "max_curvature"), ("min_curvature", "max_curvature"),
+     lambda lo, hi: [("curvature κ", f"min {_num(lo)}, max {_num(hi)}")]),
+    (("min_radius", "max_radius"), ("min_radius", "max_radius", "radius_limit"), _radius_row),
+    (("n_inflections",), ("n_inflections", "inflections_s"), lambda n, s: [("inflections", _located(n, s))]),
+    (("n_curvature_extrema",), ("n_curvature_extrema", "curvature_extrema_s", "curvature_extrema_kappa"), _extrema_rows),
+    (("curvature_variation_energy",), ("curvature_variation_energy",), lambda e: [("∫ (dκ/ds)² ds", _num(e))]),
+)
 
 
 def report_table(curve: Any, d: dict) -> list[str]:
@@ -46,27 +65,10 @@ def report_table(curve: Any, d: dict) -> list[str]:
     rows = [("curve", f"degree {curve.degree}, {curve.n_control_points} control points, {curve.n_segments} segment{'s' if curve.n_segments != 1 else ''}, "
                       f"domain [{a:g}, {b:g}]")]
     done: set[str] = set()
-
-    def take(*keys: str) -> list:
-        done.update(keys)
-        return [d.get(k) for k in keys]
-
-    if "perimeter" in d:
-        rows.append(("perimeter (arc length)", f"{take('perimeter')[0]:.10g}"))
-    if "min_curvature" in d or "max_curvature" in d:
-        lo, hi = take("min_curvature", "max_curvature")
-        rows.append(("curvature κ", f"min {_num(lo)}, max {_num(hi)}"))
-    if "min_radius" in d or "max_radius" in d:
-        rows.append(("radius ρ = 1/|κ|", _radius_row(*take("min_radius", "max_radius", "radius_limit"))))
-    if "n_inflections" in d:
-        rows.append(("inflections", _located(*take("n_inflections", "inflections_s"))))
-    if "n_curvature_extrema" in d:
-        n, s_, k = take("n_curvature_extrema", "curvature_extrema_s", "curvature_extrema_kappa")
-        rows.append(("curvature extrema", _located(n, s_)))
-        if n and k:
-            rows.append(("  κ at the extrema", _seq(k)))
-    if "curvature_variation_energy" in d:
-        rows.append(("∫ (dκ/ds)² ds", _num(take("curvature_variation_energy")[0])))
+    for starts, fields, make in _KNOWN_ROWS:
+        if any(k in d for k in starts):
+            done.update(fields)
+            rows += make(*(d.get(k) for k in fields))
     rows += [(k, _seq(v) if isinstance(v, list) else _num(v)) for k, v in d.items() if k not in done]
     width = max(len(r[0]) for r in rows)
     return [f"{label.ljust(width)}  {value}" for label, value in rows]

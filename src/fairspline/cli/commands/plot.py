@@ -6,6 +6,7 @@ import argparse
 import io
 import sys
 from pathlib import Path
+from typing import Any
 
 from ...errors import InvalidInputError
 from .._parser import EXIT_OK, int_option, positive
@@ -82,15 +83,22 @@ scale ("111 × κ": a line 111 units long per unit of curvature)."""
                                   title=args.title)
         if out != "-" and not special:
             plot.save_figure(fig, out, force=args.force, dpi=args.dpi)
-            info(args, f"plot: wrote {out}")
-            return EXIT_OK
-        buf = io.BytesIO()
-        suffix = Path(out).suffix.lower().lstrip(".")
-        fig.savefig(buf, format=suffix if special and suffix in ("png", "svg", "pdf") else "png", dpi=args.dpi)
-        if special:
-            fio.atomic_write(out, buf.getvalue())
-            info(args, f"plot: wrote {out}")
         else:
-            sys.stdout.buffer.write(buf.getvalue())
-            sys.stdout.flush()
+            _write_in_place(fig, out, special, args.dpi)
+        if out != "-":
+            info(args, f"plot: wrote {out}")
         return EXIT_OK
+
+
+def _write_in_place(fig: Any, out: str, special: bool, dpi: int) -> None:
+    """The figure to stdout (PNG) or into a device or pipe (by its suffix, else PNG)."""
+    from ... import io as fio
+
+    buf = io.BytesIO()
+    suffix = Path(out).suffix.lower().lstrip(".")
+    fig.savefig(buf, format=suffix if special and suffix in ("png", "svg", "pdf") else "png", dpi=dpi)
+    if special:
+        fio.atomic_write(out, buf.getvalue())
+    else:
+        sys.stdout.buffer.write(buf.getvalue())
+        sys.stdout.flush()
