@@ -305,37 +305,58 @@ def read_input(source: str | os.PathLike, *, kind: str, name: str | None = None)
     """
     if kind not in INPUT_KINDS:
         raise InvalidInputError(f"kind must be one of {', '.join(INPUT_KINDS)}; got {kind!r}")
+    if isinstance(source, str) and source == STDIN:
+        return _read_stdin(kind)
+    if kind == "target":
+        from .json_ import read_target_json
+
+        return read_target_json(source)
+    if kind == "curve":
+        return _read_curve_file(source, kind if name is None else name)
+    return _read_points_file(source)
+
+
+def _read_stdin(kind: str) -> Any:
     from . import json_
 
-    label = kind if name is None else name
-    if isinstance(source, str) and source == STDIN:
-        text = sys.stdin.read()
-        if kind == "points":
-            return _points_from_text(text, _STDIN_NAME)
-        document = json_.loads(text, path=_STDIN_NAME)
-        if kind == "curve":
-            return json_.curve_from_dict(document, path=_STDIN_NAME)
-        return json_.target_from_dict(document, path=_STDIN_NAME)
-    suffix = Path(source).suffix.lower()
-    if kind == "target":
-        return json_.read_target_json(source)
+    text = sys.stdin.read()
+    if kind == "points":
+        return _points_from_text(text, _STDIN_NAME)
+    document = json_.loads(text, path=_STDIN_NAME)
     if kind == "curve":
-        if suffix == ".csv":
-            raise InvalidInputError(
-                f"{source}: {label} must be a curve file (.json, .step, .iges, .dxf, .3dm); got a CSV of points"
-            )
-        if suffix in (".json", ""):
-            return json_.read_curve_json(source)
-        return read_curve(source)
-    if suffix == ".json":
-        return json_.read_points_json(source)
+        return json_.curve_from_dict(document, path=_STDIN_NAME)
+    return json_.target_from_dict(document, path=_STDIN_NAME)
+
+
+def _read_curve_file(path: str | os.PathLike, label: str) -> Any:
+    """.json or no suffix: native JSON; .csv: refused (points); CAD suffixes: :func:`read_curve`."""
+    suffix = Path(path).suffix.lower()
+    if suffix == ".csv":
+        raise InvalidInputError(f"{path}: {label} must be a curve file (.json, .step, .iges, .dxf, .3dm); got a CSV of points")
+    if suffix in (".json", ""):
+        from .json_ import read_curve_json
+
+        return read_curve_json(path)
+    return read_curve(path)
+
+
+def _read_points_file(path: str | os.PathLike) -> PointSet:
+    """.json, .csv; no suffix: sniffed (JSON when it starts with '{'); .dxf: :func:`read_points`.
+
+    JSON and CSV go to their readers directly, so a missing file is the OSError that names it.
+    """
+    suffix = Path(path).suffix.lower()
+    if suffix == "":
+        return _points_from_text(read_text(path, encoding="utf-8-sig"), path)
     if suffix == ".csv":
         from .csv_ import read_points_csv
 
-        return read_points_csv(source)
-    if suffix == "":
-        return _points_from_text(read_text(source, encoding="utf-8-sig"), source)
-    return read_points(source)
+        return read_points_csv(path)
+    if suffix == ".json":
+        from .json_ import read_points_json
+
+        return read_points_json(path)
+    return read_points(path)
 
 
 def _points_from_text(text: str, path: Any) -> PointSet:
