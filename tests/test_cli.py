@@ -511,7 +511,10 @@ def test_library_parameter_names_read_as_options(capsys, points_csv, curve_json)
     p.write_text("x,y\n" + "".join(f"{a},{b}\n" for a, b in s_curve))
     c = points_csv.parent / "s.json"
     run(capsys, "interpolate", str(p), "-o", str(c))
-    one_line_error(*run(capsys, "target", str(c), "--polynomial", "1")[::2], "--space curvature")
+    one_line_error(*run(capsys, "target", str(c), "--polynomial", "1", "--space", "radius")[::2], "--space curvature")
+    # by default the space follows the curve: curvature across the inflection, said in the summary
+    code, _, err = run(capsys, "target", str(c), "--polynomial", "1", "-o", str(points_csv.parent / "t.json"))
+    assert code == 0 and "in curvature" in err
 
 
 def test_summaries_are_readable(capsys, curve_json, tmp_path):

@@ -102,11 +102,16 @@ def test_runnable_blocks_hold_no_synopsis_notation():
                 assert not re.search(r"[\[\]]|\.\.\.|[A-Za-z0-9]\|[A-Za-z-]", code), f"{doc.name}: synopsis notation in {line!r}"
 
 
-@pytest.mark.parametrize("doc", DOCUMENTS, ids=[d.name for d in DOCUMENTS])
+WITH_EXAMPLES = [d for d in DOCUMENTS if shell_lines(d)]
+
+
+def test_the_readme_and_the_cli_guide_have_shell_examples():
+    assert {"README.md", "cli.md"} <= {d.name for d in WITH_EXAMPLES}
+
+
+@pytest.mark.parametrize("doc", WITH_EXAMPLES, ids=[d.name for d in WITH_EXAMPLES])
 def test_every_shell_example_runs_as_written(doc, tmp_path, monkeypatch):
     lines = shell_lines(doc)
-    if not lines:
-        pytest.skip(f"{doc.name} has no shell examples")
     monkeypatch.chdir(tmp_path)
     assert main(["demo", "--data", ".", "-q"]) == 0  # the documents' premise: the bundled point sets are here
     ran = 0

@@ -88,7 +88,9 @@ def add_target_options(p: argparse.ArgumentParser, *, required: bool) -> None:
     x.add_argument("--clothoid", type=finite, nargs=2, metavar=("K0", "K1"), help="curvature linear in arc length, K0 to K1")
     x.add_argument("--log-aesthetic", type=finite, nargs=3, metavar=("ALPHA", "R0", "R1"), help="linear logarithmic curvature graph")
     g.add_argument("--iterations", type=int_option(0), default=None, metavar="K", help="smoothing iterations for --smooth (default 1)")
-    g.add_argument("--space", choices=("radius", "curvature"), default=None, help="fit / smooth / coefficients in radius (default) or curvature")
+    g.add_argument("--space", choices=("auto", "radius", "curvature"), default=None,
+                   help="fit / smooth in radius or curvature; default auto: radius where the curve has no inflection, "
+                        "curvature where it has one (--coefficients: radius)")
     g.add_argument("--samples", type=int_option(2), default=None, metavar="M",
                    help="stations equally spaced in arc length for the fit or smoothing (fair: and for the fairing)")
     g.add_argument("--radius-limit", type=positive, default=None, metavar="R",
