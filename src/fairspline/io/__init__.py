@@ -44,7 +44,7 @@ EXPORT_FORMATS = ("json", "step", "iges", "dxf", "3dm", "svg")
 #: Formats :func:`read_curve` reads.
 IMPORT_FORMATS = ("json", "step", "iges", "dxf", "3dm")
 #: Formats :func:`read_points` reads.
-POINT_FORMATS = ("json", "csv", "dxf")
+POINT_FORMATS = ("json", "csv", "dxf", "dat", "txt")
 
 #: SVG default: the certified Bézier error is at most this fraction of ``curve.size()``.
 DEFAULT_SVG_TOLERANCE = 1e-4
@@ -59,6 +59,9 @@ _SUFFIXES = {
     ".3dm": "3dm",
     ".svg": "svg",
     ".csv": "csv",
+    ".dat": "dat",
+    ".txt": "txt",
+    ".xyz": "txt",
 }
 
 #: format -> (module inside fairspline.io, the pip extra that provides its dependency)
@@ -229,7 +232,8 @@ def read_curve(path: str | os.PathLike, *, index: int | None = None, name: str |
 
 
 def read_points(path: str | os.PathLike) -> PointSet:
-    """Read given points (and gradients) from .json, .csv or .dxf.
+    """Read given points (and gradients) from .json, .csv, .dxf, airfoil .dat (Selig or
+    Lednicer layout) or whitespace .txt/.xyz (see :mod:`fairspline.io.dat`).
 
     DXF: POINT entities (all of them, in file order) when the first point-carrying entity is
     a POINT; otherwise the vertices of the first LWPOLYLINE / POLYLINE, or the fit points of
@@ -244,6 +248,10 @@ def read_points(path: str | os.PathLike) -> PointSet:
         from .csv_ import read_points_csv
 
         return read_points_csv(path)
+    if fmt in ("dat", "txt"):
+        from . import dat
+
+        return dat.read_points_dat(path) if fmt == "dat" else dat.read_points_txt(path)
     return _format_module("dxf").read_points(path)
 
 
