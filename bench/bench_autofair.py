@@ -1,0 +1,205 @@
+"""Measure a fairing path over the corpus (airfoils, glyph runs, noisy curves with truth).
+
+    python bench/bench_autofair.py [--path baseline|auto] [--limit N] [--json OUT] [--sample]
+
+For every case the tolerance is δ = 0.5 % of the given points' bounding-box diagonal.  A *path*
+is ``path(points, *, tolerance, closed) -> (curve_before, curve_after)``: the curve it starts
+from (the plain interpolant) and the one it returns; an exception is a refusal.
+
+Printed per kind:
+
+- handled: the share of cases without a refusal;
+- dev ≤ δ: cases whose deviation is within δ, where the deviation is the larger of the
+  Hausdorff distance before ↔ after and the distance from the given points to the result,
+  both measured independently of the solver (``corpus.closest_distances``), and the worst
+  deviation / δ;
+- curvature extrema and inflections before → after (``fairspline.analyze``): medians, the
+  share of cases with extrema halved or better, the median ratio after / before, and the
+  count of cases with more inflections after than before;
+- noisy curves: rms curvature error against the truth at 201 equal normalized arc-length
+  stations, times the truth's length (dimensionless), for the interpolant and the result;
+- time per curve (the path call): median and worst.
+
+Paths: ``baseline`` interpolates with chord parametrization, fits a cubic curvature target
+(``targets.polynomial_fit(curve, 3, space="curvature")``) and fairs toward it with
+``ends="G0", tolerance=δ``; ``auto`` calls ``fs.fair(curve, tolerance=δ, ends="G0")`` with no
+target (automatic fairing).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import corpus  # noqa: E402
+
+REL_TOLERANCE = 0.005
+STATIONS = 201
+
+
+def interpolant(points, closed):
+    import fairspline as fs
+
+    return fs.interpolate(points, parametrization="chord", closed=closed).curve
+
+
+def baseline_path(points, *, tolerance, closed=False):
+    import fairspline as fs
+    from fairspline import targets
+
+    before = interpolant(points, closed)
+    target = targets.polynomial_fit(before, 3, space="curvature")
+    return before, fs.fair(before, target, ends="G0", tolerance=tolerance).curve
+
+
+def auto_path(points, *, tolerance, closed=False):
+    import fairspline as fs
+
+    before = interpolant(points, closed)
+    return before, fs.fair(before, tolerance=tolerance, ends="G0").curve
+
+
+PATHS = {"baseline": baseline_path, "auto": auto_path}
+
+
+def _kappa_at(curve, s_bar):
+    from fairspline import profile
+
+    pr = profile(curve, STATIONS)
+    return np.interp(s_bar, pr.s_bar, pr.kappa)
+
+
+def measure(case: corpus.Case, path) -> dict:
+    """One report row for ``case`` run through ``path``."""
+    import fairspline as fs
+
+    delta = REL_TOLERANCE * case.size
+    row = {"id": case.id, "kind": case.kind, "n_points": len(case.points), "closed": case.closed, "delta": delta}
+    t0 = time.perf_counter()
+    try:
+        before, after = path(case.points, tolerance=delta, closed=case.closed)
+    except Exception as exc:  # a refusal: recorded, the bench goes on
+        row.update(refused=True, error=f"{type(exc).__name__}: {str(exc)[:200]}", time=time.perf_counter() - t0)
+        return row
+    row["time"] = time.perf_counter() - t0
+    row["refused"] = False
+    h = corpus.hausdorff(before, after)
+    pd = corpus.points_to_curve(case.points, after)
+    row.update(hausdorff=h, points_deviation=pd, deviation_over_delta=max(h, pd) / delta)
+    row["within_tolerance"] = max(h, pd) <= delta * (1 + 1e-9)
+    a, b = fs.analyze(before), fs.analyze(after)
+    row.update(
+        extrema_before=len(a.curvature_extrema_s),
+        extrema_after=len(b.curvature_extrema_s),
+        inflections_before=len(a.inflections_s),
+        inflections_after=len(b.inflections_s),
+        energy_before=a.curvature_variation_energy,
+        energy_after=b.curvature_variation_energy,
+    )
+    if case.truth is not None:
+        s = np.linspace(0.0, 1.0, STATIONS)
+        k_true = corpus.truth_kappa(case.truth, s)
+        L = case.truth["length"]
+        row["kappa_rms_before"] = float(np.sqrt(np.mean((_kappa_at(before, s) - k_true) ** 2)) * L)
+        row["kappa_rms_after"] = float(np.sqrt(np.mean((_kappa_at(after, s) - k_true) ** 2)) * L)
+    return row
+
+
+def _ratio(after: int, before: int) -> float:
+    if before == 0:
+        return 1.0 if after == 0 else float("inf")
+    return after / before
+
+
+def summarize(rows: list[dict]) -> list[dict]:
+    """Per-kind summary (the printed table)."""
+    out = []
+    for kind in corpus.KINDS:
+        rs = [r for r in rows if r["kind"] == kind]
+        if not rs:
+            continue
+        ok = [r for r in rs if not r["refused"]]
+        s = {"kind": kind, "cases": len(rs), "handled": len(ok) / len(rs)}
+        times = np.array([r["time"] for r in rs])
+        s["time_median"], s["time_worst"] = float(np.median(times)), float(times.max())
+        if ok:
+            s["within_tolerance"] = sum(r["within_tolerance"] for r in ok)
+            s["worst_deviation_over_delta"] = max(r["deviation_over_delta"] for r in ok)
+            s["extrema_before_median"] = float(np.median([r["extrema_before"] for r in ok]))
+            s["extrema_after_median"] = float(np.median([r["extrema_after"] for r in ok]))
+            s["inflections_before_median"] = float(np.median([r["inflections_before"] for r in ok]))
+            s["inflections_after_median"] = float(np.median([r["inflections_after"] for r in ok]))
+            s["extrema_halved"] = sum(2 * r["extrema_after"] <= r["extrema_before"] for r in ok) / len(ok)
+            s["extrema_ratio_median"] = float(np.median([_ratio(r["extrema_after"], r["extrema_before"]) for r in ok]))
+            s["new_inflections"] = sum(r["inflections_after"] > r["inflections_before"] for r in ok)
+            if "kappa_rms_before" in ok[0]:
+                kb = np.median([r["kappa_rms_before"] for r in ok])
+                ka = np.median([r["kappa_rms_after"] for r in ok])
+                s.update(kappa_rms_before_median=float(kb), kappa_rms_after_median=float(ka), kappa_rms_ratio=float(ka / kb))
+        out.append(s)
+    return out
+
+
+def format_table(summary: list[dict], path_name: str) -> str:
+    lines = [
+        f"path {path_name}: δ = {REL_TOLERANCE:.1%} of the bounding-box diagonal",
+        f"{'kind':8} {'cases':>5} {'handled':>8} {'dev≤δ':>7} {'worst dev/δ':>11} {'extrema b→a':>12} {'halved':>7} "
+        f"{'ratio':>6} {'inflect b→a':>12} {'new infl':>8} {'κ rms b→a (×L)':>18} {'κ ratio':>7} {'t med':>7} {'t worst':>8}",
+    ]
+    for s in summary:
+        if "within_tolerance" in s:
+            handled_n = round(s["handled"] * s["cases"])
+            dev = f"{s['within_tolerance']}/{handled_n}"
+            worst = f"{s['worst_deviation_over_delta']:.3f}"
+            ext = f"{s['extrema_before_median']:g}→{s['extrema_after_median']:g}"
+            infl = f"{s['inflections_before_median']:g}→{s['inflections_after_median']:g}"
+            halved, ratio, new = f"{s['extrema_halved']:.0%}", f"{s['extrema_ratio_median']:.2f}", str(s["new_inflections"])
+        else:
+            dev = worst = ext = infl = halved = ratio = new = "-"
+        if "kappa_rms_before_median" in s:
+            krms = f"{s['kappa_rms_before_median']:.3g}→{s['kappa_rms_after_median']:.3g}"
+            kr = f"{s['kappa_rms_ratio']:.2f}"
+        else:
+            krms = kr = "-"
+        lines.append(
+            f"{s['kind']:8} {s['cases']:>5} {s['handled']:>8.0%} {dev:>7} {worst:>11} {ext:>12} {halved:>7} {ratio:>6} "
+            f"{infl:>12} {new:>8} {krms:>18} {kr:>7} {s['time_median']:>6.2f}s {s['time_worst']:>7.2f}s"
+        )
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description="Measure a fairing path over the corpus.")
+    ap.add_argument("--path", choices=sorted(PATHS), default="baseline")
+    ap.add_argument("--limit", type=int, help="at most N cases per kind")
+    ap.add_argument("--json", type=Path, help="write the per-case rows and the summary here")
+    ap.add_argument("--sample", action="store_true", help="use the small sample in tests/data/corpus (no build)")
+    ap.add_argument("--corpus", type=Path, help="corpus directory (default $FAIRSPLINE_CORPUS or ~/.cache/fairspline-corpus)")
+    args = ap.parse_args(argv)
+    cases = corpus.load(limit=args.limit, sample=args.sample, directory=args.corpus)
+    path = PATHS[args.path]
+    rows = []
+    for case in cases:
+        rows.append(measure(case, path))
+    summary = summarize(rows)
+    print(format_table(summary, args.path))
+    refusals: dict[str, int] = {}
+    for r in rows:
+        if r["refused"]:
+            key = r["error"][:80]
+            refusals[key] = refusals.get(key, 0) + 1
+    for msg, n in sorted(refusals.items(), key=lambda kv: -kv[1]):
+        print(f"refused {n}x: {msg}")
+    if args.json:
+        args.json.write_text(json.dumps({"path": args.path, "summary": summary, "rows": rows}, indent=1, default=float) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
