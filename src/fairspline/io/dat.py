@@ -21,7 +21,8 @@ Lednicer layout::
 Both are returned as one sequence trailing edge -> upper -> leading edge -> lower -> trailing
 edge (the Selig order), so a Lednicer file and its Selig twin give the same points.  The name
 line is optional (a file whose first line is a coordinate pair is read as Selig without a
-name).
+name).  Lines of words after the last coordinate (a source URL, an author: many UIUC files
+end so) are kept in ``meta["notes"]``; text between coordinates is an error.
 
 Whitespace point files (``.txt``, ``.xyz``): one point per line, ``x y`` or ``x y dx dy``
 (every line the same), numbers separated by spaces or tabs; ``#`` starts a comment, and a
@@ -133,7 +134,8 @@ def parse_points_dat(text: str, *, path: str | os.PathLike | None = None) -> Poi
         body.pop()
     data = [(n, s) for n, s in body if s.strip()]
     if not data:
-        raise FormatError(f"file must contain coordinates after the name line; got none after line {first[0]}", path=path)
+        got = f"only text: {_quote(notes[0])}" if notes else "none"
+        raise FormatError(f"file must contain coordinates after the name line; got {got} after line {first[0]}", path=path)
     counts = _counts(data[0][1])
     if counts is not None and (sum(counts) == len(data) - 1 or _blank_follows(body, data[0][0])):
         points = _lednicer(body, data[0][0], counts, path)
@@ -142,7 +144,8 @@ def parse_points_dat(text: str, *, path: str | os.PathLike | None = None) -> Poi
         points = np.array([_pair(s, n, path) for n, s in data], dtype=float)
         layout = "selig"
     if len(points) < 2:
-        raise FormatError(f"file must contain at least 2 points; got {len(points)}", path=path, field="points")
+        after = f" (the text after them was taken as notes: {_quote(notes[0])})" if notes else ""
+        raise FormatError(f"file must contain at least 2 points; got {len(points)}{after}", path=path, field="points")
     return PointSet(points=points, gradients=None, closed=False, meta={"name": name, "layout": layout, "notes": notes})
 
 
