@@ -1,6 +1,6 @@
 """Measure a fairing path over the corpus (airfoils, glyph runs, noisy curves with truth).
 
-    python bench/bench_autofair.py [--path baseline|auto] [--limit N] [--json OUT] [--sample]
+    python bench/bench_autofair.py [--path baseline|auto] [--limit N] [--json OUT] [--sample] [--progress]
 
 For every case the tolerance is δ = 0.5 % of the given points' bounding-box diagonal.  A *path*
 is ``path(points, *, tolerance, closed) -> (curve_before, curve_after)``: the curve it starts
@@ -181,12 +181,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", type=Path, help="write the per-case rows and the summary here")
     ap.add_argument("--sample", action="store_true", help="use the small sample in tests/data/corpus (no build)")
     ap.add_argument("--corpus", type=Path, help="corpus directory (default $FAIRSPLINE_CORPUS or ~/.cache/fairspline-corpus)")
+    ap.add_argument("--progress", action="store_true", help="one line per case on stderr")
     args = ap.parse_args(argv)
     cases = corpus.load(limit=args.limit, sample=args.sample, directory=args.corpus)
     path = PATHS[args.path]
     rows = []
-    for case in cases:
+    for i, case in enumerate(cases, start=1):
         rows.append(measure(case, path))
+        if args.progress:
+            r = rows[-1]
+            state = "refused" if r["refused"] else f"dev/δ {r['deviation_over_delta']:.3f}"
+            print(f"[{i}/{len(cases)}] {case.id}: {state}, {r['time']:.2f}s", file=sys.stderr, flush=True)
     summary = summarize(rows)
     print(format_table(summary, args.path))
     refusals: dict[str, int] = {}
