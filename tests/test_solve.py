@@ -10,9 +10,8 @@ from scipy.integrate import quad
 from scipy.interpolate import BSpline as ScipyBSpline
 
 from fairspline import SingularSystemError
+from fairspline._rows import Rows, basis_derivative_rows
 from fairspline._solve import (
-    Rows,
-    basis_derivative_rows,
     fairness_gram,
     natural_uniform,
     natural_uniform_matrix,
@@ -210,12 +209,12 @@ def test_singular_square_banded_raises():
 def test_toeplitz_steady_state_solve_equals_lapack(M):
     import scipy.linalg as sla
 
-    from fairspline._solve import _natural_solve_toeplitz
+    from fairspline._solve import natural_solve_toeplitz
 
     ab = natural_uniform_matrix(M + 2)
     rhs = RNG.normal(size=(M, 3)) * 50 + 7
     ref = sla.solveh_banded(ab, rhs)
-    x = _natural_solve_toeplitz(np.ascontiguousarray(rhs.T)).T
+    x = natural_solve_toeplitz(np.ascontiguousarray(rhs.T)).T
     assert np.abs(x - ref).max() <= 1e-14 * np.abs(ref).max()
 
 
@@ -258,7 +257,7 @@ def test_square_banded_path_equals_dense_and_estimates_condition():
 @pytest.mark.parametrize("clamped", [True, False], ids=["clamped", "floating"])
 @pytest.mark.parametrize("nu", [0, 1, 3])
 def test_evaluate_rows_matches_scipy(clamped, nu):
-    from fairspline._solve import evaluate_rows
+    from fairspline._rows import evaluate_rows
 
     knots = _random_knots(9, clamped=clamped) if clamped else np.arange(-5.0, 206.0)
     N = len(knots) - 6

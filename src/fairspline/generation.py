@@ -38,14 +38,12 @@ Magnitude rules (``magnitude=``; Δt is the parameter step, 1 on the paper's uni
 * a positive number -- that length for every direction-only gradient.
 
 ``DEFAULT_MAGNITUDE = "natural"`` is used for direction-only input.  It was chosen by
-measurement (docs/generation.md, ``bench/bench_fit.py --magnitudes``): on nine point sets
-sampled from smooth curves (ellipse, log spiral, sine, parabola, tanh fillet, cubic, unevenly
-sampled circle, clothoid, a roof line), given their exact unit tangents, the number of curvature
-extrema (sign changes of dκ/ds at 2001 equal-arc-length stations) summed over the sets was, for
-four gradients at 0, 1, m-2, m-1: "paper" 94, "bessel" 41, "natural" 33; for :func:`fit` with a
-gradient at every point: 88, 43, 35.  The paper's short gradients (a third to two thirds of the
-speed the curve has anyway) slow the curve down at every gradient and put a curvature peak
-there.
+measurement (``bench/bench_fit.py --magnitudes``, results in docs/generation.md): on nine point
+sets sampled from smooth curves, given their exact unit tangents, it gave the fewest curvature
+extrema (sign changes of dκ/ds) of the three rules, both for four gradients at 0, 1, m-2, m-1
+and for :func:`fit` with a gradient at every point.  The paper's short gradients (a third to two
+thirds of the speed the curve has anyway) slow the curve down at every gradient and put a
+curvature peak there.
 
 Default direction estimate (case 5): the direction of the Bessel (three-point parabola)
 derivative, computed in the curve's parametrization; for m = 2 the chord.
@@ -59,7 +57,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from . import _solve, _validate
+from . import _rows, _solve, _validate
 from .bspline import BSpline
 from .errors import InvalidInputError
 
@@ -176,8 +174,8 @@ class FitResult:
     gradient_indices, gradients : ndarray
         Indices and the resolved dR/dt vectors used in the equations (empty without gradients).
 
-    Properties computed on first access and cached (for 1e6 points they cost more than the
-    solve): ``condition`` (2-norm σ_max/σ_min for dense solves; for banded ones the LAPACK
+    Properties computed on first access and cached (for many points they can cost more than
+    the solve): ``condition`` (2-norm σ_max/σ_min for dense solves; for banded ones the LAPACK
     1-norm estimate (Higham's estimator, ``scipy.sparse.linalg.onenormest``, on the band
     factor's solves), square-rooted for least squares; NaN where no
     estimate is available), ``passes_through``, ``max_position_error``, ``mean_position_error``
@@ -222,7 +220,7 @@ class FitResult:
         # Through the row stencils: on the paper's uniform knots every given point sits on a
         # knot, so this is Eq. (11) / Eq. (15) applied by slices, much cheaper than de Boor.
         c = self.curve
-        return _solve.evaluate_rows(c.knots, c.degree, c.control_points, params, nu)
+        return _rows.evaluate_rows(c.knots, c.degree, c.control_points, params, nu)
 
     def _position_errors(self) -> np.ndarray:
         return self._cached(
@@ -590,12 +588,12 @@ def _resolve_gradients(
 
 
 # ---------------------------------------------------------------------------- solves
-def _natural_rows(P: np.ndarray, t: np.ndarray) -> _solve.Rows:
+def _natural_rows(P: np.ndarray, t: np.ndarray) -> _rows.Rows:
     m, d = P.shape
     zeros = np.zeros((2, d))
-    R = _solve.Rows.make
+    R = _rows.Rows.make
     # Order matters for the band: at each end, position, R'', R'''' nearest the end point.
-    return _solve.Rows.concat(
+    return _rows.Rows.concat(
         [
             R(t[:1], 0, P[:1], kind=0, refs=0),
             R([t[0], t[0]], [2, 4], zeros, kind=2, refs=0),
@@ -610,7 +608,7 @@ def _natural_solve(P: np.ndarray, t: np.ndarray, parametrization: str, closed: b
     knots, cmap, n_unknowns = _knots(t, parametrization, closed)
     m = P.shape[0]
     if closed:
-        rows = _solve.Rows.make(t[:m], 0, P, kind=0, refs=np.arange(m))
+        rows = _rows.Rows.make(t[:m], 0, P, kind=0, refs=np.arange(m))
         sol = _solve.solve_constraints(knots, _DEGREE, rows, column_map=cmap, n_unknowns=n_unknowns)
     elif parametrization == "uniform":
         q, cond = _solve.natural_uniform(P)
@@ -717,8 +715,8 @@ def interpolate(
         return _result(curve, sol, P, t, np.empty(0, dtype=np.int64), np.empty((0, d)), parametrization, closed)
     idx, vec = _resolve_gradients(gradients, P, t, closed, parametrization, magnitude, every=False)
     knots, cmap, n_unknowns = _knots(t, parametrization, closed)
-    R = _solve.Rows.make
-    rows = _solve.Rows.concat(
+    R = _rows.Rows.make
+    rows = _rows.Rows.concat(
         [
             R(t[:m], 0, P, kind=0, refs=np.arange(m), hard=True),
             R(t[idx], 1, vec, kind=1, refs=idx, weights=gw),
@@ -780,8 +778,8 @@ def fit(
     w = _weights(weights, "weights", m)
     gw = _weights(gradient_weights, "gradient_weights", m)
     knots, _, _ = _knots(t, parametrization, False)
-    R = _solve.Rows.make
-    rows = _solve.Rows.concat(
+    R = _rows.Rows.make
+    rows = _rows.Rows.concat(
         [R(t, 0, P, kind=0, refs=np.arange(m), weights=w), R(t, 1, vec, kind=1, refs=np.arange(m), weights=gw)]
     )
     sol = _solve.solve_constraints(knots, _DEGREE, rows)
