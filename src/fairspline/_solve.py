@@ -200,10 +200,7 @@ def solve_constraints(
     if N > dense_max and k > N and column_map is None and not np.any(rows.hard):
         # Plain (weighted) least squares on many rows: banded normal equations assembled
         # straight from the row stencils, no sparse matrix (and no need to sort the rows).
-        # (AᵀWA is accumulated with one weighted count per shared stencil: Eqs. 11 and 15.)
-        first, vals, group, stencils = grouped_rows(knots, degree, rows.params, rows.orders)
-        op = _banded.StencilRows(first, vals, rows.weights, N, group, stencils)
-        x, info = _least_squares(op, rows.values, N, rank_rtol)
+        x, info = _least_squares(_stencil_rows(knots, degree, rows, N), rows.values, N, rank_rtol)
         return Solution(control_points=x, n_equations=k, n_unknowns=N, **info)
     # Sort rows by parameter so the matrix is banded (ties keep the caller's order).
     order = np.lexsort((np.arange(len(rows)), rows.params))
@@ -213,24 +210,37 @@ def solve_constraints(
         if out is not None:
             x, info = out
             return Solution(control_points=x, n_equations=k, n_unknowns=N, **info)
-    A = assemble(knots, degree, rows, column_map, N)
-    b = rows.values
-    # Equilibrate the rows that must hold exactly (all of them unless the system has more rows
-    # than unknowns): scaling an exact equation changes neither the solution nor the rank, but
-    # derivative rows on short knot spans (scale 1/h^nu) would otherwise inflate the condition.
-    exact_rows = rows.hard | (k <= N)
-    if np.any(exact_rows):
-        rmax = np.asarray(abs(A).max(axis=1).todense()).ravel()
-        scale = np.where(exact_rows & (rmax > 0), 1.0 / np.where(rmax > 0, rmax, 1.0), 1.0)
-        A = sp.diags(scale) @ A
-        b = b * scale[:, None]
-        A = A.tocsr()
+    A, b = _equilibrate(assemble(knots, degree, rows, column_map, N), rows.values, rows.hard | (k <= N))
     if N <= dense_max:
         x, info = _solve_dense(A.toarray(), b, rows, knots, degree, column_map, N, rank_rtol)
     else:
         x, info = _solve_large(A, b, rows, knots, degree, column_map, N, rank_rtol)
     cp = x if column_map is None else x[column_map]
     return Solution(control_points=cp, n_equations=k, n_unknowns=N, **info)
+
+
+def _stencil_rows(knots: np.ndarray, degree: int, rows: Rows, N: int) -> _banded.StencilRows:
+    """The rows as stencils for :func:`_banded.solve_normal`.
+
+    On uniform knots the rows at knots share one stencil per order (Eqs. 11 and 15), so AᵀWA
+    is accumulated with one weighted count per stencil.
+    """
+    first, vals, group, stencils = grouped_rows(knots, degree, rows.params, rows.orders)
+    return _banded.StencilRows(first, vals, rows.weights, N, group, stencils)
+
+
+def _equilibrate(A: sp.csr_matrix, b: np.ndarray, exact_rows: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray]:
+    """Divide the rows that must hold exactly by their largest entry.
+
+    Exact rows are all of them unless the system has more rows than unknowns.  Scaling an exact
+    equation changes neither the solution nor the rank, but derivative rows on short knot spans
+    (scale 1/h^nu) would otherwise inflate the condition.
+    """
+    if not np.any(exact_rows):
+        return A, b
+    rmax = np.asarray(abs(A).max(axis=1).todense()).ravel()
+    scale = np.where(exact_rows & (rmax > 0), 1.0 / np.where(rmax > 0, rmax, 1.0), 1.0)
+    return (sp.diags(scale) @ A).tocsr(), b * scale[:, None]
 
 
 def _classify(rank: int, k: int, N: int) -> str:
