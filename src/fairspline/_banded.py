@@ -28,7 +28,7 @@ message (``"an LU pivot ratio 3e-15"``): the caller says which rule the data bro
 
 from __future__ import annotations
 
-from typing import Callable, Literal
+from typing import Callable, Literal, Sequence
 
 import numpy as np
 import scipy.linalg as sla
@@ -271,6 +271,17 @@ class StencilRows:
     ``group[r] = g >= 0`` all have the stencil ``stencils[g]`` (uniform knots, parameters on
     knots: Eqs. 11 and 15) and are handled by one weighted count per stencil.  Nothing of size
     k x N is formed, sparse or dense.
+
+    Parameters
+    ----------
+    first : ndarray of int, shape (k,)
+        Column of each row's first entry; ``first[r] + degree < n``.
+    vals : ndarray, shape (k, degree + 1)
+    weights : ndarray, shape (k,)
+    n : int
+        Number of unknowns N.
+    group, stencils : optional
+        ``group[r]`` the index in ``stencils`` of row r's stencil, -1 for a row of its own.
     """
 
     def __init__(
@@ -280,7 +291,7 @@ class StencilRows:
         weights: np.ndarray,
         n: int,
         group: np.ndarray | None = None,
-        stencils: list[np.ndarray] = (),  # type: ignore[assignment]
+        stencils: Sequence[np.ndarray] = (),
     ) -> None:
         self.first, self.vals, self.w, self.n = first, vals, weights, n
         self.p = vals.shape[1] - 1
