@@ -6,7 +6,11 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.fairspline-installed
 DEMO_OUT ?= demo-output
 
-.PHONY: install demo test browser bench clean
+# Branch coverage (lines and branches together) the suite must keep: measured 90.9 % when the
+# gate was set.  Raise it as tests are added, never lower it to let a change in.
+COV_FAIL_UNDER ?= 90
+
+.PHONY: install demo test lint typecheck docs dist browser bench clean
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -22,11 +26,27 @@ demo: $(STAMP)
 browser:
 	@scripts/ensure-chromium
 
-test: $(STAMP) browser
-	$(BIN)/python -m pytest
+lint: $(STAMP)
+	$(BIN)/ruff check .
+
+# The modules still listed with ignore_errors in pyproject.toml's [tool.mypy] are checked too,
+# but their errors are not reported yet.
+typecheck: $(STAMP)
+	$(BIN)/mypy
+
+test: lint typecheck browser
+	$(BIN)/python -m pytest --cov=fairspline --cov-branch --cov-report=term --cov-fail-under=$(COV_FAIL_UNDER)
+
+# The API reference and the guides; -W: every warning is an error.
+docs: $(STAMP)
+	$(BIN)/sphinx-build -W --keep-going -b html -d docs/_build/doctrees docs docs/_build/html
+
+# sdist and wheel into dist/.
+dist: $(STAMP)
+	$(BIN)/python -m build --outdir dist .
 
 bench: $(STAMP)
 	@for b in bench/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
 
 clean:
-	rm -rf $(VENV) $(DEMO_OUT) .pytest_cache build src/*.egg-info
+	rm -rf $(VENV) $(DEMO_OUT) .pytest_cache .mypy_cache .ruff_cache .coverage build dist docs/_build src/*.egg-info
