@@ -69,22 +69,37 @@ API_MODULES = (
 )
 
 
-# Inline literals, roles and interpreted text: left as they are by escape_bars.
-_INLINE_CODE = re.compile(r"(``.+?``|:[\w:.+-]+:`[^`]*`|`[^`]*`_{0,2})")
+# Roles and interpreted text (single backticks): left as they are by escape_bars.
+_INTERPRETED = re.compile(r"(:[\w:.+-]+:`[^`]*`|`[^`]*`_{0,2})")
+
+
+def _escape_line(line: str, in_literal: bool) -> tuple[str, bool]:
+    # Split at the ``...`` delimiters; an inline literal may run on from the previous line.
+    pieces = line.split("``")
+    for k, piece in enumerate(pieces):
+        if in_literal == (k % 2 == 0):
+            continue
+        parts = _INTERPRETED.split(piece)
+        parts[::2] = [part.replace("|", "\\|") for part in parts[::2]]
+        pieces[k] = "".join(parts)
+    return "``".join(pieces), in_literal != (len(pieces) % 2 == 0)
 
 
 def escape_bars(lines: list[str]) -> list[str]:
     """The docstrings write absolute values and norms as ``|x|``; reST would read substitutions.
 
-    Escapes every ``|`` in running text, and leaves inline literals, literal blocks (after
-    ``::``) and doctest blocks as they are.
+    Escapes every ``|`` in running text, and leaves inline literals, roles, literal blocks
+    (after ``::``) and doctest blocks as they are.
     """
     out: list[str] = []
     block_indent: int | None = None  # indent of the paragraph that opened a literal block
     in_doctest = False
+    in_literal = False  # inside an inline literal that started on an earlier line
     for line in lines:
         stripped = line.lstrip()
         indent = len(line) - len(stripped)
+        if not stripped:
+            in_literal = False  # inline markup ends with its paragraph
         if block_indent is not None:
             if not stripped or indent > block_indent:
                 out.append(line)
@@ -94,9 +109,8 @@ def escape_bars(lines: list[str]) -> list[str]:
             in_doctest = bool(stripped)
             out.append(line)
             continue
-        parts = _INLINE_CODE.split(line)
-        parts[::2] = [part.replace("|", "\\|") for part in parts[::2]]
-        out.append("".join(parts))
+        line, in_literal = _escape_line(line, in_literal)
+        out.append(line)
         if stripped.endswith("::"):
             block_indent = indent
     return out
