@@ -39,9 +39,9 @@ def _triplets(A):
 @pytest.mark.parametrize("kl, ku", BANDS)
 def test_general_and_lu_storage_place_every_entry(kl, ku):
     A = _random_band(12, kl, ku)
-    ab, l, u = _banded.to_band(*_triplets(A), 12)
+    ab, lo, up = _banded.to_band(*_triplets(A), 12)
     lu_ab, l2, u2 = _banded.to_band(*_triplets(A), 12, form="lu")
-    assert (l, u) == (l2, u2) == (kl, ku)
+    assert (lo, up) == (l2, u2) == (kl, ku)
     assert ab.shape == (kl + ku + 1, 12) and lu_ab.shape == (2 * kl + ku + 1, 12)
     for i, j in zip(*np.nonzero(A)):
         assert ab[ku + i - j, j] == A[i, j] and lu_ab[kl + ku + i - j, j] == A[i, j]

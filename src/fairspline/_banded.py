@@ -361,7 +361,9 @@ class SparseRows:
     def normal_band(self) -> np.ndarray:
         """AᵀWA in ``"upper"`` storage (as wide as its farthest entry from the diagonal)."""
         m = (self.a.T @ (sp.diags(self.w) @ self.a)).tocsr()
-        return from_sparse(m, form="upper")[0]
+        band = from_sparse(m, form="upper")
+        assert band is not None  # no max_width: every matrix fits
+        return band[0]
 
     def at_w(self, res: np.ndarray) -> np.ndarray:
         return self.a.T @ (res * self.w[:, None])

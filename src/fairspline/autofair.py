@@ -117,7 +117,7 @@ def significant_inflections(curve: BSpline, *, per_span: int = 24) -> int:
 
     a, b = curve.domain
     t = np.linspace(a, b, per_span * curve.n_segments + 1)
-    k = curvature(curve, t)
+    k = np.asarray(curvature(curve, t))
     size = curve.size()
     thr = _INFLECTION_RTOL / size if size > 0 else 0.0
     sgn = np.sign(k[np.abs(k) > thr])

@@ -35,9 +35,8 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, RedirectResponse, Response
 from fastapi.staticfiles import StaticFiles
 
-from .. import __version__
+from .. import __version__, targets
 from .. import io as fs_io
-from .. import targets
 from ..analysis import analyze as analyze_curve
 from ..bspline import BSpline
 from ..errors import (
@@ -146,8 +145,9 @@ async def limit_body(request: Request, call_next):  # noqa: ANN001, ANN201 - Sta
     return await call_next(request)
 
 
-async def validation_handler(request: Request, exc: RequestValidationError) -> SafeJSONResponse:
+async def validation_handler(request: Request, exc: Exception) -> SafeJSONResponse:
     """422 naming the fields at fault; never echoes the input (it may hold NaN or megabytes of points)."""
+    assert isinstance(exc, RequestValidationError)
     errors = []
     for e in exc.errors()[:10]:
         loc = ".".join(str(p) for p in e.get("loc", ()) if p != "body") or "body"
@@ -158,8 +158,9 @@ async def validation_handler(request: Request, exc: RequestValidationError) -> S
     return SafeJSONResponse({"detail": f"request must be valid; got {msg}", "errors": errors}, status_code=422)
 
 
-async def fairspline_handler(request: Request, exc: FairsplineError) -> SafeJSONResponse:
+async def fairspline_handler(request: Request, exc: Exception) -> SafeJSONResponse:
     """The library's message: 501 for a missing extra, 422 for a failed solve, else 400."""
+    assert isinstance(exc, FairsplineError)
     if isinstance(exc, MissingDependencyError):
         return error_response(501, first_line(exc))
     if isinstance(exc, (SingularSystemError, ConvergenceError)):
@@ -167,7 +168,7 @@ async def fairspline_handler(request: Request, exc: FairsplineError) -> SafeJSON
     return error_response(400, first_line(exc))
 
 
-async def value_handler(request: Request, exc: ValueError) -> SafeJSONResponse:
+async def value_handler(request: Request, exc: Exception) -> SafeJSONResponse:
     return error_response(400, first_line(exc))
 
 
@@ -311,7 +312,7 @@ def _target_for(req: TargetRequest, curve: BSpline) -> targets.Target:
         if req.window not in (3, 5, 7, 9):
             raise InvalidInputError(f"window must be 3, 5, 7 or 9 (Eq. 16); got {req.window}")
         return targets.from_options("smoothed", curve, window=req.window, iterations=req.iterations, space=req.space)
-    return targets.from_options(req.kind, **_family_options(req.kind, req.params))
+    return targets.from_options(req.kind, None, **_family_options(req.kind, req.params))  # type: ignore[arg-type]
 
 
 @api.post("/api/target", response_model=TargetResponse, summary="A radius-of-curvature target (paper §4), sampled, with its error on the curve")

@@ -135,13 +135,14 @@ class FairRun:
 async def fair_answer(run: FairRun) -> Response:
     """Run to the end and answer once (``stream=false``): the result with every progress record."""
     await asyncio.to_thread(run.run)
-    items = []
+    items: list[tuple[str, dict[str, Any]]] = []
     while (item := run.events.get()) is not None:
         items.append(item)
     progress = [payload for kind, payload in items if kind == "progress"]
-    kind, payload = items[-1] if items else ("error", {"detail": "fairing gave no result", "status": 500})
+    last: tuple[str, dict[str, Any]] = items[-1] if items else ("error", {"detail": "fairing gave no result", "status": 500})
+    kind, payload = last
     if kind == "error":
-        return error_response(payload["status"], payload["detail"])
+        return error_response(int(payload["status"]), str(payload["detail"]))
     return SafeJSONResponse({**payload, "progress": progress})
 
 

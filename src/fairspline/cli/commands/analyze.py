@@ -7,8 +7,8 @@ import json
 from typing import Any, Callable
 
 from .._parser import EXIT_OK, positive
-from .._shared import add_output_options, read_curve, write_text
 from .._registry import Command, register
+from .._shared import add_output_options, read_curve, write_text
 
 __all__ = ["Analyze", "report_table"]
 

@@ -6,8 +6,8 @@ import argparse
 import sys
 
 from .._parser import EXIT_OK
-from .._shared import info
 from .._registry import Command, register
+from .._shared import info
 
 __all__ = ["Demo"]
 

@@ -7,8 +7,8 @@ from typing import Any
 
 from ...errors import InvalidInputError
 from .._parser import EXIT_OK, positive
-from .._shared import add_output_options, info, read_curve
 from .._registry import Command, register
+from .._shared import add_output_options, info, read_curve
 
 __all__ = ["Export"]
 

@@ -7,6 +7,7 @@ from typing import Any
 
 from ...errors import InvalidInputError
 from .._parser import EXIT_OK, int_option, positive
+from .._registry import Command, register
 from .._shared import (
     Progress,
     add_output_options,
@@ -22,7 +23,6 @@ from .._shared import (
     target_from_args,
     write_curve,
 )
-from .._registry import Command, register
 
 __all__ = ["Fair", "fair_summary"]
 

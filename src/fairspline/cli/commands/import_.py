@@ -8,8 +8,8 @@ from pathlib import Path
 from typing import Any
 
 from .._parser import EXIT_OK, int_option
-from .._shared import add_output_options, check_output, created_by, info, read_curve, write_curve
 from .._registry import Command, register
+from .._shared import add_output_options, check_output, created_by, info, read_curve, write_curve
 
 __all__ = ["Import"]
 

@@ -7,8 +7,8 @@ from typing import Any
 
 from ...errors import InvalidInputError
 from .._parser import EXIT_OK
-from .._shared import add_output_options, check_output, fit_meta, fit_summary, info, read_points, write_curve
 from .._registry import DATA_NOTE, Command, register
+from .._shared import add_output_options, check_output, fit_meta, fit_summary, info, read_points, write_curve
 
 __all__ = ["Interpolate", "parse_gradient", "parse_magnitude"]
 

@@ -10,8 +10,8 @@ from typing import Any
 
 from ...errors import InvalidInputError
 from .._parser import EXIT_OK, int_option, positive
-from .._shared import add_output_options, check_output, info, is_terminal, read_curve, read_points, read_target
 from .._registry import Command, register
+from .._shared import add_output_options, check_output, info, is_terminal, read_curve, read_points, read_target
 
 __all__ = ["Plot"]
 

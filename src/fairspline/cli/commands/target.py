@@ -6,8 +6,17 @@ import argparse
 from typing import Any
 
 from .._parser import EXIT_OK
-from .._shared import add_output_options, add_target_options, check_output, check_target, info, read_curve, target_from_args, write_text
 from .._registry import Command, register
+from .._shared import (
+    add_output_options,
+    add_target_options,
+    check_output,
+    check_target,
+    info,
+    read_curve,
+    target_from_args,
+    write_text,
+)
 
 __all__ = ["TargetCommand", "describe_target"]
 
