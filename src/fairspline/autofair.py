@@ -56,6 +56,7 @@ __all__ = [
     "ENERGY_ORDER",
     "REPROJECTIONS",
     "BISECTION_STEPS",
+    "REWEIGHT_ROUNDS",
 ]
 
 #: Samples of the original curve per knot span that anchor the smoothed curve.
@@ -70,8 +71,19 @@ BISECTION_STEPS = 10
 #: of this many decades, within [_LOG_MIN, _LOG_MAX].
 _BRACKET_STEP = 3.0
 _LOG_MIN, _LOG_MAX = -15.0, 30.0
-#: Feasible trials ranked by fairness (the most smoothed ones; each costs one analyze()).
-_CANDIDATES = 5
+#: Rounds of span reweighting (step 4) after the plain bisection, each re-bisecting the weight
+#: within ±_REWEIGHT_STEP decades in _REWEIGHT_BISECTION steps.
+REWEIGHT_ROUNDS = 5
+_REWEIGHT_STEP = 1.0
+_REWEIGHT_BISECTION = 5
+#: Reweighting: neighbourhood (spans each side), the anchor distance aimed at (fraction of δ),
+#: the largest change of a weight per round and the largest ratio to the geometric mean.
+_SPREAD = 2
+_SLACK_TARGET = 0.8
+_WEIGHT_STEP = 30.0
+_WEIGHT_RANGE = 1e4
+#: Feasible trials ranked by fairness per round (the most smoothed ones; each costs one analyze()).
+_CANDIDATES = 3
 #: Samples per span of the final deviation check (denser than the trials' 8).
 _CHECK_SAMPLES = 32
 #: A curvature below this fraction of 1 / size counts as zero when inflections are counted:
@@ -134,15 +146,19 @@ def _design(curve: BSpline, t: np.ndarray, nu: int) -> scipy.sparse.csr_matrix:
     return scipy.sparse.csr_matrix((vals.ravel(), (rows, cols)), shape=(t.size, n))
 
 
-def _energy(curve: BSpline, nu: int) -> scipy.sparse.csr_matrix:
-    """Gram matrix of ∫ N_i^(nu) N_j^(nu) dt, exact (Gauss–Legendre on every span)."""
+def _energy_rows(curve: BSpline, nu: int) -> tuple[scipy.sparse.csr_matrix, np.ndarray]:
+    """Basis rows of the nu-th derivative at Gauss–Legendre nodes, and their weights per span.
+
+    ``D.T @ diag(w) @ D`` is the Gram matrix of the integral of N_i^(nu) N_j^(nu) dt, exact
+    (degree + 1 nodes per span integrate the degree 2 (p - nu) products exactly); ``w`` has
+    shape (n_segments, nodes) so that each span's share can be weighted.
+    """
     x, w = gauss_legendre(curve.degree + 1)
     bp = curve.breakpoints
     lo, hi = bp[:-1], bp[1:]
     t = (lo[:, None] + (hi - lo)[:, None] * (x[None] + 1.0) / 2.0).ravel()
-    wt = ((hi - lo)[:, None] / 2.0 * w[None]).ravel()
-    d = _design(curve, t, nu)
-    return (d.T @ scipy.sparse.diags(wt) @ d).tocsr()
+    wt = (hi - lo)[:, None] / 2.0 * w[None]
+    return _design(curve, t, nu), wt
 
 
 def _end_rows(curve: BSpline, ends: str) -> tuple[scipy.sparse.csr_matrix, np.ndarray]:
@@ -187,40 +203,81 @@ def _end_rows(curve: BSpline, ends: str) -> tuple[scipy.sparse.csr_matrix, np.nd
     return scipy.sparse.vstack(rows).tocsr(), np.array(rhs)
 
 
+def _periodic_size(curve: BSpline) -> int | None:
+    """Distinct control points of a periodic curve (the last ``degree`` repeat the first), else None."""
+    p, q, k = curve.degree, curve.control_points, curve.knots
+    n = q.shape[0]
+    if n <= 2 * p:
+        return None
+    d = np.diff(k)
+    size = curve.size()
+    if not (np.allclose(q[n - p :], q[:p], rtol=0, atol=1e-12 * size) and np.allclose(d[: 2 * p], d[n - p : n + p])):
+        return None
+    return n - p
+
+
 class _Smoother:
-    """The anchored smoothing problem of step 1 for one curve and end condition."""
+    """The anchored smoothing problem of step 1 for one curve and end condition.
+
+    Unknowns are the distinct control points (a periodic curve's repeated ones are one
+    unknown, so the seam stays C^(p-1)); ``weights`` scale the energy span by span (step 4).
+    """
 
     def __init__(self, curve: BSpline, ends: str) -> None:
         self.curve = curve
         a, b = curve.domain
+        n = curve.n_control_points
+        self.n_free = _periodic_size(curve) or n
+        # control point j is unknown j, or j mod n_free on a periodic curve
+        cols = np.arange(n) % self.n_free
+        self.fold = scipy.sparse.csr_matrix((np.ones(n), (np.arange(n), cols)), shape=(n, self.n_free))
         self.u0 = np.linspace(a, b, ANCHORS_PER_SPAN * curve.n_segments + 1)
         self.anchors = curve.evaluate(self.u0)
-        self.energy = _energy(curve, ENERGY_ORDER)
-        self.c_rows, self.c_rhs = _end_rows(curve, ends)
-        b0 = _design(curve, self.u0, 0)
+        spans = np.searchsorted(curve.breakpoints, self.u0, side="right") - 1
+        self.span_of_anchor = np.clip(spans, 0, curve.n_segments - 1)
+        self._energy_rows, self._energy_w = _energy_rows(curve, ENERGY_ORDER)
+        self.set_weights(np.ones(curve.n_segments))
+        if self.n_free < n:  # a closed curve has no ends: its seam is an interior point
+            self.c_rows, self.c_rhs = scipy.sparse.csr_matrix((0, 2 * self.n_free)), np.empty(0)
+        else:
+            self.c_rows, self.c_rhs = _end_rows(curve, ends)
+        b0 = _design(curve, self.u0, 0) @ self.fold
         data_scale = float((b0.T @ b0).diagonal().mean()) / self.u0.size
         energy_scale = float(self.energy.diagonal().mean())
         # log10 λ = 0 weighs the two terms alike whatever the parametrization's units.
         self.unit = data_scale / energy_scale if energy_scale > 0 else 1.0
 
-    def solve(self, log_lambda: float) -> BSpline:
+    def set_weights(self, weights: np.ndarray) -> None:
+        """Energy weight per knot span (ones: the plain jerk energy)."""
+        self.weights = weights
+        wt = (self._energy_w * weights[:, None]).ravel()
+        d = self._energy_rows @ self.fold
+        self.energy = (d.T @ scipy.sparse.diags(wt) @ d).tocsr()
+
+    def solve(self, log_lambda: float) -> tuple[BSpline, np.ndarray]:
+        """The smoothed curve and each span's largest anchor distance (after reprojection)."""
         u = self.u0
         new = self.curve
-        for rnd in range(REPROJECTIONS + 1):
+        for _ in range(REPROJECTIONS + 1):
             new = self._solve_at(u, self.unit * 10.0**log_lambda)
-            if rnd < REPROJECTIONS:
-                u = _closest_parameters(new, self.anchors, u)
-        return new
+            u = _closest_parameters(new, self.anchors, u)
+        dist = np.linalg.norm(new.evaluate(u) - self.anchors, axis=1)
+        per_span = np.zeros(self.curve.n_segments)
+        np.maximum.at(per_span, self.span_of_anchor, dist)
+        return new, per_span
 
     def _solve_at(self, u: np.ndarray, lam: float) -> BSpline:
-        n = self.curve.n_control_points
-        b0 = _design(self.curve, u, 0)
+        n = self.n_free
+        b0 = _design(self.curve, u, 0) @ self.fold
         a = (b0.T @ b0) / u.size + lam * self.energy
         a2 = scipy.sparse.kron(a, scipy.sparse.identity(2)).tocsc()
         rhs = np.concatenate([(b0.T @ self.anchors).ravel() / u.size, self.c_rhs])
-        kkt = scipy.sparse.bmat([[a2, self.c_rows.T], [self.c_rows, None]]).tocsc()
+        if self.c_rows.shape[0]:
+            kkt = scipy.sparse.bmat([[a2, self.c_rows.T], [self.c_rows, None]]).tocsc()
+        else:
+            kkt = a2
         sol = scipy.sparse.linalg.splu(kkt).solve(rhs)
-        return self.curve.with_control_points(sol[: 2 * n].reshape(n, 2))
+        return self.curve.with_control_points(self.fold @ sol[: 2 * n].reshape(n, 2))
 
 
 def _closest_parameters(curve: BSpline, points: np.ndarray, t0: np.ndarray, iterations: int = 4) -> np.ndarray:
@@ -266,81 +323,141 @@ def fair_within(
         δ > 0, curve units: the largest allowed distance between the result and ``curve``
         (both ways) and from each of ``points`` to the result.
     ends : {"G0", "G1", "G2", "fixed-control-points"}
+        Ignored on a periodic (closed) curve, which has no ends.
     points : ndarray, shape (m, 2), optional
         Given points the result must also stay within δ of.
     callback : callable, optional
         ``callback(trial, log10_lambda, deviation)`` after every trial; returning False
-        stops the search (status ``"cancelled"``, the best feasible trial so far is kept).
+        stops the search (status ``"cancelled"``, the fairest feasible trial so far is kept).
 
     Returns
     -------
     AutoFairOutcome
     """
-    from .analysis import analyze, deviation
+    search = _Search(curve, tolerance, ends, points, callback)
+    search.run()
+    return search.outcome()
 
-    smoother = _Smoother(curve, ends)
-    inflections0 = significant_inflections(curve)
-    trials: list[tuple[float, float]] = []
-    found: dict[float, BSpline] = {}
-    cancelled = False
 
-    def measure(new: BSpline, samples: int) -> float:
-        return max(deviation(new, curve, samples=samples), _point_distance(new, points))
+class _Search:
+    """Steps 2–4 of the method: bisection on the weight, span reweighting, the ranking."""
 
-    def feasible(lg: float) -> bool:
-        nonlocal cancelled
-        new = smoother.solve(lg)
-        dev = measure(new, 8)
-        trials.append((lg, dev))
-        ok = math.isfinite(dev) and dev <= tolerance
+    def __init__(self, curve: BSpline, tolerance: float, ends: str, points: np.ndarray | None,
+                 callback: Callable[[int, float, float], Any] | None) -> None:
+        from .analysis import analyze
+
+        self.curve, self.tolerance, self.points, self.callback = curve, tolerance, points, callback
+        self.smoother = _Smoother(curve, ends)
+        self.inflections0 = significant_inflections(curve)
+        rep0 = analyze(curve)
+        self.key0 = (len(rep0.curvature_extrema_s), float(rep0.curvature_variation_energy))
+        self.trials: list[tuple[float, float]] = []
+        self.feasible: list[tuple[int, float, BSpline]] = []  # (round, log10 λ, curve) within δ
+        self.round = 0
+        self.cancelled = False
+        self.last_per_span = np.zeros(curve.n_segments)
+
+    def measure(self, new: BSpline, samples: int) -> float:
+        from .analysis import deviation
+
+        return max(deviation(new, self.curve, samples=samples), _point_distance(new, self.points))
+
+    def trial(self, lg: float) -> bool:
+        new, per_span = self.smoother.solve(lg)
+        dev = self.measure(new, 8)
+        self.trials.append((lg, dev))
+        ok = math.isfinite(dev) and dev <= self.tolerance
         if ok:
-            found[lg] = new
-        if callback is not None and callback(len(trials), lg, dev) is False:
-            cancelled = True
+            self.feasible.append((self.round, lg, new))
+            self.last_per_span = per_span
+        if self.callback is not None and self.callback(len(self.trials), lg, dev) is False:
+            self.cancelled = True
         return ok
 
-    # Bracket the feasible boundary in steps of decades, then bisect on log10 λ.
-    lg = 0.0
-    ok = feasible(lg)
-    step = _BRACKET_STEP if ok else -_BRACKET_STEP
-    while not cancelled and ok == (step > 0) and _LOG_MIN < lg < _LOG_MAX:
-        lg += step
-        ok = feasible(lg)
-    lo, hi = (lg - step, lg) if step > 0 else (lg, lg - step)
-    if ok and step > 0:
-        lo = hi = lg  # smoothing without limit stays within δ (the curve is as fair as it gets)
-    for _ in range(BISECTION_STEPS):
-        if cancelled or not found or hi - lo < 1e-3:
-            break
-        mid = 0.5 * (lo + hi)
-        if feasible(mid):
-            lo = mid
-        else:
-            hi = mid
+    def boundary(self, lg: float, step: float, steps: int) -> float | None:
+        """The largest feasible log10 λ near ``lg``: bracket in ``step`` decades, then bisect."""
+        ok = self.trial(lg)
+        direction = step if ok else -step
+        while not self.cancelled and ok == (direction > 0) and _LOG_MIN < lg < _LOG_MAX:
+            lg += direction
+            ok = self.trial(lg)
+        if self.cancelled:
+            return None
+        if ok and direction > 0:
+            return lg  # smoothing without limit stays within δ: as fair as it gets
+        lo, hi = (lg - direction, lg) if direction > 0 else (lg, lg - direction)
+        if not ok and direction < 0:
+            return None  # not even the lightest smoothing fits
+        for _ in range(steps):
+            if self.cancelled:
+                break
+            mid = 0.5 * (lo + hi)
+            if self.trial(mid):
+                lo = mid
+            else:
+                hi = mid
+        return lo
 
-    rep0 = analyze(curve)
-    key0 = (len(rep0.curvature_extrema_s), float(rep0.curvature_variation_energy))
-    best: tuple[tuple[int, float], float, BSpline, float] | None = None
-    for lg_c in sorted(found, reverse=True)[:_CANDIDATES]:
-        cand = found[lg_c]
-        if significant_inflections(cand) > inflections0:
-            continue
-        dev = measure(cand, _CHECK_SAMPLES)
-        if not dev <= tolerance:
-            continue
-        rep = analyze(cand)
-        key = (len(rep.curvature_extrema_s), float(rep.curvature_variation_energy))
-        if key < key0 and (best is None or key < best[0]):
-            best = (key, lg_c, cand, dev)
-    if best is None:
-        reason = ("cancelled before a fairer curve was found" if cancelled else
-                  f"tolerance: no fairer curve with these knots and ends stays within {tolerance:.6g}")
-        return AutoFairOutcome(curve, 0.0, 0.0, tuple(trials), "cancelled" if cancelled else "constrained", reason)
-    _, lg_best, chosen, dev = best
-    if cancelled:
-        status, reason = "cancelled", "cancelled by the callback; the fairest curve found so far is returned"
-    else:
-        status = "converged"
-        reason = (f"the fairest curve found within the tolerance: deviation {dev:.6g} of {tolerance:.6g} "
-                  f"after {len(trials)} trials")
-    return AutoFairOutcome(chosen, dev, smoother.unit * 10.0**lg_best, tuple(trials), status, reason)
+    def run(self) -> None:
+        lg = self.boundary(0.0, _BRACKET_STEP, BISECTION_STEPS)
+        weights = np.ones(self.curve.n_segments)
+        for _ in range(REWEIGHT_ROUNDS):
+            if lg is None or self.cancelled:
+                return
+            self.round += 1
+            weights = _reweighted(weights, self.last_per_span, self.tolerance)
+            self.smoother.set_weights(weights)
+            nxt = self.boundary(lg, _REWEIGHT_STEP, _REWEIGHT_BISECTION)
+            lg = lg if nxt is None else nxt
+
+    def outcome(self) -> AutoFairOutcome:
+        from .analysis import analyze
+
+        best: tuple[tuple[int, float], float, BSpline, float] | None = None
+        # per round, the most smoothed feasible trials (weights differ between rounds)
+        ranked = []
+        for r in range(self.round + 1):
+            ranked += sorted((f for f in self.feasible if f[0] == r), key=lambda f: -f[1])[:_CANDIDATES]
+        for _, lg, cand in ranked:
+            if significant_inflections(cand) > self.inflections0:
+                continue
+            rep = analyze(cand)
+            key = (len(rep.curvature_extrema_s), float(rep.curvature_variation_energy))
+            if not (key < self.key0 and (best is None or key < best[0])):
+                continue
+            dev = self.measure(cand, _CHECK_SAMPLES)
+            if dev <= self.tolerance:
+                best = (key, lg, cand, dev)
+        tol = self.tolerance
+        if best is None:
+            if self.cancelled:
+                return AutoFairOutcome(self.curve, 0.0, 0.0, tuple(self.trials), "cancelled",
+                                       "cancelled before a fairer curve was found")
+            return AutoFairOutcome(self.curve, 0.0, 0.0, tuple(self.trials), "constrained",
+                                   f"tolerance: no fairer curve with these knots and ends stays within {tol:.6g}")
+        _, lg_best, chosen, dev = best
+        if self.cancelled:
+            status, reason = "cancelled", "cancelled by the callback; the fairest curve found so far is returned"
+        else:
+            status = "converged"
+            reason = f"the fairest curve found within the tolerance: deviation {dev:.6g} of {tol:.6g} after {len(self.trials)} trials"
+        return AutoFairOutcome(chosen, dev, self.smoother.unit * 10.0**lg_best, tuple(self.trials), status, reason)
+
+
+def _reweighted(weights: np.ndarray, per_span: np.ndarray, tolerance: float) -> np.ndarray:
+    """Step 4: more smoothing on spans whose anchors kept well inside δ, less where they touch it.
+
+    Each span's slack is the largest anchor distance over it and its ``_SPREAD`` neighbours on
+    each side (a smoothing acts over a few spans); the weight is multiplied by
+    (``_SLACK_TARGET`` δ / distance)², clipped to [1 / _WEIGHT_STEP, _WEIGHT_STEP], smoothed in
+    log space over the same neighbourhood, and kept within _WEIGHT_RANGE of its geometric mean
+    (wider ranges made the system lose digits).
+    """
+    d = np.maximum(per_span, 1e-4 * tolerance)
+    pad = np.pad(d, _SPREAD, mode="edge")
+    near = np.lib.stride_tricks.sliding_window_view(pad, 2 * _SPREAD + 1).max(axis=1)
+    logw = np.log(weights) + np.clip(2.0 * np.log(_SLACK_TARGET * tolerance / near), -math.log(_WEIGHT_STEP), math.log(_WEIGHT_STEP))
+    pad = np.pad(logw, _SPREAD, mode="edge")
+    logw = np.lib.stride_tricks.sliding_window_view(pad, 2 * _SPREAD + 1).mean(axis=1)
+    logw -= logw.mean()
+    return np.exp(np.clip(logw, -math.log(_WEIGHT_RANGE), math.log(_WEIGHT_RANGE)))

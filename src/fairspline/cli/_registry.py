@@ -14,7 +14,7 @@ import argparse
 
 from ._parser import formatted
 
-__all__ = ["Command", "COMMANDS", "register", "DATA_NOTE"]
+__all__ = ["Command", "COMMANDS", "ORDER", "register", "DATA_NOTE"]
 
 #: The note of the examples that use the bundled point files.
 DATA_NOTE = "(the point files are bundled: 'fairspline demo --data .' copies them here)"
@@ -49,13 +49,21 @@ class Command:
         raise NotImplementedError
 
 
-#: NAME -> Command class, in the order of registration (the order of ``fairspline --help``).
+#: The order ``fairspline --help`` lists the commands in: the workflow, generation first.
+ORDER = ("interpolate", "fit", "analyze", "target", "fair", "plot", "export", "import", "batch", "demo", "serve")
+
+#: NAME -> Command class, in :data:`ORDER` whatever order the modules were imported in.
 COMMANDS: dict[str, type[Command]] = {}
 
 
 def register(cls: type[Command]) -> type[Command]:
-    """Class decorator: add ``cls`` to :data:`COMMANDS` under ``cls.NAME``."""
+    """Class decorator: add ``cls`` to :data:`COMMANDS` under ``cls.NAME``, kept in :data:`ORDER`."""
     if cls.NAME in COMMANDS:
         raise ValueError(f"command names must be unique; got {cls.NAME!r} twice")
+    if cls.NAME not in ORDER:
+        raise ValueError(f"command names must be listed in ORDER; got {cls.NAME!r}")
     COMMANDS[cls.NAME] = cls
+    ranked = sorted(COMMANDS.items(), key=lambda kv: ORDER.index(kv[0]))
+    COMMANDS.clear()
+    COMMANDS.update(ranked)
     return cls
