@@ -1,4 +1,4 @@
-"""Numerical kernels: B-spline basis evaluation and Gauss–Legendre tables.
+"""Numerical kernels: B-spline basis evaluation, Gauss–Legendre tables and curvature.
 
 Small array-in/array-out functions that the hot loops of fairspline go through, so a compiled
 backend could replace them without touching callers.  Nothing here validates its input: the
@@ -21,6 +21,9 @@ __all__ = [
     "basis_triangle",
     "evaluate_spline",
     "PiecewisePolynomial",
+    "kappa_from_derivatives",
+    "kappa_rate_from_derivatives",
+    "curvature_vector_from_derivatives",
 ]
 
 
@@ -184,6 +187,63 @@ def basis_triangle(
             out[q, :q] = rr * temp
             out[q, 1 : q + 1] += ll * temp
     return out if dif is None else (out, dif)
+
+
+# ---------------------------------------------------------------------- curvature
+# The curvature formulas live here once, as kernels on derivative arrays (one row per
+# parameter); geometry, analysis and fairing call them with derivatives they computed anyway.
+
+
+def kappa_from_derivatives(d1: np.ndarray, d2: np.ndarray, speed2: np.ndarray | None = None) -> np.ndarray:
+    """Curvature from R' and R'' (Eq. 9), shape (m,): signed in 2D, the magnitude in 3D.
+
+    Planar: kappa = cross(R', R'') / |R'|**3 = (x' y'' - y' x'') / |R'|**3, positive where the
+    tangent turns counter-clockwise (the sign convention of :mod:`fairspline.geometry`).  Space
+    curves: |R' x R''| / |R'|**3.  NaN where R' = 0 (no warning).  ``speed2`` may pass |R'|**2
+    when the caller has it.
+    """
+    if speed2 is None:
+        speed2 = np.einsum("ij,ij->i", d1, d1)
+    if d1.shape[1] == 2:
+        cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    else:
+        cross = np.linalg.norm(np.cross(d1, d2), axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return cross / (speed2 * np.sqrt(speed2))  # |R'|^3, cheaper than speed2 ** 1.5
+
+
+def kappa_rate_from_derivatives(
+    d1: np.ndarray,
+    d2: np.ndarray,
+    d3: np.ndarray,
+    kappa: np.ndarray | None = None,
+    speed2: np.ndarray | None = None,
+) -> np.ndarray:
+    """d kappa / dt of a planar curve from its first three derivatives, shape (m,).
+
+    d kappa / dt = cross(R', R'3) / |R'|**3 - 3 kappa (R' . R'') / |R'|**2, R'3 the third
+    derivative (Eq. 9 differentiated); d kappa / ds is this over |R'|.  ``kappa`` and
+    ``speed2`` (|R'|**2) may pass values the caller has.  NaN where R' = 0 (no warning).
+    """
+    if speed2 is None:
+        speed2 = np.einsum("ij,ij->i", d1, d1)
+    if kappa is None:
+        kappa = kappa_from_derivatives(d1, d2, speed2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # cross(R', R'3) / |R'|^3 is the curvature formula with R'3 in place of R''
+        return kappa_from_derivatives(d1, d3, speed2) - 3.0 * kappa * np.einsum("ij,ij->i", d1, d2) / speed2
+
+
+def curvature_vector_from_derivatives(d1: np.ndarray, d2: np.ndarray, speed2: np.ndarray | None = None) -> np.ndarray:
+    """Curvature vector ((R' x R'') x R') / |R'|**4 (Eq. 8) from R' and R'', shape (m, d).
+
+    Uses (a x b) x a = b (a . a) - a (a . b), valid in 2D and 3D; points towards the centre of
+    curvature, length |kappa|.  NaN where R' = 0 (no warning).  ``speed2`` may pass |R'|**2.
+    """
+    aa = np.einsum("ij,ij->i", d1, d1) if speed2 is None else speed2
+    ab = np.einsum("ij,ij->i", d1, d2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return (d2 * aa[:, None] - d1 * ab[:, None]) / (aa**2)[:, None]
 
 
 def _hodograph_step(knots: np.ndarray, coefficients: np.ndarray, degree: int) -> np.ndarray:

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from . import _validate
-from ._numeric import gauss_legendre
+from ._numeric import gauss_legendre, kappa_from_derivatives, kappa_rate_from_derivatives
 from .bspline import BSpline
 from .errors import InvalidInputError
 from .geometry import ArcLength, _check_curve, default_radius_limit
@@ -33,16 +33,14 @@ def _check_planar(curve: Any, name: str = "curve") -> BSpline:
     return _check_curve(curve, name, planar="", min_degree=2, degree_reason=" (curvature must exist)")
 
 
-def _kappa_parts(curve: BSpline, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(cross(R', R''), kappa, dkappa/dt, |R'|) at t."""
+def _kappa_parts(curve: BSpline, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(kappa, dkappa/dt, |R'|) at t."""
     d = curve._derivatives(t, 3)
     d1, d2, d3 = d[1], d[2], d[3]
     sp2 = np.einsum("ij,ij->i", d1, d1)
-    cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        kappa = cross / sp2**1.5
-        dk = (d1[:, 0] * d3[:, 1] - d1[:, 1] * d3[:, 0]) / sp2**1.5 - 3.0 * kappa * np.einsum("ij,ij->i", d1, d2) / sp2
-    return cross, kappa, dk, np.sqrt(sp2)
+    kappa = kappa_from_derivatives(d1, d2, sp2)
+    dk = kappa_rate_from_derivatives(d1, d2, d3, kappa, sp2)
+    return kappa, dk, np.sqrt(sp2)
 
 
 def _grid(curve: BSpline, per_span: int) -> np.ndarray:
@@ -106,7 +104,7 @@ def _energy(curve: BSpline) -> float:
         edges = (bp[:-1, None] + np.diff(bp)[:, None] * u[None, :])
         a, b = edges[:, :-1].ravel(), edges[:, 1:].ravel()
         nodes = (a[:, None] + (b - a)[:, None] * x[None, :]).ravel()
-        _, _, dk, speed = _kappa_parts(curve, nodes)
+        _, dk, speed = _kappa_parts(curve, nodes)
         with np.errstate(divide="ignore", invalid="ignore"):
             f = dk**2 / speed
         vals = f.reshape(a.shape[0], x.shape[0]) @ w
@@ -220,15 +218,15 @@ def analyze(curve: BSpline, *, radius_limit: float | None = None, samples: int =
     table = ArcLength(curve)
     size = max(curve.size(), np.finfo(float).tiny)
     t = _grid(curve, samples)
-    cross, kappa, dk, speed = _kappa_parts(curve, t)
+    kappa, dk, speed = _kappa_parts(curve, t)
     if not np.all(np.isfinite(kappa)):
         raise InvalidInputError("curve must have non-zero speed |R'(t)| everywhere (curvature is undefined at a cusp); got a cusp")
     kzero = 1e-12 / size
     roots = _periodic_roots if is_closed(curve) else _sign_change_roots
-    infl = roots(curve, t, kappa, lambda u: _kappa_parts(curve, u)[1], kzero)
+    infl = roots(curve, t, kappa, lambda u: _kappa_parts(curve, u)[0], kzero)
     dkzero = 1e-12 / size**2 * float(np.max(speed))
-    ext = roots(curve, t, dk, lambda u: _kappa_parts(curve, u)[2], dkzero)
-    ext_kappa = _kappa_parts(curve, ext)[1] if ext.size else np.zeros(0)
+    ext = roots(curve, t, dk, lambda u: _kappa_parts(curve, u)[1], dkzero)
+    ext_kappa = _kappa_parts(curve, ext)[0] if ext.size else np.zeros(0)
     cand = np.concatenate([kappa[[0, -1]], ext_kappa, kappa])  # grid included: a safe bracket
     kmax_abs = float(np.max(np.abs(cand)))
     kmin_abs = 0.0 if infl.size else float(np.min(np.abs(cand)))

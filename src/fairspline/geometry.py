@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from . import _validate
-from ._numeric import gauss_legendre
+from ._numeric import curvature_vector_from_derivatives, gauss_legendre, kappa_from_derivatives
 from .bspline import BSpline
 from .errors import InvalidInputError
 
@@ -110,18 +110,6 @@ def _first_second(curve: BSpline, t: Any) -> tuple[np.ndarray, np.ndarray, bool]
     return d[0], d[1], scalar
 
 
-def _kappa_from_derivatives(d1: np.ndarray, d2: np.ndarray) -> np.ndarray:
-    speed2 = np.einsum("ij,ij->i", d1, d1)
-    speed3 = speed2 * np.sqrt(speed2)  # |R'|^3, cheaper than speed2 ** 1.5
-    with np.errstate(divide="ignore", invalid="ignore"):
-        if d1.shape[1] == 2:
-            cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
-            k = cross / speed3
-        else:
-            k = np.linalg.norm(np.cross(d1, d2), axis=1) / speed3
-    return k
-
-
 def curvature_vector(curve: BSpline, t: Any) -> np.ndarray:
     """Curvature vector ((R' x R'') x R') / |R'|^4 (Eq. 8), shape (d,) or (m, d).
 
@@ -130,10 +118,7 @@ def curvature_vector(curve: BSpline, t: Any) -> np.ndarray:
     NaN (the curvature of a cusp is undefined).
     """
     d1, d2, scalar = _first_second(_check_curve(curve), t)
-    aa = np.einsum("ij,ij->i", d1, d1)
-    ab = np.einsum("ij,ij->i", d1, d2)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        v = (d2 * aa[:, None] - d1 * ab[:, None]) / (aa**2)[:, None]
+    v = curvature_vector_from_derivatives(d1, d2)
     return v[0] if scalar else v
 
 
@@ -151,7 +136,7 @@ def curvature(curve: BSpline, t: Any) -> np.ndarray | float:
     0.0
     """
     d1, d2, scalar = _first_second(_check_curve(curve), t)
-    k = _kappa_from_derivatives(d1, d2)
+    k = kappa_from_derivatives(d1, d2)
     return float(k[0]) if scalar else k
 
 
@@ -187,7 +172,7 @@ def radius_of_curvature(curve: BSpline, t: Any, *, limit: float | None = None) -
     curve = _check_curve(curve)
     limit = default_radius_limit(curve) if limit is None else _validate.as_positive_float(limit, "limit")
     d1, d2, scalar = _first_second(curve, t)
-    r = cap_radius(_kappa_from_derivatives(d1, d2), limit)
+    r = cap_radius(kappa_from_derivatives(d1, d2), limit)
     return float(r[0]) if scalar else r
 
 
@@ -460,17 +445,16 @@ def profile(
     s = np.linspace(0.0, L, samples)
     d = curve._derivatives(t, 2)
     pts, d1, d2 = d[0], d[1], d[2]
-    speed = np.sqrt(np.einsum("ij,ij->i", d1, d1))
+    speed2 = np.einsum("ij,ij->i", d1, d1)
+    speed = np.sqrt(speed2)
     with np.errstate(divide="ignore", invalid="ignore"):
         tangents = d1 / speed[:, None]
-    kappa = _kappa_from_derivatives(d1, d2)
+    kappa = kappa_from_derivatives(d1, d2, speed2)
     if curve.dimension == 2:
         normals = np.c_[-tangents[:, 1], tangents[:, 0]]
     else:
-        aa = speed**2
-        ab = np.einsum("ij,ij->i", d1, d2)
+        kv = curvature_vector_from_derivatives(d1, d2, speed2)
         with np.errstate(divide="ignore", invalid="ignore"):
-            kv = (d2 * aa[:, None] - d1 * ab[:, None]) / (aa**2)[:, None]
             n = np.linalg.norm(kv, axis=1)
             normals = np.where(n[:, None] > 0, kv / n[:, None], 0.0)
     knot_t = curve.breakpoints

@@ -37,6 +37,7 @@ from . import _validate
 from .bspline import BSpline
 from .errors import FormatError, InvalidInputError
 from .geometry import _check_curve as _geometry_check
+from .geometry import cap_radius as _cap_radius
 
 __all__ = [
     "Target",
@@ -217,6 +218,53 @@ class Target:
         sb, scalar = _check_s_bar(s_bar)
         out = self._curvature(sb)
         return float(out[0]) if scalar else out
+
+    def relative_error(self, s_bar: Any, kappa: Any, radius_limit: float, *, space: str = "radius") -> np.ndarray:
+        """Relative error of a curve's curvature ``kappa`` at stations ``s_bar`` against this target.
+
+        ``space="radius"`` (the figure :func:`fairspline.fair` reports): the relative radius
+        error |rho - rho_hat| / |rho_hat|, both radii capped at ``radius_limit`` (the paper's
+        limit value, :func:`fairspline.cap_radius`), so straight parts give finite errors.
+        ``space="curvature"`` (the residual :func:`fairspline.fair` minimizes, times sqrt(m)):
+        |kappa - kappa_hat| / max(|kappa_hat|, 1 / radius_limit), which stays small across
+        inflections, where radius errors explode.  Both agree to first order for small errors
+        where |rho_hat| is below the limit.
+
+        Parameters
+        ----------
+        s_bar : array_like, shape (m,)
+            Normalized arc length of the stations, in [0, 1].
+        kappa : array_like, shape (m,)
+            The curve's signed curvature there (1 / curve units); NaN (a cusp) gives NaN.
+        radius_limit : float
+            The radius cap (curve units), > 0.
+        space : {"radius", "curvature"}, default "radius"
+
+        Returns
+        -------
+        ndarray, shape (m,)
+
+        Examples
+        --------
+        >>> from fairspline import targets
+        >>> t = targets.arc(10.0)
+        >>> t.relative_error([0.0, 0.5, 1.0], [0.1, 0.125, 0.0], 1000.0).tolist()
+        [0.0, 0.2, 99.0]
+        >>> t.relative_error([0.0, 0.5], [0.2, -0.1], 1000.0, space="curvature").tolist()
+        [1.0, 2.0]
+        """
+        sb, _ = _check_s_bar(s_bar)
+        k = np.atleast_1d(np.asarray(kappa, dtype=float))
+        if k.shape != sb.shape:
+            raise InvalidInputError(f"kappa must have one value per station ({sb.shape[0]}); got shape {k.shape}")
+        limit = _validate.as_positive_float(radius_limit, "radius_limit")
+        space = _validate.as_choice(space, "space", SPACES)
+        k_hat = self._curvature(sb)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            if space == "curvature":
+                return np.abs(k - k_hat) / np.maximum(np.abs(k_hat), 1.0 / limit)
+            rho_hat = _cap_radius(k_hat, limit)
+            return np.abs(_cap_radius(k, limit) - rho_hat) / np.abs(rho_hat)
 
     # ------------------------------------------------------------------ JSON
     def to_dict(self) -> dict:
