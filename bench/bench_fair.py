@@ -30,7 +30,8 @@ from scipy.optimize import least_squares
 
 import fairspline as fs
 from fairspline import targets
-from fairspline.fairing import _Problem, default_samples, fair
+from fairspline._fair_model import Problem
+from fairspline.fairing import default_samples, fair
 
 
 def natural(points: np.ndarray) -> fs.BSpline:
@@ -55,7 +56,7 @@ def run_case(n_segments: int) -> dict:
     ours = fair(curve, target, samples=m)
     t_ours = time.process_time() - t0
 
-    prob = _Problem(curve, target, m, limit, "fixed-control-points", True)
+    prob = Problem(curve, target, m, limit, "fixed-control-points", True)
     big = np.full(m, 1e3)
 
     def fun(z: np.ndarray) -> np.ndarray:

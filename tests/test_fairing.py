@@ -8,6 +8,7 @@ residuals, scipy.optimize.least_squares on the same residuals, and closed-form c
 
 import numpy as np
 import pytest
+import scipy.sparse
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.interpolate import make_interp_spline
@@ -16,7 +17,8 @@ from scipy.special import fresnel
 import fairspline as fs
 from fairspline import targets
 from fairspline.errors import FairsplineError, InvalidInputError
-from fairspline.fairing import FairingResult, IterationInfo, _Problem, fair
+from fairspline._fair_model import Problem
+from fairspline.fairing import FairingResult, IterationInfo, fair
 
 
 def natural(points):
@@ -141,7 +143,7 @@ def test_reaches_the_minimum_scipy_least_squares_finds():
     target = targets.polynomial_fit(curve, 2, weighting="uniform")
     m = 41
     res = fair(curve, target, samples=m, resample=False)
-    prob = _Problem(curve, target, m, fs.default_radius_limit(curve), "fixed-control-points", False)
+    prob = Problem(curve, target, m, fs.default_radius_limit(curve), "fixed-control-points", False)
     ref = least_squares(lambda z: prob.evaluate(z).r, np.zeros(prob.nz))
     ref_cost = float(ref.fun @ ref.fun)
     assert ref_cost > 1e-9
@@ -150,16 +152,32 @@ def test_reaches_the_minimum_scipy_least_squares_finds():
 
 
 # ---------------------------------------------------------------------- Jacobian (Eq. 19) vs finite differences
+def dense_resampled_jacobian(prob, s):
+    """The exact Jacobian of the re-sampled residuals as a dense m x nz matrix, built from the
+    model's parts with the running sums written out (the solver keeps them as banded unknowns)."""
+    parts = prob.resampled_parts(s)
+    n, m, P = prob.n, prob.m, prob.constraints.P
+    az = (prob.station_rows(s.st, prob.local_jacobian(s) - parts["beta"][:, None, None] * parts["g"]) @ P).toarray()
+    c = parts["c"]
+    cz = (scipy.sparse.csr_matrix((c.ravel(), np.arange(2 * n), np.arange(0, 2 * n + 1, 2)), shape=(n, 2 * n)) @ P).toarray()
+    kk = parts["k"]
+    ok = kk >= 0
+    mu = np.zeros((m, n))
+    mu[np.nonzero(ok)[0], kk[ok]] = -parts["beta"][ok]
+    mU = (parts["beta"] * prob.s_bar).reshape(-1, 1)
+    return az + mu @ np.tril(np.ones((n, n))) @ cz + mU @ np.ones((1, n)) @ cz
+
+
 @pytest.mark.parametrize("ends", ["fixed-control-points", "G0", "G1", "G2"])
 def test_jacobian_matches_finite_differences(ends):
     curve = log_spiral_curve(9)
     target = targets.polynomial([10.0, 14.0])
     rng = np.random.default_rng(3)
     for resample in (False, True):
-        prob = _Problem(curve, target, 33, fs.default_radius_limit(curve), ends, resample)
+        prob = Problem(curve, target, 33, fs.default_radius_limit(curve), ends, resample)
         z = 0.05 * rng.normal(size=prob.nz)
         s = prob.evaluate(z)
-        jac = prob.dense_resampled_jacobian(s) if resample else prob.jacobian(s).toarray()
+        jac = dense_resampled_jacobian(prob, s) if resample else prob.jacobian(s).toarray()
         h = 1e-5  # central differences: truncation ~h^2, rounding of the stations ~1e-12 / h
         fd = np.empty_like(jac)
         for k in range(prob.nz):
@@ -174,7 +192,7 @@ def test_jacobian_matches_finite_differences(ends):
 
 def test_jacobian_is_banded():
     curve = log_spiral_curve(30)
-    prob = _Problem(curve, targets.arc(12.0), 200, 1e3, "fixed-control-points", False)
+    prob = Problem(curve, targets.arc(12.0), 200, 1e3, "fixed-control-points", False)
     jac = prob.jacobian(prob.evaluate(np.zeros(prob.nz))).toarray()
     jtj = jac.T @ jac
     i, j = np.nonzero(np.abs(jtj) > 0)
@@ -371,10 +389,10 @@ def test_random_point_sets_never_raise_the_cost(ys, space, ends):
 
 
 def test_station_placer_matches_exact_arc_length():
-    from fairspline.fairing import _StationPlacer
+    from fairspline._fair_stations import StationPlacer
 
     for curve in (log_spiral_curve(40), fs.interpolate(ellipse_points(th1=np.pi / 6)[0]).curve):
-        placer = _StationPlacer(np.asarray(curve.knots), curve.degree, curve.n_control_points)
+        placer = StationPlacer(np.asarray(curve.knots), curve.degree, curve.n_control_points)
         t = placer.stations(np.asarray(curve.control_points), 161)[0]
         table = fs.ArcLength(curve)  # adaptive, exact to 1e-12
         np.testing.assert_allclose(table.s(t), np.linspace(0, 1, 161) * table.total, rtol=0, atol=1e-11 * table.total)
@@ -382,14 +400,14 @@ def test_station_placer_matches_exact_arc_length():
 
 @pytest.mark.parametrize("clamp", [False, True], ids=["uniform", "clamped"])
 def test_tabulated_basis_derivatives_match_scipy(clamp):
-    from fairspline.fairing import _SpanPolynomials, _Stations
+    from fairspline._fair_stations import SpanPolynomials, Stations
 
     curve = log_spiral_curve(10)
     curve = curve.clamped() if clamp else curve
     knots, cp = np.asarray(curve.knots), np.asarray(curve.control_points)
-    table = _SpanPolynomials(knots, curve.degree, curve.n_control_points)
+    table = SpanPolynomials(knots, curve.degree, curve.n_control_points)
     t = np.linspace(*curve.domain, 301)
-    st = _Stations(knots, curve.degree, curve.n_control_points, t, table=table)
+    st = Stations(knots, curve.degree, curve.n_control_points, t, table=table)
     ref = curve.to_scipy()
     for nu, b in ((1, st.b1), (2, st.b2), (3, st.b3)):
         mine = np.einsum("ij,ijk->ik", b, cp[st.idx])

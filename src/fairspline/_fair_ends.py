@@ -1,0 +1,194 @@
+"""End conditions of :func:`fairspline.fair` as an exact parametrization Q = Q_0 + P z.
+
+End conditions (fixed end control points, or G0 / G1 / G2 at both ends) are linear
+constraints on the control points near each end, which the input curve satisfies.  Each end
+block of control points is parametrized by the null space of its constraint rows; interior
+control points move freely.  ``P`` is banded (the identity but for the end blocks) with
+orthonormal columns, so the constraints hold to rounding whatever z is.  Internal: the names
+here are shared with the other fairing modules.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse
+
+from ._numeric import basis_function_derivatives, find_spans
+from .bspline import BSpline
+
+__all__ = ["Parametrization", "end_rows", "parametrization"]
+
+#: Orders of the end derivatives each geometric end condition constrains.
+_ORDERS = {"G0": 0, "G1": 1, "G2": 2}
+
+
+def _vector_rows(c: np.ndarray) -> list[np.ndarray]:
+    """The rows c . x = 0 and c . y = 0 on interleaved (x, y) coordinates."""
+    rx = np.zeros(2 * c.shape[0])
+    ry = np.zeros(2 * c.shape[0])
+    rx[0::2] = c
+    ry[1::2] = c
+    return [rx, ry]
+
+
+def _normal_row(c: np.ndarray, nrm: np.ndarray) -> np.ndarray:
+    """The row (sum_j c_j q_j) . nrm = 0 on interleaved (x, y) coordinates."""
+    r = np.zeros(2 * c.shape[0])
+    r[0::2] = c * nrm[0]
+    r[1::2] = c * nrm[1]
+    return r
+
+
+def end_rows(curve: BSpline, ends: str, at_start: bool) -> tuple[np.ndarray, np.ndarray]:
+    """(indices of the end block, constraint matrix on its interleaved coordinates) at one end."""
+    knots, p, n = np.asarray(curve.knots), curve.degree, curve.n_control_points
+    if ends == "fixed-control-points":
+        return np.array([0 if at_start else n - 1]), np.eye(2)
+    a, b = curve.domain
+    x = np.array([a if at_start else b])
+    span = find_spans(knots, p, n, x)
+    first = int(span[0]) - p
+    local = np.arange(first, first + p + 1)
+    orders = _ORDERS[ends]
+    bas = list(basis_function_derivatives(knots, p, span, x, orders)[:, 0])
+    used = np.zeros(p + 1, dtype=bool)
+    for v in bas:
+        used |= np.abs(v) > 1e-14 * np.abs(v).max()
+    keep = np.nonzero(used)[0]
+    block = local[keep[0] : keep[-1] + 1]
+    coef = [v[keep[0] : keep[-1] + 1] for v in bas]
+    rows = _vector_rows(coef[0])  # the end point R(a) (G0)
+    if orders >= 1:
+        d1 = coef[1] @ np.asarray(curve.control_points)[block]
+        nrm = np.array([-d1[1], d1[0]]) / np.hypot(*d1)
+        if orders == 1:  # tangent direction: normal . R'(a) = 0 (it is 0 now)
+            rows.append(_normal_row(coef[1], nrm))
+        else:  # G2: R'(a) and the normal part of R''(a), hence kappa(a), kept
+            rows += _vector_rows(coef[1])
+            rows.append(_normal_row(coef[2], nrm))
+    return block, np.array(rows)
+
+
+def _null_space_blocks(start: tuple, end: tuple) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(control-point indices, null-space basis) of the end blocks: two, or one if they overlap."""
+    (bs, rs), (be, re) = start, end
+    if bs[-1] < be[0]:
+        return [(bs, scipy.linalg.null_space(rs)), (be, scipy.linalg.null_space(re))]
+    # the end blocks overlap (very few control points): one block with every row
+    idx = np.arange(min(bs[0], be[0]), max(bs[-1], be[-1]) + 1)
+    full = np.zeros((rs.shape[0] + re.shape[0], 2 * idx.shape[0]))
+    o = 2 * (bs[0] - idx[0])
+    full[: rs.shape[0], o : o + rs.shape[1]] = rs
+    o = 2 * (be[0] - idx[0])
+    full[rs.shape[0] :, o : o + re.shape[1]] = re
+    return [(idx, scipy.linalg.null_space(full))]
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class Parametrization:
+    """Control points Q = Q_0 + P z that satisfy the end conditions for every z.
+
+    Attributes
+    ----------
+    q0 : ndarray, shape (N, 2)
+        The input control points.
+    P, PT : scipy.sparse.csr_matrix, shape (2N, nz) and (nz, 2N)
+        Interleaved (x, y) coordinates from z, and its transpose; orthonormal columns.
+    nz : int
+        Number of free unknowns.
+    end_rows : tuple
+        ((block, rows) at the start, (block, rows) at the end): :func:`end_rows`.
+    tangent_checks : tuple
+        (t, R'(t)) at both ends for G1 / G2, whose tangent may not flip; empty otherwise.
+    point_slices : tuple
+        (control-point indices, slice of z) of the constrained end blocks.
+    interior_slice : slice
+        The z coordinates of the free interior points, (x, y) per point.
+    """
+
+    q0: np.ndarray
+    P: scipy.sparse.csr_matrix
+    PT: scipy.sparse.csr_matrix
+    nz: int
+    end_rows: tuple
+    tangent_checks: tuple
+    point_slices: tuple
+    interior_slice: slice
+
+    def control_points(self, z: np.ndarray) -> np.ndarray:
+        return self.q0 + (self.P @ z).reshape(-1, 2)
+
+    def retract(self, z: np.ndarray, tol: float) -> np.ndarray:
+        """Bring every control point within ``tol`` of its original position.
+
+        Interior points: projected onto the disc of radius tol.  End blocks (constrained): the
+        block's null-space coordinates scaled down together, which keeps the end constraints.
+        """
+        z = z.copy()
+        si = self.interior_slice
+        d = z[si].reshape(-1, 2)
+        norm = np.hypot(d[:, 0], d[:, 1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            scale = np.where(norm > tol, tol / np.where(norm > 0, norm, 1.0), 1.0)
+        z[si] = (d * scale[:, None]).ravel()
+        for idx, sl in self.point_slices:
+            if sl.stop == sl.start:
+                continue
+            disp = (self.P[np.ravel(np.c_[2 * idx, 2 * idx + 1])] @ z).reshape(-1, 2)
+            worst = float(np.hypot(disp[:, 0], disp[:, 1]).max())
+            if worst > tol:
+                z[sl] *= tol / worst * (1 - 1e-12)
+        return z
+
+
+def parametrization(curve: BSpline, ends: str) -> Parametrization:
+    """The exact parametrization of the control points under ``ends`` (one of fairing.ENDS)."""
+    n = curve.n_control_points
+    rows = (end_rows(curve, ends, True), end_rows(curve, ends, False))
+    checks: tuple = ()
+    if ends in ("G1", "G2"):
+        a, b = curve.domain
+        d = curve._evaluate(np.array([a, b]), 1)
+        checks = ((a, d[0]), (b, d[1]))
+    blocks = _null_space_blocks(*rows)
+    in_block = np.zeros(n, dtype=bool)
+    for idx, _ in blocks:
+        in_block[idx] = True
+    interior = np.nonzero(~in_block)[0]
+    # z layout: first block's null-space coordinates, interior points (x, y), last block.
+    rows_l, cols_l, vals_l = [], [], []
+    point_slices = []
+    interior_slice = slice(0, 0)
+    col = 0
+    for idx, z in [blocks[0], (interior, None)] + blocks[1:]:
+        if z is None:  # the interior points: x and y of each, unconstrained
+            ni = idx.shape[0]
+            rows_l.append(np.ravel(np.c_[2 * idx, 2 * idx + 1]))
+            cols_l.append(col + np.arange(2 * ni))
+            vals_l.append(np.ones(2 * ni))
+            interior_slice = slice(col, col + 2 * ni)
+            col += 2 * ni
+            continue
+        coords = np.ravel(np.c_[2 * idx, 2 * idx + 1])
+        rr, cc = np.nonzero(np.abs(z) > 0)
+        rows_l.append(coords[rr])
+        cols_l.append(col + cc)
+        vals_l.append(z[rr, cc])
+        point_slices.append((idx, slice(col, col + z.shape[1])))
+        col += z.shape[1]
+    P = scipy.sparse.csr_matrix(
+        (np.concatenate(vals_l), (np.concatenate(rows_l), np.concatenate(cols_l))), shape=(2 * n, col)
+    )
+    return Parametrization(
+        q0=np.array(curve.control_points),
+        P=P,
+        PT=P.T.tocsr(),
+        nz=col,
+        end_rows=rows,
+        tangent_checks=checks,
+        point_slices=tuple(point_slices),
+        interior_slice=interior_slice,
+    )

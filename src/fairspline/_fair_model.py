@@ -1,0 +1,222 @@
+"""The fairing model of :func:`fairspline.fair`: residuals, Jacobians and errors (Eqs. 17–19).
+
+Residuals are relative curvature errors ``r_i = w_i (kappa_i - kappa_hat_i)`` with
+``w_i = 1 / (max(|kappa_hat_i|, 1 / radius_limit) sqrt(m))`` at m stations equally spaced in
+normalized arc length, re-sampled on every evaluation (or held at the input's parameters).
+The control points are ``Q = Q_0 + P z`` (:mod:`fairspline._fair_ends`).  :class:`Problem`
+evaluates the residuals for a z and gives their exact, analytic Jacobian: at fixed stations
+(Eq. 19's partial derivatives) and the parts of the re-sampled one that the banded step
+(:mod:`fairspline._fair_step`) assembles.  Internal: the names here are shared with the other
+fairing modules and the tests.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse
+
+from ._fair_ends import parametrization
+from ._fair_stations import SUB_PER_SPAN, SpanPolynomials, StationPlacer, Stations
+from ._numeric import kappa_from_derivatives, kappa_rate_from_derivatives
+from .bspline import BSpline
+from .targets import Target
+
+__all__ = ["State", "Problem"]
+
+
+class State:
+    """One evaluated point z: control points, stations, derivatives there, residuals, cost.
+
+    ``cost`` is inf when the trial is unusable (non-finite, a flipped end tangent, a cusp at a
+    station); the other fields are then partly unset.
+    """
+
+    __slots__ = ("z", "cp", "st", "nodes", "d1", "d2", "d3", "kappa", "r", "cost")
+
+
+class Problem:
+    """Residuals, Jacobian and the constrained parametrization Q = Q_0 + P z.
+
+    Parameters
+    ----------
+    curve : BSpline
+        The input curve (checked by :func:`fairspline.fair`).
+    target : Target
+    m : int
+        Number of stations.
+    limit : float
+        The radius limit.
+    ends : str
+        One of :data:`fairspline.fairing.ENDS`.
+    resample : bool
+        Re-place the stations at equal arc length on every evaluation.
+    """
+
+    def __init__(self, curve: BSpline, target: Target, m: int, limit: float, ends: str, resample: bool) -> None:
+        self.knots = np.asarray(curve.knots)
+        self.p = curve.degree
+        self.n = curve.n_control_points
+        self.m = m
+        self.limit = limit
+        self.ends = ends
+        self.resample = resample
+        self.target = target
+        self.s_bar = np.linspace(0.0, 1.0, m)
+        self.kappa_hat = target.curvature(self.s_bar)
+        self.w = 1.0 / (np.maximum(np.abs(self.kappa_hat), 1.0 / limit) * np.sqrt(m))
+        self.constraints = parametrization(curve, ends)
+        self.q0 = self.constraints.q0
+        self.nz = self.constraints.nz
+        self.placer = StationPlacer(self.knots, self.p, self.n)
+        self.table = SpanPolynomials(self.knots, self.p, self.n)
+        self.fixed_stations: Stations | None = None if resample else self.stations_for(self.q0)
+
+    # -------------------------------------------------------------- evaluation
+    def stations_for(self, cp: np.ndarray, nodes: np.ndarray | None = None) -> Stations:
+        """Stations of the curve with control points ``cp`` (``nodes``: R' at the placer's nodes)."""
+        t, piece, u = self.placer.stations(cp, self.m, nodes)
+        return Stations(self.knots, self.p, self.n, t, piece, u, self.table)
+
+    def _tangent_flipped(self, cp: np.ndarray) -> bool:
+        """G1 / G2: whether an end tangent turned against the original one."""
+        for t_end, d_end in self.constraints.tangent_checks:
+            d = BSpline._unchecked(self.knots, cp, self.p)._evaluate(np.array([t_end]), 1)[0]
+            if float(d @ d_end) <= 0:
+                return True
+        return False
+
+    def evaluate(self, z: np.ndarray) -> State:
+        """Residuals and cost at z (cost inf for an unusable trial)."""
+        s = State()
+        s.z = z
+        s.cp = self.constraints.control_points(z)
+        s.cost = np.inf
+        if not np.all(np.isfinite(s.cp)) or self._tangent_flipped(s.cp):
+            return s
+        s.nodes = None
+        if self.fixed_stations is not None:
+            st = self.fixed_stations
+        else:
+            try:
+                s.nodes = self.placer.node_derivatives(s.cp)
+                st = self.stations_for(s.cp, s.nodes)
+            except (FloatingPointError, ValueError):  # pragma: no cover - degenerate trial
+                return s
+        s.st = st
+        d = np.matmul(st.b, s.cp[st.idx])  # (m, 3, 2): derivatives of orders 1, 2, 3 at the stations
+        d1, d2 = d[:, 0], d[:, 1]
+        sp2 = np.einsum("ij,ij->i", d1, d1)
+        if not np.all(sp2 > 1e-20 * sp2.max()):  # a cusp at a station (speed < 1e-10 max): no curvature
+            return s
+        s.d1, s.d2, s.d3 = d1, d2, d[:, 2]
+        s.kappa = kappa_from_derivatives(d1, d2, sp2)
+        s.r = self.w * (s.kappa - self.kappa_hat)
+        cost = float(s.r @ s.r)
+        s.cost = cost if np.isfinite(cost) else np.inf
+        return s
+
+    def errors(self, s: State) -> np.ndarray:
+        """Relative radius errors |rho - rho_hat| / |rho_hat| (both capped at the limit)."""
+        return self.target.relative_error(self.s_bar, s.kappa, self.limit)
+
+    # -------------------------------------------------------------- Jacobian at fixed stations
+    def local_jacobian(self, s: State) -> np.ndarray:
+        """d r_i / d q_j for the degree + 1 control points of each station, (m, p + 1, 2).
+
+        At fixed parameters d kappa / d q_j = (B'_j (y'', -x'') + B''_j (-y', x')) / |R'|**3
+        - 3 kappa B'_j R' / |R'|**2.
+        """
+        st, d1, d2, kappa = s.st, s.d1, s.d2, s.kappa
+        sp2 = d1[:, 0] ** 2 + d1[:, 1] ** 2
+        sp3 = sp2 * np.sqrt(sp2)
+        b1, b2 = st.b1, st.b2
+        a = (self.w / sp3)[:, None]
+        c = (3.0 * self.w * kappa / sp2)[:, None]
+        out = np.empty(b1.shape + (2,))
+        out[:, :, 0] = a * (b1 * d2[:, 1:2] - b2 * d1[:, 1:2]) - c * b1 * d1[:, 0:1]
+        out[:, :, 1] = a * (b2 * d1[:, 0:1] - b1 * d2[:, 0:1]) - c * b1 * d1[:, 1:2]
+        return out
+
+    def station_rows(self, st: Stations, vals: np.ndarray) -> scipy.sparse.csr_matrix:
+        """The m x 2N matrix whose row i holds ``vals[i]`` (p + 1, 2) at station i's control points."""
+        m, k = st.idx.shape
+        cols = np.empty((m, k, 2), dtype=np.int64)
+        cols[:, :, 0] = 2 * st.idx
+        cols[:, :, 1] = 2 * st.idx + 1
+        indptr = np.arange(0, m * 2 * k + 1, 2 * k)
+        return scipy.sparse.csr_matrix((vals.ravel(), cols.ravel(), indptr), shape=(m, 2 * self.n))
+
+    def jacobian_q(self, s: State) -> scipy.sparse.csr_matrix:
+        """d r / d Q (m x 2N, interleaved x, y), analytic (Eq. 19's partial derivatives)."""
+        return self.station_rows(s.st, self.local_jacobian(s))
+
+    def jacobian(self, s: State) -> scipy.sparse.csr_matrix:
+        """d r / d z = (d r / d Q) P at fixed stations: banded (P is the identity but for the end blocks)."""
+        return (self.jacobian_q(s) @ self.constraints.P).tocsr()
+
+    # -------------------------------------------------------------- re-sampled Jacobian
+    def _arc_length_gradients(self, s: State) -> tuple[np.ndarray, np.ndarray]:
+        """(c, G): c_j = G_j(b) per control point (n, 2) and G_j(t_i) for each station's
+        functions (m, p + 1, 2), where G_j(t) = int_a^t T B'_j is d s(t) / d q_j."""
+        p, n = self.p, self.n
+        st, pl = s.st, self.placer
+        # T B'_j at the placer's Gauss nodes, integrated piecewise by the same interpolatory
+        # rule that placed the stations: antiderivative coefficients per piece.
+        d1n = s.nodes if s.nodes is not None else pl.node_derivatives(s.cp)
+        speed = np.hypot(d1n[:, 0], d1n[:, 1])[:, None]
+        tang = np.zeros_like(d1n)
+        np.divide(d1n, speed, out=tang, where=speed > 0)
+        npieces = pl.h.shape[0]
+        tang = tang.reshape(npieces, pl.g, 2)
+        # integral over each piece: the antiderivative at u = 1 (the Gauss–Legendre weights)
+        whole = np.matmul(pl.b1_whole, tang)  # (pieces, p + 1, 2)
+        per_span = whole.reshape(-1, SUB_PER_SPAN, p + 1, 2)
+        full = np.zeros((n, p + 1, 2))  # row: span index
+        full[pl.spans] = per_span.sum(axis=1)
+        before = (np.cumsum(per_span, axis=1) - per_span).reshape(npieces, p + 1, 2)  # earlier pieces of the span
+        c = np.empty((n, 2))
+        fs = full[pl.spans]
+        for j in range(2):
+            c[:, j] = np.bincount(pl.span_functions, weights=fs[:, :, j].ravel(), minlength=n)
+        # whole earlier spans: function span - p + r over span - d is full[span - d, r + d]
+        prior = np.zeros((n, p + 1, 2))
+        for d in range(1, p + 1):
+            prior[d:, : p + 1 - d] += full[: n - d, d:]
+        # G_j(t_i) = int_a^t_i T B'_j for the functions local to each station
+        sig = st.span
+        k, u = st.piece, st.u
+        move = pl.span[k] != sig  # a station on a knot: use the first piece of find_spans' span
+        if np.any(move):
+            k = k.copy()
+            u = u.copy()
+            k[move] = np.searchsorted(pl.span, sig[move], side="left")
+            u[move] = 0.0
+        powers = np.empty((u.shape[0], pl.g + 1))
+        powers[:, 0] = 1.0
+        powers[:, 1:] = u[:, None]
+        np.multiply.accumulate(powers, axis=1, out=powers)
+        # the antiderivative of the interpolant up to u: node weights (powers of u) @ anti
+        q = (powers @ pl.anti) * pl.h[k][:, None]
+        gij = np.matmul(pl.b1_t[k] * q[:, None, :], tang[k]) + before[k] + prior[sig]
+        return c, gij
+
+    def resampled_parts(self, s: State) -> dict:
+        """The pieces of the exact Jacobian of the re-sampled residuals.
+
+        With the stations at equal arc length, t_i depends on Q through s(t_i) = s_bar_i L:
+        dt_i = (s_bar_i dL - ds_i) / |R'(t_i)|, ds_i = sum_j G_j(t_i) . dq_j with
+        G_j(t) = int_a^t T B'_j, and dL = sum_j c_j . dq_j, c_j = G_j(b).  So
+        dr_i = (w_i dkappa/dQ - beta_i G(t_i)) dQ + beta_i (s_bar_i U - u_{k(i)}), with
+        beta_i = w_i kappa'(t_i) / |R'(t_i)|, u_k = sum_{j <= k} c_j . dq_j the running sum
+        (k(i) = span_i - degree - 1: the functions that end before t_i) and U = u_{N-1} = dL.
+        The running sum is what makes the true Jacobian dense; kept as extra unknowns u with
+        the local constraints u_k - u_{k-1} = c_k . dq_k, the step stays banded (plus U).
+
+        Returns a dict with ``c`` (n, 2), ``g`` (m, p + 1, 2), ``beta`` (m,) and ``k`` (m,).
+        """
+        c, gij = self._arc_length_gradients(s)
+        d1 = s.d1
+        sp2 = d1[:, 0] ** 2 + d1[:, 1] ** 2
+        kt = kappa_rate_from_derivatives(d1, s.d2, s.d3, s.kappa, sp2)
+        beta = self.w * kt / np.sqrt(sp2)
+        return {"c": c, "g": gij, "beta": beta, "k": s.st.span - self.p - 1}
