@@ -190,6 +190,26 @@ def test_jacobian_matches_finite_differences(ends):
     assert np.abs(fixed - fd).max() > 1e-3 * np.abs(fd).max()
 
 
+@pytest.mark.parametrize("ends", ["fixed-control-points", "G2"])
+def test_banded_kkt_step_is_the_damped_least_squares_step(ends):
+    # the bordered band KKT system (running sums as unknowns) against the dense normal
+    # equations of the exact Jacobian: (J^T J + lambda d I) dz = -J^T r
+    from fairspline._fair_step import KKTLayout, ResampledLinearization, StationLayout
+
+    curve = log_spiral_curve(9)
+    prob = Problem(curve, targets.polynomial([10.0, 14.0]), 33, fs.default_radius_limit(curve), ends, True)
+    s = prob.evaluate(0.05 * np.random.default_rng(5).normal(size=prob.nz))
+    kkt = KKTLayout.for_problem(prob)
+    lin = ResampledLinearization(prob, s, kkt, StationLayout.for_spans(kkt, prob.p, s.st.span))
+    jac = dense_resampled_jacobian(prob, s)
+    np.testing.assert_allclose(lin.gradient, jac.T @ s.r, rtol=0, atol=1e-10 * np.abs(jac.T @ s.r).max())
+    for lam in (1e-3, 1.0):
+        dense = np.linalg.solve(jac.T @ jac + lam * lin.scale * np.eye(prob.nz), -jac.T @ s.r)
+        np.testing.assert_allclose(lin.solve(lam), dense, rtol=0, atol=1e-8 * np.abs(dense).max())
+        dz = lin.solve(lam)
+        np.testing.assert_allclose(lin.model_change(dz), jac @ dz, rtol=0, atol=1e-10 * np.abs(jac @ dz).max())
+
+
 def test_jacobian_is_banded():
     curve = log_spiral_curve(30)
     prob = Problem(curve, targets.arc(12.0), 200, 1e3, "fixed-control-points", False)

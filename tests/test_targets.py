@@ -260,3 +260,20 @@ def test_inflection_is_located_where_the_curvature_changes_sign_not_at_natural_e
     curve = fs.interpolate(pts).curve
     with pytest.raises(fs.InvalidInputError, match=r"inflection near s_bar = 0\.5\b"):
         targets.polynomial_fit(curve, 1)
+
+
+def test_relative_error_in_radius_and_in_curvature():
+    # a clothoid target through zero curvature at s_bar = 0.5; radii capped at 100
+    t = targets.clothoid(-0.1, 0.1)
+    sb = np.array([0.0, 0.25, 0.5, 1.0])
+    kappa = np.array([-0.1, -0.04, 0.0, 0.11])  # k_hat = -0.1, -0.05, 0, 0.1
+    radius = t.relative_error(sb, kappa, 100.0)
+    # |rho - rho_hat| / |rho_hat| with rho = 1 / kappa capped: -10, -25, 100, 1 / 0.11
+    np.testing.assert_allclose(radius, [0.0, 5.0 / 20.0, 0.0, (10.0 - 1 / 0.11) / 10.0], rtol=1e-12, atol=1e-15)
+    curv = t.relative_error(sb, kappa, 100.0, space="curvature")
+    # |kappa - k_hat| / max(|k_hat|, 1 / 100)
+    np.testing.assert_allclose(curv, [0.0, 0.01 / 0.05, 0.0, 0.01 / 0.1], rtol=1e-12, atol=1e-15)
+    with pytest.raises(InvalidInputError, match=r"kappa must have one value per station \(4\); got shape \(3,\)"):
+        t.relative_error(sb, kappa[:3], 100.0)
+    with pytest.raises(InvalidInputError, match="radius_limit must be"):
+        t.relative_error(sb, kappa, 0.0)

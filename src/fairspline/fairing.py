@@ -214,6 +214,12 @@ class _Options:
     gtol: float
 
 
+def _check_ends(ends: Any) -> str:
+    if isinstance(ends, str) and ends.upper() in ("G0", "G1", "G2"):
+        ends = ends.upper()  # the CLI spells them g0, g1, g2
+    return _validate.as_choice(ends, "ends", ENDS)
+
+
 def _check_options(curve: BSpline, target: Any, callback: Any, **options: Any) -> _Options:
     """Refuse bad input with a message naming the rule; the options normalized."""
     _check_curve(curve, planar="", min_degree=3, degree_reason=" (curvature must vary continuously)")
@@ -221,11 +227,9 @@ def _check_options(curve: BSpline, target: Any, callback: Any, **options: Any) -
         raise InvalidInputError("curve must have control points that are not all equal; got a single point")
     if not isinstance(target, Target):
         raise InvalidInputError(f"target must be a fairspline.targets.Target; got {type(target).__name__}")
-    ends, samples, limit, tolerance = options["ends"], options["samples"], options["radius_limit"], options["tolerance"]
-    if isinstance(ends, str) and ends.upper() in ("G0", "G1", "G2"):
-        ends = ends.upper()  # the CLI spells them g0, g1, g2
+    samples, limit, tolerance = options["samples"], options["radius_limit"], options["tolerance"]
     checked = _Options(
-        ends=_validate.as_choice(ends, "ends", ENDS),
+        ends=_check_ends(options["ends"]),
         samples=default_samples(curve) if samples is None else _validate.as_int(samples, "samples", minimum=2),
         max_iterations=_validate.as_int(options["max_iterations"], "max_iterations", minimum=0),
         radius_limit=default_radius_limit(curve) if limit is None else _validate.as_positive_float(limit, "radius_limit"),
@@ -256,14 +260,17 @@ def _check_no_cusp(curve: BSpline) -> None:
         )
 
 
-
 # ---------------------------------------------------------------------- driver
 def _record(prob: Problem, iteration: int, state: State, damping: float) -> IterationInfo:
+    """The history entry of ``state``: cost and relative radius errors."""
     e = prob.errors(state)
     return IterationInfo(iteration, state.cost, float(np.sqrt(np.mean(e**2))), float(e.max()), damping)
 
 
-def _result(prob: Problem, curve: BSpline, target: Target, ends: str, history: list, last: Iteration, verdict: tuple) -> FairingResult:
+def _result(
+    prob: Problem, curve: BSpline, target: Target, ends: str, history: list, last: Iteration, verdict: tuple
+) -> FairingResult:
+    """The result of a run that ended at ``last`` with ``verdict`` = (status, message)."""
     final, state = history[-1], last.state
     disp = state.cp - prob.q0
     return FairingResult(

@@ -1,0 +1,76 @@
+"""The stop rule and the ends of the Levenberg–Marquardt iteration (fairspline._fair_step).
+
+The rule is a plain function of one iteration record, so every status is reached here on
+synthetic records; the two ways the iteration ends by itself (a vanishing gradient, no step
+that lowers the cost) are reached through fair() on a real curve.
+"""
+
+import numpy as np
+import pytest
+from scipy.interpolate import make_interp_spline
+
+import fairspline as fs
+from fairspline import targets
+from fairspline._fair_model import State
+from fairspline._fair_step import Iteration, stop_rule
+
+
+def _record(outcome, cost, previous=np.inf):
+    s = State()
+    s.cost = cost
+    return Iteration(s, 1e-3, previous, outcome)
+
+
+@pytest.mark.parametrize(
+    "iteration, outcome, cost, previous, kwargs, status, words",
+    [
+        (0, "start", 1e-15, np.inf, {}, "converged", "input already matches"),
+        (0, "start", 1.0, np.inf, {"max_iterations": 0}, "max_iterations", "max_iterations = 0"),
+        (0, "start", 1.0, np.inf, {}, None, ""),
+        (3, "stationary", 1.0, 1.0, {}, "converged", "gradient vanished"),
+        (3, "stalled", 1.0, 1.0, {}, "stalled", "no damped step"),
+        (3, "step", 1e-15, 1.0, {"cancelled": True}, "cancelled", "after iteration 3"),
+        (3, "step", 1e-15, 1.0, {}, "converged", "matched to rounding"),
+        (3, "step", 0.5, 0.5 + 1e-9, {}, "converged", "stopped decreasing"),
+        (3, "step", 0.95e-8, 1e-8, {}, "converged", "falls only slowly"),
+        (3, "step", 0.5e-8, 1e-8, {}, None, ""),
+        (3, "step", 0.5, 1.0, {}, None, ""),
+        (5, "step", 0.5, 1.0, {"max_iterations": 5}, "max_iterations", "max_iterations = 5"),
+    ],
+    ids=[
+        "input-matched", "zero-iterations", "input-go-on", "stationary", "stalled", "cancelled-first",
+        "matched", "ftol", "matched-slow", "matched-fast", "go-on", "max-iterations",
+    ],
+)
+def test_stop_rule_reaches_every_status(iteration, outcome, cost, previous, kwargs, status, words):
+    options = {"ftol": 1e-6, "max_iterations": 100, **kwargs}
+    verdict = stop_rule(iteration, _record(outcome, cost, previous), **options)
+    if status is None:
+        assert verdict is None
+    else:
+        assert verdict[0] == status and words in verdict[1]
+
+
+def _spiral():
+    a = np.linspace(0.0, 3.0, 9)
+    r = 10.0 * np.exp(0.2 * a) * (1 + 0.01 * np.sin(7.3 * a))
+    sp = make_interp_spline(np.arange(9), np.c_[r * np.cos(a), r * np.sin(a)], k=5,
+                            bc_type=([(2, 0), (4, 0)], [(2, 0), (4, 0)]))
+    return fs.BSpline.from_scipy(sp)
+
+
+@pytest.mark.parametrize("resample", [True, False])
+def test_iteration_ends_at_a_stationary_point(resample):
+    curve = _spiral()
+    res = fs.fair(curve, targets.polynomial_fit(curve, 1), gtol=1e12, resample=resample)
+    assert res.status == "converged" and "gradient vanished" in res.message
+    assert res.iterations == 0 and len(res.history) == 1
+
+
+def test_iteration_stalls_when_no_step_can_lower_the_cost():
+    # a tolerance far below the rounding of the coordinates: every trial is the input itself
+    curve = _spiral()
+    res = fs.fair(curve, targets.polynomial_fit(curve, 1), tolerance=1e-300)
+    assert res.status == "stalled" and res.iterations == 0
+    assert res.history[0].cost == res.cost
+    np.testing.assert_array_equal(res.curve.control_points, curve.control_points)
