@@ -33,12 +33,11 @@ __all__ = [
     "Iteration",
     "levenberg_marquardt",
     "stop_rule",
-    "DAMPING0",
 ]
 
 #: Initial damping lambda, its limits and the trial budget (Nielsen's update multiplies the
 #: damping by 2, 4, 8, ... after rejected trials).
-DAMPING0 = 1e-3
+_DAMPING0 = 1e-3
 _DAMPING_MAX = 1e16
 _DAMPING_MIN = 1e-12
 _MAX_TRIALS = 30
@@ -432,7 +431,7 @@ def levenberg_marquardt(prob: Problem, state: State, *, tolerance: float | None,
     ``"stalled"`` record; otherwise runs as long as the caller asks (see :func:`stop_rule`).
     ``tolerance`` bounds every control point's move (:meth:`Parametrization.retract`).
     """
-    damping = DAMPING0
+    damping = _DAMPING0
     yield Iteration(state, damping, np.inf, "start")
     kkt = KKTLayout.for_problem(prob) if prob.resample else None
     layout = None

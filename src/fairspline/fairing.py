@@ -56,12 +56,11 @@ import numpy as np
 
 from . import _validate
 from ._fair_model import Problem, State
-from ._fair_step import DAMPING0, Iteration, levenberg_marquardt, stop_rule
+from ._fair_step import Iteration, levenberg_marquardt, stop_rule
 from .bspline import BSpline
 from .errors import InvalidInputError
 from .geometry import _check_curve, default_radius_limit
 from .targets import Target
-
 
 __all__ = [
     "fair",
