@@ -263,8 +263,8 @@ class Target:
         with np.errstate(divide="ignore", invalid="ignore"):
             if space == "curvature":
                 return np.abs(k - k_hat) / np.maximum(np.abs(k_hat), 1.0 / limit)
-            rho_hat = _cap_radius(k_hat, limit)
-            return np.abs(_cap_radius(k, limit) - rho_hat) / np.abs(rho_hat)
+            rho, rho_hat = _cap_radius(np.concatenate([k, k_hat]), limit).reshape(2, -1)  # one pass for both
+            return np.abs(rho - rho_hat) / np.abs(rho_hat)
 
     # ------------------------------------------------------------------ JSON
     def to_dict(self) -> dict:
