@@ -312,3 +312,29 @@ def rotation(theta: float, axis=None) -> np.ndarray:
     k = k / np.linalg.norm(k)
     kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
     return np.eye(3) + s * kx + (1 - c) * kx @ kx
+
+
+def polyline_distances(points, poly) -> np.ndarray:
+    """Distance from each point to the polyline ``poly``: nearest vertex (k-d tree), then the
+    projection onto the two segments at that vertex.  For a polyline densely sampled from a
+    curve this is the point-to-curve distance to O(h² κ).
+    """
+    from scipy.spatial import cKDTree
+
+    points, poly = np.asarray(points, float), np.asarray(poly, float)
+    _, j = cKDTree(poly).query(points)
+    best = np.linalg.norm(points - poly[j], axis=1)
+    for a_idx, b_idx in ((j - 1, j), (j, j + 1)):
+        ok = (a_idx >= 0) & (b_idx < len(poly))
+        a, b = poly[np.clip(a_idx, 0, len(poly) - 1)], poly[np.clip(b_idx, 0, len(poly) - 1)]
+        ab = b - a
+        den = np.einsum("ij,ij->i", ab, ab)
+        u = np.clip(np.einsum("ij,ij->i", points - a, ab) / np.where(den > 0, den, 1.0), 0.0, 1.0)
+        d = np.linalg.norm(points - (a + u[:, None] * ab), axis=1)
+        best = np.where(ok, np.minimum(best, d), best)
+    return best
+
+
+def polyline_hausdorff(p1, p2) -> float:
+    """Hausdorff distance between two dense polylines (both ways)."""
+    return float(max(polyline_distances(p1, p2).max(), polyline_distances(p2, p1).max()))

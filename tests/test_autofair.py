@@ -10,27 +10,12 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.spatial import cKDTree
 from scipy.special import fresnel
 
 import fairspline as fs
 from fairspline.autofair import fair_within, significant_inflections
 
-
-def polyline_distance(points, poly):
-    """Distance from each point to the polyline ``poly`` (vertex k-d tree + segment projection)."""
-    tree = cKDTree(poly)
-    _, j = tree.query(points)
-    best = np.linalg.norm(points - poly[j], axis=1)
-    for a_idx, b_idx in ((j - 1, j), (j, j + 1)):
-        ok = (a_idx >= 0) & (b_idx < len(poly))
-        a, b = poly[np.clip(a_idx, 0, len(poly) - 1)], poly[np.clip(b_idx, 0, len(poly) - 1)]
-        ab = b - a
-        den = np.einsum("ij,ij->i", ab, ab)
-        u = np.clip(np.einsum("ij,ij->i", points - a, ab) / np.where(den > 0, den, 1.0), 0.0, 1.0)
-        d = np.linalg.norm(points - (a + u[:, None] * ab), axis=1)
-        best = np.where(ok, np.minimum(best, d), best)
-    return best
+from reference import polyline_distances, polyline_hausdorff
 
 
 def dense(curve, per_span):
@@ -39,8 +24,7 @@ def dense(curve, per_span):
 
 
 def hausdorff(c1, c2, per_span=300):
-    p1, p2 = dense(c1, per_span), dense(c2, per_span)
-    return max(polyline_distance(p1, p2).max(), polyline_distance(p2, p1).max())
+    return polyline_hausdorff(dense(c1, per_span), dense(c2, per_span))
 
 
 def noisy_clothoid(m=40, sigma=0.002, seed=0):
@@ -56,7 +40,7 @@ def test_polyline_distance_oracle_on_concentric_circles():
     th = np.linspace(0, 2 * np.pi, 4001)
     outer = np.c_[np.cos(th), np.sin(th)] * 2.0
     inner = np.c_[np.cos(th[::7]), np.sin(th[::7])] * 1.5
-    assert np.allclose(polyline_distance(inner, outer), 0.5, atol=1e-6)
+    assert np.allclose(polyline_distances(inner, outer), 0.5, atol=1e-6)
 
 
 def test_noisy_clothoid_gets_fairer_within_the_tolerance_and_nearer_the_truth():
@@ -66,7 +50,7 @@ def test_noisy_clothoid_gets_fairer_within_the_tolerance_and_nearer_the_truth():
     out = fair_within(curve, delta, ends="G0", points=pts)
     assert out.status == "converged"
     assert hausdorff(out.curve, curve) <= delta * (1 + 1e-6)
-    assert polyline_distance(pts, dense(out.curve, 300)).max() <= delta * (1 + 1e-6)
+    assert polyline_distances(pts, dense(out.curve, 300)).max() <= delta * (1 + 1e-6)
     before, after = fs.analyze(curve), fs.analyze(out.curve)
     assert len(after.curvature_extrema_s) * 4 <= len(before.curvature_extrema_s)
     assert significant_inflections(out.curve) <= significant_inflections(curve)
@@ -142,5 +126,5 @@ def test_deviation_bound_holds_on_random_inputs(seed, m, sigma, rel, ends):
     delta = rel * curve.size()
     out = fair_within(curve, delta, ends=ends, points=pts)
     assert hausdorff(out.curve, curve, per_span=200) <= delta * (1 + 1e-5)
-    assert polyline_distance(pts, dense(out.curve, 200)).max() <= delta * (1 + 1e-5)
+    assert polyline_distances(pts, dense(out.curve, 200)).max() <= delta * (1 + 1e-5)
     assert significant_inflections(out.curve) <= significant_inflections(curve)

@@ -15,6 +15,8 @@ from fairspline import BSpline
 from fairspline.cli import main
 from fairspline.io import json_
 
+from reference import polyline_hausdorff
+
 COMMANDS = ["interpolate", "fit", "analyze", "target", "fair", "plot", "export", "import", "demo", "serve"]
 
 POINTS = np.array([[0, 0], [3, 2], [7, 3], [12, 3.5], [16, 2], [19, -1], [21, -5.0]])
@@ -432,8 +434,9 @@ def test_fair_tolerance_bounds_the_deviation(capsys, curve_json, tmp_path):
                        "--max-iterations", "20", "-o", str(out))
     assert code == 0, err
     a, b = json_.read_curve_json(curve_json), json_.read_curve_json(out)
-    t = np.linspace(*a.domain, 2001)
-    assert np.linalg.norm(b.evaluate(t) - a.evaluate(t), axis=1).max() <= 0.25 + 1e-9
+    # the measured distance between the curves (dense polylines, both ways), not a parametric one
+    t = np.linspace(*a.domain, 4001)
+    assert polyline_hausdorff(a.evaluate(t), b.evaluate(t)) <= 0.25 * (1 + 1e-6)
     assert not np.allclose(b.control_points, a.control_points)  # it did move
 
 

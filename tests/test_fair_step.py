@@ -63,14 +63,19 @@ def _spiral():
 def test_iteration_ends_at_a_stationary_point(resample):
     curve = _spiral()
     res = fs.fair(curve, targets.polynomial_fit(curve, 1), gtol=1e12, resample=resample)
-    assert res.status == "converged" and "gradient vanished" in res.message
+    # a stationary point above the target's tolerance: the target is out of reach, said so
+    assert res.initial.rms_relative_error > fs.fairing.DEFAULT_TARGET_RTOL
+    assert res.status == "constrained" and "gradient vanished" in res.reason and "out of reach" in res.reason
     assert res.iterations == 0 and len(res.history) == 1
+    met = fs.fair(curve, targets.polynomial_fit(curve, 1), gtol=1e12, resample=resample, target_rtol=1e3)
+    assert met.status == "converged" and "gradient vanished" in met.reason
 
 
 def test_iteration_stalls_when_no_step_can_lower_the_cost():
-    # a tolerance far below the rounding of the coordinates: every trial is the input itself
+    # a tolerance far below the rounding of the coordinates: every trial is the input itself,
+    # and the tolerance is named as what stopped it
     curve = _spiral()
     res = fs.fair(curve, targets.polynomial_fit(curve, 1), tolerance=1e-300)
-    assert res.status == "stalled" and res.iterations == 0
+    assert res.status == "constrained" and "tolerance" in res.reason and "no damped step" in res.reason
     assert res.history[0].cost == res.cost
     np.testing.assert_array_equal(res.curve.control_points, curve.control_points)

@@ -20,6 +20,16 @@ from fairspline._fair_model import Problem
 from fairspline.errors import FairsplineError, InvalidInputError
 from fairspline.fairing import FairingResult, IterationInfo, fair
 
+from reference import polyline_hausdorff
+
+
+def hausdorff(c1, c2, per_span=300):
+    """Independent Hausdorff distance: dense polylines, point-to-segment distances both ways."""
+    def dense(c):
+        return c.evaluate(np.linspace(*c.domain, per_span * c.n_segments + 1))
+
+    return polyline_hausdorff(dense(c1), dense(c2))
+
 
 def natural(points):
     """Natural-end quintic through the points via scipy (SPEC §4: equals fs.interpolate)."""
@@ -255,28 +265,27 @@ def test_fixed_control_points_is_the_paper_default():
 
 
 @pytest.mark.parametrize("tol", [0.05, 0.3])
-def test_tolerance_bounds_the_deviation(tol):
+def test_tolerance_bounds_the_measured_deviation(tol):
     pts, _ = ellipse_points(th1=np.pi / 6, m=7)
     curve = fs.interpolate(pts).curve
     target = targets.polynomial_fit(curve, 2)
     free = fair(curve, target, samples=61, max_iterations=20)
     res = fair(curve, target, tolerance=tol, samples=61, max_iterations=20)
     assert free.max_deviation > 3 * tol  # the bound is active
-    disp = np.linalg.norm(res.curve.control_points - curve.control_points, axis=1)
-    assert disp.max() <= tol * (1 + 1e-9)
-    # independent check: dense parametric distance, which bounds the distance between curves
-    t = np.linspace(*curve.domain, 4001)
-    assert np.linalg.norm(res.curve(t) - curve(t), axis=1).max() <= tol * (1 + 1e-9)
+    # independent check: dense polylines of both curves, point-to-segment distances both ways
+    assert hausdorff(res.curve, curve) <= tol * (1 + 1e-6)
     assert res.max_deviation <= tol * (1 + 1e-9)
+    assert res.status == "constrained" and "tolerance" in res.reason
     assert free.cost <= res.cost < res.initial.cost
-    assert_cost_never_rises(res)
+    # the tolerance is on the curve, not on control points: they may move further
+    assert res.max_control_point_displacement > tol
 
 
 def test_tolerance_with_g1_ends():
     pts, grads = ellipse_points()
     curve = fs.fit(pts, grads).curve
     res = fair(curve, targets.polynomial_fit(curve, 1), ends="G1", tolerance=0.1)
-    assert res.max_control_point_displacement <= 0.1 * (1 + 1e-9)
+    assert hausdorff(res.curve, curve) <= 0.1 * (1 + 1e-6)
     p0, t0, _ = _end_geometry(curve)
     p1, t1, _ = _end_geometry(res.curve)
     np.testing.assert_allclose(p1, p0, atol=1e-9)
@@ -405,7 +414,9 @@ def test_random_point_sets_never_raise_the_cost(ys, space, ends):
         return  # documented refusals (inflections in radius space, cusps) are fine
     assert_cost_never_rises(res)
     assert np.all(np.isfinite(res.curve.control_points))
-    assert res.status in ("converged", "max_iterations", "stalled")
+    assert res.status in ("converged", "constrained", "max_iterations", "stalled")
+    if res.converged:  # honest: converged means the target was met
+        assert np.isfinite(res.rms_relative_error) and res.rms_relative_error <= fs.fairing.DEFAULT_TARGET_RTOL
 
 
 def test_station_placer_matches_exact_arc_length():

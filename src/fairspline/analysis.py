@@ -18,7 +18,7 @@ from .bspline import BSpline
 from .errors import InvalidInputError
 from .geometry import ArcLength, _check_curve, default_radius_limit
 
-__all__ = ["Analysis", "analyze", "deviation", "is_closed", "DEFAULT_SAMPLES_PER_SPAN"]
+__all__ = ["Analysis", "analyze", "deviation", "point_distances", "is_closed", "DEFAULT_SAMPLES_PER_SPAN"]
 
 #: Grid points per knot span on which sign changes of kappa and dkappa/dt are searched before
 #: they are refined by bisection.  A quintic span's curvature has few extrema, so 64 finds all
@@ -271,13 +271,35 @@ def _closest_distances(points: np.ndarray, curve: BSpline, per_span: int) -> np.
     return np.minimum(dist_newton, dist_grid)
 
 
-def deviation(curve: BSpline, other: BSpline, *, samples: int = 32) -> float:
+def point_distances(points: Any, curve: BSpline, *, samples: int = 32) -> np.ndarray:
+    """Distance from each of ``points`` to ``curve`` (closest point: dense sample, then Newton).
+
+    Parameters
+    ----------
+    points : array_like, shape (k, d)
+    curve : BSpline
+        Of dimension d.
+    samples : int, default 32
+        Samples per knot span of the start grid is 4 x this (>= 2).
+    """
+    if not isinstance(curve, BSpline):
+        raise InvalidInputError(f"curve must be a fairspline.BSpline; got {type(curve).__name__}")
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] != curve.dimension:
+        raise InvalidInputError(f"points must have shape (k, {curve.dimension}); got {pts.shape}")
+    if pts.shape[0] == 0:
+        return np.empty(0)
+    return _closest_distances(pts, curve, _validate.as_int(samples, "samples", minimum=2))
+
+
+def deviation(curve: BSpline, other: BSpline, *, samples: int = 32, points: Any = None) -> float:
     """Largest distance between two curves (the Hausdorff distance), in curve units.
 
     Each curve is sampled at ``samples`` points per knot span; for every sample the closest
     point on the other curve is found (nearest of a 4x denser sampling, refined by Newton's
     method on (R(t) - p) . R'(t) = 0) and the largest of these distances, both ways, is
-    returned.
+    returned.  With ``points``, the largest distance from them to ``curve`` counts too (the
+    given points a curve was made from: how far the result strayed from the data).
 
     Parameters
     ----------
@@ -285,6 +307,8 @@ def deviation(curve: BSpline, other: BSpline, *, samples: int = 32) -> float:
         Curves of the same dimension.
     samples : int, default 32
         Samples per knot span (>= 2).
+    points : array_like, shape (k, d), optional
+        Given points whose distance to ``curve`` also counts.
 
     Examples
     --------
@@ -304,4 +328,9 @@ def deviation(curve: BSpline, other: BSpline, *, samples: int = 32) -> float:
     samples = _validate.as_int(samples, "samples", minimum=2)
     pa = curve._evaluate(_grid(curve, samples))
     pb = other._evaluate(_grid(other, samples))
-    return float(max(_closest_distances(pa, other, samples).max(), _closest_distances(pb, curve, samples).max()))
+    both = max(_closest_distances(pa, other, samples).max(), _closest_distances(pb, curve, samples).max())
+    if points is not None:
+        d = point_distances(points, curve, samples=samples)
+        if d.size:
+            both = max(both, d.max())
+    return float(both)

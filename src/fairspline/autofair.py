@@ -293,18 +293,6 @@ def _closest_parameters(curve: BSpline, points: np.ndarray, t0: np.ndarray, iter
     return t
 
 
-def _point_distance(curve: BSpline, points: np.ndarray | None) -> float:
-    """Largest distance from given points to the curve (0.0 without points)."""
-    if points is None or len(points) == 0:
-        return 0.0
-    a, b = curve.domain
-    grid = np.linspace(a, b, 16 * curve.n_segments + 1)
-    pts = curve.evaluate(grid)
-    nearest = np.argmin(((points[:, None, :] - pts[None, :, :]) ** 2).sum(-1), axis=1)
-    t = _closest_parameters(curve, points, grid[nearest], iterations=6)
-    return float(np.max(np.linalg.norm(curve.evaluate(t) - points, axis=1)))
-
-
 def fair_within(
     curve: BSpline,
     tolerance: float,
@@ -360,7 +348,7 @@ class _Search:
     def measure(self, new: BSpline, samples: int) -> float:
         from .analysis import deviation
 
-        return max(deviation(new, self.curve, samples=samples), _point_distance(new, self.points))
+        return deviation(new, self.curve, samples=samples, points=self.points)
 
     def trial(self, lg: float) -> bool:
         new, per_span = self.smoother.solve(lg)

@@ -49,6 +49,7 @@ and reports.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
@@ -57,6 +58,7 @@ import numpy as np
 from . import _validate
 from ._fair_model import Problem, State
 from ._fair_step import Iteration, levenberg_marquardt, stop_rule
+from ._jsonable import jsonable
 from .bspline import BSpline
 from .errors import InvalidInputError
 from .geometry import _check_curve, default_radius_limit
@@ -70,10 +72,29 @@ __all__ = [
     "DEFAULT_MAX_ITERATIONS",
     "DEFAULT_FTOL",
     "DEFAULT_GTOL",
+    "DEFAULT_ENDS",
+    "DEFAULT_TARGET_RTOL",
     "default_samples",
+    "measured_deviation",
+    "DEVIATION_MARGIN",
 ]
 
 ENDS = ("fixed-control-points", "G0", "G1", "G2")
+#: The end condition when none is given: the end points stay (the paper's fixed end control
+#: points let the ends and the perimeter drift with floating knots).
+DEFAULT_ENDS = "G0"
+#: The target counts as met when the rms relative radius error is at most this (1 %: a radius
+#: difference a designer does not see in a comb).
+DEFAULT_TARGET_RTOL = 1e-2
+#: Bisection steps for the scale-back under a tolerance (a factor of 2**-12 of the change).
+_BLEND_STEPS = 12
+#: Measured deviations are kept within (1 - DEVIATION_MARGIN) of the tolerance: the sampled
+#: measure (8 points per knot span, Newton-refined) can miss the true largest distance between
+#: samples by a few parts in 1e7 (measured against dense polyline oracles).
+DEVIATION_MARGIN = 1e-3
+#: The second run keeps control points within this fraction of the remaining slack, so that
+#: rounding in the deviation measure never tips the total over the tolerance.
+_SLACK_SAFETY = 0.999
 #: Outer iterations (each solves one damped linear system; rejected trials do not count).
 DEFAULT_MAX_ITERATIONS = 100
 #: Converged when an accepted step lowers the cost by less than this fraction of it.
@@ -127,16 +148,21 @@ class IterationInfo:
 
 @dataclass(frozen=True, slots=True, eq=False)
 class FairingResult:
-    """The outcome of :func:`fair`.
+    """The outcome of :func:`fair`: the curve, what stopped the run, and what changed.
 
     Attributes
     ----------
     curve : BSpline
         The modified curve (same knots and degree as the input).
     status : str
-        ``"converged"`` (cost, step or gradient test met), ``"max_iterations"``, ``"stalled"``
-        (no step lowered the cost however strongly damped) or ``"cancelled"`` (the callback
-        returned False).
+        ``"converged"`` only when the target is met: the rms relative radius error is at most
+        ``target_rtol`` (finite), or, with no target, the search for the fairest curve within
+        the tolerance finished.  ``"constrained"``: the ends, the tolerance or an unreachable
+        target stopped it (``reason`` says which).  ``"max_iterations"``, ``"stalled"`` (no step
+        lowered the cost however strongly damped) or ``"cancelled"`` (the callback returned
+        False).
+    reason : str
+        Why the run ended, in words (``message`` is the same text).
     iterations : int
         Outer iterations performed.
     history : tuple of IterationInfo
@@ -149,14 +175,21 @@ class FairingResult:
         The stations and the final relative radius error at each.
     max_deviation : float
         Distance between the modified and the original curve (Hausdorff, measured by
-        :func:`fairspline.analysis.deviation`, curve units).  Computed on first access.
+        :func:`fairspline.analysis.deviation`) and from the given points, if any (curve units).
     original : BSpline
         The input curve.
     max_control_point_displacement : float
-        The largest control-point move; by the convex hull property it bounds
-        |R_new(t) - R_original(t)| for every t, hence also ``max_deviation``.
+        The largest control-point move.
     ends : str
-    message : str
+    target : Target
+        The target followed; with automatic fairing, the distribution the fairest curve found
+        has (curvature space), so it can be applied to other curves.
+    tolerance : float or None
+        The deviation bound the run honoured (curve units).
+    perimeter_before, perimeter_after : float
+    extrema_before, extrema_after, inflections_before, inflections_after : int
+        Interior curvature extrema and inflections of the input and of the result
+        (:func:`fairspline.analyze`); computed on first access.
     """
 
     curve: BSpline
@@ -172,17 +205,53 @@ class FairingResult:
     max_control_point_displacement: float
     ends: str
     target: Target
-    message: str
+    reason: str
+    tolerance: float | None = None
+    points: np.ndarray | None = field(default=None, repr=False)
     _cache: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def message(self) -> str:
+        """The same as :attr:`reason` (the name of 0.1)."""
+        return self.reason
 
     @property
     def max_deviation(self) -> float:
         if "deviation" not in self._cache:
-            from .analysis import deviation
-
             moved = self.max_control_point_displacement > 0
-            self._cache["deviation"] = deviation(self.curve, self.original, samples=8) if moved else 0.0
+            self._cache["deviation"] = measured_deviation(self.curve, self.original, self.points) if moved else 0.0
         return self._cache["deviation"]
+
+    def _analysis(self, which: str) -> Any:
+        if which not in self._cache:
+            from .analysis import analyze
+
+            self._cache[which] = analyze(self.original if which == "before" else self.curve)
+        return self._cache[which]
+
+    @property
+    def perimeter_before(self) -> float:
+        return float(self._analysis("before").perimeter)
+
+    @property
+    def perimeter_after(self) -> float:
+        return float(self._analysis("after").perimeter)
+
+    @property
+    def extrema_before(self) -> int:
+        return int(self._analysis("before").curvature_extrema_s.size)
+
+    @property
+    def extrema_after(self) -> int:
+        return int(self._analysis("after").curvature_extrema_s.size)
+
+    @property
+    def inflections_before(self) -> int:
+        return int(self._analysis("before").inflections_s.size)
+
+    @property
+    def inflections_after(self) -> int:
+        return int(self._analysis("after").inflections_s.size)
 
     @property
     def converged(self) -> bool:
@@ -192,11 +261,44 @@ class FairingResult:
     def initial(self) -> IterationInfo:
         return self.history[0]
 
+    def to_dict(self) -> dict:
+        """The report of the run as plain JSON values (NaN becomes None); the curve is not included."""
+        return jsonable({
+            "status": self.status,
+            "reason": self.reason,
+            "iterations": self.iterations,
+            "ends": self.ends,
+            "tolerance": self.tolerance,
+            "target_space": self.target.space,
+            "rms_relative_error": self.rms_relative_error,
+            "max_relative_error": self.max_relative_error,
+            "initial_rms_relative_error": self.initial.rms_relative_error,
+            "max_deviation": self.max_deviation,
+            "max_control_point_displacement": self.max_control_point_displacement,
+            "perimeter_before": self.perimeter_before,
+            "perimeter_after": self.perimeter_after,
+            "extrema_before": self.extrema_before,
+            "extrema_after": self.extrema_after,
+            "inflections_before": self.inflections_before,
+            "inflections_after": self.inflections_after,
+        })
+
     def __repr__(self) -> str:
         return (
             f"<FairingResult status={self.status!r}, iterations={self.iterations}, "
             f"rms_relative_error={self.rms_relative_error:.3g} (initial {self.initial.rms_relative_error:.3g})>"
         )
+
+
+def measured_deviation(curve: BSpline, original: BSpline, points: np.ndarray | None = None, *, samples: int = 8) -> float:
+    """Hausdorff distance between ``curve`` and ``original``, or from ``points`` to ``curve`` if larger.
+
+    What ``tolerance=`` bounds: measured (:func:`fairspline.analysis.deviation`, ``samples``
+    per knot span, refined by Newton's method), never estimated through control-point moves.
+    """
+    from .analysis import deviation
+
+    return deviation(curve, original, samples=samples, points=points)
 
 
 # ---------------------------------------------------------------------- options and checks
@@ -211,6 +313,8 @@ class _Options:
     tolerance: float | None
     ftol: float
     gtol: float
+    target_rtol: float
+    resample: bool = True
 
 
 def _check_ends(ends: Any) -> str:
@@ -224,8 +328,9 @@ def _check_options(curve: BSpline, target: Any, callback: Any, **options: Any) -
     _check_curve(curve, planar="", min_degree=3, degree_reason=" (curvature must vary continuously)")
     if not curve.size() > 0:
         raise InvalidInputError("curve must have control points that are not all equal; got a single point")
-    if not isinstance(target, Target):
-        raise InvalidInputError(f"target must be a fairspline.targets.Target; got {type(target).__name__}")
+    if target is not None and not isinstance(target, Target):
+        what = repr(target) if isinstance(target, str) else type(target).__name__
+        raise InvalidInputError(f"target must be a fairspline.targets.Target, 'auto' or None; got {what}")
     samples, limit, tolerance = options["samples"], options["radius_limit"], options["tolerance"]
     checked = _Options(
         ends=_check_ends(options["ends"]),
@@ -235,6 +340,8 @@ def _check_options(curve: BSpline, target: Any, callback: Any, **options: Any) -
         tolerance=None if tolerance is None else _validate.as_positive_float(tolerance, "tolerance"),
         ftol=_validate.as_positive_float(options["ftol"], "ftol", allow_zero=True),
         gtol=_validate.as_positive_float(options["gtol"], "gtol", allow_zero=True),
+        target_rtol=_validate.as_positive_float(options["target_rtol"], "target_rtol"),
+        resample=bool(options["resample"]),
     )
     if callback is not None and not callable(callback):
         raise InvalidInputError(f"callback must be callable; got {type(callback).__name__}")
@@ -260,74 +367,213 @@ def _check_no_cusp(curve: BSpline) -> None:
 
 
 # ---------------------------------------------------------------------- driver
+@dataclass(frozen=True, slots=True)
+class _Run:
+    """One Levenberg–Marquardt run: its problem, history, last record and (status, reason)."""
+
+    prob: Problem
+    history: list
+    last: Iteration
+    verdict: tuple[str, str]
+
+    @property
+    def curve(self) -> BSpline:
+        return BSpline(self.prob.knots, self.last.state.cp, self.prob.p)
+
+
 def _record(prob: Problem, iteration: int, state: State, damping: float) -> IterationInfo:
     """The history entry of ``state``: cost and relative radius errors."""
     e = prob.errors(state)
     return IterationInfo(iteration, state.cost, float(np.sqrt(np.mean(e**2))), float(e.max()), damping)
 
 
-def _result(
-    prob: Problem, curve: BSpline, target: Target, ends: str, history: list, last: Iteration, verdict: tuple
-) -> FairingResult:
-    """The result of a run that ended at ``last`` with ``verdict`` = (status, message)."""
-    final, state = history[-1], last.state
-    disp = state.cp - prob.q0
-    return FairingResult(
-        curve=BSpline(prob.knots, state.cp, prob.p),
-        status=verdict[0],
-        iterations=len(history) - 1,
-        history=tuple(history),
+def _run(curve: BSpline, target: Target, opts: _Options, callback: Any, *, hull: float | None,
+         first_iteration: int = 0, max_iterations: int | None = None) -> _Run:
+    """Iterate from ``curve`` until :func:`stop_rule` ends it; ``hull`` bounds control-point moves."""
+    prob = Problem(curve, target, opts.samples, opts.radius_limit, opts.ends, opts.resample)
+    start = prob.evaluate(np.zeros(prob.nz))
+    if not np.isfinite(start.cost):
+        raise InvalidInputError(
+            "curve must have non-zero speed |R'(t)| at every station (curvature is undefined at a cusp); got a cusp"
+        )
+    limit = opts.max_iterations if max_iterations is None else max_iterations
+    history: list[IterationInfo] = []
+    for k, record in enumerate(levenberg_marquardt(prob, start, tolerance=hull, gtol=opts.gtol)):
+        if record.outcome in ("start", "step"):  # a new state: one more entry in the history
+            history.append(_record(prob, first_iteration + k, record.state, record.damping))
+        cancelled = record.outcome == "step" and callback is not None and callback(history[-1]) is False
+        verdict = stop_rule(k, record, ftol=opts.ftol, max_iterations=limit, cancelled=cancelled)
+        if verdict is not None:
+            return _Run(prob, history, record, verdict)
+    raise AssertionError("levenberg_marquardt ends only through stop_rule")  # pragma: no cover
+
+
+def _honest(verdict: tuple[str, str], rms: float, opts: _Options) -> tuple[str, str]:
+    """``"converged"`` only when the target is met: finite rms error within ``target_rtol``."""
+    status, reason = verdict
+    met = math.isfinite(rms) and rms <= opts.target_rtol
+    if status == "converged" and not met:
+        what = "infinite or undefined" if not math.isfinite(rms) else f"{rms:.3g} (above target_rtol = {opts.target_rtol:g})"
+        ends = {"G2": "; G2 ends keep the end curvature", "G1": "; G1 ends keep the end tangents",
+                "fixed-control-points": "; the paper's fixed end control points"}.get(opts.ends, "")
+        return "constrained", (f"the target is out of reach with these knots and ends{ends}: the iteration "
+                               f"settled ({reason}) at an rms relative radius error of {what}")
+    return status, reason
+
+
+def _finish(run: _Run, curve: BSpline, target: Target, opts: _Options, points: np.ndarray | None, *,
+            history: list | None = None, verdict: tuple[str, str] | None = None,
+            deviation: float | None = None) -> FairingResult:
+    """The result of ``run`` (with the history and verdict given, when several runs made it)."""
+    hist = run.history if history is None else history
+    final, state = hist[-1], run.last.state
+    status, reason = _honest(run.verdict if verdict is None else verdict, final.rms_relative_error, opts)
+    disp = state.cp - curve.control_points
+    result = FairingResult(
+        curve=run.curve,
+        status=status,
+        iterations=hist[-1].iteration,
+        history=tuple(hist),
         cost=final.cost,
         rms_relative_error=final.rms_relative_error,
         max_relative_error=final.max_relative_error,
-        s_bar=prob.s_bar.copy(),
-        relative_errors=prob.errors(state),
+        s_bar=run.prob.s_bar.copy(),
+        relative_errors=run.prob.errors(state),
         original=curve,
         max_control_point_displacement=float(np.max(np.hypot(disp[:, 0], disp[:, 1]))),
-        ends=ends,
+        ends=opts.ends,
         target=target,
-        message=verdict[1],
+        reason=reason,
+        tolerance=opts.tolerance,
+        points=points,
     )
+    if deviation is not None:
+        result._cache["deviation"] = deviation
+    return result
+
+
+def _fair_within_tolerance(curve: BSpline, target: Target, opts: _Options, points: np.ndarray | None,
+                           callback: Any, first: _Run) -> FairingResult:
+    """The unconstrained result strayed beyond the tolerance: scale back, then fair within the slack.
+
+    Q(α) = Q_0 + α (Q_1 - Q_0) for the largest α whose measured deviation is within the
+    tolerance (bisection), then a second run from Q(α) with every control point kept within
+    the remaining slack δ - dev(Q(α)): by the convex hull property the curve moves at most
+    that far, so the total stays within δ.
+    """
+    assert opts.tolerance is not None
+    tol = opts.tolerance * (1.0 - DEVIATION_MARGIN)
+    q0, q1 = curve.control_points, first.curve.control_points
+    lo, hi, dev_lo = 0.0, 1.0, 0.0
+    for _ in range(_BLEND_STEPS):
+        mid = 0.5 * (lo + hi)
+        dev = measured_deviation(curve.with_control_points(q0 + mid * (q1 - q0)), curve, points)
+        if dev <= tol:
+            lo, dev_lo = mid, dev
+        else:
+            hi = mid
+    used = len(first.history) - 1
+    rest = max(opts.max_iterations - used, 0)
+    second = _run(curve.with_control_points(q0 + lo * (q1 - q0)), target, opts, callback,
+                  hull=(tol - dev_lo) * _SLACK_SAFETY, first_iteration=used, max_iterations=rest)
+    if second.history[0].cost > first.history[0].cost:
+        # the straight way back crossed a ridge of the cost: start from the input instead, every
+        # control point within the tolerance (never worse than the input)
+        lo, dev_lo = 0.0, 0.0
+        second = _run(curve, target, opts, callback, hull=tol * _SLACK_SAFETY, first_iteration=used, max_iterations=rest)
+    history = first.history[:1] + second.history  # the input, then the scaled-back start and its steps
+    final_dev = measured_deviation(second.curve, curve, points)
+    status, reason = second.verdict
+    if status in ("converged", "stalled", "max_iterations") and not (
+        math.isfinite(history[-1].rms_relative_error) and history[-1].rms_relative_error <= opts.target_rtol
+    ):
+        status = "constrained"
+        reason = (f"tolerance: the unconstrained result moved {measured_deviation(first.curve, curve, points):.6g} "
+                  f"(more than tolerance = {opts.tolerance:.6g}); the change was scaled back to {lo:.3g} of it and faired "
+                  f"within the remaining slack, ending at a deviation of {final_dev:.6g} ({second.verdict[1]})")
+    return _finish(second, curve, target, opts, points, history=history, verdict=(status, reason), deviation=final_dev)
+
+
+def _fair_auto(curve: BSpline, opts: _Options, points: np.ndarray | None, callback: Any) -> FairingResult:
+    """Automatic fairing (:func:`fairspline.autofair.fair_within`) reported as a FairingResult."""
+    from .autofair import fair_within
+    from .geometry import profile
+    from .targets import from_samples
+
+    tol = opts.tolerance
+    assert tol is not None
+
+    def progress(trial: int, log_lambda: float, dev: float) -> Any:
+        if callback is None:
+            return None
+        nan = float("nan")
+        return callback(IterationInfo(trial, nan, nan, nan, 10.0**log_lambda, status="searching"))
+
+    found = fair_within(curve, tol * (1.0 - DEVIATION_MARGIN), ends=opts.ends, points=points, callback=progress)
+    # the distribution the fairest curve has is the target it meets exactly: report the input's
+    # distance from it, and keep it so that it can be applied to other curves
+    prof = profile(found.curve, opts.samples, radius_limit=opts.radius_limit)
+    target = from_samples(prof.s_bar, curvature=prof.kappa)
+    run = _run(found.curve, target, opts, None, hull=None, max_iterations=0)
+    before = _run(curve, target, opts, None, hull=None, max_iterations=0).history[0]
+    after = run.history[0]
+    history = [before, IterationInfo(len(found.trials), after.cost, after.rms_relative_error,
+                                     after.max_relative_error, found.smoothing, status=found.status)]
+    return _finish(run, curve, target, opts, points, history=history, verdict=(found.status, found.reason),
+                   deviation=found.deviation)
 
 
 def fair(
     curve: BSpline,
-    target: Target,
+    target: Target | str | None = None,
     *,
     samples: int | None = None,
-    ends: str = "fixed-control-points",
+    ends: str = DEFAULT_ENDS,
     tolerance: float | None = None,
+    points: Any = None,
     max_iterations: int = DEFAULT_MAX_ITERATIONS,
     radius_limit: float | None = None,
     callback: Callable[[IterationInfo], Any] | None = None,
     resample: bool = True,
     ftol: float = DEFAULT_FTOL,
     gtol: float = DEFAULT_GTOL,
+    target_rtol: float = DEFAULT_TARGET_RTOL,
 ) -> FairingResult:
     """Modify a curve so its radius of curvature follows ``target`` (paper §4, Eqs. 17–20).
+
+    With no target (or ``target="auto"``) and a ``tolerance``, the fairest curve within the
+    tolerance is returned instead (automatic fairing, :mod:`fairspline.autofair`).
 
     Parameters
     ----------
     curve : BSpline
         Planar, non-rational, degree >= 3, any knot vector (the paper's uniform quintic, or a
         clamped non-uniform curve from CAD).  Knots and degree are kept.
-    target : Target
-        The specified distribution over normalized arc length (:mod:`fairspline.targets`).
+    target : Target, "auto" or None
+        The specified distribution over normalized arc length (:mod:`fairspline.targets`);
+        ``None`` or ``"auto"``: automatic fairing (needs ``tolerance``).
     samples : int, optional
         Number m of stations equally spaced in arc length, ends included; default
         :func:`default_samples` (max(101, 8 n_segments + 1)).
-    ends : {"fixed-control-points", "G0", "G1", "G2"}
-        ``"fixed-control-points"`` (the paper): q_0 and q_{N-1} stay, q_1 ... q_{N-2} move.
-        ``"G0"``: the end points R(a), R(b) stay.  ``"G1"``: end points and tangent
-        directions stay (the tangent may not flip).  ``"G2"``: end points, end derivatives
-        R' and the normal part of R'' stay, hence also the end curvature.  All are linear
+    ends : {"G0", "G1", "G2", "fixed-control-points"}, default "G0"
+        ``"G0"`` (the default): the end points R(a), R(b) stay.  ``"G1"``: end points and
+        tangent directions stay (the tangent may not flip).  ``"G2"``: end points, end
+        derivatives R' and the normal part of R'' stay, hence also the end curvature.
+        ``"fixed-control-points"`` (the paper's choice): q_0 and q_{N-1} stay and q_1 ...
+        q_{N-2} move; with floating knots that lets the curve's ends and perimeter drift (an
+        arch of the demo moved 277 units while meeting its target).  All are linear
         constraints eliminated exactly, so they hold to rounding.
     tolerance : float, optional
-        Bound (curve units) on how far the curve may move: every control point stays within
-        ``tolerance`` of where it was, so by the convex hull property
-        |R_new(t) - R(t)| <= tolerance for every t, and so does the distance between the two
-        curves.  Enforced on every trial step (projection for free points, scaling for
-        constrained end blocks).
+        The largest allowed *measured* distance (curve units) between the result and the
+        input curve (Hausdorff, both ways) and from ``points`` to the result.  With a target:
+        when the unconstrained result strays further, the control-point change is scaled
+        back to the largest fraction within the tolerance and the fairing continues from
+        there with every control point kept within the remaining slack (so the convex hull
+        property keeps the total within the tolerance); the status is then
+        ``"constrained"`` with ``reason`` naming the tolerance.
+    points : array_like, shape (k, 2), optional
+        The given points the curve was made from, whose distance to the result also counts
+        against ``tolerance``.
     max_iterations : int, default DEFAULT_MAX_ITERATIONS
         Outer iterations (>= 0).
     radius_limit : float, optional
@@ -335,13 +581,18 @@ def fair(
         target curvature below 1 / radius_limit is measured against 1 / radius_limit.  Default
         :func:`fairspline.default_radius_limit`.
     callback : callable, optional
-        Called as ``callback(info)`` with an :class:`IterationInfo` after every iteration; if it
-        returns ``False`` the run stops with status ``"cancelled"``.
+        Called as ``callback(info)`` with an :class:`IterationInfo` after every iteration (with
+        automatic fairing: after every trial, ``status="searching"``); if it returns ``False``
+        the run stops with status ``"cancelled"``.
     resample : bool, default True
         Re-sample the stations at equal arc length after every step (the paper).  False keeps
         the input curve's station parameters throughout (a fixed least-squares problem).
     ftol, gtol : float
-        Convergence tests on the relative cost decrease and the scaled gradient.
+        Stopping tests on the relative cost decrease and the scaled gradient.
+    target_rtol : float, default DEFAULT_TARGET_RTOL
+        The target counts as met (status ``"converged"``) when the rms relative radius error
+        is at most this; a run that stops above it is ``"constrained"`` (out of reach with
+        these knots and ends).
 
     Returns
     -------
@@ -350,7 +601,8 @@ def fair(
     Raises
     ------
     InvalidInputError
-        Not a planar curve of degree >= 3, a cusp at a station, or bad options.
+        Not a planar curve of degree >= 3, a cusp at a station, no target and no tolerance,
+        or bad options.
 
     Notes
     -----
@@ -367,31 +619,30 @@ def fair(
     >>> from fairspline import targets
     >>> a = np.linspace(0.0, 1.2, 10)
     >>> r = 10 * np.exp(0.3 * a)  # points on a logarithmic spiral
-    >>> from scipy.interpolate import make_interp_spline
-    >>> sp = make_interp_spline(np.arange(10), np.c_[r * np.cos(a), r * np.sin(a)], k=5,
-    ...                         bc_type=([(2, 0), (4, 0)], [(2, 0), (4, 0)]))
-    >>> curve = fs.BSpline.from_scipy(sp)
+    >>> curve = fs.interpolate(np.c_[r * np.cos(a), r * np.sin(a)]).curve
     >>> result = fs.fair(curve, targets.polynomial([12.0, 6.0]))
     >>> result.cost <= result.initial.cost
     True
+    >>> bool(np.allclose(result.curve.evaluate(0.0), curve.evaluate(0.0)))  # ends="G0"
+    True
     """
+    auto = target is None or (isinstance(target, str) and target == "auto")
     opts = _check_options(
-        curve, target, callback, ends=ends, samples=samples, max_iterations=max_iterations,
-        radius_limit=radius_limit, tolerance=tolerance, ftol=ftol, gtol=gtol,
+        curve, None if auto else target, callback, ends=ends, samples=samples, max_iterations=max_iterations,
+        radius_limit=radius_limit, tolerance=tolerance, ftol=ftol, gtol=gtol, target_rtol=target_rtol,
+        resample=resample,
     )
+    pts = None if points is None else _validate.as_points(points, "points", min_count=1)
     _check_no_cusp(curve)
-    prob = Problem(curve, target, opts.samples, opts.radius_limit, opts.ends, bool(resample))
-    start = prob.evaluate(np.zeros(prob.nz))
-    if not np.isfinite(start.cost):
-        raise InvalidInputError(
-            "curve must have non-zero speed |R'(t)| at every station (curvature is undefined at a cusp); got a cusp"
-        )
-    history: list[IterationInfo] = []
-    for k, record in enumerate(levenberg_marquardt(prob, start, tolerance=opts.tolerance, gtol=opts.gtol)):
-        if record.outcome in ("start", "step"):  # a new state: one more entry in the history
-            history.append(_record(prob, k, record.state, record.damping))
-        cancelled = record.outcome == "step" and callback is not None and callback(history[-1]) is False
-        verdict = stop_rule(k, record, ftol=opts.ftol, max_iterations=opts.max_iterations, cancelled=cancelled)
-        if verdict is not None:
-            return _result(prob, curve, target, opts.ends, history, record, verdict)
-    raise AssertionError("levenberg_marquardt ends only through stop_rule")  # pragma: no cover
+    if auto:
+        if opts.tolerance is None:
+            raise InvalidInputError("tolerance must be given for automatic fairing (no target); got none")
+        return _fair_auto(curve, opts, pts, callback)
+    assert isinstance(target, Target)
+    first = _run(curve, target, opts, callback, hull=None)
+    if opts.tolerance is None:
+        return _finish(first, curve, target, opts, pts)
+    dev = measured_deviation(first.curve, curve, pts)
+    if dev <= opts.tolerance * (1.0 - DEVIATION_MARGIN):
+        return _finish(first, curve, target, opts, pts, deviation=dev)
+    return _fair_within_tolerance(curve, target, opts, pts, callback, first)
