@@ -81,16 +81,38 @@ def test_interpolate_matches_scipy_natural_quintic(capsys, points_csv, tmp_path)
     assert np.allclose(curve.evaluate(t), ref(t), atol=1e-9)
 
 
-def test_interpolate_with_gradients_from_options(capsys, points_csv, tmp_path):
+def test_interpolate_with_gradient_vectors_from_options(capsys, points_csv, tmp_path):
     out = tmp_path / "g.json"
     grads = {0: (3, 2), 1: (4, 1), 5: (2, -4), 6: (1, -4)}
-    opts = [f"--gradient={i}:{dx},{dy}" for i, (dx, dy) in grads.items()]
+    opts = [f"--gradient-vector={i}:{dx},{dy}" for i, (dx, dy) in grads.items()]
     code, _, err = run(capsys, "interpolate", str(points_csv), *opts, "-o", str(out))
     assert code == 0, err
     curve = json_.read_curve_json(out)
     for i, d in grads.items():  # Eq. (15): the gradient is dR/dt at the point, used exactly
         assert np.allclose(curve.evaluate(float(i), 1), d, atol=1e-9)
     assert np.allclose(curve.evaluate(np.arange(7.0)), POINTS, atol=1e-9)
+
+
+def test_unit_gradients_are_directions_and_vectors_get_a_warning(capsys, tmp_path):
+    # unit directions at points about 30-50 units apart: as directions the lengths come from the
+    # magnitude rule; as exact dR/dt they are 30x too short, and the CLI says so in its own words
+    points_csv = tmp_path / "p.csv"
+    points_csv.write_text("x,y\n" + "".join(f"{10 * x},{10 * y}\n" for x, y in POINTS))
+    unit = {0: (1, 0), 1: (1, 0), 5: (0.6, -0.8), 6: (0.2, -0.98)}
+    as_dirs = [f"--gradient={i}:{dx},{dy}" for i, (dx, dy) in unit.items()]
+    code, _, err = run(capsys, "interpolate", str(points_csv), *as_dirs, "-o", str(tmp_path / "d.json"))
+    assert code == 0 and "warning" not in err, err
+    curve = json_.read_curve_json(tmp_path / "d.json")
+    for i, d in unit.items():
+        d1 = curve.evaluate(float(i), 1)
+        assert np.isclose(np.cross(d1, d), 0.0, atol=1e-9 * np.linalg.norm(d1)) and d1 @ d > 0  # the direction
+        assert np.linalg.norm(d1) > 15  # its length from the rule, not 1
+    as_vecs = [f"--gradient-vector={i}:{dx},{dy}" for i, (dx, dy) in unit.items()]
+    code, _, err = run(capsys, "interpolate", str(points_csv), *as_vecs, "-o", str(tmp_path / "v.json"))
+    assert code == 0
+    lines = [line for line in err.splitlines() if "warning" in line]
+    assert len(lines) == 1 and "times the local point spacing" in lines[0] and "--gradient I:DX,DY" in lines[0]
+    assert "Gradient(" not in err
 
 
 def test_interpolate_stdin_to_stdout(capsys, monkeypatch):
@@ -219,7 +241,8 @@ def test_fair_progress_bar_only_when_asked_or_on_a_terminal(capsys, tmp_path):
     c = tmp_path / "c.json"
     run(capsys, "interpolate", str(p), "-o", str(c))
     code, _, err = run(capsys, "fair", str(c), "--arc", "20", "--max-iterations", "5", "-o", str(tmp_path / "f.json"))
-    assert code == 0 and "[" not in err and err.count("\n") == 1  # stderr is not a terminal: summary only
+    # stderr is not a terminal: the summary only (the run's line, then what moved and changed)
+    assert code == 0 and "fair [" not in err and err.count("\n") == 2 and "moved at most" in err
     code, _, err = run(capsys, "fair", str(c), "--arc", "20", "--max-iterations", "5", "--progress", "always", "-o", "-", "-q")
     assert code == 0 and "fair [" in err and "iteration 1/5" in err and "rms" in err
 
@@ -474,10 +497,13 @@ def test_plot_dpi_out_of_range_is_bad_input_not_an_internal_error(capsys, curve_
 
 def test_negative_gradient_index_without_equals_sign(capsys, points_csv, tmp_path):
     out = tmp_path / "g.json"
-    code, _, err = run(capsys, "interpolate", str(points_csv), "--gradient", "-1:1,-4", "--gradient", "0:3,2", "-o", str(out))
+    code, _, err = run(capsys, "interpolate", str(points_csv), "--gradient-vector", "-1:1,-4", "--gradient", "0:3,2",
+                       "-o", str(out))
     assert code == 0, err
     curve = json_.read_curve_json(out)
     assert np.allclose(curve.evaluate(6.0, 1), [1, -4], atol=1e-9)
+    d0 = curve.evaluate(0.0, 1)  # a direction: parallel to (3, 2)
+    assert np.isclose(d0[0] * 2 - d0[1] * 3, 0.0, atol=1e-9 * np.linalg.norm(d0))
 
 
 def test_a_gradient_given_twice_is_refused(capsys, points_csv, tmp_path):
@@ -629,15 +655,24 @@ def test_summary_counts_read_as_english(capsys, tmp_path):
 
 
 def test_fair_summary_says_before_and_after_and_flags_a_worse_result():
-    from types import SimpleNamespace
+    import fairspline as fs
+    from fairspline import targets
+    from fairspline.cli.commands.fair import fair_summary
 
-    from fairspline.cli.commands.fair import fair_summary as _fair_summary
-
-    step = lambda rms: SimpleNamespace(rms_relative_error=rms)  # noqa: E731
-    good = SimpleNamespace(status="converged", iterations=9, rms_relative_error=1e-4, max_relative_error=3e-4,
-                           history=[step(0.25), step(1e-4)])
-    assert _fair_summary(good) == "fair: converged after 9 iterations, radius error rms 0.010% (from 25.000%), max 0.030%"
-    bad = SimpleNamespace(status="max_iterations", iterations=100, rms_relative_error=17.5, max_relative_error=17.6,
-                          history=[step(3.5), step(17.5)])
-    line = _fair_summary(bad)
-    assert "rms 1750.000% (from 350.000%)" in line and "worse than the input" in line and "\n" not in line
+    ang = np.linspace(0.3, 2.0, 8)
+    curve = fs.interpolate(np.c_[20 * np.cos(ang), 20 * np.sin(ang)]).curve
+    good = fs.fair(curve, targets.arc(20.0))
+    first, second = fair_summary(good).splitlines()
+    assert first.startswith(f"fair: converged after {good.iterations} iterations, radius error rms ")
+    assert f"(from {good.initial.rms_relative_error:.3%})" in first and "worse" not in first
+    assert second.startswith(f"fair: moved at most {good.max_deviation:.4g}, perimeter {good.perimeter_before:.6g} -> ")
+    assert f"curvature extrema {good.extrema_before} -> {good.extrema_after}" in second
+    a = np.linspace(0.0, 3.0, 12)
+    spiral = fs.interpolate(10 * np.exp(0.3 * a)[:, None] * np.c_[np.cos(a), np.sin(a)]).curve
+    bad = fs.fair(spiral, targets.arc(-25.0), max_iterations=5)  # the opposite turning sense
+    line = fair_summary(bad).splitlines()[0]
+    assert bad.rms_relative_error > bad.initial.rms_relative_error
+    assert bad.status != "converged" and "worse than the input" in line and "--space curvature" in line
+    auto = fs.fair(curve, tolerance=0.05)
+    assert fair_summary(auto).splitlines()[0] == f"fair: {auto.status} ({auto.reason})"
+    assert "(tolerance 0.05)" in fair_summary(auto)

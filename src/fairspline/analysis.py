@@ -18,7 +18,13 @@ from .bspline import BSpline
 from .errors import InvalidInputError
 from .geometry import ArcLength, _check_curve, default_radius_limit
 
-__all__ = ["Analysis", "analyze", "deviation", "point_distances", "is_closed", "DEFAULT_SAMPLES_PER_SPAN"]
+__all__ = ["Analysis", "analyze", "deviation", "point_distances", "is_closed", "DEFAULT_SAMPLES_PER_SPAN", "DEVIATION_MARGIN"]
+
+#: A tolerance on :func:`deviation` is kept as (1 - DEVIATION_MARGIN) x the tolerance: the
+#: sampled measure (Newton-refined closest points of a few samples per knot span) can miss the
+#: true largest distance between samples by a few parts in 1e7 (measured against dense
+#: polyline oracles), so fairing within a tolerance aims that little bit inside it.
+DEVIATION_MARGIN = 1e-3
 
 #: Grid points per knot span on which sign changes of kappa and dkappa/dt are searched before
 #: they are refined by bisection.  A quintic span's curvature has few extrema, so 64 finds all

@@ -332,9 +332,10 @@ class _Search:
 
     def __init__(self, curve: BSpline, tolerance: float, ends: str, points: np.ndarray | None,
                  callback: Callable[[int, float, float], Any] | None) -> None:
-        from .analysis import analyze
+        from .analysis import DEVIATION_MARGIN, analyze
 
         self.curve, self.tolerance, self.points, self.callback = curve, tolerance, points, callback
+        self.limit = tolerance * (1.0 - DEVIATION_MARGIN)  # what trials must measure within
         self.smoother = _Smoother(curve, ends)
         self.inflections0 = significant_inflections(curve)
         rep0 = analyze(curve)
@@ -354,7 +355,7 @@ class _Search:
         new, per_span = self.smoother.solve(lg)
         dev = self.measure(new, 8)
         self.trials.append((lg, dev))
-        ok = math.isfinite(dev) and dev <= self.tolerance
+        ok = math.isfinite(dev) and dev <= self.limit
         if ok:
             self.feasible.append((self.round, lg, new))
             self.last_per_span = per_span
@@ -393,7 +394,7 @@ class _Search:
             if lg is None or self.cancelled:
                 return
             self.round += 1
-            weights = _reweighted(weights, self.last_per_span, self.tolerance)
+            weights = _reweighted(weights, self.last_per_span, self.limit)
             self.smoother.set_weights(weights)
             nxt = self.boundary(lg, _REWEIGHT_STEP, _REWEIGHT_BISECTION)
             lg = lg if nxt is None else nxt
@@ -414,7 +415,7 @@ class _Search:
             if not (key < self.key0 and (best is None or key < best[0])):
                 continue
             dev = self.measure(cand, _CHECK_SAMPLES)
-            if dev <= self.tolerance:
+            if dev <= self.limit:
                 best = (key, lg, cand, dev)
         tol = self.tolerance
         if best is None:

@@ -59,6 +59,7 @@ from . import _validate
 from ._fair_model import Problem, State
 from ._fair_step import Iteration, levenberg_marquardt, stop_rule
 from ._jsonable import jsonable
+from .analysis import DEVIATION_MARGIN
 from .bspline import BSpline
 from .errors import InvalidInputError
 from .geometry import _check_curve, default_radius_limit
@@ -76,7 +77,6 @@ __all__ = [
     "DEFAULT_TARGET_RTOL",
     "default_samples",
     "measured_deviation",
-    "DEVIATION_MARGIN",
 ]
 
 ENDS = ("fixed-control-points", "G0", "G1", "G2")
@@ -88,10 +88,7 @@ DEFAULT_ENDS = "G0"
 DEFAULT_TARGET_RTOL = 1e-2
 #: Bisection steps for the scale-back under a tolerance (a factor of 2**-12 of the change).
 _BLEND_STEPS = 12
-#: Measured deviations are kept within (1 - DEVIATION_MARGIN) of the tolerance: the sampled
-#: measure (8 points per knot span, Newton-refined) can miss the true largest distance between
-#: samples by a few parts in 1e7 (measured against dense polyline oracles).
-DEVIATION_MARGIN = 1e-3
+
 #: The second run keeps control points within this fraction of the remaining slack, so that
 #: rounding in the deviation measure never tips the total over the tolerance.
 _SLACK_SAFETY = 0.999
@@ -186,6 +183,8 @@ class FairingResult:
         has (curvature space), so it can be applied to other curves.
     tolerance : float or None
         The deviation bound the run honoured (curve units).
+    automatic : bool
+        True for automatic fairing (no target given).
     perimeter_before, perimeter_after : float
     extrema_before, extrema_after, inflections_before, inflections_after : int
         Interior curvature extrema and inflections of the input and of the result
@@ -207,6 +206,7 @@ class FairingResult:
     target: Target
     reason: str
     tolerance: float | None = None
+    automatic: bool = False
     points: np.ndarray | None = field(default=None, repr=False)
     _cache: dict = field(default_factory=dict, repr=False)
 
@@ -266,6 +266,7 @@ class FairingResult:
         return jsonable({
             "status": self.status,
             "reason": self.reason,
+            "automatic": self.automatic,
             "iterations": self.iterations,
             "ends": self.ends,
             "tolerance": self.tolerance,
@@ -423,7 +424,7 @@ def _honest(verdict: tuple[str, str], rms: float, opts: _Options) -> tuple[str, 
 
 def _finish(run: _Run, curve: BSpline, target: Target, opts: _Options, points: np.ndarray | None, *,
             history: list | None = None, verdict: tuple[str, str] | None = None,
-            deviation: float | None = None) -> FairingResult:
+            deviation: float | None = None, automatic: bool = False) -> FairingResult:
     """The result of ``run`` (with the history and verdict given, when several runs made it)."""
     hist = run.history if history is None else history
     final, state = hist[-1], run.last.state
@@ -445,6 +446,7 @@ def _finish(run: _Run, curve: BSpline, target: Target, opts: _Options, points: n
         target=target,
         reason=reason,
         tolerance=opts.tolerance,
+        automatic=automatic,
         points=points,
     )
     if deviation is not None:
@@ -509,7 +511,7 @@ def _fair_auto(curve: BSpline, opts: _Options, points: np.ndarray | None, callba
         nan = float("nan")
         return callback(IterationInfo(trial, nan, nan, nan, 10.0**log_lambda, status="searching"))
 
-    found = fair_within(curve, tol * (1.0 - DEVIATION_MARGIN), ends=opts.ends, points=points, callback=progress)
+    found = fair_within(curve, tol, ends=opts.ends, points=points, callback=progress)
     # the distribution the fairest curve has is the target it meets exactly: report the input's
     # distance from it, and keep it so that it can be applied to other curves
     prof = profile(found.curve, opts.samples, radius_limit=opts.radius_limit)
@@ -520,7 +522,7 @@ def _fair_auto(curve: BSpline, opts: _Options, points: np.ndarray | None, callba
     history = [before, IterationInfo(len(found.trials), after.cost, after.rms_relative_error,
                                      after.max_relative_error, found.smoothing, status=found.status)]
     return _finish(run, curve, target, opts, points, history=history, verdict=(found.status, found.reason),
-                   deviation=found.deviation)
+                   deviation=found.deviation, automatic=True)
 
 
 def fair(

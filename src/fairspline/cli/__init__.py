@@ -23,7 +23,7 @@ import warnings
 
 from .. import __version__
 from ..errors import FairsplineError
-from ._parser import EXIT_ERROR, EXIT_OK, EXIT_USAGE, Parser, UsageError, formatted
+from ._parser import EXIT_ERROR, EXIT_OK, EXIT_USAGE, Parser, UsageError, cli_words, formatted
 from .commands import COMMANDS
 
 __all__ = ["main", "build_parser", "EXIT_OK", "EXIT_USAGE", "EXIT_ERROR"]
@@ -80,7 +80,7 @@ def _one_line(exc: BaseException) -> str:
     first, _, rest = text.partition(" ")
     if first in _OPTION_NAMES and rest.startswith("must"):
         text = f"{_OPTION_NAMES[first]} {rest}"
-    text = text.replace("space='curvature'", "--space curvature")
+    text = cli_words(text)
     return text or type(exc).__name__
 
 
@@ -92,8 +92,8 @@ def _join_negative_gradients(argv: list[str]) -> list[str]:
     out: list[str] = []
     i = 0
     while i < len(argv):
-        if argv[i] == "--gradient" and i + 1 < len(argv) and _NEGATIVE_GRADIENT.match(argv[i + 1]):
-            out.append(f"--gradient={argv[i + 1]}")
+        if argv[i] in ("--gradient", "--gradient-vector") and i + 1 < len(argv) and _NEGATIVE_GRADIENT.match(argv[i + 1]):
+            out.append(f"{argv[i]}={argv[i + 1]}")
             i += 2
         else:
             out.append(argv[i])
@@ -101,20 +101,37 @@ def _join_negative_gradients(argv: list[str]) -> list[str]:
     return out
 
 
-def _run(parser: argparse.ArgumentParser, argv: list[str], debug: bool) -> int:
-    """Parse and run one command line; errors propagate to :func:`main`."""
-    with warnings.catch_warnings():
-        # numpy's RuntimeWarnings would add lines to the one-line error; --debug shows them
-        if not debug:
-            warnings.simplefilter("ignore")
+def _run(parser: argparse.ArgumentParser, argv: list[str], debug: bool, cmd: str) -> int:
+    """Parse and run one command line; errors propagate to :func:`main`.
+
+    The library's own warnings (:class:`~fairspline.errors.FairsplineWarning`: a gradient far
+    off the point spacing, uniform knots on uneven points) become one ``warning:`` line each
+    on stderr, in the command line's words (none with -q); others (numpy's RuntimeWarnings)
+    are silent unless --debug.
+    """
+    from ..errors import FairsplineWarning
+
+    args: argparse.Namespace | None = None
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always" if debug else "ignore")
+        warnings.simplefilter("always", FairsplineWarning)
         try:
-            args = parser.parse_args(argv)
-        except SystemExit as exc:  # --help / --version
-            return int(exc.code or 0)
-        if args.command is None:
-            parser.print_help(sys.stderr)
-            return EXIT_USAGE
-        return int(args.run(args))
+            try:
+                args = parser.parse_args(argv)
+            except SystemExit as exc:  # --help / --version
+                return int(exc.code or 0)
+            if args.command is None:
+                parser.print_help(sys.stderr)
+                return EXIT_USAGE
+            return int(args.run(args))
+        finally:
+            quiet = bool(vars(args).get("quiet")) if args is not None else False
+            for w in caught:
+                if issubclass(w.category, FairsplineWarning):
+                    if not quiet:
+                        print(f"{cmd}: warning: {cli_words(' '.join(str(w.message).split()))}", file=sys.stderr)
+                elif debug:
+                    print(warnings.formatwarning(w.message, w.category, w.filename, w.lineno), end="", file=sys.stderr)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -142,7 +159,7 @@ def main(argv: list[str] | None = None) -> int:
     command = next((a for a in argv if not a.startswith("-")), None)
     cmd = f"fairspline {command}" if command in COMMANDS else "fairspline"
     try:
-        return _run(build_parser(), argv, debug)
+        return _run(build_parser(), argv, debug, cmd)
     except UsageError as exc:
         prog = exc.prog if exc.prog != "fairspline" else cmd
         print(f"{prog}: error: {exc.message} (see '{prog} --help')", file=sys.stderr)

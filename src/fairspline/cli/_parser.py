@@ -14,6 +14,7 @@ from typing import Any, Callable
 
 __all__ = [
     "EXIT_OK",
+    "cli_words",
     "EXIT_USAGE",
     "EXIT_ERROR",
     "UsageError",
@@ -122,3 +123,20 @@ def float_option(rule: str = "a finite number", check: Callable[[float], bool] =
 finite = float_option()
 positive = float_option("a finite number > 0", lambda v: v > 0)
 nonzero = float_option("a finite non-zero number", lambda v: v != 0)
+
+
+#: Library wording in warnings and messages and the command line's own.
+_CLI_WORDS = (
+    ("space='curvature'", "--space curvature"),
+    ("parametrization='chord'", "--parametrization chord"),
+    ("target_rtol", "--target-rtol"),
+    ("Gradient(i, direction=...) or a magnitude rule", "--gradient I:DX,DY (a direction) or --magnitude"),
+    ("as exact dR/dt vectors", "as --gradient-vector or dx,dy columns"),
+)
+
+
+def cli_words(text: str) -> str:
+    """``text`` with the library's parameter spellings replaced by the command-line options."""
+    for library, cli in _CLI_WORDS:
+        text = text.replace(library, cli)
+    return text

@@ -274,8 +274,12 @@ class Progress:
         it = int(info.iteration)
         filled = int(round(24 * min(it / self.total, 1.0)))
         bar = "#" * filled + "." * (24 - filled)
-        err = f"  rms {float(info.rms_relative_error):.3e}  max {float(info.max_relative_error):.3e}"
-        self.stream.write(f"\rfair [{bar}] iteration {it}/{self.total}{err}  {time.monotonic() - self.start:.1f} s   ")
+        if info.status == "searching":  # automatic fairing: one trial of the smoothing weight
+            step, err = "trial", ""
+        else:
+            step = "iteration"
+            err = f"  rms {float(info.rms_relative_error):.3e}  max {float(info.max_relative_error):.3e}"
+        self.stream.write(f"\rfair [{bar}] {step} {it}/{self.total}{err}  {time.monotonic() - self.start:.1f} s   ")
         self.stream.flush()
         self.shown = True
 

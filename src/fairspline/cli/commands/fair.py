@@ -1,4 +1,5 @@
-"""``fairspline fair``: modify a curve toward a target distribution (paper Eqs. 17-20)."""
+"""``fairspline fair``: modify a curve toward a target distribution (paper Eqs. 17-20), or fair it
+automatically within a tolerance."""
 
 from __future__ import annotations
 
@@ -6,8 +7,8 @@ import argparse
 from typing import Any
 
 from ...errors import InvalidInputError
-from .._parser import EXIT_OK, int_option, positive
-from .._registry import Command, register
+from .._parser import EXIT_OK, cli_words, int_option, positive
+from .._registry import DATA_NOTE, Command, register
 from .._shared import (
     Progress,
     add_output_options,
@@ -19,6 +20,7 @@ from .._shared import (
     created_by,
     info,
     read_curve,
+    read_points,
     read_target,
     target_from_args,
     write_curve,
@@ -28,57 +30,92 @@ __all__ = ["Fair", "fair_summary"]
 
 #: fair's options passed to :func:`fairspline.fair` when given; the stations and the limit value
 #: serve the fairing as well as a target built from the options.
-_FAIR_OPTIONS = ("ends", "tolerance", "max_iterations", "samples", "radius_limit")
+_FAIR_OPTIONS = ("ends", "tolerance", "max_iterations", "samples", "radius_limit", "target_rtol")
+#: The progress bar's length for automatic fairing (trials of the smoothing weight; about 30–50).
+_AUTO_TRIALS = 50
+
+
+def _percent(x: float) -> str:
+    """A relative error as a percentage: 0.001%, 486%, 4.6e+305% or inf%."""
+    if x != x or x in (float("inf"), float("-inf")):
+        return f"{x}%"
+    return f"{x:.3%}" if abs(x) < 1e4 else f"{100 * x:.3g}%"
 
 
 def fair_summary(res: Any) -> str:
-    """The stderr line of ``fair``: status, iterations, rms radius error after (and before)."""
-    rms = float(res.rms_relative_error)
-    line = f"fair: {res.status} after {res.iterations} iterations, radius error rms {rms:.3%}"
-    if res.history:
+    """The stderr lines of ``fair``: what stopped it and the errors; then how far the curve moved
+    and what changed in its fairness (perimeter, curvature extrema, inflections)."""
+    if res.automatic:
+        line = f"fair: {res.status} ({res.reason})"
+    else:
+        rms = float(res.rms_relative_error)
         before = float(res.history[0].rms_relative_error)
-        line += f" (from {before:.3%})"
-    line += f", max {float(res.max_relative_error):.3%}"
-    if res.history and rms > before * (1 + 1e-9):
-        line += ("; worse than the input: the curve cannot follow this target (is its radius signed like the "
-                 "curve's? across an inflection use --space curvature)")
-    return line
+        line = f"fair: {res.status} after {res.iterations} iterations, radius error rms {_percent(rms)} (from {_percent(before)})"
+        line += f", max {_percent(float(res.max_relative_error))}"
+        if res.status != "converged":
+            line += f": {cli_words(res.reason)}"
+        if rms > before * (1 + 1e-9):
+            line += ("; worse than the input: the curve cannot follow this target (is its radius signed like the "
+                     "curve's? across an inflection use --space curvature)")
+    moved = f"fair: moved at most {float(res.max_deviation):.4g}"
+    if res.tolerance is not None:
+        moved += f" (tolerance {float(res.tolerance):.4g})"
+    moved += (f", perimeter {res.perimeter_before:.6g} -> {res.perimeter_after:.6g}, curvature extrema "
+              f"{res.extrema_before} -> {res.extrema_after}, inflections {res.inflections_before} -> {res.inflections_after}")
+    return line + "\n" + moved
 
 
 def _target(args: argparse.Namespace, curve: Any) -> Any:
-    """The target from --target FILE or from the target options (exactly one of the two)."""
+    """The target from --target FILE or the target options; None (automatic) with --tolerance alone."""
     given = chosen_target_option(args) is not None
     if args.target is not None and given:
         raise InvalidInputError("--target must not be combined with another target option; got both")
     if args.target is None and not given:
-        raise InvalidInputError("fair must have a target: --target FILE or one of --polynomial, --smooth, --arc, ...; got none")
+        if args.tolerance is None:
+            raise InvalidInputError(
+                "fair must have a target (--target FILE or one of --polynomial, --smooth, --arc, ...) or --tolerance D "
+                "for automatic fairing; got neither"
+            )
+        return None
     return read_target(args.target) if args.target is not None else target_from_args(args, curve, command="fair")
 
 
 @register
 class Fair(Command):
     NAME = "fair"
-    HELP = "modify a curve toward a target distribution (paper Eqs. 17-20)"
-    EXAMPLES = """examples (curve.json and target.json from the examples of interpolate and target):
-  fairspline fair curve.json --target target.json -o faired.json
-  fairspline fair curve.json --polynomial 1 --ends G0 --max-iterations 50 -o faired_g0.json
-  fairspline fair curve.json --polynomial 1 --space curvature --tolerance 0.5 -o faired_close.json
+    HELP = "modify a curve toward a target distribution (paper Eqs. 17-20), or fair it within a tolerance"
+    EXAMPLES = f"""examples (curve.json from the first example of interpolate; {DATA_NOTE[1:-1]}):
+  fairspline fair curve.json --tolerance 0.5 -o fair_auto.json
+  fairspline fair curve.json --tolerance 0.5 --points logspiral.csv --ends G1 -o fair_auto_g1.json
+  fairspline fair curve.json --polynomial 1 -o faired.json
+  fairspline fair curve.json --polynomial 1 --tolerance 0.5 -o faired_close.json
+  fairspline fair curve.json --polynomial 1 --ends fixed-control-points -o faired_paper.json
 
-Modifies the control points so the curve's radius of curvature follows the target (paper
-Eqs. 17-20, damped least squares).  The summary line gives the rms radius error before and
-after.  A progress bar is shown on stderr for runs longer than a second when stderr is a
-terminal (--progress always|never to choose)."""
+With --tolerance D and no target: the fairest curve within D of the input (fewest curvature
+extrema, then least variation of curvature), ends kept as --ends says (default G0: the end
+points), no inflection added.  With a target: the control points move so the radius of
+curvature follows it (paper Eqs. 17-20, damped least squares); --tolerance then bounds how far
+the curve may move.  D is the measured distance between the curves (and from the --points),
+in curve units.  The summary gives the status (converged only when the target is met), the
+radius error, how far the curve moved, and the perimeter, curvature extrema and inflections
+before and after.  A progress bar is shown on stderr for runs longer than a second when stderr
+is a terminal (--progress always|never to choose)."""
 
     @staticmethod
     def add_arguments(p: argparse.ArgumentParser) -> None:
         p.add_argument("curve", metavar="CURVE", help="curve file or -")
         p.add_argument("--target", metavar="TARGET.json", help="target file (from 'fairspline target') or -")
         add_target_options(p, required=False)
-        p.add_argument("--ends", default=None, metavar="fixed-control-points|G0|G1|G2",
-                       help="what stays at the ends: fixed-control-points (the paper, default: q0 and q_N-1), G0 (end points), "
-                            "G1 (and tangents), G2 (and curvature)")
+        p.add_argument("--ends", default=None, metavar="G0|G1|G2|fixed-control-points",
+                       help="what stays at the ends: G0 (the end points, default), G1 (and tangents), G2 (and curvature), "
+                            "fixed-control-points (the paper's q0 and q_N-1; the curve's ends may drift)")
         p.add_argument("--tolerance", type=positive, default=None, metavar="D",
-                       help="bound on how far the curve may move, in curve units (every control point stays within D; default: no bound)")
+                       help="largest distance the result may have from the input curve (and from --points), measured, "
+                            "in curve units; without a target: automatic fairing within D")
+        p.add_argument("--points", metavar="POINTS", default=None,
+                       help="the given points the curve was made from: their distance to the result counts against --tolerance")
+        p.add_argument("--target-rtol", type=positive, default=None, metavar="R",
+                       help="rms relative radius error at which the target counts as met (default 0.01)")
         p.add_argument("--max-iterations", type=int_option(0), default=None, metavar="N", help="iteration limit (default 100; 0 only reports the error)")
         add_progress_option(p)
         add_output_options(p)
@@ -87,27 +124,27 @@ terminal (--progress always|never to choose)."""
     def run(args: argparse.Namespace) -> int:
         check_output(args.output, args.force)
         from ... import fairing
-        from ..._jsonable import jsonable
-        from ...io import json_
 
         curve = read_curve(args.curve)
         target = _target(args, curve)
-        check_target(target)
+        if target is not None:
+            check_target(target)
+        points = None if args.points is None else read_points(args.points).points
         given = vars(args)
         kwargs = {name: given[name] for name in _FAIR_OPTIONS if given[name] is not None}
-        progress = Progress(fairing.DEFAULT_MAX_ITERATIONS if args.max_iterations is None else args.max_iterations, args.progress)
+        total = _AUTO_TRIALS if target is None else (fairing.DEFAULT_MAX_ITERATIONS if args.max_iterations is None else args.max_iterations)
+        progress = Progress(total, args.progress)
         try:
-            res = fairing.fair(curve, target, callback=progress, **kwargs)
+            res = fairing.fair(curve, target, points=points, callback=progress, **kwargs)
         finally:
             progress.close()
-        meta = {
-            "created_by": created_by("fair"),
-            "status": res.status,
-            "iterations": int(res.iterations),
-            "rms_relative_error": jsonable(float(res.rms_relative_error)),
-            "max_relative_error": jsonable(float(res.max_relative_error)),
-            "target": json_.target_to_dict(target),
-        }
+        meta = {"created_by": created_by("fair"), **res.to_dict(), "target": _target_document(res.target)}
         write_curve(res.curve, args.output, args.force, meta)
         info(args, fair_summary(res))
         return EXIT_OK
+
+
+def _target_document(target: Any) -> dict:
+    from ...io import json_
+
+    return json_.target_to_dict(target)

@@ -10,27 +10,50 @@ from .._parser import EXIT_OK
 from .._registry import DATA_NOTE, Command, register
 from .._shared import add_output_options, check_output, fit_meta, fit_summary, info, read_points, write_curve
 
-__all__ = ["Interpolate", "parse_gradient", "parse_magnitude"]
+__all__ = ["Interpolate", "parse_gradient", "parse_magnitude", "given_gradients"]
 
 PARAMETRIZATIONS = ("uniform", "chord", "centripetal")
 
 
-def parse_gradient(text: str) -> tuple[int, list[float] | None]:
-    """``I:DX,DY`` (an exact dR/dt) or ``I`` alone (a gradient estimated at point I)."""
+def parse_gradient(text: str, option: str = "--gradient") -> tuple[int, list[float] | None]:
+    """``I:DX,DY`` (a vector) or, for --gradient, ``I`` alone (a gradient estimated at point I)."""
     if ":" not in text:
         try:
-            return int(text), None
+            index = int(text)
         except ValueError:
-            raise InvalidInputError(f"--gradient must look like I:DX,DY or I (e.g. 0:1,0.5); got {text!r}") from None
+            index = None
+        if index is not None and option == "--gradient":
+            return index, None
+        shape = "I:DX,DY or I" if option == "--gradient" else "I:DX,DY"
+        raise InvalidInputError(f"{option} must look like {shape} (e.g. 0:1,0.5); got {text!r}")
     try:
         i, rest = text.split(":", 1)
         vec = [float(v) for v in rest.split(",")]
         index = int(i)
     except ValueError:
-        raise InvalidInputError(f"--gradient must look like I:DX,DY or I (e.g. 0:1,0.5); got {text!r}") from None
+        shape = "I:DX,DY or I" if option == "--gradient" else "I:DX,DY"
+        raise InvalidInputError(f"{option} must look like {shape} (e.g. 0:1,0.5); got {text!r}") from None
     if len(vec) not in (2, 3) or not all(abs(v) < float("inf") for v in vec):
-        raise InvalidInputError(f"--gradient must give 2 or 3 finite components; got {text!r}")
+        raise InvalidInputError(f"{option} must give 2 or 3 finite components; got {text!r}")
+    if option == "--gradient" and not any(vec):
+        raise InvalidInputError(f"{option} must give a non-zero direction; got {text!r}")
     return index, vec
+
+
+def given_gradients(args: argparse.Namespace) -> list[tuple[int, Any]]:
+    """--gradient I:DX,DY as directions (length by the magnitude rule), --gradient-vector as exact dR/dt."""
+    import numpy as np
+
+    from ...generation import Gradient
+
+    out: list[tuple[int, Any]] = []
+    for text in args.gradient or []:
+        i, vec = parse_gradient(text)
+        out.append((i, None if vec is None else Gradient(i, direction=np.asarray(vec))))
+    for text in args.gradient_vector or []:
+        i, vec = parse_gradient(text, "--gradient-vector")
+        out.append((i, Gradient(i, np.asarray(vec))))  # exact, whatever --magnitude says of the others
+    return out
 
 
 def parse_magnitude(text: str) -> str | float:
@@ -63,7 +86,8 @@ def _gradient_options(args: argparse.Namespace, gradients: dict) -> dict[str, An
         kwargs["gradients"] = "auto"
     elif args.magnitude is not None:
         raise InvalidInputError(
-            f"--magnitude must be used with gradients (--gradient, --auto-gradients or dx,dy columns); got --magnitude {args.magnitude} alone"
+            f"--magnitude must be used with gradients (--gradient, --gradient-vector, --auto-gradients or dx,dy columns); "
+            f"got --magnitude {args.magnitude} alone"
         )
     if args.magnitude is not None:
         kwargs["magnitude"] = parse_magnitude(args.magnitude)
@@ -77,17 +101,22 @@ class Interpolate(Command):
     EXAMPLES = f"""examples {DATA_NOTE}:
   fairspline interpolate logspiral.csv -o curve.json
   fairspline interpolate fillet7.csv -o fillet.json
-  fairspline interpolate logspiral.csv --gradient 0:0,5 --gradient 1:-1.5,5 --gradient -2:10,-3 --gradient -1:11,0 -o g.json
+  fairspline interpolate logspiral.csv --gradient 0:0,1 --gradient 1:-0.3,1 --gradient -2:1,-0.3 --gradient -1:1,0 -o g.json
+  fairspline interpolate logspiral.csv --gradient-vector 0:0,5 --gradient-vector 1:-1.5,5 --gradient-vector -2:10,-3 --gradient-vector -1:11,0 -o gv.json
   fairspline interpolate logspiral.csv --auto-gradients --magnitude paper -o auto.json
   fairspline interpolate closed_profile.csv --closed --parametrization centripetal -o closed.json
   cat logspiral.csv | fairspline interpolate - > piped.json
 
 POINTS is a fairspline.points JSON file or a CSV with the header x,y (or x,y,dx,dy: rows with
-empty dx,dy have no gradient; fillet7.csv has four).  Gradients given in the file or with
---gradient are dR/dt at those points (paper Eq. 15), used exactly as given; exactly four make
-the system determined (Fig. 4); a --gradient replaces the file's gradient at that point.
-With --parametrization chord or centripetal, t is no longer the point index: give directions
-and a --magnitude rule rather than dR/dt vectors meant for t = index."""
+empty dx,dy have no gradient; fillet7.csv has four), or an airfoil .dat, or whitespace x y
+columns.  --gradient I:DX,DY is a direction at point I: its length comes from --magnitude (a
+rule or a number; default natural, the speed of the natural-end curve there).
+--gradient-vector I:DX,DY and the file's dx,dy columns are dR/dt (paper Eq. 15), used exactly
+as given; a gradient far longer or shorter than the point spacing gets a warning (a unit
+direction given as a vector kinks the curve).  Exactly four gradients make the system
+determined (Fig. 4); a --gradient replaces the file's gradient at that point.  With
+--parametrization chord or centripetal, t is no longer the point index, so dR/dt vectors
+meant for t = index come out too long or short: give directions."""
 
     @staticmethod
     def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -96,7 +125,10 @@ and a --magnitude rule rather than dR/dt vectors meant for t = index."""
                        help="knot spacing: uniform (the paper, default), chord length or centripetal")
         p.add_argument("--closed", action="store_true", help="periodic curve through a closed point sequence")
         p.add_argument("--gradient", action="append", metavar="I:DX,DY",
-                       help="gradient dR/dt at point I, or I alone to estimate it there (repeat; negative I counts from the end: --gradient=-1:DX,DY)")
+                       help="gradient direction at point I (length by --magnitude), or I alone to estimate it there "
+                            "(repeat; negative I counts from the end: --gradient=-1:DX,DY)")
+        p.add_argument("--gradient-vector", action="append", metavar="I:DX,DY",
+                       help="exact gradient dR/dt at point I (repeat; --gradient-vector=-1:DX,DY from the end)")
         p.add_argument("--auto-gradients", action="store_true", help="estimate four gradients at points 0, 1, m-2, m-1 (Fig. 4)")
         p.add_argument("--magnitude", default=None, metavar="RULE|NUMBER",
                        help="rescale the gradients: a rule such as 'paper' (1/3 of the distance between the neighbours) or a number")
@@ -107,7 +139,7 @@ and a --magnitude rule rather than dR/dt vectors meant for t = index."""
         check_output(args.output, args.force)
         from ... import generation
 
-        given = [parse_gradient(text) for text in args.gradient or []]
+        given = given_gradients(args)
         ps = read_points(args.points)
         _check_once(given, len(ps.points))
         gradients = ps.gradient_dict
