@@ -8,7 +8,9 @@ DEMO_OUT ?= demo-output
 
 .PHONY: install demo test browser bench clean
 
-$(STAMP): pyproject.toml
+# The compiled core (rust/) is rebuilt when its sources change; without cargo the install
+# still succeeds and fairspline runs on its numpy backend.
+$(STAMP): pyproject.toml $(wildcard rust/Cargo.toml rust/src/*.rs)
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q -e '.[all]'
 	@touch $(STAMP)
@@ -24,6 +26,7 @@ browser:
 
 test: $(STAMP) browser
 	$(BIN)/python -m pytest
+	FAIRSPLINE_BACKEND=numpy $(BIN)/python -m pytest -q -p no:cacheprovider tests/test_bspline.py tests/test_geometry.py
 
 bench: $(STAMP)
 	@for b in bench/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done

@@ -14,8 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from . import _validate
-from ._numeric import PiecewisePolynomial, _hodograph_step, evaluate_spline
+from . import _backend, _validate
+from ._numeric import PiecewisePolynomial, _hodograph_step
 from .errors import InvalidInputError
 
 __all__ = ["BSpline", "DEFAULT_DOMAIN_TOL", "uniform_knots", "uniform_clamped_knots", "greville"]
@@ -27,7 +27,8 @@ DEFAULT_DOMAIN_TOL = 1e-12
 # Piecewise-polynomial (Taylor) form of each curve, built on first evaluation and dropped with
 # the curve.  A curve is immutable, so the table can never go stale; keeping it outside the
 # dataclass leaves the public fields exactly (knots, control_points, degree).
-_PP_CACHE: "weakref.WeakKeyDictionary[BSpline, PiecewisePolynomial | None]" = weakref.WeakKeyDictionary()
+# On the Rust backend the cached object is the compiled core's TaylorForm (same interface).
+_PP_CACHE: "weakref.WeakKeyDictionary[BSpline, PiecewisePolynomial | Any | None]" = weakref.WeakKeyDictionary()
 _NO_PP = object()
 
 #: Shortest piece, relative to the domain, evaluated through Taylor coefficients; shorter
@@ -97,6 +98,8 @@ class BSpline:
     degree: int = 5
 
     def __post_init__(self) -> None:
+        if _backend.RUST and self._fast_init():
+            return
         degree = _validate.as_int(self.degree, "degree", minimum=1)
         cp = _validate.as_points(
             self.control_points,
@@ -128,6 +131,28 @@ class BSpline:
         object.__setattr__(self, "knots", _frozen(knots))
         object.__setattr__(self, "control_points", _frozen(cp))
         object.__setattr__(self, "degree", degree)
+
+    def _fast_init(self) -> bool:
+        """Construction of float64 arrays checked in one compiled pass (the Rust backend).
+
+        The same rules as the full checks; False sends anything else (other types, or a
+        rule broken) through them, for their conversion or their message.
+        """
+        knots, cp, degree = self.knots, self.control_points, self.degree
+        if not (
+            type(degree) is int
+            and type(knots) is np.ndarray
+            and type(cp) is np.ndarray
+            and knots.dtype == np.float64
+            and cp.dtype == np.float64
+            and knots.ndim == 1
+            and cp.ndim == 2
+            and _backend.core.curve_ok(knots, cp, degree)
+        ):
+            return False
+        object.__setattr__(self, "knots", _frozen(np.array(knots)))
+        object.__setattr__(self, "control_points", _frozen(np.array(cp)))
+        return True
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -211,6 +236,16 @@ class BSpline:
 
     # ------------------------------------------------------------------ evaluation
     def _params(self, t: Any, extrapolate: bool) -> tuple[np.ndarray, bool]:
+        if _backend.RUST:
+            # Fast path of the compiled core: a float64 vector (or a float) already finite and
+            # inside the domain needs neither a copy nor clipping (evaluation keeps no
+            # reference to it).  Anything else takes the full check below, for its message.
+            a, b = (-np.inf, np.inf) if extrapolate else self.domain
+            if type(t) is np.ndarray and t.dtype == np.float64 and t.ndim == 1 and t.flags.c_contiguous:
+                if _backend.core.params_ok(t, a, b):
+                    return t, False
+            elif type(t) is float and a <= t <= b and t - t == 0.0:
+                return np.array([t]), True
         tt, scalar = _validate.as_params(t, "t")
         if not extrapolate:
             a, b = self.domain
@@ -221,7 +256,7 @@ class BSpline:
                 raise InvalidInputError(
                     f"t must lie in the domain [{a:g}, {b:g}] (pass extrapolate=True to extend the end pieces); got {float(bad)!r}"
                 )
-            tt = np.clip(tt, a, b)
+            np.clip(tt, a, b, out=tt)  # tt is a fresh copy: clip in place (memory)
         return tt, scalar
 
     def evaluate(self, t: Any, nu: int = 0, *, extrapolate: bool = False) -> np.ndarray:
@@ -279,12 +314,15 @@ class BSpline:
         pp = _PP_CACHE.get(self, _NO_PP)
         if pp is _NO_PP:
             pp = None
-            br = self.breakpoints
-            if np.diff(br).min() >= _PP_MIN_PIECE * (br[-1] - br[0]):
-                with np.errstate(all="ignore"):
-                    candidate = PiecewisePolynomial(self.knots, self.control_points, self.degree)
-                if np.all(np.isfinite(candidate.coefficients)):
-                    pp = candidate
+            if _backend.RUST:
+                candidate = _backend.taylor_form(self.knots, self.control_points, self.degree)
+                if candidate is not None:
+                    br = candidate.breaks  # the breakpoints, without a second sort
+                    pp = candidate if np.diff(br).min() >= _PP_MIN_PIECE * (br[-1] - br[0]) else None
+            else:
+                br = self.breakpoints
+                if np.diff(br).min() >= _PP_MIN_PIECE * (br[-1] - br[0]):
+                    pp = _backend.taylor_form(self.knots, self.control_points, self.degree)
             _PP_CACHE[self] = pp
         return pp
 
@@ -296,7 +334,7 @@ class BSpline:
         if nu > self.degree:
             return np.zeros((t.shape[0], self.dimension))
         curve = self._derivative_unchecked(nu) if nu else self
-        return evaluate_spline(curve.knots, curve.control_points, curve.degree, t)
+        return _backend.evaluate_spline(curve.knots, curve.control_points, curve.degree, t)
 
     def derivatives(self, t: Any, nu_max: int, *, extrapolate: bool = False) -> np.ndarray:
         """Derivatives of orders 0 ... nu_max at t, shape (nu_max + 1, m, d) (or (nu_max + 1, d)).

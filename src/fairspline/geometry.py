@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from . import _validate
+from . import _backend, _validate
 from ._numeric import gauss_legendre
 from .bspline import BSpline
 from .errors import InvalidInputError
@@ -50,6 +50,15 @@ _MAX_BISECTIONS = 40
 _MAX_PIECES = 1 << 20
 
 
+def _compiled(curve: BSpline) -> Any | None:
+    """The curve's compiled Taylor form on the Rust backend, else None (numpy path).
+
+    None also on the Rust backend for a curve without a Taylor form (pieces too short): those
+    take the numpy formulas below, on the compiled de Boor evaluation.
+    """
+    return curve._pp() if _backend.RUST else None
+
+
 def _check_curve(
     curve: Any,
     name: str = "curve",
@@ -83,6 +92,9 @@ def curve_extent(curve: BSpline) -> float:
     Interpolating quintics with gradients can have control points hundreds of units from a curve
     a few dozen units across, so :meth:`BSpline.size` overstates the curve's scale there.
     """
+    form = _compiled(curve)
+    if form is not None:
+        return form.extent(_EXTENT_SAMPLES_PER_SPAN)
     bp = curve.breakpoints
     u = np.linspace(0.0, 1.0, _EXTENT_SAMPLES_PER_SPAN, endpoint=False)
     t = np.append((bp[:-1, None] + np.diff(bp)[:, None] * u).ravel(), bp[-1])
@@ -150,8 +162,14 @@ def curvature(curve: BSpline, t: Any) -> np.ndarray | float:
     >>> float(curvature(line, 0.5))
     0.0
     """
-    d1, d2, scalar = _first_second(_check_curve(curve), t)
-    k = _kappa_from_derivatives(d1, d2)
+    curve = _check_curve(curve)
+    form = _compiled(curve)
+    if form is not None:
+        tt, scalar = curve._params(t, extrapolate=False)
+        k = form.curvature(tt)  # fused: no derivative arrays, memory of the result only
+    else:
+        d1, d2, scalar = _first_second(curve, t)
+        k = _kappa_from_derivatives(d1, d2)
     return float(k[0]) if scalar else k
 
 
@@ -186,12 +204,20 @@ def radius_of_curvature(curve: BSpline, t: Any, *, limit: float | None = None) -
     """
     curve = _check_curve(curve)
     limit = default_radius_limit(curve) if limit is None else _validate.as_positive_float(limit, "limit")
-    d1, d2, scalar = _first_second(curve, t)
-    r = cap_radius(_kappa_from_derivatives(d1, d2), limit)
+    form = _compiled(curve)
+    if form is not None:
+        tt, scalar = curve._params(t, extrapolate=False)
+        r = cap_radius(form.curvature(tt), limit)
+    else:
+        d1, d2, scalar = _first_second(curve, t)
+        r = cap_radius(_kappa_from_derivatives(d1, d2), limit)
     return float(r[0]) if scalar else r
 
 
 def _speed(curve: BSpline, t: np.ndarray) -> np.ndarray:
+    form = _compiled(curve)
+    if form is not None:
+        return form.speed(np.ascontiguousarray(t))
     d1 = curve._evaluate(t, 1)
     return np.sqrt(np.einsum("ij,ij->i", d1, d1))
 
@@ -199,12 +225,23 @@ def _speed(curve: BSpline, t: np.ndarray) -> np.ndarray:
 def _gl_integrate(curve: BSpline, a: np.ndarray, b: np.ndarray, n: int) -> np.ndarray:
     """∫_a^b |R'(t)| dt for arrays of intervals with the n-point rule (one vectorized call)."""
     x, w = gauss_legendre(n)
+    form = _compiled(curve)
+    if form is not None:
+        return form.gl_integrate(np.ascontiguousarray(a), np.ascontiguousarray(b), x, w)
     h = b - a
     nodes = a[:, None] + h[:, None] * x[None, :]
     sp = _speed(curve, nodes.ravel()).reshape(nodes.shape)
     # an explicit row sum, not a matrix product: BLAS may sum in an order that depends on
     # the number of rows, and then a scalar call would differ from an array call in the last bit
     return h * (sp * w).sum(axis=1)
+
+
+def _check_length(rough: float) -> None:
+    if not np.isfinite(rough):
+        raise InvalidInputError(
+            "curve must have a length representable in floating point (control points of "
+            f"magnitude up to about 1e150); got a length of {rough!r}"
+        )
 
 
 class ArcLength:
@@ -244,14 +281,18 @@ class ArcLength:
 
     def _build(self) -> tuple[np.ndarray, np.ndarray]:
         curve = self.curve
+        form = _compiled(curve)
+        if form is not None:
+            # the same breadth-first bisection, per interval in compiled code
+            xh, wh = gauss_legendre(_GL_HIGH)
+            xl, wl = gauss_legendre(_GL_LOW)
+            rough, edges, cum = form.arc_table(self.tol, xh, wh, xl, wl, _MAX_BISECTIONS, _MAX_PIECES)
+            _check_length(rough)
+            return edges, cum
         bp = curve.breakpoints
         a, b = bp[:-1], bp[1:]
         rough = float(_gl_integrate(curve, a, b, _GL_HIGH).sum())
-        if not np.isfinite(rough):
-            raise InvalidInputError(
-                "curve must have a length representable in floating point (control points of "
-                f"magnitude up to about 1e150); got a length of {rough!r}"
-            )
+        _check_length(rough)
         scale = max(rough, np.finfo(float).tiny)
         # Each piece gets its share of the error budget in proportion to its width, so the
         # accepted error estimates add up to at most tol * perimeter (a budget of tol * L per
@@ -310,6 +351,10 @@ class ArcLength:
         return float(out[0]) if scalar else out
 
     def _s(self, tt: np.ndarray) -> np.ndarray:
+        form = _compiled(self.curve)
+        if form is not None:
+            x, w = gauss_legendre(_GL_HIGH)
+            return form.arc_s(self._edges, self._cum, np.ascontiguousarray(tt), x, w)
         e = self._edges
         i = np.clip(np.searchsorted(e, tt, side="right") - 1, 0, len(e) - 2)
         return self._cum[i] + _gl_integrate(self.curve, e[i], tt, _GL_HIGH)
@@ -331,6 +376,11 @@ class ArcLength:
         return float(out[0]) if scalar else out
 
     def _t(self, ss: np.ndarray) -> np.ndarray:
+        form = _compiled(self.curve)
+        if form is not None:
+            # the same safeguarded Newton iteration, one station at a time
+            x, w = gauss_legendre(_GL_HIGH)
+            return form.arc_t(self._edges, self._cum, self.total, np.ascontiguousarray(ss), x, w)
         e, cum = self._edges, self._cum
         i = np.clip(np.searchsorted(cum, ss, side="right") - 1, 0, len(e) - 2)
         lo = e[i].copy()
@@ -458,6 +508,29 @@ def profile(
     L = table.total
     t = table.equal_stations(samples)
     s = np.linspace(0.0, L, samples)
+    form = _compiled(curve)
+    if form is not None:
+        # one compiled pass for the frame at every station, the same formulas as below
+        pts, tangents, normals, kappa, speed = form.frame(t)
+        knot_t = form.breaks
+        knot_s = table._s(knot_t)
+        knot_s[0], knot_s[-1] = 0.0, L
+        return CurvatureProfile(
+            t=t,
+            s=s,
+            s_bar=s / L if L > 0 else s,
+            points=pts,
+            tangents=tangents,
+            normals=normals,
+            kappa=kappa,
+            radius=cap_radius(kappa, limit),
+            speed=speed,
+            perimeter=L,
+            radius_limit=limit,
+            knot_t=knot_t,
+            knot_s=knot_s,
+            knot_points=form.evaluate(knot_t, 0),
+        )
     d = curve._derivatives(t, 2)
     pts, d1, d2 = d[0], d[1], d[2]
     speed = np.sqrt(np.einsum("ij,ij->i", d1, d1))

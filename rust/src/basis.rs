@@ -1,0 +1,140 @@
+//! Span search and B-spline basis functions (Piegl & Tiller A2.1–A2.3), one parameter at a time.
+//!
+//! Each function mirrors the numpy reference in `fairspline/_numeric.py` operation for
+//! operation (same sums in the same order), so both backends agree to the last bits.
+
+/// First and last knot span of positive length in the domain (`_numeric.span_bounds`).
+pub fn span_bounds(knots: &[f64], degree: usize, n_coef: usize) -> (usize, usize) {
+    let mut last = n_coef - 1;
+    while knots[last] == knots[last + 1] && last > degree {
+        last -= 1;
+    }
+    let mut first = degree;
+    while knots[first] == knots[first + 1] && first < last {
+        first += 1;
+    }
+    (first, last)
+}
+
+/// Number of entries `<= x` in a sorted slice (numpy's `searchsorted(side="right")`).
+#[inline]
+pub fn search_right(sorted: &[f64], x: f64) -> usize {
+    if x.is_nan() {
+        return sorted.len(); // numpy sorts NaN last
+    }
+    sorted.partition_point(|&v| v <= x)
+}
+
+/// Span index `s` with `knots[s] <= t < knots[s + 1]`, clipped to `bounds`.
+#[inline]
+pub fn find_span(knots: &[f64], bounds: (usize, usize), t: f64) -> usize {
+    let s = search_right(knots, t) as isize - 1;
+    (s.max(bounds.0 as isize) as usize).min(bounds.1)
+}
+
+/// Basis functions of every degree 0..=p at `t` on `span` (`_numeric.basis_triangle`).
+///
+/// `out[q * (p + 1) + r]` is N_{span - q + r, q}(t); `dif`, when given, receives the
+/// denominators `dif[q * (p + 1) + r]` (r < q) that the derivatives need.
+pub fn triangle(knots: &[f64], p: usize, span: usize, t: f64, out: &mut [f64], mut dif: Option<&mut [f64]>) {
+    let w = p + 1;
+    out[..w * w].iter_mut().for_each(|v| *v = 0.0);
+    if let Some(d) = dif.as_deref_mut() {
+        d[..w * w].iter_mut().for_each(|v| *v = 0.0);
+    }
+    out[0] = 1.0;
+    let mut left = [0.0f64; 32];
+    let mut right = [0.0f64; 32];
+    for j in 1..=p {
+        left[j - 1] = t - knots[span + 1 - j];
+        right[j - 1] = knots[span + j] - t;
+    }
+    let mut temp = [0.0f64; 32];
+    for q in 1..=p {
+        for r in 0..q {
+            let rr = right[r];
+            let ll = left[q - 1 - r];
+            let den = rr + ll;
+            if let Some(d) = dif.as_deref_mut() {
+                d[q * w + r] = den;
+            }
+            temp[r] = out[(q - 1) * w + r] / den;
+        }
+        for r in 0..q {
+            out[q * w + r] = right[r] * temp[r];
+        }
+        for r in 0..q {
+            out[q * w + r + 1] += left[q - 1 - r] * temp[r];
+        }
+    }
+}
+
+/// Non-zero basis functions and derivatives of orders 0..=n_ders at `t`
+/// (`_numeric.basis_function_derivatives`): `out[k * (p + 1) + r]`.
+pub fn basis_derivatives(knots: &[f64], p: usize, span: usize, t: f64, n_ders: usize, out: &mut [f64]) {
+    let w = p + 1;
+    let n = n_ders.min(p);
+    let mut tri = [0.0f64; 1024];
+    let mut dif = [0.0f64; 1024];
+    triangle(knots, p, span, t, &mut tri, Some(&mut dif));
+    out[..(n_ders + 1) * w].iter_mut().for_each(|v| *v = 0.0);
+    out[..w].copy_from_slice(&tri[p * w..p * w + w]);
+    let mut a = [[0.0f64; 32]; 2];
+    for r in 0..=p {
+        let (mut s1, mut s2) = (0usize, 1usize);
+        a[0][0] = 1.0;
+        for k in 1..=n {
+            let mut d = 0.0;
+            let rk = r as isize - k as isize;
+            let pk = p - k;
+            if rk >= 0 {
+                let rk = rk as usize;
+                a[s2][0] = a[s1][0] / dif[(pk + 1) * w + rk];
+                d += a[s2][0] * tri[pk * w + rk];
+            }
+            let j1: isize = if rk >= -1 { 1 } else { -rk };
+            let j2: isize = if r as isize - 1 <= pk as isize { k as isize - 1 } else { p as isize - r as isize };
+            let mut j = j1;
+            while j <= j2 {
+                let ju = j as usize;
+                let col = (rk + j) as usize;
+                a[s2][ju] = (a[s1][ju] - a[s1][ju - 1]) / dif[(pk + 1) * w + col];
+                d += a[s2][ju] * tri[pk * w + col];
+                j += 1;
+            }
+            if r <= pk {
+                a[s2][k] = -a[s1][k - 1] / dif[(pk + 1) * w + r];
+                d += a[s2][k] * tri[pk * w + r];
+            }
+            out[k * w + r] = d;
+            std::mem::swap(&mut s1, &mut s2);
+        }
+    }
+    let mut factor = p as f64;
+    for k in 1..=n {
+        for r in 0..w {
+            out[k * w + r] *= factor;
+        }
+        factor *= (p - k) as f64;
+    }
+}
+
+/// sum_i N_{i,p}(t) c_i by the triangular scheme (`_numeric.evaluate_spline`), `dim` coordinates.
+pub fn evaluate_deboor(knots: &[f64], cp: &[f64], dim: usize, p: usize, t: &[f64], out: &mut [f64]) {
+    let n_coef = cp.len() / dim;
+    let bounds = span_bounds(knots, p, n_coef);
+    let w = p + 1;
+    let mut tri = vec![0.0f64; w * w];
+    for (m, &x) in t.iter().enumerate() {
+        let s = find_span(knots, bounds, x);
+        triangle(knots, p, s, x, &mut tri, None);
+        for k in 0..dim {
+            // einsum("ij,ij->i") sums the degree + 1 products in order
+            let mut acc = 0.0;
+            for r in 0..w {
+                acc += tri[p * w + r] * cp[(s - p + r) * dim + k];
+            }
+            out[m * dim + k] = acc;
+        }
+    }
+}

@@ -1,0 +1,393 @@
+//! The piecewise Taylor form of a spline and everything evaluated on it: points, derivatives,
+//! curvature and speed (`_numeric.PiecewisePolynomial` and `geometry`'s curvature formula).
+//!
+//! Coefficients are stored piece-major, `coef[(piece * (p + 1) + r) * d + k]`, so the
+//! evaluation of one parameter reads one contiguous run of memory.  Every output is written
+//! in place, parameter by parameter: no temporaries of the input's size exist.
+
+use crate::basis::{search_right, triangle};
+use std::sync::OnceLock;
+
+pub struct Taylor {
+    pub breaks: Vec<f64>,
+    /// R^(r)(breaks[i]+) / r!, laid out (piece, r, coordinate).
+    pub coef: Vec<f64>,
+    pub degree: usize,
+    pub dim: usize,
+    unit: bool,
+    /// Coefficients of the nu-th derivative, (piece, r - nu, coordinate), built on first use.
+    scaled: Vec<OnceLock<Vec<f64>>>,
+}
+
+/// Control points of the hodograph (`bspline._hodograph_step`; 0/0 taken as 0).
+fn hodograph_step(knots: &[f64], c: &[f64], dim: usize, k: usize) -> Vec<f64> {
+    let n = c.len() / dim;
+    let mut out = vec![0.0; (n - 1) * dim];
+    for i in 0..n - 1 {
+        let denom = knots[k + 1 + i] - knots[1 + i];
+        let scale = if denom > 0.0 { k as f64 / denom } else { 0.0 };
+        for j in 0..dim {
+            out[i * dim + j] = (c[(i + 1) * dim + j] - c[i * dim + j]) * scale;
+        }
+    }
+    out
+}
+
+impl Taylor {
+    /// The exact Taylor form of the B-spline (knots, control points (n, dim), degree).
+    pub fn new(knots: &[f64], cp: &[f64], dim: usize, p: usize) -> Taylor {
+        let n_coef = cp.len() / dim;
+        let (a, b) = (knots[p], knots[n_coef]);
+        let mut breaks: Vec<f64> = Vec::new();
+        for &x in knots {
+            if x >= a && x <= b && breaks.last().map_or(true, |&l| x > l) {
+                breaks.push(x);
+            }
+        }
+        let pieces = breaks.len() - 1;
+        let w = p + 1;
+        // hodographs: hodo[r] holds n_coef - r control points of the r-th derivative
+        let mut hodo: Vec<Vec<f64>> = vec![cp.to_vec()];
+        for r in 1..=p {
+            let prev = &hodo[r - 1];
+            let step = hodograph_step(&knots[r - 1..knots.len() - r + 1], prev, dim, p - r + 1);
+            hodo.push(step);
+        }
+        let gaps_equal = knots.windows(2).all(|g| g[1] - g[0] == knots[1] - knots[0]);
+        let mut tri = vec![0.0; w * w];
+        let mut fact = vec![1.0f64; w];
+        for r in 1..w {
+            fact[r] = fact[r - 1] * r as f64;
+        }
+        let mut coef = vec![0.0; pieces * w * dim];
+        for i in 0..pieces {
+            let left = breaks[i];
+            let span = search_right(knots, left) - 1;
+            if i == 0 || !gaps_equal {
+                // equally spaced knots give the same triangle on every piece
+                triangle(knots, p, span, left, &mut tri, None);
+            }
+            for r in 0..w {
+                let q = p - r; // N_{., p - r}: weights tri[q][j], j <= q
+                for k in 0..dim {
+                    let mut acc = 0.0;
+                    for j in 0..w {
+                        let wgt = if j <= q { tri[q * w + j] } else { 0.0 };
+                        let idx = span + j - p;
+                        let h = if idx < n_coef - r { hodo[r][idx * dim + k] } else { 0.0 };
+                        acc += wgt * h;
+                    }
+                    coef[(i * w + r) * dim + k] = acc / fact[r];
+                }
+            }
+        }
+        let unit = breaks[0] == breaks[0].floor()
+            && breaks.iter().enumerate().all(|(i, &x)| x == breaks[0] + i as f64);
+        Taylor { breaks, coef, degree: p, dim, unit, scaled: (0..w).map(|_| OnceLock::new()).collect() }
+    }
+
+    pub fn pieces(&self) -> usize {
+        self.breaks.len() - 1
+    }
+
+    pub fn all_finite(&self) -> bool {
+        self.coef.iter().all(|v| v.is_finite())
+    }
+
+    fn scaled(&self, nu: usize) -> &[f64] {
+        self.scaled[nu].get_or_init(|| {
+            let (w, d, p) = (self.degree + 1, self.dim, self.degree);
+            let wn = w - nu;
+            let mut out = vec![0.0; self.pieces() * wn * d];
+            for r in nu..=p {
+                let mut falling = 1.0f64;
+                for j in 0..nu {
+                    falling *= (r - j) as f64;
+                }
+                for i in 0..self.pieces() {
+                    for k in 0..d {
+                        out[(i * wn + r - nu) * d + k] = self.coef[(i * w + r) * d + k] * falling;
+                    }
+                }
+            }
+            out
+        })
+    }
+
+    /// Piece index and local parameter (`PiecewisePolynomial._locate`).
+    #[inline(always)]
+    pub fn locate(&self, t: f64) -> (usize, f64) {
+        let br = &self.breaks;
+        let last = br.len() - 2;
+        let i = if self.unit {
+            let g = (t - br[0]) as i64; // truncation, as numpy's astype(intp)
+            let mut i = g.clamp(0, last as i64) as usize;
+            if t < br[i] && i > 0 {
+                i -= 1;
+            }
+            i
+        } else {
+            let s = search_right(br, t) as i64 - 1;
+            s.clamp(0, last as i64) as usize
+        };
+        (i, t - br[i])
+    }
+
+    /// The nu-th derivative at each t into `out` (len(t) * dim); zero above the degree.
+    pub fn evaluate(&self, t: &[f64], nu: usize, lo: f64, hi: f64, out: &mut [f64]) {
+        let d = self.dim;
+        if nu > self.degree {
+            out.iter_mut().for_each(|v| *v = 0.0);
+            return;
+        }
+        let c = self.scaled(nu);
+        let wn = self.degree + 1 - nu;
+        let top = wn - 1;
+        for (m, &x) in t.iter().enumerate() {
+            let (i, u) = self.locate(clip(x, lo, hi));
+            let row = &c[i * wn * d..(i + 1) * wn * d];
+            for k in 0..d {
+                let mut acc = row[top * d + k];
+                for r in (0..top).rev() {
+                    acc = acc * u + row[r * d + k];
+                }
+                out[m * d + k] = acc;
+            }
+        }
+    }
+
+    /// Orders 0..=top of one parameter by Horner's rule for a polynomial and its derivatives
+    /// (`PiecewisePolynomial.derivatives`); `acc[j * dim + k]` gets the j-th derivative.
+    #[inline(always)]
+    pub fn derivs_at(&self, x: f64, top: usize, acc: &mut [f64; 96]) {
+        let (p, d) = (self.degree, self.dim);
+        let w = p + 1;
+        let (i, u) = self.locate(x);
+        let row = &self.coef[i * w * d..(i + 1) * w * d];
+        let top = top.min(p);
+        for k in 0..d {
+            acc[k] = row[p * d + k];
+            for j in 1..=top {
+                acc[j * d + k] = 0.0;
+            }
+            for r in (0..p).rev() {
+                let jmax = top.min(p - r);
+                for j in (1..=jmax).rev() {
+                    acc[j * d + k] = acc[j * d + k] * u + acc[(j - 1) * d + k];
+                }
+                acc[k] = acc[k] * u + row[r * d + k];
+            }
+        }
+        let mut fact = 1.0;
+        for j in 2..=top {
+            fact *= j as f64;
+            for k in 0..d {
+                acc[j * d + k] *= fact;
+            }
+        }
+    }
+
+    /// Orders nu_min..=nu_max into `out`, laid out (order, parameter, coordinate).
+    pub fn derivatives(&self, t: &[f64], nu_max: usize, nu_min: usize, lo: f64, hi: f64, out: &mut [f64]) {
+        let d = self.dim;
+        let m = t.len();
+        out.iter_mut().for_each(|v| *v = 0.0);
+        let top = nu_max.min(self.degree);
+        let mut acc = [0.0f64; 96];
+        for (n, &x) in t.iter().enumerate() {
+            self.derivs_at(clip(x, lo, hi), top, &mut acc);
+            for j in nu_min..=top {
+                for k in 0..d {
+                    out[((j - nu_min) * m + n) * d + k] = acc[j * d + k];
+                }
+            }
+        }
+    }
+
+    /// Curvature (Eq. 9): signed (x'y'' - y'x'') / |R'|^3 in 2D, |R' x R''| / |R'|^3 in 3D.
+    pub fn curvature(&self, t: &[f64], lo: f64, hi: f64, out: &mut [f64]) {
+        let d = self.dim;
+        let mut acc = [0.0f64; 96];
+        for (n, &x) in t.iter().enumerate() {
+            self.derivs_at(clip(x, lo, hi), 2, &mut acc);
+            let (d1, d2) = (&acc[d..2 * d], &acc[2 * d..3 * d]);
+            out[n] = kappa(d1, d2);
+        }
+    }
+
+    /// Sum of w_k |R'(a + h x_k)| over the rule's nodes, all on the piece holding the
+    /// interval's midpoint (an arc-length table interval never crosses a breakpoint), so the
+    /// piece is located once; the terms are written to `terms` for the caller's summation.
+    #[inline(always)]
+    pub fn speed_terms(&self, a: f64, h: f64, x: &[f64], w: &[f64], terms: &mut [f64]) {
+        if self.degree == 0 {
+            terms.iter_mut().for_each(|v| *v = 0.0);
+            return;
+        }
+        let d = self.dim;
+        let c = self.scaled(1);
+        let wn = self.degree;
+        let (i, _) = self.locate(a + 0.5 * h);
+        let b0 = self.breaks[i];
+        let row = &c[i * wn * d..(i + 1) * wn * d];
+        let top = wn - 1;
+        let n = x.len();
+        // nodes innermost: the compiler vectorizes Horner's rule across them (same roundings)
+        let mut u = [0.0f64; 128];
+        let mut s2 = [0.0f64; 128];
+        for k in 0..n {
+            u[k] = (a + h * x[k]) - b0;
+        }
+        for j in 0..d {
+            let mut acc = [0.0f64; 128];
+            let lead = row[top * d + j];
+            for k in 0..n {
+                acc[k] = lead;
+            }
+            for r in (0..top).rev() {
+                let cr = row[r * d + j];
+                for k in 0..n {
+                    acc[k] = acc[k] * u[k] + cr;
+                }
+            }
+            if j == 0 {
+                for k in 0..n {
+                    s2[k] = acc[k] * acc[k];
+                }
+            } else {
+                for k in 0..n {
+                    s2[k] += acc[k] * acc[k];
+                }
+            }
+        }
+        for k in 0..n {
+            terms[k] = s2[k].sqrt() * w[k];
+        }
+    }
+
+    /// Speed |R'(t)| (the arc-length integrand), from the first-derivative table.
+    #[inline(always)]
+    pub fn speed_at(&self, x: f64) -> f64 {
+        if self.degree == 0 {
+            return 0.0;
+        }
+        let d = self.dim;
+        let c = self.scaled(1);
+        let wn = self.degree;
+        let (i, u) = self.locate(x);
+        let row = &c[i * wn * d..(i + 1) * wn * d];
+        let top = wn - 1;
+        let mut s2 = 0.0;
+        for k in 0..d {
+            let mut acc = row[top * d + k];
+            for r in (0..top).rev() {
+                acc = acc * u + row[r * d + k];
+            }
+            s2 += acc * acc;
+        }
+        s2.sqrt()
+    }
+}
+
+impl Taylor {
+    /// Everything a curvature profile shows at each t (`geometry.profile`): points, unit
+    /// tangents, unit normals (2D: the tangent turned counter-clockwise; 3D: towards the
+    /// centre of curvature, zero where straight), curvature and speed.
+    pub fn frame(&self, t: &[f64], pts: &mut [f64], tan: &mut [f64], nrm: &mut [f64], kap: &mut [f64], spd: &mut [f64]) {
+        let d = self.dim;
+        let mut acc = [0.0f64; 96];
+        for (n, &x) in t.iter().enumerate() {
+            self.derivs_at(x, 2, &mut acc);
+            let (d0, d1, d2) = (&acc[..d], &acc[d..2 * d], &acc[2 * d..3 * d]);
+            let mut s2 = 0.0;
+            for k in 0..d {
+                s2 += d1[k] * d1[k];
+            }
+            let speed = s2.sqrt();
+            spd[n] = speed;
+            kap[n] = kappa(d1, d2);
+            for k in 0..d {
+                pts[n * d + k] = d0[k];
+                tan[n * d + k] = d1[k] / speed;
+            }
+            if d == 2 {
+                nrm[n * 2] = -tan[n * 2 + 1];
+                nrm[n * 2 + 1] = tan[n * 2];
+            } else {
+                let aa = speed * speed;
+                let mut ab = 0.0;
+                for k in 0..d {
+                    ab += d1[k] * d2[k];
+                }
+                let mut kv = [0.0f64; 3];
+                let mut nn = 0.0;
+                for k in 0..d {
+                    kv[k] = (d2[k] * aa - d1[k] * ab) / (aa * aa);
+                    nn += kv[k] * kv[k];
+                }
+                let nn = nn.sqrt();
+                for k in 0..d {
+                    nrm[n * d + k] = if nn > 0.0 { kv[k] / nn } else { 0.0 };
+                }
+            }
+        }
+    }
+
+    /// Diagonal of the box of the curve sampled `per_span` times per piece and at the end
+    /// (`geometry.curve_extent`).
+    pub fn extent(&self, per_span: usize) -> f64 {
+        let d = self.dim;
+        let br = &self.breaks;
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        let step = 1.0 / per_span as f64;
+        let mut pt = [0.0f64; 3];
+        let mut one = |x: f64, lo: &mut [f64; 3], hi: &mut [f64; 3]| {
+            self.evaluate(&[x], 0, f64::NEG_INFINITY, f64::INFINITY, &mut pt[..d]);
+            for k in 0..d {
+                lo[k] = lo[k].min(pt[k]);
+                hi[k] = hi[k].max(pt[k]);
+            }
+        };
+        for j in 0..br.len() - 1 {
+            for k in 0..per_span {
+                one(br[j] + (br[j + 1] - br[j]) * (k as f64 * step), &mut lo, &mut hi);
+            }
+        }
+        one(br[br.len() - 1], &mut lo, &mut hi);
+        let mut e = hi[0] - lo[0];
+        for k in 1..d {
+            e = e.hypot(hi[k] - lo[k]);
+        }
+        e
+    }
+}
+
+/// numpy's `clip(x, lo, hi)`: parameters within round-off of the domain are moved onto it.
+#[inline(always)]
+pub fn clip(x: f64, lo: f64, hi: f64) -> f64 {
+    let y = if x < lo { lo } else { x };
+    if y > hi {
+        hi
+    } else {
+        y
+    }
+}
+
+/// Curvature from R' and R'' with the reference's operation order.
+#[inline(always)]
+pub fn kappa(d1: &[f64], d2: &[f64]) -> f64 {
+    let mut speed2 = 0.0;
+    for k in 0..d1.len() {
+        speed2 += d1[k] * d1[k];
+    }
+    let speed3 = speed2 * speed2.sqrt();
+    if d1.len() == 2 {
+        (d1[0] * d2[1] - d1[1] * d2[0]) / speed3
+    } else {
+        let cx = d1[1] * d2[2] - d1[2] * d2[1];
+        let cy = d1[2] * d2[0] - d1[0] * d2[2];
+        let cz = d1[0] * d2[1] - d1[1] * d2[0];
+        (cx * cx + cy * cy + cz * cz).sqrt() / speed3
+    }
+}

@@ -1,0 +1,176 @@
+"""The compiled core against the numpy reference, on random curves (both in one process).
+
+Every kernel the Rust core covers is run on both backends and compared to 1e-12 relative
+(to the scale of the values compared): span search, basis functions and derivatives, de Boor
+evaluation, the Taylor form, evaluation and derivatives, curvature and radius, speed,
+arc-length tables, s(t), and station placement t(s).  Station placement gets a looser
+bound, 1e-10 of the domain: the Newton iteration stops once |s(t) - s| <= 1e-13 of the
+perimeter, so a last-bit difference in a quadrature sum can end it one step earlier or later,
+and dividing by a small speed amplifies that into t.  The test skips when the compiled core
+is not built.
+"""
+
+from contextlib import contextmanager
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import fairspline as fs
+from fairspline import _backend, _numeric
+from fairspline.geometry import ArcLength
+
+from strategies import bsplines, params_in, uniform_quintics
+
+core = pytest.importorskip("fairspline._core")
+
+RTOL = 1e-12
+#: station placement: see the module docstring
+T_TOL = 1e-10
+
+
+def close(a, b, rtol=RTOL):
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    assert a.shape == b.shape
+    # undefined values (curvature where R' = 0) must be undefined on both
+    assert np.array_equal(np.isnan(a), np.isnan(b))
+    a, b = np.nan_to_num(a), np.nan_to_num(b)
+    scale = max(float(np.max(np.abs(b), initial=0.0)), 1e-300)
+    err = float(np.max(np.abs(a - b), initial=0.0)) / scale
+    assert err <= rtol, f"relative difference {err:.2e} > {rtol:.0e}"
+
+
+@contextmanager
+def both(curve):
+    """Two fresh copies of the curve: one on each backend (each keeps its own Taylor form)."""
+    yield (fs.BSpline(curve.knots, curve.control_points, curve.degree),
+           fs.BSpline(curve.knots, curve.control_points, curve.degree))
+
+
+def on(name, fn):
+    with _backend.use(name):
+        return fn()
+
+
+any_curve = bsplines(degrees=range(1, 8), max_multiplicity=None)
+
+
+@given(st.data())
+def test_span_search_and_basis(data):
+    curve = data.draw(any_curve)
+    t = data.draw(params_in(curve, max_size=30))
+    k, p, n = curve.knots, curve.degree, curve.n_control_points
+    span = _numeric.find_spans(k, p, n, t)
+    assert np.array_equal(core.find_spans(k, p, n, t), span)
+    nd = data.draw(st.integers(0, p + 1))
+    close(core.basis_function_derivatives(k, p, span, t, nd), _numeric.basis_function_derivatives(k, p, span, t, nd))
+    close(core.evaluate_spline(k, curve.control_points, p, t), _numeric.evaluate_spline(k, curve.control_points, p, t))
+
+
+@given(st.data())
+def test_taylor_form(data):
+    curve = data.draw(any_curve)
+    t = data.draw(params_in(curve, max_size=30))
+    ref = _numeric.PiecewisePolynomial(curve.knots, curve.control_points, curve.degree)
+    got = core.TaylorForm(curve.knots, curve.control_points, curve.degree)
+    assert np.array_equal(got.breaks, ref.breaks)
+    for r in range(curve.degree + 1):  # each order on its own scale (h**-r)
+        close(got.coefficients[:, r], ref.coefficients[:, r])
+    for nu in range(curve.degree + 2):
+        close(got.evaluate(t, nu), ref.evaluate(t, nu))
+    nu_min = data.draw(st.integers(0, curve.degree))
+    nu_max = data.draw(st.integers(nu_min, curve.degree + 1))
+    close(got.derivatives(t, nu_max, nu_min), ref.derivatives(t, nu_max, nu_min))
+
+
+@given(st.data())
+def test_public_evaluation_and_curvature(data):
+    curve = data.draw(st.one_of(any_curve, uniform_quintics(dims=(2, 3), max_segments=12)))
+    t = data.draw(params_in(curve, max_size=40))
+    with both(curve) as (cr, cn):
+        for nu in (0, 1, 2):
+            close(on("rust", lambda: cr.evaluate(t, nu)), on("numpy", lambda: cn.evaluate(t, nu)))
+        close(on("rust", lambda: cr.derivatives(t, 3)), on("numpy", lambda: cn.derivatives(t, 3)))
+        close(on("rust", lambda: fs.curvature(cr, t)), on("numpy", lambda: fs.curvature(cn, t)))
+        close(on("rust", lambda: fs.radius_of_curvature(cr, t)), on("numpy", lambda: fs.radius_of_curvature(cn, t)))
+        x = float(t[0])
+        close(on("rust", lambda: cr.evaluate(x)), on("numpy", lambda: cn.evaluate(x)))
+        close(on("rust", lambda: fs.curvature(cr, x)), on("numpy", lambda: fs.curvature(cn, x)))
+
+
+@given(st.data())
+def test_arc_length_and_stations(data):
+    curve = data.draw(st.one_of(bsplines(degrees=range(2, 6), max_multiplicity=2), uniform_quintics(max_segments=12)))
+    t = data.draw(params_in(curve, max_size=20))
+    s_bar = np.asarray(data.draw(st.lists(st.floats(0.0, 1.0), min_size=1, max_size=20)))
+    with both(curve) as (cr, cn):
+        ar = on("rust", lambda: ArcLength(cr))
+        an = on("numpy", lambda: ArcLength(cn))
+        close(ar.total, an.total)
+        assert ar.n_pieces == an.n_pieces
+        close(on("rust", lambda: ar.s(t)), on("numpy", lambda: an.s(t)), rtol=RTOL)
+        a, b = curve.domain
+        tr = on("rust", lambda: ar.t_normalized(s_bar))
+        tn = on("numpy", lambda: an.t_normalized(s_bar))
+        assert np.max(np.abs(tr - tn)) <= T_TOL * (b - a)
+        pr = on("rust", lambda: fs.profile(cr, 50))
+        pn = on("numpy", lambda: fs.profile(cn, 50))
+        assert np.max(np.abs(pr.t - pn.t)) <= T_TOL * (b - a)
+        for name in ("points", "tangents", "speed", "knot_s"):
+            close(getattr(pr, name), getattr(pn, name), rtol=T_TOL)
+
+
+def test_short_pieces_take_the_de_boor_path_on_both():
+    # a piece of 1e-10 of the domain: no Taylor form, evaluation by the triangular scheme
+    knots = np.r_[np.zeros(6), 0.5, 0.5 + 1e-10, np.ones(6)]
+    cp = np.random.default_rng(3).normal(size=(8, 2))
+    t = np.linspace(0.0, 1.0, 101)
+    c = fs.BSpline(knots, cp, 5)
+    with both(c) as (cr, cn):
+        close(on("rust", lambda: cr.evaluate(t, 1)), on("numpy", lambda: cn.evaluate(t, 1)))
+        close(on("rust", lambda: fs.curvature(cr, t)), on("numpy", lambda: fs.curvature(cn, t)))
+
+
+def test_parameter_checks_are_the_same_on_both():
+    c = fs.BSpline.uniform(np.c_[np.arange(7.0), np.arange(7.0) ** 2])
+    for bad in (np.array([0.0, 3.0]), np.array([np.nan]), 2.5, np.array([[0.5]])):
+        msgs = []
+        for name in ("rust", "numpy"):
+            with _backend.use(name), pytest.raises(fs.InvalidInputError) as exc:
+                fs.BSpline(c.knots, c.control_points)(bad)
+            msgs.append(str(exc.value))
+        assert msgs[0] == msgs[1]
+    # within round-off of the domain: clamped, on both
+    t = np.array([-1e-14, 2.0 + 1e-14])
+    with both(c) as (cr, cn):
+        assert np.array_equal(on("rust", lambda: cr(t)), on("numpy", lambda: cn(t)))
+
+
+@given(st.integers(2, 40), st.integers(1, 6), st.integers(0, 2**32 - 1))
+def test_banded_cholesky(n, bw, seed):
+    rng = np.random.default_rng(seed)
+    bw = min(bw, n - 1)
+    a = np.zeros((n, n))
+    for k in range(bw + 1):
+        v = rng.normal(size=n - k)
+        a += np.diag(v, -k) + (np.diag(v, k) if k else 0)
+    a = a @ a.T + n * np.eye(n)  # SPD, band 2 * bw
+    bw2 = min(2 * bw, n - 1)
+    ab = np.array([np.r_[np.diag(a, -i), np.zeros(i)] for i in range(bw2 + 1)])
+    b = rng.normal(size=(n, 2))
+    x, rank, cond, ok = core.cholesky_banded_solve(ab, b, 1e-14)
+    assert ok and rank == n
+    close(x, np.linalg.solve(a, b), rtol=1e-9)
+    assert cond <= np.linalg.cond(a) * (1 + 1e-9)
+
+
+def test_banded_cholesky_reports_a_singular_matrix():
+    ab = np.array([[1.0, 1.0, 0.0], [1.0, 0.0, 0.0]])  # [[1, 1, 0], [1, 1, 0], [0, 0, 0]]
+    x, rank, cond, ok = core.cholesky_banded_solve(ab, np.ones((3, 1)), 1e-14)
+    assert not ok and np.isnan(x).all() and cond == np.inf
+
+
+def test_backend_is_named():
+    assert _backend.NAME in ("rust", "numpy")
+    assert _backend.describe().startswith("backend " + _backend.NAME)
