@@ -21,3 +21,9 @@ def test_bench_eval_prints_the_ratio_table():
 def test_bench_fit_prints_the_ratio_table():
     out = _run("bench_fit.py", "--sizes", "1000")
     assert "scipy/fs" in out and "1000" in out
+
+
+def test_bench_core_prints_the_side_by_side_table():
+    out = _run("bench_core.py", "--sizes", "2000", "--rounds", "1")
+    assert "evaluate at 2e+03" in out and "curvature at 2e+03" in out and "fs.profile" in out
+    assert "numba" in out  # the limit row, or the note that it is skipped
