@@ -42,10 +42,16 @@ pub fn pairwise_sum(a: &[f64]) -> f64 {
 #[inline]
 pub fn gl(tay: &Taylor, a: f64, b: f64, x: &[f64], w: &[f64]) -> f64 {
     let h = b - a;
-    let mut terms = [0.0f64; 128];
     let n = x.len();
-    tay.speed_terms(a, h, x, w, &mut terms[..n]);
-    h * pairwise_sum(&terms[..n])
+    if n <= 32 {
+        let mut terms = [0.0f64; 32];
+        tay.speed_terms(a, h, x, w, &mut terms[..n]);
+        h * pairwise_sum(&terms[..n])
+    } else {
+        let mut terms = vec![0.0f64; n];
+        tay.speed_terms(a, h, x, w, &mut terms);
+        h * pairwise_sum(&terms)
+    }
 }
 
 /// The adaptive table of `ArcLength._build`: returns (rough total, edges, cumulative lengths).
@@ -145,13 +151,19 @@ pub fn s_of_t(tay: &Taylor, edges: &[f64], cum: &[f64], t: f64, x: &[f64], w: &[
 
 /// t(s) by safeguarded Newton iteration inside the table piece (`ArcLength._t`, one station).
 ///
-/// The same bracket, Newton step and bisection fallback as the reference, with two savings
-/// that leave the answer within the same tolerance (|s(t) - s| <= 1e-13 of the perimeter):
-/// the start is the inverse cubic Hermite interpolant of s(t) on the piece (lengths and
-/// speeds at both ends) rather than the chord, and a Newton step whose predicted residual,
-/// |s''| dt^2 / 2, is below 1e-2 of the tolerance is accepted without one more quadrature.
-/// The two backends then differ by at most about the tolerance divided by the speed.
-pub fn t_of_s(tay: &Taylor, edges: &[f64], cum: &[f64], total: f64, s: f64, x: &[f64], w: &[f64]) -> f64 {
+/// The same bracket and bisection fallback as the reference, stopping at the same tolerance
+/// (|s(t) - s| <= 1e-13 of the perimeter), with two savings: the start is the inverse cubic
+/// Hermite interpolant of s(t) on the piece (lengths and speeds at both ends) rather than
+/// the chord, and the step is Chebyshev's (Newton's with the second-derivative correction,
+/// third order), accepted without one more quadrature when its predicted residual (from the
+/// second and third derivatives of s) is below 1e-2 of the tolerance.  The backends then
+/// differ by about the tolerance divided by the speed at most (`tests/test_backends.py`
+/// bounds it by 1e-10 of the domain).
+///
+/// `ends` caches (piece, speed at its start, speed at its end) between calls: sorted
+/// stations mostly fall in the piece of the previous one.
+#[allow(clippy::too_many_arguments)]
+pub fn t_of_s(tay: &Taylor, edges: &[f64], cum: &[f64], total: f64, s: f64, x: &[f64], w: &[f64], ends: &mut (usize, f64, f64)) -> f64 {
     let last = edges.len() as i64 - 2;
     let i = (search_right(cum, s) as i64 - 1).clamp(0, last) as usize;
     let mut lo = edges[i];
@@ -159,7 +171,10 @@ pub fn t_of_s(tay: &Taylor, edges: &[f64], cum: &[f64], total: f64, s: f64, x: &
     let seg = cum[i + 1] - cum[i];
     let frac = if seg > 0.0 { (s - cum[i]) / seg } else { 0.0 };
     let mut t = lo + frac * (hi - lo);
-    let (v0, v1) = (tay.speed_at(lo), tay.speed_at(hi));
+    if ends.0 != i {
+        *ends = (i, tay.speed_at(lo), tay.speed_at(hi));
+    }
+    let (v0, v1) = (ends.1, ends.2);
     if seg > 0.0 && v0 > 0.0 && v1 > 0.0 {
         let (h00, h10, h01, h11) = hermite(frac);
         let th = h00 * lo + h10 * seg / v0 + h01 * hi + h11 * seg / v1;
@@ -180,14 +195,21 @@ pub fn t_of_s(tay: &Taylor, edges: &[f64], cum: &[f64], total: f64, s: f64, x: &
         if f > 0.0 {
             hi = ti;
         }
-        tay.derivs_at(ti, 2, &mut acc);
-        let (mut s2, mut dot) = (0.0, 0.0);
+        tay.derivs_at(ti, 3, &mut acc);
+        let (mut v2, mut d12, mut d22, mut d13) = (0.0, 0.0, 0.0, 0.0);
         for k in 0..d {
-            s2 += acc[d + k] * acc[d + k];
-            dot += acc[d + k] * acc[2 * d + k];
+            let (a1, a2, a3) = (acc[d + k], acc[2 * d + k], acc[3 * d + k]);
+            v2 += a1 * a1;
+            d12 += a1 * a2;
+            d22 += a2 * a2;
+            d13 += a1 * a3;
         }
-        let sp = s2.sqrt();
-        let mut tn = ti - f / sp;
+        let v = v2.sqrt();
+        let s2 = d12 / v; // second derivative of s(t)
+        let s3 = (d22 + d13) / v - d12 * d12 / (v2 * v); // third derivative of s(t)
+        let newton = -f / v;
+        let step = newton - 0.5 * (s2 / v) * newton * newton;
+        let mut tn = ti + step;
         let bad = !tn.is_finite() || tn <= lo || tn >= hi;
         if bad {
             tn = 0.5 * (lo + hi);
@@ -198,9 +220,8 @@ pub fn t_of_s(tay: &Taylor, edges: &[f64], cum: &[f64], total: f64, s: f64, x: &
             break;
         }
         if !bad {
-            // s''(t) = (R'.R'') / |R'|: the residual after the step is about s'' dt^2 / 2
-            let dt = tn - ti;
-            let predicted = 0.5 * (dot / sp).abs() * dt * dt;
+            // Chebyshev's method: residual after the step ~ |s2^2 / (2 v) - s3 / 6| step^3
+            let predicted = (s2 * s2 / (2.0 * v) - s3 / 6.0).abs() * step.abs().powi(3);
             if predicted.is_finite() && predicted <= 1e-2 * target_tol {
                 break;
             }

@@ -120,27 +120,38 @@ impl TaylorForm {
         Ok(out)
     }
 
-    /// (points, tangents, normals, kappa, speed) at t: the stations of a curvature profile.
+    /// (points, tangents, normals, kappa, radius capped at `limit`, speed) at t: the stations
+    /// of a curvature profile.
     #[allow(clippy::type_complexity)]
     fn frame<'py>(
         &self,
         py: Python<'py>,
         t: PyReadonlyArray1<'py, f64>,
-    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+        limit: f64,
+    ) -> PyResult<(
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+    )> {
         let tt = slice(&t, "t")?;
         let (m, d) = (tt.len(), self.inner.dim);
         let mut p = vec![0.0; m * d];
         let mut ta = vec![0.0; m * d];
         let mut no = vec![0.0; m * d];
         let mut k = vec![0.0; m];
+        let mut r = vec![0.0; m];
         let mut s = vec![0.0; m];
-        self.inner.frame(tt, &mut p, &mut ta, &mut no, &mut k, &mut s);
+        self.inner.frame(tt, limit, &mut p, &mut ta, &mut no, &mut k, &mut r, &mut s);
         let shape = [m, d];
         Ok((
             PyArray1::from_vec(py, p).reshape(shape)?,
             PyArray1::from_vec(py, ta).reshape(shape)?,
             PyArray1::from_vec(py, no).reshape(shape)?,
             PyArray1::from_vec(py, k),
+            PyArray1::from_vec(py, r),
             PyArray1::from_vec(py, s),
         ))
     }
@@ -228,7 +239,10 @@ impl TaylorForm {
         if x.len() > 128 || e.len() < 2 || c.len() != e.len() {
             return Err(PyValueError::new_err("edges and cum must match (>= 2 entries), x at most 128 nodes"));
         }
-        let v: Vec<f64> = py.allow_threads(|| s.iter().map(|&si| arc::t_of_s(&self.inner, e, c, total, si, x, w)).collect());
+        let v: Vec<f64> = py.allow_threads(|| {
+            let mut ends = (usize::MAX, 0.0, 0.0);
+            s.iter().map(|&si| arc::t_of_s(&self.inner, e, c, total, si, x, w, &mut ends)).collect()
+        });
         Ok(PyArray1::from_vec(py, v))
     }
 }

@@ -133,11 +133,88 @@ impl Taylor {
         (i, t - br[i])
     }
 
+    /// [`Taylor::locate`] trying the previous piece first: sorted parameters (the usual
+    /// case) then skip the search.  `br[i] <= t < br[i + 1]` is exactly the search's answer.
+    #[inline(always)]
+    fn locate_from(&self, t: f64, hint: &mut usize) -> (usize, f64) {
+        let br = &self.breaks;
+        let i = *hint;
+        if i + 1 < br.len() && br[i] <= t && t < br[i + 1] {
+            return (i, t - br[i]);
+        }
+        let (i, u) = self.locate(t);
+        *hint = i;
+        (i, u)
+    }
+
+    /// Points (nu = 0) or one derivative for a fixed dimension D: Horner's rule with the
+    /// coordinates unrolled (the reference's operations, in its order).
+    fn evaluate_d<const D: usize>(&self, c: &[f64], wn: usize, t: &[f64], lo: f64, hi: f64, out: &mut [f64]) {
+        let top = wn - 1;
+        let mut hint = 0usize;
+        for (m, &x) in t.iter().enumerate() {
+            let (i, u) = self.locate_from(clip(x, lo, hi), &mut hint);
+            let row = &c[i * wn * D..(i + 1) * wn * D];
+            let mut acc = [0.0f64; D];
+            for k in 0..D {
+                acc[k] = row[top * D + k];
+            }
+            for r in (0..top).rev() {
+                let cr = &row[r * D..r * D + D];
+                for k in 0..D {
+                    acc[k] = acc[k] * u + cr[k];
+                }
+            }
+            out[m * D..m * D + D].copy_from_slice(&acc);
+        }
+    }
+
+    /// Curvature for a fixed dimension D: R' and R'' by Horner's rule for a polynomial and
+    /// its derivatives, every order updated at every step (adding exact zeros changes no bit).
+    fn curvature_d<const D: usize>(&self, t: &[f64], lo: f64, hi: f64, out: &mut [f64]) {
+        let p = self.degree;
+        let w = p + 1;
+        let c = &self.coef;
+        let mut hint = 0usize;
+        for (n, &x) in t.iter().enumerate() {
+            let (i, u) = self.locate_from(clip(x, lo, hi), &mut hint);
+            let row = &c[i * w * D..(i + 1) * w * D];
+            let mut a0 = [0.0f64; D];
+            let mut a1 = [0.0f64; D];
+            let mut a2 = [0.0f64; D];
+            for k in 0..D {
+                a0[k] = row[p * D + k];
+            }
+            for r in (0..p).rev() {
+                let cr = &row[r * D..r * D + D];
+                for k in 0..D {
+                    a2[k] = a2[k] * u + a1[k];
+                    a1[k] = a1[k] * u + a0[k];
+                    a0[k] = a0[k] * u + cr[k];
+                }
+            }
+            for k in 0..D {
+                a2[k] *= 2.0;
+            }
+            out[n] = kappa(&a1, &a2);
+        }
+    }
+
     /// The nu-th derivative at each t into `out` (len(t) * dim); zero above the degree.
     pub fn evaluate(&self, t: &[f64], nu: usize, lo: f64, hi: f64, out: &mut [f64]) {
         let d = self.dim;
         if nu > self.degree {
             out.iter_mut().for_each(|v| *v = 0.0);
+            return;
+        }
+        if d == 2 || d == 3 {
+            let c = self.scaled(nu);
+            let wn = self.degree + 1 - nu;
+            if d == 2 {
+                self.evaluate_d::<2>(c, wn, t, lo, hi, out);
+            } else {
+                self.evaluate_d::<3>(c, wn, t, lo, hi, out);
+            }
             return;
         }
         let c = self.scaled(nu);
@@ -207,6 +284,12 @@ impl Taylor {
     /// Curvature (Eq. 9): signed (x'y'' - y'x'') / |R'|^3 in 2D, |R' x R''| / |R'|^3 in 3D.
     pub fn curvature(&self, t: &[f64], lo: f64, hi: f64, out: &mut [f64]) {
         let d = self.dim;
+        if self.degree >= 2 && d == 2 {
+            return self.curvature_d::<2>(t, lo, hi, out);
+        }
+        if self.degree >= 2 && d == 3 {
+            return self.curvature_d::<3>(t, lo, hi, out);
+        }
         let mut acc = [0.0f64; 96];
         for (n, &x) in t.iter().enumerate() {
             self.derivs_at(clip(x, lo, hi), 2, &mut acc);
@@ -231,37 +314,30 @@ impl Taylor {
         let b0 = self.breaks[i];
         let row = &c[i * wn * d..(i + 1) * wn * d];
         let top = wn - 1;
-        let n = x.len();
-        // nodes innermost: the compiler vectorizes Horner's rule across them (same roundings)
-        let mut u = [0.0f64; 128];
-        let mut s2 = [0.0f64; 128];
-        for k in 0..n {
-            u[k] = (a + h * x[k]) - b0;
-        }
-        for j in 0..d {
-            let mut acc = [0.0f64; 128];
-            let lead = row[top * d + j];
-            for k in 0..n {
-                acc[k] = lead;
+        // blocks of 8 nodes, innermost: the compiler vectorizes Horner's rule across them
+        // (same roundings), and the small buffers cost nothing to set up
+        for (xb, (wb, tb)) in x.chunks(8).zip(w.chunks(8).zip(terms.chunks_mut(8))) {
+            let nb = xb.len();
+            let mut u = [0.0f64; 8];
+            let mut s2 = [0.0f64; 8];
+            for k in 0..nb {
+                u[k] = (a + h * xb[k]) - b0;
             }
-            for r in (0..top).rev() {
-                let cr = row[r * d + j];
-                for k in 0..n {
-                    acc[k] = acc[k] * u[k] + cr;
+            for j in 0..d {
+                let mut acc = [row[top * d + j]; 8];
+                for r in (0..top).rev() {
+                    let cr = row[r * d + j];
+                    for k in 0..8 {
+                        acc[k] = acc[k] * u[k] + cr;
+                    }
                 }
-            }
-            if j == 0 {
-                for k in 0..n {
-                    s2[k] = acc[k] * acc[k];
-                }
-            } else {
-                for k in 0..n {
+                for k in 0..8 {
                     s2[k] += acc[k] * acc[k];
                 }
             }
-        }
-        for k in 0..n {
-            terms[k] = s2[k].sqrt() * w[k];
+            for k in 0..nb {
+                tb[k] = s2[k].sqrt() * wb[k];
+            }
         }
     }
 
@@ -293,7 +369,8 @@ impl Taylor {
     /// Everything a curvature profile shows at each t (`geometry.profile`): points, unit
     /// tangents, unit normals (2D: the tangent turned counter-clockwise; 3D: towards the
     /// centre of curvature, zero where straight), curvature and speed.
-    pub fn frame(&self, t: &[f64], pts: &mut [f64], tan: &mut [f64], nrm: &mut [f64], kap: &mut [f64], spd: &mut [f64]) {
+    #[allow(clippy::too_many_arguments)]
+    pub fn frame(&self, t: &[f64], limit: f64, pts: &mut [f64], tan: &mut [f64], nrm: &mut [f64], kap: &mut [f64], rad: &mut [f64], spd: &mut [f64]) {
         let d = self.dim;
         let mut acc = [0.0f64; 96];
         for (n, &x) in t.iter().enumerate() {
@@ -305,7 +382,9 @@ impl Taylor {
             }
             let speed = s2.sqrt();
             spd[n] = speed;
-            kap[n] = kappa(d1, d2);
+            let k = kappa(d1, d2);
+            kap[n] = k;
+            rad[n] = cap_radius(k, limit);
             for k in 0..d {
                 pts[n * d + k] = d0[k];
                 tan[n * d + k] = d1[k] / speed;
@@ -360,6 +439,23 @@ impl Taylor {
             e = e.hypot(hi[k] - lo[k]);
         }
         e
+    }
+}
+
+/// Radius 1/kappa with |radius| capped at `limit`, kappa's sign kept, 0 giving +limit and
+/// NaN staying NaN (`geometry.cap_radius`).
+#[inline]
+pub fn cap_radius(k: f64, limit: f64) -> f64 {
+    if k.is_nan() {
+        f64::NAN
+    } else if k.abs() * limit <= 1.0 {
+        if k < 0.0 {
+            -limit
+        } else {
+            limit
+        }
+    } else {
+        1.0 / k
     }
 }
 

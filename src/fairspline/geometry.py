@@ -378,8 +378,11 @@ class ArcLength:
     def _t(self, ss: np.ndarray) -> np.ndarray:
         form = _compiled(self.curve)
         if form is not None:
-            # the same safeguarded Newton iteration, one station at a time
-            x, w = gauss_legendre(_GL_HIGH)
+            # The same bracketed iteration to the same tolerance, one station at a time
+            # (rust/src/arc.rs), on the 12-point rule: every table piece passed the test
+            # |12-point - 24-point| <= its share of tol * perimeter, and a part of a piece
+            # integrates at least as accurately, so the answer moves by less than the tolerance.
+            x, w = gauss_legendre(_GL_LOW)
             return form.arc_t(self._edges, self._cum, self.total, np.ascontiguousarray(ss), x, w)
         e, cum = self._edges, self._cum
         i = np.clip(np.searchsorted(cum, ss, side="right") - 1, 0, len(e) - 2)
@@ -511,7 +514,7 @@ def profile(
     form = _compiled(curve)
     if form is not None:
         # one compiled pass for the frame at every station, the same formulas as below
-        pts, tangents, normals, kappa, speed = form.frame(t)
+        pts, tangents, normals, kappa, radius, speed = form.frame(t, limit)
         knot_t = form.breaks
         knot_s = table._s(knot_t)
         knot_s[0], knot_s[-1] = 0.0, L
@@ -523,7 +526,7 @@ def profile(
             tangents=tangents,
             normals=normals,
             kappa=kappa,
-            radius=cap_radius(kappa, limit),
+            radius=radius,
             speed=speed,
             perimeter=L,
             radius_limit=limit,
