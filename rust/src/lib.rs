@@ -167,7 +167,8 @@ impl TaylorForm {
         Ok(PyArray1::from_vec(py, v))
     }
 
-    /// ∫_{a_i}^{b_i} |R'| dt for each interval with the rule (x, w) on [0, 1].
+    /// ∫_{a_i}^{b_i} |R'| dt for each interval with the rule (x, w) on [0, 1]; each interval must lie
+    /// inside one polynomial piece (the piece of its midpoint is used for every node).
     fn gl_integrate<'py>(
         &self,
         py: Python<'py>,

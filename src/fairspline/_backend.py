@@ -14,8 +14,14 @@ Shared inside the package (an internal module, so its names carry no underscore)
 - :func:`describe` is the text ``fairspline --version`` prints.
 
 Both backends compute the same formulas in the same order (the Rust core mirrors
-``_numeric`` operation by operation), so they agree to about 1e-15 relative on evaluation and
-curvature; ``tests/test_backends.py`` holds them to 1e-12.
+``_numeric`` operation by operation), so they agree to about 1e-15 relative on evaluation,
+curvature and the arc-length tables; ``tests/test_backends.py`` holds them to 1e-12.
+Station placement (t at given arc lengths) stops at the same tolerance, |s(t) - s| <= 1e-13
+of the perimeter, by a faster iteration, so there the backends differ by up to about that
+tolerance over the speed (bounded by 1e-10 of the domain in the tests).
+
+``FAIRSPLINE_BACKEND`` is read once; :func:`use` switches backends inside one process, for
+the backend comparison tests and the benchmarks.
 """
 
 from __future__ import annotations

@@ -227,6 +227,8 @@ def _gl_integrate(curve: BSpline, a: np.ndarray, b: np.ndarray, n: int) -> np.nd
     x, w = gauss_legendre(n)
     form = _compiled(curve)
     if form is not None:
+        # every interval lies inside one polynomial piece (table intervals and their parts),
+        # which the compiled rule locates once per interval
         return form.gl_integrate(np.ascontiguousarray(a), np.ascontiguousarray(b), x, w)
     h = b - a
     nodes = a[:, None] + h[:, None] * x[None, :]
