@@ -195,15 +195,22 @@ pub fn t_of_s(tay: &Taylor, edges: &[f64], cum: &[f64], total: f64, s: f64, x: &
         if f > 0.0 {
             hi = ti;
         }
-        tay.derivs_at(ti, 3, &mut acc);
-        let (mut v2, mut d12, mut d22, mut d13) = (0.0, 0.0, 0.0, 0.0);
-        for k in 0..d {
-            let (a1, a2, a3) = (acc[d + k], acc[2 * d + k], acc[3 * d + k]);
-            v2 += a1 * a1;
-            d12 += a1 * a2;
-            d22 += a2 * a2;
-            d13 += a1 * a3;
-        }
+        let (v2, d12, d22, d13) = match d {
+            2 => products(tay.d123::<2>(ti)),
+            3 => products(tay.d123::<3>(ti)),
+            _ => {
+                tay.derivs_at(ti, 3, &mut acc);
+                let (mut v2, mut d12, mut d22, mut d13) = (0.0, 0.0, 0.0, 0.0);
+                for k in 0..d {
+                    let (a1, a2, a3) = (acc[d + k], acc[2 * d + k], acc[3 * d + k]);
+                    v2 += a1 * a1;
+                    d12 += a1 * a2;
+                    d22 += a2 * a2;
+                    d13 += a1 * a3;
+                }
+                (v2, d12, d22, d13)
+            }
+        };
         let v = v2.sqrt();
         let s2 = d12 / v; // second derivative of s(t)
         let s3 = (d22 + d13) / v - d12 * d12 / (v2 * v); // third derivative of s(t)
@@ -228,6 +235,19 @@ pub fn t_of_s(tay: &Taylor, edges: &[f64], cum: &[f64], total: f64, s: f64, x: &
         }
     }
     t
+}
+
+/// The dot products (R'.R', R'.R'', R''.R'', R'.R''') of the three derivatives.
+#[inline(always)]
+fn products<const D: usize>((a1, a2, a3): ([f64; D], [f64; D], [f64; D])) -> (f64, f64, f64, f64) {
+    let (mut v2, mut d12, mut d22, mut d13) = (0.0, 0.0, 0.0, 0.0);
+    for k in 0..D {
+        v2 += a1[k] * a1[k];
+        d12 += a1[k] * a2[k];
+        d22 += a2[k] * a2[k];
+        d13 += a1[k] * a3[k];
+    }
+    (v2, d12, d22, d13)
 }
 
 /// Cubic Hermite basis at x in [0, 1]: (h00, h10, h01, h11).

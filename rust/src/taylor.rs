@@ -200,6 +200,36 @@ impl Taylor {
         }
     }
 
+    /// R', R'' and R''' at one parameter (dimension D), scaled as in [`Taylor::derivs_at`].
+    #[inline(always)]
+    pub fn d123<const D: usize>(&self, x: f64) -> ([f64; D], [f64; D], [f64; D]) {
+        let p = self.degree;
+        let w = p + 1;
+        let (i, u) = self.locate(x);
+        let row = &self.coef[i * w * D..(i + 1) * w * D];
+        let mut a0 = [0.0f64; D];
+        let mut a1 = [0.0f64; D];
+        let mut a2 = [0.0f64; D];
+        let mut a3 = [0.0f64; D];
+        for k in 0..D {
+            a0[k] = row[p * D + k];
+        }
+        for r in (0..p).rev() {
+            let cr = &row[r * D..r * D + D];
+            for k in 0..D {
+                a3[k] = a3[k] * u + a2[k];
+                a2[k] = a2[k] * u + a1[k];
+                a1[k] = a1[k] * u + a0[k];
+                a0[k] = a0[k] * u + cr[k];
+            }
+        }
+        for k in 0..D {
+            a2[k] *= 2.0;
+            a3[k] *= 6.0;
+        }
+        (a1, a2, a3)
+    }
+
     /// The nu-th derivative at each t into `out` (len(t) * dim); zero above the degree.
     pub fn evaluate(&self, t: &[f64], nu: usize, lo: f64, hi: f64, out: &mut [f64]) {
         let d = self.dim;
