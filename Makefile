@@ -12,7 +12,9 @@ COV_FAIL_UNDER ?= 90
 
 .PHONY: install demo test lint typecheck docs dist browser bench clean
 
-$(STAMP): pyproject.toml
+# The compiled core (rust/) is rebuilt when its sources change; without cargo the install
+# still succeeds and fairspline runs on its numpy backend.
+$(STAMP): pyproject.toml $(wildcard rust/Cargo.toml rust/src/*.rs)
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install -q -e '.[all]'
 	@touch $(STAMP)
@@ -36,6 +38,7 @@ typecheck: $(STAMP)
 
 test: lint typecheck browser
 	$(BIN)/python -m pytest --cov=fairspline --cov-branch --cov-report=term --cov-fail-under=$(COV_FAIL_UNDER)
+	FAIRSPLINE_BACKEND=numpy $(BIN)/python -m pytest -q -p no:cacheprovider tests/test_bspline.py tests/test_geometry.py tests/test_backends.py
 
 # The API reference and the guides; -W: every warning is an error.
 docs: $(STAMP)

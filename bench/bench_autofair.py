@@ -1,6 +1,6 @@
 """Measure a fairing path over the corpus (airfoils, glyph runs, noisy curves with truth).
 
-    python bench/bench_autofair.py [--path baseline|auto] [--limit N] [--json OUT] [--sample] [--progress]
+    python bench/bench_autofair.py [--path baseline|default|auto] [--limit N] [--json OUT] [--sample] [--progress]
 
 For every case the tolerance is δ = 0.5 % of the given points' bounding-box diagonal.  A *path*
 is ``path(points, *, tolerance, closed) -> (curve_before, curve_after)``: the curve it starts
@@ -20,7 +20,8 @@ Printed per kind:
   stations, times the truth's length (dimensionless), for the interpolant and the result;
 - time per curve (the path call): median and worst.
 
-Paths: ``baseline`` interpolates with chord parametrization, fits a cubic curvature target
+Paths: ``default`` takes every library default (uniform knots, a quadratic fit in the
+space ``"auto"`` picks, ``fair`` with its default ends and the tolerance); ``baseline`` interpolates with chord parametrization, fits a cubic curvature target
 (``targets.polynomial_fit(curve, 3, space="curvature")``) and fairs toward it with
 ``ends="G0", tolerance=δ``; ``auto`` calls ``fs.fair(curve, tolerance=δ, ends="G0")`` with no
 target (automatic fairing).
@@ -58,14 +59,28 @@ def baseline_path(points, *, tolerance, closed=False):
     return before, fs.fair(before, target, ends="G0", tolerance=tolerance).curve
 
 
+def default_path(points, *, tolerance, closed=False):
+    """Every library default: interpolate (uniform knots), a quadratic fit (space "auto"), fair."""
+    import warnings
+
+    import fairspline as fs
+    from fairspline import targets
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", fs.errors.FairsplineWarning)  # uneven spacing: said, not refused
+        before = fs.interpolate(points, closed=closed).curve
+    target = targets.polynomial_fit(before, 2)
+    return before, fs.fair(before, target, tolerance=tolerance, points=points).curve
+
+
 def auto_path(points, *, tolerance, closed=False):
     import fairspline as fs
 
     before = interpolant(points, closed)
-    return before, fs.fair(before, tolerance=tolerance, ends="G0").curve
+    return before, fs.fair(before, tolerance=tolerance, ends="G0", points=points).curve
 
 
-PATHS = {"baseline": baseline_path, "auto": auto_path}
+PATHS = {"baseline": baseline_path, "default": default_path, "auto": auto_path}
 
 
 def _kappa_at(curve, s_bar):
