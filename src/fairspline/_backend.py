@@ -51,7 +51,7 @@ def _select() -> tuple[str, ModuleType | None]:
     if want == "numpy":
         return "numpy", None
     try:
-        from . import _core  # type: ignore[attr-defined]
+        from . import _core
     except ImportError as exc:
         if want == "rust":
             raise ImportError(
@@ -107,7 +107,7 @@ def use(name: str) -> Iterator[None]:
         raise InvalidInputError(f"name must be 'rust' or 'numpy'; got {name!r}")
     saved = NAME, RUST, core
     if name == "rust":
-        from . import _core  # type: ignore[attr-defined]
+        from . import _core
 
         NAME, RUST, core = "rust", True, _core
     else:

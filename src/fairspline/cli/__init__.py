@@ -23,6 +23,7 @@ import warnings
 
 from .. import __version__
 from ..errors import FairsplineError
+from .. import _backend
 from ._parser import EXIT_ERROR, EXIT_OK, EXIT_USAGE, Parser, UsageError, cli_words, formatted
 from .commands import COMMANDS
 
@@ -52,7 +53,7 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=_QUICK_START,
         **formatted(),
     )
-    parser.add_argument("--version", action="version", version=f"fairspline {__version__}")
+    parser.add_argument("--version", action="version", version=f"fairspline {__version__}, {_backend.describe()}")
     parser.add_argument("--debug", action="store_true", help="show the full traceback on errors")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     for command in COMMANDS.values():
