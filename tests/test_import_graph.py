@@ -25,6 +25,10 @@ def modules() -> dict[str, tuple[Path, bool]]:
     return out
 
 
+#: Extension modules (built from rust/): leaves of the graph, they import nothing of the package.
+COMPILED = {"fairspline._core"}
+
+
 def import_graph() -> dict[str, set[str]]:
     """Module -> the fairspline modules it imports anywhere in its source."""
     mods = modules()
@@ -40,7 +44,8 @@ def import_graph() -> dict[str, set[str]]:
                     base_name = ".".join(base)
                 else:
                     base_name = node.module or ""
-                targets = [f"{base_name}.{a.name}" if f"{base_name}.{a.name}" in mods else base_name for a in node.names]
+                targets = [f"{base_name}.{a.name}" if f"{base_name}.{a.name}" in mods else base_name for a in node.names
+                           if f"{base_name}.{a.name}" not in COMPILED]
             else:
                 continue
             for t in targets:

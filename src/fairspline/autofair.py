@@ -45,6 +45,7 @@ import numpy as np
 import scipy.sparse
 import scipy.sparse.linalg
 
+from . import _banded
 from ._numeric import basis_function_derivatives, find_spans, gauss_legendre
 from .bspline import BSpline
 
@@ -270,14 +271,39 @@ class _Smoother:
         n = self.n_free
         b0 = _design(self.curve, u, 0) @ self.fold
         a = (b0.T @ b0) / u.size + lam * self.energy
-        a2 = scipy.sparse.kron(a, scipy.sparse.identity(2)).tocsc()
-        rhs = np.concatenate([(b0.T @ self.anchors).ravel() / u.size, self.c_rhs])
-        if self.c_rows.shape[0]:
-            kkt = scipy.sparse.bmat([[a2, self.c_rows.T], [self.c_rows, None]]).tocsc()
+        rhs = (b0.T @ self.anchors) / u.size  # (n, 2): x and y decouple in A
+        if self.n_free < self.curve.n_control_points:
+            free = scipy.sparse.linalg.splu(a.tocsc()).solve(rhs)  # periodic: A wraps around, not banded
         else:
-            kkt = a2
-        sol = scipy.sparse.linalg.splu(kkt).solve(rhs)
-        return self.curve.with_control_points(self.fold @ sol[: 2 * n].reshape(n, 2))
+            free = _constrained_band_solve(a, rhs, self.c_rows, self.c_rhs, self.curve.degree)
+        return self.curve.with_control_points(self.fold @ free.reshape(n, 2))
+
+
+def _constrained_band_solve(a: scipy.sparse.csr_matrix, rhs: np.ndarray, c_rows: scipy.sparse.csr_matrix,
+                            c_rhs: np.ndarray, width: int) -> np.ndarray:
+    """min ½ vᵀ (A ⊗ I₂) v - vᵀ rhs subject to C v = c, with A banded SPD (half-bandwidth ``width``).
+
+    One banded Cholesky factor of A (x and y share it) serves the right-hand side and the few
+    constraint columns; the constraints enter through their k x k Schur complement
+    C (A ⊗ I₂)⁻¹ Cᵀ (k <= 6 end conditions), so a solve is O(N).
+    """
+    n = a.shape[0]
+    coo = scipy.sparse.triu(a).tocoo()
+    band = _banded.to_band(coo.row, coo.col, coo.data, n, form="upper")
+    assert band is not None  # no max_width: every matrix fits
+    ab = band[0]
+    if ab.shape[0] < width + 1:  # the same layout whatever the entries that happen to be zero
+        ab = np.vstack([np.zeros((width + 1 - ab.shape[0], n)), ab])
+    chol = _banded.cholesky(ab)
+    v0 = _banded.cho_solve(chol, rhs).ravel()
+    k = c_rows.shape[0]
+    if k == 0:
+        return v0
+    cd = c_rows.toarray()  # (k, 2n): the end rows are few
+    z = _banded.cho_solve(chol, cd.reshape(k, n, 2).transpose(1, 0, 2).reshape(n, 2 * k))
+    zt = z.reshape(n, k, 2).transpose(1, 0, 2).reshape(k, 2 * n)  # row i: (A ⊗ I₂)⁻¹ c_i
+    mu = np.linalg.solve(cd @ zt.T, cd @ v0 - c_rhs)
+    return v0 - zt.T @ mu
 
 
 def _closest_parameters(curve: BSpline, points: np.ndarray, t0: np.ndarray, iterations: int = 4) -> np.ndarray:
