@@ -21,9 +21,8 @@ import sys
 import traceback
 import warnings
 
-from .. import __version__
+from .. import __version__, _backend
 from ..errors import FairsplineError
-from .. import _backend
 from ._parser import EXIT_ERROR, EXIT_OK, EXIT_USAGE, Parser, UsageError, cli_words, formatted
 from .commands import COMMANDS
 
