@@ -90,11 +90,11 @@ def _kappa_at(curve, s_bar):
     return np.interp(s_bar, pr.s_bar, pr.kappa)
 
 
-def measure(case: corpus.Case, path) -> dict:
-    """One report row for ``case`` run through ``path``."""
+def measure(case: corpus.Case, path, rel_tolerance: float = REL_TOLERANCE) -> dict:
+    """One report row for ``case`` run through ``path``, δ = ``rel_tolerance`` x its size."""
     import fairspline as fs
 
-    delta = REL_TOLERANCE * case.size
+    delta = rel_tolerance * case.size
     row = {"id": case.id, "kind": case.kind, "n_points": len(case.points), "closed": case.closed, "delta": delta}
     t0 = time.perf_counter()
     try:
@@ -161,9 +161,9 @@ def summarize(rows: list[dict]) -> list[dict]:
     return out
 
 
-def format_table(summary: list[dict], path_name: str) -> str:
+def format_table(summary: list[dict], path_name: str, rel_tolerance: float = REL_TOLERANCE) -> str:
     lines = [
-        f"path {path_name}: δ = {REL_TOLERANCE:.1%} of the bounding-box diagonal",
+        f"path {path_name}: δ = {rel_tolerance:.1%} of the bounding-box diagonal",
         f"{'kind':8} {'cases':>5} {'handled':>8} {'dev≤δ':>7} {'worst dev/δ':>11} {'extrema b→a':>12} {'halved':>7} "
         f"{'ratio':>6} {'inflect b→a':>12} {'new infl':>8} {'κ rms b→a (×L)':>18} {'κ ratio':>7} {'t med':>7} {'t worst':>8}",
     ]
@@ -197,18 +197,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--sample", action="store_true", help="use the small sample in tests/data/corpus (no build)")
     ap.add_argument("--corpus", type=Path, help="corpus directory (default $FAIRSPLINE_CORPUS or ~/.cache/fairspline-corpus)")
     ap.add_argument("--progress", action="store_true", help="one line per case on stderr")
+    ap.add_argument("--kind", choices=corpus.KINDS, help="only this kind of case")
+    ap.add_argument("--relative-tolerance", type=float, default=REL_TOLERANCE,
+                    help=f"δ as a fraction of each case's bounding-box diagonal (default {REL_TOLERANCE})")
     args = ap.parse_args(argv)
-    cases = corpus.load(limit=args.limit, sample=args.sample, directory=args.corpus)
+    cases = corpus.load(args.kind, limit=args.limit, sample=args.sample, directory=args.corpus)
     path = PATHS[args.path]
     rows = []
     for i, case in enumerate(cases, start=1):
-        rows.append(measure(case, path))
+        rows.append(measure(case, path, args.relative_tolerance))
         if args.progress:
             r = rows[-1]
             state = "refused" if r["refused"] else f"dev/δ {r['deviation_over_delta']:.3f}"
             print(f"[{i}/{len(cases)}] {case.id}: {state}, {r['time']:.2f}s", file=sys.stderr, flush=True)
     summary = summarize(rows)
-    print(format_table(summary, args.path))
+    print(format_table(summary, args.path, args.relative_tolerance))
     refusals: dict[str, int] = {}
     for r in rows:
         if r["refused"]:

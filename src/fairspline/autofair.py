@@ -13,24 +13,28 @@ Method
 1. **Smoothing with a geometric anchor.**  For a smoothing weight λ the control points Q
    minimize
 
-       (1/n) Σ_i |R(u_i) - P_i|²  +  λ ∫ |R'''(t)|² dt
+       (1/n) Σ_i |R(u_i) - P_i|²  +  λ Σ_j w_j ∫_(span j) |R'''(t)|² dt
 
-   where P_i are n samples of the original curve (``ANCHORS_PER_SPAN`` per knot span) and the
-   end conditions are exact linear constraints (a KKT system, banded, O(N)).  After each
-   solve the anchor parameters u_i are moved to the closest points of the new curve
+   where P_i are n samples of the original curve (``ANCHORS_PER_SPAN`` per knot span), w_j
+   per-span weights (all 1 at first) and the end conditions exact linear constraints.  One
+   banded Cholesky factor of the normal matrix serves x, y and the constraints' Schur
+   complement, so a solve is O(N) (a periodic curve's matrix wraps around: SuperLU there).
+   After each solve the anchor parameters u_i move to the closest points of the new curve
    (``REPROJECTIONS`` rounds of parameter correction), so the anchor measures geometric
-   distance, not parametric: that is what lets the curve slide along itself and smooth
-   further within the same δ.  The jerk energy ∫ |R'''|² dt (derivative order
-   ``ENERGY_ORDER``) is the one that came out fairest on the evaluation corpus; second
-   derivatives leave curvature ripples, fourth derivatives bend the deviation budget into
-   the ends (measured in ``docs/fairing.md``).
-2. **The largest λ within δ.**  The deviation grows with λ.  λ is bracketed in decades
-   and bisected on log λ (``BISECTION_STEPS``); every trial's deviation is *measured*
+   distance, not parametric: the curve may slide along itself.  The jerk energy (derivative
+   order ``ENERGY_ORDER`` = 3) came out fairer than the fourth derivative on rounded airfoil
+   coordinates (docs/fairing.md).
+2. **The largest λ within δ.**  λ is bracketed in steps of ``_BRACKET_STEP`` decades and
+   bisected on log λ (``BISECTION_STEPS``); every trial's deviation is *measured*
    (:func:`fairspline.analysis.deviation`, both ways, plus the given points' distances),
    never bounded through the control points.
-3. **The fairest feasible trial.**  The feasible trials with the most smoothing are ranked by
-   (curvature extrema, ∫ (dκ/ds)² ds); a trial with more significant inflections than the
-   input is skipped; the winner is checked once more on a denser sampling.
+3. **Span reweighting** (``REWEIGHT_ROUNDS``).  A global λ is limited by the tightest place
+   (an airfoil's leading edge) and leaves ripples elsewhere: each round raises the weight of
+   the spans whose anchors kept well inside δ and lowers it where they touch δ
+   (:func:`_reweighted`), then re-bisects λ.
+4. **The fairest feasible trial.**  The most smoothed feasible trials of each round are
+   ranked by (curvature extrema, ∫ (dκ/ds)² ds); a trial with more significant inflections
+   than the input is skipped; the winner is checked once more on a denser sampling.
 
 The result keeps the knots and degree, so it goes back to CAD unchanged in kind.
 """
