@@ -130,3 +130,18 @@ def test_closed_curve_counts_the_extremum_at_the_seam():
     np.testing.assert_allclose(pos, [0, L / 4, L / 2, 3 * L / 4], atol=1e-7 * L)
     assert a.n_inflections == 0
     assert not fs.analysis.is_closed(fs.interpolate(np.c_[2 * np.cos(th), np.sin(th)]).curve)
+
+
+def test_deviation_finds_the_largest_distance_between_samples():
+    # a straight run with one control point lifted: the bump's crest lies between the samples
+    # of a coarse grid, where a sampled maximum would miss it
+    from reference import polyline_hausdorff
+
+    q = np.c_[np.arange(12.0), np.zeros(12)]
+    line = fs.BSpline.uniform(q)
+    q[6, 1] = 0.3
+    bump = fs.BSpline.uniform(q)
+    dense = lambda c: c.evaluate(np.linspace(*c.domain, 20001))  # noqa: E731
+    truth = polyline_hausdorff(dense(line), dense(bump))
+    for samples in (2, 3, 8):
+        assert deviation(bump, line, samples=samples) == pytest.approx(truth, rel=1e-7)

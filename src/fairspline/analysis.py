@@ -298,6 +298,37 @@ def point_distances(points: Any, curve: BSpline, *, samples: int = 32) -> np.nda
     return _closest_distances(pts, curve, _validate.as_int(samples, "samples", minimum=2))
 
 
+#: Local maxima of the sampled distance refined per direction of :func:`deviation`, the
+#: sub-samples per bracket and the rounds of narrowing (each shrinks the bracket 8-fold).
+_REFINE_PEAKS, _REFINE_SUB, _REFINE_ROUNDS = 4, 17, 4
+
+
+def _farthest(curve: BSpline, other: BSpline, samples: int) -> float:
+    """sup over ``curve`` of the distance to ``other``: the sampled maximum, refined.
+
+    The distance is sampled at ``samples`` points per knot span; around the largest local
+    maxima the bracket between the neighbouring samples is sub-sampled and narrowed, since the
+    largest distance usually lies between samples (by 6e-3 of it at 8 samples per span near an
+    airfoil's leading edge).
+    """
+    t = _grid(curve, samples)
+    d = _closest_distances(curve._evaluate(t), other, samples)
+    best = float(d.max())
+    inner = np.flatnonzero((d[1:-1] >= d[:-2]) & (d[1:-1] >= d[2:])) + 1
+    peaks = np.unique(np.r_[inner[np.argsort(d[inner])[::-1][:_REFINE_PEAKS]], np.argmax(d)])
+    lo, hi = t[np.maximum(peaks - 1, 0)], t[np.minimum(peaks + 1, t.size - 1)]
+    u = np.linspace(0.0, 1.0, _REFINE_SUB)
+    for _ in range(_REFINE_ROUNDS):
+        ts = lo[:, None] + (hi - lo)[:, None] * u[None, :]
+        ds = _closest_distances(curve._evaluate(ts.ravel()), other, samples).reshape(ts.shape)
+        best = max(best, float(ds.max()))
+        k = np.argmax(ds, axis=1)
+        width = (hi - lo) / (_REFINE_SUB - 1)
+        centre = ts[np.arange(ts.shape[0]), k]
+        lo, hi = np.maximum(centre - width, lo), np.minimum(centre + width, hi)
+    return best
+
+
 def deviation(curve: BSpline, other: BSpline, *, samples: int = 32, points: Any = None) -> float:
     """Largest distance between two curves (the Hausdorff distance), in curve units.
 
@@ -332,9 +363,7 @@ def deviation(curve: BSpline, other: BSpline, *, samples: int = 32, points: Any 
     if curve.dimension != other.dimension:
         raise InvalidInputError(f"other must have the dimension of curve ({curve.dimension}); got {other.dimension}")
     samples = _validate.as_int(samples, "samples", minimum=2)
-    pa = curve._evaluate(_grid(curve, samples))
-    pb = other._evaluate(_grid(other, samples))
-    both = max(_closest_distances(pa, other, samples).max(), _closest_distances(pb, curve, samples).max())
+    both = max(_farthest(curve, other, samples), _farthest(other, curve, samples))
     if points is not None:
         d = point_distances(points, curve, samples=samples)
         if d.size:

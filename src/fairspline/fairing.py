@@ -490,9 +490,11 @@ def _fair_within_tolerance(curve: BSpline, target: Target, opts: _Options, point
         math.isfinite(history[-1].rms_relative_error) and history[-1].rms_relative_error <= opts.target_rtol
     ):
         status = "constrained"
+        then = (f"the unconstrained run used the whole budget (max_iterations = {opts.max_iterations})" if rest == 0
+                else f"faired within the remaining slack ({second.verdict[1]})")
         reason = (f"tolerance: the unconstrained result moved {measured_deviation(first.curve, curve, points):.6g} "
-                  f"(more than tolerance = {opts.tolerance:.6g}); the change was scaled back to {lo:.3g} of it and faired "
-                  f"within the remaining slack, ending at a deviation of {final_dev:.6g} ({second.verdict[1]})")
+                  f"(more than tolerance = {opts.tolerance:.6g}); the change was scaled back to {lo:.3g} of it and "
+                  f"{then}, ending at a deviation of {final_dev:.6g}")
     return _finish(second, curve, target, opts, points, history=history, verdict=(status, reason), deviation=final_dev)
 
 
