@@ -139,7 +139,7 @@ def test_deviation_finds_the_largest_distance_between_samples():
 
     q = np.c_[np.arange(12.0), np.zeros(12)]
     line = fs.BSpline.uniform(q)
-    q[6, 1] = 0.3
+    q[6, 1], q[7, 1] = 0.3, 0.17  # crest between knots: a 2-per-span grid misses it by 3 %
     bump = fs.BSpline.uniform(q)
     dense = lambda c: c.evaluate(np.linspace(*c.domain, 20001))  # noqa: E731
     truth = polyline_hausdorff(dense(line), dense(bump))
