@@ -25,13 +25,16 @@ print(f"{result.system} system, passes {'through' if result.passes_through else 
 # Paper §4: a linear radius-of-curvature target fitted to the current distribution, then fairing.
 curve = result.curve
 target = targets.polynomial_fit(curve, 1)
-faired = fs.fair(curve, target, ends="G0")  # keep the end points where they are
+faired = fs.fair(curve, target)  # ends="G0" by default: the end points stay where they are
 print(f"fair: {faired.status} after {faired.iterations} iterations, "
       f"rms radius error {100 * faired.rms_relative_error:.2g} %")
+print(f"moved at most {faired.max_deviation:.3f}, perimeter {faired.perimeter_before:.2f} -> "
+      f"{faired.perimeter_after:.2f}, curvature extrema {faired.extrema_before} -> {faired.extrema_after}")
 
-before, after = fs.analyze(curve), fs.analyze(faired.curve)
-print(f"curvature extrema {before.n_curvature_extrema} -> {after.n_curvature_extrema}, "
-      f"moved at most {fs.analysis.deviation(curve, faired.curve):.3f}")
+# No target in mind: the fairest curve within 0.5 units of the interpolant (and of the points).
+auto = fs.fair(curve, tolerance=0.5, points=points)
+print(f"automatic: {auto.status}, moved at most {auto.max_deviation:.3f}, "
+      f"curvature extrema {auto.extrema_before} -> {auto.extrema_after}")
 
 # Look at it, and take it to CAD.
 import matplotlib
