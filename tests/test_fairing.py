@@ -444,3 +444,69 @@ def test_tabulated_basis_derivatives_match_scipy(clamp):
         mine = np.einsum("ij,ijk->ik", b, cp[st.idx])
         expect = ref.derivative(nu)(t)
         np.testing.assert_allclose(mine, expect, rtol=0, atol=1e-10 * np.abs(expect).max())
+
+
+# ---------------------------------------------------------------------- honest results (defaults, statuses)
+def _bundled_points(name):
+    from importlib import resources
+
+    from fairspline.io import read_points
+
+    with resources.as_file(resources.files("fairspline") / "data" / name) as path:
+        return read_points(path)
+
+
+def test_default_ends_keep_the_arch_in_place_where_the_papers_ends_let_it_drift():
+    ps = _bundled_points("arch3.csv")
+    curve = fs.fit(ps.points, ps.gradients).curve
+    target = targets.polynomial_fit(curve, 2)
+    kept = fair(curve, target)
+    drift = fair(curve, target, ends="fixed-control-points")
+    assert kept.ends == "G0" and kept.converged
+    a, b = curve.domain
+    for t in (a, b):
+        assert np.allclose(kept.curve.evaluate(t), curve.evaluate(t), atol=1e-9 * curve.size())
+    # measured independently: the G0 result stays within a unit; the paper's ends move it far
+    assert hausdorff(kept.curve, curve) < 1.0
+    assert hausdorff(drift.curve, curve) > 100.0
+    assert kept.max_deviation == pytest.approx(hausdorff(kept.curve, curve), rel=1e-4)
+    assert kept.perimeter_before == pytest.approx(fs.arc_length(curve), rel=1e-10)
+    assert kept.perimeter_after == pytest.approx(fs.arc_length(kept.curve), rel=1e-10)
+    a0, a1 = fs.analyze(curve), fs.analyze(kept.curve)
+    assert (kept.extrema_before, kept.extrema_after) == (a0.n_curvature_extrema, a1.n_curvature_extrema)
+    assert (kept.inflections_before, kept.inflections_after) == (a0.n_inflections, a1.n_inflections)
+    d = kept.to_dict()
+    assert d["status"] == "converged" and d["ends"] == "G0" and d["max_deviation"] == pytest.approx(kept.max_deviation)
+
+
+def test_converged_only_when_the_target_is_met():
+    curve = log_spiral_curve()
+    # a radius no curve can have: the error is infinite, never "converged"
+    tiny = fair(curve, targets.arc(1e-300), max_iterations=5)
+    assert tiny.status != "converged" and not np.isfinite(tiny.rms_relative_error)
+    # an arc of the wrong turning sense with G2 ends (end curvature kept): out of reach
+    far = fair(curve, targets.arc(-30.0), ends="G2", max_iterations=30)
+    assert far.status in ("constrained", "max_iterations", "stalled") and far.rms_relative_error > 0.01
+    if far.status == "constrained":
+        assert "out of reach" in far.reason and "G2" in far.reason
+    # a reachable target: converged, and its error is within target_rtol
+    met = fair(curve, targets.polynomial_fit(curve, 1))
+    assert met.status == "converged" and met.rms_relative_error <= fs.fairing.DEFAULT_TARGET_RTOL
+    strict = fair(curve, targets.polynomial_fit(curve, 1), target_rtol=1e-12, max_iterations=3)
+    assert strict.status != "converged"
+
+
+def test_automatic_fairing_through_fair():
+    pts = np.c_[np.linspace(0, 10, 25), np.sin(np.linspace(0, 10, 25) / 3)]
+    pts = pts + np.random.default_rng(3).normal(0, 0.01, pts.shape)
+    curve = fs.interpolate(pts, parametrization="chord").curve
+    res = fair(curve, tolerance=0.05, points=pts)
+    assert res.automatic and res.status == "converged" and "within the tolerance" in res.reason
+    assert hausdorff(res.curve, curve) <= 0.05 * (1 + 1e-6)
+    assert res.extrema_after < res.extrema_before and res.inflections_after <= res.inflections_before
+    assert res.target.space == "curvature" and res.rms_relative_error < 1e-6  # it follows its own distribution
+    assert fair(curve, "auto", tolerance=0.05, points=pts).curve.allclose(res.curve)
+    with pytest.raises(InvalidInputError, match="tolerance must be given for automatic fairing"):
+        fair(curve)
+    with pytest.raises(InvalidInputError, match="target must be a fairspline.targets.Target, 'auto' or None"):
+        fair(curve, "smooth", tolerance=0.05)

@@ -385,7 +385,9 @@ class _Run:
 def _record(prob: Problem, iteration: int, state: State, damping: float) -> IterationInfo:
     """The history entry of ``state``: cost and relative radius errors."""
     e = prob.errors(state)
-    return IterationInfo(iteration, state.cost, float(np.sqrt(np.mean(e**2))), float(e.max()), damping)
+    with np.errstate(over="ignore"):  # errors of 1e300 (a radius no curve has) make an infinite rms
+        rms = float(np.sqrt(np.mean(e**2)))
+    return IterationInfo(iteration, state.cost, rms, float(e.max()), damping)
 
 
 def _run(curve: BSpline, target: Target, opts: _Options, callback: Any, *, hull: float | None,
