@@ -87,7 +87,9 @@ def test_a_curvature_spike_does_not_set_the_scale():
     pts = curve.evaluate(np.linspace(*curve.domain, 20001))
     diag = np.linalg.norm(pts.max(axis=0) - pts.min(axis=0))
     assert lengths.max() > 0.5 * diag  # the spike is drawn in full ...
-    assert np.quantile(lengths, 0.9) == pytest.approx(0.25 * diag / 3, rel=1e-6)  # ... but 3 x q90 sets the scale
+    # ... but the smaller of 3 x q90 and 4 x the median sets the scale
+    reference = min(3 * np.quantile(lengths, 0.9), 4 * np.median(lengths))
+    assert reference == pytest.approx(0.25 * diag, rel=1e-6)
     x0, x1 = ax.get_xlim()
     assert x1 - x0 < 2 * diag  # and the view stays on the curve
 
@@ -240,3 +242,88 @@ def test_radius_graph_does_not_jump_across_the_cap_at_a_natural_end():
     assert np.count_nonzero(np.diff(np.sign(y))) == 1
     knot_y = [ln for ln in ax.get_lines() if ln.get_label() == "ρ at knots"][0].get_ydata()
     assert knot_y[0] > 0 and knot_y[-1] < 0
+
+
+# ---------------------------------------------------------------------- real curves: stations, scale, clipping
+AIRFOIL = __import__("pathlib").Path(__file__).parent / "data" / "corpus" / "airfoils" / "naca2412.dat"
+
+
+def airfoil_curve():
+    from fairspline import interpolate
+    from fairspline.io import read_points
+
+    return interpolate(read_points(AIRFOIL).points, parametrization="chord").curve
+
+
+def test_airfoil_comb_scale_is_set_by_the_bulk_not_the_leading_edge():
+    from fairspline import profile
+    from fairspline.geometry import curve_extent
+    from fairspline.plot import COMB_FRACTION, auto_comb_scale, default_stations
+
+    curve = airfoil_curve()
+    n = default_stations(curve)
+    assert n == 4 * curve.n_segments + 1 > 121  # more stations than spans
+    k = np.abs(profile(curve, n).kappa)
+    size = curve_extent(curve)
+    scale = auto_comb_scale(k, size)
+    assert k.max() > 100 * np.median(k)  # the leading-edge spike
+    # the median line is a quarter of the reference: the bulk sets the scale ...
+    assert scale * np.median(k) == pytest.approx(COMB_FRACTION * size / 4, rel=1e-9)
+    # ... not the spike, whose lines are many times the automatic length
+    assert scale * k.max() > 20 * COMB_FRACTION * size
+    ax = plot_curve(curve, Figure().subplots(), comb="curvature", samples=n)
+    assert any(f"{scale:.3g} × κ" in t.get_text() for t in ax.get_legend().get_texts())
+
+
+def test_tooth_clipping_cuts_long_lines_to_the_clip_length_and_counts_them():
+    from fairspline.geometry import curve_extent
+    from fairspline.plot import COMB_FRACTION
+
+    curve = airfoil_curve()
+    ax = plot_curve(curve, Figure().subplots(), comb="curvature", samples=281, clip=1.5)
+    combs = [c for c in ax.collections if isinstance(c, LineCollection)]
+    assert len(combs) == 2  # full lines and clipped (pale) ones
+    seg = np.concatenate([np.asarray(c.get_segments()) for c in combs])
+    lengths = np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1)
+    cap = 1.5 * COMB_FRACTION * curve_extent(curve)
+    assert len(seg) == 281 and lengths.max() == pytest.approx(cap, rel=1e-4)  # size from the drawn curve
+    clipped = np.asarray(combs[1].get_segments())
+    assert combs[1].get_label().startswith(f"{len(clipped)} comb lines clipped") and 0 < len(clipped) < 281
+    x0, x1 = ax.get_xlim()
+    assert x1 - x0 < 2.0 * curve_extent(curve)
+    with pytest.raises(InvalidInputError, match="clip must"):
+        plot_curve(curve, Figure().subplots(), clip=0)
+
+
+def test_cli_plot_samples_scale_no_knots_and_clip(tmp_path, monkeypatch, capsys):
+    from fairspline import plot
+    from fairspline.cli import main
+    from fairspline.io import write_curve
+
+    seen = []
+    real = plot.plot_curve
+
+    def spy(*args, **kwargs):
+        seen.append(real(*args, **kwargs))
+        return seen[-1]
+
+    monkeypatch.setattr(plot, "plot_curve", spy)
+    path = tmp_path / "airfoil.json"
+    write_curve(airfoil_curve(), path)
+    out = tmp_path / "a.png"
+    assert main(["plot", str(path), "--samples", "57", "--scale", "0.5", "--no-knots", "-o", str(out)]) == 0
+    ax = seen[-1]
+    (comb,) = [c for c in ax.collections if isinstance(c, LineCollection)]
+    assert len(comb.get_segments()) == 57
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any("0.5 × κ" in t for t in labels) and not any("knots" in t for t in labels)
+    assert imread(out).shape[0] > 100
+    # the defaults: 4 stations per segment on a long curve, knots marked, clipping on request
+    assert main(["plot", str(path), "--clip", "2", "-o", str(tmp_path / "b.png"), "--force"]) == 0
+    ax = seen[-1]
+    combs = [c for c in ax.collections if isinstance(c, LineCollection)]
+    assert sum(len(c.get_segments()) for c in combs) == plot.default_stations(airfoil_curve()) and len(combs) == 2
+    assert any("knots" in t.get_text() for t in ax.get_legend().get_texts())
+    capsys.readouterr()
+    assert main(["plot", str(path), "--samples", "1", "-o", str(tmp_path / "c.png")]) == 2
+    assert "--samples must" in capsys.readouterr().err

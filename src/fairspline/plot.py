@@ -40,6 +40,7 @@ __all__ = [
     "comb_segments",
     "display_radius_limit",
     "auto_comb_scale",
+    "default_stations",
 ]
 
 #: The automatic scale makes the longest comb / radius / derivative line this fraction of the
@@ -67,6 +68,11 @@ DISPLAY_RADIUS_FACTOR = 3.0
 #: Lines longer than this many times the 90 % quantile do not set the automatic scale, and the
 #: view is not widened to hold them.
 OUTLIER_FACTOR = 3.0
+
+#: Nor do lines longer than this many times the median: an airfoil's leading edge bends sharply
+#: over more than a tenth of the stations, so its spike reaches into the 90 % quantile, while
+#: the median stays with the bulk of the curve.
+BULK_FACTOR = 4.0
 
 
 def _mpl() -> Any:
@@ -119,8 +125,10 @@ def auto_comb_scale(values: np.ndarray, size: float, fraction: float = COMB_FRAC
     """Scale making the reference |value| draw as ``fraction * size`` (1.0 when all are zero).
 
     The reference is the largest |value|, but at most ``OUTLIER_FACTOR`` times the 90 %
-    quantile, so that a spike does not shrink every other line to nothing (the spike's line
-    is still drawn in full and may leave the view).
+    quantile and at most ``BULK_FACTOR`` times the median, so that a spike (an airfoil's
+    leading edge, a glyph's tight turn) does not shrink every other line to nothing.  The
+    spike's lines are drawn in full and may leave the view, unless clipped (``clip`` of
+    :func:`plot_curve`).
 
     Examples
     --------
@@ -131,12 +139,28 @@ def auto_comb_scale(values: np.ndarray, size: float, fraction: float = COMB_FRAC
     a = a[np.isfinite(a)]
     if a.size == 0:
         return 1.0
-    peak = min(float(a.max()), OUTLIER_FACTOR * float(np.quantile(a, 0.9)))
+    peak = min(float(a.max()), OUTLIER_FACTOR * float(np.quantile(a, 0.9)), BULK_FACTOR * float(np.median(a)))
+    if not peak > 0:
+        peak = min(float(a.max()), OUTLIER_FACTOR * float(np.quantile(a, 0.9)))
     if not peak > 0:
         peak = float(a.max())
     if not peak > 0:
         return 1.0
     return fraction * size / peak
+
+
+def default_stations(curve: BSpline) -> int:
+    """Comb stations for a curve: 121, or 4 per segment plus one on longer curves, so that a
+    real curve (an airfoil of 140 points) is not drawn with fewer stations than it has spans.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from fairspline import BSpline
+    >>> default_stations(BSpline.uniform(np.random.default_rng(0).normal(size=(80, 2))))
+    301
+    """
+    return max(121, 4 * _check_curve(curve).n_segments + 1)
 
 
 def display_radius_limit(curve: BSpline, *, factor: float = DISPLAY_RADIUS_FACTOR) -> float:
@@ -162,6 +186,7 @@ def plot_curve(
     scale: float | None = None,
     radius_scale: float | None = None,
     radius_limit: float | None = None,
+    clip: float | None = None,
     derivative: bool = False,
     derivative_scale: float | None = None,
     points: Any = None,
@@ -194,6 +219,10 @@ def plot_curve(
     radius_limit : float, optional
         The limit value of the radius plot; default :func:`display_radius_limit` (at most
         :func:`~fairspline.geometry.default_radius_limit`).
+    clip : float, optional
+        Tooth clipping: comb and radius lines longer than ``clip`` times the automatic length
+        (:data:`COMB_FRACTION` of the curve's size) are drawn at that length, paler, and the
+        legend says how many.  Default: none clipped (a spike's lines may leave the view).
     derivative : bool, default False
         Draw the first-derivative vectors turned by 90 degrees outward, length proportional to |R'|
         (Figs. 7-8): where a given gradient is matched exactly the line is perpendicular to it.
@@ -237,6 +266,7 @@ def plot_curve(
     samples = _validate.as_int(samples, "samples", minimum=2)
     scale = _scale(scale, "scale")
     radius_scale = _scale(radius_scale, "radius_scale")
+    clip = _scale(clip, "clip")
     derivative_scale = _scale(derivative_scale, "derivative_scale")
     pts_given = None if points is None else _validate.as_points(points, "points", dims=(2,))
     grads = _gradient_items(gradients, pts_given)
@@ -264,15 +294,23 @@ def plot_curve(
     if comb in ("curvature", "both"):
         k = prof.kappa
         sc = scale if scale is not None else auto_comb_scale(k, size)
-        seg = comb_segments(P, N, -sc * k)
-        view.append(seg[np.abs(sc * k) <= 1.05 * COMB_FRACTION * size, 1])
-        ax.add_collection(mcoll.LineCollection(seg, colors=_C_COMB, linewidths=0.7, alpha=0.8, zorder=2))
-        ax.plot(seg[:, 1, 0], seg[:, 1, 1], color=_C_COMB, lw=1.0, zorder=2, label=f"curvature comb (outward, {sc:.3g} × κ)")
+        length, cut = _clipped(-sc * k, clip, size)
+        seg = comb_segments(P, N, length)
+        view.append(seg[np.abs(length) <= 1.05 * COMB_FRACTION * size * max(1.0, clip or 1.0), 1])
+        ax.add_collection(mcoll.LineCollection(seg[~cut], colors=_C_COMB, linewidths=0.7, alpha=0.8, zorder=2))
+        tips = seg[:, 1].copy()
+        tips[cut] = np.nan  # the outline follows the true curvature only
+        ax.plot(tips[:, 0], tips[:, 1], color=_C_COMB, lw=1.0, zorder=2, label=f"curvature comb (outward, {sc:.3g} × κ)")
+        if cut.any():
+            ax.add_collection(mcoll.LineCollection(seg[cut], colors=_C_COMB, linewidths=0.7, alpha=0.3, zorder=2,
+                                                   label=f"{int(cut.sum())} comb lines clipped at {clip:g} × the automatic length"))
     if comb in ("radius", "both"):
         r, capped = _capped_inward(prof.radius, prof.capped)
         rsc = radius_scale if radius_scale is not None else auto_comb_scale(r, size)
-        seg = comb_segments(P, N, rsc * r)
-        view.append(seg[np.abs(rsc * r) <= 1.05 * COMB_FRACTION * size, 1])
+        length, cut = _clipped(rsc * r, clip, size)
+        capped = capped | cut  # a clipped radius line is drawn pale, like a capped one
+        seg = comb_segments(P, N, length)
+        view.append(seg[np.abs(length) <= 1.05 * COMB_FRACTION * size * max(1.0, clip or 1.0), 1])
         ax.add_collection(mcoll.LineCollection(seg[~capped], colors=_C_RADIUS, linewidths=0.7, alpha=0.7, zorder=2))
         tips = seg[:, 1].copy()
         tips[capped] = np.nan  # the outline follows the true radius only
@@ -280,7 +318,8 @@ def plot_curve(
                 label=f"radius plot (inward, {rsc:.3g} × ρ)")
         if capped.any():
             ax.add_collection(mcoll.LineCollection(seg[capped], colors=_C_RADIUS_CAPPED, linewidths=0.7, zorder=2,
-                                                   label=f"radius capped at the limit |ρ| = {prof.radius_limit:.3g}"))
+                                                   label=f"radius capped at the limit |ρ| = {prof.radius_limit:.3g}"
+                                                   + (f" or clipped at {clip:g} × the automatic length" if cut.any() else "")))
     dsc = derivative_scale
     if derivative or grads:
         peak = max([float(prof.speed.max())] + [float(np.linalg.norm(g)) for _, g in grads])
@@ -334,6 +373,17 @@ def plot_curve(
     elif legend:
         ax.legend(loc="best", fontsize="small", framealpha=0.85)
     return ax
+
+
+def _clipped(lengths: np.ndarray, clip: float | None, size: float) -> tuple[np.ndarray, np.ndarray]:
+    """Signed line lengths with those beyond ``clip * COMB_FRACTION * size`` cut to it, and the
+    mask of the cut ones (none without ``clip``)."""
+    lengths = np.asarray(lengths, dtype=float)
+    if clip is None:
+        return lengths, np.zeros(lengths.shape, dtype=bool)
+    cap = clip * COMB_FRACTION * size
+    cut = np.abs(lengths) > cap
+    return np.where(cut, np.sign(lengths) * cap, lengths), cut
 
 
 def _in(units: str) -> str:
@@ -540,9 +590,17 @@ def figure_summary(
     radius_limit: float | None = None,
     units: str = "units",
     title: str | None = None,
+    samples: int = 121,
+    scale: float | None = None,
+    radius_scale: float | None = None,
+    knots: bool = True,
+    clip: float | None = None,
 ) -> Any:
     """A new :class:`matplotlib.figure.Figure`: the curve with combs, and (optionally) its
-    distribution beside it, as in the paper's Figs. 1-2.  Uses no pyplot state."""
+    distribution beside it, as in the paper's Figs. 1-2.  Uses no pyplot state.
+
+    ``samples``, ``scale``, ``radius_scale``, ``knots`` and ``clip`` are those of
+    :func:`plot_curve` (``knots`` also marks the knots in the distribution graph)."""
     _mpl()
     from matplotlib.figure import Figure
 
@@ -554,9 +612,11 @@ def figure_summary(
         fig = Figure(figsize=(7.5, 5.5), layout="constrained")
         ax1, ax2 = fig.subplots(), None
     plot_curve(curve, ax1, comb=comb, points=points, gradients=gradients, derivative=derivative,
-               radius_limit=radius_limit, units=units, original=original, legend="below")
+               radius_limit=radius_limit, units=units, original=original, legend="below", samples=samples,
+               scale=scale, radius_scale=radius_scale, knots=knots, clip=clip)
     if ax2 is not None:
-        plot_distribution(curve, distribution, target=target, original=original, ax=ax2, radius_limit=radius_limit, units=units)
+        plot_distribution(curve, distribution, target=target, original=original, ax=ax2, radius_limit=radius_limit,
+                          units=units, knots=knots, samples=max(301, samples))
     if title:
         fig.suptitle(title)
     return fig

@@ -53,6 +53,17 @@ scale ("111 × κ": a line 111 units long per unit of curvature)."""
         p.add_argument("--derivative", action="store_true", help="first-derivative vectors turned 90° (Figs. 7-8)")
         p.add_argument("--radius-limit", type=positive, default=None, metavar="R",
                        help="cap for the radius plot and graph (default: 3 x the median radius, at most 10 x the curve's size)")
+        p.add_argument("--samples", type=int_option(2, 100_000), default=None, metavar="N",
+                       help="stations along the curve, equally spaced in arc length (default: 121, or 4 per "
+                            "segment on longer curves)")
+        p.add_argument("--scale", type=positive, default=None, metavar="K",
+                       help="comb length per unit of curvature (default: the bulk of the comb is a quarter of the curve's size)")
+        p.add_argument("--radius-scale", type=positive, default=None, metavar="K",
+                       help="radius-plot length per unit of radius (default: automatic, like --scale)")
+        p.add_argument("--clip", type=positive, default=None, metavar="F",
+                       help="tooth clipping: draw comb and radius lines longer than F x the automatic length at that "
+                            "length, pale (a leading edge's spike stays in view)")
+        p.add_argument("--no-knots", dest="knots", action="store_false", help="do not mark the knots")
         p.add_argument("--units", default="units", help="length unit for the axis labels (default 'units')")
         p.add_argument("--title", default=None, help="figure title")
         p.add_argument("--dpi", type=int_option(20, 600), default=110, help="PNG resolution in dots per inch (default 110)")
@@ -80,7 +91,8 @@ scale ("111 × κ": a line 111 units long per unit of curvature)."""
         fig = plot.figure_summary(curve, comb=None if args.comb == "none" else args.comb, distribution=distribution,
                                   target=target, original=original, points=points, gradients=gradients,
                                   derivative=args.derivative, radius_limit=args.radius_limit, units=args.units,
-                                  title=args.title)
+                                  title=args.title, samples=args.samples or plot.default_stations(curve),
+                                  scale=args.scale, radius_scale=args.radius_scale, knots=args.knots, clip=args.clip)
         if out != "-" and not special:
             plot.save_figure(fig, out, force=args.force, dpi=args.dpi)
         else:
