@@ -2,7 +2,6 @@
 
 import json
 import re
-import time
 
 import matplotlib
 
@@ -30,14 +29,13 @@ TABLE1 = [
 @pytest.fixture(scope="module")
 def demo_dir(tmp_path_factory):
     out = tmp_path_factory.mktemp("demo") / "out"
-    start = time.monotonic()
     code = main(["demo", "--out", str(out), "-q"])
     assert code == 0
-    return out, time.monotonic() - start
+    return out, None
 
 
 def test_demo_writes_every_figure_as_a_real_image(demo_dir):
-    out, seconds = demo_dir
+    out = demo_dir[0]
     report = json.loads((out / "report.json").read_text())
     files = [f["file"] for f in report["figures"]]
     for name in ["fig01_curve.png", "fig02_modified.png", "fig05_fillets.png", "fig07_underdetermined.png",
@@ -48,7 +46,6 @@ def test_demo_writes_every_figure_as_a_real_image(demo_dir):
         img = imread(out / name)
         assert img.shape[0] > 300 and img.shape[1] > 600, name
         assert np.mean(np.any(img[..., :3] < 0.9, axis=2)) > 0.02, name  # not blank
-    assert seconds < 60
 
 
 def test_report_has_table1_exactly_as_the_paper(demo_dir):

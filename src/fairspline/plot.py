@@ -41,6 +41,7 @@ __all__ = [
     "display_radius_limit",
     "auto_comb_scale",
     "default_stations",
+    "require_matplotlib",
 ]
 
 #: The automatic scale makes the longest comb / radius / derivative line this fraction of the
@@ -85,6 +86,12 @@ def _mpl() -> Any:
     import matplotlib.collections as mcoll
 
     return mcoll
+
+
+def require_matplotlib() -> None:
+    """Raise :class:`~fairspline.errors.MissingDependencyError` unless matplotlib (the
+    ``fairspline[plot]`` extra) can be imported: a check before long work that ends in figures."""
+    _mpl()
 
 
 def _new_axes(ax: Any) -> Any:
