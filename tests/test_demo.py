@@ -174,3 +174,102 @@ def test_multi_panel_figures_share_one_scale_and_one_legend_outside_the_panels()
     demo._shared_legend(fig, axes[0])
     assert axes[0].get_legend() is None and len(fig.legends) == 1
     assert any(f"{scales['scale']:.3g} × κ" in t.get_text() for t in fig.legends[0].get_texts())
+
+
+def test_demo_checks_its_extras_before_the_first_step(tmp_path, monkeypatch, capsys):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # "import matplotlib" now fails
+    out = tmp_path / "out"
+    assert main(["demo", "--out", str(out)]) != 0
+    err = capsys.readouterr().err
+    assert "matplotlib" in err and "[1/" not in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_demo_writes_the_added_figures(demo_dir):
+    files = [f["file"] for f in json.loads((demo_dir[0] / "report.json").read_text())["figures"]]
+    for name in ["fig05b_clean_fillet.png", "fig09_smoothing.png", "table1_section5.png",
+                 "fig_real_airfoil_e387.png", "fig_real_glyph_S.png"]:
+        assert name in files
+
+
+def test_fig5_pair_shows_the_four_gradient_ringing_and_a_clean_fillet(demo_dir):
+    ex = json.loads((demo_dir[0] / "report.json").read_text())["examples"]
+    assert ex["fillet7"]["analysis"]["n_inflections"] == 6
+    clean = ex["fillet7_faired"]
+    assert clean["analysis_before"]["n_inflections"] == 6 and clean["end_curvature_over_fillet"] > 2
+    assert clean["analysis_after"]["n_inflections"] == 0 and clean["analysis_after"]["n_curvature_extrema"] == 1
+
+
+def test_fig8_direction_error_is_visible(demo_dir):
+    report = json.loads((demo_dir[0] / "report.json").read_text())
+    arch5 = report["examples"]["arch5"]
+    assert arch5["direction_error_at_p2_deg"] > 2  # degrees, not 1e-4
+    assert arch5["generation"]["max_direction_error_deg"] == pytest.approx(arch5["direction_error_at_p2_deg"], rel=1e-6)
+    caption = next(f["caption"] for f in report["figures"] if f["file"] == "fig08_overdetermined.png")
+    assert f"{arch5['direction_error_at_p2_deg']:.2g}°" in caption
+
+
+def test_table1_reproduces_the_papers_behaviour_and_prints_its_numbers(demo_dir):
+    out = demo_dir[0]
+    report = json.loads((out / "report.json").read_text())
+    over = [r for r in report["table1"] if r["system"] == "overdetermined"]
+    assert [r["points_with_gradients"] for r in over] == [5, 6, 7, 8]
+    for key in ["max_position_error", "mean_position_error", "max_direction_error_deg", "mean_direction_error_deg"]:
+        worse = [r["inconsistent"][key] for r in over]
+        assert all(b > a for a, b in zip(worse, worse[1:])), key  # the approximation worsens as m grows
+        assert all(r["exact_gradients"][key] < 1e-3 for r in over), key  # consistent equations: nearly exact
+    page = (out / "index.html").read_text()
+    section5 = page[page.index("<table id='section5'>"):]
+    for text in ["0.2709", "0.1081", "0.02814", "0.01292", "244.39814", "not published"]:
+        assert text in page, text
+    assert section5.index("0.2709") < section5.index("</table>")
+
+
+def test_fig9_smoothed_target_keeps_the_cap_out_of_natural_ends_and_the_fair_converges(demo_dir):
+    ex = json.loads((demo_dir[0] / "report.json").read_text())["examples"]["logspiral_smoothed"]
+    assert ex["capped_end_stations"] >= 1
+    # g1 once: the target's end radii are the curve's last live radii, far below the cap
+    assert ex["g1_once_end_radii"] == pytest.approx(ex["live_end_radii"], rel=1e-9)
+    assert max(ex["g1_once_end_radii"]) < 0.6 * ex["radius_limit"]
+    f = ex["fairing"]
+    assert f["status"] == "converged" and f["rms_relative_error"] < 1e-4
+    assert ex["analysis_before"]["n_curvature_extrema"] >= 3 and ex["analysis_after"]["n_curvature_extrema"] == 1
+
+
+def test_smoothed_radius_target_on_natural_ends_fairs_to_convergence():
+    from fairspline import fair, interpolate, profile
+    from fairspline import targets as T
+
+    spiral = interpolate(demo.load_points("logspiral.csv").points).curve  # natural ends: kappa = 0 there
+    prof = profile(spiral, T.DEFAULT_SAMPLES)
+    live = np.flatnonzero(~prof.capped)
+    assert prof.capped[0] and prof.capped[-1]
+    once = T.smoothed(spiral, 3, 1)
+    ends = [float(once.radius(0.0)), float(once.radius(1.0))]
+    assert ends == pytest.approx([prof.radius[live[0]], prof.radius[live[-1]]], rel=1e-9)
+    res = fair(spiral, once)
+    assert res.status == "converged" and res.iterations < 100 and res.rms_relative_error < 1e-2
+
+
+def test_fig12a_reaches_the_target_with_one_curvature_extremum(demo_dir):
+    report = json.loads((demo_dir[0] / "report.json").read_text())
+    a = report["examples"]["arch6_a"]
+    assert a["fairing"]["rms_relative_error"] <= 1e-4 and a["analysis_after"]["n_curvature_extrema"] <= 1
+    # started directly it stops in a local minimum: the caption gives that measured reason
+    direct = a["fairing"]["direct"]
+    assert direct["rms_relative_error"] > 1e-3 and direct["n_curvature_extrema"] > 1
+    caption = next(f["caption"] for f in report["figures"] if f["file"] == "fig12_modified.png")
+    assert "local minimum" in caption and f"{direct['n_curvature_extrema']} curvature extrema" in caption
+
+
+def test_real_curves_are_faired_within_their_tolerance(demo_dir):
+    report = json.loads((demo_dir[0] / "report.json").read_text())
+    for key in ["airfoil_e387", "glyph_S"]:
+        f = report["examples"][key]["fairing"]
+        assert 0 < f["max_deviation"] <= f["tolerance"] * (1 + 1e-9), key
+        assert f["extrema_after"] < f["extrema_before"] and f["inflections_after"] <= f["inflections_before"], key
+        caption = next(x["caption"] for x in report["figures"] if x["file"] == f"fig_real_{key}.png")
+        assert f"{f['extrema_before']} → {f['extrema_after']}" in caption
+        assert f"{f['inflections_before']} → {f['inflections_after']}" in caption

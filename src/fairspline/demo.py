@@ -577,21 +577,34 @@ def _turn(v: np.ndarray, degrees: float) -> np.ndarray:
 
 
 def _label_direction_error(ax: Any, r: Any, i: int) -> float:
-    """Draw, at the given point P_i, the curve's tangent R'(t_i) beside the given gradient d_i
-    (both to one length), label the angle between them, and return it in degrees."""
+    """At R(t_i), draw the derivative line (R'(t_i) turned 90° outward, thick green) beside the
+    line perpendicular to the given gradient d_i (dashed), both to one length, label the angle
+    between them and return it in degrees: zero when the curve honours d_i."""
     d1 = r.curve.derivatives(np.array([r.params[i]]), 1)[1][0]
     k = int(np.flatnonzero(r.gradient_indices == i)[0])
     g = r.gradients[k]
     err = float(np.degrees(np.arctan2(abs(d1[0] * g[1] - d1[1] * g[0]), float(d1 @ g))))
-    p = r.points[i]
-    span = float(np.ptp(r.points[:, 0]))
-    u = d1 / np.linalg.norm(d1) * 0.3 * span
-    ax.annotate("", xy=p + u, xytext=p, arrowprops={"arrowstyle": "-|>", "color": "#222222", "lw": 1.4, "ls": "--"})
-    ax.plot([], [], "--", color="#222222", label="curve tangent R′(t₂) at P₂")
-    ax.annotate(f"R′(t₂) vs d₂: {err:.1f}°", xy=p + u, xytext=(8, 10), textcoords="offset points", fontsize="medium",
+    base = r.curve.evaluate(np.array([r.params[i]]))[0]
+    length = 0.24 * float(np.linalg.norm(np.ptp(r.points, axis=0)))
+    outward = 1.0 if float(np.cross(d1, r.curve.derivatives(np.array([r.params[i]]), 2)[2][0])) < 0 else -1.0
+
+    def turned(v: np.ndarray) -> np.ndarray:  # v turned 90° to the outside, to the drawn length
+        n = outward * np.array([-v[1], v[0]])
+        return length * n / np.linalg.norm(n)
+
+    tip_d, tip_g = base + turned(d1), base + turned(g)
+    ax.plot(*np.c_[base, tip_d], color="#009e73", lw=3.0, zorder=7, label=f"R′(t{_sub(i)}) turned 90° at R(t{_sub(i)})")
+    ax.plot(*np.c_[base, tip_g], "--", color="#222222", lw=1.6, zorder=7, label=f"perpendicular to d{_sub(i)}")
+    ax.annotate(f"{err:.1f}° between them:\nR′(t{_sub(i)}) is not parallel to d{_sub(i)}", xy=0.5 * (tip_d + tip_g),
+                xytext=(14, -4), textcoords="offset points", fontsize="medium", va="top",
                 bbox={"boxstyle": "round", "fc": "white", "ec": "#888888"})
-    ax.legend(loc="best", fontsize="small", framealpha=0.85)
+    ax.legend(loc="upper center", fontsize="small", framealpha=0.9, ncol=2)
     return err
+
+
+def _sub(i: int) -> str:
+    """Subscript digits: 2 -> '₂'."""
+    return str(i).translate(str.maketrans("0123456789", "₀₁₂₃₄₅₆₇₈₉"))
 
 
 def _fig9(w: "_Writer", examples: dict, spiral: Any) -> None:
@@ -608,7 +621,7 @@ def _fig9(w: "_Writer", examples: dict, spiral: Any) -> None:
     prof = profile(spiral, T.DEFAULT_SAMPLES)
     live = ~prof.capped
     rho = np.where(live, prof.radius, np.nan)  # capped ends are not drawn: they sit at the limit
-    window, iterations = 9, 200
+    window, iterations = 9, 100
     target = T.smoothed(spiral, window, iterations)
     t0 = time.monotonic()
     fr = fairing.fair(spiral, target)
@@ -625,7 +638,9 @@ def _fig9(w: "_Writer", examples: dict, spiral: Any) -> None:
     fig = Figure(figsize=(17, 9.4), layout="constrained")
     axes = fig.subplots(2, 3).ravel()
     L = prof.s[-1]
-    hi = 1.35 * float(np.nanmax(rho))
+    # the natural ends send ρ towards the cap: the range follows the target, and the end
+    # spikes run off the top (the caption says so)
+    hi = 2.5 * float(np.max(np.asarray(target.radius(prof.s_bar))))
 
     def graph(ax: Any, title: str) -> None:
         ax.plot(prof.s, rho, color="#0072b2", lw=2.2, label="current ρ (capped ends left out)")
@@ -643,12 +658,12 @@ def _fig9(w: "_Writer", examples: dict, spiral: Any) -> None:
         t = T.smoothed(spiral, win, 10)
         axes[1].plot(prof.s, t.radius(prof.s_bar), color=colour, lw=1.2, label=f"g{win // 2} × 10")
     axes[1].legend(fontsize="small", loc="upper left")
-    graph(axes[2], "(f) g4 iterated: towards a straight line, then an arc")
-    for k, colour in zip((1, 10, 50, 200, 2000), ("#e69f00", "#56b4e9", "#009e73", "#cc79a7", "#666666")):
+    graph(axes[2], "(c) g4 iterated: towards a straight line, then an arc")
+    for k, colour in zip((1, 10, 100, 1000, 10000), ("#e69f00", "#56b4e9", "#009e73", "#cc79a7", "#666666")):
         t = T.smoothed(spiral, 9, k)
         axes[2].plot(prof.s, t.radius(prof.s_bar), color=colour, lw=1.2, label=f"g4 × {k}")
     axes[2].legend(fontsize="small", loc="upper left")
-    graph(axes[3], f"(c) target g4 × {iterations} over the current ρ; δᵢ (Eq. 17)")
+    graph(axes[3], f"(d) target g4 × {iterations} over the current ρ; δᵢ (Eq. 17)")
     tv = np.asarray(target.radius(prof.s_bar))
     axes[3].plot(prof.s, tv, ":", color="black", lw=2.0, label=f"target ρ̂ = g4 × {iterations}")
     step = max(1, len(prof.s) // 40)
@@ -667,21 +682,22 @@ def _fig9(w: "_Writer", examples: dict, spiral: Any) -> None:
     axes[4].set_ylabel("radius of curvature ρ [units]")
     axes[4].grid(True, lw=0.3, alpha=0.5)
     axes[4].legend(fontsize="small", loc="upper left")
-    axes[4].set_title(f"(d) faired: {fr.status} after {fr.iterations} iterations, {_pct(fr.rms_relative_error)} rms")
-    plot_curve(fr.curve, axes[5], comb="radius", original=spiral, legend="below",
-               title=f"(e) the faired curve: {a1['n_curvature_extrema']} curvature extremum"
-                     + ("" if a1["n_curvature_extrema"] == 1 else "a"))
+    axes[4].set_title(f"(e) faired: {fr.status} after {fr.iterations} iterations, {_pct(fr.rms_relative_error)} rms")
+    plot_curve(fr.curve, axes[5], comb="radius", original=spiral, legend="below", radius_limit=hi,
+               title=f"(f) the faired curve: {_extrema(a1['n_curvature_extrema'])}")
     w.figure(fig, "fig09_smoothing.png", "Fig. 9 — smoothing the radius distribution (Eq. 16) and fairing toward it",
              f"(a) The natural-end spiral of Fig. 1 and its radius plot. (b) The four operators g1 … g4 of Eq. (16) on "
-             f"its radius distribution, and (f) g4 iterated: the profile flattens towards a straight line and, for "
-             f"infinitely many passes, the constant of an arc. (c) g4 × {iterations} as the target over the current "
-             f"distribution, with the differences δᵢ of Eq. (17). (d) After fairing (Eqs. 18–20, end points kept) the "
-             f"radius follows the target to {_pct(fr.rms_relative_error)} rms ({fr.status}); (e) the faired curve has "
-             f"{a1['n_curvature_extrema']} curvature extremum against {a0['n_curvature_extrema']} before. Natural ends "
-             f"put κ = 0 at both ends, so {int((~live).sum())} end stations sit at the radius cap "
-             f"{prof.radius_limit:.3g}; the smoothed target gives them the nearest live radius first, so the cap does "
-             f"not leak into the target's ends: g1 once gives ρ̂(0), ρ̂(1) = {ends_once[0]:.3g}, {ends_once[1]:.3g} "
-             f"where the curve's end radii are {ends_live[0]:.3g}, {ends_live[1]:.3g}.", "Fig. 9")
+             f"its radius distribution, and (c) g4 iterated: the profile flattens towards a straight line and, for "
+             f"infinitely many passes, the constant of an arc. (d) g4 × {iterations} as the target over the current "
+             f"distribution, with the differences δᵢ of Eq. (17). (e) After fairing (Eqs. 18–20, end points kept, G0) "
+             f"the radius follows the target to {_pct(fr.rms_relative_error)} rms ({fr.status}, {fr.iterations} "
+             f"iterations); (f) the faired curve has {_extrema(a1['n_curvature_extrema'])} against "
+             f"{a0['n_curvature_extrema']} before, and a perimeter of {a1['perimeter']:.4g} against {a0['perimeter']:.4g}: "
+             f"the shape changes visibly. Natural ends put κ = 0 at both ends, so ρ rises steeply there (the graphs' "
+             f"tops cut it) and {int((~live).sum())} end stations sit at the radius cap {prof.radius_limit:.3g}. The "
+             f"smoothed target gives those stations the nearest live radius before smoothing, so the cap does not leak "
+             f"into the target's ends: g1 once gives ρ̂(0), ρ̂(1) = {ends_once[0]:.3g}, {ends_once[1]:.3g}, the radii of "
+             f"the last live stations, not {prof.radius_limit:.3g}.", "Fig. 9")
 
 
 def _table1_figure(w: "_Writer", table1: list[dict]) -> None:
@@ -689,7 +705,7 @@ def _table1_figure(w: "_Writer", table1: list[dict]) -> None:
     with the paper's m = 6 values marked."""
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(12, 4.2), layout="constrained")
+    fig = Figure(figsize=(12, 4.8), layout="constrained")
     axes = fig.subplots(1, 2)
     m = np.array([r["points_with_gradients"] for r in table1])
     over = m >= 5
@@ -709,7 +725,9 @@ def _table1_figure(w: "_Writer", table1: list[dict]) -> None:
         ax.set_xticks(m[over])
         ax.grid(True, lw=0.3, alpha=0.5)
         ax.set_title("position: given points vs R(tᵢ)" if unit == "units" else "direction: given gradients vs R′(tᵢ)")
-        ax.legend(fontsize="x-small", loc="lower right")
+        if ax is axes[0]:
+            ax.legend()
+    _shared_legend(fig, axes[0], ncol=3)
     w.figure(fig, "table1_section5.png", "Table 1 and §5 — the approximation worsens as m grows",
              "The paper's input data are not published, so its §5 numbers cannot be reproduced; they are marked (★, m = 6). "
              "With the arch's exact gradients an overdetermined fit is still nearly exact (the equations are consistent), "
@@ -768,21 +786,32 @@ def _real_curve(w: "_Writer", examples: dict, name: str, key: str, label: str) -
     size = curve_extent(before)
     scale = auto_comb_scale(profile(before, n).kappa, size)
     wide = np.ptp(P[:, 0]) > 3 * np.ptp(P[:, 1])
+    clip = 1.5
+    if wide:  # a thin airfoil: shorter teeth, so that the comb does not dwarf the thickness
+        scale, clip = 0.4 * scale, 0.6
     if wide:  # an airfoil: one wide panel per curve, stacked
         fig = Figure(figsize=(14, 10.5), layout="constrained")
         axes = fig.subplots(3, 1, height_ratios=[1, 1, 1.1])
     else:
         fig = Figure(figsize=(17, 5.6), layout="constrained")
         axes = fig.subplots(1, 3)
-    plot_curve(before, axes[0], comb="curvature", samples=n, scale=scale, clip=1.5, points=P, legend="below",
-               title=f"(a) interpolant through {len(P)} points: {rep['extrema_before']} curvature extrema, "
-                     f"{rep['inflections_before']} inflections")
-    plot_curve(after, axes[1], comb="curvature", samples=n, scale=scale, clip=1.5, points=P, legend=False,
-               title=f"(b) faired within δ = {delta:.3g}: {rep['extrema_after']} curvature extrema, "
-                     f"{rep['inflections_after']} inflections; moved ≤ {rep['max_deviation']:.3g}")
+    # the knots of the chord interpolant are the given points, so the points are not drawn again
+    plot_curve(before, axes[0], comb="curvature", samples=n, scale=scale, clip=clip, legend="below",
+               title=f"(a) interpolant through {len(P)} points:\n{_extrema(rep['extrema_before'])}, "
+                     f"{_inflections(rep['inflections_before'])}")
+    plot_curve(after, axes[1], comb="curvature", samples=n, scale=scale, clip=clip, legend=False,
+               title=f"(b) faired within δ = {delta:.3g}, moved ≤ {rep['max_deviation']:.3g}:\n"
+                     f"{_extrema(rep['extrema_after'])}, {_inflections(rep['inflections_after'])}")
+    if wide:  # the view is set by the clipped comb's height: show the curve's width only
+        pad = 0.04 * float(np.ptp(P[:, 0]))
+        for ax in axes[:2]:
+            ax.set_xlim(float(P[:, 0].min()) - pad, float(P[:, 0].max()) + pad)
+            ax.set_aspect("equal", adjustable="box")
     plot_distribution(after, "curvature", original=before, ax=axes[2], samples=max(n, 601), knots=False,
                       title="(c) curvature against arc length, before (thin) and after")
-    _robust_curvature_ylim(axes[2], [profile(before, 601).kappa, profile(after, 601).kappa])
+    k_after = profile(after, 601).kappa
+    end_k = (abs(float(k_after[0])), abs(float(k_after[-1])))
+    spiky = _curvature_axis(axes[2], profile(before, 601).kappa, profile(after, 601).kappa)
     w.figure(fig, f"fig_real_{key}.png", f"Real curve — {label}, faired within a tolerance",
              f"{len(P)} points, interpolated (chord parametrization), then fs.fair(curve, tolerance=δ) with δ = "
              f"{100 * REAL_TOLERANCE:g} % of the points' size = {delta:.3g}: the fairest curve whose deviation from the "
@@ -790,16 +819,25 @@ def _real_curve(w: "_Writer", examples: dict, name: str, key: str, label: str) -
              f"{rep['max_deviation']:.3g} ({rep['status']}); curvature extrema {rep['extrema_before']} → "
              f"{rep['extrema_after']}, inflections {rep['inflections_before']} → {rep['inflections_after']}; "
              f"{seconds:.1f} s. Both combs are drawn to one scale, set by the bulk of the curve; lines longer than "
-             "1.5 × the automatic length are clipped (pale).", "Real curves")
+             f"{clip:g} × the automatic length are clipped (pale)."
+             + (" The curvature axis is linear near zero and logarithmic beyond, so that the leading-edge peak and "
+                "the bulk both show. The faired curve's peaks at both ends of (c) are the trailing edge: G0 keeps only "
+                f"the end points, and the last span turns sharply within δ (|κ| = {end_k[0]:.3g}, {end_k[1]:.3g} at the "
+                "ends)." if spiky else ""), "Real curves")
 
 
-def _robust_curvature_ylim(ax: Any, arrays: list) -> None:
-    """A curvature graph's y range from the 1-99 % quantiles, so that a leading-edge spike does
-    not flatten the rest (the spike runs off the top, which the caption says)."""
-    v = np.concatenate([np.asarray(a, dtype=float) for a in arrays])
-    lo, hi = (float(x) for x in np.quantile(v, [0.01, 0.99]))
-    pad = 0.15 * (hi - lo)
-    ax.set_ylim(lo - pad, hi + pad)
+def _curvature_axis(ax: Any, before: np.ndarray, after: np.ndarray) -> bool:
+    """A curvature graph whose peaks (an airfoil's leading edge) are 20 times its median or more
+    gets a symmetric-log axis, linear up to a power of ten near the median, and a range that
+    holds the faired curve (the interpolant's wildest wiggles may run off); returns whether."""
+    v = np.abs(np.concatenate([before, after]))
+    med = float(np.median(v))
+    if not (med > 0 and v.max() > 20 * med):
+        return False
+    ax.set_yscale("symlog", linthresh=float(10.0 ** np.ceil(np.log10(3 * med))))
+    top = 2.0 * float(np.abs(after).max())
+    ax.set_ylim(-top, top)
+    return True
 
 
 def _fig5_pair(w: "_Writer", examples: dict, fillet: tuple) -> None:
@@ -831,7 +869,7 @@ def _fig5_pair(w: "_Writer", examples: dict, fillet: tuple) -> None:
                      f"{a0['n_curvature_extrema']} curvature extrema", **scales)
     plot_curve(fr.curve, axes[1], comb="curvature", points=ps.points, original=before, legend=False,
                title=f"(b) faired in curvature space, G1 ends:\n{a1['n_inflections']} inflections, "
-                     f"{a1['n_curvature_extrema']} curvature extremum" + ("" if a1["n_curvature_extrema"] == 1 else "a"),
+                     f"{_extrema(a1['n_curvature_extrema'])}",
                **scales)
     _shared_legend(fig, axes[0], ncol=5)
     w.figure(fig, "fig05b_clean_fillet.png", "Fig. 5′ — what four gradients do, and a clean fillet",
@@ -915,6 +953,16 @@ def _before_after(ex: dict, key: str, spec: str) -> str:
     if after is None:
         return _cell(before, spec)
     return f"{_cell(before, spec)} → {_cell(after, spec)}"
+
+
+def _inflections(n: int) -> str:
+    """ "1 inflection", "4 inflections"."""
+    return f"{n} inflection{'' if n == 1 else 's'}"
+
+
+def _extrema(n: int) -> str:
+    """ "1 curvature extremum", "3 curvature extrema"."""
+    return f"{n} curvature extrem{'um' if n == 1 else 'a'}"
 
 
 def _pct(x: float) -> str:
