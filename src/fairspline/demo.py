@@ -991,12 +991,12 @@ def _section5_html(rows: list[dict]) -> str:
         spec = ".9g" if k == "perimeter" else ".4g"
         out.append(f"<tr><td style='text-align:left'>{names[k]}</td><td>{PAPER_SECTION5[k]:{spec}}</td>"
                    f"<td>{_cell(six['exact_gradients'][k], spec)}</td><td>{_cell(six['inconsistent'][k], spec)}</td></tr>")
-    out.append("</table><table><tr><th>m</th>" + "".join(f"<th>{names[k]}</th>" for k in SECTION5_KEYS[:4])
-               + "<th>(inconsistent gradients)</th></tr>")
+    out.append("</table><table><tr><th>m (inconsistent gradients)</th>"
+               + "".join(f"<th>{names[k]}</th>" for k in SECTION5_KEYS[:4]) + "</tr>")
     for r in rows:
         if r["system"] == "overdetermined":
             out.append(f"<tr><td>{r['points_with_gradients']}</td>"
-                       + "".join(f"<td>{_cell(r['inconsistent'][k], '.4g')}</td>" for k in SECTION5_KEYS[:4]) + "<td></td></tr>")
+                       + "".join(f"<td>{_cell(r['inconsistent'][k], '.4g')}</td>" for k in SECTION5_KEYS[:4]) + "</tr>")
     out.append("</table>")
     return "\n".join(out)
 
