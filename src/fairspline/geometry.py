@@ -503,39 +503,25 @@ def profile(
         # one compiled pass for the frame at every station, the same formulas as below
         pts, tangents, normals, kappa, radius, speed = form.frame(t, limit)
         knot_t = form.breaks
-        knot_s = table._s(knot_t)
-        knot_s[0], knot_s[-1] = 0.0, L
-        return CurvatureProfile(
-            t=t,
-            s=s,
-            s_bar=s / L if L > 0 else s,
-            points=pts,
-            tangents=tangents,
-            normals=normals,
-            kappa=kappa,
-            radius=radius,
-            speed=speed,
-            perimeter=L,
-            radius_limit=limit,
-            knot_t=knot_t,
-            knot_s=knot_s,
-            knot_points=form.evaluate(knot_t, 0),
-        )
-    d = curve._derivatives(t, 2)
-    pts, d1, d2 = d[0], d[1], d[2]
-    speed2 = np.einsum("ij,ij->i", d1, d1)
-    speed = np.sqrt(speed2)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        tangents = d1 / speed[:, None]
-    kappa = kappa_from_derivatives(d1, d2, speed2)
-    if curve.dimension == 2:
-        normals = np.c_[-tangents[:, 1], tangents[:, 0]]
+        knot_points = form.evaluate(knot_t, 0)
     else:
-        kv = curvature_vector_from_derivatives(d1, d2, speed2)
+        d = curve._derivatives(t, 2)
+        pts, d1, d2 = d[0], d[1], d[2]
+        speed2 = np.einsum("ij,ij->i", d1, d1)
+        speed = np.sqrt(speed2)
         with np.errstate(divide="ignore", invalid="ignore"):
-            n = np.linalg.norm(kv, axis=1)
-            normals = np.where(n[:, None] > 0, kv / n[:, None], 0.0)
-    knot_t = curve.breakpoints
+            tangents = d1 / speed[:, None]
+        kappa = kappa_from_derivatives(d1, d2, speed2)
+        if curve.dimension == 2:
+            normals = np.c_[-tangents[:, 1], tangents[:, 0]]
+        else:
+            kv = curvature_vector_from_derivatives(d1, d2, speed2)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                n = np.linalg.norm(kv, axis=1)
+                normals = np.where(n[:, None] > 0, kv / n[:, None], 0.0)
+        radius = cap_radius(kappa, limit)
+        knot_t = curve.breakpoints
+        knot_points = curve._evaluate(knot_t)
     knot_s = table._s(knot_t)
     knot_s[0], knot_s[-1] = 0.0, L
     return CurvatureProfile(
@@ -546,11 +532,11 @@ def profile(
         tangents=tangents,
         normals=normals,
         kappa=kappa,
-        radius=cap_radius(kappa, limit),
+        radius=radius,
         speed=speed,
         perimeter=L,
         radius_limit=limit,
         knot_t=knot_t,
         knot_s=knot_s,
-        knot_points=curve._evaluate(knot_t),
+        knot_points=knot_points,
     )
