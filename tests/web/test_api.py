@@ -448,3 +448,73 @@ def test_gradient_estimates_follow_the_paper_magnitude_rule(client):
     np.testing.assert_allclose(g[:, 1], 0.0, atol=1e-15)
     assert np.all(g[:, 0] > 0)
     _assert_4xx(client.post("/api/gradients", json={"points": pts, "magnitude": "huge"}), 422)
+
+
+# ---------------------------------------------------------------------- automatic fairing, targets from samples
+def test_fair_without_a_target_fairs_within_the_tolerance(client):
+    """No target + tolerance: the library's automatic fairing, reported as fs.fair reports it."""
+    import fairspline as fs
+
+    curve = _curve(client)
+    body = {"curve": curve, "target": "auto", "tolerance": 0.2, "points": _points(), "stream": False}
+    r = client.post("/api/fair", json=body)
+    assert r.status_code == 200, r.text
+    out = r.json()
+    ref = fs.fair(_as_bspline(curve), tolerance=0.2, points=SPIRAL)
+    assert out["automatic"] is True and out["ends"] == "G0" and out["tolerance"] == 0.2
+    assert out["status"] == ref.status and out["reason"] == ref.reason
+    assert np.isclose(out["max_deviation"], ref.max_deviation, rtol=1e-9)
+    assert 0 < out["max_deviation"] <= 0.2
+    for key in ("perimeter_before", "perimeter_after", "extrema_before", "extrema_after", "inflections_before", "inflections_after"):
+        assert out[key] == pytest.approx(getattr(ref, key)), key
+    # the distribution met is the target reported, and the result meets it
+    assert out["target"]["format"] == "fairspline.target" and out["error"]["rms_curvature_error"] < 1e-3
+    # no target field at all is the same request
+    body.pop("target")
+    assert np.isclose(client.post("/api/fair", json=body).json()["max_deviation"], out["max_deviation"], rtol=1e-9)
+    # streamed: trials as progress events, then the result
+    with client.stream("POST", "/api/fair", json={**body, "stream": True}) as s:
+        events = list(_events(s.iter_lines()))
+    assert events[0][0] == "start" and events[-1][0] == "result" and events[-1][1]["automatic"]
+    assert any(k == "progress" and d["status"] == "searching" for k, d in events)
+
+
+def test_automatic_fairing_needs_a_tolerance_and_points_count_against_it(client):
+    curve = _curve(client)
+    _assert_4xx(client.post("/api/fair", json={"curve": curve, "stream": False}), 400, "tolerance must be given")
+    _assert_4xx(client.post("/api/fair", json={"curve": curve, "tolerance": -1, "stream": False}), 422)
+    far = (SPIRAL + [0.0, 0.5]).tolist()  # given points 0.5 away: already beyond a 0.2 tolerance
+    out = client.post("/api/fair", json={"curve": curve, "tolerance": 0.6, "points": far, "stream": False}).json()
+    near = client.post("/api/fair", json={"curve": curve, "tolerance": 0.6, "stream": False}).json()
+    assert out["max_deviation"] >= 0.5 - 1e-9 and out["max_deviation"] <= 0.6 + 1e-9
+    assert near["max_deviation"] > 0  # without the points, the slack is the whole tolerance
+
+
+def test_the_default_ends_are_g0_and_the_papers_choice_stays_available(client):
+    curve = _curve(client)
+    tgt = _target_doc(client, curve)
+    out = client.post("/api/fair", json={"curve": curve, "target": tgt, "stream": False, "max_iterations": 10}).json()
+    assert out["ends"] == "G0"
+    b0, b1 = _as_bspline(curve), _as_bspline(out["curve"])
+    assert np.allclose(b1.evaluate(b1.domain[0]), b0.evaluate(b0.domain[0]), atol=1e-9)
+    paper = client.post("/api/fair", json={"curve": curve, "target": tgt, "stream": False, "max_iterations": 10,
+                                          "ends": "fixed-control-points"}).json()
+    assert paper["ends"] == "fixed-control-points"
+    assert np.allclose(paper["curve"]["control_points"][0], curve["control_points"][0])
+
+
+def test_space_is_auto_by_default_and_sampled_targets_are_built(client):
+    wavy = [[x, np.sin(x)] for x in np.linspace(0, 6, 12)]  # inflections: auto picks curvature
+    curve = _curve(client, wavy)
+    out = client.post("/api/target", json={"curve": curve, "kind": "polynomial_fit"}).json()
+    assert out["space"] == "curvature"
+    body = _assert_4xx(client.post("/api/target", json={"curve": curve, "kind": "polynomial_fit", "space": "radius"}), 400)
+    assert "space='curvature'" in body["detail"]  # the library's words; the page maps them (api.js guiWords)
+    arch = _curve(client)
+    assert client.post("/api/target", json={"curve": arch, "kind": "smoothed"}).json()["space"] == "radius"
+    r = client.post("/api/target", json={"curve": arch, "kind": "samples", "s": [0, 0.5, 1], "values": [0.05, 0.08, 0.05]})
+    assert r.status_code == 200, r.text
+    s = r.json()
+    assert s["space"] == "curvature" and s["target"]["kind"] == "samples"
+    assert np.isclose(np.interp(0.25, s["s_bar"], s["curvature"]), 0.065, rtol=1e-3)
+    _assert_4xx(client.post("/api/target", json={"curve": arch, "kind": "samples", "s": [0, 0.5, 1], "values": [1.0, 2.0]}), 400, "one value per station")

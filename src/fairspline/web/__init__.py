@@ -35,6 +35,8 @@ def serve(host: str = "127.0.0.1", port: int = 8765, open_browser: bool = False)
     port : int, default 8765
     open_browser : bool, default False
         Open the page in the default web browser once the server is listening.
+
+    The editor's URL is printed first, so that it can be opened by hand.
     """
     try:
         import uvicorn
@@ -43,10 +45,15 @@ def serve(host: str = "127.0.0.1", port: int = 8765, open_browser: bool = False)
             f"fairspline serve must have uvicorn installed (pip install 'fairspline[web]'); got {exc}"
         ) from exc
     app = create_app()
+    # a wildcard address listens everywhere; the page is reached through loopback
+    url_host = "127.0.0.1" if host in ("0.0.0.0", "::", "") else host
+    if ":" in url_host:
+        url_host = f"[{url_host}]"
+    url = f"http://{url_host}:{port}/"
+    print(f"fairspline editor: {url}  (Ctrl+C stops it)", flush=True)
     if open_browser:
         import threading
         import webbrowser
 
-        url_host = "127.0.0.1" if host in ("0.0.0.0", "::") else host
-        threading.Timer(1.0, webbrowser.open, args=(f"http://{url_host}:{port}/",)).start()
+        threading.Timer(1.0, webbrowser.open, args=(url,)).start()
     uvicorn.run(app, host=host, port=port, log_level="warning")

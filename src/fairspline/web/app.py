@@ -307,7 +307,17 @@ def _target_for(req: TargetRequest, curve: BSpline) -> targets.Target:
     if req.kind == "polynomial":
         if not req.coefficients:
             raise InvalidInputError("coefficients must be given for kind 'polynomial'; got none")
-        return targets.from_options("polynomial", coefficients=req.coefficients, space=req.space)
+        # a polynomial is written in one space; "auto" (the field's default) means radius here
+        space = "radius" if req.space == "auto" else req.space
+        return targets.from_options("polynomial", coefficients=req.coefficients, space=space)
+    if req.kind == "samples":
+        if req.s is None or req.values is None or len(req.s) != len(req.values):
+            raise InvalidInputError(
+                f"s and values must be given with one value per station for kind 'samples'; got "
+                f"{None if req.s is None else len(req.s)} stations and {None if req.values is None else len(req.values)} values"
+            )
+        space = "curvature" if req.space == "auto" else req.space
+        return targets.from_options("samples", s=req.s, values=req.values, space=space)
     if req.kind == "smoothed":
         if req.window not in (3, 5, 7, 9):
             raise InvalidInputError(f"window must be 3, 5, 7 or 9 (Eq. 16); got {req.window}")
@@ -336,8 +346,12 @@ def target(req: TargetRequest) -> SafeJSONResponse:
 )
 async def fair(req: FairRequest, request: Request) -> Response:
     curve = curve_from_model(req.curve)
-    tgt = target_from_document(req.target)
+    tgt = None if req.target is None or req.target == "auto" else target_from_document(req.target)
+    if tgt is None and req.tolerance is None:
+        raise InvalidInputError("tolerance must be given for automatic fairing (no target); got none")
     options: dict[str, Any] = {"max_iterations": req.max_iterations}
+    if req.points is not None:
+        options["points"] = np.asarray(req.points, dtype=float)
     if req.ends is not None:
         options["ends"] = req.ends
     if req.tolerance is not None:

@@ -26,6 +26,7 @@ from .._jsonable import jsonable
 from ..bspline import BSpline
 from ..errors import ConvergenceError, FairsplineError
 from ..fairing import FairingResult, IterationInfo, fair
+from ..io.json_ import target_to_dict
 from ..targets import Target
 from .convert import SafeJSONResponse, curve_document, error_response, first_line, target_error
 
@@ -77,14 +78,15 @@ class FairRun:
     Parameters
     ----------
     curve, target
-        What :func:`fairspline.fair` modifies, and toward what.
+        What :func:`fairspline.fair` modifies, and toward what; target None: automatic fairing
+        within ``options["tolerance"]``.
     options : dict
         Keyword arguments of :func:`fairspline.fair` (``max_iterations``, ``ends``, ``tolerance``).
     samples : int
         Stations of the before/after errors in the result (as ``/api/target`` reports them).
     """
 
-    def __init__(self, curve: BSpline, target: Target, options: dict[str, Any], samples: int) -> None:
+    def __init__(self, curve: BSpline, target: Target | None, options: dict[str, Any], samples: int) -> None:
         self.curve = curve
         self.target = target
         self.options = options
@@ -99,7 +101,13 @@ class FairRun:
         return not self.cancel.is_set()
 
     def _payload(self, result: FairingResult) -> dict:
+        # automatic fairing has no given target: the result's own distribution is the one met
+        target = result.target if self.target is None else self.target
+        report = result.to_dict()
         return {
+            **{k: report[k] for k in ("reason", "automatic", "tolerance", "ends", "perimeter_before", "perimeter_after",
+                                      "extrema_before", "extrema_after", "inflections_before", "inflections_after")},
+            "target": target_to_dict(target) if self.target is None else None,
             "curve": curve_document(result.curve),
             "status": result.status,
             "converged": result.converged,
@@ -109,8 +117,8 @@ class FairRun:
             "history": [h.to_dict() for h in result.history],
             "message": result.message,
             "max_deviation": result.max_deviation,
-            "error": target_error(result.curve, self.target, self.samples),
-            "original_error": target_error(self.curve, self.target, self.samples),
+            "error": target_error(result.curve, target, self.samples),
+            "original_error": target_error(self.curve, target, self.samples),
             "cancelled": self.cancel.is_set(),
         }
 

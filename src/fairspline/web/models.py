@@ -108,23 +108,40 @@ class TargetRequest(_Model):
     """A target distribution (paper §4) for ``curve``; ``kind`` picks the family."""
 
     curve: CurveDoc
-    kind: Literal["polynomial_fit", "polynomial", "smoothed", "arc", "clothoid", "log_aesthetic", "document"]
+    kind: Literal["polynomial_fit", "polynomial", "smoothed", "arc", "clothoid", "log_aesthetic", "samples", "document"]
     degree: int = Field(1, ge=1, le=3, description="polynomial_fit: 1 linear, 2 quadratic, 3 cubic")
-    space: Literal["radius", "curvature"] = "radius"
+    space: Literal["auto", "radius", "curvature"] = Field(
+        "auto", description="auto: radius, unless the curve has an inflection (then curvature); polynomial takes radius or curvature"
+    )
     coefficients: list[Finite] | None = Field(None, min_length=1, max_length=4, description="polynomial: c0 + c1 s + ...")
     window: int = Field(5, ge=3, le=9, description="smoothed: moving-average window 3, 5, 7 or 9 (Eq. 16)")
     iterations: int = Field(10, ge=0, le=10000, description="smoothed: how many times Eq. (16) is applied")
     params: dict[str, Finite] = Field(default_factory=dict, description="keyword arguments of arc / clothoid / log_aesthetic")
     document: dict[str, Any] | None = Field(None, description="kind=document: a fairspline.target document")
+    s: list[Annotated[float, Field(allow_inf_nan=False, ge=0, le=1)]] | None = Field(
+        None, min_length=2, max_length=MAX_SAMPLES, description="samples: increasing stations s_bar in [0, 1]"
+    )
+    values: list[Finite] | None = Field(
+        None, min_length=2, max_length=MAX_SAMPLES, description="samples: the radius (space radius) or curvature (space curvature) at s"
+    )
     samples: int = Field(201, ge=2, le=MAX_SAMPLES)
 
 
 class FairRequest(_Model):
-    """Modify ``curve`` so its radius of curvature follows ``target`` (Eqs. 17–20)."""
+    """Modify ``curve`` so its radius of curvature follows ``target`` (Eqs. 17–20).
+
+    With no ``target`` (or ``target="auto"``) and a ``tolerance``: automatic fairing, the
+    fairest curve within the tolerance (:func:`fairspline.fair` without a target).
+    """
 
     curve: CurveDoc
-    target: dict[str, Any] = Field(..., description="a fairspline.target document (as /api/target returns)")
-    ends: str | None = Field(None, max_length=40)
+    target: dict[str, Any] | Literal["auto"] | None = Field(
+        None, description='a fairspline.target document (as /api/target returns); "auto" or none: automatic fairing (needs tolerance)'
+    )
+    ends: str | None = Field(None, max_length=40, description="G0 (default: the end points stay), G1, G2 or fixed-control-points (the paper's)")
+    points: list[Vec2] | None = Field(
+        None, min_length=1, max_length=MAX_POINTS, description="the given points; their distance to the result counts against tolerance"
+    )
     tolerance: Finite | None = Field(None, gt=0)
     max_iterations: int = Field(50, ge=1, le=MAX_ITERATIONS)
     samples: int = Field(201, ge=2, le=MAX_SAMPLES)
@@ -214,7 +231,18 @@ class FairResponse(BaseModel):
     max_relative_error: OptFloat
     history: list[dict[str, Any]]
     message: str | None
+    reason: str | None = None
+    automatic: bool = False
+    tolerance: OptFloat = None
+    ends: str | None = None
     max_deviation: OptFloat
+    perimeter_before: OptFloat = None
+    perimeter_after: OptFloat = None
+    extrema_before: int | None = None
+    extrema_after: int | None = None
+    inflections_before: int | None = None
+    inflections_after: int | None = None
+    target: dict[str, Any] | None = Field(None, description="the target met (automatic fairing: the result's own distribution)")
     error: dict[str, Any] = Field(..., description="the modified curve against the target, as /api/target reports it")
     original_error: dict[str, Any]
     cancelled: bool

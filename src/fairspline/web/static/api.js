@@ -1,9 +1,26 @@
 // fairspline editor: requests to the server's JSON API (fairspline.web.app).
 
+// The library's spellings in a message, as the page's controls name them.  The one place the
+// server's (library's) wording is mapped to GUI words: every error the page shows passes here.
+const GUI_WORDS = [
+  [/\bspace\s*=\s*['"](\w+)['"]/g, (_, v) => `${v} in the Space menu`],
+  [/\bends\s*=\s*['"]([\w-]+)['"]/g, (_, v) => `${v} in the Ends menu`],
+  [/\btolerance\s*=\s*([\w.+-]+)/g, (_, v) => `a tolerance of ${v}`],
+  [/\bradius_limit\b/g, () => "the radius limit"],
+  [/\bmax_iterations\b/g, () => "Max iterations"],
+  [/\btarget_rtol\b/g, () => "the target tolerance"],
+];
+
+export function guiWords(text) {
+  let out = String(text);
+  for (const [re, to] of GUI_WORDS) out = out.replace(re, to);
+  return out;
+}
+
 // The error of a failed answer: the server's one-line `detail`, else the status code.
 async function failure(res) {
   let msg = `${res.status}`;
-  try { msg = (await res.json()).detail || msg; } catch (e) { /* not JSON */ }
+  try { msg = guiWords((await res.json()).detail || msg); } catch (e) { /* not JSON */ }
   const err = new Error(msg);
   err.status = res.status;
   return err;
@@ -40,7 +57,10 @@ export async function streamEvents(path, body, signal, onEvent) {
     while ((cut = buf.indexOf("\n\n")) >= 0) {
       const chunk = buf.slice(0, cut); buf = buf.slice(cut + 2);
       const ev = /^event: (.*)$/m.exec(chunk), data = /^data: (.*)$/m.exec(chunk);
-      if (ev && data) onEvent(ev[1], JSON.parse(data[1]));
+      if (!ev || !data) continue;
+      const payload = JSON.parse(data[1]);
+      if (ev[1] === "error" && payload.detail) payload.detail = guiWords(payload.detail);
+      onEvent(ev[1], payload);
     }
   }
 }
@@ -48,7 +68,7 @@ export async function streamEvents(path, body, signal, onEvent) {
 // POST for a file download: the file's blob and the name the server gives it.
 export async function download(path, body, fallbackName) {
   const res = await post(path, body);
-  if (!res.ok) throw new Error((await res.json()).detail || res.status);
+  if (!res.ok) throw new Error(guiWords((await res.json()).detail || res.status));
   const cd = res.headers.get("Content-Disposition") || "";
   const name = (/filename="([^"]+)"/.exec(cd) || [])[1] || fallbackName;
   return { blob: await res.blob(), name };

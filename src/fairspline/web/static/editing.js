@@ -1,14 +1,21 @@
 // fairspline editor: editing the design — adding, moving and deleting points, dragging
 // gradient handles, panning and zooming, and the method / knots / closed controls.
 import { api } from "/static/api.js";
-import { evaluate, nearestParam } from "/static/curvemath.js";
-import { leaveCompare } from "/static/fair.js";
-import { markDragEvent, regenerate } from "/static/generation.js";
+import { evaluate, makeCurve, nearestParam } from "/static/curvemath.js";
+import { leaveCompare, markFairStale } from "/static/fair.js";
+import { markDragEvent, regenerate, showDesignCurve } from "/static/generation.js";
 import { dropHistory, pushHistory } from "/static/history.js";
 import { drawLiveSystem, syncControls } from "/static/panels.js";
 import { gradientList, resolvedIndices, state } from "/static/state.js";
-import { $, setStatus } from "/static/util.js";
-import { HANDLE, drawAll, drawHandles, drawPoints, fitView, svg, svgPoint, toScreen, toWorld } from "/static/view.js";
+import { $, fieldMessage, setStatus } from "/static/util.js";
+import { HANDLE, drawAll, drawControlPoints, drawHandles, drawPoints, fitView, svg, svgPoint, toScreen, toWorld } from "/static/view.js";
+
+// A dragged position, on the grid when "Snap to grid" is on (the grid the view draws).
+function snapped(wx, wy) {
+  if (!$("snap").checked || !state.view.grid) return [wx, wy];
+  const g = state.view.grid;
+  return [Math.round(wx / g) * g, Math.round(wy / g) * g];
+}
 
 // ------------------------------------------------------------------ gradients
 function estimateGradient(i) {
@@ -62,10 +69,15 @@ async function paperMagnitudes() {
 function onPointerDown(ev) {
   if (ev.button !== 0) return;
   const data = ev.target.dataset || {};
-  if (data.index !== undefined || data.grad !== undefined) leaveCompare();
+  if (data.index !== undefined || data.grad !== undefined || data.cp !== undefined) leaveCompare();
   const [sx, sy] = svgPoint(ev);
   svg.setPointerCapture(ev.pointerId);
-  if (data.index !== undefined) {
+  if (data.cp !== undefined) {
+    pushHistory();
+    state.selectedCp = +data.cp;
+    state.dragging = { kind: "cp", i: state.selectedCp, moved: false };
+    showNumeric();
+  } else if (data.index !== undefined) {
     pushHistory();
     state.selected = +data.index;
     state.dragging = { kind: "point", i: state.selected, moved: false };
@@ -102,12 +114,106 @@ function onPointerMove(ev) {
   if (!d) return;
   const [sx, sy] = svgPoint(ev);
   if (d.kind === "pan") { pan(d, sx, sy); return; }
-  const [wx, wy] = toWorld(sx, sy);
+  const [wx, wy] = snapped(...toWorld(sx, sy));
   d.moved = true;
   markDragEvent();
+  if (d.kind === "cp") { moveControlPoint(d.i, wx, wy); return; }
   if (d.kind === "point") state.design.points[d.i] = [wx, wy];
   else if (!moveHandle(d.k, wx, wy)) return;
   drawPoints(); drawHandles();
+  showNumeric();
+  regenerate();
+}
+
+// Control-point mode: the accepted curve itself changes; it is sampled and drawn on the page
+// (no server round trip), and the readouts of the fairing are marked out of date.
+function moveControlPoint(i, x, y) {
+  const { design } = state;
+  const doc = Object.assign({}, design.curve, { control_points: design.curve.control_points.slice() });
+  doc.control_points[i] = [x, y];
+  design.curve = doc;
+  markFairStale();
+  showNumeric();
+  showDesignCurve();
+}
+
+// The numeric fields show the selected point (or control point) and, with a gradient method,
+// its gradient.
+export function showNumeric() {
+  const { design } = state;
+  const cp = design.curve ? state.selectedCp : null;
+  const i = design.curve ? null : state.selected;
+  const p = cp !== null && cp !== undefined ? design.curve.control_points[cp] : i !== null && i !== undefined ? design.points[i] : null;
+  $("numeric").hidden = !p;
+  if (p) {
+    $("numeric-label").textContent = cp !== null && cp !== undefined ? `control point ${cp}` : `point ${i}`;
+    if (document.activeElement !== $("num-x")) $("num-x").value = +p[0].toPrecision(10);
+    if (document.activeElement !== $("num-y")) $("num-y").value = +p[1].toPrecision(10);
+  }
+  const g = i !== null && i !== undefined ? gradientList().find((q) => q.i === i) : null;
+  $("numeric-grad").hidden = !(g && g.vec);
+  if (g && g.vec) { $("num-gx").value = +g.vec[0].toPrecision(10); $("num-gy").value = +g.vec[1].toPrecision(10); }
+}
+
+// A typed coordinate: the selected point or control point moves exactly there.
+function onNumeric(axis) {
+  const el = $(axis === 0 ? "num-x" : "num-y");
+  const v = Number(el.value.trim());
+  if (el.value.trim() === "" || !Number.isFinite(v)) {
+    fieldMessage(el, `${axis === 0 ? "x" : "y"} must be a number; got “${el.value}”`);
+    showNumeric();
+    return;
+  }
+  fieldMessage(el, null);
+  const { design } = state;
+  if (design.curve && state.selectedCp !== null && state.selectedCp !== undefined) {
+    pushHistory();
+    const p = design.curve.control_points[state.selectedCp].slice();
+    p[axis] = v;
+    moveControlPoint(state.selectedCp, p[0], p[1]);
+    return;
+  }
+  if (state.selected === null || design.curve) return;
+  leaveCompare();
+  pushHistory();
+  design.points[state.selected][axis] = v;
+  drawPoints();
+  regenerate();
+}
+
+function onNumericGradient(axis) {
+  const el = $(axis === 0 ? "num-gx" : "num-gy");
+  const v = Number(el.value.trim());
+  if (el.value.trim() === "" || !Number.isFinite(v)) { fieldMessage(el, `gradient ${axis === 0 ? "dx" : "dy"} must be a number; got “${el.value}”`); showNumeric(); return; }
+  fieldMessage(el, null);
+  const g = gradientList().find((q) => q.i === state.selected);
+  if (!g) return;
+  leaveCompare();
+  pushHistory();
+  const store = state.design.method === "fit" ? state.design.fitGrads : state.design.grads;
+  store[g.k] = store[g.k].slice();
+  store[g.k][axis] = v;
+  drawHandles();
+  regenerate();
+}
+
+// Point mode after fairing: points at the accepted curve's knots, with its derivatives there
+// as gradients (§3.2 fit), become the design; the curve is re-fitted through them.
+export function editPoints() {
+  const { design } = state;
+  if (!design.curve) return;
+  leaveCompare();
+  pushHistory();
+  const c = makeCurve(design.curve);
+  const at = c.breaks.map((t) => evaluate(c, t, 1));
+  design.points = at.map((e) => e[0]);
+  design.fitGrads = at.map((e) => e[1]);
+  design.method = "fit";
+  design.curve = null;
+  design.curveLabel = null;
+  state.selectedCp = null;
+  markFairStale();
+  syncControls();
   regenerate();
 }
 
@@ -116,8 +222,9 @@ function onPointerUp(ev) {
   if (!d) return;
   state.dragging = null;
   svg.classList.remove("panning");
-  if (d.kind === "pan" && !d.moved) addPointAt(...svgPoint(ev));
-  else if (d.kind !== "pan" && !d.moved) { dropHistory(); drawPoints(); }
+  if (d.kind === "pan" && !d.moved) {
+    if (state.design.curve) { state.selectedCp = null; showNumeric(); drawControlPoints(); } else addPointAt(...svgPoint(ev));
+  } else if (d.kind !== "pan" && !d.moved) { dropHistory(); drawPoints(); drawControlPoints(); showNumeric(); }
 }
 
 // Where a click at screen (sx, sy) inserts a point: on the curve, between the given points
@@ -139,7 +246,7 @@ function insertionIndex(sx, sy, wx, wy) {
 
 function addPointAt(sx, sy) {
   leaveCompare();
-  const [wx, wy] = toWorld(sx, sy);
+  const [wx, wy] = snapped(...toWorld(sx, sy));
   pushHistory();
   const { design } = state;
   design.curve = null;
@@ -149,6 +256,7 @@ function addPointAt(sx, sy) {
   if (design.method === "gradients") initGradients();
   state.selected = at;
   drawLiveSystem();
+  showNumeric();
   regenerate();
 }
 
@@ -164,6 +272,7 @@ export function deletePoint(i) {
   if (design.method === "gradients") initGradients();
   state.selected = null;
   drawLiveSystem();
+  showNumeric();
   regenerate();
 }
 
@@ -225,6 +334,11 @@ export function wireEditing() {
   document.querySelectorAll("input[name=method]").forEach((r) => r.addEventListener("change", () => onMethod(r)));
   $("grad-indices").addEventListener("change", onGradIndices);
   $("btn-paper-magnitude").addEventListener("click", paperMagnitudes);
+  $("num-x").addEventListener("change", () => onNumeric(0));
+  $("num-y").addEventListener("change", () => onNumeric(1));
+  $("num-gx").addEventListener("change", () => onNumericGradient(0));
+  $("num-gy").addEventListener("change", () => onNumericGradient(1));
+  $("btn-edit-points").addEventListener("click", editPoints);
   $("parametrization").addEventListener("change", editSetting(() => {
     state.design.parametrization = $("parametrization").value;
     regenerate();

@@ -1,29 +1,49 @@
-// fairspline editor: shape modification toward the target (paper Eqs. 17–20) — a streamed
-// server job with live progress, then original and modified shown side by side until the
-// user accepts or reverts.
+// fairspline editor: shape modification — toward the target (paper Eqs. 17–20, "Modify") or
+// automatic, the fairest curve within a tolerance ("Fair within tolerance").  Either is a
+// streamed server job with live progress, then original and modified are shown side by side
+// (the modified curve coloured by its distance from the original) until the user accepts or
+// reverts.
 import { streamEvents } from "/static/api.js";
 import { makeCurve, sample } from "/static/curvemath.js";
 import { pushHistory } from "/static/history.js";
 import { drawReport, scheduleAnalysis, scheduleTargetRefresh, showTargetError } from "/static/panels.js";
 import { state } from "/static/state.js";
-import { $, fmt, h, pct } from "/static/util.js";
+import { $, fmt, h, pct, readNumber, setStatus } from "/static/util.js";
 import { drawAll, stationCount } from "/static/view.js";
 
 const errorText = (msg) => h("span", { style: "color:#b91c1c" }, msg);
 
-function fairRequest() {
-  const body = {
-    curve: state.current.doc, target: state.targetInfo.target, stream: true,
-    max_iterations: Math.max(1, Math.min(1000, +$("fair-max-iter").value || 60)),
-  };
-  if ($("fair-ends").value) body.ends = $("fair-ends").value;
-  const tol = parseFloat($("fair-tolerance").value);
-  if (Number.isFinite(tol) && tol > 0) body.tolerance = tol;
+// The fields every fairing shares, read and checked; null (with a message shown) when one is bad.
+function commonRequest() {
+  const maxIter = readNumber("fair-max-iter", "Max iterations", { integer: true, min: 1, max: 1000 });
+  if (maxIter === undefined) return null;
+  const body = { curve: state.current.doc, stream: true, max_iterations: maxIter ?? 60, ends: $("fair-ends").value };
+  // the given points count against the tolerance when the curve was made from them
+  if (!state.design.curve && state.design.points.length) body.points = state.design.points;
   return body;
+}
+
+function modifyRequest() {
+  const tol = readNumber("fair-tolerance", "Max deviation", { positive: true, optional: true });
+  if (tol === undefined) return null;
+  const body = commonRequest();
+  if (!body) return null;
+  body.target = state.targetInfo.target;
+  if (tol !== null) body.tolerance = tol;
+  return body;
+}
+
+function autoRequest() {
+  const tol = readNumber("auto-tolerance", "Tolerance", { positive: true });
+  if (tol === undefined) return null;
+  const body = commonRequest();
+  if (!body) return null;
+  return Object.assign(body, { target: "auto", tolerance: tol });
 }
 
 function showRunning(running, maxIterations) {
   $("btn-cancel").hidden = !running;
+  $("btn-auto-fair").disabled = running;
   const prog = $("fair-progress");
   prog.hidden = !running;
   if (running) { $("btn-modify").disabled = true; prog.max = maxIterations; prog.value = 0; }
@@ -32,25 +52,53 @@ function showRunning(running, maxIterations) {
 function showProgress(p) {
   const prog = $("fair-progress");
   prog.value = p.iteration ?? prog.value + 1;
-  $("fair-log").replaceChildren("iteration ", h("b", {}, p.iteration ?? "?"), ` · cost ${fmt(p.cost, 6)}` +
-    (p.rms_relative_error !== undefined ? ` · rms ${pct(p.rms_relative_error)}` : ""));
+  const what = p.status === "searching" ? "trial " : "iteration ";
+  $("fair-log").replaceChildren(what, h("b", {}, p.iteration ?? "?"),
+    p.cost !== null && p.cost !== undefined ? ` · cost ${fmt(p.cost, 6)}` : "",
+    p.rms_relative_error !== null && p.rms_relative_error !== undefined ? ` · rms ${pct(p.rms_relative_error)}` : "");
 }
 
-function showResult(r) {
-  const moved = r.max_deviation !== null && r.max_deviation !== undefined ? ` · moved ≤ ${fmt(r.max_deviation, 3)}` : "";
-  $("fair-log").replaceChildren(`${r.cancelled ? "cancelled" : r.status} after `, h("b", {}, r.iterations),
-    ` iterations · rms ${pct(r.original_error.rms_relative_error)} → `, h("b", {}, pct(r.error.rms_relative_error)), moved);
+const beforeAfter = (a, b, d) => `${d === undefined ? a ?? "–" : fmt(a, d)} → ${d === undefined ? b ?? "–" : fmt(b, d)}`;
+
+// The result of any fairing: its status and reason as the result gives them (a run is
+// "converged" only when the result says so), how far the curve moved (the API's
+// max_deviation), perimeter, curvature extrema and inflections before and after.
+export function showResult(r) {
+  const status = r.cancelled ? "cancelled" : r.status;
+  $("fair-log").classList.remove("stale");
+  $("fair-log").replaceChildren(h("b", { id: "fair-status" }, status), ` after ${r.iterations} ${r.automatic ? "trials" : "iterations"}`,
+    r.automatic ? "" : ` · rms ${pct(r.original_error.rms_relative_error)} → ${pct(r.error.rms_relative_error)}`);
+  const rows = [
+    ["status", h("span", { id: "summary-status" }, status)],
+    ["reason", h("span", { id: "summary-reason" }, r.reason || r.message || "–")],
+    ["max deviation", h("b", { id: "summary-max-dev" }, fmt(r.max_deviation, 4))],
+    ["perimeter", beforeAfter(r.perimeter_before, r.perimeter_after, 4)],
+    ["curvature extrema", h("span", { id: "summary-extrema" }, beforeAfter(r.extrema_before, r.extrema_after))],
+    ["inflections", h("span", { id: "summary-inflections" }, beforeAfter(r.inflections_before, r.inflections_after))],
+  ];
+  if (r.tolerance !== null && r.tolerance !== undefined) rows.splice(3, 0, ["tolerance", fmt(r.tolerance, 4)]);
+  const t = $("fair-summary");
+  t.classList.remove("stale");
+  t.replaceChildren(...rows.map(([k, v]) => h("tr", {}, h("td", {}, k), h("td", {}, v))));
 }
 
-// Run a modification of the current curve toward the current target.
-async function modify() {
-  if (!state.current || !state.targetInfo) return;
+// The fairing readouts describe a curve that was edited since: keep them, visibly out of date.
+export function markFairStale() {
+  const t = $("fair-summary");
+  if (!t.rows.length || t.classList.contains("stale")) return;
+  t.classList.add("stale");
+  $("fair-log").classList.add("stale");
+  $("fair-log").replaceChildren("out of date: the curve was edited after the fairing");
+}
+
+async function runFair(body) {
   const original = state.current;
-  const body = fairRequest();
   const controller = new AbortController();
   state.fairJob = { controller, id: null };
-  showRunning(true, body.max_iterations);
+  showRunning(true, body.target === "auto" ? 40 : body.max_iterations);
+  $("fair-log").classList.remove("stale");
   $("fair-log").textContent = "starting…";
+  $("fair-summary").replaceChildren();
   let result = null, failure = null;
   try {
     await streamEvents("/api/fair", body, controller.signal, (kind, payload) => {
@@ -71,9 +119,11 @@ async function modify() {
   }
   const c = makeCurve(result.curve);
   const modified = { doc: result.curve, c, report: null, samples: sample(c, stationCount(c)) };
-  state.compare = { original, modified, result };
+  state.compare = { original, modified, result, tolerance: body.tolerance ?? null };
   state.current = modified;
-  state.targetInfo = Object.assign({}, state.targetInfo, result.error);
+  // automatic fairing answers with the distribution it met: shown as the target meanwhile
+  const tgt = result.target ? { target: result.target } : state.targetInfo;
+  state.targetInfo = tgt ? Object.assign({}, tgt, result.error) : null;
   showResult(result);
   showTargetError();
   $("btn-accept").hidden = false; $("btn-revert").hidden = false;
@@ -83,6 +133,21 @@ async function modify() {
   scheduleAnalysis();
 }
 
+// Run a modification of the current curve toward the current target.
+function modify() {
+  if (!state.current || !state.targetInfo || state.fairJob) return;
+  const body = modifyRequest();
+  if (body) runFair(body);
+}
+
+// The fairest curve within the tolerance field's distance (no target).
+function fairWithinTolerance() {
+  if (!state.current || state.fairJob) return;
+  if (state.compare) endCompare(false);
+  const body = autoRequest();
+  if (body) runFair(body);
+}
+
 function cancelFair() {
   const job = state.fairJob;
   if (!job) return;
@@ -90,21 +155,24 @@ function cancelFair() {
   else job.controller.abort();
 }
 
-// Keep the modified curve (accept) or go back to the original.
+// Keep the modified curve (accept: it becomes the design, edited by its control points) or
+// go back to the original.
 export function endCompare(accept) {
   const { compare, design } = state;
   if (!compare) return;
   if (accept) {
     pushHistory();
     design.curve = compare.modified.doc;
-    design.curveLabel = "modified curve";
+    design.curveLabel = compare.result.automatic ? "faired curve" : "modified curve";
     state.current = compare.modified;
   } else {
     state.current = compare.original;
+    $("fair-summary").replaceChildren();
   }
   state.compare = null;
   $("btn-accept").hidden = true; $("btn-revert").hidden = true;
-  $("fair-log").textContent = accept ? "modified curve accepted (moving a point regenerates from the points)" : "reverted";
+  if (accept) setStatus("accepted: drag the control points to edit the curve, or “Edit points”");
+  else $("fair-log").textContent = "reverted";
   drawAll();
   scheduleTargetRefresh();
 }
@@ -116,7 +184,10 @@ export function leaveCompare() {
 
 export function wireFair() {
   $("btn-modify").addEventListener("click", modify);
+  $("btn-auto-fair").addEventListener("click", fairWithinTolerance);
   $("btn-cancel").addEventListener("click", cancelFair);
   $("btn-accept").addEventListener("click", () => endCompare(true));
   $("btn-revert").addEventListener("click", () => endCompare(false));
 }
+
+export { modify, fairWithinTolerance };

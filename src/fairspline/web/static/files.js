@@ -124,7 +124,11 @@ function importedDesign(out, name) {
 
 async function importFile(ev) {
   const f = takeFile(ev);
-  if (!f) return;
+  if (f) await importFileObject(f);
+}
+
+// Import a chosen or dropped file: points (JSON, CSV, .dat) or a curve in any readable format.
+export async function importFileObject(f) {
   try {
     const out = await api("/api/import", { filename: f.name, content_base64: await base64Of(f) });
     pushHistory();

@@ -4,7 +4,14 @@ import { api } from "/static/api.js";
 import { makeCurve, sample } from "/static/curvemath.js";
 import { scheduleTargetRefresh } from "/static/panels.js";
 import { resolvedIndices, state, timing } from "/static/state.js";
-import { setStatus } from "/static/util.js";
+import { $, setStatus } from "/static/util.js";
+
+// Which editing mode is on: the design's points, or the control points of its curve.
+export function showMode() {
+  const { design } = state;
+  $("edit-mode").hidden = !design.curve;
+  $("edit-mode-text").textContent = design.curve ? `Control-point mode: ${design.curveLabel || "curve"}` : "";
+}
 import { drawAll, stationCount } from "/static/view.js";
 
 function requestBody() {
@@ -54,6 +61,11 @@ export async function regenerate() {
   }
 }
 
+// Show the design's own curve (accepted or imported, in control-point mode) as it is.
+export function showDesignCurve() {
+  showCurve(state.design.curve, null, state.generation.lastEvent);
+}
+
 // Make `doc` the current curve; `covers` is the last drag event its request reflects.
 function showCurve(doc, report, covers) {
   const t0 = performance.now();
@@ -64,6 +76,7 @@ function showCurve(doc, report, covers) {
   timing("sample", t1 - t0);
   timing("draw", performance.now() - t1);
   finishMarks(covers);
+  showMode();
   scheduleTargetRefresh();
 }
 

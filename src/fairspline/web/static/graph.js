@@ -27,7 +27,7 @@ function valueRange(series, tgt, q, limit) {
 }
 
 // Frame, grid lines and tick labels; round tick values: steps of 1, 2 or 5 x 10^k, about five.
-function drawAxes(g, q, L, lo, hi) {
+function drawAxes(g, q, L, lo, hi, label = null) {
   const { W, H, X, Y } = g;
   const { l: ml, r: mr, t: mt, b: mb } = MARGIN;
   svgEl("rect", { x: ml, y: mt, width: W - ml - mr, height: H - mt - mb, fill: "#fbfbfd", stroke: "#e5e7eb" }, gsvg);
@@ -36,7 +36,7 @@ function drawAxes(g, q, L, lo, hi) {
   for (let v = Math.ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step) {
     const y = Y(v);
     svgEl("line", { x1: ml, x2: W - mr, y1: y, y2: y, class: "grid" }, gsvg);
-    text({ x: ml - 4, y: y + 4, "text-anchor": "end" }, tick(v, step));
+    text({ x: ml - 4, y: y + 4, "text-anchor": "end" }, label ? label(v) : tick(v, step));
   }
   const sstep = niceStep(L, 5);
   for (let v = 0; v <= L * (1 + 1e-9); v += sstep) {
@@ -46,7 +46,7 @@ function drawAxes(g, q, L, lo, hi) {
   }
   text({ x: W - mr - 4, y: mt + 12, "text-anchor": "end" }, `arc length s (perimeter ${fmt(L, 2)})`);
   if (lo < 0 && hi > 0) svgEl("line", { x1: ml, x2: W - mr, y1: Y(0), y2: Y(0), class: "axis" }, gsvg);
-  text({ x: ml + 4, y: mt + 12 }, q === "radius" ? "ρ" : "κ");
+  text({ x: ml + 4, y: mt + 12 }, q === "radius" ? "ρ" : q === "symlog" ? "κ (symmetric log)" : "κ");
 }
 
 function drawLine(g, sBarAt, v, cls, n) {
@@ -66,28 +66,41 @@ function drawGraphLegend(tgt) {
   $("graph-legend").replaceChildren(...parts);
 }
 
+// The symmetric-log map of the κ graph: linear within ±c, logarithmic beyond, so an airfoil's
+// leading-edge spike and the rest of its curvature are both readable; c is the median |κ|.
+export function symlog(kappa) {
+  const a = Array.from(kappa, Math.abs).filter((v) => Number.isFinite(v) && v > 0).sort((x, y) => x - y);
+  const c = a.length ? a[a.length >> 1] : 1;
+  const f = (v) => (v === null || !Number.isFinite(v) ? v : Math.sign(v) * Math.log10(1 + Math.abs(v) / c));
+  const inv = (u) => Math.sign(u) * c * (Math.pow(10, Math.abs(u)) - 1);
+  return { c, f, inv };
+}
+
 export function drawGraph() {
   gsvg.replaceChildren();
   const { current, compare, targetInfo } = state;
   if (!current) return;
   const r = gsvg.getBoundingClientRect();
   const q = $("graph-quantity").value;
-  const pick = (s) => (q === "radius" ? s.radius : s.kappa);
+  const map = q === "symlog" ? symlog(current.samples.kappa) : null;
+  state.graphMap = map;
+  const pick = (s) => (q === "radius" ? s.radius : map ? Array.from(s.kappa, map.f) : s.kappa);
   const series = [];
   if (compare) series.push({ s: compare.original.samples, cls: "original", v: pick(compare.original.samples) });
   series.push({ s: current.samples, cls: "current", v: pick(current.samples) });
   const tgt = targetInfo && targetInfo.s_bar ? {
     sBar: targetInfo.s_bar,
-    v: q === "radius" ? targetInfo.radius : targetInfo.curvature,
+    v: q === "radius" ? targetInfo.radius : map ? targetInfo.curvature.map(map.f) : targetInfo.curvature,
   } : null;
-  const [lo, hi] = valueRange(series, tgt, q, current.samples.radiusLimit);
+  const [lo, hi] = valueRange(series, tgt, q === "symlog" ? "curvature" : q, current.samples.radiusLimit);
   const W = r.width, H = r.height;
   const g = {
     W, H,
     X: (sb) => MARGIN.l + sb * (W - MARGIN.l - MARGIN.r),
     Y: (v) => MARGIN.t + (hi - Math.max(lo, Math.min(hi, v))) / (hi - lo) * (H - MARGIN.t - MARGIN.b),
   };
-  drawAxes(g, q, current.samples.perimeter, lo, hi);
+  state.graphGeometry = { g, lo, hi };
+  drawAxes(g, q, current.samples.perimeter, lo, hi, map ? (u) => tick(map.inv(u), Math.abs(map.inv(u)) / 10 || 1) : null);
   for (const se of series) drawLine(g, (i) => se.s.s[i] / se.s.perimeter, se.v, se.cls, se.s.m);
   if (tgt) drawLine(g, (i) => tgt.sBar[i], tgt.v, "target", tgt.sBar.length);
   drawGraphLegend(tgt);

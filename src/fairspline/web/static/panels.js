@@ -98,7 +98,8 @@ function targetRequest() {
   if (!t || !state.current) return null;
   const body = { curve: state.current.doc, kind: t.kind, samples: 201 };
   if (t.kind === "polynomial") Object.assign(body, { coefficients: t.coefficients, space: t.space });
-  if (t.kind === "smoothed") Object.assign(body, { window: t.window, iterations: t.iterations, space: t.space || "radius" });
+  if (t.kind === "smoothed") Object.assign(body, { window: t.window, iterations: t.iterations, space: t.space || "auto" });
+  if (t.kind === "samples") Object.assign(body, { s: t.s, values: t.values, space: t.space });
   if (FAMILY_PARAMS[t.kind]) body.params = t.params || {};
   return body;
 }
@@ -265,7 +266,7 @@ export function syncControls() {
   showTargetOptions(kind);
   if (t && t.kind === "smoothed") {
     $("smooth-window").value = t.window; $("smooth-iterations").value = t.iterations;
-    $("smooth-space").value = t.space || "radius";
+    $("smooth-space").value = t.space || "auto";
     $("smooth-iterations-out").textContent = t.iterations;
   }
   if (t && FAMILY_PARAMS[t.kind]) renderFamily(t.kind);

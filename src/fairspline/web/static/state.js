@@ -24,6 +24,7 @@ export const state = {
   scales: { comb: 1, radius: 1, radiusCap: Infinity },  // display scales at 1x; radius plot cap
   history: { undo: [], redo: [] },
   selected: null,          // index of the selected point
+  selectedCp: null,        // index of the selected control point (control-point mode)
   dragging: null,          // {kind: "point" | "grad" | "pan", ...} during a pointer drag
   fairJob: null,           // {controller, id} while a modification runs
   // curve requests: at most two in flight, answers older than the one shown are dropped

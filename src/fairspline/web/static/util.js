@@ -52,3 +52,33 @@ export const niceStep = (span, n) => {
 };
 export const pct = (v) => (v === null || v === undefined ? "–" : `${(100 * v).toFixed(2)} %`);
 export const clone = (o) => JSON.parse(JSON.stringify(o));
+
+// The number in field `id`, checked: null when empty and optional, undefined (with a message
+// next to the field naming it as the page does, and the field marked) when not acceptable.
+export function readNumber(id, label, { integer = false, min = null, max = null, positive = false, optional = false } = {}) {
+  const el = $(id);
+  const raw = el.value.trim();
+  let msg = null, v = null;
+  if (raw === "") {
+    if (!optional) msg = `${label} must be given`;
+  } else {
+    v = Number(raw);
+    if (!Number.isFinite(v)) msg = `${label} must be a number; got “${raw}”`;
+    else if (positive && !(v > 0)) msg = `${label} must be greater than 0; got ${raw}`;
+    else if (integer && !Number.isInteger(v)) msg = `${label} must be a whole number; got ${raw}`;
+    else if (min !== null && v < min) msg = `${label} must be at least ${min}; got ${raw}`;
+    else if (max !== null && v > max) msg = `${label} must be at most ${max}; got ${raw}`;
+  }
+  fieldMessage(el, msg);
+  return msg ? undefined : v;
+}
+
+// Mark field `el` as bad with `msg` beside it (and in the status bar), or clear the mark.
+export function fieldMessage(el, msg) {
+  el.classList.toggle("field-error", !!msg);
+  let note = el.parentElement.querySelector(".field-message");
+  if (!msg) { if (note) note.remove(); return; }
+  if (!note) { note = h("div", { class: "field-message", role: "alert" }); el.parentElement.appendChild(note); }
+  note.textContent = msg;
+  setStatus(msg, true);
+}

@@ -3,7 +3,7 @@
 import { sample } from "/static/curvemath.js";
 import { drawGraph } from "/static/graph.js";
 import { gradientList, state } from "/static/state.js";
-import { $, fmt, svgEl, swatch } from "/static/util.js";
+import { $, fmt, h, svgEl, swatch } from "/static/util.js";
 
 export const svg = $("curve-svg");
 // handles show dR/dt / 3, like the inner control points of a cubic Bezier
@@ -50,24 +50,35 @@ export function fitView() {
   drawAll();
 }
 
+// The curvature that sets the comb scale: the 90th percentile of |κ| at the stations, so one
+// spike (an airfoil's leading edge) cannot shrink the rest of the comb to nothing; the teeth
+// beyond COMB_CLIP times it are clipped there and marked.  The largest |κ| is used only when
+// the curvature is nearly constant (then the two agree anyway).
+export const COMB_CLIP = 2.5;
+export function combReference(kappa) {
+  const a = Array.from(kappa, Math.abs).filter(Number.isFinite).sort((x, y) => x - y);
+  if (!a.length) return 0;
+  return a[Math.floor(0.9 * (a.length - 1))] || a[a.length - 1];
+}
+
 export function autoScales() {
-  // comb: the largest tooth 18 % of the view's smaller side at 1x; radius plot: the largest
-  // finite radius 35 %.
+  // comb: the reference tooth 18 % of the view's smaller side at 1x; radius plot: the 80th
+  // percentile radius 9 %.
   if (!state.current) return;
   const [w, h] = size();
   const span = Math.min(w, h) / state.view.scale;
-  let kmax = 0;
   const s = state.current.samples;
+  const kref = combReference(s.kappa);
   const radii = [];
   for (let i = 0; i < s.m; i++) {
-    kmax = Math.max(kmax, Math.abs(s.kappa[i]));
     if (Math.abs(s.radius[i]) < s.radiusLimit) radii.push(Math.abs(s.radius[i]));
   }
   // the radius grows without bound towards straight parts and natural ends: scale by the
   // 80th percentile so the bulk of the plot is readable
   radii.sort((a, b) => a - b);
   const rmax = radii.length ? radii[Math.floor(0.8 * (radii.length - 1))] : 0;
-  state.scales.comb = kmax > 0 ? (0.18 * span) / kmax : 1;
+  state.scales.comb = kref > 0 ? (0.18 * span) / kref : 1;
+  state.scales.combReference = kref;
   state.scales.radius = rmax > 0 ? (0.09 * span) / rmax : 1;
   state.scales.radiusCap = rmax > 0 ? 4 * rmax : Infinity;
 }
@@ -88,18 +99,21 @@ function pathFromXY(xs, ys, n) {
   return d;
 }
 
-function combPaths(s, scale) {
-  let teeth = "", env = "";
+function combPaths(s, scale, clipKappa = Infinity) {
+  // teeth longer than clipKappa * scale are cut there; the cut teeth are the third path
+  let teeth = "", env = "", clipped = "";
   for (let i = 0; i < s.m; i++) {
-    const k = s.kappa[i] * scale;
+    const cut = Math.abs(s.kappa[i]) > clipKappa;
+    const k = (cut ? Math.sign(s.kappa[i]) * clipKappa : s.kappa[i]) * scale;
     // outward: opposite to the centre of curvature (which lies along +n / kappa)
     const ex = s.x[i] - s.nx[i] * k, ey = s.y[i] - s.ny[i] * k;
     const [ax, ay] = toScreen(s.x[i], s.y[i]);
     const [bx, by] = toScreen(ex, ey);
-    teeth += `M${ax.toFixed(1)} ${ay.toFixed(1)}L${bx.toFixed(1)} ${by.toFixed(1)}`;
+    const seg = `M${ax.toFixed(1)} ${ay.toFixed(1)}L${bx.toFixed(1)} ${by.toFixed(1)}`;
+    if (cut) clipped += seg; else teeth += seg;
     env += (i ? "L" : "M") + bx.toFixed(1) + " " + by.toFixed(1);
   }
-  return [teeth, env];
+  return [teeth, env, clipped];
 }
 
 function linesAlongNormal(s, values, scale, every = 1, outward = false) {
@@ -126,6 +140,7 @@ function drawGrid() {
   const target = 80 / state.view.scale;
   const step = Math.pow(10, Math.floor(Math.log10(target)));
   const st = [1, 2, 5, 10].map((f) => f * step).find((v) => v >= target) || step;
+  state.view.grid = st;
   const [x0, y1] = toWorld(0, 0), [x1, y0] = toWorld(w, h);
   let d = "";
   for (let x = Math.ceil(x0 / st) * st; x <= x1; x += st) { const [sx] = toScreen(x, 0); d += `M${sx.toFixed(1)} 0V${h}`; }
@@ -133,16 +148,19 @@ function drawGrid() {
   svgEl("path", { d, class: "grid" }, g);
 }
 
-const CURVE_PATHS = ["curve-path", "comb-path", "comb-envelope", "radius-path", "deriv-path", "polygon-path"];
+const CURVE_PATHS = ["curve-path", "comb-path", "comb-envelope", "comb-clipped", "radius-path", "deriv-path", "polygon-path"];
+const combClip = () => (state.scales.combReference > 0 ? COMB_CLIP * state.scales.combReference * Math.pow(10, -Math.min(0, +$("comb-scale").value)) : Infinity);
 
 function drawCurve(s) {
   if (!s) { for (const id of CURVE_PATHS) $(id).setAttribute("d", ""); return; }
   const cap = state.scales.radiusCap;
   $("curve-path").setAttribute("d", pathFromXY(s.x, s.y, s.m));
   $("curve-path").classList.toggle("modified", !!state.compare || !!state.design.curve);
-  const [teeth, env] = shown("show-comb") ? combPaths(s, combScale()) : ["", ""];
+  const [teeth, env, clipped] = shown("show-comb") ? combPaths(s, combScale(), combClip()) : ["", "", ""];
   $("comb-path").setAttribute("d", teeth);
   $("comb-envelope").setAttribute("d", env);
+  $("comb-clipped").setAttribute("d", clipped);
+  state.scales.clippedTeeth = clipped ? clipped.split("M").length - 1 : 0;
   $("radius-path").setAttribute("d", shown("show-radius") ? linesAlongNormal(s, s.radius.map((r) => Math.max(-cap, Math.min(cap, r))), radiusScale(), 1) : "");
   $("deriv-path").setAttribute("d", shown("show-deriv") ? linesAlongNormal(s, s.speed, 0.5, Math.max(1, Math.round(s.m / 120)), true) : "");
   const cp = state.current.doc.control_points;
@@ -156,7 +174,69 @@ function drawOriginal() {
   if (!state.compare) return;
   const o = state.compare.original.samples;
   svgEl("path", { d: pathFromXY(o.x, o.y, o.m), class: "orig-curve" }, go);
-  if (shown("show-comb")) svgEl("path", { d: combPaths(o, combScale())[1], class: "orig-comb" }, go);
+  if (shown("show-comb")) svgEl("path", { d: combPaths(o, combScale(), combClip())[1], class: "orig-comb" }, go);
+}
+
+// Distance of each station of `s` from the polyline through the stations of `o` (the original).
+function distancesTo(s, o) {
+  const d = new Float64Array(s.m);
+  for (let i = 0; i < s.m; i++) {
+    let best = Infinity;
+    for (let j = 0; j + 1 < o.m; j++) {
+      const ax = o.x[j], ay = o.y[j], bx = o.x[j + 1] - ax, by = o.y[j + 1] - ay;
+      const L = bx * bx + by * by;
+      let u = L > 0 ? ((s.x[i] - ax) * bx + (s.y[i] - ay) * by) / L : 0;
+      u = Math.max(0, Math.min(1, u));
+      const dx = s.x[i] - ax - u * bx, dy = s.y[i] - ay - u * by;
+      best = Math.min(best, dx * dx + dy * dy);
+    }
+    d[i] = Math.sqrt(best);
+  }
+  return d;
+}
+
+// green (no distance) through amber to red (the tolerance, or the largest distance)
+function deviationColour(f) {
+  const x = Math.max(0, Math.min(1, f));
+  const hue = 130 * (1 - x);
+  return `hsl(${hue.toFixed(0)} 80% 42%)`;
+}
+
+// While comparing: the modified curve coloured by its distance from the original, and the
+// tolerance band (the original offset by ± tolerance) when a tolerance was given.
+function drawDeviation() {
+  const g = $("layer-deviation");
+  g.replaceChildren();
+  const cmp = state.compare;
+  if (!cmp) return;
+  const s = cmp.modified.samples, o = cmp.original.samples;
+  if (!cmp.distances) cmp.distances = distancesTo(s, o);
+  const d = cmp.distances;
+  const tol = cmp.tolerance;
+  if (tol) {
+    let up = "", down = "";
+    for (let i = 0; i < o.m; i++) {
+      const [ax, ay] = toScreen(o.x[i] + o.nx[i] * tol, o.y[i] + o.ny[i] * tol);
+      const [bx, by] = toScreen(o.x[o.m - 1 - i] - o.nx[o.m - 1 - i] * tol, o.y[o.m - 1 - i] - o.ny[o.m - 1 - i] * tol);
+      up += (i ? "L" : "M") + ax.toFixed(1) + " " + ay.toFixed(1);
+      down += "L" + bx.toFixed(1) + " " + by.toFixed(1);
+    }
+    svgEl("path", { d: up + down + "Z", class: "dev-band", id: "deviation-band" }, g);
+  }
+  let dmax = 0;
+  for (let i = 0; i < s.m; i++) dmax = Math.max(dmax, d[i]);
+  const ref = tol || dmax || 1;
+  // one path per run of stations in the same colour band (12 bands)
+  let band = -1, path = "", last = null;
+  const flush = () => { if (path) svgEl("path", { d: path, class: "dev-seg", stroke: deviationColour((band + 0.5) / 12), "data-band": band }, g); };
+  for (let i = 0; i < s.m; i++) {
+    const b = Math.min(11, Math.floor((12 * d[i]) / ref));
+    const [x, y] = toScreen(s.x[i], s.y[i]);
+    const p = `${x.toFixed(1)} ${y.toFixed(1)}`;
+    if (b !== band) { flush(); band = b; path = last ? `M${last}L${p}` : `M${p}`; } else path += `L${p}`;
+    last = p;
+  }
+  flush();
 }
 
 function drawKnots(s) {
@@ -176,16 +256,33 @@ export function drawAll() {
   const s = state.current && state.current.samples;
   drawCurve(s);
   drawOriginal();
+  drawDeviation();
   drawKnots(s);
   drawHandles();
   drawPoints();
+  drawControlPoints();
   drawGraph();
   drawLegend();
+}
+
+// An accepted (or imported) curve is the design: its control points are what one drags.
+export function drawControlPoints() {
+  const g = $("layer-cps");
+  g.replaceChildren();
+  const { design } = state;
+  if (!design.curve || state.compare) return;
+  design.curve.control_points.forEach(([x, y], i) => {
+    const [sx, sy] = toScreen(x, y);
+    const c = svgEl("rect", { x: (sx - 4).toFixed(1), y: (sy - 4).toFixed(1), width: 8, height: 8, class: "cp", "data-cp": i }, g);
+    if (state.selectedCp === i) c.classList.add("selected");
+  });
 }
 
 export function drawPoints() {
   const g = $("layer-points");
   g.replaceChildren();
+  // in control-point mode the given points no longer describe the curve
+  if (state.design.curve) return;
   const scr = state.design.points.map(([x, y]) => toScreen(x, y));
   // smaller marks when the points crowd (median spacing on screen), so the curve stays visible
   const gaps = scr.slice(1).map((p, i) => Math.hypot(p[0] - scr[i][0], p[1] - scr[i][1])).sort((a, b) => a - b);
@@ -217,6 +314,12 @@ function drawLegend() {
   if (shown("show-radius")) parts.push(swatch("background:var(--radius)"), `radius${Number.isFinite(cap) ? ` (shown up to ${fmt(cap, 1)})` : ""}`);
   if (shown("show-deriv")) parts.push(swatch("background:var(--deriv)"), "|R′|");
   if (state.compare) parts.push(swatch("background:var(--orig)"), "original");
+  if (shown("show-comb") && state.scales.clippedTeeth) parts.push(swatch("background:#dc2626"), h("span", { id: "legend-clipped" }, `${state.scales.clippedTeeth} teeth clipped`));
+  if (state.compare) {
+    const r = state.compare.result;
+    parts.push(swatch("background:linear-gradient(90deg,hsl(130 80% 42%),hsl(0 80% 42%))"), "distance from original",
+      state.compare.tolerance ? ` (band ± ${fmt(state.compare.tolerance, 3)})` : "", "\u00a0 max ", h("b", { id: "deviation-max" }, fmt(r.max_deviation, 4)));
+  }
   if (state.current) {
     const b = document.createElement("b");
     b.textContent = fmt(state.current.samples.perimeter, 3);
