@@ -34,6 +34,8 @@ EDITOR_HANDLE = """async () => {
     get current() { return state.current; },
     get compare() { return state.compare; },
     get target() { return state.targetInfo; },
+    get scales() { return state.scales; },
+    get graphMap() { return state.graphMap; },
     idle, screenOf, loadDesign,
   };
   window.__fsLatency = state.metrics.latency;

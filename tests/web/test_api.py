@@ -518,3 +518,31 @@ def test_space_is_auto_by_default_and_sampled_targets_are_built(client):
     assert s["space"] == "curvature" and s["target"]["kind"] == "samples"
     assert np.isclose(np.interp(0.25, s["s_bar"], s["curvature"]), 0.065, rtol=1e-3)
     _assert_4xx(client.post("/api/target", json={"curve": arch, "kind": "samples", "s": [0, 0.5, 1], "values": [1.0, 2.0]}), 400, "one value per station")
+
+
+def test_serve_prints_its_url_and_open_opens_it(monkeypatch, capsys):
+    """``fairspline serve`` prints the URL; ``--open`` hands that URL to the web browser."""
+    import threading
+
+    import uvicorn
+
+    import fairspline.web as web
+
+    opened: list[str] = []
+    ran: list[tuple] = []
+    monkeypatch.setattr(uvicorn, "run", lambda app, host, port, log_level: ran.append((host, port)))
+    monkeypatch.setattr("webbrowser.open", lambda url: opened.append(url))
+
+    class Now:
+        def __init__(self, delay, fn, args):
+            self.fn, self.args = fn, args
+
+        def start(self):
+            self.fn(*self.args)
+
+    monkeypatch.setattr(threading, "Timer", Now)
+    web.serve(host="0.0.0.0", port=9123, open_browser=True)
+    assert "http://127.0.0.1:9123/" in capsys.readouterr().out
+    assert opened == ["http://127.0.0.1:9123/"] and ran == [("0.0.0.0", 9123)]
+    web.serve(host="127.0.0.1", port=9124)
+    assert "http://127.0.0.1:9124/" in capsys.readouterr().out and len(opened) == 1

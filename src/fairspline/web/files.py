@@ -69,17 +69,21 @@ def _points_answer(path: Path) -> dict:
     return {"kind": "points", "points": ps.points, "gradients": grads, "closed": ps.closed}
 
 
+#: Extensions read as given points (airfoil .dat in Selig or Lednicer layout, whitespace .txt/.xyz).
+POINT_SUFFIXES = (".csv", ".dat", ".txt", ".xyz")
+
+
 def import_bytes(filename: str, data: bytes) -> dict:
     """Read an uploaded file: ``{"kind": "points" | "curve" | "design", ...}`` for the page.
 
-    ``.csv`` is points; ``.json`` is points, a curve or a design by its ``format``; any other
+    ``.csv``, ``.dat``, ``.txt`` and ``.xyz`` are points; ``.json`` is points, a curve or a design by its ``format``; any other
     extension is a curve file for ``fairspline.io.read_curve``.
     """
     name = Path(filename).name or "upload"
     suffix = Path(name).suffix.lower()
     if not suffix:
         raise InvalidInputError(f"filename must have an extension naming its format; got {name!r}")
-    kind, head = _json_kind(data, name) if suffix == ".json" else ("points" if suffix == ".csv" else "curve", None)
+    kind, head = _json_kind(data, name) if suffix == ".json" else ("points" if suffix in POINT_SUFFIXES else "curve", None)
     if kind == "design":
         return {"kind": "design", "design": head}
     with tempfile.TemporaryDirectory(prefix="fairspline-import-") as tmp:

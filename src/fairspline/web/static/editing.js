@@ -160,7 +160,7 @@ function onNumeric(axis) {
   const el = $(axis === 0 ? "num-x" : "num-y");
   const v = Number(el.value.trim());
   if (el.value.trim() === "" || !Number.isFinite(v)) {
-    fieldMessage(el, `${axis === 0 ? "x" : "y"} must be a number; got “${el.value}”`);
+    fieldMessage(el, el.value.trim() === "" ? `${axis === 0 ? "x" : "y"} must be given` : `${axis === 0 ? "x" : "y"} must be a number; got “${el.value}”`);
     showNumeric();
     return;
   }

@@ -4,14 +4,7 @@ import { api } from "/static/api.js";
 import { makeCurve, sample } from "/static/curvemath.js";
 import { scheduleTargetRefresh } from "/static/panels.js";
 import { resolvedIndices, state, timing } from "/static/state.js";
-import { $, setStatus } from "/static/util.js";
-
-// Which editing mode is on: the design's points, or the control points of its curve.
-export function showMode() {
-  const { design } = state;
-  $("edit-mode").hidden = !design.curve;
-  $("edit-mode-text").textContent = design.curve ? `Control-point mode: ${design.curveLabel || "curve"}` : "";
-}
+import { setStatus } from "/static/util.js";
 import { drawAll, stationCount } from "/static/view.js";
 
 function requestBody() {
@@ -76,7 +69,6 @@ function showCurve(doc, report, covers) {
   timing("sample", t1 - t0);
   timing("draw", performance.now() - t1);
   finishMarks(covers);
-  showMode();
   scheduleTargetRefresh();
 }
 

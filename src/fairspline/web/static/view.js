@@ -261,8 +261,17 @@ export function drawAll() {
   drawHandles();
   drawPoints();
   drawControlPoints();
+  drawMode();
   drawGraph();
   drawLegend();
+}
+
+// Which editing mode is on: the design's points, or the control points of its curve.
+function drawMode() {
+  const { design } = state;
+  const on = !!design.curve && !state.compare;
+  $("edit-mode").hidden = !on;
+  $("edit-mode-text").textContent = on ? `Control-point mode: ${design.curveLabel || "curve"}` : "";
 }
 
 // An accepted (or imported) curve is the design: its control points are what one drags.
