@@ -75,7 +75,7 @@ def test_fair_within_tolerance_shows_the_results_readouts_and_deviation(page, ar
     assert page.locator("#deviation-band").count() == 1
     assert page.locator("#layer-deviation path.dev-seg").count() >= 2
     assert page.inner_text("#deviation-max") == _fmt4(ref["max_deviation"])
-    page.screenshot(path=str(artifacts / "10-fair-within-tolerance.png"))
+    page.screenshot(path=str(artifacts / "20-fair-within-tolerance.png"))
 
 
 def test_modify_colours_the_deviation_and_writes_the_apis_maximum(page, artifacts, live_server):
@@ -96,7 +96,7 @@ def test_modify_colours_the_deviation_and_writes_the_apis_maximum(page, artifact
     assert page.locator("#deviation-band").count() == 1
     # the status is the result's own (never "converged" unless the result says so)
     assert page.inner_text("#summary-status") == ref["status"]
-    page.screenshot(path=str(artifacts / "11-modify-deviation.png"))
+    page.screenshot(path=str(artifacts / "21-modify-deviation.png"))
     page.click("#btn-revert")
     page.wait_for_function(IDLE)
     assert page.locator("#layer-deviation path").count() == 0
@@ -127,7 +127,7 @@ def test_after_accept_control_points_edit_the_curve_and_undo_walks_back(page, ar
     # the fairing's readouts describe the curve before the edit: visibly out of date
     assert "stale" in (page.get_attribute("#fair-summary", "class") or "")
     assert "out of date" in page.inner_text("#fair-log")
-    page.screenshot(path=str(artifacts / "12-control-point-edit.png"))
+    page.screenshot(path=str(artifacts / "22-control-point-edit.png"))
     page.keyboard.press("Control+z")  # back to the accepted, faired curve
     page.wait_for_function(IDLE)
     assert np.allclose(_js(page, "window.fsEditor.current.doc.control_points"), faired)
@@ -199,7 +199,7 @@ def test_typed_coordinates_move_a_point_exactly_there(page, artifacts, live_serv
     page.wait_for_function(IDLE)
     assert _js(page, f"window.fsEditor.design.curve.control_points[{k}][1]") == 7.75
     assert _exported_curve(page).control_points[k][1] == 7.75
-    page.screenshot(path=str(artifacts / "13-numeric-entry.png"))
+    page.screenshot(path=str(artifacts / "23-numeric-entry.png"))
 
 
 def _drop_file(page, path):
@@ -232,7 +232,7 @@ def test_dropped_airfoil_comb_scale_follows_the_bulk_and_the_log_graph_renders(p
     assert _js(page, "window.fsEditor.scales.clippedTeeth") > 0
     assert page.get_attribute("#comb-clipped", "d")
     assert "teeth clipped" in page.inner_text("#curve-legend")
-    page.screenshot(path=str(artifacts / "14-airfoil-robust-comb.png"))
+    page.screenshot(path=str(artifacts / "24-airfoil-robust-comb.png"))
     page.select_option("#graph-quantity", "symlog")
     d = page.get_attribute("#graph-current", "d")
     ys = np.array([float(p.split(" ")[1]) for p in d[1:].split("L")])
@@ -240,7 +240,7 @@ def test_dropped_airfoil_comb_scale_follows_the_bulk_and_the_log_graph_renders(p
     assert "symmetric log" in page.text_content("#graph-svg")
     # on the log axis the bulk spreads over a good part of the height (a linear axis squashes it)
     assert np.percentile(ys, 90) - np.percentile(ys, 10) > 20
-    page.screenshot(path=str(artifacts / "15-airfoil-symlog-graph.png"))
+    page.screenshot(path=str(artifacts / "25-airfoil-symlog-graph.png"))
 
 
 def test_bad_field_values_get_a_gui_message_and_change_nothing(page, artifacts):
@@ -265,7 +265,7 @@ def test_bad_field_values_get_a_gui_message_and_change_nothing(page, artifacts):
     page.wait_for_timeout(200)
     assert "Max iterations must be a whole number; got 2.5" in page.inner_text("#status")
     assert _js(page, "window.fsEditor.compare") is None
-    page.screenshot(path=str(artifacts / "16-field-validation.png"))
+    page.screenshot(path=str(artifacts / "26-field-validation.png"))
     # a library message in Python words reaches the page in the page's words
     wavy = [[x, float(np.sin(x))] for x in np.linspace(0, 6, 12)]
     page.evaluate("(pts) => window.fsEditor.loadDesign({name: 'wavy', points: pts})", wavy)
@@ -289,7 +289,7 @@ def test_shortcut_overlay_lists_the_shortcuts_and_they_work(page, artifacts):
     listed = page.inner_text("#shortcut-table")
     for key in ("Ctrl+Z", "Del", "F", "C", "G", "M", "T", "?"):
         assert key in listed
-    page.screenshot(path=str(artifacts / "17-shortcuts.png"))
+    page.screenshot(path=str(artifacts / "27-shortcuts.png"))
     page.keyboard.press("Escape")
     assert page.is_hidden("#help-overlay")
     page.keyboard.press("c")

@@ -27,16 +27,19 @@ function valueRange(series, tgt, q, limit) {
 }
 
 // Frame, grid lines and tick labels; round tick values: steps of 1, 2 or 5 x 10^k, about five.
-function drawAxes(g, q, L, lo, hi, label = null) {
+function drawAxes(g, q, L, lo, hi, map = null) {
   const { W, H, X, Y } = g;
   const { l: ml, r: mr, t: mt, b: mb } = MARGIN;
   svgEl("rect", { x: ml, y: mt, width: W - ml - mr, height: H - mt - mb, fill: "#fbfbfd", stroke: "#e5e7eb" }, gsvg);
   const text = (attrs, s) => { svgEl("text", { ...attrs, class: "g-text" }, gsvg).textContent = s; };
   const step = niceStep(hi - lo, 5);
-  for (let v = Math.ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step) {
+  // on the symmetric-log axis the ticks are 0 and the decades ±10^k, at their mapped height
+  const ticks = map ? symlogTicks(map, lo, hi) : [];
+  if (!map) for (let v = Math.ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step) ticks.push([v, tick(v, step)]);
+  for (const [v, label] of ticks) {
     const y = Y(v);
     svgEl("line", { x1: ml, x2: W - mr, y1: y, y2: y, class: "grid" }, gsvg);
-    text({ x: ml - 4, y: y + 4, "text-anchor": "end" }, label ? label(v) : tick(v, step));
+    text({ x: ml - 4, y: y + 4, "text-anchor": "end" }, label);
   }
   const sstep = niceStep(L, 5);
   for (let v = 0; v <= L * (1 + 1e-9); v += sstep) {
@@ -76,6 +79,20 @@ export function symlog(kappa) {
   return { c, f, inv };
 }
 
+function symlogTicks(map, lo, hi) {
+  const out = [[0, "0"]];
+  const top = Math.max(Math.abs(map.inv(lo)), Math.abs(map.inv(hi)));
+  for (let k = Math.floor(Math.log10(map.c)); k <= Math.ceil(Math.log10(top || 1)); k++) {
+    const v = Math.pow(10, k);
+    const label = k >= -3 && k < 5 ? String(+v.toPrecision(1)) : `1e${k}`;
+    for (const sgn of [1, -1]) {
+      const u = map.f(sgn * v);
+      if (u >= lo && u <= hi) out.push([u, sgn < 0 ? `−${label}` : label]);
+    }
+  }
+  return out;
+}
+
 export function drawGraph() {
   gsvg.replaceChildren();
   const { current, compare, targetInfo } = state;
@@ -100,7 +117,7 @@ export function drawGraph() {
     Y: (v) => MARGIN.t + (hi - Math.max(lo, Math.min(hi, v))) / (hi - lo) * (H - MARGIN.t - MARGIN.b),
   };
   state.graphGeometry = { g, lo, hi };
-  drawAxes(g, q, current.samples.perimeter, lo, hi, map ? (u) => tick(map.inv(u), Math.abs(map.inv(u)) / 10 || 1) : null);
+  drawAxes(g, q, current.samples.perimeter, lo, hi, map);
   for (const se of series) drawLine(g, (i) => se.s.s[i] / se.s.perimeter, se.v, se.cls, se.s.m);
   if (tgt) drawLine(g, (i) => tgt.sBar[i], tgt.v, "target", tgt.sBar.length);
   drawGraphLegend(tgt);

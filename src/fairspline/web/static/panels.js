@@ -11,6 +11,14 @@ const tableRows = (table, rows) => table.replaceChildren(...rows.map(([k, v]) =>
 // ------------------------------------------------------------------ report
 function modificationRows(compare) {
   const r = compare.result;
+  if (r.automatic) {  // no given target: the errors would be against the result's own distribution
+    return [
+      ["— fair within tolerance —", r.cancelled ? "cancelled" : r.status],
+      ["trials", r.iterations],
+      ["max deviation from original", fmt(r.max_deviation, 4)],
+      ["perimeter after", fmt(compare.modified.samples.perimeter, 6)],
+    ];
+  }
   return [
     ["— modification —", r.cancelled ? "cancelled" : r.status],
     ["iterations", r.iterations],

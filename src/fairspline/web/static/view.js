@@ -62,8 +62,8 @@ export function combReference(kappa) {
 }
 
 export function autoScales() {
-  // comb: the reference tooth 18 % of the view's smaller side at 1x; radius plot: the 80th
-  // percentile radius 9 %.
+  // comb: see combReference; radius plot: the 80th percentile radius 9 % of the view's
+  // smaller side at 1x.
   if (!state.current) return;
   const [w, h] = size();
   const span = Math.min(w, h) / state.view.scale;
@@ -77,7 +77,8 @@ export function autoScales() {
   // 80th percentile so the bulk of the plot is readable
   radii.sort((a, b) => a - b);
   const rmax = radii.length ? radii[Math.floor(0.8 * (radii.length - 1))] : 0;
-  state.scales.comb = kref > 0 ? (0.18 * span) / kref : 1;
+  // the reference tooth 8 % of the view's smaller side, the longest (clipped) 20 %
+  state.scales.comb = kref > 0 ? (0.08 * span) / kref : 1;
   state.scales.combReference = kref;
   state.scales.radius = rmax > 0 ? (0.09 * span) / rmax : 1;
   state.scales.radiusCap = rmax > 0 ? 4 * rmax : Infinity;
