@@ -65,7 +65,7 @@ def test_fair_within_tolerance_shows_the_results_readouts_and_deviation(page, ar
                                                       "ends": "G0", "stream": False}, timeout=60).json()
     assert np.isclose(r["max_deviation"], ref["max_deviation"], rtol=1e-12)
     assert page.inner_text("#summary-status") == ref["status"]
-    assert page.inner_text("#summary-reason") == ref["reason"]
+    assert page.inner_text("#summary-reason") == ref["reason"]  # this reason has no library spellings
     assert page.inner_text("#summary-max-dev") == _fmt4(ref["max_deviation"])
     assert page.inner_text("#summary-extrema") == f"{ref['extrema_before']} → {ref['extrema_after']}"
     assert page.inner_text("#summary-inflections") == f"{ref['inflections_before']} → {ref['inflections_after']}"
@@ -320,3 +320,66 @@ def test_shortcut_overlay_lists_the_shortcuts_and_they_work(page, artifacts):
     page.wait_for_function(COMPARING, timeout=30000)
     page.keyboard.press("Enter")
     page.wait_for_function("() => window.fsEditor.design.curve && !window.fsEditor.compare")
+
+
+def test_dragging_a_target_handle_on_the_graph_moves_the_curve(page, artifacts):
+    a = np.linspace(0.0, 1.2, 24)  # a logarithmic spiral: curvature falls smoothly along it
+    pts = np.c_[20 * np.exp(0.3 * a) * np.cos(a), 20 * np.exp(0.3 * a) * np.sin(a)]
+    page.evaluate("(pts) => window.fsEditor.loadDesign({name: 'spiral', points: pts})", pts.tolist())
+    page.wait_for_function("() => window.fsEditor.design.points.length === 24 && window.fsEditor.idle()")
+    page.wait_for_timeout(200)
+    # a linear curvature target, met first; then its handles on the κ graph bend it
+    page.select_option("#target-kind", "polynomial_fit")
+    page.select_option("#poly-space", "curvature")
+    page.click("#btn-fit-target")
+    page.wait_for_function("() => window.fsEditor.target && window.fsEditor.idle()")
+    page.click("#btn-modify")
+    page.wait_for_function(COMPARING, timeout=30000)
+    page.click("#btn-accept")
+    page.select_option("#graph-quantity", "curvature")
+    page.wait_for_function(IDLE)
+    page.wait_for_timeout(200)
+    assert page.locator("#graph-svg circle.g-handle").count() == 7
+    before = _js(page, "window.fsEditor.current.doc.control_points")
+    coef = _js(page, "window.fsEditor.design.target.coefficients")
+    values0 = np.polynomial.polynomial.polyval(np.linspace(0, 1, 7), coef)
+    start = _centre(page, '#graph-svg circle.g-handle[data-gh="3"]')
+    _drag_graph = [(start[0], start[1] - 3 * k) for k in range(1, 6)]
+    page.mouse.move(*start)
+    page.mouse.down()
+    for p in _drag_graph:
+        page.mouse.move(*p)
+        page.wait_for_timeout(30)
+    page.mouse.up()
+    t_up = _js(page, "performance.now()")
+    page.wait_for_function(COMPARING, timeout=10000)
+    page.wait_for_function(IDLE, timeout=10000)
+    done = _js(page, "performance.now()")
+    values1 = _js(page, "window.fsEditor.design.target.values")
+    assert values1[3] > values0[3] and np.allclose(np.delete(values1, 3), np.delete(values0, 3), rtol=1e-9)
+    assert done - t_up < 2000
+    r = _js(page, "window.fsEditor.compare.result")
+    assert r["error"]["rms_relative_error"] <= 0.01, r["error"]
+    # the result answers the handles' target: its own check of the shown curve agrees
+    kappa = np.array(_js(page, "Array.from(window.fsEditor.current.samples.kappa)"))
+    s = np.array(_js(page, "Array.from(window.fsEditor.current.samples.s)"))
+    s_bar = s / s[-1]
+    k_hat = np.interp(s_bar, np.linspace(0, 1, 7), values1)
+    assert np.sqrt(np.mean(((kappa - k_hat) / np.abs(k_hat)) ** 2)) <= 0.01
+    assert not np.allclose(_js(page, "window.fsEditor.current.doc.control_points"), before)
+    assert "target followed" in page.inner_text("#reachable")
+    page.screenshot(path=str(artifacts / "28-graph-handle-drag.png"))
+    # a target the curve cannot follow with G2 ends: the graph says where and by how much
+    page.select_option("#fair-ends", "G2")
+    end = _centre(page, '#graph-svg circle.g-handle[data-gh="0"]')
+    page.mouse.move(*end)
+    page.mouse.down()
+    page.mouse.move(end[0], end[1] - 60)
+    page.mouse.up()
+    page.wait_for_timeout(300)
+    page.wait_for_function(IDLE, timeout=10000)
+    page.screenshot(path=str(artifacts / "29-graph-unreachable.png"))
+    assert "not followed" in page.inner_text("#reachable"), (page.inner_text("#fair-log"), page.inner_text("#status"))
+    assert page.locator("#graph-unreached").count() == 1
+    assert "max_iterations" not in page.inner_text("#fair-summary")  # the page's words, not the library's
+    page.screenshot(path=str(artifacts / "29-graph-unreachable.png"))

@@ -7,6 +7,7 @@ const GUI_WORDS = [
   [/\bends\s*=\s*['"]([\w-]+)['"]/g, (_, v) => `${v} in the Ends menu`],
   [/\btolerance\s*=\s*([\w.+-]+)/g, (_, v) => `a tolerance of ${v}`],
   [/\bradius_limit\b/g, () => "the radius limit"],
+  [/\bmax_iterations\s*=\s*(\d+)/g, (_, v) => `${v} iterations (Max iterations)`],
   [/\bmax_iterations\b/g, () => "Max iterations"],
   [/\btarget_rtol\b/g, () => "the target tolerance"],
 ];

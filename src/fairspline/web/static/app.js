@@ -13,6 +13,7 @@ import { redo, undo, updateUndoButtons } from "/static/history.js";
 import { syncControls, wireTargets } from "/static/panels.js";
 import { state } from "/static/state.js";
 import { $, h } from "/static/util.js";
+import { wireTargetEdit } from "/static/targetedit.js";
 import { drawAll, fitView, wireView } from "/static/view.js";
 
 // Undo and redo restore a design snapshot: the controls show it and the curve is solved again.
@@ -81,6 +82,7 @@ wireTargets();
 wireFair();
 wireFiles();
 wireDrop();
+wireTargetEdit();
 $("btn-undo").addEventListener("click", () => step(undo));
 $("btn-redo").addEventListener("click", () => step(redo));
 $("btn-help").addEventListener("click", () => showHelp(true));

@@ -3,7 +3,7 @@
 // streamed server job with live progress, then original and modified are shown side by side
 // (the modified curve coloured by its distance from the original) until the user accepts or
 // reverts.
-import { streamEvents } from "/static/api.js";
+import { guiWords, streamEvents } from "/static/api.js";
 import { makeCurve, sample } from "/static/curvemath.js";
 import { pushHistory } from "/static/history.js";
 import { drawReport, scheduleAnalysis, scheduleTargetRefresh, showTargetError } from "/static/panels.js";
@@ -63,14 +63,17 @@ const beforeAfter = (a, b, d) => `${d === undefined ? a ?? "–" : fmt(a, d)} �
 // The result of any fairing: its status and reason as the result gives them (a run is
 // "converged" only when the result says so), how far the curve moved (the API's
 // max_deviation), perimeter, curvature extrema and inflections before and after.
+// The result's status as the page says it: the library's own word, except its one identifier.
+const STATUS_WORDS = { max_iterations: "stopped at Max iterations" };
+
 export function showResult(r) {
-  const status = r.cancelled ? "cancelled" : r.status;
+  const status = r.cancelled ? "cancelled" : STATUS_WORDS[r.status] || r.status;
   $("fair-log").classList.remove("stale");
   $("fair-log").replaceChildren(h("b", { id: "fair-status" }, status), ` after ${r.iterations} ${r.automatic ? "trials" : "iterations"}`,
     r.automatic ? "" : ` · rms ${pct(r.original_error.rms_relative_error)} → ${pct(r.error.rms_relative_error)}`);
   const rows = [
     ["status", h("span", { id: "summary-status" }, status)],
-    ["reason", h("span", { id: "summary-reason" }, r.reason || r.message || "–")],
+    ["reason", h("span", { id: "summary-reason" }, guiWords(r.reason || r.message || "–"))],
     ["max deviation", h("b", { id: "summary-max-dev" }, fmt(r.max_deviation, 4))],
     ["perimeter", beforeAfter(r.perimeter_before, r.perimeter_after, 4)],
     ["curvature extrema", h("span", { id: "summary-extrema" }, beforeAfter(r.extrema_before, r.extrema_after))],
@@ -170,6 +173,7 @@ export function endCompare(accept) {
     $("fair-summary").replaceChildren();
   }
   state.compare = null;
+  state.graphEdit = null;
   $("btn-accept").hidden = true; $("btn-revert").hidden = true;
   if (accept) setStatus("accepted: drag the control points to edit the curve, or “Edit points”");
   else $("fair-log").textContent = "reverted";

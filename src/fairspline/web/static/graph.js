@@ -1,6 +1,7 @@
 // fairspline editor: the distribution graph — radius or curvature against arc length, for the
 // current curve, the target and (while comparing) the original curve.
 import { state } from "/static/state.js";
+import { graphHandles, interp } from "/static/targetedit.js";
 import { $, fmt, niceStep, svgEl, swatch, tick } from "/static/util.js";
 
 const gsvg = $("graph-svg");
@@ -61,11 +62,42 @@ function drawLine(g, sBarAt, v, cls, n) {
   svgEl("path", { d, class: `g-line ${cls}`, id: `graph-${cls}` }, gsvg);
 }
 
+// Where the curve does not follow the target (with these knots and ends): the gap between the
+// two drawn in red where the relative curvature error exceeds 2 %, and the largest written.
+const REACH_RTOL = 0.02;
+function drawReach(g, s, q, map) {
+  const info = state.targetInfo;
+  const limit = s.radiusLimit;
+  let worst = 0, at = 0, d = "";
+  for (let i = 0; i < s.m; i++) {
+    const sb = s.s[i] / s.perimeter;
+    const kh = interp(info.s_bar, info.curvature, sb);
+    const err = Math.abs(s.kappa[i] - kh) / Math.max(Math.abs(kh), 1 / limit);
+    if (err > worst) { worst = err; at = sb; }
+    if (err > REACH_RTOL) {
+      const a = q === "radius" ? s.radius[i] : map ? map.f(s.kappa[i]) : s.kappa[i];
+      const b = q === "radius" ? interp(info.s_bar, info.radius, sb) : map ? map.f(kh) : kh;
+      if (Number.isFinite(a) && Number.isFinite(b)) d += `M${g.X(sb).toFixed(1)} ${g.Y(a).toFixed(1)}V${g.Y(b).toFixed(1)}`;
+    }
+  }
+  state.reach = { worst, at };
+  if (d) svgEl("path", { d, class: "g-gap", id: "graph-unreached" }, gsvg);
+}
+
 function drawGraphLegend(tgt) {
   const parts = [swatch("background:var(--accent)"), state.compare ? "modified" : "curve"];
   if (tgt) parts.push(swatch("border-color:var(--target)", "dashed"), "target");
   if (state.compare) parts.push(swatch("background:var(--orig)"), "original");
   parts.push(swatch(null, "dot"), "knots");
+  if (tgt && state.reach) {
+    const { worst, at } = state.reach;
+    const ok = worst <= REACH_RTOL;
+    const el = document.createElement("span");
+    el.id = "reachable";
+    el.className = ok ? "reach-ok" : "reach-no";
+    el.textContent = ok ? "target followed (curvature within 2 %)" : `not followed: up to ${(100 * worst).toFixed(1)} % at s̄ = ${at.toFixed(2)}`;
+    parts.push(el);
+  }
   $("graph-legend").replaceChildren(...parts);
 }
 
@@ -120,6 +152,10 @@ export function drawGraph() {
   drawAxes(g, q, current.samples.perimeter, lo, hi, map);
   for (const se of series) drawLine(g, (i) => se.s.s[i] / se.s.perimeter, se.v, se.cls, se.s.m);
   if (tgt) drawLine(g, (i) => tgt.sBar[i], tgt.v, "target", tgt.sBar.length);
+  if (tgt) drawReach(g, current.samples, q, map);
+  if (tgt) for (const [k, hd] of graphHandles().entries()) {
+    svgEl("circle", { cx: g.X(hd.s).toFixed(1), cy: g.Y(hd.v).toFixed(1), r: 5.5, class: "g-handle", "data-gh": k }, gsvg);
+  }
   drawGraphLegend(tgt);
   // knots on the current distribution
   const s = current.samples;

@@ -248,6 +248,13 @@ function onTargetKind() {
   const { design } = state;
   if (kind === "none" || kind === "polynomial_fit") {
     design.target = null;  // a polynomial fit is set by "Fit target"
+  } else if (kind === "samples") {
+    // a free-form target through handles on the graph, starting at the curve's own curvature
+    const cs = state.current && state.current.samples;
+    const st = Array.from({ length: 7 }, (_, i) => i / 6);
+    const at = (sb) => (cs ? cs.kappa[Math.min(cs.m - 1, Math.round(sb * (cs.m - 1)))] : 0);
+    design.target = { kind: "samples", space: "curvature", s: st, values: st.map(at) };
+    $("graph-quantity").value = "curvature";
   } else if (kind === "smoothed") {
     design.target = { kind: "smoothed", window: +$("smooth-window").value, iterations: +$("smooth-iterations").value, space: $("smooth-space").value };
   } else {

@@ -33,7 +33,9 @@ export const state = {
   requests: { target: 0, targetTimer: null, analysis: 0, analysisTimer: null },
   graphBox: "",            // the distribution graph's last size ("WxH"), to redraw on change
   // drag-to-redrawn-comb durations and the parts of one redraw (ms), the last 500 of each
-  metrics: { latency: [], timings: { request: [], sample: [], draw: [] } },
+  metrics: { latency: [], timings: { request: [], sample: [], draw: [] }, graphEdit: [] },
+  graphEdit: null,         // {k, original} while target handles on the graph are being dragged
+  reach: null,             // {worst, at}: the largest relative curvature gap to the target, where
 };
 
 // True when no curve request is in flight or queued and no modification runs.

@@ -1,0 +1,148 @@
+// fairspline editor: the distribution graph as an editor.  Handles on the target let the
+// designer bend the distribution: each handle is a station of a free-form target
+// (targets.from_samples, linear in s̄ between the handles).  Every change warm-starts a fair
+// from the curve shown, with the ends and the deviation tolerance of the panel, streams it,
+// and cancels the run before it — the curve follows the graph.
+import { streamEvents } from "/static/api.js";
+import { makeCurve, sample } from "/static/curvemath.js";
+import { markFairStale, showResult } from "/static/fair.js";
+import { pushHistory } from "/static/history.js";
+import { scheduleAnalysis, showTargetError, syncControls } from "/static/panels.js";
+import { state } from "/static/state.js";
+import { $, readNumber } from "/static/util.js";
+import { drawAll, stationCount } from "/static/view.js";
+
+export const HANDLES = 7;
+const gsvg = $("graph-svg");
+
+// Linear interpolation of (xs, ys) at x (xs increasing; ends held).
+export function interp(xs, ys, x) {
+  if (x <= xs[0]) return ys[0];
+  for (let i = 1; i < xs.length; i++) if (x <= xs[i]) return ys[i - 1] + ((x - xs[i - 1]) / (xs[i] - xs[i - 1])) * (ys[i] - ys[i - 1]);
+  return ys[ys.length - 1];
+}
+
+// The handles shown on the graph: [{s, v}] in the graph's quantity, or [] when none apply.
+export function graphHandles() {
+  const t = state.design.target, info = state.targetInfo, q = $("graph-quantity").value;
+  if (!t || !info || !info.s_bar || q === "symlog") return [];
+  if (t.kind === "samples") return t.space === q ? t.s.map((s, i) => ({ s, v: t.values[i] })) : [];
+  const vals = q === "radius" ? info.radius : info.curvature;
+  return Array.from({ length: HANDLES }, (_, i) => {
+    const s = i / (HANDLES - 1);
+    return { s, v: interp(info.s_bar, vals, s) };
+  });
+}
+
+function targetDocument(t) {
+  return { format: "fairspline.target", version: 1, kind: "samples", space: t.space, s_bar: t.s, values: t.values, meta: {} };
+}
+
+// The target line follows the handles at once; the error figures come with the fair's result.
+function showLocalTarget(t) {
+  const info = state.targetInfo;
+  const vals = info.s_bar.map((s) => interp(t.s, t.values, s));
+  state.targetInfo = Object.assign({}, info, {
+    target: targetDocument(t),
+    curvature: t.space === "curvature" ? vals : vals.map((r) => 1 / r),
+    radius: t.space === "radius" ? vals : vals.map((k) => 1 / k),
+  });
+}
+
+let run = null;        // {controller, id} of the live fair
+
+function cancelRun() {
+  if (!run) return;
+  if (run.id) fetch(`/api/fair/${run.id}/cancel`, { method: "POST" });
+  run.controller.abort();
+  run = null;
+}
+
+// Fair the curve shown toward the handles' target (warm start), cancelling any run before.
+async function liveFair() {
+  const t = state.design.target;
+  if (!t || t.kind !== "samples" || !state.current) return;
+  cancelRun();
+  const tol = readNumber("fair-tolerance", "Max deviation", { positive: true, optional: true });
+  if (tol === undefined) return;
+  const body = { curve: state.current.doc, target: targetDocument(t), ends: $("fair-ends").value, max_iterations: 40, stream: true };
+  if (tol !== null) body.tolerance = tol;
+  const me = { controller: new AbortController(), id: null };
+  run = me;
+  state.fairJob = me;
+  const marks = state.metrics.graphEdit;
+  try {
+    await streamEvents("/api/fair", body, me.controller.signal, (kind, payload) => {
+      if (run !== me) return;
+      if (kind === "start") me.id = payload.job;
+      else if (kind === "result") applyResult(payload, tol);
+      else if (kind === "error") $("fair-log").textContent = payload.detail;
+    });
+  } catch (e) {
+    // cancelled by a newer change, or refused: say so unless a newer run has taken over
+    if (run === me && e.name !== "AbortError") $("fair-log").textContent = e.message;
+  }
+  if (run === me) { run = null; state.fairJob = null; marks.push({ kind: "idle", t: performance.now() }); }
+}
+
+function applyResult(r, tol) {
+  const c = makeCurve(r.curve);
+  const modified = { doc: r.curve, c, report: null, samples: sample(c, stationCount(c)) };
+  const original = state.graphEdit ? state.graphEdit.original : state.current;
+  state.compare = { original, modified, result: r, tolerance: tol };
+  state.current = modified;
+  state.targetInfo = Object.assign({}, state.targetInfo, r.error);
+  state.metrics.graphEdit.push({ kind: "result", t: performance.now(), status: r.status, rms: r.error.rms_relative_error });
+  showResult(r);
+  showTargetError();
+  $("btn-accept").hidden = false; $("btn-revert").hidden = false;
+  drawAll();
+  scheduleAnalysis();
+}
+
+function valueAt(clientY) {
+  const geo = state.graphGeometry;
+  const r = gsvg.getBoundingClientRect();
+  const { H } = geo.g;
+  const y = clientY - r.top;
+  const top = 8, bottom = H - 26;  // the graph's margins (graph.js MARGIN)
+  return geo.hi - ((y - top) / (bottom - top)) * (geo.hi - geo.lo);
+}
+
+function onDown(ev) {
+  const k = ev.target.dataset && ev.target.dataset.gh;
+  if (k === undefined || !state.current) return;
+  const handles = graphHandles();
+  pushHistory();
+  const q = $("graph-quantity").value;
+  state.design.target = { kind: "samples", space: q, s: handles.map((h) => h.s), values: handles.map((h) => h.v) };
+  // the curve before the first change is the one Revert goes back to
+  const original = state.compare ? state.compare.original : state.current;
+  state.graphEdit = { k: +k, original };
+  syncControls();
+  gsvg.setPointerCapture(ev.pointerId);
+  ev.preventDefault();
+}
+
+function onMove(ev) {
+  const d = state.graphEdit;
+  if (!d || d.k === null) return;
+  const t = state.design.target;
+  t.values = t.values.slice();
+  t.values[d.k] = valueAt(ev.clientY);
+  state.metrics.graphEdit.push({ kind: "move", t: performance.now() });
+  markFairStale();
+  showLocalTarget(t);
+  drawAll();
+  liveFair();
+}
+
+function onUp() {
+  if (state.graphEdit) state.graphEdit.k = null;
+}
+
+export function wireTargetEdit() {
+  gsvg.addEventListener("pointerdown", onDown);
+  gsvg.addEventListener("pointermove", onMove);
+  gsvg.addEventListener("pointerup", onUp);
+}
