@@ -10,7 +10,8 @@ Every endpoint takes and returns JSON described by the pydantic models of
 ``POST /api/fit``         §3.2: every point with a gradient (under-, exactly or over-determined)
 ``POST /api/analyze``     curvature profile at equal arc-length stations + fairness figures
 ``POST /api/target``      a radius-of-curvature target (§4) sampled, with its error on a curve
-``POST /api/fair``        shape modification (Eqs. 17–20); progress as server-sent events
+``POST /api/fair``        shape modification (Eqs. 17–20), or with no target the fairest curve
+                          within ``tolerance``; progress as server-sent events
 ``POST /api/fair/{job}/cancel``  stop a running modification (the best iterate is kept)
 ``POST /api/export``      the curve as a file download, through the real writers
 ``POST /api/import``      read an uploaded points or curve file

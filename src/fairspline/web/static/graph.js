@@ -152,7 +152,9 @@ export function drawGraph() {
   drawAxes(g, q, current.samples.perimeter, lo, hi, map);
   for (const se of series) drawLine(g, (i) => se.s.s[i] / se.s.perimeter, se.v, se.cls, se.s.m);
   if (tgt) drawLine(g, (i) => tgt.sBar[i], tgt.v, "target", tgt.sBar.length);
-  if (tgt) drawReach(g, current.samples, q, map);
+  // the gap to the target says something once a fairing has tried to close it
+  state.reach = null;
+  if (tgt && compare) drawReach(g, current.samples, q, map);
   if (tgt) for (const [k, hd] of graphHandles().entries()) {
     svgEl("circle", { cx: g.X(hd.s).toFixed(1), cy: g.Y(hd.v).toFixed(1), r: 5.5, class: "g-handle", "data-gh": k }, gsvg);
   }

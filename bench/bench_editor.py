@@ -1,0 +1,145 @@
+"""Responsiveness of the browser editor (``fairspline serve``) in headless Chromium.
+
+A plain script (not a test; nothing here is asserted).  It serves the editor on a free
+loopback port, opens it in Debian Chromium through Playwright and measures
+
+* drag-to-redrawn-comb at 100 points: the time from a pointer move to the frame after the comb
+  that reflects it is drawn (the page's own ``drag-to-comb`` performance measures), in point
+  mode (each move solves the curve on the server) and in control-point mode after a fairing
+  (the page samples the edited curve itself);
+* graph-handle drag: the time from moving a target handle on the κ graph to the first curve
+  redrawn from a fairing toward the new target, and to the last one (the run converged or
+  stopped, no run left).
+
+Run:  .venv/bin/python bench/bench_editor.py [--repeat N]
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import sys
+import threading
+import time
+
+import numpy as np
+
+CHROMIUM = os.environ.get("FAIRSPLINE_CHROMIUM", "/usr/bin/chromium")
+HANDLE = """async () => {
+  const [{ state, idle }] = await Promise.all([import('/static/state.js')]);
+  window.B = { state, idle };
+}"""
+IDLE = "() => window.B.idle()"
+
+
+def serve() -> tuple[str, object]:
+    import uvicorn
+
+    from fairspline.web import create_app
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    server = uvicorn.Server(uvicorn.Config(create_app(), host="127.0.0.1", port=port, log_level="warning", lifespan="off"))
+    threading.Thread(target=server.run, daemon=True).start()
+    while not server.started:
+        time.sleep(0.02)
+    return f"http://127.0.0.1:{port}/", server
+
+
+def centre(page, selector):
+    b = page.locator(selector).bounding_box()
+    return b["x"] + b["width"] / 2, b["y"] + b["height"] / 2
+
+
+def drag_latency(page, selector, moves=120):
+    page.evaluate("() => { window.B.state.metrics.latency.length = 0; }")
+    x, y = centre(page, selector)
+    page.mouse.move(x, y)
+    page.mouse.down()
+    for k in range(moves):  # a 60 Hz pointer
+        page.mouse.move(x + 3 * np.sin(k / 9), y + 0.05 * k)
+        page.wait_for_timeout(16)
+    page.mouse.up()
+    page.wait_for_function(IDLE)
+    page.wait_for_timeout(150)
+    return np.array(page.evaluate("() => Array.from(window.B.state.metrics.latency)"))
+
+
+def stats(name, ms):
+    print(f"{name:<44} n={ms.size:<4} p50 {np.median(ms):7.1f} ms   p95 {np.percentile(ms, 95):7.1f} ms   max {ms.max():7.1f} ms")
+
+
+def main() -> None:
+    repeat = int(sys.argv[sys.argv.index("--repeat") + 1]) if "--repeat" in sys.argv else 8
+    from playwright.sync_api import sync_playwright
+
+    url, server = serve()
+    print(f"load average (1 min) {os.getloadavg()[0]:.2f}, {os.cpu_count()} CPUs")
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=["--no-sandbox", "--disable-gpu"])
+        page = browser.new_page(viewport={"width": 1440, "height": 860})
+        page.goto(url)
+        page.evaluate(HANDLE)
+        page.wait_for_function("() => window.B.state.current && window.B.idle()")
+        # --- 100 points, point mode
+        a = np.linspace(0.0, 1.6 * np.pi, 100)
+        pts = np.c_[20 * np.exp(0.25 * a) * np.cos(a), 20 * np.exp(0.25 * a) * np.sin(a)]
+        page.evaluate("""async (pts) => { const f = await import('/static/files.js');
+                         f.loadDesign({name: 'hundred', points: pts, method: 'natural'}); }""", pts.tolist())
+        page.wait_for_function("() => window.B.state.current.c.breaks.length === 100 && window.B.idle()")
+        page.wait_for_timeout(300)
+        stats("drag-to-redrawn-comb, 100 points (server)", drag_latency(page, '#layer-points circle[data-index="50"]'))
+        # --- control-point mode after a fairing
+        page.fill("#auto-tolerance", "0.5")
+        page.click("#btn-auto-fair")
+        page.wait_for_function("() => window.B.state.compare && window.B.idle()", timeout=60000)
+        page.click("#btn-accept")
+        page.wait_for_function(IDLE)
+        page.click("#btn-fit-view")
+        stats("drag-to-redrawn-comb, 104 control points", drag_latency(page, '#layer-cps rect[data-cp="52"]'))
+        # --- graph-handle drag on a spiral with a met linear curvature target
+        a = np.linspace(0.0, 1.2, 24)
+        pts = np.c_[20 * np.exp(0.3 * a) * np.cos(a), 20 * np.exp(0.3 * a) * np.sin(a)]
+        page.evaluate("""async (pts) => { const f = await import('/static/files.js');
+                         f.loadDesign({name: 'spiral', points: pts}); }""", pts.tolist())
+        page.wait_for_function("() => window.B.state.design.points.length === 24 && window.B.idle()")
+        page.wait_for_timeout(300)
+        page.select_option("#target-kind", "polynomial_fit")
+        page.select_option("#poly-space", "curvature")
+        page.click("#btn-fit-target")
+        page.wait_for_function("() => window.B.state.targetInfo && window.B.idle()")
+        page.click("#btn-modify")
+        page.wait_for_function("() => window.B.state.compare && window.B.idle()", timeout=60000)
+        page.click("#btn-accept")
+        page.select_option("#graph-quantity", "curvature")
+        page.wait_for_function(IDLE)
+        page.wait_for_timeout(300)
+        first, last, rms = [], [], []
+        for k in range(repeat):
+            page.evaluate("() => { window.B.state.metrics.graphEdit.length = 0; }")
+            x, y = centre(page, f'#graph-svg circle.g-handle[data-gh="{1 + k % 5}"]')
+            page.mouse.move(x, y)
+            page.mouse.down()
+            page.mouse.move(x, y + (6 if k % 2 else -6))
+            page.mouse.up()
+            page.wait_for_timeout(100)
+            page.wait_for_function(IDLE, timeout=30000)
+            ev = page.evaluate("() => window.B.state.metrics.graphEdit")
+            t0 = [e["t"] for e in ev if e["kind"] == "move"][-1]
+            res = [e for e in ev if e["kind"] == "result" and e["t"] > t0]
+            idle = [e["t"] for e in ev if e["kind"] == "idle" and e["t"] > t0]
+            first.append(res[0]["t"] - t0)
+            last.append(res[-1]["t"] - t0)
+            rms.append(res[-1]["rms"])
+            page.wait_for_timeout(100)
+            _ = idle
+        stats("graph-handle drag -> first updated curve", np.array(first))
+        stats("graph-handle drag -> converged curve", np.array(last))
+        print(f"rms relative radius error of the final curves: max {100 * max(rms):.3f} %")
+        browser.close()
+    server.should_exit = True
+
+
+if __name__ == "__main__":
+    main()
