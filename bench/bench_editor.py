@@ -87,7 +87,7 @@ def main() -> None:
         pts = np.c_[20 * np.exp(0.25 * a) * np.cos(a), 20 * np.exp(0.25 * a) * np.sin(a)]
         page.evaluate("""async (pts) => { const f = await import('/static/files.js');
                          f.loadDesign({name: 'hundred', points: pts, method: 'natural'}); }""", pts.tolist())
-        page.wait_for_function("() => window.B.state.current.c.breaks.length === 100 && window.B.idle()")
+        page.wait_for_function("() => window.B.state.current && window.B.state.current.c.breaks.length === 100 && window.B.idle()")
         page.wait_for_timeout(300)
         stats("drag-to-redrawn-comb, 100 points (server)", drag_latency(page, '#layer-points circle[data-index="50"]'))
         # --- control-point mode after a fairing
