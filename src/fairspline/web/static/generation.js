@@ -54,6 +54,11 @@ export async function regenerate() {
   }
 }
 
+// Show the design's own curve (accepted or imported, in control-point mode) as it is.
+export function showDesignCurve() {
+  showCurve(state.design.curve, null, state.generation.lastEvent);
+}
+
 // Make `doc` the current curve; `covers` is the last drag event its request reflects.
 function showCurve(doc, report, covers) {
   const t0 = performance.now();

@@ -1,6 +1,7 @@
 // fairspline editor: the distribution graph — radius or curvature against arc length, for the
 // current curve, the target and (while comparing) the original curve.
 import { state } from "/static/state.js";
+import { graphHandles, interp } from "/static/targetedit.js";
 import { $, fmt, niceStep, svgEl, swatch, tick } from "/static/util.js";
 
 const gsvg = $("graph-svg");
@@ -27,16 +28,19 @@ function valueRange(series, tgt, q, limit) {
 }
 
 // Frame, grid lines and tick labels; round tick values: steps of 1, 2 or 5 x 10^k, about five.
-function drawAxes(g, q, L, lo, hi) {
+function drawAxes(g, q, L, lo, hi, map = null) {
   const { W, H, X, Y } = g;
   const { l: ml, r: mr, t: mt, b: mb } = MARGIN;
   svgEl("rect", { x: ml, y: mt, width: W - ml - mr, height: H - mt - mb, fill: "#fbfbfd", stroke: "#e5e7eb" }, gsvg);
   const text = (attrs, s) => { svgEl("text", { ...attrs, class: "g-text" }, gsvg).textContent = s; };
   const step = niceStep(hi - lo, 5);
-  for (let v = Math.ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step) {
+  // on the symmetric-log axis the ticks are 0 and the decades ±10^k, at their mapped height
+  const ticks = map ? symlogTicks(map, lo, hi) : [];
+  if (!map) for (let v = Math.ceil(lo / step) * step; v <= hi + 1e-9 * step; v += step) ticks.push([v, tick(v, step)]);
+  for (const [v, label] of ticks) {
     const y = Y(v);
     svgEl("line", { x1: ml, x2: W - mr, y1: y, y2: y, class: "grid" }, gsvg);
-    text({ x: ml - 4, y: y + 4, "text-anchor": "end" }, tick(v, step));
+    text({ x: ml - 4, y: y + 4, "text-anchor": "end" }, label);
   }
   const sstep = niceStep(L, 5);
   for (let v = 0; v <= L * (1 + 1e-9); v += sstep) {
@@ -46,7 +50,7 @@ function drawAxes(g, q, L, lo, hi) {
   }
   text({ x: W - mr - 4, y: mt + 12, "text-anchor": "end" }, `arc length s (perimeter ${fmt(L, 2)})`);
   if (lo < 0 && hi > 0) svgEl("line", { x1: ml, x2: W - mr, y1: Y(0), y2: Y(0), class: "axis" }, gsvg);
-  text({ x: ml + 4, y: mt + 12 }, q === "radius" ? "ρ" : "κ");
+  text({ x: ml + 4, y: mt + 12 }, q === "radius" ? "ρ" : q === "symlog" ? "κ (symmetric log)" : "κ");
 }
 
 function drawLine(g, sBarAt, v, cls, n) {
@@ -58,12 +62,67 @@ function drawLine(g, sBarAt, v, cls, n) {
   svgEl("path", { d, class: `g-line ${cls}`, id: `graph-${cls}` }, gsvg);
 }
 
+// Where the curve does not follow the target (with these knots and ends): the gap between the
+// two drawn in red where the relative curvature error exceeds 2 %, and the largest written.
+const REACH_RTOL = 0.02;
+function drawReach(g, s, q, map) {
+  const info = state.targetInfo;
+  const limit = s.radiusLimit;
+  let worst = 0, at = 0, d = "";
+  for (let i = 0; i < s.m; i++) {
+    const sb = s.s[i] / s.perimeter;
+    const kh = interp(info.s_bar, info.curvature, sb);
+    const err = Math.abs(s.kappa[i] - kh) / Math.max(Math.abs(kh), 1 / limit);
+    if (err > worst) { worst = err; at = sb; }
+    if (err > REACH_RTOL) {
+      const a = q === "radius" ? s.radius[i] : map ? map.f(s.kappa[i]) : s.kappa[i];
+      const b = q === "radius" ? interp(info.s_bar, info.radius, sb) : map ? map.f(kh) : kh;
+      if (Number.isFinite(a) && Number.isFinite(b)) d += `M${g.X(sb).toFixed(1)} ${g.Y(a).toFixed(1)}V${g.Y(b).toFixed(1)}`;
+    }
+  }
+  state.reach = { worst, at };
+  if (d) svgEl("path", { d, class: "g-gap", id: "graph-unreached" }, gsvg);
+}
+
 function drawGraphLegend(tgt) {
   const parts = [swatch("background:var(--accent)"), state.compare ? "modified" : "curve"];
   if (tgt) parts.push(swatch("border-color:var(--target)", "dashed"), "target");
   if (state.compare) parts.push(swatch("background:var(--orig)"), "original");
   parts.push(swatch(null, "dot"), "knots");
+  if (tgt && state.reach) {
+    const { worst, at } = state.reach;
+    const ok = worst <= REACH_RTOL;
+    const el = document.createElement("span");
+    el.id = "reachable";
+    el.className = ok ? "reach-ok" : "reach-no";
+    el.textContent = ok ? "target followed (curvature within 2 %)" : `not followed: up to ${(100 * worst).toFixed(1)} % at s̄ = ${at.toFixed(2)}`;
+    parts.push(el);
+  }
   $("graph-legend").replaceChildren(...parts);
+}
+
+// The symmetric-log map of the κ graph: linear within ±c, logarithmic beyond, so an airfoil's
+// leading-edge spike and the rest of its curvature are both readable; c is the median |κ|.
+export function symlog(kappa) {
+  const a = Array.from(kappa, Math.abs).filter((v) => Number.isFinite(v) && v > 0).sort((x, y) => x - y);
+  const c = a.length ? a[a.length >> 1] : 1;
+  const f = (v) => (v === null || !Number.isFinite(v) ? v : Math.sign(v) * Math.log10(1 + Math.abs(v) / c));
+  const inv = (u) => Math.sign(u) * c * (Math.pow(10, Math.abs(u)) - 1);
+  return { c, f, inv };
+}
+
+function symlogTicks(map, lo, hi) {
+  const out = [[0, "0"]];
+  const top = Math.max(Math.abs(map.inv(lo)), Math.abs(map.inv(hi)));
+  for (let k = Math.floor(Math.log10(map.c)); k <= Math.ceil(Math.log10(top || 1)); k++) {
+    const v = Math.pow(10, k);
+    const label = k >= -3 && k < 5 ? String(+v.toPrecision(1)) : `1e${k}`;
+    for (const sgn of [1, -1]) {
+      const u = map.f(sgn * v);
+      if (u >= lo && u <= hi) out.push([u, sgn < 0 ? `−${label}` : label]);
+    }
+  }
+  return out;
 }
 
 export function drawGraph() {
@@ -72,24 +131,33 @@ export function drawGraph() {
   if (!current) return;
   const r = gsvg.getBoundingClientRect();
   const q = $("graph-quantity").value;
-  const pick = (s) => (q === "radius" ? s.radius : s.kappa);
+  const map = q === "symlog" ? symlog(current.samples.kappa) : null;
+  state.graphMap = map;
+  const pick = (s) => (q === "radius" ? s.radius : map ? Array.from(s.kappa, map.f) : s.kappa);
   const series = [];
   if (compare) series.push({ s: compare.original.samples, cls: "original", v: pick(compare.original.samples) });
   series.push({ s: current.samples, cls: "current", v: pick(current.samples) });
   const tgt = targetInfo && targetInfo.s_bar ? {
     sBar: targetInfo.s_bar,
-    v: q === "radius" ? targetInfo.radius : targetInfo.curvature,
+    v: q === "radius" ? targetInfo.radius : map ? targetInfo.curvature.map(map.f) : targetInfo.curvature,
   } : null;
-  const [lo, hi] = valueRange(series, tgt, q, current.samples.radiusLimit);
+  const [lo, hi] = valueRange(series, tgt, q === "symlog" ? "curvature" : q, current.samples.radiusLimit);
   const W = r.width, H = r.height;
   const g = {
     W, H,
     X: (sb) => MARGIN.l + sb * (W - MARGIN.l - MARGIN.r),
     Y: (v) => MARGIN.t + (hi - Math.max(lo, Math.min(hi, v))) / (hi - lo) * (H - MARGIN.t - MARGIN.b),
   };
-  drawAxes(g, q, current.samples.perimeter, lo, hi);
+  state.graphGeometry = { g, lo, hi };
+  drawAxes(g, q, current.samples.perimeter, lo, hi, map);
   for (const se of series) drawLine(g, (i) => se.s.s[i] / se.s.perimeter, se.v, se.cls, se.s.m);
   if (tgt) drawLine(g, (i) => tgt.sBar[i], tgt.v, "target", tgt.sBar.length);
+  // the gap to the target says something once a fairing has tried to close it
+  state.reach = null;
+  if (tgt && compare) drawReach(g, current.samples, q, map);
+  if (tgt) for (const [k, hd] of graphHandles().entries()) {
+    svgEl("circle", { cx: g.X(hd.s).toFixed(1), cy: g.Y(hd.v).toFixed(1), r: 5.5, class: "g-handle", "data-gh": k }, gsvg);
+  }
   drawGraphLegend(tgt);
   // knots on the current distribution
   const s = current.samples;

@@ -11,6 +11,14 @@ const tableRows = (table, rows) => table.replaceChildren(...rows.map(([k, v]) =>
 // ------------------------------------------------------------------ report
 function modificationRows(compare) {
   const r = compare.result;
+  if (r.automatic) {  // no given target: the errors would be against the result's own distribution
+    return [
+      ["— fair within tolerance —", r.cancelled ? "cancelled" : r.status],
+      ["trials", r.iterations],
+      ["max deviation from original", fmt(r.max_deviation, 4)],
+      ["perimeter after", fmt(compare.modified.samples.perimeter, 6)],
+    ];
+  }
   return [
     ["— modification —", r.cancelled ? "cancelled" : r.status],
     ["iterations", r.iterations],
@@ -98,7 +106,8 @@ function targetRequest() {
   if (!t || !state.current) return null;
   const body = { curve: state.current.doc, kind: t.kind, samples: 201 };
   if (t.kind === "polynomial") Object.assign(body, { coefficients: t.coefficients, space: t.space });
-  if (t.kind === "smoothed") Object.assign(body, { window: t.window, iterations: t.iterations, space: t.space || "radius" });
+  if (t.kind === "smoothed") Object.assign(body, { window: t.window, iterations: t.iterations, space: t.space || "auto" });
+  if (t.kind === "samples") Object.assign(body, { s: t.s, values: t.values, space: t.space });
   if (FAMILY_PARAMS[t.kind]) body.params = t.params || {};
   return body;
 }
@@ -239,6 +248,13 @@ function onTargetKind() {
   const { design } = state;
   if (kind === "none" || kind === "polynomial_fit") {
     design.target = null;  // a polynomial fit is set by "Fit target"
+  } else if (kind === "samples") {
+    // a free-form target through handles on the graph, starting at the curve's own curvature
+    const cs = state.current && state.current.samples;
+    const st = Array.from({ length: 7 }, (_, i) => i / 6);
+    const at = (sb) => (cs ? cs.kappa[Math.min(cs.m - 1, Math.round(sb * (cs.m - 1)))] : 0);
+    design.target = { kind: "samples", space: "curvature", s: st, values: st.map(at) };
+    $("graph-quantity").value = "curvature";
   } else if (kind === "smoothed") {
     design.target = { kind: "smoothed", window: +$("smooth-window").value, iterations: +$("smooth-iterations").value, space: $("smooth-space").value };
   } else {
@@ -265,7 +281,7 @@ export function syncControls() {
   showTargetOptions(kind);
   if (t && t.kind === "smoothed") {
     $("smooth-window").value = t.window; $("smooth-iterations").value = t.iterations;
-    $("smooth-space").value = t.space || "radius";
+    $("smooth-space").value = t.space || "auto";
     $("smooth-iterations-out").textContent = t.iterations;
   }
   if (t && FAMILY_PARAMS[t.kind]) renderFamily(t.kind);

@@ -24,6 +24,7 @@ export const state = {
   scales: { comb: 1, radius: 1, radiusCap: Infinity },  // display scales at 1x; radius plot cap
   history: { undo: [], redo: [] },
   selected: null,          // index of the selected point
+  selectedCp: null,        // index of the selected control point (control-point mode)
   dragging: null,          // {kind: "point" | "grad" | "pan", ...} during a pointer drag
   fairJob: null,           // {controller, id} while a modification runs
   // curve requests: at most two in flight, answers older than the one shown are dropped
@@ -32,7 +33,9 @@ export const state = {
   requests: { target: 0, targetTimer: null, analysis: 0, analysisTimer: null },
   graphBox: "",            // the distribution graph's last size ("WxH"), to redraw on change
   // drag-to-redrawn-comb durations and the parts of one redraw (ms), the last 500 of each
-  metrics: { latency: [], timings: { request: [], sample: [], draw: [] } },
+  metrics: { latency: [], timings: { request: [], sample: [], draw: [] }, graphEdit: [] },
+  graphEdit: null,         // {k, original} while target handles on the graph are being dragged
+  reach: null,             // {worst, at}: the largest relative curvature gap to the target, where
 };
 
 // True when no curve request is in flight or queued and no modification runs.
