@@ -276,10 +276,17 @@ class _Smoother:
         b0 = _design(self.curve, u, 0) @ self.fold
         a = (b0.T @ b0) / u.size + lam * self.energy
         rhs = (b0.T @ self.anchors) / u.size  # (n, 2): x and y decouple in A
-        if self.n_free < self.curve.n_control_points:
-            free = scipy.sparse.linalg.splu(a.tocsc()).solve(rhs)  # periodic: A wraps around, not banded
-        else:
-            free = _constrained_band_solve(a, rhs, self.c_rows, self.c_rhs, self.curve.degree)
+        free = None
+        if self.n_free == self.curve.n_control_points:
+            try:
+                free = _constrained_band_solve(a, rhs, self.c_rows, self.c_rhs, self.curve.degree)
+            except np.linalg.LinAlgError:
+                free = None  # heavy smoothing left A only semi-definite to rounding: LU below
+        if free is None:  # also periodic curves, whose A wraps around and is not banded
+            a2 = scipy.sparse.kron(a, scipy.sparse.identity(2)).tocsc()
+            full = np.concatenate([rhs.ravel(), self.c_rhs])
+            kkt = scipy.sparse.bmat([[a2, self.c_rows.T], [self.c_rows, None]]).tocsc() if self.c_rows.shape[0] else a2
+            free = scipy.sparse.linalg.splu(kkt).solve(full)[: 2 * n]
         return self.curve.with_control_points(self.fold @ free.reshape(n, 2))
 
 
@@ -382,7 +389,11 @@ class _Search:
         return deviation(new, self.curve, samples=samples, points=self.points)
 
     def trial(self, lg: float) -> bool:
-        new, per_span = self.smoother.solve(lg)
+        try:
+            new, per_span = self.smoother.solve(lg)
+        except (np.linalg.LinAlgError, RuntimeError):  # a singular system (SuperLU): too much smoothing
+            self.trials.append((lg, math.inf))
+            return False
         dev = self.measure(new, 8)
         self.trials.append((lg, dev))
         ok = math.isfinite(dev) and dev <= self.limit
