@@ -33,6 +33,19 @@ class State:
 
     __slots__ = ("z", "cp", "st", "nodes", "d1", "d2", "d3", "kappa", "r", "cost")
 
+    # Annotations only (no class attributes, so __slots__ stays valid); the fields after ``cost``
+    # in evaluation order are unset when the trial is unusable.
+    z: np.ndarray
+    cp: np.ndarray
+    st: Stations
+    nodes: np.ndarray | None
+    d1: np.ndarray
+    d2: np.ndarray
+    d3: np.ndarray
+    kappa: np.ndarray
+    r: np.ndarray
+    cost: float
+
 
 class Problem:
     """Residuals, Jacobian and the constrained parametrization Q = Q_0 + P z.

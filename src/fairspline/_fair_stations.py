@@ -156,11 +156,11 @@ class SpanPolynomials:
         sp = np.repeat(spans, p + 1)
         d = basis_function_derivatives(knots, p, sp, tt, 3)  # (4, spans * (p + 1), p + 1)
         vinv = np.linalg.inv(np.vander(x, p + 1, increasing=True))
-        self.coef = np.zeros((n_cp, p + 1, 3, p + 1))  # [span, power, order - 1, function]
+        coef = np.zeros((n_cp, p + 1, 3, p + 1))  # [span, power, order - 1, function]
         for nu in range(1, 4):
             vals = d[nu].reshape(spans.shape[0], p + 1, p + 1)  # (span, point, function)
-            self.coef[spans, :, nu - 1] = np.einsum("ep,spr->ser", vinv, vals)
-        self.coef = self.coef.reshape(n_cp, p + 1, 3 * (p + 1))
+            coef[spans, :, nu - 1] = np.einsum("ep,spr->ser", vinv, vals)
+        self.coef = coef.reshape(n_cp, p + 1, 3 * (p + 1))
         self.knots, self.p, self.n = knots, p, n_cp
         self.bounds = span_bounds(knots, p, n_cp)
         self.h = np.ones(n_cp)

@@ -158,16 +158,16 @@ class KKTLayout:
             cr.append(mpos[rr])
             cc.append(coords[ci])
             cv.append(rows[rr, ci])
-        cr, cc, cv = np.concatenate(cr), np.concatenate(cc), np.concatenate(cv)
+        r_all, c_all, v_all = np.concatenate(cr), np.concatenate(cc), np.concatenate(cv)
         return cls(
             lower=bw,
             upper=bw,
             size=off + 4 * n + ne,
             offset=off,
-            rows=np.concatenate([cr, cc]),
-            cols=np.concatenate([cc, cr]),
-            values=np.concatenate([cv, cv]),
-            slots=np.concatenate([slots, slots + cv.shape[0]]),
+            rows=np.concatenate([r_all, c_all]),
+            cols=np.concatenate([c_all, r_all]),
+            values=np.concatenate([v_all, v_all]),
+            slots=np.concatenate([slots, slots + v_all.shape[0]]),
             coord_pos=np.ravel(np.c_[off + 4 * k, off + 4 * k + 1]),
         )
 
