@@ -7,6 +7,7 @@ caller's data), so no caller can later change what a frozen object holds.
 
 from __future__ import annotations
 
+import math
 import numbers
 from typing import Any
 
@@ -119,7 +120,7 @@ def as_int(value: Any, name: str, *, minimum: int | None = None, maximum: int | 
     """Return ``value`` as an int; booleans and non-integral numbers are refused."""
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         if isinstance(value, numbers.Real) and not isinstance(value, bool) and float(value).is_integer():
-            value = int(value)
+            value = math.trunc(value)  # exact for an integral value, and typed for numbers.Real
         else:
             raise InvalidInputError(f"{name} must be an integer; got {_describe(value)}")
     value = int(value)

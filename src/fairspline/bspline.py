@@ -139,15 +139,17 @@ class BSpline:
         rule broken) through them, for their conversion or their message.
         """
         knots, cp, degree = self.knots, self.control_points, self.degree
+        core = _backend.core  # not None whenever _backend.RUST (the caller's condition)
         if not (
-            type(degree) is int
+            core is not None
+            and type(degree) is int
             and type(knots) is np.ndarray
             and type(cp) is np.ndarray
             and knots.dtype == np.float64
             and cp.dtype == np.float64
             and knots.ndim == 1
             and cp.ndim == 2
-            and _backend.core.curve_ok(knots, cp, degree)
+            and core.curve_ok(knots, cp, degree)
         ):
             return False
         object.__setattr__(self, "knots", _frozen(np.array(knots)))
@@ -236,13 +238,14 @@ class BSpline:
 
     # ------------------------------------------------------------------ evaluation
     def _params(self, t: Any, extrapolate: bool) -> tuple[np.ndarray, bool]:
-        if _backend.RUST:
+        core = _backend.core  # set exactly when _backend.RUST
+        if core is not None:
             # Fast path of the compiled core: a float64 vector (or a float) already finite and
             # inside the domain needs neither a copy nor clipping (evaluation keeps no
             # reference to it).  Anything else takes the full check below, for its message.
             a, b = (-np.inf, np.inf) if extrapolate else self.domain
             if type(t) is np.ndarray and t.dtype == np.float64 and t.ndim == 1 and t.flags.c_contiguous:
-                if _backend.core.params_ok(t, a, b):
+                if core.params_ok(t, a, b):
                     return t, False
             elif type(t) is float and a <= t <= b and t - t == 0.0:
                 return np.array([t]), True

@@ -322,7 +322,7 @@ class Target:
                 raise FormatError(f"{key} must be a finite number; got {v!r}", field=key)
             return float(v)
 
-        def numbers(key: str) -> list[float]:
+        def numbers(key: str) -> np.ndarray:
             if key not in d:
                 raise FormatError(f"{key} must be present for a {kind!r} target; got no {key!r} field", field=key)
             v = d[key]
@@ -331,7 +331,7 @@ class Target:
             ):
                 text = repr(v)
                 raise FormatError(f"{key} must be a non-empty list of finite numbers; got {text[:60]}", field=key)
-            return [float(x) for x in v]
+            return np.array([float(x) for x in v])
 
         meta = d.get("meta", {})
         if not isinstance(meta, dict):
@@ -341,14 +341,14 @@ class Target:
             if kind == "polynomial":
                 return cls("polynomial", space, numbers("coefficients"), note=note)
             if kind == "arc":
-                return cls("arc", "radius", [number("radius")], note=note)
+                return cls("arc", "radius", np.array([number("radius")]), note=note)
             if kind == "clothoid":
-                return cls("clothoid", "curvature", [number("curvature_start"), number("curvature_end")], note=note)
+                return cls("clothoid", "curvature", np.array([number("curvature_start"), number("curvature_end")]), note=note)
             if kind == "log_aesthetic":
                 return cls(
-                    "log_aesthetic", "radius", [number("alpha"), number("radius_start"), number("radius_end")], note=note
+                    "log_aesthetic", "radius", np.array([number("alpha"), number("radius_start"), number("radius_end")]), note=note
                 )
-            return cls("samples", space, None, numbers("s_bar"), numbers("values"), note=note)
+            return cls("samples", space, s_bar=numbers("s_bar"), values=numbers("values"), note=note)
         except InvalidInputError as exc:
             raise FormatError(str(exc), field=str(exc).split(" ", 1)[0]) from exc
 
@@ -390,7 +390,7 @@ def arc(radius: float) -> Target:
         raise InvalidInputError(f"radius must be a number; got {radius!r}") from exc
     if not math.isfinite(r) or r == 0:
         raise InvalidInputError(f"radius must be finite and non-zero; got {radius!r}")
-    return Target("arc", "radius", [r])
+    return Target("arc", "radius", np.array([r]))
 
 
 def clothoid(curvature_start: float, curvature_end: float) -> Target:
@@ -406,7 +406,7 @@ def clothoid(curvature_start: float, curvature_end: float) -> Target:
     k1 = float(curvature_end)
     if not (math.isfinite(k0) and math.isfinite(k1)):
         raise InvalidInputError(f"curvature_start and curvature_end must be finite; got {k0!r} and {k1!r}")
-    return Target("clothoid", "curvature", [k0, k1])
+    return Target("clothoid", "curvature", np.array([k0, k1]))
 
 
 def log_aesthetic(alpha: float, radius_start: float, radius_end: float) -> Target:
@@ -436,7 +436,7 @@ def log_aesthetic(alpha: float, radius_start: float, radius_end: float) -> Targe
         raise InvalidInputError(f"alpha must be a number; got {alpha!r}") from exc
     if not math.isfinite(a):
         raise InvalidInputError(f"alpha must be finite; got {alpha!r}")
-    return Target("log_aesthetic", "radius", [a, float(radius_start), float(radius_end)])
+    return Target("log_aesthetic", "radius", np.array([a, float(radius_start), float(radius_end)]))
 
 
 def from_samples(s: Any, radius: Any = None, *, curvature: Any = None) -> Target:
@@ -457,8 +457,8 @@ def from_samples(s: Any, radius: Any = None, *, curvature: Any = None) -> Target
         raise InvalidInputError("radius or curvature must be given, exactly one of them; got "
                                 + ("both" if radius is not None else "neither"))
     if radius is not None:
-        return Target("samples", "radius", None, s, radius)
-    return Target("samples", "curvature", None, s, curvature)
+        return Target("samples", "radius", s_bar=s, values=radius)
+    return Target("samples", "curvature", s_bar=s, values=curvature)
 
 
 # ---------------------------------------------------------------------- from a curve
@@ -696,7 +696,7 @@ def smoothed(
         f = prof.kappa
     g = smooth_values(f, window, iterations)
     note = f"smoothed window={window} iterations={iterations} space={space} samples={f.shape[0]}"
-    return Target("samples", space, None, prof.s_bar, g, note=note)
+    return Target("samples", space, s_bar=prof.s_bar, values=g, note=note)
 
 
 # ---------------------------------------------------------------------- one entry for front ends
