@@ -347,7 +347,7 @@ def plot_curve(
         ax.plot(kp[:, 0], kp[:, 1], "o", color=color, ms=3.5, zorder=4, label="knots R(tᵢ)")
     if pts_given is not None:
         ax.plot(pts_given[:, 0], pts_given[:, 1], "o", mfc="none", mec=_C_POINTS, mew=1.5, ms=8, zorder=5, label="given points")
-    if grads:
+    if grads and pts_given is not None:  # gradients always come with points (_gradient_items)
         idx = np.array([i for i, _ in grads])
         vec = np.array([g for _, g in grads]) * dsc
         base = pts_given[idx]
@@ -621,7 +621,7 @@ def figure_summary(
     plot_curve(curve, ax1, comb=comb, points=points, gradients=gradients, derivative=derivative,
                radius_limit=radius_limit, units=units, original=original, legend="below", samples=samples,
                scale=scale, radius_scale=radius_scale, knots=knots, clip=clip)
-    if ax2 is not None:
+    if ax2 is not None and distribution is not None:  # ax2 exists exactly when distribution is given
         plot_distribution(curve, distribution, target=target, original=original, ax=ax2, radius_limit=radius_limit,
                           units=units, knots=knots, samples=max(301, samples))
     if title:
