@@ -272,11 +272,12 @@ def _fairing_report(res: Any, target: Any, seconds: float) -> dict:
 def _deviation(a: Any, b: Any) -> float:
     """Largest distance between two curves at equal parameters (an upper bound of their
     Hausdorff distance), sampled at 400 parameters."""
-    t = np.linspace(*a.domain, 400)
+    lo, hi = a.domain
+    t = np.linspace(lo, hi, 400)
     return float(np.linalg.norm(a.evaluate(t) - b.evaluate(t), axis=1).max())
 
 
-def _analysis(curve: Any) -> dict | None:
+def _analysis(curve: Any) -> dict:
     from .analysis import analyze
 
     return jsonable(analyze(curve).to_dict())
