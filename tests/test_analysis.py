@@ -145,3 +145,84 @@ def test_deviation_finds_the_largest_distance_between_samples():
     truth = polyline_hausdorff(dense(line), dense(bump))
     for samples in (2, 3, 8):
         assert deviation(bump, line, samples=samples) == pytest.approx(truth, rel=1e-7)
+
+
+# ---------------------------------------------------------------- logarithmic curvature graph
+def _interpolated(points, tangents):
+    """Interpolation of densely sampled points with the exact gradients dR/dt at the ends (Eq. 15)."""
+    n = len(points)
+    return fs.interpolate(points, gradients={i: tangents[i] for i in (0, 1, n - 2, n - 1)}).curve
+
+
+def log_spiral(b=0.2, turns=2.0, n=60):
+    """r = exp(b theta), sampled at equal arc length: rho = b s, so the graph has slope 1."""
+    k = np.sqrt(1 + b * b) / b  # s = k r from the pole
+    s = np.linspace(k, k * np.exp(b * 2 * np.pi * turns), n)
+    r = s / k
+    th = np.log(r) / b
+    dr, dth = 1 / k, 1 / (b * r * k)
+    tangents = np.c_[dr * np.cos(th) - r * np.sin(th) * dth, dr * np.sin(th) + r * np.cos(th) * dth] * (s[1] - s[0])
+    return _interpolated(np.c_[r * np.cos(th), r * np.sin(th)], tangents), b
+
+
+def clothoid_curve(s0=0.5, s1=2.5, n=60):
+    """kappa = s (Fresnel integrals): rho |ds/drho| = 1 / rho, slope -1 and intercept 0."""
+    from scipy.special import fresnel
+
+    s = np.linspace(s0, s1, n)
+    fy, fx = fresnel(s / np.sqrt(np.pi))
+    tangents = np.c_[np.cos(s**2 / 2), np.sin(s**2 / 2)] * (s[1] - s[0])
+    return _interpolated(np.sqrt(np.pi) * np.c_[fx, fy], tangents)
+
+
+def test_log_curvature_graph_of_a_log_spiral_has_slope_one():
+    from fairspline.analysis import log_curvature_graph
+
+    curve, b = log_spiral()
+    log_rho, log_v, alpha, intercept = log_curvature_graph(curve, samples=301)
+    assert abs(alpha - 1.0) < 0.02
+    assert abs(intercept - (-np.log(b))) < 0.05  # rho ds/drho = rho / b
+    assert log_rho.shape == log_v.shape and log_rho.shape[0] > 250
+    assert np.allclose(log_v, log_rho - np.log(b), atol=0.05)  # every station, not only the fit
+
+
+def test_log_curvature_graph_of_a_clothoid_has_slope_minus_one():
+    from fairspline.analysis import log_curvature_graph
+
+    log_rho, log_v, alpha, intercept = log_curvature_graph(clothoid_curve())
+    assert abs(alpha + 1.0) < 0.02
+    assert abs(intercept) < 0.02
+    assert np.ptp(log_rho) > np.log(4.0)  # radius 2 ... 0.4
+
+
+def test_log_curvature_graph_leaves_out_inflections_and_capped_stations():
+    from fairspline.analysis import log_curvature_graph
+
+    # y = x^3 - x: an inflection at x = 0 and two curvature extrema; no station keeps kappa ~ 0
+    curve = polynomial_curve(lambda t: t, lambda t: t**3 - t, -1.5, 1.5)
+    log_rho, log_v, _, _ = log_curvature_graph(curve, samples=400)
+    a = analyze(curve)
+    assert a.n_inflections == 1
+    assert log_rho.shape[0] < 400 and np.all(np.isfinite(log_rho)) and np.all(np.isfinite(log_v))
+    assert np.all(log_rho < np.log(a.radius_limit))
+    with pytest.raises(InvalidInputError, match="samples must"):
+        log_curvature_graph(curve, samples=2)
+
+
+def test_log_aesthetic_line_matches_the_target_closed_form():
+    from fairspline import targets
+    from fairspline.analysis import log_aesthetic_line
+
+    for alpha in (1.0, -1.0, 2.0, 0.0, 0.5):
+        t = targets.log_aesthetic(alpha, 10.0, 30.0)
+        a, c, x0, x1 = log_aesthetic_line(t, 40.0)
+        # numerically: rho(s) from the target, log(rho |ds/drho|) by finite differences
+        sb = np.linspace(0.05, 0.95, 50)
+        rho = np.asarray(t.radius(sb))
+        h = 1e-6
+        drho_ds = (np.asarray(t.radius(sb + h)) - np.asarray(t.radius(sb - h))) / (2 * h * 40.0)
+        assert a == alpha
+        assert np.allclose(np.log(rho / np.abs(drho_ds)), a * np.log(rho) + c, atol=1e-6)
+        assert (x0, x1) == pytest.approx((np.log(10.0), np.log(30.0)))
+    with pytest.raises(InvalidInputError, match="target must"):
+        log_aesthetic_line(targets.arc(5.0), 40.0)

@@ -7,6 +7,7 @@ measures how far apart two curves are (for instance a faired curve and its origi
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -16,9 +17,9 @@ from . import _validate
 from ._numeric import gauss_legendre, kappa_from_derivatives, kappa_rate_from_derivatives
 from .bspline import BSpline
 from .errors import InvalidInputError
-from .geometry import ArcLength, _check_curve, default_radius_limit
+from .geometry import ArcLength, _check_curve, default_radius_limit, profile
 
-__all__ = ["Analysis", "analyze", "deviation", "point_distances", "is_closed", "DEFAULT_SAMPLES_PER_SPAN", "DEVIATION_MARGIN"]
+__all__ = ["Analysis", "analyze", "log_curvature_graph", "log_aesthetic_line", "deviation", "point_distances", "is_closed", "DEFAULT_SAMPLES_PER_SPAN", "DEVIATION_MARGIN"]
 
 #: A tolerance on :func:`deviation` is kept as (1 - DEVIATION_MARGIN) x the tolerance: the
 #: sampled measure (Newton-refined closest points of a few samples per knot span) can miss the
@@ -251,6 +252,121 @@ def analyze(curve: BSpline, *, radius_limit: float | None = None, samples: int =
         curvature_variation_energy=_energy(curve),
         radius_limit=limit,
     )
+
+
+#: Stations of the logarithmic curvature graph where |drho/ds| (dimensionless) is below this
+#: are left out: at a curvature extremum ds/d(log rho) is infinite.
+LCG_RATE_TOL = 1e-9
+
+
+def log_curvature_graph(
+    curve: BSpline, *, samples: int = 201, radius_limit: float | None = None
+) -> tuple[np.ndarray, np.ndarray, float, float]:
+    """The logarithmic curvature graph: log rho against log(ds / d(log rho)), with its fitted line.
+
+    For a log-aesthetic curve, rho**alpha is linear in s, so log(rho |ds/drho|) = alpha log rho
+    + c: the graph is a straight line of slope alpha (alpha = 1 a logarithmic spiral, alpha = -1
+    a clothoid, alpha = 2 an involute of a circle; :func:`fairspline.targets.log_aesthetic`).
+    Since rho |ds/drho| = |kappa| / |dkappa/ds|, the graph needs only kappa and dkappa/ds.
+
+    Parameters
+    ----------
+    curve : BSpline
+        A planar curve of degree >= 3 (dkappa/ds must be continuous).
+    samples : int, default 201
+        Stations equally spaced in arc length, ends included (>= 3).
+    radius_limit : float, optional
+        Stations with |rho| at or above this (capped; straight parts, inflections) are left
+        out; default :func:`fairspline.default_radius_limit`.
+
+    Returns
+    -------
+    log_rho, log_ds_dlogrho : ndarray, shape (k,)
+        Natural logarithms of |rho| and of rho |ds/drho| at the stations kept: those where
+        rho is below the cap, |drho/ds| > :data:`LCG_RATE_TOL` (not a curvature extremum),
+        and the curvature has the sign of both neighbouring stations (no inflection next to it).
+    alpha, intercept : float
+        The least-squares line log_ds_dlogrho = alpha log_rho + intercept; NaN when fewer
+        than two stations are kept or log rho does not vary (an arc).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import fairspline as fs
+    >>> from fairspline.analysis import log_curvature_graph
+    >>> from scipy.special import fresnel
+    >>> s = np.linspace(0.5, 2.5, 60)            # a clothoid: kappa = s
+    >>> fy, fx = fresnel(s / np.sqrt(np.pi))
+    >>> tangent = np.c_[np.cos(s**2 / 2), np.sin(s**2 / 2)] * (s[1] - s[0])  # dR/dt, uniform t
+    >>> ends = {i: tangent[i] for i in (0, 1, -2, -1)}  # exact end gradients, Eq. (15)
+    >>> c = fs.interpolate(np.sqrt(np.pi) * np.c_[fx, fy], gradients=ends).curve
+    >>> round(log_curvature_graph(c)[2], 4)
+    -1.0
+    """
+    curve = _check_planar(curve)
+    if curve.degree < 3:
+        raise InvalidInputError(f"curve must have degree >= 3 (dkappa/ds must be continuous); got degree {curve.degree}")
+    samples = _validate.as_int(samples, "samples", minimum=3)
+    limit = default_radius_limit(curve) if radius_limit is None else _validate.as_positive_float(radius_limit, "radius_limit")
+    t = np.asarray(profile(curve, samples, radius_limit=limit).t, dtype=float)
+    kappa, dk, speed = _kappa_parts(curve, t)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dkds = dk / speed
+        rho = 1.0 / np.abs(kappa)
+        rate = np.abs(dkds) * rho**2  # |drho/ds| = |dkappa/ds| / kappa^2
+        sign = np.sign(kappa)
+        same = np.ones(t.shape[0], dtype=bool)
+        same[1:] &= sign[1:] == sign[:-1]
+        same[:-1] &= sign[:-1] == sign[1:]
+        keep = np.isfinite(rate) & (rho < limit) & (rate > LCG_RATE_TOL) & same & (sign != 0)
+        log_rho = np.log(rho[keep])
+        log_v = np.log(rho[keep] / rate[keep])  # rho |ds/drho|
+    alpha = intercept = float("nan")
+    if log_rho.shape[0] >= 2 and np.ptp(log_rho) > 1e-12 * max(1.0, float(np.max(np.abs(log_rho)))):
+        alpha, intercept = (float(v) for v in np.polyfit(log_rho, log_v, 1))
+    return log_rho, log_v, alpha, intercept
+
+
+def log_aesthetic_line(target: Any, perimeter: float) -> tuple[float, float, float, float]:
+    """The logarithmic curvature graph of a log-aesthetic target on a curve of length ``perimeter``.
+
+    rho**alpha = rho_0**alpha + (rho_1**alpha - rho_0**alpha) s / L gives
+    log(rho |ds/drho|) = alpha log rho + log |alpha L / (rho_1**alpha - rho_0**alpha)|, and
+    rho = rho_0 (rho_1 / rho_0)**(s / L) (alpha = 0) gives the constant log |L / log(rho_1 / rho_0)|.
+
+    Parameters
+    ----------
+    target : fairspline.targets.Target
+        Of kind ``"log_aesthetic"`` (:func:`fairspline.targets.log_aesthetic`).
+    perimeter : float
+        Arc length L of the curve the target is laid along (curve units), > 0.
+
+    Returns
+    -------
+    alpha, intercept : float
+        The line; NaN intercept when rho_0 = rho_1 (an arc: the graph is not defined).
+    log_rho_start, log_rho_end : float
+        log |rho_0| and log |rho_1|, the ends of the line.
+
+    Examples
+    --------
+    >>> from fairspline import targets
+    >>> from fairspline.analysis import log_aesthetic_line
+    >>> [round(v, 6) for v in log_aesthetic_line(targets.log_aesthetic(1.0, 10.0, 30.0), 40.0)]
+    [1.0, 0.693147, 2.302585, 3.401197]
+    """
+    if getattr(target, "kind", None) != "log_aesthetic":
+        raise InvalidInputError(f"target must be a 'log_aesthetic' target; got {getattr(target, 'kind', type(target).__name__)!r}")
+    length = _validate.as_positive_float(perimeter, "perimeter")
+    alpha, r0, r1 = (float(v) for v in target.parameters)
+    a0, a1 = abs(r0), abs(r1)
+    if a0 == a1:
+        intercept = float("nan")
+    elif alpha == 0:
+        intercept = math.log(length / abs(math.log(a1 / a0)))
+    else:
+        intercept = math.log(abs(alpha * length / (a1**alpha - a0**alpha)))
+    return alpha, intercept, math.log(a0), math.log(a1)
 
 
 def _closest_distances(points: np.ndarray, curve: BSpline, per_span: int) -> np.ndarray:

@@ -546,3 +546,27 @@ def test_serve_prints_its_url_and_open_opens_it(monkeypatch, capsys):
     assert opened == ["http://127.0.0.1:9123/"] and ran == [("0.0.0.0", 9123)]
     web.serve(host="127.0.0.1", port=9124)
     assert "http://127.0.0.1:9124/" in capsys.readouterr().out and len(opened) == 1
+
+
+def test_lcg_gives_the_graph_its_slope_and_a_log_aesthetic_target_line(client):
+    from fairspline.analysis import log_aesthetic_line, log_curvature_graph
+    from fairspline.targets import log_aesthetic
+
+    doc = _curve(client)
+    r = client.post("/api/lcg", json={"curve": doc, "samples": 101})
+    assert r.status_code == 200, r.text
+    out = r.json()
+    log_rho, log_v, alpha, intercept = log_curvature_graph(_as_bspline(doc), samples=101)
+    assert np.allclose(out["log_rho"], log_rho) and np.allclose(out["log_ds_dlogrho"], log_v)
+    assert out["alpha"] == pytest.approx(alpha) and out["intercept"] == pytest.approx(intercept)
+    assert out["target"] is None
+    assert len(out["log_rho"]) > 50 and np.isfinite(out["alpha"])
+    tdoc = client.post("/api/target", json={"curve": doc, "kind": "log_aesthetic", "params": {"alpha": -1.0, "radius_start": 20.0, "radius_end": 40.0}}).json()["target"]
+    line = client.post("/api/lcg", json={"curve": doc, "target": tdoc}).json()["target"]
+    perimeter = client.post("/api/analyze", json={"curve": doc, "samples": 2}).json()["profile"]["perimeter"]
+    a, c, x0, x1 = log_aesthetic_line(log_aesthetic(-1.0, 20.0, 40.0), perimeter)
+    assert line == pytest.approx({"alpha": a, "intercept": c, "log_rho_start": x0, "log_rho_end": x1})
+    # a target of another kind adds no line; bad input is a 4xx
+    arc = client.post("/api/target", json={"curve": doc, "kind": "arc", "params": {"radius": 12.0}}).json()["target"]
+    assert client.post("/api/lcg", json={"curve": doc, "target": arc}).json()["target"] is None
+    assert client.post("/api/lcg", json={"curve": doc, "samples": 2}).status_code == 422

@@ -399,3 +399,27 @@ def test_server_messages_that_echo_input_are_shown_as_text(page):
     page.wait_for_function("(bad) => document.querySelector('#target-error').textContent.includes(bad)", arg=bad)
     assert "params must be among radius" in page.inner_text("#target-error")
     assert page.locator("#injected").count() == 0
+
+
+def test_log_curvature_graph_of_the_example_shows_its_slope(page, artifacts, live_server):
+    page.select_option("#graph-quantity", "lcg")
+    page.wait_for_selector("#lcg-alpha")
+    label = page.locator("#lcg-alpha").text_content()
+    assert label.startswith("α = ")
+    # the slope written is the server's least-squares slope for the example curve
+    import httpx
+
+    doc = _state(page, "window.fsEditor.current.doc")
+    ref = httpx.post(live_server + "/api/lcg", json={"curve": doc, "samples": 201}).json()
+    assert float(label.removeprefix("α = ").replace("−", "-")) == pytest.approx(ref["alpha"], abs=1e-3)
+    assert page.get_attribute("#graph-lcg", "d").count("L") > 20
+    assert page.locator("#graph-lcg-fit").count() == 1
+    # a log-aesthetic target adds its own line and slope
+    page.select_option("#target-kind", "log_aesthetic")
+    page.wait_for_selector("#graph-lcg-target")
+    assert page.locator("#lcg-target-alpha").text_content().startswith("target α = ")
+    assert page.locator("#graph-legend").inner_text().count("log-aesthetic target") == 1
+    page.screenshot(path=str(artifacts / "17-log-curvature-graph.png"))
+    page.select_option("#graph-quantity", "radius")
+    page.wait_for_selector("#graph-current")
+    assert page.locator("#lcg-alpha").count() == 0

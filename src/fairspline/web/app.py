@@ -9,6 +9,7 @@ Every endpoint takes and returns JSON described by the pydantic models of
 ``POST /api/interpolate`` §3.1: natural ends, or given points plus gradients (four: determined)
 ``POST /api/fit``         §3.2: every point with a gradient (under-, exactly or over-determined)
 ``POST /api/analyze``     curvature profile at equal arc-length stations + fairness figures
+``POST /api/lcg``         logarithmic curvature graph, its fitted slope alpha (+ a log-aesthetic target's line)
 ``POST /api/target``      a radius-of-curvature target (§4) sampled, with its error on a curve
 ``POST /api/fair``        shape modification (Eqs. 17–20), or with no target the fairest curve
                           within ``tolerance``; progress as server-sent events
@@ -39,6 +40,7 @@ from fastapi.staticfiles import StaticFiles
 from .. import __version__, targets
 from .. import io as fs_io
 from ..analysis import analyze as analyze_curve
+from ..analysis import log_aesthetic_line, log_curvature_graph
 from ..bspline import BSpline
 from ..errors import (
     ConvergenceError,
@@ -50,7 +52,7 @@ from ..errors import (
 from ..generation import FitResult, estimate_gradients
 from ..generation import fit as fit_curve
 from ..generation import interpolate as interpolate_curve
-from ..geometry import profile
+from ..geometry import ArcLength, profile
 from ..io.json_ import target_to_dict
 from .convert import (
     SafeJSONResponse,
@@ -81,6 +83,8 @@ from .models import (
     GradientsRequest,
     ImportRequest,
     InterpolateRequest,
+    LcgRequest,
+    LcgResponse,
     TargetRequest,
     TargetResponse,
 )
@@ -283,6 +287,18 @@ def analyze(req: AnalyzeRequest) -> SafeJSONResponse:
     curve = curve_from_model(req.curve)
     profile_out = _profile_dict(curve, req.samples, req.radius_limit)
     return SafeJSONResponse({"profile": profile_out, "analysis": analyze_curve(curve).to_dict()})
+
+
+@api.post("/api/lcg", response_model=LcgResponse, summary="Logarithmic curvature graph: log rho against log(ds / d(log rho)), slope alpha")
+def lcg(req: LcgRequest) -> SafeJSONResponse:
+    curve = curve_from_model(req.curve)
+    log_rho, log_v, alpha, intercept = log_curvature_graph(curve, samples=req.samples, radius_limit=req.radius_limit)
+    line = None
+    tgt = None if req.target is None else target_from_document(req.target)
+    if tgt is not None and tgt.kind == "log_aesthetic":
+        a, c, r0, r1 = log_aesthetic_line(tgt, ArcLength(curve).total)
+        line = {"alpha": a, "intercept": c, "log_rho_start": r0, "log_rho_end": r1}
+    return SafeJSONResponse({"log_rho": log_rho, "log_ds_dlogrho": log_v, "alpha": alpha, "intercept": intercept, "target": line})
 
 
 # ------------------------------------------------------------ targets

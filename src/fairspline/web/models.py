@@ -17,7 +17,7 @@ __all__ = [
     "MAX_BODY_BYTES", "MAX_POINTS", "MAX_CONTROL_POINTS", "MAX_SAMPLES", "MAX_ITERATIONS", "MAX_COORDINATE",
     "CurveDoc", "GradientIn", "InterpolateRequest", "FitRequest", "GradientsRequest", "FitReport", "CurveResponse",
     "ProfileOut", "AnalyzeResponse", "TargetResponse", "FairResponse", "AnalyzeRequest", "TargetRequest",
-    "FairRequest", "ExportRequest", "ImportRequest",
+    "FairRequest", "ExportRequest", "ImportRequest", "LcgRequest", "LcgLine", "LcgResponse",
 ]
 
 #: Largest request body accepted (bytes); bigger requests get 413 before they are parsed.
@@ -102,6 +102,17 @@ class AnalyzeRequest(_Model):
     curve: CurveDoc
     samples: int = Field(201, ge=2, le=MAX_SAMPLES)
     radius_limit: Finite | None = Field(None, gt=0)
+
+
+class LcgRequest(_Model):
+    """The logarithmic curvature graph of ``curve`` (fairspline.analysis.log_curvature_graph)."""
+
+    curve: CurveDoc
+    samples: int = Field(201, ge=3, le=MAX_SAMPLES)
+    radius_limit: Finite | None = Field(None, gt=0)
+    target: dict[str, Any] | None = Field(
+        None, description="a fairspline.target document; a log_aesthetic one adds its line (slope alpha) to the answer"
+    )
 
 
 class TargetRequest(_Model):
@@ -205,6 +216,23 @@ class ProfileOut(BaseModel):
 class AnalyzeResponse(BaseModel):
     profile: ProfileOut
     analysis: dict[str, Any] | None = Field(None, description="fairspline.analyze: extrema, inflections, radii, energy")
+
+
+class LcgLine(BaseModel):
+    """A log-aesthetic target's graph: log_ds_dlogrho = alpha log_rho + intercept between the ends."""
+
+    alpha: OptFloat
+    intercept: OptFloat
+    log_rho_start: OptFloat
+    log_rho_end: OptFloat
+
+
+class LcgResponse(BaseModel):
+    log_rho: list[OptFloat] = Field(..., description="log |rho| at the stations kept (natural log)")
+    log_ds_dlogrho: list[OptFloat] = Field(..., description="log(rho |ds/drho|) = log(ds / d(log rho)) there")
+    alpha: OptFloat = Field(None, description="slope of the least-squares line (null: fewer than two stations)")
+    intercept: OptFloat = None
+    target: LcgLine | None = Field(None, description="the log_aesthetic target's line, when one was given")
 
 
 class TargetResponse(BaseModel):

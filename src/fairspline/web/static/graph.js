@@ -2,6 +2,7 @@
 // current curve, the target and (while comparing) the original curve.
 import { state } from "/static/state.js";
 import { graphHandles, interp } from "/static/targetedit.js";
+import { drawLcg } from "/static/lcg.js";
 import { $, fmt, niceStep, svgEl, swatch, tick } from "/static/util.js";
 
 const gsvg = $("graph-svg");
@@ -131,6 +132,7 @@ export function drawGraph() {
   if (!current) return;
   const r = gsvg.getBoundingClientRect();
   const q = $("graph-quantity").value;
+  if (q === "lcg") { state.graphGeometry = null; state.reach = null; drawLcg(gsvg, drawGraph); return; }
   const map = q === "symlog" ? symlog(current.samples.kappa) : null;
   state.graphMap = map;
   const pick = (s) => (q === "radius" ? s.radius : map ? Array.from(s.kappa, map.f) : s.kappa);

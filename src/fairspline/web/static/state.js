@@ -30,7 +30,8 @@ export const state = {
   // curve requests: at most two in flight, answers older than the one shown are dropped
   generation: { inflight: 0, pending: false, seq: 0, applied: 0, lastEvent: 0, dragMarks: [] },
   // target and analysis requests: only the latest answer is shown
-  requests: { target: 0, targetTimer: null, analysis: 0, analysisTimer: null },
+  requests: { target: 0, targetTimer: null, analysis: 0, analysisTimer: null, lcg: 0, lcgTimer: null },
+  lcg: null,               // {doc, tdoc, data}: /api/lcg's answer for that curve and target document
   graphBox: "",            // the distribution graph's last size ("WxH"), to redraw on change
   // drag-to-redrawn-comb durations and the parts of one redraw (ms), the last 500 of each
   metrics: { latency: [], timings: { request: [], sample: [], draw: [] }, graphEdit: [] },

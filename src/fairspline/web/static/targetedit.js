@@ -25,7 +25,7 @@ export function interp(xs, ys, x) {
 // The handles shown on the graph: [{s, v}] in the graph's quantity, or [] when none apply.
 export function graphHandles() {
   const t = state.design.target, info = state.targetInfo, q = $("graph-quantity").value;
-  if (!t || !info || !info.s_bar || q === "symlog") return [];
+  if (!t || !info || !info.s_bar || q === "symlog" || q === "lcg") return [];
   if (t.kind === "samples") return t.space === q ? t.s.map((s, i) => ({ s, v: t.values[i] })) : [];
   const vals = q === "radius" ? info.radius : info.curvature;
   return Array.from({ length: HANDLES }, (_, i) => {
