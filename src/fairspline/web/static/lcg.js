@@ -78,11 +78,16 @@ export function drawLcg(gsvg, redraw) {
   }
   text({ x: W - MARGIN.r - 4, y: H - MARGIN.b - 6, "text-anchor": "end" }, "ln ρ");
   text({ x: MARGIN.l + 4, y: MARGIN.t + 12 }, "ln(ds / d ln ρ) = ln(ρ |ds/dρ|)");
-  // the curve's stations in arc-length order, broken where stations were left out
-  let d = "";
+  // the stations in arc-length order, one branch per stretch of monotone ρ: where ln ρ turns
+  // back, a curvature extremum (left out, ds / d ln ρ infinite there) lies between two stations
+  let d = "", dir = 0;
   for (let i = 0; i < xs.length; i++) {
     if (!ok(xs[i]) || !ok(ys[i])) continue;
-    d += (d ? "L" : "M") + X(xs[i]).toFixed(1) + " " + Y(ys[i]).toFixed(1);
+    const step = i > 0 ? Math.sign(xs[i] - xs[i - 1]) : 0;
+    const turn = step !== 0 && dir !== 0 && step !== dir;
+    if (step !== 0) dir = step;
+    d += (!d || turn ? "M" : "L") + X(xs[i]).toFixed(1) + " " + Y(ys[i]).toFixed(1);
+    if (turn) dir = 0;
   }
   svgEl("path", { d, class: "g-line current", id: "graph-lcg" }, gsvg);
   for (let i = 0; i < xs.length; i += 4) if (ok(xs[i]) && ok(ys[i])) svgEl("circle", { cx: X(xs[i]), cy: Y(ys[i]), r: 1.8, class: "g-knot" }, gsvg);
