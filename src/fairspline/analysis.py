@@ -2,7 +2,9 @@
 
 :func:`analyze` reports the perimeter, the curvature extrema and inflections (count and arc
 length), the radius range and the curvature-variation energy ∫ (dκ/ds)² ds; :func:`deviation`
-measures how far apart two curves are (for instance a faired curve and its original).
+measures how far apart two curves are (for instance a faired curve and its original);
+:func:`log_curvature_graph` gives the logarithmic curvature graph and its slope alpha (a line
+for a log-aesthetic curve), :func:`log_aesthetic_line` the graph of a log-aesthetic target.
 """
 
 from __future__ import annotations
