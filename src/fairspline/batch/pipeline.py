@@ -1,0 +1,427 @@
+"""The batch pipeline: interpolate, fair, export and analyze each curve; on Dask or in one process.
+
+:func:`run` reads the sources (:mod:`.sources`), splits them into runs (:mod:`.runs`), skips the
+curves whose outputs are already there for the same input and options (resume), sends the rest
+to Dask in chunks of many curves per task (:func:`process_chunk`), and writes the report
+(:mod:`.report`).  Every output file is written atomically (a temporary file renamed into
+place), and a curve's JSON file -- the marker that resume looks for -- is written last, so an
+interrupted or killed worker leaves either nothing or the complete set for a curve.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import time
+import warnings
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+import numpy as np
+
+from ..errors import FairsplineError, InvalidInputError
+from .runs import Item, input_hash, items_from_entities
+
+__all__ = ["Options", "BatchResult", "run", "process_chunk", "process_task", "default_chunk_size", "ROW_FIELDS"]
+
+#: The report's columns, in order (``time`` is the only one that differs between equal runs,
+#: with ``resumed``, which says the row was read back from an earlier run).
+ROW_FIELDS = (
+    "key", "source", "outline", "run", "runs", "points", "closed", "ends", "status", "reason", "error",
+    "deviation", "tolerance", "extrema_before", "extrema_after", "inflections_before", "inflections_after",
+    "improvement", "perimeter_before", "perimeter_after", "iterations", "warnings", "time", "resumed",
+)  # fmt: skip
+
+#: Formats a run can be exported in (besides the JSON curve that is always written).
+FORMATS = ("json", "step", "iges", "dxf", "3dm", "svg")
+
+
+@dataclass
+class Options:
+    """What is done to every curve; mirrors ``fairspline fair`` (and ``interpolate``).
+
+    Attributes
+    ----------
+    tolerance : float, optional
+        Largest distance the faired curve may have from its input, in curve units.  Without
+        it, ``relative_tolerance`` times the bounding-box diagonal of the curve's outline.
+    relative_tolerance : float, default 1e-3
+    target : dict, optional
+        A target recipe, ``{"kind": "smoothed", "window": 5}`` and so on, built per curve with
+        :func:`fairspline.targets.from_options`; None: automatic fairing within the tolerance.
+    ends : str, default "G0"
+        Ends of whole curves; runs that meet another run at a corner use ``"G1"``.
+    parametrization : str, default "chord"
+        Of the interpolation of point runs (unevenly spaced samples wiggle on uniform knots).
+    formats : tuple of str
+        Export formats of each run and of each reassembled outline (svg, dxf).
+    angle : float, default 10
+        Corner angle in degrees (:func:`fairspline.runs.split_at_corners`).
+    max_iterations, samples, target_rtol
+        As :func:`fairspline.fair`; None: its defaults.
+    thumbnails : bool, default True
+        Write the gallery's comb thumbnail of each curve.
+    """
+
+    tolerance: float | None = None
+    relative_tolerance: float = 1e-3
+    target: dict | None = None
+    ends: str = "G0"
+    parametrization: str = "chord"
+    formats: tuple[str, ...] = ()
+    angle: float = 10.0
+    max_iterations: int | None = None
+    samples: int | None = None
+    target_rtol: float | None = None
+    thumbnails: bool = True
+
+    def check(self) -> "Options":
+        bad = [f for f in self.formats if f not in FORMATS]
+        if bad:
+            raise InvalidInputError(f"formats must be among {', '.join(FORMATS)}; got {', '.join(bad)}")
+        if self.tolerance is not None and not (self.tolerance > 0 and math.isfinite(self.tolerance)):
+            raise InvalidInputError(f"tolerance must be a positive finite number; got {self.tolerance!r}")
+        if not (self.relative_tolerance > 0):
+            raise InvalidInputError(f"relative_tolerance must be positive; got {self.relative_tolerance!r}")
+        if self.target is not None and (not isinstance(self.target, dict) or "kind" not in self.target):
+            raise InvalidInputError(f"target must be a recipe dict with a 'kind'; got {self.target!r}")
+        self.formats = tuple(dict.fromkeys(self.formats))
+        return self
+
+    def fingerprint(self) -> dict:
+        """The options that change a curve's result (the thumbnails do not)."""
+        d = asdict(self)
+        d.pop("thumbnails")
+        d["formats"] = list(self.formats)
+        return d
+
+
+@dataclass
+class BatchResult:
+    """What :func:`run` did: the report rows, the source problems and the figures."""
+
+    rows: list[dict]
+    source_errors: list[dict]
+    out: Path
+    elapsed: float
+    done: int
+    resumed: int
+    tasks: int
+    chunk_size: int
+    workers: int
+    stats: dict = field(default_factory=dict)
+
+    @property
+    def failed(self) -> list[dict]:
+        return [r for r in self.rows if r["status"] == "failed"]
+
+    @property
+    def rate(self) -> float:
+        """Curves per second over the curves actually processed."""
+        return self.done / self.elapsed if self.elapsed > 0 else float("nan")
+
+
+# ---------------------------------------------------------------------------------- the worker
+def _paths(out: Path, key: str) -> tuple[Path, Path, Path]:
+    base = out / "curves" / key
+    return base.with_name(base.name + ".json"), base.with_name(base.name + ".failed.json"), out / "thumbs" / f"{key}.svg"
+
+
+def _int(x: Any) -> int | None:
+    return None if x is None else int(x)
+
+
+def _float(x: Any) -> float | None:
+    return None if x is None or not math.isfinite(float(x)) else float(x)
+
+
+def process_task(task: dict, options: dict, out: str) -> tuple[dict, dict | None]:
+    """Interpolate (or take) one curve, fair it, write its outputs; returns (row, curve dict).
+
+    Any error of this curve is caught and recorded in its row (status ``"failed"``).
+    """
+    from .. import fairing, targets
+    from ..generation import interpolate
+    from ..io import atomic_write, json_, write_curve
+    from .report import thumbnail_svg
+
+    opts = Options(**{**options, "formats": tuple(options["formats"])})
+    outdir = Path(out)
+    h = input_hash(task, opts.fingerprint())
+    ok_path, fail_path, thumb_path = _paths(outdir, task["key"])
+    row: dict[str, Any] = {k: None for k in ROW_FIELDS}
+    row.update(key=task["key"], source=task["source"], outline=task["outline"], run=task["run"], runs=task["runs"],
+               closed=bool(task["closed"]), resumed=False, warnings="")  # fmt: skip
+    t0 = time.perf_counter()
+    curve_doc = None
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            if task["points"] is not None:
+                pts = np.asarray(task["points"], dtype=float)
+                row["points"] = len(pts)
+                curve = interpolate(pts, closed=task["closed"], parametrization=opts.parametrization).curve
+            else:
+                curve = json_.curve_from_dict(task["curve"])
+                pts = None
+                row["points"] = int(curve.n_control_points) if hasattr(curve, "n_control_points") else len(curve.control_points)
+            ends = task["ends"] or opts.ends
+            row["ends"] = "periodic" if task["closed"] else ends
+            tol = opts.tolerance if opts.tolerance is not None else opts.relative_tolerance * float(task.get("size") or curve.size())
+            row["tolerance"] = tol
+            if pts is not None and len(pts) == 2:
+                # a straight segment between corners is already fair: nothing to move
+                faired = curve
+                length = float(np.linalg.norm(pts[1] - pts[0]))
+                row.update(status="straight", reason="a straight segment is kept", deviation=0.0, extrema_before=0,
+                           extrema_after=0, inflections_before=0, inflections_after=0, perimeter_before=length,
+                           perimeter_after=length, iterations=0)  # fmt: skip
+            else:
+                kwargs: dict[str, Any] = {"ends": ends, "tolerance": tol}
+                for name in ("max_iterations", "samples", "target_rtol"):
+                    if getattr(opts, name) is not None:
+                        kwargs[name] = getattr(opts, name)
+                target = None
+                if opts.target is not None:
+                    recipe = dict(opts.target)
+                    target = targets.from_options(recipe.pop("kind"), curve, **recipe)
+                res = fairing.fair(curve, target, points=pts, **kwargs)
+                faired = res.curve
+                row.update(status=res.status, reason=res.reason, deviation=_float(res.max_deviation),
+                           extrema_before=_int(res.extrema_before), extrema_after=_int(res.extrema_after),
+                           inflections_before=_int(res.inflections_before), inflections_after=_int(res.inflections_after),
+                           perimeter_before=_float(res.perimeter_before), perimeter_after=_float(res.perimeter_after),
+                           iterations=int(res.iterations))  # fmt: skip
+            if row["extrema_before"] is not None and row["extrema_after"] is not None:
+                row["improvement"] = row["extrema_before"] - row["extrema_after"]
+            ok_path.parent.mkdir(parents=True, exist_ok=True)
+            for fmt in opts.formats:
+                if fmt != "json":
+                    write_curve(faired, ok_path.with_name(ok_path.name[: -len(".json")] + "." + fmt), force=True)
+            if opts.thumbnails:
+                thumb_path.parent.mkdir(parents=True, exist_ok=True)
+                atomic_write(thumb_path, thumbnail_svg(curve, faired), force=True)
+            curve_doc = json_.curve_to_dict(faired)
+        except (FairsplineError, ValueError, ArithmeticError, RuntimeError, np.linalg.LinAlgError) as exc:
+            row.update(status="failed", error=f"{type(exc).__name__}: {exc}")
+        row["warnings"] = "; ".join(dict.fromkeys(str(w.message).split("\n")[0] for w in caught))
+    row["time"] = time.perf_counter() - t0
+    record = {"hash": h, "row": row}
+    ok_path.parent.mkdir(parents=True, exist_ok=True)
+    if curve_doc is not None:
+        doc = dict(curve_doc)
+        doc["meta"] = {**(doc.get("meta") or {}), "batch": record}
+        if fail_path.exists():
+            fail_path.unlink()
+        atomic_write(ok_path, json.dumps(doc), force=True)  # last: the resume marker
+    else:
+        if ok_path.exists():
+            ok_path.unlink()
+        atomic_write(fail_path, json.dumps(record), force=True)
+    return row, curve_doc
+
+
+def process_chunk(tasks: list[dict], options: dict, out: str) -> list[dict]:
+    """The Dask task: :func:`process_task` for each of many curves; returns their rows."""
+    return [process_task(t, options, out)[0] for t in tasks]
+
+
+# ---------------------------------------------------------------------------------- the client
+def previous_row(out: Path, task: dict, fingerprint: dict) -> dict | None:
+    """The row of an earlier run of this task with the same input and options, if its output is there."""
+    ok_path, fail_path, _ = _paths(out, task["key"])
+    h = None
+    for path in (ok_path, fail_path):
+        if not path.is_file():
+            continue
+        try:
+            doc = json.loads(path.read_text(encoding="utf-8"))
+            record = doc["meta"]["batch"] if path is ok_path else doc
+        except (OSError, ValueError, KeyError, TypeError):
+            return None
+        h = h or input_hash(task, fingerprint)
+        if record.get("hash") == h:
+            return {**record["row"], "resumed": True, "time": 0.0}
+    return None
+
+
+def default_chunk_size(todo: int, workers: int) -> int:
+    """Curves per task: about 4 tasks per worker (so a lost worker's share is small), 1 to 64."""
+    return max(1, min(64, math.ceil(todo / max(1, 4 * workers))))
+
+
+class _ProgressLine:
+    """``batch: 120/500 curves, 35.2 curves/s`` on stderr (a terminal: one line redrawn)."""
+
+    def __init__(self, total: int, mode: Any, stream: Any = None) -> None:
+        self.stream = stream or sys.stderr
+        tty = getattr(self.stream, "isatty", lambda: False)()
+        self.enabled = mode is True or mode == "always" or (mode in ("auto", None) and tty)
+        self.tty = tty
+        self.total, self.start, self.last = total, time.perf_counter(), 0.0
+
+    def __call__(self, done: int, final: bool = False) -> None:
+        if not self.enabled:
+            return
+        now = time.perf_counter()
+        if not final and now - self.last < (0.2 if self.tty else 2.0):
+            return
+        self.last = now
+        rate = done / (now - self.start) if now > self.start else 0.0
+        text = f"batch: {done}/{self.total} curves, {rate:.1f} curves/s"
+        self.stream.write(("\r" + text + "   ") if self.tty else text + "\n")
+        if final and self.tty:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+def _client(client: Any, scheduler: str | None, workers: int | None) -> tuple[Any, Any, int]:
+    """(client, cluster to close or None, number of workers); client None: serial in this process."""
+    if client is not None:
+        n = len(client.scheduler_info().get("workers", {})) or 1
+        return client, None, n
+    if workers == 0 and scheduler is None:
+        return None, None, 1
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError as exc:
+        from ..errors import MissingDependencyError
+
+        raise MissingDependencyError("batch runs on Dask: pip install 'fairspline[batch]' (or workers=0 for one process)") from exc
+    if scheduler is not None:
+        c = Client(scheduler)
+        return c, None, len(c.scheduler_info().get("workers", {})) or 1
+    n = workers or os.cpu_count() or 1
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+    return Client(cluster), cluster, n
+
+
+def run(
+    sources: Sequence[str | os.PathLike],
+    out: str | os.PathLike,
+    *,
+    options: Options | None = None,
+    client: Any = None,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    chunk_size: int | None = None,
+    chars: str | None = None,
+    progress: Any = "auto",
+    resume: bool = True,
+    report: bool = True,
+    on_progress: Callable[[int, int], Any] | None = None,
+) -> BatchResult:
+    """Fair every curve of ``sources`` into ``out``, on Dask or in this process.
+
+    Parameters
+    ----------
+    sources : list of str or path-like
+        Files, directories (searched recursively) and globs (:func:`.sources.expand`).
+    out : str or path-like
+        Output directory: ``curves/`` (one JSON per run, plus the chosen formats),
+        ``outlines/`` (one SVG, and DXF when chosen, per source outline), ``thumbs/``,
+        ``report.parquet``, ``report.csv`` and ``index.html``.
+    options : Options, optional
+        What is done to each curve (default: automatic fairing within 1e-3 of each outline's size).
+    client : dask.distributed.Client, optional
+        Run on this client's cluster.  Otherwise ``scheduler`` (an address such as
+        ``tcp://10.0.0.5:8786``) or a LocalCluster of ``workers`` processes (default: one per
+        core); ``workers=0`` runs serially in this process without Dask.
+    chunk_size : int, optional
+        Curves per Dask task (default :func:`default_chunk_size`).
+    chars : str, optional
+        Fonts: only the glyphs of these characters.
+    progress : "auto", "always", "never", True or False
+        The progress line (curves per second) on stderr; "auto": when stderr is a terminal.
+    resume : bool, default True
+        Skip curves whose output is there for the same input and options.
+
+    Returns
+    -------
+    BatchResult
+    """
+    from .report import write_outlines, write_report
+    from .sources import expand
+
+    opts = (options or Options()).check()
+    outdir = Path(out)
+    outdir.mkdir(parents=True, exist_ok=True)
+    entities, errors = expand(sources, chars)
+    items = items_from_entities(entities, angle=opts.angle)
+    sizes = _outline_sizes(items)
+    fingerprint = opts.fingerprint()
+    tasks = []
+    for it in items:
+        t = it.to_task()
+        t["size"] = sizes[it.outline]
+        tasks.append(t)
+    rows: dict[str, dict] = {}
+    todo = []
+    for t in tasks:
+        prev = previous_row(outdir, t, fingerprint) if resume else None
+        if prev is not None:
+            rows[t["key"]] = prev
+        else:
+            todo.append(t)
+    cl, cluster, n_workers = _client(client, scheduler, workers) if todo else (None, None, 1)
+    size = chunk_size or default_chunk_size(len(todo), n_workers)
+    chunks = [todo[i : i + size] for i in range(0, len(todo), size)]
+    bar = _ProgressLine(len(todo), progress)
+    options_doc = {**asdict(opts), "formats": list(opts.formats)}
+    t0 = time.perf_counter()
+    done = 0
+    try:
+        if cl is None:
+            for chunk in chunks:
+                for r in process_chunk(chunk, options_doc, str(outdir)):
+                    rows[r["key"]] = r
+                    done += 1
+                bar(done)
+                if on_progress:
+                    on_progress(done, len(todo))
+        else:
+            from dask.distributed import as_completed
+
+            futures = [cl.submit(process_chunk, c, options_doc, str(outdir), pure=False) for c in chunks]
+            for fut in as_completed(futures):
+                for r in fut.result():
+                    rows[r["key"]] = r
+                    done += 1
+                bar(done)
+                if on_progress:
+                    on_progress(done, len(todo))
+                fut.release()
+    finally:
+        if cluster is not None:
+            if cl is not None:
+                cl.close()
+            cluster.close()
+        elif cl is not None and client is None:
+            cl.close()
+    elapsed = time.perf_counter() - t0
+    bar(done, final=True)
+    ordered = [rows[t["key"]] for t in tasks]
+    source_errors = [{"source": e.source, "error": e.error} for e in errors]
+    result = BatchResult(ordered, source_errors, outdir, elapsed, done, len(tasks) - len(todo), len(chunks), size, n_workers)
+    if report:
+        redone = {r["outline"] for r in ordered if not r["resumed"]}
+        write_outlines(outdir, items, redone, opts.formats)
+        write_report(outdir, ordered, source_errors)
+    return result
+
+
+def _outline_sizes(items: list[Item]) -> dict[str, float]:
+    """Bounding-box diagonal of each outline (over its runs' points), the scale of the default tolerance."""
+    lo: dict[str, np.ndarray] = {}
+    hi: dict[str, np.ndarray] = {}
+    for it in items:
+        if it.points is None:
+            continue
+        a, b = it.points.min(axis=0), it.points.max(axis=0)
+        lo[it.outline] = np.minimum(lo[it.outline], a) if it.outline in lo else a
+        hi[it.outline] = np.maximum(hi[it.outline], b) if it.outline in hi else b
+    out = {o: float(np.linalg.norm(hi[o] - lo[o])) for o in lo}
+    return {it.outline: out.get(it.outline, 0.0) for it in items}

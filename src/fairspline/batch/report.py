@@ -1,0 +1,242 @@
+"""The batch report: Parquet and CSV tables, reassembled outlines, and the ``index.html`` gallery.
+
+Every file is written atomically (temporary file, then rename), so a reader never sees half a
+report.  The gallery shows one row per curve with a small before/after thumbnail: the curve
+and its curvature comb (the curvature vector, Eq. (8), drawn from the curve, on the side of
+the centre of curvature), the input on the left and the faired curve on the right.  Clicking a
+column heading sorts by it (deviation, improvement = curvature extrema removed, ...).
+"""
+
+from __future__ import annotations
+
+import csv
+import html
+import io as _io
+import json
+import os
+from pathlib import Path
+from typing import Any, Iterable
+
+import numpy as np
+
+from ..io import atomic_write, atomic_write_with
+
+__all__ = ["thumbnail_svg", "write_report", "write_outlines", "read_report", "GALLERY_LIMIT"]
+
+#: The gallery lists at most this many curves (the worst first by deviation beyond it).
+GALLERY_LIMIT = 20_000
+#: Thumbnail size in pixels (each of its two panels is half as wide).
+THUMB_W, THUMB_H = 200, 90
+_COMB_SAMPLES = 60
+
+
+def _samples(curve: Any, m: int = _COMB_SAMPLES) -> tuple[np.ndarray, np.ndarray]:
+    from ..geometry import curvature_vector
+
+    a, b = curve.domain
+    t = np.linspace(a, b, m)
+    p = np.asarray(curve.evaluate(t), dtype=float)[:, :2]
+    with np.errstate(all="ignore"):
+        k = np.asarray(curvature_vector(curve, t), dtype=float)[:, :2]
+    return p, np.where(np.isfinite(k), k, 0.0)
+
+
+def thumbnail_svg(before: Any, after: Any) -> str:
+    """A small SVG: ``before`` and ``after`` side by side, each with its curvature comb.
+
+    Both panels share one scale, and the combs one length scale (the longest tooth of either
+    is a fifth of the curve's size), so the two can be compared by eye.
+    """
+    pb, kb = _samples(before)
+    pa, ka = _samples(after)
+    allp = np.r_[pb, pa]
+    lo, hi = allp.min(axis=0), allp.max(axis=0)
+    size = float(np.linalg.norm(hi - lo)) or 1.0
+    kmax = float(max(np.abs(kb).max(initial=0.0), np.abs(ka).max(initial=0.0), 1e-300))
+    # comb teeth point away from the centre of curvature (the usual porcupine display)
+    scale = -0.2 * size / kmax
+    tips_b, tips_a = pb + scale * kb, pa + scale * ka
+    ext = np.r_[allp, tips_b, tips_a]
+    lo, hi = ext.min(axis=0), ext.max(axis=0)
+    w, h = THUMB_W / 2, THUMB_H
+    span = np.maximum(hi - lo, 1e-12 * size)
+    s = 0.9 * min(w / span[0], h / span[1])
+    off = np.array([(w - s * span[0]) / 2, (h - s * span[1]) / 2])
+
+    def xy(p: np.ndarray, dx: float) -> np.ndarray:
+        q = (p - lo) * s + off
+        return np.c_[q[:, 0] + dx, h - q[:, 1]]  # y up
+
+    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{THUMB_W}" height="{THUMB_H}" viewBox="0 0 {THUMB_W} {THUMB_H}">',
+             f'<rect width="{THUMB_W}" height="{THUMB_H}" fill="white"/>',
+             f'<line x1="{w:.1f}" y1="0" x2="{w:.1f}" y2="{h}" stroke="#ddd"/>']  # fmt: skip
+    for (p, tips, colour), dx in (((pb, tips_b, "#888"), 0.0), ((pa, tips_a, "#1565c0"), w)):
+        a, b = xy(p, dx), xy(tips, dx)
+        teeth = " ".join(f"M{x0:.1f} {y0:.1f}L{x1:.1f} {y1:.1f}" for (x0, y0), (x1, y1) in zip(a, b))
+        parts.append(f'<path d="{teeth}" stroke="#e57373" stroke-width="0.5" fill="none"/>')
+        parts.append('<polyline points="' + " ".join(f"{x:.1f},{y:.1f}" for x, y in b) + '" stroke="#e57373" stroke-width="0.5" fill="none"/>')
+        parts.append('<polyline points="' + " ".join(f"{x:.1f},{y:.1f}" for x, y in a) + f'" stroke="{colour}" stroke-width="1.2" fill="none"/>')
+    parts.append("</svg>")
+    return "\n".join(parts) + "\n"
+
+
+# ------------------------------------------------------------------------------ the outlines
+def _load_curve(out: Path, key: str) -> Any:
+    from ..io import json_
+
+    path = out / "curves" / f"{key}.json"
+    return json_.read_curve_json(path) if path.is_file() else None
+
+
+def _outline_svg(curves: list[Any], closed: bool) -> str:
+    from ..io import DEFAULT_SVG_TOLERANCE, to_cubic_beziers
+
+    pieces = [to_cubic_beziers(c, DEFAULT_SVG_TOLERANCE * max(c.size(), 1e-300))[:, :, :2] for c in curves]
+    allp = np.concatenate([p.reshape(-1, 2) for p in pieces])
+    lo, hi = allp.min(axis=0), allp.max(axis=0)
+    pad = 0.05 * float(np.linalg.norm(hi - lo) or 1.0)
+    w, h = hi - lo + 2 * pad
+    # one path per run, y flipped into SVG's downward axis by the viewBox transform
+    paths = []
+    for p in pieces:
+        d = [f"M {p[0, 0, 0]:.6g} {p[0, 0, 1]:.6g}"] + ["C " + " ".join(f"{x:.6g} {y:.6g}" for x, y in b[1:]) for b in p]
+        paths.append(f'<path d="{" ".join(d)}" fill="none" stroke="black" stroke-width="{0.004 * (w + h):.4g}"/>')
+    return (f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="{lo[0] - pad:.6g} {-(hi[1] + pad):.6g} {w:.6g} {h:.6g}" '
+            f'width="400" height="{400 * h / w:.0f}">\n<g transform="scale(1,-1)">\n' + "\n".join(paths) + "\n</g>\n</svg>\n")  # fmt: skip
+
+
+def _outline_dxf(curves: list[Any], path: Path) -> None:
+    from ..io import as_3d, require
+
+    ezdxf = require("ezdxf", "DXF")
+
+    def writer(tmp: str) -> None:
+        doc = ezdxf.new("R2010")
+        msp = doc.modelspace()
+        for c in curves:
+            k = c.clamped()
+            msp.add_open_spline(as_3d(k.control_points), degree=k.degree, knots=list(k.knots))
+        doc.saveas(tmp)
+
+    atomic_write_with(path, writer, force=True)
+
+
+def write_outlines(out: Path, items: Iterable[Any], outlines: set[str], formats: tuple[str, ...]) -> int:
+    """One reassembled file per source outline (its runs in order): SVG always, DXF when chosen.
+
+    Only ``outlines`` (those with a run redone) are rewritten, and those whose file is missing.
+    An outline with a failed run is left out.  Returns the number written.
+    """
+    groups: dict[str, list[Any]] = {}
+    for it in items:
+        groups.setdefault(it.outline, []).append(it)
+    n = 0
+    for name, its in groups.items():
+        svg_path = out / "outlines" / f"{name}.svg"
+        if name not in outlines and svg_path.is_file():
+            continue
+        curves = [_load_curve(out, it.key) for it in its]
+        if any(c is None for c in curves):
+            continue
+        svg_path.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write(svg_path, _outline_svg(curves, False), force=True)
+        if "dxf" in formats:
+            _outline_dxf(curves, svg_path.with_suffix(".dxf"))
+        n += 1
+    return n
+
+
+# ---------------------------------------------------------------------------------- the tables
+def _csv_text(rows: list[dict], fields: tuple[str, ...]) -> str:
+    buf = _io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(fields), lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: ("" if r.get(k) is None else r.get(k)) for k in fields})
+    return buf.getvalue()
+
+
+def _parquet(rows: list[dict], fields: tuple[str, ...], path: Path) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    types = {"run": pa.int64(), "runs": pa.int64(), "points": pa.int64(), "closed": pa.bool_(), "resumed": pa.bool_(),
+             "extrema_before": pa.int64(), "extrema_after": pa.int64(), "inflections_before": pa.int64(),
+             "inflections_after": pa.int64(), "improvement": pa.int64(), "iterations": pa.int64(), "deviation": pa.float64(),
+             "tolerance": pa.float64(), "perimeter_before": pa.float64(), "perimeter_after": pa.float64(), "time": pa.float64()}  # fmt: skip
+    schema = pa.schema([(f, types.get(f, pa.string())) for f in fields])
+    table = pa.Table.from_pylist([{k: r.get(k) for k in fields} for r in rows], schema=schema)
+    atomic_write_with(path, lambda tmp: pq.write_table(table, tmp), force=True)
+
+
+def read_report(out: str | os.PathLike) -> list[dict]:
+    """The rows of ``out/report.parquet``."""
+    import pyarrow.parquet as pq
+
+    return pq.read_table(str(Path(out) / "report.parquet")).to_pylist()
+
+
+def _gallery(rows: list[dict], source_errors: list[dict]) -> str:
+    shown = rows
+    if len(rows) > GALLERY_LIMIT:
+        shown = sorted(rows, key=lambda r: -(r.get("deviation") or 0.0))[:GALLERY_LIMIT]
+    failed = sum(r["status"] == "failed" for r in rows)
+    head = ["curve", "status", "deviation", "tolerance", "improvement", "extrema", "inflections", "perimeter", "iterations",
+            "time (s)", "before | after"]  # fmt: skip
+    trs = []
+    for r in shown:
+        def num(x: Any, f: str = ".4g") -> str:
+            return "" if x is None else format(x, f)
+
+        thumb = "" if r["status"] == "failed" else f'<img loading="lazy" src="thumbs/{html.escape(r["key"])}.svg" width="200" height="90" alt="">'
+        err = html.escape(r.get("error") or r.get("reason") or "")
+        trs.append(
+            f'<tr><td title="{html.escape(r["source"])}">{html.escape(r["key"])}</td><td title="{err}">{r["status"]}</td>'
+            f'<td data-v="{num(r["deviation"], ".17g")}">{num(r["deviation"])}</td><td>{num(r["tolerance"])}</td>'
+            f'<td data-v="{num(r["improvement"], "d")}">{num(r["improvement"], "d")}</td>'
+            f'<td>{num(r["extrema_before"], "d")} → {num(r["extrema_after"], "d")}</td>'
+            f'<td>{num(r["inflections_before"], "d")} → {num(r["inflections_after"], "d")}</td>'
+            f'<td>{num(r["perimeter_before"])} → {num(r["perimeter_after"])}</td><td>{num(r["iterations"], "d")}</td>'
+            f'<td data-v="{num(r["time"], ".6g")}">{num(r["time"], ".3f")}</td><td>{thumb}</td></tr>'
+        )
+    errs = "".join(f"<li>{html.escape(e['source'])}: {html.escape(e['error'])}</li>" for e in source_errors)
+    return f"""<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><title>fairspline batch</title>
+<style>
+body {{ font: 13px system-ui, sans-serif; margin: 1em; }}
+table {{ border-collapse: collapse; }} td, th {{ border-bottom: 1px solid #eee; padding: 2px 6px; text-align: left; }}
+th {{ cursor: pointer; background: #f5f5f5; position: sticky; top: 0; }} th.sorted {{ background: #dde; }}
+</style></head><body>
+<h1>fairspline batch</h1>
+<p>{len(rows)} curves, {failed} failed{'' if len(shown) == len(rows) else f', {len(shown)} shown (largest deviation first)'}.
+Left: the input curve and its curvature comb; right: the faired curve. Click a heading to sort.</p>
+{f'<h2>Sources not read</h2><ul id="source-errors">{errs}</ul>' if errs else ''}
+<table id="report"><thead><tr>{''.join(f'<th>{h}</th>' for h in head)}</tr></thead>
+<tbody>
+{chr(10).join(trs)}
+</tbody></table>
+<script>
+// sort by a column: numbers where the cell has data-v or reads as a number, text otherwise
+document.querySelectorAll('#report th').forEach((th, col) => th.addEventListener('click', () => {{
+  const body = document.querySelector('#report tbody');
+  const rows = Array.from(body.rows);
+  const key = r => {{ const c = r.cells[col]; const v = c.dataset.v ?? c.textContent; const n = parseFloat(v); return isNaN(n) ? v : n; }};
+  const down = th.dataset.dir !== 'down';
+  rows.sort((a, b) => {{ const x = key(a), y = key(b); const s = x < y ? -1 : x > y ? 1 : 0; return down ? -s : s; }});
+  document.querySelectorAll('#report th').forEach(h => {{ h.classList.remove('sorted'); delete h.dataset.dir; }});
+  th.classList.add('sorted'); th.dataset.dir = down ? 'down' : 'up';
+  rows.forEach(r => body.appendChild(r));
+}}));
+</script>
+</body></html>
+"""
+
+
+def write_report(out: Path, rows: list[dict], source_errors: list[dict]) -> None:
+    """``report.parquet``, ``report.csv``, ``sources.json`` (the sources not read) and ``index.html``."""
+    from .pipeline import ROW_FIELDS
+
+    _parquet(rows, ROW_FIELDS, out / "report.parquet")
+    atomic_write(out / "report.csv", _csv_text(rows, ROW_FIELDS), force=True)
+    atomic_write(out / "sources.json", json.dumps(source_errors, indent=1) + "\n", force=True)
+    atomic_write(out / "index.html", _gallery(rows, source_errors), force=True)

@@ -1,0 +1,117 @@
+"""``fairspline batch``: fair every curve of files, directories, fonts, GeoJSON and SVG, on Dask."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+from ...errors import InvalidInputError
+from .._parser import EXIT_ERROR, EXIT_OK, int_option, positive
+from .._registry import Command, register
+from .._shared import TARGET_OPTIONS, add_target_options, chosen_target_option
+
+__all__ = ["Batch", "recipe_from_args"]
+
+
+def recipe_from_args(args: argparse.Namespace) -> dict | None:
+    """The target recipe (``{"kind": ..., options}``) the target options describe; None: automatic."""
+    if args.iterations is not None and args.smooth is None:
+        raise InvalidInputError(f"--iterations must be used with --smooth; got --iterations {args.iterations} alone")
+    dest = chosen_target_option(args)
+    if dest is None:
+        return None
+    kind, fills, passes = TARGET_OPTIONS[dest]
+    value = vars(args)[dest]
+    recipe: dict[str, Any] = {"kind": kind}
+    recipe.update({fills[0]: value} if len(fills) == 1 else dict(zip(fills, value)))
+    recipe.update({name: vars(args)[name] for name in passes if vars(args)[name] is not None})
+    return recipe
+
+
+def _formats(text: str) -> tuple[str, ...]:
+    from ...batch.pipeline import FORMATS
+
+    fmts = tuple(f.strip().lower() for f in text.split(",") if f.strip())
+    aliases = {"stp": "step", "igs": "iges", "rhino": "3dm"}
+    fmts = tuple(aliases.get(f, f) for f in fmts)
+    bad = [f for f in fmts if f not in FORMATS]
+    if bad:
+        raise argparse.ArgumentTypeError(f"must be a comma-separated list of {', '.join(FORMATS)}; got {text!r}")
+    return fmts
+
+
+@register
+class Batch(Command):
+    NAME = "batch"
+    HELP = "fair every curve of files, directories, fonts (TTF/OTF), GeoJSON and SVG, on this machine or a Dask cluster"
+    EXAMPLES = """examples:
+  fairspline batch airfoils/ --out faired --tolerance 0.001
+  fairspline batch 'contours/*.geojson' --out faired --to dxf,svg --workers 2
+  fairspline batch DejaVuSans.ttf --chars ABCabc --out glyphs --to svg
+  fairspline batch sections.step --out faired --scheduler tcp://10.0.0.5:8786
+
+Each outline is split at its corners (--angle) into smooth runs; each run is interpolated
+(points) or taken as it is (curves), faired -- automatically within --tolerance (default 1e-3
+of the outline's size), or toward a target given by the target options, built per curve -- and
+written to DIR/curves/ (JSON, plus the --to formats).  Runs meeting at a corner keep their
+end tangents (G1), so the corner's angle stays.  Each outline is reassembled in
+DIR/outlines/ (SVG, and DXF with --to dxf).  DIR/report.parquet and DIR/report.csv hold one
+row per curve; DIR/index.html is a gallery with before/after curvature combs, sortable by
+deviation and improvement.  A second run over the same DIR skips every curve whose output is
+there for the same input and options; a curve that fails is recorded with its error and the
+batch goes on.  The exit status is 1 when a source or a curve failed."""
+
+    @staticmethod
+    def add_arguments(p: argparse.ArgumentParser) -> None:
+        p.add_argument("sources", metavar="SOURCES", nargs="+", help="files, directories (searched recursively) or globs")
+        p.add_argument("--out", required=True, metavar="DIR", help="output directory (created; resumed when it holds an earlier run)")
+        p.add_argument("--tolerance", type=positive, default=None, metavar="D",
+                       help="largest distance a faired curve may have from its input, in curve units "
+                            "(default: --relative-tolerance of each outline's size)")
+        p.add_argument("--relative-tolerance", type=positive, default=1e-3, metavar="R",
+                       help="the tolerance as a fraction of the outline's bounding-box diagonal when --tolerance is not given (default 0.001)")
+        p.add_argument("--to", type=_formats, default=(), metavar="FORMATS", help="export formats of each run: step,iges,dxf,3dm,svg,json")
+        where = p.add_mutually_exclusive_group()
+        where.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None, help="a running Dask scheduler")
+        where.add_argument("--workers", type=int_option(0), default=None, metavar="N",
+                           help="worker processes of the local cluster (default: one per core; 0: serial, without Dask)")
+        p.add_argument("--chunk-size", type=int_option(1), default=None, metavar="K", help="curves per Dask task (default: about 4 tasks per worker, at most 64)")
+        p.add_argument("--chars", default=None, metavar="TEXT", help="fonts: only the glyphs of these characters")
+        p.add_argument("--angle", type=positive, default=10.0, metavar="DEG", help="corner angle: a polyline turning by more is split there (default 10)")
+        p.add_argument("--ends", default="G0", metavar="G0|G1|G2|fixed-control-points", help="ends of whole open curves (runs between corners use G1)")
+        p.add_argument("--parametrization", choices=("uniform", "chord", "centripetal"), default="chord", help="of the interpolation of points (default chord)")
+        p.add_argument("--max-iterations", type=int_option(0), default=None, metavar="N", help="iteration limit with a target (default 100)")
+        p.add_argument("--target-rtol", type=positive, default=None, metavar="R", help="rms relative radius error at which a target counts as met")
+        add_target_options(p, required=False)
+        p.add_argument("--no-resume", action="store_true", help="redo every curve, even those whose output is there")
+        p.add_argument("--no-thumbnails", action="store_true", help="no gallery thumbnails")
+        p.add_argument("--progress", choices=("auto", "always", "never"), default="auto", help="progress line (curves per second) on stderr; auto: on a terminal")
+        p.add_argument("-q", "--quiet", action="store_true", help="no summary on stderr")
+
+    @staticmethod
+    def run(args: argparse.Namespace) -> int:
+        from ... import batch
+
+        opts = batch.Options(
+            tolerance=args.tolerance, relative_tolerance=args.relative_tolerance, target=recipe_from_args(args), ends=args.ends,
+            parametrization=args.parametrization, formats=args.to, angle=args.angle, max_iterations=args.max_iterations,
+            samples=args.samples, target_rtol=args.target_rtol, thumbnails=not args.no_thumbnails,
+        )  # fmt: skip
+        res = batch.run(args.sources, args.out, options=opts, scheduler=args.scheduler, workers=args.workers,
+                        chunk_size=args.chunk_size, chars=args.chars, progress=args.progress, resume=not args.no_resume)  # fmt: skip
+        if not args.quiet:
+            counts: dict[str, int] = {}
+            for r in res.rows:
+                counts[r["status"]] = counts.get(r["status"], 0) + 1
+            statuses = ", ".join(f"{n} {s}" for s, n in sorted(counts.items()))
+            rate = f", {res.rate:.1f} curves/s" if res.done else ""
+            print(f"batch: {len(res.rows)} curves ({statuses}); {res.done} done in {res.elapsed:.1f} s on {res.workers} worker(s)"
+                  f"{rate}, {res.resumed} resumed; report in {res.out / 'index.html'}", file=sys.stderr)  # fmt: skip
+            for e in res.source_errors:
+                print(f"batch: source not read: {e['source']}: {e['error']}", file=sys.stderr)
+            for r in res.failed[:20]:
+                print(f"batch: failed: {r['key']}: {r['error']}", file=sys.stderr)
+            if len(res.failed) > 20:
+                print(f"batch: ... and {len(res.failed) - 20} more failed (see report.csv)", file=sys.stderr)
+        return EXIT_ERROR if res.source_errors or res.failed else EXIT_OK
