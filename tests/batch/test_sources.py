@@ -1,0 +1,118 @@
+"""Batch sources: every reader, per-item problems, and the command line."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from conftest import cheap_options
+
+import fairspline as fs
+import fairspline.batch as fb
+from fairspline.batch.sources import expand, read_source
+from fairspline.cli import main
+
+
+def arc(m=13, r=1.0, a=1.2, noise=0.0, seed=0):
+    t = np.linspace(0, a, m)
+    return np.c_[r * np.cos(t), r * np.sin(t)] + np.random.default_rng(seed).normal(0, noise, (m, 2))
+
+
+def empty_font(path):
+    from fontTools.fontBuilder import FontBuilder
+    from fontTools.pens.ttGlyphPen import TTGlyphPen
+
+    b = FontBuilder(1000, isTTF=True)
+    b.setupGlyphOrder([".notdef"])
+    b.setupCharacterMap({})
+    b.setupGlyf({".notdef": TTGlyphPen(None).glyph()})
+    b.setupHorizontalMetrics({".notdef": (500, 0)})
+    b.setupHorizontalHeader(ascent=800, descent=-200)
+    b.setupNameTable({"familyName": "Empty", "styleName": "Regular"})
+    b.setupOS2()
+    b.setupPost()
+    b.save(str(path))
+    return path
+
+
+def test_bad_sources_are_reported_per_item_and_the_rest_completes(tmp_path, capsys):
+    d = tmp_path / "in"
+    d.mkdir()
+    np.savetxt(d / "good.csv", arc(noise=1e-3), delimiter=",", header="x,y", comments="")
+    (d / "broken.csv").write_text("x,y\n1,2\nthis is not a number\n")
+    empty_font(d / "empty.ttf")
+    p3 = np.c_[arc(), np.linspace(0, 0.5, 13) ** 2]  # a space curve: fairing needs a planar one
+    np.savetxt(d / "space.csv", p3, delimiter=",", header="x,y,z", comments="")
+    res = fb.run([str(d), str(tmp_path / "nothing-*.csv")], tmp_path / "out", options=cheap_options(), workers=0, progress="never")
+    errors = {e["source"].rsplit("/", 1)[-1]: e["error"] for e in res.source_errors}
+    assert set(errors) == {"broken.csv", "empty.ttf", "nothing-*.csv"}
+    assert "no glyph outline" in errors["empty.ttf"] and "matches no readable file" in errors["nothing-*.csv"]
+    rows = {r["key"]: r for r in res.rows}
+    assert set(rows) == {"good", "space"}
+    assert rows["good"]["status"] != "failed" and (tmp_path / "out" / "curves" / "good.json").is_file()
+    assert rows["space"]["status"] == "failed" and "planar" in rows["space"]["error"]
+    assert (tmp_path / "out" / "curves" / "space.failed.json").is_file()
+    html = (tmp_path / "out" / "index.html").read_text()
+    assert "empty.ttf" in html and "source-errors" in html
+    # the command line says the same and exits 1
+    code = main(["batch", str(d), "--out", str(tmp_path / "cli"), "--workers", "0", "--tolerance", "0.02", "--smooth", "3",
+                 "--samples", "21", "--max-iterations", "1", "--to", "svg,dxf"])  # fmt: skip
+    err = capsys.readouterr().err
+    assert code == 1
+    assert "2 curves (1 failed, 1 max_iterations)" in err and "source not read" in err and "failed: space" in err
+    assert (tmp_path / "cli" / "curves" / "good.svg").is_file() and (tmp_path / "cli" / "outlines" / "good.dxf").is_file()
+
+
+def test_geojson_svg_and_dxf_sources(tmp_path):
+    ring = [[0, 0], [2, 0], [2, 1], [0, 1], [0, 0]]
+    doc = {"type": "FeatureCollection", "features": [
+        {"type": "Feature", "properties": {"name": "coast"}, "geometry": {"type": "LineString", "coordinates": arc(9).tolist()}},
+        {"type": "Feature", "properties": {}, "geometry": {"type": "MultiPolygon", "coordinates": [[ring]]}},
+    ]}  # fmt: skip
+    (tmp_path / "a.geojson").write_text(json.dumps(doc))
+    ents = read_source(tmp_path / "a.geojson")
+    assert [(e.name, e.closed, len(e.points)) for e in ents] == [("a/coast/l0", False, 9), ("a/f1/l0", True, 4)]
+
+    (tmp_path / "p.svg").write_text('<svg xmlns="http://www.w3.org/2000/svg"><path id="s" d="M0 0 C 1 1 2 1 3 0 L 3 -1 Z M 5 5 Q 6 7 7 5"/></svg>')
+    ents = read_source(tmp_path / "p.svg")
+    assert [(e.name, e.closed) for e in ents] == [("p/s/s0", True), ("p/s/s1", False)]
+    assert np.allclose(ents[0].points[0], [0, 0]) and len(ents[0].points) > 4  # the cubic is sampled
+
+    ezdxf = pytest.importorskip("ezdxf")
+    dx = ezdxf.new()
+    msp = dx.modelspace()
+    c = fs.interpolate(arc(8)).curve.clamped()
+    msp.add_open_spline(np.c_[c.control_points, np.zeros(len(c.control_points))], degree=c.degree, knots=list(c.knots))
+    msp.add_lwpolyline([(0, 0), (1, 0), (1, 1)], close=True)
+    msp.add_spline(fit_points=[(0, 0, 0), (1, 1, 0), (2, 0, 0), (3, 1, 0)])
+    dx.saveas(tmp_path / "m.dxf")
+    ents = read_source(tmp_path / "m.dxf")
+    assert [(e.curve is not None, e.closed) for e in ents] == [(True, False), (False, True), (False, False)]
+    assert np.allclose(ents[0].curve.evaluate(ents[0].curve.domain[0]), arc(8)[0])
+
+
+def test_multi_curve_cad_files_and_directories(tmp_path):
+    rhino3dm = pytest.importorskip("rhino3dm")
+    from fairspline.io import write_curve
+
+    curves = [fs.interpolate(arc(7, r)).curve for r in (1.0, 2.0, 3.0)]
+    model = rhino3dm.File3dm()
+    from fairspline.io.rhino import to_rhino
+
+    for c in curves:
+        model.Objects.AddCurve(to_rhino(c))
+    model.Write(str(tmp_path / "three.3dm"), 7)
+    ents = read_source(tmp_path / "three.3dm")
+    assert [e.name for e in ents] == ["three/curve0", "three/curve1", "three/curve2"]
+    assert np.allclose(ents[2].curve.evaluate(ents[2].curve.domain[1]), curves[2].evaluate(curves[2].domain[1]))
+    write_curve(curves[0], tmp_path / "one.step")
+    sub = tmp_path / "sub"
+    sub.mkdir()
+    write_curve(curves[1], sub / "c.json")
+    np.savetxt(sub / "pts.txt", arc(6))
+    ents, errs = expand([str(tmp_path)])
+    assert not errs
+    assert [e.name for e in ents] == ["one/curve0", "c", "pts", "three/curve0", "three/curve1", "three/curve2"]
+    ents, errs = expand([str(tmp_path / "sub" / "*.txt"), str(tmp_path / "sub" / "pts.txt")])
+    assert [e.name for e in ents] == ["pts", "pts~2"] and not errs
