@@ -12,6 +12,9 @@ size instead (about a second per curve: the fairing dominates).
 
 Printed:
 
+Each figure is the best of REPEAT runs, and the load average is printed with it (on a shared
+machine the figures move with the other load).
+
 - serial: ``fairspline.batch.run(..., workers=0)``, one process, no Dask;
 - local W: a LocalCluster of W worker processes (started once, not timed), default chunks;
 - per-task overhead: empty tasks on one worker, round trip per task (submit to result);
@@ -24,6 +27,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -53,11 +57,18 @@ def options(auto: bool) -> fb.Options:
     return fb.Options(tolerance=0.02, target={"kind": "smoothed", "window": 3, "samples": 21}, samples=21, max_iterations=1)
 
 
+#: Each figure is the best of this many runs (the machine may be shared: the best is the least disturbed).
+REPEAT = 2
+
+
 def timed_run(src: Path, opts: fb.Options, **kw) -> tuple[float, int]:
-    with tempfile.TemporaryDirectory() as out:
-        t0 = time.perf_counter()
-        res = fb.run([str(src)], out, options=opts, progress="never", resume=False, report=False, **kw)
-        return time.perf_counter() - t0, len(res.rows)
+    best, n = float("inf"), 0
+    for _ in range(REPEAT):
+        with tempfile.TemporaryDirectory() as out:
+            t0 = time.perf_counter()
+            res = fb.run([str(src)], out, options=opts, progress="never", resume=False, report=False, **kw)
+            best, n = min(best, time.perf_counter() - t0), len(res.rows)
+    return best, n
 
 
 def task_overhead(client, n: int = 200) -> float:
@@ -88,13 +99,16 @@ def main(argv: list[str] | None = None) -> int:
         dt, n = timed_run(src, opts, workers=0)
         results["curves"] = n
         results["serial"] = n / dt
-        print(f"{n} curves ({args.outlines} faired), {'automatic fairing' if args.auto else 'one smoothing iteration'}")
+        load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+        results["load"] = load
+        print(f"{n} curves ({args.outlines} faired), {'automatic fairing' if args.auto else 'one smoothing iteration'}; "
+              f"{os.cpu_count()} cores, load average {load:.1f} at the start")
         print(f"{'run':<28}{'curves/s':>10}{'speed-up':>10}")
         print(f"{'serial (one process)':<28}{n / dt:>10.1f}{1.0:>10.2f}")
         memory = {}
         for w in workers:
             t0 = time.perf_counter()
-            with LocalCluster(n_workers=w, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, Client(cluster) as client:
+            with LocalCluster(n_workers=w, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0") as cluster, Client(cluster) as client:
                 start = time.perf_counter() - t0
                 dt, _ = timed_run(src, opts, client=client)
                 results[f"local{w}"] = n / dt

@@ -58,7 +58,11 @@ def test_scheduler_survives_a_killed_worker_and_matches_a_local_cluster(dask_clu
         assert (tmp_path / "cluster" / "curves" / f"{r['key']}.json").is_file()
     assert len(list((tmp_path / "cluster" / "outlines").rglob("*.svg"))) == N_OUTLINES
 
-    local = fb.run([str(src)], tmp_path / "local", options=cheap_options(), workers=2, chunk_size=20, progress="never")
+    from dask.distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0") as lc, Client(lc) as client:
+        local = fb.run([str(src)], tmp_path / "local", options=cheap_options(), client=client, chunk_size=20, progress="never")
+    assert local.workers == 2 and local.tasks == 26
     assert _comparable(fb.read_report(tmp_path / "cluster")) == _comparable(fb.read_report(tmp_path / "local"))
     assert _comparable(res.rows) == _comparable(local.rows)
     print(f"cluster run with a killed worker: {cluster_s:.1f} s; local cluster: {local.elapsed:.1f} s")

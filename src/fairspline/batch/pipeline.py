@@ -54,8 +54,10 @@ class Options:
         :func:`fairspline.targets.from_options`; None: automatic fairing within the tolerance.
     ends : str, default "G0"
         Ends of whole curves; runs that meet another run at a corner use ``"G1"``.
-    parametrization : str, default "chord"
-        Of the interpolation of point runs (unevenly spaced samples wiggle on uniform knots).
+    parametrization : str, default "centripetal"
+        Of the interpolation of point runs: font and GIS samples are unevenly spaced (uniform
+        knots wiggle there), and chord spacing loops at a tight turn next to long edges (a
+        serif of cmr10's S: 118 font units off its polyline, centripetal 0.7).
     formats : tuple of str
         Export formats of each run and of each reassembled outline (svg, dxf).
     angle : float, default 10
@@ -70,7 +72,7 @@ class Options:
     relative_tolerance: float = 1e-3
     target: dict | None = None
     ends: str = "G0"
-    parametrization: str = "chord"
+    parametrization: str = "centripetal"
     formats: tuple[str, ...] = ()
     angle: float = 10.0
     max_iterations: int | None = None
@@ -295,7 +297,7 @@ def _client(client: Any, scheduler: str | None, workers: int | None) -> tuple[An
         c = Client(scheduler)
         return c, None, len(c.scheduler_info().get("workers", {})) or 1
     n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0")
     return Client(cluster), cluster, n
 
 

@@ -52,9 +52,10 @@ def thumbnail_svg(before: Any, after: Any) -> str:
     allp = np.r_[pb, pa]
     lo, hi = allp.min(axis=0), allp.max(axis=0)
     size = float(np.linalg.norm(hi - lo)) or 1.0
-    kmax = float(max(np.abs(kb).max(initial=0.0), np.abs(ka).max(initial=0.0), 1e-300))
-    # comb teeth point away from the centre of curvature (the usual porcupine display)
-    scale = -0.2 * size / kmax
+    kmax = float(max(np.abs(kb).max(initial=0.0), np.abs(ka).max(initial=0.0)))
+    # comb teeth point away from the centre of curvature (the usual porcupine display); a
+    # straight line's curvature is rounding noise (kmax * size ~ 1e-15): no comb, not noise blown up
+    scale = -0.2 * size / kmax if kmax * size > 1e-9 else 0.0
     tips_b, tips_a = pb + scale * kb, pa + scale * ka
     ext = np.r_[allp, tips_b, tips_a]
     lo, hi = ext.min(axis=0), ext.max(axis=0)

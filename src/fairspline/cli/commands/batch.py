@@ -80,7 +80,7 @@ batch goes on.  The exit status is 1 when a source or a curve failed."""
         p.add_argument("--chars", default=None, metavar="TEXT", help="fonts: only the glyphs of these characters")
         p.add_argument("--angle", type=positive, default=10.0, metavar="DEG", help="corner angle: a polyline turning by more is split there (default 10)")
         p.add_argument("--ends", default="G0", metavar="G0|G1|G2|fixed-control-points", help="ends of whole open curves (runs between corners use G1)")
-        p.add_argument("--parametrization", choices=("uniform", "chord", "centripetal"), default="chord", help="of the interpolation of points (default chord)")
+        p.add_argument("--parametrization", choices=("uniform", "chord", "centripetal"), default="centripetal", help="of the interpolation of points (default centripetal)")
         p.add_argument("--max-iterations", type=int_option(0), default=None, metavar="N", help="iteration limit with a target (default 100)")
         p.add_argument("--target-rtol", type=positive, default=None, metavar="R", help="rms relative radius error at which a target counts as met")
         add_target_options(p, required=False)
