@@ -1,4 +1,4 @@
-"""Batch test helpers: small cheap sources, and a real Dask cluster on loopback.
+"""A real Dask cluster on loopback for the batch tests.
 
 The cluster is a ``dask scheduler`` and two ``dask worker`` processes (no nanny, so that a
 SIGKILL ends the worker itself), each on 127.0.0.1 with a free port; the finalizer ends every
@@ -7,7 +7,6 @@ process it started, by its id.
 
 from __future__ import annotations
 
-import json
 import os
 import shutil
 import signal
@@ -17,10 +16,7 @@ import sys
 import time
 from pathlib import Path
 
-import numpy as np
 import pytest
-
-pytest.importorskip("distributed")
 
 DASK = Path(sys.executable).with_name("dask")
 
@@ -29,35 +25,6 @@ def free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
-
-
-def house_outlines(n: int, seed: int = 0) -> dict:
-    """A GeoJSON FeatureCollection of ``n`` closed outlines, 4 runs each between their 4 corners
-    (three straight sides and a bowed one of 5 noisy points), so 4n curves, n of them faired."""
-    rng = np.random.default_rng(seed)
-    features = []
-    for i in range(n):
-        w, h = 1.0 + 0.5 * rng.random(), 0.6 + 0.4 * rng.random()
-        s = np.linspace(0, 1, 5)[1:-1]
-        top = np.c_[(1 - s) * w, h + 0.04 * np.sin(np.pi * s) + rng.normal(0, 2e-3, 3)]
-        ring = np.r_[[[0, 0]], [[w, 0]], [[w, h]], top, [[0, h]], [[0, 0]]] + [3 * i, 0]
-        features.append({"type": "Feature", "properties": {"name": f"house{i:04d}"},
-                         "geometry": {"type": "Polygon", "coordinates": [ring.tolist()]}})  # fmt: skip
-    return {"type": "FeatureCollection", "features": features}
-
-
-def write_houses(path: Path, n: int, seed: int = 0) -> Path:
-    path.write_text(json.dumps(house_outlines(n, seed)))
-    return path
-
-
-#: Cheap options: one iteration toward a smoothed target on few stations, within a tolerance.
-def cheap_options(**kw):
-    from fairspline.batch import Options
-
-    base = dict(tolerance=0.02, target={"kind": "smoothed", "window": 3, "samples": 21}, samples=21, max_iterations=1)
-    base.update(kw)
-    return Options(**base)
 
 
 class Cluster:
@@ -71,6 +38,7 @@ class Cluster:
 
 @pytest.fixture
 def dask_cluster(tmp_path_factory):
+    pytest.importorskip("distributed")
     if not DASK.exists() and shutil.which("dask") is None:
         pytest.skip("the dask command is not installed")
     dask = str(DASK) if DASK.exists() else "dask"

@@ -6,10 +6,10 @@ from __future__ import annotations
 import threading
 import time
 
-from conftest import cheap_options, write_houses
-
 import fairspline.batch as fb
 from fairspline.batch.pipeline import ROW_FIELDS
+
+from .batch_helpers import cheap_options, write_houses
 
 #: The cluster run is bounded: past this many seconds the test fails (and the fixture ends the processes).
 BOUND_S = 180

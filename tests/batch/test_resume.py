@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import json
 
-from conftest import cheap_options, write_houses
-
 import fairspline.batch as fb
+
+from .batch_helpers import cheap_options, write_houses
 
 
 def test_second_run_does_no_work_and_deleted_outputs_are_redone(tmp_path):

@@ -6,12 +6,13 @@ import json
 
 import numpy as np
 import pytest
-from conftest import cheap_options
 
 import fairspline as fs
 import fairspline.batch as fb
 from fairspline.batch.sources import expand, read_source
 from fairspline.cli import main
+
+from .batch_helpers import cheap_options
 
 
 def arc(m=13, r=1.0, a=1.2, noise=0.0, seed=0):

@@ -35,6 +35,9 @@ ROW_FIELDS = (
     "improvement", "perimeter_before", "perimeter_after", "iterations", "warnings", "time", "resumed",
 )  # fmt: skip
 
+#: Chunks submitted per worker at a time (more are sent as these complete).
+IN_FLIGHT_PER_WORKER = 8
+
 #: Formats a run can be exported in (besides the JSON curve that is always written).
 FORMATS = ("json", "step", "iges", "dxf", "3dm", "svg")
 
@@ -387,8 +390,16 @@ def run(
         else:
             from dask.distributed import as_completed
 
-            futures = [cl.submit(process_chunk, c, options_doc, str(outdir), pure=False) for c in chunks]
-            for fut in as_completed(futures):
+            # at most IN_FLIGHT_PER_WORKER chunks per worker are submitted at a time, so the
+            # client and scheduler hold a bounded share of a large batch's points
+            pending = iter(chunks)
+            limit = IN_FLIGHT_PER_WORKER * max(1, n_workers)
+            first = [cl.submit(process_chunk, c, options_doc, str(outdir), pure=False) for c, _ in zip(pending, range(limit))]
+            flow = as_completed(first)
+            for fut in flow:
+                nxt = next(pending, None)
+                if nxt is not None:
+                    flow.add(cl.submit(process_chunk, nxt, options_doc, str(outdir), pure=False))
                 for r in fut.result():
                     rows[r["key"]] = r
                     done += 1
