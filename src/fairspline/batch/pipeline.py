@@ -10,6 +10,7 @@ interrupted or killed worker leaves either nothing or the complete set for a cur
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import os
@@ -394,7 +395,7 @@ def run(
             # client and scheduler hold a bounded share of a large batch's points
             pending = iter(chunks)
             limit = IN_FLIGHT_PER_WORKER * max(1, n_workers)
-            first = [cl.submit(process_chunk, c, options_doc, str(outdir), pure=False) for c, _ in zip(pending, range(limit))]
+            first = [cl.submit(process_chunk, c, options_doc, str(outdir), pure=False) for c in itertools.islice(pending, limit)]
             flow = as_completed(first)
             for fut in flow:
                 nxt = next(pending, None)

@@ -87,13 +87,17 @@ def items_from_entities(entities: list[Entity], *, angle: float = 10.0) -> list[
 
 
 def input_hash(task: dict, options: dict) -> str:
-    """SHA-256 of a task's input (points or curve, closed, ends) and the batch options."""
+    """SHA-256 of a task's input (points or curve, closed, ends, the outline's size when the
+    tolerance is relative to it) and the batch options."""
     h = hashlib.sha256()
     if task["points"] is not None:
         h.update(np.asarray(task["points"], dtype=np.float64).tobytes())
     else:
         h.update(json.dumps(task["curve"], sort_keys=True).encode())
-    h.update(json.dumps({"closed": task["closed"], "ends": task["ends"], "options": options}, sort_keys=True, default=str).encode())
+    # the outline's size sets the default tolerance: it counts only when no tolerance is given
+    size = task.get("size") if options.get("tolerance") is None else None
+    h.update(json.dumps({"closed": task["closed"], "ends": task["ends"], "size": size, "options": options},
+                        sort_keys=True, default=str).encode())  # fmt: skip
     return h.hexdigest()
 
 
