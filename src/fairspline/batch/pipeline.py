@@ -23,7 +23,7 @@ from typing import Any, Callable, Sequence
 
 import numpy as np
 
-from ..errors import FairsplineError, InvalidInputError
+from ..errors import InvalidInputError
 from .runs import Item, input_hash, items_from_entities
 
 __all__ = ["Options", "BatchResult", "run", "process_chunk", "process_task", "default_chunk_size", "ROW_FIELDS"]
@@ -211,7 +211,7 @@ def process_task(task: dict, options: dict, out: str) -> tuple[dict, dict | None
                 thumb_path.parent.mkdir(parents=True, exist_ok=True)
                 atomic_write(thumb_path, thumbnail_svg(curve, faired), force=True)
             curve_doc = json_.curve_to_dict(faired)
-        except (FairsplineError, ValueError, ArithmeticError, RuntimeError, np.linalg.LinAlgError) as exc:
+        except Exception as exc:  # any error of this curve (a singular system, a library bug) is its row's, not the batch's
             row.update(status="failed", error=f"{type(exc).__name__}: {exc}")
         row["warnings"] = "; ".join(dict.fromkeys(str(w.message).split("\n")[0] for w in caught))
     row["time"] = time.perf_counter() - t0
