@@ -24,17 +24,11 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from ..errors import InvalidInputError
+from .report import ROW_FIELDS
 from .runs import Item, input_hash, items_from_entities
 
 __all__ = ["Options", "BatchResult", "run", "process_chunk", "process_task", "default_chunk_size", "ROW_FIELDS"]
 
-#: The report's columns, in order (``time`` is the only one that differs between equal runs,
-#: with ``resumed``, which says the row was read back from an earlier run).
-ROW_FIELDS = (
-    "key", "source", "outline", "run", "runs", "points", "closed", "ends", "status", "reason", "error",
-    "deviation", "tolerance", "extrema_before", "extrema_after", "inflections_before", "inflections_after",
-    "improvement", "perimeter_before", "perimeter_after", "iterations", "warnings", "time", "resumed",
-)  # fmt: skip
 
 #: Chunks submitted per worker at a time (more are sent as these complete).
 IN_FLIGHT_PER_WORKER = 8

@@ -21,7 +21,15 @@ import numpy as np
 
 from ..io import atomic_write, atomic_write_with
 
-__all__ = ["thumbnail_svg", "write_report", "write_outlines", "read_report", "GALLERY_LIMIT"]
+__all__ = ["ROW_FIELDS", "thumbnail_svg", "write_report", "write_outlines", "read_report", "GALLERY_LIMIT"]
+
+#: The report's columns, in order (``time`` is the only one that differs between equal runs,
+#: with ``resumed``, which says the row was read back from an earlier run).
+ROW_FIELDS = (
+    "key", "source", "outline", "run", "runs", "points", "closed", "ends", "status", "reason", "error",
+    "deviation", "tolerance", "extrema_before", "extrema_after", "inflections_before", "inflections_after",
+    "improvement", "perimeter_before", "perimeter_after", "iterations", "warnings", "time", "resumed",
+)  # fmt: skip
 
 #: The gallery lists at most this many curves (the worst first by deviation beyond it).
 GALLERY_LIMIT = 20_000
@@ -235,8 +243,6 @@ document.querySelectorAll('#report th').forEach((th, col) => th.addEventListener
 
 def write_report(out: Path, rows: list[dict], source_errors: list[dict]) -> None:
     """``report.parquet``, ``report.csv``, ``sources.json`` (the sources not read) and ``index.html``."""
-    from .pipeline import ROW_FIELDS
-
     _parquet(rows, ROW_FIELDS, out / "report.parquet")
     atomic_write(out / "report.csv", _csv_text(rows, ROW_FIELDS), force=True)
     atomic_write(out / "sources.json", json.dumps(source_errors, indent=1) + "\n", force=True)
