@@ -23,7 +23,19 @@ from typing import Any
 import numpy as np
 
 from ..errors import FormatError, InvalidInputError, MissingDependencyError
-from ._files import PointSet, atomic_write, atomic_write_with, check_overwrite, is_special, read_text
+from ._files import (
+    MAX_INPUT_BYTES,
+    PointSet,
+    atomic_write,
+    atomic_write_with,
+    check_overwrite,
+    check_size,
+    input_limits,
+    is_special,
+    read_text,
+)
+from ._isolate import ISOLATED_FORMATS, read_isolated
+from ._isolate import limits as reader_limits
 
 __all__ = [
     "PointSet",
@@ -43,6 +55,9 @@ __all__ = [
     "STDIN",
     "to_cubic_beziers",
     "DEFAULT_SVG_TOLERANCE",
+    "MAX_INPUT_BYTES",
+    "input_limits",
+    "reader_limits",
 ]
 
 #: Formats :func:`write_curve` writes.
@@ -123,6 +138,21 @@ def _format_module(fmt: str) -> Any:
         ) from exc
 
 
+#: format -> the third-party module its reader needs
+_DEPENDENCIES = {"step": "OCP", "iges": "OCP", "dxf": "ezdxf", "3dm": "rhino3dm"}
+
+
+def _require_spec(fmt: str) -> None:
+    """MissingDependencyError when ``fmt``'s library is not installed (found, not imported)."""
+    import importlib.util
+
+    module = _DEPENDENCIES[fmt]
+    if importlib.util.find_spec(module) is None:
+        raise MissingDependencyError(
+            f"{fmt} files need the optional dependency {module!r}: pip install 'fairspline[{_MODULES[fmt][1]}]'"
+        )
+
+
 def require(module: str, fmt: str, extra: str = "cad") -> Any:
     """Import an optional third-party module or raise :class:`MissingDependencyError`."""
     try:
@@ -194,7 +224,9 @@ def write_curve(
     return module.write(curve, path, force=force)
 
 
-def read_curve(path: str | os.PathLike, *, index: int | None = None, name: str | None = None) -> Any:
+def read_curve(
+    path: str | os.PathLike, *, index: int | None = None, name: str | None = None, isolated: bool = True
+) -> Any:
     """Read a non-rational B-spline curve from .json, .3dm, .step/.stp, .iges/.igs or .dxf.
 
     Parameters
@@ -205,6 +237,11 @@ def read_curve(path: str | os.PathLike, *, index: int | None = None, name: str |
     name : str, optional
         Choose the curve by name instead: 3dm object name, DXF layer, STEP/IGES entity name
         (IGES: the entity label or its name property).
+    isolated : bool, default True
+        STEP, IGES and 3dm: read in a child process with a time and memory limit
+        (:data:`reader_limits`, see :mod:`fairspline.io._isolate`), so a file that crashes or
+        hangs OpenCASCADE or openNURBS gives a FormatError instead of taking the caller down.
+        False reads in this process (trusted files; saves the child's start-up, about 0.3 s).
 
     Returns
     -------
@@ -215,7 +252,9 @@ def read_curve(path: str | os.PathLike, *, index: int | None = None, name: str |
     ------
     FormatError
         Missing, empty, truncated, malformed or wrong-type file; no (matching) curve; a
-        rational curve with non-unit weights.  The message names the file.
+        rational curve with non-unit weights; a file over the input size limit
+        (:data:`MAX_INPUT_BYTES`, ``input_limits.max_bytes``); a reader that crashed, ran out
+        of time or of memory.  The message names the file.
     MissingDependencyError
         The optional dependency for the format is not installed.
     """
@@ -234,6 +273,9 @@ def read_curve(path: str | os.PathLike, *, index: int | None = None, name: str |
         from .json_ import read_curve_json
 
         return read_curve_json(path)
+    if isolated and fmt in ISOLATED_FORMATS:
+        _require_spec(fmt)  # a missing dependency is named here, not in the child
+        return read_isolated(fmt, path, index=index, name=name)
     return _format_module(fmt).read(path, index=index, name=name)
 
 
@@ -327,7 +369,13 @@ def read_input(source: str | os.PathLike, *, kind: str, name: str | None = None)
 def _read_stdin(kind: str) -> Any:
     from . import json_
 
-    text = sys.stdin.read()
+    limit = input_limits.max_bytes
+    text = sys.stdin.read(limit + 1)
+    if len(text) > limit:
+        raise FormatError(
+            f"input must be at most {limit} characters (the input size limit; --max-input-size raises it); got more",
+            path=_STDIN_NAME,
+        )
     if kind == "points":
         return _points_from_text(text, _STDIN_NAME)
     document = json_.loads(text, path=_STDIN_NAME)
@@ -388,6 +436,7 @@ def _read_format(path: Any, allowed: tuple[str, ...]) -> str:
         raise FormatError("file must exist and be a regular file", path=path)
     if p.stat().st_size == 0:
         raise FormatError(f"file is empty (expected a {fmt} file)", path=path)
+    check_size(p)
     return fmt
 
 
@@ -435,6 +484,11 @@ def curve_from_cad(
             )
     if p.ndim == 2 and p.shape[1] == 3 and p.shape[0] and np.all(p[:, 2] == 0.0):
         p = p[:, :2]
+    if not (np.all(np.isfinite(k)) and np.all(np.isfinite(p))):
+        raise FormatError(f"{what} must have finite knots and control points", path=path)
+    from .json_ import check_curve_numbers
+
+    check_curve_numbers(k, p, int(degree), path=path)
     try:
         return BSpline(k, p, int(degree))
     except InvalidInputError as exc:

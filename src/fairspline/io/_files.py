@@ -13,7 +13,52 @@ import numpy as np
 
 from ..errors import FormatError, InvalidInputError
 
-__all__ = ["PointSet", "atomic_write", "atomic_write_with", "check_overwrite", "is_special", "read_text"]
+__all__ = [
+    "PointSet",
+    "atomic_write",
+    "atomic_write_with",
+    "check_overwrite",
+    "is_special",
+    "read_text",
+    "read_bytes",
+    "check_size",
+    "MAX_INPUT_BYTES",
+    "input_limits",
+]
+
+#: The largest input file a reader accepts by default: 256 MiB.  A million points of CSV take
+#: about 40 MB; anything much larger is a mistake (``/dev/zero``) or an attack.  The command
+#: line's ``--max-input-size`` changes it (``input_limits.max_bytes``).
+MAX_INPUT_BYTES = 256 * 1024**2
+
+
+class _InputLimits:
+    """The size limit in force for every reader (files and standard input)."""
+
+    def __init__(self) -> None:
+        self.max_bytes = MAX_INPUT_BYTES
+
+
+#: The limits the readers apply; ``input_limits.max_bytes = n`` changes them for the process.
+input_limits = _InputLimits()
+
+
+def _too_large(size: int | str, path: object) -> FormatError:
+    limit = input_limits.max_bytes
+    return FormatError(
+        f"file must be at most {limit} bytes (the input size limit; --max-input-size raises it); got {size}",
+        path=path,
+    )
+
+
+def check_size(path: str | os.PathLike) -> None:
+    """Refuse a regular file larger than the input size limit, before a reader opens it."""
+    try:
+        size = os.stat(path).st_size
+    except OSError:
+        return  # the reader's own open() names the missing file
+    if size > input_limits.max_bytes:
+        raise _too_large(size, path)
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -41,13 +86,25 @@ class PointSet:
         return self.gradients is not None and all(g is not None for g in self.gradients)
 
 
+def read_bytes(path: str | os.PathLike, limit: int | None = None) -> bytes:
+    """A file's bytes, at most the input size limit (a device such as /dev/zero included)."""
+    limit = input_limits.max_bytes if limit is None else limit
+    with open(path, "rb") as fh:
+        data = fh.read(limit + 1)
+    if len(data) > limit:
+        raise _too_large(f"more than {limit}", path)
+    return data
+
+
 def read_text(path: str | os.PathLike, *, encoding: str = "utf-8") -> str:
-    """A text file's contents; bytes that are not UTF-8 raise a FormatError naming the file."""
+    """A text file's contents, at most the input size limit; bytes that are not ``encoding``
+    raise a FormatError naming the file.  Line ends are normalized as ``open()`` does."""
+    data = read_bytes(path)
     try:
-        with open(path, encoding=encoding) as fh:
-            return fh.read()
+        text = data.decode(encoding)
     except UnicodeDecodeError as exc:
         raise FormatError(f"file must be UTF-8 text; got undecodable byte at offset {exc.start}", path=path) from exc
+    return text.replace("\r\n", "\n").replace("\r", "\n")
 
 
 def is_special(path: str | os.PathLike) -> bool:

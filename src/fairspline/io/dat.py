@@ -216,8 +216,7 @@ def read_points_dat(path: str | os.PathLike) -> PointSet:
     try:
         text = read_text(path)
     except FormatError:
-        with open(path, encoding="latin-1") as fh:
-            text = fh.read()
+        text = read_text(path, encoding="latin-1")  # (a file over the size limit is refused again)
     return parse_points_dat(text, path=path)
 
 

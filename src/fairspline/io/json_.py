@@ -48,6 +48,12 @@ __all__ = [
     "read_json_document",
     "dumps",
     "loads",
+    "MAX_DEPTH",
+    "MAX_DEGREE",
+    "MAX_MAGNITUDE",
+    "MIN_KNOT_SPAN",
+    "check_depth",
+    "check_curve_numbers",
 ]
 
 #: The newest version of each document this module reads and the one it writes.
@@ -55,6 +61,20 @@ VERSION = 1
 CURVE_FORMAT = "fairspline.curve"
 POINTS_FORMAT = "fairspline.points"
 TARGET_FORMAT = "fairspline.target"
+
+#: Deepest nesting of arrays and objects a document may have.  The native documents nest
+#: three levels (plus what ``meta`` holds); the limit keeps every reader, writer and the
+#: editor's answers far from Python's recursion limit.
+MAX_DEPTH = 64
+
+#: Highest degree a curve file may give (OpenCASCADE's limit too).
+MAX_DEGREE = 25
+#: Largest magnitude of a knot or a coordinate read from a file.  Curvature takes the cube of
+#: first derivatives, so beyond this the analysis would overflow to infinity.
+MAX_MAGNITUDE = 1e50
+#: Smallest non-zero knot span read from a file: derivatives of order p scale like span**-p, and
+#: tinier spans overflow them (and underflow span**p to 0) -- the "tiny knot domain" files.
+MIN_KNOT_SPAN = 1e-20
 
 # Relative tolerance (of the curve's size) below which the derivatives 0 ... degree - 1 at the
 # two domain ends count as equal, so the curve is flagged "closed" in its file.
@@ -130,11 +150,48 @@ def loads(text: str, *, path: Any = None) -> Any:
     if not text.strip():
         raise FormatError("file must hold a JSON document; got an empty file", path=path)
     try:
-        return json.loads(text, parse_constant=_reject_constant)
+        document = json.loads(text, parse_constant=_reject_constant)
+    except RecursionError:
+        raise FormatError(f"file must nest arrays and objects at most {MAX_DEPTH} deep; got far deeper", path=path) from None
     except json.JSONDecodeError as exc:
         raise FormatError(f"file must be valid JSON; got {exc.msg} at line {exc.lineno} column {exc.colno}", path=path) from exc
     except ValueError as exc:  # NaN / Infinity
         raise FormatError(f"file must be strict JSON with finite numbers; got {exc}", path=path) from exc
+    check_depth(document, path=path)
+    return document
+
+
+def check_depth(value: Any, *, path: Any = None, limit: int = MAX_DEPTH) -> None:
+    """Refuse a JSON value nested deeper than ``limit`` (FormatError naming ``path``).
+
+    Iterative, so any depth is measured without recursion; lists of numbers (rows of points)
+    are passed over at C speed.
+
+    >>> check_depth([[1, 2], {"a": [3]}])
+    >>> check_depth([[[0]]], limit=2)
+    Traceback (most recent call last):
+    ...
+    fairspline.errors.FormatError: document must nest arrays and objects at most 2 deep; got deeper
+    """
+    stack: list[tuple[Any, int]] = [(value, 1)]
+    while stack:
+        item, depth = stack.pop()
+        if isinstance(item, dict):
+            children: Any = item.values()
+        elif isinstance(item, list):
+            if set(map(type, item)) <= {int, float}:
+                if depth > limit:
+                    break
+                continue
+            children = item
+        else:
+            continue
+        if depth > limit:
+            break
+        stack.extend((c, depth + 1) for c in children if isinstance(c, (list, dict)))
+    else:
+        return
+    raise FormatError(f"document must nest arrays and objects at most {limit} deep; got deeper", path=path)
 
 
 def _check_header(d: Any, expected: str, path: Any) -> None:
@@ -208,13 +265,17 @@ def _closed_flag(d: dict, path: Any) -> bool:
 def _is_closed(curve: BSpline) -> bool:
     """True when R and its first degree - 1 derivatives agree at both domain ends."""
     a, b = curve.domain
-    d = curve.derivatives(np.array([a, b]), max(curve.degree - 1, 0))
-    scale = max(curve.size(), np.finfo(float).tiny)
-    h = (b - a) / max(curve.n_segments, 1)
-    # derivative nu scales like size / h**nu; compare each at its own scale
-    for nu in range(d.shape[0]):
-        if np.linalg.norm(d[nu, 0] - d[nu, 1]) > _CLOSED_RTOL * scale / h**nu:
-            return False
+    with np.errstate(all="ignore"):
+        d = curve.derivatives(np.array([a, b]), max(curve.degree - 1, 0))
+        scale = max(curve.size(), np.finfo(float).tiny)
+        h = np.float64((b - a) / max(curve.n_segments, 1))
+        # derivative nu scales like size / h**nu; compare each at its own scale.  On a tiny
+        # domain h**nu underflows to 0 (the tolerance is then infinite) and the derivatives may
+        # overflow: a non-finite difference is never "equal".
+        for nu in range(d.shape[0]):
+            gap = float(np.linalg.norm(d[nu, 0] - d[nu, 1]))
+            if not np.isfinite(gap) or gap > _CLOSED_RTOL * scale / h**nu:
+                return False
     return True
 
 
@@ -269,12 +330,43 @@ def curve_from_dict(d: Any, *, path: str | os.PathLike | None = None) -> BSpline
     cp = _array(d["control_points"], "control_points", path, ndim=2)
     _closed_flag(d, path)
     _meta(d, path)
+    check_curve_numbers(knots, cp, degree, path=path)
     try:
         return BSpline(knots, cp, degree)
     except InvalidInputError as exc:
         text = str(exc)
         field = "knots" if text.startswith("knots") else "control_points" if text.startswith("control_points") else "degree"
         raise FormatError(text, path=path, field=field) from exc
+
+
+def check_curve_numbers(knots: Any, points: Any, degree: int, *, path: Any = None) -> None:
+    """Refuse knots, control points and degrees a file may hold but no computation survives.
+
+    FormatError (naming ``path`` and the field) for a degree above :data:`MAX_DEGREE`, a knot
+    or coordinate beyond :data:`MAX_MAGNITUDE` in magnitude, or a non-zero knot span below
+    :data:`MIN_KNOT_SPAN`.  Shared by the JSON and CAD readers.
+
+    >>> check_curve_numbers([0, 0, 1e-30, 1e-30], [[0, 0], [1, 1]], 1)
+    Traceback (most recent call last):
+    ...
+    fairspline.errors.FormatError: knots must have non-zero spans of at least 1e-20; got a span of 1e-30
+    """
+    if int(degree) > MAX_DEGREE:
+        raise FormatError(f"degree must be at most {MAX_DEGREE}; got {int(degree)}", path=path, field="degree")
+    k = np.asarray(knots, dtype=float).ravel()
+    p = np.asarray(points, dtype=float)
+    for name, arr in (("knots", k), ("control_points", p)):
+        if arr.size and float(np.max(np.abs(arr))) > MAX_MAGNITUDE:
+            big = float(np.max(np.abs(arr)))
+            raise FormatError(f"{name} must be at most {MAX_MAGNITUDE:g} in magnitude; got {big:.3g}", path=path, field=name)
+    spans = np.diff(k)
+    spans = spans[spans > 0]
+    if spans.size and float(spans.min()) < MIN_KNOT_SPAN:
+        raise FormatError(
+            f"knots must have non-zero spans of at least {MIN_KNOT_SPAN:g}; got a span of {float(spans.min()):.3g}",
+            path=path,
+            field="knots",
+        )
 
 
 def read_curve_json(path: str | os.PathLike) -> BSpline:
