@@ -392,7 +392,7 @@ def test_concurrent_modifications_are_limited_and_a_disconnect_stops_one():
 
     from fairspline.web.api import create_app
 
-    with TestClient(create_app(max_fair_jobs=1)) as c:
+    with TestClient(create_app(max_fair_jobs=1), base_url="http://127.0.0.1") as c:
         curve = _curve(c)
         body = {"curve": curve, "target": _target_doc(c, curve), "max_iterations": 1000}
         with c.stream("POST", "/api/fair", json=body) as r:

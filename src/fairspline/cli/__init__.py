@@ -24,6 +24,7 @@ import warnings
 from .. import __version__
 from ..errors import FairsplineError
 from ._parser import EXIT_ERROR, EXIT_OK, EXIT_USAGE, Parser, UsageError, cli_words, formatted
+from ._registry import add_input_limit_option
 from .commands import COMMANDS
 
 __all__ = ["main", "build_parser", "EXIT_OK", "EXIT_USAGE", "EXIT_ERROR"]
@@ -54,6 +55,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"fairspline {__version__}")
     parser.add_argument("--debug", action="store_true", help="show the full traceback on errors")
+    add_input_limit_option(parser)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)
     for command in COMMANDS.values():
         command.add_parser(sub)
@@ -81,7 +83,13 @@ def _one_line(exc: BaseException) -> str:
     if first in _OPTION_NAMES and rest.startswith("must"):
         text = f"{_OPTION_NAMES[first]} {rest}"
     text = cli_words(text)
+    if len(text) > _MAX_LINE:  # one line, and a readable one: a message never copies a whole file
+        text = text[: _MAX_LINE - 3] + "..."
     return text or type(exc).__name__
+
+
+#: Longest error line printed (characters).
+_MAX_LINE = 400
 
 
 _NEGATIVE_GRADIENT = re.compile(r"^-\d+(:|$)")
@@ -123,6 +131,9 @@ def _run(parser: argparse.ArgumentParser, argv: list[str], debug: bool, cmd: str
             if args.command is None:
                 parser.print_help(sys.stderr)
                 return EXIT_USAGE
+            from ._shared import apply_input_limit
+
+            apply_input_limit(args)
             return int(args.run(args))
         finally:
             quiet = bool(vars(args).get("quiet")) if args is not None else False
@@ -158,6 +169,9 @@ def main(argv: list[str] | None = None) -> int:
     debug = "--debug" in argv
     command = next((a for a in argv if not a.startswith("-")), None)
     cmd = f"fairspline {command}" if command in COMMANDS else "fairspline"
+    from ._shared import quiet_libraries
+
+    quiet_libraries(debug)
     try:
         return _run(build_parser(), argv, debug, cmd)
     except UsageError as exc:

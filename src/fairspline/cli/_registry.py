@@ -14,7 +14,7 @@ import argparse
 
 from ._parser import formatted
 
-__all__ = ["Command", "COMMANDS", "ORDER", "register", "DATA_NOTE"]
+__all__ = ["Command", "COMMANDS", "ORDER", "register", "DATA_NOTE", "add_input_limit_option"]
 
 #: The note of the examples that use the bundled point files.
 DATA_NOTE = "(the point files are bundled: 'fairspline demo --data .' copies them here)"
@@ -35,6 +35,7 @@ class Command:
         p = subparsers.add_parser(cls.NAME, help=cls.HELP, description=cls.HELP, epilog=cls.EXAMPLES, **formatted())
         p.set_defaults(run=cls.run)
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help="show the full traceback on errors")
+        add_input_limit_option(p, default=argparse.SUPPRESS)
         cls.add_arguments(p)
         return p
 
@@ -54,6 +55,14 @@ ORDER = ("interpolate", "fit", "analyze", "target", "fair", "plot", "export", "i
 
 #: NAME -> Command class, in :data:`ORDER` whatever order the modules were imported in.
 COMMANDS: dict[str, type[Command]] = {}
+
+
+def add_input_limit_option(p: argparse.ArgumentParser, default: object = None) -> None:
+    """``--max-input-size SIZE``: the readers' size limit (default 256M), on every command."""
+    from ._shared import byte_size
+
+    p.add_argument("--max-input-size", type=byte_size, default=default, metavar="SIZE",
+                   help="largest input file read, e.g. 500M or 2G (default 256M; /dev/zero and the like stop there)")
 
 
 def register(cls: type[Command]) -> type[Command]:

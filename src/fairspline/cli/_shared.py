@@ -41,6 +41,9 @@ __all__ = [
     "fit_meta",
     "fit_summary",
     "Progress",
+    "byte_size",
+    "apply_input_limit",
+    "quiet_libraries",
 ]
 
 #: Progress is shown only for fairing runs that last longer than this (seconds).
@@ -160,6 +163,49 @@ def check_target(target: Any) -> None:
 
 
 # ---------------------------------------------------------------------- input / output
+_UNITS = {"": 1, "k": 1024, "m": 1024**2, "g": 1024**3}
+
+
+def byte_size(text: str) -> int:
+    """``--max-input-size`` values: bytes, or with a suffix k, M, G (binary: 1M = 1048576).
+
+    >>> byte_size("256M"), byte_size("1000"), byte_size("2g")
+    (268435456, 1000, 2147483648)
+    """
+    value = str(text).strip().lower().removesuffix("b").removesuffix("i")
+    unit = value[-1:] if value[-1:] in ("k", "m", "g") else ""
+    try:
+        number = float(value[: len(value) - len(unit)])
+    except ValueError:
+        number = -1.0
+    if not number > 0 or number != number:
+        raise argparse.ArgumentTypeError(f"must be a positive size like 100M or 2G; got {text!r}")
+    return int(number * _UNITS[unit])
+
+
+def apply_input_limit(args: argparse.Namespace) -> None:
+    """Set the readers' size limit (:data:`fairspline.io.input_limits`) from ``--max-input-size``."""
+    size = getattr(args, "max_input_size", None)
+    if size is not None:
+        from .. import io as fio
+
+        fio.input_limits.max_bytes = int(size)
+
+
+#: Third-party loggers that print on stderr (ezdxf warns about every odd DXF entity).
+_LIBRARY_LOGGERS = ("ezdxf", "fontTools", "matplotlib", "PIL", "rhino3dm", "OCP", "uvicorn.error")
+
+
+def quiet_libraries(debug: bool) -> None:
+    """Silence the third-party loggers unless ``--debug``: stderr carries fairspline's own line only."""
+    import logging
+
+    for name in _LIBRARY_LOGGERS:
+        logger = logging.getLogger(name)
+        if debug:
+            logger.setLevel(logging.DEBUG)
+            continue
+        logger.setLevel(logging.CRITICAL + 1)
 def read_curve(source: str) -> Any:
     """A curve from a file or ``-``; a file of points says to run ``interpolate`` first."""
     from .. import io as fio

@@ -24,7 +24,21 @@ __all__ = [
     "check_size",
     "MAX_INPUT_BYTES",
     "input_limits",
+    "shown",
 ]
+
+#: Longest piece of a file quoted in an error message (characters).
+SHOWN_CHARS = 60
+
+
+def shown(text: str, limit: int = SHOWN_CHARS) -> str:
+    """``repr(text)``, cut to about ``limit`` characters: error messages quote a file, never copy it.
+
+    >>> shown("a" * 100, 10)
+    "'aaaaaaa...'"
+    """
+    text = str(text)
+    return repr(text) if len(text) <= limit else repr(text[: max(limit - 3, 1)] + "...")
 
 #: The largest input file a reader accepts by default: 256 MiB.  A million points of CSV take
 #: about 40 MB; anything much larger is a mistake (``/dev/zero``) or an attack.  The command

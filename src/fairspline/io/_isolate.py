@@ -108,7 +108,7 @@ def read_isolated(
 
     seconds = limits.time if time_limit is None else float(time_limit)
     memory = limits.memory if memory_limit is None else int(memory_limit)
-    request = json.dumps({"format": fmt, "path": os.fspath(path), "index": index, "name": name,
+    request = json.dumps({"format": fmt, "path": os.path.abspath(path), "index": index, "name": name,
                           "memory": memory, "seconds": seconds})
     env = dict(os.environ)
     # the child imports this very fairspline, wherever it was imported from

@@ -25,6 +25,7 @@ import numpy as np
 
 from ..errors import FormatError, InvalidInputError
 from ._files import PointSet, atomic_write, read_text
+from ._files import shown as _shown
 
 # an empty cell: a comma followed by another comma or the end of the line
 _EMPTY_CELL = re.compile(r",(?=,|$)", re.MULTILINE)
@@ -102,7 +103,7 @@ def parse_points_csv(text: str, *, path: str | os.PathLike | None = None) -> Poi
             header = tuple(c.lower() for c in cells)
             if header not in _HEADERS:
                 raise FormatError(
-                    f"header must be one of 'x,y', 'x,y,dx,dy', 'x,y,z', 'x,y,z,dx,dy,dz'; got {line!r} at line {lineno}",
+                    f"header must be one of 'x,y', 'x,y,dx,dy', 'x,y,z', 'x,y,z,dx,dy,dz'; got {_shown(line)} at line {lineno}",
                     path=path,
                     field="header",
                 )
@@ -121,15 +122,15 @@ def parse_points_csv(text: str, *, path: str | os.PathLike | None = None) -> Poi
             try:
                 v = float(cell)
             except ValueError:
-                raise FormatError(f"{name} must be a number; got {cell!r} at line {lineno}", path=path, field=name) from None
+                raise FormatError(f"{name} must be a number; got {_shown(cell)} at line {lineno}", path=path, field=name) from None
             if not math.isfinite(v):
-                raise FormatError(f"{name} must be finite; got {cell!r} at line {lineno}", path=path, field=name)
+                raise FormatError(f"{name} must be finite; got {_shown(cell)} at line {lineno}", path=path, field=name)
             row.append(v)
         if with_grad:
             g = row[dim:]
             if any(c is None for c in g) and not all(c is None for c in g):
                 raise FormatError(
-                    f"gradient cells must be all given or all empty; got {cells[dim:]} at line {lineno}", path=path, field="gradient"
+                    f"gradient cells must be all given or all empty; got {_shown(str(cells[dim:]))} at line {lineno}", path=path, field="gradient"
                 )
         rows.append(row)
     if header is None:

@@ -13,7 +13,7 @@ from ..errors import MissingDependencyError
 __all__ = ["serve", "create_app"]
 
 
-def create_app(*, max_fair_jobs: int | None = None):  # noqa: ANN201 - FastAPI is optional
+def create_app(*, max_fair_jobs: int | None = None, allowed_hosts: tuple[str, ...] = ()):  # noqa: ANN201 - FastAPI is optional
     """The editor's FastAPI application (see :func:`fairspline.web.app.create_app`)."""
     try:
         from .app import create_app as _create_app
@@ -22,10 +22,11 @@ def create_app(*, max_fair_jobs: int | None = None):  # noqa: ANN201 - FastAPI i
         raise MissingDependencyError(
             f"the web editor must have fastapi and pydantic installed (pip install 'fairspline[web]'); got {exc}"
         ) from exc
-    return _create_app(max_fair_jobs=MAX_FAIR_JOBS if max_fair_jobs is None else max_fair_jobs)
+    return _create_app(max_fair_jobs=MAX_FAIR_JOBS if max_fair_jobs is None else max_fair_jobs, allowed_hosts=allowed_hosts)
 
 
-def serve(host: str = "127.0.0.1", port: int = 8765, open_browser: bool = False) -> None:
+def serve(host: str = "127.0.0.1", port: int = 8765, open_browser: bool = False,
+          allow_hosts: tuple[str, ...] = ()) -> None:
     """Run the editor on uvicorn at ``http://host:port/`` and block until interrupted.
 
     Parameters
@@ -35,6 +36,9 @@ def serve(host: str = "127.0.0.1", port: int = 8765, open_browser: bool = False)
     port : int, default 8765
     open_browser : bool, default False
         Open the page in the default web browser once the server is listening.
+    allow_hosts : tuple of str, optional
+        ``Host`` names served besides ``host`` itself, localhost, 127.0.0.1 and [::1]
+        (DNS-rebinding guard; see :data:`fairspline.web.app.DEFAULT_ALLOWED_HOSTS`).
     """
     try:
         import uvicorn
@@ -42,7 +46,8 @@ def serve(host: str = "127.0.0.1", port: int = 8765, open_browser: bool = False)
         raise MissingDependencyError(
             f"fairspline serve must have uvicorn installed (pip install 'fairspline[web]'); got {exc}"
         ) from exc
-    app = create_app()
+    bound = () if host in ("0.0.0.0", "::") else (host,)
+    app = create_app(allowed_hosts=(*bound, *allow_hosts))
     if open_browser:
         import threading
         import webbrowser

@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import base64
 import json
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -60,9 +61,10 @@ from .convert import (
     target_error,
     target_from_document,
 )
-from .files import EXPORT_FORMATS, MEDIA_TYPES, SUFFIXES, export_bytes, import_bytes
+from .files import EXPORT_FORMATS, MEDIA_TYPES, SUFFIXES, clean_stale_uploads, export_bytes, import_bytes
 from .jobs import MAX_FAIR_JOBS, FairJobs, FairRun, fair_answer, fair_stream
 from .models import (
+    ERROR_RESPONSES,
     MAX_BODY_BYTES,
     MAX_CONTROL_POINTS,
     MAX_ITERATIONS,
@@ -84,7 +86,11 @@ from .models import (
     TargetResponse,
 )
 
-__all__ = ["create_app", "STATIC_DIR"]
+__all__ = ["create_app", "STATIC_DIR", "DEFAULT_ALLOWED_HOSTS"]
+
+#: Host headers served without ``--allow-host``: this machine's loopback names.  Any other
+#: name is refused (400), so a DNS-rebinding page cannot drive the API through the browser.
+DEFAULT_ALLOWED_HOSTS = ("localhost", "127.0.0.1", "[::1]")
 
 STATIC_DIR = Path(__file__).with_name("static")
 
@@ -96,13 +102,16 @@ FAMILY_PARAMS = {
 }
 
 
-def create_app(*, max_fair_jobs: int = MAX_FAIR_JOBS) -> FastAPI:
+def create_app(*, max_fair_jobs: int = MAX_FAIR_JOBS, allowed_hosts: Sequence[str] = ()) -> FastAPI:
     """Build the editor's FastAPI application (API under ``/api``, page at ``/``).
 
     Parameters
     ----------
     max_fair_jobs : int, default MAX_FAIR_JOBS
-        Streaming modifications allowed to run at once; further requests get 429.
+        Modifications (streamed or not) allowed to run at once; further requests get 429.
+    allowed_hosts : sequence of str, optional
+        Host names (or addresses) served besides :data:`DEFAULT_ALLOWED_HOSTS`: the address the
+        server is bound to and each ``--allow-host``.  Requests naming any other ``Host`` get 400.
     """
     app = FastAPI(
         title="fairspline editor API",
@@ -116,8 +125,12 @@ def create_app(*, max_fair_jobs: int = MAX_FAIR_JOBS) -> FastAPI:
         redoc_url=None,
     )
     app.state.fair_jobs = FairJobs(max_fair_jobs)
+    app.state.allowed_hosts = frozenset(_host_name(h) for h in (*DEFAULT_ALLOWED_HOSTS, *allowed_hosts))
+    clean_stale_uploads()
     app.middleware("http")(limit_body)
+    app.middleware("http")(check_host)  # added last: runs first
     app.add_exception_handler(RequestValidationError, validation_handler)
+    app.add_exception_handler(RecursionError, recursion_handler)
     app.add_exception_handler(FairsplineError, fairspline_handler)
     app.add_exception_handler(ValueError, value_handler)
     app.include_router(pages)
@@ -127,6 +140,26 @@ def create_app(*, max_fair_jobs: int = MAX_FAIR_JOBS) -> FastAPI:
 
 
 # ---------------------------------------------------------------------- middleware, errors
+def _host_name(host: str) -> str:
+    """``host[:port]`` -> the lower-case name or address; IPv6 keeps its brackets."""
+    host = host.strip().lower()
+    if host.startswith("["):
+        return host[: host.find("]") + 1] if "]" in host else host
+    if host.count(":") > 1:  # a bare IPv6 address (an --allow-host value)
+        return f"[{host}]"
+    return host.split(":", 1)[0]
+
+
+async def check_host(request: Request, call_next):  # noqa: ANN001, ANN201 - Starlette's middleware signature
+    """Refuse (400) a request whose ``Host`` is not allowed: the DNS-rebinding guard."""
+    host = _host_name(request.headers.get("host", ""))
+    if host not in request.app.state.allowed_hosts:
+        shown = host if len(host) <= 80 else host[:77] + "..."
+        allowed = ", ".join(sorted(request.app.state.allowed_hosts))
+        return error_response(400, f"Host must be one of {allowed} (serve --allow-host adds one); got {shown!r}")
+    return await call_next(request)
+
+
 async def limit_body(request: Request, call_next):  # noqa: ANN001, ANN201 - Starlette's middleware signature
     """Refuse a body over :data:`MAX_BODY_BYTES` (413) or without a length (411) before it is read."""
     if request.method not in ("POST", "PUT", "PATCH"):
@@ -172,6 +205,11 @@ async def value_handler(request: Request, exc: Exception) -> SafeJSONResponse:
     return error_response(400, first_line(exc))
 
 
+async def recursion_handler(request: Request, exc: Exception) -> SafeJSONResponse:
+    """Nesting deep enough to exhaust the recursion limit is bad input, not a server error."""
+    return error_response(400, "request must nest arrays and objects at most 64 deep; got far deeper")
+
+
 # ---------------------------------------------------------------------- page
 pages = APIRouter(include_in_schema=False)
 
@@ -192,7 +230,7 @@ async def favicon() -> RedirectResponse:
 
 
 # ---------------------------------------------------------------------- API
-api = APIRouter()
+api = APIRouter(responses=ERROR_RESPONSES)
 
 
 @api.get("/api/info", summary="Server version, limits and available features")
@@ -329,6 +367,7 @@ def target(req: TargetRequest) -> SafeJSONResponse:
     "/api/fair",
     response_model=FairResponse,
     summary="Modify the curve toward the target (Eqs. 17–20); progress as server-sent events",
+    responses={200: {"content": {"text/event-stream": {"schema": {"type": "string"}}}}},
     description="With stream=true the answer is text/event-stream: an event `start` {job}, then `progress` "
     "{iteration, cost, rms_relative_error, max_relative_error} per iteration, then `result` (the modified curve, "
     "status, history, errors before and after) or `error` {detail}. POST /api/fair/{job}/cancel, or closing "
@@ -344,7 +383,7 @@ async def fair(req: FairRequest, request: Request) -> Response:
         options["tolerance"] = req.tolerance
     run = FairRun(curve, tgt, options, req.samples)
     if not req.stream:
-        return await fair_answer(run)
+        return await fair_answer(run, request.app.state.fair_jobs, request)
     return fair_stream(run, request.app.state.fair_jobs, request)
 
 

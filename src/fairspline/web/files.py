@@ -2,12 +2,19 @@
 
 The writers and readers work on paths, so both directions go through a private temporary
 directory; the uploaded file's own name is used only for its extension and in messages.
+Curve files are read in a child process with time and memory limits
+(:func:`fairspline.io.read_curve`), so a file that crashes or hangs the CAD library is a 400
+and the server stays up.  Directories left by a server that was killed mid-request are removed
+when the next one starts (:func:`clean_stale_uploads`).
 """
 
 from __future__ import annotations
 
 import json
+import os
+import shutil
 import tempfile
+import time
 from pathlib import Path
 from typing import Any
 
@@ -16,9 +23,40 @@ import numpy as np
 from ..bspline import BSpline
 from ..errors import FormatError, InvalidInputError
 from ..io import read_curve, read_points, write_curve
+from ..io.json_ import check_depth
 from .convert import curve_document, first_line
 
-__all__ = ["EXPORT_FORMATS", "MEDIA_TYPES", "SUFFIXES", "export_bytes", "import_bytes"]
+__all__ = ["EXPORT_FORMATS", "MEDIA_TYPES", "SUFFIXES", "export_bytes", "import_bytes", "clean_stale_uploads"]
+
+#: Prefixes of the temporary directories of the two directions.
+_PREFIXES = ("fairspline-import-", "fairspline-export-")
+#: A temporary directory older than this (seconds) belongs to no running request.
+_STALE_AFTER = 3600.0
+
+
+def clean_stale_uploads(root: str | None = None) -> int:
+    """Remove this user's ``fairspline-import-*`` / ``-export-*`` directories older than an hour.
+
+    A request's directory lives for the request only; one that old was left by a server
+    killed in the middle of a request.  Returns how many were removed.
+    """
+    root = tempfile.gettempdir() if root is None else root
+    removed = 0
+    now = time.time()
+    try:
+        entries = list(os.scandir(root))
+    except OSError:  # pragma: no cover - an unreadable temporary directory
+        return 0
+    for entry in entries:
+        try:
+            if (entry.name.startswith(_PREFIXES) and entry.is_dir(follow_symlinks=False)
+                    and entry.stat(follow_symlinks=False).st_uid == os.getuid()
+                    and now - entry.stat(follow_symlinks=False).st_mtime > _STALE_AFTER):
+                shutil.rmtree(entry.path, ignore_errors=True)
+                removed += 1
+        except OSError:  # pragma: no cover - removed meanwhile
+            continue
+    return removed
 
 #: Formats the export endpoint offers, in the order of ``fairspline.io.EXPORT_FORMATS``.
 EXPORT_FORMATS = ("json", "step", "iges", "dxf", "3dm", "svg")
@@ -52,6 +90,10 @@ def _json_kind(data: bytes, name: str) -> tuple[str, Any]:
         head = json.loads(data.decode("utf-8"), parse_constant=lambda c: None)
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise FormatError(f"file must be JSON; got {type(exc).__name__}", path=name) from exc
+    except RecursionError:
+        raise FormatError("file must nest arrays and objects at most 64 deep; got far deeper", path=name) from None
+    # a design is sent back as it came: it must be shallow enough to be written again
+    check_depth(head, path=name)
     fmt = head.get("format") if isinstance(head, dict) else None
     kinds = {"fairspline.points": "points", "fairspline.design": "design", "fairspline.curve": "curve"}
     if fmt not in kinds:

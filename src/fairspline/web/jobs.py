@@ -1,12 +1,13 @@
 """Shape modification jobs of the editor (``POST /api/fair``): progress as server-sent events.
 
 A modification (:func:`fairspline.fair`, Eqs. 17–20) runs in a worker thread and keeps a CPU
-core busy for seconds, so the server runs at most ``max_fair_jobs`` streamed ones at once
+core busy for seconds, so the server runs at most ``max_fair_jobs`` at once, streamed or not
 (:class:`FairJobs`); more get 429.  The worker reports through a queue: one ``progress`` event
 per iteration, then a ``result`` (the modified curve, status, history, errors before and after)
 or an ``error``.  Setting the job's cancel flag — ``POST /api/fair/{job}/cancel`` or the client
 closing the connection — makes the fairing callback answer False, so the fairing stops at its
-next iteration and the best iterate so far is the result.
+next iteration and the best iterate so far is the result.  A non-streamed run
+(``stream=false``) watches its connection the same way while it computes.
 """
 
 from __future__ import annotations
@@ -132,9 +133,29 @@ class FairRun:
             self.events.put(None)
 
 
-async def fair_answer(run: FairRun) -> Response:
-    """Run to the end and answer once (``stream=false``): the result with every progress record."""
-    await asyncio.to_thread(run.run)
+def _refuse(jobs: FairJobs, running: int) -> Response:
+    return error_response(429, f"running modifications must be at most {jobs.limit}; got another while {running} run")
+
+
+async def fair_answer(run: FairRun, jobs: FairJobs, request: Request) -> Response:
+    """Run to the end and answer once (``stream=false``): the result with every progress record.
+
+    The run counts against ``jobs`` like a streamed one (429 when full), and a client that
+    goes away cancels it: nobody would read the answer.
+    """
+    running = jobs.add(run.job, run.cancel)
+    if running is not None:
+        return _refuse(jobs, running)
+    try:
+        task = asyncio.ensure_future(asyncio.to_thread(run.run))
+        while not task.done():
+            await asyncio.wait({task}, timeout=0.1)
+            if not task.done() and await request.is_disconnected():
+                run.cancel.set()
+        await task
+    finally:
+        run.cancel.set()
+        jobs.remove(run.job)
     items: list[tuple[str, dict[str, Any]]] = []
     while (item := run.events.get()) is not None:
         items.append(item)
@@ -176,7 +197,7 @@ def fair_stream(run: FairRun, jobs: FairJobs, request: Request) -> Response:
     """Start ``run`` as a job of ``jobs`` and stream its events; 429 when ``jobs`` is full."""
     running = jobs.add(run.job, run.cancel)
     if running is not None:
-        return error_response(429, f"running modifications must be at most {jobs.limit}; got another while {running} run")
+        return _refuse(jobs, running)
     return StreamingResponse(
         _events(run, jobs, request),
         media_type="text/event-stream",

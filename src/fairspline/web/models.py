@@ -17,7 +17,7 @@ __all__ = [
     "MAX_BODY_BYTES", "MAX_POINTS", "MAX_CONTROL_POINTS", "MAX_SAMPLES", "MAX_ITERATIONS", "MAX_COORDINATE",
     "CurveDoc", "GradientIn", "InterpolateRequest", "FitRequest", "GradientsRequest", "FitReport", "CurveResponse",
     "ProfileOut", "AnalyzeResponse", "TargetResponse", "FairResponse", "AnalyzeRequest", "TargetRequest",
-    "FairRequest", "ExportRequest", "ImportRequest",
+    "FairRequest", "ExportRequest", "ImportRequest", "ErrorResponse", "ERROR_RESPONSES",
 ]
 
 #: Largest request body accepted (bytes); bigger requests get 413 before they are parsed.
@@ -219,3 +219,25 @@ class FairResponse(BaseModel):
     original_error: dict[str, Any]
     cancelled: bool
     progress: list[dict[str, Any]] = Field(default_factory=list)
+
+
+# ---------------------------------------------------------------------- errors
+class ErrorResponse(BaseModel):
+    """Every 4xx and 5xx answer: one line saying what must change (``<name> must <rule>; got <actual>``)."""
+
+    detail: str
+    errors: list[dict[str, str]] | None = Field(None, description="422 only: the fields at fault, at most 10")
+
+
+#: The error answers every API route may give, for the OpenAPI document.
+ERROR_RESPONSES: dict[int | str, dict[str, Any]] = {
+    status: {"model": ErrorResponse, "description": text}
+    for status, text in (
+        (400, "bad input: a value breaks a documented rule, an unreadable file, or a Host not allowed"),
+        (411, "a chunked body without Content-Length"),
+        (413, "the body is larger than max_body_bytes"),
+        (422, "the request does not match the schema, or a solve failed"),
+        (429, "too many modifications running"),
+        (501, "an optional dependency is not installed"),
+    )
+}

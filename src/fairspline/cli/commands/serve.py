@@ -40,6 +40,9 @@ class Serve(Command):
         p.add_argument("--host", default="127.0.0.1", help="address to listen on (default 127.0.0.1: this machine only; the API has no authentication)")
         p.add_argument("--port", type=int_option(1, 65535), default=8765, help="TCP port (default 8765)")
         p.add_argument("--open", action="store_true", help="open the editor in the default web browser")
+        p.add_argument("--allow-host", action="append", default=[], metavar="NAME",
+                       help="also serve requests whose Host header is NAME (repeatable); by default only the bound "
+                            "host, localhost, 127.0.0.1 and [::1] are served (a guard against DNS rebinding)")
 
     @staticmethod
     def run(args: argparse.Namespace) -> int:
@@ -48,5 +51,5 @@ class Serve(Command):
         except ImportError as exc:
             raise MissingDependencyError(f"serve must have the web extra installed (pip install 'fairspline[web]'); got {exc}") from exc
         _check_listen(args.host, args.port)
-        web.serve(host=args.host, port=args.port, open_browser=args.open)
+        web.serve(host=args.host, port=args.port, open_browser=args.open, allow_hosts=tuple(args.allow_host))
         return EXIT_OK

@@ -1,0 +1,150 @@
+"""Hostile input files: crashing and hanging CAD readers, size limits, deep JSON, numeric edges.
+
+Each case was found by attacking the readers (issue 12, tests/fuzz); each must be a
+FormatError naming the file -- never a crash, a hang, a RecursionError or a ZeroDivisionError.
+"""
+
+import json
+import os
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from fairspline import BSpline
+from fairspline.errors import FormatError
+from fairspline.io import input_limits, read_curve, read_input, write_curve
+from fairspline.io._isolate import read_isolated
+from fairspline.io.json_ import MAX_DEPTH, curve_to_dict, loads
+
+pytest.importorskip("OCP")
+pytest.importorskip("rhino3dm")
+
+
+@pytest.fixture
+def curve():
+    x = np.arange(8.0)
+    return BSpline.uniform(np.c_[x, np.sin(x)])
+
+
+def test_an_iges_file_that_crashes_opencascade_is_a_format_error(tmp_path, curve):
+    # any IGES file cut between 650 and 1000 bytes made OCCT segfault in this process
+    data = write_curve(curve, tmp_path / "c.iges").read_bytes()
+    bad = tmp_path / "cut.iges"
+    bad.write_bytes(data[:700])
+    with pytest.raises(FormatError, match=r"cut\.iges: could not be read: the reader crashed \(SIGSEGV\)"):
+        read_curve(bad)
+
+
+@pytest.mark.parametrize("suffix", [".step", ".iges", ".3dm"])
+def test_isolated_reads_give_the_identical_curve(tmp_path, curve, suffix):
+    path = write_curve(curve, tmp_path / f"c{suffix}")
+    assert read_curve(path).allclose(read_curve(path, isolated=False), tol=0)
+
+
+def test_a_reader_out_of_time_is_stopped(tmp_path, curve):
+    path = write_curve(curve, tmp_path / "c.step")
+    start = time.monotonic()
+    with pytest.raises(FormatError, match=r"c\.step: could not be read: the reader ran out of time \(limit 0\.01 s\)"):
+        read_isolated("step", path, time_limit=0.01)
+    assert time.monotonic() - start < 5
+
+
+def test_a_reader_out_of_memory_is_a_format_error(tmp_path, curve):
+    path = write_curve(curve, tmp_path / "c.3dm")
+    with pytest.raises(FormatError, match=r"c\.3dm: could not be read: the reader"):
+        read_isolated("3dm", path, memory_limit=64 * 2**20)
+
+
+def test_the_child_reports_the_readers_own_error(tmp_path, curve):
+    path = write_curve(curve, tmp_path / "c.3dm")
+    with pytest.raises(FormatError, match=r"c\.3dm: file has 1 curve\(s\); got index 3"):
+        read_curve(path, index=3)
+
+
+def test_files_over_the_size_limit_are_refused(tmp_path, curve, monkeypatch):
+    big = write_curve(curve, tmp_path / "c.json")
+    monkeypatch.setattr(input_limits, "max_bytes", 100)
+    with pytest.raises(FormatError, match=r"c\.json: file must be at most 100 bytes .*--max-input-size"):
+        read_input(str(big), kind="curve")
+    with pytest.raises(FormatError, match="at most 100 bytes"):
+        read_curve(write_curve(curve, tmp_path / "c.step"))
+
+
+@pytest.mark.skipif(not os.path.exists("/dev/zero"), reason="needs /dev/zero")
+def test_an_endless_device_is_read_only_up_to_the_limit(monkeypatch):
+    monkeypatch.setattr(input_limits, "max_bytes", 1 << 20)
+    with pytest.raises(FormatError, match=r"/dev/zero: file must be at most 1048576 bytes"):
+        read_input("/dev/zero", kind="points")
+
+
+def test_stdin_is_bounded(monkeypatch):
+    import io
+
+    monkeypatch.setattr(input_limits, "max_bytes", 10)
+    monkeypatch.setattr(sys, "stdin", io.StringIO("x,y\n" + "0,0\n" * 10))
+    with pytest.raises(FormatError, match="<stdin>: input must be at most 10 characters"):
+        read_input("-", kind="points")
+
+
+def test_deeply_nested_json_is_a_format_error(tmp_path):
+    with pytest.raises(FormatError, match="at most 64 deep"):
+        loads("[" * 100_000)
+    with pytest.raises(FormatError, match="at most 64 deep"):
+        loads("[" * (MAX_DEPTH + 1) + "]" * (MAX_DEPTH + 1))
+    assert loads("[" * MAX_DEPTH + "]" * MAX_DEPTH) == eval("[" * MAX_DEPTH + "]" * MAX_DEPTH)
+    deep = tmp_path / "deep.json"
+    deep.write_text('{"format": "fairspline.curve", "meta": ' + "[" * 900 + "]" * 900 + "}")
+    with pytest.raises(FormatError, match=r"deep\.json: document must nest"):
+        read_input(str(deep), kind="curve")
+
+
+def _doc(knots, points, degree):
+    return {"format": "fairspline.curve", "version": 1, "degree": degree, "knots": knots, "control_points": points}
+
+
+def test_tiny_knot_domains_are_refused_and_closed_detection_survives_underflow(tmp_path):
+    from fairspline.io.json_ import curve_from_dict
+
+    knots = (np.arange(12) * 1e-70).tolist()
+    pts = np.c_[np.arange(6.0), np.zeros(6)].tolist()
+    with pytest.raises(FormatError, match="knots must have non-zero spans of at least 1e-20; got a span of 1e-70"):
+        curve_from_dict(_doc(knots, pts, 5), path="tiny.json")
+    # built directly (not from a file), the curve still gets a document: no ZeroDivisionError
+    tiny = BSpline(np.arange(12) * 1e-70, np.c_[np.arange(6.0), np.zeros(6)], 5)
+    assert curve_to_dict(tiny)["closed"] is False
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"degree": 40}, "degree must be at most 25; got 40"),
+        ({"control_points": [[1e200, 0.0]] + [[float(i), 0.0] for i in range(1, 6)]}, "control_points must be at most 1e"),
+        ({"knots": [float(i) * 1e60 for i in range(12)]}, "knots must be at most 1e"),
+    ],
+)
+def test_numbers_no_computation_survives_are_refused(change, message):
+    from fairspline.io.json_ import curve_from_dict
+
+    d = _doc([float(i) for i in range(12)], [[float(i), 0.0] for i in range(6)], 5)
+    d.update(change)
+    if change.get("degree") == 40:
+        d["knots"] = [float(i) for i in range(6 + 41)]
+    with pytest.raises(FormatError, match=message):
+        curve_from_dict(d, path="x.json")
+
+
+def test_the_csv_header_error_is_cut_short(tmp_path):
+    p = tmp_path / "long.csv"
+    p.write_text("a" * 100_000 + "\n1,2\n")
+    with pytest.raises(FormatError) as info:
+        read_input(str(p), kind="points")
+    assert len(str(info.value)) < 400
+    json.dumps(str(info.value))
+
+
+def test_a_relative_path_is_read_from_the_callers_directory(tmp_path, curve, monkeypatch):
+    write_curve(curve, tmp_path / "c.step")
+    monkeypatch.chdir(tmp_path)
+    assert read_curve("c.step").allclose(curve, tol=1e-12)
