@@ -147,4 +147,49 @@ def test_the_csv_header_error_is_cut_short(tmp_path):
 def test_a_relative_path_is_read_from_the_callers_directory(tmp_path, curve, monkeypatch):
     write_curve(curve, tmp_path / "c.step")
     monkeypatch.chdir(tmp_path)
-    assert read_curve("c.step").allclose(curve, tol=1e-12)
+    assert read_curve("c.step").allclose(read_curve(tmp_path / "c.step"), tol=0)
+
+
+@pytest.mark.parametrize("units", ["mm", "m", "in"])
+@pytest.mark.parametrize("suffix", [".step", ".iges", ".dxf", ".3dm"])
+def test_every_cad_format_declares_the_chosen_unit_and_reads_back_at_the_same_size(tmp_path, curve, suffix, units):
+    from fairspline.io.units import declared_units
+
+    path = write_curve(curve, tmp_path / f"c{suffix}", units=units)
+    assert declared_units(path) == units
+    back = read_curve(path)
+    t = np.linspace(*curve.domain, 41)
+    assert np.abs(back.evaluate(t) - curve.evaluate(t)).max() <= 1e-12 * curve.size()
+
+
+def test_the_default_unit_is_millimetres_everywhere(tmp_path, curve):
+    from fairspline.io.units import declared_units
+
+    assert {declared_units(write_curve(curve, tmp_path / f"c{s}")) for s in (".step", ".iges", ".dxf", ".3dm")} == {"mm"}
+
+
+def test_a_stale_temporary_file_of_a_killed_writer_is_removed_by_the_next_write(tmp_path, curve):
+    import subprocess
+
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    stale = tmp_path / f".c.json.fairspline-{dead.pid}-abc.json"
+    stale.write_text("partial")
+    live = tmp_path / f".c.json.fairspline-{os.getpid()}-xyz.json"
+    live.write_text("being written")
+    write_curve(curve, tmp_path / "c.json")
+    assert not stale.exists() and live.exists()
+
+
+def test_a_write_error_names_the_target_not_the_temporary_file(tmp_path, curve):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o500)
+    try:
+        if os.access(ro, os.W_OK):
+            pytest.skip("running as a user who may write anywhere")
+        with pytest.raises(PermissionError) as info:
+            write_curve(curve, ro / "c.json")
+        assert info.value.filename == str(ro / "c.json")
+    finally:
+        ro.chmod(0o700)

@@ -179,6 +179,7 @@ def write_curve(
     force: bool = False,
     tolerance: float | None = None,
     comb: bool = False,
+    units: str = "mm",
 ) -> Path:
     """Write ``curve`` to ``path`` in one of :data:`EXPORT_FORMATS`.
 
@@ -197,6 +198,9 @@ def write_curve(
         in curve units; default ``DEFAULT_SVG_TOLERANCE * curve.size()``.
     comb : bool, default False
         SVG only: draw the curvature comb too.
+    units : {"mm", "cm", "m", "in", "ft"}, default "mm"
+        STEP, IGES, DXF and 3dm: the length unit the file declares (the same in all four;
+        the numbers are written as they are, never scaled).  See :mod:`fairspline.io.units`.
 
     Returns
     -------
@@ -218,10 +222,13 @@ def write_curve(
 
         write_curve_json(curve, path, force=force)
         return Path(path)
+    from .units import check_units
+
+    units = check_units(units)
     module = _format_module(fmt)
     if fmt == "svg":
         return module.write_svg(curve, path, tolerance=tolerance, comb=comb, force=force)
-    return module.write(curve, path, force=force)
+    return module.write(curve, path, force=force, units=units)
 
 
 def read_curve(

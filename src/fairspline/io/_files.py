@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import stat
 import tempfile
 from dataclasses import dataclass, field
@@ -25,6 +26,7 @@ __all__ = [
     "MAX_INPUT_BYTES",
     "input_limits",
     "shown",
+    "remove_stale_temporaries",
 ]
 
 #: Longest piece of a file quoted in an error message (characters).
@@ -164,7 +166,11 @@ def atomic_write_with(path: str | os.PathLike, writer: Callable[[str], None], *,
             with open(tmp, "rb") as src, open(p, "wb") as dst:
                 dst.write(src.read())
         return p
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=p.suffix or ".tmp", dir=p.parent)
+    remove_stale_temporaries(p)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=_temp_prefix(p), suffix=p.suffix or ".tmp", dir=p.parent)
+    except OSError as exc:
+        raise _naming_target(exc, p) from exc
     os.close(fd)
     try:
         writer(tmp)
@@ -176,11 +182,78 @@ def atomic_write_with(path: str | os.PathLike, writer: Callable[[str], None], *,
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, p)
+    except OSError as exc:
+        _discard(tmp)
+        renamed = _naming_target(exc, p)
+        if renamed is exc:
+            raise
+        raise renamed from exc
     except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+        _discard(tmp)
         raise
     return p
+
+
+def _temp_prefix(p: Path) -> str:
+    # The writer's process id is in the name, so a later write can tell a temporary file left
+    # by a killed writer (its process is gone) from one another process is writing right now.
+    return f".{p.name}.fairspline-{os.getpid()}-"
+
+
+def _discard(tmp: str) -> None:
+    try:
+        os.unlink(tmp)
+    except FileNotFoundError:
+        pass
+
+
+def _naming_target(exc: OSError, target: Path) -> OSError:
+    """The same OS error, naming the file the user asked for (not the temporary file beside it).
+
+    An error without an errno (a library's own OSError("...")) is kept as it is.
+    """
+    if exc.errno is None:
+        return exc
+    return type(exc)(exc.errno, exc.strerror or os.strerror(exc.errno), str(target))
+
+
+def remove_stale_temporaries(path: str | os.PathLike) -> list[str]:
+    """Remove the temporary files a killed writer left beside ``path``; returns their names.
+
+    :func:`atomic_write_with` names its temporary ``.<name>.fairspline-<pid>-<random><suffix>``.
+    One whose process no longer runs (kill -9, power loss in the write window) is stale; the
+    next write to the same target removes it, so a partial file never stays behind for long
+    and never replaces the target.
+    """
+    p = Path(path)
+    pattern = re.compile(re.escape(f".{p.name}.fairspline-") + r"(\d+)-")
+    removed: list[str] = []
+    try:
+        names = os.listdir(p.parent if str(p.parent) else ".")
+    except OSError:
+        return removed
+    for name in names:
+        m = pattern.match(name)
+        if m is None or _alive(int(m.group(1))):
+            continue
+        try:
+            os.unlink(p.parent / name)
+            removed.append(name)
+        except OSError:  # pragma: no cover - removed meanwhile, or not ours
+            continue
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # pragma: no cover - another user's live process
+        return True
+    return True
 
 
 def atomic_write(path: str | os.PathLike, data: str | bytes, *, force: bool = False) -> Path:

@@ -29,11 +29,16 @@ __all__ = ["write", "read", "read_points", "DXF_VERSION"]
 DXF_VERSION = "R2010"
 
 
-def write(curve: BSpline, path: str | os.PathLike, *, force: bool = False, layer: str = "fairspline") -> Path:
-    """Write ``curve`` as one SPLINE entity (exact clamped form) on ``layer``."""
+def write(curve: BSpline, path: str | os.PathLike, *, force: bool = False, layer: str = "fairspline",
+          units: str = "mm") -> Path:
+    """Write ``curve`` as one SPLINE entity (exact clamped form) on ``layer``, declaring ``units``
+    (``$INSUNITS``; ezdxf's own default would declare metres)."""
+    from .units import DXF_CODES, check_units
+
     ezdxf = require("ezdxf", "DXF")
     c = curve.clamped()
     doc = ezdxf.new(DXF_VERSION)
+    doc.units = DXF_CODES[check_units(units)]
     if layer not in doc.layers:
         doc.layers.add(layer)
     msp = doc.modelspace()

@@ -11,7 +11,8 @@ SPEC.md §10; ``%.15E`` is the widest format that fits the writers' 24-character
 
 Reading uses ``STEPControl_Reader`` / ``IGESControl_Reader``, walks the edges of the result
 and converts each edge's 3D curve (a ``Geom_BSplineCurve``, possibly trimmed or periodic) back;
-lengths come in OCCT's default unit, millimetres.  For IGES, ``read.iges.bspline.continuity``
+lengths come in the unit the file declares (``xstep.cascade.unit`` is set to it meanwhile, so
+OCCT does not convert them; see :mod:`fairspline.io.units`).  For IGES, ``read.iges.bspline.continuity``
 is set to 0 while reading, so a curve with C0 knots stays one curve (OCCT's default splits it).
 """
 
@@ -75,6 +76,22 @@ def _static_int(name: str, value: int, *, enabled: bool = True) -> Iterator[None
         yield
     finally:
         Interface_Static.SetIVal_s(name, old)
+
+
+@contextmanager
+def _static_str(pairs: dict[str, str]) -> Iterator[None]:
+    """Set OCCT ``Interface_Static`` string parameters meanwhile, then restore them."""
+    from OCP.Interface import Interface_Static
+
+    old = {name: Interface_Static.CVal_s(name) for name in pairs}
+    for name, value in pairs.items():
+        Interface_Static.SetCVal_s(name, value)
+    try:
+        yield
+    finally:
+        for name, value in old.items():
+            if value:
+                Interface_Static.SetCVal_s(name, value)
 
 
 def to_occ(curve: BSpline) -> Any:
@@ -167,16 +184,20 @@ def _stream_bytes(printer: Any) -> bytes:
     return buf.getvalue()
 
 
-def write_step(curve: BSpline, path: str | os.PathLike, *, force: bool = False) -> Path:
-    """Write ``curve`` as a STEP (AP214) ``B_SPLINE_CURVE_WITH_KNOTS`` edge, 16 digits."""
+def write_step(curve: BSpline, path: str | os.PathLike, *, force: bool = False, units: str = "mm") -> Path:
+    """Write ``curve`` as a STEP (AP214) ``B_SPLINE_CURVE_WITH_KNOTS`` edge, 16 digits, declaring ``units``."""
     _ocp("step")
     from OCP.IFSelect import IFSelect_ReturnStatus
     from OCP.STEPControl import STEPControl_AsIs, STEPControl_Writer
     from OCP.StepData import StepData_StepWriter
 
+    from .units import OCC_UNITS, check_units
+
+    unit = OCC_UNITS[check_units(units)]
     with _quiet():
-        writer = STEPControl_Writer()
-        status = writer.Transfer(_edge(curve), STEPControl_AsIs)
+        writer = STEPControl_Writer()  # (initializes the parameters set next)
+        with _static_str({"write.step.unit": unit, "xstep.cascade.unit": unit}):
+            status = writer.Transfer(_edge(curve), STEPControl_AsIs)
         if status != IFSelect_ReturnStatus.IFSelect_RetDone:  # pragma: no cover
             raise FormatError(f"OpenCASCADE could not translate the curve to STEP ({status})", path=path)
         ws = writer.WS()
@@ -187,18 +208,23 @@ def write_step(curve: BSpline, path: str | os.PathLike, *, force: bool = False) 
     return atomic_write(path, data, force=force)
 
 
-def write_iges(curve: BSpline, path: str | os.PathLike, *, force: bool = False) -> Path:
-    """Write ``curve`` as an IGES entity 126 (rational B-spline curve, weights 1), 16 digits."""
+def write_iges(curve: BSpline, path: str | os.PathLike, *, force: bool = False, units: str = "mm") -> Path:
+    """Write ``curve`` as an IGES entity 126 (rational B-spline curve, weights 1), 16 digits, in ``units``."""
     _ocp("iges")
     from OCP.IGESControl import IGESControl_Writer
     from OCP.IGESData import IGESData_IGESWriter
     from OCP.IGESSelect import IGESSelect_WorkLibrary
 
+    from .units import OCC_UNITS, check_units
+
+    unit = OCC_UNITS[check_units(units)]
     with _quiet():
-        writer = IGESControl_Writer("MM", 0)
-        if not writer.AddShape(_edge(curve)):  # pragma: no cover
-            raise FormatError("OpenCASCADE could not translate the curve to IGES", path=path)
-        writer.ComputeModel()
+        IGESControl_Writer("MM", 0)  # (initializes the parameters set next)
+        with _static_str({"xstep.cascade.unit": unit}):
+            writer = IGESControl_Writer(unit, 0)
+            if not writer.AddShape(_edge(curve)):  # pragma: no cover
+                raise FormatError("OpenCASCADE could not translate the curve to IGES", path=path)
+            writer.ComputeModel()
         out = IGESData_IGESWriter(writer.Model())
         # OCCT's default is Interface_FloatWriter(9): about 10 significant digits (SPEC §10).
         out.FloatWriter().SetFormat(FLOAT_FORMAT, True)
@@ -256,9 +282,13 @@ def _read(path: str | os.PathLike, reader_cls: Any, kind: str, index: int | None
             raise FormatError(f"is not a readable {kind} file ({type(exc).__name__}: {exc})", path=path) from exc
         if status != IFSelect_ReturnStatus.IFSelect_RetDone:
             raise FormatError(f"is not a readable {kind} file (OpenCASCADE: {status.name})", path=path)
+        from .units import OCC_UNITS, declared_units
+
+        unit = OCC_UNITS.get(declared_units(path) or "mm", "MM")
         try:
             # (set after ReadFile, which re-initializes the IGES parameters)
-            with _static_int("read.iges.bspline.continuity", 0, enabled=kind == "IGES"):
+            with _static_int("read.iges.bspline.continuity", 0, enabled=kind == "IGES"), \
+                    _static_str({"xstep.cascade.unit": unit}):
                 reader.TransferRoots()
             shape = reader.OneShape()
         except Exception as exc:

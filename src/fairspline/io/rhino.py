@@ -57,10 +57,14 @@ def from_rhino(nc: Any, *, path: Any = None, what: str = "3dm curve") -> BSpline
     return curve_from_cad(knots, hom[:, :3], nc.Degree, path=path, what=what)
 
 
-def write(curve: BSpline, path: str | os.PathLike, *, force: bool = False, name: str | None = None) -> Path:
-    """Write ``curve`` as one curve object (object name ``name``) of a 3dm file."""
+def write(curve: BSpline, path: str | os.PathLike, *, force: bool = False, name: str | None = None,
+          units: str = "mm") -> Path:
+    """Write ``curve`` as one curve object (object name ``name``) of a 3dm file in ``units``."""
+    from .units import check_units, rhino_unit_system
+
     r3 = require("rhino3dm", "3dm")
     model = r3.File3dm()
+    model.Settings.ModelUnitSystem = rhino_unit_system(check_units(units))
     attributes = r3.ObjectAttributes()
     if name is not None:
         attributes.Name = str(name)

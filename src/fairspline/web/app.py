@@ -400,7 +400,7 @@ def export(req: ExportRequest) -> Response:
     curve = curve_from_model(req.curve)
     if req.comb and req.format != "svg":
         raise InvalidInputError(f"comb must be false for format {req.format!r} (only SVG draws a comb); got true")
-    data = export_bytes(curve, req.format, req.tolerance, req.comb)
+    data = export_bytes(curve, req.format, req.tolerance, req.comb, units=req.units)
     stem = (req.filename or "curve").rsplit(".", 1)[0] or "curve"
     return Response(
         content=data,

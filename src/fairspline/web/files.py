@@ -71,8 +71,9 @@ MEDIA_TYPES = {
 SUFFIXES = {"json": ".json", "step": ".step", "iges": ".iges", "dxf": ".dxf", "3dm": ".3dm", "svg": ".svg"}
 
 
-def export_bytes(curve: BSpline, fmt: str, tolerance: float | None, comb: bool = False) -> bytes:
-    """The file ``fairspline.io.write_curve`` writes for ``curve`` in format ``fmt``, as bytes."""
+def export_bytes(curve: BSpline, fmt: str, tolerance: float | None, comb: bool = False, *, units: str = "mm") -> bytes:
+    """The file ``fairspline.io.write_curve`` writes for ``curve`` in format ``fmt``, as bytes
+    (CAD formats declare ``units``)."""
     with tempfile.TemporaryDirectory(prefix="fairspline-export-") as tmp:
         path = Path(tmp) / f"curve{SUFFIXES[fmt]}"
         kwargs: dict[str, Any] = {"format": fmt, "force": True}
@@ -80,6 +81,8 @@ def export_bytes(curve: BSpline, fmt: str, tolerance: float | None, comb: bool =
             kwargs["tolerance"] = tolerance
         if comb:
             kwargs["comb"] = True
+        if fmt in ("step", "iges", "dxf", "3dm"):
+            kwargs["units"] = units
         write_curve(curve, path, **kwargs)
         return path.read_bytes()
 

@@ -136,6 +136,7 @@ class ExportRequest(_Model):
     format: Literal["json", "step", "iges", "dxf", "3dm", "svg"]
     tolerance: Finite | None = Field(None, gt=0, description="SVG: bound on the cubic approximation error (curve units)")
     comb: bool = Field(False, description="SVG: draw the curvature comb too")
+    units: Literal["mm", "cm", "m", "in", "ft"] = Field("mm", description="STEP, IGES, DXF, 3dm: the declared length unit")
     filename: str | None = Field(None, max_length=120, pattern=r"^[A-Za-z0-9_.\- ]+$")
 
 

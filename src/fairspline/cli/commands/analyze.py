@@ -8,7 +8,7 @@ from typing import Any, Callable
 
 from .._parser import EXIT_OK, positive
 from .._registry import Command, register
-from .._shared import add_output_options, read_curve, write_text
+from .._shared import add_output_options, check_output, read_curve, write_text
 
 __all__ = ["Analyze", "report_table"]
 
@@ -95,6 +95,7 @@ integral of (dkappa/ds)^2 ds, in the curve's own units."""
 
     @staticmethod
     def run(args: argparse.Namespace) -> int:
+        check_output(args.output, args.force)
         curve = read_curve(args.curve)
         from ... import analysis
         from ..._jsonable import jsonable

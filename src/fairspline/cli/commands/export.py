@@ -8,7 +8,7 @@ from typing import Any
 from ...errors import InvalidInputError
 from .._parser import EXIT_OK, positive
 from .._registry import Command, register
-from .._shared import add_output_options, info, read_curve
+from .._shared import add_output_options, check_output, info, read_curve
 
 __all__ = ["Export"]
 
@@ -21,14 +21,19 @@ class Export(Command):
   fairspline export curve.json --to step -o curve.step
   fairspline export curve.json --to dxf -o curve.dxf
   fairspline export curve.json --to svg --comb -o curve.svg
+  fairspline export curve.json -o curve.igs --units in
 
 STEP, IGES, DXF and 3dm carry the exact clamped curve in its own degree; SVG is a cubic Bézier
-approximation within --tolerance."""
+approximation within --tolerance.  Without --to the format comes from the -o suffix.  Every CAD
+file declares the same unit (--units, default mm); the numbers are written as they are."""
 
     @staticmethod
     def add_arguments(p: argparse.ArgumentParser) -> None:
         p.add_argument("curve", metavar="CURVE", help="curve file or -")
-        p.add_argument("--to", required=True, choices=("json", "step", "iges", "dxf", "3dm", "svg"), help="output format")
+        p.add_argument("--to", default=None, choices=("json", "step", "iges", "dxf", "3dm", "svg"),
+                       help="output format (default: from the -o suffix: .json, .step/.stp, .iges/.igs, .dxf, .3dm, .svg)")
+        p.add_argument("--units", default="mm", choices=("mm", "cm", "m", "in", "ft"),
+                       help="length unit the STEP, IGES, DXF or 3dm file declares (default mm)")
         p.add_argument("--tolerance", type=positive, default=None, metavar="D",
                        help="SVG: certified maximum distance of the Bézier path from the curve, in curve units (default 1e-4 x size)")
         p.add_argument("--comb", action="store_true", help="SVG: draw the curvature comb too")
@@ -38,14 +43,25 @@ approximation within --tolerance."""
     def run(args: argparse.Namespace) -> int:
         if args.output == "-":
             raise InvalidInputError("-o must name a file for export (CAD writers need a path); got '-'")
-        curve = read_curve(args.curve)
         from ... import io as fio
 
-        kwargs: dict[str, Any] = {"format": args.to, "force": args.force}
+        fmt = args.to
+        if fmt is None:
+            try:
+                fmt = fio.format_from_path(args.output)
+            except InvalidInputError:
+                raise InvalidInputError(
+                    f"-o must end in .json, .step, .stp, .iges, .igs, .dxf, .3dm or .svg when --to is not given; got {args.output!r}"
+                ) from None
+        check_output(args.output, args.force)  # before the work: a refusal is instant
+        curve = read_curve(args.curve)
+        kwargs: dict[str, Any] = {"format": fmt, "force": args.force}
+        if fmt in ("step", "iges", "dxf", "3dm"):
+            kwargs["units"] = args.units
         if args.tolerance is not None:
             kwargs["tolerance"] = args.tolerance
         if args.comb:
             kwargs["comb"] = True
         fio.write_curve(curve, args.output, **kwargs)
-        info(args, f"export: wrote {args.output} ({args.to})")
+        info(args, f"export: wrote {args.output} ({fmt}{', ' + args.units if 'units' in kwargs else ''})")
         return EXIT_OK
