@@ -193,3 +193,12 @@ def test_a_write_error_names_the_target_not_the_temporary_file(tmp_path, curve):
         assert info.value.filename == str(ro / "c.json")
     finally:
         ro.chmod(0o700)
+
+
+def test_a_dxf_error_with_a_newline_in_it_is_one_line(tmp_path, curve):
+    # found by tests/fuzz: ezdxf quotes the bad group code, newline included
+    path = write_curve(curve, tmp_path / "c.dxf")
+    path.write_bytes(b"\xff 0\n" + path.read_bytes())
+    with pytest.raises(FormatError) as info:
+        read_curve(path)
+    assert "\n" not in str(info.value) and "is not a readable DXF file (DXFStructureError" in str(info.value)

@@ -27,10 +27,18 @@ __all__ = [
     "input_limits",
     "shown",
     "remove_stale_temporaries",
+    "reason",
 ]
 
 #: Longest piece of a file quoted in an error message (characters).
 SHOWN_CHARS = 60
+
+
+def reason(exc: BaseException, limit: int = 200) -> str:
+    """``"<ExceptionClass>: <message>"`` of a third-party library's error as one short line."""
+    text = " ".join(str(exc).split())
+    text = text if len(text) <= limit else text[: limit - 3] + "..."
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
 
 
 def shown(text: str, limit: int = SHOWN_CHARS) -> str:

@@ -21,7 +21,7 @@ import numpy as np
 from ..bspline import BSpline
 from ..errors import FormatError
 from . import as_3d, choose, curve_from_cad, require
-from ._files import PointSet, atomic_write_with
+from ._files import PointSet, atomic_write_with, reason
 
 __all__ = ["write", "read", "read_points", "DXF_VERSION"]
 
@@ -61,7 +61,7 @@ def _load(path: str | os.PathLike) -> Any:
     except FormatError:
         raise
     except Exception as exc:  # ezdxf raises IOError, DXFStructureError, UnicodeError, ...
-        raise FormatError(f"is not a readable DXF file ({type(exc).__name__}: {exc})", path=path) from exc
+        raise FormatError(f"is not a readable DXF file ({reason(exc)})", path=path) from exc
 
 
 def _spline_curve(spline: Any, path: Any) -> BSpline:

@@ -29,7 +29,7 @@ import numpy as np
 from ..bspline import BSpline
 from ..errors import FormatError
 from . import as_3d, choose, curve_from_cad, require
-from ._files import atomic_write
+from ._files import atomic_write, reason
 
 __all__ = ["to_occ", "from_occ", "write_step", "read_step", "write_iges", "read_iges", "FLOAT_FORMAT"]
 
@@ -279,7 +279,7 @@ def _read(path: str | os.PathLike, reader_cls: Any, kind: str, index: int | None
         try:
             status = reader.ReadFile(str(path))
         except Exception as exc:  # OCCT raises Standard_Failure subclasses on garbage
-            raise FormatError(f"is not a readable {kind} file ({type(exc).__name__}: {exc})", path=path) from exc
+            raise FormatError(f"is not a readable {kind} file ({reason(exc)})", path=path) from exc
         if status != IFSelect_ReturnStatus.IFSelect_RetDone:
             raise FormatError(f"is not a readable {kind} file (OpenCASCADE: {status.name})", path=path)
         from .units import OCC_UNITS, declared_units
@@ -293,7 +293,7 @@ def _read(path: str | os.PathLike, reader_cls: Any, kind: str, index: int | None
             shape = reader.OneShape()
         except Exception as exc:
             raise FormatError(
-                f"{kind} content could not be translated ({type(exc).__name__}: {exc})", path=path
+                f"{kind} content could not be translated ({reason(exc)})", path=path
             ) from exc
         tr = reader.WS().TransferReader()
         items: list[tuple[tuple[str, ...], tuple]] = []

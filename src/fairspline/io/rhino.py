@@ -20,7 +20,7 @@ import numpy as np
 from ..bspline import BSpline
 from ..errors import FormatError
 from . import as_3d, choose, curve_from_cad, require
-from ._files import atomic_write_with
+from ._files import atomic_write_with, reason
 
 __all__ = ["write", "read", "to_rhino", "from_rhino", "ARCHIVE_VERSION"]
 
@@ -83,7 +83,7 @@ def read(path: str | os.PathLike, *, index: int | None = None, name: str | None 
     try:
         model = r3.File3dm.Read(str(path))
     except Exception as exc:  # pragma: no cover - rhino3dm returns None rather than raising
-        raise FormatError(f"is not a readable 3dm file ({type(exc).__name__}: {exc})", path=path) from exc
+        raise FormatError(f"is not a readable 3dm file ({reason(exc)})", path=path) from exc
     if model is None:
         raise FormatError("is not a readable 3dm file (openNURBS could not read it: malformed, truncated or not 3dm)",
                           path=path)
