@@ -198,7 +198,9 @@ def test_a_write_error_names_the_target_not_the_temporary_file(tmp_path, curve):
 def test_a_dxf_error_with_a_newline_in_it_is_one_line(tmp_path, curve):
     # found by tests/fuzz: ezdxf quotes the bad group code, newline included
     path = write_curve(curve, tmp_path / "c.dxf")
-    path.write_bytes(b"\xff 0\n" + path.read_bytes())
+    data = bytearray(path.read_bytes())
+    data[0] = 0xB5  # "  0" -> "\xb5 0": an invalid group code
+    path.write_bytes(bytes(data))
     with pytest.raises(FormatError) as info:
         read_curve(path)
     assert "\n" not in str(info.value) and "is not a readable DXF file (DXFStructureError" in str(info.value)
