@@ -182,10 +182,12 @@ def _child_main() -> int:  # pragma: no cover - runs in the child (tested throug
     real_stdout = os.dup(1)
     os.dup2(2, 1)
     try:
-        from . import _format_module
+        import importlib
+
         from .json_ import curve_to_dict
 
-        module = _format_module(request["format"])
+        # (looked up at run time: the package imports this module)
+        module = importlib.import_module(__package__ or "fairspline.io")._format_module(request["format"])
         curve = module.read(request["path"], index=request["index"], name=request["name"])
         answer: dict[str, Any] = {"curve": curve_to_dict(curve)}
     except MemoryError:

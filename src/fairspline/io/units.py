@@ -99,19 +99,23 @@ def _iges_units(text: str) -> str | None:
 def declared_units(path: str | os.PathLike) -> str | None:
     """The length unit a STEP, IGES, DXF or 3dm file declares (one of :data:`UNITS`), or None.
 
-    None when the file declares no unit, or one outside :data:`UNITS`.
+    None when the file declares no unit, or one outside :data:`UNITS`.  DXF and 3dm files are
+    parsed in this process (by ezdxf and openNURBS): use it on files you trust, such as the
+    ones fairspline wrote; STEP and IGES are scanned as text.
     """
-    from . import format_from_path
     from ._files import read_bytes
 
-    fmt = format_from_path(path, ("step", "iges", "dxf", "3dm"))
+    suffix = os.path.splitext(os.fspath(path))[1].lower()
+    fmt = {".step": "step", ".stp": "step", ".iges": "iges", ".igs": "iges", ".dxf": "dxf", ".3dm": "3dm"}.get(suffix)
+    if fmt is None:
+        raise InvalidInputError(f"path must end in .step, .stp, .iges, .igs, .dxf or .3dm; got {os.fspath(path)!r}")
     if fmt in ("step", "iges"):
         text = read_bytes(path).decode("latin-1")
         return _step_units(text) if fmt == "step" else _iges_units(text)
     if fmt == "dxf":
-        from .dxf import _load
+        import ezdxf
 
-        code = _load(path).header.get("$INSUNITS", 0)
+        code = ezdxf.readfile(os.fspath(path)).header.get("$INSUNITS", 0)
         return {v: k for k, v in DXF_CODES.items()}.get(int(code))
     import rhino3dm
 

@@ -73,6 +73,7 @@ from .models import (
     AnalyzeRequest,
     AnalyzeResponse,
     CurveResponse,
+    ErrorResponse,
     ExportRequest,
     FairRequest,
     FairResponse,
@@ -387,7 +388,8 @@ async def fair(req: FairRequest, request: Request) -> Response:
     return fair_stream(run, request.app.state.fair_jobs, request)
 
 
-@api.post("/api/fair/{job}/cancel", summary="Cancel a running modification")
+@api.post("/api/fair/{job}/cancel", summary="Cancel a running modification",
+          responses={404: {"model": ErrorResponse, "description": "no such running modification"}})
 def cancel_fair(job: str, request: Request) -> SafeJSONResponse:
     if not request.app.state.fair_jobs.cancel(job):
         return error_response(404, "job must be a running modification; got an unknown or finished job id")

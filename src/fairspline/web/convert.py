@@ -12,7 +12,7 @@ import math
 from typing import Any
 
 import numpy as np
-from fastapi.responses import Response
+from fastapi.responses import JSONResponse
 
 from .._jsonable import jsonable
 from ..bspline import BSpline
@@ -28,8 +28,10 @@ __all__ = [
 ]
 
 
-class SafeJSONResponse(Response):
-    """JSON that is always valid: non-finite numbers are written as null."""
+class SafeJSONResponse(JSONResponse):
+    """JSON that is always valid: non-finite numbers are written as null.
+
+    (A JSONResponse, so the OpenAPI document declares JSON answers as JSON, not as a string.)"""
 
     media_type = "application/json"
 
