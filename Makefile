@@ -10,7 +10,7 @@ DEMO_OUT ?= demo-output
 # gate was set.  Raise it as tests are added, never lower it to let a change in.
 COV_FAIL_UNDER ?= 90
 
-.PHONY: install demo test lint typecheck docs dist browser bench clean
+.PHONY: install demo test lint typecheck docs dist browser bench fuzz clean
 
 $(STAMP): pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -44,6 +44,12 @@ docs: $(STAMP)
 # sdist and wheel into dist/.
 dist: $(STAMP)
 	$(BIN)/python -m build --outdir dist .
+
+# The fuzz harness of tests/fuzz runs in `make test` with a few examples per reader; here with
+# many (FAIRSPLINE_FUZZ_EXAMPLES per reader, a fifth of it for each CAD reader).
+FUZZ_EXAMPLES ?= 1000
+fuzz: $(STAMP)
+	FAIRSPLINE_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(BIN)/python -m pytest -q -p no:cacheprovider tests/fuzz
 
 bench: $(STAMP)
 	@for b in bench/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done

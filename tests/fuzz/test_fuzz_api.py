@@ -9,7 +9,7 @@ import base64
 import json
 
 import pytest
-from fuzz_budget import EXAMPLES
+from fuzz_support import EXAMPLES, client  # noqa: F401 - a fixture
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -61,7 +61,7 @@ def _check(response) -> None:
 
 @settings(max_examples=EXAMPLES * 4, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 @given(route=st.sampled_from(ROUTES), payload=st.one_of(body, json_values))
-def test_any_json_body_gets_an_answer_below_500(client, route, payload):
+def test_any_json_body_gets_an_answer_below_500(client, route, payload):  # noqa: F811 - the fixture imported above
     if isinstance(payload, dict) and route == "/api/fair":
         payload = {**payload, "stream": False, "max_iterations": 2}
     _check(client.post(route, json=payload))
@@ -69,13 +69,13 @@ def test_any_json_body_gets_an_answer_below_500(client, route, payload):
 
 @settings(max_examples=EXAMPLES, suppress_health_check=[HealthCheck.too_slow])
 @given(route=st.sampled_from(ROUTES), raw=st.one_of(st.binary(max_size=300), st.just(b"[" * 100_000), st.just(b'{"a":' * 5000)))
-def test_any_bytes_get_an_answer_below_500(client, route, raw):
+def test_any_bytes_get_an_answer_below_500(client, route, raw):  # noqa: F811 - the fixture imported above
     _check(client.post(route, content=raw, headers={"content-type": "application/json"}))
 
 
 @settings(max_examples=EXAMPLES, suppress_health_check=[HealthCheck.too_slow])
 @given(depth=st.integers(60, 3000), suffix=st.sampled_from([".json"]))
-def test_deeply_nested_uploads_are_refused(client, depth, suffix):
+def test_deeply_nested_uploads_are_refused(client, depth, suffix):  # noqa: F811 - the fixture imported above
     doc = '{"format": "fairspline.design", "x": ' + "[" * depth + "]" * depth + "}"
     r = client.post("/api/import", json={"filename": "d" + suffix, "content_base64": base64.b64encode(doc.encode()).decode()})
     _check(r)

@@ -9,7 +9,7 @@ process (fairspline.io._isolate).
 """
 
 import pytest
-from fuzz_budget import CAD_EXAMPLES, EXAMPLES
+from fuzz_support import CAD_EXAMPLES, EXAMPLES, seed_files  # noqa: F401 - a fixture
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -66,7 +66,7 @@ CASES = [
 
 
 @pytest.mark.parametrize(("name", "kind", "examples"), CASES, ids=[c[0] for c in CASES])
-def test_a_mutated_file_is_read_or_refused_with_one_line(seed_files, tmp_path_factory, name, kind, examples):
+def test_a_mutated_file_is_read_or_refused_with_one_line(seed_files, tmp_path_factory, name, kind, examples):  # noqa: F811 - the fixture imported above
     if name.endswith((".step", ".iges")):
         pytest.importorskip("OCP")
     if name.endswith(".3dm"):

@@ -1,7 +1,17 @@
-"""Seed files and the API client of the fuzz harness (budget: fuzz_budget.py)."""
+"""The fuzz harness's budget and fixtures: a few examples in ``make test``, many in ``make fuzz``.
+
+``FAIRSPLINE_FUZZ_EXAMPLES`` sets the examples per reader (default 25; CAD readers, each a
+child process, get a fifth of it); ``make fuzz`` sets it to 1000.  Seeds are fixed by the
+deterministic hypothesis profile of tests/conftest.py, so a failure reproduces.
+"""
+
+import os
 
 import numpy as np
 import pytest
+
+EXAMPLES = int(os.environ.get("FAIRSPLINE_FUZZ_EXAMPLES", "25"))
+CAD_EXAMPLES = max(2, EXAMPLES // 5)
 
 
 @pytest.fixture(scope="session")
