@@ -62,11 +62,11 @@ def seeds(root: Path) -> dict[str, bytes]:
         if name == "points.json":
             write_points_json(PointSet(pts), p)
         elif name == "csv":
-            p.write_text("x,y\n" + "".join(f"{a!r},{b!r}\n" for a, b in pts))
+            p.write_text("x,y\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in pts))
         elif name == "dat":
             p.write_text("SEED AIRFOIL\n" + "".join(f" {a:.6f} {b:.6f}\n" for a, b in pts))
         elif name == "txt":
-            p.write_text("".join(f"{a!r} {b!r}\n" for a, b in pts))
+            p.write_text("".join(f"{float(a)!r} {float(b)!r}\n" for a, b in pts))
         elif name == "dxf":
             import ezdxf
 

@@ -28,11 +28,11 @@ def seed_files(tmp_path_factory):
     files = {}
     write_points_json(PointSet(pts), root / "points.json")
     files["points.json"] = root / "points.json"
-    (root / "p.csv").write_text("x,y\n" + "".join(f"{a!r},{b!r}\n" for a, b in pts))
+    (root / "p.csv").write_text("x,y\n" + "".join(f"{float(a)!r},{float(b)!r}\n" for a, b in pts))
     files["csv"] = root / "p.csv"
     (root / "p.dat").write_text("SEED\n" + "".join(f" {a:.6f} {b:.6f}\n" for a, b in pts))
     files["dat"] = root / "p.dat"
-    (root / "p.txt").write_text("".join(f"{a!r} {b!r}\n" for a, b in pts))
+    (root / "p.txt").write_text("".join(f"{float(a)!r} {float(b)!r}\n" for a, b in pts))
     files["txt"] = root / "p.txt"
     for suffix in (".json", ".dxf", ".step", ".iges", ".3dm"):
         files["curve" + suffix] = write_curve(curve, root / f"c{suffix}")
