@@ -21,7 +21,7 @@ import numpy as np
 from ..bspline import BSpline
 from ..errors import FormatError
 from . import as_3d, choose, curve_from_cad, require
-from ._files import PointSet, atomic_write_with
+from ._files import PointSet, atomic_write_with, reason
 
 __all__ = ["write", "read", "read_points", "DXF_VERSION"]
 
@@ -29,11 +29,16 @@ __all__ = ["write", "read", "read_points", "DXF_VERSION"]
 DXF_VERSION = "R2010"
 
 
-def write(curve: BSpline, path: str | os.PathLike, *, force: bool = False, layer: str = "fairspline") -> Path:
-    """Write ``curve`` as one SPLINE entity (exact clamped form) on ``layer``."""
+def write(curve: BSpline, path: str | os.PathLike, *, force: bool = False, layer: str = "fairspline",
+          units: str = "mm") -> Path:
+    """Write ``curve`` as one SPLINE entity (exact clamped form) on ``layer``, declaring ``units``
+    (``$INSUNITS``; ezdxf's own default would declare metres)."""
+    from .units import DXF_CODES, check_units
+
     ezdxf = require("ezdxf", "DXF")
     c = curve.clamped()
     doc = ezdxf.new(DXF_VERSION)
+    doc.units = DXF_CODES[check_units(units)]
     if layer not in doc.layers:
         doc.layers.add(layer)
     msp = doc.modelspace()
@@ -56,7 +61,7 @@ def _load(path: str | os.PathLike) -> Any:
     except FormatError:
         raise
     except Exception as exc:  # ezdxf raises IOError, DXFStructureError, UnicodeError, ...
-        raise FormatError(f"is not a readable DXF file ({type(exc).__name__}: {exc})", path=path) from exc
+        raise FormatError(f"is not a readable DXF file ({reason(exc)})", path=path) from exc
 
 
 def _spline_curve(spline: Any, path: Any) -> BSpline:

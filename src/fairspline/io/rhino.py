@@ -20,7 +20,7 @@ import numpy as np
 from ..bspline import BSpline
 from ..errors import FormatError
 from . import as_3d, choose, curve_from_cad, require
-from ._files import atomic_write_with
+from ._files import atomic_write_with, reason
 
 __all__ = ["write", "read", "to_rhino", "from_rhino", "ARCHIVE_VERSION"]
 
@@ -57,10 +57,14 @@ def from_rhino(nc: Any, *, path: Any = None, what: str = "3dm curve") -> BSpline
     return curve_from_cad(knots, hom[:, :3], nc.Degree, path=path, what=what)
 
 
-def write(curve: BSpline, path: str | os.PathLike, *, force: bool = False, name: str | None = None) -> Path:
-    """Write ``curve`` as one curve object (object name ``name``) of a 3dm file."""
+def write(curve: BSpline, path: str | os.PathLike, *, force: bool = False, name: str | None = None,
+          units: str = "mm") -> Path:
+    """Write ``curve`` as one curve object (object name ``name``) of a 3dm file in ``units``."""
+    from .units import check_units, rhino_unit_system
+
     r3 = require("rhino3dm", "3dm")
     model = r3.File3dm()
+    model.Settings.ModelUnitSystem = rhino_unit_system(check_units(units))
     attributes = r3.ObjectAttributes()
     if name is not None:
         attributes.Name = str(name)
@@ -79,7 +83,7 @@ def read(path: str | os.PathLike, *, index: int | None = None, name: str | None 
     try:
         model = r3.File3dm.Read(str(path))
     except Exception as exc:  # pragma: no cover - rhino3dm returns None rather than raising
-        raise FormatError(f"is not a readable 3dm file ({type(exc).__name__}: {exc})", path=path) from exc
+        raise FormatError(f"is not a readable 3dm file ({reason(exc)})", path=path) from exc
     if model is None:
         raise FormatError("is not a readable 3dm file (openNURBS could not read it: malformed, truncated or not 3dm)",
                           path=path)

@@ -18,6 +18,7 @@ __all__ = [
     "CurveDoc", "GradientIn", "InterpolateRequest", "FitRequest", "GradientsRequest", "FitReport", "CurveResponse",
     "ProfileOut", "AnalyzeResponse", "TargetResponse", "FairResponse", "AnalyzeRequest", "TargetRequest",
     "FairRequest", "ExportRequest", "ImportRequest", "LcgRequest", "LcgLine", "LcgResponse",
+    "ErrorResponse", "ERROR_RESPONSES",
 ]
 
 #: Largest request body accepted (bytes); bigger requests get 413 before they are parsed.
@@ -164,6 +165,7 @@ class ExportRequest(_Model):
     format: Literal["json", "step", "iges", "dxf", "3dm", "svg"]
     tolerance: Finite | None = Field(None, gt=0, description="SVG: bound on the cubic approximation error (curve units)")
     comb: bool = Field(False, description="SVG: draw the curvature comb too")
+    units: Literal["mm", "cm", "m", "in", "ft"] = Field("mm", description="STEP, IGES, DXF, 3dm: the declared length unit")
     filename: str | None = Field(None, max_length=120, pattern=r"^[A-Za-z0-9_.\- ]+$")
 
 
@@ -275,3 +277,25 @@ class FairResponse(BaseModel):
     original_error: dict[str, Any]
     cancelled: bool
     progress: list[dict[str, Any]] = Field(default_factory=list)
+
+
+# ---------------------------------------------------------------------- errors
+class ErrorResponse(BaseModel):
+    """Every 4xx and 5xx answer: one line saying what must change (``<name> must <rule>; got <actual>``)."""
+
+    detail: str
+    errors: list[dict[str, str]] | None = Field(None, description="422 only: the fields at fault, at most 10")
+
+
+#: The error answers every API route may give, for the OpenAPI document.
+ERROR_RESPONSES: dict[int | str, dict[str, Any]] = {
+    status: {"model": ErrorResponse, "description": text}
+    for status, text in (
+        (400, "bad input: a value breaks a documented rule, an unreadable file, or a Host not allowed"),
+        (411, "a chunked body without Content-Length"),
+        (413, "the body is larger than max_body_bytes"),
+        (422, "the request does not match the schema, or a solve failed"),
+        (429, "too many modifications running"),
+        (501, "an optional dependency is not installed"),
+    )
+}
