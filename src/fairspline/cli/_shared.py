@@ -113,14 +113,12 @@ def chosen_target_option(args: argparse.Namespace) -> str | None:
     return next((dest for dest in TARGET_OPTIONS if given[dest] is not None), None)
 
 
-def target_from_args(args: argparse.Namespace, curve: Any, *, command: str) -> Any:
-    """The target the options describe, built by :func:`fairspline.targets.from_options`.
+def target_recipe(args: argparse.Namespace, *, command: str) -> tuple[str, dict[str, Any]] | None:
+    """The target family and the options the command line gives it, checked; None without one.
 
     The checks here are about the command line's options (which ones go together); the
-    values themselves are checked by the library.  None when no target option is given.
+    values themselves are checked by the library (:func:`fairspline.targets.from_options`).
     """
-    from .. import targets
-
     if args.iterations is not None and args.smooth is None:
         raise InvalidInputError(f"--iterations must be used with --smooth; got --iterations {args.iterations} alone")
     dest = chosen_target_option(args)
@@ -136,6 +134,17 @@ def target_from_args(args: argparse.Namespace, curve: Any, *, command: str) -> A
         if r0 == 0 or r1 == 0 or (r0 > 0) != (r1 > 0):
             raise InvalidInputError(f"--log-aesthetic R0 and R1 must be non-zero with the same sign; got {r0:g} and {r1:g}")
     options.update({name: vars(args)[name] for name in passes})
+    return kind, options
+
+
+def target_from_args(args: argparse.Namespace, curve: Any, *, command: str) -> Any:
+    """The target the options describe, built by :func:`fairspline.targets.from_options`; None without one."""
+    from .. import targets
+
+    recipe = target_recipe(args, command=command)
+    if recipe is None:
+        return None
+    kind, options = recipe
     return targets.from_options(kind, curve, **options)
 
 

@@ -4,29 +4,21 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Any
 
-from ...errors import InvalidInputError
 from .._parser import EXIT_ERROR, EXIT_OK, int_option, positive
 from .._registry import Command, register
-from .._shared import TARGET_OPTIONS, add_target_options, chosen_target_option
+from .._shared import add_target_options, target_recipe
 
 __all__ = ["Batch", "recipe_from_args"]
 
 
 def recipe_from_args(args: argparse.Namespace) -> dict | None:
     """The target recipe (``{"kind": ..., options}``) the target options describe; None: automatic."""
-    if args.iterations is not None and args.smooth is None:
-        raise InvalidInputError(f"--iterations must be used with --smooth; got --iterations {args.iterations} alone")
-    dest = chosen_target_option(args)
-    if dest is None:
+    recipe = target_recipe(args, command="batch")
+    if recipe is None:
         return None
-    kind, fills, passes = TARGET_OPTIONS[dest]
-    value = vars(args)[dest]
-    recipe: dict[str, Any] = {"kind": kind}
-    recipe.update({fills[0]: value} if len(fills) == 1 else dict(zip(fills, value)))
-    recipe.update({name: vars(args)[name] for name in passes if vars(args)[name] is not None})
-    return recipe
+    kind, options = recipe
+    return {"kind": kind, **{name: value for name, value in options.items() if value is not None}}
 
 
 def _formats(text: str) -> tuple[str, ...]:
