@@ -182,17 +182,13 @@ def test_a_stale_temporary_file_of_a_killed_writer_is_removed_by_the_next_write(
 
 
 def test_a_write_error_names_the_target_not_the_temporary_file(tmp_path, curve):
-    ro = tmp_path / "ro"
-    ro.mkdir()
-    ro.chmod(0o500)
-    try:
-        if os.access(ro, os.W_OK):
-            pytest.skip("running as a user who may write anywhere")
-        with pytest.raises(PermissionError) as info:
-            write_curve(curve, ro / "c.json")
-        assert info.value.filename == str(ro / "c.json")
-    finally:
-        ro.chmod(0o700)
+    # the parent "directory" is a regular file: the temporary file beside the target cannot be
+    # made (this fails for root too, where a read-only directory would not)
+    parent = tmp_path / "not-a-dir"
+    parent.write_text("a file")
+    with pytest.raises(OSError) as info:
+        write_curve(curve, parent / "c.json")
+    assert info.value.filename == str(parent / "c.json")
 
 
 def test_a_dxf_error_with_a_newline_in_it_is_one_line(tmp_path, curve):
