@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import argparse
 import time
-import tracemalloc
 
 import numpy as np
 from scipy.interpolate import BSpline as ScipyBSpline
@@ -33,6 +32,8 @@ from scipy.interpolate import make_interp_spline
 import fairspline as fs
 from fairspline import _backend
 from fairspline._numeric import PiecewisePolynomial
+
+from _timing import peak_mib
 
 try:
     import numba
@@ -112,15 +113,6 @@ def interleaved(contenders: dict, rounds: int) -> dict:
             fn()
             times[name].append(time.perf_counter() - t0)
     return times
-
-
-def peak_mib(fn) -> float:
-    tracemalloc.start()
-    tracemalloc.reset_peak()
-    fn()
-    _, peak = tracemalloc.get_traced_memory()
-    tracemalloc.stop()
-    return peak / 2**20
 
 
 def on(name, fn):

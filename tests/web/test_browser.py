@@ -9,10 +9,10 @@ import json
 
 import numpy as np
 import pytest
+from page_actions import IDLE, drag
 
 pytestmark = pytest.mark.browser
 
-IDLE = "() => window.fsEditor.idle()"
 
 
 def _state(page, expr):
@@ -24,13 +24,7 @@ def _kappa(page):
 
 
 def _drag(page, start, end, steps=12):
-    page.mouse.move(*start)
-    page.mouse.down()
-    for k in range(1, steps + 1):
-        page.mouse.move(start[0] + (end[0] - start[0]) * k / steps, start[1] + (end[1] - start[1]) * k / steps)
-    page.mouse.up()
-    page.wait_for_function(IDLE)
-    page.wait_for_timeout(50)
+    drag(page, start, end, steps, settle_ms=50)
 
 
 def test_page_opens_with_the_example_curve_and_comb(page, artifacts, live_server):

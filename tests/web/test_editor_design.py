@@ -13,13 +13,13 @@ from pathlib import Path
 import httpx
 import numpy as np
 import pytest
+from page_actions import IDLE, drag
 
 from fairspline import BSpline
 from fairspline.io import read_points
 
 pytestmark = pytest.mark.browser
 
-IDLE = "() => window.fsEditor.idle()"
 COMPARING = "() => window.fsEditor.compare && window.fsEditor.idle()"
 CORPUS = Path(__file__).resolve().parents[1] / "data" / "corpus"
 
@@ -40,13 +40,7 @@ def _auto_fair(page, tolerance):
 
 
 def _drag(page, start, end, steps=10):
-    page.mouse.move(*start)
-    page.mouse.down()
-    for k in range(1, steps + 1):
-        page.mouse.move(start[0] + (end[0] - start[0]) * k / steps, start[1] + (end[1] - start[1]) * k / steps)
-    page.mouse.up()
-    page.wait_for_function(IDLE)
-    page.wait_for_timeout(80)
+    drag(page, start, end, steps, settle_ms=80)
 
 
 def _centre(page, selector):
