@@ -65,6 +65,9 @@ def test_fair_within_tolerance_shows_the_results_readouts_and_deviation(page, ar
     assert page.inner_text("#summary-inflections") == f"{ref['inflections_before']} → {ref['inflections_after']}"
     assert f"{ref['perimeter_before']:.4f} → {ref['perimeter_after']:.4f}" in page.inner_text("#fair-summary")
     assert ref["extrema_after"] < ref["extrema_before"]  # the example's wiggles are faired out
+    # no target was given: the graph does not judge the result against the distribution it reached
+    assert page.locator("#reachable").count() == 0 and page.locator("#graph-unreached").count() == 0
+    assert "the faired curve reached" in page.inner_text("#target-error")
     # the deviation colouring: the tolerance band and the curve in colour bands, the max written
     assert page.locator("#deviation-band").count() == 1
     assert page.locator("#layer-deviation path.dev-seg").count() >= 2

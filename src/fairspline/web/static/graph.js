@@ -154,9 +154,10 @@ export function drawGraph() {
   drawAxes(g, q, current.samples.perimeter, lo, hi, map);
   for (const se of series) drawLine(g, (i) => se.s.s[i] / se.s.perimeter, se.v, se.cls, se.s.m);
   if (tgt) drawLine(g, (i) => tgt.sBar[i], tgt.v, "target", tgt.sBar.length);
-  // the gap to the target says something once a fairing has tried to close it
+  // the gap to the target says something once a fairing has tried to close it; after automatic
+  // fairing the target shown is the distribution the result reached, so there is no gap to show
   state.reach = null;
-  if (tgt && compare) drawReach(g, current.samples, q, map);
+  if (tgt && compare && !compare.result.automatic) drawReach(g, current.samples, q, map);
   if (tgt) for (const [k, hd] of graphHandles().entries()) {
     svgEl("circle", { cx: g.X(hd.s).toFixed(1), cy: g.Y(hd.v).toFixed(1), r: 5.5, class: "g-handle", "data-gh": k }, gsvg);
   }

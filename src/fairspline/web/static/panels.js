@@ -138,6 +138,11 @@ export function showTargetError(msg) {
   $("btn-modify").disabled = !(t && state.current) || !!state.fairJob;
   if (msg) { box.replaceChildren(h("span", { style: "color:#b91c1c" }, msg)); return; }
   if (!t) { box.textContent = ""; return; }
+  if (state.compare && state.compare.result.automatic) {
+    // no target was given: the one shown is what the faired curve reached, so its error says nothing
+    box.replaceChildren(h("span", { id: "target-reached" }, "target shown: the curvature the faired curve reached"));
+    return;
+  }
   box.replaceChildren(
     "radius error vs target: rms ", h("b", { id: "error-rms" }, pct(t.rms_relative_error)),
     ", max ", h("b", { id: "error-max" }, pct(t.max_relative_error)), h("br"),
