@@ -65,6 +65,7 @@ API_MODULES = (
     "fairspline.analysis",
     "fairspline.plot",
     "fairspline.io",
+    "fairspline.runs",
     "fairspline.errors",
 )
 

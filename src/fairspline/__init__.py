@@ -53,9 +53,11 @@ _LAZY: dict[str, str] = {
     # curvature display (paper §2.2); matplotlib is imported only when a figure is drawn
     "plot_curve": "plot",
     "plot_distribution": "plot",
+    # smooth runs between corners (a polyline's) or breaks (a curve's)
+    "split_at_corners": "runs",
 }
 
-_SUBMODULES = {"targets", "io", "plot", "generation", "fairing", "analysis", "geometry", "bspline", "errors"}
+_SUBMODULES = {"targets", "io", "plot", "generation", "fairing", "analysis", "geometry", "bspline", "errors", "runs"}
 
 
 def __getattr__(name: str) -> Any:

@@ -1,20 +1,60 @@
-"""Splitting outlines into smooth runs at their corners.
+"""Splitting outlines into smooth runs at their corners, and curves at their breaks.
 
 Real outlines -- a glyph's contour, a traced scan, an airfoil with a sharp trailing edge -- are
 smooth between corners.  A quintic interpolant across a corner overshoots (the curve is C⁴, the
 data is not), so such data is fitted run by run: :func:`split_at_corners` finds the corners of
 a polyline and returns the pieces between them.
+
+An existing curve (a CAD B-spline) is split at its *breaks* instead: the interior knots whose
+multiplicity leaves the curve at most C1 in its parameter (multiplicity >= degree - 1), where
+position, tangent direction or curvature may jump.  :func:`fairspline.fair` moves control points
+freely inside a curve, so it keeps C2 (hence G2) at a simple knot but not the geometric
+continuity of such a break: a G1 join at a C0 knot would become a corner.  :func:`split_curve`
+therefore cuts the curve there into exact sub-curves, measures each join on both sides and
+names it:
+
+- ``"gap"``: the two sides do not meet (distance above ``gap`` times the curve's size);
+- ``"G0"``: a true corner, the tangent directions differ by more than ``angle`` degrees;
+- ``"G1"``: tangent continuous, the curvature jumps;
+- ``"G2"``: curvature continuous too (the curvature vectors differ by at most ``curvature``
+  relative to the larger, or ``curvature / size`` on a straight join).
+
+:meth:`CurveRun.fairing_ends` gives the ends each run is faired with so that its joins stay as
+they were (G2 ends at a G2 join, G1 at a G1 join, and at a corner G1 as for polyline runs, which
+keeps the corner's angle too), and :func:`join_runs` reassembles the faired runs into one curve.
 """
 
 from __future__ import annotations
 
-from typing import Any
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Sequence, overload
 
 import numpy as np
 
 from .errors import InvalidInputError
 
-__all__ = ["turning_angles", "corner_indices", "split_at_corners"]
+if TYPE_CHECKING:
+    from .bspline import BSpline
+
+__all__ = [
+    "turning_angles", "corner_indices", "split_at_corners", "split_curve", "curve_breaks", "sub_curve", "join_runs",
+    "measure_join", "Join", "CurveRun", "JOIN_KINDS", "CURVE_ANGLE", "GAP_RTOL", "CURVATURE_RTOL",
+]  # fmt: skip
+
+#: What a join between two runs of a curve can be, from weakest to strongest.
+JOIN_KINDS = ("gap", "G0", "G1", "G2")
+#: Default corner angle of a curve's breaks, in degrees: a join whose one-sided tangents differ by
+#: more is a corner (G0).  A curve's tangents are exact, not estimated from samples as a
+#: polyline's are (10 degrees there), so the test is much finer; 1 degree is the usual default
+#: angle tolerance of CAD systems (Rhino's, for one).
+CURVE_ANGLE = 1.0
+#: Default gap tolerance, relative to the curve's size: the two sides of a join meet when they are
+#: this close (16-digit CAD files keep a shared pole to about 1e-16).
+GAP_RTOL = 1e-9
+#: Default curvature tolerance of a G2 join: the one-sided curvature vectors differ by at most
+#: this fraction of the larger (plus this over the curve's size, for straight joins).
+CURVATURE_RTOL = 1e-3
 
 
 def _as_points(points: Any) -> np.ndarray:
@@ -97,17 +137,27 @@ def _check_angle(angle: Any) -> float:
     return a
 
 
-def split_at_corners(points: Any, angle: float = 10.0, closed: bool = False, *, min_points: int = 2) -> list[np.ndarray]:
-    """Split a polyline at its corners into smooth runs.
+@overload
+def split_at_corners(points: "BSpline", angle: float | None = None, closed: bool | None = None, *,
+                     min_points: int = 2) -> "list[BSpline]": ...
+@overload
+def split_at_corners(points: Any, angle: float | None = None, closed: bool | None = None, *,
+                     min_points: int = 2) -> list[np.ndarray]: ...
+def split_at_corners(points: Any, angle: float | None = None, closed: bool | None = None, *,
+                     min_points: int = 2) -> "list[np.ndarray] | list[BSpline]":
+    """Split a polyline at its corners into smooth runs (or a curve at its breaks).
 
     Parameters
     ----------
-    points : array_like, shape (m, 2) or (m, 3)
-        The polyline's vertices in order.
-    angle : float, default 10
+    points : array_like, shape (m, 2) or (m, 3), or BSpline
+        The polyline's vertices in order.  A :class:`~fairspline.BSpline` is split at its
+        breaks instead, and its runs are returned as curves: ``[r.curve for r in
+        split_curve(curve, angle)]`` (:func:`split_curve`, which also says how they join).
+    angle : float, default 10 (points), :data:`CURVE_ANGLE` = 1 (a curve)
         A vertex is a corner when the polyline turns there by more than this many degrees
-        (the angle between the incoming and outgoing edges).
-    closed : bool, default False
+        (the angle between the incoming and outgoing edges).  A curve's join is a corner when
+        its one-sided tangents differ by more.
+    closed : bool, default False (points); a curve: closed when its ends meet
         The last point connects back to the first: every vertex may be a corner, and a run
         may wrap over the start.  A last point equal to the first is the same vertex.
     min_points : int, default 2
@@ -136,7 +186,12 @@ def split_at_corners(points: Any, angle: float = 10.0, closed: bool = False, *, 
     >>> len(split_at_corners([[0, 0], [1, 0], [2, 0.01], [3, 1]]))
     2
     """
-    angle = _check_angle(angle)
+    from .bspline import BSpline
+
+    if isinstance(points, BSpline):
+        return [r.curve for r in split_curve(points, CURVE_ANGLE if angle is None else angle, closed=closed)]
+    angle = _check_angle(10.0 if angle is None else angle)
+    closed = bool(closed)
     if isinstance(min_points, bool) or not isinstance(min_points, (int, np.integer)) or min_points < 2:
         raise InvalidInputError(f"min_points must be an integer >= 2; got {min_points!r}")
     p, _ = _dedupe(_as_points(points), closed)
@@ -161,3 +216,277 @@ def split_at_corners(points: Any, angle: float = 10.0, closed: bool = False, *, 
             else:  # wraps over the start (or, with a single corner, goes all the way round)
                 runs.append(np.r_[p[a:], p[: b + 1]])
     return [r for r in runs if len(r) >= min_points]
+
+
+# ------------------------------------------------------------------------ curves at their breaks
+def _check_curve(curve: Any) -> "BSpline":
+    from .bspline import BSpline
+
+    if not isinstance(curve, BSpline):
+        raise InvalidInputError(f"curve must be a fairspline BSpline; got {type(curve).__name__}")
+    return curve
+
+
+def _check_rtol(value: Any, name: str) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"{name} must be a non-negative number; got {value!r}") from None
+    if not (v >= 0.0 and math.isfinite(v)):
+        raise InvalidInputError(f"{name} must be a non-negative number; got {value!r}")
+    return v
+
+
+def curve_breaks(curve: "BSpline") -> np.ndarray:
+    """The interior knot values where ``curve`` may break: multiplicity >= max(1, degree - 1).
+
+    There the curve is at most C1 in its parameter, so its curvature (and, at multiplicity
+    >= degree, its tangent, at degree + 1 its position) may jump; everywhere else it is C2.
+
+    >>> import numpy as np
+    >>> from fairspline import BSpline
+    >>> k = [0] * 6 + [1] * 5 + [2] * 4 + [3] * 6
+    >>> curve_breaks(BSpline(k, np.c_[np.arange(15.0), np.zeros(15)])).tolist()
+    [1.0, 2.0]
+    """
+    curve = _check_curve(curve)
+    a, b = curve.domain
+    values, counts = np.unique(np.asarray(curve.knots), return_counts=True)
+    inside = (values > a) & (values < b) & (counts >= max(1, curve.degree - 1))
+    return values[inside]
+
+
+def sub_curve(curve: "BSpline", start: float, end: float) -> "BSpline":
+    """The exact piece of ``curve`` on [start, end], which must be knot values of its domain.
+
+    The piece keeps the degree, the knot values in between and the parameter (its domain is
+    [start, end]); it is clamped, so its first and last control points are its end points.  At
+    a knot of multiplicity degree + 1 (a gap) the one-sided limit is taken.
+    """
+    curve = _check_curve(curve).clamped()
+    t, p, k = np.asarray(curve.knots), np.asarray(curve.control_points), curve.degree
+    if not (start < end and np.any(t == start) and np.any(t == end)):
+        raise InvalidInputError(f"start and end must be knot values with start < end; got {start!r} and {end!r}")
+    # a domain [knots[k], knots[n]] = [start, end]: knots[k] is the last copy of start, knots[n]
+    # the first copy of end; clamped() then brings both ends to multiplicity k + 1 exactly
+    lo = int(np.searchsorted(t, start, side="right")) - 1 - k
+    first_end = int(np.searchsorted(t, end, side="left"))
+    n = first_end - lo
+    piece = type(curve)._unchecked(t[lo : lo + n + k + 1].copy(), p[lo : lo + n].copy(), k)
+    return piece.clamped()
+
+
+def _end_derivatives(piece: "BSpline", at_start: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(point, unit tangent, curvature vector) at one end of a piece, one-sided by construction.
+
+    Where R' vanishes (coincident control points at the end) the tangent is the direction of
+    the first derivative that does not, and the curvature is NaN.
+    """
+    from .geometry import curvature_vector
+
+    a, b = piece.domain
+    x = a if at_start else b
+    d = piece.derivatives(x, piece.degree)
+    scale = piece.size() or 1.0
+    tangent = np.full(piece.dimension, np.nan)
+    for order in range(1, piece.degree + 1):
+        n = float(np.linalg.norm(d[order]))
+        if n > 1e-12 * scale / (b - a) ** order:
+            tangent = d[order] / n
+            break
+    with np.errstate(all="ignore"):
+        kappa = np.asarray(curvature_vector(piece, x), dtype=float)
+    return d[0], tangent, kappa
+
+
+@dataclass(frozen=True)
+class Join:
+    """How two runs meet, measured on both sides of the join.
+
+    Attributes
+    ----------
+    parameter : float
+        The knot value of the join (the curve's end parameter for a closed curve's seam).
+    kind : {"gap", "G0", "G1", "G2"}
+        See the module docstring.
+    gap : float
+        Distance between the two sides' end points.
+    angle : float
+        Angle between the one-sided tangents, degrees.
+    curvature : tuple of float
+        |kappa| before and after the join (NaN where the tangent vanishes).
+    """
+
+    parameter: float
+    kind: str
+    gap: float
+    angle: float
+    curvature: tuple[float, float]
+
+
+def measure_join(before: "BSpline", after: "BSpline", *, angle: float = CURVE_ANGLE, gap: float = GAP_RTOL,
+                 curvature: float = CURVATURE_RTOL, size: float | None = None) -> Join:
+    """Measure and name the join of the end of ``before`` to the start of ``after``.
+
+    ``size`` (default: the larger of the two curves' sizes) scales ``gap`` and the straight
+    floor of ``curvature``; see the module docstring for the rules.
+    """
+    angle = _check_angle(angle)
+    gap, curvature = _check_rtol(gap, "gap"), _check_rtol(curvature, "curvature")
+    scale = float(size) if size else max(before.size(), after.size()) or 1.0
+    p0, t0, k0 = _end_derivatives(before, False)
+    p1, t1, k1 = _end_derivatives(after, True)
+    dist = float(np.linalg.norm(p1 - p0))
+    cos = float(np.clip(np.dot(t0, t1), -1.0, 1.0)) if np.all(np.isfinite(t0)) and np.all(np.isfinite(t1)) else -1.0
+    turn = math.degrees(math.acos(cos))
+    m0, m1 = float(np.linalg.norm(k0)), float(np.linalg.norm(k1))
+    if dist > gap * scale:
+        kind = "gap"
+    elif turn > angle:
+        kind = "G0"
+    elif np.all(np.isfinite(k0)) and np.all(np.isfinite(k1)) and \
+            float(np.linalg.norm(k1 - k0)) <= curvature * (max(m0, m1) + 1.0 / scale):
+        kind = "G2"
+    else:
+        kind = "G1"
+    return Join(float(before.domain[1]), kind, dist, turn, (m0, m1))
+
+
+@dataclass(frozen=True)
+class CurveRun:
+    """A smooth run of a curve and how it joins its neighbours.
+
+    Attributes
+    ----------
+    curve : BSpline
+        The exact piece of the source curve (its own parameter range), or the source curve
+        itself when it has no break.
+    start, end : Join or None
+        The join at each end; None at a free end of an open curve.  A closed curve's seam is
+        the start join of its first run and the end join of its last.
+    """
+
+    curve: "BSpline"
+    start: Join | None
+    end: Join | None
+
+    def fairing_ends(self, free: str = "G0", corner: str = "G1") -> str:
+        """The ``ends`` of :func:`fairspline.fair` that keep this run's joins as they were.
+
+        :func:`fairspline.fair` takes one end condition for both ends, so the run gets the
+        stronger of what its two ends need: ``"G2"`` at a G2 join (point, tangent and curvature
+        stay), ``"G1"`` at a G1 join, ``corner`` at a corner (default ``"G1"``: the end tangent
+        stays too, so the corner keeps its angle, as polyline runs do; ``"G0"`` keeps only the
+        point, the least a corner needs), and ``free`` at a free end or a gap.  A stronger
+        condition at one end keeps everything the weaker one would.
+        """
+        order = {"G0": 0, "G1": 1, "G2": 2}
+        need = [free if j is None or j.kind == "gap" else corner if j.kind == "G0" else j.kind for j in (self.start, self.end)]
+        ranked = [n for n in need if n in order]
+        if not ranked:  # e.g. free="fixed-control-points" at both ends
+            return need[0]
+        return max(ranked, key=lambda n: order[n])
+
+
+def split_curve(curve: "BSpline", angle: float = CURVE_ANGLE, *, closed: bool | None = None, gap: float = GAP_RTOL,
+                curvature: float = CURVATURE_RTOL) -> list[CurveRun]:
+    """Split a curve at its breaks (:func:`curve_breaks`) into runs, with their joins measured.
+
+    Parameters
+    ----------
+    curve : BSpline
+    angle : float, default :data:`CURVE_ANGLE` (1 degree)
+        A join whose one-sided tangent directions differ by more is a corner ("G0").
+    closed : bool, optional
+        The end joins the start (its seam is measured as a join too); default: when the end
+        points are within ``gap`` of each other.
+    gap : float, default :data:`GAP_RTOL`
+        Sides farther apart than ``gap`` times the curve's size do not meet ("gap").
+    curvature : float, default :data:`CURVATURE_RTOL`
+        Relative tolerance of a G2 join's curvature vectors.
+
+    Returns
+    -------
+    list of CurveRun
+        In parameter order, each an exact piece of ``curve`` between two consecutive breaks.
+        Without breaks: one run holding ``curve`` itself.
+
+    Examples
+    --------
+    A cubic along x, then up at a right-angle corner (knot 1), then on up in the same straight
+    line (knot 2, where the pieces meet with equal tangent and zero curvature: G2):
+
+    >>> import numpy as np
+    >>> from fairspline import BSpline
+    >>> k = [0] * 4 + [1] * 3 + [2] * 3 + [3] * 4
+    >>> q = [[0, 0], [1, 0], [2, 0], [3, 0], [3, 1], [3, 2], [3, 3], [3, 4], [3, 5], [3, 6]]
+    >>> [(r.curve.domain, r.end and r.end.kind) for r in split_curve(BSpline(k, q, 3))]
+    [((0.0, 1.0), 'G0'), ((1.0, 2.0), 'G2'), ((2.0, 3.0), None)]
+    """
+    curve = _check_curve(curve)
+    angle = _check_angle(angle)
+    gap, curvature = _check_rtol(gap, "gap"), _check_rtol(curvature, "curvature")
+    size = curve.size() or 1.0
+    cuts = curve_breaks(curve)
+    a, b = curve.domain
+    if closed is None:
+        ends = curve.evaluate(np.array([a, b]))
+        closed = bool(np.linalg.norm(ends[1] - ends[0]) <= gap * size)
+    if len(cuts) == 0:
+        pieces = [curve]
+    else:
+        bounds = np.r_[a, cuts, b]
+        pieces = [sub_curve(curve, float(u), float(v)) for u, v in zip(bounds[:-1], bounds[1:])]
+    joins = [measure_join(x, y, angle=angle, gap=gap, curvature=curvature, size=size) for x, y in zip(pieces[:-1], pieces[1:])]
+    seam = measure_join(pieces[-1], pieces[0], angle=angle, gap=gap, curvature=curvature, size=size) if closed else None
+    starts: list[Join | None] = [seam, *joins]
+    ends_: list[Join | None] = [*joins, seam]
+    return [CurveRun(c, s, e) for c, s, e in zip(pieces, starts, ends_)]
+
+
+def join_runs(curves: Sequence["BSpline"], *, gap: float = GAP_RTOL) -> "BSpline":
+    """Reassemble runs, in order, into one curve: the source outline from its (faired) runs.
+
+    Each run is clamped and shifted in parameter to start where the previous one ends (runs of
+    :func:`split_curve` already do, so a split curve gets its own parameter back).  Where two
+    runs meet (within ``gap`` of the larger size) they share one control point, their mean,
+    at a knot of multiplicity degree (C0); where they do not, the knot has multiplicity degree
+    + 1 and the curve jumps there.  All runs must have the same degree and dimension.
+
+    >>> import numpy as np
+    >>> from fairspline import BSpline
+    >>> k = [0] * 4 + [1] * 3 + [2] * 4
+    >>> c = BSpline(k, [[0, 0], [1, 0], [2, 0], [3, 0], [3, 1], [3, 2], [3, 3]], 3)
+    >>> join_runs(split_at_corners(c)).allclose(c)
+    True
+    """
+    from .bspline import BSpline
+
+    runs = [_check_curve(c).clamped() for c in curves]
+    if not runs:
+        raise InvalidInputError("curves must hold at least one curve; got none")
+    k, dim = runs[0].degree, runs[0].dimension
+    if any(c.degree != k or c.dimension != dim for c in runs):
+        got = sorted({(c.degree, c.dimension) for c in runs})
+        raise InvalidInputError(f"curves must all have the same degree and dimension; got (degree, dimension) {got}")
+    gap = _check_rtol(gap, "gap")
+    scale = max(c.size() for c in runs) or 1.0
+    knots = list(runs[0].knots[: -1])  # the end knot's last copy is added at the very end
+    points = [np.asarray(runs[0].control_points)]
+    end = runs[0].domain[1]
+    for c in runs[1:]:
+        shift = end - c.domain[0]
+        t = np.asarray(c.knots) + shift
+        q = np.asarray(c.control_points)
+        if float(np.linalg.norm(q[0] - points[-1][-1])) <= gap * scale:
+            mean = (points[-1][-1] + q[0]) / 2
+            points[-1] = np.r_[points[-1][:-1], mean[None]]
+            q = q[1:]  # the join keeps the degree copies of its knot: C0
+        else:
+            knots.append(end)  # degree + 1 copies: the curve jumps there
+        t[: k + 1] = end  # (the shift may round: the join is exactly the previous end)
+        knots += list(t[k + 1 : -1])
+        points.append(q)
+        end = float(t[-1])
+    knots.append(end)
+    return BSpline(np.asarray(knots, dtype=float), np.concatenate(points), k)
