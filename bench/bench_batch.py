@@ -2,6 +2,12 @@
 the per-task overhead, and throughput against curves per task.
 
     python bench/bench_batch.py [--outlines N] [--workers 1,2] [--chunks 1,4,16,64] [--auto] [--json OUT]
+    python bench/bench_batch.py --cad-curves N [--json OUT]
+
+``--cad-curves N`` times only the reading of a batch's CAD sources instead: a STEP and a 3dm
+file of N curves each, read as ``fairspline batch`` reads them -- all curves in one isolated
+read (``fairspline.io.read_curves``) -- against the earlier loop of one isolated
+``read_curve(path, index=i)`` per curve (interleaved, the best of REPEAT rounds each).
 
 The input is N synthetic closed outlines (GeoJSON), 4 runs each between their corners: three
 straight sides and a bowed side of 5 noisy points, so 4N curves of which N are faired (the
@@ -34,6 +40,7 @@ from pathlib import Path
 
 import numpy as np
 
+import fairspline as fs
 import fairspline.batch as fb
 from fairspline.batch.pipeline import process_chunk
 
@@ -79,6 +86,43 @@ def task_overhead(client, n: int = 200) -> float:
     return (time.perf_counter() - t0) / n
 
 
+def cad_reads(n: int) -> dict:
+    """Seconds to read every curve of an n-curve STEP and 3dm file: one by index vs read_curves."""
+    from fairspline.batch.report import write_step_curves
+    from fairspline.io import read_curve, read_curves
+
+    rng = np.random.default_rng(1)
+    curves = []
+    for i in range(n):
+        x = np.linspace(0, 1, 8)
+        curves.append(fs.interpolate(np.c_[x + i, 0.1 * np.sin(3 * x) + rng.normal(0, 1e-3, 8)]).curve)
+    out: dict = {"curves": n}
+    with tempfile.TemporaryDirectory() as d:
+        paths = {"step": Path(d) / "many.step", "3dm": Path(d) / "many.3dm"}
+        write_step_curves(curves, paths["step"])
+        import rhino3dm
+
+        from fairspline.io.rhino import to_rhino
+
+        model = rhino3dm.File3dm()
+        for c in curves:
+            model.Objects.AddCurve(to_rhino(c))
+        model.Write(str(paths["3dm"]), 7)
+        for fmt, path in paths.items():
+            loop, once = float("inf"), float("inf")
+            for _ in range(REPEAT):
+                t0 = time.perf_counter()
+                got = [read_curve(path, index=i) for i in range(n)]
+                loop = min(loop, time.perf_counter() - t0)
+                t0 = time.perf_counter()
+                every = read_curves(path)
+                once = min(once, time.perf_counter() - t0)
+                assert len(got) == len(every) == n and all(a.allclose(b) for a, b in zip(got, every))
+            out[fmt] = {"index_by_index_s": loop, "read_curves_s": once}
+            print(f"{fmt:>5}: {n} curves, one isolated read per curve {loop:.2f} s, read_curves {once:.2f} s ({loop / once:.0f}x)")
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--outlines", type=int, default=100)
@@ -86,7 +130,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--chunks", default="1,4,16,64")
     ap.add_argument("--auto", action="store_true")
     ap.add_argument("--json", default=None)
+    ap.add_argument("--cad-curves", type=int, default=0, metavar="N", help="time the reading of N-curve CAD files only")
     args = ap.parse_args(argv)
+    if args.cad_curves:
+        load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+        print(f"reading every curve of a CAD file; {os.cpu_count()} cores, load average {load:.1f} at the start")
+        results = cad_reads(args.cad_curves)
+        results["load"] = load
+        if args.json:
+            Path(args.json).write_text(json.dumps(results, indent=1))
+        return 0
     from dask.distributed import Client, LocalCluster
 
     workers = [int(w) for w in args.workers.split(",")]

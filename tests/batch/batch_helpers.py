@@ -35,3 +35,36 @@ def cheap_options(**kw):
     base = dict(tolerance=0.02, target={"kind": "smoothed", "window": 3, "samples": 21}, samples=21, max_iterations=1)
     base.update(kw)
     return Options(**base)
+
+
+def joined_curve(seed: int = 3):
+    """A noisy quintic on 8 spans, C0 in t at its knots 2, 4, 6 (multiplicity 5), built with a G1
+    join at 2 (the right leg lengthened), a G2 join at 4 (knot insertion only) and a 35 degree
+    corner at 6 (the right leg turned); the same construction as tests/test_runs.py."""
+    import fairspline as fs
+
+    rng = np.random.default_rng(seed)
+    k = fs.uniform_clamped_knots(8, 5)
+    n = len(k) - 6
+    x = np.linspace(0, 16, n)
+    c = fs.BSpline(k, np.c_[x, 3 * np.sin(x / 2.5) + rng.normal(0, 0.15, n)], 5)
+    for u in (2.0, 4.0, 6.0):
+        c = c.insert_knot(u, 4)
+    t, p = np.asarray(c.knots), np.array(c.control_points)
+    j = int(np.searchsorted(t, 2.0)) - 1
+    p[j + 1] = p[j] + 1.6 * (p[j + 1] - p[j])
+    j = int(np.searchsorted(t, 6.0)) - 1
+    a = np.radians(35.0)
+    p[j + 1] = p[j] + np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]) @ (p[j + 1] - p[j])
+    return fs.BSpline(t, p, 5)
+
+
+def one_sided(curve, u: float, h: float = 1e-9):
+    """Unit tangents and signed curvatures of ``curve`` at u - h and u + h (h relative to the domain)."""
+    import fairspline as fs
+
+    a, b = curve.domain
+    t = np.array([u - h * (b - a), u + h * (b - a)])
+    d1 = curve.evaluate(t, 1)
+    tan = d1 / np.linalg.norm(d1, axis=1)[:, None]
+    return float(np.degrees(np.arccos(np.clip(tan[0] @ tan[1], -1, 1)))), np.asarray(fs.curvature(curve, t))

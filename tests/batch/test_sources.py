@@ -117,3 +117,78 @@ def test_multi_curve_cad_files_and_directories(tmp_path):
     assert [e.name for e in ents] == ["one/curve0", "c", "pts", "three/curve0", "three/curve1", "three/curve2"]
     ents, errs = expand([str(tmp_path / "sub" / "*.txt"), str(tmp_path / "sub" / "pts.txt")])
     assert [e.name for e in ents] == ["pts", "pts~2"] and not errs
+
+
+# ------------------------------------------------------------------ every curve of a CAD file
+def _three_3dm(path, curves):
+    rhino3dm = pytest.importorskip("rhino3dm")
+    from fairspline.io.rhino import to_rhino
+
+    model = rhino3dm.File3dm()
+    for c in curves:
+        model.Objects.AddCurve(to_rhino(c))
+    model.Write(str(path), 7)
+    return path
+
+
+def test_read_curves_reads_every_curve_once(tmp_path, monkeypatch):
+    pytest.importorskip("OCP")
+    from fairspline.batch.report import write_step_curves
+    from fairspline.errors import FormatError
+    from fairspline.io import read_curve, read_curves, reader_limits, write_curve
+
+    curves = [fs.interpolate(arc(7, r)).curve for r in (1.0, 2.0, 3.0)]
+    for path in (_three_3dm(tmp_path / "three.3dm", curves), tmp_path / "three.step"):
+        if path.suffix == ".step":
+            write_step_curves(curves, path)
+        every = read_curves(path)
+        assert len(every) == 3
+        assert all(a.allclose(read_curve(path, index=i)) for i, a in enumerate(every))
+        assert all(a.allclose(c.clamped(), 1e-12) for a, c in zip(every, curves))
+        assert all(a.allclose(b) for a, b in zip(every, read_curves(path, isolated=False)))
+    write_curve(curves[0], tmp_path / "one.igs")
+    write_curve(curves[0], tmp_path / "one.json")
+    write_curve(curves[0], tmp_path / "one.dxf")
+    assert read_curves(tmp_path / "one.igs")[0].allclose(curves[0].clamped(), 1e-12)
+    assert read_curves(tmp_path / "one.json")[0].allclose(curves[0])
+    assert read_curves(tmp_path / "one.dxf")[0].allclose(curves[0].clamped(), 1e-12)
+    # the isolation limits apply to the one read
+    monkeypatch.setattr(reader_limits, "time", 0.05)
+    with pytest.raises(FormatError, match="three.step: could not be read: the reader ran out of time"):
+        read_curves(tmp_path / "three.step")
+    monkeypatch.undo()
+    rhino3dm = pytest.importorskip("rhino3dm")
+    rhino3dm.File3dm().Write(str(tmp_path / "empty.3dm"), 7)
+    with pytest.raises(FormatError, match="empty.3dm: file contains no curve"):
+        read_curves(tmp_path / "empty.3dm")
+
+
+def test_cad_curves_are_split_at_their_breaks_and_reassembled(tmp_path):
+    """A STEP file of a curve with G1, G2 and corner joins at C0 knots and a plain curve: the first
+    becomes 4 runs faired with the ends that keep its joins, reassembled into outlines/NAME.step."""
+    pytest.importorskip("OCP")
+    from fairspline.batch.report import write_step_curves
+    from fairspline.io import read_curves
+    from fairspline.runs import join_runs
+
+    from .batch_helpers import joined_curve, one_sided
+
+    src = tmp_path / "parts.step"
+    joined, plain = joined_curve(), fs.interpolate(arc(9, 5.0)).curve
+    write_step_curves([joined, plain], src)
+    res = fb.run([str(src)], tmp_path / "out", options=cheap_options(formats=("step",), tolerance=0.05), workers=0)
+    rows = {r["key"]: r for r in res.rows}
+    assert sorted(rows) == ["parts/curve0/r0", "parts/curve0/r1", "parts/curve0/r2", "parts/curve0/r3", "parts/curve1"]
+    assert [rows[f"parts/curve0/r{i}"]["ends"] for i in range(4)] == ["G1", "G2", "G2", "G1"]
+    assert rows["parts/curve1"]["ends"] == "G0" and not res.failed
+    runs = read_curves(tmp_path / "out" / "outlines" / "parts" / "curve0.step")
+    assert len(runs) == 4 and [r.domain for r in runs] == [(0.0, 2.0), (2.0, 4.0), (4.0, 6.0), (6.0, 8.0)]
+    result = join_runs(runs)
+    assert not result.allclose(joined.clamped(), 1e-6)  # the runs were faired
+    angle, kappa = one_sided(result, 2.0)
+    assert angle < 1e-5 and abs(kappa[0] - kappa[1]) > 0.01  # G1 kept, curvature still jumps
+    angle, kappa = one_sided(result, 4.0)
+    assert angle < 1e-5 and kappa[0] == pytest.approx(kappa[1], rel=1e-5)  # G2 kept
+    angle, _ = one_sided(result, 6.0)
+    assert angle == pytest.approx(35.0, abs=1e-5)  # the corner kept, with its angle
+    assert (tmp_path / "out" / "outlines" / "parts" / "curve1.step").is_file()

@@ -60,6 +60,8 @@ class Options:
         Export formats of each run and of each reassembled outline (svg, dxf).
     angle : float, default 10
         Corner angle in degrees (:func:`fairspline.runs.split_at_corners`).
+    curve_angle : float, default 1
+        Corner angle of the breaks of curves (:func:`fairspline.runs.split_curve`).
     max_iterations, samples, target_rtol
         As :func:`fairspline.fair`; None: its defaults.
     thumbnails : bool, default True
@@ -73,6 +75,7 @@ class Options:
     parametrization: str = "centripetal"
     formats: tuple[str, ...] = ()
     angle: float = 10.0
+    curve_angle: float = 1.0
     max_iterations: int | None = None
     samples: int | None = None
     target_rtol: float | None = None
@@ -350,7 +353,7 @@ def run(
     outdir = Path(out)
     outdir.mkdir(parents=True, exist_ok=True)
     entities, errors = expand(sources, chars)
-    items = items_from_entities(entities, angle=opts.angle)
+    items = items_from_entities(entities, angle=opts.angle, curve_angle=opts.curve_angle, ends=opts.ends)
     sizes = _outline_sizes(items)
     fingerprint = opts.fingerprint()
     tasks = []
@@ -422,13 +425,15 @@ def run(
 
 
 def _outline_sizes(items: list[Item]) -> dict[str, float]:
-    """Bounding-box diagonal of each outline (over its runs' points), the scale of the default tolerance."""
+    """Bounding-box diagonal of each outline (over its runs' points, or control points), the scale
+    of the default tolerance: the runs of one split curve share their curve's size."""
     lo: dict[str, np.ndarray] = {}
     hi: dict[str, np.ndarray] = {}
     for it in items:
-        if it.points is None:
+        pts = it.points if it.points is not None else np.asarray(it.curve["control_points"], dtype=float) if it.curve else None
+        if pts is None or len(pts) == 0:
             continue
-        a, b = it.points.min(axis=0), it.points.max(axis=0)
+        a, b = pts.min(axis=0), pts.max(axis=0)
         lo[it.outline] = np.minimum(lo[it.outline], a) if it.outline in lo else a
         hi[it.outline] = np.maximum(hi[it.outline], b) if it.outline in hi else b
     out = {o: float(np.linalg.norm(hi[o] - lo[o])) for o in lo}

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..io import atomic_write, atomic_write_with
 
-__all__ = ["ROW_FIELDS", "thumbnail_svg", "write_report", "write_outlines", "read_report", "GALLERY_LIMIT"]
+__all__ = ["ROW_FIELDS", "thumbnail_svg", "write_report", "write_outlines", "write_step_curves", "read_report", "GALLERY_LIMIT"]
 
 #: The report's columns, in order (``time`` is the only one that differs between equal runs,
 #: with ``resumed``, which says the row was read back from an earlier run).
@@ -130,8 +130,52 @@ def _outline_dxf(curves: list[Any], path: Path) -> None:
     atomic_write_with(path, writer, force=True)
 
 
+def write_step_curves(curves: list[Any], path: Path) -> None:
+    """Several curves as the edges of one STEP (AP214) file, 16 significant digits, in mm.
+
+    As :func:`fairspline.io.write_curve` writes one curve (:mod:`fairspline.io.occ`), with the
+    edges gathered in a compound; :func:`fairspline.io.read_curves` reads them back in order.
+    """
+    from ..io import require
+    from ..io.occ import FLOAT_FORMAT, to_occ
+
+    require("OCP", "step")
+    from OCP.BRep import BRep_Builder
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
+    from OCP.IFSelect import IFSelect_ReturnStatus
+    from OCP.Message import Message
+    from OCP.STEPControl import STEPControl_AsIs, STEPControl_Writer
+    from OCP.StepData import StepData_StepWriter
+    from OCP.TopoDS import TopoDS_Compound
+
+    compound = TopoDS_Compound()
+    builder = BRep_Builder()
+    builder.MakeCompound(compound)
+    for c in curves:
+        builder.Add(compound, BRepBuilderAPI_MakeEdge(to_occ(c)).Edge())
+    # OCCT's console printers would print transfer statistics on stdout: detached meanwhile
+    messenger = Message.DefaultMessenger_s()
+    printers = list(messenger.Printers())
+    for pr in printers:
+        messenger.RemovePrinter(pr)
+    try:
+        writer = STEPControl_Writer()
+        if writer.Transfer(compound, STEPControl_AsIs) != IFSelect_ReturnStatus.IFSelect_RetDone:  # pragma: no cover
+            raise RuntimeError("OpenCASCADE could not translate the outline to STEP")
+        ws = writer.WS()
+        out = StepData_StepWriter(ws.Model())
+        out.FloatWriter().SetFormat(FLOAT_FORMAT, True)
+        out.SendModel(ws.Protocol())
+        buf = _io.BytesIO()
+        out.Print(buf)
+    finally:
+        for pr in printers:
+            messenger.AddPrinter(pr)
+    atomic_write(path, buf.getvalue(), force=True)
+
+
 def write_outlines(out: Path, items: Iterable[Any], outlines: set[str], formats: tuple[str, ...]) -> int:
-    """One reassembled file per source outline (its runs in order): SVG always, DXF when chosen.
+    """One reassembled file per source outline (its runs in order): SVG always, DXF and STEP when chosen.
 
     Only ``outlines`` (those with a run redone) are rewritten, and those whose file is missing.
     An outline with a failed run is left out.  Returns the number written.
@@ -151,6 +195,8 @@ def write_outlines(out: Path, items: Iterable[Any], outlines: set[str], formats:
         atomic_write(svg_path, _outline_svg(curves, False), force=True)
         if "dxf" in formats:
             _outline_dxf(curves, svg_path.with_suffix(".dxf"))
+        if "step" in formats:
+            write_step_curves(curves, svg_path.with_suffix(".step"))
         n += 1
     return n
 

@@ -5,8 +5,11 @@ share their corner points.  Each run is interpolated and faired on its own, with
 its joins: ``"G1"`` at a corner (the end point and the end tangent stay, so the turning angle
 between the two runs at the corner is the one they had before fairing) and the batch's own
 ``ends`` where the run is a whole open polyline.  A polyline without corners is one run (a
-closed one is fitted as a closed curve, whose seam fairing keeps).  The runs of an outline are
-reassembled afterwards (:func:`fairspline.batch.report.write_outlines`).
+closed one is fitted as a closed curve, whose seam fairing keeps).  A curve is split at its
+breaks by :func:`fairspline.runs.split_curve` (knots of multiplicity degree - 1 or more); each
+of its runs is faired with :meth:`~fairspline.runs.CurveRun.fairing_ends`, which keep its joins
+as they were (G2, G1, a corner's angle), and a curve without breaks is one item, faired whole.
+The runs of an outline are reassembled afterwards (:func:`fairspline.batch.report.write_outlines`).
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from ..runs import corner_indices, split_at_corners
+from ..runs import CURVE_ANGLE, corner_indices, split_at_corners, split_curve
 from .sources import Entity
 
 __all__ = ["Item", "items_from_entities", "input_hash", "JOIN_ENDS"]
@@ -40,6 +43,8 @@ class Item:
     curve: dict | None
     closed: bool
     ends: str | None  # None: the batch's own ends
+    #: The source entity (a glyph's contour, one curve of a CAD file) the run belongs to.
+    entity: str = ""
 
     def to_task(self) -> dict:
         """A plain, picklable description sent to the workers."""
@@ -59,14 +64,22 @@ def _dedupe_closed(p: np.ndarray) -> np.ndarray:
     return p[keep]
 
 
-def items_from_entities(entities: list[Entity], *, angle: float = 10.0) -> list[Item]:
-    """Split every polyline entity into its runs (module docstring); curves are one item each."""
+def items_from_entities(entities: list[Entity], *, angle: float = 10.0, curve_angle: float = CURVE_ANGLE,
+                        ends: str = "G0") -> list[Item]:
+    """Split every polyline entity at its corners and every curve at its breaks into runs
+    (module docstring).  ``ends``: the batch's ends, which a run's free ends get."""
     from ..io import json_
 
     items: list[Item] = []
     for e in entities:
         if e.curve is not None:
-            items.append(Item(e.name, e.source, e.outline, 0, 1, None, json_.curve_to_dict(e.curve), False, None))
+            cruns = split_curve(e.curve, curve_angle)
+            if len(cruns) == 1:
+                items.append(Item(e.name, e.source, e.outline, 0, 1, None, json_.curve_to_dict(e.curve), False, None, e.name))
+                continue
+            for r, cr in enumerate(cruns):
+                items.append(Item(f"{e.name}/r{r}", e.source, e.outline, r, len(cruns), None, json_.curve_to_dict(cr.curve),
+                                  False, cr.fairing_ends(free=ends), e.name))  # fmt: skip
             continue
         pts = _dedupe_closed(np.asarray(e.points, dtype=float))
         runs = split_at_corners(pts, angle=angle, closed=e.closed)
@@ -76,13 +89,13 @@ def items_from_entities(entities: list[Entity], *, angle: float = 10.0) -> list[
         whole = len(runs) == 1 and len(corner_indices(pts, angle, closed=e.closed)) == 0
         for r, run in enumerate(runs):
             if whole:
-                pts_r, closed_r, ends = (run[:-1], True, None) if e.closed else (run, False, None)
+                pts_r, closed_r, run_ends = (run[:-1], True, None) if e.closed else (run, False, None)
             else:
                 # a run with a corner at either end: G1 at both (a free end of an open
                 # polyline keeps its tangent too, the simpler rule)
-                pts_r, closed_r, ends = run, False, JOIN_ENDS
+                pts_r, closed_r, run_ends = run, False, JOIN_ENDS
             key = e.name if len(runs) == 1 else f"{e.name}/r{r}"
-            items.append(Item(key, e.source, e.outline, r, len(runs), pts_r, None, closed_r, ends))
+            items.append(Item(key, e.source, e.outline, r, len(runs), pts_r, None, closed_r, run_ends, e.name))
     return items
 
 

@@ -8,7 +8,7 @@ of the batch goes on.
 Readers
 -------
 - point files (.csv, .dat, .txt, .xyz, points .json) through :func:`fairspline.io.read_points`;
-- curve files (.json, .step/.stp, .iges/.igs, .3dm): every curve in the file (read by index);
+- curve files (.json, .step/.stp, .iges/.igs, .3dm): every curve in the file (one isolated read);
 - .dxf: every SPLINE with control points (a curve), and every LWPOLYLINE, POLYLINE and SPLINE
   defined by fit points only (a polyline);
 - fonts (.ttf, .otf) through fontTools: every contour of every glyph, or of the glyphs of a
@@ -48,7 +48,7 @@ SUFFIXES = POINT_SUFFIXES + CURVE_SUFFIXES + FONT_SUFFIXES + (".json", ".dxf", "
 #: degrees finds the real corners only).
 MIN_SAMPLES = 2
 MAX_TURN = 5.0
-#: Safety cap on the number of curves read from one CAD file (index by index).
+#: Safety cap on the number of curves taken from one CAD file.
 MAX_CAD_CURVES = 100_000
 
 
@@ -336,20 +336,14 @@ def dxf_entities(path: str | os.PathLike) -> list[Entity]:
 
 
 def cad_curves(path: str | os.PathLike) -> list[Entity]:
-    """Every curve of a STEP, IGES or 3dm file, read index by index."""
-    from ..io import read_curve
+    """Every curve of a STEP, IGES or 3dm file, from one isolated read (:func:`fairspline.io.read_curves`)."""
+    from ..io import read_curves
 
     stem = Path(path).stem
-    out: list[Entity] = []
-    for i in range(MAX_CAD_CURVES):
-        try:
-            c = read_curve(path, index=i)
-        except FormatError as exc:
-            if i > 0 and "index" in str(exc):
-                break
-            raise
-        out.append(Entity(str(path), f"{stem}/curve{i}", curve=c, closed=False))
-    return out
+    curves = read_curves(path)
+    if len(curves) > MAX_CAD_CURVES:
+        raise FormatError(f"file must hold at most {MAX_CAD_CURVES} curves; got {len(curves)}", path=path)
+    return [Entity(str(path), f"{stem}/curve{i}", curve=c, closed=False) for i, c in enumerate(curves)]
 
 
 def _json_entities(path: Path) -> list[Entity]:

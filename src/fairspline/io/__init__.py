@@ -6,7 +6,8 @@ approximation.  Optional dependencies are imported only by the format that needs
 
 Public entry points
 -------------------
-:func:`write_curve` (format from the suffix), :func:`read_curve`, :func:`read_points`,
+:func:`write_curve` (format from the suffix), :func:`read_curve`, :func:`read_curves` (every
+curve of a file), :func:`read_points`,
 :func:`read_input` (a file or ``-`` for standard input, as the command line reads) and
 :func:`to_cubic_beziers`.  The format modules (``step``, ``iges``, ``dxf``, ``rhino``,
 ``svg``) are imported on first use, so ``import fairspline.io`` needs only numpy.
@@ -49,6 +50,7 @@ __all__ = [
     "format_from_path",
     "write_curve",
     "read_curve",
+    "read_curves",
     "read_points",
     "read_input",
     "INPUT_KINDS",
@@ -284,6 +286,34 @@ def read_curve(
         _require_spec(fmt)  # a missing dependency is named here, not in the child
         return read_isolated(fmt, path, index=index, name=name)
     return _format_module(fmt).read(path, index=index, name=name)
+
+
+def read_curves(path: str | os.PathLike, *, isolated: bool = True) -> list[Any]:
+    """Every curve of a .json, .3dm, .step/.stp, .iges/.igs or .dxf file, in file order.
+
+    The file is read once (STEP, IGES and 3dm: in one child process with the limits of
+    :func:`read_curve`, which apply to the whole read), so a file of many curves costs one
+    reader start instead of one per curve.  The curves are those ``read_curve(path,
+    index=i)`` gives for i = 0, 1, ...: every edge of a STEP/IGES model, every curve object of
+    a 3dm file, every SPLINE with control points of a DXF modelspace; a .json curve file holds
+    one.
+
+    Raises
+    ------
+    FormatError
+        As :func:`read_curve`; also when the file holds no curve.
+    MissingDependencyError
+        The optional dependency for the format is not installed.
+    """
+    fmt = _read_format(path, IMPORT_FORMATS)
+    if fmt == "json":
+        from .json_ import read_curve_json
+
+        return [read_curve_json(path)]
+    if isolated and fmt in ISOLATED_FORMATS:
+        _require_spec(fmt)
+        return list(read_isolated(fmt, path, every=True))
+    return list(_format_module(fmt).read_all(path))
 
 
 def read_points(path: str | os.PathLike) -> PointSet:

@@ -9,8 +9,9 @@ process (``python -m fairspline.io._isolate``), which
   its CPU time with ``RLIMIT_CPU`` and writes no core file;
 - is killed, with its whole process group, when it runs longer than :data:`TIME_LIMIT`
   seconds of wall-clock time;
-- sends the curve back as a ``fairspline.curve`` document (bit-identical: 17 digits), or the
-  reader's own error (class and message) on standard output.
+- sends the curve (or, for :func:`fairspline.io.read_curves`, every curve of the file) back as
+  ``fairspline.curve`` documents (bit-identical: 17 digits), or the reader's own error (class
+  and message) on standard output.
 
 A crash, a timeout or an exhausted memory limit becomes a :class:`~fairspline.errors.FormatError`
 naming the file: ``<file>: could not be read: the reader crashed (SIGSEGV)`` / ``... ran out of
@@ -18,8 +19,8 @@ time (limit 30 s)`` / ``... ran out of memory (limit 2048 MB)``.  The caller's p
 at risk.  The cost for a good file is one interpreter start plus the import of the CAD
 library in the child (measured by ``bench/bench_isolate.py``).
 
-Internal to :mod:`fairspline.io`: :func:`fairspline.io.read_curve` calls it (shared for that
-use, documented here).
+Internal to :mod:`fairspline.io`: :func:`fairspline.io.read_curve` and
+:func:`fairspline.io.read_curves` call it (shared for that use, documented here).
 """
 
 from __future__ import annotations
@@ -83,8 +84,12 @@ def read_isolated(
     name: str | None = None,
     time_limit: float | None = None,
     memory_limit: int | None = None,
+    every: bool = False,
 ) -> Any:
     """Read a curve of format ``fmt`` from ``path`` in a child process; returns a :class:`BSpline`.
+
+    ``every=True``: every curve of the file, from one read in one child (the format module's
+    ``read_all``), as a list; the limits apply to that one read.
 
     Parameters
     ----------
@@ -109,7 +114,7 @@ def read_isolated(
     seconds = limits.time if time_limit is None else float(time_limit)
     memory = limits.memory if memory_limit is None else int(memory_limit)
     request = json.dumps({"format": fmt, "path": os.path.abspath(path), "index": index, "name": name,
-                          "memory": memory, "seconds": seconds})
+                          "memory": memory, "seconds": seconds, "every": bool(every)})
     env = dict(os.environ)
     # the child imports this very fairspline, wherever it was imported from
     package_root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -142,6 +147,8 @@ def read_isolated(
             answer = None
         if isinstance(answer, dict) and "curve" in answer:
             return curve_from_dict(answer["curve"], path=path)
+        if isinstance(answer, dict) and isinstance(answer.get("curves"), list):
+            return [curve_from_dict(doc, path=path) for doc in answer["curves"]]
         if isinstance(answer, dict) and "error" in answer:
             cls = _ERRORS.get(str(answer.get("class")), FormatError)
             message = str(answer["error"])
@@ -188,8 +195,12 @@ def _child_main() -> int:  # pragma: no cover - runs in the child (tested throug
 
         # (looked up at run time: the package imports this module)
         module = importlib.import_module(__package__ or "fairspline.io")._format_module(request["format"])
-        curve = module.read(request["path"], index=request["index"], name=request["name"])
-        answer: dict[str, Any] = {"curve": curve_to_dict(curve)}
+        answer: dict[str, Any]
+        if request.get("every"):
+            answer = {"curves": [curve_to_dict(c) for c in module.read_all(request["path"])]}
+        else:
+            curve = module.read(request["path"], index=request["index"], name=request["name"])
+            answer = {"curve": curve_to_dict(curve)}
     except MemoryError:
         return 3
     except FairsplineError as exc:

@@ -23,7 +23,7 @@ from ..errors import FormatError
 from . import as_3d, choose, curve_from_cad, require
 from ._files import PointSet, atomic_write_with, reason
 
-__all__ = ["write", "read", "read_points", "DXF_VERSION"]
+__all__ = ["write", "read", "read_all", "read_points", "DXF_VERSION"]
 
 #: DXF release written (SPLINE needs R2000 or later).
 DXF_VERSION = "R2010"
@@ -89,6 +89,15 @@ def read(path: str | os.PathLike, *, index: int | None = None, name: str | None 
     except Exception as exc:  # pragma: no cover - a loaded document iterates
         raise FormatError(f"DXF modelspace could not be read ({exc})", path=path) from exc
     return _spline_curve(choose(splines, index, name, path=path, what="SPLINE curve"), path)
+
+
+def read_all(path: str | os.PathLike) -> list[BSpline]:
+    """Every SPLINE of the modelspace (with control points), in file order."""
+    doc = _load(path)
+    splines = [e for e in doc.modelspace() if e.dxftype() == "SPLINE"]
+    if not splines:
+        raise FormatError("file contains no SPLINE curve", path=path)
+    return [_spline_curve(e, path) for e in splines]
 
 
 def _planar(p: np.ndarray) -> np.ndarray:

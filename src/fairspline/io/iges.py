@@ -6,7 +6,8 @@ instead of OCCT's default 10).
 
 from __future__ import annotations
 
+from .occ import read_all_iges as read_all
 from .occ import read_iges as read
 from .occ import write_iges as write
 
-__all__ = ["read", "write"]
+__all__ = ["read", "read_all", "write"]

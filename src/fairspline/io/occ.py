@@ -31,7 +31,8 @@ from ..errors import FormatError
 from . import as_3d, choose, curve_from_cad, require
 from ._files import atomic_write, reason
 
-__all__ = ["to_occ", "from_occ", "write_step", "read_step", "write_iges", "read_iges", "FLOAT_FORMAT"]
+__all__ = ["to_occ", "from_occ", "write_step", "read_step", "write_iges", "read_iges", "read_all_step", "read_all_iges",
+           "FLOAT_FORMAT"]
 
 #: printf format of every real OCCT writes for us: 16 significant digits, always with a
 #: decimal point and exponent.  Longer formats overflow OCCT's 24-byte conversion buffer.
@@ -266,9 +267,9 @@ def _entity_names(transfer_reader: Any, shape: Any) -> tuple[str, ...]:
     return tuple(dict.fromkeys(names))
 
 
-def _read(path: str | os.PathLike, reader_cls: Any, kind: str, index: int | None, name: str | None) -> BSpline:
+def _read(path: str | os.PathLike, reader_cls: Any, kind: str, index: int | None, name: str | None,
+          every: bool = False) -> Any:
     from OCP.BRep import BRep_Tool
-    from OCP.BRepAdaptor import BRepAdaptor_Curve
     from OCP.IFSelect import IFSelect_ReturnStatus
     from OCP.TopAbs import TopAbs_EDGE
     from OCP.TopExp import TopExp_Explorer
@@ -306,7 +307,18 @@ def _read(path: str | os.PathLike, reader_cls: Any, kind: str, index: int | None
                     continue
                 names = _entity_names(tr, edge) if name is not None else ()
                 items.append((names, (edge,)))
+    if every:  # every edge's curve, from this one read of the file
+        if not items:
+            raise FormatError("file contains no curve", path=path)
+        return [_edge_curve(edge, kind, path) for _, (edge,) in items]
     (edge,) = choose(items, index, name, path=path, what="curve")
+    return _edge_curve(edge, kind, path)
+
+
+def _edge_curve(edge: Any, kind: str, path: Any) -> BSpline:
+    from OCP.BRep import BRep_Tool
+    from OCP.BRepAdaptor import BRepAdaptor_Curve
+
     geom = BRep_Tool.Curve_s(edge, 0.0, 0.0)
     if geom is None:
         raise FormatError(f"{kind} edge has no 3D curve", path=path)
@@ -332,3 +344,19 @@ def read_iges(path: str | os.PathLike, *, index: int | None = None, name: str | 
     from OCP.IGESControl import IGESControl_Reader
 
     return _read(path, IGESControl_Reader, "IGES", index, name)
+
+
+def read_all_step(path: str | os.PathLike) -> list[BSpline]:
+    """Every B-spline curve of a STEP file, in file order, from one read of the file."""
+    _ocp("step")
+    from OCP.STEPControl import STEPControl_Reader
+
+    return _read(path, STEPControl_Reader, "STEP", None, None, every=True)
+
+
+def read_all_iges(path: str | os.PathLike) -> list[BSpline]:
+    """Every B-spline curve of an IGES file, in file order, from one read of the file."""
+    _ocp("iges")
+    from OCP.IGESControl import IGESControl_Reader
+
+    return _read(path, IGESControl_Reader, "IGES", None, None, every=True)

@@ -22,7 +22,7 @@ from ..errors import FormatError
 from . import as_3d, choose, curve_from_cad, require
 from ._files import atomic_write_with, reason
 
-__all__ = ["write", "read", "to_rhino", "from_rhino", "ARCHIVE_VERSION"]
+__all__ = ["write", "read", "read_all", "to_rhino", "from_rhino", "ARCHIVE_VERSION"]
 
 #: 3dm archive version written (0 means openNURBS's current version).
 ARCHIVE_VERSION = 0
@@ -79,6 +79,19 @@ def write(curve: BSpline, path: str | os.PathLike, *, force: bool = False, name:
 
 def read(path: str | os.PathLike, *, index: int | None = None, name: str | None = None) -> BSpline:
     """The first (or ``index``-th, or the one named ``name``) curve object of a 3dm file."""
+    items = _curve_objects(path)
+    return _curve(choose(items, index, name, path=path, what="curve"), path)
+
+
+def read_all(path: str | os.PathLike) -> list[BSpline]:
+    """Every curve object of a 3dm file, in file order, from one read of the file."""
+    items = _curve_objects(path)
+    if not items:
+        raise FormatError("file contains no curve", path=path)
+    return [_curve(geom, path) for _, geom in items]
+
+
+def _curve_objects(path: str | os.PathLike) -> list:
     r3 = require("rhino3dm", "3dm")
     try:
         model = r3.File3dm.Read(str(path))
@@ -92,7 +105,11 @@ def read(path: str | os.PathLike, *, index: int | None = None, name: str | None 
         geom = obj.Geometry
         if isinstance(geom, r3.Curve):
             items.append((obj.Attributes.Name or None, geom))
-    geom = choose(items, index, name, path=path, what="curve")
+    return items
+
+
+def _curve(geom: Any, path: Any) -> BSpline:
+    r3 = require("rhino3dm", "3dm")
     nc = geom if isinstance(geom, r3.NurbsCurve) else geom.ToNurbsCurve()
     if nc is None:  # pragma: no cover
         raise FormatError(f"{type(geom).__name__} could not be converted to a NURBS curve", path=path)

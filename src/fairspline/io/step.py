@@ -5,7 +5,8 @@ Thin front of :mod:`fairspline.io.occ`; see there for the precision (16 signific
 
 from __future__ import annotations
 
+from .occ import read_all_step as read_all
 from .occ import read_step as read
 from .occ import write_step as write
 
-__all__ = ["read", "write"]
+__all__ = ["read", "read_all", "write"]
