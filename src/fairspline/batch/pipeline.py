@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import logging
 import math
 import os
 import sys
@@ -27,7 +28,8 @@ from ..errors import InvalidInputError
 from .report import ROW_FIELDS
 from .runs import Item, input_hash, items_from_entities
 
-__all__ = ["Options", "BatchResult", "run", "process_chunk", "process_task", "default_chunk_size", "ROW_FIELDS"]
+__all__ = ["Options", "BatchResult", "run", "process_chunk", "process_task", "default_chunk_size", "ROW_FIELDS",
+           "ProgressLine"]
 
 
 #: Chunks submitted per worker at a time (more are sent as these complete).
@@ -256,25 +258,39 @@ def default_chunk_size(todo: int, workers: int) -> int:
     return max(1, min(64, math.ceil(todo / max(1, 4 * workers))))
 
 
-class _ProgressLine:
-    """``batch: 120/500 curves, 35.2 curves/s`` on stderr (a terminal: one line redrawn)."""
+class ProgressLine:
+    """``batch: 120/500 curves, 35.2 curves/s, 11 s left`` on stderr (a terminal: one line redrawn).
 
-    def __init__(self, total: int, mode: Any, stream: Any = None) -> None:
+    The rate is the curves done over the time since the first curve was sent (three significant
+    digits: a slow automatic fairing shows 0.104 curves/s, not 0.1); the time left assumes it
+    holds.  Redrawn at most every 0.2 s on a terminal, printed at most every 2 s otherwise; the
+    final call prints the last count once (it is skipped when that exact line was just printed).
+    """
+
+    def __init__(self, total: int, mode: Any, stream: Any = None, clock: Callable[[], float] = time.perf_counter) -> None:
         self.stream = stream or sys.stderr
         tty = getattr(self.stream, "isatty", lambda: False)()
         self.enabled = mode is True or mode == "always" or (mode in ("auto", None) and tty)
         self.tty = tty
-        self.total, self.start, self.last = total, time.perf_counter(), 0.0
+        self.clock = clock
+        self.total, self.start, self.last = total, clock(), -math.inf
+        self.shown: int | None = None
+
+    def text(self, done: int, now: float) -> str:
+        rate = done / (now - self.start) if now > self.start else 0.0
+        left = f", {(self.total - done) / rate:.0f} s left" if 0 < done < self.total and rate > 0 else ""
+        return f"batch: {done}/{self.total} curves, {rate:.3g} curves/s{left}"
 
     def __call__(self, done: int, final: bool = False) -> None:
-        if not self.enabled:
+        if not self.enabled or self.total == 0:  # (everything resumed: nothing to count)
             return
-        now = time.perf_counter()
+        now = self.clock()
         if not final and now - self.last < (0.2 if self.tty else 2.0):
             return
-        self.last = now
-        rate = done / (now - self.start) if now > self.start else 0.0
-        text = f"batch: {done}/{self.total} curves, {rate:.1f} curves/s"
+        if final and self.shown == done and not self.tty:
+            return
+        self.last, self.shown = now, done
+        text = self.text(done, now)
         self.stream.write(("\r" + text + "   ") if self.tty else text + "\n")
         if final and self.tty:
             self.stream.write("\n")
@@ -298,7 +314,9 @@ def _client(client: Any, scheduler: str | None, workers: int | None) -> tuple[An
         c = Client(scheduler)
         return c, None, len(c.scheduler_info().get("workers", {})) or 1
     n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0")
+    # silence_logs: the nanny's "still alive after 4 s, killing" at shutdown is not the user's concern
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address="127.0.0.1:0",
+                           silence_logs=logging.ERROR)
     return Client(cluster), cluster, n
 
 
@@ -372,7 +390,7 @@ def run(
     cl, cluster, n_workers = _client(client, scheduler, workers) if todo else (None, None, 1)
     size = chunk_size or default_chunk_size(len(todo), n_workers)
     chunks = [todo[i : i + size] for i in range(0, len(todo), size)]
-    bar = _ProgressLine(len(todo), progress)
+    bar = ProgressLine(len(todo), progress)
     options_doc = {**asdict(opts), "formats": list(opts.formats)}
     t0 = time.perf_counter()
     done = 0
@@ -405,6 +423,8 @@ def run(
                 if on_progress:
                     on_progress(done, len(todo))
                 fut.release()
+        elapsed = time.perf_counter() - t0
+        bar(done, final=True)  # (before the cluster is closed: its shutdown is not the batch's rate)
     finally:
         if cluster is not None:
             if cl is not None:
@@ -412,8 +432,6 @@ def run(
             cluster.close()
         elif cl is not None and client is None:
             cl.close()
-    elapsed = time.perf_counter() - t0
-    bar(done, final=True)
     ordered = [rows[t["key"]] for t in tasks]
     source_errors = [{"source": e.source, "error": e.error} for e in errors]
     result = BatchResult(ordered, source_errors, outdir, elapsed, done, len(tasks) - len(todo), len(chunks), size, n_workers)

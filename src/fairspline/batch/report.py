@@ -33,6 +33,8 @@ ROW_FIELDS = (
 
 #: The gallery lists at most this many curves (the worst first by deviation beyond it).
 GALLERY_LIMIT = 20_000
+#: The gallery shows at most this many reassembled outlines.
+OUTLINE_LIMIT = 2_000
 #: Thumbnail size in pixels (each of its two panels is half as wide).
 THUMB_W, THUMB_H = 200, 90
 _COMB_SAMPLES = 60
@@ -52,19 +54,29 @@ def _samples(curve: Any, m: int = _COMB_SAMPLES) -> tuple[np.ndarray, np.ndarray
 def thumbnail_svg(before: Any, after: Any) -> str:
     """A small SVG: ``before`` and ``after`` side by side, each with its curvature comb.
 
-    Both panels share one scale, and the combs one length scale (the longest tooth of either
-    is a fifth of the curve's size), so the two can be compared by eye.
+    Both panels share one scale, and the combs one length scale, so the two can be compared by
+    eye: the 90th percentile of the teeth of both is a fifth of the curve's size, and longer
+    teeth are cut at twice that.  (Scaled by the longest tooth, one spike at a tight turn -- a
+    serif's end -- flattened the rest of both combs to nothing.)
     """
     pb, kb = _samples(before)
     pa, ka = _samples(after)
     allp = np.r_[pb, pa]
     lo, hi = allp.min(axis=0), allp.max(axis=0)
     size = float(np.linalg.norm(hi - lo)) or 1.0
-    kmax = float(max(np.abs(kb).max(initial=0.0), np.abs(ka).max(initial=0.0)))
+    mags = np.r_[np.linalg.norm(kb, axis=1), np.linalg.norm(ka, axis=1)]
+    kref = float(np.percentile(mags, 90)) if mags.size else 0.0
     # comb teeth point away from the centre of curvature (the usual porcupine display); a
-    # straight line's curvature is rounding noise (kmax * size ~ 1e-15): no comb, not noise blown up
-    scale = -0.2 * size / kmax if kmax * size > 1e-9 else 0.0
-    tips_b, tips_a = pb + scale * kb, pa + scale * ka
+    # straight line's curvature is rounding noise (kref * size ~ 1e-15): no comb, not noise blown up
+    scale = -0.2 * size / kref if kref * size > 1e-9 else 0.0
+
+    def tooth_vectors(k: np.ndarray) -> np.ndarray:
+        t = scale * k
+        n = np.linalg.norm(t, axis=1)
+        cap = 0.4 * size
+        return t * np.where(n > cap, cap / np.where(n > 0, n, 1.0), 1.0)[:, None]
+
+    tips_b, tips_a = pb + tooth_vectors(kb), pa + tooth_vectors(ka)
     ext = np.r_[allp, tips_b, tips_a]
     lo, hi = ext.min(axis=0), ext.max(axis=0)
     w, h = THUMB_W / 2, THUMB_H
@@ -231,7 +243,20 @@ def read_report(out: str | os.PathLike) -> list[dict]:
     return pq.read_table(str(Path(out) / "report.parquet")).to_pylist()
 
 
-def _gallery(rows: list[dict], source_errors: list[dict]) -> str:
+def _outline_strip(outlines: list[str]) -> str:
+    """The reassembled outlines as small images, each a link to its SVG (at most OUTLINE_LIMIT)."""
+    if not outlines:
+        return ""
+    shown = outlines[:OUTLINE_LIMIT]
+    imgs = "".join(f'<a href="outlines/{html.escape(o)}.svg" title="{html.escape(o)}"><img loading="lazy" '
+                   f'src="outlines/{html.escape(o)}.svg" height="64" alt="{html.escape(o)}"></a>' for o in shown)  # fmt: skip
+    more = "" if len(shown) == len(outlines) else f", the first {len(shown)} shown"
+    opened = " open" if len(outlines) <= 200 else ""
+    return (f'<details id="outlines"{opened}><summary>Reassembled outlines ({len(outlines)}{more}): each source outline '
+            f"from its faired runs</summary><div class=\"strip\">{imgs}</div></details>")
+
+
+def _gallery(rows: list[dict], source_errors: list[dict], outlines: list[str] | None = None) -> str:
     shown = rows
     if len(rows) > GALLERY_LIMIT:
         shown = sorted(rows, key=lambda r: -(r.get("deviation") or 0.0))[:GALLERY_LIMIT]
@@ -261,11 +286,13 @@ def _gallery(rows: list[dict], source_errors: list[dict]) -> str:
 body {{ font: 13px system-ui, sans-serif; margin: 1em; }}
 table {{ border-collapse: collapse; }} td, th {{ border-bottom: 1px solid #eee; padding: 2px 6px; text-align: left; }}
 th {{ cursor: pointer; background: #f5f5f5; position: sticky; top: 0; }} th.sorted {{ background: #dde; }}
+details#outlines {{ margin: 0.5em 0 1em; }} .strip img {{ margin: 2px 6px 2px 0; vertical-align: bottom; }}
 </style></head><body>
 <h1>fairspline batch</h1>
 <p>{len(rows)} curves, {failed} failed{'' if len(shown) == len(rows) else f', {len(shown)} shown (largest deviation first)'}.
 Left: the input curve and its curvature comb; right: the faired curve. Click a heading to sort.</p>
 {f'<h2>Sources not read</h2><ul id="source-errors">{errs}</ul>' if errs else ''}
+{_outline_strip(outlines or [])}
 <table id="report"><thead><tr>{''.join(f'<th>{h}</th>' for h in head)}</tr></thead>
 <tbody>
 {chr(10).join(trs)}
@@ -292,4 +319,5 @@ def write_report(out: Path, rows: list[dict], source_errors: list[dict]) -> None
     _parquet(rows, ROW_FIELDS, out / "report.parquet")
     atomic_write(out / "report.csv", _csv_text(rows, ROW_FIELDS), force=True)
     atomic_write(out / "sources.json", json.dumps(source_errors, indent=1) + "\n", force=True)
-    atomic_write(out / "index.html", _gallery(rows, source_errors), force=True)
+    outlines = [o for o in dict.fromkeys(r["outline"] for r in rows) if (out / "outlines" / f"{o}.svg").is_file()]
+    atomic_write(out / "index.html", _gallery(rows, source_errors, outlines), force=True)
