@@ -80,5 +80,5 @@ def test_a_spike_does_not_flatten_the_comb():
     curve = fs.interpolate(np.r_[arc, hook]).curve
     teeth = np.array(_tip_lengths(thumbnail_svg(curve, curve)))
     assert np.median(teeth) > 0.2 * teeth.max()  # the arc's comb is not flattened by the spike
-    # the spike is cut at twice the reference length: the tooth there is as long as the cap
-    assert teeth.max() < 2.05 * np.percentile(teeth, 90)
+    # the spike is cut at 1.5 times the reference length
+    assert teeth.max() < 1.55 * np.percentile(teeth, 90)

@@ -56,7 +56,7 @@ def thumbnail_svg(before: Any, after: Any) -> str:
 
     Both panels share one scale, and the combs one length scale, so the two can be compared by
     eye: the 90th percentile of the teeth of both is a fifth of the curve's size, and longer
-    teeth are cut at twice that.  (Scaled by the longest tooth, one spike at a tight turn -- a
+    teeth are cut at 1.5 times that.  (Scaled by the longest tooth, one spike at a tight turn -- a
     serif's end -- flattened the rest of both combs to nothing.)
     """
     pb, kb = _samples(before)
@@ -73,7 +73,7 @@ def thumbnail_svg(before: Any, after: Any) -> str:
     def tooth_vectors(k: np.ndarray) -> np.ndarray:
         t = scale * k
         n = np.linalg.norm(t, axis=1)
-        cap = 0.4 * size
+        cap = 0.3 * size
         return t * np.where(n > cap, cap / np.where(n > 0, n, 1.0), 1.0)[:, None]
 
     tips_b, tips_a = pb + tooth_vectors(kb), pa + tooth_vectors(ka)

@@ -97,7 +97,7 @@ batch goes on.  The exit status is 1 when a source or a curve failed."""
             for r in res.rows:
                 counts[r["status"]] = counts.get(r["status"], 0) + 1
             statuses = ", ".join(f"{n} {s}" for s, n in sorted(counts.items()))
-            rate = f", {res.rate:.1f} curves/s" if res.done else ""
+            rate = f", {res.rate:.3g} curves/s" if res.done else ""
             print(f"batch: {len(res.rows)} curves ({statuses}); {res.done} done in {res.elapsed:.1f} s on {res.workers} worker(s)"
                   f"{rate}, {res.resumed} resumed; report in {res.out / 'index.html'}", file=sys.stderr)  # fmt: skip
             for e in res.source_errors:
