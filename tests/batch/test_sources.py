@@ -192,3 +192,7 @@ def test_cad_curves_are_split_at_their_breaks_and_reassembled(tmp_path):
     angle, _ = one_sided(result, 6.0)
     assert angle == pytest.approx(35.0, abs=1e-5)  # the corner kept, with its angle
     assert (tmp_path / "out" / "outlines" / "parts" / "curve1.step").is_file()
+    # the split curve is reassembled into one curve too (a curve without breaks is its own outline)
+    whole = fs.io.read_curve(tmp_path / "out" / "outlines" / "parts" / "curve0.json")
+    assert whole.domain == joined.domain and whole.allclose(result, 1e-9)
+    assert not (tmp_path / "out" / "outlines" / "parts" / "curve1.json").exists()

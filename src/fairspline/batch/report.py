@@ -187,7 +187,8 @@ def write_step_curves(curves: list[Any], path: Path) -> None:
 
 
 def write_outlines(out: Path, items: Iterable[Any], outlines: set[str], formats: tuple[str, ...]) -> int:
-    """One reassembled file per source outline (its runs in order): SVG always, DXF and STEP when chosen.
+    """One reassembled file per source outline (its runs in order): SVG always, DXF and STEP when
+    chosen, and for a curve split at its breaks the curve itself again (JSON, :func:`fairspline.runs.join_runs`).
 
     Only ``outlines`` (those with a run redone) are rewritten, and those whose file is missing.
     An outline with a failed run is left out.  Returns the number written.
@@ -209,6 +210,12 @@ def write_outlines(out: Path, items: Iterable[Any], outlines: set[str], formats:
             _outline_dxf(curves, svg_path.with_suffix(".dxf"))
         if "step" in formats:
             write_step_curves(curves, svg_path.with_suffix(".step"))
+        if len(its) > 1 and all(it.curve is not None for it in its) and len({it.entity for it in its}) == 1:
+            # the runs of one split curve: reassembled into one curve again, on its own parameter
+            from ..io import json_
+            from ..runs import join_runs
+
+            atomic_write(svg_path.with_suffix(".json"), json.dumps(json_.curve_to_dict(join_runs(curves))), force=True)
         n += 1
     return n
 
