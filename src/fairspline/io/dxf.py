@@ -92,9 +92,10 @@ def read(path: str | os.PathLike, *, index: int | None = None, name: str | None 
 
 
 def read_all(path: str | os.PathLike) -> list[BSpline]:
-    """Every SPLINE of the modelspace (with control points), in file order."""
+    """Every SPLINE of the modelspace that has control points, in file order (fit-point-only
+    SPLINEs are points: :func:`read_points`)."""
     doc = _load(path)
-    splines = [e for e in doc.modelspace() if e.dxftype() == "SPLINE"]
+    splines = [e for e in doc.modelspace() if e.dxftype() == "SPLINE" and e.control_point_count() > 0]
     if not splines:
         raise FormatError("file contains no SPLINE curve", path=path)
     return [_spline_curve(e, path) for e in splines]
