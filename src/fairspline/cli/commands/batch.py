@@ -50,8 +50,8 @@ written to DIR/curves/ (JSON, plus the --to formats).  Runs meeting at a corner 
 end tangents (G1), so the corner's angle stays.  A curve (STEP, IGES, 3dm, DXF SPLINE, JSON)
 is split at its breaks (knots of multiplicity degree - 1 or more) and each run faired with ends
 that keep its joins (G2, G1, a corner's angle).  Each outline is reassembled in DIR/outlines/
-(SVG, DXF with --to dxf, STEP with --to step; a split curve also as one JSON curve).  DIR/report.parquet and DIR/report.csv hold one
-row per curve; DIR/index.html is a gallery with before/after curvature combs, sortable by
+(SVG, DXF with --to dxf, STEP with --to step; a split curve also as one JSON curve).
+DIR/report.parquet and DIR/report.csv hold one row per curve; DIR/index.html is a gallery with before/after curvature combs, sortable by
 deviation and improvement.  A second run over the same DIR skips every curve whose output is
 there for the same input and options; a curve that fails is recorded with its error and the
 batch goes on.  The exit status is 1 when a source or a curve failed."""
@@ -89,8 +89,7 @@ batch goes on.  The exit status is 1 when a source or a curve failed."""
 
         opts = batch.Options(
             tolerance=args.tolerance, relative_tolerance=args.relative_tolerance, target=recipe_from_args(args), ends=args.ends,
-            parametrization=args.parametrization, formats=args.to, angle=args.angle,
-            max_iterations=args.max_iterations,
+            parametrization=args.parametrization, formats=args.to, angle=args.angle, max_iterations=args.max_iterations,
             samples=args.samples, target_rtol=args.target_rtol, thumbnails=not args.no_thumbnails,
         )  # fmt: skip
         res = batch.run(args.sources, args.out, options=opts, scheduler=args.scheduler, workers=args.workers,
