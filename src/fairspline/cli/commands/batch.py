@@ -52,9 +52,10 @@ is split at its breaks (knots of multiplicity degree - 1 or more) and each run f
 that keep its joins (G2, G1, a corner's angle).  Each outline is reassembled in DIR/outlines/
 (SVG, DXF with --to dxf, STEP with --to step; a split curve also as one JSON curve).
 DIR/report.parquet and DIR/report.csv hold one row per curve; DIR/index.html is a gallery
-with before/after curvature combs, sortable by deviation and improvement.  A second run over the same DIR skips every curve whose output is
-there for the same input and options; a curve that fails is recorded with its error and the
-batch goes on.  The exit status is 1 when a source or a curve failed."""
+with before/after curvature combs, sortable by deviation and improvement.  A second run over
+the same DIR skips every curve whose output is there for the same input and options; a curve
+that fails is recorded with its error and the batch goes on.  The exit status is 1 when a
+source or a curve failed."""
 
     @staticmethod
     def add_arguments(p: argparse.ArgumentParser) -> None:
