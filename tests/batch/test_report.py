@@ -57,6 +57,17 @@ def test_gallery_shows_the_reassembled_outlines(tmp_path):
     page = (tmp_path / "out" / "index.html").read_text()
     assert page.count('<a href="outlines/h/house') == 3 and "Reassembled outlines (3)" in page
     assert '<details id="outlines" open>' in page
+    # one scale for the outlines of a source: the tallest 64 px, the others by their height
+    from fairspline.batch.report import outline_heights, read_report
+
+    heights = dict(outline_heights(tmp_path / "out", read_report(tmp_path / "out")))
+    boxes = {}
+    for name in heights:
+        svg = (tmp_path / "out" / "outlines" / f"{name}.svg").read_text()
+        boxes[name] = float(svg.split('viewBox="')[1].split('"')[0].split()[3])
+    tallest = max(boxes.values())
+    assert heights == {n: round(64 * h / tallest) for n, h in boxes.items()} and max(heights.values()) == 64
+    assert len(set(heights.values())) > 1 and all(f'height="{h}"' in page for h in heights.values())
 
 
 def _tip_lengths(svg: str) -> list[float]:

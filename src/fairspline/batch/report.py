@@ -121,7 +121,8 @@ def _outline_svg(curves: list[Any], closed: bool) -> str:
     paths = []
     for p in pieces:
         d = [f"M {p[0, 0, 0]:.6g} {p[0, 0, 1]:.6g}"] + ["C " + " ".join(f"{x:.6g} {y:.6g}" for x, y in b[1:]) for b in p]
-        paths.append(f'<path d="{" ".join(d)}" fill="none" stroke="black" stroke-width="{0.004 * (w + h):.4g}"/>')
+        # a stroke width in screen pixels: the same line on the 400 px file and in the gallery's strip
+        paths.append(f'<path d="{" ".join(d)}" fill="none" stroke="black" stroke-width="1.5" vector-effect="non-scaling-stroke"/>')
     return (f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="{lo[0] - pad:.6g} {-(hi[1] + pad):.6g} {w:.6g} {h:.6g}" '
             f'width="400" height="{400 * h / w:.0f}">\n<g transform="scale(1,-1)">\n' + "\n".join(paths) + "\n</g>\n</svg>\n")  # fmt: skip
 
@@ -250,20 +251,50 @@ def read_report(out: str | os.PathLike) -> list[dict]:
     return pq.read_table(str(Path(out) / "report.parquet")).to_pylist()
 
 
-def _outline_strip(outlines: list[str]) -> str:
+def _view_height(path: Path) -> float | None:
+    """The height of an outline SVG's viewBox (its outline's height plus the margin), if readable."""
+    try:
+        head = path.read_text(encoding="utf-8")[:2000]
+        box = head.split('viewBox="', 1)[1].split('"', 1)[0].split()
+        return float(box[3])
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def outline_heights(out: Path, rows: list[dict]) -> list[tuple[str, int]]:
+    """The outlines written for ``rows``, each with its height in the gallery's strip, in pixels.
+
+    The outlines of one source share one scale (the tallest is 64 px, none below 8 px): each SVG
+    is cropped to its own outline, so at one fixed height a hyphen came out as large as an M.
+    """
+    source = {r["outline"]: r["source"] for r in rows}
+    found = {o: _view_height(out / "outlines" / f"{o}.svg") for o in dict.fromkeys(r["outline"] for r in rows)
+             if (out / "outlines" / f"{o}.svg").is_file()}  # fmt: skip
+    tallest: dict[str, float] = {}
+    for o, h in found.items():
+        if h:
+            tallest[source[o]] = max(tallest.get(source[o], 0.0), h)
+    out_list = []
+    for o, h in found.items():
+        ref = tallest.get(source[o])
+        out_list.append((o, 64 if not h or not ref else int(round(max(8.0, 64.0 * h / ref)))))
+    return out_list
+
+
+def _outline_strip(outlines: list[tuple[str, int]]) -> str:
     """The reassembled outlines as small images, each a link to its SVG (at most OUTLINE_LIMIT)."""
     if not outlines:
         return ""
     shown = outlines[:OUTLINE_LIMIT]
     imgs = "".join(f'<a href="outlines/{html.escape(o)}.svg" title="{html.escape(o)}"><img loading="lazy" '
-                   f'src="outlines/{html.escape(o)}.svg" height="64" alt="{html.escape(o)}"></a>' for o in shown)  # fmt: skip
+                   f'src="outlines/{html.escape(o)}.svg" height="{h}" alt="{html.escape(o)}"></a>' for o, h in shown)  # fmt: skip
     more = "" if len(shown) == len(outlines) else f", the first {len(shown)} shown"
     opened = " open" if len(outlines) <= 200 else ""
     return (f'<details id="outlines"{opened}><summary>Reassembled outlines ({len(outlines)}{more}): each source outline '
             f"from its faired runs</summary><div class=\"strip\">{imgs}</div></details>")
 
 
-def _gallery(rows: list[dict], source_errors: list[dict], outlines: list[str] | None = None) -> str:
+def _gallery(rows: list[dict], source_errors: list[dict], outlines: list[tuple[str, int]] | None = None) -> str:
     shown = rows
     if len(rows) > GALLERY_LIMIT:
         shown = sorted(rows, key=lambda r: -(r.get("deviation") or 0.0))[:GALLERY_LIMIT]
@@ -294,6 +325,7 @@ body {{ font: 13px system-ui, sans-serif; margin: 1em; }}
 table {{ border-collapse: collapse; }} td, th {{ border-bottom: 1px solid #eee; padding: 2px 6px; text-align: left; }}
 th {{ cursor: pointer; background: #f5f5f5; position: sticky; top: 0; }} th.sorted {{ background: #dde; }}
 details#outlines {{ margin: 0.5em 0 1em; }} .strip img {{ margin: 2px 6px 2px 0; vertical-align: bottom; }}
+.strip {{ line-height: 70px; }}
 </style></head><body>
 <h1>fairspline batch</h1>
 <p>{len(rows)} curves, {failed} failed{'' if len(shown) == len(rows) else f', {len(shown)} shown (largest deviation first)'}.
@@ -326,5 +358,4 @@ def write_report(out: Path, rows: list[dict], source_errors: list[dict]) -> None
     _parquet(rows, ROW_FIELDS, out / "report.parquet")
     atomic_write(out / "report.csv", _csv_text(rows, ROW_FIELDS), force=True)
     atomic_write(out / "sources.json", json.dumps(source_errors, indent=1) + "\n", force=True)
-    outlines = [o for o in dict.fromkeys(r["outline"] for r in rows) if (out / "outlines" / f"{o}.svg").is_file()]
-    atomic_write(out / "index.html", _gallery(rows, source_errors, outlines), force=True)
+    atomic_write(out / "index.html", _gallery(rows, source_errors, outline_heights(out, rows)), force=True)
