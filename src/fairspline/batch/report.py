@@ -21,7 +21,7 @@ import numpy as np
 
 from ..io import atomic_write, atomic_write_with
 
-__all__ = ["ROW_FIELDS", "thumbnail_svg", "write_report", "write_outlines", "read_report", "GALLERY_LIMIT"]
+__all__ = ["ROW_FIELDS", "thumbnail_svg", "write_report", "write_outlines", "write_step_curves", "read_report", "GALLERY_LIMIT"]
 
 #: The report's columns, in order (``time`` is the only one that differs between equal runs,
 #: with ``resumed``, which says the row was read back from an earlier run).
@@ -33,6 +33,8 @@ ROW_FIELDS = (
 
 #: The gallery lists at most this many curves (the worst first by deviation beyond it).
 GALLERY_LIMIT = 20_000
+#: The gallery shows at most this many reassembled outlines.
+OUTLINE_LIMIT = 2_000
 #: Thumbnail size in pixels (each of its two panels is half as wide).
 THUMB_W, THUMB_H = 200, 90
 _COMB_SAMPLES = 60
@@ -52,19 +54,29 @@ def _samples(curve: Any, m: int = _COMB_SAMPLES) -> tuple[np.ndarray, np.ndarray
 def thumbnail_svg(before: Any, after: Any) -> str:
     """A small SVG: ``before`` and ``after`` side by side, each with its curvature comb.
 
-    Both panels share one scale, and the combs one length scale (the longest tooth of either
-    is a fifth of the curve's size), so the two can be compared by eye.
+    Both panels share one scale, and the combs one length scale, so the two can be compared by
+    eye: the 90th percentile of the teeth of both is a fifth of the curve's size, and longer
+    teeth are cut at 1.5 times that.  (Scaled by the longest tooth, one spike at a tight turn -- a
+    serif's end -- flattened the rest of both combs to nothing.)
     """
     pb, kb = _samples(before)
     pa, ka = _samples(after)
     allp = np.r_[pb, pa]
     lo, hi = allp.min(axis=0), allp.max(axis=0)
     size = float(np.linalg.norm(hi - lo)) or 1.0
-    kmax = float(max(np.abs(kb).max(initial=0.0), np.abs(ka).max(initial=0.0)))
+    mags = np.r_[np.linalg.norm(kb, axis=1), np.linalg.norm(ka, axis=1)]
+    kref = float(np.percentile(mags, 90)) if mags.size else 0.0
     # comb teeth point away from the centre of curvature (the usual porcupine display); a
-    # straight line's curvature is rounding noise (kmax * size ~ 1e-15): no comb, not noise blown up
-    scale = -0.2 * size / kmax if kmax * size > 1e-9 else 0.0
-    tips_b, tips_a = pb + scale * kb, pa + scale * ka
+    # straight line's curvature is rounding noise (kref * size ~ 1e-15): no comb, not noise blown up
+    scale = -0.2 * size / kref if kref * size > 1e-9 else 0.0
+
+    def tooth_vectors(k: np.ndarray) -> np.ndarray:
+        t = scale * k
+        n = np.linalg.norm(t, axis=1)
+        cap = 0.3 * size
+        return t * np.where(n > cap, cap / np.where(n > 0, n, 1.0), 1.0)[:, None]
+
+    tips_b, tips_a = pb + tooth_vectors(kb), pa + tooth_vectors(ka)
     ext = np.r_[allp, tips_b, tips_a]
     lo, hi = ext.min(axis=0), ext.max(axis=0)
     w, h = THUMB_W / 2, THUMB_H
@@ -109,7 +121,8 @@ def _outline_svg(curves: list[Any], closed: bool) -> str:
     paths = []
     for p in pieces:
         d = [f"M {p[0, 0, 0]:.6g} {p[0, 0, 1]:.6g}"] + ["C " + " ".join(f"{x:.6g} {y:.6g}" for x, y in b[1:]) for b in p]
-        paths.append(f'<path d="{" ".join(d)}" fill="none" stroke="black" stroke-width="{0.004 * (w + h):.4g}"/>')
+        # a stroke width in screen pixels: the same line on the 400 px file and in the gallery's strip
+        paths.append(f'<path d="{" ".join(d)}" fill="none" stroke="black" stroke-width="1.5" vector-effect="non-scaling-stroke"/>')
     return (f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="{lo[0] - pad:.6g} {-(hi[1] + pad):.6g} {w:.6g} {h:.6g}" '
             f'width="400" height="{400 * h / w:.0f}">\n<g transform="scale(1,-1)">\n' + "\n".join(paths) + "\n</g>\n</svg>\n")  # fmt: skip
 
@@ -130,8 +143,53 @@ def _outline_dxf(curves: list[Any], path: Path) -> None:
     atomic_write_with(path, writer, force=True)
 
 
+def write_step_curves(curves: list[Any], path: Path) -> None:
+    """Several curves as the edges of one STEP (AP214) file, 16 significant digits, in mm.
+
+    As :func:`fairspline.io.write_curve` writes one curve (:mod:`fairspline.io.occ`), with the
+    edges gathered in a compound; :func:`fairspline.io.read_curves` reads them back in order.
+    """
+    from ..io import require
+    from ..io.occ import FLOAT_FORMAT, to_occ
+
+    require("OCP", "step")
+    from OCP.BRep import BRep_Builder
+    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
+    from OCP.IFSelect import IFSelect_ReturnStatus
+    from OCP.Message import Message
+    from OCP.STEPControl import STEPControl_AsIs, STEPControl_Writer
+    from OCP.StepData import StepData_StepWriter
+    from OCP.TopoDS import TopoDS_Compound
+
+    compound = TopoDS_Compound()
+    builder = BRep_Builder()
+    builder.MakeCompound(compound)
+    for c in curves:
+        builder.Add(compound, BRepBuilderAPI_MakeEdge(to_occ(c)).Edge())
+    # OCCT's console printers would print transfer statistics on stdout: detached meanwhile
+    messenger = Message.DefaultMessenger_s()
+    printers = list(messenger.Printers())
+    for pr in printers:
+        messenger.RemovePrinter(pr)
+    try:
+        writer = STEPControl_Writer()
+        if writer.Transfer(compound, STEPControl_AsIs) != IFSelect_ReturnStatus.IFSelect_RetDone:  # pragma: no cover
+            raise RuntimeError("OpenCASCADE could not translate the outline to STEP")
+        ws = writer.WS()
+        out = StepData_StepWriter(ws.Model())
+        out.FloatWriter().SetFormat(FLOAT_FORMAT, True)
+        out.SendModel(ws.Protocol())
+        buf = _io.BytesIO()
+        out.Print(buf)
+    finally:
+        for pr in printers:
+            messenger.AddPrinter(pr)
+    atomic_write(path, buf.getvalue(), force=True)
+
+
 def write_outlines(out: Path, items: Iterable[Any], outlines: set[str], formats: tuple[str, ...]) -> int:
-    """One reassembled file per source outline (its runs in order): SVG always, DXF when chosen.
+    """One reassembled file per source outline (its runs in order): SVG always, DXF and STEP when
+    chosen, and for a curve split at its breaks the curve itself again (JSON, :func:`fairspline.runs.join_runs`).
 
     Only ``outlines`` (those with a run redone) are rewritten, and those whose file is missing.
     An outline with a failed run is left out.  Returns the number written.
@@ -151,6 +209,14 @@ def write_outlines(out: Path, items: Iterable[Any], outlines: set[str], formats:
         atomic_write(svg_path, _outline_svg(curves, False), force=True)
         if "dxf" in formats:
             _outline_dxf(curves, svg_path.with_suffix(".dxf"))
+        if "step" in formats:
+            write_step_curves(curves, svg_path.with_suffix(".step"))
+        if len(its) > 1 and all(it.curve is not None for it in its) and len({it.entity for it in its}) == 1:
+            # the runs of one split curve: reassembled into one curve again, on its own parameter
+            from ..io import json_
+            from ..runs import join_runs
+
+            atomic_write(svg_path.with_suffix(".json"), json.dumps(json_.curve_to_dict(join_runs(curves))), force=True)
         n += 1
     return n
 
@@ -185,7 +251,50 @@ def read_report(out: str | os.PathLike) -> list[dict]:
     return pq.read_table(str(Path(out) / "report.parquet")).to_pylist()
 
 
-def _gallery(rows: list[dict], source_errors: list[dict]) -> str:
+def _view_height(path: Path) -> float | None:
+    """The height of an outline SVG's viewBox (its outline's height plus the margin), if readable."""
+    try:
+        head = path.read_text(encoding="utf-8")[:2000]
+        box = head.split('viewBox="', 1)[1].split('"', 1)[0].split()
+        return float(box[3])
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def outline_heights(out: Path, rows: list[dict]) -> list[tuple[str, int]]:
+    """The outlines written for ``rows``, each with its height in the gallery's strip, in pixels.
+
+    The outlines of one source share one scale (the tallest is 64 px, none below 8 px): each SVG
+    is cropped to its own outline, so at one fixed height a hyphen came out as large as an M.
+    """
+    source = {r["outline"]: r["source"] for r in rows}
+    found = {o: _view_height(out / "outlines" / f"{o}.svg") for o in dict.fromkeys(r["outline"] for r in rows)
+             if (out / "outlines" / f"{o}.svg").is_file()}  # fmt: skip
+    tallest: dict[str, float] = {}
+    for o, h in found.items():
+        if h:
+            tallest[source[o]] = max(tallest.get(source[o], 0.0), h)
+    out_list = []
+    for o, h in found.items():
+        ref = tallest.get(source[o])
+        out_list.append((o, 64 if not h or not ref else int(round(max(8.0, 64.0 * h / ref)))))
+    return out_list
+
+
+def _outline_strip(outlines: list[tuple[str, int]]) -> str:
+    """The reassembled outlines as small images, each a link to its SVG (at most OUTLINE_LIMIT)."""
+    if not outlines:
+        return ""
+    shown = outlines[:OUTLINE_LIMIT]
+    imgs = "".join(f'<a href="outlines/{html.escape(o)}.svg" title="{html.escape(o)}"><img loading="lazy" '
+                   f'src="outlines/{html.escape(o)}.svg" height="{h}" alt="{html.escape(o)}"></a>' for o, h in shown)  # fmt: skip
+    more = "" if len(shown) == len(outlines) else f", the first {len(shown)} shown"
+    opened = " open" if len(outlines) <= 200 else ""
+    return (f'<details id="outlines"{opened}><summary>Reassembled outlines ({len(outlines)}{more}): each source outline '
+            f"from its faired runs</summary><div class=\"strip\">{imgs}</div></details>")
+
+
+def _gallery(rows: list[dict], source_errors: list[dict], outlines: list[tuple[str, int]] | None = None) -> str:
     shown = rows
     if len(rows) > GALLERY_LIMIT:
         shown = sorted(rows, key=lambda r: -(r.get("deviation") or 0.0))[:GALLERY_LIMIT]
@@ -215,11 +324,14 @@ def _gallery(rows: list[dict], source_errors: list[dict]) -> str:
 body {{ font: 13px system-ui, sans-serif; margin: 1em; }}
 table {{ border-collapse: collapse; }} td, th {{ border-bottom: 1px solid #eee; padding: 2px 6px; text-align: left; }}
 th {{ cursor: pointer; background: #f5f5f5; position: sticky; top: 0; }} th.sorted {{ background: #dde; }}
+details#outlines {{ margin: 0.5em 0 1em; }} .strip img {{ margin: 2px 6px 2px 0; vertical-align: bottom; }}
+.strip {{ line-height: 70px; }}
 </style></head><body>
 <h1>fairspline batch</h1>
 <p>{len(rows)} curves, {failed} failed{'' if len(shown) == len(rows) else f', {len(shown)} shown (largest deviation first)'}.
 Left: the input curve and its curvature comb; right: the faired curve. Click a heading to sort.</p>
 {f'<h2>Sources not read</h2><ul id="source-errors">{errs}</ul>' if errs else ''}
+{_outline_strip(outlines or [])}
 <table id="report"><thead><tr>{''.join(f'<th>{h}</th>' for h in head)}</tr></thead>
 <tbody>
 {chr(10).join(trs)}
@@ -246,4 +358,4 @@ def write_report(out: Path, rows: list[dict], source_errors: list[dict]) -> None
     _parquet(rows, ROW_FIELDS, out / "report.parquet")
     atomic_write(out / "report.csv", _csv_text(rows, ROW_FIELDS), force=True)
     atomic_write(out / "sources.json", json.dumps(source_errors, indent=1) + "\n", force=True)
-    atomic_write(out / "index.html", _gallery(rows, source_errors), force=True)
+    atomic_write(out / "index.html", _gallery(rows, source_errors, outline_heights(out, rows)), force=True)

@@ -47,12 +47,15 @@ Each outline is split at its corners (--angle) into smooth runs; each run is int
 (points) or taken as it is (curves), faired -- automatically within --tolerance (default 1e-3
 of the outline's size), or toward a target given by the target options, built per curve -- and
 written to DIR/curves/ (JSON, plus the --to formats).  Runs meeting at a corner keep their
-end tangents (G1), so the corner's angle stays.  Each outline is reassembled in
-DIR/outlines/ (SVG, and DXF with --to dxf).  DIR/report.parquet and DIR/report.csv hold one
-row per curve; DIR/index.html is a gallery with before/after curvature combs, sortable by
-deviation and improvement.  A second run over the same DIR skips every curve whose output is
-there for the same input and options; a curve that fails is recorded with its error and the
-batch goes on.  The exit status is 1 when a source or a curve failed."""
+end tangents (G1), so the corner's angle stays.  A curve (STEP, IGES, 3dm, DXF SPLINE, JSON)
+is split at its breaks (knots of multiplicity degree - 1 or more) and each run faired with ends
+that keep its joins (G2, G1, a corner's angle).  Each outline is reassembled in DIR/outlines/
+(SVG, DXF with --to dxf, STEP with --to step; a split curve also as one JSON curve).
+DIR/report.parquet and DIR/report.csv hold one row per curve; DIR/index.html is a gallery
+with before/after curvature combs, sortable by deviation and improvement.  A second run over
+the same DIR skips every curve whose output is there for the same input and options; a curve
+that fails is recorded with its error and the batch goes on.  The exit status is 1 when a
+source or a curve failed."""
 
     @staticmethod
     def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -97,7 +100,7 @@ batch goes on.  The exit status is 1 when a source or a curve failed."""
             for r in res.rows:
                 counts[r["status"]] = counts.get(r["status"], 0) + 1
             statuses = ", ".join(f"{n} {s}" for s, n in sorted(counts.items()))
-            rate = f", {res.rate:.1f} curves/s" if res.done else ""
+            rate = f", {res.rate:.3g} curves/s" if res.done else ""
             print(f"batch: {len(res.rows)} curves ({statuses}); {res.done} done in {res.elapsed:.1f} s on {res.workers} worker(s)"
                   f"{rate}, {res.resumed} resumed; report in {res.out / 'index.html'}", file=sys.stderr)  # fmt: skip
             for e in res.source_errors:
