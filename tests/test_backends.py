@@ -174,3 +174,99 @@ def test_banded_cholesky_reports_a_singular_matrix():
 def test_backend_is_named():
     assert _backend.NAME in ("rust", "numpy")
     assert _backend.describe().startswith("backend " + _backend.NAME)
+
+
+# ---------------------------------------------------------------------- the fairing kernel
+#: The fairing kernel (fairspline._core.FairKernel) against the numpy model and step.  The
+#: stations come from the antiderivative of the speed's interpolant in powers of u, whose
+#: coefficients cancel heavily (the inverse Vandermonde of 10 Gauss nodes), so a different
+#: summation order (BLAS against a plain loop) moves s(u) by about 1e-13 of a piece and the
+#: station parameters, curvatures and residuals by up to about 1e-11 relative: the bound is
+#: 1e-10 relative to the largest value compared.
+FAIR_TOL = 1e-10
+
+
+def _spiral(segments, wobble, seed):
+    from scipy.interpolate import make_interp_spline
+
+    rng = np.random.default_rng(seed)
+    a = np.linspace(0.0, 3.0, segments + 1)
+    r = 10.0 * np.exp(0.2 * a) * (1 + wobble * rng.normal(size=a.shape))
+    pts = np.c_[r * np.cos(a), r * np.sin(a)]
+    sp = make_interp_spline(np.arange(len(pts)), pts, k=5, bc_type=([(2, 0), (4, 0)], [(2, 0), (4, 0)]))
+    curve = fs.BSpline.from_scipy(sp)
+    return curve.clamped() if seed % 3 == 0 else curve
+
+
+@given(st.integers(3, 30), st.sampled_from(["fixed-control-points", "G0", "G1", "G2"]), st.integers(0, 2**32 - 1))
+def test_fairing_kernel_matches_the_numpy_model(segments, ends, seed):
+    from fairspline import targets
+    from fairspline._fair_model import Problem
+    from fairspline._fair_step import CompiledLinearization, ResampledLinearization, StationLayout
+
+    curve = _spiral(segments, 0.01, seed)
+    target = targets.polynomial([10.0, 14.0, -2.0])
+    m = int(np.random.default_rng(seed).integers(2 * segments + 3, 9 * segments + 2))
+    probs = {}
+    for name in ("rust", "numpy"):
+        with _backend.use(name):
+            probs[name] = Problem(curve, target, m, 1e4, ends, True)
+    pr, pn = probs["rust"], probs["numpy"]
+    assert pr.kernel is not None and pn.kernel is None
+    z = 0.02 * np.random.default_rng(seed + 1).normal(size=pn.nz)
+    sr, sn = pr.evaluate(z), pn.evaluate(z)
+    assert np.isfinite(sr.cost) == np.isfinite(sn.cost)
+    if not np.isfinite(sn.cost):
+        return
+    close(sr.cost, sn.cost, FAIR_TOL)
+    for a, b in ((sr.r, sn.r), (sr.kappa, sn.kappa), (sr.d1, sn.d1), (sr.d3, sn.d3)):
+        close(a, b, FAIR_TOL)
+    a, b = curve.domain
+    assert np.max(np.abs(sr.st.t - sn.st.t)) <= FAIR_TOL * (b - a)
+    lr = CompiledLinearization(pr, sr)
+    ln = ResampledLinearization(pn, sn, pn.kkt, StationLayout.for_spans(pn.kkt, pn.p, sn.st.span))
+    close(lr.gradient, ln.gradient, FAIR_TOL)
+    close(lr.scale, ln.scale, FAIR_TOL)
+    # damping from the moderate values on: a nearly undamped step of a random residual amplifies
+    # the 1e-11 differences by the condition number of J^T J
+    res = np.random.default_rng(seed + 2).normal(size=m)
+    for lam in (1e-2, 1.0):
+        step = ln.solve(lam)
+        close(lr.solve(lam), step, FAIR_TOL)
+        close(lr.solve(lam, res), ln.solve(lam, res), FAIR_TOL)
+        close(lr.model_change(step), ln.model_change(step), FAIR_TOL)
+
+
+def test_fair_is_the_same_on_both_backends():
+    from fairspline import targets
+
+    curve = _spiral(16, 0.003, 1)
+    target = targets.polynomial_fit(curve, 2)
+    out = {}
+    for name in ("rust", "numpy"):
+        with _backend.use(name):
+            c = fs.BSpline(curve.knots, curve.control_points, curve.degree)
+            out[name] = fs.fair(c, target, ends="G1")
+    r, n = out["rust"], out["numpy"]
+    assert r.status == n.status and r.iterations == n.iterations
+    close(r.cost, n.cost, 1e-8)
+    close(r.curve.control_points, n.curve.control_points, 1e-8)
+
+
+def test_fairing_kernel_reports_unusable_trials():
+    from fairspline import targets
+    from fairspline._fair_model import Problem
+
+    curve = _spiral(8, 0.0, 1)
+    with _backend.use("rust"):
+        prob = Problem(curve, targets.arc(12.0), 65, 1e4, "G1", True)
+    bad = np.zeros(prob.nz)
+    bad[0] = np.nan
+    assert prob.evaluate(bad).cost == np.inf
+    # the start tangent turned around: unusable on both backends
+    with _backend.use("numpy"):
+        ref = Problem(curve, targets.arc(12.0), 65, 1e4, "G1", True)
+    flip = -40.0 * np.ones(prob.nz)
+    assert (prob.evaluate(flip).cost == np.inf) == (ref.evaluate(flip).cost == np.inf)
+    with pytest.raises(ValueError, match="cp must have shape"):
+        prob.kernel.evaluate(np.zeros((3, 2)))

@@ -15,6 +15,7 @@
 pub mod arc;
 pub mod banded;
 pub mod basis;
+pub mod fair;
 pub mod taylor;
 
 use numpy::{PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2, PyArrayMethods, PyUntypedArrayMethods};
@@ -399,5 +400,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(basis_function_derivatives, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate_spline, m)?)?;
     m.add_function(wrap_pyfunction!(cholesky_banded_solve, m)?)?;
+    m.add_class::<fair::FairKernel>()?;
+    m.add_class::<fair::FairState>()?;
+    m.add_class::<fair::FairStep>()?;
     Ok(())
 }

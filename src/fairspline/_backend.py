@@ -116,3 +116,16 @@ def use(name: str) -> Iterator[None]:
         yield
     finally:
         NAME, RUST, core = saved
+
+
+def fair_kernel(**arrays: Any) -> Any | None:
+    """The compiled fairing kernel (``_core.FairKernel``) for one run, or None on numpy.
+
+    One ``evaluate`` per trial (stations, residuals) and one ``linearize`` per iteration
+    (Jacobian, band assembly, damped solves) replace the numpy path of
+    :mod:`fairspline._fair_model` / :mod:`fairspline._fair_step`, which stays the reference;
+    the keyword arguments are the problem's fixed tables (see ``Problem.kernel_tables``).
+    """
+    if core is None or not hasattr(core, "FairKernel"):
+        return None
+    return core.FairKernel(**arrays)

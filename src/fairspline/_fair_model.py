@@ -12,32 +12,39 @@ fairing modules and the tests.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from typing import Any
+
 import numpy as np
 import scipy.sparse
 
+from . import _backend
 from ._fair_ends import parametrization
 from ._fair_stations import SUB_PER_SPAN, SpanPolynomials, StationPlacer, Stations
-from ._numeric import kappa_from_derivatives, kappa_rate_from_derivatives
+from ._numeric import basis_function_derivatives, find_spans, kappa_from_derivatives, kappa_rate_from_derivatives
 from .bspline import BSpline
 from .targets import Target
 
-__all__ = ["State", "Problem"]
+__all__ = ["State", "Problem", "KKTLayout"]
 
 
 class State:
     """One evaluated point z: control points, stations, derivatives there, residuals, cost.
 
     ``cost`` is inf when the trial is unusable (non-finite, a flipped end tangent, a cusp at a
-    station); the other fields are then partly unset.
+    station); the other fields are then partly unset.  On the compiled core ``core`` holds the
+    kernel's state and ``st`` (the basis at the stations, which only the numpy path needs) is
+    built on first use.
     """
 
-    __slots__ = ("z", "cp", "st", "nodes", "d1", "d2", "d3", "kappa", "r", "cost")
+    __slots__ = ("z", "cp", "_st", "_placed", "nodes", "d1", "d2", "d3", "kappa", "r", "cost", "core")
 
     # Annotations only (no class attributes, so __slots__ stays valid); the fields after ``cost``
     # in evaluation order are unset when the trial is unusable.
     z: np.ndarray
     cp: np.ndarray
-    st: Stations
+    _st: Stations | None
+    _placed: tuple | None
     nodes: np.ndarray | None
     d1: np.ndarray
     d2: np.ndarray
@@ -45,6 +52,26 @@ class State:
     kappa: np.ndarray
     r: np.ndarray
     cost: float
+    core: Any
+
+    def __init__(self) -> None:
+        self._st = None
+        self._placed = None
+        self.core = None
+
+    @property
+    def st(self) -> Stations:
+        """The stations: spans and basis derivatives there."""
+        if self._st is None:
+            if self._placed is None:
+                raise AttributeError("st")
+            prob, t, piece, u = self._placed
+            self._st = Stations(prob.knots, prob.p, prob.n, t, piece, u, prob.table)
+        return self._st
+
+    @st.setter
+    def st(self, value: Stations) -> None:
+        self._st = value
 
 
 class Problem:
@@ -83,6 +110,32 @@ class Problem:
         self.placer = StationPlacer(self.knots, self.p, self.n)
         self.table = SpanPolynomials(self.knots, self.p, self.n)
         self.fixed_stations: Stations | None = None if resample else self.stations_for(self.q0)
+        self.kkt = KKTLayout.for_problem(self) if resample else None
+        #: The compiled kernel (evaluation and linearization of the re-sampled problem), or None.
+        self.kernel: Any = _backend.fair_kernel(**self.kernel_tables()) if resample else None
+
+    def kernel_tables(self) -> dict:
+        """The fixed tables of the compiled kernel: placer, span polynomials, target, KKT layout."""
+        pl, tb, kkt = self.placer, self.table, self.kkt
+        assert kkt is not None
+        checks = []
+        for t_end, d_end in self.constraints.tangent_checks:
+            x = np.array([float(t_end)])
+            span = find_spans(self.knots, self.p, self.n, x)
+            b1 = basis_function_derivatives(self.knots, self.p, span, x, 1)[1, 0]
+            checks.append((int(span[0]) - self.p, np.ascontiguousarray(b1), (float(d_end[0]), float(d_end[1]))))
+        i64 = np.int64
+        return dict(
+            knots=np.ascontiguousarray(self.knots, dtype=float), degree=self.p, n=self.n, m=self.m, g=pl.g,
+            piece_start=np.ascontiguousarray(pl.a), piece_length=np.ascontiguousarray(pl.h),
+            piece_span=np.ascontiguousarray(pl.span, dtype=i64), b1t=np.ascontiguousarray(pl.b1_t).ravel(),
+            anti=np.ascontiguousarray(pl.anti).ravel(), coef=np.ascontiguousarray(tb.coef).ravel(),
+            span_length=np.ascontiguousarray(tb.h), grid=np.ascontiguousarray(self.s_bar),
+            w=np.ascontiguousarray(self.w), kappa_hat=np.ascontiguousarray(self.kappa_hat, dtype=float),
+            checks=checks, offset=kkt.offset, bandwidth=kkt.lower, size=kkt.size,
+            rows=kkt.rows.astype(i64), cols=kkt.cols.astype(i64), values=np.ascontiguousarray(kkt.values, dtype=float),
+            slots=kkt.slots.astype(i64),
+        )
 
     # -------------------------------------------------------------- evaluation
     def stations_for(self, cp: np.ndarray, nodes: np.ndarray | None = None) -> Stations:
@@ -104,6 +157,8 @@ class Problem:
         s.z = z
         s.cp = self.constraints.control_points(z)
         s.cost = np.inf
+        if self.kernel is not None:
+            return self._evaluate_compiled(s)
         if not np.all(np.isfinite(s.cp)) or self._tangent_flipped(s.cp):
             return s
         s.nodes = None
@@ -126,6 +181,19 @@ class Problem:
         s.r = self.w * (s.kappa - self.kappa_hat)
         cost = float(s.r @ s.r)
         s.cost = cost if np.isfinite(cost) else np.inf
+        return s
+
+    def _evaluate_compiled(self, s: State) -> State:
+        """:meth:`evaluate` on the compiled kernel: stations, residuals and cost in one call."""
+        h = self.kernel.evaluate(s.cp)
+        s.core = h
+        s.nodes = None
+        if not h.ok:
+            return s
+        r, kappa, t, piece, u, _, d = h.arrays()
+        s._placed = (self, t, piece, u)
+        s.d1, s.d2, s.d3 = d[:, 0], d[:, 1], d[:, 2]
+        s.kappa, s.r, s.cost = kappa, r, h.cost
         return s
 
     def errors(self, s: State) -> np.ndarray:
@@ -233,3 +301,72 @@ class Problem:
         kt = kappa_rate_from_derivatives(d1, s.d2, s.d3, s.kappa, sp2)
         beta = self.w * kt / np.sqrt(sp2)
         return {"c": c, "g": gij, "beta": beta, "k": s.st.span - self.p - 1}
+
+
+# ---------------------------------------------------------------------- KKT layout
+@dataclass(frozen=True, slots=True, eq=False)
+class KKTLayout:
+    """Band layout of the re-sampled step's KKT matrix: fixed per problem.
+
+    Unknowns, per control point j: (x_j, y_j, u_j, multiplier of u_j's constraint) at
+    ``offset + 4 j``, after the multipliers of the start constraints and before those of the
+    end constraints; U = u_{N-1} and its multiplier border the band.
+
+    Attributes
+    ----------
+    lower, upper : int
+        Band widths below and above the diagonal.
+    size : int
+        Order of the band part.
+    offset : int
+        Band position of x_0 (the number of start constraint rows).
+    rows, cols, values : ndarray
+        The constraint entries, mirrored into both triangles (the KKT matrix is symmetric).
+    slots : ndarray
+        Where in ``values`` the arc-length derivatives -c go (they change every iteration):
+        the first half for the upper, the second for the lower triangle.
+    coord_pos : ndarray
+        Band positions of the x, y unknowns, interleaved.
+    """
+
+    lower: int
+    upper: int
+    size: int
+    offset: int
+    rows: np.ndarray
+    cols: np.ndarray
+    values: np.ndarray
+    slots: np.ndarray
+    coord_pos: np.ndarray
+
+    @classmethod
+    def for_problem(cls, prob: Problem) -> "KKTLayout":
+        p, n = prob.p, prob.n
+        (bs, rs), (be, re) = prob.constraints.end_rows
+        ns, ne = rs.shape[0], re.shape[0]
+        off = ns
+        bw = max(4 * p + 3, ns + 4 * (bs[-1] + 1), ne + 4 * (n - be[0]), 5)
+        k = np.arange(n)
+        # running sums: u_k - u_{k-1} - c_k . dq_k = 0, multiplier at off + 4k + 3
+        cr = [np.repeat(off + 4 * k + 3, 3), off + 4 * k[1:] + 3]
+        cc = [np.ravel(np.c_[off + 4 * k + 2, off + 4 * k, off + 4 * k + 1]), off + 4 * k[1:] - 2]
+        cv = [np.ravel(np.c_[np.ones(n), np.zeros(n), np.zeros(n)]), -np.ones(n - 1)]
+        slots = np.ravel(np.c_[3 * k + 1, 3 * k + 2])
+        for rows, block, mpos in ((rs, bs, np.arange(ns)), (re, be, off + 4 * n + np.arange(ne))):
+            coords = np.ravel(np.c_[off + 4 * block, off + 4 * block + 1])
+            rr, ci = np.nonzero(rows)
+            cr.append(mpos[rr])
+            cc.append(coords[ci])
+            cv.append(rows[rr, ci])
+        r_all, c_all, v_all = np.concatenate(cr), np.concatenate(cc), np.concatenate(cv)
+        return cls(
+            lower=bw,
+            upper=bw,
+            size=off + 4 * n + ne,
+            offset=off,
+            rows=np.concatenate([r_all, c_all]),
+            cols=np.concatenate([c_all, r_all]),
+            values=np.concatenate([v_all, v_all]),
+            slots=np.concatenate([slots, slots + v_all.shape[0]]),
+            coord_pos=np.ravel(np.c_[off + 4 * k, off + 4 * k + 1]),
+        )

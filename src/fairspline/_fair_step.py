@@ -23,13 +23,14 @@ import scipy.linalg
 import scipy.linalg.lapack
 import scipy.sparse
 
-from ._fair_model import Problem, State
+from ._fair_model import KKTLayout, Problem, State
 
 __all__ = [
     "KKTLayout",
     "StationLayout",
     "FixedLinearization",
     "ResampledLinearization",
+    "CompiledLinearization",
     "Iteration",
     "levenberg_marquardt",
     "stop_rule",
@@ -101,75 +102,6 @@ def _solve2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     if not det != 0.0:
         raise np.linalg.LinAlgError("singular Schur complement")
     return np.array([a[1, 1] * b[0] - a[0, 1] * b[1], a[0, 0] * b[1] - a[1, 0] * b[0]]) / det
-
-
-# ---------------------------------------------------------------------- KKT layout
-@dataclass(frozen=True, slots=True, eq=False)
-class KKTLayout:
-    """Band layout of the re-sampled step's KKT matrix: fixed per problem.
-
-    Unknowns, per control point j: (x_j, y_j, u_j, multiplier of u_j's constraint) at
-    ``offset + 4 j``, after the multipliers of the start constraints and before those of the
-    end constraints; U = u_{N-1} and its multiplier border the band.
-
-    Attributes
-    ----------
-    lower, upper : int
-        Band widths below and above the diagonal.
-    size : int
-        Order of the band part.
-    offset : int
-        Band position of x_0 (the number of start constraint rows).
-    rows, cols, values : ndarray
-        The constraint entries, mirrored into both triangles (the KKT matrix is symmetric).
-    slots : ndarray
-        Where in ``values`` the arc-length derivatives -c go (they change every iteration):
-        the first half for the upper, the second for the lower triangle.
-    coord_pos : ndarray
-        Band positions of the x, y unknowns, interleaved.
-    """
-
-    lower: int
-    upper: int
-    size: int
-    offset: int
-    rows: np.ndarray
-    cols: np.ndarray
-    values: np.ndarray
-    slots: np.ndarray
-    coord_pos: np.ndarray
-
-    @classmethod
-    def for_problem(cls, prob: Problem) -> "KKTLayout":
-        p, n = prob.p, prob.n
-        (bs, rs), (be, re) = prob.constraints.end_rows
-        ns, ne = rs.shape[0], re.shape[0]
-        off = ns
-        bw = max(4 * p + 3, ns + 4 * (bs[-1] + 1), ne + 4 * (n - be[0]), 5)
-        k = np.arange(n)
-        # running sums: u_k - u_{k-1} - c_k . dq_k = 0, multiplier at off + 4k + 3
-        cr = [np.repeat(off + 4 * k + 3, 3), off + 4 * k[1:] + 3]
-        cc = [np.ravel(np.c_[off + 4 * k + 2, off + 4 * k, off + 4 * k + 1]), off + 4 * k[1:] - 2]
-        cv = [np.ravel(np.c_[np.ones(n), np.zeros(n), np.zeros(n)]), -np.ones(n - 1)]
-        slots = np.ravel(np.c_[3 * k + 1, 3 * k + 2])
-        for rows, block, mpos in ((rs, bs, np.arange(ns)), (re, be, off + 4 * n + np.arange(ne))):
-            coords = np.ravel(np.c_[off + 4 * block, off + 4 * block + 1])
-            rr, ci = np.nonzero(rows)
-            cr.append(mpos[rr])
-            cc.append(coords[ci])
-            cv.append(rows[rr, ci])
-        r_all, c_all, v_all = np.concatenate(cr), np.concatenate(cc), np.concatenate(cv)
-        return cls(
-            lower=bw,
-            upper=bw,
-            size=off + 4 * n + ne,
-            offset=off,
-            rows=np.concatenate([r_all, c_all]),
-            cols=np.concatenate([c_all, r_all]),
-            values=np.concatenate([v_all, v_all]),
-            slots=np.concatenate([slots, slots + v_all.shape[0]]),
-            coord_pos=np.ravel(np.c_[off + 4 * k, off + 4 * k + 1]),
-        )
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -334,7 +266,32 @@ class ResampledLinearization:
         return out + self.beta * self.prob.s_bar * u[-1]
 
 
-Linearization = Union[FixedLinearization, ResampledLinearization]
+class CompiledLinearization:
+    """:class:`ResampledLinearization` on the compiled kernel (``Problem.kernel``).
+
+    One call linearizes (arc-length gradients, the Jacobian rows with the sliding of the
+    stations, the band assembly of the same bordered KKT matrix, the gradient); the damped
+    solves factor it by a banded LU with partial pivoting (as ``gbtrf``) kept per damping.
+    """
+
+    def __init__(self, prob: Problem, s: State) -> None:
+        self.prob, self.n, self.r = prob, prob.n, s.r
+        self.step = prob.kernel.linearize(s.core)
+        self.scale = float(self.step.scale)
+        self.gradient = prob.constraints.PT @ self.step.gradient_q.ravel()
+
+    def solve(self, damping: float, res: np.ndarray | None = None) -> np.ndarray:
+        """The damped step for the residual vector ``res`` (default: the current residuals)."""
+        dq = self.step.solve(damping, self.r if res is None else np.ascontiguousarray(res, dtype=float))
+        if dq is None:
+            raise np.linalg.LinAlgError("singular KKT matrix or non-finite step")
+        return self.prob.constraints.PT @ dq.ravel()
+
+    def model_change(self, dz: np.ndarray) -> np.ndarray:
+        return self.step.model_change((self.prob.constraints.P @ dz).reshape(self.n, 2))
+
+
+Linearization = Union[FixedLinearization, ResampledLinearization, CompiledLinearization]
 
 
 def _accelerate(prob: Problem, lin: Linearization, state: State, v: np.ndarray, damping: float) -> np.ndarray:
@@ -433,13 +390,15 @@ def levenberg_marquardt(prob: Problem, state: State, *, tolerance: float | None,
     """
     damping = _DAMPING0
     yield Iteration(state, damping, np.inf, "start")
-    kkt = KKTLayout.for_problem(prob) if prob.resample else None
+    kkt = prob.kkt
     layout = None
     accelerate = False
     while True:
-        if kkt is not None:
+        if prob.kernel is not None:
+            lin: Linearization = CompiledLinearization(prob, state)
+        elif kkt is not None:
             layout = StationLayout.reuse(layout, kkt, prob.p, state.st.span)
-            lin: Linearization = ResampledLinearization(prob, state, kkt, layout)
+            lin = ResampledLinearization(prob, state, kkt, layout)
         else:
             lin = FixedLinearization(prob, state)
         if float(np.linalg.norm(lin.gradient)) / np.sqrt(lin.scale) <= gtol * np.sqrt(state.cost):
