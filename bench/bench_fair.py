@@ -1,20 +1,24 @@
 """Shape-modification speed of fairspline.fair against scipy.optimize.least_squares.
 
-A plain script (not a test).  For each size it builds a natural-end quintic through points on
-a logarithmic spiral (with a small deterministic wobble, so the target is not met exactly),
-takes a quadratic radius fit as the target, and minimizes the *same residuals*
-(relative curvature errors at the same m equal-arc-length stations, re-sampled on every
-evaluation, the same end conditions) from the *same start* with
+A plain script (not a test).  Every case is a natural-end quintic through points on a
+logarithmic spiral (with a small deterministic wobble, so the target is not met exactly),
+with a quadratic radius fit as the target.  All rows run in one process, in interleaved
+rounds (each round runs every peer once, in turn), and report min / median / max of CPU time
+(``time.process_time``: the machine may be shared) and the ratio of the minima.
 
-* ``fairspline.fair`` (analytic banded Jacobian, damped Gauss–Newton), and
-* ``scipy.optimize.least_squares`` with its defaults (method "trf", 2-point finite-difference
-  Jacobian, dense), fed fairing's own residual function.
+1. At 12 segments: ``fairspline.fair`` on the compiled core (``rust``) and on the numpy
+   reference (``numpy``) against ``scipy.optimize.least_squares`` with its defaults (method
+   "trf", 2-point finite-difference Jacobian) fed fairing's *own residual function* (relative
+   curvature errors at the same m equal-arc-length stations, re-sampled on every evaluation,
+   the same ends "fixed-control-points", the same start).  Final costs and their ratio
+   (fairspline's over scipy's; at most 1.01 is the goal).
+2. Time per iteration from 12 to 8,000 segments ((time for k2 iterations - time for k1) /
+   (k2 - k1), setup excluded) and the exponent of a least-squares fit of log(time) on
+   log(segments), over the whole range and from 1,000 segments on.
+3. Wall time of a default 4,000-segment fair.
+4. Iterations and status of every bench case.
 
-It prints CPU time (``time.process_time``: the machine may be shared), final cost (sum of squared residuals) and the ratios
-``scipy / fairspline`` (time: above 1 means fairspline is faster; cost: fairspline's final
-cost over scipy's, at most 1.01 is the goal).  A second table times one fairspline iteration
-(Jacobian, banded normal equations, solve, one trial evaluation with re-sampling) from 12 to
-2000 segments to show the linear growth.
+The load (``/proc/loadavg``) is printed with every table.
 
 Run:  .venv/bin/python bench/bench_fair.py [--quick]
 """
@@ -23,15 +27,23 @@ from __future__ import annotations
 
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 from scipy.interpolate import make_interp_spline
 from scipy.optimize import least_squares
 
 import fairspline as fs
-from fairspline import targets
+from fairspline import _backend, targets
 from fairspline._fair_model import Problem
 from fairspline.fairing import default_samples, fair
+
+
+def load() -> str:
+    try:
+        return "load " + " ".join(Path("/proc/loadavg").read_text().split()[:3])
+    except OSError:  # pragma: no cover - not Linux
+        return "load n/a"
 
 
 def natural(points: np.ndarray) -> fs.BSpline:
@@ -46,79 +58,160 @@ def spiral_curve(n_segments: int) -> fs.BSpline:
     return natural(np.c_[r * np.cos(a), r * np.sin(a)])
 
 
-def run_case(n_segments: int) -> dict:
+def fresh(curve: fs.BSpline) -> fs.BSpline:
+    """A new curve object (a curve keeps the Taylor form of the backend it first ran on)."""
+    return fs.BSpline(curve.knots, curve.control_points, curve.degree)
+
+
+def stats(times: list[float]) -> str:
+    t = np.asarray(times) * 1e3
+    return f"{t.min():9.2f} {np.median(t):9.2f} {t.max():9.2f}"
+
+
+def interleaved(peers: dict, rounds: int) -> dict:
+    """CPU times of every peer over ``rounds`` interleaved rounds, and each one's last result."""
+    times: dict = {k: [] for k in peers}
+    out: dict = {}
+    for _ in range(rounds):
+        for name, fn in peers.items():
+            t0 = time.process_time()
+            out[name] = fn()
+            times[name].append(time.process_time() - t0)
+    return {k: (times[k], out[k]) for k in peers}
+
+
+def versus_scipy(n_segments: int, rounds: int) -> None:
     curve = spiral_curve(n_segments)
     target = targets.polynomial_fit(curve, 2)
     m = default_samples(curve)
     limit = fs.default_radius_limit(curve)
+    ends = "fixed-control-points"
 
-    t0 = time.process_time()
-    ours = fair(curve, target, samples=m)
-    t_ours = time.process_time() - t0
+    def ours(backend: str):
+        def run():
+            with _backend.use(backend):
+                return fair(fresh(curve), target, samples=m, ends=ends, radius_limit=limit)
+        return run
 
-    prob = Problem(curve, target, m, limit, "fixed-control-points", True)
+    with _backend.use("numpy"):  # the residual function least_squares gets: the reference
+        prob = Problem(fresh(curve), target, m, limit, ends, True)
     big = np.full(m, 1e3)
 
     def fun(z: np.ndarray) -> np.ndarray:
         s = prob.evaluate(z)
         return s.r if np.isfinite(s.cost) else big
 
-    t0 = time.process_time()
-    ref = least_squares(fun, np.zeros(prob.nz))
-    t_ref = time.process_time() - t0
+    def scipy_run():
+        return least_squares(fun, np.zeros(prob.nz))
+
+    peers = {"scipy": scipy_run, "numpy": ours("numpy")}
+    if _backend.core is not None or _rust_available():
+        peers["rust"] = ours("rust")
+    res = interleaved(peers, rounds)
+    t_ref, ref = res["scipy"]
     cost_ref = float(ref.fun @ ref.fun)
-    return {
-        "n": n_segments,
-        "unknowns": prob.nz,
-        "m": m,
-        "t_ours": t_ours,
-        "it_ours": ours.iterations,
-        "cost_ours": ours.cost,
-        "status": ours.status,
-        "t_ref": t_ref,
-        "nfev_ref": ref.nfev,
-        "cost_ref": cost_ref,
-        "cost0": ours.initial.cost,
-    }
+    print(f"fair vs scipy.optimize.least_squares (trf, 2-point FD Jacobian) at {n_segments} segments, "
+          f"{prob.nz} unknowns, m = {m}, ends {ends}; {rounds} interleaved rounds; {load()}")
+    print(f"{'peer':>8} {'min ms':>9} {'median':>9} {'max':>9} {'speedup':>8} {'its/nfev':>8} "
+          f"{'cost':>11} {'/scipy':>8} status")
+    print(f"{'scipy':>8} {stats(t_ref)} {1.0:>7.1f}x {ref.nfev:>8} {cost_ref:>11.4e} {1.0:>8.4f}")
+    for name in ("numpy", "rust"):
+        if name not in res:
+            continue
+        t, r = res[name]
+        print(f"{name:>8} {stats(t)} {min(t_ref) / min(t):>7.1f}x {r.iterations:>8} {r.cost:>11.4e} "
+              f"{r.cost / cost_ref:>8.4f} {r.status}")
+    print()
 
 
-def per_iteration(n_segments: int, repeat: int = 3) -> float:
-    """Time of one iteration: (time for 6 iterations - time for 2) / 4, setup excluded."""
-    curve = spiral_curve(n_segments)
+def _rust_available() -> bool:
+    try:
+        from fairspline import _core  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def per_iteration(sizes: list[int], rounds: int, backend: str) -> None:
+    """Time per iteration: (time for k2 iterations - time for k1) / (k2 - k1), interleaved."""
+    k1, k2 = 2, 6
+    print(f"time per fair iteration on {backend} (default ends, re-sampled stations; "
+          f"({k2} - {k1} iterations) / {k2 - k1}, min of {rounds} rounds); {load()}")
+    print(f"{'segments':>8} {'per it ms':>10} {'us/segment':>10}")
+    rows = []
+    for n in sizes:
+        curve = spiral_curve(n)
+        target = targets.polynomial_fit(curve, 2)
+        best = {k1: np.inf, k2: np.inf}
+        its = {}
+        for _ in range(rounds):
+            for k in (k1, k2):
+                with _backend.use(backend):
+                    c = fresh(curve)
+                    t0 = time.process_time()
+                    r = fair(c, target, max_iterations=k, ftol=0.0, gtol=0.0)
+                    best[k] = min(best[k], time.process_time() - t0)
+                its[k] = r.iterations
+        t = (best[k2] - best[k1]) / max(its[k2] - its[k1], 1)
+        rows.append((n, t))
+        print(f"{n:>8} {t * 1e3:>10.3f} {t / n * 1e6:>10.2f}", flush=True)
+    n_arr = np.array([r[0] for r in rows], dtype=float)
+    t_arr = np.array([max(r[1], 1e-9) for r in rows])
+    slope = np.polyfit(np.log(n_arr), np.log(t_arr), 1)[0]
+    big = n_arr >= 1000
+    line = f"fitted exponent (time ~ segments^e): {n_arr[0]:.0f}-{n_arr[-1]:.0f}: e = {slope:.3f}"
+    if big.sum() >= 2:
+        line += f"; {1000}-{n_arr[-1]:.0f}: e = {np.polyfit(np.log(n_arr[big]), np.log(t_arr[big]), 1)[0]:.3f}"
+    print(line + f"; {load()}")
+    print()
+
+
+def wall_4000(rounds: int) -> None:
+    curve = spiral_curve(4000)
     target = targets.polynomial_fit(curve, 2)
+    times, cpu, res = [], [], None
+    for _ in range(rounds):
+        c = fresh(curve)
+        t0, c0 = time.perf_counter(), time.process_time()
+        res = fair(c, target)
+        times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+    assert res is not None
+    print(f"4,000-segment fair (defaults) over {rounds} runs: wall min {min(times):.3f} s, "
+          f"median {np.median(times):.3f} s, max {max(times):.3f} s; CPU min {min(cpu):.3f} s; "
+          f"{res.iterations} iterations ({min(cpu) / max(res.iterations, 1) * 1e3:.1f} ms CPU each), "
+          f"{res.status}; {load()}")
+    print()
 
-    def run(k: int) -> tuple[float, int]:
-        best, its = np.inf, 0
-        for _ in range(repeat):
-            t0 = time.process_time()
-            r = fair(curve, target, max_iterations=k, ftol=0.0, gtol=0.0)
-            best = min(best, time.process_time() - t0)
-            its = r.iterations
-        return best, its
 
-    t2, i2 = run(2)
-    t6, i6 = run(6)
-    return (t6 - t2) / max(i6 - i2, 1)
+def bench_cases(quick: bool) -> None:
+    print(f"iterations per bench case ({_backend.NAME}); {load()}")
+    print(f"{'case':>38} {'its':>4} {'cost0':>10} {'cost':>10} {'rms err':>9} {'time s':>8} status")
+    cases = [(12, "G0"), (12, "fixed-control-points"), (12, "G1"), (12, "G2"), (200, "G0"), (200, "G1")]
+    if not quick:
+        cases += [(1000, "G0"), (4000, "G0")]
+    for n, ends in cases:
+        curve = spiral_curve(n)
+        target = targets.polynomial_fit(curve, 2)
+        t0 = time.perf_counter()
+        r = fair(curve, target, ends=ends)
+        t = time.perf_counter() - t0
+        print(f"{f'spiral {n} segments, {ends}':>38} {r.iterations:>4} {r.initial.cost:>10.3e} {r.cost:>10.3e} "
+              f"{r.rms_relative_error:>9.2e} {t:>8.3f} {r.status}")
+    print()
 
 
 def main(argv: list[str]) -> int:
     quick = "--quick" in argv
-    sizes = [12, 50] if quick else [12, 200]
-    print("fair vs scipy.optimize.least_squares (trf, 2-point FD Jacobian), same residuals/start/stations")
-    print(f"{'segments':>8} {'unknowns':>8} {'m':>6} {'fs time':>9} {'fs it':>5} {'scipy time':>10} "
-          f"{'nfev':>5} {'speedup':>8} {'cost fs':>10} {'cost scipy':>10} {'fs/scipy':>8} {'cost0':>9} status")
-    for n in sizes:
-        r = run_case(n)
-        print(f"{r['n']:>8} {r['unknowns']:>8} {r['m']:>6} {r['t_ours']:>8.3f}s {r['it_ours']:>5} "
-              f"{r['t_ref']:>9.2f}s {r['nfev_ref']:>5} {r['t_ref'] / r['t_ours']:>7.1f}x "
-              f"{r['cost_ours']:>10.3e} {r['cost_ref']:>10.3e} {r['cost_ours'] / r['cost_ref']:>8.4f} "
-              f"{r['cost0']:>9.2e} {r['status']}")
-    print()
-    print("time per fair iteration (re-sampled stations, banded solve)")
-    print(f"{'segments':>8} {'per it':>10} {'per it / segment':>16}")
-    for n in ([12, 100, 500] if quick else [12, 50, 100, 200, 500, 1000, 2000]):
-        t = per_iteration(n)
-        print(f"{n:>8} {t * 1e3:>8.2f}ms {t / n * 1e6:>13.1f}us")
+    print(_backend.describe())
+    versus_scipy(12, 3 if quick else 7)
+    sizes = [12, 50, 200, 1000] if quick else [12, 50, 200, 1000, 2000, 4000, 8000]
+    backends = ["rust", "numpy"] if _rust_available() else ["numpy"]
+    for b in backends[:1] if not quick else backends:
+        per_iteration(sizes, 2 if quick else 3, b)
+    if not quick:
+        wall_4000(2)
+    bench_cases(quick)
     return 0
 
 

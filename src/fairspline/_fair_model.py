@@ -23,6 +23,7 @@ from ._fair_ends import parametrization
 from ._fair_stations import SUB_PER_SPAN, SpanPolynomials, StationPlacer, Stations
 from ._numeric import basis_function_derivatives, find_spans, kappa_from_derivatives, kappa_rate_from_derivatives
 from .bspline import BSpline
+from .geometry import cap_radius
 from .targets import Target
 
 __all__ = ["State", "Problem", "KKTLayout"]
@@ -110,6 +111,7 @@ class Problem:
         self.placer = StationPlacer(self.knots, self.p, self.n)
         self.table = SpanPolynomials(self.knots, self.p, self.n)
         self.fixed_stations: Stations | None = None if resample else self.stations_for(self.q0)
+        self._rho_hat: np.ndarray | None = None
         self.kkt = KKTLayout.for_problem(self) if resample else None
         #: The compiled kernel (evaluation and linearization of the re-sampled problem), or None.
         self.kernel: Any = _backend.fair_kernel(**self.kernel_tables()) if resample else None
@@ -197,8 +199,12 @@ class Problem:
         return s
 
     def errors(self, s: State) -> np.ndarray:
-        """Relative radius errors |rho - rho_hat| / |rho_hat| (both capped at the limit)."""
-        return self.target.relative_error(self.s_bar, s.kappa, self.limit)
+        """Relative radius errors |rho - rho_hat| / |rho_hat| (both capped at the limit), as
+        ``Target.relative_error`` gives them, with the capped target radii computed once."""
+        if self._rho_hat is None:
+            self._rho_hat = cap_radius(np.asarray(self.kappa_hat, dtype=float), self.limit)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.abs(cap_radius(s.kappa, self.limit) - self._rho_hat) / np.abs(self._rho_hat)
 
     # -------------------------------------------------------------- Jacobian at fixed stations
     def local_jacobian(self, s: State) -> np.ndarray:

@@ -68,9 +68,7 @@ class StationPlacer:
         self.g = x.shape[0]
         self.b1 = basis_function_derivatives(knots, degree, sp, nodes, 1)[1]
         self.idx = sp[:, None] - degree + np.arange(degree + 1)
-        # R' at the nodes is one sparse product with the control points (the knots are fixed)
-        indptr = np.arange(0, self.b1.size + 1, degree + 1)
-        self.node_matrix = scipy.sparse.csr_matrix((self.b1.ravel(), self.idx.ravel(), indptr), shape=(nodes.shape[0], n_cp))
+        self._node_matrix: scipy.sparse.csr_matrix | None = None
         self.anti = gauss_antiderivative(self.g)
         self.anti_t = np.ascontiguousarray(self.anti.T)
         weights = self.anti.sum(axis=0)  # the antiderivative at u = 1: Gauss–Legendre weights
@@ -80,6 +78,16 @@ class StationPlacer:
         self.span_functions = (spans[:, None] - degree + np.arange(degree + 1)).ravel()
         self.slopes = np.arange(1.0, self.g + 1)
         self._grids: dict[int, np.ndarray] = {}
+
+    @property
+    def node_matrix(self) -> scipy.sparse.csr_matrix:
+        """R' at the nodes is one sparse product with the control points (the knots are fixed);
+        built on first use (the compiled kernel does not need it)."""
+        if self._node_matrix is None:
+            p = self.p
+            indptr = np.arange(0, self.b1.size + 1, p + 1)
+            self._node_matrix = scipy.sparse.csr_matrix((self.b1.ravel(), self.idx.ravel(), indptr), shape=(self.b1.shape[0], self.n))
+        return self._node_matrix
 
     def node_derivatives(self, cp: np.ndarray) -> np.ndarray:
         """R'(t) at every Gauss node, shape (pieces * g, 2)."""
