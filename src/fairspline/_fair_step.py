@@ -7,6 +7,9 @@ the damped normal equations (J^T J + lambda d I) dz = -J^T r, d the mean diagona
 * with re-sampled stations, the exact J is dense through the running arc length, but with the
   running sums as extra unknowns under local constraints the step is a banded KKT system
   bordered by two unknowns (:class:`ResampledLinearization`, laid out by :class:`KKTLayout`).
+* on the compiled core (``Problem.kernel``), the same bordered KKT step is linearized,
+  assembled and factored in one call per iteration (:class:`CompiledLinearization`); the numpy
+  classes stay the reference.
 
 :func:`levenberg_marquardt` yields the accepted iterations; :func:`stop_rule` decides when
 and with which status the run ends.  Internal: the names here are shared with
