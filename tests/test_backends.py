@@ -99,6 +99,15 @@ def test_public_evaluation_and_curvature(data):
         close(on("rust", lambda: fs.curvature(cr, x)), on("numpy", lambda: fs.curvature(cn, x)))
 
 
+def same_place(arc, tr, tn, width):
+    """Stations placed alike: their parameters within T_TOL of the domain, or, where the speed
+    vanishes (a cusp, e.g. coincident control points) and t(s) is ill-conditioned, their arc
+    lengths within RTOL of the perimeter: the quantity that is placed."""
+    near_t = np.abs(tr - tn) <= T_TOL * width
+    near_s = np.abs(on("numpy", lambda: arc.s(tr) - arc.s(tn))) <= RTOL * arc.total
+    assert np.all(near_t | near_s), (tr[~(near_t | near_s)], tn[~(near_t | near_s)])
+
+
 @given(st.data())
 def test_arc_length_and_stations(data):
     curve = data.draw(st.one_of(bsplines(degrees=range(2, 6), max_multiplicity=2), uniform_quintics(max_segments=12)))
@@ -113,10 +122,10 @@ def test_arc_length_and_stations(data):
         a, b = curve.domain
         tr = on("rust", lambda: ar.t_normalized(s_bar))
         tn = on("numpy", lambda: an.t_normalized(s_bar))
-        assert np.max(np.abs(tr - tn)) <= T_TOL * (b - a)
+        same_place(an, tr, tn, b - a)
         pr = on("rust", lambda: fs.profile(cr, 50))
         pn = on("numpy", lambda: fs.profile(cn, 50))
-        assert np.max(np.abs(pr.t - pn.t)) <= T_TOL * (b - a)
+        same_place(an, pr.t, pn.t, b - a)
         for name in ("points", "tangents", "speed", "knot_s"):
             close(getattr(pr, name), getattr(pn, name), rtol=T_TOL)
 
