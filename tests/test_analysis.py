@@ -226,3 +226,24 @@ def test_log_aesthetic_line_matches_the_target_closed_form():
         assert (x0, x1) == pytest.approx((np.log(10.0), np.log(30.0)))
     with pytest.raises(InvalidInputError, match="target must"):
         log_aesthetic_line(targets.arc(5.0), 40.0)
+
+
+def test_the_energy_refines_only_the_spans_that_need_it(monkeypatch):
+    # issue 12: a random walk's few near-cusps made every span be split 64 ways (10 s and
+    # 1.8 GB for 10,000 points); the result must stay that of refining everything
+    import fairspline.analysis as an
+
+    rng = np.random.default_rng(1)
+    c = fs.BSpline.uniform(np.cumsum(rng.normal(size=(400, 2)), axis=0))
+    spans = c.breakpoints.shape[0] - 1
+    counted = []
+    real = an._kappa_parts
+    monkeypatch.setattr(an, "_kappa_parts", lambda curve, t: counted.append(t.shape[0]) or real(curve, t))
+    energy = an._energy(c)
+    assert sum(counted) <= 12 * 24 * spans  # every span to 64 pieces would be 127 x 24 x spans
+    x, w = an.gauss_legendre(24)
+    edges = np.concatenate([np.linspace(a, b, 65)[:-1] for a, b in zip(c.breakpoints[:-1], c.breakpoints[1:])] + [c.breakpoints[-1:]])
+    nodes = (edges[:-1, None] + np.diff(edges)[:, None] * x[None, :]).ravel()
+    _, dk, speed = real(c, nodes)
+    reference = float(np.sum(((dk**2 / speed).reshape(-1, 24) @ w) * np.diff(edges)))
+    assert energy == pytest.approx(reference, rel=1e-9)

@@ -104,28 +104,44 @@ def _sign_change_roots(curve: BSpline, t: np.ndarray, f: np.ndarray, fn, zero: f
 
 
 def _energy(curve: BSpline) -> float:
-    """∫ (dκ/ds)² ds = ∫ κ'(t)² / |R'(t)| dt, composite Gauss–Legendre doubled until stable."""
+    """∫ (dκ/ds)² ds = ∫ κ'(t)² / |R'(t)| dt: composite Gauss–Legendre, each span halved until stable.
+
+    Each knot span is split into 1, 2, 4, ... 64 equal pieces, and a span stops being refined
+    as soon as its own integral changes by at most half of ``_ENERGY_TOL`` relative to the
+    larger of its value and an equal share of the total: the sum of the last changes is then
+    at most ``_ENERGY_TOL`` of the total.  Only the spans that need it are refined (a
+    random walk of 10,000 points has a few near-cusps; refining every span for them took
+    1.8 GB and 10 s), so the cost is near-linear in the number of spans.
+    """
     bp = curve.breakpoints
     x, w = gauss_legendre(24)
+    lo, hi = bp[:-1], bp[1:]
 
-    def total(k: int) -> float:
+    def per_span(a: np.ndarray, b: np.ndarray, k: int) -> np.ndarray:
         u = np.linspace(0.0, 1.0, k + 1)
-        edges = (bp[:-1, None] + np.diff(bp)[:, None] * u[None, :])
-        a, b = edges[:, :-1].ravel(), edges[:, 1:].ravel()
-        nodes = (a[:, None] + (b - a)[:, None] * x[None, :]).ravel()
+        edges = a[:, None] + (b - a)[:, None] * u[None, :]
+        ea, eb = edges[:, :-1].ravel(), edges[:, 1:].ravel()
+        nodes = (ea[:, None] + (eb - ea)[:, None] * x[None, :]).ravel()
         _, dk, speed = _kappa_parts(curve, nodes)
         with np.errstate(divide="ignore", invalid="ignore"):
             f = dk**2 / speed
-        vals = f.reshape(a.shape[0], x.shape[0]) @ w
-        return float(np.sum(vals * (b - a)))
+        vals = (f.reshape(ea.shape[0], x.shape[0]) @ w) * (eb - ea)
+        return vals.reshape(a.shape[0], k).sum(axis=1)
 
-    prev = total(1)
+    spans = per_span(lo, hi, 1)
+    active = np.arange(spans.shape[0])
+    share = 1.0 / max(spans.shape[0], 1)
     for k in (2, 4, 8, 16, 32, 64):
-        cur = total(k)
-        if abs(cur - prev) <= _ENERGY_TOL * max(abs(cur), np.finfo(float).tiny):
-            return cur
-        prev = cur
-    return prev
+        cur = per_span(lo[active], hi[active], k)
+        change = np.abs(cur - spans[active])
+        spans[active] = cur
+        scale = np.maximum(np.abs(cur), abs(float(np.sum(spans))) * share)
+        with np.errstate(invalid="ignore"):
+            done = change <= 0.5 * _ENERGY_TOL * np.maximum(scale, np.finfo(float).tiny)
+        active = active[~done]
+        if active.size == 0:
+            break
+    return float(np.sum(spans))
 
 
 @dataclass(frozen=True, slots=True, eq=False)
