@@ -570,3 +570,42 @@ def test_lcg_gives_the_graph_its_slope_and_a_log_aesthetic_target_line(client):
     arc = client.post("/api/target", json={"curve": doc, "kind": "arc", "params": {"radius": 12.0}}).json()["target"]
     assert client.post("/api/lcg", json={"curve": doc, "target": arc}).json()["target"] is None
     assert client.post("/api/lcg", json={"curve": doc, "samples": 2}).status_code == 422
+
+
+@pytest.mark.parametrize("host", ["evil.example", "evil.example:8765", "127.0.0.1.evil.example", "localhost.evil.example", ""])
+def test_a_host_not_allowed_is_refused_before_any_work(client, host):
+    # the DNS-rebinding guard (issue 12): a page at evil.example resolving to 127.0.0.1 sends
+    # "Host: evil.example"; nothing may be served to it, the page included
+    for method, path, body in (("GET", "/api/info", None), ("POST", "/api/interpolate", {"points": _points()}), ("GET", "/", None)):
+        r = client.request(method, path, json=body, headers={"Host": host})
+        assert r.status_code == 400, (path, r.status_code)
+        assert r.json()["detail"].startswith("Host must be one of 127.0.0.1, [::1], localhost")
+
+
+@pytest.mark.parametrize("host", ["localhost", "localhost:8765", "127.0.0.1:1", "[::1]:8765", "LOCALHOST"])
+def test_loopback_hosts_are_served(client, host):
+    assert client.get("/api/info", headers={"Host": host}).status_code == 200
+
+
+def test_allow_host_adds_exactly_the_names_given():
+    from fastapi.testclient import TestClient
+
+    from fairspline.web.api import create_app
+
+    with TestClient(create_app(allowed_hosts=("editor.lan", "::2")), base_url="http://editor.lan:8765") as c:
+        assert c.get("/api/info").status_code == 200
+        assert c.get("/api/info", headers={"Host": "[::2]:80"}).status_code == 200
+        assert c.get("/api/info", headers={"Host": "evil.example"}).status_code == 400
+
+
+def test_a_rebinding_request_over_a_real_socket_is_refused(live_server):
+    import http.client
+    from urllib.parse import urlparse
+
+    u = urlparse(live_server)
+    conn = http.client.HTTPConnection(u.hostname, u.port, timeout=10)
+    conn.request("GET", "/api/info", headers={"Host": "evil.example"})
+    r = conn.getresponse()
+    body = json.loads(r.read())
+    conn.close()
+    assert r.status == 400 and "got 'evil.example'" in body["detail"]
