@@ -200,3 +200,25 @@ def test_a_dxf_error_with_a_newline_in_it_is_one_line(tmp_path, curve):
     with pytest.raises(FormatError) as info:
         read_curve(path)
     assert "\n" not in str(info.value) and "is not a readable DXF file (DXFStructureError" in str(info.value)
+
+
+HANG_3DM = os.path.join(os.path.dirname(__file__), "data", "hang-opennurbs.3dm")
+
+
+def test_a_3dm_file_that_hangs_opennurbs_is_stopped_at_the_time_limit(tmp_path, curve):
+    # found by scripts/attack_hunt.py (6 of 300 mutants): File3dm.Read of this 8 kB file never
+    # returns and allocates about 5 MB/s; the isolated reader stops it at its limit
+    start = time.monotonic()
+    with pytest.raises(FormatError, match=r"hang-opennurbs\.3dm: could not be read: the reader ran out of time \(limit 6 s\)"):
+        read_isolated("3dm", HANG_3DM, time_limit=6)
+    assert time.monotonic() - start < 15
+    # a good 3dm file is read well within the same limit
+    back = read_isolated("3dm", write_curve(curve, tmp_path / "c.3dm"), time_limit=6)
+    t = np.linspace(*curve.domain, 21)
+    assert np.abs(back.evaluate(t) - curve.evaluate(t)).max() <= 1e-12 * curve.size()
+
+
+def test_the_default_reader_limit_keeps_a_refusing_command_within_30_s():
+    from fairspline.io import reader_limits
+
+    assert reader_limits.time <= 20 and reader_limits.memory <= 2 * 2**30

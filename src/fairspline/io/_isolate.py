@@ -14,7 +14,7 @@ process (``python -m fairspline.io._isolate``), which
 
 A crash, a timeout or an exhausted memory limit becomes a :class:`~fairspline.errors.FormatError`
 naming the file: ``<file>: could not be read: the reader crashed (SIGSEGV)`` / ``... ran out of
-time (limit 30 s)`` / ``... ran out of memory (limit 2048 MB)``.  The caller's process is never
+time (limit 20 s)`` / ``... ran out of memory (limit 2048 MB)``.  The caller's process is never
 at risk.  The cost for a good file is one interpreter start plus the import of the CAD
 library in the child (measured by ``bench/bench_isolate.py``).
 
@@ -38,8 +38,11 @@ __all__ = ["ISOLATED_FORMATS", "TIME_LIMIT", "MEMORY_LIMIT", "read_isolated", "l
 #: Formats whose readers are native code and run in the child process.
 ISOLATED_FORMATS = ("step", "iges", "3dm")
 
-#: Wall-clock seconds a child reader may take (a good curve file takes well under one second).
-TIME_LIMIT = 30.0
+#: Wall-clock seconds a child reader may take.  A good curve file takes well under one second
+#: (the child's start and the CAD library's import included); 20 s leaves room for a loaded
+#: machine and for files of many curves, and keeps a command that refuses a hanging file (2 %
+#: of mutated 3dm files hang openNURBS, ``scripts/attack_hunt.py``) within 30 s in all.
+TIME_LIMIT = 20.0
 
 #: Bytes of address space a child reader may map: 2 GiB (OpenCASCADE's libraries map about
 #: 600 MB of virtual memory before reading anything; the curve files fairspline reads need
