@@ -609,3 +609,66 @@ def test_a_rebinding_request_over_a_real_socket_is_refused(live_server):
     body = json.loads(r.read())
     conn.close()
     assert r.status == 400 and "got 'evil.example'" in body["detail"]
+
+
+def _upload(name, data):
+    return {"filename": name, "content_base64": base64.b64encode(data).decode()}
+
+
+def test_the_server_answers_while_an_uploaded_file_hangs_the_cad_reader(live_server, monkeypatch):
+    # the 3dm file that hangs openNURBS (tests/io/data): the upload is a 400 at the reader's
+    # time limit, and /api/info answers within 1 s all the while
+    import http.client
+    import threading
+    import time
+    from pathlib import Path
+    from urllib.parse import urlparse
+
+    from fairspline.io import reader_limits
+
+    monkeypatch.setattr(reader_limits, "time", 4.0)
+    u = urlparse(live_server)
+    data = (Path(__file__).parents[1] / "io" / "data" / "hang-opennurbs.3dm").read_bytes()
+    answer = {}
+
+    def upload():
+        conn = http.client.HTTPConnection(u.hostname, u.port, timeout=60)
+        conn.request("POST", "/api/import", body=json.dumps(_upload("hang.3dm", data)), headers={"Content-Type": "application/json"})
+        r = conn.getresponse()
+        answer["status"], answer["body"] = r.status, json.loads(r.read())
+        conn.close()
+
+    thread = threading.Thread(target=upload)
+    thread.start()
+    slowest, polls = 0.0, 0
+    while thread.is_alive():
+        conn = http.client.HTTPConnection(u.hostname, u.port, timeout=1.0)
+        start = time.perf_counter()
+        conn.request("GET", "/api/info")
+        assert conn.getresponse().status == 200
+        slowest = max(slowest, time.perf_counter() - start)
+        polls += 1
+        conn.close()
+        time.sleep(0.2)
+    thread.join()
+    assert answer["status"] == 400
+    assert answer["body"]["detail"] == "hang.3dm: could not be read: the reader ran out of time (limit 4 s)"
+    assert polls >= 5 and slowest < 1.0
+
+
+def test_cad_reads_beyond_the_limit_get_429_and_other_imports_go_on(client):
+    from fairspline.web import files
+
+    doc = _curve(client)
+    taken = [files._cad_reads.acquire(blocking=False) for _ in range(files.MAX_CAD_READS)]
+    try:
+        assert all(taken)
+        r = client.post("/api/import", json=_upload("c.3dm", b"3D Geometry File Format"))
+        _assert_4xx(r, 429, "CAD file reads must be at most 2")
+        r = client.post("/api/import", json=_upload("c.json", json.dumps(doc).encode()))
+        assert r.status_code == 200 and r.json()["kind"] == "curve"
+    finally:
+        for _ in taken:
+            files._cad_reads.release()
+    r = client.post("/api/import", json=_upload("c.3dm", b"3D Geometry File Format"))
+    _assert_4xx(r, 400, "c.3dm")

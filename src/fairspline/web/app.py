@@ -64,7 +64,7 @@ from .convert import (
     target_error,
     target_from_document,
 )
-from .files import EXPORT_FORMATS, MEDIA_TYPES, SUFFIXES, clean_stale_uploads, export_bytes, import_bytes
+from .files import EXPORT_FORMATS, MEDIA_TYPES, SUFFIXES, ReadersBusy, clean_stale_uploads, export_bytes, import_bytes
 from .jobs import MAX_FAIR_JOBS, FairJobs, FairRun, fair_answer, fair_stream
 from .models import (
     ERROR_RESPONSES,
@@ -448,4 +448,7 @@ def import_file(req: ImportRequest) -> SafeJSONResponse:
         data = base64.b64decode(req.content_base64, validate=True)
     except ValueError as exc:
         raise InvalidInputError("content_base64 must be base64; got undecodable text") from exc
-    return SafeJSONResponse(import_bytes(req.filename, data))
+    try:
+        return SafeJSONResponse(import_bytes(req.filename, data))
+    except ReadersBusy as exc:
+        return error_response(429, str(exc))

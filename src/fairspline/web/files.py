@@ -14,6 +14,7 @@ import json
 import os
 import shutil
 import tempfile
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -22,11 +23,25 @@ import numpy as np
 
 from ..bspline import BSpline
 from ..errors import FormatError, InvalidInputError
-from ..io import read_curve, read_points, write_curve
+from ..io import read_curve, read_points, reader_limits, write_curve
 from ..io.json_ import check_depth
 from .convert import curve_document, first_line
 
-__all__ = ["EXPORT_FORMATS", "MEDIA_TYPES", "SUFFIXES", "export_bytes", "import_bytes", "clean_stale_uploads"]
+__all__ = ["EXPORT_FORMATS", "MEDIA_TYPES", "SUFFIXES", "MAX_CAD_READS", "ReadersBusy", "export_bytes", "import_bytes",
+           "clean_stale_uploads"]
+
+#: Uploaded STEP, IGES and 3dm files read at once; more get 429.  Each read is a child process
+#: of up to ``fairspline.io.reader_limits.memory`` bytes (2 GiB) of address space for up to its
+#: time limit (a hostile 3dm file makes openNURBS allocate until then), so the server and its
+#: readers together stay within its own RSS plus MAX_CAD_READS x 2 GiB.
+MAX_CAD_READS = 2
+_cad_reads = threading.BoundedSemaphore(MAX_CAD_READS)
+#: Extensions read in a child process (fairspline.io's isolated formats).
+_CAD_SUFFIXES = (".step", ".stp", ".iges", ".igs", ".3dm")
+
+
+class ReadersBusy(Exception):
+    """All :data:`MAX_CAD_READS` reader slots are taken (the API answers 429)."""
 
 #: Prefixes of the temporary directories of the two directions.
 _PREFIXES = ("fairspline-import-", "fairspline-export-")
@@ -131,16 +146,24 @@ def import_bytes(filename: str, data: bytes) -> dict:
     kind, head = _json_kind(data, name) if suffix == ".json" else ("points" if suffix in POINT_SUFFIXES else "curve", None)
     if kind == "design":
         return {"kind": "design", "design": head}
-    with tempfile.TemporaryDirectory(prefix="fairspline-import-") as tmp:
-        path = Path(tmp) / f"upload{suffix}"
-        path.write_bytes(data)
-        try:
-            if kind == "points":
-                return _points_answer(path)
-            curve = read_curve(path)
-        except FormatError as exc:
-            # the reader names the temporary path; the user knows the file by its own name
-            raise FormatError(first_line(exc).replace(str(path), name)) from exc
+    isolated = suffix in _CAD_SUFFIXES
+    if isolated and not _cad_reads.acquire(blocking=False):
+        raise ReadersBusy(f"running CAD file reads must be at most {MAX_CAD_READS} "
+                          f"(each may take {reader_limits.memory // 2**20} MB); got another")
+    try:
+        with tempfile.TemporaryDirectory(prefix="fairspline-import-") as tmp:
+            path = Path(tmp) / f"upload{suffix}"
+            path.write_bytes(data)
+            try:
+                if kind == "points":
+                    return _points_answer(path)
+                curve = read_curve(path)
+            except FormatError as exc:
+                # the reader names the temporary path; the user knows the file by its own name
+                raise FormatError(first_line(exc).replace(str(path), name)) from exc
+    finally:
+        if isolated:
+            _cad_reads.release()
     if curve.dimension != 2:
         raise InvalidInputError(f"curve must be planar for the editor; got dimension {curve.dimension}")
     return {"kind": "curve", "curve": curve_document(curve)}

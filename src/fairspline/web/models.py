@@ -55,8 +55,15 @@ class CurveDoc(_Model):
     format: Literal["fairspline.curve"] = "fairspline.curve"
     version: Literal[1] = 1
     degree: int = Field(5, ge=1, le=15)
-    knots: list[Coordinate] = Field(..., max_length=MAX_CONTROL_POINTS + 16)
-    control_points: list[Vec2] = Field(..., min_length=2, max_length=MAX_CONTROL_POINTS)
+    knots: list[Coordinate] = Field(
+        ..., max_length=MAX_CONTROL_POINTS + 16,
+        description="n + degree + 1 non-decreasing values (n control points) with a domain of positive length "
+        "(spans >= 1e-20); breaking this rule, which JSON Schema cannot express, is a 400",
+    )
+    control_points: list[Vec2] = Field(
+        ..., min_length=2, max_length=MAX_CONTROL_POINTS,
+        description="n >= degree + 1 points [x, y]; fewer is a 400 (a rule JSON Schema cannot express)",
+    )
     closed: bool = False
     meta: dict[str, Any] = Field(default_factory=dict)
 
@@ -77,14 +84,14 @@ class InterpolateRequest(_Model):
     )
     gradients: list[GradientIn] = Field(default_factory=list, max_length=MAX_POINTS)
     parametrization: Parametrization = "uniform"
-    closed: bool = False
+    closed: bool = Field(False, description="a periodic curve; it needs >= 3 points (fewer is a 400)")
 
 
 class FitRequest(_Model):
     """Paper §3.2: every point has a gradient; 2m equations, m + 4 unknowns."""
 
-    points: list[Vec2] = Field(..., min_length=1, max_length=MAX_POINTS)
-    gradients: list[Vec2] = Field(..., min_length=1, max_length=MAX_POINTS)
+    points: list[Vec2] = Field(..., min_length=2, max_length=MAX_POINTS)
+    gradients: list[Vec2] = Field(..., min_length=1, max_length=MAX_POINTS, description="one per point (else a 400)")
     parametrization: Parametrization = "uniform"
 
 
@@ -96,7 +103,7 @@ class GradientsRequest(_Model):
         "paper", description="paper: one third of the distance between the adjacent given points (§3.1)"
     )
     parametrization: Parametrization = "uniform"
-    closed: bool = False
+    closed: bool = Field(False, description="a periodic curve; it needs >= 3 points (fewer is a 400)")
 
 
 class AnalyzeRequest(_Model):
@@ -291,11 +298,13 @@ class ErrorResponse(BaseModel):
 ERROR_RESPONSES: dict[int | str, dict[str, Any]] = {
     status: {"model": ErrorResponse, "description": text}
     for status, text in (
-        (400, "bad input: a value breaks a documented rule, an unreadable file, or a Host not allowed"),
+        (400, "bad input: a value breaks a documented rule the schema cannot express (knots non-decreasing and "
+              "n + degree + 1 of them, enough points for the degree or a closed curve, one gradient per point, "
+              "a file name with a known extension), an unreadable file, or a Host not allowed"),
         (411, "a chunked body without Content-Length"),
         (413, "the body is larger than max_body_bytes"),
         (422, "the request does not match the schema, or a solve failed"),
-        (429, "too many modifications running"),
+        (429, "too many modifications (or, for /api/import, CAD file reads) running"),
         (501, "an optional dependency is not installed"),
     )
 }
