@@ -222,3 +222,18 @@ def test_the_default_reader_limit_keeps_a_refusing_command_within_30_s():
     from fairspline.io import reader_limits
 
     assert reader_limits.time <= 20 and reader_limits.memory <= 2 * 2**30
+
+
+def test_a_step_file_that_crashes_opencascade_is_a_format_error_and_exit_2(tmp_path):
+    # found by scripts/attack_cli.py (3 of the first 90 STEP mutants): OCCT's STEP reader
+    # segfaults on it; the command line says so in one line, exit 2, and writes nothing
+    import subprocess
+
+    crash = os.path.join(os.path.dirname(__file__), "data", "crash-occt.step")
+    with pytest.raises(FormatError, match=r"crash-occt\.step: could not be read: the reader crashed \(SIGSEGV\)"):
+        read_curve(crash)
+    out = tmp_path / "out.json"
+    r = subprocess.run([sys.executable, "-m", "fairspline", "import", crash, "-o", str(out)], capture_output=True, text=True)
+    assert r.returncode == 2 and not out.exists() and os.listdir(tmp_path) == []
+    assert r.stderr.endswith("crash-occt.step: could not be read: the reader crashed (SIGSEGV)\n")
+    assert len(r.stderr.splitlines()) == 1
