@@ -100,6 +100,18 @@ DEFAULT_ALLOWED_HOSTS = ("localhost", "127.0.0.1", "[::1]")
 
 STATIC_DIR = Path(__file__).with_name("static")
 
+#: One server-sent event of a streamed /api/fair (each ``event:`` / ``data:`` pair), as
+#: /openapi.json declares it; ``data`` is a JSON document.
+FAIR_EVENT_SCHEMA = {
+    "type": "object",
+    "description": "one server-sent event: `event` names it, `data` is its JSON document",
+    "properties": {
+        "event": {"type": "string", "enum": ["start", "progress", "result", "error"]},
+        "data": {"type": "string", "description": "JSON: {job, max_iterations} / progress / the FairResponse / {detail, status}"},
+    },
+    "required": ["event", "data"],
+}
+
 #: The keyword arguments of each target family the ``params`` field carries, in their order.
 FAMILY_PARAMS = {
     "arc": ("radius",),
@@ -395,7 +407,7 @@ def target(req: TargetRequest) -> SafeJSONResponse:
     "/api/fair",
     response_model=FairResponse,
     summary="Modify the curve toward the target (Eqs. 17–20); progress as server-sent events",
-    responses={200: {"content": {"text/event-stream": {"schema": {"type": "string"}}}}},
+    responses={200: {"content": {"text/event-stream": {"schema": FAIR_EVENT_SCHEMA}}}},
     description="With stream=true the answer is text/event-stream: an event `start` {job}, then `progress` "
     "{iteration, cost, rms_relative_error, max_relative_error} per iteration, then `result` (the modified curve, "
     "status, history, errors before and after) or `error` {detail}. POST /api/fair/{job}/cancel, or closing "

@@ -44,14 +44,29 @@ Parametrization = Literal["uniform", "chord", "centripetal"]
 
 
 class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid")
+    # strict: the schema says boolean and number, so 0 is not false and false is not 0.0
+    # (pydantic's lax mode would accept what /openapi.json declares invalid); a JSON integer
+    # is still a number
+    model_config = ConfigDict(extra="forbid", strict=True)
 
 
 # ---------------------------------------------------------------------- requests
+#: A valid planar quintic (the OpenAPI example: API testers such as schemathesis start from it,
+#: since random knot vectors almost never satisfy the rules JSON Schema cannot express).
+EXAMPLE_CURVE = {
+    "format": "fairspline.curve", "version": 1, "degree": 5,
+    "knots": [0.0] * 6 + [1.0, 2.0] + [3.0] * 6,
+    "control_points": [[0.0, 0.0], [1.0, 0.8], [2.0, 1.2], [3.0, 1.0], [4.0, 0.4], [5.0, -0.2], [6.0, -0.4], [7.0, 0.0]],
+    "closed": False, "meta": {},
+}
+#: Given points of the OpenAPI examples.
+EXAMPLE_POINTS = [[0.0, 0.0], [1.0, 0.8], [2.0, 1.1], [3.0, 0.9], [4.0, 0.3], [5.0, -0.1]]
+
+
 class CurveDoc(_Model):
     """A ``fairspline.curve`` document (SPEC.md §8), planar."""
 
-    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+    model_config = ConfigDict(extra="forbid", strict=True, populate_by_name=True, json_schema_extra={"examples": [EXAMPLE_CURVE]})
     format: Literal["fairspline.curve"] = "fairspline.curve"
     version: Literal[1] = 1
     degree: int = Field(5, ge=1, le=15)
@@ -78,6 +93,7 @@ class GradientIn(_Model):
 class InterpolateRequest(_Model):
     """Paper §3.1: a quintic through the given points."""
 
+    model_config = ConfigDict(extra="forbid", strict=True, json_schema_extra={"examples": [{"points": EXAMPLE_POINTS}]})
     points: list[Vec2] = Field(..., min_length=2, max_length=MAX_POINTS)
     method: Literal["natural", "gradients"] = Field(
         "natural", description="natural: R'' = R'''' = 0 at both ends (Eqs. 12–14); gradients: Eq. (15) at the given indices"
@@ -90,6 +106,8 @@ class InterpolateRequest(_Model):
 class FitRequest(_Model):
     """Paper §3.2: every point has a gradient; 2m equations, m + 4 unknowns."""
 
+    model_config = ConfigDict(extra="forbid", strict=True, json_schema_extra={
+        "examples": [{"points": EXAMPLE_POINTS, "gradients": [[1.0, 0.8], [1.0, 0.5], [1.0, 0.0], [1.0, -0.4], [1.0, -0.5], [1.0, -0.3]]}]})
     points: list[Vec2] = Field(..., min_length=2, max_length=MAX_POINTS)
     gradients: list[Vec2] = Field(..., min_length=1, max_length=MAX_POINTS, description="one per point (else a 400)")
     parametrization: Parametrization = "uniform"
@@ -98,6 +116,7 @@ class FitRequest(_Model):
 class GradientsRequest(_Model):
     """Estimated gradients dR/dt at every given point, as :func:`fairspline.estimate_gradients`."""
 
+    model_config = ConfigDict(extra="forbid", strict=True, json_schema_extra={"examples": [{"points": EXAMPLE_POINTS}]})
     points: list[Vec2] = Field(..., min_length=2, max_length=MAX_POINTS)
     magnitude: Literal["paper", "bessel", "natural"] = Field(
         "paper", description="paper: one third of the distance between the adjacent given points (§3.1)"
