@@ -12,6 +12,7 @@ from __future__ import annotations
 from typing import Annotated, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
+from pydantic.json_schema import JsonDict, JsonValue
 
 __all__ = [
     "MAX_BODY_BYTES", "MAX_POINTS", "MAX_CONTROL_POINTS", "MAX_SAMPLES", "MAX_ITERATIONS", "MAX_COORDINATE",
@@ -53,14 +54,14 @@ class _Model(BaseModel):
 # ---------------------------------------------------------------------- requests
 #: A valid planar quintic (the OpenAPI example: API testers such as schemathesis start from it,
 #: since random knot vectors almost never satisfy the rules JSON Schema cannot express).
-EXAMPLE_CURVE = {
+EXAMPLE_CURVE: JsonDict = {
     "format": "fairspline.curve", "version": 1, "degree": 5,
-    "knots": [0.0] * 6 + [1.0, 2.0] + [3.0] * 6,
+    "knots": [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 2.0, 3.0, 3.0, 3.0, 3.0, 3.0, 3.0],
     "control_points": [[0.0, 0.0], [1.0, 0.8], [2.0, 1.2], [3.0, 1.0], [4.0, 0.4], [5.0, -0.2], [6.0, -0.4], [7.0, 0.0]],
     "closed": False, "meta": {},
 }
 #: Given points of the OpenAPI examples.
-EXAMPLE_POINTS = [[0.0, 0.0], [1.0, 0.8], [2.0, 1.1], [3.0, 0.9], [4.0, 0.3], [5.0, -0.1]]
+EXAMPLE_POINTS: list[JsonValue] = [[0.0, 0.0], [1.0, 0.8], [2.0, 1.1], [3.0, 0.9], [4.0, 0.3], [5.0, -0.1]]
 
 
 class CurveDoc(_Model):
