@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, Strict, StrictBool
 from pydantic.json_schema import JsonDict, JsonValue
 
 __all__ = [
@@ -37,18 +37,19 @@ MAX_ITERATIONS = 1000
 #: overflow: curves with coordinates near 1e300 make the arc-length quadrature hang.
 MAX_COORDINATE = 1e9
 
-Finite = Annotated[float, Field(allow_inf_nan=False, ge=-1e12, le=1e12)]
-Coordinate = Annotated[float, Field(allow_inf_nan=False, ge=-MAX_COORDINATE, le=MAX_COORDINATE)]
+# Booleans and numbers are strict, as /openapi.json declares them: 0 is not false and false
+# is not 0.0 (pydantic's lax mode accepts both); a JSON integer is still a number, and 9.0 is
+# still an integer (JSON Schema says so, and integer fields stay lax).
+Bool = StrictBool
+Finite = Annotated[float, Strict(), Field(allow_inf_nan=False, ge=-1e12, le=1e12)]
+Coordinate = Annotated[float, Strict(), Field(allow_inf_nan=False, ge=-MAX_COORDINATE, le=MAX_COORDINATE)]
 Vec2 = Annotated[list[Coordinate], Field(min_length=2, max_length=2, description="[x, y], |x|, |y| <= 1e9")]
 OptFloat = float | None  # non-finite numbers are written as null
 Parametrization = Literal["uniform", "chord", "centripetal"]
 
 
 class _Model(BaseModel):
-    # strict: the schema says boolean and number, so 0 is not false and false is not 0.0
-    # (pydantic's lax mode would accept what /openapi.json declares invalid); a JSON integer
-    # is still a number
-    model_config = ConfigDict(extra="forbid", strict=True)
+    model_config = ConfigDict(extra="forbid")
 
 
 # ---------------------------------------------------------------------- requests
@@ -67,7 +68,7 @@ EXAMPLE_POINTS: list[JsonValue] = [[0.0, 0.0], [1.0, 0.8], [2.0, 1.1], [3.0, 0.9
 class CurveDoc(_Model):
     """A ``fairspline.curve`` document (SPEC.md §8), planar."""
 
-    model_config = ConfigDict(extra="forbid", strict=True, populate_by_name=True, json_schema_extra={"examples": [EXAMPLE_CURVE]})
+    model_config = ConfigDict(extra="forbid", populate_by_name=True, json_schema_extra={"examples": [EXAMPLE_CURVE]})
     format: Literal["fairspline.curve"] = "fairspline.curve"
     version: Literal[1] = 1
     degree: int = Field(5, ge=1, le=15)
@@ -80,7 +81,7 @@ class CurveDoc(_Model):
         ..., min_length=2, max_length=MAX_CONTROL_POINTS,
         description="n >= degree + 1 points [x, y]; fewer is a 400 (a rule JSON Schema cannot express)",
     )
-    closed: bool = False
+    closed: Bool = False
     meta: dict[str, Any] = Field(default_factory=dict)
 
 
@@ -94,20 +95,20 @@ class GradientIn(_Model):
 class InterpolateRequest(_Model):
     """Paper §3.1: a quintic through the given points."""
 
-    model_config = ConfigDict(extra="forbid", strict=True, json_schema_extra={"examples": [{"points": EXAMPLE_POINTS}]})
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [{"points": EXAMPLE_POINTS}]})
     points: list[Vec2] = Field(..., min_length=2, max_length=MAX_POINTS)
     method: Literal["natural", "gradients"] = Field(
         "natural", description="natural: R'' = R'''' = 0 at both ends (Eqs. 12–14); gradients: Eq. (15) at the given indices"
     )
     gradients: list[GradientIn] = Field(default_factory=list, max_length=MAX_POINTS)
     parametrization: Parametrization = "uniform"
-    closed: bool = Field(False, description="a periodic curve; it needs >= 3 points (fewer is a 400)")
+    closed: Bool = Field(False, description="a periodic curve; it needs >= 3 points (fewer is a 400)")
 
 
 class FitRequest(_Model):
     """Paper §3.2: every point has a gradient; 2m equations, m + 4 unknowns."""
 
-    model_config = ConfigDict(extra="forbid", strict=True, json_schema_extra={
+    model_config = ConfigDict(extra="forbid", json_schema_extra={
         "examples": [{"points": EXAMPLE_POINTS, "gradients": [[1.0, 0.8], [1.0, 0.5], [1.0, 0.0], [1.0, -0.4], [1.0, -0.5], [1.0, -0.3]]}]})
     points: list[Vec2] = Field(..., min_length=2, max_length=MAX_POINTS)
     gradients: list[Vec2] = Field(..., min_length=1, max_length=MAX_POINTS, description="one per point (else a 400)")
@@ -117,13 +118,13 @@ class FitRequest(_Model):
 class GradientsRequest(_Model):
     """Estimated gradients dR/dt at every given point, as :func:`fairspline.estimate_gradients`."""
 
-    model_config = ConfigDict(extra="forbid", strict=True, json_schema_extra={"examples": [{"points": EXAMPLE_POINTS}]})
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [{"points": EXAMPLE_POINTS}]})
     points: list[Vec2] = Field(..., min_length=2, max_length=MAX_POINTS)
     magnitude: Literal["paper", "bessel", "natural"] = Field(
         "paper", description="paper: one third of the distance between the adjacent given points (§3.1)"
     )
     parametrization: Parametrization = "uniform"
-    closed: bool = Field(False, description="a periodic curve; it needs >= 3 points (fewer is a 400)")
+    closed: Bool = Field(False, description="a periodic curve; it needs >= 3 points (fewer is a 400)")
 
 
 class AnalyzeRequest(_Model):
@@ -157,7 +158,7 @@ class TargetRequest(_Model):
     iterations: int = Field(10, ge=0, le=10000, description="smoothed: how many times Eq. (16) is applied")
     params: dict[str, Finite] = Field(default_factory=dict, description="keyword arguments of arc / clothoid / log_aesthetic")
     document: dict[str, Any] | None = Field(None, description="kind=document: a fairspline.target document")
-    s: list[Annotated[float, Field(allow_inf_nan=False, ge=0, le=1)]] | None = Field(
+    s: list[Annotated[float, Strict(), Field(allow_inf_nan=False, ge=0, le=1)]] | None = Field(
         None, min_length=2, max_length=MAX_SAMPLES, description="samples: increasing stations s_bar in [0, 1]"
     )
     values: list[Finite] | None = Field(
@@ -184,14 +185,14 @@ class FairRequest(_Model):
     tolerance: Finite | None = Field(None, gt=0)
     max_iterations: int = Field(50, ge=1, le=MAX_ITERATIONS)
     samples: int = Field(201, ge=2, le=MAX_SAMPLES)
-    stream: bool = Field(True, description="true: text/event-stream of progress events; false: one JSON answer")
+    stream: Bool = Field(True, description="true: text/event-stream of progress events; false: one JSON answer")
 
 
 class ExportRequest(_Model):
     curve: CurveDoc
     format: Literal["json", "step", "iges", "dxf", "3dm", "svg"]
     tolerance: Finite | None = Field(None, gt=0, description="SVG: bound on the cubic approximation error (curve units)")
-    comb: bool = Field(False, description="SVG: draw the curvature comb too")
+    comb: Bool = Field(False, description="SVG: draw the curvature comb too")
     units: Literal["mm", "cm", "m", "in", "ft"] = Field("mm", description="STEP, IGES, DXF, 3dm: the declared length unit")
     filename: str | None = Field(None, max_length=120, pattern=r"^[A-Za-z0-9_.\- ]+$")
 
