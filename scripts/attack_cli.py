@@ -159,6 +159,8 @@ def main() -> int:
     ap.add_argument("--keep", type=Path, default=None, help="copy failing mutants here")
     ap.add_argument("--mutants-dir", type=Path, default=None, help="also save every CAD mutant here")
     ap.add_argument("--json", type=Path, default=None, help="write every result here")
+    ap.add_argument("--resume", action="store_true",
+                    help="keep the results already in the --json file's .jsonl log and run only the rest")
     a = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         good = seeds(Path(tmp))
@@ -172,9 +174,21 @@ def main() -> int:
                 a.mutants_dir.mkdir(parents=True, exist_ok=True)
                 (a.mutants_dir / f"{name}-{i}{FORMATS[name][0]}").write_bytes(data)
             work.append((name, i, data, a.keep))
-    start = time.monotonic()
-    log = open(a.json.with_suffix(".jsonl"), "w") if a.json else None  # noqa: SIM115 - closed below
     results = []
+    if a.resume and a.json is not None and a.json.with_suffix(".jsonl").exists():
+        # the mutants are drawn in the same order from the same seed: skip the ones run already
+        done = {}
+        for line in a.json.with_suffix(".jsonl").read_text().splitlines():
+            try:
+                r = json.loads(line)
+            except ValueError:  # the last line of a run that was stopped
+                continue
+            done[(r["format"], r["i"])] = r
+        results = [done[(name, i)] for name, i, _, _ in work if (name, i) in done]
+        work = [w for w in work if (w[0], w[1]) not in done]
+        print(f"resuming: {len(results)} results kept, {len(work)} to run", flush=True)
+    start = time.monotonic()
+    log = open(a.json.with_suffix(".jsonl"), "a" if a.resume else "w") if a.json else None  # noqa: SIM115 - closed below
     with ThreadPoolExecutor(a.jobs) as pool:
         for r in pool.map(attack_one, work):
             results.append(r)
