@@ -237,3 +237,33 @@ def test_a_step_file_that_crashes_opencascade_is_a_format_error_and_exit_2(tmp_p
     assert r.returncode == 2 and not out.exists() and os.listdir(tmp_path) == []
     assert r.stderr.endswith("crash-occt.step: could not be read: the reader crashed (SIGSEGV)\n")
     assert len(r.stderr.splitlines()) == 1
+
+
+@pytest.mark.parametrize("suffix", [".dxf", ".step", ".iges", ".3dm"])
+def test_export_units_are_declared_and_the_curve_reads_back_at_the_same_size(tmp_path, curve, suffix):
+    # the command line (--units, format from the -o suffix) and the editor's /api/export
+    # (units=) write the same declared unit; the numbers are not scaled
+    from fairspline.cli import main
+    from fairspline.io.json_ import curve_to_dict, write_curve_json
+    from fairspline.io.units import declared_units
+
+    src = tmp_path / "c.json"
+    write_curve_json(curve, src)
+    t = np.linspace(*curve.domain, 41)
+    out = tmp_path / f"cli{suffix}"
+    assert main(["export", str(src), "-o", str(out), "--units", "in", "-q"]) == 0
+    assert declared_units(out) == "in"
+    assert np.abs(read_curve(out).evaluate(t) - curve.evaluate(t)).max() <= 1e-12 * curve.size()
+
+    pytest.importorskip("fastapi")
+    from fastapi.testclient import TestClient
+
+    from fairspline.web.api import create_app
+
+    with TestClient(create_app(), base_url="http://127.0.0.1") as client:
+        r = client.post("/api/export", json={"curve": curve_to_dict(curve), "format": suffix[1:], "units": "m"})
+    assert r.status_code == 200, r.text
+    api = tmp_path / f"api{suffix}"
+    api.write_bytes(r.content)  # the file itself, as a download
+    assert declared_units(api) == "m"
+    assert np.abs(read_curve(api).evaluate(t) - curve.evaluate(t)).max() <= 1e-12 * curve.size()
