@@ -200,3 +200,70 @@ def test_a_dxf_error_with_a_newline_in_it_is_one_line(tmp_path, curve):
     with pytest.raises(FormatError) as info:
         read_curve(path)
     assert "\n" not in str(info.value) and "is not a readable DXF file (DXFStructureError" in str(info.value)
+
+
+HANG_3DM = os.path.join(os.path.dirname(__file__), "data", "hang-opennurbs.3dm")
+
+
+def test_a_3dm_file_that_hangs_opennurbs_is_stopped_at_the_time_limit(tmp_path, curve):
+    # found by scripts/attack_hunt.py (6 of 300 mutants): File3dm.Read of this 8 kB file never
+    # returns and allocates about 5 MB/s; the isolated reader stops it at its limit
+    start = time.monotonic()
+    with pytest.raises(FormatError, match=r"hang-opennurbs\.3dm: could not be read: the reader ran out of time \(limit 6 s\)"):
+        read_isolated("3dm", HANG_3DM, time_limit=6)
+    assert time.monotonic() - start < 15
+    # a good 3dm file is read well within the same limit
+    back = read_isolated("3dm", write_curve(curve, tmp_path / "c.3dm"), time_limit=6)
+    t = np.linspace(*curve.domain, 21)
+    assert np.abs(back.evaluate(t) - curve.evaluate(t)).max() <= 1e-12 * curve.size()
+
+
+def test_the_default_reader_limit_keeps_a_refusing_command_within_30_s():
+    from fairspline.io import reader_limits
+
+    assert reader_limits.time <= 20 and reader_limits.memory <= 2 * 2**30
+
+
+def test_a_step_file_that_crashes_opencascade_is_a_format_error_and_exit_2(tmp_path):
+    # found by scripts/attack_cli.py (3 of the first 90 STEP mutants): OCCT's STEP reader
+    # segfaults on it; the command line says so in one line, exit 2, and writes nothing
+    import subprocess
+
+    crash = os.path.join(os.path.dirname(__file__), "data", "crash-occt.step")
+    with pytest.raises(FormatError, match=r"crash-occt\.step: could not be read: the reader crashed \(SIGSEGV\)"):
+        read_curve(crash)
+    out = tmp_path / "out.json"
+    r = subprocess.run([sys.executable, "-m", "fairspline", "import", crash, "-o", str(out)], capture_output=True, text=True)
+    assert r.returncode == 2 and not out.exists() and os.listdir(tmp_path) == []
+    assert r.stderr.endswith("crash-occt.step: could not be read: the reader crashed (SIGSEGV)\n")
+    assert len(r.stderr.splitlines()) == 1
+
+
+@pytest.mark.parametrize("suffix", [".dxf", ".step", ".iges", ".3dm"])
+def test_export_units_are_declared_and_the_curve_reads_back_at_the_same_size(tmp_path, curve, suffix):
+    # the command line (--units, format from the -o suffix) and the editor's /api/export
+    # (units=) write the same declared unit; the numbers are not scaled
+    from fairspline.cli import main
+    from fairspline.io.json_ import curve_to_dict, write_curve_json
+    from fairspline.io.units import declared_units
+
+    src = tmp_path / "c.json"
+    write_curve_json(curve, src)
+    t = np.linspace(*curve.domain, 41)
+    out = tmp_path / f"cli{suffix}"
+    assert main(["export", str(src), "-o", str(out), "--units", "in", "-q"]) == 0
+    assert declared_units(out) == "in"
+    assert np.abs(read_curve(out).evaluate(t) - curve.evaluate(t)).max() <= 1e-12 * curve.size()
+
+    pytest.importorskip("fastapi")
+    from fastapi.testclient import TestClient
+
+    from fairspline.web.api import create_app
+
+    with TestClient(create_app(), base_url="http://127.0.0.1") as client:
+        r = client.post("/api/export", json={"curve": curve_to_dict(curve), "format": suffix[1:], "units": "m"})
+    assert r.status_code == 200, r.text
+    api = tmp_path / f"api{suffix}"
+    api.write_bytes(r.content)  # the file itself, as a download
+    assert declared_units(api) == "m"
+    assert np.abs(read_curve(api).evaluate(t) - curve.evaluate(t)).max() <= 1e-12 * curve.size()

@@ -64,7 +64,7 @@ from .convert import (
     target_error,
     target_from_document,
 )
-from .files import EXPORT_FORMATS, MEDIA_TYPES, SUFFIXES, clean_stale_uploads, export_bytes, import_bytes
+from .files import EXPORT_FORMATS, MEDIA_TYPES, SUFFIXES, ReadersBusy, clean_stale_uploads, export_bytes, import_bytes
 from .jobs import MAX_FAIR_JOBS, FairJobs, FairRun, fair_answer, fair_stream
 from .models import (
     ERROR_RESPONSES,
@@ -99,6 +99,18 @@ __all__ = ["create_app", "STATIC_DIR", "DEFAULT_ALLOWED_HOSTS"]
 DEFAULT_ALLOWED_HOSTS = ("localhost", "127.0.0.1", "[::1]")
 
 STATIC_DIR = Path(__file__).with_name("static")
+
+#: One server-sent event of a streamed /api/fair (each ``event:`` / ``data:`` pair), as
+#: /openapi.json declares it; ``data`` is a JSON document.
+FAIR_EVENT_SCHEMA = {
+    "type": "object",
+    "description": "one server-sent event: `event` names it, `data` is its JSON document",
+    "properties": {
+        "event": {"type": "string", "enum": ["start", "progress", "result", "error"]},
+        "data": {"type": "string", "description": "JSON: {job, max_iterations} / progress / the FairResponse / {detail, status}"},
+    },
+    "required": ["event", "data"],
+}
 
 #: The keyword arguments of each target family the ``params`` field carries, in their order.
 FAMILY_PARAMS = {
@@ -395,7 +407,7 @@ def target(req: TargetRequest) -> SafeJSONResponse:
     "/api/fair",
     response_model=FairResponse,
     summary="Modify the curve toward the target (Eqs. 17–20); progress as server-sent events",
-    responses={200: {"content": {"text/event-stream": {"schema": {"type": "string"}}}}},
+    responses={200: {"content": {"text/event-stream": {"schema": FAIR_EVENT_SCHEMA}}}},
     description="With stream=true the answer is text/event-stream: an event `start` {job}, then `progress` "
     "{iteration, cost, rms_relative_error, max_relative_error} per iteration, then `result` (the modified curve, "
     "status, history, errors before and after) or `error` {detail}. POST /api/fair/{job}/cancel, or closing "
@@ -448,4 +460,7 @@ def import_file(req: ImportRequest) -> SafeJSONResponse:
         data = base64.b64decode(req.content_base64, validate=True)
     except ValueError as exc:
         raise InvalidInputError("content_base64 must be base64; got undecodable text") from exc
-    return SafeJSONResponse(import_bytes(req.filename, data))
+    try:
+        return SafeJSONResponse(import_bytes(req.filename, data))
+    except ReadersBusy as exc:
+        return error_response(429, str(exc))

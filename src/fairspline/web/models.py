@@ -11,7 +11,8 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, Strict, StrictBool
+from pydantic.json_schema import JsonDict, JsonValue
 
 __all__ = [
     "MAX_BODY_BYTES", "MAX_POINTS", "MAX_CONTROL_POINTS", "MAX_SAMPLES", "MAX_ITERATIONS", "MAX_COORDINATE",
@@ -36,8 +37,12 @@ MAX_ITERATIONS = 1000
 #: overflow: curves with coordinates near 1e300 make the arc-length quadrature hang.
 MAX_COORDINATE = 1e9
 
-Finite = Annotated[float, Field(allow_inf_nan=False, ge=-1e12, le=1e12)]
-Coordinate = Annotated[float, Field(allow_inf_nan=False, ge=-MAX_COORDINATE, le=MAX_COORDINATE)]
+# Booleans and numbers are strict, as /openapi.json declares them: 0 is not false and false
+# is not 0.0 (pydantic's lax mode accepts both); a JSON integer is still a number, and 9.0 is
+# still an integer (JSON Schema says so, and integer fields stay lax).
+Bool = StrictBool
+Finite = Annotated[float, Strict(), Field(allow_inf_nan=False, ge=-1e12, le=1e12)]
+Coordinate = Annotated[float, Strict(), Field(allow_inf_nan=False, ge=-MAX_COORDINATE, le=MAX_COORDINATE)]
 Vec2 = Annotated[list[Coordinate], Field(min_length=2, max_length=2, description="[x, y], |x|, |y| <= 1e9")]
 OptFloat = float | None  # non-finite numbers are written as null
 Parametrization = Literal["uniform", "chord", "centripetal"]
@@ -48,16 +53,35 @@ class _Model(BaseModel):
 
 
 # ---------------------------------------------------------------------- requests
+#: A valid planar quintic (the OpenAPI example: API testers such as schemathesis start from it,
+#: since random knot vectors almost never satisfy the rules JSON Schema cannot express).
+EXAMPLE_CURVE: JsonDict = {
+    "format": "fairspline.curve", "version": 1, "degree": 5,
+    "knots": [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 2.0, 3.0, 3.0, 3.0, 3.0, 3.0, 3.0],
+    "control_points": [[0.0, 0.0], [1.0, 0.8], [2.0, 1.2], [3.0, 1.0], [4.0, 0.4], [5.0, -0.2], [6.0, -0.4], [7.0, 0.0]],
+    "closed": False, "meta": {},
+}
+#: Given points of the OpenAPI examples.
+EXAMPLE_POINTS: list[JsonValue] = [[0.0, 0.0], [1.0, 0.8], [2.0, 1.1], [3.0, 0.9], [4.0, 0.3], [5.0, -0.1]]
+
+
 class CurveDoc(_Model):
     """A ``fairspline.curve`` document (SPEC.md §8), planar."""
 
-    model_config = ConfigDict(extra="forbid", populate_by_name=True)
+    model_config = ConfigDict(extra="forbid", populate_by_name=True, json_schema_extra={"examples": [EXAMPLE_CURVE]})
     format: Literal["fairspline.curve"] = "fairspline.curve"
     version: Literal[1] = 1
     degree: int = Field(5, ge=1, le=15)
-    knots: list[Coordinate] = Field(..., max_length=MAX_CONTROL_POINTS + 16)
-    control_points: list[Vec2] = Field(..., min_length=2, max_length=MAX_CONTROL_POINTS)
-    closed: bool = False
+    knots: list[Coordinate] = Field(
+        ..., max_length=MAX_CONTROL_POINTS + 16,
+        description="n + degree + 1 non-decreasing values (n control points) with a domain of positive length "
+        "(spans >= 1e-20); breaking this rule, which JSON Schema cannot express, is a 400",
+    )
+    control_points: list[Vec2] = Field(
+        ..., min_length=2, max_length=MAX_CONTROL_POINTS,
+        description="n >= degree + 1 points [x, y]; fewer is a 400 (a rule JSON Schema cannot express)",
+    )
+    closed: Bool = False
     meta: dict[str, Any] = Field(default_factory=dict)
 
 
@@ -71,32 +95,36 @@ class GradientIn(_Model):
 class InterpolateRequest(_Model):
     """Paper §3.1: a quintic through the given points."""
 
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [{"points": EXAMPLE_POINTS}]})
     points: list[Vec2] = Field(..., min_length=2, max_length=MAX_POINTS)
     method: Literal["natural", "gradients"] = Field(
         "natural", description="natural: R'' = R'''' = 0 at both ends (Eqs. 12–14); gradients: Eq. (15) at the given indices"
     )
     gradients: list[GradientIn] = Field(default_factory=list, max_length=MAX_POINTS)
     parametrization: Parametrization = "uniform"
-    closed: bool = False
+    closed: Bool = Field(False, description="a periodic curve; it needs >= 3 points (fewer is a 400)")
 
 
 class FitRequest(_Model):
     """Paper §3.2: every point has a gradient; 2m equations, m + 4 unknowns."""
 
-    points: list[Vec2] = Field(..., min_length=1, max_length=MAX_POINTS)
-    gradients: list[Vec2] = Field(..., min_length=1, max_length=MAX_POINTS)
+    model_config = ConfigDict(extra="forbid", json_schema_extra={
+        "examples": [{"points": EXAMPLE_POINTS, "gradients": [[1.0, 0.8], [1.0, 0.5], [1.0, 0.0], [1.0, -0.4], [1.0, -0.5], [1.0, -0.3]]}]})
+    points: list[Vec2] = Field(..., min_length=2, max_length=MAX_POINTS)
+    gradients: list[Vec2] = Field(..., min_length=1, max_length=MAX_POINTS, description="one per point (else a 400)")
     parametrization: Parametrization = "uniform"
 
 
 class GradientsRequest(_Model):
     """Estimated gradients dR/dt at every given point, as :func:`fairspline.estimate_gradients`."""
 
+    model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [{"points": EXAMPLE_POINTS}]})
     points: list[Vec2] = Field(..., min_length=2, max_length=MAX_POINTS)
     magnitude: Literal["paper", "bessel", "natural"] = Field(
         "paper", description="paper: one third of the distance between the adjacent given points (§3.1)"
     )
     parametrization: Parametrization = "uniform"
-    closed: bool = False
+    closed: Bool = Field(False, description="a periodic curve; it needs >= 3 points (fewer is a 400)")
 
 
 class AnalyzeRequest(_Model):
@@ -130,7 +158,7 @@ class TargetRequest(_Model):
     iterations: int = Field(10, ge=0, le=10000, description="smoothed: how many times Eq. (16) is applied")
     params: dict[str, Finite] = Field(default_factory=dict, description="keyword arguments of arc / clothoid / log_aesthetic")
     document: dict[str, Any] | None = Field(None, description="kind=document: a fairspline.target document")
-    s: list[Annotated[float, Field(allow_inf_nan=False, ge=0, le=1)]] | None = Field(
+    s: list[Annotated[float, Strict(), Field(allow_inf_nan=False, ge=0, le=1)]] | None = Field(
         None, min_length=2, max_length=MAX_SAMPLES, description="samples: increasing stations s_bar in [0, 1]"
     )
     values: list[Finite] | None = Field(
@@ -157,14 +185,14 @@ class FairRequest(_Model):
     tolerance: Finite | None = Field(None, gt=0)
     max_iterations: int = Field(50, ge=1, le=MAX_ITERATIONS)
     samples: int = Field(201, ge=2, le=MAX_SAMPLES)
-    stream: bool = Field(True, description="true: text/event-stream of progress events; false: one JSON answer")
+    stream: Bool = Field(True, description="true: text/event-stream of progress events; false: one JSON answer")
 
 
 class ExportRequest(_Model):
     curve: CurveDoc
     format: Literal["json", "step", "iges", "dxf", "3dm", "svg"]
     tolerance: Finite | None = Field(None, gt=0, description="SVG: bound on the cubic approximation error (curve units)")
-    comb: bool = Field(False, description="SVG: draw the curvature comb too")
+    comb: Bool = Field(False, description="SVG: draw the curvature comb too")
     units: Literal["mm", "cm", "m", "in", "ft"] = Field("mm", description="STEP, IGES, DXF, 3dm: the declared length unit")
     filename: str | None = Field(None, max_length=120, pattern=r"^[A-Za-z0-9_.\- ]+$")
 
@@ -291,11 +319,13 @@ class ErrorResponse(BaseModel):
 ERROR_RESPONSES: dict[int | str, dict[str, Any]] = {
     status: {"model": ErrorResponse, "description": text}
     for status, text in (
-        (400, "bad input: a value breaks a documented rule, an unreadable file, or a Host not allowed"),
+        (400, "bad input: a value breaks a documented rule the schema cannot express (knots non-decreasing and "
+              "n + degree + 1 of them, enough points for the degree or a closed curve, one gradient per point, "
+              "a file name with a known extension), an unreadable file, or a Host not allowed"),
         (411, "a chunked body without Content-Length"),
         (413, "the body is larger than max_body_bytes"),
         (422, "the request does not match the schema, or a solve failed"),
-        (429, "too many modifications running"),
+        (429, "too many modifications (or, for /api/import, CAD file reads) running"),
         (501, "an optional dependency is not installed"),
     )
 }
