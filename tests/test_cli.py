@@ -105,7 +105,7 @@ def test_unit_gradients_are_directions_and_vectors_get_a_warning(capsys, tmp_pat
     curve = json_.read_curve_json(tmp_path / "d.json")
     for i, d in unit.items():
         d1 = curve.evaluate(float(i), 1)
-        assert np.isclose(np.cross(d1, d), 0.0, atol=1e-9 * np.linalg.norm(d1)) and d1 @ d > 0  # the direction
+        assert np.isclose(d1[0] * d[1] - d1[1] * d[0], 0.0, atol=1e-9 * np.linalg.norm(d1)) and d1 @ d > 0  # the direction
         assert np.linalg.norm(d1) > 15  # its length from the rule, not 1
     as_vecs = [f"--gradient-vector={i}:{dx},{dy}" for i, (dx, dy) in unit.items()]
     code, _, err = run(capsys, "interpolate", str(points_csv), *as_vecs, "-o", str(tmp_path / "v.json"))
