@@ -16,6 +16,7 @@ pub mod arc;
 pub mod banded;
 pub mod basis;
 pub mod taylor;
+pub mod interp;
 
 use numpy::{PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
@@ -399,5 +400,88 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(basis_function_derivatives, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate_spline, m)?)?;
     m.add_function(wrap_pyfunction!(cholesky_banded_solve, m)?)?;
+    register_interp(m)?;
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------- interpolation
+
+fn points_slice<'a>(a: &'a PyReadonlyArray2<'a, f64>, name: &str) -> PyResult<(&'a [f64], usize)> {
+    let d = a.shape()[1];
+    let s = a.as_slice().map_err(|_| PyValueError::new_err(format!("{name} must be a contiguous float64 array")))?;
+    if d == 0 || a.shape()[0] == 0 {
+        return Err(PyValueError::new_err(format!("{name} must have at least one row and one column")));
+    }
+    Ok((s, d))
+}
+
+/// (first non-finite row, first i with P[i] == P[i+1], min and max squared chord) of the
+/// points (`interp::scan_points`); rows are -1 when there is none.
+#[pyfunction]
+#[pyo3(signature = (points, closed=false))]
+fn scan_points(points: PyReadonlyArray2<'_, f64>, closed: bool) -> PyResult<(isize, isize, f64, f64)> {
+    let (p, d) = points_slice(&points, "points")?;
+    Ok(interp::scan_points(p, d, closed))
+}
+
+/// Cumulative chord-length parameters (centripetal: square roots of the chords), closed: with
+/// the closing chord (`generation.parameters`).
+#[pyfunction]
+#[pyo3(signature = (points, closed=false, centripetal=false))]
+fn chord_parameters<'py>(py: Python<'py>, points: PyReadonlyArray2<'py, f64>, closed: bool, centripetal: bool) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (p, d) = points_slice(&points, "points")?;
+    let t = py.allow_threads(|| interp::chord_parameters(p, d, closed, centripetal));
+    Ok(PyArray1::from_vec(py, t))
+}
+
+/// Control points (m + 4, d) of the natural-end interpolant on uniform knots (`_solve.natural_uniform`).
+#[pyfunction]
+fn natural_uniform<'py>(py: Python<'py>, points: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let (p, d) = points_slice(&points, "points")?;
+    let m = p.len() / d;
+    if m < 2 {
+        return Err(PyValueError::new_err("points must have at least 2 rows"));
+    }
+    let q = py.allow_threads(|| interp::natural_uniform(p, d));
+    PyArray1::from_vec(py, q).reshape([m + 4, d])
+}
+
+/// A square system of constraint rows, sorted by parameter, solved banded
+/// (`interp::square_band`): None when a row is zero or the band is wider than `max_width`,
+/// else (x, equilibrated general band (kl + ku + 1, n), kl, ku, U's diagonal, info), where
+/// `solve` gives x (n, d), U's diagonal and info, and no band (0 rows); without it, the
+/// band alone (x of 0 rows).
+#[allow(clippy::type_complexity)]
+#[pyfunction]
+fn square_band_solve<'py>(
+    py: Python<'py>,
+    knots: PyReadonlyArray1<'py, f64>,
+    degree: usize,
+    params: PyReadonlyArray1<'py, f64>,
+    orders: PyReadonlyArray1<'py, i64>,
+    values: PyReadonlyArray2<'py, f64>,
+    max_width: usize,
+    solve: bool,
+) -> PyResult<Option<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, usize, usize, Bound<'py, PyArray1<f64>>, usize)>> {
+    let k = slice(&knots, "knots")?;
+    let t = slice(&params, "params")?;
+    let o = orders.as_slice().map_err(|_| PyValueError::new_err("orders must be a contiguous int64 array"))?;
+    let (v, d) = points_slice(&values, "values")?;
+    let n = t.len();
+    if degree == 0 || degree > 15 || k.len() != n + degree + 1 || o.len() != n || v.len() != n * d {
+        return Err(PyValueError::new_err("the system must be square: len(knots) == len(params) + degree + 1, one order and value row per param"));
+    }
+    let Some(res) = py.allow_threads(|| interp::square_band(k, degree, t, o, v, d, max_width, solve)) else { return Ok(None) };
+    let (h, nx) = (if solve { 0 } else { res.kl + res.ku + 1 }, if solve { n } else { 0 });
+    let x = PyArray1::from_vec(py, res.x).reshape([nx, d])?;
+    let ab = PyArray1::from_vec(py, res.ab).reshape([h, n])?;
+    Ok(Some((x, ab, res.kl, res.ku, PyArray1::from_vec(py, res.udiag), res.info)))
+}
+
+fn register_interp(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(scan_points, m)?)?;
+    m.add_function(wrap_pyfunction!(chord_parameters, m)?)?;
+    m.add_function(wrap_pyfunction!(natural_uniform, m)?)?;
+    m.add_function(wrap_pyfunction!(square_band_solve, m)?)?;
     Ok(())
 }

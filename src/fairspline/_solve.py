@@ -46,7 +46,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from . import _banded
+from . import _backend, _banded
 from ._numeric import gauss_legendre
 from ._rows import Rows, assemble, basis_derivative_rows, grouped_rows
 from .errors import SingularSystemError
@@ -202,9 +202,12 @@ def solve_constraints(
         # straight from the row stencils, no sparse matrix (and no need to sort the rows).
         x, info = _least_squares(_stencil_rows(knots, degree, rows, N), rows.values, N, rank_rtol)
         return Solution(control_points=x, n_equations=k, n_unknowns=N, **info)
-    # Sort rows by parameter so the matrix is banded (ties keep the caller's order).
-    order = np.lexsort((np.arange(len(rows)), rows.params))
-    rows = rows.take(order)
+    # Sort rows by parameter so the matrix is banded (ties keep the caller's order): rows
+    # already in order (the natural-end rows, for one) stay as they are, which is what the
+    # stable sort would give.
+    if not bool(np.all(rows.params[1:] >= rows.params[:-1])):
+        order = np.lexsort((np.arange(len(rows)), rows.params))
+        rows = rows.take(order)
     if N > dense_max and k == N and column_map is None:
         out = _square_banded_direct(knots, degree, rows, N, rank_rtol)
         if out is not None:
@@ -319,8 +322,12 @@ def _square_banded_direct(knots, degree, rows, N, rtol):
     """Square system straight into LAPACK band storage from the row stencils (no sparse matrix).
 
     Rows are equilibrated (divided by their largest entry) as in :func:`solve_constraints`.
-    Returns None when the rows are not banded (then the sparse path takes over).
+    Returns None when the rows are not banded (then the sparse path takes over).  On the
+    compiled backend the rows are assembled and solved in one call (``rust/src/interp.rs``:
+    the same rows, band and pivot test, by LU with partial pivoting).
     """
+    if _backend.core is not None:
+        return _square_banded_compiled(_backend.core, knots, degree, rows, N, rtol)
     first, vals = basis_derivative_rows(knots, degree, rows.params, rows.orders)
     rmax = np.abs(vals).max(axis=1)
     if np.any(rmax == 0):
@@ -333,6 +340,32 @@ def _square_banded_direct(knots, degree, rows, N, rtol):
         return None
     x, condition = _independent(lambda: _banded.solve_lu(*band, b, rtol))
     return x, dict(system="determined", rank=N, exact=True, method="banded LU (LAPACK dgbtrf)", _condition=condition)
+
+
+def _square_banded_compiled(core: Any, knots, degree, rows, N, rtol):
+    """:func:`_square_banded_direct` on the compiled core; the condition estimate (on demand)
+    factors the same equilibrated band with LAPACK, as the numpy path does."""
+    args = (knots, degree, rows.params, rows.orders, np.ascontiguousarray(rows.values, dtype=float), _MAX_BAND)
+    out = core.square_band_solve(*args, True)
+    if out is None:
+        return None
+    x, _, kl, ku, udiag, info = out
+
+    def judge() -> None:
+        if info:
+            raise np.linalg.LinAlgError(f"an exactly singular system (pivot {info})")
+        _banded.check_pivots(udiag, rtol, "an LU")
+
+    _independent(judge)
+
+    def condition() -> float:
+        # the band is assembled again here rather than kept with the result (its memory)
+        ab = core.square_band_solve(*args, False)[1]
+        lu, piv = _banded.lu_factor(np.vstack([np.zeros((kl, N)), ab]), kl, ku, overwrite=True)
+        return _banded.lu_condition(lu, piv, kl, ku, _banded.band_norm1(ab))
+
+    method = "banded LU (compiled core, partial pivoting)"
+    return x, dict(system="determined", rank=N, exact=True, method=method, _condition=condition)
 
 
 def _square_sparse(A: sp.csr_matrix, b: np.ndarray, rtol: float) -> tuple[np.ndarray, Any, str]:
@@ -515,6 +548,8 @@ def natural_uniform(points: np.ndarray) -> tuple[np.ndarray, Callable[[], float]
     """
     P = points
     m, d = P.shape
+    if _backend.core is not None:  # the same system by banded Cholesky, one compiled pass (rust/src/interp.rs)
+        return _backend.core.natural_uniform(np.ascontiguousarray(P, dtype=float)), _natural_condition(m)
     q = np.empty((m + 4, d))
     q[2] = P[0]
     q[m + 1] = P[m - 1]
@@ -538,9 +573,15 @@ def natural_uniform(points: np.ndarray) -> tuple[np.ndarray, Callable[[], float]
     q[0] = 2 * q[2] - q[4]
     q[m + 3] = 2 * q[m + 1] - q[m - 1]
 
+    return q, _natural_condition(m)
+
+
+def _natural_condition(m: int) -> Callable[[], float]:
+    """The on-demand condition estimate of :func:`natural_uniform_matrix` (m points)."""
+
     def condition() -> float:
-        if M <= 1:
+        if m - 2 <= 1:
             return 1.0
         return _banded.sym_condition(natural_uniform_matrix(m))
 
-    return q, condition
+    return condition

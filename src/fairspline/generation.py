@@ -58,7 +58,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from . import _rows, _solve, _validate
+from . import _backend, _rows, _solve, _validate
 from ._jsonable import jsonable
 from .bspline import BSpline
 from .errors import GradientScaleWarning, InvalidInputError, ParametrizationWarning
@@ -346,6 +346,35 @@ class FitResult:
 
 # ---------------------------------------------------------------------------- input checks
 def _check_points(points: Any, closed: bool) -> np.ndarray:
+    return _checked_points(points, closed)[0]
+
+
+def _checked_points(points: Any, closed: bool) -> tuple[np.ndarray, float | None]:
+    """The given points, checked, and their spacing ratio when it came for free (else None).
+
+    On the compiled backend a float64 array is checked in one pass (finite, no consecutive
+    repeat) that also gives the smallest and largest chord; anything else, or a broken rule,
+    takes the full checks below, for their conversion or their message.
+    """
+    core = _backend.core
+    if (
+        core is not None
+        and type(points) is np.ndarray
+        and points.dtype == np.float64
+        and points.ndim == 2
+        and points.shape[1] in (2, 3)
+        and points.shape[0] >= (3 if closed else 2)
+    ):
+        P = np.array(points, order="C")  # a fresh copy, as _validate.as_points gives
+        bad, repeat, lo2, hi2 = core.scan_points(P, closed)
+        if bad < 0 and repeat < 0 and not (closed and np.all(P[0] == P[-1])):
+            # sqrt is monotonic and correctly rounded: the same ratio as FitResult.spacing_ratio
+            lo = float(np.sqrt(lo2))
+            return P, (float(np.sqrt(hi2)) / lo if lo > 0 else float("inf"))
+    return _check_points_full(points, closed), None
+
+
+def _check_points_full(points: Any, closed: bool) -> np.ndarray:
     P = _validate.as_points(points, "points", min_count=3 if closed else 2, rule_suffix=" (closed)" if closed else "")
     same = np.all(P[1:] == P[:-1], axis=1)
     if np.any(same):
@@ -374,9 +403,13 @@ def parameters(points: Any, parametrization: str = "uniform", *, closed: bool = 
     """
     parametrization = _validate.as_choice(parametrization, "parametrization", PARAMETRIZATIONS)
     P = np.asarray(points, dtype=float)
-    Q = np.vstack([P, P[:1]]) if closed else P
     if parametrization == "uniform":
-        return np.arange(Q.shape[0], dtype=float)
+        return np.arange(P.shape[0] + (1 if closed else 0), dtype=float)
+    core = _backend.core
+    if core is not None and P.ndim == 2 and P.shape[0] >= 1 and P.shape[1] >= 1:
+        # the same sums in the same order, in one compiled pass (rust/src/interp.rs)
+        return core.chord_parameters(np.ascontiguousarray(P), closed, parametrization == "centripetal")
+    Q = np.vstack([P, P[:1]]) if closed else P
     h = np.linalg.norm(np.diff(Q, axis=0), axis=1)
     if parametrization == "centripetal":
         h = np.sqrt(h)
@@ -633,19 +666,32 @@ def _resolve_gradients(
 
 # ---------------------------------------------------------------------------- solves
 def _natural_rows(P: np.ndarray, t: np.ndarray) -> _rows.Rows:
+    """Eq. (11) at every point and R'' = R'''' = 0 at both ends (Eqs. 12-13), in band order.
+
+    Order matters for the band: at each end, position, R'', R'''' nearest the end point.
+    Filled field by field (one array each) rather than from five concatenated blocks, which
+    cost more than the solve for a million points.
+    """
     m, d = P.shape
-    zeros = np.zeros((2, d))
-    R = _rows.Rows.make
-    # Order matters for the band: at each end, position, R'', R'''' nearest the end point.
-    return _rows.Rows.concat(
-        [
-            R(t[:1], 0, P[:1], kind=0, refs=0),
-            R([t[0], t[0]], [2, 4], zeros, kind=2, refs=0),
-            R(t[1:-1], 0, P[1:-1], kind=0, refs=np.arange(1, m - 1)),
-            R([t[-1], t[-1]], [4, 2], zeros, kind=2, refs=m - 1),
-            R(t[-1:], 0, P[-1:], kind=0, refs=m - 1),
-        ]
-    )
+    k = m + 4
+    ends = [1, 2, m + 1, m + 2]  # R'', R'''' at t_0, then R'''', R'' at t_{m-1}
+    params = np.empty(k)
+    params[:3] = t[0]
+    params[3 : m + 1] = t[1:-1]
+    params[m + 1 :] = t[-1]
+    orders = np.zeros(k, dtype=np.int64)
+    orders[ends] = [2, 4, 4, 2]
+    values = np.zeros((k, d))
+    values[0] = P[0]
+    values[3 : m + 1] = P[1:-1]
+    values[m + 3] = P[-1]
+    kinds = np.zeros(k, dtype=np.int64)
+    kinds[ends] = 2
+    refs = np.empty(k, dtype=np.int64)
+    refs[:3] = 0
+    refs[3 : m + 1] = np.arange(1, m - 1)
+    refs[m + 1 :] = m - 1
+    return _rows.Rows(params, orders, values, np.ones(k), np.zeros(k, dtype=bool), kinds, refs)
 
 
 def _natural_solve(P: np.ndarray, t: np.ndarray, parametrization: str, closed: bool) -> tuple[BSpline, _solve.Solution]:
@@ -688,13 +734,15 @@ def _gradient_scale(P: np.ndarray, t: np.ndarray, idx: np.ndarray, vec: np.ndarr
         return np.linalg.norm(vec, axis=1) / speed
 
 
-def _result(curve, sol, P, t, idx, vec, parametrization, closed) -> FitResult:
+def _result(curve, sol, P, t, idx, vec, parametrization, closed, spacing: float | None = None) -> FitResult:
     m = P.shape[0]
     res = FitResult(
         curve=curve, system=sol.system, n_equations=sol.n_equations, n_unknowns=sol.n_unknowns, rank=sol.rank,
         exact=sol.exact, method=sol.method, points=P, params=t[:m], gradient_indices=idx, gradients=vec,
         parametrization=parametrization, closed=closed, _solution=sol,
     )
+    if spacing is not None:  # from the check of the points (_checked_points): the same value
+        res._cache["spacing"] = spacing
     bad = res.suspicious_gradients
     if bad.size:
         ratio = res.gradient_scale[np.isin(idx, bad)]
@@ -783,7 +831,7 @@ def interpolate(
     ('determined', True)
     """
     closed = bool(closed)
-    P = _check_points(points, closed)
+    P, spacing = _checked_points(points, closed)
     parametrization = _validate.as_choice(parametrization, "parametrization", PARAMETRIZATIONS)
     magnitude = _check_magnitude(magnitude)
     gw = _validate.as_positive_float(gradient_weight, "gradient_weight")
@@ -792,7 +840,7 @@ def interpolate(
     if gradients is None or (not isinstance(gradients, (str, np.ndarray)) and hasattr(gradients, "__len__") and len(gradients) == 0):
         # no gradients (None, {} or []): natural ends (or periodic)
         curve, sol = _natural_solve(P, t, parametrization, closed)
-        return _result(curve, sol, P, t, np.empty(0, dtype=np.int64), np.empty((0, d)), parametrization, closed)
+        return _result(curve, sol, P, t, np.empty(0, dtype=np.int64), np.empty((0, d)), parametrization, closed, spacing)
     idx, vec = _resolve_gradients(gradients, P, t, closed, parametrization, magnitude, every=False)
     knots, cmap, n_unknowns = _knots(t, parametrization, closed)
     R = _rows.Rows.make
@@ -804,7 +852,7 @@ def interpolate(
     )
     sol = _solve.solve_constraints(knots, _DEGREE, rows, column_map=cmap, n_unknowns=n_unknowns)
     curve = BSpline._unchecked(knots, sol.control_points, _DEGREE)
-    return _result(curve, sol, P, t, idx, vec, parametrization, closed)
+    return _result(curve, sol, P, t, idx, vec, parametrization, closed, spacing)
 
 
 def fit(
