@@ -14,12 +14,12 @@ from contextlib import contextmanager
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import fairspline as fs
 from fairspline import _backend, _numeric
-from fairspline.geometry import ArcLength
+from fairspline.geometry import ArcLength, cap_radius
 
 from strategies import bsplines, params_in, uniform_quintics
 
@@ -174,3 +174,138 @@ def test_banded_cholesky_reports_a_singular_matrix():
 def test_backend_is_named():
     assert _backend.NAME in ("rust", "numpy")
     assert _backend.describe().startswith("backend " + _backend.NAME)
+
+
+# ---------------------------------------------------------------------------- interpolation, profile
+def _walk(seed, m, dim=2):
+    rng = np.random.default_rng(seed)
+    return np.cumsum(rng.normal(size=(m, dim)) + np.r_[1.0, np.zeros(dim - 1)], axis=0)
+
+
+@pytest.mark.filterwarnings("ignore::fairspline.errors.ParametrizationWarning")
+@settings(max_examples=40)
+@given(st.integers(2, 400), st.sampled_from([2, 3]), st.booleans(), st.integers(0, 2**32 - 1))
+def test_point_checks_and_parameters_are_the_same_on_both(m, dim, closed, seed):
+    from fairspline import generation
+
+    P = _walk(seed, max(m, 3 if closed else 2), dim)
+    for par in ("chord", "centripetal"):  # the same sums in the same order: bit for bit
+        assert np.array_equal(on("rust", lambda: generation.parameters(P, par, closed=closed)),
+                              on("numpy", lambda: generation.parameters(P, par, closed=closed)))
+    r = on("rust", lambda: fs.interpolate(P, closed=closed))
+    n = on("numpy", lambda: fs.interpolate(P, closed=closed))
+    assert r.spacing_ratio == n.spacing_ratio  # from the compiled scan on one, numpy on the other
+    # the checks refuse the same inputs with the same message
+    bad = P.copy()
+    bad[m // 2] = bad[m // 2 - 1] if m >= 3 else np.nan
+    for b in (bad, np.where(np.arange(P.shape[0])[:, None] == 1, np.inf, P)):
+        msgs = []
+        for name in ("rust", "numpy"):
+            with _backend.use(name), pytest.raises(fs.InvalidInputError) as exc:
+                fs.interpolate(b, closed=closed)
+            msgs.append(str(exc.value))
+        assert msgs[0] == msgs[1]
+
+
+@settings(max_examples=40)
+@given(st.integers(2, 9000), st.sampled_from([1, 2, 3]), st.integers(0, 2**32 - 1))
+def test_natural_uniform_solve(m, dim, seed):
+    from fairspline import _solve
+
+    P = _walk(seed, m, dim) if dim > 1 else np.cumsum(np.random.default_rng(seed).normal(size=(m, 1)), axis=0)
+    qr, _ = on("rust", lambda: _solve.natural_uniform(P))
+    qn, _ = on("numpy", lambda: _solve.natural_uniform(P))
+    close(qr, qn)
+
+
+@pytest.mark.parametrize("parametrization", ["chord", "centripetal"])
+@settings(max_examples=10, deadline=None)
+@given(m=st.integers(297, 700), dim=st.sampled_from([2, 3]), seed=st.integers(0, 2**32 - 1))
+def test_natural_banded_interpolation(parametrization, m, dim, seed):
+    # N = m + 4 > DENSE_MAX_UNKNOWNS: the square banded path (compiled LU against LAPACK)
+    P = _walk(seed, m, dim)
+    r = on("rust", lambda: fs.interpolate(P, parametrization=parametrization))
+    n = on("numpy", lambda: fs.interpolate(P, parametrization=parametrization))
+    assert np.array_equal(r.curve.knots, n.curve.knots)
+    close(r.curve.control_points, n.curve.control_points)
+    assert (r.system, r.rank, r.n_equations) == (n.system, n.rank, n.n_equations) == ("determined", m + 4, m + 4)
+    assert "banded LU" in r.method and "banded LU" in n.method
+    # the compiled band is the numpy path's band, and the condition estimate (Higham's
+    # randomized estimator on it, a lower bound) is within its usual factor of the exact one
+    from fairspline import _banded
+    from fairspline._rows import basis_derivative_rows
+    from fairspline.generation import _natural_rows, parameters
+
+    t = parameters(P, parametrization)
+    rows = _natural_rows(P, t)
+    knots = n.curve.knots
+    band = core.square_band_solve(knots, 5, rows.params, rows.orders, rows.values, 64, False)[1]
+    first, vals = basis_derivative_rows(knots, 5, rows.params, rows.orders)
+    vals = vals / np.abs(vals).max(axis=1, keepdims=True)
+    i, a = np.nonzero(vals)
+    ref, kl, ku = _banded.to_band(i, first[i] + a, vals[i, a], m + 4)
+    assert (kl, ku) == (2, 2)
+    close(band, ref, rtol=1e-15)
+    dense = np.zeros((m + 4, m + 4))
+    dense[i, first[i] + a] = vals[i, a]
+    exact = np.linalg.cond(dense, 1)
+    for res in (r, n):
+        assert exact / 3 <= res.condition <= exact * (1 + 1e-9)
+
+
+@given(st.data())
+def test_square_banded_systems_with_derivative_rows(data):
+    from fairspline._rows import Rows
+    from fairspline._solve import solve_constraints
+
+    rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1)))
+    N = data.draw(st.integers(20, 120))
+    inner = np.sort(rng.uniform(0, 10, N - 6))
+    knots = np.r_[[0.0] * 6, inner, [10.0] * 6]
+    t = np.r_[0.0, 0.0, 0.0, np.sort(rng.uniform(0, 10, N - 6)), 10.0, 10.0, 10.0]
+    orders = np.r_[0, 2, 4, np.zeros(N - 6, int), 4, 2, 0]
+    vals = rng.normal(size=(N, 2))
+    rows = Rows.make(t, orders, vals, kind=0, refs=0)
+    outs = {}
+    for name in ("rust", "numpy"):
+        with _backend.use(name):
+            try:
+                outs[name] = solve_constraints(knots, 5, rows, dense_max=5).control_points
+            except fs.SingularSystemError as exc:
+                outs[name] = str(exc)
+    if isinstance(outs["numpy"], str) or isinstance(outs["rust"], str):
+        # random parameters may break Schoenberg-Whitney: then both must say so
+        assert isinstance(outs["numpy"], str) and isinstance(outs["rust"], str)
+    else:
+        close(outs["rust"], outs["numpy"], rtol=1e-9)  # random systems: condition x rounding
+
+
+@given(st.data())
+def test_profile_in_one_call(data):
+    curve = data.draw(st.one_of(bsplines(degrees=range(2, 6), max_multiplicity=2), uniform_quintics(dims=(2, 3), max_segments=12)))
+    m = data.draw(st.integers(2, 400))
+    with both(curve) as (cr, cn):
+        pr = on("rust", lambda: fs.profile(cr, m))
+        pn = on("numpy", lambda: fs.profile(cn, m))
+        a, b = curve.domain
+        assert np.max(np.abs(pr.t - pn.t)) <= T_TOL * (b - a)
+        assert (pr.t[0], pr.t[-1]) == (pn.t[0], pn.t[-1]) == (a, b)
+        close(pr.s, pn.s)
+        close(pr.perimeter, pn.perimeter)
+        close(pr.knot_s, pn.knot_s)
+        close(pr.knot_points, pn.knot_points)
+        assert np.array_equal(pr.knot_t, pn.knot_t)
+        # the frame at the compiled path's stations is the numpy formulas' frame there
+        d = on("numpy", lambda: cn.derivatives(pr.t, 2))
+        speed = np.linalg.norm(d[1], axis=1)
+        close(pr.points, d[0])
+        close(pr.speed, speed)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            close(pr.tangents, d[1] / speed[:, None])
+        kappa = on("numpy", lambda: fs.curvature(cn, pr.t))
+        close(pr.kappa, kappa)
+        close(pr.radius, cap_radius(kappa, pr.radius_limit))
+        assert pr.radius_limit == pytest.approx(pn.radius_limit, rel=RTOL)
+        # the stations are the table's own equal_stations on that backend
+        tr = on("rust", lambda: ArcLength(cr).equal_stations(m))
+        assert np.array_equal(pr.t, tr)

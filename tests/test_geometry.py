@@ -301,3 +301,71 @@ def test_arc_length_of_overflowing_curve_is_refused_not_hung():
     c = fs.BSpline.uniform(np.c_[np.arange(6.0), np.arange(6.0) ** 2] * 1e300)
     with pytest.raises(InvalidInputError, match="curve must have a length representable"):
         fs.ArcLength(c)
+
+
+# ---------------------------------------------------------------------------- long profiles
+def _profile_arrays(p):
+    return {f: getattr(p, f) for f in ("t", "s", "s_bar", "points", "tangents", "normals", "kappa", "radius", "speed")}
+
+
+def test_profile_refuses_an_absurd_count_up_front(monkeypatch):
+    from fairspline import geometry
+
+    c = fs.BSpline.uniform(np.c_[np.arange(8.0), np.sin(np.arange(8.0))])
+    # refused before any table or station is computed
+    monkeypatch.setattr(geometry.ArcLength, "__init__", lambda *a, **k: pytest.fail("computed before the check"))
+    want = f"samples must be <= PROFILE_MAX_SAMPLES = {geometry.PROFILE_MAX_SAMPLES} (the result takes 96 bytes per station); got {geometry.PROFILE_MAX_SAMPLES + 1}"
+    with pytest.raises(fs.InvalidInputError) as exc:
+        fs.profile(c, geometry.PROFILE_MAX_SAMPLES + 1)
+    assert str(exc.value) == want
+    c3 = fs.BSpline.uniform(np.c_[np.arange(8.0), np.sin(np.arange(8.0)), np.cos(np.arange(8.0))])
+    with pytest.raises(fs.InvalidInputError, match="120 bytes per station"):
+        fs.profile(c3, 10**12)
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+def test_profile_blocks_change_no_value(monkeypatch, dim):
+    from fairspline import _backend, geometry
+
+    cp = np.cumsum(np.random.default_rng(dim).normal(size=(14, dim)), axis=0)
+    with _backend.use("numpy"):
+        whole = fs.profile(fs.BSpline.uniform(cp), 1001)
+        monkeypatch.setattr(geometry, "_PROFILE_BLOCK", 64)  # 16 blocks, the last one short
+        parts = fs.profile(fs.BSpline.uniform(cp), 1001)
+    for name, arr in _profile_arrays(whole).items():
+        np.testing.assert_array_equal(getattr(parts, name), arr, err_msg=name)
+    a, b = whole.t[0], whole.t[-1]
+    assert (a, b) == fs.BSpline.uniform(cp).domain
+
+
+@pytest.mark.parametrize("backend", ["rust", "numpy"])
+def test_profile_memory_stays_near_the_result(monkeypatch, backend):
+    import tracemalloc
+
+    from fairspline import _backend, geometry
+
+    if backend == "rust" and not _has_core():
+        pytest.skip("the compiled core is not built")
+    monkeypatch.setattr(geometry, "_PROFILE_BLOCK", 2048)
+    cp = np.cumsum(np.random.default_rng(5).normal(size=(20, 2)), axis=0)
+    with _backend.use(backend):
+        c = fs.BSpline.uniform(cp)
+        fs.profile(c, 10)  # the Taylor form and caches exist before the measurement
+        tracemalloc.start()
+        try:
+            tracemalloc.reset_peak()
+            p = fs.profile(c, 100_000)
+            peak = tracemalloc.get_traced_memory()[1]
+        finally:
+            tracemalloc.stop()
+    out = sum(a.nbytes for a in _profile_arrays(p).values())
+    assert out == 100_000 * 96
+    assert peak <= 1.15 * out, f"peak {peak / out:.2f} x the result"
+
+
+def _has_core():
+    try:
+        from fairspline import _core  # noqa: F401
+    except ImportError:
+        return False
+    return True

@@ -478,7 +478,106 @@ fn square_band_solve<'py>(
     Ok(Some((x, ab, res.kl, res.ku, PyArray1::from_vec(py, res.udiag), res.info)))
 }
 
+// ---------------------------------------------------------------------------- profile, small calls
+
+/// (shortest piece, domain length) of the Taylor form: `BSpline._pp`'s test of whether the
+/// form is used, without building the breaks array.
+#[pyfunction]
+fn taylor_piece_range(form: PyRef<'_, TaylorForm>) -> (f64, f64) {
+    let br = &form.inner.breaks;
+    let shortest = br.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+    (shortest, br[br.len() - 1] - br[0])
+}
+
+/// The stations of `geometry.profile` in one call, written straight into the results (no
+/// temporaries of the stations' size): m stations equally spaced in arc length
+/// (`ArcLength.equal_stations` from the table (edges, cum, total), its ends set to the domain
+/// ends lo, hi), the frame at each (`TaylorForm.frame`), and the knots' positions and arc
+/// lengths (`ArcLength._s`, the rule (xs, ws)).  Returns (t, points, tangents, normals,
+/// kappa, radius, speed, knot points, knot s).
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+#[pyfunction]
+fn profile_stations<'py>(
+    py: Python<'py>,
+    form: PyRef<'py, TaylorForm>,
+    edges: PyReadonlyArray1<'py, f64>,
+    cum: PyReadonlyArray1<'py, f64>,
+    total: f64,
+    m: usize,
+    lo: f64,
+    hi: f64,
+    x: PyReadonlyArray1<'py, f64>,
+    w: PyReadonlyArray1<'py, f64>,
+    xs: PyReadonlyArray1<'py, f64>,
+    ws: PyReadonlyArray1<'py, f64>,
+    limit: f64,
+) -> PyResult<(
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray1<f64>>,
+)> {
+    let (e, c, x, w, xs, ws) = (slice(&edges, "edges")?, slice(&cum, "cum")?, slice(&x, "x")?, slice(&w, "w")?, slice(&xs, "xs")?, slice(&ws, "ws")?);
+    if x.len() > 128 || xs.len() > 128 || e.len() < 2 || c.len() != e.len() || m < 2 {
+        return Err(PyValueError::new_err("edges and cum must match (>= 2 entries), rules at most 128 nodes, m >= 2"));
+    }
+    let tay = &form.inner;
+    let d = tay.dim;
+    let nb = tay.breaks.len();
+    let t_out = unsafe { PyArray1::<f64>::new(py, [m], false) };
+    let pts = unsafe { PyArray2::<f64>::new(py, [m, d], false) };
+    let tan = unsafe { PyArray2::<f64>::new(py, [m, d], false) };
+    let nrm = unsafe { PyArray2::<f64>::new(py, [m, d], false) };
+    let kap = unsafe { PyArray1::<f64>::new(py, [m], false) };
+    let rad = unsafe { PyArray1::<f64>::new(py, [m], false) };
+    let spd = unsafe { PyArray1::<f64>::new(py, [m], false) };
+    let kpts = unsafe { PyArray2::<f64>::new(py, [nb, d], false) };
+    let ks = unsafe { PyArray1::<f64>::new(py, [nb], false) };
+    {
+        let (to, po, ta, no, ko, ro, so, kp, kso) = unsafe {
+            (
+                t_out.as_slice_mut()?,
+                pts.as_slice_mut()?,
+                tan.as_slice_mut()?,
+                nrm.as_slice_mut()?,
+                kap.as_slice_mut()?,
+                rad.as_slice_mut()?,
+                spd.as_slice_mut()?,
+                kpts.as_slice_mut()?,
+                ks.as_slice_mut()?,
+            )
+        };
+        py.allow_threads(|| {
+            // numpy's linspace(0, 1, m) * total: k * (1 / (m - 1)), the last one exactly 1
+            let step = 1.0 / (m - 1) as f64;
+            let mut ends = (usize::MAX, 0.0, 0.0);
+            for (k, tk) in to.iter_mut().enumerate() {
+                let u = if k == m - 1 { 1.0 } else { k as f64 * step };
+                let si = (u * total).clamp(0.0, total);
+                *tk = arc::t_of_s(tay, e, c, total, si, x, w, &mut ends);
+            }
+            to[0] = lo;
+            to[m - 1] = hi;
+            tay.frame(to, limit, po, ta, no, ko, ro, so);
+            tay.evaluate(&tay.breaks, 0, f64::NEG_INFINITY, f64::INFINITY, kp);
+            for (j, v) in kso.iter_mut().enumerate() {
+                *v = arc::s_of_t(tay, e, c, tay.breaks[j], xs, ws);
+            }
+            kso[0] = 0.0;
+            kso[nb - 1] = total;
+        });
+    }
+    Ok((t_out, pts, tan, nrm, kap, rad, spd, kpts, ks))
+}
+
 fn register_interp(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(taylor_piece_range, m)?)?;
+    m.add_function(wrap_pyfunction!(profile_stations, m)?)?;
     m.add_function(wrap_pyfunction!(scan_points, m)?)?;
     m.add_function(wrap_pyfunction!(chord_parameters, m)?)?;
     m.add_function(wrap_pyfunction!(natural_uniform, m)?)?;

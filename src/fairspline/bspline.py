@@ -320,8 +320,9 @@ class BSpline:
             if _backend.RUST:
                 candidate = _backend.taylor_form(self.knots, self.control_points, self.degree)
                 if candidate is not None:
-                    br = candidate.breaks  # the breakpoints, without a second sort
-                    pp = candidate if np.diff(br).min() >= _PP_MIN_PIECE * (br[-1] - br[0]) else None
+                    # shortest piece and domain length from the form's breaks, in one call
+                    shortest, width = _backend.core.taylor_piece_range(candidate)
+                    pp = candidate if shortest >= _PP_MIN_PIECE * width else None
             else:
                 br = self.breakpoints
                 if np.diff(br).min() >= _PP_MIN_PIECE * (br[-1] - br[0]):

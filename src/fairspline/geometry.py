@@ -30,6 +30,7 @@ __all__ = [
     "ArcLength",
     "arc_length",
     "CurvatureProfile",
+    "PROFILE_MAX_SAMPLES",
     "profile",
 ]
 
@@ -432,6 +433,17 @@ def arc_length(curve: BSpline, t0: float | None = None, t1: float | None = None,
     return float(s1 - s0)
 
 
+#: Most stations :func:`profile` computes in one call.  The result holds 6 + 3 d floats per
+#: station (96 bytes for a planar curve), so the limit keeps it under about 1.2 GB; a count
+#: beyond it is refused up front with an InvalidInputError rather than left to run out of memory.
+PROFILE_MAX_SAMPLES = 10_000_000
+
+#: Stations per block on the numpy path: its temporaries (the derivative arrays, the Newton
+#: iteration's work arrays) are of the block's size, so a long profile needs little more
+#: memory than its result.  The compiled path writes each station straight into the result.
+_PROFILE_BLOCK = 1 << 14
+
+
 @dataclass(frozen=True, slots=True, eq=False)
 class CurvatureProfile:
     """Stations equally spaced in arc length with everything a comb or distribution needs.
@@ -493,37 +505,33 @@ def profile(
     """
     curve = _check_curve(curve)
     samples = _validate.as_int(samples, "samples", minimum=2)
+    if samples > PROFILE_MAX_SAMPLES:
+        raise InvalidInputError(
+            f"samples must be <= PROFILE_MAX_SAMPLES = {PROFILE_MAX_SAMPLES} (the result takes "
+            f"{(6 + 3 * curve.dimension) * 8} bytes per station); got {samples}"
+        )
     limit = default_radius_limit(curve) if radius_limit is None else _validate.as_positive_float(radius_limit, "radius_limit")
     table = ArcLength(curve) if arc is None else arc
     L = table.total
-    t = table.equal_stations(samples)
-    s = np.linspace(0.0, L, samples)
     form = _compiled(curve)
     if form is not None:
-        # one compiled pass for the frame at every station, the same formulas as below
-        pts, tangents, normals, kappa, radius, speed = form.frame(t, limit)
+        # one compiled call: station placement, the frame at every station and the knots'
+        # positions and arc lengths, each written straight into its result (the same
+        # formulas as below)
+        a, b = curve.domain
+        x, w = gauss_legendre(_GL_LOW)
+        xs, ws = gauss_legendre(_GL_HIGH)
+        t, pts, tangents, normals, kappa, radius, speed, knot_points, knot_s = _backend.core.profile_stations(
+            form, table._edges, table._cum, L, samples, a, b, x, w, xs, ws, limit
+        )
         knot_t = form.breaks
-        knot_points = form.evaluate(knot_t, 0)
     else:
-        d = curve._derivatives(t, 2)
-        pts, d1, d2 = d[0], d[1], d[2]
-        speed2 = np.einsum("ij,ij->i", d1, d1)
-        speed = np.sqrt(speed2)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            tangents = d1 / speed[:, None]
-        kappa = kappa_from_derivatives(d1, d2, speed2)
-        if curve.dimension == 2:
-            normals = np.c_[-tangents[:, 1], tangents[:, 0]]
-        else:
-            kv = curvature_vector_from_derivatives(d1, d2, speed2)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                n = np.linalg.norm(kv, axis=1)
-                normals = np.where(n[:, None] > 0, kv / n[:, None], 0.0)
-        radius = cap_radius(kappa, limit)
+        t, pts, tangents, normals, kappa, radius, speed = _profile_blocks(curve, table, samples, limit)
         knot_t = curve.breakpoints
         knot_points = curve._evaluate(knot_t)
-    knot_s = table._s(knot_t)
-    knot_s[0], knot_s[-1] = 0.0, L
+        knot_s = table._s(knot_t)
+        knot_s[0], knot_s[-1] = 0.0, L
+    s = np.linspace(0.0, L, samples)
     return CurvatureProfile(
         t=t,
         s=s,
@@ -540,3 +548,52 @@ def profile(
         knot_s=knot_s,
         knot_points=knot_points,
     )
+
+
+def _profile_blocks(
+    curve: BSpline, table: ArcLength, m: int, limit: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`profile`'s stations and frame on the numpy path, ``_PROFILE_BLOCK`` stations at a time.
+
+    Every station is computed on its own (placement and frame are per station), so the
+    blocks change no value: they only keep the temporaries at the block's size.
+    """
+    d = curve.dimension
+    t = np.empty(m)
+    pts, tangents, normals = np.empty((m, d)), np.empty((m, d)), np.empty((m, d))
+    kappa, radius, speed = np.empty(m), np.empty(m), np.empty(m)
+    a, b = curve.domain
+    for lo in range(0, m, _PROFILE_BLOCK):
+        hi = min(lo + _PROFILE_BLOCK, m)
+        # ArcLength.equal_stations, block by block: linspace(0, 1, m) * total
+        t[lo:hi] = table._t(_linspace_part(m, lo, hi) * table.total)
+        tb = t[lo:hi]
+        if lo == 0:
+            tb[0] = a
+        if hi == m:
+            tb[-1] = b
+        dd = curve._derivatives(tb, 2)
+        p0, d1, d2 = dd[0], dd[1], dd[2]
+        speed2 = np.einsum("ij,ij->i", d1, d1)
+        sp = np.sqrt(speed2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tang = d1 / sp[:, None]
+        kb = kappa_from_derivatives(d1, d2, speed2)
+        if d == 2:
+            nb = np.c_[-tang[:, 1], tang[:, 0]]
+        else:
+            kv = curvature_vector_from_derivatives(d1, d2, speed2)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                n = np.linalg.norm(kv, axis=1)
+                nb = np.where(n[:, None] > 0, kv / n[:, None], 0.0)
+        pts[lo:hi], tangents[lo:hi], normals[lo:hi] = p0, tang, nb
+        kappa[lo:hi], radius[lo:hi], speed[lo:hi] = kb, cap_radius(kb, limit), sp
+    return t, pts, tangents, normals, kappa, radius, speed
+
+
+def _linspace_part(m: int, lo: int, hi: int) -> np.ndarray:
+    """``np.linspace(0.0, 1.0, m)[lo:hi]`` without the whole array: k * (1 / (m - 1)), last 1.0."""
+    part = np.arange(lo, hi, dtype=float) * (1.0 / (m - 1))
+    if hi == m:
+        part[-1] = 1.0
+    return part
