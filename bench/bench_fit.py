@@ -2,58 +2,93 @@
 
 A plain script (not a test).  For m = 1e3, 1e4, 1e5, 1e6 random-walk points it builds the
 natural-end quintic interpolant (paper Eqs. 11–14, R'' = R'''' = 0 at both ends) with
-``fairspline.interpolate`` and with ``scipy.interpolate.make_interp_spline(arange(m), P, k=5,
-bc_type=([(2, 0), (4, 0)], [(2, 0), (4, 0)]))`` in the same process, checks that both curves
-agree (max deviation at the points and midpoints, relative to the curve size), and prints the
-best of several runs, the ratio ``scipy / fairspline`` (above 1: fairspline faster) and the
-peak traced memory (tracemalloc) of one call of each.
+``fairspline.interpolate(P, parametrization=...)`` for uniform, chord-length and centripetal
+parameters, and with ``scipy.interpolate.make_interp_spline(x, P, k=5, bc_type=([(2, 0), (4,
+0)], [(2, 0), (4, 0)]))`` on the same parameters x in the same process (scipy is handed x;
+fairspline computes its parameters inside the call).  It checks that both curves agree (max
+deviation at the points and between them, relative to the curve size), then times them in
+interleaved rounds (each round runs both, in turn, so load on the machine hits them alike)
+and prints min / median / max, the ratio of medians ``scipy / fairspline`` (above 1:
+fairspline faster), the peak traced memory (tracemalloc) of one call of each, and the load
+average.  fairspline runs on the backend FAIRSPLINE_BACKEND selects (the compiled core when
+built).
 
 ``--fit`` adds ``fairspline.fit`` (every point with a gradient, overdetermined least squares,
-banded normal equations) against the same equations solved by ``scipy.interpolate.make_lsq_spline``
-is not possible (it has no derivative rows), so it prints fairspline's own times only.
+banded normal equations); scipy has no routine for the same equations
+(``make_lsq_spline`` takes no derivative rows), so it prints fairspline's own times only.
 
 ``--magnitudes`` runs the measurement of docs/generation.md instead: curvature extrema (sign
 changes of dκ/ds) for each gradient-magnitude rule on nine point sets.
 
-Run:  .venv/bin/python bench/bench_fit.py [--sizes 1e3,1e4,1e5,1e6] [--fit] [--magnitudes]
+Run:  .venv/bin/python bench/bench_fit.py [--sizes 1e3,1e4,1e5,1e6] [--rounds 5]
+      [--parametrizations uniform,chord,centripetal] [--fit] [--magnitudes]
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
+import warnings
 
 import numpy as np
 from scipy.interpolate import make_interp_spline
 
 import fairspline as fs
 from _timing import best_of, peak_mib
+from fairspline import _backend
+from fairspline.errors import ParametrizationWarning
+from fairspline.generation import parameters
 
 NATURAL = ([(2, np.zeros(2)), (4, np.zeros(2))], [(2, np.zeros(2)), (4, np.zeros(2))])
 
 
+def interleaved(contenders: dict, rounds: int) -> dict:
+    """Wall times per contender over ``rounds`` rounds, each round running all in turn."""
+    times: dict = {name: [] for name in contenders}
+    for _ in range(rounds):
+        for name, fn in contenders.items():
+            t0 = time.perf_counter()
+            fn()
+            times[name].append(time.perf_counter() - t0)
+    return times
 
 
-def bench_natural(sizes: list[int]) -> None:
-    print("natural-end quintic interpolation (uniform parameters), best of runs")
-    print(f"{'m':>9} {'fairspline s':>13} {'scipy s':>10} {'scipy/fs':>9} {'fs MiB':>8} {'scipy MiB':>10} {'input MiB':>10} {'max dev':>9}")
+def load() -> str:
+    """The load average (1, 5, 15 minutes), printed with every figure."""
+    return " ".join(f"{v:.2f}" for v in os.getloadavg())
+
+
+def bench_natural(sizes: list[int], rounds: int, parametrizations: list[str]) -> None:
+    print(f"natural-end quintic interpolation, fairspline {_backend.describe()}, {rounds} interleaved rounds (ms)")
+    print(
+        f"{'param':>11} {'m':>9} {'fs min':>8} {'fs med':>8} {'fs max':>8} {'sp min':>8} {'sp med':>8} {'sp max':>8} "
+        f"{'scipy/fs':>9} {'fs MiB':>8} {'scipy MiB':>10} {'max dev':>9}  load (1, 5, 15 min)"
+    )
     rng = np.random.default_rng(0)
     for m in sizes:
         P = np.cumsum(rng.normal(size=(m, 2)), axis=0)
-        x = np.arange(m, dtype=float)
-        repeat = 7 if m <= 10**5 else 3
-        r = fs.interpolate(P)
-        ref = make_interp_spline(x, P, k=5, bc_type=NATURAL)
-        probe = np.linspace(0, m - 1, min(2 * m - 1, 200001))
-        dev = np.abs(r.curve.evaluate(probe) - ref(probe)).max() / r.curve.size()
-        t_fs = best_of(lambda: fs.interpolate(P), repeat)
-        t_sp = best_of(lambda: make_interp_spline(x, P, k=5, bc_type=NATURAL), repeat)
-        mem_fs = peak_mib(lambda: fs.interpolate(P))
-        mem_sp = peak_mib(lambda: make_interp_spline(x, P, k=5, bc_type=NATURAL))
-        print(
-            f"{m:>9d} {t_fs:>13.4f} {t_sp:>10.4f} {t_sp / t_fs:>9.2f} {mem_fs:>8.1f} {mem_sp:>10.1f} "
-            f"{P.nbytes / 2**20:>10.1f} {dev:>9.1e}"
-        )
+        for par in parametrizations:
+            x = parameters(P, par)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", ParametrizationWarning)  # a random walk is uneven
+
+                def ours(par=par):
+                    return fs.interpolate(P, parametrization=par)
+
+                def theirs(x=x):
+                    return make_interp_spline(x, P, k=5, bc_type=NATURAL)
+
+                r, ref = ours(), theirs()
+                probe = np.interp(np.linspace(0, m - 1, min(2 * m - 1, 200001)), np.arange(m), x)
+                dev = np.abs(r.curve.evaluate(probe) - ref(probe)).max() / r.curve.size()
+                times = interleaved({"fs": ours, "scipy": theirs}, rounds)
+                mem_fs, mem_sp = peak_mib(ours), peak_mib(theirs)
+            f, s = np.asarray(times["fs"]) * 1e3, np.asarray(times["scipy"]) * 1e3
+            print(
+                f"{par:>11} {m:>9d} {f.min():8.2f} {np.median(f):8.2f} {f.max():8.2f} {s.min():8.2f} {np.median(s):8.2f} "
+                f"{s.max():8.2f} {np.median(s) / np.median(f):9.2f} {mem_fs:>8.1f} {mem_sp:>10.1f} {dev:>9.1e}  {load()}"
+            )
 
 
 def bench_fit(sizes: list[int]) -> None:
@@ -144,6 +179,8 @@ def bench_magnitudes() -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--sizes", default="1e3,1e4,1e5,1e6")
+    ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--parametrizations", default="uniform,chord,centripetal")
     ap.add_argument("--fit", action="store_true")
     ap.add_argument("--magnitudes", action="store_true")
     args = ap.parse_args()
@@ -151,7 +188,7 @@ def main() -> None:
         bench_magnitudes()
         return
     sizes = [int(float(s)) for s in args.sizes.split(",")]
-    bench_natural(sizes)
+    bench_natural(sizes, args.rounds, args.parametrizations.split(","))
     if args.fit:
         bench_fit(sizes)
 

@@ -60,22 +60,27 @@ pub fn scan_points(p: &[f64], d: usize, closed: bool) -> (isize, isize, f64, f64
 #[inline(always)]
 fn scan_points_body(p: &[f64], d: usize, closed: bool) -> (isize, isize, f64, f64) {
     let m = p.len() / d;
-    let mut bad = -1isize;
-    for (i, row) in p.chunks_exact(d).enumerate() {
-        if !row.iter().all(|v| v.is_finite()) {
-            bad = i as isize;
+    let (mut bad, mut repeat, mut lo, mut hi) = (-1isize, -1isize, f64::INFINITY, f64::NEG_INFINITY);
+    // one pass: finiteness of row i + 1 is checked with the chord that reaches it; a
+    // non-finite row stops the scan (the caller then runs the full checks for the message)
+    if !p[..d].iter().all(|v| v.is_finite()) {
+        return (0, -1, lo, hi);
+    }
+    for i in 0..m.saturating_sub(1) {
+        let (a, b) = (&p[i * d..i * d + d], &p[(i + 1) * d..(i + 2) * d]);
+        if !b.iter().all(|v| v.is_finite()) {
+            bad = (i + 1) as isize;
             break;
         }
-    }
-    let (mut repeat, mut lo, mut hi) = (-1isize, f64::INFINITY, f64::NEG_INFINITY);
-    let n_chords = if closed { m } else { m.saturating_sub(1) };
-    for i in 0..n_chords {
-        let j = if i + 1 == m { 0 } else { i + 1 };
-        let (a, b) = (&p[i * d..i * d + d], &p[j * d..j * d + d]);
         let c2 = chord2(a, b);
-        if repeat < 0 && a == b && !(closed && i + 1 == m) {
+        if repeat < 0 && a == b {
             repeat = i as isize;
         }
+        lo = lo.min(c2);
+        hi = hi.max(c2);
+    }
+    if closed && bad < 0 && m >= 1 {
+        let c2 = chord2(&p[(m - 1) * d..], &p[..d]);
         lo = lo.min(c2);
         hi = hi.max(c2);
     }
@@ -225,9 +230,12 @@ fn natural_uniform_d<const D: usize>(p: &[f64]) -> Vec<f64> {
         for i in 0..rows.min(big_m - 1) {
             forward(y, i, coef(i));
         }
+        // the steady rows multiply by 1 / g: a division in this recurrence's chain of
+        // dependencies would set its pace
+        let ig = 1.0 / gs;
         for i in rows..big_m.saturating_sub(1) {
             for k in 0..D {
-                y[i][k] = (y[i][k] - fs * y[i - 1][k] - es * y[i - 2][k]) / gs;
+                y[i][k] = (y[i][k] - fs * y[i - 1][k] - es * y[i - 2][k]) * ig;
             }
         }
         forward(y, big_m - 1, coef(big_m - 1));
@@ -236,7 +244,7 @@ fn natural_uniform_d<const D: usize>(p: &[f64]) -> Vec<f64> {
             let gi = coef(i).2;
             if i + 2 < big_m && i >= rows {
                 for k in 0..D {
-                    y[i][k] = (y[i][k] - fs * y[i + 1][k] - es * y[i + 2][k]) / gs;
+                    y[i][k] = (y[i][k] - fs * y[i + 1][k] - es * y[i + 2][k]) * ig;
                 }
                 continue;
             }

@@ -158,11 +158,16 @@ class BSpline:
 
     # ------------------------------------------------------------------ construction
     @classmethod
-    def _unchecked(cls, knots: np.ndarray, control_points: np.ndarray, degree: int) -> "BSpline":
-        """Internal constructor for already-valid float64 arrays (scipy's ``construct_fast``)."""
+    def _unchecked(cls, knots: np.ndarray, control_points: np.ndarray, degree: int, *, copy: bool = True) -> "BSpline":
+        """Internal constructor for already-valid float64 arrays (scipy's ``construct_fast``).
+
+        ``copy=False`` takes over fresh arrays that nothing else will write (a solver's
+        result): they are made read-only in place instead of copied.
+        """
+        take = (lambda a: np.array(a, dtype=float)) if copy else (lambda a: np.asarray(a, dtype=float))
         obj = object.__new__(cls)
-        object.__setattr__(obj, "knots", _frozen(np.array(knots, dtype=float)))
-        object.__setattr__(obj, "control_points", _frozen(np.array(control_points, dtype=float)))
+        object.__setattr__(obj, "knots", _frozen(take(knots)))
+        object.__setattr__(obj, "control_points", _frozen(take(control_points)))
         object.__setattr__(obj, "degree", int(degree))
         return obj
 

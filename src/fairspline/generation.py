@@ -708,7 +708,8 @@ def _natural_solve(P: np.ndarray, t: np.ndarray, parametrization: str, closed: b
         )
     else:
         sol = _solve.solve_constraints(knots, _DEGREE, _natural_rows(P, t))
-    return BSpline._unchecked(knots, sol.control_points, _DEGREE), sol
+    # the knots and the solver's control points are fresh arrays: taken over, not copied
+    return BSpline._unchecked(knots, sol.control_points, _DEGREE, copy=False), sol
 
 
 def _natural_curve(P, t, parametrization, closed) -> BSpline:
