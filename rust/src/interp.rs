@@ -14,14 +14,28 @@ use crate::basis::{find_span, triangle};
 /// system offers them on request (Linux `madvise(MADV_HUGEPAGE)`, as numpy does for its own
 /// arrays of 4 MiB and more): a million-row system otherwise spends more time in the
 /// kernel's page faults than in its arithmetic.
-pub(crate) fn zeroed<T: Copy + Default>(n: usize) -> Vec<T> {
-    let mut v: Vec<T> = Vec::with_capacity(n);
+pub(crate) fn zeroed<T: Copy + Default + Zero>(n: usize) -> Vec<T> {
+    // calloc: large blocks come straight from the kernel, already zero and not yet touched,
+    // so the advice applies before the first page fault and nothing is written twice
+    let v: Vec<T> = vec![T::ZERO; n];
     let bytes = n * std::mem::size_of::<T>();
     if bytes >= 4 << 20 {
-        advise_huge(v.as_mut_ptr() as usize, bytes);
+        advise_huge(v.as_ptr() as usize, bytes);
     }
-    v.resize(n, T::default());
     v
+}
+
+/// Types whose all-zero bytes are their zero (so `vec![ZERO; n]` is one calloc).
+pub(crate) trait Zero {
+    const ZERO: Self;
+}
+
+impl Zero for f64 {
+    const ZERO: f64 = 0.0;
+}
+
+impl Zero for usize {
+    const ZERO: usize = 0;
 }
 
 #[cfg(target_os = "linux")]

@@ -82,6 +82,9 @@ def _check_curve(
     return curve
 
 
+#: The smallest positive normal float (np.finfo is slow to ask on every call).
+_TINY = float(np.finfo(float).tiny)
+
 # Samples per knot span for the extent behind the default radius limit: enough to see the
 # curve's own bounding box to a few per cent (the control points can lie far outside it).
 _EXTENT_SAMPLES_PER_SPAN = 8
@@ -114,7 +117,7 @@ def default_radius_limit(curve: BSpline) -> float:
     >>> round(default_radius_limit(line), 9)
     50.0
     """
-    return DEFAULT_RADIUS_LIMIT_FACTOR * max(curve_extent(curve), np.finfo(float).tiny)
+    return DEFAULT_RADIUS_LIMIT_FACTOR * max(curve_extent(curve), _TINY)
 
 
 def _first_second(curve: BSpline, t: Any) -> tuple[np.ndarray, np.ndarray, bool]:
@@ -281,11 +284,11 @@ class ArcLength:
         a, b = bp[:-1], bp[1:]
         rough = float(_gl_integrate(curve, a, b, _GL_HIGH).sum())
         _check_length(rough)
-        scale = max(rough, np.finfo(float).tiny)
+        scale = max(rough, _TINY)
         # Each piece gets its share of the error budget in proportion to its width, so the
         # accepted error estimates add up to at most tol * perimeter (a budget of tol * L per
         # piece let near-zero-speed pieces, each just under it, sum to more than tol * L).
-        width = max(float(bp[-1] - bp[0]), np.finfo(float).tiny)
+        width = max(float(bp[-1] - bp[0]), _TINY)
         accepted_a: list[np.ndarray] = []
         accepted_b: list[np.ndarray] = []
         accepted_v: list[np.ndarray] = []
@@ -356,7 +359,7 @@ class ArcLength:
         """
         ss, scalar = _validate.as_params(s, "s")
         L = self.total
-        eps = 1e-12 * max(L, np.finfo(float).tiny)
+        eps = 1e-12 * max(L, _TINY)
         if np.any((ss < -eps) | (ss > L + eps)):
             bad = ss[(ss < -eps) | (ss > L + eps)][0]
             raise InvalidInputError(f"s must lie in [0, {L!r}] (the perimeter); got {float(bad)!r}")
@@ -380,7 +383,7 @@ class ArcLength:
         with np.errstate(divide="ignore", invalid="ignore"):
             frac = np.where(seg > 0, (ss - cum[i]) / seg, 0.0)
         t = lo + frac * (hi - lo)
-        target_tol = 1e-13 * max(self.total, np.finfo(float).tiny)
+        target_tol = 1e-13 * max(self.total, _TINY)
         active = np.ones(ss.shape, dtype=bool)
         for _ in range(60):
             idx = np.nonzero(active)[0]
@@ -531,7 +534,10 @@ def profile(
         knot_points = curve._evaluate(knot_t)
         knot_s = table._s(knot_t)
         knot_s[0], knot_s[-1] = 0.0, L
-    s = np.linspace(0.0, L, samples)
+    # np.linspace(0.0, L, samples), the same values without its overhead: k * (L / (samples - 1)), last L
+    s = np.arange(samples, dtype=float)
+    s *= L / (samples - 1)
+    s[-1] = L
     return CurvatureProfile(
         t=t,
         s=s,
