@@ -42,11 +42,15 @@ except ImportError:  # bench-only extra
 
 
 def make_limit_kernels():
-    """Horner on per-span Taylor tables, compiled by numba (the machine's limit row)."""
+    """Horner on per-span Taylor tables, compiled by numba (the machine's limit row).
+
+    Compiled on each run (no ``cache=True``): numba's cache files would land in
+    bench/__pycache__, which the sdist carries.
+    """
     if numba is None:
         return None
 
-    @numba.njit(cache=True, fastmath=False, boundscheck=False)
+    @numba.njit(cache=False, fastmath=False, boundscheck=False)
     def evaluate(br, c, t, out):  # c: (pieces, k + 1, d)
         k = c.shape[1] - 1
         last = br.shape[0] - 2
@@ -59,7 +63,7 @@ def make_limit_kernels():
                     acc = acc * u + c[i, r, j]
                 out[n, j] = acc
 
-    @numba.njit(cache=True, fastmath=False, boundscheck=False)
+    @numba.njit(cache=False, fastmath=False, boundscheck=False)
     def curvature(br, c, t, out):  # planar
         k = c.shape[1] - 1
         last = br.shape[0] - 2

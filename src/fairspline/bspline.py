@@ -324,9 +324,10 @@ class BSpline:
             pp = None
             if _backend.RUST:
                 candidate = _backend.taylor_form(self.knots, self.control_points, self.degree)
-                if candidate is not None:
+                core = _backend.core  # not None whenever _backend.RUST
+                if candidate is not None and core is not None:
                     # shortest piece and domain length from the form's breaks, in one call
-                    shortest, width = _backend.core.taylor_piece_range(candidate)
+                    shortest, width = core.taylor_piece_range(candidate)
                     pp = candidate if shortest >= _PP_MIN_PIECE * width else None
             else:
                 br = self.breakpoints

@@ -500,11 +500,23 @@ def profile(
     ----------
     curve : BSpline
     samples : int, default 201
-        Number of stations, ends included (>= 2).
+        Number of stations, ends included (>= 2, at most ``PROFILE_MAX_SAMPLES`` = 1e7; a
+        larger count is refused before any work).
     radius_limit : float, optional
         Cap for |radius|; default :func:`default_radius_limit`.
     arc : ArcLength, optional
         A table already built for ``curve``, to avoid building it again.
+
+    Raises
+    ------
+    InvalidInputError
+        A bad curve, ``samples`` below 2 or above ``PROFILE_MAX_SAMPLES``, or a bad limit.
+
+    Notes
+    -----
+    Memory stays near the size of the result, 6 + 3 d floats per station: the compiled
+    backend writes every station straight into it, the numpy one works in blocks of
+    16384 stations.
     """
     curve = _check_curve(curve)
     samples = _validate.as_int(samples, "samples", minimum=2)
@@ -517,14 +529,15 @@ def profile(
     table = ArcLength(curve) if arc is None else arc
     L = table.total
     form = _compiled(curve)
-    if form is not None:
+    core = _backend.core  # not None whenever form is
+    if form is not None and core is not None:
         # one compiled call: station placement, the frame at every station and the knots'
         # positions and arc lengths, each written straight into its result (the same
         # formulas as below)
         a, b = curve.domain
         x, w = gauss_legendre(_GL_LOW)
         xs, ws = gauss_legendre(_GL_HIGH)
-        t, pts, tangents, normals, kappa, radius, speed, knot_points, knot_s = _backend.core.profile_stations(
+        t, pts, tangents, normals, kappa, radius, speed, knot_points, knot_s = core.profile_stations(
             form, table._edges, table._cum, L, samples, a, b, x, w, xs, ws, limit
         )
         knot_t = form.breaks
