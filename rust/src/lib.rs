@@ -5,10 +5,12 @@
 //! - [`taylor`]: the piecewise Taylor form, evaluation, derivatives, curvature, speed
 //!   (`_numeric.PiecewisePolynomial`, `geometry`);
 //! - [`arc`]: arc-length tables and station placement (`geometry.ArcLength`);
-//! - [`banded`]: banded Cholesky with rank and condition figures (the fairing solves).
-//!
-//! The fairing linearization (residuals, Jacobian, band assembly: one call per iteration)
-//! is planned as a `fairing` module on top of `basis`, `arc` and `banded`.
+//! - [`banded`]: banded Cholesky with rank and condition figures;
+//! - [`fair`]: the fairing linearization (`_fair_model.py`, `_fair_step.py`): one call per trial
+//!   evaluation, one per iteration for residuals, Jacobian and band assembly, and the banded LU
+//!   of the bordered KKT step;
+//! - [`interp`]: point checks, chord/centripetal parameters and the natural-end interpolation
+//!   solves (`generation.py`, `_solve.py`).
 //!
 //! Nothing here validates user input beyond shapes: the Python entry points have done that.
 
@@ -17,6 +19,7 @@ pub mod banded;
 pub mod basis;
 pub mod fair;
 pub mod taylor;
+pub mod interp;
 
 use numpy::{PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
@@ -403,5 +406,187 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<fair::FairKernel>()?;
     m.add_class::<fair::FairState>()?;
     m.add_class::<fair::FairStep>()?;
+    register_interp(m)?;
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------- interpolation
+
+fn points_slice<'a>(a: &'a PyReadonlyArray2<'a, f64>, name: &str) -> PyResult<(&'a [f64], usize)> {
+    let d = a.shape()[1];
+    let s = a.as_slice().map_err(|_| PyValueError::new_err(format!("{name} must be a contiguous float64 array")))?;
+    if d == 0 || a.shape()[0] == 0 {
+        return Err(PyValueError::new_err(format!("{name} must have at least one row and one column")));
+    }
+    Ok((s, d))
+}
+
+/// (first non-finite row, first i with P[i] == P[i+1], min and max squared chord) of the
+/// points (`interp::scan_points`); rows are -1 when there is none.
+#[pyfunction]
+#[pyo3(signature = (points, closed=false))]
+fn scan_points(points: PyReadonlyArray2<'_, f64>, closed: bool) -> PyResult<(isize, isize, f64, f64)> {
+    let (p, d) = points_slice(&points, "points")?;
+    Ok(interp::scan_points(p, d, closed))
+}
+
+/// Cumulative chord-length parameters (centripetal: square roots of the chords), closed: with
+/// the closing chord (`generation.parameters`).
+#[pyfunction]
+#[pyo3(signature = (points, closed=false, centripetal=false))]
+fn chord_parameters<'py>(py: Python<'py>, points: PyReadonlyArray2<'py, f64>, closed: bool, centripetal: bool) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let (p, d) = points_slice(&points, "points")?;
+    let t = py.allow_threads(|| interp::chord_parameters(p, d, closed, centripetal));
+    Ok(PyArray1::from_vec(py, t))
+}
+
+/// Control points (m + 4, d) of the natural-end interpolant on uniform knots (`_solve.natural_uniform`).
+#[pyfunction]
+fn natural_uniform<'py>(py: Python<'py>, points: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let (p, d) = points_slice(&points, "points")?;
+    let m = p.len() / d;
+    if m < 2 {
+        return Err(PyValueError::new_err("points must have at least 2 rows"));
+    }
+    let q = py.allow_threads(|| interp::natural_uniform(p, d));
+    PyArray1::from_vec(py, q).reshape([m + 4, d])
+}
+
+/// A square system of constraint rows, sorted by parameter, solved banded
+/// (`interp::square_band`): None when a row is zero or the band is wider than `max_width`,
+/// else (x, equilibrated general band (kl + ku + 1, n), kl, ku, U's diagonal, info), where
+/// `solve` gives x (n, d), U's diagonal and info, and no band (0 rows); without it, the
+/// band alone (x of 0 rows).
+#[allow(clippy::type_complexity)]
+#[pyfunction]
+fn square_band_solve<'py>(
+    py: Python<'py>,
+    knots: PyReadonlyArray1<'py, f64>,
+    degree: usize,
+    params: PyReadonlyArray1<'py, f64>,
+    orders: PyReadonlyArray1<'py, i64>,
+    values: PyReadonlyArray2<'py, f64>,
+    max_width: usize,
+    solve: bool,
+) -> PyResult<Option<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, usize, usize, Bound<'py, PyArray1<f64>>, usize)>> {
+    let k = slice(&knots, "knots")?;
+    let t = slice(&params, "params")?;
+    let o = orders.as_slice().map_err(|_| PyValueError::new_err("orders must be a contiguous int64 array"))?;
+    let (v, d) = points_slice(&values, "values")?;
+    let n = t.len();
+    if degree == 0 || degree > 15 || k.len() != n + degree + 1 || o.len() != n || v.len() != n * d {
+        return Err(PyValueError::new_err("the system must be square: len(knots) == len(params) + degree + 1, one order and value row per param"));
+    }
+    let Some(res) = py.allow_threads(|| interp::square_band(k, degree, t, o, v, d, max_width, solve)) else { return Ok(None) };
+    let (h, nx) = (if solve { 0 } else { res.kl + res.ku + 1 }, if solve { n } else { 0 });
+    let x = PyArray1::from_vec(py, res.x).reshape([nx, d])?;
+    let ab = PyArray1::from_vec(py, res.ab).reshape([h, n])?;
+    Ok(Some((x, ab, res.kl, res.ku, PyArray1::from_vec(py, res.udiag), res.info)))
+}
+
+// ---------------------------------------------------------------------------- profile, small calls
+
+/// (shortest piece, domain length) of the Taylor form: `BSpline._pp`'s test of whether the
+/// form is used, without building the breaks array.
+#[pyfunction]
+fn taylor_piece_range(form: PyRef<'_, TaylorForm>) -> (f64, f64) {
+    let br = &form.inner.breaks;
+    let shortest = br.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+    (shortest, br[br.len() - 1] - br[0])
+}
+
+/// The stations of `geometry.profile` in one call, written straight into the results (no
+/// temporaries of the stations' size): m stations equally spaced in arc length
+/// (`ArcLength.equal_stations` from the table (edges, cum, total), its ends set to the domain
+/// ends lo, hi), the frame at each (`TaylorForm.frame`), and the knots' positions and arc
+/// lengths (`ArcLength._s`, the rule (xs, ws)).  Returns (t, points, tangents, normals,
+/// kappa, radius, speed, knot points, knot s).
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+#[pyfunction]
+fn profile_stations<'py>(
+    py: Python<'py>,
+    form: PyRef<'py, TaylorForm>,
+    edges: PyReadonlyArray1<'py, f64>,
+    cum: PyReadonlyArray1<'py, f64>,
+    total: f64,
+    m: usize,
+    lo: f64,
+    hi: f64,
+    x: PyReadonlyArray1<'py, f64>,
+    w: PyReadonlyArray1<'py, f64>,
+    xs: PyReadonlyArray1<'py, f64>,
+    ws: PyReadonlyArray1<'py, f64>,
+    limit: f64,
+) -> PyResult<(
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray1<f64>>,
+)> {
+    let (e, c, x, w, xs, ws) = (slice(&edges, "edges")?, slice(&cum, "cum")?, slice(&x, "x")?, slice(&w, "w")?, slice(&xs, "xs")?, slice(&ws, "ws")?);
+    if x.len() > 128 || xs.len() > 128 || e.len() < 2 || c.len() != e.len() || m < 2 {
+        return Err(PyValueError::new_err("edges and cum must match (>= 2 entries), rules at most 128 nodes, m >= 2"));
+    }
+    let tay = &form.inner;
+    let d = tay.dim;
+    let nb = tay.breaks.len();
+    let t_out = unsafe { PyArray1::<f64>::new(py, [m], false) };
+    let pts = unsafe { PyArray2::<f64>::new(py, [m, d], false) };
+    let tan = unsafe { PyArray2::<f64>::new(py, [m, d], false) };
+    let nrm = unsafe { PyArray2::<f64>::new(py, [m, d], false) };
+    let kap = unsafe { PyArray1::<f64>::new(py, [m], false) };
+    let rad = unsafe { PyArray1::<f64>::new(py, [m], false) };
+    let spd = unsafe { PyArray1::<f64>::new(py, [m], false) };
+    let kpts = unsafe { PyArray2::<f64>::new(py, [nb, d], false) };
+    let ks = unsafe { PyArray1::<f64>::new(py, [nb], false) };
+    {
+        let (to, po, ta, no, ko, ro, so, kp, kso) = unsafe {
+            (
+                t_out.as_slice_mut()?,
+                pts.as_slice_mut()?,
+                tan.as_slice_mut()?,
+                nrm.as_slice_mut()?,
+                kap.as_slice_mut()?,
+                rad.as_slice_mut()?,
+                spd.as_slice_mut()?,
+                kpts.as_slice_mut()?,
+                ks.as_slice_mut()?,
+            )
+        };
+        py.allow_threads(|| {
+            // numpy's linspace(0, 1, m) * total: k * (1 / (m - 1)), the last one exactly 1
+            let step = 1.0 / (m - 1) as f64;
+            let mut ends = (usize::MAX, 0.0, 0.0);
+            for (k, tk) in to.iter_mut().enumerate() {
+                let u = if k == m - 1 { 1.0 } else { k as f64 * step };
+                let si = (u * total).clamp(0.0, total);
+                *tk = arc::t_of_s(tay, e, c, total, si, x, w, &mut ends);
+            }
+            to[0] = lo;
+            to[m - 1] = hi;
+            tay.frame(to, limit, po, ta, no, ko, ro, so);
+            tay.evaluate(&tay.breaks, 0, f64::NEG_INFINITY, f64::INFINITY, kp);
+            for (j, v) in kso.iter_mut().enumerate() {
+                *v = arc::s_of_t(tay, e, c, tay.breaks[j], xs, ws);
+            }
+            kso[0] = 0.0;
+            kso[nb - 1] = total;
+        });
+    }
+    Ok((t_out, pts, tan, nrm, kap, rad, spd, kpts, ks))
+}
+
+fn register_interp(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(taylor_piece_range, m)?)?;
+    m.add_function(wrap_pyfunction!(profile_stations, m)?)?;
+    m.add_function(wrap_pyfunction!(scan_points, m)?)?;
+    m.add_function(wrap_pyfunction!(chord_parameters, m)?)?;
+    m.add_function(wrap_pyfunction!(natural_uniform, m)?)?;
+    m.add_function(wrap_pyfunction!(square_band_solve, m)?)?;
     Ok(())
 }

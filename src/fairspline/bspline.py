@@ -28,8 +28,9 @@ DEFAULT_DOMAIN_TOL = 1e-12
 # the curve.  A curve is immutable, so the table can never go stale; keeping it outside the
 # dataclass leaves the public fields exactly (knots, control_points, degree).
 # On the Rust backend the cached object is the compiled core's TaylorForm (same interface).
-_PP_CACHE: "weakref.WeakKeyDictionary[BSpline, PiecewisePolynomial | Any | None]" = weakref.WeakKeyDictionary()
-_NO_PP = object()
+#: A curve's Taylor form, kept with the name of the backend that built it: a form built by one
+#: backend is never handed to the other's code (``_backend.use`` switches backends at run time).
+_PP_CACHE: "weakref.WeakKeyDictionary[BSpline, tuple[str, PiecewisePolynomial | Any | None]]" = weakref.WeakKeyDictionary()
 
 #: Shortest piece, relative to the domain, evaluated through Taylor coefficients; shorter
 #: pieces (1e-8 of the domain: far below any design use) fall back to the de Boor scheme.
@@ -158,11 +159,16 @@ class BSpline:
 
     # ------------------------------------------------------------------ construction
     @classmethod
-    def _unchecked(cls, knots: np.ndarray, control_points: np.ndarray, degree: int) -> "BSpline":
-        """Internal constructor for already-valid float64 arrays (scipy's ``construct_fast``)."""
+    def _unchecked(cls, knots: np.ndarray, control_points: np.ndarray, degree: int, *, copy: bool = True) -> "BSpline":
+        """Internal constructor for already-valid float64 arrays (scipy's ``construct_fast``).
+
+        ``copy=False`` takes over fresh arrays that nothing else will write (a solver's
+        result): they are made read-only in place instead of copied.
+        """
+        take = (lambda a: np.array(a, dtype=float)) if copy else (lambda a: np.asarray(a, dtype=float))
         obj = object.__new__(cls)
-        object.__setattr__(obj, "knots", _frozen(np.array(knots, dtype=float)))
-        object.__setattr__(obj, "control_points", _frozen(np.array(control_points, dtype=float)))
+        object.__setattr__(obj, "knots", _frozen(take(knots)))
+        object.__setattr__(obj, "control_points", _frozen(take(control_points)))
         object.__setattr__(obj, "degree", int(degree))
         return obj
 
@@ -314,19 +320,22 @@ class BSpline:
         coefficients (which scale like h**-r) would lose digits or overflow; such curves are
         evaluated by the triangular de Boor scheme instead, which has no such limit.
         """
-        pp = _PP_CACHE.get(self, _NO_PP)
-        if pp is _NO_PP:
-            pp = None
-            if _backend.RUST:
-                candidate = _backend.taylor_form(self.knots, self.control_points, self.degree)
-                if candidate is not None:
-                    br = candidate.breaks  # the breakpoints, without a second sort
-                    pp = candidate if np.diff(br).min() >= _PP_MIN_PIECE * (br[-1] - br[0]) else None
-            else:
-                br = self.breakpoints
-                if np.diff(br).min() >= _PP_MIN_PIECE * (br[-1] - br[0]):
-                    pp = _backend.taylor_form(self.knots, self.control_points, self.degree)
-            _PP_CACHE[self] = pp
+        cached = _PP_CACHE.get(self)
+        if cached is not None and cached[0] == _backend.NAME:
+            return cached[1]
+        pp = None
+        if _backend.RUST:
+            candidate = _backend.taylor_form(self.knots, self.control_points, self.degree)
+            core = _backend.core  # not None whenever _backend.RUST
+            if candidate is not None and core is not None:
+                # shortest piece and domain length from the form's breaks, in one call
+                shortest, width = core.taylor_piece_range(candidate)
+                pp = candidate if shortest >= _PP_MIN_PIECE * width else None
+        else:
+            br = self.breakpoints
+            if np.diff(br).min() >= _PP_MIN_PIECE * (br[-1] - br[0]):
+                pp = _backend.taylor_form(self.knots, self.control_points, self.degree)
+        _PP_CACHE[self] = (_backend.NAME, pp)
         return pp
 
     def _evaluate(self, t: np.ndarray, nu: int = 0) -> np.ndarray:

@@ -30,6 +30,7 @@ __all__ = [
     "ArcLength",
     "arc_length",
     "CurvatureProfile",
+    "PROFILE_MAX_SAMPLES",
     "profile",
 ]
 
@@ -81,6 +82,9 @@ def _check_curve(
     return curve
 
 
+#: The smallest positive normal float (np.finfo is slow to ask on every call).
+_TINY = float(np.finfo(float).tiny)
+
 # Samples per knot span for the extent behind the default radius limit: enough to see the
 # curve's own bounding box to a few per cent (the control points can lie far outside it).
 _EXTENT_SAMPLES_PER_SPAN = 8
@@ -113,7 +117,7 @@ def default_radius_limit(curve: BSpline) -> float:
     >>> round(default_radius_limit(line), 9)
     50.0
     """
-    return DEFAULT_RADIUS_LIMIT_FACTOR * max(curve_extent(curve), np.finfo(float).tiny)
+    return DEFAULT_RADIUS_LIMIT_FACTOR * max(curve_extent(curve), _TINY)
 
 
 def _first_second(curve: BSpline, t: Any) -> tuple[np.ndarray, np.ndarray, bool]:
@@ -280,11 +284,11 @@ class ArcLength:
         a, b = bp[:-1], bp[1:]
         rough = float(_gl_integrate(curve, a, b, _GL_HIGH).sum())
         _check_length(rough)
-        scale = max(rough, np.finfo(float).tiny)
+        scale = max(rough, _TINY)
         # Each piece gets its share of the error budget in proportion to its width, so the
         # accepted error estimates add up to at most tol * perimeter (a budget of tol * L per
         # piece let near-zero-speed pieces, each just under it, sum to more than tol * L).
-        width = max(float(bp[-1] - bp[0]), np.finfo(float).tiny)
+        width = max(float(bp[-1] - bp[0]), _TINY)
         accepted_a: list[np.ndarray] = []
         accepted_b: list[np.ndarray] = []
         accepted_v: list[np.ndarray] = []
@@ -355,7 +359,7 @@ class ArcLength:
         """
         ss, scalar = _validate.as_params(s, "s")
         L = self.total
-        eps = 1e-12 * max(L, np.finfo(float).tiny)
+        eps = 1e-12 * max(L, _TINY)
         if np.any((ss < -eps) | (ss > L + eps)):
             bad = ss[(ss < -eps) | (ss > L + eps)][0]
             raise InvalidInputError(f"s must lie in [0, {L!r}] (the perimeter); got {float(bad)!r}")
@@ -379,7 +383,7 @@ class ArcLength:
         with np.errstate(divide="ignore", invalid="ignore"):
             frac = np.where(seg > 0, (ss - cum[i]) / seg, 0.0)
         t = lo + frac * (hi - lo)
-        target_tol = 1e-13 * max(self.total, np.finfo(float).tiny)
+        target_tol = 1e-13 * max(self.total, _TINY)
         active = np.ones(ss.shape, dtype=bool)
         for _ in range(60):
             idx = np.nonzero(active)[0]
@@ -430,6 +434,17 @@ def arc_length(curve: BSpline, t0: float | None = None, t1: float | None = None,
     s0 = 0.0 if t0 is None else table.s(t0)
     s1 = table.total if t1 is None else table.s(t1)
     return float(s1 - s0)
+
+
+#: Most stations :func:`profile` computes in one call.  The result holds 6 + 3 d floats per
+#: station (96 bytes for a planar curve), so the limit keeps it under about 1.2 GB; a count
+#: beyond it is refused up front with an InvalidInputError rather than left to run out of memory.
+PROFILE_MAX_SAMPLES = 10_000_000
+
+#: Stations per block on the numpy path: its temporaries (the derivative arrays, the Newton
+#: iteration's work arrays) are of the block's size, so a long profile needs little more
+#: memory than its result.  The compiled path writes each station straight into the result.
+_PROFILE_BLOCK = 1 << 14
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -485,45 +500,57 @@ def profile(
     ----------
     curve : BSpline
     samples : int, default 201
-        Number of stations, ends included (>= 2).
+        Number of stations, ends included (>= 2, at most ``PROFILE_MAX_SAMPLES`` = 1e7; a
+        larger count is refused before any work).
     radius_limit : float, optional
         Cap for |radius|; default :func:`default_radius_limit`.
     arc : ArcLength, optional
         A table already built for ``curve``, to avoid building it again.
+
+    Raises
+    ------
+    InvalidInputError
+        A bad curve, ``samples`` below 2 or above ``PROFILE_MAX_SAMPLES``, or a bad limit.
+
+    Notes
+    -----
+    Memory stays near the size of the result, 6 + 3 d floats per station: the compiled
+    backend writes every station straight into it, the numpy one works in blocks of
+    16384 stations.
     """
     curve = _check_curve(curve)
     samples = _validate.as_int(samples, "samples", minimum=2)
+    if samples > PROFILE_MAX_SAMPLES:
+        raise InvalidInputError(
+            f"samples must be <= PROFILE_MAX_SAMPLES = {PROFILE_MAX_SAMPLES} (the result takes "
+            f"{(6 + 3 * curve.dimension) * 8} bytes per station); got {samples}"
+        )
     limit = default_radius_limit(curve) if radius_limit is None else _validate.as_positive_float(radius_limit, "radius_limit")
     table = ArcLength(curve) if arc is None else arc
     L = table.total
-    t = table.equal_stations(samples)
-    s = np.linspace(0.0, L, samples)
     form = _compiled(curve)
-    if form is not None:
-        # one compiled pass for the frame at every station, the same formulas as below
-        pts, tangents, normals, kappa, radius, speed = form.frame(t, limit)
+    core = _backend.core  # not None whenever form is
+    if form is not None and core is not None:
+        # one compiled call: station placement, the frame at every station and the knots'
+        # positions and arc lengths, each written straight into its result (the same
+        # formulas as below)
+        a, b = curve.domain
+        x, w = gauss_legendre(_GL_LOW)
+        xs, ws = gauss_legendre(_GL_HIGH)
+        t, pts, tangents, normals, kappa, radius, speed, knot_points, knot_s = core.profile_stations(
+            form, table._edges, table._cum, L, samples, a, b, x, w, xs, ws, limit
+        )
         knot_t = form.breaks
-        knot_points = form.evaluate(knot_t, 0)
     else:
-        d = curve._derivatives(t, 2)
-        pts, d1, d2 = d[0], d[1], d[2]
-        speed2 = np.einsum("ij,ij->i", d1, d1)
-        speed = np.sqrt(speed2)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            tangents = d1 / speed[:, None]
-        kappa = kappa_from_derivatives(d1, d2, speed2)
-        if curve.dimension == 2:
-            normals = np.c_[-tangents[:, 1], tangents[:, 0]]
-        else:
-            kv = curvature_vector_from_derivatives(d1, d2, speed2)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                n = np.linalg.norm(kv, axis=1)
-                normals = np.where(n[:, None] > 0, kv / n[:, None], 0.0)
-        radius = cap_radius(kappa, limit)
+        t, pts, tangents, normals, kappa, radius, speed = _profile_blocks(curve, table, samples, limit)
         knot_t = curve.breakpoints
         knot_points = curve._evaluate(knot_t)
-    knot_s = table._s(knot_t)
-    knot_s[0], knot_s[-1] = 0.0, L
+        knot_s = table._s(knot_t)
+        knot_s[0], knot_s[-1] = 0.0, L
+    # np.linspace(0.0, L, samples), the same values without its overhead: k * (L / (samples - 1)), last L
+    s = np.arange(samples, dtype=float)
+    s *= L / (samples - 1)
+    s[-1] = L
     return CurvatureProfile(
         t=t,
         s=s,
@@ -540,3 +567,52 @@ def profile(
         knot_s=knot_s,
         knot_points=knot_points,
     )
+
+
+def _profile_blocks(
+    curve: BSpline, table: ArcLength, m: int, limit: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`profile`'s stations and frame on the numpy path, ``_PROFILE_BLOCK`` stations at a time.
+
+    Every station is computed on its own (placement and frame are per station), so the
+    blocks change no value: they only keep the temporaries at the block's size.
+    """
+    d = curve.dimension
+    t = np.empty(m)
+    pts, tangents, normals = np.empty((m, d)), np.empty((m, d)), np.empty((m, d))
+    kappa, radius, speed = np.empty(m), np.empty(m), np.empty(m)
+    a, b = curve.domain
+    for lo in range(0, m, _PROFILE_BLOCK):
+        hi = min(lo + _PROFILE_BLOCK, m)
+        # ArcLength.equal_stations, block by block: linspace(0, 1, m) * total
+        t[lo:hi] = table._t(_linspace_part(m, lo, hi) * table.total)
+        tb = t[lo:hi]
+        if lo == 0:
+            tb[0] = a
+        if hi == m:
+            tb[-1] = b
+        dd = curve._derivatives(tb, 2)
+        p0, d1, d2 = dd[0], dd[1], dd[2]
+        speed2 = np.einsum("ij,ij->i", d1, d1)
+        sp = np.sqrt(speed2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tang = d1 / sp[:, None]
+        kb = kappa_from_derivatives(d1, d2, speed2)
+        if d == 2:
+            nb = np.c_[-tang[:, 1], tang[:, 0]]
+        else:
+            kv = curvature_vector_from_derivatives(d1, d2, speed2)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                n = np.linalg.norm(kv, axis=1)
+                nb = np.where(n[:, None] > 0, kv / n[:, None], 0.0)
+        pts[lo:hi], tangents[lo:hi], normals[lo:hi] = p0, tang, nb
+        kappa[lo:hi], radius[lo:hi], speed[lo:hi] = kb, cap_radius(kb, limit), sp
+    return t, pts, tangents, normals, kappa, radius, speed
+
+
+def _linspace_part(m: int, lo: int, hi: int) -> np.ndarray:
+    """``np.linspace(0.0, 1.0, m)[lo:hi]`` without the whole array: k * (1 / (m - 1)), last 1.0."""
+    part = np.arange(lo, hi, dtype=float) * (1.0 / (m - 1))
+    if hi == m:
+        part[-1] = 1.0
+    return part
