@@ -7,7 +7,7 @@ import tracemalloc
 
 import numpy as np
 
-__all__ = ["best_of", "peak_mib"]
+__all__ = ["best_of", "interleaved", "peak_mib"]
 
 
 def best_of(fn, repeat: int = 5) -> float:
@@ -28,3 +28,21 @@ def peak_mib(fn) -> float:
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     return peak / 2**20
+
+
+def interleaved(contenders: dict, rounds: int, *, clock=time.perf_counter, results: dict | None = None) -> dict:
+    """Times per contender over ``rounds`` rounds, each round running all in turn.
+
+    Interleaving spreads the machine's changing load over every contender alike.  ``clock`` is
+    wall time by default (``time.process_time`` for CPU time on a shared machine); a ``results``
+    dict receives each contender's last return value.
+    """
+    times: dict = {name: [] for name in contenders}
+    for _ in range(rounds):
+        for name, fn in contenders.items():
+            t0 = clock()
+            out = fn()
+            times[name].append(clock() - t0)
+            if results is not None:
+                results[name] = out
+    return times

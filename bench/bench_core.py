@@ -23,7 +23,6 @@ Run:  .venv/bin/python bench/bench_core.py [--sizes 1e6,1e7] [--rounds 7]
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
 from scipy.interpolate import BSpline as ScipyBSpline
@@ -33,7 +32,7 @@ import fairspline as fs
 from fairspline import _backend
 from fairspline._numeric import PiecewisePolynomial
 
-from _timing import peak_mib
+from _timing import interleaved, peak_mib
 
 try:
     import numba
@@ -106,17 +105,6 @@ def scipy_curvature(spl: ScipyBSpline, t: np.ndarray) -> np.ndarray:
     d2 = spl(t, 2)
     cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
     return cross / np.einsum("ij,ij->i", d1, d1) ** 1.5
-
-
-def interleaved(contenders: dict, rounds: int) -> dict:
-    """Wall times per contender over ``rounds`` rounds, each round running all in turn."""
-    times: dict = {name: [] for name in contenders}
-    for _ in range(rounds):
-        for name, fn in contenders.items():
-            t0 = time.perf_counter()
-            fn()
-            times[name].append(time.perf_counter() - t0)
-    return times
 
 
 def on(name, fn):

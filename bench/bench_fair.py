@@ -34,6 +34,7 @@ from scipy.interpolate import make_interp_spline
 from scipy.optimize import least_squares
 
 import fairspline as fs
+from _timing import interleaved
 from fairspline import _backend, targets
 from fairspline._fair_model import Problem
 from fairspline.fairing import default_samples, fair
@@ -68,16 +69,11 @@ def stats(times: list[float]) -> str:
     return f"{t.min():9.2f} {np.median(t):9.2f} {t.max():9.2f}"
 
 
-def interleaved(peers: dict, rounds: int) -> dict:
+def interleaved_cpu(peers: dict, rounds: int) -> dict:
     """CPU times of every peer over ``rounds`` interleaved rounds, and each one's last result."""
-    times: dict = {k: [] for k in peers}
-    out: dict = {}
-    for _ in range(rounds):
-        for name, fn in peers.items():
-            t0 = time.process_time()
-            out[name] = fn()
-            times[name].append(time.process_time() - t0)
-    return {k: (times[k], out[k]) for k in peers}
+    last: dict = {}
+    times = interleaved(peers, rounds, clock=time.process_time, results=last)
+    return {k: (times[k], last[k]) for k in peers}
 
 
 def versus_scipy(n_segments: int, rounds: int) -> None:
@@ -107,7 +103,7 @@ def versus_scipy(n_segments: int, rounds: int) -> None:
     peers = {"scipy": scipy_run, "numpy": ours("numpy")}
     if _backend.core is not None or _rust_available():
         peers["rust"] = ours("rust")
-    res = interleaved(peers, rounds)
+    res = interleaved_cpu(peers, rounds)
     t_ref, ref = res["scipy"]
     cost_ref = float(ref.fun @ ref.fun)
     print(f"fair vs scipy.optimize.least_squares (trf, 2-point FD Jacobian) at {n_segments} segments, "

@@ -35,23 +35,12 @@ import numpy as np
 from scipy.interpolate import make_interp_spline
 
 import fairspline as fs
-from _timing import best_of, peak_mib
+from _timing import best_of, interleaved, peak_mib
 from fairspline import _backend
 from fairspline.errors import ParametrizationWarning
 from fairspline.generation import parameters
 
 NATURAL = ([(2, np.zeros(2)), (4, np.zeros(2))], [(2, np.zeros(2)), (4, np.zeros(2))])
-
-
-def interleaved(contenders: dict, rounds: int) -> dict:
-    """Wall times per contender over ``rounds`` rounds, each round running all in turn."""
-    times: dict = {name: [] for name in contenders}
-    for _ in range(rounds):
-        for name, fn in contenders.items():
-            t0 = time.perf_counter()
-            fn()
-            times[name].append(time.perf_counter() - t0)
-    return times
 
 
 def load() -> str:

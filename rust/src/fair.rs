@@ -168,18 +168,25 @@ impl Kernel {
         }
     }
 
-    /// Unit tangents R' / |R'| at the nodes of piece k (0 where R' = 0), into `out` (g, 2).
-    fn tangents(&self, cp: &[f64], k: usize, out: &mut [f64]) {
+    /// R'(t) at Gauss node e of piece k: the basis-derivative table `b1t` against the control points.
+    #[inline(always)]
+    fn node_derivative(&self, cp: &[f64], k: usize, e: usize) -> (f64, f64) {
         let (p, g) = (self.p, self.g);
         let w1 = p + 1;
         let j0 = self.pspan[k] - p;
-        for e in 0..g {
-            let (mut x, mut y) = (0.0, 0.0);
-            for r in 0..w1 {
-                let b = self.b1t[(k * w1 + r) * g + e];
-                x += b * cp[2 * (j0 + r)];
-                y += b * cp[2 * (j0 + r) + 1];
-            }
+        let (mut x, mut y) = (0.0, 0.0);
+        for r in 0..w1 {
+            let b = self.b1t[(k * w1 + r) * g + e];
+            x += b * cp[2 * (j0 + r)];
+            y += b * cp[2 * (j0 + r) + 1];
+        }
+        (x, y)
+    }
+
+    /// Unit tangents R' / |R'| at the nodes of piece k (0 where R' = 0), into `out` (g, 2).
+    fn tangents(&self, cp: &[f64], k: usize, out: &mut [f64]) {
+        for e in 0..self.g {
+            let (x, y) = self.node_derivative(cp, k, e);
             let sp = x.hypot(y);
             if sp > 0.0 {
                 out[2 * e] = x / sp;
@@ -235,14 +242,8 @@ impl Kernel {
         let mut piece_len = vec![0.0; np_];
         let mut speed = vec![0.0; g];
         for k in 0..np_ {
-            let j0 = self.pspan[k] - p;
             for e in 0..g {
-                let (mut x, mut y) = (0.0, 0.0);
-                for r in 0..w1 {
-                    let b = self.b1t[(k * w1 + r) * g + e];
-                    x += b * cp[2 * (j0 + r)];
-                    y += b * cp[2 * (j0 + r) + 1];
-                }
+                let (x, y) = self.node_derivative(cp, k, e);
                 speed[e] = x.hypot(y);
             }
             let mut tot = 0.0;
