@@ -15,6 +15,10 @@ import fairspline as fs
 from fairspline import BSpline, InvalidInputError
 from fairspline.generation import Gradient, estimate_gradients, parameters
 
+# Random walks through uniform knots are compared with scipy on purpose: the library's warning
+# about their uneven spacing is expected there (tests of the warning use pytest.warns).
+pytestmark = pytest.mark.filterwarnings("ignore:points are very unevenly spaced:fairspline.errors.ParametrizationWarning")
+
 NATURAL = ([(2, 0.0), (4, 0.0)], [(2, 0.0), (4, 0.0)])
 EQ11 = np.array([1, 26, 66, 26, 1]) / 120.0
 EQ15 = np.array([-1, -10, 0, 10, 1]) / 24.0

@@ -672,3 +672,16 @@ def test_cad_reads_beyond_the_limit_get_429_and_other_imports_go_on(client):
             files._cad_reads.release()
     r = client.post("/api/import", json=_upload("c.3dm", b"3D Geometry File Format"))
     _assert_4xx(r, 400, "c.3dm")
+
+
+def test_library_warnings_go_to_the_client_not_the_console(client, recwarn):
+    # points bunched at one end, uniform knots: the curve is built, and the warning comes back
+    x = np.r_[np.linspace(0.0, 0.1, 8), 1.0, 3.0, 9.0]
+    uneven = np.c_[x, np.sin(x)].tolist()
+    r = client.post("/api/interpolate", json={"points": uneven})
+    assert r.status_code == 200, r.text
+    (said,) = r.json()["warnings"]
+    assert "unevenly spaced" in said and r.json()["curve"]["control_points"]
+    assert client.post("/api/interpolate", json={"points": uneven, "parametrization": "chord"}).json()["warnings"] == []
+    assert client.post("/api/interpolate", json={"points": _points()}).json()["warnings"] == []
+    assert not [w for w in recwarn if "unevenly spaced" in str(w.message)]  # nothing left for the console

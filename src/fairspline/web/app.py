@@ -28,7 +28,8 @@ from __future__ import annotations
 
 import base64
 import json
-from collections.abc import Sequence
+import warnings
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -46,6 +47,7 @@ from ..bspline import BSpline
 from ..errors import (
     ConvergenceError,
     FairsplineError,
+    FairsplineWarning,
     InvalidInputError,
     MissingDependencyError,
     SingularSystemError,
@@ -279,9 +281,22 @@ def example() -> dict:
 
 
 # ------------------------------------------------------------ generation
-def _curve_answer(result: FitResult) -> SafeJSONResponse:
+def _curve_answer(make: Callable[[], FitResult]) -> SafeJSONResponse:
+    """The curve ``make()`` builds, its report, and the library's warnings about the input.
+
+    The warnings (uneven spacing for uniform knots, gradient magnitudes far from the spacing)
+    go to the client that sent the input, not to the server's console, where nobody editing
+    the curve would read them.
+    """
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", FairsplineWarning)
+        result = make()
+    said = list(dict.fromkeys(str(w.message) for w in caught if issubclass(w.category, FairsplineWarning)))
+    for w in caught:  # anything else is not ours to answer: shown as it would have been
+        if not issubclass(w.category, FairsplineWarning):
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     report = {name: getattr(result, name) for name in FitReport.model_fields}
-    return SafeJSONResponse({"curve": curve_document(result.curve), "report": report})
+    return SafeJSONResponse({"curve": curve_document(result.curve), "report": report, "warnings": said})
 
 
 def _gradient_vectors(gradients: list[GradientIn], m: int) -> dict[int, np.ndarray]:
@@ -306,7 +321,7 @@ def interpolate(req: InterpolateRequest) -> SafeJSONResponse:
         raise InvalidInputError("gradients must be given for method 'gradients' (four make the system determined); got none")
     grads = _gradient_vectors(req.gradients, len(points))
     kwargs: dict[str, Any] = {"gradients": grads} if grads else {}
-    return _curve_answer(interpolate_curve(points, parametrization=req.parametrization, closed=req.closed, **kwargs))
+    return _curve_answer(lambda: interpolate_curve(points, parametrization=req.parametrization, closed=req.closed, **kwargs))
 
 
 @api.post("/api/fit", response_model=CurveResponse, summary="Quintic from points with gradients (paper §3.2)")
@@ -314,7 +329,7 @@ def fit(req: FitRequest) -> SafeJSONResponse:
     points = np.asarray(req.points, dtype=float)
     if len(req.gradients) != len(points):
         raise InvalidInputError(f"gradients must have one vector per point ({len(points)}); got {len(req.gradients)}")
-    return _curve_answer(fit_curve(points, np.asarray(req.gradients, dtype=float), parametrization=req.parametrization))
+    return _curve_answer(lambda: fit_curve(points, np.asarray(req.gradients, dtype=float), parametrization=req.parametrization))
 
 
 @api.post("/api/gradients", summary="Estimated gradients at every point (Bessel directions, a magnitude rule)")

@@ -223,6 +223,10 @@ class FitReport(BaseModel):
 class CurveResponse(BaseModel):
     curve: dict[str, Any]
     report: FitReport
+    warnings: list[str] = Field(
+        default_factory=list,
+        description="the library's warnings about this input (e.g. points unevenly spaced for uniform knots); the curve is built anyway",
+    )
 
 
 class ProfileOut(BaseModel):

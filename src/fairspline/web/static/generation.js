@@ -44,7 +44,9 @@ export async function regenerate() {
     if (seq > g.applied) {
       g.applied = seq;
       showCurve(out.curve, out.report, covers);
-      setStatus(`${design.points.length} points · ${out.report.system}`);
+      // the library's warnings about these points (e.g. uneven spacing for uniform knots)
+      const warn = out.warnings && out.warnings.length ? ` · warning: ${out.warnings.join("; ")}` : "";
+      setStatus(`${design.points.length} points · ${out.report.system}${warn}`);
     }
   } catch (e) {
     if (seq > g.applied) setStatus(e.message, true);
