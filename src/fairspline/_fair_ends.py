@@ -10,10 +10,9 @@ here are shared with the other fairing modules.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.linalg
 import scipy.sparse
 
 from ._numeric import basis_function_derivatives, find_spans
@@ -72,11 +71,24 @@ def end_rows(curve: BSpline, ends: str, at_start: bool) -> tuple[np.ndarray, np.
     return block, np.array(rows)
 
 
+def _null_space(a: np.ndarray) -> np.ndarray:
+    """Orthonormal basis of the null space of the small matrix ``a`` (columns).
+
+    The rank rule of ``scipy.linalg.null_space`` (singular values above eps max(shape) times
+    the largest), on numpy's SVD directly: the end blocks are a few control points, and at this
+    size scipy's checks and driver selection cost more than the factorization.
+    """
+    _, s, vh = np.linalg.svd(a, full_matrices=True)
+    tol = (s.max() if s.size else 0.0) * np.finfo(float).eps * max(a.shape)
+    rank = int(np.sum(s > tol))
+    return vh[rank:].T.copy()
+
+
 def _null_space_blocks(start: tuple, end: tuple) -> list[tuple[np.ndarray, np.ndarray]]:
     """(control-point indices, null-space basis) of the end blocks: two, or one if they overlap."""
     (bs, rs), (be, re) = start, end
     if bs[-1] < be[0]:
-        return [(bs, scipy.linalg.null_space(rs)), (be, scipy.linalg.null_space(re))]
+        return [(bs, _null_space(rs)), (be, _null_space(re))]
     # the end blocks overlap (very few control points): one block with every row
     idx = np.arange(min(bs[0], be[0]), max(bs[-1], be[-1]) + 1)
     full = np.zeros((rs.shape[0] + re.shape[0], 2 * idx.shape[0]))
@@ -84,19 +96,32 @@ def _null_space_blocks(start: tuple, end: tuple) -> list[tuple[np.ndarray, np.nd
     full[: rs.shape[0], o : o + rs.shape[1]] = rs
     o = 2 * (be[0] - idx[0])
     full[rs.shape[0] :, o : o + re.shape[1]] = re
-    return [(idx, scipy.linalg.null_space(full))]
+    return [(idx, _null_space(full))]
+
+
+def _coords(idx: np.ndarray) -> np.ndarray:
+    """Interleaved (x, y) coordinate indices of the control points ``idx``."""
+    out = np.empty(2 * idx.shape[0], dtype=np.int64)
+    out[0::2] = 2 * idx
+    out[1::2] = 2 * idx + 1
+    return out
 
 
 @dataclass(frozen=True, slots=True, eq=False)
 class Parametrization:
     """Control points Q = Q_0 + P z that satisfy the end conditions for every z.
 
+    P is the identity on the free interior points and a small dense null-space basis on each
+    end block; :meth:`apply` and :meth:`apply_t` use that structure (a few slices and small
+    products, no sparse-matrix machinery on the per-trial path).
+
     Attributes
     ----------
     q0 : ndarray, shape (N, 2)
         The input control points.
     P, PT : scipy.sparse.csr_matrix, shape (2N, nz) and (nz, 2N)
-        Interleaved (x, y) coordinates from z, and its transpose; orthonormal columns.
+        Interleaved (x, y) coordinates from z, and its transpose; orthonormal columns.  Built
+        on first access.
     nz : int
         Number of free unknowns.
     end_rows : tuple
@@ -107,19 +132,63 @@ class Parametrization:
         (control-point indices, slice of z) of the constrained end blocks.
     interior_slice : slice
         The z coordinates of the free interior points, (x, y) per point.
+    blocks : tuple
+        (interleaved coordinate indices, slice of z, dense basis) of each end block: P's
+        entries there.
+    interior_coords : ndarray
+        The interleaved coordinates of the interior points (P's identity part).
     """
 
     q0: np.ndarray
-    P: scipy.sparse.csr_matrix
-    PT: scipy.sparse.csr_matrix
     nz: int
     end_rows: tuple
     tangent_checks: tuple
     point_slices: tuple
     interior_slice: slice
+    blocks: tuple
+    interior_coords: np.ndarray
+    _sparse: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def P(self) -> scipy.sparse.csr_matrix:
+        if "P" not in self._sparse:
+            rows = [self.interior_coords]
+            cols = [np.arange(self.interior_slice.start, self.interior_slice.stop)]
+            vals = [np.ones(self.interior_coords.shape[0])]
+            for coords, sl, basis in self.blocks:
+                rr, cc = np.nonzero(np.abs(basis) > 0)
+                rows.append(coords[rr])
+                cols.append(sl.start + cc)
+                vals.append(basis[rr, cc])
+            self._sparse["P"] = scipy.sparse.csr_matrix(
+                (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(self.q0.size, self.nz)
+            )
+        return self._sparse["P"]
+
+    @property
+    def PT(self) -> scipy.sparse.csr_matrix:
+        if "PT" not in self._sparse:
+            self._sparse["PT"] = self.P.T.tocsr()
+        return self._sparse["PT"]
+
+    def apply(self, z: np.ndarray) -> np.ndarray:
+        """P z: interleaved control-point displacements, shape (2N,)."""
+        out = np.empty(self.q0.size)
+        out[self.interior_coords] = z[self.interior_slice]
+        for coords, sl, basis in self.blocks:
+            out[coords] = basis @ z[sl]
+        return out
+
+    def apply_t(self, v: np.ndarray) -> np.ndarray:
+        """P^T v for interleaved coordinates v (2N,): the free unknowns' part, shape (nz,)."""
+        out = np.empty(self.nz)
+        out[self.interior_slice] = v[self.interior_coords]
+        for coords, sl, basis in self.blocks:
+            out[sl] = basis.T @ v[coords]
+        return out
 
     def control_points(self, z: np.ndarray) -> np.ndarray:
-        return self.q0 + (self.P @ z).reshape(-1, 2)
+        return self.q0 + self.apply(z).reshape(-1, 2)
 
     def retract(self, z: np.ndarray, tol: float) -> np.ndarray:
         """Bring every control point within ``tol`` of its original position.
@@ -134,10 +203,10 @@ class Parametrization:
         with np.errstate(divide="ignore", invalid="ignore"):
             scale = np.where(norm > tol, tol / np.where(norm > 0, norm, 1.0), 1.0)
         z[si] = (d * scale[:, None]).ravel()
-        for idx, sl in self.point_slices:
+        for _, sl, basis in self.blocks:
             if sl.stop == sl.start:
                 continue
-            disp = (self.P[np.ravel(np.c_[2 * idx, 2 * idx + 1])] @ z).reshape(-1, 2)
+            disp = (basis @ z[sl]).reshape(-1, 2)
             worst = float(np.hypot(disp[:, 0], disp[:, 1]).max())
             if worst > tol:
                 z[sl] *= tol / worst * (1 - 1e-12)
@@ -159,36 +228,25 @@ def parametrization(curve: BSpline, ends: str) -> Parametrization:
         in_block[idx] = True
     interior = np.nonzero(~in_block)[0]
     # z layout: first block's null-space coordinates, interior points (x, y), last block.
-    rows_l, cols_l, vals_l = [], [], []
-    point_slices = []
+    point_slices, dense = [], []
     interior_slice = slice(0, 0)
     col = 0
-    for idx, z in [blocks[0], (interior, None)] + blocks[1:]:
-        if z is None:  # the interior points: x and y of each, unconstrained
-            ni = idx.shape[0]
-            rows_l.append(np.ravel(np.c_[2 * idx, 2 * idx + 1]))
-            cols_l.append(col + np.arange(2 * ni))
-            vals_l.append(np.ones(2 * ni))
-            interior_slice = slice(col, col + 2 * ni)
-            col += 2 * ni
+    for idx, basis in [blocks[0], (interior, None)] + blocks[1:]:
+        if basis is None:  # the interior points: x and y of each, unconstrained
+            interior_slice = slice(col, col + 2 * idx.shape[0])
+            col += 2 * idx.shape[0]
             continue
-        coords = np.ravel(np.c_[2 * idx, 2 * idx + 1])
-        rr, cc = np.nonzero(np.abs(z) > 0)
-        rows_l.append(coords[rr])
-        cols_l.append(col + cc)
-        vals_l.append(z[rr, cc])
-        point_slices.append((idx, slice(col, col + z.shape[1])))
-        col += z.shape[1]
-    P = scipy.sparse.csr_matrix(
-        (np.concatenate(vals_l), (np.concatenate(rows_l), np.concatenate(cols_l))), shape=(2 * n, col)
-    )
+        sl = slice(col, col + basis.shape[1])
+        point_slices.append((idx, sl))
+        dense.append((_coords(idx), sl, basis))
+        col += basis.shape[1]
     return Parametrization(
         q0=np.array(curve.control_points),
-        P=P,
-        PT=P.T.tocsr(),
         nz=col,
         end_rows=rows,
         tangent_checks=checks,
         point_slices=tuple(point_slices),
         interior_slice=interior_slice,
+        blocks=tuple(dense),
+        interior_coords=_coords(interior),
     )

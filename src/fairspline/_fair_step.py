@@ -233,7 +233,7 @@ class ResampledLinearization:
         g_u = np.bincount(kk[has_u], weights=-(beta * s.r)[has_u], minlength=n)
         back = np.cumsum(g_u[::-1])[::-1] + float(self.bU @ s.r)
         g_q += self.c * back[:, None]
-        return self.prob.constraints.PT @ g_q.ravel()
+        return self.prob.constraints.apply_t(g_q.ravel())
 
     def _factorize(self, damping: float) -> tuple:
         """LU of the band part for this damping and the Schur complement of the border, kept
@@ -259,10 +259,10 @@ class ResampledLinearization:
         dq = (x1 - y @ x2)[kkt.coord_pos]
         if not np.all(np.isfinite(dq)):
             raise np.linalg.LinAlgError("non-finite step")
-        return self.prob.constraints.PT @ dq  # dq lies in the range of P, whose columns are orthonormal
+        return self.prob.constraints.apply_t(dq)  # dq lies in the range of P, whose columns are orthonormal
 
     def model_change(self, dz: np.ndarray) -> np.ndarray:
-        dq = (self.prob.constraints.P @ dz).reshape(self.n, 2)
+        dq = self.prob.constraints.apply(dz).reshape(self.n, 2)
         u = np.cumsum(np.einsum("ij,ij->i", self.c, dq))
         out = np.einsum("ijk,ijk->i", self.vals, dq[self.idx])
         out -= np.where(self.kk >= 0, self.beta * u[np.maximum(self.kk, 0)], 0.0)
@@ -281,17 +281,17 @@ class CompiledLinearization:
         self.prob, self.n, self.r = prob, prob.n, s.r
         self.step = prob.kernel.linearize(s.core)
         self.scale = float(self.step.scale)
-        self.gradient = prob.constraints.PT @ self.step.gradient_q.ravel()
+        self.gradient = prob.constraints.apply_t(self.step.gradient_q.ravel())
 
     def solve(self, damping: float, res: np.ndarray | None = None) -> np.ndarray:
         """The damped step for the residual vector ``res`` (default: the current residuals)."""
         dq = self.step.solve(damping, self.r if res is None else np.ascontiguousarray(res, dtype=float))
         if dq is None:
             raise np.linalg.LinAlgError("singular KKT matrix or non-finite step")
-        return self.prob.constraints.PT @ dq.ravel()
+        return self.prob.constraints.apply_t(dq.ravel())
 
     def model_change(self, dz: np.ndarray) -> np.ndarray:
-        return self.step.model_change((self.prob.constraints.P @ dz).reshape(self.n, 2))
+        return self.step.model_change(self.prob.constraints.apply(dz).reshape(self.n, 2))
 
 
 Linearization = Union[FixedLinearization, ResampledLinearization, CompiledLinearization]
