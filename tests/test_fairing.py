@@ -429,6 +429,25 @@ def test_station_placer_matches_exact_arc_length():
         np.testing.assert_allclose(table.s(t), np.linspace(0, 1, 161) * table.total, rtol=0, atol=1e-11 * table.total)
 
 
+def test_station_tables_are_shared_per_knot_vector_and_read_only():
+    from fairspline._fair_stations import StationPlacer, tables_for
+
+    curve = log_spiral_curve(10)
+    knots = np.asarray(curve.knots)
+    placer, table = tables_for(knots, curve.degree, curve.n_control_points)
+    again = tables_for(knots.copy(), curve.degree, curve.n_control_points)
+    assert again[0] is placer and again[1] is table
+    other = tables_for(knots * 2.0, curve.degree, curve.n_control_points)
+    assert other[0] is not placer
+    np.testing.assert_array_equal(other[0].a, 2.0 * placer.a)
+    with pytest.raises(ValueError, match="read-only"):
+        placer.h[0] = 1.0
+    fresh = StationPlacer(knots, curve.degree, curve.n_control_points)
+    cp = np.asarray(curve.control_points)
+    for got, expect in zip(placer.stations(cp, 81), fresh.stations(cp, 81)):
+        np.testing.assert_array_equal(got, expect)
+
+
 @pytest.mark.parametrize("clamp", [False, True], ids=["uniform", "clamped"])
 def test_tabulated_basis_derivatives_match_scipy(clamp):
     from fairspline._fair_stations import SpanPolynomials, Stations

@@ -20,7 +20,7 @@ import scipy.sparse
 
 from . import _backend
 from ._fair_ends import parametrization
-from ._fair_stations import SUB_PER_SPAN, SpanPolynomials, StationPlacer, Stations
+from ._fair_stations import SUB_PER_SPAN, Stations, tables_for
 from ._numeric import basis_function_derivatives, find_spans, kappa_from_derivatives, kappa_rate_from_derivatives
 from .bspline import BSpline
 from .geometry import cap_radius
@@ -108,8 +108,7 @@ class Problem:
         self.constraints = parametrization(curve, ends)
         self.q0 = self.constraints.q0
         self.nz = self.constraints.nz
-        self.placer = StationPlacer(self.knots, self.p, self.n)
-        self.table = SpanPolynomials(self.knots, self.p, self.n)
+        self.placer, self.table = tables_for(self.knots, self.p, self.n)
         self.fixed_stations: Stations | None = None if resample else self.stations_for(self.q0)
         self._rho_hat: np.ndarray | None = None
         self.kkt = KKTLayout.for_problem(self) if resample else None

@@ -15,7 +15,7 @@ import scipy.sparse
 
 from ._numeric import basis_function_derivatives, find_spans, gauss_legendre, span_bounds
 
-__all__ = ["SUB_PER_SPAN", "gauss_antiderivative", "StationPlacer", "SpanPolynomials", "Stations"]
+__all__ = ["SUB_PER_SPAN", "gauss_antiderivative", "StationPlacer", "SpanPolynomials", "Stations", "tables_for"]
 
 #: Arc-length rule used to place stations during the iteration (see StationPlacer): pieces
 #: per knot span, Gauss nodes per piece, Newton steps for t(s).
@@ -183,6 +183,36 @@ class SpanPolynomials:
         powers[:, 0, 1:] = x[:, None]
         np.multiply.accumulate(powers, axis=2, out=powers)
         return np.matmul(powers, self.coef[span]).reshape(t.shape[0], 3, p + 1)
+
+
+#: Knot vectors whose tables :func:`tables_for` keeps (the editor and automatic fairing fair
+#: curves on the same knots again and again; a few entries cover them).
+_TABLE_CACHE_SIZE = 8
+_tables: dict[tuple, tuple["StationPlacer", "SpanPolynomials"]] = {}
+
+
+def tables_for(knots: np.ndarray, degree: int, n_cp: int) -> tuple["StationPlacer", "SpanPolynomials"]:
+    """The station placer and span tables of a knot vector, built once per knot vector.
+
+    Both depend on the knots and degree only (never on the control points), and nothing
+    writes to them after construction, so one pair is shared by every fair on these knots;
+    the most recently used _TABLE_CACHE_SIZE knot vectors are kept.
+    """
+    knots = np.asarray(knots, dtype=float)
+    key = (degree, n_cp, knots.tobytes())
+    hit = _tables.pop(key, None)
+    if hit is None:
+        own = knots.copy()
+        own.flags.writeable = False
+        hit = (StationPlacer(own, degree, n_cp), SpanPolynomials(own, degree, n_cp))
+        for table in hit:  # shared from now on: read-only, so no caller can change another's
+            for value in vars(table).values():
+                if isinstance(value, np.ndarray):
+                    value.flags.writeable = False
+        while len(_tables) >= _TABLE_CACHE_SIZE:
+            _tables.pop(next(iter(_tables)))
+    _tables[key] = hit  # most recently used last
+    return hit
 
 
 class Stations:
