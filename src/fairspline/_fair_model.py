@@ -111,6 +111,7 @@ class Problem:
         self.placer, self.table = tables_for(self.knots, self.p, self.n)
         self.fixed_stations: Stations | None = None if resample else self.stations_for(self.q0)
         self._rho_hat: np.ndarray | None = None
+        self._abs_rho_hat: np.ndarray | None = None
         self.kkt = KKTLayout.for_problem(self) if resample else None
         #: The compiled kernel (evaluation and linearization of the re-sampled problem), or None.
         self.kernel: Any = _backend.fair_kernel(**self.kernel_tables()) if resample else None
@@ -199,11 +200,23 @@ class Problem:
 
     def errors(self, s: State) -> np.ndarray:
         """Relative radius errors |rho - rho_hat| / |rho_hat| (both capped at the limit), as
-        ``Target.relative_error`` gives them, with the capped target radii computed once."""
+        ``Target.relative_error`` gives them, with the capped target radii computed once.
+
+        The radius is :func:`fairspline.geometry.cap_radius` of kappa, inlined: 1 / kappa, and
+        +-limit where |kappa| limit <= 1 (the sign of kappa, +limit at 0); NaN stays NaN.  This
+        runs once per iteration, where cap_radius's general checks cost more than the arithmetic.
+        """
         if self._rho_hat is None:
             self._rho_hat = cap_radius(np.asarray(self.kappa_hat, dtype=float), self.limit)
+            self._abs_rho_hat = np.abs(self._rho_hat)
+        kappa, limit = s.kappa, self.limit
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            rho = 1.0 / kappa  # overflows only where |kappa| limit <= 1, replaced next
+            capped = np.abs(kappa) * limit <= 1.0
+        if capped.any():
+            rho[capped] = np.where(kappa[capped] < 0, -limit, limit)
         with np.errstate(divide="ignore", invalid="ignore"):
-            return np.abs(cap_radius(s.kappa, self.limit) - self._rho_hat) / np.abs(self._rho_hat)
+            return np.abs(rho - self._rho_hat) / self._abs_rho_hat
 
     # -------------------------------------------------------------- Jacobian at fixed stations
     def local_jacobian(self, s: State) -> np.ndarray:

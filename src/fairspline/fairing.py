@@ -386,7 +386,7 @@ def _record(prob: Problem, iteration: int, state: State, damping: float) -> Iter
     """The history entry of ``state``: cost and relative radius errors."""
     e = prob.errors(state)
     with np.errstate(over="ignore"):  # errors of 1e300 (a radius no curve has) make an infinite rms
-        rms = float(np.sqrt(np.mean(e**2)))
+        rms = float(np.sqrt(np.add.reduce(e * e) / e.size))  # np.mean's own sum, without its dispatch
     return IterationInfo(iteration, state.cost, rms, float(e.max()), damping)
 
 
