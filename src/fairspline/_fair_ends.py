@@ -99,8 +99,12 @@ def _null_space_blocks(start: tuple, end: tuple) -> list[tuple[np.ndarray, np.nd
     return [(idx, _null_space(full))]
 
 
-def _coords(idx: np.ndarray) -> np.ndarray:
-    """Interleaved (x, y) coordinate indices of the control points ``idx``."""
+def _coords(idx: np.ndarray) -> np.ndarray | slice:
+    """Interleaved (x, y) coordinates of the control points ``idx``: a slice when they are
+    consecutive (always, for the blocks fair makes; a slice indexes without a gather)."""
+    if idx.shape[0] == 0 or np.array_equal(idx, np.arange(idx[0], idx[0] + idx.shape[0])):
+        first = int(idx[0]) if idx.shape[0] else 0
+        return slice(2 * first, 2 * (first + idx.shape[0]))
     out = np.empty(2 * idx.shape[0], dtype=np.int64)
     out[0::2] = 2 * idx
     out[1::2] = 2 * idx + 1
@@ -133,9 +137,9 @@ class Parametrization:
     interior_slice : slice
         The z coordinates of the free interior points, (x, y) per point.
     blocks : tuple
-        (interleaved coordinate indices, slice of z, dense basis) of each end block: P's
-        entries there.
-    interior_coords : ndarray
+        (interleaved coordinates, slice of z, dense basis) of each end block: P's entries
+        there.  Coordinates are a slice, or an index array if the block were not consecutive.
+    interior_coords : slice or ndarray
         The interleaved coordinates of the interior points (P's identity part).
     """
 
@@ -146,18 +150,20 @@ class Parametrization:
     point_slices: tuple
     interior_slice: slice
     blocks: tuple
-    interior_coords: np.ndarray
+    interior_coords: np.ndarray | slice
     _sparse: dict = field(default_factory=dict, repr=False)
 
     @property
     def P(self) -> scipy.sparse.csr_matrix:
         if "P" not in self._sparse:
-            rows = [self.interior_coords]
+            every = np.arange(self.q0.size)
+            interior = every[self.interior_coords]
+            rows = [interior]
             cols = [np.arange(self.interior_slice.start, self.interior_slice.stop)]
-            vals = [np.ones(self.interior_coords.shape[0])]
+            vals = [np.ones(interior.shape[0])]
             for coords, sl, basis in self.blocks:
                 rr, cc = np.nonzero(np.abs(basis) > 0)
-                rows.append(coords[rr])
+                rows.append(every[coords][rr])
                 cols.append(sl.start + cc)
                 vals.append(basis[rr, cc])
             self._sparse["P"] = scipy.sparse.csr_matrix(

@@ -322,6 +322,12 @@ class Problem:
 
 
 # ---------------------------------------------------------------------- KKT layout
+def _interleave(*columns: np.ndarray) -> np.ndarray:
+    """The columns' entries interleaved, row by row (``np.ravel(np.c_[...])`` without its
+    index-trick dispatch, which costs more than the work at fairing's sizes)."""
+    return np.stack(columns, axis=1).ravel()
+
+
 @dataclass(frozen=True, slots=True, eq=False)
 class KKTLayout:
     """Band layout of the re-sampled step's KKT matrix: fixed per problem.
@@ -367,11 +373,11 @@ class KKTLayout:
         k = np.arange(n)
         # running sums: u_k - u_{k-1} - c_k . dq_k = 0, multiplier at off + 4k + 3
         cr = [np.repeat(off + 4 * k + 3, 3), off + 4 * k[1:] + 3]
-        cc = [np.ravel(np.c_[off + 4 * k + 2, off + 4 * k, off + 4 * k + 1]), off + 4 * k[1:] - 2]
-        cv = [np.ravel(np.c_[np.ones(n), np.zeros(n), np.zeros(n)]), -np.ones(n - 1)]
-        slots = np.ravel(np.c_[3 * k + 1, 3 * k + 2])
+        cc = [_interleave(off + 4 * k + 2, off + 4 * k, off + 4 * k + 1), off + 4 * k[1:] - 2]
+        cv = [_interleave(np.ones(n), np.zeros(n), np.zeros(n)), -np.ones(n - 1)]
+        slots = _interleave(3 * k + 1, 3 * k + 2)
         for rows, block, mpos in ((rs, bs, np.arange(ns)), (re, be, off + 4 * n + np.arange(ne))):
-            coords = np.ravel(np.c_[off + 4 * block, off + 4 * block + 1])
+            coords = _interleave(off + 4 * block, off + 4 * block + 1)
             rr, ci = np.nonzero(rows)
             cr.append(mpos[rr])
             cc.append(coords[ci])
@@ -386,5 +392,5 @@ class KKTLayout:
             cols=np.concatenate([c_all, r_all]),
             values=np.concatenate([v_all, v_all]),
             slots=np.concatenate([slots, slots + v_all.shape[0]]),
-            coord_pos=np.ravel(np.c_[off + 4 * k, off + 4 * k + 1]),
+            coord_pos=_interleave(off + 4 * k, off + 4 * k + 1),
         )
