@@ -18,7 +18,7 @@ import scipy.sparse
 from ._numeric import basis_function_derivatives, find_spans
 from .bspline import BSpline
 
-__all__ = ["Parametrization", "end_rows", "parametrization"]
+__all__ = ["Parametrization", "end_basis", "end_rows", "parametrization"]
 
 #: Orders of the end derivatives each geometric end condition constrains.
 _ORDERS = {"G0": 0, "G1": 1, "G2": 2}
@@ -41,18 +41,44 @@ def _normal_row(c: np.ndarray, nrm: np.ndarray) -> np.ndarray:
     return r
 
 
+#: Knot vectors whose end bases :func:`end_basis` keeps (fair calls on the same knots reuse them).
+_END_CACHE_SIZE = 16
+_end_bases: dict[tuple, tuple[int, np.ndarray]] = {}
+
+
+def end_basis(knots: np.ndarray, degree: int, n_cp: int, at_start: bool) -> tuple[int, np.ndarray]:
+    """(span, basis derivatives of orders 0, 1, 2 there, shape (3, degree + 1)) at one end of
+    the domain [knots[degree], knots[N]].
+
+    They depend on the knots only, and every fair on a knot vector needs them (the end
+    conditions here, the tangent checks of the compiled kernel), so they are computed once per
+    knot vector (read-only; the lower orders are exactly those a call with fewer orders gives).
+    """
+    knots = np.asarray(knots, dtype=float)
+    key = (degree, n_cp, at_start, knots.tobytes())
+    hit = _end_bases.pop(key, None)
+    if hit is None:
+        x = np.array([knots[degree] if at_start else knots[n_cp]])
+        span = find_spans(knots, degree, n_cp, x)
+        ders = basis_function_derivatives(knots, degree, span, x, 2)[:, 0]
+        ders.flags.writeable = False
+        hit = (int(span[0]), ders)
+        while len(_end_bases) >= _END_CACHE_SIZE:
+            _end_bases.pop(next(iter(_end_bases)))
+    _end_bases[key] = hit  # most recently used last
+    return hit
+
+
 def end_rows(curve: BSpline, ends: str, at_start: bool) -> tuple[np.ndarray, np.ndarray]:
     """(indices of the end block, constraint matrix on its interleaved coordinates) at one end."""
     knots, p, n = np.asarray(curve.knots), curve.degree, curve.n_control_points
     if ends == "fixed-control-points":
         return np.array([0 if at_start else n - 1]), np.eye(2)
-    a, b = curve.domain
-    x = np.array([a if at_start else b])
-    span = find_spans(knots, p, n, x)
-    first = int(span[0]) - p
+    span, ders = end_basis(knots, p, n, at_start)
+    first = span - p
     local = np.arange(first, first + p + 1)
     orders = _ORDERS[ends]
-    bas = list(basis_function_derivatives(knots, p, span, x, orders)[:, 0])
+    bas = list(ders[: orders + 1])
     used = np.zeros(p + 1, dtype=bool)
     for v in bas:
         used |= np.abs(v) > 1e-14 * np.abs(v).max()
@@ -78,6 +104,8 @@ def _null_space(a: np.ndarray) -> np.ndarray:
     the largest), on numpy's SVD directly: the end blocks are a few control points, and at this
     size scipy's checks and driver selection cost more than the factorization.
     """
+    if a.shape[0] == a.shape[1] and np.array_equal(a, np.eye(a.shape[0])):
+        return np.zeros((a.shape[1], 0))  # a fixed (or clamped G0) end point: nothing moves
     _, s, vh = np.linalg.svd(a, full_matrices=True)
     tol = (s.max() if s.size else 0.0) * np.finfo(float).eps * max(a.shape)
     rank = int(np.sum(s > tol))

@@ -19,9 +19,9 @@ import numpy as np
 import scipy.sparse
 
 from . import _backend
-from ._fair_ends import parametrization
+from ._fair_ends import end_basis, parametrization
 from ._fair_stations import SUB_PER_SPAN, Stations, tables_for
-from ._numeric import basis_function_derivatives, find_spans, kappa_from_derivatives, kappa_rate_from_derivatives
+from ._numeric import kappa_from_derivatives, kappa_rate_from_derivatives
 from .bspline import BSpline
 from .geometry import cap_radius
 from .targets import Target
@@ -121,11 +121,9 @@ class Problem:
         pl, tb, kkt = self.placer, self.table, self.kkt
         assert kkt is not None
         checks = []
-        for t_end, d_end in self.constraints.tangent_checks:
-            x = np.array([float(t_end)])
-            span = find_spans(self.knots, self.p, self.n, x)
-            b1 = basis_function_derivatives(self.knots, self.p, span, x, 1)[1, 0]
-            checks.append((int(span[0]) - self.p, np.ascontiguousarray(b1), (float(d_end[0]), float(d_end[1]))))
+        for at_start, (_, d_end) in zip((True, False), self.constraints.tangent_checks):
+            span, ders = end_basis(self.knots, self.p, self.n, at_start)  # tangent_checks: (a, ...), (b, ...)
+            checks.append((span - self.p, np.ascontiguousarray(ders[1]), (float(d_end[0]), float(d_end[1]))))
         i64 = np.int64
         return dict(
             knots=np.ascontiguousarray(self.knots, dtype=float), degree=self.p, n=self.n, m=self.m, g=pl.g,
@@ -325,7 +323,10 @@ class Problem:
 def _interleave(*columns: np.ndarray) -> np.ndarray:
     """The columns' entries interleaved, row by row (``np.ravel(np.c_[...])`` without its
     index-trick dispatch, which costs more than the work at fairing's sizes)."""
-    return np.stack(columns, axis=1).ravel()
+    out = np.empty((columns[0].shape[0], len(columns)), dtype=np.result_type(*columns))
+    for j, col in enumerate(columns):
+        out[:, j] = col
+    return out.ravel()
 
 
 @dataclass(frozen=True, slots=True, eq=False)
