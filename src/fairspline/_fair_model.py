@@ -133,8 +133,8 @@ class Problem:
             span_length=np.ascontiguousarray(tb.h), grid=np.ascontiguousarray(self.s_bar),
             w=np.ascontiguousarray(self.w), kappa_hat=np.ascontiguousarray(self.kappa_hat, dtype=float),
             checks=checks, offset=kkt.offset, bandwidth=kkt.lower, size=kkt.size,
-            rows=kkt.rows.astype(i64), cols=kkt.cols.astype(i64), values=np.ascontiguousarray(kkt.values, dtype=float),
-            slots=kkt.slots.astype(i64),
+            rows=kkt.rows.astype(i64, copy=False), cols=kkt.cols.astype(i64, copy=False), values=np.ascontiguousarray(kkt.values, dtype=float),
+            slots=kkt.slots.astype(i64, copy=False),
         )
 
     # -------------------------------------------------------------- evaluation
@@ -366,8 +366,23 @@ class KKTLayout:
 
     @classmethod
     def for_problem(cls, prob: Problem) -> "KKTLayout":
-        p, n = prob.p, prob.n
+        """The layout of ``prob``: built once per (degree, N, end constraint rows) and shared
+        (read-only), since fair calls on one curve family repeat them."""
         (bs, rs), (be, re) = prob.constraints.end_rows
+        key = (prob.p, prob.n, bs.tobytes(), rs.shape, rs.tobytes(), be.tobytes(), re.shape, re.tobytes())
+        hit = _layouts.pop(key, None)
+        if hit is None:
+            hit = cls._build(prob.p, prob.n, prob.constraints.end_rows)
+            for value in (hit.rows, hit.cols, hit.values, hit.slots, hit.coord_pos):
+                value.flags.writeable = False
+            while len(_layouts) >= _LAYOUT_CACHE_SIZE:
+                _layouts.pop(next(iter(_layouts)))
+        _layouts[key] = hit  # most recently used last
+        return hit
+
+    @classmethod
+    def _build(cls, p: int, n: int, end_rows: tuple) -> "KKTLayout":
+        (bs, rs), (be, re) = end_rows
         ns, ne = rs.shape[0], re.shape[0]
         off = ns
         bw = max(4 * p + 3, ns + 4 * (bs[-1] + 1), ne + 4 * (n - be[0]), 5)
@@ -395,3 +410,8 @@ class KKTLayout:
             slots=np.concatenate([slots, slots + v_all.shape[0]]),
             coord_pos=_interleave(off + 4 * k, off + 4 * k + 1),
         )
+
+
+#: KKT layouts :meth:`KKTLayout.for_problem` keeps, most recently used last.
+_LAYOUT_CACHE_SIZE = 16
+_layouts: dict[tuple, KKTLayout] = {}
