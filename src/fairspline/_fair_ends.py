@@ -129,8 +129,9 @@ def _null_space_blocks(start: tuple, end: tuple) -> list[tuple[np.ndarray, np.nd
 
 def _coords(idx: np.ndarray) -> np.ndarray | slice:
     """Interleaved (x, y) coordinates of the control points ``idx``: a slice when they are
-    consecutive (always, for the blocks fair makes; a slice indexes without a gather)."""
-    if idx.shape[0] == 0 or np.array_equal(idx, np.arange(idx[0], idx[0] + idx.shape[0])):
+    consecutive (always, for the blocks fair makes; a slice indexes without a gather).
+    ``idx`` is increasing (an arange or a nonzero), so first and last tell."""
+    if idx.shape[0] == 0 or int(idx[-1]) - int(idx[0]) == idx.shape[0] - 1:
         first = int(idx[0]) if idx.shape[0] else 0
         return slice(2 * first, 2 * (first + idx.shape[0]))
     out = np.empty(2 * idx.shape[0], dtype=np.int64)
