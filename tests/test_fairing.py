@@ -429,6 +429,34 @@ def test_station_placer_matches_exact_arc_length():
         np.testing.assert_allclose(table.s(t), np.linspace(0, 1, 161) * table.total, rtol=0, atol=1e-11 * table.total)
 
 
+@pytest.mark.parametrize("ends", ["fixed-control-points", "G0", "G1", "G2"])
+@pytest.mark.parametrize("small", [False, True], ids=["quintic", "cubic-4-points"])
+def test_parametrization_products_match_its_sparse_matrix(ends, small):
+    from fairspline._fair_ends import end_rows, parametrization
+
+    if small:  # four control points: the G2 end blocks overlap and make one block
+        pts = np.array([[0.0, 0.0], [1.0, 0.6], [2.0, 0.7], [3.0, 0.2]])
+        curve = fs.BSpline.from_scipy(make_interp_spline(np.arange(4.0), pts, k=3))
+    else:
+        curve = log_spiral_curve(12)
+    par = parametrization(curve, ends)
+    if small and ends == "G2":
+        assert len(par.blocks) == 1
+    rng = np.random.default_rng(7)
+    z, v = rng.normal(size=par.nz), rng.normal(size=2 * curve.n_control_points)
+    np.testing.assert_allclose(par.apply(z), par.P @ z, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(par.apply_t(v), par.PT @ v, rtol=0, atol=1e-14)
+    dense = par.P.toarray()
+    np.testing.assert_allclose(dense.T @ dense, np.eye(par.nz), rtol=0, atol=1e-13)  # orthonormal columns
+    # every z keeps the end constraints (the rows vanish on the input's own displacement 0)
+    q = par.control_points(z).ravel()
+    for at_start in (True, False):
+        block, rows = end_rows(curve, ends, at_start)
+        coords = np.ravel(np.c_[2 * block, 2 * block + 1])
+        q0 = np.asarray(curve.control_points, dtype=float).ravel()
+        np.testing.assert_allclose(rows @ (q[coords] - q0[coords]), 0.0, rtol=0, atol=1e-12)
+
+
 def test_station_tables_are_shared_per_knot_vector_and_read_only():
     from fairspline._fair_stations import StationPlacer, tables_for
 
