@@ -19,9 +19,9 @@ import numpy as np
 import scipy.sparse
 
 from . import _backend
-from ._fair_ends import parametrization
-from ._fair_stations import SUB_PER_SPAN, SpanPolynomials, StationPlacer, Stations
-from ._numeric import basis_function_derivatives, find_spans, kappa_from_derivatives, kappa_rate_from_derivatives
+from ._fair_ends import end_basis, parametrization
+from ._fair_stations import SUB_PER_SPAN, Stations, tables_for
+from ._numeric import kappa_from_derivatives, kappa_rate_from_derivatives
 from .bspline import BSpline
 from .geometry import cap_radius
 from .targets import Target
@@ -108,10 +108,10 @@ class Problem:
         self.constraints = parametrization(curve, ends)
         self.q0 = self.constraints.q0
         self.nz = self.constraints.nz
-        self.placer = StationPlacer(self.knots, self.p, self.n)
-        self.table = SpanPolynomials(self.knots, self.p, self.n)
+        self.placer, self.table = tables_for(self.knots, self.p, self.n)
         self.fixed_stations: Stations | None = None if resample else self.stations_for(self.q0)
         self._rho_hat: np.ndarray | None = None
+        self._abs_rho_hat: np.ndarray | None = None
         self.kkt = KKTLayout.for_problem(self) if resample else None
         #: The compiled kernel (evaluation and linearization of the re-sampled problem), or None.
         self.kernel: Any = _backend.fair_kernel(**self.kernel_tables()) if resample else None
@@ -121,11 +121,9 @@ class Problem:
         pl, tb, kkt = self.placer, self.table, self.kkt
         assert kkt is not None
         checks = []
-        for t_end, d_end in self.constraints.tangent_checks:
-            x = np.array([float(t_end)])
-            span = find_spans(self.knots, self.p, self.n, x)
-            b1 = basis_function_derivatives(self.knots, self.p, span, x, 1)[1, 0]
-            checks.append((int(span[0]) - self.p, np.ascontiguousarray(b1), (float(d_end[0]), float(d_end[1]))))
+        for at_start, (_, d_end) in zip((True, False), self.constraints.tangent_checks):
+            span, ders = end_basis(self.knots, self.p, self.n, at_start)  # tangent_checks: (a, ...), (b, ...)
+            checks.append((span - self.p, np.ascontiguousarray(ders[1]), (float(d_end[0]), float(d_end[1]))))
         i64 = np.int64
         return dict(
             knots=np.ascontiguousarray(self.knots, dtype=float), degree=self.p, n=self.n, m=self.m, g=pl.g,
@@ -135,8 +133,8 @@ class Problem:
             span_length=np.ascontiguousarray(tb.h), grid=np.ascontiguousarray(self.s_bar),
             w=np.ascontiguousarray(self.w), kappa_hat=np.ascontiguousarray(self.kappa_hat, dtype=float),
             checks=checks, offset=kkt.offset, bandwidth=kkt.lower, size=kkt.size,
-            rows=kkt.rows.astype(i64), cols=kkt.cols.astype(i64), values=np.ascontiguousarray(kkt.values, dtype=float),
-            slots=kkt.slots.astype(i64),
+            rows=kkt.rows.astype(i64, copy=False), cols=kkt.cols.astype(i64, copy=False), values=np.ascontiguousarray(kkt.values, dtype=float),
+            slots=kkt.slots.astype(i64, copy=False),
         )
 
     # -------------------------------------------------------------- evaluation
@@ -200,11 +198,23 @@ class Problem:
 
     def errors(self, s: State) -> np.ndarray:
         """Relative radius errors |rho - rho_hat| / |rho_hat| (both capped at the limit), as
-        ``Target.relative_error`` gives them, with the capped target radii computed once."""
+        ``Target.relative_error`` gives them, with the capped target radii computed once.
+
+        The radius is :func:`fairspline.geometry.cap_radius` of kappa, inlined: 1 / kappa, and
+        +-limit where |kappa| limit <= 1 (the sign of kappa, +limit at 0); NaN stays NaN.  This
+        runs once per iteration, where cap_radius's general checks cost more than the arithmetic.
+        """
         if self._rho_hat is None:
             self._rho_hat = cap_radius(np.asarray(self.kappa_hat, dtype=float), self.limit)
+            self._abs_rho_hat = np.abs(self._rho_hat)
+        kappa, limit = s.kappa, self.limit
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            rho = 1.0 / kappa  # overflows only where |kappa| limit <= 1, replaced next
+            capped = np.abs(kappa) * limit <= 1.0
+        if capped.any():
+            rho[capped] = np.where(kappa[capped] < 0, -limit, limit)
         with np.errstate(divide="ignore", invalid="ignore"):
-            return np.abs(cap_radius(s.kappa, self.limit) - self._rho_hat) / np.abs(self._rho_hat)
+            return np.abs(rho - self._rho_hat) / self._abs_rho_hat
 
     # -------------------------------------------------------------- Jacobian at fixed stations
     def local_jacobian(self, s: State) -> np.ndarray:
@@ -310,6 +320,15 @@ class Problem:
 
 
 # ---------------------------------------------------------------------- KKT layout
+def _interleave(*columns: np.ndarray) -> np.ndarray:
+    """The columns' entries interleaved, row by row (``np.ravel(np.c_[...])`` without its
+    index-trick dispatch, which costs more than the work at fairing's sizes)."""
+    out = np.empty((columns[0].shape[0], len(columns)), dtype=np.result_type(*columns))
+    for j, col in enumerate(columns):
+        out[:, j] = col
+    return out.ravel()
+
+
 @dataclass(frozen=True, slots=True, eq=False)
 class KKTLayout:
     """Band layout of the re-sampled step's KKT matrix: fixed per problem.
@@ -347,19 +366,34 @@ class KKTLayout:
 
     @classmethod
     def for_problem(cls, prob: Problem) -> "KKTLayout":
-        p, n = prob.p, prob.n
+        """The layout of ``prob``: built once per (degree, N, end constraint rows) and shared
+        (read-only), since fair calls on one curve family repeat them."""
         (bs, rs), (be, re) = prob.constraints.end_rows
+        key = (prob.p, prob.n, bs.tobytes(), rs.shape, rs.tobytes(), be.tobytes(), re.shape, re.tobytes())
+        hit = _layouts.pop(key, None)
+        if hit is None:
+            hit = cls._build(prob.p, prob.n, prob.constraints.end_rows)
+            for value in (hit.rows, hit.cols, hit.values, hit.slots, hit.coord_pos):
+                value.flags.writeable = False
+            while len(_layouts) >= _LAYOUT_CACHE_SIZE:
+                _layouts.pop(next(iter(_layouts)))
+        _layouts[key] = hit  # most recently used last
+        return hit
+
+    @classmethod
+    def _build(cls, p: int, n: int, end_rows: tuple) -> "KKTLayout":
+        (bs, rs), (be, re) = end_rows
         ns, ne = rs.shape[0], re.shape[0]
         off = ns
         bw = max(4 * p + 3, ns + 4 * (bs[-1] + 1), ne + 4 * (n - be[0]), 5)
         k = np.arange(n)
         # running sums: u_k - u_{k-1} - c_k . dq_k = 0, multiplier at off + 4k + 3
         cr = [np.repeat(off + 4 * k + 3, 3), off + 4 * k[1:] + 3]
-        cc = [np.ravel(np.c_[off + 4 * k + 2, off + 4 * k, off + 4 * k + 1]), off + 4 * k[1:] - 2]
-        cv = [np.ravel(np.c_[np.ones(n), np.zeros(n), np.zeros(n)]), -np.ones(n - 1)]
-        slots = np.ravel(np.c_[3 * k + 1, 3 * k + 2])
+        cc = [_interleave(off + 4 * k + 2, off + 4 * k, off + 4 * k + 1), off + 4 * k[1:] - 2]
+        cv = [_interleave(np.ones(n), np.zeros(n), np.zeros(n)), -np.ones(n - 1)]
+        slots = _interleave(3 * k + 1, 3 * k + 2)
         for rows, block, mpos in ((rs, bs, np.arange(ns)), (re, be, off + 4 * n + np.arange(ne))):
-            coords = np.ravel(np.c_[off + 4 * block, off + 4 * block + 1])
+            coords = _interleave(off + 4 * block, off + 4 * block + 1)
             rr, ci = np.nonzero(rows)
             cr.append(mpos[rr])
             cc.append(coords[ci])
@@ -374,5 +408,10 @@ class KKTLayout:
             cols=np.concatenate([c_all, r_all]),
             values=np.concatenate([v_all, v_all]),
             slots=np.concatenate([slots, slots + v_all.shape[0]]),
-            coord_pos=np.ravel(np.c_[off + 4 * k, off + 4 * k + 1]),
+            coord_pos=_interleave(off + 4 * k, off + 4 * k + 1),
         )
+
+
+#: KKT layouts :meth:`KKTLayout.for_problem` keeps, most recently used last.
+_LAYOUT_CACHE_SIZE = 16
+_layouts: dict[tuple, KKTLayout] = {}
