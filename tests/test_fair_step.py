@@ -79,3 +79,44 @@ def test_iteration_stalls_when_no_step_can_lower_the_cost():
     assert res.status == "constrained" and "tolerance" in res.reason and "no damped step" in res.reason
     assert res.history[0].cost == res.cost
     np.testing.assert_array_equal(res.curve.control_points, curve.control_points)
+
+
+def test_the_shared_tables_serve_threads_at_once():
+    # the editor server fairs in threads: the per-knot-vector caches must hand every thread
+    # its tables while others insert and evict (more knot vectors than the caches keep)
+    import threading
+
+    from fairspline._cache import RecentCache
+
+    cache: RecentCache[int] = RecentCache(3)
+    errors: list[BaseException] = []
+
+    def hammer(seed: int) -> None:
+        rng = np.random.default_rng(seed)
+        try:
+            for _ in range(3000):
+                k = int(rng.integers(0, 12))
+                assert cache.get(k, lambda k=k: k * k) == k * k
+        except BaseException as exc:  # noqa: BLE001 - collected for the assertion below
+            errors.append(exc)
+
+    threads = [threading.Thread(target=hammer, args=(s,)) for s in range(6)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors and len(cache) <= 3
+    # and real fairs in threads, each on its own knot vector (more than the caches keep)
+    curves = [fs.interpolate(np.c_[np.linspace(0, 9, m), np.sin(np.linspace(0, 3, m))]).curve for m in range(6, 26)]
+    alone = [fs.fair(c, target=targets.arc(12.0), max_iterations=5).curve.control_points for c in curves]
+    together: dict[int, np.ndarray] = {}
+
+    def run(i: int) -> None:
+        together[i] = fs.fair(curves[i], target=targets.arc(12.0), max_iterations=5).curve.control_points
+
+    threads = [threading.Thread(target=run, args=(i,)) for i in range(len(curves))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert all(np.array_equal(together[i], alone[i]) for i in range(len(curves)))

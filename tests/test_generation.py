@@ -444,3 +444,18 @@ def test_uneven_spacing_with_uniform_knots_warns_and_chord_does_not():
         warnings.simplefilter("error", ParametrizationWarning)
         fs.interpolate(pts, parametrization="chord")
         fs.interpolate(np.c_[np.arange(6.0), np.zeros(6)])  # even spacing: silent
+
+
+@pytest.mark.parametrize("scale", [1e-100, 1e-60, 1e60, 1e200])
+@pytest.mark.parametrize("parametrization", ["uniform", "chord", "centripetal"])
+def test_points_in_a_unit_the_arithmetic_cannot_hold_are_refused(scale, parametrization):
+    # 1/h**4 in the derivative rows and the squared chords overflow or underflow there: a clear
+    # error instead of NaN control points, a LAPACK failure or a perimeter of 0
+    P = _walk(12, 12, 2) * scale
+    with pytest.raises(InvalidInputError, match=r"points must span between 1e-50 and 1e\+50 .*; got "):
+        fs.interpolate(P, parametrization=parametrization)
+    with pytest.raises(InvalidInputError, match="points must span"):
+        fs.fit(P, np.ones_like(P) * scale)
+    # well inside the range the same points interpolate, exactly through them
+    r = fs.interpolate(P / scale * 1e-40, parametrization=parametrization)
+    assert np.all(np.isfinite(r.curve.control_points)) and r.max_position_error <= 1e-12 * 1e-40 * 20

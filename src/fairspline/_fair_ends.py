@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse
 
+from ._cache import RecentCache
 from ._numeric import basis_function_derivatives, find_spans
 from .bspline import BSpline
 
@@ -42,8 +43,7 @@ def _normal_row(c: np.ndarray, nrm: np.ndarray) -> np.ndarray:
 
 
 #: Knot vectors whose end bases :func:`end_basis` keeps (fair calls on the same knots reuse them).
-_END_CACHE_SIZE = 16
-_end_bases: dict[tuple, tuple[int, np.ndarray]] = {}
+_end_bases: RecentCache[tuple[int, np.ndarray]] = RecentCache(16)
 
 
 def end_basis(knots: np.ndarray, degree: int, n_cp: int, at_start: bool) -> tuple[int, np.ndarray]:
@@ -55,18 +55,15 @@ def end_basis(knots: np.ndarray, degree: int, n_cp: int, at_start: bool) -> tupl
     knot vector (read-only; the lower orders are exactly those a call with fewer orders gives).
     """
     knots = np.asarray(knots, dtype=float)
-    key = (degree, n_cp, at_start, knots.tobytes())
-    hit = _end_bases.pop(key, None)
-    if hit is None:
+
+    def build() -> tuple[int, np.ndarray]:
         x = np.array([knots[degree] if at_start else knots[n_cp]])
         span = find_spans(knots, degree, n_cp, x)
         ders = basis_function_derivatives(knots, degree, span, x, 2)[:, 0]
         ders.flags.writeable = False
-        hit = (int(span[0]), ders)
-        while len(_end_bases) >= _END_CACHE_SIZE:
-            _end_bases.pop(next(iter(_end_bases)))
-    _end_bases[key] = hit  # most recently used last
-    return hit
+        return int(span[0]), ders
+
+    return _end_bases.get((degree, n_cp, at_start, knots.tobytes()), build)
 
 
 def end_rows(curve: BSpline, ends: str, at_start: bool) -> tuple[np.ndarray, np.ndarray]:

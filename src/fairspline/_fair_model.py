@@ -19,6 +19,7 @@ import numpy as np
 import scipy.sparse
 
 from . import _backend
+from ._cache import RecentCache
 from ._fair_ends import end_basis, parametrization
 from ._fair_stations import SUB_PER_SPAN, Stations, tables_for
 from ._numeric import kappa_from_derivatives, kappa_rate_from_derivatives
@@ -370,15 +371,14 @@ class KKTLayout:
         (read-only), since fair calls on one curve family repeat them."""
         (bs, rs), (be, re) = prob.constraints.end_rows
         key = (prob.p, prob.n, bs.tobytes(), rs.shape, rs.tobytes(), be.tobytes(), re.shape, re.tobytes())
-        hit = _layouts.pop(key, None)
-        if hit is None:
-            hit = cls._build(prob.p, prob.n, prob.constraints.end_rows)
-            for value in (hit.rows, hit.cols, hit.values, hit.slots, hit.coord_pos):
+
+        def build() -> "KKTLayout":
+            layout = cls._build(prob.p, prob.n, prob.constraints.end_rows)
+            for value in (layout.rows, layout.cols, layout.values, layout.slots, layout.coord_pos):
                 value.flags.writeable = False
-            while len(_layouts) >= _LAYOUT_CACHE_SIZE:
-                _layouts.pop(next(iter(_layouts)))
-        _layouts[key] = hit  # most recently used last
-        return hit
+            return layout
+
+        return _layouts.get(key, build)
 
     @classmethod
     def _build(cls, p: int, n: int, end_rows: tuple) -> "KKTLayout":
@@ -413,5 +413,4 @@ class KKTLayout:
 
 
 #: KKT layouts :meth:`KKTLayout.for_problem` keeps, most recently used last.
-_LAYOUT_CACHE_SIZE = 16
-_layouts: dict[tuple, KKTLayout] = {}
+_layouts: RecentCache[KKTLayout] = RecentCache(16)

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse
 
+from ._cache import RecentCache
 from ._numeric import basis_function_derivatives, find_spans, gauss_legendre, span_bounds
 
 __all__ = ["SUB_PER_SPAN", "gauss_antiderivative", "StationPlacer", "SpanPolynomials", "Stations", "tables_for"]
@@ -187,8 +188,7 @@ class SpanPolynomials:
 
 #: Knot vectors whose tables :func:`tables_for` keeps (the editor and automatic fairing fair
 #: curves on the same knots again and again; a few entries cover them).
-_TABLE_CACHE_SIZE = 8
-_tables: dict[tuple, tuple["StationPlacer", "SpanPolynomials"]] = {}
+_tables: RecentCache[tuple["StationPlacer", "SpanPolynomials"]] = RecentCache(8)
 
 
 def tables_for(knots: np.ndarray, degree: int, n_cp: int) -> tuple["StationPlacer", "SpanPolynomials"]:
@@ -196,23 +196,21 @@ def tables_for(knots: np.ndarray, degree: int, n_cp: int) -> tuple["StationPlace
 
     Both depend on the knots and degree only (never on the control points), and nothing
     writes to them after construction, so one pair is shared by every fair on these knots;
-    the most recently used _TABLE_CACHE_SIZE knot vectors are kept.
+    the 8 most recently used knot vectors are kept.
     """
     knots = np.asarray(knots, dtype=float)
-    key = (degree, n_cp, knots.tobytes())
-    hit = _tables.pop(key, None)
-    if hit is None:
+
+    def build() -> tuple["StationPlacer", "SpanPolynomials"]:
         own = knots.copy()
         own.flags.writeable = False
-        hit = (StationPlacer(own, degree, n_cp), SpanPolynomials(own, degree, n_cp))
-        for table in hit:  # shared from now on: read-only, so no caller can change another's
+        pair = (StationPlacer(own, degree, n_cp), SpanPolynomials(own, degree, n_cp))
+        for table in pair:  # shared from now on: read-only, so no caller can change another's
             for value in vars(table).values():
                 if isinstance(value, np.ndarray):
                     value.flags.writeable = False
-        while len(_tables) >= _TABLE_CACHE_SIZE:
-            _tables.pop(next(iter(_tables)))
-    _tables[key] = hit  # most recently used last
-    return hit
+        return pair
+
+    return _tables.get((degree, n_cp, knots.tobytes()), build)
 
 
 class Stations:

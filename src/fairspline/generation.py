@@ -349,6 +349,24 @@ def _check_points(points: Any, closed: bool) -> np.ndarray:
     return _checked_points(points, closed)[0]
 
 
+#: The range the points' extent (the largest side of their bounding box) must lie in.  Outside
+#: it the derivative rows, which scale like 1/h**4 in the parameter spans h, and the squared
+#: chords overflow or underflow (chord parameters failed from about 1e-80 and 1e80 when this was
+#: measured); such data is in the wrong unit, and rescaling it is the user's choice, not ours.
+EXTENT_RANGE = (1e-50, 1e50)
+
+
+def _check_extent(P: np.ndarray) -> np.ndarray:
+    extent = float(np.max(P.max(axis=0) - P.min(axis=0)))
+    lo, hi = EXTENT_RANGE
+    if not lo <= extent <= hi:
+        raise InvalidInputError(
+            f"points must span between {lo:g} and {hi:g} (the largest side of their bounding box; "
+            f"rescale the data to another unit); got {extent:.3g}"
+        )
+    return P
+
+
 def _checked_points(points: Any, closed: bool) -> tuple[np.ndarray, float | None]:
     """The given points, checked, and their spacing ratio when it came for free (else None).
 
@@ -370,8 +388,8 @@ def _checked_points(points: Any, closed: bool) -> tuple[np.ndarray, float | None
         if bad < 0 and repeat < 0 and not (closed and np.all(P[0] == P[-1])):
             # sqrt is monotonic and correctly rounded: the same ratio as FitResult.spacing_ratio
             lo = float(np.sqrt(lo2))
-            return P, (float(np.sqrt(hi2)) / lo if lo > 0 else float("inf"))
-    return _check_points_full(points, closed), None
+            return _check_extent(P), (float(np.sqrt(hi2)) / lo if lo > 0 else float("inf"))
+    return _check_extent(_check_points_full(points, closed)), None
 
 
 def _check_points_full(points: Any, closed: bool) -> np.ndarray:

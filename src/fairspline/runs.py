@@ -272,7 +272,7 @@ def sub_curve(curve: "BSpline", start: float, end: float) -> "BSpline":
     lo = int(np.searchsorted(t, start, side="right")) - 1 - k
     first_end = int(np.searchsorted(t, end, side="left"))
     n = first_end - lo
-    piece = type(curve)._unchecked(t[lo : lo + n + k + 1].copy(), p[lo : lo + n].copy(), k)
+    piece = type(curve)(t[lo : lo + n + k + 1], p[lo : lo + n], k)
     return piece.clamped()
 
 

@@ -293,10 +293,12 @@ def read_curves(path: str | os.PathLike, *, isolated: bool = True) -> list[Any]:
 
     The file is read once (STEP, IGES and 3dm: in one child process with the limits of
     :func:`read_curve`, which apply to the whole read), so a file of many curves costs one
-    reader start instead of one per curve.  The curves are those ``read_curve(path,
-    index=i)`` gives for i = 0, 1, ...: every edge of a STEP/IGES model, every curve object of
-    a 3dm file, every SPLINE with control points of a DXF modelspace; a .json curve file holds
-    one.
+    reader start instead of one per curve.  For STEP, IGES and 3dm the curves are those
+    ``read_curve(path, index=i)`` gives for i = 0, 1, ...: every edge of a STEP/IGES model,
+    every curve object of a 3dm file.  For DXF they are the SPLINEs that have control points
+    (fit-point-only SPLINEs are point data, see :func:`read_points`), so when a file holds both
+    kinds the positions differ from ``read_curve``'s index, which counts every SPLINE.  A .json
+    curve file holds one.
 
     Raises
     ------

@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from ..bspline import BSpline
-from ..errors import FormatError, InvalidInputError
+from ..errors import FairsplineError, FormatError, InvalidInputError
 from ..io import read_curve, read_points, reader_limits, write_curve
 from ..io.json_ import check_depth
 from .convert import curve_document, first_line
@@ -40,7 +40,7 @@ _cad_reads = threading.BoundedSemaphore(MAX_CAD_READS)
 _CAD_SUFFIXES = (".step", ".stp", ".iges", ".igs", ".3dm")
 
 
-class ReadersBusy(Exception):
+class ReadersBusy(FairsplineError):
     """All :data:`MAX_CAD_READS` reader slots are taken (the API answers 429)."""
 
 #: Prefixes of the temporary directories of the two directions.
