@@ -921,7 +921,12 @@ impl FairKernel {
 
     /// The linearization at a usable state.
     fn linearize(&self, py: Python<'_>, state: &FairState) -> PyResult<FairStep> {
-        if !state.inner.ok || state.inner.r.len() != self.inner.m {
+        // a state of another kernel (other n, pieces or spans) would index out of bounds
+        let (st, kern) = (&state.inner, &self.inner);
+        let fits = st.cp.len() == 2 * kern.n
+            && st.piece.iter().all(|&k| k < kern.pieces())
+            && st.span.iter().all(|&j| j < kern.n && j >= kern.p);
+        if !st.ok || st.r.len() != kern.m || !fits {
             return Err(PyValueError::new_err("state must be a usable evaluation of this kernel"));
         }
         let s = py.allow_threads(|| self.inner.linearize(&state.inner));

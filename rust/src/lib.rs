@@ -532,6 +532,10 @@ fn profile_stations<'py>(
     if x.len() > 128 || xs.len() > 128 || e.len() < 2 || c.len() != e.len() || m < 2 {
         return Err(PyValueError::new_err("edges and cum must match (>= 2 entries), rules at most 128 nodes, m >= 2"));
     }
+    // clamp below panics on a NaN bound: refuse it here
+    if !(total.is_finite() && total >= 0.0) {
+        return Err(PyValueError::new_err(format!("total must be a finite arc length >= 0; got {total}")));
+    }
     let tay = &form.inner;
     let d = tay.dim;
     let nb = tay.breaks.len();

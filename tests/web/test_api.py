@@ -685,3 +685,20 @@ def test_library_warnings_go_to_the_client_not_the_console(client, recwarn):
     assert client.post("/api/interpolate", json={"points": uneven, "parametrization": "chord"}).json()["warnings"] == []
     assert client.post("/api/interpolate", json={"points": _points()}).json()["warnings"] == []
     assert not [w for w in recwarn if "unevenly spaced" in str(w.message)]  # nothing left for the console
+
+
+def test_each_answer_carries_its_own_warnings_under_concurrent_requests(client):
+    # the API runs requests in a thread pool; a warning must reach the request that caused it
+    from concurrent.futures import ThreadPoolExecutor
+
+    x = np.r_[np.linspace(0.0, 0.1, 8), 1.0, 3.0, 9.0]
+    uneven = {"points": np.c_[x, np.sin(x)].tolist()}
+    even = {"points": _points()}
+
+    def ask(i):
+        body = uneven if i % 2 else even
+        return i % 2, client.post("/api/interpolate", json=body).json()["warnings"]
+
+    with ThreadPoolExecutor(6) as pool:
+        answers = list(pool.map(ask, range(120)))
+    assert all((len(w) == 1) == bool(odd) for odd, w in answers), [w for _, w in answers]

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import base64
 import json
+import threading
 import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -281,6 +282,9 @@ def example() -> dict:
 
 
 # ------------------------------------------------------------ generation
+_WARNINGS_LOCK = threading.Lock()
+
+
 def _curve_answer(make: Callable[[], FitResult]) -> SafeJSONResponse:
     """The curve ``make()`` builds, its report, and the library's warnings about the input.
 
@@ -288,7 +292,8 @@ def _curve_answer(make: Callable[[], FitResult]) -> SafeJSONResponse:
     go to the client that sent the input, not to the server's console, where nobody editing
     the curve would read them.
     """
-    with warnings.catch_warnings(record=True) as caught:
+    # catch_warnings swaps process-wide state: requests run in a thread pool, so one at a time
+    with _WARNINGS_LOCK, warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", FairsplineWarning)
         result = make()
     said = list(dict.fromkeys(str(w.message) for w in caught if issubclass(w.category, FairsplineWarning)))
