@@ -218,10 +218,23 @@ def test_a_3dm_file_that_hangs_opennurbs_is_stopped_at_the_time_limit(tmp_path, 
     assert np.abs(back.evaluate(t) - curve.evaluate(t)).max() <= 1e-12 * curve.size()
 
 
-def test_the_default_reader_limit_keeps_a_refusing_command_within_30_s():
+def test_the_default_reader_limit_keeps_a_refusing_command_within_30_s(tmp_path):
+    # the bound, measured: the whole command on a file that hangs openNURBS, with the
+    # default limits (20 s in the reader, start-up and import around it), ends within 30 s
+    import subprocess
+    import time
+
     from fairspline.io import reader_limits
 
-    assert reader_limits.time <= 20 and reader_limits.memory <= 2 * 2**30
+    assert reader_limits.memory <= 2 * 2**30
+    out = tmp_path / "out.json"
+    t0 = time.monotonic()
+    r = subprocess.run([sys.executable, "-m", "fairspline", "import", HANG_3DM, "-o", str(out)],
+                       capture_output=True, text=True, timeout=60)
+    elapsed = time.monotonic() - t0
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1, r.stderr
+    assert f"ran out of time (limit {reader_limits.time:g} s)" in r.stderr
+    assert not out.exists() and elapsed < 30, elapsed
 
 
 def test_a_step_file_that_crashes_opencascade_is_a_format_error_and_exit_2(tmp_path):
