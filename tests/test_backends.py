@@ -28,6 +28,9 @@ core = pytest.importorskip("fairspline._core")
 RTOL = 1e-12
 #: station placement: see the module docstring
 T_TOL = 1e-10
+#: the frame at the stations: a station up to T_TOL of the domain away moves its point by up to
+#: |R'| (b - a) T_TOL, a few times T_TOL of the curve's size where the speed is large
+FRAME_TOL = 1e-9
 
 
 def close(a, b, rtol=RTOL):
@@ -116,8 +119,9 @@ def test_arc_length_and_stations(data):
     with both(curve) as (cr, cn):
         ar = on("rust", lambda: ArcLength(cr))
         an = on("numpy", lambda: ArcLength(cn))
+        # the totals agree; the adaptive tables' piece counts may not (a piece whose error
+        # estimate lands on the tolerance is split on one backend and kept on the other)
         close(ar.total, an.total)
-        assert ar.n_pieces == an.n_pieces
         close(on("rust", lambda: ar.s(t)), on("numpy", lambda: an.s(t)), rtol=RTOL)
         a, b = curve.domain
         tr = on("rust", lambda: ar.t_normalized(s_bar))
@@ -127,7 +131,7 @@ def test_arc_length_and_stations(data):
         pn = on("numpy", lambda: fs.profile(cn, 50))
         same_place(an, pr.t, pn.t, b - a)
         for name in ("points", "tangents", "speed", "knot_s"):
-            close(getattr(pr, name), getattr(pn, name), rtol=T_TOL)
+            close(getattr(pr, name), getattr(pn, name), rtol=FRAME_TOL)
 
 
 def test_short_pieces_take_the_de_boor_path_on_both():
