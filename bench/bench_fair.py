@@ -15,8 +15,9 @@ rounds (each round runs every peer once, in turn), and report min / median / max
 2. Time per iteration from 12 to 8,000 segments ((time for k2 iterations - time for k1) /
    (k2 - k1), setup excluded) and the exponent of a least-squares fit of log(time) on
    log(segments), over the whole range and from 1,000 segments on.
-3. Wall time of a default 4,000-segment fair.
-4. Iterations and status of every bench case.
+3. Wall time of a default 4,000-segment fair (coarse-to-fine start included).
+4. Iterations and status of every bench case ("coarse": iterations on the coarser curves of
+   the coarse-to-fine start, which counts as iteration 1).
 
 The load (``/proc/loadavg``) is printed with every table.
 
@@ -129,7 +130,8 @@ def _rust_available() -> bool:
 
 
 def per_iteration(sizes: list[int], rounds: int, backend: str) -> None:
-    """Time per iteration: (time for k2 iterations - time for k1) / (k2 - k1), interleaved."""
+    """Time per iteration: (time for k2 iterations - time for k1) / (k2 - k1), interleaved
+    (``multilevel=False``: the cost of one iteration on the curve itself)."""
     k1, k2 = 2, 6
     print(f"time per fair iteration on {backend} (default ends, re-sampled stations; "
           f"({k2} - {k1} iterations) / {k2 - k1}, min of {rounds} rounds); {load()}")
@@ -145,7 +147,7 @@ def per_iteration(sizes: list[int], rounds: int, backend: str) -> None:
                 with _backend.use(backend):
                     c = fresh(curve)
                     t0 = time.process_time()
-                    r = fair(c, target, max_iterations=k, ftol=0.0, gtol=0.0)
+                    r = fair(c, target, max_iterations=k, ftol=0.0, gtol=0.0, multilevel=False)
                     best[k] = min(best[k], time.process_time() - t0)
                 its[k] = r.iterations
         t = (best[k2] - best[k1]) / max(its[k2] - its[k1], 1)
@@ -175,14 +177,14 @@ def wall_4000(rounds: int) -> None:
     assert res is not None
     print(f"4,000-segment fair (defaults) over {rounds} runs: wall min {min(times):.3f} s, "
           f"median {np.median(times):.3f} s, max {max(times):.3f} s; CPU min {min(cpu):.3f} s; "
-          f"{res.iterations} iterations ({min(cpu) / max(res.iterations, 1) * 1e3:.1f} ms CPU each), "
-          f"{res.status}; {load()}")
+          f"{res.iterations} iterations (the first the coarse-to-fine start, after {res.coarse_iterations} "
+          f"on coarser curves), {res.status}, cost {res.cost:.5e}; {load()}")
     print()
 
 
 def bench_cases(quick: bool) -> None:
     print(f"iterations per bench case ({_backend.NAME}); {load()}")
-    print(f"{'case':>38} {'its':>4} {'cost0':>10} {'cost':>10} {'rms err':>9} {'time s':>8} status")
+    print(f"{'case':>38} {'its':>4} {'coarse':>6} {'cost0':>10} {'cost':>10} {'rms err':>9} {'time s':>8} status")
     cases = [(12, "G0"), (12, "fixed-control-points"), (12, "G1"), (12, "G2"), (200, "G0"), (200, "G1")]
     if not quick:
         cases += [(1000, "G0"), (4000, "G0")]
@@ -192,7 +194,7 @@ def bench_cases(quick: bool) -> None:
         t0 = time.perf_counter()
         r = fair(curve, target, ends=ends)
         t = time.perf_counter() - t0
-        print(f"{f'spiral {n} segments, {ends}':>38} {r.iterations:>4} {r.initial.cost:>10.3e} {r.cost:>10.3e} "
+        print(f"{f'spiral {n} segments, {ends}':>38} {r.iterations:>4} {r.coarse_iterations:>6} {r.initial.cost:>10.3e} {r.cost:>10.3e} "
               f"{r.rms_relative_error:>9.2e} {t:>8.3f} {r.status}")
     print()
 

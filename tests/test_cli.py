@@ -348,6 +348,19 @@ def test_progress_auto_waits_one_second_and_needs_a_terminal():
     assert pipe.getvalue() == ""  # not a terminal: quiet
 
 
+def test_progress_names_the_coarse_to_fine_start():
+    from fairspline.cli._shared import Progress as _Progress
+    from fairspline.fairing import IterationInfo
+
+    out = io.StringIO()
+    bar = _Progress(10, "always", out)
+    bar(IterationInfo(1, 1e-4, 0.0123, 0.05, 1e-9, status="coarse"))
+    bar(IterationInfo(2, 1e-5, 0.0023, 0.01, 1e-11))
+    first, second = out.getvalue().split("\r")[1:]
+    assert "iteration 1/10" in first and "(from a coarser curve)" in first
+    assert "iteration 2/10" in second and "coarser" not in second
+
+
 def test_malformed_and_nan_json_for_every_reading_command(capsys, tmp_path):
     bad = tmp_path / "bad.json"
     bad.write_text('{"format": "fairspline.curve", "version": 1, "knots": [0, 0, 1, 1], "control_points": [[0, NaN], [1, 1]], "degree": 1}')

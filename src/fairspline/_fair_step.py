@@ -37,11 +37,12 @@ __all__ = [
     "Iteration",
     "levenberg_marquardt",
     "stop_rule",
+    "INITIAL_DAMPING",
 ]
 
 #: Initial damping lambda, its limits and the trial budget (Nielsen's update multiplies the
 #: damping by 2, 4, 8, ... after rejected trials).
-_DAMPING0 = 1e-3
+INITIAL_DAMPING = 1e-3
 _DAMPING_MAX = 1e16
 _DAMPING_MIN = 1e-12
 _MAX_TRIALS = 30
@@ -384,14 +385,16 @@ def _damped_trials(
     return None, damping, _MAX_TRIALS
 
 
-def levenberg_marquardt(prob: Problem, state: State, *, tolerance: float | None, gtol: float) -> Iterator[Iteration]:
+def levenberg_marquardt(prob: Problem, state: State, *, tolerance: float | None, gtol: float,
+                        damping: float | None = None) -> Iterator[Iteration]:
     """Damped Gauss–Newton from ``state``: yields the start, then every accepted step.
 
     Ends after yielding a ``"stationary"`` (gradient below ``gtol``, relative to |J| |r|) or
     ``"stalled"`` record; otherwise runs as long as the caller asks (see :func:`stop_rule`).
-    ``tolerance`` bounds every control point's move (:meth:`Parametrization.retract`).
+    ``tolerance`` bounds every control point's move (:meth:`Parametrization.retract`);
+    ``damping`` is the initial lambda (default :data:`INITIAL_DAMPING`).
     """
-    damping = _DAMPING0
+    damping = INITIAL_DAMPING if damping is None else max(damping, _DAMPING_MIN)
     yield Iteration(state, damping, np.inf, "start")
     kkt = prob.kkt
     layout = None

@@ -31,6 +31,10 @@ because the radius is infinite on straight parts and at inflections.  Here:
   only if it lowers the cost: the cost never rises and the result is never worse than the
   input.  After a rejected trial, a geodesic-acceleration correction (Transtrum & Sethna) is
   added to the steps; it follows the curved valleys this problem has near an exact match.
+* Curves of many segments (``multilevel``, from :data:`COARSE_MIN_SEGMENTS` on) start from
+  the fair of a coarser curve (every eighth breakpoint): its displacement, carried over
+  exactly, brings the long bends of the whole curve, which the damped step resolves only
+  slowly on the fine curve (:mod:`fairspline._fair_coarse`).
 * Stop: ``"converged"`` when an accepted step lowers the cost by less than ``ftol`` of it, the
   gradient vanishes, or the target is matched (rms relative error below 1e-4 with the cost
   no longer falling quickly); ``"stalled"`` when no damped step lowers the cost;
@@ -50,14 +54,15 @@ and reports.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable
 
 import numpy as np
 
 from . import _validate
+from ._fair_coarse import COARSE_MIN_SEGMENTS, coarse_curve, coarse_knots, fine_displacement
 from ._fair_model import Problem, State
-from ._fair_step import Iteration, levenberg_marquardt, stop_rule
+from ._fair_step import INITIAL_DAMPING, Iteration, levenberg_marquardt, stop_rule
 from ._jsonable import jsonable
 from .analysis import DEVIATION_MARGIN
 from .bspline import BSpline
@@ -71,6 +76,7 @@ __all__ = [
     "IterationInfo",
     "ENDS",
     "DEFAULT_MAX_ITERATIONS",
+    "COARSE_MIN_SEGMENTS",
     "DEFAULT_FTOL",
     "DEFAULT_GTOL",
     "DEFAULT_ENDS",
@@ -122,7 +128,8 @@ class IterationInfo:
     damping : float
         Levenberg–Marquardt parameter lambda after the iteration.
     status : str
-        ``"running"`` while iterating.
+        ``"running"`` while iterating; ``"coarse"`` for the start taken from the fair of a
+        coarser curve (``multilevel``).
     """
 
     iteration: int
@@ -161,7 +168,8 @@ class FairingResult:
     reason : str
         Why the run ended, in words (``message`` is the same text).
     iterations : int
-        Outer iterations performed.
+        Outer iterations performed (the coarse-to-fine start counts as one; see
+        ``coarse_iterations``).
     history : tuple of IterationInfo
         Entry 0 is the input, entry k the state after iteration k.
     initial : IterationInfo
@@ -185,6 +193,9 @@ class FairingResult:
         The deviation bound the run honoured (curve units).
     automatic : bool
         True for automatic fairing (no target given).
+    coarse_iterations : int
+        Iterations run on coarser curves for the coarse-to-fine start (``multilevel``; 0 when
+        the curve was faired directly).
     perimeter_before, perimeter_after : float
     extrema_before, extrema_after, inflections_before, inflections_after : int
         Interior curvature extrema and inflections of the input and of the result
@@ -207,6 +218,7 @@ class FairingResult:
     reason: str
     tolerance: float | None = None
     automatic: bool = False
+    coarse_iterations: int = 0
     points: np.ndarray | None = field(default=None, repr=False)
     _cache: dict = field(default_factory=dict, repr=False)
 
@@ -316,6 +328,7 @@ class _Options:
     gtol: float
     target_rtol: float
     resample: bool = True
+    multilevel: bool = True
 
 
 def _check_ends(ends: Any) -> str:
@@ -343,6 +356,7 @@ def _check_options(curve: BSpline, target: Any, callback: Any, **options: Any) -
         gtol=_validate.as_positive_float(options["gtol"], "gtol", allow_zero=True),
         target_rtol=_validate.as_positive_float(options["target_rtol"], "target_rtol"),
         resample=bool(options["resample"]),
+        multilevel=bool(options["multilevel"]),
     )
     if callback is not None and not callable(callback):
         raise InvalidInputError(f"callback must be callable; got {type(callback).__name__}")
@@ -376,18 +390,19 @@ class _Run:
     history: list
     last: Iteration
     verdict: tuple[str, str]
+    coarse_iterations: int = 0
 
     @property
     def curve(self) -> BSpline:
         return BSpline(self.prob.knots, self.last.state.cp, self.prob.p)
 
 
-def _record(prob: Problem, iteration: int, state: State, damping: float) -> IterationInfo:
+def _record(prob: Problem, iteration: int, state: State, damping: float, status: str = "running") -> IterationInfo:
     """The history entry of ``state``: cost and relative radius errors."""
     e = prob.errors(state)
     with np.errstate(over="ignore"):  # errors of 1e300 (a radius no curve has) make an infinite rms
         rms = float(np.sqrt(np.add.reduce(e * e) / e.size))  # np.mean's own sum, without its dispatch
-    return IterationInfo(iteration, state.cost, rms, float(e.max()), damping)
+    return IterationInfo(iteration, state.cost, rms, float(e.max()), damping, status=status)
 
 
 def _run(curve: BSpline, target: Target, opts: _Options, callback: Any, *, hull: float | None,
@@ -401,14 +416,58 @@ def _run(curve: BSpline, target: Target, opts: _Options, callback: Any, *, hull:
         )
     limit = opts.max_iterations if max_iterations is None else max_iterations
     history: list[IterationInfo] = []
-    for k, record in enumerate(levenberg_marquardt(prob, start, tolerance=hull, gtol=opts.gtol)):
-        if record.outcome in ("start", "step"):  # a new state: one more entry in the history
-            history.append(_record(prob, first_iteration + k, record.state, record.damping))
-        cancelled = record.outcome == "step" and callback is not None and callback(history[-1]) is False
-        verdict = stop_rule(k, record, ftol=opts.ftol, max_iterations=limit, cancelled=cancelled)
+    coarse = _coarse_start(curve, target, opts, prob, start) if hull is None and limit > 0 else None
+    skip, note, used, damping = 0, "", 0, None
+    if coarse is not None:  # entry 1: the coarse-to-fine start, one outer iteration
+        state, damping, used, segments = coarse
+        history.append(_record(prob, first_iteration, start, INITIAL_DAMPING))
+        history.append(_record(prob, first_iteration + 1, state, damping, status="coarse"))
+        note = f"; started from the fair of a {segments}-segment curve ({used} iterations there)"
+        record = Iteration(state, damping, start.cost, "step")
+        cancelled = callback is not None and callback(history[-1]) is False
+        verdict = stop_rule(1, record, ftol=opts.ftol, max_iterations=limit, cancelled=cancelled)
         if verdict is not None:
-            return _Run(prob, history, record, verdict)
+            return _Run(prob, history, record, (verdict[0], verdict[1] + note), used)
+        start, skip = state, 1
+    lm = levenberg_marquardt(prob, start, tolerance=hull, gtol=opts.gtol, damping=damping)
+    for k, record in enumerate(lm):
+        if k == 0 and skip:  # the coarse start, already recorded
+            continue
+        if record.outcome in ("start", "step"):  # a new state: one more entry in the history
+            history.append(_record(prob, first_iteration + k + skip, record.state, record.damping))
+        cancelled = record.outcome == "step" and callback is not None and callback(history[-1]) is False
+        verdict = stop_rule(k + skip, record, ftol=opts.ftol, max_iterations=limit, cancelled=cancelled)
+        if verdict is not None:
+            return _Run(prob, history, record, (verdict[0], verdict[1] + note), used)
     raise AssertionError("levenberg_marquardt ends only through stop_rule")  # pragma: no cover
+
+
+def _coarse_start(curve: BSpline, target: Target, opts: _Options, prob: Problem,
+                  start: State) -> tuple[State, float, int, int] | None:
+    """The coarse-to-fine start (:mod:`fairspline._fair_coarse`) when it applies and lowers the
+    cost: (state, damping, iterations on the coarse levels, coarse segments), else None.
+
+    The coarse curve has the same R, R', R'' at both ends, so it is faired with the same end
+    condition (the paper's fixed end control points become its clamped end points: G0), and
+    every coarse displacement keeps the fine curve's end conditions; the fine start is its
+    projection onto them (exact but for rounding).
+    """
+    if not (opts.multilevel and opts.resample and curve.n_segments >= COARSE_MIN_SEGMENTS):
+        return None
+    fitted = coarse_curve(curve, coarse_knots(curve))
+    ends = "G0" if opts.ends == "fixed-control-points" else opts.ends
+    coarse_opts = replace(opts, samples=default_samples(fitted), ends=ends, tolerance=None)
+    try:
+        run = _run(fitted, target, coarse_opts, None, hull=None)
+    except InvalidInputError:  # pragma: no cover - the fit of a curve without cusps has none
+        return None
+    faired = run.curve
+    disp = fine_displacement(curve, lambda t: faired._evaluate(t) - fitted._evaluate(t))
+    state = prob.evaluate(prob.constraints.apply_t(disp.ravel()))
+    if not state.cost < start.cost:  # never worse than the input: the coarse start is dropped
+        return None
+    used = run.history[-1].iteration + run.coarse_iterations
+    return state, run.history[-1].damping, used, fitted.n_segments
 
 
 def _honest(verdict: tuple[str, str], rms: float, opts: _Options) -> tuple[str, str]:
@@ -449,6 +508,7 @@ def _finish(run: _Run, curve: BSpline, target: Target, opts: _Options, points: n
         reason=reason,
         tolerance=opts.tolerance,
         automatic=automatic,
+        coarse_iterations=run.coarse_iterations,
         points=points,
     )
     if deviation is not None:
@@ -541,6 +601,7 @@ def fair(
     radius_limit: float | None = None,
     callback: Callable[[IterationInfo], Any] | None = None,
     resample: bool = True,
+    multilevel: bool = True,
     ftol: float = DEFAULT_FTOL,
     gtol: float = DEFAULT_GTOL,
     target_rtol: float = DEFAULT_TARGET_RTOL,
@@ -593,6 +654,14 @@ def fair(
     resample : bool, default True
         Re-sample the stations at equal arc length after every step (the paper).  False keeps
         the input curve's station parameters throughout (a fixed least-squares problem).
+    multilevel : bool, default True
+        On a curve of at least :data:`COARSE_MIN_SEGMENTS` segments (re-sampled, no tolerance
+        bound on the run), start from the fair of a coarser curve on every eighth breakpoint
+        (same ends, same target), whose displacement is carried over exactly; the fine
+        iteration then only refines.  The long bends of the whole curve converge there in a
+        few iterations instead of a hundred.  The start is kept only if it lowers the cost;
+        it is iteration 1 of ``history`` (status ``"coarse"``), and
+        ``FairingResult.coarse_iterations`` counts the iterations on the coarse curves.
     ftol, gtol : float
         Stopping tests on the relative cost decrease and the scaled gradient.
     target_rtol : float, default DEFAULT_TARGET_RTOL
@@ -636,7 +705,7 @@ def fair(
     opts = _check_options(
         curve, None if auto else target, callback, ends=ends, samples=samples, max_iterations=max_iterations,
         radius_limit=radius_limit, tolerance=tolerance, ftol=ftol, gtol=gtol, target_rtol=target_rtol,
-        resample=resample,
+        resample=resample, multilevel=multilevel,
     )
     pts = None if points is None else _validate.as_points(points, "points", min_count=1)
     _check_no_cusp(curve)

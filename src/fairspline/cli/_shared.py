@@ -334,6 +334,8 @@ class Progress:
         else:
             step = "iteration"
             err = f"  rms {float(info.rms_relative_error):.3e}  max {float(info.max_relative_error):.3e}"
+            if info.status == "coarse":  # the coarse-to-fine start of a long curve
+                err += "  (from a coarser curve)"
         self.stream.write(f"\rfair [{bar}] {step} {it}/{self.total}{err}  {time.monotonic() - self.start:.1f} s   ")
         self.stream.flush()
         self.shown = True
