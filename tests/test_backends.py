@@ -214,7 +214,7 @@ def _spiral(segments, wobble, seed):
 @given(st.integers(3, 30), st.sampled_from(["fixed-control-points", "G0", "G1", "G2"]), st.integers(0, 2**32 - 1))
 def test_fairing_kernel_matches_the_numpy_model(segments, ends, seed):
     from fairspline import targets
-    from fairspline._fair_model import Problem
+    from fairspline._fair_model import Problem, State
     from fairspline._fair_step import CompiledLinearization, ResampledLinearization, StationLayout
 
     curve = _spiral(segments, 0.01, seed)
@@ -234,6 +234,10 @@ def test_fairing_kernel_matches_the_numpy_model(segments, ends, seed):
     close(sr.cost, sn.cost, FAIR_TOL)
     for a, b in ((sr.r, sn.r), (sr.kappa, sn.kappa), (sr.d1, sn.d1), (sr.d3, sn.d3)):
         close(a, b, FAIR_TOL)
+    # the radius errors: the kernel's arithmetic on its own curvature against the numpy formula's
+    same = State()
+    same.kappa = sr.kappa
+    np.testing.assert_allclose(pr.errors(sr), pn.errors(same), rtol=RTOL, atol=0)
     a, b = curve.domain
     assert np.max(np.abs(sr.st.t - sn.st.t)) <= FAIR_TOL * (b - a)
     lr = CompiledLinearization(pr, sr)

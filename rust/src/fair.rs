@@ -184,10 +184,12 @@ impl Kernel {
     }
 
     /// Unit tangents R' / |R'| at the nodes of piece k (0 where R' = 0), into `out` (g, 2).
+    /// The speed is sqrt(x^2 + y^2), not `hypot` (several times slower, and the extent
+    /// limit of 1e50 keeps the squares far from overflow).
     fn tangents(&self, cp: &[f64], k: usize, out: &mut [f64]) {
         for e in 0..self.g {
             let (x, y) = self.node_derivative(cp, k, e);
-            let sp = x.hypot(y);
+            let sp = (x * x + y * y).sqrt();
             if sp > 0.0 {
                 out[2 * e] = x / sp;
                 out[2 * e + 1] = y / sp;
@@ -244,7 +246,7 @@ impl Kernel {
         for k in 0..np_ {
             for e in 0..g {
                 let (x, y) = self.node_derivative(cp, k, e);
-                speed[e] = x.hypot(y);
+                speed[e] = (x * x + y * y).sqrt();
             }
             let mut tot = 0.0;
             for l in 0..=g {
@@ -381,7 +383,9 @@ impl Kernel {
         // ---- arc-length gradients: G_j over whole pieces, spans, and up to each station.
         // The unit tangents at a piece's nodes are recomputed where needed (no pieces x nodes
         // array: the working set stays a few pieces).
-        let mut tang = vec![0.0; g * 2];
+        // unit tangents at every piece's nodes (pieces, g, 2): used by the whole pieces and
+        // again by the stations' partial pieces
+        let mut tang_all = vec![0.0; np_ * g * 2];
         // whole[k, r, :], inclusive running sums within the span, full per span
         let mut before = vec![0.0; np_ * w1 * 2];
         let mut full = vec![0.0; (n + 1) * w1 * 2];
@@ -393,7 +397,8 @@ impl Kernel {
             run.iter_mut().for_each(|v| *v = 0.0);
             let mut first = true;
             while k < np_ && self.pspan[k] == sp {
-                self.tangents(&s.cp, k, &mut tang);
+                let tang = &mut tang_all[k * g * 2..(k + 1) * g * 2];
+                self.tangents(&s.cp, k, tang);
                 for r in 0..w1 {
                     let (mut x, mut y) = (0.0, 0.0);
                     for e in 0..g {
@@ -452,7 +457,7 @@ impl Kernel {
                 }
                 qv[e] = acc * self.ph[kp];
             }
-            self.tangents(&s.cp, kp, &mut tang);
+            let tang = &tang_all[kp * g * 2..(kp + 1) * g * 2];
             for r in 0..w1 {
                 let (mut x, mut y) = (0.0, 0.0);
                 for e in 0..g {
@@ -943,6 +948,37 @@ impl FairState {
     #[getter]
     fn cost(&self) -> f64 {
         self.inner.cost
+    }
+    /// Relative radius errors |rho - rho_hat| / |rho_hat| at the stations (`Problem.errors`):
+    /// rho = 1 / kappa, and +-limit (the sign of kappa, +limit at 0) where |kappa| limit <= 1;
+    /// NaN stays NaN.  None for an unusable state.
+    fn radius_errors<'py>(&self, py: Python<'py>, rho_hat: PyReadonlyArray1<'py, f64>, limit: f64) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+        let e = &self.inner;
+        if !e.ok {
+            return Ok(None);
+        }
+        let rh = f64s(&rho_hat, "rho_hat")?;
+        if rh.len() != e.kappa.len() {
+            return Err(PyValueError::new_err("rho_hat must have m entries"));
+        }
+        let out: Vec<f64> = e
+            .kappa
+            .iter()
+            .zip(rh)
+            .map(|(&k, &h)| {
+                let rho = if k.abs() * limit <= 1.0 { if k < 0.0 { -limit } else { limit } } else { 1.0 / k };
+                (rho - h).abs() / h.abs()
+            })
+            .collect();
+        Ok(Some(PyArray1::from_vec(py, out)))
+    }
+    /// (r, kappa), or None for an unusable state: what the iteration reads of every trial.
+    fn residuals<'py>(&self, py: Python<'py>) -> Option<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
+        let e = &self.inner;
+        if !e.ok {
+            return None;
+        }
+        Some((PyArray1::from_slice(py, &e.r), PyArray1::from_slice(py, &e.kappa)))
     }
     /// (r, kappa, t, piece, u, span, derivatives (m, 3, 2)), or None for an unusable state.
     #[allow(clippy::type_complexity)]

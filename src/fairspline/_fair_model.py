@@ -35,11 +35,12 @@ class State:
 
     ``cost`` is inf when the trial is unusable (non-finite, a flipped end tangent, a cusp at a
     station); the other fields are then partly unset.  On the compiled core ``core`` holds the
-    kernel's state and ``st`` (the basis at the stations, which only the numpy path needs) is
-    built on first use.
+    kernel's state: the iteration reads only ``r`` and ``kappa`` of a trial, so the station
+    parameters, the derivatives there (``d1``, ``d2``, ``d3``) and ``st`` (the basis at the
+    stations, which only the numpy path needs) are fetched from it on first use.
     """
 
-    __slots__ = ("z", "cp", "_st", "_placed", "nodes", "d1", "d2", "d3", "kappa", "r", "cost", "core")
+    __slots__ = ("z", "cp", "_st", "_placed", "_prob", "nodes", "_d", "kappa", "r", "cost", "core")
 
     # Annotations only (no class attributes, so __slots__ stays valid); the fields after ``cost``
     # in evaluation order are unset when the trial is unusable.
@@ -47,10 +48,9 @@ class State:
     cp: np.ndarray
     _st: Stations | None
     _placed: tuple | None
+    _prob: "Problem | None"
     nodes: np.ndarray | None
-    d1: np.ndarray
-    d2: np.ndarray
-    d3: np.ndarray
+    _d: tuple | None
     kappa: np.ndarray
     r: np.ndarray
     cost: float
@@ -59,14 +59,46 @@ class State:
     def __init__(self) -> None:
         self._st = None
         self._placed = None
+        self._prob = None
+        self._d = None
         self.core = None
+
+    def _fetch(self) -> None:
+        """Station parameters and derivatives from the compiled state (first use only)."""
+        if self._prob is None or self.core is None or not self.core.ok:
+            raise AttributeError("the stations of an unusable or numpy-path state")
+        _, _, t, piece, u, _, d = self.core.arrays()
+        self._placed = (self._prob, t, piece, u)
+        self._d = (d[:, 0], d[:, 1], d[:, 2])
+
+    def _derivative(self, k: int) -> np.ndarray:
+        if self._d is None:
+            self._fetch()
+        assert self._d is not None
+        return self._d[k]
+
+    @property
+    def d1(self) -> np.ndarray:
+        """R' at the stations, (m, 2)."""
+        return self._derivative(0)
+
+    @property
+    def d2(self) -> np.ndarray:
+        """R'' at the stations, (m, 2)."""
+        return self._derivative(1)
+
+    @property
+    def d3(self) -> np.ndarray:
+        """The third derivative at the stations, (m, 2)."""
+        return self._derivative(2)
 
     @property
     def st(self) -> Stations:
         """The stations: spans and basis derivatives there."""
         if self._st is None:
             if self._placed is None:
-                raise AttributeError("st")
+                self._fetch()
+            assert self._placed is not None
             prob, t, piece, u = self._placed
             self._st = Stations(prob.knots, prob.p, prob.n, t, piece, u, prob.table)
         return self._st
@@ -177,7 +209,7 @@ class Problem:
         sp2 = np.einsum("ij,ij->i", d1, d1)
         if not np.all(sp2 > 1e-20 * sp2.max()):  # a cusp at a station (speed < 1e-10 max): no curvature
             return s
-        s.d1, s.d2, s.d3 = d1, d2, d[:, 2]
+        s._d = (d1, d2, d[:, 2])
         s.kappa = kappa_from_derivatives(d1, d2, sp2)
         s.r = self.w * (s.kappa - self.kappa_hat)
         cost = float(s.r @ s.r)
@@ -191,10 +223,8 @@ class Problem:
         s.nodes = None
         if not h.ok:
             return s
-        r, kappa, t, piece, u, _, d = h.arrays()
-        s._placed = (self, t, piece, u)
-        s.d1, s.d2, s.d3 = d[:, 0], d[:, 1], d[:, 2]
-        s.kappa, s.r, s.cost = kappa, r, h.cost
+        s.r, s.kappa = h.residuals()
+        s._prob, s.cost = self, h.cost
         return s
 
     def errors(self, s: State) -> np.ndarray:
@@ -208,6 +238,10 @@ class Problem:
         if self._rho_hat is None:
             self._rho_hat = cap_radius(np.asarray(self.kappa_hat, dtype=float), self.limit)
             self._abs_rho_hat = np.abs(self._rho_hat)
+        if s.core is not None:  # the same arithmetic in the compiled kernel
+            out = s.core.radius_errors(self._rho_hat, self.limit)
+            if out is not None:
+                return out
         kappa, limit = s.kappa, self.limit
         with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
             rho = 1.0 / kappa  # overflows only where |kappa| limit <= 1, replaced next

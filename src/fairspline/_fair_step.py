@@ -298,6 +298,13 @@ class CompiledLinearization:
 Linearization = Union[FixedLinearization, ResampledLinearization, CompiledLinearization]
 
 
+def _dot(a: np.ndarray, b: np.ndarray) -> float:
+    """a . b by numpy's own loop: ``@`` hands long vectors (the m residuals) to a threaded BLAS
+    whose idle threads keep spinning on the other core (measured: half the CPU time of a
+    4,000-segment fair, and a second core taken from whatever else runs)."""
+    return float(np.einsum("i,i->", a, b))
+
+
 def _accelerate(prob: Problem, lin: Linearization, state: State, v: np.ndarray, damping: float) -> np.ndarray:
     """Add the second-order correction a / 2 to the step v along the curved valley.
 
@@ -312,7 +319,7 @@ def _accelerate(prob: Problem, lin: Linearization, state: State, v: np.ndarray, 
         a = lin.solve(damping, rpp)
     except (np.linalg.LinAlgError, ValueError):
         return v
-    if 2.0 * np.linalg.norm(a) <= _ACCEL_ALPHA * np.linalg.norm(v):
+    if 2.0 * np.sqrt(_dot(a, a)) <= _ACCEL_ALPHA * np.sqrt(_dot(v, v)):
         return v + 0.5 * a
     return v
 
@@ -375,7 +382,7 @@ def _damped_trials(
         trial = prob.evaluate(z_new)
         if trial.cost < state.cost:
             jd = lin.model_change(z_new - state.z)
-            predicted = -(2.0 * float(lin.r @ jd) + float(jd @ jd))
+            predicted = -(2.0 * _dot(lin.r, jd) + _dot(jd, jd))
             gain = (state.cost - trial.cost) / predicted if predicted > 0 else 0.0
             return trial, _damping_after(damping, gain), trial_index
         damping *= growth
@@ -407,7 +414,7 @@ def levenberg_marquardt(prob: Problem, state: State, *, tolerance: float | None,
             lin = ResampledLinearization(prob, state, kkt, layout)
         else:
             lin = FixedLinearization(prob, state)
-        if float(np.linalg.norm(lin.gradient)) / np.sqrt(lin.scale) <= gtol * np.sqrt(state.cost):
+        if np.sqrt(_dot(lin.gradient, lin.gradient)) / np.sqrt(lin.scale) <= gtol * np.sqrt(state.cost):
             yield Iteration(state, damping, state.cost, "stationary")
             return
         trial, damping, rejected = _damped_trials(prob, lin, state, damping, tolerance, accelerate)
