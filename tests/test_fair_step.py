@@ -120,3 +120,36 @@ def test_the_shared_tables_serve_threads_at_once():
     for t in threads:
         t.join()
     assert all(np.array_equal(together[i], alone[i]) for i in range(len(curves)))
+
+
+@pytest.mark.parametrize("accelerate", [False, True])
+@pytest.mark.parametrize("ends", ["G0", "G1", "fixed-control-points"])
+def test_the_compiled_trial_loop_is_the_python_one(ends, accelerate):
+    """FairStep.trials (one call) against _damped_trials' Python loop on the same linearization
+    (a tolerance far beyond any move sends it there; the retraction then changes nothing)."""
+    from fairspline._fair_model import Problem
+    from fairspline._fair_step import CompiledLinearization, _damped_trials
+
+    a = np.linspace(0.0, 2.0, 15)
+    r = 10.0 * np.exp(0.25 * a) * (1 + 0.01 * np.sin(5 * a))
+    sp = make_interp_spline(np.arange(15), np.c_[r * np.cos(a), r * np.sin(a)], k=5,
+                            bc_type=([(2, 0), (4, 0)], [(2, 0), (4, 0)]))
+    curve = fs.BSpline.from_scipy(sp)
+    prob = Problem(curve, targets.polynomial_fit(curve, 2), 121, 1e4, ends, True)
+    assert prob.kernel is not None
+    state = prob.evaluate(np.zeros(prob.nz))
+    seen = 0
+    for _ in range(12):  # nearly undamped steps: near the optimum some are rejected
+        one = _damped_trials(prob, CompiledLinearization(prob, state), state, 1e-12, None, accelerate)
+        two = _damped_trials(prob, CompiledLinearization(prob, state), state, 1e-12, 1e300, accelerate)
+        assert one[1:] == pytest.approx(two[1:], rel=1e-12)
+        assert (one[0] is None) == (two[0] is None)
+        if one[0] is None:
+            break
+        np.testing.assert_allclose(one[0].z, two[0].z, rtol=1e-11, atol=1e-14)
+        assert one[0].cost == pytest.approx(two[0].cost, rel=1e-11)
+        np.testing.assert_allclose(one[0].cp, prob.constraints.control_points(one[0].z), rtol=1e-13)
+        state = one[0]
+        seen += one[2]
+    if not accelerate:  # (with the acceleration every trial of this curve is accepted)
+        assert seen > 0  # some trial was rejected: the loop itself was compared

@@ -248,15 +248,19 @@ impl Kernel {
                 let (x, y) = self.node_derivative(cp, k, e);
                 speed[e] = (x * x + y * y).sqrt();
             }
-            let mut tot = 0.0;
-            for l in 0..=g {
-                let mut acc = 0.0;
-                for e in 0..g {
-                    acc += speed[e] * self.anti[l * g + e];
+            // node values -> antiderivative coefficients; the loops run node-outer so the g + 1
+            // sums proceed side by side (each still adds its terms in node order)
+            let c = &mut pc[k * (g + 1)..(k + 1) * (g + 1)];
+            for e in 0..g {
+                let se = speed[e];
+                for (l, cl) in c.iter_mut().enumerate() {
+                    *cl += se * self.anti[l * g + e];
                 }
-                let v = acc * self.ph[k];
-                pc[k * (g + 1) + l] = v;
-                tot += v;
+            }
+            let mut tot = 0.0;
+            for cl in c.iter_mut() {
+                *cl *= self.ph[k];
+                tot += *cl;
             }
             piece_len[k] = tot;
         }
@@ -268,7 +272,6 @@ impl Kernel {
         let mut t = vec![0.0; m];
         let mut piece = vec![0usize; m];
         let mut uu = vec![0.0; m];
-        let mut powers = vec![0.0; g + 1];
         for i in 0..m {
             let target = self.grid[i] * total;
             let kk = (basis::search_right(&cum, target) as isize - 1).max(0) as usize;
@@ -279,17 +282,14 @@ impl Kernel {
             u = clip01(u);
             let c = &pc[k * (g + 1)..(k + 1) * (g + 1)];
             for _ in 0..4 {
-                powers[0] = 1.0;
-                for l in 1..=g {
-                    powers[l] = powers[l - 1] * u;
-                }
-                let (mut f, mut fp) = (0.0, 0.0);
-                for l in 0..=g {
-                    f += powers[l] * c[l];
-                }
+                // s(u) and s'(u) from the powers of u, all three recurrences in one pass
+                let (mut f, mut fp, mut pw) = (0.0, 0.0, 1.0);
                 for l in 0..g {
-                    fp += powers[l] * (c[l + 1] * (l + 1) as f64);
+                    f += pw * c[l];
+                    fp += pw * (c[l + 1] * (l + 1) as f64);
+                    pw *= u;
                 }
+                f += pw * c[g];
                 let f = f - rem;
                 let step = if fp > 0.0 { f / fp } else { 0.0 };
                 u = clip01(u - step);
@@ -436,7 +436,6 @@ impl Kernel {
         // ---- per station: G(t_i), kappa', beta, the Jacobian row
         let mut vals = vec![0.0; m * w1 * 2];
         let mut beta = vec![0.0; m];
-        let mut powers = vec![0.0; g + 1];
         let mut qv = vec![0.0; g];
         let mut gij = vec![0.0; w1 * 2];
         for i in 0..m {
@@ -446,16 +445,17 @@ impl Kernel {
                 kp = self.first_piece[sig];
                 u = 0.0;
             }
-            powers[0] = 1.0;
-            for l in 1..=g {
-                powers[l] = powers[l - 1] * u;
-            }
-            for e in 0..g {
-                let mut acc = 0.0;
-                for l in 0..=g {
-                    acc += powers[l] * self.anti[l * g + e];
+            // the antiderivative weights up to u: the g sums side by side, each in power order
+            qv.iter_mut().for_each(|v| *v = 0.0);
+            let mut pw = 1.0;
+            for l in 0..=g {
+                for (e, v) in qv.iter_mut().enumerate() {
+                    *v += pw * self.anti[l * g + e];
                 }
-                qv[e] = acc * self.ph[kp];
+                pw *= u;
+            }
+            for v in qv.iter_mut() {
+                *v *= self.ph[kp];
             }
             let tang = &tang_all[kp * g * 2..(kp + 1) * g * 2];
             for r in 0..w1 {
@@ -801,6 +801,142 @@ impl Step {
     }
 }
 
+// ---------------------------------------------------------------------- the damped trials
+/// The control points Q = Q_0 + P z of `_fair_ends.Parametrization`: P the identity on the
+/// interior coordinates and a small dense null-space basis on each end block.
+pub struct Ends {
+    pub q0: Vec<f64>,                                  // (n, 2) interleaved
+    pub interior: Vec<usize>,                          // interleaved coordinates of the free points
+    pub interior_start: usize,                         // their first unknown in z
+    pub blocks: Vec<(Vec<usize>, usize, usize, Vec<f64>)>, // (coordinates, first unknown, unknowns, basis row-major)
+    pub nz: usize,
+}
+
+impl Ends {
+    /// P z: interleaved control-point displacements (2 n).
+    pub fn apply(&self, z: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; self.q0.len()];
+        for (i, &c) in self.interior.iter().enumerate() {
+            out[c] = z[self.interior_start + i];
+        }
+        for (coords, z0, k, basis) in &self.blocks {
+            for (a, &c) in coords.iter().enumerate() {
+                let mut acc = 0.0;
+                for b in 0..*k {
+                    acc += basis[a * k + b] * z[z0 + b];
+                }
+                out[c] = acc;
+            }
+        }
+        out
+    }
+
+    /// P^T v for interleaved coordinates v (2 n): the free unknowns' part (nz).
+    pub fn apply_t(&self, v: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; self.nz];
+        for (i, &c) in self.interior.iter().enumerate() {
+            out[self.interior_start + i] = v[c];
+        }
+        for (coords, z0, k, basis) in &self.blocks {
+            for b in 0..*k {
+                let mut acc = 0.0;
+                for (a, &c) in coords.iter().enumerate() {
+                    acc += basis[a * k + b] * v[c];
+                }
+                out[z0 + b] = acc;
+            }
+        }
+        out
+    }
+}
+
+/// The constants of `_fair_step._damped_trials` (passed from Python, where they are defined).
+#[derive(Clone, Copy)]
+pub struct Rule {
+    pub max_trials: usize,
+    pub damping_max: f64,
+    pub damping_min: f64,
+    pub good: f64,
+    pub accel_h: f64,
+    pub accel_alpha: f64,
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+impl Step {
+    fn solve_z(&mut self, ends: &Ends, damping: f64, res: &[f64]) -> Option<Vec<f64>> {
+        self.solve(damping, res).map(|dq| ends.apply_t(&dq))
+    }
+
+    fn model_change_z(&self, ends: &Ends, dz: &[f64], s_bar: &[f64]) -> Vec<f64> {
+        let mut out = vec![0.0; self.m];
+        self.model_change(&ends.apply(dz), s_bar, &mut out);
+        out
+    }
+
+    /// `_fair_step._accelerate`: the step v plus the second-order correction a / 2.
+    fn accelerate(&mut self, kern: &Kernel, ends: &Ends, rule: &Rule, state: &Eval, z: &[f64], v: Vec<f64>, damping: f64) -> Vec<f64> {
+        let h = rule.accel_h;
+        let zp: Vec<f64> = z.iter().zip(&v).map(|(a, b)| a + h * b).collect();
+        let probe = kern.evaluate(&control_points(ends, &zp));
+        if !probe.cost.is_finite() {
+            return v;
+        }
+        let jv = self.model_change_z(ends, &v, &kern.grid);
+        let rpp: Vec<f64> = (0..self.m).map(|i| (2.0 / h) * ((probe.r[i] - state.r[i]) / h - jv[i])).collect();
+        match self.solve_z(ends, damping, &rpp) {
+            Some(a) if 2.0 * dot(&a, &a).sqrt() <= rule.accel_alpha * dot(&v, &v).sqrt() => {
+                v.iter().zip(&a).map(|(x, y)| x + 0.5 * y).collect()
+            }
+            _ => v,
+        }
+    }
+
+    /// `_fair_step._damped_trials` in one call: raise the damping until a trial step lowers the
+    /// cost.  Returns (the accepted trial and its z, or None; the damping after it; the number
+    /// of rejected trials).
+    #[allow(clippy::too_many_arguments)]
+    pub fn trials(&mut self, kern: &Kernel, ends: &Ends, rule: &Rule, state: &Eval, z: &[f64], mut damping: f64, accel: bool) -> (Option<(Eval, Vec<f64>)>, f64, usize) {
+        let mut growth = 2.0; // Nielsen: after each rejection the damping grows by 2, 4, 8, ...
+        for trial_index in 0..rule.max_trials {
+            let Some(mut step) = self.solve_z(ends, damping, &state.r) else {
+                damping *= growth;
+                growth *= 2.0;
+                continue;
+            };
+            if accel {
+                step = self.accelerate(kern, ends, rule, state, z, step, damping);
+            }
+            let z_new: Vec<f64> = z.iter().zip(&step).map(|(a, b)| a + b).collect();
+            let trial = kern.evaluate(&control_points(ends, &z_new));
+            if trial.cost < state.cost {
+                let dz: Vec<f64> = z_new.iter().zip(z).map(|(a, b)| a - b).collect();
+                let jd = self.model_change_z(ends, &dz, &kern.grid);
+                let predicted = -(2.0 * dot(&state.r, &jd) + dot(&jd, &jd));
+                let gain = if predicted > 0.0 { (state.cost - trial.cost) / predicted } else { 0.0 };
+                damping *= if gain > 0.75 { rule.good } else if gain > 0.25 { 0.5 } else { 2.0 };
+                return (Some((trial, z_new)), damping.max(rule.damping_min), trial_index);
+            }
+            damping *= growth;
+            growth *= 2.0;
+            if damping > rule.damping_max {
+                break;
+            }
+        }
+        (None, damping, rule.max_trials)
+    }
+}
+
+fn control_points(ends: &Ends, z: &[f64]) -> Vec<f64> {
+    let mut cp = ends.apply(z);
+    for (c, q) in cp.iter_mut().zip(&ends.q0) {
+        *c += q;
+    }
+    cp
+}
+
 // ---------------------------------------------------------------------- Python bindings
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
@@ -829,6 +965,8 @@ fn points<'a>(a: &'a PyReadonlyArray2<'a, f64>, n: usize, name: &str) -> PyResul
 #[pyclass(module = "fairspline._core", frozen)]
 pub struct FairKernel {
     inner: Kernel,
+    // set once, after construction (the kernel is shared read-only with the steps)
+    ends: std::sync::OnceLock<(Ends, Rule)>,
 }
 
 /// One evaluated point (`_fair_model.State` on the compiled core).
@@ -914,7 +1052,45 @@ impl FairKernel {
         let _ = np_;
         Ok(FairKernel {
             inner: Kernel::new(k, degree, n, m, g, pa, ph, &pspan, b1, an, cf, th, gr, ww, kh, ch, offset, bandwidth, size, &cr, &cc, cv, &sl),
+            ends: std::sync::OnceLock::new(),
         })
+    }
+
+    /// The parametrization Q = Q_0 + P z (`_fair_ends.Parametrization`: ``q0``, the interior
+    /// coordinates and their first unknown, the end blocks as (coordinates, first unknown,
+    /// basis)) and the constants of the damped trials (max trials, damping max and min, the
+    /// decrease after a good step, the acceleration's h and alpha), for `FairStep.trials`.
+    #[allow(clippy::type_complexity)]
+    fn set_ends(
+        &self,
+        q0: PyReadonlyArray2<'_, f64>,
+        interior: PyReadonlyArray1<'_, i64>,
+        interior_start: usize,
+        blocks: Vec<(PyReadonlyArray1<'_, i64>, usize, PyReadonlyArray2<'_, f64>)>,
+        nz: usize,
+        rule: (usize, f64, f64, f64, f64, f64),
+    ) -> PyResult<()> {
+        let n = self.inner.n;
+        let q = points(&q0, n, "q0")?.to_vec();
+        let inner = indices(&interior, "interior", 2 * n)?;
+        if interior_start + inner.len() > nz {
+            return Err(PyValueError::new_err("interior must fit in the nz unknowns"));
+        }
+        let mut bl = Vec::new();
+        for (coords, z0, basis) in &blocks {
+            let c = indices(coords, "blocks", 2 * n)?;
+            let shape = basis.shape();
+            if shape[0] != c.len() || z0 + shape[1] > nz {
+                return Err(PyValueError::new_err("blocks must hold (coordinates, first unknown, basis (coordinates x unknowns))"));
+            }
+            let b: Vec<f64> = basis.as_array().iter().copied().collect();
+            bl.push((c, *z0, shape[1], b));
+        }
+        let (max_trials, damping_max, damping_min, good, accel_h, accel_alpha) = rule;
+        let ends = Ends { q0: q, interior: inner, interior_start, blocks: bl, nz };
+        self.ends
+            .set((ends, Rule { max_trials, damping_max, damping_min, good, accel_h, accel_alpha }))
+            .map_err(|_| PyValueError::new_err("the ends of a kernel are set once"))
     }
 
     /// The residuals at control points `cp` (n, 2): a FairState (``ok`` False, cost inf, for an unusable trial).
@@ -971,6 +1147,11 @@ impl FairState {
             })
             .collect();
         Ok(Some(PyArray1::from_vec(py, out)))
+    }
+    /// The control points (n, 2) evaluated.
+    fn control_points<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let n = self.inner.cp.len() / 2;
+        PyArray1::from_slice(py, &self.inner.cp).reshape([n, 2])
     }
     /// (r, kappa), or None for an unusable state: what the iteration reads of every trial.
     fn residuals<'py>(&self, py: Python<'py>) -> Option<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
@@ -1045,5 +1226,32 @@ impl FairStep {
         let mut out = vec![0.0; self.inner.m];
         self.inner.model_change(q, &self.s_bar, &mut out);
         Ok(PyArray1::from_vec(py, out))
+    }
+    /// The damped trials from `state` at unknowns `z` (`_fair_step._damped_trials`, the
+    /// kernel's `set_ends` given): ((the accepted FairState, its z) or None, the damping after
+    /// it, the number of rejected trials).
+    #[allow(clippy::type_complexity)]
+    fn trials<'py>(
+        &mut self,
+        py: Python<'py>,
+        kernel: &FairKernel,
+        state: &FairState,
+        z: PyReadonlyArray1<'py, f64>,
+        damping: f64,
+        accelerate: bool,
+    ) -> PyResult<(Option<(FairState, Bound<'py, PyArray1<f64>>)>, f64, usize)> {
+        let Some((ends, rule)) = kernel.ends.get() else {
+            return Err(PyValueError::new_err("kernel must have its ends set (set_ends) for trials"));
+        };
+        let zz = f64s(&z, "z")?;
+        let st = &state.inner;
+        if zz.len() != ends.nz || !st.ok || st.r.len() != self.inner.m || st.cp.len() != 2 * kernel.inner.n || self.inner.n != kernel.inner.n {
+            return Err(PyValueError::new_err("state and z must be a usable evaluation of this kernel and step"));
+        }
+        let inner = &mut self.inner;
+        let kern = &kernel.inner;
+        let (found, d, rejected) = py.allow_threads(|| inner.trials(kern, ends, rule, st, zz, damping, accelerate));
+        let found = found.map(|(e, zn)| (FairState { inner: e }, PyArray1::from_vec(py, zn)));
+        Ok((found, d, rejected))
     }
 }

@@ -148,6 +148,8 @@ class Problem:
         self.kkt = KKTLayout.for_problem(self) if resample else None
         #: The compiled kernel (evaluation and linearization of the re-sampled problem), or None.
         self.kernel: Any = _backend.fair_kernel(**self.kernel_tables()) if resample else None
+        #: Whether the kernel holds the parametrization (``FairKernel.set_ends``, on first use).
+        self.kernel_ends = False
 
     def kernel_tables(self) -> dict:
         """The fixed tables of the compiled kernel: placer, span polynomials, target, KKT layout."""
@@ -218,7 +220,24 @@ class Problem:
 
     def _evaluate_compiled(self, s: State) -> State:
         """:meth:`evaluate` on the compiled kernel: stations, residuals and cost in one call."""
-        h = self.kernel.evaluate(s.cp)
+        return self._compiled_state(s, self.kernel.evaluate(s.cp))
+
+    def compiled_state(self, z: np.ndarray, h: Any) -> State:
+        """The State of z that the kernel evaluated as ``h`` (a trial of ``FairStep.trials``)."""
+        s = State()
+        s.z = z
+        s.cp = h.control_points()
+        return self._compiled_state(s, h)
+
+    def compiled_ends(self) -> tuple:
+        """The parametrization as ``FairKernel.set_ends`` takes it (without the trial rule)."""
+        c = self.constraints
+        every = np.arange(self.q0.size, dtype=np.int64)  # coordinates are slices or index arrays
+        blocks = [(every[coords], sl.start, np.ascontiguousarray(basis, dtype=float)) for coords, sl, basis in c.blocks]
+        return (np.ascontiguousarray(self.q0, dtype=float), every[c.interior_coords], c.interior_slice.start, blocks, c.nz)
+
+    def _compiled_state(self, s: State, h: Any) -> State:
+        s.cost = np.inf
         s.core = h
         s.nodes = None
         if not h.ok:
