@@ -18,10 +18,17 @@ rounds (each round runs every peer once, in turn), and report min / median / max
 3. Wall time of a default 4,000-segment fair (coarse-to-fine start included).
 4. Iterations and status of every bench case ("coarse": iterations on the coarser curves of
    the coarse-to-fine start, which counts as iteration 1).
+5. Time per compiled-kernel call (evaluate, linearize, a solve at a new damping) from 12 to
+   8,000 segments and its fitted exponent: the per-iteration figure of 2 also depends on how
+   many trials an iteration takes, which differs between the cases.
+6. With ``--airfoils``: the longest UIUC airfoils of the aerosandbox database (about 500
+   points, chord-length interpolation, ``targets.smoothed(curve, 9, 4)``), coarse-to-fine
+   against direct: iterations, time, cost, the measured deviation (bench/corpus.py's
+   independent Hausdorff distance) and extrema / inflections before and after.
 
 The load (``/proc/loadavg``) is printed with every table.
 
-Run:  .venv/bin/python bench/bench_fair.py [--quick]
+Run:  .venv/bin/python bench/bench_fair.py [--quick] [--airfoils]
 """
 
 from __future__ import annotations
@@ -199,6 +206,74 @@ def bench_cases(quick: bool) -> None:
     print()
 
 
+def kernel_calls(sizes: list[int], rounds: int) -> None:
+    """Best time of each compiled-kernel call per size, and the exponent of a fit over sizes."""
+    print(f"time per compiled-kernel call (min of {rounds}); {load()}")
+    print(f"{'segments':>8} {'evaluate':>10} {'linearize':>10} {'solve':>10} {'us/segment':>10}")
+    rows = []
+    for n in sizes:
+        curve = spiral_curve(n)
+        with _backend.use("rust"):
+            prob = Problem(fresh(curve), targets.polynomial_fit(curve, 2), default_samples(curve),
+                           fs.default_radius_limit(curve), "G0", True)
+        z = np.zeros(prob.nz)
+        state = prob.evaluate(z)
+        step = prob.kernel.linearize(state.core)
+        damping = [1e-3]
+
+        def solve() -> None:  # a new damping every call: a new factorization
+            damping[0] *= 1.01
+            step.solve(damping[0], state.r)
+
+        calls = {"evaluate": lambda: prob.evaluate(z), "linearize": lambda: prob.kernel.linearize(state.core),
+                 "solve": solve}
+        best = {k: min(interleaved({k: f}, rounds, clock=time.process_time)[k]) for k, f in calls.items()}
+        rows.append((n, best))
+        total = sum(best.values())
+        print(f"{n:>8} {best['evaluate'] * 1e3:>8.3f}ms {best['linearize'] * 1e3:>8.3f}ms {best['solve'] * 1e3:>8.3f}ms "
+              f"{total / n * 1e6:>10.2f}", flush=True)
+    n_arr = np.array([r[0] for r in rows], dtype=float)
+    fits = []
+    for k in ("evaluate", "linearize", "solve"):
+        t = np.array([r[1][k] for r in rows])
+        fits.append(f"{k} e = {np.polyfit(np.log(n_arr), np.log(t), 1)[0]:.3f}")
+    print(f"fitted exponents {n_arr[0]:.0f}-{n_arr[-1]:.0f}: " + ", ".join(fits) + f"; {load()}")
+    print()
+
+
+def long_airfoils(count: int = 6) -> None:
+    """Coarse-to-fine against direct on the longest UIUC airfoils (about 500 points)."""
+    import importlib.util
+
+    import corpus
+    from fairspline.io.dat import parse_points_dat
+
+    spec = importlib.util.spec_from_file_location("build_corpus", Path(__file__).resolve().parent.parent / "scripts" / "build_corpus.py")
+    assert spec is not None and spec.loader is not None
+    build = importlib.util.module_from_spec(spec)
+    sys.modules["build_corpus"] = build
+    spec.loader.exec_module(build)
+    source = build.AirfoilSource(corpus.corpus_dir())
+    names = sorted(source.names(), key=lambda nm: -len(source.read(nm).splitlines()))[:count]
+    print(f"longest UIUC airfoils (aerosandbox {source.version}), chord-length interpolation, "
+          f"targets.smoothed(curve, 9, 4), ends G0; {load()}")
+    print(f"{'airfoil':>10} {'segs':>5} {'multilevel':>10} {'its':>4} {'coarse':>6} {'time s':>7} {'cost0':>10} "
+          f"{'cost':>10} {'dev/size':>9} {'extrema':>9} {'inflections':>11} status")
+    for name in names:
+        pts = corpus.dedupe(parse_points_dat(source.read(name).decode("latin-1")).points)
+        curve = fs.interpolate(pts, parametrization="chord").curve
+        target = targets.smoothed(curve, 9, 4)
+        for ml in (True, False):
+            t0 = time.perf_counter()
+            r = fair(curve, target, multilevel=ml)
+            t = time.perf_counter() - t0
+            dev = corpus.hausdorff(curve, r.curve) / corpus.size_of(pts)
+            print(f"{name:>10} {curve.n_segments:>5} {str(ml):>10} {r.iterations:>4} {r.coarse_iterations:>6} {t:>7.2f} "
+                  f"{r.initial.cost:>10.3e} {r.cost:>10.3e} {dev:>9.2e} {f'{r.extrema_before}->{r.extrema_after}':>9} "
+                  f"{f'{r.inflections_before}->{r.inflections_after}':>11} {r.status}", flush=True)
+    print()
+
+
 def main(argv: list[str]) -> int:
     quick = "--quick" in argv
     print(_backend.describe())
@@ -210,6 +285,10 @@ def main(argv: list[str]) -> int:
     if not quick:
         wall_4000(2)
     bench_cases(quick)
+    if _rust_available():
+        kernel_calls(sizes, 3 if quick else 7)
+    if "--airfoils" in argv:
+        long_airfoils()
     return 0
 
 

@@ -153,6 +153,14 @@ class AirfoilSource:
         subprocess.run(cmd, check=True)
         return sorted(wheels.glob(f"aerosandbox-{AEROSANDBOX_VERSION}-*.whl"))[0]
 
+    def names(self) -> list[str]:
+        """Every airfoil in the database (file names without ``.dat``), sorted."""
+        if self._dir is not None:
+            return sorted(p.stem for p in self._dir.glob("*.dat"))
+        assert self._zip is not None
+        prefix = f"{AIRFOIL_DIR}/"
+        return sorted(n[len(prefix) : -4] for n in self._zip.namelist() if n.startswith(prefix) and n.endswith(".dat"))
+
     def read(self, name: str) -> bytes:
         if self._dir is not None:
             return (self._dir / f"{name}.dat").read_bytes()

@@ -131,3 +131,18 @@ def test_short_curves_and_tolerance_runs_are_faired_directly():
     assert r.coarse_iterations == 0 and r.history[1].status == "running"
     off = fair(spiral(COARSE_MIN_SEGMENTS), target, max_iterations=2, multilevel=False)
     assert off.coarse_iterations == 0 and off.history[1].status == "running"
+
+
+def test_a_noisy_long_curve_is_faired_directly():
+    """Interpolated noise: the fine cost is the noise, which the coarse fit does not have (its
+    cost is 180x lower), so the coarse level is not the same problem and is not used."""
+    a = np.linspace(0.0, 3.0, COARSE_MIN_SEGMENTS + 51)
+    r = 10.0 * np.exp(0.2 * a)
+    pts = np.c_[r * np.cos(a), r * np.sin(a)] + np.random.default_rng(3).normal(scale=2e-3, size=(len(a), 2))
+    curve = fs.interpolate(pts, parametrization="chord").curve
+    assert curve.n_segments >= COARSE_MIN_SEGMENTS
+    target = targets.polynomial_fit(curve, 2)
+    ml = fair(curve, target, max_iterations=3)
+    direct = fair(curve, target, max_iterations=3, multilevel=False)
+    assert ml.coarse_iterations == 0 and ml.history[1].status == "running"
+    np.testing.assert_array_equal(ml.curve.control_points, direct.curve.control_points)

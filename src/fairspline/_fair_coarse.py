@@ -16,6 +16,7 @@ iterations.  So the long bends are found there and carried over exactly:
 2. :func:`coarse_curve`: the least-squares fit of the curve in that space with R, R' and R''
    kept at both ends, so every end condition of :data:`fairspline.fairing.ENDS` (G0, G1, G2
    and the end point of the paper's fixed control points) is the same for both curves.
+   It is used only when its cost is close to the fine curve's (:func:`represents`).
 3. The coarse curve is faired to the same target (recursively coarse-to-fine again if it is
    long itself).
 4. :func:`fine_displacement`: the coarse displacement (faired minus fitted, a spline of the
@@ -37,7 +38,8 @@ from ._fair_ends import end_basis
 from ._numeric import basis_functions, find_spans, gauss_legendre
 from .bspline import BSpline
 
-__all__ = ["COARSE_MIN_SEGMENTS", "COARSE_FACTOR", "coarse_knots", "coarse_curve", "fine_displacement", "least_squares_in"]
+__all__ = ["COARSE_MIN_SEGMENTS", "COARSE_FACTOR", "COST_RATIO", "coarse_knots", "coarse_curve", "fine_displacement",
+           "least_squares_in", "represents"]
 
 #: Curves with fewer segments are faired directly: measured on spirals of 200 to 8,000 segments,
 #: 200 segments converge in 13 iterations, 1,000 in 23, 4,000 not in 100.
@@ -45,6 +47,13 @@ COARSE_MIN_SEGMENTS = 400
 #: One coarse breakpoint per this many fine ones (the coarse level of 4,000 segments has 500,
 #: which converges in 11 iterations and puts the fine level 3 iterations from its optimum).
 COARSE_FACTOR = 8
+#: The coarse level is used only when its fitted curve's cost is within this factor of the fine
+#: curve's: then it is the same problem on fewer unknowns.  A scanned curve's cost is mostly
+#: fine-scale noise that the coarse fit does not have, and its coarse optimum lands the fine
+#: curve's features at other arc lengths.  Measured: spirals of 400 to 8,000 segments 1.2–1.3
+#: (the coarse start then lowers the fine cost 10–40x); the six longest UIUC airfoils (about
+#: 500 points, a smoothed target) 0.03–0.6, where the coarse start raised the fine cost 10–30x.
+COST_RATIO = 1.5
 #: Gauss–Legendre nodes per fine knot span for the fits: more than the degree + 1 a span's
 #: polynomial has coefficients, so every fit is exact for a spline of the space.
 _NODES_PER_SPAN = 8
@@ -125,6 +134,12 @@ def coarse_curve(curve: BSpline, knots: np.ndarray) -> BSpline:
     t = _span_nodes(curve.breakpoints)
     cp = least_squares_in(knots, p, t, curve._evaluate(t), fixed)
     return BSpline(knots, cp, p)
+
+
+def represents(coarse_cost: float, fine_cost: float) -> bool:
+    """Whether a coarse fitted curve of cost ``coarse_cost`` stands for a fine one of ``fine_cost``
+    (:data:`COST_RATIO`)."""
+    return fine_cost / COST_RATIO <= coarse_cost <= fine_cost * COST_RATIO
 
 
 def fine_displacement(curve: BSpline, displacement: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:

@@ -60,7 +60,7 @@ from typing import Any, Callable
 import numpy as np
 
 from . import _validate
-from ._fair_coarse import COARSE_MIN_SEGMENTS, coarse_curve, coarse_knots, fine_displacement
+from ._fair_coarse import COARSE_MIN_SEGMENTS, coarse_curve, coarse_knots, fine_displacement, represents
 from ._fair_model import Problem, State
 from ._fair_step import INITIAL_DAMPING, Iteration, levenberg_marquardt, stop_rule
 from ._jsonable import jsonable
@@ -405,15 +405,23 @@ def _record(prob: Problem, iteration: int, state: State, damping: float, status:
     return IterationInfo(iteration, state.cost, rms, float(e.max()), damping, status=status)
 
 
-def _run(curve: BSpline, target: Target, opts: _Options, callback: Any, *, hull: float | None,
-         first_iteration: int = 0, max_iterations: int | None = None) -> _Run:
-    """Iterate from ``curve`` until :func:`stop_rule` ends it; ``hull`` bounds control-point moves."""
+def _begin(curve: BSpline, target: Target, opts: _Options) -> tuple[Problem, State]:
+    """The problem of ``curve`` and its evaluated start (refused if a station has no curvature)."""
     prob = Problem(curve, target, opts.samples, opts.radius_limit, opts.ends, opts.resample)
     start = prob.evaluate(np.zeros(prob.nz))
     if not np.isfinite(start.cost):
         raise InvalidInputError(
             "curve must have non-zero speed |R'(t)| at every station (curvature is undefined at a cusp); got a cusp"
         )
+    return prob, start
+
+
+def _run(curve: BSpline, target: Target, opts: _Options, callback: Any, *, hull: float | None,
+         first_iteration: int = 0, max_iterations: int | None = None,
+         begun: tuple[Problem, State] | None = None) -> _Run:
+    """Iterate from ``curve`` until :func:`stop_rule` ends it; ``hull`` bounds control-point moves
+    (``begun``: the problem and start :func:`_begin` already made)."""
+    prob, start = _begin(curve, target, opts) if begun is None else begun
     limit = opts.max_iterations if max_iterations is None else max_iterations
     history: list[IterationInfo] = []
     coarse = _coarse_start(curve, target, opts, prob, start) if hull is None and limit > 0 else None
@@ -425,7 +433,8 @@ def _run(curve: BSpline, target: Target, opts: _Options, callback: Any, *, hull:
         note = f"; started from the fair of a {segments}-segment curve ({used} iterations there)"
         record = Iteration(state, damping, start.cost, "step")
         cancelled = callback is not None and callback(history[-1]) is False
-        verdict = stop_rule(1, record, ftol=opts.ftol, max_iterations=limit, cancelled=cancelled)
+        # (no ftol test here: a coarse start that barely lowers the cost says nothing of the fine iteration)
+        verdict = stop_rule(1, record, ftol=0.0, max_iterations=limit, cancelled=cancelled)
         if verdict is not None:
             return _Run(prob, history, record, (verdict[0], verdict[1] + note), used)
         start, skip = state, 1
@@ -459,9 +468,12 @@ def _coarse_start(curve: BSpline, target: Target, opts: _Options, prob: Problem,
     ends = "G0" if opts.ends == "fixed-control-points" else opts.ends
     coarse_opts = replace(opts, samples=default_samples(fitted), ends=ends, tolerance=None)
     try:
-        run = _run(fitted, target, coarse_opts, None, hull=None)
+        begun = _begin(fitted, target, coarse_opts)
     except InvalidInputError:  # pragma: no cover - the fit of a curve without cusps has none
         return None
+    if not represents(begun[1].cost, start.cost):  # not the same problem on fewer unknowns
+        return None
+    run = _run(fitted, target, coarse_opts, None, hull=None, begun=begun)
     faired = run.curve
     disp = fine_displacement(curve, lambda t: faired._evaluate(t) - fitted._evaluate(t))
     state = prob.evaluate(prob.constraints.apply_t(disp.ravel()))
