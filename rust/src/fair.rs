@@ -708,7 +708,16 @@ impl Step {
         }
         let (bw, size) = (self.bw, self.size);
         let ld = 3 * bw + 1;
-        let mut lu = self.ab.clone();
+        // a refactorization (another damping) reuses the previous factor's storage: no fresh
+        // pages to fault in for every rejected trial of a long curve
+        let mut lu = match self.factor.take() {
+            Some(f) => {
+                let mut v = f.lu;
+                v.copy_from_slice(&self.ab);
+                v
+            }
+            None => self.ab.clone(),
+        };
         let shift = damping * self.scale;
         for &q in &self.coord_pos {
             lu[q * ld + 2 * bw] += shift;
