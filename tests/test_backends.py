@@ -362,6 +362,25 @@ def test_natural_banded_interpolation(parametrization, m, dim, seed):
         assert exact / 3 <= res.condition <= exact * (1 + 1e-9)
 
 
+@pytest.mark.parametrize("parametrization", ["chord", "centripetal"])
+@settings(max_examples=10, deadline=None)
+@given(m=st.integers(2, 1500), dim=st.sampled_from([2, 3]), seed=st.integers(0, 2**32 - 1))
+def test_natural_rows_solved_without_stating_them(parametrization, m, dim, seed):
+    # interpolate's natural-end solve on chord/centripetal knots evaluates the rows inside the
+    # elimination: the same rows, pivots and sums as the general compiled solve, to the bit
+    from fairspline.generation import _knots, _natural_rows, parameters
+
+    P = _walk(seed, m, dim)
+    t = parameters(P, parametrization)
+    knots = _knots(t, parametrization, False)[0]
+    rows = _natural_rows(P, t)
+    x, kl, ku, lo, hi, info = core.natural_band_solve(knots, t, P)
+    ref = core.square_band_solve(knots, 5, rows.params, rows.orders, rows.values, 64, True)
+    assert np.array_equal(x, ref[0])
+    assert (kl, ku, info) == (ref[2], ref[3], ref[5]) == (2, 2, 0)
+    assert (lo, hi) == (np.abs(ref[4]).min(), np.abs(ref[4]).max())
+
+
 @given(st.data())
 def test_square_banded_systems_with_derivative_rows(data):
     from fairspline._rows import Rows

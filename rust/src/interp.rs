@@ -8,7 +8,7 @@
 
 use crate::basis::span_bounds;
 #[cfg(test)]
-use crate::basis::{find_span, triangle};
+use crate::basis::triangle;
 
 /// A zero-filled vector for large buffers, backed by transparent huge pages where the
 /// system offers them on request (Linux `madvise(MADV_HUGEPAGE)`, as numpy does for its own
@@ -61,8 +61,10 @@ fn advise_huge(_addr: usize, _len: usize) {}
 /// What the checks of `generation._check_points` need, in one pass over the points (m, d):
 /// the first row with a non-finite entry, the first i with `P[i] == P[i + 1]` (and, closed,
 /// `P[m - 1] == P[0]` as `m - 1`), and the smallest and largest squared chord
-/// |P[i+1] - P[i]|² (closed: the closing chord too).  Rows are -1 when none.
-pub fn scan_points(p: &[f64], d: usize, closed: bool) -> (isize, isize, f64, f64) {
+/// |P[i+1] - P[i]|² (closed: the closing chord too), and the largest side of the bounding
+/// box (`generation._check_extent`'s extent; meaningful only when no row is non-finite).
+/// Rows are -1 when none.
+pub fn scan_points(p: &[f64], d: usize, closed: bool) -> (isize, isize, f64, f64, f64) {
     // constant dimensions, so that the short loops over coordinates unroll
     match d {
         2 => scan_points_body(p, 2, closed),
@@ -72,14 +74,17 @@ pub fn scan_points(p: &[f64], d: usize, closed: bool) -> (isize, isize, f64, f64
 }
 
 #[inline(always)]
-fn scan_points_body(p: &[f64], d: usize, closed: bool) -> (isize, isize, f64, f64) {
+fn scan_points_body(p: &[f64], d: usize, closed: bool) -> (isize, isize, f64, f64, f64) {
     let m = p.len() / d;
     let (mut bad, mut repeat, mut lo, mut hi) = (-1isize, -1isize, f64::INFINITY, f64::NEG_INFINITY);
     // one pass: finiteness of row i + 1 is checked with the chord that reaches it; a
     // non-finite row stops the scan (the caller then runs the full checks for the message)
     if !p[..d].iter().all(|v| v.is_finite()) {
-        return (0, -1, lo, hi);
+        return (0, -1, lo, hi, f64::NAN);
     }
+    // the bounding box in the same pass (numpy's max / min along the rows: 2-column
+    // reductions along axis 0 cost several times this whole scan there)
+    let (mut bmin, mut bmax) = (p[..d].to_vec(), p[..d].to_vec());
     for i in 0..m.saturating_sub(1) {
         let (a, b) = (&p[i * d..i * d + d], &p[(i + 1) * d..(i + 2) * d]);
         if !b.iter().all(|v| v.is_finite()) {
@@ -92,13 +97,18 @@ fn scan_points_body(p: &[f64], d: usize, closed: bool) -> (isize, isize, f64, f6
         }
         lo = lo.min(c2);
         hi = hi.max(c2);
+        for k in 0..d {
+            bmin[k] = bmin[k].min(b[k]);
+            bmax[k] = bmax[k].max(b[k]);
+        }
     }
     if closed && bad < 0 && m >= 1 {
         let c2 = chord2(&p[(m - 1) * d..], &p[..d]);
         lo = lo.min(c2);
         hi = hi.max(c2);
     }
-    (bad, repeat, lo, hi)
+    let extent = (0..d).map(|k| bmax[k] - bmin[k]).fold(f64::NEG_INFINITY, f64::max);
+    (bad, repeat, lo, hi, extent)
 }
 
 /// |b - a|² summed in coordinate order (numpy's `norm(..., axis=1)` before its square root).
@@ -406,14 +416,300 @@ fn square_band_body(knots: &[f64], p: usize, params: &[f64], orders: &[i64], val
     Some(BandSolve { ab: Vec::new(), kl, ku, x: b, udiag, info })
 }
 
-/// [`find_span`] for parameters in increasing order: the search starts at the previous
+/// The natural-end interpolant on knots at the parameters (`_solve.natural_banded`).
+pub struct NaturalSolve {
+    /// Control points (n, d), n = m + 4; NaN when `info` is not 0.
+    pub x: Vec<f64>,
+    /// Band widths read from the non-zero entries of the rows, as [`square_band`] gives them.
+    pub kl: usize,
+    pub ku: usize,
+    /// Smallest and largest |pivot| of U (the rank test); NaN when a pivot is NaN.
+    pub pivot_min: f64,
+    pub pivot_max: f64,
+    /// 1 + the index of the first exactly zero pivot (LAPACK's `info`), else 0.
+    pub info: usize,
+}
+
+/// The rows of `generation._natural_rows` (Eq. (11) at every point, R'' = R'''' = 0 at both
+/// ends, Eqs. (12)-(13), each end's rows next to its end point) on `knots`, the clamped quintic
+/// knots with one knot at every parameter t_0 ... t_{m-1}, solved as [`square_band`] solves
+/// them: the same rows, the same equilibration and the same pivots, so the same result.
+///
+/// The rows are not stored: each is evaluated when the elimination reaches it and written
+/// straight into a window of kl + 1 working rows, and only U (kl + ku + 1 entries a row) and
+/// the right-hand sides are kept, in buffers written once (no zero fill) -- a million points
+/// otherwise spend as long clearing and refilling fresh pages as computing.  `p` is (m, d).
+/// None when a row is zero or reaches outside the band (kl, ku) = (2, 2) of these rows:
+/// the caller then takes the general path.
+pub fn natural_band(knots: &[f64], t: &[f64], p: &[f64], d: usize) -> Option<NaturalSolve> {
+    match d {
+        2 => natural_band_body::<2>(knots, t, p, 2),
+        3 => natural_band_body::<3>(knots, t, p, 3),
+        _ => natural_band_body::<0>(knots, t, p, d),
+    }
+}
+
+/// The body of [`natural_band`] for `D` coordinates (0: `dd`, known only at run time).
+#[inline(always)]
+fn natural_band_body<const D: usize>(knots: &[f64], t: &[f64], p: &[f64], dd: usize) -> Option<NaturalSolve> {
+    const DEG: usize = 5;
+    const W: usize = DEG + 1;
+    const KL: usize = 2;
+    const KU: usize = 2;
+    // the working rows j ... j + KL at column j: their columns j ... j + KL + KU (entries left
+    // of j are eliminated, and the row interchanges fill no further right)
+    const UW: usize = KL + KU + 1;
+    const SLOTS: usize = KL + 1;
+    let d = if D > 0 { D } else { dd };
+    let m = t.len();
+    let n = m + 4;
+    if m < 2 || knots.len() != n + DEG + 1 || p.len() != m * d {
+        return None;
+    }
+    let bounds = span_bounds(knots, DEG, n);
+    let mut scratch = Scratch::new(DEG);
+    let mut hint = 0usize;
+    let (mut kl, mut ku) = (0usize, 0usize);
+    // row r of _natural_rows: (parameter, derivative order, given point or None for zero)
+    let row_of = |r: usize| -> (f64, usize, Option<usize>) {
+        if r < 3 {
+            (t[0], [0, 2, 4][r], if r == 0 { Some(0) } else { None })
+        } else if r <= m {
+            (t[r - 2], 0, Some(r - 2))
+        } else {
+            let k = r - (m + 1);
+            (t[m - 1], [4, 2, 0][k], if k == 2 { Some(m - 1) } else { None })
+        }
+    };
+    // U's rows (1 / pivot first, for the back substitution) and the right-hand sides, both
+    // filled in row order: pushed, never cleared first
+    let mut u: Vec<f64> = Vec::with_capacity(n * UW);
+    let mut b: Vec<f64> = Vec::with_capacity(n * d);
+    if n * UW * 8 >= 4 << 20 {
+        advise_huge(u.as_ptr() as usize, n * UW * 8);
+        advise_huge(b.as_ptr() as usize, n * d * 8);
+    }
+    // rows are evaluated BLOCK at a time (they are asked for in order): the position rows of
+    // a block side by side, so that their divisions overlap instead of waiting on each other
+    let mut blk = [[0.0f64; W]; BLOCK];
+    let mut blk_span = [0usize; BLOCK];
+    let mut blk_start = usize::MAX;
+    // row r evaluated, equilibrated, its right-hand side pushed, and its entries at columns
+    // r - KL ... r + KU (slot[c - (r - KL)]); None: a zero row or one outside the band
+    let mut assemble = |r: usize, b: &mut Vec<f64>, kl: &mut usize, ku: &mut usize| -> Option<[f64; UW]> {
+        if blk_start == usize::MAX || r >= blk_start + BLOCK {
+            blk_start = r;
+            let mut ts = [0.0f64; BLOCK];
+            let mut all_positions = r + BLOCK <= n;
+            for l in 0..BLOCK.min(n - r) {
+                let (tr, nu, _) = row_of(r + l);
+                blk_span[l] = find_span_from(knots, bounds, tr, &mut hint);
+                ts[l] = tr;
+                all_positions &= nu == 0;
+            }
+            if all_positions {
+                let mut soa = [[0.0f64; BLOCK]; W];
+                position_block(knots, &blk_span, &ts, &mut soa);
+                for (l, row) in blk.iter_mut().enumerate() {
+                    for a in 0..W {
+                        row[a] = soa[a][l];
+                    }
+                }
+            } else {
+                for l in 0..BLOCK.min(n - r) {
+                    let (tr, nu, _) = row_of(r + l);
+                    scratch.derivative(knots, DEG, blk_span[l], tr, nu, &mut blk[l]);
+                }
+            }
+        }
+        let (_, _, given) = row_of(r);
+        let s = blk_span[r - blk_start];
+        let vals = &blk[r - blk_start];
+        let rmax = vals.iter().fold(0.0f64, |a, &v| a.max(v.abs()));
+        if !(rmax > 0.0) {
+            return None;
+        }
+        let inv = 1.0 / rmax;
+        match given {
+            Some(i) => b.extend(p[i * d..(i + 1) * d].iter().map(|&v| v * inv)),
+            None => b.extend(std::iter::repeat(0.0).take(d)),
+        }
+        let mut slot = [0.0f64; UW];
+        for (a, &v) in vals.iter().enumerate() {
+            let v = v * inv;
+            if v != 0.0 {
+                // column s - DEG + a, at slot index (s - DEG + a) - (r - KL)
+                let k = (s + a + KL).checked_sub(r + DEG).filter(|&k| k < UW)?;
+                if k > KL {
+                    *ku = (*ku).max(k - KL);
+                } else {
+                    *kl = (*kl).max(KL - k);
+                }
+                slot[k] = v;
+            }
+        }
+        Some(slot)
+    };
+    // win[k][c - j]: row j + k, columns j ... j + KL + KU; rows past the last stay zero
+    let mut win = [[0.0f64; UW]; SLOTS];
+    for r in 0..SLOTS.min(n) {
+        let row = assemble(r, &mut b, &mut kl, &mut ku)?;
+        // row r's columns r - KL ... r + KU, at column j = 0: drop the first KL - r (none there)
+        for k in 0..UW {
+            if k + KL >= r && k + KL - r < UW {
+                win[r][k] = row[k + KL - r];
+            }
+        }
+    }
+    let (mut pmin, mut pmax, mut nan) = (f64::INFINITY, 0.0f64, false);
+    let mut info = 0usize;
+    // Gaussian elimination with partial pivoting as `band_lu_body` (LAPACK dgbtf2's choices)
+    for j in 0..n {
+        let mut piv = 0usize;
+        let mut best = win[0][0].abs();
+        for (k, row) in win.iter().enumerate().skip(1) {
+            let v = row[0].abs();
+            if v > best {
+                best = v;
+                piv = k;
+            }
+        }
+        if best == 0.0 {
+            info = j + 1;
+            break;
+        }
+        if piv != 0 {
+            win.swap(0, piv);
+            for k in 0..d {
+                b.swap(j * d + k, (j + piv) * d + k);
+            }
+        }
+        let pv = win[0][0];
+        nan |= pv.is_nan();
+        pmin = pmin.min(pv.abs());
+        pmax = pmax.max(pv.abs());
+        let inv = 1.0 / pv;
+        let top = win[0];
+        for k in 1..SLOTS {
+            let l = win[k][0] * inv;
+            if l == 0.0 {
+                continue; // also every row past the last
+            }
+            for c in 1..UW {
+                win[k][c] -= l * top[c];
+            }
+            for e in 0..d {
+                b[(j + k) * d + e] -= l * b[j * d + e];
+            }
+        }
+        // row j of U is final; the window moves on by one row and one column
+        u.push(inv);
+        u.extend_from_slice(&top[1..]);
+        for k in 0..SLOTS - 1 {
+            for c in 0..UW - 1 {
+                win[k][c] = win[k + 1][c + 1];
+            }
+            win[k][UW - 1] = 0.0;
+        }
+        win[SLOTS - 1] = [0.0; UW];
+        if j + SLOTS < n {
+            // row j + SLOTS's columns j + 1 ... j + SLOTS + KU: from slot index 0 on
+            let row = assemble(j + SLOTS, &mut b, &mut kl, &mut ku)?;
+            win[SLOTS - 1] = row;
+        }
+    }
+    if info != 0 {
+        b.clear();
+        b.resize(n * d, f64::NAN);
+        return Some(NaturalSolve { x: b, kl, ku, pivot_min: f64::NAN, pivot_max: f64::NAN, info });
+    }
+    // back substitution with U: the sums in `band_lu_body`'s order
+    for j in (0..n).rev() {
+        let urow = &u[j * UW..(j + 1) * UW];
+        let right = (j + KL + KU).min(n - 1);
+        if right == j + KL + KU {
+            let (head, tail) = b.split_at_mut((j + 1) * d);
+            let xj = &mut head[j * d..];
+            for e in 0..d {
+                let mut s = xj[e];
+                for c in 1..UW {
+                    s -= urow[c] * tail[(c - 1) * d + e];
+                }
+                xj[e] = s * urow[0];
+            }
+        } else {
+            for e in 0..d {
+                let mut s = b[j * d + e];
+                for c in j + 1..=right {
+                    s -= urow[c - j] * b[c * d + e];
+                }
+                b[j * d + e] = s * urow[0];
+            }
+        }
+    }
+    if nan {
+        (pmin, pmax) = (f64::NAN, f64::NAN);
+    }
+    Some(NaturalSolve { x: b, kl, ku, pivot_min: pmin, pivot_max: pmax, info: 0 })
+}
+
+/// Rows evaluated together by [`natural_band`].
+const BLOCK: usize = 8;
+
+/// The quintic basis functions at BLOCK parameters (`out[a][l]`: function `span[l] - 5 + a` at
+/// `t[l]`): [`Scratch::triangle`]'s operations in its order for each, so the same values, with
+/// the parameters side by side (independent divisions, in vector registers).
+#[inline(always)]
+fn position_block(knots: &[f64], span: &[usize; BLOCK], t: &[f64; BLOCK], out: &mut [[f64; BLOCK]; 6]) {
+    const P: usize = 5;
+    let mut left = [[0.0f64; BLOCK]; P];
+    let mut right = [[0.0f64; BLOCK]; P];
+    for l in 0..BLOCK {
+        let s = span[l];
+        let k = &knots[s - P + 1..s + P + 1];
+        for j in 1..=P {
+            left[j - 1][l] = t[l] - k[P - j];
+            right[j - 1][l] = k[P - 1 + j] - t[l];
+        }
+    }
+    // out[r] holds N_{span - q + r, q} for the degree q reached; updated in place from the
+    // top (r = q) down, each entry as Scratch::triangle forms it
+    *out = [[0.0f64; BLOCK]; 6];
+    out[0] = [1.0; BLOCK];
+    let mut temp = [[0.0f64; BLOCK]; P];
+    for q in 1..=P {
+        for r in 0..q {
+            for l in 0..BLOCK {
+                temp[r][l] = out[r][l] / (right[r][l] + left[q - 1 - r][l]);
+            }
+        }
+        for l in 0..BLOCK {
+            out[q][l] = 0.0 + left[0][l] * temp[q - 1][l];
+        }
+        for r in (1..q).rev() {
+            for l in 0..BLOCK {
+                out[r][l] = right[r][l] * temp[r][l] + left[q - r][l] * temp[r - 1][l];
+            }
+        }
+        for l in 0..BLOCK {
+            out[0][l] = right[0][l] * temp[0][l];
+        }
+    }
+}
+
+/// [`crate::basis::find_span`] for parameters in increasing order: the search starts at the previous
 /// answer (`hint`, the count of knots <= the previous parameter) and gallops forward, so a
 /// million rows do not pay a million binary searches over the whole knot vector.  The same
 /// count, hence the same span, as the plain search.
 fn find_span_from(knots: &[f64], bounds: (usize, usize), t: f64, hint: &mut usize) -> usize {
     let h = *hint;
     let n = knots.len();
-    let count = if t.is_nan() || h == 0 || h > n || knots[h - 1] > t {
+    // the usual next row: one knot further (a parameter at each knot), or in the same span
+    let count = if h >= 1 && h < n && knots[h - 1] <= t && knots[h] > t {
+        h
+    } else if h >= 1 && h + 1 < n && knots[h] <= t && knots[h + 1] > t {
+        h + 1
+    } else if t.is_nan() || h == 0 || h > n || knots[h - 1] > t {
         knots.partition_point(|&v| v <= t)
     } else {
         // knots[..h] are all <= t: find the end of the run of knots <= t after h
@@ -633,6 +929,46 @@ mod tests {
     }
 
     #[test]
+    fn natural_band_is_square_band_on_the_natural_rows() {
+        // the streaming solve and the general one: the same rows, pivots and sums, so the
+        // same bits, for every dimension and for systems shorter than the working window
+        let mut seed = 7u64;
+        let mut rand = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for &m in &[2usize, 3, 4, 9, 17, 301] {
+            for d in 1..=4usize {
+                let mut t = vec![0.0f64; m];
+                for i in 1..m {
+                    t[i] = t[i - 1] + 0.01 + 3.0 * rand();
+                }
+                let p: Vec<f64> = (0..m * d).map(|_| rand() - 0.5).collect();
+                let mut knots = vec![t[0]; 5];
+                knots.extend_from_slice(&t);
+                knots.extend(std::iter::repeat(t[m - 1]).take(5));
+                let n = m + 4;
+                let mut params = vec![t[0]; 3];
+                params.extend_from_slice(&t[1..m - 1]);
+                params.extend(std::iter::repeat(t[m - 1]).take(3));
+                let mut orders = vec![0i64; n];
+                (orders[1], orders[2], orders[n - 3], orders[n - 2]) = (2, 4, 4, 2);
+                let mut values = vec![0.0; n * d];
+                values[..d].copy_from_slice(&p[..d]);
+                values[3 * d..(m + 1) * d].copy_from_slice(&p[d..(m - 1) * d]);
+                values[(m + 3) * d..].copy_from_slice(&p[(m - 1) * d..]);
+                let a = natural_band(&knots, &t, &p, d).unwrap();
+                let b = square_band(&knots, 5, &params, &orders, &values, d, 64, true).unwrap();
+                assert_eq!((a.info, a.kl, a.ku), (b.info, b.kl, b.ku), "m {m} d {d}");
+                assert_eq!(a.x, b.x, "m {m} d {d}");
+                let lo = b.udiag.iter().fold(f64::INFINITY, |s, v| s.min(v.abs()));
+                let hi = b.udiag.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+                assert_eq!((a.pivot_min, a.pivot_max), (lo, hi));
+            }
+        }
+    }
+
+    #[test]
     fn natural_uniform_reproduces_a_line() {
         let m = 300;
         let p: Vec<f64> = (0..m).flat_map(|i| [i as f64, 2.0 * i as f64 + 1.0]).collect();
@@ -689,5 +1025,82 @@ mod timing {
         let t0 = Instant::now();
         let r = square_band(&knots, 5, &params, &orders, &values, 2, 64, true).unwrap();
         println!("square_band {:?} kl {} ku {}", t0.elapsed(), r.kl, r.ku);
+        let pts: Vec<f64> = (0..2 * m).map(|i| (i as f64).sin()).collect();
+        for _ in 0..5 {
+            let t0 = Instant::now();
+            let r = natural_band(&knots, &t, &pts, 2).unwrap();
+            println!("natural_band {:?} {}", t0.elapsed(), r.x[7]);
+        }
+        let mut ts = [0.0; BLOCK];
+        let mut spans = [0usize; BLOCK];
+        let t0 = Instant::now();
+        let mut acc = 0.0;
+        let mut hint = 0;
+        for r in (0..m - BLOCK).step_by(BLOCK) {
+            for l in 0..BLOCK {
+                ts[l] = t[r + l];
+                spans[l] = find_span_from(&knots, bounds, ts[l], &mut hint);
+            }
+            let mut out = [[0.0; BLOCK]; 6];
+            position_block(&knots, &spans, &ts, &mut out);
+            acc += out[2][3];
+        }
+        println!("spans + position blocks {:?} {acc}", t0.elapsed());
+    }
+
+    #[test]
+    #[ignore]
+    fn time_position_blocks() {
+        let m = 1_000_000usize;
+        let t: Vec<f64> = (0..m).map(|i| i as f64 + 0.25 * (i as f64).sin()).collect();
+        let mut knots = vec![t[0]; 5];
+        knots.extend_from_slice(&t);
+        knots.extend(std::iter::repeat(t[m - 1]).take(5));
+        let bounds = span_bounds(&knots, 5, m + 4);
+        for _ in 0..5 {
+            let mut ts = [0.0; BLOCK];
+            let mut spans = [0usize; BLOCK];
+            let t0 = Instant::now();
+            let mut acc = 0.0;
+            let mut hint = 0;
+            for r in (0..m - BLOCK).step_by(BLOCK) {
+                for l in 0..BLOCK {
+                    ts[l] = t[r + l];
+                    spans[l] = find_span_from(&knots, bounds, ts[l], &mut hint);
+                }
+                let mut out = [[0.0; BLOCK]; 6];
+                position_block(&knots, &spans, &ts, &mut out);
+                acc += out[2][3];
+            }
+            let t1 = t0.elapsed();
+            let t0 = Instant::now();
+            let mut hint = 0;
+            let mut sacc = 0usize;
+            for r in 0..m {
+                sacc += find_span_from(&knots, bounds, t[r], &mut hint);
+            }
+            let mut out = [[0.0; BLOCK]; 6];
+            let tsp = t0.elapsed();
+            let t0 = Instant::now();
+            for r in (0..m - BLOCK).step_by(BLOCK) {
+                for l in 0..BLOCK {
+                    ts[l] = t[r + l];
+                    spans[l] = r + l + 5;
+                }
+                position_block(&knots, &spans, &ts, &mut out);
+                acc += out[2][3];
+            }
+            println!("spans alone {tsp:?} {sacc}, blocks alone {:?}", t0.elapsed());
+            let t0 = Instant::now();
+            let mut x = 1.0f64;
+            let mut y = [1.0f64; 8];
+            for i in 0..15_000_000u64 / 8 {
+                for l in 0..8 {
+                    y[l] = (y[l] + i as f64) / (x + l as f64);
+                }
+                x += 1e-9;
+            }
+            println!("spans + position blocks {:?} {acc}; 1.5e7 divisions in lanes {:?} {}", t1, t0.elapsed(), y[3]);
+        }
     }
 }

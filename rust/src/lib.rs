@@ -421,11 +421,11 @@ fn points_slice<'a>(a: &'a PyReadonlyArray2<'a, f64>, name: &str) -> PyResult<(&
     Ok((s, d))
 }
 
-/// (first non-finite row, first i with P[i] == P[i+1], min and max squared chord) of the
-/// points (`interp::scan_points`); rows are -1 when there is none.
+/// (first non-finite row, first i with P[i] == P[i+1], min and max squared chord, largest side
+/// of the bounding box) of the points (`interp::scan_points`); rows are -1 when there is none.
 #[pyfunction]
 #[pyo3(signature = (points, closed=false))]
-fn scan_points(points: PyReadonlyArray2<'_, f64>, closed: bool) -> PyResult<(isize, isize, f64, f64)> {
+fn scan_points(points: PyReadonlyArray2<'_, f64>, closed: bool) -> PyResult<(isize, isize, f64, f64, f64)> {
     let (p, d) = points_slice(&points, "points")?;
     Ok(interp::scan_points(p, d, closed))
 }
@@ -482,6 +482,30 @@ fn square_band_solve<'py>(
     let x = PyArray1::from_vec(py, res.x).reshape([nx, d])?;
     let ab = PyArray1::from_vec(py, res.ab).reshape([h, n])?;
     Ok(Some((x, ab, res.kl, res.ku, PyArray1::from_vec(py, res.udiag), res.info)))
+}
+
+/// The natural-end interpolant on the clamped quintic knots at the parameters t (m,) of the
+/// points (m, d) (`interp::natural_band`, `_solve.natural_banded`): None when the general
+/// path must take over, else (control points (m + 4, d), kl, ku, min |pivot|, max |pivot|,
+/// info).
+#[allow(clippy::type_complexity)]
+#[pyfunction]
+fn natural_band_solve<'py>(
+    py: Python<'py>,
+    knots: PyReadonlyArray1<'py, f64>,
+    params: PyReadonlyArray1<'py, f64>,
+    points: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Option<(Bound<'py, PyArray2<f64>>, usize, usize, f64, f64, usize)>> {
+    let k = slice(&knots, "knots")?;
+    let t = slice(&params, "params")?;
+    let (p, d) = points_slice(&points, "points")?;
+    let m = t.len();
+    if m < 2 || k.len() != m + 10 || p.len() != m * d {
+        return Err(PyValueError::new_err("knots must have len(params) + 10 entries and points one row per param (at least 2)"));
+    }
+    let Some(res) = py.allow_threads(|| interp::natural_band(k, t, p, d)) else { return Ok(None) };
+    let x = PyArray1::from_vec(py, res.x).reshape([m + 4, d])?;
+    Ok(Some((x, res.kl, res.ku, res.pivot_min, res.pivot_max, res.info)))
 }
 
 // ---------------------------------------------------------------------------- profile, small calls
@@ -592,5 +616,6 @@ fn register_interp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(chord_parameters, m)?)?;
     m.add_function(wrap_pyfunction!(natural_uniform, m)?)?;
     m.add_function(wrap_pyfunction!(square_band_solve, m)?)?;
+    m.add_function(wrap_pyfunction!(natural_band_solve, m)?)?;
     Ok(())
 }

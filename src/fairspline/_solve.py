@@ -56,6 +56,7 @@ __all__ = [
     "DENSE_MAX_UNKNOWNS",
     "Solution",
     "fairness_gram",
+    "natural_banded",
     "natural_solve_toeplitz",
     "natural_uniform",
     "natural_uniform_matrix",
@@ -366,6 +367,49 @@ def _square_banded_compiled(core: Any, knots, degree, rows, N, rtol):
 
     method = "banded LU (compiled core, partial pivoting)"
     return x, dict(system="determined", rank=N, exact=True, method=method, _condition=condition)
+
+
+def natural_banded(
+    knots: np.ndarray, points: np.ndarray, params: np.ndarray, rows: Callable[[], Rows], rank_rtol: float = DEFAULT_RANK_RTOL
+) -> Solution:
+    """The natural-end quintic interpolant on the clamped knots at ``params`` (Eqs. 11-13).
+
+    ``rows`` gives the rows (``generation._natural_rows``: Eq. (11) at every point, R'' = R'''' = 0
+    at both ends next to their end point), solved by :func:`solve_constraints`.  On the compiled
+    core, for systems past the dense size, the same rows are solved in one call without being
+    stated (``rust/src/interp.rs``: each row evaluated where the banded LU reaches it; the same
+    equilibration, pivots and sums as the general compiled path, so the same result); ``rows``
+    is then called only if the condition number is asked for, or when that call hands the
+    system back (a zero row, say).
+    """
+    core = _backend.core
+    N = len(knots) - 6
+    if core is not None and N > DENSE_MAX_UNKNOWNS:
+        out = core.natural_band_solve(knots, params, np.ascontiguousarray(points, dtype=float))
+        if out is not None:
+            x, _, _, pivot_min, pivot_max, info = out
+
+            def judge() -> None:
+                if info:
+                    raise np.linalg.LinAlgError(f"an exactly singular system (pivot {info})")
+                # the smallest and largest |pivot| stand for U's diagonal: the same test and message
+                _banded.check_pivots(np.array([pivot_min, pivot_max]), rank_rtol, "an LU")
+
+            _independent(judge)
+
+            def condition() -> float:
+                r = rows()
+                args = (knots, 5, r.params, r.orders, np.ascontiguousarray(r.values, dtype=float), _MAX_BAND)
+                _, ab, kl, ku, _, _ = core.square_band_solve(*args, False)
+                lu, piv = _banded.lu_factor(np.vstack([np.zeros((kl, N)), ab]), kl, ku, overwrite=True)
+                return _banded.lu_condition(lu, piv, kl, ku, _banded.band_norm1(ab))
+
+            method = "banded LU (compiled core, partial pivoting)"
+            return Solution(
+                control_points=x, system="determined", rank=N, n_equations=N, n_unknowns=N, exact=True,
+                method=method, _condition=condition,
+            )
+    return solve_constraints(knots, 5, rows(), rank_rtol=rank_rtol)
 
 
 def _square_sparse(A: sp.csr_matrix, b: np.ndarray, rtol: float) -> tuple[np.ndarray, Any, str]:

@@ -356,8 +356,10 @@ def _check_points(points: Any, closed: bool) -> np.ndarray:
 EXTENT_RANGE = (1e-50, 1e50)
 
 
-def _check_extent(P: np.ndarray) -> np.ndarray:
-    extent = float(np.max(P.max(axis=0) - P.min(axis=0)))
+def _check_extent(P: np.ndarray, extent: float | None = None) -> np.ndarray:
+    """P, when its extent (given, or computed here) lies in EXTENT_RANGE."""
+    if extent is None:
+        extent = float(np.max(P.max(axis=0) - P.min(axis=0)))
     lo, hi = EXTENT_RANGE
     if not lo <= extent <= hi:
         raise InvalidInputError(
@@ -384,11 +386,11 @@ def _checked_points(points: Any, closed: bool) -> tuple[np.ndarray, float | None
         and points.shape[0] >= (3 if closed else 2)
     ):
         P = np.array(points, order="C")  # a fresh copy, as _validate.as_points gives
-        bad, repeat, lo2, hi2 = core.scan_points(P, closed)
+        bad, repeat, lo2, hi2, extent = core.scan_points(P, closed)
         if bad < 0 and repeat < 0 and not (closed and np.all(P[0] == P[-1])):
             # sqrt is monotonic and correctly rounded: the same ratio as FitResult.spacing_ratio
             lo = float(np.sqrt(lo2))
-            return _check_extent(P), (float(np.sqrt(hi2)) / lo if lo > 0 else float("inf"))
+            return _check_extent(P, extent), (float(np.sqrt(hi2)) / lo if lo > 0 else float("inf"))
     return _check_extent(_check_points_full(points, closed)), None
 
 
@@ -725,7 +727,7 @@ def _natural_solve(P: np.ndarray, t: np.ndarray, parametrization: str, closed: b
             method="banded Cholesky of the SPD pentadiagonal system (Eq. 14 substituted)", _condition=cond,
         )
     else:
-        sol = _solve.solve_constraints(knots, _DEGREE, _natural_rows(P, t))
+        sol = _solve.natural_banded(knots, P, t, lambda: _natural_rows(P, t))
     # the knots and the solver's control points are fresh arrays: taken over, not copied
     return BSpline._unchecked(knots, sol.control_points, _DEGREE, copy=False), sol
 
