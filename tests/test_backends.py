@@ -301,6 +301,9 @@ def test_point_checks_and_parameters_are_the_same_on_both(m, dim, closed, seed):
     for par in ("chord", "centripetal"):  # the same sums in the same order: bit for bit
         assert np.array_equal(on("rust", lambda: generation.parameters(P, par, closed=closed)),
                               on("numpy", lambda: generation.parameters(P, par, closed=closed)))
+        # and those interpolate takes from the check of the points, in the same pass
+        assert np.array_equal(on("rust", lambda: generation._checked_points(P, closed, par)[2]),
+                              on("numpy", lambda: generation.parameters(P, par, closed=closed)))
     r = on("rust", lambda: fs.interpolate(P, closed=closed))
     n = on("numpy", lambda: fs.interpolate(P, closed=closed))
     assert r.spacing_ratio == n.spacing_ratio  # from the compiled scan on one, numpy on the other

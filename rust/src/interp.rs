@@ -67,15 +67,47 @@ fn advise_huge(_addr: usize, _len: usize) {}
 pub fn scan_points(p: &[f64], d: usize, closed: bool) -> (isize, isize, f64, f64, f64) {
     // constant dimensions, so that the short loops over coordinates unroll
     match d {
-        2 => scan_points_body(p, 2, closed),
-        3 => scan_points_body(p, 3, closed),
-        _ => scan_points_body(p, d, closed),
+        2 => scan_points_body(p, 2, closed, None),
+        3 => scan_points_body(p, 3, closed, None),
+        _ => scan_points_body(p, d, closed, None),
     }
 }
 
-#[inline(always)]
-fn scan_points_body(p: &[f64], d: usize, closed: bool) -> (isize, isize, f64, f64, f64) {
+/// [`scan_points`] and, from the same chords, the parameters of [`chord_parameters`] (the
+/// same sums in the same order); the parameters are complete only when no row is non-finite.
+pub fn scan_points_with_parameters(p: &[f64], d: usize, closed: bool, centripetal: bool) -> ((isize, isize, f64, f64, f64), Vec<f64>) {
     let m = p.len() / d;
+    let mut t: Vec<f64> = Vec::with_capacity(if closed { m + 1 } else { m });
+    if t.capacity() * 8 >= 4 << 20 {
+        advise_huge(t.as_ptr() as usize, t.capacity() * 8);
+    }
+    let scan = match d {
+        2 => scan_points_body(p, 2, closed, Some((centripetal, &mut t))),
+        3 => scan_points_body(p, 3, closed, Some((centripetal, &mut t))),
+        _ => scan_points_body(p, d, closed, Some((centripetal, &mut t))),
+    };
+    (scan, t)
+}
+
+#[inline(always)]
+fn scan_points_body(p: &[f64], d: usize, closed: bool, mut params: Option<(bool, &mut Vec<f64>)>) -> (isize, isize, f64, f64, f64) {
+    let m = p.len() / d;
+    // t_0 = 0, t_{i+1} = t_i + |P_{i+1} - P_i| (centripetal: its square root), as
+    // chord_parameters
+    if let Some((_, t)) = params.as_mut() {
+        t.push(0.0);
+    }
+    let mut acc = 0.0;
+    let mut param = |c2: f64| {
+        if let Some((centripetal, t)) = params.as_mut() {
+            let mut h = c2.sqrt();
+            if *centripetal {
+                h = h.sqrt();
+            }
+            acc += h;
+            t.push(acc);
+        }
+    };
     let (mut bad, mut repeat, mut lo, mut hi) = (-1isize, -1isize, f64::INFINITY, f64::NEG_INFINITY);
     // one pass: finiteness of row i + 1 is checked with the chord that reaches it; a
     // non-finite row stops the scan (the caller then runs the full checks for the message)
@@ -97,6 +129,7 @@ fn scan_points_body(p: &[f64], d: usize, closed: bool) -> (isize, isize, f64, f6
         }
         lo = lo.min(c2);
         hi = hi.max(c2);
+        param(c2);
         for k in 0..d {
             bmin[k] = bmin[k].min(b[k]);
             bmax[k] = bmax[k].max(b[k]);
@@ -106,6 +139,7 @@ fn scan_points_body(p: &[f64], d: usize, closed: bool) -> (isize, isize, f64, f6
         let c2 = chord2(&p[(m - 1) * d..], &p[..d]);
         lo = lo.min(c2);
         hi = hi.max(c2);
+        param(c2);
     }
     let extent = (0..d).map(|k| bmax[k] - bmin[k]).fold(f64::NEG_INFINITY, f64::max);
     (bad, repeat, lo, hi, extent)
@@ -452,112 +486,30 @@ pub fn natural_band(knots: &[f64], t: &[f64], p: &[f64], d: usize) -> Option<Nat
 /// The body of [`natural_band`] for `D` coordinates (0: `dd`, known only at run time).
 #[inline(always)]
 fn natural_band_body<const D: usize>(knots: &[f64], t: &[f64], p: &[f64], dd: usize) -> Option<NaturalSolve> {
-    const DEG: usize = 5;
-    const W: usize = DEG + 1;
-    const KL: usize = 2;
-    const KU: usize = 2;
-    // the working rows j ... j + KL at column j: their columns j ... j + KL + KU (entries left
-    // of j are eliminated, and the row interchanges fill no further right)
-    const UW: usize = KL + KU + 1;
-    const SLOTS: usize = KL + 1;
     let d = if D > 0 { D } else { dd };
     let m = t.len();
     let n = m + 4;
-    if m < 2 || knots.len() != n + DEG + 1 || p.len() != m * d {
+    if m < 2 || knots.len() != n + NB_DEG + 1 || p.len() != m * d {
         return None;
     }
-    let bounds = span_bounds(knots, DEG, n);
-    let mut scratch = Scratch::new(DEG);
-    let mut hint = 0usize;
-    let (mut kl, mut ku) = (0usize, 0usize);
-    // row r of _natural_rows: (parameter, derivative order, given point or None for zero)
-    let row_of = |r: usize| -> (f64, usize, Option<usize>) {
-        if r < 3 {
-            (t[0], [0, 2, 4][r], if r == 0 { Some(0) } else { None })
-        } else if r <= m {
-            (t[r - 2], 0, Some(r - 2))
-        } else {
-            let k = r - (m + 1);
-            (t[m - 1], [4, 2, 0][k], if k == 2 { Some(m - 1) } else { None })
-        }
-    };
     // U's rows (1 / pivot first, for the back substitution) and the right-hand sides, both
     // filled in row order: pushed, never cleared first
-    let mut u: Vec<f64> = Vec::with_capacity(n * UW);
+    let mut u: Vec<f64> = Vec::with_capacity(n * NB_UW);
     let mut b: Vec<f64> = Vec::with_capacity(n * d);
-    if n * UW * 8 >= 4 << 20 {
-        advise_huge(u.as_ptr() as usize, n * UW * 8);
+    if n * NB_UW * 8 >= 4 << 20 {
+        advise_huge(u.as_ptr() as usize, n * NB_UW * 8);
         advise_huge(b.as_ptr() as usize, n * d * 8);
     }
-    // rows are evaluated BLOCK at a time (they are asked for in order): the position rows of
-    // a block side by side, so that their divisions overlap instead of waiting on each other
-    let mut blk = [[0.0f64; W]; BLOCK];
-    let mut blk_span = [0usize; BLOCK];
-    let mut blk_start = usize::MAX;
-    // row r evaluated, equilibrated, its right-hand side pushed, and its entries at columns
-    // r - KL ... r + KU (slot[c - (r - KL)]); None: a zero row or one outside the band
-    let mut assemble = |r: usize, b: &mut Vec<f64>, kl: &mut usize, ku: &mut usize| -> Option<[f64; UW]> {
-        if blk_start == usize::MAX || r >= blk_start + BLOCK {
-            blk_start = r;
-            let mut ts = [0.0f64; BLOCK];
-            let mut all_positions = r + BLOCK <= n;
-            for l in 0..BLOCK.min(n - r) {
-                let (tr, nu, _) = row_of(r + l);
-                blk_span[l] = find_span_from(knots, bounds, tr, &mut hint);
-                ts[l] = tr;
-                all_positions &= nu == 0;
-            }
-            if all_positions {
-                let mut soa = [[0.0f64; BLOCK]; W];
-                position_block(knots, &blk_span, &ts, &mut soa);
-                for (l, row) in blk.iter_mut().enumerate() {
-                    for a in 0..W {
-                        row[a] = soa[a][l];
-                    }
-                }
-            } else {
-                for l in 0..BLOCK.min(n - r) {
-                    let (tr, nu, _) = row_of(r + l);
-                    scratch.derivative(knots, DEG, blk_span[l], tr, nu, &mut blk[l]);
-                }
-            }
-        }
-        let (_, _, given) = row_of(r);
-        let s = blk_span[r - blk_start];
-        let vals = &blk[r - blk_start];
-        let rmax = vals.iter().fold(0.0f64, |a, &v| a.max(v.abs()));
-        if !(rmax > 0.0) {
-            return None;
-        }
-        let inv = 1.0 / rmax;
-        match given {
-            Some(i) => b.extend(p[i * d..(i + 1) * d].iter().map(|&v| v * inv)),
-            None => b.extend(std::iter::repeat(0.0).take(d)),
-        }
-        let mut slot = [0.0f64; UW];
-        for (a, &v) in vals.iter().enumerate() {
-            let v = v * inv;
-            if v != 0.0 {
-                // column s - DEG + a, at slot index (s - DEG + a) - (r - KL)
-                let k = (s + a + KL).checked_sub(r + DEG).filter(|&k| k < UW)?;
-                if k > KL {
-                    *ku = (*ku).max(k - KL);
-                } else {
-                    *kl = (*kl).max(KL - k);
-                }
-                slot[k] = v;
-            }
-        }
-        Some(slot)
-    };
-    // win[k][c - j]: row j + k, columns j ... j + KL + KU; rows past the last stay zero
-    let mut win = [[0.0f64; UW]; SLOTS];
-    for r in 0..SLOTS.min(n) {
-        let row = assemble(r, &mut b, &mut kl, &mut ku)?;
-        // row r's columns r - KL ... r + KU, at column j = 0: drop the first KL - r (none there)
-        for k in 0..UW {
-            if k + KL >= r && k + KL - r < UW {
-                win[r][k] = row[k + KL - r];
+    let mut rows = NaturalRows::new(knots, t, p, d);
+    rows.fill(0, &mut b)?;
+    // win[k][c - j]: row j + k, columns j ... j + KL + KU at column j (entries left of j are
+    // eliminated, and the row interchanges fill no further right); rows past the last stay zero
+    let mut win = [[0.0f64; NB_UW]; NB_SLOTS];
+    for (r, w) in win.iter_mut().enumerate().take(n) {
+        // row r's columns r - KL ... r + KU, at column 0
+        for (k, v) in w.iter_mut().enumerate() {
+            if k + NB_KL >= r && k + NB_KL - r < NB_UW {
+                *v = rows.ready[r][k + NB_KL - r];
             }
         }
     }
@@ -578,24 +530,24 @@ fn natural_band_body<const D: usize>(knots: &[f64], t: &[f64], p: &[f64], dd: us
             info = j + 1;
             break;
         }
+        let top = win[piv];
         if piv != 0 {
-            win.swap(0, piv);
+            win[piv] = win[0];
             for k in 0..d {
                 b.swap(j * d + k, (j + piv) * d + k);
             }
         }
-        let pv = win[0][0];
+        let pv = top[0];
         nan |= pv.is_nan();
         pmin = pmin.min(pv.abs());
         pmax = pmax.max(pv.abs());
         let inv = 1.0 / pv;
-        let top = win[0];
-        for k in 1..SLOTS {
+        for k in 1..NB_SLOTS {
             let l = win[k][0] * inv;
             if l == 0.0 {
                 continue; // also every row past the last
             }
-            for c in 1..UW {
+            for c in 1..NB_UW {
                 win[k][c] -= l * top[c];
             }
             for e in 0..d {
@@ -605,34 +557,39 @@ fn natural_band_body<const D: usize>(knots: &[f64], t: &[f64], p: &[f64], dd: us
         // row j of U is final; the window moves on by one row and one column
         u.push(inv);
         u.extend_from_slice(&top[1..]);
-        for k in 0..SLOTS - 1 {
-            for c in 0..UW - 1 {
+        for k in 0..NB_SLOTS - 1 {
+            for c in 0..NB_UW - 1 {
                 win[k][c] = win[k + 1][c + 1];
             }
-            win[k][UW - 1] = 0.0;
+            win[k][NB_UW - 1] = 0.0;
         }
-        win[SLOTS - 1] = [0.0; UW];
-        if j + SLOTS < n {
-            // row j + SLOTS's columns j + 1 ... j + SLOTS + KU: from slot index 0 on
-            let row = assemble(j + SLOTS, &mut b, &mut kl, &mut ku)?;
-            win[SLOTS - 1] = row;
-        }
+        // row j + SLOTS's columns j + 1 ... j + SLOTS + KU, from slot index 0 on
+        let r = j + NB_SLOTS;
+        win[NB_SLOTS - 1] = if r < n {
+            if r % NB_BLOCK == 0 {
+                rows.fill(r, &mut b)?;
+            }
+            rows.ready[r % NB_BLOCK]
+        } else {
+            [0.0; NB_UW]
+        };
     }
+    let (kl, ku) = (rows.kl, rows.ku);
     if info != 0 {
         b.clear();
         b.resize(n * d, f64::NAN);
         return Some(NaturalSolve { x: b, kl, ku, pivot_min: f64::NAN, pivot_max: f64::NAN, info });
     }
-    // back substitution with U: the sums in `band_lu_body`'s order
+    // back substitution with U: the sums in `band_lu_body`'s order (farthest column first)
     for j in (0..n).rev() {
-        let urow = &u[j * UW..(j + 1) * UW];
-        let right = (j + KL + KU).min(n - 1);
-        if right == j + KL + KU {
+        let urow = &u[j * NB_UW..(j + 1) * NB_UW];
+        let right = (j + NB_KL + NB_KU).min(n - 1);
+        if right == j + NB_KL + NB_KU {
             let (head, tail) = b.split_at_mut((j + 1) * d);
             let xj = &mut head[j * d..];
             for e in 0..d {
                 let mut s = xj[e];
-                for c in 1..UW {
+                for c in (1..NB_UW).rev() {
                     s -= urow[c] * tail[(c - 1) * d + e];
                 }
                 xj[e] = s * urow[0];
@@ -640,7 +597,7 @@ fn natural_band_body<const D: usize>(knots: &[f64], t: &[f64], p: &[f64], dd: us
         } else {
             for e in 0..d {
                 let mut s = b[j * d + e];
-                for c in j + 1..=right {
+                for c in (j + 1..=right).rev() {
                     s -= urow[c - j] * b[c * d + e];
                 }
                 b[j * d + e] = s * urow[0];
@@ -653,18 +610,170 @@ fn natural_band_body<const D: usize>(knots: &[f64], t: &[f64], p: &[f64], dd: us
     Some(NaturalSolve { x: b, kl, ku, pivot_min: pmin, pivot_max: pmax, info: 0 })
 }
 
-/// Rows evaluated together by [`natural_band`].
-const BLOCK: usize = 8;
+/// The degree, band widths and block of [`natural_band`]: quintic rows, (kl, ku) = (2, 2);
+/// a working row holds columns j ... j + KL + KU; KL + 1 rows are candidates for a pivot.
+const NB_DEG: usize = 5;
+const NB_KL: usize = 2;
+const NB_KU: usize = 2;
+const NB_UW: usize = NB_KL + NB_KU + 1;
+const NB_SLOTS: usize = NB_KL + 1;
+/// Rows evaluated together.
+const NB_BLOCK: usize = 8;
 
-/// The quintic basis functions at BLOCK parameters (`out[a][l]`: function `span[l] - 5 + a` at
-/// `t[l]`): [`Scratch::triangle`]'s operations in its order for each, so the same values, with
-/// the parameters side by side (independent divisions, in vector registers).
+/// The rows of `generation._natural_rows`, evaluated NB_BLOCK at a time in row order (the
+/// elimination asks for them in order): the position rows of a block side by side, so that
+/// their divisions overlap instead of waiting on each other.
+struct NaturalRows<'a> {
+    knots: &'a [f64],
+    t: &'a [f64],
+    p: &'a [f64],
+    d: usize,
+    bounds: (usize, usize),
+    hint: usize,
+    scratch: Scratch,
+    /// Band widths read from the non-zero entries so far.
+    kl: usize,
+    ku: usize,
+    /// The block's rows, equilibrated: row r's columns r - KL ... r + KU at `ready[r % NB_BLOCK]`.
+    ready: [[f64; NB_UW]; NB_BLOCK],
+}
+
+impl<'a> NaturalRows<'a> {
+    fn new(knots: &'a [f64], t: &'a [f64], p: &'a [f64], d: usize) -> Self {
+        let n = t.len() + 4;
+        let bounds = span_bounds(knots, NB_DEG, n);
+        NaturalRows { knots, t, p, d, bounds, hint: 0, scratch: Scratch::new(NB_DEG), kl: 0, ku: 0, ready: [[0.0; NB_UW]; NB_BLOCK] }
+    }
+
+    /// Row r: (parameter, derivative order, the given point it equals, None for zero).
+    #[inline(always)]
+    fn row(&self, r: usize) -> (f64, usize, Option<usize>) {
+        let m = self.t.len();
+        if r < 3 {
+            (self.t[0], [0, 2, 4][r], if r == 0 { Some(0) } else { None })
+        } else if r <= m {
+            (self.t[r - 2], 0, Some(r - 2))
+        } else {
+            let k = r - (m + 1);
+            (self.t[m - 1], [4, 2, 0][k], if k == 2 { Some(m - 1) } else { None })
+        }
+    }
+
+    /// Rows start ... start + NB_BLOCK - 1 (those that exist) into `ready`, each divided by its
+    /// largest entry (as `square_band`), their right-hand sides pushed onto `b`.  None: a zero
+    /// row, or one outside the band.
+    #[inline(always)]
+    fn fill(&mut self, start: usize, b: &mut Vec<f64>) -> Option<()> {
+        const W: usize = NB_DEG + 1;
+        let m = self.t.len();
+        let count = NB_BLOCK.min(m + 4 - start);
+        let mut spans = [0usize; NB_BLOCK];
+        let mut ts = [0.0f64; NB_BLOCK];
+        for l in 0..count {
+            ts[l] = self.row(start + l).0;
+            spans[l] = find_span_from(self.knots, self.bounds, ts[l], &mut self.hint);
+        }
+        // vals[a][l]: basis function spans[l] - DEG + a (its derivative of the row's order)
+        let mut vals = [[0.0f64; NB_BLOCK]; W];
+        let positions = start >= 3 && start + NB_BLOCK <= m + 1;
+        if positions {
+            position_block(self.knots, &spans, &ts, &mut vals); // positions only
+        } else {
+            for l in 0..count {
+                let (tr, nu, _) = self.row(start + l);
+                let mut one = [0.0f64; W];
+                self.scratch.derivative(self.knots, NB_DEG, spans[l], tr, nu, &mut one);
+                for a in 0..W {
+                    vals[a][l] = one[a];
+                }
+            }
+        }
+        let mut rmax = [0.0f64; NB_BLOCK];
+        for row in &vals {
+            for l in 0..NB_BLOCK {
+                rmax[l] = rmax[l].max(row[l].abs());
+            }
+        }
+        if rmax[..count].iter().any(|&v| !(v > 0.0)) {
+            return None;
+        }
+        let mut inv = [0.0f64; NB_BLOCK];
+        for l in 0..NB_BLOCK {
+            inv[l] = 1.0 / rmax[l];
+        }
+        for row in vals.iter_mut() {
+            for l in 0..NB_BLOCK {
+                row[l] *= inv[l];
+            }
+        }
+        let d = self.d;
+        if positions && spans.iter().enumerate().all(|(l, &s)| s == start + l + 3) && vals[NB_DEG].iter().all(|&v| v == 0.0) {
+            // the usual block: rows at consecutive knots, row r's entries at columns r - 2 ...
+            // r + 2 (the function starting at its knot is zero there), right-hand sides the
+            // points start - 2 ...
+            let pts = &self.p[(start - 2) * d..(start - 2 + NB_BLOCK) * d];
+            for l in 0..NB_BLOCK {
+                for e in 0..d {
+                    b.push(pts[l * d + e] * inv[l]);
+                }
+                for k in 0..NB_UW {
+                    self.ready[l][k] = vals[k][l];
+                }
+            }
+            for (k, row) in vals.iter().take(NB_UW).enumerate() {
+                if row.iter().any(|&v| v != 0.0) {
+                    if k > NB_KL {
+                        self.ku = self.ku.max(k - NB_KL);
+                    } else {
+                        self.kl = self.kl.max(NB_KL - k);
+                    }
+                }
+            }
+            return Some(());
+        }
+        for l in 0..count {
+            let r = start + l;
+            match self.row(r).2 {
+                Some(i) => {
+                    for &v in &self.p[i * d..(i + 1) * d] {
+                        b.push(v * inv[l]);
+                    }
+                }
+                None => {
+                    for _ in 0..d {
+                        b.push(0.0);
+                    }
+                }
+            }
+            let mut slot = [0.0f64; NB_UW];
+            for (a, row) in vals.iter().enumerate() {
+                let v = row[l];
+                if v != 0.0 {
+                    // column spans[l] - DEG + a, at slot index (column) - (r - KL)
+                    let k = (spans[l] + a + NB_KL).checked_sub(r + NB_DEG).filter(|&k| k < NB_UW)?;
+                    if k > NB_KL {
+                        self.ku = self.ku.max(k - NB_KL);
+                    } else {
+                        self.kl = self.kl.max(NB_KL - k);
+                    }
+                    slot[k] = v;
+                }
+            }
+            self.ready[l] = slot;
+        }
+        Some(())
+    }
+}
+
+/// The quintic basis functions at NB_BLOCK parameters (`out[a][l]`: function `span[l] - 5 + a`
+/// at `t[l]`): [`Scratch::triangle`]'s operations in its order for each, so the same values,
+/// with the parameters side by side (independent divisions, in vector registers).
 #[inline(always)]
-fn position_block(knots: &[f64], span: &[usize; BLOCK], t: &[f64; BLOCK], out: &mut [[f64; BLOCK]; 6]) {
+fn position_block(knots: &[f64], span: &[usize; NB_BLOCK], t: &[f64; NB_BLOCK], out: &mut [[f64; NB_BLOCK]; 6]) {
     const P: usize = 5;
-    let mut left = [[0.0f64; BLOCK]; P];
-    let mut right = [[0.0f64; BLOCK]; P];
-    for l in 0..BLOCK {
+    let mut left = [[0.0f64; NB_BLOCK]; P];
+    let mut right = [[0.0f64; NB_BLOCK]; P];
+    for l in 0..NB_BLOCK {
         let s = span[l];
         let k = &knots[s - P + 1..s + P + 1];
         for j in 1..=P {
@@ -674,24 +783,24 @@ fn position_block(knots: &[f64], span: &[usize; BLOCK], t: &[f64; BLOCK], out: &
     }
     // out[r] holds N_{span - q + r, q} for the degree q reached; updated in place from the
     // top (r = q) down, each entry as Scratch::triangle forms it
-    *out = [[0.0f64; BLOCK]; 6];
-    out[0] = [1.0; BLOCK];
-    let mut temp = [[0.0f64; BLOCK]; P];
+    *out = [[0.0f64; NB_BLOCK]; 6];
+    out[0] = [1.0; NB_BLOCK];
+    let mut temp = [[0.0f64; NB_BLOCK]; P];
     for q in 1..=P {
         for r in 0..q {
-            for l in 0..BLOCK {
+            for l in 0..NB_BLOCK {
                 temp[r][l] = out[r][l] / (right[r][l] + left[q - 1 - r][l]);
             }
         }
-        for l in 0..BLOCK {
+        for l in 0..NB_BLOCK {
             out[q][l] = 0.0 + left[0][l] * temp[q - 1][l];
         }
         for r in (1..q).rev() {
-            for l in 0..BLOCK {
+            for l in 0..NB_BLOCK {
                 out[r][l] = right[r][l] * temp[r][l] + left[q - r][l] * temp[r - 1][l];
             }
         }
-        for l in 0..BLOCK {
+        for l in 0..NB_BLOCK {
             out[0][l] = right[0][l] * temp[0][l];
         }
     }
@@ -889,11 +998,13 @@ fn band_lu_body(lu: &mut [f64], n: usize, kl: usize, ku: usize, b: &mut [f64], d
         }
     }
     let inv_diag: Vec<f64> = udiag.iter().map(|&v| 1.0 / v).collect();
+    // the farthest column first: x_{j+1}, solved just before, enters last, so that each row
+    // waits on one multiply-subtract of the previous rather than on the whole sum
     for j in (0..n).rev() {
         let right = (j + kl + ku).min(n - 1);
         for k in 0..d {
             let mut s = b[j * d + k];
-            for c in j + 1..=right {
+            for c in (j + 1..=right).rev() {
                 s -= lu[at(j, c)] * b[c * d + k];
             }
             b[j * d + k] = s * inv_diag[j];
@@ -1031,21 +1142,52 @@ mod timing {
             let r = natural_band(&knots, &t, &pts, 2).unwrap();
             println!("natural_band {:?} {}", t0.elapsed(), r.x[7]);
         }
-        let mut ts = [0.0; BLOCK];
-        let mut spans = [0usize; BLOCK];
+        let mut ts = [0.0; NB_BLOCK];
+        let mut spans = [0usize; NB_BLOCK];
         let t0 = Instant::now();
         let mut acc = 0.0;
         let mut hint = 0;
-        for r in (0..m - BLOCK).step_by(BLOCK) {
-            for l in 0..BLOCK {
+        for r in (0..m - NB_BLOCK).step_by(NB_BLOCK) {
+            for l in 0..NB_BLOCK {
                 ts[l] = t[r + l];
                 spans[l] = find_span_from(&knots, bounds, ts[l], &mut hint);
             }
-            let mut out = [[0.0; BLOCK]; 6];
+            let mut out = [[0.0; NB_BLOCK]; 6];
             position_block(&knots, &spans, &ts, &mut out);
             acc += out[2][3];
         }
         println!("spans + position blocks {:?} {acc}", t0.elapsed());
+    }
+
+    #[test]
+    #[ignore]
+    fn time_natural_band() {
+        let m = 1_000_000usize;
+        let t: Vec<f64> = (0..m).map(|i| i as f64 + 0.45 * (i as f64 * 0.7).sin()).collect();
+        let mut knots = vec![t[0]; 5];
+        knots.extend_from_slice(&t);
+        knots.extend(std::iter::repeat(t[m - 1]).take(5));
+        let pts: Vec<f64> = (0..2 * m).map(|i| (i as f64 * 0.01).sin()).collect();
+        for _ in 0..10 {
+            let t0 = Instant::now();
+            let r = natural_band(&knots, &t, &pts, 2).unwrap();
+            let t1 = t0.elapsed();
+            let t0 = Instant::now();
+            let mut rows = NaturalRows::new(&knots, &t, &pts, 2);
+            let mut b: Vec<f64> = Vec::with_capacity((m + 4) * 2);
+            let mut acc = 0.0;
+            for start in (0..m + 4).step_by(NB_BLOCK) {
+                rows.fill(start, &mut b).unwrap();
+                acc += rows.ready[3][1];
+            }
+            let t2 = t0.elapsed();
+            let t0 = Instant::now();
+            let mut u: Vec<f64> = Vec::with_capacity((m + 4) * 5);
+            for j in 0..(m + 4) * 5 {
+                u.push(j as f64);
+            }
+            println!("natural_band {:?} {}; rows alone {:?} {acc}; writing u {:?} {}", t1, r.x[7], t2, t0.elapsed(), u[77]);
+        }
     }
 
     #[test]
@@ -1058,17 +1200,17 @@ mod timing {
         knots.extend(std::iter::repeat(t[m - 1]).take(5));
         let bounds = span_bounds(&knots, 5, m + 4);
         for _ in 0..5 {
-            let mut ts = [0.0; BLOCK];
-            let mut spans = [0usize; BLOCK];
+            let mut ts = [0.0; NB_BLOCK];
+            let mut spans = [0usize; NB_BLOCK];
             let t0 = Instant::now();
             let mut acc = 0.0;
             let mut hint = 0;
-            for r in (0..m - BLOCK).step_by(BLOCK) {
-                for l in 0..BLOCK {
+            for r in (0..m - NB_BLOCK).step_by(NB_BLOCK) {
+                for l in 0..NB_BLOCK {
                     ts[l] = t[r + l];
                     spans[l] = find_span_from(&knots, bounds, ts[l], &mut hint);
                 }
-                let mut out = [[0.0; BLOCK]; 6];
+                let mut out = [[0.0; NB_BLOCK]; 6];
                 position_block(&knots, &spans, &ts, &mut out);
                 acc += out[2][3];
             }
@@ -1079,11 +1221,11 @@ mod timing {
             for r in 0..m {
                 sacc += find_span_from(&knots, bounds, t[r], &mut hint);
             }
-            let mut out = [[0.0; BLOCK]; 6];
+            let mut out = [[0.0; NB_BLOCK]; 6];
             let tsp = t0.elapsed();
             let t0 = Instant::now();
-            for r in (0..m - BLOCK).step_by(BLOCK) {
-                for l in 0..BLOCK {
+            for r in (0..m - NB_BLOCK).step_by(NB_BLOCK) {
+                for l in 0..NB_BLOCK {
                     ts[l] = t[r + l];
                     spans[l] = r + l + 5;
                 }

@@ -430,6 +430,23 @@ fn scan_points(points: PyReadonlyArray2<'_, f64>, closed: bool) -> PyResult<(isi
     Ok(interp::scan_points(p, d, closed))
 }
 
+/// `scan_points` and the chord-length (centripetal: square roots of the chords) parameters
+/// from the same pass (`interp::scan_points_with_parameters`): (bad, repeat, lo, hi, extent, t);
+/// t is complete only when no row is non-finite.
+#[allow(clippy::type_complexity)]
+#[pyfunction]
+#[pyo3(signature = (points, closed=false, centripetal=false))]
+fn scan_points_with_parameters<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    closed: bool,
+    centripetal: bool,
+) -> PyResult<(isize, isize, f64, f64, f64, Bound<'py, PyArray1<f64>>)> {
+    let (p, d) = points_slice(&points, "points")?;
+    let ((bad, repeat, lo, hi, extent), t) = py.allow_threads(|| interp::scan_points_with_parameters(p, d, closed, centripetal));
+    Ok((bad, repeat, lo, hi, extent, PyArray1::from_vec(py, t)))
+}
+
 /// Cumulative chord-length parameters (centripetal: square roots of the chords), closed: with
 /// the closing chord (`generation.parameters`).
 #[pyfunction]
@@ -617,5 +634,6 @@ fn register_interp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(natural_uniform, m)?)?;
     m.add_function(wrap_pyfunction!(square_band_solve, m)?)?;
     m.add_function(wrap_pyfunction!(natural_band_solve, m)?)?;
+    m.add_function(wrap_pyfunction!(scan_points_with_parameters, m)?)?;
     Ok(())
 }

@@ -369,12 +369,16 @@ def _check_extent(P: np.ndarray, extent: float | None = None) -> np.ndarray:
     return P
 
 
-def _checked_points(points: Any, closed: bool) -> tuple[np.ndarray, float | None]:
-    """The given points, checked, and their spacing ratio when it came for free (else None).
+def _checked_points(
+    points: Any, closed: bool, parametrization: str | None = None
+) -> tuple[np.ndarray, float | None, np.ndarray | None]:
+    """The given points, checked, their spacing ratio and their parameters when these came for
+    free (else None).
 
     On the compiled backend a float64 array is checked in one pass (finite, no consecutive
-    repeat) that also gives the smallest and largest chord; anything else, or a broken rule,
-    takes the full checks below, for their conversion or their message.
+    repeat) that also gives the smallest and largest chord, and for ``"chord"`` and
+    ``"centripetal"`` the parameters from the same chords (:func:`parameters`' sums); anything
+    else, or a broken rule, takes the full checks below, for their conversion or their message.
     """
     core = _backend.core
     if (
@@ -386,12 +390,16 @@ def _checked_points(points: Any, closed: bool) -> tuple[np.ndarray, float | None
         and points.shape[0] >= (3 if closed else 2)
     ):
         P = np.array(points, order="C")  # a fresh copy, as _validate.as_points gives
-        bad, repeat, lo2, hi2, extent = core.scan_points(P, closed)
+        t = None
+        if parametrization in ("chord", "centripetal"):
+            bad, repeat, lo2, hi2, extent, t = core.scan_points_with_parameters(P, closed, parametrization == "centripetal")
+        else:
+            bad, repeat, lo2, hi2, extent = core.scan_points(P, closed)
         if bad < 0 and repeat < 0 and not (closed and np.all(P[0] == P[-1])):
             # sqrt is monotonic and correctly rounded: the same ratio as FitResult.spacing_ratio
             lo = float(np.sqrt(lo2))
-            return _check_extent(P, extent), (float(np.sqrt(hi2)) / lo if lo > 0 else float("inf"))
-    return _check_extent(_check_points_full(points, closed)), None
+            return _check_extent(P, extent), (float(np.sqrt(hi2)) / lo if lo > 0 else float("inf")), t
+    return _check_extent(_check_points_full(points, closed)), None, None
 
 
 def _check_points_full(points: Any, closed: bool) -> np.ndarray:
@@ -852,11 +860,14 @@ def interpolate(
     ('determined', True)
     """
     closed = bool(closed)
-    P, spacing = _checked_points(points, closed)
+    # the parametrization is checked below, after the points (whose errors come first); until
+    # then only a valid name has its parameters computed with the check
+    P, spacing, t = _checked_points(points, closed, parametrization if isinstance(parametrization, str) else None)
     parametrization = _validate.as_choice(parametrization, "parametrization", PARAMETRIZATIONS)
     magnitude = _check_magnitude(magnitude)
     gw = _validate.as_positive_float(gradient_weight, "gradient_weight")
-    t = parameters(P, parametrization, closed=closed)
+    if t is None:
+        t = parameters(P, parametrization, closed=closed)
     m, d = P.shape
     if gradients is None or (not isinstance(gradients, (str, np.ndarray)) and hasattr(gradients, "__len__") and len(gradients) == 0):
         # no gradients (None, {} or []): natural ends (or periodic)
