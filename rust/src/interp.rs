@@ -787,9 +787,22 @@ fn position_block(knots: &[f64], span: &[usize; NB_BLOCK], t: &[f64; NB_BLOCK], 
     out[0] = [1.0; NB_BLOCK];
     let mut temp = [[0.0f64; NB_BLOCK]; P];
     for q in 1..=P {
-        for r in 0..q {
+        for r in 0..q - 1 {
             for l in 0..NB_BLOCK {
                 temp[r][l] = out[r][l] / (right[r][l] + left[q - 1 - r][l]);
+            }
+        }
+        // the top entry: at a knot (t = knots[span], the usual row) N_{span, q-1} is +0, and
+        // +0 over a positive denominator is +0 without a division
+        let mut den = [0.0f64; NB_BLOCK];
+        for l in 0..NB_BLOCK {
+            den[l] = right[q - 1][l] + left[0][l];
+        }
+        if (0..NB_BLOCK).all(|l| out[q - 1][l].to_bits() == 0 && den[l] > 0.0) {
+            temp[q - 1] = [0.0; NB_BLOCK];
+        } else {
+            for l in 0..NB_BLOCK {
+                temp[q - 1][l] = out[q - 1][l] / den[l];
             }
         }
         for l in 0..NB_BLOCK {
