@@ -11,7 +11,10 @@ interleaved rounds (each round runs both, in turn, so load on the machine hits t
 and prints min / median / max, the ratio of medians ``scipy / fairspline`` (above 1:
 fairspline faster), the peak traced memory (tracemalloc) of one call of each, and the load
 average.  fairspline runs on the backend FAIRSPLINE_BACKEND selects (the compiled core when
-built).
+built).  tracemalloc sees the arrays numpy allocates, not the compiled core's own buffers:
+the arrays it hands over (parameters, control points) and, on chord and centripetal
+parameters, U of its LU while it runs (5 doubles a point, 38 MiB at 1e6), so the compiled
+core's figure is a lower bound by about 7 doubles a point (53 MiB at 1e6).
 
 ``--fit`` adds ``fairspline.fit`` (every point with a gradient, overdetermined least squares,
 banded normal equations); scipy has no routine for the same equations
