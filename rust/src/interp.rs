@@ -1,6 +1,7 @@
 //! Interpolation kernels (`generation.interpolate`, `_solve`): the checks of the given points,
-//! their chord-length parameters, the natural-end solve on the paper's uniform knots, and
-//! square banded constraint systems (collocation rows assembled and solved by banded LU).
+//! their chord-length parameters, the natural-end solve on the paper's uniform knots, square
+//! banded constraint systems (collocation rows assembled and solved by banded LU), and the
+//! natural-end solve on chord/centripetal knots, whose rows are evaluated inside that LU.
 //!
 //! Each mirrors a numpy reference operation by operation where the result is compared
 //! bit for bit (the scans and the parameters); the solves agree with the reference (LAPACK)
@@ -1149,17 +1150,16 @@ mod timing {
         let t0 = Instant::now();
         let r = square_band(&knots, 5, &params, &orders, &values, 2, 64, true).unwrap();
         println!("square_band {:?} kl {} ku {}", t0.elapsed(), r.kl, r.ku);
+        // the streaming natural-end solve, and its row evaluation alone (spans and basis)
         let pts: Vec<f64> = (0..2 * m).map(|i| (i as f64).sin()).collect();
         for _ in 0..5 {
             let t0 = Instant::now();
             let r = natural_band(&knots, &t, &pts, 2).unwrap();
             println!("natural_band {:?} {}", t0.elapsed(), r.x[7]);
         }
-        let mut ts = [0.0; NB_BLOCK];
-        let mut spans = [0usize; NB_BLOCK];
+        let (mut ts, mut spans) = ([0.0; NB_BLOCK], [0usize; NB_BLOCK]);
+        let (mut acc, mut hint) = (0.0, 0);
         let t0 = Instant::now();
-        let mut acc = 0.0;
-        let mut hint = 0;
         for r in (0..m - NB_BLOCK).step_by(NB_BLOCK) {
             for l in 0..NB_BLOCK {
                 ts[l] = t[r + l];
@@ -1170,92 +1170,5 @@ mod timing {
             acc += out[2][3];
         }
         println!("spans + position blocks {:?} {acc}", t0.elapsed());
-    }
-
-    #[test]
-    #[ignore]
-    fn time_natural_band() {
-        let m = 1_000_000usize;
-        let t: Vec<f64> = (0..m).map(|i| i as f64 + 0.45 * (i as f64 * 0.7).sin()).collect();
-        let mut knots = vec![t[0]; 5];
-        knots.extend_from_slice(&t);
-        knots.extend(std::iter::repeat(t[m - 1]).take(5));
-        let pts: Vec<f64> = (0..2 * m).map(|i| (i as f64 * 0.01).sin()).collect();
-        for _ in 0..10 {
-            let t0 = Instant::now();
-            let r = natural_band(&knots, &t, &pts, 2).unwrap();
-            let t1 = t0.elapsed();
-            let t0 = Instant::now();
-            let mut rows = NaturalRows::new(&knots, &t, &pts, 2);
-            let mut b: Vec<f64> = Vec::with_capacity((m + 4) * 2);
-            let mut acc = 0.0;
-            for start in (0..m + 4).step_by(NB_BLOCK) {
-                rows.fill(start, &mut b).unwrap();
-                acc += rows.ready[3][1];
-            }
-            let t2 = t0.elapsed();
-            let t0 = Instant::now();
-            let mut u: Vec<f64> = Vec::with_capacity((m + 4) * 5);
-            for j in 0..(m + 4) * 5 {
-                u.push(j as f64);
-            }
-            println!("natural_band {:?} {}; rows alone {:?} {acc}; writing u {:?} {}", t1, r.x[7], t2, t0.elapsed(), u[77]);
-        }
-    }
-
-    #[test]
-    #[ignore]
-    fn time_position_blocks() {
-        let m = 1_000_000usize;
-        let t: Vec<f64> = (0..m).map(|i| i as f64 + 0.25 * (i as f64).sin()).collect();
-        let mut knots = vec![t[0]; 5];
-        knots.extend_from_slice(&t);
-        knots.extend(std::iter::repeat(t[m - 1]).take(5));
-        let bounds = span_bounds(&knots, 5, m + 4);
-        for _ in 0..5 {
-            let mut ts = [0.0; NB_BLOCK];
-            let mut spans = [0usize; NB_BLOCK];
-            let t0 = Instant::now();
-            let mut acc = 0.0;
-            let mut hint = 0;
-            for r in (0..m - NB_BLOCK).step_by(NB_BLOCK) {
-                for l in 0..NB_BLOCK {
-                    ts[l] = t[r + l];
-                    spans[l] = find_span_from(&knots, bounds, ts[l], &mut hint);
-                }
-                let mut out = [[0.0; NB_BLOCK]; 6];
-                position_block(&knots, &spans, &ts, &mut out);
-                acc += out[2][3];
-            }
-            let t1 = t0.elapsed();
-            let t0 = Instant::now();
-            let mut hint = 0;
-            let mut sacc = 0usize;
-            for r in 0..m {
-                sacc += find_span_from(&knots, bounds, t[r], &mut hint);
-            }
-            let mut out = [[0.0; NB_BLOCK]; 6];
-            let tsp = t0.elapsed();
-            let t0 = Instant::now();
-            for r in (0..m - NB_BLOCK).step_by(NB_BLOCK) {
-                for l in 0..NB_BLOCK {
-                    ts[l] = t[r + l];
-                    spans[l] = r + l + 5;
-                }
-                position_block(&knots, &spans, &ts, &mut out);
-                acc += out[2][3];
-            }
-            println!("spans alone {tsp:?} {sacc}, blocks alone {:?}", t0.elapsed());
-            let t0 = Instant::now();
-            let mut x = 1.0f64;
-            let mut y = [1.0f64; 8];
-            for i in 0..15_000_000u64 / 8 {
-                for l in 0..8 {
-                    y[l] = (y[l] + i as f64) / (x + l as f64);
-                }
-                x += 1e-9;
-            }
-            println!("spans + position blocks {:?} {acc}; 1.5e7 divisions in lanes {:?} {}", t1, t0.elapsed(), y[3]);
-        }
     }
 }

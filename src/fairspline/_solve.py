@@ -30,7 +30,9 @@ equations for least squares (condition estimated as the square root of the norma
 The natural-end interpolation of Eqs. (11)–(14) on uniform knots has its own path,
 :func:`natural_uniform`: with Eq. (14) substituted the system is symmetric positive-definite
 pentadiagonal and is solved by banded Cholesky in O(m) time and memory (for large m through the
-steady state of its Cholesky factor, :func:`natural_solve_toeplitz`).
+steady state of its Cholesky factor, :func:`natural_solve_toeplitz`).  On chord and centripetal
+knots the same conditions go through :func:`natural_banded`, which on the compiled core solves
+them without stating the rows.
 
 Shared with :mod:`fairspline.generation` (the only caller) and the tests.
 """
