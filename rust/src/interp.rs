@@ -1,6 +1,7 @@
 //! Interpolation kernels (`generation.interpolate`, `_solve`): the checks of the given points,
-//! their chord-length parameters, the natural-end solve on the paper's uniform knots, and
-//! square banded constraint systems (collocation rows assembled and solved by banded LU).
+//! their chord-length parameters, the natural-end solve on the paper's uniform knots, square
+//! banded constraint systems (collocation rows assembled and solved by banded LU), and the
+//! natural-end solve on chord/centripetal knots, whose rows are evaluated inside that LU.
 //!
 //! Each mirrors a numpy reference operation by operation where the result is compared
 //! bit for bit (the scans and the parameters); the solves agree with the reference (LAPACK)
@@ -8,7 +9,7 @@
 
 use crate::basis::span_bounds;
 #[cfg(test)]
-use crate::basis::{find_span, triangle};
+use crate::basis::triangle;
 
 /// A zero-filled vector for large buffers, backed by transparent huge pages where the
 /// system offers them on request (Linux `madvise(MADV_HUGEPAGE)`, as numpy does for its own
@@ -61,25 +62,62 @@ fn advise_huge(_addr: usize, _len: usize) {}
 /// What the checks of `generation._check_points` need, in one pass over the points (m, d):
 /// the first row with a non-finite entry, the first i with `P[i] == P[i + 1]` (and, closed,
 /// `P[m - 1] == P[0]` as `m - 1`), and the smallest and largest squared chord
-/// |P[i+1] - P[i]|² (closed: the closing chord too).  Rows are -1 when none.
-pub fn scan_points(p: &[f64], d: usize, closed: bool) -> (isize, isize, f64, f64) {
+/// |P[i+1] - P[i]|² (closed: the closing chord too), and the largest side of the bounding
+/// box (`generation._check_extent`'s extent; meaningful only when no row is non-finite).
+/// Rows are -1 when none.
+pub fn scan_points(p: &[f64], d: usize, closed: bool) -> (isize, isize, f64, f64, f64) {
     // constant dimensions, so that the short loops over coordinates unroll
     match d {
-        2 => scan_points_body(p, 2, closed),
-        3 => scan_points_body(p, 3, closed),
-        _ => scan_points_body(p, d, closed),
+        2 => scan_points_body(p, 2, closed, None),
+        3 => scan_points_body(p, 3, closed, None),
+        _ => scan_points_body(p, d, closed, None),
     }
 }
 
-#[inline(always)]
-fn scan_points_body(p: &[f64], d: usize, closed: bool) -> (isize, isize, f64, f64) {
+/// [`scan_points`] and, from the same chords, the parameters of [`chord_parameters`] (the
+/// same sums in the same order); the parameters are complete only when no row is non-finite.
+pub fn scan_points_with_parameters(p: &[f64], d: usize, closed: bool, centripetal: bool) -> ((isize, isize, f64, f64, f64), Vec<f64>) {
     let m = p.len() / d;
+    let mut t: Vec<f64> = Vec::with_capacity(if closed { m + 1 } else { m });
+    if t.capacity() * 8 >= 4 << 20 {
+        advise_huge(t.as_ptr() as usize, t.capacity() * 8);
+    }
+    let scan = match d {
+        2 => scan_points_body(p, 2, closed, Some((centripetal, &mut t))),
+        3 => scan_points_body(p, 3, closed, Some((centripetal, &mut t))),
+        _ => scan_points_body(p, d, closed, Some((centripetal, &mut t))),
+    };
+    (scan, t)
+}
+
+#[inline(always)]
+fn scan_points_body(p: &[f64], d: usize, closed: bool, mut params: Option<(bool, &mut Vec<f64>)>) -> (isize, isize, f64, f64, f64) {
+    let m = p.len() / d;
+    // t_0 = 0, t_{i+1} = t_i + |P_{i+1} - P_i| (centripetal: its square root), as
+    // chord_parameters
+    if let Some((_, t)) = params.as_mut() {
+        t.push(0.0);
+    }
+    let mut acc = 0.0;
+    let mut param = |c2: f64| {
+        if let Some((centripetal, t)) = params.as_mut() {
+            let mut h = c2.sqrt();
+            if *centripetal {
+                h = h.sqrt();
+            }
+            acc += h;
+            t.push(acc);
+        }
+    };
     let (mut bad, mut repeat, mut lo, mut hi) = (-1isize, -1isize, f64::INFINITY, f64::NEG_INFINITY);
     // one pass: finiteness of row i + 1 is checked with the chord that reaches it; a
     // non-finite row stops the scan (the caller then runs the full checks for the message)
     if !p[..d].iter().all(|v| v.is_finite()) {
-        return (0, -1, lo, hi);
+        return (0, -1, lo, hi, f64::NAN);
     }
+    // the bounding box in the same pass (numpy's max / min along the rows: 2-column
+    // reductions along axis 0 cost several times this whole scan there)
+    let (mut bmin, mut bmax) = (p[..d].to_vec(), p[..d].to_vec());
     for i in 0..m.saturating_sub(1) {
         let (a, b) = (&p[i * d..i * d + d], &p[(i + 1) * d..(i + 2) * d]);
         if !b.iter().all(|v| v.is_finite()) {
@@ -92,13 +130,20 @@ fn scan_points_body(p: &[f64], d: usize, closed: bool) -> (isize, isize, f64, f6
         }
         lo = lo.min(c2);
         hi = hi.max(c2);
+        param(c2);
+        for k in 0..d {
+            bmin[k] = bmin[k].min(b[k]);
+            bmax[k] = bmax[k].max(b[k]);
+        }
     }
     if closed && bad < 0 && m >= 1 {
         let c2 = chord2(&p[(m - 1) * d..], &p[..d]);
         lo = lo.min(c2);
         hi = hi.max(c2);
+        param(c2);
     }
-    (bad, repeat, lo, hi)
+    let extent = (0..d).map(|k| bmax[k] - bmin[k]).fold(f64::NEG_INFINITY, f64::max);
+    (bad, repeat, lo, hi, extent)
 }
 
 /// |b - a|² summed in coordinate order (numpy's `norm(..., axis=1)` before its square root).
@@ -406,14 +451,388 @@ fn square_band_body(knots: &[f64], p: usize, params: &[f64], orders: &[i64], val
     Some(BandSolve { ab: Vec::new(), kl, ku, x: b, udiag, info })
 }
 
-/// [`find_span`] for parameters in increasing order: the search starts at the previous
+/// The natural-end interpolant on knots at the parameters (`_solve.natural_banded`).
+pub struct NaturalSolve {
+    /// Control points (n, d), n = m + 4; NaN when `info` is not 0.
+    pub x: Vec<f64>,
+    /// Band widths read from the non-zero entries of the rows, as [`square_band`] gives them.
+    pub kl: usize,
+    pub ku: usize,
+    /// Smallest and largest |pivot| of U (the rank test); NaN when a pivot is NaN.
+    pub pivot_min: f64,
+    pub pivot_max: f64,
+    /// 1 + the index of the first exactly zero pivot (LAPACK's `info`), else 0.
+    pub info: usize,
+}
+
+/// The rows of `generation._natural_rows` (Eq. (11) at every point, R'' = R'''' = 0 at both
+/// ends, Eqs. (12)-(13), each end's rows next to its end point) on `knots`, the clamped quintic
+/// knots with one knot at every parameter t_0 ... t_{m-1}, solved as [`square_band`] solves
+/// them: the same rows, the same equilibration and the same pivots, so the same result.
+///
+/// The rows are not stored: each is evaluated when the elimination reaches it and written
+/// straight into a window of kl + 1 working rows, and only U (kl + ku + 1 entries a row) and
+/// the right-hand sides are kept, in buffers written once (no zero fill) -- a million points
+/// otherwise spend as long clearing and refilling fresh pages as computing.  `p` is (m, d).
+/// None when a row is zero or reaches outside the band (kl, ku) = (2, 2) of these rows:
+/// the caller then takes the general path.
+pub fn natural_band(knots: &[f64], t: &[f64], p: &[f64], d: usize) -> Option<NaturalSolve> {
+    match d {
+        2 => natural_band_body::<2>(knots, t, p, 2),
+        3 => natural_band_body::<3>(knots, t, p, 3),
+        _ => natural_band_body::<0>(knots, t, p, d),
+    }
+}
+
+/// The body of [`natural_band`] for `D` coordinates (0: `dd`, known only at run time).
+#[inline(always)]
+fn natural_band_body<const D: usize>(knots: &[f64], t: &[f64], p: &[f64], dd: usize) -> Option<NaturalSolve> {
+    let d = if D > 0 { D } else { dd };
+    let m = t.len();
+    let n = m + 4;
+    if m < 2 || knots.len() != n + NB_DEG + 1 || p.len() != m * d {
+        return None;
+    }
+    // U's rows (1 / pivot first, for the back substitution) and the right-hand sides, both
+    // filled in row order: pushed, never cleared first
+    let mut u: Vec<f64> = Vec::with_capacity(n * NB_UW);
+    let mut b: Vec<f64> = Vec::with_capacity(n * d);
+    if n * NB_UW * 8 >= 4 << 20 {
+        advise_huge(u.as_ptr() as usize, n * NB_UW * 8);
+        advise_huge(b.as_ptr() as usize, n * d * 8);
+    }
+    let mut rows = NaturalRows::new(knots, t, p, d);
+    rows.fill(0, &mut b)?;
+    // win[k][c - j]: row j + k, columns j ... j + KL + KU at column j (entries left of j are
+    // eliminated, and the row interchanges fill no further right); rows past the last stay zero
+    let mut win = [[0.0f64; NB_UW]; NB_SLOTS];
+    for (r, w) in win.iter_mut().enumerate().take(n) {
+        // row r's columns r - KL ... r + KU, at column 0
+        for (k, v) in w.iter_mut().enumerate() {
+            if k + NB_KL >= r && k + NB_KL - r < NB_UW {
+                *v = rows.ready[r][k + NB_KL - r];
+            }
+        }
+    }
+    let (mut pmin, mut pmax, mut nan) = (f64::INFINITY, 0.0f64, false);
+    let mut info = 0usize;
+    // Gaussian elimination with partial pivoting as `band_lu_body` (LAPACK dgbtf2's choices)
+    for j in 0..n {
+        let mut piv = 0usize;
+        let mut best = win[0][0].abs();
+        for (k, row) in win.iter().enumerate().skip(1) {
+            let v = row[0].abs();
+            if v > best {
+                best = v;
+                piv = k;
+            }
+        }
+        if best == 0.0 {
+            info = j + 1;
+            break;
+        }
+        let top = win[piv];
+        if piv != 0 {
+            win[piv] = win[0];
+            for k in 0..d {
+                b.swap(j * d + k, (j + piv) * d + k);
+            }
+        }
+        let pv = top[0];
+        nan |= pv.is_nan();
+        pmin = pmin.min(pv.abs());
+        pmax = pmax.max(pv.abs());
+        let inv = 1.0 / pv;
+        for k in 1..NB_SLOTS {
+            let l = win[k][0] * inv;
+            if l == 0.0 {
+                continue; // also every row past the last
+            }
+            for c in 1..NB_UW {
+                win[k][c] -= l * top[c];
+            }
+            for e in 0..d {
+                b[(j + k) * d + e] -= l * b[j * d + e];
+            }
+        }
+        // row j of U is final; the window moves on by one row and one column
+        u.push(inv);
+        u.extend_from_slice(&top[1..]);
+        for k in 0..NB_SLOTS - 1 {
+            for c in 0..NB_UW - 1 {
+                win[k][c] = win[k + 1][c + 1];
+            }
+            win[k][NB_UW - 1] = 0.0;
+        }
+        // row j + SLOTS's columns j + 1 ... j + SLOTS + KU, from slot index 0 on
+        let r = j + NB_SLOTS;
+        win[NB_SLOTS - 1] = if r < n {
+            if r % NB_BLOCK == 0 {
+                rows.fill(r, &mut b)?;
+            }
+            rows.ready[r % NB_BLOCK]
+        } else {
+            [0.0; NB_UW]
+        };
+    }
+    let (kl, ku) = (rows.kl, rows.ku);
+    if info != 0 {
+        b.clear();
+        b.resize(n * d, f64::NAN);
+        return Some(NaturalSolve { x: b, kl, ku, pivot_min: f64::NAN, pivot_max: f64::NAN, info });
+    }
+    // back substitution with U: the sums in `band_lu_body`'s order (farthest column first)
+    for j in (0..n).rev() {
+        let urow = &u[j * NB_UW..(j + 1) * NB_UW];
+        let right = (j + NB_KL + NB_KU).min(n - 1);
+        if right == j + NB_KL + NB_KU {
+            let (head, tail) = b.split_at_mut((j + 1) * d);
+            let xj = &mut head[j * d..];
+            for e in 0..d {
+                let mut s = xj[e];
+                for c in (1..NB_UW).rev() {
+                    s -= urow[c] * tail[(c - 1) * d + e];
+                }
+                xj[e] = s * urow[0];
+            }
+        } else {
+            for e in 0..d {
+                let mut s = b[j * d + e];
+                for c in (j + 1..=right).rev() {
+                    s -= urow[c - j] * b[c * d + e];
+                }
+                b[j * d + e] = s * urow[0];
+            }
+        }
+    }
+    if nan {
+        (pmin, pmax) = (f64::NAN, f64::NAN);
+    }
+    Some(NaturalSolve { x: b, kl, ku, pivot_min: pmin, pivot_max: pmax, info: 0 })
+}
+
+/// The degree, band widths and block of [`natural_band`]: quintic rows, (kl, ku) = (2, 2);
+/// a working row holds columns j ... j + KL + KU; KL + 1 rows are candidates for a pivot.
+const NB_DEG: usize = 5;
+const NB_KL: usize = 2;
+const NB_KU: usize = 2;
+const NB_UW: usize = NB_KL + NB_KU + 1;
+const NB_SLOTS: usize = NB_KL + 1;
+/// Rows evaluated together.
+const NB_BLOCK: usize = 8;
+
+/// The rows of `generation._natural_rows`, evaluated NB_BLOCK at a time in row order (the
+/// elimination asks for them in order): the position rows of a block side by side, so that
+/// their divisions overlap instead of waiting on each other.
+struct NaturalRows<'a> {
+    knots: &'a [f64],
+    t: &'a [f64],
+    p: &'a [f64],
+    d: usize,
+    bounds: (usize, usize),
+    hint: usize,
+    scratch: Scratch,
+    /// Band widths read from the non-zero entries so far.
+    kl: usize,
+    ku: usize,
+    /// The block's rows, equilibrated: row r's columns r - KL ... r + KU at `ready[r % NB_BLOCK]`.
+    ready: [[f64; NB_UW]; NB_BLOCK],
+}
+
+impl<'a> NaturalRows<'a> {
+    fn new(knots: &'a [f64], t: &'a [f64], p: &'a [f64], d: usize) -> Self {
+        let n = t.len() + 4;
+        let bounds = span_bounds(knots, NB_DEG, n);
+        NaturalRows { knots, t, p, d, bounds, hint: 0, scratch: Scratch::new(NB_DEG), kl: 0, ku: 0, ready: [[0.0; NB_UW]; NB_BLOCK] }
+    }
+
+    /// Row r: (parameter, derivative order, the given point it equals, None for zero).
+    #[inline(always)]
+    fn row(&self, r: usize) -> (f64, usize, Option<usize>) {
+        let m = self.t.len();
+        if r < 3 {
+            (self.t[0], [0, 2, 4][r], if r == 0 { Some(0) } else { None })
+        } else if r <= m {
+            (self.t[r - 2], 0, Some(r - 2))
+        } else {
+            let k = r - (m + 1);
+            (self.t[m - 1], [4, 2, 0][k], if k == 2 { Some(m - 1) } else { None })
+        }
+    }
+
+    /// Rows start ... start + NB_BLOCK - 1 (those that exist) into `ready`, each divided by its
+    /// largest entry (as `square_band`), their right-hand sides pushed onto `b`.  None: a zero
+    /// row, or one outside the band.
+    #[inline(always)]
+    fn fill(&mut self, start: usize, b: &mut Vec<f64>) -> Option<()> {
+        const W: usize = NB_DEG + 1;
+        let m = self.t.len();
+        let count = NB_BLOCK.min(m + 4 - start);
+        let mut spans = [0usize; NB_BLOCK];
+        let mut ts = [0.0f64; NB_BLOCK];
+        for l in 0..count {
+            ts[l] = self.row(start + l).0;
+            spans[l] = find_span_from(self.knots, self.bounds, ts[l], &mut self.hint);
+        }
+        // vals[a][l]: basis function spans[l] - DEG + a (its derivative of the row's order)
+        let mut vals = [[0.0f64; NB_BLOCK]; W];
+        let positions = start >= 3 && start + NB_BLOCK <= m + 1;
+        if positions {
+            position_block(self.knots, &spans, &ts, &mut vals); // positions only
+        } else {
+            for l in 0..count {
+                let (tr, nu, _) = self.row(start + l);
+                let mut one = [0.0f64; W];
+                self.scratch.derivative(self.knots, NB_DEG, spans[l], tr, nu, &mut one);
+                for a in 0..W {
+                    vals[a][l] = one[a];
+                }
+            }
+        }
+        let mut rmax = [0.0f64; NB_BLOCK];
+        for row in &vals {
+            for l in 0..NB_BLOCK {
+                rmax[l] = rmax[l].max(row[l].abs());
+            }
+        }
+        if rmax[..count].iter().any(|&v| !(v > 0.0)) {
+            return None;
+        }
+        let mut inv = [0.0f64; NB_BLOCK];
+        for l in 0..NB_BLOCK {
+            inv[l] = 1.0 / rmax[l];
+        }
+        for row in vals.iter_mut() {
+            for l in 0..NB_BLOCK {
+                row[l] *= inv[l];
+            }
+        }
+        let d = self.d;
+        if positions && spans.iter().enumerate().all(|(l, &s)| s == start + l + 3) && vals[NB_DEG].iter().all(|&v| v == 0.0) {
+            // the usual block: rows at consecutive knots, row r's entries at columns r - 2 ...
+            // r + 2 (the function starting at its knot is zero there), right-hand sides the
+            // points start - 2 ...
+            let pts = &self.p[(start - 2) * d..(start - 2 + NB_BLOCK) * d];
+            for l in 0..NB_BLOCK {
+                for e in 0..d {
+                    b.push(pts[l * d + e] * inv[l]);
+                }
+                for k in 0..NB_UW {
+                    self.ready[l][k] = vals[k][l];
+                }
+            }
+            for (k, row) in vals.iter().take(NB_UW).enumerate() {
+                if row.iter().any(|&v| v != 0.0) {
+                    if k > NB_KL {
+                        self.ku = self.ku.max(k - NB_KL);
+                    } else {
+                        self.kl = self.kl.max(NB_KL - k);
+                    }
+                }
+            }
+            return Some(());
+        }
+        for l in 0..count {
+            let r = start + l;
+            match self.row(r).2 {
+                Some(i) => {
+                    for &v in &self.p[i * d..(i + 1) * d] {
+                        b.push(v * inv[l]);
+                    }
+                }
+                None => {
+                    for _ in 0..d {
+                        b.push(0.0);
+                    }
+                }
+            }
+            let mut slot = [0.0f64; NB_UW];
+            for (a, row) in vals.iter().enumerate() {
+                let v = row[l];
+                if v != 0.0 {
+                    // column spans[l] - DEG + a, at slot index (column) - (r - KL)
+                    let k = (spans[l] + a + NB_KL).checked_sub(r + NB_DEG).filter(|&k| k < NB_UW)?;
+                    if k > NB_KL {
+                        self.ku = self.ku.max(k - NB_KL);
+                    } else {
+                        self.kl = self.kl.max(NB_KL - k);
+                    }
+                    slot[k] = v;
+                }
+            }
+            self.ready[l] = slot;
+        }
+        Some(())
+    }
+}
+
+/// The quintic basis functions at NB_BLOCK parameters (`out[a][l]`: function `span[l] - 5 + a`
+/// at `t[l]`): [`Scratch::triangle`]'s operations in its order for each, so the same values,
+/// with the parameters side by side (independent divisions, in vector registers).
+#[inline(always)]
+fn position_block(knots: &[f64], span: &[usize; NB_BLOCK], t: &[f64; NB_BLOCK], out: &mut [[f64; NB_BLOCK]; 6]) {
+    const P: usize = 5;
+    let mut left = [[0.0f64; NB_BLOCK]; P];
+    let mut right = [[0.0f64; NB_BLOCK]; P];
+    for l in 0..NB_BLOCK {
+        let s = span[l];
+        let k = &knots[s - P + 1..s + P + 1];
+        for j in 1..=P {
+            left[j - 1][l] = t[l] - k[P - j];
+            right[j - 1][l] = k[P - 1 + j] - t[l];
+        }
+    }
+    // out[r] holds N_{span - q + r, q} for the degree q reached; updated in place from the
+    // top (r = q) down, each entry as Scratch::triangle forms it
+    *out = [[0.0f64; NB_BLOCK]; 6];
+    out[0] = [1.0; NB_BLOCK];
+    let mut temp = [[0.0f64; NB_BLOCK]; P];
+    for q in 1..=P {
+        for r in 0..q - 1 {
+            for l in 0..NB_BLOCK {
+                temp[r][l] = out[r][l] / (right[r][l] + left[q - 1 - r][l]);
+            }
+        }
+        // the top entry: at a knot (t = knots[span], the usual row) N_{span, q-1} is +0, and
+        // +0 over a positive denominator is +0 without a division
+        let mut den = [0.0f64; NB_BLOCK];
+        for l in 0..NB_BLOCK {
+            den[l] = right[q - 1][l] + left[0][l];
+        }
+        if (0..NB_BLOCK).all(|l| out[q - 1][l].to_bits() == 0 && den[l] > 0.0) {
+            temp[q - 1] = [0.0; NB_BLOCK];
+        } else {
+            for l in 0..NB_BLOCK {
+                temp[q - 1][l] = out[q - 1][l] / den[l];
+            }
+        }
+        for l in 0..NB_BLOCK {
+            out[q][l] = 0.0 + left[0][l] * temp[q - 1][l];
+        }
+        for r in (1..q).rev() {
+            for l in 0..NB_BLOCK {
+                out[r][l] = right[r][l] * temp[r][l] + left[q - r][l] * temp[r - 1][l];
+            }
+        }
+        for l in 0..NB_BLOCK {
+            out[0][l] = right[0][l] * temp[0][l];
+        }
+    }
+}
+
+/// [`crate::basis::find_span`] for parameters in increasing order: the search starts at the previous
 /// answer (`hint`, the count of knots <= the previous parameter) and gallops forward, so a
 /// million rows do not pay a million binary searches over the whole knot vector.  The same
 /// count, hence the same span, as the plain search.
 fn find_span_from(knots: &[f64], bounds: (usize, usize), t: f64, hint: &mut usize) -> usize {
     let h = *hint;
     let n = knots.len();
-    let count = if t.is_nan() || h == 0 || h > n || knots[h - 1] > t {
+    // the usual next row: one knot further (a parameter at each knot), or in the same span
+    let count = if h >= 1 && h < n && knots[h - 1] <= t && knots[h] > t {
+        h
+    } else if h >= 1 && h + 1 < n && knots[h] <= t && knots[h + 1] > t {
+        h + 1
+    } else if t.is_nan() || h == 0 || h > n || knots[h - 1] > t {
         knots.partition_point(|&v| v <= t)
     } else {
         // knots[..h] are all <= t: find the end of the run of knots <= t after h
@@ -593,11 +1012,13 @@ fn band_lu_body(lu: &mut [f64], n: usize, kl: usize, ku: usize, b: &mut [f64], d
         }
     }
     let inv_diag: Vec<f64> = udiag.iter().map(|&v| 1.0 / v).collect();
+    // the farthest column first: x_{j+1}, solved just before, enters last, so that each row
+    // waits on one multiply-subtract of the previous rather than on the whole sum
     for j in (0..n).rev() {
         let right = (j + kl + ku).min(n - 1);
         for k in 0..d {
             let mut s = b[j * d + k];
-            for c in j + 1..=right {
+            for c in (j + 1..=right).rev() {
                 s -= lu[at(j, c)] * b[c * d + k];
             }
             b[j * d + k] = s * inv_diag[j];
@@ -629,6 +1050,46 @@ mod tests {
         assert_eq!(info, 0);
         for v in b {
             assert!((v - 1.0).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn natural_band_is_square_band_on_the_natural_rows() {
+        // the streaming solve and the general one: the same rows, pivots and sums, so the
+        // same bits, for every dimension and for systems shorter than the working window
+        let mut seed = 7u64;
+        let mut rand = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for &m in &[2usize, 3, 4, 9, 17, 301] {
+            for d in 1..=4usize {
+                let mut t = vec![0.0f64; m];
+                for i in 1..m {
+                    t[i] = t[i - 1] + 0.01 + 3.0 * rand();
+                }
+                let p: Vec<f64> = (0..m * d).map(|_| rand() - 0.5).collect();
+                let mut knots = vec![t[0]; 5];
+                knots.extend_from_slice(&t);
+                knots.extend(std::iter::repeat(t[m - 1]).take(5));
+                let n = m + 4;
+                let mut params = vec![t[0]; 3];
+                params.extend_from_slice(&t[1..m - 1]);
+                params.extend(std::iter::repeat(t[m - 1]).take(3));
+                let mut orders = vec![0i64; n];
+                (orders[1], orders[2], orders[n - 3], orders[n - 2]) = (2, 4, 4, 2);
+                let mut values = vec![0.0; n * d];
+                values[..d].copy_from_slice(&p[..d]);
+                values[3 * d..(m + 1) * d].copy_from_slice(&p[d..(m - 1) * d]);
+                values[(m + 3) * d..].copy_from_slice(&p[(m - 1) * d..]);
+                let a = natural_band(&knots, &t, &p, d).unwrap();
+                let b = square_band(&knots, 5, &params, &orders, &values, d, 64, true).unwrap();
+                assert_eq!((a.info, a.kl, a.ku), (b.info, b.kl, b.ku), "m {m} d {d}");
+                assert_eq!(a.x, b.x, "m {m} d {d}");
+                let lo = b.udiag.iter().fold(f64::INFINITY, |s, v| s.min(v.abs()));
+                let hi = b.udiag.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+                assert_eq!((a.pivot_min, a.pivot_max), (lo, hi));
+            }
         }
     }
 
@@ -689,5 +1150,25 @@ mod timing {
         let t0 = Instant::now();
         let r = square_band(&knots, 5, &params, &orders, &values, 2, 64, true).unwrap();
         println!("square_band {:?} kl {} ku {}", t0.elapsed(), r.kl, r.ku);
+        // the streaming natural-end solve, and its row evaluation alone (spans and basis)
+        let pts: Vec<f64> = (0..2 * m).map(|i| (i as f64).sin()).collect();
+        for _ in 0..5 {
+            let t0 = Instant::now();
+            let r = natural_band(&knots, &t, &pts, 2).unwrap();
+            println!("natural_band {:?} {}", t0.elapsed(), r.x[7]);
+        }
+        let (mut ts, mut spans) = ([0.0; NB_BLOCK], [0usize; NB_BLOCK]);
+        let (mut acc, mut hint) = (0.0, 0);
+        let t0 = Instant::now();
+        for r in (0..m - NB_BLOCK).step_by(NB_BLOCK) {
+            for l in 0..NB_BLOCK {
+                ts[l] = t[r + l];
+                spans[l] = find_span_from(&knots, bounds, ts[l], &mut hint);
+            }
+            let mut out = [[0.0; NB_BLOCK]; 6];
+            position_block(&knots, &spans, &ts, &mut out);
+            acc += out[2][3];
+        }
+        println!("spans + position blocks {:?} {acc}", t0.elapsed());
     }
 }
