@@ -39,19 +39,134 @@ pub fn pairwise_sum(a: &[f64]) -> f64 {
 }
 
 /// ∫_a^b |R'(t)| dt with the rule (x, w) on [0, 1] (`geometry._gl_integrate`, one interval).
+///
+/// The interval lies in one polynomial piece (that of its midpoint).  Planar and spatial
+/// curves of degree 2 to 8 take [`speed_terms_d`], with the dimension and the degree fixed at
+/// compile time (the operations of `Taylor::speed_terms`, in its order, so the same
+/// roundings); the others take `Taylor::speed_terms`.
 #[inline]
 pub fn gl(tay: &Taylor, a: f64, b: f64, x: &[f64], w: &[f64]) -> f64 {
     let h = b - a;
     let n = x.len();
     if n <= 32 {
         let mut terms = [0.0f64; 32];
-        tay.speed_terms(a, h, x, w, &mut terms[..n]);
+        speed_terms(tay, a, h, x, w, &mut terms[..n]);
         h * pairwise_sum(&terms[..n])
     } else {
         let mut terms = vec![0.0f64; n];
-        tay.speed_terms(a, h, x, w, &mut terms);
+        speed_terms(tay, a, h, x, w, &mut terms);
         h * pairwise_sum(&terms)
     }
+}
+
+/// w_k |R'(a + h x_k)| for each node into `terms`, on the piece holding the interval's midpoint.
+#[inline]
+fn speed_terms(tay: &Taylor, a: f64, h: f64, x: &[f64], w: &[f64], terms: &mut [f64]) {
+    macro_rules! fixed {
+        ($($d:literal, $p:literal);*) => {
+            match (tay.dim, tay.degree) {
+                $(($d, $p) => return speed_terms_fixed::<$d, $p>(tay, a, h, x, w, terms),)*
+                _ => {}
+            }
+        };
+    }
+    fixed!(2, 2; 2, 3; 2, 4; 2, 5; 2, 6; 2, 7; 3, 2; 3, 3; 3, 4; 3, 5; 3, 6; 3, 7);
+    tay.speed_terms(a, h, x, w, terms);
+}
+
+/// [`speed_terms_c1`] on the piece holding the interval's midpoint.
+#[inline]
+fn speed_terms_fixed<const D: usize, const P: usize>(tay: &Taylor, a: f64, h: f64, x: &[f64], w: &[f64], terms: &mut [f64]) {
+    let (i, _) = tay.locate(a + 0.5 * h);
+    let row = &tay.coef[i * (P + 1) * D..(i + 1) * (P + 1) * D];
+    speed_terms_c1::<D, P>(&first_derivative::<D, P>(row), tay.breaks[i], a, h, x, w, terms);
+}
+
+/// R' = sum_r r c_r u^(r - 1) from one piece's Taylor coefficients c_r: the products of the
+/// first-derivative table `Taylor::scaled(1)`, so the same values.
+#[inline(always)]
+fn first_derivative<const D: usize, const P: usize>(row: &[f64]) -> [[f64; D]; P] {
+    let mut c1 = [[0.0f64; D]; P];
+    for r in 1..=P {
+        for k in 0..D {
+            c1[r - 1][k] = row[r * D + k] * r as f64;
+        }
+    }
+    c1
+}
+
+/// [`speed_terms_d`] with AVX2 when the processor has it (wider vectors for the same
+/// operations: the same results, bit for bit).
+#[inline(always)]
+fn speed_terms_c1<const D: usize, const P: usize>(c1: &[[f64; D]; P], b0: f64, a: f64, h: f64, x: &[f64], w: &[f64], terms: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor supports AVX2 (checked just above)
+            unsafe { speed_terms_avx2::<D, P>(c1, b0, a, h, x, w, terms) };
+            return;
+        }
+    }
+    speed_terms_d::<D, P>(c1, b0, a, h, x, w, terms);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn speed_terms_avx2<const D: usize, const P: usize>(c1: &[[f64; D]; P], b0: f64, a: f64, h: f64, x: &[f64], w: &[f64], terms: &mut [f64]) {
+    speed_terms_d::<D, P>(c1, b0, a, h, x, w, terms);
+}
+
+/// w_k |R'(a + h x_k)| from the first-derivative coefficients c1 of the piece starting at b0:
+/// Horner's rule per coordinate in blocks of 4 nodes, vectorized across the block, the
+/// squares summed in coordinate order, then the square root times the weight.  Rules of a
+/// multiple of 4 nodes (those `geometry` uses) fill every block; otherwise the last block is
+/// padded and the padding dropped.
+#[inline(always)]
+fn speed_terms_d<const D: usize, const P: usize>(c1: &[[f64; D]; P], b0: f64, a: f64, h: f64, x: &[f64], w: &[f64], terms: &mut [f64]) {
+    let n = x.len();
+    let full = n - n % 4;
+    for k0 in (0..full).step_by(4) {
+        let xb: &[f64; 4] = x[k0..k0 + 4].try_into().unwrap();
+        let wb: &[f64; 4] = w[k0..k0 + 4].try_into().unwrap();
+        let tb: &mut [f64; 4] = (&mut terms[k0..k0 + 4]).try_into().unwrap();
+        *tb = speed_block::<D, P>(c1, b0, a, h, xb, wb);
+    }
+    if full < n {
+        let nb = n - full;
+        let (mut xb, mut wb) = ([0.0f64; 4], [0.0f64; 4]);
+        xb[..nb].copy_from_slice(&x[full..]);
+        wb[..nb].copy_from_slice(&w[full..]);
+        let out = speed_block::<D, P>(c1, b0, a, h, &xb, &wb);
+        terms[full..].copy_from_slice(&out[..nb]);
+    }
+}
+
+/// One block of 4 nodes of [`speed_terms_d`].
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // lanes and coordinates indexed alike, as in the formulas
+fn speed_block<const D: usize, const P: usize>(c1: &[[f64; D]; P], b0: f64, a: f64, h: f64, xb: &[f64; 4], wb: &[f64; 4]) -> [f64; 4] {
+    let mut u = [0.0f64; 4];
+    for k in 0..4 {
+        u[k] = (a + h * xb[k]) - b0;
+    }
+    let mut s2 = [0.0f64; 4];
+    for j in 0..D {
+        let mut acc = [c1[P - 1][j]; 4];
+        for r in (0..P - 1).rev() {
+            let cr = c1[r][j];
+            for k in 0..4 {
+                acc[k] = acc[k] * u[k] + cr;
+            }
+        }
+        for k in 0..4 {
+            s2[k] += acc[k] * acc[k];
+        }
+    }
+    let mut out = [0.0f64; 4];
+    for k in 0..4 {
+        out[k] = s2[k].sqrt() * wb[k];
+    }
+    out
 }
 
 /// The adaptive table of `ArcLength._build`: returns (rough total, edges, cumulative lengths).
@@ -152,108 +267,322 @@ pub fn s_of_t(tay: &Taylor, edges: &[f64], cum: &[f64], t: f64, x: &[f64], w: &[
 /// t(s) by safeguarded Newton iteration inside the table piece (`ArcLength._t`, one station).
 ///
 /// The same bracket and bisection fallback as the reference, stopping at the same tolerance
-/// (|s(t) - s| <= 1e-13 of the perimeter), with two savings: the start is the inverse cubic
-/// Hermite interpolant of s(t) on the piece (lengths and speeds at both ends) rather than
-/// the chord, and the step is Chebyshev's (Newton's with the second-derivative correction,
-/// third order), accepted without one more quadrature when its predicted residual (from the
-/// second and third derivatives of s) is below 1e-2 of the tolerance.  The backends then
-/// differ by about the tolerance divided by the speed at most (`tests/test_backends.py`
-/// bounds it by 1e-10 of the domain).
+/// (|s(t) - s| <= 1e-13 of the perimeter), with two savings: the start is the quintic
+/// Hermite interpolant of the inverse t(s) on the piece (t, dt/ds = 1 / |R'| and
+/// d2t/ds2 = -(R'.R'') / |R'|^4 at both ends) rather than the chord, and the step is of
+/// fourth order (the inverse of the Taylor series of s(t) to its fourth term, from R' to
+/// the fourth derivative), accepted without one more quadrature when its predicted residual
+/// (the next term of the series) is below 1e-2 of the tolerance.  The backends then differ
+/// by about the tolerance divided by the speed at most (`tests/test_backends.py` bounds it
+/// by 1e-10 of the domain).
 ///
-/// `ends` caches (piece, speed at its start, speed at its end) between calls: sorted
-/// stations mostly fall in the piece of the previous one.
+/// `ends` caches what the start needs of the table piece, with the piece's index: sorted
+/// stations mostly fall in the piece of the previous one, which is then not searched for.
 #[allow(clippy::too_many_arguments)]
-pub fn t_of_s(tay: &Taylor, edges: &[f64], cum: &[f64], total: f64, s: f64, x: &[f64], w: &[f64], ends: &mut (usize, f64, f64)) -> f64 {
-    let last = edges.len() as i64 - 2;
-    let i = (search_right(cum, s) as i64 - 1).clamp(0, last) as usize;
-    let mut lo = edges[i];
-    let mut hi = edges[i + 1];
+pub fn t_of_s(tay: &Taylor, edges: &[f64], cum: &[f64], total: f64, s: f64, x: &[f64], w: &[f64], ends: &mut PieceEnds) -> f64 {
+    let last = edges.len() - 2;
+    let hint = ends.piece;
+    // the search's answer (the last i with cum[i] <= s, clipped to the table) when the
+    // previous station's piece holds s
+    let i = if hint <= last && cum[hint] <= s && (hint == last || s < cum[hint + 1]) {
+        hint
+    } else {
+        (search_right(cum, s) as i64 - 1).clamp(0, last as i64) as usize
+    };
+    let (lo, hi) = (edges[i], edges[i + 1]);
     let seg = cum[i + 1] - cum[i];
     let frac = if seg > 0.0 { (s - cum[i]) / seg } else { 0.0 };
     let mut t = lo + frac * (hi - lo);
-    if ends.0 != i {
-        *ends = (i, tay.speed_at(lo), tay.speed_at(hi));
+    if ends.piece != i {
+        *ends = PieceEnds::of(tay, lo, hi, i);
     }
-    let (v0, v1) = (ends.1, ends.2);
-    if seg > 0.0 && v0 > 0.0 && v1 > 0.0 {
-        let (h00, h10, h01, h11) = hermite(frac);
-        let th = h00 * lo + h10 * seg / v0 + h01 * hi + h11 * seg / v1;
+    if seg > 0.0 && ends.v0 > 0.0 && ends.v1 > 0.0 {
+        let th = ends.start(lo, hi, seg, frac);
         if th.is_finite() && th > lo && th < hi {
             t = th;
         }
     }
-    let target_tol = 1e-13 * total.max(f64::MIN_POSITIVE);
-    let mut acc = [0.0f64; 96];
-    let d = tay.dim;
-    for _ in 0..60 {
-        let ti = t;
-        let f = cum[i] + gl(tay, edges[i], ti, x, w) - s;
-        let done = f.abs() <= target_tol;
-        if f < 0.0 {
-            lo = ti;
-        }
-        if f > 0.0 {
-            hi = ti;
-        }
-        let (v2, d12, d22, d13) = match d {
-            2 => products(tay.d123::<2>(ti)),
-            3 => products(tay.d123::<3>(ti)),
-            _ => {
-                tay.derivs_at(ti, 3, &mut acc);
-                let (mut v2, mut d12, mut d22, mut d13) = (0.0, 0.0, 0.0, 0.0);
-                for k in 0..d {
-                    let (a1, a2, a3) = (acc[d + k], acc[2 * d + k], acc[3 * d + k]);
-                    v2 += a1 * a1;
-                    d12 += a1 * a2;
-                    d22 += a2 * a2;
-                    d13 += a1 * a3;
-                }
-                (v2, d12, d22, d13)
+    let st = Station { lo, hi, s, base: cum[i], tol: 1e-13 * total.max(f64::MIN_POSITIVE) };
+    macro_rules! fixed {
+        ($($d:literal, $p:literal);*) => {
+            match (tay.dim, tay.degree) {
+                $(($d, $p) => return st.solve(&Fixed::<$d, $p>::new(tay, ends.poly), t, x, w),)*
+                _ => {}
             }
         };
-        let v = v2.sqrt();
-        let s2 = d12 / v; // second derivative of s(t)
-        let s3 = (d22 + d13) / v - d12 * d12 / (v2 * v); // third derivative of s(t)
-        let newton = -f / v;
-        let step = newton - 0.5 * (s2 / v) * newton * newton;
-        let mut tn = ti + step;
-        let bad = !tn.is_finite() || tn <= lo || tn >= hi;
-        if bad {
-            tn = 0.5 * (lo + hi);
+    }
+    fixed!(2, 2; 2, 3; 2, 4; 2, 5; 2, 6; 2, 7; 3, 2; 3, 3; 3, 4; 3, 5; 3, 6; 3, 7);
+    st.solve(&Generic { tay }, t, x, w)
+}
+
+/// What [`t_of_s`] evaluates on the polynomial piece holding a table piece: the arc-length
+/// integral from the table piece's start, and the dot products of the derivatives that the
+/// Taylor series of s(t) is made of.
+trait Speed {
+    /// ∫_a^b |R'(t)| dt with the rule (x, w): the value of [`gl`].
+    fn integral(&self, a: f64, b: f64, x: &[f64], w: &[f64]) -> f64;
+    /// (R'.R', R'.R'', R''.R'' + R'.R''', 3 R''.R''' + R'.R^(4)) at t.
+    fn dots(&self, t: f64) -> [f64; 4];
+}
+
+/// One polynomial piece of a curve of dimension D and degree P (2 <= P <= 7).
+struct Fixed<const D: usize, const P: usize> {
+    b0: f64,
+    /// Taylor coefficients R^(r)(b0) / r!, r = 0..=P
+    coef: [[f64; D]; 8],
+    /// the first-derivative table of [`speed_terms_fixed`]
+    c1: [[f64; D]; P],
+}
+
+impl<const D: usize, const P: usize> Fixed<D, P> {
+    #[inline(always)]
+    fn new(tay: &Taylor, j: usize) -> Self {
+        let row = &tay.coef[j * (P + 1) * D..(j + 1) * (P + 1) * D];
+        let mut coef = [[0.0f64; D]; 8];
+        for r in 0..=P {
+            for k in 0..D {
+                coef[r][k] = row[r * D + k];
+            }
         }
-        t = if done { ti } else { tn };
-        let stuck = (hi - lo) <= 4.0 * f64::EPSILON * 1.0f64.max(ti.abs());
-        if done || stuck {
-            break;
+        Fixed { b0: tay.breaks[j], coef, c1: first_derivative::<D, P>(row) }
+    }
+}
+
+impl<const D: usize, const P: usize> Speed for Fixed<D, P> {
+    #[inline(always)]
+    fn integral(&self, a: f64, b: f64, x: &[f64], w: &[f64]) -> f64 {
+        // gl's operations on the same piece (a table piece never leaves its polynomial piece)
+        let h = b - a;
+        let n = x.len();
+        if n <= 32 {
+            let mut terms = [0.0f64; 32];
+            speed_terms_c1::<D, P>(&self.c1, self.b0, a, h, x, w, &mut terms[..n]);
+            h * pairwise_sum(&terms[..n])
+        } else {
+            let mut terms = vec![0.0f64; n];
+            speed_terms_c1::<D, P>(&self.c1, self.b0, a, h, x, w, &mut terms);
+            h * pairwise_sum(&terms)
         }
-        if !bad {
-            // Chebyshev's method: residual after the step ~ |s2^2 / (2 v) - s3 / 6| step^3
-            let predicted = (s2 * s2 / (2.0 * v) - s3 / 6.0).abs() * step.abs().powi(3);
-            if predicted.is_finite() && predicted <= 1e-2 * target_tol {
+    }
+
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)]
+    fn dots(&self, t: f64) -> [f64; 4] {
+        let u = t - self.b0;
+        // Horner's rule for the value and the first four derivatives (each divided by its
+        // factorial), coordinate by coordinate
+        let c = &self.coef;
+        let mut a = [[0.0f64; D]; 5];
+        a[0] = c[P];
+        for r in (0..P).rev() {
+            for k in 0..D {
+                a[4][k] = a[4][k] * u + a[3][k];
+                a[3][k] = a[3][k] * u + a[2][k];
+                a[2][k] = a[2][k] * u + a[1][k];
+                a[1][k] = a[1][k] * u + a[0][k];
+                a[0][k] = a[0][k] * u + c[r][k];
+            }
+        }
+        let mut d = [0.0f64; 4];
+        for k in 0..D {
+            let (r1, r2, r3, r4) = (a[1][k], 2.0 * a[2][k], 6.0 * a[3][k], 24.0 * a[4][k]);
+            d[0] += r1 * r1;
+            d[1] += r1 * r2;
+            d[2] += r2 * r2 + r1 * r3;
+            d[3] += 3.0 * r2 * r3 + r1 * r4;
+        }
+        d
+    }
+}
+
+/// Any dimension and degree, through the general kernels.
+struct Generic<'a> {
+    tay: &'a Taylor,
+}
+
+impl Speed for Generic<'_> {
+    fn integral(&self, a: f64, b: f64, x: &[f64], w: &[f64]) -> f64 {
+        gl(self.tay, a, b, x, w)
+    }
+
+    fn dots(&self, t: f64) -> [f64; 4] {
+        let mut acc = [0.0f64; 96];
+        let d = self.tay.dim;
+        self.tay.derivs_at(t, 4, &mut acc); // orders above the degree stay 0
+        let mut out = [0.0f64; 4];
+        for k in 0..d {
+            let (r1, r2, r3, r4) = (acc[d + k], acc[2 * d + k], acc[3 * d + k], acc[4 * d + k]);
+            out[0] += r1 * r1;
+            out[1] += r1 * r2;
+            out[2] += r2 * r2 + r1 * r3;
+            out[3] += 3.0 * r2 * r3 + r1 * r4;
+        }
+        out
+    }
+}
+
+/// One station of [`t_of_s`]: its table piece [lo, hi] starting at arc length `base`, the
+/// arc length `s` placed, and the tolerance on |s(t) - s|.
+struct Station {
+    lo: f64,
+    hi: f64,
+    s: f64,
+    base: f64,
+    tol: f64,
+}
+
+impl Station {
+    #[inline(always)]
+    fn solve<S: Speed>(&self, sp: &S, start: f64, x: &[f64], w: &[f64]) -> f64 {
+        let (mut lo, mut hi) = (self.lo, self.hi);
+        let mut t = start;
+        for _ in 0..60 {
+            let ti = t;
+            let f = self.base + sp.integral(self.lo, ti, x, w) - self.s;
+            let done = f.abs() <= self.tol;
+            if f < 0.0 {
+                lo = ti;
+            }
+            if f > 0.0 {
+                hi = ti;
+            }
+            if done {
+                break;
+            }
+            let mut step = Step::at(sp.dots(ti), f);
+            t = step.next(ti, lo, hi);
+            let stuck = (hi - lo) <= 4.0 * f64::EPSILON * 1.0f64.max(ti.abs());
+            if stuck || step.converged(self.tol) {
                 break;
             }
         }
+        t
     }
-    t
 }
 
-/// The dot products (R'.R', R'.R'', R''.R'', R'.R''') of the three derivatives.
-#[inline(always)]
-fn products<const D: usize>((a1, a2, a3): ([f64; D], [f64; D], [f64; D])) -> (f64, f64, f64, f64) {
-    let (mut v2, mut d12, mut d22, mut d13) = (0.0, 0.0, 0.0, 0.0);
-    for k in 0..D {
-        v2 += a1[k] * a1[k];
-        d12 += a1[k] * a2[k];
-        d22 += a2[k] * a2[k];
-        d13 += a1[k] * a3[k];
-    }
-    (v2, d12, d22, d13)
+/// The step of order four towards s(t) = s from a residual f = s(t) - s: with the Newton
+/// step n = -f / s' and the series s(t + d) - s(t) = s' (d + a d^2 + b d^3 + c d^4 + ...),
+/// the inverse series d = n - a n^2 + (2a^2 - b) n^3 leaves the residual
+/// s' (5ab - 5a^3 - c) n^4 + O(n^5): the `predicted` residual.
+struct Step {
+    d: f64,
+    predicted: f64,
 }
 
-/// Cubic Hermite basis at x in [0, 1]: (h00, h10, h01, h11).
-#[inline]
-fn hermite(x: f64) -> (f64, f64, f64, f64) {
-    let x2 = x * x;
-    let x3 = x2 * x;
-    (2.0 * x3 - 3.0 * x2 + 1.0, x3 - 2.0 * x2 + x, -2.0 * x3 + 3.0 * x2, x3 - x2)
+impl Step {
+    #[inline(always)]
+    fn at([g, p, q, r]: [f64; 4], f: f64) -> Step {
+        // s' = v = |R'|, s'' = p / v, s''' = q / v - p^2 / v^3, s'''' = r / v - 3 p q / v^3
+        // + 3 p^3 / v^5, with g = v^2 = R'.R' and p, q, r from `Speed::dots`
+        let v = g.sqrt();
+        let iv = 1.0 / v;
+        let ig = iv * iv;
+        let s2 = p * iv;
+        let s3 = (q - p * p * ig) * iv;
+        let s4 = (r - 3.0 * p * q * ig + 3.0 * p * p * p * ig * ig) * iv;
+        let (a, b, c) = (0.5 * s2 * iv, s3 * iv * (1.0 / 6.0), s4 * iv * (1.0 / 24.0));
+        let n = -f * iv;
+        let k3 = 2.0 * a * a - b;
+        let d = n - a * n * n + k3 * n * n * n;
+        // the prediction is trusted only where the series' terms fall quickly
+        let predicted = if (a * n).abs() <= 0.1 && (k3 * n * n).abs() <= 0.1 {
+            (v * (5.0 * a * b - 5.0 * a * a * a - c)).abs() * (n * n) * (n * n)
+        } else {
+            f64::INFINITY
+        };
+        Step { d, predicted }
+    }
+
+    /// The next iterate: ti plus the step, or the bracket's midpoint where that leaves it
+    /// (the prediction is then void).
+    #[inline(always)]
+    fn next(&mut self, ti: f64, lo: f64, hi: f64) -> f64 {
+        let tn = ti + self.d;
+        if !tn.is_finite() || tn <= lo || tn >= hi {
+            self.predicted = f64::INFINITY;
+            return 0.5 * (lo + hi);
+        }
+        tn
+    }
+
+    /// True when the step lands within 1e-2 of the tolerance, as predicted: no quadrature
+    /// is then needed to confirm it.
+    #[inline(always)]
+    fn converged(&self, tol: f64) -> bool {
+        self.predicted.is_finite() && self.predicted <= 1e-2 * tol
+    }
+}
+
+/// What the start of [`t_of_s`] needs of one table piece [lo, hi]: the polynomial piece that
+/// holds it, and the speed s'(t) = |R'| and the second derivative of the inverse,
+/// t''(s) = -(R'.R'') / |R'|^4, at both ends, from that polynomial piece (its own one-sided
+/// values at a breakpoint).
+#[derive(Clone, Copy, Debug)]
+pub struct PieceEnds {
+    piece: usize,
+    poly: usize,
+    v0: f64,
+    v1: f64,
+    c0: f64,
+    c1: f64,
+}
+
+impl Default for PieceEnds {
+    fn default() -> Self {
+        PieceEnds { piece: usize::MAX, poly: 0, v0: 0.0, v1: 0.0, c0: 0.0, c1: 0.0 }
+    }
+}
+
+impl PieceEnds {
+    fn of(tay: &Taylor, lo: f64, hi: f64, piece: usize) -> PieceEnds {
+        // the piece gl integrates on: that of the interval's midpoint
+        let (poly, _) = tay.locate(0.5 * (lo + hi));
+        let (v0, c0) = inverse_derivatives(tay, poly, lo);
+        let (v1, c1) = inverse_derivatives(tay, poly, hi);
+        PieceEnds { piece, poly, v0, v1, c0, c1 }
+    }
+
+    /// The quintic Hermite interpolant of t(s) on the piece (t, t' = 1 / s', t'' at both
+    /// ends) at the fraction `frac` of its length `seg`: exact to O(seg^6), where the chord
+    /// is exact to O(seg^2) and the cubic interpolant to O(seg^4).
+    #[inline]
+    fn start(&self, lo: f64, hi: f64, seg: f64, frac: f64) -> f64 {
+        let x = frac;
+        let (x2, y) = (x * x, 1.0 - x);
+        let x3 = x2 * x;
+        let y2 = y * y;
+        let y3 = y2 * y;
+        // basis: values h01, slopes h10 / h11, curvatures h20 / h21 (h00 = 1 - h01)
+        let h01 = x3 * (10.0 - 15.0 * x + 6.0 * x2);
+        let h10 = x * y3 * (1.0 + 3.0 * x);
+        let h11 = -x3 * y * (4.0 - 3.0 * x);
+        let h20 = 0.5 * x2 * y3;
+        let h21 = 0.5 * x3 * y2;
+        lo + (hi - lo) * h01 + seg * (h10 / self.v0 + h11 / self.v1) + seg * seg * (h20 * self.c0 + h21 * self.c1)
+    }
+}
+
+/// (|R'|, t''(s) = -(R'.R'') / |R'|^4) at x on polynomial piece j.
+fn inverse_derivatives(tay: &Taylor, j: usize, x: f64) -> (f64, f64) {
+    let (p, d) = (tay.degree, tay.dim);
+    if p == 0 {
+        return (0.0, 0.0);
+    }
+    let w = p + 1;
+    let u = x - tay.breaks[j];
+    let row = &tay.coef[j * w * d..(j + 1) * w * d];
+    let (mut v2, mut d12) = (0.0, 0.0);
+    for k in 0..d {
+        // Horner for the value and the first two derivatives of coordinate k
+        let (mut a0, mut a1, mut a2) = (row[p * d + k], 0.0, 0.0);
+        for r in (0..p).rev() {
+            a2 = a2 * u + a1;
+            a1 = a1 * u + a0;
+            a0 = a0 * u + row[r * d + k];
+        }
+        v2 += a1 * a1;
+        d12 += a1 * (2.0 * a2);
+    }
+    let v = v2.sqrt();
+    (v, -d12 / (v2 * v2))
 }

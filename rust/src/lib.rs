@@ -245,7 +245,7 @@ impl TaylorForm {
             return Err(PyValueError::new_err("edges and cum must match (>= 2 entries), x at most 128 nodes"));
         }
         let v: Vec<f64> = py.allow_threads(|| {
-            let mut ends = (usize::MAX, 0.0, 0.0);
+            let mut ends = arc::PieceEnds::default();
             s.iter().map(|&si| arc::t_of_s(&self.inner, e, c, total, si, x, w, &mut ends)).collect()
         });
         Ok(PyArray1::from_vec(py, v))
@@ -565,7 +565,7 @@ fn profile_stations<'py>(
         py.allow_threads(|| {
             // numpy's linspace(0, 1, m) * total: k * (1 / (m - 1)), the last one exactly 1
             let step = 1.0 / (m - 1) as f64;
-            let mut ends = (usize::MAX, 0.0, 0.0);
+            let mut ends = arc::PieceEnds::default();
             for (k, tk) in to.iter_mut().enumerate() {
                 let u = if k == m - 1 { 1.0 } else { k as f64 * step };
                 let si = (u * total).clamp(0.0, total);
