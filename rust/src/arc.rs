@@ -95,6 +95,22 @@ fn first_derivative<const D: usize, const P: usize>(row: &[f64]) -> [[f64; D]; P
     c1
 }
 
+/// [`gl`] on the piece starting at b0 with the first-derivative table c1: the same operations.
+#[inline(always)]
+fn gl_c1<const D: usize, const P: usize>(c1: &[[f64; D]; P], b0: f64, a: f64, b: f64, x: &[f64], w: &[f64]) -> f64 {
+    let h = b - a;
+    let n = x.len();
+    if n <= 32 {
+        let mut terms = [0.0f64; 32];
+        speed_terms_c1::<D, P>(c1, b0, a, h, x, w, &mut terms[..n]);
+        h * pairwise_sum(&terms[..n])
+    } else {
+        let mut terms = vec![0.0f64; n];
+        speed_terms_c1::<D, P>(c1, b0, a, h, x, w, &mut terms);
+        h * pairwise_sum(&terms)
+    }
+}
+
 /// [`speed_terms_d`] with AVX2 when the processor has it (wider vectors for the same
 /// operations: the same results, bit for bit).
 #[inline(always)]
@@ -172,6 +188,8 @@ fn speed_block<const D: usize, const P: usize>(c1: &[[f64; D]; P], b0: f64, a: f
 /// The adaptive table of `ArcLength._build`: returns (rough total, edges, cumulative lengths).
 ///
 /// Breadth-first like the reference (the piece cap applies per level), then sorted by start.
+/// Every interval is a part of one polynomial piece, carried with it, so the integrals run
+/// on that piece's first-derivative table without locating it again ([`gl`]'s values).
 #[allow(clippy::too_many_arguments)]
 pub fn build_table(
     tay: &Taylor,
@@ -183,10 +201,44 @@ pub fn build_table(
     max_bisections: usize,
     max_pieces: usize,
 ) -> (f64, Vec<f64>, Vec<f64>) {
+    macro_rules! fixed {
+        ($($d:literal, $p:literal);*) => {
+            match (tay.dim, tay.degree) {
+                $(($d, $p) => {
+                    let c1: Vec<[[f64; $d]; $p]> = (0..tay.pieces())
+                        .map(|j| first_derivative::<$d, $p>(&tay.coef[j * ($p + 1) * $d..(j + 1) * ($p + 1) * $d]))
+                        .collect();
+                    let br = &tay.breaks;
+                    let integral = |j: usize, a: f64, b: f64, x: &[f64], w: &[f64]| gl_c1::<$d, $p>(&c1[j], br[j], a, b, x, w);
+                    return table_with(tay, integral, tol, xh, wh, xl, wl, max_bisections, max_pieces);
+                })*
+                _ => {}
+            }
+        };
+    }
+    fixed!(2, 2; 2, 3; 2, 4; 2, 5; 2, 6; 2, 7; 3, 2; 3, 3; 3, 4; 3, 5; 3, 6; 3, 7);
+    let integral = |_: usize, a: f64, b: f64, x: &[f64], w: &[f64]| gl(tay, a, b, x, w);
+    table_with(tay, integral, tol, xh, wh, xl, wl, max_bisections, max_pieces)
+}
+
+/// [`build_table`] with `integral(piece, a, b, x, w)`, the integral over [a, b] inside the piece.
+#[allow(clippy::too_many_arguments)]
+fn table_with<F: Fn(usize, f64, f64, &[f64], &[f64]) -> f64>(
+    tay: &Taylor,
+    integral: F,
+    tol: f64,
+    xh: &[f64],
+    wh: &[f64],
+    xl: &[f64],
+    wl: &[f64],
+    max_bisections: usize,
+    max_pieces: usize,
+) -> (f64, Vec<f64>, Vec<f64>) {
     let bp = &tay.breaks;
     let mut a: Vec<f64> = bp[..bp.len() - 1].to_vec();
     let mut b: Vec<f64> = bp[1..].to_vec();
-    let mut whole: Vec<f64> = a.iter().zip(&b).map(|(&x, &y)| gl(tay, x, y, xh, wh)).collect();
+    let mut piece: Vec<usize> = (0..a.len()).collect();
+    let mut whole: Vec<f64> = (0..a.len()).map(|j| integral(j, a[j], b[j], xh, wh)).collect();
     let rough = pairwise_sum(&whole);
     if !rough.is_finite() {
         return (rough, Vec::new(), Vec::new());
@@ -199,13 +251,14 @@ pub fn build_table(
         let mut na = Vec::new();
         let mut nb = Vec::new();
         let mut nw = Vec::new();
+        let mut np = Vec::new();
         let mut pending_left = Vec::new();
         for i in 0..a.len() {
-            let (ai, bi) = (a[i], b[i]);
+            let (ai, bi, j) = (a[i], b[i], piece[i]);
             let m = 0.5 * (ai + bi);
-            let left = gl(tay, ai, m, xh, wh);
-            let right = gl(tay, m, bi, xh, wh);
-            let low = gl(tay, ai, bi, xl, wl);
+            let left = integral(j, ai, m, xh, wh);
+            let right = integral(j, m, bi, xh, wh);
+            let low = integral(j, ai, bi, xl, wl);
             let err = (left + right - whole[i]).abs().max((low - whole[i]).abs());
             if err <= tol * scale * ((bi - ai) / width) {
                 acc.push((ai, m, left));
@@ -214,6 +267,7 @@ pub fn build_table(
                 na.push(ai);
                 nb.push(m);
                 nw.push(left);
+                np.push(j);
                 pending_left.push((m, bi, right));
             }
         }
@@ -230,14 +284,16 @@ pub fn build_table(
             break;
         }
         // the next level: left halves, then right halves (the reference's concatenation)
-        for &(m, bi, right) in &pending_left {
+        for (k, &(m, bi, right)) in pending_left.iter().enumerate() {
             na.push(m);
             nb.push(bi);
             nw.push(right);
+            np.push(np[k]);
         }
         a = na;
         b = nb;
         whole = nw;
+        piece = np;
     }
     if !converged {
         for i in 0..a.len() {
@@ -280,6 +336,22 @@ pub fn s_of_t(tay: &Taylor, edges: &[f64], cum: &[f64], t: f64, x: &[f64], w: &[
 /// stations mostly fall in the piece of the previous one, which is then not searched for.
 #[allow(clippy::too_many_arguments)]
 pub fn t_of_s(tay: &Taylor, edges: &[f64], cum: &[f64], total: f64, s: f64, x: &[f64], w: &[f64], ends: &mut PieceEnds) -> f64 {
+    macro_rules! fixed {
+        ($($d:literal, $p:literal);*) => {
+            match (tay.dim, tay.degree) {
+                $(($d, $p) => return place(tay, edges, cum, total, s, x, w, ends, |j| Fixed::<$d, $p>::new(tay, j)),)*
+                _ => {}
+            }
+        };
+    }
+    fixed!(2, 2; 2, 3; 2, 4; 2, 5; 2, 6; 2, 7; 3, 2; 3, 3; 3, 4; 3, 5; 3, 6; 3, 7);
+    place(tay, edges, cum, total, s, x, w, ends, |j| Generic { tay, j })
+}
+
+/// [`t_of_s`] with `piece(j)`, the evaluator of polynomial piece j.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn place<S: Speed, F: Fn(usize) -> S>(tay: &Taylor, edges: &[f64], cum: &[f64], total: f64, s: f64, x: &[f64], w: &[f64], ends: &mut PieceEnds, piece: F) -> f64 {
     let last = edges.len() - 2;
     let hint = ends.piece;
     // the search's answer (the last i with cum[i] <= s, clipped to the table) when the
@@ -293,9 +365,22 @@ pub fn t_of_s(tay: &Taylor, edges: &[f64], cum: &[f64], total: f64, s: f64, x: &
     let seg = cum[i + 1] - cum[i];
     let frac = if seg > 0.0 { (s - cum[i]) / seg } else { 0.0 };
     let mut t = lo + frac * (hi - lo);
-    if ends.piece != i {
-        *ends = PieceEnds::of(tay, lo, hi, i);
-    }
+    let sp = if ends.piece == i {
+        piece(ends.poly)
+    } else {
+        // the piece gl integrates on: that of the interval's midpoint
+        let (poly, _) = tay.locate(0.5 * (lo + hi));
+        let sp = piece(poly);
+        // the next table piece in the same polynomial piece starts where the last one ended
+        let start = if ends.piece != usize::MAX && i == ends.piece + 1 && poly == ends.poly {
+            (ends.v1, ends.c1)
+        } else {
+            inverse_derivatives(sp.dots(lo))
+        };
+        let end = inverse_derivatives(sp.dots(hi));
+        *ends = PieceEnds { piece: i, poly, v0: start.0, c0: start.1, v1: end.0, c1: end.1 };
+        sp
+    };
     if seg > 0.0 && ends.v0 > 0.0 && ends.v1 > 0.0 {
         let th = ends.start(lo, hi, seg, frac);
         if th.is_finite() && th > lo && th < hi {
@@ -303,16 +388,7 @@ pub fn t_of_s(tay: &Taylor, edges: &[f64], cum: &[f64], total: f64, s: f64, x: &
         }
     }
     let st = Station { lo, hi, s, base: cum[i], tol: 1e-13 * total.max(f64::MIN_POSITIVE) };
-    macro_rules! fixed {
-        ($($d:literal, $p:literal);*) => {
-            match (tay.dim, tay.degree) {
-                $(($d, $p) => return st.solve(&Fixed::<$d, $p>::new(tay, ends.poly), t, x, w),)*
-                _ => {}
-            }
-        };
-    }
-    fixed!(2, 2; 2, 3; 2, 4; 2, 5; 2, 6; 2, 7; 3, 2; 3, 3; 3, 4; 3, 5; 3, 6; 3, 7);
-    st.solve(&Generic { tay }, t, x, w)
+    st.solve(&sp, t, x, w)
 }
 
 /// What [`t_of_s`] evaluates on the polynomial piece holding a table piece: the arc-length
@@ -351,18 +427,8 @@ impl<const D: usize, const P: usize> Fixed<D, P> {
 impl<const D: usize, const P: usize> Speed for Fixed<D, P> {
     #[inline(always)]
     fn integral(&self, a: f64, b: f64, x: &[f64], w: &[f64]) -> f64 {
-        // gl's operations on the same piece (a table piece never leaves its polynomial piece)
-        let h = b - a;
-        let n = x.len();
-        if n <= 32 {
-            let mut terms = [0.0f64; 32];
-            speed_terms_c1::<D, P>(&self.c1, self.b0, a, h, x, w, &mut terms[..n]);
-            h * pairwise_sum(&terms[..n])
-        } else {
-            let mut terms = vec![0.0f64; n];
-            speed_terms_c1::<D, P>(&self.c1, self.b0, a, h, x, w, &mut terms);
-            h * pairwise_sum(&terms)
-        }
+        // a table piece never leaves its polynomial piece
+        gl_c1::<D, P>(&self.c1, self.b0, a, b, x, w)
     }
 
     #[inline(always)]
@@ -395,23 +461,34 @@ impl<const D: usize, const P: usize> Speed for Fixed<D, P> {
     }
 }
 
-/// Any dimension and degree, through the general kernels.
+/// Polynomial piece j of a curve of any dimension and degree, through the general kernels.
 struct Generic<'a> {
     tay: &'a Taylor,
+    j: usize,
 }
 
 impl Speed for Generic<'_> {
     fn integral(&self, a: f64, b: f64, x: &[f64], w: &[f64]) -> f64 {
-        gl(self.tay, a, b, x, w)
+        gl(self.tay, a, b, x, w) // on piece j: that of the interval's midpoint
     }
 
     fn dots(&self, t: f64) -> [f64; 4] {
-        let mut acc = [0.0f64; 96];
-        let d = self.tay.dim;
-        self.tay.derivs_at(t, 4, &mut acc); // orders above the degree stay 0
+        let tay = self.tay;
+        let (p, d, j) = (tay.degree, tay.dim, self.j);
+        let row = &tay.coef[j * (p + 1) * d..(j + 1) * (p + 1) * d];
+        let u = t - tay.breaks[j];
         let mut out = [0.0f64; 4];
         for k in 0..d {
-            let (r1, r2, r3, r4) = (acc[d + k], acc[2 * d + k], acc[3 * d + k], acc[4 * d + k]);
+            // Horner's rule for the value and the first four derivatives (each divided by
+            // its factorial) of coordinate k
+            let mut a = [row[p * d + k], 0.0, 0.0, 0.0, 0.0];
+            for r in (0..p).rev() {
+                for q in (1..5).rev() {
+                    a[q] = a[q] * u + a[q - 1];
+                }
+                a[0] = a[0] * u + row[r * d + k];
+            }
+            let (r1, r2, r3, r4) = (a[1], 2.0 * a[2], 6.0 * a[3], 24.0 * a[4]);
             out[0] += r1 * r1;
             out[1] += r1 * r2;
             out[2] += r2 * r2 + r1 * r3;
@@ -534,14 +611,6 @@ impl Default for PieceEnds {
 }
 
 impl PieceEnds {
-    fn of(tay: &Taylor, lo: f64, hi: f64, piece: usize) -> PieceEnds {
-        // the piece gl integrates on: that of the interval's midpoint
-        let (poly, _) = tay.locate(0.5 * (lo + hi));
-        let (v0, c0) = inverse_derivatives(tay, poly, lo);
-        let (v1, c1) = inverse_derivatives(tay, poly, hi);
-        PieceEnds { piece, poly, v0, v1, c0, c1 }
-    }
-
     /// The quintic Hermite interpolant of t(s) on the piece (t, t' = 1 / s', t'' at both
     /// ends) at the fraction `frac` of its length `seg`: exact to O(seg^6), where the chord
     /// is exact to O(seg^2) and the cubic interpolant to O(seg^4).
@@ -562,27 +631,8 @@ impl PieceEnds {
     }
 }
 
-/// (|R'|, t''(s) = -(R'.R'') / |R'|^4) at x on polynomial piece j.
-fn inverse_derivatives(tay: &Taylor, j: usize, x: f64) -> (f64, f64) {
-    let (p, d) = (tay.degree, tay.dim);
-    if p == 0 {
-        return (0.0, 0.0);
-    }
-    let w = p + 1;
-    let u = x - tay.breaks[j];
-    let row = &tay.coef[j * w * d..(j + 1) * w * d];
-    let (mut v2, mut d12) = (0.0, 0.0);
-    for k in 0..d {
-        // Horner for the value and the first two derivatives of coordinate k
-        let (mut a0, mut a1, mut a2) = (row[p * d + k], 0.0, 0.0);
-        for r in (0..p).rev() {
-            a2 = a2 * u + a1;
-            a1 = a1 * u + a0;
-            a0 = a0 * u + row[r * d + k];
-        }
-        v2 += a1 * a1;
-        d12 += a1 * (2.0 * a2);
-    }
-    let v = v2.sqrt();
-    (v, -d12 / (v2 * v2))
+/// (|R'|, t''(s) = -(R'.R'') / |R'|^4) from the dot products of [`Speed::dots`].
+#[inline(always)]
+fn inverse_derivatives([g, p, _, _]: [f64; 4]) -> (f64, f64) {
+    (g.sqrt(), -p / (g * g))
 }
