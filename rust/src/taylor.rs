@@ -402,6 +402,12 @@ impl Taylor {
     #[allow(clippy::too_many_arguments)]
     pub fn frame(&self, t: &[f64], limit: f64, pts: &mut [f64], tan: &mut [f64], nrm: &mut [f64], kap: &mut [f64], rad: &mut [f64], spd: &mut [f64]) {
         let d = self.dim;
+        if d == 2 {
+            return self.frame_d::<2>(t, limit, pts, tan, nrm, kap, rad, spd);
+        }
+        if d == 3 {
+            return self.frame_d::<3>(t, limit, pts, tan, nrm, kap, rad, spd);
+        }
         let mut acc = [0.0f64; 96];
         for (n, &x) in t.iter().enumerate() {
             self.derivs_at(x, 2, &mut acc);
@@ -437,6 +443,71 @@ impl Taylor {
                 let nn = nn.sqrt();
                 for k in 0..d {
                     nrm[n * d + k] = if nn > 0.0 { kv[k] / nn } else { 0.0 };
+                }
+            }
+        }
+    }
+
+    /// [`Taylor::frame`] for a fixed dimension D: R, R' and R'' by Horner's rule with every
+    /// order updated at every step, as [`Taylor::curvature_d`] (the values of `derivs_at`:
+    /// adding exact zeros changes no bit), then the same formulas in the same order.
+    #[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+    fn frame_d<const D: usize>(&self, t: &[f64], limit: f64, pts: &mut [f64], tan: &mut [f64], nrm: &mut [f64], kap: &mut [f64], rad: &mut [f64], spd: &mut [f64]) {
+        let p = self.degree;
+        let w = p + 1;
+        let c = &self.coef;
+        let mut hint = 0usize;
+        for (n, &x) in t.iter().enumerate() {
+            let (i, u) = self.locate_from(x, &mut hint);
+            let row = &c[i * w * D..(i + 1) * w * D];
+            let mut d0 = [0.0f64; D];
+            let mut d1 = [0.0f64; D];
+            let mut d2 = [0.0f64; D];
+            for k in 0..D {
+                d0[k] = row[p * D + k];
+            }
+            for r in (0..p).rev() {
+                let cr = &row[r * D..r * D + D];
+                for k in 0..D {
+                    d2[k] = d2[k] * u + d1[k];
+                    d1[k] = d1[k] * u + d0[k];
+                    d0[k] = d0[k] * u + cr[k];
+                }
+            }
+            for k in 0..D {
+                d2[k] *= 2.0;
+            }
+            let mut s2 = 0.0;
+            for k in 0..D {
+                s2 += d1[k] * d1[k];
+            }
+            let speed = s2.sqrt();
+            spd[n] = speed;
+            let kk = kappa(&d1, &d2);
+            kap[n] = kk;
+            rad[n] = cap_radius(kk, limit);
+            for k in 0..D {
+                pts[n * D + k] = d0[k];
+                tan[n * D + k] = d1[k] / speed;
+            }
+            if D == 2 {
+                nrm[n * 2] = -tan[n * 2 + 1];
+                nrm[n * 2 + 1] = tan[n * 2];
+            } else {
+                let aa = speed * speed;
+                let mut ab = 0.0;
+                for k in 0..D {
+                    ab += d1[k] * d2[k];
+                }
+                let mut kv = [0.0f64; D];
+                let mut nn = 0.0;
+                for k in 0..D {
+                    kv[k] = (d2[k] * aa - d1[k] * ab) / (aa * aa);
+                    nn += kv[k] * kv[k];
+                }
+                let nn = nn.sqrt();
+                for k in 0..D {
+                    nrm[n * D + k] = if nn > 0.0 { kv[k] / nn } else { 0.0 };
                 }
             }
         }
