@@ -420,6 +420,30 @@ def test_profile_in_one_call(data):
         assert np.array_equal(pr.t, tr)
 
 
+@settings(max_examples=40)
+@given(st.data())
+def test_profile_with_and_without_a_table(data):
+    # without a table the compiled backend builds it in the same call as the stations
+    # (core.profile_curve); with one it places the stations on it (core.profile_stations):
+    # the same table, so the same profile, bit for bit
+    curve = data.draw(st.one_of(bsplines(degrees=range(1, 8), max_multiplicity=2), uniform_quintics(dims=(2, 3), max_segments=12)))
+    m = data.draw(st.integers(2, 300))
+    limit = data.draw(st.none() | st.floats(0.01, 100.0))
+    with both(curve) as (c1, c2):
+        p1 = on("rust", lambda: fs.profile(c1, m, radius_limit=limit))
+        p2 = on("rust", lambda: fs.profile(c2, m, radius_limit=limit, arc=ArcLength(c2)))
+    for name in ("t", "s", "s_bar", "points", "tangents", "normals", "kappa", "radius", "speed", "knot_t", "knot_s", "knot_points"):
+        np.testing.assert_array_equal(getattr(p1, name), getattr(p2, name), err_msg=name)
+    assert (p1.perimeter, p1.radius_limit) == (p2.perimeter, p2.radius_limit)
+
+
+def test_profile_of_an_overflowing_curve_is_refused_on_both():
+    curve = fs.BSpline.uniform(np.c_[np.arange(6.0), np.arange(6.0) ** 2] * 1e300)
+    for name in ("rust", "numpy"):
+        with pytest.raises(fs.InvalidInputError, match="curve must have a length representable"):
+            on(name, lambda: fs.profile(fs.BSpline(curve.knots, curve.control_points), 5))
+
+
 def test_a_curve_used_on_one_backend_then_the_other():
     # each backend keeps its own Taylor form of the curve: switching (``_backend.use``) after a
     # first use neither fails nor hands one backend's form to the other's code

@@ -636,3 +636,46 @@ impl PieceEnds {
 fn inverse_derivatives([g, p, _, _]: [f64; 4]) -> (f64, f64) {
     (g.sqrt(), -p / (g * g))
 }
+
+/// The results of a curvature profile (`geometry.profile`), each of its final size: the
+/// stations' parameters, points, unit tangents and normals, curvature, capped radius and
+/// speed, and the knots' points and arc lengths.
+pub struct ProfileOut<'a> {
+    pub t: &'a mut [f64],
+    pub pts: &'a mut [f64],
+    pub tan: &'a mut [f64],
+    pub nrm: &'a mut [f64],
+    pub kap: &'a mut [f64],
+    pub rad: &'a mut [f64],
+    pub spd: &'a mut [f64],
+    pub knot_pts: &'a mut [f64],
+    pub knot_s: &'a mut [f64],
+}
+
+/// `geometry.profile` on the table (edges, cum, total), written straight into `out`: m =
+/// len(out.t) stations equally spaced in arc length (`ArcLength.equal_stations`: numpy's
+/// linspace(0, 1, m) * total, the ends set to the domain's ends lo, hi), the frame at each
+/// (`Taylor::frame`), and the knots' positions and arc lengths (`ArcLength._s` with the
+/// rule (xs, ws), the ends 0 and total).
+#[allow(clippy::too_many_arguments)]
+pub fn profile_into(tay: &Taylor, edges: &[f64], cum: &[f64], total: f64, lo: f64, hi: f64, x: &[f64], w: &[f64], xs: &[f64], ws: &[f64], limit: f64, out: ProfileOut) {
+    let m = out.t.len();
+    // numpy's linspace(0, 1, m) * total: k * (1 / (m - 1)), the last one exactly 1
+    let step = 1.0 / (m - 1) as f64;
+    let mut ends = PieceEnds::default();
+    for (k, tk) in out.t.iter_mut().enumerate() {
+        let u = if k == m - 1 { 1.0 } else { k as f64 * step };
+        let si = (u * total).clamp(0.0, total);
+        *tk = t_of_s(tay, edges, cum, total, si, x, w, &mut ends);
+    }
+    out.t[0] = lo;
+    out.t[m - 1] = hi;
+    tay.frame(out.t, limit, out.pts, out.tan, out.nrm, out.kap, out.rad, out.spd);
+    tay.evaluate(&tay.breaks, 0, f64::NEG_INFINITY, f64::INFINITY, out.knot_pts);
+    let nb = out.knot_s.len();
+    for (j, v) in out.knot_s.iter_mut().enumerate() {
+        *v = s_of_t(tay, edges, cum, tay.breaks[j], xs, ws);
+    }
+    out.knot_s[0] = 0.0;
+    out.knot_s[nb - 1] = total;
+}

@@ -563,31 +563,121 @@ fn profile_stations<'py>(
             )
         };
         py.allow_threads(|| {
-            // numpy's linspace(0, 1, m) * total: k * (1 / (m - 1)), the last one exactly 1
-            let step = 1.0 / (m - 1) as f64;
-            let mut ends = arc::PieceEnds::default();
-            for (k, tk) in to.iter_mut().enumerate() {
-                let u = if k == m - 1 { 1.0 } else { k as f64 * step };
-                let si = (u * total).clamp(0.0, total);
-                *tk = arc::t_of_s(tay, e, c, total, si, x, w, &mut ends);
-            }
-            to[0] = lo;
-            to[m - 1] = hi;
-            tay.frame(to, limit, po, ta, no, ko, ro, so);
-            tay.evaluate(&tay.breaks, 0, f64::NEG_INFINITY, f64::INFINITY, kp);
-            for (j, v) in kso.iter_mut().enumerate() {
-                *v = arc::s_of_t(tay, e, c, tay.breaks[j], xs, ws);
-            }
-            kso[0] = 0.0;
-            kso[nb - 1] = total;
+            let out = arc::ProfileOut { t: to, pts: po, tan: ta, nrm: no, kap: ko, rad: ro, spd: so, knot_pts: kp, knot_s: kso };
+            arc::profile_into(tay, e, c, total, lo, hi, x, w, xs, ws, limit, out);
         });
     }
     Ok((t_out, pts, tan, nrm, kap, rad, spd, kpts, ks))
 }
 
+/// `geometry.profile` of a curve without a table yet, in one call: the arc-length table
+/// (`ArcLength._build`: tolerance `tol`, rules (xh, wh) and (xl, wl), the caps on bisections
+/// and pieces), the radius limit when `limit` is NaN (`default_radius_limit`: `factor` times
+/// the sampled extent, `per_span` samples per piece, at least the smallest normal float), then
+/// [`profile_stations`]' results and the stations' arc lengths s and s / total.  Returns
+/// (rough total, total, limit, arrays): arrays is (t, s, s_bar, points, tangents, normals,
+/// kappa, radius, speed, knot points, knot s), or None when the rough total or the total is
+/// not finite (the caller reports it); s_bar is s itself (not divided) when the total is 0.
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+#[pyfunction]
+fn profile_curve<'py>(
+    py: Python<'py>,
+    form: PyRef<'py, TaylorForm>,
+    m: usize,
+    lo: f64,
+    hi: f64,
+    tol: f64,
+    xh: PyReadonlyArray1<'py, f64>,
+    wh: PyReadonlyArray1<'py, f64>,
+    xl: PyReadonlyArray1<'py, f64>,
+    wl: PyReadonlyArray1<'py, f64>,
+    max_bisections: usize,
+    max_pieces: usize,
+    limit: f64,
+    factor: f64,
+    per_span: usize,
+) -> PyResult<(f64, f64, f64, Option<Bound<'py, pyo3::types::PyTuple>>)> {
+    let (xh, wh, xl, wl) = (slice(&xh, "xh")?, slice(&wh, "wh")?, slice(&xl, "xl")?, slice(&wl, "wl")?);
+    if xh.len() > 128 || xl.len() > 128 || xh.len() != wh.len() || xl.len() != wl.len() || m < 2 {
+        return Err(PyValueError::new_err("Gauss rules must have at most 128 nodes and their weights, m >= 2"));
+    }
+    let tay = &form.inner;
+    let (rough, e, c) = py.allow_threads(|| arc::build_table(tay, tol, xh, wh, xl, wl, max_bisections, max_pieces));
+    let total = c.last().copied().unwrap_or(f64::NAN);
+    if !(rough.is_finite() && total.is_finite()) {
+        return Ok((rough, total, f64::NAN, None));
+    }
+    let limit = if limit.is_nan() {
+        // Python's max(extent, tiny): tiny only where it is larger (a NaN extent stays NaN)
+        let extent = tay.extent(per_span.max(1));
+        factor * if f64::MIN_POSITIVE > extent { f64::MIN_POSITIVE } else { extent }
+    } else {
+        limit
+    };
+    let d = tay.dim;
+    let nb = tay.breaks.len();
+    let t_out = unsafe { PyArray1::<f64>::new(py, [m], false) };
+    let s_out = unsafe { PyArray1::<f64>::new(py, [m], false) };
+    let sb_out = unsafe { PyArray1::<f64>::new(py, [m], false) };
+    let pts = unsafe { PyArray2::<f64>::new(py, [m, d], false) };
+    let tan = unsafe { PyArray2::<f64>::new(py, [m, d], false) };
+    let nrm = unsafe { PyArray2::<f64>::new(py, [m, d], false) };
+    let kap = unsafe { PyArray1::<f64>::new(py, [m], false) };
+    let rad = unsafe { PyArray1::<f64>::new(py, [m], false) };
+    let spd = unsafe { PyArray1::<f64>::new(py, [m], false) };
+    let kpts = unsafe { PyArray2::<f64>::new(py, [nb, d], false) };
+    let ks = unsafe { PyArray1::<f64>::new(py, [nb], false) };
+    {
+        let (to, sv, sb) = unsafe { (t_out.as_slice_mut()?, s_out.as_slice_mut()?, sb_out.as_slice_mut()?) };
+        let out = unsafe {
+            arc::ProfileOut {
+                t: to,
+                pts: pts.as_slice_mut()?,
+                tan: tan.as_slice_mut()?,
+                nrm: nrm.as_slice_mut()?,
+                kap: kap.as_slice_mut()?,
+                rad: rad.as_slice_mut()?,
+                spd: spd.as_slice_mut()?,
+                knot_pts: kpts.as_slice_mut()?,
+                knot_s: ks.as_slice_mut()?,
+            }
+        };
+        py.allow_threads(|| {
+            arc::profile_into(tay, &e, &c, total, lo, hi, xl, wl, xh, wh, limit, out);
+            // numpy's arange(m) * (total / (m - 1)), the last one total, and its quotient by total
+            let step = total / (m - 1) as f64;
+            for (k, v) in sv.iter_mut().enumerate() {
+                *v = k as f64 * step;
+            }
+            sv[m - 1] = total;
+            for (q, &v) in sb.iter_mut().zip(sv.iter()) {
+                *q = if total > 0.0 { v / total } else { v };
+            }
+        });
+    }
+    let arrays = pyo3::types::PyTuple::new(
+        py,
+        [
+            t_out.into_any(),
+            s_out.into_any(),
+            sb_out.into_any(),
+            pts.into_any(),
+            tan.into_any(),
+            nrm.into_any(),
+            kap.into_any(),
+            rad.into_any(),
+            spd.into_any(),
+            kpts.into_any(),
+            ks.into_any(),
+        ],
+    )?;
+    Ok((rough, total, limit, Some(arrays)))
+}
+
 fn register_interp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(taylor_piece_range, m)?)?;
     m.add_function(wrap_pyfunction!(profile_stations, m)?)?;
+    m.add_function(wrap_pyfunction!(profile_curve, m)?)?;
     m.add_function(wrap_pyfunction!(scan_points, m)?)?;
     m.add_function(wrap_pyfunction!(chord_parameters, m)?)?;
     m.add_function(wrap_pyfunction!(natural_uniform, m)?)?;

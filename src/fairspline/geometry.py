@@ -8,6 +8,7 @@ magnitude |kappa| of the curvature vector.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -228,7 +229,7 @@ def _gl_integrate(curve: BSpline, a: np.ndarray, b: np.ndarray, n: int) -> np.nd
 
 
 def _check_length(rough: float) -> None:
-    if not np.isfinite(rough):
+    if not math.isfinite(rough):
         raise InvalidInputError(
             "curve must have a length representable in floating point (control points of "
             f"magnitude up to about 1e150); got a length of {rough!r}"
@@ -525,11 +526,43 @@ def profile(
             f"samples must be <= PROFILE_MAX_SAMPLES = {PROFILE_MAX_SAMPLES} (the result takes "
             f"{(6 + 3 * curve.dimension) * 8} bytes per station); got {samples}"
         )
-    limit = default_radius_limit(curve) if radius_limit is None else _validate.as_positive_float(radius_limit, "radius_limit")
-    table = ArcLength(curve) if arc is None else arc
-    L = table.total
+    limit = None if radius_limit is None else _validate.as_positive_float(radius_limit, "radius_limit")
     form = _compiled(curve)
     core = _backend.core  # not None whenever form is
+    if arc is None and form is not None and core is not None:
+        # one compiled call for everything: the table (ArcLength._build), the default limit
+        # (default_radius_limit), then the stations as below, and s and s_bar
+        a, b = curve.domain
+        xh, wh = gauss_legendre(_GL_HIGH)
+        xl, wl = gauss_legendre(_GL_LOW)
+        rough, L, limit, arrays = core.profile_curve(
+            form, samples, a, b, DEFAULT_ARC_TOL, xh, wh, xl, wl, _MAX_BISECTIONS, _MAX_PIECES,
+            math.nan if limit is None else limit, DEFAULT_RADIUS_LIMIT_FACTOR, _EXTENT_SAMPLES_PER_SPAN,
+        )
+        if arrays is None:
+            _check_length(rough)
+            _check_length(L)
+        t, s, s_bar, pts, tangents, normals, kappa, radius, speed, knot_points, knot_s = arrays
+        return CurvatureProfile(
+            t=t,
+            s=s,
+            s_bar=s_bar if L > 0 else s,
+            points=pts,
+            tangents=tangents,
+            normals=normals,
+            kappa=kappa,
+            radius=radius,
+            speed=speed,
+            perimeter=L,
+            radius_limit=limit,
+            knot_t=form.breaks,
+            knot_s=knot_s,
+            knot_points=knot_points,
+        )
+    if limit is None:
+        limit = default_radius_limit(curve)
+    table = ArcLength(curve) if arc is None else arc
+    L = table.total
     if form is not None and core is not None:
         # one compiled call: station placement, the frame at every station and the knots'
         # positions and arc lengths, each written straight into its result (the same
