@@ -23,6 +23,7 @@ Run:  .venv/bin/python bench/bench_core.py [--sizes 1e6,1e7] [--rounds 7]
 from __future__ import annotations
 
 import argparse
+import time
 
 import numpy as np
 from scipy.interpolate import BSpline as ScipyBSpline
@@ -175,6 +176,19 @@ def _has_core() -> bool:
     return True
 
 
+#: The issue's bound on ``fs.profile(curve, 200)`` on the compiled backend, in µs.
+PROFILE_TARGET_US = 100.0
+
+
+def _loadavg() -> str:
+    """The 1, 5 and 15 minute load averages (``/proc/loadavg``), or "n/a" where there is none."""
+    try:
+        with open("/proc/loadavg") as f:
+            return " ".join(f.read().split()[:3])
+    except OSError:
+        return "n/a"
+
+
 def small(rounds: int) -> None:
     rng = np.random.default_rng(7)
     pts = np.cumsum(rng.normal(size=(12, 2)), axis=0)
@@ -214,7 +228,21 @@ def small(rounds: int) -> None:
     if rust:
         c["fairspline rust"] = on("rust", loop(lambda: fs.profile(fs.BSpline(curve.knots, curve.control_points), 200)))
     c["fairspline numpy"] = on("numpy", loop(lambda: fs.profile(fs.BSpline(curve.knots, curve.control_points), 200)))
-    report("fs.profile(new curve, 200): 11 segments, fresh curve each call (µs per call; target < 100)", interleaved(c, rounds), 1e-6 * reps, "µs", ref="-")
+    load = _loadavg()
+    times = interleaved(c, rounds)
+    report(f"fs.profile(new curve, 200): 11 segments, fresh curve each call (µs per call; target < {PROFILE_TARGET_US:g})", times, 1e-6 * reps, "µs", ref="-")
+    if rust:
+        # CPU time of the process as well: on a shared machine it leaves out the time spent
+        # waiting for a core
+        cpu = interleaved({"fairspline rust": c["fairspline rust"]}, rounds, clock=time.process_time)
+        report("  the same, CPU time (µs per call)", cpu, 1e-6 * reps, "µs", ref="-")
+        wall_us = np.asarray(times["fairspline rust"]) / (1e-6 * reps)
+        cpu_us = np.asarray(cpu["fairspline rust"]) / (1e-6 * reps)
+        verdict = "met" if np.median(wall_us) < PROFILE_TARGET_US else "not met"
+        print(
+            f"  target: fairspline rust < {PROFILE_TARGET_US:g} µs per call -> {verdict} (median {np.median(wall_us):.1f} µs wall, "
+            f"min {wall_us.min():.1f}; CPU median {np.median(cpu_us):.1f}); load average {load} before, {_loadavg()} after"
+        )
 
 
 def main() -> None:
