@@ -235,70 +235,57 @@ fn table_with<F: Fn(usize, f64, f64, &[f64], &[f64]) -> f64>(
     max_pieces: usize,
 ) -> (f64, Vec<f64>, Vec<f64>) {
     let bp = &tay.breaks;
-    let mut a: Vec<f64> = bp[..bp.len() - 1].to_vec();
-    let mut b: Vec<f64> = bp[1..].to_vec();
-    let mut piece: Vec<usize> = (0..a.len()).collect();
-    let mut whole: Vec<f64> = (0..a.len()).map(|j| integral(j, a[j], b[j], xh, wh)).collect();
+    let n0 = bp.len() - 1;
+    // pending intervals (start, end, integral, polynomial piece); the next level's lefts and
+    // rights are collected in two buffers reused from level to level
+    let mut cur: Vec<(f64, f64, f64, usize)> = (0..n0).map(|j| (bp[j], bp[j + 1], integral(j, bp[j], bp[j + 1], xh, wh), j)).collect();
+    let whole: Vec<f64> = cur.iter().map(|v| v.2).collect();
     let rough = pairwise_sum(&whole);
     if !rough.is_finite() {
         return (rough, Vec::new(), Vec::new());
     }
     let scale = rough.max(f64::MIN_POSITIVE);
     let width = (bp[bp.len() - 1] - bp[0]).max(f64::MIN_POSITIVE);
-    let mut acc: Vec<(f64, f64, f64)> = Vec::new(); // (start, end, length)
+    let mut acc: Vec<(f64, f64, f64)> = Vec::with_capacity(8 * n0); // (start, end, length)
+    let mut lefts: Vec<(f64, f64, f64, usize)> = Vec::with_capacity(2 * n0);
+    let mut rights: Vec<(f64, f64, f64, usize)> = Vec::with_capacity(2 * n0);
     let mut converged = false;
     for _ in 0..max_bisections {
-        let mut na = Vec::new();
-        let mut nb = Vec::new();
-        let mut nw = Vec::new();
-        let mut np = Vec::new();
-        let mut pending_left = Vec::new();
-        for i in 0..a.len() {
-            let (ai, bi, j) = (a[i], b[i], piece[i]);
+        lefts.clear();
+        rights.clear();
+        for &(ai, bi, whole, j) in &cur {
             let m = 0.5 * (ai + bi);
             let left = integral(j, ai, m, xh, wh);
             let right = integral(j, m, bi, xh, wh);
             let low = integral(j, ai, bi, xl, wl);
-            let err = (left + right - whole[i]).abs().max((low - whole[i]).abs());
+            let err = (left + right - whole).abs().max((low - whole).abs());
             if err <= tol * scale * ((bi - ai) / width) {
                 acc.push((ai, m, left));
                 acc.push((m, bi, right));
             } else {
-                na.push(ai);
-                nb.push(m);
-                nw.push(left);
-                np.push(j);
-                pending_left.push((m, bi, right));
+                lefts.push((ai, m, left, j));
+                rights.push((m, bi, right, j));
             }
         }
-        if na.is_empty() {
+        if lefts.is_empty() {
             converged = true;
             break;
         }
-        if 2 * na.len() > max_pieces {
-            for i in 0..na.len() {
-                acc.push((na[i], nb[i], nw[i]));
-                acc.push(pending_left[i]);
+        if 2 * lefts.len() > max_pieces {
+            for (l, r) in lefts.iter().zip(&rights) {
+                acc.push((l.0, l.1, l.2));
+                acc.push((r.0, r.1, r.2));
             }
             converged = true;
             break;
         }
         // the next level: left halves, then right halves (the reference's concatenation)
-        for (k, &(m, bi, right)) in pending_left.iter().enumerate() {
-            na.push(m);
-            nb.push(bi);
-            nw.push(right);
-            np.push(np[k]);
-        }
-        a = na;
-        b = nb;
-        whole = nw;
-        piece = np;
+        cur.clear();
+        cur.extend_from_slice(&lefts);
+        cur.extend_from_slice(&rights);
     }
     if !converged {
-        for i in 0..a.len() {
-            acc.push((a[i], b[i], whole[i]));
-        }
+        acc.extend(cur.iter().map(|v| (v.0, v.1, v.2)));
     }
     acc.sort_by(|x, y| x.0.partial_cmp(&y.0).unwrap());
     let mut edges: Vec<f64> = acc.iter().map(|v| v.0).collect();
