@@ -518,23 +518,25 @@ impl Taylor {
     pub fn extent(&self, per_span: usize) -> f64 {
         let d = self.dim;
         let br = &self.breaks;
+        let step = 1.0 / per_span as f64;
+        // the samples, then all their points in one evaluation (the same values, point by point)
+        let mut t = Vec::with_capacity((br.len() - 1) * per_span + 1);
+        for j in 0..br.len() - 1 {
+            for k in 0..per_span {
+                t.push(br[j] + (br[j + 1] - br[j]) * (k as f64 * step));
+            }
+        }
+        t.push(br[br.len() - 1]);
+        let mut pts = vec![0.0f64; t.len() * d];
+        self.evaluate(&t, 0, f64::NEG_INFINITY, f64::INFINITY, &mut pts);
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];
-        let step = 1.0 / per_span as f64;
-        let mut pt = [0.0f64; 3];
-        let mut one = |x: f64, lo: &mut [f64; 3], hi: &mut [f64; 3]| {
-            self.evaluate(&[x], 0, f64::NEG_INFINITY, f64::INFINITY, &mut pt[..d]);
+        for pt in pts.chunks_exact(d) {
             for k in 0..d {
                 lo[k] = lo[k].min(pt[k]);
                 hi[k] = hi[k].max(pt[k]);
             }
-        };
-        for j in 0..br.len() - 1 {
-            for k in 0..per_span {
-                one(br[j] + (br[j + 1] - br[j]) * (k as f64 * step), &mut lo, &mut hi);
-            }
         }
-        one(br[br.len() - 1], &mut lo, &mut hi);
         let mut e = hi[0] - lo[0];
         for k in 1..d {
             e = e.hypot(hi[k] - lo[k]);
