@@ -232,10 +232,10 @@ def small(rounds: int) -> None:
     times = interleaved(c, rounds)
     report(f"fs.profile(new curve, 200): 11 segments, fresh curve each call (µs per call; target < {PROFILE_TARGET_US:g})", times, 1e-6 * reps, "µs", ref="-")
     if rust:
-        # CPU time of the process as well: on a shared machine it leaves out the time spent
-        # waiting for a core
-        cpu = interleaved({"fairspline rust": c["fairspline rust"]}, rounds, clock=time.process_time)
-        report("  the same, CPU time (µs per call)", cpu, 1e-6 * reps, "µs", ref="-")
+        # CPU time as well: on a shared machine it leaves out the time spent waiting for a
+        # core.  The calling thread's (the process's would count BLAS threads spinning idle)
+        cpu = interleaved({"fairspline rust": c["fairspline rust"]}, rounds, clock=time.thread_time)
+        report("  the same, CPU time of the calling thread (µs per call)", cpu, 1e-6 * reps, "µs", ref="-")
         wall_us = np.asarray(times["fairspline rust"]) / (1e-6 * reps)
         cpu_us = np.asarray(cpu["fairspline rust"]) / (1e-6 * reps)
         verdict = "met" if np.median(wall_us) < PROFILE_TARGET_US else "not met"
