@@ -539,7 +539,7 @@ def profile(
             form, samples, a, b, DEFAULT_ARC_TOL, xh, wh, xl, wl, _MAX_BISECTIONS, _MAX_PIECES,
             math.nan if limit is None else limit, DEFAULT_RADIUS_LIMIT_FACTOR, _EXTENT_SAMPLES_PER_SPAN,
         )
-        if arrays is None:
+        if arrays is None:  # a length beyond floating point: ArcLength's error
             _check_length(rough)
             _check_length(L)
         t, s, s_bar, pts, tangents, normals, kappa, radius, speed, knot_points, knot_s = arrays
