@@ -402,6 +402,12 @@ impl Taylor {
     #[allow(clippy::too_many_arguments)]
     pub fn frame(&self, t: &[f64], limit: f64, pts: &mut [f64], tan: &mut [f64], nrm: &mut [f64], kap: &mut [f64], rad: &mut [f64], spd: &mut [f64]) {
         let d = self.dim;
+        if d == 2 {
+            return self.frame_d::<2>(t, limit, pts, tan, nrm, kap, rad, spd);
+        }
+        if d == 3 {
+            return self.frame_d::<3>(t, limit, pts, tan, nrm, kap, rad, spd);
+        }
         let mut acc = [0.0f64; 96];
         for (n, &x) in t.iter().enumerate() {
             self.derivs_at(x, 2, &mut acc);
@@ -442,28 +448,95 @@ impl Taylor {
         }
     }
 
+    /// [`Taylor::frame`] for a fixed dimension D: R, R' and R'' by Horner's rule with every
+    /// order updated at every step, as [`Taylor::curvature_d`] (the values of `derivs_at`:
+    /// adding exact zeros changes no bit), then the same formulas in the same order.
+    #[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+    fn frame_d<const D: usize>(&self, t: &[f64], limit: f64, pts: &mut [f64], tan: &mut [f64], nrm: &mut [f64], kap: &mut [f64], rad: &mut [f64], spd: &mut [f64]) {
+        let p = self.degree;
+        let w = p + 1;
+        let c = &self.coef;
+        let mut hint = 0usize;
+        for (n, &x) in t.iter().enumerate() {
+            let (i, u) = self.locate_from(x, &mut hint);
+            let row = &c[i * w * D..(i + 1) * w * D];
+            let mut d0 = [0.0f64; D];
+            let mut d1 = [0.0f64; D];
+            let mut d2 = [0.0f64; D];
+            for k in 0..D {
+                d0[k] = row[p * D + k];
+            }
+            for r in (0..p).rev() {
+                let cr = &row[r * D..r * D + D];
+                for k in 0..D {
+                    d2[k] = d2[k] * u + d1[k];
+                    d1[k] = d1[k] * u + d0[k];
+                    d0[k] = d0[k] * u + cr[k];
+                }
+            }
+            for k in 0..D {
+                d2[k] *= 2.0;
+            }
+            let mut s2 = 0.0;
+            for k in 0..D {
+                s2 += d1[k] * d1[k];
+            }
+            let speed = s2.sqrt();
+            spd[n] = speed;
+            let kk = kappa(&d1, &d2);
+            kap[n] = kk;
+            rad[n] = cap_radius(kk, limit);
+            for k in 0..D {
+                pts[n * D + k] = d0[k];
+                tan[n * D + k] = d1[k] / speed;
+            }
+            if D == 2 {
+                nrm[n * 2] = -tan[n * 2 + 1];
+                nrm[n * 2 + 1] = tan[n * 2];
+            } else {
+                let aa = speed * speed;
+                let mut ab = 0.0;
+                for k in 0..D {
+                    ab += d1[k] * d2[k];
+                }
+                let mut kv = [0.0f64; D];
+                let mut nn = 0.0;
+                for k in 0..D {
+                    kv[k] = (d2[k] * aa - d1[k] * ab) / (aa * aa);
+                    nn += kv[k] * kv[k];
+                }
+                let nn = nn.sqrt();
+                for k in 0..D {
+                    nrm[n * D + k] = if nn > 0.0 { kv[k] / nn } else { 0.0 };
+                }
+            }
+        }
+    }
+
     /// Diagonal of the box of the curve sampled `per_span` times per piece and at the end
     /// (`geometry.curve_extent`).
     pub fn extent(&self, per_span: usize) -> f64 {
         let d = self.dim;
         let br = &self.breaks;
+        let step = 1.0 / per_span as f64;
+        // the samples, then all their points in one evaluation (the same values, point by point)
+        let mut t = Vec::with_capacity((br.len() - 1) * per_span + 1);
+        for j in 0..br.len() - 1 {
+            for k in 0..per_span {
+                t.push(br[j] + (br[j + 1] - br[j]) * (k as f64 * step));
+            }
+        }
+        t.push(br[br.len() - 1]);
+        let mut pts = vec![0.0f64; t.len() * d];
+        self.evaluate(&t, 0, f64::NEG_INFINITY, f64::INFINITY, &mut pts);
         let mut lo = [f64::INFINITY; 3];
         let mut hi = [f64::NEG_INFINITY; 3];
-        let step = 1.0 / per_span as f64;
-        let mut pt = [0.0f64; 3];
-        let mut one = |x: f64, lo: &mut [f64; 3], hi: &mut [f64; 3]| {
-            self.evaluate(&[x], 0, f64::NEG_INFINITY, f64::INFINITY, &mut pt[..d]);
+        for pt in pts.chunks_exact(d) {
             for k in 0..d {
                 lo[k] = lo[k].min(pt[k]);
                 hi[k] = hi[k].max(pt[k]);
             }
-        };
-        for j in 0..br.len() - 1 {
-            for k in 0..per_span {
-                one(br[j] + (br[j + 1] - br[j]) * (k as f64 * step), &mut lo, &mut hi);
-            }
         }
-        one(br[br.len() - 1], &mut lo, &mut hi);
         let mut e = hi[0] - lo[0];
         for k in 1..d {
             e = e.hypot(hi[k] - lo[k]);
