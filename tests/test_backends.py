@@ -245,12 +245,14 @@ def test_fairing_kernel_matches_the_numpy_model(segments, ends, seed):
     close(lr.gradient, ln.gradient, FAIR_TOL)
     close(lr.scale, ln.scale, FAIR_TOL)
     # damping from the moderate values on: a nearly undamped step of a random residual amplifies
-    # the 1e-11 differences by the condition number of J^T J
+    # the 1e-11 differences by the condition number of J^T J.  Even at lambda = 1e-2 a random
+    # residual (not the curve's own, which the step follows to FAIR_TOL) takes a few times more:
+    # 1.3e-10 on a draw of 24 segments (hypothesis' dev profile), hence 10 FAIR_TOL for it.
     res = np.random.default_rng(seed + 2).normal(size=m)
     for lam in (1e-2, 1.0):
         step = ln.solve(lam)
         close(lr.solve(lam), step, FAIR_TOL)
-        close(lr.solve(lam, res), ln.solve(lam, res), FAIR_TOL)
+        close(lr.solve(lam, res), ln.solve(lam, res), 10 * FAIR_TOL)
         close(lr.model_change(step), ln.model_change(step), FAIR_TOL)
 
 

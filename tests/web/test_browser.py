@@ -97,7 +97,8 @@ def test_four_gradients_handle_drag_changes_the_curvature(page, artifacts):
     k_natural = _kappa(page)
     page.check('input[name=method][value="gradients"]')
     page.wait_for_function(IDLE)
-    page.wait_for_timeout(100)
+    # conditions, not fixed waits: a busy machine draws later than any fixed delay
+    page.wait_for_function("() => document.querySelectorAll('#layer-handles circle').length === 4")
     assert page.locator("#layer-handles circle").count() == 4
     # started from the natural curve's own end derivatives: the same curve
     assert np.allclose(_kappa(page), k_natural, atol=1e-6 * np.abs(k_natural).max())
@@ -117,9 +118,10 @@ def test_four_gradients_handle_drag_changes_the_curvature(page, artifacts):
     # "Paper magnitudes" keeps the directions and sets |d_i| = |P_{i+1} - P_{i-1}| / 3 (one-sided
     # |P_1 - P_0| / 3 at the first point) on the uniform knots
     before = np.array(_state(page, "window.fsEditor.design.grads"))
+    page.evaluate("() => { window.__gradsBefore = JSON.stringify(window.fsEditor.design.grads); }")
     page.click("#btn-paper-magnitude")
+    page.wait_for_function("() => JSON.stringify(window.fsEditor.design.grads) !== window.__gradsBefore")
     page.wait_for_function("() => window.fsEditor.idle()")
-    page.wait_for_timeout(50)
     after = np.array(_state(page, "window.fsEditor.design.grads"))
     P = np.array(_state(page, "window.fsEditor.design.points"))
     assert np.isclose(np.hypot(*after[0]), np.hypot(*(P[1] - P[0])) / 3, rtol=1e-9)
@@ -128,7 +130,7 @@ def test_four_gradients_handle_drag_changes_the_curvature(page, artifacts):
     assert np.allclose(unit(after), unit(before), atol=1e-12)
     page.check('input[name=method][value="fit"]')
     page.wait_for_function(IDLE)
-    page.wait_for_timeout(100)
+    page.wait_for_function("() => document.querySelectorAll('#layer-handles circle').length === 10")
     assert page.locator("#layer-handles circle").count() == 10
     assert "overdetermined: 20 equations, 14 unknowns" in page.locator("#system-live").inner_text()
     assert page.locator("#report-system").text_content() == "overdetermined"
