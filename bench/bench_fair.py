@@ -26,12 +26,22 @@ rounds (each round runs every peer once, in turn), and report min / median / max
    against direct: iterations, time, cost, the measured deviation (bench/corpus.py's
    independent Hausdorff distance) and extrema / inflections before and after.
 
-The load (``/proc/loadavg``) is printed with every table.
+The load (``/proc/loadavg``) is printed with every table.  BLAS runs on one thread (see the
+imports): every peer gets one core.
 
 Run:  .venv/bin/python bench/bench_fair.py [--quick] [--airfoils]
 """
 
+# ruff: noqa: E402  (the environment is set before numpy loads BLAS)
 from __future__ import annotations
+
+import os
+
+# One core against one core: BLAS (which scipy's least_squares and numpy call) on one thread.
+# Otherwise its idle threads keep spinning after each call and their CPU time lands in whichever
+# peer runs next.  Set before numpy loads BLAS.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
 import sys
 import time

@@ -135,16 +135,13 @@ class Problem:
         self.ends = ends
         self.resample = resample
         self.target = target
-        self.s_bar = np.linspace(0.0, 1.0, m)
-        self.kappa_hat = target.curvature(self.s_bar)
-        self.w = 1.0 / (np.maximum(np.abs(self.kappa_hat), 1.0 / limit) * np.sqrt(m))
+        self.s_bar, self.kappa_hat, self.w, self._rho_hat = _sampled_target(target, m, limit)
+        self._abs_rho_hat = np.abs(self._rho_hat)
         self.constraints = parametrization(curve, ends)
         self.q0 = self.constraints.q0
         self.nz = self.constraints.nz
         self.placer, self.table = tables_for(self.knots, self.p, self.n)
         self.fixed_stations: Stations | None = None if resample else self.stations_for(self.q0)
-        self._rho_hat: np.ndarray | None = None
-        self._abs_rho_hat: np.ndarray | None = None
         self.kkt = KKTLayout.for_problem(self) if resample else None
         #: The compiled kernel (evaluation and linearization of the re-sampled problem), or None.
         self.kernel: Any = _backend.fair_kernel(**self.kernel_tables()) if resample else None
@@ -254,9 +251,6 @@ class Problem:
         +-limit where |kappa| limit <= 1 (the sign of kappa, +limit at 0); NaN stays NaN.  This
         runs once per iteration, where cap_radius's general checks cost more than the arithmetic.
         """
-        if self._rho_hat is None:
-            self._rho_hat = cap_radius(np.asarray(self.kappa_hat, dtype=float), self.limit)
-            self._abs_rho_hat = np.abs(self._rho_hat)
         if s.core is not None:  # the same arithmetic in the compiled kernel
             out = s.core.radius_errors(self._rho_hat, self.limit)
             if out is not None:
@@ -371,6 +365,28 @@ class Problem:
         kt = kappa_rate_from_derivatives(d1, s.d2, s.d3, s.kappa, sp2)
         beta = self.w * kt / np.sqrt(sp2)
         return {"c": c, "g": gij, "beta": beta, "k": s.st.span - self.p - 1}
+
+
+def _sampled_target(target: Target, m: int, limit: float) -> tuple[np.ndarray, ...]:
+    """(s_bar, kappa_hat, w, capped rho_hat) of ``target`` at m stations, read-only: kept for the
+    targets fair saw last (the editor and batch runs fair many curves toward one target)."""
+    def build() -> tuple[np.ndarray, ...]:
+        s_bar = np.linspace(0.0, 1.0, m)
+        kappa_hat = np.asarray(target.curvature(s_bar), dtype=float)
+        w = 1.0 / (np.maximum(np.abs(kappa_hat), 1.0 / limit) * np.sqrt(m))
+        out = (s_bar, kappa_hat, w, cap_radius(kappa_hat, limit))
+        for a in out:
+            a.flags.writeable = False
+        return out
+
+    found = _targets.get((id(target), m, limit), lambda: (target, build()))
+    if found[0] is not target:  # pragma: no cover - cannot happen: an entry keeps its target (and id) alive
+        return build()
+    return found[1]
+
+
+#: Sampled targets :func:`_sampled_target` keeps (with the target itself, so its id stays its own).
+_targets: RecentCache[tuple[Target, tuple[np.ndarray, ...]]] = RecentCache(16)
 
 
 # ---------------------------------------------------------------------- KKT layout
