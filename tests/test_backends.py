@@ -238,6 +238,8 @@ def test_fairing_kernel_matches_the_numpy_model(segments, ends, seed):
     same = State()
     same.kappa = sr.kappa
     np.testing.assert_allclose(pr.errors(sr), pn.errors(same), rtol=RTOL, atol=0)
+    e = pn.errors(same)
+    np.testing.assert_allclose(pr.error_stats(sr), (np.sqrt(np.mean(e * e)), e.max()), rtol=RTOL, atol=0)
     a, b = curve.domain
     assert np.max(np.abs(sr.st.t - sn.st.t)) <= FAIR_TOL * (b - a)
     lr = CompiledLinearization(pr, sr)

@@ -1162,6 +1162,26 @@ impl FairState {
         let n = self.inner.cp.len() / 2;
         PyArray1::from_slice(py, &self.inner.cp).reshape([n, 2])
     }
+    /// (rms, max) of `radius_errors` (NaN if any error is NaN; an rms that overflows is inf),
+    /// or None for an unusable state: what the history records of every accepted state.
+    fn radius_error_stats(&self, rho_hat: PyReadonlyArray1<'_, f64>, limit: f64) -> PyResult<Option<(f64, f64)>> {
+        let e = &self.inner;
+        if !e.ok {
+            return Ok(None);
+        }
+        let rh = f64s(&rho_hat, "rho_hat")?;
+        if rh.len() != e.kappa.len() || rh.is_empty() {
+            return Err(PyValueError::new_err("rho_hat must have m entries"));
+        }
+        let (mut sum, mut max) = (0.0f64, f64::NEG_INFINITY);
+        for (&k, &h) in e.kappa.iter().zip(rh) {
+            let rho = if k.abs() * limit <= 1.0 { if k < 0.0 { -limit } else { limit } } else { 1.0 / k };
+            let err = (rho - h).abs() / h.abs();
+            sum += err * err;
+            max = if err.is_nan() || max.is_nan() { f64::NAN } else { max.max(err) };
+        }
+        Ok(Some(((sum / rh.len() as f64).sqrt(), max)))
+    }
     /// (r, kappa), or None for an unusable state: what the iteration reads of every trial.
     fn residuals<'py>(&self, py: Python<'py>) -> Option<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
         let e = &self.inner;

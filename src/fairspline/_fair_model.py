@@ -243,6 +243,17 @@ class Problem:
         s._prob, s.cost = self, h.cost
         return s
 
+    def error_stats(self, s: State) -> tuple[float, float]:
+        """(rms, max) of :meth:`errors` (on the compiled core without forming them in numpy)."""
+        if s.core is not None:
+            found = s.core.radius_error_stats(self._rho_hat, self.limit)
+            if found is not None:
+                return found
+        e = self.errors(s)
+        with np.errstate(over="ignore"):  # errors of 1e300 (a radius no curve has) make an infinite rms
+            rms = float(np.sqrt(np.add.reduce(e * e) / e.size))  # np.mean's own sum, without its dispatch
+        return rms, float(e.max())
+
     def errors(self, s: State) -> np.ndarray:
         """Relative radius errors |rho - rho_hat| / |rho_hat| (both capped at the limit), as
         ``Target.relative_error`` gives them, with the capped target radii computed once.

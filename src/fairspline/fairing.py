@@ -399,10 +399,8 @@ class _Run:
 
 def _record(prob: Problem, iteration: int, state: State, damping: float, status: str = "running") -> IterationInfo:
     """The history entry of ``state``: cost and relative radius errors."""
-    e = prob.errors(state)
-    with np.errstate(over="ignore"):  # errors of 1e300 (a radius no curve has) make an infinite rms
-        rms = float(np.sqrt(np.add.reduce(e * e) / e.size))  # np.mean's own sum, without its dispatch
-    return IterationInfo(iteration, state.cost, rms, float(e.max()), damping, status=status)
+    rms, worst = prob.error_stats(state)
+    return IterationInfo(iteration, state.cost, rms, worst, damping, status=status)
 
 
 def _begin(curve: BSpline, target: Target, opts: _Options) -> tuple[Problem, State]:
