@@ -938,6 +938,13 @@ impl Step {
     }
 }
 
+/// |rho - rho_hat| / |rho_hat| for curvature `k` (`Problem.errors`): rho = 1 / k, and +-limit
+/// (the sign of k, +limit at 0) where |k| limit <= 1; NaN stays NaN.
+fn radius_error(k: f64, rho_hat: f64, limit: f64) -> f64 {
+    let rho = if k.abs() * limit <= 1.0 { if k < 0.0 { -limit } else { limit } } else { 1.0 / k };
+    (rho - rho_hat).abs() / rho_hat.abs()
+}
+
 fn control_points(ends: &Ends, z: &[f64]) -> Vec<f64> {
     let mut cp = ends.apply(z);
     for (c, q) in cp.iter_mut().zip(&ends.q0) {
@@ -1146,15 +1153,7 @@ impl FairState {
         if rh.len() != e.kappa.len() {
             return Err(PyValueError::new_err("rho_hat must have m entries"));
         }
-        let out: Vec<f64> = e
-            .kappa
-            .iter()
-            .zip(rh)
-            .map(|(&k, &h)| {
-                let rho = if k.abs() * limit <= 1.0 { if k < 0.0 { -limit } else { limit } } else { 1.0 / k };
-                (rho - h).abs() / h.abs()
-            })
-            .collect();
+        let out: Vec<f64> = e.kappa.iter().zip(rh).map(|(&k, &h)| radius_error(k, h, limit)).collect();
         Ok(Some(PyArray1::from_vec(py, out)))
     }
     /// The control points (n, 2) evaluated.
@@ -1175,8 +1174,7 @@ impl FairState {
         }
         let (mut sum, mut max) = (0.0f64, f64::NEG_INFINITY);
         for (&k, &h) in e.kappa.iter().zip(rh) {
-            let rho = if k.abs() * limit <= 1.0 { if k < 0.0 { -limit } else { limit } } else { 1.0 / k };
-            let err = (rho - h).abs() / h.abs();
+            let err = radius_error(k, h, limit);
             sum += err * err;
             max = if err.is_nan() || max.is_nan() { f64::NAN } else { max.max(err) };
         }

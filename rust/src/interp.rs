@@ -1029,6 +1029,23 @@ fn band_lu_body(lu: &mut [f64], n: usize, kl: usize, ku: usize, b: &mut [f64], d
 
 #[cfg(test)]
 mod tests {
+    /// The quintic natural-end problem on parameters `t` as `square_band` rows: clamped knots
+    /// at the parameters, the row parameters (each end three times: value, 2nd and 4th
+    /// derivative) and the derivative order of each row.
+    pub(crate) fn natural_layout(t: &[f64]) -> (Vec<f64>, Vec<f64>, Vec<i64>) {
+        let m = t.len();
+        let mut knots = vec![t[0]; 5];
+        knots.extend_from_slice(t);
+        knots.extend(std::iter::repeat(t[m - 1]).take(5));
+        let n = m + 4;
+        let mut params = vec![t[0]; 3];
+        params.extend_from_slice(&t[1..m - 1]);
+        params.extend(std::iter::repeat(t[m - 1]).take(3));
+        let mut orders = vec![0i64; n];
+        (orders[1], orders[2], orders[n - 3], orders[n - 2]) = (2, 4, 4, 2);
+        (knots, params, orders)
+    }
+
     use super::*;
 
     #[test]
@@ -1069,15 +1086,8 @@ mod tests {
                     t[i] = t[i - 1] + 0.01 + 3.0 * rand();
                 }
                 let p: Vec<f64> = (0..m * d).map(|_| rand() - 0.5).collect();
-                let mut knots = vec![t[0]; 5];
-                knots.extend_from_slice(&t);
-                knots.extend(std::iter::repeat(t[m - 1]).take(5));
+                let (knots, params, orders) = natural_layout(&t);
                 let n = m + 4;
-                let mut params = vec![t[0]; 3];
-                params.extend_from_slice(&t[1..m - 1]);
-                params.extend(std::iter::repeat(t[m - 1]).take(3));
-                let mut orders = vec![0i64; n];
-                (orders[1], orders[2], orders[n - 3], orders[n - 2]) = (2, 4, 4, 2);
                 let mut values = vec![0.0; n * d];
                 values[..d].copy_from_slice(&p[..d]);
                 values[3 * d..(m + 1) * d].copy_from_slice(&p[d..(m - 1) * d]);
@@ -1123,18 +1133,8 @@ mod timing {
             x += 0.5 + (seed >> 11) as f64 / (1u64 << 53) as f64;
             *v = x;
         }
-        let mut knots = vec![t[0]; 5];
-        knots.extend_from_slice(&t);
-        knots.extend(std::iter::repeat(t[m - 1]).take(5));
+        let (knots, params, orders) = super::tests::natural_layout(&t);
         let n = m + 4;
-        let mut params = vec![t[0]; 3];
-        params.extend_from_slice(&t[1..m - 1]);
-        params.extend(std::iter::repeat(t[m - 1]).take(3));
-        let mut orders = vec![0i64; n];
-        orders[1] = 2;
-        orders[2] = 4;
-        orders[n - 3] = 4;
-        orders[n - 2] = 2;
         let values: Vec<f64> = (0..2 * n).map(|i| (i as f64).sin()).collect();
         let t0 = Instant::now();
         let bounds = span_bounds(&knots, 5, n);

@@ -543,51 +543,39 @@ def profile(
             _check_length(rough)
             _check_length(L)
         t, s, s_bar, pts, tangents, normals, kappa, radius, speed, knot_points, knot_s = arrays
-        return CurvatureProfile(
-            t=t,
-            s=s,
-            s_bar=s_bar if L > 0 else s,
-            points=pts,
-            tangents=tangents,
-            normals=normals,
-            kappa=kappa,
-            radius=radius,
-            speed=speed,
-            perimeter=L,
-            radius_limit=limit,
-            knot_t=form.breaks,
-            knot_s=knot_s,
-            knot_points=knot_points,
-        )
-    if limit is None:
-        limit = default_radius_limit(curve)
-    table = ArcLength(curve) if arc is None else arc
-    L = table.total
-    if form is not None and core is not None:
-        # one compiled call: station placement, the frame at every station and the knots'
-        # positions and arc lengths, each written straight into its result (the same
-        # formulas as below)
-        a, b = curve.domain
-        x, w = gauss_legendre(_GL_LOW)
-        xs, ws = gauss_legendre(_GL_HIGH)
-        t, pts, tangents, normals, kappa, radius, speed, knot_points, knot_s = core.profile_stations(
-            form, table._edges, table._cum, L, samples, a, b, x, w, xs, ws, limit
-        )
         knot_t = form.breaks
+        s_bar = s_bar if L > 0 else s
     else:
-        t, pts, tangents, normals, kappa, radius, speed = _profile_blocks(curve, table, samples, limit)
-        knot_t = curve.breakpoints
-        knot_points = curve._evaluate(knot_t)
-        knot_s = table._s(knot_t)
-        knot_s[0], knot_s[-1] = 0.0, L
-    # np.linspace(0.0, L, samples), the same values without its overhead: k * (L / (samples - 1)), last L
-    s = np.arange(samples, dtype=float)
-    s *= L / (samples - 1)
-    s[-1] = L
+        if limit is None:
+            limit = default_radius_limit(curve)
+        table = ArcLength(curve) if arc is None else arc
+        L = table.total
+        if form is not None and core is not None:
+            # one compiled call: station placement, the frame at every station and the knots'
+            # positions and arc lengths, each written straight into its result (the same
+            # formulas as below)
+            a, b = curve.domain
+            x, w = gauss_legendre(_GL_LOW)
+            xs, ws = gauss_legendre(_GL_HIGH)
+            t, pts, tangents, normals, kappa, radius, speed, knot_points, knot_s = core.profile_stations(
+                form, table._edges, table._cum, L, samples, a, b, x, w, xs, ws, limit
+            )
+            knot_t = form.breaks
+        else:
+            t, pts, tangents, normals, kappa, radius, speed = _profile_blocks(curve, table, samples, limit)
+            knot_t = curve.breakpoints
+            knot_points = curve._evaluate(knot_t)
+            knot_s = table._s(knot_t)
+            knot_s[0], knot_s[-1] = 0.0, L
+        # np.linspace(0.0, L, samples), the same values without its overhead: k * (L / (samples - 1)), last L
+        s = np.arange(samples, dtype=float)
+        s *= L / (samples - 1)
+        s[-1] = L
+        s_bar = s / L if L > 0 else s
     return CurvatureProfile(
         t=t,
         s=s,
-        s_bar=s / L if L > 0 else s,
+        s_bar=s_bar,
         points=pts,
         tangents=tangents,
         normals=normals,
