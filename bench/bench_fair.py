@@ -253,17 +253,10 @@ def kernel_calls(sizes: list[int], rounds: int) -> None:
 
 def long_airfoils(count: int = 6) -> None:
     """Coarse-to-fine against direct on the longest UIUC airfoils (about 500 points)."""
-    import importlib.util
-
     import corpus
     from fairspline.io.dat import parse_points_dat
 
-    spec = importlib.util.spec_from_file_location("build_corpus", Path(__file__).resolve().parent.parent / "scripts" / "build_corpus.py")
-    assert spec is not None and spec.loader is not None
-    build = importlib.util.module_from_spec(spec)
-    sys.modules["build_corpus"] = build
-    spec.loader.exec_module(build)
-    source = build.AirfoilSource(corpus.corpus_dir())
+    source = corpus.airfoil_source()
     names = sorted(source.names(), key=lambda nm: -len(source.read(nm).splitlines()))[:count]
     print(f"longest UIUC airfoils (aerosandbox {source.version}), chord-length interpolation, "
           f"targets.smoothed(curve, 9, 4), ends G0; {load()}")

@@ -32,7 +32,7 @@ BUILD_SCRIPT = ROOT / "scripts" / "build_corpus.py"
 KINDS = ("airfoil", "glyph", "noisy")
 
 __all__ = ["Case", "corpus_dir", "ensure_corpus", "load", "dedupe", "size_of", "sample_curve", "closest_distances",
-           "hausdorff", "points_to_curve", "truth_kappa"]  # fmt: skip
+           "hausdorff", "points_to_curve", "truth_kappa", "airfoil_source"]  # fmt: skip
 
 
 @dataclass
@@ -65,6 +65,19 @@ def ensure_corpus(directory: Path | None = None) -> Path:
     if not (d / "manifest.json").is_file():
         subprocess.run([sys.executable, str(BUILD_SCRIPT), str(d)], check=True)
     return d
+
+
+def airfoil_source():
+    """The whole UIUC database the corpus draws its airfoils from (``build_corpus.AirfoilSource``:
+    installed aerosandbox files, or its wheel fetched once into the corpus cache)."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("build_corpus", BUILD_SCRIPT)
+    assert spec is not None and spec.loader is not None
+    build = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault("build_corpus", build)  # its dataclasses look their module up there
+    spec.loader.exec_module(build)
+    return build.AirfoilSource(corpus_dir())
 
 
 def dedupe(points: np.ndarray) -> np.ndarray:

@@ -982,7 +982,7 @@ fn points<'a>(a: &'a PyReadonlyArray2<'a, f64>, n: usize, name: &str) -> PyResul
 pub struct FairKernel {
     inner: Kernel,
     // set once, after construction (the kernel is shared read-only with the steps)
-    ends: std::sync::OnceLock<(Ends, Rule)>,
+    ends: std::sync::OnceLock<Ends>,
 }
 
 /// One evaluated point (`_fair_model.State` on the compiled core).
@@ -1074,8 +1074,7 @@ impl FairKernel {
 
     /// The parametrization Q = Q_0 + P z (`_fair_ends.Parametrization`: ``q0``, the interior
     /// coordinates and their first unknown, the end blocks as (coordinates, first unknown,
-    /// basis)) and the constants of the damped trials (max trials, damping max and min, the
-    /// decrease after a good step, the acceleration's h and alpha), for `FairStep.trials`.
+    /// basis)), for `FairStep.trials`; set once, when the problem is built.
     #[allow(clippy::type_complexity)]
     fn set_ends(
         &self,
@@ -1084,7 +1083,6 @@ impl FairKernel {
         interior_start: usize,
         blocks: Vec<(PyReadonlyArray1<'_, i64>, usize, PyReadonlyArray2<'_, f64>)>,
         nz: usize,
-        rule: (usize, f64, f64, f64, f64, f64),
     ) -> PyResult<()> {
         let n = self.inner.n;
         let q = points(&q0, n, "q0")?.to_vec();
@@ -1102,10 +1100,8 @@ impl FairKernel {
             let b: Vec<f64> = basis.as_array().iter().copied().collect();
             bl.push((c, *z0, shape[1], b));
         }
-        let (max_trials, damping_max, damping_min, good, accel_h, accel_alpha) = rule;
-        let ends = Ends { q0: q, interior: inner, interior_start, blocks: bl, nz };
         self.ends
-            .set((ends, Rule { max_trials, damping_max, damping_min, good, accel_h, accel_alpha }))
+            .set(Ends { q0: q, interior: inner, interior_start, blocks: bl, nz })
             .map_err(|_| PyValueError::new_err("the ends of a kernel are set once"))
     }
 
@@ -1255,8 +1251,9 @@ impl FairStep {
         Ok(PyArray1::from_vec(py, out))
     }
     /// The damped trials from `state` at unknowns `z` (`_fair_step._damped_trials`, the
-    /// kernel's `set_ends` given): ((the accepted FairState, its z) or None, the damping after
-    /// it, the number of rejected trials).
+    /// kernel's `set_ends` given), under `rule` (max trials, damping max and min, the decrease
+    /// after a good step, the acceleration's h and alpha): ((the accepted FairState, its z) or
+    /// None, the damping after it, the number of rejected trials).
     #[allow(clippy::type_complexity)]
     fn trials<'py>(
         &mut self,
@@ -1266,8 +1263,11 @@ impl FairStep {
         z: PyReadonlyArray1<'py, f64>,
         damping: f64,
         accelerate: bool,
+        rule: (usize, f64, f64, f64, f64, f64),
     ) -> PyResult<(Option<(FairState, Bound<'py, PyArray1<f64>>)>, f64, usize)> {
-        let Some((ends, rule)) = kernel.ends.get() else {
+        let (max_trials, damping_max, damping_min, good, accel_h, accel_alpha) = rule;
+        let rule = Rule { max_trials, damping_max, damping_min, good, accel_h, accel_alpha };
+        let Some(ends) = kernel.ends.get() else {
             return Err(PyValueError::new_err("kernel must have its ends set (set_ends) for trials"));
         };
         let zz = f64s(&z, "z")?;
@@ -1277,7 +1277,7 @@ impl FairStep {
         }
         let inner = &mut self.inner;
         let kern = &kernel.inner;
-        let (found, d, rejected) = py.allow_threads(|| inner.trials(kern, ends, rule, st, zz, damping, accelerate));
+        let (found, d, rejected) = py.allow_threads(|| inner.trials(kern, ends, &rule, st, zz, damping, accelerate));
         let found = found.map(|(e, zn)| (FairState { inner: e }, PyArray1::from_vec(py, zn)));
         Ok((found, d, rejected))
     }

@@ -145,8 +145,8 @@ class Problem:
         self.kkt = KKTLayout.for_problem(self) if resample else None
         #: The compiled kernel (evaluation and linearization of the re-sampled problem), or None.
         self.kernel: Any = _backend.fair_kernel(**self.kernel_tables()) if resample else None
-        #: Whether the kernel holds the parametrization (``FairKernel.set_ends``, on first use).
-        self.kernel_ends = False
+        if self.kernel is not None:  # the parametrization, for the trials in one call
+            self.kernel.set_ends(*self.compiled_ends())
 
     def kernel_tables(self) -> dict:
         """The fixed tables of the compiled kernel: placer, span polynomials, target, KKT layout."""
@@ -227,7 +227,7 @@ class Problem:
         return self._compiled_state(s, h)
 
     def compiled_ends(self) -> tuple:
-        """The parametrization as ``FairKernel.set_ends`` takes it (without the trial rule)."""
+        """The parametrization as ``FairKernel.set_ends`` takes it."""
         c = self.constraints
         every = np.arange(self.q0.size, dtype=np.int64)  # coordinates are slices or index arrays
         blocks = [(every[coords], sl.start, np.ascontiguousarray(basis, dtype=float)) for coords, sl, basis in c.blocks]

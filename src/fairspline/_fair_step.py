@@ -359,7 +359,7 @@ def _damping_after(damping: float, gain: float) -> float:
     return max(damping, _DAMPING_MIN)
 
 
-#: The constants of :func:`_damped_trials` as the compiled kernel's ``set_ends`` takes them.
+#: The constants of :func:`_damped_trials` as the compiled ``FairStep.trials`` takes them.
 _RULE = (_MAX_TRIALS, _DAMPING_MAX, _DAMPING_MIN, _DAMPING_GOOD, _ACCEL_H, _ACCEL_ALPHA)
 
 
@@ -373,10 +373,7 @@ def _damped_trials(
     (``FairStep.trials``: the same rule, the same arithmetic).
     """
     if isinstance(lin, CompiledLinearization) and tolerance is None:
-        if not prob.kernel_ends:
-            prob.kernel.set_ends(*prob.compiled_ends(), _RULE)
-            prob.kernel_ends = True
-        found, damping, rejected = lin.step.trials(prob.kernel, state.core, state.z, damping, accelerate)
+        found, damping, rejected = lin.step.trials(prob.kernel, state.core, state.z, damping, accelerate, _RULE)
         return (None if found is None else prob.compiled_state(found[1], found[0])), damping, rejected
     growth = 2.0  # Nielsen: after each rejection the damping grows by 2, 4, 8, ...
     for trial_index in range(_MAX_TRIALS):

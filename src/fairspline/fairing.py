@@ -459,8 +459,7 @@ def _coarse_start(curve: BSpline, target: Target, opts: _Options, prob: Problem,
     every coarse displacement keeps the fine curve's end conditions; the fine start is its
     projection onto them (exact but for rounding).
     """
-    long = len(curve.knots) - 2 * curve.degree - 1 >= COARSE_MIN_SEGMENTS  # at most that many segments
-    if not (opts.multilevel and opts.resample and long and curve.n_segments >= COARSE_MIN_SEGMENTS):
+    if not (opts.multilevel and opts.resample and curve.n_segments >= COARSE_MIN_SEGMENTS):
         return None
     fitted = coarse_curve(curve, coarse_knots(curve))
     ends = "G0" if opts.ends == "fixed-control-points" else opts.ends
