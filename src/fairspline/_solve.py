@@ -345,30 +345,40 @@ def _square_banded_direct(knots, degree, rows, N, rtol):
     return x, dict(system="determined", rank=N, exact=True, method="banded LU (LAPACK dgbtrf)", _condition=condition)
 
 
+def _band_args(knots, degree, rows) -> tuple:
+    """The arguments of the compiled core's ``square_band_solve`` for ``rows`` (before ``solve``)."""
+    return (knots, degree, rows.params, rows.orders, np.ascontiguousarray(rows.values, dtype=float), _MAX_BAND)
+
+
+def _judge_compiled(info: int, pivots: np.ndarray, rtol: float) -> None:
+    """Refuse a compiled band LU that met an exactly zero pivot (LAPACK's ``info``) or whose
+    pivots' ratio is at most ``rtol`` (the numpy path's test and message)."""
+    if info:
+        raise np.linalg.LinAlgError(f"an exactly singular system (pivot {info})")
+    _banded.check_pivots(pivots, rtol, "an LU")
+
+
+def _compiled_condition(core: Any, args: tuple, N: int) -> float:
+    """The 1-norm condition estimate of the equilibrated band the compiled core assembles for
+    ``args``: LAPACK factors it again, as the numpy path does.  The band is assembled again here
+    rather than kept with the result (its memory)."""
+    _, ab, kl, ku, _, _ = core.square_band_solve(*args, False)
+    lu, piv = _banded.lu_factor(np.vstack([np.zeros((kl, N)), ab]), kl, ku, overwrite=True)
+    return _banded.lu_condition(lu, piv, kl, ku, _banded.band_norm1(ab))
+
+
 def _square_banded_compiled(core: Any, knots, degree, rows, N, rtol):
     """:func:`_square_banded_direct` on the compiled core; the condition estimate (on demand)
     factors the same equilibrated band with LAPACK, as the numpy path does."""
-    args = (knots, degree, rows.params, rows.orders, np.ascontiguousarray(rows.values, dtype=float), _MAX_BAND)
+    args = _band_args(knots, degree, rows)
     out = core.square_band_solve(*args, True)
     if out is None:
         return None
-    x, _, kl, ku, udiag, info = out
-
-    def judge() -> None:
-        if info:
-            raise np.linalg.LinAlgError(f"an exactly singular system (pivot {info})")
-        _banded.check_pivots(udiag, rtol, "an LU")
-
-    _independent(judge)
-
-    def condition() -> float:
-        # the band is assembled again here rather than kept with the result (its memory)
-        ab = core.square_band_solve(*args, False)[1]
-        lu, piv = _banded.lu_factor(np.vstack([np.zeros((kl, N)), ab]), kl, ku, overwrite=True)
-        return _banded.lu_condition(lu, piv, kl, ku, _banded.band_norm1(ab))
-
+    x, _, _, _, udiag, info = out
+    _independent(lambda: _judge_compiled(info, udiag, rtol))
     method = "banded LU (compiled core, partial pivoting)"
-    return x, dict(system="determined", rank=N, exact=True, method=method, _condition=condition)
+    return x, dict(system="determined", rank=N, exact=True, method=method,
+                   _condition=lambda: _compiled_condition(core, args, N))
 
 
 def natural_banded(
@@ -390,26 +400,12 @@ def natural_banded(
         out = core.natural_band_solve(knots, params, np.ascontiguousarray(points, dtype=float))
         if out is not None:
             x, _, _, pivot_min, pivot_max, info = out
-
-            def judge() -> None:
-                if info:
-                    raise np.linalg.LinAlgError(f"an exactly singular system (pivot {info})")
-                # the smallest and largest |pivot| stand for U's diagonal: the same test and message
-                _banded.check_pivots(np.array([pivot_min, pivot_max]), rank_rtol, "an LU")
-
-            _independent(judge)
-
-            def condition() -> float:
-                r = rows()
-                args = (knots, 5, r.params, r.orders, np.ascontiguousarray(r.values, dtype=float), _MAX_BAND)
-                _, ab, kl, ku, _, _ = core.square_band_solve(*args, False)
-                lu, piv = _banded.lu_factor(np.vstack([np.zeros((kl, N)), ab]), kl, ku, overwrite=True)
-                return _banded.lu_condition(lu, piv, kl, ku, _banded.band_norm1(ab))
-
+            # the smallest and largest |pivot| stand for U's diagonal: the same test and message
+            _independent(lambda: _judge_compiled(info, np.array([pivot_min, pivot_max]), rank_rtol))
             method = "banded LU (compiled core, partial pivoting)"
             return Solution(
                 control_points=x, system="determined", rank=N, n_equations=N, n_unknowns=N, exact=True,
-                method=method, _condition=condition,
+                method=method, _condition=lambda: _compiled_condition(core, _band_args(knots, 5, rows()), N),
             )
     return solve_constraints(knots, 5, rows(), rank_rtol=rank_rtol)
 
