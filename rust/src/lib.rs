@@ -536,6 +536,56 @@ fn taylor_piece_range(form: PyRef<'_, TaylorForm>) -> (f64, f64) {
     (shortest, br[br.len() - 1] - br[0])
 }
 
+/// The nine result arrays of a profile (t; points, tangents, normals (m, d); kappa, radius,
+/// speed; knot points (nb, d), knot s), fresh and uninitialized: `arc::profile_into` writes
+/// every entry.
+struct ProfileArrays<'py> {
+    t: Bound<'py, PyArray1<f64>>,
+    pts: Bound<'py, PyArray2<f64>>,
+    tan: Bound<'py, PyArray2<f64>>,
+    nrm: Bound<'py, PyArray2<f64>>,
+    kap: Bound<'py, PyArray1<f64>>,
+    rad: Bound<'py, PyArray1<f64>>,
+    spd: Bound<'py, PyArray1<f64>>,
+    kpts: Bound<'py, PyArray2<f64>>,
+    ks: Bound<'py, PyArray1<f64>>,
+}
+
+impl<'py> ProfileArrays<'py> {
+    fn new(py: Python<'py>, m: usize, d: usize, nb: usize) -> Self {
+        unsafe {
+            ProfileArrays {
+                t: PyArray1::new(py, [m], false),
+                pts: PyArray2::new(py, [m, d], false),
+                tan: PyArray2::new(py, [m, d], false),
+                nrm: PyArray2::new(py, [m, d], false),
+                kap: PyArray1::new(py, [m], false),
+                rad: PyArray1::new(py, [m], false),
+                spd: PyArray1::new(py, [m], false),
+                kpts: PyArray2::new(py, [nb, d], false),
+                ks: PyArray1::new(py, [nb], false),
+            }
+        }
+    }
+
+    /// Views for `arc::profile_into`: the arrays are fresh and only this call holds them.
+    fn out(&self) -> PyResult<arc::ProfileOut<'_>> {
+        unsafe {
+            Ok(arc::ProfileOut {
+                t: self.t.as_slice_mut()?,
+                pts: self.pts.as_slice_mut()?,
+                tan: self.tan.as_slice_mut()?,
+                nrm: self.nrm.as_slice_mut()?,
+                kap: self.kap.as_slice_mut()?,
+                rad: self.rad.as_slice_mut()?,
+                spd: self.spd.as_slice_mut()?,
+                knot_pts: self.kpts.as_slice_mut()?,
+                knot_s: self.ks.as_slice_mut()?,
+            })
+        }
+    }
+}
+
 /// The stations of `geometry.profile` in one call, written straight into the results (no
 /// temporaries of the stations' size): m stations equally spaced in arc length
 /// (`ArcLength.equal_stations` from the table (edges, cum, total), its ends set to the domain
@@ -578,37 +628,12 @@ fn profile_stations<'py>(
         return Err(PyValueError::new_err(format!("total must be a finite arc length >= 0; got {total}")));
     }
     let tay = &form.inner;
-    let d = tay.dim;
-    let nb = tay.breaks.len();
-    let t_out = unsafe { PyArray1::<f64>::new(py, [m], false) };
-    let pts = unsafe { PyArray2::<f64>::new(py, [m, d], false) };
-    let tan = unsafe { PyArray2::<f64>::new(py, [m, d], false) };
-    let nrm = unsafe { PyArray2::<f64>::new(py, [m, d], false) };
-    let kap = unsafe { PyArray1::<f64>::new(py, [m], false) };
-    let rad = unsafe { PyArray1::<f64>::new(py, [m], false) };
-    let spd = unsafe { PyArray1::<f64>::new(py, [m], false) };
-    let kpts = unsafe { PyArray2::<f64>::new(py, [nb, d], false) };
-    let ks = unsafe { PyArray1::<f64>::new(py, [nb], false) };
+    let a = ProfileArrays::new(py, m, tay.dim, tay.breaks.len());
     {
-        let (to, po, ta, no, ko, ro, so, kp, kso) = unsafe {
-            (
-                t_out.as_slice_mut()?,
-                pts.as_slice_mut()?,
-                tan.as_slice_mut()?,
-                nrm.as_slice_mut()?,
-                kap.as_slice_mut()?,
-                rad.as_slice_mut()?,
-                spd.as_slice_mut()?,
-                kpts.as_slice_mut()?,
-                ks.as_slice_mut()?,
-            )
-        };
-        py.allow_threads(|| {
-            let out = arc::ProfileOut { t: to, pts: po, tan: ta, nrm: no, kap: ko, rad: ro, spd: so, knot_pts: kp, knot_s: kso };
-            arc::profile_into(tay, e, c, total, lo, hi, x, w, xs, ws, limit, out);
-        });
+        let out = a.out()?;
+        py.allow_threads(|| arc::profile_into(tay, e, c, total, lo, hi, x, w, xs, ws, limit, out));
     }
-    Ok((t_out, pts, tan, nrm, kap, rad, spd, kpts, ks))
+    Ok((a.t, a.pts, a.tan, a.nrm, a.kap, a.rad, a.spd, a.kpts, a.ks))
 }
 
 /// `geometry.profile` of a curve without a table yet, in one call: the arc-length table
@@ -655,34 +680,12 @@ fn profile_curve<'py>(
     } else {
         limit
     };
-    let d = tay.dim;
-    let nb = tay.breaks.len();
-    let t_out = unsafe { PyArray1::<f64>::new(py, [m], false) };
+    let a = ProfileArrays::new(py, m, tay.dim, tay.breaks.len());
     let s_out = unsafe { PyArray1::<f64>::new(py, [m], false) };
     let sb_out = unsafe { PyArray1::<f64>::new(py, [m], false) };
-    let pts = unsafe { PyArray2::<f64>::new(py, [m, d], false) };
-    let tan = unsafe { PyArray2::<f64>::new(py, [m, d], false) };
-    let nrm = unsafe { PyArray2::<f64>::new(py, [m, d], false) };
-    let kap = unsafe { PyArray1::<f64>::new(py, [m], false) };
-    let rad = unsafe { PyArray1::<f64>::new(py, [m], false) };
-    let spd = unsafe { PyArray1::<f64>::new(py, [m], false) };
-    let kpts = unsafe { PyArray2::<f64>::new(py, [nb, d], false) };
-    let ks = unsafe { PyArray1::<f64>::new(py, [nb], false) };
     {
-        let (to, sv, sb) = unsafe { (t_out.as_slice_mut()?, s_out.as_slice_mut()?, sb_out.as_slice_mut()?) };
-        let out = unsafe {
-            arc::ProfileOut {
-                t: to,
-                pts: pts.as_slice_mut()?,
-                tan: tan.as_slice_mut()?,
-                nrm: nrm.as_slice_mut()?,
-                kap: kap.as_slice_mut()?,
-                rad: rad.as_slice_mut()?,
-                spd: spd.as_slice_mut()?,
-                knot_pts: kpts.as_slice_mut()?,
-                knot_s: ks.as_slice_mut()?,
-            }
-        };
+        let (sv, sb) = unsafe { (s_out.as_slice_mut()?, sb_out.as_slice_mut()?) };
+        let out = a.out()?;
         py.allow_threads(|| {
             arc::profile_into(tay, &e, &c, total, lo, hi, xl, wl, xh, wh, limit, out);
             // numpy's arange(m) * (total / (m - 1)), the last one total, and its quotient by total
@@ -699,17 +702,17 @@ fn profile_curve<'py>(
     let arrays = pyo3::types::PyTuple::new(
         py,
         [
-            t_out.into_any(),
+            a.t.into_any(),
             s_out.into_any(),
             sb_out.into_any(),
-            pts.into_any(),
-            tan.into_any(),
-            nrm.into_any(),
-            kap.into_any(),
-            rad.into_any(),
-            spd.into_any(),
-            kpts.into_any(),
-            ks.into_any(),
+            a.pts.into_any(),
+            a.tan.into_any(),
+            a.nrm.into_any(),
+            a.kap.into_any(),
+            a.rad.into_any(),
+            a.spd.into_any(),
+            a.kpts.into_any(),
+            a.ks.into_any(),
         ],
     )?;
     Ok((rough, total, limit, Some(arrays)))
