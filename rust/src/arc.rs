@@ -76,7 +76,14 @@ fn speed_terms(tay: &Taylor, a: f64, h: f64, x: &[f64], w: &[f64], terms: &mut [
 
 /// [`speed_terms_c1`] on the piece holding the interval's midpoint.
 #[inline]
-fn speed_terms_fixed<const D: usize, const P: usize>(tay: &Taylor, a: f64, h: f64, x: &[f64], w: &[f64], terms: &mut [f64]) {
+fn speed_terms_fixed<const D: usize, const P: usize>(
+    tay: &Taylor,
+    a: f64,
+    h: f64,
+    x: &[f64],
+    w: &[f64],
+    terms: &mut [f64],
+) {
     let (i, _) = tay.locate(a + 0.5 * h);
     let row = &tay.coef[i * (P + 1) * D..(i + 1) * (P + 1) * D];
     speed_terms_c1::<D, P>(&first_derivative::<D, P>(row), tay.breaks[i], a, h, x, w, terms);
@@ -114,7 +121,15 @@ fn gl_c1<const D: usize, const P: usize>(c1: &[[f64; D]; P], b0: f64, a: f64, b:
 /// [`speed_terms_d`] with AVX2 when the processor has it (wider vectors for the same
 /// operations: the same results, bit for bit).
 #[inline(always)]
-fn speed_terms_c1<const D: usize, const P: usize>(c1: &[[f64; D]; P], b0: f64, a: f64, h: f64, x: &[f64], w: &[f64], terms: &mut [f64]) {
+fn speed_terms_c1<const D: usize, const P: usize>(
+    c1: &[[f64; D]; P],
+    b0: f64,
+    a: f64,
+    h: f64,
+    x: &[f64],
+    w: &[f64],
+    terms: &mut [f64],
+) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx2") {
@@ -128,7 +143,15 @@ fn speed_terms_c1<const D: usize, const P: usize>(c1: &[[f64; D]; P], b0: f64, a
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn speed_terms_avx2<const D: usize, const P: usize>(c1: &[[f64; D]; P], b0: f64, a: f64, h: f64, x: &[f64], w: &[f64], terms: &mut [f64]) {
+unsafe fn speed_terms_avx2<const D: usize, const P: usize>(
+    c1: &[[f64; D]; P],
+    b0: f64,
+    a: f64,
+    h: f64,
+    x: &[f64],
+    w: &[f64],
+    terms: &mut [f64],
+) {
     speed_terms_d::<D, P>(c1, b0, a, h, x, w, terms);
 }
 
@@ -138,7 +161,15 @@ unsafe fn speed_terms_avx2<const D: usize, const P: usize>(c1: &[[f64; D]; P], b
 /// multiple of 4 nodes (those `geometry` uses) fill every block; otherwise the last block is
 /// padded and the padding dropped.
 #[inline(always)]
-fn speed_terms_d<const D: usize, const P: usize>(c1: &[[f64; D]; P], b0: f64, a: f64, h: f64, x: &[f64], w: &[f64], terms: &mut [f64]) {
+fn speed_terms_d<const D: usize, const P: usize>(
+    c1: &[[f64; D]; P],
+    b0: f64,
+    a: f64,
+    h: f64,
+    x: &[f64],
+    w: &[f64],
+    terms: &mut [f64],
+) {
     let n = x.len();
     let full = n - n % 4;
     for k0 in (0..full).step_by(4) {
@@ -160,7 +191,14 @@ fn speed_terms_d<const D: usize, const P: usize>(c1: &[[f64; D]; P], b0: f64, a:
 /// One block of 4 nodes of [`speed_terms_d`].
 #[inline(always)]
 #[allow(clippy::needless_range_loop)] // lanes and coordinates indexed alike, as in the formulas
-fn speed_block<const D: usize, const P: usize>(c1: &[[f64; D]; P], b0: f64, a: f64, h: f64, xb: &[f64; 4], wb: &[f64; 4]) -> [f64; 4] {
+fn speed_block<const D: usize, const P: usize>(
+    c1: &[[f64; D]; P],
+    b0: f64,
+    a: f64,
+    h: f64,
+    xb: &[f64; 4],
+    wb: &[f64; 4],
+) -> [f64; 4] {
     let mut u = [0.0f64; 4];
     for k in 0..4 {
         u[k] = (a + h * xb[k]) - b0;
@@ -238,7 +276,9 @@ fn table_with<F: Fn(usize, f64, f64, &[f64], &[f64]) -> f64>(
     let n0 = bp.len() - 1;
     // pending intervals (start, end, integral, polynomial piece); the next level's lefts and
     // rights are collected in two buffers reused from level to level
-    let mut cur: Vec<(f64, f64, f64, usize)> = (0..n0).map(|j| (bp[j], bp[j + 1], integral(j, bp[j], bp[j + 1], xh, wh), j)).collect();
+    let mut cur: Vec<(f64, f64, f64, usize)> = (0..n0)
+        .map(|j| (bp[j], bp[j + 1], integral(j, bp[j], bp[j + 1], xh, wh), j))
+        .collect();
     let whole: Vec<f64> = cur.iter().map(|v| v.2).collect();
     let rough = pairwise_sum(&whole);
     if !rough.is_finite() {
@@ -322,7 +362,16 @@ pub fn s_of_t(tay: &Taylor, edges: &[f64], cum: &[f64], t: f64, x: &[f64], w: &[
 /// `ends` caches what the start needs of the table piece, with the piece's index: sorted
 /// stations mostly fall in the piece of the previous one, which is then not searched for.
 #[allow(clippy::too_many_arguments)]
-pub fn t_of_s(tay: &Taylor, edges: &[f64], cum: &[f64], total: f64, s: f64, x: &[f64], w: &[f64], ends: &mut PieceEnds) -> f64 {
+pub fn t_of_s(
+    tay: &Taylor,
+    edges: &[f64],
+    cum: &[f64],
+    total: f64,
+    s: f64,
+    x: &[f64],
+    w: &[f64],
+    ends: &mut PieceEnds,
+) -> f64 {
     macro_rules! fixed {
         ($($d:literal, $p:literal);*) => {
             match (tay.dim, tay.degree) {
@@ -338,7 +387,17 @@ pub fn t_of_s(tay: &Taylor, edges: &[f64], cum: &[f64], total: f64, s: f64, x: &
 /// [`t_of_s`] with `piece(j)`, the evaluator of polynomial piece j.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn place<S: Speed, F: Fn(usize) -> S>(tay: &Taylor, edges: &[f64], cum: &[f64], total: f64, s: f64, x: &[f64], w: &[f64], ends: &mut PieceEnds, piece: F) -> f64 {
+fn place<S: Speed, F: Fn(usize) -> S>(
+    tay: &Taylor,
+    edges: &[f64],
+    cum: &[f64],
+    total: f64,
+    s: f64,
+    x: &[f64],
+    w: &[f64],
+    ends: &mut PieceEnds,
+    piece: F,
+) -> f64 {
     let last = edges.len() - 2;
     let hint = ends.piece;
     // the search's answer (the last i with cum[i] <= s, clipped to the table) when the
@@ -365,7 +424,14 @@ fn place<S: Speed, F: Fn(usize) -> S>(tay: &Taylor, edges: &[f64], cum: &[f64], 
             inverse_derivatives(sp.dots(lo))
         };
         let end = inverse_derivatives(sp.dots(hi));
-        *ends = PieceEnds { piece: i, poly, v0: start.0, c0: start.1, v1: end.0, c1: end.1 };
+        *ends = PieceEnds {
+            piece: i,
+            poly,
+            v0: start.0,
+            c0: start.1,
+            v1: end.0,
+            c1: end.1,
+        };
         sp
     };
     if seg > 0.0 && ends.v0 > 0.0 && ends.v1 > 0.0 {
@@ -374,7 +440,13 @@ fn place<S: Speed, F: Fn(usize) -> S>(tay: &Taylor, edges: &[f64], cum: &[f64], 
             t = th;
         }
     }
-    let st = Station { lo, hi, s, base: cum[i], tol: 1e-13 * total.max(f64::MIN_POSITIVE) };
+    let st = Station {
+        lo,
+        hi,
+        s,
+        base: cum[i],
+        tol: 1e-13 * total.max(f64::MIN_POSITIVE),
+    };
     st.solve(&sp, t, x, w)
 }
 
@@ -407,7 +479,11 @@ impl<const D: usize, const P: usize> Fixed<D, P> {
                 coef[r][k] = row[r * D + k];
             }
         }
-        Fixed { b0: tay.breaks[j], coef, c1: first_derivative::<D, P>(row) }
+        Fixed {
+            b0: tay.breaks[j],
+            coef,
+            c1: first_derivative::<D, P>(row),
+        }
     }
 }
 
@@ -593,7 +669,14 @@ pub struct PieceEnds {
 
 impl Default for PieceEnds {
     fn default() -> Self {
-        PieceEnds { piece: usize::MAX, poly: 0, v0: 0.0, v1: 0.0, c0: 0.0, c1: 0.0 }
+        PieceEnds {
+            piece: usize::MAX,
+            poly: 0,
+            v0: 0.0,
+            v1: 0.0,
+            c0: 0.0,
+            c1: 0.0,
+        }
     }
 }
 
@@ -645,7 +728,20 @@ pub struct ProfileOut<'a> {
 /// (`Taylor::frame`), and the knots' positions and arc lengths (`ArcLength._s` with the
 /// rule (xs, ws), the ends 0 and total).
 #[allow(clippy::too_many_arguments)]
-pub fn profile_into(tay: &Taylor, edges: &[f64], cum: &[f64], total: f64, lo: f64, hi: f64, x: &[f64], w: &[f64], xs: &[f64], ws: &[f64], limit: f64, out: ProfileOut) {
+pub fn profile_into(
+    tay: &Taylor,
+    edges: &[f64],
+    cum: &[f64],
+    total: f64,
+    lo: f64,
+    hi: f64,
+    x: &[f64],
+    w: &[f64],
+    xs: &[f64],
+    ws: &[f64],
+    limit: f64,
+    out: ProfileOut,
+) {
     let m = out.t.len();
     // numpy's linspace(0, 1, m) * total: k * (1 / (m - 1)), the last one exactly 1
     let step = 1.0 / (m - 1) as f64;

@@ -18,6 +18,10 @@ pub struct Factor {
 }
 
 /// In-place lower-band Cholesky of an n x n matrix of half-bandwidth `bw`.
+#[allow(
+    clippy::neg_cmp_op_on_partial_ord,
+    reason = "`!(d > 0.0)` deliberately treats a NaN pivot as a failure, like a non-positive one"
+)]
 pub fn cholesky(ab: &mut [f64], n: usize, bw: usize, rtol: f64) -> Factor {
     let mut diag = vec![f64::NAN; n];
     let mut ok = true;
@@ -49,8 +53,15 @@ pub fn cholesky(ab: &mut [f64], n: usize, bw: usize, rtol: f64) -> Factor {
         lo = lo.min(v);
         hi = hi.max(v);
     }
-    let rank = diag.iter().filter(|&&v| v.is_finite() && v * v > rtol * hi * hi).count();
-    let cond = if ok && lo > 0.0 { (hi / lo) * (hi / lo) } else { f64::INFINITY };
+    let rank = diag
+        .iter()
+        .filter(|&&v| v.is_finite() && v * v > rtol * hi * hi)
+        .count();
+    let cond = if ok && lo > 0.0 {
+        (hi / lo) * (hi / lo)
+    } else {
+        f64::INFINITY
+    };
     Factor { diag, rank, cond, ok }
 }
 
@@ -70,6 +81,81 @@ pub fn cholesky_solve(l: &[f64], n: usize, bw: usize, b: &mut [f64], nrhs: usize
                 s -= l[(i - j) * n + j] * b[i * nrhs + c];
             }
             b[j * nrhs + c] = s / l[j];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A symmetric positive-definite pentadiagonal matrix (diagonally dominant), dense.
+    fn spd(n: usize) -> Vec<Vec<f64>> {
+        let mut a = vec![vec![0.0; n]; n];
+        for i in 0..n {
+            a[i][i] = 6.0 + 0.25 * i as f64;
+            if i + 1 < n {
+                (a[i][i + 1], a[i + 1][i]) = (-1.5 + 0.1 * i as f64, -1.5 + 0.1 * i as f64);
+            }
+            if i + 2 < n {
+                (a[i][i + 2], a[i + 2][i]) = (0.5, 0.5);
+            }
+        }
+        a
+    }
+
+    fn lower_band(a: &[Vec<f64>], bw: usize) -> Vec<f64> {
+        let n = a.len();
+        let mut ab = vec![0.0; (bw + 1) * n];
+        for i in 0..=bw {
+            for j in 0..n - i {
+                ab[i * n + j] = a[j + i][j];
+            }
+        }
+        ab
+    }
+
+    #[test]
+    fn cholesky_solves_a_pentadiagonal_system() {
+        let (n, bw, nrhs) = (7, 2, 2);
+        let a = spd(n);
+        let x: Vec<f64> = (0..n * nrhs).map(|k| (k as f64 * 0.7).sin() + 0.5).collect();
+        let mut b = vec![0.0; n * nrhs];
+        for i in 0..n {
+            for c in 0..nrhs {
+                b[i * nrhs + c] = (0..n).map(|j| a[i][j] * x[j * nrhs + c]).sum();
+            }
+        }
+        let mut ab = lower_band(&a, bw);
+        let f = cholesky(&mut ab, n, bw, 1e-12);
+        assert!(f.ok && f.rank == n, "ok {} rank {}", f.ok, f.rank);
+        assert!(f.cond.is_finite() && f.cond >= 1.0);
+        // L L^T reproduces A inside the band
+        let l = |r: usize, c: usize| if r == c { ab[c] } else { ab[(r - c) * n + c] };
+        for (i, row) in a.iter().enumerate() {
+            for (j, &aij) in row.iter().enumerate().take(i + 1).skip(i.saturating_sub(bw)) {
+                let s: f64 = (i.saturating_sub(bw)..=j).map(|k| l(i, k) * l(j, k)).sum();
+                assert!((s - aij).abs() < 1e-13, "({i}, {j}): {s} vs {aij}");
+            }
+        }
+        cholesky_solve(&ab, n, bw, &mut b, nrhs);
+        for (k, (&g, &e)) in b.iter().zip(&x).enumerate() {
+            assert!((g - e).abs() < 1e-14, "entry {k}: {g} vs {e}");
+        }
+    }
+
+    #[test]
+    fn cholesky_stops_at_a_non_positive_or_nan_pivot() {
+        let (n, bw) = (5, 2);
+        for bad in [-1.0, 0.0, f64::NAN] {
+            let mut a = spd(n);
+            a[3][3] = bad;
+            let mut ab = lower_band(&a, bw);
+            let f = cholesky(&mut ab, n, bw, 1e-12);
+            assert!(!f.ok, "pivot {bad}");
+            assert_eq!(f.cond, f64::INFINITY);
+            assert!(f.diag[..3].iter().all(|v| v.is_finite()) && f.diag[3..].iter().all(|v| v.is_nan()));
+            assert_eq!(f.rank, 3);
         }
     }
 }

@@ -93,7 +93,11 @@ pub fn basis_derivatives(knots: &[f64], p: usize, span: usize, t: f64, n_ders: u
                 d += a[s2][0] * tri[pk * w + rk];
             }
             let j1: isize = if rk >= -1 { 1 } else { -rk };
-            let j2: isize = if r as isize - 1 <= pk as isize { k as isize - 1 } else { p as isize - r as isize };
+            let j2: isize = if r as isize - 1 <= pk as isize {
+                k as isize - 1
+            } else {
+                p as isize - r as isize
+            };
             let mut j = j1;
             while j <= j2 {
                 let ju = j as usize;
@@ -135,6 +139,75 @@ pub fn evaluate_deboor(knots: &[f64], cp: &[f64], dim: usize, p: usize, t: &[f64
                 acc += tri[p * w + r] * cp[(s - p + r) * dim + k];
             }
             out[m * dim + k] = acc;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Clamped quintic knots on [0, 3] with uneven interior spacing and one double knot.
+    const KNOTS5: [f64; 16] = [
+        0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.4, 1.1, 1.1, 2.5, 3.0, 3.0, 3.0, 3.0, 3.0, 3.0,
+    ];
+
+    #[test]
+    fn basis_is_a_partition_of_unity_with_derivatives_summing_to_zero() {
+        let p = 5;
+        let w = p + 1;
+        let bounds = span_bounds(&KNOTS5, p, KNOTS5.len() - p - 1);
+        assert_eq!(bounds, (5, 9)); // [knots[5], knots[10]] = [0, 3]: the domain's spans
+        for i in 0..=60 {
+            let t = 3.0 * i as f64 / 60.0;
+            let s = find_span(&KNOTS5, bounds, t);
+            assert!(KNOTS5[s] <= t && (t < KNOTS5[s + 1] || s == bounds.1), "t {t} span {s}");
+            let mut out = [0.0; 4 * 6];
+            basis_derivatives(&KNOTS5, p, s, t, 3, &mut out);
+            assert!(out[..w].iter().all(|&v| v >= 0.0), "t {t}: {:?}", &out[..w]);
+            let sum: f64 = out[..w].iter().sum();
+            assert!((sum - 1.0).abs() < 1e-14, "t {t}: sum {sum}");
+            for k in 1..=3 {
+                let row = &out[k * w..(k + 1) * w];
+                let size = row.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                let sum: f64 = row.iter().sum();
+                assert!(
+                    size > 0.0 && sum.abs() < 1e-12 * size,
+                    "t {t} order {k}: sum {sum} of {size}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn bezier_knots_give_the_bernstein_polynomials_and_their_derivatives() {
+        // knots [0^4, 1^4]: N_i = C(3, i) t^i (1 - t)^(3 - i)
+        let knots = [0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0];
+        let bounds = span_bounds(&knots, 3, 4);
+        for &t in &[0.0, 0.1, 0.25, 0.5, 0.8, 1.0] {
+            let s = find_span(&knots, bounds, t);
+            assert_eq!(s, 3);
+            let mut out = [0.0; 3 * 4];
+            basis_derivatives(&knots, 3, s, t, 2, &mut out);
+            let u = 1.0 - t;
+            #[rustfmt::skip]
+            let want = [
+                u * u * u, 3.0 * t * u * u, 3.0 * t * t * u, t * t * t,
+                -3.0 * u * u, 3.0 * u * (1.0 - 3.0 * t), 6.0 * t - 9.0 * t * t, 3.0 * t * t,
+                6.0 * u, 18.0 * t - 12.0, 6.0 - 18.0 * t, 6.0 * t,
+            ];
+            for (j, (&g, &e)) in out.iter().zip(&want).enumerate() {
+                assert!((g - e).abs() < 1e-13, "t {t} entry {j}: {g} vs {e}");
+            }
+            // the triangle's top row is the same basis, and de Boor sums it against the points
+            let mut tri = [0.0; 16];
+            triangle(&knots, 3, s, t, &mut tri, None);
+            assert_eq!(&tri[12..16], &out[..4]);
+            let cp = [0.0, 1.0, 3.0, -2.0];
+            let mut r = [0.0];
+            evaluate_deboor(&knots, &cp, 1, 3, &[t], &mut r);
+            let e = 3.0 * t * u * u + 9.0 * t * t * u - 2.0 * t * t * t;
+            assert!((r[0] - e).abs() < 1e-14, "t {t}: {} vs {e}", r[0]);
         }
     }
 }

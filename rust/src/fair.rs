@@ -33,7 +33,7 @@ pub struct Kernel {
     pspan: Vec<usize>,
     b1t: Vec<f64>,
     weights: Vec<f64>,
-    anti: Vec<f64>, // (g + 1, g): node values -> antiderivative coefficients
+    anti: Vec<f64>,          // (g + 1, g): node values -> antiderivative coefficients
     first_piece: Vec<usize>, // per span: its first piece (searchsorted(pl.span, span, "left"))
     // span polynomials: coef[span, power, order * (p + 1) + r], span lengths
     coef: Vec<f64>,
@@ -63,7 +63,7 @@ pub struct Eval {
     pub piece: Vec<usize>,
     pub u: Vec<f64>,
     pub span: Vec<usize>,
-    pub d: Vec<f64>, // (m, 3, 2): R', R'', R''' at the stations
+    pub d: Vec<f64>,   // (m, 3, 2): R', R'', R''' at the stations
     pub bas: Vec<f64>, // (m, 3, p + 1): basis derivatives of orders 1..3 at the stations
     pub kappa: Vec<f64>,
     pub r: Vec<f64>,
@@ -74,15 +74,15 @@ pub struct Step {
     pub n: usize,
     pub m: usize,
     wid: usize,
-    pos: Vec<usize>,      // (m, wid)
-    v: Vec<f64>,          // (m, wid): station rows of the KKT matrix
-    pub vals: Vec<f64>,   // (m, p + 1, 2)
+    pos: Vec<usize>,    // (m, wid)
+    v: Vec<f64>,        // (m, wid): station rows of the KKT matrix
+    pub vals: Vec<f64>, // (m, p + 1, 2)
     span: Vec<usize>,
     pub beta: Vec<f64>,
-    pub c: Vec<f64>,      // (n, 2)
+    pub c: Vec<f64>, // (n, 2)
     bu: Vec<f64>,
-    ab: Vec<f64>,         // band (column-major, ld rows)
-    k12: Vec<f64>,        // (size, 2)
+    ab: Vec<f64>,  // band (column-major, ld rows)
+    k12: Vec<f64>, // (size, 2)
     k22: [f64; 4],
     pub scale: f64,
     pub gradient_q: Vec<f64>, // (n, 2)
@@ -222,6 +222,10 @@ impl Kernel {
 
     /// Residuals and cost at the control points `cp` (n, 2); `ok` false (cost inf) for an
     /// unusable trial: not finite, a flipped end tangent, a cusp at a station.
+    #[allow(
+        clippy::neg_cmp_op_on_partial_ord,
+        reason = "`!(tangent . end direction > 0.0)` deliberately rejects a NaN product as well"
+    )]
     pub fn evaluate(&self, cp: &[f64]) -> Eval {
         let (p, g, m) = (self.p, self.g, self.m);
         let w1 = p + 1;
@@ -244,15 +248,14 @@ impl Kernel {
         let mut piece_len = vec![0.0; np_];
         let mut speed = vec![0.0; g];
         for k in 0..np_ {
-            for e in 0..g {
+            for (e, s) in speed.iter_mut().enumerate() {
                 let (x, y) = self.node_derivative(cp, k, e);
-                speed[e] = (x * x + y * y).sqrt();
+                *s = (x * x + y * y).sqrt();
             }
             // node values -> antiderivative coefficients; the loops run node-outer so the g + 1
             // sums proceed side by side (each still adds its terms in node order)
             let c = &mut pc[k * (g + 1)..(k + 1) * (g + 1)];
-            for e in 0..g {
-                let se = speed[e];
+            for (e, &se) in speed.iter().enumerate() {
                 for (l, cl) in c.iter_mut().enumerate() {
                     *cl += se * self.anti[l * g + e];
                 }
@@ -547,9 +550,9 @@ impl Kernel {
             cv[self.slots[q]] = -c[q];
             cv[self.slots[half + q]] = -c[q];
         }
-        for q in 0..cv.len() {
+        for (q, &cvq) in cv.iter().enumerate() {
             let (ra, cb) = (self.crow[q], self.ccol[q]);
-            ab[cb * ld + kv + ra - cb] += cv[q];
+            ab[cb * ld + kv + ra - cb] += cvq;
         }
         k12[(off + 4 * (n - 1) + 2) * 2 + 1] = -1.0;
         let coord_pos: Vec<usize> = (0..n).flat_map(|j| [off + 4 * j, off + 4 * j + 1]).collect();
@@ -608,6 +611,10 @@ impl Kernel {
 }
 
 #[inline]
+#[allow(
+    clippy::manual_clamp,
+    reason = "mirrors np.maximum then np.minimum; f64::clamp need not treat -0.0 the same way"
+)]
 fn clip01(u: f64) -> f64 {
     // np.maximum / np.minimum: NaN propagates
     if u.is_nan() {
@@ -650,10 +657,11 @@ pub fn band_lu(ab: &mut [f64], n: usize, kl: usize, ku: usize) -> Option<Vec<usi
             }
         }
         let inv = 1.0 / ab[col];
-        for i in 1..=km {
-            ab[col + i] *= inv;
-            l[i] = ab[col + i];
+        let sub = &mut ab[col + 1..col + 1 + km];
+        for a in sub.iter_mut() {
+            *a *= inv;
         }
+        l[1..1 + km].copy_from_slice(sub);
         for cc in j + 1..=ju {
             let base = cc * ld + kv - cc;
             let f = ab[base + j];
@@ -734,13 +742,24 @@ impl Step {
             s10 += self.k12[2 * q + 1] * y0[q];
             s11 += self.k12[2 * q + 1] * y1[q];
         }
-        let schur = [self.k22[0] - s00, self.k22[1] - s01, self.k22[2] - s10, self.k22[3] - s11];
+        let schur = [
+            self.k22[0] - s00,
+            self.k22[1] - s01,
+            self.k22[2] - s10,
+            self.k22[3] - s11,
+        ];
         let mut y = vec![0.0; size * 2];
         for q in 0..size {
             y[2 * q] = y0[q];
             y[2 * q + 1] = y1[q];
         }
-        self.factor = Some(Factor { damping, lu, piv, y, schur });
+        self.factor = Some(Factor {
+            damping,
+            lu,
+            piv,
+            y,
+            schur,
+        });
         Some(())
     }
 
@@ -762,9 +781,9 @@ impl Step {
         }
         band_solve(&f.lu, &f.piv, size, self.bw, self.bw, &mut x);
         let (mut t0, mut t1) = (-bres, 0.0);
-        for q in 0..size {
-            t0 -= self.k12[2 * q] * x[q];
-            t1 -= self.k12[2 * q + 1] * x[q];
+        for (q, &xq) in x.iter().enumerate() {
+            t0 -= self.k12[2 * q] * xq;
+            t1 -= self.k12[2 * q + 1] * xq;
         }
         let s = f.schur;
         let det = s[0] * s[3] - s[1] * s[2];
@@ -814,9 +833,9 @@ impl Step {
 /// The control points Q = Q_0 + P z of `_fair_ends.Parametrization`: P the identity on the
 /// interior coordinates and a small dense null-space basis on each end block.
 pub struct Ends {
-    pub q0: Vec<f64>,                                  // (n, 2) interleaved
-    pub interior: Vec<usize>,                          // interleaved coordinates of the free points
-    pub interior_start: usize,                         // their first unknown in z
+    pub q0: Vec<f64>,                                      // (n, 2) interleaved
+    pub interior: Vec<usize>,                              // interleaved coordinates of the free points
+    pub interior_start: usize,                             // their first unknown in z
     pub blocks: Vec<(Vec<usize>, usize, usize, Vec<f64>)>, // (coordinates, first unknown, unknowns, basis row-major)
     pub nz: usize,
 }
@@ -886,7 +905,20 @@ impl Step {
     }
 
     /// `_fair_step._accelerate`: the step v plus the second-order correction a / 2.
-    fn accelerate(&mut self, kern: &Kernel, ends: &Ends, rule: &Rule, state: &Eval, z: &[f64], v: Vec<f64>, damping: f64) -> Vec<f64> {
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the trial loop's context (kernel, ends, rule, state, z), passed as `trials` has it"
+    )]
+    fn accelerate(
+        &mut self,
+        kern: &Kernel,
+        ends: &Ends,
+        rule: &Rule,
+        state: &Eval,
+        z: &[f64],
+        v: Vec<f64>,
+        damping: f64,
+    ) -> Vec<f64> {
         let h = rule.accel_h;
         let zp: Vec<f64> = z.iter().zip(&v).map(|(a, b)| a + h * b).collect();
         let probe = kern.evaluate(&control_points(ends, &zp));
@@ -894,7 +926,9 @@ impl Step {
             return v;
         }
         let jv = self.model_change_z(ends, &v, &kern.grid);
-        let rpp: Vec<f64> = (0..self.m).map(|i| (2.0 / h) * ((probe.r[i] - state.r[i]) / h - jv[i])).collect();
+        let rpp: Vec<f64> = (0..self.m)
+            .map(|i| (2.0 / h) * ((probe.r[i] - state.r[i]) / h - jv[i]))
+            .collect();
         match self.solve_z(ends, damping, &rpp) {
             Some(a) if 2.0 * dot(&a, &a).sqrt() <= rule.accel_alpha * dot(&v, &v).sqrt() => {
                 v.iter().zip(&a).map(|(x, y)| x + 0.5 * y).collect()
@@ -907,7 +941,16 @@ impl Step {
     /// cost.  Returns (the accepted trial and its z, or None; the damping after it; the number
     /// of rejected trials).
     #[allow(clippy::too_many_arguments)]
-    pub fn trials(&mut self, kern: &Kernel, ends: &Ends, rule: &Rule, state: &Eval, z: &[f64], mut damping: f64, accel: bool) -> (Option<(Eval, Vec<f64>)>, f64, usize) {
+    pub fn trials(
+        &mut self,
+        kern: &Kernel,
+        ends: &Ends,
+        rule: &Rule,
+        state: &Eval,
+        z: &[f64],
+        mut damping: f64,
+        accel: bool,
+    ) -> (Option<(Eval, Vec<f64>)>, f64, usize) {
         let mut growth = 2.0; // Nielsen: after each rejection the damping grows by 2, 4, 8, ...
         for trial_index in 0..rule.max_trials {
             let Some(mut step) = self.solve_z(ends, damping, &state.r) else {
@@ -924,8 +967,18 @@ impl Step {
                 let dz: Vec<f64> = z_new.iter().zip(z).map(|(a, b)| a - b).collect();
                 let jd = self.model_change_z(ends, &dz, &kern.grid);
                 let predicted = -(2.0 * dot(&state.r, &jd) + dot(&jd, &jd));
-                let gain = if predicted > 0.0 { (state.cost - trial.cost) / predicted } else { 0.0 };
-                damping *= if gain > 0.75 { rule.good } else if gain > 0.25 { 0.5 } else { 2.0 };
+                let gain = if predicted > 0.0 {
+                    (state.cost - trial.cost) / predicted
+                } else {
+                    0.0
+                };
+                damping *= if gain > 0.75 {
+                    rule.good
+                } else if gain > 0.25 {
+                    0.5
+                } else {
+                    2.0
+                };
                 return (Some((trial, z_new)), damping.max(rule.damping_min), trial_index);
             }
             damping *= growth;
@@ -941,7 +994,15 @@ impl Step {
 /// |rho - rho_hat| / |rho_hat| for curvature `k` (`Problem.errors`): rho = 1 / k, and +-limit
 /// (the sign of k, +limit at 0) where |k| limit <= 1; NaN stays NaN.
 fn radius_error(k: f64, rho_hat: f64, limit: f64) -> f64 {
-    let rho = if k.abs() * limit <= 1.0 { if k < 0.0 { -limit } else { limit } } else { 1.0 / k };
+    let rho = if k.abs() * limit <= 1.0 {
+        if k < 0.0 {
+            -limit
+        } else {
+            limit
+        }
+    } else {
+        1.0 / k
+    };
     (rho - rho_hat).abs() / rho_hat.abs()
 }
 
@@ -959,11 +1020,14 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 fn f64s<'a>(a: &'a PyReadonlyArray1<'a, f64>, name: &str) -> PyResult<&'a [f64]> {
-    a.as_slice().map_err(|_| PyValueError::new_err(format!("{name} must be a contiguous float64 array")))
+    a.as_slice()
+        .map_err(|_| PyValueError::new_err(format!("{name} must be a contiguous float64 array")))
 }
 
 fn indices(a: &PyReadonlyArray1<'_, i64>, name: &str, below: usize) -> PyResult<Vec<usize>> {
-    let s = a.as_slice().map_err(|_| PyValueError::new_err(format!("{name} must be a contiguous int64 array")))?;
+    let s = a
+        .as_slice()
+        .map_err(|_| PyValueError::new_err(format!("{name} must be a contiguous int64 array")))?;
     if s.iter().any(|&v| v < 0 || v as usize >= below) {
         return Err(PyValueError::new_err(format!("{name} must lie in 0 ... {}", below - 1)));
     }
@@ -974,7 +1038,8 @@ fn points<'a>(a: &'a PyReadonlyArray2<'a, f64>, n: usize, name: &str) -> PyResul
     if a.shape() != [n, 2] {
         return Err(PyValueError::new_err(format!("{name} must have shape ({n}, 2)")));
     }
-    a.as_slice().map_err(|_| PyValueError::new_err(format!("{name} must be a contiguous float64 array")))
+    a.as_slice()
+        .map_err(|_| PyValueError::new_err(format!("{name} must be a contiguous float64 array")))
 }
 
 /// The fixed data of one fairing run (see the module notes); `evaluate` and `linearize`.
@@ -1032,17 +1097,33 @@ impl FairKernel {
         let k = f64s(&knots, "knots")?;
         let w1 = degree + 1;
         if degree == 0 || degree > 15 || n <= degree || k.len() != n + degree + 1 || m < 2 || g == 0 || g > 64 {
-            return Err(PyValueError::new_err("knots, degree, n, m and g must describe a fairing problem"));
+            return Err(PyValueError::new_err(
+                "knots, degree, n, m and g must describe a fairing problem",
+            ));
         }
         let (pa, ph) = (f64s(&piece_start, "piece_start")?, f64s(&piece_length, "piece_length")?);
         let np_ = pa.len();
         let pspan = indices(&piece_span, "piece_span", n)?;
-        if np_ == 0 || ph.len() != np_ || pspan.len() != np_ || pspan.iter().any(|&s| s < degree) || pspan.windows(2).any(|q| q[1] < q[0]) {
-            return Err(PyValueError::new_err("piece_start, piece_length and piece_span must match, spans sorted, >= degree"));
+        if np_ == 0
+            || ph.len() != np_
+            || pspan.len() != np_
+            || pspan.iter().any(|&s| s < degree)
+            || pspan.windows(2).any(|q| q[1] < q[0])
+        {
+            return Err(PyValueError::new_err(
+                "piece_start, piece_length and piece_span must match, spans sorted, >= degree",
+            ));
         }
-        let (b1, an, cf, th) = (f64s(&b1t, "b1t")?, f64s(&anti, "anti")?, f64s(&coef, "coef")?, f64s(&span_length, "span_length")?);
+        let (b1, an, cf, th) = (
+            f64s(&b1t, "b1t")?,
+            f64s(&anti, "anti")?,
+            f64s(&coef, "coef")?,
+            f64s(&span_length, "span_length")?,
+        );
         if b1.len() != np_ * w1 * g || an.len() != (g + 1) * g || cf.len() != n * w1 * 3 * w1 || th.len() != n {
-            return Err(PyValueError::new_err("b1t, anti, coef and span_length must have the sizes of the problem"));
+            return Err(PyValueError::new_err(
+                "b1t, anti, coef and span_length must have the sizes of the problem",
+            ));
         }
         let (gr, ww, kh) = (f64s(&grid, "grid")?, f64s(&w, "w")?, f64s(&kappa_hat, "kappa_hat")?);
         if gr.len() != m || ww.len() != m || kh.len() != m {
@@ -1052,7 +1133,9 @@ impl FairKernel {
         for (first, b, d) in &checks {
             let b = f64s(b, "checks")?;
             if *first < 0 || *first as usize + w1 > n || b.len() != w1 {
-                return Err(PyValueError::new_err("checks must hold (first control point, degree + 1 values, R')"));
+                return Err(PyValueError::new_err(
+                    "checks must hold (first control point, degree + 1 values, R')",
+                ));
             }
             ch.push((*first as usize, b.to_vec(), [d.0, d.1]));
         }
@@ -1060,14 +1143,19 @@ impl FairKernel {
         let cv = f64s(&values, "values")?;
         let sl = indices(&slots, "slots", cv.len().max(1))?;
         if cr.len() != cv.len() || cc.len() != cv.len() || sl.len() != 4 * n || offset + 4 * n > size {
-            return Err(PyValueError::new_err("rows, cols, values and slots must describe the KKT layout"));
+            return Err(PyValueError::new_err(
+                "rows, cols, values and slots must describe the KKT layout",
+            ));
         }
         if cr.iter().zip(&cc).any(|(&a, &b)| a.abs_diff(b) > bandwidth) || bandwidth < 4 * degree + 3 {
             return Err(PyValueError::new_err("bandwidth must cover the KKT entries"));
         }
         let _ = np_;
         Ok(FairKernel {
-            inner: Kernel::new(k, degree, n, m, g, pa, ph, &pspan, b1, an, cf, th, gr, ww, kh, ch, offset, bandwidth, size, &cr, &cc, cv, &sl),
+            inner: Kernel::new(
+                k, degree, n, m, g, pa, ph, &pspan, b1, an, cf, th, gr, ww, kh, ch, offset, bandwidth, size, &cr, &cc,
+                cv, &sl,
+            ),
             ends: std::sync::OnceLock::new(),
         })
     }
@@ -1095,13 +1183,21 @@ impl FairKernel {
             let c = indices(coords, "blocks", 2 * n)?;
             let shape = basis.shape();
             if shape[0] != c.len() || z0 + shape[1] > nz {
-                return Err(PyValueError::new_err("blocks must hold (coordinates, first unknown, basis (coordinates x unknowns))"));
+                return Err(PyValueError::new_err(
+                    "blocks must hold (coordinates, first unknown, basis (coordinates x unknowns))",
+                ));
             }
             let b: Vec<f64> = basis.as_array().iter().copied().collect();
             bl.push((c, *z0, shape[1], b));
         }
         self.ends
-            .set(Ends { q0: q, interior: inner, interior_start, blocks: bl, nz })
+            .set(Ends {
+                q0: q,
+                interior: inner,
+                interior_start,
+                blocks: bl,
+                nz,
+            })
             .map_err(|_| PyValueError::new_err("the ends of a kernel are set once"))
     }
 
@@ -1120,10 +1216,15 @@ impl FairKernel {
             && st.piece.iter().all(|&k| k < kern.pieces())
             && st.span.iter().all(|&j| j < kern.n && j >= kern.p);
         if !st.ok || st.r.len() != kern.m || !fits {
-            return Err(PyValueError::new_err("state must be a usable evaluation of this kernel"));
+            return Err(PyValueError::new_err(
+                "state must be a usable evaluation of this kernel",
+            ));
         }
         let s = py.allow_threads(|| self.inner.linearize(&state.inner));
-        Ok(FairStep { inner: s, s_bar: self.inner.grid.clone() })
+        Ok(FairStep {
+            inner: s,
+            s_bar: self.inner.grid.clone(),
+        })
     }
 }
 
@@ -1140,7 +1241,12 @@ impl FairState {
     /// Relative radius errors |rho - rho_hat| / |rho_hat| at the stations (`Problem.errors`):
     /// rho = 1 / kappa, and +-limit (the sign of kappa, +limit at 0) where |kappa| limit <= 1;
     /// NaN stays NaN.  None for an unusable state.
-    fn radius_errors<'py>(&self, py: Python<'py>, rho_hat: PyReadonlyArray1<'py, f64>, limit: f64) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
+    fn radius_errors<'py>(
+        &self,
+        py: Python<'py>,
+        rho_hat: PyReadonlyArray1<'py, f64>,
+        limit: f64,
+    ) -> PyResult<Option<Bound<'py, PyArray1<f64>>>> {
         let e = &self.inner;
         if !e.ok {
             return Ok(None);
@@ -1149,7 +1255,12 @@ impl FairState {
         if rh.len() != e.kappa.len() {
             return Err(PyValueError::new_err("rho_hat must have m entries"));
         }
-        let out: Vec<f64> = e.kappa.iter().zip(rh).map(|(&k, &h)| radius_error(k, h, limit)).collect();
+        let out: Vec<f64> = e
+            .kappa
+            .iter()
+            .zip(rh)
+            .map(|(&k, &h)| radius_error(k, h, limit))
+            .collect();
         Ok(Some(PyArray1::from_vec(py, out)))
     }
     /// The control points (n, 2) evaluated.
@@ -1172,11 +1283,19 @@ impl FairState {
         for (&k, &h) in e.kappa.iter().zip(rh) {
             let err = radius_error(k, h, limit);
             sum += err * err;
-            max = if err.is_nan() || max.is_nan() { f64::NAN } else { max.max(err) };
+            max = if err.is_nan() || max.is_nan() {
+                f64::NAN
+            } else {
+                max.max(err)
+            };
         }
         Ok(Some(((sum / rh.len() as f64).sqrt(), max)))
     }
     /// (r, kappa), or None for an unusable state: what the iteration reads of every trial.
+    #[allow(
+        clippy::type_complexity,
+        reason = "a PyO3 method: its result is the tuple Python receives"
+    )]
     fn residuals<'py>(&self, py: Python<'py>) -> Option<(Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
         let e = &self.inner;
         if !e.ok {
@@ -1231,7 +1350,12 @@ impl FairStep {
         PyArray1::from_slice(py, &self.inner.gradient_q).reshape([self.inner.n, 2])
     }
     /// The damped step dq (n, 2) for the residual vector ``res`` (m,), None when singular.
-    fn solve<'py>(&mut self, py: Python<'py>, damping: f64, res: PyReadonlyArray1<'py, f64>) -> PyResult<Option<Bound<'py, PyArray2<f64>>>> {
+    fn solve<'py>(
+        &mut self,
+        py: Python<'py>,
+        damping: f64,
+        res: PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<Option<Bound<'py, PyArray2<f64>>>> {
         let r = f64s(&res, "res")?;
         if r.len() != self.inner.m {
             return Err(PyValueError::new_err("res must have m entries"));
@@ -1244,7 +1368,11 @@ impl FairStep {
         }
     }
     /// J dq: the linear model's change of the residuals for control-point moves dq (n, 2).
-    fn model_change<'py>(&self, py: Python<'py>, dq: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn model_change<'py>(
+        &self,
+        py: Python<'py>,
+        dq: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let q = points(&dq, self.inner.n, "dq")?;
         let mut out = vec![0.0; self.inner.m];
         self.inner.model_change(q, &self.s_bar, &mut out);
@@ -1254,7 +1382,11 @@ impl FairStep {
     /// kernel's `set_ends` given), under `rule` (max trials, damping max and min, the decrease
     /// after a good step, the acceleration's h and alpha): ((the accepted FairState, its z) or
     /// None, the damping after it, the number of rejected trials).
-    #[allow(clippy::type_complexity)]
+    #[allow(
+        clippy::type_complexity,
+        clippy::too_many_arguments,
+        reason = "a PyO3 method: its arguments and result are the Python signature's"
+    )]
     fn trials<'py>(
         &mut self,
         py: Python<'py>,
@@ -1266,19 +1398,125 @@ impl FairStep {
         rule: (usize, f64, f64, f64, f64, f64),
     ) -> PyResult<(Option<(FairState, Bound<'py, PyArray1<f64>>)>, f64, usize)> {
         let (max_trials, damping_max, damping_min, good, accel_h, accel_alpha) = rule;
-        let rule = Rule { max_trials, damping_max, damping_min, good, accel_h, accel_alpha };
+        let rule = Rule {
+            max_trials,
+            damping_max,
+            damping_min,
+            good,
+            accel_h,
+            accel_alpha,
+        };
         let Some(ends) = kernel.ends.get() else {
-            return Err(PyValueError::new_err("kernel must have its ends set (set_ends) for trials"));
+            return Err(PyValueError::new_err(
+                "kernel must have its ends set (set_ends) for trials",
+            ));
         };
         let zz = f64s(&z, "z")?;
         let st = &state.inner;
-        if zz.len() != ends.nz || !st.ok || st.r.len() != self.inner.m || st.cp.len() != 2 * kernel.inner.n || self.inner.n != kernel.inner.n {
-            return Err(PyValueError::new_err("state and z must be a usable evaluation of this kernel and step"));
+        if zz.len() != ends.nz
+            || !st.ok
+            || st.r.len() != self.inner.m
+            || st.cp.len() != 2 * kernel.inner.n
+            || self.inner.n != kernel.inner.n
+        {
+            return Err(PyValueError::new_err(
+                "state and z must be a usable evaluation of this kernel and step",
+            ));
         }
         let inner = &mut self.inner;
         let kern = &kernel.inner;
         let (found, d, rejected) = py.allow_threads(|| inner.trials(kern, ends, &rule, st, zz, damping, accelerate));
         let found = found.map(|(e, zn)| (FairState { inner: e }, PyArray1::from_vec(py, zn)));
         Ok((found, d, rejected))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Dense Gaussian elimination with partial pivoting, for reference.
+    fn dense_solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Vec<f64> {
+        let n = b.len();
+        for j in 0..n {
+            let p = (j..n).max_by(|&r, &s| a[r][j].abs().total_cmp(&a[s][j].abs())).unwrap();
+            a.swap(j, p);
+            b.swap(j, p);
+            let (top, below) = a.split_at_mut(j + 1);
+            let pr = &top[j];
+            for (k, row) in below.iter_mut().enumerate() {
+                let f = row[j] / pr[j];
+                for (v, &pv) in row[j..].iter_mut().zip(&pr[j..]) {
+                    *v -= f * pv;
+                }
+                b[j + 1 + k] -= f * b[j];
+            }
+        }
+        for j in (0..n).rev() {
+            let s: f64 = (j + 1..n).map(|c| a[j][c] * b[c]).sum();
+            b[j] = (b[j] - s) / a[j][j];
+        }
+        b
+    }
+
+    #[test]
+    fn band_lu_agrees_with_a_dense_solve_when_pivoting() {
+        let (n, kl, ku) = (9usize, 2usize, 1usize);
+        let ld = 2 * kl + ku + 1;
+        // small diagonal, larger sub-diagonals: the elimination must pivot
+        let mut a = vec![vec![0.0; n]; n];
+        for (i, row) in a.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                if j + kl >= i && i + ku >= j {
+                    *v = if i == j {
+                        0.01 * (i as f64 + 1.0)
+                    } else {
+                        1.0 + ((3 * i + 5 * j) % 7) as f64 * 0.3
+                    };
+                }
+            }
+        }
+        let mut ab = vec![0.0; n * ld];
+        for (i, row) in a.iter().enumerate() {
+            for (j, &v) in row.iter().enumerate() {
+                if v != 0.0 {
+                    ab[j * ld + kl + ku + i - j] = v;
+                }
+            }
+        }
+        let b: Vec<f64> = (0..n).map(|i| (i as f64 * 1.3).cos()).collect();
+        let want = dense_solve(a.clone(), b.clone());
+        let piv = band_lu(&mut ab, n, kl, ku).expect("non-singular");
+        assert!(piv.iter().enumerate().any(|(j, &q)| q != j));
+        let mut x = b.clone();
+        band_solve(&ab, &piv, n, kl, ku, &mut x);
+        for (i, (&g, &e)) in x.iter().zip(&want).enumerate() {
+            assert!((g - e).abs() < 1e-12 * (1.0 + e.abs()), "x[{i}]: {g} vs {e}");
+        }
+        // and the residual of the original system is at rounding level
+        for (i, row) in a.iter().enumerate() {
+            let r: f64 = row.iter().zip(&x).map(|(p, q)| p * q).sum::<f64>() - b[i];
+            assert!(r.abs() < 1e-12, "row {i}: residual {r}");
+        }
+    }
+
+    #[test]
+    fn band_lu_reports_a_singular_matrix() {
+        // a zero column
+        let (n, kl, ku) = (4usize, 1usize, 1usize);
+        let ld = 2 * kl + ku + 1;
+        let mut ab = vec![0.0; n * ld];
+        for j in [0usize, 1, 3] {
+            for i in j.saturating_sub(ku)..(j + kl + 1).min(n) {
+                ab[j * ld + kl + ku + i - j] = 1.0 + (i + j) as f64;
+            }
+        }
+        assert!(band_lu(&mut ab, n, kl, ku).is_none());
+    }
+
+    #[test]
+    fn clip01_clips_and_propagates_nan() {
+        assert_eq!([clip01(-0.5), clip01(0.25), clip01(1.5)], [0.0, 0.25, 1.0]);
+        assert!(clip01(f64::NAN).is_nan());
     }
 }

@@ -76,7 +76,12 @@ pub fn scan_points(p: &[f64], d: usize, closed: bool) -> (isize, isize, f64, f64
 
 /// [`scan_points`] and, from the same chords, the parameters of [`chord_parameters`] (the
 /// same sums in the same order); the parameters are complete only when no row is non-finite.
-pub fn scan_points_with_parameters(p: &[f64], d: usize, closed: bool, centripetal: bool) -> ((isize, isize, f64, f64, f64), Vec<f64>) {
+pub fn scan_points_with_parameters(
+    p: &[f64],
+    d: usize,
+    closed: bool,
+    centripetal: bool,
+) -> ((isize, isize, f64, f64, f64), Vec<f64>) {
     let m = p.len() / d;
     let mut t: Vec<f64> = Vec::with_capacity(if closed { m + 1 } else { m });
     if t.capacity() * 8 >= 4 << 20 {
@@ -91,7 +96,12 @@ pub fn scan_points_with_parameters(p: &[f64], d: usize, closed: bool, centripeta
 }
 
 #[inline(always)]
-fn scan_points_body(p: &[f64], d: usize, closed: bool, mut params: Option<(bool, &mut Vec<f64>)>) -> (isize, isize, f64, f64, f64) {
+fn scan_points_body(
+    p: &[f64],
+    d: usize,
+    closed: bool,
+    mut params: Option<(bool, &mut Vec<f64>)>,
+) -> (isize, isize, f64, f64, f64) {
     let m = p.len() / d;
     // t_0 = 0, t_{i+1} = t_i + |P_{i+1} - P_i| (centripetal: its square root), as
     // chord_parameters
@@ -217,6 +227,11 @@ pub fn natural_uniform(p: &[f64], d: usize) -> Vec<f64> {
     }
 }
 
+#[allow(
+    clippy::needless_range_loop,
+    reason = "each coordinate k reads and writes several rows of one array (rows that coincide for short \
+              inputs): index loops keep the formulas and their order"
+)]
 fn natural_uniform_d<const D: usize>(p: &[f64]) -> Vec<f64> {
     let m = p.len() / D;
     let pt = |i: usize| -> [f64; D] { std::array::from_fn(|k| p[i * D + k]) };
@@ -236,10 +251,18 @@ fn natural_uniform_d<const D: usize>(p: &[f64]) -> Vec<f64> {
         // the factor: row i of L is (e_i, f_i, g_i) at columns i-2, i-1, i
         let rows = big_m.min(HEAD);
         let diag = |i: usize| -> f64 { 66.0 - if i == 0 { 1.0 } else { 0.0 } - if i == big_m - 1 { 1.0 } else { 0.0 } };
-        let (mut e, mut f, mut g) = (vec![0.0f64; big_m.min(HEAD + 1)], vec![0.0f64; big_m.min(HEAD + 1)], vec![0.0f64; big_m.min(HEAD + 1)]);
+        let (mut e, mut f, mut g) = (
+            vec![0.0f64; big_m.min(HEAD + 1)],
+            vec![0.0f64; big_m.min(HEAD + 1)],
+            vec![0.0f64; big_m.min(HEAD + 1)],
+        );
         for i in 0..rows {
             let ei = if i >= 2 { 1.0 / g[i - 2] } else { 0.0 };
-            let fi = if i >= 1 { (26.0 - if i >= 2 { ei * f[i - 1] } else { 0.0 }) / g[i - 1] } else { 0.0 };
+            let fi = if i >= 1 {
+                (26.0 - if i >= 2 { ei * f[i - 1] } else { 0.0 }) / g[i - 1]
+            } else {
+                0.0
+            };
             e[i] = ei;
             f[i] = fi;
             g[i] = (diag(i) - ei * ei - fi * fi).sqrt();
@@ -354,7 +377,16 @@ pub struct BandSolve {
 /// band is returned (for the condition estimate, which is computed on demand).  None when a
 /// row is zero or the band is wider than `max_width` (the caller's sparse path takes over).
 #[allow(clippy::too_many_arguments)]
-pub fn square_band(knots: &[f64], p: usize, params: &[f64], orders: &[i64], values: &[f64], d: usize, max_width: usize, solve: bool) -> Option<BandSolve> {
+pub fn square_band(
+    knots: &[f64],
+    p: usize,
+    params: &[f64],
+    orders: &[i64],
+    values: &[f64],
+    d: usize,
+    max_width: usize,
+    solve: bool,
+) -> Option<BandSolve> {
     // a constant degree for the quintic (generation's only degree): the per-row loops unroll
     if p == 5 {
         square_band_body(knots, 5, params, orders, values, d, max_width, solve)
@@ -365,7 +397,20 @@ pub fn square_band(knots: &[f64], p: usize, params: &[f64], orders: &[i64], valu
 
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn square_band_body(knots: &[f64], p: usize, params: &[f64], orders: &[i64], values: &[f64], d: usize, max_width: usize, solve: bool) -> Option<BandSolve> {
+#[allow(
+    clippy::neg_cmp_op_on_partial_ord,
+    reason = "`!(rmax > 0.0)` deliberately treats a NaN row as a zero row"
+)]
+fn square_band_body(
+    knots: &[f64],
+    p: usize,
+    params: &[f64],
+    orders: &[i64],
+    values: &[f64],
+    d: usize,
+    max_width: usize,
+    solve: bool,
+) -> Option<BandSolve> {
     let n = params.len();
     let w = p + 1;
     let n_coef = knots.len() - p - 1;
@@ -427,7 +472,14 @@ fn square_band_body(knots: &[f64], p: usize, params: &[f64], orders: &[i64], val
                 }
             }
         }
-        return Some(BandSolve { ab, kl, ku, x: Vec::new(), udiag: Vec::new(), info: 0 });
+        return Some(BandSolve {
+            ab,
+            kl,
+            ku,
+            x: Vec::new(),
+            udiag: Vec::new(),
+            info: 0,
+        });
     }
     // working rows for the LU: row i holds columns i - kl ... i + kl + ku (fill from the
     // row interchanges reaches kl further right)
@@ -448,7 +500,14 @@ fn square_band_body(knots: &[f64], p: usize, params: &[f64], orders: &[i64], val
     if info != 0 {
         b.iter_mut().for_each(|v| *v = f64::NAN);
     }
-    Some(BandSolve { ab: Vec::new(), kl, ku, x: b, udiag, info })
+    Some(BandSolve {
+        ab: Vec::new(),
+        kl,
+        ku,
+        x: b,
+        udiag,
+        info,
+    })
 }
 
 /// The natural-end interpolant on knots at the parameters (`_solve.natural_banded`).
@@ -567,7 +626,7 @@ fn natural_band_body<const D: usize>(knots: &[f64], t: &[f64], p: &[f64], dd: us
         // row j + SLOTS's columns j + 1 ... j + SLOTS + KU, from slot index 0 on
         let r = j + NB_SLOTS;
         win[NB_SLOTS - 1] = if r < n {
-            if r % NB_BLOCK == 0 {
+            if r.is_multiple_of(NB_BLOCK) {
                 rows.fill(r, &mut b)?;
             }
             rows.ready[r % NB_BLOCK]
@@ -579,7 +638,14 @@ fn natural_band_body<const D: usize>(knots: &[f64], t: &[f64], p: &[f64], dd: us
     if info != 0 {
         b.clear();
         b.resize(n * d, f64::NAN);
-        return Some(NaturalSolve { x: b, kl, ku, pivot_min: f64::NAN, pivot_max: f64::NAN, info });
+        return Some(NaturalSolve {
+            x: b,
+            kl,
+            ku,
+            pivot_min: f64::NAN,
+            pivot_max: f64::NAN,
+            info,
+        });
     }
     // back substitution with U: the sums in `band_lu_body`'s order (farthest column first)
     for j in (0..n).rev() {
@@ -608,7 +674,14 @@ fn natural_band_body<const D: usize>(knots: &[f64], t: &[f64], p: &[f64], dd: us
     if nan {
         (pmin, pmax) = (f64::NAN, f64::NAN);
     }
-    Some(NaturalSolve { x: b, kl, ku, pivot_min: pmin, pivot_max: pmax, info: 0 })
+    Some(NaturalSolve {
+        x: b,
+        kl,
+        ku,
+        pivot_min: pmin,
+        pivot_max: pmax,
+        info: 0,
+    })
 }
 
 /// The degree, band widths and block of [`natural_band`]: quintic rows, (kl, ku) = (2, 2);
@@ -643,7 +716,18 @@ impl<'a> NaturalRows<'a> {
     fn new(knots: &'a [f64], t: &'a [f64], p: &'a [f64], d: usize) -> Self {
         let n = t.len() + 4;
         let bounds = span_bounds(knots, NB_DEG, n);
-        NaturalRows { knots, t, p, d, bounds, hint: 0, scratch: Scratch::new(NB_DEG), kl: 0, ku: 0, ready: [[0.0; NB_UW]; NB_BLOCK] }
+        NaturalRows {
+            knots,
+            t,
+            p,
+            d,
+            bounds,
+            hint: 0,
+            scratch: Scratch::new(NB_DEG),
+            kl: 0,
+            ku: 0,
+            ready: [[0.0; NB_UW]; NB_BLOCK],
+        }
     }
 
     /// Row r: (parameter, derivative order, the given point it equals, None for zero).
@@ -664,6 +748,10 @@ impl<'a> NaturalRows<'a> {
     /// largest entry (as `square_band`), their right-hand sides pushed onto `b`.  None: a zero
     /// row, or one outside the band.
     #[inline(always)]
+    #[allow(
+        clippy::neg_cmp_op_on_partial_ord,
+        reason = "`!(v > 0.0)` deliberately treats a NaN row as a zero row"
+    )]
     fn fill(&mut self, start: usize, b: &mut Vec<f64>) -> Option<()> {
         const W: usize = NB_DEG + 1;
         let m = self.t.len();
@@ -708,7 +796,10 @@ impl<'a> NaturalRows<'a> {
             }
         }
         let d = self.d;
-        if positions && spans.iter().enumerate().all(|(l, &s)| s == start + l + 3) && vals[NB_DEG].iter().all(|&v| v == 0.0) {
+        if positions
+            && spans.iter().enumerate().all(|(l, &s)| s == start + l + 3)
+            && vals[NB_DEG].iter().all(|&v| v == 0.0)
+        {
             // the usual block: rows at consecutive knots, row r's entries at columns r - 2 ...
             // r + 2 (the function starting at its knot is zero there), right-hand sides the
             // points start - 2 ...
@@ -717,8 +808,8 @@ impl<'a> NaturalRows<'a> {
                 for e in 0..d {
                     b.push(pts[l * d + e] * inv[l]);
                 }
-                for k in 0..NB_UW {
-                    self.ready[l][k] = vals[k][l];
+                for (k, row) in vals.iter().take(NB_UW).enumerate() {
+                    self.ready[l][k] = row[l];
                 }
             }
             for (k, row) in vals.iter().take(NB_UW).enumerate() {
@@ -864,7 +955,14 @@ impl Scratch {
     fn new(p: usize) -> Scratch {
         let w = p + 1;
         let z = |n: usize| vec![0.0; n];
-        Scratch { tri: z(w * w), dif: z(w * w), a: z(2 * w), left: z(w), right: z(w), temp: z(w) }
+        Scratch {
+            tri: z(w * w),
+            dif: z(w * w),
+            a: z(2 * w),
+            left: z(w),
+            right: z(w),
+            temp: z(w),
+        }
     }
 
     /// `basis::triangle` (basis functions of every degree 0 ... p, and with `dif` the
@@ -873,7 +971,13 @@ impl Scratch {
     #[inline(always)]
     fn triangle(&mut self, knots: &[f64], p: usize, span: usize, t: f64, with_dif: bool) {
         let w = p + 1;
-        let (out, dif, left, right, temp) = (&mut self.tri, &mut self.dif, &mut self.left, &mut self.right, &mut self.temp);
+        let (out, dif, left, right, temp) = (
+            &mut self.tri,
+            &mut self.dif,
+            &mut self.left,
+            &mut self.right,
+            &mut self.temp,
+        );
         out[0] = 1.0;
         for j in 1..=p {
             left[j - 1] = t - knots[span + 1 - j];
@@ -924,7 +1028,11 @@ impl Scratch {
                     d += a[s2] * tri[pk * w + rk];
                 }
                 let j1: isize = if rk >= -1 { 1 } else { -rk };
-                let j2: isize = if r as isize - 1 <= pk as isize { k as isize - 1 } else { p as isize - r as isize };
+                let j2: isize = if r as isize - 1 <= pk as isize {
+                    k as isize - 1
+                } else {
+                    p as isize - r as isize
+                };
                 let mut j = j1;
                 while j <= j2 {
                     let ju = j as usize;
@@ -1036,11 +1144,11 @@ mod tests {
         let m = t.len();
         let mut knots = vec![t[0]; 5];
         knots.extend_from_slice(t);
-        knots.extend(std::iter::repeat(t[m - 1]).take(5));
+        knots.extend(std::iter::repeat_n(t[m - 1], 5));
         let n = m + 4;
         let mut params = vec![t[0]; 3];
         params.extend_from_slice(&t[1..m - 1]);
-        params.extend(std::iter::repeat(t[m - 1]).take(3));
+        params.extend(std::iter::repeat_n(t[m - 1], 3));
         let mut orders = vec![0i64; n];
         (orders[1], orders[2], orders[n - 3], orders[n - 2]) = (2, 4, 4, 2);
         (knots, params, orders)
@@ -1111,7 +1219,10 @@ mod tests {
         // a straight line t -> (t, 2t + 1) has control points at the Greville abscissae i - 2
         for (i, c) in q.chunks(2).enumerate() {
             let g = i as f64 - 2.0;
-            assert!((c[0] - g).abs() < 1e-10 && (c[1] - (2.0 * g + 1.0)).abs() < 1e-10, "{i}: {c:?}");
+            assert!(
+                (c[0] - g).abs() < 1e-10 && (c[1] - (2.0 * g + 1.0)).abs() < 1e-10,
+                "{i}: {c:?}"
+            );
         }
     }
 }
@@ -1141,9 +1252,9 @@ mod timing {
         let mut tri = vec![0.0; 36];
         let mut acc = 0.0;
         let mut hint = 0;
-        for r in 0..n {
-            let s = find_span_from(&knots, bounds, params[r], &mut hint);
-            triangle(&knots, 5, s, params[r], &mut tri, None);
+        for &pr in &params[..n] {
+            let s = find_span_from(&knots, bounds, pr, &mut hint);
+            triangle(&knots, 5, s, pr, &mut tri, None);
             acc += tri[31];
         }
         println!("spans + triangles {:?} {acc}", t0.elapsed());

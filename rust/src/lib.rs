@@ -18,15 +18,16 @@ pub mod arc;
 pub mod banded;
 pub mod basis;
 pub mod fair;
-pub mod taylor;
 pub mod interp;
+pub mod taylor;
 
-use numpy::{PyArray1, PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 fn slice<'a>(a: &'a PyReadonlyArray1<'a, f64>, name: &str) -> PyResult<&'a [f64]> {
-    a.as_slice().map_err(|_| PyValueError::new_err(format!("{name} must be a contiguous float64 array")))
+    a.as_slice()
+        .map_err(|_| PyValueError::new_err(format!("{name} must be a contiguous float64 array")))
 }
 
 /// The Taylor form of one curve, built once and evaluated many times.
@@ -38,19 +39,29 @@ struct TaylorForm {
 #[pymethods]
 impl TaylorForm {
     #[new]
-    fn new(knots: PyReadonlyArray1<'_, f64>, control_points: PyReadonlyArray2<'_, f64>, degree: usize) -> PyResult<Self> {
+    fn new(
+        knots: PyReadonlyArray1<'_, f64>,
+        control_points: PyReadonlyArray2<'_, f64>,
+        degree: usize,
+    ) -> PyResult<Self> {
         let k = slice(&knots, "knots")?;
         let dim = control_points.shape()[1];
         if !(1..=3).contains(&dim) || degree > 15 {
-            return Err(PyValueError::new_err("control_points must have 1 to 3 columns and degree 0 to 15"));
+            return Err(PyValueError::new_err(
+                "control_points must have 1 to 3 columns and degree 0 to 15",
+            ));
         }
         let cp = control_points
             .as_slice()
             .map_err(|_| PyValueError::new_err("control_points must be a contiguous float64 array"))?;
         if k.len() != cp.len() / dim + degree + 1 {
-            return Err(PyValueError::new_err("knots must have len(control_points) + degree + 1 entries"));
+            return Err(PyValueError::new_err(
+                "knots must have len(control_points) + degree + 1 entries",
+            ));
         }
-        Ok(TaylorForm { inner: taylor::Taylor::new(k, cp, dim, degree) })
+        Ok(TaylorForm {
+            inner: taylor::Taylor::new(k, cp, dim, degree),
+        })
     }
 
     #[getter]
@@ -77,7 +88,14 @@ impl TaylorForm {
 
     /// The nu-th derivative at t (clipped to [lo, hi] on the fly), shape (len(t), d).
     #[pyo3(signature = (t, nu, lo=f64::NEG_INFINITY, hi=f64::INFINITY))]
-    fn evaluate<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'py, f64>, nu: usize, lo: f64, hi: f64) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    fn evaluate<'py>(
+        &self,
+        py: Python<'py>,
+        t: PyReadonlyArray1<'py, f64>,
+        nu: usize,
+        lo: f64,
+        hi: f64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let tt = slice(&t, "t")?;
         let d = self.inner.dim;
         let out = unsafe { PyArray2::<f64>::new(py, [tt.len(), d], false) };
@@ -114,7 +132,13 @@ impl TaylorForm {
 
     /// Curvature (Eq. 9) at t, written straight into the result (no derivative arrays).
     #[pyo3(signature = (t, lo=f64::NEG_INFINITY, hi=f64::INFINITY))]
-    fn curvature<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'py, f64>, lo: f64, hi: f64) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    fn curvature<'py>(
+        &self,
+        py: Python<'py>,
+        t: PyReadonlyArray1<'py, f64>,
+        lo: f64,
+        hi: f64,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let tt = slice(&t, "t")?;
         let out = unsafe { PyArray1::<f64>::new(py, [tt.len()], false) };
         {
@@ -148,7 +172,8 @@ impl TaylorForm {
         let mut k = vec![0.0; m];
         let mut r = vec![0.0; m];
         let mut s = vec![0.0; m];
-        self.inner.frame(tt, limit, &mut p, &mut ta, &mut no, &mut k, &mut r, &mut s);
+        self.inner
+            .frame(tt, limit, &mut p, &mut ta, &mut no, &mut k, &mut r, &mut s);
         let shape = [m, d];
         Ok((
             PyArray1::from_vec(py, p).reshape(shape)?,
@@ -183,14 +208,24 @@ impl TaylorForm {
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let (a, b, x, w) = (slice(&a, "a")?, slice(&b, "b")?, slice(&x, "x")?, slice(&w, "w")?);
         if x.len() > 128 || x.len() != w.len() || a.len() != b.len() {
-            return Err(PyValueError::new_err("x and w must have one length <= 128, a and b one length"));
+            return Err(PyValueError::new_err(
+                "x and w must have one length <= 128, a and b one length",
+            ));
         }
-        let v: Vec<f64> = a.iter().zip(b).map(|(&p, &q)| arc::gl(&self.inner, p, q, x, w)).collect();
+        let v: Vec<f64> = a
+            .iter()
+            .zip(b)
+            .map(|(&p, &q)| arc::gl(&self.inner, p, q, x, w))
+            .collect();
         Ok(PyArray1::from_vec(py, v))
     }
 
     /// The adaptive arc-length table: (rough total, edges, cumulative lengths).
-    #[allow(clippy::too_many_arguments)]
+    #[allow(
+        clippy::too_many_arguments,
+        clippy::type_complexity,
+        reason = "a PyO3 method: its arguments and result are the Python signature's"
+    )]
     fn arc_table<'py>(
         &self,
         py: Python<'py>,
@@ -202,11 +237,17 @@ impl TaylorForm {
         max_bisections: usize,
         max_pieces: usize,
     ) -> PyResult<(f64, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>)> {
-        let (xh, wh, xl, wl) = (slice(&xh, "xh")?, slice(&wh, "wh")?, slice(&xl, "xl")?, slice(&wl, "wl")?);
+        let (xh, wh, xl, wl) = (
+            slice(&xh, "xh")?,
+            slice(&wh, "wh")?,
+            slice(&xl, "xl")?,
+            slice(&wl, "wl")?,
+        );
         if xh.len() > 128 || xl.len() > 128 {
             return Err(PyValueError::new_err("Gauss rules must have at most 128 nodes"));
         }
-        let (rough, e, c) = py.allow_threads(|| arc::build_table(&self.inner, tol, xh, wh, xl, wl, max_bisections, max_pieces));
+        let (rough, e, c) =
+            py.allow_threads(|| arc::build_table(&self.inner, tol, xh, wh, xl, wl, max_bisections, max_pieces));
         Ok((rough, PyArray1::from_vec(py, e), PyArray1::from_vec(py, c)))
     }
 
@@ -220,9 +261,17 @@ impl TaylorForm {
         x: PyReadonlyArray1<'py, f64>,
         w: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (e, c, t, x, w) = (slice(&edges, "edges")?, slice(&cum, "cum")?, slice(&t, "t")?, slice(&x, "x")?, slice(&w, "w")?);
+        let (e, c, t, x, w) = (
+            slice(&edges, "edges")?,
+            slice(&cum, "cum")?,
+            slice(&t, "t")?,
+            slice(&x, "x")?,
+            slice(&w, "w")?,
+        );
         if x.len() > 128 || e.len() < 2 || c.len() != e.len() {
-            return Err(PyValueError::new_err("edges and cum must match (>= 2 entries), x at most 128 nodes"));
+            return Err(PyValueError::new_err(
+                "edges and cum must match (>= 2 entries), x at most 128 nodes",
+            ));
         }
         let v: Vec<f64> = t.iter().map(|&ti| arc::s_of_t(&self.inner, e, c, ti, x, w)).collect();
         Ok(PyArray1::from_vec(py, v))
@@ -240,13 +289,23 @@ impl TaylorForm {
         x: PyReadonlyArray1<'py, f64>,
         w: PyReadonlyArray1<'py, f64>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let (e, c, s, x, w) = (slice(&edges, "edges")?, slice(&cum, "cum")?, slice(&s, "s")?, slice(&x, "x")?, slice(&w, "w")?);
+        let (e, c, s, x, w) = (
+            slice(&edges, "edges")?,
+            slice(&cum, "cum")?,
+            slice(&s, "s")?,
+            slice(&x, "x")?,
+            slice(&w, "w")?,
+        );
         if x.len() > 128 || e.len() < 2 || c.len() != e.len() {
-            return Err(PyValueError::new_err("edges and cum must match (>= 2 entries), x at most 128 nodes"));
+            return Err(PyValueError::new_err(
+                "edges and cum must match (>= 2 entries), x at most 128 nodes",
+            ));
         }
         let v: Vec<f64> = py.allow_threads(|| {
             let mut ends = arc::PieceEnds::default();
-            s.iter().map(|&si| arc::t_of_s(&self.inner, e, c, total, si, x, w, &mut ends)).collect()
+            s.iter()
+                .map(|&si| arc::t_of_s(&self.inner, e, c, total, si, x, w, &mut ends))
+                .collect()
         });
         Ok(PyArray1::from_vec(py, v))
     }
@@ -265,8 +324,14 @@ fn params_ok(t: PyReadonlyArray1<'_, f64>, lo: f64, hi: f64) -> PyResult<bool> {
 /// the right count, a non-empty domain, no knot repeated more than degree + 1 times).  The
 /// fast path of construction; on False the caller runs the full checks for their message.
 #[pyfunction]
+#[allow(
+    clippy::neg_cmp_op_on_partial_ord,
+    reason = "`!(k[p] < k[n])`: an empty domain fails, and so would NaN, whatever the checks above let through"
+)]
 fn curve_ok(knots: PyReadonlyArray1<'_, f64>, control_points: PyReadonlyArray2<'_, f64>, degree: i64) -> bool {
-    let (Ok(k), Ok(cp)) = (knots.as_slice(), control_points.as_slice()) else { return false };
+    let (Ok(k), Ok(cp)) = (knots.as_slice(), control_points.as_slice()) else {
+        return false;
+    };
     let (n, dim) = (control_points.shape()[0], control_points.shape()[1]);
     if degree < 1 || !(dim == 2 || dim == 3) || (n as i64) < degree + 1 {
         return false;
@@ -293,11 +358,19 @@ fn curve_ok(knots: PyReadonlyArray1<'_, f64>, control_points: PyReadonlyArray2<'
 
 /// Span indices (`_numeric.find_spans`).
 #[pyfunction]
-fn find_spans<'py>(py: Python<'py>, knots: PyReadonlyArray1<'py, f64>, degree: usize, n_coef: usize, t: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray1<isize>>> {
+fn find_spans<'py>(
+    py: Python<'py>,
+    knots: PyReadonlyArray1<'py, f64>,
+    degree: usize,
+    n_coef: usize,
+    t: PyReadonlyArray1<'py, f64>,
+) -> PyResult<Bound<'py, PyArray1<isize>>> {
     let k = slice(&knots, "knots")?;
     let t = slice(&t, "t")?;
     if k.len() < n_coef + 1 || n_coef <= degree {
-        return Err(PyValueError::new_err("knots must have more than n_coef entries and n_coef > degree"));
+        return Err(PyValueError::new_err(
+            "knots must have more than n_coef entries and n_coef > degree",
+        ));
     }
     let b = basis::span_bounds(k, degree, n_coef);
     let v: Vec<isize> = t.iter().map(|&x| basis::find_span(k, b, x) as isize).collect();
@@ -305,8 +378,13 @@ fn find_spans<'py>(py: Python<'py>, knots: PyReadonlyArray1<'py, f64>, degree: u
 }
 
 fn check_spans(k: &[f64], degree: usize, span: &[isize]) -> PyResult<()> {
-    if span.iter().any(|&s| s < degree as isize || s as usize + degree + 1 > k.len()) {
-        return Err(PyValueError::new_err("span must lie in degree ... len(knots) - degree - 1"));
+    if span
+        .iter()
+        .any(|&s| s < degree as isize || s as usize + degree + 1 > k.len())
+    {
+        return Err(PyValueError::new_err(
+            "span must lie in degree ... len(knots) - degree - 1",
+        ));
     }
     Ok(())
 }
@@ -323,9 +401,13 @@ fn basis_function_derivatives<'py>(
 ) -> PyResult<Bound<'py, PyArray3<f64>>> {
     let k = slice(&knots, "knots")?;
     let t = slice(&t, "t")?;
-    let sp = span.as_slice().map_err(|_| PyValueError::new_err("span must be contiguous"))?;
+    let sp = span
+        .as_slice()
+        .map_err(|_| PyValueError::new_err("span must be contiguous"))?;
     if degree == 0 || degree > 15 || n_ders > 30 || sp.len() != t.len() {
-        return Err(PyValueError::new_err("degree must be 1 to 15, n_ders <= 30, len(span) == len(t)"));
+        return Err(PyValueError::new_err(
+            "degree must be 1 to 15, n_ders <= 30, len(span) == len(t)",
+        ));
     }
     check_spans(k, degree, sp)?;
     let (m, w) = (t.len(), degree + 1);
@@ -355,9 +437,13 @@ fn evaluate_spline<'py>(
     let k = slice(&knots, "knots")?;
     let t = slice(&t, "t")?;
     let dim = coefficients.shape()[1];
-    let c = coefficients.as_slice().map_err(|_| PyValueError::new_err("coefficients must be contiguous"))?;
+    let c = coefficients
+        .as_slice()
+        .map_err(|_| PyValueError::new_err("coefficients must be contiguous"))?;
     if dim == 0 || degree > 15 || k.len() != c.len() / dim + degree + 1 {
-        return Err(PyValueError::new_err("knots must have len(coefficients) + degree + 1 entries"));
+        return Err(PyValueError::new_err(
+            "knots must have len(coefficients) + degree + 1 entries",
+        ));
     }
     let out = unsafe { PyArray2::<f64>::new(py, [t.len(), dim], false) };
     {
@@ -381,8 +467,14 @@ fn cholesky_banded_solve<'py>(
     if b.shape()[0] != n || rows == 0 {
         return Err(PyValueError::new_err("b must have one row per column of ab"));
     }
-    let mut l = ab.as_slice().map_err(|_| PyValueError::new_err("ab must be contiguous"))?.to_vec();
-    let mut x = b.as_slice().map_err(|_| PyValueError::new_err("b must be contiguous"))?.to_vec();
+    let mut l = ab
+        .as_slice()
+        .map_err(|_| PyValueError::new_err("ab must be contiguous"))?
+        .to_vec();
+    let mut x = b
+        .as_slice()
+        .map_err(|_| PyValueError::new_err("b must be contiguous"))?
+        .to_vec();
     let f = banded::cholesky(&mut l, n, rows - 1, rtol);
     if f.ok {
         banded::cholesky_solve(&l, n, rows - 1, &mut x, nrhs);
@@ -414,9 +506,13 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
 
 fn points_slice<'a>(a: &'a PyReadonlyArray2<'a, f64>, name: &str) -> PyResult<(&'a [f64], usize)> {
     let d = a.shape()[1];
-    let s = a.as_slice().map_err(|_| PyValueError::new_err(format!("{name} must be a contiguous float64 array")))?;
+    let s = a
+        .as_slice()
+        .map_err(|_| PyValueError::new_err(format!("{name} must be a contiguous float64 array")))?;
     if d == 0 || a.shape()[0] == 0 {
-        return Err(PyValueError::new_err(format!("{name} must have at least one row and one column")));
+        return Err(PyValueError::new_err(format!(
+            "{name} must have at least one row and one column"
+        )));
     }
     Ok((s, d))
 }
@@ -443,7 +539,8 @@ fn scan_points_with_parameters<'py>(
     centripetal: bool,
 ) -> PyResult<(isize, isize, f64, f64, f64, Bound<'py, PyArray1<f64>>)> {
     let (p, d) = points_slice(&points, "points")?;
-    let ((bad, repeat, lo, hi, extent), t) = py.allow_threads(|| interp::scan_points_with_parameters(p, d, closed, centripetal));
+    let ((bad, repeat, lo, hi, extent), t) =
+        py.allow_threads(|| interp::scan_points_with_parameters(p, d, closed, centripetal));
     Ok((bad, repeat, lo, hi, extent, PyArray1::from_vec(py, t)))
 }
 
@@ -451,7 +548,12 @@ fn scan_points_with_parameters<'py>(
 /// the closing chord (`generation.parameters`).
 #[pyfunction]
 #[pyo3(signature = (points, closed=false, centripetal=false))]
-fn chord_parameters<'py>(py: Python<'py>, points: PyReadonlyArray2<'py, f64>, closed: bool, centripetal: bool) -> PyResult<Bound<'py, PyArray1<f64>>> {
+fn chord_parameters<'py>(
+    py: Python<'py>,
+    points: PyReadonlyArray2<'py, f64>,
+    closed: bool,
+    centripetal: bool,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let (p, d) = points_slice(&points, "points")?;
     let t = py.allow_threads(|| interp::chord_parameters(p, d, closed, centripetal));
     Ok(PyArray1::from_vec(py, t))
@@ -474,7 +576,11 @@ fn natural_uniform<'py>(py: Python<'py>, points: PyReadonlyArray2<'py, f64>) -> 
 /// else (x, equilibrated general band (kl + ku + 1, n), kl, ku, U's diagonal, info), where
 /// `solve` gives x (n, d), U's diagonal and info, and no band (0 rows); without it, the
 /// band alone (x of 0 rows).
-#[allow(clippy::type_complexity)]
+#[allow(
+    clippy::type_complexity,
+    clippy::too_many_arguments,
+    reason = "a PyO3 function: its arguments and result are the Python signature's"
+)]
 #[pyfunction]
 fn square_band_solve<'py>(
     py: Python<'py>,
@@ -485,20 +591,42 @@ fn square_band_solve<'py>(
     values: PyReadonlyArray2<'py, f64>,
     max_width: usize,
     solve: bool,
-) -> PyResult<Option<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>, usize, usize, Bound<'py, PyArray1<f64>>, usize)>> {
+) -> PyResult<
+    Option<(
+        Bound<'py, PyArray2<f64>>,
+        Bound<'py, PyArray2<f64>>,
+        usize,
+        usize,
+        Bound<'py, PyArray1<f64>>,
+        usize,
+    )>,
+> {
     let k = slice(&knots, "knots")?;
     let t = slice(&params, "params")?;
-    let o = orders.as_slice().map_err(|_| PyValueError::new_err("orders must be a contiguous int64 array"))?;
+    let o = orders
+        .as_slice()
+        .map_err(|_| PyValueError::new_err("orders must be a contiguous int64 array"))?;
     let (v, d) = points_slice(&values, "values")?;
     let n = t.len();
     if degree == 0 || degree > 15 || k.len() != n + degree + 1 || o.len() != n || v.len() != n * d {
-        return Err(PyValueError::new_err("the system must be square: len(knots) == len(params) + degree + 1, one order and value row per param"));
+        return Err(PyValueError::new_err(
+            "the system must be square: len(knots) == len(params) + degree + 1, one order and value row per param",
+        ));
     }
-    let Some(res) = py.allow_threads(|| interp::square_band(k, degree, t, o, v, d, max_width, solve)) else { return Ok(None) };
+    let Some(res) = py.allow_threads(|| interp::square_band(k, degree, t, o, v, d, max_width, solve)) else {
+        return Ok(None);
+    };
     let (h, nx) = (if solve { 0 } else { res.kl + res.ku + 1 }, if solve { n } else { 0 });
     let x = PyArray1::from_vec(py, res.x).reshape([nx, d])?;
     let ab = PyArray1::from_vec(py, res.ab).reshape([h, n])?;
-    Ok(Some((x, ab, res.kl, res.ku, PyArray1::from_vec(py, res.udiag), res.info)))
+    Ok(Some((
+        x,
+        ab,
+        res.kl,
+        res.ku,
+        PyArray1::from_vec(py, res.udiag),
+        res.info,
+    )))
 }
 
 /// The natural-end interpolant on the clamped quintic knots at the parameters t (m,) of the
@@ -518,9 +646,13 @@ fn natural_band_solve<'py>(
     let (p, d) = points_slice(&points, "points")?;
     let m = t.len();
     if m < 2 || k.len() != m + 10 || p.len() != m * d {
-        return Err(PyValueError::new_err("knots must have len(params) + 10 entries and points one row per param (at least 2)"));
+        return Err(PyValueError::new_err(
+            "knots must have len(params) + 10 entries and points one row per param (at least 2)",
+        ));
     }
-    let Some(res) = py.allow_threads(|| interp::natural_band(k, t, p, d)) else { return Ok(None) };
+    let Some(res) = py.allow_threads(|| interp::natural_band(k, t, p, d)) else {
+        return Ok(None);
+    };
     let x = PyArray1::from_vec(py, res.x).reshape([m + 4, d])?;
     Ok(Some((x, res.kl, res.ku, res.pivot_min, res.pivot_max, res.info)))
 }
@@ -619,13 +751,24 @@ fn profile_stations<'py>(
     Bound<'py, PyArray2<f64>>,
     Bound<'py, PyArray1<f64>>,
 )> {
-    let (e, c, x, w, xs, ws) = (slice(&edges, "edges")?, slice(&cum, "cum")?, slice(&x, "x")?, slice(&w, "w")?, slice(&xs, "xs")?, slice(&ws, "ws")?);
+    let (e, c, x, w, xs, ws) = (
+        slice(&edges, "edges")?,
+        slice(&cum, "cum")?,
+        slice(&x, "x")?,
+        slice(&w, "w")?,
+        slice(&xs, "xs")?,
+        slice(&ws, "ws")?,
+    );
     if x.len() > 128 || xs.len() > 128 || e.len() < 2 || c.len() != e.len() || m < 2 {
-        return Err(PyValueError::new_err("edges and cum must match (>= 2 entries), rules at most 128 nodes, m >= 2"));
+        return Err(PyValueError::new_err(
+            "edges and cum must match (>= 2 entries), rules at most 128 nodes, m >= 2",
+        ));
     }
     // clamp below panics on a NaN bound: refuse it here
     if !(total.is_finite() && total >= 0.0) {
-        return Err(PyValueError::new_err(format!("total must be a finite arc length >= 0; got {total}")));
+        return Err(PyValueError::new_err(format!(
+            "total must be a finite arc length >= 0; got {total}"
+        )));
     }
     let tay = &form.inner;
     let a = ProfileArrays::new(py, m, tay.dim, tay.breaks.len());
@@ -663,9 +806,16 @@ fn profile_curve<'py>(
     factor: f64,
     per_span: usize,
 ) -> PyResult<(f64, f64, f64, Option<Bound<'py, pyo3::types::PyTuple>>)> {
-    let (xh, wh, xl, wl) = (slice(&xh, "xh")?, slice(&wh, "wh")?, slice(&xl, "xl")?, slice(&wl, "wl")?);
+    let (xh, wh, xl, wl) = (
+        slice(&xh, "xh")?,
+        slice(&wh, "wh")?,
+        slice(&xl, "xl")?,
+        slice(&wl, "wl")?,
+    );
     if xh.len() > 128 || xl.len() > 128 || xh.len() != wh.len() || xl.len() != wl.len() || m < 2 {
-        return Err(PyValueError::new_err("Gauss rules must have at most 128 nodes and their weights, m >= 2"));
+        return Err(PyValueError::new_err(
+            "Gauss rules must have at most 128 nodes and their weights, m >= 2",
+        ));
     }
     let tay = &form.inner;
     let (rough, e, c) = py.allow_threads(|| arc::build_table(tay, tol, xh, wh, xl, wl, max_bisections, max_pieces));
@@ -676,7 +826,12 @@ fn profile_curve<'py>(
     let limit = if limit.is_nan() {
         // Python's max(extent, tiny): tiny only where it is larger (a NaN extent stays NaN)
         let extent = tay.extent(per_span.max(1));
-        factor * if f64::MIN_POSITIVE > extent { f64::MIN_POSITIVE } else { extent }
+        factor
+            * if f64::MIN_POSITIVE > extent {
+                f64::MIN_POSITIVE
+            } else {
+                extent
+            }
     } else {
         limit
     };

@@ -40,7 +40,7 @@ impl Taylor {
         let (a, b) = (knots[p], knots[n_coef]);
         let mut breaks: Vec<f64> = Vec::new();
         for &x in knots {
-            if x >= a && x <= b && breaks.last().map_or(true, |&l| x > l) {
+            if x >= a && x <= b && breaks.last().is_none_or(|&l| x > l) {
                 breaks.push(x);
             }
         }
@@ -81,9 +81,15 @@ impl Taylor {
                 }
             }
         }
-        let unit = breaks[0] == breaks[0].floor()
-            && breaks.iter().enumerate().all(|(i, &x)| x == breaks[0] + i as f64);
-        Taylor { breaks, coef, degree: p, dim, unit, scaled: (0..w).map(|_| OnceLock::new()).collect() }
+        let unit = breaks[0] == breaks[0].floor() && breaks.iter().enumerate().all(|(i, &x)| x == breaks[0] + i as f64);
+        Taylor {
+            breaks,
+            coef,
+            degree: p,
+            dim,
+            unit,
+            scaled: (0..w).map(|_| OnceLock::new()).collect(),
+        }
     }
 
     pub fn pieces(&self) -> usize {
@@ -193,8 +199,8 @@ impl Taylor {
                     a0[k] = a0[k] * u + cr[k];
                 }
             }
-            for k in 0..D {
-                a2[k] *= 2.0;
+            for v in a2.iter_mut() {
+                *v *= 2.0;
             }
             out[n] = kappa(&a1, &a2);
         }
@@ -400,7 +406,17 @@ impl Taylor {
     /// tangents, unit normals (2D: the tangent turned counter-clockwise; 3D: towards the
     /// centre of curvature, zero where straight), curvature and speed.
     #[allow(clippy::too_many_arguments)]
-    pub fn frame(&self, t: &[f64], limit: f64, pts: &mut [f64], tan: &mut [f64], nrm: &mut [f64], kap: &mut [f64], rad: &mut [f64], spd: &mut [f64]) {
+    pub fn frame(
+        &self,
+        t: &[f64],
+        limit: f64,
+        pts: &mut [f64],
+        tan: &mut [f64],
+        nrm: &mut [f64],
+        kap: &mut [f64],
+        rad: &mut [f64],
+        spd: &mut [f64],
+    ) {
         let d = self.dim;
         if d == 2 {
             return self.frame_d::<2>(t, limit, pts, tan, nrm, kap, rad, spd);
@@ -413,8 +429,8 @@ impl Taylor {
             self.derivs_at(x, 2, &mut acc);
             let (d0, d1, d2) = (&acc[..d], &acc[d..2 * d], &acc[2 * d..3 * d]);
             let mut s2 = 0.0;
-            for k in 0..d {
-                s2 += d1[k] * d1[k];
+            for &v in d1 {
+                s2 += v * v;
             }
             let speed = s2.sqrt();
             spd[n] = speed;
@@ -452,7 +468,17 @@ impl Taylor {
     /// order updated at every step, as [`Taylor::curvature_d`] (the values of `derivs_at`:
     /// adding exact zeros changes no bit), then the same formulas in the same order.
     #[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
-    fn frame_d<const D: usize>(&self, t: &[f64], limit: f64, pts: &mut [f64], tan: &mut [f64], nrm: &mut [f64], kap: &mut [f64], rad: &mut [f64], spd: &mut [f64]) {
+    fn frame_d<const D: usize>(
+        &self,
+        t: &[f64],
+        limit: f64,
+        pts: &mut [f64],
+        tan: &mut [f64],
+        nrm: &mut [f64],
+        kap: &mut [f64],
+        rad: &mut [f64],
+        spd: &mut [f64],
+    ) {
         let p = self.degree;
         let w = p + 1;
         let c = &self.coef;
@@ -577,8 +603,8 @@ pub fn clip(x: f64, lo: f64, hi: f64) -> f64 {
 #[inline(always)]
 pub fn kappa(d1: &[f64], d2: &[f64]) -> f64 {
     let mut speed2 = 0.0;
-    for k in 0..d1.len() {
-        speed2 += d1[k] * d1[k];
+    for &v in d1 {
+        speed2 += v * v;
     }
     let speed3 = speed2 * speed2.sqrt();
     if d1.len() == 2 {
@@ -588,5 +614,127 @@ pub fn kappa(d1: &[f64], d2: &[f64]) -> f64 {
         let cy = d1[2] * d2[0] - d1[0] * d2[2];
         let cz = d1[0] * d2[1] - d1[1] * d2[0];
         (cx * cx + cy * cy + cz * cz).sqrt() / speed3
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Control points of the polynomial curve sum_j a[j][k] t^j (coordinate k) on (knots, p):
+    /// point i is the blossom at knots[i + 1 ..= i + p], that of t^j being e_j / C(p, j)
+    /// (e_j the elementary symmetric polynomial of the p arguments).
+    fn blossom_points(knots: &[f64], p: usize, a: &[Vec<f64>]) -> Vec<f64> {
+        let dim = a[0].len();
+        let n = knots.len() - p - 1;
+        let mut cp = vec![0.0; n * dim];
+        for i in 0..n {
+            let mut e = vec![0.0; p + 1];
+            e[0] = 1.0;
+            for &u in &knots[i + 1..=i + p] {
+                for j in (1..=p).rev() {
+                    e[j] += u * e[j - 1];
+                }
+            }
+            let mut binom = 1.0;
+            for (j, aj) in a.iter().enumerate() {
+                for (k, &c) in aj.iter().enumerate() {
+                    cp[i * dim + k] += c * e[j] / binom;
+                }
+                binom = binom * (p - j) as f64 / (j + 1) as f64;
+            }
+        }
+        cp
+    }
+
+    /// The nu-th derivative of sum_j a[j][k] t^j at t.
+    fn poly(a: &[Vec<f64>], nu: usize, t: f64, k: usize) -> f64 {
+        let mut s = 0.0;
+        for (j, aj) in a.iter().enumerate().skip(nu) {
+            let falling: f64 = (j + 1 - nu..=j).map(|v| v as f64).product();
+            s += aj[k] * falling * t.powi((j - nu) as i32);
+        }
+        s
+    }
+
+    #[test]
+    fn taylor_form_reproduces_a_polynomial_curve_and_its_derivatives() {
+        let p = 5;
+        let knots = [
+            0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.4, 1.1, 1.1, 2.5, 3.0, 3.0, 3.0, 3.0, 3.0, 3.0,
+        ];
+        let t: Vec<f64> = (0..=90).map(|i| 3.0 * i as f64 / 90.0).chain([0.4, 1.1, 2.5]).collect();
+        for dim in 1..=3 {
+            // a quintic in x, a quartic in y, a cubic in z
+            let a: Vec<Vec<f64>> = [
+                [1.0, -2.0, 0.5],
+                [0.5, 1.0, -1.0],
+                [-1.0, 0.25, 2.0],
+                [0.75, -0.5, -0.4],
+                [-0.2, 0.1, 0.0],
+                [0.03, 0.0, 0.0],
+            ]
+            .iter()
+            .map(|r| r[..dim].to_vec())
+            .collect();
+            let cp = blossom_points(&knots, p, &a);
+            let tay = Taylor::new(&knots, &cp, dim, p);
+            assert_eq!(tay.breaks, [0.0, 0.4, 1.1, 2.5, 3.0]);
+            assert!(tay.all_finite());
+            // rounding grows with the order (each hodograph step differences and divides by
+            // knot gaps); above the degree the result is exactly zero
+            let tols = [1e-14, 2e-14, 1e-13, 1e-12, 1e-11, 3e-11, 0.0];
+            for (nu, &tol) in tols.iter().enumerate() {
+                let mut out = vec![0.0; t.len() * dim];
+                tay.evaluate(&t, nu, 0.0, 3.0, &mut out);
+                for (m, &x) in t.iter().enumerate() {
+                    for k in 0..dim {
+                        let (g, e) = (out[m * dim + k], poly(&a, nu, x, k));
+                        let err = (g - e).abs() / (1.0 + e.abs());
+                        assert!(err <= tol, "dim {dim} nu {nu} t {x}: {g} vs {e}");
+                    }
+                }
+            }
+            // orders 1 ..= 3 in one pass agree with the one-order evaluation
+            let mut all = vec![0.0; 3 * t.len() * dim];
+            tay.derivatives(&t, 3, 1, 0.0, 3.0, &mut all);
+            for nu in 1..=3 {
+                let mut one = vec![0.0; t.len() * dim];
+                tay.evaluate(&t, nu, 0.0, 3.0, &mut one);
+                let part = &all[(nu - 1) * t.len() * dim..nu * t.len() * dim];
+                for (&g, &e) in part.iter().zip(&one) {
+                    assert!(
+                        (g - e).abs() <= 1e-13 * (1.0 + e.abs()),
+                        "dim {dim} nu {nu}: {g} vs {e}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn curvature_of_a_parabola_on_a_cubic_spline() {
+        // R(t) = (t, t^2) on a cubic with interior knots: kappa = 2 / (1 + 4 t^2)^(3/2)
+        let p = 3;
+        let knots = [-1.0, -1.0, -1.0, -1.0, -0.3, 0.2, 0.9, 2.0, 2.0, 2.0, 2.0];
+        let a = vec![vec![0.0, 0.0], vec![1.0, 0.0], vec![0.0, 1.0]];
+        let cp = blossom_points(&knots, p, &a);
+        let tay = Taylor::new(&knots, &cp, 2, p);
+        let t: Vec<f64> = (0..=60).map(|i| -1.0 + 3.0 * i as f64 / 60.0).collect();
+        let mut kap = vec![0.0; t.len()];
+        tay.curvature(&t, -1.0, 2.0, &mut kap);
+        for (&x, &k) in t.iter().zip(&kap) {
+            let e = 2.0 / (1.0 + 4.0 * x * x).powf(1.5);
+            assert!((k - e).abs() < 1e-13 * e, "t {x}: {k} vs {e}");
+        }
+        // mirrored, the curve turns the other way
+        let flipped: Vec<f64> = cp.chunks(2).flat_map(|c| [c[0], -c[1]]).collect();
+        let mut neg = vec![0.0; t.len()];
+        Taylor::new(&knots, &flipped, 2, p).curvature(&t, -1.0, 2.0, &mut neg);
+        assert!(neg.iter().zip(&kap).all(|(a, b)| *a == -*b));
+        // parameters outside [lo, hi] are clipped onto it
+        let mut end = [0.0];
+        tay.curvature(&[5.0], -1.0, 2.0, &mut end);
+        assert_eq!(end[0], kap[kap.len() - 1]);
     }
 }
