@@ -78,11 +78,42 @@ def test_the_readers_parse_every_bundled_file():
             assert ps.meta["layout"] in ("selig", "lednicer") and ps.meta["name"]
 
 
+def _assert_same_numbers(mine, kept, rel, abs_, where="truth"):
+    """Recursive comparison of two JSON trees: equal structure and strings, numbers within rel/abs."""
+    if isinstance(kept, dict):
+        assert isinstance(mine, dict) and mine.keys() == kept.keys(), where
+        for key in kept:
+            _assert_same_numbers(mine[key], kept[key], rel, abs_, f"{where}.{key}")
+    elif isinstance(kept, list):
+        assert isinstance(mine, list) and len(mine) == len(kept), where
+        if kept and all(isinstance(v, (int, float)) for v in kept):
+            assert np.allclose(mine, kept, rtol=rel, atol=abs_), where
+        else:
+            for i, (m, k) in enumerate(zip(mine, kept)):
+                _assert_same_numbers(m, k, rel, abs_, f"{where}[{i}]")
+    elif isinstance(kept, float):
+        assert mine == pytest.approx(kept, rel=rel, abs=abs_), where
+    else:
+        assert mine == kept, where
+
+
 def test_noisy_cases_are_regenerated_from_their_seeds(tmp_path):
+    # The same seeds give the same curves, to rounding: the truth is a cumulative sum and an
+    # interpolation over 200,001 samples, whose last digits move with numpy's summation order
+    # (1 ulp in sigma between numpy 2.3 and 2.4), so numbers are compared to 1e-12 relative.
+    # The point files hold repr() (17 digits): the same bound of the curve's size.  The truth's
+    # tables are rounded to 10 decimals, where a 1-ulp change can flip the last one: 1e-10.
     built = build_corpus.build_noisy(tmp_path)
     for case in built.cases:
-        assert (tmp_path / case["file"]).read_bytes() == (SAMPLE / case["file"]).read_bytes()
-        assert json.loads((tmp_path / case["truth"]).read_text()) == json.loads((SAMPLE / case["truth"]).read_text())
+        mine, kept = (tmp_path / case["file"]).read_text(), (SAMPLE / case["file"]).read_text()
+        assert mine.splitlines()[0] == kept.splitlines()[0]  # the header: shape, parameters, seed
+        a, b = np.loadtxt(tmp_path / case["file"]), np.loadtxt(SAMPLE / case["file"])
+        assert a.shape == b.shape
+        size = np.linalg.norm(np.ptp(b, axis=0))
+        assert np.max(np.abs(a - b)) <= 1e-12 * size, case["file"]
+        truth_mine = json.loads((tmp_path / case["truth"]).read_text())
+        truth_kept = json.loads((SAMPLE / case["truth"]).read_text())
+        _assert_same_numbers(truth_mine, truth_kept, rel=1e-12, abs_=1.5e-10)
 
 
 def test_noisy_truth_is_the_curve_it_claims():

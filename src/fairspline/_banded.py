@@ -342,7 +342,9 @@ class StencilRows:
         p, N, first, vals, rest = self.p, self.n, self.first, self.vals, self.rest
         out = np.empty((first.shape[0], x.shape[1]))
         for idx, st in self.parts:  # a correlation of x with the stencil, read at the rows' first columns
-            full = sum(st[a] * x[a : N - p + a] for a in range(p + 1))
+            full = np.zeros((N - p, x.shape[1]))
+            for a in range(p + 1):
+                full += st[a] * x[a : N - p + a]
             out[idx] = full[first[idx]]
         if rest.size:
             acc = np.zeros((rest.size, x.shape[1]))

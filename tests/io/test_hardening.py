@@ -57,6 +57,28 @@ def test_a_reader_out_of_memory_is_a_format_error(tmp_path, curve):
         read_isolated("3dm", path, memory_limit=64 * 2**20)
 
 
+def test_a_library_that_cannot_be_mapped_is_out_of_memory_not_missing(monkeypatch):
+    # Under the child's address-space limit a large compiled module (rhino3dm 8.35's) fails to
+    # load with an ImportError; that is the limit, not a missing install.
+    import importlib
+
+    from fairspline.errors import MissingDependencyError
+    from fairspline.io import require
+
+    def refuse(name, message, cls=ImportError):
+        def fake(module):
+            raise cls(message)
+
+        monkeypatch.setattr(importlib, "import_module", fake)
+
+    refuse("rhino3dm", "/x/_rhino3dm.so: failed to map segment from shared object")
+    with pytest.raises(MemoryError, match="rhino3dm could not be loaded"):
+        require("rhino3dm", "3dm")
+    refuse("rhino3dm", "No module named 'rhino3dm'", ModuleNotFoundError)
+    with pytest.raises(MissingDependencyError, match=r"pip install 'fairspline\[cad\]'"):
+        require("rhino3dm", "3dm")
+
+
 def test_the_child_reports_the_readers_own_error(tmp_path, curve):
     path = write_curve(curve, tmp_path / "c.3dm")
     with pytest.raises(FormatError, match=r"c\.3dm: file has 1 curve\(s\); got index 3"):

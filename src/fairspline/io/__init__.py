@@ -156,10 +156,19 @@ def _require_spec(fmt: str) -> None:
 
 
 def require(module: str, fmt: str, extra: str = "cad") -> Any:
-    """Import an optional third-party module or raise :class:`MissingDependencyError`."""
+    """Import an optional third-party module or raise :class:`MissingDependencyError`.
+
+    A module that is installed but whose compiled part cannot be mapped for want of memory (the
+    isolated readers run under an address-space limit) raises :class:`MemoryError`, not advice
+    to install what is there.
+    """
     try:
         return importlib.import_module(module)
     except ImportError as exc:
+        if not isinstance(exc, ModuleNotFoundError) and any(
+            words in str(exc).lower() for words in ("failed to map segment", "cannot allocate memory")
+        ):
+            raise MemoryError(f"{module} could not be loaded: {exc}") from exc
         raise MissingDependencyError(
             f"{fmt} files need the optional dependency {module!r}: pip install 'fairspline[{extra}]'"
         ) from exc
