@@ -143,7 +143,9 @@ def test_glyph_runs_are_rebuilt_from_the_font(tmp_path):
     for case in built.cases:
         mine = read_points(tmp_path / case["file"]).points
         kept = read_points(SAMPLE / case["file"]).points
-        assert np.allclose(mine, kept, rtol=0, atol=1e-6)
+        # the run files hold %.10g: one unit of the 10th digit is 1e-9 of the value (1e-6 at the
+        # 1,000 font units of a glyph), and a 1-ulp change can flip it
+        assert np.allclose(mine, kept, rtol=2e-9, atol=1e-12)
 
 
 def test_glyph_contour_sampling_keeps_on_curve_points():
