@@ -353,11 +353,12 @@ def test_natural_banded_interpolation(parametrization, m, dim, seed):
     # the compiled band is the numpy path's band, and the condition estimate (Higham's
     # randomized estimator on it, a lower bound) is within its usual factor of the exact one
     from fairspline import _banded
+    from fairspline._natural import natural_rows
     from fairspline._rows import basis_derivative_rows
-    from fairspline.generation import _natural_rows, parameters
+    from fairspline.generation import parameters
 
     t = parameters(P, parametrization)
-    rows = _natural_rows(P, t)
+    rows = natural_rows(P, t)
     knots = n.curve.knots
     band = core.square_band_solve(knots, 5, rows.params, rows.orders, rows.values, 64, False)[1]
     first, vals = basis_derivative_rows(knots, 5, rows.params, rows.orders)
@@ -379,12 +380,13 @@ def test_natural_banded_interpolation(parametrization, m, dim, seed):
 def test_natural_rows_solved_without_stating_them(parametrization, m, dim, seed):
     # interpolate's natural-end solve on chord/centripetal knots evaluates the rows inside the
     # elimination: the same rows, pivots and sums as the general compiled solve, to the bit
-    from fairspline.generation import _knots, _natural_rows, parameters
+    from fairspline._natural import knot_layout, natural_rows
+    from fairspline.generation import parameters
 
     P = _walk(seed, m, dim)
     t = parameters(P, parametrization)
-    knots = _knots(t, parametrization, False)[0]
-    rows = _natural_rows(P, t)
+    knots = knot_layout(t, parametrization, False)[0]
+    rows = natural_rows(P, t)
     x, kl, ku, lo, hi, info = core.natural_band_solve(knots, t, P)
     ref = core.square_band_solve(knots, 5, rows.params, rows.orders, rows.values, 64, True)
     assert np.array_equal(x, ref[0])

@@ -386,7 +386,7 @@ def natural_banded(
 ) -> Solution:
     """The natural-end quintic interpolant on the clamped knots at ``params`` (Eqs. 11-13).
 
-    ``rows`` gives the rows (``generation._natural_rows``: Eq. (11) at every point, R'' = R'''' = 0
+    ``rows`` gives the rows (``_natural.natural_rows``: Eq. (11) at every point, R'' = R'''' = 0
     at both ends next to their end point), solved by :func:`solve_constraints`.  On the compiled
     core, for systems past the dense size, the same rows are solved in one call without being
     stated (``rust/src/interp.rs``: each row evaluated where the banded LU reaches it; the same

@@ -47,19 +47,23 @@ curvature peak there.
 
 Default direction estimate (case 5): the direction of the Bessel (three-point parabola)
 derivative, computed in the curve's parametrization; for m = 2 the chord.
+
+The gradient rules are implemented in ``fairspline._gradients`` (one reader per form, one rule
+per entry), the natural-end solves and the knot layout in ``fairspline._natural``.
 """
 
 from __future__ import annotations
 
 import warnings
-from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
-from . import _backend, _rows, _solve, _validate
+from . import _backend, _gradients, _rows, _solve, _validate
+from ._gradients import Gradient, bessel, check_magnitude, magnitudes
 from ._jsonable import jsonable
+from ._natural import DEGREE, knot_layout, natural_solve
 from .bspline import BSpline
 from .errors import GradientScaleWarning, InvalidInputError, ParametrizationWarning
 
@@ -79,9 +83,9 @@ __all__ = [
 ]
 
 #: Magnitude rules for direction-only gradients (see the module docstring).
-MAGNITUDE_RULES = ("paper", "bessel", "natural")
+MAGNITUDE_RULES = _gradients.MAGNITUDE_RULES
 #: Measured default for direction-only gradients (docs/generation.md).
-DEFAULT_MAGNITUDE = "natural"
+DEFAULT_MAGNITUDE = _gradients.DEFAULT_MAGNITUDE
 #: Parameter of the given points: the paper's t = i, chord length, or its square root.
 PARAMETRIZATIONS = ("uniform", "chord", "centripetal")
 #: A curve "passes through" its points when every point is this close (relative to the points'
@@ -95,70 +99,6 @@ GRADIENT_SCALE_LIMIT = 10.0
 #: the interpolant wiggle (font-outline runs: median 31 curvature extrema with uniform knots,
 #: 15 with chord-length knots): FitResult.spacing_ratio and a ParametrizationWarning say so.
 SPACING_RATIO_LIMIT = 5.0
-
-_DEGREE = 5
-
-
-# ---------------------------------------------------------------------------- Gradient
-@dataclass(frozen=True, slots=True, eq=False)
-class Gradient:
-    """A gradient dR/dt at given point ``index`` (Eq. 15).
-
-    Parameters
-    ----------
-    index : int
-        Index of the given point (negative indices count from the end).
-    vector : array_like, shape (d,), optional
-        The exact derivative dR/dt.
-    direction : array_like, shape (d,), optional
-        A direction only; its length comes from ``magnitude`` or the magnitude rule.
-    magnitude : float, optional
-        Length for ``direction`` (or for the estimated direction when neither is given).
-
-    Give at most one of ``vector`` and ``direction``; with neither, the direction is estimated
-    (see :func:`estimate_gradients`).
-
-    Examples
-    --------
-    >>> Gradient(0, [1.0, 0.0]).vector.tolist()
-    [1.0, 0.0]
-    >>> Gradient(3, direction=[0.0, 2.0], magnitude=0.5).direction.tolist()
-    [0.0, 1.0]
-    """
-
-    index: int
-    vector: np.ndarray | None = None
-    direction: np.ndarray | None = None
-    magnitude: float | None = None
-
-    def __post_init__(self) -> None:
-        index = _validate.as_int(self.index, "gradient index")
-        if self.vector is not None and self.direction is not None:
-            raise InvalidInputError(f"gradient {index} must give a vector or a direction, not both; got both")
-        if self.vector is not None and self.magnitude is not None:
-            raise InvalidInputError(f"gradient {index} must not give a magnitude with an exact vector; got {self.magnitude!r}")
-        vec = None if self.vector is None else _vector(self.vector, f"gradient {index}")
-        direc = None
-        if self.direction is not None:
-            direc = _vector(self.direction, f"gradient {index} direction")
-            direc = direc / np.linalg.norm(direc)
-        mag = None if self.magnitude is None else _validate.as_positive_float(self.magnitude, f"gradient {index} magnitude")
-        for a in (vec, direc):
-            if a is not None:
-                a.setflags(write=False)
-        object.__setattr__(self, "index", index)
-        object.__setattr__(self, "vector", vec)
-        object.__setattr__(self, "direction", direc)
-        object.__setattr__(self, "magnitude", mag)
-
-
-def _vector(value: Any, name: str, dim: int | None = None) -> np.ndarray:
-    v = _validate.as_vector(value, name, dim=dim)
-    if v.shape[0] not in (2, 3):
-        raise InvalidInputError(f"{name} must be a vector of length 2 or 3; got shape {v.shape}")
-    if not np.any(v):
-        raise InvalidInputError(f"{name} must have non-zero length; got {v.tolist()}")
-    return v
 
 
 # ---------------------------------------------------------------------------- FitResult
@@ -444,64 +384,7 @@ def parameters(points: Any, parametrization: str = "uniform", *, closed: bool = 
     return np.concatenate([[0.0], np.cumsum(h)])
 
 
-def _knots(params: np.ndarray, parametrization: str, closed: bool) -> tuple[np.ndarray, np.ndarray | None, int]:
-    """Knot vector, column map and number of unknowns for the curve through ``params``."""
-    p = _DEGREE
-    if closed:
-        m = params.shape[0] - 1
-        period = params[-1] - params[0]
-        k = np.arange(-p, m + p + 1)
-        knots = params[k % m] + (k // m) * period
-        n_basis = m + p
-        return knots, np.arange(n_basis) % m, m
-    m = params.shape[0]
-    if parametrization == "uniform":
-        return np.arange(-p, m + p, dtype=float), None, m + 4
-    # scipy's layout for derivative end conditions (_augknt): clamped ends, a knot at every point.
-    knots = np.concatenate([np.full(p, params[0]), params, np.full(p, params[-1])])
-    return knots, None, m + 4
-
-
 # ---------------------------------------------------------------------------- gradients
-def _bessel(P: np.ndarray, t: np.ndarray, closed: bool) -> np.ndarray:
-    """Derivative at t_i of the parabola through the neighbouring points (Bessel's estimate)."""
-    m = P.shape[0]
-    if closed:
-        Q = np.vstack([P[-1:], P, P[:1]])
-        T = np.concatenate([[t[0] - (t[m] - t[m - 1])], t[: m + 1]])
-        h0 = (T[1:-1] - T[:-2])[:, None]
-        h1 = (T[2:] - T[1:-1])[:, None]
-        s0 = (Q[1:-1] - Q[:-2]) / h0
-        s1 = (Q[2:] - Q[1:-1]) / h1
-        return (h1 * s0 + h0 * s1) / (h0 + h1)
-    if m == 2:
-        s = (P[1] - P[0]) / (t[1] - t[0])
-        return np.vstack([s, s])
-    h = np.diff(t)[:, None]
-    s = np.diff(P, axis=0) / h
-    d = np.empty_like(P)
-    d[1:-1] = (h[1:] * s[:-1] + h[:-1] * s[1:]) / (h[:-1] + h[1:])
-    d[0] = ((2 * h[0] + h[1]) * s[0] - h[0] * s[1]) / (h[0] + h[1])
-    d[-1] = ((2 * h[-1] + h[-2]) * s[-1] - h[-1] * s[-2]) / (h[-1] + h[-2])
-    return d
-
-
-def _paper_magnitude(P: np.ndarray, t: np.ndarray, closed: bool) -> np.ndarray:
-    m = P.shape[0]
-    if closed:
-        nxt, prv = np.roll(P, -1, axis=0), np.roll(P, 1, axis=0)
-        tt = t[: m + 1]
-        dt = np.diff(tt)
-        mean_dt = 0.5 * (dt + np.roll(dt, 1))
-        return np.linalg.norm(nxt - prv, axis=1) / 3.0 / mean_dt
-    mag = np.empty(m)
-    if m > 2:
-        mag[1:-1] = np.linalg.norm(P[2:] - P[:-2], axis=1) / 3.0 / (0.5 * (t[2:] - t[:-2]))
-    mag[0] = np.linalg.norm(P[1] - P[0]) / 3.0 / (t[1] - t[0])
-    mag[-1] = np.linalg.norm(P[-1] - P[-2]) / 3.0 / (t[-1] - t[-2])
-    return mag
-
-
 def estimate_gradients(
     points: Any,
     *,
@@ -531,7 +414,7 @@ def estimate_gradients(
     P = _check_points(points, closed)
     parametrization = _validate.as_choice(parametrization, "parametrization", PARAMETRIZATIONS)
     t = parameters(P, parametrization, closed=closed)
-    d = _bessel(P, t, closed)
+    d = bessel(P, t, closed)
     norm = np.linalg.norm(d, axis=1)
     if np.any(norm == 0):
         i = int(np.argmax(norm == 0))
@@ -539,209 +422,7 @@ def estimate_gradients(
             f"points must allow a tangent estimate at every point; got a zero Bessel derivative at point {i}"
         )
     unit = d / norm[:, None]
-    return unit * _magnitudes(P, t, closed, parametrization, magnitude, np.arange(P.shape[0]), norm)[:, None]
-
-
-def _check_magnitude(magnitude: Any) -> str | float | None:
-    """None, one of MAGNITUDE_RULES, or a positive number."""
-    if magnitude is None:
-        return None
-    if isinstance(magnitude, str):
-        return _validate.as_choice(magnitude, "magnitude", MAGNITUDE_RULES)
-    return _validate.as_positive_float(magnitude, "magnitude")
-
-
-def _magnitudes(P, t, closed, parametrization, rule, idx, bessel_norm=None) -> np.ndarray:
-    if not isinstance(rule, str):
-        return np.full(idx.shape, _validate.as_positive_float(rule, "magnitude"))
-    rule = _validate.as_choice(rule, "magnitude", MAGNITUDE_RULES)
-    if rule == "paper":
-        return _paper_magnitude(P, t, closed)[idx]
-    if rule == "bessel":
-        if bessel_norm is None:
-            bessel_norm = np.linalg.norm(_bessel(P, t, closed), axis=1)
-        return bessel_norm[idx]
-    curve = _natural_curve(P, t, parametrization, closed)
-    return np.linalg.norm(curve._evaluate(t[idx], 1), axis=1)
-
-
-def _array_gradients(spec, P, t, closed, parametrization, magnitude):
-    """Vectorized path for one numeric gradient per point (an (m, d) array or nested lists)."""
-    if isinstance(spec, (str, Mapping)) or spec is None:
-        return None
-    try:
-        arr = np.array(spec, dtype=float)
-    except (TypeError, ValueError):
-        return None
-    m, dim = P.shape
-    if arr.ndim != 2:
-        return None  # indices, Gradient records, or something the general path reports
-    if arr.shape[0] != m:
-        raise InvalidInputError(f"gradients must have one entry per point ({m}) as a sequence; got {arr.shape[0]}")
-    if arr.shape[1] != dim:
-        raise InvalidInputError(f"gradient 0 must have dimension {dim} like the points; got {arr.shape[1]}")
-    finite = np.all(np.isfinite(arr), axis=1)
-    if not np.all(finite):
-        i = int(np.argmin(finite))
-        raise InvalidInputError(f"gradient {i} must be finite; got {arr[i].tolist()}")
-    norm = np.sqrt(np.einsum("ij,ij->i", arr, arr))
-    if np.any(norm == 0):
-        i = int(np.argmax(norm == 0))
-        raise InvalidInputError(f"gradient {i} must have non-zero length; got {arr[i].tolist()}")
-    idx = np.arange(m, dtype=np.int64)
-    if magnitude is None:
-        return idx, arr
-    return idx, arr / norm[:, None] * _magnitudes(P, t, closed, parametrization, magnitude, idx)[:, None]
-
-
-def _resolve_gradients(
-    spec: Any, P: np.ndarray, t: np.ndarray, closed: bool, parametrization: str, magnitude: Any, *, every: bool
-) -> tuple[np.ndarray, np.ndarray]:
-    """(indices, vectors) from the accepted gradient forms (module docstring, cases 1–5)."""
-    m, dim = P.shape
-    fast = _array_gradients(spec, P, t, closed, parametrization, magnitude)
-    if fast is not None:
-        return fast
-    entries: list[tuple[int, Any]] = []
-    if isinstance(spec, str):
-        if spec != "auto":
-            raise InvalidInputError(f"gradients must be 'auto', a mapping, a sequence or an array; got {spec!r}")
-        entries = [(i, None) for i in sorted({0, 1, m - 2, m - 1} if m >= 2 else {0})]
-    elif isinstance(spec, Mapping):
-        for key, val in spec.items():
-            if isinstance(val, Gradient) and _validate.as_int(key, "gradient index") != val.index:
-                raise InvalidInputError(f"gradient index must match its key; got key {key!r} for Gradient({val.index})")
-            entries.append((key, val))
-    else:
-        if isinstance(spec, np.ndarray) and spec.dtype != object:
-            arr = np.asarray(spec, dtype=float)
-            if arr.ndim != 2:
-                raise InvalidInputError(f"gradients must have shape (m, d) as an array; got {arr.shape}")
-            seq: Sequence[Any] = list(arr)
-        else:
-            try:
-                seq = list(spec)
-            except TypeError:
-                raise InvalidInputError(f"gradients must be a mapping, a sequence or an array; got {type(spec).__name__}") from None
-        def is_index(g: Any) -> bool:
-            return isinstance(g, (int, np.integer)) and not isinstance(g, bool)
-
-        if seq and all(isinstance(g, Gradient) or is_index(g) for g in seq):
-            # Gradient records and bare indices (estimated there), in any mix
-            entries = [(g.index, g) if isinstance(g, Gradient) else (int(g), None) for g in seq]
-        else:
-            if len(seq) != m:
-                raise InvalidInputError(f"gradients must have one entry per point ({m}) as a sequence; got {len(seq)}")
-            entries = [(i, g) for i, g in enumerate(seq)]
-    idx_list: list[int] = []
-    seen: set[int] = set()
-    kinds: list[tuple[str, Any, Any]] = []  # ("exact", vec) | ("dir", unit, magnitude or None)
-    for key, val in entries:
-        i = _validate.as_int(key, "gradient index")
-        if not -m <= i < m:
-            raise InvalidInputError(f"gradient index must be in 0 ... {m - 1} (or -{m} ... -1); got {i}")
-        i %= m
-        if i in seen:
-            raise InvalidInputError(f"gradient index must not repeat; got {i} twice")
-        seen.add(i)
-        idx_list.append(i)
-        if isinstance(val, Gradient):
-            for a in (val.vector, val.direction):
-                if a is not None and a.shape[0] != dim:
-                    raise InvalidInputError(f"gradient {i} must have dimension {dim} like the points; got {a.shape[0]}")
-            if val.vector is not None:
-                kinds.append(("exact", val.vector, None))
-            else:
-                kinds.append(("dir", val.direction, val.magnitude))
-        elif val is None:
-            kinds.append(("dir", None, None))
-        else:
-            v = _vector(val, f"gradient {i}")
-            if v.shape[0] != dim:
-                raise InvalidInputError(f"gradient {i} must have dimension {dim} like the points; got {v.shape[0]}")
-            if magnitude is None:
-                kinds.append(("exact", v, None))
-            else:
-                kinds.append(("dir", v / np.linalg.norm(v), None))
-    if every:
-        missing = sorted(set(range(m)) - set(idx_list))
-        if missing:
-            raise InvalidInputError(f"gradients must be given at every point for fit; got none at {missing[:5]}")
-    idx = np.asarray(idx_list, dtype=np.int64)
-    if idx.size == 0:
-        return idx, np.empty((0, dim))
-    vectors = np.empty((idx.size, dim))
-    need_dir = [r for r, k in enumerate(kinds) if k[0] == "dir" and k[1] is None]
-    if need_dir:
-        est = _bessel(P, t, closed)[idx[need_dir]]
-        nrm = np.linalg.norm(est, axis=1)
-        if np.any(nrm == 0):
-            i = int(idx[need_dir][int(np.argmax(nrm == 0))])
-            raise InvalidInputError(f"points must allow a tangent estimate at point {i}; got a zero Bessel derivative")
-    rule = DEFAULT_MAGNITUDE if magnitude is None else magnitude
-    need_mag = [r for r, k in enumerate(kinds) if k[0] == "dir" and k[2] is None]
-    mags = _magnitudes(P, t, closed, parametrization, rule, idx[need_mag]) if need_mag else np.empty(0)
-    mag_of = dict(zip(need_mag, mags))
-    est_of = dict(zip(need_dir, est / nrm[:, None])) if need_dir else {}
-    for r, (kind, a, mg) in enumerate(kinds):
-        if kind == "exact":
-            vectors[r] = a
-        else:
-            u = est_of[r] if a is None else a
-            vectors[r] = u * (mg if mg is not None else mag_of[r])
-    return idx, vectors
-
-
-# ---------------------------------------------------------------------------- solves
-def _natural_rows(P: np.ndarray, t: np.ndarray) -> _rows.Rows:
-    """Eq. (11) at every point and R'' = R'''' = 0 at both ends (Eqs. 12-13), in band order.
-
-    Order matters for the band: at each end, position, R'', R'''' nearest the end point.
-    Filled field by field (one array each) rather than from five concatenated blocks, which
-    cost more than the solve for a million points.
-    """
-    m, d = P.shape
-    k = m + 4
-    ends = [1, 2, m + 1, m + 2]  # R'', R'''' at t_0, then R'''', R'' at t_{m-1}
-    params = np.empty(k)
-    params[:3] = t[0]
-    params[3 : m + 1] = t[1:-1]
-    params[m + 1 :] = t[-1]
-    orders = np.zeros(k, dtype=np.int64)
-    orders[ends] = [2, 4, 4, 2]
-    values = np.zeros((k, d))
-    values[0] = P[0]
-    values[3 : m + 1] = P[1:-1]
-    values[m + 3] = P[-1]
-    kinds = np.zeros(k, dtype=np.int64)
-    kinds[ends] = 2
-    refs = np.empty(k, dtype=np.int64)
-    refs[:3] = 0
-    refs[3 : m + 1] = np.arange(1, m - 1)
-    refs[m + 1 :] = m - 1
-    return _rows.Rows(params, orders, values, np.ones(k), np.zeros(k, dtype=bool), kinds, refs)
-
-
-def _natural_solve(P: np.ndarray, t: np.ndarray, parametrization: str, closed: bool) -> tuple[BSpline, _solve.Solution]:
-    knots, cmap, n_unknowns = _knots(t, parametrization, closed)
-    m = P.shape[0]
-    if closed:
-        rows = _rows.Rows.make(t[:m], 0, P, kind=0, refs=np.arange(m))
-        sol = _solve.solve_constraints(knots, _DEGREE, rows, column_map=cmap, n_unknowns=n_unknowns)
-    elif parametrization == "uniform":
-        q, cond = _solve.natural_uniform(P)
-        sol = _solve.Solution(
-            control_points=q, system="determined", rank=m + 4, n_equations=m + 4, n_unknowns=m + 4, exact=True,
-            method="banded Cholesky of the SPD pentadiagonal system (Eq. 14 substituted)", _condition=cond,
-        )
-    else:
-        sol = _solve.natural_banded(knots, P, t, lambda: _natural_rows(P, t))
-    # the knots and the solver's control points are fresh arrays: taken over, not copied
-    return BSpline._unchecked(knots, sol.control_points, _DEGREE, copy=False), sol
-
-
-def _natural_curve(P, t, parametrization, closed) -> BSpline:
-    return _natural_solve(P, t, parametrization, closed)[0]
+    return unit * magnitudes(P, t, closed, parametrization, magnitude, np.arange(P.shape[0]), norm)[:, None]
 
 
 def _gradient_scale(P: np.ndarray, t: np.ndarray, idx: np.ndarray, vec: np.ndarray, closed: bool) -> np.ndarray:
@@ -864,17 +545,17 @@ def interpolate(
     # then only a valid name has its parameters computed with the check
     P, spacing, t = _checked_points(points, closed, parametrization if isinstance(parametrization, str) else None)
     parametrization = _validate.as_choice(parametrization, "parametrization", PARAMETRIZATIONS)
-    magnitude = _check_magnitude(magnitude)
+    magnitude = check_magnitude(magnitude)
     gw = _validate.as_positive_float(gradient_weight, "gradient_weight")
     if t is None:
         t = parameters(P, parametrization, closed=closed)
     m, d = P.shape
     if gradients is None or (not isinstance(gradients, (str, np.ndarray)) and hasattr(gradients, "__len__") and len(gradients) == 0):
         # no gradients (None, {} or []): natural ends (or periodic)
-        curve, sol = _natural_solve(P, t, parametrization, closed)
+        curve, sol = natural_solve(P, t, parametrization, closed)
         return _result(curve, sol, P, t, np.empty(0, dtype=np.int64), np.empty((0, d)), parametrization, closed, spacing)
-    idx, vec = _resolve_gradients(gradients, P, t, closed, parametrization, magnitude, every=False)
-    knots, cmap, n_unknowns = _knots(t, parametrization, closed)
+    idx, vec = _gradients.resolve(gradients, P, t, closed, parametrization, magnitude, every=False)
+    knots, cmap, n_unknowns = knot_layout(t, parametrization, closed)
     R = _rows.Rows.make
     rows = _rows.Rows.concat(
         [
@@ -882,8 +563,8 @@ def interpolate(
             R(t[idx], 1, vec, kind=1, refs=idx, weights=gw),
         ]
     )
-    sol = _solve.solve_constraints(knots, _DEGREE, rows, column_map=cmap, n_unknowns=n_unknowns)
-    curve = BSpline._unchecked(knots, sol.control_points, _DEGREE)
+    sol = _solve.solve_constraints(knots, DEGREE, rows, column_map=cmap, n_unknowns=n_unknowns)
+    curve = BSpline._unchecked(knots, sol.control_points, DEGREE)
     return _result(curve, sol, P, t, idx, vec, parametrization, closed, spacing)
 
 
@@ -927,23 +608,23 @@ def fit(
     """
     P = _check_points(points, False)
     parametrization = _validate.as_choice(parametrization, "parametrization", PARAMETRIZATIONS)
-    magnitude = _check_magnitude(magnitude)
+    magnitude = check_magnitude(magnitude)
     m, d = P.shape
     t = parameters(P, parametrization)
     if gradients is None:
         raise InvalidInputError("gradients must be given at every point for fit; got None")
-    idx, vec = _resolve_gradients(gradients, P, t, False, parametrization, magnitude, every=True)
+    idx, vec = _gradients.resolve(gradients, P, t, False, parametrization, magnitude, every=True)
     order = np.argsort(idx)
     idx, vec = idx[order], vec[order]
     w = _weights(weights, "weights", m)
     gw = _weights(gradient_weights, "gradient_weights", m)
-    knots, _, _ = _knots(t, parametrization, False)
+    knots, _, _ = knot_layout(t, parametrization, False)
     R = _rows.Rows.make
     rows = _rows.Rows.concat(
         [R(t, 0, P, kind=0, refs=np.arange(m), weights=w), R(t, 1, vec, kind=1, refs=np.arange(m), weights=gw)]
     )
-    sol = _solve.solve_constraints(knots, _DEGREE, rows)
-    curve = BSpline._unchecked(knots, sol.control_points, _DEGREE)
+    sol = _solve.solve_constraints(knots, DEGREE, rows)
+    curve = BSpline._unchecked(knots, sol.control_points, DEGREE)
     return _result(curve, sol, P, t, idx, vec, parametrization, False)
 
 
