@@ -13,6 +13,7 @@ from matplotlib.image import imread
 
 from fairspline import demo
 from fairspline.cli import main
+from fairspline.demo._common import prepare, shared_legend, shared_scales
 
 # Table 1 of the paper: (points with gradients, control points, system, solution, passes)
 TABLE1 = [
@@ -106,7 +107,7 @@ def test_index_html_shows_every_figure_with_a_caption_and_table1(demo_dir):
 
 
 def test_demo_reuses_its_own_directory_but_not_a_foreign_one(demo_dir, tmp_path, capsys):
-    demo._prepare(demo_dir[0], force=False)  # an earlier demo: accepted
+    prepare(demo_dir[0], force=False)  # an earlier demo: accepted
     foreign = tmp_path / "mine"
     foreign.mkdir()
     (foreign / "thesis.tex").write_text("precious")
@@ -160,7 +161,7 @@ def test_multi_panel_figures_share_one_scale_and_one_legend_outside_the_panels()
     ps = demo.load_points("arch6.json")
     g = [ps.gradient_dict[i] for i in range(len(ps.points))]
     curves = [interpolate(ps.points).curve, fit(ps.points, g).curve]
-    scales = demo._shared_scales(curves)
+    scales = shared_scales(curves)
     fig = Figure(layout="constrained")
     axes = fig.subplots(1, 2)
     lengths = []
@@ -171,7 +172,7 @@ def test_multi_panel_figures_share_one_scale_and_one_legend_outside_the_panels()
         lengths.append(np.linalg.norm(seg[:, 1] - seg[:, 0], axis=1).max() / curve_extent(c))
     # one scale, and it is the one that fits the larger comb: no panel's lines exceed the fraction
     assert max(lengths) == pytest.approx(COMB_FRACTION, rel=0.35) and all(x <= 1.35 * COMB_FRACTION for x in lengths)
-    demo._shared_legend(fig, axes[0])
+    shared_legend(fig, axes[0])
     assert axes[0].get_legend() is None and len(fig.legends) == 1
     assert any(f"{scales['scale']:.3g} × κ" in t.get_text() for t in fig.legends[0].get_texts())
 
@@ -273,3 +274,23 @@ def test_real_curves_are_faired_within_their_tolerance(demo_dir):
         caption = next(x["caption"] for x in report["figures"] if x["file"] == f"fig_real_{key}.png")
         assert f"{f['extrema_before']} → {f['extrema_after']}" in caption
         assert f"{f['inflections_before']} → {f['inflections_after']}" in caption
+
+
+def test_max_deviation_is_the_librarys_two_sided_curve_distance(demo_dir):
+    """report.json's ``max_deviation`` is what the name means everywhere else in fairspline
+    (FairingResult.max_deviation, SPEC §6): fs.analysis.deviation between the curves, not the
+    distance at equal parameters, which is larger when the fair slides the curve along itself."""
+    from fairspline import fair, interpolate
+    from fairspline import targets as T
+    from fairspline.analysis import deviation
+
+    ex = json.loads((demo_dir[0] / "report.json").read_text())["examples"]
+    ps = demo.load_points("fillet7.csv")
+    before = interpolate(ps.points, gradients=ps.gradient_dict).curve
+    after = fair(before, T.smoothed(before, 9, 100, space="curvature"), ends="G1").curve
+    assert ex["fillet7_faired"]["max_deviation"] == deviation(after, before)
+    t = np.linspace(*before.domain, 400)
+    assert deviation(after, before) < np.linalg.norm(after.evaluate(t) - before.evaluate(t), axis=1).max()
+    for x in "abc":
+        f = ex[f"arch6_{x}"]["fairing"]
+        assert 0 < f["max_deviation"] < f["paper_ends"]["max_deviation"], x
