@@ -408,8 +408,8 @@ def estimate_gradients(
 
     Examples
     --------
-    >>> estimate_gradients([[0, 0], [1, 0], [2, 0]], magnitude="paper").tolist()
-    [[0.3333333333333333, 0.0], [0.6666666666666666, 0.0], [0.3333333333333333, 0.0]]
+    >>> estimate_gradients([[0, 0], [1, 0], [2, 0]], magnitude="paper").round(12).tolist()
+    [[0.333333333333, 0.0], [0.666666666667, 0.0], [0.333333333333, 0.0]]
     """
     P = _check_points(points, closed)
     parametrization = _validate.as_choice(parametrization, "parametrization", PARAMETRIZATIONS)
