@@ -126,7 +126,7 @@ def test_the_shared_tables_serve_threads_at_once():
 @pytest.mark.parametrize("ends", ["G0", "G1", "fixed-control-points"])
 def test_the_compiled_trial_loop_is_the_python_one(ends, accelerate):
     """FairStep.trials (one call) against _damped_trials' Python loop on the same linearization
-    (a tolerance far beyond any move sends it there; the retraction then changes nothing)."""
+    (a hull slack far beyond any move sends it there; the retraction then changes nothing)."""
     from fairspline._fair_model import Problem
     from fairspline._fair_step import CompiledLinearization, _damped_trials
 

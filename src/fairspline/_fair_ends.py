@@ -222,26 +222,29 @@ class Parametrization:
     def control_points(self, z: np.ndarray) -> np.ndarray:
         return self.q0 + self.apply(z).reshape(-1, 2)
 
-    def retract(self, z: np.ndarray, tol: float) -> np.ndarray:
-        """Bring every control point within ``tol`` of its original position.
+    def retract(self, z: np.ndarray, hull_slack: float) -> np.ndarray:
+        """Bring every control point within ``hull_slack`` of its original position.
 
-        Interior points: projected onto the disc of radius tol.  End blocks (constrained): the
-        block's null-space coordinates scaled down together, which keeps the end constraints.
+        By the convex hull property the curve then moves at most ``hull_slack`` too: the bound
+        :func:`fairspline.fair` keeps on the modification (Eqs. 17–20) after scaling back a
+        result beyond its tolerance.  Interior points: projected onto the disc of radius
+        ``hull_slack``.  End blocks (constrained): the block's null-space coordinates scaled
+        down together, which keeps the end constraints.
         """
         z = z.copy()
         si = self.interior_slice
         d = z[si].reshape(-1, 2)
         norm = np.hypot(d[:, 0], d[:, 1])
         with np.errstate(divide="ignore", invalid="ignore"):
-            scale = np.where(norm > tol, tol / np.where(norm > 0, norm, 1.0), 1.0)
+            scale = np.where(norm > hull_slack, hull_slack / np.where(norm > 0, norm, 1.0), 1.0)
         z[si] = (d * scale[:, None]).ravel()
         for _, sl, basis in self.blocks:
             if sl.stop == sl.start:
                 continue
             disp = (basis @ z[sl]).reshape(-1, 2)
             worst = float(np.hypot(disp[:, 0], disp[:, 1]).max())
-            if worst > tol:
-                z[sl] *= tol / worst * (1 - 1e-12)
+            if worst > hull_slack:
+                z[sl] *= hull_slack / worst * (1 - 1e-12)
         return z
 
 

@@ -22,10 +22,8 @@ from dataclasses import dataclass
 from typing import Iterator, Union
 
 import numpy as np
-import scipy.linalg
-import scipy.linalg.lapack
-import scipy.sparse
 
+from . import _banded
 from ._fair_model import KKTLayout, Problem, State
 
 __all__ = [
@@ -62,50 +60,6 @@ _MATCHED_DECREASE = 0.1
 #: second derivative, and the largest accepted ratio 2 |a| / |v|.
 _ACCEL_H = 0.1
 _ACCEL_ALPHA = 0.75
-
-
-# ---------------------------------------------------------------------- band LAPACK wrappers
-# Every banded factorization and solve of the step goes through this section.
-def _banded_upper(a: scipy.sparse.spmatrix) -> np.ndarray:
-    """Upper banded storage of a symmetric sparse matrix, as solveh_banded takes it."""
-    coo = a.tocoo()
-    up = coo.col >= coo.row
-    r, c, v = coo.row[up], coo.col[up], coo.data[up]
-    u = int((c - r).max()) if c.size else 0
-    ab = np.zeros((u + 1, a.shape[0]))
-    np.add.at(ab, (u + r - c, c), v)
-    return ab
-
-
-def _solve_spd_banded(ab: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-    """Solve with a symmetric positive definite matrix in upper banded storage (LAPACK pbtrf/pbtrs)."""
-    return scipy.linalg.solveh_banded(ab, rhs, check_finite=False)
-
-
-def _band_lu(ab: np.ndarray, lo: int, up: int, shift_at: np.ndarray, shift: float) -> tuple[np.ndarray, np.ndarray]:
-    """LU (LAPACK gbtrf) of the band matrix ``ab`` (lo + up + 1 rows) plus ``shift`` on the
-    diagonal entries ``shift_at``; raises LinAlgError if it is singular."""
-    work = np.zeros((2 * lo + up + 1, ab.shape[1]))
-    work[lo:] = ab
-    work[lo + up, shift_at] += shift
-    lu, piv, info = scipy.linalg.lapack.dgbtrf(work, lo, up)
-    if info != 0:
-        raise np.linalg.LinAlgError("singular KKT matrix")
-    return lu, piv
-
-
-def _band_solve(lu: np.ndarray, piv: np.ndarray, lo: int, up: int, rhs: np.ndarray) -> np.ndarray:
-    """Solve with an LU from :func:`_band_lu` (LAPACK gbtrs); ``rhs`` may have several columns."""
-    x, _ = scipy.linalg.lapack.dgbtrs(lu, lo, up, rhs, piv)
-    return x
-
-
-def _solve2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Solve the 2 x 2 system a x = b (Cramer's rule; raises LinAlgError if a is singular)."""
-    det = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
-    if not det != 0.0:
-        raise np.linalg.LinAlgError("singular Schur complement")
-    return np.array([a[1, 1] * b[0] - a[0, 1] * b[1], a[0, 0] * b[1] - a[1, 0] * b[0]]) / det
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -158,14 +112,16 @@ class FixedLinearization:
         self.gradient = self.jac.T @ s.r
         jtj = (self.jac.T @ self.jac).tocsr()
         self.scale = max(float(jtj.diagonal().mean()), np.finfo(float).tiny)
-        self.ab = _banded_upper(jtj)
+        band = _banded.from_sparse(jtj, form="upper")
+        assert band is not None  # no max_width: every matrix fits
+        self.ab = band[0]
 
     def solve(self, damping: float, res: np.ndarray | None = None) -> np.ndarray:
         """The damped step -(J^T J + lambda d I)^-1 J^T res (res defaults to the residuals)."""
         ab = self.ab.copy()
         ab[-1] += damping * self.scale
         rhs = -self.gradient if res is None else -(self.jac.T @ res)
-        return _solve_spd_banded(ab, rhs)
+        return _banded.solveh(ab, rhs)
 
     def model_change(self, dz: np.ndarray) -> np.ndarray:
         return self.jac @ dz
@@ -242,8 +198,12 @@ class ResampledLinearization:
         if self._factor is not None and self._factor[0] == damping:
             return self._factor
         kkt = self.kkt
-        lu, piv = _band_lu(self.ab, kkt.lower, kkt.upper, kkt.coord_pos, damping * self.scale)
-        y = _band_solve(lu, piv, kkt.lower, kkt.upper, self.k12)
+        lo, up = kkt.lower, kkt.upper
+        work = np.zeros((2 * lo + up + 1, self.ab.shape[1]))  # "lu" storage: lo rows for the interchanges
+        work[lo:] = self.ab
+        work[lo + up, kkt.coord_pos] += damping * self.scale
+        lu, piv = _banded.lu_factor(work, lo, up, overwrite=True)
+        y = _banded.lu_solve(lu, piv, lo, up, self.k12)
         schur = self.k22 - self.k12.T @ y
         self._factor = (damping, lu, piv, y, schur)
         return self._factor
@@ -255,8 +215,8 @@ class ResampledLinearization:
         kkt = self.kkt
         rhs = -np.bincount(self.pos.ravel(), weights=(res[:, None] * self.v).ravel(), minlength=kkt.size)
         rhs_border = np.array([-float(self.bU @ res), 0.0])
-        x1 = _band_solve(lu, piv, kkt.lower, kkt.upper, rhs)
-        x2 = _solve2(schur, rhs_border - self.k12.T @ x1)
+        x1 = _banded.lu_solve(lu, piv, kkt.lower, kkt.upper, rhs)
+        x2 = _banded.solve2x2(schur, rhs_border - self.k12.T @ x1)
         dq = (x1 - y @ x2)[kkt.coord_pos]
         if not np.all(np.isfinite(dq)):
             raise np.linalg.LinAlgError("non-finite step")
@@ -364,15 +324,16 @@ _RULE = (_MAX_TRIALS, _DAMPING_MAX, _DAMPING_MIN, _DAMPING_GOOD, _ACCEL_H, _ACCE
 
 
 def _damped_trials(
-    prob: Problem, lin: Linearization, state: State, damping: float, tolerance: float | None, accelerate: bool
+    prob: Problem, lin: Linearization, state: State, damping: float, hull_slack: float | None, accelerate: bool
 ) -> tuple[State | None, float, int]:
     """Raise the damping until a trial step lowers the cost.
 
     Returns (the accepted trial or None, the damping after it, the number of rejected trials).
-    On the compiled core without a tolerance the whole loop is one call
-    (``FairStep.trials``: the same rule, the same arithmetic).
+    ``hull_slack``: each trial is retracted so that no control point moves further than this
+    (:meth:`Parametrization.retract`).  On the compiled core without a hull slack the whole
+    loop is one call (``FairStep.trials``: the same rule, the same arithmetic).
     """
-    if isinstance(lin, CompiledLinearization) and tolerance is None:
+    if isinstance(lin, CompiledLinearization) and hull_slack is None:
         found, damping, rejected = lin.step.trials(prob.kernel, state.core, state.z, damping, accelerate, _RULE)
         return (None if found is None else prob.compiled_state(found[1], found[0])), damping, rejected
     growth = 2.0  # Nielsen: after each rejection the damping grows by 2, 4, 8, ...
@@ -386,8 +347,8 @@ def _damped_trials(
         if accelerate:  # in a curved valley: worth one more evaluation per trial
             step = _accelerate(prob, lin, state, step, damping)
         z_new = state.z + step
-        if tolerance is not None:
-            z_new = prob.constraints.retract(z_new, tolerance)
+        if hull_slack is not None:
+            z_new = prob.constraints.retract(z_new, hull_slack)
         trial = prob.evaluate(z_new)
         if trial.cost < state.cost:
             jd = lin.model_change(z_new - state.z)
@@ -401,13 +362,14 @@ def _damped_trials(
     return None, damping, _MAX_TRIALS
 
 
-def levenberg_marquardt(prob: Problem, state: State, *, tolerance: float | None, gtol: float,
+def levenberg_marquardt(prob: Problem, state: State, *, hull_slack: float | None, gtol: float,
                         damping: float | None = None) -> Iterator[Iteration]:
     """Damped Gauss–Newton from ``state``: yields the start, then every accepted step.
 
     Ends after yielding a ``"stationary"`` (gradient below ``gtol``, relative to |J| |r|) or
     ``"stalled"`` record; otherwise runs as long as the caller asks (see :func:`stop_rule`).
-    ``tolerance`` bounds every control point's move (:meth:`Parametrization.retract`);
+    ``hull_slack`` (curve units) bounds every control point's move from ``state``'s problem
+    input (:meth:`Parametrization.retract`), hence the curve's move (convex hull property);
     ``damping`` is the initial lambda (default :data:`INITIAL_DAMPING`).
     """
     damping = INITIAL_DAMPING if damping is None else max(damping, _DAMPING_MIN)
@@ -426,7 +388,7 @@ def levenberg_marquardt(prob: Problem, state: State, *, tolerance: float | None,
         if np.sqrt(_dot(lin.gradient, lin.gradient)) / np.sqrt(lin.scale) <= gtol * np.sqrt(state.cost):
             yield Iteration(state, damping, state.cost, "stationary")
             return
-        trial, damping, rejected = _damped_trials(prob, lin, state, damping, tolerance, accelerate)
+        trial, damping, rejected = _damped_trials(prob, lin, state, damping, hull_slack, accelerate)
         if trial is None:
             yield Iteration(state, damping, state.cost, "stalled")
             return

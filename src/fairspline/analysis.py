@@ -21,13 +21,23 @@ from .bspline import BSpline
 from .errors import InvalidInputError
 from .geometry import ArcLength, _check_curve, default_radius_limit, profile
 
-__all__ = ["Analysis", "analyze", "log_curvature_graph", "log_aesthetic_line", "deviation", "point_distances", "is_closed", "DEFAULT_SAMPLES_PER_SPAN", "DEVIATION_MARGIN"]
+__all__ = ["Analysis", "analyze", "log_curvature_graph", "log_aesthetic_line", "deviation", "point_distances", "is_closed", "DEFAULT_SAMPLES_PER_SPAN", "DEVIATION_MARGIN", "deviation_limit"]
 
 #: A tolerance on :func:`deviation` is kept as (1 - DEVIATION_MARGIN) x the tolerance: the
 #: sampled measure (Newton-refined closest points of a few samples per knot span) can miss the
 #: true largest distance between samples by a few parts in 1e7 (measured against dense
 #: polyline oracles), so fairing within a tolerance aims that little bit inside it.
 DEVIATION_MARGIN = 1e-3
+
+
+def deviation_limit(tolerance: float) -> float:
+    """What a :func:`deviation` must measure within to honour ``tolerance``: (1 - DEVIATION_MARGIN) x it.
+
+    The one place the margin is applied: :func:`fairspline.fair` within a tolerance, with a
+    target (the scale-back of the modification, Eqs. 17–20) and without (automatic fairing,
+    :mod:`fairspline.autofair`), keeps every measured deviation at or below this.
+    """
+    return tolerance * (1.0 - DEVIATION_MARGIN)
 
 #: Grid points per knot span on which sign changes of kappa and dkappa/dt are searched before
 #: they are refined by bisection.  A quintic span's curvature has few extrema, so 64 finds all

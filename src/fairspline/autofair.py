@@ -369,10 +369,10 @@ class _Search:
 
     def __init__(self, curve: BSpline, tolerance: float, ends: str, points: np.ndarray | None,
                  callback: Callable[[int, float, float], Any] | None) -> None:
-        from .analysis import DEVIATION_MARGIN, analyze
+        from .analysis import analyze, deviation_limit
 
         self.curve, self.tolerance, self.points, self.callback = curve, tolerance, points, callback
-        self.limit = tolerance * (1.0 - DEVIATION_MARGIN)  # what trials must measure within
+        self.limit = deviation_limit(tolerance)  # what trials must measure within
         self.smoother = _Smoother(curve, ends)
         self.inflections0 = significant_inflections(curve)
         rep0 = analyze(curve)

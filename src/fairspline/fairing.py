@@ -64,7 +64,7 @@ from ._fair_coarse import COARSE_MIN_SEGMENTS, coarse_curve, coarse_knots, fine_
 from ._fair_model import Problem, State
 from ._fair_step import INITIAL_DAMPING, Iteration, levenberg_marquardt, stop_rule
 from ._jsonable import jsonable
-from .analysis import DEVIATION_MARGIN
+from .analysis import deviation, deviation_limit
 from .bspline import BSpline
 from .errors import InvalidInputError
 from .geometry import _check_curve, default_radius_limit
@@ -303,17 +303,6 @@ class FairingResult:
         )
 
 
-def measured_deviation(curve: BSpline, original: BSpline, points: np.ndarray | None = None, *, samples: int = 8) -> float:
-    """Hausdorff distance between ``curve`` and ``original``, or from ``points`` to ``curve`` if larger.
-
-    What ``tolerance=`` bounds: measured (:func:`fairspline.analysis.deviation`, ``samples``
-    per knot span, refined by Newton's method), never estimated through control-point moves.
-    """
-    from .analysis import deviation
-
-    return deviation(curve, original, samples=samples, points=points)
-
-
 # ---------------------------------------------------------------------- options and checks
 @dataclass(frozen=True, slots=True)
 class _Options:
@@ -414,15 +403,16 @@ def _begin(curve: BSpline, target: Target, opts: _Options) -> tuple[Problem, Sta
     return prob, start
 
 
-def _run(curve: BSpline, target: Target, opts: _Options, callback: Any, *, hull: float | None,
+def _run(curve: BSpline, target: Target, opts: _Options, callback: Any, *, hull_slack: float | None,
          first_iteration: int = 0, max_iterations: int | None = None,
          begun: tuple[Problem, State] | None = None) -> _Run:
-    """Iterate from ``curve`` until :func:`stop_rule` ends it; ``hull`` bounds control-point moves
-    (``begun``: the problem and start :func:`_begin` already made)."""
+    """Iterate from ``curve`` until :func:`stop_rule` ends it; ``hull_slack`` (curve units) bounds
+    every control point's move from ``curve`` (``begun``: the problem and start :func:`_begin`
+    already made)."""
     prob, start = _begin(curve, target, opts) if begun is None else begun
     limit = opts.max_iterations if max_iterations is None else max_iterations
     history: list[IterationInfo] = []
-    coarse = _coarse_start(curve, target, opts, prob, start) if hull is None and limit > 0 else None
+    coarse = _coarse_start(curve, target, opts, prob, start) if hull_slack is None and limit > 0 else None
     skip, note, used, damping = 0, "", 0, None
     if coarse is not None:  # entry 1: the coarse-to-fine start, one outer iteration
         state, damping, used, segments = coarse
@@ -436,7 +426,7 @@ def _run(curve: BSpline, target: Target, opts: _Options, callback: Any, *, hull:
         if verdict is not None:
             return _Run(prob, history, record, (verdict[0], verdict[1] + note), used)
         start, skip = state, 1
-    lm = levenberg_marquardt(prob, start, tolerance=hull, gtol=opts.gtol, damping=damping)
+    lm = levenberg_marquardt(prob, start, hull_slack=hull_slack, gtol=opts.gtol, damping=damping)
     for k, record in enumerate(lm):
         if k == 0 and skip:  # the coarse start, already recorded
             continue
@@ -470,7 +460,7 @@ def _coarse_start(curve: BSpline, target: Target, opts: _Options, prob: Problem,
         return None
     if not represents(begun[1].cost, start.cost):  # not the same problem on fewer unknowns
         return None
-    run = _run(fitted, target, coarse_opts, None, hull=None, begun=begun)
+    run = _run(fitted, target, coarse_opts, None, hull_slack=None, begun=begun)
     faired = run.curve
     disp = fine_displacement(curve, lambda t: faired._evaluate(t) - fitted._evaluate(t))
     state = prob.evaluate(prob.constraints.apply_t(disp.ravel()))
@@ -526,35 +516,54 @@ def _finish(run: _Run, curve: BSpline, target: Target, opts: _Options, points: n
     return result
 
 
+# ---------------------------------------------------------------------- within a tolerance
+# Both ways of fairing within ``tolerance`` (a measured curve-to-curve distance) live here:
+# without a target, the automatic fairing of :mod:`fairspline.autofair`; with one, the
+# scale-back below, whose second run bounds each control point's move by a *hull slack*.
+# Both keep the measured deviation within analysis.deviation_limit(tolerance).
+def measured_deviation(curve: BSpline, original: BSpline, points: np.ndarray | None = None, *, samples: int = 8) -> float:
+    """Hausdorff distance between ``curve`` and ``original``, or from ``points`` to ``curve`` if larger.
+
+    What ``tolerance=`` bounds: measured (:func:`fairspline.analysis.deviation`, ``samples``
+    per knot span, refined by Newton's method), never estimated through control-point moves.
+    """
+    return deviation(curve, original, samples=samples, points=points)
+
+
 def _fair_within_tolerance(curve: BSpline, target: Target, opts: _Options, points: np.ndarray | None,
                            callback: Any, first: _Run) -> FairingResult:
-    """The unconstrained result strayed beyond the tolerance: scale back, then fair within the slack.
+    """``first`` (the unconstrained modification, Eqs. 17–20) if it is within the tolerance;
+    otherwise scale back, then fair within the slack.
 
     Q(α) = Q_0 + α (Q_1 - Q_0) for the largest α whose measured deviation is within the
     tolerance (bisection), then a second run from Q(α) with every control point kept within
-    the remaining slack δ - dev(Q(α)): by the convex hull property the curve moves at most
-    that far, so the total stays within δ.
+    the remaining slack δ - dev(Q(α)) (the hull slack): by the convex hull property the curve
+    moves at most that far, so the total stays within δ.
     """
     assert opts.tolerance is not None
-    tol = opts.tolerance * (1.0 - DEVIATION_MARGIN)
+    limit = deviation_limit(opts.tolerance)
+    dev_first = measured_deviation(first.curve, curve, points)
+    if dev_first <= limit:
+        return _finish(first, curve, target, opts, points, deviation=dev_first)
     q0, q1 = curve.control_points, first.curve.control_points
     lo, hi, dev_lo = 0.0, 1.0, 0.0
     for _ in range(_BLEND_STEPS):
         mid = 0.5 * (lo + hi)
         dev = measured_deviation(curve.with_control_points(q0 + mid * (q1 - q0)), curve, points)
-        if dev <= tol:
+        if dev <= limit:
             lo, dev_lo = mid, dev
         else:
             hi = mid
     used = len(first.history) - 1
     rest = max(opts.max_iterations - used, 0)
     second = _run(curve.with_control_points(q0 + lo * (q1 - q0)), target, opts, callback,
-                  hull=(tol - dev_lo) * _SLACK_SAFETY, first_iteration=used, max_iterations=rest)
+                  hull_slack=(limit - dev_lo) * _SLACK_SAFETY, first_iteration=used, max_iterations=rest)
     if second.history[0].cost > first.history[0].cost:
         # the straight way back crossed a ridge of the cost: start from the input instead, every
         # control point within the tolerance (never worse than the input)
         lo, dev_lo = 0.0, 0.0
-        second = _run(curve, target, opts, callback, hull=tol * _SLACK_SAFETY, first_iteration=used, max_iterations=rest)
+        second = _run(curve, target, opts, callback, hull_slack=limit * _SLACK_SAFETY, first_iteration=used,
+                      max_iterations=rest)
     history = first.history[:1] + second.history  # the input, then the scaled-back start and its steps
     final_dev = measured_deviation(second.curve, curve, points)
     status, reason = second.verdict
@@ -564,7 +573,7 @@ def _fair_within_tolerance(curve: BSpline, target: Target, opts: _Options, point
         status = "constrained"
         then = (f"the unconstrained run used the whole budget (max_iterations = {opts.max_iterations})" if rest == 0
                 else f"faired within the remaining slack ({second.verdict[1]})")
-        reason = (f"tolerance: the unconstrained result moved {measured_deviation(first.curve, curve, points):.6g} "
+        reason = (f"tolerance: the unconstrained result moved {dev_first:.6g} "
                   f"(more than tolerance = {opts.tolerance:.6g}); the change was scaled back to {lo:.3g} of it and "
                   f"{then}, ending at a deviation of {final_dev:.6g}")
     return _finish(second, curve, target, opts, points, history=history, verdict=(status, reason), deviation=final_dev)
@@ -590,8 +599,8 @@ def _fair_auto(curve: BSpline, opts: _Options, points: np.ndarray | None, callba
     # distance from it, and keep it so that it can be applied to other curves
     prof = profile(found.curve, opts.samples, radius_limit=opts.radius_limit)
     target = from_samples(prof.s_bar, curvature=prof.kappa)
-    run = _run(found.curve, target, opts, None, hull=None, max_iterations=0)
-    before = _run(curve, target, opts, None, hull=None, max_iterations=0).history[0]
+    run = _run(found.curve, target, opts, None, hull_slack=None, max_iterations=0)
+    before = _run(curve, target, opts, None, hull_slack=None, max_iterations=0).history[0]
     after = run.history[0]
     history = [before, IterationInfo(len(found.trials), after.cost, after.rms_relative_error,
                                      after.max_relative_error, found.smoothing, status=found.status)]
@@ -724,10 +733,7 @@ def fair(
             raise InvalidInputError("tolerance must be given for automatic fairing (no target); got none")
         return _fair_auto(curve, opts, pts, callback)
     assert isinstance(target, Target)
-    first = _run(curve, target, opts, callback, hull=None)
+    first = _run(curve, target, opts, callback, hull_slack=None)
     if opts.tolerance is None:
         return _finish(first, curve, target, opts, pts)
-    dev = measured_deviation(first.curve, curve, pts)
-    if dev <= opts.tolerance * (1.0 - DEVIATION_MARGIN):
-        return _finish(first, curve, target, opts, pts, deviation=dev)
     return _fair_within_tolerance(curve, target, opts, pts, callback, first)
