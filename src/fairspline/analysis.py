@@ -397,16 +397,22 @@ def log_aesthetic_line(target: Any, perimeter: float) -> tuple[float, float, flo
     return alpha, intercept, math.log(a0), math.log(a1)
 
 
-def _closest_distances(points: np.ndarray, curve: BSpline, per_span: int) -> np.ndarray:
-    """Distance from each point to ``curve``: nearest dense sample, then Newton on t."""
-    from scipy.spatial import cKDTree
+#: Newton iterations of :func:`_closest_distances` (it stops earlier once a step is below
+#: 1e-15 of the domain).
+_CLOSEST_NEWTON = 12
 
-    t_grid = _grid(curve, 4 * per_span)
-    tree = cKDTree(curve._evaluate(t_grid))
-    _, i = tree.query(points)
-    t = t_grid[i]
+
+def _closest_parameters(curve: BSpline, points: np.ndarray, t: np.ndarray, *, iterations: int,
+                       stop: float = 0.0) -> np.ndarray:
+    """Closest-point parameters by Newton's method on (R(t) - p) . R'(t) = 0, from ``t``.
+
+    The one closest-point rule (:func:`deviation` here, the anchor reprojection of
+    :mod:`fairspline.autofair`): at most ``iterations`` steps f / f' with f' = |R'|² +
+    (R - p) . R'', none where f' <= 0 (no minimum nearby), t kept in the domain; stops once
+    every step is at most ``stop`` times the domain length.
+    """
     a, b = curve.domain
-    for _ in range(12):
+    for _ in range(iterations):
         d = curve._derivatives(t, 2)
         diff = d[0] - points
         f = np.einsum("ij,ij->i", diff, d[1])
@@ -414,8 +420,19 @@ def _closest_distances(points: np.ndarray, curve: BSpline, per_span: int) -> np.
         with np.errstate(divide="ignore", invalid="ignore"):
             step = np.nan_to_num(np.where(fp > 0, f / fp, 0.0))
         t = np.clip(t - step, a, b)
-        if np.max(np.abs(step)) <= 1e-15 * (b - a):
+        if np.max(np.abs(step)) <= stop * (b - a):
             break
+    return t
+
+
+def _closest_distances(points: np.ndarray, curve: BSpline, per_span: int) -> np.ndarray:
+    """Distance from each point to ``curve``: nearest dense sample, then Newton on t."""
+    from scipy.spatial import cKDTree
+
+    t_grid = _grid(curve, 4 * per_span)
+    tree = cKDTree(curve._evaluate(t_grid))
+    _, i = tree.query(points)
+    t = _closest_parameters(curve, points, t_grid[i], iterations=_CLOSEST_NEWTON, stop=1e-15)
     dist_newton = np.linalg.norm(curve._evaluate(t) - points, axis=1)
     dist_grid = np.linalg.norm(curve._evaluate(t_grid[i]) - points, axis=1)
     return np.minimum(dist_newton, dist_grid)

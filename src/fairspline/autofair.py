@@ -51,6 +51,7 @@ import scipy.sparse.linalg
 
 from . import _banded
 from ._numeric import basis_function_derivatives, find_spans, gauss_legendre
+from .analysis import _closest_parameters
 from .bspline import BSpline
 
 __all__ = [
@@ -70,6 +71,9 @@ ANCHORS_PER_SPAN = 8
 ENERGY_ORDER = 3
 #: Rounds of parameter correction (anchors moved to the closest points) per trial.
 REPROJECTIONS = 2
+#: Newton steps per reprojection (:func:`fairspline.analysis._closest_parameters`, from the last
+#: parameters, so a few suffice).
+_ANCHOR_NEWTON = 4
 #: Bisection steps on log10 λ once the feasible boundary is bracketed (a factor 10**(3/2**k)).
 BISECTION_STEPS = 10
 #: Bracketing: log10 λ starts at 0 (data and energy terms of equal weight) and moves in steps
@@ -171,7 +175,11 @@ def _end_rows(curve: BSpline, ends: str) -> tuple[scipy.sparse.csr_matrix, np.nd
 
     The same conditions :func:`fairspline.fair` keeps: ``"G0"`` end points; ``"G1"`` end
     points and tangent directions (the normal part of R' is zero); ``"G2"`` end points, R'
-    and the normal part of R''; ``"fixed-control-points"`` q_0 and q_{N-1}.
+    and the normal part of R''; ``"fixed-control-points"`` q_0 and q_{N-1}.  Still a second
+    copy of :func:`fairspline._fair_ends.end_rows`: built from those rows (C v = C v_0) the
+    right-hand sides and the near-zero basis entries differ in the last digits, and the
+    bisection of :class:`_Search` turns that into different choices (31 of the 289 fingerprint
+    results of scripts/fingerprint.py); merging them waits for a change allowed to move results.
     """
     n = curve.n_control_points
     rows: list[scipy.sparse.csr_matrix] = []
@@ -265,7 +273,7 @@ class _Smoother:
         new = self.curve
         for _ in range(REPROJECTIONS + 1):
             new = self._solve_at(u, self.unit * 10.0**log_lambda)
-            u = _closest_parameters(new, self.anchors, u)
+            u = _closest_parameters(new, self.anchors, u, iterations=_ANCHOR_NEWTON)
         dist = np.linalg.norm(new.evaluate(u) - self.anchors, axis=1)
         per_span = np.zeros(self.curve.n_segments)
         np.maximum.at(per_span, self.span_of_anchor, dist)
@@ -315,19 +323,6 @@ def _constrained_band_solve(a: scipy.sparse.csr_matrix, rhs: np.ndarray, c_rows:
     zt = z.reshape(n, k, 2).transpose(1, 0, 2).reshape(k, 2 * n)  # row i: (A ⊗ I₂)⁻¹ c_i
     mu = np.linalg.solve(cd @ zt.T, cd @ v0 - c_rhs)
     return v0 - zt.T @ mu
-
-
-def _closest_parameters(curve: BSpline, points: np.ndarray, t0: np.ndarray, iterations: int = 4) -> np.ndarray:
-    """Newton's method on (R(t) - p) . R'(t) = 0 from t0, kept in the domain."""
-    a, b = curve.domain
-    t = t0.copy()
-    for _ in range(iterations):
-        d = curve.derivatives(t, 2)
-        r = d[0] - points
-        f = np.einsum("ij,ij->i", r, d[1])
-        fp = np.einsum("ij,ij->i", d[1], d[1]) + np.einsum("ij,ij->i", r, d[2])
-        t = np.clip(t - f / np.where(fp > 0, fp, 1.0), a, b)
-    return t
 
 
 def fair_within(
