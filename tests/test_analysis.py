@@ -247,3 +247,18 @@ def test_the_energy_refines_only_the_spans_that_need_it(monkeypatch):
     _, dk, speed = real(c, nodes)
     reference = float(np.sum(((dk**2 / speed).reshape(-1, 24) @ w) * np.diff(edges)))
     assert energy == pytest.approx(reference, rel=1e-9)
+
+
+def test_one_inflection_rule_ignores_curvature_of_rounding_size():
+    """A straight run with curvature far below INFLECTION_RTOL / size has no inflection; the
+    automatic fairing's count is analyze's (one rule)."""
+    from fairspline.analysis import INFLECTION_RTOL
+    from fairspline.autofair import significant_inflections
+
+    x = np.linspace(0.0, 10.0, 12)
+    wiggle = 1e-3 * INFLECTION_RTOL * np.sin(3.0 * x)  # sign changes, but of rounding size
+    curve = fs.BSpline.uniform(np.c_[x, wiggle])
+    assert fs.analyze(curve).n_inflections == 0
+    assert significant_inflections(curve) == 0
+    s_curve = fs.BSpline.uniform(np.c_[x - 5.0, np.sin((x - 5.0) / 2.0)])
+    assert significant_inflections(s_curve) == fs.analyze(s_curve).n_inflections == 1

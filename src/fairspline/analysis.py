@@ -21,7 +21,7 @@ from .bspline import BSpline
 from .errors import InvalidInputError
 from .geometry import ArcLength, _check_curve, default_radius_limit, profile
 
-__all__ = ["Analysis", "analyze", "log_curvature_graph", "log_aesthetic_line", "deviation", "point_distances", "is_closed", "DEFAULT_SAMPLES_PER_SPAN", "DEVIATION_MARGIN", "deviation_limit"]
+__all__ = ["Analysis", "analyze", "log_curvature_graph", "log_aesthetic_line", "deviation", "point_distances", "is_closed", "DEFAULT_SAMPLES_PER_SPAN", "DEVIATION_MARGIN", "deviation_limit", "INFLECTION_RTOL"]
 
 #: A tolerance on :func:`deviation` is kept as (1 - DEVIATION_MARGIN) x the tolerance: the
 #: sampled measure (Newton-refined closest points of a few samples per knot span) can miss the
@@ -38,6 +38,12 @@ def deviation_limit(tolerance: float) -> float:
     :mod:`fairspline.autofair`), keeps every measured deviation at or below this.
     """
     return tolerance * (1.0 - DEVIATION_MARGIN)
+
+#: The one inflection rule: an inflection is a sign change of kappa, where |kappa| below
+#: INFLECTION_RTOL / size counts as zero (no sign): straight runs have curvature of rounding
+#: size whose sign means nothing.  :func:`analyze` counts and locates inflections by it, and the
+#: automatic fairing's guarantee "no inflection added" (:mod:`fairspline.autofair`) is stated in it.
+INFLECTION_RTOL = 1e-6
 
 #: Grid points per knot span on which sign changes of kappa and dkappa/dt are searched before
 #: they are refined by bisection.  A quintic span's curvature has few extrema, so 64 finds all
@@ -234,8 +240,9 @@ def analyze(curve: BSpline, *, radius_limit: float | None = None, samples: int =
     Notes
     -----
     dκ/dt = (x'y''' - y'x''') / |R'|³ - 3 κ (R'·R'') / |R'|², and dκ/ds = (dκ/dt) / |R'|.
-    Values within 1e-12 / size of zero count as zero, so a straight stretch is not reported as
-    a run of inflections.
+    Curvature within :data:`INFLECTION_RTOL` / size of zero counts as zero (the one inflection
+    rule), so a straight stretch is not reported as a run of inflections; dkappa/dt within
+    1e-12 |R'|max / size² of zero likewise for the extrema.
 
     Examples
     --------
@@ -256,7 +263,7 @@ def analyze(curve: BSpline, *, radius_limit: float | None = None, samples: int =
     kappa, dk, speed = _kappa_parts(curve, t)
     if not np.all(np.isfinite(kappa)):
         raise InvalidInputError("curve must have non-zero speed |R'(t)| everywhere (curvature is undefined at a cusp); got a cusp")
-    kzero = 1e-12 / size
+    kzero = INFLECTION_RTOL / size
     roots = _periodic_roots if is_closed(curve) else _sign_change_roots
     infl = roots(curve, t, kappa, lambda u: _kappa_parts(curve, u)[0], kzero)
     dkzero = 1e-12 / size**2 * float(np.max(speed))

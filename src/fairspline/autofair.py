@@ -95,9 +95,6 @@ _WEIGHT_RANGE = 1e4
 _CANDIDATES = 3
 #: Samples per span of the final deviation check (denser than the trials' 8).
 _CHECK_SAMPLES = 32
-#: A curvature below this fraction of 1 / size counts as zero when inflections are counted:
-#: straight runs have curvature of rounding size whose sign means nothing.
-_INFLECTION_RTOL = 1e-6
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -128,21 +125,12 @@ class AutoFairOutcome:
     reason: str
 
 
-def significant_inflections(curve: BSpline, *, per_span: int = 24) -> int:
-    """Sign changes of the curvature, ignoring curvature of rounding size.
+def significant_inflections(curve: BSpline) -> int:
+    """Inflections of ``curve`` by the one rule (:data:`fairspline.analysis.INFLECTION_RTOL`):
+    ``analyze(curve).n_inflections``, the count the result reports and the guarantee keeps."""
+    from .analysis import analyze
 
-    κ is sampled at ``per_span`` points per knot span; values with |κ| below
-    1e-6 / size (a straight run's rounding noise) are dropped before the signs are compared.
-    """
-    from .geometry import curvature
-
-    a, b = curve.domain
-    t = np.linspace(a, b, per_span * curve.n_segments + 1)
-    k = np.asarray(curvature(curve, t))
-    size = curve.size()
-    thr = _INFLECTION_RTOL / size if size > 0 else 0.0
-    sgn = np.sign(k[np.abs(k) > thr])
-    return int(np.count_nonzero(sgn[1:] != sgn[:-1]))
+    return analyze(curve).n_inflections
 
 
 def _design(curve: BSpline, t: np.ndarray, nu: int) -> scipy.sparse.csr_matrix:
@@ -369,8 +357,8 @@ class _Search:
         self.curve, self.tolerance, self.points, self.callback = curve, tolerance, points, callback
         self.limit = deviation_limit(tolerance)  # what trials must measure within
         self.smoother = _Smoother(curve, ends)
-        self.inflections0 = significant_inflections(curve)
         rep0 = analyze(curve)
+        self.inflections0 = rep0.n_inflections
         self.key0 = (len(rep0.curvature_extrema_s), float(rep0.curvature_variation_energy))
         self.trials: list[tuple[float, float]] = []
         self.feasible: list[tuple[int, float, BSpline]] = []  # (round, log10 λ, curve) within δ
@@ -444,9 +432,9 @@ class _Search:
         for r in range(self.round + 1):
             ranked += sorted((f for f in self.feasible if f[0] == r), key=lambda f: -f[1])[:_CANDIDATES]
         for _, lg, cand in ranked:
-            if significant_inflections(cand) > self.inflections0:
-                continue
             rep = analyze(cand)
+            if rep.n_inflections > self.inflections0:  # no inflection added (the one rule)
+                continue
             key = (len(rep.curvature_extrema_s), float(rep.curvature_variation_energy))
             if not (key < self.key0 and (best is None or key < best[0])):
                 continue
