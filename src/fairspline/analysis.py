@@ -21,13 +21,29 @@ from .bspline import BSpline
 from .errors import InvalidInputError
 from .geometry import ArcLength, _check_curve, default_radius_limit, profile
 
-__all__ = ["Analysis", "analyze", "log_curvature_graph", "log_aesthetic_line", "deviation", "point_distances", "is_closed", "DEFAULT_SAMPLES_PER_SPAN", "DEVIATION_MARGIN"]
+__all__ = ["Analysis", "analyze", "log_curvature_graph", "log_aesthetic_line", "deviation", "point_distances", "is_closed", "DEFAULT_SAMPLES_PER_SPAN", "DEVIATION_MARGIN", "deviation_limit", "INFLECTION_RTOL"]
 
 #: A tolerance on :func:`deviation` is kept as (1 - DEVIATION_MARGIN) x the tolerance: the
 #: sampled measure (Newton-refined closest points of a few samples per knot span) can miss the
 #: true largest distance between samples by a few parts in 1e7 (measured against dense
 #: polyline oracles), so fairing within a tolerance aims that little bit inside it.
 DEVIATION_MARGIN = 1e-3
+
+
+def deviation_limit(tolerance: float) -> float:
+    """What a :func:`deviation` must measure within to honour ``tolerance``: (1 - DEVIATION_MARGIN) x it.
+
+    The one place the margin is applied: :func:`fairspline.fair` within a tolerance, with a
+    target (the scale-back of the modification, Eqs. 17–20) and without (automatic fairing,
+    :mod:`fairspline.autofair`), keeps every measured deviation at or below this.
+    """
+    return tolerance * (1.0 - DEVIATION_MARGIN)
+
+#: The one inflection rule: an inflection is a sign change of kappa, where |kappa| below
+#: INFLECTION_RTOL / size counts as zero (no sign): straight runs have curvature of rounding
+#: size whose sign means nothing.  :func:`analyze` counts and locates inflections by it, and the
+#: automatic fairing's guarantee "no inflection added" (:mod:`fairspline.autofair`) is stated in it.
+INFLECTION_RTOL = 1e-6
 
 #: Grid points per knot span on which sign changes of kappa and dkappa/dt are searched before
 #: they are refined by bisection.  A quintic span's curvature has few extrema, so 64 finds all
@@ -224,8 +240,9 @@ def analyze(curve: BSpline, *, radius_limit: float | None = None, samples: int =
     Notes
     -----
     dκ/dt = (x'y''' - y'x''') / |R'|³ - 3 κ (R'·R'') / |R'|², and dκ/ds = (dκ/dt) / |R'|.
-    Values within 1e-12 / size of zero count as zero, so a straight stretch is not reported as
-    a run of inflections.
+    Curvature within :data:`INFLECTION_RTOL` / size of zero counts as zero (the one inflection
+    rule), so a straight stretch is not reported as a run of inflections; dkappa/dt within
+    1e-12 |R'|max / size² of zero likewise for the extrema.
 
     Examples
     --------
@@ -246,7 +263,7 @@ def analyze(curve: BSpline, *, radius_limit: float | None = None, samples: int =
     kappa, dk, speed = _kappa_parts(curve, t)
     if not np.all(np.isfinite(kappa)):
         raise InvalidInputError("curve must have non-zero speed |R'(t)| everywhere (curvature is undefined at a cusp); got a cusp")
-    kzero = 1e-12 / size
+    kzero = INFLECTION_RTOL / size
     roots = _periodic_roots if is_closed(curve) else _sign_change_roots
     infl = roots(curve, t, kappa, lambda u: _kappa_parts(curve, u)[0], kzero)
     dkzero = 1e-12 / size**2 * float(np.max(speed))
@@ -387,16 +404,22 @@ def log_aesthetic_line(target: Any, perimeter: float) -> tuple[float, float, flo
     return alpha, intercept, math.log(a0), math.log(a1)
 
 
-def _closest_distances(points: np.ndarray, curve: BSpline, per_span: int) -> np.ndarray:
-    """Distance from each point to ``curve``: nearest dense sample, then Newton on t."""
-    from scipy.spatial import cKDTree
+#: Newton iterations of :func:`_closest_distances` (it stops earlier once a step is below
+#: 1e-15 of the domain).
+_CLOSEST_NEWTON = 12
 
-    t_grid = _grid(curve, 4 * per_span)
-    tree = cKDTree(curve._evaluate(t_grid))
-    _, i = tree.query(points)
-    t = t_grid[i]
+
+def _closest_parameters(curve: BSpline, points: np.ndarray, t: np.ndarray, *, iterations: int,
+                       stop: float = 0.0) -> np.ndarray:
+    """Closest-point parameters by Newton's method on (R(t) - p) . R'(t) = 0, from ``t``.
+
+    The one closest-point rule (:func:`deviation` here, the anchor reprojection of
+    :mod:`fairspline.autofair`): at most ``iterations`` steps f / f' with f' = |R'|² +
+    (R - p) . R'', none where f' <= 0 (no minimum nearby), t kept in the domain; stops once
+    every step is at most ``stop`` times the domain length.
+    """
     a, b = curve.domain
-    for _ in range(12):
+    for _ in range(iterations):
         d = curve._derivatives(t, 2)
         diff = d[0] - points
         f = np.einsum("ij,ij->i", diff, d[1])
@@ -404,8 +427,19 @@ def _closest_distances(points: np.ndarray, curve: BSpline, per_span: int) -> np.
         with np.errstate(divide="ignore", invalid="ignore"):
             step = np.nan_to_num(np.where(fp > 0, f / fp, 0.0))
         t = np.clip(t - step, a, b)
-        if np.max(np.abs(step)) <= 1e-15 * (b - a):
+        if np.max(np.abs(step)) <= stop * (b - a):
             break
+    return t
+
+
+def _closest_distances(points: np.ndarray, curve: BSpline, per_span: int) -> np.ndarray:
+    """Distance from each point to ``curve``: nearest dense sample, then Newton on t."""
+    from scipy.spatial import cKDTree
+
+    t_grid = _grid(curve, 4 * per_span)
+    tree = cKDTree(curve._evaluate(t_grid))
+    _, i = tree.query(points)
+    t = _closest_parameters(curve, points, t_grid[i], iterations=_CLOSEST_NEWTON, stop=1e-15)
     dist_newton = np.linalg.norm(curve._evaluate(t) - points, axis=1)
     dist_grid = np.linalg.norm(curve._evaluate(t_grid[i]) - points, axis=1)
     return np.minimum(dist_newton, dist_grid)

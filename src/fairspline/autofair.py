@@ -51,6 +51,7 @@ import scipy.sparse.linalg
 
 from . import _banded
 from ._numeric import basis_function_derivatives, find_spans, gauss_legendre
+from .analysis import _closest_parameters
 from .bspline import BSpline
 
 __all__ = [
@@ -70,6 +71,9 @@ ANCHORS_PER_SPAN = 8
 ENERGY_ORDER = 3
 #: Rounds of parameter correction (anchors moved to the closest points) per trial.
 REPROJECTIONS = 2
+#: Newton steps per reprojection (:func:`fairspline.analysis._closest_parameters`, from the last
+#: parameters, so a few suffice).
+_ANCHOR_NEWTON = 4
 #: Bisection steps on log10 λ once the feasible boundary is bracketed (a factor 10**(3/2**k)).
 BISECTION_STEPS = 10
 #: Bracketing: log10 λ starts at 0 (data and energy terms of equal weight) and moves in steps
@@ -91,9 +95,6 @@ _WEIGHT_RANGE = 1e4
 _CANDIDATES = 3
 #: Samples per span of the final deviation check (denser than the trials' 8).
 _CHECK_SAMPLES = 32
-#: A curvature below this fraction of 1 / size counts as zero when inflections are counted:
-#: straight runs have curvature of rounding size whose sign means nothing.
-_INFLECTION_RTOL = 1e-6
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -124,21 +125,12 @@ class AutoFairOutcome:
     reason: str
 
 
-def significant_inflections(curve: BSpline, *, per_span: int = 24) -> int:
-    """Sign changes of the curvature, ignoring curvature of rounding size.
+def significant_inflections(curve: BSpline) -> int:
+    """Inflections of ``curve`` by the one rule (:data:`fairspline.analysis.INFLECTION_RTOL`):
+    ``analyze(curve).n_inflections``, the count the result reports and the guarantee keeps."""
+    from .analysis import analyze
 
-    κ is sampled at ``per_span`` points per knot span; values with |κ| below
-    1e-6 / size (a straight run's rounding noise) are dropped before the signs are compared.
-    """
-    from .geometry import curvature
-
-    a, b = curve.domain
-    t = np.linspace(a, b, per_span * curve.n_segments + 1)
-    k = np.asarray(curvature(curve, t))
-    size = curve.size()
-    thr = _INFLECTION_RTOL / size if size > 0 else 0.0
-    sgn = np.sign(k[np.abs(k) > thr])
-    return int(np.count_nonzero(sgn[1:] != sgn[:-1]))
+    return analyze(curve).n_inflections
 
 
 def _design(curve: BSpline, t: np.ndarray, nu: int) -> scipy.sparse.csr_matrix:
@@ -171,7 +163,11 @@ def _end_rows(curve: BSpline, ends: str) -> tuple[scipy.sparse.csr_matrix, np.nd
 
     The same conditions :func:`fairspline.fair` keeps: ``"G0"`` end points; ``"G1"`` end
     points and tangent directions (the normal part of R' is zero); ``"G2"`` end points, R'
-    and the normal part of R''; ``"fixed-control-points"`` q_0 and q_{N-1}.
+    and the normal part of R''; ``"fixed-control-points"`` q_0 and q_{N-1}.  Still a second
+    copy of :func:`fairspline._fair_ends.end_rows`: built from those rows (C v = C v_0) the
+    right-hand sides and the near-zero basis entries differ in the last digits, and the
+    bisection of :class:`_Search` turns that into different choices (31 of the 289 fingerprint
+    results of scripts/fingerprint.py); merging them waits for a change allowed to move results.
     """
     n = curve.n_control_points
     rows: list[scipy.sparse.csr_matrix] = []
@@ -265,7 +261,7 @@ class _Smoother:
         new = self.curve
         for _ in range(REPROJECTIONS + 1):
             new = self._solve_at(u, self.unit * 10.0**log_lambda)
-            u = _closest_parameters(new, self.anchors, u)
+            u = _closest_parameters(new, self.anchors, u, iterations=_ANCHOR_NEWTON)
         dist = np.linalg.norm(new.evaluate(u) - self.anchors, axis=1)
         per_span = np.zeros(self.curve.n_segments)
         np.maximum.at(per_span, self.span_of_anchor, dist)
@@ -317,19 +313,6 @@ def _constrained_band_solve(a: scipy.sparse.csr_matrix, rhs: np.ndarray, c_rows:
     return v0 - zt.T @ mu
 
 
-def _closest_parameters(curve: BSpline, points: np.ndarray, t0: np.ndarray, iterations: int = 4) -> np.ndarray:
-    """Newton's method on (R(t) - p) . R'(t) = 0 from t0, kept in the domain."""
-    a, b = curve.domain
-    t = t0.copy()
-    for _ in range(iterations):
-        d = curve.derivatives(t, 2)
-        r = d[0] - points
-        f = np.einsum("ij,ij->i", r, d[1])
-        fp = np.einsum("ij,ij->i", d[1], d[1]) + np.einsum("ij,ij->i", r, d[2])
-        t = np.clip(t - f / np.where(fp > 0, fp, 1.0), a, b)
-    return t
-
-
 def fair_within(
     curve: BSpline,
     tolerance: float,
@@ -369,13 +352,13 @@ class _Search:
 
     def __init__(self, curve: BSpline, tolerance: float, ends: str, points: np.ndarray | None,
                  callback: Callable[[int, float, float], Any] | None) -> None:
-        from .analysis import DEVIATION_MARGIN, analyze
+        from .analysis import analyze, deviation_limit
 
         self.curve, self.tolerance, self.points, self.callback = curve, tolerance, points, callback
-        self.limit = tolerance * (1.0 - DEVIATION_MARGIN)  # what trials must measure within
+        self.limit = deviation_limit(tolerance)  # what trials must measure within
         self.smoother = _Smoother(curve, ends)
-        self.inflections0 = significant_inflections(curve)
         rep0 = analyze(curve)
+        self.inflections0 = rep0.n_inflections
         self.key0 = (len(rep0.curvature_extrema_s), float(rep0.curvature_variation_energy))
         self.trials: list[tuple[float, float]] = []
         self.feasible: list[tuple[int, float, BSpline]] = []  # (round, log10 λ, curve) within δ
@@ -449,9 +432,9 @@ class _Search:
         for r in range(self.round + 1):
             ranked += sorted((f for f in self.feasible if f[0] == r), key=lambda f: -f[1])[:_CANDIDATES]
         for _, lg, cand in ranked:
-            if significant_inflections(cand) > self.inflections0:
-                continue
             rep = analyze(cand)
+            if rep.n_inflections > self.inflections0:  # no inflection added (the one rule)
+                continue
             key = (len(rep.curvature_extrema_s), float(rep.curvature_variation_energy))
             if not (key < self.key0 and (best is None or key < best[0])):
                 continue
