@@ -144,3 +144,21 @@ def test_values_just_inside_the_domain_are_not_errors():
     c = curve()
     np.testing.assert_array_equal(c.evaluate(2.0 + 1e-13), c.evaluate(2.0))
     assert c.evaluate(-1.0, extrapolate=True).shape == (2,)
+
+
+def test_check_curve_is_the_one_curve_check_of_the_package():
+    c = curve()
+    assert _validate.check_curve(c) is c
+    with pytest.raises(InvalidInputError, match=r"^curve must be a fairspline\.BSpline; got BSpline$"):
+        _validate.check_curve(c.to_scipy())  # scipy's BSpline: the same class name, not ours
+    with pytest.raises(InvalidInputError, match=r"^original must be a fairspline\.BSpline; got list$"):
+        _validate.check_curve([[0.0, 0.0]], "original")
+    space = fs.BSpline(KNOTS, np.c_[CP, CP[:, 0]])
+    with pytest.raises(InvalidInputError, match=r"^curve must be planar \(dimension 2\) for a test; got dimension 3$"):
+        _validate.check_curve(space, planar=" for a test")
+    with pytest.raises(InvalidInputError, match=r"^curve must have degree >= 6 \(why\); got degree 5$"):
+        _validate.check_curve(c, min_degree=6, degree_reason=" (why)")
+    # the public entry points refuse through it with the same words
+    for call in (lambda x: fs.curvature(x, 0.0), fs.analyze, lambda x: fs.fair(x, tolerance=1.0)):
+        with pytest.raises(InvalidInputError, match=r"^curve must be a fairspline\.BSpline; got str$"):
+            call("curve.json")

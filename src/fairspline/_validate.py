@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -24,7 +24,10 @@ __all__ = [
     "as_positive_float",
     "as_choice",
     "as_float",
+    "check_curve",
 ]
+
+_C = TypeVar("_C")
 
 
 def _describe(value: Any) -> str:
@@ -161,3 +164,33 @@ def as_float(value: Any, name: str) -> float:
     if not np.isfinite(x):
         raise InvalidInputError(f"{name} must be a finite number; got {x!r}")
     return x
+
+
+def _is_bspline(value: Any) -> bool:
+    # bspline.py builds on this module, so it cannot be imported here (the layers run
+    # _validate -> bspline): the class is recognised by its qualified name along the MRO,
+    # which is what isinstance(value, BSpline) tests.
+    return any(c.__module__ == "fairspline.bspline" and c.__qualname__ == "BSpline" for c in type(value).__mro__)
+
+
+def check_curve(
+    curve: _C,
+    name: str = "curve",
+    *,
+    planar: str | None = None,
+    min_degree: int = 1,
+    degree_reason: str = "",
+) -> _C:
+    """The one check of a curve argument used by every public entry point: a fairspline.BSpline.
+
+    ``planar`` (a reason, may be "") requires dimension 2; ``min_degree`` with its reason
+    requires that degree.
+    """
+    if not _is_bspline(curve):
+        raise InvalidInputError(f"{name} must be a fairspline.BSpline; got {type(curve).__name__}")
+    c: Any = curve
+    if planar is not None and c.dimension != 2:
+        raise InvalidInputError(f"{name} must be planar (dimension 2){planar}; got dimension {c.dimension}")
+    if c.degree < min_degree:
+        raise InvalidInputError(f"{name} must have degree >= {min_degree}{degree_reason}; got degree {c.degree}")
+    return curve

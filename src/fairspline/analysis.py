@@ -19,7 +19,7 @@ from . import _validate
 from ._numeric import gauss_legendre, kappa_from_derivatives, kappa_rate_from_derivatives
 from .bspline import BSpline
 from .errors import InvalidInputError
-from .geometry import ArcLength, _check_curve, default_radius_limit, profile
+from .geometry import ArcLength, default_radius_limit, profile
 
 __all__ = ["Analysis", "analyze", "log_curvature_graph", "log_aesthetic_line", "deviation", "point_distances", "is_closed", "DEFAULT_SAMPLES_PER_SPAN", "DEVIATION_MARGIN"]
 
@@ -39,7 +39,7 @@ _ENERGY_TOL = 1e-10
 
 
 def _check_planar(curve: Any, name: str = "curve") -> BSpline:
-    return _check_curve(curve, name, planar="", min_degree=2, degree_reason=" (curvature must exist)")
+    return _validate.check_curve(curve, name, planar="", min_degree=2, degree_reason=" (curvature must exist)")
 
 
 def _kappa_parts(curve: BSpline, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -67,7 +67,7 @@ from ._jsonable import jsonable
 from .analysis import DEVIATION_MARGIN
 from .bspline import BSpline
 from .errors import InvalidInputError
-from .geometry import _check_curve, default_radius_limit
+from .geometry import default_radius_limit
 from .targets import Target
 
 __all__ = [
@@ -339,7 +339,7 @@ def _check_ends(ends: Any) -> str:
 
 def _check_options(curve: BSpline, target: Any, callback: Any, **options: Any) -> _Options:
     """Refuse bad input with a message naming the rule; the options normalized."""
-    _check_curve(curve, planar="", min_degree=3, degree_reason=" (curvature must vary continuously)")
+    _validate.check_curve(curve, planar="", min_degree=3, degree_reason=" (curvature must vary continuously)")
     if not curve.size() > 0:
         raise InvalidInputError("curve must have control points that are not all equal; got a single point")
     if target is not None and not isinstance(target, Target):

@@ -61,28 +61,6 @@ def _compiled(curve: BSpline) -> Any | None:
     return curve._pp() if _backend.RUST else None
 
 
-def _check_curve(
-    curve: Any,
-    name: str = "curve",
-    *,
-    planar: str | None = None,
-    min_degree: int = 1,
-    degree_reason: str = "",
-) -> BSpline:
-    """The one check of a curve argument used by every public entry point.
-
-    ``planar`` (a reason, may be "") requires dimension 2; ``min_degree`` with its reason
-    requires that degree.
-    """
-    if not isinstance(curve, BSpline):
-        raise InvalidInputError(f"{name} must be a fairspline.BSpline; got {type(curve).__name__}")
-    if planar is not None and curve.dimension != 2:
-        raise InvalidInputError(f"{name} must be planar (dimension 2){planar}; got dimension {curve.dimension}")
-    if curve.degree < min_degree:
-        raise InvalidInputError(f"{name} must have degree >= {min_degree}{degree_reason}; got degree {curve.degree}")
-    return curve
-
-
 #: The smallest positive normal float (np.finfo is slow to ask on every call).
 _TINY = float(np.finfo(float).tiny)
 
@@ -134,7 +112,7 @@ def curvature_vector(curve: BSpline, t: Any) -> np.ndarray:
     identity (a x b) x a = b (a.a) - a (a.b), valid in 2D and 3D.  Where R' = 0 the result is
     NaN (the curvature of a cusp is undefined).
     """
-    d1, d2, scalar = _first_second(_check_curve(curve), t)
+    d1, d2, scalar = _first_second(_validate.check_curve(curve), t)
     v = curvature_vector_from_derivatives(d1, d2)
     return v[0] if scalar else v
 
@@ -152,7 +130,7 @@ def curvature(curve: BSpline, t: Any) -> np.ndarray | float:
     >>> float(curvature(line, 0.5))
     0.0
     """
-    curve = _check_curve(curve)
+    curve = _validate.check_curve(curve)
     form = _compiled(curve)
     if form is not None:
         tt, scalar = curve._params(t, extrapolate=False)
@@ -192,7 +170,7 @@ def radius_of_curvature(curve: BSpline, t: Any, *, limit: float | None = None) -
     limit : float, optional
         The paper's limit value; default :func:`default_radius_limit`.
     """
-    curve = _check_curve(curve)
+    curve = _validate.check_curve(curve)
     limit = default_radius_limit(curve) if limit is None else _validate.as_positive_float(limit, "limit")
     form = _compiled(curve)
     if form is not None:
@@ -264,7 +242,7 @@ class ArcLength:
     __slots__ = ("curve", "tol", "_edges", "_cum", "total")
 
     def __init__(self, curve: BSpline, *, tol: float = DEFAULT_ARC_TOL) -> None:
-        self.curve = _check_curve(curve)
+        self.curve = _validate.check_curve(curve)
         self.tol = _validate.as_positive_float(tol, "tol")
         edges, cum = self._build()
         self._edges = edges
@@ -519,7 +497,7 @@ def profile(
     backend writes every station straight into it, the numpy one works in blocks of
     16384 stations.
     """
-    curve = _check_curve(curve)
+    curve = _validate.check_curve(curve)
     samples = _validate.as_int(samples, "samples", minimum=2)
     if samples > PROFILE_MAX_SAMPLES:
         raise InvalidInputError(

@@ -29,7 +29,7 @@ import numpy as np
 from . import _validate
 from .bspline import BSpline
 from .errors import InvalidInputError, MissingDependencyError
-from .geometry import ArcLength, _check_curve, curvature, default_radius_limit, profile, radius_of_curvature
+from .geometry import ArcLength, curvature, default_radius_limit, profile, radius_of_curvature
 
 __all__ = [
     "COMB_FRACTION",
@@ -167,7 +167,7 @@ def default_stations(curve: BSpline) -> int:
     >>> default_stations(BSpline.uniform(np.random.default_rng(0).normal(size=(80, 2))))
     301
     """
-    return max(121, 4 * _check_curve(curve).n_segments + 1)
+    return max(121, 4 * _validate.check_curve(curve).n_segments + 1)
 
 
 def display_radius_limit(curve: BSpline, *, factor: float = DISPLAY_RADIUS_FACTOR) -> float:
@@ -176,7 +176,7 @@ def display_radius_limit(curve: BSpline, *, factor: float = DISPLAY_RADIUS_FACTO
     Near-straight stretches and inflections have huge radii; capping them at a few times the
     typical radius keeps the rest of the radius plot readable (the cap is shown in the legend).
     """
-    prof = profile(_check_curve(curve), 201)
+    prof = profile(_validate.check_curve(curve), 201)
     lim = prof.radius_limit
     free = np.abs(prof.radius[~prof.capped])
     if free.size:
@@ -267,7 +267,7 @@ def plot_curve(
     >>> ax.get_aspect()
     1.0
     """
-    curve = _check_curve(curve, planar=" for a comb display")
+    curve = _validate.check_curve(curve, planar=" for a comb display")
     if comb is not None:
         comb = _validate.as_choice(comb, "comb", _COMBS)
     samples = _validate.as_int(samples, "samples", minimum=2)
@@ -289,7 +289,7 @@ def plot_curve(
     size = max(float(np.hypot.reduce(dense.max(axis=0) - dense.min(axis=0))), np.finfo(float).tiny)
     view = [dense]  # what the axes limits must hold
     if original is not None:
-        op = _check_curve(original, "original").evaluate(np.linspace(*original.domain, _drawing_points(original, samples)))
+        op = _validate.check_curve(original, "original").evaluate(np.linspace(*original.domain, _drawing_points(original, samples)))
         ax.plot(op[:, 0], op[:, 1], color=_C_ORIGINAL, lw=1.2, ls="--", label="original curve", zorder=2)
         view.append(op)
     P, N = prof.points, prof.normals
@@ -532,11 +532,11 @@ def plot_distribution(
     >>> ax.get_xlabel()
     'arc length s [units]'
     """
-    curve = _check_curve(curve)
+    curve = _validate.check_curve(curve)
     kind = _validate.as_choice(kind, "kind", ("curvature", "radius", "both"))
     samples = _validate.as_int(samples, "samples", minimum=2)
     if original is not None:
-        _check_curve(original, "original")
+        _validate.check_curve(original, "original")
     _mpl()
     ax = _new_axes(ax)
     limit = default_radius_limit(curve) if radius_limit is None else _validate.as_positive_float(radius_limit, "radius_limit")

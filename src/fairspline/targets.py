@@ -36,7 +36,6 @@ import numpy as np
 from . import _validate
 from .bspline import BSpline
 from .errors import FormatError, InvalidInputError
-from .geometry import _check_curve as _geometry_check
 from .geometry import cap_radius as _cap_radius
 
 __all__ = [
@@ -463,7 +462,7 @@ def from_samples(s: Any, radius: Any = None, *, curvature: Any = None) -> Target
 
 # ---------------------------------------------------------------------- from a curve
 def _check_curve(curve: Any) -> BSpline:
-    return _geometry_check(curve, planar=" for a signed radius target")
+    return _validate.check_curve(curve, planar=" for a signed radius target")
 
 
 def _distribution(curve: BSpline, samples: int, radius_limit: float | None):
