@@ -485,11 +485,11 @@ def test_usage_errors_read_name_must_rule_got_actual(capsys, curve_json, points_
         (("interpolate", str(points_csv), "-o"), "-o/--output must be followed by a value; got none"),
         (("interpolate", str(points_csv), "--parametrization", "foo"), "--parametrization must be one of uniform, chord, centripetal; got 'foo'"),
         (("target", str(curve_json), "--polynomial", "two"), "--polynomial must be 1, 2 or 3"),
-        (("target", str(curve_json), "--smooth", "4"), "--smooth must be 3, 5, 7 or 9"),
+        (("target", str(curve_json), "--smooth", "4"), "window must be one of 3, 5, 7, 9 (Eq. (16) g1 ... g4); got 4"),
         (("target", str(curve_json), "--smooth", "5", "--iterations", "-1"), "--iterations must be an integer >= 0; got '-1'"),
         (("target", str(curve_json), "--arc", "nan"), "--arc must be a finite non-zero number; got 'nan'"),
         (("target", str(curve_json), "--arc", "5", "--polynomial", "1"), "--polynomial must not be combined with --arc"),
-        (("target", str(curve_json), "--log-aesthetic", "1", "-10", "40"), "--log-aesthetic R0 and R1 must be non-zero with the same sign; got -10 and 40"),
+        (("target", str(curve_json), "--log-aesthetic", "1", "-10", "40"), "radius_start and radius_end must be non-zero with the same sign; got -10.0 and 40.0"),
         (("fair", str(curve_json), "--arc", "5", "--tolerance", "inf"), "--tolerance must be a finite number > 0; got 'inf'"),
         (("fair", str(curve_json), "--arc", "5", "--max-iterations", "1.5"), "--max-iterations must be an integer >= 0; got '1.5'"),
         (("fair", str(curve_json), "--arc", "5", "--ends", "G3"), "--ends must be one of"),
@@ -532,7 +532,7 @@ def test_a_zero_radius_target_is_refused_without_warnings(capsys, curve_json, tm
     line = one_line_error(*run(capsys, "fair", str(curve_json), "--coefficients", "0", "-o", str(out))[::2],
                           "target must have a non-zero radius")
     assert "Warning" not in line and not out.exists()
-    one_line_error(*run(capsys, "target", str(curve_json), "--coefficients", "0", "0", "1")[::2], "got radius 0 at s̄ = 0")
+    one_line_error(*run(capsys, "target", str(curve_json), "--coefficients", "0", "0", "1")[::2], "got radius 0 at s_bar = 0")
     # a straight-line target in curvature space is fine (zero curvature, infinite radius)
     assert run(capsys, "target", str(curve_json), "--clothoid", "0", "0", "-q")[0] == 0
 

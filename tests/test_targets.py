@@ -324,3 +324,65 @@ def test_relative_error_in_radius_and_in_curvature():
         t.relative_error(sb, kappa[:3], 100.0)
     with pytest.raises(InvalidInputError, match="radius_limit must be"):
         t.relative_error(sb, kappa, 0.0)
+
+
+# ---------------------------------------------------------------------- the rules every target keeps
+@pytest.mark.parametrize(
+    "call, at",
+    [
+        (lambda: targets.polynomial([1.0, -2.0]), "0.5"),  # zero radius exactly at a station
+        (lambda: targets.polynomial([1.0, -2.1]), "0.476"),  # through zero between two stations
+        (lambda: targets.polynomial([0.1, 0.0, -1.0]), "0.316"),
+        (lambda: targets.from_samples([0.0, 1.0], [10.0, -5.0]), "0.667"),  # linear: exactly at 2/3
+        (lambda: targets.polynomial([1e308, 1e308], space="curvature"), "0.798"),  # curvature overflows
+        (lambda: targets.Target.from_dict({"format": "fairspline.target", "version": 1, "kind": "polynomial",
+                                           "coefficients": [0.0]}), "0"),
+        (lambda: targets.from_options("polynomial", coefficients=[1.0, -2.0]), "0.5"),
+    ],
+    ids=["station", "between", "quadratic", "samples", "overflow", "document", "from_options"],
+)
+def test_every_target_has_a_finite_curvature_on_the_whole_curve(call, at):
+    with pytest.raises((InvalidInputError, FormatError)) as exc:  # a document's field is wrong: FormatError
+        call()
+    assert str(exc.value) == ("target must have a non-zero radius (finite curvature) on 0 <= s_bar <= 1; "
+                              f"got radius 0 at s_bar = {at}")
+
+
+def test_curvature_targets_may_pass_through_zero_and_radius_targets_may_be_huge():
+    assert targets.polynomial([0.1, -0.2], space="curvature").radius(0.5) == np.inf  # an inflection
+    assert targets.clothoid(0.0, 0.0).curvature(0.3) == 0.0  # a straight line
+    assert targets.polynomial([1.0, -0.999]).radius(1.0) == pytest.approx(0.001)  # small, never zero
+    assert targets.from_samples([0.0, 1.0], [-10.0, -5.0]).radius(0.5) == -7.5
+
+
+def test_fair_refuses_a_target_with_a_zero_radius_it_used_to_run():
+    # before, fair() ran such a target (the CLI alone refused it); now the target cannot exist,
+    # whichever way it is built (constructor, document, from_options: the CLI, the editor, batch)
+    a = np.linspace(0, 1.5, 9)
+    curve = fs.BSpline.uniform(np.c_[5 * np.cos(a), 5 * np.sin(a)])
+    with pytest.raises(InvalidInputError, match=r"^target must have a non-zero radius"):
+        fs.fair(curve, targets.polynomial([5.0, -10.0]))
+    doc = {"format": "fairspline.target", "version": 1, "kind": "polynomial", "coefficients": [5.0, -10.0]}
+    with pytest.raises(FormatError, match=r"target must have a non-zero radius .* got radius 0 at s_bar = 0\.5"):
+        fs.fair(curve, targets.Target.from_dict(doc))
+
+
+def test_from_options_auto_space_is_the_libraries_rule_for_each_family():
+    assert targets.AUTO_SPACES == {"polynomial": "radius", "samples": "curvature"}
+    assert targets.from_options("polynomial", coefficients=[10.0], space="auto").space == "radius"
+    t = targets.from_options("samples", s=[0.0, 1.0], values=[0.1, -0.1], space="auto")
+    assert t.space == "curvature" and t.radius(0.5) == np.inf
+    assert targets.from_options("samples", s=[0.0, 1.0], values=[10.0, 20.0]).space == "radius"  # None: the default
+    for kind, fixed in targets.FIXED_SPACES.items():
+        with pytest.raises(InvalidInputError, match=f"^space must be '{fixed}' for a '{kind}' target"):
+            targets.Target(kind, "curvature" if fixed == "radius" else "radius", [1.0] * targets.PARAMETER_COUNTS[kind])
+
+
+def test_from_options_refuses_with_the_constructors_words():
+    with pytest.raises(InvalidInputError, match=r"^window must be one of 3, 5, 7, 9 \(Eq\. \(16\) g1 \.\.\. g4\); got 4$"):
+        targets.from_options("smoothed", fs.BSpline.uniform(np.c_[np.arange(8.0), np.arange(8.0) ** 2]), window=4)
+    with pytest.raises(InvalidInputError, match=r"^radius_start and radius_end must be non-zero with the same sign; "
+                                                r"got 10\.0 and -5\.0$"):
+        targets.from_options("log_aesthetic", alpha=1.0, radius_start=10.0, radius_end=-5.0)
+    with pytest.raises(InvalidInputError, match=r"^radius_end must be given for a log_aesthetic target; got none$"):
+        targets.from_options("log_aesthetic", alpha=1.0, radius_start=10.0)

@@ -34,6 +34,28 @@ from typing import Any
 import numpy as np
 
 from . import _validate
+from ._target_rules import (
+    AUTO_SPACES,
+    DEFAULT_SAMPLES,
+    FIXED_SPACES,
+    KINDS,
+    OPTION_KINDS,
+    OPTION_PARAMETERS,
+    PARAMETER_COUNTS,
+    SMOOTHING_WINDOWS,
+    SPACES,
+    TARGET_FORMAT,
+    TARGET_VERSION,
+    check_curvature,
+    check_parameters,
+    check_s_bar,
+    check_space,
+    check_window,
+    option_space,
+    parameters_array,
+    reciprocal,
+    sample_table,
+)
 from .bspline import BSpline
 from .errors import FormatError, InvalidInputError
 from .geometry import cap_radius as _cap_radius
@@ -56,30 +78,11 @@ __all__ = [
     "from_samples",
     "from_options",
     "OPTION_KINDS",
+    "OPTION_PARAMETERS",
+    "FIXED_SPACES",
+    "PARAMETER_COUNTS",
+    "AUTO_SPACES",
 ]
-
-TARGET_FORMAT = "fairspline.target"
-TARGET_VERSION = 1
-KINDS = ("polynomial", "arc", "clothoid", "log_aesthetic", "samples")
-SPACES = ("radius", "curvature")
-#: The windows of Eq. (16): g1 ... g4 average 3, 5, 7 and 9 neighbouring values.
-SMOOTHING_WINDOWS = (3, 5, 7, 9)
-#: Stations (equally spaced in arc length, ends included) at which distributions are sampled.
-DEFAULT_SAMPLES = 201
-
-
-def _check_s_bar(s_bar: Any) -> tuple[np.ndarray, bool]:
-    sb, scalar = _validate.as_params(s_bar, "s_bar")
-    if np.any((sb < -1e-9) | (sb > 1 + 1e-9)):
-        bad = sb[(sb < -1e-9) | (sb > 1 + 1e-9)][0]
-        raise InvalidInputError(f"s_bar must lie in [0, 1] (normalized arc length); got {bad!r}")
-    return np.clip(sb, 0.0, 1.0), scalar
-
-
-def _reciprocal(x: np.ndarray) -> np.ndarray:
-    """1 / x with 1 / 0 = +inf (no warning): radius of zero curvature and vice versa."""
-    with np.errstate(divide="ignore"):
-        return np.where(x == 0, np.inf, 1.0 / np.where(x == 0, 1.0, x))
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -126,49 +129,14 @@ class Target:
     def __post_init__(self) -> None:
         kind = _validate.as_choice(self.kind, "kind", KINDS)
         space = _validate.as_choice(self.space, "space", SPACES)
-        params = np.zeros(0) if self.parameters is None else np.array(self.parameters, dtype=float).ravel()
-        if not np.all(np.isfinite(params)):
-            raise InvalidInputError(f"parameters must be finite; got {params.tolist()}")
-        sb = vals = None
-        if kind == "samples":
-            if self.s_bar is None or self.values is None:
-                raise InvalidInputError("s_bar and values must both be given for a 'samples' target; got None")
-            sb = _validate.as_vector(self.s_bar, "s_bar")
-            vals = _validate.as_vector(self.values, "values")
-            if sb.shape != vals.shape or sb.shape[0] < 2:
-                raise InvalidInputError(
-                    f"s_bar and values must have the same length >= 2; got {sb.shape[0]} and {vals.shape[0]}"
-                )
-            if np.any(np.diff(sb) <= 0) or sb[0] < 0 or sb[-1] > 1:
-                raise InvalidInputError(f"s_bar must increase strictly within [0, 1]; got {sb[:5].tolist()}...")
-            if space == "radius" and np.any(vals == 0):
-                raise InvalidInputError("values must be non-zero radii; got a zero radius")
-            sb.setflags(write=False)
-            vals.setflags(write=False)
-        expected = {"arc": 1, "clothoid": 2, "log_aesthetic": 3}
-        if kind in expected and params.shape[0] != expected[kind]:
-            raise InvalidInputError(f"parameters must have {expected[kind]} entries for a {kind!r} target; got {params.shape[0]}")
-        if kind == "polynomial" and params.shape[0] < 1:
-            raise InvalidInputError("parameters must hold at least one polynomial coefficient; got none")
-        if kind == "arc" and params[0] == 0:
-            raise InvalidInputError("radius must be non-zero (an arc of radius 0 is a point); got 0.0")
-        if kind == "log_aesthetic":
-            alpha, r0, r1 = params
-            if r0 == 0 or r1 == 0 or np.sign(r0) != np.sign(r1):
-                raise InvalidInputError(
-                    f"radius_start and radius_end must be non-zero with the same sign; got {r0!r} and {r1!r}"
-                )
-        if kind in ("arc", "log_aesthetic") and space != "radius":
-            raise InvalidInputError(f"space must be 'radius' for a {kind!r} target; got {space!r}")
-        if kind == "clothoid" and space != "curvature":
-            raise InvalidInputError(f"space must be 'curvature' for a 'clothoid' target; got {space!r}")
-        params.setflags(write=False)
-        object.__setattr__(self, "kind", kind)
-        object.__setattr__(self, "space", space)
-        object.__setattr__(self, "parameters", params)
-        object.__setattr__(self, "s_bar", sb)
-        object.__setattr__(self, "values", vals)
+        params = parameters_array(self.parameters)
+        sb, vals = sample_table(space, self.s_bar, self.values) if kind == "samples" else (None, None)
+        check_parameters(kind, params)
+        check_space(kind, space)
+        for name, value in (("kind", kind), ("space", space), ("parameters", params), ("s_bar", sb), ("values", vals)):
+            object.__setattr__(self, name, value)
         object.__setattr__(self, "note", str(self.note))
+        check_curvature(self._value, space)
 
     def __repr__(self) -> str:
         if self.kind == "samples":
@@ -199,7 +167,7 @@ class Target:
 
     def _curvature(self, sb: np.ndarray) -> np.ndarray:
         v = self._value(sb)
-        return v if self.space == "curvature" else _reciprocal(v)
+        return v if self.space == "curvature" else reciprocal(v)
 
     def radius(self, s_bar: Any) -> np.ndarray | float:
         """Target radius of curvature rho_hat at normalized arc length(s) s_bar (curve units).
@@ -207,14 +175,14 @@ class Target:
         Signed like the curve's radius; where a curvature-space target passes through zero
         curvature the radius is +inf.
         """
-        sb, scalar = _check_s_bar(s_bar)
+        sb, scalar = check_s_bar(s_bar)
         v = self._value(sb)
-        out = v if self.space == "radius" else _reciprocal(v)
+        out = v if self.space == "radius" else reciprocal(v)
         return float(out[0]) if scalar else out
 
     def curvature(self, s_bar: Any) -> np.ndarray | float:
         """Target curvature kappa_hat = 1 / rho_hat at s_bar (1 / curve units, signed)."""
-        sb, scalar = _check_s_bar(s_bar)
+        sb, scalar = check_s_bar(s_bar)
         out = self._curvature(sb)
         return float(out[0]) if scalar else out
 
@@ -252,7 +220,7 @@ class Target:
         >>> t.relative_error([0.0, 0.5], [0.2, -0.1], 1000.0, space="curvature").tolist()
         [1.0, 2.0]
         """
-        sb, _ = _check_s_bar(s_bar)
+        sb, _ = check_s_bar(s_bar)
         k = np.atleast_1d(np.asarray(kappa, dtype=float))
         if k.shape != sb.shape:
             raise InvalidInputError(f"kappa must have one value per station ({sb.shape[0]}); got shape {k.shape}")
@@ -308,7 +276,7 @@ class Target:
         kind = d.get("kind")
         if kind not in KINDS:
             raise FormatError(f"kind must be one of {', '.join(map(repr, KINDS))}; got {kind!r}", field="kind")
-        default_space = {"clothoid": "curvature"}.get(kind, "radius")
+        default_space = FIXED_SPACES.get(kind, "radius")
         space = d.get("space", default_space)
         if space not in SPACES:
             raise FormatError(f"space must be 'radius' or 'curvature'; got {space!r}", field="space")
@@ -627,8 +595,7 @@ def smooth_values(values: Any, window: int, iterations: int = 1) -> np.ndarray:
     [1.0, 1.0, 2.0, 2.0]
     """
     f = _validate.as_vector(values, "values")
-    if window not in SMOOTHING_WINDOWS:
-        raise InvalidInputError(f"window must be one of 3, 5, 7, 9 (Eq. (16) g1 ... g4); got {window!r}")
+    check_window(window)
     iterations = _validate.as_int(iterations, "iterations", minimum=0)
     h = window // 2
     for _ in range(iterations):
@@ -677,8 +644,7 @@ def smoothed(
         Cap for |radius| (curve units); default :func:`fairspline.default_radius_limit`.
     """
     curve = _check_curve(curve)
-    if window not in SMOOTHING_WINDOWS:
-        raise InvalidInputError(f"window must be one of 3, 5, 7, 9 (Eq. (16) g1 ... g4); got {window!r}")
+    check_window(window)
     iterations = _validate.as_int(iterations, "iterations", minimum=0)
     prof = _distribution(curve, samples, radius_limit)
     space = _resolve_space(prof, space, "smoothing")
@@ -699,10 +665,6 @@ def smoothed(
 
 
 # ---------------------------------------------------------------------- one entry for front ends
-#: The families :func:`from_options` builds; the first two are fitted to a curve.
-OPTION_KINDS = ("polynomial_fit", "smoothed", "polynomial", "arc", "clothoid", "log_aesthetic", "samples")
-
-
 def from_options(
     kind: str,
     curve: BSpline | None = None,
@@ -737,8 +699,10 @@ def from_options(
         ``polynomial``: c_0 ... c_k in ascending powers of s_bar.
     window, iterations : int
         ``smoothed``: Eq. (16) window (3, 5, 7, 9; default 3) and passes (default 1).
-    space : {"radius", "curvature"}, optional
+    space : {"auto", "radius", "curvature"}, optional
         Fitted, smoothed, polynomial and sampled targets; the family's default when None.
+        ``"auto"``: the fitted families detect an inflection; a polynomial is in radius and
+        samples are in curvature (:data:`AUTO_SPACES`).
     samples, radius_limit
         Stations and radius cap for the fitted families.
     radius
@@ -753,7 +717,8 @@ def from_options(
     Raises
     ------
     InvalidInputError
-        An unknown kind, a missing option, or an option the family does not take.
+        An unknown kind, a missing option, an option the family does not take, or a target
+        that breaks a rule of its family (e.g. a zero radius somewhere on 0 <= s_bar <= 1).
 
     Examples
     --------
@@ -767,27 +732,8 @@ def from_options(
         ("curvature_start", curvature_start), ("curvature_end", curvature_end), ("alpha", alpha),
         ("radius_start", radius_start), ("radius_end", radius_end), ("s", s), ("values", values),
     ) if value is not None}
-    takes = {
-        "polynomial_fit": ({"degree"}, {"space", "samples", "radius_limit"}),
-        "smoothed": (set(), {"window", "iterations", "space", "samples", "radius_limit"}),
-        "polynomial": ({"coefficients"}, {"space"}),
-        "arc": ({"radius"}, set()),
-        "clothoid": ({"curvature_start", "curvature_end"}, set()),
-        "log_aesthetic": ({"alpha", "radius_start", "radius_end"}, set()),
-        "samples": ({"s", "values"}, {"space"}),
-    }
-    if kind not in takes:
-        raise InvalidInputError(f"kind must be one of {', '.join(OPTION_KINDS)}; got {kind!r}")
-    required, optional = takes[kind]
-    missing = sorted(required - set(given))
-    if missing:
-        raise InvalidInputError(f"{', '.join(missing)} must be given for a {kind} target; got none")
-    extra = sorted(set(given) - required - optional)
-    if extra:
-        raise InvalidInputError(f"{', '.join(extra)} must not be given for a {kind} target (it does not take them); "
-                                f"got {', '.join(extra)}")
-    if kind in ("polynomial_fit", "smoothed") and curve is None:
-        raise InvalidInputError(f"curve must be given for a {kind} target (it is fitted to the curve); got none")
+    _check_options(kind, curve, given)
+    space = option_space(kind, space)
     fitted = {k: given[k] for k in ("space", "samples", "radius_limit") if k in given}
     if kind == "polynomial_fit":
         return polynomial_fit(curve, given["degree"], **fitted)  # type: ignore[arg-type]
@@ -804,3 +750,19 @@ def from_options(
     if space == "curvature":
         return from_samples(s, curvature=values)
     return from_samples(s, values)
+
+
+def _check_options(kind: str, curve: Any, given: dict[str, Any]) -> None:
+    """The family is known, its required options are given and no other (OPTION_PARAMETERS)."""
+    if kind not in OPTION_PARAMETERS:
+        raise InvalidInputError(f"kind must be one of {', '.join(OPTION_KINDS)}; got {kind!r}")
+    required, optional = OPTION_PARAMETERS[kind]
+    missing = sorted(required - set(given))
+    if missing:
+        raise InvalidInputError(f"{', '.join(missing)} must be given for a {kind} target; got none")
+    extra = sorted(set(given) - required - optional)
+    if extra:
+        raise InvalidInputError(f"{', '.join(extra)} must not be given for a {kind} target (it does not take them); "
+                                f"got {', '.join(extra)}")
+    if kind in ("polynomial_fit", "smoothed") and curve is None:
+        raise InvalidInputError(f"curve must be given for a {kind} target (it is fitted to the curve); got none")

@@ -216,7 +216,8 @@ def test_smoothed_and_family_targets(client):
                                          "params": {"alpha": 1.0, "radius_start": 10.0, "radius_end": 40.0}})
     assert r.status_code == 200, r.text
     assert np.allclose([r.json()["radius"][0], r.json()["radius"][-1]], [10.0, 40.0])
-    _assert_4xx(client.post("/api/target", json={"curve": curve, "kind": "log_aesthetic", "params": {"alpha": 1.0}}), 400, "params")
+    _assert_4xx(client.post("/api/target", json={"curve": curve, "kind": "log_aesthetic", "params": {"alpha": 1.0}}), 400,
+                "radius_end, radius_start must be given for a log_aesthetic target; got none")
     _assert_4xx(client.post("/api/target", json={"curve": curve, "kind": "arc", "params": {"diameter": 3}}), 400, "params")
     _assert_4xx(client.post("/api/target", json={"curve": curve, "kind": "smoothed", "window": 4}), 400, "window")
     _assert_4xx(client.post("/api/target", json={"curve": curve, "kind": "fourier"}), 422, "kind")
@@ -517,7 +518,8 @@ def test_space_is_auto_by_default_and_sampled_targets_are_built(client):
     s = r.json()
     assert s["space"] == "curvature" and s["target"]["kind"] == "samples"
     assert np.isclose(np.interp(0.25, s["s_bar"], s["curvature"]), 0.065, rtol=1e-3)
-    _assert_4xx(client.post("/api/target", json={"curve": arch, "kind": "samples", "s": [0, 0.5, 1], "values": [1.0, 2.0]}), 400, "one value per station")
+    _assert_4xx(client.post("/api/target", json={"curve": arch, "kind": "samples", "s": [0, 0.5, 1], "values": [1.0, 2.0]}), 400,
+                "s_bar and values must have the same length >= 2; got 3 and 2")
 
 
 def test_serve_prints_its_url_and_open_opens_it(monkeypatch, capsys):
@@ -702,3 +704,56 @@ def test_each_answer_carries_its_own_warnings_under_concurrent_requests(client):
     with ThreadPoolExecutor(6) as pool:
         answers = list(pool.map(ask, range(120)))
     assert all((len(w) == 1) == bool(odd) for odd, w in answers), [w for _, w in answers]
+
+
+# ---------------------------------------------------------------------- one set of target rules
+#: The same bad target three ways: the library's from_options, the editor's /api/target request
+#: and the command line (the CLI's options become the same from_options call).
+SAME_RULE = [
+    ("log-aesthetic radii of opposite signs",
+     ("log_aesthetic", {"alpha": 1.0, "radius_start": -10.0, "radius_end": 40.0}),
+     {"kind": "log_aesthetic", "params": {"alpha": 1.0, "radius_start": -10.0, "radius_end": 40.0}},
+     ("--log-aesthetic", "1", "-10", "40"),
+     "radius_start and radius_end must be non-zero with the same sign; got -10.0 and 40.0"),
+    ("a radius through zero (infinite curvature)",
+     ("polynomial", {"coefficients": [1.0, -2.0]}),
+     {"kind": "polynomial", "coefficients": [1.0, -2.0]},
+     ("--coefficients", "1", "-2"),
+     "target must have a non-zero radius (finite curvature) on 0 <= s_bar <= 1; got radius 0 at s_bar = 0.5"),
+    ("a smoothing window Eq. (16) does not have",
+     ("smoothed", {"window": 4}),
+     {"kind": "smoothed", "window": 4},
+     ("--smooth", "4"),
+     "window must be one of 3, 5, 7, 9 (Eq. (16) g1 ... g4); got 4"),
+]
+
+
+@pytest.mark.parametrize("what, library, request_fields, cli_options, message", SAME_RULE, ids=[c[0] for c in SAME_RULE])
+def test_the_library_the_editor_and_the_cli_refuse_a_bad_target_with_the_same_words(
+        client, tmp_path, capsys, what, library, request_fields, cli_options, message):
+    from fairspline import targets
+    from fairspline.cli import main
+    from fairspline.errors import InvalidInputError
+
+    doc = _curve(client)
+    kind, options = library
+    with pytest.raises(InvalidInputError) as exc:
+        targets.from_options(kind, _as_bspline(doc), **options)
+    assert str(exc.value) == message
+    body = _assert_4xx(client.post("/api/target", json={"curve": doc, **request_fields}), 400)
+    assert body["detail"] == message
+    path = tmp_path / "curve.json"
+    path.write_text(json.dumps(doc))
+    for command in ("target", "fair"):
+        assert main([command, str(path), *cli_options, "-o", str(tmp_path / "out.json")]) == 2
+        assert capsys.readouterr().err.strip() == f"fairspline {command}: error: {message}"
+    assert not (tmp_path / "out.json").exists()
+
+
+def test_a_target_document_with_a_zero_radius_is_refused_by_fair_with_the_same_words(client):
+    # /api/fair used to run such a target (no check on this path): now the document cannot be read
+    doc = _curve(client)
+    target = {"kind": "polynomial", "space": "radius", "coefficients": [1.0, -2.0]}
+    body = _assert_4xx(client.post("/api/fair", json={"curve": doc, "target": target, "stream": False}), 400)
+    assert body["detail"].endswith("target must have a non-zero radius (finite curvature) on 0 <= s_bar <= 1; "
+                                   "got radius 0 at s_bar = 0.5"), body["detail"]

@@ -28,7 +28,6 @@ __all__ = [
     "add_progress_option",
     "chosen_target_option",
     "target_from_args",
-    "check_target",
     "read_curve",
     "read_points",
     "read_target",
@@ -86,7 +85,7 @@ def add_target_options(p: argparse.ArgumentParser, *, required: bool) -> None:
     x = g.add_mutually_exclusive_group(required=required)
     x.add_argument("--polynomial", type=int_option(1, 3, rule="1, 2 or 3 (linear, quadratic, cubic)"), metavar="DEG", help="least-squares fit of degree 1, 2 or 3 to the curve's distribution")
     x.add_argument("--coefficients", type=finite, nargs="+", metavar="C", help="polynomial in s̄ with these ascending coefficients")
-    x.add_argument("--smooth", type=int_option(allowed=(3, 5, 7, 9), rule="3, 5, 7 or 9 (Eq. (16) g1 ... g4)"), metavar="WINDOW", help="Eq. (16) moving average over 3, 5, 7 or 9 stations")
+    x.add_argument("--smooth", type=int_option(), metavar="WINDOW", help="Eq. (16) moving average over 3, 5, 7 or 9 stations")
     x.add_argument("--arc", type=nonzero, metavar="R", help="constant radius R (signed like the curve's radius)")
     x.add_argument("--clothoid", type=finite, nargs=2, metavar=("K0", "K1"), help="curvature linear in arc length, K0 to K1")
     x.add_argument("--log-aesthetic", type=finite, nargs=3, metavar=("ALPHA", "R0", "R1"), help="linear logarithmic curvature graph")
@@ -117,7 +116,8 @@ def target_recipe(args: argparse.Namespace, *, command: str) -> tuple[str, dict[
     """The target family and the options the command line gives it, checked; None without one.
 
     The checks here are about the command line's options (which ones go together); the
-    values themselves are checked by the library (:func:`fairspline.targets.from_options`).
+    values themselves, and every rule of a target (signs, windows, a non-zero radius on
+    0 <= s_bar <= 1), are checked by the library (:func:`fairspline.targets.from_options`).
     """
     if args.iterations is not None and args.smooth is None:
         raise InvalidInputError(f"--iterations must be used with --smooth; got --iterations {args.iterations} alone")
@@ -129,10 +129,6 @@ def target_recipe(args: argparse.Namespace, *, command: str) -> tuple[str, dict[
         _check_fixed_family(args, "--" + dest.replace("_", "-"), command)
     value = vars(args)[dest]
     options = {fills[0]: value} if len(fills) == 1 else dict(zip(fills, value))
-    if dest == "log_aesthetic":
-        r0, r1 = options["radius_start"], options["radius_end"]
-        if r0 == 0 or r1 == 0 or (r0 > 0) != (r1 > 0):
-            raise InvalidInputError(f"--log-aesthetic R0 and R1 must be non-zero with the same sign; got {r0:g} and {r1:g}")
     options.update({name: vars(args)[name] for name in passes})
     return kind, options
 
@@ -154,21 +150,6 @@ def _check_fixed_family(args: argparse.Namespace, option: str, command: str) -> 
         raise InvalidInputError(f"--space must not be given with {option} (its space is fixed); got --space {args.space}")
     if args.samples is not None and command == "target":
         raise InvalidInputError(f"--samples must not be given with {option} (nothing is sampled); got --samples {args.samples}")
-
-
-def check_target(target: Any) -> None:
-    """A target the fairing can follow: finite curvature (a non-zero radius) on 0 <= s̄ <= 1."""
-    import numpy as np
-
-    s_bar = np.linspace(0.0, 1.0, 1001)
-    with np.errstate(all="ignore"):
-        k = np.asarray(target.curvature(s_bar), dtype=float)
-    bad = ~np.isfinite(k)
-    if bad.any():
-        i = int(np.argmax(bad))
-        raise InvalidInputError(
-            f"target must have a non-zero radius (finite curvature) on 0 <= s̄ <= 1; got radius 0 at s̄ = {s_bar[i]:.3g}"
-        )
 
 
 # ---------------------------------------------------------------------- input / output

@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from .._target_rules import TARGET_FORMAT
 from ..bspline import BSpline
 from ..errors import FairsplineError, FormatError, InvalidInputError
 from ._files import PointSet, atomic_write, read_text
@@ -60,7 +61,6 @@ __all__ = [
 VERSION = 1
 CURVE_FORMAT = "fairspline.curve"
 POINTS_FORMAT = "fairspline.points"
-TARGET_FORMAT = "fairspline.target"
 
 #: Deepest nesting of arrays and objects a document may have.  The native documents nest
 #: three levels (plus what ``meta`` holds); the limit keeps every reader, writer and the

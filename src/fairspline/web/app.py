@@ -373,44 +373,38 @@ def lcg(req: LcgRequest) -> SafeJSONResponse:
 
 
 # ------------------------------------------------------------ targets
+#: The request fields each family of /api/target passes to :func:`fairspline.targets.from_options`
+#: (the fixed families pass ``params``); unset fields (None) are left out.
+REQUEST_OPTIONS = {
+    "polynomial_fit": ("degree", "space"),
+    "polynomial": ("coefficients", "space"),
+    "samples": ("s", "values", "space"),
+    "smoothed": ("window", "iterations", "space"),
+}
+
+
 def _family_options(kind: str, params: dict[str, float]) -> dict[str, float]:
-    # The API's ``params`` are the family's keyword arguments; its own messages name the field.
+    # The API's ``params`` are the family's keyword arguments; a name it does not carry is the
+    # API's to refuse (from_options has no such keyword); a missing one is the library's.
     names = FAMILY_PARAMS[kind]
     unknown = sorted(set(params) - set(names))
     if unknown:
         raise InvalidInputError(f"params must be among {', '.join(names)} for {kind}; got {', '.join(unknown)}")
-    if set(params) != set(names):
-        raise InvalidInputError(f"params must complete the arguments of {kind}({', '.join(names)}); got {sorted(params)}")
     return params
 
 
 def _target_for(req: TargetRequest, curve: BSpline) -> targets.Target:
-    """The request's target, through :func:`fairspline.targets.from_options` (the CLI's path too)."""
+    """The request's target, through :func:`fairspline.targets.from_options` (the CLI's path too):
+    the library holds every rule (windows, what ``space="auto"`` means for each family, zero radii)."""
     if req.kind == "document":
         if req.document is None:
             raise InvalidInputError("document must be given for kind 'document'; got none")
         return target_from_document(req.document)
-    if req.kind == "polynomial_fit":
-        return targets.from_options("polynomial_fit", curve, degree=req.degree, space=req.space)
-    if req.kind == "polynomial":
-        if not req.coefficients:
-            raise InvalidInputError("coefficients must be given for kind 'polynomial'; got none")
-        # a polynomial is written in one space; "auto" (the field's default) means radius here
-        space = "radius" if req.space == "auto" else req.space
-        return targets.from_options("polynomial", coefficients=req.coefficients, space=space)
-    if req.kind == "samples":
-        if req.s is None or req.values is None or len(req.s) != len(req.values):
-            raise InvalidInputError(
-                f"s and values must be given with one value per station for kind 'samples'; got "
-                f"{None if req.s is None else len(req.s)} stations and {None if req.values is None else len(req.values)} values"
-            )
-        space = "curvature" if req.space == "auto" else req.space
-        return targets.from_options("samples", s=req.s, values=req.values, space=space)
-    if req.kind == "smoothed":
-        if req.window not in (3, 5, 7, 9):
-            raise InvalidInputError(f"window must be 3, 5, 7 or 9 (Eq. 16); got {req.window}")
-        return targets.from_options("smoothed", curve, window=req.window, iterations=req.iterations, space=req.space)
-    return targets.from_options(req.kind, None, **_family_options(req.kind, req.params))  # type: ignore[arg-type]
+    if req.kind in REQUEST_OPTIONS:
+        options = {name: getattr(req, name) for name in REQUEST_OPTIONS[req.kind]}
+    else:
+        options = _family_options(req.kind, req.params)
+    return targets.from_options(req.kind, curve, **options)
 
 
 @api.post("/api/target", response_model=TargetResponse, summary="A radius-of-curvature target (paper §4), sampled, with its error on the curve")

@@ -19,7 +19,7 @@ from ..bspline import BSpline
 from ..errors import InvalidInputError
 from ..geometry import cap_radius, profile
 from ..io.json_ import curve_from_dict, curve_to_dict, target_from_dict
-from ..targets import Target
+from ..targets import TARGET_FORMAT, TARGET_VERSION, Target
 from .models import CurveDoc
 
 __all__ = [
@@ -79,8 +79,8 @@ def target_from_document(doc: dict[str, Any]) -> Target:
     """The target of a ``fairspline.target`` document; ``format`` and ``version`` may be left out."""
     _check_finite_document(doc, "target")
     d = dict(doc)
-    d.setdefault("format", "fairspline.target")
-    d.setdefault("version", 1)
+    d.setdefault("format", TARGET_FORMAT)
+    d.setdefault("version", TARGET_VERSION)
     return target_from_dict(d)
 
 

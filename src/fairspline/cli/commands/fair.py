@@ -15,7 +15,6 @@ from .._shared import (
     add_progress_option,
     add_target_options,
     check_output,
-    check_target,
     chosen_target_option,
     created_by,
     info,
@@ -127,8 +126,6 @@ is a terminal (--progress always|never to choose)."""
 
         curve = read_curve(args.curve)
         target = _target(args, curve)
-        if target is not None:
-            check_target(target)
         points = None if args.points is None else read_points(args.points).points
         given = vars(args)
         kwargs = {name: given[name] for name in _FAIR_OPTIONS if given[name] is not None}

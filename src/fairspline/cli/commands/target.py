@@ -11,7 +11,6 @@ from .._shared import (
     add_output_options,
     add_target_options,
     check_output,
-    check_target,
     info,
     read_curve,
     target_from_args,
@@ -70,7 +69,6 @@ an inflection use --space curvature."""
 
         curve = read_curve(args.curve)
         target = target_from_args(args, curve, command="target")
-        check_target(target)
         write_text(args.output, json_.dumps(json_.target_to_dict(target)), args.force)
         info(args, f"target: {describe_target(target)}")
         return EXIT_OK
