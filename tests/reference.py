@@ -16,6 +16,11 @@ import from here; keep the functions general, slow and obviously correct.
   (blossoming / Marsden's identity), e.g. the parabola y = x**2 as a quintic.
 - :func:`quad_arc_length`, :func:`parabola_arc_length`: arc length by adaptive quadrature
   (scipy.integrate.quad, split at the knots) and in closed form.
+- :func:`hausdorff`: the distance between two curves, both ways.  Its one home is the bench's
+  independent deviation measure, ``bench/corpus.py`` (scipy evaluation through
+  ``BSpline.to_scipy``, a k-d tree, golden-section search and Newton steps; none of
+  fairspline's closest-point code), which the bench needs without the tests; here it is only
+  sampled more densely.  :func:`polyline_distances` stays for points against a curve.
 """
 
 from __future__ import annotations
@@ -335,6 +340,22 @@ def polyline_distances(points, poly) -> np.ndarray:
     return best
 
 
-def polyline_hausdorff(p1, p2) -> float:
-    """Hausdorff distance between two dense polylines (both ways)."""
-    return float(max(polyline_distances(p1, p2).max(), polyline_distances(p2, p1).max()))
+def _bench_corpus():
+    """``bench/corpus.py`` as the module ``corpus`` (as tests/test_corpus.py loads it)."""
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    if "corpus" not in sys.modules:
+        spec = importlib.util.spec_from_file_location("corpus", Path(__file__).resolve().parent.parent / "bench" / "corpus.py")
+        assert spec is not None and spec.loader is not None
+        module = importlib.util.module_from_spec(spec)
+        sys.modules["corpus"] = module  # its dataclasses look their module up there
+        spec.loader.exec_module(module)
+    return sys.modules["corpus"]
+
+
+def hausdorff(c1, c2, per_span: int = 300) -> float:
+    """Hausdorff distance between two curves: ``per_span`` samples per knot span of each, and
+    every sample's distance to the other curve (``bench/corpus.py: hausdorff``)."""
+    return _bench_corpus().hausdorff(c1, c2, per_segment=per_span)

@@ -135,14 +135,13 @@ def test_closed_curve_counts_the_extremum_at_the_seam():
 def test_deviation_finds_the_largest_distance_between_samples():
     # a straight run with one control point lifted: the bump's crest lies between the samples
     # of a coarse grid, where a sampled maximum would miss it
-    from reference import polyline_hausdorff
+    from reference import hausdorff
 
     q = np.c_[np.arange(12.0), np.zeros(12)]
     line = fs.BSpline.uniform(q)
     q[6, 1], q[7, 1] = 0.3, 0.17  # crest between knots: a 2-per-span grid misses it by 3 %
     bump = fs.BSpline.uniform(q)
-    dense = lambda c: c.evaluate(np.linspace(*c.domain, 20001))  # noqa: E731
-    truth = polyline_hausdorff(dense(line), dense(bump))
+    truth = hausdorff(line, bump, per_span=2000)
     for samples in (2, 3, 8):
         assert deviation(bump, line, samples=samples) == pytest.approx(truth, rel=1e-7)
 

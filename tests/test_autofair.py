@@ -1,9 +1,10 @@
 """Automatic fairing within a tolerance (fairspline.autofair, ``fair(curve, tolerance=δ)``).
 
-Oracle for the deviation bound: both curves densely sampled (polylines with hundreds of
-vertices per knot span) and the distance of every vertex of one to the other polyline
-(nearest vertex by a k-d tree, then projection onto its two adjacent segments), both ways.
-That is independent of the solver's own measure (Newton projection on a coarser sampling).
+Oracles for the deviation bound: between the curves, reference.hausdorff (the bench's
+independent measure, bench/corpus.py: scipy evaluation, golden-section search and Newton steps,
+sampled densely, both ways); from given points to a curve, the distance of each point to a dense
+polyline of the curve (nearest vertex by a k-d tree, then projection onto its two adjacent
+segments).  Both are independent of the solver's own measure.
 """
 
 import numpy as np
@@ -15,16 +16,12 @@ from scipy.special import fresnel
 import fairspline as fs
 from fairspline.autofair import fair_within, significant_inflections
 
-from reference import polyline_distances, polyline_hausdorff
+from reference import hausdorff, polyline_distances
 
 
 def dense(curve, per_span):
     a, b = curve.domain
     return curve.evaluate(np.linspace(a, b, per_span * curve.n_segments + 1))
-
-
-def hausdorff(c1, c2, per_span=300):
-    return polyline_hausdorff(dense(c1, per_span), dense(c2, per_span))
 
 
 def noisy_clothoid(m=40, sigma=0.002, seed=0):

@@ -15,7 +15,7 @@ from fairspline import BSpline
 from fairspline.cli import main
 from fairspline.io import json_
 
-from reference import polyline_hausdorff
+from reference import hausdorff
 
 COMMANDS = ["interpolate", "fit", "analyze", "target", "fair", "plot", "export", "import", "demo", "serve"]
 
@@ -470,9 +470,8 @@ def test_fair_tolerance_bounds_the_deviation(capsys, curve_json, tmp_path):
                        "--max-iterations", "20", "-o", str(out))
     assert code == 0, err
     a, b = json_.read_curve_json(curve_json), json_.read_curve_json(out)
-    # the measured distance between the curves (dense polylines, both ways), not a parametric one
-    t = np.linspace(*a.domain, 4001)
-    assert polyline_hausdorff(a.evaluate(t), b.evaluate(t)) <= 0.25 * (1 + 1e-6)
+    # the measured distance between the curves (both ways), not a parametric one
+    assert hausdorff(a, b) <= 0.25 * (1 + 1e-6)
     assert not np.allclose(b.control_points, a.control_points)  # it did move
 
 

@@ -20,15 +20,7 @@ from fairspline._fair_model import Problem
 from fairspline.errors import FairsplineError, InvalidInputError
 from fairspline.fairing import FairingResult, IterationInfo, fair
 
-from reference import polyline_hausdorff
-
-
-def hausdorff(c1, c2, per_span=300):
-    """Independent Hausdorff distance: dense polylines, point-to-segment distances both ways."""
-    def dense(c):
-        return c.evaluate(np.linspace(*c.domain, per_span * c.n_segments + 1))
-
-    return polyline_hausdorff(dense(c1), dense(c2))
+from reference import hausdorff
 
 
 def natural(points):
