@@ -762,3 +762,31 @@ pub fn profile_into(
     out.knot_s[0] = 0.0;
     out.knot_s[nb - 1] = total;
 }
+
+/// The radius limit of `geometry.default_radius_limit`: `factor` times the sampled extent
+/// ([`Taylor::extent`], `per_span` samples per piece, at least 1), the extent at least the
+/// smallest normal float as Python's `max(extent, tiny)` has it (a NaN extent stays NaN).
+pub fn default_radius_limit(tay: &Taylor, factor: f64, per_span: usize) -> f64 {
+    let extent = tay.extent(per_span.max(1));
+    factor
+        * if f64::MIN_POSITIVE > extent {
+            f64::MIN_POSITIVE
+        } else {
+            extent
+        }
+}
+
+/// The arc lengths of m >= 2 equally spaced stations and their fractions of `total`: numpy's
+/// `arange(m) * (total / (m - 1))` with the last one `total`, and `s / total` (s itself
+/// when the total is 0).
+pub fn station_lengths(total: f64, s: &mut [f64], s_bar: &mut [f64]) {
+    let m = s.len();
+    let step = total / (m - 1) as f64;
+    for (k, v) in s.iter_mut().enumerate() {
+        *v = k as f64 * step;
+    }
+    s[m - 1] = total;
+    for (q, &v) in s_bar.iter_mut().zip(s.iter()) {
+        *q = if total > 0.0 { v / total } else { v };
+    }
+}
