@@ -23,7 +23,7 @@ pub struct NaturalSolve {
     pub info: usize,
 }
 
-/// The rows of `generation._natural_rows` (Eq. (11) at every point, R'' = R'''' = 0 at both
+/// The rows of `_natural.natural_rows` (Eq. (11) at every point, R'' = R'''' = 0 at both
 /// ends, Eqs. (12)-(13), each end's rows next to its end point) on `knots`, the clamped quintic
 /// knots with one knot at every parameter t_0 ... t_{m-1}, solved as [`super::square_band`] solves
 /// them: the same rows, the same equilibration and the same pivots, so the same result.
@@ -193,7 +193,7 @@ const NB_SLOTS: usize = NB_KL + 1;
 /// Rows evaluated together.
 const NB_BLOCK: usize = 8;
 
-/// The rows of `generation._natural_rows`, evaluated NB_BLOCK at a time in row order (the
+/// The rows of `_natural.natural_rows`, evaluated NB_BLOCK at a time in row order (the
 /// elimination asks for them in order): the position rows of a block side by side, so that
 /// their divisions overlap instead of waiting on each other.
 struct NaturalRows<'a> {
