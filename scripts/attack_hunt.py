@@ -48,7 +48,7 @@ def mutate_ints(data: bytes, rng: random.Random) -> bytes:
 
 def probe(fmt: str, path: Path, limit: float, memory: int) -> tuple[str, float, int]:
     """Read ``path`` unprotected in a forked child: ("ok" | "error" | "signal N" | "memory" | "hang", s, max RSS kB)."""
-    from fairspline.io import _format_module  # noqa: PLC2701 - the readers themselves, unprotected
+    from fairspline.io._formats import format_module as _format_module  # noqa: PLC2701 - the readers themselves, unprotected
 
     module = _format_module(fmt)
     start = time.monotonic()

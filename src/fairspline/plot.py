@@ -632,7 +632,7 @@ def figure_summary(
 def save_figure(fig: Any, path: str | os.PathLike, *, force: bool = False, dpi: int = 110) -> None:
     """Save a figure atomically (format from the suffix: .png, .svg, .pdf); no overwrite
     without ``force``."""
-    from .io._files import atomic_write_with
+    from ._files import atomic_write_with
 
     suffix = os.path.splitext(str(path))[1].lower().lstrip(".")
     if suffix not in ("png", "svg", "pdf"):

@@ -19,7 +19,7 @@ from typing import Any, Iterable
 
 import numpy as np
 
-from ..io import atomic_write, atomic_write_with
+from .._files import atomic_write, atomic_write_with
 
 __all__ = ["ROW_FIELDS", "thumbnail_svg", "write_report", "write_outlines", "write_step_curves", "read_report", "GALLERY_LIMIT"]
 

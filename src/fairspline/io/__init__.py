@@ -15,7 +15,6 @@ curve of a file), :func:`read_points`,
 
 from __future__ import annotations
 
-import importlib
 import os
 import sys
 from pathlib import Path
@@ -23,18 +22,11 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import FormatError, InvalidInputError, MissingDependencyError
-from ._files import (
-    MAX_INPUT_BYTES,
-    PointSet,
-    atomic_write,
-    atomic_write_with,
-    check_overwrite,
-    check_size,
-    input_limits,
-    is_special,
-    read_text,
-)
+from .._files import atomic_write, atomic_write_with, check_overwrite, is_special
+from ..errors import FormatError, InvalidInputError
+from ._common import DEFAULT_SVG_TOLERANCE, as_3d, curve_from_cad, require
+from ._files import MAX_INPUT_BYTES, PointSet, check_size, input_limits, read_text
+from ._formats import format_module, require_spec
 from ._isolate import ISOLATED_FORMATS, read_isolated
 from ._isolate import limits as reader_limits
 
@@ -60,6 +52,9 @@ __all__ = [
     "MAX_INPUT_BYTES",
     "input_limits",
     "reader_limits",
+    "require",
+    "as_3d",
+    "curve_from_cad",
 ]
 
 #: Formats :func:`write_curve` writes.
@@ -68,9 +63,6 @@ EXPORT_FORMATS = ("json", "step", "iges", "dxf", "3dm", "svg")
 IMPORT_FORMATS = ("json", "step", "iges", "dxf", "3dm")
 #: Formats :func:`read_points` reads.
 POINT_FORMATS = ("json", "csv", "dxf", "dat", "txt")
-
-#: SVG default: the certified Bézier error is at most this fraction of ``curve.size()``.
-DEFAULT_SVG_TOLERANCE = 1e-4
 
 _SUFFIXES = {
     ".json": "json",
@@ -86,16 +78,6 @@ _SUFFIXES = {
     ".txt": "txt",
     ".xyz": "txt",
 }
-
-#: format -> (module inside fairspline.io, the pip extra that provides its dependency)
-_MODULES = {
-    "step": ("step", "cad"),
-    "iges": ("iges", "cad"),
-    "dxf": ("dxf", "cad"),
-    "3dm": ("rhino", "cad"),
-    "svg": ("svg", None),
-}
-
 
 def format_from_path(path: str | os.PathLike, allowed: tuple[str, ...] = EXPORT_FORMATS) -> str:
     """The format named by a file's suffix (``.stp`` -> ``"step"``, ``.igs`` -> ``"iges"``, ...).
@@ -124,54 +106,6 @@ def _check_format(fmt: Any, allowed: tuple[str, ...]) -> str:
         options = ", ".join(repr(f) for f in allowed)
         raise InvalidInputError(f"format must be one of {options}; got {fmt!r}")
     return fmt.lower()
-
-
-def _format_module(fmt: str) -> Any:
-    """Import the module for ``fmt``; a missing optional dependency names the extra."""
-    name, extra = _MODULES[fmt]
-    try:
-        return importlib.import_module(f".{name}", __name__)
-    except ImportError as exc:  # pragma: no cover - exercised only without the extra
-        if isinstance(exc, MissingDependencyError):
-            raise
-        raise MissingDependencyError(
-            f"{fmt} files need the optional dependency {exc.name or 'that provides them'}: "
-            f"pip install 'fairspline[{extra}]'"
-        ) from exc
-
-
-#: format -> the third-party module its reader needs
-_DEPENDENCIES = {"step": "OCP", "iges": "OCP", "dxf": "ezdxf", "3dm": "rhino3dm"}
-
-
-def _require_spec(fmt: str) -> None:
-    """MissingDependencyError when ``fmt``'s library is not installed (found, not imported)."""
-    import importlib.util
-
-    module = _DEPENDENCIES[fmt]
-    if importlib.util.find_spec(module) is None:
-        raise MissingDependencyError(
-            f"{fmt} files need the optional dependency {module!r}: pip install 'fairspline[{_MODULES[fmt][1]}]'"
-        )
-
-
-def require(module: str, fmt: str, extra: str = "cad") -> Any:
-    """Import an optional third-party module or raise :class:`MissingDependencyError`.
-
-    A module that is installed but whose compiled part cannot be mapped for want of memory (the
-    isolated readers run under an address-space limit) raises :class:`MemoryError`, not advice
-    to install what is there.
-    """
-    try:
-        return importlib.import_module(module)
-    except ImportError as exc:
-        if not isinstance(exc, ModuleNotFoundError) and any(
-            words in str(exc).lower() for words in ("failed to map segment", "cannot allocate memory")
-        ):
-            raise MemoryError(f"{module} could not be loaded: {exc}") from exc
-        raise MissingDependencyError(
-            f"{fmt} files need the optional dependency {module!r}: pip install 'fairspline[{extra}]'"
-        ) from exc
 
 
 def _check_curve(curve: Any) -> Any:
@@ -236,7 +170,7 @@ def write_curve(
     from .units import check_units
 
     units = check_units(units)
-    module = _format_module(fmt)
+    module = format_module(fmt)
     if fmt == "svg":
         return module.write_svg(curve, path, tolerance=tolerance, comb=comb, force=force)
     return module.write(curve, path, force=force, units=units)
@@ -292,9 +226,9 @@ def read_curve(
 
         return read_curve_json(path)
     if isolated and fmt in ISOLATED_FORMATS:
-        _require_spec(fmt)  # a missing dependency is named here, not in the child
+        require_spec(fmt)  # a missing dependency is named here, not in the child
         return read_isolated(fmt, path, index=index, name=name)
-    return _format_module(fmt).read(path, index=index, name=name)
+    return format_module(fmt).read(path, index=index, name=name)
 
 
 def read_curves(path: str | os.PathLike, *, isolated: bool = True) -> list[Any]:
@@ -322,9 +256,9 @@ def read_curves(path: str | os.PathLike, *, isolated: bool = True) -> list[Any]:
 
         return [read_curve_json(path)]
     if isolated and fmt in ISOLATED_FORMATS:
-        _require_spec(fmt)
+        require_spec(fmt)
         return list(read_isolated(fmt, path, every=True))
-    return list(_format_module(fmt).read_all(path))
+    return list(format_module(fmt).read_all(path))
 
 
 def read_points(path: str | os.PathLike) -> PointSet:
@@ -348,7 +282,7 @@ def read_points(path: str | os.PathLike) -> PointSet:
         from . import dat
 
         return dat.read_points_dat(path) if fmt == "dat" else dat.read_points_txt(path)
-    return _format_module("dxf").read_points(path)
+    return format_module("dxf").read_points(path)
 
 
 #: What :func:`read_input` reads.
@@ -497,72 +431,3 @@ def to_cubic_beziers(curve: Any, tolerance: float) -> np.ndarray:
     from ._bezier import to_cubic_beziers as _impl
 
     return _impl(curve, tolerance)
-
-
-# ---------------------------------------------------------------------- shared by the readers
-def curve_from_cad(
-    knots: Any,
-    points: Any,
-    degree: int,
-    *,
-    weights: Any = None,
-    path: Any = None,
-    what: str = "curve",
-) -> Any:
-    """Turn a CAD system's full knot vector, poles and weights into a :class:`BSpline`.
-
-    Weights different from 1 (relative 1e-12) are refused: fairspline curves are
-    non-rational.  Three-dimensional poles whose z are all exactly 0 give a planar curve.
-    """
-    from ..bspline import BSpline
-
-    try:
-        p = np.asarray(points, dtype=float)
-        k = np.asarray(knots, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise FormatError(f"{what} must have numeric knots and control points", path=path) from exc
-    if weights is not None:
-        w = np.asarray(weights, dtype=float)
-        if w.size and not np.all(np.abs(w - 1.0) <= 1e-12):
-            raise FormatError(
-                f"{what} is rational (weights from {w.min():.6g} to {w.max():.6g}); only non-rational "
-                "B-splines (all weights 1) can be read",
-                path=path,
-                field="weights",
-            )
-    if p.ndim == 2 and p.shape[1] == 3 and p.shape[0] and np.all(p[:, 2] == 0.0):
-        p = p[:, :2]
-    if not (np.all(np.isfinite(k)) and np.all(np.isfinite(p))):
-        raise FormatError(f"{what} must have finite knots and control points", path=path)
-    from .json_ import check_curve_numbers
-
-    check_curve_numbers(k, p, int(degree), path=path)
-    try:
-        return BSpline(k, p, int(degree))
-    except InvalidInputError as exc:
-        raise FormatError(f"{what} is not a valid B-spline: {exc}", path=path) from exc
-
-
-def as_3d(points: np.ndarray) -> np.ndarray:
-    """Control points as (n, 3): planar curves get z = 0."""
-    p = np.asarray(points, dtype=float)
-    return p if p.shape[1] == 3 else np.c_[p, np.zeros(len(p))]
-
-
-def choose(items: list, index: int | None, name: str | None, *, path: Any, what: str = "curve") -> Any:
-    """Pick from ``[(name or tuple of names, item), ...]`` by index or name.
-
-    FormatError when the file has no item, the index is out of range or no name matches.
-    """
-    if not items:
-        raise FormatError(f"file contains no {what}", path=path)
-    if name is not None:
-        for n, item in items:
-            if n == name or (isinstance(n, tuple) and name in n):
-                return item
-        names = sorted({x for n, _ in items for x in (n if isinstance(n, tuple) else (n,)) if x})
-        raise FormatError(f"file has no {what} named {name!r} (names: {names})", path=path)
-    i = 0 if index is None else index
-    if i >= len(items):
-        raise FormatError(f"file has {len(items)} {what}(s); got index {i}", path=path)
-    return items[i][1]

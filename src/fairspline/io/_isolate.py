@@ -192,12 +192,10 @@ def _child_main() -> int:  # pragma: no cover - runs in the child (tested throug
     real_stdout = os.dup(1)
     os.dup2(2, 1)
     try:
-        import importlib
-
+        from ._formats import format_module
         from .json_ import curve_to_dict
 
-        # (looked up at run time: the package imports this module)
-        module = importlib.import_module(__package__ or "fairspline.io")._format_module(request["format"])
+        module = format_module(request["format"])
         answer: dict[str, Any]
         if request.get("every"):
             answer = {"curves": [curve_to_dict(c) for c in module.read_all(request["path"])]}

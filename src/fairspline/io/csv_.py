@@ -23,8 +23,9 @@ import re
 
 import numpy as np
 
+from .._files import atomic_write
 from ..errors import FormatError, InvalidInputError
-from ._files import PointSet, atomic_write, read_text
+from ._files import PointSet, read_text
 from ._files import shown as _shown
 
 # an empty cell: a comma followed by another comma or the end of the line

@@ -11,7 +11,7 @@ Three documents, each tagged with ``format`` and an integer ``version``::
 Numbers are written with ``repr`` precision (17 significant digits), so a curve read back is
 bit-identical.  Readers refuse unknown formats, versions newer than :data:`VERSION` and
 malformed content with :class:`~fairspline.errors.FormatError`, which names the file and the
-offending field.  Writers go through :func:`~fairspline.io._files.atomic_write`: a temporary
+offending field.  Writers go through :func:`~fairspline._files.atomic_write`: a temporary
 file renamed into place, never replacing an existing file without ``force``.
 """
 
@@ -24,9 +24,10 @@ from typing import Any
 
 import numpy as np
 
+from .._files import atomic_write
 from ..bspline import BSpline
 from ..errors import FairsplineError, FormatError, InvalidInputError
-from ._files import PointSet, atomic_write, read_text
+from ._files import PointSet, read_text
 
 __all__ = [
     "VERSION",

@@ -26,10 +26,11 @@ from typing import Any, Iterator
 
 import numpy as np
 
+from .._files import atomic_write
 from ..bspline import BSpline
 from ..errors import FormatError
-from . import as_3d, choose, curve_from_cad, require
-from ._files import atomic_write, reason
+from ._common import as_3d, choose, curve_from_cad, require
+from ._files import reason
 
 __all__ = ["to_occ", "from_occ", "write_step", "read_step", "write_iges", "read_iges", "read_all_step", "read_all_iges",
            "FLOAT_FORMAT"]

@@ -17,10 +17,11 @@ from typing import Any
 
 import numpy as np
 
+from .._files import atomic_write_with
 from ..bspline import BSpline
 from ..errors import FormatError
-from . import as_3d, choose, curve_from_cad, require
-from ._files import atomic_write_with, reason
+from ._common import as_3d, choose, curve_from_cad, require
+from ._files import reason
 
 __all__ = ["write", "read", "read_all", "to_rhino", "from_rhino", "ARCHIVE_VERSION"]
 

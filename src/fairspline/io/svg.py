@@ -18,11 +18,11 @@ from pathlib import Path
 
 import numpy as np
 
+from .._files import atomic_write
 from ..bspline import BSpline
 from ..errors import InvalidInputError
-from . import DEFAULT_SVG_TOLERANCE
 from ._bezier import cubic_beziers_with_bound
-from ._files import atomic_write
+from ._common import DEFAULT_SVG_TOLERANCE
 
 __all__ = ["write_svg", "svg_document", "COMB_SAMPLES", "COMB_LENGTH"]
 
