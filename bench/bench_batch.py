@@ -88,7 +88,7 @@ def task_overhead(client, n: int = 200) -> float:
 
 def cad_reads(n: int) -> dict:
     """Seconds to read every curve of an n-curve STEP and 3dm file: one by index vs read_curves."""
-    from fairspline.batch.report import write_step_curves
+    from fairspline.io import write_curves
     from fairspline.io import read_curve, read_curves
 
     rng = np.random.default_rng(1)
@@ -99,7 +99,7 @@ def cad_reads(n: int) -> dict:
     out: dict = {"curves": n}
     with tempfile.TemporaryDirectory() as d:
         paths = {"step": Path(d) / "many.step", "3dm": Path(d) / "many.3dm"}
-        write_step_curves(curves, paths["step"])
+        write_curves(curves, paths["step"])
         import rhino3dm
 
         from fairspline.io.rhino import to_rhino

@@ -133,14 +133,13 @@ def _three_3dm(path, curves):
 
 def test_read_curves_reads_every_curve_once(tmp_path, monkeypatch):
     pytest.importorskip("OCP")
-    from fairspline.batch.report import write_step_curves
     from fairspline.errors import FormatError
-    from fairspline.io import read_curve, read_curves, reader_limits, write_curve
+    from fairspline.io import read_curve, read_curves, reader_limits, write_curve, write_curves
 
     curves = [fs.interpolate(arc(7, r)).curve for r in (1.0, 2.0, 3.0)]
     for path in (_three_3dm(tmp_path / "three.3dm", curves), tmp_path / "three.step"):
         if path.suffix == ".step":
-            write_step_curves(curves, path)
+            write_curves(curves, path)
         every = read_curves(path)
         assert len(every) == 3
         assert all(a.allclose(read_curve(path, index=i)) for i, a in enumerate(every))
@@ -167,15 +166,14 @@ def test_cad_curves_are_split_at_their_breaks_and_reassembled(tmp_path):
     """A STEP file of a curve with G1, G2 and corner joins at C0 knots and a plain curve: the first
     becomes 4 runs faired with the ends that keep its joins, reassembled into outlines/NAME.step."""
     pytest.importorskip("OCP")
-    from fairspline.batch.report import write_step_curves
-    from fairspline.io import read_curves
+    from fairspline.io import read_curves, write_curves
     from fairspline.runs import join_runs
 
     from .batch_helpers import joined_curve, one_sided
 
     src = tmp_path / "parts.step"
     joined, plain = joined_curve(), fs.interpolate(arc(9, 5.0)).curve
-    write_step_curves([joined, plain], src)
+    write_curves([joined, plain], src)
     res = fb.run([str(src)], tmp_path / "out", options=cheap_options(formats=("step",), tolerance=0.05), workers=0)
     rows = {r["key"]: r for r in res.rows}
     assert sorted(rows) == ["parts/curve0/r0", "parts/curve0/r1", "parts/curve0/r2", "parts/curve0/r3", "parts/curve1"]

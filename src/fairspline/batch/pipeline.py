@@ -29,7 +29,7 @@ from .report import ROW_FIELDS
 from .runs import Item, input_hash, items_from_entities
 
 __all__ = ["Options", "BatchResult", "run", "process_chunk", "process_task", "default_chunk_size", "ROW_FIELDS",
-           "ProgressLine"]
+           "ProgressLine", "FORMATS"]
 
 
 #: Chunks submitted per worker at a time (more are sent as these complete).

@@ -20,8 +20,9 @@ from typing import Any, Iterable
 import numpy as np
 
 from .._files import atomic_write, atomic_write_with
+from ..io import write_curves
 
-__all__ = ["ROW_FIELDS", "thumbnail_svg", "write_report", "write_outlines", "write_step_curves", "read_report", "GALLERY_LIMIT"]
+__all__ = ["ROW_FIELDS", "thumbnail_svg", "write_report", "write_outlines", "read_report", "GALLERY_LIMIT"]
 
 #: The report's columns, in order (``time`` is the only one that differs between equal runs,
 #: with ``resumed``, which says the row was read back from an earlier run).
@@ -109,87 +110,9 @@ def _load_curve(out: Path, key: str) -> Any:
     return json_.read_curve_json(path) if path.is_file() else None
 
 
-def _outline_svg(curves: list[Any], closed: bool) -> str:
-    from ..io import DEFAULT_SVG_TOLERANCE, to_cubic_beziers
-
-    pieces = [to_cubic_beziers(c, DEFAULT_SVG_TOLERANCE * max(c.size(), 1e-300))[:, :, :2] for c in curves]
-    allp = np.concatenate([p.reshape(-1, 2) for p in pieces])
-    lo, hi = allp.min(axis=0), allp.max(axis=0)
-    pad = 0.05 * float(np.linalg.norm(hi - lo) or 1.0)
-    w, h = hi - lo + 2 * pad
-    # one path per run, y flipped into SVG's downward axis by the viewBox transform
-    paths = []
-    for p in pieces:
-        d = [f"M {p[0, 0, 0]:.6g} {p[0, 0, 1]:.6g}"] + ["C " + " ".join(f"{x:.6g} {y:.6g}" for x, y in b[1:]) for b in p]
-        # a stroke width in screen pixels: the same line on the 400 px file and in the gallery's strip
-        paths.append(f'<path d="{" ".join(d)}" fill="none" stroke="black" stroke-width="1.5" vector-effect="non-scaling-stroke"/>')
-    return (f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="{lo[0] - pad:.6g} {-(hi[1] + pad):.6g} {w:.6g} {h:.6g}" '
-            f'width="400" height="{400 * h / w:.0f}">\n<g transform="scale(1,-1)">\n' + "\n".join(paths) + "\n</g>\n</svg>\n")  # fmt: skip
-
-
-def _outline_dxf(curves: list[Any], path: Path) -> None:
-    from ..io import as_3d, require
-
-    ezdxf = require("ezdxf", "DXF")
-
-    def writer(tmp: str) -> None:
-        doc = ezdxf.new("R2010")
-        msp = doc.modelspace()
-        for c in curves:
-            k = c.clamped()
-            msp.add_open_spline(as_3d(k.control_points), degree=k.degree, knots=list(k.knots))
-        doc.saveas(tmp)
-
-    atomic_write_with(path, writer, force=True)
-
-
-def write_step_curves(curves: list[Any], path: Path) -> None:
-    """Several curves as the edges of one STEP (AP214) file, 16 significant digits, in mm.
-
-    As :func:`fairspline.io.write_curve` writes one curve (:mod:`fairspline.io.occ`), with the
-    edges gathered in a compound; :func:`fairspline.io.read_curves` reads them back in order.
-    """
-    from ..io import require
-    from ..io.occ import FLOAT_FORMAT, to_occ
-
-    require("OCP", "step")
-    from OCP.BRep import BRep_Builder
-    from OCP.BRepBuilderAPI import BRepBuilderAPI_MakeEdge
-    from OCP.IFSelect import IFSelect_ReturnStatus
-    from OCP.Message import Message
-    from OCP.STEPControl import STEPControl_AsIs, STEPControl_Writer
-    from OCP.StepData import StepData_StepWriter
-    from OCP.TopoDS import TopoDS_Compound
-
-    compound = TopoDS_Compound()
-    builder = BRep_Builder()
-    builder.MakeCompound(compound)
-    for c in curves:
-        builder.Add(compound, BRepBuilderAPI_MakeEdge(to_occ(c)).Edge())
-    # OCCT's console printers would print transfer statistics on stdout: detached meanwhile
-    messenger = Message.DefaultMessenger_s()
-    printers = list(messenger.Printers())
-    for pr in printers:
-        messenger.RemovePrinter(pr)
-    try:
-        writer = STEPControl_Writer()
-        if writer.Transfer(compound, STEPControl_AsIs) != IFSelect_ReturnStatus.IFSelect_RetDone:  # pragma: no cover
-            raise RuntimeError("OpenCASCADE could not translate the outline to STEP")
-        ws = writer.WS()
-        out = StepData_StepWriter(ws.Model())
-        out.FloatWriter().SetFormat(FLOAT_FORMAT, True)
-        out.SendModel(ws.Protocol())
-        buf = _io.BytesIO()
-        out.Print(buf)
-    finally:
-        for pr in printers:
-            messenger.AddPrinter(pr)
-    atomic_write(path, buf.getvalue(), force=True)
-
-
 def write_outlines(out: Path, items: Iterable[Any], outlines: set[str], formats: tuple[str, ...]) -> int:
-    """One reassembled file per source outline (its runs in order): SVG always, DXF and STEP when
-    chosen, and for a curve split at its breaks the curve itself again (JSON, :func:`fairspline.runs.join_runs`).
+    """One reassembled file per source outline (its runs in order, :func:`fairspline.io.write_curves`):
+    SVG always, DXF and STEP when chosen, and for a curve split at its breaks the curve itself again (JSON, :func:`fairspline.runs.join_runs`).
 
     Only ``outlines`` (those with a run redone) are rewritten, and those whose file is missing.
     An outline with a failed run is left out.  Returns the number written.
@@ -206,11 +129,8 @@ def write_outlines(out: Path, items: Iterable[Any], outlines: set[str], formats:
         if any(c is None for c in curves):
             continue
         svg_path.parent.mkdir(parents=True, exist_ok=True)
-        atomic_write(svg_path, _outline_svg(curves, False), force=True)
-        if "dxf" in formats:
-            _outline_dxf(curves, svg_path.with_suffix(".dxf"))
-        if "step" in formats:
-            write_step_curves(curves, svg_path.with_suffix(".step"))
+        for fmt in ("svg", *(f for f in ("dxf", "step") if f in formats)):
+            write_curves(curves, svg_path.with_suffix("." + fmt), force=True)
         if len(its) > 1 and all(it.curve is not None for it in its) and len({it.entity for it in its}) == 1:
             # the runs of one split curve: reassembled into one curve again, on its own parameter
             from ..io import json_

@@ -244,7 +244,7 @@ def path_outlines(path: str | os.PathLike) -> list[Entity]:
 def _ring(coords: Any, closed: bool) -> np.ndarray:
     p = np.asarray(coords, dtype=float)
     if p.ndim != 2 or p.shape[1] < 2:
-        raise ValueError(f"coordinates must be a list of positions; got shape {p.shape}")
+        raise FormatError(f"coordinates must be a list of positions; got shape {p.shape}", field="coordinates")
     p = p[:, :3] if p.shape[1] >= 3 and np.any(p[:, 2] != 0) else p[:, :2]
     if closed and len(p) > 1 and np.allclose(p[0], p[-1]):
         p = p[:-1]

@@ -6,8 +6,8 @@ approximation.  Optional dependencies are imported only by the format that needs
 
 Public entry points
 -------------------
-:func:`write_curve` (format from the suffix), :func:`read_curve`, :func:`read_curves` (every
-curve of a file), :func:`read_points`,
+:func:`write_curve` (format from the suffix), :func:`write_curves` (several curves in one
+file), :func:`read_curve`, :func:`read_curves` (every curve of a file), :func:`read_points`,
 :func:`read_input` (a file or ``-`` for standard input, as the command line reads) and
 :func:`to_cubic_beziers`.  The format modules (``step``, ``iges``, ``dxf``, ``rhino``,
 ``svg``) are imported on first use, so ``import fairspline.io`` needs only numpy.
@@ -41,6 +41,8 @@ __all__ = [
     "POINT_FORMATS",
     "format_from_path",
     "write_curve",
+    "write_curves",
+    "CURVES_FORMATS",
     "read_curve",
     "read_curves",
     "read_points",
@@ -59,6 +61,8 @@ __all__ = [
 
 #: Formats :func:`write_curve` writes.
 EXPORT_FORMATS = ("json", "step", "iges", "dxf", "3dm", "svg")
+#: Formats :func:`write_curves` writes (several curves in one file).
+CURVES_FORMATS = ("step", "iges", "dxf", "3dm", "svg")
 #: Formats :func:`read_curve` reads.
 IMPORT_FORMATS = ("json", "step", "iges", "dxf", "3dm")
 #: Formats :func:`read_points` reads.
@@ -174,6 +178,58 @@ def write_curve(
     if fmt == "svg":
         return module.write_svg(curve, path, tolerance=tolerance, comb=comb, force=force)
     return module.write(curve, path, force=force, units=units)
+
+
+def write_curves(
+    curves: Any,
+    path: str | os.PathLike,
+    *,
+    format: str | None = None,
+    force: bool = False,
+    units: str = "mm",
+) -> Path:
+    """Write several curves to one file in one of :data:`CURVES_FORMATS`, in order.
+
+    Parameters
+    ----------
+    curves : sequence of BSpline
+        At least one curve.
+    path : str or path-like
+        Output file; it must not exist unless ``force``.  Written atomically, as by :func:`write_curve`.
+    format : {"step", "iges", "dxf", "3dm", "svg"}, optional
+        Default: from the suffix.  (A native .json curve file holds one curve: :func:`write_curve`.)
+    force : bool, default False
+        Replace an existing file.
+    units : {"mm", "cm", "m", "in", "ft"}, default "mm"
+        STEP, IGES, DXF and 3dm: the length unit the file declares, as for :func:`write_curve`.
+
+    Returns
+    -------
+    Path
+        The written file.
+
+    Notes
+    -----
+    Each curve is written as :func:`write_curve` writes it alone: STEP, the edges of one
+    compound; IGES, one entity 126 each; DXF, one SPLINE each on layer ``fairspline``; 3dm, one
+    curve object each.  :func:`read_curves` reads them back in the same order.  SVG is a drawing
+    of the curves (:func:`fairspline.io.svg.curves_document`: one path each, 6 significant
+    digits, 3D curves by their x and y); ``units`` does not apply to it.
+    """
+    from ..bspline import BSpline
+
+    if isinstance(curves, BSpline) or not hasattr(curves, "__iter__"):
+        raise InvalidInputError(f"curves must be a sequence of BSpline; got {type(curves).__name__}")
+    items = [_check_curve(c) for c in curves]
+    if not items:
+        raise InvalidInputError("curves must hold at least one curve; got none")
+    fmt = format_from_path(path, CURVES_FORMATS) if format is None else _check_format(format, CURVES_FORMATS)
+    module = format_module(fmt)
+    if fmt == "svg":
+        return module.write_all(items, path, force=force)
+    from .units import check_units
+
+    return module.write_all(items, path, force=force, units=check_units(units))
 
 
 def read_curve(

@@ -24,7 +24,7 @@ from ..errors import FormatError
 from ._common import as_3d, choose, curve_from_cad, require
 from ._files import PointSet, reason
 
-__all__ = ["write", "read", "read_all", "read_points", "DXF_VERSION"]
+__all__ = ["write", "read", "read_all", "read_points", "write_all", "DXF_VERSION"]
 
 #: DXF release written (SPLINE needs R2000 or later).
 DXF_VERSION = "R2010"
@@ -34,20 +34,28 @@ def write(curve: BSpline, path: str | os.PathLike, *, force: bool = False, layer
           units: str = "mm") -> Path:
     """Write ``curve`` as one SPLINE entity (exact clamped form) on ``layer``, declaring ``units``
     (``$INSUNITS``; ezdxf's own default would declare metres)."""
+    return write_all([curve], path, force=force, layer=layer, units=units)
+
+
+def write_all(curves: list[BSpline], path: str | os.PathLike, *, force: bool = False, layer: str = "fairspline",
+              units: str = "mm") -> Path:
+    """Write ``curves`` as SPLINE entities on ``layer``, in order, each as :func:`write` writes one;
+    :func:`read_all` reads them back in order."""
     from .units import DXF_CODES, check_units
 
     ezdxf = require("ezdxf", "DXF")
-    c = curve.clamped()
     doc = ezdxf.new(DXF_VERSION)
     doc.units = DXF_CODES[check_units(units)]
     if layer not in doc.layers:
         doc.layers.add(layer)
     msp = doc.modelspace()
-    spline = msp.add_open_spline(as_3d(c.control_points).tolist(), degree=c.degree, knots=c.knots.tolist(),
-                                 dxfattribs={"layer": layer})
-    if c.dimension == 2:
-        spline.set_flag_state(spline.PLANAR, True)
-        spline.dxf.extrusion = (0.0, 0.0, 1.0)
+    for curve in curves:
+        c = curve.clamped()
+        spline = msp.add_open_spline(as_3d(c.control_points).tolist(), degree=c.degree, knots=c.knots.tolist(),
+                                     dxfattribs={"layer": layer})
+        if c.dimension == 2:
+            spline.set_flag_state(spline.PLANAR, True)
+            spline.dxf.extrusion = (0.0, 0.0, 1.0)
 
     def _save(tmp: str) -> None:
         doc.saveas(tmp)

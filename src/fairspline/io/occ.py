@@ -33,7 +33,7 @@ from ._common import as_3d, choose, curve_from_cad, require
 from ._files import reason
 
 __all__ = ["to_occ", "from_occ", "write_step", "read_step", "write_iges", "read_iges", "read_all_step", "read_all_iges",
-           "FLOAT_FORMAT"]
+           "write_all_step", "write_all_iges", "FLOAT_FORMAT"]
 
 #: printf format of every real OCCT writes for us: 16 significant digits, always with a
 #: decimal point and exponent.  Longer formats overflow OCCT's 24-byte conversion buffer.
@@ -189,6 +189,25 @@ def _stream_bytes(printer: Any) -> bytes:
 def write_step(curve: BSpline, path: str | os.PathLike, *, force: bool = False, units: str = "mm") -> Path:
     """Write ``curve`` as a STEP (AP214) ``B_SPLINE_CURVE_WITH_KNOTS`` edge, 16 digits, declaring ``units``."""
     _ocp("step")
+    return _write_step_shape(_edge(curve), path, force=force, units=units)
+
+
+def write_all_step(curves: list[BSpline], path: str | os.PathLike, *, force: bool = False, units: str = "mm") -> Path:
+    """Write ``curves`` as the edges of one compound in a STEP (AP214) file, as :func:`write_step`
+    writes one; :func:`read_all_step` reads them back in order."""
+    _ocp("step")
+    from OCP.BRep import BRep_Builder
+    from OCP.TopoDS import TopoDS_Compound
+
+    compound = TopoDS_Compound()
+    builder = BRep_Builder()
+    builder.MakeCompound(compound)
+    for c in curves:
+        builder.Add(compound, _edge(c))
+    return _write_step_shape(compound, path, force=force, units=units)
+
+
+def _write_step_shape(shape: Any, path: str | os.PathLike, *, force: bool, units: str) -> Path:
     from OCP.IFSelect import IFSelect_ReturnStatus
     from OCP.STEPControl import STEPControl_AsIs, STEPControl_Writer
     from OCP.StepData import StepData_StepWriter
@@ -199,7 +218,7 @@ def write_step(curve: BSpline, path: str | os.PathLike, *, force: bool = False, 
     with _quiet():
         writer = STEPControl_Writer()  # (initializes the parameters set next)
         with _static_str({"write.step.unit": unit, "xstep.cascade.unit": unit}):
-            status = writer.Transfer(_edge(curve), STEPControl_AsIs)
+            status = writer.Transfer(shape, STEPControl_AsIs)
         if status != IFSelect_ReturnStatus.IFSelect_RetDone:  # pragma: no cover
             raise FormatError(f"OpenCASCADE could not translate the curve to STEP ({status})", path=path)
         ws = writer.WS()
@@ -212,6 +231,12 @@ def write_step(curve: BSpline, path: str | os.PathLike, *, force: bool = False, 
 
 def write_iges(curve: BSpline, path: str | os.PathLike, *, force: bool = False, units: str = "mm") -> Path:
     """Write ``curve`` as an IGES entity 126 (rational B-spline curve, weights 1), 16 digits, in ``units``."""
+    return write_all_iges([curve], path, force=force, units=units)
+
+
+def write_all_iges(curves: list[BSpline], path: str | os.PathLike, *, force: bool = False, units: str = "mm") -> Path:
+    """Write ``curves`` as IGES entities 126 in one file, as :func:`write_iges` writes one;
+    :func:`read_all_iges` reads them back in order."""
     _ocp("iges")
     from OCP.IGESControl import IGESControl_Writer
     from OCP.IGESData import IGESData_IGESWriter
@@ -224,8 +249,9 @@ def write_iges(curve: BSpline, path: str | os.PathLike, *, force: bool = False, 
         IGESControl_Writer("MM", 0)  # (initializes the parameters set next)
         with _static_str({"xstep.cascade.unit": unit}):
             writer = IGESControl_Writer(unit, 0)
-            if not writer.AddShape(_edge(curve)):  # pragma: no cover
-                raise FormatError("OpenCASCADE could not translate the curve to IGES", path=path)
+            for c in curves:
+                if not writer.AddShape(_edge(c)):  # pragma: no cover
+                    raise FormatError("OpenCASCADE could not translate the curve to IGES", path=path)
             writer.ComputeModel()
         out = IGESData_IGESWriter(writer.Model())
         # OCCT's default is Interface_FloatWriter(9): about 10 significant digits (SPEC §10).

@@ -23,7 +23,7 @@ from ..errors import FormatError
 from ._common import as_3d, choose, curve_from_cad, require
 from ._files import reason
 
-__all__ = ["write", "read", "read_all", "to_rhino", "from_rhino", "ARCHIVE_VERSION"]
+__all__ = ["write", "write_all", "read", "read_all", "to_rhino", "from_rhino", "ARCHIVE_VERSION"]
 
 #: 3dm archive version written (0 means openNURBS's current version).
 ARCHIVE_VERSION = 0
@@ -61,15 +61,26 @@ def from_rhino(nc: Any, *, path: Any = None, what: str = "3dm curve") -> BSpline
 def write(curve: BSpline, path: str | os.PathLike, *, force: bool = False, name: str | None = None,
           units: str = "mm") -> Path:
     """Write ``curve`` as one curve object (object name ``name``) of a 3dm file in ``units``."""
+    return _write_model([(curve, name)], path, force=force, units=units)
+
+
+def write_all(curves: list[BSpline], path: str | os.PathLike, *, force: bool = False, units: str = "mm") -> Path:
+    """Write ``curves`` as curve objects (unnamed) of one 3dm file, in order, each as :func:`write`
+    writes one; :func:`read_all` reads them back in order."""
+    return _write_model([(c, None) for c in curves], path, force=force, units=units)
+
+
+def _write_model(named: list[tuple[BSpline, str | None]], path: str | os.PathLike, *, force: bool, units: str) -> Path:
     from .units import check_units, rhino_unit_system
 
     r3 = require("rhino3dm", "3dm")
     model = r3.File3dm()
     model.Settings.ModelUnitSystem = rhino_unit_system(check_units(units))
-    attributes = r3.ObjectAttributes()
-    if name is not None:
-        attributes.Name = str(name)
-    model.Objects.AddCurve(to_rhino(curve), attributes)
+    for curve, name in named:
+        attributes = r3.ObjectAttributes()
+        if name is not None:
+            attributes.Name = str(name)
+        model.Objects.AddCurve(to_rhino(curve), attributes)
 
     def _save(tmp: str) -> None:
         if not model.Write(tmp, ARCHIVE_VERSION):

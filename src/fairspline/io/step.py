@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from .occ import read_all_step as read_all
 from .occ import read_step as read
+from .occ import write_all_step as write_all
 from .occ import write_step as write
 
-__all__ = ["read", "read_all", "write"]
+__all__ = ["read", "read_all", "write", "write_all"]

@@ -21,10 +21,10 @@ import numpy as np
 from .._files import atomic_write
 from ..bspline import BSpline
 from ..errors import InvalidInputError
-from ._bezier import cubic_beziers_with_bound
+from ._bezier import cubic_beziers_with_bound, to_cubic_beziers
 from ._common import DEFAULT_SVG_TOLERANCE
 
-__all__ = ["write_svg", "svg_document", "COMB_SAMPLES", "COMB_LENGTH"]
+__all__ = ["write_svg", "svg_document", "write_all", "curves_document", "COMB_SAMPLES", "COMB_LENGTH"]
 
 #: Number of comb teeth.
 COMB_SAMPLES = 201
@@ -114,3 +114,33 @@ def write_svg(
 ) -> Path:
     """Write ``curve`` as an SVG path of cubic Béziers within ``tolerance`` (see module doc)."""
     return atomic_write(path, svg_document(curve, tolerance=tolerance, comb=comb), force=force)
+
+
+def curves_document(curves: list[BSpline]) -> str:
+    """The SVG text :func:`write_all` writes: a drawing of several curves (an outline of runs).
+
+    One ``<path>`` of cubic Béziers per curve, each within ``DEFAULT_SVG_TOLERANCE * curve.size()``
+    of its curve (:func:`fairspline.io.to_cubic_beziers`), coordinates with 6 significant
+    digits (a drawing, not a curve file: :func:`write_svg` writes one curve at full precision).
+    3D curves are drawn by their x and y (the view along z).  The y axis points up (the ``<g>``
+    is flipped), the stroke is 1.5 screen pixels at any scale, the image 400 px wide, and the
+    ``viewBox`` the drawing's box plus 5 % of its diagonal on each side.
+    """
+    pieces = [to_cubic_beziers(c, DEFAULT_SVG_TOLERANCE * max(c.size(), 1e-300))[:, :, :2] for c in curves]
+    allp = np.concatenate([p.reshape(-1, 2) for p in pieces])
+    lo, hi = allp.min(axis=0), allp.max(axis=0)
+    pad = 0.05 * float(np.linalg.norm(hi - lo) or 1.0)
+    w, h = hi - lo + 2 * pad
+    # one path per curve, y flipped into SVG's downward axis by the viewBox transform
+    paths = []
+    for p in pieces:
+        d = [f"M {p[0, 0, 0]:.6g} {p[0, 0, 1]:.6g}"] + ["C " + " ".join(f"{x:.6g} {y:.6g}" for x, y in b[1:]) for b in p]
+        # a stroke width in screen pixels: the same line on the 400 px file and in a gallery's strip
+        paths.append(f'<path d="{" ".join(d)}" fill="none" stroke="black" stroke-width="1.5" vector-effect="non-scaling-stroke"/>')
+    return (f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="{lo[0] - pad:.6g} {-(hi[1] + pad):.6g} {w:.6g} {h:.6g}" '
+            f'width="400" height="{400 * h / w:.0f}">\n<g transform="scale(1,-1)">\n' + "\n".join(paths) + "\n</g>\n</svg>\n")  # fmt: skip
+
+
+def write_all(curves: list[BSpline], path: str | os.PathLike, *, force: bool = False) -> Path:
+    """Write ``curves`` as one SVG drawing (:func:`curves_document`)."""
+    return atomic_write(path, curves_document(curves), force=force)
