@@ -288,78 +288,122 @@ def plot_curve(
     dense = curve.evaluate(np.linspace(*curve.domain, _drawing_points(curve, samples)))
     size = max(float(np.hypot.reduce(dense.max(axis=0) - dense.min(axis=0))), np.finfo(float).tiny)
     view = [dense]  # what the axes limits must hold
+    # the layers, drawn in this order (it is the legend's order)
     if original is not None:
-        op = _check_curve(original, "original").evaluate(np.linspace(*original.domain, _drawing_points(original, samples)))
-        ax.plot(op[:, 0], op[:, 1], color=_C_ORIGINAL, lw=1.2, ls="--", label="original curve", zorder=2)
-        view.append(op)
-    P, N = prof.points, prof.normals
-
+        view.append(_draw_original(ax, original, samples))
     if control_polygon:
-        cp = curve.control_points
-        ax.plot(cp[:, 0], cp[:, 1], "--", color="#bbbbbb", lw=0.8, marker="s", ms=3, label="control polygon", zorder=1)
-
+        _draw_control_polygon(ax, curve)
     if comb in ("curvature", "both"):
-        k = prof.kappa
-        sc = scale if scale is not None else auto_comb_scale(k, size)
-        length, cut = _clipped(-sc * k, clip, size)
-        seg = comb_segments(P, N, length)
-        view.append(seg[np.abs(length) <= 1.05 * COMB_FRACTION * size * max(1.0, clip or 1.0), 1])
-        ax.add_collection(mcoll.LineCollection(seg[~cut], colors=_C_COMB, linewidths=0.7, alpha=0.8, zorder=2))
-        tips = seg[:, 1].copy()
-        tips[cut] = np.nan  # the outline follows the true curvature only
-        ax.plot(tips[:, 0], tips[:, 1], color=_C_COMB, lw=1.0, zorder=2, label=f"curvature comb (outward, {sc:.3g} × κ)")
-        if cut.any():
-            ax.add_collection(mcoll.LineCollection(seg[cut], colors=_C_COMB, linewidths=0.7, alpha=0.3, zorder=2,
-                                                   label=f"{int(cut.sum())} comb lines clipped at {clip:g} × the automatic length"))
+        view.append(_draw_comb(ax, mcoll, prof, size, scale, clip))
     if comb in ("radius", "both"):
-        r, capped = _capped_inward(prof.radius, prof.capped)
-        rsc = radius_scale if radius_scale is not None else auto_comb_scale(r, size)
-        length, cut = _clipped(rsc * r, clip, size)
-        capped = capped | cut  # a clipped radius line is drawn pale, like a capped one
-        seg = comb_segments(P, N, length)
-        view.append(seg[np.abs(length) <= 1.05 * COMB_FRACTION * size * max(1.0, clip or 1.0), 1])
-        ax.add_collection(mcoll.LineCollection(seg[~capped], colors=_C_RADIUS, linewidths=0.7, alpha=0.7, zorder=2))
-        tips = seg[:, 1].copy()
-        tips[capped] = np.nan  # the outline follows the true radius only
-        ax.plot(tips[:, 0], tips[:, 1], color=_C_RADIUS, lw=1.0, zorder=2,
-                label=f"radius plot (inward, {rsc:.3g} × ρ)")
-        if capped.any():
-            ax.add_collection(mcoll.LineCollection(seg[capped], colors=_C_RADIUS_CAPPED, linewidths=0.7, zorder=2,
-                                                   label=f"radius capped at the limit |ρ| = {prof.radius_limit:.3g}"
-                                                   + (f" or clipped at {clip:g} × the automatic length" if cut.any() else "")))
-    dsc = derivative_scale
-    if derivative or grads:
-        peak = max([float(prof.speed.max())] + [float(np.linalg.norm(g)) for _, g in grads])
-        dsc = dsc if dsc is not None else (COMB_FRACTION * size / peak if peak > 0 else 1.0)
+        view.append(_draw_radius_plot(ax, mcoll, prof, size, radius_scale, clip))
+    dsc = _derivative_scale(prof, grads, size, derivative_scale)
     if derivative:
-        d1 = prof.tangents * prof.speed[:, None]
-        # R' turned +90 degrees is kappa's side (the centre); outward is the other side
-        side = np.where(prof.kappa > 0, -1.0, 1.0) * np.where(prof.kappa == 0, -1.0, 1.0)
-        rot = side[:, None] * np.c_[-d1[:, 1], d1[:, 0]]
-        seg = comb_segments(P, rot, np.full(len(P), dsc))
-        view.append(seg[:, 1])
-        ax.add_collection(mcoll.LineCollection(seg, colors=_C_DERIV, linewidths=0.8, alpha=0.9, zorder=2))
-        ax.plot(seg[:, 1, 0], seg[:, 1, 1], color=_C_DERIV, lw=1.0, zorder=2, label=f"R′ turned 90° outward ({dsc:.3g} × |R′|)")
-
+        view.append(_draw_derivative(ax, mcoll, prof, dsc))
     ax.plot(dense[:, 0], dense[:, 1], color=color, lw=1.8, label=label, zorder=3)
     if knots:
         kp = prof.knot_points
         ax.plot(kp[:, 0], kp[:, 1], "o", color=color, ms=3.5, zorder=4, label="knots R(tᵢ)")
     if pts_given is not None:
         ax.plot(pts_given[:, 0], pts_given[:, 1], "o", mfc="none", mec=_C_POINTS, mew=1.5, ms=8, zorder=5, label="given points")
-    if grads and pts_given is not None:  # gradients always come with points (_gradient_items)
-        idx = np.array([i for i, _ in grads])
-        vec = np.array([g for _, g in grads]) * dsc
-        base = pts_given[idx]
-        ax.quiver(base[:, 0], base[:, 1], vec[:, 0], vec[:, 1], angles="xy", scale_units="xy", scale=1, color=_C_POINTS,
-                  width=0.004, zorder=6, label=f"given gradients ({dsc:.3g} × |d|)")
-
-    if pts_given is not None:
         view.append(pts_given)
-    if grads:
-        view.append(base + vec)
+    if grads and pts_given is not None:  # gradients always come with points (_gradient_items)
+        view.append(_draw_gradients(ax, pts_given, grads, dsc))
     if previous is not None and np.all(np.isfinite(previous)):
         view.append(previous)
+    _fit_view(ax, view)
+    _label_axes(ax, units, title, legend)
+    return ax
+
+
+def _draw_original(ax: Any, original: BSpline, samples: int) -> np.ndarray:
+    """The curve before modification, dashed grey; returns its drawn points (kept in view)."""
+    op = _check_curve(original, "original").evaluate(np.linspace(*original.domain, _drawing_points(original, samples)))
+    ax.plot(op[:, 0], op[:, 1], color=_C_ORIGINAL, lw=1.2, ls="--", label="original curve", zorder=2)
+    return op
+
+
+def _draw_control_polygon(ax: Any, curve: BSpline) -> None:
+    cp = curve.control_points
+    ax.plot(cp[:, 0], cp[:, 1], "--", color="#bbbbbb", lw=0.8, marker="s", ms=3, label="control polygon", zorder=1)
+
+
+def _in_view(seg: np.ndarray, length: np.ndarray, size: float, clip: float | None) -> np.ndarray:
+    """The tips of the comb or radius lines that set the view: not those of a spike beyond the
+    automatic length (or beyond the clipped length, which is drawn in full)."""
+    return seg[np.abs(length) <= 1.05 * COMB_FRACTION * size * max(1.0, clip or 1.0), 1]
+
+
+def _draw_comb(ax: Any, mcoll: Any, prof: Any, size: float, scale: float | None, clip: float | None) -> np.ndarray:
+    """The curvature comb: lines outward, ``scale * |kappa|`` long; clipped lines paler.  Returns
+    the tips that set the view."""
+    k = prof.kappa
+    sc = scale if scale is not None else auto_comb_scale(k, size)
+    length, cut = _clipped(-sc * k, clip, size)
+    seg = comb_segments(prof.points, prof.normals, length)
+    ax.add_collection(mcoll.LineCollection(seg[~cut], colors=_C_COMB, linewidths=0.7, alpha=0.8, zorder=2))
+    tips = seg[:, 1].copy()
+    tips[cut] = np.nan  # the outline follows the true curvature only
+    ax.plot(tips[:, 0], tips[:, 1], color=_C_COMB, lw=1.0, zorder=2, label=f"curvature comb (outward, {sc:.3g} × κ)")
+    if cut.any():
+        ax.add_collection(mcoll.LineCollection(seg[cut], colors=_C_COMB, linewidths=0.7, alpha=0.3, zorder=2,
+                                               label=f"{int(cut.sum())} comb lines clipped at {clip:g} × the automatic length"))
+    return _in_view(seg, length, size, clip)
+
+
+def _draw_radius_plot(ax: Any, mcoll: Any, prof: Any, size: float, radius_scale: float | None,
+                      clip: float | None) -> np.ndarray:
+    """The radius plot: lines inward, ``radius_scale * |rho|`` long; capped and clipped lines
+    paler.  Returns the tips that set the view."""
+    r, capped = _capped_inward(prof.radius, prof.capped)
+    rsc = radius_scale if radius_scale is not None else auto_comb_scale(r, size)
+    length, cut = _clipped(rsc * r, clip, size)
+    capped = capped | cut  # a clipped radius line is drawn pale, like a capped one
+    seg = comb_segments(prof.points, prof.normals, length)
+    ax.add_collection(mcoll.LineCollection(seg[~capped], colors=_C_RADIUS, linewidths=0.7, alpha=0.7, zorder=2))
+    tips = seg[:, 1].copy()
+    tips[capped] = np.nan  # the outline follows the true radius only
+    ax.plot(tips[:, 0], tips[:, 1], color=_C_RADIUS, lw=1.0, zorder=2,
+            label=f"radius plot (inward, {rsc:.3g} × ρ)")
+    if capped.any():
+        ax.add_collection(mcoll.LineCollection(seg[capped], colors=_C_RADIUS_CAPPED, linewidths=0.7, zorder=2,
+                                               label=f"radius capped at the limit |ρ| = {prof.radius_limit:.3g}"
+                                               + (f" or clipped at {clip:g} × the automatic length" if cut.any() else "")))
+    return _in_view(seg, length, size, clip)
+
+
+def _derivative_scale(prof: Any, grads: list[tuple[int, np.ndarray]], size: float, given: float | None) -> float:
+    """Drawn length per unit of |R'| and of the given gradients (one scale for both)."""
+    if given is not None:
+        return given
+    peak = max([float(prof.speed.max())] + [float(np.linalg.norm(g)) for _, g in grads])
+    return COMB_FRACTION * size / peak if peak > 0 else 1.0
+
+
+def _draw_derivative(ax: Any, mcoll: Any, prof: Any, dsc: float) -> np.ndarray:
+    """R' turned by 90 degrees outward (Figs. 7-8), ``dsc * |R'|`` long; returns the tips."""
+    d1 = prof.tangents * prof.speed[:, None]
+    # R' turned +90 degrees is kappa's side (the centre); outward is the other side
+    side = np.where(prof.kappa > 0, -1.0, 1.0) * np.where(prof.kappa == 0, -1.0, 1.0)
+    rot = side[:, None] * np.c_[-d1[:, 1], d1[:, 0]]
+    seg = comb_segments(prof.points, rot, np.full(len(prof.points), dsc))
+    ax.add_collection(mcoll.LineCollection(seg, colors=_C_DERIV, linewidths=0.8, alpha=0.9, zorder=2))
+    ax.plot(seg[:, 1, 0], seg[:, 1, 1], color=_C_DERIV, lw=1.0, zorder=2, label=f"R′ turned 90° outward ({dsc:.3g} × |R′|)")
+    return seg[:, 1]
+
+
+def _draw_gradients(ax: Any, points: np.ndarray, grads: list[tuple[int, np.ndarray]], dsc: float) -> np.ndarray:
+    """The given gradients as arrows from their points, ``dsc * |d|`` long; returns the arrow tips."""
+    idx = np.array([i for i, _ in grads])
+    vec = np.array([g for _, g in grads]) * dsc
+    base = points[idx]
+    ax.quiver(base[:, 0], base[:, 1], vec[:, 0], vec[:, 1], angles="xy", scale_units="xy", scale=1, color=_C_POINTS,
+              width=0.004, zorder=6, label=f"given gradients ({dsc:.3g} × |d|)")
+    return base + vec
+
+
+def _fit_view(ax: Any, view: list[np.ndarray]) -> None:
+    """Limits holding every point of ``view`` (plus 4 %), at equal aspect."""
     box = np.concatenate(view)
     box = box[np.all(np.isfinite(box), axis=1)]  # a cusp (R' = 0) has no comb line
     lo, hi = box.min(axis=0), box.max(axis=0)
@@ -370,6 +414,9 @@ def plot_curve(
     ax.margins(0.0)
     ax.autoscale_view()
     ax.set_aspect("equal", adjustable="datalim")
+
+
+def _label_axes(ax: Any, units: str, title: str | None, legend: bool | str) -> None:
     ax.set_xlabel(f"x{_in(units)}")
     ax.set_ylabel(f"y{_in(units)}")
     ax.grid(True, lw=0.3, alpha=0.5)
@@ -379,7 +426,6 @@ def plot_curve(
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize="small", frameon=False)
     elif legend:
         ax.legend(loc="best", fontsize="small", framealpha=0.85)
-    return ax
 
 
 def _clipped(lengths: np.ndarray, clip: float | None, size: float) -> tuple[np.ndarray, np.ndarray]:

@@ -373,74 +373,104 @@ def run(
     outdir.mkdir(parents=True, exist_ok=True)
     entities, errors = expand(sources, chars)
     items = items_from_entities(entities, angle=opts.angle, curve_angle=opts.curve_angle, ends=opts.ends)
-    sizes = _outline_sizes(items)
-    fingerprint = opts.fingerprint()
-    tasks = []
-    for it in items:
-        t = it.to_task()
-        t["size"] = sizes[it.outline]
-        tasks.append(t)
-    rows: dict[str, dict] = {}
-    todo = []
-    for t in tasks:
-        prev = previous_row(outdir, t, fingerprint) if resume else None
-        if prev is not None:
-            rows[t["key"]] = prev
-        else:
-            todo.append(t)
+    tasks = _tasks(items)
+    rows, todo = _resumed(outdir, tasks, opts.fingerprint(), resume)
     cl, cluster, n_workers = _client(client, scheduler, workers) if todo else (None, None, 1)
     size = chunk_size or default_chunk_size(len(todo), n_workers)
     chunks = [todo[i : i + size] for i in range(0, len(todo), size)]
     bar = ProgressLine(len(todo), progress)
+    tally = _Tally(rows, len(todo), bar, on_progress)
     options_doc = {**asdict(opts), "formats": list(opts.formats)}
     t0 = time.perf_counter()
-    done = 0
     try:
         if cl is None:
             for chunk in chunks:
-                for r in process_chunk(chunk, options_doc, str(outdir)):
-                    rows[r["key"]] = r
-                    done += 1
-                bar(done)
-                if on_progress:
-                    on_progress(done, len(todo))
+                tally.add(process_chunk(chunk, options_doc, str(outdir)))
         else:
-            from dask.distributed import as_completed
-
-            # at most IN_FLIGHT_PER_WORKER chunks per worker are submitted at a time, so the
-            # client and scheduler hold a bounded share of a large batch's points
-            pending = iter(chunks)
-            limit = IN_FLIGHT_PER_WORKER * max(1, n_workers)
-            first = [cl.submit(process_chunk, c, options_doc, str(outdir), pure=False) for c in itertools.islice(pending, limit)]
-            flow = as_completed(first)
-            for fut in flow:
-                nxt = next(pending, None)
-                if nxt is not None:
-                    flow.add(cl.submit(process_chunk, nxt, options_doc, str(outdir), pure=False))
-                for r in fut.result():
-                    rows[r["key"]] = r
-                    done += 1
-                bar(done)
-                if on_progress:
-                    on_progress(done, len(todo))
-                fut.release()
+            _on_dask(cl, n_workers, chunks, options_doc, str(outdir), tally.add)
         elapsed = time.perf_counter() - t0
-        bar(done, final=True)  # (before the cluster is closed: its shutdown is not the batch's rate)
+        bar(tally.done, final=True)  # (before the cluster is closed: its shutdown is not the batch's rate)
     finally:
-        if cluster is not None:
-            if cl is not None:
-                cl.close()
-            cluster.close()
-        elif cl is not None and client is None:
-            cl.close()
+        _close(cl, cluster, client)
     ordered = [rows[t["key"]] for t in tasks]
     source_errors = [{"source": e.source, "error": e.error} for e in errors]
-    result = BatchResult(ordered, source_errors, outdir, elapsed, done, len(tasks) - len(todo), len(chunks), size, n_workers)
+    result = BatchResult(ordered, source_errors, outdir, elapsed, tally.done, len(tasks) - len(todo), len(chunks), size,
+                         n_workers)
     if report:
         redone = {r["outline"] for r in ordered if not r["resumed"]}
         write_outlines(outdir, items, redone, opts.formats)
         write_report(outdir, ordered, source_errors)
     return result
+
+
+def _tasks(items: list[Item]) -> list[dict]:
+    """The task of each run, with the size of its outline (the scale of the default tolerance)."""
+    sizes = _outline_sizes(items)
+    tasks = []
+    for it in items:
+        t = it.to_task()
+        t["size"] = sizes[it.outline]
+        tasks.append(t)
+    return tasks
+
+
+def _resumed(out: Path, tasks: list[dict], fingerprint: dict, resume: bool) -> tuple[dict[str, dict], list[dict]]:
+    """(key -> row of the tasks done before with the same input and options, the tasks to do)."""
+    rows: dict[str, dict] = {}
+    todo = []
+    for t in tasks:
+        prev = previous_row(out, t, fingerprint) if resume else None
+        if prev is not None:
+            rows[t["key"]] = prev
+        else:
+            todo.append(t)
+    return rows, todo
+
+
+class _Tally:
+    """Collects the rows of finished chunks and reports the count (progress line, callback)."""
+
+    def __init__(self, rows: dict[str, dict], total: int, bar: ProgressLine,
+                 on_progress: Callable[[int, int], Any] | None) -> None:
+        self.rows, self.total, self.bar, self.on_progress = rows, total, bar, on_progress
+        self.done = 0
+
+    def add(self, chunk_rows: list[dict]) -> None:
+        for r in chunk_rows:
+            self.rows[r["key"]] = r
+            self.done += 1
+        self.bar(self.done)
+        if self.on_progress:
+            self.on_progress(self.done, self.total)
+
+
+def _on_dask(cl: Any, n_workers: int, chunks: list[list[dict]], options_doc: dict, out: str,
+             add: Callable[[list[dict]], None]) -> None:
+    """Run the chunks on the cluster, handing each chunk's rows to ``add`` as it completes."""
+    from dask.distributed import as_completed
+
+    # at most IN_FLIGHT_PER_WORKER chunks per worker are submitted at a time, so the
+    # client and scheduler hold a bounded share of a large batch's points
+    pending = iter(chunks)
+    limit = IN_FLIGHT_PER_WORKER * max(1, n_workers)
+    first = [cl.submit(process_chunk, c, options_doc, out, pure=False) for c in itertools.islice(pending, limit)]
+    flow = as_completed(first)
+    for fut in flow:
+        nxt = next(pending, None)
+        if nxt is not None:
+            flow.add(cl.submit(process_chunk, nxt, options_doc, out, pure=False))
+        add(fut.result())
+        fut.release()
+
+
+def _close(cl: Any, cluster: Any, given: Any) -> None:
+    """Close the cluster started for this run, or the client made for it (never a ``given`` client)."""
+    if cluster is not None:
+        if cl is not None:
+            cl.close()
+        cluster.close()
+    elif cl is not None and given is None:
+        cl.close()
 
 
 def _outline_sizes(items: list[Item]) -> dict[str, float]:

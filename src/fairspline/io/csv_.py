@@ -87,57 +87,70 @@ def parse_points_csv(text: str, *, path: str | os.PathLike | None = None) -> Poi
     fast = _fast_parse(text)
     if fast is not None:
         return fast
+    # line by line: comments, blank lines, half-given gradients, and the precise error
     closed = False
     header: tuple[str, ...] | None = None
     rows: list[list[float | None]] = []
-    dim, with_grad = 2, False
     for lineno, raw in enumerate(io.StringIO(text), start=1):
         line = raw.strip()
         if not line:
             continue
         if line.startswith("#"):
-            if "closed=true" in line.replace(" ", "").lower():
-                closed = True
-            continue
-        cells = [c.strip() for c in line.split(",")]
-        if header is None:
-            header = tuple(c.lower() for c in cells)
-            if header not in _HEADERS:
-                raise FormatError(
-                    f"header must be one of 'x,y', 'x,y,dx,dy', 'x,y,z', 'x,y,z,dx,dy,dz'; got {_shown(line)} at line {lineno}",
-                    path=path,
-                    field="header",
-                )
-            dim, with_grad = _HEADERS[header]
-            continue
-        if len(cells) != len(header):
+            closed = closed or "closed=true" in line.replace(" ", "").lower()
+        elif header is None:
+            header = _header(line, lineno, path)
+        else:
+            rows.append(_row(line, lineno, header, path))
+    return _point_set(header, rows, closed, path)
+
+
+def _header(line: str, lineno: int, path: object) -> tuple[str, ...]:
+    """The column names of the header line; FormatError unless they are one of :data:`_HEADERS`."""
+    header = tuple(c.strip().lower() for c in line.split(","))
+    if header not in _HEADERS:
+        raise FormatError(
+            f"header must be one of 'x,y', 'x,y,dx,dy', 'x,y,z', 'x,y,z,dx,dy,dz'; got {_shown(line)} at line {lineno}",
+            path=path,
+            field="header",
+        )
+    return header
+
+
+def _row(line: str, lineno: int, header: tuple[str, ...], path: object) -> list[float | None]:
+    """One data line's numbers (None for an empty gradient cell), checked against ``header``."""
+    dim, with_grad = _HEADERS[header]
+    cells = [c.strip() for c in line.split(",")]
+    if len(cells) != len(header):
+        raise FormatError(
+            f"line {lineno} must have {len(header)} cells like the header; got {len(cells)}", path=path, field=f"line {lineno}"
+        )
+    row = [None if cell == "" and j >= dim else _number(cell, header[j], lineno, path) for j, cell in enumerate(cells)]
+    if with_grad:
+        g = row[dim:]
+        if any(c is None for c in g) and not all(c is None for c in g):
             raise FormatError(
-                f"line {lineno} must have {len(header)} cells like the header; got {len(cells)}", path=path, field=f"line {lineno}"
+                f"gradient cells must be all given or all empty; got {_shown(str(cells[dim:]))} at line {lineno}", path=path, field="gradient"
             )
-        row: list[float | None] = []
-        for j, cell in enumerate(cells):
-            name = header[j]
-            if cell == "" and j >= dim:
-                row.append(None)
-                continue
-            try:
-                v = float(cell)
-            except ValueError:
-                raise FormatError(f"{name} must be a number; got {_shown(cell)} at line {lineno}", path=path, field=name) from None
-            if not math.isfinite(v):
-                raise FormatError(f"{name} must be finite; got {_shown(cell)} at line {lineno}", path=path, field=name)
-            row.append(v)
-        if with_grad:
-            g = row[dim:]
-            if any(c is None for c in g) and not all(c is None for c in g):
-                raise FormatError(
-                    f"gradient cells must be all given or all empty; got {_shown(str(cells[dim:]))} at line {lineno}", path=path, field="gradient"
-                )
-        rows.append(row)
+    return row
+
+
+def _number(cell: str, name: str, lineno: int, path: object) -> float:
+    try:
+        v = float(cell)
+    except ValueError:
+        raise FormatError(f"{name} must be a number; got {_shown(cell)} at line {lineno}", path=path, field=name) from None
+    if not math.isfinite(v):
+        raise FormatError(f"{name} must be finite; got {_shown(cell)} at line {lineno}", path=path, field=name)
+    return v
+
+
+def _point_set(header: tuple[str, ...] | None, rows: list[list[float | None]], closed: bool, path: object) -> PointSet:
+    """The PointSet of the parsed rows; FormatError for a file without header or without points."""
     if header is None:
         raise FormatError("file must start with a header 'x,y' or 'x,y,dx,dy'; got no header", path=path, field="header")
     if not rows:
         raise FormatError("file must contain at least one point; got only the header", path=path, field="points")
+    dim, with_grad = _HEADERS[header]
     pts = np.array([r[:dim] for r in rows], dtype=float)
     gradients: list | None = None
     if with_grad:
