@@ -251,7 +251,7 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=7)
     ap.add_argument("--small-only", action="store_true")
     args = ap.parse_args()
-    print(f"fairspline backend: {_backend.describe()}; numba: {numba.__version__ if numba else 'not installed'}")
+    print(f"fairspline backend: {_backend.backend()}; numba: {numba.__version__ if numba else 'not installed'}")
     if not _has_core():
         print("note: the compiled core is not built; the 'fairspline rust' rows are skipped")
     small(args.rounds)

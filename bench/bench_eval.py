@@ -65,7 +65,7 @@ def main() -> None:
                 times = {k: np.asarray(v) * 1e3 for k, v in interleaved(c, rounds).items()}
                 med = {k: float(np.median(v)) for k, v in times.items()}
                 rows.append((label, f"{what} {order}", times, med, err, peak_mib(c["fairspline"]), peak_mib(c["scipy"])))
-    print(f"fairspline ({_backend.describe()}) vs scipy.interpolate.BSpline, degree 5, {n_cp} control points, "
+    print(f"fairspline ({_backend.backend()}) vs scipy.interpolate.BSpline, degree 5, {n_cp} control points, "
           f"{m:.0e} parameters, {rounds} interleaved rounds (ms: min / median / max)")
     if limit is None:
         print("note: numba is not installed; the limit column is skipped (pip install numba)")

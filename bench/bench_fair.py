@@ -279,7 +279,7 @@ def long_airfoils(count: int = 6) -> None:
 
 def main(argv: list[str]) -> int:
     quick = "--quick" in argv
-    print(_backend.describe())
+    print(_backend.backend())
     versus_scipy(12, 3 if quick else 7)
     sizes = [12, 50, 200, 1000] if quick else [12, 50, 200, 1000, 2000, 4000, 8000]
     backends = ["rust", "numpy"] if _rust_available() else ["numpy"]

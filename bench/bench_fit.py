@@ -52,7 +52,7 @@ def load() -> str:
 
 
 def bench_natural(sizes: list[int], rounds: int, parametrizations: list[str]) -> None:
-    print(f"natural-end quintic interpolation, fairspline {_backend.describe()}, {rounds} interleaved rounds (ms)")
+    print(f"natural-end quintic interpolation, fairspline {_backend.backend()}, {rounds} interleaved rounds (ms)")
     print(
         f"{'param':>11} {'m':>9} {'fs min':>8} {'fs med':>8} {'fs max':>8} {'sp min':>8} {'sp med':>8} {'sp max':>8} "
         f"{'scipy/fs':>9} {'fs MiB':>8} {'scipy MiB':>10} {'max dev':>9}  load (1, 5, 15 min)"

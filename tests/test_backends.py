@@ -186,7 +186,7 @@ def test_banded_cholesky_reports_a_singular_matrix():
 
 def test_backend_is_named():
     assert _backend.NAME in ("rust", "numpy")
-    assert _backend.describe().startswith("backend " + _backend.NAME)
+    assert _backend.backend().startswith("backend " + _backend.NAME)
 
 
 # ---------------------------------------------------------------------- the fairing kernel

@@ -55,6 +55,8 @@ _LAZY: dict[str, str] = {
     "plot_distribution": "plot",
     # smooth runs between corners (a polyline's) or breaks (a curve's)
     "split_at_corners": "runs",
+    # which numerical core is in use (compiled Rust or the numpy reference)
+    "backend": "_backend",
 }
 
 _SUBMODULES = {"targets", "io", "plot", "generation", "fairing", "analysis", "geometry", "bspline", "errors", "runs"}

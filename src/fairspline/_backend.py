@@ -37,7 +37,7 @@ import numpy as np
 from . import _numeric
 from .errors import InvalidInputError
 
-__all__ = ["NAME", "RUST", "core", "describe", "taylor_form", "evaluate_spline", "use", "CHOICES"]
+__all__ = ["NAME", "RUST", "core", "backend", "taylor_form", "evaluate_spline", "use", "CHOICES"]
 
 #: Values FAIRSPLINE_BACKEND accepts.
 CHOICES = ("auto", "rust", "numpy")
@@ -66,8 +66,12 @@ NAME, core = _select()
 RUST = NAME == "rust"
 
 
-def describe() -> str:
-    """The backend as ``fairspline --version`` reports it, e.g. ``backend rust (fairspline._core 0.1.0)``."""
+def backend() -> str:
+    """The numerical backend in use, as ``fairspline --version`` reports it.
+
+    ``"backend rust (fairspline._core 0.1.0)"`` for the compiled core, ``"backend numpy"`` for
+    the reference implementation (``FAIRSPLINE_BACKEND=numpy``, or no compiled core).
+    """
     if core is None:
         return "backend numpy"
     return f"backend rust (fairspline._core {core.__version__})"

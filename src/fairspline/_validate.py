@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import sys
 from typing import Any, TypeVar
 
 import numpy as np
@@ -168,9 +169,10 @@ def as_float(value: Any, name: str) -> float:
 
 def _is_bspline(value: Any) -> bool:
     # bspline.py builds on this module, so it cannot be imported here (the layers run
-    # _validate -> bspline): the class is recognised by its qualified name along the MRO,
-    # which is what isinstance(value, BSpline) tests.
-    return any(c.__module__ == "fairspline.bspline" and c.__qualname__ == "BSpline" for c in type(value).__mro__)
+    # bspline -> _validate); no BSpline can exist before its module is loaded, so the loaded
+    # module's class is the one to test against.
+    module = sys.modules.get("fairspline.bspline")
+    return module is not None and isinstance(value, module.BSpline)
 
 
 def check_curve(

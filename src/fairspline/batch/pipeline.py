@@ -149,9 +149,8 @@ def process_task(task: dict, options: dict, out: str) -> tuple[dict, dict | None
     Any error of this curve is caught and recorded in its row (status ``"failed"``).
     """
     from .. import fairing, targets
-    from .._files import atomic_write
     from ..generation import interpolate
-    from ..io import json_, write_curve
+    from ..io import atomic_write, json_, write_curve
     from .report import thumbnail_svg
 
     opts = Options(**{**options, "formats": tuple(options["formats"])})

@@ -19,8 +19,7 @@ from typing import Any, Iterable
 
 import numpy as np
 
-from .._files import atomic_write, atomic_write_with
-from ..io import write_curves
+from ..io import atomic_write, atomic_write_with, write_curves
 
 __all__ = ["ROW_FIELDS", "thumbnail_svg", "write_report", "write_outlines", "read_report", "GALLERY_LIMIT"]
 

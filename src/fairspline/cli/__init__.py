@@ -21,7 +21,7 @@ import sys
 import traceback
 import warnings
 
-from .. import __version__, _backend
+from .. import __version__, backend
 from ..errors import FairsplineError
 from ._parser import EXIT_ERROR, EXIT_OK, EXIT_USAGE, Parser, UsageError, cli_words, formatted
 from ._registry import add_input_limit_option
@@ -53,7 +53,7 @@ def build_parser() -> argparse.ArgumentParser:
         epilog=_QUICK_START,
         **formatted(),
     )
-    parser.add_argument("--version", action="version", version=f"fairspline {__version__}, {_backend.describe()}")
+    parser.add_argument("--version", action="version", version=f"fairspline {__version__}, {backend()}")
     parser.add_argument("--debug", action="store_true", help="show the full traceback on errors")
     add_input_limit_option(parser)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=Parser)

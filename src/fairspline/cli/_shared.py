@@ -271,7 +271,7 @@ def created_by(command: str) -> str:
 # ---------------------------------------------------------------------- interpolate / fit
 def fit_meta(res: Any, command: str) -> dict:
     """The curve file's ``meta``: who wrote it and the §5 report of the solve."""
-    from .._jsonable import jsonable
+    from ..io import jsonable
 
     return {"created_by": created_by(command), **jsonable(res.to_dict())}
 

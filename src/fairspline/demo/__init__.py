@@ -42,7 +42,7 @@ import time
 from pathlib import Path
 from typing import Callable
 
-from .._jsonable import jsonable
+from ..io import jsonable
 from . import _beyond, _real, _section3, _section4, _table1
 from ._common import REPORT_FORMAT, Demo, Writer, check_extras, prepare
 from ._data import EXAMPLES, PAPER_SECTION5, arch_points, copy_data, data_path, inconsistent_gradients, load_points

@@ -11,8 +11,8 @@ from typing import Any, Callable
 
 import numpy as np
 
-from .._jsonable import jsonable
 from ..errors import InvalidInputError
+from ..io import jsonable
 
 __all__ = ["FIT_LIMIT_FACTOR", "REPORT_FORMAT", "SECTION5_KEYS", "Demo", "Writer", "analysis_of", "cell", "check_extras",
            "extrema", "fairing_report", "figure_row", "fit_limit", "inflections", "pct", "prepare", "shared_legend",

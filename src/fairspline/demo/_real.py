@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from .._jsonable import jsonable
+from ..io import jsonable
 from ._common import Demo, Writer, analysis_of, extrema, inflections
 from ._data import load_points
 

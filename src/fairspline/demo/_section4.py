@@ -9,8 +9,8 @@ from typing import Any
 
 import numpy as np
 
-from .._jsonable import jsonable
 from ..analysis import deviation
+from ..io import jsonable
 from ._common import (
     Demo,
     analysis_of,

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._jsonable import jsonable
+from ..io import jsonable
 from ._common import SECTION5_KEYS, Demo, Writer, cell, shared_legend
 from ._data import INCONSISTENCY, PAPER_SECTION5, arch_points, inconsistent_gradients
 

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from .._files import atomic_write, atomic_write_with, check_overwrite, is_special
+from .._jsonable import jsonable
 from ..errors import FormatError, InvalidInputError
 from ._common import DEFAULT_SVG_TOLERANCE, as_3d, curve_from_cad, require
 from ._files import MAX_INPUT_BYTES, PointSet, check_size, input_limits, read_text
@@ -36,6 +37,7 @@ __all__ = [
     "atomic_write_with",
     "check_overwrite",
     "is_special",
+    "jsonable",
     "EXPORT_FORMATS",
     "IMPORT_FORMATS",
     "POINT_FORMATS",

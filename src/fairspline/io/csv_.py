@@ -69,9 +69,8 @@ def _fast_parse(text: str) -> PointSet | None:
     missing = np.isnan(g)
     if np.any(missing.any(axis=1) != missing.all(axis=1)):
         return None  # a half-given gradient: let the slow parser name the line
-    gradients = [None if m else row for m, row in zip(missing[:, 0].tolist(), g.copy())]
-    if all(x is None for x in gradients):
-        gradients = None
+    given = [None if m else row for m, row in zip(missing[:, 0].tolist(), g.copy())]
+    gradients = None if all(x is None for x in given) else given
     return PointSet(points=pts, gradients=gradients, closed=False, meta={})
 
 

@@ -14,10 +14,10 @@ from typing import Any
 import numpy as np
 from fastapi.responses import JSONResponse
 
-from .._jsonable import jsonable
 from ..bspline import BSpline
 from ..errors import InvalidInputError
 from ..geometry import cap_radius, profile
+from ..io import jsonable
 from ..io.json_ import curve_from_dict, curve_to_dict, target_from_dict
 from ..targets import TARGET_FORMAT, TARGET_VERSION, Target
 from .models import CurveDoc

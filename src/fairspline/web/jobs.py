@@ -23,10 +23,10 @@ from typing import Any
 from fastapi import Request
 from fastapi.responses import Response, StreamingResponse
 
-from .._jsonable import jsonable
 from ..bspline import BSpline
 from ..errors import ConvergenceError, FairsplineError
 from ..fairing import FairingResult, IterationInfo, fair
+from ..io import jsonable
 from ..io.json_ import target_to_dict
 from ..targets import Target
 from .convert import SafeJSONResponse, curve_document, error_response, first_line, target_error

@@ -98,7 +98,7 @@ integral of (dkappa/ds)^2 ds, in the curve's own units."""
         check_output(args.output, args.force)
         curve = read_curve(args.curve)
         from ... import analysis
-        from ..._jsonable import jsonable
+        from ...io import jsonable
 
         kwargs = {} if args.radius_limit is None else {"radius_limit": args.radius_limit}
         d = jsonable(analysis.analyze(curve, **kwargs).to_dict())
