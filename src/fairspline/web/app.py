@@ -39,6 +39,7 @@ from fastapi import APIRouter, FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, RedirectResponse, Response
 from fastapi.staticfiles import StaticFiles
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from .. import __version__, targets
 from .. import io as fs_io
@@ -148,7 +149,7 @@ def create_app(*, max_fair_jobs: int = MAX_FAIR_JOBS, allowed_hosts: Sequence[st
     app.state.fair_jobs = FairJobs(max_fair_jobs)
     app.state.allowed_hosts = frozenset(_host_name(h) for h in (*DEFAULT_ALLOWED_HOSTS, *allowed_hosts))
     clean_stale_uploads()
-    app.middleware("http")(limit_body)
+    app.add_middleware(BodyLimit)
     app.middleware("http")(check_host)  # added last: runs first
     app.add_exception_handler(RequestValidationError, validation_handler)
     app.add_exception_handler(RecursionError, recursion_handler)
@@ -181,22 +182,90 @@ async def check_host(request: Request, call_next):  # noqa: ANN001, ANN201 - Sta
     return await call_next(request)
 
 
-async def limit_body(request: Request, call_next):  # noqa: ANN001, ANN201 - Starlette's middleware signature
-    """Refuse a body over :data:`MAX_BODY_BYTES` (413) or without a length (411) before it is read."""
-    if request.method not in ("POST", "PUT", "PATCH"):
-        return await call_next(request)
-    length = request.headers.get("content-length")
-    if length is None:
-        if request.headers.get("transfer-encoding"):
+def _closing(response: SafeJSONResponse) -> SafeJSONResponse:
+    """``response`` ending the connection: the unread rest of a refused body is never read (RFC 9112 §6.1)."""
+    response.headers["connection"] = "close"
+    return response
+
+
+class BodyLimit:
+    """ASGI middleware: a request body is at most ``limit`` bytes, counted as it arrives.
+
+    Refused before any of the body is read: ``Transfer-Encoding`` together with
+    ``Content-Length`` (400: the two disagree on where the body ends, RFC 9112 §6.1, and a
+    server trusting the length would read the whole chunked body), ``Transfer-Encoding``
+    alone (411: the limit is checked against a declared length), a malformed or repeated
+    ``Content-Length`` (400) and one over ``limit`` (413).  Whatever is let through is
+    counted again on the bytes actually received: once they pass ``limit`` (or the declared
+    length) the answer is 413 and the application is told the client went away, so it never
+    parses the body.  Any method: a body the route ignores is still refused.
+    """
+
+    def __init__(self, app: ASGIApp, limit: int = MAX_BODY_BYTES) -> None:
+        self.app = app
+        self.limit = limit
+
+    def _refusal(self, headers: Sequence[tuple[bytes, bytes]]) -> SafeJSONResponse | int:
+        """The answer refusing the request from its headers, or the most bytes its body may have."""
+        lengths = [v for k, v in headers if k.lower() == b"content-length"]
+        if any(k.lower() == b"transfer-encoding" for k, _ in headers):
+            if lengths:
+                return error_response(400, "request must carry Content-Length or Transfer-Encoding, not both; got both")
             return error_response(411, "request must carry a Content-Length header; got a chunked body")
-        return await call_next(request)
-    try:
-        n = int(length)
-    except ValueError:
-        return error_response(400, "Content-Length must be an integer; got an invalid header")
-    if n > MAX_BODY_BYTES:
-        return error_response(413, f"request body must be at most {MAX_BODY_BYTES} bytes; got {n}")
-    return await call_next(request)
+        if not lengths:
+            return self.limit  # none in HTTP/1.1 means no body; HTTP/2 need not declare one
+        if len(lengths) > 1:
+            return error_response(400, f"request must carry one Content-Length header; got {len(lengths)}")
+        value = lengths[0].strip()
+        if not (value.isdigit() and len(value) <= 20):  # isdigit on bytes: ASCII digits only
+            return error_response(400, "Content-Length must be an integer; got an invalid header")
+        n = int(value)
+        if n > self.limit:
+            return error_response(413, f"request body must be at most {self.limit} bytes; got {n}")
+        return n
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        allowed = self._refusal(scope["headers"])
+        if not isinstance(allowed, int):
+            await _closing(allowed)(scope, receive, send)
+            return
+        received = 0
+        refused = False  # our 413 is sent (or the answer had started): drop the application's
+        started = False
+
+        async def counted_receive() -> Message:
+            nonlocal received, refused, started
+            if refused:
+                return {"type": "http.disconnect"}
+            message = await receive()
+            if message["type"] == "http.request":
+                received += len(message.get("body", b""))
+                if received > allowed:
+                    refused = True
+                    if not started:
+                        started = True
+                        rule = f"at most {self.limit} bytes" if allowed >= self.limit else \
+                            f"at most its Content-Length ({allowed} bytes)"
+                        await _closing(error_response(413, f"request body must be {rule}; got more"))(scope, receive, send)
+                    return {"type": "http.disconnect"}
+            return message
+
+        async def guarded_send(message: Message) -> None:
+            nonlocal started
+            if refused:
+                return
+            if message["type"] == "http.response.start":
+                started = True
+            await send(message)
+
+        try:
+            await self.app(scope, counted_receive, guarded_send)
+        except Exception:
+            if not refused:
+                raise
 
 
 async def validation_handler(request: Request, exc: Exception) -> SafeJSONResponse:
