@@ -178,3 +178,59 @@ def test_framing_headers_refused_at_the_asgi_level():
     assert _run_limited(_parts(1, 2), [(b"content-length", b"2"), (b"content-length", b"2")])[0][0]["status"] == 400
     assert _run_limited(_parts(1, 2), [(b"content-length", "２".encode())])[0][0]["status"] == 400
     assert _run_limited(_parts(1, 2), [(b"content-length", b"101")])[0][0]["status"] == 413
+
+
+# ---------------------------------------------------------------------- upload names
+def _upload(name, data=b"x,y\n0,0\n1,2\n3,3\n"):
+    import base64
+
+    return {"filename": name, "content_base64": base64.b64encode(data).decode()}
+
+
+@pytest.mark.parametrize("name", ["a." + "b" * 250, "a." + "b" * 16, "p.c\x00sv", "p.cs v", "p.ç"])
+def test_an_extension_the_server_cannot_store_is_400_naming_the_field(client, name):
+    # "a." + 250 characters was stored as "upload.bbb...": OSError: File name too long, a 500
+    r = client.post("/api/import", json=_upload(name))
+    assert r.status_code == 400, r.text
+    detail = r.json()["detail"]
+    assert detail.startswith("filename must end in an extension naming its format"), detail
+    assert len(detail) < 200  # the name is shown shortened
+
+
+def test_a_long_name_with_a_known_extension_is_read(client):
+    r = client.post("/api/import", json=_upload("a" * 250 + ".csv"))
+    assert r.status_code == 200 and r.json()["kind"] == "points", r.text
+    # a bad file with such a name is named in the message, shortened
+    r = client.post("/api/import", json=_upload("a" * 250 + ".json", b"{not json"))
+    assert r.status_code == 400 and "aaa...aaa" in r.json()["detail"], r.text
+
+
+@pytest.mark.parametrize("where", ["directory", "file"])
+def test_any_failure_to_store_the_upload_is_400_naming_the_field(client, monkeypatch, where):
+    import errno
+    import tempfile
+    from pathlib import Path
+
+    def fail(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    if where == "directory":
+        monkeypatch.setattr(tempfile, "TemporaryDirectory", fail)
+    else:
+        monkeypatch.setattr(Path, "write_bytes", fail)
+    r = client.post("/api/import", json=_upload("p.csv"))
+    assert r.status_code == 400, r.text
+    assert r.json()["detail"] == ("filename must name a file the server can store for reading; got 'p.csv' "
+                                  "(No space left on device)")
+
+
+def test_an_upload_with_a_long_extension_over_a_real_socket_is_400(live_server):
+    import http.client
+
+    conn = http.client.HTTPConnection(*_address(live_server), timeout=10)
+    conn.request("POST", "/api/import", body=json.dumps(_upload("a." + "b" * 250)),
+                 headers={"Content-Type": "application/json"})
+    r = conn.getresponse()
+    body = json.loads(r.read())
+    conn.close()
+    assert r.status == 400 and body["detail"].startswith("filename must"), body

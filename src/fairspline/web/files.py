@@ -1,7 +1,8 @@
 """Export and import for the editor: files in and out through the library's real readers and writers.
 
 The writers and readers work on paths, so both directions go through a private temporary
-directory; the uploaded file's own name is used only for its extension and in messages.
+directory; an upload is stored there as ``upload`` plus its extension (checked: short, letters
+and digits), its own name is only shown in messages, and a failure to store it is a 400.
 Curve files are read in a child process with time and memory limits
 (:func:`fairspline.io.read_curve`), so a file that crashes or hangs the CAD library is a 400
 and the server stays up.  Directories left by a server that was killed mid-request are removed
@@ -12,6 +13,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import tempfile
 import threading
@@ -129,6 +131,22 @@ def _points_answer(path: Path) -> dict:
     return {"kind": "points", "points": ps.points, "gradients": grads, "closed": ps.closed}
 
 
+#: An extension the upload is stored with (the readers choose by it): short, ASCII letters and digits.
+_SUFFIX = re.compile(r"\.[a-z0-9]{1,15}")
+
+
+def _display_name(filename: str) -> str:
+    """The uploaded file's own name as messages show it: its last component, at most 80 characters."""
+    name = Path(filename).name or "upload"
+    return name if len(name) <= 80 else f"{name[:60]}...{name[-17:]}"
+
+
+def _unstorable(name: str, exc: OSError) -> InvalidInputError:
+    """The 400 for an upload the server could not store to read it (never a 500 with a traceback)."""
+    return InvalidInputError(f"filename must name a file the server can store for reading; got {name!r} "
+                             f"({exc.strerror or type(exc).__name__})")
+
+
 #: Extensions read as given points (airfoil .dat in Selig or Lednicer layout, whitespace .txt/.xyz).
 POINT_SUFFIXES = (".csv", ".dat", ".txt", ".xyz")
 
@@ -139,10 +157,12 @@ def import_bytes(filename: str, data: bytes) -> dict:
     ``.csv``, ``.dat``, ``.txt`` and ``.xyz`` are points; ``.json`` is points, a curve or a design by its ``format``; any other
     extension is a curve file for ``fairspline.io.read_curve``.
     """
-    name = Path(filename).name or "upload"
-    suffix = Path(name).suffix.lower()
+    name = _display_name(filename)
+    suffix = Path(Path(filename).name).suffix.lower()
     if not suffix:
         raise InvalidInputError(f"filename must have an extension naming its format; got {name!r}")
+    if not _SUFFIX.fullmatch(suffix):
+        raise InvalidInputError(f"filename must end in an extension naming its format (.csv, .json, .step, ...); got {name!r}")
     kind, head = _json_kind(data, name) if suffix == ".json" else ("points" if suffix in POINT_SUFFIXES else "curve", None)
     if kind == "design":
         return {"kind": "design", "design": head}
@@ -151,9 +171,17 @@ def import_bytes(filename: str, data: bytes) -> dict:
         raise ReadersBusy(f"running CAD file reads must be at most {MAX_CAD_READS} "
                           f"(each may take {reader_limits.memory // 2**20} MB); got another")
     try:
-        with tempfile.TemporaryDirectory(prefix="fairspline-import-") as tmp:
+        try:
+            upload_dir = tempfile.TemporaryDirectory(prefix="fairspline-import-")
+        except OSError as exc:
+            raise _unstorable(name, exc) from exc
+        with upload_dir as tmp:
+            # the upload is stored under a name of ours: only its checked extension is kept
             path = Path(tmp) / f"upload{suffix}"
-            path.write_bytes(data)
+            try:
+                path.write_bytes(data)
+            except OSError as exc:
+                raise _unstorable(name, exc) from exc
             try:
                 if kind == "points":
                     return _points_answer(path)
