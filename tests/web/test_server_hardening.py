@@ -234,3 +234,51 @@ def test_an_upload_with_a_long_extension_over_a_real_socket_is_400(live_server):
     body = json.loads(r.read())
     conn.close()
     assert r.status == 400 and body["detail"].startswith("filename must"), body
+
+
+# ---------------------------------------------------------------------- Host
+def _get_info(live_server, *host_lines):
+    with socket.create_connection(_address(live_server), timeout=10) as s:
+        s.sendall(b"GET /api/info HTTP/1.1\r\n" + b"".join(b"Host: " + h + b"\r\n" for h in host_lines)
+                  + b"Connection: close\r\n\r\n")
+        head, body = _read_answer(s)
+    return _status(head), body
+
+
+@pytest.mark.parametrize("host", [
+    b"localhost:80@evil.com", b"localhost:evil", b"user@localhost", b"localhost@evil.com", b"localhost:80:80",
+    b"localhost:0", b"localhost:65536", b"127.0.0.1:99999", b"localhost:", b"localhost:+80", b"localhost: 80",
+    b"localhost:8765/x", b"localhost#x", b"localhost?x", b"//localhost", b"local host", b"localhost\\evil",
+    b"[::1", b"[::1]x", b"[::1]:0", b"[::g]", b"[localhost]", b"::1", b"[::1]:80@evil.com",
+])
+def test_a_malformed_host_is_refused_whatever_comes_before_its_colon(live_server, host):
+    # "localhost:80@evil.com" and "localhost:evil" were served: only the part before the colon was checked
+    status, body = _get_info(live_server, host)
+    assert status == 400, (host, status)
+    detail = json.loads(body)["detail"]  # our refusal, in the API's error shape
+    assert detail.startswith("Host must be one of 127.0.0.1, [::1], localhost"), detail
+    assert repr(host.decode()) in detail
+
+
+def test_a_repeated_host_is_refused(live_server):
+    status, _ = _get_info(live_server, b"localhost", b"evil.example")
+    assert status == 400
+
+
+@pytest.mark.parametrize("host", [b"localhost", b"localhost:1", b"localhost:65535", b"LOCALHOST:8765", b"127.0.0.1:00080",
+                                  b"[::1]", b"[::1]:8765", b"[0:0:0:0:0:0:0:1]"])
+def test_well_formed_loopback_hosts_are_served(live_server, host):
+    status, body = _get_info(live_server, host)
+    if host == b"[0:0:0:0:0:0:0:1]":  # the same address spelt otherwise is not on the list: refused
+        assert status == 400
+        return
+    assert status == 200, (host, body)
+
+
+def test_the_host_parser_edge_cases():
+    from fairspline.web.app import _request_host
+
+    assert _request_host("Editor.LAN:8765") == "editor.lan"
+    assert _request_host("[::FFFF:127.0.0.1]:80") == "[::ffff:127.0.0.1]"
+    for bad in ("", ":80", "[]", "[::1]]", "localhost:123456", "localhost:٣", "évil", "a@b", "localhost\x00"):
+        assert _request_host(bad) is None, bad

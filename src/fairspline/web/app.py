@@ -27,7 +27,9 @@ default handler would turn the 422 into a 500 (SPEC.md §10).  Every number writ
 from __future__ import annotations
 
 import base64
+import ipaddress
 import json
+import re
 import threading
 import warnings
 from collections.abc import Callable, Sequence
@@ -172,13 +174,42 @@ def _host_name(host: str) -> str:
     return host.split(":", 1)[0]
 
 
+#: A request's ``Host`` header (RFC 9110 §7.2, RFC 3986 §3.2.2): a name of letters, digits,
+#: '-', '.' and '_', or a bracketed IPv6 address, then optionally ':' and a port of digits.
+#: Userinfo ('@') and anything else after the name make no match.
+_HOST_HEADER = re.compile(r"(?P<host>[a-z0-9._-]+|\[[0-9a-f:.]+\])(?::(?P<port>[0-9]{1,5}))?")
+
+
+def _request_host(value: str) -> str | None:
+    """The lower-case name or address of a ``Host`` value ``host[:port]`` (IPv6 keeps its
+    brackets), or None when it is malformed: a port not in 1..65535, userinfo, an invalid
+    IPv6 address, stray characters."""
+    match = _HOST_HEADER.fullmatch(value.lower())
+    if match is None:
+        return None
+    port = match["port"]
+    if port is not None and not 1 <= int(port) <= 65535:
+        return None
+    host = match["host"]
+    if host.startswith("["):
+        try:
+            ipaddress.IPv6Address(host[1:-1])
+        except ValueError:
+            return None
+    return host
+
+
 async def check_host(request: Request, call_next):  # noqa: ANN001, ANN201 - Starlette's middleware signature
-    """Refuse (400) a request whose ``Host`` is not allowed: the DNS-rebinding guard."""
-    host = _host_name(request.headers.get("host", ""))
-    if host not in request.app.state.allowed_hosts:
-        shown = host if len(host) <= 80 else host[:77] + "..."
+    """Refuse (400) a request whose ``Host`` is malformed, repeated or not allowed: the
+    DNS-rebinding guard."""
+    values = request.headers.getlist("host")
+    value = values[0] if len(values) == 1 else ", ".join(values)
+    host = _request_host(value) if len(values) == 1 else None
+    if host is None or host not in request.app.state.allowed_hosts:
+        shown = value if len(value) <= 80 else value[:77] + "..."
         allowed = ", ".join(sorted(request.app.state.allowed_hosts))
-        return error_response(400, f"Host must be one of {allowed} (serve --allow-host adds one); got {shown!r}")
+        return error_response(400, f"Host must be one of {allowed} (serve --allow-host adds one), with a port in "
+                                   f"1..65535 if any; got {shown!r}")
     return await call_next(request)
 
 
