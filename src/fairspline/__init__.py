@@ -11,7 +11,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from .bspline import BSpline, greville, uniform_clamped_knots, uniform_knots
+from .bspline import BSpline, backend, greville, uniform_clamped_knots, uniform_knots
 from .errors import (
     ConvergenceError,
     FairsplineError,
@@ -55,8 +55,6 @@ _LAZY: dict[str, str] = {
     "plot_distribution": "plot",
     # smooth runs between corners (a polyline's) or breaks (a curve's)
     "split_at_corners": "runs",
-    # which numerical core is in use (compiled Rust or the numpy reference)
-    "backend": "_backend",
 }
 
 _SUBMODULES = {"targets", "io", "plot", "generation", "fairing", "analysis", "geometry", "bspline", "errors", "runs"}
@@ -80,6 +78,7 @@ def __dir__() -> list[str]:
 __all__ = [
     "__version__",
     "BSpline",
+    "backend",
     "greville",
     "uniform_knots",
     "uniform_clamped_knots",

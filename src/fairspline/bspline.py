@@ -15,10 +15,11 @@ from typing import Any
 import numpy as np
 
 from . import _backend, _validate
+from ._backend import backend
 from ._numeric import PiecewisePolynomial, _hodograph_step
 from .errors import InvalidInputError
 
-__all__ = ["BSpline", "DEFAULT_DOMAIN_TOL", "uniform_knots", "uniform_clamped_knots", "greville"]
+__all__ = ["BSpline", "DEFAULT_DOMAIN_TOL", "uniform_knots", "uniform_clamped_knots", "greville", "backend"]
 
 #: Parameters this close to the domain (relative to its length) count as inside it and are
 #: clamped onto it, so round-off in a computed parameter never raises.
