@@ -153,3 +153,37 @@ def test_malformed_whitespace_file(tmp_path, text, match):
     with pytest.raises(FormatError, match=match) as info:
         read_points(f)
     assert str(info.value).startswith(f"{f}: ")
+
+
+_SELIG_BODY = "1 0\n0.5 0.1\n0 0\n0.5 -0.1\n1 0\n"
+
+
+@pytest.mark.parametrize("counts", ["  -3.  -3.", "2.5 3.7", "17.  17."])
+def test_a_bad_counts_line_of_a_plain_selig_file_is_skipped_with_a_warning(counts):
+    from fairspline.errors import FairsplineWarning
+
+    with pytest.warns(FairsplineWarning, match=r"line 2 .* read as a Selig file from line 3, without line 2"):
+        ps = parse_points_dat(f"AF\n{counts}\n{_SELIG_BODY}")
+    assert ps.meta["layout"] == "selig" and ps.points.tolist() == parse_points_dat("AF\n" + _SELIG_BODY).points.tolist()
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("AF\n-3. -3.\n1 0.2\n0.5 0.1\n0 0\n0.5 -0.1\n1 0\n", r"line 2 must be Lednicer point counts \(two whole numbers >= 0\) or a point"),
+        ("AF\n2.5 3.7\n\n0 0\n0.5 0.1\n1 0\n\n0 0\n1 0\n", r"line 2 must be Lednicer point counts"),
+        ("AF\n3. 3.\n1 0.2\n0.5 0.1\n0 0\n0.5 -0.1\n1 0\n", r"line 2 holds point counts 3 and 3 that the lines after it do not match"),
+    ],
+)
+def test_counts_that_are_not_whole_or_disagree_are_an_error(tmp_path, text, match):
+    f = tmp_path / "bad.dat"
+    f.write_text(text)
+    with pytest.raises(FormatError, match=match) as info:
+        read_points(f)
+    assert str(info.value).startswith(f"{f}: ") and "\n" not in str(info.value)
+
+
+def test_a_point_file_that_is_no_airfoil_still_reads_as_selig():
+    # the first point is among the others (not far outside them): an ordinary point
+    ps = parse_points_dat("SEED\n0 0\n0.5 0.4\n1 0.8\n2 0.9\n3 0.1\n")
+    assert ps.meta["layout"] == "selig" and len(ps.points) == 5

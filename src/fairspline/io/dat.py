@@ -38,10 +38,11 @@ from __future__ import annotations
 import io
 import math
 import os
+import warnings
 
 import numpy as np
 
-from ..errors import FormatError
+from ..errors import FairsplineWarning, FormatError
 from ._files import PointSet, read_text
 
 __all__ = ["MAX_QUOTE", "parse_points_dat", "read_points_dat", "parse_points_txt", "read_points_txt"]
@@ -102,7 +103,10 @@ def parse_points_dat(text: str, *, path: str | os.PathLike | None = None) -> Poi
     ------
     FormatError
         No coordinates; a data line that is not two finite numbers; Lednicer surfaces whose
-        point counts differ from the counts line, or that do not start at one leading edge.
+        point counts differ from the counts line, or that do not start at one leading edge; a
+        first line far outside the points after it (a counts line that is not whole numbers, or
+        that the lines do not follow) -- unless the rest is plainly a Selig airfoil, which is
+        then read without that line, with a FairsplineWarning saying so.
 
     Examples
     --------
@@ -140,6 +144,10 @@ def parse_points_dat(text: str, *, path: str | os.PathLike | None = None) -> Poi
     if counts is not None and (sum(counts) == len(data) - 1 or _blank_follows(body, data[0][0])):
         points = _lednicer(body, data[0][0], counts, path)
         layout = "lednicer"
+    elif _misplaced_counts(data, path):
+        # the first line was a (bad) counts line of a file that is plainly Selig: read without it
+        points = np.array([_pair(s, n, path) for n, s in data[1:]], dtype=float)
+        layout = "selig"
     else:
         points = np.array([_pair(s, n, path) for n, s in data], dtype=float)
         layout = "selig"
@@ -147,6 +155,69 @@ def parse_points_dat(text: str, *, path: str | os.PathLike | None = None) -> Poi
         after = f" (the text after them was taken as notes: {_quote(notes[0])})" if notes else ""
         raise FormatError(f"file must contain at least 2 points; got {len(points)}{after}", path=path, field="points")
     return PointSet(points=points, gradients=None, closed=False, meta={"name": name, "layout": layout, "notes": notes})
+
+
+def _misplaced_counts(data: list[tuple[int, str]], path) -> bool:
+    """Whether the first coordinate line is a counts line that is not the Lednicer layout.
+
+    A Selig file's first line is its trailing edge, a point among the others; a line far
+    outside the points that follow (farther from their bounding box than half its size) is
+    no point of the airfoil but a counts line ("-3. -3.", "2.5 3.7", or whole counts that
+    the lines after it do not match).  That is an error -- unless the lines after it are
+    plainly a Selig airfoil (:func:`_plainly_selig`); then they are read as such, the first
+    line skipped, with a :class:`~fairspline.errors.FairsplineWarning` that says so.
+    Returns True for that case, False when the first line is an ordinary point.
+    """
+    (lineno, line), rest = data[0], data[1:]
+    first = _numbers(line)
+    following = [_numbers(s) for _, s in rest]
+    if first is None or len(first) != 2 or not all(math.isfinite(v) for v in first) or len(rest) < 2:
+        return False
+    if any(v is None or len(v) != 2 or not all(math.isfinite(c) for c in v) for v in following):
+        return False  # the line parser names the bad line
+    pts = np.array(following, dtype=float)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    size = float((hi - lo).max())
+    gap = float(np.max(np.maximum(lo - first, first - hi)))
+    if size == 0.0 or gap <= 0.5 * size:
+        return False
+    whole = all(v >= 0 and v == int(v) for v in first)
+    if _plainly_selig(pts):
+        warnings.warn(
+            FairsplineWarning(
+                f"{path if path is not None else '<text>'}: line {lineno} {_quote(line.strip())} is no point of the airfoil "
+                f"(it lies far outside the others) and no Lednicer counts line that the file follows; "
+                f"read as a Selig file from line {rest[0][0]}, without line {lineno}"
+            ),
+            stacklevel=3,
+        )
+        return True
+    if whole:
+        raise FormatError(
+            f"line {lineno} holds point counts {int(first[0])} and {int(first[1])} that the lines after it do not match "
+            f"(a Lednicer file has a blank line, {int(first[0])} upper points, a blank line, {int(first[1])} lower points); "
+            f"got {len(rest)} coordinate lines",
+            path=path,
+            field=f"line {lineno}",
+        )
+    raise FormatError(
+        f"line {lineno} must be Lednicer point counts (two whole numbers >= 0) or a point of the airfoil; "
+        f"got {_quote(line.strip())}, far outside the points that follow",
+        path=path,
+        field=f"line {lineno}",
+    )
+
+
+def _plainly_selig(pts: np.ndarray) -> bool:
+    """A normalized Selig airfoil: at least 3 points within the usual range (0 <= x <= 1 and
+    |y| <= 0.5, give or take 5 % of the chord), the first and the last near the trailing edge (1, 0)."""
+    if len(pts) < 3:
+        return False
+    x, y = pts[:, 0], pts[:, 1]
+    in_range = bool(np.all((x >= -0.05) & (x <= 1.05) & (np.abs(y) <= 0.5)))
+    ends = np.r_[pts[:1], pts[-1:]]
+    near_te = bool(np.all(np.hypot(ends[:, 0] - 1.0, ends[:, 1]) <= 0.05))
+    return in_range and near_te and float(x.min()) <= 0.05
 
 
 def _is_note(line: str) -> bool:
