@@ -91,6 +91,7 @@ def test_latin1_bytes_are_read(tmp_path):
         ("name\n1 0\n0.5 0.1 7\n1 0\n", r"line 3 must hold two numbers"),
         ("name\n1 0\nthe middle\n1 0\n", r"line 3 must hold two numbers 'x y'; got 'the middle'"),
         ("name\n1 0\nnan 0\n1 0\n", r"line 3 must hold finite numbers"),
+        ("name\n1 0\n0.5 1_0\n1 0\n", r"line 3 must hold two numbers 'x y'; got '0.5 1_0'"),
         ("name\n", r"must contain coordinates after the name line"),
         ("\n\n  \n", r"must contain airfoil coordinates; got only blank lines"),
         ("name\n1 0\n", r"at least 2 points; got 1$"),
@@ -144,6 +145,8 @@ def test_whitespace_fast_and_line_parsers_agree():
         ("0 0\n1 1 1 1\n", r"line 2 must hold 2 numbers like the first point; got 4"),
         ("0 0\n1 inf\n", r"line 2 must hold finite numbers"),
         ("0 0\n1,1\n", r"line 2 must hold numbers 'x y' or 'x y dx dy'; got '1,1'"),
+        ("0 0\n1_000 1\n", r"line 2 must hold numbers 'x y' or 'x y dx dy'; got '1_000 1'"),
+        ("0 0\n1 -infinity\n", r"line 2 must hold finite numbers"),
         ("# only a comment\n\n", r"must contain at least one point"),
     ],
 )

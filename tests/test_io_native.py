@@ -156,11 +156,15 @@ def test_points_without_gradients(tmp_path):
         ("x,y\n1,2,3\n", "line 2 must have 2 cells"),
         ("x,y\n1,abc\n", "y must be a number; got 'abc' at line 2"),
         ("x,y\n1,nan\n", "y must be finite"),
+        ("x,y\n0,0\n1_000,2\n", "x must be a number; got '1_000' at line 3"),
+        ("x,y\n0,0\n1,-Infinity\n", "y must be finite; got '-Infinity' at line 3"),
+        ("x,y\n0,0\n\u0661,2\n", "x must be a number; got '\u0661' at line 3"),
+        ("x,y\n0,0\n0x10,2\n", "x must be a number; got '0x10' at line 3"),
         ("x,y,dx,dy\n1,2,3,\n", "all given or all empty"),
         ("# only a comment\n", "must start with a header"),
         ("x,y\n", "at least one point"),
     ],
-    ids=["header", "cells", "number", "nan", "half-gradient", "empty", "no-rows"],
+    ids=["header", "cells", "number", "nan", "underscore", "infinity", "unicode-digit", "hex", "half-gradient", "empty", "no-rows"],
 )
 def test_csv_reader_errors(tmp_path, text, fragment):
     p = tmp_path / "bad.csv"
@@ -221,3 +225,9 @@ def test_an_empty_json_file_says_it_is_empty(tmp_path):
     p.write_text("   \n")
     with pytest.raises(FormatError, match=r"empty\.json: file must hold a JSON document; got an empty file"):
         json_.read_curve_json(p)
+
+
+@pytest.mark.parametrize("cell", ["-12", "0.5", ".5", "5.", "+1.5e-3", "1E+05", " 7 "])
+def test_csv_numbers_in_decimal_and_exponent_form_are_read(cell):
+    ps = csv_.parse_points_csv(f"# comment: the line parser\nx,y\n0,{cell}\n")
+    assert ps.points[0, 1] == float(cell)

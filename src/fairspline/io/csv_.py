@@ -28,6 +28,29 @@ from ..errors import FormatError, InvalidInputError
 from ._files import PointSet, read_text
 from ._files import shown as _shown
 
+# A number as a CSV holds it: decimal digits (ASCII only) with an optional sign, point and
+# exponent.  Python's float() also takes "1_000", "٣" (any Unicode digit), "1e5 " and so on,
+# which spreadsheets and other CSV readers refuse; so do we.
+_DECIMAL = re.compile(r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?", re.ASCII)
+# NaN and infinity spelled out: parsed so that the caller refuses them as not finite
+_NONFINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.ASCII | re.IGNORECASE)
+
+
+def decimal_number(text: str) -> float:
+    """The value of a number in decimal or exponent form (``-12``, ``0.5``, ``.5``, ``1.5e-3``);
+    ``nan``/``inf`` spellings give their (non-finite) value for the caller to refuse.
+
+    Raises ValueError for anything else (``1_000``, ``0x10``, non-ASCII digits, ``1d5``).
+
+    >>> decimal_number("-1.5E+2"), decimal_number(" 7 ")
+    (-150.0, 7.0)
+    """
+    text = text.strip()
+    if _DECIMAL.fullmatch(text) is None and _NONFINITE.fullmatch(text) is None:
+        raise ValueError(f"not a decimal number: {text!r}")
+    return float(text)
+
+
 # an empty cell: a comma followed by another comma or the end of the line
 _EMPTY_CELL = re.compile(r",(?=,|$)", re.MULTILINE)
 
@@ -135,7 +158,7 @@ def _row(line: str, lineno: int, header: tuple[str, ...], path: object) -> list[
 
 def _number(cell: str, name: str, lineno: int, path: object) -> float:
     try:
-        v = float(cell)
+        v = decimal_number(cell)
     except ValueError:
         raise FormatError(f"{name} must be a number; got {_shown(cell)} at line {lineno}", path=path, field=name) from None
     if not math.isfinite(v):

@@ -44,6 +44,7 @@ import numpy as np
 
 from ..errors import FairsplineWarning, FormatError
 from ._files import PointSet, read_text
+from .csv_ import decimal_number
 
 __all__ = ["MAX_QUOTE", "parse_points_dat", "read_points_dat", "parse_points_txt", "read_points_txt"]
 
@@ -59,9 +60,10 @@ def _quote(text: str) -> str:
 
 
 def _numbers(line: str) -> list[float] | None:
-    """The line's whitespace-separated numbers, or None when a field is not a number."""
+    """The line's whitespace-separated numbers, or None when a field is not a number in
+    decimal or exponent form (the rule of the CSV reader: :func:`~fairspline.io.csv_.decimal_number`)."""
     try:
-        return [float(f) for f in line.split()]
+        return [decimal_number(f) for f in line.split()]
     except ValueError:
         return None
 
