@@ -59,3 +59,18 @@ def test_a_device_is_written_in_place_never_replaced(tmp_path):
     reader.join(5)
     assert got == ["through the pipe"]
     assert stat.S_ISFIFO(_os.stat(fifo).st_mode)
+
+
+def test_a_write_sweeps_stale_temporaries_of_any_file_in_its_folder(tmp_path):
+    import subprocess
+    import sys
+
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    stale = [tmp_path / f".a.dxf.fairspline-{dead.pid}-lzpn4qag.dxf", tmp_path / f".noext.fairspline-{dead.pid}-x_1.tmp"]
+    live = tmp_path / f".a.dxf.fairspline-{os.getpid()}-abc.dxf"
+    mine = [tmp_path / ".a.dxf.fairspline-notapid-abc.dxf", tmp_path / f"a.dxf.fairspline-{dead.pid}-abc.dxf"]
+    for p in [*stale, live, *mine]:
+        p.write_text("x")
+    atomic_write(tmp_path / "b.txt", "hello")
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(p.name for p in [live, *mine, tmp_path / "b.txt"])

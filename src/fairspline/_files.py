@@ -5,7 +5,7 @@ into place; :func:`atomic_write` does that for text or bytes.  Every file fairsp
 through them -- curves and points (:mod:`fairspline.io`), figures (:func:`fairspline.plot.save_figure`),
 the batch's outputs and the demo's copies -- so this module depends on nothing but
 :mod:`fairspline.errors`.  A temporary file left by a killed writer is removed by the next write
-to the same target (:func:`remove_stale_temporaries`).
+into the same folder (:func:`remove_stale_temporaries`).
 """
 
 from __future__ import annotations
@@ -116,23 +116,30 @@ def _naming_target(exc: OSError, target: Path) -> OSError:
     return type(exc)(exc.errno, exc.strerror or os.strerror(exc.errno), str(target))
 
 
+# The name _temp_prefix and mkstemp give a temporary file: ".<target name>.fairspline-<pid>-"
+# then mkstemp's random letters, then the target's suffix (".tmp" when it has none).
+_TEMPORARY = re.compile(r"\..+\.fairspline-(\d+)-[a-z0-9_]+(?:\.[^.]*)?", re.ASCII)
+
+
 def remove_stale_temporaries(path: str | os.PathLike) -> list[str]:
-    """Remove the temporary files a killed writer left beside ``path``; returns their names.
+    """Remove the temporary files killed writers left in the folder of ``path``; returns their names.
 
     :func:`atomic_write_with` names its temporary ``.<name>.fairspline-<pid>-<random><suffix>``.
     One whose process no longer runs (kill -9, power loss in the write window) is stale; the
-    next write to the same target removes it, so a partial file never stays behind for long
-    and never replaces the target.
+    next write into the same folder removes it -- whatever file that write makes (a killed
+    ``export -o a.dxf`` followed by ``export -o b.dxf`` leaves nothing behind) -- so a partial
+    file never stays among the user's files for long and never replaces a target.
+    Temporary files of running writers are kept.
     """
     p = Path(path)
-    pattern = re.compile(re.escape(f".{p.name}.fairspline-") + r"(\d+)-")
+    pattern = _TEMPORARY
     removed: list[str] = []
     try:
         names = os.listdir(p.parent if str(p.parent) else ".")
     except OSError:
         return removed
     for name in names:
-        m = pattern.match(name)
+        m = pattern.fullmatch(name)
         if m is None or _alive(int(m.group(1))):
             continue
         try:

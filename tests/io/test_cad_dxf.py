@@ -128,3 +128,41 @@ def test_bad_files_give_format_error_naming_the_file(paper_curve, damage, tmp_pa
         with pytest.raises(FormatError) as info:
             reader(bad)
         assert str(bad) in str(info.value)
+
+
+def _dead_pid():
+    import subprocess
+    import sys
+
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    return dead.pid
+
+
+@pytest.mark.parametrize("target", ["t.dxf", "other.dxf"], ids=["same-target", "another-file-in-the-folder"])
+def test_a_killed_dxf_exports_temporary_file_is_removed_by_the_next_write(paper_curve, tmp_path, target):
+    import os
+
+    # what kill -9 during `fairspline export -o t.dxf` leaves: a hidden partial file of a dead process
+    stale = tmp_path / f".t.dxf.fairspline-{_dead_pid()}-lzpn4qag.dxf"
+    stale.write_text("  0\nSECTION\n" * 1000)
+    live = tmp_path / f".t.dxf.fairspline-{os.getpid()}-abcdefgh.dxf"  # a writer still at work
+    live.write_text("being written")
+    write_curve(paper_curve, tmp_path / target)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([live.name, target])
+    assert read_curve(tmp_path / target).n_control_points == paper_curve.clamped().n_control_points
+
+
+def test_the_dxf_file_is_what_ezdxf_saveas_writes(paper_curve, tmp_path):
+    # formatted in memory and written in one go (a short window for kill -9), same bytes otherwise
+    path = write_curve(paper_curve, tmp_path / "c.dxf")
+    doc = ezdxf.readfile(path)
+    doc.saveas(tmp_path / "again.dxf")
+    volatile = ("$TDUPDATE", "$TDUUPDATE", "$FINGERPRINTGUID", "$VERSIONGUID")
+
+    def stable(p):
+        lines = p.read_text().splitlines()
+        skip = {i + k for i, s in enumerate(lines) if s.strip() in volatile for k in (1, 2, 3)}
+        return [s for i, s in enumerate(lines) if i not in skip and "@ 20" not in s]
+
+    assert stable(path) == stable(tmp_path / "again.dxf")

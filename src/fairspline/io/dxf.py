@@ -12,13 +12,14 @@ entities, LWPOLYLINE / POLYLINE vertices or SPLINE fit points (:func:`read_point
 
 from __future__ import annotations
 
+import io
 import os
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .._files import atomic_write_with
+from .._files import atomic_write
 from ..bspline import BSpline
 from ..errors import FormatError
 from ._common import as_3d, choose, curve_from_cad, require
@@ -57,10 +58,12 @@ def write_all(curves: list[BSpline], path: str | os.PathLike, *, force: bool = F
             spline.set_flag_state(spline.PLANAR, True)
             spline.dxf.extrusion = (0.0, 0.0, 1.0)
 
-    def _save(tmp: str) -> None:
-        doc.saveas(tmp)
-
-    return atomic_write_with(path, _save, force=force)
+    # The document is formatted in memory, then written in one go: ezdxf's own saveas()
+    # formats into the open file for seconds on a large curve, the window in which a killed
+    # process leaves its temporary file behind.  (The bytes are those saveas() writes.)
+    stream = io.StringIO()
+    doc.write(stream)
+    return atomic_write(path, doc.encode(stream.getvalue()), force=force)
 
 
 def _load(path: str | os.PathLike) -> Any:
