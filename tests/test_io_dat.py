@@ -176,6 +176,8 @@ def test_a_bad_counts_line_of_a_plain_selig_file_is_skipped_with_a_warning(count
         ("AF\n-3. -3.\n1 0.2\n0.5 0.1\n0 0\n0.5 -0.1\n1 0\n", r"line 2 must be Lednicer point counts \(two whole numbers >= 0\) or a point"),
         ("AF\n2.5 3.7\n\n0 0\n0.5 0.1\n1 0\n\n0 0\n1 0\n", r"line 2 must be Lednicer point counts"),
         ("AF\n3. 3.\n1 0.2\n0.5 0.1\n0 0\n0.5 -0.1\n1 0\n", r"line 2 holds point counts 3 and 3 that the lines after it do not match"),
+        ("AF\n0. 0.\n\n0 0\n0.5 0.1\n1 0\n\n0 0\n0.5 -0.1\n1 0\n", r"upper surface must have 0 points as line 2 says; got 3"),
+        ("AF\n1 1\n\n0 0\n1 0.1\n\n0 0\n1 -0.1\n", r"upper surface must have 1 points as line 2 says; got 2"),
     ],
 )
 def test_counts_that_are_not_whole_or_disagree_are_an_error(tmp_path, text, match):
@@ -190,3 +192,8 @@ def test_a_point_file_that_is_no_airfoil_still_reads_as_selig():
     # the first point is among the others (not far outside them): an ordinary point
     ps = parse_points_dat("SEED\n0 0\n0.5 0.4\n1 0.8\n2 0.9\n3 0.1\n")
     assert ps.meta["layout"] == "selig" and len(ps.points) == 5
+
+
+def test_a_selig_file_whose_first_point_is_whole_numbers_before_a_blank_line_is_still_selig():
+    ps = parse_points_dat("AF\n1. 0.\n\n0.5 0.1\n0 0\n0.5 -0.1\n1 0\n")
+    assert ps.meta["layout"] == "selig" and ps.points[0].tolist() == [1.0, 0.0]

@@ -79,14 +79,31 @@ def _pair(line: str, lineno: int, path, what: str = "line") -> tuple[float, floa
     return values[0], values[1]
 
 
-def _counts(line: str) -> tuple[int, int] | None:
-    """The Lednicer counts line ("61.  61."): two whole numbers >= 2, else None."""
+def _counts(line: str, least: int = 2) -> tuple[int, int] | None:
+    """The Lednicer counts line ("61.  61."): two whole numbers >= ``least``, else None."""
     values = _numbers(line)
     if values is None or len(values) != 2:
         return None
-    if all(math.isfinite(v) and v >= 2 and v == int(v) for v in values):
+    if all(math.isfinite(v) and v >= least and v == int(v) for v in values):
         return int(values[0]), int(values[1])
     return None
+
+
+def _is_counts_line(data: list[tuple[int, str]], body: list[tuple[int, str]]) -> bool:
+    """Whether the first coordinate line is a Lednicer counts line: two whole numbers >= 2 that
+    the lines after it add up to or that a blank line follows (the layout), or any two whole
+    numbers >= 0 that a blank line follows in a file that is not plainly Selig without them
+    ("0. 0." before a Lednicer file's blocks is a counts line that disagrees, not a point)."""
+    counts = _counts(data[0][1])
+    blank = _blank_follows(body, data[0][0])
+    if counts is not None and (sum(counts) == len(data) - 1 or blank):
+        return True
+    if not blank or _counts(data[0][1], least=0) is None:
+        return False
+    values = [_numbers(s) for _, s in data]
+    if any(v is None or len(v) != 2 for v in values):
+        return True  # the Lednicer reader names the bad line
+    return not _plainly_selig(np.array(values, dtype=float))
 
 
 def parse_points_dat(text: str, *, path: str | os.PathLike | None = None) -> PointSet:
@@ -142,8 +159,9 @@ def parse_points_dat(text: str, *, path: str | os.PathLike | None = None) -> Poi
     if not data:
         got = f"only text: {_quote(notes[0])}" if notes else "none"
         raise FormatError(f"file must contain coordinates after the name line; got {got} after line {first[0]}", path=path)
-    counts = _counts(data[0][1])
-    if counts is not None and (sum(counts) == len(data) - 1 or _blank_follows(body, data[0][0])):
+    if _is_counts_line(data, body):
+        counts = _counts(data[0][1], least=0)
+        assert counts is not None
         points = _lednicer(body, data[0][0], counts, path)
         layout = "lednicer"
     elif _misplaced_counts(data, path):
