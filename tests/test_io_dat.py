@@ -178,6 +178,7 @@ def test_a_bad_counts_line_of_a_plain_selig_file_is_skipped_with_a_warning(count
         ("AF\n3. 3.\n1 0.2\n0.5 0.1\n0 0\n0.5 -0.1\n1 0\n", r"line 2 holds point counts 3 and 3 that the lines after it do not match"),
         ("AF\n0. 0.\n\n0 0\n0.5 0.1\n1 0\n\n0 0\n0.5 -0.1\n1 0\n", r"upper surface must have 0 points as line 2 says; got 3"),
         ("AF\n1 1\n\n0 0\n1 0.1\n\n0 0\n1 -0.1\n", r"upper surface must have 1 points as line 2 says; got 2"),
+        ("AF\n0.5 0.05\n\n0 0\n1 0.1\n\n0 0\n1 -0.1\n", r"line 2 must be Lednicer point counts \(two whole numbers >= 0\), as a blank line follows it"),
     ],
 )
 def test_counts_that_are_not_whole_or_disagree_are_an_error(tmp_path, text, match):

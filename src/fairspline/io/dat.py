@@ -89,21 +89,32 @@ def _counts(line: str, least: int = 2) -> tuple[int, int] | None:
     return None
 
 
-def _is_counts_line(data: list[tuple[int, str]], body: list[tuple[int, str]]) -> bool:
+def _is_counts_line(data: list[tuple[int, str]], body: list[tuple[int, str]], path) -> bool:
     """Whether the first coordinate line is a Lednicer counts line: two whole numbers >= 2 that
-    the lines after it add up to or that a blank line follows (the layout), or any two whole
-    numbers >= 0 that a blank line follows in a file that is not plainly Selig without them
-    ("0. 0." before a Lednicer file's blocks is a counts line that disagrees, not a point)."""
-    counts = _counts(data[0][1])
-    blank = _blank_follows(body, data[0][0])
+    the lines after it add up to or that a blank line follows (the layout), or any line that a
+    blank line follows in a file that is not plainly Selig ("0. 0." before a Lednicer file's
+    blocks is a counts line that disagrees, not a point).  FormatError when such a line is not
+    two whole numbers >= 0 ("0.5 0.5", "-3 4")."""
+    lineno, line = data[0]
+    counts = _counts(line)
+    blank = _blank_follows(body, lineno)
     if counts is not None and (sum(counts) == len(data) - 1 or blank):
         return True
-    if not blank or _counts(data[0][1], least=0) is None:
+    if not blank:
         return False
     values = [_numbers(s) for _, s in data]
-    if any(v is None or len(v) != 2 for v in values):
-        return True  # the Lednicer reader names the bad line
-    return not _plainly_selig(np.array(values, dtype=float))
+    if any(v is None or len(v) != 2 or not all(math.isfinite(c) for c in v) for v in values):
+        return _counts(line, least=0) is not None  # the line readers name the bad line
+    if _plainly_selig(np.array(values, dtype=float)):
+        return False
+    if _counts(line, least=0) is None:
+        raise FormatError(
+            f"line {lineno} must be Lednicer point counts (two whole numbers >= 0), as a blank line follows it; "
+            f"got {_quote(line.strip())}",
+            path=path,
+            field=f"line {lineno}",
+        )
+    return True
 
 
 def parse_points_dat(text: str, *, path: str | os.PathLike | None = None) -> PointSet:
@@ -159,7 +170,7 @@ def parse_points_dat(text: str, *, path: str | os.PathLike | None = None) -> Poi
     if not data:
         got = f"only text: {_quote(notes[0])}" if notes else "none"
         raise FormatError(f"file must contain coordinates after the name line; got {got} after line {first[0]}", path=path)
-    if _is_counts_line(data, body):
+    if _is_counts_line(data, body, path):
         counts = _counts(data[0][1], least=0)
         assert counts is not None
         points = _lednicer(body, data[0][0], counts, path)
