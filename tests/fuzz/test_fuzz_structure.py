@@ -86,6 +86,7 @@ def dxf_mutants(draw, text: str) -> str:
                 v = float(value)
             except ValueError:
                 v = 0.0
+            v = v if abs(v) < 1e300 else 0.0  # (nan and inf too)
             step = draw(st.sampled_from([-1, 1, -2, 2])) if code.strip() in ("70", "71", "72", "73", "74") else draw(st.sampled_from([-0.5, 0.5, 1e-9, 10.0]))
             nv = v + step
             pairs[i] = (code, str(int(nv)) if code.strip() in ("70", "71", "72", "73", "74") else repr(nv))
