@@ -57,6 +57,8 @@ BAD = [
      r"knots must repeat no value more than degree \+ 1 = 3 times; got 0\.0 4 times"),
     # degree and derivative order
     ("degree 0", lambda: fs.BSpline(KNOTS, CP, 0), r"degree must be >= 1; got 0"),
+    ("degree 16", lambda: fs.BSpline(np.arange(35.0), np.zeros((18, 2)), 16),
+     r"degree must be 1 to MAX_DEGREE = 15 \(the supported degrees\); got 16"),
     ("fractional degree", lambda: fs.BSpline(KNOTS, CP, 2.5), r"degree must be an integer; got 2\.5"),
     ("boolean degree", lambda: fs.BSpline(KNOTS, CP, True), r"degree must be an integer; got True"),
     ("text degree", lambda: fs.BSpline(KNOTS, CP, "5"), r"degree must be an integer; got '5'"),

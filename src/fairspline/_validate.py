@@ -26,7 +26,14 @@ __all__ = [
     "as_choice",
     "as_float",
     "check_curve",
+    "MAX_DEGREE",
+    "as_degree",
 ]
+
+#: Highest degree a curve may have: the compiled core's limit (its fixed-size basis tables
+#: hold degree 0 to 15), applied on both backends and by the file readers, so a curve that is
+#: built is one every computation takes.  The paper's curves are quintic.
+MAX_DEGREE = 15
 
 _C = TypeVar("_C")
 
@@ -133,6 +140,14 @@ def as_int(value: Any, name: str, *, minimum: int | None = None, maximum: int | 
     if maximum is not None and value > maximum:
         raise InvalidInputError(f"{name} must be <= {maximum}; got {value}")
     return value
+
+
+def as_degree(value: Any, name: str = "degree") -> int:
+    """Return ``value`` as a supported degree: an integer, >= 1 and <= :data:`MAX_DEGREE`."""
+    degree = as_int(value, name, minimum=1)
+    if degree > MAX_DEGREE:
+        raise InvalidInputError(f"{name} must be 1 to MAX_DEGREE = {MAX_DEGREE} (the supported degrees); got {degree}")
+    return degree
 
 
 def as_positive_float(value: Any, name: str, *, allow_zero: bool = False) -> float:

@@ -16,9 +16,10 @@ import numpy as np
 
 from . import _backend, _validate
 from ._numeric import PiecewisePolynomial, _hodograph_step
+from ._validate import MAX_DEGREE
 from .errors import InvalidInputError
 
-__all__ = ["BSpline", "DEFAULT_DOMAIN_TOL", "uniform_knots", "uniform_clamped_knots", "greville"]
+__all__ = ["BSpline", "MAX_DEGREE", "DEFAULT_DOMAIN_TOL", "uniform_knots", "uniform_clamped_knots", "greville"]
 
 #: Parameters this close to the domain (relative to its length) count as inside it and are
 #: clamped onto it, so round-off in a computed parameter never raises.
@@ -78,7 +79,7 @@ class BSpline:
     control_points : array_like, shape (N, 2) or (N, 3)
         The control points q_0 ... q_{N-1}; N >= degree + 1.
     degree : int, default 5
-        Polynomial degree, >= 1 (the paper uses 5).
+        Polynomial degree, 1 to :data:`MAX_DEGREE` = 15 (the paper uses 5).
 
     The object is immutable: its arrays are read-only copies, there are no setters, and every
     operation returns a new curve.  Compare with :meth:`allclose` (``==`` is identity).
@@ -101,7 +102,7 @@ class BSpline:
     def __post_init__(self) -> None:
         if _backend.RUST and self._fast_init():
             return
-        degree = _validate.as_int(self.degree, "degree", minimum=1)
+        degree = _validate.as_degree(self.degree)
         cp = _validate.as_points(
             self.control_points,
             "control_points",
@@ -144,6 +145,7 @@ class BSpline:
         if not (
             core is not None
             and type(degree) is int
+            and 1 <= degree <= MAX_DEGREE  # curve_ok takes any degree; the core computes to 15
             and type(knots) is np.ndarray
             and type(cp) is np.ndarray
             and knots.dtype == np.float64
@@ -182,7 +184,7 @@ class BSpline:
 
         With N = n + 5 control points a quintic has n segments and N + 6 knots -5 ... n + 5.
         """
-        degree = _validate.as_int(degree, "degree", minimum=1)
+        degree = _validate.as_degree(degree)
         cp = _validate.as_points(
             control_points, "control_points", min_count=degree + 1, rule_suffix=f" for degree {degree}"
         )

@@ -26,6 +26,7 @@ import numpy as np
 
 from .._files import atomic_write
 from .._target_rules import TARGET_FORMAT
+from ..bspline import MAX_DEGREE as _MAX_DEGREE
 from ..bspline import BSpline
 from ..errors import FairsplineError, FormatError, InvalidInputError
 from ._files import PointSet, read_text
@@ -68,8 +69,10 @@ POINTS_FORMAT = "fairspline.points"
 #: editor's answers far from Python's recursion limit.
 MAX_DEPTH = 64
 
-#: Highest degree a curve file may give (OpenCASCADE's limit too).
-MAX_DEGREE = 25
+#: Highest degree a curve file may give: the one rule of :data:`fairspline.bspline.MAX_DEGREE`
+#: (15, the compiled core's limit; OpenCASCADE allows 25), so a file is refused for the same
+#: degrees as a constructed curve.
+MAX_DEGREE = _MAX_DEGREE
 #: Largest magnitude of a knot or a coordinate read from a file.  Curvature takes the cube of
 #: first derivatives, so beyond this the analysis would overflow to infinity.
 MAX_MAGNITUDE = 1e50
