@@ -433,13 +433,15 @@ def test_interior_knot_of_multiplicity_degree_is_a_corner():
     np.testing.assert_allclose(right, 3 * (cp[4] - cp[3]), rtol=1e-12)  # right-continuous
 
 
-def test_interior_knot_of_multiplicity_degree_plus_one_is_a_jump():
+def test_interior_knot_of_multiplicity_degree_plus_one_is_refused():
+    # it would be a jump: two separate pieces with a gap, which arc length and deviation
+    # would treat as one curve; multiplicity degree (a corner) is still a curve
     knots = np.array([0, 0, 0, 1, 1, 1, 2, 2, 2], dtype=float)
     cp = np.array([[0, 0], [1, 1], [2, 0], [5, 5], [6, 6], [7, 5]], dtype=float)
-    c = fs.BSpline(knots, cp, 2)
-    np.testing.assert_allclose(c.evaluate(1.0), cp[3])  # right-continuous: the second piece
-    np.testing.assert_allclose(c.evaluate(1.0 - 1e-12), cp[2], atol=1e-10)
-    np.testing.assert_allclose(c.evaluate(2.0), cp[5])
+    with pytest.raises(InvalidInputError, match=r"knots must repeat an interior value at most degree = 2 times .*; got 1\.0 3 times$"):
+        fs.BSpline(knots, cp, 2)
+    corner = fs.BSpline(np.array([0, 0, 0, 1, 1, 2, 2, 2], dtype=float), cp[:5], 2)
+    np.testing.assert_allclose(corner.evaluate(1.0), cp[2])
 
 
 def test_space_curve_helix_like_control_points():

@@ -52,3 +52,57 @@ def test_json_reader_refuses_the_same_degrees():
     assert json_.MAX_DEGREE == MAX_DEGREE == 15
     with pytest.raises(FormatError, match="degree must be at most 15; got 16"):
         json_.check_curve_numbers(np.arange(40.0), np.zeros((23, 2)), 16)
+
+
+# ---------------------------------------------------------------------- connected curves
+_GAP_KNOTS = np.concatenate([np.zeros(6), np.full(6, 1.0), np.full(6, 2.0)])
+_GAP_CP = np.array([[0, 0], [0.2, 0.3], [0.4, 0.5], [0.6, 0.5], [0.8, 0.3], [1, 0],
+                    [1, 1.05], [1.2, 1.3], [1.4, 1.5], [1.6, 1.5], [1.8, 1.3], [2, 1.05]], dtype=float)
+_GAP_RULE = r"knots must repeat an interior value at most degree = 5 times .*; got 1\.0 6 times$"
+
+
+@pytest.mark.parametrize("backend", ["rust", "numpy"] if _backend.core is not None else ["numpy"])
+def test_interior_multiplicity_above_the_degree_is_refused(backend):
+    with _backend.use(backend), pytest.raises(InvalidInputError, match=_GAP_RULE):
+        BSpline(_GAP_KNOTS, _GAP_CP, 5)
+    # multiplicity 5 (= degree) is a connected curve with a possible corner: accepted
+    knots = np.concatenate([np.zeros(6), np.full(5, 1.0), np.full(6, 2.0)])
+    BSpline(knots, _GAP_CP[:11], 5)
+
+
+def test_json_curve_with_a_gap_is_refused_by_analyze(tmp_path, capsys):
+    import json
+
+    from fairspline.cli import main
+
+    path = tmp_path / "gap.json"
+    path.write_text(json.dumps({"format": "fairspline.curve", "version": 1, "degree": 5,
+                                "knots": _GAP_KNOTS.tolist(), "control_points": _GAP_CP.tolist()}))
+    assert main(["analyze", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "knots must repeat an interior value at most degree = 5 times" in err[0]
+
+
+def _whole_and_part() -> tuple[BSpline, BSpline]:
+    # the part is the whole's first three spans exactly (shared floating uniform knots): every
+    # point of the part lies on the whole (one way 0), the whole's last spans are far from it
+    x = np.arange(12.0)
+    cp = np.c_[x, 0.1 * np.sin(x)]
+    return BSpline.uniform(cp), BSpline.uniform(cp[:8])
+
+
+def test_deviation_on_every_fairing_path_is_measured_both_ways():
+    from fairspline import analysis, autofair, fairing
+
+    whole, part = _whole_and_part()
+    gap = float(np.linalg.norm(whole.evaluate(whole.domain[1]) - part.evaluate(part.domain[1])))
+    assert gap > 3.5
+    one_way = analysis.point_distances(part.evaluate(np.linspace(*part.domain, 50)), whole).max()
+    assert one_way < 1e-9  # a one-sided measure would call the part a perfect match
+    for measured in (
+        analysis.deviation(part, whole),
+        analysis.deviation(whole, part),
+        fairing.measured_deviation(part, whole),  # the target path and FairingResult.max_deviation
+        autofair._Search(whole, 0.05, "G0", None, None).measure(part, 8),  # the automatic path
+    ):
+        assert measured == pytest.approx(gap, rel=1e-6)

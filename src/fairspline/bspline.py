@@ -68,6 +68,26 @@ def greville(knots: np.ndarray, degree: int) -> np.ndarray:
     return (c[degree + 1 : degree + 1 + n] - c[1 : 1 + n]) / degree
 
 
+def _check_connected(knots: np.ndarray, degree: int, n: int) -> None:
+    """Refuse an interior knot of multiplicity above ``degree``: the curve would break there.
+
+    At multiplicity ``degree`` a curve is still continuous (C0, a possible corner); at
+    ``degree + 1`` inside the domain its two sides are separate curves with a gap between
+    them, which arc length, deviation and fairing would silently treat as one.
+    """
+    a, b = knots[degree], knots[n]
+    same = knots[:-degree] == knots[degree:]  # knots[i] repeated at least degree + 1 times from i
+    inside = (knots[:-degree] > a) & (knots[:-degree] < b)
+    bad = same & inside
+    if bad.any():
+        v = float(knots[int(np.argmax(bad))])
+        count = int(np.count_nonzero(knots == v))
+        raise InvalidInputError(
+            f"knots must repeat an interior value at most degree = {degree} times (more would break "
+            f"the curve into separate pieces; split it into one curve per piece); got {v!r} {count} times"
+        )
+
+
 @dataclass(frozen=True, slots=True, eq=False, weakref_slot=True)
 class BSpline:
     """A non-rational B-spline curve R(t) = sum_i N_{i,degree}(t) q_i (Eq. 1).
@@ -130,6 +150,7 @@ class BSpline:
                 f"knots must repeat no value more than degree + 1 = {degree + 1} times; "
                 f"got {float(v)!r} {int(counts.max())} times"
             )
+        _check_connected(knots, degree, n)
         object.__setattr__(self, "knots", _frozen(knots))
         object.__setattr__(self, "control_points", _frozen(cp))
         object.__setattr__(self, "degree", degree)
@@ -155,6 +176,7 @@ class BSpline:
             and core.curve_ok(knots, cp, degree)
         ):
             return False
+        _check_connected(knots, degree, cp.shape[0])
         object.__setattr__(self, "knots", _frozen(np.array(knots)))
         object.__setattr__(self, "control_points", _frozen(np.array(cp)))
         return True
