@@ -314,12 +314,12 @@ def test_profile_refuses_an_absurd_count_up_front(monkeypatch):
     c = fs.BSpline.uniform(np.c_[np.arange(8.0), np.sin(np.arange(8.0))])
     # refused before any table or station is computed
     monkeypatch.setattr(geometry.ArcLength, "__init__", lambda *a, **k: pytest.fail("computed before the check"))
-    want = f"samples must be <= PROFILE_MAX_SAMPLES = {geometry.PROFILE_MAX_SAMPLES} (the result takes 96 bytes per station); got {geometry.PROFILE_MAX_SAMPLES + 1}"
+    want = f"samples must be <= MAX_SAMPLES = {geometry.PROFILE_MAX_SAMPLES} (the sample limit); got {geometry.PROFILE_MAX_SAMPLES + 1}"
     with pytest.raises(fs.InvalidInputError) as exc:
         fs.profile(c, geometry.PROFILE_MAX_SAMPLES + 1)
     assert str(exc.value) == want
     c3 = fs.BSpline.uniform(np.c_[np.arange(8.0), np.sin(np.arange(8.0)), np.cos(np.arange(8.0))])
-    with pytest.raises(fs.InvalidInputError, match="120 bytes per station"):
+    with pytest.raises(fs.InvalidInputError, match="MAX_SAMPLES = 10000000 .*; got 1000000000000$"):
         fs.profile(c3, 10**12)
 
 

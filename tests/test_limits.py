@@ -106,3 +106,61 @@ def test_deviation_on_every_fairing_path_is_measured_both_ways():
         autofair._Search(whole, 0.05, "G0", None, None).measure(part, 8),  # the automatic path
     ):
         assert measured == pytest.approx(gap, rel=1e-6)
+
+
+# ---------------------------------------------------------------------- samples
+_TOO_MANY = r"samples must be <= (MAX_SAMPLES = 10000000 \(the sample limit\)|\d+ per span \(MAX_SAMPLES = 10000000 in all, the sample limit, over \d+ spans\)); got 1000000000$"
+
+
+def _sample_paths():
+    from matplotlib.figure import Figure
+
+    from fairspline import analysis, plot, targets
+
+    c = _wave()
+    return {
+        "fair with a target": lambda: fs.fair(c, targets.arc(20.0), samples=10**9),
+        "fair automatic": lambda: fs.fair(c, tolerance=0.05, samples=10**9),
+        "analyze": lambda: fs.analyze(c, samples=10**9),
+        "profile": lambda: fs.profile(c, 10**9),
+        "log_curvature_graph": lambda: analysis.log_curvature_graph(c, samples=10**9),
+        "deviation": lambda: analysis.deviation(c, c, samples=10**9),
+        "point_distances": lambda: analysis.point_distances([[0.0, 0.0]], c, samples=10**9),
+        "polynomial_fit": lambda: targets.polynomial_fit(c, 1, samples=10**9),
+        "smoothed": lambda: targets.smoothed(c, 3, samples=10**9),
+        "plot_curve": lambda: plot.plot_curve(c, Figure().subplots(), samples=10**9),
+        "plot_distribution": lambda: plot.plot_distribution(c, "radius", ax=Figure().subplots(), samples=10**9),
+    }
+
+
+@pytest.mark.parametrize("path", list(_sample_paths()))
+def test_one_sample_limit_on_every_path_before_any_work(path):
+    import time
+
+    call = _sample_paths()[path]
+    start = time.perf_counter()
+    with pytest.raises(InvalidInputError, match=_TOO_MANY):
+        call()
+    assert time.perf_counter() - start < 2.0  # refused up front, not after sampling
+
+
+def test_samples_per_span_count_against_the_limit_in_all():
+    from fairspline._validate import MAX_SAMPLES
+
+    c = _wave()  # 7 spans
+    per_span = MAX_SAMPLES // c.n_segments
+    with pytest.raises(InvalidInputError, match=rf"samples must be <= {per_span} per span .*over 7 spans\); got {per_span + 1}$"):
+        fs.analyze(c, samples=per_span + 1)
+
+
+def test_cli_samples_limit_exits_2_with_the_same_line(tmp_path, capsys):
+    from fairspline.cli import main
+    from fairspline.io import write_curve
+
+    path = tmp_path / "c.json"
+    write_curve(_wave(), path)
+    for argv in (["fair", str(path), "--arc", "20", "--samples", "1000000000", "-o", str(tmp_path / "a.json")],
+                 ["fair", str(path), "--tolerance", "0.05", "--samples", "1000000000", "-o", str(tmp_path / "b.json")]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "MAX_SAMPLES = 10000000 (the sample limit); got 1000000000" in err[0], err

@@ -28,6 +28,8 @@ __all__ = [
     "check_curve",
     "MAX_DEGREE",
     "as_degree",
+    "MAX_SAMPLES",
+    "as_samples",
 ]
 
 #: Highest degree a curve may have: the compiled core's limit (its fixed-size basis tables
@@ -148,6 +150,31 @@ def as_degree(value: Any, name: str = "degree") -> int:
     if degree > MAX_DEGREE:
         raise InvalidInputError(f"{name} must be 1 to MAX_DEGREE = {MAX_DEGREE} (the supported degrees); got {degree}")
     return degree
+
+
+#: Most samples one call computes: stations of a profile, a fairing or a plot, or samples per
+#: knot span times the spans for analyze and deviation.  A profile holds 6 + 3 d floats per
+#: station (96 bytes planar), so this keeps a result near 1 GB and a call within seconds to
+#: minutes; beyond it a count is refused before any work, the same way on every path.
+MAX_SAMPLES = 10_000_000
+
+
+def as_samples(value: Any, name: str = "samples", *, minimum: int = 2, spans: int | None = None) -> int:
+    """Return ``value`` as a sample count within :data:`MAX_SAMPLES`, checked before any work.
+
+    ``spans`` (for counts per knot span) makes the limit ``value * spans <= MAX_SAMPLES``.
+    """
+    samples = as_int(value, name, minimum=minimum)
+    if spans is None:
+        if samples > MAX_SAMPLES:
+            raise InvalidInputError(f"{name} must be <= MAX_SAMPLES = {MAX_SAMPLES} (the sample limit); got {samples}")
+    elif samples * max(int(spans), 1) > MAX_SAMPLES:
+        spans = max(int(spans), 1)
+        raise InvalidInputError(
+            f"{name} must be <= {max(MAX_SAMPLES // spans, 1)} per span (MAX_SAMPLES = {MAX_SAMPLES} "
+            f"in all, the sample limit, over {spans} spans); got {samples}"
+        )
+    return samples
 
 
 def as_positive_float(value: Any, name: str, *, allow_zero: bool = False) -> float:

@@ -256,7 +256,7 @@ def analyze(curve: BSpline, *, radius_limit: float | None = None, samples: int =
     """
     curve = _check_planar(curve)
     limit = default_radius_limit(curve) if radius_limit is None else _validate.as_positive_float(radius_limit, "radius_limit")
-    samples = _validate.as_int(samples, "samples", minimum=2)
+    samples = _validate.as_samples(samples, spans=curve.n_segments)
     table = ArcLength(curve)
     size = max(curve.size(), np.finfo(float).tiny)
     t = _grid(curve, samples)
@@ -341,7 +341,7 @@ def log_curvature_graph(
     curve = _check_planar(curve)
     if curve.degree < 3:
         raise InvalidInputError(f"curve must have degree >= 3 (dkappa/ds must be continuous); got degree {curve.degree}")
-    samples = _validate.as_int(samples, "samples", minimum=3)
+    samples = _validate.as_samples(samples, minimum=3)
     limit = default_radius_limit(curve) if radius_limit is None else _validate.as_positive_float(radius_limit, "radius_limit")
     t = np.asarray(profile(curve, samples, radius_limit=limit).t, dtype=float)
     kappa, dk, speed = _kappa_parts(curve, t)
@@ -463,7 +463,7 @@ def point_distances(points: Any, curve: BSpline, *, samples: int = 32) -> np.nda
         raise InvalidInputError(f"points must have shape (k, {curve.dimension}); got {pts.shape}")
     if pts.shape[0] == 0:
         return np.empty(0)
-    return _closest_distances(pts, curve, _validate.as_int(samples, "samples", minimum=2))
+    return _closest_distances(pts, curve, _validate.as_samples(samples, spans=curve.n_segments))
 
 
 #: Local maxima of the sampled distance refined per direction of :func:`deviation`, the
@@ -530,7 +530,7 @@ def deviation(curve: BSpline, other: BSpline, *, samples: int = 32, points: Any 
             raise InvalidInputError(f"{name} must be a fairspline.BSpline; got {type(c).__name__}")
     if curve.dimension != other.dimension:
         raise InvalidInputError(f"other must have the dimension of curve ({curve.dimension}); got {other.dimension}")
-    samples = _validate.as_int(samples, "samples", minimum=2)
+    samples = _validate.as_samples(samples, spans=max(curve.n_segments, other.n_segments))
     both = max(_farthest(curve, other, samples), _farthest(other, curve, samples))
     if points is not None:
         d = point_distances(points, curve, samples=samples)

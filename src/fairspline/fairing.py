@@ -337,7 +337,7 @@ def _check_options(curve: BSpline, target: Any, callback: Any, **options: Any) -
     samples, limit, tolerance = options["samples"], options["radius_limit"], options["tolerance"]
     checked = _Options(
         ends=_check_ends(options["ends"]),
-        samples=default_samples(curve) if samples is None else _validate.as_int(samples, "samples", minimum=2),
+        samples=default_samples(curve) if samples is None else _validate.as_samples(samples),
         max_iterations=_validate.as_int(options["max_iterations"], "max_iterations", minimum=0),
         radius_limit=default_radius_limit(curve) if limit is None else _validate.as_positive_float(limit, "radius_limit"),
         tolerance=None if tolerance is None else _validate.as_positive_float(tolerance, "tolerance"),

@@ -415,10 +415,11 @@ def arc_length(curve: BSpline, t0: float | None = None, t1: float | None = None,
     return float(s1 - s0)
 
 
-#: Most stations :func:`profile` computes in one call.  The result holds 6 + 3 d floats per
+#: Most stations :func:`profile` computes in one call: the one sample limit,
+#: :data:`fairspline._validate.MAX_SAMPLES` (1e7).  The result holds 6 + 3 d floats per
 #: station (96 bytes for a planar curve), so the limit keeps it under about 1.2 GB; a count
 #: beyond it is refused up front with an InvalidInputError rather than left to run out of memory.
-PROFILE_MAX_SAMPLES = 10_000_000
+PROFILE_MAX_SAMPLES = _validate.MAX_SAMPLES
 
 #: Stations per block on the numpy path: its temporaries (the derivative arrays, the Newton
 #: iteration's work arrays) are of the block's size, so a long profile needs little more
@@ -498,12 +499,7 @@ def profile(
     16384 stations.
     """
     curve = _validate.check_curve(curve)
-    samples = _validate.as_int(samples, "samples", minimum=2)
-    if samples > PROFILE_MAX_SAMPLES:
-        raise InvalidInputError(
-            f"samples must be <= PROFILE_MAX_SAMPLES = {PROFILE_MAX_SAMPLES} (the result takes "
-            f"{(6 + 3 * curve.dimension) * 8} bytes per station); got {samples}"
-        )
+    samples = _validate.as_samples(samples)
     limit = None if radius_limit is None else _validate.as_positive_float(radius_limit, "radius_limit")
     form = _compiled(curve)
     core = _backend.core  # not None whenever form is

@@ -270,7 +270,7 @@ def plot_curve(
     curve = _validate.check_curve(curve, planar=" for a comb display")
     if comb is not None:
         comb = _validate.as_choice(comb, "comb", _COMBS)
-    samples = _validate.as_int(samples, "samples", minimum=2)
+    samples = _validate.as_samples(samples)
     scale = _scale(scale, "scale")
     radius_scale = _scale(radius_scale, "radius_scale")
     clip = _scale(clip, "clip")
@@ -580,7 +580,7 @@ def plot_distribution(
     """
     curve = _validate.check_curve(curve)
     kind = _validate.as_choice(kind, "kind", ("curvature", "radius", "both"))
-    samples = _validate.as_int(samples, "samples", minimum=2)
+    samples = _validate.as_samples(samples)
     if original is not None:
         _validate.check_curve(original, "original")
     _mpl()

@@ -436,7 +436,7 @@ def _check_curve(curve: Any) -> BSpline:
 def _distribution(curve: BSpline, samples: int, radius_limit: float | None):
     from .geometry import profile
 
-    samples = _validate.as_int(samples, "samples", minimum=2)
+    samples = _validate.as_samples(samples)
     prof = profile(curve, samples, radius_limit=radius_limit)
     if not np.all(np.isfinite(prof.kappa)):
         raise InvalidInputError("curve must have non-zero speed |R'(t)| at every station (a cusp has no curvature); got a cusp")
