@@ -164,3 +164,28 @@ def test_cli_samples_limit_exits_2_with_the_same_line(tmp_path, capsys):
         assert main(argv) == 2
         err = capsys.readouterr().err.strip().splitlines()
         assert len(err) == 1 and "MAX_SAMPLES = 10000000 (the sample limit); got 1000000000" in err[0], err
+
+
+# ---------------------------------------------------------------------- max_iterations
+def test_max_iterations_zero_returns_the_input_on_both_paths():
+    from fairspline import targets
+
+    c = _wave()
+    for result in (fs.fair(c, targets.arc(20.0), max_iterations=0), fs.fair(c, tolerance=0.05, max_iterations=0)):
+        assert result.status == "max_iterations"
+        assert result.reason.startswith("stopped after max_iterations = 0")
+        assert not result.converged and result.iterations == 0
+        assert np.array_equal(result.curve.control_points, c.control_points)
+        assert result.max_deviation == 0.0
+
+
+def test_automatic_max_iterations_bounds_the_search_rounds():
+    c = _wave()
+    full = fs.fair(c, tolerance=0.05)
+    assert full.status == "converged"
+    one = fs.fair(c, tolerance=0.05, max_iterations=1)
+    assert one.status == "max_iterations" and "max_iterations = 1 rounds" in one.reason
+    assert 0 < one.iterations < full.iterations and one.max_deviation <= 0.05 * (1 + 1e-9)
+    # six rounds are the whole method: the budget then changes nothing
+    six = fs.fair(c, tolerance=0.05, max_iterations=6)
+    assert six.status == "converged" and np.array_equal(six.curve.control_points, full.curve.control_points)

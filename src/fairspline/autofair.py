@@ -320,6 +320,7 @@ def fair_within(
     ends: str = "G0",
     points: np.ndarray | None = None,
     callback: Callable[[int, float, float], Any] | None = None,
+    max_rounds: int | None = None,
 ) -> AutoFairOutcome:
     """The fairest curve within ``tolerance`` of ``curve`` (see the module notes).
 
@@ -337,12 +338,18 @@ def fair_within(
     callback : callable, optional
         ``callback(trial, log10_lambda, deviation)`` after every trial; returning False
         stops the search (status ``"cancelled"``, the fairest feasible trial so far is kept).
+    max_rounds : int, optional
+        The most rounds of the search (``fair``'s ``max_iterations`` on this path): round 1
+        brackets and bisects λ, each further round reweights the spans and bisects again, up
+        to ``1 + REWEIGHT_ROUNDS`` rounds in all, so any budget of 6 or more never stops it.
+        A smaller budget ends the search early with status ``"max_iterations"`` (the fairest
+        feasible trial so far is kept); 0 runs no trial and returns ``curve`` unchanged.
 
     Returns
     -------
     AutoFairOutcome
     """
-    search = _Search(curve, tolerance, ends, points, callback)
+    search = _Search(curve, tolerance, ends, points, callback, max_rounds)
     search.run()
     return search.outcome()
 
@@ -351,7 +358,7 @@ class _Search:
     """Steps 2–4 of the method: bisection on the weight, span reweighting, the ranking."""
 
     def __init__(self, curve: BSpline, tolerance: float, ends: str, points: np.ndarray | None,
-                 callback: Callable[[int, float, float], Any] | None) -> None:
+                 callback: Callable[[int, float, float], Any] | None, max_rounds: int | None = None) -> None:
         from .analysis import analyze, deviation_limit
 
         self.curve, self.tolerance, self.points, self.callback = curve, tolerance, points, callback
@@ -364,6 +371,8 @@ class _Search:
         self.feasible: list[tuple[int, float, BSpline]] = []  # (round, log10 λ, curve) within δ
         self.round = 0
         self.cancelled = False
+        self.max_rounds = max_rounds
+        self.stopped = False  # the round budget ended the search before the method did
         self.last_per_span = np.zeros(curve.n_segments)
 
     def measure(self, new: BSpline, samples: int) -> float:
@@ -412,10 +421,16 @@ class _Search:
         return lo
 
     def run(self) -> None:
+        if self.max_rounds is not None and self.max_rounds < 1:
+            self.stopped = True
+            return
         lg = self.boundary(0.0, _BRACKET_STEP, BISECTION_STEPS)
         weights = np.ones(self.curve.n_segments)
         for _ in range(REWEIGHT_ROUNDS):
             if lg is None or self.cancelled:
+                return
+            if self.max_rounds is not None and self.round + 1 >= self.max_rounds:
+                self.stopped = True
                 return
             self.round += 1
             weights = _reweighted(weights, self.last_per_span, self.limit)
@@ -442,7 +457,11 @@ class _Search:
             if dev <= self.limit:
                 best = (key, lg, cand, dev)
         tol = self.tolerance
+        budget = f"stopped after max_iterations = {self.max_rounds} rounds of the search"
         if best is None:
+            if self.stopped:
+                return AutoFairOutcome(self.curve, 0.0, 0.0, tuple(self.trials), "max_iterations",
+                                       f"{budget}; no fairer curve found within {tol:.6g} so far, the input is returned")
             if self.cancelled:
                 return AutoFairOutcome(self.curve, 0.0, 0.0, tuple(self.trials), "cancelled",
                                        "cancelled before a fairer curve was found")
@@ -451,6 +470,9 @@ class _Search:
         _, lg_best, chosen, dev = best
         if self.cancelled:
             status, reason = "cancelled", "cancelled by the callback; the fairest curve found so far is returned"
+        elif self.stopped:
+            status = "max_iterations"
+            reason = f"{budget}: the fairest curve found within the tolerance: deviation {dev:.6g} of {tol:.6g} after {len(self.trials)} trials"
         else:
             status = "converged"
             reason = f"the fairest curve found within the tolerance: deviation {dev:.6g} of {tol:.6g} after {len(self.trials)} trials"

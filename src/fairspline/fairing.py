@@ -594,7 +594,7 @@ def _fair_auto(curve: BSpline, opts: _Options, points: np.ndarray | None, callba
         nan = float("nan")
         return callback(IterationInfo(trial, nan, nan, nan, 10.0**log_lambda, status="searching"))
 
-    found = fair_within(curve, tol, ends=opts.ends, points=points, callback=progress)
+    found = fair_within(curve, tol, ends=opts.ends, points=points, callback=progress, max_rounds=opts.max_iterations)
     # the distribution the fairest curve has is the target it meets exactly: report the input's
     # distance from it, and keep it so that it can be applied to other curves
     prof = profile(found.curve, opts.samples, radius_limit=opts.radius_limit)
@@ -661,7 +661,11 @@ def fair(
         The given points the curve was made from, whose distance to the result also counts
         against ``tolerance``.
     max_iterations : int, default DEFAULT_MAX_ITERATIONS
-        Outer iterations (>= 0).
+        Outer iterations (>= 0): with a target, Levenberg–Marquardt steps; with automatic
+        fairing, rounds of the search (:func:`fairspline.autofair.fair_within`: at most 6, so
+        the default never stops it; ``iterations`` then counts its trials).  On both paths a
+        budget that ends the run early gives status ``"max_iterations"``, and 0 returns the
+        input unchanged.
     radius_limit : float, optional
         The paper's limit value (curve units): |radius| is capped there for reporting, and a
         target curvature below 1 / radius_limit is measured against 1 / radius_limit.  Default
