@@ -31,13 +31,13 @@ def knot_vectors(draw, n_control_points: int, degree: int, *, max_multiplicity: 
                  clamped: bool | None = None) -> np.ndarray:
     """A non-decreasing knot vector of length N + degree + 1 with a non-empty domain.
 
-    Interior knots may repeat up to ``max_multiplicity`` (default: the degree); ends are
+    Interior knots may repeat up to ``max_multiplicity`` (default and at most: the degree); ends are
     clamped (multiplicity degree + 1) when ``clamped`` is True, floating when False, and
     either when None.
     """
     k = degree
     n = n_control_points
-    mult_cap = k if max_multiplicity is None else max_multiplicity
+    mult_cap = k if max_multiplicity is None else min(max_multiplicity, k)  # above k: separate pieces, refused
     n_inner = n - k - 1  # interior knots strictly inside the domain
     gaps = draw(st.lists(st.floats(min_value=0.05, max_value=1.0), min_size=n_inner + 1, max_size=n_inner + 1))
     inner = np.cumsum(gaps)[:-1]
