@@ -189,3 +189,48 @@ def test_automatic_max_iterations_bounds_the_search_rounds():
     # six rounds are the whole method: the budget then changes nothing
     six = fs.fair(c, tolerance=0.05, max_iterations=6)
     assert six.status == "converged" and np.array_equal(six.curve.control_points, full.curve.control_points)
+
+
+# ---------------------------------------------------------------------- control points
+def test_control_point_limit_is_stated_and_can_be_raised(monkeypatch):
+    from fairspline.bspline import MAX_CONTROL_POINTS, curve_limits
+
+    assert MAX_CONTROL_POINTS == curve_limits.max_control_points == 100_000
+    monkeypatch.setattr(curve_limits, "max_control_points", 10)
+    cp = np.c_[np.arange(11.0), np.zeros(11)]
+    for backend in ["rust", "numpy"] if _backend.core is not None else ["numpy"]:
+        with _backend.use(backend), pytest.raises(
+            InvalidInputError,
+            match=r"control_points must number at most 10 \(the control-point limit; "
+                  r"fairspline\.bspline\.curve_limits\.max_control_points or --max-control-points raises it\); got 11$"):
+            BSpline.uniform(cp)
+    curve_limits.max_control_points = 11
+    assert BSpline.uniform(cp).n_control_points == 11
+
+
+def test_json_curve_over_the_default_limit_is_refused(tmp_path):
+    import json
+
+    from fairspline import io as fio
+
+    n = 100_001
+    path = tmp_path / "big.json"
+    path.write_text(json.dumps({"format": "fairspline.curve", "version": 1, "degree": 5,
+                                "knots": list(range(-5, n + 1)), "control_points": [[i, 0] for i in range(n)]}))
+    with pytest.raises(FormatError, match=r"control_points must number at most 100000 .*--max-control-points raises it\); got 100001$"):
+        fio.read_input(str(path), kind="curve", name="CURVE")
+
+
+def test_cli_max_control_points_option(tmp_path, capsys, monkeypatch):
+    from fairspline.bspline import curve_limits
+    from fairspline.cli import main
+    from fairspline.io import write_curve
+
+    monkeypatch.setattr(curve_limits, "max_control_points", curve_limits.max_control_points)  # restored after
+    path = tmp_path / "c.json"
+    write_curve(_wave(), path)  # 12 control points
+    for argv in (["analyze", str(path), "--max-control-points", "11"], ["--max-control-points", "11", "analyze", str(path)]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "control_points must number at most 11 (the control-point limit;" in err[0], err
+    assert main(["analyze", str(path), "--max-control-points", "12"]) == 0

@@ -30,6 +30,9 @@ __all__ = [
     "as_degree",
     "MAX_SAMPLES",
     "as_samples",
+    "MAX_CONTROL_POINTS",
+    "curve_limits",
+    "check_control_point_count",
 ]
 
 #: Highest degree a curve may have: the compiled core's limit (its fixed-size basis tables
@@ -175,6 +178,34 @@ def as_samples(value: Any, name: str = "samples", *, minimum: int = 2, spans: in
             f"in all, the sample limit, over {spans} spans); got {samples}"
         )
     return samples
+
+
+#: The control-point limit by default: 100,000, a curve ``analyze`` takes a few seconds over
+#: (2 million took more than 40 s).  The web server's per-request limit is smaller
+#: (``fairspline.web.models.MAX_CONTROL_POINTS`` = 4,000): it answers while a user drags.
+MAX_CONTROL_POINTS = 100_000
+
+
+class _CurveLimits:
+    """The control-point limit in force for every constructed curve (files included)."""
+
+    def __init__(self) -> None:
+        self.max_control_points = MAX_CONTROL_POINTS
+
+
+#: ``fairspline.bspline.curve_limits.max_control_points = n`` raises (or lowers) the limit for
+#: the process; the command line's ``--max-control-points N`` sets it.
+curve_limits = _CurveLimits()
+
+
+def check_control_point_count(count: int, name: str = "control_points") -> None:
+    """Refuse more control points than ``curve_limits.max_control_points``, saying how to raise it."""
+    limit = curve_limits.max_control_points
+    if count > limit:
+        raise InvalidInputError(
+            f"{name} must number at most {limit} (the control-point limit; "
+            f"fairspline.bspline.curve_limits.max_control_points or --max-control-points raises it); got {count}"
+        )
 
 
 def as_positive_float(value: Any, name: str, *, allow_zero: bool = False) -> float:

@@ -16,10 +16,10 @@ import numpy as np
 
 from . import _backend, _validate
 from ._numeric import PiecewisePolynomial, _hodograph_step
-from ._validate import MAX_DEGREE
+from ._validate import MAX_CONTROL_POINTS, MAX_DEGREE, curve_limits
 from .errors import InvalidInputError
 
-__all__ = ["BSpline", "MAX_DEGREE", "DEFAULT_DOMAIN_TOL", "uniform_knots", "uniform_clamped_knots", "greville"]
+__all__ = ["BSpline", "MAX_DEGREE", "MAX_CONTROL_POINTS", "curve_limits", "DEFAULT_DOMAIN_TOL", "uniform_knots", "uniform_clamped_knots", "greville"]
 
 #: Parameters this close to the domain (relative to its length) count as inside it and are
 #: clamped onto it, so round-off in a computed parameter never raises.
@@ -101,6 +101,11 @@ class BSpline:
     degree : int, default 5
         Polynomial degree, 1 to :data:`MAX_DEGREE` = 15 (the paper uses 5).
 
+    At most ``curve_limits.max_control_points`` control points (:data:`MAX_CONTROL_POINTS` =
+    100,000 unless raised: ``fairspline.bspline.curve_limits.max_control_points = n``, or
+    ``--max-control-points`` on the command line); curves the library computes internally
+    (interpolation, knot insertion) are not re-checked.
+
     The object is immutable: its arrays are read-only copies, there are no setters, and every
     operation returns a new curve.  Compare with :meth:`allclose` (``==`` is identity).
 
@@ -129,6 +134,7 @@ class BSpline:
             min_count=degree + 1,
             rule_suffix=f" for degree {degree}",
         )
+        _validate.check_control_point_count(cp.shape[0])
         knots = _validate.as_knots(self.knots, "knots")
         n = cp.shape[0]
         if knots.shape[0] != n + degree + 1:
@@ -173,6 +179,7 @@ class BSpline:
             and cp.dtype == np.float64
             and knots.ndim == 1
             and cp.ndim == 2
+            and cp.shape[0] <= curve_limits.max_control_points
             and core.curve_ok(knots, cp, degree)
         ):
             return False

@@ -58,11 +58,15 @@ COMMANDS: dict[str, type[Command]] = {}
 
 
 def add_input_limit_option(p: argparse.ArgumentParser, default: object = None) -> None:
-    """``--max-input-size SIZE``: the readers' size limit (default 256M), on every command."""
+    """``--max-input-size SIZE`` and ``--max-control-points N``: the readers' size limit (default
+    256M) and the curves' control-point limit (default 100000), on every command."""
+    from ._parser import int_option
     from ._shared import byte_size
 
     p.add_argument("--max-input-size", type=byte_size, default=default, metavar="SIZE",
                    help="largest input file read, e.g. 500M or 2G (default 256M; /dev/zero and the like stop there)")
+    p.add_argument("--max-control-points", type=int_option(1), default=default, metavar="N",
+                   help="most control points a curve may have (default 100000)")
 
 
 def register(cls: type[Command]) -> type[Command]:

@@ -174,12 +174,18 @@ def byte_size(text: str) -> int:
 
 
 def apply_input_limit(args: argparse.Namespace) -> None:
-    """Set the readers' size limit (:data:`fairspline.io.input_limits`) from ``--max-input-size``."""
+    """Set the readers' size limit (:data:`fairspline.io.input_limits`) from ``--max-input-size``
+    and the control-point limit (``fairspline.bspline.curve_limits``) from ``--max-control-points``."""
     size = getattr(args, "max_input_size", None)
     if size is not None:
         from .. import io as fio
 
         fio.input_limits.max_bytes = int(size)
+    count = getattr(args, "max_control_points", None)
+    if count is not None:
+        from ..bspline import curve_limits
+
+        curve_limits.max_control_points = int(count)
 
 
 #: Third-party loggers that print on stderr (ezdxf warns about every odd DXF entity).
