@@ -283,13 +283,15 @@ def test_closed_curve_seam_and_gaps():
     assert len(runs) == 4 and runs[0].start is runs[-1].end and runs[0].start.kind == "G0"
     assert all(r.start.kind == "G0" and r.start.angle == pytest.approx(90.0) for r in runs)
     assert split_curve(sq, closed=False)[0].start is None
-    # a jump inside the curve (multiplicity degree + 1) is a gap: the runs' ends are free there
+    # a jump inside the curve (multiplicity degree + 1) would be two pieces: no BSpline is one,
+    # and runs that do not meet are not joined into one
     kg = [0.0] * 4 + [1.0] * 4 + [2.0] * 4
-    jump = BSpline(kg, [[0, 0], [1, 0], [2, 0], [3, 0], [3, 1], [4, 1], [5, 1], [6, 1]], 3)
-    left, right = split_curve(jump)
-    assert left.end.kind == "gap" and left.end.gap == pytest.approx(1.0)
-    assert left.fairing_ends() == "G0" and left.fairing_ends(free="G2") == "G2"
-    assert join_runs([left.curve, right.curve]).allclose(jump, 1e-14)
+    with pytest.raises(InvalidInputError, match="at most degree = 3 times"):
+        BSpline(kg, [[0, 0], [1, 0], [2, 0], [3, 0], [3, 1], [4, 1], [5, 1], [6, 1]], 3)
+    left = BSpline([0.0] * 4 + [1.0] * 4, [[0, 0], [1, 0], [2, 0], [3, 0]], 3)
+    right = BSpline([1.0] * 4 + [2.0] * 4, [[3, 1], [4, 1], [5, 1], [6, 1]], 3)
+    with pytest.raises(InvalidInputError, match=r"curves must meet end to end .*got 1 between the end of curve 0"):
+        join_runs([left, right])
 
 
 def test_one_run_without_breaks_is_the_curve_itself():

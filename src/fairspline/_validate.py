@@ -26,7 +26,19 @@ __all__ = [
     "as_choice",
     "as_float",
     "check_curve",
+    "MAX_DEGREE",
+    "as_degree",
+    "MAX_SAMPLES",
+    "as_samples",
+    "MAX_CONTROL_POINTS",
+    "curve_limits",
+    "check_control_point_count",
 ]
+
+#: Highest degree a curve may have: the compiled core's limit (its fixed-size basis tables
+#: hold degree 0 to 15), applied on both backends and by the file readers, so a curve that is
+#: built is one every computation takes.  The paper's curves are quintic.
+MAX_DEGREE = 15
 
 _C = TypeVar("_C")
 
@@ -133,6 +145,67 @@ def as_int(value: Any, name: str, *, minimum: int | None = None, maximum: int | 
     if maximum is not None and value > maximum:
         raise InvalidInputError(f"{name} must be <= {maximum}; got {value}")
     return value
+
+
+def as_degree(value: Any, name: str = "degree") -> int:
+    """Return ``value`` as a supported degree: an integer, >= 1 and <= :data:`MAX_DEGREE`."""
+    degree = as_int(value, name, minimum=1)
+    if degree > MAX_DEGREE:
+        raise InvalidInputError(f"{name} must be 1 to MAX_DEGREE = {MAX_DEGREE} (the supported degrees); got {degree}")
+    return degree
+
+
+#: Most samples one call computes: stations of a profile, a fairing or a plot, or samples per
+#: knot span times the spans for analyze and deviation.  A profile holds 6 + 3 d floats per
+#: station (96 bytes planar), so this keeps a result near 1 GB and a call within seconds to
+#: minutes; beyond it a count is refused before any work, the same way on every path.
+MAX_SAMPLES = 10_000_000
+
+
+def as_samples(value: Any, name: str = "samples", *, minimum: int = 2, spans: int | None = None) -> int:
+    """Return ``value`` as a sample count within :data:`MAX_SAMPLES`, checked before any work.
+
+    ``spans`` (for counts per knot span) makes the limit ``value * spans <= MAX_SAMPLES``.
+    """
+    samples = as_int(value, name, minimum=minimum)
+    if spans is None:
+        if samples > MAX_SAMPLES:
+            raise InvalidInputError(f"{name} must be <= MAX_SAMPLES = {MAX_SAMPLES} (the sample limit); got {samples}")
+    elif samples * max(int(spans), 1) > MAX_SAMPLES:
+        spans = max(int(spans), 1)
+        raise InvalidInputError(
+            f"{name} must be <= {max(MAX_SAMPLES // spans, 1)} per span (MAX_SAMPLES = {MAX_SAMPLES} "
+            f"in all, the sample limit, over {spans} spans); got {samples}"
+        )
+    return samples
+
+
+#: The control-point limit by default: 100,000, a curve ``analyze`` takes a few seconds over
+#: (2 million took more than 40 s).  The web server's per-request limit is smaller
+#: (``fairspline.web.models.MAX_CONTROL_POINTS`` = 4,000): it answers while a user drags.
+MAX_CONTROL_POINTS = 100_000
+
+
+class _CurveLimits:
+    """The control-point limit in force for every constructed curve (files included)."""
+
+    def __init__(self) -> None:
+        self.max_control_points = MAX_CONTROL_POINTS
+
+
+#: ``fairspline.bspline.curve_limits.max_control_points = n`` raises (or lowers) the limit for
+#: the process; the command line's ``--max-control-points N`` sets it.
+curve_limits = _CurveLimits()
+
+
+def check_control_point_count(count: int, name: str = "control_points") -> None:
+    """Refuse more control points than ``curve_limits.max_control_points``, saying how to raise it."""
+    limit = curve_limits.max_control_points
+    if count > limit:
+        raise InvalidInputError(
+            f"{name} must number at most {limit} (the control-point limit; "
+            f"fairspline.bspline.curve_limits.max_control_points or --max-control-points raises it); got {count}"
+        )
 
 
 def as_positive_float(value: Any, name: str, *, allow_zero: bool = False) -> float:

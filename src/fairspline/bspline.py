@@ -17,9 +17,11 @@ import numpy as np
 from . import _backend, _validate
 from ._backend import backend
 from ._numeric import PiecewisePolynomial, _hodograph_step
+from ._validate import MAX_CONTROL_POINTS, MAX_DEGREE, curve_limits
 from .errors import InvalidInputError
 
-__all__ = ["BSpline", "DEFAULT_DOMAIN_TOL", "uniform_knots", "uniform_clamped_knots", "greville", "backend"]
+__all__ = ["BSpline", "MAX_DEGREE", "MAX_CONTROL_POINTS", "curve_limits", "DEFAULT_DOMAIN_TOL", "uniform_knots",
+           "uniform_clamped_knots", "greville", "backend"]
 
 #: Parameters this close to the domain (relative to its length) count as inside it and are
 #: clamped onto it, so round-off in a computed parameter never raises.
@@ -68,6 +70,26 @@ def greville(knots: np.ndarray, degree: int) -> np.ndarray:
     return (c[degree + 1 : degree + 1 + n] - c[1 : 1 + n]) / degree
 
 
+def _check_connected(knots: np.ndarray, degree: int, n: int) -> None:
+    """Refuse an interior knot of multiplicity above ``degree``: the curve would break there.
+
+    At multiplicity ``degree`` a curve is still continuous (C0, a possible corner); at
+    ``degree + 1`` inside the domain its two sides are separate curves with a gap between
+    them, which arc length, deviation and fairing would silently treat as one.
+    """
+    a, b = knots[degree], knots[n]
+    same = knots[:-degree] == knots[degree:]  # knots[i] repeated at least degree + 1 times from i
+    inside = (knots[:-degree] > a) & (knots[:-degree] < b)
+    bad = same & inside
+    if bad.any():
+        v = float(knots[int(np.argmax(bad))])
+        count = int(np.count_nonzero(knots == v))
+        raise InvalidInputError(
+            f"knots must repeat an interior value at most degree = {degree} times (more would break "
+            f"the curve into separate pieces; split it into one curve per piece); got {v!r} {count} times"
+        )
+
+
 @dataclass(frozen=True, slots=True, eq=False, weakref_slot=True)
 class BSpline:
     """A non-rational B-spline curve R(t) = sum_i N_{i,degree}(t) q_i (Eq. 1).
@@ -79,7 +101,12 @@ class BSpline:
     control_points : array_like, shape (N, 2) or (N, 3)
         The control points q_0 ... q_{N-1}; N >= degree + 1.
     degree : int, default 5
-        Polynomial degree, >= 1 (the paper uses 5).
+        Polynomial degree, 1 to :data:`MAX_DEGREE` = 15 (the paper uses 5).
+
+    At most ``curve_limits.max_control_points`` control points (:data:`MAX_CONTROL_POINTS` =
+    100,000 unless raised: ``fairspline.bspline.curve_limits.max_control_points = n``, or
+    ``--max-control-points`` on the command line); curves the library computes internally
+    (interpolation, knot insertion) are not re-checked.
 
     The object is immutable: its arrays are read-only copies, there are no setters, and every
     operation returns a new curve.  Compare with :meth:`allclose` (``==`` is identity).
@@ -102,13 +129,14 @@ class BSpline:
     def __post_init__(self) -> None:
         if _backend.RUST and self._fast_init():
             return
-        degree = _validate.as_int(self.degree, "degree", minimum=1)
+        degree = _validate.as_degree(self.degree)
         cp = _validate.as_points(
             self.control_points,
             "control_points",
             min_count=degree + 1,
             rule_suffix=f" for degree {degree}",
         )
+        _validate.check_control_point_count(cp.shape[0])
         knots = _validate.as_knots(self.knots, "knots")
         n = cp.shape[0]
         if knots.shape[0] != n + degree + 1:
@@ -130,6 +158,7 @@ class BSpline:
                 f"knots must repeat no value more than degree + 1 = {degree + 1} times; "
                 f"got {float(v)!r} {int(counts.max())} times"
             )
+        _check_connected(knots, degree, n)
         object.__setattr__(self, "knots", _frozen(knots))
         object.__setattr__(self, "control_points", _frozen(cp))
         object.__setattr__(self, "degree", degree)
@@ -145,15 +174,18 @@ class BSpline:
         if not (
             core is not None
             and type(degree) is int
+            and 1 <= degree <= MAX_DEGREE  # curve_ok takes any degree; the core computes to 15
             and type(knots) is np.ndarray
             and type(cp) is np.ndarray
             and knots.dtype == np.float64
             and cp.dtype == np.float64
             and knots.ndim == 1
             and cp.ndim == 2
+            and cp.shape[0] <= curve_limits.max_control_points
             and core.curve_ok(knots, cp, degree)
         ):
             return False
+        _check_connected(knots, degree, cp.shape[0])
         object.__setattr__(self, "knots", _frozen(np.array(knots)))
         object.__setattr__(self, "control_points", _frozen(np.array(cp)))
         return True
@@ -183,7 +215,7 @@ class BSpline:
 
         With N = n + 5 control points a quintic has n segments and N + 6 knots -5 ... n + 5.
         """
-        degree = _validate.as_int(degree, "degree", minimum=1)
+        degree = _validate.as_degree(degree)
         cp = _validate.as_points(
             control_points, "control_points", min_count=degree + 1, rule_suffix=f" for degree {degree}"
         )

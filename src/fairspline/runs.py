@@ -450,8 +450,9 @@ def join_runs(curves: Sequence["BSpline"], *, gap: float = GAP_RTOL) -> "BSpline
     Each run is clamped and shifted in parameter to start where the previous one ends (runs of
     :func:`split_curve` already do, so a split curve gets its own parameter back).  Where two
     runs meet (within ``gap`` of the larger size) they share one control point, their mean,
-    at a knot of multiplicity degree (C0); where they do not, the knot has multiplicity degree
-    + 1 and the curve jumps there.  All runs must have the same degree and dimension.
+    at a knot of multiplicity degree (C0).  Runs that do not meet are refused: the result would
+    be separate pieces, which a :class:`BSpline` is not (an interior knot repeats at most degree
+    times).  All runs must have the same degree and dimension.
 
     >>> import numpy as np
     >>> from fairspline import BSpline
@@ -474,16 +475,17 @@ def join_runs(curves: Sequence["BSpline"], *, gap: float = GAP_RTOL) -> "BSpline
     knots = list(runs[0].knots[: -1])  # the end knot's last copy is added at the very end
     points = [np.asarray(runs[0].control_points)]
     end = runs[0].domain[1]
-    for c in runs[1:]:
+    for i, c in enumerate(runs[1:], start=1):
         shift = end - c.domain[0]
         t = np.asarray(c.knots) + shift
         q = np.asarray(c.control_points)
-        if float(np.linalg.norm(q[0] - points[-1][-1])) <= gap * scale:
-            mean = (points[-1][-1] + q[0]) / 2
-            points[-1] = np.r_[points[-1][:-1], mean[None]]
-            q = q[1:]  # the join keeps the degree copies of its knot: C0
-        else:
-            knots.append(end)  # degree + 1 copies: the curve jumps there
+        apart = float(np.linalg.norm(q[0] - points[-1][-1]))
+        if apart > gap * scale:
+            raise InvalidInputError(f"curves must meet end to end (within gap = {gap:g} of their size); "
+                                    f"got {apart:.6g} between the end of curve {i - 1} and the start of curve {i}")
+        mean = (points[-1][-1] + q[0]) / 2
+        points[-1] = np.r_[points[-1][:-1], mean[None]]
+        q = q[1:]  # the join keeps the degree copies of its knot: C0
         t[: k + 1] = end  # (the shift may round: the join is exactly the previous end)
         knots += list(t[k + 1 : -1])
         points.append(q)

@@ -141,7 +141,7 @@ def test_tiny_knot_domains_are_refused_and_closed_detection_survives_underflow(t
 @pytest.mark.parametrize(
     ("change", "message"),
     [
-        ({"degree": 40}, "degree must be at most 25; got 40"),
+        ({"degree": 40}, "degree must be at most 15; got 40"),
         ({"control_points": [[1e200, 0.0]] + [[float(i), 0.0] for i in range(1, 6)]}, "control_points must be at most 1e"),
         ({"knots": [float(i) * 1e60 for i in range(12)]}, "knots must be at most 1e"),
     ],

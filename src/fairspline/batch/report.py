@@ -19,6 +19,7 @@ from typing import Any, Iterable
 
 import numpy as np
 
+from ..errors import InvalidInputError
 from ..io import atomic_write, atomic_write_with, write_curves
 
 __all__ = ["ROW_FIELDS", "thumbnail_svg", "write_report", "write_outlines", "read_report", "GALLERY_LIMIT"]
@@ -135,7 +136,12 @@ def write_outlines(out: Path, items: Iterable[Any], outlines: set[str], formats:
             from ..io import json_
             from ..runs import join_runs
 
-            atomic_write(svg_path.with_suffix(".json"), json.dumps(json_.curve_to_dict(join_runs(curves))), force=True)
+            try:
+                joined = join_runs(curves)
+            except InvalidInputError:
+                joined = None  # runs that no longer meet end to end: only the runs themselves are written
+            if joined is not None:
+                atomic_write(svg_path.with_suffix(".json"), json.dumps(json_.curve_to_dict(joined)), force=True)
         n += 1
     return n
 
