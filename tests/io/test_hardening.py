@@ -302,3 +302,98 @@ def test_export_units_are_declared_and_the_curve_reads_back_at_the_same_size(tmp
     api.write_bytes(r.content)  # the file itself, as a download
     assert declared_units(api) == "m"
     assert np.abs(read_curve(api).evaluate(t) - curve.evaluate(t)).max() <= 1e-12 * curve.size()
+
+
+# OCCT's STEP and IGES readers are lenient: they "repair" broken data into a wrong curve.
+# fairspline.io._cadcheck reads the B-spline entities itself and refuses what does not agree.
+
+@pytest.fixture
+def cad_curve():
+    """The curve of the reproductions in the hardening issue: 16 control points, degree 5."""
+    import fairspline as fs
+
+    x = np.linspace(0, 10, 12)
+    return fs.interpolate(np.c_[x, np.sin(x)]).curve
+
+
+def _cli_import(path):
+    import subprocess
+
+    return subprocess.run([sys.executable, "-m", "fairspline", "import", str(path), "-o", "-"],
+                          capture_output=True, text=True, timeout=120)
+
+
+def test_a_truncated_iges_file_is_refused_naming_what_is_missing(tmp_path, cad_curve):
+    # head -n 30 of an exported file: OCCT read it with control points 2-15 as (0, 0)
+    lines = write_curve(cad_curve, tmp_path / "c.iges").read_text().splitlines(keepends=True)
+    cut = tmp_path / "t.iges"
+    cut.write_text("".join(lines[:30]))
+    with pytest.raises(FormatError, match=r"t\.iges: is truncated: the terminate \(T\) line is missing"):
+        read_curve(cut)
+    r = _cli_import(cut)
+    assert r.returncode == 2 and r.stdout == "" and len(r.stderr.splitlines()) == 1, r.stderr
+    assert "t.iges: is truncated: the terminate (T) line is missing" in r.stderr
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    (lambda ls: ls[:-1] + [ls[-1].replace("P     46", "P     47", 1)], r"declares 47 parameter data \(P\) lines; the file has 46"),
+    (lambda ls: [ln for i, ln in enumerate(ls) if not (ln[72:73] == "P" and i == len(ls) - 3)],
+     r"declares 46 parameter data \(P\) lines; the file has 45"),
+    (lambda ls: [ln.replace("126,15,5,", "126,17,5,", 1) for ln in ls], r"must have \d+ parameters for K = 17, M = 5; got"),
+    (lambda ls: [ln.replace("126,15,5,1,0,1,0,0.0", "126,15,5,1,0,1,0,9.0", 1) for ln in ls],
+     r"knots must be non-decreasing; got 9\.0 before 0\.0"),
+])
+def test_iges_section_counts_and_parameter_counts_are_checked(tmp_path, cad_curve, change, message):
+    lines = write_curve(cad_curve, tmp_path / "c.iges").read_text().splitlines()
+    bad = tmp_path / "bad.iges"
+    bad.write_text("\n".join(change(lines)) + "\n")
+    assert bad.read_text() != (tmp_path / "c.iges").read_text()
+    with pytest.raises(FormatError, match=r"bad\.iges: .*" + message):
+        read_curve(bad)
+
+
+def _damaged_step(tmp_path, cad_curve, old, new):
+    text = write_curve(cad_curve, tmp_path / "c.step").read_text()
+    assert old in text
+    bad = tmp_path / "bad.step"
+    bad.write_text(text.replace(old, new, 1))
+    return bad
+
+
+@pytest.mark.parametrize(("old", "new", "message"), [
+    # a first knot larger than the second: OCCT cut the curve to 11 control points
+    ("6),(0.000000000000000E+00,1.0", "6),(1.500000000000000E+00,1.0",
+     r"#\d+ knots must be in increasing order; got 1\.5 before 1\.0"),
+    # a string where a coordinate belongs: OCCT made it (0, -1e-16) and shifted the rest
+    ("CARTESIAN_POINT('',(1.8", "CARTESIAN_POINT('',('abc',1.", r"coordinates must be finite numbers; got 'abc'"),
+    # a reference inside a point, to itself
+    ("#19 = CARTESIAN_POINT('',(1.8", "#19 = CARTESIAN_POINT('',(#19,1.8", r"CARTESIAN_POINT #19 coordinates must be finite numbers; got #19"),
+    # five coordinates: OCCT kept three
+    ("CARTESIAN_POINT('',(1.8", "CARTESIAN_POINT('',(1.80,2.0,1.", r"must have 1 to 3 coordinates; got 5"),
+    ("(6,1,1,", "(6,2,1,", r"multiplicities must sum to control points \+ degree \+ 1 = 22; got 23"),
+    ("(6,1,1,", "(6,1,1.5,", r"multiplicities must be positive integers; got 1\.5"),
+    ("B_SPLINE_CURVE_WITH_KNOTS('',5,(#", "B_SPLINE_CURVE_WITH_KNOTS('',5,(#999,#",
+     r"refers to #999, which the file does not define"),
+])
+def test_broken_step_data_is_refused_not_repaired(tmp_path, cad_curve, old, new, message):
+    bad = _damaged_step(tmp_path, cad_curve, old, new)
+    with pytest.raises(FormatError, match=r"bad\.step: .*" + message):
+        read_curve(bad)
+
+
+def test_broken_step_data_is_exit_2_with_one_line(tmp_path, cad_curve):
+    bad = _damaged_step(tmp_path, cad_curve, "CARTESIAN_POINT('',(1.8", "CARTESIAN_POINT('',('abc',1.")
+    r = _cli_import(bad)
+    assert r.returncode == 2 and r.stdout == "" and len(r.stderr.splitlines()) == 1, r.stderr
+    assert "bad.step: CARTESIAN_POINT #" in r.stderr
+
+
+@pytest.mark.parametrize("suffix", [".step", ".iges"])
+def test_the_structural_check_declares_what_opencascade_reads(tmp_path, cad_curve, suffix):
+    from fairspline.io._cadcheck import check_iges, check_step
+
+    path = write_curve(cad_curve, tmp_path / f"c{suffix}")
+    (d,) = (check_step if suffix == ".step" else check_iges)(path.read_bytes(), path)
+    back = read_curve(path)
+    assert d.degree == back.degree and np.array_equal(d.knots, back.knots)
+    assert np.array_equal(d.poles[:, :2], back.control_points) and not d.poles[:, 2].any()

@@ -302,6 +302,8 @@ def _read(path: str | os.PathLike, reader_cls: Any, kind: str, index: int | None
     from OCP.TopExp import TopExp_Explorer
     from OCP.TopoDS import TopoDS
 
+    from ._cadcheck import check_iges, check_step
+
     with _quiet():
         reader = reader_cls()
         try:
@@ -334,21 +336,44 @@ def _read(path: str | os.PathLike, reader_cls: Any, kind: str, index: int | None
                     continue
                 names = _entity_names(tr, edge) if name is not None else ()
                 items.append((names, (edge,)))
+    # OCCT is lenient: check the file's B-spline entities ourselves (after OCCT has read
+    # it, so a file that crashes OCCT still says so) and compare OCCT's curves with them.
+    data = Path(path).read_bytes()
+    declared = (check_step if kind == "STEP" else check_iges)(data, path)
+    shapes = {(d.degree, len(d.poles)) for d in declared}
     if every:  # every edge's curve, from this one read of the file
         if not items:
             raise FormatError("file contains no curve", path=path)
-        return [_edge_curve(edge, kind, path) for _, (edge,) in items]
+        return [_edge_curve(edge, kind, path, shapes) for _, (edge,) in items]
     (edge,) = choose(items, index, name, path=path, what="curve")
-    return _edge_curve(edge, kind, path)
+    return _edge_curve(edge, kind, path, shapes)
 
 
-def _edge_curve(edge: Any, kind: str, path: Any) -> BSpline:
+def _agrees(geom: Any, kind: str, path: Any, shapes: set[tuple[int, int]]) -> None:
+    """Refuse an OCCT B-spline whose degree and pole count no entity of the file declares."""
+    from OCP.Geom import Geom_BSplineCurve, Geom_TrimmedCurve
+
+    basis = geom.BasisCurve() if isinstance(geom, Geom_TrimmedCurve) else geom
+    if not shapes or not isinstance(basis, Geom_BSplineCurve) or basis.IsPeriodic():
+        return
+    got = (basis.Degree(), basis.NbPoles())
+    if got not in shapes:
+        want = " or ".join(f"degree {d} with {n} control points" for d, n in sorted(shapes))
+        raise FormatError(
+            f"{kind} curve must agree with the file's B-spline entity ({want}); OpenCASCADE gave "
+            f"degree {got[0]} with {got[1]} control points",
+            path=path,
+        )
+
+
+def _edge_curve(edge: Any, kind: str, path: Any, shapes: set[tuple[int, int]] | None = None) -> BSpline:
     from OCP.BRep import BRep_Tool
     from OCP.BRepAdaptor import BRepAdaptor_Curve
 
     geom = BRep_Tool.Curve_s(edge, 0.0, 0.0)
     if geom is None:
         raise FormatError(f"{kind} edge has no 3D curve", path=path)
+    _agrees(geom, kind, path, shapes or set())
     adaptor = BRepAdaptor_Curve(edge)
     first, last = adaptor.FirstParameter(), adaptor.LastParameter()
     loc = edge.Location()
