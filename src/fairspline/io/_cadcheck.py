@@ -48,6 +48,9 @@ def _short(text: str, limit: int = 40) -> str:
 _RECORD = re.compile(r"\s*#(\d+)\s*=\s*(.*)\Z", re.S)
 
 
+_SPECIAL = re.compile(r"['/;]")
+
+
 class _Enum(str):
     """A STEP enumeration (``.T.``)."""
 
@@ -68,6 +71,8 @@ def _records(text: str) -> dict[int, str]:
     out: dict[int, str] = {}
     i, n, begin = start + 5, len(text), start + 5
     buf: list[str] = []
+    first = _SPECIAL.search(text, i)
+    i = first.start() if first else n
     while i < n:
         c = text[i]
         if c == "'":
@@ -98,8 +103,9 @@ def _records(text: str) -> dict[int, str]:
             if m:
                 out[int(m.group(1))] = m.group(2)
             continue
-        i += 1
-    return out
+        nxt = _SPECIAL.search(text, i + 1)
+        i = nxt.start() if nxt else n
+    return out  # (an unterminated last instance is left out: OCCT has read the file already)
 
 
 _TOKEN = re.compile(
