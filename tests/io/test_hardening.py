@@ -370,6 +370,8 @@ def _damaged_step(tmp_path, cad_curve, old, new):
     ("#19 = CARTESIAN_POINT('',(1.8", "#19 = CARTESIAN_POINT('',(#19,1.8", r"CARTESIAN_POINT #19 coordinates must be finite numbers; got #19"),
     # five coordinates: OCCT kept three
     ("CARTESIAN_POINT('',(1.8", "CARTESIAN_POINT('',(1.80,2.0,1.", r"must have 1 to 3 coordinates; got 5"),
+    # a placement's point with five coordinates: OCCT cut it to three and moved the curve (fuzz)
+    ("#12 = CARTESIAN_POINT('',(", "#12 = CARTESIAN_POINT('',(1.0,2.0,", r"CARTESIAN_POINT #12 must have 1 to 3 coordinates; got 5"),
     ("(6,1,1,", "(6,2,1,", r"multiplicities must sum to control points \+ degree \+ 1 = 22; got 23"),
     ("(6,1,1,", "(6,1,1.5,", r"multiplicities must be positive integers; got 1\.5"),
     ("B_SPLINE_CURVE_WITH_KNOTS('',5,(#", "B_SPLINE_CURVE_WITH_KNOTS('',5,(#999,#",

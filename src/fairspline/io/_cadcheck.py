@@ -254,6 +254,10 @@ def check_step(data: bytes, path: Any = None) -> list[Declared]:
         return p
 
     for ident, body in records.items():
+        head = body.lstrip()[:16].upper()
+        if head.startswith(("CARTESIAN_POINT", "DIRECTION")):
+            # every point and direction, placements included: OCCT cuts five coordinates to three
+            _check_coordinates(ident, body, fail)
         if "B_SPLINE_CURVE_WITH_KNOTS" not in body.upper():
             continue
         owner = f"B_SPLINE_CURVE_WITH_KNOTS #{ident}"
@@ -310,6 +314,23 @@ def check_step(data: bytes, path: Any = None) -> list[Declared]:
         full = np.repeat(np.asarray(knots, dtype=float), mults)
         found.append(Declared(f"#{ident} {name}".strip(), degree, full, poles, weights))
     return found
+
+
+def _check_coordinates(ident: int, body: str, fail: Any) -> None:
+    """A ``CARTESIAN_POINT`` or ``DIRECTION`` must have a name and 1 to 3 finite numbers."""
+    try:
+        params = _parse_params(body)
+    except ValueError as exc:
+        raise fail(f"#{ident} must be a well-formed STEP instance; {exc}") from None
+    ((kind, args),) = params.items()
+    coords = args[1] if len(args) == 2 else None
+    if not isinstance(coords, list):
+        raise fail(f"{kind} #{ident} must have a name and a list of coordinates")
+    for c in coords:
+        if not _is_number(c):
+            raise fail(f"{kind} #{ident} coordinates must be finite numbers; got {_show(c)}")
+    if not 1 <= len(coords) <= 3:
+        raise fail(f"{kind} #{ident} must have 1 to 3 coordinates; got {len(coords)}")
 
 
 # --------------------------------------------------------------------------- IGES
