@@ -44,15 +44,17 @@ def test_explicit_format_overrides_the_suffix(paper_curve, fmt, tmp_path):
 
 
 def test_failure_inside_a_cad_writer_leaves_nothing(paper_curve, tmp_path, monkeypatch):
-    """Fault injection: ezdxf dies half way through writing; neither the target nor a temp file remains."""
+    """Fault injection: ezdxf dies half way through writing; neither the target nor a temp file remains.
+
+    The DXF writer formats the document in memory (``Drawing.write`` into a stream), then writes
+    the bytes atomically: the failure is injected in the formatting, after part was written."""
     import ezdxf.document
 
-    def broken_saveas(self, filename, *args, **kwargs):
-        with open(filename, "w") as fh:
-            fh.write("  0\nSECTION\n")
+    def broken_write(self, stream, *args, **kwargs):
+        stream.write("  0\nSECTION\n")
         raise OSError("disk full")
 
-    monkeypatch.setattr(ezdxf.document.Drawing, "saveas", broken_saveas)
+    monkeypatch.setattr(ezdxf.document.Drawing, "write", broken_write)
     with pytest.raises(OSError, match="disk full"):
         write_curve(paper_curve, tmp_path / "c.dxf")
     assert list(tmp_path.iterdir()) == []
