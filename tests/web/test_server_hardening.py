@@ -12,6 +12,7 @@ import asyncio
 import json
 import select
 import socket
+import threading
 import time
 from urllib.parse import urlparse
 
@@ -150,7 +151,22 @@ def _run_limited(messages, headers, limit=100):
         sent.append(m)
 
     scope = {"type": "http", "method": "POST", "path": "/api/interpolate", "headers": headers}
-    asyncio.run(BodyLimit(app, limit)(scope, receive, send))
+    # in a thread of its own: the browser tests' Playwright keeps an event loop running in the
+    # main thread for the whole session, where asyncio.run() refuses to start another
+    errors: list[BaseException] = []
+
+    def run() -> None:
+        try:
+            asyncio.run(BodyLimit(app, limit)(scope, receive, send))
+        except BaseException as exc:  # noqa: BLE001 - re-raised in the test's thread
+            errors.append(exc)
+
+    worker = threading.Thread(target=run)
+    worker.start()
+    worker.join(timeout=30)
+    assert not worker.is_alive(), "the middleware did not finish within 30 s"
+    if errors:
+        raise errors[0]
     return sent, b"".join(read)
 
 
