@@ -77,12 +77,14 @@ def _check_connected(knots: np.ndarray, degree: int, n: int) -> None:
     ``degree + 1`` inside the domain its two sides are separate curves with a gap between
     them, which arc length, deviation and fairing would silently treat as one.
     """
-    a, b = knots[degree], knots[n]
-    same = knots[:-degree] == knots[degree:]  # knots[i] repeated at least degree + 1 times from i
-    inside = (knots[:-degree] > a) & (knots[:-degree] < b)
-    bad = same & inside
+    # every copy of a value strictly inside the domain (knots[degree], knots[n]) lies in
+    # knots[degree + 1 : n], the knots being non-decreasing: a run of degree + 1 equal ones there
+    inner = knots[degree + 1 : n]
+    if inner.shape[0] <= degree:
+        return
+    bad = inner[degree:] == inner[:-degree]
     if bad.any():
-        v = float(knots[int(np.argmax(bad))])
+        v = float(inner[int(np.argmax(bad))])
         count = int(np.count_nonzero(knots == v))
         raise InvalidInputError(
             f"knots must repeat an interior value at most degree = {degree} times (more would break "
