@@ -66,6 +66,7 @@ API_MODULES = (
     "fairspline.plot",
     "fairspline.io",
     "fairspline.runs",
+    "fairspline.beziers",
     "fairspline.errors",
 )
 

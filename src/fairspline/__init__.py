@@ -55,9 +55,12 @@ _LAZY: dict[str, str] = {
     "plot_distribution": "plot",
     # smooth runs between corners (a polyline's) or breaks (a curve's)
     "split_at_corners": "runs",
+    # output for other tools (SPEC §7a): the fewest Bézier segments, nodes where designers expect them
+    "to_beziers": "beziers",
+    "BezierPath": "beziers",
 }
 
-_SUBMODULES = {"targets", "io", "plot", "generation", "fairing", "analysis", "geometry", "bspline", "errors", "runs"}
+_SUBMODULES = {"targets", "io", "plot", "generation", "fairing", "analysis", "geometry", "bspline", "errors", "runs", "beziers"}
 
 
 def __getattr__(name: str) -> Any:

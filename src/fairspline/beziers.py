@@ -1,0 +1,667 @@
+"""The fewest Bézier segments within a tolerance: output for fonts, drawing and CAD tools.
+
+:func:`to_beziers` turns a B-spline into a chain of cubic (or quadratic) Bézier segments whose
+on-curve nodes sit where type designers and CAD users expect them, with as few segments between
+those nodes as the tolerance allows.
+
+**Where the nodes are.**  Always at the ends (a closed curve: at its start), at every break of
+the curve (a knot where it is at most C1: corners and G1 joins, :func:`fairspline.runs.curve_breaks`),
+at every inflection and, in 2D, at every x and y extremum (the font rule "nodes at extremes");
+then at any parameters the caller asks for (``nodes=``: a contour's start point, say).  Wiggles
+that the tolerance cannot see do not make nodes: a run of sign changes (of the curvature for
+inflections, of x' or y' for extrema) whose curve stays within a quarter of the tolerance of its
+chord (inflections) or of one x or y value (extrema) counts as one node when the changes are odd
+in number, as none when even -- a straight stretch with curvature of rounding size does not fill
+with nodes.
+
+**How a segment is made.**  Between two nodes at parameters ``ta < tb`` the cubic keeps the
+curve's end points P0, P3 and unit tangents T0, T1: P1 = P0 + a T0, P2 = P3 - b T1.  Its end
+curvatures are κ(0) = (2/3) T0 x (P2 - P1) / a² and κ(1) = (2/3) (P2 - P1) x T1 / b²; asking them to
+equal the curve's κ0, κ1 gives de Boor, Höllig and Sabin's two equations (1987)
+
+    (3/2) κ0 a² = T0 x D - b (T0 x T1),      (3/2) κ1 b² = D x T1 - a (T0 x T1),     D = P3 - P0,
+
+solved by Newton's method from the cubic Hermite lengths a = |R'(ta)| (tb - ta) / 3, b likewise
+(the nearest root, the one that shapes the segment like the curve).  Every join between two such
+segments is then G2: both sides have the curve's own curvature there.  Where the equations have
+no positive solution close to the curve (3D, nearly straight pieces) the Hermite lengths are used
+and the join is G1 only; the result says which joins are G2 and measures the largest curvature
+jump among them.  A quadratic keeps P0, P2 and the tangents, its control point is where the two
+tangent lines meet: joins are G1 (a quadratic chain cannot match curvature in general, as
+TrueType outlines do not).
+
+**How few.**  Between consecutive nodes, one segment is tried first; where it does not fit, the
+longest segment that fits is found by bisection on its end parameter, greedily, and the same
+number of segments spread equally in parameter is kept if it fits too (a balanced outline).
+Each trial is measured both ways (curve samples to the segment and segment samples to the
+curve, Newton-refined closest points) against (1 - :data:`FIT_MARGIN`) x the tolerance; the
+whole path is then measured once more with :func:`fairspline.analysis.deviation` against its
+exact B-spline form (:meth:`BezierPath.to_bspline`), and refitted tighter in the rare case it is
+above the tolerance.  ``max_deviation`` is that final measure.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from math import comb
+from typing import Any, Sequence
+
+import numpy as np
+
+from . import _validate
+from .analysis import INFLECTION_RTOL, _periodic_roots, _sign_change_roots, deviation, is_closed
+from .bspline import BSpline
+from .errors import InvalidInputError
+from .runs import CURVATURE_RTOL, CURVE_ANGLE, curve_breaks, sub_curve
+
+__all__ = ["BezierPath", "to_beziers", "NODE_KINDS", "FIT_MARGIN", "G2_RTOL"]
+
+#: Why a node of a :class:`BezierPath` is there.
+NODE_KINDS = ("end", "corner", "break", "inflection", "extremum-x", "extremum-y", "node", "split")
+#: Each trial segment must measure within (1 - FIT_MARGIN) x the tolerance, so the final
+#: two-sided measure of the whole path (finer than a trial's) stays within the tolerance.
+FIT_MARGIN = 0.05
+#: A join is G2 when the curvatures on its two sides differ by at most G2_RTOL x (max |κ| + 1/size):
+#: the project's one G2 rule (:data:`fairspline.runs.CURVATURE_RTOL`, that of a curve's joins).
+G2_RTOL = CURVATURE_RTOL
+#: Samples per trial segment of the quick two-sided measure, and Newton steps of its closest points.
+_TRIAL_SAMPLES, _TRIAL_NEWTON = 24, 5
+#: Bisection steps on a segment's end parameter (the longest fitting segment to 2^-12 of the gap).
+_BISECTIONS = 12
+#: Grid points per knot span on which sign changes of x', y' and the curvature are searched.
+_ROOT_GRID = 32
+#: Refits with a tighter trial tolerance when the final measure is above the tolerance.
+_REFITS = 4
+
+
+@dataclass(frozen=True, eq=False)
+class BezierPath:
+    """A chain of Bézier segments that approximates a curve (:func:`to_beziers`).
+
+    Attributes
+    ----------
+    segments : ndarray, shape (k, degree + 1, d)
+        Bernstein control points; ``segments[i, -1]`` is ``segments[i + 1, 0]``.
+    degree : int
+        3 (cubic) or 2 (quadratic).
+    parameters : ndarray, shape (k + 1,)
+        The curve parameters t of the on-curve nodes; node i starts segment i.
+    kinds : tuple of str
+        Why each node is there (:data:`NODE_KINDS`); where several reasons meet, the first of
+        "end", "corner", "break", "node", "inflection", "extremum-x", "extremum-y".
+    g2 : ndarray of bool, shape (k + 1,)
+        The curvature is equal on both sides of the node (to :data:`G2_RTOL`); the ends of an
+        open path are False, the start of a closed path tells its seam.
+    max_deviation : float
+        The measured two-sided distance between the curve and the path.
+    max_curvature_jump : float
+        The largest |κ_left - κ_right| over the nodes flagged ``g2`` (0.0 if none).
+    closed : bool
+        The path closes on itself (its curve is closed).
+    tolerance : float
+        The tolerance it was made for.
+    """
+
+    segments: np.ndarray
+    degree: int
+    parameters: np.ndarray
+    kinds: tuple[str, ...]
+    g2: np.ndarray
+    max_deviation: float
+    max_curvature_jump: float
+    closed: bool
+    tolerance: float
+
+    @property
+    def n_segments(self) -> int:
+        return int(self.segments.shape[0])
+
+    @property
+    def dimension(self) -> int:
+        return int(self.segments.shape[2])
+
+    @property
+    def nodes(self) -> np.ndarray:
+        """The on-curve nodes, shape (k + 1, d)."""
+        return np.concatenate([self.segments[:, 0], self.segments[-1:, -1]])
+
+    def evaluate(self, u: Any) -> np.ndarray:
+        """Points at path parameters ``u`` in [0, k]: segment floor(u) at local u - floor(u)."""
+        uu = np.asarray(u, dtype=float)
+        flat = np.atleast_1d(uu).ravel()
+        k = self.n_segments
+        if not np.all((flat >= 0.0) & (flat <= k)):
+            raise InvalidInputError(f"u must lie in [0, {k}]; got values in [{flat.min()}, {flat.max()}]")
+        i = np.minimum(np.floor(flat).astype(int), k - 1)
+        out = _bezier_points(self.segments[i], flat - i)
+        return out[0] if uu.ndim == 0 else out.reshape(uu.shape + (self.dimension,))
+
+    def curvatures(self) -> tuple[np.ndarray, np.ndarray]:
+        """Curvature at the start and at the end of every segment (signed in 2D), two arrays (k,)."""
+        return _end_curvature(self.segments, start=True), _end_curvature(self.segments, start=False)
+
+    def to_bspline(self) -> BSpline:
+        """The same path as one B-spline of its degree (knots of multiplicity ``degree`` at the joins): exact."""
+        p, k = self.degree, self.n_segments
+        knots = np.concatenate([[0.0], np.repeat(np.arange(k + 1.0), p), [float(k)]])
+        ctrl = np.concatenate([self.segments[:, :-1].reshape(-1, self.dimension), self.segments[-1:, -1]])
+        return BSpline(knots, ctrl, p)
+
+    def to_dict(self) -> dict:
+        """Plain data: segments as nested lists, and the report."""
+        return {
+            "degree": self.degree,
+            "segments": self.segments.tolist(),
+            "parameters": self.parameters.tolist(),
+            "kinds": list(self.kinds),
+            "g2": [bool(x) for x in self.g2],
+            "max_deviation": self.max_deviation,
+            "max_curvature_jump": self.max_curvature_jump,
+            "closed": self.closed,
+            "tolerance": self.tolerance,
+        }
+
+    def __repr__(self) -> str:
+        kind = "cubic" if self.degree == 3 else "quadratic"
+        return (f"BezierPath({self.n_segments} {kind} segments, {int(self.g2.sum())} G2 nodes, "
+                f"max_deviation={self.max_deviation:.3g}, tolerance={self.tolerance:.3g})")
+
+
+# --- Bézier arithmetic (vectorized over segments) ------------------------------------------
+
+
+def _bezier_points(ctrl: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Points of segments ``ctrl`` (m, p + 1, d) at their own u (m,), de Casteljau."""
+    pts = ctrl.copy()
+    w = u[:, None]
+    for r in range(ctrl.shape[1] - 1, 0, -1):
+        pts = pts[:, :r] * (1.0 - w[:, None]) + pts[:, 1 : r + 1] * w[:, None]
+    return pts[:, 0]
+
+
+def _bernstein(u: np.ndarray, p: int) -> np.ndarray:
+    """Bernstein basis of degree p at u (n,), shape (n, p + 1)."""
+    v = 1.0 - u
+    if p == 1:
+        return np.stack([v, u], axis=1)
+    if p == 2:
+        return np.stack([v * v, 2.0 * u * v, u * u], axis=1)
+    if p == 3:
+        return np.stack([v * v * v, 3.0 * u * v * v, 3.0 * u * u * v, u * u * u], axis=1)
+    i = np.arange(p + 1)
+    return np.array([comb(p, k) for k in i], dtype=float) * u[:, None] ** i * v[:, None] ** (p - i)
+
+
+def _bezier_derivs(ctrl: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """B(u), B'(u), B''(u) of one segment ``ctrl`` (p + 1, d) at many u (n,)."""
+    p = ctrl.shape[0] - 1
+    d1 = p * np.diff(ctrl, axis=0)
+    b0 = _bernstein(u, p) @ ctrl
+    b1 = _bernstein(u, p - 1) @ d1 if p >= 2 else np.broadcast_to(d1, (u.size, ctrl.shape[1]))
+    if p >= 2:
+        d2 = (p - 1) * np.diff(d1, axis=0)
+        b2 = _bernstein(u, p - 2) @ d2 if p >= 3 else np.broadcast_to(d2, (u.size, ctrl.shape[1]))
+    else:
+        b2 = np.zeros((u.size, ctrl.shape[1]))
+    return b0, b1, b2
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def _kappa(d1: np.ndarray, d2: np.ndarray) -> np.ndarray:
+    """Curvature from first and second derivatives: signed in 2D, the magnitude in 3D."""
+    speed = np.linalg.norm(d1, axis=-1)
+    if d1.shape[-1] == 2:
+        num = _cross(d1, d2)
+    else:
+        num = np.linalg.norm(np.cross(d1, d2), axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return num / speed**3
+
+
+def _end_curvature(segments: np.ndarray, *, start: bool) -> np.ndarray:
+    p = segments.shape[1] - 1
+    if start:
+        d1, d2 = p * (segments[:, 1] - segments[:, 0]), p * (p - 1) * (segments[:, 2] - 2 * segments[:, 1] + segments[:, 0])
+    else:
+        d1 = p * (segments[:, -1] - segments[:, -2])
+        d2 = p * (p - 1) * (segments[:, -1] - 2 * segments[:, -2] + segments[:, -3])
+    return _kappa(d1, d2)
+
+
+# --- one segment ------------------------------------------------------------------------------
+
+
+@dataclass
+class _End:
+    """The curve at one node: point, first and second derivative, unit tangent, curvature."""
+
+    t: float
+    point: np.ndarray
+    d1: np.ndarray
+    tangent: np.ndarray
+    kappa: float
+
+
+def _ends(piece: BSpline, t: np.ndarray) -> list[_End]:
+    d = piece._derivatives(np.asarray(t, dtype=float), 2)
+    speed = np.linalg.norm(d[1], axis=1)
+    kap = _kappa(d[1], d[2])
+    return [_End(float(t[i]), d[0][i], d[1][i], d[1][i] / speed[i], float(kap[i])) for i in range(len(t))]
+
+
+def _g2_lengths(e0: _End, e1: _End, a: float, b: float, bound: float) -> tuple[float, float] | None:
+    """Handle lengths (a, b) that give the cubic the curve's curvature at both ends (planar).
+
+    The two equations of de Boor, Höllig and Sabin are solved in the least-squares sense
+    (Levenberg–Marquardt on the end-curvature errors, from the Hermite lengths): where the
+    curvature barely changes along the segment their two roots nearly coincide, and a
+    perturbation of rounding size can make them complex, though lengths with curvature errors
+    far below ``bound`` exist.  None unless both end curvatures are within ``bound``.
+    """
+    t0, t1 = e0.tangent, e1.tangent
+    dvec = e1.point - e0.point
+    c, d0, d1 = float(_cross(t0, t1)), float(_cross(t0, dvec)), float(_cross(dvec, t1))
+    k0, k1 = e0.kappa, e1.kappa
+    chord = float(np.linalg.norm(dvec))
+    if chord == 0.0 or a <= 0.0 or b <= 0.0:
+        return None
+
+    def resid(x: float, y: float) -> tuple[float, float]:
+        # the segment's end curvatures minus the curve's
+        return (2.0 / 3.0) * (d0 - y * c) / (x * x) - k0, (2.0 / 3.0) * (d1 - x * c) / (y * y) - k1
+
+    r0, r1 = resid(a, b)
+    cost = r0 * r0 + r1 * r1
+    damping = 0.0
+    for _ in range(40):
+        if max(abs(r0), abs(r1)) <= 1e-3 * bound:
+            break
+        j00, j01 = -(4.0 / 3.0) * (d0 - b * c) / a**3, -(2.0 / 3.0) * c / a**2
+        j10, j11 = -(2.0 / 3.0) * c / b**2, -(4.0 / 3.0) * (d1 - a * c) / b**3
+        h00, h01, h11 = j00 * j00 + j10 * j10, j00 * j01 + j10 * j11, j01 * j01 + j11 * j11
+        g0, g1 = j00 * r0 + j10 * r1, j01 * r0 + j11 * r1
+        while True:
+            m00, m11 = h00 * (1.0 + damping), h11 * (1.0 + damping)
+            det = m00 * m11 - h01 * h01
+            if det > 0.0:
+                na, nb = a - (m11 * g0 - h01 * g1) / det, b - (m00 * g1 - h01 * g0) / det
+                if na > 0.0 and nb > 0.0:
+                    n0, n1 = resid(na, nb)
+                    if n0 * n0 + n1 * n1 < cost:
+                        break
+            damping = max(10.0 * damping, 1e-6)
+            if damping > 1e8:
+                break
+        if damping > 1e8:
+            break
+        gain = cost - (n0 * n0 + n1 * n1)
+        a, b, r0, r1, cost = na, nb, n0, n1, n0 * n0 + n1 * n1
+        damping *= 0.1
+        if gain <= 1e-12 * cost:
+            break
+    r = np.array([r0, r1])
+    if not (np.max(np.abs(r)) <= bound and 0.0 < a < 1.5 * chord and 0.0 < b < 1.5 * chord):
+        return None
+    return a, b
+
+
+@dataclass
+class _Fit:
+    """What every trial of one piece needs: the piece, the degree, the trial limit and the G2 bound."""
+
+    piece: BSpline
+    degree: int
+    limit: float
+    size: float
+    samples: int = _TRIAL_SAMPLES
+
+    def ends(self, t: Any) -> list[_End]:
+        return _ends(self.piece, np.atleast_1d(np.asarray(t, dtype=float)))
+
+    def g2_bound(self, k0: float, k1: float) -> float:
+        """Each end's curvature error allowed: half the G2 bound, so the join's jump is within it."""
+        return 0.5 * G2_RTOL * (max(abs(k0), abs(k1)) + 1.0 / self.size)
+
+
+def _segment(fit: _Fit, e0: _End, e1: _End) -> tuple[np.ndarray, bool]:
+    """The segment between two nodes and whether it takes the curve's curvature at both ends."""
+    dt = e1.t - e0.t
+    if fit.degree == 2:
+        # the control point is where the tangent lines meet: P0 + a T0 = P2 - b T1
+        m = np.stack([e0.tangent, e1.tangent], axis=1)
+        sol, *_ = np.linalg.lstsq(m, e1.point - e0.point, rcond=None)
+        a, b = float(sol[0]), float(sol[1])
+        mid = e0.point + a * e0.tangent
+        if not (a > 0.0 and b > 0.0) or np.linalg.norm(e1.point - b * e1.tangent - mid) > 1e-9 * (abs(a) + abs(b)):
+            return np.array([e0.point, 0.5 * (e0.point + e1.point), e1.point]), False
+        return np.array([e0.point, mid, e1.point]), False
+    a = float(np.linalg.norm(e0.d1)) * dt / 3.0
+    b = float(np.linalg.norm(e1.d1)) * dt / 3.0
+    g2 = False
+    if fit.piece.dimension == 2:
+        ab = _g2_lengths(e0, e1, a, b, fit.g2_bound(e0.kappa, e1.kappa))
+        if ab is not None:
+            (a, b), g2 = ab, True
+    return np.array([e0.point, e0.point + a * e0.tangent, e1.point - b * e1.tangent, e1.point]), g2
+
+
+def _segment_error(piece: BSpline, ctrl: np.ndarray, t0: float, t1: float, samples: int) -> float:
+    """Two-sided distance between the curve on [t0, t1] and one segment, from ``samples`` each."""
+    u = np.linspace(0.0, 1.0, samples)
+    t = t0 + (t1 - t0) * u
+    # curve samples -> segment: Newton on (B(u) - p) . B'(u) = 0 from the proportional parameter
+    pts = piece._evaluate(t)
+    uu = u.copy()
+    for _ in range(_TRIAL_NEWTON):
+        b0, b1, b2 = _bezier_derivs(ctrl, uu)
+        diff = b0 - pts
+        f = np.einsum("ij,ij->i", diff, b1)
+        fp = np.einsum("ij,ij->i", b1, b1) + np.einsum("ij,ij->i", diff, b2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            uu = np.clip(uu - np.nan_to_num(np.where(fp > 0, f / fp, 0.0)), 0.0, 1.0)
+    one = np.linalg.norm(_bezier_derivs(ctrl, uu)[0] - pts, axis=1)
+    # segment samples -> curve: Newton on the curve's parameter
+    bpts = _bezier_derivs(ctrl, u)[0]
+    tt = t.copy()
+    for _ in range(_TRIAL_NEWTON):
+        d = piece._derivatives(tt, 2)
+        diff = d[0] - bpts
+        f = np.einsum("ij,ij->i", diff, d[1])
+        fp = np.einsum("ij,ij->i", d[1], d[1]) + np.einsum("ij,ij->i", diff, d[2])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tt = np.clip(tt - np.nan_to_num(np.where(fp > 0, f / fp, 0.0)), t0, t1)
+    other = np.linalg.norm(piece._evaluate(tt) - bpts, axis=1)
+    return float(max(one.max(), other.max()))
+
+
+# --- where the nodes are ---------------------------------------------------------------------
+
+
+def _clusters(roots: np.ndarray, close: Any) -> np.ndarray:
+    """Roots with invisible wiggles merged: a run of roots whose neighbours are ``close`` is one
+    root (its middle one) when odd in number, none when even."""
+    if roots.size == 0:
+        return roots
+    keep: list[float] = []
+    run = [roots[0]]
+    for r in roots[1:]:
+        if close(run[-1], r):
+            run.append(r)
+            continue
+        if len(run) % 2:
+            keep.append(run[len(run) // 2])
+        run = [r]
+    if len(run) % 2:
+        keep.append(run[len(run) // 2])
+    return np.asarray(keep, dtype=float)
+
+
+def _feature_nodes(piece: BSpline, tolerance: float, extrema: bool, periodic: bool) -> list[tuple[float, str]]:
+    """Inflections and x/y extrema of a planar piece, invisible wiggles left out."""
+    if piece.dimension != 2:
+        return []
+    a, b = piece.domain
+    bp = piece.breakpoints
+    u = np.linspace(0.0, 1.0, _ROOT_GRID + 1)[:-1]
+    t = np.concatenate([(bp[:-1, None] + np.diff(bp)[:, None] * u[None, :]).ravel(), [b]])
+    d = piece._derivatives(t, 2)
+    size = max(piece.size(), np.finfo(float).tiny)
+    find = _periodic_roots if periodic else _sign_change_roots
+    out: list[tuple[float, str]] = []
+    quarter = 0.25 * tolerance
+
+    kappa = _kappa(d[1], d[2])
+    speed = np.linalg.norm(d[1], axis=1)
+
+    def kappa_at(x: np.ndarray) -> np.ndarray:
+        dd = piece._derivatives(x, 2)
+        return _kappa(dd[1], dd[2])
+
+    def flat_between(r0: float, r1: float) -> bool:
+        pts = piece._evaluate(np.linspace(r0, r1, 9))
+        chord = pts[-1] - pts[0]
+        n = float(np.linalg.norm(chord))
+        if n == 0.0:
+            return True
+        return bool(np.max(np.abs(_cross(pts - pts[0], chord[None, :] / n))) <= quarter)
+
+    infl = _clusters(find(piece, t, kappa, kappa_at, INFLECTION_RTOL / size), flat_between)
+    out += [(float(r), "inflection") for r in infl]
+    if extrema:
+        vzero = 1e-12 * float(np.max(speed))
+        for axis, kind in ((0, "extremum-x"), (1, "extremum-y")):
+            def deriv_at(x: np.ndarray, axis: int = axis) -> np.ndarray:
+                return piece._derivatives(x, 1)[1][:, axis]
+
+            def level(r0: float, r1: float, axis: int = axis) -> bool:
+                v = piece._evaluate(np.linspace(r0, r1, 9))[:, axis]
+                return bool(v.max() - v.min() <= quarter)
+
+            roots = _clusters(find(piece, t, d[1][:, axis], deriv_at, vzero), level)
+            out += [(float(r), kind) for r in roots]
+    return out
+
+
+def _merge_nodes(nodes: list[tuple[float, str]], a: float, b: float) -> list[tuple[float, str]]:
+    """Sorted, with nodes closer than 1e-9 of the domain merged (the stronger reason kept)."""
+    rank = {"end": 0, "corner": 1, "break": 2, "node": 3, "inflection": 4, "extremum-x": 5, "extremum-y": 6}
+    tiny = 1e-9 * (b - a)
+    out: list[tuple[float, str]] = []
+    for t, kind in sorted(nodes, key=lambda x: (x[0], rank[x[1]])):
+        if out and t - out[-1][0] <= tiny:
+            if rank[kind] < rank[out[-1][1]]:
+                out[-1] = (out[-1][0], kind)
+            continue
+        out.append((t, kind))
+    return out
+
+
+# --- the chain ---------------------------------------------------------------------------------
+
+
+def _fits(fit: _Fit, e0: _End, e1: _End, g2_only: bool) -> tuple[np.ndarray, bool] | None:
+    ctrl, g2 = _segment(fit, e0, e1)
+    if (g2 or not g2_only) and _segment_error(fit.piece, ctrl, e0.t, e1.t, fit.samples) <= fit.limit:
+        return ctrl, g2
+    return None
+
+
+def _longest(fit: _Fit, start: _End, tb: float, g2_only: bool) -> tuple[_End, tuple[np.ndarray, bool]] | None:
+    """The longest segment from ``start`` towards ``tb`` that fits (bisection on its end)."""
+    end = fit.ends(tb)[0]
+    got = _fits(fit, start, end, g2_only)
+    if got is not None:
+        return end, got
+    lo, hi, best = start.t, tb, None
+    for _ in range(_BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        em = fit.ends(mid)[0]
+        trial = _fits(fit, start, em, g2_only)
+        if trial is None:
+            hi = mid
+        else:
+            lo, best = mid, (em, trial)
+    return best
+
+
+def _span(fit: _Fit, ta: float, tb: float) -> list[tuple[float, np.ndarray, bool]]:
+    """As few segments as fit between two nodes: [(end parameter, control points, G2 lengths)].
+
+    Segments with the curve's curvature at both ends (G2) are sought first; where none fits
+    from a node on, the Hermite lengths (G1) are allowed for that segment.
+    """
+    g2_wanted = fit.degree == 3 and fit.piece.dimension == 2
+    out: list[tuple[float, np.ndarray, bool]] = []
+    start = fit.ends(ta)[0]
+    while start.t < tb:
+        found = _longest(fit, start, tb, g2_wanted)
+        if found is None and g2_wanted:
+            found = _longest(fit, start, tb, False)
+        if found is None:  # not even 2^-12 of the gap fits: the shortest piece tried, as it is
+            end = fit.ends(start.t + (tb - start.t) * 2.0**-_BISECTIONS)[0]
+            found = end, _segment(fit, start, end)
+        end, (ctrl, g2) = found
+        out.append((end.t, ctrl, g2))
+        start = end
+    k = len(out)
+    if k == 1:
+        return out
+    # the same count spread evenly, if it fits as well (as many G2 lengths): a balanced outline
+    grid = np.linspace(ta, tb, k + 1)
+    ends = fit.ends(grid)
+    n_g2 = sum(g for _, _, g in out)
+    even = [_fits(fit, ends[i], ends[i + 1], False) for i in range(k)]
+    if all(e is not None for e in even) and sum(e[1] for e in even if e is not None) >= n_g2:
+        return [(float(grid[i + 1]), e[0], e[1]) for i, e in enumerate(even) if e is not None]
+    return out
+
+
+def _verified(fit: _Fit, ta: float, tb: float) -> list[tuple[float, np.ndarray, bool]]:
+    """:func:`_span`, then every segment measured at 8x the trial samples; one that is above the
+    limit there is fitted again with those samples (a feature between the trial samples)."""
+    fine = _Fit(fit.piece, fit.degree, fit.limit, fit.size, fit.samples * 8)
+    out: list[tuple[float, np.ndarray, bool]] = []
+    t0 = ta
+    for t1, ctrl, g2 in _span(fit, ta, tb):
+        if _segment_error(fit.piece, ctrl, t0, t1, fine.samples) <= fit.limit:
+            out.append((t1, ctrl, g2))
+        else:
+            out += _span(fine, t0, t1)
+        t0 = t1
+    return out
+
+
+def _chain(curve: BSpline, tolerance: float, limit: float, degree: int, extra: np.ndarray,
+           extrema: bool) -> tuple[list[np.ndarray], list[float], list[str], list[bool]]:
+    a, b = curve.domain
+    breaks = curve_breaks(curve)
+    cuts = np.concatenate([[a], breaks, [b]])
+    closed = is_closed(curve)
+    size = max(curve.size(), np.finfo(float).tiny)
+    segs: list[np.ndarray] = []
+    params: list[float] = [a]
+    kinds: list[str] = ["end"]
+    lengths_g2: list[bool] = []
+    for i in range(len(cuts) - 1):
+        piece = sub_curve(curve, cuts[i], cuts[i + 1]) if breaks.size else curve
+        pa, pb = piece.domain
+        feats = _feature_nodes(piece, tolerance, extrema, periodic=closed and not breaks.size)
+        fit = _Fit(piece, degree, limit, size)
+        inside = [(float(x), "node") for x in extra if pa < x < pb]
+        nodes = _merge_nodes([(pa, "end"), (pb, "end")] + feats + inside, pa, pb)
+        for (t0, _), (t1, kind) in zip(nodes[:-1], nodes[1:]):
+            for tend, ctrl, g2 in _verified(fit, t0, t1):
+                segs.append(ctrl)
+                lengths_g2.append(g2)
+                params.append(tend)
+                kinds.append(kind if tend == t1 else "split")
+        if i < len(cuts) - 2:
+            kinds[-1] = "break"
+    kinds[-1] = "end"
+    return segs, params, kinds, lengths_g2
+
+
+def _classify_breaks(curve: BSpline, params: np.ndarray, kinds: list[str]) -> None:
+    """A break whose one-sided tangents differ by more than CURVE_ANGLE degrees is a corner."""
+    for i, k in enumerate(kinds):
+        if k != "break":
+            continue
+        t = float(params[i])
+        left = curve._derivatives(np.array([t - 1e-9 * (curve.domain[1] - curve.domain[0])]), 1)[1][0]
+        right = curve._derivatives(np.array([t]), 1)[1][0]
+        cosang = float(np.dot(left, right) / (np.linalg.norm(left) * np.linalg.norm(right)))
+        if np.degrees(np.arccos(np.clip(cosang, -1.0, 1.0))) > CURVE_ANGLE:
+            kinds[i] = "corner"
+
+
+def to_beziers(curve: BSpline, tolerance: float, degree: int = 3, *, nodes: Sequence[float] | None = None,
+               extrema: bool = True) -> BezierPath:
+    """The fewest Bézier segments within ``tolerance`` of ``curve``, nodes where designers expect them.
+
+    Parameters
+    ----------
+    curve : BSpline
+        Any fairspline curve of degree >= 2, planar or 3D, open or closed.
+    tolerance : float
+        Largest distance between the curve and the path, both ways, in curve units.
+    degree : {3, 2}
+        Cubic segments (UFO, CFF/OTF, SVG, most CAD) or quadratic ones (TrueType).
+    nodes : sequence of float, optional
+        Curve parameters that must be on-curve nodes too (a contour's start point, a node a
+        designer placed).
+    extrema : bool, default True
+        In 2D, put nodes at every x and y extremum (the font rule).
+
+    Returns
+    -------
+    BezierPath
+        Its ``max_deviation`` is measured after the fit (:func:`fairspline.analysis.deviation`
+        against :meth:`BezierPath.to_bspline`); ``g2`` tells the joins where the curvature is
+        equal on both sides and ``max_curvature_jump`` the largest difference among them.
+
+    Raises
+    ------
+    InvalidInputError
+        A curve that is not a fairspline curve of degree >= 2, a tolerance that is not positive,
+        a degree other than 2 or 3, nodes outside the domain.
+
+    Notes
+    -----
+    See the module docstring for the node rules, the de Boor–Höllig–Sabin G2 segments and the
+    search for the fewest segments.  The deviation is measured, not certified
+    (:func:`fairspline.io.to_cubic_beziers` certifies, with more segments).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import fairspline as fs
+    >>> theta = np.linspace(0, 2 * np.pi, 25)[:-1]
+    >>> circle = fs.interpolate(np.c_[np.cos(theta), np.sin(theta)], closed=True).curve
+    >>> path = fs.to_beziers(circle, 1e-3)
+    >>> path.n_segments, bool(path.g2.all())
+    (4, True)
+    """
+    curve = _validate.check_curve(curve, min_degree=2, degree_reason=" (curvature must exist)")
+    tol = _validate.as_positive_float(tolerance, "tolerance")
+    if degree not in (2, 3) or isinstance(degree, bool):
+        raise InvalidInputError(f"degree must be 2 (quadratic) or 3 (cubic); got {degree!r}")
+    a, b = curve.domain
+    extra = np.asarray([] if nodes is None else nodes, dtype=float).ravel()
+    if extra.size and not np.all((extra >= a) & (extra <= b)):
+        raise InvalidInputError(f"nodes must lie in the curve's domain [{a}, {b}]; got {extra.tolist()}")
+    if not isinstance(extrema, bool):
+        raise InvalidInputError(f"extrema must be True or False; got {extrema!r}")
+    closed = is_closed(curve)
+    size = max(curve.size(), np.finfo(float).tiny)
+    limit = tol * (1.0 - FIT_MARGIN)
+    for _ in range(_REFITS):
+        segs, params, kinds, lengths_g2 = _chain(curve, tol, limit, degree, extra, extrema)
+        segments = np.asarray(segs)
+        path_curve = BezierPath(segments, degree, np.asarray(params), tuple(kinds), np.zeros(len(params), bool),
+                                0.0, 0.0, closed, tol).to_bspline()
+        measured = deviation(curve, path_curve)
+        if measured <= tol:
+            break
+        limit *= 0.5 * tol / measured
+    parameters = np.asarray(params)
+    _classify_breaks(curve, parameters, kinds)
+    # G2 at a node: both sides have (nearly) the same curvature, and the curve itself is G2 there
+    k_start, k_end = _end_curvature(segments, start=True), _end_curvature(segments, start=False)
+    n = len(params)
+    left = np.r_[k_end[-1] if closed else np.nan, k_end]
+    right = np.r_[k_start, k_start[0] if closed else np.nan]
+    jump = np.abs(left - right)
+    scale = np.maximum(np.abs(left), np.abs(right)) + 1.0 / size
+    g2 = np.zeros(n, bool)
+    if degree == 3:
+        g2 = np.nan_to_num(jump, nan=np.inf) <= G2_RTOL * scale
+        g2 &= np.array([k != "corner" for k in kinds])
+        if not closed:
+            g2[[0, -1]] = False
+        else:
+            g2[-1] = g2[0]
+    max_jump = float(np.max(jump[g2])) if g2.any() else 0.0
+    return BezierPath(segments, degree, parameters, tuple(kinds), g2, float(measured), max_jump, closed, tol)
