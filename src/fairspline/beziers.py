@@ -326,8 +326,8 @@ class _Fit:
         return 0.5 * G2_RTOL * (max(abs(k0), abs(k1)) + 1.0 / self.size)
 
 
-def _segment(fit: _Fit, e0: _End, e1: _End) -> tuple[np.ndarray, bool]:
-    """The segment between two nodes and whether it takes the curve's curvature at both ends."""
+def _segment(fit: _Fit, e0: _End, e1: _End) -> tuple[np.ndarray, int]:
+    """The segment between two nodes and its order of contact with the curve there (see :func:`_span`)."""
     dt = e1.t - e0.t
     if fit.degree == 2:
         # the control point is where the tangent lines meet: P0 + a T0 = P2 - b T1
@@ -336,16 +336,16 @@ def _segment(fit: _Fit, e0: _End, e1: _End) -> tuple[np.ndarray, bool]:
         a, b = float(sol[0]), float(sol[1])
         mid = e0.point + a * e0.tangent
         if not (a > 0.0 and b > 0.0) or np.linalg.norm(e1.point - b * e1.tangent - mid) > 1e-9 * (abs(a) + abs(b)):
-            return np.array([e0.point, 0.5 * (e0.point + e1.point), e1.point]), False
-        return np.array([e0.point, mid, e1.point]), False
+            return np.array([e0.point, 0.5 * (e0.point + e1.point), e1.point]), 0
+        return np.array([e0.point, mid, e1.point]), 1
     a = float(np.linalg.norm(e0.d1)) * dt / 3.0
     b = float(np.linalg.norm(e1.d1)) * dt / 3.0
-    g2 = False
+    order = 1
     if fit.piece.dimension == 2:
         ab = _g2_lengths(e0, e1, a, b, fit.g2_bound(e0.kappa, e1.kappa))
         if ab is not None:
-            (a, b), g2 = ab, True
-    return np.array([e0.point, e0.point + a * e0.tangent, e1.point - b * e1.tangent, e1.point]), g2
+            (a, b), order = ab, 2
+    return np.array([e0.point, e0.point + a * e0.tangent, e1.point - b * e1.tangent, e1.point]), order
 
 
 def _segment_error(piece: BSpline, ctrl: np.ndarray, t0: float, t1: float, samples: int) -> float:
@@ -462,24 +462,24 @@ def _merge_nodes(nodes: list[tuple[float, str]], a: float, b: float) -> list[tup
 # --- the chain ---------------------------------------------------------------------------------
 
 
-def _fits(fit: _Fit, e0: _End, e1: _End, g2_only: bool) -> tuple[np.ndarray, bool] | None:
-    ctrl, g2 = _segment(fit, e0, e1)
-    if (g2 or not g2_only) and _segment_error(fit.piece, ctrl, e0.t, e1.t, fit.samples) <= fit.limit:
-        return ctrl, g2
+def _fits(fit: _Fit, e0: _End, e1: _End, need: int) -> tuple[np.ndarray, int] | None:
+    ctrl, order = _segment(fit, e0, e1)
+    if order >= need and _segment_error(fit.piece, ctrl, e0.t, e1.t, fit.samples) <= fit.limit:
+        return ctrl, order
     return None
 
 
-def _longest(fit: _Fit, start: _End, tb: float, g2_only: bool) -> tuple[_End, tuple[np.ndarray, bool]] | None:
+def _longest(fit: _Fit, start: _End, tb: float, need: int) -> tuple[_End, tuple[np.ndarray, int]] | None:
     """The longest segment from ``start`` towards ``tb`` that fits (bisection on its end)."""
     end = fit.ends(tb)[0]
-    got = _fits(fit, start, end, g2_only)
+    got = _fits(fit, start, end, need)
     if got is not None:
         return end, got
     lo, hi, best = start.t, tb, None
     for _ in range(_BISECTIONS):
         mid = 0.5 * (lo + hi)
         em = fit.ends(mid)[0]
-        trial = _fits(fit, start, em, g2_only)
+        trial = _fits(fit, start, em, need)
         if trial is None:
             hi = mid
         else:
@@ -487,47 +487,50 @@ def _longest(fit: _Fit, start: _End, tb: float, g2_only: bool) -> tuple[_End, tu
     return best
 
 
-def _span(fit: _Fit, ta: float, tb: float) -> list[tuple[float, np.ndarray, bool]]:
-    """As few segments as fit between two nodes: [(end parameter, control points, G2 lengths)].
+def _span(fit: _Fit, ta: float, tb: float) -> list[tuple[float, np.ndarray, int]]:
+    """As few segments as fit between two nodes: [(end parameter, control points, order)].
 
-    Segments with the curve's curvature at both ends (G2) are sought first; where none fits
-    from a node on, the Hermite lengths (G1) are allowed for that segment.
+    The order of contact a segment keeps with the curve at its ends: 2, the curve's curvature
+    (G2 lengths, planar cubics), 1, its tangents (G1), 0, only its points.  The highest order is
+    sought first; where no segment of that order fits from a node on, the next one is allowed
+    for that segment.
     """
-    g2_wanted = fit.degree == 3 and fit.piece.dimension == 2
-    out: list[tuple[float, np.ndarray, bool]] = []
+    best_order = 2 if fit.degree == 3 and fit.piece.dimension == 2 else 1
+    out: list[tuple[float, np.ndarray, int]] = []
     start = fit.ends(ta)[0]
     while start.t < tb:
-        found = _longest(fit, start, tb, g2_wanted)
-        if found is None and g2_wanted:
-            found = _longest(fit, start, tb, False)
+        found = None
+        for need in range(best_order, -1, -1):
+            found = _longest(fit, start, tb, need)
+            if found is not None:
+                break
         if found is None:  # not even 2^-12 of the gap fits: the shortest piece tried, as it is
             end = fit.ends(start.t + (tb - start.t) * 2.0**-_BISECTIONS)[0]
             found = end, _segment(fit, start, end)
-        end, (ctrl, g2) = found
-        out.append((end.t, ctrl, g2))
+        end, (ctrl, order) = found
+        out.append((end.t, ctrl, order))
         start = end
     k = len(out)
     if k == 1:
         return out
-    # the same count spread evenly, if it fits as well (as many G2 lengths): a balanced outline
+    # the same count spread evenly, if it fits with orders as high: a balanced outline
     grid = np.linspace(ta, tb, k + 1)
     ends = fit.ends(grid)
-    n_g2 = sum(g for _, _, g in out)
-    even = [_fits(fit, ends[i], ends[i + 1], False) for i in range(k)]
-    if all(e is not None for e in even) and sum(e[1] for e in even if e is not None) >= n_g2:
+    even = [_fits(fit, ends[i], ends[i + 1], min(o for _, _, o in out)) for i in range(k)]
+    if all(e is not None for e in even) and sum(e[1] for e in even if e is not None) >= sum(o for _, _, o in out):
         return [(float(grid[i + 1]), e[0], e[1]) for i, e in enumerate(even) if e is not None]
     return out
 
 
-def _verified(fit: _Fit, ta: float, tb: float) -> list[tuple[float, np.ndarray, bool]]:
+def _verified(fit: _Fit, ta: float, tb: float) -> list[tuple[float, np.ndarray, int]]:
     """:func:`_span`, then every segment measured at 8x the trial samples; one that is above the
     limit there is fitted again with those samples (a feature between the trial samples)."""
     fine = _Fit(fit.piece, fit.degree, fit.limit, fit.size, fit.samples * 8)
-    out: list[tuple[float, np.ndarray, bool]] = []
+    out: list[tuple[float, np.ndarray, int]] = []
     t0 = ta
-    for t1, ctrl, g2 in _span(fit, ta, tb):
+    for t1, ctrl, order in _span(fit, ta, tb):
         if _segment_error(fit.piece, ctrl, t0, t1, fine.samples) <= fit.limit:
-            out.append((t1, ctrl, g2))
+            out.append((t1, ctrl, order))
         else:
             out += _span(fine, t0, t1)
         t0 = t1
@@ -535,7 +538,7 @@ def _verified(fit: _Fit, ta: float, tb: float) -> list[tuple[float, np.ndarray, 
 
 
 def _chain(curve: BSpline, tolerance: float, limit: float, degree: int, extra: np.ndarray,
-           extrema: bool) -> tuple[list[np.ndarray], list[float], list[str], list[bool]]:
+           extrema: bool) -> tuple[list[np.ndarray], list[float], list[str]]:
     a, b = curve.domain
     breaks = curve_breaks(curve)
     cuts = np.concatenate([[a], breaks, [b]])
@@ -544,7 +547,6 @@ def _chain(curve: BSpline, tolerance: float, limit: float, degree: int, extra: n
     segs: list[np.ndarray] = []
     params: list[float] = [a]
     kinds: list[str] = ["end"]
-    lengths_g2: list[bool] = []
     for i in range(len(cuts) - 1):
         piece = sub_curve(curve, cuts[i], cuts[i + 1]) if breaks.size else curve
         pa, pb = piece.domain
@@ -553,25 +555,23 @@ def _chain(curve: BSpline, tolerance: float, limit: float, degree: int, extra: n
         inside = [(float(x), "node") for x in extra if pa < x < pb]
         nodes = _merge_nodes([(pa, "end"), (pb, "end")] + feats + inside, pa, pb)
         for (t0, _), (t1, kind) in zip(nodes[:-1], nodes[1:]):
-            for tend, ctrl, g2 in _verified(fit, t0, t1):
+            for tend, ctrl, _order in _verified(fit, t0, t1):
                 segs.append(ctrl)
-                lengths_g2.append(g2)
                 params.append(tend)
                 kinds.append(kind if tend == t1 else "split")
         if i < len(cuts) - 2:
             kinds[-1] = "break"
     kinds[-1] = "end"
-    return segs, params, kinds, lengths_g2
+    return segs, params, kinds
 
 
-def _classify_breaks(curve: BSpline, params: np.ndarray, kinds: list[str]) -> None:
-    """A break whose one-sided tangents differ by more than CURVE_ANGLE degrees is a corner."""
+def _classify_breaks(segments: np.ndarray, kinds: list[str]) -> None:
+    """A break whose one-sided tangents (the segments keep the curve's) differ by more than
+    :data:`fairspline.runs.CURVE_ANGLE` degrees is a corner."""
     for i, k in enumerate(kinds):
         if k != "break":
             continue
-        t = float(params[i])
-        left = curve._derivatives(np.array([t - 1e-9 * (curve.domain[1] - curve.domain[0])]), 1)[1][0]
-        right = curve._derivatives(np.array([t]), 1)[1][0]
+        left, right = segments[i - 1, -1] - segments[i - 1, -2], segments[i, 1] - segments[i, 0]
         cosang = float(np.dot(left, right) / (np.linalg.norm(left) * np.linalg.norm(right)))
         if np.degrees(np.arccos(np.clip(cosang, -1.0, 1.0))) > CURVE_ANGLE:
             kinds[i] = "corner"
@@ -620,7 +620,7 @@ def to_beziers(curve: BSpline, tolerance: float, degree: int = 3, *, nodes: Sequ
     >>> import fairspline as fs
     >>> theta = np.linspace(0, 2 * np.pi, 25)[:-1]
     >>> circle = fs.interpolate(np.c_[np.cos(theta), np.sin(theta)], closed=True).curve
-    >>> path = fs.to_beziers(circle, 1e-3)
+    >>> path = fs.to_beziers(circle, 3e-3)  # a G2 quarter of a circle is within 2e-3 of it
     >>> path.n_segments, bool(path.g2.all())
     (4, True)
     """
@@ -638,7 +638,7 @@ def to_beziers(curve: BSpline, tolerance: float, degree: int = 3, *, nodes: Sequ
     size = max(curve.size(), np.finfo(float).tiny)
     limit = tol * (1.0 - FIT_MARGIN)
     for _ in range(_REFITS):
-        segs, params, kinds, lengths_g2 = _chain(curve, tol, limit, degree, extra, extrema)
+        segs, params, kinds = _chain(curve, tol, limit, degree, extra, extrema)
         segments = np.asarray(segs)
         path_curve = BezierPath(segments, degree, np.asarray(params), tuple(kinds), np.zeros(len(params), bool),
                                 0.0, 0.0, closed, tol).to_bspline()
@@ -647,7 +647,7 @@ def to_beziers(curve: BSpline, tolerance: float, degree: int = 3, *, nodes: Sequ
             break
         limit *= 0.5 * tol / measured
     parameters = np.asarray(params)
-    _classify_breaks(curve, parameters, kinds)
+    _classify_breaks(segments, kinds)
     # G2 at a node: both sides have (nearly) the same curvature, and the curve itself is G2 there
     k_start, k_end = _end_curvature(segments, start=True), _end_curvature(segments, start=False)
     n = len(params)
