@@ -34,10 +34,12 @@ TrueType outlines do not).
 longest segment that fits is found by bisection on its end parameter, greedily, and the same
 number of segments spread equally in parameter is kept if it fits too (a balanced outline).
 Each trial is measured both ways (curve samples to the segment and segment samples to the
-curve, Newton-refined closest points) against (1 - :data:`FIT_MARGIN`) x the tolerance; the
-whole path is then measured once more with :func:`fairspline.analysis.deviation` against its
-exact B-spline form (:meth:`BezierPath.to_bspline`), and refitted tighter in the rare case it is
-above the tolerance.  ``max_deviation`` is that final measure.
+curve, Newton-refined closest points) against (1 - :data:`FIT_MARGIN`) x the tolerance; every
+segment kept is then measured again with 8 times the samples (and fitted again with those where
+a feature hid between the trial samples).  ``max_deviation`` is the largest of these fine
+measures.  Each compares a segment with its own piece of the curve, so it bounds the two-sided
+(Hausdorff) distance of the whole path from above, up to the sampling: it does not mistake the
+other side of a thin feature (an airfoil's trailing edge) for the nearest point.
 """
 
 from __future__ import annotations
@@ -49,7 +51,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from . import _validate
-from .analysis import INFLECTION_RTOL, _periodic_roots, _sign_change_roots, deviation, is_closed
+from .analysis import INFLECTION_RTOL, _periodic_roots, _sign_change_roots, is_closed
 from .bspline import BSpline
 from .errors import InvalidInputError
 from .runs import CURVATURE_RTOL, CURVE_ANGLE, curve_breaks, sub_curve
@@ -522,23 +524,28 @@ def _span(fit: _Fit, ta: float, tb: float) -> list[tuple[float, np.ndarray, int]
     return out
 
 
-def _verified(fit: _Fit, ta: float, tb: float) -> list[tuple[float, np.ndarray, int]]:
+def _verified(fit: _Fit, ta: float, tb: float) -> list[tuple[float, np.ndarray, float]]:
     """:func:`_span`, then every segment measured at 8x the trial samples; one that is above the
-    limit there is fitted again with those samples (a feature between the trial samples)."""
+    limit there is fitted again with those samples (a feature between the trial samples).
+    [(end parameter, control points, fine measure)]."""
     fine = _Fit(fit.piece, fit.degree, fit.limit, fit.size, fit.samples * 8)
-    out: list[tuple[float, np.ndarray, int]] = []
+    out: list[tuple[float, np.ndarray, float]] = []
     t0 = ta
-    for t1, ctrl, order in _span(fit, ta, tb):
-        if _segment_error(fit.piece, ctrl, t0, t1, fine.samples) <= fit.limit:
-            out.append((t1, ctrl, order))
+    for t1, ctrl, _order in _span(fit, ta, tb):
+        err = _segment_error(fit.piece, ctrl, t0, t1, fine.samples)
+        if err <= fit.limit:
+            out.append((t1, ctrl, err))
         else:
-            out += _span(fine, t0, t1)
+            u0 = t0
+            for u1, c, _o in _span(fine, t0, t1):
+                out.append((u1, c, _segment_error(fit.piece, c, u0, u1, fine.samples)))
+                u0 = u1
         t0 = t1
     return out
 
 
 def _chain(curve: BSpline, tolerance: float, limit: float, degree: int, extra: np.ndarray,
-           extrema: bool) -> tuple[list[np.ndarray], list[float], list[str]]:
+           extrema: bool) -> tuple[list[np.ndarray], list[float], list[str], float]:
     a, b = curve.domain
     breaks = curve_breaks(curve)
     cuts = np.concatenate([[a], breaks, [b]])
@@ -547,6 +554,7 @@ def _chain(curve: BSpline, tolerance: float, limit: float, degree: int, extra: n
     segs: list[np.ndarray] = []
     params: list[float] = [a]
     kinds: list[str] = ["end"]
+    worst = 0.0
     for i in range(len(cuts) - 1):
         piece = sub_curve(curve, cuts[i], cuts[i + 1]) if breaks.size else curve
         pa, pb = piece.domain
@@ -555,14 +563,15 @@ def _chain(curve: BSpline, tolerance: float, limit: float, degree: int, extra: n
         inside = [(float(x), "node") for x in extra if pa < x < pb]
         nodes = _merge_nodes([(pa, "end"), (pb, "end")] + feats + inside, pa, pb)
         for (t0, _), (t1, kind) in zip(nodes[:-1], nodes[1:]):
-            for tend, ctrl, _order in _verified(fit, t0, t1):
+            for tend, ctrl, err in _verified(fit, t0, t1):
                 segs.append(ctrl)
+                worst = max(worst, err)
                 params.append(tend)
                 kinds.append(kind if tend == t1 else "split")
         if i < len(cuts) - 2:
             kinds[-1] = "break"
     kinds[-1] = "end"
-    return segs, params, kinds
+    return segs, params, kinds, worst
 
 
 def _classify_breaks(segments: np.ndarray, kinds: list[str]) -> None:
@@ -598,8 +607,8 @@ def to_beziers(curve: BSpline, tolerance: float, degree: int = 3, *, nodes: Sequ
     Returns
     -------
     BezierPath
-        Its ``max_deviation`` is measured after the fit (:func:`fairspline.analysis.deviation`
-        against :meth:`BezierPath.to_bspline`); ``g2`` tells the joins where the curvature is
+        Its ``max_deviation`` is measured after the fit (each segment against its piece of the
+        curve, densely, both ways); ``g2`` tells the joins where the curvature is
         equal on both sides and ``max_curvature_jump`` the largest difference among them.
 
     Raises
@@ -638,11 +647,8 @@ def to_beziers(curve: BSpline, tolerance: float, degree: int = 3, *, nodes: Sequ
     size = max(curve.size(), np.finfo(float).tiny)
     limit = tol * (1.0 - FIT_MARGIN)
     for _ in range(_REFITS):
-        segs, params, kinds = _chain(curve, tol, limit, degree, extra, extrema)
+        segs, params, kinds, measured = _chain(curve, tol, limit, degree, extra, extrema)
         segments = np.asarray(segs)
-        path_curve = BezierPath(segments, degree, np.asarray(params), tuple(kinds), np.zeros(len(params), bool),
-                                0.0, 0.0, closed, tol).to_bspline()
-        measured = deviation(curve, path_curve)
         if measured <= tol:
             break
         limit *= 0.5 * tol / measured
