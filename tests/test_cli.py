@@ -289,6 +289,11 @@ def test_export_and_import_round_trip(capsys, curve_json, tmp_path):
     assert run(capsys, "export", str(curve_json), "--to", "svg", "--comb", "-o", str(svg))[0] == 0
     assert "<svg" in svg.read_text()
     one_line_error(*run(capsys, "export", str(curve_json), "--to", "dxf", "-o", str(dxf))[::2], "--force")
+    fewest = tmp_path / "fewest.svg"
+    assert run(capsys, "export", str(curve_json), "--fewest", "--tolerance", "0.01", "-o", str(fewest))[0] == 0
+    assert "data-max-deviation" in fewest.read_text()
+    one_line_error(*run(capsys, "export", str(curve_json), "--fewest", "-o", str(tmp_path / "x.dxf"))[::2], "--fewest")
+    assert not (tmp_path / "x.dxf").exists()
 
 
 # ---------------------------------------------------------------------- analyze

@@ -166,3 +166,22 @@ def test_svg_closes_a_closed_curve(tmp_path):
     curve = BSpline.uniform(np.vstack([ring, ring[:5]]))  # wrapped control points: a closed C4 loop
     _, el = _svg_path(write_curve(curve, tmp_path / "loop.svg").read_text(), "curve")
     assert el.get("d").endswith(" Z")
+
+
+def test_svg_fewest_segments_within_the_tolerance_and_fewer(wiggly_curve, tmp_path):
+    curve = wiggly_curve
+    tol = 1e-3 * curve.size()
+    certified = write_curve(curve, tmp_path / "certified.svg", tolerance=tol)
+    fewest = write_curve(curve, tmp_path / "fewest.svg", tolerance=tol, fewest=True)
+    _, el = _svg_path(fewest.read_text(), "curve")
+    assert float(el.get("data-max-deviation")) <= tol and el.get("data-error-bound") is None
+    nums = np.array(re.findall(r"-?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?", el.get("d")), dtype=float)
+    start, rest = nums[:2], nums[2:].reshape(-1, 3, 2)
+    ends = np.vstack([start, rest[:-1, 2]])
+    beziers = np.concatenate([ends[:, None], rest], axis=1) * [1.0, -1.0]
+    assert distance_curve_to_path(curve, beziers) <= tol
+    n_certified = len(_svg_path(certified.read_text(), "curve")[1].get("d").split("C")) - 1
+    assert len(beziers) < n_certified
+    with pytest.raises(InvalidInputError, match="fewest must be used with format 'svg'"):
+        write_curve(curve, tmp_path / "c.dxf", fewest=True)
+    assert not (tmp_path / "c.dxf").exists()

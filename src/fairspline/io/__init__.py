@@ -131,6 +131,7 @@ def write_curve(
     tolerance: float | None = None,
     comb: bool = False,
     units: str = "mm",
+    fewest: bool = False,
 ) -> Path:
     """Write ``curve`` to ``path`` in one of :data:`EXPORT_FORMATS`.
 
@@ -149,6 +150,10 @@ def write_curve(
         in curve units; default ``DEFAULT_SVG_TOLERANCE * curve.size()``.
     comb : bool, default False
         SVG only: draw the curvature comb too.
+    fewest : bool, default False
+        SVG only: the fewest Bézier segments within the tolerance (:func:`fairspline.to_beziers`:
+        nodes at extremes and inflections, G2 joins, a measured error) instead of the certified
+        conversion.
     units : {"mm", "cm", "m", "in", "ft"}, default "mm"
         STEP, IGES, DXF and 3dm: the length unit the file declares (the same in all four;
         the numbers are written as they are, never scaled).  See :mod:`fairspline.io.units`.
@@ -166,8 +171,8 @@ def write_curve(
     """
     curve = _check_curve(curve)
     fmt = format_from_path(path) if format is None else _check_format(format, EXPORT_FORMATS)
-    if fmt != "svg" and (tolerance is not None or comb):
-        raise InvalidInputError(f"tolerance and comb must be used with format 'svg' only; got format {fmt!r}")
+    if fmt != "svg" and (tolerance is not None or comb or fewest):
+        raise InvalidInputError(f"tolerance, comb and fewest must be used with format 'svg' only; got format {fmt!r}")
     if fmt == "json":
         from .json_ import write_curve_json
 
@@ -178,7 +183,7 @@ def write_curve(
     units = check_units(units)
     module = format_module(fmt)
     if fmt == "svg":
-        return module.write_svg(curve, path, tolerance=tolerance, comb=comb, force=force)
+        return module.write_svg(curve, path, tolerance=tolerance, comb=comb, fewest=fewest, force=force)
     return module.write(curve, path, force=force, units=units)
 
 

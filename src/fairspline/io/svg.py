@@ -2,7 +2,8 @@
 
 The curve becomes one ``<path>`` of ``C`` commands from :func:`fairspline.io.to_cubic_beziers`
 (default tolerance ``1e-4 * curve.size()``; the certified bound and the tolerance are written
-into the file as ``data-`` attributes).  SVG's y axis points down, so coordinates are written
+into the file as ``data-`` attributes), or with ``fewest=True`` from :func:`fairspline.to_beziers`
+(the fewest segments, nodes at extremes and inflections, G2 joins; its measured error is written).  SVG's y axis points down, so coordinates are written
 as (x, -y): the drawing looks as it does in a y-up CAD view, and counter-clockwise stays
 counter-clockwise on screen.  The ``viewBox`` is the drawing's bounding box plus a 5 % margin.
 With ``comb=True`` the curvature comb (SPEC §7) is drawn too: at stations equally spaced in
@@ -19,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from .._files import atomic_write
+from ..beziers import to_beziers
 from ..bspline import BSpline
 from ..errors import InvalidInputError
 from ._bezier import cubic_beziers_with_bound, to_cubic_beziers
@@ -47,7 +49,7 @@ def _path_data(beziers: np.ndarray, closed: bool = False) -> str:
     return " ".join(parts)
 
 
-def svg_document(curve: BSpline, *, tolerance: float | None = None, comb: bool = False) -> str:
+def svg_document(curve: BSpline, *, tolerance: float | None = None, comb: bool = False, fewest: bool = False) -> str:
     """The SVG text :func:`write_svg` writes."""
     if not isinstance(curve, BSpline):
         raise InvalidInputError(f"curve must be a fairspline BSpline; got {type(curve).__name__}")
@@ -55,7 +57,17 @@ def svg_document(curve: BSpline, *, tolerance: float | None = None, comb: bool =
         raise InvalidInputError(f"curve must be planar (dimension 2) for SVG; got dimension {curve.dimension}")
     size = curve.size()
     tol = DEFAULT_SVG_TOLERANCE * size if tolerance is None else tolerance
-    beziers, bound = cubic_beziers_with_bound(curve, tol)
+    if fewest:
+        path = to_beziers(curve, tol)
+        beziers = path.segments
+        what = (f"the fewest cubic Bezier segments within the tolerance ({len(beziers)}: nodes at the ends, breaks, "
+                f"inflections and x/y extrema, {int(path.g2.sum())} G2 nodes); measured maximum error "
+                f"{path.max_deviation:.3g}")
+        error_attr = f'data-max-deviation="{path.max_deviation:.6g}"'
+    else:
+        beziers, bound = cubic_beziers_with_bound(curve, tol)
+        what = f"{len(beziers)} cubic Bezier pieces; certified maximum error {bound.max():.3g}"
+        error_attr = f'data-error-bound="{bound.max():.6g}"'
     a, e = curve.domain
     closed = bool(np.linalg.norm(curve.evaluate(a) - curve.evaluate(e)) <= 1e-12 * max(size, 1e-300))
     flip = np.array([1.0, -1.0])
@@ -94,11 +106,11 @@ def svg_document(curve: BSpline, *, tolerance: float | None = None, comb: bool =
         f'<svg xmlns="http://www.w3.org/2000/svg" version="1.1" viewBox="{_num(x0)} {_num(y0)} {_num(w)} {_num(h)}" '
         f'width="800" height="{_num(800 * h / w)}" preserveAspectRatio="xMidYMid meet">\n'
         "  <title>fairspline curve</title>\n"
-        f"  <desc>Degree-{curve.degree} B-spline as {len(b)} cubic Bezier pieces; certified maximum error "
-        f"{bound.max():.3g} (tolerance {tol:.3g}) in curve units; y axis flipped (y up).</desc>\n"
+        f"  <desc>Degree-{curve.degree} B-spline as {what} (tolerance {tol:.3g}) in curve units; "
+        "y axis flipped (y up).</desc>\n"
         f"{comb_svg}"
         f'  <path class="curve" d="{_path_data(b, closed)}" fill="none" stroke="#000000" stroke-width="1.5" '
-        f'vector-effect="non-scaling-stroke" data-tolerance="{tol:.6g}" data-error-bound="{bound.max():.6g}" '
+        f'vector-effect="non-scaling-stroke" data-tolerance="{tol:.6g}" {error_attr} '
         f'data-y-axis="flipped"/>\n'
         "</svg>\n"
     )
@@ -110,10 +122,15 @@ def write_svg(
     *,
     tolerance: float | None = None,
     comb: bool = False,
+    fewest: bool = False,
     force: bool = False,
 ) -> Path:
-    """Write ``curve`` as an SVG path of cubic Béziers within ``tolerance`` (see module doc)."""
-    return atomic_write(path, svg_document(curve, tolerance=tolerance, comb=comb), force=force)
+    """Write ``curve`` as an SVG path of cubic Béziers within ``tolerance`` (see module doc).
+
+    ``fewest=True``: the fewest segments, nodes where designers expect them
+    (:func:`fairspline.to_beziers`, a measured error) instead of the certified conversion.
+    """
+    return atomic_write(path, svg_document(curve, tolerance=tolerance, comb=comb, fewest=fewest), force=force)
 
 
 def curves_document(curves: list[BSpline]) -> str:

@@ -21,6 +21,7 @@ class Export(Command):
   fairspline export curve.json --to step -o curve.step
   fairspline export curve.json --to dxf -o curve.dxf
   fairspline export curve.json --to svg --comb -o curve.svg
+  fairspline export curve.json --to svg --fewest --tolerance 0.01 -o curve.svg
   fairspline export curve.json -o curve.igs --units in
 
 STEP, IGES, DXF and 3dm carry the exact clamped curve in its own degree; SVG is a cubic Bézier
@@ -37,6 +38,9 @@ file declares the same unit (--units, default mm); the numbers are written as th
         p.add_argument("--tolerance", type=positive, default=None, metavar="D",
                        help="SVG: certified maximum distance of the Bézier path from the curve, in curve units (default 1e-4 x size)")
         p.add_argument("--comb", action="store_true", help="SVG: draw the curvature comb too")
+        p.add_argument("--fewest", action="store_true",
+                       help="SVG: the fewest Bézier segments within --tolerance, nodes at extremes and inflections, "
+                            "G2 joins (a measured error) instead of the certified conversion (one or more per knot span)")
         add_output_options(p, required=True, out_help="output file")
 
     @staticmethod
@@ -62,6 +66,10 @@ file declares the same unit (--units, default mm); the numbers are written as th
             kwargs["tolerance"] = args.tolerance
         if args.comb:
             kwargs["comb"] = True
+        if args.fewest:
+            if fmt != "svg":
+                raise InvalidInputError(f"--fewest must go with an SVG output (the CAD formats carry the exact curve); got {fmt}")
+            kwargs["fewest"] = True
         fio.write_curve(curve, args.output, **kwargs)
         info(args, f"export: wrote {args.output} ({fmt}{', ' + args.units if 'units' in kwargs else ''})")
         return EXIT_OK
