@@ -21,8 +21,10 @@ equal the curve's κ0, κ1 gives de Boor, Höllig and Sabin's two equations (198
 
     (3/2) κ0 a² = T0 x D - b (T0 x T1),      (3/2) κ1 b² = D x T1 - a (T0 x T1),     D = P3 - P0,
 
-solved by Newton's method from the cubic Hermite lengths a = |R'(ta)| (tb - ta) / 3, b likewise
-(the nearest root, the one that shapes the segment like the curve).  Every join between two such
+solved in least squares (Levenberg–Marquardt on the curvature errors) from the cubic Hermite
+lengths a = |R'(ta)| (tb - ta) / 3, b likewise: the nearest root, the one that shapes the segment
+like the curve (where the curvature barely changes its two roots nearly meet, and rounding can
+make them complex: a curvature error far below :data:`G2_RTOL` is then accepted).  Every join between two such
 segments is then G2: both sides have the curve's own curvature there.  Where the equations have
 no positive solution close to the curve (3D, nearly straight pieces) the Hermite lengths are used
 and the join is G1 only; the result says which joins are G2 and measures the largest curvature
@@ -30,14 +32,23 @@ jump among them.  A quadratic keeps P0, P2 and the tangents, its control point i
 tangent lines meet: joins are G1 (a quadratic chain cannot match curvature in general, as
 TrueType outlines do not).
 
-**How few.**  Between consecutive nodes, one segment is tried first; where it does not fit, the
-longest segment that fits is found by bisection on its end parameter, greedily, and the same
-number of segments spread equally in parameter is kept if it fits too (a balanced outline).
+**How few.**  Two chains are built between the nodes of each piece and the one with fewer
+segments is kept (on a tie, the second).  The first is greedy: between consecutive nodes one
+segment is tried first; where it does not fit, the longest segment that fits is found by
+bisection on its end parameter, and the same number of segments spread equally in parameter is
+kept if it fits too (a balanced outline); its joins have the curve's own curvature.  The second
+lets the curvature at every join be free, shared by the two segments that meet there: starting
+from the nodes alone, the handle lengths of the whole chain are fitted in least squares
+(distances of curve samples from the segments, plus the curvature jumps at the joins, weighted
+ever more strongly in a continuation, then closed exactly by de Boor–Höllig–Sabin lengths for
+the joins' mean curvatures), and every segment above the limit is split at its middle and the
+chain fitted again, until all are within it.  A designer's "O" comes out as four segments with
+nodes at the extremes, G2 all round (the curve's own curvature at the extremes would need eight).
 Each trial is measured both ways (curve samples to the segment and segment samples to the
 curve, Newton-refined closest points) against (1 - :data:`FIT_MARGIN`) x the tolerance; every
-segment kept is then measured again with 8 times the samples (and fitted again with those where
-a feature hid between the trial samples).  ``max_deviation`` is the largest of these fine
-measures.  Each compares a segment with its own piece of the curve, so it bounds the two-sided
+segment kept is then measured again with 8 times the samples, its largest distances narrowed
+down between samples (and a segment above the limit there is fitted again).  ``max_deviation``
+is the largest of these fine measures.  Each compares a segment with its own piece of the curve, so it bounds the two-sided
 (Hausdorff) distance of the whole path from above, up to the sampling: it does not mistake the
 other side of a thin feature (an airfoil's trailing edge) for the nearest point.
 """
@@ -350,33 +361,55 @@ def _segment(fit: _Fit, e0: _End, e1: _End) -> tuple[np.ndarray, int]:
     return np.array([e0.point, e0.point + a * e0.tangent, e1.point - b * e1.tangent, e1.point]), order
 
 
-def _segment_error(piece: BSpline, ctrl: np.ndarray, t0: float, t1: float, samples: int) -> float:
-    """Two-sided distance between the curve on [t0, t1] and one segment, from ``samples`` each."""
-    u = np.linspace(0.0, 1.0, samples)
+def _distances(piece: BSpline, ctrl: np.ndarray, t0: float, t1: float, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Distances at u in [0, 1]: of the curve's points R(t0 + (t1 - t0) u) from the segment, and
+    of the segment's points B(u) from the curve on [t0, t1] (closest points by Newton's method
+    from the proportional parameter)."""
     t = t0 + (t1 - t0) * u
-    # curve samples -> segment: Newton on (B(u) - p) . B'(u) = 0 from the proportional parameter
     pts = piece._evaluate(t)
     uu = u.copy()
     for _ in range(_TRIAL_NEWTON):
         b0, b1, b2 = _bezier_derivs(ctrl, uu)
         diff = b0 - pts
-        f = np.einsum("ij,ij->i", diff, b1)
-        fp = np.einsum("ij,ij->i", b1, b1) + np.einsum("ij,ij->i", diff, b2)
+        f = _dot(diff, b1)
+        fp = _dot(b1, b1) + _dot(diff, b2)
         with np.errstate(divide="ignore", invalid="ignore"):
             uu = np.clip(uu - np.nan_to_num(np.where(fp > 0, f / fp, 0.0)), 0.0, 1.0)
     one = np.linalg.norm(_bezier_derivs(ctrl, uu)[0] - pts, axis=1)
-    # segment samples -> curve: Newton on the curve's parameter
     bpts = _bezier_derivs(ctrl, u)[0]
     tt = t.copy()
     for _ in range(_TRIAL_NEWTON):
         d = piece._derivatives(tt, 2)
         diff = d[0] - bpts
-        f = np.einsum("ij,ij->i", diff, d[1])
-        fp = np.einsum("ij,ij->i", d[1], d[1]) + np.einsum("ij,ij->i", diff, d[2])
+        f = _dot(diff, d[1])
+        fp = _dot(d[1], d[1]) + _dot(diff, d[2])
         with np.errstate(divide="ignore", invalid="ignore"):
             tt = np.clip(tt - np.nan_to_num(np.where(fp > 0, f / fp, 0.0)), t0, t1)
     other = np.linalg.norm(piece._evaluate(tt) - bpts, axis=1)
-    return float(max(one.max(), other.max()))
+    return one, other
+
+
+def _segment_error(piece: BSpline, ctrl: np.ndarray, t0: float, t1: float, samples: int,
+                   refine: bool = False) -> float:
+    """Two-sided distance between the curve on [t0, t1] and one segment, from ``samples`` each;
+    ``refine``: the largest of each side is then narrowed down between its neighbouring samples
+    (three rounds of 17 sub-samples), as the true largest distance usually lies between samples."""
+    u = np.linspace(0.0, 1.0, samples)
+    one, other = _distances(piece, ctrl, t0, t1, u)
+    best = float(max(one.max(), other.max()))
+    if not refine:
+        return best
+    for side in (0, 1):
+        i = int(np.argmax(one if side == 0 else other))
+        lo, hi = u[max(i - 1, 0)], u[min(i + 1, samples - 1)]
+        for _ in range(3):
+            sub = np.linspace(lo, hi, 17)
+            d = _distances(piece, ctrl, t0, t1, sub)[side]
+            j = int(np.argmax(d))
+            best = max(best, float(d[j]))
+            w = (hi - lo) / 16.0
+            lo, hi = max(sub[j] - w, lo), min(sub[j] + w, hi)
+    return best
 
 
 # --- where the nodes are ---------------------------------------------------------------------
@@ -447,17 +480,22 @@ def _feature_nodes(piece: BSpline, tolerance: float, extrema: bool, periodic: bo
     return out
 
 
-def _merge_nodes(nodes: list[tuple[float, str]], a: float, b: float) -> list[tuple[float, str]]:
-    """Sorted, with nodes closer than 1e-9 of the domain merged (the stronger reason kept)."""
+def _merge_nodes(nodes: list[tuple[float, str]], piece: BSpline, near: float) -> list[tuple[float, str]]:
+    """Sorted, nodes whose points are within ``near`` of each other merged into the one with the
+    stronger reason (an extremum a hair from a contour's start point is that start point; the
+    curve there is within ``near`` of the extremum's value)."""
     rank = {"end": 0, "corner": 1, "break": 2, "node": 3, "inflection": 4, "extremum-x": 5, "extremum-y": 6}
-    tiny = 1e-9 * (b - a)
+    ordered = sorted(nodes, key=lambda x: (x[0], rank[x[1]]))
+    pts = piece._evaluate(np.array([t for t, _ in ordered]))
     out: list[tuple[float, str]] = []
-    for t, kind in sorted(nodes, key=lambda x: (x[0], rank[x[1]])):
-        if out and t - out[-1][0] <= tiny:
+    last = None
+    for (t, kind), p in zip(ordered, pts):
+        if out and last is not None and np.linalg.norm(p - last) <= near:
             if rank[kind] < rank[out[-1][1]]:
-                out[-1] = (out[-1][0], kind)
+                out[-1], last = (t, kind), p
             continue
         out.append((t, kind))
+        last = p
     return out
 
 
@@ -532,16 +570,273 @@ def _verified(fit: _Fit, ta: float, tb: float) -> list[tuple[float, np.ndarray, 
     out: list[tuple[float, np.ndarray, float]] = []
     t0 = ta
     for t1, ctrl, _order in _span(fit, ta, tb):
-        err = _segment_error(fit.piece, ctrl, t0, t1, fine.samples)
+        err = _segment_error(fit.piece, ctrl, t0, t1, fine.samples, refine=True)
         if err <= fit.limit:
             out.append((t1, ctrl, err))
         else:
             u0 = t0
             for u1, c, _o in _span(fine, t0, t1):
-                out.append((u1, c, _segment_error(fit.piece, c, u0, u1, fine.samples)))
+                out.append((u1, c, _segment_error(fit.piece, c, u0, u1, fine.samples, refine=True)))
                 u0 = u1
         t0 = t1
     return out
+
+
+# --- cubic chains by least squares (G2 at a free curvature) ------------------------------------
+
+
+#: Weights of the curvature jumps in the least-squares chain, in turn (a continuation, each fit
+#: starting from the last): a relative jump of this much costs as much as a distance of the trial
+#: limit.  A stiff weight from the start leaves Levenberg–Marquardt far from the best G2 chain
+#: (0.7 against 0.21 font units on a DejaVu "O", measured); the last all but closes the jumps,
+#: and the exact projection (:func:`_project_g2`) closes them.
+_JUMP_SCALES = (1e-1, 1e-2, 1e-3, 1e-5)
+#: Newton steps of the closest points per residual evaluation of a chain (warm-started from the last).
+_CHAIN_NEWTON = 2
+#: Levenberg–Marquardt iterations of one chain fit, and rounds of node insertion.
+_LM_ITERATIONS, _INSERT_ROUNDS = 30, 40
+
+
+def _chain_controls(pts: np.ndarray, tan: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cubic controls (k, 4, d) from node points (k + 1, d), unit tangents and handle lengths."""
+    return np.stack([pts[:-1], pts[:-1] + a[:, None] * tan[:-1], pts[1:] - b[:, None] * tan[1:], pts[1:]], axis=1)
+
+
+def _combine(w: tuple[np.ndarray, ...], ctrl: np.ndarray) -> np.ndarray:
+    """sum_i w[i][k, m] * ctrl[k, i, :] -> (k, m, d): a Bernstein sum without einsum's overhead."""
+    out = w[0][..., None] * ctrl[:, None, 0, :]
+    for i in range(1, len(w)):
+        out = out + w[i][..., None] * ctrl[:, None, i, :]
+    return out
+
+
+def _dot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    out = x[..., 0] * y[..., 0]
+    for i in range(1, x.shape[-1]):
+        out = out + x[..., i] * y[..., i]
+    return out
+
+
+def _closest_u(ctrl: np.ndarray, q: np.ndarray, u: np.ndarray, steps: int) -> tuple[np.ndarray, np.ndarray]:
+    """Closest parameters on each segment (k, 4, d) of its samples q (k, m, d), Newton from u
+    (k, m); and the closest points."""
+    d1c = 3.0 * np.diff(ctrl, axis=1)
+    d2c = 2.0 * np.diff(d1c, axis=1)
+    for _ in range(steps):
+        v = 1.0 - u
+        b0 = _combine((v * v * v, 3.0 * u * v * v, 3.0 * u * u * v, u * u * u), ctrl)
+        b1 = _combine((v * v, 2.0 * u * v, u * u), d1c)
+        b2 = _combine((v, u), d2c)
+        diff = b0 - q
+        f = _dot(diff, b1)
+        fp = _dot(b1, b1) + _dot(diff, b2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = np.clip(u - np.nan_to_num(np.where(fp > 0, f / fp, 0.0)), 0.0, 1.0)
+    v = 1.0 - u
+    return u, _combine((v * v * v, 3.0 * u * v * v, 3.0 * u * u * v, u * u * u), ctrl)
+
+
+def _end_kappas(pts: np.ndarray, tan: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Planar cubic end curvatures κ(0) = (2/3)(d0 - b c)/a², κ(1) = (2/3)(d1 - a c)/b² and their
+    derivatives in log a, log b: (k0, dk0/dlog a, dk0/dlog b, k1, dk1/dlog a, dk1/dlog b)."""
+    t0, t1 = tan[:-1], tan[1:]
+    dvec = pts[1:] - pts[:-1]
+    c, d0, d1 = _cross(t0, t1), _cross(t0, dvec), _cross(dvec, t1)
+    k0 = (2.0 / 3.0) * (d0 - b * c) / a**2
+    k1 = (2.0 / 3.0) * (d1 - a * c) / b**2
+    return k0, -2.0 * k0, -(2.0 / 3.0) * c * b / a**2, k1, -(2.0 / 3.0) * c * a / b**2, -2.0 * k1
+
+
+def _fit_chain(piece: BSpline, nodes: np.ndarray, a: np.ndarray, b: np.ndarray, limit: float, size: float,
+               periodic: bool, g2: bool, jump_scale: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Handle lengths of a cubic chain through the nodes (curve parameters) that fit the curve in
+    least squares, with the curvature jumps at the joins penalised (G2 at a free curvature).
+
+    Levenberg–Marquardt on log a, log b (the lengths stay positive); residuals: the distances of
+    24 curve samples per segment from the segment (closest points by Newton's method, the
+    Jacobian n . dB/dx at them), and the curvature jumps at interior joins (and the seam of a
+    periodic piece) weighted by limit / (jump_scale (|κ| + 1/size)).  The
+    normal matrix is block-tridiagonal (cyclic for a periodic piece, folded into a band): each
+    iteration is one banded solve, O(k).
+    """
+    import scipy.linalg
+
+    k = nodes.size - 1
+    d = piece._derivatives(nodes, 2)
+    pts = d[0]
+    tan = d[1] / np.linalg.norm(d[1], axis=1)[:, None]
+    kap_curve = np.abs(_kappa(d[1], d[2]))
+    v = (np.arange(_TRIAL_SAMPLES) + 0.5) / _TRIAL_SAMPLES
+    q = piece._evaluate((nodes[:-1, None] + np.diff(nodes)[:, None] * v[None, :]).ravel()).reshape(k, v.size, -1)
+    u = np.broadcast_to(v, (k, v.size)).copy()
+    planar = piece.dimension == 2
+    joins = np.arange(1, k) if not periodic else np.arange(k)  # join j: end of segment j - 1, start of j
+    if not (g2 and planar):
+        joins = np.zeros(0, int)
+    wj = limit / (jump_scale * (kap_curve[joins] + 1.0 / size))
+
+    def residuals(la: np.ndarray, lb: np.ndarray, uu: np.ndarray, steps: int = _CHAIN_NEWTON):
+        ea, eb = np.exp(la), np.exp(lb)
+        ctrl = _chain_controls(pts, tan, ea, eb)
+        uu, bez = _closest_u(ctrl, q, uu, steps)
+        diff = bez - q
+        dist = np.linalg.norm(diff, axis=2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            n = np.nan_to_num(diff / dist[..., None])
+        w = 1.0 - uu
+        # dB/dlog a = a 3u(1-u)² T0, dB/dlog b = -b 3u²(1-u) T1
+        ja = _dot(n, tan[:-1, None, :]) * (3.0 * uu * w * w) * ea[:, None]
+        jb = -_dot(n, tan[1:, None, :]) * (3.0 * uu * uu * w) * eb[:, None]
+        # the jump rows: four columns each (the two lengths on either side of the join)
+        if not joins.size:
+            return dist, ja, jb, np.zeros(0), None, uu
+        k0, k0a, k0b, k1, k1a, k1b = _end_kappas(pts, tan, ea, eb)
+        left = (joins - 1) % k
+        jump = wj * (k1[left] - k0[joins])
+        cols = np.stack([col_a[left], col_b[left], col_a[joins], col_b[joins]], axis=1)
+        vals = wj[:, None] * np.stack([k1a[left], k1b[left], -k0a[joins], -k0b[joins]], axis=1)
+        return dist, ja, jb, jump, (cols, vals), uu
+
+    # unknowns in an order that makes the normal matrix banded: segment i's (log a, log b) at
+    # positions 2 p(i), 2 p(i) + 1; a periodic chain is folded (0, k-1, 1, k-2, ...) so that
+    # its cyclic neighbours are at most two positions apart
+    if periodic:
+        pos = np.where(np.arange(k) < (k + 1) // 2, 2 * np.arange(k), 2 * (k - 1 - np.arange(k)) + 1)
+        band = 5
+    else:
+        pos = np.arange(k)
+        band = 3
+    col_a, col_b = 2 * pos, 2 * pos + 1
+    band = min(band, 2 * k - 1)
+
+    def normal_equations(dist, ja, jb, jump, sparse):
+        """The normal matrix in LAPACK's banded storage (2 band + 1 rows) and the gradient."""
+        ab = np.zeros((2 * band + 1, 2 * k))
+        g = np.zeros(2 * k)
+
+        def add(rows: np.ndarray, cols: np.ndarray, vals: np.ndarray) -> None:
+            np.add.at(ab, (band + rows - cols, cols), vals)
+
+        add(col_a, col_a, (ja * ja).sum(axis=1))
+        add(col_a, col_b, (ja * jb).sum(axis=1))
+        add(col_b, col_a, (ja * jb).sum(axis=1))
+        add(col_b, col_b, (jb * jb).sum(axis=1))
+        g[col_a] += (ja * dist).sum(axis=1)
+        g[col_b] += (jb * dist).sum(axis=1)
+        if sparse is not None:
+            cols, vals = sparse  # (rows, 4) each: J^T J of short rows, all pairs at once
+            add(np.repeat(cols, 4, axis=1).ravel(), np.tile(cols, (1, 4)).ravel(),
+                (vals[:, :, None] * vals[:, None, :]).ravel())
+            np.add.at(g, cols.ravel(), (vals * jump[:, None]).ravel())
+        return ab, g
+
+    def solve(ab, diag, damping, g):
+        m = ab.copy()
+        m[band] += damping * diag
+        try:
+            return scipy.linalg.solve_banded((band, band), m, -g, check_finite=False)
+        except (np.linalg.LinAlgError, ValueError):
+            return np.full(g.shape, np.nan)
+
+    la, lb = np.log(a), np.log(b)
+    dist, ja, jb, jump, sparse, u = residuals(la, lb, u, _TRIAL_NEWTON)
+    cost = float(np.sum(dist**2) + jump @ jump)
+    damping = 1e-3
+    for _ in range(_LM_ITERATIONS):
+        h, g = normal_equations(dist, ja, jb, jump, sparse)
+        diag = h[band] + 1e-300
+        improved, gain = False, 0.0
+        while damping < 1e10:
+            step = solve(h, diag, damping, g)
+            if not np.all(np.isfinite(step)):
+                damping *= 10.0
+                continue
+            step = np.clip(step, -1.0, 1.0)  # a length at most e times longer or shorter per step
+            nla, nlb = la + step[col_a], lb + step[col_b]
+            nd, nja, njb, njump, nsparse, nu = residuals(nla, nlb, u)
+            ncost = float(np.sum(nd**2) + njump @ njump)
+            if ncost < cost:
+                gain = cost - ncost
+                la, lb, u, cost = nla, nlb, nu, ncost
+                dist, ja, jb, jump, sparse = nd, nja, njb, njump, nsparse
+                damping = max(damping * 0.3, 1e-9)
+                improved = True
+                break
+            damping *= 10.0
+        if not improved or gain <= 1e-10 * cost:
+            break
+    return np.exp(la), np.exp(lb), tan
+
+
+def _project_g2(piece: BSpline, nodes: np.ndarray, a: np.ndarray, b: np.ndarray, tan: np.ndarray,
+                periodic: bool, fit: _Fit) -> tuple[np.ndarray, np.ndarray]:
+    """Close the remaining curvature jumps exactly: each join takes the mean of its two sides'
+    curvatures and each segment's lengths solve de Boor–Höllig–Sabin's equations for its two
+    end curvatures (from the fitted lengths); a segment whose equations do not solve keeps them."""
+    k = nodes.size - 1
+    pts = piece._evaluate(nodes)
+    k0, _, _, k1, _, _ = _end_kappas(pts, tan, a, b)
+    kj = np.empty(k + 1)
+    kj[0], kj[-1] = k0[0], k1[-1]
+    kj[1:-1] = 0.5 * (k1[:-1] + k0[1:])
+    if periodic:
+        kj[0] = kj[-1] = 0.5 * (k1[-1] + k0[0])
+    a, b = a.copy(), b.copy()
+    for i in range(k):
+        e0 = _End(float(nodes[i]), pts[i], tan[i], tan[i], float(kj[i]))
+        e1 = _End(float(nodes[i + 1]), pts[i + 1], tan[i + 1], tan[i + 1], float(kj[i + 1]))
+        ab = _g2_lengths(e0, e1, float(a[i]), float(b[i]), 1e-3 * fit.g2_bound(kj[i], kj[i + 1]))
+        if ab is not None:
+            a[i], b[i] = ab
+    return a, b
+
+
+def _lsq_piece(fit: _Fit, nodes: list[tuple[float, str]], periodic: bool) -> list[tuple[float, np.ndarray, float, str]]:
+    """The fewest cubic segments between a piece's mandatory nodes, as a least-squares chain:
+    fit, measure every segment (fine samples), split the ones above the limit at their middle,
+    fit again, until all are within it.  [(end parameter, control points, fine measure, kind)]."""
+    piece = fit.piece
+    t = np.array([x for x, _ in nodes])
+    kinds = [kind for _, kind in nodes]
+    speed = np.linalg.norm(piece._derivatives(t, 1)[1], axis=1)
+    a = speed[:-1] * np.diff(t) / 3.0
+    b = speed[1:] * np.diff(t) / 3.0
+    g2 = piece.dimension == 2
+    for round_ in range(_INSERT_ROUNDS):
+        first = round_ == 0
+        for scale in (_JUMP_SCALES if first else _JUMP_SCALES[-2:]) if g2 else _JUMP_SCALES[-1:]:
+            a, b, tan = _fit_chain(piece, t, a, b, fit.limit, fit.size, periodic, g2, scale)
+        if g2:
+            a, b = _project_g2(piece, t, a, b, tan, periodic, fit)
+        ctrl = _chain_controls(piece._evaluate(t), tan, a, b)
+        errs = np.array([_segment_error(piece, ctrl[i], t[i], t[i + 1], fit.samples * 8, refine=True)
+                         for i in range(len(a))])
+        bad = np.flatnonzero(errs > fit.limit)
+        if bad.size == 0:
+            break
+        # split every segment above the limit at its middle; the halves start from Hermite lengths
+        mids = 0.5 * (t[bad] + t[bad + 1])
+        ms = np.linalg.norm(piece._derivatives(mids, 1)[1], axis=1)
+        na, nb, nt, nk = [], [], [t[0]], [kinds[0]]
+        for i in range(len(a)):
+            if i in set(bad.tolist()):
+                j = int(np.searchsorted(bad, i))
+                h0, h1 = mids[j] - t[i], t[i + 1] - mids[j]
+                na += [speed_at(piece, t[i]) * h0 / 3.0, ms[j] * h1 / 3.0]
+                nb += [ms[j] * h0 / 3.0, speed_at(piece, t[i + 1]) * h1 / 3.0]
+                nt += [mids[j], t[i + 1]]
+                nk += ["split", kinds[i + 1]]
+            else:
+                na.append(a[i])
+                nb.append(b[i])
+                nt.append(t[i + 1])
+                nk.append(kinds[i + 1])
+        a, b, t, kinds = np.array(na), np.array(nb), np.array(nt), nk
+    return [(float(t[i + 1]), ctrl[i], float(errs[i]), kinds[i + 1]) for i in range(len(a))]
+
+
+def speed_at(piece: BSpline, t: float) -> float:
+    return float(np.linalg.norm(piece._derivatives(np.array([t]), 1)[1][0]))
 
 
 def _chain(curve: BSpline, tolerance: float, limit: float, degree: int, extra: np.ndarray,
@@ -561,13 +856,21 @@ def _chain(curve: BSpline, tolerance: float, limit: float, degree: int, extra: n
         feats = _feature_nodes(piece, tolerance, extrema, periodic=closed and not breaks.size)
         fit = _Fit(piece, degree, limit, size)
         inside = [(float(x), "node") for x in extra if pa < x < pb]
-        nodes = _merge_nodes([(pa, "end"), (pb, "end")] + feats + inside, pa, pb)
-        for (t0, _), (t1, kind) in zip(nodes[:-1], nodes[1:]):
-            for tend, ctrl, err in _verified(fit, t0, t1):
-                segs.append(ctrl)
-                worst = max(worst, err)
-                params.append(tend)
-                kinds.append(kind if tend == t1 else "split")
+        nodes = _merge_nodes([(pa, "end"), (pb, "end")] + feats + inside, piece, 0.25 * tolerance)
+        greedy = [(tend, ctrl, err, kind if tend == t1 else "split")
+                  for (t0, _), (t1, kind) in zip(nodes[:-1], nodes[1:]) for tend, ctrl, err in _verified(fit, t0, t1)]
+        chosen = greedy
+        if degree == 3 and len(greedy) > len(nodes) - 1:
+            # the greedy chain split some gap between nodes: a least-squares chain (G2 at free
+            # curvatures) may need fewer; the fewer wins, the chain on a tie (every join exact G2)
+            chain = _lsq_piece(fit, nodes, periodic=closed and not breaks.size)
+            if len(chain) <= len(greedy):
+                chosen = chain
+        for tend, ctrl, err, kind in chosen:
+            segs.append(ctrl)
+            worst = max(worst, err)
+            params.append(tend)
+            kinds.append(kind)
         if i < len(cuts) - 2:
             kinds[-1] = "break"
     kinds[-1] = "end"
