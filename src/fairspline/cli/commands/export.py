@@ -21,7 +21,7 @@ class Export(Command):
   fairspline export curve.json --to step -o curve.step
   fairspline export curve.json --to dxf -o curve.dxf
   fairspline export curve.json --to svg --comb -o curve.svg
-  fairspline export curve.json --to svg --fewest --tolerance 0.01 -o curve.svg
+  fairspline export curve.json --fewest --tolerance 0.01 -o fewest.svg
   fairspline export curve.json -o curve.igs --units in
 
 STEP, IGES, DXF and 3dm carry the exact clamped curve in its own degree; SVG is a cubic Bézier
