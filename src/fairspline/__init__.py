@@ -55,9 +55,12 @@ _LAZY: dict[str, str] = {
     "plot_distribution": "plot",
     # smooth runs between corners (a polyline's) or breaks (a curve's)
     "split_at_corners": "runs",
+    # degree reduction for CAD: fewest knots within a tolerance (SPEC §7a)
+    "approximate": "approximation",
 }
 
-_SUBMODULES = {"targets", "io", "plot", "generation", "fairing", "analysis", "geometry", "bspline", "errors", "runs"}
+_SUBMODULES = {"targets", "io", "plot", "generation", "fairing", "analysis", "geometry", "bspline", "errors", "runs",
+               "approximation"}
 
 
 def __getattr__(name: str) -> Any:
