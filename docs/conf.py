@@ -67,6 +67,7 @@ API_MODULES = (
     "fairspline.io",
     "fairspline.runs",
     "fairspline.beziers",
+    "fairspline.approximation",
     "fairspline.errors",
 )
 

@@ -27,3 +27,9 @@ def test_bench_core_prints_the_side_by_side_table():
     out = _run("bench_core.py", "--sizes", "2000", "--rounds", "1")
     assert "evaluate at 2e+03" in out and "curvature at 2e+03" in out and "fs.profile" in out
     assert "numba" in out  # the limit row, or the note that it is skipped
+
+
+def test_bench_beziers_prints_the_three_methods_and_approximate():
+    out = _run("bench_beziers.py", "--quick", "--approximate")
+    assert "to_beziers" in out and "certified" in out and "kurbo-opt" in out and "/to_bez" in out
+    assert "uni/approx" in out
