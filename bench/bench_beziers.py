@@ -162,14 +162,24 @@ METHODS = {"to_beziers": run_to_beziers, "certified": run_certified, "kurbo-opt"
 KURBO_SCALE, KURBO_TIGHTEN = 0.75, 8
 
 
-def bench_beziers(rows, tolerances, methods) -> None:
+def prepared(pts, closed, faired: bool):
+    """The interpolant, or (``--faired``) the curve automatic fairing makes of it within 0.5 % of
+    the size: what the font path converts."""
+    curve = fs.interpolate(pts, parametrization="chord", closed=closed).curve
+    if faired:
+        curve = fs.fair(curve, tolerance=0.005 * corpus.size_of(pts), points=pts).curve
+    return curve
+
+
+def bench_beziers(rows, tolerances, methods, faired: bool = False) -> None:
+    curves = {r[0]: prepared(r[2], r[3], faired) for r in rows}
     for label, rel, units in tolerances:
         picked = [r for r in rows if units is None or r[1] == "glyph"]
         if not picked:
             continue
         stats = {m: {"segs": [], "dev": [], "time": 0.0, "over": 0} for m in methods}
         for cid, kind, pts, closed in picked:
-            curve = fs.interpolate(pts, parametrization="chord", closed=closed).curve
+            curve = curves[cid]
             tol = units if units is not None else rel * corpus.size_of(pts)
             cs = curve_samples(curve)
             for m in methods:
@@ -258,6 +268,8 @@ def main() -> None:
     ap.add_argument("--fonts", action="store_true", help="add every glyph run of the matplotlib fonts (slow with kurbo)")
     ap.add_argument("--no-kurbo", action="store_true", help="skip the (slow, pure Python) kurbo reference")
     ap.add_argument("--approximate", action="store_true", help="also fs.approximate against uniform least squares")
+    ap.add_argument("--faired", action="store_true",
+                    help="convert each curve after automatic fairing within 0.5 %% of its size (the font path)")
     args = ap.parse_args()
     tolerances = [("1e-3 size", 1e-3, None)] if args.quick else [
         ("1e-3 size", 1e-3, None), ("1e-4 size", 1e-4, None), ("0.5 units", None, 0.5)]
@@ -267,7 +279,7 @@ def main() -> None:
           "distances both ways), as a fraction of the tolerance")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # uneven glyph spacing warns about the parametrization
-        bench_beziers(rows, tolerances, methods)
+        bench_beziers(rows, tolerances, methods, faired=args.faired)
         if args.approximate:
             bench_approximate(rows, tolerances)
 
