@@ -1,0 +1,786 @@
+"""Fairing one glyph: free nodes, fixed nodes, or harmonize only (see the package docstring).
+
+Per contour: the nodes are classified (a corner turns by more than ``angle`` degrees, or is
+flagged not smooth where the glyph flags smooth nodes; the ends of lines are run boundaries
+too), the curved segments between boundaries form smooth runs, and each run is
+
+1. sampled densely on its Bézier pieces and interpolated (:func:`fairspline.interpolate`,
+   centripetal parameters: glyph samples are uneven, and chord spacing loops at tight turns);
+2. faired automatically within ``share_fair * tolerance`` (:func:`fairspline.fair`, ends
+   ``"G1"`` between boundaries, so the corner node and its tangent direction stay; a contour
+   without boundaries is one periodic run);
+3. written back: free nodes -- as few cubics as fit within ``share_fit * tolerance``
+   (:func:`fairspline.to_beziers`, the contour's start point kept as a node); fixed nodes --
+   every node stays, each segment's handles lie along the faired curve's tangents at its two
+   nodes with lengths solving the curvature conditions of de Boor, Höllig & Sabin ("High
+   accuracy geometric Hermite interpolation", CAGD 4, 1987): for a cubic P0 P1 P2 P3 with
+   P1 = P0 + a T0, P2 = P3 - b T1 and D = P3 - P0,
+
+       3/2 κ0 a² = T0 × D - b (T0 × T1),     3/2 κ1 b² = D × T1 - a (T0 × T1),
+
+   so that both sides of a node take the faired curve's curvature there (G2).  Where the
+   system has no positive root, the lengths are fitted by least squares to the faired curve.
+
+Harmonize only moves each smooth node P along its handle line AB to |AP| / |PB| =
+sqrt(c_a h_a / (c_b h_b)), h the distances of the far control points from the line AB and c =
+2/3 (cubic) or 1/2 (quadratic): the end curvature of a Bézier of degree n is (n-1)/n h / d².
+
+The result is accepted only when its measured deviation from the original outline
+(:func:`fairspline.fonts.measure.outline_deviation`) is within the tolerance; otherwise the
+fairing share is halved (twice), then the contour is kept as it was.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..errors import InvalidInputError
+from .measure import (contour_pieces, count_curvature_extrema, end_curvature, node_tangents, outline_deviation,
+                      pieces, turn_angle)
+from .model import Contour, Glyph, Point
+
+__all__ = ["fair_glyph", "GlyphResult", "GlyphReport", "NODE_MODES", "DEFAULT_ANGLE", "harmonize_contour",
+           "g2_report", "SHARE_FAIR"]
+
+NODE_MODES = ("free", "fixed")
+#: Corner angle of nodes, degrees: one-sided tangents differing by more make a corner.
+DEFAULT_ANGLE = 2.0
+#: Share of the tolerance given to the fairing (the rest: the Bézier fit and cu2qu).
+SHARE_FAIR = 0.7
+#: The same with fixed nodes: they stay on the input outline, so the faired curve must stay closer.
+SHARE_FAIR_FIXED = 0.4
+#: Relative curvature jump below which a smooth node counts as G2.
+G2_RTOL = 1e-3
+#: Samples of a cubic piece of a run (a quadratic piece: half as many, at least 3).
+SAMPLES_PER_PIECE = 8
+
+
+@dataclass
+class GlyphReport:
+    """What fairing did to one glyph (font units, degrees, seconds)."""
+
+    glyph: str
+    status: str = "unchanged"  # "faired", "harmonized", "unchanged", "empty", "components", "kept"
+    contours: int = 0
+    nodes_before: int = 0
+    nodes_after: int = 0
+    extrema_before: int = 0
+    extrema_after: int = 0
+    deviation: float = 0.0
+    smooth_nodes: int = 0
+    g2_nodes: int = 0
+    max_curvature_jump: float = 0.0
+    corners: int = 0
+    corner_angle_change: float = 0.0
+    kept_contours: int = 0
+    harmonize_skipped: int = 0
+    time: float = 0.0
+    notes: list[str] = field(default_factory=list)
+
+    def to_dict(self) -> dict:
+        d = asdict(self)
+        d["notes"] = "; ".join(self.notes)
+        return d
+
+
+@dataclass(frozen=True)
+class GlyphResult:
+    glyph: Glyph
+    changed: bool
+    report: GlyphReport
+    #: per contour, cubic segments of fixed-node output before quadratic conversion (masters)
+    cubics: tuple = ()
+
+
+# --------------------------------------------------------------------------------- node classes
+def _flags_smooth(glyph: Glyph) -> bool:
+    return any(p.smooth for c in glyph.contours for p in c.points)
+
+
+def boundaries(contour: Contour, angle: float, use_flags: bool) -> list[bool]:
+    """Per segment start node: True where a smooth run must stop (corner, line end, open end)."""
+    segs = contour.segments()
+    tans = node_tangents(contour)
+    out = []
+    for i in range(len(segs)):
+        node = contour.points[segs[i - 1].end] if i > 0 or contour.closed else None
+        corner = turn_angle(*tans[i]) > angle
+        if use_flags and node is not None and not node.smooth:
+            corner = True
+        line = segs[i].type == "line" or (segs[i - 1].type == "line" and (i > 0 or contour.closed))
+        out.append(corner or line or (not contour.closed and i == 0))
+    return out
+
+
+def corner_nodes(contour: Contour, angle: float) -> list[int]:
+    """Indices (segment start numbers) of the nodes whose tangent turns by more than ``angle``."""
+    tans = node_tangents(contour)
+    return [i for i in range(len(contour.segments())) if turn_angle(*tans[i]) > angle]
+
+
+# ---------------------------------------------------------------------------------- the fairing
+def _sample_run(pcs_per_seg: list[list[np.ndarray]], per_piece: int) -> tuple[np.ndarray, list[int]]:
+    """Samples of consecutive segments, and the sample index of each segment's start node."""
+    from .measure import evaluate
+
+    pts, starts = [], []
+    for seg in pcs_per_seg:
+        starts.append(sum(len(p) for p in pts))
+        for pc in seg:
+            m = per_piece if len(pc) == 4 else max(3, per_piece // 2)
+            pts.append(evaluate(pc, np.linspace(0, 1, m, endpoint=False)))
+    last = pcs_per_seg[-1][-1][-1]
+    pts.append(last[None, :])
+    starts.append(sum(len(p) for p in pts) - 1)
+    return np.vstack(pts), starts
+
+
+def _dedupe(p: np.ndarray, size: float) -> tuple[np.ndarray, np.ndarray]:
+    keep = np.r_[True, np.hypot(*np.diff(p, axis=0).T) > 1e-9 * size]
+    return p[keep], np.cumsum(keep) - 1
+
+
+def _fair_run(samples: np.ndarray, closed: bool, tol: float, t_in: np.ndarray | None = None,
+              t_out: np.ndarray | None = None) -> Any:
+    """Interpolate a run's samples (end tangents ``t_in``, ``t_out`` of the outline: the corner's
+    directions, kept by the G1 ends of the fairing) and fair it within ``tol``."""
+    import fairspline as fs
+
+    grads = {} if closed else {i: v for i, v in ((0, t_in), (len(samples) - 1, t_out)) if v is not None and v.any()}
+    fit = fs.interpolate(samples[:-1] if closed else samples, parametrization="centripetal", closed=closed,
+                         gradients=grads or None, magnitude="natural" if grads else None)
+    res = fs.fair(fit.curve, tolerance=tol, ends="G1", points=samples)
+    return res.curve, np.asarray(fit.params, dtype=float)
+
+
+def _to_cubics(curve: Any, tol: float, nodes: list[float]) -> np.ndarray:
+    """Few cubic Béziers of a faired run: :func:`fairspline.to_beziers` (the certified Hermite
+    conversion of :func:`fairspline.io.to_cubic_beziers` where it is not available)."""
+    import fairspline as fs
+
+    to_beziers = getattr(fs, "to_beziers", None)
+    if to_beziers is not None:
+        try:
+            path = to_beziers(curve, tol, 3, nodes=nodes or None)
+        except TypeError:
+            path = to_beziers(curve, tol, 3)
+        return np.asarray(path.segments, dtype=float)
+    from ..io import to_cubic_beziers
+
+    return np.asarray(to_cubic_beziers(curve, tol), dtype=float)
+
+
+def _split_cubic(c: np.ndarray, u: float) -> tuple[np.ndarray, np.ndarray]:
+    a = c.copy()
+    left, right = [a[0]], [a[-1]]
+    while len(a) > 1:
+        a = (1 - u) * a[:-1] + u * a[1:]
+        left.append(a[0])
+        right.append(a[-1])
+    return np.array(left), np.array(right[::-1])
+
+
+def _rotate_to(cubics: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """A closed chain of cubics started at the point of the chain nearest to ``q`` (a node)."""
+    from .measure import evaluate
+
+    u = np.linspace(0, 1, 65)
+    best = (math.inf, 0, 0.0)
+    for k, c in enumerate(cubics):
+        d = np.hypot(*(evaluate(c, u) - q).T)
+        j = int(np.argmin(d))
+        if d[j] < best[0]:
+            best = (float(d[j]), k, float(u[j]))
+    _, k, uu = best
+    if uu >= 1.0:
+        k, uu = (k + 1) % len(cubics), 0.0
+    if uu <= 1e-9:
+        return np.concatenate([cubics[k:], cubics[:k]])
+    a, b = _split_cubic(cubics[k], uu)
+    return np.concatenate([b[None], cubics[k + 1:], cubics[:k], a[None]])
+
+
+def _curve_tangent_kappa(curve: Any, t: float) -> tuple[np.ndarray, float]:
+    d1 = np.asarray(curve.evaluate(t, 1), dtype=float).reshape(-1)
+    d2 = np.asarray(curve.evaluate(t, 2), dtype=float).reshape(-1)
+    s = float(np.hypot(*d1))
+    return d1 / s, float(d1[0] * d2[1] - d1[1] * d2[0]) / s**3
+
+
+def _project(curve: Any, q: np.ndarray, t0: float, lo: float, hi: float) -> float:
+    t = float(t0)
+    for _ in range(20):
+        r = np.asarray(curve.evaluate(t), dtype=float).reshape(-1) - q
+        d1 = np.asarray(curve.evaluate(t, 1), dtype=float).reshape(-1)
+        d2 = np.asarray(curve.evaluate(t, 2), dtype=float).reshape(-1)
+        g, h = float(r @ d1), float(d1 @ d1 + r @ d2)
+        if h <= 0:
+            break
+        step = g / h
+        t = min(hi, max(lo, t - step))
+        if abs(step) < 1e-12 * max(1.0, abs(hi - lo)):
+            break
+    return t
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> float:
+    return float(a[0] * b[1] - a[1] * b[0])
+
+
+def dbhs_lengths(p0: np.ndarray, t0: np.ndarray, k0: float, p3: np.ndarray, t1: np.ndarray, k1: float,
+                 target: np.ndarray) -> tuple[float, float, bool]:
+    """Handle lengths (a, b) of the cubic from p0 (tangent t0, curvature k0) to p3 (t1, k1).
+
+    The positive roots of the de Boor-Höllig-Sabin system (module docstring), the one closest
+    to the ``target`` points (samples of the faired curve between the nodes, in order); where
+    there is none, the least-squares lengths for ``target``.  Returns (a, b, g2).
+    """
+    from .measure import evaluate
+
+    D = p3 - p0
+    c, d0, d1 = _cross(t0, t1), _cross(t0, D), _cross(D, t1)
+    L = float(np.hypot(*D))
+    u = np.linspace(0, 1, len(target) + 2)[1:-1]
+
+    def err(a: float, b: float) -> float:
+        pts = evaluate(np.array([p0, p0 + a * t0, p3 - b * t1, p3]), u)
+        return float(np.sum((pts - target) ** 2))
+
+    cands: list[tuple[float, float]] = []
+    if abs(c) < 1e-9:
+        if k0 * d0 > 0 and k1 * d1 > 0:
+            cands.append((math.sqrt(d0 / (1.5 * k0)), math.sqrt(d1 / (1.5 * k1))))
+    elif abs(k0) < 1e-12 or abs(k1) < 1e-12:
+        if abs(k0) < 1e-12 and abs(k1) >= 1e-12:
+            b = d0 / c
+            rhs = d1 - b * 0  # 3/2 k1 b² = d1 - a c  ->  a = (d1 - 1.5 k1 b²) / c
+            a = (rhs - 1.5 * k1 * b * b) / c
+            cands.append((a, b))
+        elif abs(k1) < 1e-12 and abs(k0) >= 1e-12:
+            a = d1 / c
+            b = (d0 - 1.5 * k0 * a * a) / c
+            cands.append((a, b))
+    else:
+        # b = (d0 - 1.5 k0 a²) / c ;  1.5 k1 b² + a c - d1 = 0  ->  quartic in a
+        q = 1.5 * k1 / c**2
+        coeffs = [q * 2.25 * k0**2, 0.0, -q * 3.0 * k0 * d0, c, q * d0**2 - d1]
+        for r in np.roots(coeffs):
+            if abs(r.imag) < 1e-9 * max(1.0, abs(r.real)):
+                a = float(r.real)
+                cands.append((a, (d0 - 1.5 * k0 * a * a) / c))
+    good = [(a, b) for a, b in cands if 1e-6 * L < a < 2.0 * L and 1e-6 * L < b < 2.0 * L]
+    if good:
+        a, b = min(good, key=lambda ab: err(*ab))
+        return a, b, True
+    from scipy.optimize import least_squares
+
+    def res(x: np.ndarray) -> np.ndarray:
+        pts = evaluate(np.array([p0, p0 + x[0] * t0, p3 - x[1] * t1, p3]), u)
+        return (pts - target).ravel()
+
+    sol = least_squares(res, x0=[L / 3, L / 3], bounds=([1e-6 * L] * 2, [2 * L] * 2))
+    return float(sol.x[0]), float(sol.x[1]), False
+
+
+def fit_fixed_nodes(types: list[str], polys: list[np.ndarray], targets: list[np.ndarray], closed: bool,
+                    t_in: np.ndarray | None, t_out: np.ndarray | None, tol: float, size: float) -> list[np.ndarray]:
+    """The off-curve points of a run of segments between fixed nodes, fitted to the faired curve.
+
+    ``polys[j]``: segment j's control points (its nodes first and last, which stay); the
+    off-curve points (2 of a cubic, k of a TrueType qcurve: the node count, the types and the
+    point count all stay) are the unknowns, started from the input's.  Least squares over:
+    the distance of each segment's pieces, at parameters re-estimated as the nearest points,
+    from ``targets[j]`` (samples of the faired curve between the nodes, in units of tol / 10);
+    G1 at the run's interior nodes (sine of the tangent break, in units of 1e-7) and G2
+    (relative curvature jump, in units of 1e-5); and the run's end tangents ``t_in`` / ``t_out``
+    (the corners' directions, in units of 1e-7).  This is the least-squares variant of the
+    two-equation curvature condition of de Boor, Höllig & Sabin (:func:`dbhs_lengths`): the
+    tangent and curvature at each node are left free, shared by both sides.
+    """
+    from scipy.optimize import least_squares
+
+    from .measure import _direction, evaluate
+    from .model import Segment
+
+    m = len(polys)
+    sizes = [len(p) - 2 for p in polys]
+    offs = np.cumsum([0] + sizes)
+
+    def build(x: np.ndarray) -> list[np.ndarray]:
+        out = []
+        for j, p in enumerate(polys):
+            q = p.copy()
+            q[1:-1] = x[2 * offs[j]: 2 * offs[j + 1]].reshape(-1, 2)
+            out.append(q)
+        return out
+
+    def pcs(q: np.ndarray, typ: str) -> list[np.ndarray]:
+        return pieces(Segment(typ, q, 0))
+
+    us: list[list[np.ndarray]] = []
+    tgt: list[list[np.ndarray]] = []
+
+    def assign(polys_now: list[np.ndarray]) -> None:
+        us.clear()
+        tgt.clear()
+        uu = np.linspace(0, 1, 129)
+        for j, q in enumerate(polys_now):
+            ps = pcs(q, types[j])
+            dense = np.vstack([evaluate(pc, uu) for pc in ps])
+            d = np.hypot(dense[:, 0][None] - targets[j][:, 0][:, None], dense[:, 1][None] - targets[j][:, 1][:, None])
+            k = np.argmin(d, axis=1)
+            us.append([uu[k[k // 129 == i] % 129] for i in range(len(ps))])
+            tgt.append([targets[j][k // 129 == i] for i in range(len(ps))])
+
+    def res(x: np.ndarray) -> np.ndarray:
+        qs = build(x)
+        r = []
+        allp = []
+        for j, q in enumerate(qs):
+            ps = pcs(q, types[j])
+            allp.append(ps)
+            for pc, u, t in zip(ps, us[j], tgt[j]):
+                if len(u):
+                    r.append(((evaluate(pc, u) - t) / (0.1 * tol)).ravel())
+        joins = range(m) if closed else range(1, m)
+        for j in joins:
+            a, b = allp[j - 1][-1], allp[j][0]
+            da, db = _direction(a, True), _direction(b, False)
+            ka, kb = end_curvature(a, True), end_curvature(b, False)
+            r.append(np.array([_cross(da, db) / 1e-7,
+                               (ka - kb) / (0.5 * abs(ka + kb) + 1.0 / size) / 1e-5]))
+        if t_in is not None and t_in.any():
+            r.append(np.array([_cross(t_in, _direction(allp[0][0], False)) / 1e-7]))
+        if t_out is not None and t_out.any():
+            r.append(np.array([_cross(t_out, _direction(allp[-1][-1], True)) / 1e-7]))
+        return np.concatenate(r)
+
+    x = np.concatenate([p[1:-1].ravel() for p in polys])
+    for _ in range(3):  # fit, then re-estimate the targets' parameters as their nearest points
+        assign(build(x))
+        x = least_squares(res, x, x_scale=size / 100, max_nfev=50 * len(x)).x
+    return build(x)
+
+
+@dataclass
+class _Run:
+    segs: list[int]  # segment numbers in order
+    closed: bool  # one periodic run: the whole contour
+
+
+def _runs(contour: Contour, bnd: list[bool]) -> list[_Run]:
+    segs = contour.segments()
+    n = len(segs)
+    curved = [s.type != "line" for s in segs]
+    if not any(bnd):
+        return [_Run(list(range(n)), True)] if contour.closed else [_Run(list(range(n)), False)]
+    runs: list[_Run] = []
+    starts = [i for i in range(n) if bnd[i]]
+    for k, s in enumerate(starts):
+        if not contour.closed and k + 1 == len(starts):
+            e = n
+        else:
+            e = starts[(k + 1) % len(starts)]
+        idx = list(range(s, e)) if e > s else list(range(s, n)) + list(range(0, e))
+        run: list[int] = []
+        for i in idx:
+            if curved[i]:
+                run.append(i)
+            elif run:
+                runs.append(_Run(run, False))
+                run = []
+        if run:
+            runs.append(_Run(run, False))
+    return runs
+
+
+def _assemble(contour: Contour, seg_points: list[tuple[str, np.ndarray]], smooth_at: list[bool],
+              names: list[str | None]) -> Contour:
+    """Contour points from segments in order from the start node: (type, control points with
+    both nodes).  ``smooth_at[i]``: the start node of segment i is smooth; ``names`` likewise."""
+    pts: list[Point] = []
+    n = len(seg_points)
+    if contour.closed:
+        t_last = seg_points[-1][0]
+        s0 = seg_points[0][1][0]
+        pts.append(Point(float(s0[0]), float(s0[1]), t_last, smooth_at[0], names[0]))
+        for i, (typ, cp) in enumerate(seg_points):
+            for q in cp[1:-1]:
+                pts.append(Point(float(q[0]), float(q[1])))
+            if i + 1 < n:
+                e = cp[-1]
+                pts.append(Point(float(e[0]), float(e[1]), typ, smooth_at[i + 1], names[i + 1]))
+    else:
+        s0 = seg_points[0][1][0]
+        pts.append(Point(float(s0[0]), float(s0[1]), "move", False, names[0]))
+        for i, (typ, cp) in enumerate(seg_points):
+            for q in cp[1:-1]:
+                pts.append(Point(float(q[0]), float(q[1])))
+            e = cp[-1]
+            pts.append(Point(float(e[0]), float(e[1]), typ, smooth_at[i + 1] if i + 1 < n else False,
+                             names[i + 1] if i + 1 < len(names) else None))
+    return Contour(tuple(pts))
+
+
+def _node_names(contour: Contour) -> list[str | None]:
+    segs = contour.segments()
+    names = [contour.points[segs[i - 1].end].name if (i > 0 or contour.closed) else contour.points[0].name
+             for i in range(len(segs))]
+    if not contour.closed:
+        names.append(contour.points[segs[-1].end].name)
+    return names
+
+
+def _fair_contour(contour: Contour, tol: float, nodes: str, angle: float, use_flags: bool, size: float,
+                  share: float) -> tuple[Contour, list[np.ndarray | None], list[bool]]:
+    """One contour faired (free or fixed nodes); also the per-segment cubic (fixed mode) and,
+    per node, whether it was a smooth interior node of a run."""
+    segs = contour.segments()
+    n = len(segs)
+    bnd = boundaries(contour, angle, use_flags)
+    runs = _runs(contour, bnd)
+    pcs = [pieces(s) for s in segs]
+    out: list[list[tuple[str, np.ndarray]]] = [[(s.type, np.asarray(s.points, dtype=float))] for s in segs]
+    cubic_of: list[np.ndarray | None] = [None] * n
+    interior = [False] * (n + (0 if contour.closed else 1))
+    tans = node_tangents(contour)
+    orig_smooth = [turn_angle(*tans[i]) <= angle for i in range(n)]
+    tol_fair = share * tol
+    tol_fit = max(0.5 * (1 - share) * tol, 1e-3 * tol)
+    start_done = False
+    free_chain: dict[int, np.ndarray] = {}
+    for run in runs:
+        sample, starts = _sample_run([pcs[i] for i in run.segs], SAMPLES_PER_PIECE)
+        sample, remap = _dedupe(sample, size)
+        starts = [int(remap[s]) for s in starts]
+        t_in = None if run.closed else tans[run.segs[0]][1]
+        t_out = None if run.closed else tans[(run.segs[-1] + 1) % n][0] if (run.segs[-1] + 1 < n or contour.closed) \
+            else tans[-1][0]
+        curve, params = _fair_run(sample, run.closed, tol_fair, t_in, t_out)
+        for i in run.segs[1:]:
+            interior[i] = True
+        if run.closed:
+            interior[0] = True
+        if nodes == "free":
+            lo = float(params[0])
+            node_t = []
+            if 0 in run.segs[1:]:  # the contour's start point inside the run: keep it as a node
+                node_t.append(float(params[starts[run.segs.index(0)]]))
+            cubics = _to_cubics(curve, tol_fit, node_t)
+            if run.closed or 0 in run.segs[1:]:
+                cubics = _rotate_to(cubics, np.asarray(segs[0].points[0], dtype=float)) if run.closed else cubics
+            free_chain[run.segs[0]] = cubics
+            _ = lo
+            continue
+        # fixed nodes: handles along the faired curve's tangents, G2 lengths
+        tk: list[tuple[float, np.ndarray, float]] = []
+        t_end = float(params[-1]) if not run.closed else None
+        for j, i in enumerate(run.segs + ([] if run.closed else [None])):  # type: ignore[list-item]
+            si = starts[j]
+            t0 = float(params[si]) if si < len(params) else float(params[-1])
+            if run.closed and j == 0:
+                t0 = float(params[0])
+            q = np.asarray(segs[i].points[0] if i is not None else segs[run.segs[-1]].points[-1], dtype=float)
+            lo_t, hi_t = float(curve.knots[curve.degree]), float(curve.knots[-curve.degree - 1])
+            t = _project(curve, q, t0, lo_t, hi_t) if (run.closed or 0 < j < len(run.segs)) else t0
+            T, k = _curve_tangent_kappa(curve, t)
+            if not run.closed and j == 0:
+                T = tans[i][1]
+            if not run.closed and j == len(run.segs):
+                T = tans[(run.segs[-1] + 1) % n][0] if (run.segs[-1] + 1 < n or contour.closed) else T
+                if not T.any():
+                    T = _curve_tangent_kappa(curve, t)[0]
+            tk.append((t, T, k))
+        if run.closed:
+            tk.append((float(params[0]) + 0.0, tk[0][1], tk[0][2]))
+        _ = t_end
+        m = len(run.segs)
+        targets = []
+        for j, i in enumerate(run.segs):
+            ta, tb = tk[j][0], tk[j + 1][0]
+            lo_k, hi_k = float(curve.knots[curve.degree]), float(curve.knots[-curve.degree - 1])
+            if run.closed and tb <= ta:
+                tb += hi_k - lo_k
+            ts = np.linspace(ta, tb, 18)[1:-1]
+            if run.closed:
+                ts = lo_k + np.mod(ts - lo_k, hi_k - lo_k)
+            targets.append(np.asarray(curve.evaluate(ts), dtype=float).reshape(-1, 2))
+        polys = [np.asarray(segs[i].points, dtype=float) for i in run.segs]
+        fixed_in = None if run.closed else tans[run.segs[0]][1]
+        fixed_out = None if run.closed else t_out
+        fitted = fit_fixed_nodes([segs[i].type for i in run.segs], polys, targets, run.closed, fixed_in, fixed_out,
+                                 tol, size)
+        for j, i in enumerate(run.segs):
+            cubic_of[i] = fitted[j]
+            out[i] = [(segs[i].type, fitted[j])]
+    if nodes == "free":
+        return _assemble_free(contour, segs, runs, free_chain, out, interior, orig_smooth, bnd), cubic_of, interior
+    flat = [x for o in out for x in o]
+    smooth_at = [contour.points[segs[i - 1].end].smooth if (i > 0 or contour.closed) else False for i in range(n)]
+    smooth_at = [sm or interior[i] or orig_smooth[i] for i, sm in enumerate(smooth_at)]
+    if not contour.closed:
+        smooth_at.append(False)
+    return _assemble(contour, flat, smooth_at, _node_names(contour)), cubic_of, interior
+
+
+def _cu2qu(cubic: np.ndarray, err: float) -> np.ndarray:
+    from fontTools.cu2qu import curve_to_quadratic
+
+    q = np.asarray(curve_to_quadratic([tuple(p) for p in cubic], err), dtype=float)
+    q[0], q[-1] = cubic[0], cubic[-1]
+    return q
+
+
+def _assemble_free(contour: Contour, segs: list, runs: list[_Run], chains: dict[int, np.ndarray],
+                   out: list, interior: list[bool], orig_smooth: list[bool], bnd: list[bool]) -> Contour:
+    n = len(segs)
+    items: list[tuple[str, np.ndarray, bool]] = []  # (type, control points, start node smooth)
+    first_of = {r.segs[0]: r for r in runs}
+    in_run = {i for r in runs for i in r.segs}
+    i = 0
+    # walk segments from the start, a run emitted where it begins; a run wrapping over the
+    # start (closed contour, first node inside the run) is split at the start node
+    wrap = next((r for r in runs if not r.closed and 0 in r.segs[1:]), None)
+    wrap_tail: list[np.ndarray] = []
+    if wrap is not None:
+        chain = chains[wrap.segs[0]]
+        q = np.asarray(segs[0].points[0], dtype=float)
+        rot = _rotate_to(chain, q)
+        # rot starts at the start node; the part before the wrap run's first segment is its head
+        start_of_run = np.asarray(segs[wrap.segs[0]].points[0], dtype=float)
+        k = int(np.argmin([np.hypot(*(c[0] - start_of_run)) for c in rot]))
+        head, wrap_tail = list(rot[:k]), list(rot[k:])
+        for c in head:
+            items.append(("curve", c, True))
+    while i < n:
+        if i in first_of and first_of[i] is not wrap:
+            r = first_of[i]
+            for j, c in enumerate(chains[i]):
+                items.append(("curve", c, True if j else (orig_smooth[i] if not r.closed else True)))
+            i = r.segs[-1] + 1 if not r.closed else n
+            continue
+        if wrap is not None and i == wrap.segs[0]:
+            for j, c in enumerate(wrap_tail):
+                items.append(("curve", c, True if j else orig_smooth[i]))
+            break
+        if i in in_run:
+            i += 1
+            continue
+        items.append((segs[i].type, np.asarray(segs[i].points, dtype=float), orig_smooth[i]))
+        i += 1
+    # snap the joins: consecutive pieces share their node exactly
+    for k in range(1, len(items)):
+        items[k][1][0] = items[k - 1][1][-1]
+    if contour.closed and items:
+        items[-1][1][-1] = items[0][1][0]
+    smooth_at = [bool(s) for _, _, s in items] + ([] if contour.closed else [False])
+    names = [None] * len(smooth_at)
+    return _assemble(contour, [(t, c) for t, c, _ in items], smooth_at, names)
+
+
+# -------------------------------------------------------------------------------- harmonize
+def harmonize_contour(contour: Contour, tol: float, angle: float) -> tuple[Contour, int]:
+    """Move each smooth node between two curved segments so that its curvature is equal on both
+    sides (module docstring); returns the contour and how many nodes were left because the
+    move would exceed ``tol``."""
+    pts = contour.points
+    n = len(pts)
+    xy = contour.xy()
+    orig = xy.copy()
+    if n < 3 or not contour.nodes:
+        return contour, 0
+    tans = node_tangents(contour)
+    segs = contour.segments()
+    cand = []
+    for i in range(len(segs)):
+        if not (i > 0 or contour.closed):
+            continue
+        node = segs[i - 1].end
+        if segs[i - 1].type == "line" or segs[i].type == "line":
+            continue
+        if turn_angle(*tans[i]) > angle:
+            continue
+        if pts[(node - 1) % n].type is not None or pts[(node + 1) % n].type is not None:
+            continue
+        cand.append((node, segs[i - 1].type, segs[i].type))
+    skipped: set[int] = set()
+
+    def far(j: int, step: int, typ: str) -> tuple[np.ndarray, float]:
+        a = (j + step) % n
+        f = (j + 2 * step) % n
+        if typ == "curve":
+            return xy[f], 2.0 / 3.0
+        if pts[f].type is not None:
+            return xy[f], 0.5
+        return 0.5 * (xy[f] + xy[a]), 0.5
+
+    for _ in range(50):
+        moved = 0.0
+        for node, tin, tout in cand:
+            if node in skipped:
+                continue
+            A, B = xy[(node - 1) % n], xy[(node + 1) % n]
+            fa, ca = far(node, -1, tin)
+            fb, cb = far(node, +1, tout)
+            AB = B - A
+            L = float(np.hypot(*AB))
+            if L < 1e-12:
+                continue
+            ha, hb = abs(_cross(AB, fa - A)) / L, abs(_cross(AB, fb - A)) / L
+            if ha < 1e-9 * L or hb < 1e-9 * L:
+                continue
+            r = math.sqrt(ca * ha / (cb * hb))
+            new = A + AB * (r / (1 + r))
+            if float(np.hypot(*(new - orig[node]))) > tol:
+                skipped.add(node)
+                xy[node] = orig[node]
+                continue
+            moved = max(moved, float(np.hypot(*(new - xy[node]))))
+            xy[node] = new
+        if moved < 1e-10:
+            break
+    return contour.with_xy(xy), len(skipped)
+
+
+# ------------------------------------------------------------------------------------ reports
+def g2_report(contour: Contour, angle: float, size: float) -> tuple[int, int, float]:
+    """(smooth nodes between curved segments, of which G2, the largest relative curvature jump)."""
+    segs = contour.segments()
+    tans = node_tangents(contour)
+    smooth = g2 = 0
+    worst = 0.0
+    for i in range(len(segs)):
+        if not (i > 0 or contour.closed):
+            continue
+        if segs[i - 1].type == "line" or segs[i].type == "line" or turn_angle(*tans[i]) > angle:
+            continue
+        ka = end_curvature(pieces(segs[i - 1])[-1], True)
+        kb = end_curvature(pieces(segs[i])[0], False)
+        jump = abs(ka - kb) / max(abs(ka), abs(kb), 1.0 / size)
+        smooth += 1
+        worst = max(worst, jump)
+        g2 += jump <= G2_RTOL
+    return smooth, g2, worst
+
+
+def _corner_change(before: Contour, after: Contour, angle: float) -> tuple[int, float]:
+    """Corners of ``before`` and the largest change (degrees) of their one-sided tangents in
+    ``after`` (the node at the same place)."""
+    tb = node_tangents(before)
+    ta = node_tangents(after)
+    sb, sa = before.segments(), after.segments()
+    pos_a = np.array([s.points[0] for s in sa]) if sa else np.zeros((0, 2))
+    count, worst = 0, 0.0
+    for i, s in enumerate(sb):
+        if turn_angle(*tb[i]) <= angle:
+            continue
+        count += 1
+        d = np.hypot(*(pos_a - s.points[0]).T)
+        j = int(np.argmin(d))
+        if d[j] > 1e-6 * max(1.0, float(np.max(np.abs(pos_a)))):
+            worst = max(worst, 180.0)
+            continue
+        for v, w in ((tb[i][0], ta[j][0]), (tb[i][1], ta[j][1])):
+            if v.any() and w.any():
+                worst = max(worst, turn_angle(v, w))
+    return count, worst
+
+
+def _size(glyph: Glyph) -> float:
+    xy = np.vstack([c.xy() for c in glyph.contours]) if glyph.contours else np.zeros((1, 2))
+    return float(np.hypot(*np.ptp(xy, axis=0))) or 1.0
+
+
+def fair_glyph(glyph: Glyph, tolerance: float, *, nodes: str = "free", harmonize_only: bool = False,
+               angle: float = DEFAULT_ANGLE) -> GlyphResult:
+    """Fair the contours of one glyph within ``tolerance`` font units (package docstring).
+
+    Raises
+    ------
+    InvalidInputError
+        ``tolerance`` not a positive finite number, ``nodes`` not "free" or "fixed", ``angle``
+        not in (0, 90), or ``glyph`` not a :class:`~fairspline.fonts.Glyph`.
+    """
+    if not isinstance(glyph, Glyph):
+        raise InvalidInputError(f"glyph must be a fairspline.fonts.Glyph; got {type(glyph).__name__}")
+    if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not (
+            math.isfinite(tolerance) and tolerance > 0):
+        raise InvalidInputError(f"tolerance must be a positive finite number of font units; got {tolerance!r}")
+    if nodes not in NODE_MODES:
+        raise InvalidInputError(f"nodes must be one of {', '.join(NODE_MODES)}; got {nodes!r}")
+    if not (0 < angle < 90):
+        raise InvalidInputError(f"angle must be in (0, 90) degrees; got {angle!r}")
+    t0 = time.perf_counter()
+    rep = GlyphReport(glyph.name, contours=len(glyph.contours), nodes_before=glyph.n_nodes, nodes_after=glyph.n_nodes)
+    if not glyph.contours:
+        rep.status = "components" if glyph.components else "empty"
+        rep.time = time.perf_counter() - t0
+        return GlyphResult(glyph, False, rep)
+    size = _size(glyph)
+    use_flags = _flags_smooth(glyph)
+    new_contours: list[Contour] = []
+    cubics: list[list[np.ndarray | None]] = []
+    for c in glyph.contours:
+        if len(c.segments()) == 0 or not contour_pieces(c):
+            new_contours.append(c)
+            cubics.append([])
+            continue
+        if harmonize_only:
+            h, skipped = harmonize_contour(c, tolerance, angle)
+            rep.harmonize_skipped += skipped
+            new_contours.append(h)
+            cubics.append([])
+            continue
+        if not c.nodes and nodes == "fixed":  # a TrueType contour of implied nodes only: no node to keep
+            new_contours.append(c)
+            rep.kept_contours += 1
+            rep.notes.append("a contour without on-curve points is kept in fixed-node mode")
+            cubics.append([])
+            continue
+        best = None
+        share = SHARE_FAIR if nodes == "free" else SHARE_FAIR_FIXED
+        for _attempt in range(3):
+            try:
+                nc, cb, _ = _fair_contour(c, tolerance, nodes, angle, use_flags, size, share)
+            except Exception as exc:  # a run the core cannot fair (too short, degenerate): keep the contour
+                rep.notes.append(f"contour kept ({type(exc).__name__}: {exc})")
+                break
+            dev = outline_deviation([c], [nc])
+            if dev <= tolerance:
+                best = (nc, cb)
+                break
+            share *= 0.5
+        if best is None:
+            new_contours.append(c)
+            rep.kept_contours += 1
+            cubics.append([])
+        else:
+            new_contours.append(best[0])
+            cubics.append(best[1])
+    out = Glyph(glyph.name, tuple(new_contours), glyph.components, glyph.width, glyph.unicodes)
+    _fill_report(rep, glyph, out, angle, size)
+    rep.status = "harmonized" if harmonize_only else ("faired" if rep.kept_contours < len(glyph.contours) else "kept")
+    rep.time = time.perf_counter() - t0
+    changed = out.contours != glyph.contours
+    return GlyphResult(out if changed else glyph, changed, rep, tuple(tuple(c) for c in cubics))
+
+
+def _fill_report(rep: GlyphReport, before: Glyph, after: Glyph, angle: float, size: float) -> None:
+    rep.nodes_after = after.n_nodes
+    rep.extrema_before = sum(count_curvature_extrema(c, angle) for c in before.contours)
+    rep.extrema_after = sum(count_curvature_extrema(c, angle) for c in after.contours)
+    rep.deviation = outline_deviation(before.contours, after.contours)
+    for c in after.contours:
+        s, g, j = g2_report(c, angle, size)
+        rep.smooth_nodes += s
+        rep.g2_nodes += g
+        rep.max_curvature_jump = max(rep.max_curvature_jump, j)
+    for cb, ca in zip(before.contours, after.contours):
+        k, w = _corner_change(cb, ca, angle)
+        rep.corners += k
+        rep.corner_angle_change = max(rep.corner_angle_change, w)
