@@ -51,7 +51,7 @@ class Command:
 
 
 #: The order ``fairspline --help`` lists the commands in: the workflow, generation first.
-ORDER = ("interpolate", "fit", "analyze", "target", "fair", "plot", "export", "import", "batch", "demo", "serve")
+ORDER = ("interpolate", "fit", "analyze", "target", "fair", "plot", "export", "import", "font", "batch", "demo", "serve")
 
 #: NAME -> Command class, in :data:`ORDER` whatever order the modules were imported in.
 COMMANDS: dict[str, type[Command]] = {}

@@ -9,6 +9,6 @@ the parser, ``--help`` and ``--version`` import nothing beyond the standard libr
 from __future__ import annotations
 
 from .._registry import COMMANDS, Command, register
-from . import analyze, batch, demo, export, fair, fit, import_, interpolate, plot, serve, target  # noqa: F401, I001
+from . import analyze, batch, demo, export, fair, fit, font, import_, interpolate, plot, serve, target  # noqa: F401, I001
 
 __all__ = ["COMMANDS", "Command", "register"]

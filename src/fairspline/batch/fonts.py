@@ -1,0 +1,463 @@
+"""Whole fonts for the clients: glyph selection, fairing glyph by glyph, writing, on Dask or here.
+
+What ``fairspline font`` and the font mode of ``fairspline batch`` share, built on the public
+names of :mod:`fairspline.fonts` (:func:`~fairspline.fonts.read_font`,
+:func:`~fairspline.fonts.fair_glyph`, the writers).  A glyph is one task: :func:`fair_glyph_row`
+fairs it and returns its report row and the faired glyph; the caller records the faired
+glyphs in the font (``Font.replace``) and writes it once, atomically, at the end.
+
+Output kinds: a UFO can be written as UFO, TTF or OTF (compiled); a TTF as TTF or UFO, an OTF
+as OTF or UFO (a binary font becomes a UFO through :func:`fairspline.fonts.ttf_to_ufo` before
+it is faired).  TTF to OTF and back would change the outline format of every glyph and is
+refused.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import statistics
+import tempfile
+import time
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any, Callable, Iterable, Sequence
+
+from ..errors import FormatError, InvalidInputError
+
+__all__ = ["FONT_SUFFIXES", "FONT_FORMATS", "FONT_ROW_FIELDS", "api", "output_kinds", "check_font_output", "open_font",
+           "select_glyphs", "fair_glyph_row", "write_font", "summarize", "summary_text", "run_font", "fair_masters_rows", "kind_of",
+           "shim_write_ufo", "shim_write_ttf", "shim_write_otf"]
+
+#: Suffixes read as fonts by the font command and by batch's font mode.
+FONT_SUFFIXES = (".ufo", ".ttf", ".otf")
+#: Output formats of the font mode.
+FONT_FORMATS = ("ufo", "ttf", "otf")
+#: The columns of a per-glyph report (CSV and JSON), in order.
+FONT_ROW_FIELDS = (
+    "font", "glyph", "status", "error", "contours", "nodes_before", "nodes_after", "extrema_before", "extrema_after",
+    "deviation", "tolerance", "smooth_nodes", "g2_nodes", "max_curvature_jump", "corners", "corner_angle_change",
+    "kept_contours", "harmonize_skipped", "time", "notes",
+)  # fmt: skip
+
+#: Output kinds each input kind can be written as.
+_OUTPUT_KINDS = {"ufo": ("ufo", "ttf", "otf"), "ttf": ("ttf", "ufo"), "otf": ("otf", "ufo")}
+
+
+# ------------------------------------------------------------------------------- the library
+def api() -> SimpleNamespace:
+    """The names of :mod:`fairspline.fonts` the clients use.
+
+    Each is taken from the package; a name the package does not export yet is taken from its
+    public submodule, and the writers and ``fair_masters`` fall back to the small versions
+    below (a shim while the font layer is being completed).
+    """
+    import importlib
+
+    fonts = importlib.import_module("fairspline.fonts")
+    where = {
+        "read_font": "model", "font_from_ufo": "model", "ttf_to_ufo": "model", "Glyph": "model",
+        "fair_glyph": "fairglyph", "measure_deviation": "measure",
+    }  # fmt: skip
+    ns: dict[str, Any] = {}
+    for name, module in where.items():
+        obj = getattr(fonts, name, None)
+        ns[name] = obj if obj is not None else getattr(importlib.import_module(f"fairspline.fonts.{module}"), name)
+    shims = {"write_ufo": shim_write_ufo, "write_ttf": shim_write_ttf, "write_otf": shim_write_otf,
+             "fair_masters": None}  # fmt: skip
+    for name, shim in shims.items():
+        ns[name] = getattr(fonts, name, None) or shim
+    return SimpleNamespace(**ns)
+
+
+# ------------------------------------------------------------------------------- inputs / outputs
+def kind_of(path: str | os.PathLike) -> str:
+    """``"ufo"``, ``"ttf"`` or ``"otf"`` from a path's suffix (FormatError otherwise)."""
+    suffix = Path(path).suffix.lower()
+    if suffix not in FONT_SUFFIXES:
+        raise FormatError(f"font must be a .ufo, .ttf or .otf; got {Path(path).name!r}", path=path)
+    return suffix[1:]
+
+
+def output_kinds(kind: str) -> tuple[str, ...]:
+    """The output kinds an input of ``kind`` can be written as."""
+    return _OUTPUT_KINDS[kind]
+
+
+def check_font_output(inp: str | os.PathLike, out: str | os.PathLike, force: bool, *, in_kind: str | None = None) -> str:
+    """Refuse, before any work, an output of the wrong kind or one that exists without ``force``.
+
+    Returns the output kind.
+    """
+    src_kind = in_kind or kind_of(inp)
+    suffix = Path(out).suffix.lower()
+    allowed = output_kinds(src_kind)
+    if suffix[1:] not in allowed:
+        names = " or ".join("." + k for k in allowed)
+        raise InvalidInputError(f"--output must end in {names} for a .{src_kind} input; got {Path(out).name!r}")
+    p = Path(out)
+    if p.exists() and not force:
+        raise InvalidInputError(f"output must not exist already (overwrite with --force); got {str(p)!r}")
+    if not p.parent.exists():
+        raise InvalidInputError(f"output must be in an existing directory; got {str(p)!r}")
+    return suffix[1:]
+
+
+def open_font(path: str | os.PathLike, out_kind: str | None = None) -> Any:
+    """The :class:`fairspline.fonts.Font` of ``path``; a binary font written as UFO is converted first."""
+    F = api()
+    font = F.read_font(path)
+    if out_kind == "ufo" and font.kind != "ufo":
+        font = F.font_from_ufo(F.ttf_to_ufo(font.source))
+    return font
+
+
+def _cmap(font: Any) -> dict[int, str]:
+    if font.kind == "ufo":
+        out: dict[int, str] = {}
+        for name in font.glyph_order:
+            for u in font.source[name].unicodes:
+                out.setdefault(int(u), name)
+        return out
+    return dict(font.source["cmap"].getBestCmap() or {}) if "cmap" in font.source else {}
+
+
+def select_glyphs(font: Any, names: Sequence[str] | None = None, chars: str | None = None) -> list[str]:
+    """The glyphs to fair: ``names`` and the glyphs of the characters ``chars``, in the font's
+    order; neither: every glyph with contours.
+
+    Raises
+    ------
+    InvalidInputError
+        A name that is not a glyph of the font, or a character the font does not map.
+    """
+    if not names and not chars:
+        return [n for n in font.glyph_order if font[n].contours]
+    wanted: set[str] = set()
+    for n in names or ():
+        if n not in font:
+            raise InvalidInputError(f"--glyphs must name glyphs of the font; got {n!r}")
+        wanted.add(n)
+    if chars:
+        cmap = _cmap(font)
+        for ch in chars:
+            if ord(ch) not in cmap:
+                raise InvalidInputError(f"--chars must be characters of the font; got {ch!r} (U+{ord(ch):04X})")
+            wanted.add(cmap[ord(ch)])
+    return [n for n in font.glyph_order if n in wanted]
+
+
+# ------------------------------------------------------------------------------- one glyph
+def fair_glyph_row(glyph: Any, tolerance: float, nodes: str = "free", harmonize_only: bool = False,
+                   angle: float | None = None, font: str = "") -> tuple[dict, Any]:
+    """Fair one glyph; returns (its report row, the faired glyph or None when unchanged or failed).
+
+    The Dask task of the font mode.  An error is the glyph's (status ``"failed"``), never the
+    batch's; so is a result whose measured deviation exceeds the tolerance (the glyph is kept).
+    """
+    F = api()
+    t0 = time.perf_counter()
+    row: dict[str, Any] = {k: None for k in FONT_ROW_FIELDS}
+    row.update(font=font, glyph=glyph.name, tolerance=float(tolerance))
+    try:
+        kwargs: dict[str, Any] = {"nodes": nodes, "harmonize_only": harmonize_only}
+        if angle is not None:
+            kwargs["angle"] = angle
+        res = F.fair_glyph(glyph, tolerance, **kwargs)
+        row.update({k: v for k, v in res.report.to_dict().items() if k in FONT_ROW_FIELDS and k != "glyph"})
+        if res.changed and not (float(res.report.deviation) <= tolerance):
+            row.update(status="failed", error=f"deviation {float(res.report.deviation):.4g} exceeds the tolerance; glyph kept")
+            return row, None
+        if not res.changed and row["status"] in ("faired", "harmonized"):
+            row["status"] = "unchanged"
+        return row, (res.glyph if res.changed else None)
+    except Exception as exc:  # the glyph's failure: recorded in its row
+        row.update(status="failed", error=f"{type(exc).__name__}: {' '.join(str(exc).split())}")
+        return row, None
+    finally:
+        row["time"] = time.perf_counter() - t0
+
+
+# ------------------------------------------------------------------------------- writing
+def write_font(font: Any, path: str | os.PathLike, force: bool = False) -> Path:
+    """Write ``font`` (with its replaced glyphs) as the kind of ``path``'s suffix, atomically."""
+    F = api()
+    kind = kind_of(path)
+    writer = {"ufo": F.write_ufo, "ttf": F.write_ttf, "otf": F.write_otf}[kind]
+    return Path(writer(font, path, force=force))
+
+
+def _replace_dir(tmp: Path, dest: Path, force: bool) -> None:
+    if dest.exists():
+        if not force:
+            raise InvalidInputError(f"output must not exist already (overwrite with --force); got {str(dest)!r}")
+        old = dest.with_name(f".{dest.name}.old-{os.getpid()}")
+        dest.rename(old)
+        tmp.rename(dest)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        tmp.rename(dest)
+
+
+def _draw_contours(glyph: Any, pen: Any) -> None:
+    for c in glyph.contours:
+        pen.beginPath()
+        for p in c.points:
+            pen.addPoint((p.x, p.y), segmentType=p.type, smooth=p.smooth, name=p.name)
+        pen.endPath()
+
+
+def shim_write_ufo(font: Any, path: str | os.PathLike, *, force: bool = False) -> Path:
+    """UFO writer used while :mod:`fairspline.fonts` has none: the changed glyphs' contours into
+    a copy of the source UFO, saved in a temporary folder renamed into place."""
+    if font.kind != "ufo":
+        raise InvalidInputError(f"font must be a UFO to be written as UFO (convert with ttf_to_ufo); got {font.kind}")
+    dest = Path(path)
+    ufo = font.copy_source()
+    for name, g in font.changed.items():
+        glyph = ufo[name]
+        glyph.clearContours()
+        _draw_contours(g, glyph.getPointPen())
+    tmp = Path(tempfile.mkdtemp(prefix=f".{dest.name}.", dir=dest.parent))
+    try:
+        ufo.save(tmp / dest.name, overwrite=True)
+        _replace_dir(tmp / dest.name, dest, force)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return dest
+
+
+def _write_binary(tt: Any, dest: Path, force: bool) -> Path:
+    import io
+
+    from fontTools.ttLib import TTFont
+
+    from ..io import atomic_write
+
+    buf = io.BytesIO()
+    tt.save(buf)
+    data = buf.getvalue()
+    TTFont(io.BytesIO(data)).getGlyphSet()  # reopened before it is put in place
+    return atomic_write(dest, data, force=force)
+
+
+def shim_write_ttf(font: Any, path: str | os.PathLike, *, max_error: float | None = None, force: bool = False) -> Path:
+    """TTF writer used while :mod:`fairspline.fonts` has none: the changed glyphs converted to
+    quadratics (fontTools' cu2qu, within ``max_error``, default 1 unit per 1000 of the em) in a
+    copy of the TTF; a UFO is compiled with ufo2ft."""
+    from fontTools.pens.cu2quPen import Cu2QuPen
+    from fontTools.pens.pointPen import PointToSegmentPen
+    from fontTools.pens.ttGlyphPen import TTGlyphPen
+
+    dest = Path(path)
+    if font.kind == "ufo":
+        import ufo2ft  # type: ignore[import-untyped]
+
+        return _write_binary(ufo2ft.compileTTF(_ufo_with_changes(font)), dest, force)
+    if font.kind != "ttf":
+        raise InvalidInputError(f"font must be a TTF or UFO to be written as TTF; got {font.kind}")
+    tt = font.copy_source()
+    err = max_error if max_error is not None else font.units_per_em / 1000.0
+    glyphset = tt.getGlyphSet()
+    for name, g in font.changed.items():
+        ttpen = TTGlyphPen(glyphset)
+        _draw_contours(g, PointToSegmentPen(Cu2QuPen(ttpen, err, reverse_direction=False)))
+        for comp in g.components:
+            ttpen.addComponent(comp.base, comp.transformation)
+        new = ttpen.glyph()
+        tt["glyf"][name] = new
+        new.recalcBounds(tt["glyf"])
+        width, _ = tt["hmtx"][name]
+        tt["hmtx"][name] = (width, getattr(new, "xMin", 0))
+    return _write_binary(tt, dest, force)
+
+
+def _ufo_with_changes(font: Any) -> Any:
+    ufo = font.copy_source()
+    for name, g in font.changed.items():
+        glyph = ufo[name]
+        glyph.clearContours()
+        _draw_contours(g, glyph.getPointPen())
+    return ufo
+
+
+def shim_write_otf(font: Any, path: str | os.PathLike, *, force: bool = False) -> Path:
+    """OTF writer used while :mod:`fairspline.fonts` has none: the changed CharStrings redrawn
+    (fontTools' T2CharStringPen) in a copy of the OTF; a UFO is compiled with ufo2ft."""
+    from fontTools.pens.pointPen import PointToSegmentPen
+    from fontTools.pens.t2CharStringPen import T2CharStringPen
+
+    dest = Path(path)
+    if font.kind == "ufo":
+        import ufo2ft
+
+        return _write_binary(ufo2ft.compileOTF(_ufo_with_changes(font)), dest, force)
+    if font.kind != "otf":
+        raise InvalidInputError(f"font must be an OTF or UFO to be written as OTF; got {font.kind}")
+    tt = font.copy_source()
+    cff = tt["CFF "].cff
+    top = cff[cff.fontNames[0]]
+    strings = top.CharStrings
+    glyphset = tt.getGlyphSet()
+    for name, g in font.changed.items():
+        old = strings[name]
+        pen = T2CharStringPen(g.width, glyphset)
+        _draw_contours(g, PointToSegmentPen(pen))
+        new = pen.getCharString(private=old.private, globalSubrs=old.globalSubrs)
+        strings[name] = new
+    return _write_binary(tt, dest, force)
+
+
+# ------------------------------------------------------------------------------- summary
+def _median(xs: list[float]) -> float:
+    return float(statistics.median(xs)) if xs else float("nan")
+
+
+def summarize(rows: Iterable[dict]) -> dict:
+    """Counts and totals over report rows: only what was measured (failed glyphs count as failed,
+    their numbers are left out)."""
+    rows = list(rows)
+    counts: dict[str, int] = {}
+    for r in rows:
+        counts[r["status"]] = counts.get(r["status"], 0) + 1
+    measured = [r for r in rows if r["status"] not in ("failed",) and r.get("deviation") is not None]
+    devs = [float(r["deviation"]) for r in measured]
+    tol = max((float(r["tolerance"]) for r in rows if r.get("tolerance") is not None), default=float("nan"))
+    s = {
+        "glyphs": len(rows),
+        "faired": counts.get("faired", 0) + counts.get("harmonized", 0),
+        "unchanged": sum(n for k, n in counts.items() if k not in ("faired", "harmonized", "failed")),
+        "failed": counts.get("failed", 0),
+        "statuses": counts,
+        "tolerance": tol,
+        "deviation_median": _median(devs),
+        "deviation_max": max(devs) if devs else float("nan"),
+        "within_tolerance": sum(1 for r in measured if float(r["deviation"]) <= float(r["tolerance"])),
+        "measured": len(measured),
+    }
+    for key in ("nodes", "extrema"):
+        s[f"{key}_before"] = sum(int(r[f"{key}_before"] or 0) for r in measured)
+        s[f"{key}_after"] = sum(int(r[f"{key}_after"] or 0) for r in measured)
+    s["smooth_nodes"] = sum(int(r["smooth_nodes"] or 0) for r in measured)
+    s["g2_nodes"] = sum(int(r["g2_nodes"] or 0) for r in measured)
+    s["time"] = sum(float(r["time"] or 0) for r in rows)
+    return s
+
+
+def _num(x: float) -> str:
+    return "n/a" if not math.isfinite(x) else f"{x:.3g}"
+
+
+def summary_text(s: dict) -> str:
+    """One line: glyphs faired, unchanged, failed; deviation median and worst against the
+    tolerance; nodes and curvature extrema before -> after; smooth nodes that are G2."""
+    line = f"{s['glyphs']} glyph{'s' if s['glyphs'] != 1 else ''}: {s['faired']} faired, {s['unchanged']} unchanged, {s['failed']} failed"
+    if s["measured"]:
+        line += (f"; deviation median {_num(s['deviation_median'])}, worst {_num(s['deviation_max'])} "
+                 f"(tolerance {_num(s['tolerance'])}, {s['within_tolerance']}/{s['measured']} within)"
+                 f"; nodes {s['nodes_before']} -> {s['nodes_after']}"
+                 f"; curvature extrema {s['extrema_before']} -> {s['extrema_after']}"
+                 f"; G2 at {s['g2_nodes']}/{s['smooth_nodes']} smooth nodes")  # fmt: skip
+    return line
+
+
+# ------------------------------------------------------------------------------- a whole font
+def run_font(font: Any, names: Sequence[str], tolerance: float, *, nodes: str = "free", harmonize_only: bool = False,
+             angle: float | None = None, label: str = "", progress: Callable[[int, int, str], Any] | None = None,
+             client: Any = None) -> tuple[list[dict], dict[str, Any]]:
+    """Fair the glyphs ``names`` of ``font`` (here, or one Dask task per glyph on ``client``);
+    the faired glyphs are recorded in ``font`` (``Font.replace``).
+
+    Returns (the rows in the order of ``names``, the originals of the changed glyphs by name).
+    """
+    rows: dict[str, dict] = {}
+    before: dict[str, Any] = {}
+    total = len(names)
+
+    def take(row: dict, glyph: Any) -> None:
+        rows[row["glyph"]] = row
+        if glyph is not None:
+            before[row["glyph"]] = font[row["glyph"]]
+            font.replace(glyph)
+        if progress is not None:
+            progress(len(rows), total, row["glyph"])
+
+    if client is None:
+        for n in names:
+            take(*fair_glyph_row(font[n], tolerance, nodes, harmonize_only, angle, label))
+    else:
+        from dask.distributed import as_completed
+
+        futures = [client.submit(fair_glyph_row, font[n], tolerance, nodes, harmonize_only, angle, label, pure=False)
+                   for n in names]  # fmt: skip
+        for fut in as_completed(futures):
+            take(*fut.result())
+            fut.release()
+    return [rows[n] for n in names], before
+
+
+# ------------------------------------------------------------------------------- masters
+def _structure(glyph: Any) -> tuple:
+    """What interpolation needs equal across masters: the point types of every contour, in order,
+    and the components' bases."""
+    return (tuple(tuple(p.type for p in c.points) for c in glyph.contours), tuple(c.base for c in glyph.components))
+
+
+def fair_masters_rows(fonts: Sequence[Any], names: Sequence[str], tolerance: float, *, harmonize_only: bool = False,
+                      angle: float | None = None, labels: Sequence[str] = (),
+                      progress: Callable[[int, int, str], Any] | None = None) -> tuple[list[list[dict]], list[dict]]:
+    """Fair the glyphs ``names`` of masters of one design so that they still interpolate.
+
+    Every glyph is faired with its nodes fixed (or harmonized) in each master; a glyph whose
+    faired masters differ in structure (point types, contour and component order) -- or whose
+    fairing failed in one master -- is kept as read in every master and counted as failed.
+    Uses :func:`fairspline.fonts.fair_masters` when the font layer has it.
+
+    Returns (per master its rows, per master the originals of its changed glyphs).
+    """
+    labels = list(labels) or [f"master{i}" for i in range(len(fonts))]
+    F = api()
+    total = len(names) * len(fonts)
+    done = [0]
+
+    def tick(d: int, t: int, name: str) -> None:
+        done[0] += 1
+        if progress is not None:
+            progress(done[0], total, name)
+
+    if F.fair_masters is not None:
+        kwargs: dict[str, Any] = {"glyphs": list(names), "harmonize_only": harmonize_only}
+        if angle is not None:
+            kwargs["angle"] = angle
+        reports = F.fair_masters(list(fonts), tolerance, **kwargs)
+        rows_all, befores = [], []
+        for font, rep, label in zip(fonts, reports, labels):
+            rows = []
+            for r in rep.rows:
+                row = {k: r.get(k) for k in FONT_ROW_FIELDS}
+                row.update(font=label, tolerance=float(tolerance))
+                rows.append(row)
+            rows_all.append(rows)
+            out = rep.font
+            if out is not font:
+                font.changed.update(out.changed)
+            befores.append({n: font.original(n) for n in names if font[n] != font.original(n)})
+        return rows_all, befores
+    rows_all, befores = [], []
+    for font, label in zip(fonts, labels):
+        rows, before = run_font(font, names, tolerance, nodes="fixed", harmonize_only=harmonize_only, angle=angle,
+                                label=label, progress=tick)  # fmt: skip
+        rows_all.append(rows)
+        befores.append(before)
+    for i, name in enumerate(names):
+        same_before = len({_structure(f.original(name)) for f in fonts}) == 1
+        same_after = len({_structure(f[name]) for f in fonts}) == 1
+        failed = any(rows[i]["status"] == "failed" for rows in rows_all)
+        if same_before and (failed or not same_after):
+            for font, rows, before in zip(fonts, rows_all, befores):
+                font.changed.pop(name, None)
+                before.pop(name, None)
+                if rows[i]["status"] != "failed":
+                    rows[i].update(status="failed", error="the faired masters would not interpolate (or one failed); glyph kept in every master")
+    return rows_all, befores
