@@ -24,7 +24,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 
-__all__ = ["glyph_pieces", "piece_curvature", "glyph_figure", "write_gallery", "COMB_SAMPLES"]
+__all__ = ["glyph_pieces", "piece_curvature", "glyph_figure", "write_gallery", "glyph_thumbnail_svg", "COMB_SAMPLES"]
 
 #: Comb stations per Bézier segment.
 COMB_SAMPLES = 24
@@ -198,3 +198,36 @@ def _page(items: list[tuple[str, dict]], title: str) -> str:
             + html.escape(title) + "</h1><p>Each glyph as read (left) and as faired (right), with its curvature comb "
             "(one scale for both; lines longer than a third of the glyph are cut and drawn paler).</p>"
             + "".join(cards) + "</body></html>\n")  # fmt: skip
+
+
+def glyph_thumbnail_svg(before: Any, after: Any, width: int = 200, height: int = 90) -> str:
+    """A small SVG: ``before`` (left) and ``after`` (right) outlines with their curvature combs
+    (one scale for both), the batch gallery's thumbnail of a glyph."""
+    from ..plot import auto_comb_scale
+
+    drawn = [_combs(glyph_pieces(g)) for g in (before, after)]
+    allxy = [c for d in drawn for c in d[0]]
+    xy = np.vstack(allxy) if allxy else np.zeros((1, 2))
+    lo, hi = xy.min(axis=0), xy.max(axis=0)
+    size = float(np.hypot(*(hi - lo))) or 1.0
+    scale = auto_comb_scale(np.concatenate([d[3] for d in drawn]), size, 0.15)
+    pad = 0.18 * size
+    lo, hi = lo - pad, hi + pad
+    w2 = width / 2
+    s = min(w2 / (hi[0] - lo[0]), height / (hi[1] - lo[1]))
+    parts = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}">']
+    for k, (curves, pts, nrm, kap) in enumerate(drawn):
+        def tx(p: np.ndarray, k: int = k) -> np.ndarray:
+            return np.column_stack([k * w2 + (p[:, 0] - lo[0]) * s, height - (p[:, 1] - lo[1]) * s])
+
+        if len(pts):
+            lengths = np.clip(-kap * scale, -COMB_CLIP * size, COMB_CLIP * size)
+            a, b = tx(pts), tx(pts + nrm * lengths[:, None])
+            d = "".join(f"M{x0:.1f} {y0:.1f}L{x1:.1f} {y1:.1f}" for (x0, y0), (x1, y1) in zip(a[::2], b[::2]))
+            parts.append(f'<path d="{d}" stroke="#d55e00" stroke-width="0.4" fill="none"/>')
+        for c in curves:
+            q = tx(c)
+            d = "M" + "L".join(f"{x:.1f} {y:.1f}" for x, y in q) + "Z"
+            parts.append(f'<path d="{d}" stroke="#222" stroke-width="0.8" fill="none"/>')
+    parts.append("</svg>")
+    return "".join(parts)

@@ -28,7 +28,7 @@ from ..errors import FormatError, InvalidInputError
 
 __all__ = ["FONT_SUFFIXES", "FONT_FORMATS", "FONT_ROW_FIELDS", "api", "output_kinds", "check_font_output", "open_font",
            "select_glyphs", "fair_glyph_row", "write_font", "summarize", "summary_text", "run_font", "fair_masters_rows", "kind_of",
-           "shim_write_ufo", "shim_write_ttf", "shim_write_otf"]
+           "shim_write_ufo", "shim_write_ttf", "shim_write_otf", "font_sources", "batch_row", "run_family"]
 
 #: Suffixes read as fonts by the font command and by batch's font mode.
 FONT_SUFFIXES = (".ufo", ".ttf", ".otf")
@@ -461,3 +461,127 @@ def fair_masters_rows(fonts: Sequence[Any], names: Sequence[str], tolerance: flo
                 if rows[i]["status"] != "failed":
                     rows[i].update(status="failed", error="the faired masters would not interpolate (or one failed); glyph kept in every master")
     return rows_all, befores
+
+
+# ------------------------------------------------------------------------------- batch: families
+def font_sources(sources: Iterable[str | os.PathLike]) -> tuple[list[Path], list[str]]:
+    """Split batch sources into fonts (``.ufo`` folders, ``.ttf``, ``.otf``: given, or found in a
+    directory searched recursively) and the rest."""
+    fonts: list[Path] = []
+    rest: list[str] = []
+    for src in sources:
+        p = Path(src)
+        if p.suffix.lower() in FONT_SUFFIXES:
+            fonts.append(p)
+        elif p.is_dir():
+            found = sorted(f for f in p.rglob("*") if f.suffix.lower() in FONT_SUFFIXES
+                           and not any(parent.suffix.lower() == ".ufo" for parent in f.parents))  # fmt: skip
+            fonts.extend(found)
+            if any(f.is_file() and f.suffix.lower() not in FONT_SUFFIXES and not any(q.suffix.lower() == ".ufo" for q in f.parents)
+                   for f in p.rglob("*")):  # fmt: skip
+                rest.append(os.fspath(src))
+        else:
+            rest.append(os.fspath(src))
+    return list(dict.fromkeys(fonts)), rest
+
+
+def batch_row(row: dict, path: Path, key: str) -> dict:
+    """A glyph's row in the batch report's columns (:data:`fairspline.batch.ROW_FIELDS`): the
+    outline is the glyph, ``points`` its on-curve nodes before fairing."""
+    from .report import ROW_FIELDS
+
+    out: dict[str, Any] = {k: None for k in ROW_FIELDS}
+    nodes = "" if row.get("nodes_before") is None else f"nodes {row['nodes_before']} -> {row['nodes_after']}"
+    g2 = "" if row.get("smooth_nodes") is None else f", G2 at {row['g2_nodes']}/{row['smooth_nodes']} smooth nodes"
+    out.update(key=key, source=str(path), outline=key, run=0, runs=1, points=row.get("nodes_before"), closed=True,
+               ends="font", status=row["status"], reason=(nodes + g2) or None, error=row.get("error"),
+               deviation=row.get("deviation"), tolerance=row.get("tolerance"), extrema_before=row.get("extrema_before"),
+               extrema_after=row.get("extrema_after"), time=row.get("time"), resumed=False, warnings=row.get("notes") or "")  # fmt: skip
+    if out["extrema_before"] is not None and out["extrema_after"] is not None:
+        out["improvement"] = int(out["extrema_before"]) - int(out["extrema_after"])
+    return out
+
+
+def run_family(paths: Sequence[Path], out: Path, formats: Sequence[str], *, tolerance: float | None,
+               relative_tolerance: float, chars: str | None = None, nodes: str = "free", harmonize_only: bool = False,
+               client: Any = None, thumbnails: bool = True,
+               progress: Callable[[int, int, str], Any] | None = None) -> tuple[list[dict], list[dict], list[dict]]:
+    """Fair every glyph (or the glyphs of ``chars``) of each font, one task per glyph on
+    ``client`` (None: here), and write each font as ``out/fonts/STEM.FMT`` for each format.
+
+    The tolerance is ``tolerance`` font units, or ``relative_tolerance`` of the font's em.
+    Returns (the batch report rows, the full per-glyph rows, the source errors).
+    """
+    from .font_gallery import glyph_thumbnail_svg
+    from .sources import safe_name
+
+    rows: list[dict] = []
+    full: list[dict] = []
+    errors: list[dict] = []
+    fontdir = out / "fonts"
+    opened = []
+    for path in paths:
+        try:
+            font = open_font(path)
+            for fmt in formats:
+                if fmt not in output_kinds(font.kind):
+                    raise InvalidInputError(f"--to must list kinds a .{font.kind} can be written as "
+                                            f"({', '.join(output_kinds(font.kind))}); got {fmt}")  # fmt: skip
+            names = select_glyphs(font)
+            if chars:  # the characters the font maps (others are skipped, as batch does for polylines)
+                have = "".join(ch for ch in chars if ord(ch) in _cmap(font))
+                names = select_glyphs(font, None, have) if have else []
+            opened.append((path, font, names))
+        except Exception as exc:
+            errors.append({"source": str(path), "error": " ".join(str(exc).split())})
+    total = sum(len(n) for _, _, n in opened)
+    done = [0]
+
+    def tick(d: int, t: int, name: str) -> None:
+        done[0] += 1
+        if progress is not None:
+            progress(done[0], total, name)
+
+    # every glyph of every font is sent before any result is awaited: the cluster sees the whole family
+    jobs: list[tuple[Path, Any, float, list | None, list[str]]] = []
+    for path, font, names in opened:
+        tol = tolerance if tolerance is not None else relative_tolerance * font.units_per_em
+        if client is None:
+            jobs.append((path, font, tol, None, names))
+        else:
+            futs = [client.submit(fair_glyph_row, font[n], tol, nodes, harmonize_only, None, path.name, pure=False) for n in names]
+            jobs.append((path, font, tol, futs, names))
+    for path, font, tol, futs, names in jobs:
+        results = []
+        for i, n in enumerate(names):
+            row, glyph = fair_glyph_row(font[n], tol, nodes, harmonize_only, None, path.name) if futs is None else futs[i].result()
+            results.append((row, glyph))
+            tick(0, 0, n)
+        stem = path.stem if path.stem else path.name
+        for row, glyph in results:
+            key = f"{safe_name(stem)}/{safe_name(row['glyph'])}"
+            before = font[row["glyph"]]
+            if glyph is not None:
+                font.replace(glyph)
+            if thumbnails and row["status"] != "failed" and before.contours:
+                from ..io import atomic_write
+
+                thumb = out / "thumbs" / f"{key}.svg"
+                thumb.parent.mkdir(parents=True, exist_ok=True)
+                atomic_write(thumb, glyph_thumbnail_svg(before, glyph if glyph is not None else before), force=True)
+            rows.append(batch_row(row, path, key))
+            full.append(row)
+        try:
+            fontdir.mkdir(parents=True, exist_ok=True)
+            for fmt in formats:
+                target = fontdir / f"{stem}.{fmt}"
+                if fmt == "ufo" and font.kind != "ufo":
+                    conv = open_font(path, "ufo")
+                    for g in font.changed.values():
+                        conv.replace(g)
+                    write_font(conv, target, force=True)
+                else:
+                    write_font(font, target, force=True)
+        except Exception as exc:
+            errors.append({"source": str(path), "error": f"not written: {type(exc).__name__}: {' '.join(str(exc).split())}"})
+    return rows, full, errors

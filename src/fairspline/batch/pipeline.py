@@ -84,9 +84,11 @@ class Options:
     thumbnails: bool = True
 
     def check(self) -> "Options":
-        bad = [f for f in self.formats if f not in FORMATS]
+        from .fonts import FONT_FORMATS
+
+        bad = [f for f in self.formats if f not in FORMATS + FONT_FORMATS]
         if bad:
-            raise InvalidInputError(f"formats must be among {', '.join(FORMATS)}; got {', '.join(bad)}")
+            raise InvalidInputError(f"formats must be among {', '.join(FORMATS + FONT_FORMATS)}; got {', '.join(bad)}")
         if self.tolerance is not None and not (self.tolerance > 0 and math.isfinite(self.tolerance)):
             raise InvalidInputError(f"tolerance must be a positive finite number; got {self.tolerance!r}")
         if not (self.relative_tolerance > 0):
@@ -267,8 +269,10 @@ class ProgressLine:
     final call prints the last count once (it is skipped when that exact line was just printed).
     """
 
-    def __init__(self, total: int, mode: Any, stream: Any = None, clock: Callable[[], float] = time.perf_counter) -> None:
+    def __init__(self, total: int, mode: Any, stream: Any = None, clock: Callable[[], float] = time.perf_counter,
+                 unit: str = "curves") -> None:
         self.stream = stream or sys.stderr
+        self.unit = unit
         tty = getattr(self.stream, "isatty", lambda: False)()
         self.enabled = mode is True or mode == "always" or (mode in ("auto", None) and tty)
         self.tty = tty
@@ -279,7 +283,7 @@ class ProgressLine:
     def text(self, done: int, now: float) -> str:
         rate = done / (now - self.start) if now > self.start else 0.0
         left = f", {(self.total - done) / rate:.0f} s left" if 0 < done < self.total and rate > 0 else ""
-        return f"batch: {done}/{self.total} curves, {rate:.3g} curves/s{left}"
+        return f"batch: {done}/{self.total} {self.unit}, {rate:.3g} {self.unit}/s{left}"
 
     def __call__(self, done: int, final: bool = False) -> None:
         if not self.enabled or self.total == 0:  # (everything resumed: nothing to count)
@@ -334,6 +338,8 @@ def run(
     resume: bool = True,
     report: bool = True,
     on_progress: Callable[[int, int], Any] | None = None,
+    font_nodes: str = "free",
+    harmonize_only: bool = False,
 ) -> BatchResult:
     """Fair every curve of ``sources`` into ``out``, on Dask or in this process.
 
@@ -359,22 +365,41 @@ def run(
         The progress line (curves per second) on stderr; "auto": when stderr is a terminal.
     resume : bool, default True
         Skip curves whose output is there for the same input and options.
+    font_nodes, harmonize_only
+        The font mode's ``nodes`` and ``harmonize_only`` (:func:`fairspline.fonts.fair_glyph`).
+
+    Font mode: when ``options.formats`` names a font format (``ufo``, ``ttf``, ``otf``), every
+    font source (``.ufo``, ``.ttf``, ``.otf``, given or found in a directory) is faired glyph
+    by glyph -- one Dask task per glyph -- within ``options.tolerance`` font units (default
+    ``relative_tolerance`` of the em) and written to ``out/fonts/STEM.FMT`` in each font format
+    (:func:`.fonts.run_family`); its rows (one per glyph) join the report, and
+    ``out/fonts/report.csv`` holds the full per-glyph rows.  The other sources and formats go
+    through the curve pipeline.  Font mode does not resume: its glyphs are faired every run.
 
     Returns
     -------
     BatchResult
     """
+    from .fonts import FONT_FORMATS
     from .report import write_outlines, write_report
     from .sources import expand
 
     opts = (options or Options()).check()
+    font_formats = tuple(f for f in opts.formats if f in FONT_FORMATS)
+    font_paths: list[Path] = []
+    if font_formats:
+        from .fonts import font_sources
+
+        font_paths, rest = font_sources(sources)
+        sources = rest
+        opts.formats = tuple(f for f in opts.formats if f not in FONT_FORMATS)
     outdir = Path(out)
     outdir.mkdir(parents=True, exist_ok=True)
-    entities, errors = expand(sources, chars)
+    entities, errors = expand(sources, chars) if (sources or not font_paths) else ([], [])
     items = items_from_entities(entities, angle=opts.angle, curve_angle=opts.curve_angle, ends=opts.ends)
     tasks = _tasks(items)
     rows, todo = _resumed(outdir, tasks, opts.fingerprint(), resume)
-    cl, cluster, n_workers = _client(client, scheduler, workers) if todo else (None, None, 1)
+    cl, cluster, n_workers = _client(client, scheduler, workers) if (todo or font_paths) else (None, None, 1)
     size = chunk_size or default_chunk_size(len(todo), n_workers)
     chunks = [todo[i : i + size] for i in range(0, len(todo), size)]
     bar = ProgressLine(len(todo), progress)
@@ -387,19 +412,61 @@ def run(
                 tally.add(process_chunk(chunk, options_doc, str(outdir)))
         else:
             _on_dask(cl, n_workers, chunks, options_doc, str(outdir), tally.add)
+        if font_paths:
+            font_rows, font_full, font_errors = _fonts(font_paths, outdir, font_formats, opts, chars, font_nodes,
+                                                       harmonize_only, cl, progress)  # fmt: skip
         elapsed = time.perf_counter() - t0
         bar(tally.done, final=True)  # (before the cluster is closed: its shutdown is not the batch's rate)
     finally:
         _close(cl, cluster, client)
     ordered = [rows[t["key"]] for t in tasks]
     source_errors = [{"source": e.source, "error": e.error} for e in errors]
-    result = BatchResult(ordered, source_errors, outdir, elapsed, tally.done, len(tasks) - len(todo), len(chunks), size,
+    done = tally.done
+    if font_paths:
+        ordered += font_rows
+        source_errors += font_errors
+        done += len(font_rows)
+        _font_report(outdir, font_full)
+    result = BatchResult(ordered, source_errors, outdir, elapsed, done, len(tasks) - len(todo), len(chunks), size,
                          n_workers)
     if report:
         redone = {r["outline"] for r in ordered if not r["resumed"]}
         write_outlines(outdir, items, redone, opts.formats)
         write_report(outdir, ordered, source_errors)
     return result
+
+
+def _fonts(paths: list[Path], out: Path, formats: tuple[str, ...], opts: Options, chars: str | None, nodes: str,
+           harmonize_only: bool, cl: Any, progress: Any) -> tuple[list[dict], list[dict], list[dict]]:
+    """The font mode (:func:`.fonts.run_family`) with the batch's progress line."""
+    from .fonts import run_family
+
+    bar = ProgressLine(0, progress, unit="glyphs")
+
+    def tick(done: int, total: int, name: str) -> None:
+        bar.total = total
+        bar(done, final=done == total)
+
+    return run_family(paths, out, formats, tolerance=opts.tolerance, relative_tolerance=opts.relative_tolerance,
+                      chars=chars, nodes=nodes, harmonize_only=harmonize_only, client=cl, thumbnails=opts.thumbnails,
+                      progress=tick)  # fmt: skip
+
+
+def _font_report(out: Path, rows: list[dict]) -> None:
+    """``out/fonts/report.csv``: the font mode's full per-glyph rows."""
+    import csv
+    import io as _io
+
+    from ..io import atomic_write
+    from .fonts import FONT_ROW_FIELDS
+
+    buf = _io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=FONT_ROW_FIELDS, extrasaction="ignore", lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: "" if r.get(k) is None else r.get(k) for k in FONT_ROW_FIELDS})
+    (out / "fonts").mkdir(parents=True, exist_ok=True)
+    atomic_write(out / "fonts" / "report.csv", buf.getvalue(), force=True)
 
 
 def _tasks(items: list[Item]) -> list[dict]:

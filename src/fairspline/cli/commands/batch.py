@@ -22,14 +22,15 @@ def recipe_from_args(args: argparse.Namespace) -> dict | None:
 
 
 def _formats(text: str) -> tuple[str, ...]:
+    from ...batch.fonts import FONT_FORMATS
     from ...batch.pipeline import FORMATS
 
     fmts = tuple(f.strip().lower() for f in text.split(",") if f.strip())
     aliases = {"stp": "step", "igs": "iges", "rhino": "3dm"}
     fmts = tuple(aliases.get(f, f) for f in fmts)
-    bad = [f for f in fmts if f not in FORMATS]
+    bad = [f for f in fmts if f not in FORMATS + FONT_FORMATS]
     if bad:
-        raise argparse.ArgumentTypeError(f"must be a comma-separated list of {', '.join(FORMATS)}; got {text!r}")
+        raise argparse.ArgumentTypeError(f"must be a comma-separated list of {', '.join(FORMATS + FONT_FORMATS)}; got {text!r}")
     return fmts
 
 
@@ -42,6 +43,7 @@ class Batch(Command):
   fairspline batch 'contours/*.geojson' --out faired --to dxf,svg --workers 2
   fairspline batch DejaVuSans.ttf --chars ABCabc --out glyphs --to svg
   fairspline batch sections.step --out faired --scheduler tcp://10.0.0.5:8786
+  fairspline batch Regular.ufo Bold.ttf --out family --to ufo,ttf --tolerance 2   # font mode
 
 Each outline is split at its corners (--angle) into smooth runs; each run is interpolated
 (points) or taken as it is (curves), faired -- automatically within --tolerance (default 1e-3
@@ -55,7 +57,14 @@ DIR/report.parquet and DIR/report.csv hold one row per curve; DIR/index.html is 
 with before/after curvature combs, sortable by deviation and improvement.  A second run over
 the same DIR skips every curve whose output is there for the same input and options; a curve
 that fails is recorded with its error and the batch goes on.  The exit status is 1 when a
-source or a curve failed."""
+source or a curve failed.
+
+Font mode (--to naming ufo, ttf or otf): every font source (.ufo, .ttf, .otf) is faired as
+'fairspline font' does, one Dask task per glyph, within --tolerance font units (default
+--relative-tolerance of the em), with --nodes and --harmonize-only, and written to
+DIR/fonts/STEM.ufo|.ttf|.otf (a UFO as any of them; a TTF as ttf or ufo; an OTF as otf or
+ufo).  Each glyph is one row of the report (DIR/fonts/report.csv has the full per-glyph
+columns); fonts are faired anew on every run (no resume)."""
 
     @staticmethod
     def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -79,6 +88,8 @@ source or a curve failed."""
         p.add_argument("--max-iterations", type=int_option(0), default=None, metavar="N", help="iteration limit with a target (default 100)")
         p.add_argument("--target-rtol", type=positive, default=None, metavar="R", help="rms relative radius error at which a target counts as met")
         add_target_options(p, required=False)
+        p.add_argument("--nodes", choices=("free", "fixed"), default="free", help="font mode: nodes placed anew (free) or every on-curve node kept (fixed)")
+        p.add_argument("--harmonize-only", action="store_true", help="font mode: no fairing, only make smooth nodes G2 within the tolerance")
         p.add_argument("--no-resume", action="store_true", help="redo every curve, even those whose output is there")
         p.add_argument("--no-thumbnails", action="store_true", help="no gallery thumbnails")
         p.add_argument("--progress", choices=("auto", "always", "never"), default="auto", help="progress line (curves per second) on stderr; auto: on a terminal")
@@ -94,7 +105,8 @@ source or a curve failed."""
             samples=args.samples, target_rtol=args.target_rtol, thumbnails=not args.no_thumbnails,
         )  # fmt: skip
         res = batch.run(args.sources, args.out, options=opts, scheduler=args.scheduler, workers=args.workers,
-                        chunk_size=args.chunk_size, chars=args.chars, progress=args.progress, resume=not args.no_resume)  # fmt: skip
+                        chunk_size=args.chunk_size, chars=args.chars, progress=args.progress, resume=not args.no_resume,
+                        font_nodes=args.nodes, harmonize_only=args.harmonize_only)  # fmt: skip
         if not args.quiet:
             counts: dict[str, int] = {}
             for r in res.rows:
