@@ -28,6 +28,7 @@ from ..errors import FormatError, InvalidInputError
 
 __all__ = ["FONT_SUFFIXES", "FONT_FORMATS", "FONT_ROW_FIELDS", "api", "output_kinds", "check_font_output", "open_font",
            "select_glyphs", "fair_glyph_row", "write_font", "summarize", "summary_text", "run_font", "fair_masters_rows", "kind_of",
+           "write_verified",
            "shim_write_ufo", "shim_write_ttf", "shim_write_otf", "font_sources", "batch_row", "run_family"]
 
 #: Suffixes read as fonts by the font command and by batch's font mode.
@@ -180,12 +181,51 @@ def fair_glyph_row(glyph: Any, tolerance: float, nodes: str = "free", harmonize_
 
 
 # ------------------------------------------------------------------------------- writing
-def write_font(font: Any, path: str | os.PathLike, force: bool = False) -> Path:
-    """Write ``font`` (with its replaced glyphs) as the kind of ``path``'s suffix, atomically."""
+def write_font(font: Any, path: str | os.PathLike, force: bool = False, max_error: float | None = None) -> Path:
+    """Write ``font`` (with its replaced glyphs) as the kind of ``path``'s suffix, atomically;
+    ``max_error``: of the quadratic conversion of a TTF, in font units."""
     F = api()
     kind = kind_of(path)
-    writer = {"ufo": F.write_ufo, "ttf": F.write_ttf, "otf": F.write_otf}[kind]
+    if kind == "ttf":
+        return Path(F.write_ttf(font, path, max_error=max_error, force=force))
+    writer = {"ufo": F.write_ufo, "otf": F.write_otf}[kind]
     return Path(writer(font, path, force=force))
+
+
+def write_verified(font: Any, path: str | os.PathLike, rows: Sequence[dict], force: bool = False, *,
+                   keep_max: bool = False) -> Path:
+    """Write ``font``, then read the file back and measure every changed glyph against the glyph
+    as read (:func:`fairspline.fonts.measure_deviation`): the rows' ``deviation`` becomes that of
+    the file (a TTF's quadratics included).  A glyph found beyond its row's tolerance is put back
+    as read, its row marked failed, and the font written again.  ``keep_max``: the rows already
+    hold the deviation of another file of the same glyphs; the larger is kept.
+
+    The quadratic conversion of a TTF gets what the fairing left of the tolerance (at least a
+    hundredth of it).
+    """
+    F = api()
+    by_name = {r["glyph"]: r for r in rows}
+    changed = [n for n in font.changed if n in by_name]
+    budget = min((float(by_name[n]["tolerance"]) - float(by_name[n]["deviation"] or 0.0) for n in changed), default=None)
+    tol_min = min((float(by_name[n]["tolerance"]) for n in changed), default=1.0)
+    max_error = None if budget is None else max(0.9 * budget, 0.01 * tol_min)
+    out = write_font(font, path, force, max_error)
+    if not changed:
+        return out
+    written = F.read_font(out)
+    reverted = []
+    for n in changed:
+        row = by_name[n]
+        dev = float(F.measure_deviation(font.original(n), written[n]))
+        row["deviation"] = max(dev, float(row["deviation"] or 0.0)) if keep_max else dev
+        if not dev <= float(row["tolerance"]):
+            reverted.append(n)
+            row.update(status="failed", error=f"deviation {dev:.4g} in the written font exceeds the tolerance; glyph kept")
+    if reverted:
+        for n in reverted:
+            font.changed.pop(n, None)
+        out = write_font(font, out, True, max_error)
+    return out
 
 
 def _replace_dir(tmp: Path, dest: Path, force: bool) -> None:
@@ -254,7 +294,8 @@ def shim_write_ttf(font: Any, path: str | os.PathLike, *, max_error: float | Non
     if font.kind == "ufo":
         import ufo2ft  # type: ignore[import-untyped]
 
-        return _write_binary(ufo2ft.compileTTF(_ufo_with_changes(font)), dest, force)
+        rel = (max_error if max_error is not None else font.units_per_em / 1000.0) / font.units_per_em
+        return _write_binary(ufo2ft.compileTTF(_ufo_with_changes(font), cubicConversionError=rel), dest, force)
     if font.kind != "ttf":
         raise InvalidInputError(f"font must be a TTF or UFO to be written as TTF; got {font.kind}")
     tt = font.copy_source()
@@ -549,8 +590,8 @@ def run_family(paths: Sequence[Path], out: Path, formats: Sequence[str], *, tole
         if client is None:
             jobs.append((path, font, tol, None, names))
         else:
-            futs = [client.submit(fair_glyph_row, font[n], tol, nodes, harmonize_only, None, path.name, pure=False) for n in names]
-            jobs.append((path, font, tol, futs, names))
+            sent = [client.submit(fair_glyph_row, font[n], tol, nodes, harmonize_only, None, path.name, pure=False) for n in names]
+            jobs.append((path, font, tol, sent, names))
     for path, font, tol, futs, names in jobs:
         results = []
         for i, n in enumerate(names):
@@ -558,30 +599,37 @@ def run_family(paths: Sequence[Path], out: Path, formats: Sequence[str], *, tole
             results.append((row, glyph))
             tick(0, 0, n)
         stem = path.stem if path.stem else path.name
+        befores = {row["glyph"]: font[row["glyph"]] for row, _ in results}
         for row, glyph in results:
-            key = f"{safe_name(stem)}/{safe_name(row['glyph'])}"
-            before = font[row["glyph"]]
             if glyph is not None:
                 font.replace(glyph)
-            if thumbnails and row["status"] != "failed" and before.contours:
-                from ..io import atomic_write
-
-                thumb = out / "thumbs" / f"{key}.svg"
-                thumb.parent.mkdir(parents=True, exist_ok=True)
-                atomic_write(thumb, glyph_thumbnail_svg(before, glyph if glyph is not None else before), force=True)
-            rows.append(batch_row(row, path, key))
-            full.append(row)
+        frows = [row for row, _ in results]
         try:
             fontdir.mkdir(parents=True, exist_ok=True)
-            for fmt in formats:
+            for k, fmt in enumerate(formats):
                 target = fontdir / f"{stem}.{fmt}"
                 if fmt == "ufo" and font.kind != "ufo":
                     conv = open_font(path, "ufo")
                     for g in font.changed.values():
                         conv.replace(g)
-                    write_font(conv, target, force=True)
+                    write_verified(conv, target, frows, force=True, keep_max=k > 0)
+                    for n in [n for n in font.changed if n not in conv.changed]:  # put back in the other formats too
+                        font.changed.pop(n)
                 else:
-                    write_font(font, target, force=True)
+                    write_verified(font, target, frows, force=True, keep_max=k > 0)
         except Exception as exc:
             errors.append({"source": str(path), "error": f"not written: {type(exc).__name__}: {' '.join(str(exc).split())}"})
+            for row in frows:
+                row.update(status="failed", error=row.get("error") or "the font was not written")
+        for row in frows:
+            key = f"{safe_name(stem)}/{safe_name(row['glyph'])}"
+            before = befores[row["glyph"]]
+            if thumbnails and row["status"] != "failed" and before.contours:
+                from ..io import atomic_write
+
+                thumb = out / "thumbs" / f"{key}.svg"
+                thumb.parent.mkdir(parents=True, exist_ok=True)
+                atomic_write(thumb, glyph_thumbnail_svg(before, font[row["glyph"]]), force=True)
+            rows.append(batch_row(row, path, key))
+            full.append(row)
     return rows, full, errors

@@ -128,7 +128,7 @@ is 1 when a glyph failed (it is kept unchanged in the output)."""
             bar.close()
         pairs = [(before[r["glyph"]], font[r["glyph"]], r) for r in rows if r["glyph"] in before]
         with _Outputs() as outs:
-            outs.add(Path(args.output), lambda: bf.write_font(font, args.output, force=args.force))
+            outs.add(Path(args.output), lambda: bf.write_verified(font, args.output, rows, force=args.force))
             _write_side_outputs(args, outs, rows, pairs)
         return _finish(args, rows, [args.output])
 
@@ -170,6 +170,8 @@ def _write_side_outputs(args: argparse.Namespace, outs: _Outputs, rows: list[dic
         outs.add(Path(args.report), lambda: _write_report(args.report, rows, bf.summarize(rows), args.force))
     if args.gallery is not None:
         from ...batch.font_gallery import write_gallery
+
+        pairs = [(b, a, r) for b, a, r in pairs if r["status"] != "failed"]  # (a glyph put back after writing)
 
         outs.add(Path(args.gallery), lambda: write_gallery(args.gallery, pairs, force=args.force,
                                                            title=f"fairspline font: {', '.join(args.inputs or args.masters)}"))
@@ -242,8 +244,18 @@ def _masters(args: argparse.Namespace, sources: list[str]) -> int:
     flat = [r for rs in rows for r in rs]
     try:
         with _Outputs() as outs:
-            for f, t in zip(fonts, targets):
-                outs.add(t, lambda f=f, t=t: bf.write_font(f, t, force=args.force))
+            for f, t, rs in zip(fonts, targets, rows):
+                outs.add(t, lambda f=f, t=t, rs=rs: bf.write_verified(f, t, rs, force=args.force))
+            put_back = {r["glyph"] for rs in rows for r in rs if r["status"] == "failed"}
+            again = [(f, t) for f, t in zip(fonts, targets) if put_back & set(f.changed)]
+            for f, t in again:  # a glyph put back in one master is put back in all: they still interpolate
+                for n in put_back:
+                    f.changed.pop(n, None)
+                bf.write_font(f, t, force=True)
+            for rs in rows:
+                for r in rs:
+                    if r["glyph"] in put_back and r["status"] != "failed":
+                        r.update(status="failed", error="put back as read: it failed in another master")
             _write_side_outputs(args, outs, flat, pairs)
     except BaseException:
         if created:

@@ -1,0 +1,131 @@
+"""Test fonts and independent outline measures for the font command and batch's font mode.
+
+The test font is a subset of DejaVu Sans (shipped by matplotlib; Bitstream Vera licence, free
+to copy and modify with the name changed -- a test fixture only) made with fontTools.subset:
+glyphs O S a e six.  Outlines are measured with fontTools' own pens only: every segment is
+sampled at most SPACING font units apart, and the two-sided distance between two outlines is
+the larger of the nearest-sample distances both ways (scipy's k-d tree), which overestimates
+the true distance by at most SPACING / 2.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+SPACING = 0.2
+GLYPHS = ["O", "S", "a", "e", "six"]
+
+
+def make_subset(path: Path) -> Path:
+    import matplotlib
+    from fontTools import subset
+    from fontTools.ttLib import TTFont
+
+    src = Path(matplotlib.get_data_path()) / "fonts" / "ttf" / "DejaVuSans.ttf"
+    opts = subset.Options()
+    opts.glyph_names = True
+    opts.notdef_outline = True
+    opts.drop_tables += ["FFTM"]
+    font = TTFont(src)
+    sub = subset.Subsetter(opts)
+    sub.populate(glyphs=GLYPHS)
+    sub.subset(font)
+    font.save(path)
+    return path
+
+
+def make_ufo(ttf: Path, path: Path) -> Path:
+    """The subset as a UFO, converted by fontTools itself (a point pen into ufoLib2 glyphs)."""
+    import ufoLib2
+    from fontTools.pens.pointPen import SegmentToPointPen
+    from fontTools.ttLib import TTFont
+
+    tt = TTFont(ttf)
+    ufo = ufoLib2.Font()
+    ufo.info.unitsPerEm = tt["head"].unitsPerEm
+    ufo.info.familyName, ufo.info.styleName = "FairTest", "Regular"
+    ufo.info.ascender, ufo.info.descender = tt["hhea"].ascent, tt["hhea"].descent
+    gs = tt.getGlyphSet()
+    cmap = {}
+    for code, name in tt.getBestCmap().items():
+        cmap.setdefault(name, []).append(code)
+    for name in tt.getGlyphOrder():
+        g = ufo.newGlyph(name)
+        g.width = tt["hmtx"][name][0]
+        g.unicodes = cmap.get(name, [])
+        gs[name].draw(SegmentToPointPen(g.getPointPen()))
+    ufo.glyphOrder = tt.getGlyphOrder()
+    ufo.save(path)
+    return path
+
+
+class _Sampler:
+    """A fontTools segment pen turning every segment into samples at most SPACING apart."""
+
+    def __init__(self) -> None:
+        from fontTools.pens.basePen import BasePen
+
+        outer = self
+
+        class Pen(BasePen):
+            def _moveTo(self, p):
+                outer.cur = np.asarray(p, float)
+                outer.start = outer.cur
+                outer.contours.append([outer.cur[None]])
+
+            def _lineTo(self, p):
+                outer.seg(np.array([outer.cur, p], float))
+
+            def _curveToOne(self, p1, p2, p3):
+                outer.seg(np.array([outer.cur, p1, p2, p3], float))
+
+            def _qCurveToOne(self, p1, p2):
+                outer.seg(np.array([outer.cur, p1, p2], float))
+
+            def _closePath(self):
+                if np.linalg.norm(outer.cur - outer.start) > 0:
+                    outer.seg(np.array([outer.cur, outer.start]))
+
+        self.pen = Pen(None)
+        self.contours: list[list[np.ndarray]] = []
+
+    def seg(self, ctrl: np.ndarray) -> None:
+        n = len(ctrl) - 1
+        length = float(np.sum(np.linalg.norm(np.diff(ctrl, axis=0), axis=1)))  # >= the arc length
+        m = max(2, math.ceil(length / SPACING) + 1)
+        u = np.linspace(0, 1, m)[:, None]
+        pts = sum(math.comb(n, i) * u**i * (1 - u) ** (n - i) * ctrl[i] for i in range(n + 1))
+        self.contours[-1].append(pts[1:])
+        self.cur = ctrl[-1]
+
+
+def samples_of(draw) -> list[np.ndarray]:
+    """Per contour, dense samples of a glyph drawn by ``draw(pen)`` (a fontTools segment pen)."""
+    s = _Sampler()
+    draw(s.pen)
+    return [np.vstack(c) for c in s.contours]
+
+
+def distance(a: list[np.ndarray], b: list[np.ndarray]) -> float:
+    """Two-sided distance between two sampled outlines (all contours together)."""
+    from scipy.spatial import cKDTree
+
+    A, B = np.vstack(a), np.vstack(b)
+    return float(max(cKDTree(B).query(A)[0].max(), cKDTree(A).query(B)[0].max()))
+
+
+def ttf_samples(path: Path, name: str) -> list[np.ndarray]:
+    from fontTools.ttLib import TTFont
+
+    gs = TTFont(path).getGlyphSet()
+    return samples_of(gs[name].draw)
+
+
+def ufo_samples(path: Path, name: str) -> list[np.ndarray]:
+    import ufoLib2
+
+    ufo = ufoLib2.Font.open(path)
+    return samples_of(ufo[name].draw)
