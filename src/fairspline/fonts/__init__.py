@@ -80,3 +80,17 @@ angle=2.0, progress=None) -> FontReport``
     harmonized), and qcurve segments are converted jointly, so node count, types and segment
     order stay identical and the masters still interpolate.
 """
+
+from __future__ import annotations
+
+from .fairglyph import GlyphReport, GlyphResult, fair_glyph
+from .font import FontReport, fair_font, fair_masters, write_font
+from .measure import count_curvature_extrema, measure_deviation, outline_deviation
+from .model import Component, Contour, Font, Glyph, Point, font_from_ufo, read_font, ttf_to_ufo
+from .write import to_ufo, write_otf, write_ttf, write_ufo
+
+__all__ = [
+    "Point", "Contour", "Component", "Glyph", "Font", "read_font", "font_from_ufo", "ttf_to_ufo",
+    "fair_glyph", "GlyphResult", "GlyphReport", "measure_deviation", "outline_deviation", "count_curvature_extrema",
+    "write_ufo", "write_ttf", "write_otf", "write_font", "to_ufo", "fair_font", "fair_masters", "FontReport",
+]  # fmt: skip
