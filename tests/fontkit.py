@@ -1,8 +1,8 @@
 """Test fonts and independent outline measures for the font command and batch's font mode.
 
-The test font is a subset of DejaVu Sans (shipped by matplotlib; Bitstream Vera licence, free
-to copy and modify with the name changed -- a test fixture only) made with fontTools.subset:
-glyphs O S a e six.  Outlines are measured with fontTools' own pens only: every segment is
+The test font is the subset of DejaVu Sans in tests/data/fonts/ (its README: the licence and
+how it was made), or, without it, one made here with fontTools.subset from matplotlib's copy:
+glyphs O S a e six at least.  Outlines are measured with fontTools' own pens only: every segment is
 sampled at most SPACING font units apart, and the two-sided distance between two outlines is
 the larger of the nearest-sample distances both ways (scipy's k-d tree), which overestimates
 the true distance by at most SPACING / 2.
@@ -19,7 +19,15 @@ SPACING = 0.2
 GLYPHS = ["O", "S", "a", "e", "six"]
 
 
+#: The fonts layer's corpus (tests/data/fonts/README.md): used when it is there.
+BUNDLED = Path(__file__).parent / "data" / "fonts" / "DejaVuSans-subset.ttf"
+
+
 def make_subset(path: Path) -> Path:
+    """The test font at ``path``: a copy of the bundled subset, or one made with fontTools.subset."""
+    if BUNDLED.is_file():
+        path.write_bytes(BUNDLED.read_bytes())
+        return path
     import matplotlib
     from fontTools import subset
     from fontTools.ttLib import TTFont

@@ -166,13 +166,24 @@ def test_font_masters_stay_compatible(fonts, tmp_path, capsys):
                 p.x, p.y = p.x * 1.1 + 3, p.y * 0.98
     f.save(bold)
     out = tmp_path / "masters"
-    code, _, err = run(capsys, "font", "--masters", ufo, bold, "-o", out, "--tolerance", TOL, "--glyphs", "e", "--harmonize-only")
-    assert code in (0, 1), err
+    code, _, err = run(capsys, "font", "--masters", ufo, bold, "-o", out, "--tolerance", TOL, "--glyphs", "O,e", "--harmonize-only")
+    assert code == 0, err
     a, b = ufoLib2.Font.open(out / ufo.name), ufoLib2.Font.open(out / "Bold.ufo")
     types = lambda g: [[p.segmentType for p in c] for c in g]  # noqa: E731
     for name in a.keys():
         assert types(a[name]) == types(b[name]), name
-    assert "font: 2 glyphs" in err.strip().splitlines()[-1]
+    assert err.strip().splitlines()[-1].startswith("font: 4 glyphs: ")
+    from fontTools.varLib import interpolatable
+
+    structural = ("glyph_missing", "path_count", "node_count", "node_incompatibility", "contour_order")
+
+    def problems(fonts):
+        found = interpolatable.test(fonts, glyphs=["O", "e"], names=["light", "bold"])
+        return [p["type"] for ps in found.values() for p in ps if p["type"] in structural]
+
+    assert problems([a, b]) == []
+    del b["e"][0].points[1]  # the check itself sees a broken pair
+    assert "node_count" in problems([a, b])
 
 
 # ------------------------------------------------------------------------------- errors

@@ -478,6 +478,9 @@ def fair_masters_rows(fonts: Sequence[Any], names: Sequence[str], tolerance: flo
             for r in rep.rows:
                 row = {k: r.get(k) for k in FONT_ROW_FIELDS}
                 row.update(font=label, tolerance=float(tolerance))
+                if row["status"] in ("incompatible", "kept") and r.get("contours"):
+                    row.update(status="failed", error=row.get("error") or row.get("notes")
+                               or f"{row['status']}: kept as read so that the masters interpolate")
                 rows.append(row)
             rows_all.append(rows)
             out = rep.font
@@ -592,13 +595,17 @@ def run_family(paths: Sequence[Path], out: Path, formats: Sequence[str], *, tole
         else:
             sent = [client.submit(fair_glyph_row, font[n], tol, nodes, harmonize_only, None, path.name, pure=False) for n in names]
             jobs.append((path, font, tol, sent, names))
+    seen: dict[str, int] = {}
     for path, font, tol, futs, names in jobs:
+        stem = path.stem or path.name
+        seen[stem] = seen.get(stem, 0) + 1
+        if seen[stem] > 1:  # Regular.ttf beside Regular.ufo: DIR/fonts/Regular_2.*
+            stem = f"{stem}_{seen[stem]}"
         results = []
         for i, n in enumerate(names):
             row, glyph = fair_glyph_row(font[n], tol, nodes, harmonize_only, None, path.name) if futs is None else futs[i].result()
             results.append((row, glyph))
             tick(0, 0, n)
-        stem = path.stem if path.stem else path.name
         befores = {row["glyph"]: font[row["glyph"]] for row, _ in results}
         for row, glyph in results:
             if glyph is not None:
