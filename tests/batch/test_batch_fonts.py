@@ -34,9 +34,9 @@ def family(tmp_path_factory):
 
 
 def test_batch_fairs_a_family_on_dask_one_task_per_glyph(dask_cluster, family, tmp_path):
+    import ufoLib2
     from dask.distributed import Client, get_task_stream
     from fontTools.ttLib import TTFont
-    import ufoLib2
 
     ttf, ufo = family
     out = tmp_path / "out"
