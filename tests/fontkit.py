@@ -83,6 +83,7 @@ class _Sampler:
                 outer.cur = np.asarray(p, float)
                 outer.start = outer.cur
                 outer.contours.append([outer.cur[None]])
+                outer.pieces.append([])
 
             def _lineTo(self, p):
                 outer.seg(np.array([outer.cur, p], float))
@@ -99,6 +100,7 @@ class _Sampler:
 
         self.pen = Pen(None)
         self.contours: list[list[np.ndarray]] = []
+        self.pieces: list[list[np.ndarray]] = []
 
     def seg(self, ctrl: np.ndarray) -> None:
         n = len(ctrl) - 1
@@ -107,6 +109,7 @@ class _Sampler:
         u = np.linspace(0, 1, m)[:, None]
         pts = sum(math.comb(n, i) * u**i * (1 - u) ** (n - i) * ctrl[i] for i in range(n + 1))
         self.contours[-1].append(pts[1:])
+        self.pieces[-1].append(ctrl)
         self.cur = ctrl[-1]
 
 
@@ -137,3 +140,36 @@ def ufo_samples(path: Path, name: str) -> list[np.ndarray]:
 
     ufo = ufoLib2.Font.open(path)
     return samples_of(ufo[name].draw)
+
+
+def _end_curvature(ctrl: np.ndarray, at_end: bool) -> tuple[float, np.ndarray]:
+    """Signed curvature and unit tangent at an end of a Bézier piece, from its end control
+    points: κ = (n − 1)/n · cross(d, e) / |d|³ with d the end leg and e the next one."""
+    p = ctrl[::-1] if at_end else ctrl
+    n = len(p) - 1
+    d, e = p[1] - p[0], p[2] - p[1]
+    k = (n - 1) / n * float(d[0] * e[1] - d[1] * e[0]) / float(np.linalg.norm(d)) ** 3
+    return (-k if at_end else k), (-d if at_end else d) / np.linalg.norm(d)
+
+
+def g2_joins(path: Path, name: str, angle: float = 2.0, rtol: float = 1e-3) -> tuple[int, int]:
+    """(smooth joins between curved pieces, of which G2) of a TTF glyph, drawn by fontTools
+    (its qcurves split at the implied on-curve points by BasePen)."""
+    from fontTools.ttLib import TTFont
+
+    s = _Sampler()
+    TTFont(path).getGlyphSet()[name].draw(s.pen)
+    xy = np.vstack([np.vstack(c) for c in s.contours])
+    size = float(np.hypot(*np.ptp(xy, axis=0)))
+    joins = g2 = 0
+    for pcs in s.pieces:
+        for a, b in zip(pcs, pcs[1:] + pcs[:1]):
+            if len(a) < 3 or len(b) < 3 or not (np.linalg.norm(a[-1] - a[-2]) > 0 and np.linalg.norm(b[1] - b[0]) > 0):
+                continue  # a line, or a handle on its node (no tangent there): not a smooth join
+            ka, ta = _end_curvature(a, True)
+            kb, tb = _end_curvature(b, False)
+            if np.degrees(np.arccos(np.clip(ta @ tb, -1, 1))) > angle:
+                continue
+            joins += 1
+            g2 += abs(ka - kb) / max(abs(ka), abs(kb), 1 / size) <= rtol
+    return joins, g2

@@ -102,6 +102,13 @@ def test_font_reports_progress_and_a_summary_that_matches_the_report(faired_ttf)
     assert "(tolerance 2, 2/2 within)" in summary
     # the rows' node counts are the files' on-curve points
     assert int(rows[0]["nodes_before"]) == 8  # DejaVu's O: two contours of 4 extreme points
+    # the G2 count is that of the written quadratics (cu2qu's joins are G1), measured here apart
+    out = report.with_name("faired.ttf")
+    for r in rows:
+        joins, g2 = fontkit.g2_joins(out, r["glyph"])
+        assert (int(r["smooth_nodes"]), int(r["g2_nodes"])) == (joins, g2), r["glyph"]
+    g2 = re.search(r"G2 at (\d+)/(\d+) smooth joins", summary)
+    assert (int(g2[1]), int(g2[2])) == (sum(int(r["g2_nodes"]) for r in rows), sum(int(r["smooth_nodes"]) for r in rows))
 
 
 def test_font_gallery_has_a_picture_per_glyph(faired_ttf):

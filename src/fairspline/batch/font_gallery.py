@@ -26,8 +26,10 @@ from ..errors import InvalidInputError
 
 __all__ = ["glyph_pieces", "piece_curvature", "glyph_figure", "write_gallery", "glyph_thumbnail_svg", "COMB_SAMPLES"]
 
-#: Comb stations per Bézier segment.
+#: Comb stations per Bézier segment of a glyph outline drawn as one (the outline's length shared out).
 COMB_SAMPLES = 24
+#: Comb stations along a whole glyph (shared out among its segments by length, 3 to 80 each).
+COMB_STATIONS = 400
 #: Comb lines are cut at this fraction of the glyph's size.
 COMB_CLIP = 1 / 3
 
@@ -79,11 +81,15 @@ def piece_curvature(p: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarra
 
 
 def _combs(pieces: list[list[np.ndarray]]) -> tuple[list[np.ndarray], np.ndarray, np.ndarray, np.ndarray]:
-    u = np.linspace(0.0, 1.0, COMB_SAMPLES)
+    """Outline polylines and comb stations, about evenly spaced along the outline (a short
+    segment gets few stations, so that the comb's density is not the node density)."""
+    lengths = [[float(np.sum(np.linalg.norm(np.diff(p, axis=0), axis=1))) for p in c] for c in pieces]
+    total = sum(sum(c) for c in lengths) or 1.0
     curves, pts, nrm, kap = [], [], [], []
-    for contour in pieces:
+    for contour, lens in zip(pieces, lengths):
         line = []
-        for p in contour:
+        for p, length in zip(contour, lens):
+            u = np.linspace(0.0, 1.0, int(np.clip(round(COMB_STATIONS * length / total), 3, 80)))
             xy, n, k = piece_curvature(p, u)
             line.append(xy)
             if len(p) > 2:

@@ -28,7 +28,7 @@ from ..errors import FormatError, InvalidInputError
 
 __all__ = ["FONT_SUFFIXES", "FONT_FORMATS", "FONT_ROW_FIELDS", "api", "output_kinds", "check_font_output", "open_font",
            "select_glyphs", "fair_glyph_row", "write_font", "summarize", "summary_text", "run_font", "fair_masters_rows", "kind_of",
-           "write_verified",
+           "write_verified", "g2_joins",
            "shim_write_ufo", "shim_write_ttf", "shim_write_otf", "font_sources", "batch_row", "run_family"]
 
 #: Suffixes read as fonts by the font command and by batch's font mode.
@@ -59,7 +59,7 @@ def api() -> SimpleNamespace:
     fonts = importlib.import_module("fairspline.fonts")
     where = {
         "read_font": "model", "font_from_ufo": "model", "ttf_to_ufo": "model", "Glyph": "model",
-        "fair_glyph": "fairglyph", "measure_deviation": "measure",
+        "fair_glyph": "fairglyph", "measure_deviation": "measure", "count_curvature_extrema": "measure",
     }  # fmt: skip
     ns: dict[str, Any] = {}
     for name, module in where.items():
@@ -193,15 +193,18 @@ def write_font(font: Any, path: str | os.PathLike, force: bool = False, max_erro
 
 
 def write_verified(font: Any, path: str | os.PathLike, rows: Sequence[dict], force: bool = False, *,
-                   keep_max: bool = False) -> Path:
+                   keep_max: bool = False, written_glyphs: dict | None = None) -> Path:
     """Write ``font``, then read the file back and measure every changed glyph against the glyph
     as read (:func:`fairspline.fonts.measure_deviation`): the rows' ``deviation`` becomes that of
     the file (a TTF's quadratics included).  A glyph found beyond its row's tolerance is put back
     as read, its row marked failed, and the font written again.  ``keep_max``: the rows already
     hold the deviation of another file of the same glyphs; the larger is kept.
 
-    The quadratic conversion of a TTF gets what the fairing left of the tolerance (at least a
-    hundredth of it).
+    The rows' ``nodes_after``, ``extrema_after``, ``smooth_nodes``, ``g2_nodes`` and
+    ``max_curvature_jump`` become those of the file too (:func:`g2_joins`: every join of two
+    curved pieces, a TrueType segment's implied on-curve points included).  The quadratic
+    conversion of a TTF gets what the fairing left of the tolerance (at least a hundredth of it).
+    ``written_glyphs``: filled with the changed glyphs as read back.
     """
     F = api()
     by_name = {r["glyph"]: r for r in rows}
@@ -216,14 +219,25 @@ def write_verified(font: Any, path: str | os.PathLike, rows: Sequence[dict], for
     reverted = []
     for n in changed:
         row = by_name[n]
-        dev = float(F.measure_deviation(font.original(n), written[n]))
+        glyph = written[n]
+        dev = float(F.measure_deviation(font.original(n), glyph))
         row["deviation"] = max(dev, float(row["deviation"] or 0.0)) if keep_max else dev
+        joins, g2, jump = g2_joins(glyph)
+        if keep_max and row.get("smooth_nodes") is not None:  # the worse of the files
+            g2 = min(g2, int(row["g2_nodes"])) if joins == int(row["smooth_nodes"]) else g2
+            jump = max(jump, float(row["max_curvature_jump"] or 0.0))
+        if written_glyphs is not None:
+            written_glyphs[n] = glyph
+        row.update(nodes_after=glyph.n_nodes, smooth_nodes=joins, g2_nodes=g2, max_curvature_jump=jump,
+                   extrema_after=sum(int(F.count_curvature_extrema(c)) for c in glyph.contours))
         if not dev <= float(row["tolerance"]):
             reverted.append(n)
             row.update(status="failed", error=f"deviation {dev:.4g} in the written font exceeds the tolerance; glyph kept")
     if reverted:
         for n in reverted:
             font.changed.pop(n, None)
+            if written_glyphs is not None:
+                written_glyphs.pop(n, None)
         out = write_font(font, out, True, max_error)
     return out
 
@@ -350,6 +364,43 @@ def shim_write_otf(font: Any, path: str | os.PathLike, *, force: bool = False) -
     return _write_binary(tt, dest, force)
 
 
+def g2_joins(glyph: Any, angle: float = 2.0, rtol: float = 1e-3) -> tuple[int, int, float]:
+    """(smooth joins, of which G2, the largest relative curvature jump) of a glyph as written.
+
+    Every join of two curved Bézier pieces whose tangents turn by at most ``angle`` degrees
+    counts, the implied on-curve points inside a TrueType segment included; G2 when
+    |κ₋ − κ₊| / max(|κ₋|, |κ₊|, 1/size) <= ``rtol`` (size: the glyph's bounding-box diagonal),
+    with κ from the pieces' control points (:func:`.font_gallery.piece_curvature`).
+    """
+    import numpy as np
+
+    from .font_gallery import glyph_pieces, piece_curvature
+
+    pcs = glyph_pieces(glyph)
+    allxy = [p for c in pcs for p in c]
+    if not allxy:
+        return 0, 0, 0.0
+    xy = np.vstack(allxy)
+    size = float(np.hypot(*np.ptp(xy, axis=0))) or 1.0
+    joins = g2 = 0
+    worst = 0.0
+    end, start = np.array([1.0]), np.array([0.0])
+    for contour in pcs:
+        for a, b in zip(contour, contour[1:] + contour[:1]):
+            if len(a) < 3 or len(b) < 3:
+                continue
+            _, na, ka = piece_curvature(a, end)
+            _, nb, kb = piece_curvature(b, start)
+            turn = float(np.degrees(np.arccos(np.clip(float(na[0] @ nb[0]), -1.0, 1.0))))
+            if turn > angle:
+                continue
+            jump = abs(float(ka[0]) - float(kb[0])) / max(abs(float(ka[0])), abs(float(kb[0])), 1.0 / size)
+            joins += 1
+            g2 += jump <= rtol
+            worst = max(worst, jump)
+    return joins, g2, worst
+
+
 # ------------------------------------------------------------------------------- summary
 def _median(xs: list[float]) -> float:
     return float(statistics.median(xs)) if xs else float("nan")
@@ -392,14 +443,15 @@ def _num(x: float) -> str:
 
 def summary_text(s: dict) -> str:
     """One line: glyphs faired, unchanged, failed; deviation median and worst against the
-    tolerance; nodes and curvature extrema before -> after; smooth nodes that are G2."""
+    tolerance; nodes and curvature extrema before -> after; smooth joins that are G2 (as measured
+    in the written file when the rows come from :func:`write_verified`)."""
     line = f"{s['glyphs']} glyph{'s' if s['glyphs'] != 1 else ''}: {s['faired']} faired, {s['unchanged']} unchanged, {s['failed']} failed"
     if s["measured"]:
         line += (f"; deviation median {_num(s['deviation_median'])}, worst {_num(s['deviation_max'])} "
                  f"(tolerance {_num(s['tolerance'])}, {s['within_tolerance']}/{s['measured']} within)"
                  f"; nodes {s['nodes_before']} -> {s['nodes_after']}"
                  f"; curvature extrema {s['extrema_before']} -> {s['extrema_after']}"
-                 f"; G2 at {s['g2_nodes']}/{s['smooth_nodes']} smooth nodes")  # fmt: skip
+                 f"; G2 at {s['g2_nodes']}/{s['smooth_nodes']} smooth joins")  # fmt: skip
     return line
 
 
@@ -611,6 +663,7 @@ def run_family(paths: Sequence[Path], out: Path, formats: Sequence[str], *, tole
             if glyph is not None:
                 font.replace(glyph)
         frows = [row for row, _ in results]
+        written: dict[str, Any] = {}  # the glyphs as read back from the last file written
         try:
             fontdir.mkdir(parents=True, exist_ok=True)
             for k, fmt in enumerate(formats):
@@ -619,11 +672,11 @@ def run_family(paths: Sequence[Path], out: Path, formats: Sequence[str], *, tole
                     conv = open_font(path, "ufo")
                     for g in font.changed.values():
                         conv.replace(g)
-                    write_verified(conv, target, frows, force=True, keep_max=k > 0)
+                    write_verified(conv, target, frows, force=True, keep_max=k > 0, written_glyphs=written)
                     for n in [n for n in font.changed if n not in conv.changed]:  # put back in the other formats too
                         font.changed.pop(n)
                 else:
-                    write_verified(font, target, frows, force=True, keep_max=k > 0)
+                    write_verified(font, target, frows, force=True, keep_max=k > 0, written_glyphs=written)
         except Exception as exc:
             errors.append({"source": str(path), "error": f"not written: {type(exc).__name__}: {' '.join(str(exc).split())}"})
             for row in frows:
@@ -636,7 +689,7 @@ def run_family(paths: Sequence[Path], out: Path, formats: Sequence[str], *, tole
 
                 thumb = out / "thumbs" / f"{key}.svg"
                 thumb.parent.mkdir(parents=True, exist_ok=True)
-                atomic_write(thumb, glyph_thumbnail_svg(before, font[row["glyph"]]), force=True)
+                atomic_write(thumb, glyph_thumbnail_svg(before, written.get(row["glyph"], font[row["glyph"]])), force=True)
             rows.append(batch_row(row, path, key))
             full.append(row)
     return rows, full, errors

@@ -66,12 +66,13 @@ class Font(Command):
   fairspline font Light.ufo Bold.ufo -o faired/ --tolerance 1        # masters: one output per master
 
 Each contour is split at its corner nodes (kept in place with their angle) and its lines; each
-smooth run is faired within --tolerance font units and written back as few cubic Béziers
-(quadratics, through cu2qu, in a TTF), smooth nodes G2.  --nodes fixed keeps every on-curve
-node and moves only the handles; --harmonize-only does no fairing, it only makes smooth nodes
-G2 (moving them along their handles by at most the tolerance).  The deviation of every glyph
-is measured afterwards (two-sided distance between the outlines); a glyph found farther than
-the tolerance is kept as it was and counted as failed.  Anchors, components, advance widths,
+smooth run is faired within --tolerance font units and written back as few cubic Béziers with
+G2 joins (a TTF gets quadratics through cu2qu: G1 joins, as the summary's G2 count shows).
+--nodes fixed keeps every on-curve node and moves only the handles; --harmonize-only does no
+fairing, it only makes smooth nodes G2 (moving them along their handles by at most the
+tolerance).  The written file is read back and every faired glyph measured against the input
+(two-sided distance between the outlines, nodes, curvature extrema, G2 joins); a glyph found
+farther than the tolerance is put back as it was and counted as failed.  Anchors, components, advance widths,
 kerning and every other table or field pass through untouched.  Input and output kinds: a UFO
 writes .ufo, .ttf or .otf; a TTF .ttf or .ufo; an OTF .otf or .ufo.  Several input fonts (or
 --masters) are masters of one design: every glyph is faired with its nodes fixed so that the
@@ -126,9 +127,11 @@ is 1 when a glyph failed (it is kept unchanged in the output)."""
                                        angle=args.angle, label=Path(sources[0]).name, progress=bar)  # fmt: skip
         finally:
             bar.close()
-        pairs = [(before[r["glyph"]], font[r["glyph"]], r) for r in rows if r["glyph"] in before]
+        written: dict[str, Any] = {}
         with _Outputs() as outs:
-            outs.add(Path(args.output), lambda: bf.write_verified(font, args.output, rows, force=args.force))
+            outs.add(Path(args.output), lambda: bf.write_verified(font, args.output, rows, force=args.force,
+                                                                  written_glyphs=written))  # fmt: skip
+            pairs = [(before[r["glyph"]], written[r["glyph"]], r) for r in rows if r["glyph"] in written]
             _write_side_outputs(args, outs, rows, pairs)
         return _finish(args, rows, [args.output])
 
@@ -240,12 +243,12 @@ def _masters(args: argparse.Namespace, sources: list[str]) -> int:
                                          progress=font_progress(args.progress))  # fmt: skip
     created = not outdir.exists()
     outdir.mkdir(exist_ok=True)
-    pairs = [(b[r["glyph"]], f[r["glyph"]], r) for f, b, rs in zip(fonts, befores, rows) for r in rs if r["glyph"] in b]
     flat = [r for rs in rows for r in rs]
+    written: list[dict[str, Any]] = [{} for _ in fonts]
     try:
         with _Outputs() as outs:
-            for f, t, rs in zip(fonts, targets, rows):
-                outs.add(t, lambda f=f, t=t, rs=rs: bf.write_verified(f, t, rs, force=args.force))
+            for f, t, rs, w in zip(fonts, targets, rows, written):
+                outs.add(t, lambda f=f, t=t, rs=rs, w=w: bf.write_verified(f, t, rs, force=args.force, written_glyphs=w))
             put_back = {r["glyph"] for rs in rows for r in rs if r["status"] == "failed"}
             again = [(f, t) for f, t in zip(fonts, targets) if put_back & set(f.changed)]
             for f, t in again:  # a glyph put back in one master is put back in all: they still interpolate
@@ -256,6 +259,8 @@ def _masters(args: argparse.Namespace, sources: list[str]) -> int:
                 for r in rs:
                     if r["glyph"] in put_back and r["status"] != "failed":
                         r.update(status="failed", error="put back as read: it failed in another master")
+            pairs = [(b[r["glyph"]], w[r["glyph"]], r) for b, w, rs in zip(befores, written, rows) for r in rs
+                     if r["glyph"] in b and r["glyph"] in w and r["status"] != "failed"]  # fmt: skip
             _write_side_outputs(args, outs, flat, pairs)
     except BaseException:
         if created:
