@@ -33,7 +33,7 @@ def family(tmp_path_factory):
     return ttf, ufo
 
 
-def test_batch_fairs_a_family_on_dask_one_task_per_glyph(dask_cluster, family, tmp_path):
+def test_batch_fairs_a_family_on_dask_one_task_per_glyph(dask_cluster, family, tmp_path, capsys):
     import ufoLib2
     from dask.distributed import Client, get_task_stream
     from fontTools.ttLib import TTFont
@@ -75,6 +75,10 @@ def test_batch_fairs_a_family_on_dask_one_task_per_glyph(dask_cluster, family, t
     assert "DejaVuSans-subset/O" in (out / "index.html").read_text()
 
 
+    # the command line, on the same cluster (one cluster per file keeps it well under a minute)
+    cli_font_mode(dask_cluster, family, tmp_path, capsys)
+
+
 def client_workers(cluster):
     from dask.distributed import Client
 
@@ -82,7 +86,7 @@ def client_workers(cluster):
         return list(c.scheduler_info()["workers"])
 
 
-def test_batch_font_mode_from_the_command_line(dask_cluster, family, tmp_path, capsys):
+def cli_font_mode(dask_cluster, family, tmp_path, capsys):
     ttf, ufo = family
     out = tmp_path / "cli"
     code = main(["batch", str(ufo), "--out", str(out), "--to", "ttf,otf", "--tolerance", str(TOL), "--chars", "Se",

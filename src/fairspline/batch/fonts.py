@@ -414,7 +414,7 @@ def summarize(rows: Iterable[dict]) -> dict:
     for r in rows:
         counts[r["status"]] = counts.get(r["status"], 0) + 1
     measured = [r for r in rows if r["status"] not in ("failed",) and r.get("deviation") is not None]
-    devs = [float(r["deviation"]) for r in measured]
+    devs = [float(r["deviation"]) for r in measured if r["status"] in ("faired", "harmonized")]  # of the glyphs changed
     tol = max((float(r["tolerance"]) for r in rows if r.get("tolerance") is not None), default=float("nan"))
     s = {
         "glyphs": len(rows),
@@ -447,7 +447,7 @@ def summary_text(s: dict) -> str:
     in the written file when the rows come from :func:`write_verified`)."""
     line = f"{s['glyphs']} glyph{'s' if s['glyphs'] != 1 else ''}: {s['faired']} faired, {s['unchanged']} unchanged, {s['failed']} failed"
     if s["measured"]:
-        line += (f"; deviation median {_num(s['deviation_median'])}, worst {_num(s['deviation_max'])} "
+        line += (f"; faired glyphs' deviation median {_num(s['deviation_median'])}, worst {_num(s['deviation_max'])} "
                  f"(tolerance {_num(s['tolerance'])}, {s['within_tolerance']}/{s['measured']} within)"
                  f"; nodes {s['nodes_before']} -> {s['nodes_after']}"
                  f"; curvature extrema {s['extrema_before']} -> {s['extrema_after']}"
