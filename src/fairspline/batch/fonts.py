@@ -16,9 +16,7 @@ from __future__ import annotations
 
 import math
 import os
-import shutil
 import statistics
-import tempfile
 import time
 from pathlib import Path
 from types import SimpleNamespace
@@ -29,7 +27,7 @@ from ..errors import FormatError, InvalidInputError
 __all__ = ["FONT_SUFFIXES", "FONT_FORMATS", "FONT_ROW_FIELDS", "api", "output_kinds", "check_font_output", "open_font",
            "select_glyphs", "fair_glyph_row", "write_font", "summarize", "summary_text", "run_font", "fair_masters_rows", "kind_of",
            "write_verified", "g2_joins",
-           "shim_write_ufo", "shim_write_ttf", "shim_write_otf", "font_sources", "batch_row", "run_family"]
+           "font_sources", "batch_row", "run_family"]
 
 #: Suffixes read as fonts by the font command and by batch's font mode.
 FONT_SUFFIXES = (".ufo", ".ttf", ".otf")
@@ -48,28 +46,14 @@ _OUTPUT_KINDS = {"ufo": ("ufo", "ttf", "otf"), "ttf": ("ttf", "ufo"), "otf": ("o
 
 # ------------------------------------------------------------------------------- the library
 def api() -> SimpleNamespace:
-    """The names of :mod:`fairspline.fonts` the clients use.
-
-    Each is taken from the package; a name the package does not export yet is taken from its
-    public submodule, and the writers and ``fair_masters`` fall back to the small versions
-    below (a shim while the font layer is being completed).
-    """
+    """The names of :mod:`fairspline.fonts` the clients use, imported when first needed (so
+    that importing this module, and the command line, needs no font library)."""
     import importlib
 
     fonts = importlib.import_module("fairspline.fonts")
-    where = {
-        "read_font": "model", "font_from_ufo": "model", "ttf_to_ufo": "model", "Glyph": "model",
-        "fair_glyph": "fairglyph", "measure_deviation": "measure", "count_curvature_extrema": "measure",
-    }  # fmt: skip
-    ns: dict[str, Any] = {}
-    for name, module in where.items():
-        obj = getattr(fonts, name, None)
-        ns[name] = obj if obj is not None else getattr(importlib.import_module(f"fairspline.fonts.{module}"), name)
-    shims = {"write_ufo": shim_write_ufo, "write_ttf": shim_write_ttf, "write_otf": shim_write_otf,
-             "fair_masters": None}  # fmt: skip
-    for name, shim in shims.items():
-        ns[name] = getattr(fonts, name, None) or shim
-    return SimpleNamespace(**ns)
+    names = ("read_font", "font_from_ufo", "ttf_to_ufo", "fair_glyph", "measure_deviation", "count_curvature_extrema",
+             "write_ufo", "write_ttf", "write_otf", "fair_masters")  # fmt: skip
+    return SimpleNamespace(**{n: getattr(fonts, n) for n in names})
 
 
 # ------------------------------------------------------------------------------- inputs / outputs
@@ -242,128 +226,6 @@ def write_verified(font: Any, path: str | os.PathLike, rows: Sequence[dict], for
     return out
 
 
-def _replace_dir(tmp: Path, dest: Path, force: bool) -> None:
-    if dest.exists():
-        if not force:
-            raise InvalidInputError(f"output must not exist already (overwrite with --force); got {str(dest)!r}")
-        old = dest.with_name(f".{dest.name}.old-{os.getpid()}")
-        dest.rename(old)
-        tmp.rename(dest)
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        tmp.rename(dest)
-
-
-def _draw_contours(glyph: Any, pen: Any) -> None:
-    for c in glyph.contours:
-        pen.beginPath()
-        for p in c.points:
-            pen.addPoint((p.x, p.y), segmentType=p.type, smooth=p.smooth, name=p.name)
-        pen.endPath()
-
-
-def shim_write_ufo(font: Any, path: str | os.PathLike, *, force: bool = False) -> Path:
-    """UFO writer used while :mod:`fairspline.fonts` has none: the changed glyphs' contours into
-    a copy of the source UFO, saved in a temporary folder renamed into place."""
-    if font.kind != "ufo":
-        raise InvalidInputError(f"font must be a UFO to be written as UFO (convert with ttf_to_ufo); got {font.kind}")
-    dest = Path(path)
-    ufo = font.copy_source()
-    for name, g in font.changed.items():
-        glyph = ufo[name]
-        glyph.clearContours()
-        _draw_contours(g, glyph.getPointPen())
-    tmp = Path(tempfile.mkdtemp(prefix=f".{dest.name}.", dir=dest.parent))
-    try:
-        ufo.save(tmp / dest.name, overwrite=True)
-        _replace_dir(tmp / dest.name, dest, force)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
-    return dest
-
-
-def _write_binary(tt: Any, dest: Path, force: bool) -> Path:
-    import io
-
-    from fontTools.ttLib import TTFont
-
-    from ..io import atomic_write
-
-    buf = io.BytesIO()
-    tt.save(buf)
-    data = buf.getvalue()
-    TTFont(io.BytesIO(data)).getGlyphSet()  # reopened before it is put in place
-    return atomic_write(dest, data, force=force)
-
-
-def shim_write_ttf(font: Any, path: str | os.PathLike, *, max_error: float | None = None, force: bool = False) -> Path:
-    """TTF writer used while :mod:`fairspline.fonts` has none: the changed glyphs converted to
-    quadratics (fontTools' cu2qu, within ``max_error``, default 1 unit per 1000 of the em) in a
-    copy of the TTF; a UFO is compiled with ufo2ft."""
-    from fontTools.pens.cu2quPen import Cu2QuPen
-    from fontTools.pens.pointPen import PointToSegmentPen
-    from fontTools.pens.ttGlyphPen import TTGlyphPen
-
-    dest = Path(path)
-    if font.kind == "ufo":
-        import ufo2ft  # type: ignore[import-untyped]
-
-        rel = (max_error if max_error is not None else font.units_per_em / 1000.0) / font.units_per_em
-        return _write_binary(ufo2ft.compileTTF(_ufo_with_changes(font), cubicConversionError=rel), dest, force)
-    if font.kind != "ttf":
-        raise InvalidInputError(f"font must be a TTF or UFO to be written as TTF; got {font.kind}")
-    tt = font.copy_source()
-    err = max_error if max_error is not None else font.units_per_em / 1000.0
-    glyphset = tt.getGlyphSet()
-    for name, g in font.changed.items():
-        ttpen = TTGlyphPen(glyphset)
-        _draw_contours(g, PointToSegmentPen(Cu2QuPen(ttpen, err, reverse_direction=False)))
-        for comp in g.components:
-            ttpen.addComponent(comp.base, comp.transformation)
-        new = ttpen.glyph()
-        tt["glyf"][name] = new
-        new.recalcBounds(tt["glyf"])
-        width, _ = tt["hmtx"][name]
-        tt["hmtx"][name] = (width, getattr(new, "xMin", 0))
-    return _write_binary(tt, dest, force)
-
-
-def _ufo_with_changes(font: Any) -> Any:
-    ufo = font.copy_source()
-    for name, g in font.changed.items():
-        glyph = ufo[name]
-        glyph.clearContours()
-        _draw_contours(g, glyph.getPointPen())
-    return ufo
-
-
-def shim_write_otf(font: Any, path: str | os.PathLike, *, force: bool = False) -> Path:
-    """OTF writer used while :mod:`fairspline.fonts` has none: the changed CharStrings redrawn
-    (fontTools' T2CharStringPen) in a copy of the OTF; a UFO is compiled with ufo2ft."""
-    from fontTools.pens.pointPen import PointToSegmentPen
-    from fontTools.pens.t2CharStringPen import T2CharStringPen
-
-    dest = Path(path)
-    if font.kind == "ufo":
-        import ufo2ft
-
-        return _write_binary(ufo2ft.compileOTF(_ufo_with_changes(font)), dest, force)
-    if font.kind != "otf":
-        raise InvalidInputError(f"font must be an OTF or UFO to be written as OTF; got {font.kind}")
-    tt = font.copy_source()
-    cff = tt["CFF "].cff
-    top = cff[cff.fontNames[0]]
-    strings = top.CharStrings
-    glyphset = tt.getGlyphSet()
-    for name, g in font.changed.items():
-        old = strings[name]
-        pen = T2CharStringPen(g.width, glyphset)
-        _draw_contours(g, PointToSegmentPen(pen))
-        new = pen.getCharString(private=old.private, globalSubrs=old.globalSubrs)
-        strings[name] = new
-    return _write_binary(tt, dest, force)
-
-
 def g2_joins(glyph: Any, angle: float = 2.0, rtol: float = 1e-3) -> tuple[int, int, float]:
     """(smooth joins, of which G2, the largest relative curvature jump) of a glyph as written.
 
@@ -491,71 +353,41 @@ def run_font(font: Any, names: Sequence[str], tolerance: float, *, nodes: str = 
 
 
 # ------------------------------------------------------------------------------- masters
-def _structure(glyph: Any) -> tuple:
-    """What interpolation needs equal across masters: the point types of every contour, in order,
-    and the components' bases."""
-    return (tuple(tuple(p.type for p in c.points) for c in glyph.contours), tuple(c.base for c in glyph.components))
-
-
 def fair_masters_rows(fonts: Sequence[Any], names: Sequence[str], tolerance: float, *, harmonize_only: bool = False,
                       angle: float | None = None, labels: Sequence[str] = (),
                       progress: Callable[[int, int, str], Any] | None = None) -> tuple[list[list[dict]], list[dict]]:
     """Fair the glyphs ``names`` of masters of one design so that they still interpolate.
 
-    Every glyph is faired with its nodes fixed (or harmonized) in each master; a glyph whose
-    faired masters differ in structure (point types, contour and component order) -- or whose
-    fairing failed in one master -- is kept as read in every master and counted as failed.
-    Uses :func:`fairspline.fonts.fair_masters` when the font layer has it.
+    :func:`fairspline.fonts.fair_masters`: every glyph is faired with its nodes fixed (or
+    harmonized) in each master; a glyph it keeps as read so that the masters still interpolate
+    (``incompatible``, ``kept``) counts as failed here.  Progress is reported per master as
+    its rows come back (the library fairs all masters in one call).
 
     Returns (per master its rows, per master the originals of its changed glyphs).
     """
     labels = list(labels) or [f"master{i}" for i in range(len(fonts))]
     F = api()
-    total = len(names) * len(fonts)
-    done = [0]
-
-    def tick(d: int, t: int, name: str) -> None:
-        done[0] += 1
-        if progress is not None:
-            progress(done[0], total, name)
-
-    if F.fair_masters is not None:
-        kwargs: dict[str, Any] = {"glyphs": list(names), "harmonize_only": harmonize_only}
-        if angle is not None:
-            kwargs["angle"] = angle
-        reports = F.fair_masters(list(fonts), tolerance, **kwargs)
-        rows_all, befores = [], []
-        for font, rep, label in zip(fonts, reports, labels):
-            rows = []
-            for r in rep.rows:
-                row = {k: r.get(k) for k in FONT_ROW_FIELDS}
-                row.update(font=label, tolerance=float(tolerance))
-                if row["status"] in ("incompatible", "kept") and r.get("contours"):
-                    row.update(status="failed", error=row.get("error") or row.get("notes")
-                               or f"{row['status']}: kept as read so that the masters interpolate")
-                rows.append(row)
-            rows_all.append(rows)
-            out = rep.font
-            if out is not font:
-                font.changed.update(out.changed)
-            befores.append({n: font.original(n) for n in names if font[n] != font.original(n)})
-        return rows_all, befores
-    rows_all, befores = [], []
-    for font, label in zip(fonts, labels):
-        rows, before = run_font(font, names, tolerance, nodes="fixed", harmonize_only=harmonize_only, angle=angle,
-                                label=label, progress=tick)  # fmt: skip
+    kwargs: dict[str, Any] = {"glyphs": list(names), "harmonize_only": harmonize_only}
+    if angle is not None:
+        kwargs["angle"] = angle
+    reports = F.fair_masters(list(fonts), tolerance, **kwargs)
+    rows_all: list[list[dict]] = []
+    befores: list[dict] = []
+    for font, rep, label in zip(fonts, reports, labels):
+        rows = []
+        for r in rep.rows:
+            row = {k: r.get(k) for k in FONT_ROW_FIELDS}
+            row.update(font=label, tolerance=float(tolerance))
+            if row["status"] in ("incompatible", "kept") and r.get("contours"):
+                row.update(status="failed", error=row.get("error") or row.get("notes")
+                           or f"{row['status']}: kept as read so that the masters interpolate")  # fmt: skip
+            rows.append(row)
+            if progress is not None:
+                progress(len(rows) + len(names) * len(rows_all), len(names) * len(fonts), str(row["glyph"]))
         rows_all.append(rows)
-        befores.append(before)
-    for i, name in enumerate(names):
-        same_before = len({_structure(f.original(name)) for f in fonts}) == 1
-        same_after = len({_structure(f[name]) for f in fonts}) == 1
-        failed = any(rows[i]["status"] == "failed" for rows in rows_all)
-        if same_before and (failed or not same_after):
-            for font, rows, before in zip(fonts, rows_all, befores):
-                font.changed.pop(name, None)
-                before.pop(name, None)
-                if rows[i]["status"] != "failed":
-                    rows[i].update(status="failed", error="the faired masters would not interpolate (or one failed); glyph kept in every master")
+        if rep.font is not font:
+            font.changed.update(rep.font.changed)
+        befores.append({n: font.original(n) for n in names if n in font.changed})
     return rows_all, befores
 
 
