@@ -10,11 +10,12 @@ constant in the importing module).
 The rules:
 
 1. the core (every top-level module but the facade, ``plot`` and ``demo``) imports none of
-   ``plot``, ``io``, ``cli``, ``web``, ``batch``, ``demo``, nor matplotlib, ezdxf, OCP, rhino3dm,
-   FastAPI, Starlette, uvicorn or Dask;
+   ``plot``, ``io``, ``fonts``, ``cli``, ``web``, ``batch``, ``demo``, nor matplotlib, ezdxf, OCP,
+   rhino3dm, fontTools, ufoLib2, ufo2ft, FastAPI, Starlette, uvicorn or Dask;
 2. ``io`` imports none of ``cli``, ``web``, ``plot``, and no module of ``io`` imports the package
    ``fairspline.io`` back (it loads them, through ``io._formats``); ``plot`` imports nothing of
-   ``io``;
+   ``io``; ``fonts`` (a library layer like ``io``: the core's public names, fontTools, ufoLib2,
+   ufo2ft) imports none of ``cli``, ``web``, ``batch``, ``demo``, ``plot``;
 3. ``web``, ``cli``, ``batch`` and ``demo`` import only public names of the library outside their
    own package: no private module (``fairspline._x``), no private name (``_y``);
 4. no private name (``_y``) crosses from one package of fairspline to another (a private
@@ -41,12 +42,13 @@ ROOT = Path(fairspline.__file__).parent
 #: entry point, the figures, and the demo (a module or a package).
 NOT_CORE = {"fairspline", "fairspline.__main__", "fairspline.plot", "fairspline.demo"}
 #: Packages of fairspline that are layers of their own.
-PACKAGES = ("io", "cli", "web", "batch", "demo")
+PACKAGES = ("io", "fonts", "cli", "web", "batch", "demo")
 CLIENTS = ("cli", "web", "batch", "demo")
 #: Extension modules (built from rust/): leaves of the graph, they import nothing of the package.
 COMPILED = {"fairspline._core"}
 #: Third-party packages the core must never import (the optional parts' libraries).
-HEAVY = ("matplotlib", "ezdxf", "OCP", "rhino3dm", "fastapi", "starlette", "uvicorn", "dask", "distributed")
+HEAVY = ("matplotlib", "ezdxf", "OCP", "rhino3dm", "fontTools", "ufoLib2", "ufo2ft", "fastapi", "starlette", "uvicorn",
+         "dask", "distributed")
 
 
 @dataclass(frozen=True)
@@ -162,6 +164,8 @@ def violations(root: Path = ROOT) -> list[str]:
             found.append(f"rule 1: {e}")
         if src == "io" and (dst in ("cli", "web") or e.module == "fairspline.plot"):
             found.append(f"rule 2: {e}")
+        if src == "fonts" and (dst in ("cli", "web", "batch", "demo") or e.module == "fairspline.plot"):
+            found.append(f"rule 2: {e}")
         if e.source == "fairspline.plot" and dst == "io":
             found.append(f"rule 2: {e}")
         if e.source.startswith("fairspline.io.") and e.module == "fairspline.io":
@@ -232,6 +236,10 @@ def _inject(scratch: Path, module: str, line: str, inside_function: bool = False
         ("fairspline.web.app", "from .._validate import as_points", True, "rule 3"),
         ("fairspline.cli._shared", "from ..geometry import _compiled", False, "rule 3"),
         ("fairspline.io.svg", "from ..geometry import _compiled", True, "rule 4"),
+        ("fairspline.runs", "from .fonts import read_font", True, "rule 1"),
+        ("fairspline.beziers", "import ufoLib2", False, "rule 1"),
+        ("fairspline.fonts.write", "from ..cli import main", True, "rule 2"),
+        ("fairspline.fonts.font", "from ..batch import run", True, "rule 2"),
     ],
 )
 def test_each_rule_fails_when_broken(scratch, module, line, inside, rule):

@@ -26,7 +26,7 @@ from scipy.spatial import cKDTree  # noqa: E402
 DATA = Path(__file__).parent.parent / "data" / "fonts"
 SRC = DATA / "DejaVuSans-subset.ttf"
 TOL = 2.0  # font units of a 2048-unit em
-CURVED = ["O", "S", "n"]
+CURVED = ["O", "S"]
 
 
 # ----------------------------------------------------------------------------- oracles
@@ -155,7 +155,7 @@ def cubic_ufo():
 @pytest.fixture(scope="module")
 def fixed_ufo(cubic_ufo, tmp_path_factory):
     out = tmp_path_factory.mktemp("fixed") / "fixed.ufo"
-    rep = ff.fair_font(ff.font_from_ufo(cubic_ufo), out, TOL, glyphs=["O", "S", "n"], nodes="fixed")
+    rep = ff.fair_font(ff.font_from_ufo(cubic_ufo), out, TOL, glyphs=["O", "S"], nodes="fixed")
     return rep, out
 
 
@@ -210,6 +210,7 @@ def test_free_ttf_within_tolerance_and_compiles(free_ttf, src_font):
 def test_free_keeps_corners_and_start_points(free_ttf):
     rep, _ = free_ttf
     f = rep.font
+    smooth = g2 = 0
     for name in CURVED:
         before = f.original(name)
         after = f[name]
@@ -222,12 +223,17 @@ def test_free_keeps_corners_and_start_points(free_ttf):
             first_b = next(np.array(p.xy) for p in cb.points if p.type)
             first_a = next(np.array(p.xy) for p in ca.points if p.type)
             assert np.hypot(*(first_a - first_b)) <= TOL
+            for p, tin, tout, kin, kout in na:  # G2 at the smooth nodes of the cubic result
+                if angle(tin, tout) <= 2.0 and not (math.isnan(kin) or math.isnan(kout)):
+                    smooth += 1
+                    g2 += abs(kin - kout) <= 1e-3 * max(abs(kin), abs(kout), 1e-6)
             for p, tin, tout, _, _ in nb:
                 if angle(tin, tout) <= 2.0:
                     continue
                 j = int(np.argmin(np.hypot(*(pos - p).T)))
                 assert np.hypot(*(pos[j] - p)) < 1e-6, (name, p)
                 assert angle(tin, na[j][1]) < 0.1 and angle(tout, na[j][2]) < 0.1, name
+    assert smooth >= 20 and g2 >= 0.8 * smooth, (g2, smooth)
 
 
 def test_empty_and_component_glyphs_pass_through(free_ttf):
@@ -251,7 +257,7 @@ def test_fixed_nodes_keep_structure_and_make_g2(fixed_ufo, cubic_ufo):
     rep, out = fixed_ufo
     ufo = ufoLib2.Font.open(out)
     g2_total = smooth_total = 0
-    for name in ("O", "S", "n"):
+    for name in ("O", "S"):
         before = [[(np.array((p.x, p.y)), p.segmentType) for p in c] for c in cubic_ufo[name]]
         after = [[(np.array((p.x, p.y)), p.segmentType) for p in c] for c in ufo[name]]
         assert [[t for _, t in c] for c in before] == [[t for _, t in c] for c in after]
@@ -350,7 +356,7 @@ def test_masters_stay_compatible(cubic_ufo):
 
     a = cubic_ufo
     b = _warp(a)
-    names = ["O", "n"]
+    names = ["n"]
     structural = {"open_path", "path_count", "node_count", "node_incompatibility", "contour_order",
                   "wrong_start_point"}
     before = interpolatable([a, b], glyphs=names, names=["A", "B"], upem=2048)

@@ -11,15 +11,15 @@ too), the curved segments between boundaries form smooth runs, and each run is
    without boundaries is one periodic run);
 3. written back: free nodes -- as few cubics as fit within ``share_fit * tolerance``
    (:func:`fairspline.to_beziers`, the contour's start point kept as a node); fixed nodes --
-   every node stays, each segment's handles lie along the faired curve's tangents at its two
-   nodes with lengths solving the curvature conditions of de Boor, Höllig & Sabin ("High
-   accuracy geometric Hermite interpolation", CAGD 4, 1987): for a cubic P0 P1 P2 P3 with
-   P1 = P0 + a T0, P2 = P3 - b T1 and D = P3 - P0,
-
-       3/2 κ0 a² = T0 × D - b (T0 × T1),     3/2 κ1 b² = D × T1 - a (T0 × T1),
-
-   so that both sides of a node take the faired curve's curvature there (G2).  Where the
-   system has no positive root, the lengths are fitted by least squares to the faired curve.
+   every node, node type and point count stays and only the off-curve points move
+   (:func:`fit_fixed_nodes`): fitted by least squares to the faired curve with G1 and G2 at
+   every smooth node as heavily weighted residuals.  (For a cubic P0 P1 P2 P3 with
+   P1 = P0 + a T0, P2 = P3 - b T1, D = P3 - P0, G2 to given end curvatures is the system of
+   de Boor, Höllig & Sabin, "High accuracy geometric Hermite interpolation", CAGD 4, 1987:
+   3/2 κ0 a² = T0 × D - b (T0 × T1), 3/2 κ1 b² = D × T1 - a (T0 × T1).  Solving it per segment
+   with the faired curve's tangents and curvatures pins both lengths, and one cubic between
+   the input's nodes then strayed 6 font units from an "O" of DejaVu Sans; leaving the tangent
+   and curvature at each node free, shared by its two sides, keeps G2 and fits within 0.6.)
 
 Harmonize only moves each smooth node P along its handle line AB to |AP| / |PB| =
 sqrt(c_a h_a / (c_b h_b)), h the distances of the far control points from the line AB and c =
@@ -40,11 +40,19 @@ from typing import Any
 import numpy as np
 
 from ..errors import InvalidInputError
-from .measure import (contour_pieces, count_curvature_extrema, end_curvature, node_tangents, outline_deviation,
-                      pieces, turn_angle)
+from .measure import (
+    contour_pieces,
+    count_curvature_extrema,
+    end_curvature,
+    node_tangents,
+    outline_deviation,
+    pieces,
+    turn_angle,
+)
 from .model import Contour, Glyph, Point
 
 __all__ = ["fair_glyph", "GlyphResult", "GlyphReport", "NODE_MODES", "DEFAULT_ANGLE", "harmonize_contour",
+           "fit_fixed_nodes", "boundaries", "corner_nodes", "SHARE_FAIR_FIXED", "G2_RTOL", "SAMPLES_PER_PIECE",
            "g2_report", "SHARE_FAIR"]
 
 NODE_MODES = ("free", "fixed")
@@ -128,7 +136,8 @@ def _sample_run(pcs_per_seg: list[list[np.ndarray]], per_piece: int) -> tuple[np
     """Samples of consecutive segments, and the sample index of each segment's start node."""
     from .measure import evaluate
 
-    pts, starts = [], []
+    pts: list[np.ndarray] = []
+    starts: list[int] = []
     for seg in pcs_per_seg:
         starts.append(sum(len(p) for p in pts))
         for pc in seg:
@@ -205,13 +214,6 @@ def _rotate_to(cubics: np.ndarray, q: np.ndarray) -> np.ndarray:
     return np.concatenate([b[None], cubics[k + 1:], cubics[:k], a[None]])
 
 
-def _curve_tangent_kappa(curve: Any, t: float) -> tuple[np.ndarray, float]:
-    d1 = np.asarray(curve.evaluate(t, 1), dtype=float).reshape(-1)
-    d2 = np.asarray(curve.evaluate(t, 2), dtype=float).reshape(-1)
-    s = float(np.hypot(*d1))
-    return d1 / s, float(d1[0] * d2[1] - d1[1] * d2[0]) / s**3
-
-
 def _project(curve: Any, q: np.ndarray, t0: float, lo: float, hi: float) -> float:
     t = float(t0)
     for _ in range(20):
@@ -232,61 +234,6 @@ def _cross(a: np.ndarray, b: np.ndarray) -> float:
     return float(a[0] * b[1] - a[1] * b[0])
 
 
-def dbhs_lengths(p0: np.ndarray, t0: np.ndarray, k0: float, p3: np.ndarray, t1: np.ndarray, k1: float,
-                 target: np.ndarray) -> tuple[float, float, bool]:
-    """Handle lengths (a, b) of the cubic from p0 (tangent t0, curvature k0) to p3 (t1, k1).
-
-    The positive roots of the de Boor-Höllig-Sabin system (module docstring), the one closest
-    to the ``target`` points (samples of the faired curve between the nodes, in order); where
-    there is none, the least-squares lengths for ``target``.  Returns (a, b, g2).
-    """
-    from .measure import evaluate
-
-    D = p3 - p0
-    c, d0, d1 = _cross(t0, t1), _cross(t0, D), _cross(D, t1)
-    L = float(np.hypot(*D))
-    u = np.linspace(0, 1, len(target) + 2)[1:-1]
-
-    def err(a: float, b: float) -> float:
-        pts = evaluate(np.array([p0, p0 + a * t0, p3 - b * t1, p3]), u)
-        return float(np.sum((pts - target) ** 2))
-
-    cands: list[tuple[float, float]] = []
-    if abs(c) < 1e-9:
-        if k0 * d0 > 0 and k1 * d1 > 0:
-            cands.append((math.sqrt(d0 / (1.5 * k0)), math.sqrt(d1 / (1.5 * k1))))
-    elif abs(k0) < 1e-12 or abs(k1) < 1e-12:
-        if abs(k0) < 1e-12 and abs(k1) >= 1e-12:
-            b = d0 / c
-            rhs = d1 - b * 0  # 3/2 k1 b² = d1 - a c  ->  a = (d1 - 1.5 k1 b²) / c
-            a = (rhs - 1.5 * k1 * b * b) / c
-            cands.append((a, b))
-        elif abs(k1) < 1e-12 and abs(k0) >= 1e-12:
-            a = d1 / c
-            b = (d0 - 1.5 * k0 * a * a) / c
-            cands.append((a, b))
-    else:
-        # b = (d0 - 1.5 k0 a²) / c ;  1.5 k1 b² + a c - d1 = 0  ->  quartic in a
-        q = 1.5 * k1 / c**2
-        coeffs = [q * 2.25 * k0**2, 0.0, -q * 3.0 * k0 * d0, c, q * d0**2 - d1]
-        for r in np.roots(coeffs):
-            if abs(r.imag) < 1e-9 * max(1.0, abs(r.real)):
-                a = float(r.real)
-                cands.append((a, (d0 - 1.5 * k0 * a * a) / c))
-    good = [(a, b) for a, b in cands if 1e-6 * L < a < 2.0 * L and 1e-6 * L < b < 2.0 * L]
-    if good:
-        a, b = min(good, key=lambda ab: err(*ab))
-        return a, b, True
-    from scipy.optimize import least_squares
-
-    def res(x: np.ndarray) -> np.ndarray:
-        pts = evaluate(np.array([p0, p0 + x[0] * t0, p3 - x[1] * t1, p3]), u)
-        return (pts - target).ravel()
-
-    sol = least_squares(res, x0=[L / 3, L / 3], bounds=([1e-6 * L] * 2, [2 * L] * 2))
-    return float(sol.x[0]), float(sol.x[1]), False
-
-
 def fit_fixed_nodes(types: list[str], polys: list[np.ndarray], targets: list[np.ndarray], closed: bool,
                     t_in: np.ndarray | None, t_out: np.ndarray | None, tol: float, size: float) -> list[np.ndarray]:
     """The off-curve points of a run of segments between fixed nodes, fitted to the faired curve.
@@ -299,7 +246,7 @@ def fit_fixed_nodes(types: list[str], polys: list[np.ndarray], targets: list[np.
     G1 at the run's interior nodes (sine of the tangent break, in units of 1e-7) and G2
     (relative curvature jump, in units of 1e-5); and the run's end tangents ``t_in`` / ``t_out``
     (the corners' directions, in units of 1e-7).  This is the least-squares variant of the
-    two-equation curvature condition of de Boor, Höllig & Sabin (:func:`dbhs_lengths`): the
+    two-equation curvature condition of de Boor, Höllig & Sabin (module docstring): the
     tangent and curvature at each node are left free, shared by both sides.
     """
     from scipy.optimize import least_squares
@@ -452,7 +399,6 @@ def _fair_contour(contour: Contour, tol: float, nodes: str, angle: float, use_fl
     orig_smooth = [turn_angle(*tans[i]) <= angle for i in range(n)]
     tol_fair = share * tol
     tol_fit = max(0.5 * (1 - share) * tol, 1e-3 * tol)
-    start_done = False
     free_chain: dict[int, np.ndarray] = {}
     for run in runs:
         sample, starts = _sample_run([pcs[i] for i in run.segs], SAMPLES_PER_PIECE)
@@ -467,43 +413,27 @@ def _fair_contour(contour: Contour, tol: float, nodes: str, angle: float, use_fl
         if run.closed:
             interior[0] = True
         if nodes == "free":
-            lo = float(params[0])
             node_t = []
             if 0 in run.segs[1:]:  # the contour's start point inside the run: keep it as a node
                 node_t.append(float(params[starts[run.segs.index(0)]]))
             cubics = _to_cubics(curve, tol_fit, node_t)
-            if run.closed or 0 in run.segs[1:]:
-                cubics = _rotate_to(cubics, np.asarray(segs[0].points[0], dtype=float)) if run.closed else cubics
+            if run.closed:
+                cubics = _rotate_to(cubics, np.asarray(segs[0].points[0], dtype=float))
             free_chain[run.segs[0]] = cubics
-            _ = lo
             continue
-        # fixed nodes: handles along the faired curve's tangents, G2 lengths
-        tk: list[tuple[float, np.ndarray, float]] = []
-        t_end = float(params[-1]) if not run.closed else None
-        for j, i in enumerate(run.segs + ([] if run.closed else [None])):  # type: ignore[list-item]
-            si = starts[j]
-            t0 = float(params[si]) if si < len(params) else float(params[-1])
-            if run.closed and j == 0:
-                t0 = float(params[0])
-            q = np.asarray(segs[i].points[0] if i is not None else segs[run.segs[-1]].points[-1], dtype=float)
-            lo_t, hi_t = float(curve.knots[curve.degree]), float(curve.knots[-curve.degree - 1])
-            t = _project(curve, q, t0, lo_t, hi_t) if (run.closed or 0 < j < len(run.segs)) else t0
-            T, k = _curve_tangent_kappa(curve, t)
-            if not run.closed and j == 0:
-                T = tans[i][1]
-            if not run.closed and j == len(run.segs):
-                T = tans[(run.segs[-1] + 1) % n][0] if (run.segs[-1] + 1 < n or contour.closed) else T
-                if not T.any():
-                    T = _curve_tangent_kappa(curve, t)[0]
-            tk.append((t, T, k))
+        # fixed nodes: the faired curve's parameters nearest to the nodes, its samples between them
+        lo_k, hi_k = float(curve.knots[curve.degree]), float(curve.knots[-curve.degree - 1])
+        ts_nodes: list[float] = []
+        for j in range(len(run.segs) + (0 if run.closed else 1)):
+            t0 = float(params[min(starts[j], len(params) - 1)])
+            q = np.asarray(segs[run.segs[j]].points[0] if j < len(run.segs) else segs[run.segs[-1]].points[-1],
+                           dtype=float)
+            ts_nodes.append(_project(curve, q, t0, lo_k, hi_k) if (run.closed or 0 < j < len(run.segs)) else t0)
         if run.closed:
-            tk.append((float(params[0]) + 0.0, tk[0][1], tk[0][2]))
-        _ = t_end
-        m = len(run.segs)
+            ts_nodes.append(ts_nodes[0])
         targets = []
-        for j, i in enumerate(run.segs):
-            ta, tb = tk[j][0], tk[j + 1][0]
-            lo_k, hi_k = float(curve.knots[curve.degree]), float(curve.knots[-curve.degree - 1])
+        for j in range(len(run.segs)):
+            ta, tb = ts_nodes[j], ts_nodes[j + 1]
             if run.closed and tb <= ta:
                 tb += hi_k - lo_k
             ts = np.linspace(ta, tb, 18)[1:-1]
@@ -579,7 +509,7 @@ def _assemble_free(contour: Contour, segs: list, runs: list[_Run], chains: dict[
     if contour.closed and items:
         items[-1][1][-1] = items[0][1][0]
     smooth_at = [bool(s) for _, _, s in items] + ([] if contour.closed else [False])
-    names = [None] * len(smooth_at)
+    names: list[str | None] = [None] * len(smooth_at)
     return _assemble(contour, [(t, c) for t, c, _ in items], smooth_at, names)
 
 
@@ -664,7 +594,7 @@ def g2_report(contour: Contour, angle: float, size: float) -> tuple[int, int, fl
         jump = abs(ka - kb) / max(abs(ka), abs(kb), 1.0 / size)
         smooth += 1
         worst = max(worst, jump)
-        g2 += jump <= G2_RTOL
+        g2 += int(jump <= G2_RTOL)
     return smooth, g2, worst
 
 
@@ -767,6 +697,8 @@ def fair_glyph(glyph: Glyph, tolerance: float, *, nodes: str = "free", harmonize
     rep.status = "harmonized" if harmonize_only else ("faired" if rep.kept_contours < len(glyph.contours) else "kept")
     rep.time = time.perf_counter() - t0
     changed = out.contours != glyph.contours
+    if not changed and rep.status == "faired":
+        rep.status = "unchanged"
     return GlyphResult(out if changed else glyph, changed, rep, tuple(tuple(c) for c in cubics))
 
 

@@ -189,10 +189,10 @@ def fair_masters(masters: Sequence[Any], tolerance: float, *, glyphs: Sequence[s
             ok = results is not None and all(_structure(r.glyph) == _structure(originals[0]) for r in results)
             for i, f in enumerate(fonts):
                 if ok and results is not None:
-                    r = results[i]
-                    if r.changed:
-                        f.replace(r.glyph)
-                    reports[i].rows.append({**r.report.to_dict(), "changed": r.changed})
+                    res = results[i]
+                    if res.changed:
+                        f.replace(res.glyph)
+                    reports[i].rows.append({**res.report.to_dict(), "changed": res.changed})
                 else:
                     rep = GlyphReport(name, status="incompatible" if not same else "kept",
                                       contours=len(originals[i].contours), nodes_before=originals[i].n_nodes,

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..errors import FormatError, InvalidInputError, MissingDependencyError
 
-__all__ = ["Point", "Contour", "Component", "Glyph", "Font", "read_font", "font_from_ufo", "ttf_to_ufo",
+__all__ = ["Point", "Segment", "Contour", "Component", "Glyph", "Font", "read_font", "font_from_ufo", "ttf_to_ufo",
            "SEGMENT_TYPES"]
 
 #: Types of on-curve points (the segment that ends there); off-curve points have type None.
