@@ -397,3 +397,24 @@ def test_bad_input_gives_clear_errors(tmp_path):
         ff.write_font(f, tmp_path / "x.pdf")
     with pytest.raises(InvalidInputError, match="masters must be at least 2"):
         ff.fair_masters([f], TOL)
+
+
+# ----------------------------------------------------------------------------- OTF (CFF)
+def test_otf_charstrings_replaced_and_reopened(cubic_ufo, tmp_path):
+    ufo2ft = pytest.importorskip("ufo2ft")
+    src = tmp_path / "cubic.otf"
+    ufo2ft.compileOTF(cubic_ufo).save(src)
+    f = ff.read_font(src)
+    assert f.kind == "otf"
+    rep = ff.fair_font(f, tmp_path / "out.otf", TOL, glyphs=["O", "n", "space"], harmonize_only=True)
+    assert [r["changed"] for r in rep.rows] == [True, True, False]
+    a, b = TTFont(src), TTFont(tmp_path / "out.otf")
+    ga, gb = a.getGlyphSet(), b.getGlyphSet()
+    # both changed, within the tolerance ("n" moves by less than the integer rounding of CFF)
+    assert 0 < hausdorff(flatten(ga["O"].draw), flatten(gb["O"].draw)) <= TOL
+    assert hausdorff(flatten(ga["n"].draw), flatten(gb["n"].draw)) <= TOL
+    for name in ("S", "H", "eacute"):  # (CFF has no components: ufo2ft drew eacute's outline)
+        assert hausdorff(flatten(ga[name].draw), flatten(gb[name].draw)) == 0.0
+    assert b["hmtx"].metrics == a["hmtx"].metrics
+    with pytest.raises(InvalidInputError, match="CFF or UFO"):
+        ff.write_otf(ff.read_font(SRC), tmp_path / "x.otf")
