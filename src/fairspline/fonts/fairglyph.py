@@ -53,7 +53,7 @@ from .model import Contour, Glyph, Point
 
 __all__ = ["fair_glyph", "GlyphResult", "GlyphReport", "NODE_MODES", "DEFAULT_ANGLE", "harmonize_contour",
            "fit_fixed_nodes", "boundaries", "corner_nodes", "SHARE_FAIR_FIXED", "G2_RTOL", "SAMPLES_PER_PIECE",
-           "g2_report", "SHARE_FAIR"]
+           "g2_report", "SHARE_FAIR", "PARAMETRIZATIONS"]
 
 NODE_MODES = ("free", "fixed")
 #: Corner angle of nodes, degrees: one-sided tangents differing by more make a corner.
@@ -66,6 +66,10 @@ SHARE_FAIR_FIXED = 0.4
 G2_RTOL = 1e-3
 #: Samples of a cubic piece of a run (a quadratic piece: half as many, at least 3).
 SAMPLES_PER_PIECE = 8
+#: Parametrizations tried for each run's interpolant (the one nearer to the outline is faired).
+#: Centripetal only: choosing the nearer of chord and centripetal per run gave, on the test
+#: subset at 2 units, 204 nodes and 168 curvature extrema after against 190 and 165.
+PARAMETRIZATIONS: tuple[str, ...] = ("centripetal",)
 
 
 @dataclass
@@ -155,14 +159,36 @@ def _dedupe(p: np.ndarray, size: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _fair_run(samples: np.ndarray, closed: bool, tol: float, t_in: np.ndarray | None = None,
-              t_out: np.ndarray | None = None) -> Any:
+              t_out: np.ndarray | None = None, outline: np.ndarray | None = None) -> Any:
     """Interpolate a run's samples (end tangents ``t_in``, ``t_out`` of the outline: the corner's
-    directions, kept by the G1 ends of the fairing) and fair it within ``tol``."""
+    directions, kept by the G1 ends of the fairing) and fair it within ``tol``.
+
+    With several :data:`PARAMETRIZATIONS` the interpolant nearer to ``outline`` (dense samples
+    of the run's Béziers; two-sided nearest distances) is faired.  On the 20 smooth runs of the
+    DejaVu Sans test subset the chord interpolant was nearer at its worst (0.93 against 1.27
+    font units from the outline, medians 0.59 and 0.60: the quintic cannot follow the
+    curvature jumps at the outline's G1 nodes), but the faired results were no better (see
+    :data:`PARAMETRIZATIONS`), and centripetal stays safer where short and long pieces meet.
+    """
+    from scipy.spatial import cKDTree
+
     import fairspline as fs
 
     grads = {} if closed else {i: v for i, v in ((0, t_in), (len(samples) - 1, t_out)) if v is not None and v.any()}
-    fit = fs.interpolate(samples[:-1] if closed else samples, parametrization="centripetal", closed=closed,
-                         gradients=grads or None, magnitude="natural" if grads else None)
+    best = None
+    for par in PARAMETRIZATIONS:
+        fit = fs.interpolate(samples[:-1] if closed else samples, parametrization=par, closed=closed,
+                             gradients=grads or None, magnitude="natural" if grads else None)
+        if outline is None or len(PARAMETRIZATIONS) == 1:
+            best = (0.0, fit)
+            break
+        lo, hi = fit.curve.domain
+        pts = np.asarray(fit.curve.evaluate(np.linspace(lo, hi, 20 * len(samples))), dtype=float)
+        dev = max(float(cKDTree(outline).query(pts)[0].max()), float(cKDTree(pts).query(outline)[0].max()))
+        if best is None or dev < best[0]:
+            best = (dev, fit)
+    assert best is not None
+    fit = best[1]
     res = fs.fair(fit.curve, tolerance=tol, ends="G1", points=samples)
     return res.curve, np.asarray(fit.params, dtype=float)
 
@@ -407,7 +433,10 @@ def _fair_contour(contour: Contour, tol: float, nodes: str, angle: float, use_fl
         t_in = None if run.closed else tans[run.segs[0]][1]
         t_out = None if run.closed else tans[(run.segs[-1] + 1) % n][0] if (run.segs[-1] + 1 < n or contour.closed) \
             else tans[-1][0]
-        curve, params = _fair_run(sample, run.closed, tol_fair, t_in, t_out)
+        from .measure import evaluate
+
+        outline = np.vstack([evaluate(pc, np.linspace(0, 1, 65)) for i in run.segs for pc in pcs[i]])
+        curve, params = _fair_run(sample, run.closed, tol_fair, t_in, t_out, outline)
         for i in run.segs[1:]:
             interior[i] = True
         if run.closed:

@@ -97,7 +97,7 @@ def write_font(font: Font, dst: Any, *, max_error: float | None = None, force: b
     raise InvalidInputError(f"output must end in .ufo, .ttf or .otf; got {str(dst)!r}")
 
 
-def fair_font(src: Any, dst: Any = None, tolerance: float = 1.0, *, glyphs: Sequence[str] | None = None,
+def fair_font(src: Any, dst: Any, tolerance: float, *, glyphs: Sequence[str] | None = None,
               nodes: str = "free", harmonize_only: bool = False, angle: float = DEFAULT_ANGLE,
               progress: Callable[[int, int, str], Any] | None = None, force: bool = False) -> FontReport:
     """Fair the glyphs of a font within ``tolerance`` font units and write it to ``dst``.
@@ -105,7 +105,7 @@ def fair_font(src: Any, dst: Any = None, tolerance: float = 1.0, *, glyphs: Sequ
     Parameters
     ----------
     src : path or Font
-    dst : path, optional
+    dst : path or None
         ``.ufo``, ``.ttf`` or ``.otf`` (:func:`write_font`); None writes nothing.
     tolerance : float
         The largest distance of each faired outline from its input (font units), measured.
