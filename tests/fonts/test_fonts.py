@@ -418,3 +418,12 @@ def test_otf_charstrings_replaced_and_reopened(cubic_ufo, tmp_path):
     assert b["hmtx"].metrics == a["hmtx"].metrics
     with pytest.raises(InvalidInputError, match="CFF or UFO"):
         ff.write_otf(ff.read_font(SRC), tmp_path / "x.otf")
+
+
+def test_keep_fewer_keeps_the_input_nodes_when_to_beziers_adds_some(src_font):
+    g = ff.read_font(SRC)["O"]
+    res = ff.fair_glyph(g, TOL, keep_fewer=True)
+    assert res.report.input_nodes_kept >= 1
+    assert res.glyph.n_nodes == g.n_nodes
+    draw = [lambda pen, x=x: x.draw_points(_P2S(pen)) for x in (g, res.glyph)]
+    assert hausdorff(flatten(draw[0]), flatten(draw[1])) <= TOL

@@ -46,7 +46,7 @@ client (cli, web, batch, demo) nor plot.
 
 **Fairing**
 
-``fair_glyph(glyph, tolerance, *, nodes="free", harmonize_only=False, angle=2.0) -> GlyphResult``
+``fair_glyph(glyph, tolerance, *, nodes="free", harmonize_only=False, angle=2.0, keep_fewer=False) -> GlyphResult``
     Every contour is split at its corner nodes (one-sided tangents differing by more than
     ``angle`` degrees, or a node flagged not smooth in a glyph that flags smooth nodes) and at
     its lines (kept as lines).  Corner nodes stay in place with their tangent directions; each
@@ -57,7 +57,9 @@ client (cli, web, batch, demo) nor plot.
     off-curve points move, fitted to the faired curve with G2 at the smooth nodes.
     ``harmonize_only=True``: no fairing; each smooth node moves along its handle line so that
     the curvature is equal on both sides, never by more than ``tolerance`` (nodes that would
-    move further are left, and counted in the report).  ``GlyphResult``: ``.glyph`` (the input
+    move further are left, and counted in the report).  ``keep_fewer=True`` (free nodes): a
+    contour to which ``to_beziers`` gives more nodes than it had keeps its own nodes instead
+    (fitted as with fixed nodes) when that is within the tolerance.  ``GlyphResult``: ``.glyph`` (the input
     glyph when nothing changed), ``.changed``, ``.report`` (:class:`GlyphReport`, ``.to_dict()``:
     nodes, curvature extrema before and after, the measured deviation, smooth nodes and G2
     joins, corners and their largest tangent change, time, notes).
@@ -81,7 +83,7 @@ client (cli, web, batch, demo) nor plot.
 
 **Whole fonts**
 
-``fair_font(src, dst, tolerance, *, glyphs=None, nodes="free", harmonize_only=False, angle=2.0, progress=None, force=False) -> FontReport``
+``fair_font(src, dst, tolerance, *, glyphs=None, nodes="free", harmonize_only=False, angle=2.0, keep_fewer=False, progress=None, force=False) -> FontReport``
     ``src`` a path or a :class:`Font`; ``dst`` a path (suffix picks the writer) or None.
     ``progress(done, total, glyph_name)``.  ``FontReport.rows`` (one dict per glyph),
     ``.font`` (the Font with the faired glyphs), ``.summary()`` (medians and worst cases),

@@ -91,6 +91,7 @@ class GlyphReport:
     corner_angle_change: float = 0.0
     kept_contours: int = 0
     harmonize_skipped: int = 0
+    input_nodes_kept: int = 0
     time: float = 0.0
     notes: list[str] = field(default_factory=list)
 
@@ -410,7 +411,8 @@ def _node_names(contour: Contour) -> list[str | None]:
 
 
 def _fair_contour(contour: Contour, tol: float, nodes: str, angle: float, use_flags: bool, size: float,
-                  share: float) -> tuple[Contour, list[np.ndarray | None], list[bool]]:
+                  share: float, also_fixed: bool = False
+                  ) -> tuple[Contour, list[np.ndarray | None], list[bool], Contour | None]:
     """One contour faired (free or fixed nodes); also the per-segment cubic (fixed mode) and,
     per node, whether it was a smooth interior node of a run."""
     segs = contour.segments()
@@ -449,7 +451,8 @@ def _fair_contour(contour: Contour, tol: float, nodes: str, angle: float, use_fl
             if run.closed:
                 cubics = _rotate_to(cubics, np.asarray(segs[0].points[0], dtype=float))
             free_chain[run.segs[0]] = cubics
-            continue
+            if not also_fixed:
+                continue
         # fixed nodes: the faired curve's parameters nearest to the nodes, its samples between them
         lo_k, hi_k = float(curve.knots[curve.degree]), float(curve.knots[-curve.degree - 1])
         ts_nodes: list[float] = []
@@ -477,14 +480,19 @@ def _fair_contour(contour: Contour, tol: float, nodes: str, angle: float, use_fl
         for j, i in enumerate(run.segs):
             cubic_of[i] = fitted[j]
             out[i] = [(segs[i].type, fitted[j])]
+    fixed = None
+    if nodes == "fixed" or also_fixed:
+        flat = [x for o in out for x in o]
+        smooth_at = [contour.points[segs[i - 1].end].smooth if (i > 0 or contour.closed) else False for i in range(n)]
+        smooth_at = [sm or interior[i] or orig_smooth[i] for i, sm in enumerate(smooth_at)]
+        if not contour.closed:
+            smooth_at.append(False)
+        fixed = _assemble(contour, flat, smooth_at, _node_names(contour))
     if nodes == "free":
-        return _assemble_free(contour, segs, runs, free_chain, out, interior, orig_smooth, bnd), cubic_of, interior
-    flat = [x for o in out for x in o]
-    smooth_at = [contour.points[segs[i - 1].end].smooth if (i > 0 or contour.closed) else False for i in range(n)]
-    smooth_at = [sm or interior[i] or orig_smooth[i] for i, sm in enumerate(smooth_at)]
-    if not contour.closed:
-        smooth_at.append(False)
-    return _assemble(contour, flat, smooth_at, _node_names(contour)), cubic_of, interior
+        free = _assemble_free(contour, segs, runs, free_chain, out, interior, orig_smooth, bnd)
+        return free, cubic_of, interior, fixed
+    assert fixed is not None
+    return fixed, cubic_of, interior, None
 
 
 def _cu2qu(cubic: np.ndarray, err: float) -> np.ndarray:
@@ -656,8 +664,17 @@ def _size(glyph: Glyph) -> float:
 
 
 def fair_glyph(glyph: Glyph, tolerance: float, *, nodes: str = "free", harmonize_only: bool = False,
-               angle: float = DEFAULT_ANGLE) -> GlyphResult:
+               angle: float = DEFAULT_ANGLE, keep_fewer: bool = False) -> GlyphResult:
     """Fair the contours of one glyph within ``tolerance`` font units (package docstring).
+
+    ``keep_fewer`` (free nodes only): where :func:`fairspline.to_beziers` gives a contour more
+    on-curve nodes than it had (it splits a segment wherever one cubic cannot be G2 at both
+    ends, so a TrueType "O" of 4 nodes a contour becomes 8 or 9), the input's nodes are kept
+    instead, with their off-curve points fitted to the same faired runs (the fixed-node fit),
+    when that is within the tolerance; ``GlyphReport.input_nodes_kept`` counts those contours.
+    Off by default: on the DejaVu Sans test subset at 2 units it gave 128 nodes (input 111,
+    without it 190) but 204 curvature extrema (input 189, without it 168), the TrueType
+    input's quadratic segments being kept with their curvature jumps.
 
     Raises
     ------
@@ -705,10 +722,14 @@ def fair_glyph(glyph: Glyph, tolerance: float, *, nodes: str = "free", harmonize
         share = SHARE_FAIR if nodes == "free" else SHARE_FAIR_FIXED
         for _attempt in range(3):
             try:
-                nc, cb, _ = _fair_contour(c, tolerance, nodes, angle, use_flags, size, share)
+                nc, cb, _, alt = _fair_contour(c, tolerance, nodes, angle, use_flags, size, share,
+                                               also_fixed=nodes == "free" and keep_fewer)
             except Exception as exc:  # a run the core cannot fair (too short, degenerate): keep the contour
                 rep.notes.append(f"contour kept ({type(exc).__name__}: {exc})")
                 break
+            if alt is not None and len(nc.nodes) > len(c.nodes) and outline_deviation([c], [alt]) <= tolerance:
+                nc = alt  # the input's nodes, fitted to the same faired runs: fewer nodes, still G2
+                rep.input_nodes_kept += 1
             dev = outline_deviation([c], [nc])
             if dev <= tolerance:
                 best = (nc, cb)

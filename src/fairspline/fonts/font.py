@@ -99,7 +99,8 @@ def write_font(font: Font, dst: Any, *, max_error: float | None = None, force: b
 
 def fair_font(src: Any, dst: Any, tolerance: float, *, glyphs: Sequence[str] | None = None,
               nodes: str = "free", harmonize_only: bool = False, angle: float = DEFAULT_ANGLE,
-              progress: Callable[[int, int, str], Any] | None = None, force: bool = False) -> FontReport:
+              keep_fewer: bool = False, progress: Callable[[int, int, str], Any] | None = None,
+              force: bool = False) -> FontReport:
     """Fair the glyphs of a font within ``tolerance`` font units and write it to ``dst``.
 
     Parameters
@@ -111,7 +112,7 @@ def fair_font(src: Any, dst: Any, tolerance: float, *, glyphs: Sequence[str] | N
         The largest distance of each faired outline from its input (font units), measured.
     glyphs : sequence of str, optional
         Only these (default: every glyph); the others pass through.
-    nodes, harmonize_only, angle
+    nodes, harmonize_only, angle, keep_fewer
         As :func:`~fairspline.fonts.fair_glyph`.
     progress : callable(done, total, glyph_name), optional
     force : bool
@@ -129,7 +130,8 @@ def fair_font(src: Any, dst: Any, tolerance: float, *, glyphs: Sequence[str] | N
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for k, name in enumerate(names):
-            res = fair_glyph(font.original(name), tol, nodes=nodes, harmonize_only=harmonize_only, angle=angle)
+            res = fair_glyph(font.original(name), tol, nodes=nodes, harmonize_only=harmonize_only, angle=angle,
+                             keep_fewer=keep_fewer)
             if res.changed:
                 font.replace(res.glyph)
             report.rows.append({**res.report.to_dict(), "changed": res.changed})
