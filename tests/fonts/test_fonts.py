@@ -236,6 +236,31 @@ def test_free_keeps_corners_and_start_points(free_ttf):
     assert smooth >= 20 and g2 >= 0.8 * smooth, (g2, smooth)
 
 
+def test_free_puts_nodes_at_the_extrema(free_ttf):
+    """Every x and y extremum of the faired cubics is an on-curve node: the roots of each
+    cubic's dx/du and dy/du (numpy's polynomial roots) lie at its ends, not inside."""
+    rep, _ = free_ttf
+    inside = 0
+    for name in CURVED:
+        for c in rep.font[name].contours:
+            for seg in c.segments():
+                if seg.type != "curve":
+                    continue
+                p0, p1, p2, p3 = seg.points
+                for ax in (0, 1):
+                    # B'(u)/3 = (p1-p0)(1-u)^2 + 2(p2-p1)u(1-u) + (p3-p2)u^2
+                    a, b, cc = p1[ax] - p0[ax], p2[ax] - p1[ax], p3[ax] - p2[ax]
+                    roots = np.roots([a - 2 * b + cc, 2 * (b - a), a])
+                    for r in roots:
+                        if abs(r.imag) < 1e-12 and 1e-3 < r.real < 1 - 1e-3:
+                            u = r.real
+                            d = lambda t: (a * (1 - t) ** 2 + 2 * b * t * (1 - t) + cc * t * t)  # noqa: E731
+                            inside += np.sign(d(u - 1e-3)) != np.sign(d(u + 1e-3))
+    assert inside == 0
+    rows = [r for r in rep.rows if r["glyph"] in CURVED]
+    assert all(r["extrema_off_nodes_after"] == 0 for r in rows)
+
+
 def test_empty_and_component_glyphs_pass_through(free_ttf):
     rep, _ = free_ttf
     row = {r["glyph"]: r for r in rep.rows}

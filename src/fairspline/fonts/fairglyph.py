@@ -44,6 +44,7 @@ from .measure import (
     contour_pieces,
     count_curvature_extrema,
     end_curvature,
+    extrema_off_nodes,
     node_tangents,
     outline_deviation,
     pieces,
@@ -92,6 +93,9 @@ class GlyphReport:
     kept_contours: int = 0
     harmonize_skipped: int = 0
     input_nodes_kept: int = 0
+    #: x/y extrema of the outline not at an on-curve node (the font rule "nodes at extremes")
+    extrema_off_nodes_before: int = 0
+    extrema_off_nodes_after: int = 0
     time: float = 0.0
     notes: list[str] = field(default_factory=list)
 
@@ -757,6 +761,8 @@ def _fill_report(rep: GlyphReport, before: Glyph, after: Glyph, angle: float, si
     rep.extrema_before = sum(count_curvature_extrema(c, angle) for c in before.contours)
     rep.extrema_after = sum(count_curvature_extrema(c, angle) for c in after.contours)
     rep.deviation = outline_deviation(before.contours, after.contours)
+    rep.extrema_off_nodes_before = sum(extrema_off_nodes(c) for c in before.contours)
+    rep.extrema_off_nodes_after = sum(extrema_off_nodes(c) for c in after.contours)
     for c in after.contours:
         s, g, j = g2_report(c, angle, size)
         rep.smooth_nodes += s

@@ -61,6 +61,8 @@ class FontReport:
         out["g2_nodes"] = sum(r["g2_nodes"] for r in rows)
         out["kept_contours"] = sum(r["kept_contours"] for r in rows)
         out["more_nodes"] = sum(1 for r in rows if r["nodes_after"] > r["nodes_before"])
+        out["extrema_off_nodes_before"] = sum(r.get("extrema_off_nodes_before", 0) for r in rows)
+        out["extrema_off_nodes_after"] = sum(r.get("extrema_off_nodes_after", 0) for r in rows)
         return out
 
     def to_dict(self) -> dict:

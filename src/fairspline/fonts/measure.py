@@ -16,7 +16,7 @@ import numpy as np
 from .model import Contour, Glyph, Segment
 
 __all__ = ["pieces", "contour_pieces", "evaluate", "derivative", "end_curvature", "turn_angle",
-           "outline_deviation", "measure_deviation", "count_curvature_extrema", "node_tangents"]
+           "outline_deviation", "measure_deviation", "count_curvature_extrema", "node_tangents", "extrema_off_nodes"]
 
 
 def pieces(seg: Segment) -> list[np.ndarray]:
@@ -222,3 +222,28 @@ def count_curvature_extrema(contour: Contour, angle: float = 2.0, samples: int =
         sg = np.sign(d)
         total += int(np.sum(sg[1:] != sg[:-1])) + (int(sg[-1] != sg[0]) if cyclic else 0)
     return total
+
+
+def extrema_off_nodes(contour: Contour, samples: int = 64, rtol: float = 1e-3) -> int:
+    """x and y extrema of a contour that are not at an on-curve node: interior sign changes of
+    dx/du or dy/du on a segment's pieces (a TrueType implied on-curve point is not a node: the
+    sign change there counts), ignoring the last ``rtol`` of each segment's ends and
+    derivatives below 1e-9 of the segment's size (straight horizontal or vertical runs)."""
+    count = 0
+    for seg in contour.segments():
+        ps = pieces(seg)
+        if len(ps) == 1 and len(ps[0]) == 2:
+            continue
+        size = float(np.max(np.ptp(np.asarray(seg.points, dtype=float), axis=0))) or 1.0
+        k = len(ps)
+        u = np.linspace(0.0, 1.0, samples + 1)
+        d = np.vstack([evaluate(derivative(pc), u) for pc in ps])
+        s = (np.repeat(np.arange(k), len(u)) + np.tile(u, k)) / k  # the segment's own parameter
+        for axis in (0, 1):
+            v = d[:, axis]
+            keep = np.abs(v) > 1e-9 * size
+            v, sv = v[keep], s[keep]
+            sign = np.sign(v)
+            flips = np.flatnonzero(sign[1:] != sign[:-1])
+            count += int(np.sum((sv[flips] > rtol) & (sv[flips + 1] < 1 - rtol)))
+    return count
