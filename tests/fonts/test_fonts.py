@@ -420,6 +420,12 @@ def test_bad_input_gives_clear_errors(tmp_path):
         ff.fair_glyph(f["O"], TOL, nodes="loose")
     with pytest.raises(InvalidInputError, match="output must end in"):
         ff.write_font(f, tmp_path / "x.pdf")
+    existing = tmp_path / "there.ttf"
+    existing.write_bytes(b"")
+    with pytest.raises(InvalidInputError, match="must not exist already"):
+        ff.fair_font(SRC, existing, TOL, glyphs=["O"])  # refused before any fairing
+    with pytest.raises(InvalidInputError, match="output must end in"):
+        ff.fair_font(SRC, tmp_path / "x.svg", TOL)
     with pytest.raises(InvalidInputError, match="masters must be at least 2"):
         ff.fair_masters([f], TOL)
 

@@ -125,6 +125,12 @@ def fair_font(src: Any, dst: Any, tolerance: float, *, glyphs: Sequence[str] | N
     FontReport
     """
     tol = _check_tolerance(tolerance)
+    if dst is not None:  # refuse a bad output before the work, not after
+        if Path(dst).suffix.lower() not in (".ufo", ".ttf", ".otf"):
+            raise InvalidInputError(f"output must end in .ufo, .ttf or .otf; got {str(dst)!r}")
+        if Path(dst).exists() and not force:
+            raise InvalidInputError("output must not exist already (overwrite with force=True, or --force on the "
+                                    f"command line); got {str(dst)!r}")
     t0 = time.perf_counter()
     font = read_font(src)
     names = _names(font, glyphs)
