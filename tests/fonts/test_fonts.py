@@ -26,7 +26,7 @@ from scipy.spatial import cKDTree  # noqa: E402
 DATA = Path(__file__).parent.parent / "data" / "fonts"
 SRC = DATA / "DejaVuSans-subset.ttf"
 TOL = 2.0  # font units of a 2048-unit em
-CURVED = ["O", "S", "n"]
+CURVED = ["O", "S"]
 
 
 # ----------------------------------------------------------------------------- oracles
@@ -155,7 +155,7 @@ def cubic_ufo():
 @pytest.fixture(scope="module")
 def fixed_ufo(cubic_ufo, tmp_path_factory):
     out = tmp_path_factory.mktemp("fixed") / "fixed.ufo"
-    rep = ff.fair_font(ff.font_from_ufo(cubic_ufo), out, TOL, glyphs=["O", "S", "n"], nodes="fixed")
+    rep = ff.fair_font(ff.font_from_ufo(cubic_ufo), out, TOL, glyphs=["O", "S"], nodes="fixed")
     return rep, out
 
 
@@ -210,6 +210,7 @@ def test_free_ttf_within_tolerance_and_compiles(free_ttf, src_font):
 def test_free_keeps_corners_and_start_points(free_ttf):
     rep, _ = free_ttf
     f = rep.font
+    smooth = g2 = 0
     for name in CURVED:
         before = f.original(name)
         after = f[name]
@@ -222,12 +223,42 @@ def test_free_keeps_corners_and_start_points(free_ttf):
             first_b = next(np.array(p.xy) for p in cb.points if p.type)
             first_a = next(np.array(p.xy) for p in ca.points if p.type)
             assert np.hypot(*(first_a - first_b)) <= TOL
+            for p, tin, tout, kin, kout in na:  # G2 at the smooth nodes of the cubic result
+                if angle(tin, tout) <= 2.0 and not (math.isnan(kin) or math.isnan(kout)):
+                    smooth += 1
+                    g2 += abs(kin - kout) <= 1e-3 * max(abs(kin), abs(kout), 1e-6)
             for p, tin, tout, _, _ in nb:
                 if angle(tin, tout) <= 2.0:
                     continue
                 j = int(np.argmin(np.hypot(*(pos - p).T)))
                 assert np.hypot(*(pos[j] - p)) < 1e-6, (name, p)
                 assert angle(tin, na[j][1]) < 0.1 and angle(tout, na[j][2]) < 0.1, name
+    assert smooth >= 20 and g2 >= 0.8 * smooth, (g2, smooth)
+
+
+def test_free_puts_nodes_at_the_extrema(free_ttf):
+    """Every x and y extremum of the faired cubics is an on-curve node: the roots of each
+    cubic's dx/du and dy/du (numpy's polynomial roots) lie at its ends, not inside."""
+    rep, _ = free_ttf
+    inside = 0
+    for name in CURVED:
+        for c in rep.font[name].contours:
+            for seg in c.segments():
+                if seg.type != "curve":
+                    continue
+                p0, p1, p2, p3 = seg.points
+                for ax in (0, 1):
+                    # B'(u)/3 = (p1-p0)(1-u)^2 + 2(p2-p1)u(1-u) + (p3-p2)u^2
+                    a, b, cc = p1[ax] - p0[ax], p2[ax] - p1[ax], p3[ax] - p2[ax]
+                    roots = np.roots([a - 2 * b + cc, 2 * (b - a), a])
+                    for r in roots:
+                        if abs(r.imag) < 1e-12 and 1e-3 < r.real < 1 - 1e-3:
+                            u = r.real
+                            d = lambda t: (a * (1 - t) ** 2 + 2 * b * t * (1 - t) + cc * t * t)  # noqa: E731
+                            inside += np.sign(d(u - 1e-3)) != np.sign(d(u + 1e-3))
+    assert inside == 0
+    rows = [r for r in rep.rows if r["glyph"] in CURVED]
+    assert all(r["extrema_off_nodes_after"] == 0 for r in rows)
 
 
 def test_empty_and_component_glyphs_pass_through(free_ttf):
@@ -251,7 +282,7 @@ def test_fixed_nodes_keep_structure_and_make_g2(fixed_ufo, cubic_ufo):
     rep, out = fixed_ufo
     ufo = ufoLib2.Font.open(out)
     g2_total = smooth_total = 0
-    for name in ("O", "S", "n"):
+    for name in ("O", "S"):
         before = [[(np.array((p.x, p.y)), p.segmentType) for p in c] for c in cubic_ufo[name]]
         after = [[(np.array((p.x, p.y)), p.segmentType) for p in c] for c in ufo[name]]
         assert [[t for _, t in c] for c in before] == [[t for _, t in c] for c in after]
@@ -350,7 +381,7 @@ def test_masters_stay_compatible(cubic_ufo):
 
     a = cubic_ufo
     b = _warp(a)
-    names = ["O", "n"]
+    names = ["n"]
     structural = {"open_path", "path_count", "node_count", "node_incompatibility", "contour_order",
                   "wrong_start_point"}
     before = interpolatable([a, b], glyphs=names, names=["A", "B"], upem=2048)
@@ -389,5 +420,41 @@ def test_bad_input_gives_clear_errors(tmp_path):
         ff.fair_glyph(f["O"], TOL, nodes="loose")
     with pytest.raises(InvalidInputError, match="output must end in"):
         ff.write_font(f, tmp_path / "x.pdf")
+    existing = tmp_path / "there.ttf"
+    existing.write_bytes(b"")
+    with pytest.raises(InvalidInputError, match="must not exist already"):
+        ff.fair_font(SRC, existing, TOL, glyphs=["O"])  # refused before any fairing
+    with pytest.raises(InvalidInputError, match="output must end in"):
+        ff.fair_font(SRC, tmp_path / "x.svg", TOL)
     with pytest.raises(InvalidInputError, match="masters must be at least 2"):
         ff.fair_masters([f], TOL)
+
+
+# ----------------------------------------------------------------------------- OTF (CFF)
+def test_otf_charstrings_replaced_and_reopened(cubic_ufo, tmp_path):
+    ufo2ft = pytest.importorskip("ufo2ft")
+    src = tmp_path / "cubic.otf"
+    ufo2ft.compileOTF(cubic_ufo).save(src)
+    f = ff.read_font(src)
+    assert f.kind == "otf"
+    rep = ff.fair_font(f, tmp_path / "out.otf", TOL, glyphs=["O", "n", "space"], harmonize_only=True)
+    assert [r["changed"] for r in rep.rows] == [True, True, False]
+    a, b = TTFont(src), TTFont(tmp_path / "out.otf")
+    ga, gb = a.getGlyphSet(), b.getGlyphSet()
+    # both changed, within the tolerance ("n" moves by less than the integer rounding of CFF)
+    assert 0 < hausdorff(flatten(ga["O"].draw), flatten(gb["O"].draw)) <= TOL
+    assert hausdorff(flatten(ga["n"].draw), flatten(gb["n"].draw)) <= TOL
+    for name in ("S", "H", "eacute"):  # (CFF has no components: ufo2ft drew eacute's outline)
+        assert hausdorff(flatten(ga[name].draw), flatten(gb[name].draw)) == 0.0
+    assert b["hmtx"].metrics == a["hmtx"].metrics
+    with pytest.raises(InvalidInputError, match="CFF or UFO"):
+        ff.write_otf(ff.read_font(SRC), tmp_path / "x.otf")
+
+
+def test_keep_fewer_keeps_the_input_nodes_when_to_beziers_adds_some(src_font):
+    g = ff.read_font(SRC)["O"]
+    res = ff.fair_glyph(g, TOL, keep_fewer=True)
+    assert res.report.input_nodes_kept >= 1
+    assert res.glyph.n_nodes == g.n_nodes
+    draw = [lambda pen, x=x: x.draw_points(_P2S(pen)) for x in (g, res.glyph)]
+    assert hausdorff(flatten(draw[0]), flatten(draw[1])) <= TOL

@@ -61,6 +61,8 @@ class FontReport:
         out["g2_nodes"] = sum(r["g2_nodes"] for r in rows)
         out["kept_contours"] = sum(r["kept_contours"] for r in rows)
         out["more_nodes"] = sum(1 for r in rows if r["nodes_after"] > r["nodes_before"])
+        out["extrema_off_nodes_before"] = sum(r.get("extrema_off_nodes_before", 0) for r in rows)
+        out["extrema_off_nodes_after"] = sum(r.get("extrema_off_nodes_after", 0) for r in rows)
         return out
 
     def to_dict(self) -> dict:
@@ -97,21 +99,22 @@ def write_font(font: Font, dst: Any, *, max_error: float | None = None, force: b
     raise InvalidInputError(f"output must end in .ufo, .ttf or .otf; got {str(dst)!r}")
 
 
-def fair_font(src: Any, dst: Any = None, tolerance: float = 1.0, *, glyphs: Sequence[str] | None = None,
+def fair_font(src: Any, dst: Any, tolerance: float, *, glyphs: Sequence[str] | None = None,
               nodes: str = "free", harmonize_only: bool = False, angle: float = DEFAULT_ANGLE,
-              progress: Callable[[int, int, str], Any] | None = None, force: bool = False) -> FontReport:
+              keep_fewer: bool = False, progress: Callable[[int, int, str], Any] | None = None,
+              force: bool = False) -> FontReport:
     """Fair the glyphs of a font within ``tolerance`` font units and write it to ``dst``.
 
     Parameters
     ----------
     src : path or Font
-    dst : path, optional
+    dst : path or None
         ``.ufo``, ``.ttf`` or ``.otf`` (:func:`write_font`); None writes nothing.
     tolerance : float
         The largest distance of each faired outline from its input (font units), measured.
     glyphs : sequence of str, optional
         Only these (default: every glyph); the others pass through.
-    nodes, harmonize_only, angle
+    nodes, harmonize_only, angle, keep_fewer
         As :func:`~fairspline.fonts.fair_glyph`.
     progress : callable(done, total, glyph_name), optional
     force : bool
@@ -122,6 +125,12 @@ def fair_font(src: Any, dst: Any = None, tolerance: float = 1.0, *, glyphs: Sequ
     FontReport
     """
     tol = _check_tolerance(tolerance)
+    if dst is not None:  # refuse a bad output before the work, not after
+        if Path(dst).suffix.lower() not in (".ufo", ".ttf", ".otf"):
+            raise InvalidInputError(f"output must end in .ufo, .ttf or .otf; got {str(dst)!r}")
+        if Path(dst).exists() and not force:
+            raise InvalidInputError("output must not exist already (overwrite with force=True, or --force on the "
+                                    f"command line); got {str(dst)!r}")
     t0 = time.perf_counter()
     font = read_font(src)
     names = _names(font, glyphs)
@@ -129,7 +138,8 @@ def fair_font(src: Any, dst: Any = None, tolerance: float = 1.0, *, glyphs: Sequ
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for k, name in enumerate(names):
-            res = fair_glyph(font.original(name), tol, nodes=nodes, harmonize_only=harmonize_only, angle=angle)
+            res = fair_glyph(font.original(name), tol, nodes=nodes, harmonize_only=harmonize_only, angle=angle,
+                             keep_fewer=keep_fewer)
             if res.changed:
                 font.replace(res.glyph)
             report.rows.append({**res.report.to_dict(), "changed": res.changed})
@@ -189,10 +199,10 @@ def fair_masters(masters: Sequence[Any], tolerance: float, *, glyphs: Sequence[s
             ok = results is not None and all(_structure(r.glyph) == _structure(originals[0]) for r in results)
             for i, f in enumerate(fonts):
                 if ok and results is not None:
-                    r = results[i]
-                    if r.changed:
-                        f.replace(r.glyph)
-                    reports[i].rows.append({**r.report.to_dict(), "changed": r.changed})
+                    res = results[i]
+                    if res.changed:
+                        f.replace(res.glyph)
+                    reports[i].rows.append({**res.report.to_dict(), "changed": res.changed})
                 else:
                     rep = GlyphReport(name, status="incompatible" if not same else "kept",
                                       contours=len(originals[i].contours), nodes_before=originals[i].n_nodes,
