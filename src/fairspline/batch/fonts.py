@@ -36,7 +36,7 @@ FONT_FORMATS = ("ufo", "ttf", "otf")
 #: The columns of a per-glyph report (CSV and JSON), in order.
 FONT_ROW_FIELDS = (
     "font", "glyph", "status", "error", "contours", "nodes_before", "nodes_after", "extrema_before", "extrema_after",
-    "deviation", "tolerance", "smooth_nodes", "g2_nodes", "max_curvature_jump", "corners", "corner_angle_change",
+    "extrema_off_nodes_before", "extrema_off_nodes_after", "deviation", "tolerance", "smooth_nodes", "g2_nodes", "max_curvature_jump", "corners", "corner_angle_change",
     "kept_contours", "harmonize_skipped", "time", "notes",
 )  # fmt: skip
 
@@ -53,7 +53,9 @@ def api() -> SimpleNamespace:
     fonts = importlib.import_module("fairspline.fonts")
     names = ("read_font", "font_from_ufo", "ttf_to_ufo", "fair_glyph", "measure_deviation", "count_curvature_extrema",
              "write_ufo", "write_ttf", "write_otf", "fair_masters")  # fmt: skip
-    return SimpleNamespace(**{n: getattr(fonts, n) for n in names})
+    ns = {n: getattr(fonts, n) for n in names}
+    ns["extrema_off_nodes"] = importlib.import_module("fairspline.fonts.measure").extrema_off_nodes
+    return SimpleNamespace(**ns)
 
 
 # ------------------------------------------------------------------------------- inputs / outputs
@@ -184,7 +186,7 @@ def write_verified(font: Any, path: str | os.PathLike, rows: Sequence[dict], for
     as read, its row marked failed, and the font written again.  ``keep_max``: the rows already
     hold the deviation of another file of the same glyphs; the larger is kept.
 
-    The rows' ``nodes_after``, ``extrema_after``, ``smooth_nodes``, ``g2_nodes`` and
+    The rows' ``nodes_after``, ``extrema_after``, ``extrema_off_nodes_after``, ``smooth_nodes``, ``g2_nodes`` and
     ``max_curvature_jump`` become those of the file too (:func:`g2_joins`: every join of two
     curved pieces, a TrueType segment's implied on-curve points included).  The quadratic
     conversion of a TTF gets what the fairing left of the tolerance (at least a hundredth of it).
@@ -213,7 +215,8 @@ def write_verified(font: Any, path: str | os.PathLike, rows: Sequence[dict], for
         if written_glyphs is not None:
             written_glyphs[n] = glyph
         row.update(nodes_after=glyph.n_nodes, smooth_nodes=joins, g2_nodes=g2, max_curvature_jump=jump,
-                   extrema_after=sum(int(F.count_curvature_extrema(c)) for c in glyph.contours))
+                   extrema_after=sum(int(F.count_curvature_extrema(c)) for c in glyph.contours),
+                   extrema_off_nodes_after=sum(int(F.extrema_off_nodes(c)) for c in glyph.contours))
         if not dev <= float(row["tolerance"]):
             reverted.append(n)
             row.update(status="failed", error=f"deviation {dev:.4g} in the written font exceeds the tolerance; glyph kept")
@@ -290,7 +293,7 @@ def summarize(rows: Iterable[dict]) -> dict:
         "within_tolerance": sum(1 for r in measured if float(r["deviation"]) <= float(r["tolerance"])),
         "measured": len(measured),
     }
-    for key in ("nodes", "extrema"):
+    for key in ("nodes", "extrema", "extrema_off_nodes"):
         s[f"{key}_before"] = sum(int(r[f"{key}_before"] or 0) for r in measured)
         s[f"{key}_after"] = sum(int(r[f"{key}_after"] or 0) for r in measured)
     s["smooth_nodes"] = sum(int(r["smooth_nodes"] or 0) for r in measured)
@@ -313,6 +316,7 @@ def summary_text(s: dict) -> str:
                  f"(tolerance {_num(s['tolerance'])}, {s['within_tolerance']}/{s['measured']} within)"
                  f"; nodes {s['nodes_before']} -> {s['nodes_after']}"
                  f"; curvature extrema {s['extrema_before']} -> {s['extrema_after']}"
+                 f"; x/y extrema off nodes {s['extrema_off_nodes_before']} -> {s['extrema_off_nodes_after']}"
                  f"; G2 at {s['g2_nodes']}/{s['smooth_nodes']} smooth joins")  # fmt: skip
     return line
 
