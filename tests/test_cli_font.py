@@ -218,6 +218,10 @@ def test_font_refuses_what_it_cannot_write(fonts, tmp_path, capsys):
     one_line_error(*run(capsys, "font", bad, "-o", tmp_path / "y.ttf", "--tolerance", 1)[::2], "font must be a TrueType or OpenType")
     one_line_error(*run(capsys, "font", tmp_path / "none.ttf", "-o", tmp_path / "z.ttf", "--tolerance", 1)[::2], "IN must be an existing font")
     one_line_error(*run(capsys, "font", tmp_path / "notes.txt", "-o", tmp_path / "z.ttf", "--tolerance", 1)[::2], "font must be a .ufo, .ttf or .otf")
+    one_line_error(*run(capsys, "font", ttf, "-o", tmp_path / "w.ttf", "--tolerance", 1, "--report", tmp_path / "no" / "r.csv")[::2],
+                   "--report must be in an existing directory")
+    one_line_error(*run(capsys, "font", ttf, "-o", tmp_path / "w.ttf", "--tolerance", 1, "--report", tmp_path / "r.txt")[::2],
+                   "--report must end in .csv or .json")
     existing = tmp_path / "exists.ttf"
     existing.write_bytes(b"keep")
     one_line_error(*run(capsys, "font", ttf, "-o", existing, "--tolerance", 1)[::2], "must not exist already")

@@ -144,6 +144,9 @@ def _check_side_outputs(args: argparse.Namespace) -> None:
             raise InvalidInputError(f"--report must not exist already (overwrite with --force); got {args.report!r}")
     if args.gallery is not None and Path(args.gallery).exists() and not args.force:
         raise InvalidInputError(f"--gallery must not exist already (overwrite with --force); got {args.gallery!r}")
+    for option, value in (("--report", args.report), ("--gallery", args.gallery)):
+        if value is not None and not Path(value).absolute().parent.is_dir():
+            raise InvalidInputError(f"{option} must be in an existing directory; got {value!r}")
 
 
 class _Outputs:
