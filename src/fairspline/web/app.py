@@ -16,6 +16,9 @@ Every endpoint takes and returns JSON described by the pydantic models of
 ``POST /api/fair/{job}/cancel``  stop a running modification (the best iterate is kept)
 ``POST /api/export``      the curve as a file download, through the real writers
 ``POST /api/import``      read an uploaded points or curve file
+``POST /api/font/glyphs`` the glyphs of an uploaded font (name, unicodes, contours)
+``POST /api/font/glyph``  one glyph as curves: its smooth runs between corner nodes, and its lines
+``POST /api/font/export`` the font with the glyph replaced (edited curves or fair_glyph), as a download
 ========================  ==============================================================
 
 Bad input always gets a 4xx with a one-line ``detail`` message.  The request-validation
@@ -71,6 +74,7 @@ from .convert import (
     target_from_document,
 )
 from .files import EXPORT_FORMATS, MEDIA_TYPES, SUFFIXES, ReadersBusy, clean_stale_uploads, export_bytes, import_bytes
+from .glyphs import export_glyph, glyph_runs, list_glyphs, open_font
 from .jobs import MAX_FAIR_JOBS, FairJobs, FairRun, fair_answer, fair_stream
 from .models import (
     ERROR_RESPONSES,
@@ -88,6 +92,9 @@ from .models import (
     FairResponse,
     FitReport,
     FitRequest,
+    FontExportRequest,
+    FontGlyphRequest,
+    FontRequest,
     GradientIn,
     GradientsRequest,
     ImportRequest,
@@ -578,3 +585,41 @@ def import_file(req: ImportRequest) -> SafeJSONResponse:
         return SafeJSONResponse(import_bytes(req.filename, data))
     except ReadersBusy as exc:
         return error_response(429, str(exc))
+
+
+# ------------------------------------------------------------ font glyphs
+def _font_bytes(req: FontRequest) -> bytes:
+    try:
+        return base64.b64decode(req.content_base64, validate=True)
+    except ValueError as exc:
+        raise InvalidInputError("content_base64 must be base64; got undecodable text") from exc
+
+
+@api.post("/api/font/glyphs", summary="The glyphs of an uploaded font (.ttf, .otf, zipped .ufo): name, unicodes, contours")
+def font_glyphs(req: FontRequest) -> SafeJSONResponse:
+    with open_font(req.filename, _font_bytes(req)) as (font, _name, _suffix):
+        return SafeJSONResponse(list_glyphs(font))
+
+
+@api.post("/api/font/glyph", summary="One glyph as curves: its smooth runs between corner nodes (quintics) and its lines")
+def font_glyph(req: FontGlyphRequest) -> SafeJSONResponse:
+    with open_font(req.filename, _font_bytes(req)) as (font, _name, _suffix):
+        return SafeJSONResponse(glyph_runs(font, req.glyph))
+
+
+@api.post("/api/font/export", response_class=Response,
+          summary="The uploaded font with the glyph replaced (edited curves or fair_glyph), or the glyph as .glif")
+def font_export(req: FontExportRequest) -> Response:
+    curves = None if req.curves is None else [None if c is None else curve_from_model(c) for c in req.curves]
+    with open_font(req.filename, _font_bytes(req)) as (font, name, _suffix):
+        data, filename, media, report = export_glyph(font, name, req.glyph, req.tolerance, mode=req.mode,
+                                                     fmt=req.format, curves=curves)
+    return Response(content=data, media_type=media, headers={
+        "Content-Disposition": f'attachment; filename="{_safe_filename(filename)}"',
+        "X-Fairspline-Report": json.dumps(report, separators=(",", ":")),
+    })
+
+
+def _safe_filename(name: str) -> str:
+    """A Content-Disposition file name: ASCII letters, digits, ``._-`` only."""
+    return re.sub(r"[^A-Za-z0-9._-]", "_", name)[:120] or "font"

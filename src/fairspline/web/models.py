@@ -18,7 +18,8 @@ __all__ = [
     "MAX_BODY_BYTES", "MAX_POINTS", "MAX_CONTROL_POINTS", "MAX_SAMPLES", "MAX_ITERATIONS", "MAX_COORDINATE",
     "CurveDoc", "GradientIn", "InterpolateRequest", "FitRequest", "GradientsRequest", "FitReport", "CurveResponse",
     "ProfileOut", "AnalyzeResponse", "TargetResponse", "FairResponse", "AnalyzeRequest", "TargetRequest",
-    "FairRequest", "ExportRequest", "ImportRequest", "LcgRequest", "LcgLine", "LcgResponse",
+    "FairRequest", "ExportRequest", "ImportRequest", "FontRequest", "FontGlyphRequest", "FontExportRequest",
+    "LcgRequest", "LcgLine", "LcgResponse",
     "ErrorResponse", "ERROR_RESPONSES",
 ]
 
@@ -200,6 +201,27 @@ class ExportRequest(_Model):
 class ImportRequest(_Model):
     filename: str = Field(..., min_length=1, max_length=255)
     content_base64: str = Field(..., max_length=MAX_BODY_BYTES)
+
+
+class FontRequest(_Model):
+    """An uploaded font: .ttf, .otf, or a UFO zipped (.ufoz, or a .zip of one .ufo folder)."""
+
+    filename: str = Field(..., min_length=1, max_length=255, description="its name (only its extension is used)")
+    content_base64: str = Field(..., max_length=MAX_BODY_BYTES)
+
+
+class FontGlyphRequest(FontRequest):
+    glyph: str = Field(..., min_length=1, max_length=255, description="a glyph name of the font")
+
+
+class FontExportRequest(FontGlyphRequest):
+    tolerance: Finite = Field(..., gt=0, description="font units: mode 'curves' converts the curves within a share of it "
+                              "(the rest is for the fairing), mode 'fair' fairs the glyph within it")
+    mode: Literal["curves", "fair"] = Field("curves", description="curves: the edited curves, one per run as "
+                                            "/api/font/glyph listed them; fair: fairspline.fonts.fair_glyph")
+    format: Literal["font", "ufoz", "glif"] = Field("font", description="font: the input's kind (.ttf, .otf, zipped UFO); "
+                                                    "ufoz: a zipped UFO; glif: the glyph alone")
+    curves: list[CurveDoc | None] | None = Field(None, max_length=2000, description="mode 'curves': one per run, null for a line")
 
 
 # ---------------------------------------------------------------------- responses
