@@ -15,6 +15,8 @@ const oneOf = (value, allowed, fallback) => (allowed.includes(value) ? value : f
 // Open a design document (as "Save design" writes it) and fit the view to its curve.
 export function loadDesign(doc) {
   const { design } = state;
+  // a glyph's run keeps the glyph open (glyph.js); any other design closes it
+  if (!doc.keepGlyph) state.glyph = null;
   design.name = doc.name || "untitled";
   design.points = doc.points.map((p) => [+p[0], +p[1]]);
   design.method = oneOf(doc.method, ["natural", "gradients", "fit"], "natural");
@@ -35,7 +37,8 @@ export function loadDesign(doc) {
     (design.method === "fit" && design.fitGrads.length !== design.points.length);
   const afterFirst = async () => {
     if (needs) { initGradients(); await regenerate(); }
-    fitView(); autoScales(); drawAll();
+    if (!doc.keepGlyph || doc.fitGlyph) fitView();
+    autoScales(); drawAll();
   };
   const method = design.method;
   if (needs) design.method = "natural";   // gradients start from the natural curve's derivatives
@@ -54,7 +57,7 @@ function newDesign() {
   loadDesign(clone(state.design));
 }
 
-function saveAs(blob, name) {
+export function saveAs(blob, name) {
   const a = document.createElement("a");
   a.href = URL.createObjectURL(blob);
   a.download = name;

@@ -36,6 +36,8 @@ export const state = {
   // drag-to-redrawn-comb durations and the parts of one redraw (ms), the last 500 of each
   metrics: { latency: [], timings: { request: [], sample: [], draw: [] }, graphEdit: [] },
   graphEdit: null,         // {k, original} while target handles on the graph are being dragged
+  font: null,              // {filename, content (base64), kind, upm, glyphs} of the open font (glyph.js)
+  glyph: null,             // {name, info, runs: [{kind, contour, closed, doc, points}], active} of the open glyph
   reach: null,             // {worst, at}: the largest relative curvature gap to the target, where
 };
 

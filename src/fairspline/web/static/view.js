@@ -2,6 +2,7 @@
 // curvature comb, radius plot, derivative vectors, control polygon, knots, points and handles.
 import { sample } from "/static/curvemath.js";
 import { drawGraph } from "/static/graph.js";
+import { drawGlyph, glyphBox } from "/static/glyph.js";
 import { gradientList, state } from "/static/state.js";
 import { $, fmt, h, svgEl, swatch } from "/static/util.js";
 
@@ -40,6 +41,9 @@ export function fitView() {
   const { current, view } = state;
   const pts = state.design.points.slice();
   if (current) for (let i = 0; i < current.samples.m; i += 4) pts.push([current.samples.x[i], current.samples.y[i]]);
+  // a glyph is shown whole, at its real size: its bounds, baseline and advance width
+  const box = glyphBox();
+  if (box) { pts.length = 0; pts.push([box[0], box[1]], [box[2], box[3]]); }
   if (!pts.length) return;
   let x0 = Infinity, x1 = -Infinity, y0 = Infinity, y1 = -Infinity;
   for (const [x, y] of pts) { x0 = Math.min(x0, x); x1 = Math.max(x1, x); y0 = Math.min(y0, y); y1 = Math.max(y1, y); }
@@ -254,6 +258,7 @@ export function drawAll() {
   state.view.size = null;
   size();
   drawGrid();
+  drawGlyph();
   const s = state.current && state.current.samples;
   drawCurve(s);
   drawOriginal();
@@ -281,9 +286,11 @@ export function drawControlPoints() {
   g.replaceChildren();
   const { design } = state;
   if (!design.curve || state.compare) return;
+  // a glyph's run has many control points close together: smaller marks keep its curve visible
+  const r = state.glyph ? 2.5 : 4;
   design.curve.control_points.forEach(([x, y], i) => {
     const [sx, sy] = toScreen(x, y);
-    const c = svgEl("rect", { x: (sx - 4).toFixed(1), y: (sy - 4).toFixed(1), width: 8, height: 8, class: "cp", "data-cp": i }, g);
+    const c = svgEl("rect", { x: (sx - r).toFixed(1), y: (sy - r).toFixed(1), width: 2 * r, height: 2 * r, class: "cp", "data-cp": i }, g);
     if (state.selectedCp === i) c.classList.add("selected");
   });
 }
