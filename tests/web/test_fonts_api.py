@@ -23,7 +23,7 @@ fontTools = pytest.importorskip("fontTools")  # the fonts extra is locked in the
 from fontTools.pens.recordingPen import DecomposingRecordingPen, RecordingPen  # noqa: E402
 from fontTools.ttLib import TTFont  # noqa: E402
 
-FONT = Path(__file__).resolve().parents[1] / "data" / "fonts" / "dejavu-sans-subset.ttf"
+FONT = Path(__file__).resolve().parents[1] / "data" / "fonts" / "DejaVuSans-subset.ttf"
 
 
 def _b64(data: bytes) -> str:

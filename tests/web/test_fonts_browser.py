@@ -71,7 +71,7 @@ def test_glyph_import_fair_and_export_in_the_browser(page, artifacts, tmp_path):
         page.click("#btn-glyph-export")
     path = tmp_path / dl.value.suggested_filename
     dl.value.save_as(path)
-    assert path.name == "dejavu-sans-subset-faired.ttf"
+    assert path.name == "DejaVuSans-subset-faired.ttf"
     page.wait_for_selector("#glyph-deviation")
     _shot(page, artifacts, "04-glyph-S-exported.png")
     out, src = TTFont(io.BytesIO(path.read_bytes())), TTFont(FONT)
