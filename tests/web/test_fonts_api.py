@@ -332,3 +332,41 @@ def test_font_hostile_zips_are_refused_and_nothing_escapes(client, tmp_path, mon
     # a zipped folder that is no UFO
     _assert_4xx(client.post("/api/font/glyphs", json=_req(name="x.zip", data=_zip({"T.ufo/a.txt": b"x"}))), 400,
                 "metainfo.plist")
+
+
+def test_font_composite_glyph_opens_without_runs_and_passes_through(client):
+    out = client.post("/api/font/glyph", json=_req(glyph="eacute")).json()
+    assert out["contours"] == 0 and out["components"] == 2 and out["runs"] == []
+    r = client.post("/api/font/export", json=_req(glyph="eacute", tolerance=2.0, curves=[]))
+    assert r.status_code == 200, r.text
+    src, new = TTFont(FONT), TTFont(io.BytesIO(r.content))
+    assert [c.glyphName for c in new["glyf"]["eacute"].components] == [c.glyphName for c in src["glyf"]["eacute"].components]
+
+
+def test_font_export_of_an_otf_is_an_otf_with_the_cff_glyph_replaced(client, tmp_path):
+    import ufo2ft
+    import ufoLib2
+
+    with zipfile.ZipFile(io.BytesIO(_ufo_zip_of_font())) as zf:
+        zf.extractall(tmp_path)
+    otf = ufo2ft.compileOTF(ufoLib2.Font.open(tmp_path / "Test.ufo"))
+    buf = io.BytesIO()
+    otf.save(buf)
+    data = buf.getvalue()
+    opened = client.post("/api/font/glyph", json=_req(name="t.otf", data=data, glyph="O")).json()
+    assert [r["kind"] for r in opened["runs"]] == ["curve", "curve"]
+    curves = _faired_runs(client, opened["runs"], opened["fair_tolerance"])
+    r = client.post("/api/font/export", json=_req(name="t.otf", data=data, glyph="O", tolerance=opened["tolerance"],
+                                                  curves=curves))
+    assert r.status_code == 200, r.text
+    assert r.headers["content-type"] == "font/otf" and 'filename="t-faired.otf"' in r.headers["content-disposition"]
+    src, new = TTFont(io.BytesIO(data)), TTFont(io.BytesIO(r.content))
+    assert "CFF " in new and "glyf" not in new
+    dev = _two_sided(_ttf_outline(new, "O"), _ttf_outline(src, "O"))
+    assert 1e-3 < dev <= opened["tolerance"], dev
+    cs_src, cs_new = src["CFF "].cff.topDictIndex[0].CharStrings, new["CFF "].cff.topDictIndex[0].CharStrings
+    for name in src.getGlyphOrder():
+        if name != "O":
+            cs_src[name].decompile()
+            cs_new[name].decompile()
+            assert cs_new[name].program == cs_src[name].program, name

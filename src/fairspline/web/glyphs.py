@@ -507,7 +507,8 @@ def export_glyph(font: Any, display: str, name: str, tolerance: float, *, mode: 
     if fmt == "glif":
         report["max_deviation"] = _deviation(original, new)
         return _glif_bytes(new), f"{name}.glif", FONT_MEDIA_TYPES[".glif"], report
-    font.replace(new)
+    if original.contours:  # a glyph of components only passes through as it is
+        font.replace(new)
     with tempfile.TemporaryDirectory(prefix="fairspline-export-") as tmp:
         out = _write(font, Path(tmp), fmt, tolerance)
         # measured on the file as written (TrueType: after cu2qu and the integer grid)
