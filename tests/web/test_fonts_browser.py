@@ -82,3 +82,12 @@ def test_glyph_import_fair_and_export_in_the_browser(page, artifacts, tmp_path):
     for name in src.getGlyphOrder():
         if name != "S":
             assert out["glyf"][name].compile(out["glyf"]) == src["glyf"][name].compile(src["glyf"])
+
+    # another glyph of the same font: two contours, lines and curves, the view fitted to it
+    page.select_option("#glyph-select", "a")
+    page.wait_for_function("() => window.fsState.glyph.name === 'a' && window.fsState.glyph.active >= 0 "
+                           "&& window.fsEditor.idle()")
+    page.wait_for_timeout(200)
+    kinds = page.evaluate("() => window.fsState.glyph.runs.map(r => r.contour)")
+    assert sorted(set(kinds)) == [0, 1]
+    _shot(page, artifacts, "05-glyph-a-opened.png")
