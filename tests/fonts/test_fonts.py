@@ -236,6 +236,31 @@ def test_free_keeps_corners_and_start_points(free_ttf):
     assert smooth >= 20 and g2 >= 0.8 * smooth, (g2, smooth)
 
 
+def test_free_puts_nodes_at_the_extrema(free_ttf):
+    """Every x and y extremum of the faired cubics is an on-curve node: the roots of each
+    cubic's dx/du and dy/du (numpy's polynomial roots) lie at its ends, not inside."""
+    rep, _ = free_ttf
+    inside = 0
+    for name in CURVED:
+        for c in rep.font[name].contours:
+            for seg in c.segments():
+                if seg.type != "curve":
+                    continue
+                p0, p1, p2, p3 = seg.points
+                for ax in (0, 1):
+                    # B'(u)/3 = (p1-p0)(1-u)^2 + 2(p2-p1)u(1-u) + (p3-p2)u^2
+                    a, b, cc = p1[ax] - p0[ax], p2[ax] - p1[ax], p3[ax] - p2[ax]
+                    roots = np.roots([a - 2 * b + cc, 2 * (b - a), a])
+                    for r in roots:
+                        if abs(r.imag) < 1e-12 and 1e-3 < r.real < 1 - 1e-3:
+                            u = r.real
+                            d = lambda t: (a * (1 - t) ** 2 + 2 * b * t * (1 - t) + cc * t * t)  # noqa: E731
+                            inside += np.sign(d(u - 1e-3)) != np.sign(d(u + 1e-3))
+    assert inside == 0
+    rows = [r for r in rep.rows if r["glyph"] in CURVED]
+    assert all(r["extrema_off_nodes_after"] == 0 for r in rows)
+
+
 def test_empty_and_component_glyphs_pass_through(free_ttf):
     rep, _ = free_ttf
     row = {r["glyph"]: r for r in rep.rows}
@@ -395,6 +420,12 @@ def test_bad_input_gives_clear_errors(tmp_path):
         ff.fair_glyph(f["O"], TOL, nodes="loose")
     with pytest.raises(InvalidInputError, match="output must end in"):
         ff.write_font(f, tmp_path / "x.pdf")
+    existing = tmp_path / "there.ttf"
+    existing.write_bytes(b"")
+    with pytest.raises(InvalidInputError, match="must not exist already"):
+        ff.fair_font(SRC, existing, TOL, glyphs=["O"])  # refused before any fairing
+    with pytest.raises(InvalidInputError, match="output must end in"):
+        ff.fair_font(SRC, tmp_path / "x.svg", TOL)
     with pytest.raises(InvalidInputError, match="masters must be at least 2"):
         ff.fair_masters([f], TOL)
 
@@ -418,3 +449,12 @@ def test_otf_charstrings_replaced_and_reopened(cubic_ufo, tmp_path):
     assert b["hmtx"].metrics == a["hmtx"].metrics
     with pytest.raises(InvalidInputError, match="CFF or UFO"):
         ff.write_otf(ff.read_font(SRC), tmp_path / "x.otf")
+
+
+def test_keep_fewer_keeps_the_input_nodes_when_to_beziers_adds_some(src_font):
+    g = ff.read_font(SRC)["O"]
+    res = ff.fair_glyph(g, TOL, keep_fewer=True)
+    assert res.report.input_nodes_kept >= 1
+    assert res.glyph.n_nodes == g.n_nodes
+    draw = [lambda pen, x=x: x.draw_points(_P2S(pen)) for x in (g, res.glyph)]
+    assert hausdorff(flatten(draw[0]), flatten(draw[1])) <= TOL
