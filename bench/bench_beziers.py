@@ -65,17 +65,25 @@ def load() -> str:
 
 
 # ----------------------------------------------------------------------------- independent measure
+#: Nearest polyline vertices whose edges are tried: one is not enough where the curve is thinner
+#: than the sample spacing (an airfoil's trailing edge): the nearest vertex can lie on the other
+#: surface, and its edges are then the wrong ones (the distance was overstated 2-4 times there).
+NEAREST = 8
+
+
 def polyline_distances(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
-    """Distance from each point to the polyline: nearest vertex, then the two edges at it."""
-    _, j = cKDTree(poly).query(points)
-    best = np.linalg.norm(points - poly[j], axis=1)
-    for a_idx, b_idx in ((j - 1, j), (j, j + 1)):
-        ok = (a_idx >= 0) & (b_idx < len(poly))
-        a, b = poly[np.clip(a_idx, 0, len(poly) - 1)], poly[np.clip(b_idx, 0, len(poly) - 1)]
-        ab = b - a
-        den = np.einsum("ij,ij->i", ab, ab)
-        u = np.clip(np.einsum("ij,ij->i", points - a, ab) / np.where(den > 0, den, 1.0), 0.0, 1.0)
-        best = np.where(ok, np.minimum(best, np.linalg.norm(points - (a + u[:, None] * ab), axis=1)), best)
+    """Distance from each point to the polyline: the NEAREST nearest vertices, then the two edges at each."""
+    _, jj = cKDTree(poly).query(points, k=min(NEAREST, len(poly)))
+    jj = jj.reshape(len(points), -1)
+    best = np.linalg.norm(points - poly[jj[:, 0]], axis=1)
+    for j in jj.T:
+        for a_idx, b_idx in ((j - 1, j), (j, j + 1)):
+            ok = (a_idx >= 0) & (b_idx < len(poly))
+            a, b = poly[np.clip(a_idx, 0, len(poly) - 1)], poly[np.clip(b_idx, 0, len(poly) - 1)]
+            ab = b - a
+            den = np.einsum("ij,ij->i", ab, ab)
+            u = np.clip(np.einsum("ij,ij->i", points - a, ab) / np.where(den > 0, den, 1.0), 0.0, 1.0)
+            best = np.where(ok, np.minimum(best, np.linalg.norm(points - (a + u[:, None] * ab), axis=1)), best)
     return best
 
 

@@ -111,14 +111,18 @@ def polyline(contour: list[np.ndarray], step: float) -> np.ndarray:
 
 
 def to_polyline_distance(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
-    _, i = cKDTree(poly).query(points)
-    best = np.linalg.norm(points - poly[i], axis=1)
-    for j0 in (i - 1, i):
-        j0 = np.clip(j0, 0, len(poly) - 2)
-        a, b = poly[j0], poly[j0 + 1]
-        ab = b - a
-        w = np.clip(np.einsum("ij,ij->i", points - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0, 1)
-        best = np.minimum(best, np.linalg.norm(points - (a + w[:, None] * ab), axis=1))
+    """Distance to the polyline: the 4 nearest vertices and the two edges at each (one vertex is not
+    enough where the outline is thinner than the sample spacing)."""
+    _, ii = cKDTree(poly).query(points, k=min(4, len(poly)))
+    ii = ii.reshape(len(points), -1)
+    best = np.linalg.norm(points - poly[ii[:, 0]], axis=1)
+    for i in ii.T:
+        for j0 in (i - 1, i):
+            j0 = np.clip(j0, 0, len(poly) - 2)
+            a, b = poly[j0], poly[j0 + 1]
+            ab = b - a
+            w = np.clip(np.einsum("ij,ij->i", points - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0, 1)
+            best = np.minimum(best, np.linalg.norm(points - (a + w[:, None] * ab), axis=1))
     return best
 
 
