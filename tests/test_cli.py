@@ -10,6 +10,7 @@ matplotlib.use("Agg")
 import numpy as np
 import pytest
 from scipy.interpolate import make_interp_spline
+from scipy.spatial import cKDTree
 
 from fairspline import BSpline
 from fairspline.cli import main
@@ -294,6 +295,14 @@ def test_export_and_import_round_trip(capsys, curve_json, tmp_path):
     assert "data-max-deviation" in fewest.read_text()
     one_line_error(*run(capsys, "export", str(curve_json), "--fewest", "-o", str(tmp_path / "x.dxf"))[::2], "--fewest")
     assert not (tmp_path / "x.dxf").exists()
+    cubic = tmp_path / "cubic.json"
+    code, _, err = run(capsys, "export", str(curve_json), "--degree", "3", "--tolerance", "0.001", "-o", str(cubic))
+    assert code == 0, err
+    reduced = json_.read_curve_json(cubic)
+    assert reduced.degree == 3
+    dense = original.evaluate(np.linspace(*original.domain, 4001))
+    assert cKDTree(reduced.evaluate(np.linspace(*reduced.domain, 40001))).query(dense)[0].max() <= 0.001 * 1.01
+    one_line_error(*run(capsys, "export", str(curve_json), "--degree", "3", "-o", str(tmp_path / "y.svg"))[::2], "--degree")
 
 
 # ---------------------------------------------------------------------- analyze

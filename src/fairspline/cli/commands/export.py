@@ -22,6 +22,7 @@ class Export(Command):
   fairspline export curve.json --to dxf -o curve.dxf
   fairspline export curve.json --to svg --comb -o curve.svg
   fairspline export curve.json --fewest --tolerance 0.01 -o fewest.svg
+  fairspline export curve.json --degree 3 --tolerance 0.001 -o cubic.step
   fairspline export curve.json -o curve.igs --units in
 
 STEP, IGES, DXF and 3dm carry the exact clamped curve in its own degree; SVG is a cubic Bézier
@@ -38,6 +39,10 @@ file declares the same unit (--units, default mm); the numbers are written as th
         p.add_argument("--tolerance", type=positive, default=None, metavar="D",
                        help="SVG: certified maximum distance of the Bézier path from the curve, in curve units (default 1e-4 x size)")
         p.add_argument("--comb", action="store_true", help="SVG: draw the curvature comb too")
+        p.add_argument("--degree", type=int, default=None, metavar="N",
+                       help="STEP, IGES, DXF, 3dm, JSON: write a B-spline of degree N (for example 3, for systems that "
+                            "want cubics) with the fewest knots found within --tolerance (default 1e-4 x size) "
+                            "instead of the curve itself (fs.approximate)")
         p.add_argument("--fewest", action="store_true",
                        help="SVG: the fewest Bézier segments within --tolerance, nodes at extremes and inflections, "
                             "G2 joins (a measured error) instead of the certified conversion (one or more per knot span)")
@@ -57,8 +62,20 @@ file declares the same unit (--units, default mm); the numbers are written as th
                 raise InvalidInputError(
                     f"-o must end in .json, .step, .stp, .iges, .igs, .dxf, .3dm or .svg when --to is not given; got {args.output!r}"
                 ) from None
+        if args.degree is not None and fmt == "svg":
+            raise InvalidInputError("--degree must go with a CAD or JSON output (SVG is cubic Béziers already); got svg")
         check_output(args.output, args.force)  # before the work: a refusal is instant
         curve = read_curve(args.curve)
+        note = ""
+        if args.degree is not None:
+            from ...approximation import approximate as fs_approximate
+
+            tol = args.tolerance if args.tolerance is not None else 1e-4 * curve.size()
+            reduced = fs_approximate(curve, args.degree, tol)
+            note = (f"; degree {curve.degree} -> {reduced.degree}, {curve.n_control_points} -> "
+                    f"{reduced.n_control_points} control points within {tol:.3g} of the curve")
+            curve = reduced
+            args.tolerance = None  # spent on the approximation
         kwargs: dict[str, Any] = {"format": fmt, "force": args.force}
         if fmt in ("step", "iges", "dxf", "3dm"):
             kwargs["units"] = args.units
@@ -71,5 +88,5 @@ file declares the same unit (--units, default mm); the numbers are written as th
                 raise InvalidInputError(f"--fewest must go with an SVG output (the CAD formats carry the exact curve); got {fmt}")
             kwargs["fewest"] = True
         fio.write_curve(curve, args.output, **kwargs)
-        info(args, f"export: wrote {args.output} ({fmt}{', ' + args.units if 'units' in kwargs else ''})")
+        info(args, f"export: wrote {args.output} ({fmt}{', ' + args.units if 'units' in kwargs else ''}{note})")
         return EXIT_OK
