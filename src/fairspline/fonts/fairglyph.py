@@ -225,9 +225,17 @@ def _split_cubic(c: np.ndarray, u: float) -> tuple[np.ndarray, np.ndarray]:
     return np.array(left), np.array(right[::-1])
 
 
-def _rotate_to(cubics: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """A closed chain of cubics started at the point of the chain nearest to ``q`` (a node)."""
+def _rotate_to(cubics: np.ndarray, q: np.ndarray, snap: float = 0.0) -> np.ndarray:
+    """A closed chain of cubics started at the point of the chain nearest to ``q`` (a node);
+    at an existing node of the chain instead when one is within ``snap`` of ``q`` (so the
+    contour's start point does not add a node beside an extremum the fairing moved a little)."""
     from .measure import evaluate
+
+    if snap > 0 and len(cubics):
+        dn = np.hypot(*(cubics[:, 0] - q).T)
+        k0 = int(np.argmin(dn))
+        if dn[k0] <= snap:
+            return np.concatenate([cubics[k0:], cubics[:k0]])
 
     u = np.linspace(0, 1, 65)
     best = (math.inf, 0, 0.0)
@@ -448,12 +456,11 @@ def _fair_contour(contour: Contour, tol: float, nodes: str, angle: float, use_fl
         if run.closed:
             interior[0] = True
         if nodes == "free":
-            node_t = []
-            if 0 in run.segs[1:]:  # the contour's start point inside the run: keep it as a node
-                node_t.append(float(params[starts[run.segs.index(0)]]))
-            cubics = _to_cubics(curve, tol_fit, node_t)
+            # the contour's start point inside the run is put back as a node by _assemble_free:
+            # at the chain's nearest node within the tolerance, else where the chain passes
+            cubics = _to_cubics(curve, tol_fit, [])
             if run.closed:
-                cubics = _rotate_to(cubics, np.asarray(segs[0].points[0], dtype=float))
+                cubics = _rotate_to(cubics, np.asarray(segs[0].points[0], dtype=float), tol)
             free_chain[run.segs[0]] = cubics
             if not also_fixed:
                 continue
@@ -493,7 +500,7 @@ def _fair_contour(contour: Contour, tol: float, nodes: str, angle: float, use_fl
             smooth_at.append(False)
         fixed = _assemble(contour, flat, smooth_at, _node_names(contour))
     if nodes == "free":
-        free = _assemble_free(contour, segs, runs, free_chain, out, interior, orig_smooth, bnd)
+        free = _assemble_free(contour, segs, runs, free_chain, out, interior, orig_smooth, bnd, tol)
         return free, cubic_of, interior, fixed
     assert fixed is not None
     return fixed, cubic_of, interior, None
@@ -508,7 +515,8 @@ def _cu2qu(cubic: np.ndarray, err: float) -> np.ndarray:
 
 
 def _assemble_free(contour: Contour, segs: list, runs: list[_Run], chains: dict[int, np.ndarray],
-                   out: list, interior: list[bool], orig_smooth: list[bool], bnd: list[bool]) -> Contour:
+                   out: list, interior: list[bool], orig_smooth: list[bool], bnd: list[bool],
+                   snap: float = 0.0) -> Contour:
     n = len(segs)
     items: list[tuple[str, np.ndarray, bool]] = []  # (type, control points, start node smooth)
     first_of = {r.segs[0]: r for r in runs}
@@ -521,7 +529,7 @@ def _assemble_free(contour: Contour, segs: list, runs: list[_Run], chains: dict[
     if wrap is not None:
         chain = chains[wrap.segs[0]]
         q = np.asarray(segs[0].points[0], dtype=float)
-        rot = _rotate_to(chain, q)
+        rot = _rotate_to(chain, q, snap)
         # rot starts at the start node; the part before the wrap run's first segment is its head
         start_of_run = np.asarray(segs[wrap.segs[0]].points[0], dtype=float)
         k = int(np.argmin([np.hypot(*(c[0] - start_of_run)) for c in rot]))
