@@ -26,6 +26,7 @@ from scipy.spatial import cKDTree  # noqa: E402
 DATA = Path(__file__).parent.parent / "data" / "fonts"
 SRC = DATA / "DejaVuSans-subset.ttf"
 TOL = 2.0  # font units of a 2048-unit em
+CORNER = 5.0  # degrees: a node turning by more is a corner (the package default)
 CURVED = ["O", "S"]
 
 
@@ -224,11 +225,11 @@ def test_free_keeps_corners_and_start_points(free_ttf):
             first_a = next(np.array(p.xy) for p in ca.points if p.type)
             assert np.hypot(*(first_a - first_b)) <= TOL
             for p, tin, tout, kin, kout in na:  # G2 at the smooth nodes of the cubic result
-                if angle(tin, tout) <= 2.0 and not (math.isnan(kin) or math.isnan(kout)):
+                if angle(tin, tout) <= CORNER and not (math.isnan(kin) or math.isnan(kout)):
                     smooth += 1
                     g2 += abs(kin - kout) <= 1e-3 * max(abs(kin), abs(kout), 1e-6)
             for p, tin, tout, _, _ in nb:
-                if angle(tin, tout) <= 2.0:
+                if angle(tin, tout) <= CORNER:
                     continue
                 j = int(np.argmin(np.hypot(*(pos - p).T)))
                 assert np.hypot(*(pos[j] - p)) < 1e-6, (name, p)
@@ -291,7 +292,7 @@ def test_fixed_nodes_keep_structure_and_make_g2(fixed_ufo, cubic_ufo):
                 if tb is not None:
                     assert np.array_equal(pb, pa)  # every on-curve node exactly in place
             for p, tin, tout, kin, kout in node_geometry(ca):
-                if angle(tin, tout) > 2.0 or math.isnan(kin) or math.isnan(kout):
+                if angle(tin, tout) > CORNER or math.isnan(kin) or math.isnan(kout):
                     continue
                 smooth_total += 1
                 # G1 (to the tangent precision) and G2: equal curvature on both sides

@@ -46,7 +46,7 @@ client (cli, web, batch, demo) nor plot.
 
 **Fairing**
 
-``fair_glyph(glyph, tolerance, *, nodes="free", harmonize_only=False, angle=2.0, keep_fewer=False) -> GlyphResult``
+``fair_glyph(glyph, tolerance, *, nodes="free", harmonize_only=False, angle=5.0, keep_fewer=False) -> GlyphResult``
     Every contour is split at its corner nodes (one-sided tangents differing by more than
     ``angle`` degrees, or a node flagged not smooth in a glyph that flags smooth nodes) and at
     its lines (kept as lines).  Corner nodes stay in place with their tangent directions; each
@@ -66,7 +66,7 @@ client (cli, web, batch, demo) nor plot.
 ``measure_deviation(a, b) -> float``, ``outline_deviation(contours_a, contours_b) -> float``
     Two-sided distance between two outlines with the same contours (dense samples, k-d tree,
     refined on the segments), independent of the fitting.
-``count_curvature_extrema(contour, angle=2.0) -> int``
+``count_curvature_extrema(contour, angle=5.0) -> int``
     The same counting rule for any outline (before and after compare).
 
 **Writing** (atomic: a temporary path beside the output, reopened, then renamed)
@@ -83,12 +83,12 @@ client (cli, web, batch, demo) nor plot.
 
 **Whole fonts**
 
-``fair_font(src, dst, tolerance, *, glyphs=None, nodes="free", harmonize_only=False, angle=2.0, keep_fewer=False, progress=None, force=False) -> FontReport``
+``fair_font(src, dst, tolerance, *, glyphs=None, nodes="free", harmonize_only=False, angle=5.0, keep_fewer=False, progress=None, force=False) -> FontReport``
     ``src`` a path or a :class:`Font`; ``dst`` a path (suffix picks the writer) or None.
     ``progress(done, total, glyph_name)``.  ``FontReport.rows`` (one dict per glyph),
     ``.font`` (the Font with the faired glyphs), ``.summary()`` (medians and worst cases),
     ``.notes``, ``.to_dict()``.
-``fair_masters(masters, tolerance, *, glyphs=None, harmonize_only=False, angle=2.0, progress=None) -> list[FontReport]``
+``fair_masters(masters, tolerance, *, glyphs=None, harmonize_only=False, angle=5.0, progress=None) -> list[FontReport]``
     Masters of one design: every glyph faired with fixed nodes (or harmonized), so node
     count, types and segment order stay identical and the masters still interpolate; a glyph
     incompatible as read, or whose result falls back in one master, is left in all.

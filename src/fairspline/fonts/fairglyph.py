@@ -54,11 +54,13 @@ from .model import Contour, Glyph, Point
 
 __all__ = ["fair_glyph", "GlyphResult", "GlyphReport", "NODE_MODES", "DEFAULT_ANGLE", "harmonize_contour",
            "fit_fixed_nodes", "boundaries", "corner_nodes", "SHARE_FAIR_FIXED", "G2_RTOL", "SAMPLES_PER_PIECE",
-           "g2_report", "SHARE_FAIR", "PARAMETRIZATIONS"]
+           "g2_report", "SHARE_FAIR", "PARAMETRIZATIONS", "new_corners"]
 
 NODE_MODES = ("free", "fixed")
-#: Corner angle of nodes, degrees: one-sided tangents differing by more make a corner.
-DEFAULT_ANGLE = 2.0
+#: Corner angle of nodes, degrees: one-sided tangents differing by more make a corner.  Not
+#: smaller: TrueType's integer off-curve points leave kinks of 1-3.4 degrees at smooth nodes
+#: of DejaVu Sans ("asciitilde"), and a short run between two such "corners" looped when faired.
+DEFAULT_ANGLE = 5.0
 #: Share of the tolerance given to the fairing (the rest: the Bézier fit and cu2qu).
 SHARE_FAIR = 0.7
 #: The same with fixed nodes: they stay on the input outline, so the faired curve must stay closer.
@@ -670,6 +672,20 @@ def _corner_change(before: Contour, after: Contour, angle: float) -> tuple[int, 
     return count, worst
 
 
+def new_corners(before: Contour, after: Contour, angle: float) -> int:
+    """Nodes of ``after`` whose tangent turns by more than ``angle`` degrees where ``before``
+    has no corner at the same place (a kink or a loop made by the fairing)."""
+    tb, ta = node_tangents(before), node_tangents(after)
+    sb, sa = before.segments(), after.segments()
+    corners = np.array([s.points[0] for i, s in enumerate(sb) if turn_angle(*tb[i]) > angle]).reshape(-1, 2)
+    count = 0
+    for i, s in enumerate(sa):
+        if turn_angle(*ta[i]) > angle:
+            if not len(corners) or float(np.min(np.hypot(*(corners - s.points[0]).T))) > 1e-6:
+                count += 1
+    return count
+
+
 def _size(glyph: Glyph) -> float:
     xy = np.vstack([c.xy() for c in glyph.contours]) if glyph.contours else np.zeros((1, 2))
     return float(np.hypot(*np.ptp(xy, axis=0))) or 1.0
@@ -739,7 +755,12 @@ def fair_glyph(glyph: Glyph, tolerance: float, *, nodes: str = "free", harmonize
             except Exception as exc:  # a run the core cannot fair (too short, degenerate): keep the contour
                 rep.notes.append(f"contour kept ({type(exc).__name__}: {exc})")
                 break
-            if alt is not None and len(nc.nodes) > len(c.nodes) and outline_deviation([c], [alt]) <= tolerance:
+            if new_corners(c, nc, angle):  # a kink or loop the input did not have: not a fair result
+                rep.notes.append("a faired run made a new corner; retried with a smaller fairing share")
+                share *= 0.5
+                continue
+            if alt is not None and len(nc.nodes) > len(c.nodes) and outline_deviation([c], [alt]) <= tolerance \
+                    and not new_corners(c, alt, angle):
                 nc = alt  # the input's nodes, fitted to the same faired runs: fewer nodes, still G2
                 rep.input_nodes_kept += 1
             dev = outline_deviation([c], [nc])

@@ -16,7 +16,10 @@ from .fairglyph import DEFAULT_ANGLE, GlyphReport, fair_glyph
 from .model import Font, Glyph, read_font
 from .write import DEFAULT_MAX_ERROR, write_otf, write_ttf, write_ufo
 
-__all__ = ["fair_font", "fair_masters", "FontReport", "write_font"]
+__all__ = ["fair_font", "fair_masters", "FontReport", "write_font", "ROUNDING"]
+
+#: The largest move of an outline whose control points are rounded to integers (font units).
+ROUNDING = 0.5 * 2**0.5
 
 
 @dataclass
@@ -135,10 +138,24 @@ def fair_font(src: Any, dst: Any, tolerance: float, *, glyphs: Sequence[str] | N
     font = read_font(src)
     names = _names(font, glyphs)
     report = FontReport(font, tolerance=tol, nodes=nodes, harmonize_only=harmonize_only)
+    # binary outputs store integer coordinates: rounding moves each control point by up to
+    # sqrt(2)/2 and hence the outline (a convex combination of them) by as much; TrueType adds
+    # cu2qu's error.  The glyphs are faired within what is left.
+    glyph_tol, err = tol, None
+    suffix = Path(dst).suffix.lower() if dst is not None else ""
+    if suffix in (".ttf", ".otf"):
+        err = min(DEFAULT_MAX_ERROR, 0.1 * tol) if suffix == ".ttf" else 0.0
+        glyph_tol = tol - ROUNDING - err
+        if glyph_tol < 0.25 * tol:
+            glyph_tol = 0.25 * tol
+            report.notes.append(f"tolerance {tol:g} is below the integer rounding of {suffix} output "
+                                f"({ROUNDING:.3f} font units): the written outlines may exceed it")
+        report.notes.append(f"glyphs faired within {glyph_tol:.3g} font units: {ROUNDING:.3f} kept for the integer "
+                            f"coordinates of {suffix}" + (f" and {err:.3g} for cu2qu" if err else ""))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for k, name in enumerate(names):
-            res = fair_glyph(font.original(name), tol, nodes=nodes, harmonize_only=harmonize_only, angle=angle,
+            res = fair_glyph(font.original(name), glyph_tol, nodes=nodes, harmonize_only=harmonize_only, angle=angle,
                              keep_fewer=keep_fewer)
             if res.changed:
                 font.replace(res.glyph)
@@ -146,10 +163,7 @@ def fair_font(src: Any, dst: Any, tolerance: float, *, glyphs: Sequence[str] | N
             if progress is not None:
                 progress(k + 1, len(names), name)
     if dst is not None:
-        # the remaining budget for cu2qu: what the fairing and the fit left
-        left = max(tol - max((r["deviation"] for r in report.rows), default=0.0), 0.05 * tol)
-        err = min(DEFAULT_MAX_ERROR, left)
-        report.output = write_font(font, dst, max_error=err, force=force)
+        report.output = write_font(font, dst, max_error=err or None, force=force)
         if Path(dst).suffix.lower() == ".ttf" and font.kind == "ttf" and font.changed:
             report.notes.append(f"hinting instructions dropped for the {len(font.changed)} replaced glyphs; "
                                 f"cu2qu max error {err:.3g} font units")

@@ -179,7 +179,7 @@ def measure_deviation(a: Glyph, b: Glyph) -> float:
     return outline_deviation(a.contours, b.contours)
 
 
-def count_curvature_extrema(contour: Contour, angle: float = 2.0, samples: int = 32) -> int:
+def count_curvature_extrema(contour: Contour, angle: float = 5.0, samples: int = 32) -> int:
     """Curvature extrema of a contour's curved chains (between lines and corners), counted on
     its Bézier pieces: strict sign changes of the change of the signed curvature along each
     chain, sampled ``samples`` times per piece, changes below 1e-6 of the chain's largest
