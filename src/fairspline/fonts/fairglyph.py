@@ -54,7 +54,7 @@ from .model import Contour, Glyph, Point
 
 __all__ = ["fair_glyph", "GlyphResult", "GlyphReport", "NODE_MODES", "DEFAULT_ANGLE", "harmonize_contour",
            "fit_fixed_nodes", "boundaries", "corner_nodes", "SHARE_FAIR_FIXED", "G2_RTOL", "SAMPLES_PER_PIECE",
-           "g2_report", "SHARE_FAIR", "PARAMETRIZATIONS", "new_corners"]
+           "g2_report", "SHARE_FAIR", "PARAMETRIZATIONS", "new_corners", "USE_AXIS"]
 
 NODE_MODES = ("free", "fixed")
 #: Corner angle of nodes, degrees: one-sided tangents differing by more make a corner.  Not
@@ -69,6 +69,11 @@ SHARE_FAIR_FIXED = 0.4
 G2_RTOL = 1e-3
 #: Samples of a cubic piece of a run (a quadratic piece: half as many, at least 3).
 SAMPLES_PER_PIECE = 8
+#: Fixed nodes: hold the horizontal/vertical tangent of the input's extremum nodes (so they stay
+#: at the extrema).  Off: on DejaVu Sans' "S" at 2 units the fit then strayed 2.58 units from
+#: the input (1.71 without); fixed-node results may have x/y extrema inside segments
+#: (``GlyphReport.extrema_off_nodes_after``).
+USE_AXIS = False
 #: Parametrizations tried for each run's interpolant (the one nearer to the outline is faired).
 #: Centripetal only: choosing the nearer of chord and centripetal per run gave, on the test
 #: subset at 2 units, 204 nodes and 168 curvature extrema after against 190 and 165.
@@ -276,7 +281,8 @@ def _cross(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def fit_fixed_nodes(types: list[str], polys: list[np.ndarray], targets: list[np.ndarray], closed: bool,
-                    t_in: np.ndarray | None, t_out: np.ndarray | None, tol: float, size: float) -> list[np.ndarray]:
+                    t_in: np.ndarray | None, t_out: np.ndarray | None, tol: float, size: float,
+                    axis: list[np.ndarray | None] | None = None) -> list[np.ndarray]:
     """The off-curve points of a run of segments between fixed nodes, fitted to the faired curve.
 
     ``polys[j]``: segment j's control points (its nodes first and last, which stay); the
@@ -286,7 +292,9 @@ def fit_fixed_nodes(types: list[str], polys: list[np.ndarray], targets: list[np.
     from ``targets[j]`` (samples of the faired curve between the nodes, in units of tol / 10);
     G1 at the run's interior nodes (sine of the tangent break, in units of 1e-7) and G2
     (relative curvature jump, in units of 1e-5); and the run's end tangents ``t_in`` / ``t_out``
-    (the corners' directions, in units of 1e-7).  This is the least-squares variant of the
+    (the corners' directions, in units of 1e-7); ``axis[j]``, where given, the horizontal or
+    vertical tangent of an interior node at an x or y extremum of the input, which it keeps (so
+    the node stays at the extremum, the font rule).  This is the least-squares variant of the
     two-equation curvature condition of de Boor, Höllig & Sabin (module docstring): the
     tangent and curvature at each node are left free, shared by both sides.
     """
@@ -342,6 +350,9 @@ def fit_fixed_nodes(types: list[str], polys: list[np.ndarray], targets: list[np.
             ka, kb = end_curvature(a, True), end_curvature(b, False)
             r.append(np.array([_cross(da, db) / 1e-7,
                                (ka - kb) / (0.5 * abs(ka + kb) + 1.0 / size) / 1e-5]))
+            aj = axis[j] if axis is not None else None
+            if aj is not None:  # a node at an extremum stays one
+                r.append(np.array([_cross(aj, db) / 1e-7]))
         if t_in is not None and t_in.any():
             r.append(np.array([_cross(t_in, _direction(allp[0][0], False)) / 1e-7]))
         if t_out is not None and t_out.any():
@@ -488,8 +499,13 @@ def _fair_contour(contour: Contour, tol: float, nodes: str, angle: float, use_fl
         polys = [np.asarray(segs[i].points, dtype=float) for i in run.segs]
         fixed_in = None if run.closed else tans[run.segs[0]][1]
         fixed_out = None if run.closed else t_out
+        axis: list[np.ndarray | None] = []
+        for i in run.segs:  # nodes whose input tangent is horizontal or vertical: extrema
+            t, t_in_i = tans[i][1], tans[i][0]
+            aligned = t.any() and min(abs(t[0]), abs(t[1])) < 1e-9 and t_in_i.any() and abs(_cross(t, t_in_i)) < 1e-9
+            axis.append(t.copy() if aligned else None)
         fitted = fit_fixed_nodes([segs[i].type for i in run.segs], polys, targets, run.closed, fixed_in, fixed_out,
-                                 tol, size)
+                                 tol, size, axis if USE_AXIS else None)
         for j, i in enumerate(run.segs):
             cubic_of[i] = fitted[j]
             out[i] = [(segs[i].type, fitted[j])]
