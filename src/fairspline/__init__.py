@@ -58,9 +58,12 @@ _LAZY: dict[str, str] = {
     # output for other tools (SPEC §7a): the fewest Bézier segments, nodes where designers expect them
     "to_beziers": "beziers",
     "BezierPath": "beziers",
+    # degree reduction for CAD: fewest knots within a tolerance (SPEC §7a)
+    "approximate": "approximation",
 }
 
-_SUBMODULES = {"targets", "io", "plot", "generation", "fairing", "analysis", "geometry", "bspline", "errors", "runs", "beziers"}
+_SUBMODULES = {"targets", "io", "plot", "generation", "fairing", "analysis", "geometry", "bspline", "errors", "runs", "beziers",
+               "approximation"}
 
 
 def __getattr__(name: str) -> Any:
