@@ -54,11 +54,13 @@ from .model import Contour, Glyph, Point
 
 __all__ = ["fair_glyph", "GlyphResult", "GlyphReport", "NODE_MODES", "DEFAULT_ANGLE", "harmonize_contour",
            "fit_fixed_nodes", "boundaries", "corner_nodes", "SHARE_FAIR_FIXED", "G2_RTOL", "SAMPLES_PER_PIECE",
-           "g2_report", "SHARE_FAIR", "PARAMETRIZATIONS"]
+           "g2_report", "SHARE_FAIR", "PARAMETRIZATIONS", "new_corners", "USE_AXIS"]
 
 NODE_MODES = ("free", "fixed")
-#: Corner angle of nodes, degrees: one-sided tangents differing by more make a corner.
-DEFAULT_ANGLE = 2.0
+#: Corner angle of nodes, degrees: one-sided tangents differing by more make a corner.  Not
+#: smaller: TrueType's integer off-curve points leave kinks of 1-3.4 degrees at smooth nodes
+#: of DejaVu Sans ("asciitilde"), and a short run between two such "corners" looped when faired.
+DEFAULT_ANGLE = 5.0
 #: Share of the tolerance given to the fairing (the rest: the Bézier fit and cu2qu).
 SHARE_FAIR = 0.7
 #: The same with fixed nodes: they stay on the input outline, so the faired curve must stay closer.
@@ -67,6 +69,11 @@ SHARE_FAIR_FIXED = 0.4
 G2_RTOL = 1e-3
 #: Samples of a cubic piece of a run (a quadratic piece: half as many, at least 3).
 SAMPLES_PER_PIECE = 8
+#: Fixed nodes: hold the horizontal/vertical tangent of the input's extremum nodes (so they stay
+#: at the extrema).  Off: on DejaVu Sans' "S" at 2 units the fit then strayed 2.58 units from
+#: the input (1.71 without); fixed-node results may have x/y extrema inside segments
+#: (``GlyphReport.extrema_off_nodes_after``).
+USE_AXIS = False
 #: Parametrizations tried for each run's interpolant (the one nearer to the outline is faired).
 #: Centripetal only: choosing the nearer of chord and centripetal per run gave, on the test
 #: subset at 2 units, 204 nodes and 168 curvature extrema after against 190 and 165.
@@ -225,9 +232,17 @@ def _split_cubic(c: np.ndarray, u: float) -> tuple[np.ndarray, np.ndarray]:
     return np.array(left), np.array(right[::-1])
 
 
-def _rotate_to(cubics: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """A closed chain of cubics started at the point of the chain nearest to ``q`` (a node)."""
+def _rotate_to(cubics: np.ndarray, q: np.ndarray, snap: float = 0.0) -> np.ndarray:
+    """A closed chain of cubics started at the point of the chain nearest to ``q`` (a node);
+    at an existing node of the chain instead when one is within ``snap`` of ``q`` (so the
+    contour's start point does not add a node beside an extremum the fairing moved a little)."""
     from .measure import evaluate
+
+    if snap > 0 and len(cubics):
+        dn = np.hypot(*(cubics[:, 0] - q).T)
+        k0 = int(np.argmin(dn))
+        if dn[k0] <= snap:
+            return np.concatenate([cubics[k0:], cubics[:k0]])
 
     u = np.linspace(0, 1, 65)
     best = (math.inf, 0, 0.0)
@@ -266,7 +281,8 @@ def _cross(a: np.ndarray, b: np.ndarray) -> float:
 
 
 def fit_fixed_nodes(types: list[str], polys: list[np.ndarray], targets: list[np.ndarray], closed: bool,
-                    t_in: np.ndarray | None, t_out: np.ndarray | None, tol: float, size: float) -> list[np.ndarray]:
+                    t_in: np.ndarray | None, t_out: np.ndarray | None, tol: float, size: float,
+                    axis: list[np.ndarray | None] | None = None) -> list[np.ndarray]:
     """The off-curve points of a run of segments between fixed nodes, fitted to the faired curve.
 
     ``polys[j]``: segment j's control points (its nodes first and last, which stay); the
@@ -276,7 +292,9 @@ def fit_fixed_nodes(types: list[str], polys: list[np.ndarray], targets: list[np.
     from ``targets[j]`` (samples of the faired curve between the nodes, in units of tol / 10);
     G1 at the run's interior nodes (sine of the tangent break, in units of 1e-7) and G2
     (relative curvature jump, in units of 1e-5); and the run's end tangents ``t_in`` / ``t_out``
-    (the corners' directions, in units of 1e-7).  This is the least-squares variant of the
+    (the corners' directions, in units of 1e-7); ``axis[j]``, where given, the horizontal or
+    vertical tangent of an interior node at an x or y extremum of the input, which it keeps (so
+    the node stays at the extremum, the font rule).  This is the least-squares variant of the
     two-equation curvature condition of de Boor, Höllig & Sabin (module docstring): the
     tangent and curvature at each node are left free, shared by both sides.
     """
@@ -332,6 +350,9 @@ def fit_fixed_nodes(types: list[str], polys: list[np.ndarray], targets: list[np.
             ka, kb = end_curvature(a, True), end_curvature(b, False)
             r.append(np.array([_cross(da, db) / 1e-7,
                                (ka - kb) / (0.5 * abs(ka + kb) + 1.0 / size) / 1e-5]))
+            aj = axis[j] if axis is not None else None
+            if aj is not None:  # a node at an extremum stays one
+                r.append(np.array([_cross(aj, db) / 1e-7]))
         if t_in is not None and t_in.any():
             r.append(np.array([_cross(t_in, _direction(allp[0][0], False)) / 1e-7]))
         if t_out is not None and t_out.any():
@@ -448,12 +469,11 @@ def _fair_contour(contour: Contour, tol: float, nodes: str, angle: float, use_fl
         if run.closed:
             interior[0] = True
         if nodes == "free":
-            node_t = []
-            if 0 in run.segs[1:]:  # the contour's start point inside the run: keep it as a node
-                node_t.append(float(params[starts[run.segs.index(0)]]))
-            cubics = _to_cubics(curve, tol_fit, node_t)
+            # the contour's start point inside the run is put back as a node by _assemble_free:
+            # at the chain's nearest node within the tolerance, else where the chain passes
+            cubics = _to_cubics(curve, tol_fit, [])
             if run.closed:
-                cubics = _rotate_to(cubics, np.asarray(segs[0].points[0], dtype=float))
+                cubics = _rotate_to(cubics, np.asarray(segs[0].points[0], dtype=float), tol)
             free_chain[run.segs[0]] = cubics
             if not also_fixed:
                 continue
@@ -479,8 +499,13 @@ def _fair_contour(contour: Contour, tol: float, nodes: str, angle: float, use_fl
         polys = [np.asarray(segs[i].points, dtype=float) for i in run.segs]
         fixed_in = None if run.closed else tans[run.segs[0]][1]
         fixed_out = None if run.closed else t_out
+        axis: list[np.ndarray | None] = []
+        for i in run.segs:  # nodes whose input tangent is horizontal or vertical: extrema
+            t, t_in_i = tans[i][1], tans[i][0]
+            aligned = t.any() and min(abs(t[0]), abs(t[1])) < 1e-9 and t_in_i.any() and abs(_cross(t, t_in_i)) < 1e-9
+            axis.append(t.copy() if aligned else None)
         fitted = fit_fixed_nodes([segs[i].type for i in run.segs], polys, targets, run.closed, fixed_in, fixed_out,
-                                 tol, size)
+                                 tol, size, axis if USE_AXIS else None)
         for j, i in enumerate(run.segs):
             cubic_of[i] = fitted[j]
             out[i] = [(segs[i].type, fitted[j])]
@@ -493,7 +518,7 @@ def _fair_contour(contour: Contour, tol: float, nodes: str, angle: float, use_fl
             smooth_at.append(False)
         fixed = _assemble(contour, flat, smooth_at, _node_names(contour))
     if nodes == "free":
-        free = _assemble_free(contour, segs, runs, free_chain, out, interior, orig_smooth, bnd)
+        free = _assemble_free(contour, segs, runs, free_chain, out, interior, orig_smooth, bnd, tol)
         return free, cubic_of, interior, fixed
     assert fixed is not None
     return fixed, cubic_of, interior, None
@@ -508,7 +533,8 @@ def _cu2qu(cubic: np.ndarray, err: float) -> np.ndarray:
 
 
 def _assemble_free(contour: Contour, segs: list, runs: list[_Run], chains: dict[int, np.ndarray],
-                   out: list, interior: list[bool], orig_smooth: list[bool], bnd: list[bool]) -> Contour:
+                   out: list, interior: list[bool], orig_smooth: list[bool], bnd: list[bool],
+                   snap: float = 0.0) -> Contour:
     n = len(segs)
     items: list[tuple[str, np.ndarray, bool]] = []  # (type, control points, start node smooth)
     first_of = {r.segs[0]: r for r in runs}
@@ -521,7 +547,7 @@ def _assemble_free(contour: Contour, segs: list, runs: list[_Run], chains: dict[
     if wrap is not None:
         chain = chains[wrap.segs[0]]
         q = np.asarray(segs[0].points[0], dtype=float)
-        rot = _rotate_to(chain, q)
+        rot = _rotate_to(chain, q, snap)
         # rot starts at the start node; the part before the wrap run's first segment is its head
         start_of_run = np.asarray(segs[wrap.segs[0]].points[0], dtype=float)
         k = int(np.argmin([np.hypot(*(c[0] - start_of_run)) for c in rot]))
@@ -662,6 +688,20 @@ def _corner_change(before: Contour, after: Contour, angle: float) -> tuple[int, 
     return count, worst
 
 
+def new_corners(before: Contour, after: Contour, angle: float) -> int:
+    """Nodes of ``after`` whose tangent turns by more than ``angle`` degrees where ``before``
+    has no corner at the same place (a kink or a loop made by the fairing)."""
+    tb, ta = node_tangents(before), node_tangents(after)
+    sb, sa = before.segments(), after.segments()
+    corners = np.array([s.points[0] for i, s in enumerate(sb) if turn_angle(*tb[i]) > angle]).reshape(-1, 2)
+    count = 0
+    for i, s in enumerate(sa):
+        if turn_angle(*ta[i]) > angle:
+            if not len(corners) or float(np.min(np.hypot(*(corners - s.points[0]).T))) > 1e-6:
+                count += 1
+    return count
+
+
 def _size(glyph: Glyph) -> float:
     xy = np.vstack([c.xy() for c in glyph.contours]) if glyph.contours else np.zeros((1, 2))
     return float(np.hypot(*np.ptp(xy, axis=0))) or 1.0
@@ -731,7 +771,12 @@ def fair_glyph(glyph: Glyph, tolerance: float, *, nodes: str = "free", harmonize
             except Exception as exc:  # a run the core cannot fair (too short, degenerate): keep the contour
                 rep.notes.append(f"contour kept ({type(exc).__name__}: {exc})")
                 break
-            if alt is not None and len(nc.nodes) > len(c.nodes) and outline_deviation([c], [alt]) <= tolerance:
+            if new_corners(c, nc, angle):  # a kink or loop the input did not have: not a fair result
+                rep.notes.append("a faired run made a new corner; retried with a smaller fairing share")
+                share *= 0.5
+                continue
+            if alt is not None and len(nc.nodes) > len(c.nodes) and outline_deviation([c], [alt]) <= tolerance \
+                    and not new_corners(c, alt, angle):
                 nc = alt  # the input's nodes, fitted to the same faired runs: fewer nodes, still G2
                 rep.input_nodes_kept += 1
             dev = outline_deviation([c], [nc])
