@@ -227,7 +227,17 @@ def curvature_extrema(contours: list) -> int:
 
 
 def on_curve_count(contours: list) -> int:
+    """On-curve nodes of the outline as drawn: one per segment (TrueType's implied on-curve points count)."""
     return sum(len(c) for c in contours)
+
+
+def file_on_curve(glyph) -> int:
+    """On-curve points stored in the file (TrueType's implied ones do not count), through a point pen."""
+    from fontTools.pens.recordingPen import RecordingPointPen
+
+    pen = RecordingPointPen()
+    glyph.drawPoints(pen)
+    return sum(1 for op, args, kw in pen.value if op == "addPoint" and (kw.get("segmentType") or (len(args) > 1 and args[1])))
 
 
 # --- the run -----------------------------------------------------------------------------------------
@@ -250,6 +260,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--limit", type=int, default=None, help="only the first N glyphs")
     ap.add_argument("--out", default=None, help="keep the outputs here (default a temporary folder)")
     ap.add_argument("--json", default=None)
+    ap.add_argument("--measure-only", action="store_true", help="measure the faired.ufo and faired.ttf already in --out")
+    ap.add_argument("--corner-angle", type=float, default=5.0,
+                    help="input nodes turning by more are corners (default 5, fairspline.fonts' corner angle)")
     args = ap.parse_args(argv)
 
     import ufoLib2
@@ -275,9 +288,13 @@ def main(argv: list[str] | None = None) -> int:
     out_dir = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="bench-fonts-"))
     out_dir.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    report = fonts.fair_font(args.font, out_dir / "faired.ufo", tolerance=tol, glyphs=names, nodes=args.nodes)
-    elapsed = time.perf_counter() - t0
-    fonts.write_ttf(report.font, out_dir / "faired.ttf", force=True)
+    if not args.measure_only:
+        report = fonts.fair_font(args.font, out_dir / "faired.ufo", tolerance=tol, glyphs=names, nodes=args.nodes)
+        elapsed = time.perf_counter() - t0
+        fonts.write_ttf(report.font, out_dir / "faired.ttf", force=True)
+        (out_dir / "elapsed.txt").write_text(f"{elapsed}")
+    else:
+        elapsed = float((out_dir / "elapsed.txt").read_text())
 
     ufo = ufoLib2.Font.open(out_dir / "faired.ufo")
     ttf = TTFont(out_dir / "faired.ttf")
@@ -301,7 +318,7 @@ def main(argv: list[str] | None = None) -> int:
         after_ttf = contours_of(tgs[n].draw)
         b_nodes = nodes_with_angles(before[n])
         a_nodes = nodes_with_angles(after_ufo)
-        corners = [(p, ang) for p, ang, _ in b_nodes if abs(ang) > 2.0]
+        corners = [(p, ang) for p, ang, _ in b_nodes if abs(ang) > args.corner_angle]
         corner_change, corners_missing = 0.0, 0
         for p, ang in corners:
             best = min(a_nodes, key=lambda q: float(np.linalg.norm(q[0] - p)), default=None)
@@ -326,9 +343,12 @@ def main(argv: list[str] | None = None) -> int:
             "smooth_nodes": len(smooth),
             "g2_share": float(np.mean(np.array(jumps) <= 1e-3)) if jumps else 1.0,
             "nodes_before": on_curve_count(before[n]),
+            "file_nodes_before": file_on_curve(gs[n]),
+            "file_nodes_ttf_after": file_on_curve(tgs[n]),
             "nodes_after": on_curve_count(after_ufo),
             "extrema_before": curvature_extrema(before[n]),
             "extrema_after": curvature_extrema(after_ufo),
+            "extrema_ttf_after": curvature_extrema(after_ttf),
         })
 
     def col(key: str) -> np.ndarray:
@@ -345,10 +365,18 @@ def main(argv: list[str] | None = None) -> int:
     print(f"corners: {int(col('corners').sum())}, missing {int(col('corners_missing').sum())},"
           f" largest angle change {col('corner_angle_change_deg').max():.3g} deg")
     print(f"G2 at smooth nodes: median share {np.median(col('g2_share')):.1%}, worst {col('g2_share').min():.1%}")
-    print(f"on-curve nodes per glyph: median {np.median(col('nodes_before')):.0f} -> {np.median(col('nodes_after')):.0f};"
-          f" glyphs with more nodes than before: {int(np.sum(col('nodes_after') > col('nodes_before')))}")
-    print(f"curvature extrema per glyph: median {np.median(col('extrema_before')):.0f} -> {np.median(col('extrema_after')):.0f};"
-          f" worst after {col('extrema_after').max():.0f}")
+    print(f"on-curve nodes as drawn (TrueType's implied points counted): total {col('nodes_before').sum():.0f} ->"
+          f" {col('nodes_after').sum():.0f} (UFO), median per glyph {np.median(col('nodes_before')):.0f} ->"
+          f" {np.median(col('nodes_after')):.0f}; glyphs with more: {int(np.sum(col('nodes_after') > col('nodes_before')))}")
+    print(f"on-curve points stored in the TrueType file: total {col('file_nodes_before').sum():.0f} ->"
+          f" {col('file_nodes_ttf_after').sum():.0f} (faired TTF, after cu2qu); glyphs with more:"
+          f" {int(np.sum(col('file_nodes_ttf_after') > col('file_nodes_before')))}")
+    print(f"curvature extrema (UFO): total {col('extrema_before').sum():.0f} -> {col('extrema_after').sum():.0f}, median per"
+          f" glyph {np.median(col('extrema_before')):.0f} -> {np.median(col('extrema_after')):.0f}; glyphs with more:"
+          f" {int(np.sum(col('extrema_after') > col('extrema_before')))}, fewer:"
+          f" {int(np.sum(col('extrema_after') < col('extrema_before')))}")
+    print(f"curvature extrema (TTF, quadratics: G1 joins): total {col('extrema_before').sum():.0f} ->"
+          f" {col('extrema_ttf_after').sum():.0f}; glyphs with more: {int(np.sum(col('extrema_ttf_after') > col('extrema_before')))}")
     worst = sorted(rows, key=lambda r: -r["deviation_ufo"])[:5]
     print("largest deviations:", ", ".join(f"{r['glyph']} {r['deviation_ufo']:.3g}" for r in worst))
     if args.json:

@@ -9,6 +9,7 @@ matplotlib.use("Agg")
 
 import numpy as np
 import pytest
+from cli_helpers import one_line_error, run
 from scipy.interpolate import make_interp_spline
 from scipy.spatial import cKDTree
 
@@ -21,22 +22,6 @@ from reference import hausdorff
 COMMANDS = ["interpolate", "fit", "analyze", "target", "fair", "plot", "export", "import", "demo", "serve"]
 
 POINTS = np.array([[0, 0], [3, 2], [7, 3], [12, 3.5], [16, 2], [19, -1], [21, -5.0]])
-
-
-def run(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def one_line_error(code, err, *fragments):
-    assert code == 2, err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    for f in fragments:
-        assert f in lines[0], lines[0]
-    assert "Traceback" not in err
-    return lines[0]
 
 
 @pytest.fixture

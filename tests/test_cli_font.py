@@ -11,33 +11,13 @@ import csv
 import json
 import re
 
+import fontkit
 import pytest
+from cli_helpers import one_line_error, run
 
 from fairspline.cli import main
 
-pytest.importorskip("fontTools")
-pytest.importorskip("ufoLib2")
-pytest.importorskip("matplotlib")
-
-import fontkit  # noqa: E402
-
 TOL = 2.0
-
-
-def run(capsys, *argv):
-    code = main([str(a) for a in argv])
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
-def one_line_error(code, err, *fragments):
-    assert code == 2, err
-    lines = err.strip().splitlines()
-    assert len(lines) == 1, err
-    for f in fragments:
-        assert f in lines[0], lines[0]
-    assert "Traceback" not in err
-    return lines[0]
 
 
 @pytest.fixture(scope="module")

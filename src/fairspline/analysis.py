@@ -480,18 +480,32 @@ def _farthest(curve: BSpline, other: BSpline, samples: int) -> float:
     airfoil's leading edge).
     """
     t = _grid(curve, samples)
-    d = _closest_distances(curve._evaluate(t), other, samples)
+    return _refined_max(lambda x: _closest_distances(curve._evaluate(x), other, samples), t)
+
+
+def _refined_max(fn: Any, t: np.ndarray, *, peaks: int = _REFINE_PEAKS, sub: int = _REFINE_SUB,
+                 rounds: int = _REFINE_ROUNDS, bounds: tuple[float, float] | None = None) -> float:
+    """The largest of ``fn`` (distances at parameters, vectorized) over the grid ``t``, refined.
+
+    Around the ``peaks`` largest local maxima (and the largest sample) the bracket between the
+    neighbouring samples is sub-sampled at ``sub`` points and narrowed ``rounds`` times; the
+    sub-samples are clipped to ``bounds`` when given.  The one refinement of a sampled maximum
+    distance (:func:`deviation`, and :func:`fairspline.approximate`'s measure).
+    """
+    d = fn(t)
     best = float(d.max())
     inner = np.flatnonzero((d[1:-1] >= d[:-2]) & (d[1:-1] >= d[2:])) + 1
-    peaks = np.unique(np.r_[inner[np.argsort(d[inner])[::-1][:_REFINE_PEAKS]], np.argmax(d)])
-    lo, hi = t[np.maximum(peaks - 1, 0)], t[np.minimum(peaks + 1, t.size - 1)]
-    u = np.linspace(0.0, 1.0, _REFINE_SUB)
-    for _ in range(_REFINE_ROUNDS):
+    top = np.unique(np.r_[inner[np.argsort(d[inner])[::-1][:peaks]], np.argmax(d)])
+    lo, hi = t[np.maximum(top - 1, 0)], t[np.minimum(top + 1, t.size - 1)]
+    u = np.linspace(0.0, 1.0, sub)
+    for _ in range(rounds):
         ts = lo[:, None] + (hi - lo)[:, None] * u[None, :]
-        ds = _closest_distances(curve._evaluate(ts.ravel()), other, samples).reshape(ts.shape)
+        if bounds is not None:
+            ts = np.clip(ts, *bounds)
+        ds = fn(ts.ravel()).reshape(ts.shape)
         best = max(best, float(ds.max()))
         k = np.argmax(ds, axis=1)
-        width = (hi - lo) / (_REFINE_SUB - 1)
+        width = (hi - lo) / (sub - 1)
         centre = ts[np.arange(ts.shape[0]), k]
         lo, hi = np.maximum(centre - width, lo), np.minimum(centre + width, hi)
     return best

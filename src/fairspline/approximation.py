@@ -47,7 +47,7 @@ import scipy.sparse.linalg as spla
 from scipy.interpolate import BSpline as _ScipyBSpline
 
 from . import _banded
-from .analysis import deviation_limit, is_closed
+from .analysis import _refined_max, deviation_limit, is_closed
 from .bspline import BSpline, curve_limits
 from .errors import ConvergenceError, InvalidInputError, SingularSystemError
 from .runs import curve_breaks
@@ -274,21 +274,7 @@ def _deviation(curve: BSpline, approx: BSpline) -> float:
     def both(tt: np.ndarray) -> np.ndarray:
         return np.maximum(_distances(curve, approx, tt), _distances(approx, curve, tt))
 
-    d = both(t)
-    best = float(d.max())
-    inner = np.flatnonzero((d[1:-1] >= d[:-2]) & (d[1:-1] >= d[2:])) + 1
-    peaks = np.unique(np.r_[inner[np.argsort(d[inner])[::-1][:_DEV_PEAKS]], np.argmax(d)])
-    lo, hi = t[np.maximum(peaks - 1, 0)], t[np.minimum(peaks + 1, t.size - 1)]
-    s = np.linspace(0.0, 1.0, _DEV_SUB)
-    for _ in range(_DEV_ROUNDS):
-        ts = np.clip(lo[:, None] + (hi - lo)[:, None] * s[None, :], a, b)
-        ds = both(ts.ravel()).reshape(ts.shape)
-        best = max(best, float(ds.max()))
-        k = np.argmax(ds, axis=1)
-        width = (hi - lo) / (_DEV_SUB - 1)
-        centre = ts[np.arange(ts.shape[0]), k]
-        lo, hi = np.maximum(centre - width, lo), np.minimum(centre + width, hi)
-    return best
+    return _refined_max(both, t, peaks=_DEV_PEAKS, sub=_DEV_SUB, rounds=_DEV_ROUNDS, bounds=(a, b))
 
 
 class _Search:

@@ -13,15 +13,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import ufoLib2
+from fontTools.pens.basePen import BasePen
+from fontTools.pens.recordingPen import RecordingPointPen
+from fontTools.ttLib import TTFont
+from scipy.spatial import cKDTree
 
 from fairspline import fonts as ff
 from fairspline.errors import FormatError, InvalidInputError
-
-ufoLib2 = pytest.importorskip("ufoLib2")
-from fontTools.pens.basePen import BasePen  # noqa: E402
-from fontTools.pens.recordingPen import RecordingPointPen  # noqa: E402
-from fontTools.ttLib import TTFont  # noqa: E402
-from scipy.spatial import cKDTree  # noqa: E402
 
 DATA = Path(__file__).parent.parent / "data" / "fonts"
 SRC = DATA / "DejaVuSans-subset.ttf"
@@ -433,7 +432,7 @@ def test_bad_input_gives_clear_errors(tmp_path):
 
 # ----------------------------------------------------------------------------- OTF (CFF)
 def test_otf_charstrings_replaced_and_reopened(cubic_ufo, tmp_path):
-    ufo2ft = pytest.importorskip("ufo2ft")
+    import ufo2ft
     src = tmp_path / "cubic.otf"
     ufo2ft.compileOTF(cubic_ufo).save(src)
     f = ff.read_font(src)

@@ -13,15 +13,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from fontTools.pens.recordingPen import DecomposingRecordingPen, RecordingPen
+from fontTools.ttLib import TTFont
 from scipy.spatial import cKDTree
 
 from fairspline import BSpline
 from fairspline.web import glyphs as web_glyphs
 from fairspline.web.api import MAX_BODY_BYTES
-
-fontTools = pytest.importorskip("fontTools")  # the fonts extra is locked in the dev environment
-from fontTools.pens.recordingPen import DecomposingRecordingPen, RecordingPen  # noqa: E402
-from fontTools.ttLib import TTFont  # noqa: E402
 
 FONT = Path(__file__).resolve().parents[1] / "data" / "fonts" / "DejaVuSans-subset.ttf"
 

@@ -206,20 +206,11 @@ def _fair_run(samples: np.ndarray, closed: bool, tol: float, t_in: np.ndarray | 
 
 
 def _to_cubics(curve: Any, tol: float, nodes: list[float]) -> np.ndarray:
-    """Few cubic Béziers of a faired run: :func:`fairspline.to_beziers` (the certified Hermite
-    conversion of :func:`fairspline.io.to_cubic_beziers` where it is not available)."""
-    import fairspline as fs
+    """Few cubic Béziers of a faired run (:func:`fairspline.to_beziers`: nodes at its extrema and
+    inflections and at ``nodes``, G2 joins)."""
+    from ..beziers import to_beziers
 
-    to_beziers = getattr(fs, "to_beziers", None)
-    if to_beziers is not None:
-        try:
-            path = to_beziers(curve, tol, 3, nodes=nodes or None)
-        except TypeError:
-            path = to_beziers(curve, tol, 3)
-        return np.asarray(path.segments, dtype=float)
-    from ..io import to_cubic_beziers
-
-    return np.asarray(to_cubic_beziers(curve, tol), dtype=float)
+    return np.asarray(to_beziers(curve, tol, 3, nodes=nodes or None).segments, dtype=float)
 
 
 def _split_cubic(c: np.ndarray, u: float) -> tuple[np.ndarray, np.ndarray]:

@@ -48,6 +48,7 @@ from .. import fonts
 from ..beziers import to_beziers
 from ..bspline import BSpline
 from ..errors import FormatError, InvalidInputError
+from ..fonts import fairglyph
 from ..generation import interpolate
 from .convert import curve_document
 
@@ -64,10 +65,10 @@ FONT_MEDIA_TYPES = {".ttf": "font/ttf", ".otf": "font/otf", ".ufoz": "applicatio
 #: Members of an uploaded zip, and their inflated bytes in all.
 MAX_ZIP_MEMBERS = 20000
 MAX_UNZIPPED_BYTES = 64 * 2**20
-#: Degrees between one-sided tangents that make a node a corner (fairspline.fonts' default).
-CORNER_ANGLE = 2.0
-#: Samples per Bézier piece of a run (fairspline.fonts' SAMPLES_PER_PIECE).
-SAMPLES_PER_PIECE = 8
+#: Degrees between one-sided tangents that make a node a corner: fairspline.fonts' own default.
+CORNER_ANGLE = fairglyph.DEFAULT_ANGLE
+#: Samples per Bézier piece of a run: fairspline.fonts' own.
+SAMPLES_PER_PIECE = fairglyph.SAMPLES_PER_PIECE
 #: Shares of the tolerance given to the Bézier fit of the edited curves, to cu2qu (TrueType) and
 #: to the runs' interpolation of the outline; the rest, less :data:`GRID_ROUNDING` for a binary
 #: font, is the fairing's (:func:`fair_tolerance`).
@@ -217,15 +218,6 @@ def _bezier(piece: np.ndarray, u: np.ndarray) -> np.ndarray:
     return out
 
 
-def _direction(piece: np.ndarray, at_end: bool) -> np.ndarray | None:
-    pts = piece[::-1] if at_end else piece
-    for q in pts[1:]:
-        d = (pts[0] - q) if at_end else (q - pts[0])
-        if np.hypot(*d) > 1e-9:
-            return d / np.hypot(*d)
-    return None
-
-
 @dataclass(frozen=True)
 class Run:
     """One piece of a contour between boundaries: a smooth run of curve segments or one line.
@@ -247,24 +239,7 @@ def _runs_of(glyph: Any, angle: float = CORNER_ANGLE) -> list[tuple[list[tuple[s
         segs = [_segment(s) for s in contour.segments()]
         n = len(segs)
         closed = bool(contour.closed)
-        nodes = [s.end for s in contour.segments()] if n and hasattr(contour.segments()[0], "end") else None
-
-        def boundary(i: int) -> bool:  # the node where segment i starts
-            if not closed and i == 0:
-                return True
-            prev_kind, prev = segs[i - 1]
-            kind, cur = segs[i]
-            if kind == "line" or prev_kind == "line":
-                return True
-            if flags and nodes is not None and not contour.points[nodes[i - 1]].smooth:
-                return True
-            a = _direction(_pieces(prev_kind, prev)[-1], True)
-            b = _direction(_pieces(kind, cur)[0], False)
-            if a is None or b is None:
-                return True
-            return math.degrees(math.acos(max(-1.0, min(1.0, float(a @ b))))) > angle
-
-        bnd = [boundary(i) for i in range(n)]
+        bnd = fairglyph.boundaries(contour, angle, flags) if n else []  # the node where segment i starts
         runs: list[Run] = []
         if n and not any(bnd):
             runs.append(Run(ci, "curve", tuple(range(n)), True))
