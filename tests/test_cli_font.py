@@ -227,3 +227,11 @@ def test_font_failure_after_writing_leaves_no_output(fonts, tmp_path, capsys, mo
 def test_font_help_has_examples(capsys):
     code, out, _ = run(capsys, "font", "--help")
     assert code == 0 and "examples" in out and "\n  fairspline font " in out and "--nodes" in out
+
+
+def test_the_help_states_the_library_corner_angle(capsys):
+    from fairspline.fonts.fairglyph import DEFAULT_ANGLE
+
+    assert main(["font", "--help"]) == 0
+    out = " ".join(capsys.readouterr().out.split())
+    assert f"(default {DEFAULT_ANGLE:g}, fairspline.fonts' own)" in out

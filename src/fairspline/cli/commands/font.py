@@ -93,7 +93,7 @@ is 1 when a glyph failed (it is kept unchanged in the output)."""
                        help="free: nodes placed anew (fewest segments, nodes at extremes); fixed: every on-curve node kept, handles moved")
         p.add_argument("--harmonize-only", action="store_true", help="no fairing: only make smooth nodes G2, within the tolerance")
         p.add_argument("--angle", type=_ANGLE, default=None, metavar="DEG",
-                       help="corner angle: a node whose tangents differ by more is a corner (default 2)")
+                       help="corner angle: a node whose tangents differ by more is a corner (default 5, fairspline.fonts' own)")
         p.add_argument("--report", default=None, metavar="REPORT.csv|.json", help="per-glyph report (CSV or JSON)")
         p.add_argument("--gallery", default=None, metavar="DIR", help="HTML gallery of before/after pictures with curvature combs")
         p.add_argument("--json", action="store_true", help="the summary and the per-glyph rows as JSON on stdout")
