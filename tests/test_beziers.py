@@ -14,12 +14,13 @@ import numpy as np
 import pytest
 from scipy.interpolate import BPoly
 from scipy.optimize import brentq
-from scipy.spatial import cKDTree
 
 import fairspline as fs
 from fairspline.beziers import G2_RTOL
 from fairspline.errors import InvalidInputError
 from fairspline.io import read_points, to_cubic_beziers
+
+from reference import polyline_distances
 
 DATA = Path(fs.__file__).parent / "data"
 
@@ -29,24 +30,11 @@ def _bpoly(path: fs.BezierPath) -> BPoly:
     return BPoly(np.transpose(path.segments, (1, 0, 2)), np.arange(path.n_segments + 1.0))
 
 
-def _polyline_distance(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
-    """Distance from each point to the polyline ``poly`` (nearest vertex, then its two edges)."""
-    _, i = cKDTree(poly).query(points)
-    best = np.linalg.norm(points - poly[i], axis=1)
-    for j0 in (i - 1, i):
-        j0 = np.clip(j0, 0, len(poly) - 2)
-        a, b = poly[j0], poly[j0 + 1]
-        ab = b - a
-        w = np.clip(np.einsum("ij,ij->i", points - a, ab) / np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300), 0, 1)
-        best = np.minimum(best, np.linalg.norm(points - (a + w[:, None] * ab), axis=1))
-    return best
-
-
 def _two_sided(curve: fs.BSpline, path: fs.BezierPath, n: int = 40000) -> float:
     a, b = curve.domain
     cpts = curve.evaluate(np.linspace(a, b, n))
     ppts = _bpoly(path)(np.linspace(0, path.n_segments, n))
-    return float(max(_polyline_distance(cpts, ppts).max(), _polyline_distance(ppts, cpts).max()))
+    return float(max(polyline_distances(cpts, ppts).max(), polyline_distances(ppts, cpts).max()))
 
 
 def _roots(f, a: float, b: float, n: int = 4000) -> np.ndarray:
