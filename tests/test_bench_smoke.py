@@ -29,7 +29,8 @@ def test_bench_core_prints_the_side_by_side_table():
     assert "numba" in out  # the limit row, or the note that it is skipped
 
 
-def test_bench_beziers_prints_the_three_methods_and_approximate():
-    out = _run("bench_beziers.py", "--quick", "--approximate")
-    assert "to_beziers" in out and "certified" in out and "kurbo-opt" in out and "/to_bez" in out
+def test_bench_beziers_prints_the_methods_and_approximate():
+    # the kurbo reference is plain Python (about 25 s even on --quick): the bench runs it, the smoke test not
+    out = _run("bench_beziers.py", "--quick", "--approximate", "--no-kurbo")
+    assert "to_beziers" in out and "certified" in out and "/to_bez" in out and "kurbo-opt" not in out
     assert "uni/approx" in out
