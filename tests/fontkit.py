@@ -45,6 +45,12 @@ def make_subset(path: Path) -> Path:
     return path
 
 
+def make_pair(folder: Path) -> tuple[Path, Path]:
+    """The DejaVu Sans subset in ``folder`` as a TTF and as a UFO of the same stem."""
+    ttf = make_subset(folder / "DejaVuSans-subset.ttf")
+    return ttf, make_ufo(ttf, folder / "DejaVuSans-subset.ufo")
+
+
 def make_ufo(ttf: Path, path: Path) -> Path:
     """The subset as a UFO, converted by fontTools itself (a point pen into ufoLib2 glyphs)."""
     import ufoLib2

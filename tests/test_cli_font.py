@@ -22,10 +22,7 @@ TOL = 2.0
 
 @pytest.fixture(scope="module")
 def fonts(tmp_path_factory):
-    d = tmp_path_factory.mktemp("fonts")
-    ttf = fontkit.make_subset(d / "DejaVuSans-subset.ttf")
-    ufo = fontkit.make_ufo(ttf, d / "DejaVuSans-subset.ufo")
-    return ttf, ufo
+    return fontkit.make_pair(tmp_path_factory.mktemp("fonts"))
 
 
 @pytest.fixture(scope="module")

@@ -11,26 +11,18 @@ from __future__ import annotations
 
 import csv
 
+import fontkit
 import pytest
 
 import fairspline.batch as fb
 from fairspline.cli import main
-
-pytest.importorskip("fontTools")
-pytest.importorskip("ufoLib2")
-pytest.importorskip("distributed")
-
-import fontkit  # noqa: E402
 
 TOL = 2.0
 
 
 @pytest.fixture(scope="module")
 def family(tmp_path_factory):
-    d = tmp_path_factory.mktemp("family")
-    ttf = fontkit.make_subset(d / "DejaVuSans-subset.ttf")
-    ufo = fontkit.make_ufo(ttf, d / "DejaVuSans-subset.ufo")
-    return ttf, ufo
+    return fontkit.make_pair(tmp_path_factory.mktemp("family"))
 
 
 def test_batch_fairs_a_family_on_dask_one_task_per_glyph(dask_cluster, family, tmp_path, capsys):
