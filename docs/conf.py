@@ -68,6 +68,7 @@ API_MODULES = (
     "fairspline.runs",
     "fairspline.beziers",
     "fairspline.approximation",
+    "fairspline.space",
     "fairspline.errors",
 )
 

@@ -58,12 +58,18 @@ _LAZY: dict[str, str] = {
     # output for other tools (SPEC §7a): the fewest Bézier segments, nodes where designers expect them
     "to_beziers": "beziers",
     "BezierPath": "beziers",
+    # space curves: torsion and frames (SPEC §3)
+    "torsion": "space",
+    "frames": "space",
+    "space_profile": "space",
+    "Frames": "space",
+    "SpaceProfile": "space",
     # degree reduction for CAD: fewest knots within a tolerance (SPEC §7a)
     "approximate": "approximation",
 }
 
 _SUBMODULES = {"targets", "io", "plot", "generation", "fairing", "analysis", "geometry", "bspline", "errors", "runs", "beziers",
-               "approximation"}
+               "approximation", "space"}
 
 
 def __getattr__(name: str) -> Any:
