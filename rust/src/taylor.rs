@@ -206,6 +206,52 @@ impl Taylor {
         }
     }
 
+    /// Space-curve curvature and the bounded torsion form at each t (dimension 3 only):
+    /// `kap[n] = |a x b| / |a|^3` and `k2tau[n] = det(a, b, c) / |a|^6` with a, b, c = R',
+    /// R'', R''' (`space.parts_from_derivatives`, its operations in its order; NaN where
+    /// R' = 0).  R' ... R''' by Horner's rule for a polynomial and its derivatives, every order
+    /// updated at every step as in [`Taylor::curvature_d`], so `kap` is bit for bit
+    /// [`Taylor::curvature`]'s.
+    pub fn kappa_torsion(&self, t: &[f64], lo: f64, hi: f64, kap: &mut [f64], k2tau: &mut [f64]) {
+        assert_eq!(self.dim, 3, "kappa_torsion needs a space curve (dimension 3)");
+        const D: usize = 3;
+        let p = self.degree;
+        let w = p + 1;
+        let c = &self.coef;
+        let mut hint = 0usize;
+        for (n, &x) in t.iter().enumerate() {
+            let (i, u) = self.locate_from(clip(x, lo, hi), &mut hint);
+            let row = &c[i * w * D..(i + 1) * w * D];
+            let mut a0 = [0.0f64; D];
+            let mut a1 = [0.0f64; D];
+            let mut a2 = [0.0f64; D];
+            let mut a3 = [0.0f64; D];
+            a0.copy_from_slice(&row[p * D..p * D + D]);
+            for r in (0..p).rev() {
+                let cr = &row[r * D..r * D + D];
+                for k in 0..D {
+                    a3[k] = a3[k] * u + a2[k];
+                    a2[k] = a2[k] * u + a1[k];
+                    a1[k] = a1[k] * u + a0[k];
+                    a0[k] = a0[k] * u + cr[k];
+                }
+            }
+            for k in 0..D {
+                a2[k] *= 2.0;
+                a3[k] *= 6.0;
+            }
+            // np.cross, then the row sums left to right as `kappa` (numpy's einsum may group
+            // the three terms otherwise: the backends then differ by rounding only)
+            let cx = a1[1] * a2[2] - a1[2] * a2[1];
+            let cy = a1[2] * a2[0] - a1[0] * a2[2];
+            let cz = a1[0] * a2[1] - a1[1] * a2[0];
+            let sp2 = a1[0] * a1[0] + a1[1] * a1[1] + a1[2] * a1[2];
+            let det = cx * a3[0] + cy * a3[1] + cz * a3[2];
+            kap[n] = (cx * cx + cy * cy + cz * cz).sqrt() / (sp2 * sp2.sqrt());
+            k2tau[n] = det / (sp2 * sp2 * sp2);
+        }
+    }
+
     /// R', R'' and R''' at one parameter (dimension D), scaled as in [`Taylor::derivs_at`].
     #[inline(always)]
     pub fn d123<const D: usize>(&self, x: f64) -> ([f64; D], [f64; D], [f64; D]) {
@@ -736,5 +782,56 @@ mod tests {
         let mut end = [0.0];
         tay.curvature(&[5.0], -1.0, 2.0, &mut end);
         assert_eq!(end[0], kap[kap.len() - 1]);
+    }
+
+    #[test]
+    fn kappa_and_kappa_squared_torsion_of_the_twisted_cubic() {
+        // R(t) = (t, t^2, t^3) on a quintic with interior knots: a x b = (6t^2, -6t, 2),
+        // det(a, b, c) = 12, |a|^2 = 1 + 4t^2 + 9t^4
+        let p = 5;
+        let knots = [
+            -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -0.4, 0.1, 0.1, 0.7, 1.5, 1.5, 1.5, 1.5, 1.5, 1.5,
+        ];
+        let a = vec![
+            vec![0.0, 0.0, 0.0],
+            vec![1.0, 0.0, 0.0],
+            vec![0.0, 1.0, 0.0],
+            vec![0.0, 0.0, 1.0],
+        ];
+        let cp = blossom_points(&knots, p, &a);
+        let tay = Taylor::new(&knots, &cp, 3, p);
+        // unsorted on purpose: the piece hint must not be trusted blindly
+        let t: Vec<f64> = (0..=50)
+            .map(|i| -1.0 + 2.5 * i as f64 / 50.0)
+            .chain([0.1, -0.4, 1.5, 0.05, -1.0])
+            .collect();
+        let (mut kap, mut k2t) = (vec![0.0; t.len()], vec![0.0; t.len()]);
+        tay.kappa_torsion(&t, -1.0, 1.5, &mut kap, &mut k2t);
+        for (n, &x) in t.iter().enumerate() {
+            let s2 = 1.0 + 4.0 * x * x + 9.0 * x.powi(4);
+            let ek = (36.0 * x.powi(4) + 36.0 * x * x + 4.0).sqrt() / s2.powf(1.5);
+            let eq = 12.0 / s2.powi(3);
+            assert!((kap[n] - ek).abs() <= 1e-12 * ek, "t {x}: kappa {} vs {ek}", kap[n]);
+            assert!((k2t[n] - eq).abs() <= 1e-12 * eq, "t {x}: k2tau {} vs {eq}", k2t[n]);
+        }
+        // kappa is the curvature kernel's, bit for bit
+        let mut curv = vec![0.0; t.len()];
+        tay.curvature(&t, -1.0, 1.5, &mut curv);
+        assert_eq!(kap, curv);
+        // a mirror image twists the other way; kappa is unchanged
+        let mirrored: Vec<f64> = cp.chunks(3).flat_map(|c| [c[0], c[1], -c[2]]).collect();
+        let (mut km, mut qm) = (vec![0.0; t.len()], vec![0.0; t.len()]);
+        Taylor::new(&knots, &mirrored, 3, p).kappa_torsion(&t, -1.0, 1.5, &mut km, &mut qm);
+        assert_eq!(km, kap);
+        assert!(qm.iter().zip(&k2t).all(|(a, b)| *a == -*b));
+        // parameters outside [lo, hi] are clipped onto it
+        let (mut ke, mut qe) = ([0.0], [0.0]);
+        tay.kappa_torsion(&[9.0], -1.0, 1.5, &mut ke, &mut qe);
+        assert_eq!((ke[0], qe[0]), (kap[50], k2t[50]));
+        // zero speed (all control points equal): both undefined, NaN
+        let still = vec![0.5; cp.len()];
+        let (mut kz, mut qz) = ([0.0; 2], [0.0; 2]);
+        Taylor::new(&knots, &still, 3, p).kappa_torsion(&[0.0, 1.2], -1.0, 1.5, &mut kz, &mut qz);
+        assert!(kz.iter().chain(&qz).all(|v| v.is_nan()));
     }
 }

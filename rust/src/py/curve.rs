@@ -8,6 +8,9 @@ use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray1, PyRe
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+/// Two arrays of one length, one value per parameter each.
+type Columns<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
+
 /// The Taylor form of one curve, built once and evaluated many times.
 #[pyclass(module = "fairspline._core", frozen)]
 pub(super) struct TaylorForm {
@@ -122,6 +125,32 @@ impl TaylorForm {
             py.allow_threads(|| self.inner.curvature(tt, lo, hi, o));
         }
         Ok(out)
+    }
+
+    /// (kappa, kappa^2 tau) of a space curve at t, both written straight into the results:
+    /// |R' x R''| / |R'|^3 and det(R', R'', R''') / |R'|^6 (NaN where R' = 0).
+    #[pyo3(signature = (t, lo=f64::NEG_INFINITY, hi=f64::INFINITY))]
+    fn kappa_torsion<'py>(
+        &self,
+        py: Python<'py>,
+        t: PyReadonlyArray1<'py, f64>,
+        lo: f64,
+        hi: f64,
+    ) -> PyResult<Columns<'py>> {
+        if self.inner.dim != 3 {
+            return Err(PyValueError::new_err(format!(
+                "the Taylor form must have dimension 3 for kappa_torsion (a space curve); got dimension {}",
+                self.inner.dim
+            )));
+        }
+        let tt = f64s(&t, "t")?;
+        let kap = unsafe { PyArray1::<f64>::new(py, [tt.len()], false) };
+        let k2t = unsafe { PyArray1::<f64>::new(py, [tt.len()], false) };
+        {
+            let (k, q) = unsafe { (kap.as_slice_mut()?, k2t.as_slice_mut()?) };
+            py.allow_threads(|| self.inner.kappa_torsion(tt, lo, hi, k, q));
+        }
+        Ok((kap, k2t))
     }
 
     /// (points, tangents, normals, kappa, radius capped at `limit`, speed) at t: the stations
