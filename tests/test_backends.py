@@ -3,7 +3,9 @@
 Every kernel the Rust core covers is run on both backends and compared to 1e-12 relative
 (to the scale of the values compared): span search, basis functions and derivatives, de Boor
 evaluation, the Taylor form, evaluation and derivatives, curvature and radius, speed,
-arc-length tables, s(t), and station placement t(s).  Station placement gets a looser
+arc-length tables, s(t), station placement t(s), and the space-curve kappa, torsion and
+kappa^2 tau (the fused ``TaylorForm.kappa_torsion``; torsion is compared on well-conditioned
+curves, kappa^2 tau to the rounding of its products).  Station placement gets a looser
 bound, 1e-10 of the domain: the Newton iteration stops once |s(t) - s| <= 1e-13 of the
 perimeter, so a last-bit difference in a quadrature sum can end it one step earlier or later,
 and dividing by a small speed amplifies that into t.  The test skips when the compiled core
@@ -14,11 +16,12 @@ from contextlib import contextmanager
 
 import numpy as np
 import pytest
+import scipy.interpolate
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import fairspline as fs
-from fairspline import _backend, _numeric
+from fairspline import _backend, _numeric, space
 from fairspline.geometry import ArcLength, cap_radius
 
 from strategies import bsplines, params_in, uniform_quintics
@@ -486,3 +489,96 @@ def test_a_curve_used_on_one_backend_then_the_other():
     close(on("rust", lambda: fs.curvature(curve, t)), kappa_numpy)
     close(on("rust", lambda: arc.s(t)), on("numpy", lambda: arc.s(t)))
     close(on("numpy", lambda: fs.curvature(curve, t)), kappa_numpy)
+
+
+def _twisted_cubic():
+    """R(t) = (t, t^2, t^3) on [-1, 1] as a quintic (scipy's interpolant reproduces cubics)."""
+    t = np.linspace(-1.0, 1.0, 12)
+    sp = scipy.interpolate.make_interp_spline(t, np.c_[t, t**2, t**3], k=5)
+    return fs.BSpline(sp.t, sp.c, 5)
+
+
+def _noisy_helix():
+    u = np.linspace(0.0, 6 * np.pi, 90)
+    pts = np.c_[np.cos(u), np.sin(u), 0.3 * u] + np.random.default_rng(11).normal(scale=0.01, size=(90, 3))
+    return fs.interpolate(pts).curve
+
+
+def _space_quantities(c, t):
+    return fs.curvature(c, t), fs.torsion(c, t), space.kappa_squared_torsion(c, t)
+
+
+def _close_space(got, ref, tau=True):
+    """kappa and kappa^2 tau to RTOL, NaN at the same parameters (tau too).  tau itself is
+    (kappa^2 tau) / kappa^2, the rounding of det(R', R'', R''') over kappa^2: with ``tau``
+    False only its NaN positions are compared (curves with a small kappa somewhere)."""
+    close(got[0], ref[0])
+    close(got[2], ref[2])
+    assert np.array_equal(np.isnan(got[1]), np.isnan(ref[1]))
+    if tau:
+        close(got[1], ref[1])
+
+
+@pytest.mark.parametrize("make", [_twisted_cubic, _noisy_helix])
+def test_space_curvature_and_torsion_are_the_same_on_both(make):
+    curve = make()
+    a, b = curve.domain
+    t = np.r_[np.linspace(a, b, 2001), curve.breakpoints, b, a]  # unsorted at the end
+    with both(curve) as (cr, cn):
+        got = on("rust", lambda: _space_quantities(cr, t))
+        _close_space(got, on("numpy", lambda: _space_quantities(cn, t)))
+        # tau is undefined at most at the ends (the interpolant's natural ends: R'' = 0 there)
+        assert np.all(np.isin(t[np.isnan(got[1])], [a, b]))
+        # one scalar parameter takes the same path
+        x = float(t[700])
+        g1 = on("rust", lambda: _space_quantities(cr, x))
+        assert all(isinstance(v, float) for v in g1)
+        _close_space(g1, on("numpy", lambda: _space_quantities(cn, x)))
+        # the compiled path is the fused kernel, whose kappa is fs.curvature's bit for bit
+        kappa, k2tau = cr._pp().kappa_torsion(t)
+        assert np.array_equal(kappa, got[0]) and np.array_equal(k2tau, got[2])
+
+
+def test_space_quantities_are_undefined_at_the_same_places_on_both():
+    # six coincident control points: R' = 0 exactly on a span (kappa, tau, kappa^2 tau all
+    # NaN), and a straight stretch (kappa counts as zero: tau NaN, kappa^2 tau finite).  Next
+    # to the stall det(R', R'', R''') is the rounding of tiny derivatives, which no two orders
+    # of operations agree on: compared where R' is exactly zero or not small.
+    u = np.linspace(0.0, 2 * np.pi, 16)
+    cp = np.c_[np.cos(u), np.sin(u), 0.2 * u]
+    line = cp[-1] + np.outer(np.arange(1.0, 8.0), [0.0, 0.5, 0.1])
+    curve = fs.BSpline.uniform(np.r_[cp[:6], np.repeat(cp[6:7], 5, axis=0), cp[6:], line])
+    t = np.linspace(*curve.domain, 2001)
+    speed = np.linalg.norm(on("numpy", lambda: curve.derivatives(t, 1)[1]), axis=1)
+    t = t[(speed == 0) | (speed > 1e-2 * speed.max())]
+    with both(curve) as (cr, cn):
+        got = on("rust", lambda: _space_quantities(cr, t))
+        _close_space(got, on("numpy", lambda: _space_quantities(cn, t)), tau=False)
+    kappa, tau, k2tau = got
+    assert np.isnan(kappa).any() and np.array_equal(np.isnan(kappa), np.isnan(k2tau))
+    assert (np.isnan(tau) & np.isfinite(k2tau)).any()
+
+
+@given(st.data())
+def test_space_quantities_of_random_space_curves(data):
+    curve = data.draw(st.one_of(uniform_quintics(dims=(3,), max_segments=12), bsplines(degrees=range(3, 8), dims=(3,), max_multiplicity=2)))
+    t = data.draw(params_in(curve, max_size=40))
+    with both(curve) as (cr, cn):
+        got = on("rust", lambda: _space_quantities(cr, t))
+        ref = on("numpy", lambda: _space_quantities(cn, t))
+        close(got[0], ref[0])
+        assert np.array_equal(np.isnan(got[1]), np.isnan(ref[1]))
+        # kappa^2 tau = det(R', R'', R''') / |R'|^6 is zero on a planar piece, and its rounding
+        # is that of the products: the scale is |R'| |R''| |R'''| / |R'|^6, not its own size
+        d1, d2, d3 = np.linalg.norm(on("numpy", lambda: cn.derivatives(t, 3)[1:]), axis=2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            scale = np.nanmax(d1 * d2 * d3 / d1**6, initial=0.0)
+        assert np.array_equal(np.isnan(got[2]), np.isnan(ref[2]))
+        assert np.all(np.abs(np.nan_to_num(got[2] - ref[2])) <= RTOL * scale)
+
+
+def test_kappa_torsion_refuses_a_planar_form():
+    c = fs.BSpline.uniform(np.c_[np.arange(7.0), np.arange(7.0) ** 2])
+    form = core.TaylorForm(c.knots, c.control_points, c.degree)
+    with pytest.raises(ValueError, match="must have dimension 3 for kappa_torsion .*; got dimension 2"):
+        form.kappa_torsion(np.array([1.0]))
