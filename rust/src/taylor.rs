@@ -8,6 +8,11 @@
 use crate::basis::{search_right, triangle};
 use std::sync::OnceLock;
 
+/// Parameters evaluated together by the curvature kernels: their arithmetic is independent,
+/// so it overlaps (measured: 2 beats 1, 4 and 8 at 1e6 parameters, the output bit for bit
+/// the same).
+const LANES: usize = 2;
+
 pub struct Taylor {
     pub breaks: Vec<f64>,
     /// R^(r)(breaks[i]+) / r!, laid out (piece, r, coordinate).
@@ -176,33 +181,57 @@ impl Taylor {
     }
 
     /// Curvature for a fixed dimension D: R' and R'' by Horner's rule for a polynomial and
-    /// its derivatives, every order updated at every step (adding exact zeros changes no bit).
+    /// its derivatives, every order updated at every step (adding exact zeros changes no bit),
+    /// [`LANES`] parameters at a time as in [`Taylor::kappa_torsion`] (no bit changed either).
     fn curvature_d<const D: usize>(&self, t: &[f64], lo: f64, hi: f64, out: &mut [f64]) {
-        let p = self.degree;
-        let w = p + 1;
+        match self.degree {
+            5 => self.curvature_dp::<D>(5, t, lo, hi, out),
+            3 => self.curvature_dp::<D>(3, t, lo, hi, out),
+            p => self.curvature_dp::<D>(p, t, lo, hi, out),
+        }
+    }
+
+    /// [`Taylor::curvature_d`] for degree p, inlined into each call: a constant p (the
+    /// quintic, the cubic) unrolls Horner's rule and drops the bounds checks.
+    #[inline(always)]
+    fn curvature_dp<const D: usize>(&self, p: usize, t: &[f64], lo: f64, hi: f64, out: &mut [f64]) {
+        let wd = (p + 1) * D;
         let c = &self.coef;
         let mut hint = 0usize;
-        for (n, &x) in t.iter().enumerate() {
-            let (i, u) = self.locate_from(clip(x, lo, hi), &mut hint);
-            let row = &c[i * w * D..(i + 1) * w * D];
-            let mut a0 = [0.0f64; D];
-            let mut a1 = [0.0f64; D];
-            let mut a2 = [0.0f64; D];
-            for k in 0..D {
-                a0[k] = row[p * D + k];
+        for (tb, ob) in t.chunks(LANES).zip(out.chunks_mut(LANES)) {
+            let mut rows: [&[f64]; LANES] = [&c[..wd]; LANES];
+            let mut u = [0.0f64; LANES];
+            for (l, &x) in tb.iter().enumerate() {
+                let (i, ul) = self.locate_from(clip(x, lo, hi), &mut hint);
+                rows[l] = &c[i * wd..(i + 1) * wd];
+                u[l] = ul;
             }
-            for r in (0..p).rev() {
-                let cr = &row[r * D..r * D + D];
-                for k in 0..D {
-                    a2[k] = a2[k] * u + a1[k];
-                    a1[k] = a1[k] * u + a0[k];
-                    a0[k] = a0[k] * u + cr[k];
+            let mut a0 = [[0.0f64; LANES]; D];
+            let mut a1 = [[0.0f64; LANES]; D];
+            let mut a2 = [[0.0f64; LANES]; D];
+            for k in 0..D {
+                for l in 0..LANES {
+                    a0[k][l] = rows[l][p * D + k];
                 }
             }
-            for v in a2.iter_mut() {
-                *v *= 2.0;
+            for r in (0..p).rev() {
+                for k in 0..D {
+                    for l in 0..LANES {
+                        a2[k][l] = a2[k][l] * u[l] + a1[k][l];
+                        a1[k][l] = a1[k][l] * u[l] + a0[k][l];
+                        a0[k][l] = a0[k][l] * u[l] + rows[l][r * D + k];
+                    }
+                }
             }
-            out[n] = kappa(&a1, &a2);
+            for (l, o) in ob.iter_mut().enumerate() {
+                let mut d1 = [0.0f64; D];
+                let mut d2 = [0.0f64; D];
+                for k in 0..D {
+                    d1[k] = a1[k][l];
+                    d2[k] = a2[k][l] * 2.0;
+                }
+                *o = kappa(&d1, &d2);
+            }
         }
     }
 
@@ -214,41 +243,72 @@ impl Taylor {
     /// [`Taylor::curvature`]'s.
     pub fn kappa_torsion(&self, t: &[f64], lo: f64, hi: f64, kap: &mut [f64], k2tau: &mut [f64]) {
         assert_eq!(self.dim, 3, "kappa_torsion needs a space curve (dimension 3)");
-        const D: usize = 3;
-        let p = self.degree;
-        let w = p + 1;
+        match self.degree {
+            5 => self.kappa_torsion_p(5, t, lo, hi, kap, k2tau),
+            3 => self.kappa_torsion_p(3, t, lo, hi, kap, k2tau),
+            p => self.kappa_torsion_p(p, t, lo, hi, kap, k2tau),
+        }
+    }
+
+    /// [`Taylor::kappa_torsion`] for degree p (inlined as [`Taylor::curvature_dp`]).
+    #[inline(always)]
+    fn kappa_torsion_p(&self, p: usize, t: &[f64], lo: f64, hi: f64, kap: &mut [f64], k2tau: &mut [f64]) {
+        // LANES parameters at a time, accumulators indexed (coordinate, lane); each lane does
+        // the one-parameter operations in their order, so the blocking changes no bit
+        let w3 = (p + 1) * 3;
         let c = &self.coef;
         let mut hint = 0usize;
-        for (n, &x) in t.iter().enumerate() {
-            let (i, u) = self.locate_from(clip(x, lo, hi), &mut hint);
-            let row = &c[i * w * D..(i + 1) * w * D];
-            let mut a0 = [0.0f64; D];
-            let mut a1 = [0.0f64; D];
-            let mut a2 = [0.0f64; D];
-            let mut a3 = [0.0f64; D];
-            a0.copy_from_slice(&row[p * D..p * D + D]);
-            for r in (0..p).rev() {
-                let cr = &row[r * D..r * D + D];
-                for k in 0..D {
-                    a3[k] = a3[k] * u + a2[k];
-                    a2[k] = a2[k] * u + a1[k];
-                    a1[k] = a1[k] * u + a0[k];
-                    a0[k] = a0[k] * u + cr[k];
+        for ((tb, kb), qb) in t.chunks(LANES).zip(kap.chunks_mut(LANES)).zip(k2tau.chunks_mut(LANES)) {
+            let mut rows: [&[f64]; LANES] = [&c[..w3]; LANES];
+            let mut u = [0.0f64; LANES];
+            for (l, &x) in tb.iter().enumerate() {
+                let (i, ul) = self.locate_from(clip(x, lo, hi), &mut hint);
+                rows[l] = &c[i * w3..(i + 1) * w3];
+                u[l] = ul;
+            }
+            let mut a0 = [[0.0f64; LANES]; 3];
+            let mut a1 = [[0.0f64; LANES]; 3];
+            let mut a2 = [[0.0f64; LANES]; 3];
+            let mut a3 = [[0.0f64; LANES]; 3];
+            for k in 0..3 {
+                for l in 0..LANES {
+                    a0[k][l] = rows[l][p * 3 + k];
                 }
             }
-            for k in 0..D {
-                a2[k] *= 2.0;
-                a3[k] *= 6.0;
+            for r in (0..p).rev() {
+                for k in 0..3 {
+                    let mut cr = [0.0f64; LANES];
+                    for l in 0..LANES {
+                        cr[l] = rows[l][r * 3 + k];
+                    }
+                    for l in 0..LANES {
+                        a3[k][l] = a3[k][l] * u[l] + a2[k][l];
+                        a2[k][l] = a2[k][l] * u[l] + a1[k][l];
+                        a1[k][l] = a1[k][l] * u[l] + a0[k][l];
+                        a0[k][l] = a0[k][l] * u[l] + cr[l];
+                    }
+                }
             }
-            // np.cross, then the row sums left to right as `kappa` (numpy's einsum may group
-            // the three terms otherwise: the backends then differ by rounding only)
-            let cx = a1[1] * a2[2] - a1[2] * a2[1];
-            let cy = a1[2] * a2[0] - a1[0] * a2[2];
-            let cz = a1[0] * a2[1] - a1[1] * a2[0];
-            let sp2 = a1[0] * a1[0] + a1[1] * a1[1] + a1[2] * a1[2];
-            let det = cx * a3[0] + cy * a3[1] + cz * a3[2];
-            kap[n] = (cx * cx + cy * cy + cz * cz).sqrt() / (sp2 * sp2.sqrt());
-            k2tau[n] = det / (sp2 * sp2 * sp2);
+            let (mut kk, mut qq) = ([0.0f64; LANES], [0.0f64; LANES]);
+            for l in 0..LANES {
+                let (a, b, d) = (
+                    [a1[0][l], a1[1][l], a1[2][l]],
+                    [a2[0][l] * 2.0, a2[1][l] * 2.0, a2[2][l] * 2.0],
+                    [a3[0][l] * 6.0, a3[1][l] * 6.0, a3[2][l] * 6.0],
+                );
+                // np.cross, then the row sums left to right as `kappa` (numpy's einsum may
+                // group the three terms otherwise: the backends then differ by rounding only)
+                let cx = a[1] * b[2] - a[2] * b[1];
+                let cy = a[2] * b[0] - a[0] * b[2];
+                let cz = a[0] * b[1] - a[1] * b[0];
+                let sp2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+                let det = cx * d[0] + cy * d[1] + cz * d[2];
+                kk[l] = (cx * cx + cy * cy + cz * cz).sqrt() / (sp2 * sp2.sqrt());
+                qq[l] = det / (sp2 * sp2 * sp2);
+            }
+            let nb = tb.len();
+            kb.copy_from_slice(&kk[..nb]);
+            qb.copy_from_slice(&qq[..nb]);
         }
     }
 
@@ -814,10 +874,19 @@ mod tests {
             assert!((kap[n] - ek).abs() <= 1e-12 * ek, "t {x}: kappa {} vs {ek}", kap[n]);
             assert!((k2t[n] - eq).abs() <= 1e-12 * eq, "t {x}: k2tau {} vs {eq}", k2t[n]);
         }
-        // kappa is the curvature kernel's, bit for bit
+        // kappa is the curvature kernel's, bit for bit, and evaluating the parameters one at a
+        // time (or an odd count: a part-filled block of lanes) changes no bit either
         let mut curv = vec![0.0; t.len()];
         tay.curvature(&t, -1.0, 1.5, &mut curv);
         assert_eq!(kap, curv);
+        for (n, &x) in t.iter().enumerate() {
+            let (mut k1, mut q1) = ([0.0], [0.0]);
+            tay.kappa_torsion(&[x], -1.0, 1.5, &mut k1, &mut q1);
+            assert_eq!((k1[0], q1[0]), (kap[n], k2t[n]));
+        }
+        let (mut ko, mut qo) = (vec![0.0; 7], vec![0.0; 7]);
+        tay.kappa_torsion(&t[3..10], -1.0, 1.5, &mut ko, &mut qo);
+        assert_eq!((&ko[..], &qo[..]), (&kap[3..10], &k2t[3..10]));
         // a mirror image twists the other way; kappa is unchanged
         let mirrored: Vec<f64> = cp.chunks(3).flat_map(|c| [c[0], c[1], -c[2]]).collect();
         let (mut km, mut qm) = (vec![0.0; t.len()], vec![0.0; t.len()]);

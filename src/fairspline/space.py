@@ -92,9 +92,10 @@ def _kappa_k2tau(curve: BSpline, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]
 
 def torsion_from_parts(kappa: np.ndarray, k2tau: np.ndarray, zero: float) -> np.ndarray:
     """tau = (kappa**2 tau) / kappa**2 where kappa > zero, NaN elsewhere (never 0/0)."""
-    out = np.full(kappa.shape, np.nan)
     ok = kappa > zero
-    out[ok] = k2tau[ok] / (kappa[ok] * kappa[ok])
+    out = kappa * kappa
+    np.divide(k2tau, out, out=out, where=ok)  # in place: no gathered copies (the hot path)
+    out[~ok] = np.nan
     return out
 
 
