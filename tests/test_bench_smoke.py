@@ -34,3 +34,9 @@ def test_bench_beziers_prints_the_methods_and_approximate():
     out = _run("bench_beziers.py", "--quick", "--approximate", "--no-kurbo")
     assert "to_beziers" in out and "certified" in out and "/to_bez" in out and "kurbo-opt" not in out
     assert "uni/approx" in out
+
+
+def test_bench_space_prints_the_ratios():
+    out = _run("bench_space.py", "--quick")
+    assert "3D torsion" in out and "2D curvature" in out and "/2D" in out and "fs.space_profile" in out
+    assert "3D fairing not available" in out or "fair 3D toward targets.helix" in out
