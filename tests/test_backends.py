@@ -582,3 +582,35 @@ def test_kappa_torsion_refuses_a_planar_form():
     form = core.TaylorForm(c.knots, c.control_points, c.degree)
     with pytest.raises(ValueError, match="must have dimension 3 for kappa_torsion .*; got dimension 2"):
         form.kappa_torsion(np.array([1.0]))
+
+
+@pytest.mark.parametrize("make", [_twisted_cubic, _noisy_helix])
+def test_space_profile_is_the_same_on_both(make):
+    curve = make()
+    with both(curve) as (cr, cn):
+        pr = on("rust", lambda: fs.space_profile(cr, 1001))
+        pn = on("numpy", lambda: fs.space_profile(cn, 1001))
+        # at the compiled path's stations (the backends place them within T_TOL): numpy's formulas
+        t = pr.t
+        d1, d2, d3, d4 = on("numpy", lambda: cn.derivatives(t, 4)[1:])
+        fr = on("numpy", lambda: fs.frames(cn, t, "frenet"))
+        tau = on("numpy", lambda: fs.torsion(cn, t))
+    assert np.array_equal(pr.tau_defined, fr.defined) and np.array_equal(pr.tau_defined, pn.tau_defined)
+    dk, dt = space.rates_from_derivatives(d1, d2, d3, d4, ~fr.defined)
+    close(pr.kappa2_tau, on("numpy", lambda: space.kappa_squared_torsion(cn, t)))
+    close(pr.tau, tau)
+    close(pr.dkappa_ds, dk)
+    close(pr.dtau_ds, dt)
+    ok = fr.defined
+    close(pr.binormals[ok], fr.binormal[ok])
+    close(pr.normals[ok], fr.normal[ok])
+    assert np.all(pr.binormals[~ok] == 0)
+    for name in ("kappa", "tau", "kappa2_tau", "dkappa_ds", "dtau_ds", "normals", "binormals"):
+        close(getattr(pr, name), getattr(pn, name), rtol=FRAME_TOL)
+
+
+def test_space_frame_refuses_a_planar_form():
+    c = fs.BSpline.uniform(np.c_[np.arange(7.0), np.arange(7.0) ** 2])
+    form = core.TaylorForm(c.knots, c.control_points, c.degree)
+    with pytest.raises(ValueError, match="must have dimension 3 for space_frame .*; got dimension 2"):
+        form.space_frame(np.array([1.0]), 1e-6)

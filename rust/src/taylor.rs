@@ -312,6 +312,81 @@ impl Taylor {
         }
     }
 
+    /// Everything a space profile adds to the curvature profile at each t (dimension 3 only):
+    /// kappa and kappa^2 tau as [`Taylor::kappa_torsion`]; dkappa/ds and dtau/ds
+    /// (`space.rates_from_derivatives`' formulas in its order, NaN where kappa <= `zero`);
+    /// the unit binormal (a x b) / |a x b| (zero where kappa <= `zero`) and the normal
+    /// binormal x tangent, tangent = a / |a| as in [`Taylor::frame`].  `out` holds the six
+    /// results: kappa, k2tau, dkappa_ds, dtau_ds (m each), binormal, normal ((m, 3) each).
+    pub fn space_frame(&self, t: &[f64], zero: f64, lo: f64, hi: f64, out: [&mut [f64]; 6]) {
+        assert_eq!(self.dim, 3, "space_frame needs a space curve (dimension 3)");
+        match self.degree {
+            5 => self.space_frame_p(5, t, zero, lo, hi, out),
+            p => self.space_frame_p(p, t, zero, lo, hi, out),
+        }
+    }
+
+    /// [`Taylor::space_frame`] for degree p (inlined as [`Taylor::curvature_dp`]).
+    #[inline(always)]
+    fn space_frame_p(&self, p: usize, t: &[f64], zero: f64, lo: f64, hi: f64, out: [&mut [f64]; 6]) {
+        let [kap, k2t, dks, dts, bin, nrm] = out;
+        let w3 = (p + 1) * 3;
+        let c = &self.coef;
+        let mut hint = 0usize;
+        let cross = |x: &[f64; 3], y: &[f64; 3]| {
+            [
+                x[1] * y[2] - x[2] * y[1],
+                x[2] * y[0] - x[0] * y[2],
+                x[0] * y[1] - x[1] * y[0],
+            ]
+        };
+        let dot = |x: &[f64; 3], y: &[f64; 3]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
+        for (n, &x) in t.iter().enumerate() {
+            let (i, u) = self.locate_from(clip(x, lo, hi), &mut hint);
+            let row = &c[i * w3..(i + 1) * w3];
+            let mut acc = [[0.0f64; 3]; 5];
+            acc[0].copy_from_slice(&row[p * 3..p * 3 + 3]);
+            for r in (0..p).rev() {
+                for k in 0..3 {
+                    for j in (1..5).rev() {
+                        acc[j][k] = acc[j][k] * u + acc[j - 1][k];
+                    }
+                    acc[0][k] = acc[0][k] * u + row[r * 3 + k];
+                }
+            }
+            let d1 = acc[1];
+            let (d2, d3, d4) = (
+                acc[2].map(|v| v * 2.0),
+                acc[3].map(|v| v * 6.0),
+                acc[4].map(|v| v * 24.0),
+            );
+            let ab = cross(&d1, &d2);
+            let sp2 = dot(&d1, &d1);
+            let sp = sp2.sqrt();
+            let c2 = dot(&ab, &ab);
+            let cn = c2.sqrt();
+            let det = dot(&ab, &d3);
+            let kk = cn / (sp2 * sp);
+            kap[n] = kk;
+            k2t[n] = det / (sp2 * sp2 * sp2);
+            let tan = [d1[0] / sp, d1[1] / sp, d1[2] / sp];
+            let b = if kk > zero {
+                let ac = cross(&d1, &d3);
+                let abac = dot(&ab, &ac);
+                let ddet = dot(&ab, &d4);
+                dks[n] = (abac / (cn * sp2 * sp) - 3.0 * kk * dot(&d1, &d2) / sp2) / sp;
+                dts[n] = (ddet * c2 - 2.0 * det * abac) / (c2 * c2) / sp;
+                [ab[0] / cn, ab[1] / cn, ab[2] / cn]
+            } else {
+                dks[n] = f64::NAN;
+                dts[n] = f64::NAN;
+                [0.0; 3]
+            };
+            bin[n * 3..n * 3 + 3].copy_from_slice(&b);
+            nrm[n * 3..n * 3 + 3].copy_from_slice(&cross(&b, &tan));
+        }
+    }
+
     /// R', R'' and R''' at one parameter (dimension D), scaled as in [`Taylor::derivs_at`].
     #[inline(always)]
     pub fn d123<const D: usize>(&self, x: f64) -> ([f64; D], [f64; D], [f64; D]) {
@@ -902,5 +977,75 @@ mod tests {
         let (mut kz, mut qz) = ([0.0; 2], [0.0; 2]);
         Taylor::new(&knots, &still, 3, p).kappa_torsion(&[0.0, 1.2], -1.0, 1.5, &mut kz, &mut qz);
         assert!(kz.iter().chain(&qz).all(|v| v.is_nan()));
+    }
+
+    #[test]
+    fn space_frame_of_the_twisted_cubic() {
+        let p = 5;
+        let knots = [
+            -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -0.4, 0.1, 0.1, 0.7, 1.5, 1.5, 1.5, 1.5, 1.5, 1.5,
+        ];
+        let a = vec![
+            vec![0.0, 0.0, 0.0],
+            vec![1.0, 0.0, 0.0],
+            vec![0.0, 1.0, 0.0],
+            vec![0.0, 0.0, 1.0],
+        ];
+        let tay = Taylor::new(&knots, &blossom_points(&knots, p, &a), 3, p);
+        let t: Vec<f64> = (0..=40).map(|i| -0.9 + 2.2 * i as f64 / 40.0).collect();
+        let m = t.len();
+        let (mut k, mut q, mut dk, mut dt) = (vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+        let (mut b, mut nr) = (vec![0.0; 3 * m], vec![0.0; 3 * m]);
+        tay.space_frame(&t, 1e-9, -1.0, 1.5, [&mut k, &mut q, &mut dk, &mut dt, &mut b, &mut nr]);
+        let (mut k0, mut q0) = (vec![0.0; m], vec![0.0; m]);
+        tay.kappa_torsion(&t, -1.0, 1.5, &mut k0, &mut q0);
+        assert_eq!((&k, &q), (&k0, &q0));
+        for (n, &x) in t.iter().enumerate() {
+            // tau = 3 / (1 + 9t^2 + 9t^4), ds/dt = |a|: dtau/ds closed form; dkappa/ds by the
+            // closed-form kappa's derivative (central difference of the closed form, h = 1e-6)
+            let speed = (1.0 + 4.0 * x * x + 9.0 * x.powi(4)).sqrt();
+            let g = 1.0 + 9.0 * x * x + 9.0 * x.powi(4);
+            let e_dt = -3.0 * (18.0 * x + 36.0 * x.powi(3)) / (g * g) / speed;
+            assert!(
+                (dt[n] - e_dt).abs() <= 1e-11 * (1.0 + e_dt.abs()),
+                "t {x}: {} vs {e_dt}",
+                dt[n]
+            );
+            let kap = |y: f64| {
+                2.0 * (1.0 + 9.0 * y * y + 9.0 * y.powi(4)).sqrt() / (1.0 + 4.0 * y * y + 9.0 * y.powi(4)).powf(1.5)
+            };
+            let e_dk = (kap(x + 1e-6) - kap(x - 1e-6)) / 2e-6 / speed;
+            assert!(
+                (dk[n] - e_dk).abs() <= 1e-7 * (1.0 + e_dk.abs()),
+                "t {x}: {} vs {e_dk}",
+                dk[n]
+            );
+            // binormal along a x b = (6t^2, -6t, 2); normal = binormal x tangent, towards R''
+            let ab = [6.0 * x * x, -6.0 * x, 2.0];
+            let nab = (ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2]).sqrt();
+            let tan = [1.0 / speed, 2.0 * x / speed, 3.0 * x * x / speed];
+            for j in 0..3 {
+                assert!((b[3 * n + j] - ab[j] / nab).abs() <= 1e-13);
+            }
+            let nn = &nr[3 * n..3 * n + 3];
+            let (len, along_t) = (
+                nn.iter().map(|v| v * v).sum::<f64>(),
+                nn.iter().zip(&tan).map(|(u, v)| u * v).sum::<f64>(),
+            );
+            assert!((len - 1.0).abs() <= 1e-13 && along_t.abs() <= 1e-13);
+            assert!(
+                nn[1] * 2.0 + nn[2] * 6.0 * x > 0.0,
+                "t {x}: the normal points away from R''"
+            );
+        }
+        // kappa counted as zero: rates undefined, binormal zero
+        tay.space_frame(
+            &t[..1],
+            1e9,
+            -1.0,
+            1.5,
+            [&mut k, &mut q, &mut dk, &mut dt, &mut b, &mut nr],
+        );
+        assert!(dk[0].is_nan() && dt[0].is_nan() && b[..3] == [0.0; 3] && nr[..3] == [0.0; 3]);
     }
 }

@@ -344,17 +344,22 @@ def space_profile(curve: BSpline, samples: int = 201, *, radius_limit: float | N
     curve = _check_space(curve)
     prof = profile(curve, samples, radius_limit=radius_limit)
     t = prof.t
-    d = curve._derivatives(t, 4, 1)
-    d1, d2, d3 = d[0], d[1], d[2]
-    d4 = d[3] if curve.degree >= 4 else np.zeros_like(d1)
-    kappa, k2tau = parts_from_derivatives(d1, d2, d3)
     zero = kappa_zero(curve)
+    form = curve._pp() if _backend.RUST else None
+    if form is not None and hasattr(form, "space_frame"):
+        # the compiled core: the same formulas in one pass, no derivative arrays
+        kappa, k2tau, dk, dt, binormal, normal = form.space_frame(t, zero)
+    else:
+        d = curve._derivatives(t, 4, 1)
+        d1, d2, d3 = d[0], d[1], d[2]
+        d4 = d[3] if curve.degree >= 4 else np.zeros_like(d1)
+        kappa, k2tau = parts_from_derivatives(d1, d2, d3)
+        dk, dt = rates_from_derivatives(d1, d2, d3, d4, ~(kappa > zero))
+        binormal = np.zeros_like(d1)
+        binormal[kappa > zero] = _unit(np.cross(d1, d2)[kappa > zero])
+        normal = np.cross(binormal, prof.tangents)
     tau = torsion_from_parts(kappa, k2tau, zero)
     defined = kappa > zero
-    dk, dt = rates_from_derivatives(d1, d2, d3, d4, ~defined)
-    binormal = np.zeros_like(d1)
-    binormal[defined] = _unit(np.cross(d1, d2)[defined])
-    normal = np.cross(binormal, prof.tangents)
     return SpaceProfile(
         t=t, s=prof.s, s_bar=prof.s_bar, points=prof.points, tangents=prof.tangents, normals=normal,
         binormals=binormal, kappa=prof.kappa, radius=prof.radius, tau=tau, kappa2_tau=k2tau,

@@ -11,6 +11,16 @@ use pyo3::prelude::*;
 /// Two arrays of one length, one value per parameter each.
 type Columns<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
+/// The columns of [`TaylorForm::space_frame`]: four per parameter, then two (m, 3).
+type SpaceColumns<'py> = (
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray1<f64>>,
+    Bound<'py, PyArray2<f64>>,
+    Bound<'py, PyArray2<f64>>,
+);
+
 /// The Taylor form of one curve, built once and evaluated many times.
 #[pyclass(module = "fairspline._core", frozen)]
 pub(super) struct TaylorForm {
@@ -151,6 +161,41 @@ impl TaylorForm {
             py.allow_threads(|| self.inner.kappa_torsion(tt, lo, hi, k, q));
         }
         Ok((kap, k2t))
+    }
+
+    /// (kappa, kappa^2 tau, dkappa/ds, dtau/ds, binormal, normal) of a space curve at t, the
+    /// rates NaN and the binormal zero where kappa <= `zero` (`space.space_profile`'s columns).
+    #[pyo3(signature = (t, zero, lo=f64::NEG_INFINITY, hi=f64::INFINITY))]
+    fn space_frame<'py>(
+        &self,
+        py: Python<'py>,
+        t: PyReadonlyArray1<'py, f64>,
+        zero: f64,
+        lo: f64,
+        hi: f64,
+    ) -> PyResult<SpaceColumns<'py>> {
+        if self.inner.dim != 3 {
+            return Err(PyValueError::new_err(format!(
+                "the Taylor form must have dimension 3 for space_frame (a space curve); got dimension {}",
+                self.inner.dim
+            )));
+        }
+        let tt = f64s(&t, "t")?;
+        let m = tt.len();
+        let (mut k, mut q, mut dk, mut dt) = (vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+        let (mut b, mut n) = (vec![0.0; 3 * m], vec![0.0; 3 * m]);
+        py.allow_threads(|| {
+            self.inner
+                .space_frame(tt, zero, lo, hi, [&mut k, &mut q, &mut dk, &mut dt, &mut b, &mut n])
+        });
+        Ok((
+            PyArray1::from_vec(py, k),
+            PyArray1::from_vec(py, q),
+            PyArray1::from_vec(py, dk),
+            PyArray1::from_vec(py, dt),
+            PyArray1::from_vec(py, b).reshape([m, 3])?,
+            PyArray1::from_vec(py, n).reshape([m, 3])?,
+        ))
     }
 
     /// (points, tangents, normals, kappa, radius capped at `limit`, speed) at t: the stations
