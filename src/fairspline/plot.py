@@ -337,9 +337,7 @@ def _in_view(seg: np.ndarray, length: np.ndarray, size: float, clip: float | Non
 def _draw_comb(ax: Any, mcoll: Any, prof: Any, size: float, scale: float | None, clip: float | None) -> np.ndarray:
     """The curvature comb: lines outward, ``scale * |kappa|`` long; clipped lines paler.  Returns
     the tips that set the view."""
-    k = prof.kappa
-    sc = scale if scale is not None else auto_comb_scale(k, size)
-    length, cut = _clipped(-sc * k, clip, size)
+    sc, length, cut = _tooth_lengths(-prof.kappa, size, scale, clip)
     seg = comb_segments(prof.points, prof.normals, length)
     ax.add_collection(mcoll.LineCollection(seg[~cut], colors=_C_COMB, linewidths=0.7, alpha=0.8, zorder=2))
     tips = seg[:, 1].copy()
@@ -356,8 +354,7 @@ def _draw_radius_plot(ax: Any, mcoll: Any, prof: Any, size: float, radius_scale:
     """The radius plot: lines inward, ``radius_scale * |rho|`` long; capped and clipped lines
     paler.  Returns the tips that set the view."""
     r, capped = _capped_inward(prof.radius, prof.capped)
-    rsc = radius_scale if radius_scale is not None else auto_comb_scale(r, size)
-    length, cut = _clipped(rsc * r, clip, size)
+    rsc, length, cut = _tooth_lengths(r, size, radius_scale, clip)
     capped = capped | cut  # a clipped radius line is drawn pale, like a capped one
     seg = comb_segments(prof.points, prof.normals, length)
     ax.add_collection(mcoll.LineCollection(seg[~capped], colors=_C_RADIUS, linewidths=0.7, alpha=0.7, zorder=2))
@@ -426,6 +423,19 @@ def _label_axes(ax: Any, units: str, title: str | None, legend: bool | str) -> N
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize="small", frameon=False)
     elif legend:
         ax.legend(loc="best", fontsize="small", framealpha=0.85)
+
+
+def _tooth_lengths(values: np.ndarray, size: float, scale: float | None,
+                   clip: float | None) -> tuple[float, np.ndarray, np.ndarray]:
+    """(scale, signed tooth lengths, mask of the clipped teeth) of a comb of ``values``: the
+    given scale or the robust automatic one (:func:`auto_comb_scale`), then tooth clipping
+    (:func:`_clipped`).  Every comb uses it: the planar curvature comb and radius plot, and a
+    space curve's curvature, radius and torsion combs.  NaN values (torsion where it is
+    undefined) give NaN lengths and are never clipped."""
+    values = np.asarray(values, dtype=float)
+    sc = scale if scale is not None else auto_comb_scale(values, size)
+    length, cut = _clipped(sc * values, clip, size)
+    return sc, length, cut
 
 
 def _clipped(lengths: np.ndarray, clip: float | None, size: float) -> tuple[np.ndarray, np.ndarray]:
@@ -505,6 +515,38 @@ def _target_values(target: Any, kind: str, s_bar: np.ndarray, limit: float) -> n
         raise InvalidInputError(f"target must have .radius(s) and .curvature(s); got {type(target).__name__}")
     r = np.asarray(fn(s_bar), dtype=float)
     return np.clip(r, -limit, limit)
+
+
+def _draw_graph(a: Any, curve: BSpline, k: str, samples: int, limit: float, target: Any, original: BSpline | None,
+                knots: bool, label: str | None, units: str) -> tuple[list[Any], list[np.ndarray]]:
+    """One curvature or radius graph against arc length on ``a`` (planar or space curve): the
+    curve's, the original's (dashed), the target's (dotted), the knot values.  Returns the
+    legend handles and the drawn values (for the y range)."""
+    colour = _C_COMB if k == "curvature" else _C_RADIUS
+    sym = "κ" if k == "curvature" else "ρ"
+    unit = (f"1/{units}" if units else "1/length") if k == "curvature" else units
+    s, v, prof = _values(curve, k, samples, limit)
+    data = [v]
+    name = label or ("curvature κ" if k == "curvature" else "radius of curvature ρ")
+    handles = a.plot(s, v, color=colour, lw=1.8, label=name)
+    if original is not None:
+        so, vo, _ = _values(original, k, samples, limit)
+        handles += a.plot(so, vo, "--", color=colour, lw=1.0, alpha=0.6, label=f"original {sym}")
+        data.append(vo)
+    if target is not None:
+        tv = _target_values(target, k, prof.s_bar, limit)
+        handles += a.plot(s, tv, ":", color=_C_TARGET, lw=1.8, label=f"target {sym}")
+        data.append(tv)
+    if knots:
+        kt = prof.knot_t
+        kv = curvature(curve, kt) if k == "curvature" else radius_of_curvature(curve, kt, limit=limit)
+        if k == "radius":  # a capped knot value takes the side of the graph next to it
+            at = np.searchsorted(s, prof.knot_s).clip(0, len(s) - 1)
+            kv = np.where(np.abs(kv) >= limit, np.abs(kv) * np.where(v[at] < 0, -1.0, 1.0), kv)
+        handles += a.plot(prof.knot_s, kv, "o", color=colour, ms=3.5, label=f"{sym} at knots")
+    a.set_ylabel(f"{'curvature' if k == 'curvature' else 'radius of curvature'} {sym}{_in(unit)}", color=colour)
+    a.tick_params(axis="y", colors=colour)
+    return handles, data
 
 
 def _robust_ylim(ax: Any, arrays: list[np.ndarray], *, robust: bool) -> None:
@@ -590,30 +632,8 @@ def plot_distribution(
     axes = [ax] if kind != "both" else [ax, ax.twinx()]
     handles = []
     for k, a in zip(kinds, axes):
-        colour = _C_COMB if k == "curvature" else _C_RADIUS
-        sym = "κ" if k == "curvature" else "ρ"
-        unit = (f"1/{units}" if units else "1/length") if k == "curvature" else units
-        s, v, prof = _values(curve, k, samples, limit)
-        data = [v]
-        name = label or ("curvature κ" if k == "curvature" else "radius of curvature ρ")
-        handles += a.plot(s, v, color=colour, lw=1.8, label=name)
-        if original is not None:
-            so, vo, _ = _values(original, k, samples, limit)
-            handles += a.plot(so, vo, color=colour, lw=1.0, alpha=0.45, label=f"original {sym}")
-            data.append(vo)
-        if target is not None:
-            tv = _target_values(target, k, prof.s_bar, limit)
-            handles += a.plot(s, tv, ":", color=_C_TARGET, lw=1.8, label=f"target {sym}")
-            data.append(tv)
-        if knots:
-            kt = prof.knot_t
-            kv = curvature(curve, kt) if k == "curvature" else radius_of_curvature(curve, kt, limit=limit)
-            if k == "radius":  # a capped knot value takes the side of the graph next to it
-                at = np.searchsorted(s, prof.knot_s).clip(0, len(s) - 1)
-                kv = np.where(np.abs(kv) >= limit, np.abs(kv) * np.where(v[at] < 0, -1.0, 1.0), kv)
-            handles += a.plot(prof.knot_s, kv, "o", color=colour, ms=3.5, label=f"{sym} at knots")
-        a.set_ylabel(f"{'curvature' if k == 'curvature' else 'radius of curvature'} {sym}{_in(unit)}", color=colour)
-        a.tick_params(axis="y", colors=colour)
+        h, data = _draw_graph(a, curve, k, samples, limit, target, original, knots, label, units)
+        handles += h
         _robust_ylim(a, data, robust=(k == "radius"))
     ax.axhline(0.0, color="#cccccc", lw=0.6, zorder=0)
     ax.set_xlabel(f"arc length s{_in(units)}")
