@@ -148,8 +148,6 @@ def test_bad_input_messages():
         plot_curve(curve, ax, comb="hair")
     with pytest.raises(InvalidInputError, match="scale must be a finite number > 0"):
         plot_curve(curve, ax, scale=-1)
-    with pytest.raises(InvalidInputError, match="curve must be planar"):
-        plot_curve(BSpline.uniform(np.c_[np.arange(6.0), np.zeros(6), np.arange(6.0) ** 2]), ax)
     with pytest.raises(InvalidInputError, match="gradients must come with points"):
         plot_curve(curve, ax, gradients={0: [1, 0]})
     with pytest.raises(InvalidInputError, match="kind must be one of"):

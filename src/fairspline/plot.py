@@ -22,6 +22,7 @@ All stations are equally spaced in arc length (:func:`fairspline.geometry.profil
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -206,15 +207,28 @@ def plot_curve(
     units: str = "units",
     legend: bool | str = True,
     title: str | None = None,
+    torsion: bool = True,
+    torsion_scale: float | None = None,
 ) -> Any:
-    """Draw a planar curve with its curvature comb and/or radius plot (paper §2.2).
+    """Draw a planar or space curve with its curvature comb and/or radius plot (paper §2.2).
+
+    A space curve (dimension 3, SPEC §7) is drawn in a 3D view and in its three orthographic
+    projections (top x-y, front x-z, side y-z), each with the same combs: the curvature comb
+    outward along the principal normal (−N, away from the centre of curvature), the radius plot
+    inward (+N), and the torsion comb along the binormal B, ``torsion_scale * tau`` long with
+    its sign (negative torsion points along −B).  Stations where the torsion is undefined
+    (kappa counts as zero, :func:`fairspline.space.torsion`) have no torsion line and are
+    marked with a cross.  Teeth longer than :data:`SPACE_CLIP` times the automatic length
+    are clipped by default (pale, counted in the legend).
 
     Parameters
     ----------
     curve : BSpline
-        A planar curve.
+        A planar or space curve.
     ax : matplotlib.axes.Axes, optional
-        Axes to draw in; a new figure when omitted.
+        Axes to draw in; a new figure when omitted.  For a space curve: a Figure or SubFigure
+        (the 3D view and the three projections are laid out in it, with one legend below), or a
+        3D Axes (``projection="3d"``: the 3D view only).
     comb : {"curvature", "radius", "both", None}, default "curvature"
         Curvature comb (lines outward, length proportional to |kappa|), radius plot (lines
         inward, length proportional to |rho| capped at ``radius_limit``), both, or none.
@@ -229,7 +243,8 @@ def plot_curve(
     clip : float, optional
         Tooth clipping: comb and radius lines longer than ``clip`` times the automatic length
         (:data:`COMB_FRACTION` of the curve's size) are drawn at that length, paler, and the
-        legend says how many.  Default: none clipped (a spike's lines may leave the view).
+        legend says how many.  Default: none clipped for a planar curve (a spike's lines may
+        leave the view), :data:`SPACE_CLIP` for a space curve.
     derivative : bool, default False
         Draw the first-derivative vectors turned by 90 degrees outward, length proportional to |R'|
         (Figs. 7-8): where a given gradient is matched exactly the line is perpendicular to it.
@@ -250,10 +265,16 @@ def plot_curve(
     legend : bool or "below", default True
         Show a legend inside the axes (True), below them ("below"), or none.
     title : str, optional
+    torsion : bool, default True
+        Space curves: draw the torsion comb.
+    torsion_scale : float, optional
+        Space curves: drawn length per unit of tau (default automatic, like ``scale``).
 
     Returns
     -------
     matplotlib.axes.Axes
+        The axes drawn in; for a space curve the 3D view (the projections are the other axes of
+        its figure).
 
     Examples
     --------
@@ -267,7 +288,7 @@ def plot_curve(
     >>> ax.get_aspect()
     1.0
     """
-    curve = _validate.check_curve(curve, planar=" for a comb display")
+    curve = _validate.check_curve(curve)  # planar or space (a BSpline has dimension 2 or 3)
     if comb is not None:
         comb = _validate.as_choice(comb, "comb", _COMBS)
     samples = _validate.as_samples(samples)
@@ -275,6 +296,18 @@ def plot_curve(
     radius_scale = _scale(radius_scale, "radius_scale")
     clip = _scale(clip, "clip")
     derivative_scale = _scale(derivative_scale, "derivative_scale")
+    if curve.dimension == 3:
+        if derivative:
+            raise InvalidInputError("derivative must be False for a space curve (R' turned by 90 degrees is planar); "
+                                    "got True")
+        if gradients is not None:
+            raise InvalidInputError("gradients must be None for a space curve (drawn for planar curves only); "
+                                    f"got {type(gradients).__name__}")
+        return _plot_space_curve(curve, ax, comb, samples=samples, scale=scale, radius_scale=radius_scale,
+                                 radius_limit=radius_limit, clip=clip, torsion=bool(torsion),
+                                 torsion_scale=_scale(torsion_scale, "torsion_scale"), points=points, knots=knots,
+                                 original=original, control_polygon=control_polygon, label=label, color=color, units=units,
+                                 legend=legend, title=title)
     pts_given = None if points is None else _validate.as_points(points, "points", dims=(2,))
     grads = _gradient_items(gradients, pts_given)
     mcoll = _mpl()
@@ -584,16 +617,26 @@ def plot_distribution(
 ) -> Any:
     """Curvature and/or radius of curvature against the perimeter (Figs. 1b, 9c, 9d, 14).
 
+    For a space curve (SPEC §7) two graphs are stacked on one arc length: the curvature (or
+    radius, or both) above, the torsion tau(s) below, with its sign, a gap and a cross at each
+    station where it is undefined (kappa counts as zero).  A curvature or torsion graph whose
+    peak is :data:`SYMLOG_FACTOR` times its median or more gets a symmetric-log axis.
+
     Parameters
     ----------
     curve : BSpline
+        A planar or space curve.
     kind : {"curvature", "radius", "both"}, default "curvature"
         "both" draws curvature on ``ax`` and the radius on a twin y axis (right).
-    target : fairspline.targets.Target, optional
-        Drawn dotted: ``target.radius(s̄)`` / ``target.curvature(s̄)`` against s = s̄ L.
+    target : fairspline.targets.Target or SpaceTarget, optional
+        Drawn dotted: ``target.radius(s̄)`` / ``target.curvature(s̄)`` against s = s̄ L; on a
+        space curve also ``target.torsion(s̄)`` in the torsion graph, when the target has a
+        torsion part (a torsion target, a space target with one).
     original : BSpline, optional
-        The curve before modification, drawn thin and grey against its own perimeter.
+        The curve before modification, drawn thin and dashed against its own perimeter.
     ax : matplotlib.axes.Axes, optional
+        For a space curve: a Figure or SubFigure (the two graphs are laid out in it), or a
+        pair of Axes (curvature, torsion).
     samples : int, default 301
         Stations equally spaced in arc length.
     radius_limit : float, optional
@@ -606,7 +649,8 @@ def plot_distribution(
     Returns
     -------
     matplotlib.axes.Axes
-        The axes holding the curvature graph (for "both", the radius graph is on its twin).
+        The axes holding the curvature graph (for "both", the radius graph is on its twin; for
+        a space curve the torsion graph is the other axes of its figure).
 
     Examples
     --------
@@ -626,8 +670,11 @@ def plot_distribution(
     if original is not None:
         _validate.check_curve(original, "original")
     _mpl()
-    ax = _new_axes(ax)
     limit = default_radius_limit(curve) if radius_limit is None else _validate.as_positive_float(radius_limit, "radius_limit")
+    if curve.dimension == 3:
+        return _space_distribution(curve, kind, target, original, ax, samples=samples, limit=limit, knots=knots,
+                                   units=units, label=label, legend=legend, title=title)
+    ax = _new_axes(ax)
     kinds = ["curvature", "radius"] if kind == "both" else [kind]
     axes = [ax] if kind != "both" else [ax, ax.twinx()]
     handles = []
@@ -650,6 +697,335 @@ def plot_distribution(
     return ax
 
 
+# ---------------------------------------------------------------------------- space curves (SPEC §7)
+#: Tooth clipping of a space curve's combs by default: a 3D view cannot let a spike's teeth run
+#: out of its box as a planar view does, so teeth longer than this many times the automatic
+#: length are drawn at that length, pale, and counted in the legend (``clip`` overrides it).
+SPACE_CLIP = 2.0
+
+#: A curvature or torsion graph whose peak is this many times its median |value| or more gets a
+#: symmetric-log axis, linear up to a power of ten near the median (``_symlog_threshold``).
+SYMLOG_FACTOR = 20.0
+
+_C_TORSION = "#009e73"
+_C_UNDEFINED = "#7f7f7f"
+
+#: The three orthographic projections: the coordinates each keeps, and its title.
+_PROJECTIONS = ((0, 1, "top view (x, y)"), (0, 2, "front view (x, z)"), (1, 2, "side view (y, z)"))
+
+
+@dataclass(frozen=True)
+class _Teeth:
+    """One comb of a space curve: its segments (m, 2, 3), NaN where a station has no tooth,
+    the mask of the pale ones (clipped, or a capped radius), colours and legend labels."""
+
+    seg: np.ndarray
+    pale: np.ndarray
+    colour: str
+    pale_colour: str
+    label: str
+    pale_label: str
+    alpha: float
+    pale_alpha: float
+    in_view: np.ndarray
+
+
+def _space_combs(prof: Any, size: float, comb: str | None, torsion: bool, scale: float | None,
+                 radius_scale: float | None, torsion_scale: float | None, clip: float) -> list[_Teeth]:
+    """The combs of a space curve, in 3D: the curvature comb outward (along −N, away from the
+    centre of curvature, as in the plane), the radius plot inward (along N; with
+    ``radius_scale = 1`` the tips are the centres of curvature), the torsion comb along the
+    binormal B, ``scale * tau`` long with its sign (negative torsion points along −B)."""
+    out = []
+    clipped = f" clipped at {clip:g} × the automatic length"
+    if comb in ("curvature", "both"):
+        sc, length, cut = _tooth_lengths(prof.kappa, size, scale, clip)
+        seg = comb_segments(prof.points, -prof.normals, length)
+        out.append(_Teeth(seg, cut, _C_COMB, _C_COMB, f"curvature comb (outward, −N, {sc:.3g} × κ)",
+                          f"{_lines(cut, 'curvature')}{clipped}", 0.8, 0.3, _in_view(seg, length, size, clip)))
+    if comb in ("radius", "both"):
+        capped = ~(prof.radius < prof.radius_limit)
+        rsc, length, cut = _tooth_lengths(prof.radius, size, radius_scale, clip)
+        seg = comb_segments(prof.points, prof.normals, length)
+        out.append(_Teeth(seg, capped | cut, _C_RADIUS, _C_RADIUS_CAPPED, f"radius plot (inward, N, {rsc:.3g} × ρ)",
+                          f"radius capped at the limit ρ = {prof.radius_limit:.3g}" + (f" or{clipped}" if cut.any() else ""),
+                          0.7, 1.0, _in_view(seg, length, size, clip)))
+    if torsion:
+        tsc, length, cut = _tooth_lengths(prof.tau, size, torsion_scale, clip)
+        seg = comb_segments(prof.points, prof.binormals, length)  # NaN where tau is undefined
+        out.append(_Teeth(seg, cut, _C_TORSION, _C_TORSION, f"torsion comb (±B, {tsc:.3g} × τ)",
+                          f"{_lines(cut, 'torsion')}{clipped}", 0.8, 0.3, _in_view(seg, length, size, clip)))
+    return out
+
+
+def _lines(mask: np.ndarray, what: str) -> str:
+    """"1 torsion line", "3 torsion lines"."""
+    n = int(np.count_nonzero(mask))
+    return f"{n} {what} line{'' if n == 1 else 's'}"
+
+
+def _collection(seg: np.ndarray, **kw: Any) -> Any:
+    """A LineCollection of planar segments, a Line3DCollection of space ones."""
+    mcoll = _mpl()
+    if seg.shape[-1] == 3:
+        from mpl_toolkits.mplot3d.art3d import Line3DCollection
+
+        return Line3DCollection(seg, **kw)
+    return mcoll.LineCollection(seg, **kw)
+
+
+def _add(ax: Any, coll: Any) -> None:
+    if getattr(ax, "name", "") == "3d":
+        ax.add_collection3d(coll, autolim=False)
+    else:
+        ax.add_collection(coll, autolim=False)
+
+
+def _draw_teeth(ax: Any, teeth: _Teeth, dims: list[int]) -> None:
+    """A comb on ``ax``, in the coordinates ``dims`` (all three: the 3D view; two: a
+    projection): full teeth, the joined tips, the pale teeth."""
+    has = np.all(np.isfinite(teeth.seg), axis=(1, 2))
+    full = has & ~teeth.pale
+    seg = teeth.seg[..., dims]
+    _add(ax, _collection(seg[full], colors=teeth.colour, linewidths=0.7, alpha=teeth.alpha, zorder=2))
+    tips = seg[:, 1].copy()
+    tips[~full] = np.nan  # the outline joins the true teeth only
+    ax.plot(*tips.T, color=teeth.colour, lw=1.0, zorder=2, label=teeth.label)
+    if (has & teeth.pale).any():
+        _add(ax, _collection(seg[has & teeth.pale], colors=teeth.pale_colour, linewidths=0.7, alpha=teeth.pale_alpha,
+                             zorder=2, label=teeth.pale_label))
+
+
+def _space_axes(ax: Any) -> tuple[Any, list[Any], Any]:
+    """(3D view, projections, figure for the shared legend) for a space curve's figure."""
+    mpl = _mpl()  # noqa: F841 - matplotlib is there
+    from matplotlib.figure import FigureBase
+
+    if getattr(ax, "name", "") == "3d":
+        return ax, [], None
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        fig = plt.figure(figsize=(11, 9.5), layout="constrained")
+    elif isinstance(ax, FigureBase):
+        fig = ax
+    else:
+        raise InvalidInputError("ax must be a Figure, a SubFigure or a 3D Axes (projection='3d') for a space curve; "
+                                f"got {type(ax).__name__}")
+    # the drawing-board layout (third-angle): the top view above the front view, the side view
+    # beside it, the 3D view in the free corner
+    gs = fig.add_gridspec(2, 2)
+    view = fig.add_subplot(gs[0, 1], projection="3d")
+    return view, [fig.add_subplot(gs[i, j]) for i, j in ((0, 0), (1, 0), (1, 1))], fig
+
+
+def _plot_space_curve(curve: BSpline, ax: Any, comb: str | None, *, samples: int, scale: float | None,
+                      radius_scale: float | None, radius_limit: float | None, clip: float | None, torsion: bool,
+                      torsion_scale: float | None, points: Any, knots: bool, original: BSpline | None,
+                      control_polygon: bool, label: str | None, color: str, units: str, legend: bool | str, title: str | None) -> Any:
+    from .space import space_profile
+
+    clip = SPACE_CLIP if clip is None else clip
+    pts_given = None if points is None else _validate.as_points(points, "points", dims=(3,))
+    if original is not None:
+        original = _validate.check_curve(original, "original")
+        if original.dimension != 3:
+            raise InvalidInputError(f"original must be a space curve (dimension 3) like the curve; got dimension "
+                                    f"{original.dimension}")
+    if radius_limit is None and comb in ("radius", "both"):
+        radius_limit = display_radius_limit(curve)
+    prof = space_profile(curve, samples, radius_limit=radius_limit)
+    dense = curve.evaluate(np.linspace(*curve.domain, _drawing_points(curve, samples)))
+    size = max(float(np.hypot.reduce(dense.max(axis=0) - dense.min(axis=0))), np.finfo(float).tiny)
+    combs = _space_combs(prof, size, comb, torsion, scale, radius_scale, torsion_scale, clip)
+    od = None if original is None else original.evaluate(np.linspace(*original.domain, _drawing_points(original, samples)))
+    view3d, projections, fig = _space_axes(ax)
+    undefined = ~prof.tau_defined
+    view = [dense] + [t.in_view for t in combs] + [a for a in (od, pts_given) if a is not None]
+    for a, dims in [(view3d, [0, 1, 2])] + [(p, [i, j]) for p, (i, j, _) in zip(projections, _PROJECTIONS)]:
+        if od is not None:
+            a.plot(*od[:, dims].T, color=_C_ORIGINAL, lw=1.2, ls="--", label="original curve", zorder=2)
+        if control_polygon:
+            a.plot(*curve.control_points[:, dims].T, "--", color="#bbbbbb", lw=0.8, marker="s", ms=3,
+                   label="control polygon", zorder=1)
+        for t in combs:
+            _draw_teeth(a, t, dims)
+        a.plot(*dense[:, dims].T, color=color, lw=1.8, label=label, zorder=3)
+        if knots:
+            a.plot(*prof.knot_points[:, dims].T, "o", color=color, ms=3.5, zorder=4, label="knots R(tᵢ)")
+        if torsion and undefined.any():
+            a.plot(*prof.points[undefined][:, dims].T, "x", color=_C_UNDEFINED, ms=5, mew=1.2, zorder=5,
+                   label=f"τ undefined (κ ≈ 0): {int(undefined.sum())} stations, no torsion line")
+        if pts_given is not None:
+            a.plot(*pts_given[:, dims].T, "o", mfc="none", mec=_C_POINTS, mew=1.5, ms=8, zorder=5, label="given points")
+    _fit_view_3d(view3d, view)
+    for name, a in zip("xyz", (view3d.set_xlabel, view3d.set_ylabel, view3d.set_zlabel)):
+        a(f"{name}{_in(units)}")
+    view3d.set_title(title or "3D view")
+    for p, (i, j, what) in zip(projections, _PROJECTIONS):
+        _fit_view(p, [v[:, [i, j]] for v in view])
+        p.set_xlabel(f"{'xyz'[i]}{_in(units)}")
+        p.set_ylabel(f"{'xyz'[j]}{_in(units)}")
+        p.grid(True, lw=0.3, alpha=0.5)
+        p.set_title(what)
+    if legend and fig is not None:
+        handles, labels = view3d.get_legend_handles_labels()
+        fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize="small", frameon=False)
+    elif legend:
+        view3d.legend(loc="upper left", fontsize="small", framealpha=0.85)
+    return view3d
+
+
+def _fit_view_3d(ax: Any, view: list[np.ndarray]) -> None:
+    """Limits holding every point of ``view`` (plus 4 %), at equal aspect (the box's sides in
+    proportion to the data's ranges; a flat side keeps a sliver, so the box stays a box)."""
+    box = np.concatenate(view)
+    box = box[np.all(np.isfinite(box), axis=1)]
+    lo, hi = box.min(axis=0), box.max(axis=0)
+    big = max(float(np.max(hi - lo)), np.finfo(float).tiny)
+    pad = 0.04 * big
+    lo, hi = lo - pad, hi + pad
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.set_zlim(lo[2], hi[2])
+    ax.set_box_aspect(hi - lo, zoom=0.95)
+    from matplotlib.ticker import MaxNLocator
+
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MaxNLocator(5))
+
+
+def _symlog_threshold(values: np.ndarray) -> float | None:
+    """The linear range of a symmetric-log graph axis, or None where a linear one serves: a graph
+    whose peak |value| is :data:`SYMLOG_FACTOR` times its median or more (a leading edge, a
+    torsion spike where kappa nearly vanishes) is linear up to the power of ten at or above 3
+    times the median, logarithmic beyond, so that the peak and the bulk both read (and only
+    where the peak reaches ten times that linear range)."""
+    v = np.abs(np.asarray(values, dtype=float))
+    v = v[np.isfinite(v)]
+    if v.size == 0:
+        return None
+    med = float(np.median(v))
+    if not (med > 0 and v.max() >= SYMLOG_FACTOR * med):
+        return None
+    thr = float(10.0 ** np.ceil(np.log10(3.0 * med)))
+    # a linear range rounded up to the peak's own decade would compress nothing
+    return thr if v.max() >= 10.0 * thr else None
+
+
+def _graph_range(ax: Any, data: list[np.ndarray], *, robust: bool, spiky: bool) -> None:
+    """The y axis of a graph: symmetric-log where ``spiky`` and the rule says so, else fitted
+    (robustly for radii, :func:`_robust_ylim`)."""
+    thr = _symlog_threshold(np.concatenate([np.ravel(d) for d in data])) if spiky else None
+    if thr is None:
+        _robust_ylim(ax, data, robust=robust)
+        return
+    ax.set_yscale("symlog", linthresh=thr)
+    v = np.concatenate([np.ravel(d) for d in data])
+    v = v[np.isfinite(v)]
+    lo, hi = min(float(v.min()), 0.0), max(float(v.max()), 0.0)
+    ax.set_ylim(lo * 1.6 if lo < 0 else -0.1 * thr, hi * 1.6 if hi > 0 else 0.1 * thr)
+
+
+def _target_parts(target: Any) -> tuple[Any, Any]:
+    """(the target's curvature part, its torsion part), either None, by what it offers: a space
+    target (``curvature_target`` / ``torsion_target`` fields) has both or either; a target with
+    ``space="torsion"`` is a torsion distribution; a curvature or radius target has
+    ``.curvature`` / ``.radius``; an object with only ``.torsion`` is a torsion distribution."""
+    if target is None:
+        return None, None
+    if hasattr(target, "curvature_target") or hasattr(target, "torsion_target"):
+        return (target if getattr(target, "curvature_target", None) is not None else None,
+                target if getattr(target, "torsion_target", None) is not None else None)
+    space = getattr(target, "space", None)
+    if space == "torsion":
+        return None, target
+    curv = callable(getattr(target, "curvature", None)) or callable(getattr(target, "radius", None))
+    tors = callable(getattr(target, "torsion", None)) and space is None
+    if not (curv or tors):
+        raise InvalidInputError(f"target must have .curvature(s), .radius(s) or .torsion(s); got {type(target).__name__}")
+    return (target if curv else None), (target if tors else None)
+
+
+def _graph_axes(ax: Any) -> tuple[Any, Any]:
+    """(curvature axes above, torsion axes below, sharing the arc length) for a space curve."""
+    _mpl()
+    from matplotlib.figure import FigureBase
+
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        fig = plt.figure(figsize=(7.5, 6.5), layout="constrained")
+        top, bottom = fig.subplots(2, 1, sharex=True)
+    elif isinstance(ax, FigureBase):
+        top, bottom = ax.subplots(2, 1, sharex=True)
+    elif isinstance(ax, (list, tuple, np.ndarray)) and len(ax) == 2:
+        top, bottom = ax
+    else:
+        raise InvalidInputError("ax must be a Figure, a SubFigure or two Axes (κ above, τ below) for a space curve; "
+                                f"got {type(ax).__name__}")
+    return top, bottom
+
+
+def _space_distribution(curve: BSpline, kind: str, target: Any, original: BSpline | None, ax: Any, *, samples: int,
+                        limit: float, knots: bool, units: str, label: str | None, legend: bool,
+                        title: str | None) -> Any:
+    from .space import space_profile, torsion
+
+    if original is not None and original.dimension != 3:
+        raise InvalidInputError(f"original must be a space curve (dimension 3) like the curve; got dimension "
+                                f"{original.dimension}")
+    curv_target, tors_target = _target_parts(target)
+    top, bottom = _graph_axes(ax)
+    kinds = ["curvature", "radius"] if kind == "both" else [kind]
+    axes = [top] if kind != "both" else [top, top.twinx()]
+    handles = []
+    for k, a in zip(kinds, axes):
+        h, data = _draw_graph(a, curve, k, samples, limit, curv_target, original, knots, label, units)
+        handles += h
+        _graph_range(a, data, robust=(k == "radius"), spiky=(kind == "curvature"))
+    top.axhline(0.0, color="#cccccc", lw=0.6, zorder=0)
+    # torsion below: tau(s) with its sign, NaN (a gap) where kappa counts as zero
+    prof = space_profile(curve, samples)
+    unit = f"1/{units}" if units else "1/length"
+    tau_handles = bottom.plot(prof.s, prof.tau, color=_C_TORSION, lw=1.8, label="torsion τ")
+    data = [prof.tau]
+    if original is not None:
+        po = space_profile(original, samples)
+        tau_handles += bottom.plot(po.s, po.tau, "--", color=_C_TORSION, lw=1.0, alpha=0.6, label="original τ")
+        data.append(po.tau)
+    if tors_target is not None:
+        tv = np.asarray(tors_target.torsion(prof.s_bar), dtype=float)
+        tau_handles += bottom.plot(prof.s, tv, ":", color=_C_TARGET, lw=1.8, label="target τ")
+        data.append(tv)
+    if knots:
+        tau_handles += bottom.plot(prof.knot_s, torsion(curve, prof.knot_t), "o", color=_C_TORSION, ms=3.5,
+                                   label="τ at knots")
+    undefined = ~prof.tau_defined
+    if undefined.any():
+        tau_handles += bottom.plot(prof.s[undefined], np.zeros(int(undefined.sum())), "x", color=_C_UNDEFINED, ms=5,
+                                   mew=1.2, label="τ undefined (κ ≈ 0)")
+    bottom.set_ylabel(f"torsion τ{_in(unit)}", color=_C_TORSION)
+    bottom.tick_params(axis="y", colors=_C_TORSION)
+    if np.any(np.isfinite(np.concatenate(data))):
+        _graph_range(bottom, data, robust=False, spiky=True)
+    bottom.axhline(0.0, color="#cccccc", lw=0.6, zorder=0)
+    bottom.set_xlabel(f"arc length s{_in(units)}")
+    bottom.set_xlim(0.0, max(prof.perimeter, ArcLength(original).total if original is not None else 0.0))
+    for a in (top, bottom):
+        a.grid(True, lw=0.3, alpha=0.5)
+    if title:  # above the legend of "both"
+        top.set_title(title, pad=26 if legend and kind == "both" else 6)
+    if legend:
+        if kind == "both":  # above the graph: "best" cannot see the twin axis's lines
+            top.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=min(4, len(handles)),
+                       fontsize="small", frameon=False)
+        else:
+            top.legend(handles=handles, loc="best", fontsize="small", framealpha=0.85)
+        bottom.legend(handles=tau_handles, loc="best", fontsize="small", framealpha=0.85)
+    return top
+
+
 def figure_summary(
     curve: BSpline,
     *,
@@ -668,17 +1044,32 @@ def figure_summary(
     radius_scale: float | None = None,
     knots: bool = True,
     clip: float | None = None,
+    torsion_scale: float | None = None,
 ) -> Any:
     """A new :class:`matplotlib.figure.Figure`: the curve with combs, and (optionally) its
     distribution beside it, as in the paper's Figs. 1-2.  Uses no pyplot state.
 
-    ``samples``, ``scale``, ``radius_scale``, ``knots`` and ``clip`` are those of
-    :func:`plot_curve` (``knots`` also marks the knots in the distribution graph)."""
+    ``samples``, ``scale``, ``radius_scale``, ``knots``, ``clip`` and ``torsion_scale`` are
+    those of :func:`plot_curve` (``knots`` also marks the knots in the distribution graph).
+    A space curve gets its 3D view and three projections, with the curvature and torsion
+    graphs (:func:`plot_distribution`) in a column at the right."""
     _mpl()
     from matplotlib.figure import Figure
 
     if distribution is not None:
         distribution = _validate.as_choice(distribution, "distribution", ("curvature", "radius", "both"))
+    if _validate.check_curve(curve).dimension == 3:
+        fig = Figure(figsize=(17, 9.5) if distribution is not None else (11, 9.5), layout="constrained")
+        left, right = fig.subfigures(1, 2, width_ratios=[1.65, 1]) if distribution is not None else (fig, None)
+        plot_curve(curve, left, comb=comb, points=points, gradients=gradients, derivative=derivative,
+                   radius_limit=radius_limit, units=units, original=original, samples=samples, scale=scale,
+                   radius_scale=radius_scale, knots=knots, clip=clip, torsion_scale=torsion_scale)
+        if right is not None and distribution is not None:
+            plot_distribution(curve, distribution, target=target, original=original, ax=right,
+                              radius_limit=radius_limit, units=units, knots=knots, samples=max(301, samples))
+        if title:
+            fig.suptitle(title, fontsize="x-large")
+        return fig
         fig = Figure(figsize=(13, 5.2), layout="constrained")
         ax1, ax2 = fig.subplots(1, 2, width_ratios=[1.1, 1])
     else:
