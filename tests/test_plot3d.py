@@ -271,14 +271,24 @@ def test_cli_plots_a_space_curve(tmp_path, capsys):
 
     path = tmp_path / "helix.json"
     write_curve(helix(), path)
-    code, _, err = run(capsys, "plot", path, "--comb", "both", "--distribution", "--samples", "41", "--dpi", "50",
-                       "-o", tmp_path / "h.png")
+    code, _, err = run(capsys, "plot", path, "--samples", "21", "--dpi", "40", "-o", tmp_path / "h.png")
     assert code == 0, err
     img = imread(tmp_path / "h.png")
-    assert img.shape[1] == 17 * 50  # the combs' panels and the graphs' column
+    assert img.shape[:2] == (int(9.5 * 40), 11 * 40)  # the 3D view and the three projections
     rgb = img[..., :3]
-    green = (rgb[..., 1] > 0.5) & (rgb[..., 0] < 0.15) & (rgb[..., 2] > 0.35) & (rgb[..., 2] < 0.55)
-    assert np.mean(green) > 0.002  # the torsion comb and graph (#009e73) are there
+    assert np.mean(np.any(rgb < 0.9, axis=2)) > 0.03  # not blank
+    orange = (rgb[..., 0] > 0.75) & (rgb[..., 2] < 0.15) & (rgb[..., 1] > 0.25) & (rgb[..., 1] < 0.5)
+    assert np.mean(orange) > 0.001  # the curvature comb (#d55e00) is there
+
+
+def test_cli_torsion_scale_and_bad_input_for_a_space_curve(tmp_path, capsys):
+    from fairspline.io import write_curve
+
+    path = tmp_path / "helix.json"
+    write_curve(helix(), path)
+    code, _, err = run(capsys, "plot", path, "--torsion-scale", "0.5", "--samples", "21", "-o", tmp_path / "t.svg")
+    assert code == 0, err
+    assert "torsion comb (±B, 0.5 × τ)" in (tmp_path / "t.svg").read_text()
     code, _, err = run(capsys, "plot", path, "--derivative", "-o", tmp_path / "d.png")
     one_line_error(code, err, "derivative must be False for a space curve")
     assert not (tmp_path / "d.png").exists()

@@ -39,7 +39,14 @@ class Plot(Command):
 
 Curvature comb outward, radius plot inward (capped at the limit value: capped lines are pale),
 stations equally spaced in arc length, knots marked (paper §2.2).  The legend gives each
-scale ("111 × κ": a line 111 units long per unit of curvature)."""
+scale ("111 × κ": a line 111 units long per unit of curvature).
+
+A space curve (3D) is drawn in a 3D view and its top, front and side projections: the
+curvature comb outward along the principal normal, the torsion comb along the binormal (its
+sign kept: negative torsion points along -B; crosses where the torsion is undefined), teeth
+beyond 2 x the automatic length clipped; --distribution adds curvature over torsion against
+arc length:
+  fairspline plot helix.json --distribution -o helix.png"""
 
     @staticmethod
     def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -63,6 +70,8 @@ scale ("111 × κ": a line 111 units long per unit of curvature)."""
         p.add_argument("--clip", type=positive, default=None, metavar="F",
                        help="tooth clipping: draw comb and radius lines longer than F x the automatic length at that "
                             "length, pale (a leading edge's spike stays in view)")
+        p.add_argument("--torsion-scale", type=positive, default=None, metavar="K",
+                       help="space curves: torsion-comb length per unit of torsion (default: automatic, like --scale)")
         p.add_argument("--no-knots", dest="knots", action="store_false", help="do not mark the knots")
         p.add_argument("--units", default="units", help="length unit for the axis labels (default 'units')")
         p.add_argument("--title", default=None, help="figure title")
@@ -92,7 +101,8 @@ scale ("111 × κ": a line 111 units long per unit of curvature)."""
                                   target=target, original=original, points=points, gradients=gradients,
                                   derivative=args.derivative, radius_limit=args.radius_limit, units=args.units,
                                   title=args.title, samples=args.samples or plot.default_stations(curve),
-                                  scale=args.scale, radius_scale=args.radius_scale, knots=args.knots, clip=args.clip)
+                                  scale=args.scale, radius_scale=args.radius_scale, knots=args.knots, clip=args.clip,
+                                  torsion_scale=args.torsion_scale)
         if out != "-" and not special:
             plot.save_figure(fig, out, force=args.force, dpi=args.dpi)
         else:
