@@ -178,7 +178,7 @@ def test_spike_teeth_are_clipped_pale_and_counted_by_default():
                   .split(", ")[-1].split(" × ")[0])
     assert np.count_nonzero(scale * kappa > cap * 1.001) <= len(pale) <= np.count_nonzero(scale * kappa > cap * 0.999)
     labels = [t.get_text() for t in view.figure.legends[0].get_texts()]
-    assert f"{len(pale)} curvature line{'s' if len(pale) > 1 else ''} clipped at 2 × the automatic length" in labels
+    assert f"{len(pale)} curvature line{'s' if len(pale) > 1 else ''} clipped at {SPACE_CLIP:g} × the automatic length" in labels
 
 
 def test_distribution_stacks_curvature_above_torsion_with_target_and_original():

@@ -701,7 +701,7 @@ def plot_distribution(
 #: Tooth clipping of a space curve's combs by default: a 3D view cannot let a spike's teeth run
 #: out of its box as a planar view does, so teeth longer than this many times the automatic
 #: length are drawn at that length, pale, and counted in the legend (``clip`` overrides it).
-SPACE_CLIP = 2.0
+SPACE_CLIP = 1.5
 
 #: A curvature or torsion graph whose peak is this many times its median |value| or more gets a
 #: symmetric-log axis, linear up to a power of ten near the median (``_symlog_threshold``).
@@ -862,8 +862,12 @@ def _plot_space_curve(curve: BSpline, ax: Any, comb: str | None, *, samples: int
     for name, a in zip("xyz", (view3d.set_xlabel, view3d.set_ylabel, view3d.set_zlabel)):
         a(f"{name}{_in(units)}")
     view3d.set_title(title or "3D view")
+    # every projection holds the 3D view's box: the views of one coordinate span one range
+    box = np.concatenate(view)
+    box = box[np.all(np.isfinite(box), axis=1)]
+    corners = np.array([box.min(axis=0), box.max(axis=0)])
     for p, (i, j, what) in zip(projections, _PROJECTIONS):
-        _fit_view(p, [v[:, [i, j]] for v in view])
+        _fit_view(p, [corners[:, [i, j]]])
         p.set_xlabel(f"{'xyz'[i]}{_in(units)}")
         p.set_ylabel(f"{'xyz'[j]}{_in(units)}")
         p.grid(True, lw=0.3, alpha=0.5)
@@ -888,7 +892,7 @@ def _fit_view_3d(ax: Any, view: list[np.ndarray]) -> None:
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_zlim(lo[2], hi[2])
-    ax.set_box_aspect(hi - lo, zoom=0.95)
+    ax.set_box_aspect(hi - lo, zoom=1.05)
     from matplotlib.ticker import MaxNLocator
 
     for axis in (ax.xaxis, ax.yaxis, ax.zaxis):

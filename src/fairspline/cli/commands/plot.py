@@ -44,7 +44,7 @@ scale ("111 × κ": a line 111 units long per unit of curvature).
 A space curve (3D) is drawn in a 3D view and its top, front and side projections: the
 curvature comb outward along the principal normal, the torsion comb along the binormal (its
 sign kept: negative torsion points along -B; crosses where the torsion is undefined), teeth
-beyond 2 x the automatic length clipped; --distribution adds curvature over torsion against
+beyond 1.5 x the automatic length clipped; --distribution adds curvature over torsion against
 arc length:
   fairspline plot helix.json --distribution -o helix.png"""
 
