@@ -26,6 +26,7 @@ __all__ = [
     "PARAMETER_COUNTS",
     "FIXED_SPACES",
     "CHECK_STATIONS",
+    "TORSION_KINDS",
     "OPTION_KINDS",
     "OPTION_PARAMETERS",
     "AUTO_SPACES",
@@ -44,7 +45,10 @@ __all__ = [
 TARGET_FORMAT = "fairspline.target"
 TARGET_VERSION = 1
 KINDS = ("polynomial", "arc", "clothoid", "log_aesthetic", "samples")
-SPACES = ("radius", "curvature")
+SPACES = ("radius", "curvature", "torsion")
+#: The kinds a torsion target (``space="torsion"``, a tau_hat(s_bar) distribution) may take: a
+#: polynomial or samples give tau_hat itself, a log-aesthetic one the torsion radius 1 / tau_hat.
+TORSION_KINDS = ("polynomial", "log_aesthetic", "samples")
 #: The windows of Eq. (16): g1 ... g4 average 3, 5, 7 and 9 neighbouring values.
 SMOOTHING_WINDOWS = (3, 5, 7, 9)
 #: Stations (equally spaced in arc length, ends included) at which distributions are sampled.
@@ -61,13 +65,13 @@ OPTION_KINDS = ("polynomial_fit", "smoothed", "polynomial", "arc", "clothoid", "
 #: Each family's options for :func:`fairspline.targets.from_options`: (required, optional).
 OPTION_PARAMETERS: dict[str, tuple[frozenset[str], frozenset[str]]] = {
     kind: (frozenset(required), frozenset(optional)) for kind, required, optional in (
-        ("polynomial_fit", ("degree",), ("space", "samples", "radius_limit")),
-        ("smoothed", (), ("window", "iterations", "space", "samples", "radius_limit")),
-        ("polynomial", ("coefficients",), ("space",)),
+        ("polynomial_fit", ("degree",), ("space", "samples", "radius_limit", "quantity")),
+        ("smoothed", (), ("window", "iterations", "space", "samples", "radius_limit", "quantity")),
+        ("polynomial", ("coefficients",), ("space", "quantity")),
         ("arc", ("radius",), ()),
         ("clothoid", ("curvature_start", "curvature_end"), ()),
         ("log_aesthetic", ("alpha", "radius_start", "radius_end"), ()),
-        ("samples", ("s", "values"), ("space",)),
+        ("samples", ("s", "values"), ("space", "quantity")),
     )
 }
 #: What ``space="auto"`` means for the families with no curve to look at: a polynomial's
@@ -110,7 +114,7 @@ def sample_table(space: str, s_bar: Any, values: Any) -> tuple[np.ndarray, np.nd
         raise InvalidInputError(f"s_bar and values must have the same length >= 2; got {sb.shape[0]} and {vals.shape[0]}")
     if np.any(np.diff(sb) <= 0) or sb[0] < 0 or sb[-1] > 1:
         raise InvalidInputError(f"s_bar must increase strictly within [0, 1]; got {sb[:5].tolist()}...")
-    if space == "radius" and np.any(vals == 0):
+    if space in ("radius",) and np.any(vals == 0):
         raise InvalidInputError("values must be non-zero radii; got a zero radius")
     sb.setflags(write=False)
     vals.setflags(write=False)
@@ -133,7 +137,12 @@ def check_parameters(kind: str, params: np.ndarray) -> None:
 
 
 def check_space(kind: str, space: str) -> None:
-    """A kind written in one space only (:data:`FIXED_SPACES`) is in that space."""
+    """A kind written in one space only (:data:`FIXED_SPACES`) is in that space; a torsion
+    target is of one of :data:`TORSION_KINDS`."""
+    if space == "torsion":
+        if kind not in TORSION_KINDS:
+            raise InvalidInputError(f"kind must be one of {', '.join(map(repr, TORSION_KINDS))} for a torsion target; got {kind!r}")
+        return
     fixed = FIXED_SPACES.get(kind)
     if fixed is not None and space != fixed:
         raise InvalidInputError(f"space must be {fixed!r} for a {kind!r} target; got {space!r}")
@@ -158,6 +167,11 @@ def check_curvature(value: Callable[[np.ndarray], np.ndarray], space: str) -> No
     with np.errstate(all="ignore"):
         v = value(sb)
         kappa = v if space == "curvature" else reciprocal(v)
+    if space == "torsion":  # the torsion (or, log-aesthetic, its radius) must be finite
+        bad = np.flatnonzero(~np.isfinite(v))
+        if bad.size:
+            raise InvalidInputError(f"target must have a finite torsion on 0 <= s_bar <= 1; got {v[bad[0]]!r} at s_bar = {sb[bad[0]]:.3g}")
+        return
     bad = np.flatnonzero(~np.isfinite(kappa))
     at = float(sb[bad[0]]) if bad.size else None
     if space == "radius":

@@ -46,6 +46,7 @@ from ._target_rules import (
     SPACES,
     TARGET_FORMAT,
     TARGET_VERSION,
+    TORSION_KINDS,
     check_curvature,
     check_parameters,
     check_s_bar,
@@ -82,7 +83,17 @@ __all__ = [
     "FIXED_SPACES",
     "PARAMETER_COUNTS",
     "AUTO_SPACES",
+    "TORSION_KINDS",
+    "QUANTITIES",
+    "SpaceTarget",
+    "space",
+    "helix",
+    "planar",
+    "log_aesthetic_space",
 ]
+
+#: What a target distribution prescribes: the curvature (or radius) or, on space curves, the torsion.
+QUANTITIES = ("curvature", "torsion")
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -166,8 +177,30 @@ class Target:
         return np.interp(sb, self.s_bar, self.values)  # type: ignore[arg-type]
 
     def _curvature(self, sb: np.ndarray) -> np.ndarray:
+        if self.space == "torsion":
+            raise InvalidInputError("target must be a curvature or radius target for a curvature; got a torsion target "
+                                    "(combine both with targets.space(curvature=..., torsion=...))")
         v = self._value(sb)
         return v if self.space == "curvature" else reciprocal(v)
+
+    @property
+    def quantity(self) -> str:
+        """``"torsion"`` for a torsion target (``space="torsion"``), else ``"curvature"``."""
+        return "torsion" if self.space == "torsion" else "curvature"
+
+    def _torsion(self, sb: np.ndarray) -> np.ndarray:
+        if self.space != "torsion":
+            raise InvalidInputError(f"target must be a torsion target (space 'torsion') for a torsion; got space {self.space!r}")
+        v = self._value(sb)
+        return reciprocal(v) if self.kind == "log_aesthetic" else v
+
+    def torsion(self, s_bar: Any) -> np.ndarray | float:
+        """Target torsion tau_hat at s_bar (1 / curve units, signed: positive twists like a
+        right-handed helix) of a torsion target; a log-aesthetic one gives the torsion radius
+        mu = 1 / tau_hat with mu**beta linear in s_bar."""
+        sb, scalar = check_s_bar(s_bar)
+        out = self._torsion(sb)
+        return float(out[0]) if scalar else out
 
     def radius(self, s_bar: Any) -> np.ndarray | float:
         """Target radius of curvature rho_hat at normalized arc length(s) s_bar (curve units).
@@ -176,6 +209,8 @@ class Target:
         curvature the radius is +inf.
         """
         sb, scalar = check_s_bar(s_bar)
+        if self.space == "torsion":
+            self._curvature(sb)  # the error
         v = self._value(sb)
         out = v if self.space == "radius" else reciprocal(v)
         return float(out[0]) if scalar else out
@@ -225,7 +260,7 @@ class Target:
         if k.shape != sb.shape:
             raise InvalidInputError(f"kappa must have one value per station ({sb.shape[0]}); got shape {k.shape}")
         limit = _validate.as_positive_float(radius_limit, "radius_limit")
-        space = _validate.as_choice(space, "space", SPACES)
+        space = _validate.as_choice(space, "space", ("radius", "curvature"))
         k_hat = self._curvature(sb)
         with np.errstate(divide="ignore", invalid="ignore"):
             if space == "curvature":
@@ -244,6 +279,8 @@ class Target:
             d["radius"] = p[0]
         elif self.kind == "clothoid":
             d["curvature_start"], d["curvature_end"] = p
+        elif self.kind == "log_aesthetic" and self.space == "torsion":
+            d["beta"], d["torsion_radius_start"], d["torsion_radius_end"] = p
         elif self.kind == "log_aesthetic":
             d["alpha"], d["radius_start"], d["radius_end"] = p
         else:
@@ -274,12 +311,14 @@ class Target:
                 field="version",
             )
         kind = d.get("kind")
+        if kind == "space":
+            return SpaceTarget.from_dict(d)  # type: ignore[return-value]
         if kind not in KINDS:
             raise FormatError(f"kind must be one of {', '.join(map(repr, KINDS))}; got {kind!r}", field="kind")
         default_space = FIXED_SPACES.get(kind, "radius")
         space = d.get("space", default_space)
         if space not in SPACES:
-            raise FormatError(f"space must be 'radius' or 'curvature'; got {space!r}", field="space")
+            raise FormatError(f"space must be one of {', '.join(map(repr, SPACES))}; got {space!r}", field="space")
 
         def number(key: str) -> float:
             if key not in d:
@@ -307,10 +346,15 @@ class Target:
         try:
             if kind == "polynomial":
                 return cls("polynomial", space, numbers("coefficients"), note=note)
+            if space == "torsion" and kind != "samples":
+                raise InvalidInputError(f"kind must be one of {', '.join(map(repr, TORSION_KINDS))} for a torsion target; got {kind!r}")
             if kind == "arc":
                 return cls("arc", "radius", np.array([number("radius")]), note=note)
             if kind == "clothoid":
                 return cls("clothoid", "curvature", np.array([number("curvature_start"), number("curvature_end")]), note=note)
+            if kind == "log_aesthetic" and space == "torsion":
+                return cls("log_aesthetic", "torsion", np.array([number("beta"), number("torsion_radius_start"),
+                                                                 number("torsion_radius_end")]), note=note)
             if kind == "log_aesthetic":
                 return cls(
                     "log_aesthetic", "radius", np.array([number("alpha"), number("radius_start"), number("radius_end")]), note=note
@@ -321,7 +365,7 @@ class Target:
 
 
 # ---------------------------------------------------------------------- constructors
-def polynomial(coefficients: Any, *, space: str = "radius") -> Target:
+def polynomial(coefficients: Any, *, space: str = "radius", quantity: str = "curvature") -> Target:
     """A polynomial target in s_bar, e.g. one curve's fit applied to other curves (paper §5).
 
     Parameters
@@ -330,17 +374,24 @@ def polynomial(coefficients: Any, *, space: str = "radius") -> Target:
         c_0 ... c_k in ascending powers of s_bar: value(s_bar) = sum_j c_j s_bar**j.  Radius in
         curve units (``space="radius"``) or curvature in 1 / curve units (``"curvature"``).
     space : {"radius", "curvature"}
+    quantity : {"curvature", "torsion"}, default "curvature"
+        ``"torsion"``: the polynomial gives the torsion tau_hat(s_bar) of a space curve
+        (1 / curve units; ``space`` is then ignored and the target's space is ``"torsion"``).
 
     Examples
     --------
     >>> from fairspline import targets
     >>> targets.polynomial([0.1, -0.05], space="curvature").radius(1.0)
     20.0
+    >>> targets.polynomial([0.2], quantity="torsion").torsion(0.5)
+    0.2
     """
     c = _validate.as_vector(coefficients, "coefficients")
     if c.shape[0] < 1:
         raise InvalidInputError("coefficients must hold at least one number; got none")
-    return Target("polynomial", _validate.as_choice(space, "space", SPACES), c)
+    if _validate.as_choice(quantity, "quantity", QUANTITIES) == "torsion":
+        return Target("polynomial", "torsion", c)
+    return Target("polynomial", _validate.as_choice(space, "space", ("radius", "curvature")), c)
 
 
 def arc(radius: float) -> Target:
@@ -406,7 +457,7 @@ def log_aesthetic(alpha: float, radius_start: float, radius_end: float) -> Targe
     return Target("log_aesthetic", "radius", np.array([a, float(radius_start), float(radius_end)]))
 
 
-def from_samples(s: Any, radius: Any = None, *, curvature: Any = None) -> Target:
+def from_samples(s: Any, radius: Any = None, *, curvature: Any = None, torsion: Any = None) -> Target:
     """A target through given samples, linearly interpolated in s_bar.
 
     Parameters
@@ -429,8 +480,25 @@ def from_samples(s: Any, radius: Any = None, *, curvature: Any = None) -> Target
 
 
 # ---------------------------------------------------------------------- from a curve
-def _check_curve(curve: Any) -> BSpline:
-    return _validate.check_curve(curve, planar=" for a signed radius target")
+def _check_curve(curve: Any, quantity: str = "curvature") -> BSpline:
+    """A curve to fit a target to: planar or a space curve (unsigned curvature), a space curve
+    for a torsion target."""
+    c = _validate.check_curve(curve)
+    if c.dimension not in (2, 3):
+        raise InvalidInputError(f"curve must be planar or a space curve (dimension 2 or 3); got dimension {c.dimension}")
+    if quantity == "torsion" and c.dimension != 3:
+        raise InvalidInputError(f"curve must be a space curve (dimension 3) for a torsion target; got dimension {c.dimension}")
+    return c
+
+
+def _torsion_distribution(curve: BSpline, samples: int) -> tuple[np.ndarray, np.ndarray]:
+    """(s_bar, tau) at ``samples`` stations, tau NaN where undefined (kappa counts as zero)."""
+    from .space import space_profile
+
+    prof = space_profile(curve, _validate.as_samples(samples))
+    if not np.all(np.isfinite(prof.kappa)):
+        raise InvalidInputError("curve must have non-zero speed |R'(t)| at every station (a cusp has no curvature); got a cusp")
+    return prof.s_bar, prof.tau
 
 
 def _distribution(curve: BSpline, samples: int, radius_limit: float | None):
@@ -463,7 +531,7 @@ def _resolve_space(prof: Any, space: str, what: str) -> str:
     An explicit ``"radius"`` across an inflection is refused: a radius-space target is
     meaningless there (rho changes sign through infinity).
     """
-    space = _validate.as_choice(space, "space", SPACES + ("auto",))
+    space = _validate.as_choice(space, "space", ("radius", "curvature", "auto"))
     where = _inflection_near(prof)
     if space == "auto":
         return "radius" if where is None else "curvature"
@@ -484,6 +552,7 @@ def polynomial_fit(
     samples: int = DEFAULT_SAMPLES,
     radius_limit: float | None = None,
     weighting: str | None = None,
+    quantity: str = "curvature",
 ) -> Target:
     """Least-squares polynomial fit to the curve's current distribution (paper §4).
 
@@ -521,6 +590,10 @@ def polynomial_fit(
         ``"uniform"``: plain least squares, the paper's wording, and the right choice in
         curvature space (where a relative weight, 1 / max(|kappa|, 1 / radius_limit), would
         instead let the nearly straight stations dominate).
+    quantity : {"curvature", "torsion"}, default "curvature"
+        ``"torsion"`` (space curves): fit the torsion tau(s_bar) instead, plain least squares
+        over the stations where it is defined (kappa not counted as zero); the target's space
+        is ``"torsion"`` and ``space``, ``radius_limit`` and ``weighting`` do not apply.
 
     Returns
     -------
@@ -543,8 +616,16 @@ def polynomial_fit(
     >>> t.kind, len(t.parameters)
     ('polynomial', 2)
     """
-    curve = _check_curve(curve)
+    quantity = _validate.as_choice(quantity, "quantity", QUANTITIES)
+    curve = _check_curve(curve, quantity)
     degree = _validate.as_int(degree, "degree", minimum=1, maximum=3)
+    if quantity == "torsion":
+        sb, tau = _torsion_distribution(curve, samples)
+        ok = np.isfinite(tau)
+        if int(ok.sum()) < degree + 1:
+            raise InvalidInputError(f"curve must have a defined torsion at degree + 1 = {degree + 1} stations at least; got {int(ok.sum())}")
+        coef = np.polynomial.polynomial.polyfit(sb[ok], tau[ok], degree)
+        return Target("polynomial", "torsion", coef, note=f"polynomial_fit degree={degree} quantity=torsion samples={sb.shape[0]}")
     if weighting is not None:
         weighting = _validate.as_choice(weighting, "weighting", ("uniform", "relative"))
     prof = _distribution(curve, samples, radius_limit)
@@ -612,6 +693,7 @@ def smoothed(
     space: str = "auto",
     samples: int = DEFAULT_SAMPLES,
     radius_limit: float | None = None,
+    quantity: str = "curvature",
 ) -> Target:
     """The curve's own distribution smoothed by Eq. (16), iterated (paper §4, Fig. 9(c)).
 
@@ -642,10 +724,22 @@ def smoothed(
     samples : int, default DEFAULT_SAMPLES
     radius_limit : float, optional
         Cap for |radius| (curve units); default :func:`fairspline.default_radius_limit`.
+    quantity : {"curvature", "torsion"}, default "curvature"
+        ``"torsion"`` (space curves): smooth the torsion tau(s_bar) by Eq. (16) instead; where
+        the torsion is undefined (kappa counts as zero) it is interpolated linearly from the
+        neighbouring stations first (0 when it is nowhere defined).
     """
-    curve = _check_curve(curve)
+    quantity = _validate.as_choice(quantity, "quantity", QUANTITIES)
+    curve = _check_curve(curve, quantity)
     check_window(window)
     iterations = _validate.as_int(iterations, "iterations", minimum=0)
+    if quantity == "torsion":
+        sb, tau = _torsion_distribution(curve, samples)
+        ok = np.isfinite(tau)
+        f = np.interp(sb, sb[ok], tau[ok]) if ok.any() else np.zeros_like(sb)
+        g = smooth_values(f, window, iterations)
+        note = f"smoothed window={window} iterations={iterations} quantity=torsion samples={sb.shape[0]}"
+        return Target("samples", "torsion", s_bar=sb, values=g, note=note)
     prof = _distribution(curve, samples, radius_limit)
     space = _resolve_space(prof, space, "smoothing")
     if space == "radius":
@@ -684,6 +778,7 @@ def from_options(
     radius_end: float | None = None,
     s: Any = None,
     values: Any = None,
+    quantity: str | None = None,
 ) -> Target:
     """Build a target from flat options: the one path the CLI and the editor's API share.
 
@@ -713,6 +808,9 @@ def from_options(
         ``log_aesthetic``.
     s, values
         ``samples``: stations in s_bar and the radii (or curvatures, ``space="curvature"``).
+    quantity : {"curvature", "torsion"}, optional
+        ``polynomial_fit``, ``smoothed``, ``polynomial``, ``samples``: ``"torsion"`` builds a
+        torsion target for a space curve (``values`` are then torsions).
 
     Raises
     ------
@@ -731,22 +829,28 @@ def from_options(
         ("space", space), ("samples", samples), ("radius_limit", radius_limit), ("radius", radius),
         ("curvature_start", curvature_start), ("curvature_end", curvature_end), ("alpha", alpha),
         ("radius_start", radius_start), ("radius_end", radius_end), ("s", s), ("values", values),
+        ("quantity", quantity),
     ) if value is not None}
     _check_options(kind, curve, given)
     space = option_space(kind, space)
-    fitted = {k: given[k] for k in ("space", "samples", "radius_limit") if k in given}
+    fitted = {k: given[k] for k in ("space", "samples", "radius_limit", "quantity") if k in given}
+    if given.get("quantity") == "torsion":
+        fitted.pop("space", None)
+        fitted.pop("radius_limit", None)
     if kind == "polynomial_fit":
         return polynomial_fit(curve, given["degree"], **fitted)  # type: ignore[arg-type]
     if kind == "smoothed":
         return smoothed(curve, given.get("window", 3), given.get("iterations", 1), **fitted)  # type: ignore[arg-type]
     if kind == "polynomial":
-        return polynomial(coefficients, **({"space": space} if space is not None else {}))
+        return polynomial(coefficients, **({"space": space} if space is not None else {}), quantity=quantity or "curvature")
     if kind == "arc":
         return arc(radius)  # type: ignore[arg-type]
     if kind == "clothoid":
         return clothoid(curvature_start, curvature_end)  # type: ignore[arg-type]
     if kind == "log_aesthetic":
         return log_aesthetic(alpha, radius_start, radius_end)  # type: ignore[arg-type]
+    if quantity == "torsion":
+        return from_samples(s, torsion=values)
     if space == "curvature":
         return from_samples(s, curvature=values)
     return from_samples(s, values)
@@ -766,3 +870,168 @@ def _check_options(kind: str, curve: Any, given: dict[str, Any]) -> None:
                                 f"got {', '.join(extra)}")
     if kind in ("polynomial_fit", "smoothed") and curve is None:
         raise InvalidInputError(f"curve must be given for a {kind} target (it is fitted to the curve); got none")
+
+
+# ---------------------------------------------------------------------- space curves
+@dataclass(frozen=True, slots=True, eq=False)
+class SpaceTarget:
+    """A target for a space curve: a curvature (or radius) distribution, a torsion distribution,
+    or both, with the torsion's weight in the fairing (SPEC §5).
+
+    Build it with :func:`space`, :func:`helix`, :func:`planar` or :func:`log_aesthetic_space`.
+    Either part may be None: the fairing then leaves that quantity free.
+
+    Attributes
+    ----------
+    curvature_target : Target or None
+        A radius- or curvature-space target (the curvature of a space curve is unsigned, so its
+        values should be positive).
+    torsion_target : Target or None
+        A torsion target (``space="torsion"``).
+    torsion_weight : float
+        Weight of the torsion residuals against the curvature residuals (> 0).
+    note : str
+
+    Examples
+    --------
+    >>> from fairspline import targets
+    >>> t = targets.helix(2.0, 6.283185307179586)      # r = 2, pitch 2 pi (c = 1)
+    >>> round(t.curvature(0.5), 12), round(t.torsion(0.5), 12)
+    (0.4, 0.2)
+    """
+
+    curvature_target: Target | None = None
+    torsion_target: Target | None = None
+    torsion_weight: float = 1.0
+    note: str = ""
+
+    def __post_init__(self) -> None:
+        ct, tt = self.curvature_target, self.torsion_target
+        if ct is None and tt is None:
+            raise InvalidInputError("curvature or torsion must be given for a space target; got neither")
+        if ct is not None and (not isinstance(ct, Target) or ct.space == "torsion"):
+            raise InvalidInputError(f"curvature must be a curvature or radius Target; got {ct!r}")
+        if tt is not None and (not isinstance(tt, Target) or tt.space != "torsion"):
+            raise InvalidInputError(f"torsion must be a torsion Target (space 'torsion'); got {tt!r}")
+        w = _validate.as_positive_float(self.torsion_weight, "torsion_weight")
+        object.__setattr__(self, "torsion_weight", w)
+        object.__setattr__(self, "note", str(self.note))
+
+    kind = "space"
+
+    def __repr__(self) -> str:
+        return f"<SpaceTarget curvature={self.curvature_target!r}, torsion={self.torsion_target!r}, torsion_weight={self.torsion_weight:g}>"
+
+    def _part(self, which: str) -> Target:
+        part = self.curvature_target if which == "curvature" else self.torsion_target
+        if part is None:
+            raise InvalidInputError(f"target must prescribe the {which} for a {which}; got a space target with the {which} free")
+        return part
+
+    def curvature(self, s_bar: Any) -> np.ndarray | float:
+        """Target curvature kappa_hat at s_bar (raises when the curvature is left free)."""
+        return self._part("curvature").curvature(s_bar)
+
+    def radius(self, s_bar: Any) -> np.ndarray | float:
+        """Target radius 1 / kappa_hat at s_bar (raises when the curvature is left free)."""
+        return self._part("curvature").radius(s_bar)
+
+    def torsion(self, s_bar: Any) -> np.ndarray | float:
+        """Target torsion tau_hat at s_bar (raises when the torsion is left free)."""
+        return self._part("torsion").torsion(s_bar)
+
+    def to_dict(self) -> dict:
+        """The target document of kind ``"space"``: the two parts' documents (or null)."""
+        return {
+            "format": TARGET_FORMAT, "version": TARGET_VERSION, "kind": "space",
+            "curvature": None if self.curvature_target is None else self.curvature_target.to_dict(),
+            "torsion": None if self.torsion_target is None else self.torsion_target.to_dict(),
+            "torsion_weight": self.torsion_weight,
+            "meta": {"note": self.note} if self.note else {},
+        }
+
+    @classmethod
+    def from_dict(cls, d: Any) -> "SpaceTarget":
+        """Rebuild a space target from :meth:`to_dict`'s document (FormatError on a bad one)."""
+        if not isinstance(d, dict) or d.get("kind") != "space":
+            raise FormatError("target must be a JSON object of kind 'space'", field="kind")
+        if d.get("format") != TARGET_FORMAT:
+            raise FormatError(f"format must be {TARGET_FORMAT!r}; got {d.get('format')!r}", field="format")
+        parts = []
+        for key in ("curvature", "torsion"):
+            doc = d.get(key)
+            if doc is None:
+                parts.append(None)
+                continue
+            part = Target.from_dict(doc)
+            if not isinstance(part, Target) or (part.space == "torsion") != (key == "torsion"):
+                raise FormatError(f"{key} must be a {'torsion' if key == 'torsion' else 'curvature or radius'} target document",
+                                  field=key)
+            parts.append(part)
+        w = d.get("torsion_weight", 1.0)
+        if isinstance(w, bool) or not isinstance(w, (int, float)) or not math.isfinite(w) or w <= 0:
+            raise FormatError(f"torsion_weight must be a positive number; got {w!r}", field="torsion_weight")
+        meta = d.get("meta", {})
+        note = str(meta.get("note", "")) if isinstance(meta, dict) else ""
+        try:
+            return cls(parts[0], parts[1], float(w), note)
+        except InvalidInputError as exc:
+            raise FormatError(str(exc), field="curvature") from exc
+
+
+def space(curvature: Target | None = None, torsion: Target | None = None, torsion_weight: float = 1.0) -> SpaceTarget:
+    """Combine a curvature (or radius) target and a torsion target for a space curve.
+
+    Either may be None (that quantity is left free).  A bare number for ``torsion`` is a
+    constant torsion.
+
+    Examples
+    --------
+    >>> from fairspline import targets
+    >>> t = targets.space(targets.arc(5.0), 0.1)
+    >>> t.radius(0.0), t.torsion(1.0)
+    (5.0, 0.1)
+    """
+    if isinstance(torsion, (int, float)) and not isinstance(torsion, bool):
+        torsion = polynomial([float(torsion)], quantity="torsion")
+    return SpaceTarget(curvature, torsion, torsion_weight)
+
+
+def helix(radius: float, pitch: float) -> SpaceTarget:
+    """A circular helix of ``radius`` r and ``pitch`` 2 pi c (rise per turn): constant
+    kappa = r / (r**2 + c**2) and tau = c / (r**2 + c**2); a negative pitch is left-handed."""
+    r = _validate.as_positive_float(radius, "radius")
+    try:
+        h = float(pitch)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"pitch must be a number; got {pitch!r}") from exc
+    if not math.isfinite(h):
+        raise InvalidInputError(f"pitch must be finite; got {pitch!r}")
+    c = h / (2.0 * math.pi)
+    q = r * r + c * c
+    return SpaceTarget(arc(q / r), polynomial([c / q], quantity="torsion"), note=f"helix radius={r:g} pitch={h:g}")
+
+
+def planar() -> SpaceTarget:
+    """Torsion zero everywhere, curvature free: keep (or make) a space curve planar."""
+    return SpaceTarget(None, polynomial([0.0], quantity="torsion"), note="planar")
+
+
+def log_aesthetic_space(alpha: float, beta: float, radius_start: float, radius_end: float,
+                        torsion_radius_start: float, torsion_radius_end: float) -> SpaceTarget:
+    """A log-aesthetic space curve (Yoshida, Fukuda and Saito): both the logarithmic curvature
+    graph (slope ``alpha``) and the logarithmic torsion graph (slope ``beta``) are lines.
+
+    rho**alpha and mu**beta are linear in s_bar, rho = 1 / kappa the radius of curvature and
+    mu = 1 / tau the radius of torsion, from their start to their end values (see
+    :func:`log_aesthetic`; radii positive, the torsion radii non-zero with one sign).
+    """
+    try:
+        b = float(beta)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"beta must be a number; got {beta!r}") from exc
+    if not math.isfinite(b):
+        raise InvalidInputError(f"beta must be finite; got {beta!r}")
+    curv = log_aesthetic(alpha, radius_start, radius_end)
+    tors = Target("log_aesthetic", "torsion", np.array([b, float(torsion_radius_start), float(torsion_radius_end)]))
+    return SpaceTarget(curv, tors, note=f"log_aesthetic_space alpha={curv.parameters[0]:g} beta={b:g}")
