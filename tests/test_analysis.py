@@ -109,8 +109,9 @@ def test_bad_input():
     with pytest.raises(InvalidInputError, match="curve must be a fairspline.BSpline"):
         analyze([[0, 0], [1, 1]])
     space = fs.BSpline.uniform(np.c_[np.arange(7.0), np.zeros(7), np.arange(7.0) ** 2])
-    with pytest.raises(InvalidInputError, match="planar"):
-        analyze(space)
+    four = fs.BSpline.uniform(np.c_[np.arange(7.0), np.zeros(7), np.arange(7.0) ** 2, np.ones(7)])
+    with pytest.raises(InvalidInputError, match="curve must be planar or a space curve"):
+        analyze(four)
     with pytest.raises(InvalidInputError, match="samples must be >= 2"):
         analyze(cubic(), samples=1)
     with pytest.raises(InvalidInputError, match="dimension"):

@@ -1,10 +1,13 @@
-"""Fairness metrics of a planar curve: the numbers designers judge a curve by (SPEC §9).
+"""Fairness metrics of a planar or space curve: the numbers designers judge a curve by (SPEC §9).
 
 :func:`analyze` reports the perimeter, the curvature extrema and inflections (count and arc
 length), the radius range and the curvature-variation energy ∫ (dκ/ds)² ds; :func:`deviation`
 measures how far apart two curves are (for instance a faired curve and its original);
 :func:`log_curvature_graph` gives the logarithmic curvature graph and its slope alpha (a line
-for a log-aesthetic curve), :func:`log_aesthetic_line` the graph of a log-aesthetic target.
+for a log-aesthetic curve), :func:`log_aesthetic_line` the graph of a log-aesthetic target, and
+:func:`log_torsion_graph` the torsion's graph of a space curve (slope beta).  On a space curve
+:func:`analyze` adds the torsion: its sign changes, max |tau|, ∫ tau² ds, the planarity and where
+tau is undefined (:mod:`fairspline.space`).
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ from .bspline import BSpline
 from .errors import InvalidInputError
 from .geometry import ArcLength, default_radius_limit, profile
 
-__all__ = ["Analysis", "analyze", "log_curvature_graph", "log_aesthetic_line", "deviation", "point_distances", "is_closed", "DEFAULT_SAMPLES_PER_SPAN", "DEVIATION_MARGIN", "deviation_limit", "INFLECTION_RTOL"]
+__all__ = ["Analysis", "analyze", "log_curvature_graph", "log_torsion_graph", "log_aesthetic_line", "deviation", "point_distances", "is_closed", "DEFAULT_SAMPLES_PER_SPAN", "DEVIATION_MARGIN", "deviation_limit", "INFLECTION_RTOL"]
 
 #: A tolerance on :func:`deviation` is kept as (1 - DEVIATION_MARGIN) x the tolerance: the
 #: sampled measure (Newton-refined closest points of a few samples per knot span) can miss the
@@ -58,12 +61,28 @@ def _check_planar(curve: Any, name: str = "curve") -> BSpline:
     return _validate.check_curve(curve, name, planar="", min_degree=2, degree_reason=" (curvature must exist)")
 
 
+def _check_curve(curve: Any, name: str = "curve") -> BSpline:
+    """A planar or a space curve of degree >= 2 (the curves :func:`analyze` reports on)."""
+    c = _validate.check_curve(curve, name, min_degree=2, degree_reason=" (curvature must exist)")
+    if c.dimension not in (2, 3):
+        raise InvalidInputError(f"{name} must be planar or a space curve (dimension 2 or 3); got dimension {c.dimension}")
+    return c
+
+
 def _kappa_parts(curve: BSpline, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(kappa, dkappa/dt, |R'|) at t."""
+    """(kappa, dkappa/dt, |R'|) at t (kappa signed in 2D, unsigned in 3D)."""
     d = curve._derivatives(t, 3)
     d1, d2, d3 = d[1], d[2], d[3]
     sp2 = np.einsum("ij,ij->i", d1, d1)
     kappa = kappa_from_derivatives(d1, d2, sp2)
+    if curve.dimension == 3:
+        # d|a x b|/dt = (a x b).(a x c) / |a x b| (fairspline.space); 0 where a x b = 0
+        ab = np.cross(d1, d2)
+        n = np.sqrt(np.einsum("ij,ij->i", ab, ab))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            dn = np.where(n > 0, np.einsum("ij,ij->i", ab, np.cross(d1, d3)) / np.where(n > 0, n, 1.0), 0.0)
+            dk = dn / (sp2 * np.sqrt(sp2)) - 3.0 * kappa * np.einsum("ij,ij->i", d1, d2) / sp2
+        return kappa, dk, np.sqrt(sp2)
     dk = kappa_rate_from_derivatives(d1, d2, d3, kappa, sp2)
     return kappa, dk, np.sqrt(sp2)
 
@@ -119,7 +138,7 @@ def _sign_change_roots(curve: BSpline, t: np.ndarray, f: np.ndarray, fn, zero: f
     return 0.5 * (lo + hi)
 
 
-def _energy(curve: BSpline) -> float:
+def _energy(curve: BSpline, integrand: Any = None) -> float:
     """∫ (dκ/ds)² ds = ∫ κ'(t)² / |R'(t)| dt: composite Gauss–Legendre, each span halved until stable.
 
     Each knot span is split into 1, 2, 4, ... 64 equal pieces, and a span stops being refined
@@ -138,9 +157,12 @@ def _energy(curve: BSpline) -> float:
         edges = a[:, None] + (b - a)[:, None] * u[None, :]
         ea, eb = edges[:, :-1].ravel(), edges[:, 1:].ravel()
         nodes = (ea[:, None] + (eb - ea)[:, None] * x[None, :]).ravel()
-        _, dk, speed = _kappa_parts(curve, nodes)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            f = dk**2 / speed
+        if integrand is not None:
+            f = integrand(nodes)
+        else:
+            _, dk, speed = _kappa_parts(curve, nodes)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                f = dk**2 / speed
         vals = (f.reshape(ea.shape[0], x.shape[0]) @ w) * (eb - ea)
         return vals.reshape(a.shape[0], k).sum(axis=1)
 
@@ -180,6 +202,24 @@ class Analysis:
     curvature_variation_energy : float
         ∫ (dκ/ds)² ds over the curve (1 / curve units³), the classic fairness measure.
     radius_limit : float
+    dimension : int
+        2 or 3.  The fields below are None for a planar curve.
+    torsion_sign_changes_s : ndarray
+        Space curves: arc length s of each sign change of the torsion (of the bounded
+        kappa**2 tau, so a change through a point where tau is undefined counts too).
+    max_abs_torsion : float
+        Space curves: the largest |tau| where it is defined.
+    torsion_energy : float
+        Space curves: ∫ tau² ds over where tau is defined (1 / curve units).
+    planarity : float
+        Space curves: the largest distance of the curve from its best-fit plane (curve units).
+    torsion_undefined_s : ndarray, shape (k, 2)
+        Space curves: the arc-length intervals [s0, s1] where kappa counts as zero
+        (:data:`fairspline.space.TORSION_KAPPA_RTOL`) and tau is undefined; s0 = s1 for an
+        isolated zero of kappa (an inflection of a space curve).
+
+    In 3D the curvature is unsigned; ``inflections_s`` are the zeros of kappa (the midpoints
+    of ``torsion_undefined_s``), and ``curvature_extrema_s`` leave those minima out.
     """
 
     perimeter: float
@@ -192,6 +232,17 @@ class Analysis:
     max_curvature: float
     curvature_variation_energy: float
     radius_limit: float
+    dimension: int = 2
+    torsion_sign_changes_s: np.ndarray | None = None
+    max_abs_torsion: float | None = None
+    torsion_energy: float | None = None
+    planarity: float | None = None
+    torsion_undefined_s: np.ndarray | None = None
+
+    @property
+    def n_torsion_sign_changes(self) -> int | None:
+        """Space curves: the number of torsion sign changes (None for a planar curve)."""
+        return None if self.torsion_sign_changes_s is None else int(self.torsion_sign_changes_s.shape[0])
 
     @property
     def n_curvature_extrema(self) -> int:
@@ -216,7 +267,15 @@ class Analysis:
             "max_curvature": self.max_curvature,
             "curvature_variation_energy": self.curvature_variation_energy,
             "radius_limit": self.radius_limit,
-        }
+        } | ({} if self.dimension == 2 else {
+            "dimension": self.dimension,
+            "n_torsion_sign_changes": self.n_torsion_sign_changes,
+            "torsion_sign_changes_s": self.torsion_sign_changes_s.tolist(),  # type: ignore[union-attr]
+            "max_abs_torsion": self.max_abs_torsion,
+            "torsion_energy": self.torsion_energy,
+            "planarity": self.planarity,
+            "torsion_undefined_s": self.torsion_undefined_s.tolist(),  # type: ignore[union-attr]
+        })
 
 
 def analyze(curve: BSpline, *, radius_limit: float | None = None, samples: int = DEFAULT_SAMPLES_PER_SPAN) -> Analysis:
@@ -225,7 +284,7 @@ def analyze(curve: BSpline, *, radius_limit: float | None = None, samples: int =
     Parameters
     ----------
     curve : BSpline
-        A planar curve of degree >= 2 (>= 3 for a continuous dκ/ds).
+        A planar or space curve of degree >= 2 (>= 3 for a continuous dκ/ds).
     radius_limit : float, optional
         Cap for the reported ``max_radius`` (curve units); default
         :func:`fairspline.default_radius_limit`.
@@ -254,9 +313,11 @@ def analyze(curve: BSpline, *, radius_limit: float | None = None, samples: int =
     >>> a.n_inflections
     1
     """
-    curve = _check_planar(curve)
+    curve = _check_curve(curve)
     limit = default_radius_limit(curve) if radius_limit is None else _validate.as_positive_float(radius_limit, "radius_limit")
     samples = _validate.as_samples(samples, spans=curve.n_segments)
+    if curve.dimension == 3:
+        return _analyze_space(curve, limit, samples)
     table = ArcLength(curve)
     size = max(curve.size(), np.finfo(float).tiny)
     t = _grid(curve, samples)
@@ -286,6 +347,117 @@ def analyze(curve: BSpline, *, radius_limit: float | None = None, samples: int =
         max_curvature=float(np.max(cand)),
         curvature_variation_energy=_energy(curve),
         radius_limit=limit,
+    )
+
+
+def _zero_runs(t: np.ndarray, small: np.ndarray) -> list[tuple[int, int]]:
+    """(first, last) grid indices of each run of True in ``small``."""
+    if not small.any():
+        return []
+    edges = np.diff(np.r_[0, small.astype(np.int8), 0])
+    return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1))
+
+
+def _plane_distances(curve: BSpline, per_span: int) -> tuple[np.ndarray, np.ndarray, Any]:
+    """The best-fit plane (centroid, unit normal) of the curve's arc-length-weighted samples,
+    and the distance function to it (least squares: the smallest principal axis)."""
+    t = _grid(curve, per_span)
+    pts = curve._evaluate(t)
+    w = np.gradient(ArcLength(curve)._s(t))
+    centre = (w[:, None] * pts).sum(axis=0) / w.sum()
+    _, _, vh = np.linalg.svd((pts - centre) * np.sqrt(w)[:, None], full_matrices=False)
+    normal = vh[-1]
+    return centre, normal, lambda u: np.abs((curve._evaluate(u) - centre) @ normal)
+
+
+def _analyze_space(curve: BSpline, limit: float, samples: int) -> "Analysis":
+    """:func:`analyze` on a space curve (unsigned curvature, torsion, planarity)."""
+    from .space import TORSION_KAPPA_RTOL, kappa_zero, parts_from_derivatives, torsion_from_parts
+
+    table = ArcLength(curve)
+    size = max(curve.size(), np.finfo(float).tiny)
+    t = _grid(curve, samples)
+    kappa, dk, speed = _kappa_parts(curve, t)
+    if not np.all(np.isfinite(kappa)):
+        raise InvalidInputError("curve must have non-zero speed |R'(t)| everywhere (curvature is undefined at a cusp); got a cusp")
+    kzero = kappa_zero(curve)
+    closed = is_closed(curve)
+    roots = _periodic_roots if closed else _sign_change_roots
+    dkzero = 1e-12 / size**2 * float(np.max(speed))
+    ext = roots(curve, t, dk, lambda u: _kappa_parts(curve, u)[1], dkzero)
+    ext_kappa = _kappa_parts(curve, ext)[0] if ext.size else np.zeros(0)
+    # zeros of kappa: runs of grid points at or below the zero, and minima that reach it between them
+    undefined = [(float(t[i]), float(t[j])) for i, j in _zero_runs(t, kappa <= kzero)]
+    for te, ke in zip(ext, ext_kappa):
+        if ke <= kzero and not any(a <= te <= b for a, b in undefined):
+            undefined.append((float(te), float(te)))
+    undefined.sort()
+    a, b = curve.domain
+    gap = 1e-9 * (b - a)
+    merged: list[list[float]] = []
+    for lo, hi in undefined:  # a kink of |kappa| is found from both sides: one zero
+        if merged and lo <= merged[-1][1] + gap:
+            merged[-1][1] = max(merged[-1][1], hi)
+        else:
+            merged.append([lo, hi])
+    live = ext_kappa > kzero
+    ext, ext_kappa = ext[live], ext_kappa[live]
+
+    def k2tau(u: np.ndarray) -> np.ndarray:
+        d = curve._derivatives(u, 3, 1)
+        return parts_from_derivatives(d[0], d[1], d[2])[1]
+
+    def tau_of(u: np.ndarray) -> np.ndarray:
+        d = curve._derivatives(u, 3, 1)
+        k, kt = parts_from_derivatives(d[0], d[1], d[2])
+        return torsion_from_parts(k, kt, kzero)
+
+    # torsion sign changes: of kappa^2 tau, zero where |tau| would be below TORSION_KAPPA_RTOL / size
+    f = k2tau(t)
+    f = np.where(np.abs(f) <= TORSION_KAPPA_RTOL / size * np.maximum(kappa, kzero) ** 2, 0.0, f)
+    sign_changes = roots(curve, t, f, k2tau, 0.0)
+    tau = tau_of(t)
+    defined = np.isfinite(tau)
+    max_abs_tau = _refined_max(lambda u: np.nan_to_num(np.abs(tau_of(u)), nan=0.0), t) if defined.any() else 0.0
+
+    def tau2_speed(u: np.ndarray) -> np.ndarray:
+        d = curve._derivatives(u, 3, 1)
+        k, kt = parts_from_derivatives(d[0], d[1], d[2])
+        tt = torsion_from_parts(k, kt, kzero)
+        return np.nan_to_num(tt * tt, nan=0.0) * np.sqrt(np.einsum("ij,ij->i", d[0], d[0]))
+
+    _, _, plane = _plane_distances(curve, samples)
+    cand = np.concatenate([kappa[[0, -1]], ext_kappa, kappa])
+    kmax, kmin = float(np.max(cand)), (0.0 if merged else float(np.min(cand)))
+    min_radius = float(1.0 / kmax) if kmax > 0 else np.inf
+    max_radius = float(min(1.0 / kmin, limit)) if kmin > 0 else limit
+    und = np.array(merged, dtype=float).reshape(-1, 2)
+    und_s = table._s(und.ravel()).reshape(-1, 2) if und.size else np.zeros((0, 2))
+    # an inflection is an interior zero of kappa: not a natural end's (R'' = 0 there)
+    interior = (und[:, 1] > a + gap) & (und[:, 0] < b - gap) if not closed else np.ones(und.shape[0], dtype=bool)
+
+    def energy_dk(u: np.ndarray) -> np.ndarray:
+        _, dku, sp = _kappa_parts(curve, u)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return dku**2 / sp
+
+    return Analysis(
+        perimeter=table.total,
+        curvature_extrema_s=table._s(ext) if ext.size else np.zeros(0),
+        curvature_extrema_kappa=ext_kappa,
+        inflections_s=und_s[interior].mean(axis=1) if und_s.size else np.zeros(0),
+        min_radius=min(min_radius, limit),
+        max_radius=max_radius,
+        min_curvature=kmin,
+        max_curvature=kmax,
+        curvature_variation_energy=_energy(curve, energy_dk),
+        radius_limit=limit,
+        dimension=3,
+        torsion_sign_changes_s=table._s(sign_changes) if sign_changes.size else np.zeros(0),
+        max_abs_torsion=float(max_abs_tau),
+        torsion_energy=_energy(curve, tau2_speed),
+        planarity=_refined_max(plane, t),
+        torsion_undefined_s=und_s,
     )
 
 
@@ -360,6 +532,43 @@ def log_curvature_graph(
     if log_rho.shape[0] >= 2 and np.ptp(log_rho) > 1e-12 * max(1.0, float(np.max(np.abs(log_rho)))):
         alpha, intercept = (float(v) for v in np.polyfit(log_rho, log_v, 1))
     return log_rho, log_v, alpha, intercept
+
+
+def log_torsion_graph(curve: BSpline, *, samples: int = 201) -> tuple[np.ndarray, np.ndarray, float, float]:
+    """The logarithmic torsion graph of a space curve: log mu against log(ds / d(log mu)), mu = 1 / |tau|.
+
+    The space counterpart of :func:`log_curvature_graph` (Yoshida, Fukuda and Saito's
+    log-aesthetic space curves): where mu**beta is linear in s, the graph is a line of slope
+    beta (:func:`fairspline.targets.log_aesthetic_space`).  mu |ds/dmu| = |tau| / |dtau/ds|.
+
+    Returns
+    -------
+    log_mu, log_ds_dlogmu : ndarray, shape (k,)
+        At the stations where tau is defined, |dmu/ds| > :data:`LCG_RATE_TOL` and tau has
+        the sign of both neighbouring stations.
+    beta, intercept : float
+        The least-squares line; NaN when fewer than two stations are kept or log mu does not
+        vary (a helix).
+    """
+    from .space import space_profile
+
+    samples = _validate.as_samples(samples, minimum=3)
+    prof = space_profile(curve, samples)
+    tau, dtau = prof.tau, prof.dtau_ds
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mu = 1.0 / np.abs(tau)
+        rate = np.abs(dtau) * mu**2  # |dmu/ds|
+        sign = np.sign(tau)
+        same = np.ones(tau.shape[0], dtype=bool)
+        same[1:] &= sign[1:] == sign[:-1]
+        same[:-1] &= sign[:-1] == sign[1:]
+        keep = np.isfinite(rate) & np.isfinite(mu) & (rate > LCG_RATE_TOL) & same & (sign != 0)
+        log_mu = np.log(mu[keep])
+        log_v = np.log(mu[keep] / rate[keep])
+    beta = intercept = float("nan")
+    if log_mu.shape[0] >= 2 and np.ptp(log_mu) > 1e-12 * max(1.0, float(np.max(np.abs(log_mu)))):
+        beta, intercept = (float(v) for v in np.polyfit(log_mu, log_v, 1))
+    return log_mu, log_v, beta, intercept
 
 
 def log_aesthetic_line(target: Any, perimeter: float) -> tuple[float, float, float, float]:
