@@ -62,11 +62,8 @@ def _check_planar(curve: Any, name: str = "curve") -> BSpline:
 
 
 def _check_curve(curve: Any, name: str = "curve") -> BSpline:
-    """A planar or a space curve of degree >= 2 (the curves :func:`analyze` reports on)."""
-    c = _validate.check_curve(curve, name, min_degree=2, degree_reason=" (curvature must exist)")
-    if c.dimension not in (2, 3):
-        raise InvalidInputError(f"{name} must be planar or a space curve (dimension 2 or 3); got dimension {c.dimension}")
-    return c
+    """A curve of degree >= 2 (a BSpline is planar or a space curve: its own check)."""
+    return _validate.check_curve(curve, name, min_degree=2, degree_reason=" (curvature must exist)")
 
 
 def _kappa_parts(curve: BSpline, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -481,11 +481,9 @@ def from_samples(s: Any, radius: Any = None, *, curvature: Any = None, torsion: 
 
 # ---------------------------------------------------------------------- from a curve
 def _check_curve(curve: Any, quantity: str = "curvature") -> BSpline:
-    """A curve to fit a target to: planar or a space curve (unsigned curvature), a space curve
-    for a torsion target."""
+    """A curve to fit a target to: planar or a space curve (unsigned curvature; a BSpline is
+    one or the other), a space curve for a torsion target."""
     c = _validate.check_curve(curve)
-    if c.dimension not in (2, 3):
-        raise InvalidInputError(f"curve must be planar or a space curve (dimension 2 or 3); got dimension {c.dimension}")
     if quantity == "torsion" and c.dimension != 3:
         raise InvalidInputError(f"curve must be a space curve (dimension 3) for a torsion target; got dimension {c.dimension}")
     return c
