@@ -372,9 +372,10 @@ def test_bad_curves_and_targets():
     quad = fs.BSpline.uniform(curve.control_points, degree=2)
     with pytest.raises(InvalidInputError, match="degree >= 3"):
         fair(quad, targets.arc(10.0))
-    space = fs.BSpline.uniform(np.c_[curve.control_points, np.zeros(len(curve.control_points))])
-    with pytest.raises(InvalidInputError, match="planar"):
-        fair(space, targets.arc(10.0))
+    with pytest.raises(InvalidInputError, match="target must be a curvature or radius target for a planar curve"):
+        fair(curve, targets.planar())
+    with pytest.raises(InvalidInputError, match="ends must be one of .* for a planar curve"):
+        fair(curve, targets.arc(10.0), ends="G3")
     point = fs.BSpline.uniform(np.zeros((8, 2)) + [[1.0, 2.0]])
     with pytest.raises(InvalidInputError, match="not all equal"):
         fair(point, targets.arc(10.0))

@@ -53,6 +53,7 @@ from . import _banded
 from ._numeric import basis_function_derivatives, find_spans, gauss_legendre
 from .analysis import _closest_parameters
 from .bspline import BSpline
+from .space import normal_pair
 
 __all__ = [
     "AutoFairOutcome",
@@ -159,17 +160,20 @@ def _energy_rows(curve: BSpline, nu: int) -> tuple[scipy.sparse.csr_matrix, np.n
 
 
 def _end_rows(curve: BSpline, ends: str) -> tuple[scipy.sparse.csr_matrix, np.ndarray]:
-    """Linear constraints on the flattened control points (x0, y0, x1, y1, ...) for ``ends``.
+    """Linear constraints on the flattened control points (x0, y0, x1, y1, ..., or x, y, z) for ``ends``.
 
     The same conditions :func:`fairspline.fair` keeps: ``"G0"`` end points; ``"G1"`` end
-    points and tangent directions (the normal part of R' is zero); ``"G2"`` end points, R'
-    and the normal part of R''; ``"fixed-control-points"`` q_0 and q_{N-1}.  Still a second
+    points and tangent directions (the normal part of R' is zero: one normal in 2D, two in
+    3D); ``"G2"`` end points, R' and the normal part of R''; ``"G3"`` (3D) also
+    (R' x R'') . R'3, which with the rest kept keeps the torsion; ``"fixed-control-points"``
+    q_0 and q_{N-1}.  Still a second
     copy of :func:`fairspline._fair_ends.end_rows`: built from those rows (C v = C v_0) the
     right-hand sides and the near-zero basis entries differ in the last digits, and the
     bisection of :class:`_Search` turns that into different choices (31 of the 289 fingerprint
     results of scripts/fingerprint.py); merging them waits for a change allowed to move results.
     """
-    n = curve.n_control_points
+    n, dim = curve.n_control_points, curve.dimension
+    unit = np.eye(dim)
     rows: list[scipy.sparse.csr_matrix] = []
     rhs: list[float] = []
 
@@ -181,26 +185,32 @@ def _end_rows(curve: BSpline, ends: str) -> tuple[scipy.sparse.csr_matrix, np.nd
         for i in (0, n - 1):
             e = scipy.sparse.csr_matrix(([1.0], ([0], [i])), shape=(1, n))
             q = curve.control_points[i]
-            add(e, np.array([1.0, 0.0]), float(q[0]))
-            add(e, np.array([0.0, 1.0]), float(q[1]))
+            for k in range(dim):
+                add(e, unit[k], float(q[k]))
         return scipy.sparse.vstack(rows).tocsr(), np.array(rhs)
     a, b = curve.domain
     for t in (a, b):
         tt = np.array([t])
-        d = curve.derivatives(tt, 2)[:, 0]
+        d = curve.derivatives(tt, 3 if ends == "G3" else 2)[:, 0]
         b0 = _design(curve, tt, 0)
-        add(b0, np.array([1.0, 0.0]), float(d[0, 0]))
-        add(b0, np.array([0.0, 1.0]), float(d[0, 1]))
-        if ends in ("G1", "G2"):
+        for k in range(dim):
+            add(b0, unit[k], float(d[0, k]))
+        if ends in ("G1", "G2", "G3"):
             tangent = d[1] / np.linalg.norm(d[1])
-            normal = np.array([-tangent[1], tangent[0]])
+            normals = [np.array([-tangent[1], tangent[0]])] if dim == 2 else list(normal_pair(tangent))
             b1 = _design(curve, tt, 1)
             if ends == "G1":
-                add(b1, normal, 0.0)
+                for normal in normals:
+                    add(b1, normal, 0.0)
             else:
-                add(b1, np.array([1.0, 0.0]), float(d[1, 0]))
-                add(b1, np.array([0.0, 1.0]), float(d[1, 1]))
-                add(_design(curve, tt, 2), normal, float(d[2] @ normal))
+                for k in range(dim):
+                    add(b1, unit[k], float(d[1, k]))
+                b2 = _design(curve, tt, 2)
+                for normal in normals:
+                    add(b2, normal, float(d[2] @ normal))
+                if ends == "G3":  # R' and the normal part of R'' kept: (R' x R'') . R'3 keeps the torsion
+                    binormal = np.cross(d[1], d[2])
+                    add(_design(curve, tt, 3), binormal, float(d[3] @ binormal))
     return scipy.sparse.vstack(rows).tocsr(), np.array(rhs)
 
 
@@ -239,7 +249,7 @@ class _Smoother:
         self._energy_rows, self._energy_w = _energy_rows(curve, ENERGY_ORDER)
         self.set_weights(np.ones(curve.n_segments))
         if self.n_free < n:  # a closed curve has no ends: its seam is an interior point
-            self.c_rows, self.c_rhs = scipy.sparse.csr_matrix((0, 2 * self.n_free)), np.empty(0)
+            self.c_rows, self.c_rhs = scipy.sparse.csr_matrix((0, curve.dimension * self.n_free)), np.empty(0)
         else:
             self.c_rows, self.c_rhs = _end_rows(curve, ends)
         b0 = _design(curve, self.u0, 0) @ self.fold
@@ -271,7 +281,7 @@ class _Smoother:
         n = self.n_free
         b0 = _design(self.curve, u, 0) @ self.fold
         a = (b0.T @ b0) / u.size + lam * self.energy
-        rhs = (b0.T @ self.anchors) / u.size  # (n, 2): x and y decouple in A
+        rhs = (b0.T @ self.anchors) / u.size  # (n, d): the coordinates decouple in A
         free = None
         if self.n_free == self.curve.n_control_points:
             try:
@@ -279,22 +289,24 @@ class _Smoother:
             except np.linalg.LinAlgError:
                 free = None  # heavy smoothing left A only semi-definite to rounding: LU below
         if free is None:  # also periodic curves, whose A wraps around and is not banded
-            a2 = scipy.sparse.kron(a, scipy.sparse.identity(2)).tocsc()
+            dim = self.curve.dimension
+            a2 = scipy.sparse.kron(a, scipy.sparse.identity(dim)).tocsc()
             full = np.concatenate([rhs.ravel(), self.c_rhs])
             kkt = scipy.sparse.bmat([[a2, self.c_rows.T], [self.c_rows, None]]).tocsc() if self.c_rows.shape[0] else a2
-            free = scipy.sparse.linalg.splu(kkt).solve(full)[: 2 * n]
-        return self.curve.with_control_points(self.fold @ free.reshape(n, 2))
+            free = scipy.sparse.linalg.splu(kkt).solve(full)[: dim * n]
+        return self.curve.with_control_points(self.fold @ free.reshape(n, self.curve.dimension))
 
 
 def _constrained_band_solve(a: scipy.sparse.csr_matrix, rhs: np.ndarray, c_rows: scipy.sparse.csr_matrix,
                             c_rhs: np.ndarray, width: int) -> np.ndarray:
-    """min ½ vᵀ (A ⊗ I₂) v - vᵀ rhs subject to C v = c, with A banded SPD (half-bandwidth ``width``).
+    """min ½ vᵀ (A ⊗ I_d) v - vᵀ rhs subject to C v = c, with A banded SPD (half-bandwidth ``width``),
+    ``rhs`` of shape (n, d) (d = 2 planar, 3 space).
 
-    One banded Cholesky factor of A (x and y share it) serves the right-hand side and the few
-    constraint columns; the constraints enter through their k x k Schur complement
-    C (A ⊗ I₂)⁻¹ Cᵀ (k <= 6 end conditions), so a solve is O(N).
+    One banded Cholesky factor of A (the coordinates share it) serves the right-hand side and
+    the few constraint columns; the constraints enter through their k x k Schur complement
+    C (A ⊗ I_d)⁻¹ Cᵀ (k <= 6 end conditions in 2D, 18 in 3D), so a solve is O(N).
     """
-    n = a.shape[0]
+    n, dim = a.shape[0], rhs.shape[1]
     coo = scipy.sparse.triu(a).tocoo()
     band = _banded.to_band(coo.row, coo.col, coo.data, n, form="upper")
     assert band is not None  # no max_width: every matrix fits
@@ -307,8 +319,8 @@ def _constrained_band_solve(a: scipy.sparse.csr_matrix, rhs: np.ndarray, c_rows:
     if k == 0:
         return v0
     cd = c_rows.toarray()  # (k, 2n): the end rows are few
-    z = _banded.cho_solve(chol, cd.reshape(k, n, 2).transpose(1, 0, 2).reshape(n, 2 * k))
-    zt = z.reshape(n, k, 2).transpose(1, 0, 2).reshape(k, 2 * n)  # row i: (A ⊗ I₂)⁻¹ c_i
+    z = _banded.cho_solve(chol, cd.reshape(k, n, dim).transpose(1, 0, 2).reshape(n, dim * k))
+    zt = z.reshape(n, k, dim).transpose(1, 0, 2).reshape(k, dim * n)  # row i: (A ⊗ I_d)⁻¹ c_i
     mu = np.linalg.solve(cd @ zt.T, cd @ v0 - c_rhs)
     return v0 - zt.T @ mu
 
@@ -366,6 +378,7 @@ class _Search:
         self.smoother = _Smoother(curve, ends)
         rep0 = analyze(curve)
         self.inflections0 = rep0.n_inflections
+        self.torsion0 = rep0.n_torsion_sign_changes  # None for a planar curve
         self.key0 = (len(rep0.curvature_extrema_s), float(rep0.curvature_variation_energy))
         self.trials: list[tuple[float, float]] = []
         self.feasible: list[tuple[int, float, BSpline]] = []  # (round, log10 λ, curve) within δ
@@ -448,7 +461,9 @@ class _Search:
             ranked += sorted((f for f in self.feasible if f[0] == r), key=lambda f: -f[1])[:_CANDIDATES]
         for _, lg, cand in ranked:
             rep = analyze(cand)
-            if rep.n_inflections > self.inflections0:  # no inflection added (the one rule)
+            if rep.n_inflections > self.inflections0:  # no inflection (3D: zero of kappa) added (the one rule)
+                continue
+            if self.torsion0 is not None and rep.n_torsion_sign_changes > self.torsion0:  # no torsion sign change added
                 continue
             key = (len(rep.curvature_extrema_s), float(rep.curvature_variation_energy))
             if not (key < self.key0 and (best is None or key < best[0])):

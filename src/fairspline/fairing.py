@@ -68,7 +68,7 @@ from .analysis import deviation, deviation_limit
 from .bspline import BSpline
 from .errors import InvalidInputError
 from .geometry import default_radius_limit
-from .targets import Target
+from .targets import SpaceTarget, Target
 
 __all__ = [
     "fair",
@@ -85,7 +85,7 @@ __all__ = [
     "measured_deviation",
 ]
 
-ENDS = ("fixed-control-points", "G0", "G1", "G2")
+ENDS = ("fixed-control-points", "G0", "G1", "G2", "G3")
 #: The end condition when none is given: the end points stay (the paper's fixed end control
 #: points let the ends and the perimeter drift with floating knots).
 DEFAULT_ENDS = "G0"
@@ -320,23 +320,30 @@ class _Options:
     multilevel: bool = True
 
 
-def _check_ends(ends: Any) -> str:
-    if isinstance(ends, str) and ends.upper() in ("G0", "G1", "G2"):
-        ends = ends.upper()  # the CLI spells them g0, g1, g2
-    return _validate.as_choice(ends, "ends", ENDS)
+def _check_ends(ends: Any, dimension: int = 2) -> str:
+    if isinstance(ends, str) and ends.upper() in ("G0", "G1", "G2", "G3"):
+        ends = ends.upper()  # the CLI spells them g0, g1, g2, g3
+    ends = _validate.as_choice(ends, "ends", ENDS)
+    if ends == "G3" and dimension != 3:
+        raise InvalidInputError(f"ends must be one of 'fixed-control-points', 'G0', 'G1', 'G2' for a planar curve "
+                                f"(G3 adds the torsion of a space curve); got 'G3'")
+    return ends
 
 
 def _check_options(curve: BSpline, target: Any, callback: Any, **options: Any) -> _Options:
     """Refuse bad input with a message naming the rule; the options normalized."""
-    _validate.check_curve(curve, planar="", min_degree=3, degree_reason=" (curvature must vary continuously)")
+    _validate.check_curve(curve, min_degree=3, degree_reason=" (curvature must vary continuously)")
     if not curve.size() > 0:
         raise InvalidInputError("curve must have control points that are not all equal; got a single point")
-    if target is not None and not isinstance(target, Target):
+    if target is not None and not isinstance(target, (Target, SpaceTarget)):
         what = repr(target) if isinstance(target, str) else type(target).__name__
-        raise InvalidInputError(f"target must be a fairspline.targets.Target, 'auto' or None; got {what}")
+        raise InvalidInputError(f"target must be a fairspline.targets.Target, 'auto' or None (or a targets.SpaceTarget for a space curve); got {what}")
+    if curve.dimension == 2 and (isinstance(target, SpaceTarget) or (isinstance(target, Target) and target.space == "torsion")):
+        raise InvalidInputError("target must be a curvature or radius target for a planar curve "
+                                "(torsion targets are for space curves, dimension 3); got a torsion target")
     samples, limit, tolerance = options["samples"], options["radius_limit"], options["tolerance"]
     checked = _Options(
-        ends=_check_ends(options["ends"]),
+        ends=_check_ends(options["ends"], curve.dimension),
         samples=default_samples(curve) if samples is None else _validate.as_samples(samples),
         max_iterations=_validate.as_int(options["max_iterations"], "max_iterations", minimum=0),
         radius_limit=default_radius_limit(curve) if limit is None else _validate.as_positive_float(limit, "radius_limit"),
@@ -362,7 +369,7 @@ def _check_no_cusp(curve: BSpline) -> None:
     u = np.linspace(0.0, 1.0, 33)
     t = (bp[:-1, None] + np.diff(bp)[:, None] * u[None, :]).ravel()
     d1 = curve._evaluate(t, 1)
-    speed = np.hypot(d1[:, 0], d1[:, 1])
+    speed = np.hypot(d1[:, 0], d1[:, 1]) if d1.shape[1] == 2 else np.linalg.norm(d1, axis=1)
     if not speed.min() > 1e-10 * speed.max():
         raise InvalidInputError(
             f"curve must have non-zero speed |R'(t)| everywhere (curvature is undefined at a cusp); "
@@ -595,6 +602,8 @@ def _fair_auto(curve: BSpline, opts: _Options, points: np.ndarray | None, callba
         return callback(IterationInfo(trial, nan, nan, nan, 10.0**log_lambda, status="searching"))
 
     found = fair_within(curve, tol, ends=opts.ends, points=points, callback=progress, max_rounds=opts.max_iterations)
+    if curve.dimension == 3:
+        return _auto_space_report(found, curve, opts, points)
     # the distribution the fairest curve has is the target it meets exactly: report the input's
     # distance from it, and keep it so that it can be applied to other curves
     prof = profile(found.curve, opts.samples, radius_limit=opts.radius_limit)
@@ -606,6 +615,106 @@ def _fair_auto(curve: BSpline, opts: _Options, points: np.ndarray | None, callba
                                      after.max_relative_error, found.smoothing, status=found.status)]
     return _finish(run, curve, target, opts, points, history=history, verdict=(found.status, found.reason),
                    deviation=found.deviation, automatic=True)
+
+
+# ---------------------------------------------------------------------- space curves
+def _auto_space_report(found: Any, curve: BSpline, opts: _Options, points: np.ndarray | None) -> FairingResult:
+    """Automatic fairing of a space curve reported as a FairingResult: the target is the
+    curvature and torsion the fairest curve has (the torsion interpolated where undefined)."""
+    from ._fair_space import SpaceProblem, run_space
+    from .space import space_profile
+    from .targets import from_samples
+
+    prof = space_profile(found.curve, opts.samples, radius_limit=opts.radius_limit)
+    ok = np.isfinite(prof.tau)
+    tau = np.interp(prof.s_bar, prof.s_bar[ok], prof.tau[ok]) if ok.any() else np.zeros_like(prof.s_bar)
+    target = SpaceTarget(from_samples(prof.s_bar, curvature=prof.kappa), from_samples(prof.s_bar, torsion=tau))
+    after = SpaceProblem(found.curve, target, opts.samples, opts.radius_limit, opts.ends, opts.resample)
+    state, hist_after, _ = run_space(after, max_iterations=0, ftol=opts.ftol, gtol=opts.gtol, callback=None)
+    before = SpaceProblem(curve, target, opts.samples, opts.radius_limit, opts.ends, opts.resample)
+    _, hist_before, _ = run_space(before, max_iterations=0, ftol=opts.ftol, gtol=opts.gtol, callback=None)
+    a = hist_after[0]
+    history = [hist_before[0], (len(found.trials), a[1], a[2], a[3], found.smoothing)]
+    result = _space_result(after, state, history, (found.status, found.reason), curve, target, opts, points,
+                           deviation=found.deviation, automatic=True)
+    return replace(result, history=(result.history[0], replace(result.history[1], status=found.status)))
+
+
+def _as_space_target(target: Any) -> SpaceTarget:
+    """A curvature target alone leaves the torsion free; a torsion target alone, the curvature."""
+    if isinstance(target, SpaceTarget):
+        return target
+    return SpaceTarget(None, target) if target.space == "torsion" else SpaceTarget(target, None)
+
+
+def _space_info(entry: tuple, status: str = "running") -> IterationInfo:
+    it, cost, rms, worst, damping = entry
+    return IterationInfo(it, cost, rms, worst, damping, status=status)
+
+
+def _space_result(prob: Any, state: Any, history: list, verdict: tuple[str, str], curve: BSpline, target: Any,
+                  opts: _Options, points: np.ndarray | None, *, deviation: float | None = None,
+                  automatic: bool = False) -> FairingResult:
+    """The FairingResult of a space-curve run (:mod:`fairspline._fair_space`)."""
+    hist = [_space_info(e) for e in history]
+    status, reason = verdict if automatic else _honest(verdict, hist[-1].rms_relative_error, opts)
+    disp = state.cp - curve.control_points
+    result = FairingResult(
+        curve=BSpline(prob.knots, state.cp, prob.p), status=status, iterations=hist[-1].iteration, history=tuple(hist),
+        cost=hist[-1].cost, rms_relative_error=hist[-1].rms_relative_error, max_relative_error=hist[-1].max_relative_error,
+        s_bar=prob.s_bar.copy(), relative_errors=prob.errors(state), original=curve,
+        max_control_point_displacement=float(np.max(np.linalg.norm(disp, axis=1))), ends=opts.ends, target=target,
+        reason=reason, tolerance=opts.tolerance, automatic=automatic, points=points,
+    )
+    if deviation is not None:
+        result._cache["deviation"] = deviation
+    return result
+
+
+def _fair_space_curve(curve: BSpline, target: SpaceTarget, opts: _Options, points: np.ndarray | None,
+                      callback: Any) -> FairingResult:
+    """:func:`fair` on a space curve toward a curvature and torsion target (within a tolerance:
+    the change scaled back, then continued with every control point within the slack)."""
+    from ._fair_space import SpaceProblem, run_space
+
+    prob = SpaceProblem(curve, target, opts.samples, opts.radius_limit, opts.ends, opts.resample)
+
+    def report(entry: tuple) -> Any:
+        return None if callback is None else callback(_space_info(entry))
+
+    state, history, verdict = run_space(prob, max_iterations=opts.max_iterations, ftol=opts.ftol, gtol=opts.gtol,
+                                        callback=report)
+    if opts.tolerance is None:
+        return _space_result(prob, state, history, verdict, curve, target, opts, points)
+    limit = deviation_limit(opts.tolerance)
+    dev_first = measured_deviation(BSpline(prob.knots, state.cp, prob.p), curve, points)
+    if dev_first <= limit:
+        return _space_result(prob, state, history, verdict, curve, target, opts, points, deviation=dev_first)
+    q0, q1 = curve.control_points, state.cp
+    lo, dev_lo = 0.0, 0.0
+    hi = 1.0
+    for _ in range(_BLEND_STEPS):
+        mid = 0.5 * (lo + hi)
+        dev = measured_deviation(curve.with_control_points(q0 + mid * (q1 - q0)), curve, points)
+        if dev <= limit:
+            lo, dev_lo = mid, dev
+        else:
+            hi = mid
+    start = curve.with_control_points(q0 + lo * (q1 - q0))
+    rest = max(opts.max_iterations - (len(history) - 1), 0)
+    second = SpaceProblem(start, target, opts.samples, opts.radius_limit, opts.ends, opts.resample)
+    state2, history2, verdict2 = run_space(second, max_iterations=rest, ftol=opts.ftol, gtol=opts.gtol, callback=report,
+                                           hull=(start.control_points, (limit - dev_lo) * _SLACK_SAFETY))
+    final_dev = measured_deviation(BSpline(prob.knots, state2.cp, prob.p), curve, points)
+    used = len(history) - 1
+    hist = history[:1] + [(used + e[0], *e[1:]) for e in history2]
+    status, reason = verdict2
+    if status != "cancelled" and not (math.isfinite(hist[-1][2]) and hist[-1][2] <= opts.target_rtol):
+        status = "constrained"
+        reason = (f"tolerance: the unconstrained result moved {dev_first:.6g} (more than tolerance = {opts.tolerance:.6g}); "
+                  f"the change was scaled back to {lo:.3g} of it and faired within the remaining slack "
+                  f"({verdict2[1]}), ending at a deviation of {final_dev:.6g}")
+    return _space_result(second, state2, hist, (status, reason), curve, target, opts, points, deviation=final_dev)
 
 
 def fair(
@@ -736,6 +845,8 @@ def fair(
         if opts.tolerance is None:
             raise InvalidInputError("tolerance must be given for automatic fairing (no target); got none")
         return _fair_auto(curve, opts, pts, callback)
+    if curve.dimension == 3:
+        return _fair_space_curve(curve, _as_space_target(target), opts, pts, callback)
     assert isinstance(target, Target)
     first = _run(curve, target, opts, callback, hull_slack=None)
     if opts.tolerance is None:

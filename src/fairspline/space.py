@@ -174,6 +174,14 @@ def _perpendicular(tangent: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v)
 
 
+def normal_pair(tangent: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors perpendicular to ``tangent`` (any length) and to each other, right-handed
+    with it: the end conditions of the fairing and the automatic fairing state G1 and G2 by them."""
+    t = np.asarray(tangent, dtype=float) / np.linalg.norm(tangent)
+    n1 = _perpendicular(t)
+    return n1, np.cross(t, n1)
+
+
 def _double_reflection(x: np.ndarray, tan: np.ndarray, r0: np.ndarray) -> np.ndarray:
     """Reference vectors of the rotation-minimizing frame at the points x with unit tangents
     ``tan``, from r0 at the first (Wang, Jüttler, Zheng and Liu 2008, Algorithm 1)."""

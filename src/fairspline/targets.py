@@ -468,12 +468,17 @@ def from_samples(s: Any, radius: Any = None, *, curvature: Any = None, torsion: 
     radius : array_like, shape (k,), optional
         Signed radii (curve units) at ``s``: a radius-space target.
     curvature : array_like, shape (k,), optional
-        Signed curvatures (1 / curve units) at ``s``: a curvature-space target.  Give exactly
-        one of ``radius`` and ``curvature``.
+        Signed curvatures (1 / curve units) at ``s``: a curvature-space target.
+    torsion : array_like, shape (k,), optional
+        Torsions (1 / curve units) at ``s``: a torsion target for a space curve.  Give exactly
+        one of ``radius``, ``curvature`` and ``torsion``.
     """
-    if (radius is None) == (curvature is None):
-        raise InvalidInputError("radius or curvature must be given, exactly one of them; got "
-                                + ("both" if radius is not None else "neither"))
+    given = sum(v is not None for v in (radius, curvature, torsion))
+    if given != 1:
+        raise InvalidInputError("radius, curvature or torsion must be given, exactly one of them; got "
+                                + ("more than one" if given else "none"))
+    if torsion is not None:
+        return Target("samples", "torsion", s_bar=s, values=torsion)
     if radius is not None:
         return Target("samples", "radius", s_bar=s, values=radius)
     return Target("samples", "curvature", s_bar=s, values=curvature)
@@ -915,7 +920,9 @@ class SpaceTarget:
         object.__setattr__(self, "torsion_weight", w)
         object.__setattr__(self, "note", str(self.note))
 
+    #: The document's ``kind``, and what ``FairingResult.to_dict`` reports as the target's space.
     kind = "space"
+    space = "space"
 
     def __repr__(self) -> str:
         return f"<SpaceTarget curvature={self.curvature_target!r}, torsion={self.torsion_target!r}, torsion_weight={self.torsion_weight:g}>"
