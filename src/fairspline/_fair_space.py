@@ -17,7 +17,8 @@ residuals at m stations equally spaced in arc length (re-placed on every evaluat
 
 Derivatives at fixed parameters (a, b, c = R', R'', R''', X = a x b, B_j^(k) the basis):
 
-* d kappa / d q_j = (B''_j (X x a) - B'_j (X x b)) / (|X| |a|**3) - 3 kappa B'_j a / |a|**2;
+* d kappa / d q_j = (B''_j (X x a) - B'_j (X x b)) / (|X| |a|**3) - 3 kappa B'_j a / |a|**2
+  (kappa has a kink where X = 0: where kappa counts as zero, the first term is taken as 0);
 * d det / d q_j = B'_j (b x c) - B''_j (a x c) + B'''_j X, and
   d(kappa**2 tau) / d q_j = (d det / d q_j) / |a|**6 - 6 kappa**2 tau B'_j a / |a|**2;
 * d kappa**2 / d q_j = 2 (B''_j (X x a) - B'_j (X x b)) / |a|**6 - 6 kappa**2 B'_j a / |a|**2.
@@ -85,6 +86,7 @@ class SpaceProblem:
         from .autofair import _periodic_size
 
         self.curve = curve
+        self.kzero = kappa_zero(curve)
         self.knots, self.p, self.n = np.asarray(curve.knots), curve.degree, curve.n_control_points
         self.m, self.limit, self.ends, self.resample = m, limit, ends, resample
         self.target = target
@@ -111,7 +113,6 @@ class SpaceProblem:
         self.periodic = _periodic_size(curve) is not None
         self.rows = self._constraint_rows(curve)
         self.tangent_checks = self._tangent_checks(curve)
-        self.kzero = kappa_zero(curve)
 
     # ------------------------------------------------------------------ constraints
     def _basis_row(self, t: float, order: int) -> np.ndarray:
@@ -249,8 +250,10 @@ class SpaceProblem:
         kappa = s.kappa[:, None, None]
         out = []
         if self.kappa_hat is not None:
-            tiny = np.finfo(float).tiny
-            dk = 0.5 * dx2 / (np.maximum(nx, tiny) * sp2 * np.sqrt(sp2)) - 3.0 * kappa * b1 * aa / sp2
+            # |X| has a kink at X = 0, and where kappa counts as zero the direction of X is
+            # rounding: there the derivative taken is 0 (a subgradient), never a division by it
+            live = (s.kappa > self.kzero)[:, None, None]
+            dk = np.where(live, 0.5 * dx2 / (np.where(live, nx, 1.0) * sp2 * np.sqrt(sp2)), 0.0) - 3.0 * kappa * b1 * aa / sp2
             out.append(self.w[:, None, None] * dk)
         if self.tau_hat is not None:
             ddet = b1 * np.cross(b, c)[:, None, :] - b2 * np.cross(a, c)[:, None, :] + b3 * x[:, None, :]
