@@ -298,3 +298,40 @@ def test_summary_figure_of_a_space_curve_without_graphs():
     fig = figure_summary(helix(), comb="curvature", distribution=None, samples=31, title="helix")
     assert sorted(panels(fig)) == ["3d", "xy", "xz", "yz"]
     assert fig.get_suptitle() == "helix"
+
+
+@pytest.mark.parametrize("which", ["helix", "planar", "torsion"])
+def test_space_and_torsion_targets_draw_their_parts(which):
+    from fairspline import targets
+
+    target = {"helix": targets.helix(R, 2 * np.pi * C), "planar": targets.planar(),
+              "torsion": targets.polynomial([0.05, 0.1], quantity="torsion")}[which]
+    fig = Figure()
+    top = plot_distribution(helix(), target=target, ax=fig, samples=41)
+    (bottom,) = [a for a in fig.axes if a is not top]
+    upper = {ln.get_label(): ln for ln in top.get_lines()}
+    lower = {ln.get_label(): ln for ln in bottom.get_lines()}
+    x = lower["target τ"].get_xdata()
+    expected_tau = {"helix": np.full(41, C / (R**2 + C**2)), "planar": np.zeros(41), "torsion": 0.05 + 0.1 * x / x[-1]}
+    assert np.allclose(lower["target τ"].get_ydata(), expected_tau[which], atol=1e-12)
+    if which == "helix":
+        assert np.allclose(upper["target κ"].get_ydata(), R / (R**2 + C**2))
+    else:  # the curvature is left free: no curvature target is drawn
+        assert "target κ" not in upper
+
+
+def test_cli_overlays_a_space_target_file(tmp_path, capsys, monkeypatch):
+    from fairspline import plot, targets
+    from fairspline.io import write_curve
+
+    figures = []
+    real = plot.figure_summary
+    monkeypatch.setattr(plot, "figure_summary", lambda *a, **k: figures.append(real(*a, **k)) or figures[-1])
+    path, tpath = tmp_path / "helix.json", tmp_path / "target.json"
+    write_curve(helix(), path)
+    tpath.write_text(__import__("json").dumps(targets.helix(R, 2 * np.pi * C).to_dict()))
+    code, _, err = run(capsys, "plot", path, "--target", tpath, "--samples", "21", "--dpi", "20", "-o", tmp_path / "t.png")
+    assert code == 0, err
+    labels = {ln.get_label(): ln for ax in figures[-1].axes for ln in ax.get_lines()}
+    assert np.allclose(labels["target τ"].get_ydata(), C / (R**2 + C**2))  # the target implies the graphs
+    assert np.allclose(labels["target κ"].get_ydata(), R / (R**2 + C**2))
