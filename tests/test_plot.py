@@ -162,6 +162,7 @@ def test_summary_figure_file_is_a_real_picture(tmp_path):
     save_figure(fig, path)
     img = imread(path)
     assert img.shape[0] > 300 and img.shape[1] > 800
+    assert len(fig.axes) == 3  # the curve, the curvature graph and its radius twin
     # not blank: a good share of non-white pixels, and the comb colour (orange) is present
     rgb = img[..., :3]
     assert np.mean(np.any(rgb < 0.9, axis=2)) > 0.02

@@ -7,6 +7,7 @@ matplotlib.use("Agg")
 
 import numpy as np
 import pytest
+from cli_helpers import one_line_error, run
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 from matplotlib.image import imread
@@ -15,8 +16,6 @@ from mpl_toolkits.mplot3d.art3d import Line3DCollection
 import fairspline as fs
 from fairspline import BSpline, InvalidInputError
 from fairspline.plot import COMB_FRACTION, SPACE_CLIP, figure_summary, plot_curve, plot_distribution
-
-from cli_helpers import one_line_error, run
 
 COMB, TORSION = "#d55e00", "#009e73"
 R, C = 2.0, 0.5  # helix radius and pitch / 2 pi: kappa = R / (R² + C²), tau = C / (R² + C²)

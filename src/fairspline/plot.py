@@ -16,7 +16,18 @@ counter-clockwise) and signed curvature kappa:
 - first-derivative display (Figs. 7-8): R' turned by 90 degrees to the outside (away from the
   centre of curvature, like the comb; to the right where kappa = 0), length ``scale * |R'|``.
 
-All stations are equally spaced in arc length (:func:`fairspline.geometry.profile`).
+For a space curve with the Frenet frame T, N (towards the centre of curvature), B = T x N,
+unsigned curvature kappa and signed torsion tau (:func:`fairspline.space.space_profile`):
+
+- curvature comb: from R outward along -N, length ``scale * kappa``;
+- radius plot: from R inward along N, length ``radius_scale * rho`` (capped);
+- torsion comb: from R along B, tip ``R + torsion_scale * tau * B`` (negative torsion points
+  along -B); none where tau is undefined (kappa counts as zero), a cross marks the station;
+- drawn in a 3D view and in the top (x, y), front (x, z) and side (y, z) projections.
+
+All stations are equally spaced in arc length (:func:`fairspline.geometry.profile`).  Every
+comb's automatic scale is set by the bulk of its values (:func:`auto_comb_scale`), and
+tooth clipping (``clip``) is one rule for all of them.
 """
 
 from __future__ import annotations
@@ -34,6 +45,8 @@ from .geometry import ArcLength, curvature, default_radius_limit, profile, radiu
 
 __all__ = [
     "COMB_FRACTION",
+    "SPACE_CLIP",
+    "SYMLOG_FACTOR",
     "plot_curve",
     "plot_distribution",
     "figure_summary",
@@ -768,7 +781,7 @@ def _collection(seg: np.ndarray, **kw: Any) -> Any:
     """A LineCollection of planar segments, a Line3DCollection of space ones."""
     mcoll = _mpl()
     if seg.shape[-1] == 3:
-        from mpl_toolkits.mplot3d.art3d import Line3DCollection
+        from mpl_toolkits.mplot3d.art3d import Line3DCollection  # type: ignore[import-untyped]
 
         return Line3DCollection(seg, **kw)
     return mcoll.LineCollection(seg, **kw)
@@ -798,11 +811,12 @@ def _draw_teeth(ax: Any, teeth: _Teeth, dims: list[int]) -> None:
 
 def _space_axes(ax: Any) -> tuple[Any, list[Any], Any]:
     """(3D view, projections, figure for the shared legend) for a space curve's figure."""
-    mpl = _mpl()  # noqa: F841 - matplotlib is there
+    _mpl()
     from matplotlib.figure import FigureBase
 
     if getattr(ax, "name", "") == "3d":
         return ax, [], None
+    fig: Any
     if ax is None:
         import matplotlib.pyplot as plt
 
@@ -1064,7 +1078,10 @@ def figure_summary(
         distribution = _validate.as_choice(distribution, "distribution", ("curvature", "radius", "both"))
     if _validate.check_curve(curve).dimension == 3:
         fig = Figure(figsize=(17, 9.5) if distribution is not None else (11, 9.5), layout="constrained")
-        left, right = fig.subfigures(1, 2, width_ratios=[1.65, 1]) if distribution is not None else (fig, None)
+        left: Any = fig
+        right: Any = None
+        if distribution is not None:
+            left, right = fig.subfigures(1, 2, width_ratios=[1.65, 1])  # type: ignore[misc]
         plot_curve(curve, left, comb=comb, points=points, gradients=gradients, derivative=derivative,
                    radius_limit=radius_limit, units=units, original=original, samples=samples, scale=scale,
                    radius_scale=radius_scale, knots=knots, clip=clip, torsion_scale=torsion_scale)
@@ -1074,6 +1091,7 @@ def figure_summary(
         if title:
             fig.suptitle(title, fontsize="x-large")
         return fig
+    if distribution is not None:
         fig = Figure(figsize=(13, 5.2), layout="constrained")
         ax1, ax2 = fig.subplots(1, 2, width_ratios=[1.1, 1])
     else:
