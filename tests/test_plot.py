@@ -326,3 +326,19 @@ def test_cli_plot_samples_scale_no_knots_and_clip(tmp_path, monkeypatch, capsys)
     capsys.readouterr()
     assert main(["plot", str(path), "--samples", "1", "-o", str(tmp_path / "c.png")]) == 2
     assert "--samples must" in capsys.readouterr().err
+
+
+def test_airfoil_curvature_graph_is_symmetric_log_and_a_smooth_one_linear():
+    curve = airfoil_curve()
+    ax = plot_distribution(curve, "curvature", ax=Figure().subplots(), knots=False)
+    k = np.abs(ax.get_lines()[0].get_ydata())
+    med = np.median(k)
+    assert k.max() > 100 * med  # the leading edge
+    assert ax.get_yscale() == "symlog"
+    assert ax.yaxis.get_transform().linthresh == 10.0 ** np.ceil(np.log10(3 * med))
+    lo, hi = ax.get_ylim()
+    y = ax.get_lines()[0].get_ydata()
+    assert lo <= y.min() and hi >= y.max()  # the spike in view
+    # the radius graph and a curve without a spike stay linear
+    assert plot_distribution(curve, "radius", ax=Figure().subplots()).get_yscale() == "linear"
+    assert plot_distribution(ccw_arc(), "curvature", ax=Figure().subplots()).get_yscale() == "linear"

@@ -107,6 +107,20 @@ def test_helix_combs_lie_along_the_normal_and_the_signed_binormal(c):
     assert "knots R(tᵢ)" in labels
 
 
+def test_radius_plot_of_a_space_curve_reaches_the_centres_of_curvature():
+    curve = helix()
+    view = plot_curve(curve, Figure(), comb="radius", samples=31, radius_scale=1.0, radius_limit=1e6, torsion=False)
+    rad = teeth(view, "#0072b2")
+    t = station_params(curve, 31)
+    _, N, _, kappa, _ = frenet(curve, t)
+    # kappa = 0 at the natural ends: the radius there is capped, drawn pale
+    assert len(rad) == 29 and len(teeth(view, "#9cc3de")) == 2
+    inner = slice(1, -1)
+    assert np.allclose(rad[:, 1], curve.evaluate(t)[inner] + N[inner] / kappa[inner, None], atol=1e-6)
+    colours = {matplotlib.colors.to_hex(c.get_colors()[0]) for c in view.collections}
+    assert TORSION not in colours and COMB not in colours  # torsion=False, comb="radius"
+
+
 def test_projections_draw_the_projected_3d_data_at_equal_aspect():
     curve = helix()
     fig = Figure()

@@ -630,10 +630,14 @@ def plot_distribution(
 ) -> Any:
     """Curvature and/or radius of curvature against the perimeter (Figs. 1b, 9c, 9d, 14).
 
+    A curvature graph (``kind="curvature"``) whose peak is :data:`SYMLOG_FACTOR` times its
+    median or more (an airfoil's leading edge) gets a symmetric-log axis, linear up to the
+    power of ten at or above 3 times the median; a radius graph's range is fitted to its bulk.
+
     For a space curve (SPEC §7) two graphs are stacked on one arc length: the curvature (or
     radius, or both) above, the torsion tau(s) below, with its sign, a gap and a cross at each
-    station where it is undefined (kappa counts as zero).  A curvature or torsion graph whose
-    peak is :data:`SYMLOG_FACTOR` times its median or more gets a symmetric-log axis.
+    station where it is undefined (kappa counts as zero); the torsion graph follows the same
+    symmetric-log rule.
 
     Parameters
     ----------
@@ -694,7 +698,7 @@ def plot_distribution(
     for k, a in zip(kinds, axes):
         h, data = _draw_graph(a, curve, k, samples, limit, target, original, knots, label, units)
         handles += h
-        _robust_ylim(a, data, robust=(k == "radius"))
+        _graph_range(a, data, robust=(k == "radius"), spiky=(kind == "curvature"))
     ax.axhline(0.0, color="#cccccc", lw=0.6, zorder=0)
     ax.set_xlabel(f"arc length s{_in(units)}")
     ax.set_xlim(0.0, max(ArcLength(curve).total, ArcLength(original).total if original is not None else 0.0))
