@@ -279,19 +279,28 @@ def test_a_3d_axes_alone_gets_the_3d_view_only():
     assert len(fig.axes) == 1 and ax.get_legend() is not None
 
 
-def test_cli_plots_a_space_curve(tmp_path, capsys):
+def test_cli_plots_a_space_curve_with_a_space_target_file(tmp_path, capsys, monkeypatch):
+    from fairspline import plot, targets
     from fairspline.io import write_curve
 
-    path = tmp_path / "helix.json"
+    figures = []
+    real = plot.figure_summary
+    monkeypatch.setattr(plot, "figure_summary", lambda *a, **k: figures.append(real(*a, **k)) or figures[-1])
+    path, tpath = tmp_path / "helix.json", tmp_path / "target.json"
     write_curve(helix(), path)
-    code, _, err = run(capsys, "plot", path, "--samples", "21", "--dpi", "40", "-o", tmp_path / "h.png")
+    tpath.write_text(__import__("json").dumps(targets.helix(R, 2 * np.pi * C).to_dict()))
+    code, _, err = run(capsys, "plot", path, "--target", tpath, "--samples", "21", "--dpi", "30", "-o", tmp_path / "h.png")
     assert code == 0, err
     img = imread(tmp_path / "h.png")
-    assert img.shape[:2] == (int(9.5 * 40), 11 * 40)  # the 3D view and the three projections
+    assert img.shape[:2] == (int(9.5 * 30), 17 * 30)  # the 3D view, the projections and the graphs' column
     rgb = img[..., :3]
     assert np.mean(np.any(rgb < 0.9, axis=2)) > 0.03  # not blank
     orange = (rgb[..., 0] > 0.75) & (rgb[..., 2] < 0.15) & (rgb[..., 1] > 0.25) & (rgb[..., 1] < 0.5)
-    assert np.mean(orange) > 0.001  # the curvature comb (#d55e00) is there
+    assert np.mean(orange) > 0.001  # the curvature comb and graph (#d55e00) are there
+    # the target file implies the graphs, and both of its parts are drawn
+    lines = {ln.get_label(): ln for ax in figures[-1].axes for ln in ax.get_lines()}
+    assert np.allclose(lines["target τ"].get_ydata(), C / (R**2 + C**2))
+    assert np.allclose(lines["target κ"].get_ydata(), R / (R**2 + C**2))
 
 
 def test_cli_torsion_scale_and_bad_input_for_a_space_curve(tmp_path, capsys):
@@ -331,20 +340,3 @@ def test_space_and_torsion_targets_draw_their_parts(which):
         assert np.allclose(upper["target κ"].get_ydata(), R / (R**2 + C**2))
     else:  # the curvature is left free: no curvature target is drawn
         assert "target κ" not in upper
-
-
-def test_cli_overlays_a_space_target_file(tmp_path, capsys, monkeypatch):
-    from fairspline import plot, targets
-    from fairspline.io import write_curve
-
-    figures = []
-    real = plot.figure_summary
-    monkeypatch.setattr(plot, "figure_summary", lambda *a, **k: figures.append(real(*a, **k)) or figures[-1])
-    path, tpath = tmp_path / "helix.json", tmp_path / "target.json"
-    write_curve(helix(), path)
-    tpath.write_text(__import__("json").dumps(targets.helix(R, 2 * np.pi * C).to_dict()))
-    code, _, err = run(capsys, "plot", path, "--target", tpath, "--samples", "21", "--dpi", "20", "-o", tmp_path / "t.png")
-    assert code == 0, err
-    labels = {ln.get_label(): ln for ax in figures[-1].axes for ln in ax.get_lines()}
-    assert np.allclose(labels["target τ"].get_ydata(), C / (R**2 + C**2))  # the target implies the graphs
-    assert np.allclose(labels["target κ"].get_ydata(), R / (R**2 + C**2))
