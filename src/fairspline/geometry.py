@@ -437,13 +437,18 @@ class CurvatureProfile:
         Parameter, arc length and normalized arc length s / perimeter of each station.
     points, tangents, normals : ndarray, shape (m, d)
         Curve points, unit tangents, and unit normals (2D: tangent turned counter-clockwise;
-        3D: towards the centre of curvature, zero where straight).
+        3D: towards the centre of curvature, zero where the curvature counts as zero,
+        :data:`fairspline.space.TORSION_KAPPA_RTOL`).
     kappa, radius : ndarray, shape (m,)
         Curvature (signed in 2D) and radius capped at ``radius_limit`` (Eq. 10).
     speed : ndarray, shape (m,)
         |R'(t)|, for the first-derivative display (Figs. 7–8).
     perimeter, radius_limit : float
     knot_t, knot_s, knot_points : the breakpoints, their arc lengths and positions.
+    tau, binormals : ndarray or None
+        Space curves only (None in 2D): the torsion at each station (NaN where undefined,
+        :func:`fairspline.torsion`) and the unit binormal tangent x normal (zero where straight).
+        :func:`fairspline.space_profile` adds their rates.
     """
 
     t: np.ndarray
@@ -460,6 +465,8 @@ class CurvatureProfile:
     knot_t: np.ndarray
     knot_s: np.ndarray
     knot_points: np.ndarray
+    tau: np.ndarray | None = None
+    binormals: np.ndarray | None = None
 
     @property
     def capped(self) -> np.ndarray:
@@ -546,6 +553,19 @@ def profile(
         s *= L / (samples - 1)
         s[-1] = L
         s_bar = s / L if L > 0 else s
+    tau = binormals = None
+    if curve.dimension == 3 and curve.degree >= 3:
+        from .space import kappa_zero, parts_from_derivatives, torsion_from_parts
+
+        d = curve._derivatives(t, 3, 1)
+        kk, k2tau = parts_from_derivatives(d[0], d[1], d[2])
+        tau = torsion_from_parts(kk, k2tau, kappa_zero(curve))
+        # where kappa counts as zero the normal's direction is rounding: no direction there
+        straight = ~(kk > kappa_zero(curve))
+        if straight.any():
+            normals = normals.copy()
+            normals[straight] = 0.0
+        binormals = np.cross(tangents, normals)
     return CurvatureProfile(
         t=t,
         s=s,
@@ -561,6 +581,8 @@ def profile(
         knot_t=knot_t,
         knot_s=knot_s,
         knot_points=knot_points,
+        tau=tau,
+        binormals=binormals,
     )
 
 

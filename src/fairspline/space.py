@@ -355,16 +355,11 @@ def space_profile(curve: BSpline, samples: int = 201, *, radius_limit: float | N
     d1, d2, d3 = d[0], d[1], d[2]
     d4 = d[3] if curve.degree >= 4 else np.zeros_like(d1)
     kappa, k2tau = parts_from_derivatives(d1, d2, d3)
-    zero = kappa_zero(curve)
-    tau = torsion_from_parts(kappa, k2tau, zero)
-    defined = kappa > zero
+    defined = kappa > kappa_zero(curve)
     dk, dt = rates_from_derivatives(d1, d2, d3, d4, ~defined)
-    binormal = np.zeros_like(d1)
-    binormal[defined] = _unit(np.cross(d1, d2)[defined])
-    normal = np.cross(binormal, prof.tangents)
     return SpaceProfile(
-        t=t, s=prof.s, s_bar=prof.s_bar, points=prof.points, tangents=prof.tangents, normals=normal,
-        binormals=binormal, kappa=prof.kappa, radius=prof.radius, tau=tau, kappa2_tau=k2tau,
+        t=t, s=prof.s, s_bar=prof.s_bar, points=prof.points, tangents=prof.tangents, normals=prof.normals,
+        binormals=prof.binormals, kappa=prof.kappa, radius=prof.radius, tau=prof.tau, kappa2_tau=k2tau,
         dkappa_ds=dk, dtau_ds=dt, tau_defined=defined, perimeter=prof.perimeter,
         radius_limit=prof.radius_limit, knot_t=prof.knot_t, knot_s=prof.knot_s, knot_points=prof.knot_points,
     )
