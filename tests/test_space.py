@@ -7,7 +7,7 @@ import pytest
 import scipy.interpolate
 
 import fairspline as fs
-from fairspline import _backend, space
+from fairspline import _backend, analysis, space
 from fairspline.errors import InvalidInputError
 
 
@@ -101,3 +101,76 @@ def test_space_functions_refuse_planar_curves() -> None:
         fs.torsion(c, 1.0)
     with pytest.raises(InvalidInputError, match="kind must be one of"):
         fs.frames(helix(1, 1, 10), 1.0, "bishop")
+
+
+def test_interpolated_helix_curvature_and_torsion_converge_at_fourth_order() -> None:
+    # away from the natural ends (their boundary layer decays with the points), kappa and tau of
+    # the chord-length quintic interpolant converge like h^4
+    r, c = 2.0, 0.5
+    kappa, tau = r / (r * r + c * c), c / (r * r + c * c)
+    errors = []
+    for m in (50, 100, 200):
+        prof = fs.space_profile(helix(r, c, m), 1001)
+        mid = (prof.s_bar >= 0.3) & (prof.s_bar <= 0.7)
+        errors.append((np.max(np.abs(prof.kappa[mid] - kappa)) / kappa, np.max(np.abs(prof.tau[mid] - tau)) / tau))
+    e = np.array(errors)
+    order = np.log2(e[:-1] / e[1:])
+    assert np.all((order > 3.7) & (order < 4.6)), order
+    assert e[-1, 0] < 1e-7 and e[-1, 1] < 1e-6
+
+
+def test_analyze_a_space_curve_reports_torsion_planarity_and_its_undefined_places() -> None:
+    r, c = 2.0, 0.5
+    h = helix(r, c, 120)
+    a = fs.analyze(h)
+    assert a.dimension == 3 and a.n_inflections == 0
+    # natural ends: kappa = 0 there, so tau is undefined at both ends (intervals of length 0)
+    np.testing.assert_allclose(a.torsion_undefined_s[[0, -1]].ravel(), [0, 0, a.perimeter, a.perimeter], atol=1e-9 * a.perimeter)
+    # the only sign changes are in the natural ends' boundary layer (tau -> its own limit there)
+    assert np.all(np.minimum(a.torsion_sign_changes_s, a.perimeter - a.torsion_sign_changes_s) < 1e-3 * a.perimeter)
+    tau = c / (r * r + c * c)
+    length = 4 * np.pi * np.hypot(r, c)
+    assert a.perimeter == pytest.approx(length, rel=1e-5)  # natural ends: 2.5e-6 short
+    assert a.torsion_energy == pytest.approx(tau**2 * length, rel=2e-2)  # the ends' boundary layer
+    # a helix is far from planar: its best-fit plane is its axis plane, the distance about r
+    assert 0.9 * r < a.planarity < 1.5 * r
+    d = a.to_dict()
+    assert d["dimension"] == 3 and d["max_abs_torsion"] == a.max_abs_torsion and len(d["torsion_undefined_s"]) == len(a.torsion_undefined_s)
+
+
+def test_a_planar_curve_in_a_tilted_plane_analyses_as_in_the_plane() -> None:
+    x = np.linspace(-1, 1, 31)
+    flat = np.c_[x, np.sin(3 * x)]
+    rot = np.linalg.qr(np.random.default_rng(1).normal(size=(3, 3)))[0]
+    c2 = fs.interpolate(flat).curve
+    c3 = fs.interpolate(np.c_[flat, np.zeros_like(x)] @ rot.T).curve
+    a2, a3 = fs.analyze(c2), fs.analyze(c3)
+    assert (a3.n_curvature_extrema, a3.n_inflections) == (a2.n_curvature_extrema, a2.n_inflections) == (2, 1)
+    np.testing.assert_allclose(a3.inflections_s, a2.inflections_s, rtol=1e-9)
+    assert a3.curvature_variation_energy == pytest.approx(a2.curvature_variation_energy, rel=1e-9)
+    assert a3.planarity < 1e-14 * c3.size() and a3.n_torsion_sign_changes == 0
+    assert a3.max_curvature == pytest.approx(max(abs(a2.min_curvature), a2.max_curvature), rel=1e-9)
+
+
+def test_log_torsion_graph_of_a_log_aesthetic_space_curve_has_its_slope() -> None:
+    # kappa and tau of a log-aesthetic space curve: rho^alpha and mu^beta linear in s (integrated exactly)
+    from scipy.integrate import solve_ivp
+
+    alpha, beta, length = 1.0, 2.0, 6.0
+    rho = lambda s: (1.0 + 0.5 * s) ** (1 / alpha)  # noqa: E731
+    mu = lambda s: (4.0 + 3.0 * s) ** (1 / beta)  # noqa: E731
+
+    def frenet(s: float, y: np.ndarray) -> np.ndarray:
+        t, n, b = y[3:6], y[6:9], y[9:12]
+        k, w = 1 / rho(s), 1 / mu(s)
+        return np.r_[t, k * n, -k * t + w * b, -w * n]
+
+    s = np.linspace(0.0, length, 161)
+    sol = solve_ivp(frenet, (0, length), np.r_[0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1], t_eval=s, rtol=1e-12, atol=1e-12)
+    pts = sol.y[:3].T
+    ends = {0: sol.y[3:6, 0] * (s[1] - s[0]), -1: sol.y[3:6, -1] * (s[1] - s[0])}
+    curve = fs.interpolate(pts, gradients=ends).curve
+    log_mu, _, b, _ = analysis.log_torsion_graph(curve, samples=301)
+    assert log_mu.size > 200
+    assert b == pytest.approx(beta, rel=2e-3)
+    assert analysis.log_curvature_graph is not None

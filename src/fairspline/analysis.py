@@ -24,7 +24,7 @@ from .bspline import BSpline
 from .errors import InvalidInputError
 from .geometry import ArcLength, default_radius_limit, profile
 
-__all__ = ["Analysis", "analyze", "log_curvature_graph", "log_torsion_graph", "log_aesthetic_line", "deviation", "point_distances", "is_closed", "DEFAULT_SAMPLES_PER_SPAN", "DEVIATION_MARGIN", "deviation_limit", "INFLECTION_RTOL"]
+__all__ = ["Analysis", "analyze", "log_curvature_graph", "log_torsion_graph", "log_aesthetic_line", "deviation", "point_distances", "is_closed", "DEFAULT_SAMPLES_PER_SPAN", "DEVIATION_MARGIN", "deviation_limit", "INFLECTION_RTOL", "TORSION_DET_RTOL"]
 
 #: A tolerance on :func:`deviation` is kept as (1 - DEVIATION_MARGIN) x the tolerance: the
 #: sampled measure (Newton-refined closest points of a few samples per knot span) can miss the
@@ -369,7 +369,7 @@ def _plane_distances(curve: BSpline, per_span: int) -> tuple[np.ndarray, np.ndar
 
 def _analyze_space(curve: BSpline, limit: float, samples: int) -> "Analysis":
     """:func:`analyze` on a space curve (unsigned curvature, torsion, planarity)."""
-    from .space import TORSION_KAPPA_RTOL, kappa_zero, parts_from_derivatives, torsion_from_parts
+    from .space import kappa_zero, parts_from_derivatives, torsion_from_parts
 
     table = ArcLength(curve)
     size = max(curve.size(), np.finfo(float).tiny)
@@ -409,9 +409,14 @@ def _analyze_space(curve: BSpline, limit: float, samples: int) -> "Analysis":
         k, kt = parts_from_derivatives(d[0], d[1], d[2])
         return torsion_from_parts(k, kt, kzero)
 
-    # torsion sign changes: of kappa^2 tau, zero where |tau| would be below TORSION_KAPPA_RTOL / size
-    f = k2tau(t)
-    f = np.where(np.abs(f) <= TORSION_KAPPA_RTOL / size * np.maximum(kappa, kzero) ** 2, 0.0, f)
+    # torsion sign changes: of kappa^2 tau = det(R', R'', R'3) / |R'|^6, which counts as zero where
+    # the determinant is within its rounding, TORSION_DET_RTOL |R'| max |R''| max |R'3| (a planar
+    # curve in a tilted plane: R'' and R'3 out of the plane by the control points' rounding)
+    d = curve._derivatives(t, 3, 1)
+    f = parts_from_derivatives(d[0], d[1], d[2])[1]
+    norms = np.linalg.norm(d, axis=2)
+    noise = TORSION_DET_RTOL * norms[1].max() * norms[2].max() / norms[0] ** 5
+    f = np.where(np.abs(f) <= noise, 0.0, f)
     sign_changes = roots(curve, t, f, k2tau, 0.0)
     tau = tau_of(t)
     defined = np.isfinite(tau)
@@ -457,6 +462,11 @@ def _analyze_space(curve: BSpline, limit: float, samples: int) -> "Analysis":
         torsion_undefined_s=und_s,
     )
 
+
+#: The torsion of a space curve counts as zero (no sign) where |det(R', R'', R'3)| is at most
+#: this times |R'| max |R''| max |R'3| (the maxima over the curve): the rounding of R'' and R'3
+#: out of the osculating plane, which a planar curve in a tilted plane shows.
+TORSION_DET_RTOL = 1e-12
 
 #: Stations of the logarithmic curvature graph where |drho/ds| (dimensionless) is below this
 #: are left out: at a curvature extremum ds/d(log rho) is infinite.
