@@ -45,8 +45,7 @@ A space curve (3D) is drawn in a 3D view and its top, front and side projections
 curvature comb outward along the principal normal, the torsion comb along the binormal (its
 sign kept: negative torsion points along -B; crosses where the torsion is undefined), teeth
 beyond 1.5 x the automatic length clipped; --distribution adds curvature over torsion against
-arc length:
-  fairspline plot helix.json --distribution -o helix.png"""
+arc length (a space curve comes from 'fairspline interpolate' on x,y,z points)."""
 
     @staticmethod
     def add_arguments(p: argparse.ArgumentParser) -> None:
