@@ -609,8 +609,8 @@ def test_space_profile_is_the_same_on_both(make):
         close(getattr(pr, name), getattr(pn, name), rtol=FRAME_TOL)
 
 
-def test_space_frame_refuses_a_planar_form():
+def test_space_rates_refuses_a_planar_form():
     c = fs.BSpline.uniform(np.c_[np.arange(7.0), np.arange(7.0) ** 2])
     form = core.TaylorForm(c.knots, c.control_points, c.degree)
-    with pytest.raises(ValueError, match="must have dimension 3 for space_frame .*; got dimension 2"):
-        form.space_frame(np.array([1.0]), 1e-6)
+    with pytest.raises(ValueError, match="must have dimension 3 for space_rates .*; got dimension 2"):
+        form.space_rates(np.array([1.0]), 1e-6)

@@ -175,6 +175,14 @@ def _perpendicular(tangent: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v)
 
 
+def normal_pair(tangent: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors perpendicular to ``tangent`` (any length) and to each other, right-handed
+    with it: the end conditions of the fairing and the automatic fairing state G1 and G2 by them."""
+    t = np.asarray(tangent, dtype=float) / np.linalg.norm(tangent)
+    n1 = _perpendicular(t)
+    return n1, np.cross(t, n1)
+
+
 def _double_reflection(x: np.ndarray, tan: np.ndarray, r0: np.ndarray) -> np.ndarray:
     """Reference vectors of the rotation-minimizing frame at the points x with unit tangents
     ``tan``, from r0 at the first (Wang, Jüttler, Zheng and Liu 2008, Algorithm 1)."""
@@ -346,23 +354,20 @@ def space_profile(curve: BSpline, samples: int = 201, *, radius_limit: float | N
     t = prof.t
     zero = kappa_zero(curve)
     form = curve._pp() if _backend.RUST else None
-    if form is not None and hasattr(form, "space_frame"):
+    if form is not None and hasattr(form, "space_rates"):
         # the compiled core: the same formulas in one pass, no derivative arrays
-        kappa, k2tau, dk, dt, binormal, normal = form.space_frame(t, zero)
+        kappa, k2tau, dk, dt = form.space_rates(t, zero)
+        defined = kappa > zero
     else:
         d = curve._derivatives(t, 4, 1)
         d1, d2, d3 = d[0], d[1], d[2]
         d4 = d[3] if curve.degree >= 4 else np.zeros_like(d1)
         kappa, k2tau = parts_from_derivatives(d1, d2, d3)
-        dk, dt = rates_from_derivatives(d1, d2, d3, d4, ~(kappa > zero))
-        binormal = np.zeros_like(d1)
-        binormal[kappa > zero] = _unit(np.cross(d1, d2)[kappa > zero])
-        normal = np.cross(binormal, prof.tangents)
-    tau = torsion_from_parts(kappa, k2tau, zero)
-    defined = kappa > zero
+        defined = kappa > zero
+        dk, dt = rates_from_derivatives(d1, d2, d3, d4, ~defined)
     return SpaceProfile(
-        t=t, s=prof.s, s_bar=prof.s_bar, points=prof.points, tangents=prof.tangents, normals=normal,
-        binormals=binormal, kappa=prof.kappa, radius=prof.radius, tau=tau, kappa2_tau=k2tau,
+        t=t, s=prof.s, s_bar=prof.s_bar, points=prof.points, tangents=prof.tangents, normals=prof.normals,
+        binormals=prof.binormals, kappa=prof.kappa, radius=prof.radius, tau=prof.tau, kappa2_tau=k2tau,
         dkappa_ds=dk, dtau_ds=dt, tau_defined=defined, perimeter=prof.perimeter,
         radius_limit=prof.radius_limit, knot_t=prof.knot_t, knot_s=prof.knot_s, knot_points=prof.knot_points,
     )

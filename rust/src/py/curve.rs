@@ -11,14 +11,12 @@ use pyo3::prelude::*;
 /// Two arrays of one length, one value per parameter each.
 type Columns<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 
-/// The columns of [`TaylorForm::space_frame`]: four per parameter, then two (m, 3).
+/// The columns of [`TaylorForm::space_rates`], one value per parameter each.
 type SpaceColumns<'py> = (
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
     Bound<'py, PyArray1<f64>>,
-    Bound<'py, PyArray2<f64>>,
-    Bound<'py, PyArray2<f64>>,
 );
 
 /// The Taylor form of one curve, built once and evaluated many times.
@@ -163,10 +161,10 @@ impl TaylorForm {
         Ok((kap, k2t))
     }
 
-    /// (kappa, kappa^2 tau, dkappa/ds, dtau/ds, binormal, normal) of a space curve at t, the
-    /// rates NaN and the binormal zero where kappa <= `zero` (`space.space_profile`'s columns).
+    /// (kappa, kappa^2 tau, dkappa/ds, dtau/ds) of a space curve at t, the rates NaN where
+    /// kappa <= `zero` (the columns `space.space_profile` adds to the profile).
     #[pyo3(signature = (t, zero, lo=f64::NEG_INFINITY, hi=f64::INFINITY))]
-    fn space_frame<'py>(
+    fn space_rates<'py>(
         &self,
         py: Python<'py>,
         t: PyReadonlyArray1<'py, f64>,
@@ -176,25 +174,22 @@ impl TaylorForm {
     ) -> PyResult<SpaceColumns<'py>> {
         if self.inner.dim != 3 {
             return Err(PyValueError::new_err(format!(
-                "the Taylor form must have dimension 3 for space_frame (a space curve); got dimension {}",
+                "the Taylor form must have dimension 3 for space_rates (a space curve); got dimension {}",
                 self.inner.dim
             )));
         }
         let tt = f64s(&t, "t")?;
         let m = tt.len();
         let (mut k, mut q, mut dk, mut dt) = (vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m]);
-        let (mut b, mut n) = (vec![0.0; 3 * m], vec![0.0; 3 * m]);
         py.allow_threads(|| {
             self.inner
-                .space_frame(tt, zero, lo, hi, [&mut k, &mut q, &mut dk, &mut dt, &mut b, &mut n])
+                .space_rates(tt, zero, lo, hi, [&mut k, &mut q, &mut dk, &mut dt])
         });
         Ok((
             PyArray1::from_vec(py, k),
             PyArray1::from_vec(py, q),
             PyArray1::from_vec(py, dk),
             PyArray1::from_vec(py, dt),
-            PyArray1::from_vec(py, b).reshape([m, 3])?,
-            PyArray1::from_vec(py, n).reshape([m, 3])?,
         ))
     }
 
