@@ -463,7 +463,8 @@ class _Search:
             rep = analyze(cand)
             if rep.n_inflections > self.inflections0:  # no inflection (3D: zero of kappa) added (the one rule)
                 continue
-            if self.torsion0 is not None and rep.n_torsion_sign_changes > self.torsion0:  # no torsion sign change added
+            changes = rep.n_torsion_sign_changes
+            if self.torsion0 is not None and changes is not None and changes > self.torsion0:  # no torsion sign change added
                 continue
             key = (len(rep.curvature_extrema_s), float(rep.curvature_variation_energy))
             if not (key < self.key0 and (best is None or key < best[0])):

@@ -325,8 +325,8 @@ def _check_ends(ends: Any, dimension: int = 2) -> str:
         ends = ends.upper()  # the CLI spells them g0, g1, g2, g3
     ends = _validate.as_choice(ends, "ends", ENDS)
     if ends == "G3" and dimension != 3:
-        raise InvalidInputError(f"ends must be one of 'fixed-control-points', 'G0', 'G1', 'G2' for a planar curve "
-                                f"(G3 adds the torsion of a space curve); got 'G3'")
+        raise InvalidInputError("ends must be one of 'fixed-control-points', 'G0', 'G1', 'G2' for a planar curve "
+                                "(G3 adds the torsion of a space curve); got 'G3'")
     return ends
 
 

@@ -350,6 +350,7 @@ def space_profile(curve: BSpline, samples: int = 201, *, radius_limit: float | N
     spaced in arc length on a space curve (the 3D counterpart of :func:`fairspline.profile`)."""
     curve = _check_space(curve)
     prof = profile(curve, samples, radius_limit=radius_limit)
+    assert prof.tau is not None and prof.binormals is not None  # a space curve's profile has them
     t = prof.t
     d = curve._derivatives(t, 4, 1)
     d1, d2, d3 = d[0], d[1], d[2]

@@ -962,7 +962,7 @@ class SpaceTarget:
             raise FormatError("target must be a JSON object of kind 'space'", field="kind")
         if d.get("format") != TARGET_FORMAT:
             raise FormatError(f"format must be {TARGET_FORMAT!r}; got {d.get('format')!r}", field="format")
-        parts = []
+        parts: list[Target | None] = []
         for key in ("curvature", "torsion"):
             doc = d.get(key)
             if doc is None:
