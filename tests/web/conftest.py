@@ -12,9 +12,13 @@ from pathlib import Path
 import pytest
 
 CHROMIUM = os.environ.get("FAIRSPLINE_CHROMIUM", "/usr/bin/chromium")
+# WebGL (the 3D view of space curves) runs on SwiftShader, Chromium's software renderer, through
+# ANGLE: named explicitly, since Chromium is retiring the automatic fallback to it.
 CHROMIUM_ARGS = [
     "--no-sandbox",
     "--disable-gpu",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
     "--disable-quic",
     "--no-first-run",
     "--disable-background-networking",

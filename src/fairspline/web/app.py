@@ -8,7 +8,8 @@ Every endpoint takes and returns JSON described by the pydantic models of
 ``GET  /api/example``     the bundled design the page opens with
 ``POST /api/interpolate`` §3.1: natural ends, or given points plus gradients (four: determined)
 ``POST /api/fit``         §3.2: every point with a gradient (under-, exactly or over-determined)
-``POST /api/analyze``     curvature profile at equal arc-length stations + fairness figures
+``POST /api/analyze``     curvature profile at equal arc-length stations + fairness figures; for a
+                          space curve also torsion and the Frenet normals and binormals
 ``POST /api/lcg``         logarithmic curvature graph, its fitted slope alpha (+ a log-aesthetic target's line)
 ``POST /api/target``      a radius-of-curvature target (§4) sampled, with its error on a curve
 ``POST /api/fair``        shape modification (Eqs. 17–20), or with no target the fairest curve
@@ -64,6 +65,7 @@ from ..generation import fit as fit_curve
 from ..generation import interpolate as interpolate_curve
 from ..geometry import ArcLength, profile
 from ..io.json_ import target_to_dict
+from ..space import space_profile
 from .convert import (
     SafeJSONResponse,
     curve_document,
@@ -457,14 +459,37 @@ def _profile_dict(curve: BSpline, samples: int, radius_limit: float | None) -> d
     p = profile(curve, samples, radius_limit=radius_limit)
     names = ("s", "s_bar", "t", "points", "normals", "kappa", "radius", "speed", "perimeter", "radius_limit",
              "knot_s", "knot_points", "capped")
-    return {name: getattr(p, name) for name in names}
+    out = {name: getattr(p, name) for name in names}
+    out["dimension"] = curve.dimension
+    if curve.dimension == 3:
+        # the same stations (space_profile samples through profile): torsion and the Frenet frame,
+        # undefined (null) where kappa counts as zero
+        sp = space_profile(curve, samples, radius_limit=radius_limit)
+        undefined = ~sp.tau_defined
+        normals, binormals = sp.normals.copy(), sp.binormals.copy()
+        normals[undefined] = np.nan
+        binormals[undefined] = np.nan
+        out.update(normals=normals, binormals=binormals, tau=sp.tau)
+    return out
 
 
-@api.post("/api/analyze", response_model=AnalyzeResponse, summary="Curvature profile at equal arc-length stations and fairness figures")
+def _analysis(curve: BSpline) -> tuple[dict | None, str | None]:
+    """fs.analyze's figures, or (space curves only) None and the library's reason it has none."""
+    try:
+        return analyze_curve(curve).to_dict(), None
+    except InvalidInputError as exc:
+        if curve.dimension == 2:
+            raise
+        return None, first_line(exc)
+
+
+@api.post("/api/analyze", response_model=AnalyzeResponse,
+          summary="Curvature (and, for a space curve, torsion) profile at equal arc-length stations and fairness figures")
 def analyze(req: AnalyzeRequest) -> SafeJSONResponse:
     curve = curve_from_model(req.curve)
     profile_out = _profile_dict(curve, req.samples, req.radius_limit)
-    return SafeJSONResponse({"profile": profile_out, "analysis": analyze_curve(curve).to_dict()})
+    figures, why = _analysis(curve) if req.analysis else (None, None)
+    return SafeJSONResponse({"profile": profile_out, "analysis": figures, "analysis_error": why})
 
 
 @api.post("/api/lcg", response_model=LcgResponse, summary="Logarithmic curvature graph: log rho against log(ds / d(log rho)), slope alpha")

@@ -126,8 +126,6 @@ def _json_kind(data: bytes, name: str) -> tuple[str, Any]:
 def _points_answer(path: Path) -> dict:
     ps = read_points(path)
     grads = None if ps.gradients is None else [None if g is None else np.asarray(g).tolist() for g in ps.gradients]
-    if ps.points.shape[1] != 2:
-        raise InvalidInputError(f"points must be planar for the editor; got dimension {ps.points.shape[1]}")
     return {"kind": "points", "points": ps.points, "gradients": grads, "closed": ps.closed}
 
 
@@ -192,6 +190,4 @@ def import_bytes(filename: str, data: bytes) -> dict:
     finally:
         if isolated:
             _cad_reads.release()
-    if curve.dimension != 2:
-        raise InvalidInputError(f"curve must be planar for the editor; got dimension {curve.dimension}")
     return {"kind": "curve", "curve": curve_document(curve)}

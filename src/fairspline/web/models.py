@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, Strict, StrictBool
+from pydantic import BaseModel, ConfigDict, Field, Strict, StrictBool, field_validator
 from pydantic.json_schema import JsonDict, JsonValue
 
 __all__ = [
@@ -44,13 +44,25 @@ MAX_COORDINATE = 1e9
 Bool = StrictBool
 Finite = Annotated[float, Strict(), Field(allow_inf_nan=False, ge=-1e12, le=1e12)]
 Coordinate = Annotated[float, Strict(), Field(allow_inf_nan=False, ge=-MAX_COORDINATE, le=MAX_COORDINATE)]
-Vec2 = Annotated[list[Coordinate], Field(min_length=2, max_length=2, description="[x, y], |x|, |y| <= 1e9")]
+#: A point or vector of a planar or a space curve; the points of one request share one dimension.
+Vec = Annotated[list[Coordinate], Field(min_length=2, max_length=3, description="[x, y] or [x, y, z], each |.| <= 1e9")]
 OptFloat = float | None  # non-finite numbers are written as null
 Parametrization = Literal["uniform", "chord", "centripetal"]
 
 
 class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid")
+
+
+def one_dimension(name: str, vectors: list[list[float]] | None) -> list[list[float]] | None:
+    """``vectors`` when they all have the length of the first (2 or 3), else ValueError
+    (pydantic's 422 naming ``name``): a curve is planar or spatial, never both."""
+    if vectors:
+        dim = len(vectors[0])
+        for i, v in enumerate(vectors):
+            if len(v) != dim:
+                raise ValueError(f"{name} must all have the dimension of the first ({dim}); got {len(v)} at index {i}")
+    return vectors
 
 
 # ---------------------------------------------------------------------- requests
@@ -67,7 +79,7 @@ EXAMPLE_POINTS: list[JsonValue] = [[0.0, 0.0], [1.0, 0.8], [2.0, 1.1], [3.0, 0.9
 
 
 class CurveDoc(_Model):
-    """A ``fairspline.curve`` document (SPEC.md §8), planar."""
+    """A ``fairspline.curve`` document (SPEC.md §8), planar or a space curve."""
 
     model_config = ConfigDict(extra="forbid", populate_by_name=True, json_schema_extra={"examples": [EXAMPLE_CURVE]})
     format: Literal["fairspline.curve"] = "fairspline.curve"
@@ -78,26 +90,32 @@ class CurveDoc(_Model):
         description="n + degree + 1 non-decreasing values (n control points) with a domain of positive length "
         "(spans >= 1e-20); breaking this rule, which JSON Schema cannot express, is a 400",
     )
-    control_points: list[Vec2] = Field(
+    control_points: list[Vec] = Field(
         ..., min_length=2, max_length=MAX_CONTROL_POINTS,
-        description="n >= degree + 1 points [x, y]; fewer is a 400 (a rule JSON Schema cannot express)",
+        description="n >= degree + 1 points, all [x, y] (planar) or all [x, y, z] (a space curve); fewer is a 400 "
+        "(a rule JSON Schema cannot express)",
     )
     closed: Bool = False
     meta: dict[str, Any] = Field(default_factory=dict)
+
+    @field_validator("control_points")
+    @classmethod
+    def _one_dimension(cls, v: list[list[float]]) -> list[list[float]]:
+        return one_dimension("control_points", v)
 
 
 class GradientIn(_Model):
     """A gradient dR/dt given at point ``index`` (used exactly as given)."""
 
     index: int = Field(..., ge=0)
-    vector: Vec2
+    vector: Vec = Field(..., description="of the points' dimension")
 
 
 class InterpolateRequest(_Model):
     """Paper §3.1: a quintic through the given points."""
 
     model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [{"points": EXAMPLE_POINTS}]})
-    points: list[Vec2] = Field(..., min_length=2, max_length=MAX_POINTS)
+    points: list[Vec] = Field(..., min_length=2, max_length=MAX_POINTS, description="all [x, y] or all [x, y, z]")
     method: Literal["natural", "gradients"] = Field(
         "natural", description="natural: R'' = R'''' = 0 at both ends (Eqs. 12–14); gradients: Eq. (15) at the given indices"
     )
@@ -105,33 +123,49 @@ class InterpolateRequest(_Model):
     parametrization: Parametrization = "uniform"
     closed: Bool = Field(False, description="a periodic curve; it needs >= 3 points (fewer is a 400)")
 
+    @field_validator("points")
+    @classmethod
+    def _one_dimension(cls, v: list[list[float]]) -> list[list[float]]:
+        return one_dimension("points", v)
+
 
 class FitRequest(_Model):
     """Paper §3.2: every point has a gradient; 2m equations, m + 4 unknowns."""
 
     model_config = ConfigDict(extra="forbid", json_schema_extra={
         "examples": [{"points": EXAMPLE_POINTS, "gradients": [[1.0, 0.8], [1.0, 0.5], [1.0, 0.0], [1.0, -0.4], [1.0, -0.5], [1.0, -0.3]]}]})
-    points: list[Vec2] = Field(..., min_length=2, max_length=MAX_POINTS)
-    gradients: list[Vec2] = Field(..., min_length=1, max_length=MAX_POINTS, description="one per point (else a 400)")
+    points: list[Vec] = Field(..., min_length=2, max_length=MAX_POINTS, description="all [x, y] or all [x, y, z]")
+    gradients: list[Vec] = Field(..., min_length=1, max_length=MAX_POINTS, description="one per point (else a 400)")
     parametrization: Parametrization = "uniform"
+
+    @field_validator("points")
+    @classmethod
+    def _one_dimension(cls, v: list[list[float]]) -> list[list[float]]:
+        return one_dimension("points", v)
 
 
 class GradientsRequest(_Model):
     """Estimated gradients dR/dt at every given point, as :func:`fairspline.estimate_gradients`."""
 
     model_config = ConfigDict(extra="forbid", json_schema_extra={"examples": [{"points": EXAMPLE_POINTS}]})
-    points: list[Vec2] = Field(..., min_length=2, max_length=MAX_POINTS)
+    points: list[Vec] = Field(..., min_length=2, max_length=MAX_POINTS, description="all [x, y] or all [x, y, z]")
     magnitude: Literal["paper", "bessel", "natural"] = Field(
         "paper", description="paper: one third of the distance between the adjacent given points (§3.1)"
     )
     parametrization: Parametrization = "uniform"
     closed: Bool = Field(False, description="a periodic curve; it needs >= 3 points (fewer is a 400)")
 
+    @field_validator("points")
+    @classmethod
+    def _one_dimension(cls, v: list[list[float]] | None) -> list[list[float]] | None:
+        return one_dimension("points", v)
+
 
 class AnalyzeRequest(_Model):
     curve: CurveDoc
     samples: int = Field(201, ge=2, le=MAX_SAMPLES)
     radius_limit: Finite | None = Field(None, gt=0)
+    analysis: Bool = Field(True, description="false: the profile only (analysis is null)")
 
 
 class LcgRequest(_Model):
@@ -180,13 +214,18 @@ class FairRequest(_Model):
         None, description='a fairspline.target document (as /api/target returns); "auto" or none: automatic fairing (needs tolerance)'
     )
     ends: str | None = Field(None, max_length=40, description="G0 (default: the end points stay), G1, G2 or fixed-control-points (the paper's)")
-    points: list[Vec2] | None = Field(
+    points: list[Vec] | None = Field(
         None, min_length=1, max_length=MAX_POINTS, description="the given points; their distance to the result counts against tolerance"
     )
     tolerance: Finite | None = Field(None, gt=0)
     max_iterations: int = Field(50, ge=1, le=MAX_ITERATIONS)
     samples: int = Field(201, ge=2, le=MAX_SAMPLES)
     stream: Bool = Field(True, description="true: text/event-stream of progress events; false: one JSON answer")
+
+    @field_validator("points")
+    @classmethod
+    def _one_dimension(cls, v: list[list[float]] | None) -> list[list[float]] | None:
+        return one_dimension("points", v)
 
 
 class ExportRequest(_Model):
@@ -252,14 +291,19 @@ class CurveResponse(BaseModel):
 
 
 class ProfileOut(BaseModel):
-    """Stations equally spaced in arc length (fairspline.profile)."""
+    """Stations equally spaced in arc length (fairspline.profile; for a space curve with
+    fairspline.space_profile's torsion and Frenet frame)."""
 
+    dimension: int = Field(2, description="2: a planar curve; 3: a space curve (then tau and binormals are given)")
     s: list[OptFloat]
     s_bar: list[OptFloat]
     t: list[OptFloat]
     points: list[list[OptFloat]]
-    normals: list[list[OptFloat]] = Field(..., description="unit tangent turned counter-clockwise")
-    kappa: list[OptFloat] = Field(..., description="signed curvature, counter-clockwise positive")
+    normals: list[list[OptFloat]] = Field(..., description="planar: the unit tangent turned counter-clockwise; space: the "
+                                          "Frenet principal normal, toward the centre of curvature (null where kappa counts as zero)")
+    binormals: list[list[OptFloat]] | None = Field(None, description="space: the Frenet binormal T x N (null where kappa counts as zero)")
+    kappa: list[OptFloat] = Field(..., description="planar: signed curvature, counter-clockwise positive; space: |R' x R''| / |R'|^3")
+    tau: list[OptFloat] | None = Field(None, description="space: the torsion det(R', R'', R''') / |R' x R''|^2 (null where kappa counts as zero)")
     radius: list[OptFloat] = Field(..., description="signed radius, |radius| capped at radius_limit")
     speed: list[OptFloat] = Field(..., description="|R'(t)|")
     perimeter: float
@@ -272,6 +316,7 @@ class ProfileOut(BaseModel):
 class AnalyzeResponse(BaseModel):
     profile: ProfileOut
     analysis: dict[str, Any] | None = Field(None, description="fairspline.analyze: extrema, inflections, radii, energy")
+    analysis_error: str | None = Field(None, description="a space curve the library cannot analyze (yet): why, and analysis is null")
 
 
 class LcgLine(BaseModel):

@@ -17,15 +17,17 @@ export function makeCurve(doc) {
   // doc: a fairspline.curve document.  Returns a plain object the functions below take.
   const p = doc.degree;
   const knots = Float64Array.from(doc.knots);
-  const n = doc.control_points.length;
-  const cx = new Float64Array(n), cy = new Float64Array(n);
-  doc.control_points.forEach((q, i) => { cx[i] = q[0]; cy[i] = q[1]; });
+  // dim 3: a space curve; evaluate() then gives [x, y, z] (sample() is planar only: the server
+  // samples space curves, with their torsion, fairspline.space_profile)
+  const n = doc.control_points.length, dim = n && doc.control_points[0].length === 3 ? 3 : 2;
+  const cx = new Float64Array(n), cy = new Float64Array(n), cz = new Float64Array(n);
+  doc.control_points.forEach((q, i) => { cx[i] = q[0]; cy[i] = q[1]; cz[i] = dim === 3 ? q[2] : 0; });
   const a = knots[p], b = knots[n];
   const breaks = [];
   for (let i = p; i <= n; i++) {
     if (breaks.length === 0 || knots[i] > breaks[breaks.length - 1]) breaks.push(knots[i]);
   }
-  return { p, knots, n, cx, cy, a, b, breaks, doc };
+  return { p, knots, n, dim, cx, cy, cz, a, b, breaks, doc };
 }
 
 function findSpan(c, t) {
@@ -107,21 +109,22 @@ function basisDerivs(c, k, t, nd) {
 }
 
 export function evaluate(c, t, nd = 2) {
-  // [[x, y], [x', y'], ...] up to derivative order nd (<= 2) at parameter t.
+  // [[x, y], [x', y'], ...] up to derivative order nd (<= 2) at parameter t ([x, y, z], ... in 3D).
   const tt = Math.min(Math.max(t, c.a), c.b);
   const k = findSpan(c, tt);
   const ders = basisDerivs(c, k, tt, Math.min(nd, c.p));
   const out = [];
   for (let d = 0; d <= nd; d++) {
-    let x = 0, y = 0;
+    let x = 0, y = 0, z = 0;
     if (d <= c.p) {
       for (let j = 0; j <= c.p; j++) {
         const w = ders[d][j];
         x += w * c.cx[k - c.p + j];
         y += w * c.cy[k - c.p + j];
+        z += w * c.cz[k - c.p + j];
       }
     }
-    out.push([x, y]);
+    out.push(c.dim === 3 ? [x, y, z] : [x, y]);
   }
   return out;
 }

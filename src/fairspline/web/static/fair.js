@@ -4,9 +4,9 @@
 // (the modified curve coloured by its distance from the original) until the user accepts or
 // reverts.
 import { guiWords, streamEvents } from "/static/api.js";
-import { makeCurve, sample } from "/static/curvemath.js";
 import { pushHistory } from "/static/history.js";
 import { drawReport, scheduleAnalysis, scheduleTargetRefresh, showTargetError } from "/static/panels.js";
+import { curveEntry } from "/static/samples.js";
 import { state } from "/static/state.js";
 import { $, fmt, h, pct, readNumber, setStatus } from "/static/util.js";
 import { drawAll, stationCount } from "/static/view.js";
@@ -113,6 +113,11 @@ async function runFair(body) {
   } catch (e) {
     failure = e.name === "AbortError" ? "cancelled" : e.message;
   }
+  // the modified curve's stations (a space curve's from the server) before the job counts as done
+  let modified = null;
+  if (result) {
+    try { modified = await curveEntry(result.curve, null, stationCount); } catch (e) { failure = e.message; result = null; }
+  }
   state.fairJob = null;
   showRunning(false);
   if (!result) {
@@ -120,8 +125,6 @@ async function runFair(body) {
     showTargetError();
     return;
   }
-  const c = makeCurve(result.curve);
-  const modified = { doc: result.curve, c, report: null, samples: sample(c, stationCount(c)) };
   state.compare = { original, modified, result, tolerance: body.tolerance ?? null };
   state.current = modified;
   // automatic fairing answers with the distribution it met: shown as the target meanwhile

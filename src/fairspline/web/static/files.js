@@ -18,7 +18,7 @@ export function loadDesign(doc) {
   // a glyph's run keeps the glyph open (glyph.js); any other design closes it
   if (!doc.keepGlyph) state.glyph = null;
   design.name = doc.name || "untitled";
-  design.points = doc.points.map((p) => [+p[0], +p[1]]);
+  design.points = doc.points.map((p) => p.map(Number));  // [x, y], or [x, y, z] for a space curve
   design.method = oneOf(doc.method, ["natural", "gradients", "fit"], "natural");
   design.gradIndexSpec = doc.gradIndexSpec || "0, 1, -2, -1";
   design.parametrization = oneOf(doc.parametrization, ["uniform", "chord", "centripetal"], "uniform");

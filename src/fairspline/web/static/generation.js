@@ -3,6 +3,7 @@
 import { api } from "/static/api.js";
 import { makeCurve, sample } from "/static/curvemath.js";
 import { scheduleTargetRefresh } from "/static/panels.js";
+import { curveEntry, isSpace } from "/static/samples.js";
 import { resolvedIndices, state, timing } from "/static/state.js";
 import { setStatus } from "/static/util.js";
 import { drawAll, stationCount } from "/static/view.js";
@@ -24,7 +25,7 @@ function requestBody() {
 export async function regenerate() {
   const { design } = state, g = state.generation;
   if (design.curve) { // an accepted, modified curve is shown as it is
-    showCurve(design.curve, state.current && state.current.report, g.lastEvent);
+    await showCurve(design.curve, state.current && state.current.report, g.lastEvent);
     return;
   }
   // Up to two requests in flight: a drag event need not wait for the previous answer, and
@@ -43,7 +44,7 @@ export async function regenerate() {
     timing("request", performance.now() - t0);
     if (seq > g.applied) {
       g.applied = seq;
-      showCurve(out.curve, out.report, covers);
+      await showCurve(out.curve, out.report, covers);
       // the library's warnings about these points (e.g. uneven spacing for uniform knots)
       const warn = out.warnings && out.warnings.length ? ` · warning: ${out.warnings.join("; ")}` : "";
       setStatus(`${design.points.length} points · ${out.report.system}${warn}`);
@@ -61,8 +62,21 @@ export function showDesignCurve() {
   showCurve(state.design.curve, null, state.generation.lastEvent);
 }
 
-// Make `doc` the current curve; `covers` is the last drag event its request reflects.
+// Make `doc` the current curve; `covers` is the last drag event its request reflects.  A space
+// curve's stations come from the server (samples.js): a promise then; the latest curve wins.
+let spaceShown = 0;
 function showCurve(doc, report, covers) {
+  if (isSpace(doc)) {
+    const seq = ++spaceShown;
+    return curveEntry(doc, report, stationCount).then((entry) => {
+      if (seq !== spaceShown) return;
+      state.current = entry;
+      drawAll();
+      finishMarks(covers);
+      scheduleTargetRefresh();
+    }, (e) => { if (seq === spaceShown) setStatus(e.message, true); });
+  }
+  spaceShown++;  // a planar curve shown after a space one: the space answer is no longer wanted
   const t0 = performance.now();
   const c = makeCurve(doc);
   state.current = { doc, c, report, samples: sample(c, stationCount(c)) };

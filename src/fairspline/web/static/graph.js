@@ -1,5 +1,6 @@
 // fairspline editor: the distribution graph — radius or curvature against arc length, for the
-// current curve, the target and (while comparing) the original curve.
+// current curve, the target and (while comparing) the original curve; for a space curve also the
+// torsion graph tau(s) below it.
 import { state } from "/static/state.js";
 import { graphHandles, interp } from "/static/targetedit.js";
 import { drawLcg } from "/static/lcg.js";
@@ -30,7 +31,7 @@ function valueRange(series, tgt, q, limit) {
 
 // Frame, grid lines and tick labels; round tick values: steps of 1, 2 or 5 x 10^k, about five.
 function drawAxes(g, q, L, lo, hi, map = null) {
-  const { W, H, X, Y } = g;
+  const { W, H, X, Y, svg: gsvg } = g;
   const { l: ml, r: mr, t: mt, b: mb } = MARGIN;
   svgEl("rect", { x: ml, y: mt, width: W - ml - mr, height: H - mt - mb, fill: "#fbfbfd", stroke: "#e5e7eb" }, gsvg);
   const text = (attrs, s) => { svgEl("text", { ...attrs, class: "g-text" }, gsvg).textContent = s; };
@@ -51,16 +52,18 @@ function drawAxes(g, q, L, lo, hi, map = null) {
   }
   text({ x: W - mr - 4, y: mt + 12, "text-anchor": "end" }, `arc length s (perimeter ${fmt(L, 2)})`);
   if (lo < 0 && hi > 0) svgEl("line", { x1: ml, x2: W - mr, y1: Y(0), y2: Y(0), class: "axis" }, gsvg);
-  text({ x: ml + 4, y: mt + 12 }, q === "radius" ? "ρ" : q === "symlog" ? "κ (symmetric log)" : "κ");
+  text({ x: ml + 4, y: mt + 12 }, q === "radius" ? "ρ" : q === "symlog" ? "κ (symmetric log)" : q === "torsion" ? "τ" : "κ");
 }
 
 function drawLine(g, sBarAt, v, cls, n) {
-  let d = "";
+  // a run of undefined values (a space curve's torsion where kappa counts as zero) breaks the line
+  let d = "", gap = true;
   for (let i = 0; i < n; i++) {
-    if (v[i] === null || !Number.isFinite(v[i])) continue;
-    d += (d ? "L" : "M") + g.X(sBarAt(i)).toFixed(1) + " " + g.Y(v[i]).toFixed(1);
+    if (v[i] === null || !Number.isFinite(v[i])) { gap = true; continue; }
+    d += (gap ? "M" : "L") + g.X(sBarAt(i)).toFixed(1) + " " + g.Y(v[i]).toFixed(1);
+    gap = false;
   }
-  svgEl("path", { d, class: `g-line ${cls}`, id: `graph-${cls}` }, gsvg);
+  svgEl("path", { d, class: `g-line ${cls}`, id: `${g.id}-${cls}` }, g.svg);
 }
 
 // Where the curve does not follow the target (with these knots and ends): the gap between the
@@ -82,7 +85,7 @@ function drawReach(g, s, q, map) {
     }
   }
   state.reach = { worst, at };
-  if (d) svgEl("path", { d, class: "g-gap", id: "graph-unreached" }, gsvg);
+  if (d) svgEl("path", { d, class: "g-gap", id: "graph-unreached" }, g.svg);
 }
 
 function drawGraphLegend(tgt) {
@@ -132,7 +135,7 @@ export function drawGraph() {
   if (!current) return;
   const r = gsvg.getBoundingClientRect();
   const q = $("graph-quantity").value;
-  if (q === "lcg") { state.graphGeometry = null; state.reach = null; drawLcg(gsvg, drawGraph); return; }
+  if (q === "lcg") { state.graphGeometry = null; state.reach = null; drawLcg(gsvg, drawGraph); drawTorsionGraph(); return; }
   const map = q === "symlog" ? symlog(current.samples.kappa) : null;
   state.graphMap = map;
   const pick = (s) => (q === "radius" ? s.radius : map ? Array.from(s.kappa, map.f) : s.kappa);
@@ -146,7 +149,7 @@ export function drawGraph() {
   const [lo, hi] = valueRange(series, tgt, q === "symlog" ? "curvature" : q, current.samples.radiusLimit);
   const W = r.width, H = r.height;
   const g = {
-    W, H,
+    W, H, svg: gsvg, id: "graph",
     X: (sb) => MARGIN.l + sb * (W - MARGIN.l - MARGIN.r),
     Y: (v) => MARGIN.t + (hi - Math.max(lo, Math.min(hi, v))) / (hi - lo) * (H - MARGIN.t - MARGIN.b),
   };
@@ -169,6 +172,46 @@ export function drawGraph() {
     const j = Math.min(s.m - 1, Math.max(0, Math.round(sb * (s.m - 1))));
     svgEl("circle", { cx: g.X(sb), cy: g.Y(pick(s)[j]), r: 2.5, class: "g-knot" }, gsvg);
   }
+  drawTorsionGraph();
+}
+
+// A space curve's torsion tau(s) (the library's sign: positive turning like a right-handed
+// helix), with the original while comparing and the target's torsion when it has one.
+function drawTorsionGraph() {
+  const tsvg = $("graph-tau-svg");
+  tsvg.replaceChildren();
+  state.tauGeometry = null;
+  const { current, compare, targetInfo } = state;
+  if (!state.space || !current || current.samples.dim !== 3) return;
+  const r = tsvg.getBoundingClientRect();
+  const series = [];
+  if (compare && compare.original.samples.dim === 3) series.push({ s: compare.original.samples, cls: "original", v: compare.original.samples.tau });
+  series.push({ s: current.samples, cls: "current", v: current.samples.tau });
+  const tgt = targetInfo && targetInfo.torsion && targetInfo.s_bar ? { sBar: targetInfo.s_bar, v: targetInfo.torsion } : null;
+  const [lo, hi] = valueRange(series, tgt, "curvature", Infinity);
+  const W = r.width, H = r.height;
+  const g = {
+    W, H, svg: tsvg, id: "graph-tau",
+    X: (sb) => MARGIN.l + sb * (W - MARGIN.l - MARGIN.r),
+    Y: (v) => MARGIN.t + (hi - Math.max(lo, Math.min(hi, v))) / (hi - lo) * (H - MARGIN.t - MARGIN.b),
+  };
+  state.tauGeometry = { g, lo, hi };
+  const s = current.samples;
+  drawAxes(g, "torsion", s.perimeter, lo, hi);
+  for (const se of series) drawLine(g, (i) => se.s.s[i] / se.s.perimeter, se.v, se.cls, se.s.m);
+  if (tgt) drawLine(g, (i) => tgt.sBar[i], tgt.v, "target", tgt.sBar.length);
+  for (const k of s.knots) {
+    const sb = k.s / s.perimeter;
+    const j = Math.min(s.m - 1, Math.max(0, Math.round(sb * (s.m - 1))));
+    if (Number.isFinite(s.tau[j])) svgEl("circle", { cx: g.X(sb), cy: g.Y(s.tau[j]), r: 2.5, class: "g-knot" }, tsvg);
+  }
+  const undefinedCount = Array.from(s.tau).filter((v) => !Number.isFinite(v)).length;
+  const parts = [swatch("background:var(--accent)"), compare ? "modified" : "curve"];
+  if (tgt) parts.push(swatch("border-color:var(--target)", "dashed"), "target");
+  if (compare) parts.push(swatch("background:var(--orig)"), "original");
+  parts.push(swatch(null, "dot"), "knots");
+  if (undefinedCount) parts.push(`\u00a0 τ undefined (κ ≈ 0) at ${undefinedCount} stations`);
+  $("graph-tau-legend").replaceChildren(...parts);
 }
 
 // The graph's box changes when the panels beside it grow (report rows, legend): redraw then.
@@ -177,5 +220,6 @@ export function watchGraphSize() {
     const r = gsvg.getBoundingClientRect(), key = `${r.width}x${r.height}`;
     if (key !== state.graphBox) { state.graphBox = key; drawGraph(); }
   }).observe(gsvg);
+  new ResizeObserver(() => { if (state.space) drawGraph(); }).observe($("graph-tau-svg"));
   $("graph-quantity").addEventListener("change", drawGraph);
 }

@@ -72,14 +72,15 @@ export function scheduleAnalysis() {
     const seq = ++rq.analysis;
     try {
       const out = await api("/api/analyze", { curve: state.current.doc, samples: 2 });
-      if (seq === rq.analysis) drawAnalysis(out.analysis);
+      if (seq === rq.analysis) drawAnalysis(out.analysis, out.analysis_error);
     } catch (e) { if (seq === rq.analysis) drawAnalysis(null); }
   }, 150);
 }
 
-function drawAnalysis(a) {
+function drawAnalysis(a, why) {
   const t = $("analysis-table");
   t.replaceChildren();
+  if (why) tableRows(t, [["figures", h("span", { id: "analysis-error" }, why)]]);
   if (!a) return;
   tableRows(t, [
     ["curvature extrema", a.n_curvature_extrema],

@@ -39,12 +39,15 @@ export const state = {
   font: null,              // {filename, content (base64), kind, upm, glyphs} of the open font (glyph.js)
   glyph: null,             // {name, info, runs: [{kind, contour, closed, doc, points}], active} of the open glyph
   reach: null,             // {worst, at}: the largest relative curvature gap to the target, where
+  sampling: 0,             // space-curve samples requested from the server and not yet answered
+  space: false,            // the current curve is a space curve: the 3D view and the torsion graph show
+  view3d: null,            // the 3D view (view3d.js): {renderer, camera, controls, ...} once opened
 };
 
 // True when no curve request is in flight or queued and no modification runs.
 export function idle() {
   const g = state.generation;
-  return !g.inflight && !g.pending && !state.fairJob;
+  return !g.inflight && !g.pending && !state.fairJob && !state.sampling && !(state.view3d && state.view3d.loading);
 }
 
 export function timing(kind, ms) {

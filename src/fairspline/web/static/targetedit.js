@@ -6,6 +6,7 @@
 import { streamEvents } from "/static/api.js";
 import { makeCurve, sample } from "/static/curvemath.js";
 import { markFairStale, showResult } from "/static/fair.js";
+import { isSpace, spaceSamples } from "/static/samples.js";
 import { pushHistory } from "/static/history.js";
 import { scheduleAnalysis, showTargetError, syncControls } from "/static/panels.js";
 import { state } from "/static/state.js";
@@ -71,23 +72,28 @@ async function liveFair() {
   run = me;
   state.fairJob = me;
   const marks = state.metrics.graphEdit;
+  let pending = null;
   try {
     await streamEvents("/api/fair", body, me.controller.signal, (kind, payload) => {
       if (run !== me) return;
       if (kind === "start") me.id = payload.job;
-      else if (kind === "result") applyResult(payload, tol);
+      else if (kind === "result") pending = applyResult(payload, tol, me);
       else if (kind === "error") $("fair-log").textContent = payload.detail;
     });
   } catch (e) {
     // cancelled by a newer change, or refused: say so unless a newer run has taken over
     if (run === me && e.name !== "AbortError") $("fair-log").textContent = e.message;
   }
+  await pending;  // a space curve's stations come from the server
   if (run === me) { run = null; state.fairJob = null; marks.push({ kind: "idle", t: performance.now() }); }
 }
 
-function applyResult(r, tol) {
+async function applyResult(r, tol, me) {
   const c = makeCurve(r.curve);
-  const modified = { doc: r.curve, c, report: null, samples: sample(c, stationCount(c)) };
+  const m = stationCount(c);
+  const samples = isSpace(r.curve) ? await spaceSamples(r.curve, m).catch(() => null) : sample(c, m);
+  if (!samples || run !== me) return;
+  const modified = { doc: r.curve, c, report: null, samples };
   const original = state.graphEdit ? state.graphEdit.original : state.current;
   state.compare = { original, modified, result: r, tolerance: tol };
   state.current = modified;

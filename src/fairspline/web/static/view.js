@@ -1,10 +1,13 @@
 // fairspline editor: the curve view — world/screen transform and drawing of the curve, its
 // curvature comb, radius plot, derivative vectors, control polygon, knots, points and handles.
+// A space curve is shown in the 3D view instead (view3d.js), with the torsion graph beside.
 import { sample } from "/static/curvemath.js";
 import { drawGraph } from "/static/graph.js";
 import { drawGlyph, glyphBox } from "/static/glyph.js";
+import { isSpace, spaceSamples } from "/static/samples.js";
 import { gradientList, state } from "/static/state.js";
 import { $, fmt, h, svgEl, swatch } from "/static/util.js";
+import { draw3d, fit3d } from "/static/view3d.js";
 
 export const svg = $("curve-svg");
 // handles show dR/dt / 3, like the inner control points of a cubic Bezier
@@ -37,7 +40,22 @@ export function svgPoint(ev) {
   return [ev.clientX - r.left, ev.clientY - r.top];
 }
 
+// Planar or space: the current curve (or, before it is solved, the design's points) decides
+// which view shows; a space curve's graphs show kappa (not the radius) and tau.
+function applyMode() {
+  const { current, design } = state;
+  const space = current ? isSpace(current.doc) : design.points.length > 0 && design.points[0].length === 3;
+  if (space && !state.space && $("graph-quantity").value === "radius") $("graph-quantity").value = "curvature";
+  state.space = space;
+  document.body.classList.toggle("space", space);
+  svg.hidden = space;
+  $("view3d").hidden = !space;
+  $("tau-view").hidden = !space;
+  return space;
+}
+
 export function fitView() {
+  if (applyMode()) { drawAll(); fit3d(); return; }
   const { current, view } = state;
   const pts = state.design.points.slice();
   if (current) for (let i = 0; i < current.samples.m; i += 4) pts.push([current.samples.x[i], current.samples.y[i]]);
@@ -67,8 +85,8 @@ export function combReference(kappa) {
 
 export function autoScales() {
   // comb: see combReference; radius plot: the 80th percentile radius 9 % of the view's
-  // smaller side at 1x.
-  if (!state.current) return;
+  // smaller side at 1x.  (The 3D view scales its combs itself.)
+  if (!state.current || state.space) return;
   const [w, h] = size();
   const span = Math.min(w, h) / state.view.scale;
   const s = state.current.samples;
@@ -255,6 +273,7 @@ function drawKnots(s) {
 }
 
 export function drawAll() {
+  if (applyMode()) { draw3d(); drawGraph(); drawLegend3d(); return; }
   state.view.size = null;
   size();
   drawGrid();
@@ -345,16 +364,28 @@ function drawLegend() {
   $("curve-legend").replaceChildren(...parts);
 }
 
+function drawLegend3d() {
+  const parts = [swatch("background:var(--curve)"), "curve"];
+  if (shown("show-comb")) parts.push(swatch("background:var(--comb)"), "curvature comb (along −N)");
+  if (shown("show-torsion")) parts.push(swatch("background:var(--radius)"), "torsion comb (along B)");
+  if (state.compare) parts.push(swatch("background:var(--orig)"), "original");
+  if (state.current) parts.push("\u00a0 perimeter ", h("b", {}, fmt(state.current.samples.perimeter, 3)));
+  parts.push("\u00a0 · drag: orbit, right-drag: pan, wheel: zoom");
+  $("curve-legend").replaceChildren(...parts);
+}
+
 // Display controls: toggles, scales and the number of stations redraw the view.
 export function wireView() {
-  for (const id of ["show-comb", "show-radius", "show-knots", "show-deriv", "show-polygon"]) $(id).addEventListener("change", drawAll);
+  for (const id of ["show-comb", "show-torsion", "show-radius", "show-knots", "show-deriv", "show-polygon"]) $(id).addEventListener("change", drawAll);
   for (const [id, out] of [["comb-scale", "comb-scale-out"], ["radius-scale", "radius-scale-out"]]) {
     $(id).addEventListener("input", () => { $(out).textContent = `${Math.pow(10, +$(id).value).toFixed(2)}×`; drawAll(); });
   }
   $("stations").addEventListener("input", () => {
     $("stations-out").textContent = $("stations").value;
     const { current } = state;
-    if (current) { current.samples = sample(current.c, stationCount(current.c)); drawAll(); }
+    if (current && isSpace(current.doc)) {
+      spaceSamples(current.doc, stationCount(current.c)).then((s) => { if (state.current === current) { current.samples = s; drawAll(); } });
+    } else if (current) { current.samples = sample(current.c, stationCount(current.c)); drawAll(); }
   });
   $("btn-fit-view").addEventListener("click", fitView);
   window.addEventListener("resize", () => { state.view.size = null; drawAll(); });
