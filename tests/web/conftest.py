@@ -101,8 +101,7 @@ def browser():
         b.close()
 
 
-@pytest.fixture
-def page(browser, live_server):
+def _editor_page(browser, live_server):
     ctx = browser.new_context(viewport={"width": 1440, "height": 860}, accept_downloads=True)
     pg = ctx.new_page()
     errors: list[str] = []
@@ -114,6 +113,17 @@ def page(browser, live_server):
     yield pg
     ctx.close()
     assert not errors, f"JavaScript errors on the page: {errors}"
+
+
+@pytest.fixture
+def page(browser, live_server):
+    yield from _editor_page(browser, live_server)
+
+
+@pytest.fixture(scope="module")
+def module_page(browser, live_server):
+    """One editor page shared by a module's tests, which run in order on it."""
+    yield from _editor_page(browser, live_server)
 
 
 @pytest.fixture(scope="session")

@@ -460,7 +460,7 @@ def _profile_dict(curve: BSpline, samples: int, radius_limit: float | None) -> d
     names = ("s", "s_bar", "t", "points", "normals", "kappa", "radius", "speed", "perimeter", "radius_limit",
              "knot_s", "knot_points", "capped")
     out = {name: getattr(p, name) for name in names}
-    out["dimension"] = curve.dimension
+    out.update(dimension=curve.dimension, tau=None, binormals=None)
     if curve.dimension == 3:
         # the same stations (space_profile samples through profile): torsion and the Frenet frame,
         # undefined (null) where kappa counts as zero

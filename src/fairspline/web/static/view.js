@@ -45,10 +45,14 @@ export function svgPoint(ev) {
 function applyMode() {
   const { current, design } = state;
   const space = current ? isSpace(current.doc) : design.points.length > 0 && design.points[0].length === 3;
-  if (space && !state.space && $("graph-quantity").value === "radius") $("graph-quantity").value = "curvature";
+  // a space curve's kappa is unsigned and its radius says little more: its graph shows kappa,
+  // and the planar curve after it the quantity chosen before
+  const q = $("graph-quantity");
+  if (space && !state.space) { state.quantityPlanar = q.value; if (q.value === "radius") q.value = "curvature"; }
+  if (!space && state.space && state.quantityPlanar) { q.value = state.quantityPlanar; state.quantityPlanar = null; }
   state.space = space;
   document.body.classList.toggle("space", space);
-  svg.hidden = space;
+  svg.toggleAttribute("hidden", space);  // an SVG element has no .hidden property
   $("view3d").hidden = !space;
   $("tau-view").hidden = !space;
   return space;
