@@ -46,6 +46,11 @@ def test_sdist_carries_docs_examples_tests_license_and_type_marker(sdist):
         "rust/src/lib.rs",
         "src/fairspline/data/logspiral.csv",
         "src/fairspline/web/static/index.html",
+        # the 3D view's three.js, served by the editor itself (no CDN), with its licence
+        "src/fairspline/web/static/vendor/three/three.module.js",
+        "src/fairspline/web/static/vendor/three/three.core.js",
+        "src/fairspline/web/static/vendor/three/OrbitControls.js",
+        "src/fairspline/web/static/vendor/three/LICENSE",
         "docs/conf.py",
         "docs/index.md",
         "docs/design.md",
