@@ -28,7 +28,7 @@ function estimateGradient(i) {
   }
   const a = P[Math.max(0, i - 1)], b = P[Math.min(m - 1, i + 1)];
   const f = i === 0 || i === m - 1 ? 1 : 0.5;
-  return [(b[0] - a[0]) * f, (b[1] - a[1]) * f];
+  return b.map((v, j) => (v - a[j]) * f);  // [dx, dy] or, for a space design, [dx, dy, dz]
 }
 
 // Start the method's gradients from the current curve's derivatives.
@@ -59,8 +59,9 @@ async function paperMagnitudes() {
   const list = design.method === "fit" ? design.points.map((_, i) => i) : idx;
   const store = design.method === "fit" ? design.fitGrads : design.grads;
   list.forEach((i, k) => {
-    const g = store[k], n = Math.hypot(g[0], g[1]) || 1, len = Math.hypot(est[i][0], est[i][1]);
-    store[k] = [(g[0] / n) * len, (g[1] / n) * len];
+    // any dimension: a space design's gradients are [dx, dy, dz]
+    const g = store[k], n = Math.hypot(...g) || 1, len = Math.hypot(...est[i]);
+    store[k] = g.map((v) => (v / n) * len);
   });
   regenerate();
 }
