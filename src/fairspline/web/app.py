@@ -525,9 +525,28 @@ def _family_options(kind: str, params: dict[str, float]) -> dict[str, float]:
     return params
 
 
-def _target_for(req: TargetRequest, curve: BSpline) -> targets.Target:
+def _target_for(req: TargetRequest, curve: BSpline) -> targets.Target | targets.SpaceTarget:
     """The request's target, through :func:`fairspline.targets.from_options` (the CLI's path too):
-    the library holds every rule (windows, what ``space="auto"`` means for each family, zero radii)."""
+    the library holds every rule (windows, what ``space="auto"`` means for each family, zero radii).
+    With a torsion target, the space target of the two (:func:`fairspline.targets.space`)."""
+    curvature = None if req.kind == "none" else _curvature_target_for(req, curve)
+    if req.torsion is None:
+        if curvature is None:
+            raise InvalidInputError("kind must name a target family when no torsion target is given; got 'none'")
+        return curvature
+    if curve.dimension != 3:
+        raise InvalidInputError(f"torsion must be null for a planar curve (its torsion is zero); got a torsion target "
+                                f"for a curve of dimension {curve.dimension}")
+    if isinstance(curvature, targets.SpaceTarget):
+        raise InvalidInputError("torsion must be null when the document is a space target (it has its own torsion); got both")
+    torsion = target_from_document(req.torsion)
+    if not isinstance(torsion, targets.Target) or torsion.space != "torsion":
+        raise InvalidInputError(f"torsion must be a torsion target document (space 'torsion'); got kind "
+                                f"{req.torsion.get('kind')!r} with space {req.torsion.get('space')!r}")
+    return targets.space(curvature=curvature, torsion=torsion, torsion_weight=req.torsion_weight)
+
+
+def _curvature_target_for(req: TargetRequest, curve: BSpline) -> targets.Target | targets.SpaceTarget:
     if req.kind == "document":
         if req.document is None:
             raise InvalidInputError("document must be given for kind 'document'; got none")

@@ -19,7 +19,8 @@ from ..errors import InvalidInputError
 from ..geometry import cap_radius, profile
 from ..io import jsonable
 from ..io.json_ import curve_from_dict, curve_to_dict, target_from_dict
-from ..targets import TARGET_FORMAT, TARGET_VERSION, Target
+from ..space import space_profile
+from ..targets import TARGET_FORMAT, TARGET_VERSION, SpaceTarget, Target
 from .models import CurveDoc
 
 __all__ = [
@@ -75,7 +76,7 @@ def _check_finite_document(value: Any, name: str) -> None:
             _check_finite_document(v, name)
 
 
-def target_from_document(doc: dict[str, Any]) -> Target:
+def target_from_document(doc: dict[str, Any]) -> Target | SpaceTarget:
     """The target of a ``fairspline.target`` document; ``format`` and ``version`` may be left out."""
     _check_finite_document(doc, "target")
     d = dict(doc)
@@ -84,7 +85,16 @@ def target_from_document(doc: dict[str, Any]) -> Target:
     return target_from_dict(d)
 
 
-def target_error(curve: BSpline, target: Target, samples: int = 201) -> dict:
+def _rms(x: np.ndarray) -> float | None:
+    return float(np.sqrt(np.mean(x**2))) if x.size else None
+
+
+def _max(x: np.ndarray) -> float | None:
+    return float(x.max()) if x.size else None
+
+
+def target_error(curve: BSpline, target: Target | SpaceTarget, samples: int = 201, *,
+                 reference: BSpline | None = None) -> dict:
     """Relative radius error of ``curve`` against ``target`` at equal arc-length stations.
 
     Both radii are capped at the curve's radius limit; the error at a station is
@@ -92,26 +102,50 @@ def target_error(curve: BSpline, target: Target, samples: int = 201) -> dict:
     so the curvature error |κ - κ̂| / max(|κ̂|, 1 / radius_limit) (the fairing cost's
     residual, Eq. (17)) is given too.  Returns the stations, the target's radius and curvature
     there, and the rms and max of both errors.
+
+    A space curve's target may prescribe the torsion (a torsion ``Target`` or a
+    ``SpaceTarget``; either part may be free, and its figures are then null).  The torsion error
+    is |τ - τ̂| / max(|τ̂|, k) where τ is defined, k the curvature scale max(κ̂, 1 / radius_limit)
+    (the rms κ of ``reference``, the input of a fairing, default ``curve``, when the curvature
+    is free): the relative torsion error of fs.fair's torsion residual.  With a torsion target the relative error is, per station, the larger of
+    the radius and torsion errors, as fs.fair reports it for space curves.
     """
     p = profile(curve, samples)
-    s_bar = p.s_bar
-    k_hat = np.asarray(target.curvature(s_bar), dtype=float)
-    r_hat = cap_radius(k_hat, p.radius_limit)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        rel = np.abs(p.radius - r_hat) / np.abs(r_hat)
-        rel_k = np.abs(p.kappa - k_hat) / np.maximum(np.abs(k_hat), 1.0 / p.radius_limit)
-    rel = rel[np.isfinite(rel)]
-    rel_k = rel_k[np.isfinite(rel_k)]
-
-    def rms(x: np.ndarray) -> float | None:
-        return float(np.sqrt(np.mean(x**2))) if x.size else None
-
-    return {
-        "s_bar": s_bar,
-        "radius": r_hat,
-        "curvature": k_hat,
-        "rms_relative_error": rms(rel),
-        "max_relative_error": float(rel.max()) if rel.size else None,
-        "rms_curvature_error": rms(rel_k),
-        "max_curvature_error": float(rel_k.max()) if rel_k.size else None,
-    }
+    s_bar, limit = p.s_bar, p.radius_limit
+    if isinstance(target, SpaceTarget):
+        curvature_part, torsion_part = target.curvature_target, target.torsion_target
+    elif target.space == "torsion":
+        curvature_part, torsion_part = None, target
+    else:
+        curvature_part, torsion_part = target, None
+    out: dict[str, Any] = {"s_bar": s_bar, "radius": None, "curvature": None, "torsion": None}
+    rel = np.zeros(len(s_bar)) if torsion_part is not None else np.full(len(s_bar), np.nan)
+    rel_k = np.full(len(s_bar), np.nan)
+    if curvature_part is not None:
+        k_hat = np.asarray(curvature_part.curvature(s_bar), dtype=float)
+        r_hat = cap_radius(k_hat, limit)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            rel = np.abs(p.radius - r_hat) / np.abs(r_hat)
+            rel_k = np.abs(p.kappa - k_hat) / np.maximum(np.abs(k_hat), 1.0 / limit)
+        out.update(radius=r_hat, curvature=k_hat)
+        scale = np.maximum(np.abs(k_hat), 1.0 / limit)
+    else:
+        kappa = p.kappa if reference is None else profile(reference, samples).kappa
+        scale = np.full(len(s_bar), max(float(np.sqrt(np.mean(kappa**2))), 1.0 / limit))
+    rel_t = np.full(len(s_bar), np.nan)
+    if torsion_part is not None:
+        tau_hat = np.asarray(torsion_part.torsion(s_bar), dtype=float)
+        tau = space_profile(curve, samples).tau  # NaN where kappa counts as zero
+        rel_t = np.abs(tau - tau_hat) / np.maximum(np.abs(tau_hat), scale)
+        # the larger of the two errors per station; 0 from the torsion where tau is undefined
+        with np.errstate(invalid="ignore"):
+            rel = np.fmax(np.where(np.isfinite(rel), rel, 0.0) if curvature_part is not None else rel,
+                          np.where(np.isfinite(rel_t), rel_t, 0.0))
+        out["torsion"] = tau_hat
+    rel, rel_k, rel_t = (x[np.isfinite(x)] for x in (rel, rel_k, rel_t))
+    out.update(
+        rms_relative_error=_rms(rel), max_relative_error=_max(rel),
+        rms_curvature_error=_rms(rel_k), max_curvature_error=_max(rel_k),
+        rms_torsion_error=_rms(rel_t), max_torsion_error=_max(rel_t),
+    )
+    return out

@@ -28,7 +28,7 @@ from ..errors import ConvergenceError, FairsplineError
 from ..fairing import FairingResult, IterationInfo, fair
 from ..io import jsonable
 from ..io.json_ import target_to_dict
-from ..targets import Target
+from ..targets import SpaceTarget, Target
 from .convert import SafeJSONResponse, curve_document, error_response, first_line, target_error
 
 __all__ = ["MAX_FAIR_JOBS", "FairJobs", "FairRun", "fair_answer", "fair_stream"]
@@ -87,7 +87,7 @@ class FairRun:
         Stations of the before/after errors in the result (as ``/api/target`` reports them).
     """
 
-    def __init__(self, curve: BSpline, target: Target | None, options: dict[str, Any], samples: int) -> None:
+    def __init__(self, curve: BSpline, target: Target | SpaceTarget | None, options: dict[str, Any], samples: int) -> None:
         self.curve = curve
         self.target = target
         self.options = options
@@ -118,7 +118,7 @@ class FairRun:
             "history": [h.to_dict() for h in result.history],
             "message": result.message,
             "max_deviation": result.max_deviation,
-            "error": target_error(result.curve, target, self.samples),
+            "error": target_error(result.curve, target, self.samples, reference=self.curve),
             "original_error": target_error(self.curve, target, self.samples),
             "cancelled": self.cancel.is_set(),
         }

@@ -54,15 +54,14 @@ class _Model(BaseModel):
     model_config = ConfigDict(extra="forbid")
 
 
-def one_dimension(name: str, vectors: list[list[float]] | None) -> list[list[float]] | None:
-    """``vectors`` when they all have the length of the first (2 or 3), else ValueError
-    (pydantic's 422 naming ``name``): a curve is planar or spatial, never both."""
+def one_dimension(name: str, vectors: list[list[float]] | None) -> None:
+    """ValueError (pydantic's 422 naming ``name``) unless all ``vectors`` have the length of the
+    first (2 or 3): a curve is planar or spatial, never both."""
     if vectors:
         dim = len(vectors[0])
         for i, v in enumerate(vectors):
             if len(v) != dim:
                 raise ValueError(f"{name} must all have the dimension of the first ({dim}); got {len(v)} at index {i}")
-    return vectors
 
 
 # ---------------------------------------------------------------------- requests
@@ -101,7 +100,8 @@ class CurveDoc(_Model):
     @field_validator("control_points")
     @classmethod
     def _one_dimension(cls, v: list[list[float]]) -> list[list[float]]:
-        return one_dimension("control_points", v)
+        one_dimension("control_points", v)
+        return v
 
 
 class GradientIn(_Model):
@@ -126,7 +126,8 @@ class InterpolateRequest(_Model):
     @field_validator("points")
     @classmethod
     def _one_dimension(cls, v: list[list[float]]) -> list[list[float]]:
-        return one_dimension("points", v)
+        one_dimension("points", v)
+        return v
 
 
 class FitRequest(_Model):
@@ -141,7 +142,8 @@ class FitRequest(_Model):
     @field_validator("points")
     @classmethod
     def _one_dimension(cls, v: list[list[float]]) -> list[list[float]]:
-        return one_dimension("points", v)
+        one_dimension("points", v)
+        return v
 
 
 class GradientsRequest(_Model):
@@ -158,7 +160,8 @@ class GradientsRequest(_Model):
     @field_validator("points")
     @classmethod
     def _one_dimension(cls, v: list[list[float]] | None) -> list[list[float]] | None:
-        return one_dimension("points", v)
+        one_dimension("points", v)
+        return v
 
 
 class AnalyzeRequest(_Model):
@@ -183,7 +186,9 @@ class TargetRequest(_Model):
     """A target distribution (paper §4) for ``curve``; ``kind`` picks the family."""
 
     curve: CurveDoc
-    kind: Literal["polynomial_fit", "polynomial", "smoothed", "arc", "clothoid", "log_aesthetic", "samples", "document"]
+    kind: Literal["polynomial_fit", "polynomial", "smoothed", "arc", "clothoid", "log_aesthetic", "samples", "document", "none"] = Field(
+        ..., description="none: no curvature target (the curvature is left free), only with a torsion target"
+    )
     degree: int = Field(1, ge=1, le=3, description="polynomial_fit: 1 linear, 2 quadratic, 3 cubic")
     space: Literal["auto", "radius", "curvature"] = Field(
         "auto", description="auto: radius, unless the curve has an inflection (then curvature); polynomial takes radius or curvature"
@@ -193,6 +198,11 @@ class TargetRequest(_Model):
     iterations: int = Field(10, ge=0, le=10000, description="smoothed: how many times Eq. (16) is applied")
     params: dict[str, Finite] = Field(default_factory=dict, description="keyword arguments of arc / clothoid / log_aesthetic")
     document: dict[str, Any] | None = Field(None, description="kind=document: a fairspline.target document")
+    torsion: dict[str, Any] | None = Field(
+        None, description="space curves: a torsion target document (space 'torsion'); the answer's target is then a "
+        "space target (kind 'space') of the curvature target (or none) and this one"
+    )
+    torsion_weight: Finite = Field(1.0, gt=0, description="the torsion residuals' weight against the curvature's (with torsion)")
     s: list[Annotated[float, Strict(), Field(allow_inf_nan=False, ge=0, le=1)]] | None = Field(
         None, min_length=2, max_length=MAX_SAMPLES, description="samples: increasing stations s_bar in [0, 1]"
     )
@@ -225,7 +235,8 @@ class FairRequest(_Model):
     @field_validator("points")
     @classmethod
     def _one_dimension(cls, v: list[list[float]] | None) -> list[list[float]] | None:
-        return one_dimension("points", v)
+        one_dimension("points", v)
+        return v
 
 
 class ExportRequest(_Model):
@@ -341,12 +352,17 @@ class TargetResponse(BaseModel):
     coefficients: list[float] | None = None
     space: str | None = None
     s_bar: list[OptFloat]
-    radius: list[OptFloat] = Field(..., description="target radius at s_bar, capped at the curve's radius limit")
-    curvature: list[OptFloat]
+    radius: list[OptFloat] | None = Field(..., description="target radius at s_bar, capped at the curve's radius limit "
+                                          "(null: a space target leaving the curvature free)")
+    curvature: list[OptFloat] | None
+    torsion: list[OptFloat] | None = Field(None, description="space curves: the target torsion at s_bar (null: none given)")
     rms_relative_error: OptFloat = Field(None, description="|rho - rho_hat| / |rho_hat| of the curve against the target, rms")
     max_relative_error: OptFloat = None
     rms_curvature_error: OptFloat = Field(None, description="|kappa - kappa_hat| / max(|kappa_hat|, 1 / radius_limit), rms")
     max_curvature_error: OptFloat = None
+    rms_torsion_error: OptFloat = Field(None, description="|tau - tau_hat| / max(|tau_hat|, k) where tau is defined, rms "
+                                        "(k: the curvature scale, as fs.fair's torsion residual)")
+    max_torsion_error: OptFloat = None
 
 
 class FairResponse(BaseModel):

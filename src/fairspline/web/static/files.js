@@ -26,6 +26,7 @@ export function loadDesign(doc) {
   design.grads = doc.grads || [];
   design.fitGrads = doc.fitGrads || [];
   design.target = doc.target || null;
+  design.torsion = doc.torsion || null;
   design.curve = doc.curve || null;
   design.curveLabel = doc.curveLabel || (doc.curve ? "modified curve" : null);
   Object.assign(state, { compare: null, current: null, targetInfo: null, selected: null });
@@ -53,7 +54,7 @@ export async function loadExample() {
 
 function newDesign() {
   pushHistory();
-  Object.assign(state.design, { name: "untitled", points: [[0, 0], [10, 6], [20, 4]], method: "natural", target: null, curve: null, grads: [], fitGrads: [], closed: false, parametrization: "uniform" });
+  Object.assign(state.design, { name: "untitled", points: [[0, 0], [10, 6], [20, 4]], method: "natural", target: null, torsion: null, curve: null, grads: [], fitGrads: [], closed: false, parametrization: "uniform" });
   loadDesign(clone(state.design));
 }
 

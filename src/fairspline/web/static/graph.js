@@ -142,7 +142,7 @@ export function drawGraph() {
   const series = [];
   if (compare) series.push({ s: compare.original.samples, cls: "original", v: pick(compare.original.samples) });
   series.push({ s: current.samples, cls: "current", v: pick(current.samples) });
-  const tgt = targetInfo && targetInfo.s_bar ? {
+  const tgt = targetInfo && targetInfo.s_bar && targetInfo.curvature ? {
     sBar: targetInfo.s_bar,
     v: q === "radius" ? targetInfo.radius : map ? targetInfo.curvature.map(map.f) : targetInfo.curvature,
   } : null;
@@ -200,6 +200,11 @@ function drawTorsionGraph() {
   drawAxes(g, "torsion", s.perimeter, lo, hi);
   for (const se of series) drawLine(g, (i) => se.s.s[i] / se.s.perimeter, se.v, se.cls, se.s.m);
   if (tgt) drawLine(g, (i) => tgt.sBar[i], tgt.v, "target", tgt.sBar.length);
+  // the drawn torsion target's handles (targetedit.js drags them)
+  const tor = state.design.torsion;
+  if (tgt && tor && tor.kind === "samples") tor.s.forEach((sb, k) => {
+    svgEl("circle", { cx: g.X(sb).toFixed(1), cy: g.Y(tor.values[k]).toFixed(1), r: 5.5, class: "g-handle", "data-th": k }, tsvg);
+  });
   for (const k of s.knots) {
     const sb = k.s / s.perimeter;
     const j = Math.min(s.m - 1, Math.max(0, Math.round(sb * (s.m - 1))));

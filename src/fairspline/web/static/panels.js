@@ -84,10 +84,17 @@ function drawAnalysis(a, why) {
   if (!a) return;
   tableRows(t, [
     ["curvature extrema", a.n_curvature_extrema],
-    ["inflections", a.n_inflections],
+    [a.dimension === 3 ? "zeros of κ" : "inflections", a.n_inflections],
     ["min |radius|", fmt(a.min_radius, 4)],
     ["curvature range", `${fmt(a.min_curvature, 4)} … ${fmt(a.max_curvature, 4)}`],
     ["∫ (dκ/ds)² ds", fmt(a.curvature_variation_energy, 6)],
+    // a space curve's torsion figures (fs.analyze in 3D)
+    ...(a.dimension === 3 ? [
+      ["torsion sign changes", a.n_torsion_sign_changes],
+      ["max |τ|", fmt(a.max_abs_torsion, 4)],
+      ["∫ τ² ds", fmt(a.torsion_energy, 6)],
+      ["planarity (max distance from a plane)", fmt(a.planarity, 4)],
+    ] : []),
   ].map(([k, v]) => [k, v ?? "–"]));
 }
 
@@ -102,10 +109,20 @@ export function scheduleTargetRefresh() {
   state.requests.targetTimer = setTimeout(refreshTarget, 60);
 }
 
+// The torsion target document of the design's torsion (space curves): drawn stations, or zero.
+export function torsionDocument(tor) {
+  const base = { format: "fairspline.target", version: 1, space: "torsion", meta: {} };
+  if (tor.kind === "planar") return { ...base, kind: "polynomial", coefficients: [0] };
+  return { ...base, kind: "samples", s_bar: tor.s, values: tor.values };
+}
+
 function targetRequest() {
-  const t = state.design.target;
-  if (!t || !state.current) return null;
-  const body = { curve: state.current.doc, kind: t.kind, samples: 201 };
+  const t = state.design.target, tor = state.space ? state.design.torsion : null;
+  if ((!t && !tor) || !state.current) return null;
+  // no curvature target with a torsion one: the curvature is left free (kind "none")
+  const body = { curve: state.current.doc, kind: t ? t.kind : "none", samples: 201 };
+  if (tor) body.torsion = torsionDocument(tor);
+  if (!t) return body;
   if (t.kind === "polynomial") Object.assign(body, { coefficients: t.coefficients, space: t.space });
   if (t.kind === "smoothed") Object.assign(body, { window: t.window, iterations: t.iterations, space: t.space || "auto" });
   if (t.kind === "samples") Object.assign(body, { s: t.s, values: t.values, space: t.space });
@@ -144,11 +161,14 @@ export function showTargetError(msg) {
     box.replaceChildren(h("span", { id: "target-reached" }, "target shown: the curvature the faired curve reached"));
     return;
   }
+  const torsion = t.rms_torsion_error !== null && t.rms_torsion_error !== undefined ? [h("br"),
+    "torsion error: rms ", h("b", { id: "error-t-rms" }, pct(t.rms_torsion_error)), ", max ", h("b", {}, pct(t.max_torsion_error))] : [];
   box.replaceChildren(
-    "radius error vs target: rms ", h("b", { id: "error-rms" }, pct(t.rms_relative_error)),
-    ", max ", h("b", { id: "error-max" }, pct(t.max_relative_error)), h("br"),
-    "curvature error: rms ", h("b", { id: "error-k-rms" }, pct(t.rms_curvature_error)),
-    ", max ", h("b", {}, pct(t.max_curvature_error)),
+    t.torsion ? "error vs target (radius or torsion): rms " : "radius error vs target: rms ", h("b", { id: "error-rms" }, pct(t.rms_relative_error)),
+    ", max ", h("b", { id: "error-max" }, pct(t.max_relative_error)),
+    ...(t.curvature ? [h("br"), "curvature error: rms ", h("b", { id: "error-k-rms" }, pct(t.rms_curvature_error)),
+      ", max ", h("b", {}, pct(t.max_curvature_error))] : []),
+    ...torsion,
   );
 }
 
@@ -271,6 +291,30 @@ function onTargetKind() {
   refreshTarget();
 }
 
+// Space curves: the torsion target — free, drawn with handles on the τ graph (starting at the
+// curve's own torsion; stations where it is undefined take the nearest defined value), or zero.
+function onTorsionKind() {
+  const kind = $("torsion-kind").value;
+  pushHistory();
+  const { design } = state;
+  if (kind === "free") design.torsion = null;
+  else if (kind === "planar") design.torsion = { kind: "planar" };
+  else {
+    const cs = state.current && state.current.samples;
+    const st = Array.from({ length: 7 }, (_, i) => i / 6);
+    const at = (sb) => {
+      if (!cs || !cs.tau) return 0;
+      const j = Math.min(cs.m - 1, Math.round(sb * (cs.m - 1)));
+      for (let d = 0; d < cs.m; d++) {
+        for (const k of [j - d, j + d]) if (k >= 0 && k < cs.m && Number.isFinite(cs.tau[k])) return cs.tau[k];
+      }
+      return 0;
+    };
+    design.torsion = { kind: "samples", s: st, values: st.map(at) };
+  }
+  refreshTarget();
+}
+
 // Every control of the design shows the design (after undo, redo or loading).
 export function syncControls() {
   const { design } = state;
@@ -284,6 +328,7 @@ export function syncControls() {
   const t = design.target;
   const kind = !t ? "none" : t.kind === "polynomial" ? "polynomial_fit" : t.kind;
   $("target-kind").value = kind;
+  $("torsion-kind").value = design.torsion ? design.torsion.kind : "free";
   showTargetOptions(kind);
   if (t && t.kind === "smoothed") {
     $("smooth-window").value = t.window; $("smooth-iterations").value = t.iterations;
@@ -304,6 +349,7 @@ function onSmoothed(update, refresh = refreshTarget) {
 
 export function wireTargets() {
   $("target-kind").addEventListener("change", onTargetKind);
+  $("torsion-kind").addEventListener("change", onTorsionKind);
   $("btn-fit-target").addEventListener("click", fitTarget);
   $("smooth-window").addEventListener("change", onSmoothed((t) => { pushHistory(); t.window = +$("smooth-window").value; }));
   $("smooth-space").addEventListener("change", onSmoothed((t) => { pushHistory(); t.space = $("smooth-space").value; }));

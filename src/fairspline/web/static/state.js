@@ -14,6 +14,7 @@ export const state = {
     grads: [],             // gradients method: 4 vectors, aligned with the resolved indices
     fitGrads: [],          // fit method: one vector per point
     target: null,          // {kind, options...}
+    torsion: null,         // space curves: null (free) | {kind: "samples", s, values} | {kind: "planar"}
     curve: null,           // accepted free curve (after Modify + Accept, or imported), else null
     curveLabel: null,      // what the report calls that curve
   },

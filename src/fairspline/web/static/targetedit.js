@@ -8,13 +8,14 @@ import { makeCurve, sample } from "/static/curvemath.js";
 import { markFairStale, showResult } from "/static/fair.js";
 import { isSpace, spaceSamples } from "/static/samples.js";
 import { pushHistory } from "/static/history.js";
-import { scheduleAnalysis, showTargetError, syncControls } from "/static/panels.js";
+import { scheduleAnalysis, showTargetError, syncControls, torsionDocument } from "/static/panels.js";
 import { state } from "/static/state.js";
 import { $, readNumber } from "/static/util.js";
 import { drawAll, stationCount } from "/static/view.js";
 
 export const HANDLES = 7;
 const gsvg = $("graph-svg");
+const tsvg = $("graph-tau-svg");  // a space curve's torsion graph: handles of a drawn torsion target
 
 // Linear interpolation of (xs, ys) at x (xs increasing; ends held).
 export function interp(xs, ys, x) {
@@ -39,15 +40,32 @@ function targetDocument(t) {
   return { format: "fairspline.target", version: 1, kind: "samples", space: t.space, s_bar: t.s, values: t.values, meta: {} };
 }
 
+// The document the live fair aims at: the drawn curvature target (or the target shown), with the
+// design's torsion target on a space curve.
+function liveDocument() {
+  const t = state.design.target, tor = state.space ? state.design.torsion : null;
+  const shown = state.targetInfo && state.targetInfo.target;
+  let kdoc = null;
+  if (t && t.kind === "samples") kdoc = targetDocument(t);
+  else if (t && shown) kdoc = shown.kind === "space" ? shown.curvature : shown;
+  if (!tor) return kdoc;
+  return { format: "fairspline.target", version: 1, kind: "space", curvature: kdoc, torsion: torsionDocument(tor), torsion_weight: 1, meta: {} };
+}
+
 // The target line follows the handles at once; the error figures come with the fair's result.
 function showLocalTarget(t) {
   const info = state.targetInfo;
   const vals = info.s_bar.map((s) => interp(t.s, t.values, s));
   state.targetInfo = Object.assign({}, info, {
-    target: targetDocument(t),
+    target: liveDocument(),
     curvature: t.space === "curvature" ? vals : vals.map((r) => 1 / r),
     radius: t.space === "radius" ? vals : vals.map((k) => 1 / k),
   });
+}
+
+function showLocalTorsion(tor) {
+  const info = state.targetInfo;
+  state.targetInfo = Object.assign({}, info, { target: liveDocument(), torsion: info.s_bar.map((s) => interp(tor.s, tor.values, s)) });
 }
 
 let run = null;        // {controller, id} of the live fair
@@ -61,12 +79,12 @@ function cancelRun() {
 
 // Fair the curve shown toward the handles' target (warm start), cancelling any run before.
 async function liveFair() {
-  const t = state.design.target;
-  if (!t || t.kind !== "samples" || !state.current) return;
+  const doc = liveDocument();
+  if (!doc || !state.current) return;
   cancelRun();
   const tol = readNumber("fair-tolerance", "Max deviation", { positive: true, optional: true });
   if (tol === undefined) return;
-  const body = { curve: state.current.doc, target: targetDocument(t), ends: $("fair-ends").value, max_iterations: 40, stream: true };
+  const body = { curve: state.current.doc, target: doc, ends: $("fair-ends").value, max_iterations: 40, stream: true };
   if (tol !== null) body.tolerance = tol;
   const me = { controller: new AbortController(), id: null };
   run = me;
@@ -106,9 +124,8 @@ async function applyResult(r, tol, me) {
   scheduleAnalysis();
 }
 
-function valueAt(clientY) {
-  const geo = state.graphGeometry;
-  const r = gsvg.getBoundingClientRect();
+function valueAt(clientY, geo = state.graphGeometry, el = gsvg) {
+  const r = el.getBoundingClientRect();
   const { H } = geo.g;
   const y = clientY - r.top;
   const top = 8, bottom = H - 26;  // the graph's margins (graph.js MARGIN)
@@ -132,7 +149,7 @@ function onDown(ev) {
 
 function onMove(ev) {
   const d = state.graphEdit;
-  if (!d || d.k === null) return;
+  if (!d || d.k === null || d.torsion) return;
   const t = state.design.target;
   t.values = t.values.slice();
   t.values[d.k] = valueAt(ev.clientY);
@@ -147,7 +164,34 @@ function onUp() {
   if (state.graphEdit) state.graphEdit.k = null;
 }
 
+// The torsion graph's handles: the same live fair, toward the drawn torsion (and the curvature target).
+function onTorsionDown(ev) {
+  const k = ev.target.dataset && ev.target.dataset.th;
+  if (k === undefined || !state.current || !state.design.torsion) return;
+  pushHistory();
+  const original = state.compare ? state.compare.original : state.current;
+  state.graphEdit = { k: +k, original, torsion: true };
+  tsvg.setPointerCapture(ev.pointerId);
+  ev.preventDefault();
+}
+
+function onTorsionMove(ev) {
+  const d = state.graphEdit;
+  if (!d || d.k === null || !d.torsion || !state.tauGeometry) return;
+  const tor = state.design.torsion;
+  tor.values = tor.values.slice();
+  tor.values[d.k] = valueAt(ev.clientY, state.tauGeometry, tsvg);
+  state.metrics.graphEdit.push({ kind: "move", t: performance.now() });
+  markFairStale();
+  showLocalTorsion(tor);
+  drawAll();
+  liveFair();
+}
+
 export function wireTargetEdit() {
+  tsvg.addEventListener("pointerdown", onTorsionDown);
+  tsvg.addEventListener("pointermove", onTorsionMove);
+  tsvg.addEventListener("pointerup", onUp);
   gsvg.addEventListener("pointerdown", onDown);
   gsvg.addEventListener("pointermove", onMove);
   gsvg.addEventListener("pointerup", onUp);
