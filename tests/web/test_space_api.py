@@ -97,3 +97,65 @@ def test_import_reads_space_points_and_space_curves(client, helix):
     r = client.post("/api/import", json={"filename": "helix.json", "content_base64": base64.b64encode(doc).decode()})
     assert r.status_code == 200, r.text
     assert r.json()["kind"] == "curve" and r.json()["curve"]["control_points"] == helix["curve"]["control_points"]
+
+
+TORSION = {"format": "fairspline.target", "version": 1, "kind": "polynomial", "space": "torsion",
+           "coefficients": [C / (R**2 + C**2)], "meta": {}}
+PLANAR = {**TORSION, "coefficients": [0.0]}
+
+
+def test_a_torsion_target_with_an_arc_makes_the_helix_target(client, helix):
+    kappa, tau = R / (R**2 + C**2), C / (R**2 + C**2)
+    r = client.post("/api/target", json={"curve": helix["curve"], "kind": "arc", "params": {"radius": 1 / kappa},
+                                         "torsion": TORSION, "torsion_weight": 2.0})
+    assert r.status_code == 200, r.text
+    out = r.json()
+    assert out["target"]["kind"] == "space" and out["target"]["torsion_weight"] == 2.0
+    assert out["target"]["curvature"]["kind"] == "arc" and out["target"]["torsion"]["coefficients"] == [tau]
+    assert np.allclose(out["curvature"], kappa) and np.allclose(out["torsion"], tau)
+    # curvature free (kind none): only the torsion is prescribed
+    r = client.post("/api/target", json={"curve": helix["curve"], "kind": "none", "torsion": TORSION})
+    assert r.status_code == 200, r.text
+    assert r.json()["curvature"] is None and r.json()["radius"] is None and r.json()["rms_curvature_error"] is None
+
+
+def test_the_planar_targets_torsion_error_is_tau_over_kappa(client, helix):
+    # with the arc's curvature as the scale k = kappa_hat, |tau - 0| / max(0, k) = tau / kappa = c / r
+    # on the helix; the stations near the natural ends (tau large or undefined) make the rms larger
+    kappa = R / (R**2 + C**2)
+    out = client.post("/api/target", json={"curve": helix["curve"], "kind": "arc", "params": {"radius": 1 / kappa},
+                                           "torsion": PLANAR, "samples": 401}).json()
+    assert C / R - 0.02 < out["rms_torsion_error"] < C / R + 0.1
+    assert out["max_torsion_error"] >= out["rms_torsion_error"]
+    # per station the error is the larger of the radius and torsion errors
+    assert out["rms_relative_error"] >= max(out["rms_torsion_error"] - 1e-12, 0)
+
+
+@pytest.mark.parametrize("target", [{"format": "fairspline.target", "version": 1, "kind": "space", "curvature": None,
+                                     "torsion": PLANAR, "torsion_weight": 1.0, "meta": {}}, TORSION])
+def test_the_fair_answers_errors_agree_with_the_librarys_own(client, helix, target):
+    # the web's error of the modified curve is the figure fs.fair reports for space curves, on the
+    # fairing's own stations
+    from fairspline.fairing import default_samples
+    from fairspline.io.json_ import curve_from_dict
+
+    m = default_samples(curve_from_dict(helix["curve"]))
+    r = client.post("/api/fair", json={"curve": helix["curve"], "target": target, "stream": False, "max_iterations": 4,
+                                       "samples": m})
+    assert r.status_code == 200, r.text
+    out = r.json()
+    assert {len(p) for p in out["curve"]["control_points"]} == {3}
+    assert np.isclose(out["error"]["rms_relative_error"], out["rms_relative_error"], rtol=1e-6)
+    assert out["error"]["torsion"] is not None
+
+
+def test_a_torsion_target_is_refused_for_a_planar_curve_and_must_be_a_torsion_target(client, helix):
+    pts = [[0, 0], [1, 0.8], [2, 1.1], [3, 0.9], [4, 0.3]]
+    planar = client.post("/api/interpolate", json={"points": pts}).json()["curve"]
+    r = client.post("/api/target", json={"curve": planar, "kind": "arc", "params": {"radius": 2.0}, "torsion": TORSION})
+    assert r.status_code == 400 and r.json()["detail"].startswith("torsion must be null for a planar curve")
+    arc = {"format": "fairspline.target", "version": 1, "kind": "arc", "space": "radius", "radius": 2.0, "meta": {}}
+    r = client.post("/api/target", json={"curve": helix["curve"], "kind": "none", "torsion": arc})
+    assert r.status_code == 400 and r.json()["detail"].startswith("torsion must be a torsion target document")
+    r = client.post("/api/target", json={"curve": helix["curve"], "kind": "none"})
+    assert r.status_code == 400 and r.json()["detail"].startswith("kind must name a target family")

@@ -12,6 +12,7 @@ import re
 
 import numpy as np
 import pytest
+from page_actions import drag
 
 import fairspline as fs
 from fairspline.io.json_ import curve_to_dict
@@ -132,6 +133,31 @@ def test_orbiting_the_3d_view_by_dragging_changes_the_image(space_page, artifact
     page.wait_for_timeout(50)
     camera2 = page.evaluate("async () => (await import('/static/state.js')).state.view3d.camera.position.toArray()")
     assert np.linalg.norm(np.subtract(camera2, target)) < 0.9 * np.linalg.norm(np.subtract(camera1, target))
+
+
+def test_dragging_a_torsion_handle_fairs_the_helix_toward_it(space_page, artifacts):
+    page = space_page
+    tau_mid = "() => { const s = window.fsEditor.current.samples; return s.tau[Math.round((s.m - 1) / 2)]; }"
+    before = page.evaluate(tau_mid)
+    page.select_option("#torsion-kind", "samples")
+    page.wait_for_function("() => window.fsEditor.idle() && document.querySelectorAll('#graph-tau-svg .g-handle').length === 7")
+    # the handles start at the curve's own torsion; the error shown is the torsion's
+    assert page.locator("#error-t-rms").count() == 1
+    h = page.locator('#graph-tau-svg .g-handle[data-th="3"]').bounding_box()
+    start = (h["x"] + h["width"] / 2, h["y"] + h["height"] / 2)
+    drag(page, start, (start[0], start[1] - 40), steps=2)
+    page.wait_for_function("() => window.fsEditor.compare && window.fsEditor.idle()")
+    wanted = page.evaluate("() => window.fsEditor.design.torsion.values[3]")
+    assert wanted > 1.3 * TAU
+    # the modified curve twists more at s_bar = 1/2, toward the handle; the original is kept
+    after = page.evaluate(tau_mid)
+    assert after > before + 0.25 * (wanted - before), (before, after, wanted)
+    assert page.locator("#graph-tau-svg #graph-tau-original").count() == 1
+    page.screenshot(path=str(artifacts / "space-torsion-handle.png"))
+    page.click("#btn-revert")
+    page.select_option("#torsion-kind", "free")
+    page.wait_for_function("() => window.fsEditor.idle() && !window.fsEditor.compare")
+    assert np.isclose(page.evaluate(tau_mid), before)
 
 
 def test_the_torsion_comb_toggles_and_a_planar_curve_opens_in_the_2d_view(space_page, artifacts):

@@ -25,7 +25,8 @@ function valueRange(series, tgt, q, limit) {
   if (tgt) for (const v of tgt.v) if (ok(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
   if (!(hi > lo)) { lo = (lo === Infinity ? 0 : lo) - 1; hi = lo + 2; }
   const pad = 0.08 * (hi - lo); lo -= pad; hi += pad;
-  if (q === "curvature" || lo > 0) lo = Math.min(lo, 0);
+  if (q === "curvature" || q === "torsion" || lo > 0) lo = Math.min(lo, 0);
+  if (q === "torsion") hi = Math.max(hi, 0);
   return [lo, hi];
 }
 
@@ -188,7 +189,9 @@ function drawTorsionGraph() {
   if (compare && compare.original.samples.dim === 3) series.push({ s: compare.original.samples, cls: "original", v: compare.original.samples.tau });
   series.push({ s: current.samples, cls: "current", v: current.samples.tau });
   const tgt = targetInfo && targetInfo.torsion && targetInfo.s_bar ? { sBar: targetInfo.s_bar, v: targetInfo.torsion } : null;
-  const [lo, hi] = valueRange(series, tgt, "curvature", Infinity);
+  // the 3rd to 97th percentiles (and the target): torsion spikes where kappa nears zero (natural
+  // ends) would flatten the rest; they are drawn clipped at the frame
+  const [lo, hi] = valueRange(series, tgt, "torsion", Infinity);
   const W = r.width, H = r.height;
   const g = {
     W, H, svg: tsvg, id: "graph-tau",
