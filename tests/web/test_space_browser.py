@@ -160,7 +160,7 @@ def test_dragging_a_torsion_handle_fairs_the_helix_toward_it(space_page, artifac
     assert np.isclose(page.evaluate(tau_mid), before)
 
 
-def test_the_torsion_comb_toggles_and_a_planar_curve_opens_in_the_2d_view(space_page, artifacts):
+def test_the_torsion_comb_toggles_space_points_open_and_a_planar_curve_opens_in_the_2d_view(space_page, artifacts, tmp_path):
     page = space_page
     combs = page.evaluate("async () => Object.keys((await import('/static/state.js')).state.view3d.combs)")
     assert sorted(combs) == ["curvature", "torsion"]
@@ -170,6 +170,19 @@ def test_the_torsion_comb_toggles_and_a_planar_curve_opens_in_the_2d_view(space_
     combs = page.evaluate("async () => Object.keys((await import('/static/state.js')).state.view3d.combs)")
     assert combs == ["curvature"]
     assert page.evaluate(PIXELS, [False, False])["ink"] < 0.9 * with_torsion
+    page.check("#show-torsion")
+    # space points (an x,y,z CSV): interpolated by the server (§3.1 in 3D), shown with the points
+    pts = np.c_[3 * np.cos(np.linspace(0, 3 * np.pi, 13)), 2 * np.sin(np.linspace(0, 3 * np.pi, 13)), np.linspace(0, 7, 13)]
+    csv = tmp_path / "points.csv"
+    csv.write_text("x,y,z\n" + "\n".join(",".join(f"{v:.9f}" for v in p) for p in pts))
+    page.set_input_files("#file-import", str(csv))
+    page.wait_for_function("() => window.fsEditor.design.points.length === 13 && window.fsEditor.current "
+                           "&& window.fsEditor.current.samples.knots.length === 13 "
+                           "&& window.fsEditor.idle()")
+    assert np.allclose(page.evaluate("() => window.fsEditor.design.points"), pts, atol=1e-8)
+    assert page.evaluate("() => window.fsEditor.current.report.system") == "determined"
+    assert page.evaluate("() => window.fsEditor.current.report.max_position_error") < 1e-9
+    page.screenshot(path=str(artifacts / "space-points.png"))
     # the planar example again: the SVG view, no torsion graph, the 2D controls back
     page.click("#btn-example")
     page.wait_for_function("() => window.fsEditor.current && !window.fsEditor.current.samples.dim && window.fsEditor.idle()")
