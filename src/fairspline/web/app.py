@@ -65,7 +65,6 @@ from ..generation import fit as fit_curve
 from ..generation import interpolate as interpolate_curve
 from ..geometry import ArcLength, profile
 from ..io.json_ import target_to_dict
-from ..space import space_profile
 from .convert import (
     SafeJSONResponse,
     curve_document,
@@ -462,14 +461,13 @@ def _profile_dict(curve: BSpline, samples: int, radius_limit: float | None) -> d
     out = {name: getattr(p, name) for name in names}
     out.update(dimension=curve.dimension, tau=None, binormals=None)
     if curve.dimension == 3:
-        # the same stations (space_profile samples through profile): torsion and the Frenet frame,
-        # undefined (null) where kappa counts as zero
-        sp = space_profile(curve, samples, radius_limit=radius_limit)
-        undefined = ~sp.tau_defined
-        normals, binormals = sp.normals.copy(), sp.binormals.copy()
+        # a space curve's profile has its torsion and Frenet frame (fs.space_profile's); where
+        # kappa counts as zero tau is NaN and the frame has no direction: written as null
+        undefined = ~np.isfinite(p.tau)
+        normals, binormals = p.normals.copy(), p.binormals.copy()
         normals[undefined] = np.nan
         binormals[undefined] = np.nan
-        out.update(normals=normals, binormals=binormals, tau=sp.tau)
+        out.update(normals=normals, binormals=binormals, tau=p.tau)
     return out
 
 
