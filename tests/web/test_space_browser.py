@@ -133,6 +133,11 @@ def test_orbiting_the_3d_view_by_dragging_changes_the_image(space_page, artifact
     page.wait_for_timeout(50)
     camera2 = page.evaluate("async () => (await import('/static/state.js')).state.view3d.camera.position.toArray()")
     assert np.linalg.norm(np.subtract(camera2, target)) < 0.9 * np.linalg.norm(np.subtract(camera1, target))
+    # F fits the view again: the camera where the curve opened
+    page.keyboard.press("f")
+    page.wait_for_timeout(50)
+    camera3 = page.evaluate("async () => (await import('/static/state.js')).state.view3d.camera.position.toArray()")
+    assert np.allclose(camera3, camera0, rtol=1e-9, atol=1e-9 * np.linalg.norm(camera0))
 
 
 def test_dragging_a_torsion_handle_fairs_the_helix_toward_it(space_page, artifacts):
