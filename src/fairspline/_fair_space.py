@@ -214,7 +214,8 @@ class SpaceProblem:
     def errors(self, s: SpaceState) -> np.ndarray:
         """Per station, the larger of the relative radius error (capped radii, as
         ``Target.relative_error``) and the relative torsion error |tau - tau_hat| / max(|tau_hat|, k)
-        (0 where tau is undefined)."""
+        times min(kappa / k, 1)**2 (0 where tau is undefined): where the curve is nearly straight
+        the torsion means little, and the error fades there as the residual does."""
         assert s.kappa is not None and s.k2tau is not None
         err = np.zeros(self.m)
         if self.kappa_hat is not None:
@@ -222,10 +223,13 @@ class SpaceProblem:
             with np.errstate(divide="ignore", invalid="ignore"):
                 err = np.abs(rho - rho_hat) / np.abs(rho_hat)
         if self.tau_hat is not None:
+            # |tau - tau_hat| / max(|tau_hat|, k), faded by min(kappa / k, 1)^2 where the curve is
+            # nearly straight (tau means nothing there, and the residual fades the same way)
             ok = s.kappa > self.kzero
             tau = np.zeros(self.m)
             tau[ok] = s.k2tau[ok] / s.kappa[ok] ** 2
-            e_t = np.where(ok, np.abs(tau - self.tau_hat) / self.tau_scale, 0.0)
+            fade = np.minimum(s.kappa / self.k_scale, 1.0) ** 2
+            e_t = np.where(ok, fade * np.abs(tau - self.tau_hat) / self.tau_scale, 0.0)
             err = np.maximum(err, e_t)
         return err
 

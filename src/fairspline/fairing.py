@@ -719,7 +719,7 @@ def _fair_space_curve(curve: BSpline, target: SpaceTarget, opts: _Options, point
 
 def fair(
     curve: BSpline,
-    target: Target | str | None = None,
+    target: Target | SpaceTarget | str | None = None,
     *,
     samples: int | None = None,
     ends: str = DEFAULT_ENDS,
@@ -742,22 +742,25 @@ def fair(
     Parameters
     ----------
     curve : BSpline
-        Planar, non-rational, degree >= 3, any knot vector (the paper's uniform quintic, or a
-        clamped non-uniform curve from CAD).  Knots and degree are kept.
-    target : Target, "auto" or None
+        Planar or a space curve, non-rational, degree >= 3, any knot vector (the paper's
+        uniform quintic, or a clamped non-uniform curve from CAD).  Knots and degree are kept.
+    target : Target, SpaceTarget, "auto" or None
         The specified distribution over normalized arc length (:mod:`fairspline.targets`);
-        ``None`` or ``"auto"``: automatic fairing (needs ``tolerance``).
+        ``None`` or ``"auto"``: automatic fairing (needs ``tolerance``).  On a space curve a
+        curvature target leaves the torsion free, a torsion target the curvature, and a
+        :class:`~fairspline.targets.SpaceTarget` gives both (docs/space.md).
     samples : int, optional
         Number m of stations equally spaced in arc length, ends included; default
         :func:`default_samples` (max(101, 8 n_segments + 1)).
-    ends : {"G0", "G1", "G2", "fixed-control-points"}, default "G0"
+    ends : {"G0", "G1", "G2", "G3", "fixed-control-points"}, default "G0"
         ``"G0"`` (the default): the end points R(a), R(b) stay.  ``"G1"``: end points and
         tangent directions stay (the tangent may not flip).  ``"G2"``: end points, end
         derivatives R' and the normal part of R'' stay, hence also the end curvature.
         ``"fixed-control-points"`` (the paper's choice): q_0 and q_{N-1} stay and q_1 ...
         q_{N-2} move; with floating knots that lets the curve's ends and perimeter drift (an
         arch of the demo moved 277 units while meeting its target).  All are linear
-        constraints eliminated exactly, so they hold to rounding.
+        constraints eliminated exactly, so they hold to rounding.  Space curves: ``"G2"``
+        keeps the curvature vector, ``"G3"`` also the torsion (3D only).
     tolerance : float, optional
         The largest allowed *measured* distance (curve units) between the result and the
         input curve (Hausdorff, both ways) and from ``points`` to the result.  With a target:

@@ -460,7 +460,7 @@ def _profile_dict(curve: BSpline, samples: int, radius_limit: float | None) -> d
              "knot_s", "knot_points", "capped")
     out = {name: getattr(p, name) for name in names}
     out.update(dimension=curve.dimension, tau=None, binormals=None)
-    if curve.dimension == 3:
+    if p.tau is not None and p.binormals is not None:
         # a space curve's profile has its torsion and Frenet frame (fs.space_profile's); where
         # kappa counts as zero tau is NaN and the frame has no direction: written as null
         undefined = ~np.isfinite(p.tau)
