@@ -18,7 +18,7 @@ export function loadDesign(doc) {
   // a glyph's run keeps the glyph open (glyph.js); any other design closes it
   if (!doc.keepGlyph) state.glyph = null;
   design.name = doc.name || "untitled";
-  design.points = doc.points.map((p) => [+p[0], +p[1]]);
+  design.points = doc.points.map((p) => p.map(Number));  // [x, y], or [x, y, z] for a space curve
   design.method = oneOf(doc.method, ["natural", "gradients", "fit"], "natural");
   design.gradIndexSpec = doc.gradIndexSpec || "0, 1, -2, -1";
   design.parametrization = oneOf(doc.parametrization, ["uniform", "chord", "centripetal"], "uniform");
@@ -26,6 +26,7 @@ export function loadDesign(doc) {
   design.grads = doc.grads || [];
   design.fitGrads = doc.fitGrads || [];
   design.target = doc.target || null;
+  design.torsion = doc.torsion || null;
   design.curve = doc.curve || null;
   design.curveLabel = doc.curveLabel || (doc.curve ? "modified curve" : null);
   Object.assign(state, { compare: null, current: null, targetInfo: null, selected: null });
@@ -53,7 +54,7 @@ export async function loadExample() {
 
 function newDesign() {
   pushHistory();
-  Object.assign(state.design, { name: "untitled", points: [[0, 0], [10, 6], [20, 4]], method: "natural", target: null, curve: null, grads: [], fitGrads: [], closed: false, parametrization: "uniform" });
+  Object.assign(state.design, { name: "untitled", points: [[0, 0], [10, 6], [20, 4]], method: "natural", target: null, torsion: null, curve: null, grads: [], fitGrads: [], closed: false, parametrization: "uniform" });
   loadDesign(clone(state.design));
 }
 
