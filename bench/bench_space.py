@@ -146,9 +146,10 @@ def bench_profile(samples: int, rounds: int) -> None:
         print(_row(key, times[key], base, vs))
 
 
-def bench_fair(rounds: int, points: int = 40) -> None:
+def bench_fair(rounds: int, points: int = 40, max_iterations: int | None = None) -> None:
     """``fs.fair`` of a wobbly helix toward ``targets.helix`` against the planar ``fs.fair`` of
-    a wobbly arc toward ``targets.arc`` (the same number of points and the same radius)."""
+    a wobbly arc toward ``targets.arc`` (the same number of points and the same radius);
+    ``max_iterations`` caps both (the smoke test's quick run)."""
     if not hasattr(fairspline.targets, "helix"):
         print("\n3D fairing not available (fairspline.targets.helix is missing): bench_fair skipped")
         return
@@ -160,13 +161,15 @@ def bench_fair(rounds: int, points: int = 40) -> None:
     c2 = fs.interpolate(np.c_[(radius + wobble) * np.cos(u), (radius + wobble) * np.sin(u)]).curve
     c3 = fs.interpolate(np.c_[(radius + wobble) * np.cos(u), (radius + wobble) * np.sin(u), rise * u]).curve
     t2, t3 = targets.arc(radius), targets.helix(radius, 2 * np.pi * rise)
-    contenders = {"fair 2D toward targets.arc": lambda: fs.fair(c2, t2),
-                  "fair 3D toward targets.helix": lambda: fs.fair(c3, t3)}
+    cap = {} if max_iterations is None else {"max_iterations": max_iterations}
+    contenders = {"fair 2D toward targets.arc": lambda: fs.fair(c2, t2, **cap),
+                  "fair 3D toward targets.helix": lambda: fs.fair(c3, t3, **cap)}
     results: dict = {}
     times = {k: np.asarray(v) for k, v in interleaved(contenders, rounds, clock=time.process_time, results=results).items()}
     med = {k: float(np.median(v)) for k, v in times.items()}
     base = med["fair 2D toward targets.arc"]
-    print(f"\nfs.fair of {points}-point interpolants ({_backend.NAME}), {rounds} rounds (CPU ms; /2D = over the planar fair)")
+    capped = "" if max_iterations is None else f", at most {max_iterations} iterations"
+    print(f"\nfs.fair of {points}-point interpolants ({_backend.NAME}{capped}), {rounds} rounds (CPU ms; /2D = over the planar fair)")
     print(_header())
     for key in contenders:
         r = results[key]
@@ -188,7 +191,7 @@ def main() -> None:
         print("note: the compiled core is not built; the rust rows are skipped")
     bench_kernels(m, rounds)
     bench_profile(samples, rounds)
-    bench_fair(rounds, 12 if args.quick else 40)
+    bench_fair(rounds, *((8, 2) if args.quick else (40, None)))
     print(f"\nratios are of medians; load average {' '.join(f'{v:.2f}' for v in os.getloadavg())}")
 
 
