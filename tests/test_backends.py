@@ -535,7 +535,7 @@ def test_space_curvature_and_torsion_are_the_same_on_both(make):
         assert all(isinstance(v, float) for v in g1)
         _close_space(g1, on("numpy", lambda: _space_quantities(cn, x)))
         # the compiled path is the fused kernel, whose kappa is fs.curvature's bit for bit
-        kappa, k2tau = cr._pp().kappa_torsion(t)
+        kappa, k2tau = on("rust", lambda: cr._pp().kappa_torsion(t))
         assert np.array_equal(kappa, got[0]) and np.array_equal(k2tau, got[2])
 
 
