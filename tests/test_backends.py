@@ -5,7 +5,8 @@ Every kernel the Rust core covers is run on both backends and compared to 1e-12 
 evaluation, the Taylor form, evaluation and derivatives, curvature and radius, speed,
 arc-length tables, s(t), station placement t(s), and the space-curve kappa, torsion and
 kappa^2 tau (the fused ``TaylorForm.kappa_torsion``; torsion is compared on well-conditioned
-curves, kappa^2 tau to the rounding of its products).  Station placement gets a looser
+curves, kappa^2 tau to the rounding of its products) and the space profile's rates
+(``TaylorForm.space_rates``).  Station placement gets a looser
 bound, 1e-10 of the domain: the Newton iteration stops once |s(t) - s| <= 1e-13 of the
 perimeter, so a last-bit difference in a quadrature sum can end it one step earlier or later,
 and dividing by a small speed amplifies that into t.  The test skips when the compiled core
