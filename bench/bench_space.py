@@ -17,16 +17,24 @@ fairing is there (``fairspline.targets.helix``), :func:`bench_fair`: ``fs.fair``
 helix toward ``targets.helix`` against the planar ``fs.fair`` of a wobbly arc toward
 ``targets.arc``.
 
-Times are CPU time (``time.process_time``: the machine may be shared); every contender's
-answer is checked against the other backend's first.
+Times are CPU time (``time.process_time``: the machine may be shared), BLAS on one thread;
+every contender's answer is checked against the other backend's first.
 
 Run:  .venv/bin/python bench/bench_space.py [--size 1e6] [--rounds 7] [--profile-samples 100001] [--quick]
 """
 
+# ruff: noqa: E402  (the environment is set before numpy loads BLAS)
 from __future__ import annotations
 
-import argparse
 import os
+
+# BLAS on one thread, as bench_fair.py: on a shared machine its idle threads spin after each
+# call (the space fairing's banded Cholesky is scipy's) and their CPU time lands on whoever runs
+# next.  Set before numpy loads BLAS.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import argparse
 import time
 
 import numpy as np
