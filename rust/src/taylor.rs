@@ -1,5 +1,6 @@
 //! The piecewise Taylor form of a spline and everything evaluated on it: points, derivatives,
-//! curvature and speed (`_numeric.PiecewisePolynomial` and `geometry`'s curvature formula).
+//! curvature, speed (`_numeric.PiecewisePolynomial` and `geometry`'s curvature formula) and a
+//! space curve's torsion and its rates (`space`'s formulas).
 //!
 //! Coefficients are stored piece-major, `coef[(piece * (p + 1) + r) * d + k]`, so the
 //! evaluation of one parameter reads one contiguous run of memory.  Every output is written
@@ -9,8 +10,8 @@ use crate::basis::{search_right, triangle};
 use std::sync::OnceLock;
 
 /// Parameters evaluated together by the curvature kernels: their arithmetic is independent,
-/// so it overlaps (measured: 2 beats 1, 4 and 8 at 1e6 parameters, the output bit for bit
-/// the same).
+/// so it overlaps (measured at 1e6 parameters: 2 beats 1, 4 and 8 on the planar curvature and
+/// on `kappa_torsion`, and ties 1 on the space curvature; the output is bit for bit the same).
 const LANES: usize = 2;
 
 pub struct Taylor {
