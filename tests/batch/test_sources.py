@@ -43,7 +43,7 @@ def test_bad_sources_are_reported_per_item_and_the_rest_completes(tmp_path, caps
     np.savetxt(d / "good.csv", arc(noise=1e-3), delimiter=",", header="x,y", comments="")
     (d / "broken.csv").write_text("x,y\n1,2\nthis is not a number\n")
     empty_font(d / "empty.ttf")
-    p3 = np.c_[arc(), np.linspace(0, 0.5, 13) ** 2]  # a space curve: fairing needs a planar one
+    p3 = np.c_[arc(), np.linspace(0, 0.5, 13) ** 2]  # a space curve: faired in 3D, but SVG is planar
     np.savetxt(d / "space.csv", p3, delimiter=",", header="x,y,z", comments="")
     res = fb.run([str(d), str(tmp_path / "nothing-*.csv")], tmp_path / "out", options=cheap_options(), workers=0, progress="never")
     errors = {e["source"].rsplit("/", 1)[-1]: e["error"] for e in res.source_errors}
@@ -52,8 +52,8 @@ def test_bad_sources_are_reported_per_item_and_the_rest_completes(tmp_path, caps
     rows = {r["key"]: r for r in res.rows}
     assert set(rows) == {"good", "space"}
     assert rows["good"]["status"] != "failed" and (tmp_path / "out" / "curves" / "good.json").is_file()
-    assert rows["space"]["status"] == "failed" and "planar" in rows["space"]["error"]
-    assert (tmp_path / "out" / "curves" / "space.failed.json").is_file()
+    assert rows["space"]["status"] != "failed"
+    assert fs.io.read_curve(tmp_path / "out" / "curves" / "space.json").dimension == 3
     html = (tmp_path / "out" / "index.html").read_text()
     assert "empty.ttf" in html and "source-errors" in html
     # the command line says the same and exits 1
