@@ -48,10 +48,11 @@ import scipy.sparse
 from . import _banded
 from ._fair_step import _converged
 from ._numeric import basis_function_derivatives, find_spans
+from ._torsion import kappa_zero
 from .bspline import BSpline
 from .errors import InvalidInputError
 from .geometry import ArcLength, cap_radius
-from .space import kappa_zero, normal_pair
+from .space import normal_pair
 from .targets import SpaceTarget
 
 __all__ = ["SpaceProblem", "SpaceState", "run_space", "SPACE_ENDS"]

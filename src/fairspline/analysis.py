@@ -369,7 +369,7 @@ def _plane_distances(curve: BSpline, per_span: int) -> tuple[np.ndarray, np.ndar
 
 def _analyze_space(curve: BSpline, limit: float, samples: int) -> "Analysis":
     """:func:`analyze` on a space curve (unsigned curvature, torsion, planarity)."""
-    from .space import kappa_zero, parts_from_derivatives, torsion_from_parts
+    from ._torsion import kappa_zero, parts_from_derivatives, torsion_from_parts
 
     table = ArcLength(curve)
     size = max(curve.size(), np.finfo(float).tiny)

@@ -16,6 +16,7 @@ import numpy as np
 
 from . import _backend, _validate
 from ._numeric import curvature_vector_from_derivatives, gauss_legendre, kappa_from_derivatives
+from ._torsion import kappa_k2tau, kappa_zero, torsion_from_parts
 from .bspline import BSpline
 from .errors import InvalidInputError
 
@@ -555,9 +556,8 @@ def profile(
         s_bar = s / L if L > 0 else s
     tau = binormals = None
     if curve.dimension == 3 and curve.degree >= 3:
-        from .space import _kappa_k2tau, kappa_zero, torsion_from_parts
 
-        kk, k2tau = _kappa_k2tau(curve, t)  # fused on the compiled core
+        kk, k2tau = kappa_k2tau(curve, t)  # fused on the compiled core
         tau = torsion_from_parts(kk, k2tau, kappa_zero(curve))
         # where kappa counts as zero the normal's direction is rounding: no direction there
         straight = ~(kk > kappa_zero(curve))

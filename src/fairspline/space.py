@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from . import _backend, _validate
+from ._torsion import TORSION_KAPPA_RTOL, kappa_k2tau, kappa_zero, parts_from_derivatives, torsion_from_parts
 from .bspline import BSpline
 from .errors import InvalidInputError
 from .geometry import profile
@@ -47,10 +48,6 @@ __all__ = [
     "RMF_STEPS_PER_SPAN",
 ]
 
-#: kappa below TORSION_KAPPA_RTOL / size counts as zero: torsion is undefined there (NaN).  The
-#: same rule as the planar inflections' (:data:`fairspline.analysis.INFLECTION_RTOL`).
-TORSION_KAPPA_RTOL = 1e-6
-
 #: Frame kinds :func:`frames` computes.
 FRAME_KINDS = ("frenet", "rotation-minimizing")
 
@@ -64,39 +61,6 @@ def _check_space(curve: Any, name: str = "curve", min_degree: int = 3) -> BSplin
     if c.dimension != 3:
         raise InvalidInputError(f"{name} must be a space curve (dimension 3); got dimension {c.dimension}")
     return c
-
-
-def kappa_zero(curve: BSpline) -> float:
-    """The curvature below which kappa counts as zero on ``curve``: TORSION_KAPPA_RTOL / size."""
-    return TORSION_KAPPA_RTOL / max(curve.size(), np.finfo(float).tiny)
-
-
-def parts_from_derivatives(d1: np.ndarray, d2: np.ndarray, d3: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(kappa, kappa**2 tau) from R', R'', R''' of a space curve, shape (m,) each; NaN where R' = 0."""
-    cross = np.cross(d1, d2)
-    sp2 = np.einsum("ij,ij->i", d1, d1)
-    det = np.einsum("ij,ij->i", cross, d3)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        kappa = np.sqrt(np.einsum("ij,ij->i", cross, cross)) / (sp2 * np.sqrt(sp2))
-        k2tau = det / (sp2 * sp2 * sp2)
-    return kappa, k2tau
-
-
-def _kappa_k2tau(curve: BSpline, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    form = curve._pp() if _backend.RUST else None
-    if form is not None and hasattr(form, "kappa_torsion"):
-        return form.kappa_torsion(np.ascontiguousarray(t, dtype=float))
-    d = curve._derivatives(t, 3, 1)
-    return parts_from_derivatives(d[0], d[1], d[2])
-
-
-def torsion_from_parts(kappa: np.ndarray, k2tau: np.ndarray, zero: float) -> np.ndarray:
-    """tau = (kappa**2 tau) / kappa**2 where kappa > zero, NaN elsewhere (never 0/0)."""
-    ok = kappa > zero
-    out = kappa * kappa
-    np.divide(k2tau, out, out=out, where=ok)  # in place: no gathered copies (the hot path)
-    out[~ok] = np.nan
-    return out
 
 
 def torsion(curve: BSpline, t: Any) -> np.ndarray | float:
@@ -119,7 +83,7 @@ def torsion(curve: BSpline, t: Any) -> np.ndarray | float:
     """
     curve = _check_space(curve)
     tt, scalar = curve._params(t, extrapolate=False)
-    kappa, k2tau = _kappa_k2tau(curve, tt)
+    kappa, k2tau = kappa_k2tau(curve, tt)
     out = torsion_from_parts(kappa, k2tau, kappa_zero(curve))
     return float(out[0]) if scalar else out
 
@@ -133,7 +97,7 @@ def kappa_squared_torsion(curve: BSpline, t: Any) -> np.ndarray | float:
     """
     curve = _check_space(curve)
     tt, scalar = curve._params(t, extrapolate=False)
-    out = _kappa_k2tau(curve, tt)[1]
+    out = kappa_k2tau(curve, tt)[1]
     return float(out[0]) if scalar else out
 
 
