@@ -233,6 +233,31 @@ def cholesky(ab: np.ndarray) -> np.ndarray:
     return sla.cholesky_banded(ab, check_finite=False)
 
 
+def solveh_columns(ab: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Solve A X = B for the columns of B, A SPD in ``"upper"`` storage: on the compiled core
+    (one factor and every column in one call, single-threaded), else LAPACK ``dpbsv``.
+
+    A multi-threaded BLAS spends more on waking its threads than on the arithmetic of these
+    narrow bands (a (18, 132) band took 64 ms instead of 0.1 ms on a loaded 2-core machine), so
+    the compiled solve is preferred.  Raises ``numpy.linalg.LinAlgError`` when A is not
+    positive definite.
+    """
+    from . import _backend
+
+    core = _backend.core
+    bb = np.ascontiguousarray(b.reshape(b.shape[0], -1), dtype=float)
+    if core is None:
+        return sla.solveh_banded(ab, bb, check_finite=False).reshape(b.shape)
+    u, n = ab.shape[0] - 1, ab.shape[1]
+    lower = np.zeros_like(ab)
+    for k in range(u + 1):  # lower[k, j] = A[j + k, j] = upper[u - k, j + k]
+        lower[k, : n - k] = ab[u - k, k:]
+    x, _, _, ok = core.cholesky_banded_solve(lower, bb, 0.0)
+    if not ok:
+        raise np.linalg.LinAlgError("a band matrix that is not positive definite")
+    return np.asarray(x).reshape(b.shape)
+
+
 def cho_solve(chol: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Solve A x = b with the factor of :func:`cholesky` (LAPACK ``dpbtrs``)."""
     return sla.cho_solve_banded((chol, False), b, check_finite=False)

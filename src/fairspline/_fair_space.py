@@ -295,14 +295,14 @@ class SpaceProblem:
         """min 1/2 dz^T (A + damping scale I) dz + g^T dz subject to C dz = 0 (banded Cholesky + Schur)."""
         a = ab.copy()
         a[-1] += damping * scale
-        chol = _banded.cholesky(a)
-        dz = -_banded.cho_solve(chol, g)
         c = self.rows
+        x = _banded.solveh_columns(a, np.column_stack([g, c.T]) if c.shape[0] else g[:, None])
+        dz = -x[:, 0]
         if c.shape[0]:
-            z = _banded.cho_solve(chol, c.T.copy())
+            z = x[:, 1:]
             mu = np.linalg.solve(c @ z, c @ dz)
             dz = dz - z @ mu
-        return dz
+        return dz - c.T @ (c @ dz) if c.shape[0] else dz  # the rows are orthonormal: rounding off them removed
 
 
 def run_space(prob: SpaceProblem, *, max_iterations: int, ftol: float, gtol: float,
