@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 
-from fairspline import _banded
+from fairspline import _backend, _banded
 
 RNG = np.random.default_rng(20261215)
 BANDS = [(0, 0), (1, 2), (3, 1), (2, 2), (5, 5)]
@@ -205,3 +205,20 @@ def test_bench_banded_prints_the_side_by_side_table():
     )
     assert out.returncode == 0, out.stderr
     assert "toeplitz" in out.stdout and " 5000 " in out.stdout
+
+
+@pytest.mark.parametrize("name", ["numpy", "rust"] if _backend.core is not None else ["numpy"])
+def test_solveh_columns_equals_dense_solve(name):
+    rng = np.random.default_rng(8)
+    n, u = 40, 5
+    band = np.triu(np.tril(rng.normal(size=(n, n)), u), -u)
+    a = np.diag(np.full(n, 4.0 * u)) + 0.3 * (band + band.T)  # diagonally dominant: SPD
+    ab = np.zeros((u + 1, n))
+    for k in range(u + 1):
+        ab[u - k, k:] = np.diagonal(a, k)
+    b = rng.normal(size=(n, 3))
+    with _backend.use(name):
+        x = _banded.solveh_columns(ab, b)
+        with pytest.raises(np.linalg.LinAlgError):
+            _banded.solveh_columns(-ab, b)
+    np.testing.assert_allclose(x, np.linalg.solve(a, b), rtol=1e-12, atol=1e-12)
