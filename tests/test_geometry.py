@@ -164,7 +164,7 @@ def test_curvature_invariance(curve, theta, shift, lam):
     d = curve.dimension
     rot = ref.rotation(theta) if d == 2 else ref.rotation(theta, axis=[1.0, -2.0, 0.5])
     moved = curve.with_control_points(curve.control_points @ rot.T + np.asarray(shift[:d]))
-    tol = 1e-8 * np.abs(k0).max()
+    tol = 1e-8 * np.abs(k0).max() + 1e-12 / max(curve.size(), 1e-300)  # a straight curve: kappa of rounding size
     np.testing.assert_allclose(fs.curvature(moved, t), k0, rtol=1e-8, atol=tol)
     scaled = curve.with_control_points(lam * curve.control_points)
     np.testing.assert_allclose(fs.curvature(scaled, t), k0 / lam, rtol=1e-8, atol=tol / lam)
