@@ -164,7 +164,10 @@ def test_curvature_invariance(curve, theta, shift, lam):
     d = curve.dimension
     rot = ref.rotation(theta) if d == 2 else ref.rotation(theta, axis=[1.0, -2.0, 0.5])
     moved = curve.with_control_points(curve.control_points @ rot.T + np.asarray(shift[:d]))
-    tol = 1e-8 * np.abs(k0).max() + 1e-12 / max(curve.size(), 1e-300)  # a straight curve: kappa of rounding size
+    der = curve.derivatives(t, 2)
+    # rounding of |R' x R''| / |R'|^3 where R'' is parallel to R' (a straight piece): |R''| / |R'|^2 eps
+    noise = 1e-12 * float(np.max(np.linalg.norm(der[2], axis=1) / np.linalg.norm(der[1], axis=1) ** 2))
+    tol = 1e-8 * np.abs(k0).max() + noise
     np.testing.assert_allclose(fs.curvature(moved, t), k0, rtol=1e-8, atol=tol)
     scaled = curve.with_control_points(lam * curve.control_points)
     np.testing.assert_allclose(fs.curvature(scaled, t), k0 / lam, rtol=1e-8, atol=tol / lam)
