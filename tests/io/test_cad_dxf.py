@@ -158,7 +158,7 @@ def test_the_dxf_file_is_what_ezdxf_saveas_writes(paper_curve, tmp_path):
     path = write_curve(paper_curve, tmp_path / "c.dxf")
     doc = ezdxf.readfile(path)
     doc.saveas(tmp_path / "again.dxf")
-    volatile = ("$TDUPDATE", "$TDUUPDATE", "$FINGERPRINTGUID", "$VERSIONGUID")
+    volatile = ("$TDCREATE", "$TDUCREATE", "$TDUPDATE", "$TDUUPDATE", "$FINGERPRINTGUID", "$VERSIONGUID")  # clock times
 
     def stable(p):
         lines = p.read_text().splitlines()
