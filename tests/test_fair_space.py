@@ -116,3 +116,18 @@ def test_space_targets_are_refused_where_they_do_not_apply() -> None:
         fs.fair(curve, targets.polynomial([-1.0], space="curvature"))
     with pytest.raises(InvalidInputError, match="torsion must be a torsion Target"):
         targets.space(targets.arc(1.0), targets.arc(2.0))
+
+
+def test_a_planar_target_makes_a_helix_planar_through_its_end_points() -> None:
+    # tau = 0 wherever defined is not enough (planar pieces could meet at zeros of kappa in
+    # different planes): the planar target also draws the curve to the plane through its ends
+    curve, _ = noisy_helix(25, 0.01, seed=7)
+    res = fs.fair(curve, targets.planar())
+    assert res.status == "converged"
+    assert fs.analyze(curve).planarity > 1.0
+    t = np.linspace(*curve.domain, 2001)
+    pts = res.curve.evaluate(t)
+    ends = res.curve.evaluate(list(curve.domain))
+    np.testing.assert_allclose(ends, curve.evaluate(list(curve.domain)), atol=1e-12)
+    centred = pts - pts.mean(axis=0)
+    assert np.linalg.svd(centred, compute_uv=False)[-1] / np.sqrt(len(t)) < 1e-6 * curve.size()

@@ -51,18 +51,28 @@ from ._numeric import basis_function_derivatives, find_spans
 from ._torsion import kappa_zero
 from .bspline import BSpline
 from .errors import InvalidInputError
-from .geometry import ArcLength, cap_radius
+from .geometry import ArcLength, cap_radius, curve_extent
 from .space import normal_pair
 from .targets import SpaceTarget
 
-__all__ = ["SpaceProblem", "SpaceState", "run_space", "SPACE_ENDS"]
+__all__ = ["SpaceProblem", "SpaceState", "run_space", "SPACE_ENDS", "FREE_CURVATURE_WEIGHT", "PLANE_RTOL"]
 
+#: Weight of the curvature residuals toward the input's own curvature when a target leaves the
+#: curvature free (against 1 for a curvature target): it keeps the curve from straightening to
+#: meet a torsion target, and it is not part of the reported error.
+FREE_CURVATURE_WEIGHT = 0.1
+#: A planar target's distances from its plane are measured in this fraction of the curve's
+#: extent (the rms relative error 1e-2 that counts as met is then 1e-4 of the extent).
+PLANE_RTOL = 1e-2
 #: End conditions of a space-curve fairing.
 SPACE_ENDS = ("fixed-control-points", "G0", "G1", "G2", "G3")
 #: Damping trials per iteration before the run counts as stalled (each multiplies by _UP).
 _TRIALS = 30
 _UP, _DOWN = 4.0, 3.0
 _INITIAL_DAMPING = 1e-3
+#: Converged once the reported rms error is this small and an accepted step lowers the cost by
+#: less than _MATCHED_DECREASE of it (the planar fairing's rule, on the error the result reports).
+_MATCHED_RMS, _MATCHED_DECREASE = 1e-4, 1e-2
 
 
 @dataclass(slots=True)
@@ -102,18 +112,50 @@ class SpaceProblem:
             scale = np.maximum(np.abs(self.kappa_hat), 1.0 / limit)
             self.w = 1.0 / (scale * math.sqrt(m))
         else:
+            # the curvature left free is held loosely at the input's own distribution: without
+            # it, the cheapest way to meet a torsion target is to straighten the curve (kappa -> 0
+            # makes kappa**2 tau vanish whatever tau), which is not what "free" means
             st = self.evaluate(curve.control_points, residuals=False)
-            rms = float(np.sqrt(np.mean(st.kappa**2))) if st.kappa is not None else 0.0
+            if st.kappa is None:
+                raise InvalidInputError("curve must have non-zero speed |R'(t)| at every station (curvature is undefined at a cusp); got a cusp")
+            rms = float(np.sqrt(np.mean(st.kappa**2)))
             scale = np.full(m, max(rms, 1.0 / limit))
-            self.w = None
+            self.kappa_hat = st.kappa.copy()
+            self.w = FREE_CURVATURE_WEIGHT / (np.maximum(self.kappa_hat, 1.0 / limit) * math.sqrt(m))
+        self.curvature_free = ct is None
         self.k_scale = scale
         self.tau_hat = None if tt is None else np.asarray(tt.torsion(self.s_bar), dtype=float)
         if self.tau_hat is not None:
             self.tau_scale = np.maximum(np.abs(self.tau_hat), scale)
             self.c = math.sqrt(target.torsion_weight / m) / (scale**2 * self.tau_scale)
         self.periodic = _periodic_size(curve) is not None
+        # tau = 0 wherever it is defined does not make a curve planar (planar pieces may meet in
+        # different planes at zeros of kappa, where kappa**2 tau vanishes), so a planar target
+        # also draws the curve to a plane: residuals (R(t_i) - p) . n / (PLANE_RTOL extent)
+        self.plane: tuple[np.ndarray, np.ndarray] | None = None
+        if self.tau_hat is not None and not np.any(self.tau_hat):
+            self.plane = self._target_plane(curve)
+            self.plane_scale = PLANE_RTOL * curve_extent(curve)
         self.rows = self._constraint_rows(curve)
         self.tangent_checks = self._tangent_checks(curve)
+
+    def _target_plane(self, curve: BSpline) -> tuple[np.ndarray, np.ndarray]:
+        """(point, unit normal) of the plane a planar target draws the curve to: the best-fit
+        plane of the curve (arc-length weighted stations), turned about the chord to contain
+        both end points when the ends are kept (G0 ... G3) and the curve is open."""
+        t = ArcLength(curve).equal_stations(max(self.m, 201))
+        pts = curve.evaluate(t)
+        centre = pts.mean(axis=0)
+        normal = np.linalg.svd(pts - centre, full_matrices=False)[2][-1]
+        if self.ends in ("G0", "G1", "G2", "G3") and not self.periodic:
+            a, b = pts[0], pts[-1]
+            chord = b - a
+            if np.linalg.norm(chord) > 1e-9 * curve_extent(curve):
+                u = chord / np.linalg.norm(chord)
+                turned = normal - u * float(normal @ u)
+                if np.linalg.norm(turned) > 1e-9:
+                    return a, turned / np.linalg.norm(turned)
+        return centre, normal
 
     # ------------------------------------------------------------------ constraints
     def _basis_row(self, t: float, order: int) -> np.ndarray:
@@ -207,10 +249,18 @@ class SpaceProblem:
             parts.append(self.w * (s.kappa - self.kappa_hat))
         if self.tau_hat is not None:
             parts.append(self.c * (s.k2tau - s.kappa**2 * self.tau_hat))
+        if self.plane is not None:
+            parts.append(self._plane_distance(s) / (self.plane_scale * math.sqrt(self.m)))
         s.r = np.concatenate(parts)
         cost = float(s.r @ s.r)
         s.cost = cost if math.isfinite(cost) else math.inf
         return s
+
+    def _plane_distance(self, s: SpaceState) -> np.ndarray:
+        assert self.plane is not None and s.basis is not None and s.span is not None
+        local = s.cp[s.span[:, None] - self.p + np.arange(self.p + 1)]
+        pos = np.einsum("ij,ijd->id", s.basis[0], local)
+        return (pos - self.plane[0]) @ self.plane[1]
 
     def errors(self, s: SpaceState) -> np.ndarray:
         """Per station, the larger of the relative radius error (capped radii, as
@@ -219,7 +269,7 @@ class SpaceProblem:
         the torsion means little, and the error fades there as the residual does."""
         assert s.kappa is not None and s.k2tau is not None
         err = np.zeros(self.m)
-        if self.kappa_hat is not None:
+        if self.kappa_hat is not None and not self.curvature_free:
             rho, rho_hat = cap_radius(np.concatenate([s.kappa, self.kappa_hat]), self.limit).reshape(2, -1)
             with np.errstate(divide="ignore", invalid="ignore"):
                 err = np.abs(rho - rho_hat) / np.abs(rho_hat)
@@ -232,6 +282,8 @@ class SpaceProblem:
             fade = np.minimum(s.kappa / self.k_scale, 1.0) ** 2
             e_t = np.where(ok, fade * np.abs(tau - self.tau_hat) / self.tau_scale, 0.0)
             err = np.maximum(err, e_t)
+        if self.plane is not None:  # the distance from the plane, in PLANE_RTOL of the extent
+            err = np.maximum(err, np.abs(self._plane_distance(s)) / self.plane_scale)
         return err
 
     def error_stats(self, s: SpaceState) -> tuple[float, float]:
@@ -267,6 +319,9 @@ class SpaceProblem:
             dk2t = ddet / sp6 - 6.0 * k2t * b1 * aa / sp2
             dk2 = dx2 / sp6 - 6.0 * kappa**2 * b1 * aa / sp2
             out.append(self.c[:, None, None] * (dk2t - self.tau_hat[:, None, None] * dk2))
+        if self.plane is not None:
+            b0 = s.basis[0][:, :, None]
+            out.append(b0 * self.plane[1][None, None, :] / (self.plane_scale * math.sqrt(self.m)))
         return np.concatenate(out)
 
     def normal_equations(self, s: SpaceState) -> tuple[np.ndarray, np.ndarray, float]:
@@ -351,6 +406,9 @@ def run_space(prob: SpaceProblem, *, max_iterations: int, ftol: float, gtol: flo
         if callback is not None and callback(entry) is False:
             return state, history, ("cancelled", f"cancelled by the callback after {it} iterations")
         why = _converged(state.cost, old, ftol)
+        if why is None and entry[2] <= _MATCHED_RMS and old - state.cost <= _MATCHED_DECREASE * old:
+            # the target's own error is met (a free curvature's loose hold may still be settling)
+            why = f"the target is matched (rms relative error {entry[2]:.2g} <= {_MATCHED_RMS:g}) and the cost falls only slowly"
         if why is not None:
             return state, history, ("converged", f"{why}, after {it} iterations")
     return state, history, ("max_iterations", f"stopped after max_iterations = {max_iterations} iterations")
