@@ -20,6 +20,14 @@ Printed per kind:
   stations, times the truth's length (dimensionless), for the interpolant and the result;
 - time per curve (the path call): median and worst.
 
+``--space`` runs the space curves instead (``bench/space_cases.py``): the synthetic cases with
+known truth (helix, conical spiral, log-aesthetic space curve, road alignment, each with noise
+of 0.1 % of the size, seeds 11 and 12) and the real ones of tests/data/space (GPS tracks,
+protein backbones), through ``fs.fair(curve, tolerance=δ, ends="G0")`` (automatic fairing of a
+space curve).  Per case: rms relative kappa and tau errors against the truth over s_bar in
+[0.05, 0.95] before and after, ∫τ² ds before and after, the deviation / δ, and the time.
+Until the library fairs space curves automatically it prints that and stops.
+
 Paths: ``default`` takes every library default (uniform knots, a quadratic fit in the
 space ``"auto"`` picks, ``fair`` with its default ends and the tolerance); ``baseline`` interpolates with chord parametrization, fits a cubic curvature target
 (``targets.polynomial_fit(curve, 3, space="curvature")``) and fairs toward it with
@@ -39,6 +47,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import corpus  # noqa: E402
+import space_cases  # noqa: E402
 
 REL_TOLERANCE = 0.005
 STATIONS = 201
@@ -189,6 +198,96 @@ def format_table(summary: list[dict], path_name: str, rel_tolerance: float = REL
     return "\n".join(lines)
 
 
+# ----------------------------------------------------------------------------- space curves
+SPACE_NOISE = 0.001
+SPACE_SEEDS = (11, 12)
+SPACE_UNAVAILABLE = "3D automatic fairing is unavailable: fs.fair(curve3d, tolerance=...) refuses space curves in this version"
+
+
+def _torsion_energy(curve, samples: int = 401) -> float:
+    """∫ τ² ds by the trapezoidal rule over the stations where τ is defined."""
+    import fairspline as fs
+
+    pr = fs.space_profile(curve, samples=samples)
+    t2 = np.where(np.isfinite(pr.tau), pr.tau, 0.0) ** 2
+    return float(np.sum(0.5 * (t2[1:] + t2[:-1]) * np.diff(pr.s)))
+
+
+def space_cases_list(limit: int | None = None) -> list:
+    cases: list = [c for seed in SPACE_SEEDS for c in space_cases.synthetic(SPACE_NOISE, seed)]
+    cases += space_cases.load_real()
+    return cases[:limit] if limit else cases
+
+
+def measure_space(case, rel_tolerance: float = REL_TOLERANCE) -> dict:
+    """One row for a space case through automatic fairing; raises when the library refuses 3D."""
+    import fairspline as fs
+
+    delta = rel_tolerance * case.size
+    row = {"id": case.id, "kind": case.kind, "n_points": len(case.points), "delta": delta}
+    before = fs.interpolate(case.points).curve
+    t0 = time.perf_counter()
+    after = fs.fair(before, tolerance=delta, ends="G0", points=case.points).curve
+    row["time"] = time.perf_counter() - t0
+    h = corpus.hausdorff(before, after)
+    pd = corpus.points_to_curve(case.points, after)
+    row.update(deviation_over_delta=max(h, pd) / delta, within_tolerance=max(h, pd) <= delta * (1 + 1e-9))
+    row.update(tau_energy_before=_torsion_energy(before), tau_energy_after=_torsion_energy(after))
+    if hasattr(case, "errors"):
+        eb, ea = case.errors(before), case.errors(after)
+        row.update(kappa_rms_before=eb["kappa_rms"], kappa_rms_after=ea["kappa_rms"],
+                   tau_rms_before=eb["tau_rms"], tau_rms_after=ea["tau_rms"])  # fmt: skip
+    return row
+
+
+def _refuses_space(exc: Exception) -> bool:
+    import fairspline as fs
+
+    return isinstance(exc, fs.errors.InvalidInputError) and "dimension" in str(exc)
+
+
+def format_space_table(rows: list[dict], rel_tolerance: float = REL_TOLERANCE) -> str:
+    lines = [
+        f"space curves, fs.fair(curve, tolerance=δ, ends='G0'): δ = {rel_tolerance:.1%} of the bounding-box diagonal; "
+        f"κ and τ errors rms relative over s̄ in {list(space_cases.WINDOW)}",
+        f"{'case':36} {'pts':>4} {'dev/δ':>6} {'κ rms b→a':>17} {'τ rms b→a':>17} {'∫τ² ds b→a':>19} {'time':>7}",
+    ]
+    for r in rows:
+        if "error" in r:
+            lines.append(f"{r['id']:36} {r['n_points']:>4} refused: {r['error'][:100]}")
+            continue
+        k = f"{r['kappa_rms_before']:.3g}→{r['kappa_rms_after']:.3g}" if "kappa_rms_before" in r else "-"
+        t = f"{r['tau_rms_before']:.3g}→{r['tau_rms_after']:.3g}" if "tau_rms_before" in r else "-"
+        e = f"{r['tau_energy_before']:.3g}→{r['tau_energy_after']:.3g}"
+        lines.append(f"{r['id']:36} {r['n_points']:>4} {r['deviation_over_delta']:>6.3f} {k:>17} {t:>17} {e:>19} {r['time']:>6.2f}s")
+    ok = [r for r in rows if "error" not in r]
+    if ok:
+        times = [r["time"] for r in ok]
+        lines.append(f"{len(ok)}/{len(rows)} handled, {sum(r['within_tolerance'] for r in ok)} within δ, "
+                     f"time median {np.median(times):.2f}s worst {max(times):.2f}s")  # fmt: skip
+    return "\n".join(lines)
+
+
+def run_space(args) -> int:
+    rows = []
+    cases = space_cases_list(args.limit)
+    for i, case in enumerate(cases, start=1):
+        try:
+            rows.append(measure_space(case, args.relative_tolerance))
+        except Exception as exc:
+            if _refuses_space(exc):
+                print(f"{SPACE_UNAVAILABLE} ({exc})")
+                return 0
+            rows.append({"id": case.id, "kind": case.kind, "n_points": len(case.points),
+                         "error": f"{type(exc).__name__}: {str(exc)[:200]}"})  # fmt: skip
+        if args.progress:
+            print(f"[{i}/{len(cases)}] {case.id}", file=sys.stderr, flush=True)
+    print(format_space_table(rows, args.relative_tolerance))
+    if args.json:
+        args.json.write_text(json.dumps({"path": "space-auto", "rows": rows}, indent=1, default=float) + "\n")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description="Measure a fairing path over the corpus.")
     ap.add_argument("--path", choices=sorted(PATHS), default="baseline")
@@ -200,7 +299,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--kind", choices=corpus.KINDS, help="only this kind of case")
     ap.add_argument("--relative-tolerance", type=float, default=REL_TOLERANCE,
                     help=f"δ as a fraction of each case's bounding-box diagonal (default {REL_TOLERANCE})")
+    ap.add_argument("--space", action="store_true",
+                    help="the space curves (bench/space_cases.py) through 3D automatic fairing, instead of the corpus")
     args = ap.parse_args(argv)
+    if args.space:
+        return run_space(args)
     cases = corpus.load(args.kind, limit=args.limit, sample=args.sample, directory=args.corpus)
     path = PATHS[args.path]
     rows = []

@@ -34,3 +34,9 @@ def test_bench_beziers_prints_the_methods_and_approximate():
     out = _run("bench_beziers.py", "--quick", "--approximate", "--no-kurbo")
     assert "to_beziers" in out and "certified" in out and "/to_bez" in out and "kurbo-opt" not in out
     assert "uni/approx" in out
+
+
+def test_bench_autofair_space_curves_run_or_say_why_not():
+    out = _run("bench_autofair.py", "--space", "--limit", "1")
+    table = "space curves, fs.fair(curve, tolerance=δ" in out and "helix-n0.001-s11" in out and "1/1 handled" in out
+    assert table or out.startswith("3D automatic fairing is unavailable: fs.fair(curve3d, tolerance=...)")
