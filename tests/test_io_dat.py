@@ -129,6 +129,18 @@ def test_whitespace_file_points_gradients_and_comments(tmp_path):
     assert ps.has_all_gradients and ps.gradient_dict[2].tolist() == [1.0, -1.0]
 
 
+def test_three_and_six_columns_are_space_points(tmp_path):
+    f = tmp_path / "helix.xyz"
+    f.write_text("1 0 0\n0 1 0.5\n-1 0 1\n")
+    ps = read_points(f)
+    assert ps.points.tolist() == [[1, 0, 0], [0, 1, 0.5], [-1, 0, 1]] and ps.gradients is None
+    g = tmp_path / "grad.txt"
+    g.write_text("# closed=false\n0 0 0 1 0 0\n1 1 1 0 1 0\n")  # the line parser (a comment)
+    ps = read_points(g)
+    assert ps.points.shape == (2, 3) and ps.gradient_dict[1].tolist() == [0.0, 1.0, 0.0]
+    assert parse_points_txt("0 0 0 1 0 0\n1 1 1 0 1 0\n").gradient_dict[0].tolist() == [1.0, 0.0, 0.0]
+
+
 def test_whitespace_fast_and_line_parsers_agree():
     rng = np.random.default_rng(0)
     p = rng.normal(size=(50, 2))
@@ -141,11 +153,12 @@ def test_whitespace_fast_and_line_parsers_agree():
 @pytest.mark.parametrize(
     "text, match",
     [
-        ("0 0 0\n1 1 1\n", r"line 1 must hold 2 numbers \(x y\) or 4 \(x y dx dy\); got 3"),
+        ("0 0 0 0 0\n1 1 1 1 1\n", r"line 1 must hold 2 numbers \(x y\), 3 \(x y z\), 4 \(x y dx dy\) or 6 \(x y z dx dy dz\); got 5"),
+        ("0 0 0\n1 1\n", r"line 2 must hold 3 numbers like the first point; got 2"),
         ("0 0\n1 1 1 1\n", r"line 2 must hold 2 numbers like the first point; got 4"),
         ("0 0\n1 inf\n", r"line 2 must hold finite numbers"),
-        ("0 0\n1,1\n", r"line 2 must hold numbers 'x y' or 'x y dx dy'; got '1,1'"),
-        ("0 0\n1_000 1\n", r"line 2 must hold numbers 'x y' or 'x y dx dy'; got '1_000 1'"),
+        ("0 0\n1,1\n", r"line 2 must hold numbers 'x y', 'x y dx dy', 'x y z' or 'x y z dx dy dz'; got '1,1'"),
+        ("0 0\n1_000 1\n", r"line 2 must hold numbers 'x y', 'x y dx dy', 'x y z' or 'x y z dx dy dz'; got '1_000 1'"),
         ("0 0\n1 -infinity\n", r"line 2 must hold finite numbers"),
         ("# only a comment\n\n", r"must contain at least one point"),
     ],

@@ -24,8 +24,8 @@ line is optional (a file whose first line is a coordinate pair is read as Selig 
 name).  Lines of words after the last coordinate (a source URL, an author: many UIUC files
 end so) are kept in ``meta["notes"]``; text between coordinates is an error.
 
-Whitespace point files (``.txt``, ``.xyz``): one point per line, ``x y`` or ``x y dx dy``
-(every line the same), numbers separated by spaces or tabs; ``#`` starts a comment, and a
+Whitespace point files (``.txt``, ``.xyz``): one point per line, ``x y`` or ``x y dx dy``,
+in 3D ``x y z`` or ``x y z dx dy dz`` (every line the same), numbers separated by spaces or tabs; ``#`` starts a comment, and a
 comment containing ``closed=true`` marks a closed point sequence (as in the CSV format).
 
 Every reader returns a :class:`~fairspline.io.PointSet` and raises a
@@ -323,7 +323,9 @@ def read_points_dat(path: str | os.PathLike) -> PointSet:
 
 
 def parse_points_txt(text: str, *, path: str | os.PathLike | None = None) -> PointSet:
-    """Parse a whitespace-delimited point file: ``x y`` or ``x y dx dy`` per line.
+    """Parse a whitespace-delimited point file: ``x y``, ``x y dx dy``, ``x y z`` or
+    ``x y z dx dy dz`` per line (the column count gives the dimension: 2 or 4 columns planar,
+    3 or 6 a space curve).
 
     Examples
     --------
@@ -332,6 +334,8 @@ def parse_points_txt(text: str, *, path: str | os.PathLike | None = None) -> Poi
     ([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]], True, None)
     >>> parse_points_txt("0 0 1 0\\n1 1 0 1\\n").gradient_dict[1].tolist()
     [0.0, 1.0]
+    >>> parse_points_txt("0 0 0\\n1 1 2\\n").points.shape
+    (2, 3)
     """
     text = text.lstrip("\ufeff")
     if "#" not in text and text.strip():
@@ -351,11 +355,14 @@ def parse_points_txt(text: str, *, path: str | os.PathLike | None = None) -> Poi
         values = _numbers(line)
         if values is None:
             raise FormatError(
-                f"line {lineno} must hold numbers 'x y' or 'x y dx dy'; got {_quote(line)}", path=path, field=f"line {lineno}"
+                f"line {lineno} must hold numbers 'x y', 'x y dx dy', 'x y z' or 'x y z dx dy dz'; got {_quote(line)}",
+                path=path,
+                field=f"line {lineno}",
             )
-        if len(values) not in (2, 4):
+        if len(values) not in _DIMENSIONS:
             raise FormatError(
-                f"line {lineno} must hold 2 numbers (x y) or 4 (x y dx dy); got {len(values)}: {_quote(line)}",
+                f"line {lineno} must hold 2 numbers (x y), 3 (x y z), 4 (x y dx dy) or 6 (x y z dx dy dz); "
+                f"got {len(values)}: {_quote(line)}",
                 path=path,
                 field=f"line {lineno}",
             )
@@ -376,9 +383,14 @@ def parse_points_txt(text: str, *, path: str | os.PathLike | None = None) -> Poi
     return _pointset(arr, closed)
 
 
+#: columns of a whitespace point file -> the dimension of its points
+_DIMENSIONS = {2: 2, 3: 3, 4: 2, 6: 3}
+
+
 def _pointset(arr: np.ndarray, closed: bool) -> PointSet:
-    pts = arr[:, :2].copy()
-    gradients = None if arr.shape[1] == 2 else list(arr[:, 2:].copy())
+    dim = _DIMENSIONS[arr.shape[1]]
+    pts = arr[:, :dim].copy()
+    gradients = None if arr.shape[1] == dim else list(arr[:, dim:].copy())
     return PointSet(points=pts, gradients=gradients, closed=closed, meta={})
 
 
@@ -388,7 +400,7 @@ def _fast_txt(text: str) -> PointSet | None:
         arr = np.loadtxt(io.StringIO(text), dtype=float, ndmin=2)
     except ValueError:
         return None
-    if arr.size == 0 or arr.shape[1] not in (2, 4) or not np.all(np.isfinite(arr)):
+    if arr.size == 0 or arr.shape[1] not in _DIMENSIONS or not np.all(np.isfinite(arr)):
         return None
     return _pointset(arr, False)
 
