@@ -23,8 +23,11 @@ __all__ = [
     "PROGRESS_DELAY",
     "POINTS_HINT",
     "TARGET_OPTIONS",
+    "TORSION_OPTIONS",
     "add_output_options",
     "add_target_options",
+    "add_torsion_options",
+    "chosen_torsion_option",
     "add_progress_option",
     "chosen_target_option",
     "target_from_args",
@@ -99,6 +102,55 @@ def add_target_options(p: argparse.ArgumentParser, *, required: bool) -> None:
                    help="the radius limit value: |radius| is capped there (default 10 x the curve's size; fair: also the fairing's)")
 
 
+#: The torsion options of ``target`` and ``fair`` (space curves), argparse ``dest`` -> option.
+TORSION_OPTIONS: dict[str, str] = {
+    "torsion_constant": "--torsion-constant",
+    "torsion_polynomial": "--torsion-polynomial",
+    "torsion_smooth": "--torsion-smooth",
+    "planar": "--planar",
+    "helix": "--helix",
+}
+
+
+def helix_option(text: str) -> tuple[float, float]:
+    """``--helix RADIUS,PITCH``: a positive radius and a finite non-zero pitch (rise per turn;
+    negative: left-handed)."""
+    parts = str(text).split(",")
+    try:
+        r, h = (float(v) for v in parts) if len(parts) == 2 else (float("nan"), float("nan"))
+    except ValueError:
+        r = h = float("nan")
+    if not (0 < r < float("inf")) or not (abs(h) < float("inf")) or h == 0:
+        raise argparse.ArgumentTypeError(f"must be RADIUS,PITCH with RADIUS > 0 and a finite non-zero PITCH (e.g. 2,3); got {text!r}")
+    return r, h
+
+
+def add_torsion_options(p: argparse.ArgumentParser) -> None:
+    """The torsion options of ``target`` and ``fair`` for space curves: one, beside a curvature
+    option or alone (the curvature is then left free), and the torsion's weight."""
+    g = p.add_argument_group("torsion (space curves: choose one, alone or beside a curvature option above)")
+    x = g.add_mutually_exclusive_group()
+    x.add_argument("--torsion-constant", type=finite, default=None, metavar="T",
+                   help="constant torsion T (1 / curve units; the sign is the handedness)")
+    x.add_argument("--torsion-polynomial", type=int_option(1, 3, rule="1, 2 or 3 (linear, quadratic, cubic)"), default=None,
+                   metavar="DEG", help="least-squares fit of degree 1, 2 or 3 to the curve's torsion")
+    x.add_argument("--torsion-smooth", type=int_option(), default=None, metavar="WINDOW",
+                   help="Eq. (16) moving average of the curve's torsion over 3, 5, 7 or 9 stations (--iterations K times)")
+    x.add_argument("--planar", action="store_const", const=True, default=None,
+                   help="torsion zero everywhere: make the curve planar (curvature free unless a curvature option is given)")
+    x.add_argument("--helix", type=helix_option, default=None, metavar="RADIUS,PITCH",
+                   help="a circular helix: constant curvature r/(r²+c²) and torsion c/(r²+c²), c = PITCH/(2π) "
+                        "(sets the curvature too: no curvature option)")
+    g.add_argument("--torsion-weight", type=positive, default=None, metavar="W",
+                   help="weight of the torsion residuals against the curvature ones (default 1)")
+
+
+def chosen_torsion_option(args: argparse.Namespace) -> str | None:
+    """The ``dest`` of the torsion option given (they are mutually exclusive), or None."""
+    given = vars(args)
+    return next((dest for dest in TORSION_OPTIONS if given.get(dest) is not None), None)
+
+
 def add_progress_option(p: argparse.ArgumentParser) -> None:
     """``--progress auto|always|never`` for the bar drawn by :class:`Progress`."""
     p.add_argument("--progress", choices=("auto", "always", "never"), default="auto",
@@ -119,14 +171,16 @@ def target_recipe(args: argparse.Namespace, *, command: str) -> tuple[str, dict[
     values themselves, and every rule of a target (signs, windows, a non-zero radius on
     0 <= s_bar <= 1), are checked by the library (:func:`fairspline.targets.from_options`).
     """
-    if args.iterations is not None and args.smooth is None:
-        raise InvalidInputError(f"--iterations must be used with --smooth; got --iterations {args.iterations} alone")
+    if args.iterations is not None and args.smooth is None and vars(args).get("torsion_smooth") is None:
+        raise InvalidInputError(f"--iterations must be used with --smooth or --torsion-smooth; got --iterations {args.iterations} alone")
     dest = chosen_target_option(args)
     if dest is None:
         return None
     kind, fills, passes = TARGET_OPTIONS[dest]
     if not passes:
-        _check_fixed_family(args, "--" + dest.replace("_", "-"), command)
+        # a torsion fit or smoothing samples the curve: --samples is theirs then
+        sampled = vars(args).get("torsion_polynomial") is not None or vars(args).get("torsion_smooth") is not None
+        _check_fixed_family(args, "--" + dest.replace("_", "-"), "fair" if sampled else command)
     value = vars(args)[dest]
     options = {fills[0]: value} if len(fills) == 1 else dict(zip(fills, value))
     options.update({name: vars(args)[name] for name in passes})
@@ -134,14 +188,61 @@ def target_recipe(args: argparse.Namespace, *, command: str) -> tuple[str, dict[
 
 
 def target_from_args(args: argparse.Namespace, curve: Any, *, command: str) -> Any:
-    """The target the options describe, built by :func:`fairspline.targets.from_options`; None without one."""
+    """The target the options describe; None without one.
+
+    The curvature options build a :class:`~fairspline.targets.Target` through
+    :func:`fairspline.targets.from_options`; a torsion option (space curves) makes it a
+    :class:`~fairspline.targets.SpaceTarget` (:func:`fairspline.targets.space`, ``helix``,
+    ``planar``), with the curvature left free when no curvature option is given.
+    """
     from .. import targets
 
     recipe = target_recipe(args, command=command)
-    if recipe is None:
-        return None
-    kind, options = recipe
-    return targets.from_options(kind, curve, **options)
+    curvature = None if recipe is None else targets.from_options(recipe[0], curve, **recipe[1])
+    dest = chosen_torsion_option(args)
+    weight = vars(args).get("torsion_weight")
+    if dest is None:
+        if weight is not None:
+            raise InvalidInputError(f"--torsion-weight must be used with a torsion option ({', '.join(TORSION_OPTIONS.values())}); "
+                                    f"got --torsion-weight {weight:g} alone")
+        return curvature
+    return _space_target(args, curve, curvature, dest, command, 1.0 if weight is None else weight)
+
+
+def _space_target(args: argparse.Namespace, curve: Any, curvature: Any, dest: str, command: str, weight: float) -> Any:
+    """The :class:`~fairspline.targets.SpaceTarget` of the torsion option ``dest``."""
+    from .. import targets
+
+    option = TORSION_OPTIONS[dest]
+    dimension = int(curve.dimension)
+    if dimension != 3:
+        raise InvalidInputError(f"{option} must be used with a space curve (dimension 3); got dimension {dimension}")
+    value = vars(args)[dest]
+    sampled = dest in ("torsion_polynomial", "torsion_smooth")
+    if curvature is None:
+        if args.space is not None:
+            raise InvalidInputError(f"--space must be used with a curvature option (the torsion has no radius space); got --space {args.space} with {option} alone")
+        if not sampled and args.samples is not None and command == "target":
+            raise InvalidInputError(f"--samples must not be given with {option} (nothing is sampled); got --samples {args.samples}")
+    if dest == "helix":
+        if curvature is not None:
+            raise InvalidInputError(f"--helix must not be combined with --{chosen_target_option(args).replace('_', '-')} "  # type: ignore[union-attr]
+                                    "(a helix sets the curvature too); got both")
+        h = targets.helix(*value)
+        return h if weight == 1.0 else targets.space(h.curvature_target, h.torsion_target, weight)
+    if dest == "planar":
+        if curvature is None and weight == 1.0:
+            return targets.planar()
+        torsion = targets.planar().torsion_target
+    elif dest == "torsion_constant":
+        torsion = targets.from_options("polynomial", coefficients=[value], quantity="torsion")
+    else:
+        fitted = {"samples": args.samples} if args.samples is not None else {}
+        if dest == "torsion_polynomial":
+            torsion = targets.from_options("polynomial_fit", curve, degree=value, quantity="torsion", **fitted)
+        else:
+            torsion = targets.from_options("smoothed", curve, window=value, iterations=args.iterations, quantity="torsion", **fitted)
+    return targets.space(curvature, torsion, weight)
 
 
 def _check_fixed_family(args: argparse.Namespace, option: str, command: str) -> None:

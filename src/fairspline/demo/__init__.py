@@ -22,6 +22,8 @@ The bundled data (each file says how it was made):
 ``glyph_S.txt``          a smooth run of the outline of "S" in DejaVu Serif (Bitstream Vera
                          Fonts license, DejaVu changes public domain), from matplotlib 3.11.2
                          (real curves)
+``helix.csv``            25 points of a helix of radius 2 and pitch 3 with noise of 0.01 (space
+                         curves: torsion options of ``target`` and ``fair``)
 
 The package holds one module per figure group, each step a function of the run's shared state
 (:class:`~fairspline.demo._common.Demo`): ``_section3`` (generation: Figs. 5, 5′, 7–8, 10–11),

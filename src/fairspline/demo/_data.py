@@ -28,6 +28,7 @@ EXAMPLES = (
     "closed_profile.csv",
     "e387.dat",
     "glyph_S.txt",
+    "helix.csv",
 )
 #: The paper's §5 figures for its Fig. 10(c) (six points with gradients): max and mean
 #: position difference, max and mean direction difference [degrees], perimeter.

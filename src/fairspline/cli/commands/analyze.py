@@ -59,13 +59,43 @@ _KNOWN_ROWS: tuple[tuple[tuple[str, ...], tuple[str, ...], Callable[..., list[tu
 )
 
 
+def _intervals(spans: Any) -> str:
+    """Where the torsion is undefined: "none" or "s in [a, b], [c, d], ..."."""
+    spans = list(spans or [])
+    if not spans:
+        return "none"
+    text = ", ".join(f"[{_num(float(lo))}, {_num(float(hi))}]" for lo, hi in spans[:6])
+    return "s in " + text + (f", ... ({len(spans)} in all)" if len(spans) > 6 else "") + " (κ ≈ 0 there)"
+
+
+#: The rows of a space curve's report (SPEC §3): torsion, its sign changes, ∫τ² ds, planarity
+#: and where the torsion is undefined.
+_SPACE_ROWS: tuple[tuple[tuple[str, ...], tuple[str, ...], Callable[..., list[tuple[str, str]]]], ...] = (
+    (("max_abs_torsion",), ("max_abs_torsion",), lambda t: [("torsion τ", f"max |τ| {_num(t)}")]),
+    (("torsion_sign_changes_s",), ("torsion_sign_changes_s", "n_torsion_sign_changes"),
+     lambda s, n: [("torsion sign changes", _located(len(s or []) if n is None else n, s))]),
+    (("torsion_energy",), ("torsion_energy",), lambda e: [("∫ τ² ds", _num(e))]),
+    (("planarity",), ("planarity",), lambda p: [("planarity", f"{_num(p)} (largest distance from the best-fit plane)")]),
+    (("torsion_undefined_s",), ("torsion_undefined_s",), lambda spans: [("τ undefined", _intervals(spans))]),
+)
+
+
 def report_table(curve: Any, d: dict) -> list[str]:
-    """The analyze report as aligned 'label  value' rows (known fields first, then the rest)."""
+    """The analyze report as aligned 'label  value' rows (known fields first, then the rest).
+
+    A space curve (``d["dimension"] == 3``) adds the torsion rows, and its "inflections" are the
+    zeros of the (unsigned) curvature: they are reported as such."""
     a, b = curve.domain
+    space = d.get("dimension", curve.dimension) == 3
     rows = [("curve", f"degree {curve.degree}, {curve.n_control_points} control points, {curve.n_segments} segment{'s' if curve.n_segments != 1 else ''}, "
-                      f"domain [{a:g}, {b:g}]")]
-    done: set[str] = set()
-    for starts, fields, make in _KNOWN_ROWS:
+                      f"domain [{a:g}, {b:g}]" + (", space curve (3D)" if space else ""))]
+    done: set[str] = {"dimension"}
+    known = _KNOWN_ROWS + (_SPACE_ROWS if space else ())
+    for starts, fields, make in known:
+        if space and starts == ("n_inflections",):
+            done.update(fields)
+            rows += [("zeros of κ", _located(d.get("n_inflections"), d.get("inflections_s")))]
+            continue
         if any(k in d for k in starts):
             done.update(fields)
             rows += make(*(d.get(k) for k in fields))
@@ -77,13 +107,20 @@ def report_table(curve: Any, d: dict) -> list[str]:
 @register
 class Analyze(Command):
     NAME = "analyze"
-    HELP = "fairness report: perimeter, curvature extrema, inflections, radius range"
+    HELP = "fairness report: perimeter, curvature extrema, inflections, radius range (space curves: torsion)"
     EXAMPLES = """examples (curve.json from 'fairspline interpolate logspiral.csv -o curve.json'):
   fairspline analyze curve.json
   fairspline analyze curve.json --json -o report.json
+  fairspline interpolate helix.csv -o helix.json                 # a space curve (x,y,z)
+  fairspline analyze helix.json
 
 Reports perimeter, curvature extrema and inflections, min/max radius and the fairness
-integral of (dkappa/ds)^2 ds, in the curve's own units."""
+integral of (dkappa/ds)^2 ds, in the curve's own units.  A space curve (3D) adds its torsion:
+max |tau|, where tau changes sign, the integral of tau^2 ds, the planarity (largest distance
+from the best-fit plane) and where tau is undefined (kappa ~ 0); its curvature is unsigned,
+so it has zeros of kappa instead of inflections.  --json gives the same fields
+(dimension, max_abs_torsion, torsion_sign_changes_s, torsion_energy, planarity,
+torsion_undefined_s)."""
 
     @staticmethod
     def add_arguments(p: argparse.ArgumentParser) -> None:

@@ -14,8 +14,10 @@ from .._shared import (
     add_output_options,
     add_progress_option,
     add_target_options,
+    add_torsion_options,
     check_output,
     chosen_target_option,
+    chosen_torsion_option,
     created_by,
     info,
     read_curve,
@@ -66,7 +68,7 @@ def fair_summary(res: Any) -> str:
 
 def _target(args: argparse.Namespace, curve: Any) -> Any:
     """The target from --target FILE or the target options; None (automatic) with --tolerance alone."""
-    given = chosen_target_option(args) is not None
+    given = chosen_target_option(args) is not None or chosen_torsion_option(args) is not None
     if args.target is not None and given:
         raise InvalidInputError("--target must not be combined with another target option; got both")
     if args.target is None and not given:
@@ -89,6 +91,9 @@ class Fair(Command):
   fairspline fair curve.json --polynomial 1 -o faired.json
   fairspline fair curve.json --polynomial 1 --tolerance 0.5 -o faired_close.json
   fairspline fair curve.json --polynomial 1 --ends fixed-control-points -o faired_paper.json
+  fairspline fair helix.json --helix 2,3 -o helix_faired.json           # helix.json: interpolate helix.csv
+  fairspline fair helix.json --polynomial 1 --torsion-polynomial 1 -o helix_linear.json
+  fairspline fair helix.json --planar --tolerance 5 -o flattened.json
 
 With --tolerance D and no target: the fairest curve within D of the input (fewest curvature
 extrema, then least variation of curvature), ends kept as --ends says (default G0: the end
@@ -97,7 +102,9 @@ curvature follows it (paper Eqs. 17-20, damped least squares); --tolerance then 
 the curve may move.  D is the measured distance between the curves (and from the --points),
 in curve units.  The summary gives the status (converged only when the target is met), the
 radius error, how far the curve moved, and the perimeter, curvature extrema and inflections
-before and after.  A progress bar is shown on stderr for runs longer than a second when stderr
+before and after.  Space curves (x,y,z) also take one torsion option (--torsion-constant T,
+--torsion-polynomial DEG, --torsion-smooth WINDOW, --planar, --helix RADIUS,PITCH), alone (the
+curvature is then free) or beside a curvature option; --ends G3 keeps the end torsion too.  A progress bar is shown on stderr for runs longer than a second when stderr
 is a terminal (--progress always|never to choose)."""
 
     @staticmethod
@@ -105,9 +112,11 @@ is a terminal (--progress always|never to choose)."""
         p.add_argument("curve", metavar="CURVE", help="curve file or -")
         p.add_argument("--target", metavar="TARGET.json", help="target file (from 'fairspline target') or -")
         add_target_options(p, required=False)
-        p.add_argument("--ends", default=None, metavar="G0|G1|G2|fixed-control-points",
-                       help="what stays at the ends: G0 (the end points, default), G1 (and tangents), G2 (and curvature), "
-                            "fixed-control-points (the paper's q0 and q_N-1; the curve's ends may drift)")
+        add_torsion_options(p)
+        p.add_argument("--ends", default=None, metavar="G0|G1|G2|G3|fixed-control-points",
+                       help="what stays at the ends: G0 (the end points, default), G1 (and tangents), G2 (and curvature; "
+                            "in 3D the curvature vector), G3 (and torsion, 3D), fixed-control-points (the paper's q0 and "
+                            "q_N-1; the curve's ends may drift)")
         p.add_argument("--tolerance", type=positive, default=None, metavar="D",
                        help="largest distance the result may have from the input curve (and from --points), measured, "
                             "in curve units; without a target: automatic fairing within D")
