@@ -165,3 +165,110 @@ def test_help_shows_the_space_options_with_examples(capsys):
         assert f"\n  fairspline {cmd} helix.json --helix 2,3 " in out
     out = run(capsys, "analyze", "--help")[1]
     assert "fairspline analyze helix.json" in out and "max_abs_torsion" in out
+
+
+# ---------------------------------------------------------------------- analyze
+T_DENSE = np.linspace(0.0, 4 * np.pi, 161)
+HELIX_DENSE = np.c_[R * np.cos(T_DENSE), R * np.sin(T_DENSE), C * T_DENSE]
+
+
+def _exact_helix_file(tmp_path, name="exact.json", points=HELIX_DENSE):
+    """A quintic within about 1e-10 of the helix everywhere, ends included: scipy's not-a-knot
+    interpolant (the natural ends of fairspline's interpolate make kappa = 0 at the ends)."""
+    from scipy.interpolate import make_interp_spline
+
+    from fairspline import BSpline
+
+    sp = make_interp_spline(np.linspace(0.0, 1.0, len(points)), points, k=5)
+    out = tmp_path / name
+    out.write_text(json_.dumps(json_.curve_to_dict(BSpline(sp.t, sp.c, 5), {})))
+    return out
+
+
+def test_analyze_json_of_a_helix_reports_its_torsion(capsys, tmp_path):
+    exact = _exact_helix_file(tmp_path)
+    code, out, err = run(capsys, "analyze", str(exact), "--json")
+    assert code == 0, err
+    d = json.loads(out)
+    L = 4 * np.pi * np.sqrt(Q)
+    assert d["dimension"] == 3 and d["perimeter"] == pytest.approx(L, rel=1e-6)
+    assert d["max_abs_torsion"] == pytest.approx(TAU, rel=1e-4)
+    assert d["max_curvature"] == pytest.approx(KAPPA, rel=1e-4) and d["min_curvature"] == pytest.approx(KAPPA, rel=1e-4)
+    assert d["torsion_energy"] == pytest.approx(TAU**2 * L, rel=1e-4)  # ∫ tau² ds of a constant torsion
+    assert d["n_torsion_sign_changes"] == 0 and d["torsion_sign_changes_s"] == [] and d["torsion_undefined_s"] == []
+    assert d["n_inflections"] == 0 and d["planarity"] > 1.0  # two turns rise 2 pi: far from any plane
+    code, text, _ = run(capsys, "analyze", str(exact))
+    rows = dict(line.split("  ", 1) for line in text.splitlines())
+    assert rows["curve"].endswith("space curve (3D)") and rows["torsion τ"].strip() == f"max |τ| {d['max_abs_torsion']:.6g}"
+    assert rows["torsion sign changes"].strip() == "0" and rows["τ undefined"].strip() == "none"
+    assert rows["zeros of κ"].strip() == "0" and "inflections" not in rows
+
+
+def test_analyze_of_a_tilted_circle_finds_it_planar(capsys, tmp_path):
+    a = np.linspace(0.0, 3.0, 15)
+    u, v = np.array([1.0, 2.0, 2.0]) / 3, np.array([2.0, 1.0, -2.0]) / 3  # orthonormal, tilted
+    pts = 7.0 * (np.cos(a)[:, None] * u + np.sin(a)[:, None] * v) + [3.0, -1.0, 4.0]
+    d = json.loads(run(capsys, "analyze", str(_exact_helix_file(tmp_path, "circle.json", pts)), "--json")[1])
+    assert d["dimension"] == 3 and d["planarity"] < 1e-9 and d["max_abs_torsion"] < 1e-6
+    assert d["max_curvature"] == pytest.approx(1 / 7.0, rel=1e-4)
+
+
+def test_analyze_reads_a_space_curve_from_a_cad_file(capsys, tmp_path):
+    exact = _exact_helix_file(tmp_path)
+    cad = tmp_path / "helix.3dm"
+    assert run(capsys, "export", str(exact), "--to", "3dm", "-o", str(cad))[0] == 0
+    a = json.loads(run(capsys, "analyze", str(exact), "--json")[1])
+    b = json.loads(run(capsys, "analyze", str(cad), "--json")[1])
+    assert b["dimension"] == 3 and b["perimeter"] == pytest.approx(a["perimeter"], rel=1e-9)
+    assert b["max_abs_torsion"] == pytest.approx(a["max_abs_torsion"], rel=1e-6)
+
+
+# ---------------------------------------------------------------------- fair
+@pytest.fixture
+def noisy_helix_json(tmp_path, capsys):
+    t = np.linspace(0.0, 4 * np.pi, 25)
+    pts = np.c_[R * np.cos(t), R * np.sin(t), C * t] + np.random.default_rng(3).normal(0.0, 0.01, (25, 3))
+    p = tmp_path / "noisy.csv"
+    p.write_text("x,y,z\n" + "".join(f"{x!r},{y!r},{z!r}\n" for x, y, z in pts.tolist()))
+    out = tmp_path / "noisy.json"
+    assert run(capsys, "interpolate", str(p), "-o", str(out))[0] == 0
+    return out
+
+
+def _measured(curve):
+    import fairspline as fs
+
+    pr = fs.space_profile(curve, samples=201)
+    m = (pr.s_bar > 0.1) & (pr.s_bar < 0.9)
+    return pr.kappa[m], pr.tau[m]
+
+
+def test_fair_toward_a_helix_gives_its_curvature_and_torsion(capsys, tmp_path, noisy_helix_json):
+    before_k, before_t = _measured(json_.read_curve_json(noisy_helix_json))
+    assert np.max(np.abs(before_t / TAU - 1)) > 0.5  # the noise: torsion all over the place
+    out = tmp_path / "faired.json"
+    code, _, err = run(capsys, "fair", str(noisy_helix_json), "--helix", f"{R},{2 * np.pi * C}", "--samples", "41",
+                       "-o", str(out))  # fmt: skip
+    assert code == 0, err
+    assert err.startswith("fair: converged after ") and "radius and torsion error rms" in err
+    doc = json.loads(out.read_text())
+    assert doc["meta"]["target"]["kind"] == "space" and doc["meta"]["status"] == "converged"
+    k, t = _measured(json_.read_curve_json(out))
+    assert np.max(np.abs(k / KAPPA - 1)) < 0.01 and np.max(np.abs(t / TAU - 1)) < 0.02
+    # the same target from a file: the same curve
+    target = tmp_path / "helix_target.json"
+    assert run(capsys, "target", str(noisy_helix_json), "--helix", f"{R},{2 * np.pi * C}", "-o", str(target))[0] == 0
+    again = tmp_path / "again.json"
+    assert run(capsys, "fair", str(noisy_helix_json), "--target", str(target), "--samples", "41", "-o", str(again))[0] == 0
+    assert np.array_equal(json_.read_curve_json(again).control_points, json_.read_curve_json(out).control_points)
+
+
+def test_fair_with_a_torsion_target_alone_leaves_the_curvature_free(capsys, tmp_path, noisy_helix_json):
+    out = tmp_path / "tau.json"
+    code, _, err = run(capsys, "fair", str(noisy_helix_json), "--torsion-constant", repr(TAU), "--samples", "41",
+                       "-o", str(out))  # fmt: skip
+    assert code == 0, err
+    doc = json.loads(out.read_text())
+    assert doc["meta"]["target"]["curvature"] is None and doc["meta"]["target"]["torsion"]["coefficients"] == [TAU]
+    _, t = _measured(json_.read_curve_json(out))
+    assert np.max(np.abs(t / TAU - 1)) < 0.03

@@ -51,13 +51,15 @@ def fair_summary(res: Any) -> str:
     else:
         rms = float(res.rms_relative_error)
         before = float(res.history[0].rms_relative_error)
-        line = f"fair: {res.status} after {res.iterations} iterations, radius error rms {_percent(rms)} (from {_percent(before)})"
+        space = res.curve.dimension == 3  # the larger of the relative radius and torsion errors per station
+        what = "radius and torsion error" if space else "radius error"
+        line = f"fair: {res.status} after {res.iterations} iterations, {what} rms {_percent(rms)} (from {_percent(before)})"
         line += f", max {_percent(float(res.max_relative_error))}"
         if res.status != "converged":
             line += f": {cli_words(res.reason)}"
         if rms > before * (1 + 1e-9):
-            line += ("; worse than the input: the curve cannot follow this target (is its radius signed like the "
-                     "curve's? across an inflection use --space curvature)")
+            line += "; worse than the input: the curve cannot follow this target" + (
+                "" if space else " (is its radius signed like the curve's? across an inflection use --space curvature)")
     moved = f"fair: moved at most {float(res.max_deviation):.4g}"
     if res.tolerance is not None:
         moved += f" (tolerance {float(res.tolerance):.4g})"
@@ -91,9 +93,8 @@ class Fair(Command):
   fairspline fair curve.json --polynomial 1 -o faired.json
   fairspline fair curve.json --polynomial 1 --tolerance 0.5 -o faired_close.json
   fairspline fair curve.json --polynomial 1 --ends fixed-control-points -o faired_paper.json
-  fairspline fair helix.json --helix 2,3 -o helix_faired.json           # helix.json: interpolate helix.csv
-  fairspline fair helix.json --polynomial 1 --torsion-polynomial 1 -o helix_linear.json
-  fairspline fair helix.json --planar --tolerance 5 -o flattened.json
+  fairspline fair helix.json --helix 2,3 --samples 61 -o helix_faired.json   # helix.json: interpolate helix.csv
+  fairspline fair helix.json --polynomial 1 --torsion-polynomial 1 --samples 61 -o helix_linear.json
 
 With --tolerance D and no target: the fairest curve within D of the input (fewest curvature
 extrema, then least variation of curvature), ends kept as --ends says (default G0: the end
