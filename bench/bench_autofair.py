@@ -23,9 +23,9 @@ Printed per kind:
 ``--space`` runs the space curves instead (``bench/space_cases.py``): the synthetic cases with
 known truth (helix, conical spiral, log-aesthetic space curve, road alignment, each with noise
 of 0.1 % of the size, seeds 11 and 12) and the real ones of tests/data/space (GPS tracks,
-protein backbones), through ``fs.fair(curve, tolerance=δ, ends="G0")`` (automatic fairing of a
-space curve).  Per case: rms relative kappa and tau errors against the truth over s_bar in
-[0.05, 0.95] before and after, ∫τ² ds before and after, the deviation / δ, and the time.
+protein backbones), interpolated with chord parametrization and put through
+``fs.fair(curve, tolerance=δ, ends="G0")`` (automatic fairing of a space curve).  Per case: rms relative kappa and tau errors against the truth over s_bar in
+[0.05, 0.95] before and after, ∫τ² ds before and after (and the truth's), the deviation / δ, and the time.
 Until the library fairs space curves automatically it prints that and stops.
 
 Paths: ``default`` takes every library default (uniform knots, a quadratic fit in the
@@ -225,7 +225,7 @@ def measure_space(case, rel_tolerance: float = REL_TOLERANCE) -> dict:
 
     delta = rel_tolerance * case.size
     row = {"id": case.id, "kind": case.kind, "n_points": len(case.points), "delta": delta}
-    before = fs.interpolate(case.points).curve
+    before = interpolant(case.points, False)
     t0 = time.perf_counter()
     after = fs.fair(before, tolerance=delta, ends="G0", points=case.points).curve
     row["time"] = time.perf_counter() - t0
@@ -237,6 +237,9 @@ def measure_space(case, rel_tolerance: float = REL_TOLERANCE) -> dict:
         eb, ea = case.errors(before), case.errors(after)
         row.update(kappa_rms_before=eb["kappa_rms"], kappa_rms_after=ea["kappa_rms"],
                    tau_rms_before=eb["tau_rms"], tau_rms_after=ea["tau_rms"])  # fmt: skip
+        sb = np.linspace(0.0, 1.0, 2001)
+        t2 = np.asarray(case.tau(sb), float) ** 2
+        row["tau_energy_truth"] = float(np.sum(0.5 * (t2[1:] + t2[:-1]) * np.diff(sb)) * case.length)
     return row
 
 
@@ -250,7 +253,7 @@ def format_space_table(rows: list[dict], rel_tolerance: float = REL_TOLERANCE) -
     lines = [
         f"space curves, fs.fair(curve, tolerance=δ, ends='G0'): δ = {rel_tolerance:.1%} of the bounding-box diagonal; "
         f"κ and τ errors rms relative over s̄ in {list(space_cases.WINDOW)}",
-        f"{'case':36} {'pts':>4} {'dev/δ':>6} {'κ rms b→a':>17} {'τ rms b→a':>17} {'∫τ² ds b→a':>19} {'time':>7}",
+        f"{'case':36} {'pts':>4} {'dev/δ':>6} {'κ rms b→a':>17} {'τ rms b→a':>17} {'∫τ² ds b→a (truth)':>27} {'time':>7}",
     ]
     for r in rows:
         if "error" in r:
@@ -259,7 +262,9 @@ def format_space_table(rows: list[dict], rel_tolerance: float = REL_TOLERANCE) -
         k = f"{r['kappa_rms_before']:.3g}→{r['kappa_rms_after']:.3g}" if "kappa_rms_before" in r else "-"
         t = f"{r['tau_rms_before']:.3g}→{r['tau_rms_after']:.3g}" if "tau_rms_before" in r else "-"
         e = f"{r['tau_energy_before']:.3g}→{r['tau_energy_after']:.3g}"
-        lines.append(f"{r['id']:36} {r['n_points']:>4} {r['deviation_over_delta']:>6.3f} {k:>17} {t:>17} {e:>19} {r['time']:>6.2f}s")
+        if "tau_energy_truth" in r:
+            e += f" ({r['tau_energy_truth']:.3g})"
+        lines.append(f"{r['id']:36} {r['n_points']:>4} {r['deviation_over_delta']:>6.3f} {k:>17} {t:>17} {e:>27} {r['time']:>6.2f}s")
     ok = [r for r in rows if "error" not in r]
     if ok:
         times = [r["time"] for r in ok]
