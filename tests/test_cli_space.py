@@ -250,7 +250,7 @@ def test_fair_toward_a_helix_gives_its_curvature_and_torsion(capsys, tmp_path, n
     code, _, err = run(capsys, "fair", str(noisy_helix_json), "--helix", f"{R},{2 * np.pi * C}", "--samples", "41",
                        "-o", str(out))  # fmt: skip
     assert code == 0, err
-    assert err.startswith("fair: converged after ") and "radius and torsion error rms" in err
+    assert err.startswith("fair: converged after ") and "radius and torsion error rms" in err and "zeros of κ 0 -> 0" in err
     doc = json.loads(out.read_text())
     assert doc["meta"]["target"]["kind"] == "space" and doc["meta"]["status"] == "converged"
     k, t = _measured(json_.read_curve_json(out))
@@ -272,3 +272,21 @@ def test_fair_with_a_torsion_target_alone_leaves_the_curvature_free(capsys, tmp_
     assert doc["meta"]["target"]["curvature"] is None and doc["meta"]["target"]["torsion"]["coefficients"] == [TAU]
     _, t = _measured(json_.read_curve_json(out))
     assert np.max(np.abs(t / TAU - 1)) < 0.03
+
+
+def test_automatic_fairing_of_a_space_curve_stays_within_the_tolerance(capsys, tmp_path):
+    from reference import hausdorff
+
+    t = np.linspace(0.0, 2 * np.pi, 13)  # one turn: automatic fairing tries ~50 weights
+    pts = np.c_[R * np.cos(t), R * np.sin(t), C * t] + np.random.default_rng(3).normal(0.0, 0.01, (13, 3))
+    xyz = tmp_path / "turn.xyz"
+    xyz.write_text("".join(f"{x!r} {y!r} {z!r}\n" for x, y, z in pts.tolist()))
+    curve, out = tmp_path / "turn.json", tmp_path / "auto.json"
+    assert run(capsys, "interpolate", str(xyz), "-o", str(curve))[0] == 0
+    code, _, err = run(capsys, "fair", str(curve), "--tolerance", "0.1", "--points", str(xyz), "-o", str(out))
+    assert code == 0, err
+    before, after = json_.read_curve_json(curve), json_.read_curve_json(out)
+    assert after.dimension == 3 and hausdorff(before, after) <= 0.1 * (1 + 1e-6)  # measured independently
+    doc = json.loads(out.read_text())
+    assert doc["meta"]["automatic"] is True and doc["meta"]["extrema_after"] < doc["meta"]["extrema_before"]
+    assert "(tolerance 0.1)" in err and "zeros of κ" in err and "inflections" not in err

@@ -64,7 +64,9 @@ def fair_summary(res: Any) -> str:
     if res.tolerance is not None:
         moved += f" (tolerance {float(res.tolerance):.4g})"
     moved += (f", perimeter {res.perimeter_before:.6g} -> {res.perimeter_after:.6g}, curvature extrema "
-              f"{res.extrema_before} -> {res.extrema_after}, inflections {res.inflections_before} -> {res.inflections_after}")
+              f"{res.extrema_before} -> {res.extrema_after}, "
+              # a space curve's curvature is unsigned: its "inflections" are the zeros of kappa
+              f"{'zeros of κ' if res.curve.dimension == 3 else 'inflections'} {res.inflections_before} -> {res.inflections_after}")
     return line + "\n" + moved
 
 
