@@ -103,6 +103,8 @@ def test_helix_target_has_the_closed_form_curvature_and_torsion(capsys, tmp_path
     _, t, err = _target(capsys, tmp_path, helix_json, "--helix", f"{R},{2 * np.pi * C}")
     assert t.curvature(0.3) == pytest.approx(KAPPA, rel=1e-12) and t.torsion(0.7) == pytest.approx(TAU, rel=1e-12)
     assert t.radius(0.5) == pytest.approx(Q / R, rel=1e-12) and "helix radius=2" in err
+    _, left, _ = _target(capsys, tmp_path, helix_json, "--helix", "2,-3")  # a negative pitch: left-handed
+    assert left.torsion(0.5) == pytest.approx(-(3 / (2 * np.pi)) / (4 + (3 / (2 * np.pi)) ** 2))
     _, w, _ = _target(capsys, tmp_path, helix_json, "--helix", "2,3", "--torsion-weight", "2.5")
     assert w.torsion_weight == 2.5 and w.torsion(0.5) == pytest.approx((3 / (2 * np.pi)) / (4 + (3 / (2 * np.pi)) ** 2))
 
@@ -139,6 +141,7 @@ def test_a_torsion_option_on_a_planar_curve_is_one_line(capsys, tmp_path, planar
     (["--helix", "2,3", "--polynomial", "1"], ["--helix must not be combined with --polynomial", "got both"]),
     (["--helix", "2"], ["--helix must be RADIUS,PITCH", "got '2'"]),
     (["--helix", "0,3"], ["--helix must be RADIUS,PITCH with RADIUS > 0"]),
+    (["--helix", "-2,3"], ["--helix must be RADIUS,PITCH with RADIUS > 0", "got '-2,3'"]),  # not taken for an option
     (["--planar", "--torsion-constant", "1"], ["must not be combined with --planar"]),
     (["--polynomial", "1", "--torsion-weight", "2"], ["--torsion-weight must be used with a torsion option", "alone"]),
     (["--torsion-weight", "0", "--planar"], ["--torsion-weight must be a finite number > 0"]),

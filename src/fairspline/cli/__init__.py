@@ -93,14 +93,21 @@ _MAX_LINE = 400
 
 
 _NEGATIVE_GRADIENT = re.compile(r"^-\d+(:|$)")
+#: ``--helix -2,3``: a negative radius, refused by the option's own rule rather than read as an option
+_NEGATIVE_PAIR = re.compile(r"^-\.?\d[^,]*,")
 
 
 def _join_negative_gradients(argv: list[str]) -> list[str]:
-    """``--gradient -1:DX,DY`` as ``--gradient=-1:DX,DY``: argparse would take the value for an option."""
+    """``--gradient -1:DX,DY`` as ``--gradient=-1:DX,DY`` (and ``--helix -2,3`` as ``--helix=-2,3``):
+    argparse would take the value for an option."""
     out: list[str] = []
     i = 0
     while i < len(argv):
-        if argv[i] in ("--gradient", "--gradient-vector") and i + 1 < len(argv) and _NEGATIVE_GRADIENT.match(argv[i + 1]):
+        negative = i + 1 < len(argv) and (
+            (argv[i] in ("--gradient", "--gradient-vector") and _NEGATIVE_GRADIENT.match(argv[i + 1]))
+            or (argv[i] == "--helix" and _NEGATIVE_PAIR.match(argv[i + 1]))
+        )
+        if negative:
             out.append(f"{argv[i]}={argv[i + 1]}")
             i += 2
         else:
