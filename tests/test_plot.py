@@ -148,8 +148,6 @@ def test_bad_input_messages():
         plot_curve(curve, ax, comb="hair")
     with pytest.raises(InvalidInputError, match="scale must be a finite number > 0"):
         plot_curve(curve, ax, scale=-1)
-    with pytest.raises(InvalidInputError, match="curve must be planar"):
-        plot_curve(BSpline.uniform(np.c_[np.arange(6.0), np.zeros(6), np.arange(6.0) ** 2]), ax)
     with pytest.raises(InvalidInputError, match="gradients must come with points"):
         plot_curve(curve, ax, gradients={0: [1, 0]})
     with pytest.raises(InvalidInputError, match="kind must be one of"):
@@ -164,6 +162,7 @@ def test_summary_figure_file_is_a_real_picture(tmp_path):
     save_figure(fig, path)
     img = imread(path)
     assert img.shape[0] > 300 and img.shape[1] > 800
+    assert len(fig.axes) == 3  # the curve, the curvature graph and its radius twin
     # not blank: a good share of non-white pixels, and the comb colour (orange) is present
     rgb = img[..., :3]
     assert np.mean(np.any(rgb < 0.9, axis=2)) > 0.02
@@ -327,3 +326,19 @@ def test_cli_plot_samples_scale_no_knots_and_clip(tmp_path, monkeypatch, capsys)
     capsys.readouterr()
     assert main(["plot", str(path), "--samples", "1", "-o", str(tmp_path / "c.png")]) == 2
     assert "--samples must" in capsys.readouterr().err
+
+
+def test_airfoil_curvature_graph_is_symmetric_log_and_a_smooth_one_linear():
+    curve = airfoil_curve()
+    ax = plot_distribution(curve, "curvature", ax=Figure().subplots(), knots=False)
+    k = np.abs(ax.get_lines()[0].get_ydata())
+    med = np.median(k)
+    assert k.max() > 100 * med  # the leading edge
+    assert ax.get_yscale() == "symlog"
+    assert ax.yaxis.get_transform().linthresh == 10.0 ** np.ceil(np.log10(3 * med))
+    lo, hi = ax.get_ylim()
+    y = ax.get_lines()[0].get_ydata()
+    assert lo <= y.min() and hi >= y.max()  # the spike in view
+    # the radius graph and a curve without a spike stay linear
+    assert plot_distribution(curve, "radius", ax=Figure().subplots()).get_yscale() == "linear"
+    assert plot_distribution(ccw_arc(), "curvature", ax=Figure().subplots()).get_yscale() == "linear"

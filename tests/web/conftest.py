@@ -12,9 +12,13 @@ from pathlib import Path
 import pytest
 
 CHROMIUM = os.environ.get("FAIRSPLINE_CHROMIUM", "/usr/bin/chromium")
+# WebGL (the 3D view of space curves) runs on SwiftShader, Chromium's software renderer, through
+# ANGLE: named explicitly, since Chromium is retiring the automatic fallback to it.
 CHROMIUM_ARGS = [
     "--no-sandbox",
     "--disable-gpu",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
     "--disable-quic",
     "--no-first-run",
     "--disable-background-networking",
@@ -97,8 +101,7 @@ def browser():
         b.close()
 
 
-@pytest.fixture
-def page(browser, live_server):
+def _editor_page(browser, live_server):
     ctx = browser.new_context(viewport={"width": 1440, "height": 860}, accept_downloads=True)
     pg = ctx.new_page()
     errors: list[str] = []
@@ -110,6 +113,17 @@ def page(browser, live_server):
     yield pg
     ctx.close()
     assert not errors, f"JavaScript errors on the page: {errors}"
+
+
+@pytest.fixture
+def page(browser, live_server):
+    yield from _editor_page(browser, live_server)
+
+
+@pytest.fixture(scope="module")
+def module_page(browser, live_server):
+    """One editor page shared by a module's tests, which run in order on it."""
+    yield from _editor_page(browser, live_server)
 
 
 @pytest.fixture(scope="session")

@@ -8,7 +8,8 @@ Every endpoint takes and returns JSON described by the pydantic models of
 ``GET  /api/example``     the bundled design the page opens with
 ``POST /api/interpolate`` §3.1: natural ends, or given points plus gradients (four: determined)
 ``POST /api/fit``         §3.2: every point with a gradient (under-, exactly or over-determined)
-``POST /api/analyze``     curvature profile at equal arc-length stations + fairness figures
+``POST /api/analyze``     curvature profile at equal arc-length stations + fairness figures; for a
+                          space curve also torsion and the Frenet normals and binormals
 ``POST /api/lcg``         logarithmic curvature graph, its fitted slope alpha (+ a log-aesthetic target's line)
 ``POST /api/target``      a radius-of-curvature target (§4) sampled, with its error on a curve
 ``POST /api/fair``        shape modification (Eqs. 17–20), or with no target the fairest curve
@@ -457,14 +458,36 @@ def _profile_dict(curve: BSpline, samples: int, radius_limit: float | None) -> d
     p = profile(curve, samples, radius_limit=radius_limit)
     names = ("s", "s_bar", "t", "points", "normals", "kappa", "radius", "speed", "perimeter", "radius_limit",
              "knot_s", "knot_points", "capped")
-    return {name: getattr(p, name) for name in names}
+    out = {name: getattr(p, name) for name in names}
+    out.update(dimension=curve.dimension, tau=None, binormals=None)
+    if p.tau is not None and p.binormals is not None:
+        # a space curve's profile has its torsion and Frenet frame (fs.space_profile's); where
+        # kappa counts as zero tau is NaN and the frame has no direction: written as null
+        undefined = ~np.isfinite(p.tau)
+        normals, binormals = p.normals.copy(), p.binormals.copy()
+        normals[undefined] = np.nan
+        binormals[undefined] = np.nan
+        out.update(normals=normals, binormals=binormals, tau=p.tau)
+    return out
 
 
-@api.post("/api/analyze", response_model=AnalyzeResponse, summary="Curvature profile at equal arc-length stations and fairness figures")
+def _analysis(curve: BSpline) -> tuple[dict | None, str | None]:
+    """fs.analyze's figures, or (space curves only) None and the library's reason it has none."""
+    try:
+        return analyze_curve(curve).to_dict(), None
+    except InvalidInputError as exc:
+        if curve.dimension == 2:
+            raise
+        return None, first_line(exc)
+
+
+@api.post("/api/analyze", response_model=AnalyzeResponse,
+          summary="Curvature (and, for a space curve, torsion) profile at equal arc-length stations and fairness figures")
 def analyze(req: AnalyzeRequest) -> SafeJSONResponse:
     curve = curve_from_model(req.curve)
     profile_out = _profile_dict(curve, req.samples, req.radius_limit)
-    return SafeJSONResponse({"profile": profile_out, "analysis": analyze_curve(curve).to_dict()})
+    figures, why = _analysis(curve) if req.analysis else (None, None)
+    return SafeJSONResponse({"profile": profile_out, "analysis": figures, "analysis_error": why})
 
 
 @api.post("/api/lcg", response_model=LcgResponse, summary="Logarithmic curvature graph: log rho against log(ds / d(log rho)), slope alpha")
@@ -500,9 +523,28 @@ def _family_options(kind: str, params: dict[str, float]) -> dict[str, float]:
     return params
 
 
-def _target_for(req: TargetRequest, curve: BSpline) -> targets.Target:
+def _target_for(req: TargetRequest, curve: BSpline) -> targets.Target | targets.SpaceTarget:
     """The request's target, through :func:`fairspline.targets.from_options` (the CLI's path too):
-    the library holds every rule (windows, what ``space="auto"`` means for each family, zero radii)."""
+    the library holds every rule (windows, what ``space="auto"`` means for each family, zero radii).
+    With a torsion target, the space target of the two (:func:`fairspline.targets.space`)."""
+    curvature = None if req.kind == "none" else _curvature_target_for(req, curve)
+    if req.torsion is None:
+        if curvature is None:
+            raise InvalidInputError("kind must name a target family when no torsion target is given; got 'none'")
+        return curvature
+    if curve.dimension != 3:
+        raise InvalidInputError(f"torsion must be null for a planar curve (its torsion is zero); got a torsion target "
+                                f"for a curve of dimension {curve.dimension}")
+    if isinstance(curvature, targets.SpaceTarget):
+        raise InvalidInputError("torsion must be null when the document is a space target (it has its own torsion); got both")
+    torsion = target_from_document(req.torsion)
+    if not isinstance(torsion, targets.Target) or torsion.space != "torsion":
+        raise InvalidInputError(f"torsion must be a torsion target document (space 'torsion'); got kind "
+                                f"{req.torsion.get('kind')!r} with space {req.torsion.get('space')!r}")
+    return targets.space(curvature=curvature, torsion=torsion, torsion_weight=req.torsion_weight)
+
+
+def _curvature_target_for(req: TargetRequest, curve: BSpline) -> targets.Target | targets.SpaceTarget:
     if req.kind == "document":
         if req.document is None:
             raise InvalidInputError("document must be given for kind 'document'; got none")
