@@ -36,7 +36,13 @@ def test_bench_beziers_prints_the_methods_and_approximate():
     assert "uni/approx" in out
 
 
-def test_bench_autofair_space_curves_run_or_say_why_not():
+def test_bench_autofair_runs_the_space_curves():
     out = _run("bench_autofair.py", "--space", "--limit", "1")
-    table = "space curves, fs.fair(curve, tolerance=δ" in out and "helix-n0.001-s11" in out and "1/1 handled" in out
-    assert table or out.startswith("3D automatic fairing is unavailable: fs.fair(curve3d, tolerance=...)")
+    assert "space curves, fs.fair(curve, tolerance=δ" in out and "helix-n0.001-s11" in out
+    assert "1/1 handled, 1 within δ" in out
+
+
+def test_bench_space_prints_the_ratios():
+    out = _run("bench_space.py", "--quick")
+    assert "3D torsion" in out and "2D curvature" in out and "/2D" in out and "fs.space_profile" in out
+    assert "3D fairing not available" in out or "fair 3D toward targets.helix" in out

@@ -1,5 +1,6 @@
 //! The piecewise Taylor form of a spline and everything evaluated on it: points, derivatives,
-//! curvature and speed (`_numeric.PiecewisePolynomial` and `geometry`'s curvature formula).
+//! curvature, speed (`_numeric.PiecewisePolynomial` and `geometry`'s curvature formula) and a
+//! space curve's torsion and its rates (`space`'s formulas).
 //!
 //! Coefficients are stored piece-major, `coef[(piece * (p + 1) + r) * d + k]`, so the
 //! evaluation of one parameter reads one contiguous run of memory.  Every output is written
@@ -7,6 +8,11 @@
 
 use crate::basis::{search_right, triangle};
 use std::sync::OnceLock;
+
+/// Parameters evaluated together by the curvature kernels: their arithmetic is independent,
+/// so it overlaps (measured at 1e6 parameters: 2 beats 1, 4 and 8 on the planar curvature and
+/// on `kappa_torsion`, and ties 1 on the space curvature; the output is bit for bit the same).
+const LANES: usize = 2;
 
 pub struct Taylor {
     pub breaks: Vec<f64>,
@@ -176,33 +182,201 @@ impl Taylor {
     }
 
     /// Curvature for a fixed dimension D: R' and R'' by Horner's rule for a polynomial and
-    /// its derivatives, every order updated at every step (adding exact zeros changes no bit).
+    /// its derivatives, every order updated at every step (adding exact zeros changes no bit),
+    /// [`LANES`] parameters at a time as in [`Taylor::kappa_torsion`] (no bit changed either).
     fn curvature_d<const D: usize>(&self, t: &[f64], lo: f64, hi: f64, out: &mut [f64]) {
-        let p = self.degree;
-        let w = p + 1;
+        match self.degree {
+            5 => self.curvature_dp::<D>(5, t, lo, hi, out),
+            3 => self.curvature_dp::<D>(3, t, lo, hi, out),
+            p => self.curvature_dp::<D>(p, t, lo, hi, out),
+        }
+    }
+
+    /// [`Taylor::curvature_d`] for degree p, inlined into each call: a constant p (the
+    /// quintic, the cubic) unrolls Horner's rule and drops the bounds checks.
+    #[inline(always)]
+    fn curvature_dp<const D: usize>(&self, p: usize, t: &[f64], lo: f64, hi: f64, out: &mut [f64]) {
+        let wd = (p + 1) * D;
         let c = &self.coef;
         let mut hint = 0usize;
-        for (n, &x) in t.iter().enumerate() {
-            let (i, u) = self.locate_from(clip(x, lo, hi), &mut hint);
-            let row = &c[i * w * D..(i + 1) * w * D];
-            let mut a0 = [0.0f64; D];
-            let mut a1 = [0.0f64; D];
-            let mut a2 = [0.0f64; D];
-            for k in 0..D {
-                a0[k] = row[p * D + k];
+        for (tb, ob) in t.chunks(LANES).zip(out.chunks_mut(LANES)) {
+            let mut rows: [&[f64]; LANES] = [&c[..wd]; LANES];
+            let mut u = [0.0f64; LANES];
+            for (l, &x) in tb.iter().enumerate() {
+                let (i, ul) = self.locate_from(clip(x, lo, hi), &mut hint);
+                rows[l] = &c[i * wd..(i + 1) * wd];
+                u[l] = ul;
             }
-            for r in (0..p).rev() {
-                let cr = &row[r * D..r * D + D];
-                for k in 0..D {
-                    a2[k] = a2[k] * u + a1[k];
-                    a1[k] = a1[k] * u + a0[k];
-                    a0[k] = a0[k] * u + cr[k];
+            let mut a0 = [[0.0f64; LANES]; D];
+            let mut a1 = [[0.0f64; LANES]; D];
+            let mut a2 = [[0.0f64; LANES]; D];
+            for k in 0..D {
+                for l in 0..LANES {
+                    a0[k][l] = rows[l][p * D + k];
                 }
             }
-            for v in a2.iter_mut() {
-                *v *= 2.0;
+            for r in (0..p).rev() {
+                for k in 0..D {
+                    for l in 0..LANES {
+                        a2[k][l] = a2[k][l] * u[l] + a1[k][l];
+                        a1[k][l] = a1[k][l] * u[l] + a0[k][l];
+                        a0[k][l] = a0[k][l] * u[l] + rows[l][r * D + k];
+                    }
+                }
             }
-            out[n] = kappa(&a1, &a2);
+            for (l, o) in ob.iter_mut().enumerate() {
+                let mut d1 = [0.0f64; D];
+                let mut d2 = [0.0f64; D];
+                for k in 0..D {
+                    d1[k] = a1[k][l];
+                    d2[k] = a2[k][l] * 2.0;
+                }
+                *o = kappa(&d1, &d2);
+            }
+        }
+    }
+
+    /// Space-curve curvature and the bounded torsion form at each t (dimension 3 only):
+    /// `kap[n] = |a x b| / |a|^3` and `k2tau[n] = det(a, b, c) / |a|^6` with a, b, c = R',
+    /// R'', R''' (`space.parts_from_derivatives`, its operations in its order; NaN where
+    /// R' = 0).  R' ... R''' by Horner's rule for a polynomial and its derivatives, every order
+    /// updated at every step as in [`Taylor::curvature_d`], so `kap` is bit for bit
+    /// [`Taylor::curvature`]'s.
+    pub fn kappa_torsion(&self, t: &[f64], lo: f64, hi: f64, kap: &mut [f64], k2tau: &mut [f64]) {
+        assert_eq!(self.dim, 3, "kappa_torsion needs a space curve (dimension 3)");
+        match self.degree {
+            5 => self.kappa_torsion_p(5, t, lo, hi, kap, k2tau),
+            3 => self.kappa_torsion_p(3, t, lo, hi, kap, k2tau),
+            p => self.kappa_torsion_p(p, t, lo, hi, kap, k2tau),
+        }
+    }
+
+    /// [`Taylor::kappa_torsion`] for degree p (inlined as [`Taylor::curvature_dp`]).
+    #[inline(always)]
+    fn kappa_torsion_p(&self, p: usize, t: &[f64], lo: f64, hi: f64, kap: &mut [f64], k2tau: &mut [f64]) {
+        // LANES parameters at a time, accumulators indexed (coordinate, lane); each lane does
+        // the one-parameter operations in their order, so the blocking changes no bit
+        let w3 = (p + 1) * 3;
+        let c = &self.coef;
+        let mut hint = 0usize;
+        for ((tb, kb), qb) in t.chunks(LANES).zip(kap.chunks_mut(LANES)).zip(k2tau.chunks_mut(LANES)) {
+            let mut rows: [&[f64]; LANES] = [&c[..w3]; LANES];
+            let mut u = [0.0f64; LANES];
+            for (l, &x) in tb.iter().enumerate() {
+                let (i, ul) = self.locate_from(clip(x, lo, hi), &mut hint);
+                rows[l] = &c[i * w3..(i + 1) * w3];
+                u[l] = ul;
+            }
+            let mut a0 = [[0.0f64; LANES]; 3];
+            let mut a1 = [[0.0f64; LANES]; 3];
+            let mut a2 = [[0.0f64; LANES]; 3];
+            let mut a3 = [[0.0f64; LANES]; 3];
+            for k in 0..3 {
+                for l in 0..LANES {
+                    a0[k][l] = rows[l][p * 3 + k];
+                }
+            }
+            for r in (0..p).rev() {
+                for k in 0..3 {
+                    let mut cr = [0.0f64; LANES];
+                    for l in 0..LANES {
+                        cr[l] = rows[l][r * 3 + k];
+                    }
+                    for l in 0..LANES {
+                        a3[k][l] = a3[k][l] * u[l] + a2[k][l];
+                        a2[k][l] = a2[k][l] * u[l] + a1[k][l];
+                        a1[k][l] = a1[k][l] * u[l] + a0[k][l];
+                        a0[k][l] = a0[k][l] * u[l] + cr[l];
+                    }
+                }
+            }
+            let (mut kk, mut qq) = ([0.0f64; LANES], [0.0f64; LANES]);
+            for l in 0..LANES {
+                let (a, b, d) = (
+                    [a1[0][l], a1[1][l], a1[2][l]],
+                    [a2[0][l] * 2.0, a2[1][l] * 2.0, a2[2][l] * 2.0],
+                    [a3[0][l] * 6.0, a3[1][l] * 6.0, a3[2][l] * 6.0],
+                );
+                // np.cross, then the row sums left to right as `kappa` (numpy's einsum may
+                // group the three terms otherwise: the backends then differ by rounding only)
+                let cx = a[1] * b[2] - a[2] * b[1];
+                let cy = a[2] * b[0] - a[0] * b[2];
+                let cz = a[0] * b[1] - a[1] * b[0];
+                let sp2 = a[0] * a[0] + a[1] * a[1] + a[2] * a[2];
+                let det = cx * d[0] + cy * d[1] + cz * d[2];
+                kk[l] = (cx * cx + cy * cy + cz * cz).sqrt() / (sp2 * sp2.sqrt());
+                qq[l] = det / (sp2 * sp2 * sp2);
+            }
+            let nb = tb.len();
+            kb.copy_from_slice(&kk[..nb]);
+            qb.copy_from_slice(&qq[..nb]);
+        }
+    }
+
+    /// The columns a space profile adds to the curvature profile at each t (dimension 3
+    /// only): kappa and kappa^2 tau as [`Taylor::kappa_torsion`], dkappa/ds and dtau/ds
+    /// (`space.rates_from_derivatives`' formulas in its order, NaN where kappa <= `zero`).
+    pub fn space_rates(&self, t: &[f64], zero: f64, lo: f64, hi: f64, out: [&mut [f64]; 4]) {
+        assert_eq!(self.dim, 3, "space_rates needs a space curve (dimension 3)");
+        match self.degree {
+            5 => self.space_rates_p(5, t, zero, lo, hi, out),
+            p => self.space_rates_p(p, t, zero, lo, hi, out),
+        }
+    }
+
+    /// [`Taylor::space_rates`] for degree p (inlined as [`Taylor::curvature_dp`]).
+    #[inline(always)]
+    fn space_rates_p(&self, p: usize, t: &[f64], zero: f64, lo: f64, hi: f64, out: [&mut [f64]; 4]) {
+        let [kap, k2t, dks, dts] = out;
+        let w3 = (p + 1) * 3;
+        let c = &self.coef;
+        let mut hint = 0usize;
+        let cross = |x: &[f64; 3], y: &[f64; 3]| {
+            [
+                x[1] * y[2] - x[2] * y[1],
+                x[2] * y[0] - x[0] * y[2],
+                x[0] * y[1] - x[1] * y[0],
+            ]
+        };
+        let dot = |x: &[f64; 3], y: &[f64; 3]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
+        for (n, &x) in t.iter().enumerate() {
+            let (i, u) = self.locate_from(clip(x, lo, hi), &mut hint);
+            let row = &c[i * w3..(i + 1) * w3];
+            // orders 0 to 4 by Horner's rule, every order updated at every step
+            let mut acc = [[0.0f64; 3]; 5];
+            acc[0].copy_from_slice(&row[p * 3..p * 3 + 3]);
+            for r in (0..p).rev() {
+                for k in 0..3 {
+                    for j in (1..5).rev() {
+                        acc[j][k] = acc[j][k] * u + acc[j - 1][k];
+                    }
+                    acc[0][k] = acc[0][k] * u + row[r * 3 + k];
+                }
+            }
+            let d1 = acc[1];
+            let (d2, d3, d4) = (
+                acc[2].map(|v| v * 2.0),
+                acc[3].map(|v| v * 6.0),
+                acc[4].map(|v| v * 24.0),
+            );
+            let ab = cross(&d1, &d2);
+            let sp2 = dot(&d1, &d1);
+            let sp = sp2.sqrt();
+            let c2 = dot(&ab, &ab);
+            let cn = c2.sqrt();
+            let det = dot(&ab, &d3);
+            let kk = cn / (sp2 * sp);
+            kap[n] = kk;
+            k2t[n] = det / (sp2 * sp2 * sp2);
+            if kk > zero {
+                let abac = dot(&ab, &cross(&d1, &d3));
+                let ddet = dot(&ab, &d4);
+                dks[n] = (abac / (cn * sp2 * sp) - 3.0 * kk * dot(&d1, &d2) / sp2) / sp;
+                dts[n] = (ddet * c2 - 2.0 * det * abac) / (c2 * c2) / sp;
+            } else {
+                dks[n] = f64::NAN;
+                dts[n] = f64::NAN;
+            }
         }
     }
 
@@ -736,5 +910,111 @@ mod tests {
         let mut end = [0.0];
         tay.curvature(&[5.0], -1.0, 2.0, &mut end);
         assert_eq!(end[0], kap[kap.len() - 1]);
+    }
+
+    #[test]
+    fn kappa_and_kappa_squared_torsion_of_the_twisted_cubic() {
+        // R(t) = (t, t^2, t^3) on a quintic with interior knots: a x b = (6t^2, -6t, 2),
+        // det(a, b, c) = 12, |a|^2 = 1 + 4t^2 + 9t^4
+        let p = 5;
+        let knots = [
+            -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -0.4, 0.1, 0.1, 0.7, 1.5, 1.5, 1.5, 1.5, 1.5, 1.5,
+        ];
+        let a = vec![
+            vec![0.0, 0.0, 0.0],
+            vec![1.0, 0.0, 0.0],
+            vec![0.0, 1.0, 0.0],
+            vec![0.0, 0.0, 1.0],
+        ];
+        let cp = blossom_points(&knots, p, &a);
+        let tay = Taylor::new(&knots, &cp, 3, p);
+        // unsorted on purpose: the piece hint must not be trusted blindly
+        let t: Vec<f64> = (0..=50)
+            .map(|i| -1.0 + 2.5 * i as f64 / 50.0)
+            .chain([0.1, -0.4, 1.5, 0.05, -1.0])
+            .collect();
+        let (mut kap, mut k2t) = (vec![0.0; t.len()], vec![0.0; t.len()]);
+        tay.kappa_torsion(&t, -1.0, 1.5, &mut kap, &mut k2t);
+        for (n, &x) in t.iter().enumerate() {
+            let s2 = 1.0 + 4.0 * x * x + 9.0 * x.powi(4);
+            let ek = (36.0 * x.powi(4) + 36.0 * x * x + 4.0).sqrt() / s2.powf(1.5);
+            let eq = 12.0 / s2.powi(3);
+            assert!((kap[n] - ek).abs() <= 1e-12 * ek, "t {x}: kappa {} vs {ek}", kap[n]);
+            assert!((k2t[n] - eq).abs() <= 1e-12 * eq, "t {x}: k2tau {} vs {eq}", k2t[n]);
+        }
+        // kappa is the curvature kernel's, bit for bit, and evaluating the parameters one at a
+        // time (or an odd count: a part-filled block of lanes) changes no bit either
+        let mut curv = vec![0.0; t.len()];
+        tay.curvature(&t, -1.0, 1.5, &mut curv);
+        assert_eq!(kap, curv);
+        for (n, &x) in t.iter().enumerate() {
+            let (mut k1, mut q1) = ([0.0], [0.0]);
+            tay.kappa_torsion(&[x], -1.0, 1.5, &mut k1, &mut q1);
+            assert_eq!((k1[0], q1[0]), (kap[n], k2t[n]));
+        }
+        let (mut ko, mut qo) = (vec![0.0; 7], vec![0.0; 7]);
+        tay.kappa_torsion(&t[3..10], -1.0, 1.5, &mut ko, &mut qo);
+        assert_eq!((&ko[..], &qo[..]), (&kap[3..10], &k2t[3..10]));
+        // a mirror image twists the other way; kappa is unchanged
+        let mirrored: Vec<f64> = cp.chunks(3).flat_map(|c| [c[0], c[1], -c[2]]).collect();
+        let (mut km, mut qm) = (vec![0.0; t.len()], vec![0.0; t.len()]);
+        Taylor::new(&knots, &mirrored, 3, p).kappa_torsion(&t, -1.0, 1.5, &mut km, &mut qm);
+        assert_eq!(km, kap);
+        assert!(qm.iter().zip(&k2t).all(|(a, b)| *a == -*b));
+        // parameters outside [lo, hi] are clipped onto it
+        let (mut ke, mut qe) = ([0.0], [0.0]);
+        tay.kappa_torsion(&[9.0], -1.0, 1.5, &mut ke, &mut qe);
+        assert_eq!((ke[0], qe[0]), (kap[50], k2t[50]));
+        // zero speed (all control points equal): both undefined, NaN
+        let still = vec![0.5; cp.len()];
+        let (mut kz, mut qz) = ([0.0; 2], [0.0; 2]);
+        Taylor::new(&knots, &still, 3, p).kappa_torsion(&[0.0, 1.2], -1.0, 1.5, &mut kz, &mut qz);
+        assert!(kz.iter().chain(&qz).all(|v| v.is_nan()));
+    }
+
+    #[test]
+    fn space_rates_of_the_twisted_cubic() {
+        let p = 5;
+        let knots = [
+            -1.0, -1.0, -1.0, -1.0, -1.0, -1.0, -0.4, 0.1, 0.1, 0.7, 1.5, 1.5, 1.5, 1.5, 1.5, 1.5,
+        ];
+        let a = vec![
+            vec![0.0, 0.0, 0.0],
+            vec![1.0, 0.0, 0.0],
+            vec![0.0, 1.0, 0.0],
+            vec![0.0, 0.0, 1.0],
+        ];
+        let tay = Taylor::new(&knots, &blossom_points(&knots, p, &a), 3, p);
+        let t: Vec<f64> = (0..=40).map(|i| -0.9 + 2.2 * i as f64 / 40.0).collect();
+        let m = t.len();
+        let (mut k, mut q, mut dk, mut dt) = (vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+        tay.space_rates(&t, 1e-9, -1.0, 1.5, [&mut k, &mut q, &mut dk, &mut dt]);
+        let (mut k0, mut q0) = (vec![0.0; m], vec![0.0; m]);
+        tay.kappa_torsion(&t, -1.0, 1.5, &mut k0, &mut q0);
+        assert_eq!((&k, &q), (&k0, &q0));
+        let kappa = |y: f64| {
+            2.0 * (1.0 + 9.0 * y * y + 9.0 * y.powi(4)).sqrt() / (1.0 + 4.0 * y * y + 9.0 * y.powi(4)).powf(1.5)
+        };
+        for (n, &x) in t.iter().enumerate() {
+            // tau = 3 / (1 + 9t^2 + 9t^4) and ds/dt = |R'|: dtau/ds in closed form; dkappa/ds
+            // from the closed-form kappa by a central difference (h = 1e-6)
+            let speed = (1.0 + 4.0 * x * x + 9.0 * x.powi(4)).sqrt();
+            let g = 1.0 + 9.0 * x * x + 9.0 * x.powi(4);
+            let e_dt = -3.0 * (18.0 * x + 36.0 * x.powi(3)) / (g * g) / speed;
+            assert!(
+                (dt[n] - e_dt).abs() <= 1e-11 * (1.0 + e_dt.abs()),
+                "t {x}: {} vs {e_dt}",
+                dt[n]
+            );
+            let e_dk = (kappa(x + 1e-6) - kappa(x - 1e-6)) / 2e-6 / speed;
+            assert!(
+                (dk[n] - e_dk).abs() <= 1e-7 * (1.0 + e_dk.abs()),
+                "t {x}: {} vs {e_dk}",
+                dk[n]
+            );
+        }
+        // kappa counted as zero: the rates are undefined
+        tay.space_rates(&t[..1], 1e9, -1.0, 1.5, [&mut k, &mut q, &mut dk, &mut dt]);
+        assert!(dk[0].is_nan() && dt[0].is_nan() && k[0] == k0[0]);
     }
 }

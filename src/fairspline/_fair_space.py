@@ -48,10 +48,11 @@ import scipy.sparse
 from . import _banded
 from ._fair_step import _converged
 from ._numeric import basis_function_derivatives, find_spans
+from ._torsion import kappa_zero
 from .bspline import BSpline
 from .errors import InvalidInputError
 from .geometry import ArcLength, cap_radius
-from .space import kappa_zero, normal_pair
+from .space import normal_pair
 from .targets import SpaceTarget
 
 __all__ = ["SpaceProblem", "SpaceState", "run_space", "SPACE_ENDS"]
@@ -294,14 +295,14 @@ class SpaceProblem:
         """min 1/2 dz^T (A + damping scale I) dz + g^T dz subject to C dz = 0 (banded Cholesky + Schur)."""
         a = ab.copy()
         a[-1] += damping * scale
-        chol = _banded.cholesky(a)
-        dz = -_banded.cho_solve(chol, g)
         c = self.rows
+        x = _banded.solveh_columns(a, np.column_stack([g, c.T]) if c.shape[0] else g[:, None])
+        dz = -x[:, 0]
         if c.shape[0]:
-            z = _banded.cho_solve(chol, c.T.copy())
+            z = x[:, 1:]
             mu = np.linalg.solve(c @ z, c @ dz)
             dz = dz - z @ mu
-        return dz
+        return dz - c.T @ (c @ dz) if c.shape[0] else dz  # the rows are orthonormal: rounding off them removed
 
 
 def run_space(prob: SpaceProblem, *, max_iterations: int, ftol: float, gtol: float,
