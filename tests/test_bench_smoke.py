@@ -36,6 +36,12 @@ def test_bench_beziers_prints_the_methods_and_approximate():
     assert "uni/approx" in out
 
 
+def test_bench_autofair_runs_the_space_curves():
+    out = _run("bench_autofair.py", "--space", "--limit", "1")
+    assert "space curves, fs.fair(curve, tolerance=δ" in out and "helix-n0.001-s11" in out
+    assert "1/1 handled, 1 within δ" in out
+
+
 def test_bench_space_prints_the_ratios():
     out = _run("bench_space.py", "--quick")
     assert "3D torsion" in out and "2D curvature" in out and "/2D" in out and "fs.space_profile" in out
