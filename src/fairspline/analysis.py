@@ -315,12 +315,7 @@ def analyze(curve: BSpline, *, radius_limit: float | None = None, samples: int =
     samples = _validate.as_samples(samples, spans=curve.n_segments)
     if curve.dimension == 3:
         return _analyze_space(curve, limit, samples)
-    table = ArcLength(curve)
-    size = max(curve.size(), np.finfo(float).tiny)
-    t = _grid(curve, samples)
-    kappa, dk, speed = _kappa_parts(curve, t)
-    if not np.all(np.isfinite(kappa)):
-        raise InvalidInputError("curve must have non-zero speed |R'(t)| everywhere (curvature is undefined at a cusp); got a cusp")
+    table, size, t, kappa, dk, speed = _grid_parts(curve, samples)
     kzero = INFLECTION_RTOL / size
     roots = _periodic_roots if is_closed(curve) else _sign_change_roots
     infl = roots(curve, t, kappa, lambda u: _kappa_parts(curve, u)[0], kzero)
@@ -347,6 +342,17 @@ def analyze(curve: BSpline, *, radius_limit: float | None = None, samples: int =
     )
 
 
+def _grid_parts(curve: BSpline, samples: int) -> tuple[ArcLength, float, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(arc-length table, size, grid, kappa, dkappa/dt, speed) of :func:`analyze`; a cusp is refused."""
+    table = ArcLength(curve)
+    size = max(curve.size(), np.finfo(float).tiny)
+    t = _grid(curve, samples)
+    kappa, dk, speed = _kappa_parts(curve, t)
+    if not np.all(np.isfinite(kappa)):
+        raise InvalidInputError("curve must have non-zero speed |R'(t)| everywhere (curvature is undefined at a cusp); got a cusp")
+    return table, size, t, kappa, dk, speed
+
+
 def _zero_runs(t: np.ndarray, small: np.ndarray) -> list[tuple[int, int]]:
     """(first, last) grid indices of each run of True in ``small``."""
     if not small.any():
@@ -371,12 +377,7 @@ def _analyze_space(curve: BSpline, limit: float, samples: int) -> "Analysis":
     """:func:`analyze` on a space curve (unsigned curvature, torsion, planarity)."""
     from ._torsion import kappa_zero, parts_from_derivatives, torsion_from_parts
 
-    table = ArcLength(curve)
-    size = max(curve.size(), np.finfo(float).tiny)
-    t = _grid(curve, samples)
-    kappa, dk, speed = _kappa_parts(curve, t)
-    if not np.all(np.isfinite(kappa)):
-        raise InvalidInputError("curve must have non-zero speed |R'(t)| everywhere (curvature is undefined at a cusp); got a cusp")
+    table, size, t, kappa, dk, speed = _grid_parts(curve, samples)
     kzero = kappa_zero(curve)
     closed = is_closed(curve)
     roots = _periodic_roots if closed else _sign_change_roots

@@ -537,6 +537,21 @@ def measured_deviation(curve: BSpline, original: BSpline, points: np.ndarray | N
     return deviation(curve, original, samples=samples, points=points)
 
 
+def _scale_back(curve: BSpline, q1: np.ndarray, points: np.ndarray | None, limit: float) -> tuple[float, float]:
+    """The largest alpha (bisected, _BLEND_STEPS steps) whose Q(alpha) = Q_0 + alpha (Q_1 - Q_0)
+    measures within ``limit`` of ``curve``, and that deviation."""
+    q0 = curve.control_points
+    lo, hi, dev_lo = 0.0, 1.0, 0.0
+    for _ in range(_BLEND_STEPS):
+        mid = 0.5 * (lo + hi)
+        dev = measured_deviation(curve.with_control_points(q0 + mid * (q1 - q0)), curve, points)
+        if dev <= limit:
+            lo, dev_lo = mid, dev
+        else:
+            hi = mid
+    return lo, dev_lo
+
+
 def _fair_within_tolerance(curve: BSpline, target: Target, opts: _Options, points: np.ndarray | None,
                            callback: Any, first: _Run) -> FairingResult:
     """``first`` (the unconstrained modification, Eqs. 17–20) if it is within the tolerance;
@@ -553,14 +568,7 @@ def _fair_within_tolerance(curve: BSpline, target: Target, opts: _Options, point
     if dev_first <= limit:
         return _finish(first, curve, target, opts, points, deviation=dev_first)
     q0, q1 = curve.control_points, first.curve.control_points
-    lo, hi, dev_lo = 0.0, 1.0, 0.0
-    for _ in range(_BLEND_STEPS):
-        mid = 0.5 * (lo + hi)
-        dev = measured_deviation(curve.with_control_points(q0 + mid * (q1 - q0)), curve, points)
-        if dev <= limit:
-            lo, dev_lo = mid, dev
-        else:
-            hi = mid
+    lo, dev_lo = _scale_back(curve, q1, points, limit)
     used = len(first.history) - 1
     rest = max(opts.max_iterations - used, 0)
     second = _run(curve.with_control_points(q0 + lo * (q1 - q0)), target, opts, callback,
@@ -691,15 +699,7 @@ def _fair_space_curve(curve: BSpline, target: SpaceTarget, opts: _Options, point
     if dev_first <= limit:
         return _space_result(prob, state, history, verdict, curve, target, opts, points, deviation=dev_first)
     q0, q1 = curve.control_points, state.cp
-    lo, dev_lo = 0.0, 0.0
-    hi = 1.0
-    for _ in range(_BLEND_STEPS):
-        mid = 0.5 * (lo + hi)
-        dev = measured_deviation(curve.with_control_points(q0 + mid * (q1 - q0)), curve, points)
-        if dev <= limit:
-            lo, dev_lo = mid, dev
-        else:
-            hi = mid
+    lo, dev_lo = _scale_back(curve, q1, points, limit)
     start = curve.with_control_points(q0 + lo * (q1 - q0))
     rest = max(opts.max_iterations - (len(history) - 1), 0)
     second = SpaceProblem(start, target, opts.samples, opts.radius_limit, opts.ends, opts.resample)

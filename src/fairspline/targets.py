@@ -427,6 +427,17 @@ def clothoid(curvature_start: float, curvature_end: float) -> Target:
     return Target("clothoid", "curvature", np.array([k0, k1]))
 
 
+def _finite(value: Any, name: str) -> float:
+    """``value`` as a finite float, or the error naming ``name``."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be a number; got {value!r}") from exc
+    if not math.isfinite(v):
+        raise InvalidInputError(f"{name} must be finite; got {value!r}")
+    return v
+
+
 def log_aesthetic(alpha: float, radius_start: float, radius_end: float) -> Target:
     """Log-aesthetic curve target: the logarithmic curvature graph is a line of slope alpha.
 
@@ -448,12 +459,7 @@ def log_aesthetic(alpha: float, radius_start: float, radius_end: float) -> Targe
     >>> targets.log_aesthetic(1.0, 10.0, 30.0).radius(0.5)
     20.0
     """
-    try:
-        a = float(alpha)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"alpha must be a number; got {alpha!r}") from exc
-    if not math.isfinite(a):
-        raise InvalidInputError(f"alpha must be finite; got {alpha!r}")
+    a = _finite(alpha, "alpha")
     return Target("log_aesthetic", "radius", np.array([a, float(radius_start), float(radius_end)]))
 
 
@@ -1006,12 +1012,7 @@ def helix(radius: float, pitch: float) -> SpaceTarget:
     """A circular helix of ``radius`` r and ``pitch`` 2 pi c (rise per turn): constant
     kappa = r / (r**2 + c**2) and tau = c / (r**2 + c**2); a negative pitch is left-handed."""
     r = _validate.as_positive_float(radius, "radius")
-    try:
-        h = float(pitch)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"pitch must be a number; got {pitch!r}") from exc
-    if not math.isfinite(h):
-        raise InvalidInputError(f"pitch must be finite; got {pitch!r}")
+    h = _finite(pitch, "pitch")
     c = h / (2.0 * math.pi)
     q = r * r + c * c
     return SpaceTarget(arc(q / r), polynomial([c / q], quantity="torsion"), note=f"helix radius={r:g} pitch={h:g}")
@@ -1031,12 +1032,7 @@ def log_aesthetic_space(alpha: float, beta: float, radius_start: float, radius_e
     mu = 1 / tau the radius of torsion, from their start to their end values (see
     :func:`log_aesthetic`; radii positive, the torsion radii non-zero with one sign).
     """
-    try:
-        b = float(beta)
-    except (TypeError, ValueError) as exc:
-        raise InvalidInputError(f"beta must be a number; got {beta!r}") from exc
-    if not math.isfinite(b):
-        raise InvalidInputError(f"beta must be finite; got {beta!r}")
+    b = _finite(beta, "beta")
     curv = log_aesthetic(alpha, radius_start, radius_end)
     tors = Target("log_aesthetic", "torsion", np.array([b, float(torsion_radius_start), float(torsion_radius_end)]))
     return SpaceTarget(curv, tors, note=f"log_aesthetic_space alpha={curv.parameters[0]:g} beta={b:g}")
