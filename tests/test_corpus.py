@@ -1,7 +1,6 @@
 """The bundled corpus sample, its provenance, and the bench's independent deviation measure."""
 
 import hashlib
-import importlib.util
 import json
 import subprocess
 import sys
@@ -13,20 +12,14 @@ import pytest
 import fairspline as fs
 from fairspline.io import read_points
 
+from modules import load
+
 ROOT = Path(__file__).resolve().parent.parent
 SAMPLE = ROOT / "tests" / "data" / "corpus"
 
 
-def _module(name, path):
-    spec = importlib.util.spec_from_file_location(name, path)
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault(name, mod)  # dataclasses look their module up there
-    spec.loader.exec_module(mod)
-    return sys.modules[name]
-
-
-corpus = _module("corpus", ROOT / "bench" / "corpus.py")
-build_corpus = _module("build_corpus", ROOT / "scripts" / "build_corpus.py")
+corpus = load("corpus", "bench/corpus.py")
+build_corpus = load("build_corpus", "scripts/build_corpus.py")
 
 
 def _manifest():

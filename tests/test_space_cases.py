@@ -3,9 +3,7 @@ tests/data/space: truths checked against dense interpolants and the library's ow
 provenance checked against the files."""
 
 import hashlib
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -14,20 +12,14 @@ import pytest
 import fairspline as fs
 from fairspline import targets
 
+from modules import load
+
 ROOT = Path(__file__).resolve().parent.parent
 DATA = ROOT / "tests" / "data" / "space"
 
 
-def _module(name, path):
-    spec = importlib.util.spec_from_file_location(name, path)
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault(name, mod)  # dataclasses look their module up there
-    spec.loader.exec_module(mod)
-    return sys.modules[name]
-
-
-sc = _module("space_cases", ROOT / "bench" / "space_cases.py")
-build = _module("build_space_data", ROOT / "scripts" / "build_space_data.py")
+sc = load("space_cases", "bench/space_cases.py")
+build = load("build_space_data", "scripts/build_space_data.py")
 
 MAKERS = [sc.helix, sc.conical_spiral, sc.log_aesthetic_space, sc.road_alignment]
 
