@@ -55,12 +55,17 @@ from .geometry import ArcLength, cap_radius, curve_extent
 from .space import normal_pair
 from .targets import SpaceTarget
 
-__all__ = ["SpaceProblem", "SpaceState", "run_space", "SPACE_ENDS", "FREE_CURVATURE_WEIGHT", "PLANE_RTOL"]
+__all__ = ["SpaceProblem", "SpaceState", "run_space", "SPACE_ENDS", "FREE_CURVATURE_FLOOR", "FREE_CURVATURE_HOLD", "PLANE_RTOL"]
 
-#: Weight of the curvature residuals toward the input's own curvature when a target leaves the
-#: curvature free (against 1 for a curvature target): it keeps the curve from straightening to
-#: meet a torsion target, and it is not part of the reported error.
-FREE_CURVATURE_WEIGHT = 0.1
+#: A curvature the target leaves free may change, but not fall below this fraction of the
+#: input's at a station (a one-sided residual, active only there, not part of the reported
+#: error): without it the cheapest way to meet a torsion target is to straighten the curve in
+#: places (kappa -> 0 makes kappa**2 tau vanish whatever tau).
+FREE_CURVATURE_FLOOR = 0.5
+#: With a planar target (whose plane residuals already rule out that way) the free curvature is
+#: instead held, this weakly against 1 for a curvature target, at the input's: the free
+#: directions then have a cost, and the damped steps settle in a few iterations.
+FREE_CURVATURE_HOLD = 0.1
 #: A planar target's distances from its plane are measured in this fraction of the curve's
 #: extent (the rms relative error 1e-2 that counts as met is then 1e-4 of the extent).
 PLANE_RTOL = 1e-2
@@ -112,16 +117,14 @@ class SpaceProblem:
             scale = np.maximum(np.abs(self.kappa_hat), 1.0 / limit)
             self.w = 1.0 / (scale * math.sqrt(m))
         else:
-            # the curvature left free is held loosely at the input's own distribution: without
-            # it, the cheapest way to meet a torsion target is to straighten the curve (kappa -> 0
-            # makes kappa**2 tau vanish whatever tau), which is not what "free" means
+            # the curvature left free may not collapse below FREE_CURVATURE_FLOOR of the input's
             st = self.evaluate(curve.control_points, residuals=False)
             if st.kappa is None:
                 raise InvalidInputError("curve must have non-zero speed |R'(t)| at every station (curvature is undefined at a cusp); got a cusp")
             rms = float(np.sqrt(np.mean(st.kappa**2)))
             scale = np.full(m, max(rms, 1.0 / limit))
             self.kappa_hat = st.kappa.copy()
-            self.w = FREE_CURVATURE_WEIGHT / (np.maximum(self.kappa_hat, 1.0 / limit) * math.sqrt(m))
+            self.w = 1.0 / (np.maximum(st.kappa, 1.0 / limit) * math.sqrt(m))
         self.curvature_free = ct is None
         self.k_scale = scale
         self.tau_hat = None if tt is None else np.asarray(tt.torsion(self.s_bar), dtype=float)
@@ -246,7 +249,12 @@ class SpaceProblem:
             return s
         parts = []
         if self.kappa_hat is not None:
-            parts.append(self.w * (s.kappa - self.kappa_hat))
+            if self.curvature_free and self.plane is None:
+                parts.append(self.w * np.minimum(s.kappa - FREE_CURVATURE_FLOOR * self.kappa_hat, 0.0))
+            elif self.curvature_free:
+                parts.append(FREE_CURVATURE_HOLD * self.w * (s.kappa - self.kappa_hat))
+            else:
+                parts.append(self.w * (s.kappa - self.kappa_hat))
         if self.tau_hat is not None:
             parts.append(self.c * (s.k2tau - s.kappa**2 * self.tau_hat))
         if self.plane is not None:
@@ -262,28 +270,35 @@ class SpaceProblem:
         pos = np.einsum("ij,ijd->id", s.basis[0], local)
         return (pos - self.plane[0]) @ self.plane[1]
 
-    def errors(self, s: SpaceState) -> np.ndarray:
-        """Per station, the larger of the relative radius error (capped radii, as
-        ``Target.relative_error``) and the relative torsion error |tau - tau_hat| / max(|tau_hat|, k)
-        times min(kappa / k, 1)**2 (0 where tau is undefined): where the curve is nearly straight
-        the torsion means little, and the error fades there as the residual does."""
+    def error_parts(self, s: SpaceState) -> dict[str, np.ndarray | None]:
+        """The errors per station that :meth:`errors` combines, each None when the target has
+        no such part: ``radius`` |rho - rho_hat| / |rho_hat| (capped radii, as
+        ``Target.relative_error``), ``torsion`` |tau - tau_hat| / max(|tau_hat|, k) times
+        min(kappa / k, 1)**2 (0 where tau is undefined: where the curve is nearly straight the
+        torsion means little, and the error fades there as the residual does) and ``plane`` the
+        distance from a planar target's plane in PLANE_RTOL of the extent."""
         assert s.kappa is not None and s.k2tau is not None
-        err = np.zeros(self.m)
+        out: dict[str, np.ndarray | None] = {"radius": None, "torsion": None, "plane": None}
         if self.kappa_hat is not None and not self.curvature_free:
             rho, rho_hat = cap_radius(np.concatenate([s.kappa, self.kappa_hat]), self.limit).reshape(2, -1)
             with np.errstate(divide="ignore", invalid="ignore"):
-                err = np.abs(rho - rho_hat) / np.abs(rho_hat)
+                out["radius"] = np.abs(rho - rho_hat) / np.abs(rho_hat)
         if self.tau_hat is not None:
-            # |tau - tau_hat| / max(|tau_hat|, k), faded by min(kappa / k, 1)^2 where the curve is
-            # nearly straight (tau means nothing there, and the residual fades the same way)
             ok = s.kappa > self.kzero
             tau = np.zeros(self.m)
             tau[ok] = s.k2tau[ok] / s.kappa[ok] ** 2
             fade = np.minimum(s.kappa / self.k_scale, 1.0) ** 2
-            e_t = np.where(ok, fade * np.abs(tau - self.tau_hat) / self.tau_scale, 0.0)
-            err = np.maximum(err, e_t)
-        if self.plane is not None:  # the distance from the plane, in PLANE_RTOL of the extent
-            err = np.maximum(err, np.abs(self._plane_distance(s)) / self.plane_scale)
+            out["torsion"] = np.where(ok, fade * np.abs(tau - self.tau_hat) / self.tau_scale, 0.0)
+        if self.plane is not None:
+            out["plane"] = np.abs(self._plane_distance(s)) / self.plane_scale
+        return out
+
+    def errors(self, s: SpaceState) -> np.ndarray:
+        """Per station, the largest of :meth:`error_parts` (the figure fs.fair reports)."""
+        err = np.zeros(self.m)
+        for part in self.error_parts(s).values():
+            if part is not None:
+                err = np.maximum(err, part)
         return err
 
     def error_stats(self, s: SpaceState) -> tuple[float, float]:
@@ -311,7 +326,12 @@ class SpaceProblem:
             # rounding: there the derivative taken is 0 (a subgradient), never a division by it
             live = (s.kappa > self.kzero)[:, None, None]
             dk = np.where(live, 0.5 * dx2 / (np.where(live, nx, 1.0) * sp2 * np.sqrt(sp2)), 0.0) - 3.0 * kappa * b1 * aa / sp2
-            out.append(self.w[:, None, None] * dk)
+            if self.curvature_free and self.plane is None:
+                out.append(np.where(s.kappa < FREE_CURVATURE_FLOOR * self.kappa_hat, self.w, 0.0)[:, None, None] * dk)
+            elif self.curvature_free:
+                out.append(FREE_CURVATURE_HOLD * self.w[:, None, None] * dk)
+            else:
+                out.append(self.w[:, None, None] * dk)
         if self.tau_hat is not None:
             ddet = b1 * np.cross(b, c)[:, None, :] - b2 * np.cross(a, c)[:, None, :] + b3 * x[:, None, :]
             sp6 = sp2 * sp2 * sp2

@@ -83,6 +83,7 @@ __all__ = [
     "DEFAULT_TARGET_RTOL",
     "default_samples",
     "measured_deviation",
+    "space_target_errors",
 ]
 
 ENDS = ("fixed-control-points", "G0", "G1", "G2", "G3")
@@ -626,6 +627,39 @@ def _fair_auto(curve: BSpline, opts: _Options, points: np.ndarray | None, callba
 
 
 # ---------------------------------------------------------------------- space curves
+def space_target_errors(curve: BSpline, target: Target | SpaceTarget, *, samples: int | None = None,
+                        radius_limit: float | None = None, ends: str = DEFAULT_ENDS,
+                        reference: BSpline | None = None) -> dict:
+    """The errors :func:`fair` reports for a space curve against ``target``, per station.
+
+    ``reference`` is the input of a fairing whose result ``curve`` is (same knots; default
+    ``curve`` itself): a free curvature's scale and a planar target's plane are taken from it,
+    as the fairing takes them.  Returns ``s_bar`` and, each None when the target has no such
+    part, ``radius`` (relative radius error), ``torsion`` (relative torsion error, faded where
+    the curve is nearly straight) and ``plane`` (a planar target's distance from its plane, in
+    ``_fair_space.PLANE_RTOL`` of the extent), and ``relative`` (per station the largest: what
+    ``FairingResult.relative_errors`` holds) with its ``rms`` and ``max``.
+    """
+    from ._fair_space import SpaceProblem
+
+    ref = curve if reference is None else reference
+    opts = _check_options(ref, target, None, ends=ends, samples=samples, max_iterations=0, radius_limit=radius_limit,
+                          tolerance=None, ftol=DEFAULT_FTOL, gtol=DEFAULT_GTOL, target_rtol=DEFAULT_TARGET_RTOL,
+                          resample=True, multilevel=False)
+    if ref.dimension != 3:
+        raise InvalidInputError(f"curve must be a space curve (dimension 3); got dimension {ref.dimension}")
+    if not (np.array_equal(curve.knots, ref.knots) and curve.degree == ref.degree):
+        raise InvalidInputError("curve must have the knots and degree of reference (a fairing's result); got others")
+    prob = SpaceProblem(ref, _as_space_target(target), opts.samples, opts.radius_limit, opts.ends, True)
+    state = prob.evaluate(np.asarray(curve.control_points, dtype=float))
+    if not math.isfinite(state.cost):
+        raise InvalidInputError("curve must have non-zero speed |R'(t)| at every station (curvature is undefined at a cusp); got a cusp")
+    parts = prob.error_parts(state)
+    rel = prob.errors(state)
+    return {"s_bar": prob.s_bar.copy(), **parts, "relative": rel,
+            "rms": float(np.sqrt(np.mean(rel * rel))), "max": float(rel.max())}
+
+
 def _auto_space_report(found: Any, curve: BSpline, opts: _Options, points: np.ndarray | None) -> FairingResult:
     """Automatic fairing of a space curve reported as a FairingResult: the target is the
     curvature and torsion the fairest curve has (the torsion interpolated where undefined)."""

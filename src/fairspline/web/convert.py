@@ -16,10 +16,10 @@ from fastapi.responses import JSONResponse
 
 from ..bspline import BSpline
 from ..errors import InvalidInputError
+from ..fairing import space_target_errors
 from ..geometry import cap_radius, profile
 from ..io import jsonable
 from ..io.json_ import curve_from_dict, curve_to_dict, target_from_dict
-from ..space import space_profile
 from ..targets import TARGET_FORMAT, TARGET_VERSION, SpaceTarget, Target
 from .models import CurveDoc
 
@@ -104,11 +104,11 @@ def target_error(curve: BSpline, target: Target | SpaceTarget, samples: int = 20
     there, and the rms and max of both errors.
 
     A space curve's target may prescribe the torsion (a torsion ``Target`` or a
-    ``SpaceTarget``; either part may be free, and its figures are then null).  The torsion error
-    is |τ - τ̂| / max(|τ̂|, k) where τ is defined, k the curvature scale max(κ̂, 1 / radius_limit)
-    (the rms κ of ``reference``, the input of a fairing, default ``curve``, when the curvature
-    is free): the relative torsion error of fs.fair's torsion residual.  With a torsion target the relative error is, per station, the larger of
-    the radius and torsion errors, as fs.fair reports it for space curves.
+    ``SpaceTarget``; either part may be free, and its figures are then null).  The torsion and
+    the combined relative errors are fs.fair's own (:func:`fairspline.fairing.space_target_errors`,
+    ``reference`` the input of a fairing, default ``curve``): the torsion error
+    |τ - τ̂| / max(|τ̂|, k) faded where the curve is nearly straight, and per station the largest
+    of the errors (a planar target's distance from its plane included).
     """
     p = profile(curve, samples)
     s_bar, limit = p.s_bar, p.radius_limit
@@ -128,20 +128,13 @@ def target_error(curve: BSpline, target: Target | SpaceTarget, samples: int = 20
             rel = np.abs(p.radius - r_hat) / np.abs(r_hat)
             rel_k = np.abs(p.kappa - k_hat) / np.maximum(np.abs(k_hat), 1.0 / limit)
         out.update(radius=r_hat, curvature=k_hat)
-        scale = np.maximum(np.abs(k_hat), 1.0 / limit)
-    else:
-        kappa = p.kappa if reference is None else profile(reference, samples).kappa
-        scale = np.full(len(s_bar), max(float(np.sqrt(np.mean(kappa**2))), 1.0 / limit))
     rel_t = np.full(len(s_bar), np.nan)
     if torsion_part is not None:
-        tau_hat = np.asarray(torsion_part.torsion(s_bar), dtype=float)
-        tau = space_profile(curve, samples).tau  # NaN where kappa counts as zero
-        rel_t = np.abs(tau - tau_hat) / np.maximum(np.abs(tau_hat), scale)
-        # the larger of the two errors per station; 0 from the torsion where tau is undefined
-        with np.errstate(invalid="ignore"):
-            rel = np.fmax(np.where(np.isfinite(rel), rel, 0.0) if curvature_part is not None else rel,
-                          np.where(np.isfinite(rel_t), rel_t, 0.0))
-        out["torsion"] = tau_hat
+        # fs.fair's own figures for a space curve (the torsion error fades where the curve is
+        # nearly straight; a planar target's distance from its plane counts in the relative error)
+        found = space_target_errors(curve, target, samples=samples, reference=reference)
+        rel_t, rel = found["torsion"], found["relative"]
+        out["torsion"] = np.asarray(torsion_part.torsion(s_bar), dtype=float)
     rel, rel_k, rel_t = (x[np.isfinite(x)] for x in (rel, rel_k, rel_t))
     out.update(
         rms_relative_error=_rms(rel), max_relative_error=_max(rel),
