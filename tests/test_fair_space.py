@@ -131,3 +131,17 @@ def test_a_planar_target_makes_a_helix_planar_through_its_end_points() -> None:
     np.testing.assert_allclose(ends, curve.evaluate(list(curve.domain)), atol=1e-12)
     centred = pts - pts.mean(axis=0)
     assert np.linalg.svd(centred, compute_uv=False)[-1] / np.sqrt(len(t)) < 1e-6 * curve.size()
+
+
+def test_space_target_errors_are_the_figures_fair_reports() -> None:
+    curve, _ = noisy_helix(30, 0.02, seed=9)
+    target = targets.space(targets.arc(1 / KAPPA), targets.polynomial([TAU], quantity="torsion"))
+    res = fs.fair(curve, target, max_iterations=5)
+    m = res.s_bar.size
+    found = fs.fairing.space_target_errors(res.curve, target, samples=m, reference=curve)
+    np.testing.assert_allclose(found["relative"], res.relative_errors, rtol=1e-9, atol=1e-15)
+    assert found["rms"] == pytest.approx(res.rms_relative_error, rel=1e-9)
+    assert found["plane"] is None and np.all(found["relative"] >= np.maximum(found["radius"], found["torsion"]) - 1e-15)
+    with pytest.raises(InvalidInputError, match="curve must be a space curve"):
+        fs.fairing.space_target_errors(fs.interpolate(np.c_[np.arange(6.0), np.arange(6.0) ** 2], parametrization="chord").curve,
+                                       targets.arc(2.0))
