@@ -13,7 +13,12 @@ residuals at m stations equally spaced in arc length (re-placed on every evaluat
   ``c_i = sqrt(torsion_weight / m) / (k_i**2 max(|tau_hat_i|, k_i))``, k_i the curvature scale
   (the curvature target's ``max(|kappa_hat_i|, 1 / radius_limit)``, else the input's rms
   curvature).  Where kappa = k_i this is the relative torsion error sqrt(weight / m)
-  (tau - tau_hat) / max(|tau_hat|, k_i); where kappa -> 0, where tau means nothing, it fades.
+  (tau - tau_hat) / max(|tau_hat|, k_i); where kappa -> 0, where tau means nothing, it fades;
+* a curvature the target leaves free: the one-sided ``w_i min(kappa_i - FREE_CURVATURE_FLOOR
+  kappa0_i, 0)`` (kappa0 the input's), so a torsion target is not met by straightening;
+* a planar target (tau_hat = 0) also: ``(R(t_i) - p) . n / (PLANE_RTOL extent sqrt(m))``, the
+  distance from the plane through the ends (tau = 0 where defined is not planarity), with the
+  free curvature held at ``FREE_CURVATURE_HOLD`` instead of floored.
 
 Derivatives at fixed parameters (a, b, c = R', R'', R''', X = a x b, B_j^(k) the basis):
 
