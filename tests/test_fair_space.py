@@ -145,3 +145,15 @@ def test_space_target_errors_are_the_figures_fair_reports() -> None:
     with pytest.raises(InvalidInputError, match="curve must be a space curve"):
         fs.fairing.space_target_errors(fs.interpolate(np.c_[np.arange(6.0), np.arange(6.0) ** 2], parametrization="chord").curve,
                                        targets.arc(2.0))
+
+
+def test_a_closed_space_curve_stays_closed() -> None:
+    u = np.linspace(0.0, 2 * np.pi, 24, endpoint=False)
+    pts = np.c_[3 * np.cos(u), 2 * np.sin(u), 0.8 * np.sin(2 * u)] + np.random.default_rng(2).normal(scale=0.03, size=(24, 3))
+    curve = fs.interpolate(pts, closed=True).curve
+    assert fs.analysis.is_closed(curve)
+    target = targets.space(targets.smoothed(curve, 9, 10), targets.smoothed(curve, 9, 10, quantity="torsion"))
+    res = fs.fair(curve, target, max_iterations=10)
+    q, p = res.curve.control_points, curve.degree
+    assert res.cost < 0.1 * res.initial.cost
+    assert np.max(np.abs(q[-p:] - q[:p])) < 1e-13 * curve.size() and fs.analysis.is_closed(res.curve)
