@@ -125,3 +125,67 @@ def test_deviation_bound_holds_on_random_inputs(seed, m, sigma, rel, ends):
     assert hausdorff(out.curve, curve, per_span=200) <= delta * (1 + 1e-5)
     assert polyline_distances(pts, dense(out.curve, 200)).max() <= delta * (1 + 1e-5)
     assert significant_inflections(out.curve) <= significant_inflections(curve)
+
+
+# ---------------------------------------------------------------------- the smoothing solve
+def _dense_smoothing(curve, ends, u, lam, weights):
+    """The anchored smoothing solve of one trial, dense: scipy's design matrix, the energy Gram
+    matrix of scipy's basis derivatives on a 10-point Gauss rule per span, one KKT solve."""
+    from scipy.interpolate import BSpline as SciBSpline
+
+    from fairspline.autofair import _end_rows, _periodic_size
+
+    p, n, dim = curve.degree, curve.n_control_points, curve.dimension
+    n_free = _periodic_size(curve) or n
+    fold = np.zeros((n, n_free))
+    fold[np.arange(n), np.arange(n) % n_free] = 1.0
+    b0 = SciBSpline.design_matrix(u, curve.knots, p).toarray() @ fold
+    x, w = np.polynomial.legendre.leggauss(10)
+    bp = curve.breakpoints
+    lo, hi = bp[:-1, None], bp[1:, None]
+    t = (lo + (hi - lo) * (x + 1) / 2).ravel()
+    wt = (weights[:, None] * (hi - lo) / 2 * w).ravel()
+    d3 = SciBSpline(curve.knots, np.eye(n), p).derivative(3)(t)  # (nodes, n): every basis function
+    gram = (d3 * wt[:, None]).T @ d3
+    a = b0.T @ b0 / u.size + lam * fold.T @ gram @ fold
+    rhs = (b0.T @ curve.evaluate(_anchor_params(curve))) / u.size
+    big = np.kron(a, np.eye(dim))
+    if n_free < n:
+        sol = np.linalg.solve(big, rhs.ravel())
+    else:
+        c, cv = _end_rows(curve, ends)
+        kkt = np.block([[big, c.T], [c, np.zeros((c.shape[0], c.shape[0]))]])
+        sol = np.linalg.solve(kkt, np.r_[rhs.ravel(), cv])[: n_free * dim]
+    return fold @ sol.reshape(n_free, dim)
+
+
+def _anchor_params(curve):
+    from fairspline.autofair import _Smoother
+
+    return _Smoother(curve, "G0").u0
+
+
+@pytest.mark.parametrize("backend", ["rust", "numpy"])
+@pytest.mark.parametrize("closed, ends", [(False, "G0"), (False, "G2"), (True, "G0")])
+def test_the_smoothing_solve_matches_a_dense_kkt_solve(backend, closed, ends):
+    from fairspline import _backend
+    from fairspline.autofair import _Smoother
+
+    rng = np.random.default_rng(3)
+    th = np.linspace(0, 2 * np.pi, 15, endpoint=not closed)[: 14 if closed else 15]
+    pts = np.c_[np.cos(th) * (2 + 0.1 * rng.normal(size=th.size)), np.sin(th)]
+    curve = fs.interpolate(pts, parametrization="chord", closed=closed).curve
+    weights = np.exp(rng.normal(size=curve.n_segments))
+    with _backend.use(backend):
+        sm = _Smoother(curve, ends)
+        sm.set_weights(weights)
+        lam = sm.unit * 10.0**1.5
+        if backend == "rust":
+            q = sm._kernel.solve(lam, 1, 0)[0]  # one solve, no reprojection
+        else:
+            q = sm._solve_at(sm.u0, lam).control_points
+    want = _dense_smoothing(curve, ends, sm.u0, lam, weights)
+    assert np.abs(q - want).max() <= 1e-9 * curve.size()
+    if closed:  # the seam stays C^(p-1): the repeated control points are equal
+        p = curve.degree
+        assert np.array_equal(q[-p:], q[:p])

@@ -11,6 +11,8 @@
 //! - [`fair`]: the fairing linearization (`_fair_model.py`, `_fair_step.py`): one call per trial
 //!   evaluation, one per iteration for residuals, Jacobian and band assembly, and the banded LU
 //!   of the bordered KKT step;
+//! - [`smooth`]: the anchored smoothing of automatic fairing (`autofair.py`): one call per
+//!   trial, assembly, banded solve and the anchors' reprojection;
 //! - [`interp`]: point checks, chord/centripetal parameters and the natural-end interpolation
 //!   solves (`generation.py`, `_solve.py`);
 //! - [`alloc`]: large zero-filled buffers on huge pages.
@@ -25,4 +27,5 @@ pub mod basis;
 pub mod fair;
 pub mod interp;
 mod py;
+pub mod smooth;
 pub mod taylor;

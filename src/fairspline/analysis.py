@@ -13,6 +13,7 @@ tau is undefined (:mod:`fairspline.space`).
 from __future__ import annotations
 
 import math
+import weakref
 from dataclasses import dataclass
 from typing import Any
 
@@ -342,6 +343,25 @@ def analyze(curve: BSpline, *, radius_limit: float | None = None, samples: int =
     )
 
 
+def _flip_count(f: np.ndarray, zero: float, periodic: bool) -> int:
+    """Sign changes of f along the grid (|f| <= zero has no sign): the count of roots
+    :func:`_sign_change_roots` (or :func:`_periodic_roots`, seam included) refines."""
+    if periodic:
+        f = np.concatenate([[f[-2]], f[:-1]])
+    s = np.sign(f[np.abs(f) > zero])
+    return int(np.count_nonzero(s[:-1] * s[1:] < 0))
+
+
+def extrema_count(curve: BSpline, samples: int = DEFAULT_SAMPLES_PER_SPAN) -> int:
+    """Curvature extrema of a planar curve as :func:`analyze` counts them (sign changes of
+    dκ/dt on its grid), without locating them: what automatic fairing ranks candidates by."""
+    t = _grid(curve, samples)
+    _, dk, speed = _kappa_parts(curve, t)
+    size = max(curve.size(), np.finfo(float).tiny)
+    dkzero = 1e-12 / size**2 * float(np.max(speed))
+    return _flip_count(dk, dkzero, is_closed(curve))
+
+
 def _grid_parts(curve: BSpline, samples: int) -> tuple[ArcLength, float, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(arc-length table, size, grid, kappa, dkappa/dt, speed) of :func:`analyze`; a cusp is refused."""
     table = ArcLength(curve)
@@ -649,16 +669,40 @@ def _closest_parameters(curve: BSpline, points: np.ndarray, t: np.ndarray, *, it
     return t
 
 
-def _closest_distances(points: np.ndarray, curve: BSpline, per_span: int) -> np.ndarray:
-    """Distance from each point to ``curve``: nearest dense sample, then Newton on t."""
+#: The dense samples and k-d tree of a curve, per sampling density (curves are immutable).
+_SAMPLE_TREES: "weakref.WeakKeyDictionary[BSpline, dict[int, tuple[np.ndarray, Any]]]" = weakref.WeakKeyDictionary()
+
+
+def _sample_tree(curve: BSpline, per_span: int) -> tuple[np.ndarray, Any]:
+    """(parameters, k-d tree of the points) of ``curve`` sampled ``per_span`` times per knot span."""
     from scipy.spatial import cKDTree
 
-    t_grid = _grid(curve, 4 * per_span)
-    tree = cKDTree(curve._evaluate(t_grid))
-    _, i = tree.query(points)
-    t = _closest_parameters(curve, points, t_grid[i], iterations=_CLOSEST_NEWTON, stop=1e-15)
-    dist_newton = np.linalg.norm(curve._evaluate(t) - points, axis=1)
-    dist_grid = np.linalg.norm(curve._evaluate(t_grid[i]) - points, axis=1)
+    per_curve = _SAMPLE_TREES.setdefault(curve, {})
+    found = per_curve.get(per_span)
+    if found is None:
+        t_grid = _grid(curve, per_span)
+        found = per_curve[per_span] = (t_grid, cKDTree(curve._evaluate(t_grid)))
+    return found
+
+
+def _closest_distances(points: np.ndarray, curve: BSpline, per_span: int) -> np.ndarray:
+    """Distance from each point to ``curve``: nearest dense sample, then Newton on t.
+
+    The samples (4 ``per_span`` per knot span) and their k-d tree are built once per curve; on
+    the compiled core the Newton steps run there (``_CLOSEST_NEWTON`` of them, to rounding).
+    """
+    from . import _backend
+
+    t_grid, tree = _sample_tree(curve, 4 * per_span)
+    dist_grid, i = tree.query(points)
+    core = _backend.core
+    if core is not None:
+        pts = np.ascontiguousarray(points, dtype=float)
+        _, dist_newton = core.closest_parameters(curve.knots, curve.degree, np.ascontiguousarray(curve.control_points),
+                                                 pts, t_grid[i], _CLOSEST_NEWTON)
+    else:
+        t = _closest_parameters(curve, points, t_grid[i], iterations=_CLOSEST_NEWTON, stop=1e-15)
+        dist_newton = np.linalg.norm(curve._evaluate(t) - points, axis=1)
     return np.minimum(dist_newton, dist_grid)
 
 

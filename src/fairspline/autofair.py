@@ -16,25 +16,31 @@ Method
        (1/n) Σ_i |R(u_i) - P_i|²  +  λ Σ_j w_j ∫_(span j) |R'''(t)|² dt
 
    where P_i are n samples of the original curve (``ANCHORS_PER_SPAN`` per knot span), w_j
-   per-span weights (all 1 at first) and the end conditions exact linear constraints.  One
-   banded Cholesky factor of the normal matrix serves x, y and the constraints' Schur
-   complement, so a solve is O(N) (a periodic curve's matrix wraps around: SuperLU there).
-   After each solve the anchor parameters u_i move to the closest points of the new curve
-   (``REPROJECTIONS`` rounds of parameter correction), so the anchor measures geometric
-   distance, not parametric: the curve may slide along itself.  The jerk energy (derivative
-   order ``ENERGY_ORDER`` = 3) came out fairer than the fourth derivative on rounded airfoil
-   coordinates (docs/fairing.md).
-2. **The largest λ within δ.**  λ is bracketed in steps of ``_BRACKET_STEP`` decades and
-   bisected on log λ (``BISECTION_STEPS``); every trial's deviation is *measured*
-   (:func:`fairspline.analysis.deviation`, both ways, plus the given points' distances),
-   never bounded through the control points.
+   per-span weights (all 1 at first) and the end conditions exact linear constraints.  The
+   normal matrix is assembled straight into band storage; one banded Cholesky factor serves
+   every coordinate and the constraints' Schur complement, and a periodic curve's wrap-around
+   is eliminated as a small border, so a solve is O(N).  After each solve the anchor
+   parameters u_i move to the closest points of the new curve (``REPROJECTIONS`` rounds of
+   parameter correction), so the anchor measures geometric distance, not parametric: the
+   curve may slide along itself.  A whole trial (assembly, solves, reprojection) is one call
+   to the compiled core (``rust/src/smooth.rs``; the numpy code here is its reference).  The
+   jerk energy (derivative order ``ENERGY_ORDER`` = 3) came out fairer than the fourth
+   derivative on rounded airfoil coordinates (docs/fairing.md).
+2. **The largest λ within δ.**  The log of the anchors' (and the given points') largest
+   distance is close to linear in log λ near the boundary: λ is bracketed (steps of
+   ``_BRACKET_STEP`` decades, or the predicted move once a slope is known) and the boundary
+   found by a safeguarded secant search (Illinois), at most ``BISECTION_STEPS`` steps, until
+   the feasible end is within 1 % of the aim (``_AIM`` of the limit).
 3. **Span reweighting** (``REWEIGHT_ROUNDS``).  A global λ is limited by the tightest place
    (an airfoil's leading edge) and leaves ripples elsewhere: each round raises the weight of
    the spans whose anchors kept well inside δ and lowers it where they touch δ
-   (:func:`_reweighted`), then re-bisects λ.
+   (:func:`_reweighted`), then searches λ again from the last boundary.
 4. **The fairest feasible trial.**  The most smoothed feasible trials of each round are
-   ranked by (curvature extrema, ∫ (dκ/ds)² ds); a trial with more significant inflections
-   than the input is skipped; the winner is checked once more on a denser sampling.
+   ranked by (curvature extrema, ∫ (dκ/ds)² ds), the counts first and the energy only among
+   equal counts; in that order the first that adds no inflection (the one rule of
+   :func:`fairspline.analyze`) and whose deviation, *measured* both ways on a denser sampling
+   (:func:`fairspline.analysis.deviation`, plus the given points' distances), is within δ
+   wins.  Trials are judged by the anchors' distances; only the result is measured.
 
 The result keeps the knots and degree, so it goes back to CAD unchanged in kind.
 """
@@ -46,12 +52,10 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 import numpy as np
-import scipy.sparse
-import scipy.sparse.linalg
+import scipy.linalg
 
-from . import _banded
-from ._numeric import basis_function_derivatives, find_spans, gauss_legendre
-from .analysis import _closest_parameters
+from ._numeric import basis_function_derivatives, find_spans, gauss_legendre, span_bounds
+from .analysis import _closest_parameters, _grid
 from .bspline import BSpline
 from .space import normal_pair
 
@@ -75,14 +79,34 @@ REPROJECTIONS = 2
 #: Newton steps per reprojection (:func:`fairspline.analysis._closest_parameters`, from the last
 #: parameters, so a few suffice).
 _ANCHOR_NEWTON = 4
-#: Bisection steps on log10 λ once the feasible boundary is bracketed (a factor 10**(3/2**k)).
+#: Newton steps from the nearest dense sample to the given points' closest parameters on the input.
+_CLOSEST_NEWTON = 12
+#: Most secant steps on log10 λ once the boundary is bracketed (the name is older than the
+#: secant search: each step usually gains digits where a bisection gained one bit).
 BISECTION_STEPS = 10
+#: The search stops once the feasible end of the bracket is this close to the aim (log of the
+#: distance ratio) or the bracket is this narrow (decades).
+_CLOSE = math.log(0.99)
+_LOG_RESOLUTION = 1e-3
+#: Secant guard: a step lands at least this fraction of the bracket inside it.
+_GUARD = 0.05
+#: Bracketing with a known slope: the predicted move to the boundary times _OVERSHOOT, at
+#: least _MIN_MOVE of the step; slopes below _MIN_SLOPE (log distance per decade) are not trusted.
+_OVERSHOOT = 1.5
+_MIN_MOVE = 0.1
+_MIN_SLOPE = 1e-2
+#: Trials aim the anchors' (and given points') largest distance at this fraction of the
+#: limit: the exact measure of the result (refined between samples, both ways) is a little
+#: larger than the distance at the anchors.
+_AIM = 0.995
+_TINY = 1e-300
 #: Bracketing: log10 λ starts at 0 (data and energy terms of equal weight) and moves in steps
 #: of this many decades, within [_LOG_MIN, _LOG_MAX].
 _BRACKET_STEP = 3.0
 _LOG_MIN, _LOG_MAX = -15.0, 30.0
-#: Rounds of span reweighting (step 4) after the plain bisection, each re-bisecting the weight
-#: within ±_REWEIGHT_STEP decades in _REWEIGHT_BISECTION steps.
+#: Rounds of span reweighting (step 3) after the first search, each searching the weight again
+#: from the last boundary in moves of at most _REWEIGHT_STEP decades and _REWEIGHT_BISECTION
+#: secant steps.
 REWEIGHT_ROUNDS = 5
 _REWEIGHT_STEP = 1.0
 _REWEIGHT_BISECTION = 5
@@ -92,7 +116,7 @@ _SPREAD = 2
 _SLACK_TARGET = 0.8
 _WEIGHT_STEP = 30.0
 _WEIGHT_RANGE = 1e4
-#: Feasible trials ranked by fairness per round (the most smoothed ones; each costs one analyze()).
+#: Feasible trials ranked by fairness per round (the most smoothed ones).
 _CANDIDATES = 3
 #: Samples per span of the final deviation check (denser than the trials' 8).
 _CHECK_SAMPLES = 32
@@ -110,8 +134,9 @@ class AutoFairOutcome:
         Its measured distance from the original (and the given points), curve units.
     smoothing : float
         The weight λ of the chosen trial (0.0 when the input is returned).
-    trials : tuple of (log10 λ, deviation)
-        Every trial, in order.
+    trials : tuple of (log10 λ, distance)
+        Every trial, in order, with the largest distance of the anchors and the given points
+        from its curve (what the search judges trials by; the result's ``deviation`` is measured).
     status, reason : str
         ``"converged"`` when the search bracketed the tolerance boundary and found a fairer
         curve; ``"constrained"`` when the tolerance left no room (the input is returned);
@@ -134,84 +159,65 @@ def significant_inflections(curve: BSpline) -> int:
     return analyze(curve).n_inflections
 
 
-def _design(curve: BSpline, t: np.ndarray, nu: int) -> scipy.sparse.csr_matrix:
-    """Rows of the nu-th derivative of the basis at parameters t (len(t) x N, banded)."""
+def _basis_row(curve: BSpline, t: float, nu: int) -> np.ndarray:
+    """The nu-th derivatives of every basis function at t (a dense row of length N)."""
     knots, p, n = curve.knots, curve.degree, curve.n_control_points
-    span = find_spans(knots, p, n, t)
-    vals = basis_function_derivatives(knots, p, span, t, nu)[nu]
-    rows = np.repeat(np.arange(t.size), p + 1)
-    cols = (span[:, None] - p + np.arange(p + 1)).ravel()
-    return scipy.sparse.csr_matrix((vals.ravel(), (rows, cols)), shape=(t.size, n))
+    tt = np.array([t])
+    span = find_spans(knots, p, n, tt)
+    row = np.zeros(n)
+    row[span[0] - p : span[0] + 1] = basis_function_derivatives(knots, p, span, tt, nu)[nu, 0]
+    return row
 
 
-def _energy_rows(curve: BSpline, nu: int) -> tuple[scipy.sparse.csr_matrix, np.ndarray]:
-    """Basis rows of the nu-th derivative at Gauss–Legendre nodes, and their weights per span.
-
-    ``D.T @ diag(w) @ D`` is the Gram matrix of the integral of N_i^(nu) N_j^(nu) dt, exact
-    (degree + 1 nodes per span integrate the degree 2 (p - nu) products exactly); ``w`` has
-    shape (n_segments, nodes) so that each span's share can be weighted.
-    """
-    x, w = gauss_legendre(curve.degree + 1)
-    bp = curve.breakpoints
-    lo, hi = bp[:-1], bp[1:]
-    t = (lo[:, None] + (hi - lo)[:, None] * (x[None] + 1.0) / 2.0).ravel()
-    wt = (hi - lo)[:, None] / 2.0 * w[None]
-    return _design(curve, t, nu), wt
-
-
-def _end_rows(curve: BSpline, ends: str) -> tuple[scipy.sparse.csr_matrix, np.ndarray]:
-    """Linear constraints on the flattened control points (x0, y0, x1, y1, ..., or x, y, z) for ``ends``.
+def _end_rows(curve: BSpline, ends: str) -> tuple[np.ndarray, np.ndarray]:
+    """Linear constraints C v = c on the flattened control points (x0, y0, x1, y1, ..., or x, y, z) for ``ends``.
 
     The same conditions :func:`fairspline.fair` keeps: ``"G0"`` end points; ``"G1"`` end
     points and tangent directions (the normal part of R' is zero: one normal in 2D, two in
     3D); ``"G2"`` end points, R' and the normal part of R''; ``"G3"`` (3D) also
     (R' x R'') . R'3, which with the rest kept keeps the torsion; ``"fixed-control-points"``
-    q_0 and q_{N-1}.  Still a second
-    copy of :func:`fairspline._fair_ends.end_rows`: built from those rows (C v = C v_0) the
-    right-hand sides and the near-zero basis entries differ in the last digits, and the
-    bisection of :class:`_Search` turns that into different choices (31 of the 289 fingerprint
-    results of scripts/fingerprint.py); merging them waits for a change allowed to move results.
+    q_0 and q_{N-1}.  Dense rows (k <= 18 of them): planar and space curves alike, where
+    :func:`fairspline._fair_ends.end_rows` builds the planar target fairing's end blocks.
     """
     n, dim = curve.n_control_points, curve.dimension
     unit = np.eye(dim)
-    rows: list[scipy.sparse.csr_matrix] = []
+    rows: list[np.ndarray] = []
     rhs: list[float] = []
 
-    def add(basis_row: scipy.sparse.csr_matrix, direction: np.ndarray, value: float) -> None:
-        rows.append(scipy.sparse.kron(basis_row, scipy.sparse.csr_matrix(direction[None, :])).tocsr())
+    def add(basis_row: np.ndarray, direction: np.ndarray, value: float) -> None:
+        rows.append(np.outer(basis_row, direction).ravel())
         rhs.append(value)
 
     if ends == "fixed-control-points":
         for i in (0, n - 1):
-            e = scipy.sparse.csr_matrix(([1.0], ([0], [i])), shape=(1, n))
-            q = curve.control_points[i]
+            e = np.zeros(n)
+            e[i] = 1.0
             for k in range(dim):
-                add(e, unit[k], float(q[k]))
-        return scipy.sparse.vstack(rows).tocsr(), np.array(rhs)
+                add(e, unit[k], float(curve.control_points[i, k]))
+        return np.array(rows), np.array(rhs)
     a, b = curve.domain
     for t in (a, b):
-        tt = np.array([t])
-        d = curve.derivatives(tt, 3 if ends == "G3" else 2)[:, 0]
-        b0 = _design(curve, tt, 0)
+        d = curve.derivatives(np.array([t]), 3 if ends == "G3" else 2)[:, 0]
+        b0 = _basis_row(curve, t, 0)
         for k in range(dim):
             add(b0, unit[k], float(d[0, k]))
         if ends in ("G1", "G2", "G3"):
             tangent = d[1] / np.linalg.norm(d[1])
             normals = [np.array([-tangent[1], tangent[0]])] if dim == 2 else list(normal_pair(tangent))
-            b1 = _design(curve, tt, 1)
+            b1 = _basis_row(curve, t, 1)
             if ends == "G1":
                 for normal in normals:
                     add(b1, normal, 0.0)
             else:
                 for k in range(dim):
                     add(b1, unit[k], float(d[1, k]))
-                b2 = _design(curve, tt, 2)
+                b2 = _basis_row(curve, t, 2)
                 for normal in normals:
                     add(b2, normal, float(d[2] @ normal))
                 if ends == "G3":  # R' and the normal part of R'' kept: (R' x R'') . R'3 keeps the torsion
                     binormal = np.cross(d[1], d[2])
-                    add(_design(curve, tt, 3), binormal, float(d[3] @ binormal))
-    return scipy.sparse.vstack(rows).tocsr(), np.array(rhs)
+                    add(_basis_row(curve, t, 3), binormal, float(d[3] @ binormal))
+    return np.array(rows), np.array(rhs)
 
 
 def _periodic_size(curve: BSpline) -> int | None:
@@ -231,98 +237,181 @@ class _Smoother:
     """The anchored smoothing problem of step 1 for one curve and end condition.
 
     Unknowns are the distinct control points (a periodic curve's repeated ones are one
-    unknown, so the seam stays C^(p-1)); ``weights`` scale the energy span by span (step 4).
+    unknown, so the seam stays C^(p-1)); ``weights`` scale the energy span by span (step 3).
+    The normal matrix is assembled straight into band storage from the degree + 1 basis
+    functions of each anchor and each span's energy Gram block; a periodic curve's first
+    ``degree`` unknowns couple both ends (the matrix wraps around) and are eliminated as a
+    border (:func:`_bordered_solve`), so every solve is O(N) on the compiled banded Cholesky.
     """
 
     def __init__(self, curve: BSpline, ends: str) -> None:
         self.curve = curve
-        a, b = curve.domain
-        n = curve.n_control_points
+        p, n, dim = curve.degree, curve.n_control_points, curve.dimension
         self.n_free = _periodic_size(curve) or n
-        # control point j is unknown j, or j mod n_free on a periodic curve
-        cols = np.arange(n) % self.n_free
-        self.fold = scipy.sparse.csr_matrix((np.ones(n), (np.arange(n), cols)), shape=(n, self.n_free))
-        self.u0 = np.linspace(a, b, ANCHORS_PER_SPAN * curve.n_segments + 1)
-        self.anchors = curve.evaluate(self.u0)
+        self.periodic = self.n_free < n
+        self.border = p if self.periodic else 0
+        u0 = _grid(curve, ANCHORS_PER_SPAN)  # ANCHORS_PER_SPAN per knot span, and the end
+        self.u0 = u0[:-1] if self.periodic else u0  # the end of a closed curve is its start
+        self.anchors = curve._evaluate(self.u0)
+        self._bounds = span_bounds(curve.knots, p, n)
         spans = np.searchsorted(curve.breakpoints, self.u0, side="right") - 1
         self.span_of_anchor = np.clip(spans, 0, curve.n_segments - 1)
-        self._energy_rows, self._energy_w = _energy_rows(curve, ENERGY_ORDER)
-        self.set_weights(np.ones(curve.n_segments))
-        if self.n_free < n:  # a closed curve has no ends: its seam is an interior point
-            self.c_rows, self.c_rhs = scipy.sparse.csr_matrix((0, curve.dimension * self.n_free)), np.empty(0)
+        # energy: each span's Gram block of the ENERGY_ORDER-th derivatives (exact Gauss–Legendre)
+        x, w = gauss_legendre(p + 1)
+        bp = curve.breakpoints
+        lo, hi = bp[:-1], bp[1:]
+        t = (lo[:, None] + (hi - lo)[:, None] * x[None]).ravel()
+        span = find_spans(curve.knots, p, n, t, self._bounds)
+        der = basis_function_derivatives(curve.knots, p, span, t, ENERGY_ORDER)[ENERGY_ORDER]
+        der = der.reshape(curve.n_segments, p + 1, p + 1)  # (span, node, basis)
+        wt = (hi - lo)[:, None] * w[None]
+        self._gram = np.einsum("jq,jqr,jqs->jrs", wt, der, der)
+        self._gram_index = (span.reshape(curve.n_segments, p + 1)[:, 0, None] - p + np.arange(p + 1)) % self.n_free
+        if self.periodic:  # a closed curve has no ends: its seam is an interior point
+            self.c_rows, self.c_rhs = np.zeros((0, dim * self.n_free)), np.empty(0)
         else:
             self.c_rows, self.c_rhs = _end_rows(curve, ends)
-        b0 = _design(curve, self.u0, 0) @ self.fold
-        data_scale = float((b0.T @ b0).diagonal().mean()) / self.u0.size
-        energy_scale = float(self.energy.diagonal().mean())
+        self._kernel = None
+        from . import _backend
+
+        if _backend.core is not None:  # the same trial, compiled (rust/src/smooth.rs)
+            self._kernel = _backend.core.Smoother(curve.knots, p, n, self.n_free, self.border, self.anchors, self.u0,
+                                                  np.ascontiguousarray(self.c_rows, dtype=float), self.c_rhs)
+        self.set_weights(np.ones(curve.n_segments))
+        data = self._assemble(*self._basis(self.u0), 1.0 / self.u0.size)
         # log10 λ = 0 weighs the two terms alike whatever the parametrization's units.
+        data_scale = float(np.r_[np.diag(data[2]), data[0][0]].mean())
+        energy_scale = float(np.r_[np.diag(self._energy[2]), self._energy[0][0]].mean())
         self.unit = data_scale / energy_scale if energy_scale > 0 else 1.0
+
+    def _basis(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Basis values (m, p + 1) and the unknowns they multiply (m, p + 1) at parameters u."""
+        c = self.curve
+        span = find_spans(c.knots, c.degree, c.n_control_points, u, self._bounds)
+        vals = basis_function_derivatives(c.knots, c.degree, span, u, 0)[0]
+        return vals, (span[:, None] - c.degree + np.arange(c.degree + 1)) % self.n_free
+
+    def _assemble(self, blocks: np.ndarray, index: np.ndarray, scale: float | np.ndarray,
+                  outer: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Σ_k scale_k B_k scattered to (lower band of the interior, border-interior, border-border).
+
+        ``blocks`` are vectors v_k (B_k = v_k v_kᵀ) when ``outer``, else (p + 1)² blocks.
+        """
+        p, nb = self.curve.degree, self.border
+        m = self.n_free - nb
+        local = np.einsum("kr,ks->krs", blocks, blocks) if outer else blocks
+        vals = (local * (np.asarray(scale)[..., None, None] if np.ndim(scale) else scale)).ravel()
+        i = np.repeat(index, p + 1, axis=1).ravel()
+        j = np.tile(index, (1, p + 1)).ravel()
+        inner = (i >= nb) & (j >= nb) & (i >= j)
+        ii, jj = i[inner] - nb, j[inner] - nb
+        band = np.bincount((ii - jj) * m + jj, weights=vals[inner], minlength=(p + 1) * m).reshape(p + 1, m)
+        if not nb:
+            return band, np.zeros((0, m)), np.zeros((0, 0))
+        bi = (i < nb) & (j >= nb)
+        cross = np.bincount(i[bi] * m + (j[bi] - nb), weights=vals[bi], minlength=nb * m).reshape(nb, m)
+        bb = (i < nb) & (j < nb)
+        corner = np.bincount(i[bb] * nb + j[bb], weights=vals[bb], minlength=nb * nb).reshape(nb, nb)
+        return band, cross, corner
 
     def set_weights(self, weights: np.ndarray) -> None:
         """Energy weight per knot span (ones: the plain jerk energy)."""
         self.weights = weights
-        wt = (self._energy_w * weights[:, None]).ravel()
-        d = self._energy_rows @ self.fold
-        self.energy = (d.T @ scipy.sparse.diags(wt) @ d).tocsr()
+        self._energy = self._assemble(self._gram, self._gram_index, weights, outer=False)
+        if self._kernel is not None:
+            self._kernel.set_energy(*(np.ascontiguousarray(b) for b in self._energy))
 
-    def solve(self, log_lambda: float) -> tuple[BSpline, np.ndarray]:
-        """The smoothed curve and each span's largest anchor distance (after reprojection)."""
-        u = self.u0
-        new = self.curve
-        for _ in range(REPROJECTIONS + 1):
-            new = self._solve_at(u, self.unit * 10.0**log_lambda)
-            u = _closest_parameters(new, self.anchors, u, iterations=_ANCHOR_NEWTON)
-        dist = np.linalg.norm(new.evaluate(u) - self.anchors, axis=1)
+    def solve(self, log_lambda: float, u: np.ndarray | None = None,
+              rounds: int = REPROJECTIONS + 1) -> tuple[BSpline, np.ndarray, np.ndarray]:
+        """The smoothed curve, each span's largest anchor distance and the anchors' parameters on it.
+
+        ``rounds`` solves, each followed by the anchors' move to their closest points on the
+        new curve, from the parameters ``u`` (default: the anchors' own).
+        """
+        lam = self.unit * 10.0**log_lambda
+        if self._kernel is not None and u is None:
+            found = self._kernel.solve(lam, rounds, _ANCHOR_NEWTON)
+            if found is None:
+                raise np.linalg.LinAlgError("a band matrix that is not positive definite")
+            q, u, dist = found
+            new = BSpline._unchecked(self.curve.knots, q, self.curve.degree)
+        else:
+            new, u, dist = self._solve_python(lam, self.u0 if u is None else u, rounds)
         per_span = np.zeros(self.curve.n_segments)
         np.maximum.at(per_span, self.span_of_anchor, dist)
-        return new, per_span
+        return new, per_span, u
+
+    def _solve_python(self, lam: float, u: np.ndarray, rounds: int) -> tuple[BSpline, np.ndarray, np.ndarray]:
+        """:meth:`solve` in numpy (the reference of the compiled trial)."""
+        new = self.curve
+        for _ in range(rounds):
+            new = self._solve_at(u, lam)
+            u = _closest_parameters(new, self.anchors, u, iterations=_ANCHOR_NEWTON)
+        return new, u, np.linalg.norm(new._evaluate(u) - self.anchors, axis=1)
 
     def _solve_at(self, u: np.ndarray, lam: float) -> BSpline:
-        n = self.n_free
-        b0 = _design(self.curve, u, 0) @ self.fold
-        a = (b0.T @ b0) / u.size + lam * self.energy
-        rhs = (b0.T @ self.anchors) / u.size  # (n, d): the coordinates decouple in A
-        free = None
-        if self.n_free == self.curve.n_control_points:
-            try:
-                free = _constrained_band_solve(a, rhs, self.c_rows, self.c_rhs, self.curve.degree)
-            except np.linalg.LinAlgError:
-                free = None  # heavy smoothing left A only semi-definite to rounding: LU below
-        if free is None:  # also periodic curves, whose A wraps around and is not banded
-            dim = self.curve.dimension
-            a2 = scipy.sparse.kron(a, scipy.sparse.identity(dim)).tocsc()
-            full = np.concatenate([rhs.ravel(), self.c_rhs])
-            kkt = scipy.sparse.bmat([[a2, self.c_rows.T], [self.c_rows, None]]).tocsc() if self.c_rows.shape[0] else a2
-            free = scipy.sparse.linalg.splu(kkt).solve(full)[: dim * n]
-        return self.curve.with_control_points(self.fold @ free.reshape(n, self.curve.dimension))
+        vals, index = self._basis(u)
+        inv = 1.0 / u.size
+        band, cross, corner = self._assemble(vals, index, inv)
+        eb, ec, ecc = self._energy
+        band, cross, corner = band + lam * eb, cross + lam * ec, corner + lam * ecc
+        dim, n = self.curve.dimension, self.n_free
+        rhs = np.zeros((n, dim))
+        np.add.at(rhs, index.ravel(), (vals[:, :, None] * self.anchors[:, None, :]).reshape(-1, dim) * inv)
+        k = self.c_rows.shape[0]
+        cd = self.c_rows.reshape(k, n, dim).transpose(1, 0, 2).reshape(n, dim * k)
+        sol = _bordered_solve(band, cross, corner, np.hstack([rhs, cd]))
+        v0 = sol[:, :dim].ravel()
+        if k:  # the end conditions through their k x k Schur complement C (A ⊗ I)⁻¹ Cᵀ
+            zt = sol[:, dim:].reshape(n, k, dim).transpose(1, 0, 2).reshape(k, dim * n)
+            mu = np.linalg.solve(self.c_rows @ zt.T, self.c_rows @ v0 - self.c_rhs)
+            v0 = v0 - zt.T @ mu
+        free = v0.reshape(n, dim)
+        q = free[np.arange(self.curve.n_control_points) % n]
+        return BSpline._unchecked(self.curve.knots, q, self.curve.degree)
 
 
-def _constrained_band_solve(a: scipy.sparse.csr_matrix, rhs: np.ndarray, c_rows: scipy.sparse.csr_matrix,
-                            c_rhs: np.ndarray, width: int) -> np.ndarray:
-    """min ½ vᵀ (A ⊗ I_d) v - vᵀ rhs subject to C v = c, with A banded SPD (half-bandwidth ``width``),
-    ``rhs`` of shape (n, d) (d = 2 planar, 3 space).
+def _follow(curve: BSpline, points: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The points' closest parameters on ``curve`` from ``t`` (_ANCHOR_NEWTON Newton steps) and their distances."""
+    from . import _backend
 
-    One banded Cholesky factor of A (the coordinates share it) serves the right-hand side and
-    the few constraint columns; the constraints enter through their k x k Schur complement
-    C (A ⊗ I_d)⁻¹ Cᵀ (k <= 6 end conditions in 2D, 18 in 3D), so a solve is O(N).
+    if _backend.core is not None:
+        u, dist = _backend.core.closest_parameters(curve.knots, curve.degree, np.ascontiguousarray(curve.control_points),
+                                                   points, t, _ANCHOR_NEWTON)
+        return np.asarray(u), np.asarray(dist)
+    u = _closest_parameters(curve, points, t, iterations=_ANCHOR_NEWTON)
+    return u, np.linalg.norm(curve._evaluate(u) - points, axis=1)
+
+
+def _bordered_solve(band: np.ndarray, cross: np.ndarray, corner: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Solve A X = B for A = [[corner, cross], [crossᵀ, band]] SPD, ``band`` in lower band storage.
+
+    The border (the first rows; none on an open curve) is eliminated through its Schur
+    complement corner - cross band⁻¹ crossᵀ: one banded Cholesky factor and solve of every
+    column in one compiled call, O(N) for a border of fixed size.
     """
-    n, dim = a.shape[0], rhs.shape[1]
-    coo = scipy.sparse.triu(a).tocoo()
-    band = _banded.to_band(coo.row, coo.col, coo.data, n, form="upper")
-    assert band is not None  # no max_width: every matrix fits
-    ab = band[0]
-    if ab.shape[0] < width + 1:  # the same layout whatever the entries that happen to be zero
-        ab = np.vstack([np.zeros((width + 1 - ab.shape[0], n)), ab])
-    chol = _banded.cholesky(ab)
-    v0 = _banded.cho_solve(chol, rhs).ravel()
-    k = c_rows.shape[0]
-    if k == 0:
-        return v0
-    cd = c_rows.toarray()  # (k, 2n): the end rows are few
-    z = _banded.cho_solve(chol, cd.reshape(k, n, dim).transpose(1, 0, 2).reshape(n, dim * k))
-    zt = z.reshape(n, k, dim).transpose(1, 0, 2).reshape(k, dim * n)  # row i: (A ⊗ I_d)⁻¹ c_i
-    mu = np.linalg.solve(cd @ zt.T, cd @ v0 - c_rhs)
-    return v0 - zt.T @ mu
+    nb = corner.shape[0]
+    if not nb:
+        return _lower_solve(band, b)
+    z = _lower_solve(band, np.hstack([b[nb:], cross.T]))
+    cols = b.shape[1]
+    x, y = z[:, :cols], z[:, cols:]
+    xb = np.linalg.solve(corner - cross @ y, b[:nb] - cross @ x)
+    return np.vstack([xb, x - y @ xb])
+
+
+def _lower_solve(band: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """band X = B, band SPD in lower storage (compiled core when present, else LAPACK)."""
+    from . import _backend
+
+    core = _backend.core
+    bb = np.ascontiguousarray(b, dtype=float)
+    if core is None:
+        return scipy.linalg.solveh_banded(band, bb, lower=True, check_finite=False)
+    x, _, _, ok = core.cholesky_banded_solve(np.ascontiguousarray(band), bb, 0.0)
+    if not ok:
+        raise np.linalg.LinAlgError("a band matrix that is not positive definite")
+    return np.asarray(x)
 
 
 def fair_within(
@@ -367,71 +456,111 @@ def fair_within(
 
 
 class _Search:
-    """Steps 2–4 of the method: bisection on the weight, span reweighting, the ranking."""
+    """Steps 2–4 of the method: the root search on the weight, span reweighting, the ranking."""
 
     def __init__(self, curve: BSpline, tolerance: float, ends: str, points: np.ndarray | None,
                  callback: Callable[[int, float, float], Any] | None, max_rounds: int | None = None) -> None:
         from .analysis import analyze, deviation_limit
 
-        self.curve, self.tolerance, self.points, self.callback = curve, tolerance, points, callback
-        self.limit = deviation_limit(tolerance)  # what trials must measure within
+        self.curve, self.tolerance, self.callback = curve, tolerance, callback
+        self.points = None if points is None else np.ascontiguousarray(points, dtype=float)
+        self.limit = deviation_limit(tolerance)  # what the result must measure within
         self.smoother = _Smoother(curve, ends)
         rep0 = analyze(curve)
         self.inflections0 = rep0.n_inflections
         self.torsion0 = rep0.n_torsion_sign_changes  # None for a planar curve
         self.key0 = (len(rep0.curvature_extrema_s), float(rep0.curvature_variation_energy))
         self.trials: list[tuple[float, float]] = []
-        self.feasible: list[tuple[int, float, BSpline]] = []  # (round, log10 λ, curve) within δ
+        self.feasible: list[tuple[int, float, BSpline]] = []  # (round, log10 λ, curve) within the aim
         self.round = 0
         self.cancelled = False
         self.max_rounds = max_rounds
         self.stopped = False  # the round budget ended the search before the method did
         self.last_per_span = np.zeros(curve.n_segments)
+        self.u: np.ndarray | None = None  # the anchors' parameters on the last trial's curve
+        self.aim = self.limit * _AIM  # what the anchors' largest distance aims at
+        self.slope: float | None = None  # d log(distance) / d log10 λ near the boundary
+        if points is not None:  # the given points' closest parameters on the input
+            from scipy.spatial import cKDTree
+
+            grid = _grid(curve, 4 * ANCHORS_PER_SPAN)
+            _, near = cKDTree(curve._evaluate(grid)).query(points)
+            self.pu = _closest_parameters(curve, points, grid[near], iterations=_CLOSEST_NEWTON)
 
     def measure(self, new: BSpline, samples: int) -> float:
         from .analysis import deviation
 
         return deviation(new, self.curve, samples=samples, points=self.points)
 
-    def trial(self, lg: float) -> bool:
+    def trial(self, lg: float) -> float:
+        """log(distance / aim) of the smoothed curve at log10 λ = lg (> 0: beyond the aim; inf: failed)."""
         try:
-            new, per_span = self.smoother.solve(lg)
-        except (np.linalg.LinAlgError, RuntimeError):  # a singular system (SuperLU): too much smoothing
+            new, per_span, u = self.smoother.solve(lg)
+        except (np.linalg.LinAlgError, RuntimeError):  # a singular system: too much smoothing
             self.trials.append((lg, math.inf))
-            return False
-        dev = self.measure(new, 8)
-        self.trials.append((lg, dev))
-        ok = math.isfinite(dev) and dev <= self.limit
+            return math.inf
+        dist = float(per_span.max())
+        if self.points is not None:  # the given points, followed along like the anchors
+            pu, pd = _follow(new, self.points, self.pu)
+            dist = max(dist, float(pd.max()))
+        self.trials.append((lg, dist))
+        ok = math.isfinite(dist) and dist <= self.aim
         if ok:
             self.feasible.append((self.round, lg, new))
             self.last_per_span = per_span
-        if self.callback is not None and self.callback(len(self.trials), lg, dev) is False:
+        if math.isfinite(dist):
+            self.u = u
+            if self.points is not None:
+                self.pu = pu
+        if self.callback is not None and self.callback(len(self.trials), lg, dist) is False:
             self.cancelled = True
-        return ok
+        return math.log(max(dist, _TINY) / self.aim) if math.isfinite(dist) else math.inf
 
     def boundary(self, lg: float, step: float, steps: int) -> float | None:
-        """The largest feasible log10 λ near ``lg``: bracket in ``step`` decades, then bisect."""
-        ok = self.trial(lg)
-        direction = step if ok else -step
-        while not self.cancelled and ok == (direction > 0) and _LOG_MIN < lg < _LOG_MAX:
-            lg += direction
-            ok = self.trial(lg)
-        if self.cancelled:
-            return None
-        if ok and direction > 0:
-            return lg  # smoothing without limit stays within δ: as fair as it gets
-        lo, hi = (lg - direction, lg) if direction > 0 else (lg, lg - direction)
-        if not ok and direction < 0:
-            return None  # not even the lightest smoothing fits
-        for _ in range(steps):
-            if self.cancelled:
-                break
-            mid = 0.5 * (lo + hi)
-            if self.trial(mid):
-                lo = mid
+        """The largest log10 λ near ``lg`` whose curve keeps within the aim: bracket in steps of
+        at most ``step`` decades, then a safeguarded secant (Illinois) search on the log of the
+        distance, which is close to linear in log10 λ near the boundary."""
+        f = self.trial(lg)
+        lo = hi = None  # (log10 λ, log distance ratio) at the feasible and infeasible ends
+        while not self.cancelled:
+            if f <= 0:
+                lo = (lg, f)
             else:
-                hi = mid
-        return lo
+                hi = (lg, f)
+            if lo is not None and hi is not None or not _LOG_MIN < lg < _LOG_MAX:
+                break
+            move = step
+            if self.slope is not None and math.isfinite(f):  # the predicted crossing, overshot so that it brackets
+                move = min(step, max(_MIN_MOVE * step, _OVERSHOOT * abs(f) / self.slope))
+            lg += move if f <= 0 else -move
+            f = self.trial(lg)
+        if self.cancelled or lo is None:
+            return None  # not even the lightest smoothing fits
+        if hi is None:
+            return lo[0]  # smoothing without limit stays within the aim: as fair as it gets
+        f_lo, f_hi = lo[1], hi[1]  # the values the secant uses (Illinois halves a stale end's)
+        side = 0
+        for _ in range(steps):
+            width = hi[0] - lo[0]
+            if self.cancelled or width <= _LOG_RESOLUTION or lo[1] >= _CLOSE:
+                break
+            if math.isfinite(f_hi) and f_hi > f_lo:
+                x = lo[0] + width * -f_lo / (f_hi - f_lo)
+                x = min(max(x, lo[0] + _GUARD * width), hi[0] - _GUARD * width)
+            else:  # the heavier end failed: halve the bracket
+                x = lo[0] + 0.5 * width
+            fx = self.trial(x)
+            if fx <= 0:
+                lo, f_lo = (x, fx), fx
+                f_hi = 0.5 * f_hi if side == -1 else f_hi
+                side = -1
+            else:
+                hi, f_hi = (x, fx), fx
+                f_lo = 0.5 * f_lo if side == 1 else f_lo
+                side = 1
+        if math.isfinite(hi[1]) and hi[0] > lo[0] and math.isfinite(lo[1]):
+            self.slope = max((hi[1] - lo[1]) / (hi[0] - lo[0]), _MIN_SLOPE)
+        return lo[0]
 
     def run(self) -> None:
         if self.max_rounds is not None and self.max_rounds < 1:
@@ -452,26 +581,37 @@ class _Search:
             lg = lg if nxt is None else nxt
 
     def outcome(self) -> AutoFairOutcome:
-        from .analysis import analyze
+        from .analysis import _energy, analyze, extrema_count
 
         best: tuple[tuple[int, float], float, BSpline, float] | None = None
         # per round, the most smoothed feasible trials (weights differ between rounds)
         ranked = []
         for r in range(self.round + 1):
             ranked += sorted((f for f in self.feasible if f[0] == r), key=lambda f: -f[1])[:_CANDIDATES]
+        counted = []  # (curvature extrema, log10 λ, curve): the cheap half of the fairness key first
         for _, lg, cand in ranked:
-            rep = analyze(cand)
-            if rep.n_inflections > self.inflections0:  # no inflection (3D: zero of kappa) added (the one rule)
-                continue
-            changes = rep.n_torsion_sign_changes
-            if self.torsion0 is not None and changes is not None and changes > self.torsion0:  # no torsion sign change added
-                continue
-            key = (len(rep.curvature_extrema_s), float(rep.curvature_variation_energy))
-            if not (key < self.key0 and (best is None or key < best[0])):
-                continue
-            dev = self.measure(cand, _CHECK_SAMPLES)
-            if dev <= self.limit:
-                best = (key, lg, cand, dev)
+            count = extrema_count(cand) if cand.dimension == 2 else len(analyze(cand).curvature_extrema_s)
+            if count <= self.key0[0]:
+                counted.append((count, lg, cand))
+        for count in sorted({c[0] for c in counted}):
+            # the energy only among equal counts; sorts are stable: among equals, the ranked order
+            group = [((count, _energy(cand)), lg, cand) for c, lg, cand in counted if c == count]
+            group.sort(key=lambda g: g[0])
+            for key, lg, cand in group:  # the fairest that is fairer than the input, adds no inflection and measures within δ
+                if not key < self.key0:
+                    continue
+                rep = analyze(cand)
+                if rep.n_inflections > self.inflections0:  # no inflection (3D: zero of kappa) added (the one rule)
+                    continue
+                changes = rep.n_torsion_sign_changes
+                if self.torsion0 is not None and changes is not None and changes > self.torsion0:  # no torsion sign change added
+                    continue
+                dev = self.measure(cand, _CHECK_SAMPLES)
+                if dev <= self.limit:
+                    best = (key, lg, cand, dev)
+                    break
+            if best is not None:
+                break
         tol = self.tolerance
         budget = f"stopped after max_iterations = {self.max_rounds} rounds of the search"
         if best is None:

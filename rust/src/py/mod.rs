@@ -7,7 +7,8 @@
 //!   Cholesky solve;
 //! - [`profile`]: curvature profiles in one call;
 //! - [`interp`]: point checks, parameters and the interpolation solves;
-//! - [`fair`]: `FairKernel`, `FairState`, `FairStep`.
+//! - [`fair`]: `FairKernel`, `FairState`, `FairStep`;
+//! - [`smooth`]: `Smoother` (automatic fairing's anchored smoothing), `closest_parameters`.
 //!
 //! Nothing here validates user input beyond shapes: the Python entry points have done that.
 
@@ -15,6 +16,7 @@ mod curve;
 mod fair;
 mod interp;
 mod profile;
+mod smooth;
 
 use numpy::ndarray::Dimension;
 use numpy::{Element, PyReadonlyArray, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
@@ -85,5 +87,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(interp::square_band_solve, m)?)?;
     m.add_function(wrap_pyfunction!(interp::natural_band_solve, m)?)?;
     m.add_function(wrap_pyfunction!(interp::scan_points_with_parameters, m)?)?;
+    m.add_class::<smooth::Smoother>()?;
+    m.add_function(wrap_pyfunction!(smooth::closest_parameters, m)?)?;
     Ok(())
 }
