@@ -18,6 +18,9 @@ Printed per kind:
   count of cases with more inflections after than before;
 - noisy curves: rms curvature error against the truth at 201 equal normalized arc-length
   stations, times the truth's length (dimensionless), for the interpolant and the result;
+- noisy curves: the mean signed offset of the result from the truth (arc-length weighted,
+  positive away from the truth's centres of curvature: negative is shrinkage), in units of the
+  noise σ, and the perimeter's error against the truth's length, before and after;
 - time per curve (the path call): median and worst.
 
 ``--space`` runs the space curves instead (``bench/space_cases.py``): the synthetic cases with
@@ -132,6 +135,12 @@ def measure(case: corpus.Case, path, rel_tolerance: float = REL_TOLERANCE) -> di
         L = case.truth["length"]
         row["kappa_rms_before"] = float(np.sqrt(np.mean((_kappa_at(before, s) - k_true) ** 2)) * L)
         row["kappa_rms_after"] = float(np.sqrt(np.mean((_kappa_at(after, s) - k_true) ** 2)) * L)
+        sigma = case.meta.get("sigma")
+        if sigma:  # shrinkage: the mean offset from the truth (outward positive), in noise sigmas
+            row["offset_before"] = corpus.outward_offset(case.truth, before) / sigma
+            row["offset_after"] = corpus.outward_offset(case.truth, after) / sigma
+            row["perimeter_error_before"] = a.perimeter / L - 1.0
+            row["perimeter_error_after"] = b.perimeter / L - 1.0
     return row
 
 
@@ -166,6 +175,9 @@ def summarize(rows: list[dict]) -> list[dict]:
                 kb = np.median([r["kappa_rms_before"] for r in ok])
                 ka = np.median([r["kappa_rms_after"] for r in ok])
                 s.update(kappa_rms_before_median=float(kb), kappa_rms_after_median=float(ka), kappa_rms_ratio=float(ka / kb))
+            if "offset_before" in ok[0]:
+                for key in ("offset_before", "offset_after", "perimeter_error_before", "perimeter_error_after"):
+                    s[key + "_mean"] = float(np.mean([r[key] for r in ok if key in r]))
         out.append(s)
     return out
 
@@ -195,6 +207,11 @@ def format_table(summary: list[dict], path_name: str, rel_tolerance: float = REL
             f"{s['kind']:8} {s['cases']:>5} {s['handled']:>8.0%} {dev:>7} {worst:>11} {ext:>12} {halved:>7} {ratio:>6} "
             f"{infl:>12} {new:>8} {krms:>18} {kr:>7} {s['time_median']:>6.2f}s {s['time_worst']:>7.2f}s"
         )
+    for s in summary:
+        if "offset_before_mean" in s:
+            lines.append(f"{s['kind']}: mean offset from the truth (outward +, in noise σ) {s['offset_before_mean']:+.3f} → "
+                         f"{s['offset_after_mean']:+.3f}; perimeter error {s['perimeter_error_before_mean']:+.3%} → "
+                         f"{s['perimeter_error_after_mean']:+.3%}")  # fmt: skip
     return "\n".join(lines)
 
 

@@ -32,7 +32,7 @@ BUILD_SCRIPT = ROOT / "scripts" / "build_corpus.py"
 KINDS = ("airfoil", "glyph", "noisy")
 
 __all__ = ["Case", "corpus_dir", "ensure_corpus", "load", "dedupe", "size_of", "sample_curve", "closest_distances",
-           "hausdorff", "points_to_curve", "truth_kappa", "airfoil_source"]  # fmt: skip
+           "hausdorff", "points_to_curve", "truth_kappa", "outward_offset", "airfoil_source"]  # fmt: skip
 
 
 @dataclass
@@ -202,3 +202,31 @@ def truth_kappa(truth: dict, s_bar: np.ndarray) -> np.ndarray:
     """The truth's curvature at normalized arc length ``s_bar`` (1 / curve units)."""
     k = np.asarray(truth["kappa_times_length"]) / truth["length"]
     return np.interp(s_bar, np.asarray(truth["s_bar"]), k)
+
+
+def outward_offset(truth: dict, curve, per_segment: int = 50) -> float:
+    """Mean signed distance of ``curve`` from the truth, weighted by arc length: positive away
+    from the truth's centres of curvature, negative toward them (shrinkage).
+
+    The truth's polyline is interpolated by a cubic spline in arc length (scipy), sampled
+    densely; each sample of ``curve`` (evaluated through scipy) is projected onto its nearest
+    truth segment, and the offset along the truth's normal is signed by the truth's curvature
+    there (zero where the truth is straight).
+    """
+    from scipy.interpolate import make_interp_spline
+
+    poly = np.asarray(truth["polyline"], dtype=float)
+    s = np.asarray(truth["s_bar"], dtype=float)
+    dense_s = np.linspace(0.0, 1.0, 20 * len(s))
+    fine = make_interp_spline(s, poly, k=3)(dense_s)
+    kappa = np.interp(dense_s, s, np.asarray(truth["kappa_times_length"], dtype=float))
+    _, pts = sample_curve(curve, per_segment)
+    _, i = cKDTree(fine).query(pts)
+    i = np.clip(i, 0, len(fine) - 2)
+    tangent = fine[i + 1] - fine[i]
+    tangent /= np.linalg.norm(tangent, axis=1)[:, None]
+    normal = np.c_[-tangent[:, 1], tangent[:, 0]]  # left: toward the centre where kappa > 0
+    along_normal = np.einsum("ij,ij->i", pts - fine[i], normal)
+    offset = -along_normal * np.sign(kappa[i])
+    w = np.linalg.norm(np.gradient(pts, axis=0), axis=1)
+    return float(np.sum(offset * w) / np.sum(w))

@@ -189,3 +189,31 @@ def test_the_smoothing_solve_matches_a_dense_kkt_solve(backend, closed, ends):
     if closed:  # the seam stays C^(p-1): the repeated control points are equal
         p = curve.degree
         assert np.array_equal(q[-p:], q[:p])
+
+
+def _ellipse_offset(curve, a, b, n=3000):
+    """Mean signed distance (outward +) of ``curve`` from the ellipse x²/a² + y²/b² = 1, by
+    Newton on the ellipse's angle from each sample: an oracle independent of the library."""
+    p = curve.evaluate(np.linspace(*curve.domain, n, endpoint=False))
+    th = np.arctan2(p[:, 1] / b, p[:, 0] / a)
+    for _ in range(30):
+        e = np.c_[a * np.cos(th), b * np.sin(th)]
+        d1 = np.c_[-a * np.sin(th), b * np.cos(th)]
+        th -= ((e - p) * d1).sum(1) / ((d1 * d1).sum(1) - ((e - p) * e).sum(1))
+    e = np.c_[a * np.cos(th), b * np.sin(th)]
+    sign = np.sign((p[:, 0] / a) ** 2 + (p[:, 1] / b) ** 2 - 1)
+    return float(np.mean(sign * np.linalg.norm(p - e, axis=1)))
+
+
+def test_a_noisy_closed_scan_is_not_shrunk():
+    a, b, sigma = 50.0, 25.0, 0.22
+    th = np.linspace(0, 2 * np.pi, 120, endpoint=False)
+    pts = np.c_[a * np.cos(th), b * np.sin(th)] + np.random.default_rng(0).normal(0, sigma, (120, 2))
+    curve = fs.interpolate(pts, parametrization="chord", closed=True).curve
+    r = fs.fair(curve, tolerance=1.0, points=pts)
+    assert r.status == "converged" and r.extrema_after <= 8 < r.extrema_before
+    perimeter = np.pi * (3 * (a + b) - np.sqrt((3 * a + b) * (a + 3 * b)))  # Ramanujan: 1e-6 relative here
+    # smoothing alone lay 0.15 sigma inside the truth and 0.5 % short; twicing takes that out
+    assert abs(_ellipse_offset(r.curve, a, b)) <= 0.06 * sigma
+    assert abs(r.perimeter_after / perimeter - 1) <= 2e-3
+    assert hausdorff(r.curve, curve) <= 1.0

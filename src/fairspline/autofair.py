@@ -41,6 +41,14 @@ Method
    :func:`fairspline.analyze`) and whose deviation, *measured* both ways on a denser sampling
    (:func:`fairspline.analysis.deviation`, plus the given points' distances), is within δ
    wins.  Trials are judged by the anchors' distances; only the result is measured.
+5. **No shrinkage.**  Smoothing pulls a curve toward its centres of curvature (by an amount of
+   order λ: a noisy ellipse 50 x 25 faired within 1.0 lay 0.23–0.25 inside the truth, its
+   perimeter 240.0 of 242.2).  Each candidate is first tried with that pull taken out by
+   twicing (:meth:`_Smoother.unbiased`: the anchors' residuals smoothed by the same operator
+   and added back, ``_UNBIAS_ROUNDS`` times), which keeps the fairness the smoothing bought
+   (the correction is used only when it adds no curvature extremum, else half of it) and
+   leaves a bias of order λ²: the ellipse's mean offset became +0.003 to +0.03, its
+   perimeter 242.1.
 
 The result keeps the knots and degree, so it goes back to CAD unchanged in kind.
 """
@@ -81,6 +89,13 @@ REPROJECTIONS = 2
 _ANCHOR_NEWTON = 4
 #: Newton steps from the nearest dense sample to the given points' closest parameters on the input.
 _CLOSEST_NEWTON = 12
+#: Taking the shrinkage out (step 5): Newton steps from the anchors' own parameters to their
+#: closest points on the curve, rounds of twicing (a second round halved the bias left on the
+#: noisy corpus curves, a third gained nothing), and the fractions of the correction tried when
+#: the whole one adds curvature extrema.
+_UNBIAS_NEWTON = 8
+_UNBIAS_ROUNDS = 2
+_UNBIAS_FRACTIONS = (1.0, 0.5)
 #: Most secant steps on log10 λ once the boundary is bracketed (the name is older than the
 #: secant search: each step usually gains digits where a bisection gained one bit).
 BISECTION_STEPS = 10
@@ -349,7 +364,27 @@ class _Smoother:
             u = _closest_parameters(new, self.anchors, u, iterations=_ANCHOR_NEWTON)
         return new, u, np.linalg.norm(new._evaluate(u) - self.anchors, axis=1)
 
-    def _solve_at(self, u: np.ndarray, lam: float) -> BSpline:
+    def unbiased(self, smoothed: BSpline, log_lambda: float, weights: np.ndarray) -> BSpline:
+        """``smoothed`` with its shrinkage taken out (twicing): the anchors' residuals from it,
+        smoothed by the same operator (weight λ, span ``weights``, the end conditions kept), added back.
+
+        Smoothing pulls a curve toward its centres of curvature by an amount of order λ; the
+        residuals hold that pull plus the noise, and smoothing them again keeps the pull and
+        drops the noise, so the sum is biased only at order λ² (Tukey's twicing).
+        """
+        self.set_weights(weights)
+        lam = self.unit * 10.0**log_lambda
+        fixed = smoothed
+        for _ in range(_UNBIAS_ROUNDS):
+            u, _ = _follow(fixed, self.anchors, self.u0, _UNBIAS_NEWTON)
+            delta = self._solve_at(u, lam, self.anchors - fixed._evaluate(u), np.zeros_like(self.c_rhs))
+            fixed = fixed.with_control_points(fixed.control_points + delta.control_points)
+        return fixed
+
+    def _solve_at(self, u: np.ndarray, lam: float, anchors: np.ndarray | None = None,
+                  c_rhs: np.ndarray | None = None) -> BSpline:
+        anchors = self.anchors if anchors is None else anchors
+        c_rhs = self.c_rhs if c_rhs is None else c_rhs
         vals, index = self._basis(u)
         inv = 1.0 / u.size
         band, cross, corner = self._assemble(vals, index, inv)
@@ -357,29 +392,29 @@ class _Smoother:
         band, cross, corner = band + lam * eb, cross + lam * ec, corner + lam * ecc
         dim, n = self.curve.dimension, self.n_free
         rhs = np.zeros((n, dim))
-        np.add.at(rhs, index.ravel(), (vals[:, :, None] * self.anchors[:, None, :]).reshape(-1, dim) * inv)
+        np.add.at(rhs, index.ravel(), (vals[:, :, None] * anchors[:, None, :]).reshape(-1, dim) * inv)
         k = self.c_rows.shape[0]
         cd = self.c_rows.reshape(k, n, dim).transpose(1, 0, 2).reshape(n, dim * k)
         sol = _bordered_solve(band, cross, corner, np.hstack([rhs, cd]))
         v0 = sol[:, :dim].ravel()
         if k:  # the end conditions through their k x k Schur complement C (A ⊗ I)⁻¹ Cᵀ
             zt = sol[:, dim:].reshape(n, k, dim).transpose(1, 0, 2).reshape(k, dim * n)
-            mu = np.linalg.solve(self.c_rows @ zt.T, self.c_rows @ v0 - self.c_rhs)
+            mu = np.linalg.solve(self.c_rows @ zt.T, self.c_rows @ v0 - c_rhs)
             v0 = v0 - zt.T @ mu
         free = v0.reshape(n, dim)
         q = free[np.arange(self.curve.n_control_points) % n]
         return BSpline._unchecked(self.curve.knots, q, self.curve.degree)
 
 
-def _follow(curve: BSpline, points: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The points' closest parameters on ``curve`` from ``t`` (_ANCHOR_NEWTON Newton steps) and their distances."""
+def _follow(curve: BSpline, points: np.ndarray, t: np.ndarray, iterations: int = _ANCHOR_NEWTON) -> tuple[np.ndarray, np.ndarray]:
+    """The points' closest parameters on ``curve`` from ``t`` (``iterations`` Newton steps) and their distances."""
     from . import _backend
 
     if _backend.core is not None:
         u, dist = _backend.core.closest_parameters(curve.knots, curve.degree, np.ascontiguousarray(curve.control_points),
-                                                   points, t, _ANCHOR_NEWTON)
+                                                   points, t, iterations)
         return np.asarray(u), np.asarray(dist)
-    u = _closest_parameters(curve, points, t, iterations=_ANCHOR_NEWTON)
+    u = _closest_parameters(curve, points, t, iterations=iterations)
     return u, np.linalg.norm(curve._evaluate(u) - points, axis=1)
 
 
@@ -477,7 +512,7 @@ class _Search:
         self.max_rounds = max_rounds
         self.stopped = False  # the round budget ended the search before the method did
         self.last_per_span = np.zeros(curve.n_segments)
-        self.u: np.ndarray | None = None  # the anchors' parameters on the last trial's curve
+        self.weights = [np.ones(curve.n_segments)]  # the span weights of each round
         self.aim = self.limit * _AIM  # what the anchors' largest distance aims at
         self.slope: float | None = None  # d log(distance) / d log10 λ near the boundary
         if points is not None:  # the given points' closest parameters on the input
@@ -508,10 +543,8 @@ class _Search:
         if ok:
             self.feasible.append((self.round, lg, new))
             self.last_per_span = per_span
-        if math.isfinite(dist):
-            self.u = u
-            if self.points is not None:
-                self.pu = pu
+        if math.isfinite(dist) and self.points is not None:
+            self.pu = pu
         if self.callback is not None and self.callback(len(self.trials), lg, dist) is False:
             self.cancelled = True
         return math.log(max(dist, _TINY) / self.aim) if math.isfinite(dist) else math.inf
@@ -576,9 +609,41 @@ class _Search:
                 return
             self.round += 1
             weights = _reweighted(weights, self.last_per_span, self.limit)
+            self.weights.append(weights)
             self.smoother.set_weights(weights)
             nxt = self.boundary(lg, _REWEIGHT_STEP, _REWEIGHT_BISECTION)
             lg = lg if nxt is None else nxt
+
+    def _unbiased(self, cand: BSpline, lg: float, count: int) -> list[BSpline]:
+        """Step 5: ``cand`` with its shrinkage taken out (the whole correction, or half of it) when
+        that keeps its count of curvature extrema, then ``cand`` itself."""
+        from .analysis import analyze, extrema_count
+
+        round_ = next(r for r, x, c in self.feasible if c is cand)
+        try:
+            fixed = self.smoother.unbiased(cand, lg, self.weights[round_])
+        except np.linalg.LinAlgError:  # pragma: no cover - the candidate's own system solved
+            return [cand]
+        q0, dq = cand.control_points, fixed.control_points - cand.control_points
+        for fraction in _UNBIAS_FRACTIONS:
+            trial = cand.with_control_points(q0 + fraction * dq)
+            n = extrema_count(trial) if trial.dimension == 2 else len(analyze(trial).curvature_extrema_s)
+            if n <= count:
+                return [trial, cand]
+        return [cand]
+
+    def _acceptable(self, cand: BSpline) -> float | None:
+        """The measured deviation of ``cand`` when it adds no inflection (nor torsion sign change) and is within δ."""
+        from .analysis import analyze
+
+        rep = analyze(cand)
+        if rep.n_inflections > self.inflections0:  # no inflection (3D: zero of kappa) added (the one rule)
+            return None
+        changes = rep.n_torsion_sign_changes
+        if self.torsion0 is not None and changes is not None and changes > self.torsion0:  # no torsion sign change added
+            return None
+        dev = self.measure(cand, _CHECK_SAMPLES)
+        return dev if dev <= self.limit else None
 
     def outcome(self) -> AutoFairOutcome:
         from .analysis import _energy, analyze, extrema_count
@@ -600,15 +665,12 @@ class _Search:
             for key, lg, cand in group:  # the fairest that is fairer than the input, adds no inflection and measures within δ
                 if not key < self.key0:
                     continue
-                rep = analyze(cand)
-                if rep.n_inflections > self.inflections0:  # no inflection (3D: zero of kappa) added (the one rule)
-                    continue
-                changes = rep.n_torsion_sign_changes
-                if self.torsion0 is not None and changes is not None and changes > self.torsion0:  # no torsion sign change added
-                    continue
-                dev = self.measure(cand, _CHECK_SAMPLES)
-                if dev <= self.limit:
-                    best = (key, lg, cand, dev)
+                for trial in self._unbiased(cand, lg, key[0]):
+                    dev = self._acceptable(trial)
+                    if dev is not None:
+                        best = (key, lg, trial, dev)
+                        break
+                if best is not None:
                     break
             if best is not None:
                 break
