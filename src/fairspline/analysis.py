@@ -24,7 +24,7 @@ from .bspline import BSpline
 from .errors import InvalidInputError
 from .geometry import ArcLength, default_radius_limit, profile
 
-__all__ = ["Analysis", "analyze", "log_curvature_graph", "log_torsion_graph", "log_aesthetic_line", "deviation", "point_distances", "is_closed", "DEFAULT_SAMPLES_PER_SPAN", "DEVIATION_MARGIN", "deviation_limit", "INFLECTION_RTOL", "TORSION_DET_RTOL"]
+__all__ = ["Analysis", "analyze", "log_curvature_graph", "log_torsion_graph", "log_aesthetic_line", "deviation", "point_distances", "is_closed", "DEFAULT_SAMPLES_PER_SPAN", "DEVIATION_MARGIN", "deviation_limit", "INFLECTION_RTOL", "INFLECTION_MIN_TURN", "inflections", "TORSION_DET_RTOL"]
 
 #: A tolerance on :func:`deviation` is kept as (1 - DEVIATION_MARGIN) x the tolerance: the
 #: sampled measure (Newton-refined closest points of a few samples per knot span) can miss the
@@ -42,11 +42,40 @@ def deviation_limit(tolerance: float) -> float:
     """
     return tolerance * (1.0 - DEVIATION_MARGIN)
 
-#: The one inflection rule: an inflection is a sign change of kappa, where |kappa| below
-#: INFLECTION_RTOL / size counts as zero (no sign): straight runs have curvature of rounding
-#: size whose sign means nothing.  :func:`analyze` counts and locates inflections by it, and the
-#: automatic fairing's guarantee "no inflection added" (:mod:`fairspline.autofair`) is stated in it.
+#: The one inflection rule, first part: |kappa| at or below INFLECTION_RTOL / size counts as zero
+#: (no sign): straight runs have curvature of rounding size whose sign means nothing.  The sign
+#: changes of kappa under it split the curve into lobes; :data:`INFLECTION_MIN_TURN` says which
+#: lobes count (:func:`inflections`).
 INFLECTION_RTOL = 1e-6
+
+#: The one inflection rule, second part: a lobe of the curve (a maximal run of one sign of kappa,
+#: between sign changes under :data:`INFLECTION_RTOL`, or an open end) is significant when it
+#: turns by at least INFLECTION_MIN_TURN radians, |∫ kappa ds| >= 0.2 degrees.  Lobes that turn
+#: less are absorbed into their neighbours, and an inflection is a sign change between two
+#: consecutive significant lobes (:func:`inflections`).
+#:
+#: Why 0.2 degrees (measured on the fairing corpus, ``bench/corpus.py``, 148 cases: chord-length
+#: interpolants, and 30 of them faired automatically with ``tolerance=0.005 * size``, G0 ends):
+#:
+#: - real inflections turn by far more: the S glyphs' two lobes 170-250 degrees each, the noisy
+#:   S-curve's truth about 50 degrees each, airfoil reflex and aft-camber lobes 1.3-16 degrees in
+#:   the interpolants and 1.95-6.3 degrees after fairing (SD7062, MH60, AG25);
+#: - a faired straight stretch made to wobble through kappa = 0 at 1e-3 of the curve's peak
+#:   curvature over 0.4 % of its arc length makes lobes of 1e-5 to 1e-4 of the total turning
+#:   angle: 0.0006 degrees on a glyph whose peak curvature is 12 / length, 0.03 degrees on an
+#:   airfoil whose nose has 600 / length; the interpolants of straight or flat data (the Clark Y's
+#:   flat lower surface, the NACA 16- and 64-series' trailing runs) ring with lobes of 1e-6 to
+#:   0.1 degrees, peak |kappa| below 1e-4 of the largest;
+#: - between them, faired near-flat airfoil surfaces keep end lobes of 0.15-0.34 degrees with
+#:   peak |kappa| 2e-4 to 2e-3 of the largest (Clark Y, Eppler 205, B-29 root): straight to
+#:   within 1e-4 of the length, no inflection to a designer's eye.  0.2 degrees is the geometric
+#:   middle of the gap between the wobbles (<= 0.03) and the smallest real lobe (1.3), so a lobe
+#:   that turns less deviates from its chord by under ℓ x 0.0035 / 8 (ℓ its length).
+#:
+#: A lobe's peak |kappa| relative to the curve's largest is not used: an airfoil's reflex peaks
+#: at 3e-3 to 1e-2 of its nose curvature, no more than the wobbles' 1e-3, and the largest
+#: curvature elsewhere on the curve should not decide what a distant lobe is.
+INFLECTION_MIN_TURN = math.radians(0.2)
 
 #: Grid points per knot span on which sign changes of kappa and dkappa/dt are searched before
 #: they are refined by bisection.  A quintic span's curvature has few extrema, so 64 finds all
@@ -135,6 +164,108 @@ def _sign_change_roots(curve: BSpline, t: np.ndarray, f: np.ndarray, fn, zero: f
     return 0.5 * (lo + hi)
 
 
+def _kappa_sign_changes(curve: BSpline, t: np.ndarray, kappa: np.ndarray, kappa_at: Any, closed: bool) -> np.ndarray:
+    """Parameters of the sign changes of kappa (planar) on the grid ``t``, refined by bisection;
+    |kappa| <= INFLECTION_RTOL / size has no sign.  Across the seam when ``closed``."""
+    zero = INFLECTION_RTOL / max(curve.size(), np.finfo(float).tiny)
+    return (_periodic_roots if closed else _sign_change_roots)(curve, t, kappa, kappa_at, zero)
+
+
+def _tangent_angle(curve: BSpline, t: np.ndarray) -> Any:
+    """theta(u): the tangent's direction angle, continuous along the grid ``t`` (summed turns
+    between consecutive grid points, each below pi on any grid fine enough to find the curvature's
+    sign changes), at any u in the domain."""
+    d1 = curve._derivatives(t, 1)[1]
+    cross = d1[:-1, 0] * d1[1:, 1] - d1[:-1, 1] * d1[1:, 0]
+    dot = np.einsum("ij,ij->i", d1[:-1], d1[1:])
+    theta = np.concatenate([[math.atan2(d1[0, 1], d1[0, 0])], math.atan2(d1[0, 1], d1[0, 0]) + np.cumsum(np.arctan2(cross, dot))])
+
+    def at(u: np.ndarray) -> np.ndarray:
+        u = np.asarray(u, dtype=float)
+        j = np.clip(np.searchsorted(t, u, side="right") - 1, 0, t.shape[0] - 1)
+        du = curve._derivatives(u, 1)[1]
+        c = d1[j, 0] * du[:, 1] - d1[j, 1] * du[:, 0]
+        return theta[j] + np.arctan2(c, np.einsum("ij,ij->i", d1[j], du))
+
+    return at, float(theta[-1] - theta[0])
+
+
+def _inflection_roots(curve: BSpline, t: np.ndarray, kappa: np.ndarray, kappa_at: Any, *, closed: bool) -> tuple[np.ndarray, np.ndarray]:
+    """(inflections, sign changes of kappa): parameters on a planar curve, by the one rule.
+
+    ``t`` is a grid fine enough to find the sign changes (a few dozen points per knot span),
+    ``kappa`` the signed curvature on it and ``kappa_at(u)`` at any u.  The sign changes of kappa
+    (|kappa| <= :data:`INFLECTION_RTOL` / size has no sign) split the curve into lobes; a lobe is
+    significant when it turns by at least :data:`INFLECTION_MIN_TURN` (|theta(end) - theta(start)|,
+    theta the tangent's angle: ∫ |kappa| ds over a run of one sign).  The others are absorbed; an
+    inflection is a sign change between consecutive significant lobes of opposite signs, located
+    at the sign change among them where theta is furthest along the first lobe's turn (the
+    tangent's turning point: the single sign change when there is one).  An open curve's end
+    lobes count when significant; a closed curve's lobes wrap around the seam.
+    """
+    raw = _kappa_sign_changes(curve, t, kappa, kappa_at, closed)
+    n = raw.shape[0]
+    if n == 0:
+        return raw, raw
+    a, b = curve.domain
+    theta_at, total = _tangent_angle(curve, t)
+    th_raw = theta_at(raw)
+    if closed:
+        # lobe i runs from raw[i] to raw[i + 1] (the last across the seam: theta gains the total turn)
+        th_ext = np.concatenate([th_raw, th_raw + total])
+        turn = th_ext[1 : n + 1] - th_ext[:n]
+        # the sign changes between lobe i and lobe i + k (cyclic): raw[i + 1 .. i + k], mod n
+    else:
+        ends = theta_at(np.array([a, b]))
+        th_ext = np.concatenate([[ends[0]], th_raw, [ends[1]]])
+        turn = np.diff(th_ext)  # lobe i runs from th_ext[i] to th_ext[i + 1]; sign change i ends lobe i
+    sig = np.flatnonzero(np.abs(turn) >= INFLECTION_MIN_TURN)
+    if sig.size < 2:
+        return np.zeros(0), raw
+    pairs = list(zip(sig[:-1], sig[1:])) + ([(sig[-1], sig[0] + turn.shape[0])] if closed else [])
+    keep: list[float] = []
+    for p, q in pairs:
+        sp = np.sign(turn[p])
+        if sp == np.sign(turn[q % turn.shape[0]]):
+            continue
+        if closed:
+            k = np.arange(p + 1, q + 1)  # sign changes raw[k mod n], theta unwrapped past the seam
+            th = th_raw[k % n] + total * (k // n)
+            keep.append(float(raw[k[int(np.argmax(sp * th))] % n]))
+        else:
+            k = np.arange(p, q)
+            keep.append(float(raw[k[int(np.argmax(sp * th_raw[k]))]]))
+    return np.sort(np.asarray(keep, dtype=float)), raw
+
+
+def inflections(curve: BSpline, *, samples: int = DEFAULT_SAMPLES_PER_SPAN) -> np.ndarray:
+    """Arc length s of each inflection of a planar curve, by the one rule (:data:`INFLECTION_MIN_TURN`).
+
+    The same as ``analyze(curve).inflections_s``, without the rest of the report.
+
+    Parameters
+    ----------
+    curve : BSpline
+        A planar curve of degree >= 2.
+    samples : int, default DEFAULT_SAMPLES_PER_SPAN
+        Grid points per knot span on which the sign changes of kappa are searched.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import fairspline as fs
+    >>> from fairspline.analysis import inflections
+    >>> x = np.linspace(-2, 2, 11)
+    >>> inflections(fs.BSpline.uniform(np.c_[x, np.sin(x)])).round(6).tolist()
+    [1.508565]
+    """
+    curve = _check_planar(curve)
+    samples = _validate.as_samples(samples, spans=curve.n_segments)
+    table, _, t, kappa, _, _ = _grid_parts(curve, samples)
+    infl, _ = _inflection_roots(curve, t, kappa, lambda u: _kappa_parts(curve, u)[0], closed=is_closed(curve))
+    return table._s(infl) if infl.size else np.zeros(0)
+
+
 def _energy(curve: BSpline, integrand: Any = None) -> float:
     """∫ (dκ/ds)² ds = ∫ κ'(t)² / |R'(t)| dt: composite Gauss–Legendre, each span halved until stable.
 
@@ -190,7 +321,9 @@ class Analysis:
     curvature_extrema_s, curvature_extrema_kappa : ndarray
         Arc length s and signed curvature at each interior extremum of kappa(s).
     inflections_s : ndarray
-        Arc length s of each interior inflection (kappa changes sign).
+        Arc length s of each interior inflection, by the one rule (:func:`inflections`): a sign
+        change of kappa between two lobes that each turn by at least
+        :data:`INFLECTION_MIN_TURN` (0.2 degrees), smaller lobes absorbed.
     min_radius, max_radius : float
         Smallest and largest |radius of curvature| on the curve; ``max_radius`` is capped at
         ``radius_limit`` (it is infinite at an inflection or on a straight part).
@@ -214,6 +347,10 @@ class Analysis:
         Space curves: the arc-length intervals [s0, s1] where kappa counts as zero
         (:data:`fairspline.space.TORSION_KAPPA_RTOL`) and tau is undefined; s0 = s1 for an
         isolated zero of kappa (an inflection of a space curve).
+    kappa_sign_changes_s : ndarray or None
+        Planar curves: arc length s of every sign change of kappa (|kappa| at or below
+        :data:`INFLECTION_RTOL` / size has no sign), the significant and the absorbed ones:
+        the raw count the inflections are taken from.  None for a space curve.
 
     In 3D the curvature is unsigned; ``inflections_s`` are the zeros of kappa (the midpoints
     of ``torsion_undefined_s``), and ``curvature_extrema_s`` leave those minima out.
@@ -235,6 +372,7 @@ class Analysis:
     torsion_energy: float | None = None
     planarity: float | None = None
     torsion_undefined_s: np.ndarray | None = None
+    kappa_sign_changes_s: np.ndarray | None = None
 
     @property
     def n_torsion_sign_changes(self) -> int | None:
@@ -248,6 +386,11 @@ class Analysis:
     @property
     def n_inflections(self) -> int:
         return int(self.inflections_s.shape[0])
+
+    @property
+    def n_kappa_sign_changes(self) -> int | None:
+        """Planar curves: the number of sign changes of kappa (None for a space curve)."""
+        return None if self.kappa_sign_changes_s is None else int(self.kappa_sign_changes_s.shape[0])
 
     def to_dict(self) -> dict:
         """JSON-ready dictionary (lists and floats)."""
@@ -264,7 +407,10 @@ class Analysis:
             "max_curvature": self.max_curvature,
             "curvature_variation_energy": self.curvature_variation_energy,
             "radius_limit": self.radius_limit,
-        } | ({} if self.dimension == 2 else {
+        } | ({} if self.kappa_sign_changes_s is None else {
+            "n_kappa_sign_changes": self.n_kappa_sign_changes,
+            "kappa_sign_changes_s": self.kappa_sign_changes_s.tolist(),
+        }) | ({} if self.dimension == 2 else {
             "dimension": self.dimension,
             "n_torsion_sign_changes": self.n_torsion_sign_changes,
             "torsion_sign_changes_s": self.torsion_sign_changes_s.tolist(),  # type: ignore[union-attr]
@@ -296,9 +442,12 @@ def analyze(curve: BSpline, *, radius_limit: float | None = None, samples: int =
     Notes
     -----
     dκ/dt = (x'y''' - y'x''') / |R'|³ - 3 κ (R'·R'') / |R'|², and dκ/ds = (dκ/dt) / |R'|.
-    Curvature within :data:`INFLECTION_RTOL` / size of zero counts as zero (the one inflection
-    rule), so a straight stretch is not reported as a run of inflections; dkappa/dt within
-    1e-12 |R'|max / size² of zero likewise for the extrema.
+    Inflections follow the one rule (:func:`inflections`): curvature within
+    :data:`INFLECTION_RTOL` / size of zero has no sign, the sign changes of kappa split the curve
+    into lobes, and only lobes that turn by at least :data:`INFLECTION_MIN_TURN` (0.2 degrees)
+    count, so neither a straight stretch nor a wobble of it around kappa = 0 is reported as a run
+    of inflections (every sign change is in ``kappa_sign_changes_s``); dkappa/dt within
+    1e-12 |R'|max / size² of zero counts as zero for the extrema.
 
     Examples
     --------
@@ -316,15 +465,15 @@ def analyze(curve: BSpline, *, radius_limit: float | None = None, samples: int =
     if curve.dimension == 3:
         return _analyze_space(curve, limit, samples)
     table, size, t, kappa, dk, speed = _grid_parts(curve, samples)
-    kzero = INFLECTION_RTOL / size
-    roots = _periodic_roots if is_closed(curve) else _sign_change_roots
-    infl = roots(curve, t, kappa, lambda u: _kappa_parts(curve, u)[0], kzero)
+    closed = is_closed(curve)
+    roots = _periodic_roots if closed else _sign_change_roots
+    infl, changes = _inflection_roots(curve, t, kappa, lambda u: _kappa_parts(curve, u)[0], closed=closed)
     dkzero = 1e-12 / size**2 * float(np.max(speed))
     ext = roots(curve, t, dk, lambda u: _kappa_parts(curve, u)[1], dkzero)
     ext_kappa = _kappa_parts(curve, ext)[0] if ext.size else np.zeros(0)
     cand = np.concatenate([kappa[[0, -1]], ext_kappa, kappa])  # grid included: a safe bracket
     kmax_abs = float(np.max(np.abs(cand)))
-    kmin_abs = 0.0 if infl.size else float(np.min(np.abs(cand)))
+    kmin_abs = 0.0 if changes.size else float(np.min(np.abs(cand)))
     with np.errstate(divide="ignore"):
         min_radius = float(1.0 / kmax_abs) if kmax_abs > 0 else np.inf
         max_radius = float(min(1.0 / kmin_abs, limit)) if kmin_abs > 0 else limit
@@ -339,6 +488,7 @@ def analyze(curve: BSpline, *, radius_limit: float | None = None, samples: int =
         max_curvature=float(np.max(cand)),
         curvature_variation_energy=_energy(curve),
         radius_limit=limit,
+        kappa_sign_changes_s=table._s(changes) if changes.size else np.zeros(0),
     )
 
 

@@ -7,12 +7,14 @@ those nodes as the tolerance allows.
 **Where the nodes are.**  Always at the ends (a closed curve: at its start), at every break of
 the curve (a knot where it is at most C1: corners and G1 joins, :func:`fairspline.runs.curve_breaks`),
 at every inflection and, in 2D, at every x and y extremum (the font rule "nodes at extremes");
-then at any parameters the caller asks for (``nodes=``: a contour's start point, say).  Wiggles
-that the tolerance cannot see do not make nodes: a run of sign changes (of the curvature for
-inflections, of x' or y' for extrema) whose curve stays within a quarter of the tolerance of its
-chord (inflections) or of one x or y value (extrema) counts as one node when the changes are odd
-in number, as none when even -- a straight stretch with curvature of rounding size does not fill
-with nodes.
+then at any parameters the caller asks for (``nodes=``: a contour's start point, say).  The
+inflections are :func:`fairspline.analyze`'s, by the one rule
+(:data:`fairspline.analysis.INFLECTION_MIN_TURN`): a sign change of the curvature between two
+lobes that each turn by at least 0.2 degrees, so a straight stretch with curvature of rounding
+size, or wobbling around zero, does not fill with nodes.  Wiggles of an extremum that the
+tolerance cannot see do not make nodes either: a run of sign changes of x' or y' whose curve
+stays within a quarter of the tolerance of one x or y value counts as one node when the changes
+are odd in number, as none when even.
 
 **How a segment is made.**  Between two nodes at parameters ``ta < tb`` the cubic keeps the
 curve's end points P0, P3 and unit tangents T0, T1: P1 = P0 + a T0, P2 = P3 - b T1.  Its end
@@ -62,7 +64,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from . import _validate
-from .analysis import INFLECTION_RTOL, _periodic_roots, _sign_change_roots, is_closed
+from .analysis import _inflection_roots, _periodic_roots, _sign_change_roots, is_closed
 from .bspline import BSpline
 from .errors import InvalidInputError
 from .runs import CURVATURE_RTOL, CURVE_ANGLE, curve_breaks, sub_curve
@@ -443,7 +445,6 @@ def _feature_nodes(piece: BSpline, tolerance: float, extrema: bool, periodic: bo
     u = np.linspace(0.0, 1.0, _ROOT_GRID + 1)[:-1]
     t = np.concatenate([(bp[:-1, None] + np.diff(bp)[:, None] * u[None, :]).ravel(), [b]])
     d = piece._derivatives(t, 2)
-    size = max(piece.size(), np.finfo(float).tiny)
     find = _periodic_roots if periodic else _sign_change_roots
     out: list[tuple[float, str]] = []
     quarter = 0.25 * tolerance
@@ -455,15 +456,7 @@ def _feature_nodes(piece: BSpline, tolerance: float, extrema: bool, periodic: bo
         dd = piece._derivatives(x, 2)
         return _kappa(dd[1], dd[2])
 
-    def flat_between(r0: float, r1: float) -> bool:
-        pts = piece._evaluate(np.linspace(r0, r1, 9))
-        chord = pts[-1] - pts[0]
-        n = float(np.linalg.norm(chord))
-        if n == 0.0:
-            return True
-        return bool(np.max(np.abs(_cross(pts - pts[0], chord[None, :] / n))) <= quarter)
-
-    infl = _clusters(find(piece, t, kappa, kappa_at, INFLECTION_RTOL / size), flat_between)
+    infl, _ = _inflection_roots(piece, t, kappa, kappa_at, closed=periodic)  # the one rule (fairspline.analysis)
     out += [(float(r), "inflection") for r in infl]
     if extrema:
         vzero = 1e-12 * float(np.max(speed))

@@ -520,28 +520,34 @@ def _distribution(curve: BSpline, samples: int, radius_limit: float | None):
     return prof
 
 
-def _inflection_near(prof: Any) -> float | None:
-    """s_bar of the first sign change of kappa between live (uncapped) stations, or None.
+def _inflection_near(curve: BSpline) -> float | None:
+    """s_bar of the first inflection of a planar curve by the one rule
+    (:func:`fairspline.analysis.inflections`), or None (also for a space curve: its curvature
+    is unsigned).
 
-    Capped stations (e.g. the zero-curvature natural ends) carry no sign, so a natural end is
-    not an inflection.
+    A natural end's zero curvature is not an inflection, nor is a lobe that turns by less than
+    :data:`fairspline.analysis.INFLECTION_MIN_TURN` (a straight stretch wobbling around kappa = 0).
     """
-    live = np.flatnonzero(~prof.capped)
-    signs = np.sign(prof.kappa[live])
-    if not (signs.size and signs.min() < 0 < signs.max()):
+    if curve.dimension != 2:
         return None
-    j = int(np.argmax(signs[1:] != signs[:-1]))
-    return float(0.5 * (prof.s_bar[live[j]] + prof.s_bar[live[j + 1]]))
+    from .analysis import inflections
+
+    s = inflections(curve)
+    if not s.size:
+        return None
+    from .geometry import ArcLength
+
+    return float(s[0] / ArcLength(curve).total)
 
 
-def _resolve_space(prof: Any, space: str, what: str) -> str:
+def _resolve_space(curve: BSpline, space: str, what: str) -> str:
     """``"auto"``: radius space without an inflection (the paper), curvature space with one.
 
     An explicit ``"radius"`` across an inflection is refused: a radius-space target is
     meaningless there (rho changes sign through infinity).
     """
     space = _validate.as_choice(space, "space", ("radius", "curvature", "auto"))
-    where = _inflection_near(prof)
+    where = _inflection_near(curve)
     if space == "auto":
         return "radius" if where is None else "curvature"
     if space == "radius" and where is not None:
@@ -638,7 +644,7 @@ def polynomial_fit(
     if weighting is not None:
         weighting = _validate.as_choice(weighting, "weighting", ("uniform", "relative"))
     prof = _distribution(curve, samples, radius_limit)
-    space = _resolve_space(prof, space, "polynomial fit")
+    space = _resolve_space(curve, space, "polynomial fit")
     if weighting is None:
         weighting = "relative" if space == "radius" else "uniform"
     if space == "radius":
@@ -750,7 +756,7 @@ def smoothed(
         note = f"smoothed window={window} iterations={iterations} quantity=torsion samples={sb.shape[0]}"
         return Target("samples", "torsion", s_bar=sb, values=g, note=note)
     prof = _distribution(curve, samples, radius_limit)
-    space = _resolve_space(prof, space, "smoothing")
+    space = _resolve_space(curve, space, "smoothing")
     if space == "radius":
         # Capped stations take the limit with the curve's turning sign (kappa = 0 exactly at a
         # natural end would otherwise give +limit on a clockwise curve).
