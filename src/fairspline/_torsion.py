@@ -13,7 +13,9 @@ from .bspline import BSpline
 __all__ = ["TORSION_KAPPA_RTOL", "kappa_zero", "parts_from_derivatives", "kappa_k2tau", "torsion_from_parts"]
 
 #: kappa below TORSION_KAPPA_RTOL / size counts as zero: torsion is undefined there (NaN).  The
-#: same rule as the planar inflections' (:data:`fairspline.analysis.INFLECTION_RTOL`).
+#: same zero as the planar inflection rule's (:data:`fairspline.analysis.INFLECTION_RTOL`); a
+#: space curve's kappa is unsigned, so it has no lobes to weigh
+#: (:data:`fairspline.analysis.INFLECTION_MIN_TURN` is planar) and every zero counts.
 TORSION_KAPPA_RTOL = 1e-6
 
 

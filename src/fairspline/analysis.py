@@ -8,6 +8,23 @@ for a log-aesthetic curve), :func:`log_aesthetic_line` the graph of a log-aesthe
 :func:`log_torsion_graph` the torsion's graph of a space curve (slope beta).  On a space curve
 :func:`analyze` adds the torsion: its sign changes, max |tau|, ∫ tau² ds, the planarity and where
 tau is undefined (:mod:`fairspline.space`).
+
+**The one inflection rule** (planar curves).  |kappa| at or below :data:`INFLECTION_RTOL` / size
+has no sign; the sign changes of kappa split the curve into *lobes*, maximal runs of one sign
+(an open curve's first and last lobes end at its ends; a closed curve's wrap around the seam).
+A lobe is *significant* when it turns by at least :data:`INFLECTION_MIN_TURN` = 0.2 degrees
+(|∫ kappa ds| over it, the change of the tangent's angle).  Insignificant lobes are absorbed;
+an *inflection* is a sign change between two consecutive significant lobes of opposite signs,
+located at the sign change between them where the tangent's angle is furthest along the first
+lobe's turn (the single sign change when there is one).  So a straight stretch with curvature
+of rounding size, or wobbling around kappa = 0 by a thousandth of the largest curvature, is no
+inflection, while an S glyph's spine, an airfoil's reflex or a noisy S-curve's turn are.
+:func:`inflections`, ``analyze(curve).inflections_s`` / ``n_inflections``, the automatic
+fairing's "no inflection added" (:mod:`fairspline.autofair`), the on-curve inflection nodes of
+:func:`fairspline.to_beziers` and the radius-space refusal of :mod:`fairspline.targets` all use
+it; every sign change of kappa, absorbed or not, is in ``Analysis.kappa_sign_changes_s``.  A
+space curve's curvature is unsigned: it has no lobes, and its "inflections" are the zeros of
+kappa (below the same INFLECTION_RTOL / size, :data:`fairspline.space.TORSION_KAPPA_RTOL`).
 """
 
 from __future__ import annotations
@@ -54,26 +71,34 @@ INFLECTION_RTOL = 1e-6
 #: less are absorbed into their neighbours, and an inflection is a sign change between two
 #: consecutive significant lobes (:func:`inflections`).
 #:
-#: Why 0.2 degrees (measured on the fairing corpus, ``bench/corpus.py``, 148 cases: chord-length
-#: interpolants, and 30 of them faired automatically with ``tolerance=0.005 * size``, G0 ends):
+#: Why 0.2 degrees (measured on the fairing corpus, ``bench/corpus.py``: the 148 chord-length
+#: interpolants, and every fifth of them, 30, faired automatically with ``tolerance=0.005 * size``
+#: and G0 ends):
 #:
-#: - real inflections turn by far more: the S glyphs' two lobes 170-250 degrees each, the noisy
-#:   S-curve's truth about 50 degrees each, airfoil reflex and aft-camber lobes 1.3-16 degrees in
-#:   the interpolants and 1.95-6.3 degrees after fairing (SD7062, MH60, AG25);
-#: - a faired straight stretch made to wobble through kappa = 0 at 1e-3 of the curve's peak
-#:   curvature over 0.4 % of its arc length makes lobes of 1e-5 to 1e-4 of the total turning
-#:   angle: 0.0006 degrees on a glyph whose peak curvature is 12 / length, 0.03 degrees on an
-#:   airfoil whose nose has 600 / length; the interpolants of straight or flat data (the Clark Y's
-#:   flat lower surface, the NACA 16- and 64-series' trailing runs) ring with lobes of 1e-6 to
-#:   0.1 degrees, peak |kappa| below 1e-4 of the largest;
-#: - between them, faired near-flat airfoil surfaces keep end lobes of 0.15-0.34 degrees with
-#:   peak |kappa| 2e-4 to 2e-3 of the largest (Clark Y, Eppler 205, B-29 root): straight to
-#:   within 1e-4 of the length, no inflection to a designer's eye.  0.2 degrees is the geometric
-#:   middle of the gap between the wobbles (<= 0.03) and the smallest real lobe (1.3), so a lobe
-#:   that turns less deviates from its chord by under ℓ x 0.0035 / 8 (ℓ its length).
+#: - real inflections turn by far more: the S glyphs' lobes 170-250 degrees each, the faired noisy
+#:   S-curve's (its truth's) 51 degrees each, airfoil reflex and aft-camber lobes 1.3-16 degrees in
+#:   the interpolants (SD7003's upper trailing edge 1.26, MH45's lower 2.85, NACA 4412's lower 2.0)
+#:   and 1.95-6.3 degrees after fairing (SD7062, MH60, AG25);
+#: - a straight stretch wobbling through kappa = 0 at 1.6e-3 of the peak curvature with its three
+#:   sign changes within 0.41 % of the arc length (``tests/test_inflections.py``, a glyph-like S
+#:   whose peak curvature is 13.4 / length) makes lobes of 0.0005 and 0.0012 degrees; on an
+#:   airfoil, whose nose curvature reaches 600 / length, the same wobble would turn about 0.05;
+#:   the interpolants of flat data ring with lobes of 1e-6 to 0.1 degrees (Clark Y's lower
+#:   surface, the NACA 16- and 64-series' trailing runs, AG35's rounding), peak |kappa| 1e-8 to
+#:   1e-3 of the largest;
+#: - between them, three faired near-flat airfoil surfaces keep end lobes of 0.15, 0.16 and 0.34
+#:   degrees with peak |kappa| 2e-4 to 2e-3 of the largest (Eppler 205, Clark Y, B-29 root;
+#:   the first two absorbed, the third counted, as its input's 3.2-degree lobe there is): all
+#:   straight to within 1e-4 of the length.  0.2 degrees lies a factor of 4 above the largest
+#:   wobble and 6 below the smallest real lobe; a lobe that turns less stays within about
+#:   ℓ x 0.0035 / 8 of its chord (ℓ its length).
+#:
+#: With it, 42 of the 148 interpolants change count (793 sign changes of kappa in all, 497
+#: inflections), nearly all airfoils whose coordinates' rounding rings on flat stretches; no S
+#: glyph, reflex or noisy-truth inflection is lost.
 #:
 #: A lobe's peak |kappa| relative to the curve's largest is not used: an airfoil's reflex peaks
-#: at 3e-3 to 1e-2 of its nose curvature, no more than the wobbles' 1e-3, and the largest
+#: at 3e-3 to 1e-2 of its nose curvature, hardly more than the wobbles' 1e-3, and the largest
 #: curvature elsewhere on the curve should not decide what a distant lobe is.
 INFLECTION_MIN_TURN = math.radians(0.2)
 

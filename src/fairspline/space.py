@@ -11,8 +11,9 @@ For a space curve R(t) with derivatives a = R', b = R'', c = R''', d = R'''':
 
 Where kappa -> 0 (a straight stretch, or an inflection of a space curve, where kappa touches
 zero) tau is 0/0: its value depends on how the curve leaves the straight line, and rounding
-decides it.  No computation here divides by a vanishing kappa.  The rule, the same as the
-planar inflection rule (:data:`fairspline.analysis.INFLECTION_RTOL`): kappa below
+decides it.  No computation here divides by a vanishing kappa.  The rule, the same zero as the
+planar inflection rule's (:data:`fairspline.analysis.INFLECTION_RTOL`; the unsigned kappa has no
+lobes, so the planar turning threshold does not apply): kappa below
 ``INFLECTION_RTOL / size`` counts as zero, and there :func:`torsion` returns NaN (and
 :func:`frames` a NaN Frenet normal and binormal); :func:`kappa_squared_torsion` is defined
 everywhere and is what the fairing residuals and the torsion sign tests use.
