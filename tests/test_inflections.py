@@ -95,9 +95,17 @@ def test_a_wobble_of_a_straight_stretch_is_one_inflection_not_three():
 
 
 def test_beziers_put_one_node_at_the_wobbling_inflection():
+    """to_beziers' inflection node is analyze's (the one rule): one node, at the sign change
+    where the tangent turns back, not at the middle one of the three."""
+    from fairspline.geometry import ArcLength
+
     curve = spine_curve(3e-7)
-    kinds = [k for k in fs.to_beziers(curve, tolerance=1e-3 * curve.size()).kinds if k == "inflection"]
-    assert len(kinds) == 1
+    path = fs.to_beziers(curve, tolerance=3e-2 * curve.size())
+    at = path.parameters[[i for i, k in enumerate(path.kinds) if k == "inflection"]]
+    a = fs.analyze(curve)
+    assert at.size == 1
+    assert ArcLength(curve)._s(at)[0] == pytest.approx(a.inflections_s[0], abs=1e-9 * a.perimeter)
+    assert abs(a.inflections_s[0] - a.kappa_sign_changes_s[1]) > 1e-3 * a.perimeter
 
 
 # --- (2) a real inflection with a closed-form curvature --------------------------------------
@@ -175,3 +183,20 @@ def test_a_lobe_just_above_or_below_the_threshold():
         assert (turn > INFLECTION_MIN_TURN) == (expected == 2)
         assert abs(turn / INFLECTION_MIN_TURN - 1.0) < 0.02
         assert fs.analyze(stadium(delta, 7)).n_inflections == expected
+
+
+def test_the_radius_space_refusal_follows_the_rule():
+    """targets refuse a radius-space fit across an inflection by the same rule: the stadium's
+    absorbed dent (two sign changes of kappa) is fit in radius space, a real dent is refused."""
+    from fairspline import targets
+    from fairspline.errors import InvalidInputError
+
+    small = stadium(1e-4, 7)
+    assert fs.analyze(small).n_kappa_sign_changes == 2
+    assert targets.polynomial_fit(small, 1).space == "radius"
+    assert targets.polynomial_fit(small, 1, space="radius").space == "radius"
+    big = stadium(3e-2, 7)
+    a = fs.analyze(big)
+    assert targets.polynomial_fit(big, 1).space == "curvature"
+    with pytest.raises(InvalidInputError, match=f"near s_bar = {a.inflections_s[0] / a.perimeter:.3g}"):
+        targets.polynomial_fit(big, 1, space="radius")
