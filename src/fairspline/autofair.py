@@ -167,7 +167,8 @@ class AutoFairOutcome:
 
 
 def significant_inflections(curve: BSpline) -> int:
-    """Inflections of ``curve`` by the one rule (:data:`fairspline.analysis.INFLECTION_RTOL`):
+    """Inflections of ``curve`` by the one rule (:func:`fairspline.analysis.inflections`: sign changes of
+    kappa between lobes that turn by at least :data:`fairspline.analysis.INFLECTION_MIN_TURN`):
     ``analyze(curve).n_inflections``, the count the result reports and the guarantee keeps."""
     from .analysis import analyze
 
