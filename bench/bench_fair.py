@@ -21,7 +21,12 @@ rounds (each round runs every peer once, in turn), and report min / median / max
 5. Time per compiled-kernel call (evaluate, linearize, a solve at a new damping) from 12 to
    8,000 segments and its fitted exponent: the per-iteration figure of 2 also depends on how
    many trials an iteration takes, which differs between the cases.
-6. With ``--airfoils``: the longest UIUC airfoils of the aerosandbox database (about 500
+6. ``--noisy`` (also part of the default run): a 4,000-segment spiral of radius about 60 through
+   points with gaussian noise (sigma = 0.02, fixed seed), faired by ``fs.fair`` with defaults
+   toward the linear curvature fit ``targets.polynomial_fit(curve, 1, space="curvature")``: wall
+   and CPU time, iterations, status, final cost and rms relative error, the cost history.
+   ``--noisy-segments N`` sets the size; ``--noisy`` alone runs this and 3 (without ``--quick``).
+7. With ``--airfoils``: the longest UIUC airfoils of the aerosandbox database (about 500
    points, chord-length interpolation, ``targets.smoothed(curve, 9, 4)``), coarse-to-fine
    against direct: iterations, time, cost, the measured deviation (bench/corpus.py's
    independent Hausdorff distance) and extrema / inflections before and after.
@@ -29,7 +34,7 @@ rounds (each round runs every peer once, in turn), and report min / median / max
 The load (``/proc/loadavg``) is printed with every table.  BLAS runs on one thread (see the
 imports): every peer gets one core.
 
-Run:  .venv/bin/python bench/bench_fair.py [--quick] [--airfoils]
+Run:  .venv/bin/python bench/bench_fair.py [--quick] [--airfoils] [--noisy [--noisy-segments N]]
 """
 
 # ruff: noqa: E402  (the environment is set before numpy loads BLAS)
@@ -75,6 +80,15 @@ def spiral_curve(n_segments: int) -> fs.BSpline:
     a = np.linspace(0.0, 3.0, m)
     r = 10.0 * np.exp(0.2 * a) * (1 + 0.003 * np.sin(7.3 * a))
     return natural(np.c_[r * np.cos(a), r * np.sin(a)])
+
+
+def noisy_spiral_curve(n_segments: int, sigma: float = 0.02, seed: int = 7) -> fs.BSpline:
+    """Two turns of a logarithmic spiral of radius 43 to 83 (about 60) through ``n_segments + 1``
+    points with gaussian noise of standard deviation ``sigma`` (curve units) on each coordinate."""
+    a = np.linspace(0.0, 4.0 * np.pi, n_segments + 1)
+    r = 60.0 * np.exp(0.05 * (a - 2.0 * np.pi))
+    pts = np.c_[r * np.cos(a), r * np.sin(a)] + np.random.default_rng(seed).normal(0.0, sigma, (n_segments + 1, 2))
+    return natural(pts)
 
 
 def fresh(curve: fs.BSpline) -> fs.BSpline:
@@ -199,6 +213,27 @@ def wall_4000(rounds: int) -> None:
     print()
 
 
+def noisy_spiral(n_segments: int, rounds: int) -> None:
+    """A long noisy curve in target mode: ``fs.fair`` with defaults toward a linear curvature fit."""
+    curve = noisy_spiral_curve(n_segments)
+    target = targets.polynomial_fit(curve, 1, space="curvature")
+    times, cpu, res = [], [], None
+    for _ in range(rounds):
+        c = fresh(curve)
+        t0, c0 = time.perf_counter(), time.process_time()
+        res = fair(c, target)
+        times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+    assert res is not None
+    print(f"noisy {n_segments}-segment spiral (radius about 60, sigma 0.02, seed 7), linear curvature fit, "
+          f"defaults, {rounds} runs: wall min {min(times):.3f} s, median {np.median(times):.3f} s; CPU min "
+          f"{min(cpu):.3f} s; {res.iterations} iterations ({res.coarse_iterations} on coarser curves), {res.status}; "
+          f"cost {res.initial.cost:.5e} -> {res.cost:.6e}, rms relative error {res.initial.rms_relative_error:.4g} -> "
+          f"{res.rms_relative_error:.4g}; {load()}")
+    print("cost history: " + " ".join(f"{h.cost:.4e}" for h in res.history))
+    print()
+
+
 def bench_cases(quick: bool) -> None:
     print(f"iterations per bench case ({_backend.NAME}); {load()}")
     print(f"{'case':>38} {'its':>4} {'coarse':>6} {'cost0':>10} {'cost':>10} {'rms err':>9} {'time s':>8} status")
@@ -280,6 +315,12 @@ def long_airfoils(count: int = 6) -> None:
 def main(argv: list[str]) -> int:
     quick = "--quick" in argv
     print(_backend.backend())
+    noisy_n = int(argv[argv.index("--noisy-segments") + 1]) if "--noisy-segments" in argv else 4000
+    if "--noisy" in argv:
+        noisy_spiral(noisy_n, 1 if quick else 2)
+        if not quick:
+            wall_4000(2)  # the clean spiral of the same size, for comparison
+        return 0
     versus_scipy(12, 3 if quick else 7)
     sizes = [12, 50, 200, 1000] if quick else [12, 50, 200, 1000, 2000, 4000, 8000]
     backends = ["rust", "numpy"] if _rust_available() else ["numpy"]
@@ -287,6 +328,7 @@ def main(argv: list[str]) -> int:
         per_iteration(sizes, 2 if quick else 3, b)
     if not quick:
         wall_4000(2)
+        noisy_spiral(noisy_n, 2)
     bench_cases(quick)
     if _rust_available():
         kernel_calls(sizes, 3 if quick else 7)
