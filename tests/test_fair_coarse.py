@@ -133,16 +133,46 @@ def test_short_curves_and_tolerance_runs_are_faired_directly():
     assert off.coarse_iterations == 0 and off.history[1].status == "running"
 
 
-def test_a_noisy_long_curve_is_faired_directly():
+def test_a_noisy_long_curve_starts_from_the_coarse_level():
     """Interpolated noise: the fine cost is the noise, which the coarse fit does not have (its
-    cost is 180x lower), so the coarse level is not the same problem and is not used."""
+    cost is 180x lower) and the target does not want.  The coarse level is used, and the run
+    ends lower in 3 iterations than the direct fair in ten times as many."""
     a = np.linspace(0.0, 3.0, COARSE_MIN_SEGMENTS + 51)
     r = 10.0 * np.exp(0.2 * a)
     pts = np.c_[r * np.cos(a), r * np.sin(a)] + np.random.default_rng(3).normal(scale=2e-3, size=(len(a), 2))
     curve = fs.interpolate(pts, parametrization="chord").curve
     assert curve.n_segments >= COARSE_MIN_SEGMENTS
     target = targets.polynomial_fit(curve, 2)
-    ml = fair(curve, target, max_iterations=3)
-    direct = fair(curve, target, max_iterations=3, multilevel=False)
-    assert ml.coarse_iterations == 0 and ml.history[1].status == "running"
-    np.testing.assert_array_equal(ml.curve.control_points, direct.curve.control_points)
+    first = fair(curve, target, max_iterations=1)
+    assert first.coarse_iterations > 0 and first.history[1].status == "coarse"
+    assert first.cost < first.initial.cost / 100
+    ml = fair(curve, target)
+    direct = fair(curve, target, max_iterations=10 * ml.iterations, multilevel=False)
+    assert ml.iterations <= 5 and ml.cost < direct.cost
+
+
+def noisy_spiral(n_segments, seed, sigma=0.02):
+    """Two turns of a spiral of radius 43 to 83 through points with gaussian noise ``sigma``."""
+    a = np.linspace(0.0, 4.0 * np.pi, n_segments + 1)
+    r = 60.0 * np.exp(0.05 * (a - 2.0 * np.pi))
+    pts = np.c_[r * np.cos(a), r * np.sin(a)] + np.random.default_rng(seed).normal(0.0, sigma, (n_segments + 1, 2))
+    sp = make_interp_spline(np.arange(n_segments + 1), pts, k=5, bc_type=([(2, 0), (4, 0)], [(2, 0), (4, 0)]))
+    return fs.BSpline.from_scipy(sp)
+
+
+def test_a_noisy_spiral_meets_its_linear_curvature_fit_in_few_iterations():
+    """A large-residual start (the cost is the noise): the coarse start drops the noise and the
+    run meets the target, measured independently (fs.profile at twice the stations and more,
+    against the target's own curvature), where the direct fair settles far above it."""
+    curve = noisy_spiral(COARSE_MIN_SEGMENTS, seed=5)
+    target = targets.polynomial_fit(curve, 1, space="curvature")
+    ml = fair(curve, target)
+    assert ml.converged and ml.iterations <= 10
+    assert ml.coarse_iterations > 0 and ml.history[1].status == "coarse"
+    prof = fs.profile(ml.curve, 16001)
+    want = target.curvature(prof.s_bar)
+    assert np.sqrt(np.mean(((prof.kappa - want) / want) ** 2)) <= 1e-2  # measured 9e-4
+    direct = fair(curve, target, max_iterations=3 * ml.iterations, multilevel=False)
+    assert not direct.converged and direct.cost > 100 * ml.cost
+    a, b = curve.domain
+    np.testing.assert_allclose(ml.curve.evaluate([a, b]), curve.evaluate([a, b]), atol=1e-12)  # G0

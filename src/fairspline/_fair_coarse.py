@@ -16,13 +16,17 @@ iterations.  So the long bends are found there and carried over exactly:
 2. :func:`coarse_curve`: the least-squares fit of the curve in that space with R, R' and R''
    kept at both ends, so every end condition of :data:`fairspline.fairing.ENDS` (G0, G1, G2
    and the end point of the paper's fixed control points) is the same for both curves.
-   It is used only when its cost is close to the fine curve's (:func:`represents`).
+   It is used unless its cost is well above the fine curve's (:func:`represents`); well
+   below is a noisy curve, whose noise the fit drops.
 3. The coarse curve is faired to the same target (recursively coarse-to-fine again if it is
    long itself).
 4. :func:`fine_displacement`: the coarse displacement (faired minus fitted, a spline of the
    coarse space) in the fine control points, exact to rounding (:func:`least_squares_in`).
    The fine curve keeps its own detail; only the long bends come from the coarse level, and
-   the fine iteration then converges in a few steps.
+   the fine iteration then converges in a few steps.  The faired coarse curve itself (the
+   fine detail dropped) is the other candidate start; the one of lower fine cost is taken.
+   On a noisy curve that is often the second: the noise is a large residual the target does
+   not have, on which the damped Gauss–Newton step of the fine curve would crawl.
 
 Internal: the names here are used by :mod:`fairspline.fairing` and the tests.
 """
@@ -47,12 +51,16 @@ COARSE_MIN_SEGMENTS = 400
 #: One coarse breakpoint per this many fine ones (the coarse level of 4,000 segments has 500,
 #: which converges in 11 iterations and puts the fine level 3 iterations from its optimum).
 COARSE_FACTOR = 8
-#: The coarse level is used only when its fitted curve's cost is within this factor of the fine
-#: curve's: then it is the same problem on fewer unknowns.  A scanned curve's cost is mostly
-#: fine-scale noise that the coarse fit does not have, and its coarse optimum lands the fine
-#: curve's features at other arc lengths.  Measured: spirals of 400 to 8,000 segments 1.2–1.3
-#: (the coarse start then lowers the fine cost 10–40x); the six longest UIUC airfoils (about
-#: 500 points, a smoothed target) 0.03–0.6, where the coarse start raised the fine cost 10–30x.
+#: The coarse level is not used when its fitted curve's cost exceeds the fine curve's by more
+#: than this factor: the coarse space then misses what the target asks for.  A fit of lower
+#: cost is used: the fine curve's extra cost is fine-scale content the target does not have
+#: (noise), which the coarse fit drops.  Measured fitted / fine cost: clean spirals of 400 to
+#: 8,000 segments 1.2–1.3 (the coarse start then lowers the fine cost 10–40x); spirals through
+#: points with noise 0.02 on a radius of 60, 1e-4 at 4,000 segments to 0.02 at 400 (the coarse
+#: start lowers the fine cost 100x or more, and the run ends 9x lower in a fifth of the
+#: iterations).  A coarse start that does not lower the fine cost is dropped
+#: (:func:`fairspline.fairing._coarse_start`): measured on airfoils of 500 points, the coarse
+#: optimum can land the fine curve's features at other arc lengths.
 COST_RATIO = 1.5
 #: Gauss–Legendre nodes per fine knot span for the fits: more than the degree + 1 a span's
 #: polynomial has coefficients, so every fit is exact for a spline of the space.
@@ -137,9 +145,13 @@ def coarse_curve(curve: BSpline, knots: np.ndarray) -> BSpline:
 
 
 def represents(coarse_cost: float, fine_cost: float) -> bool:
-    """Whether a coarse fitted curve of cost ``coarse_cost`` stands for a fine one of ``fine_cost``
-    (:data:`COST_RATIO`)."""
-    return fine_cost / COST_RATIO <= coarse_cost <= fine_cost * COST_RATIO
+    """Whether a coarse fitted curve of cost ``coarse_cost`` can stand for a fine one of
+    ``fine_cost``: its cost is at most :data:`COST_RATIO` times the fine one's.
+
+    A much lower cost is no reason to refuse it: the fine curve's cost is then mostly
+    fine-scale noise that the target does not have and the coarse fit drops (a large-residual
+    start, on which the damped Gauss–Newton step crawls)."""
+    return coarse_cost <= fine_cost * COST_RATIO
 
 
 def fine_displacement(curve: BSpline, displacement: Callable[[np.ndarray], np.ndarray]) -> np.ndarray:

@@ -34,7 +34,12 @@ because the radius is infinite on straight parts and at inflections.  Here:
 * Curves of many segments (``multilevel``, from :data:`COARSE_MIN_SEGMENTS` on) start from
   the fair of a coarser curve (every eighth breakpoint): its displacement, carried over
   exactly, brings the long bends of the whole curve, which the damped step resolves only
-  slowly on the fine curve (:mod:`fairspline._fair_coarse`).
+  slowly on the fine curve (:mod:`fairspline._fair_coarse`).  On a noisy curve (a large
+  residual: the cost is mostly fine-scale noise the target does not have) the coarse fit
+  drops the noise, and the faired coarse curve itself is the better start; Gauss–Newton
+  alone crawls there (measured: a 4,000-segment spiral through points with noise 0.02 on a
+  radius of 60, faired toward a linear curvature fit, 100 iterations from a cost of 1e5 to
+  2.7; from the coarse start 19 iterations to 0.30).
 * Stop: ``"converged"`` when an accepted step lowers the cost by less than ``ftol`` of it, the
   gradient vanishes, or the target is matched (rms relative error below 1e-4 with the cost
   no longer falling quickly); ``"stalled"`` when no damped step lowers the cost;
@@ -455,7 +460,10 @@ def _coarse_start(curve: BSpline, target: Target, opts: _Options, prob: Problem,
     The coarse curve has the same R, R', R'' at both ends, so it is faired with the same end
     condition (the paper's fixed end control points become its clamped end points: G0), and
     every coarse displacement keeps the fine curve's end conditions; the fine start is its
-    projection onto them (exact but for rounding).
+    projection onto them (exact but for rounding).  Of the two fine starts, the coarse
+    displacement added to the fine curve and the faired coarse curve itself (both exact in the
+    fine space), the one of lower cost is taken: on a clean curve the first (the fine detail
+    is part of the answer), on a noisy one often the second (the noise is not).
     """
     if not (opts.multilevel and opts.resample and curve.n_segments >= COARSE_MIN_SEGMENTS):
         return None
@@ -466,12 +474,16 @@ def _coarse_start(curve: BSpline, target: Target, opts: _Options, prob: Problem,
         begun = _begin(fitted, target, coarse_opts)
     except InvalidInputError:  # pragma: no cover - the fit of a curve without cusps has none
         return None
-    if not represents(begun[1].cost, start.cost):  # not the same problem on fewer unknowns
+    if not represents(begun[1].cost, start.cost):  # the coarse space misses what the target asks for
         return None
     run = _run(fitted, target, coarse_opts, None, hull_slack=None, begun=begun)
     faired = run.curve
-    disp = fine_displacement(curve, lambda t: faired._evaluate(t) - fitted._evaluate(t))
-    state = prob.evaluate(prob.constraints.apply_t(disp.ravel()))
+    # two fine starts: the coarse displacement carried over (the fine curve keeps its own detail)
+    # and the faired coarse curve itself (the detail dropped: noise the target does not want)
+    carried = fine_displacement(curve, lambda t: faired._evaluate(t) - fitted._evaluate(t))
+    itself = fine_displacement(curve, lambda t: faired._evaluate(t) - curve._evaluate(t))
+    states = [prob.evaluate(prob.constraints.apply_t(d.ravel())) for d in (carried, itself)]
+    state = min(states, key=lambda s: s.cost if np.isfinite(s.cost) else np.inf)
     if not state.cost < start.cost:  # never worse than the input: the coarse start is dropped
         return None
     used = run.history[-1].iteration + run.coarse_iterations
