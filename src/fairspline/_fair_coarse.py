@@ -25,8 +25,8 @@ iterations.  So the long bends are found there and carried over exactly:
    The fine curve keeps its own detail; only the long bends come from the coarse level, and
    the fine iteration then converges in a few steps.  The faired coarse curve itself (the
    fine detail dropped) is the other candidate start; the one of lower fine cost is taken.
-   On a noisy curve that is often the second: the noise is a large residual the target does
-   not have, on which the damped Gauss–Newton step of the fine curve would crawl.
+   Where the fine detail is noise the target does not have, the second is far lower (a large
+   residual, on which the damped Gauss–Newton step of the fine curve would crawl).
 
 Internal: the names here are used by :mod:`fairspline.fairing` and the tests.
 """
@@ -56,11 +56,13 @@ COARSE_FACTOR = 8
 #: cost is used: the fine curve's extra cost is fine-scale content the target does not have
 #: (noise), which the coarse fit drops.  Measured fitted / fine cost: clean spirals of 400 to
 #: 8,000 segments 1.2–1.3 (the coarse start then lowers the fine cost 10–40x); spirals through
-#: points with noise 0.02 on a radius of 60, 1e-4 at 4,000 segments to 0.02 at 400 (the coarse
-#: start lowers the fine cost 100x or more, and the run ends 9x lower in a fifth of the
-#: iterations).  A coarse start that does not lower the fine cost is dropped
-#: (:func:`fairspline.fairing._coarse_start`): measured on airfoils of 500 points, the coarse
-#: optimum can land the fine curve's features at other arc lengths.
+#: points with noise 0.02 on a radius of 60, 2e-4 at 4,000 segments to 0.02 at 400 (the coarse
+#: start lowers the fine cost 100x or more; at 4,000 segments the run ends 1.05 to 14 times
+#: lower than the direct one over six noise seeds).  Airfoils of 500–800 points (rounded coordinates, a smoothed target) have
+#: ratios of 0.01 to 0.15: their coarse displacement carried over raised the fine cost (the
+#: coarse optimum lands the fine curve's features at other arc lengths), the faired coarse
+#: curve itself lowered it 10^4 times.  A coarse start that does not lower the fine cost is
+#: dropped (:func:`fairspline.fairing._coarse_start`).
 COST_RATIO = 1.5
 #: Gauss–Legendre nodes per fine knot span for the fits: more than the degree + 1 a span's
 #: polynomial has coefficients, so every fit is exact for a spline of the space.

@@ -36,10 +36,10 @@ because the radius is infinite on straight parts and at inflections.  Here:
   exactly, brings the long bends of the whole curve, which the damped step resolves only
   slowly on the fine curve (:mod:`fairspline._fair_coarse`).  On a noisy curve (a large
   residual: the cost is mostly fine-scale noise the target does not have) the coarse fit
-  drops the noise, and the faired coarse curve itself is the better start; Gauss–Newton
-  alone crawls there (measured: a 4,000-segment spiral through points with noise 0.02 on a
-  radius of 60, faired toward a linear curvature fit, 100 iterations from a cost of 1e5 to
-  2.7; from the coarse start 19 iterations to 0.30).
+  drops the noise, and the faired coarse curve itself is the better start; the damped
+  Gauss–Newton step alone crawls there (measured: a 4,000-segment spiral through points with
+  noise 0.02 on a radius of 60, faired toward a linear curvature fit, 100 iterations from a
+  cost of 1e5 to 2.7; from the coarse start 9 iterations to 0.19).
 * Stop: ``"converged"`` when an accepted step lowers the cost by less than ``ftol`` of it, the
   gradient vanishes, or the target is matched (rms relative error below 1e-4 with the cost
   no longer falling quickly); ``"stalled"`` when no damped step lowers the cost;
@@ -461,9 +461,10 @@ def _coarse_start(curve: BSpline, target: Target, opts: _Options, prob: Problem,
     condition (the paper's fixed end control points become its clamped end points: G0), and
     every coarse displacement keeps the fine curve's end conditions; the fine start is its
     projection onto them (exact but for rounding).  Of the two fine starts, the coarse
-    displacement added to the fine curve and the faired coarse curve itself (both exact in the
-    fine space), the one of lower cost is taken: on a clean curve the first (the fine detail
-    is part of the answer), on a noisy one often the second (the noise is not).
+    displacement added to the fine curve (which keeps the fine curve's own detail) and the
+    faired coarse curve itself (which drops it), the one of lower cost is taken.  Measured: the
+    second, 6 to 600 times lower on clean and noisy spirals of 500 to 4,000 segments and 10^4
+    times on airfoils resampled to 500–800 points, where the first raised the cost.
     """
     if not (opts.multilevel and opts.resample and curve.n_segments >= COARSE_MIN_SEGMENTS):
         return None
@@ -838,9 +839,11 @@ def fair(
     multilevel : bool, default True
         On a curve of at least :data:`COARSE_MIN_SEGMENTS` segments (re-sampled, no tolerance
         bound on the run), start from the fair of a coarser curve on every eighth breakpoint
-        (same ends, same target), whose displacement is carried over exactly; the fine
-        iteration then only refines.  The long bends of the whole curve converge there in a
-        few iterations instead of a hundred.  The start is kept only if it lowers the cost;
+        (same ends, same target): its displacement carried over exactly, or the faired
+        coarse curve itself (the fine curve's detail dropped, as noise is), whichever has the
+        lower cost; the fine iteration then only refines.  The long bends of the whole curve
+        converge there in a few iterations instead of a hundred.  The start is kept only if
+        it lowers the cost;
         it is iteration 1 of ``history`` (status ``"coarse"``), and
         ``FairingResult.coarse_iterations`` counts the iterations on the coarse curves.
     ftol, gtol : float
