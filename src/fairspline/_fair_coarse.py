@@ -58,11 +58,11 @@ COARSE_FACTOR = 8
 #: 8,000 segments 1.2–1.3 (the coarse start then lowers the fine cost 10–40x); spirals through
 #: points with noise 0.02 on a radius of 60, 2e-4 at 4,000 segments to 0.02 at 400 (the coarse
 #: start lowers the fine cost 100x or more; at 4,000 segments the run ends 1.05 to 14 times
-#: lower than the direct one over six noise seeds).  Airfoils of 500–800 points (rounded coordinates, a smoothed target) have
-#: ratios of 0.01 to 0.15: their coarse displacement carried over raised the fine cost (the
-#: coarse optimum lands the fine curve's features at other arc lengths), the faired coarse
-#: curve itself lowered it 10^4 times.  A coarse start that does not lower the fine cost is
-#: dropped (:func:`fairspline.fairing._coarse_start`).
+#: lower than the direct one over six noise seeds).  Airfoils of 500–800 points (rounded
+#: coordinates, a smoothed target): 0.01 to 0.15; their coarse displacement carried over
+#: raised the fine cost (the coarse optimum lands the fine curve's features at other arc
+#: lengths), the faired coarse curve itself lowered it 10^4 times.  A coarse start that does
+#: not lower the fine cost is dropped (:func:`fairspline.fairing._coarse_start`).
 COST_RATIO = 1.5
 #: Gauss–Legendre nodes per fine knot span for the fits: more than the degree + 1 a span's
 #: polynomial has coefficients, so every fit is exact for a spline of the space.

@@ -840,12 +840,12 @@ def fair(
         On a curve of at least :data:`COARSE_MIN_SEGMENTS` segments (re-sampled, no tolerance
         bound on the run), start from the fair of a coarser curve on every eighth breakpoint
         (same ends, same target): its displacement carried over exactly, or the faired
-        coarse curve itself (the fine curve's detail dropped, as noise is), whichever has the
-        lower cost; the fine iteration then only refines.  The long bends of the whole curve
-        converge there in a few iterations instead of a hundred.  The start is kept only if
-        it lowers the cost;
-        it is iteration 1 of ``history`` (status ``"coarse"``), and
-        ``FairingResult.coarse_iterations`` counts the iterations on the coarse curves.
+        coarse curve itself (which drops the fine curve's own detail, such as noise),
+        whichever has the lower cost; the fine iteration then only refines.  The long bends
+        of the whole curve converge there in a few iterations instead of a hundred.  The
+        start is kept only if it lowers the cost; it is iteration 1 of ``history`` (status
+        ``"coarse"``), and ``FairingResult.coarse_iterations`` counts the iterations on the
+        coarse curves.
     ftol, gtol : float
         Stopping tests on the relative cost decrease and the scaled gradient.
     target_rtol : float, default DEFAULT_TARGET_RTOL
