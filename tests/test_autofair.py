@@ -217,3 +217,23 @@ def test_a_noisy_closed_scan_is_not_shrunk():
     assert abs(_ellipse_offset(r.curve, a, b)) <= 0.06 * sigma
     assert abs(r.perimeter_after / perimeter - 1) <= 2e-3
     assert hausdorff(r.curve, curve) <= 1.0
+
+
+def test_the_compiled_correction_solve_matches_the_numpy_one():
+    from fairspline.autofair import _Smoother
+
+    rng = np.random.default_rng(5)
+    th = np.linspace(0, 3, 12)
+    curve = fs.interpolate(np.c_[th, np.sin(th)], parametrization="chord").curve
+    sm = _Smoother(curve, "G1")
+    lam = sm.unit * 10.0**2
+    residual = rng.normal(0, 1e-2, sm.anchors.shape)
+    got = sm._kernel.solve_for(sm.u0, lam, residual, True)
+    want = sm._solve_at(sm.u0, lam, residual, np.zeros_like(sm.c_rhs)).control_points
+    assert np.abs(got - want).max() <= 1e-12
+    # homogeneous end conditions: the correction keeps the end points and tangent directions
+    fixed = curve.with_control_points(curve.control_points + got)
+    for t in curve.domain:
+        assert np.allclose(fixed.evaluate(t), curve.evaluate(t), atol=1e-12)
+        d0, d1 = curve.derivatives(t, 1)[1], fixed.derivatives(t, 1)[1]
+        assert abs(d0[0] * d1[1] - d0[1] * d1[0]) <= 1e-10 * np.dot(d0, d1)

@@ -68,6 +68,12 @@ impl Smoother {
 
     /// Control points (n, dim) of the smoothed curve for the anchors at parameters `u`.
     pub fn solve_at(&self, u: &[f64], lam: f64) -> Option<Vec<f64>> {
+        self.solve_for(u, lam, &self.anchors, &self.c_rhs)
+    }
+
+    /// [`Smoother::solve_at`] for other anchor points (m, dim) and constraint right-hand sides:
+    /// residuals with homogeneous end conditions give a correction that keeps the ends.
+    pub fn solve_for(&self, u: &[f64], lam: f64, anchors: &[f64], c_rhs: &[f64]) -> Option<Vec<f64>> {
         let (p, nb, dim, nf) = (self.degree, self.border, self.dim, self.n_free);
         let mi = self.mi();
         let w = p + 1;
@@ -89,7 +95,7 @@ impl Smoother {
             for (r, slot) in idx.iter_mut().enumerate() {
                 *slot = (span + r - p) % nf;
             }
-            let anchor = &self.anchors[i * dim..(i + 1) * dim];
+            let anchor = &anchors[i * dim..(i + 1) * dim];
             for r in 0..w {
                 let (a, br) = (idx[r], basis[r] * scale);
                 for (c, &x) in anchor.iter().enumerate() {
@@ -129,7 +135,7 @@ impl Smoother {
                 for b in 0..k {
                     m[a * k + b] = (0..nf * dim).map(|e| row(a)[e] * zt(b, e)).sum();
                 }
-                r[a] = (0..nf * dim).map(|e| row(a)[e] * v[e]).sum::<f64>() - self.c_rhs[a];
+                r[a] = (0..nf * dim).map(|e| row(a)[e] * v[e]).sum::<f64>() - c_rhs[a];
             }
             let mu = dense_solve(m, r, k, 1)?;
             for (e, ve) in v.iter_mut().enumerate() {

@@ -527,6 +527,14 @@ def _flip_count(f: np.ndarray, zero: float, periodic: bool) -> int:
     return int(np.count_nonzero(s[:-1] * s[1:] < 0))
 
 
+def inflection_count(curve: BSpline, samples: int = DEFAULT_SAMPLES_PER_SPAN) -> int:
+    """``analyze(curve).n_inflections`` of a planar curve (the one rule), without the rest of the report."""
+    t = _grid(curve, samples)
+    kappa = _kappa_parts(curve, t)[0]
+    infl, _ = _inflection_roots(curve, t, kappa, lambda u: _kappa_parts(curve, u)[0], closed=is_closed(curve))
+    return int(infl.size)
+
+
 def extrema_count(curve: BSpline, samples: int = DEFAULT_SAMPLES_PER_SPAN) -> int:
     """Curvature extrema of a planar curve as :func:`analyze` counts them (sign changes of
     dκ/dt on its grid), without locating them: what automatic fairing ranks candidates by."""

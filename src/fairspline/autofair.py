@@ -378,8 +378,14 @@ class _Smoother:
         fixed = smoothed
         for _ in range(_UNBIAS_ROUNDS):
             u, _ = _follow(fixed, self.anchors, self.u0, _UNBIAS_NEWTON)
-            delta = self._solve_at(u, lam, self.anchors - fixed._evaluate(u), np.zeros_like(self.c_rhs))
-            fixed = fixed.with_control_points(fixed.control_points + delta.control_points)
+            residual = self.anchors - fixed._evaluate(u)
+            if self._kernel is not None:
+                dq = self._kernel.solve_for(u, lam, np.ascontiguousarray(residual), True)
+                if dq is None:
+                    raise np.linalg.LinAlgError("a band matrix that is not positive definite")
+            else:
+                dq = self._solve_at(u, lam, residual, np.zeros_like(self.c_rhs)).control_points
+            fixed = fixed.with_control_points(fixed.control_points + dq)
         return fixed
 
     def _solve_at(self, u: np.ndarray, lam: float, anchors: np.ndarray | None = None,
@@ -496,16 +502,20 @@ class _Search:
 
     def __init__(self, curve: BSpline, tolerance: float, ends: str, points: np.ndarray | None,
                  callback: Callable[[int, float, float], Any] | None, max_rounds: int | None = None) -> None:
-        from .analysis import analyze, deviation_limit
+        from .analysis import _energy, analyze, deviation_limit, extrema_count, inflection_count
 
         self.curve, self.tolerance, self.callback = curve, tolerance, callback
         self.points = None if points is None else np.ascontiguousarray(points, dtype=float)
         self.limit = deviation_limit(tolerance)  # what the result must measure within
         self.smoother = _Smoother(curve, ends)
-        rep0 = analyze(curve)
-        self.inflections0 = rep0.n_inflections
-        self.torsion0 = rep0.n_torsion_sign_changes  # None for a planar curve
-        self.key0 = (len(rep0.curvature_extrema_s), float(rep0.curvature_variation_energy))
+        if curve.dimension == 2:  # analyze's counts, without locating anything
+            self.inflections0, self.torsion0 = inflection_count(curve), None
+            self.key0 = (extrema_count(curve), _energy(curve))
+        else:
+            rep0 = analyze(curve)
+            self.inflections0 = rep0.n_inflections
+            self.torsion0 = rep0.n_torsion_sign_changes
+            self.key0 = (len(rep0.curvature_extrema_s), float(rep0.curvature_variation_energy))
         self.trials: list[tuple[float, float]] = []
         self.feasible: list[tuple[int, float, BSpline]] = []  # (round, log10 λ, curve) within the aim
         self.round = 0
@@ -635,14 +645,18 @@ class _Search:
 
     def _acceptable(self, cand: BSpline) -> float | None:
         """The measured deviation of ``cand`` when it adds no inflection (nor torsion sign change) and is within δ."""
-        from .analysis import analyze
+        from .analysis import analyze, inflection_count
 
-        rep = analyze(cand)
-        if rep.n_inflections > self.inflections0:  # no inflection (3D: zero of kappa) added (the one rule)
-            return None
-        changes = rep.n_torsion_sign_changes
-        if self.torsion0 is not None and changes is not None and changes > self.torsion0:  # no torsion sign change added
-            return None
+        if cand.dimension == 2:
+            if inflection_count(cand) > self.inflections0:  # no inflection added (the one rule)
+                return None
+        else:
+            rep = analyze(cand)
+            if rep.n_inflections > self.inflections0:  # no zero of kappa added
+                return None
+            changes = rep.n_torsion_sign_changes
+            if self.torsion0 is not None and changes is not None and changes > self.torsion0:  # no torsion sign change added
+                return None
         dev = self.measure(cand, _CHECK_SAMPLES)
         return dev if dev <= self.limit else None
 

@@ -87,6 +87,32 @@ impl Smoother {
         Ok(())
     }
 
+    /// One solve for `anchors` (m, dim) at parameters `u`, the end conditions homogeneous when
+    /// `homogeneous` (a correction that keeps the ends): control points (n, dim), or None when
+    /// the system is not positive definite.
+    fn solve_for<'py>(
+        &self,
+        py: Python<'py>,
+        u: PyReadonlyArray1<'py, f64>,
+        lam: f64,
+        anchors: PyReadonlyArray2<'py, f64>,
+        homogeneous: bool,
+    ) -> PyResult<Option<Bound<'py, PyArray2<f64>>>> {
+        let inner = &self.inner;
+        if anchors.shape() != [inner.u0.len(), inner.dim] || u.len() != inner.u0.len() {
+            return Err(PyValueError::new_err(
+                "anchors must have shape (len(u0), dim) and u length len(u0)",
+            ));
+        }
+        let (uu, aa) = (f64s(&u, "u")?, f64s(&anchors, "anchors")?);
+        let zeros = vec![0.0; inner.c_rhs.len()];
+        let rhs = if homogeneous { &zeros } else { &inner.c_rhs };
+        let Some(q) = py.allow_threads(|| inner.solve_for(uu, lam, aa, rhs)) else {
+            return Ok(None);
+        };
+        Ok(Some(PyArray1::from_vec(py, q).reshape([inner.n, inner.dim])?))
+    }
+
     /// One trial at weight `lam`: (control points (n, dim), anchor parameters, anchor
     /// distances), or None when the system is not positive definite.
     #[allow(clippy::type_complexity)]
