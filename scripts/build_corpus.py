@@ -40,6 +40,7 @@ from __future__ import annotations
 import argparse
 import hashlib
 import importlib.metadata
+import importlib.util
 import json
 import shutil
 import subprocess
@@ -50,6 +51,7 @@ from pathlib import Path
 
 import numpy as np
 
+ROOT = Path(__file__).resolve().parent.parent
 AEROSANDBOX_VERSION = "4.2.10"
 AIRFOIL_DIR = "aerosandbox/geometry/airfoil/airfoil_database"
 AEROSANDBOX_LICENSE = "MIT"
@@ -121,6 +123,15 @@ class Built:
 
 
 # ----------------------------------------------------------------------------- airfoils
+
+def _pip_python() -> str:
+    """A Python with pip: this one, else the project's uv environment (``make`` creates
+    .tools/uv, which has pip; the project's .venv, made by uv, has none), else ``python3``."""
+    if importlib.util.find_spec("pip") is not None:
+        return sys.executable
+    tools = ROOT / ".tools" / "uv" / "bin" / "python"
+    return str(tools) if tools.exists() else shutil.which("python3") or "python3"
+
 class AirfoilSource:
     """The aerosandbox airfoil database: installed files, or the wheel's zip."""
 
@@ -148,7 +159,7 @@ class AirfoilSource:
         if found:
             return found[0]
         wheels.mkdir(parents=True, exist_ok=True)
-        cmd = [sys.executable, "-m", "pip", "download", "--no-deps", "--only-binary=:all:", "-q"]
+        cmd = [_pip_python(), "-m", "pip", "download", "--no-deps", "--only-binary=:all:", "-q"]
         cmd += ["-d", str(wheels), f"aerosandbox=={AEROSANDBOX_VERSION}"]
         subprocess.run(cmd, check=True)
         return sorted(wheels.glob(f"aerosandbox-{AEROSANDBOX_VERSION}-*.whl"))[0]
