@@ -96,10 +96,20 @@ impl Smoother {
                 *slot = (span + r - p) % nf;
             }
             let anchor = &anchors[i * dim..(i + 1) * dim];
+            // the unknowns in order and none in the border (an open curve, or away from a
+            // closed curve's seam): the lower triangle of the block straight into the band
+            let plain = idx[0] >= nb && idx[w - 1] == idx[0] + p;
             for r in 0..w {
                 let (a, br) = (idx[r], basis[r] * scale);
                 for (c, &x) in anchor.iter().enumerate() {
                     cols[a * ncols + c] += br * x;
+                }
+                if plain {
+                    let a0 = a - nb;
+                    for s in 0..=r {
+                        band[(r - s) * mi + a0 - (r - s)] += br * basis[s];
+                    }
+                    continue;
                 }
                 for s in 0..w {
                     let (b, v) = (idx[s], br * basis[s]);
@@ -240,6 +250,9 @@ fn dense_solve(mut a: Vec<f64>, mut b: Vec<f64>, k: usize, ncols: usize) -> Opti
     Some(b)
 }
 
+/// Newton steps stop once a step is at most this fraction of the domain.
+const NEWTON_STOP: f64 = 1e-15;
+
 /// Closest-point parameters by `iterations` Newton steps on (R(t) - P) . R'(t) = 0 from `t`
 /// (`analysis._closest_parameters`: no step where f' <= 0, t kept in the domain), on the
 /// curve's Taylor form (as the Python path evaluates it).
@@ -261,6 +274,9 @@ pub fn closest(knots: &[f64], p: usize, q: &[f64], dim: usize, points: &[f64], t
             let step = if fp > 0.0 { f / fp } else { 0.0 };
             let step = if step.is_finite() { step } else { 0.0 };
             *ti = (*ti - step).clamp(a, b);
+            if step.abs() <= NEWTON_STOP * (b - a) {
+                break; // converged to rounding: further steps change nothing
+            }
         }
     }
 }
