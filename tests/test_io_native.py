@@ -150,28 +150,47 @@ def test_points_without_gradients(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "text, fragment",
+    "text, line, fragment",
     [
-        ("a,b\n1,2\n", "header must be one of"),
-        ("x,y\n1,2,3\n", "line 2 must have 2 cells"),
-        ("x,y\n1,abc\n", "y must be a number; got 'abc' at line 2"),
-        ("x,y\n1,nan\n", "y must be finite"),
-        ("x,y\n0,0\n1_000,2\n", "x must be a number; got '1_000' at line 3"),
-        ("x,y\n0,0\n1,-Infinity\n", "y must be finite; got '-Infinity' at line 3"),
-        ("x,y\n0,0\n\u0661,2\n", "x must be a number; got '\u0661' at line 3"),
-        ("x,y\n0,0\n0x10,2\n", "x must be a number; got '0x10' at line 3"),
-        ("x,y,dx,dy\n1,2,3,\n", "all given or all empty"),
-        ("# only a comment\n", "must start with a header"),
-        ("x,y\n", "at least one point"),
+        ("a,b\n1,2\n", 1, "header must name the columns x and y"),
+        ("x,y\n1,2,3\n", 2, "line must have 2 cells like the first line; got 3"),
+        ("x,y\n1,abc\n", 2, "y must be a number; got 'abc'"),
+        ("x,y\n1,nan\n", 2, "y must be finite"),
+        ("x,y\n0,0\n1_000,2\n", 3, "x must be a number; got '1_000'"),
+        ("x,y\n0,0\n1,-Infinity\n", 3, "y must be finite; got '-Infinity'"),
+        ("x,y\n0,0\n\u0661,2\n", 3, "x must be a number; got '\u0661'"),
+        ("x,y\n0,0\n0x10,2\n", 3, "x must be a number; got '0x10'"),
+        ("x,y,dx,dy\n1,2,3,\n", 2, "all given or all empty"),
+        ("x;y\n0;0\n1;2;3\n", 3, "line must have 2 cells like the first line; got 3"),
+        ("X (mm),Y (in)\n0,0\n", 1, "coordinate columns must share one unit; got x in mm, y in in"),
+        ("x,y,x\n0,0,0\n", 1, "header must name each column once; got 'x' twice"),
+        ("x,y,dx\n0,0,0\n", 1, "header must name one gradient column per coordinate (dx, dy) or none; got dx"),
+        ("0,0,0,0,0\n", 1, "a file without a header must start each line with 2 numbers"),
     ],
-    ids=["header", "cells", "number", "nan", "underscore", "infinity", "unicode-digit", "hex", "half-gradient", "empty", "no-rows"],
+    ids=["header", "cells", "number", "nan", "underscore", "infinity", "unicode-digit", "hex", "half-gradient",
+         "semicolon-cells", "mixed-units", "twice", "half-gradient-header", "five-columns"],
 )
-def test_csv_reader_errors(tmp_path, text, fragment):
+def test_csv_reader_errors(tmp_path, text, line, fragment):
+    """Every refusal names FILE:LINE and the rule."""
+    p = tmp_path / "bad.csv"
+    p.write_text(text)
+    with pytest.raises(FormatError) as info:
+        csv_.read_points_csv(p)
+    assert str(info.value).startswith(f"{p}:{line}: "), str(info.value)
+    assert fragment in str(info.value)
+
+
+@pytest.mark.parametrize(
+    "text, fragment",
+    [("# only a comment\n", "at least one point; got only comments"), ("x,y\n", "at least one point; got only the header")],
+    ids=["empty", "no-rows"],
+)
+def test_csv_reader_errors_without_a_line(tmp_path, text, fragment):
     p = tmp_path / "bad.csv"
     p.write_text(text)
     with pytest.raises(FormatError, match=fragment) as info:
         csv_.read_points_csv(p)
-    assert str(p) in str(info.value)
+    assert str(info.value).startswith(f"{p}: ")
 
 
 def test_points_reader_errors(tmp_path):

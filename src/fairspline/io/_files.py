@@ -81,13 +81,16 @@ class PointSet:
     """Given points P_i, optional gradients d_i (None where a point has none), open or closed.
 
     ``gradients`` is None when no point has one; otherwise a list of length m whose entries are
-    ndarray of shape (d,) or None.
+    ndarray of shape (d,) or None.  ``lines`` is the line of the file each point was read from
+    (1-based; None when the format has no lines, as JSON, or the point set was made in code):
+    messages about a point name ``FILE:LINE``.
     """
 
     points: np.ndarray
     gradients: list | None = None
     closed: bool = False
     meta: dict = field(default_factory=dict)
+    lines: np.ndarray | None = None
 
     @property
     def gradient_dict(self) -> dict[int, np.ndarray]:
