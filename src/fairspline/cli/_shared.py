@@ -33,6 +33,8 @@ __all__ = [
     "target_from_args",
     "read_curve",
     "read_points",
+    "add_dedupe_option",
+    "curve_points",
     "read_target",
     "check_output",
     "write_text",
@@ -322,6 +324,43 @@ def read_points(source: str) -> Any:
     from .. import io as fio
 
     return fio.read_input(source, kind="points")
+
+
+def add_dedupe_option(p: argparse.ArgumentParser) -> None:
+    """``--dedupe``: drop points that repeat the point before them (a curve cannot pass twice)."""
+    p.add_argument("--dedupe", action="store_true",
+                   help="drop each point equal to the one before it (and, closed, a last point equal to the first); "
+                        "the count is printed")
+
+
+def curve_points(args: argparse.Namespace, ps: Any, source: str, *, closed: bool, command: str) -> Any:
+    """The point set a curve is made through: repeats dropped with ``--dedupe`` (the count on
+    stderr), refused otherwise naming ``FILE:LINE``; too few points refused naming the file."""
+    from .. import io as fio
+    from ..io._files import where
+
+    name = "<stdin>" if source == "-" else source
+    if getattr(args, "dedupe", False):
+        ps, dropped = fio.drop_consecutive_duplicates(ps, closed=closed)
+        if dropped:
+            info(args, f"{command}: dropped {dropped} duplicate consecutive point{'s' if dropped != 1 else ''}")
+    repeats = fio.repeated_points(ps, closed=closed)
+    if repeats.size:
+        i = int(repeats[0])
+        j = 0 if closed and i == len(ps.points) - 1 and not (ps.points[i] == ps.points[i - 1]).all() else i - 1
+        if ps.lines is not None:
+            pair = f"line {int(ps.lines[j])} == line {int(ps.lines[i])}"
+        else:
+            pair = f"points[{j}] == points[{i}]"
+        rule = ("must not repeat the first point at the end when closed (the closing segment is implied)" if j == 0 and i > 1
+                else "must not repeat consecutively")
+        raise InvalidInputError(f"{where(ps, i, name)}: points {rule}; got {pair} == {ps.points[i].tolist()} "
+                                "(--dedupe drops repeated points)")
+    need = 3 if closed else 2
+    if len(ps.points) < need:
+        raise InvalidInputError(f"{name}: points must number at least {need}{' when closed' if closed else ''} to make a curve; "
+                                f"got {len(ps.points)}")
+    return ps
 
 
 def read_target(source: str) -> Any:

@@ -26,13 +26,23 @@ from .._files import atomic_write, atomic_write_with, check_overwrite, is_specia
 from .._jsonable import jsonable
 from ..errors import FormatError, InvalidInputError
 from ._common import DEFAULT_SVG_TOLERANCE, as_3d, curve_from_cad, require
-from ._files import MAX_INPUT_BYTES, PointSet, check_size, input_limits, read_text
+from ._files import (
+    MAX_INPUT_BYTES,
+    PointSet,
+    check_size,
+    drop_consecutive_duplicates,
+    input_limits,
+    read_text,
+    repeated_points,
+)
 from ._formats import format_module, require_spec
 from ._isolate import ISOLATED_FORMATS, read_isolated
 from ._isolate import limits as reader_limits
 
 __all__ = [
     "PointSet",
+    "drop_consecutive_duplicates",
+    "repeated_points",
     "atomic_write",
     "atomic_write_with",
     "check_overwrite",

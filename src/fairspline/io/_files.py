@@ -19,6 +19,9 @@ __all__ = [
     "input_limits",
     "shown",
     "reason",
+    "repeated_points",
+    "drop_consecutive_duplicates",
+    "where",
 ]
 
 #: Longest piece of a file quoted in an error message (characters).
@@ -123,3 +126,77 @@ def read_text(path: str | os.PathLike, *, encoding: str = "utf-8") -> str:
     except UnicodeDecodeError as exc:
         raise FormatError(f"file must be UTF-8 text; got undecodable byte at offset {exc.start}", path=path) from exc
     return text.replace("\r\n", "\n").replace("\r", "\n")
+
+
+def repeated_points(pointset: PointSet, *, closed: bool | None = None) -> np.ndarray:
+    """Indices i of the points equal to the point before them (exactly, every coordinate);
+    closed (default ``pointset.closed``): also the last index when the last point equals the
+    first (the closing segment is implied, so that point repeats the first).
+
+    >>> ps = PointSet(np.array([[0, 0], [1, 1], [1, 1], [2, 0], [0, 0]]))
+    >>> repeated_points(ps).tolist(), repeated_points(ps, closed=True).tolist()
+    ([2], [2, 4])
+    """
+    p = np.asarray(pointset.points)
+    same = np.all(p[1:] == p[:-1], axis=1)
+    index = np.flatnonzero(same) + 1
+    if (pointset.closed if closed is None else closed) and len(p) > 1 and np.all(p[-1] == p[0]) and (not index.size or index[-1] != len(p) - 1):
+        index = np.r_[index, len(p) - 1]
+    return index
+
+
+def drop_consecutive_duplicates(pointset: PointSet, *, closed: bool | None = None) -> tuple[PointSet, int]:
+    """The point set without the points that repeat the point before them, and how many were
+    dropped (closed, default ``pointset.closed``: also a last point that repeats the first).
+
+    Of each run of equal points the first is kept, with the run's gradient when only a later
+    point of the run has one; a run whose points carry different gradients is refused, since
+    either could be meant.
+
+    >>> ps, n = drop_consecutive_duplicates(PointSet(np.array([[0., 0], [0, 0], [1, 1], [1, 1], [2, 0]])))
+    >>> ps.points.tolist(), n
+    ([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]], 2)
+    """
+    from ..errors import InvalidInputError
+
+    drop = repeated_points(pointset, closed=closed)
+    if drop.size == 0:
+        return pointset, 0
+    m = len(pointset.points)
+    keep = np.ones(m, dtype=bool)
+    keep[drop] = False
+    # the kept point each dropped one repeats: the nearest kept index before it (0 for a closed end)
+    owner = np.maximum.accumulate(np.where(keep, np.arange(m), 0))
+    if m - 1 in drop and np.all(pointset.points[-1] == pointset.points[0]) and not np.all(pointset.points[-1] == pointset.points[-2]):
+        owner[m - 1] = 0
+    gradients = None if pointset.gradients is None else list(pointset.gradients)
+    if gradients is not None:
+        for i in drop.tolist():
+            g, k = gradients[i], int(owner[i])
+            if g is None:
+                continue
+            if gradients[k] is None:
+                gradients[k] = g
+            elif not np.array_equal(np.asarray(gradients[k]), np.asarray(g)):
+                raise InvalidInputError(
+                    f"repeated points must carry one gradient; got {np.asarray(gradients[k]).tolist()} and "
+                    f"{np.asarray(g).tolist()} at points[{k}] and points[{i}] == {np.asarray(pointset.points[i]).tolist()}"
+                )
+        gradients = [g for g, kept in zip(gradients, keep.tolist()) if kept]
+        if all(g is None for g in gradients):
+            gradients = None
+    lines = None if pointset.lines is None else np.asarray(pointset.lines)[keep]
+    out = PointSet(points=np.asarray(pointset.points)[keep].copy(), gradients=gradients, closed=pointset.closed,
+                   meta=dict(pointset.meta), lines=lines)
+    if len(out.points) < m - 1 or repeated_points(out, closed=closed).size == 0:
+        return out, int(drop.size)
+    again, more = drop_consecutive_duplicates(out, closed=closed)  # [A, B, A, A] closed: A twice at the end
+    return again, int(drop.size) + more
+
+
+def where(pointset: PointSet, index: int, source: object) -> str:
+    """Where point ``index`` came from: ``FILE:LINE`` when the format has lines, else ``FILE``."""
+    lines = pointset.lines
+    if lines is not None and 0 <= index < len(lines):
+        return f"{source}:{int(lines[index])}"
+    return str(source)

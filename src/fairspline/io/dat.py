@@ -344,6 +344,7 @@ def parse_points_txt(text: str, *, path: str | os.PathLike | None = None) -> Poi
             return fast
     closed = False
     rows: list[list[float]] = []
+    linenos: list[int] = []
     width: int | None = None
     for lineno, raw in enumerate(io.StringIO(text), start=1):
         line, _, comment = raw.partition("#")
@@ -377,21 +378,22 @@ def parse_points_txt(text: str, *, path: str | os.PathLike | None = None) -> Poi
         if not all(math.isfinite(v) for v in values):
             raise FormatError(f"line {lineno} must hold finite numbers; got {_quote(line)}", path=path, field=f"line {lineno}")
         rows.append(values)
+        linenos.append(lineno)
     if not rows:
         raise FormatError("file must contain at least one point; got only comments and blank lines", path=path, field="points")
     arr = np.array(rows, dtype=float)
-    return _pointset(arr, closed)
+    return _pointset(arr, closed, np.array(linenos, dtype=np.int64))
 
 
 #: columns of a whitespace point file -> the dimension of its points
 _DIMENSIONS = {2: 2, 3: 3, 4: 2, 6: 3}
 
 
-def _pointset(arr: np.ndarray, closed: bool) -> PointSet:
+def _pointset(arr: np.ndarray, closed: bool, lines: np.ndarray | None) -> PointSet:
     dim = _DIMENSIONS[arr.shape[1]]
     pts = arr[:, :dim].copy()
     gradients = None if arr.shape[1] == dim else list(arr[:, dim:].copy())
-    return PointSet(points=pts, gradients=gradients, closed=closed, meta={})
+    return PointSet(points=pts, gradients=gradients, closed=closed, meta={}, lines=lines)
 
 
 def _fast_txt(text: str) -> PointSet | None:
@@ -402,7 +404,9 @@ def _fast_txt(text: str) -> PointSet | None:
         return None
     if arr.size == 0 or arr.shape[1] not in _DIMENSIONS or not np.all(np.isfinite(arr)):
         return None
-    return _pointset(arr, False)
+    if arr.shape[0] != text.rstrip("\n").count("\n") + 1:
+        return None  # blank lines: the line parser keeps the line numbers right
+    return _pointset(arr, False, np.arange(1, 1 + arr.shape[0], dtype=np.int64))
 
 
 def read_points_txt(path: str | os.PathLike) -> PointSet:

@@ -8,7 +8,17 @@ from typing import Any
 from ...errors import InvalidInputError
 from .._parser import EXIT_OK
 from .._registry import DATA_NOTE, Command, register
-from .._shared import add_output_options, check_output, fit_meta, fit_summary, info, read_points, write_curve
+from .._shared import (
+    add_dedupe_option,
+    add_output_options,
+    check_output,
+    curve_points,
+    fit_meta,
+    fit_summary,
+    info,
+    read_points,
+    write_curve,
+)
 from .interpolate import PARAMETRIZATIONS, parse_magnitude
 
 __all__ = ["Fit"]
@@ -32,6 +42,7 @@ close (paper §3.2, Table 1).  The §5 report is printed on stderr and stored in
         p.add_argument("--parametrization", choices=PARAMETRIZATIONS, default="uniform",
                        help="knot spacing: uniform (the paper, default), chord length or centripetal")
         p.add_argument("--magnitude", default=None, metavar="RULE|NUMBER", help="rescale the gradients (see interpolate)")
+        add_dedupe_option(p)
         add_output_options(p)
 
     @staticmethod
@@ -40,6 +51,7 @@ close (paper §3.2, Table 1).  The §5 report is printed on stderr and stored in
         from ... import generation
 
         ps = read_points(args.points)
+        ps = curve_points(args, ps, args.points, closed=False, command="fit")
         if not ps.has_all_gradients:
             missing = [i for i, g in enumerate(ps.gradients or [None] * len(ps.points)) if g is None]
             raise InvalidInputError(

@@ -8,7 +8,17 @@ from typing import Any
 from ...errors import InvalidInputError
 from .._parser import EXIT_OK
 from .._registry import DATA_NOTE, Command, register
-from .._shared import add_output_options, check_output, fit_meta, fit_summary, info, read_points, write_curve
+from .._shared import (
+    add_dedupe_option,
+    add_output_options,
+    check_output,
+    curve_points,
+    fit_meta,
+    fit_summary,
+    info,
+    read_points,
+    write_curve,
+)
 
 __all__ = ["Interpolate", "parse_gradient", "parse_magnitude", "given_gradients"]
 
@@ -132,6 +142,7 @@ meant for t = index come out too long or short: give directions."""
         p.add_argument("--auto-gradients", action="store_true", help="estimate four gradients at points 0, 1, m-2, m-1 (Fig. 4)")
         p.add_argument("--magnitude", default=None, metavar="RULE|NUMBER",
                        help="rescale the gradients: a rule such as 'paper' (1/3 of the distance between the neighbours) or a number")
+        add_dedupe_option(p)
         add_output_options(p)
 
     @staticmethod
@@ -141,6 +152,7 @@ meant for t = index come out too long or short: give directions."""
 
         given = given_gradients(args)
         ps = read_points(args.points)
+        ps = curve_points(args, ps, args.points, closed=args.closed or ps.closed, command="interpolate")
         _check_once(given, len(ps.points))
         gradients = ps.gradient_dict
         gradients.update(dict(given))
