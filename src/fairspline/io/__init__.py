@@ -443,12 +443,27 @@ def _read_curve_file(path: str | os.PathLike, label: str) -> Any:
     """.json or no suffix: native JSON; .csv: refused (points); CAD suffixes: :func:`read_curve`."""
     suffix = Path(path).suffix.lower()
     if suffix == ".csv":
-        raise InvalidInputError(f"{path}: {label} must be a curve file (.json, .step, .iges, .dxf, .3dm); got a CSV of points")
+        why = _binary_head(path)
+        got = "a CSV of points" if why is None else f"{why}, not a CSV or any text"
+        raise InvalidInputError(f"{path}: {label} must be a curve file (.json, .step, .iges, .dxf, .3dm); got {got}")
     if suffix in (".json", ""):
         from .json_ import read_curve_json
 
         return read_curve_json(path)
     return read_curve(path)
+
+
+def _binary_head(path: str | os.PathLike) -> str | None:
+    """Why the start of a file is not text (see :func:`fairspline.io._files.not_text`), or None
+    (also when it cannot be read: the caller's message stands)."""
+    from ._files import not_text
+
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(8192)
+    except OSError:
+        return None
+    return not_text(head, final=len(head) < 8192)
 
 
 def _read_points_file(path: str | os.PathLike) -> PointSet:

@@ -3,6 +3,7 @@ point-set record.  (Atomic writes are package-wide: :mod:`fairspline._files`.)""
 
 from __future__ import annotations
 
+import codecs
 import os
 from dataclasses import dataclass, field
 
@@ -117,14 +118,31 @@ def read_bytes(path: str | os.PathLike, limit: int | None = None) -> bytes:
     return data
 
 
-def read_text(path: str | os.PathLike, *, encoding: str = "utf-8") -> str:
-    """A text file's contents, at most the input size limit; bytes that are not ``encoding``
-    raise a FormatError naming the file.  Line ends are normalized as ``open()`` does."""
-    data = read_bytes(path)
+def not_text(data: bytes, encoding: str = "utf-8", *, final: bool = True) -> str | None:
+    """Why ``data`` is not text in ``encoding`` (None when it is): a NUL byte, which no text
+    file holds, or a byte sequence the encoding cannot decode.  ``final=False`` for the head of
+    a longer file (a character cut at its end is not an error).
+
+    >>> not_text(b"x,y\\n0,0\\n"), not_text(b"PK\\x03\\x04\\x00"), not_text(b"ab\\xff")
+    (None, 'binary data (a NUL byte at offset 4)', 'binary data (byte 0xff at offset 2 is not UTF-8)')
+    """
+    nul = data.find(b"\0")
     try:
-        text = data.decode(encoding)
+        codecs.getincrementaldecoder(encoding)().decode(data if nul < 0 else data[:nul], final=final)
     except UnicodeDecodeError as exc:
-        raise FormatError(f"file must be UTF-8 text; got undecodable byte at offset {exc.start}", path=path) from exc
+        return f"binary data (byte 0x{data[exc.start]:02x} at offset {exc.start} is not {encoding.upper().replace('-SIG', '')})"
+    return None if nul < 0 else f"binary data (a NUL byte at offset {nul})"
+
+
+def read_text(path: str | os.PathLike, *, encoding: str = "utf-8", what: str = "") -> str:
+    """A text file's contents, at most the input size limit; bytes that are not ``encoding``
+    (or a NUL byte) raise a FormatError naming the file and, with ``what`` (``"a CSV of
+    points"``), what it should have been.  Line ends are normalized as ``open()`` does."""
+    data = read_bytes(path)
+    why = not_text(data, encoding)
+    if why is not None:
+        raise FormatError(f"file must be UTF-8 text{f' ({what})' if what else ''}; got {why}", path=path)
+    text = data.decode(encoding)
     return text.replace("\r\n", "\n").replace("\r", "\n")
 
 

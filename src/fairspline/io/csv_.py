@@ -336,7 +336,7 @@ def _point_set(columns: _Columns, rows: list[list[float | None]], lines: list[in
 
 def read_points_csv(path: str | os.PathLike) -> PointSet:
     """Read a CSV points file (see the module notes for the forms it accepts)."""
-    return parse_points_csv(read_text(path, encoding="utf-8-sig"), path=path)
+    return parse_points_csv(read_text(path, encoding="utf-8-sig", what="a CSV of points"), path=path)
 
 
 def format_points_csv(pointset: PointSet) -> str:
