@@ -40,7 +40,7 @@ def check_overwrite(path: str | os.PathLike, force: bool) -> Path:
         return p
     if p.exists() and not force:
         raise InvalidInputError(
-            f"output must not exist already (overwrite with force=True, or --force on the command line); got {str(p)!r}"
+            f"output must not exist already (pass force=True to overwrite); got {str(p)!r}"
         )
     if p.exists() and p.is_dir():
         raise InvalidInputError(f"output must be a file path; got the directory {str(p)!r}")

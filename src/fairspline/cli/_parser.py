@@ -132,6 +132,7 @@ _CLI_WORDS = (
     ("target_rtol", "--target-rtol"),
     ("Gradient(i, direction=...) or a magnitude rule", "--gradient I:DX,DY (a direction) or --magnitude"),
     ("as exact dR/dt vectors", "as --gradient-vector or dx,dy columns"),
+    ("pass force=True", "pass --force"),
 )
 
 

@@ -370,12 +370,29 @@ def read_target(source: str) -> Any:
     return fio.read_input(source, kind="target")
 
 
-def check_output(path: str, force: bool) -> None:
-    """Refuse an existing output before any work is done (the write itself re-checks)."""
-    if path != "-":
-        from .. import io as fio
+#: What a command that writes native JSON writes (``check_output(..., writes=...)``) and
+#: where the other formats come from.
+WRITES = {
+    "curve": "the curve is written as fairspline JSON; figures: fairspline plot, STEP, IGES, DXF, 3dm, SVG: fairspline export",
+    "target": "the target is written as fairspline JSON",
+}
 
-        fio.check_overwrite(path, force)
+
+def check_output(path: str, force: bool, *, writes: str | None = None) -> None:
+    """Refuse an existing output before any work is done (the write itself re-checks); with
+    ``writes`` (a key of :data:`WRITES`), also an output name whose suffix is not ``.json``
+    (no suffix, ``-`` and devices such as /dev/null are fine): a curve is never written
+    silently as JSON into ``curve.jpg``."""
+    if path == "-":
+        return
+    from pathlib import Path
+
+    from .. import io as fio
+
+    suffix = Path(path).suffix.lower()
+    if writes is not None and suffix not in ("", ".json") and not fio.is_special(path):
+        raise InvalidInputError(f"-o must end in .json ({WRITES[writes]}); got {path!r}")
+    fio.check_overwrite(path, force)
 
 
 def write_text(path: str, text: str, force: bool) -> None:

@@ -132,8 +132,7 @@ def fair_font(src: Any, dst: Any, tolerance: float, *, glyphs: Sequence[str] | N
         if Path(dst).suffix.lower() not in (".ufo", ".ttf", ".otf"):
             raise InvalidInputError(f"output must end in .ufo, .ttf or .otf; got {str(dst)!r}")
         if Path(dst).exists() and not force:
-            raise InvalidInputError("output must not exist already (overwrite with force=True, or --force on the "
-                                    f"command line); got {str(dst)!r}")
+            raise InvalidInputError(f"output must not exist already (pass force=True to overwrite); got {str(dst)!r}")
     t0 = time.perf_counter()
     font = read_font(src)
     names = _names(font, glyphs)

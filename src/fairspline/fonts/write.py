@@ -52,7 +52,7 @@ def write_ufo(font: Font, path: Any, *, force: bool = False) -> Path:
     p = Path(path)
     if p.exists() and not force:
         raise InvalidInputError(
-            f"output must not exist already (overwrite with force=True, or --force on the command line); got {str(p)!r}")
+            f"output must not exist already (pass force=True to overwrite); got {str(p)!r}")
     if not p.parent.exists():
         raise InvalidInputError(f"output must be in an existing directory; got {str(p)!r}")
     tmpdir = Path(tempfile.mkdtemp(prefix=f".{p.name}.", dir=p.parent))

@@ -133,7 +133,7 @@ is a terminal (--progress always|never to choose)."""
 
     @staticmethod
     def run(args: argparse.Namespace) -> int:
-        check_output(args.output, args.force)
+        check_output(args.output, args.force, writes="curve")
         from ... import fairing
 
         curve = read_curve(args.curve)

@@ -47,7 +47,7 @@ close (paper §3.2, Table 1).  The §5 report is printed on stderr and stored in
 
     @staticmethod
     def run(args: argparse.Namespace) -> int:
-        check_output(args.output, args.force)
+        check_output(args.output, args.force, writes="curve")
         from ... import generation
 
         ps = read_points(args.points)

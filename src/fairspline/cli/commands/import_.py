@@ -35,7 +35,7 @@ Reads non-rational B-spline curves of any degree from .step/.stp, .iges/.igs, .d
 
     @staticmethod
     def run(args: argparse.Namespace) -> int:
-        check_output(args.output, args.force)
+        check_output(args.output, args.force, writes="curve")
         kwargs: dict[str, Any] = {}
         if args.index is not None:
             kwargs["index"] = args.index

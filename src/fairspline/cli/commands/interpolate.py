@@ -147,7 +147,7 @@ meant for t = index come out too long or short: give directions."""
 
     @staticmethod
     def run(args: argparse.Namespace) -> int:
-        check_output(args.output, args.force)
+        check_output(args.output, args.force, writes="curve")
         from ... import generation
 
         given = given_gradients(args)

@@ -90,7 +90,7 @@ free.  The target file is then of kind "space" (a curvature part and a torsion p
         if chosen_target_option(args) is None and chosen_torsion_option(args) is None:
             names = ["--" + dest.replace("_", "-") for dest in TARGET_OPTIONS] + list(TORSION_OPTIONS.values())
             raise InvalidInputError(f"one of {', '.join(names)} must be given; got none")
-        check_output(args.output, args.force)
+        check_output(args.output, args.force, writes="target")
         from ...io import json_
 
         curve = read_curve(args.curve)
