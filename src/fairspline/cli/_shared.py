@@ -441,13 +441,27 @@ def fit_meta(res: Any, command: str) -> dict:
 
 def fit_summary(res: Any, command: str) -> str:
     """The stderr line of ``interpolate`` and ``fit``: size, system, §5 errors, perimeter."""
+    import numpy as np
+
     c = res.curve
+    # the position error relative to the size of the points (their box diagonal): "exact" only
+    # when the solve was exact and every point is met to FitResult.passes_through's tolerance
+    extent = float(np.hypot.reduce(np.ptp(res.points, axis=0))) if len(res.points) else 0.0
+    error = float(res.max_position_error)
+    relative = error / extent if extent > 0 else float("nan")
+    if res.exact and res.passes_through:
+        status = "exact"
+    elif res.exact:
+        status = "not exact: the points are missed"
+    else:
+        status = "approximation"
     parts = [f"{command}: {c.n_control_points} control points, {c.n_segments} segment{'s' if c.n_segments != 1 else ''}",
-             f"{res.system} system, {'exact' if res.exact else 'approximation'}"]
-    for value, label, unit in ((res.max_position_error, "max position error", ""),
-                               (res.max_direction_error_deg, "max direction error", "°")):
-        if value == value:  # NaN: no gradients were given
-            parts.append(f"{label} {float(value):.3g}{unit}")
+             f"{res.system} system, {status}"]
+    if error == error:
+        rel = f" ({relative:.2g} of the point extent)" if relative == relative else ""
+        parts.append(f"max position error {error:.3g}{rel}")
+    if res.max_direction_error_deg == res.max_direction_error_deg:  # NaN: no gradients were given
+        parts.append(f"max direction error {float(res.max_direction_error_deg):.3g}°")
     parts.append(f"perimeter {float(res.perimeter):.6g}")
     return ", ".join(parts)
 
