@@ -119,8 +119,11 @@ class Interpolate(Command):
 
 POINTS is a fairspline.points JSON file or a CSV with the header x,y (or x,y,dx,dy: rows with
 empty dx,dy have no gradient; fillet7.csv has four), or an airfoil .dat, or whitespace x y
-columns.  --gradient I:DX,DY is a direction at point I: its length comes from --magnitude (a
-rule or a number; default natural, the speed of the natural-end curve there).
+columns.  CSV may use , ; tab or | with quoted cells; header names in any case with units
+("X (mm)") and extra columns, or no header (the first 2 or 3 numbers of each line).
+--dedupe drops points that repeat the point before them.  --gradient I:DX,DY is a direction
+at point I: its length comes from --magnitude (a rule or a number; default natural, the speed
+of the natural-end curve there).
 --gradient-vector I:DX,DY and the file's dx,dy columns are dR/dt (paper Eq. 15), used exactly
 as given; a gradient far longer or shorter than the point spacing gets a warning (a unit
 direction given as a vector kinks the curve).  Exactly four gradients make the system
@@ -130,7 +133,7 @@ meant for t = index come out too long or short: give directions."""
 
     @staticmethod
     def add_arguments(p: argparse.ArgumentParser) -> None:
-        p.add_argument("points", metavar="POINTS", help="points file (.json or .csv) or - for stdin")
+        p.add_argument("points", metavar="POINTS", help="points file (.json, .csv, .dat, .txt, .xyz, .dxf) or - for stdin")
         p.add_argument("--parametrization", choices=PARAMETRIZATIONS, default="uniform",
                        help="knot spacing: uniform (the paper, default), chord length or centripetal")
         p.add_argument("--closed", action="store_true", help="periodic curve through a closed point sequence")
