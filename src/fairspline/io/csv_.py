@@ -156,8 +156,42 @@ def parse_points_csv(text: str, *, path: str | os.PathLike | None = None) -> Poi
     data = lines[1:] if _is_header(cells) else lines
     if not data:
         raise FormatError("file must contain at least one point; got only the header", path=path, field="points")
+    bulk = _bulk(data, dialect, columns, len(cells))
+    if bulk is not None:
+        return PointSet(points=bulk[0], gradients=bulk[1], closed=closed, meta={},
+                        lines=np.array([n for n, _ in data], dtype=np.int64))
     rows = [_row(_cells(line, dialect), lineno, columns, len(cells), path) for lineno, line in data]
     return _point_set(columns, rows, [n for n, _ in data], closed)
+
+
+# a character no decimal number holds: a column without one is parsed by float(), which within
+# these characters takes exactly what decimal_number takes (no NaN, infinity, "_" or space)
+_NOT_DECIMAL = re.compile(r"[^0-9+\-.eE\n]")
+
+
+def _bulk(data: list[tuple[int, str]], dialect: type[csv.Dialect] | csv.Dialect, columns: _Columns,
+          width: int) -> tuple[np.ndarray, list | None] | None:
+    """The points (and gradients) of the data lines through one C-speed pass of the csv reader
+    and one regular-expression check per column; None when anything is out of the ordinary (a
+    quoted line break, a row of another width, a cell that is not a decimal number, an empty
+    gradient cell), so that the line-by-line parser names the line or handles it."""
+    rows = list(csv.reader([line for _, line in data], dialect))
+    if len(rows) != len(data) or any(len(r) != width for r in rows):
+        return None
+    values = []
+    for j in columns.coords + columns.grads:
+        cells = [r[j].strip() for r in rows]
+        if _NOT_DECIMAL.search("\n".join(cells)) is not None:
+            return None
+        try:
+            values.append(np.array(cells, dtype=float))
+        except ValueError:  # "", "1e", "+-1": the line parser names the cell
+            return None
+    arr = np.column_stack(values)
+    if not np.all(np.isfinite(arr)):
+        return None  # an overflowing exponent (1e999): refused by the line parser
+    dim = columns.dim
+    return arr[:, :dim].copy(), (list(arr[:, dim:].copy()) if columns.grads else None)
 
 
 class _Columns:
