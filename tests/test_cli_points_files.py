@@ -110,6 +110,19 @@ def test_repeated_point_names_file_and_line_and_dedupe_counts(tmp_path, capsys):
     _through(out, POINTS)
 
 
+def test_gradient_indices_follow_the_dedupe(tmp_path, capsys):
+    """--gradient I names point I of the file: after --dedupe dropped a repeat before it, the
+    curve is the one of the clean file with the gradient at the same point."""
+    rows = [POINTS[0], POINTS[1], POINTS[1], *POINTS[2:]]
+    dup = _write(tmp_path, "dup.csv", "x,y\n" + "".join(f"{x:g},{y:g}\n" for x, y in rows))
+    clean = _write(tmp_path, "clean.csv", "x,y\n" + _rows(","))
+    a, b = tmp_path / "a.json", tmp_path / "b.json"
+    assert run(capsys, "interpolate", dup, "--dedupe", "--gradient", "4:1,0", "--gradient=-1:1,-1", "-o", a)[0] == 0
+    assert run(capsys, "interpolate", clean, "--gradient", "3:1,0", "--gradient=-1:1,-1", "-o", b)[0] == 0
+    ca, cb = (np.array(json.loads(f.read_text())["control_points"]) for f in (a, b))
+    np.testing.assert_allclose(ca, cb, atol=1e-9)
+
+
 def test_dedupe_keeps_the_gradient_of_a_run():
     ps = PointSet(np.array([[0.0, 0], [1, 1], [1, 1], [2, 0]]), gradients=[None, None, np.array([1.0, 0]), None],
                   lines=np.array([2, 3, 5, 6]))

@@ -333,15 +333,22 @@ def add_dedupe_option(p: argparse.ArgumentParser) -> None:
                         "the count is printed")
 
 
-def curve_points(args: argparse.Namespace, ps: Any, source: str, *, closed: bool, command: str) -> Any:
+def curve_points(args: argparse.Namespace, ps: Any, source: str, *, closed: bool, command: str) -> tuple[Any, Any]:
     """The point set a curve is made through: repeats dropped with ``--dedupe`` (the count on
-    stderr), refused otherwise naming ``FILE:LINE``; too few points refused naming the file."""
+    stderr), refused otherwise naming ``FILE:LINE``; too few points refused naming the file.
+    Also where each point of the file went (``index[i]``, see
+    :func:`fairspline.io._files.dedupe_with_index`), for indices such as ``--gradient I``."""
+    import numpy as np
+
     from .. import io as fio
-    from ..io._files import where
+    from ..io._files import dedupe_with_index, where
 
     name = "<stdin>" if source == "-" else source
+    index = np.arange(len(ps.points))
     if getattr(args, "dedupe", False):
-        ps, dropped = fio.drop_consecutive_duplicates(ps, closed=closed)
+        m = len(ps.points)
+        ps, index = dedupe_with_index(ps, closed=closed)
+        dropped = m - len(ps.points)
         if dropped:
             info(args, f"{command}: dropped {dropped} duplicate consecutive point{'s' if dropped != 1 else ''}")
     repeats = fio.repeated_points(ps, closed=closed)
@@ -360,7 +367,7 @@ def curve_points(args: argparse.Namespace, ps: Any, source: str, *, closed: bool
     if len(ps.points) < need:
         raise InvalidInputError(f"{name}: points must number at least {need}{' when closed' if closed else ''} to make a curve; "
                                 f"got {len(ps.points)}")
-    return ps
+    return ps, index
 
 
 def read_target(source: str) -> Any:

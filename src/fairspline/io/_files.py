@@ -22,6 +22,7 @@ __all__ = [
     "reason",
     "repeated_points",
     "drop_consecutive_duplicates",
+    "dedupe_with_index",
     "where",
 ]
 
@@ -175,17 +176,31 @@ def drop_consecutive_duplicates(pointset: PointSet, *, closed: bool | None = Non
     >>> ps.points.tolist(), n
     ([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]], 2)
     """
+    out, index = dedupe_with_index(pointset, closed=closed)
+    return out, len(pointset.points) - len(out.points)
+
+
+def dedupe_with_index(pointset: PointSet, *, closed: bool | None = None) -> tuple[PointSet, np.ndarray]:
+    """:func:`drop_consecutive_duplicates`, with where each given point went: ``index[i]`` is
+    the position in the result of point i (of the point it repeats, when it was dropped), so
+    that indices into the given points (a gradient at point i) can follow.
+
+    >>> ps, index = dedupe_with_index(PointSet(np.array([[0., 0], [1, 1], [1, 1], [2, 0], [0, 0]]), closed=True))
+    >>> ps.points.tolist(), index.tolist()
+    ([[0.0, 0.0], [1.0, 1.0], [2.0, 0.0]], [0, 1, 1, 2, 0])
+    """
     from ..errors import InvalidInputError
 
+    m = len(pointset.points)
     drop = repeated_points(pointset, closed=closed)
     if drop.size == 0:
-        return pointset, 0
-    m = len(pointset.points)
+        return pointset, np.arange(m)
     keep = np.ones(m, dtype=bool)
     keep[drop] = False
     # the kept point each dropped one repeats: the nearest kept index before it (0 for a closed end)
     owner = np.maximum.accumulate(np.where(keep, np.arange(m), 0))
-    if m - 1 in drop and np.all(pointset.points[-1] == pointset.points[0]) and not np.all(pointset.points[-1] == pointset.points[-2]):
+    p = np.asarray(pointset.points)
+    if m - 1 in drop and np.all(p[-1] == p[0]) and not np.all(p[-1] == p[-2]):
         owner[m - 1] = 0
     gradients = None if pointset.gradients is None else list(pointset.gradients)
     if gradients is not None:
@@ -198,18 +213,18 @@ def drop_consecutive_duplicates(pointset: PointSet, *, closed: bool | None = Non
             elif not np.array_equal(np.asarray(gradients[k]), np.asarray(g)):
                 raise InvalidInputError(
                     f"repeated points must carry one gradient; got {np.asarray(gradients[k]).tolist()} and "
-                    f"{np.asarray(g).tolist()} at points[{k}] and points[{i}] == {np.asarray(pointset.points[i]).tolist()}"
+                    f"{np.asarray(g).tolist()} at points[{k}] and points[{i}] == {p[i].tolist()}"
                 )
         gradients = [g for g, kept in zip(gradients, keep.tolist()) if kept]
         if all(g is None for g in gradients):
             gradients = None
     lines = None if pointset.lines is None else np.asarray(pointset.lines)[keep]
-    out = PointSet(points=np.asarray(pointset.points)[keep].copy(), gradients=gradients, closed=pointset.closed,
-                   meta=dict(pointset.meta), lines=lines)
-    if len(out.points) < m - 1 or repeated_points(out, closed=closed).size == 0:
-        return out, int(drop.size)
-    again, more = drop_consecutive_duplicates(out, closed=closed)  # [A, B, A, A] closed: A twice at the end
-    return again, int(drop.size) + more
+    out = PointSet(points=p[keep].copy(), gradients=gradients, closed=pointset.closed, meta=dict(pointset.meta), lines=lines)
+    index = (np.cumsum(keep) - 1)[owner]
+    if len(out.points) <= 1 or repeated_points(out, closed=closed).size == 0:
+        return out, index
+    again, second = dedupe_with_index(out, closed=closed)  # [A, B, A, A] closed: A twice at the end
+    return again, second[index]
 
 
 def where(pointset: PointSet, index: int, source: object) -> str:

@@ -289,8 +289,8 @@ def _header_columns(cells: list[str], lineno: int, path: object) -> _Columns:
             path=at,
             field="header",
         )
-    axes = [n for n in ("x", "y", "z") if n in found]
-    grads = [n for n in ("dx", "dy", "dz") if n in found]
+    axes: list[str] = [n for n in ("x", "y", "z") if n in found]
+    grads: list[str] = [n for n in ("dx", "dy", "dz") if n in found]
     if grads and grads != ["d" + n for n in axes]:
         raise FormatError(
             f"header must name one gradient column per coordinate ({', '.join('d' + n for n in axes)}) or none; got {', '.join(grads)}",

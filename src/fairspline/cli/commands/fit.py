@@ -51,7 +51,7 @@ close (paper §3.2, Table 1).  The §5 report is printed on stderr and stored in
         from ... import generation
 
         ps = read_points(args.points)
-        ps = curve_points(args, ps, args.points, closed=False, command="fit")
+        ps, _ = curve_points(args, ps, args.points, closed=False, command="fit")
         if not ps.has_all_gradients:
             missing = [i for i, g in enumerate(ps.gradients or [None] * len(ps.points)) if g is None]
             raise InvalidInputError(

@@ -85,6 +85,15 @@ def _check_once(given: list[tuple[int, Any]], m: int) -> None:
         seen[key] = i
 
 
+def _moved(old: int, new: int, value: Any) -> tuple[int, Any]:
+    """A --gradient at point ``old`` of the file, moved to ``new`` (its place once --dedupe dropped repeats)."""
+    import dataclasses
+
+    if value is None or old == new:
+        return new, value
+    return new, dataclasses.replace(value, index=new)
+
+
 def _gradient_options(args: argparse.Namespace, gradients: dict) -> dict[str, Any]:
     """The ``gradients`` and ``magnitude`` arguments of interpolate from the file and the options."""
     if args.auto_gradients and gradients:
@@ -155,7 +164,11 @@ meant for t = index come out too long or short: give directions."""
 
         given = given_gradients(args)
         ps = read_points(args.points)
-        ps = curve_points(args, ps, args.points, closed=args.closed or ps.closed, command="interpolate")
+        m = len(ps.points)
+        ps, index = curve_points(args, ps, args.points, closed=args.closed or ps.closed, command="interpolate")
+        # --gradient I names point I of the file: where it is once --dedupe dropped repeats
+        if len(ps.points) != m:
+            given = [_moved(i, int(index[i]), v) if -m <= i < m else (i, v) for i, v in given]
         _check_once(given, len(ps.points))
         gradients = ps.gradient_dict
         gradients.update(dict(given))
