@@ -33,6 +33,8 @@ __all__ = [
     "target_from_args",
     "read_curve",
     "read_points",
+    "add_dedupe_option",
+    "curve_points",
     "read_target",
     "check_output",
     "write_text",
@@ -324,6 +326,50 @@ def read_points(source: str) -> Any:
     return fio.read_input(source, kind="points")
 
 
+def add_dedupe_option(p: argparse.ArgumentParser) -> None:
+    """``--dedupe``: drop points that repeat the point before them (a curve cannot pass twice)."""
+    p.add_argument("--dedupe", action="store_true",
+                   help="drop each point equal to the one before it (and, closed, a last point equal to the first); "
+                        "the count is printed")
+
+
+def curve_points(args: argparse.Namespace, ps: Any, source: str, *, closed: bool, command: str) -> tuple[Any, Any]:
+    """The point set a curve is made through: repeats dropped with ``--dedupe`` (the count on
+    stderr), refused otherwise naming ``FILE:LINE``; too few points refused naming the file.
+    Also where each point of the file went (``index[i]``, see
+    :func:`fairspline.io._files.dedupe_with_index`), for indices such as ``--gradient I``."""
+    import numpy as np
+
+    from .. import io as fio
+    from ..io._files import dedupe_with_index, where
+
+    name = "<stdin>" if source == "-" else source
+    index = np.arange(len(ps.points))
+    if getattr(args, "dedupe", False):
+        m = len(ps.points)
+        ps, index = dedupe_with_index(ps, closed=closed)
+        dropped = m - len(ps.points)
+        if dropped:
+            info(args, f"{command}: dropped {dropped} duplicate consecutive point{'s' if dropped != 1 else ''}")
+    repeats = fio.repeated_points(ps, closed=closed)
+    if repeats.size:
+        i = int(repeats[0])
+        j = 0 if closed and i == len(ps.points) - 1 and not (ps.points[i] == ps.points[i - 1]).all() else i - 1
+        if ps.lines is not None:
+            pair = f"line {int(ps.lines[j])} == line {int(ps.lines[i])}"
+        else:
+            pair = f"points[{j}] == points[{i}]"
+        rule = ("must not repeat the first point at the end when closed (the closing segment is implied)" if j == 0 and i > 1
+                else "must not repeat consecutively")
+        raise InvalidInputError(f"{where(ps, i, name)}: points {rule}; got {pair} == {ps.points[i].tolist()} "
+                                "(--dedupe drops repeated points)")
+    need = 3 if closed else 2
+    if len(ps.points) < need:
+        raise InvalidInputError(f"{name}: points must number at least {need}{' when closed' if closed else ''} to make a curve; "
+                                f"got {len(ps.points)}")
+    return ps, index
+
+
 def read_target(source: str) -> Any:
     """A target from a file or ``-``."""
     from .. import io as fio
@@ -331,12 +377,29 @@ def read_target(source: str) -> Any:
     return fio.read_input(source, kind="target")
 
 
-def check_output(path: str, force: bool) -> None:
-    """Refuse an existing output before any work is done (the write itself re-checks)."""
-    if path != "-":
-        from .. import io as fio
+#: What a command that writes native JSON writes (``check_output(..., writes=...)``) and
+#: where the other formats come from.
+WRITES = {
+    "curve": "the curve is written as fairspline JSON; figures: fairspline plot, STEP, IGES, DXF, 3dm, SVG: fairspline export",
+    "target": "the target is written as fairspline JSON",
+}
 
-        fio.check_overwrite(path, force)
+
+def check_output(path: str, force: bool, *, writes: str | None = None) -> None:
+    """Refuse an existing output before any work is done (the write itself re-checks); with
+    ``writes`` (a key of :data:`WRITES`), also an output name whose suffix is not ``.json``
+    (no suffix, ``-`` and devices such as /dev/null are fine): a curve is never written
+    silently as JSON into ``curve.jpg``."""
+    if path == "-":
+        return
+    from pathlib import Path
+
+    from .. import io as fio
+
+    suffix = Path(path).suffix.lower()
+    if writes is not None and suffix not in ("", ".json") and not fio.is_special(path):
+        raise InvalidInputError(f"-o must end in .json ({WRITES[writes]}); got {path!r}")
+    fio.check_overwrite(path, force)
 
 
 def write_text(path: str, text: str, force: bool) -> None:
@@ -385,13 +448,27 @@ def fit_meta(res: Any, command: str) -> dict:
 
 def fit_summary(res: Any, command: str) -> str:
     """The stderr line of ``interpolate`` and ``fit``: size, system, §5 errors, perimeter."""
+    import numpy as np
+
     c = res.curve
+    # the position error relative to the size of the points (their box diagonal): "exact" only
+    # when the solve was exact and every point is met to FitResult.passes_through's tolerance
+    extent = float(np.hypot.reduce(np.ptp(res.points, axis=0))) if len(res.points) else 0.0
+    error = float(res.max_position_error)
+    relative = error / extent if extent > 0 else float("nan")
+    if res.exact and res.passes_through:
+        status = "exact"
+    elif res.exact:
+        status = "not exact: the points are missed"
+    else:
+        status = "approximation"
     parts = [f"{command}: {c.n_control_points} control points, {c.n_segments} segment{'s' if c.n_segments != 1 else ''}",
-             f"{res.system} system, {'exact' if res.exact else 'approximation'}"]
-    for value, label, unit in ((res.max_position_error, "max position error", ""),
-                               (res.max_direction_error_deg, "max direction error", "°")):
-        if value == value:  # NaN: no gradients were given
-            parts.append(f"{label} {float(value):.3g}{unit}")
+             f"{res.system} system, {status}"]
+    if error == error:
+        rel = f" ({relative:.2g} of the point extent)" if relative == relative else ""
+        parts.append(f"max position error {error:.3g}{rel}")
+    if res.max_direction_error_deg == res.max_direction_error_deg:  # NaN: no gradients were given
+        parts.append(f"max direction error {float(res.max_direction_error_deg):.3g}°")
     parts.append(f"perimeter {float(res.perimeter):.6g}")
     return ", ".join(parts)
 

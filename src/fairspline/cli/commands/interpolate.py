@@ -8,7 +8,17 @@ from typing import Any
 from ...errors import InvalidInputError
 from .._parser import EXIT_OK
 from .._registry import DATA_NOTE, Command, register
-from .._shared import add_output_options, check_output, fit_meta, fit_summary, info, read_points, write_curve
+from .._shared import (
+    add_dedupe_option,
+    add_output_options,
+    check_output,
+    curve_points,
+    fit_meta,
+    fit_summary,
+    info,
+    read_points,
+    write_curve,
+)
 
 __all__ = ["Interpolate", "parse_gradient", "parse_magnitude", "given_gradients"]
 
@@ -75,6 +85,15 @@ def _check_once(given: list[tuple[int, Any]], m: int) -> None:
         seen[key] = i
 
 
+def _moved(old: int, new: int, value: Any) -> tuple[int, Any]:
+    """A --gradient at point ``old`` of the file, moved to ``new`` (its place once --dedupe dropped repeats)."""
+    import dataclasses
+
+    if value is None or old == new:
+        return new, value
+    return new, dataclasses.replace(value, index=new)
+
+
 def _gradient_options(args: argparse.Namespace, gradients: dict) -> dict[str, Any]:
     """The ``gradients`` and ``magnitude`` arguments of interpolate from the file and the options."""
     if args.auto_gradients and gradients:
@@ -109,8 +128,11 @@ class Interpolate(Command):
 
 POINTS is a fairspline.points JSON file or a CSV with the header x,y (or x,y,dx,dy: rows with
 empty dx,dy have no gradient; fillet7.csv has four), or an airfoil .dat, or whitespace x y
-columns.  --gradient I:DX,DY is a direction at point I: its length comes from --magnitude (a
-rule or a number; default natural, the speed of the natural-end curve there).
+columns.  CSV may use , ; tab or | with quoted cells; header names in any case with units
+("X (mm)") and extra columns, or no header (the first 2 or 3 numbers of each line).
+--dedupe drops points that repeat the point before them.  --gradient I:DX,DY is a direction
+at point I: its length comes from --magnitude (a rule or a number; default natural, the speed
+of the natural-end curve there).
 --gradient-vector I:DX,DY and the file's dx,dy columns are dR/dt (paper Eq. 15), used exactly
 as given; a gradient far longer or shorter than the point spacing gets a warning (a unit
 direction given as a vector kinks the curve).  Exactly four gradients make the system
@@ -120,7 +142,7 @@ meant for t = index come out too long or short: give directions."""
 
     @staticmethod
     def add_arguments(p: argparse.ArgumentParser) -> None:
-        p.add_argument("points", metavar="POINTS", help="points file (.json or .csv) or - for stdin")
+        p.add_argument("points", metavar="POINTS", help="points file (.json, .csv, .dat, .txt, .xyz, .dxf) or - for stdin")
         p.add_argument("--parametrization", choices=PARAMETRIZATIONS, default="uniform",
                        help="knot spacing: uniform (the paper, default), chord length or centripetal")
         p.add_argument("--closed", action="store_true", help="periodic curve through a closed point sequence")
@@ -132,15 +154,21 @@ meant for t = index come out too long or short: give directions."""
         p.add_argument("--auto-gradients", action="store_true", help="estimate four gradients at points 0, 1, m-2, m-1 (Fig. 4)")
         p.add_argument("--magnitude", default=None, metavar="RULE|NUMBER",
                        help="rescale the gradients: a rule such as 'paper' (1/3 of the distance between the neighbours) or a number")
+        add_dedupe_option(p)
         add_output_options(p)
 
     @staticmethod
     def run(args: argparse.Namespace) -> int:
-        check_output(args.output, args.force)
+        check_output(args.output, args.force, writes="curve")
         from ... import generation
 
         given = given_gradients(args)
         ps = read_points(args.points)
+        m = len(ps.points)
+        ps, index = curve_points(args, ps, args.points, closed=args.closed or ps.closed, command="interpolate")
+        # --gradient I names point I of the file: where it is once --dedupe dropped repeats
+        if len(ps.points) != m:
+            given = [_moved(i, int(index[i]), v) if -m <= i < m else (i, v) for i, v in given]
         _check_once(given, len(ps.points))
         gradients = ps.gradient_dict
         gradients.update(dict(given))
