@@ -277,6 +277,13 @@ class BSpline:
             f"control_points={self.n_control_points}, domain=[{a:g}, {b:g}]>"
         )
 
+    def _repr_png_(self) -> bytes | None:
+        """A small figure for notebooks (Jupyter, VS Code): the curve with its curvature comb
+        and curvature graph (:func:`fairspline.plot.repr_png`); None without matplotlib."""
+        from .plot import repr_png
+
+        return repr_png(self)
+
     # ------------------------------------------------------------------ evaluation
     def _params(self, t: Any, extrapolate: bool) -> tuple[np.ndarray, bool]:
         core = _backend.core  # set exactly when _backend.RUST

@@ -297,6 +297,13 @@ class FairingResult:
             "inflections_after": self.inflections_after,
         })
 
+    def _repr_png_(self) -> bytes | None:
+        """A small figure for notebooks (Jupyter, VS Code): the curve with its curvature comb
+        and curvature graph (:func:`fairspline.plot.repr_png`); None without matplotlib."""
+        from .plot import repr_png
+
+        return repr_png(self)
+
     def __repr__(self) -> str:
         return (
             f"<FairingResult status={self.status!r}, iterations={self.iterations}, "

@@ -156,6 +156,13 @@ class FitResult:
     _solution: Any = field(default=None, repr=False)
     _cache: dict = field(default_factory=dict, repr=False)
 
+    def _repr_png_(self) -> bytes | None:
+        """A small figure for notebooks (Jupyter, VS Code): the curve with its curvature comb
+        and curvature graph (:func:`fairspline.plot.repr_png`); None without matplotlib."""
+        from .plot import repr_png
+
+        return repr_png(self)
+
     def __repr__(self) -> str:
         return (
             f"<FitResult {self.system}, {self.n_equations} equations, {self.n_unknowns} unknowns, "

@@ -41,10 +41,12 @@ import numpy as np
 from . import _validate
 from .bspline import BSpline
 from .errors import InvalidInputError, MissingDependencyError
-from .geometry import ArcLength, curvature, default_radius_limit, profile, radius_of_curvature
+from .geometry import ArcLength, cap_radius, curvature, default_radius_limit, profile, radius_of_curvature
 
 __all__ = [
     "COMB_FRACTION",
+    "DEFAULT_CLIP",
+    "KNOT_DOTS_MAX",
     "SPACE_CLIP",
     "SYMLOG_FACTOR",
     "plot_curve",
@@ -56,6 +58,7 @@ __all__ = [
     "auto_comb_scale",
     "default_stations",
     "require_matplotlib",
+    "repr_png",
 ]
 
 #: The automatic scale makes the longest comb / radius / derivative line this fraction of the
@@ -83,6 +86,28 @@ DISPLAY_RADIUS_FACTOR = 3.0
 #: Lines longer than this many times the 90 % quantile do not set the automatic scale, and the
 #: view is not widened to hold them.
 OUTLIER_FACTOR = 3.0
+
+#: Tooth clipping of :func:`figure_summary` (and so of ``fairspline plot``) and of the SVG
+#: export's comb by default, as in the editor: lines longer than this many times the automatic
+#: length are drawn at that length, pale, and counted in the legend, so that a leading edge's
+#: teeth stay in the frame (``clip=None``, ``--no-clip``: no clipping).
+DEFAULT_CLIP = 1.5
+
+#: Above this many knots a curve and its graphs mark only every k-th knot (the fewest k that
+#: leaves at most this many dots, said in the legend): 200 dots on an outline of 200 points
+#: cover the curve they mark.  ``knots="all"`` marks every one.
+KNOT_DOTS_MAX = 80
+
+#: Graph stations are refined (by bisection in the parameter) where neighbouring curvatures
+#: differ by more than this in ``asinh(kappa / median|kappa|)`` (a tenth of the median
+#: where kappa is small, ten per cent where it is large), at most :data:`_GRAPH_LEVELS` times
+#: and up to :data:`_GRAPH_MAX_STATIONS` stations.
+_GRAPH_STEP = 0.1
+_GRAPH_LEVELS = 14
+_GRAPH_MAX_STATIONS = 40_000
+#: Stations per knot span added to the equal arc-length ones: a short end span (a hook) gets
+#: its share however little of the arc length it holds.
+_GRAPH_PER_SPAN = 8
 
 #: Nor do lines longer than this many times the median: an airfoil's leading edge bends sharply
 #: over more than a tenth of the stations, so its spike reaches into the 90 % quantile, while
@@ -122,6 +147,25 @@ def _new_axes(ax: Any) -> Any:
 
 def _scale(value: Any, name: str) -> float | None:
     return None if value is None else _validate.as_positive_float(value, name)
+
+
+def _knots_option(knots: Any) -> bool | str:
+    """``knots``: True (every knot, thinned above :data:`KNOT_DOTS_MAX`), "all" or False."""
+    if isinstance(knots, str):
+        return _validate.as_choice(knots, "knots", ("all",))
+    return bool(knots)
+
+
+def _knot_marks(n: int, knots: bool | str) -> tuple[np.ndarray, str]:
+    """(indices of the knots to mark, the legend's words for them) among ``n`` knots: all of
+    them up to :data:`KNOT_DOTS_MAX` (or with ``knots="all"``), else every k-th, the ends kept."""
+    if knots == "all" or n <= KNOT_DOTS_MAX:
+        return np.arange(n), ""
+    step = -(-n // KNOT_DOTS_MAX)
+    idx = np.arange(0, n, step)
+    if idx[-1] != n - 1:
+        idx = np.append(idx, n - 1)
+    return idx, f" (1 in {step} of {n})"
 
 
 def comb_segments(points: np.ndarray, directions: np.ndarray, lengths: np.ndarray) -> np.ndarray:
@@ -212,7 +256,7 @@ def plot_curve(
     derivative_scale: float | None = None,
     points: Any = None,
     gradients: Any = None,
-    knots: bool = True,
+    knots: bool | str = True,
     control_polygon: bool = False,
     original: BSpline | None = None,
     label: str | None = "curve",
@@ -266,8 +310,9 @@ def plot_curve(
     gradients : dict {index: (dx, dy)} or sequence with None entries, optional
         Given gradients at ``points``, drawn as arrows from the points with length
         ``derivative_scale * |d|`` (the same scale as the derivative display).
-    knots : bool, default True
-        Mark the geometric knot positions R(t_i) with dots.
+    knots : bool or "all", default True
+        Mark the geometric knot positions R(t_i) with dots; above :data:`KNOT_DOTS_MAX` knots
+        only every k-th (the legend says which), unless ``knots="all"``.
     control_polygon : bool, default False
         Draw the control polygon.
     original : BSpline, optional
@@ -302,6 +347,7 @@ def plot_curve(
     1.0
     """
     curve = _validate.check_curve(curve)  # planar or space (a BSpline has dimension 2 or 3)
+    knots = _knots_option(knots)
     if comb is not None:
         comb = _validate.as_choice(comb, "comb", _COMBS)
     samples = _validate.as_samples(samples)
@@ -348,8 +394,9 @@ def plot_curve(
         view.append(_draw_derivative(ax, mcoll, prof, dsc))
     ax.plot(dense[:, 0], dense[:, 1], color=color, lw=1.8, label=label, zorder=3)
     if knots:
-        kp = prof.knot_points
-        ax.plot(kp[:, 0], kp[:, 1], "o", color=color, ms=3.5, zorder=4, label="knots R(tᵢ)")
+        idx, note = _knot_marks(len(prof.knot_points), knots)
+        kp = prof.knot_points[idx]
+        ax.plot(kp[:, 0], kp[:, 1], "o", color=color, ms=3.5, zorder=4, label=f"knots R(tᵢ){note}")
     if pts_given is not None:
         ax.plot(pts_given[:, 0], pts_given[:, 1], "o", mfc="none", mec=_C_POINTS, mew=1.5, ms=8, zorder=5, label="given points")
         view.append(pts_given)
@@ -466,7 +513,8 @@ def _label_axes(ax: Any, units: str, title: str | None, legend: bool | str) -> N
     if title:
         ax.set_title(title)
     if legend == "below":
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=3, fontsize="small", frameon=False)
+        # two columns: a legend wider than the axes would make the layout shrink the axes
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=2, fontsize="small", frameon=False)
     elif legend:
         ax.legend(loc="best", fontsize="small", framealpha=0.85)
 
@@ -539,13 +587,74 @@ def _gradient_items(gradients: Any, points: np.ndarray | None) -> list[tuple[int
     return out
 
 
-def _values(curve: BSpline, kind: str, samples: int, limit: float) -> tuple[np.ndarray, np.ndarray, Any]:
-    prof = profile(curve, samples, radius_limit=limit)
+@dataclass(frozen=True)
+class _Graph:
+    """The stations of a distribution graph: parameter, arc length, normalized arc length,
+    the value drawn (kappa, or the radius capped at ``limit``), the knots' parameters and arc
+    lengths."""
+
+    t: np.ndarray
+    s: np.ndarray
+    s_bar: np.ndarray
+    value: np.ndarray
+    knot_t: np.ndarray
+    knot_s: np.ndarray
+
+
+def _graph_stations(curve: BSpline, samples: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, Any]:
+    """(t, s, kappa, arc-length table) of a distribution graph's stations: ``samples`` equally
+    spaced in arc length, :data:`_GRAPH_PER_SPAN` per knot span, then bisection in t wherever
+    neighbouring curvatures differ by more than :data:`_GRAPH_STEP` in
+    ``asinh(kappa / median|kappa|)``: dense where |dkappa/ds| is large (a leading edge, a hook
+    in a short end span that equal arc-length stations step over), sparse elsewhere."""
+    arc = ArcLength(curve)
+    L = arc.total
+    a, b = curve.domain
+    t_eq = np.asarray(arc.t(np.linspace(0.0, L, samples)), dtype=float)
+    br = np.asarray(curve.breakpoints, dtype=float)
+    parts = [t_eq, br]
+    per = int(min(_GRAPH_PER_SPAN, _GRAPH_MAX_STATIONS // (4 * max(len(br) - 1, 1))))
+    if per > 1:
+        f = np.linspace(0.0, 1.0, per + 1)[1:-1]
+        parts.append((br[:-1, None] + f[None, :] * np.diff(br)[:, None]).ravel())
+    t = np.unique(np.clip(np.concatenate(parts), a, b))
+    k = np.asarray(curvature(curve, t), dtype=float)
+    fin = np.abs(k[np.isfinite(k)])
+    ref = float(np.median(fin)) if fin.size else 0.0
+    if not ref > 0:
+        ref = float(fin.max()) if fin.size and fin.max() > 0 else 1.0
+    for _ in range(_GRAPH_LEVELS):
+        with np.errstate(invalid="ignore"):
+            jump = np.abs(np.diff(np.arcsinh(k / ref)))
+        bad = (jump > _GRAPH_STEP) & (np.diff(t) > 1e-12 * (b - a))
+        room = _GRAPH_MAX_STATIONS - len(t)
+        if not bad.any() or room <= 0:
+            break
+        where = np.flatnonzero(bad)
+        if where.size > room:  # the largest jumps first
+            where = np.sort(where[np.argsort(jump[where])[::-1][:room]])
+        tm = 0.5 * (t[where] + t[where + 1])
+        km = np.asarray(curvature(curve, tm), dtype=float)
+        t = np.insert(t, where + 1, tm)
+        k = np.insert(k, where + 1, km)
+    sv = np.asarray(arc.s(t), dtype=float)
+    sv[0], sv[-1] = 0.0, L
+    return t, sv, k, arc
+
+
+def _values(curve: BSpline, kind: str, samples: int, limit: float) -> _Graph:
+    t, s, k, arc = _graph_stations(curve, samples)
+    L = arc.total
+    knot_t = np.asarray(curve.breakpoints, dtype=float)
+    knot_s = np.asarray(arc.s(knot_t), dtype=float)
+    knot_s[0], knot_s[-1] = 0.0, L
+    s_bar = s / L if L > 0 else s
     if kind == "curvature":
-        return prof.s, prof.kappa, prof
+        return _Graph(t, s, s_bar, k, knot_t, knot_s)
     # capped stations keep the sign of their uncapped neighbours: no jump from -limit to +limit
     # at a natural end where kappa = 0 has come out as +4e-18
-    return prof.s, _capped_inward(prof.radius, prof.capped)[0], prof
+    r = cap_radius(k, limit)
+    return _Graph(t, s, s_bar, _capped_inward(r, np.abs(k) * limit <= 1.0)[0], knot_t, knot_s)
 
 
 def _target_values(target: Any, kind: str, s_bar: np.ndarray, limit: float) -> np.ndarray:
@@ -564,35 +673,75 @@ def _target_values(target: Any, kind: str, s_bar: np.ndarray, limit: float) -> n
 
 
 def _draw_graph(a: Any, curve: BSpline, k: str, samples: int, limit: float, target: Any, original: BSpline | None,
-                knots: bool, label: str | None, units: str) -> tuple[list[Any], list[np.ndarray]]:
+                knots: bool | str, label: str | None, units: str) -> tuple[list[Any], list[np.ndarray], list[tuple]]:
     """One curvature or radius graph against arc length on ``a`` (planar or space curve): the
     curve's, the original's (dashed), the target's (dotted), the knot values.  Returns the
-    legend handles and the drawn values (for the y range)."""
+    legend handles, the values the y range is fitted to (the curve judged and its target, not
+    the original: a noisy scan's spikes would flatten the faired curve) and the drawn lines
+    (s, values, colour, name) whose values beyond the range are marked at the axis edge."""
     colour = _C_COMB if k == "curvature" else _C_RADIUS
     sym = "κ" if k == "curvature" else "ρ"
     unit = (f"1/{units}" if units else "1/length") if k == "curvature" else units
-    s, v, prof = _values(curve, k, samples, limit)
+    g = _values(curve, k, samples, limit)
+    s, v = g.s, g.value
     data = [v]
     name = label or ("curvature κ" if k == "curvature" else "radius of curvature ρ")
+    if k == "radius":
+        name += f", |ρ| capped at {limit:.3g}"
     handles = a.plot(s, v, color=colour, lw=1.8, label=name)
+    lines = [(s, v, colour, sym)]
     if original is not None:
-        so, vo, _ = _values(original, k, samples, limit)
-        handles += a.plot(so, vo, "--", color=colour, lw=1.0, alpha=0.6, label=f"original {sym}")
-        data.append(vo)
+        go = _values(original, k, samples, limit)
+        handles += a.plot(go.s, go.value, "--", color=colour, lw=1.0, alpha=0.6, label=f"original {sym}")
+        lines.append((go.s, go.value, colour, f"original {sym}"))
     if target is not None:
-        tv = _target_values(target, k, prof.s_bar, limit)
+        tv = _target_values(target, k, g.s_bar, limit)
         handles += a.plot(s, tv, ":", color=_C_TARGET, lw=1.8, label=f"target {sym}")
         data.append(tv)
     if knots:
-        kt = prof.knot_t
+        idx, note = _knot_marks(len(g.knot_t), knots)
+        kt, ks = g.knot_t[idx], g.knot_s[idx]
         kv = curvature(curve, kt) if k == "curvature" else radius_of_curvature(curve, kt, limit=limit)
         if k == "radius":  # a capped knot value takes the side of the graph next to it
-            at = np.searchsorted(s, prof.knot_s).clip(0, len(s) - 1)
+            at = np.searchsorted(s, ks).clip(0, len(s) - 1)
             kv = np.where(np.abs(kv) >= limit, np.abs(kv) * np.where(v[at] < 0, -1.0, 1.0), kv)
-        handles += a.plot(prof.knot_s, kv, "o", color=colour, ms=3.5, label=f"{sym} at knots")
+        handles += a.plot(ks, kv, "o", color=colour, ms=3.5, label=f"{sym} at knots{note}")
     a.set_ylabel(f"{'curvature' if k == 'curvature' else 'radius of curvature'} {sym}{_in(unit)}", color=colour)
     a.tick_params(axis="y", colors=colour)
-    return handles, data
+    return handles, data, lines
+
+
+def _mark_beyond(ax: Any, lines: list[tuple]) -> list[Any]:
+    """Small triangles at the top (▲) and bottom (▼) edge of ``ax`` where a drawn line leaves
+    the y range, one per run of stations beyond it, at the run's extreme; returns their legend
+    handles."""
+    lo, hi = ax.get_ylim()
+    trans = ax.get_xaxis_transform()  # x in data, y in axes fraction
+    handles = []
+    for s, v, colour, name in lines:
+        s, v = np.asarray(s, dtype=float), np.asarray(v, dtype=float)
+        xs: list[float] = []
+        ys: list[float] = []
+        for side, beyond in ((1.0, v > hi), (0.0, v < lo)):
+            if not beyond.any():
+                continue
+            edges = np.flatnonzero(np.diff(np.r_[0, beyond.astype(int), 0]))
+            for i, j in zip(edges[::2], edges[1::2]):
+                run = np.arange(i, j)
+                at = run[np.argmax(v[run])] if side else run[np.argmin(v[run])]
+                xs.append(float(s[at]))
+                ys.append(side)
+        if not xs:
+            continue
+        xs_a, ys_a = np.array(xs), np.array(ys)
+        for side, marker in ((1.0, "^"), (0.0, "v")):
+            m = ys_a == side
+            if m.any():
+                h = ax.plot(xs_a[m], ys_a[m], ls="none", marker=marker, ms=5, color=colour, mec="white", mew=0.4,
+                            transform=trans, clip_on=False, zorder=6,
+                            label=f"{name} beyond the axis ({int(m.sum())} × {'▲' if side else '▼'})")
+                handles += h
+    return handles
 
 
 def _robust_ylim(ax: Any, arrays: list[np.ndarray], *, robust: bool) -> None:
@@ -622,17 +771,28 @@ def plot_distribution(
     *,
     samples: int = 301,
     radius_limit: float | None = None,
-    knots: bool = True,
+    knots: bool | str = True,
     units: str = "units",
     label: str | None = None,
     legend: bool = True,
     title: str | None = None,
+    kappa_scale: str = "auto",
 ) -> Any:
     """Curvature and/or radius of curvature against the perimeter (Figs. 1b, 9c, 9d, 14).
 
     A curvature graph (``kind="curvature"``) whose peak is :data:`SYMLOG_FACTOR` times its
     median or more (an airfoil's leading edge) gets a symmetric-log axis, linear up to the
-    power of ten at or above 3 times the median; a radius graph's range is fitted to its bulk.
+    power of ten at or above 3 times the median (``kappa_scale`` chooses); a radius graph's
+    range is fitted to its bulk.
+
+    The y range is fitted to the curve judged (and its target), not to ``original``: after
+    fairing a noisy scan the original's spikes would flatten the faired graph.  The original
+    is drawn and may leave the range; wherever a line leaves it, a small triangle at the top
+    (▲) or bottom (▼) edge marks it (one per run of stations, counted in the legend).
+
+    The stations are the ``samples`` equally spaced in arc length, plus a few per knot span,
+    refined by bisection where the curvature changes fast (a leading edge, a hook in a short
+    end span between two equal arc-length stations): the graph shows what they would step over.
 
     For a space curve (SPEC §7) two graphs are stacked on one arc length: the curvature (or
     radius, or both) above, the torsion tau(s) below, with its sign, a gap and a cross at each
@@ -657,11 +817,17 @@ def plot_distribution(
     samples : int, default 301
         Stations equally spaced in arc length.
     radius_limit : float, optional
-        The radius cap; default that of ``curve`` (:func:`~fairspline.geometry.default_radius_limit`).
-        Capped stations are drawn at ±limit; the y range is fitted to the rest.
-    knots : bool, default True
-        Mark the values at the knots with dots (the paper's "point marks").
+        The radius cap; default that of ``curve`` (:func:`~fairspline.geometry.default_radius_limit`;
+        :func:`figure_summary` passes the radius plot's own, :func:`display_radius_limit`).
+        Capped stations are drawn at ±limit, the legend gives it; the y range is fitted to the rest.
+    knots : bool or "all", default True
+        Mark the values at the knots with dots (the paper's "point marks"); above
+        :data:`KNOT_DOTS_MAX` knots every k-th (said in the legend), unless ``knots="all"``.
     units, label, legend, title : labelling.
+    kappa_scale : {"auto", "linear", "symlog"}, default "auto"
+        The curvature axis: "auto" is symmetric-log for a spike in a curvature graph alone
+        (:data:`SYMLOG_FACTOR`), linear otherwise; "symlog" forces the symmetric-log axis
+        (also beside the radius in "both"), "linear" a linear one.
 
     Returns
     -------
@@ -683,6 +849,8 @@ def plot_distribution(
     """
     curve = _validate.check_curve(curve)
     kind = _validate.as_choice(kind, "kind", ("curvature", "radius", "both"))
+    kappa_scale = _validate.as_choice(kappa_scale, "kappa_scale", _KAPPA_SCALES)
+    knots = _knots_option(knots)
     samples = _validate.as_samples(samples)
     if original is not None:
         _validate.check_curve(original, "original")
@@ -690,15 +858,16 @@ def plot_distribution(
     limit = default_radius_limit(curve) if radius_limit is None else _validate.as_positive_float(radius_limit, "radius_limit")
     if curve.dimension == 3:
         return _space_distribution(curve, kind, target, original, ax, samples=samples, limit=limit, knots=knots,
-                                   units=units, label=label, legend=legend, title=title)
+                                   units=units, label=label, legend=legend, title=title, kappa_scale=kappa_scale)
     ax = _new_axes(ax)
     kinds = ["curvature", "radius"] if kind == "both" else [kind]
     axes = [ax] if kind != "both" else [ax, ax.twinx()]
     handles = []
     for k, a in zip(kinds, axes):
-        h, data = _draw_graph(a, curve, k, samples, limit, target, original, knots, label, units)
+        h, data, lines = _draw_graph(a, curve, k, samples, limit, target, original, knots, label, units)
         handles += h
-        _graph_range(a, data, robust=(k == "radius"), spiky=(kind == "curvature"))
+        _graph_range(a, data, robust=(k == "radius"), spiky=_kappa_axis(k, kind, kappa_scale))
+        handles += _mark_beyond(a, lines)
     ax.axhline(0.0, color="#cccccc", lw=0.6, zorder=0)
     ax.set_xlabel(f"arc length s{_in(units)}")
     ax.set_xlim(0.0, max(ArcLength(curve).total, ArcLength(original).total if original is not None else 0.0))
@@ -707,8 +876,8 @@ def plot_distribution(
         ax.set_title(title)
     if legend and kind == "both":
         # "best" placement cannot see the lines of the other y axis: put the legend below
-        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=min(4, len(handles)),
-                  fontsize="small", frameon=False)
+        ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.13),
+                  ncol=min(4 if len(handles) <= 4 else 2, len(handles)), fontsize="small", frameon=False)
     elif legend:
         ax.legend(handles=handles, loc="best", fontsize="small", framealpha=0.85)
     return ax
@@ -870,7 +1039,8 @@ def _plot_space_curve(curve: BSpline, ax: Any, comb: str | None, *, samples: int
             _draw_teeth(a, t, dims)
         a.plot(*dense[:, dims].T, color=color, lw=1.8, label=label, zorder=3)
         if knots:
-            a.plot(*prof.knot_points[:, dims].T, "o", color=color, ms=3.5, zorder=4, label="knots R(tᵢ)")
+            idx, note = _knot_marks(len(prof.knot_points), knots)
+            a.plot(*prof.knot_points[idx][:, dims].T, "o", color=color, ms=3.5, zorder=4, label=f"knots R(tᵢ){note}")
         if torsion and undefined.any():
             a.plot(*prof.points[undefined][:, dims].T, "x", color=_C_UNDEFINED, ms=5, mew=1.2, zorder=5,
                    label=f"τ undefined (κ ≈ 0): {int(undefined.sum())} stations, no torsion line")
@@ -917,17 +1087,21 @@ def _fit_view_3d(ax: Any, view: list[np.ndarray]) -> None:
         axis.set_major_locator(MaxNLocator(5))
 
 
-def _symlog_threshold(values: np.ndarray) -> float | None:
+def _symlog_threshold(values: np.ndarray, *, force: bool = False) -> float | None:
     """The linear range of a symmetric-log graph axis, or None where a linear one serves: a graph
     whose peak |value| is :data:`SYMLOG_FACTOR` times its median or more (a leading edge, a
     torsion spike where kappa nearly vanishes) is linear up to the power of ten at or above 3
     times the median, logarithmic beyond, so that the peak and the bulk both read (and only
-    where the peak reaches ten times that linear range)."""
+    where the peak reaches ten times that linear range).  ``force``: that linear range
+    whenever the values are not all zero (``kappa_scale="symlog"``)."""
     v = np.abs(np.asarray(values, dtype=float))
     v = v[np.isfinite(v)]
     if v.size == 0:
         return None
     med = float(np.median(v))
+    if force:
+        base = med if med > 0 else float(v.max()) / 10.0
+        return float(10.0 ** np.ceil(np.log10(3.0 * base))) if base > 0 else None
     if not (med > 0 and v.max() >= SYMLOG_FACTOR * med):
         return None
     thr = float(10.0 ** np.ceil(np.log10(3.0 * med)))
@@ -935,15 +1109,32 @@ def _symlog_threshold(values: np.ndarray) -> float | None:
     return thr if v.max() >= 10.0 * thr else None
 
 
-def _graph_range(ax: Any, data: list[np.ndarray], *, robust: bool, spiky: bool) -> None:
-    """The y axis of a graph: symmetric-log where ``spiky`` and the rule says so, else fitted
+_KAPPA_SCALES = ("auto", "linear", "symlog")
+
+
+def _kappa_axis(k: str, kind: str, kappa_scale: str) -> bool | str:
+    """The ``spiky`` rule of :func:`_graph_range` for a graph of ``k`` in a distribution of
+    ``kind``: a curvature graph alone follows ``kappa_scale`` ("auto": symmetric-log for a
+    spike); beside a radius graph ("both") it is linear unless "symlog" is asked for."""
+    if k != "curvature" or kappa_scale == "linear":
+        return False
+    return kappa_scale if kind == "curvature" or kappa_scale == "symlog" else False
+
+
+def _graph_range(ax: Any, data: list[np.ndarray], *, robust: bool, spiky: bool | str) -> None:
+    """The y axis of a graph, fitted to ``data`` (the curve judged): symmetric-log where
+    ``spiky`` is True (or "auto") and the rule says so, or "symlog"; else linear, fitted
     (robustly for radii, :func:`_robust_ylim`)."""
-    thr = _symlog_threshold(np.concatenate([np.ravel(d) for d in data])) if spiky else None
+    if spiky is True:
+        spiky = "auto"
+    v = np.concatenate([np.ravel(d) for d in data]) if data else np.zeros(0)
+    thr = None
+    if spiky in ("auto", "symlog"):
+        thr = _symlog_threshold(v, force=(spiky == "symlog"))
     if thr is None:
         _robust_ylim(ax, data, robust=robust)
         return
     ax.set_yscale("symlog", linthresh=thr)
-    v = np.concatenate([np.ravel(d) for d in data])
     v = v[np.isfinite(v)]
     lo, hi = min(float(v.min()), 0.0), max(float(v.max()), 0.0)
     ax.set_ylim(lo * 1.6 if lo < 0 else -0.1 * thr, hi * 1.6 if hi > 0 else 0.1 * thr)
@@ -990,8 +1181,8 @@ def _graph_axes(ax: Any) -> tuple[Any, Any]:
 
 
 def _space_distribution(curve: BSpline, kind: str, target: Any, original: BSpline | None, ax: Any, *, samples: int,
-                        limit: float, knots: bool, units: str, label: str | None, legend: bool,
-                        title: str | None) -> Any:
+                        limit: float, knots: bool | str, units: str, label: str | None, legend: bool,
+                        title: str | None, kappa_scale: str = "auto") -> Any:
     from .space import space_profile, torsion
 
     if original is not None and original.dimension != 3:
@@ -1003,26 +1194,29 @@ def _space_distribution(curve: BSpline, kind: str, target: Any, original: BSplin
     axes = [top] if kind != "both" else [top, top.twinx()]
     handles = []
     for k, a in zip(kinds, axes):
-        h, data = _draw_graph(a, curve, k, samples, limit, curv_target, original, knots, label, units)
+        h, data, lines = _draw_graph(a, curve, k, samples, limit, curv_target, original, knots, label, units)
         handles += h
-        _graph_range(a, data, robust=(k == "radius"), spiky=(kind == "curvature"))
+        _graph_range(a, data, robust=(k == "radius"), spiky=_kappa_axis(k, kind, kappa_scale))
+        handles += _mark_beyond(a, lines)
     top.axhline(0.0, color="#cccccc", lw=0.6, zorder=0)
     # torsion below: tau(s) with its sign, NaN (a gap) where kappa counts as zero
     prof = space_profile(curve, samples)
     unit = f"1/{units}" if units else "1/length"
     tau_handles = bottom.plot(prof.s, prof.tau, color=_C_TORSION, lw=1.8, label="torsion τ")
     data = [prof.tau]
+    tau_lines = []
     if original is not None:
         po = space_profile(original, samples)
         tau_handles += bottom.plot(po.s, po.tau, "--", color=_C_TORSION, lw=1.0, alpha=0.6, label="original τ")
-        data.append(po.tau)
+        tau_lines.append((po.s, po.tau, _C_TORSION, "original τ"))
     if tors_target is not None:
         tv = np.asarray(tors_target.torsion(prof.s_bar), dtype=float)
         tau_handles += bottom.plot(prof.s, tv, ":", color=_C_TARGET, lw=1.8, label="target τ")
         data.append(tv)
     if knots:
-        tau_handles += bottom.plot(prof.knot_s, torsion(curve, prof.knot_t), "o", color=_C_TORSION, ms=3.5,
-                                   label="τ at knots")
+        idx, note = _knot_marks(len(prof.knot_t), knots)
+        tau_handles += bottom.plot(prof.knot_s[idx], torsion(curve, prof.knot_t[idx]), "o", color=_C_TORSION, ms=3.5,
+                                   label=f"τ at knots{note}")
     undefined = ~prof.tau_defined
     if undefined.any():
         tau_handles += bottom.plot(prof.s[undefined], np.zeros(int(undefined.sum())), "x", color=_C_UNDEFINED, ms=5,
@@ -1031,6 +1225,7 @@ def _space_distribution(curve: BSpline, kind: str, target: Any, original: BSplin
     bottom.tick_params(axis="y", colors=_C_TORSION)
     if np.any(np.isfinite(np.concatenate(data))):
         _graph_range(bottom, data, robust=False, spiky=True)
+        tau_handles += _mark_beyond(bottom, tau_lines)
     bottom.axhline(0.0, color="#cccccc", lw=0.6, zorder=0)
     bottom.set_xlabel(f"arc length s{_in(units)}")
     bottom.set_xlim(0.0, max(prof.perimeter, ArcLength(original).total if original is not None else 0.0))
@@ -1064,24 +1259,34 @@ def figure_summary(
     samples: int = 121,
     scale: float | None = None,
     radius_scale: float | None = None,
-    knots: bool = True,
-    clip: float | None = None,
+    knots: bool | str = True,
+    clip: float | None = DEFAULT_CLIP,
     torsion_scale: float | None = None,
+    kappa_scale: str = "auto",
+    figsize: tuple[float, float] | None = None,
 ) -> Any:
     """A new :class:`matplotlib.figure.Figure`: the curve with combs, and (optionally) its
     distribution beside it, as in the paper's Figs. 1-2.  Uses no pyplot state.
 
     ``samples``, ``scale``, ``radius_scale``, ``knots``, ``clip`` and ``torsion_scale`` are
-    those of :func:`plot_curve` (``knots`` also marks the knots in the distribution graph).
+    those of :func:`plot_curve` (``knots`` also marks the knots in the distribution graph),
+    except that teeth are clipped at :data:`DEFAULT_CLIP` times the automatic length by
+    default, as in the editor (``clip=None``: none clipped).  ``kappa_scale`` is that of
+    :func:`plot_distribution`.  The radius limit (default :func:`display_radius_limit`) is one
+    value for the radius plot and the radius graph, the one their legends give.
     A space curve gets its 3D view and three projections, with the curvature and torsion
-    graphs (:func:`plot_distribution`) in a column at the right."""
+    graphs (:func:`plot_distribution`) in a column at the right.  ``figsize`` (inches)
+    replaces the default size."""
     _mpl()
     from matplotlib.figure import Figure
 
     if distribution is not None:
         distribution = _validate.as_choice(distribution, "distribution", ("curvature", "radius", "both"))
+    kappa_scale = _validate.as_choice(kappa_scale, "kappa_scale", _KAPPA_SCALES)
+    if radius_limit is None and (comb in ("radius", "both") or distribution in ("radius", "both")):
+        radius_limit = display_radius_limit(curve)
     if _validate.check_curve(curve).dimension == 3:
-        fig = Figure(figsize=(17, 9.5) if distribution is not None else (11, 9.5), layout="constrained")
+        fig = Figure(figsize=figsize or ((17, 9.5) if distribution is not None else (11, 9.5)), layout="constrained")
         left: Any = fig
         right: Any = None
         if distribution is not None:
@@ -1091,22 +1296,23 @@ def figure_summary(
                    radius_scale=radius_scale, knots=knots, clip=clip, torsion_scale=torsion_scale)
         if right is not None and distribution is not None:
             plot_distribution(curve, distribution, target=target, original=original, ax=right,
-                              radius_limit=radius_limit, units=units, knots=knots, samples=max(301, samples))
+                              radius_limit=radius_limit, units=units, knots=knots, samples=max(301, samples),
+                              kappa_scale=kappa_scale)
         if title:
             fig.suptitle(title, fontsize="x-large")
         return fig
     if distribution is not None:
-        fig = Figure(figsize=(13, 5.2), layout="constrained")
+        fig = Figure(figsize=figsize or (13, 5.2), layout="constrained")
         ax1, ax2 = fig.subplots(1, 2, width_ratios=[1.1, 1])
     else:
-        fig = Figure(figsize=(7.5, 5.5), layout="constrained")
+        fig = Figure(figsize=figsize or (7.5, 5.5), layout="constrained")
         ax1, ax2 = fig.subplots(), None
     plot_curve(curve, ax1, comb=comb, points=points, gradients=gradients, derivative=derivative,
                radius_limit=radius_limit, units=units, original=original, legend="below", samples=samples,
                scale=scale, radius_scale=radius_scale, knots=knots, clip=clip)
     if ax2 is not None and distribution is not None:  # ax2 exists exactly when distribution is given
         plot_distribution(curve, distribution, target=target, original=original, ax=ax2, radius_limit=radius_limit,
-                          units=units, knots=knots, samples=max(301, samples))
+                          units=units, knots=knots, samples=max(301, samples), kappa_scale=kappa_scale)
     if title:
         fig.suptitle(title)
     return fig
@@ -1121,3 +1327,54 @@ def save_figure(fig: Any, path: str | os.PathLike, *, force: bool = False, dpi: 
     if suffix not in ("png", "svg", "pdf"):
         raise InvalidInputError(f"figure file must end in .png, .svg or .pdf; got {str(path)!r}")
     atomic_write_with(path, lambda tmp: fig.savefig(tmp, format=suffix, dpi=dpi), force=force)
+
+
+# ---------------------------------------------------------------------------- notebooks
+#: Size (inches) and resolution of the figures notebooks show for curves and results.
+REPR_FIGSIZE = (9.0, 3.6)
+REPR_DPI = 80
+
+
+def _repr_figure(obj: Any) -> Any:
+    """The small figure a notebook shows for a BSpline, a FairingResult or a FitResult: the
+    curve with its curvature comb and its curvature graph (with the original and, for a
+    target fairing, the target; with the given points for a fit); None for anything else."""
+    from .bspline import BSpline as _B
+
+    if isinstance(obj, _B):
+        return figure_summary(obj, comb="curvature", distribution="curvature", figsize=REPR_FIGSIZE)
+    curve = getattr(obj, "curve", None)
+    if not isinstance(curve, _B):
+        return None
+    original = getattr(obj, "original", None)
+    target = None if getattr(obj, "automatic", True) else getattr(obj, "target", None)
+    points = getattr(obj, "points", None)
+    if points is not None and np.asarray(points).ndim == 2 and np.asarray(points).shape[1] != curve.dimension:
+        points = None
+    return figure_summary(curve, comb="curvature", distribution="curvature", original=original, target=target,
+                          points=points, figsize=REPR_FIGSIZE)
+
+
+def _render(obj: Any, fmt: str) -> bytes | None:
+    try:
+        fig = _repr_figure(obj)
+    except MissingDependencyError:
+        return None
+    if fig is None:
+        return None
+    import io
+
+    buf = io.BytesIO()
+    try:
+        fig.savefig(buf, format=fmt, dpi=REPR_DPI)
+    finally:
+        fig.clear()  # a pyplot-free Figure: nothing registered, nothing left for the notebook to hold
+    return buf.getvalue()
+
+
+def repr_png(obj: Any) -> bytes | None:
+    """PNG bytes of the small figure a notebook shows for ``obj`` (a BSpline, FairingResult or
+    FitResult; ``_repr_png_``), or None without matplotlib.  The figure is built without
+    pyplot (matplotlib's Agg canvas) and dropped once rendered, so no figure accumulates."""
+    return _render(obj, "png")
+

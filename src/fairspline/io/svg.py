@@ -8,8 +8,12 @@ as (x, -y): the drawing looks as it does in a y-up CAD view, and counter-clockwi
 counter-clockwise on screen.  The ``viewBox`` is the drawing's bounding box plus a 5 % margin.
 With ``comb=True`` the curvature comb (SPEC §7) is drawn too: at stations equally spaced in
 arc length, lines perpendicular to the curve pointing away from the centre of curvature,
-length proportional to |kappa| (the longest is 20 % of the curve's size), and the line
-through their tips.
+length proportional to |kappa|, and the line through their tips.  The scale is the robust one
+of the plots (:func:`fairspline.plot.auto_comb_scale`: the bulk of the teeth, not a spike, sets
+it; the reference tooth is 20 % of the curve's size), and teeth beyond
+:data:`fairspline.plot.DEFAULT_CLIP` times that length are cut there and drawn paler
+(``class="comb-clipped"``; the count is the ``data-clipped`` attribute), so that an airfoil's
+leading edge does not shrink the rest of its comb to nothing.
 """
 
 from __future__ import annotations
@@ -30,7 +34,8 @@ __all__ = ["write_svg", "svg_document", "write_all", "curves_document", "COMB_SA
 
 #: Number of comb teeth.
 COMB_SAMPLES = 201
-#: Longest comb tooth as a fraction of the curve's size.
+#: The reference comb tooth (:func:`fairspline.plot.auto_comb_scale`) as a fraction of the
+#: curve's size.
 COMB_LENGTH = 0.2
 
 
@@ -76,25 +81,40 @@ def svg_document(curve: BSpline, *, tolerance: float | None = None, comb: bool =
     comb_svg = ""
     if comb:
         from ..geometry import profile
+        from ..plot import DEFAULT_CLIP, auto_comb_scale
 
         prof = profile(curve, COMB_SAMPLES)
-        kmax = float(np.abs(prof.kappa).max())
-        scale = COMB_LENGTH * size / kmax if kmax > 0 else 0.0
+        kappa = np.nan_to_num(prof.kappa)
+        scale = auto_comb_scale(kappa, size, COMB_LENGTH) if np.any(kappa) else 0.0
         # normals point to the left of the tangent; the centre of curvature is at p + n / kappa,
         # so "outward" is -sign(kappa) n and a tooth of length scale |kappa| ends at p - scale kappa n.
-        tips = prof.points - scale * prof.kappa[:, None] * prof.normals
+        length = scale * kappa
+        cap = DEFAULT_CLIP * COMB_LENGTH * size
+        cut = np.abs(length) > cap
+        length = np.where(cut, np.sign(length) * cap, length)
+        tips = prof.points - length[:, None] * prof.normals
         base, tips = prof.points * flip, tips * flip
         drawn.append(tips)
-        teeth = " ".join(
-            f"M {_num(x0)} {_num(y0)} L {_num(x1)} {_num(y1)}" for (x0, y0), (x1, y1) in zip(base, tips)
-        )
-        envelope = "M " + " L ".join(f"{_num(x)} {_num(y)}" for x, y in tips)
+
+        def teeth(mask: np.ndarray) -> str:
+            return " ".join(f"M {_num(x0)} {_num(y0)} L {_num(x1)} {_num(y1)}"
+                            for (x0, y0), (x1, y1) in zip(base[mask], tips[mask]))
+
+        # the envelope joins the true (uncut) tips only: a new subpath after each cut run
+        env = []
+        for i, (x, y) in enumerate(tips):
+            if not cut[i]:
+                env.append(f"{'L' if i and not cut[i - 1] and env else 'M'} {_num(x)} {_num(y)}")
         comb_svg = (
-            f'  <path class="comb" d="{teeth}" fill="none" stroke="#1f77b4" '
-            f'stroke-width="0.5" vector-effect="non-scaling-stroke"/>\n'
-            f'  <path class="comb-envelope" d="{envelope}" fill="none" stroke="#1f77b4" '
+            f'  <path class="comb" d="{teeth(~cut)}" fill="none" stroke="#1f77b4" '
+            f'stroke-width="0.5" vector-effect="non-scaling-stroke" data-scale="{scale:.6g}"/>\n'
+            f'  <path class="comb-envelope" d="{" ".join(env)}" fill="none" stroke="#1f77b4" '
             f'stroke-width="1" vector-effect="non-scaling-stroke"/>\n'
         )
+        if cut.any():
+            comb_svg += (f'  <path class="comb-clipped" d="{teeth(cut)}" fill="none" stroke="#9cc3de" '
+                         f'stroke-width="0.5" vector-effect="non-scaling-stroke" data-clipped="{int(cut.sum())}" '
+                         f'data-clip="{DEFAULT_CLIP:g}"/>\n')
     allpts = np.concatenate(drawn)
     lo, hi = allpts.min(axis=0), allpts.max(axis=0)
     span = hi - lo

@@ -38,8 +38,12 @@ class Plot(Command):
   fairspline plot arch5.json --points arch5.csv --derivative --comb none -o derivative.png
 
 Curvature comb outward, radius plot inward (capped at the limit value: capped lines are pale),
-stations equally spaced in arc length, knots marked (paper §2.2).  The legend gives each
-scale ("111 × κ": a line 111 units long per unit of curvature).
+stations equally spaced in arc length, knots marked (every k-th above 60 knots), teeth beyond
+1.5 x the automatic length clipped (--clip F, --no-clip) (paper §2.2).  The legend gives each
+scale ("111 × κ": a line 111 units long per unit of curvature) and the radius cap, one value
+for the radius plot and the radius graph.  The graph's range fits the curve plotted (not
+--original, which may leave it: triangles at the edge mark where); it is sampled densely
+where the curvature changes fast; --symlog gives it a symmetric-log curvature axis.
 
 A space curve (3D) is drawn in a 3D view and its top, front and side projections: the
 curvature comb outward along the principal normal, the torsion comb along the binormal (its
@@ -68,10 +72,21 @@ arc length (a space curve comes from 'fairspline interpolate' on x,y,z points)."
                        help="radius-plot length per unit of radius (default: automatic, like --scale)")
         p.add_argument("--clip", type=positive, default=None, metavar="F",
                        help="tooth clipping: draw comb and radius lines longer than F x the automatic length at that "
-                            "length, pale (a leading edge's spike stays in view)")
+                            "length, pale, counted in the legend (default 1.5, as in the editor: a leading edge's "
+                            "spike stays in the frame)")
+        p.add_argument("--no-clip", dest="no_clip", action="store_true",
+                       help="draw every comb and radius line in full (a spike's lines may leave the frame)")
+        p.add_argument("--kappa-scale", choices=("auto", "linear", "symlog"), default="auto",
+                       help="curvature axis of the distribution graph: symmetric-log for a spike in a curvature "
+                            "graph alone (auto, default), always symmetric-log (a leading edge beside the bulk, "
+                            "also beside the radius), or linear")
+        p.add_argument("--symlog", dest="kappa_scale", action="store_const", const="symlog",
+                       help="the same as --kappa-scale symlog")
         p.add_argument("--torsion-scale", type=positive, default=None, metavar="K",
                        help="space curves: torsion-comb length per unit of torsion (default: automatic, like --scale)")
         p.add_argument("--no-knots", dest="knots", action="store_false", help="do not mark the knots")
+        p.add_argument("--all-knots", dest="knots", action="store_const", const="all",
+                       help="mark every knot (default: every k-th above 60 knots, so the dots do not cover the curve)")
         p.add_argument("--units", default="units", help="length unit for the axis labels (default 'units')")
         p.add_argument("--title", default=None, help="figure title")
         p.add_argument("--dpi", type=int_option(20, 600), default=110, help="PNG resolution in dots per inch (default 110)")
@@ -100,8 +115,8 @@ arc length (a space curve comes from 'fairspline interpolate' on x,y,z points)."
                                   target=target, original=original, points=points, gradients=gradients,
                                   derivative=args.derivative, radius_limit=args.radius_limit, units=args.units,
                                   title=args.title, samples=args.samples or plot.default_stations(curve),
-                                  scale=args.scale, radius_scale=args.radius_scale, knots=args.knots, clip=args.clip,
-                                  torsion_scale=args.torsion_scale)
+                                  scale=args.scale, radius_scale=args.radius_scale, knots=args.knots,
+                                  clip=_clip(args), torsion_scale=args.torsion_scale, kappa_scale=args.kappa_scale)
         if out != "-" and not special:
             plot.save_figure(fig, out, force=args.force, dpi=args.dpi)
         else:
@@ -109,6 +124,17 @@ arc length (a space curve comes from 'fairspline interpolate' on x,y,z points)."
         if out != "-":
             info(args, f"plot: wrote {out}")
         return EXIT_OK
+
+
+def _clip(args: argparse.Namespace) -> float | None:
+    """The tooth clipping asked for: --clip F, none with --no-clip, else the default."""
+    from ... import plot
+
+    if args.no_clip:
+        if args.clip is not None:
+            raise InvalidInputError(f"--clip must not be given with --no-clip; got --clip {args.clip:g}")
+        return None
+    return plot.DEFAULT_CLIP if args.clip is None else args.clip
 
 
 def _write_in_place(fig: Any, out: str, special: bool, dpi: int) -> None:
