@@ -310,14 +310,14 @@ def test_cli_plot_samples_scale_no_knots_and_clip(tmp_path, monkeypatch, capsys)
     path = tmp_path / "airfoil.json"
     write_curve(airfoil_curve(), path)
     out = tmp_path / "a.png"
-    assert main(["plot", str(path), "--samples", "57", "--scale", "0.5", "--no-knots", "-o", str(out)]) == 0
+    assert main(["plot", str(path), "--samples", "57", "--scale", "0.5", "--no-knots", "--no-clip", "-o", str(out)]) == 0
     ax = seen[-1]
     (comb,) = [c for c in ax.collections if isinstance(c, LineCollection)]
     assert len(comb.get_segments()) == 57
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert any("0.5 × κ" in t for t in labels) and not any("knots" in t for t in labels)
     assert imread(out).shape[0] > 100
-    # the defaults: 4 stations per segment on a long curve, knots marked, clipping on request
+    # the defaults: 4 stations per segment on a long curve, knots marked; --clip F sets the clipping
     assert main(["plot", str(path), "--clip", "2", "-o", str(tmp_path / "b.png"), "--force"]) == 0
     ax = seen[-1]
     combs = [c for c in ax.collections if isinstance(c, LineCollection)]

@@ -202,9 +202,13 @@ def test_distribution_stacks_curvature_above_torsion_with_target_and_original():
     (bottom,) = [a for a in fig.axes if a is not top]
     lines = {ln.get_label(): ln for ln in top.get_lines()}
     t = station_params(curve, 61)
-    _, _, _, kappa, tau = frenet(curve, t)
-    s = lines["curvature κ"].get_xdata()
-    assert np.allclose(lines["curvature κ"].get_ydata(), kappa, rtol=1e-6)
+    _, _, _, _, tau = frenet(curve, t)
+    arc = fs.ArcLength(curve)
+    s = np.linspace(0.0, arc.total, 61)
+    # the curvature graph's stations (refined where kappa changes fast), checked where they are
+    sk = lines["curvature κ"].get_xdata()
+    _, _, _, kappa, _ = frenet(curve, arc.t(sk))
+    assert np.allclose(lines["curvature κ"].get_ydata(), kappa, rtol=1e-6) and np.all(np.isin(np.round(s, 9), np.round(sk, 9)))
     assert np.allclose(lines["target κ"].get_ydata(), R / (R**2 + C**2)) and lines["target κ"].get_linestyle() == ":"
     assert lines["original κ"].get_linestyle() == "--"
     lower = {ln.get_label(): ln for ln in bottom.get_lines()}

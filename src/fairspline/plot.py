@@ -96,7 +96,7 @@ DEFAULT_CLIP = 1.5
 #: Above this many knots a curve and its graphs mark only every k-th knot (the fewest k that
 #: leaves at most this many dots, said in the legend): 200 dots on an outline of 200 points
 #: cover the curve they mark.  ``knots="all"`` marks every one.
-KNOT_DOTS_MAX = 80
+KNOT_DOTS_MAX = 100
 
 #: Graph stations are refined (by bisection in the parameter) where neighbouring curvatures
 #: differ by more than this in ``asinh(kappa / median|kappa|)`` (a tenth of the median
@@ -438,7 +438,7 @@ def _draw_comb(ax: Any, mcoll: Any, prof: Any, size: float, scale: float | None,
     ax.plot(tips[:, 0], tips[:, 1], color=_C_COMB, lw=1.0, zorder=2, label=f"curvature comb (outward, {sc:.3g} × κ)")
     if cut.any():
         ax.add_collection(mcoll.LineCollection(seg[cut], colors=_C_COMB, linewidths=0.7, alpha=0.3, zorder=2,
-                                               label=f"{int(cut.sum())} comb lines clipped at {clip:g} × the automatic length"))
+                                               label=f"{_lines(cut, 'comb')} clipped at {clip:g} × the automatic length"))
     return _in_view(seg, length, size, clip)
 
 
@@ -686,14 +686,18 @@ def _draw_graph(a: Any, curve: BSpline, k: str, samples: int, limit: float, targ
     s, v = g.s, g.value
     data = [v]
     name = label or ("curvature κ" if k == "curvature" else "radius of curvature ρ")
-    if k == "radius":
-        name += f", |ρ| capped at {limit:.3g}"
     handles = a.plot(s, v, color=colour, lw=1.8, label=name)
     lines = [(s, v, colour, sym)]
     if original is not None:
         go = _values(original, k, samples, limit)
         handles += a.plot(go.s, go.value, "--", color=colour, lw=1.0, alpha=0.6, label=f"original {sym}")
         lines.append((go.s, go.value, colour, f"original {sym}"))
+    if k == "radius" and any(np.any(np.abs(ln[1]) >= limit) for ln in lines):
+        # the plateaus at ±limit, in the legend with the value the radius plot's legend gives
+        from matplotlib.lines import Line2D
+
+        handles.append(Line2D([], [], color=colour, lw=0.0, marker="_", ms=12, mew=2.5,
+                              label=f"ρ capped at the limit |ρ| = {limit:.3g}"))
     if target is not None:
         tv = _target_values(target, k, g.s_bar, limit)
         handles += a.plot(s, tv, ":", color=_C_TARGET, lw=1.8, label=f"target {sym}")
