@@ -38,7 +38,7 @@ class Plot(Command):
   fairspline plot arch5.json --points arch5.csv --derivative --comb none -o derivative.png
 
 Curvature comb outward, radius plot inward (capped at the limit value: capped lines are pale),
-stations equally spaced in arc length, knots marked (every k-th above 60 knots), teeth beyond
+stations equally spaced in arc length, knots marked (every k-th above 100 knots), teeth beyond
 1.5 x the automatic length clipped (--clip F, --no-clip) (paper §2.2).  The legend gives each
 scale ("111 × κ": a line 111 units long per unit of curvature) and the radius cap, one value
 for the radius plot and the radius graph.  The graph's range fits the curve plotted (not
@@ -86,7 +86,7 @@ arc length (a space curve comes from 'fairspline interpolate' on x,y,z points)."
                        help="space curves: torsion-comb length per unit of torsion (default: automatic, like --scale)")
         p.add_argument("--no-knots", dest="knots", action="store_false", help="do not mark the knots")
         p.add_argument("--all-knots", dest="knots", action="store_const", const="all",
-                       help="mark every knot (default: every k-th above 60 knots, so the dots do not cover the curve)")
+                       help="mark every knot (default: every k-th above 100 knots, so the dots do not cover the curve)")
         p.add_argument("--units", default="units", help="length unit for the axis labels (default 'units')")
         p.add_argument("--title", default=None, help="figure title")
         p.add_argument("--dpi", type=int_option(20, 600), default=110, help="PNG resolution in dots per inch (default 110)")
