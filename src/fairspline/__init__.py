@@ -11,6 +11,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
+from . import _display
 from .bspline import BSpline, backend, greville, uniform_clamped_knots, uniform_knots
 from .errors import (
     ConvergenceError,
@@ -70,6 +71,15 @@ _LAZY: dict[str, str] = {
 
 _SUBMODULES = {"targets", "io", "plot", "generation", "fairing", "analysis", "geometry", "bspline", "errors", "runs", "beziers",
                "approximation", "space"}
+
+
+def _repr_png(obj: Any) -> bytes | None:
+    """The notebook figure of a curve or result (:func:`fairspline.plot.repr_png`), matplotlib
+    imported only when a notebook asks for it."""
+    return importlib.import_module(".plot", __name__).repr_png(obj)  # type: ignore[no-any-return]
+
+
+_display.set_png_renderer(_repr_png)
 
 
 def __getattr__(name: str) -> Any:

@@ -280,9 +280,9 @@ class BSpline:
     def _repr_png_(self) -> bytes | None:
         """A small figure for notebooks (Jupyter, VS Code): the curve with its curvature comb
         and curvature graph (:func:`fairspline.plot.repr_png`); None without matplotlib."""
-        from .plot import repr_png
+        from ._display import png
 
-        return repr_png(self)
+        return png(self)
 
     # ------------------------------------------------------------------ evaluation
     def _params(self, t: Any, extrapolate: bool) -> tuple[np.ndarray, bool]:

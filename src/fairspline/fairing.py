@@ -300,9 +300,9 @@ class FairingResult:
     def _repr_png_(self) -> bytes | None:
         """A small figure for notebooks (Jupyter, VS Code): the curve with its curvature comb
         and curvature graph (:func:`fairspline.plot.repr_png`); None without matplotlib."""
-        from .plot import repr_png
+        from ._display import png
 
-        return repr_png(self)
+        return png(self)
 
     def __repr__(self) -> str:
         return (

@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from . import _validate
+from ._combscale import BULK_FACTOR, COMB_FRACTION, DEFAULT_CLIP, OUTLIER_FACTOR, auto_comb_scale  # noqa: F401 (public here too)
 from .bspline import BSpline
 from .errors import InvalidInputError, MissingDependencyError
 from .geometry import ArcLength, cap_radius, curvature, default_radius_limit, profile, radius_of_curvature
@@ -61,11 +62,6 @@ __all__ = [
     "repr_png",
 ]
 
-#: The automatic scale makes the longest comb / radius / derivative line this fraction of the
-#: curve's drawn size (the diagonal of the box around the curve itself, not its control
-#: points, which can lie far away): long enough to read, short enough not to swamp the curve.
-#: A few outlying lines (a curvature spike) do not set the scale: see :func:`auto_comb_scale`.
-COMB_FRACTION = 0.25
 
 # Colours: curve, curvature comb, radius plot, derivative, target, original (colour-blind safe).
 _C_CURVE = "#222222"
@@ -83,15 +79,7 @@ _COMBS = ("curvature", "radius", "both")
 #: :func:`display_radius_limit`).
 DISPLAY_RADIUS_FACTOR = 3.0
 
-#: Lines longer than this many times the 90 % quantile do not set the automatic scale, and the
-#: view is not widened to hold them.
-OUTLIER_FACTOR = 3.0
 
-#: Tooth clipping of :func:`figure_summary` (and so of ``fairspline plot``) and of the SVG
-#: export's comb by default, as in the editor: lines longer than this many times the automatic
-#: length are drawn at that length, pale, and counted in the legend, so that a leading edge's
-#: teeth stay in the frame (``clip=None``, ``--no-clip``: no clipping).
-DEFAULT_CLIP = 1.5
 
 #: Above this many knots a curve and its graphs mark only every k-th knot (the fewest k that
 #: leaves at most this many dots, said in the legend): 200 dots on an outline of 200 points
@@ -109,10 +97,6 @@ _GRAPH_MAX_STATIONS = 40_000
 #: its share however little of the arc length it holds.
 _GRAPH_PER_SPAN = 8
 
-#: Nor do lines longer than this many times the median: an airfoil's leading edge bends sharply
-#: over more than a tenth of the stations, so its spike reaches into the 90 % quantile, while
-#: the median stays with the bulk of the curve.
-BULK_FACTOR = 4.0
 
 
 def _mpl() -> Any:
@@ -184,34 +168,6 @@ def comb_segments(points: np.ndarray, directions: np.ndarray, lengths: np.ndarra
     """
     tips = points + lengths[:, None] * directions
     return np.stack([points, tips], axis=1)
-
-
-def auto_comb_scale(values: np.ndarray, size: float, fraction: float = COMB_FRACTION) -> float:
-    """Scale making the reference |value| draw as ``fraction * size`` (1.0 when all are zero).
-
-    The reference is the largest |value|, but at most ``OUTLIER_FACTOR`` times the 90 %
-    quantile and at most ``BULK_FACTOR`` times the median, so that a spike (an airfoil's
-    leading edge, a glyph's tight turn) does not shrink every other line to nothing.  The
-    spike's lines are drawn in full and may leave the view, unless clipped (``clip`` of
-    :func:`plot_curve`).
-
-    Examples
-    --------
-    >>> auto_comb_scale(np.array([0.5, -2.0]), 10.0, 0.25)
-    1.25
-    """
-    a = np.abs(np.asarray(values, dtype=float))
-    a = a[np.isfinite(a)]
-    if a.size == 0:
-        return 1.0
-    peak = min(float(a.max()), OUTLIER_FACTOR * float(np.quantile(a, 0.9)), BULK_FACTOR * float(np.median(a)))
-    if not peak > 0:
-        peak = min(float(a.max()), OUTLIER_FACTOR * float(np.quantile(a, 0.9)))
-    if not peak > 0:
-        peak = float(a.max())
-    if not peak > 0:
-        return 1.0
-    return fraction * size / peak
 
 
 def default_stations(curve: BSpline) -> int:

@@ -80,8 +80,8 @@ def svg_document(curve: BSpline, *, tolerance: float | None = None, comb: bool =
     drawn = [b.reshape(-1, 2)]
     comb_svg = ""
     if comb:
+        from .._combscale import DEFAULT_CLIP, auto_comb_scale
         from ..geometry import profile
-        from ..plot import DEFAULT_CLIP, auto_comb_scale
 
         prof = profile(curve, COMB_SAMPLES)
         kappa = np.nan_to_num(prof.kappa)
