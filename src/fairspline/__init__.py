@@ -76,7 +76,7 @@ _SUBMODULES = {"targets", "io", "plot", "generation", "fairing", "analysis", "ge
 def _repr_png(obj: Any) -> bytes | None:
     """The notebook figure of a curve or result (:func:`fairspline.plot.repr_png`), matplotlib
     imported only when a notebook asks for it."""
-    return importlib.import_module(".plot", __name__).repr_png(obj)  # type: ignore[no-any-return]
+    return importlib.import_module(".plot", __name__).repr_png(obj)
 
 
 _display.set_png_renderer(_repr_png)

@@ -968,7 +968,7 @@ def _space_axes(ax: Any) -> tuple[Any, list[Any], Any]:
 
 def _plot_space_curve(curve: BSpline, ax: Any, comb: str | None, *, samples: int, scale: float | None,
                       radius_scale: float | None, radius_limit: float | None, clip: float | None, torsion: bool,
-                      torsion_scale: float | None, points: Any, knots: bool, original: BSpline | None,
+                      torsion_scale: float | None, points: Any, knots: bool | str, original: BSpline | None,
                       control_polygon: bool, label: str | None, color: str, units: str, legend: bool | str, title: str | None) -> Any:
     from .space import space_profile
 

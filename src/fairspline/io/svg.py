@@ -101,7 +101,7 @@ def svg_document(curve: BSpline, *, tolerance: float | None = None, comb: bool =
                             for (x0, y0), (x1, y1) in zip(base[mask], tips[mask]))
 
         # the envelope joins the true (uncut) tips only: a new subpath after each cut run
-        env = []
+        env: list[str] = []
         for i, (x, y) in enumerate(tips):
             if not cut[i]:
                 env.append(f"{'L' if i and not cut[i - 1] and env else 'M'} {_num(x)} {_num(y)}")
