@@ -97,11 +97,12 @@ def test_cli_symlog_option(tmp_path, monkeypatch):
     seen = []
     real = plot.plot_distribution
     monkeypatch.setattr(plot, "plot_distribution", lambda *a, **k: seen.append(real(*a, **k)) or seen[-1])
+    monkeypatch.setattr(plot, "save_figure", lambda *a, **k: None)  # the axes are checked, not the pixels
     path = write_curve(e387_curve(), tmp_path / "e387.json")
     for flag in (["--symlog"], ["--kappa-scale", "symlog"]):
-        assert main(["plot", str(path), "--distribution", "both", *flag, "-o", str(tmp_path / "a.png"), "--force", "-q", "--dpi", "20"]) == 0
+        assert main(["plot", str(path), "--distribution", "both", *flag, "-o", str(tmp_path / "a.png"), "--force", "-q"]) == 0
         assert seen[-1].get_yscale() == "symlog"
-    assert main(["plot", str(path), "--distribution", "both", "-o", str(tmp_path / "b.png"), "-q", "--dpi", "20"]) == 0
+    assert main(["plot", str(path), "--distribution", "both", "-o", str(tmp_path / "b.png"), "-q"]) == 0
     assert seen[-1].get_yscale() == "linear"
 
 
@@ -130,15 +131,16 @@ def test_cli_clips_comb_teeth_by_default_and_no_clip_turns_it_off(tmp_path, monk
     seen = []
     real = plot.plot_curve
     monkeypatch.setattr(plot, "plot_curve", lambda *a, **k: seen.append(real(*a, **k)) or seen[-1])
+    monkeypatch.setattr(plot, "save_figure", lambda *a, **k: None)  # the axes are checked, not the pixels
     curve = e387_curve()
     path = write_curve(curve, tmp_path / "e387.json")
     size = np.hypot.reduce(np.ptp(curve.evaluate(np.linspace(*curve.domain, 20001)), axis=0))
-    assert main(["plot", str(path), "-o", str(tmp_path / "a.png"), "-q", "--dpi", "20"]) == 0
+    assert main(["plot", str(path), "-o", str(tmp_path / "a.png"), "-q"]) == 0
     lengths = _comb_lengths(seen[-1])
     assert lengths.max() <= DEFAULT_CLIP * plot.COMB_FRACTION * size * 1.001  # the leading edge's teeth are cut
     labels = [t.get_text() for t in seen[-1].get_legend().get_texts()]
     assert any(f"clipped at {DEFAULT_CLIP:g} × the automatic length" in t for t in labels)
-    assert main(["plot", str(path), "--no-clip", "-o", str(tmp_path / "b.png"), "-q", "--dpi", "20"]) == 0
+    assert main(["plot", str(path), "--no-clip", "-o", str(tmp_path / "b.png"), "-q"]) == 0
     assert _comb_lengths(seen[-1]).max() > 2 * DEFAULT_CLIP * plot.COMB_FRACTION * size  # they run off in full
     assert main(["plot", str(path), "--no-clip", "--clip", "2", "-o", str(tmp_path / "c.png"), "-q"]) == 2
 
