@@ -38,8 +38,9 @@ if TYPE_CHECKING:
     from .bspline import BSpline
 
 __all__ = [
-    "turning_angles", "corner_indices", "split_at_corners", "split_curve", "curve_breaks", "sub_curve", "join_runs",
+    "turning_angles", "corner_indices", "data_corner_indices", "split_at_corners", "split_curve", "curve_breaks", "sub_curve", "join_runs",
     "measure_join", "Join", "CurveRun", "JOIN_KINDS", "CURVE_ANGLE", "GAP_RTOL", "CURVATURE_RTOL",
+    "CORNER_RATIO", "CORNER_FLOOR", "CORNER_WINDOW", "CORNER_SPREAD",
 ]  # fmt: skip
 
 #: What a join between two runs of a curve can be, from weakest to strongest.
@@ -49,6 +50,16 @@ JOIN_KINDS = ("gap", "G0", "G1", "G2")
 #: polyline's are (10 degrees there), so the test is much finer; 1 degree is the usual default
 #: angle tolerance of CAD systems (Rhino's, for one).
 CURVE_ANGLE = 1.0
+#: The corners a point file shows (:func:`data_corner_indices`): a vertex turning by at least
+#: CORNER_FLOOR degrees and by CORNER_RATIO times the median turn of the CORNER_WINDOW vertices on
+#: either side, and by CORNER_SPREAD times each adjacent vertex that is not such a vertex too.
+CORNER_RATIO = 4.0
+CORNER_FLOOR = 45.0
+CORNER_WINDOW = 3
+CORNER_SPREAD = 2.5
+#: ... and its turn between the chords to the second vertices on either side is at least this
+#: share of its own turn.
+WIDE_SHARE = 0.75
 #: Default gap tolerance, relative to the curve's size: the two sides of a join meet when they are
 #: this close (16-digit CAD files keep a shared pole to about 1e-16).
 GAP_RTOL = 1e-9
@@ -127,6 +138,97 @@ def corner_indices(points: Any, angle: float = 10.0, *, closed: bool = False) ->
     return idx[turning_angles(p, closed=closed) > angle]
 
 
+def data_corner_indices(points: Any, *, closed: bool = False, ratio: float = CORNER_RATIO, floor: float = CORNER_FLOOR,
+                        window: int = CORNER_WINDOW, spread: float = CORNER_SPREAD) -> np.ndarray:
+    """Indices (into ``points``) of the corners that the points themselves show.
+
+    A point file samples a curve: a sparse one turns by tens of degrees between any two chords
+    (12 points of a log spiral: 26 degrees at every vertex), a noisy one by as much between
+    neighbours, and neither has a corner.  A corner is a vertex whose turn stands out of its
+    neighbourhood instead:
+
+    - its turning angle is at least ``floor`` degrees and at least ``ratio`` times the median
+      turning angle of the ``window`` vertices on either side (the ends of an open polyline,
+      which have no turning angle, are not counted);
+    - and at least ``spread`` times the turning angle of each adjacent vertex that does not
+      pass the first test too.  A smooth turn sampled by few points spreads over the vertices
+      next to it (a fillet arc through one sample turns there by twice as much as at the two
+      tangent points beside it; so does a noisy point, which bends its neighbours by half its
+      own turn), a corner does not (its neighbours are on the straight or gently curved sides;
+      two corners next to each other, a short side between long ones, count for each other);
+    - and the turn between the chords to the second vertices on either side is at least
+      :data:`WIDE_SHARE` (3/4) of its own: a corner keeps its turn over the wider stencil (more,
+      with curved sides), a noisy point or zigzag loses about half of it;
+    - or a point is repeated in the file (consecutive equal points): an explicit corner mark.
+      Interior points only, for an open polyline.
+
+    Consecutive repeats count as one point (the first of them is reported).
+
+    Examples
+    --------
+    A square with 5 points per side has its 4 corners, 12 points of a circle have none:
+
+    >>> import numpy as np
+    >>> s = np.linspace(0, 1, 5)[:-1]
+    >>> sq = np.r_[np.c_[s, 0 * s], np.c_[1 + 0 * s, s], np.c_[1 - s, 1 + 0 * s], np.c_[0 * s, 1 - s]]
+    >>> data_corner_indices(sq, closed=True).tolist()
+    [0, 4, 8, 12]
+    >>> t = np.linspace(0, 2 * np.pi, 12, endpoint=False)
+    >>> data_corner_indices(np.c_[np.cos(t), np.sin(t)], closed=True).tolist()
+    []
+    """
+    floor, ratio, spread = _check_angle(floor), float(ratio), float(spread)
+    if isinstance(window, bool) or not isinstance(window, (int, np.integer)) or window < 1:
+        raise InvalidInputError(f"window must be an integer >= 1; got {window!r}")
+    raw = _as_points(points)
+    closed = bool(closed)
+    p, idx = _dedupe(raw, closed)
+    m = len(p)
+    if m < 3:
+        return idx[:0]
+    theta = turning_angles(p, closed=closed)
+    valid = np.ones(m, dtype=bool) if closed else np.r_[False, np.ones(m - 2, dtype=bool), False]
+    base = np.zeros(m)
+    for i in np.flatnonzero(valid):
+        if closed:
+            w = min(window, (m - 1) // 2) or 1
+            js = [(i + d) % m for d in range(-w, w + 1) if d != 0]
+            js = list(dict.fromkeys(j for j in js if j != i))
+        else:
+            js = [j for j in range(i - window, i + window + 1) if j != i and 0 < j < m - 1]
+        base[i] = float(np.median(theta[js])) if js else np.inf  # no neighbour: nothing to stand out of
+    # ... and of the whole polyline's: a noisy file's turns vary wildly between neighbours, and
+    # the median of a few of them is sometimes far below the typical turn
+    base = np.maximum(base, float(np.median(theta[valid])))
+    candidate = valid & (theta >= floor) & (theta >= ratio * base)
+    # the turn over the wider stencil, between the chords to the second vertices on either side:
+    # a corner keeps it (more, with curved sides), a noisy point or zigzag halves it
+    k = np.arange(m)
+    if closed:
+        before, after = p[(k - 2) % m], p[(k + 2) % m]
+    else:
+        before, after = p[np.maximum(k - 2, 0)], p[np.minimum(k + 2, m - 1)]
+    u, v = p - before, after - p
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cos = np.einsum("ij,ij->i", u, v) / (np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1))
+    wide = np.degrees(np.arccos(np.clip(np.where(np.isfinite(cos), cos, 1.0), -1.0, 1.0)))
+    candidate &= wide >= WIDE_SHARE * theta
+    corner = candidate.copy()
+    for i in np.flatnonzero(candidate):
+        for j in ((i - 1) % m, (i + 1) % m) if closed else (i - 1, i + 1):
+            if valid[j] and not candidate[j] and theta[i] < spread * theta[j]:
+                corner[i] = False
+    # explicit marks: a point given twice (or more) in a row (a closed polyline's closing copy
+    # of its first point is not one)
+    _, runs_of = _dedupe(raw, False)
+    counts = np.diff(np.r_[runs_of, len(raw)])
+    marked = runs_of[counts > 1]
+    if len(idx) < len(runs_of):
+        marked = marked[marked != runs_of[-1]]
+    corner |= np.isin(idx, marked) & valid
+    return idx[np.flatnonzero(corner)]
+
+
 def _check_angle(angle: Any) -> float:
     try:
         a = float(angle)
@@ -139,12 +241,12 @@ def _check_angle(angle: Any) -> float:
 
 @overload
 def split_at_corners(points: "BSpline", angle: float | None = None, closed: bool | None = None, *,
-                     min_points: int = 2) -> "list[BSpline]": ...
+                     min_points: int = 2, corners: Any = None) -> "list[BSpline]": ...
 @overload
 def split_at_corners(points: Any, angle: float | None = None, closed: bool | None = None, *,
-                     min_points: int = 2) -> list[np.ndarray]: ...
+                     min_points: int = 2, corners: Any = None) -> list[np.ndarray]: ...
 def split_at_corners(points: Any, angle: float | None = None, closed: bool | None = None, *,
-                     min_points: int = 2) -> "list[np.ndarray] | list[BSpline]":
+                     min_points: int = 2, corners: Any = None) -> "list[np.ndarray] | list[BSpline]":
     """Split a polyline at its corners into smooth runs (or a curve at its breaks).
 
     Parameters
@@ -165,6 +267,11 @@ def split_at_corners(points: Any, angle: float | None = None, closed: bool | Non
         to each other give a straight 2-point run, which ``interpolate`` turns into a line);
         callers that fit runs with a curve of their own choose a larger value (the corpus
         keeps runs of 6 points or more).  Leaving runs out leaves gaps between the others.
+    corners : array_like of int, optional
+        Split at these vertices (indices into ``points``, such as :func:`data_corner_indices`
+        gives) instead of the turning-angle test; ``angle`` is then not used.  An index into a
+        run of repeated points splits at the first of them; the ends of an open polyline are
+        not corners.
 
     Returns
     -------
@@ -200,7 +307,17 @@ def split_at_corners(points: Any, angle: float | None = None, closed: bool | Non
         return []
     if closed and m < 3:
         closed = False  # two distinct points: the loop is a segment there and back
-    corners = np.flatnonzero(turning_angles(p, closed=closed) > angle)
+    if corners is None:
+        corners = np.flatnonzero(turning_angles(p, closed=closed) > angle)
+    else:
+        given = np.asarray(corners, dtype=int).reshape(-1)
+        if np.any((given < 0) | (given >= len(_as_points(points)))):
+            raise InvalidInputError(f"corners must be indices into points (0 ... {len(_as_points(points)) - 1}); got {given.tolist()}")
+        _, kept = _dedupe(_as_points(points), closed)
+        pos = np.searchsorted(kept, given, side="right") - 1
+        corners = np.unique(pos[(pos >= 0) & (pos < m)])
+        if not closed:
+            corners = corners[(corners > 0) & (corners < m - 1)]
     runs: list[np.ndarray]
     if not closed:
         cuts = np.r_[0, corners, m - 1]

@@ -26,7 +26,7 @@ import numpy as np
 
 from ..errors import InvalidInputError
 from .report import ROW_FIELDS
-from .runs import Item, input_hash, items_from_entities
+from .runs import Item, input_hash, items_from_entities, split_summary
 
 __all__ = ["Options", "BatchResult", "run", "process_chunk", "process_task", "default_chunk_size", "ROW_FIELDS",
            "ProgressLine", "FORMATS"]
@@ -60,8 +60,12 @@ class Options:
         serif of cmr10's S: 118 font units off its polyline, centripetal 0.7).
     formats : tuple of str
         Export formats of each run and of each reassembled outline (svg, dxf).
-    angle : float, default 10
-        Corner angle in degrees (:func:`fairspline.runs.split_at_corners`).
+    angle : float, optional
+        Corner angle in degrees: every polyline is split where it turns by more
+        (:func:`fairspline.runs.split_at_corners`).  None (the default): the samples of exact
+        outlines (fonts, SVG paths) at turns above 10 degrees, the points of point files,
+        GeoJSON and DXF polylines at the corners the data shows
+        (:func:`fairspline.runs.data_corner_indices`; :mod:`.runs`).
     curve_angle : float, default 1
         Corner angle of the breaks of curves (:func:`fairspline.runs.split_curve`).
     max_iterations, samples, target_rtol
@@ -76,7 +80,7 @@ class Options:
     ends: str = "G0"
     parametrization: str = "centripetal"
     formats: tuple[str, ...] = ()
-    angle: float = 10.0
+    angle: float | None = None
     curve_angle: float = 1.0
     max_iterations: int | None = None
     samples: int | None = None
@@ -93,6 +97,8 @@ class Options:
             raise InvalidInputError(f"tolerance must be a positive finite number; got {self.tolerance!r}")
         if not (self.relative_tolerance > 0):
             raise InvalidInputError(f"relative_tolerance must be positive; got {self.relative_tolerance!r}")
+        if self.angle is not None and not (0.0 <= float(self.angle) < 180.0):
+            raise InvalidInputError(f"angle must be a number of degrees in [0, 180); got {self.angle!r}")
         if self.target is not None and (not isinstance(self.target, dict) or "kind" not in self.target):
             raise InvalidInputError(f"target must be a recipe dict with a 'kind'; got {self.target!r}")
         self.formats = tuple(dict.fromkeys(self.formats))
@@ -120,6 +126,13 @@ class BatchResult:
     chunk_size: int
     workers: int
     stats: dict = field(default_factory=dict)
+    #: How each source was split into runs (:func:`.runs.split_summary`), with a warning where
+    #: most of a source's runs are straight segments between corners.
+    splits: list[dict] = field(default_factory=list)
+
+    @property
+    def split_warnings(self) -> list[dict]:
+        return [s for s in self.splits if s.get("warning")]
 
     @property
     def failed(self) -> list[dict]:
@@ -135,6 +148,22 @@ class BatchResult:
 def _paths(out: Path, key: str) -> tuple[Path, Path, Path]:
     base = out / "curves" / key
     return base.with_name(base.name + ".json"), base.with_name(base.name + ".failed.json"), out / "thumbs" / f"{key}.svg"
+
+
+def _straight(pts: np.ndarray) -> bool:
+    """Two points, or points in order on the segment between the first and the last (within
+    1e-9 of its length)."""
+    if len(pts) == 2:
+        return True
+    d = pts[-1] - pts[0]
+    n = float(np.linalg.norm(d))
+    if n == 0.0:
+        return False
+    u = d / n
+    rel = pts - pts[0]
+    along = rel @ u
+    off = np.linalg.norm(rel - along[:, None] * u[None, :], axis=1)
+    return bool(np.all(off <= 1e-9 * n) and np.all(np.diff(along) > 0))
 
 
 def _int(x: Any) -> int | None:
@@ -179,10 +208,10 @@ def process_task(task: dict, options: dict, out: str) -> tuple[dict, dict | None
             row["ends"] = "periodic" if task["closed"] else ends
             tol = opts.tolerance if opts.tolerance is not None else opts.relative_tolerance * float(task.get("size") or curve.size())
             row["tolerance"] = tol
-            if pts is not None and len(pts) == 2:
-                # a straight segment between corners is already fair: nothing to move
+            if pts is not None and not task["closed"] and _straight(pts):
+                # a straight run (a segment between corners, a straight side) is already fair: nothing to move
                 faired = curve
-                length = float(np.linalg.norm(pts[1] - pts[0]))
+                length = float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
                 row.update(status="straight", reason="a straight segment is kept", deviation=0.0, extrema_before=0,
                            extrema_after=0, inflections_before=0, inflections_after=0, perimeter_before=length,
                            perimeter_after=length, iterations=0)  # fmt: skip
@@ -348,9 +377,12 @@ def run(
     sources : list of str or path-like
         Files, directories (searched recursively) and globs (:func:`.sources.expand`).
     out : str or path-like
-        Output directory: ``curves/`` (one JSON per run, plus the chosen formats),
-        ``outlines/`` (one SVG, and DXF when chosen, per source outline), ``thumbs/``,
-        ``report.parquet``, ``report.csv`` and ``index.html``.
+        Output directory: ``curves/SOURCE/rK.json`` (one JSON per run K, plus the chosen
+        formats beside it; SOURCE is the source file's path without its suffix, folders kept,
+        followed by ``/ENTITY`` when the file holds several outlines or curves:
+        :func:`.sources.expand`), ``outlines/SOURCE.svg`` (one SVG, and DXF and STEP when
+        chosen, per source outline), ``thumbs/SOURCE/rK.svg``, ``report.parquet``,
+        ``report.csv``, ``splits.json`` (how each source was split) and ``index.html``.
     options : Options, optional
         What is done to each curve (default: automatic fairing within 1e-3 of each outline's size).
     client : dask.distributed.Client, optional
@@ -428,11 +460,11 @@ def run(
         done += len(font_rows)
         _font_report(outdir, font_full)
     result = BatchResult(ordered, source_errors, outdir, elapsed, done, len(tasks) - len(todo), len(chunks), size,
-                         n_workers)
+                         n_workers, splits=split_summary(items, opts.angle))
     if report:
         redone = {r["outline"] for r in ordered if not r["resumed"]}
         write_outlines(outdir, items, redone, opts.formats)
-        write_report(outdir, ordered, source_errors)
+        write_report(outdir, ordered, source_errors, result.splits)
     return result
 
 

@@ -4,7 +4,10 @@ Every file is written atomically (temporary file, then rename), so a reader neve
 report.  The gallery shows one row per curve with a small before/after thumbnail: the curve
 and its curvature comb (the curvature vector, Eq. (8), drawn from the curve, on the side of
 the centre of curvature), the input on the left and the faired curve on the right.  Clicking a
-column heading sorts by it (deviation, improvement = curvature extrema removed, ...).
+column heading sorts by it (deviation, improvement = curvature extrema removed, ...).  The
+curves that failed come first, then the curved runs; the straight runs (segments between
+corners, straight sides), which have no comb to look at, are listed after them in a folded
+table without thumbnails, a line each.
 """
 
 from __future__ import annotations
@@ -219,29 +222,42 @@ def _outline_strip(outlines: list[tuple[str, int]]) -> str:
             f"from its faired runs</summary><div class=\"strip\">{imgs}</div></details>")
 
 
-def _gallery(rows: list[dict], source_errors: list[dict], outlines: list[tuple[str, int]] | None = None) -> str:
+def _row_html(r: dict, thumb_on: bool = True) -> str:
+    def num(x: Any, f: str = ".4g") -> str:
+        return "" if x is None else format(x, f)
+
+    thumb = ("" if r["status"] == "failed" or not thumb_on else
+             f'<img loading="lazy" src="thumbs/{html.escape(r["key"])}.svg" width="200" height="90" alt="">')
+    err = html.escape(r.get("error") or r.get("reason") or "")
+    return (
+        f'<tr><td title="{html.escape(r["source"])}">{html.escape(r["key"])}</td><td title="{err}">{r["status"]}</td>'
+        f'<td data-v="{num(r["deviation"], ".17g")}">{num(r["deviation"])}</td><td>{num(r["tolerance"])}</td>'
+        f'<td data-v="{num(r["improvement"], "d")}">{num(r["improvement"], "d")}</td>'
+        f'<td>{num(r["extrema_before"], "d")} → {num(r["extrema_after"], "d")}</td>'
+        f'<td>{num(r["inflections_before"], "d")} → {num(r["inflections_after"], "d")}</td>'
+        f'<td>{num(r["perimeter_before"])} → {num(r["perimeter_after"])}</td><td>{num(r["iterations"], "d")}</td>'
+        f'<td data-v="{num(r["time"], ".6g")}">{num(r["time"], ".3f")}</td><td>{thumb}</td></tr>'
+    )
+
+
+def _gallery(rows: list[dict], source_errors: list[dict], outlines: list[tuple[str, int]] | None = None,
+             splits: list[dict] | None = None) -> str:
     shown = rows
     if len(rows) > GALLERY_LIMIT:
         shown = sorted(rows, key=lambda r: -(r.get("deviation") or 0.0))[:GALLERY_LIMIT]
     failed = sum(r["status"] == "failed" for r in rows)
     head = ["curve", "status", "deviation", "tolerance", "improvement", "extrema", "inflections", "perimeter", "iterations",
             "time (s)", "before | after"]  # fmt: skip
-    trs = []
-    for r in shown:
-        def num(x: Any, f: str = ".4g") -> str:
-            return "" if x is None else format(x, f)
-
-        thumb = "" if r["status"] == "failed" else f'<img loading="lazy" src="thumbs/{html.escape(r["key"])}.svg" width="200" height="90" alt="">'
-        err = html.escape(r.get("error") or r.get("reason") or "")
-        trs.append(
-            f'<tr><td title="{html.escape(r["source"])}">{html.escape(r["key"])}</td><td title="{err}">{r["status"]}</td>'
-            f'<td data-v="{num(r["deviation"], ".17g")}">{num(r["deviation"])}</td><td>{num(r["tolerance"])}</td>'
-            f'<td data-v="{num(r["improvement"], "d")}">{num(r["improvement"], "d")}</td>'
-            f'<td>{num(r["extrema_before"], "d")} → {num(r["extrema_after"], "d")}</td>'
-            f'<td>{num(r["inflections_before"], "d")} → {num(r["inflections_after"], "d")}</td>'
-            f'<td>{num(r["perimeter_before"])} → {num(r["perimeter_after"])}</td><td>{num(r["iterations"], "d")}</td>'
-            f'<td data-v="{num(r["time"], ".6g")}">{num(r["time"], ".3f")}</td><td>{thumb}</td></tr>'
-        )
+    # failed first, then the curved runs, each in batch order; the straight ones folded away below
+    curved = [r for r in shown if r["status"] == "failed"] + [r for r in shown if r["status"] not in ("failed", "straight")]
+    straight = [r for r in shown if r["status"] == "straight"]
+    trs = [_row_html(r) for r in curved]
+    straight_html = ""
+    if straight:
+        straight_html = (f'<details id="straight"><summary>{len(straight)} straight run{"s" if len(straight) != 1 else ""} '
+                         f'(segments between corners, straight sides: kept as they are)</summary>'
+                         f'<table id="straight-runs"><tbody>{"".join(_row_html(r, False) for r in straight)}</tbody></table></details>')
+    warn = "".join(f"<li>{html.escape(x['source'])}: {html.escape(x['warning'])}</li>" for x in (splits or []) if x.get("warning"))
     errs = "".join(f"<li>{html.escape(e['source'])}: {html.escape(e['error'])}</li>" for e in source_errors)
     return f"""<!doctype html>
 <html lang="en"><head><meta charset="utf-8"><title>fairspline batch</title>
@@ -256,11 +272,13 @@ details#outlines {{ margin: 0.5em 0 1em; }} .strip img {{ margin: 2px 6px 2px 0;
 <p>{len(rows)} curves, {failed} failed{'' if len(shown) == len(rows) else f', {len(shown)} shown (largest deviation first)'}.
 Left: the input curve and its curvature comb; right: the faired curve. Click a heading to sort.</p>
 {f'<h2>Sources not read</h2><ul id="source-errors">{errs}</ul>' if errs else ''}
+{f'<h2>Splits to check</h2><ul id="split-warnings">{warn}</ul>' if warn else ''}
 {_outline_strip(outlines or [])}
 <table id="report"><thead><tr>{''.join(f'<th>{h}</th>' for h in head)}</tr></thead>
 <tbody>
 {chr(10).join(trs)}
 </tbody></table>
+{straight_html}
 <script>
 // sort by a column: numbers where the cell has data-v or reads as a number, text otherwise
 document.querySelectorAll('#report th').forEach((th, col) => th.addEventListener('click', () => {{
@@ -278,9 +296,11 @@ document.querySelectorAll('#report th').forEach((th, col) => th.addEventListener
 """
 
 
-def write_report(out: Path, rows: list[dict], source_errors: list[dict]) -> None:
-    """``report.parquet``, ``report.csv``, ``sources.json`` (the sources not read) and ``index.html``."""
+def write_report(out: Path, rows: list[dict], source_errors: list[dict], splits: list[dict] | None = None) -> None:
+    """``report.parquet``, ``report.csv``, ``sources.json`` (the sources not read), ``splits.json``
+    (how each source was split, :func:`.runs.split_summary`) and ``index.html``."""
     _parquet(rows, ROW_FIELDS, out / "report.parquet")
     atomic_write(out / "report.csv", _csv_text(rows, ROW_FIELDS), force=True)
     atomic_write(out / "sources.json", json.dumps(source_errors, indent=1) + "\n", force=True)
-    atomic_write(out / "index.html", _gallery(rows, source_errors, outline_heights(out, rows)), force=True)
+    atomic_write(out / "splits.json", json.dumps(splits or [], indent=1) + "\n", force=True)
+    atomic_write(out / "index.html", _gallery(rows, source_errors, outline_heights(out, rows), splits), force=True)

@@ -35,7 +35,7 @@ import numpy as np
 
 from ..errors import FormatError, InvalidInputError
 
-__all__ = ["Entity", "SourceError", "expand", "read_source", "font_outlines", "path_outlines", "SUFFIXES"]
+__all__ = ["Entity", "SourceError", "expand", "source_labels", "read_source", "font_outlines", "path_outlines", "SUFFIXES"]
 
 POINT_SUFFIXES = (".csv", ".dat", ".txt", ".xyz")
 CURVE_SUFFIXES = (".step", ".stp", ".iges", ".igs", ".3dm")
@@ -64,6 +64,11 @@ class Entity:
     meta: dict = field(default_factory=dict)
     #: The source outline the entity belongs to (a glyph for a font contour); default its name.
     group: str = ""
+    #: The polyline samples an exact outline (a font's or an SVG path's segments, sampled so
+    #: that it turns by more than 10 degrees only at the outline's own corners): it is split at
+    #: those turns.  Otherwise (point files, GeoJSON, DXF polylines) its corners are decided
+    #: from the data (:func:`fairspline.runs.data_corner_indices`).
+    sampled: bool = False
 
     @property
     def outline(self) -> str:
@@ -200,7 +205,8 @@ def font_outlines(path: str | os.PathLike, chars: str | None = None) -> list[Ent
             glyphs[gname].draw(pen)
             for ci, (pts, closed) in enumerate(pen_polylines(pen.value)):
                 g = f"{stem}/{safe_name(gname)}"
-                out.append(Entity(str(path), f"{g}/c{ci}", points=pts, closed=closed, meta={"glyph": gname}, group=g))
+                out.append(Entity(str(path), f"{g}/c{ci}", points=pts, closed=closed, meta={"glyph": gname}, group=g,
+                                  sampled=True))
     except Exception as exc:
         raise FormatError(f"glyph outlines could not be read ({type(exc).__name__}: {exc})", path=path) from exc
     finally:
@@ -234,7 +240,8 @@ def path_outlines(path: str | os.PathLike) -> list[Entity]:
             raise FormatError(f"path {el.get('id') or k} has a malformed d attribute ({exc})", path=path) from exc
         label = safe_name(el.get("id") or f"path{k}")
         for si, (pts, closed) in enumerate(pen_polylines(pen.value)):
-            out.append(Entity(str(path), f"{stem}/{label}/s{si}", points=pts, closed=closed, group=f"{stem}/{label}"))
+            out.append(Entity(str(path), f"{stem}/{label}/s{si}", points=pts, closed=closed, group=f"{stem}/{label}",
+                              sampled=True))
         k += 1
     if not out:
         raise FormatError("SVG file has no path", path=path)
@@ -320,7 +327,7 @@ def dxf_entities(path: str | os.PathLike) -> list[Entity]:
                 w = np.asarray(e.weights, dtype=float) if len(e.weights) else None
                 curve = curve_from_cad(np.asarray(e.knots, float), np.asarray(e.control_points, float), int(e.dxf.degree),
                                        weights=w, path=path, what=f"SPLINE {e.dxf.handle}")
-                out.append(Entity(str(path), label, curve=curve, closed=False))
+                out.append(Entity(str(path), label, curve=curve, closed=bool(e.closed)))
             elif e.fit_point_count() > 1:
                 out.append(Entity(str(path), label, points=_ring(np.asarray(e.fit_points, float), bool(e.closed)), closed=bool(e.closed)))
         elif kind == "LWPOLYLINE" and len(e) > 1:
@@ -388,32 +395,78 @@ def read_source(path: str | os.PathLike, chars: str | None = None) -> list[Entit
     raise FormatError(f"file type must be one of {', '.join(SUFFIXES)} (by suffix); got {suffix or 'no suffix'!r}", path=path)
 
 
-def _files(source: str) -> list[Path]:
+def _files(source: str) -> tuple[list[Path], Path]:
+    """The files of one source, and the folder their output names are taken relative to."""
     p = Path(source)
     if p.is_dir():
-        return sorted(f for f in p.rglob("*") if f.is_file() and f.suffix.lower() in SUFFIXES)
+        return sorted(f for f in p.rglob("*") if f.is_file() and f.suffix.lower() in SUFFIXES), p
     if any(ch in source for ch in "*?["):
-        return sorted(Path(f) for f in glob.glob(source, recursive=True) if Path(f).is_file())
-    return [p]
+        head = Path(re.split(r"[*?\[]", source, maxsplit=1)[0] + "x").parent  # the folder before the first pattern
+        return sorted(Path(f) for f in glob.glob(source, recursive=True) if Path(f).is_file()), head
+    return [p], p.parent
+
+
+def source_labels(files: list[Path], bases: list[Path]) -> list[str]:
+    """The output name of each file: its path without suffix, relative to the common folder of
+    the sources' folders (a directory source: itself; a file: its folder; a glob: the folder
+    before its first pattern), each part made file-name safe.  ``DIR/sub/a.csv`` of the source
+    ``DIR`` is ``sub/a``.  Two files that differ only in their suffix keep it (``a.csv``, ``a.dat``)."""
+    if not files:
+        return []
+    absf = [Path(os.path.abspath(f)) for f in files]
+    try:
+        root = Path(os.path.commonpath([os.path.abspath(b) for b in bases] + [str(f.parent) for f in absf]))
+    except ValueError:  # different drives
+        root = Path(absf[0].anchor)
+
+    def label(f: Path, keep_suffix: bool) -> str:
+        rel = f.relative_to(root) if f.is_relative_to(root) else Path(f.name)
+        parts = [*rel.parts[:-1], rel.name if keep_suffix else rel.stem]
+        return "/".join(safe_name(x) for x in parts)
+
+    plain = [label(f, False) for f in absf]
+    clash = {x for x in plain if plain.count(x) > 1}
+    # (the same file given twice keeps one name: the batch's ~2 marks the second)
+    return [label(f, True) if x in clash and len({g for g, y in zip(absf, plain) if y == x}) > 1 else x
+            for f, x in zip(absf, plain)]
+
+
+def _rename(found: list[Entity], path: Path, label: str) -> None:
+    """Name a file's entities after its output name: the file itself when it holds one entity,
+    ``LABEL/ENTITY`` (the reader's name of the entity within the file) when it holds more."""
+    stem = path.stem
+    for e in found:
+        if len(found) == 1:
+            e.name, e.group = label, ""
+            continue
+        e.name = label + e.name[len(stem):] if e.name.startswith(stem) else f"{label}/{e.name}"
+        if e.group:
+            e.group = label + e.group[len(stem):] if e.group.startswith(stem) else f"{label}/{e.group}"
 
 
 def expand(sources: Iterable[str | os.PathLike], chars: str | None = None) -> tuple[list[Entity], list[SourceError]]:
     """All entities of ``sources`` (files, directories searched recursively, globs), and the problems.
 
-    Entity names are made unique within the batch (a repeated name gets ``~2``, ``~3``...).
-    A source that matches no file, or a file that cannot be read, gives a :class:`SourceError`
-    and the others are still read.
+    Entities are named after their file's path without suffix (:func:`source_labels`: folders
+    kept, relative to the sources' common folder), followed by the entity's name within the
+    file when the file holds more than one (``sub/a``, ``parts/curve1``, ``font/S/c0``).  A name
+    that is still repeated (the same file given twice) gets ``~2``, ``~3``...  A source that
+    matches no file, or a file that cannot be read, gives a :class:`SourceError` and the
+    others are still read.
     """
     if isinstance(sources, (str, os.PathLike)):
         raise InvalidInputError(f"sources must be a list of paths; got a single {type(sources).__name__}")
     entities: list[Entity] = []
     errors: list[SourceError] = []
     seen: dict[str, int] = {}
-    for src in sources:
-        files = _files(os.fspath(src))
+    listed: list[tuple[str, list[Path], Path]] = [(os.fspath(src), *_files(os.fspath(src))) for src in sources]
+    all_files = [f for _, files, _ in listed for f in files]
+    labels = iter(source_labels(all_files, [b for _, files, b in listed if files]))
+    for src, files, _ in listed:
         if not files:
-            errors.append(SourceError(os.fspath(src), "matches no readable file"))
+            errors.append(SourceError(src, "matches no readable file"))
         for f in files:
+            label = next(labels)
             try:
                 found = read_source(f, chars)
             except (FormatError, InvalidInputError, OSError) as exc:
@@ -422,6 +475,7 @@ def expand(sources: Iterable[str | os.PathLike], chars: str | None = None) -> tu
             except Exception as exc:  # a reader library's own error: report it, go on
                 errors.append(SourceError(str(f), f"{type(exc).__name__}: {exc}"))
                 continue
+            _rename(found, f, label)
             for e in found:
                 n = seen.get(e.name, 0) + 1
                 seen[e.name] = n

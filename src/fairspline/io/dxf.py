@@ -3,11 +3,16 @@
 A curve is written as a SPLINE entity of :meth:`BSpline.clamped` in its own degree, with the
 full knot vector (DXF's convention: N + degree + 1 knot values, the curve's own knot values,
 so the parameter domain is unchanged) and the PLANAR flag for planar curves (z = 0, normal
-+z).  ezdxf writes each float with Python's shortest round-trip repr, so the file is exact.
++z).  A closed curve -- one whose ends meet with equal derivatives up to degree - 1, such as
+``interpolate(..., closed=True)`` gives -- also gets the CLOSED flag (code 70, bit 1), so CAD
+systems treat it as a closed loop; its knots stay the clamped ones, exact, so the PERIODIC bit
+(a periodic knot vector) is not set.  ezdxf writes each float with Python's shortest
+round-trip repr, so the file is exact.
 
 Reading takes SPLINE entities defined by control points (fit-point-only splines are refused:
-their curve is whatever the reading CAD system interpolates); points come from POINT
-entities, LWPOLYLINE / POLYLINE vertices or SPLINE fit points (:func:`read_points`).
+their curve is whatever the reading CAD system interpolates); :func:`read_closed` tells which of
+them carry the CLOSED flag.  Points come from POINT entities, LWPOLYLINE / POLYLINE vertices or
+SPLINE fit points (:func:`read_points`).
 """
 
 from __future__ import annotations
@@ -25,7 +30,7 @@ from ..errors import FormatError
 from ._common import as_3d, choose, curve_from_cad, require
 from ._files import PointSet, reason
 
-__all__ = ["write", "read", "read_all", "read_points", "write_all", "DXF_VERSION"]
+__all__ = ["write", "read", "read_all", "read_closed", "read_points", "write_all", "DXF_VERSION"]
 
 #: DXF release written (SPLINE needs R2000 or later).
 DXF_VERSION = "R2010"
@@ -57,6 +62,8 @@ def write_all(curves: list[BSpline], path: str | os.PathLike, *, force: bool = F
         if c.dimension == 2:
             spline.set_flag_state(spline.PLANAR, True)
             spline.dxf.extrusion = (0.0, 0.0, 1.0)
+        if _is_closed(c):
+            spline.closed = True
 
     # The document is formatted in memory, then written in one go: ezdxf's own saveas()
     # formats into the open file for seconds on a large curve, the window in which a killed
@@ -111,6 +118,19 @@ def read_all(path: str | os.PathLike) -> list[BSpline]:
     if not splines:
         raise FormatError("file contains no SPLINE curve", path=path)
     return [_spline_curve(e, path) for e in splines]
+
+
+def read_closed(path: str | os.PathLike) -> list[bool]:
+    """For every SPLINE that :func:`read_all` reads, in the same order: whether it carries the
+    CLOSED flag."""
+    doc = _load(path)
+    return [bool(e.closed) for e in doc.modelspace() if e.dxftype() == "SPLINE" and e.control_point_count() > 0]
+
+
+def _is_closed(curve: BSpline) -> bool:
+    from .json_ import _is_closed as closed
+
+    return closed(curve)
 
 
 def _planar(p: np.ndarray) -> np.ndarray:

@@ -11,6 +11,9 @@ from .._shared import add_target_options, target_recipe
 
 __all__ = ["Batch", "recipe_from_args"]
 
+#: Sources whose split is told in the summary (the rest: DIR/splits.json).
+SPLIT_LINES = 20
+
 
 def recipe_from_args(args: argparse.Namespace) -> dict | None:
     """The target recipe (``{"kind": ..., options}``) the target options describe; None: automatic."""
@@ -45,13 +48,19 @@ class Batch(Command):
   fairspline batch sections.step --out faired --scheduler tcp://10.0.0.5:8786
   fairspline batch Regular.ufo Bold.ttf --out family --to ufo,ttf --tolerance 2   # font mode
 
-Each outline is split at its corners (--angle) into smooth runs; each run is interpolated
+Each outline is split at its corners into smooth runs: a font's or an SVG path's at its
+outline's corners, a point file's (and GeoJSON's, a DXF polyline's) at the corners its points
+show -- a turn of 45 degrees or more that is 4 times its neighbours' turns, or a point given
+twice -- not wherever two chords meet at an angle (--angle DEG: at every turn above DEG, for
+every polyline).  The summary says how each source was split, and warns when most of a
+source's runs are straight segments between corners.  Each run is interpolated
 (points) or taken as it is (curves), faired -- automatically within --tolerance (default 1e-3
 of the outline's size), or toward a target given by the target options, built per curve -- and
-written to DIR/curves/ (JSON, plus the --to formats).  Runs meeting at a corner keep their
+written to DIR/curves/SOURCE/rK.json (SOURCE: the file's path without suffix, folders kept,
+then /ENTITY when it holds several outlines or curves; the --to formats beside it).  Runs meeting at a corner keep their
 end tangents (G1), so the corner's angle stays.  A curve (STEP, IGES, 3dm, DXF SPLINE, JSON)
 is split at its breaks (knots of multiplicity degree - 1 or more) and each run faired with ends
-that keep its joins (G2, G1, a corner's angle).  Each outline is reassembled in DIR/outlines/
+that keep its joins (G2, G1, a corner's angle).  Each outline is reassembled in DIR/outlines/SOURCE
 (SVG, DXF with --to dxf, STEP with --to step; a split curve also as one JSON curve).
 DIR/report.parquet and DIR/report.csv hold one row per curve; DIR/index.html is a gallery
 with before/after curvature combs, sortable by deviation and improvement.  A second run over
@@ -82,7 +91,9 @@ columns); fonts are faired anew on every run (no resume)."""
                            help="worker processes of the local cluster (default: one per core; 0: serial, without Dask)")
         p.add_argument("--chunk-size", type=int_option(1), default=None, metavar="K", help="curves per Dask task (default: about 4 tasks per worker, at most 64)")
         p.add_argument("--chars", default=None, metavar="TEXT", help="fonts: only the glyphs of these characters")
-        p.add_argument("--angle", type=positive, default=10.0, metavar="DEG", help="corner angle: a polyline turning by more is split there (default 10)")
+        p.add_argument("--angle", type=positive, default=None, metavar="DEG",
+                       help="corner angle: every polyline is split where it turns by more (default: a font's or SVG path's "
+                            "corners, and the corners the data shows in point files)")
         p.add_argument("--ends", default="G0", metavar="G0|G1|G2|fixed-control-points", help="ends of whole open curves (runs between corners use G1)")
         p.add_argument("--parametrization", choices=("uniform", "chord", "centripetal"), default="centripetal", help="of the interpolation of points (default centripetal)")
         p.add_argument("--max-iterations", type=int_option(0), default=None, metavar="N", help="iteration limit with a target (default 100)")
@@ -115,6 +126,12 @@ columns); fonts are faired anew on every run (no resume)."""
             rate = f", {res.rate:.3g} curves/s" if res.done else ""
             print(f"batch: {len(res.rows)} curves ({statuses}); {res.done} done in {res.elapsed:.1f} s on {res.workers} worker(s)"
                   f"{rate}, {res.resumed} resumed; report in {res.out / 'index.html'}", file=sys.stderr)  # fmt: skip
+            for sp in res.splits[:SPLIT_LINES]:
+                print(f"batch: {sp['source']}: {sp['text']}", file=sys.stderr)
+            if len(res.splits) > SPLIT_LINES:
+                print(f"batch: ... and {len(res.splits) - SPLIT_LINES} more sources (see splits.json)", file=sys.stderr)
+            for sp in res.split_warnings:
+                print(f"batch: WARNING: {sp['source']}: {sp['warning']}", file=sys.stderr)
             for e in res.source_errors:
                 print(f"batch: source not read: {e['source']}: {e['error']}", file=sys.stderr)
             for r in res.failed[:20]:
