@@ -10,14 +10,16 @@ import numpy as np
 
 def house_outlines(n: int, seed: int = 0) -> dict:
     """A GeoJSON FeatureCollection of ``n`` closed outlines, 4 runs each between their 4 corners
-    (three straight sides and a bowed one of 5 noisy points), so 4n curves, n of them faired."""
+    (three straight sides sampled by a point or two between the corners, and a bowed one of 5
+    noisy points), so 4n curves, n of them faired and 3n straight."""
     rng = np.random.default_rng(seed)
     features = []
     for i in range(n):
         w, h = 1.0 + 0.5 * rng.random(), 0.6 + 0.4 * rng.random()
         s = np.linspace(0, 1, 5)[1:-1]
         top = np.c_[(1 - s) * w, h + 0.04 * np.sin(np.pi * s) + rng.normal(0, 2e-3, 3)]
-        ring = np.r_[[[0, 0]], [[w, 0]], [[w, h]], top, [[0, h]], [[0, 0]]] + [3 * i, 0]
+        bottom = [[0, 0], [w / 3, 0], [2 * w / 3, 0]]
+        ring = np.r_[bottom, [[w, 0]], [[w, h / 2]], [[w, h]], top, [[0, h]], [[0, h / 2]], [[0, 0]]] + [3 * i, 0]
         features.append({"type": "Feature", "properties": {"name": f"house{i:04d}"},
                          "geometry": {"type": "Polygon", "coordinates": [ring.tolist()]}})  # fmt: skip
     return {"type": "FeatureCollection", "features": features}

@@ -88,7 +88,7 @@ def test_the_font_gallery_and_outlines(font_run):
     assert len(outlines) == len({r["outline"] for r in res.rows})
     html = (out / "index.html").read_text()
     assert html.count("<tr>") == len(res.rows) + 1 and "thumbs/cmr10/A/c0/r1.svg" in html
-    thumb = (out / "thumbs" / "cmr10" / "O" / "c0.svg").read_text()
+    thumb = (out / "thumbs" / "cmr10" / "O" / "c0" / "r0.svg").read_text()
     assert thumb.count("<polyline") == 4  # two curves and two comb outlines
     rows = fb.read_report(out)
     assert [r["key"] for r in rows] == [r["key"] for r in res.rows]

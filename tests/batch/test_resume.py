@@ -39,7 +39,7 @@ def test_changed_options_or_input_redo_the_curve(tmp_path):
     again = fb.run([str(src)], out, options=cheap_options(tolerance=0.03), workers=0, progress="never")
     assert again.done == 12  # another tolerance: every curve again
     doc = json.loads(src.read_text())
-    doc["features"][0]["geometry"]["coordinates"][0][1][0] += 0.01  # move a corner of the first outline
+    doc["features"][0]["geometry"]["coordinates"][0][3][0] += 0.01  # move a corner (w, 0) of the first outline
     src.write_text(json.dumps(doc))
     moved = fb.run([str(src)], out, options=cheap_options(tolerance=0.03), workers=0, progress="never")
     assert sorted({r["outline"] for r in moved.rows if not r["resumed"]}) == ["h/house0000/l0"]

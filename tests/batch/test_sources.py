@@ -50,10 +50,10 @@ def test_bad_sources_are_reported_per_item_and_the_rest_completes(tmp_path, caps
     assert set(errors) == {"broken.csv", "empty.ttf", "nothing-*.csv"}
     assert "no glyph outline" in errors["empty.ttf"] and "matches no readable file" in errors["nothing-*.csv"]
     rows = {r["key"]: r for r in res.rows}
-    assert set(rows) == {"good", "space"}
-    assert rows["good"]["status"] != "failed" and (tmp_path / "out" / "curves" / "good.json").is_file()
-    assert rows["space"]["status"] != "failed"
-    assert fs.io.read_curve(tmp_path / "out" / "curves" / "space.json").dimension == 3
+    assert set(rows) == {"good/r0", "space/r0"}
+    assert rows["good/r0"]["status"] != "failed" and (tmp_path / "out" / "curves" / "good" / "r0.json").is_file()
+    assert rows["space/r0"]["status"] != "failed"
+    assert fs.io.read_curve(tmp_path / "out" / "curves" / "space" / "r0.json").dimension == 3
     html = (tmp_path / "out" / "index.html").read_text()
     assert "empty.ttf" in html and "source-errors" in html
     # the command line says the same and exits 1
@@ -61,8 +61,8 @@ def test_bad_sources_are_reported_per_item_and_the_rest_completes(tmp_path, caps
                  "--samples", "21", "--max-iterations", "1", "--to", "svg,dxf"])  # fmt: skip
     err = capsys.readouterr().err
     assert code == 1
-    assert "2 curves (1 failed, 1 max_iterations)" in err and "source not read" in err and "failed: space" in err
-    assert (tmp_path / "cli" / "curves" / "good.svg").is_file() and (tmp_path / "cli" / "outlines" / "good.dxf").is_file()
+    assert "2 curves (1 failed, 1 max_iterations)" in err and "source not read" in err and "failed: space/r0" in err
+    assert (tmp_path / "cli" / "curves" / "good" / "r0.svg").is_file() and (tmp_path / "cli" / "outlines" / "good.dxf").is_file()
 
 
 def test_geojson_svg_and_dxf_sources(tmp_path):
@@ -114,7 +114,7 @@ def test_multi_curve_cad_files_and_directories(tmp_path):
     np.savetxt(sub / "pts.txt", arc(6))
     ents, errs = expand([str(tmp_path)])
     assert not errs
-    assert [e.name for e in ents] == ["one/curve0", "c", "pts", "three/curve0", "three/curve1", "three/curve2"]
+    assert [e.name for e in ents] == ["one", "sub/c", "sub/pts", "three/curve0", "three/curve1", "three/curve2"]
     ents, errs = expand([str(tmp_path / "sub" / "*.txt"), str(tmp_path / "sub" / "pts.txt")])
     assert [e.name for e in ents] == ["pts", "pts~2"] and not errs
 
@@ -176,9 +176,9 @@ def test_cad_curves_are_split_at_their_breaks_and_reassembled(tmp_path):
     write_curves([joined, plain], src)
     res = fb.run([str(src)], tmp_path / "out", options=cheap_options(formats=("step",), tolerance=0.05), workers=0)
     rows = {r["key"]: r for r in res.rows}
-    assert sorted(rows) == ["parts/curve0/r0", "parts/curve0/r1", "parts/curve0/r2", "parts/curve0/r3", "parts/curve1"]
+    assert sorted(rows) == ["parts/curve0/r0", "parts/curve0/r1", "parts/curve0/r2", "parts/curve0/r3", "parts/curve1/r0"]
     assert [rows[f"parts/curve0/r{i}"]["ends"] for i in range(4)] == ["G1", "G2", "G2", "G1"]
-    assert rows["parts/curve1"]["ends"] == "G0" and not res.failed
+    assert rows["parts/curve1/r0"]["ends"] == "G0" and not res.failed
     runs = read_curves(tmp_path / "out" / "outlines" / "parts" / "curve0.step")
     assert len(runs) == 4 and [r.domain for r in runs] == [(0.0, 2.0), (2.0, 4.0), (4.0, 6.0), (6.0, 8.0)]
     result = join_runs(runs)

@@ -226,8 +226,10 @@ def _row_html(r: dict, thumb_on: bool = True) -> str:
     def num(x: Any, f: str = ".4g") -> str:
         return "" if x is None else format(x, f)
 
-    thumb = ("" if r["status"] == "failed" or not thumb_on else
-             f'<img loading="lazy" src="thumbs/{html.escape(r["key"])}.svg" width="200" height="90" alt="">')
+    src = f'thumbs/{html.escape(r["key"])}.svg'
+    # a folded straight row links its thumbnail instead of showing it (a line and no comb)
+    thumb = ("" if r["status"] == "failed" else f'<a href="{src}">thumbnail</a>' if not thumb_on else
+             f'<img loading="lazy" src="{src}" width="200" height="90" alt="">')
     err = html.escape(r.get("error") or r.get("reason") or "")
     return (
         f'<tr><td title="{html.escape(r["source"])}">{html.escape(r["key"])}</td><td title="{err}">{r["status"]}</td>'
