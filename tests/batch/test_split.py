@@ -13,7 +13,6 @@ import numpy as np
 import pytest
 
 import fairspline as fs
-import fairspline.batch as fb
 from fairspline.batch.report import _gallery
 from fairspline.batch.runs import items_from_entities
 from fairspline.batch.sources import expand
@@ -155,8 +154,8 @@ def test_the_gallery_lists_curved_runs_first_and_folds_the_straight_ones():
 
 def test_dxf_writes_a_closed_curve_with_the_closed_flag(tmp_path):
     ezdxf = pytest.importorskip("ezdxf")
-    from fairspline.io import dxf, read_curve, write_curve
     from fairspline.batch.sources import read_source
+    from fairspline.io import dxf, read_curve, write_curve
 
     t = np.linspace(0, 2 * np.pi, 12, endpoint=False)
     closed = fs.interpolate(np.c_[40 * np.cos(t), 25 * np.sin(t)], closed=True).curve
