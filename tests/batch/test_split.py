@@ -101,6 +101,14 @@ def test_the_data_rule_against_the_geometry():
     assert data_corner_indices(arc2).tolist() == [] and data_corner_indices(marked).tolist() == [7]
 
 
+def test_a_point_given_twice_splits_a_point_file_there(tmp_path):
+    t = np.linspace(0, 1.5, 15)
+    arc = np.c_[10 * np.cos(t), 10 * np.sin(t)]
+    items = _runs(_csv(tmp_path / "arc.csv", np.insert(arc, 7, arc[7], axis=0)))
+    assert [len(it.points) for it in items] == [8, 8] and np.array_equal(items[0].points[-1], arc[7])
+    assert len(_runs(_csv(tmp_path / "plain.csv", arc))) == 1
+
+
 def test_most_runs_straight_is_warned(tmp_path, capsys):
     from fairspline.batch.runs import split_summary
 

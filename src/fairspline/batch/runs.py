@@ -111,8 +111,9 @@ def items_from_entities(entities: list[Entity], *, angle: float | None = None, c
                 items.append(Item(f"{e.name}/r{r}", e.source, e.outline, r, len(cruns), None, json_.curve_to_dict(cr.curve),
                                   False, cr.fairing_ends(free=ends), e.name, "breaks", len(cruns) - 1))  # fmt: skip
             continue
-        pts = _dedupe_closed(np.asarray(e.points, dtype=float))
-        if len(pts) < 2:
+        # (the points as read: a point given twice marks a corner; split_at_corners drops the repeat)
+        pts = np.asarray(e.points, dtype=float)
+        if len(_dedupe_closed(pts)) < 2:
             continue
         corners, rule = corners_of(e, pts, angle)
         runs = split_at_corners(pts, closed=e.closed, corners=corners)
