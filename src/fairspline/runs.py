@@ -189,11 +189,11 @@ def data_corner_indices(points: Any, *, closed: bool = False, ratio: float = COR
     theta = turning_angles(p, closed=closed)
     valid = np.ones(m, dtype=bool) if closed else np.r_[False, np.ones(m - 2, dtype=bool), False]
     base = np.zeros(m)
-    for i in np.flatnonzero(valid):
+    for i in map(int, np.flatnonzero(valid)):
+        js: list[int]
         if closed:
             w = min(window, (m - 1) // 2) or 1
-            js = [(i + d) % m for d in range(-w, w + 1) if d != 0]
-            js = list(dict.fromkeys(j for j in js if j != i))
+            js = list(dict.fromkeys(j for j in ((i + d) % m for d in range(-w, w + 1) if d != 0) if j != i))
         else:
             js = [j for j in range(i - window, i + window + 1) if j != i and 0 < j < m - 1]
         base[i] = float(np.median(theta[js])) if js else np.inf  # no neighbour: nothing to stand out of
@@ -214,7 +214,7 @@ def data_corner_indices(points: Any, *, closed: bool = False, ratio: float = COR
     wide = np.degrees(np.arccos(np.clip(np.where(np.isfinite(cos), cos, 1.0), -1.0, 1.0)))
     candidate &= wide >= WIDE_SHARE * theta
     corner = candidate.copy()
-    for i in np.flatnonzero(candidate):
+    for i in map(int, np.flatnonzero(candidate)):
         for j in ((i - 1) % m, (i + 1) % m) if closed else (i - 1, i + 1):
             if valid[j] and not candidate[j] and theta[i] < spread * theta[j]:
                 corner[i] = False
