@@ -59,9 +59,13 @@ def houses(n: int, seed: int = 0) -> dict:
 
 
 def options(auto: bool) -> fb.Options:
+    # angle=10: the footprints are polygons given by their vertices only, which the corners the
+    # data shows would not split (each would be one smooth closed run); the explicit turning-angle
+    # test keeps the workload of 4N runs, N of them faired
     if auto:
-        return fb.Options()
-    return fb.Options(tolerance=0.02, target={"kind": "smoothed", "window": 3, "samples": 21}, samples=21, max_iterations=1)
+        return fb.Options(angle=10.0)
+    return fb.Options(tolerance=0.02, target={"kind": "smoothed", "window": 3, "samples": 21}, samples=21, max_iterations=1,
+                      angle=10.0)
 
 
 #: Each figure is the best of this many runs (the machine may be shared: the best is the least disturbed).
