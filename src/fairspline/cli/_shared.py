@@ -337,17 +337,16 @@ def curve_points(args: argparse.Namespace, ps: Any, source: str, *, closed: bool
     """The point set a curve is made through: repeats dropped with ``--dedupe`` (the count on
     stderr), refused otherwise naming ``FILE:LINE``; too few points refused naming the file.
     Also where each point of the file went (``index[i]``, see
-    :func:`fairspline.io._files.dedupe_with_index`), for indices such as ``--gradient I``."""
+    :func:`fairspline.io.dedupe_with_index`), for indices such as ``--gradient I``."""
     import numpy as np
 
     from .. import io as fio
-    from ..io._files import dedupe_with_index, where
 
     name = "<stdin>" if source == "-" else source
     index = np.arange(len(ps.points))
     if getattr(args, "dedupe", False):
         m = len(ps.points)
-        ps, index = dedupe_with_index(ps, closed=closed)
+        ps, index = fio.dedupe_with_index(ps, closed=closed)
         dropped = m - len(ps.points)
         if dropped:
             info(args, f"{command}: dropped {dropped} duplicate consecutive point{'s' if dropped != 1 else ''}")
@@ -361,7 +360,7 @@ def curve_points(args: argparse.Namespace, ps: Any, source: str, *, closed: bool
             pair = f"points[{j}] == points[{i}]"
         rule = ("must not repeat the first point at the end when closed (the closing segment is implied)" if j == 0 and i > 1
                 else "must not repeat consecutively")
-        raise InvalidInputError(f"{where(ps, i, name)}: points {rule}; got {pair} == {ps.points[i].tolist()} "
+        raise InvalidInputError(f"{fio.point_location(ps, i, name)}: points {rule}; got {pair} == {ps.points[i].tolist()} "
                                 "(--dedupe drops repeated points)")
     need = 3 if closed else 2
     if len(ps.points) < need:

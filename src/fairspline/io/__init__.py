@@ -30,8 +30,10 @@ from ._files import (
     MAX_INPUT_BYTES,
     PointSet,
     check_size,
+    dedupe_with_index,
     drop_consecutive_duplicates,
     input_limits,
+    point_location,
     read_text,
     repeated_points,
 )
@@ -41,7 +43,9 @@ from ._isolate import limits as reader_limits
 
 __all__ = [
     "PointSet",
+    "dedupe_with_index",
     "drop_consecutive_duplicates",
+    "point_location",
     "repeated_points",
     "atomic_write",
     "atomic_write_with",

@@ -23,7 +23,7 @@ __all__ = [
     "repeated_points",
     "drop_consecutive_duplicates",
     "dedupe_with_index",
-    "where",
+    "point_location",
 ]
 
 #: Longest piece of a file quoted in an error message (characters).
@@ -227,7 +227,7 @@ def dedupe_with_index(pointset: PointSet, *, closed: bool | None = None) -> tupl
     return again, second[index]
 
 
-def where(pointset: PointSet, index: int, source: object) -> str:
+def point_location(pointset: PointSet, index: int, source: object) -> str:
     """Where point ``index`` came from: ``FILE:LINE`` when the format has lines, else ``FILE``."""
     lines = pointset.lines
     if lines is not None and 0 <= index < len(lines):
