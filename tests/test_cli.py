@@ -408,6 +408,40 @@ def test_serve_answers_http(tmp_path):
         proc.wait(timeout=10)
 
 
+def test_serve_open_without_a_browser_says_so_with_the_url():
+    """``serve --open`` where no browser can be opened (webbrowser.open returns False, as on a
+    headless machine): the real server runs, and stderr says so and gives the URL."""
+    import queue
+    import socket
+    import subprocess
+    import sys
+    import threading
+    import time
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    code = ("import webbrowser, sys; webbrowser.open = lambda *a, **k: False; "
+            "from fairspline.cli import main; sys.exit(main(sys.argv[1:]))")
+    proc = subprocess.Popen([sys.executable, "-c", code, "serve", "--open", "--port", str(port)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    lines: queue.Queue = queue.Queue()
+    threading.Thread(target=lambda: [lines.put(line) for line in proc.stderr], daemon=True).start()
+    try:
+        deadline = time.monotonic() + 30
+        said = ""
+        while "browser" not in said and time.monotonic() < deadline:
+            try:
+                said = lines.get(timeout=0.5)
+            except queue.Empty:
+                assert proc.poll() is None, proc.stderr
+        url = f"http://127.0.0.1:{port}/"
+        assert said.startswith("fairspline serve: warning: no web browser could be opened") and url in said, said
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
+
+
 def test_interpolate_estimated_gradients_and_magnitude(capsys, points_csv, tmp_path):
     out = tmp_path / "a.json"
     code, _, err = run(capsys, "interpolate", str(points_csv), "--auto-gradients", "--magnitude", "paper", "-o", str(out))

@@ -1,7 +1,9 @@
 """End conditions of :func:`fairspline.fair` as an exact parametrization Q = Q_0 + P z.
 
 End conditions (fixed end control points, or G0 / G1 / G2 at both ends) are linear
-constraints on the control points near each end, which the input curve satisfies.  Each end
+constraints on the control points near each end, which the input curve satisfies: G0 keeps
+R(a), G1 also R'(a) (so the tangent direction and the end speed), G2 also the normal part of
+R''(a) (so the end curvature).  Each end
 block of control points is parametrized by the null space of its constraint rows; interior
 control points move freely.  ``P`` is banded (the identity but for the end blocks) with
 orthonormal columns, so the constraints hold to rounding whatever z is.  Internal: the names
@@ -23,6 +25,17 @@ __all__ = ["Parametrization", "end_basis", "end_rows", "parametrization"]
 
 #: Orders of the end derivatives each geometric end condition constrains.
 _ORDERS = {"G0": 0, "G1": 1, "G2": 2}
+
+# G1 keeps the end derivative R'(a) itself, not only its direction.  With the direction alone
+# the end speed |R'(a)| is free, and a target that does not fit the kept end tangents is then
+# "met" by letting the speed collapse: the curve turns inside the first station interval,
+# where no station sees it.  (A curvature distribution over s/L fixes the shape up to a rigid
+# motion and the length L, 4 freedoms; G1 ends ask 6 conditions of it, so a full target is
+# usually out of reach with G1.)  On the spiral of README.md with a quadratic radius target
+# the speed fell from 4.78 to 0.008 and a hook of radius 0.024 (kappa -41, an inflection)
+# appeared at s < 0.2 while every station was within 5 %; with R'(a) kept the result is
+# "constrained" at 4.3 %, no inflection, curvature extrema 5 -> 3.  Keeping the speed costs
+# one freedom per end; the tangent direction is kept either way.
 
 
 def _vector_rows(c: np.ndarray) -> list[np.ndarray]:
@@ -83,14 +96,12 @@ def end_rows(curve: BSpline, ends: str, at_start: bool) -> tuple[np.ndarray, np.
     block = local[keep[0] : keep[-1] + 1]
     coef = [v[keep[0] : keep[-1] + 1] for v in bas]
     rows = _vector_rows(coef[0])  # the end point R(a) (G0)
-    if orders >= 1:
+    if orders >= 1:  # G1: R'(a) kept, hence the tangent direction (see above)
+        rows += _vector_rows(coef[1])
+    if orders == 2:  # G2: also the normal part of R''(a), hence kappa(a)
         d1 = coef[1] @ np.asarray(curve.control_points)[block]
         nrm = np.array([-d1[1], d1[0]]) / np.hypot(*d1)
-        if orders == 1:  # tangent direction: normal . R'(a) = 0 (it is 0 now)
-            rows.append(_normal_row(coef[1], nrm))
-        else:  # G2: R'(a) and the normal part of R''(a), hence kappa(a), kept
-            rows += _vector_rows(coef[1])
-            rows.append(_normal_row(coef[2], nrm))
+        rows.append(_normal_row(coef[2], nrm))
     return block, np.array(rows)
 
 

@@ -188,9 +188,9 @@ def _basis_row(curve: BSpline, t: float, nu: int) -> np.ndarray:
 def _end_rows(curve: BSpline, ends: str) -> tuple[np.ndarray, np.ndarray]:
     """Linear constraints C v = c on the flattened control points (x0, y0, x1, y1, ..., or x, y, z) for ``ends``.
 
-    The same conditions :func:`fairspline.fair` keeps: ``"G0"`` end points; ``"G1"`` end
+    The conditions :func:`fairspline.fair` keeps: ``"G0"`` end points; ``"G1"`` end
     points and tangent directions (the normal part of R' is zero: one normal in 2D, two in
-    3D); ``"G2"`` end points, R' and the normal part of R''; ``"G3"`` (3D) also
+    3D; the planar target fairing keeps R' itself, :mod:`fairspline._fair_ends`); ``"G2"`` end points, R' and the normal part of R''; ``"G3"`` (3D) also
     (R' x R'') . R'3, which with the rest kept keeps the torsion; ``"fixed-control-points"``
     q_0 and q_{N-1}.  Dense rows (k <= 18 of them): planar and space curves alike, where
     :func:`fairspline._fair_ends.end_rows` builds the planar target fairing's end blocks.

@@ -225,8 +225,40 @@ class FairingResult:
 
     @property
     def message(self) -> str:
-        """The same as :attr:`reason` (the name of 0.1)."""
-        return self.reason
+        """:attr:`reason`, then ``"; warning: ..."`` when the result is worse than the input on
+        a measure :attr:`summary` reports (:attr:`warnings`)."""
+        return self.reason + ("; warning: " + "; ".join(self.warnings) if self.warnings else "")
+
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        """What the result made worse than the input, in words; empty when nothing.
+
+        One entry each for inflections added (on a space curve: zeros of kappa), curvature
+        extrema added, and, with a target, an rms or max relative radius error above the
+        input's, e.g. ``"1 inflection added (0 -> 1)"``.  :attr:`message`, :attr:`summary`
+        and the summary line of ``fairspline fair`` carry them; the result is returned all the
+        same (a target may ask for a shape the ends or knots cannot give, see ``reason``).
+        """
+        if "warnings" not in self._cache:
+            self._cache["warnings"] = tuple(_worse(self))
+        return self._cache["warnings"]
+
+    @property
+    def summary(self) -> str:
+        """One line: status and iterations, the rms and max relative radius error (from the
+        input's), curvature extrema and inflections before and after, then any :attr:`warnings`."""
+        space = self.curve.dimension == 3
+        zeros = "zeros of kappa" if space else "inflections"
+        if self.automatic:
+            line = f"{self.status} after {self.iterations} trials"
+        else:
+            line = (f"{self.status} after {self.iterations} iterations, rms relative radius "
+                    f"{'and torsion ' if space else ''}error "
+                    f"{_percent(self.rms_relative_error)} (from {_percent(self.initial.rms_relative_error)}), "
+                    f"max {_percent(self.max_relative_error)}")
+        line += (f", curvature extrema {self.extrema_before} -> {self.extrema_after}, "
+                 f"{zeros} {self.inflections_before} -> {self.inflections_after}")
+        return line + ("; warning: " + "; ".join(self.warnings) if self.warnings else "")
 
     @property
     def max_deviation(self) -> float:
@@ -302,6 +334,30 @@ class FairingResult:
             f"<FairingResult status={self.status!r}, iterations={self.iterations}, "
             f"rms_relative_error={self.rms_relative_error:.3g} (initial {self.initial.rms_relative_error:.3g})>"
         )
+
+
+def _percent(x: float) -> str:
+    """A relative error as a percentage: 0.001%, 486%, 4.6e+305% or inf%."""
+    if not math.isfinite(x):
+        return f"{x}%"
+    return f"{x:.3%}" if abs(x) < 1e4 else f"{100 * x:.3g}%"
+
+
+def _worse(res: FairingResult) -> list[str]:
+    """The entries of :attr:`FairingResult.warnings`."""
+    out = []
+    zeros = ("zero of kappa", "zeros of kappa") if res.curve.dimension == 3 else ("inflection", "inflections")
+    for before, after, (one, many) in ((res.inflections_before, res.inflections_after, zeros),
+                                       (res.extrema_before, res.extrema_after, ("curvature extremum", "curvature extrema"))):
+        if after > before:
+            out.append(f"{after - before} {one if after - before == 1 else many} added ({before} -> {after})")
+    error = "relative radius and torsion error" if res.curve.dimension == 3 else "relative radius error"
+    if not res.automatic:
+        for what, before, after in (("rms", res.initial.rms_relative_error, res.rms_relative_error),
+                                    ("max", res.initial.max_relative_error, res.max_relative_error)):
+            if after > before * (1 + 1e-9):
+                out.append(f"{what} {error} rose ({_percent(before)} -> {_percent(after)})")
+    return out
 
 
 # ---------------------------------------------------------------------- options and checks
@@ -788,8 +844,10 @@ def fair(
         :func:`default_samples` (max(101, 8 n_segments + 1)).
     ends : {"G0", "G1", "G2", "G3", "fixed-control-points"}, default "G0"
         ``"G0"`` (the default): the end points R(a), R(b) stay.  ``"G1"``: end points and
-        tangent directions stay (the tangent may not flip).  ``"G2"``: end points, end
-        derivatives R' and the normal part of R'' stay, hence also the end curvature.
+        end derivatives R'(a), R'(b) stay, hence the tangent directions (on a planar curve the
+        end speed is kept too: free, it lets the curve turn between the end and the first
+        station, unseen by the stations; see :mod:`fairspline._fair_ends`).  ``"G2"``: end
+        points, end derivatives R' and the normal part of R'' stay, hence also the end curvature.
         ``"fixed-control-points"`` (the paper's choice): q_0 and q_{N-1} stay and q_1 ...
         q_{N-2} move; with floating knots that lets the curve's ends and perimeter drift (an
         arch of the demo moved 277 units while meeting its target).  All are linear

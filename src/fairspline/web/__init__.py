@@ -10,7 +10,39 @@ from __future__ import annotations
 
 from ..errors import MissingDependencyError
 
-__all__ = ["serve", "create_app"]
+__all__ = ["serve", "create_app", "open_in_browser"]
+
+
+def open_in_browser(url: str) -> bool:
+    """Open ``url`` in the default web browser; when none can be opened (a headless machine, no
+    browser installed, ``BROWSER`` naming nothing that runs), say so on stderr with the URL to
+    open by hand.  Returns whether a browser was opened."""
+    import sys
+    import webbrowser
+
+    try:
+        opened = bool(webbrowser.open(url))
+    except webbrowser.Error:
+        opened = False
+    if not opened:
+        print(f"fairspline serve: warning: no web browser could be opened on this machine (--open); "
+              f"open {url} by hand", file=sys.stderr, flush=True)
+    return opened
+
+
+def _open_when_listening(host: str, port: int, url: str, wait: float = 10.0) -> None:
+    """:func:`open_in_browser` once ``host:port`` accepts connections (at most ``wait`` seconds on)."""
+    import socket
+    import time
+
+    deadline = time.monotonic() + wait
+    while time.monotonic() < deadline:
+        try:
+            with socket.create_connection((host, port), timeout=0.5):
+                break
+        except OSError:
+            time.sleep(0.05)
+    open_in_browser(url)
 
 
 def create_app(*, max_fair_jobs: int | None = None, allowed_hosts: tuple[str, ...] = ()):  # noqa: ANN201 - FastAPI is optional
@@ -35,7 +67,9 @@ def serve(host: str = "127.0.0.1", port: int = 8765, open_browser: bool = False,
         Loopback by default; the API has no authentication, so bind elsewhere knowingly.
     port : int, default 8765
     open_browser : bool, default False
-        Open the page in the default web browser once the server is listening.
+        Open the page in the default web browser once the server is listening; where no
+        browser can be opened, a warning on stderr says so and repeats the URL
+        (:func:`open_in_browser`).
     allow_hosts : tuple of str, optional
         ``Host`` names served besides ``host`` itself, localhost, 127.0.0.1 and [::1]
         (DNS-rebinding guard; see :data:`fairspline.web.app.DEFAULT_ALLOWED_HOSTS`).
@@ -58,7 +92,6 @@ def serve(host: str = "127.0.0.1", port: int = 8765, open_browser: bool = False,
     print(f"fairspline editor: {url}  (Ctrl+C stops it)", flush=True)
     if open_browser:
         import threading
-        import webbrowser
 
-        threading.Timer(1.0, webbrowser.open, args=(url,)).start()
+        threading.Thread(target=_open_when_listening, args=(url_host.strip("[]"), port, url), daemon=True).start()
     uvicorn.run(app, host=host, port=port, log_level="warning")

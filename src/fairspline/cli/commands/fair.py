@@ -45,7 +45,9 @@ def _percent(x: float) -> str:
 
 def fair_summary(res: Any) -> str:
     """The stderr lines of ``fair``: what stopped it and the errors; then how far the curve moved
-    and what changed in its fairness (perimeter, curvature extrema, inflections)."""
+    and what changed in its fairness (perimeter, curvature extrema, inflections); then, when the
+    result is worse than the input on one of these, a ``fair: warning:`` line saying which
+    (:attr:`fairspline.FairingResult.warnings`)."""
     if res.automatic:
         line = f"fair: {res.status} ({res.reason})"
     else:
@@ -60,6 +62,9 @@ def fair_summary(res: Any) -> str:
         if rms > before * (1 + 1e-9):
             line += "; worse than the input: the curve cannot follow this target" + (
                 "" if space else " (is its radius signed like the curve's? across an inflection use --space curvature)")
+    # what the result made worse (inflections or extrema added, an error that rose): said, exit 0
+    said = "; ".join(res.warnings).replace(" of kappa", " of κ")
+    warning = f"\nfair: warning: {said}" if said else ""
     moved = f"fair: moved at most {float(res.max_deviation):.4g}"
     if res.tolerance is not None:
         moved += f" (tolerance {float(res.tolerance):.4g})"
@@ -67,7 +72,7 @@ def fair_summary(res: Any) -> str:
               f"{res.extrema_before} -> {res.extrema_after}, "
               # a space curve's curvature is unsigned: its "inflections" are the zeros of kappa
               f"{'zeros of κ' if res.curve.dimension == 3 else 'inflections'} {res.inflections_before} -> {res.inflections_after}")
-    return line + "\n" + moved
+    return line + "\n" + moved + warning
 
 
 def _target(args: argparse.Namespace, curve: Any) -> Any:
@@ -105,7 +110,8 @@ curvature follows it (paper Eqs. 17-20, damped least squares); --tolerance then 
 the curve may move.  D is the measured distance between the curves (and from the --points),
 in curve units.  The summary gives the status (converged only when the target is met), the
 radius error, how far the curve moved, and the perimeter, curvature extrema and inflections
-before and after.  Space curves (x,y,z) also take one torsion option (--torsion-constant T,
+before and after; a 'fair: warning:' line says what the result made worse (inflections or
+curvature extrema added, a radius error above the input's).  The exit status is 0 all the same.  Space curves (x,y,z) also take one torsion option (--torsion-constant T,
 --torsion-polynomial DEG, --torsion-smooth WINDOW, --planar, --helix RADIUS,PITCH), alone (the
 curvature is then free) or beside a curvature option; --ends G3 keeps the end torsion too.  A progress bar is shown on stderr for runs longer than a second when stderr
 is a terminal (--progress always|never to choose)."""
@@ -117,7 +123,8 @@ is a terminal (--progress always|never to choose)."""
         add_target_options(p, required=False)
         add_torsion_options(p)
         p.add_argument("--ends", default=None, metavar="G0|G1|G2|G3|fixed-control-points",
-                       help="what stays at the ends: G0 (the end points, default), G1 (and tangents), G2 (and curvature; "
+                       help="what stays at the ends: G0 (the end points, default), G1 (and the end derivatives R': tangents), "
+                            "G2 (and curvature; "
                             "in 3D the curvature vector), G3 (and torsion, 3D), fixed-control-points (the paper's q0 and "
                             "q_N-1; the curve's ends may drift)")
         p.add_argument("--tolerance", type=positive, default=None, metavar="D",

@@ -125,13 +125,17 @@ meant for t = index come out too long or short: give directions."""
                        help="knot spacing: uniform (the paper, default), chord length or centripetal")
         p.add_argument("--closed", action="store_true", help="periodic curve through a closed point sequence")
         p.add_argument("--gradient", action="append", metavar="I:DX,DY",
-                       help="gradient direction at point I (length by --magnitude), or I alone to estimate it there "
-                            "(repeat; negative I counts from the end: --gradient=-1:DX,DY)")
+                       help="a gradient DIRECTION at point I, not dR/dt: only its direction is used, its length comes "
+                            "from --magnitude (default natural); I alone estimates the gradient there (repeatable; "
+                            "negative I counts from the end: --gradient=-1:DX,DY).  For an exact dR/dt use --gradient-vector")
         p.add_argument("--gradient-vector", action="append", metavar="I:DX,DY",
-                       help="exact gradient dR/dt at point I (repeat; --gradient-vector=-1:DX,DY from the end)")
+                       help="an exact gradient dR/dt at point I (paper Eq. 15), used as given whatever --magnitude says "
+                            "(repeatable; --gradient-vector=-1:DX,DY from the end)")
         p.add_argument("--auto-gradients", action="store_true", help="estimate four gradients at points 0, 1, m-2, m-1 (Fig. 4)")
         p.add_argument("--magnitude", default=None, metavar="RULE|NUMBER",
-                       help="rescale the gradients: a rule such as 'paper' (1/3 of the distance between the neighbours) or a number")
+                       help="the length of the gradients given as directions (--gradient; with this option the file's "
+                            "dx,dy columns too): a rule, paper (1/3 of the distance between the neighbours), bessel or "
+                            "natural (the natural-end curve's speed), or a number; --gradient-vector stays exact")
         add_output_options(p)
 
     @staticmethod
