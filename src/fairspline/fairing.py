@@ -540,7 +540,7 @@ def _honest(verdict: tuple[str, str], rms: float, opts: _Options) -> tuple[str, 
     met = math.isfinite(rms) and rms <= opts.target_rtol
     if status == "converged" and not met:
         what = "infinite or undefined" if not math.isfinite(rms) else f"{rms:.3g} (above target_rtol = {opts.target_rtol:g})"
-        ends = {"G2": "; G2 ends keep the end curvature", "G1": "; G1 ends keep the end tangents",
+        ends = {"G2": "; G2 ends keep the end curvature", "G1": "; G1 ends keep the end derivatives (tangents)",
                 "fixed-control-points": "; the paper's fixed end control points"}.get(opts.ends, "")
         return "constrained", (f"the target is out of reach with these knots and ends{ends}: the iteration "
                                f"settled ({reason}) at an rms relative radius error of {what}")
