@@ -227,8 +227,9 @@ def test_fair_progress_bar_only_when_asked_or_on_a_terminal(capsys, tmp_path):
     c = tmp_path / "c.json"
     run(capsys, "interpolate", str(p), "-o", str(c))
     code, _, err = run(capsys, "fair", str(c), "--arc", "20", "--max-iterations", "5", "-o", str(tmp_path / "f.json"))
-    # stderr is not a terminal: the summary only (the run's line, then what moved and changed)
-    assert code == 0 and "fair [" not in err and err.count("\n") == 2 and "moved at most" in err
+    # stderr is not a terminal: the summary only (the run's line, what moved and changed, and a
+    # warning line if the result added curvature extrema)
+    assert code == 0 and "fair [" not in err and err.count("\n") == 2 + ("\nfair: warning: " in err) and "moved at most" in err
     code, _, err = run(capsys, "fair", str(c), "--arc", "20", "--max-iterations", "5", "--progress", "always", "-o", "-", "-q")
     assert code == 0 and "fair [" in err and "iteration 1/5" in err and "rms" in err
 
@@ -707,7 +708,8 @@ def test_fair_summary_says_before_and_after_and_flags_a_worse_result():
     ang = np.linspace(0.3, 2.0, 8)
     curve = fs.interpolate(np.c_[20 * np.cos(ang), 20 * np.sin(ang)]).curve
     good = fs.fair(curve, targets.arc(20.0))
-    first, second = fair_summary(good).splitlines()
+    first, second, *warning = fair_summary(good).splitlines()
+    assert warning == ([f"fair: warning: {'; '.join(good.warnings)}"] if good.warnings else [])
     assert first.startswith(f"fair: converged after {good.iterations} iterations, radius error rms ")
     assert f"(from {good.initial.rms_relative_error:.3%})" in first and "worse" not in first
     assert second.startswith(f"fair: moved at most {good.max_deviation:.4g}, perimeter {good.perimeter_before:.6g} -> ")
