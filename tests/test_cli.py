@@ -418,6 +418,7 @@ def test_serve_open_without_a_browser_says_so_with_the_url():
     import sys
     import threading
     import time
+    import urllib.request
 
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
@@ -438,6 +439,8 @@ def test_serve_open_without_a_browser_says_so_with_the_url():
                 assert proc.poll() is None, proc.stderr
         url = f"http://127.0.0.1:{port}/"
         assert said.startswith("fairspline serve: warning: no web browser could be opened") and url in said, said
+        with urllib.request.urlopen(url, timeout=10) as r:  # the URL said is the editor's
+            assert r.status == 200
     finally:
         proc.terminate()
         proc.wait(timeout=10)

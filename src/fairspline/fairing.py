@@ -327,6 +327,7 @@ class FairingResult:
             "extrema_after": self.extrema_after,
             "inflections_before": self.inflections_before,
             "inflections_after": self.inflections_after,
+            "warnings": list(self.warnings),
         })
 
     def __repr__(self) -> str:

@@ -30,21 +30,6 @@ def open_in_browser(url: str) -> bool:
     return opened
 
 
-def _open_when_listening(host: str, port: int, url: str, wait: float = 10.0) -> None:
-    """:func:`open_in_browser` once ``host:port`` accepts connections (at most ``wait`` seconds on)."""
-    import socket
-    import time
-
-    deadline = time.monotonic() + wait
-    while time.monotonic() < deadline:
-        try:
-            with socket.create_connection((host, port), timeout=0.5):
-                break
-        except OSError:
-            time.sleep(0.05)
-    open_in_browser(url)
-
-
 def create_app(*, max_fair_jobs: int | None = None, allowed_hosts: tuple[str, ...] = ()):  # noqa: ANN201 - FastAPI is optional
     """The editor's FastAPI application (see :func:`fairspline.web.app.create_app`)."""
     try:
@@ -93,5 +78,5 @@ def serve(host: str = "127.0.0.1", port: int = 8765, open_browser: bool = False,
     if open_browser:
         import threading
 
-        threading.Thread(target=_open_when_listening, args=(url_host.strip("[]"), port, url), daemon=True).start()
+        threading.Timer(1.0, open_in_browser, args=(url,)).start()
     uvicorn.run(app, host=host, port=port, log_level="warning")
