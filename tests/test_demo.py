@@ -289,8 +289,10 @@ def test_max_deviation_is_the_librarys_two_sided_curve_distance(demo_dir):
     before = interpolate(ps.points, gradients=ps.gradient_dict).curve
     after = fair(before, T.smoothed(before, 9, 100, space="curvature"), ends="G1").curve
     assert ex["fillet7_faired"]["max_deviation"] == deviation(after, before)
+    # never more than the distance at equal parameters (up to the 400-point sampling of it); with
+    # G1 ends keeping R' this fair barely slides the curve along itself, so the two are close here
     t = np.linspace(*before.domain, 400)
-    assert deviation(after, before) < np.linalg.norm(after.evaluate(t) - before.evaluate(t), axis=1).max()
+    assert deviation(after, before) <= np.linalg.norm(after.evaluate(t) - before.evaluate(t), axis=1).max() * (1 + 1e-5)
     for x in "abc":
         f = ex[f"arch6_{x}"]["fairing"]
         assert 0 < f["max_deviation"] < f["paper_ends"]["max_deviation"], x
