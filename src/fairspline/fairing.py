@@ -354,10 +354,10 @@ def _worse(res: FairingResult) -> list[str]:
             out.append(f"{after - before} {one if after - before == 1 else many} added ({before} -> {after})")
     error = "relative radius and torsion error" if res.curve.dimension == 3 else "relative radius error"
     if not res.automatic:
-        for what, before, after in (("rms", res.initial.rms_relative_error, res.rms_relative_error),
-                                    ("max", res.initial.max_relative_error, res.max_relative_error)):
-            if after > before * (1 + 1e-9):
-                out.append(f"{what} {error} rose ({_percent(before)} -> {_percent(after)})")
+        for what, first, last in (("rms", res.initial.rms_relative_error, res.rms_relative_error),
+                                  ("max", res.initial.max_relative_error, res.max_relative_error)):
+            if last > first * (1 + 1e-9):
+                out.append(f"{what} {error} rose ({_percent(first)} -> {_percent(last)})")
     return out
 
 
