@@ -227,8 +227,9 @@ def test_fair_progress_bar_only_when_asked_or_on_a_terminal(capsys, tmp_path):
     c = tmp_path / "c.json"
     run(capsys, "interpolate", str(p), "-o", str(c))
     code, _, err = run(capsys, "fair", str(c), "--arc", "20", "--max-iterations", "5", "-o", str(tmp_path / "f.json"))
-    # stderr is not a terminal: the summary only (the run's line, then what moved and changed)
-    assert code == 0 and "fair [" not in err and err.count("\n") == 2 and "moved at most" in err
+    # stderr is not a terminal: the summary only (the run's line, what moved and changed, and a
+    # warning line if the result added curvature extrema)
+    assert code == 0 and "fair [" not in err and err.count("\n") == 2 + ("\nfair: warning: " in err) and "moved at most" in err
     code, _, err = run(capsys, "fair", str(c), "--arc", "20", "--max-iterations", "5", "--progress", "always", "-o", "-", "-q")
     assert code == 0 and "fair [" in err and "iteration 1/5" in err and "rms" in err
 
@@ -403,6 +404,43 @@ def test_serve_answers_http(tmp_path):
                     raise
                 time.sleep(0.2)
         assert status == 200 and "<html" in body.lower()
+    finally:
+        proc.terminate()
+        proc.wait(timeout=10)
+
+
+def test_serve_open_without_a_browser_says_so_with_the_url():
+    """``serve --open`` where no browser can be opened (webbrowser.open returns False, as on a
+    headless machine): the real server runs, and stderr says so and gives the URL."""
+    import queue
+    import socket
+    import subprocess
+    import sys
+    import threading
+    import time
+    import urllib.request
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    code = ("import webbrowser, sys; webbrowser.open = lambda *a, **k: False; "
+            "from fairspline.cli import main; sys.exit(main(sys.argv[1:]))")
+    proc = subprocess.Popen([sys.executable, "-c", code, "serve", "--open", "--port", str(port)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    lines: queue.Queue = queue.Queue()
+    threading.Thread(target=lambda: [lines.put(line) for line in proc.stderr], daemon=True).start()
+    try:
+        deadline = time.monotonic() + 30
+        said = ""
+        while "browser" not in said and time.monotonic() < deadline:
+            try:
+                said = lines.get(timeout=0.5)
+            except queue.Empty:
+                assert proc.poll() is None, proc.stderr
+        url = f"http://127.0.0.1:{port}/"
+        assert said.startswith("fairspline serve: warning: no web browser could be opened") and url in said, said
+        with urllib.request.urlopen(url, timeout=10) as r:  # the URL said is the editor's
+            assert r.status == 200
     finally:
         proc.terminate()
         proc.wait(timeout=10)
@@ -673,7 +711,8 @@ def test_fair_summary_says_before_and_after_and_flags_a_worse_result():
     ang = np.linspace(0.3, 2.0, 8)
     curve = fs.interpolate(np.c_[20 * np.cos(ang), 20 * np.sin(ang)]).curve
     good = fs.fair(curve, targets.arc(20.0))
-    first, second = fair_summary(good).splitlines()
+    first, second, *warning = fair_summary(good).splitlines()
+    assert warning == ([f"fair: warning: {'; '.join(good.warnings)}"] if good.warnings else [])
     assert first.startswith(f"fair: converged after {good.iterations} iterations, radius error rms ")
     assert f"(from {good.initial.rms_relative_error:.3%})" in first and "worse" not in first
     assert second.startswith(f"fair: moved at most {good.max_deviation:.4g}, perimeter {good.perimeter_before:.6g} -> ")
