@@ -50,6 +50,7 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import sys
 import time
+from typing import Any
 from pathlib import Path
 
 import numpy as np
@@ -195,9 +196,8 @@ def per_iteration(sizes: list[int], rounds: int, backend: str) -> None:
     print()
 
 
-def wall_4000(rounds: int) -> None:
-    curve = spiral_curve(4000)
-    target = targets.polynomial_fit(curve, 2)
+def timed_fairs(curve: fs.BSpline, target, rounds: int) -> tuple[list[float], list[float], Any]:
+    """Wall and CPU times of ``rounds`` default fairs of fresh copies of ``curve``, and the last result."""
     times, cpu, res = [], [], None
     for _ in range(rounds):
         c = fresh(curve)
@@ -206,6 +206,13 @@ def wall_4000(rounds: int) -> None:
         times.append(time.perf_counter() - t0)
         cpu.append(time.process_time() - c0)
     assert res is not None
+    return times, cpu, res
+
+
+def wall_4000(rounds: int) -> None:
+    curve = spiral_curve(4000)
+    target = targets.polynomial_fit(curve, 2)
+    times, cpu, res = timed_fairs(curve, target, rounds)
     print(f"4,000-segment fair (defaults) over {rounds} runs: wall min {min(times):.3f} s, "
           f"median {np.median(times):.3f} s, max {max(times):.3f} s; CPU min {min(cpu):.3f} s; "
           f"{res.iterations} iterations (the first the coarse-to-fine start, after {res.coarse_iterations} "
@@ -217,14 +224,7 @@ def noisy_spiral(n_segments: int, rounds: int) -> None:
     """A long noisy curve in target mode: ``fs.fair`` with defaults toward a linear curvature fit."""
     curve = noisy_spiral_curve(n_segments)
     target = targets.polynomial_fit(curve, 1, space="curvature")
-    times, cpu, res = [], [], None
-    for _ in range(rounds):
-        c = fresh(curve)
-        t0, c0 = time.perf_counter(), time.process_time()
-        res = fair(c, target)
-        times.append(time.perf_counter() - t0)
-        cpu.append(time.process_time() - c0)
-    assert res is not None
+    times, cpu, res = timed_fairs(curve, target, rounds)
     print(f"noisy {n_segments}-segment spiral (radius about 60, sigma 0.02, seed 7), linear curvature fit, "
           f"defaults, {rounds} runs: wall min {min(times):.3f} s, median {np.median(times):.3f} s; CPU min "
           f"{min(cpu):.3f} s; {res.iterations} iterations ({res.coarse_iterations} on coarser curves), {res.status}; "
