@@ -483,7 +483,7 @@ def fair_within(
         stops the search (status ``"cancelled"``, the fairest feasible trial so far is kept).
     max_rounds : int, optional
         The most rounds of the search (``fair``'s ``max_iterations`` on this path): round 1
-        brackets and bisects λ, each further round reweights the spans and bisects again, up
+        brackets and searches λ, each further round reweights the spans and searches again, up
         to ``1 + REWEIGHT_ROUNDS`` rounds in all, so any budget of 6 or more never stops it.
         A smaller budget ends the search early with status ``"max_iterations"`` (the fairest
         feasible trial so far is kept); 0 runs no trial and returns ``curve`` unchanged.
@@ -498,7 +498,7 @@ def fair_within(
 
 
 class _Search:
-    """Steps 2–4 of the method: the root search on the weight, span reweighting, the ranking."""
+    """Steps 2–5 of the method: the search on the weight, span reweighting, the ranking, twicing."""
 
     def __init__(self, curve: BSpline, tolerance: float, ends: str, points: np.ndarray | None,
                  callback: Callable[[int, float, float], Any] | None, max_rounds: int | None = None) -> None:
