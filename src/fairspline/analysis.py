@@ -42,7 +42,7 @@ from .bspline import BSpline
 from .errors import InvalidInputError
 from .geometry import ArcLength, default_radius_limit, profile
 
-__all__ = ["Analysis", "analyze", "log_curvature_graph", "log_torsion_graph", "log_aesthetic_line", "deviation", "point_distances", "is_closed", "DEFAULT_SAMPLES_PER_SPAN", "DEVIATION_MARGIN", "deviation_limit", "INFLECTION_RTOL", "INFLECTION_MIN_TURN", "inflections", "TORSION_DET_RTOL"]
+__all__ = ["Analysis", "analyze", "log_curvature_graph", "log_torsion_graph", "log_aesthetic_line", "deviation", "point_distances", "is_closed", "DEFAULT_SAMPLES_PER_SPAN", "DEVIATION_MARGIN", "deviation_limit", "INFLECTION_RTOL", "INFLECTION_MIN_TURN", "inflections", "inflection_count", "extrema_count", "TORSION_DET_RTOL"]
 
 #: A tolerance on :func:`deviation` is kept as (1 - DEVIATION_MARGIN) x the tolerance: the
 #: sampled measure (Newton-refined closest points of a few samples per knot span) can miss the
