@@ -51,6 +51,7 @@ __all__ = [
     "solve2x2",
     "solve_normal",
     "solveh",
+    "solveh_lower",
     "sym_condition",
     "to_band",
 ]
@@ -244,18 +245,30 @@ def solveh_columns(ab: np.ndarray, b: np.ndarray) -> np.ndarray:
     """
     from . import _backend
 
-    core = _backend.core
     bb = np.ascontiguousarray(b.reshape(b.shape[0], -1), dtype=float)
-    if core is None:
+    if _backend.core is None:
         return sla.solveh_banded(ab, bb, check_finite=False).reshape(b.shape)
     u, n = ab.shape[0] - 1, ab.shape[1]
     lower = np.zeros_like(ab)
     for k in range(u + 1):  # lower[k, j] = A[j + k, j] = upper[u - k, j + k]
         lower[k, : n - k] = ab[u - k, k:]
-    x, _, _, ok = core.cholesky_banded_solve(lower, bb, 0.0)
+    return solveh_lower(lower, bb).reshape(b.shape)
+
+
+def solveh_lower(ab: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Solve A X = B for the columns of B (n, k), A SPD in lower band storage (``ab[i, j] =
+    A[j + i, j]``): the compiled core when present, else LAPACK.  Raises
+    ``numpy.linalg.LinAlgError`` when A is not positive definite."""
+    from . import _backend
+
+    core = _backend.core
+    bb = np.ascontiguousarray(b, dtype=float)
+    if core is None:
+        return sla.solveh_banded(ab, bb, lower=True, check_finite=False)
+    x, _, _, ok = core.cholesky_banded_solve(np.ascontiguousarray(ab), bb, 0.0)
     if not ok:
         raise np.linalg.LinAlgError("a band matrix that is not positive definite")
-    return np.asarray(x).reshape(b.shape)
+    return np.asarray(x)
 
 
 def cho_solve(chol: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -60,10 +60,10 @@ from dataclasses import dataclass
 from typing import Any, Callable
 
 import numpy as np
-import scipy.linalg
 
+from . import _banded
 from ._numeric import basis_function_derivatives, find_spans, gauss_legendre, span_bounds
-from .analysis import _closest_parameters, _grid
+from .analysis import _closest_parameters, _grid, _sample_tree
 from .bspline import BSpline
 from .space import normal_pair
 
@@ -434,26 +434,12 @@ def _bordered_solve(band: np.ndarray, cross: np.ndarray, corner: np.ndarray, b: 
     """
     nb = corner.shape[0]
     if not nb:
-        return _lower_solve(band, b)
-    z = _lower_solve(band, np.hstack([b[nb:], cross.T]))
+        return _banded.solveh_lower(band, b)
+    z = _banded.solveh_lower(band, np.hstack([b[nb:], cross.T]))
     cols = b.shape[1]
     x, y = z[:, :cols], z[:, cols:]
     xb = np.linalg.solve(corner - cross @ y, b[:nb] - cross @ x)
     return np.vstack([xb, x - y @ xb])
-
-
-def _lower_solve(band: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """band X = B, band SPD in lower storage (compiled core when present, else LAPACK)."""
-    from . import _backend
-
-    core = _backend.core
-    bb = np.ascontiguousarray(b, dtype=float)
-    if core is None:
-        return scipy.linalg.solveh_banded(band, bb, lower=True, check_finite=False)
-    x, _, _, ok = core.cholesky_banded_solve(np.ascontiguousarray(band), bb, 0.0)
-    if not ok:
-        raise np.linalg.LinAlgError("a band matrix that is not positive definite")
-    return np.asarray(x)
 
 
 def fair_within(
@@ -527,10 +513,8 @@ class _Search:
         self.aim = self.limit * _AIM  # what the anchors' largest distance aims at
         self.slope: float | None = None  # d log(distance) / d log10 λ near the boundary
         if points is not None:  # the given points' closest parameters on the input
-            from scipy.spatial import cKDTree
-
-            grid = _grid(curve, 4 * ANCHORS_PER_SPAN)
-            _, near = cKDTree(curve._evaluate(grid)).query(points)
+            grid, tree = _sample_tree(curve, 4 * ANCHORS_PER_SPAN)
+            _, near = tree.query(points)
             self.pu = _closest_parameters(curve, points, grid[near], iterations=_CLOSEST_NEWTON)
 
     def measure(self, new: BSpline, samples: int) -> float:
