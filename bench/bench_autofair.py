@@ -72,7 +72,7 @@ def baseline_path(points, *, tolerance, closed=False):
 
 
 def default_path(points, *, tolerance, closed=False):
-    """Every library default: interpolate (uniform knots), a quadratic fit (space "auto"), fair."""
+    """Every library default: interpolate (chord-length knots), a quadratic fit (space "auto"), fair."""
     import warnings
 
     import fairspline as fs

@@ -53,10 +53,10 @@ def main() -> None:
             t_toep = best_of(lambda: toeplitz(rhs), repeat)
             ref = banded_solve(rhs)
             diff = float(np.abs(toeplitz(rhs) - ref).max() / np.abs(ref).max())
-        t_int_toep = best_of(lambda: fs.interpolate(P), repeat)
+        t_int_toep = best_of(lambda: fs.interpolate(P, parametrization="uniform"), repeat)
         _solve.natural_solve_toeplitz = banded_solve  # natural_uniform looks the name up per call
         try:
-            t_int_band = best_of(lambda: fs.interpolate(P), repeat)
+            t_int_band = best_of(lambda: fs.interpolate(P, parametrization="uniform"), repeat)
         finally:
             _solve.natural_solve_toeplitz = toeplitz
         print(

@@ -207,10 +207,10 @@ def small(rounds: int) -> None:
 
     c: dict = {}
     if rust:
-        c["fairspline rust"] = on("rust", loop(lambda: fs.interpolate(pts).curve(t200)))
-    c["fairspline numpy"] = on("numpy", loop(lambda: fs.interpolate(pts).curve(t200)))
+        c["fairspline rust"] = on("rust", loop(lambda: fs.interpolate(pts, parametrization="uniform").curve(t200)))
+    c["fairspline numpy"] = on("numpy", loop(lambda: fs.interpolate(pts, parametrization="uniform").curve(t200)))
     c["scipy"] = loop(lambda: make_interp_spline(x, pts, k=5, bc_type=natural)(t200))
-    err = np.abs(fs.interpolate(pts).curve(t200) - make_interp_spline(x, pts, k=5, bc_type=natural)(t200)).max()
+    err = np.abs(fs.interpolate(pts, parametrization="uniform").curve(t200) - make_interp_spline(x, pts, k=5, bc_type=natural)(t200)).max()
     assert err < 1e-9, err
     report(f"interpolate 12 points + 200 evaluations (µs per curve; max diff {err:.1e})", interleaved(c, rounds), 1e-6 * reps, "µs")
 
@@ -223,7 +223,7 @@ def small(rounds: int) -> None:
     c["scipy"] = loop(lambda: ScipyBSpline(knots, cp, 5)(t200))
     report("new curve (17 control points) + 200 evaluations (µs per curve)", interleaved(c, rounds), 1e-6 * reps, "µs")
 
-    curve = fs.interpolate(pts).curve
+    curve = fs.interpolate(pts, parametrization="uniform").curve
     c = {}
     if rust:
         c["fairspline rust"] = on("rust", loop(lambda: fs.profile(fs.BSpline(curve.knots, curve.control_points), 200)))

@@ -91,9 +91,9 @@ def bench_fit(sizes: list[int]) -> None:
         P = np.c_[t, np.sin(t)] + 1e-3 * np.random.default_rng(1).normal(size=(m, 2))
         D = np.c_[np.ones(m), np.cos(t)] * (t[1] - t[0])
         repeat = 5 if m <= 10**5 else 2
-        t_fit = best_of(lambda: fs.fit(P, D), repeat)
-        mem = peak_mib(lambda: fs.fit(P, D))
-        r = fs.fit(P, D)
+        t_fit = best_of(lambda: fs.fit(P, D, parametrization="uniform"), repeat)
+        mem = peak_mib(lambda: fs.fit(P, D, parametrization="uniform"))
+        r = fs.fit(P, D, parametrization="uniform")
         t0 = time.perf_counter()
         _ = (r.max_position_error, r.max_direction_error_deg)
         t_rep = time.perf_counter() - t0
@@ -157,13 +157,13 @@ def bench_magnitudes() -> None:
             for rule in rules:
                 if method.startswith("interpolate"):
                     g = {i: T[i] for i in (0, 1, m - 2, m - 1)}
-                    r = fs.interpolate(P, gradients=g, magnitude=rule)
+                    r = fs.interpolate(P, gradients=g, magnitude=rule, parametrization="uniform")
                 else:
-                    r = fs.fit(P, T, magnitude=rule)
+                    r = fs.fit(P, T, magnitude=rule, parametrization="uniform")
                 n = extrema(r.curve)
                 totals[rule] += n
                 row.append(n)
-            nat = extrema(fs.interpolate(P).curve)
+            nat = extrema(fs.interpolate(P, parametrization="uniform").curve)
             print(f"{name:<16}" + "".join(f"{n:>9d}" for n in row) + f"{nat:>9d}")
         print(f"{'total':<16}" + "".join(f"{totals[r]:>9d}" for r in rules))
 

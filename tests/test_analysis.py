@@ -120,7 +120,7 @@ def test_closed_curve_counts_the_extremum_at_the_seam():
     # an ellipse through 12 symmetric points, closed: by symmetry the curvature extrema sit at the
     # four vertices, one of them on the seam (s = 0 = L)
     th = np.linspace(0, 2 * np.pi, 12, endpoint=False)
-    curve = fs.interpolate(np.c_[2 * np.cos(th), np.sin(th)], closed=True).curve
+    curve = fs.interpolate(np.c_[2 * np.cos(th), np.sin(th)], closed=True, parametrization="uniform").curve
     assert fs.analysis.is_closed(curve)
     a = fs.analyze(curve)
     L = a.perimeter
@@ -128,7 +128,7 @@ def test_closed_curve_counts_the_extremum_at_the_seam():
     pos = np.sort(np.mod(a.curvature_extrema_s + 1e-9 * L, L) - 1e-9 * L)
     np.testing.assert_allclose(pos, [0, L / 4, L / 2, 3 * L / 4], atol=1e-7 * L)
     assert a.n_inflections == 0
-    assert not fs.analysis.is_closed(fs.interpolate(np.c_[2 * np.cos(th), np.sin(th)]).curve)
+    assert not fs.analysis.is_closed(fs.interpolate(np.c_[2 * np.cos(th), np.sin(th)], parametrization="uniform").curve)
 
 
 def test_deviation_finds_the_largest_distance_between_samples():
@@ -149,7 +149,7 @@ def test_deviation_finds_the_largest_distance_between_samples():
 def _interpolated(points, tangents):
     """Interpolation of densely sampled points with the exact gradients dR/dt at the ends (Eq. 15)."""
     n = len(points)
-    return fs.interpolate(points, gradients={i: tangents[i] for i in (0, 1, n - 2, n - 1)}).curve
+    return fs.interpolate(points, gradients={i: tangents[i] for i in (0, 1, n - 2, n - 1)}, parametrization="uniform").curve
 
 
 def log_spiral(b=0.2, turns=2.0, n=60):

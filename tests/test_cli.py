@@ -62,16 +62,23 @@ def test_interpolate_matches_scipy_natural_quintic(capsys, points_csv, tmp_path)
     doc = json.loads(out.read_text())
     assert doc["format"] == "fairspline.curve" and doc["meta"]["system"] == "determined"
     curve = json_.read_curve_json(out)
+    # chord-length knots by default: scipy with x = the cumulative chord length
+    x = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(POINTS, axis=0), axis=1))]
+    ref = make_interp_spline(x, POINTS, k=5, bc_type=([(2, 0), (4, 0)], [(2, 0), (4, 0)]))
+    t = np.linspace(0, x[-1], 57)
+    assert np.allclose(curve.evaluate(t), ref(t), atol=1e-9)
+    # the paper's uniform knots by name: scipy with x = the point index
+    code, _, err = run(capsys, "interpolate", str(points_csv), "--parametrization", "uniform", "-o", str(tmp_path / "u.json"))
     ref = make_interp_spline(np.arange(len(POINTS)), POINTS, k=5, bc_type=([(2, 0), (4, 0)], [(2, 0), (4, 0)]))
     t = np.linspace(0, len(POINTS) - 1, 57)
-    assert np.allclose(curve.evaluate(t), ref(t), atol=1e-9)
+    assert code == 0 and np.allclose(json_.read_curve_json(tmp_path / "u.json").evaluate(t), ref(t), atol=1e-9)
 
 
 def test_interpolate_with_gradient_vectors_from_options(capsys, points_csv, tmp_path):
     out = tmp_path / "g.json"
     grads = {0: (3, 2), 1: (4, 1), 5: (2, -4), 6: (1, -4)}
     opts = [f"--gradient-vector={i}:{dx},{dy}" for i, (dx, dy) in grads.items()]
-    code, _, err = run(capsys, "interpolate", str(points_csv), *opts, "-o", str(out))
+    code, _, err = run(capsys, "interpolate", str(points_csv), *opts, "--parametrization", "uniform", "-o", str(out))
     assert code == 0, err
     curve = json_.read_curve_json(out)
     for i, d in grads.items():  # Eq. (15): the gradient is dR/dt at the point, used exactly
@@ -86,7 +93,7 @@ def test_unit_gradients_are_directions_and_vectors_get_a_warning(capsys, tmp_pat
     points_csv.write_text("x,y\n" + "".join(f"{10 * x},{10 * y}\n" for x, y in POINTS))
     unit = {0: (1, 0), 1: (1, 0), 5: (0.6, -0.8), 6: (0.2, -0.98)}
     as_dirs = [f"--gradient={i}:{dx},{dy}" for i, (dx, dy) in unit.items()]
-    code, _, err = run(capsys, "interpolate", str(points_csv), *as_dirs, "-o", str(tmp_path / "d.json"))
+    code, _, err = run(capsys, "interpolate", str(points_csv), *as_dirs, "--parametrization", "uniform", "-o", str(tmp_path / "d.json"))
     assert code == 0 and "warning" not in err, err
     curve = json_.read_curve_json(tmp_path / "d.json")
     for i, d in unit.items():
@@ -94,7 +101,7 @@ def test_unit_gradients_are_directions_and_vectors_get_a_warning(capsys, tmp_pat
         assert np.isclose(d1[0] * d[1] - d1[1] * d[0], 0.0, atol=1e-9 * np.linalg.norm(d1)) and d1 @ d > 0  # the direction
         assert np.linalg.norm(d1) > 15  # its length from the rule, not 1
     as_vecs = [f"--gradient-vector={i}:{dx},{dy}" for i, (dx, dy) in unit.items()]
-    code, _, err = run(capsys, "interpolate", str(points_csv), *as_vecs, "-o", str(tmp_path / "v.json"))
+    code, _, err = run(capsys, "interpolate", str(points_csv), *as_vecs, "--parametrization", "uniform", "-o", str(tmp_path / "v.json"))
     assert code == 0
     lines = [line for line in err.splitlines() if "warning" in line]
     assert len(lines) == 1 and "times the local point spacing" in lines[0] and "--gradient I:DX,DY" in lines[0]
@@ -107,20 +114,23 @@ def test_interpolate_stdin_to_stdout(capsys, monkeypatch):
     code, out, _ = run(capsys, "interpolate", "-", "-q")
     assert code == 0
     curve = json_.curve_from_dict(json.loads(out))
-    assert np.allclose(curve.evaluate(np.arange(7.0)), POINTS, atol=1e-9)
+    chords = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(POINTS, axis=0), axis=1))]
+    assert np.allclose(curve.evaluate(chords), POINTS, atol=1e-9)
     monkeypatch.setattr("sys.stdin", io.StringIO("x,y\n0,0\n1,1\n2,0\n"))
     code, out, _ = run(capsys, "interpolate", "-", "--closed", "-q")
     assert code == 0 and json.loads(out)["closed"] is True
 
 
 def _arch_csv(tmp_path, m):
-    """Points and exact gradients of R(t) = (h t, 30 sin(pi h t / 200)), t = 0 .. m - 1."""
+    """Points and exact gradients of R(t) = (h t, 30 sin(pi h t / 200)), t = 0 .. m - 1: the file
+    names the uniform knots (t = point index) its gradients are dR/dt for."""
     h = 200 / (m - 1)
     t = np.arange(m)
     P = np.c_[h * t, 30 * np.sin(np.pi * h * t / 200)]
     d = np.c_[np.full(m, h), 30 * np.pi * h / 200 * np.cos(np.pi * h * t / 200)]
     p = tmp_path / f"arch{m}.csv"
-    p.write_text("x,y,dx,dy\n" + "".join(f"{a},{b},{c},{e}\n" for (a, b), (c, e) in zip(P, d)))
+    p.write_text("# fairspline.points parametrization=uniform\nx,y,dx,dy\n"
+                 + "".join(f"{a},{b},{c},{e}\n" for (a, b), (c, e) in zip(P, d)))
     return p, P, d
 
 
@@ -448,7 +458,8 @@ def test_serve_open_without_a_browser_says_so_with_the_url():
 
 def test_interpolate_estimated_gradients_and_magnitude(capsys, points_csv, tmp_path):
     out = tmp_path / "a.json"
-    code, _, err = run(capsys, "interpolate", str(points_csv), "--auto-gradients", "--magnitude", "paper", "-o", str(out))
+    code, _, err = run(capsys, "interpolate", str(points_csv), "--auto-gradients", "--magnitude", "paper", "--parametrization", "uniform",
+                       "-o", str(out))
     assert code == 0, err
     meta = json.loads(out.read_text())["meta"]
     assert meta["n_gradients"] == 4 and meta["system"] == "determined"
@@ -459,7 +470,7 @@ def test_interpolate_estimated_gradients_and_magnitude(capsys, points_csv, tmp_p
     # an explicit magnitude rescales given directions: |dR/dt| = 2.5 at the four points
     out2 = tmp_path / "b.json"
     opts = ["--gradient=0:1,1", "--gradient=1:1,0", "--gradient=-2:1,-1", "--gradient=-1:0,-1"]
-    assert run(capsys, "interpolate", str(points_csv), *opts, "--magnitude", "2.5", "-o", str(out2))[0] == 0
+    assert run(capsys, "interpolate", str(points_csv), *opts, "--magnitude", "2.5", "--parametrization", "uniform", "-o", str(out2))[0] == 0
     c2 = json_.read_curve_json(out2)
     for t, d in [(0.0, (1, 1)), (6.0, (0, -1))]:
         v = c2.evaluate(t, 1)
@@ -519,7 +530,7 @@ def test_usage_errors_read_name_must_rule_got_actual(capsys, curve_json, points_
         (("interpolate",), "fairspline interpolate: error: POINTS must be given"),
         (("interpolate", str(points_csv), "--bogus"), "got unrecognized '--bogus'"),
         (("interpolate", str(points_csv), "-o"), "-o/--output must be followed by a value; got none"),
-        (("interpolate", str(points_csv), "--parametrization", "foo"), "--parametrization must be one of uniform, chord, centripetal; got 'foo'"),
+        (("interpolate", str(points_csv), "--parametrization", "foo"), "--parametrization must be one of chord, uniform, centripetal; got 'foo'"),
         (("target", str(curve_json), "--polynomial", "two"), "--polynomial must be 1, 2 or 3"),
         (("target", str(curve_json), "--smooth", "4"), "window must be one of 3, 5, 7, 9 (Eq. (16) g1 ... g4); got 4"),
         (("target", str(curve_json), "--smooth", "5", "--iterations", "-1"), "--iterations must be an integer >= 0; got '-1'"),
@@ -547,7 +558,7 @@ def test_plot_dpi_out_of_range_is_bad_input_not_an_internal_error(capsys, curve_
 def test_negative_gradient_index_without_equals_sign(capsys, points_csv, tmp_path):
     out = tmp_path / "g.json"
     code, _, err = run(capsys, "interpolate", str(points_csv), "--gradient-vector", "-1:1,-4", "--gradient", "0:3,2",
-                       "-o", str(out))
+                       "--parametrization", "uniform", "-o", str(out))
     assert code == 0, err
     curve = json_.read_curve_json(out)
     assert np.allclose(curve.evaluate(6.0, 1), [1, -4], atol=1e-9)

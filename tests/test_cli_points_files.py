@@ -27,11 +27,12 @@ def _write(tmp_path, name, text):
 
 
 def _through(curve_file, points):
-    """The written curve passes through ``points`` (evaluated at every knot, which on the
-    paper's uniform knots t = 0..m-1 are the given points)."""
+    """The written curve passes through ``points`` at their chord-length parameters (the
+    command line's default knots: t_i = the cumulative chord length)."""
     doc = json.loads(curve_file.read_text())
     curve = BSpline(np.array(doc["knots"]), np.array(doc["control_points"]), doc["degree"])
-    got = curve.evaluate(np.arange(len(points), dtype=float))
+    chords = np.linalg.norm(np.diff(np.asarray(points, dtype=float), axis=0), axis=1)
+    got = curve.evaluate(np.r_[0.0, np.cumsum(chords)])
     np.testing.assert_allclose(got, points, atol=1e-9)
 
 
@@ -164,7 +165,7 @@ def test_output_suffix_must_match_what_is_written(tmp_path, capsys, command):
 
 def test_summary_exactness_is_relative_to_the_size():
     pts = POINTS * 1e30
-    res = generation.interpolate(pts)
+    res = generation.interpolate(pts, parametrization="uniform")
     line = fit_summary(res, "interpolate")
     # oracle: the curve evaluated by de Boor's algorithm at t = 0..m-1, over the box diagonal
     err = np.linalg.norm(res.curve.evaluate(np.arange(len(pts), dtype=float)) - pts, axis=1).max()

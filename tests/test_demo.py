@@ -160,7 +160,7 @@ def test_multi_panel_figures_share_one_scale_and_one_legend_outside_the_panels()
 
     ps = demo.load_points("arch6.json")
     g = [ps.gradient_dict[i] for i in range(len(ps.points))]
-    curves = [interpolate(ps.points).curve, fit(ps.points, g).curve]
+    curves = [interpolate(ps.points, parametrization="uniform").curve, fit(ps.points, g, parametrization="uniform").curve]
     scales = shared_scales(curves)
     fig = Figure(layout="constrained")
     axes = fig.subplots(1, 2)
@@ -243,7 +243,7 @@ def test_smoothed_radius_target_on_natural_ends_fairs_to_convergence():
     from fairspline import fair, interpolate, profile
     from fairspline import targets as T
 
-    spiral = interpolate(demo.load_points("logspiral.csv").points).curve  # natural ends: kappa = 0 there
+    spiral = interpolate(demo.load_points("logspiral.csv").points, parametrization="uniform").curve  # natural ends: kappa = 0 there
     prof = profile(spiral, T.DEFAULT_SAMPLES)
     live = np.flatnonzero(~prof.capped)
     assert prof.capped[0] and prof.capped[-1]
@@ -286,7 +286,7 @@ def test_max_deviation_is_the_librarys_two_sided_curve_distance(demo_dir):
 
     ex = json.loads((demo_dir[0] / "report.json").read_text())["examples"]
     ps = demo.load_points("fillet7.csv")
-    before = interpolate(ps.points, gradients=ps.gradient_dict).curve
+    before = interpolate(ps.points, gradients=ps.gradient_dict, parametrization="uniform").curve
     after = fair(before, T.smoothed(before, 9, 100, space="curvature"), ends="G1").curve
     assert ex["fillet7_faired"]["max_deviation"] == deviation(after, before)
     # never more than the distance at equal parameters (up to the 400-point sampling of it); with

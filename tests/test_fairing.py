@@ -96,7 +96,7 @@ def test_clothoid_points_linear_curvature_target():
 def test_fillet_like_natural_interpolation_quadratic_fit_target():
     # a rounded corner: an ellipse quadrant past its vertex, natural ends (kappa = 0 there)
     pts, _ = ellipse_points(th1=np.pi / 6)
-    curve = fs.interpolate(pts).curve
+    curve = fs.interpolate(pts, parametrization="uniform").curve
     target = targets.polynomial_fit(curve, 2)
     res = fair(curve, target)
     rms, _, _, _ = interior_error(res.curve, target)
@@ -109,9 +109,9 @@ def test_one_quadratic_target_for_three_generation_methods():
     # Paper §5, Figs. 10-14: the quadratic fit of the four-gradient curve (Fig. 11(b)) applied
     # to the natural-end, the four-gradient and the fitted curve.
     pts, grads = ellipse_points()
-    natural_curve = fs.interpolate(pts).curve
-    four = fs.interpolate(pts, gradients={0: grads[0], 1: grads[1], 7: grads[7], 8: grads[8]}).curve
-    fitted = fs.fit(pts, grads).curve
+    natural_curve = fs.interpolate(pts, parametrization="uniform").curve
+    four = fs.interpolate(pts, gradients={0: grads[0], 1: grads[1], 7: grads[7], 8: grads[8]}, parametrization="uniform").curve
+    fitted = fs.fit(pts, grads, parametrization="uniform").curve
     target = targets.polynomial_fit(four, 2)
     assert np.all(np.diff(target.radius(np.linspace(0, 1, 50))) < 0)  # monotone target
     for curve in (natural_curve, four, fitted):
@@ -233,7 +233,7 @@ def _end_geometry(curve):
 @pytest.mark.parametrize("ends", ["G0", "G1", "G2"])
 def test_geometric_end_conditions_hold(ends):
     pts, grads = ellipse_points()
-    curve = fs.interpolate(pts, gradients={0: grads[0], 1: grads[1], 7: grads[7], 8: grads[8]}).curve
+    curve = fs.interpolate(pts, gradients={0: grads[0], 1: grads[1], 7: grads[7], 8: grads[8]}, parametrization="uniform").curve
     target = targets.polynomial_fit(curve, 1)
     res = fair(curve, target, ends=ends)
     assert res.cost < res.initial.cost
@@ -259,7 +259,7 @@ def test_fixed_control_points_is_the_paper_default():
 @pytest.mark.parametrize("tol", [0.05, 0.3])
 def test_tolerance_bounds_the_measured_deviation(tol):
     pts, _ = ellipse_points(th1=np.pi / 6, m=7)
-    curve = fs.interpolate(pts).curve
+    curve = fs.interpolate(pts, parametrization="uniform").curve
     target = targets.polynomial_fit(curve, 2)
     free = fair(curve, target, samples=61, max_iterations=20)
     res = fair(curve, target, tolerance=tol, samples=61, max_iterations=20)
@@ -275,7 +275,7 @@ def test_tolerance_bounds_the_measured_deviation(tol):
 
 def test_tolerance_with_g1_ends():
     pts, grads = ellipse_points()
-    curve = fs.fit(pts, grads).curve
+    curve = fs.fit(pts, grads, parametrization="uniform").curve
     res = fair(curve, targets.polynomial_fit(curve, 1), ends="G1", tolerance=0.1)
     assert hausdorff(res.curve, curve) <= 0.1 * (1 + 1e-6)
     p0, t0, _ = _end_geometry(curve)
@@ -415,7 +415,7 @@ def test_random_point_sets_never_raise_the_cost(ys, space, ends):
 def test_station_placer_matches_exact_arc_length():
     from fairspline._fair_stations import StationPlacer
 
-    for curve in (log_spiral_curve(40), fs.interpolate(ellipse_points(th1=np.pi / 6)[0]).curve):
+    for curve in (log_spiral_curve(40), fs.interpolate(ellipse_points(th1=np.pi / 6)[0], parametrization="uniform").curve):
         placer = StationPlacer(np.asarray(curve.knots), curve.degree, curve.n_control_points)
         t = placer.stations(np.asarray(curve.control_points), 161)[0]
         table = fs.ArcLength(curve)  # adaptive, exact to 1e-12
@@ -498,7 +498,7 @@ def _bundled_points(name):
 
 def test_default_ends_keep_the_arch_in_place_where_the_papers_ends_let_it_drift():
     ps = _bundled_points("arch3.csv")
-    curve = fs.fit(ps.points, ps.gradients).curve
+    curve = fs.fit(ps.points, ps.gradients, parametrization="uniform").curve
     target = targets.polynomial_fit(curve, 2)
     kept = fair(curve, target)
     drift = fair(curve, target, ends="fixed-control-points")

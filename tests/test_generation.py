@@ -39,7 +39,7 @@ def _max_dev(curve, ref, a, b, n=3001):
 @pytest.mark.parametrize("dim", [2, 3])
 def test_natural_uniform_equals_scipy(m, dim):
     P = _walk(m, m, dim)
-    r = fs.interpolate(P)
+    r = fs.interpolate(P, parametrization="uniform")
     zero = np.zeros(dim)
     ref = make_interp_spline(np.arange(m), P, k=5, bc_type=([(2, zero), (4, zero)], [(2, zero), (4, zero)]))
     assert _max_dev(r.curve, ref, 0, m - 1) <= 1e-12 * r.curve.size()
@@ -114,7 +114,7 @@ def test_four_gradients_reproduce_known_spline(m, placement, max_condition):
     idx = np.array(placement, dtype=float)
     P = known(np.arange(m, dtype=float))
     D = known(idx, 1)
-    r = fs.interpolate(P, gradients=dict(zip(placement, D)))
+    r = fs.interpolate(P, gradients=dict(zip(placement, D)), parametrization="uniform")
     assert (r.system, r.exact, r.n_equations, r.n_unknowns) == ("determined", True, m + 4, m + 4)
     # geometry, not control points (SPEC §10): interior placements are ill-conditioned
     assert _max_dev(r.curve, known, 0, m - 1) <= 1e-10 * known.size()
@@ -127,40 +127,40 @@ def test_four_gradients_ill_conditioned_placement_reports_condition():
     # deviation stays within condition x rounding of the data.
     m, placement = 10, (0, 1, 3, 4)
     known = _known_spline(m, 3)
-    r = fs.interpolate(known(np.arange(m, dtype=float)), gradients=dict(zip(placement, known(np.array(placement, float), 1))))
+    r = fs.interpolate(known(np.arange(m, dtype=float)), gradients=dict(zip(placement, known(np.array(placement, float), 1))), parametrization="uniform")
     assert 1e8 <= r.condition <= 1e11
     assert _max_dev(r.curve, known, 0, m - 1) <= r.condition * 1e-16 * 100 * known.size()
 
 
 def test_gradient_forms_and_negative_indices():
     P = _walk(8, 5)
-    D = estimate_gradients(P)
-    a = fs.interpolate(P, gradients={0: D[0], 1: D[1], 6: D[6], 7: D[7]})
-    b = fs.interpolate(P, gradients={0: D[0], 1: D[1], -2: D[6], -1: D[7]})
-    c = fs.interpolate(P, gradients=[Gradient(0, D[0]), Gradient(1, D[1]), Gradient(6, D[6]), Gradient(7, D[7])])
-    d = fs.interpolate(P, gradients="auto")
-    e = fs.interpolate(P, gradients=[0, 1, 6, 7])
-    f = fs.interpolate(P, gradients={0: None, 1: None, 6: None, 7: None})
+    D = estimate_gradients(P, parametrization="uniform")
+    a = fs.interpolate(P, gradients={0: D[0], 1: D[1], 6: D[6], 7: D[7]}, parametrization="uniform")
+    b = fs.interpolate(P, gradients={0: D[0], 1: D[1], -2: D[6], -1: D[7]}, parametrization="uniform")
+    c = fs.interpolate(P, gradients=[Gradient(0, D[0]), Gradient(1, D[1]), Gradient(6, D[6]), Gradient(7, D[7])], parametrization="uniform")
+    d = fs.interpolate(P, gradients="auto", parametrization="uniform")
+    e = fs.interpolate(P, gradients=[0, 1, 6, 7], parametrization="uniform")
+    f = fs.interpolate(P, gradients={0: None, 1: None, 6: None, 7: None}, parametrization="uniform")
     for other in (b, c, d, e, f):
         assert other.curve.allclose(a.curve, 1e-12)
     # a vector is used exactly as given (no rescaling) ...
     np.testing.assert_allclose(a.curve.evaluate(0.0, 1), D[0], atol=1e-12)
     # ... unless a magnitude rule is asked for, which reads it as a direction
-    g = fs.interpolate(P, gradients={0: 5 * D[0], 1: D[1], 6: D[6], 7: D[7]}, magnitude="natural")
+    g = fs.interpolate(P, gradients={0: 5 * D[0], 1: D[1], 6: D[6], 7: D[7]}, magnitude="natural", parametrization="uniform")
     assert g.curve.allclose(a.curve, 1e-10)
-    h = fs.interpolate(P, gradients=[Gradient(0, direction=D[0], magnitude=2.0), 1, 6, 7])
+    h = fs.interpolate(P, gradients=[Gradient(0, direction=D[0], magnitude=2.0), 1, 6, 7], parametrization="uniform")
     assert np.linalg.norm(h.curve.evaluate(0.0, 1)) == pytest.approx(2.0, rel=1e-12)
 
 
 def test_magnitude_rules_closed_forms():
     P = np.array([[0, 0], [1, 0], [3, 0], [6, 0]], dtype=float)  # collinear: directions are +x
-    paper = estimate_gradients(P, magnitude="paper")
+    paper = estimate_gradients(P, magnitude="paper", parametrization="uniform")
     np.testing.assert_allclose(paper[:, 0], [1 / 3, 3 / 3, 5 / 3, 3 / 3])
-    bessel = estimate_gradients(P, magnitude="bessel")
+    bessel = estimate_gradients(P, magnitude="bessel", parametrization="uniform")
     np.testing.assert_allclose(bessel[:, 0], [0.5, 1.5, 2.5, 3.5])  # parabola through neighbours
-    fixed = estimate_gradients(P, magnitude=0.25)
+    fixed = estimate_gradients(P, magnitude=0.25, parametrization="uniform")
     np.testing.assert_allclose(fixed[:, 0], 0.25)
-    natural = estimate_gradients(P, magnitude="natural")
+    natural = estimate_gradients(P, magnitude="natural", parametrization="uniform")
     ref = make_interp_spline(np.arange(4), P, k=5, bc_type=NATURAL)
     np.testing.assert_allclose(natural[:, 0], np.abs(ref(np.arange(4.0), 1)[:, 0]), rtol=1e-12)
     assert np.all(paper[:, 1] == 0) and np.all(natural[:, 1] == 0)
@@ -168,8 +168,8 @@ def test_magnitude_rules_closed_forms():
 
 def test_fewer_gradients_exact_min_energy():
     P = _walk(7, 9)
-    D = estimate_gradients(P)
-    r = fs.interpolate(P, gradients={0: D[0], 6: D[6]})
+    D = estimate_gradients(P, parametrization="uniform")
+    r = fs.interpolate(P, gradients={0: D[0], 6: D[6]}, parametrization="uniform")
     assert (r.system, r.exact, r.n_equations, r.n_unknowns, r.rank) == ("underdetermined", True, 9, 11, 9)
     assert r.passes_through and r.max_direction_error_deg <= 1e-9
     np.testing.assert_allclose(r.curve.evaluate(np.array([0.0, 6.0]), 1), D[[0, 6]], atol=1e-10)
@@ -180,15 +180,15 @@ def test_fewer_gradients_exact_min_energy():
     G = fairness_gram(r.curve.knots, 5).toarray()
     energy = lambda c: np.trace(c.control_points.T @ G @ c.control_points)
     for extra in ({1: D[1] * 1.2, 5: D[5]}, {1: D[1], 5: D[5] * 0.8}):
-        other = fs.interpolate(P, gradients={0: D[0], 6: D[6], **extra})
+        other = fs.interpolate(P, gradients={0: D[0], 6: D[6], **extra}, parametrization="uniform")
         assert energy(other.curve) >= energy(r.curve)
 
 
 def test_more_gradients_least_squares_through_points():
     m = 8
     P = _walk(m, 11)
-    D = estimate_gradients(P) * 1.3
-    r = fs.interpolate(P, gradients=dict(enumerate(D)))
+    D = estimate_gradients(P, parametrization="uniform") * 1.3
+    r = fs.interpolate(P, gradients=dict(enumerate(D)), parametrization="uniform")
     assert (r.system, r.exact, r.passes_through) == ("overdetermined", False, True)
     assert r.max_position_error <= 1e-12 * r.curve.size()
     # oracle: minimize ||G q - D||^2 subject to A q = P, KKT written out densely
@@ -206,7 +206,7 @@ def test_closed_with_gradients():
     a = np.linspace(0, 2 * np.pi, 12, endpoint=False)
     P = np.c_[np.cos(a), np.sin(a)]
     D = np.c_[-np.sin(a), np.cos(a)] * (2 * np.pi / 12)
-    r = fs.interpolate(P, closed=True, gradients={0: D[0], 6: D[6]})
+    r = fs.interpolate(P, closed=True, gradients={0: D[0], 6: D[6]}, parametrization="uniform")
     assert r.system == "overdetermined" and r.passes_through
     assert r.max_direction_error_deg < 1.0
 
@@ -233,7 +233,7 @@ def _arc_data(m, noise=0.0, seed=0):
 @pytest.mark.parametrize("m", sorted(TABLE_1))
 def test_fit_table_1(m):
     P, D = _arc_data(m, noise=0.05, seed=m)
-    r = fs.fit(P, D)
+    r = fs.fit(P, D, parametrization="uniform")
     n_cp, system, exact, through = TABLE_1[m]
     assert r.curve.n_control_points == n_cp == r.n_unknowns
     assert (r.system, r.exact, r.passes_through, r.n_equations) == (system, exact, through, 2 * m)
@@ -269,7 +269,7 @@ def test_fit_overdetermined_equals_dense_lstsq(m):
     P, D = _arc_data(m, noise=0.2 / m, seed=1)
     rng = np.random.default_rng(m)
     w, gw = rng.uniform(0.5, 2, m), rng.uniform(0.5, 2, m)
-    r = fs.fit(P, D, weights=w, gradient_weights=gw)
+    r = fs.fit(P, D, weights=w, gradient_weights=gw, parametrization="uniform")
     q, Aw = _fit_oracle(P, D, w, gw)
     assert r.system == "overdetermined" and r.rank == m + 4
     np.testing.assert_allclose(r.curve.control_points, q, atol=1e-10 * r.curve.size())
@@ -280,29 +280,29 @@ def test_fit_overdetermined_equals_dense_lstsq(m):
 
 def test_fit_underdetermined_minimizes_energy_and_is_rigid():
     P, D = _arc_data(3, noise=0.1, seed=2)
-    r = fs.fit(P, D)
+    r = fs.fit(P, D, parametrization="uniform")
     a = 1.1
     Rm = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
-    r2 = fs.fit(P @ Rm.T + [5.0, -1.0], D @ Rm.T)
+    r2 = fs.fit(P @ Rm.T + [5.0, -1.0], D @ Rm.T, parametrization="uniform")
     np.testing.assert_allclose(r2.curve.control_points, r.curve.control_points @ Rm.T + [5.0, -1.0], atol=1e-10)
 
 
 def test_fit_report_fields():
     P, D = _arc_data(6)
-    r = fs.fit(P, D)
+    r = fs.fit(P, D, parametrization="uniform")
     d = r.to_dict()
     assert d["system"] == "overdetermined" and d["n_equations"] == 12 and d["n_unknowns"] == 10
     assert d["perimeter"] == pytest.approx(r.perimeter) and r.perimeter == pytest.approx(10 * 0.75 * np.pi, rel=2e-2)
     assert d["max_position_error"] == pytest.approx(r.max_position_error)
-    natural = fs.interpolate(P).to_dict()
+    natural = fs.interpolate(P, parametrization="uniform").to_dict()
     assert natural["max_direction_error_deg"] is None and natural["n_gradients"] == 0
 
 
 def test_fit_direction_only_uses_magnitude_rule():
     P, D = _arc_data(6)
     unit = D / np.linalg.norm(D, axis=1, keepdims=True)
-    r = fs.fit(P, unit, magnitude="paper")
-    paper = estimate_gradients(P, magnitude="paper")
+    r = fs.fit(P, unit, magnitude="paper", parametrization="uniform")
+    paper = estimate_gradients(P, magnitude="paper", parametrization="uniform")
     np.testing.assert_allclose(np.linalg.norm(r.gradients, axis=1), np.linalg.norm(paper, axis=1))
     np.testing.assert_allclose(r.gradients / np.linalg.norm(r.gradients, axis=1, keepdims=True), unit, atol=1e-15)
 
@@ -338,15 +338,15 @@ def test_interpolate_bad_input(kwargs, match):
 def test_fit_bad_input():
     P = [[0, 0], [1, 1], [2, 0]]
     with pytest.raises(InvalidInputError, match="gradients must be given at every point for fit; got none at \\[2\\]"):
-        fs.fit(P, {0: [1, 0], 1: [1, 0]})
+        fs.fit(P, {0: [1, 0], 1: [1, 0]}, parametrization="uniform")
     with pytest.raises(InvalidInputError, match="gradients must have one entry per point \\(3\\)"):
-        fs.fit(P, [[1, 0], [1, 0]])
+        fs.fit(P, [[1, 0], [1, 0]], parametrization="uniform")
     with pytest.raises(InvalidInputError, match="weights must be finite and > 0; got -1.0"):
-        fs.fit(P, [[1, 0]] * 3, weights=[1, -1, 1])
+        fs.fit(P, [[1, 0]] * 3, weights=[1, -1, 1], parametrization="uniform")
     with pytest.raises(InvalidInputError, match="gradient_weights must be a number or have shape \\(3,\\); got \\(2,\\)"):
-        fs.fit(P, [[1, 0]] * 3, gradient_weights=[1, 1])
+        fs.fit(P, [[1, 0]] * 3, gradient_weights=[1, 1], parametrization="uniform")
     with pytest.raises(InvalidInputError, match="points must have shape"):
-        fs.fit([[0, 0]], [[1, 0]])
+        fs.fit([[0, 0]], [[1, 0]], parametrization="uniform")
 
 
 def test_default_magnitude_is_fairer_than_paper():
@@ -362,11 +362,11 @@ def test_default_magnitude_is_fairer_than_paper():
     T = np.c_[-3 * np.sin(s), np.cos(s)]
     T /= np.linalg.norm(T, axis=1, keepdims=True)
     dirs = [Gradient(i, direction=T[i]) for i in (0, 1, 7, 8)]
-    default = fs.interpolate(P, gradients=dirs)
-    paper = fs.interpolate(P, gradients=dirs, magnitude="paper")
+    default = fs.interpolate(P, gradients=dirs, parametrization="uniform")
+    paper = fs.interpolate(P, gradients=dirs, magnitude="paper", parametrization="uniform")
     assert extrema(default.curve) == 1  # the ellipse's own curvature maximum
     assert extrema(paper.curve) > 5
-    assert extrema(fs.fit(P, T, magnitude="natural").curve) < extrema(fs.fit(P, T, magnitude="paper").curve)
+    assert extrema(fs.fit(P, T, magnitude="natural", parametrization="uniform").curve) < extrema(fs.fit(P, T, magnitude="paper", parametrization="uniform").curve)
 
 
 # ---------------------------------------------------------------------------- properties
@@ -401,8 +401,8 @@ def test_property_interpolation_hits_points_and_gradients(P, parametrization):
 @given(P=_point_walks(2, 4), data=st.data())
 def test_property_fit_exact_up_to_four_points(P, data):
     m = len(P)
-    D = estimate_gradients(P) * data.draw(st.floats(0.5, 2.0))
-    r = fs.fit(P, D)
+    D = estimate_gradients(P, parametrization="uniform") * data.draw(st.floats(0.5, 2.0))
+    r = fs.fit(P, D, parametrization="uniform")
     assert r.system == ("determined" if m == 4 else "underdetermined") and r.exact
     scale = float(np.hypot.reduce(P.max(axis=0) - P.min(axis=0)))
     assert r.max_position_error <= 1e-10 * scale
@@ -416,7 +416,7 @@ def test_unit_directions_given_as_exact_vectors_are_flagged():
 
     pts = np.c_[np.arange(8.0) * 30, 10 * np.sin(np.arange(8.0))]
     with pytest.warns(GradientScaleWarning, match="points 0, 1, 6, 7"):
-        res = fs.interpolate(pts, gradients={0: [1, 0], 1: [1, 0], 6: [1, 0], 7: [1, 0]})
+        res = fs.interpolate(pts, gradients={0: [1, 0], 1: [1, 0], 6: [1, 0], 7: [1, 0]}, parametrization="uniform")
     # spacing per parameter unit is about 30: the unit vectors are ~1/30 of it
     assert np.all(res.gradient_scale < 0.1)
     assert res.suspicious_gradients.tolist() == [0, 1, 6, 7]
@@ -424,7 +424,7 @@ def test_unit_directions_given_as_exact_vectors_are_flagged():
     # the same directions resolved by the magnitude rule are in scale: no warning, no flag
     with warnings.catch_warnings():
         warnings.simplefilter("error", GradientScaleWarning)
-        ok = fs.interpolate(pts, gradients={0: [1, 0], 1: [1, 0], 6: [1, 0], 7: [1, 0]}, magnitude="paper")
+        ok = fs.interpolate(pts, gradients={0: [1, 0], 1: [1, 0], 6: [1, 0], 7: [1, 0]}, magnitude="paper", parametrization="uniform")
     assert ok.suspicious_gradients.size == 0
     assert np.all((ok.gradient_scale > 0.1) & (ok.gradient_scale < 10))
 
@@ -437,13 +437,13 @@ def test_uneven_spacing_with_uniform_knots_warns_and_chord_does_not():
     x = np.r_[0.0, 0.1, 0.2, 5.0, 10.0, 10.1, 15.0]
     pts = np.c_[x, np.sin(x / 3)]
     with pytest.warns(ParametrizationWarning, match="parametrization='chord'"):
-        res = fs.interpolate(pts)
+        res = fs.interpolate(pts, parametrization="uniform")
     chords = np.linalg.norm(np.diff(pts, axis=0), axis=1)
     assert res.spacing_ratio == pytest.approx(chords.max() / chords.min())
     with warnings.catch_warnings():
         warnings.simplefilter("error", ParametrizationWarning)
         fs.interpolate(pts, parametrization="chord")
-        fs.interpolate(np.c_[np.arange(6.0), np.zeros(6)])  # even spacing: silent
+        fs.interpolate(np.c_[np.arange(6.0), np.zeros(6)], parametrization="uniform")  # even spacing: silent
 
 
 @pytest.mark.parametrize("scale", [1e-100, 1e-60, 1e60, 1e200])
@@ -455,7 +455,7 @@ def test_points_in_a_unit_the_arithmetic_cannot_hold_are_refused(scale, parametr
     with pytest.raises(InvalidInputError, match=r"points must span between 1e-50 and 1e\+50 .*; got "):
         fs.interpolate(P, parametrization=parametrization)
     with pytest.raises(InvalidInputError, match="points must span"):
-        fs.fit(P, np.ones_like(P) * scale)
+        fs.fit(P, np.ones_like(P) * scale, parametrization="uniform")
     # well inside the range the same points interpolate, exactly through them
     r = fs.interpolate(P / scale * 1e-40, parametrization=parametrization)
     assert np.all(np.isfinite(r.curve.control_points)) and r.max_position_error <= 1e-12 * 1e-40 * 20

@@ -70,7 +70,7 @@ def test_helix_frames_rotation_minimizing_turns_against_frenet_by_the_torsion() 
 def test_torsion_is_nan_where_the_curvature_vanishes_at_an_inflection() -> None:
     # a nearly planar S: z is tiny, kappa passes through zero at x = 0
     x = np.linspace(-1.0, 1.0, 41)
-    c = fs.interpolate(np.c_[x, x**3, 1e-3 * x**2]).curve
+    c = fs.interpolate(np.c_[x, x**3, 1e-3 * x**2], parametrization="uniform").curve
     a, b = c.domain
     t = np.linspace(a, b, 4001)
     k = fs.curvature(c, t)
@@ -87,7 +87,7 @@ def test_a_planar_curve_has_zero_torsion_in_a_tilted_plane() -> None:
     u = np.linspace(0, 3, 30)
     planar = np.c_[u, np.sin(u), np.zeros_like(u)]
     rot = np.linalg.qr(np.array([[1.0, 2.0, 0.5], [0.3, -1.0, 2.0], [1.0, 0.1, -0.7]]))[0]
-    c = fs.interpolate(planar @ rot.T).curve
+    c = fs.interpolate(planar @ rot.T, parametrization="uniform").curve
     t = np.linspace(*c.domain, 300)
     k = fs.curvature(c, t)
     tau = fs.torsion(c, t)
@@ -142,8 +142,8 @@ def test_a_planar_curve_in_a_tilted_plane_analyses_as_in_the_plane() -> None:
     x = np.linspace(-1, 1, 31)
     flat = np.c_[x, np.sin(3 * x)]
     rot = np.linalg.qr(np.random.default_rng(1).normal(size=(3, 3)))[0]
-    c2 = fs.interpolate(flat).curve
-    c3 = fs.interpolate(np.c_[flat, np.zeros_like(x)] @ rot.T).curve
+    c2 = fs.interpolate(flat, parametrization="uniform").curve
+    c3 = fs.interpolate(np.c_[flat, np.zeros_like(x)] @ rot.T, parametrization="uniform").curve
     a2, a3 = fs.analyze(c2), fs.analyze(c3)
     assert (a3.n_curvature_extrema, a3.n_inflections) == (a2.n_curvature_extrema, a2.n_inflections) == (2, 1)
     np.testing.assert_allclose(a3.inflections_s, a2.inflections_s, rtol=1e-9)
@@ -169,7 +169,7 @@ def test_log_torsion_graph_of_a_log_aesthetic_space_curve_has_its_slope() -> Non
     sol = solve_ivp(frenet, (0, length), np.r_[0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1], t_eval=s, rtol=1e-12, atol=1e-12)
     pts = sol.y[:3].T
     ends = {0: sol.y[3:6, 0] * (s[1] - s[0]), -1: sol.y[3:6, -1] * (s[1] - s[0])}
-    curve = fs.interpolate(pts, gradients=ends).curve
+    curve = fs.interpolate(pts, gradients=ends, parametrization="uniform").curve
     log_mu, _, b, _ = analysis.log_torsion_graph(curve, samples=301)
     assert log_mu.size > 200
     assert b == pytest.approx(beta, rel=2e-3)

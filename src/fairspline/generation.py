@@ -93,8 +93,10 @@ PARAMETRIZATIONS = ("uniform", "chord", "centripetal")
 PASS_TOL = 1e-9
 #: A gradient longer or shorter than this many times the local point spacing per parameter
 #: unit is flagged (FitResult.suspicious_gradients, GradientScaleWarning): a unit direction
-#: given as dR/dt on points 30 units apart is 30x short, and the curve kinks there.
-GRADIENT_SCALE_LIMIT = 10.0
+#: given as dR/dt on points 30 units apart is 30x short, and the curve kinks there; the
+#: fillet of paper Fig. 5a with its gradients scaled 2x grows 43 % longer, 3x loops (perimeter
+#: 132 against 57) -- as uniform-knot gradients (|d| = the point spacing) do on chord knots.
+GRADIENT_SCALE_LIMIT = 3.0
 #: Uniform knots on points whose largest chord is more than this many times the smallest make
 #: the interpolant wiggle (font-outline runs: median 31 curvature extrema with uniform knots,
 #: 15 with chord-length knots): FitResult.spacing_ratio and a ParametrizationWarning say so.
@@ -151,7 +153,7 @@ class FitResult:
     params: np.ndarray
     gradient_indices: np.ndarray
     gradients: np.ndarray
-    parametrization: str = "uniform"
+    parametrization: str = "chord"
     closed: bool = False
     _solution: Any = field(default=None, repr=False)
     _cache: dict = field(default_factory=dict, repr=False)
@@ -365,7 +367,7 @@ def _check_points_full(points: Any, closed: bool) -> np.ndarray:
     return P
 
 
-def parameters(points: Any, parametrization: str = "uniform", *, closed: bool = False) -> np.ndarray:
+def parameters(points: Any, parametrization: str = "chord", *, closed: bool = False) -> np.ndarray:
     """Parameters t_0 ... t_{m-1} of the given points (t_m too when closed: the closing point).
 
     ``"uniform"``: t_i = i (the paper).  ``"chord"``: cumulative chord length.
@@ -396,7 +398,7 @@ def estimate_gradients(
     points: Any,
     *,
     magnitude: str | float = DEFAULT_MAGNITUDE,
-    parametrization: str = "uniform",
+    parametrization: str = "chord",
     closed: bool = False,
 ) -> np.ndarray:
     """Estimated gradients dR/dt at every point: Bessel directions, lengths by ``magnitude``.
@@ -484,7 +486,7 @@ def interpolate(
     *,
     gradients: Any = None,
     magnitude: str | float | None = None,
-    parametrization: str = "uniform",
+    parametrization: str = "chord",
     closed: bool = False,
     gradient_weight: float = 1.0,
 ) -> FitResult:
@@ -507,8 +509,13 @@ def interpolate(
         extrema (33 against the paper rule's 94 over nine point sets; module docstring and
         docs/generation.md).  A rule or number: every plain vector is read as a direction and
         rescaled.
-    parametrization : {"uniform", "chord", "centripetal"}
-        Parameters of the points; "uniform" is the paper's t = i on floating uniform knots.
+    parametrization : {"chord", "uniform", "centripetal"}
+        Parameters of the points: ``"chord"`` (the default) is the cumulative chord length, as
+        in Rhino's InterpCrv, scipy's ``splprep`` and OpenCASCADE; ``"uniform"`` is the paper's
+        t = i on floating uniform knots (ask for it by name to reproduce the paper's figures);
+        ``"centripetal"`` the cumulative square root of the chord length.  Gradient vectors are
+        dR/dt for the parameter chosen here: on chord knots |dR/dt| is about 1 (t is close to
+        arc length), on uniform knots about the point spacing.
     closed : bool
         Periodic curve through the closed point sequence (do not repeat the first point), C4
         everywhere.
@@ -541,7 +548,10 @@ def interpolate(
     >>> r = interpolate(np.array([[0, 0], [1, 1], [2, 0], [3, 1], [4, 0]]))
     >>> r.system, r.n_equations, r.n_unknowns, r.curve.n_control_points
     ('determined', 9, 9, 9)
-    >>> bool(np.allclose(r.curve.evaluate([0, 2, 4]), [[0, 0], [2, 0], [4, 0]]))
+    >>> bool(np.allclose(r.curve.evaluate(r.params), [[0, 0], [1, 1], [2, 0], [3, 1], [4, 0]]))
+    True
+    >>> u = interpolate([[0, 0], [1, 1], [2, 0], [3, 1], [4, 0]], parametrization="uniform")
+    >>> bool(np.allclose(u.curve.evaluate([0, 2, 4]), [[0, 0], [2, 0], [4, 0]]))
     True
     >>> r4 = interpolate([[0, 0], [1, 1], [2, 0], [3, 1], [4, 0]], gradients="auto")
     >>> r4.system, r4.passes_through
@@ -582,7 +592,7 @@ def fit(
     weights: Any = None,
     gradient_weights: Any = None,
     magnitude: str | float | None = None,
-    parametrization: str = "uniform",
+    parametrization: str = "chord",
 ) -> FitResult:
     """A quintic B-spline through or close to points that all have gradients (paper §3.2).
 

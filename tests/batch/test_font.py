@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 import fairspline.batch as fb
+from fairspline.batch.pipeline import run_parametrization
 from fairspline.batch.runs import items_from_entities
 from fairspline.batch.sources import expand
 from fairspline.generation import interpolate
@@ -59,7 +60,7 @@ def test_the_whole_font_keeps_its_corners_and_joins_with_g1(font_run):
     for its in by_contour.values():
         if len(its) < 2:
             continue
-        before = [interpolate(it.points, parametrization=opts.parametrization).curve for it in its]
+        before = [interpolate(it.points, parametrization=run_parametrization(opts, it.to_task())).curve for it in its]
         after = [read_curve(out / "curves" / f"{it.key}.json") for it in its]
         size = float(np.linalg.norm(np.ptp(np.concatenate([it.points for it in its]), axis=0)))
         for k in range(len(its)):  # the join of run k with run k + 1 (a contour is closed)

@@ -43,7 +43,7 @@ def test_bad_sources_are_reported_per_item_and_the_rest_completes(tmp_path, caps
     np.savetxt(d / "good.csv", arc(noise=1e-3), delimiter=",", header="x,y", comments="")
     (d / "broken.csv").write_text("x,y\n1,2\nthis is not a number\n")
     empty_font(d / "empty.ttf")
-    p3 = np.c_[arc(), np.linspace(0, 0.5, 13) ** 2]  # a space curve: faired in 3D, but SVG is planar
+    p3 = np.c_[arc(), np.linspace(0, 0.5, 13) ** 2]  # a space curve: faired in 3D; its SVG is the plan view
     np.savetxt(d / "space.csv", p3, delimiter=",", header="x,y,z", comments="")
     res = fb.run([str(d), str(tmp_path / "nothing-*.csv")], tmp_path / "out", options=cheap_options(), workers=0, progress="never")
     errors = {e["source"].rsplit("/", 1)[-1]: e["error"] for e in res.source_errors}
@@ -60,9 +60,20 @@ def test_bad_sources_are_reported_per_item_and_the_rest_completes(tmp_path, caps
     code = main(["batch", str(d), "--out", str(tmp_path / "cli"), "--workers", "0", "--tolerance", "0.02", "--smooth", "3",
                  "--samples", "21", "--max-iterations", "1", "--to", "svg,dxf"])  # fmt: skip
     err = capsys.readouterr().err
-    assert code == 1
-    assert "2 curves (1 failed, 1 max_iterations)" in err and "source not read" in err and "failed: space/r0" in err
+    assert code == 1  # the sources not read
+    assert "2 curves (2 max_iterations)" in err and "source not read" in err and "failed" not in err.split("source not read")[0]
     assert (tmp_path / "cli" / "curves" / "good" / "r0.svg").is_file() and (tmp_path / "cli" / "outlines" / "good.dxf").is_file()
+    # the space run: its DXF keeps z, its SVG is the plan view (the projection onto x, y), and its row says so
+    space = fs.io.read_curve(tmp_path / "cli" / "curves" / "space" / "r0.json")
+    dxf = fs.io.read_curve(tmp_path / "cli" / "curves" / "space" / "r0.dxf")
+    t = np.linspace(*space.domain, 50)
+    assert dxf.dimension == 3 and np.abs(dxf.evaluate(np.linspace(*dxf.domain, 50)) - space.evaluate(t)).max() < 1e-9
+    svg = (tmp_path / "cli" / "curves" / "space" / "r0.svg").read_text()
+    start = [float(v) for v in svg.split('d="M ', 1)[1].split(" C", 1)[0].split()]
+    assert np.allclose([start[0], -start[1]], space.evaluate(space.domain[0])[:2], atol=1e-6)  # y up: flipped in SVG
+    rows = {r["key"]: r for r in fb.read_report(tmp_path / "cli")}
+    assert rows["space/r0"]["status"] == "max_iterations" and "plan view (x, y)" in rows["space/r0"]["warnings"]
+    assert (tmp_path / "cli" / "outlines" / "space.svg").is_file()
 
 
 def test_geojson_svg_and_dxf_sources(tmp_path):

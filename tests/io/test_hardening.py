@@ -313,7 +313,7 @@ def cad_curve():
     import fairspline as fs
 
     x = np.linspace(0, 10, 12)
-    return fs.interpolate(np.c_[x, np.sin(x)]).curve
+    return fs.interpolate(np.c_[x, np.sin(x)], parametrization="uniform").curve
 
 
 def _cli_import(path):

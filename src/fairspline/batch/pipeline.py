@@ -37,6 +37,12 @@ IN_FLIGHT_PER_WORKER = 8
 
 #: Formats a run can be exported in (besides the JSON curve that is always written).
 FORMATS = ("json", "step", "iges", "dxf", "3dm", "svg")
+#: Knot spacings of the interpolation of point runs; "auto" picks per run (:func:`run_parametrization`).
+PARAMETRIZATIONS = ("auto", "chord", "uniform", "centripetal")
+#: The knot spacing "auto" gives the samples of an exact outline (fonts, SVG paths): their
+#: samples crowd at serifs and tight turns between long edges, where chord spacing loops (a
+#: serif of cmr10's S: 118 font units off its polyline, centripetal 0.7).
+PARAMETRIZATION_OF_SAMPLES = "centripetal"
 
 
 @dataclass
@@ -54,10 +60,12 @@ class Options:
         :func:`fairspline.targets.from_options`; None: automatic fairing within the tolerance.
     ends : str, default "G0"
         Ends of whole curves; runs that meet another run at a corner use ``"G1"``.
-    parametrization : str, default "centripetal"
-        Of the interpolation of point runs: font and GIS samples are unevenly spaced (uniform
-        knots wiggle there), and chord spacing loops at a tight turn next to long edges (a
-        serif of cmr10's S: 118 font units off its polyline, centripetal 0.7).
+    parametrization : str, default "auto"
+        Of the interpolation of point runs.  ``"auto"``: chord length for the points of point
+        files, GeoJSON and DXF (as :func:`fairspline.interpolate`), centripetal for the samples
+        of exact outlines (fonts, SVG paths; :data:`PARAMETRIZATION_OF_SAMPLES`), where chord
+        spacing loops at a tight turn next to long edges.  Or one of "chord", "uniform",
+        "centripetal" for every run.
     formats : tuple of str
         Export formats of each run and of each reassembled outline (svg, dxf).
     angle : float, optional
@@ -78,7 +86,7 @@ class Options:
     relative_tolerance: float = 1e-3
     target: dict | None = None
     ends: str = "G0"
-    parametrization: str = "centripetal"
+    parametrization: str = "auto"
     formats: tuple[str, ...] = ()
     angle: float | None = None
     curve_angle: float = 1.0
@@ -99,6 +107,8 @@ class Options:
             raise InvalidInputError(f"relative_tolerance must be positive; got {self.relative_tolerance!r}")
         if self.angle is not None and not (0.0 <= float(self.angle) < 180.0):
             raise InvalidInputError(f"angle must be a number of degrees in [0, 180); got {self.angle!r}")
+        if self.parametrization not in PARAMETRIZATIONS:
+            raise InvalidInputError(f"parametrization must be one of {', '.join(PARAMETRIZATIONS)}; got {self.parametrization!r}")
         if self.target is not None and (not isinstance(self.target, dict) or "kind" not in self.target):
             raise InvalidInputError(f"target must be a recipe dict with a 'kind'; got {self.target!r}")
         self.formats = tuple(dict.fromkeys(self.formats))
@@ -110,6 +120,15 @@ class Options:
         d.pop("thumbnails")
         d["formats"] = list(self.formats)
         return d
+
+
+def run_parametrization(opts: "Options", task: dict) -> str:
+    """The knot spacing of a point run: the options' own, or under "auto" chord length for data
+    points (as :func:`fairspline.interpolate`) and :data:`PARAMETRIZATION_OF_SAMPLES` for the
+    samples of an exact outline."""
+    if opts.parametrization != "auto":
+        return opts.parametrization
+    return PARAMETRIZATION_OF_SAMPLES if task.get("sampled") else "chord"
 
 
 @dataclass
@@ -182,7 +201,7 @@ def process_task(task: dict, options: dict, out: str) -> tuple[dict, dict | None
     from .. import fairing, targets
     from ..generation import interpolate
     from ..io import atomic_write, json_, write_curve
-    from .report import thumbnail_svg
+    from .report import plan_view, thumbnail_svg
 
     opts = Options(**{**options, "formats": tuple(options["formats"])})
     outdir = Path(out)
@@ -199,7 +218,7 @@ def process_task(task: dict, options: dict, out: str) -> tuple[dict, dict | None
             if task["points"] is not None:
                 pts = np.asarray(task["points"], dtype=float)
                 row["points"] = len(pts)
-                curve = interpolate(pts, closed=task["closed"], parametrization=opts.parametrization).curve
+                curve = interpolate(pts, closed=task["closed"], parametrization=run_parametrization(opts, task)).curve
             else:
                 curve = json_.curve_from_dict(task["curve"])
                 pts = None
@@ -235,7 +254,12 @@ def process_task(task: dict, options: dict, out: str) -> tuple[dict, dict | None
                 row["improvement"] = row["extrema_before"] - row["extrema_after"]
             ok_path.parent.mkdir(parents=True, exist_ok=True)
             for fmt in opts.formats:
-                if fmt != "json":
+                if fmt == "svg" and faired.dimension != 2:
+                    # SVG is planar: the plan view, said in the row (the other formats keep z)
+                    warnings.warn("the SVG is the plan view (x, y) of a space curve; JSON, STEP, IGES, DXF and 3dm keep z",
+                                  UserWarning, stacklevel=1)
+                    write_curve(plan_view(faired), ok_path.with_suffix(".svg"), force=True)
+                elif fmt != "json":
                     write_curve(faired, ok_path.with_name(ok_path.name[: -len(".json")] + "." + fmt), force=True)
             if opts.thumbnails:
                 thumb_path.parent.mkdir(parents=True, exist_ok=True)

@@ -25,7 +25,7 @@ import numpy as np
 from ..errors import InvalidInputError
 from ..io import atomic_write, atomic_write_with, write_curves
 
-__all__ = ["ROW_FIELDS", "thumbnail_svg", "write_report", "write_outlines", "read_report", "GALLERY_LIMIT"]
+__all__ = ["ROW_FIELDS", "thumbnail_svg", "write_report", "write_outlines", "read_report", "GALLERY_LIMIT", "plan_view"]
 
 #: The report's columns, in order (``time`` is the only one that differs between equal runs,
 #: with ``resumed``, which says the row was read back from an earlier run).
@@ -113,6 +113,17 @@ def _load_curve(out: Path, key: str) -> Any:
     return json_.read_curve_json(path) if path.is_file() else None
 
 
+def plan_view(curve: Any) -> Any:
+    """A space curve's plan view: its projection onto the x, y plane, exactly (a B-spline's
+    projection is the B-spline of its projected control points).  A planar curve as it is.
+    SVG is planar: a space run's SVG and its outline's are this view (the run's row says so)."""
+    if curve.dimension == 2:
+        return curve
+    from ..bspline import BSpline
+
+    return BSpline(curve.knots, np.asarray(curve.control_points)[:, :2], curve.degree)
+
+
 def write_outlines(out: Path, items: Iterable[Any], outlines: set[str], formats: tuple[str, ...]) -> int:
     """One reassembled file per source outline (its runs in order, :func:`fairspline.io.write_curves`):
     SVG always, DXF and STEP when chosen, and for a curve split at its breaks the curve itself again (JSON, :func:`fairspline.runs.join_runs`).
@@ -132,7 +143,8 @@ def write_outlines(out: Path, items: Iterable[Any], outlines: set[str], formats:
         if any(c is None for c in curves):
             continue
         svg_path.parent.mkdir(parents=True, exist_ok=True)
-        for fmt in ("svg", *(f for f in ("dxf", "step") if f in formats)):
+        write_curves([plan_view(c) for c in curves], svg_path, force=True)
+        for fmt in (f for f in ("dxf", "step") if f in formats):
             write_curves(curves, svg_path.with_suffix("." + fmt), force=True)
         if len(its) > 1 and all(it.curve is not None for it in its) and len({it.entity for it in its}) == 1:
             # the runs of one split curve: reassembled into one curve again, on its own parameter

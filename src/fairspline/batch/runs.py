@@ -59,13 +59,15 @@ class Item:
     rule: str = ""
     #: The corners (polylines) or breaks (curves) the entity was split at.
     cuts: int = 0
+    #: The points sample an exact outline (a font's or an SVG path's segments), not data.
+    sampled: bool = False
 
     def to_task(self) -> dict:
         """A plain, picklable description sent to the workers."""
         return {
             "key": self.key, "source": self.source, "outline": self.outline, "run": self.run, "runs": self.runs,
             "points": None if self.points is None else self.points.tolist(), "curve": self.curve,
-            "closed": self.closed, "ends": self.ends,
+            "closed": self.closed, "ends": self.ends, "sampled": self.sampled,
         }  # fmt: skip
 
 
@@ -129,7 +131,7 @@ def items_from_entities(entities: list[Entity], *, angle: float | None = None, c
                 # polyline keeps its tangent too, the simpler rule)
                 pts_r, closed_r, run_ends = run, False, JOIN_ENDS
             items.append(Item(f"{e.name}/r{r}", e.source, e.outline, r, len(runs), pts_r, None, closed_r, run_ends, e.name,
-                              rule, len(corners)))  # fmt: skip
+                              rule, len(corners), bool(e.sampled)))  # fmt: skip
     return items
 
 

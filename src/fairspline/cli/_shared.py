@@ -369,6 +369,42 @@ def curve_points(args: argparse.Namespace, ps: Any, source: str, *, closed: bool
     return ps, index
 
 
+#: The knot spacing of ``interpolate`` and ``fit`` when neither ``--parametrization`` nor the
+#: points file names one: chord length (as Rhino's InterpCrv, scipy's ``splprep``, OpenCASCADE).
+DEFAULT_PARAMETRIZATION = "chord"
+
+
+def add_parametrization_option(p: argparse.ArgumentParser) -> None:
+    """``--parametrization``: the knot spacing; by default the points file's, else chord length."""
+    p.add_argument("--parametrization", choices=("chord", "uniform", "centripetal"), default=None,
+                   help="knot spacing: chord length (the default), uniform (the paper: t = point index) or "
+                        "centripetal; a points file that names the knots its gradients are for "
+                        "(# parametrization=uniform) is read with those unless this option says otherwise")
+
+
+def knot_spacing(args: argparse.Namespace, ps: Any, source: str, *, exact_gradients: bool) -> str:
+    """The parametrization of a curve through ``ps``: ``--parametrization``, else the one the
+    file names for its gradients, else :data:`DEFAULT_PARAMETRIZATION`.  Gradients used as
+    exact dR/dt on other knots than the file names get a warning: their lengths are for the
+    file's parameter (dR/dt of t = point index is about the point spacing, of chord length
+    about 1), so the curve overshoots or kinks there."""
+    import warnings
+
+    from ..errors import ParametrizationWarning
+
+    named = getattr(ps, "parametrization", None)
+    chosen = args.parametrization or named or DEFAULT_PARAMETRIZATION
+    if named is not None and chosen != named and exact_gradients and ps.gradients is not None:
+        name = "<stdin>" if source == "-" else source
+        warnings.warn(
+            f"{name} gives its gradients as dR/dt for {named} knots; on {chosen} knots they are used as given "
+            f"and their lengths no longer match the parameter: drop --parametrization {chosen}, "
+            "or read them as directions with --magnitude natural",
+            ParametrizationWarning, stacklevel=2,
+        )
+    return chosen
+
+
 def read_target(source: str) -> Any:
     """A target from a file or ``-``."""
     from .. import io as fio

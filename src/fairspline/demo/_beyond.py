@@ -23,7 +23,7 @@ def beyond_the_paper(state: Demo) -> None:
     lin = T.polynomial_fit(r.curve, 1, space="curvature")
     t0 = time.monotonic()
     fr = fairing.fair(r.curve, lin)
-    examples["scurve"] = {"source": "scurve.csv", "method": "interpolate (natural ends)", "generation": r.to_dict(),
+    examples["scurve"] = {"source": "scurve.csv", "method": "interpolate (natural ends, chord-length knots)", "generation": r.to_dict(),
                           "fairing": fairing_report(fr, lin, time.monotonic() - t0), "analysis_before": analysis_of(r.curve),
                           "analysis_after": analysis_of(fr.curve)}
     w.figure(figure_summary(fr.curve, comb="curvature", distribution="curvature", target=lin, original=r.curve,
@@ -33,7 +33,7 @@ def beyond_the_paper(state: Demo) -> None:
              "fitted to the curvature distribution instead and the curve is modified toward it.", "Beyond the paper")
     ps = load_points("closed_profile.csv")
     r = generation.interpolate(ps.points, closed=True)
-    examples["closed_profile"] = {"source": "closed_profile.csv", "method": "interpolate (closed, periodic)",
+    examples["closed_profile"] = {"source": "closed_profile.csv", "method": "interpolate (closed, periodic, chord-length knots)",
                                   "generation": r.to_dict(), "analysis": analysis_of(r.curve)}
     w.figure(figure_summary(r.curve, comb="both", distribution="both", points=ps.points, title="Closed profile, periodic quintic"),
              "fig16_closed.png", "A closed profile: periodic quintic through 12 points",

@@ -43,7 +43,7 @@ def fig_5(state: Demo) -> None:
     for name in ("fillet7.csv", "fillet7_wide.csv", "fillet5.csv"):
         ps = load_points(name)
         g = ps.gradient_dict
-        r = generation.interpolate(ps.points, gradients=g)
+        r = generation.interpolate(ps.points, gradients=g, parametrization="uniform")
         examples[name.removesuffix(".csv")] = {"source": name, "method": f"interpolate, gradients at {sorted(g)} (Eq. 15)",
                                                "generation": r.to_dict(), "analysis": analysis_of(r.curve)}
         fillets.append((name, ps, g, r))
@@ -125,7 +125,7 @@ def figs_7_8(state: Demo) -> None:
             # turn d2 by FIG8_TURN so that the least-squares curve cannot follow it exactly
             grads[2] = _turn(np.asarray(grads[2], dtype=float), FIG8_TURN)
             given[2] = grads[2]
-        r = generation.fit(ps.points, grads)
+        r = generation.fit(ps.points, grads, parametrization="uniform")
         examples[name.removesuffix(".csv")] = {"source": name, "method": "fit (Eqs. 11 + 15 at every point)"
                                                + (f", d2 turned by {FIG8_TURN:g}°" if figno == 8 else ""),
                                                "generation": r.to_dict(), "analysis": analysis_of(r.curve)}
@@ -193,9 +193,9 @@ def figs_10_11(state: Demo) -> None:
     allg = [ps.gradient_dict[i] for i in range(m)]
     four = {i: allg[i] for i in (0, 1, m - 2, m - 1)}
     methods = [
-        ("a", "natural ends", generation.interpolate(ps.points), None),
-        ("b", f"four gradients at 0, 1, {m - 2}, {m - 1}", generation.interpolate(ps.points, gradients=four), four),
-        ("c", f"{m} points with gradients", generation.fit(ps.points, allg), dict(enumerate(allg))),
+        ("a", "natural ends", generation.interpolate(ps.points, parametrization="uniform"), None),
+        ("b", f"four gradients at 0, 1, {m - 2}, {m - 1}", generation.interpolate(ps.points, gradients=four, parametrization="uniform"), four),
+        ("c", f"{m} points with gradients", generation.fit(ps.points, allg, parametrization="uniform"), dict(enumerate(allg))),
     ]
     for letter, label, r, g in methods:
         examples[f"arch6_{letter}"] = {"source": "arch6.json", "method": label, "generation": r.to_dict(), "analysis": analysis_of(r.curve)}

@@ -37,7 +37,7 @@ def figs_1_2(state: Demo) -> None:
 
     w, examples = state.writer, state.examples
     ps = load_points("logspiral.csv")
-    res = generation.interpolate(ps.points)
+    res = generation.interpolate(ps.points, parametrization="uniform")
     spiral = res.curve
     limit = fit_limit(spiral)
     target = T.polynomial_fit(spiral, 1, radius_limit=limit)

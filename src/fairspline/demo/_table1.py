@@ -20,8 +20,8 @@ def table_1(state: Demo) -> None:
     table1 = state.table1
     for m in range(2, 9):
         P, d = arch_points(m)
-        r = generation.fit(P, d)
-        ri = generation.fit(P, inconsistent_gradients(m))
+        r = generation.fit(P, d, parametrization="uniform")
+        ri = generation.fit(P, inconsistent_gradients(m), parametrization="uniform")
         table1.append({"points_with_gradients": m, "control_points": r.curve.n_control_points, "system": r.system,
                        "solution": "exact" if r.exact else "approximation", "passes": "thru" if r.passes_through else "close",
                        "max_position_error": jsonable(r.max_position_error), "max_direction_error_deg": jsonable(r.max_direction_error_deg),

@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import codecs
 import os
+import re
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -24,6 +26,8 @@ __all__ = [
     "drop_consecutive_duplicates",
     "dedupe_with_index",
     "point_location",
+    "named_parametrization",
+    "PARAMETRIZATIONS",
 ]
 
 #: Longest piece of a file quoted in an error message (characters).
@@ -88,7 +92,10 @@ class PointSet:
     ``gradients`` is None when no point has one; otherwise a list of length m whose entries are
     ndarray of shape (d,) or None.  ``lines`` is the line of the file each point was read from
     (1-based; None when the format has no lines, as JSON, or the point set was made in code):
-    messages about a point name ``FILE:LINE``.
+    messages about a point name ``FILE:LINE``.  ``parametrization`` is the knot spacing the
+    file's gradients are dR/dt for (``"uniform"``: t = point index, the paper's), when the file
+    says so (a CSV comment ``parametrization=uniform``, a JSON ``"parametrization"`` field);
+    None when it does not.
     """
 
     points: np.ndarray
@@ -96,6 +103,7 @@ class PointSet:
     closed: bool = False
     meta: dict = field(default_factory=dict)
     lines: np.ndarray | None = None
+    parametrization: str | None = None
 
     @property
     def gradient_dict(self) -> dict[int, np.ndarray]:
@@ -107,6 +115,37 @@ class PointSet:
     @property
     def has_all_gradients(self) -> bool:
         return self.gradients is not None and all(g is not None for g in self.gradients)
+
+#: The knot spacings a points file may name for its gradients (PointSet.parametrization).
+PARAMETRIZATIONS = ("uniform", "chord", "centripetal")
+_NAMED_PARAMETRIZATION = re.compile(r"\bparametrization\s*[=:]\s*\"?([A-Za-z_]+)")
+
+
+def named_parametrization(text: Any, where: object) -> str | None:
+    """The knot spacing a file names for its gradients, or None when it names none.
+
+    ``text`` is a comment line (``# fairspline.points parametrization=uniform``) or the value
+    of a JSON ``parametrization`` field; ``where`` names the file (and line) in the error.
+
+    Examples
+    --------
+    >>> named_parametrization("# fairspline.points parametrization=uniform", "a.csv:1")
+    'uniform'
+    >>> named_parametrization("# just a note", "a.csv:1") is None
+    True
+    """
+    if text is None:
+        return None
+    if isinstance(text, str) and text.lstrip().startswith("#"):
+        m = _NAMED_PARAMETRIZATION.search(text)
+        if m is None:
+            return None
+        text = m.group(1)
+    if not isinstance(text, str) or text.lower() not in PARAMETRIZATIONS:
+        raise FormatError(f"parametrization must be one of {', '.join(PARAMETRIZATIONS)}; got {text!r}",
+                          path=where, field="parametrization")
+    return text.lower()
+
 
 
 def read_bytes(path: str | os.PathLike, limit: int | None = None) -> bytes:
@@ -219,7 +258,8 @@ def dedupe_with_index(pointset: PointSet, *, closed: bool | None = None) -> tupl
         if all(g is None for g in gradients):
             gradients = None
     lines = None if pointset.lines is None else np.asarray(pointset.lines)[keep]
-    out = PointSet(points=p[keep].copy(), gradients=gradients, closed=pointset.closed, meta=dict(pointset.meta), lines=lines)
+    out = PointSet(points=p[keep].copy(), gradients=gradients, closed=pointset.closed, meta=dict(pointset.meta), lines=lines,
+                   parametrization=pointset.parametrization)
     index = (np.cumsum(keep) - 1)[owner]
     if len(out.points) <= 1 or repeated_points(out, closed=closed).size == 0:
         return out, index

@@ -2,7 +2,9 @@
 
 One point per row.  With gradient columns, a row whose gradient cells are all empty has no
 gradient (so four-gradient inputs are one file).  Lines starting with ``#`` are comments; a
-comment containing ``closed=true`` marks a closed point sequence (the writer emits it).
+comment containing ``closed=true`` marks a closed point sequence, one containing
+``parametrization=uniform`` (or ``chord``, ``centripetal``) names the knot spacing the
+gradients are dR/dt for (:attr:`PointSet.parametrization`); the writer emits both.
 
 Example file::
 
@@ -42,7 +44,7 @@ import numpy as np
 
 from .._files import atomic_write
 from ..errors import FormatError, InvalidInputError
-from ._files import PointSet, read_text
+from ._files import PointSet, named_parametrization, read_text
 from ._files import shown as _shown
 
 # A number as a CSV holds it: decimal digits (ASCII only) with an optional sign, point and
@@ -138,6 +140,7 @@ def parse_points_csv(text: str, *, path: str | os.PathLike | None = None) -> Poi
     # line by line: comments, blank lines, dialects, headers with units and extra columns,
     # header-less files, half-given gradients, and the precise error
     closed = False
+    parametrization: str | None = None
     lines: list[tuple[int, str]] = []
     for lineno, raw in enumerate(io.StringIO(text.lstrip("\ufeff")), start=1):
         line = raw.strip()
@@ -145,6 +148,7 @@ def parse_points_csv(text: str, *, path: str | os.PathLike | None = None) -> Poi
             continue
         if line.startswith("#"):
             closed = closed or "closed=true" in line.replace(" ", "").lower()
+            parametrization = named_parametrization(line, _at(path, lineno)) or parametrization
         else:
             lines.append((lineno, line))
     if not lines:
@@ -159,9 +163,9 @@ def parse_points_csv(text: str, *, path: str | os.PathLike | None = None) -> Poi
     bulk = _bulk(data, dialect, columns, len(cells))
     if bulk is not None:
         return PointSet(points=bulk[0], gradients=bulk[1], closed=closed, meta={},
-                        lines=np.array([n for n, _ in data], dtype=np.int64))
+                        lines=np.array([n for n, _ in data], dtype=np.int64), parametrization=parametrization)
     rows = [_row(_cells(line, dialect), lineno, columns, len(cells), path) for lineno, line in data]
-    return _point_set(columns, rows, [n for n, _ in data], closed)
+    return _point_set(columns, rows, [n for n, _ in data], closed, parametrization)
 
 
 # a character no decimal number holds: a column without one is parsed by float(), which within
@@ -356,7 +360,8 @@ def _number(cell: str, name: str, lineno: int, path: object) -> float:
     return v
 
 
-def _point_set(columns: _Columns, rows: list[list[float | None]], lines: list[int], closed: bool) -> PointSet:
+def _point_set(columns: _Columns, rows: list[list[float | None]], lines: list[int], closed: bool,
+               parametrization: str | None = None) -> PointSet:
     """The PointSet of the parsed rows, with the line of each point."""
     dim = columns.dim
     pts = np.array([r[:dim] for r in rows], dtype=float)
@@ -365,7 +370,8 @@ def _point_set(columns: _Columns, rows: list[list[float | None]], lines: list[in
         gradients = [None if r[dim] is None else np.array(r[dim:], dtype=float) for r in rows]
         if all(g is None for g in gradients):
             gradients = None
-    return PointSet(points=pts, gradients=gradients, closed=closed, meta={}, lines=np.array(lines, dtype=np.int64))
+    return PointSet(points=pts, gradients=gradients, closed=closed, meta={}, lines=np.array(lines, dtype=np.int64),
+                    parametrization=parametrization)
 
 
 def read_points_csv(path: str | os.PathLike) -> PointSet:
@@ -386,6 +392,8 @@ def format_points_csv(pointset: PointSet) -> str:
     lines = []
     if pointset.closed:
         lines.append("# fairspline.points closed=true")
+    if pointset.parametrization is not None:
+        lines.append(f"# fairspline.points parametrization={pointset.parametrization}")
     # rows through the C JSON encoder (float repr, exact round trip), reshaped into CSV;
     # a missing gradient is NaN there and becomes empty cells
     if grads is not None and any(g is not None for g in grads):

@@ -43,7 +43,7 @@ import warnings
 import numpy as np
 
 from ..errors import FairsplineWarning, FormatError
-from ._files import PointSet, read_text
+from ._files import PointSet, named_parametrization, read_text
 from .csv_ import decimal_number
 
 __all__ = ["MAX_QUOTE", "parse_points_dat", "read_points_dat", "parse_points_txt", "read_points_txt"]
@@ -343,6 +343,7 @@ def parse_points_txt(text: str, *, path: str | os.PathLike | None = None) -> Poi
         if fast is not None:
             return fast
     closed = False
+    parametrization: str | None = None
     rows: list[list[float]] = []
     linenos: list[int] = []
     width: int | None = None
@@ -350,6 +351,9 @@ def parse_points_txt(text: str, *, path: str | os.PathLike | None = None) -> Poi
         line, _, comment = raw.partition("#")
         if "closed=true" in comment.replace(" ", "").lower():
             closed = True
+        if comment:
+            where = f"{path}:{lineno}" if path is not None else f"line {lineno}"
+            parametrization = named_parametrization("#" + comment, where) or parametrization
         line = line.strip()
         if not line:
             continue
@@ -382,18 +386,18 @@ def parse_points_txt(text: str, *, path: str | os.PathLike | None = None) -> Poi
     if not rows:
         raise FormatError("file must contain at least one point; got only comments and blank lines", path=path, field="points")
     arr = np.array(rows, dtype=float)
-    return _pointset(arr, closed, np.array(linenos, dtype=np.int64))
+    return _pointset(arr, closed, np.array(linenos, dtype=np.int64), parametrization)
 
 
 #: columns of a whitespace point file -> the dimension of its points
 _DIMENSIONS = {2: 2, 3: 3, 4: 2, 6: 3}
 
 
-def _pointset(arr: np.ndarray, closed: bool, lines: np.ndarray | None) -> PointSet:
+def _pointset(arr: np.ndarray, closed: bool, lines: np.ndarray | None, parametrization: str | None = None) -> PointSet:
     dim = _DIMENSIONS[arr.shape[1]]
     pts = arr[:, :dim].copy()
     gradients = None if arr.shape[1] == dim else list(arr[:, dim:].copy())
-    return PointSet(points=pts, gradients=gradients, closed=closed, meta={}, lines=lines)
+    return PointSet(points=pts, gradients=gradients, closed=closed, meta={}, lines=lines, parametrization=parametrization)
 
 
 def _fast_txt(text: str) -> PointSet | None:

@@ -29,7 +29,7 @@ from .._target_rules import TARGET_FORMAT
 from ..bspline import MAX_DEGREE as _MAX_DEGREE
 from ..bspline import BSpline
 from ..errors import FairsplineError, FormatError, InvalidInputError
-from ._files import PointSet, read_text
+from ._files import PointSet, named_parametrization, read_text
 
 __all__ = [
     "VERSION",
@@ -413,6 +413,7 @@ def points_to_dict(pointset: PointSet) -> dict:
         "points": _finite_list(pts),
         "gradients": [None if g is None else _finite_list(g) for g in grads],
         "closed": bool(pointset.closed),
+        **({"parametrization": pointset.parametrization} if pointset.parametrization is not None else {}),
         "meta": dict(pointset.meta or {}),
     }
 
@@ -447,7 +448,8 @@ def points_from_dict(d: Any, *, path: str | os.PathLike | None = None) -> PointS
             gradients.append(arr)
         if all(g is None for g in gradients):
             gradients = None
-    return PointSet(points=pts, gradients=gradients, closed=_closed_flag(d, path), meta=_meta(d, path))
+    return PointSet(points=pts, gradients=gradients, closed=_closed_flag(d, path), meta=_meta(d, path),
+                    parametrization=named_parametrization(d.get("parametrization"), path))
 
 
 def read_points_json(path: str | os.PathLike) -> PointSet:

@@ -126,7 +126,8 @@ def _json_kind(data: bytes, name: str) -> tuple[str, Any]:
 def _points_answer(path: Path) -> dict:
     ps = read_points(path)
     grads = None if ps.gradients is None else [None if g is None else np.asarray(g).tolist() for g in ps.gradients]
-    return {"kind": "points", "points": ps.points, "gradients": grads, "closed": ps.closed}
+    return {"kind": "points", "points": ps.points, "gradients": grads, "closed": ps.closed,
+            "parametrization": ps.parametrization}
 
 
 #: An extension the upload is stored with (the readers choose by it): short, ASCII letters and digits.

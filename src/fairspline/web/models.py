@@ -120,7 +120,7 @@ class InterpolateRequest(_Model):
         "natural", description="natural: R'' = R'''' = 0 at both ends (Eqs. 12–14); gradients: Eq. (15) at the given indices"
     )
     gradients: list[GradientIn] = Field(default_factory=list, max_length=MAX_POINTS)
-    parametrization: Parametrization = "uniform"
+    parametrization: Parametrization = Field("chord", description="knot spacing: chord length (the default), uniform (the paper) or centripetal")
     closed: Bool = Field(False, description="a periodic curve; it needs >= 3 points (fewer is a 400)")
 
     @field_validator("points")
@@ -137,7 +137,7 @@ class FitRequest(_Model):
         "examples": [{"points": EXAMPLE_POINTS, "gradients": [[1.0, 0.8], [1.0, 0.5], [1.0, 0.0], [1.0, -0.4], [1.0, -0.5], [1.0, -0.3]]}]})
     points: list[Vec] = Field(..., min_length=2, max_length=MAX_POINTS, description="all [x, y] or all [x, y, z]")
     gradients: list[Vec] = Field(..., min_length=1, max_length=MAX_POINTS, description="one per point (else a 400)")
-    parametrization: Parametrization = "uniform"
+    parametrization: Parametrization = Field("chord", description="knot spacing: chord length (the default), uniform (the paper) or centripetal")
 
     @field_validator("points")
     @classmethod
@@ -154,7 +154,7 @@ class GradientsRequest(_Model):
     magnitude: Literal["paper", "bessel", "natural"] = Field(
         "paper", description="paper: one third of the distance between the adjacent given points (§3.1)"
     )
-    parametrization: Parametrization = "uniform"
+    parametrization: Parametrization = Field("chord", description="knot spacing: chord length (the default), uniform (the paper) or centripetal")
     closed: Bool = Field(False, description="a periodic curve; it needs >= 3 points (fewer is a 400)")
 
     @field_validator("points")

@@ -95,7 +95,10 @@ columns); fonts are faired anew on every run (no resume)."""
                        help="corner angle: every polyline is split where it turns by more (default: a font's or SVG path's "
                             "corners, and the corners the data shows in point files)")
         p.add_argument("--ends", default="G0", metavar="G0|G1|G2|fixed-control-points", help="ends of whole open curves (runs between corners use G1)")
-        p.add_argument("--parametrization", choices=("uniform", "chord", "centripetal"), default="centripetal", help="of the interpolation of points (default centripetal)")
+        p.add_argument("--parametrization", choices=("auto", "chord", "uniform", "centripetal"), default="auto",
+                       help="knot spacing of the interpolation of points (default auto: chord length for point files, "
+                            "as interpolate; centripetal for the samples of font outlines and SVG paths, where chord "
+                            "spacing loops at serifs)")
         p.add_argument("--max-iterations", type=int_option(0), default=None, metavar="N", help="iteration limit with a target (default 100)")
         p.add_argument("--target-rtol", type=positive, default=None, metavar="R", help="rms relative radius error at which a target counts as met")
         add_target_options(p, required=False)

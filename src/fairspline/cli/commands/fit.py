@@ -11,15 +11,17 @@ from .._registry import DATA_NOTE, Command, register
 from .._shared import (
     add_dedupe_option,
     add_output_options,
+    add_parametrization_option,
     check_output,
     curve_points,
     fit_meta,
     fit_summary,
     info,
+    knot_spacing,
     read_points,
     write_curve,
 )
-from .interpolate import PARAMETRIZATIONS, parse_magnitude
+from .interpolate import parse_magnitude
 
 __all__ = ["Fit"]
 
@@ -39,8 +41,7 @@ close (paper §3.2, Table 1).  The §5 report is printed on stderr and stored in
     @staticmethod
     def add_arguments(p: argparse.ArgumentParser) -> None:
         p.add_argument("points", metavar="POINTS_WITH_GRADIENTS", help="points file with dx,dy for every point, or -")
-        p.add_argument("--parametrization", choices=PARAMETRIZATIONS, default="uniform",
-                       help="knot spacing: uniform (the paper, default), chord length or centripetal")
+        add_parametrization_option(p)
         p.add_argument("--magnitude", default=None, metavar="RULE|NUMBER", help="rescale the gradients (see interpolate)")
         add_dedupe_option(p)
         add_output_options(p)
@@ -58,7 +59,8 @@ close (paper §3.2, Table 1).  The §5 report is printed on stderr and stored in
                 f"points must all have a gradient (columns dx,dy) for fit; got none at indices {missing[:8]}"
                 + ("..." if len(missing) > 8 else "")
             )
-        kwargs: dict[str, Any] = {"parametrization": args.parametrization}
+        parametrization = knot_spacing(args, ps, args.points, exact_gradients=args.magnitude is None)
+        kwargs: dict[str, Any] = {"parametrization": parametrization}
         if args.magnitude is not None:
             kwargs["magnitude"] = parse_magnitude(args.magnitude)
         res = generation.fit(ps.points, [ps.gradient_dict[i] for i in range(len(ps.points))], **kwargs)

@@ -11,19 +11,18 @@ from .._registry import DATA_NOTE, Command, register
 from .._shared import (
     add_dedupe_option,
     add_output_options,
+    add_parametrization_option,
     check_output,
     curve_points,
     fit_meta,
     fit_summary,
     info,
+    knot_spacing,
     read_points,
     write_curve,
 )
 
 __all__ = ["Interpolate", "parse_gradient", "parse_magnitude", "given_gradients"]
-
-PARAMETRIZATIONS = ("uniform", "chord", "centripetal")
-
 
 def parse_gradient(text: str, option: str = "--gradient") -> tuple[int, list[float] | None]:
     """``I:DX,DY`` (a vector) or, for --gradient, ``I`` alone (a gradient estimated at point I)."""
@@ -121,7 +120,8 @@ class Interpolate(Command):
   fairspline interpolate logspiral.csv -o curve.json
   fairspline interpolate fillet7.csv -o fillet.json
   fairspline interpolate logspiral.csv --gradient 0:0,1 --gradient 1:-0.3,1 --gradient -2:1,-0.3 --gradient -1:1,0 -o g.json
-  fairspline interpolate logspiral.csv --gradient-vector 0:0,5 --gradient-vector 1:-1.5,5 --gradient-vector -2:10,-3 --gradient-vector -1:11,0 -o gv.json
+  fairspline interpolate logspiral.csv --gradient-vector 0:0,1 --gradient-vector 1:-0.3,1 --gradient-vector -2:1,-0.3 --gradient-vector -1:1,0 -o gv.json
+  fairspline interpolate logspiral.csv --parametrization uniform --gradient-vector 0:0,5 --gradient-vector 1:-1.5,5 --gradient-vector -2:10,-3 --gradient-vector -1:11,0 -o paper.json
   fairspline interpolate logspiral.csv --auto-gradients --magnitude paper -o auto.json
   fairspline interpolate closed_profile.csv --closed --parametrization centripetal -o closed.json
   cat logspiral.csv | fairspline interpolate - > piped.json
@@ -136,15 +136,16 @@ of the natural-end curve there).
 --gradient-vector I:DX,DY and the file's dx,dy columns are dR/dt (paper Eq. 15), used exactly
 as given; a gradient far longer or shorter than the point spacing gets a warning (a unit
 direction given as a vector kinks the curve).  Exactly four gradients make the system
-determined (Fig. 4); a --gradient replaces the file's gradient at that point.  With
---parametrization chord or centripetal, t is no longer the point index, so dR/dt vectors
-meant for t = index come out too long or short: give directions."""
+determined (Fig. 4); a --gradient replaces the file's gradient at that point.
+Knots: chord length by default, so t is close to arc length and dR/dt about a unit vector;
+--parametrization uniform is the paper's t = point index, where dR/dt is about the point
+spacing.  A file may name the knots its dx,dy are for (a comment line
+"# parametrization=uniform", as the bundled paper figures do); it is then read with those."""
 
     @staticmethod
     def add_arguments(p: argparse.ArgumentParser) -> None:
         p.add_argument("points", metavar="POINTS", help="points file (.json, .csv, .dat, .txt, .xyz, .dxf) or - for stdin")
-        p.add_argument("--parametrization", choices=PARAMETRIZATIONS, default="uniform",
-                       help="knot spacing: uniform (the paper, default), chord length or centripetal")
+        add_parametrization_option(p)
         p.add_argument("--closed", action="store_true", help="periodic curve through a closed point sequence")
         p.add_argument("--gradient", action="append", metavar="I:DX,DY",
                        help="a gradient DIRECTION at point I, not dR/dt: only its direction is used, its length comes "
@@ -176,8 +177,9 @@ meant for t = index come out too long or short: give directions."""
         _check_once(given, len(ps.points))
         gradients = ps.gradient_dict
         gradients.update(dict(given))
-        kwargs = {"parametrization": args.parametrization, "closed": args.closed or ps.closed,
-                  **_gradient_options(args, gradients)}
+        options = _gradient_options(args, gradients)
+        parametrization = knot_spacing(args, ps, args.points, exact_gradients="magnitude" not in options)
+        kwargs = {"parametrization": parametrization, "closed": args.closed or ps.closed, **options}
         res = generation.interpolate(ps.points, **kwargs)
         write_curve(res.curve, args.output, args.force, fit_meta(res, "interpolate"))
         info(args, fit_summary(res, "interpolate"))

@@ -21,7 +21,7 @@ export function loadDesign(doc) {
   design.points = doc.points.map((p) => p.map(Number));  // [x, y], or [x, y, z] for a space curve
   design.method = oneOf(doc.method, ["natural", "gradients", "fit"], "natural");
   design.gradIndexSpec = doc.gradIndexSpec || "0, 1, -2, -1";
-  design.parametrization = oneOf(doc.parametrization, ["uniform", "chord", "centripetal"], "uniform");
+  design.parametrization = oneOf(doc.parametrization, ["uniform", "chord", "centripetal"], "chord");
   design.closed = !!doc.closed;
   design.grads = doc.grads || [];
   design.fitGrads = doc.fitGrads || [];
@@ -54,7 +54,7 @@ export async function loadExample() {
 
 function newDesign() {
   pushHistory();
-  Object.assign(state.design, { name: "untitled", points: [[0, 0], [10, 6], [20, 4]], method: "natural", target: null, torsion: null, curve: null, grads: [], fitGrads: [], closed: false, parametrization: "uniform" });
+  Object.assign(state.design, { name: "untitled", points: [[0, 0], [10, 6], [20, 4]], method: "natural", target: null, torsion: null, curve: null, grads: [], fitGrads: [], closed: false, parametrization: "chord" });
   loadDesign(clone(state.design));
 }
 
@@ -119,7 +119,9 @@ function importedDesign(out, name) {
   if (out.kind === "points") {
     const hasAll = out.gradients && out.gradients.every((g) => g);
     return { name, points: out.points, method: hasAll ? "fit" : "natural", fitGrads: hasAll ? out.gradients : [],
-      closed: !!out.closed && !hasAll, target: null, curve: null };
+      closed: !!out.closed && !hasAll, target: null, curve: null,
+      // the knots the file's gradients are dR/dt for, when it names them (else chord length)
+      parametrization: out.parametrization || "chord" };
   }
   const c = makeCurve(out.curve);
   const pts = c.breaks.map((t) => evaluate(c, t, 0)[0]);

@@ -9,7 +9,7 @@ export const state = {
     points: [],            // [[x, y], ...] the paper's P
     method: "natural",     // natural | gradients | fit
     gradIndexSpec: "0, 1, -2, -1",
-    parametrization: "uniform",  // uniform (paper) | chord | centripetal
+    parametrization: "chord",  // chord (the default) | uniform (the paper) | centripetal
     closed: false,
     grads: [],             // gradients method: 4 vectors, aligned with the resolved indices
     fitGrads: [],          // fit method: one vector per point
