@@ -79,7 +79,7 @@ def test_modify_colours_the_deviation_and_writes_the_apis_maximum(page, artifact
     page.select_option("#target-kind", "polynomial_fit")
     page.click("#btn-fit-target")
     page.wait_for_function("() => window.fsEditor.target && window.fsEditor.idle()")
-    page.fill("#fair-tolerance", "0.5")
+    page.fill("#auto-tolerance", "0.5")
     doc = _js(page, "window.fsEditor.current.doc")
     tgt = _js(page, "window.fsEditor.target.target")
     points = _js(page, "window.fsEditor.design.points")
@@ -251,12 +251,12 @@ def test_bad_field_values_get_a_gui_message_and_change_nothing(page, artifacts):
     page.select_option("#target-kind", "polynomial_fit")
     page.click("#btn-fit-target")
     page.wait_for_function("() => window.fsEditor.target && window.fsEditor.idle()")
-    page.fill("#fair-tolerance", "-1")
+    page.fill("#auto-tolerance", "-1")
     page.click("#btn-modify")
     page.wait_for_timeout(200)
-    assert "Max deviation must be greater than 0; got -1" in page.inner_text("#status")
+    assert "Tolerance must be greater than 0; got -1" in page.inner_text("#status")
     assert _js(page, "window.fsEditor.compare") is None
-    page.fill("#fair-tolerance", "")
+    page.fill("#auto-tolerance", "0.5")
     page.fill("#fair-max-iter", "2.5")
     page.click("#btn-modify")
     page.wait_for_timeout(200)
@@ -336,11 +336,15 @@ def test_dragging_a_target_handle_on_the_graph_moves_the_curve(page, artifacts):
     page.select_option("#graph-quantity", "curvature")
     page.wait_for_function(IDLE)
     page.wait_for_timeout(200)
-    assert page.locator("#graph-svg circle.g-handle").count() == 7
+    # a monotone distribution: handles at the ends and spread evenly between (no gap over 1/8)
+    handles = _js(page, "(async () => (await import('/static/targetedit.js')).graphHandles())()")
+    hs = np.array([h["s"] for h in handles])
+    assert page.locator("#graph-svg circle.g-handle").count() == len(hs) == 9
+    assert np.allclose(hs, np.linspace(0, 1, 9))
     before = _js(page, "window.fsEditor.current.doc.control_points")
-    coef = _js(page, "window.fsEditor.design.target.coefficients")
-    values0 = np.polynomial.polynomial.polyval(np.linspace(0, 1, 7), coef)
-    start = _centre(page, '#graph-svg circle.g-handle[data-gh="3"]')
+    kappa0 = np.array(_js(page, "Array.from(window.fsEditor.current.samples.kappa)"))
+    s0 = np.array(_js(page, "Array.from(window.fsEditor.current.samples.s)"))
+    start = _centre(page, '#graph-svg circle.g-handle[data-gh="4"]')
     _drag_graph = [(start[0], start[1] - 3 * k) for k in range(1, 6)]
     page.mouse.move(*start)
     page.mouse.down()
@@ -352,17 +356,24 @@ def test_dragging_a_target_handle_on_the_graph_moves_the_curve(page, artifacts):
     page.wait_for_function(COMPARING, timeout=10000)
     page.wait_for_function(IDLE, timeout=10000)
     done = _js(page, "performance.now()")
-    values1 = _js(page, "window.fsEditor.design.target.values")
-    assert values1[3] > values0[3] and np.allclose(np.delete(values1, 3), np.delete(values0, 3), rtol=1e-9)
+    t = _js(page, "window.fsEditor.design.target")
+    ts, tv = np.array(t["s"]), np.array(t["values"])
+    # the target: the curve's own curvature, raised near s = 1/2 only (zero change beyond the
+    # neighbouring handles at 3/8 and 5/8)
+    own = np.interp(ts, s0 / s0[-1], kappa0)
+    out = (ts <= 0.375) | (ts >= 0.625)
+    assert np.allclose(tv[out], own[out], rtol=1e-3, atol=1e-9 * np.abs(own).max())
+    assert np.interp(0.5, ts, tv) > 1.02 * np.interp(0.5, ts, own)
     assert done - t_up < 2000
     r = _js(page, "window.fsEditor.compare.result")
     assert r["error"]["rms_relative_error"] <= 0.01, r["error"]
     # the result answers the handles' target: its own check of the shown curve agrees
     kappa = np.array(_js(page, "Array.from(window.fsEditor.current.samples.kappa)"))
     s = np.array(_js(page, "Array.from(window.fsEditor.current.samples.s)"))
-    s_bar = s / s[-1]
-    k_hat = np.interp(s_bar, np.linspace(0, 1, 7), values1)
+    k_hat = np.interp(s / s[-1], ts, tv)
     assert np.sqrt(np.mean(((kappa - k_hat) / np.abs(k_hat)) ** 2)) <= 0.01
+    # within the tolerance on screen, measured from the curve the drag started from
+    assert r["max_deviation"] <= float(page.input_value("#auto-tolerance")) * 1.001
     assert not np.allclose(_js(page, "window.fsEditor.current.doc.control_points"), before)
     assert "target followed" in page.inner_text("#reachable")
     page.screenshot(path=str(artifacts / "28-graph-handle-drag.png"))

@@ -1,5 +1,7 @@
 // fairspline editor: shape modification — toward the target (paper Eqs. 17–20, "Modify") or
-// automatic, the fairest curve within a tolerance ("Fair within tolerance").  Either is a
+// automatic, the fairest curve within a tolerance ("Fair within tolerance").  One Tolerance
+// field bounds both, and every live fair of the graph's handles (targetedit.js): how far the
+// curve may move, in curve units, by default 0.5 % of the curve's size.  Either is a
 // streamed server job with live progress, then original and modified are shown side by side
 // (the modified curve coloured by its distance from the original) until the user accepts or
 // reverts.
@@ -23,18 +25,71 @@ function commonRequest() {
   return body;
 }
 
+// The default tolerance: this fraction of the curve's size (the diagonal of its bounding box,
+// BSpline.size), the δ docs/fairing.md uses.
+export const TOLERANCE_FRACTION = 0.005;
+
+// The size of the curve shown: the diagonal of its stations' bounding box.
+export function curveSize(entry) {
+  const s = entry && entry.samples;
+  if (!s) return null;
+  const axes = [s.x, s.y].concat(s.z ? [s.z] : []);
+  let sum = 0;
+  for (const a of axes) {
+    let lo = Infinity, hi = -Infinity;
+    for (const v of a) if (Number.isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+    if (hi > lo) sum += (hi - lo) ** 2;
+  }
+  return sum > 0 ? Math.sqrt(sum) : null;
+}
+
+const round3 = (v) => String(+v.toPrecision(3));
+
+// The tolerance field's value, checked (a message beside the field when it is not acceptable).
+export function readTolerance() {
+  return readNumber("auto-tolerance", "Tolerance", { positive: true });
+}
+
+// Set the tolerance field to `value` (curve units), meant for curves of size `size`.
+export function setTolerance(value, size) {
+  $("auto-tolerance").value = round3(value);
+  state.toleranceSize = size;
+  showToleranceScale();
+}
+
+// A new curve was opened (example, import, design, a glyph closed): unless the field's value was
+// set for a curve of about this size (within 10 %), it becomes TOLERANCE_FRACTION of this size.
+export function adoptTolerance(entry = state.current) {
+  const size = curveSize(entry);
+  if (!size) return;
+  const ref = state.toleranceSize;
+  if (ref && Math.abs(Math.log(size / ref)) <= Math.log(1.1) && $("auto-tolerance").value.trim() !== "") {
+    showToleranceScale();
+    return;
+  }
+  setTolerance(TOLERANCE_FRACTION * size, size);
+}
+
+// Beside the field: its units and what it is as a part of the curve's size.
+export function showToleranceScale() {
+  const out = $("tolerance-scale");
+  if (!out) return;
+  const size = curveSize(state.current), v = Number($("auto-tolerance").value);
+  out.textContent = size && v > 0 ? `curve units · ${(100 * v / size).toPrecision(2)} % of the size ${round3(size)}` : "curve units";
+}
+
 function modifyRequest() {
-  const tol = readNumber("fair-tolerance", "Max deviation", { positive: true, optional: true });
+  const tol = readTolerance();
   if (tol === undefined) return null;
   const body = commonRequest();
   if (!body) return null;
   body.target = state.targetInfo.target;
-  if (tol !== null) body.tolerance = tol;
+  body.tolerance = tol;
   return body;
 }
 
 function autoRequest() {
-  const tol = readNumber("auto-tolerance", "Tolerance", { positive: true });
+  const tol = readTolerance();
   if (tol === undefined) return null;
   const body = commonRequest();
   if (!body) return null;
@@ -68,8 +123,12 @@ const STATUS_WORDS = { max_iterations: "stopped at Max iterations" };
 
 export function showResult(r) {
   const status = r.cancelled ? "cancelled" : STATUS_WORDS[r.status] || r.status;
+  // a modification the tolerance held back says so (its reason starts "tolerance:")
+  const held = !r.automatic && r.status === "constrained" && /^tolerance\b/.test(r.reason || "");
   $("fair-log").classList.remove("stale");
-  $("fair-log").replaceChildren(h("b", { id: "fair-status" }, status), ` after ${r.iterations} ${r.automatic ? "trials" : "iterations"}`,
+  $("fair-log").replaceChildren(h("b", { id: "fair-status" }, status),
+    held ? h("span", { id: "fair-held" }, ` by the tolerance (${fmt(r.tolerance, 4)})`) : "",
+    ` after ${r.iterations} ${r.automatic ? "trials" : "iterations"}`,
     r.automatic ? "" : ` · rms ${pct(r.original_error.rms_relative_error)} → ${pct(r.error.rms_relative_error)}`);
   const rows = [
     ["status", h("span", { id: "summary-status" }, status)],
@@ -195,6 +254,9 @@ export function wireFair() {
   $("btn-cancel").addEventListener("click", cancelFair);
   $("btn-accept").addEventListener("click", () => endCompare(true));
   $("btn-revert").addEventListener("click", () => endCompare(false));
+  // a value typed is meant for the curve shown
+  $("auto-tolerance").addEventListener("change", () => { state.toleranceSize = curveSize(state.current); showToleranceScale(); });
+  $("auto-tolerance").addEventListener("input", showToleranceScale);
 }
 
 export { modify, fairWithinTolerance };

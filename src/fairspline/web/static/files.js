@@ -3,6 +3,7 @@
 import { api, download } from "/static/api.js";
 import { evaluate, makeCurve } from "/static/curvemath.js";
 import { initGradients } from "/static/editing.js";
+import { adoptTolerance, showToleranceScale } from "/static/fair.js";
 import { regenerate } from "/static/generation.js";
 import { pushHistory } from "/static/history.js";
 import { showTargetError, syncControls } from "/static/panels.js";
@@ -39,6 +40,9 @@ export function loadDesign(doc) {
   const afterFirst = async () => {
     if (needs) { initGradients(); await regenerate(); }
     if (!doc.keepGlyph || doc.fitGlyph) fitView();
+    // a curve of another size: the tolerance field starts again from its size (a glyph's run
+    // keeps the glyph's)
+    if (!doc.keepGlyph) adoptTolerance(); else showToleranceScale();
     autoScales(); drawAll();
   };
   const method = design.method;

@@ -4,7 +4,7 @@
 // write the glyph back into a copy of the font (fairspline.web.glyphs).
 import { api, guiWords, post } from "/static/api.js";
 import { evaluate, makeCurve, sample } from "/static/curvemath.js";
-import { endCompare } from "/static/fair.js";
+import { endCompare, setTolerance } from "/static/fair.js";
 import { loadDesign, saveAs } from "/static/files.js";
 import { state } from "/static/state.js";
 import { $, fmt, h, readNumber, setStatus, svgEl } from "/static/util.js";
@@ -51,7 +51,7 @@ export async function openGlyph(name) {
     const runs = out.runs.map((r) => ({ kind: r.kind, contour: r.contour, closed: r.closed, doc: r.curve || null, points: r.points || null }));
     state.glyph = { name, info: out, runs, active: -1, report: null };
     $("glyph-tolerance").value = String(+out.tolerance.toPrecision(3));
-    $("auto-tolerance").value = String(+out.fair_tolerance.toPrecision(3));
+    setTolerance(out.fair_tolerance, state.font.upm);  // the fair share, meant for this font's size
     $("fair-ends").value = "G1";   // corner nodes and their tangents stay
     $("glyph-report").textContent = "";
     fillRuns();
@@ -210,7 +210,7 @@ export function wireGlyph() {
   $("btn-glyph-fair").addEventListener("click", fairAll);
   $("glyph-tolerance").addEventListener("change", () => {
     const tol = readNumber("glyph-tolerance", "Glyph tolerance", { positive: true });
-    if (state.glyph && tol) $("auto-tolerance").value = String(+fairTolerance(tol).toPrecision(3));
+    if (state.glyph && tol) setTolerance(fairTolerance(tol), state.font.upm);
   });
   $("btn-glyph-export").addEventListener("click", exportGlyph);
   // a click on another run makes it the editor's curve (before the view's own pointer handling)

@@ -4,6 +4,7 @@ import { api } from "/static/api.js";
 import { drawGraph } from "/static/graph.js";
 import { pushHistory } from "/static/history.js";
 import { liveSystem, state } from "/static/state.js";
+import { drawnTarget } from "/static/targetedit.js";
 import { $, fmt, h, pct } from "/static/util.js";
 
 const tableRows = (table, rows) => table.replaceChildren(...rows.map(([k, v]) => h("tr", {}, h("td", {}, k), h("td", {}, v))));
@@ -120,7 +121,9 @@ function targetRequest() {
   const t = state.design.target, tor = state.space ? state.design.torsion : null;
   if ((!t && !tor) || !state.current) return null;
   // no curvature target with a torsion one: the curvature is left free (kind "none")
-  const body = { curve: state.current.doc, kind: t ? t.kind : "none", samples: 201 };
+  // a drawn target's stations are dense (a narrow peak kept): its figures at as many stations
+  const stations = t && t.kind === "samples" && t.s ? Math.min(2001, Math.max(201, t.s.length)) : 201;
+  const body = { curve: state.current.doc, kind: t ? t.kind : "none", samples: stations };
   if (tor) body.torsion = torsionDocument(tor);
   if (!t) return body;
   if (t.kind === "polynomial") Object.assign(body, { coefficients: t.coefficients, space: t.space });
@@ -275,11 +278,9 @@ function onTargetKind() {
   if (kind === "none" || kind === "polynomial_fit") {
     design.target = null;  // a polynomial fit is set by "Fit target"
   } else if (kind === "samples") {
-    // a free-form target through handles on the graph, starting at the curve's own curvature
-    const cs = state.current && state.current.samples;
-    const st = Array.from({ length: 7 }, (_, i) => i / 6);
-    const at = (sb) => (cs ? cs.kappa[Math.min(cs.m - 1, Math.round(sb * (cs.m - 1)))] : 0);
-    design.target = { kind: "samples", space: "curvature", s: st, values: st.map(at) };
+    // a free-form target through handles on the graph: the curve's own curvature at dense
+    // stations, the handles where the distribution needs them (targetedit.js)
+    design.target = state.current ? drawnTarget(state.current) : { kind: "samples", space: "curvature", s: [0, 1], values: [0, 0], handles: [0, 1] };
     $("graph-quantity").value = "curvature";
   } else if (kind === "smoothed") {
     design.target = { kind: "smoothed", window: +$("smooth-window").value, iterations: +$("smooth-iterations").value, space: $("smooth-space").value };

@@ -36,7 +36,8 @@ export const state = {
   graphBox: "",            // the distribution graph's last size ("WxH"), to redraw on change
   // drag-to-redrawn-comb durations and the parts of one redraw (ms), the last 500 of each
   metrics: { latency: [], timings: { request: [], sample: [], draw: [] }, graphEdit: [] },
-  graphEdit: null,         // {k, original} while target handles on the graph are being dragged
+  graphEdit: null,         // {k, original, base, hs, q} while target handles on the graph are being dragged
+  toleranceSize: null,     // the size of curve the tolerance field's value is meant for (fair.js)
   font: null,              // {filename, content (base64), kind, upm, glyphs} of the open font (glyph.js)
   glyph: null,             // {name, info, runs: [{kind, contour, closed, doc, points}], active} of the open glyph
   reach: null,             // {worst, at}: the largest relative curvature gap to the target, where
