@@ -67,6 +67,16 @@ def test_a_30px_drag_of_an_e387_handle_stays_within_the_tolerance_and_keeps_the_
     peak0 = float(np.max(kappa0))
     ext0, inf0 = extrema_count(accepted), inflection_count(accepted)
     handles = _handles(page)
+    hs = np.array([h["s"] for h in handles])
+    # handles where the distribution needs them: both ends, the leading-edge peak; at most 12
+    prof = profile(accepted, 4001)
+    assert hs[0] == 0 and hs[-1] == 1 and len(hs) <= 12
+    assert np.min(np.abs(hs - prof.s_bar[np.argmax(prof.kappa)])) < 2e-3
+    assert np.max(np.diff(hs)) <= 1 / 8 + 1e-12
+    # the same handles on the symmetric-log axis (where a drag is a relative change)
+    page.select_option("#graph-quantity", "symlog")
+    assert page.locator("#graph-svg circle.g-handle").count() == len(hs)
+    page.select_option("#graph-quantity", "curvature")
     _shot(page, artifacts, "tgt-e387-before-drag.png")
     # a handle on the upper surface, between the trailing edge (s = 0) and the nose (s about 0.5)
     k = int(np.argmin([abs(h["s"] - 0.3) for h in handles]))
@@ -74,8 +84,8 @@ def test_a_30px_drag_of_an_e387_handle_stays_within_the_tolerance_and_keeps_the_
     start = (box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
     page.mouse.move(*start)
     page.mouse.down()
-    for step in range(1, 7):
-        page.mouse.move(start[0], start[1] - 5 * step)
+    for step in range(1, 4):
+        page.mouse.move(start[0], start[1] - 10 * step)
         page.wait_for_timeout(30)
     page.mouse.up()
     page.wait_for_function(COMPARING, timeout=20000)
@@ -91,14 +101,49 @@ def test_a_30px_drag_of_an_e387_handle_stays_within_the_tolerance_and_keeps_the_
     numbers = {"handles": len(handles), "handle_s": handles[k]["s"], "deviation": dev, "extrema": [ext0, ext1],
                "inflections": [inf0, inf1], "kappa_min": [float(kappa0.min()), float(kappa1.min())],
                "iterations": r["iterations"], "status": r["status"], "peak_curve": peak0,
-               "peak_target": float(tkappa.max())}
+               "peak_target": float(tkappa.max()), "reason": r["reason"]}
     print(json.dumps(numbers))
-    if os.environ.get("DUMP_CASE"):
-        Path(os.environ["DUMP_CASE"]).write_text(json.dumps({"accepted": page.evaluate("() => window.fsEditor.compare.original.doc"),
-                                                            "target": page.evaluate("() => window.fsEditor.design.target")}))
+    # the target: the curve's own distribution except between the dragged handle's neighbours
+    t = page.evaluate("() => window.fsEditor.design.target")
+    ts, tv = np.array(t["s"]), np.array(t["values"])
+    own = profile(accepted, len(ts)).kappa
+    assert np.allclose(ts, np.linspace(0, 1, len(ts)))
+    out = (ts <= hs[k - 1]) | (ts >= hs[k + 1])
+    assert np.max(np.abs(tv[out] - own[out])) <= 1e-4 * np.max(np.abs(own)), numbers
+    assert np.interp(hs[k], ts, tv) > np.interp(hs[k], ts, own) + 1.0  # raised at the handle
+    # every live fair within the tolerance on screen, and the page says when it held the fair back
+    assert r["tolerance"] == tol
     assert dev <= tol * 1.02, numbers
+    if r["status"] == "constrained" and r["reason"].startswith("tolerance"):
+        assert "by the tolerance" in page.inner_text("#fair-log")
     assert ext1 <= ext0 + 2 and inf1 <= inf0 + 1, numbers
     # no cusp: the curvature stays within the accepted curve's range (a cusp sends it to 1e6)
     assert np.max(np.abs(kappa1)) <= 1.5 * np.max(np.abs(kappa0)), numbers
-    # the target keeps the leading-edge peak of the curve's own distribution
-    assert abs(tkappa.max() - peak0) <= 0.05 * peak0, numbers
+    # the target keeps the leading-edge peak of the curve's own distribution (drawn as it is)
+    assert abs(tv.max() - peak0) <= 0.03 * peak0, numbers
+    assert abs(tkappa.max() - peak0) <= 0.03 * peak0, numbers
+
+
+def test_the_tolerance_default_follows_the_size_of_the_curve_opened(page):
+    from fairspline.io import read_points
+
+    pts = read_points(E387).points
+    for scale, name in ((1.0, "e387"), (1500.0, "glyph-sized")):
+        page.evaluate("(pts) => window.fsEditor.loadDesign({name: 'x', points: pts})", (scale * pts).tolist())
+        page.wait_for_function(f"() => window.fsEditor.design.points.length === {len(pts)} && window.fsEditor.idle()")
+        page.wait_for_timeout(100)
+        size = _curve(page.evaluate("() => window.fsEditor.current.doc")).size()
+        # 0.5 % of the curve's size (BSpline.size, the bounding-box diagonal), three digits
+        assert float(page.input_value("#auto-tolerance")) == pytest.approx(0.005 * size, rel=2e-3), name
+        assert "0.50 % of the size" in page.inner_text("#tolerance-scale")
+        if scale == 1.0:
+            # a value typed is kept for another curve of that size
+            page.fill("#auto-tolerance", "0.002")
+            page.dispatch_event("#auto-tolerance", "change")
+            page.evaluate("(pts) => window.fsEditor.loadDesign({name: 'y', points: pts})", pts[::-1].tolist())
+            page.wait_for_function("() => window.fsEditor.design.name === 'y' && window.fsEditor.idle()")
+            page.wait_for_timeout(100)
+            assert page.input_value("#auto-tolerance") == "0.002"
+    # Modify and the graph's live fair read the same field: there is no other
+    assert page.locator("#fair-tolerance").count() == 0
+    assert page.locator("input[id*=tolerance]").count() == 2  # this one and the glyph panel's

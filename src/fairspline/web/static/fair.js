@@ -25,19 +25,19 @@ function commonRequest() {
   return body;
 }
 
-// The default tolerance: this fraction of the curve's size (the diagonal of its bounding box,
-// BSpline.size), the δ docs/fairing.md uses.
+// The default tolerance: this fraction of the curve's size (curveSize), the δ docs/fairing.md
+// uses.
 export const TOLERANCE_FRACTION = 0.005;
 
-// The size of the curve shown: the diagonal of its stations' bounding box.
+// The size of a curve entry: the diagonal of its control points' bounding box (BSpline.size,
+// the library's length scale for relative tolerances).
 export function curveSize(entry) {
-  const s = entry && entry.samples;
-  if (!s) return null;
-  const axes = [s.x, s.y].concat(s.z ? [s.z] : []);
+  const cps = entry && entry.doc && entry.doc.control_points;
+  if (!cps || !cps.length) return null;
   let sum = 0;
-  for (const a of axes) {
+  for (let j = 0; j < cps[0].length; j++) {
     let lo = Infinity, hi = -Infinity;
-    for (const v of a) if (Number.isFinite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+    for (const p of cps) { lo = Math.min(lo, p[j]); hi = Math.max(hi, p[j]); }
     if (hi > lo) sum += (hi - lo) ** 2;
   }
   return sum > 0 ? Math.sqrt(sum) : null;

@@ -140,14 +140,16 @@ function baseDistribution() {
   return state.current ? ownDistribution(state.current) : null;
 }
 
-// The handles shown on the graph: [{s, v}] in the graph's quantity, or [] when none apply.
+// The handles shown on the graph: [{s, v}] in the graph's quantity (κ, ρ or κ on the symmetric-log
+// axis), or [] when none apply (the log curvature graph).
 export function graphHandles() {
   const t = state.design.target, info = state.targetInfo, q = $("graph-quantity").value;
-  if (!t || !info || !info.s_bar || (q !== "curvature" && q !== "radius")) return [];
+  const map = q === "symlog" ? state.graphMap : null;
+  if (!t || !info || !info.s_bar || !(q === "curvature" || q === "radius" || map)) return [];
   const base = baseDistribution();
   if (!base) return [];
   const hs = t.kind === "samples" && t.handles && t.handles.length >= 2 ? t.handles : placeHandles(base.s, base.k);
-  return hs.map((s) => { const k = interp(base.s, base.k, s); return { s, v: q === "radius" ? 1 / k : k }; });
+  return hs.map((s) => { const k = interp(base.s, base.k, s); return { s, v: q === "radius" ? 1 / k : map ? map.f(k) : k }; });
 }
 
 // A drawn target from the curve's own distribution with handles placed on it (Family: "Drawn
@@ -283,7 +285,8 @@ function onMove(ev) {
   const d = state.graphEdit;
   if (!d || d.k === null || d.torsion || !d.base) return;
   const v = valueAt(ev.clientY);
-  const want = d.q === "radius" ? 1 / v : v;
+  // the graph's quantity back to curvature (on the symmetric-log axis a drag is a relative change)
+  const want = d.q === "radius" ? 1 / v : d.q === "symlog" && state.graphMap ? state.graphMap.inv(v) : v;
   if (!Number.isFinite(want)) return;
   const t = bend(d.base, d.hs, d.k, want);
   state.design.target = t;
