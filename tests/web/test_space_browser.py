@@ -148,10 +148,14 @@ def test_dragging_a_torsion_handle_fairs_the_helix_toward_it(space_page, artifac
     page.wait_for_function("() => window.fsEditor.idle() && document.querySelectorAll('#graph-tau-svg .g-handle').length === 7")
     # the handles start at the curve's own torsion; the error shown is the torsion's
     assert page.locator("#error-t-rms").count() == 1
+    # the live fair stays within the tolerance field's distance: a generous one here (its default,
+    # 0.5 % of the helix's size, holds this change back)
+    page.fill("#auto-tolerance", "1")
     h = page.locator('#graph-tau-svg .g-handle[data-th="3"]').bounding_box()
     start = (h["x"] + h["width"] / 2, h["y"] + h["height"] / 2)
     drag(page, start, (start[0], start[1] - 40), steps=2)
     page.wait_for_function("() => window.fsEditor.compare && window.fsEditor.idle()")
+    assert page.evaluate("() => window.fsEditor.compare.result.max_deviation") <= 1.0
     wanted = page.evaluate("() => window.fsEditor.design.torsion.values[3]")
     assert wanted > 1.3 * TAU
     # the modified curve twists more at s_bar = 1/2, toward the handle; the original is kept
