@@ -135,7 +135,8 @@ export function bend(base, hs, j, want) {
 function baseDistribution() {
   const t = state.design.target;
   if (t && t.kind === "samples" && t.s && t.s.length >= 2) {
-    return { s: t.s, k: t.space === "radius" ? t.values.map((r) => 1 / r) : t.values };
+    if (t.space !== "radius") return { s: t.s, k: t.values };
+    return { s: t.s, k: t.values.map((r) => 1 / r) };
   }
   return state.current ? ownDistribution(state.current) : null;
 }
@@ -148,7 +149,8 @@ export function graphHandles() {
   if (!t || !info || !info.s_bar || !(q === "curvature" || q === "radius" || map)) return [];
   const base = baseDistribution();
   if (!base) return [];
-  const hs = t.kind === "samples" && t.handles && t.handles.length >= 2 ? t.handles : placeHandles(base.s, base.k);
+  let hs = t.kind === "samples" && t.handles && t.handles.length >= 2 ? t.handles : null;
+  if (!hs) hs = base.handles || (base.handles = placeHandles(base.s, base.k));  // once per distribution
   return hs.map((s) => { const k = interp(base.s, base.k, s); return { s, v: q === "radius" ? 1 / k : map ? map.f(k) : k }; });
 }
 
