@@ -63,7 +63,7 @@ def test_example_is_a_design_the_api_accepts(client):
 
 # ---------------------------------------------------------------------- interpolate / fit
 def test_natural_interpolation_matches_scipy_and_reports_a_determined_system(client):
-    r = client.post("/api/interpolate", json={"points": _points(), "method": "natural"})
+    r = client.post("/api/interpolate", json={"points": _points(), "method": "natural", "parametrization": "uniform"})
     assert r.status_code == 200
     out = r.json()
     rep = out["report"]
@@ -74,13 +74,20 @@ def test_natural_interpolation_matches_scipy_and_reports_a_determined_system(cli
     ref = make_interp_spline(np.arange(10), SPIRAL, k=5, bc_type=([(2, 0), (4, 0)], [(2, 0), (4, 0)]))
     t = np.linspace(0, 9, 37)
     assert np.allclose(curve.evaluate(t), ref(t), atol=1e-9)
+    # the default knots: chord length, scipy with x = the cumulative chord length
+    chord = _as_bspline(client.post("/api/interpolate", json={"points": _points()}).json()["curve"])
+    x = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(SPIRAL, axis=0), axis=1))]
+    ref = make_interp_spline(x, SPIRAL, k=5, bc_type=([(2, 0), (4, 0)], [(2, 0), (4, 0)]))
+    t = np.linspace(0, x[-1], 37)
+    assert np.allclose(chord.evaluate(t), ref(t), atol=1e-9)
 
 
 def test_four_gradients_are_used_exactly_and_change_the_curve(client):
     natural = _as_bspline(_curve(client))
     grads = [{"index": i, "vector": [float(-3 * np.sin(a) * 4), float(3 * np.cos(a) * 4)]}
              for i, a in zip((0, 1, 8, 9), SPIRAL_A[[0, 1, 8, 9]])]
-    r = client.post("/api/interpolate", json={"points": _points(), "method": "gradients", "gradients": grads})
+    r = client.post("/api/interpolate", json={"points": _points(), "method": "gradients", "gradients": grads,
+                                              "parametrization": "uniform"})
     assert r.status_code == 200, r.text
     out = r.json()
     assert out["report"]["system"] == "determined"
@@ -322,6 +329,11 @@ def test_import_points_csv_and_curve_json(client):
     r = client.post("/api/import", json={"filename": "p.csv", "content_base64": base64.b64encode(csv.encode()).decode()})
     assert r.status_code == 200, r.text
     assert r.json()["kind"] == "points" and r.json()["points"][1] == [1.0, 2.0]
+    assert r.json()["parametrization"] is None  # the file names no knots: the editor uses chord length
+    # a file that names the knots its gradients are for (the bundled paper figures): the editor opens it with those
+    named = "# fairspline.points parametrization=uniform\nx,y,dx,dy\n0,0,1,0\n1,2,1,1\n3,3,1,0\n"
+    r = client.post("/api/import", json={"filename": "u.csv", "content_base64": base64.b64encode(named.encode()).decode()})
+    assert r.status_code == 200 and r.json()["parametrization"] == "uniform" and r.json()["gradients"][1] == [1.0, 1.0]
     curve = _curve(client)
     blob = base64.b64encode(json.dumps(curve).encode()).decode()
     r = client.post("/api/import", json={"filename": "c.json", "content_base64": blob})
@@ -442,7 +454,7 @@ def test_svg_export_with_the_comb_and_comb_refused_elsewhere(client):
 def test_gradient_estimates_follow_the_paper_magnitude_rule(client):
     # uniform parameters: |d_i| = |P_{i+1} - P_{i-1}| / 3 inside, one-sided at the ends (§3.1)
     pts = [[0.0, 0.0], [1.0, 0.0], [3.0, 0.0], [6.0, 0.0]]
-    r = client.post("/api/gradients", json={"points": pts, "magnitude": "paper"})
+    r = client.post("/api/gradients", json={"points": pts, "magnitude": "paper", "parametrization": "uniform"})
     assert r.status_code == 200, r.text
     g = np.array(r.json()["gradients"])
     np.testing.assert_allclose(np.linalg.norm(g, axis=1), [1 / 3, 1.0, 5 / 3, 1.0], rtol=1e-12)
@@ -680,7 +692,7 @@ def test_library_warnings_go_to_the_client_not_the_console(client, recwarn):
     # points bunched at one end, uniform knots: the curve is built, and the warning comes back
     x = np.r_[np.linspace(0.0, 0.1, 8), 1.0, 3.0, 9.0]
     uneven = np.c_[x, np.sin(x)].tolist()
-    r = client.post("/api/interpolate", json={"points": uneven})
+    r = client.post("/api/interpolate", json={"points": uneven, "parametrization": "uniform"})
     assert r.status_code == 200, r.text
     (said,) = r.json()["warnings"]
     assert "unevenly spaced" in said and r.json()["curve"]["control_points"]
@@ -694,7 +706,7 @@ def test_each_answer_carries_its_own_warnings_under_concurrent_requests(client):
     from concurrent.futures import ThreadPoolExecutor
 
     x = np.r_[np.linspace(0.0, 0.1, 8), 1.0, 3.0, 9.0]
-    uneven = {"points": np.c_[x, np.sin(x)].tolist()}
+    uneven = {"points": np.c_[x, np.sin(x)].tolist(), "parametrization": "uniform"}
     even = {"points": _points()}
 
     def ask(i):

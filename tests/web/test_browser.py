@@ -94,6 +94,10 @@ def test_dragging_a_point_changes_the_curve_and_comb(page, artifacts):
 
 
 def test_four_gradients_handle_drag_changes_the_curvature(page, artifacts):
+    # the paper's uniform knots, where the paper's magnitude rule is |P_{i+1} - P_{i-1}| / 3
+    page.select_option("#parametrization", "uniform")
+    page.wait_for_function(IDLE)
+    page.wait_for_function("() => window.fsEditor.current && window.fsEditor.current.doc.knots[1] - window.fsEditor.current.doc.knots[0] === 1")
     k_natural = _kappa(page)
     page.check('input[name=method][value="gradients"]')
     page.wait_for_function(IDLE)
