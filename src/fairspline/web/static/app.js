@@ -9,17 +9,21 @@ import { fairWithinTolerance, markFairStale, modify, wireFair } from "/static/fa
 import { importFileObject, loadExample, wireFiles } from "/static/files.js";
 import { regenerate } from "/static/generation.js";
 import { wireGlyph } from "/static/glyph.js";
-import { watchGraphSize } from "/static/graph.js";
+import { watchGraphSize, wireGraph } from "/static/graph.js";
 import { redo, undo, updateUndoButtons } from "/static/history.js";
 import { syncControls, wireTargets } from "/static/panels.js";
 import { state } from "/static/state.js";
 import { $, h } from "/static/util.js";
 import { wireTargetEdit } from "/static/targetedit.js";
-import { drawAll, fitView, wireView } from "/static/view.js";
+import { drawAll, drawCurveCursor, fitView, shareInView, wireView } from "/static/view.js";
 
-// Undo and redo restore a design snapshot: the controls show it and the curve is solved again.
+// Undo and redo restore a design snapshot: the controls show it and the curve is solved again;
+// a curve restored mostly outside the view (e.g. the one before an import) is fitted to it.
 function step(move) {
-  if (move()) { markFairStale(); syncControls(); showNumeric(); regenerate(); }
+  if (move()) {
+    markFairStale(); syncControls(); showNumeric();
+    regenerate().then(() => { if (shareInView() < 0.5) fitView(); });
+  }
 }
 
 const toggle = (id) => { $(id).checked = !$(id).checked; drawAll(); };
@@ -46,15 +50,26 @@ function showHelp(on) {
   if (on) $("shortcut-table").replaceChildren(...SHORTCUTS.map(([k, what]) => h("tr", {}, h("td", {}, h("kbd", {}, k)), h("td", {}, what))));
 }
 
+// Fields that take typed text keep their keys (Ctrl+Z undoes the typing there); a checkbox, radio,
+// select, range or button does not, so the shortcuts work after one of them was used.
+const TEXT_INPUTS = new Set(["text", "number", "search", "email", "url", "tel", "password", "date", "time", "datetime-local", "month", "week"]);
+export function takesText(el) {
+  if (!el || !el.tagName) return false;
+  if (el.isContentEditable || el.tagName === "TEXTAREA") return true;
+  return el.tagName === "INPUT" && TEXT_INPUTS.has((el.getAttribute("type") || "text").toLowerCase());
+}
+
 function onKey(ev) {
   if (ev.key === "Escape" && !$("help-overlay").hidden) { showHelp(false); ev.preventDefault(); return; }
-  if (ev.target.tagName === "INPUT" || ev.target.tagName === "SELECT") return;
+  if (takesText(ev.target)) return;
   const mod = ev.ctrlKey || ev.metaKey, key = ev.key.toLowerCase();
   if ((ev.key === "Delete" || ev.key === "Backspace") && state.selected !== null && !state.design.curve) { deletePoint(state.selected); ev.preventDefault(); }
   if (mod && key === "z") { step(ev.shiftKey ? redo : undo); ev.preventDefault(); return; }
   if (mod && key === "y") { step(redo); ev.preventDefault(); return; }
   if (mod || ev.altKey) return;
-  if (state.compare && ev.key === "Enter") { $("btn-accept").click(); ev.preventDefault(); return; }
+  // Enter on a focused button or select is that control's own (it presses the button)
+  const ownEnter = ev.target.tagName === "BUTTON" || ev.target.tagName === "SELECT";
+  if (state.compare && ev.key === "Enter" && !ownEnter) { $("btn-accept").click(); ev.preventDefault(); return; }
   if (state.compare && ev.key === "Escape") { $("btn-revert").click(); ev.preventDefault(); return; }
   const k = KEYS[ev.key] ?? KEYS[key];
   if (k !== undefined) { SHORTCUTS[k][2](ev); ev.preventDefault(); }
@@ -79,6 +94,7 @@ function wireDrop() {
 wireEditing();
 wireView();
 watchGraphSize();
+wireGraph(drawCurveCursor);
 wireTargets();
 wireFair();
 wireFiles();

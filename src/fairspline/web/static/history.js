@@ -7,9 +7,16 @@ export function updateUndoButtons() {
   $("btn-redo").disabled = !state.history.redo.length;
 }
 
-// Remember the design before an edit.
+const same = (a, b) => JSON.stringify(a) === JSON.stringify(b);
+
+// Remember the design before an edit.  A snapshot equal to the last one is not kept again (the
+// edit between them changed nothing): every undo step changes the design.
+let pushed = false;  // the last pushHistory kept a snapshot (dropHistory takes only that one back)
 export function pushHistory() {
   const { history } = state;
+  const top = history.undo[history.undo.length - 1];
+  pushed = !(top && same(top, state.design));
+  if (!pushed) { history.redo.length = 0; updateUndoButtons(); return; }
   history.undo.push(clone(state.design));
   if (history.undo.length > 200) history.undo.shift();
   history.redo.length = 0;
@@ -18,12 +25,16 @@ export function pushHistory() {
 
 // Forget the last snapshot (an edit that turned out to change nothing, e.g. a click without a drag).
 export function dropHistory() {
-  state.history.undo.pop();
+  if (pushed) state.history.undo.pop();
+  pushed = false;
   updateUndoButtons();
 }
 
+// Snapshots equal to the design shown (an edit that turned out to change nothing, e.g. "Example"
+// on the example) are passed over: an undo or redo that would change nothing is not a step.
 function step(from, to) {
-  if (!from.length) return false;
+  while (from.length && same(from[from.length - 1], state.design)) from.pop();
+  if (!from.length) { updateUndoButtons(); return false; }
   to.push(clone(state.design));
   Object.assign(state.design, clone(from.pop()));
   updateUndoButtons();

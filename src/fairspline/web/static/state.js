@@ -41,6 +41,9 @@ export const state = {
   glyph: null,             // {name, info, runs: [{kind, contour, closed, doc, points}], active} of the open glyph
   reach: null,             // {worst, at}: the largest relative curvature gap to the target, where
   sampling: 0,             // space-curve samples requested from the server and not yet answered
+  cursor: null,            // {sBar, from}: the arc-length position the graph and the curve view mark
+  graphZoom: null,         // {q, lo, hi, s0, s1}: the distribution graph's zoomed ranges, else null (all)
+  hoverPoint: null,        // index of the given point under the pointer (drawn in full when marks thin out)
   space: false,            // the current curve is a space curve: the 3D view and the torsion graph show
   view3d: null,            // the 3D view (view3d.js): {renderer, camera, controls, ...} once opened
 };

@@ -2,7 +2,7 @@
 // curvature comb, radius plot, derivative vectors, control polygon, knots, points and handles.
 // A space curve is shown in the 3D view instead (view3d.js), with the torsion graph beside.
 import { sample } from "/static/curvemath.js";
-import { drawGraph } from "/static/graph.js";
+import { drawGraph, setCursor, stationAt } from "/static/graph.js";
 import { drawGlyph, glyphBox } from "/static/glyph.js";
 import { isSpace, spaceSamples } from "/static/samples.js";
 import { gradientList, state } from "/static/state.js";
@@ -59,6 +59,7 @@ function applyMode() {
 }
 
 export function fitView() {
+  state.graphZoom = null;  // the whole curve, and the whole of its graph
   if (applyMode()) { drawAll(); fit3d(); return; }
   const { current, view } = state;
   const pts = state.design.points.slice();
@@ -71,9 +72,25 @@ export function fitView() {
   for (const [x, y] of pts) { x0 = Math.min(x0, x); x1 = Math.max(x1, x); y0 = Math.min(y0, y); y1 = Math.max(y1, y); }
   const [w, h] = size();
   const dx = Math.max(x1 - x0, 1e-9), dy = Math.max(y1 - y0, 1e-9);
-  view.scale = 0.62 * Math.min(w / dx, h / dy);
+  // room on every side for the comb: its longest (clipped) teeth reach COMB_CLIP times the
+  // reference tooth of 8 % of the view's smaller side (autoScales), i.e. 20 % of that side
+  const m = !box && shown("show-comb") ? (COMB_CLIP * 0.08 + 0.01) * Math.min(w, h) : 0;
+  view.scale = Math.min(0.62 * Math.min(w / dx, h / dy), Math.max(w - 2 * m, 0.3 * w) / dx, Math.max(h - 2 * m, 0.3 * h) / dy);
   view.cx = (x0 + x1) / 2; view.cy = (y0 + y1) / 2;
   drawAll();
+}
+
+// The share of the current curve's stations inside the view (1 before a curve is shown).
+export function shareInView() {
+  const { current } = state;
+  if (!current || state.space) return 1;
+  const s = current.samples, [w, h] = size();
+  let inside = 0;
+  for (let i = 0; i < s.m; i++) {
+    const [sx, sy] = toScreen(s.x[i], s.y[i]);
+    if (sx >= 0 && sx <= w && sy >= 0 && sy <= h) inside++;
+  }
+  return s.m ? inside / s.m : 1;
 }
 
 // The curvature that sets the comb scale: the 90th percentile of |κ| at the stations, so one
@@ -292,7 +309,44 @@ export function drawAll() {
   drawControlPoints();
   drawMode();
   drawGraph();
+  drawCurveCursor();
   drawLegend();
+}
+
+// The graph's cursor on the curve: the point at the s̄ the graph is hovered at (or the curve
+// point nearest the pointer in this view), its normal marked across the curve.
+export function drawCurveCursor() {
+  const g = $("layer-cursor");
+  g.replaceChildren();
+  const cur = state.cursor, cs = state.current && state.current.samples;
+  if (!cur || !cs || state.space) return;
+  const j = stationAt(cs, cur.sBar);
+  const [sx, sy] = toScreen(cs.x[j], cs.y[j]);
+  const nx = cs.nx[j], ny = -cs.ny[j];  // screen y points down
+  svgEl("line", { x1: (sx - 14 * nx).toFixed(1), y1: (sy - 14 * ny).toFixed(1), x2: (sx + 14 * nx).toFixed(1), y2: (sy + 14 * ny).toFixed(1), class: "cursor-tick" }, g);
+  svgEl("circle", { cx: sx.toFixed(1), cy: sy.toFixed(1), r: 5, class: "cursor-mark", id: "curve-cursor", "data-station": j }, g);
+}
+
+// Hovering the curve view: the curve point nearest the pointer (within 12 px) is the graph's
+// cursor, and a given point near the pointer is drawn in full even where markers are thinned.
+function onHover(ev) {
+  if (state.dragging || state.space) return;
+  const r = svg.getBoundingClientRect(), px = ev.clientX - r.left, py = ev.clientY - r.top;
+  const cs = state.current && state.current.samples;
+  let best = 144, at = null;
+  if (cs) for (let i = 0; i < cs.m; i++) {
+    const [sx, sy] = toScreen(cs.x[i], cs.y[i]);
+    const d = (sx - px) ** 2 + (sy - py) ** 2;
+    if (d < best) { best = d; at = cs.s[i] / cs.perimeter; }
+  }
+  if (at !== null || (state.cursor && state.cursor.from === "curve")) { setCursor(at); if (state.cursor) state.cursor.from = "curve"; }
+  let near = null, nd = 100;
+  if (!state.design.curve) state.design.points.forEach(([x, y], i) => {
+    const [sx, sy] = toScreen(x, y);
+    const d = (sx - px) ** 2 + (sy - py) ** 2;
+    if (d < nd) { nd = d; near = i; }
+  });
+  if (near !== state.hoverPoint) { state.hoverPoint = near; drawPoints(); }
 }
 
 // Which editing mode is on: the design's points, or the control points of its curve.
@@ -324,14 +378,32 @@ export function drawPoints() {
   // in control-point mode the given points no longer describe the curve
   if (state.design.curve) return;
   const scr = state.design.points.map(([x, y]) => toScreen(x, y));
-  // smaller marks when the points crowd (median spacing on screen), so the curve stays visible
+  const { every, r, gap } = markerSpacing(scr);
+  const n = scr.length;
+  const top = [];
+  scr.forEach(([sx, sy], i) => {
+    // crowded points: every k-th (and the ends) as a small mark, the selected and hovered in
+    // full; the others are unpainted circles, still there to be grabbed (and then shown)
+    const full = state.selected === i || state.hoverPoint === i;
+    const ghost = !full && i % every && i !== n - 1;
+    const cls = ghost ? "point ghost" : every > 1 ? "point thin" : "point";
+    const c = svgEl("circle", { cx: sx.toFixed(1), cy: sy.toFixed(1), r: full ? Math.max(r, 5) : ghost ? Math.max(2.5, Math.min(5, gap / 2)) : r, class: cls, "data-index": i }, g);
+    if (state.selected === i) c.classList.add("selected");
+    if (state.hoverPoint === i) c.classList.add("hover");
+    if (full) top.push(c);
+  });
+  for (const c of top) g.appendChild(c);  // over their neighbours' (unpainted) circles
+}
+
+// How the given points are marked: all of them at a radius following their median spacing on
+// screen while they are at least MARK_GAP px apart; closer, a small mark on every k-th so the
+// marks stay MARK_GAP apart and the curve between them stays visible (zoom in to see them all).
+export const MARK_GAP = 22;
+export function markerSpacing(scr) {
   const gaps = scr.slice(1).map((p, i) => Math.hypot(p[0] - scr[i][0], p[1] - scr[i][1])).sort((a, b) => a - b);
   const gap = gaps.length ? gaps[gaps.length >> 1] : 100;
-  const r = Math.max(2.5, Math.min(5.5, gap / 3));
-  scr.forEach(([sx, sy], i) => {
-    const c = svgEl("circle", { cx: sx.toFixed(1), cy: sy.toFixed(1), r, class: "point", "data-index": i }, g);
-    if (state.selected === i) c.classList.add("selected");
-  });
+  if (gap >= MARK_GAP) return { every: 1, r: Math.max(3.5, Math.min(5.5, gap / 4)), gap };
+  return { every: Math.ceil(MARK_GAP / Math.max(gap, 1e-9)), r: 2.5, gap };
 }
 
 export function drawHandles() {
@@ -392,5 +464,15 @@ export function wireView() {
     } else if (current) { current.samples = sample(current.c, stationCount(current.c)); drawAll(); }
   });
   $("btn-fit-view").addEventListener("click", fitView);
+  svg.addEventListener("pointermove", onHover);
+  svg.addEventListener("pointerleave", () => {
+    if (state.cursor && state.cursor.from === "curve") setCursor(null);
+    if (state.hoverPoint !== null && !state.dragging) { state.hoverPoint = null; drawPoints(); }
+  });
+  // the view's box changes with the page around it (the panels, the toolbar): redraw then
+  new ResizeObserver(() => {
+    const r = svg.getBoundingClientRect(), [w, h] = state.view.size || [0, 0];
+    if (r.width && r.height && (r.width !== w || r.height !== h)) drawAll();
+  }).observe(svg);
   window.addEventListener("resize", () => { state.view.size = null; drawAll(); });
 }
