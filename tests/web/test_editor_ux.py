@@ -217,7 +217,7 @@ def _plot_box(page):
 
 def _readout(page):
     text = page.text_content("#graph-readout")
-    parts = [p.strip() for p in text.split("  ") if p.strip()]
+    parts = [p.strip() for p in text.split("·") if p.strip()]
     return {p.rsplit(" ", 1)[0]: float(p.rsplit(" ", 1)[1]) for p in parts}
 
 

@@ -236,7 +236,7 @@ export function drawGraphCursor() {
   svgEl("line", { x1: x, x2: x, y1: MARGIN.t, y2: g.H - MARGIN.b, class: "g-cursor-line" }, grp);
   if (Number.isFinite(ro.y)) svgEl("circle", { cx: x, cy: g.Y(ro.y), r: 4, class: "g-cursor-dot", id: "graph-cursor-dot" }, grp);
   const label = svgEl("text", { x: 0, y: MARGIN.t + 28, class: "g-readout", id: "graph-readout" }, grp);
-  label.textContent = ro.parts.map(([k, v]) => `${k} ${v}`).join("  ");
+  label.textContent = ro.parts.map(([k, v]) => `${k} ${v}`).join(" · ");
   // beside the line, on the side with room
   const w = label.getComputedTextLength();
   const right = x + 6 + w <= g.W - MARGIN.r;
