@@ -108,19 +108,35 @@ def test_a_long_warning_keeps_the_toolbar_one_row_and_fairing_needs_no_scroll(pa
     assert _js(page, "document.querySelector('aside.controls').scrollTop") == 0
     cx, cy = btn["x"] + btn["width"] / 2, btn["y"] + btn["height"] / 2
     assert _js(page, "document.elementFromPoint(arg[0], arg[1]).id", [cx, cy]) == "btn-auto-fair"
+    # a target's options open above it: the button stays in reach (it sticks to the panel's foot)
+    page.select_option("#target-kind", "polynomial_fit")
+    page.wait_for_selector("#btn-fit-target", state="visible")
+    btn = page.locator("#btn-auto-fair").bounding_box()
+    assert btn["y"] + btn["height"] <= min(900, panel["y"] + panel["height"]), (btn, panel)
+    cx, cy = btn["x"] + btn["width"] / 2, btn["y"] + btn["height"] / 2
+    assert _js(page, "document.elementFromPoint(arg[0], arg[1]).id", [cx, cy]) == "btn-auto-fair"
+    page.select_option("#target-kind", "none")
     _import_airfoil(page)  # uniform knots on uneven points: the library warns at length
     status = page.inner_text("#status")
-    assert "warning: points are very unevenly spaced" in status
+    assert status.endswith("· 1 warning"), status
     bar = page.locator("header.toolbar").bounding_box()
     assert bar["height"] == bar0["height"], (bar0, bar)
-    # the whole warning is the status's title; the line itself is cut with an ellipsis
+    # the warning itself is on a line over the curve view (the page keeps its layout), whole in
+    # its tooltip, at most two lines high
+    warn = page.locator("#view-warning")
+    assert warn.is_visible() and "points are very unevenly spaced for uniform knots" in warn.inner_text()
+    assert "points are very unevenly spaced" in warn.get_attribute("title")
+    wb, vb = warn.bounding_box(), _svg_box(page)
+    assert wb["height"] < 46 and vb["y"] <= wb["y"] and wb["x"] + wb["width"] <= vb["x"] + vb["width"]
     assert page.get_attribute("#status", "title") == status
-    assert _js(page, "(() => { const e = document.getElementById('status'); return e.scrollWidth > e.clientWidth; })()")
     sb = page.locator("#status").bounding_box()
     assert sb["x"] + sb["width"] <= bar["x"] + bar["width"] and sb["height"] < 20
     tops = _js(page, "Array.from(document.querySelectorAll('header.toolbar button, header.toolbar .button')).map((e) => e.getBoundingClientRect().height)")
     assert max(tops) < 32  # no label wrapped onto a second line
     page.screenshot(path=str(artifacts / "40-ux-long-warning-toolbar.png"))
+    page.click("#btn-example")  # evenly spaced points: the warning goes
+    page.wait_for_function("() => window.fsEditor.design.points.length === 10 && window.fsEditor.idle()")
+    assert page.is_hidden("#view-warning") and "warning" not in page.inner_text("#status")
 
 
 def test_an_import_fits_the_view_comb_included(page, artifacts):

@@ -6,7 +6,7 @@ import { scheduleTargetRefresh } from "/static/panels.js";
 import { curveEntry, isSpace } from "/static/samples.js";
 import { resolvedIndices, state, timing } from "/static/state.js";
 import { setStatus } from "/static/util.js";
-import { drawAll, stationCount } from "/static/view.js";
+import { drawAll, showWarnings, stationCount } from "/static/view.js";
 
 function requestBody() {
   const { design } = state;
@@ -25,6 +25,7 @@ function requestBody() {
 export async function regenerate() {
   const { design } = state, g = state.generation;
   if (design.curve) { // an accepted, modified curve is shown as it is
+    showWarnings([]);
     await showCurve(design.curve, state.current && state.current.report, g.lastEvent);
     return;
   }
@@ -45,8 +46,11 @@ export async function regenerate() {
     if (seq > g.applied) {
       g.applied = seq;
       await showCurve(out.curve, out.report, covers);
-      // the library's warnings about these points (e.g. uneven spacing for uniform knots)
-      const warn = out.warnings && out.warnings.length ? ` · warning: ${out.warnings.join("; ")}` : "";
+      // the library's warnings about these points (e.g. uneven spacing for uniform knots): in
+      // full on the curve view's warning line, counted on the status line
+      const warnings = out.warnings || [];
+      showWarnings(warnings);
+      const warn = warnings.length ? ` · ${warnings.length} warning${warnings.length > 1 ? "s" : ""}` : "";
       setStatus(`${design.points.length} points · ${out.report.system}${warn}`);
     }
   } catch (e) {

@@ -13,6 +13,15 @@ export const svg = $("curve-svg");
 // handles show dR/dt / 3, like the inner control points of a cubic Bezier
 export const HANDLE = 1 / 3;
 
+// The library's warnings about the design's points, on a line at the top of the curve view
+// (over the view, so the page does not reflow; two lines at most, the whole text its tooltip).
+export function showWarnings(list) {
+  const el = $("view-warning");
+  el.hidden = !list.length;
+  el.textContent = list.length ? `⚠ ${list.join(" · ")}` : "";
+  el.title = list.join("\n");
+}
+
 // ------------------------------------------------------------------ transform
 // The view size is read once per redraw: reading layout after each DOM write would force a
 // synchronous re-layout per point (it made a redraw ~4x slower).
