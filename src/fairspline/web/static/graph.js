@@ -235,13 +235,13 @@ export function drawGraphCursor() {
   const x = g.X(s.s[ro.j] / s.perimeter);
   svgEl("line", { x1: x, x2: x, y1: MARGIN.t, y2: g.H - MARGIN.b, class: "g-cursor-line" }, grp);
   if (Number.isFinite(ro.y)) svgEl("circle", { cx: x, cy: g.Y(ro.y), r: 4, class: "g-cursor-dot", id: "graph-cursor-dot" }, grp);
-  const label = svgEl("text", { x: 0, y: MARGIN.t + 28, class: "g-readout", id: "graph-readout" }, grp);
+  const label = svgEl("text", { x: 0, y: MARGIN.t + 32, class: "g-readout", id: "graph-readout" }, grp);
   label.textContent = ro.parts.map(([k, v]) => `${k} ${v}`).join(" · ");
   // beside the line, on the side with room
   const w = label.getComputedTextLength();
   const right = x + 6 + w <= g.W - MARGIN.r;
   label.setAttribute("x", right ? x + 6 : Math.max(MARGIN.l + 2, x - 6 - w));
-  const bg = svgEl("rect", { x: +label.getAttribute("x") - 3, y: MARGIN.t + 17, width: w + 6, height: 15, rx: 3, class: "g-readout-bg" }, grp);
+  const bg = svgEl("rect", { x: +label.getAttribute("x") - 3, y: MARGIN.t + 21, width: w + 6, height: 15, rx: 3, class: "g-readout-bg" }, grp);
   grp.insertBefore(bg, label);
 }
 
