@@ -211,6 +211,23 @@ def test_every_undo_step_changes_the_design_and_shows_it(page, artifacts):
     _press_ctrl_z(page)
     assert _js(page, "window.fsEditor.design.closed") is False
     assert page.is_disabled("#btn-undo")
+    # a target family chosen (no target yet), fitted, a modification accepted: two steps back to
+    # the start, each one changing the design (the family choice alone changed nothing)
+    start = _js(page, "JSON.stringify(window.fsEditor.design)")
+    page.select_option("#target-kind", "polynomial_fit")
+    page.click("#btn-fit-target")
+    page.wait_for_function("() => window.fsEditor.design.target && window.fsEditor.idle()")
+    page.click("#btn-modify")
+    page.wait_for_function("() => window.fsEditor.compare && window.fsEditor.idle()", timeout=30000)
+    page.click("#btn-accept")
+    page.wait_for_function("() => window.fsEditor.design.curve && window.fsEditor.idle()")
+    page.locator("#curve-svg").focus()
+    seen = [_js(page, "JSON.stringify(window.fsEditor.design)")]
+    while not page.is_disabled("#btn-undo"):
+        _press_ctrl_z(page)
+        seen.append(_js(page, "JSON.stringify(window.fsEditor.design)"))
+        assert seen[-1] != seen[-2], f"undo step {len(seen) - 1} changed nothing"
+    assert len(seen) == 3 and seen[-1] == start  # two steps: the fitted target, then none
     # undo of an import: the design before it comes back into the view
     _at_1400x900(page)
     _import_airfoil(page)
