@@ -199,6 +199,10 @@ def test_crowded_points_are_thinned_and_the_hovered_one_shows(page, artifacts):
 
 
 def test_every_undo_step_changes_the_design_and_shows_it(page, artifacts):
+    page.click("#btn-example")  # the example again: nothing changed, nothing to undo
+    page.wait_for_function(IDLE)
+    page.wait_for_timeout(100)
+    assert page.is_disabled("#btn-undo")
     page.click("#closed")
     page.wait_for_function("() => window.fsEditor.design.closed && window.fsEditor.idle()")
     for _ in range(2):  # "Example" on the example changes nothing the second time
@@ -206,6 +210,7 @@ def test_every_undo_step_changes_the_design_and_shows_it(page, artifacts):
         page.wait_for_function("() => !window.fsEditor.design.closed && window.fsEditor.current && window.fsEditor.idle()")
         page.wait_for_timeout(100)
     page.locator("#curve-svg").focus()
+    assert page.is_enabled("#btn-undo")
     _press_ctrl_z(page)
     assert _js(page, "window.fsEditor.design.closed") is True  # one step back: the closed curve
     _press_ctrl_z(page)

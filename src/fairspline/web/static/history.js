@@ -2,12 +2,16 @@
 import { state } from "/static/state.js";
 import { $, clone } from "/static/util.js";
 
-export function updateUndoButtons() {
-  $("btn-undo").disabled = !state.history.undo.length;
-  $("btn-redo").disabled = !state.history.redo.length;
-}
-
 const same = (a, b) => JSON.stringify(a) === JSON.stringify(b);
+
+// Undo (redo) is offered while a snapshot differs from the design shown: one equal to it is
+// passed over by the step (below), so a button that would change nothing is disabled.
+export function updateUndoButtons() {
+  const now = JSON.stringify(state.design);
+  const can = (list) => { for (let i = list.length - 1; i >= 0; i--) if (JSON.stringify(list[i]) !== now) return true; return false; };
+  $("btn-undo").disabled = !can(state.history.undo);
+  $("btn-redo").disabled = !can(state.history.redo);
+}
 
 // Remember the design before an edit.  A snapshot equal to the last one is not kept again (the
 // edit between them changed nothing): every undo step changes the design.

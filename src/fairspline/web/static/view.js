@@ -4,6 +4,7 @@
 import { sample } from "/static/curvemath.js";
 import { drawGraph, setCursor, stationAt } from "/static/graph.js";
 import { drawGlyph, glyphBox } from "/static/glyph.js";
+import { updateUndoButtons } from "/static/history.js";
 import { isSpace, spaceSamples } from "/static/samples.js";
 import { gradientList, state } from "/static/state.js";
 import { $, fmt, h, svgEl, swatch } from "/static/util.js";
@@ -320,6 +321,7 @@ export function drawAll() {
   drawGraph();
   drawCurveCursor();
   drawLegend();
+  updateUndoButtons();  // the design shown may now equal a snapshot: then that step is none
 }
 
 // The graph's cursor on the curve: the point at the s̄ the graph is hovered at (or the curve
