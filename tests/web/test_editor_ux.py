@@ -93,6 +93,13 @@ def test_shortcuts_work_after_a_checkbox_or_select_but_not_in_text_fields(page, 
     page.keyboard.press("Control+z")
     page.wait_for_timeout(150)
     assert _js(page, "window.fsEditor.design.closed") is True
+    # Enter accepts the fairing, also with the focus on a button of the panel
+    page.fill("#auto-tolerance", "0.3")
+    page.click("#btn-auto-fair")
+    page.wait_for_function("() => window.fsEditor.compare && window.fsEditor.idle()", timeout=30000)
+    page.focus("#btn-auto-fair")
+    page.keyboard.press("Enter")
+    page.wait_for_function("() => window.fsEditor.design.curve && !window.fsEditor.compare && window.fsEditor.idle()")
 
 
 # ------------------------------------------------------------------ 2. layout and undo

@@ -67,8 +67,9 @@ function onKey(ev) {
   if (mod && key === "z") { step(ev.shiftKey ? redo : undo); ev.preventDefault(); return; }
   if (mod && key === "y") { step(redo); ev.preventDefault(); return; }
   if (mod || ev.altKey) return;
-  // Enter on a focused button or select is that control's own (it presses the button)
-  const ownEnter = ev.target.tagName === "BUTTON" || ev.target.tagName === "SELECT";
+  // Enter accepts, also with the focus on the button that ran the fairing; on Revert or Cancel,
+  // or in a select, it is that control's own
+  const ownEnter = ev.target.tagName === "SELECT" || ev.target.id === "btn-revert" || ev.target.id === "btn-cancel";
   if (state.compare && ev.key === "Enter" && !ownEnter) { $("btn-accept").click(); ev.preventDefault(); return; }
   if (state.compare && ev.key === "Escape") { $("btn-revert").click(); ev.preventDefault(); return; }
   const k = KEYS[ev.key] ?? KEYS[key];
