@@ -2,14 +2,25 @@
 import { state } from "/static/state.js";
 import { $, clone } from "/static/util.js";
 
+const same = (a, b) => JSON.stringify(a) === JSON.stringify(b);
+
+// Undo (redo) is offered while a snapshot differs from the design shown: one equal to it is
+// passed over by the step (below), so a button that would change nothing is disabled.
 export function updateUndoButtons() {
-  $("btn-undo").disabled = !state.history.undo.length;
-  $("btn-redo").disabled = !state.history.redo.length;
+  const now = JSON.stringify(state.design);
+  const can = (list) => { for (let i = list.length - 1; i >= 0; i--) if (JSON.stringify(list[i]) !== now) return true; return false; };
+  $("btn-undo").disabled = !can(state.history.undo);
+  $("btn-redo").disabled = !can(state.history.redo);
 }
 
-// Remember the design before an edit.
+// Remember the design before an edit.  A snapshot equal to the last one is not kept again (the
+// edit between them changed nothing): every undo step changes the design.
+let pushed = false;  // the last pushHistory kept a snapshot (dropHistory takes only that one back)
 export function pushHistory() {
   const { history } = state;
+  const top = history.undo[history.undo.length - 1];
+  pushed = !(top && same(top, state.design));
+  if (!pushed) { history.redo.length = 0; updateUndoButtons(); return; }
   history.undo.push(clone(state.design));
   if (history.undo.length > 200) history.undo.shift();
   history.redo.length = 0;
@@ -18,12 +29,16 @@ export function pushHistory() {
 
 // Forget the last snapshot (an edit that turned out to change nothing, e.g. a click without a drag).
 export function dropHistory() {
-  state.history.undo.pop();
+  if (pushed) state.history.undo.pop();
+  pushed = false;
   updateUndoButtons();
 }
 
+// Snapshots equal to the design shown (an edit that turned out to change nothing, e.g. "Example"
+// on the example) are passed over: an undo or redo that would change nothing is not a step.
 function step(from, to) {
-  if (!from.length) return false;
+  while (from.length && same(from[from.length - 1], state.design)) from.pop();
+  if (!from.length) { updateUndoButtons(); return false; }
   to.push(clone(state.design));
   Object.assign(state.design, clone(from.pop()));
   updateUndoButtons();
