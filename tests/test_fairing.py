@@ -17,6 +17,7 @@ from scipy.special import fresnel
 import fairspline as fs
 from fairspline import targets
 from fairspline._fair_model import Problem
+from fairspline.demo._data import data_path
 from fairspline.errors import FairsplineError, InvalidInputError
 from fairspline.fairing import FairingResult, IterationInfo, fair
 
@@ -550,3 +551,18 @@ def test_automatic_fairing_through_fair():
         fair(curve)
     with pytest.raises(InvalidInputError, match="target must be a fairspline.targets.Target, 'auto' or None"):
         fair(curve, "smooth", tolerance=0.05)
+
+
+def test_a_target_beyond_the_tolerance_still_moves_the_curve_within_it():
+    # An airfoil (E387) faired, then asked for 20 % more curvature around s̄ = 0.3 within 0.005
+    # (0.5 % of its chord): the unconstrained run moves it 0.0053.  With the whole budget spent
+    # on that run the curve came back unchanged; now the run within the slack gets the other half.
+    ps = fs.io.read_input(data_path("e387.dat"), kind="points")
+    curve = fs.fair(fs.interpolate(ps.points).curve, tolerance=0.005, points=ps.points).curve
+    prof = fs.profile(curve, 1001)
+    bump = np.where(np.abs(prof.s_bar - 0.3) < 0.08, 0.5 * (1 + np.cos(np.pi * (prof.s_bar - 0.3) / 0.08)), 0.0)
+    target = targets.from_samples(prof.s_bar, curvature=prof.kappa * (1 + 0.2 * bump))
+    r = fs.fair(curve, target, tolerance=0.005, max_iterations=40, points=ps.points)
+    assert fs.analysis.deviation(r.curve, curve, points=ps.points) <= 0.005 * (1 + 1e-3)  # measured independently
+    assert r.rms_relative_error < 0.25 * r.history[0].rms_relative_error  # it moved toward the target
+    assert r.iterations <= 40 and "max_iterations = 40" in r.reason

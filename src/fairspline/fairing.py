@@ -630,10 +630,26 @@ def _scale_back(curve: BSpline, q1: np.ndarray, points: np.ndarray | None, limit
     return lo, dev_lo
 
 
+def unconstrained_share(max_iterations: int) -> int:
+    """The iterations the unconstrained run of a fairing within a tolerance may use: half the
+    budget, rounded up (the rest is for the run within the slack)."""
+    return (max_iterations + 1) // 2
+
+
+def _whole_budget(verdict: tuple[str, str], opts: _Options, rest: int) -> tuple[str, str]:
+    """The verdict of the run within the slack, its iteration limit said as the whole budget."""
+    status, reason = verdict
+    if status == "max_iterations":
+        reason = f"stopped after max_iterations = {opts.max_iterations} (the last {rest} within the tolerance's slack)"
+    return status, reason
+
+
 def _fair_within_tolerance(curve: BSpline, target: Target, opts: _Options, points: np.ndarray | None,
                            callback: Any, first: _Run) -> FairingResult:
-    """``first`` (the unconstrained modification, Eqs. 17–20) if it is within the tolerance;
-    otherwise scale back, then fair within the slack.
+    """``first`` (the unconstrained modification, Eqs. 17–20, on half the iteration budget:
+    :func:`unconstrained_share`) if it is within the tolerance -- continued within the slack
+    left when it stopped on its share; otherwise scale back, then fair within the slack on the
+    rest of the budget.
 
     Q(α) = Q_0 + α (Q_1 - Q_0) for the largest α whose measured deviation is within the
     tolerance (bisection), then a second run from Q(α) with every control point kept within
@@ -643,12 +659,18 @@ def _fair_within_tolerance(curve: BSpline, target: Target, opts: _Options, point
     assert opts.tolerance is not None
     limit = deviation_limit(opts.tolerance)
     dev_first = measured_deviation(first.curve, curve, points)
-    if dev_first <= limit:
-        return _finish(first, curve, target, opts, points, deviation=dev_first)
-    q0, q1 = curve.control_points, first.curve.control_points
-    lo, dev_lo = _scale_back(curve, q1, points, limit)
     used = len(first.history) - 1
     rest = max(opts.max_iterations - used, 0)
+    if dev_first <= limit:
+        if first.verdict[0] != "max_iterations" or rest == 0:
+            return _finish(first, curve, target, opts, points, deviation=dev_first)
+        # within the tolerance when its share of the budget ran out: the rest within the slack left
+        more = _run(first.curve, target, opts, callback, hull_slack=(limit - dev_first) * _SLACK_SAFETY,
+                    first_iteration=used, max_iterations=rest)
+        return _finish(more, curve, target, opts, points, history=first.history + more.history[1:],
+                       verdict=_whole_budget(more.verdict, opts, rest), deviation=measured_deviation(more.curve, curve, points))
+    q0, q1 = curve.control_points, first.curve.control_points
+    lo, dev_lo = _scale_back(curve, q1, points, limit)
     second = _run(curve.with_control_points(q0 + lo * (q1 - q0)), target, opts, callback,
                   hull_slack=(limit - dev_lo) * _SLACK_SAFETY, first_iteration=used, max_iterations=rest)
     if second.history[0].cost > first.history[0].cost:
@@ -659,13 +681,13 @@ def _fair_within_tolerance(curve: BSpline, target: Target, opts: _Options, point
                       max_iterations=rest)
     history = first.history[:1] + second.history  # the input, then the scaled-back start and its steps
     final_dev = measured_deviation(second.curve, curve, points)
-    status, reason = second.verdict
+    status, reason = _whole_budget(second.verdict, opts, rest)
     if status in ("converged", "stalled", "max_iterations") and not (
         math.isfinite(history[-1].rms_relative_error) and history[-1].rms_relative_error <= opts.target_rtol
     ):
         status = "constrained"
         then = (f"the unconstrained run used the whole budget (max_iterations = {opts.max_iterations})" if rest == 0
-                else f"faired within the remaining slack ({second.verdict[1]})")
+                else f"faired within the remaining slack ({reason})")
         reason = (f"tolerance: the unconstrained result moved {dev_first:.6g} "
                   f"(more than tolerance = {opts.tolerance:.6g}); the change was scaled back to {lo:.3g} of it and "
                   f"{then}, ending at a deviation of {final_dev:.6g}")
@@ -966,7 +988,10 @@ def fair(
     if curve.dimension == 3:
         return _fair_space_curve(curve, _as_space_target(target), opts, pts, callback)
     assert isinstance(target, Target)
-    first = _run(curve, target, opts, callback, hull_slack=None)
     if opts.tolerance is None:
-        return _finish(first, curve, target, opts, pts)
+        return _finish(_run(curve, target, opts, callback, hull_slack=None), curve, target, opts, pts)
+    # within a tolerance the unconstrained run gets half the budget: the run within the slack
+    # after it always has iterations left (with the whole budget spent first, a result beyond
+    # the tolerance came back as the input, unchanged)
+    first = _run(curve, target, opts, callback, hull_slack=None, max_iterations=unconstrained_share(opts.max_iterations))
     return _fair_within_tolerance(curve, target, opts, pts, callback, first)

@@ -71,12 +71,12 @@ def test_shortcuts_work_after_a_checkbox_or_select_but_not_in_text_fields(page, 
     assert _js(page, "window.fsEditor.current.doc") == curve0
     # a select keeps the focus too; Ctrl+Z undoes its change
     page.focus("#parametrization")
-    page.select_option("#parametrization", "chord")
-    page.wait_for_function("() => window.fsEditor.design.parametrization === 'chord' && window.fsEditor.idle()")
+    page.select_option("#parametrization", "uniform")
+    page.wait_for_function("() => window.fsEditor.design.parametrization === 'uniform' && window.fsEditor.idle()")
     assert _js(page, "document.activeElement.id") == "parametrization"
     _press_ctrl_z(page)
-    assert _js(page, "window.fsEditor.design.parametrization") == "uniform"
-    assert page.input_value("#parametrization") == "uniform"
+    assert _js(page, "window.fsEditor.design.parametrization") == "chord"
+    assert page.input_value("#parametrization") == "chord"
     # a letter shortcut on a focused checkbox: C toggles the comb
     page.focus("#show-knots")
     page.keyboard.press("c")
@@ -123,7 +123,10 @@ def test_a_long_warning_keeps_the_toolbar_one_row_and_fairing_needs_no_scroll(pa
     cx, cy = btn["x"] + btn["width"] / 2, btn["y"] + btn["height"] / 2
     assert _js(page, "document.elementFromPoint(arg[0], arg[1]).id", [cx, cy]) == "btn-auto-fair"
     page.select_option("#target-kind", "none")
-    _import_airfoil(page)  # uniform knots on uneven points: the library warns at length
+    _import_airfoil(page)
+    page.select_option("#parametrization", "uniform")  # uniform knots on uneven points: the library warns at length
+    page.wait_for_function("() => window.fsEditor.design.parametrization === 'uniform' && window.fsEditor.idle()")
+    page.wait_for_function("() => document.querySelector('#status').innerText.endsWith('1 warning')")
     status = page.inner_text("#status")
     assert status.endswith("· 1 warning"), status
     bar = page.locator("header.toolbar").bounding_box()

@@ -117,6 +117,7 @@ class FairRun:
             "max_relative_error": result.max_relative_error,
             "history": [h.to_dict() for h in result.history],
             "message": result.message,
+            "warnings": list(result.warnings),
             "max_deviation": result.max_deviation,
             "error": target_error(result.curve, target, self.samples, reference=self.curve),
             "original_error": target_error(self.curve, target, self.samples),

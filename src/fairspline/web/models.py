@@ -387,6 +387,8 @@ class FairResponse(BaseModel):
     extrema_after: int | None = None
     inflections_before: int | None = None
     inflections_after: int | None = None
+    warnings: list[str] = Field(default_factory=list, description="where the result is worse than the input "
+                                "(added inflections or curvature extrema, a higher target error): FairingResult.warnings")
     target: dict[str, Any] | None = Field(None, description="the target met (automatic fairing: the result's own distribution)")
     error: dict[str, Any] = Field(..., description="the modified curve against the target, as /api/target reports it")
     original_error: dict[str, Any]

@@ -129,7 +129,9 @@ export function showResult(r) {
   $("fair-log").replaceChildren(h("b", { id: "fair-status" }, status),
     held ? h("span", { id: "fair-held" }, ` by the tolerance (${fmt(r.tolerance, 4)})`) : "",
     ` after ${r.iterations} ${r.automatic ? "trials" : "iterations"}`,
-    r.automatic ? "" : ` · rms ${pct(r.original_error.rms_relative_error)} → ${pct(r.error.rms_relative_error)}`);
+    r.automatic ? "" : ` · rms ${pct(r.original_error.rms_relative_error)} → ${pct(r.error.rms_relative_error)}`,
+    // where the result is worse than the curve it started from, said beside the status
+    (r.warnings || []).length ? h("div", { id: "fair-warnings" }, "worse than before: " + r.warnings.join("; ")) : "");
   const rows = [
     ["status", h("span", { id: "summary-status" }, status)],
     ["reason", h("span", { id: "summary-reason" }, guiWords(r.reason || r.message || "–"))],
