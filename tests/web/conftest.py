@@ -40,6 +40,8 @@ EDITOR_HANDLE = """async () => {
     get target() { return state.targetInfo; },
     get scales() { return state.scales; },
     get graphMap() { return state.graphMap; },
+    get history() { return state.history; },
+    get graphEdit() { return state.graphEdit; },
     idle, screenOf, loadDesign,
   };
   window.__fsLatency = state.metrics.latency;

@@ -82,6 +82,12 @@ def test_a_30px_drag_of_an_e387_handle_stays_within_the_tolerance_and_keeps_the_
     k = int(np.argmin([abs(h["s"] - 0.3) for h in handles]))
     box = page.locator(f'#graph-svg circle.g-handle[data-gh="{k}"]').bounding_box()
     start = (box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+    # a click on a handle that moves nothing changes nothing: no undo step, the target kept
+    steps = page.evaluate("() => window.fsEditor.history.undo.length")
+    page.mouse.click(*start)
+    page.wait_for_timeout(100)
+    assert page.evaluate("() => window.fsEditor.history.undo.length") == steps
+    assert page.input_value("#target-kind") == "smoothed" and page.evaluate("() => window.fsEditor.graphEdit") is None
     page.mouse.move(*start)
     page.mouse.down()
     for step in range(1, 4):

@@ -269,18 +269,22 @@ function onDown(ev) {
   const base = baseDistribution();
   const hs = graphHandles().map((h) => h.s);
   if (!base || !hs.length) return;
-  pushHistory();
-  // the target becomes the distribution the handles sit on (the curve's own, or the drawn one):
-  // a drag bends it near the handle only
+  // the target becomes the distribution the handles sit on (the curve's own, or the drawn one)
+  // at the first move, not at the press: a click that moves nothing leaves no undo step
   const start = { s: base.s.slice(), k: base.k.slice() };
-  state.design.target = { kind: "samples", space: "curvature", s: start.s.slice(), values: start.k.slice(), handles: hs };
   // the curve before the first change is the one Revert goes back to and the tolerance holds to
   const original = state.compare ? state.compare.original : state.current;
-  state.graphEdit = { k: +k, original, base: start, hs, q: $("graph-quantity").value };
-  syncControls();
-  showLocalTarget(state.design.target);
+  state.graphEdit = { k: +k, original, base: start, hs, q: $("graph-quantity").value, moved: false };
   gsvg.setPointerCapture(ev.pointerId);
   ev.preventDefault();
+}
+
+// The first move of a handle: one undo step, and the target becomes the distribution bent.
+function beginBend(d) {
+  pushHistory();
+  state.design.target = { kind: "samples", space: "curvature", s: d.base.s.slice(), values: d.base.k.slice(), handles: d.hs };
+  d.moved = true;
+  syncControls();
 }
 
 function onMove(ev) {
@@ -290,6 +294,7 @@ function onMove(ev) {
   // the graph's quantity back to curvature (on the symmetric-log axis a drag is a relative change)
   const want = d.q === "radius" ? 1 / v : d.q === "symlog" && state.graphMap ? state.graphMap.inv(v) : v;
   if (!Number.isFinite(want)) return;
+  if (!d.moved) beginBend(d);
   const t = bend(d.base, d.hs, d.k, want);
   state.design.target = t;
   state.metrics.graphEdit.push({ kind: "move", t: performance.now() });
@@ -300,7 +305,10 @@ function onMove(ev) {
 }
 
 function onUp() {
-  if (state.graphEdit) state.graphEdit.k = null;
+  const d = state.graphEdit;
+  if (!d) return;
+  if (!d.torsion && !d.moved) state.graphEdit = null;  // a click: nothing changed
+  else d.k = null;
 }
 
 // The torsion graph's handles: the same live fair, toward the drawn torsion (and the curvature target).
