@@ -53,7 +53,8 @@ def centre(page, selector):
 
 
 def drag_latency(page, selector, moves=120):
-    page.evaluate("() => { window.B.state.metrics.latency.length = 0; }")
+    page.evaluate("""() => { const m = window.B.state.metrics; m.latency.length = 0; m.localCheck.length = 0;
+                             for (const k in m.timings) m.timings[k].length = 0; }""")
     x, y = centre(page, selector)
     page.mouse.move(x, y)
     page.mouse.down()
@@ -64,6 +65,15 @@ def drag_latency(page, selector, moves=120):
     page.wait_for_function(IDLE)
     page.wait_for_timeout(150)
     return np.array(page.evaluate("() => Array.from(window.B.state.metrics.latency)"))
+
+
+def parts(page):
+    """Medians of the parts of a redraw during the last drag, and the page's check on itself."""
+    m = page.evaluate("() => window.B.state.metrics")
+    out = "   medians: " + ", ".join(f"{k} {np.median(v):.2f} ms" for k, v in m["timings"].items() if v)
+    if m["localCheck"]:
+        out += f"; page vs server control points: max relative difference {max(m['localCheck']):.1e}"
+    print(out)
 
 
 def stats(name, ms):
@@ -89,7 +99,8 @@ def main() -> None:
                          f.loadDesign({name: 'hundred', points: pts, method: 'natural'}); }""", pts.tolist())
         page.wait_for_function("() => window.B.state.current && window.B.state.current.c.breaks.length === 100 && window.B.idle()")
         page.wait_for_timeout(300)
-        stats("drag-to-redrawn-comb, 100 points (server)", drag_latency(page, '#layer-points circle[data-index="50"]'))
+        stats("drag-to-redrawn-comb, 100 points", drag_latency(page, '#layer-points circle[data-index="50"]'))
+        parts(page)
         # --- control-point mode after a fairing
         page.fill("#auto-tolerance", "0.5")
         page.click("#btn-auto-fair")
@@ -98,6 +109,7 @@ def main() -> None:
         page.wait_for_function(IDLE)
         page.click("#btn-fit-view")
         stats("drag-to-redrawn-comb, 104 control points", drag_latency(page, '#layer-cps rect[data-cp="52"]'))
+        parts(page)
         # --- graph-handle drag on a spiral with a met linear curvature target
         a = np.linspace(0.0, 1.2, 24)
         pts = np.c_[20 * np.exp(0.3 * a) * np.cos(a), 20 * np.exp(0.3 * a) * np.sin(a)]

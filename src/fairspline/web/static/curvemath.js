@@ -2,8 +2,11 @@
 //
 // Evaluates a B-spline of any degree on any knot vector (de Boor basis derivatives, The NURBS
 // Book A2.3), and samples it at stations equally spaced in arc length with everything the
-// curvature comb, radius plot, derivative display and distribution graph need.  The server
-// does every solve; this module only draws, so dragging stays cheap on the page.
+// curvature comb, radius plot, derivative display and distribution graph need.  The samples
+// come from each knot span's polynomial in power form (its Taylor coefficients at the span's
+// start, from A2.3 once per span), evaluated by Horner's rule: several times cheaper than
+// de Boor at every one of the ~30 evaluations per station, which is what a drag redraws.
+// This module solves nothing (interp.js solves the design's curve while a point is dragged).
 //
 // Conventions (SPEC.md §3): kappa = (x'y'' - y'x'') / |R'|^3, counter-clockwise positive;
 // the normal n is the unit tangent turned counter-clockwise, so the centre of curvature is at
@@ -55,7 +58,7 @@ function findSpan(c, t) {
 const _left = new Float64Array(16), _right = new Float64Array(16);
 const _ndu = Array.from({ length: 16 }, () => new Float64Array(16));
 const _a = [new Float64Array(16), new Float64Array(16)];
-const _ders = Array.from({ length: 3 }, () => new Float64Array(16));
+const _ders = Array.from({ length: 16 }, () => new Float64Array(16));
 
 function basisDerivs(c, k, t, nd) {
   // The NURBS Book A2.3: derivatives 0..nd of the p + 1 non-zero basis functions at t.
@@ -129,9 +132,65 @@ export function evaluate(c, t, nd = 2) {
   return out;
 }
 
-function speedAt(c, t) {
-  const d = evaluate(c, t, 1)[1];
-  return Math.hypot(d[0], d[1]);
+// ------------------------------------------------------------------ power form of the spans
+// Span i of c.breaks, [b_i, b_{i+1}], as x(t) = sum_j a_j u^j, u = (t - b_i) / h_i, h_i its
+// length: a_j = x^{(j)}(b_i) h_i^j / j!, from the right at b_i (the span de Boor uses there).
+function powerForm(c) {
+  if (c.power) return c.power;
+  const { p } = c, ns = c.breaks.length - 1, w = p + 1;
+  const ax = new Float64Array(ns * w), ay = new Float64Array(ns * w), h = new Float64Array(ns);
+  for (let i = 0; i < ns; i++) {
+    const t0 = c.breaks[i];
+    h[i] = c.breaks[i + 1] - t0;
+    const k = findSpan(c, t0);
+    const ders = basisDerivs(c, k, t0, p);
+    let f = 1;  // h^j / j!
+    for (let j = 0; j <= p; j++) {
+      let x = 0, y = 0;
+      for (let q = 0; q <= p; q++) { x += ders[j][q] * c.cx[k - p + q]; y += ders[j][q] * c.cy[k - p + q]; }
+      ax[i * w + j] = x * f; ay[i * w + j] = y * f;
+      f *= h[i] / (j + 1);
+    }
+  }
+  c.power = { ax, ay, h, w, ns };
+  return c.power;
+}
+
+function spanIndex(c, t) {
+  // i with breaks[i] <= t < breaks[i+1] (the last span includes its end), as findSpan
+  const br = c.breaks;
+  let lo = 0, hi = br.length - 1;
+  if (t >= br[hi - 1]) return hi - 1;
+  while (hi - lo > 1) {
+    const mid = (lo + hi) >> 1;
+    if (t < br[mid]) hi = mid; else lo = mid;
+  }
+  return lo;
+}
+
+// Position and first two derivatives of span i at t, into out[0..5] = x, y, x', y', x'', y''.
+function evalSpan(c, i, t, out) {
+  const { ax, ay, h, w } = powerForm(c);
+  const o = i * w, hi = h[i], u = (t - c.breaks[i]) / hi;
+  let x = ax[o + w - 1], y = ay[o + w - 1], dx = 0, dy = 0, ddx = 0, ddy = 0;
+  for (let j = w - 2; j >= 0; j--) {
+    ddx = ddx * u + 2 * dx; ddy = ddy * u + 2 * dy;
+    dx = dx * u + x; dy = dy * u + y;
+    x = x * u + ax[o + j]; y = y * u + ay[o + j];
+  }
+  out[0] = x; out[1] = y;
+  out[2] = dx / hi; out[3] = dy / hi;
+  out[4] = ddx / (hi * hi); out[5] = ddy / (hi * hi);
+  return out;
+}
+
+function speedSpan(c, i, t) {
+  // |R'(t)| on span i (Horner on the derivative only)
+  const { ax, ay, h, w } = powerForm(c);
+  const o = i * w, u = (t - c.breaks[i]) / h[i];
+  let dx = (w - 1) * ax[o + w - 1], dy = (w - 1) * ay[o + w - 1];
+  for (let j = w - 2; j >= 1; j--) { dx = dx * u + j * ax[o + j]; dy = dy * u + j * ay[o + j]; }
+  return Math.hypot(dx, dy) / h[i];
 }
 
 export function arcTable(c, perSpan = 8) {
@@ -143,7 +202,7 @@ export function arcTable(c, perSpan = 8) {
     for (let j = 0; j < perSpan; j++) {
       const u0 = t0 + j * h, half = h / 2, mid = u0 + half;
       let acc = 0;
-      for (let g = 0; g < 4; g++) acc += GL_W[g] * speedAt(c, mid + half * GL_X[g]);
+      for (let g = 0; g < 4; g++) acc += GL_W[g] * speedSpan(c, i, mid + half * GL_X[g]);
       s += acc * half;
       ts.push(u0 + h);
       ss.push(s);
@@ -163,16 +222,17 @@ function tAtS(c, table, target) {
     if (s[mid] <= target) lo = mid; else hi = mid;
   }
   const t0 = t[lo], t1 = t[hi], s0 = s[lo], s1 = s[hi];
+  const span = spanIndex(c, t0);  // the table's sub-interval [t0, t1] lies in one span
   let u = s1 > s0 ? t0 + (t1 - t0) * (target - s0) / (s1 - s0) : t0;
   // Newton on s(u) = target; s(u) - s0 by 4-point Gauss-Legendre on [t0, u].  Stop once the
   // arc-length residual is below 1e-12 of the perimeter (usually after 1-2 steps).
   for (let it = 0; it < 4; it++) {
     const half = (u - t0) / 2, mid = t0 + half;
     let acc = 0;
-    for (let g = 0; g < 4; g++) acc += GL_W[g] * speedAt(c, mid + half * GL_X[g]);
+    for (let g = 0; g < 4; g++) acc += GL_W[g] * speedSpan(c, span, mid + half * GL_X[g]);
     const f = s0 + acc * half - target;
     if (Math.abs(f) <= 1e-12 * table.total) break;
-    const v = speedAt(c, u);
+    const v = speedSpan(c, span, u);
     if (!(v > 0)) break;
     u = Math.min(Math.max(u - f / v, t0), t1);
   }
@@ -201,14 +261,15 @@ export function sample(c, m, radiusLimit) {
     nx: new Float64Array(m), ny: new Float64Array(m),
     kappa: new Float64Array(m), radius: new Float64Array(m), speed: new Float64Array(m),
   };
+  const e = new Float64Array(6);
   for (let i = 0; i < m; i++) {
     const si = m > 1 ? (L * i) / (m - 1) : 0;
     const ti = tAtS(c, table, si);
-    const [r, d1, d2] = evaluate(c, ti, 2);
-    const v2 = d1[0] * d1[0] + d1[1] * d1[1], v = Math.sqrt(v2);
-    const k = (d1[0] * d2[1] - d1[1] * d2[0]) / (v2 * v);
-    out.t[i] = ti; out.s[i] = si; out.x[i] = r[0]; out.y[i] = r[1];
-    out.nx[i] = v > 0 ? -d1[1] / v : 0; out.ny[i] = v > 0 ? d1[0] / v : 0;
+    evalSpan(c, spanIndex(c, ti), ti, e);
+    const v2 = e[2] * e[2] + e[3] * e[3], v = Math.sqrt(v2);
+    const k = (e[2] * e[5] - e[3] * e[4]) / (v2 * v);
+    out.t[i] = ti; out.s[i] = si; out.x[i] = e[0]; out.y[i] = e[1];
+    out.nx[i] = v > 0 ? -e[3] / v : 0; out.ny[i] = v > 0 ? e[2] / v : 0;
     out.kappa[i] = Number.isFinite(k) ? k : 0;
     out.speed[i] = v;
     const ak = Math.abs(out.kappa[i]);
@@ -233,7 +294,8 @@ function sOfT(table, c, tq) {
   }
   const half = (tq - t[lo]) / 2, mid = t[lo] + half;
   let acc = 0;
-  for (let g = 0; g < 4; g++) acc += GL_W[g] * speedAt(c, mid + half * GL_X[g]);
+  const span = spanIndex(c, t[lo]);
+  for (let g = 0; g < 4; g++) acc += GL_W[g] * speedSpan(c, span, mid + half * GL_X[g]);
   return s[lo] + acc * half;
 }
 

@@ -3,7 +3,7 @@
 import { api } from "/static/api.js";
 import { evaluate, makeCurve, nearestParam } from "/static/curvemath.js";
 import { leaveCompare, markFairStale } from "/static/fair.js";
-import { markDragEvent, regenerate, showDesignCurve } from "/static/generation.js";
+import { confirmNow, markDragEvent, regenerate, showDesignCurve } from "/static/generation.js";
 import { dropHistory, pushHistory } from "/static/history.js";
 import { drawLiveSystem, syncControls } from "/static/panels.js";
 import { gradientList, resolvedIndices, state } from "/static/state.js";
@@ -121,9 +121,12 @@ function onPointerMove(ev) {
   if (d.kind === "cp") { moveControlPoint(d.i, wx, wy); return; }
   if (d.kind === "point") state.design.points[d.i] = [wx, wy];
   else if (!moveHandle(d.k, wx, wy)) return;
-  drawPoints(); drawHandles();
-  showNumeric();
+  // solved in the page where it can be, and then drawn with the points and handles at once;
+  // else the points move now and the curve follows the server's answer.  The numeric fields
+  // come last: written before the redraw, they would force an extra layout in it.
   regenerate();
+  if (state.generation.localWhy) { drawPoints(); drawHandles(); }
+  showNumeric();
 }
 
 // Control-point mode: the accepted curve itself changes; it is sampled and drawn on the page
@@ -133,9 +136,9 @@ function moveControlPoint(i, x, y) {
   const doc = Object.assign({}, design.curve, { control_points: design.curve.control_points.slice() });
   doc.control_points[i] = [x, y];
   design.curve = doc;
+  showDesignCurve();  // before the panels' writes, which would force a layout in the redraw
   markFairStale();
   showNumeric();
-  showDesignCurve();
 }
 
 // The numeric fields show the selected point (or control point) and, with a gradient method,
@@ -223,6 +226,7 @@ function onPointerUp(ev) {
   if (!d) return;
   state.dragging = null;
   svg.classList.remove("panning");
+  confirmNow();  // the server's answer for the page's last solve of the drag
   if (d.kind === "pan" && !d.moved) {
     if (state.design.curve) { state.selectedCp = null; showNumeric(); drawControlPoints(); } else addPointAt(...svgPoint(ev));
   } else if (d.kind !== "pan" && !d.moved) { dropHistory(); drawPoints(); drawControlPoints(); showNumeric(); }

@@ -1,7 +1,13 @@
 // fairspline editor: the curve of the design, from the server (interpolate, paper §3.1, or
 // fit, §3.2), sampled on the page for the display.  Requests are coalesced while dragging.
+//
+// Point mode solves the same system in the page first (interp.js) and shows that curve at
+// once; the server's answer then confirms or replaces it: right away after an edit, and
+// CONFIRM_MS after the last move of a drag (or at pointer up).  An answer to a request older
+// than the curve shown is dropped, so a late server answer never replaces a newer local solve.
 import { api } from "/static/api.js";
 import { makeCurve, sample } from "/static/curvemath.js";
+import { solveDesign } from "/static/interp.js";
 import { scheduleTargetRefresh } from "/static/panels.js";
 import { curveEntry, isSpace } from "/static/samples.js";
 import { resolvedIndices, state, timing } from "/static/state.js";
@@ -21,22 +27,73 @@ function requestBody() {
   return ["/api/interpolate", { points: P, method: "natural", parametrization: design.parametrization, closed: design.closed }];
 }
 
-// Solve the design on the server and show the answer.
+// While dragging, the server confirms the page's curve this long after the last move.
+export const CONFIRM_MS = 150;
+
+// Solve the design and show it: in the page when it can (interp.js), then on the server.
+// The promise settles once the server's answer is shown (at once while a drag defers it).
 export async function regenerate() {
   const { design } = state, g = state.generation;
   if (design.curve) { // an accepted, modified curve is shown as it is
     await showCurve(design.curve, state.current && state.current.report, g.lastEvent);
     return;
   }
-  // Up to two requests in flight: a drag event need not wait for the previous answer, and
-  // an answer older than one already shown is dropped.
-  if (g.inflight >= 2) { g.pending = true; return; }
   if (design.points.length < (design.method === "fit" ? 1 : 2)) {
     state.current = null; drawAll(); return;
   }
+  const t0 = performance.now();
+  const local = solveDesign(design, design.method === "gradients" ? resolvedIndices() : null);
+  if (!local.doc) {
+    // the page does not reproduce this system (interp.js says why): the server's answer only
+    g.localWhy = local.why;
+    return serverSolve();
+  }
+  g.localWhy = null;
+  timing("solve", performance.now() - t0);
+  g.applied = ++g.seq;
+  // the report stays the last one the server gave until it confirms this curve
+  showCurve(local.doc, state.current && state.current.report, g.lastEvent);
+  g.local = local.doc;
+  clearTimeout(g.confirmTimer);
+  g.confirmTimer = null;
+  if (state.dragging) { g.confirmTimer = setTimeout(confirmNow, CONFIRM_MS); return; }
+  return serverSolve();
+}
+
+// At pointer up: the deferred confirmation now.
+export function confirmNow() {
+  const g = state.generation;
+  if (g.confirmTimer === null) return;
+  clearTimeout(g.confirmTimer);
+  g.confirmTimer = null;
+  serverSolve();
+}
+
+// Largest control-point difference between the page's solve and the server's, relative to the
+// largest coordinate (the page's check on itself, state.metrics.localCheck).
+function localCheck(local, doc) {
+  const a = local.control_points, b = doc.control_points;
+  if (a.length !== b.length || local.knots.length !== doc.knots.length) return Infinity;
+  let diff = 0, size = 0;
+  for (let i = 0; i < b.length; i++) {
+    for (let j = 0; j < b[i].length; j++) {
+      diff = Math.max(diff, Math.abs(a[i][j] - b[i][j]));
+      size = Math.max(size, Math.abs(b[i][j]));
+    }
+  }
+  return diff / (size || 1);
+}
+
+// The server's solve of the design (up to two requests in flight: a drag event need not wait
+// for the previous answer, and an answer older than the curve shown is dropped).
+async function serverSolve() {
+  const { design } = state, g = state.generation;
+  if (g.inflight >= 2) { g.pending = true; return; }
   g.inflight++;
   const covers = g.lastEvent;
   const seq = ++g.seq;
+  const local = g.local;
+  g.local = null;
   try {
     const [path, body] = requestBody();
     const t0 = performance.now();
@@ -44,6 +101,10 @@ export async function regenerate() {
     timing("request", performance.now() - t0);
     if (seq > g.applied) {
       g.applied = seq;
+      if (local) {
+        state.metrics.localCheck.push(localCheck(local, out.curve));
+        if (state.metrics.localCheck.length > 500) state.metrics.localCheck.shift();
+      }
       await showCurve(out.curve, out.report, covers);
       // the library's warnings about these points (e.g. uneven spacing for uniform knots)
       const warn = out.warnings && out.warnings.length ? ` · warning: ${out.warnings.join("; ")}` : "";
@@ -53,7 +114,7 @@ export async function regenerate() {
     if (seq > g.applied) setStatus(e.message, true);
   } finally {
     g.inflight--;
-    if (g.pending) { g.pending = false; regenerate(); }
+    if (g.pending) { g.pending = false; serverSolve(); }
   }
 }
 

@@ -28,14 +28,17 @@ export const state = {
   selectedCp: null,        // index of the selected control point (control-point mode)
   dragging: null,          // {kind: "point" | "grad" | "pan", ...} during a pointer drag
   fairJob: null,           // {controller, id} while a modification runs
-  // curve requests: at most two in flight, answers older than the one shown are dropped
-  generation: { inflight: 0, pending: false, seq: 0, applied: 0, lastEvent: 0, dragMarks: [] },
+  // curve requests: at most two in flight, answers older than the curve shown are dropped;
+  // local: the page's last solve (interp.js) awaiting the server's, confirmTimer: that request
+  // deferred during a drag, localWhy: why the page left the last design to the server
+  generation: { inflight: 0, pending: false, seq: 0, applied: 0, lastEvent: 0, dragMarks: [], local: null, confirmTimer: null, localWhy: null },
   // target and analysis requests: only the latest answer is shown
   requests: { target: 0, targetTimer: null, analysis: 0, analysisTimer: null, lcg: 0, lcgTimer: null },
   lcg: null,               // {doc, tdoc, data}: /api/lcg's answer for that curve and target document
   graphBox: "",            // the distribution graph's last size ("WxH"), to redraw on change
-  // drag-to-redrawn-comb durations and the parts of one redraw (ms), the last 500 of each
-  metrics: { latency: [], timings: { request: [], sample: [], draw: [] }, graphEdit: [] },
+  // drag-to-redrawn-comb durations and the parts of one redraw (ms), the last 500 of each;
+  // localCheck: the page's solve against the server's (largest relative control-point difference)
+  metrics: { latency: [], timings: { request: [], solve: [], sample: [], draw: [] }, localCheck: [], graphEdit: [] },
   graphEdit: null,         // {k, original} while target handles on the graph are being dragged
   font: null,              // {filename, content (base64), kind, upm, glyphs} of the open font (glyph.js)
   glyph: null,             // {name, info, runs: [{kind, contour, closed, doc, points}], active} of the open glyph
@@ -48,7 +51,7 @@ export const state = {
 // True when no curve request is in flight or queued and no modification runs.
 export function idle() {
   const g = state.generation;
-  return !g.inflight && !g.pending && !state.fairJob && !state.sampling && !(state.view3d && state.view3d.loading);
+  return !g.inflight && !g.pending && g.confirmTimer === null && !state.fairJob && !state.sampling && !(state.view3d && state.view3d.loading);
 }
 
 export function timing(kind, ms) {

@@ -280,6 +280,7 @@ export function drawAll() {
   if (applyMode()) { draw3d(); drawGraph(); drawLegend3d(); return; }
   state.view.size = null;
   size();
+  drawGraph();  // first: its size is read before this view's changes would force a layout
   drawGrid();
   drawGlyph();
   const s = state.current && state.current.samples;
@@ -291,7 +292,6 @@ export function drawAll() {
   drawPoints();
   drawControlPoints();
   drawMode();
-  drawGraph();
   drawLegend();
 }
 
