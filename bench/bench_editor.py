@@ -5,13 +5,30 @@ loopback port, opens it in Debian Chromium through Playwright and measures
 
 * drag-to-redrawn-comb at 100 points: the time from a pointer move to the frame after the comb
   that reflects it is drawn (the page's own ``drag-to-comb`` performance measures), in point
-  mode (each move solves the curve on the server) and in control-point mode after a fairing
-  (the page samples the edited curve itself);
+  mode (the page solves the curve itself, ``static/interp.js``, and the server's answer
+  confirms it once the pointer rests) and in control-point mode after a fairing (the page
+  samples the edited curve itself); after each, the medians of the parts of a redraw (solve,
+  sample, draw; ``request`` is the server's confirmation) and the largest relative difference
+  between the page's control points and the server's;
 * graph-handle drag: the time from moving a target handle on the κ graph to the first curve
   redrawn from a fairing toward the new target, and to the last one (the run converged or
   stopped, no run left).
 
-Run:  .venv/bin/python bench/bench_editor.py [--repeat N]
+Measured on the project's 2-core machine with ``--pin`` (this script and the server on CPU 0,
+Chromium on CPU 1), 100 points, 120 moves at 60 Hz, p50 / p95:
+
+==========================  ===============================  ==============================
+                            point mode                       control-point mode
+==========================  ===============================  ==============================
+server solve (before)       39.8 / 67.0 ms (load 0.4-1.1)    15.5 / 27.1 ms
+solved in the page (after)  AFTER_POINT                      AFTER_CP
+==========================  ===============================  ==============================
+
+The page's solve takes 0.3 ms at 100 points, sampling 0.8 ms (it was 4-9 ms before the
+span polynomials); the rest is drawing: SVG paths and the κ graph, and Chromium's own style,
+layout and paint, which is what load on the machine stretches.
+
+Run:  .venv/bin/python bench/bench_editor.py [--repeat N] [--pin]
 """
 
 from __future__ import annotations
@@ -80,14 +97,30 @@ def stats(name, ms):
     print(f"{name:<44} n={ms.size:<4} p50 {np.median(ms):7.1f} ms   p95 {np.percentile(ms, 95):7.1f} ms   max {ms.max():7.1f} ms")
 
 
+def pinned_chromium(cpu: int) -> str:
+    """A wrapper that starts Chromium (and so all its processes) on one CPU."""
+    import tempfile
+
+    path = os.path.join(tempfile.mkdtemp(prefix="bench-editor-"), "chromium")
+    with open(path, "w") as f:
+        f.write(f'#!/bin/sh\nexec taskset -c {cpu} "{CHROMIUM}" "$@"\n')
+    os.chmod(path, 0o755)
+    return path
+
+
 def main() -> None:
     repeat = int(sys.argv[sys.argv.index("--repeat") + 1]) if "--repeat" in sys.argv else 8
     from playwright.sync_api import sync_playwright
 
+    executable = CHROMIUM
+    if "--pin" in sys.argv and (os.cpu_count() or 1) >= 2:
+        os.sched_setaffinity(0, {0})  # this script and the server (its thread) on CPU 0
+        executable = pinned_chromium(1)
     url, server = serve()
-    print(f"load average (1 min) {os.getloadavg()[0]:.2f}, {os.cpu_count()} CPUs")
+    print(f"load average (1 min) {os.getloadavg()[0]:.2f}, {os.cpu_count()} CPUs"
+          + (", Chromium on CPU 1, the server on CPU 0" if executable != CHROMIUM else ""))
     with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=["--no-sandbox", "--disable-gpu"])
+        browser = pw.chromium.launch(executable_path=executable, headless=True, args=["--no-sandbox", "--disable-gpu"])
         page = browser.new_page(viewport={"width": 1440, "height": 860})
         page.goto(url)
         page.evaluate(HANDLE)
@@ -151,6 +184,7 @@ def main() -> None:
         print(f"rms relative radius error of the final curves: max {100 * max(rms):.3f} %")
         browser.close()
     server.should_exit = True
+    print(f"load average (1 min) at the end {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":

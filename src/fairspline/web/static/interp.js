@@ -100,8 +100,6 @@ function basisDerivative(knots, k, x, order) {
     b[d] = saved;
   }
   for (let j = 0; j <= q; j++) N[order + j] = b[j];
-  // raise: the derivative of a degree-d basis from the degree-(d-1) one, d = q+1 .. P
-  // N_i^{d}' = d (N_{i}^{d-1} / (u_{i+d} - u_i) - N_{i+1}^{d-1} / (u_{i+d+1} - u_{i+1}))
   for (let d = q + 1; d <= P; d++) {
     // N[j], j = P-d+1 .. P, holds the degree-(d-1) functions N_{k-P+j}: raise them to degree d
     for (let j = P - d; j <= P; j++) {

@@ -268,12 +268,11 @@ function drawDeviation() {
 
 function drawKnots(s) {
   const gk = $("layer-knots");
-  gk.replaceChildren();
-  if (!s || !shown("show-knots")) return;
-  for (const k of s.knots) {
+  if (!s || !shown("show-knots")) { gk.replaceChildren(); return; }
+  circlesAt(gk, s.knots.map((k) => {
     const [sx, sy] = toScreen(k.x, k.y);
-    svgEl("circle", { cx: sx.toFixed(1), cy: sy.toFixed(1), r: 2.6, class: "knot" }, gk);
-  }
+    return { cx: sx.toFixed(1), cy: sy.toFixed(1), r: 2.6, class: "knot" };
+  }));
 }
 
 export function drawAll() {
@@ -318,20 +317,31 @@ export function drawControlPoints() {
   });
 }
 
+// The circles of layer g at `list` ([attrs, ...]): kept and changed only where an attribute
+// differs when their number is the same (a drag moves one point and one knot), else rebuilt.
+function circlesAt(g, list) {
+  if (g.childElementCount !== list.length) {
+    g.replaceChildren();
+    for (const a of list) svgEl("circle", a, g);
+    return;
+  }
+  const kids = g.children;
+  for (let i = 0; i < list.length; i++) {
+    const e = kids[i], a = list[i];
+    for (const k in a) { const v = String(a[k]); if (e.getAttribute(k) !== v) e.setAttribute(k, v); }
+  }
+}
+
 export function drawPoints() {
   const g = $("layer-points");
-  g.replaceChildren();
   // in control-point mode the given points no longer describe the curve
-  if (state.design.curve) return;
+  if (state.design.curve) { g.replaceChildren(); return; }
   const scr = state.design.points.map(([x, y]) => toScreen(x, y));
   // smaller marks when the points crowd (median spacing on screen), so the curve stays visible
   const gaps = scr.slice(1).map((p, i) => Math.hypot(p[0] - scr[i][0], p[1] - scr[i][1])).sort((a, b) => a - b);
   const gap = gaps.length ? gaps[gaps.length >> 1] : 100;
   const r = Math.max(2.5, Math.min(5.5, gap / 3));
-  scr.forEach(([sx, sy], i) => {
-    const c = svgEl("circle", { cx: sx.toFixed(1), cy: sy.toFixed(1), r, class: "point", "data-index": i }, g);
-    if (state.selected === i) c.classList.add("selected");
-  });
+  circlesAt(g, scr.map(([sx, sy], i) => ({ cx: sx.toFixed(1), cy: sy.toFixed(1), r, class: state.selected === i ? "point selected" : "point", "data-index": i })));
 }
 
 export function drawHandles() {
