@@ -269,7 +269,7 @@ function drawDeviation() {
 function drawKnots(s) {
   const gk = $("layer-knots");
   if (!s || !shown("show-knots")) { gk.replaceChildren(); return; }
-  circlesAt(gk, s.knots.map((k) => {
+  marksAt(gk, s.knots.map((k) => {
     const [sx, sy] = toScreen(k.x, k.y);
     return { cx: sx.toFixed(1), cy: sy.toFixed(1), r: 2.6, class: "knot" };
   }));
@@ -305,24 +305,23 @@ function drawMode() {
 // An accepted (or imported) curve is the design: its control points are what one drags.
 export function drawControlPoints() {
   const g = $("layer-cps");
-  g.replaceChildren();
   const { design } = state;
-  if (!design.curve || state.compare) return;
+  if (!design.curve || state.compare) { g.replaceChildren(); return; }
   // a glyph's run has many control points close together: smaller marks keep its curve visible
   const r = state.glyph ? 2.5 : 4;
-  design.curve.control_points.forEach(([x, y], i) => {
+  marksAt(g, design.curve.control_points.map(([x, y], i) => {
     const [sx, sy] = toScreen(x, y);
-    const c = svgEl("rect", { x: (sx - r).toFixed(1), y: (sy - r).toFixed(1), width: 2 * r, height: 2 * r, class: "cp", "data-cp": i }, g);
-    if (state.selectedCp === i) c.classList.add("selected");
-  });
+    return { x: (sx - r).toFixed(1), y: (sy - r).toFixed(1), width: 2 * r, height: 2 * r, class: state.selectedCp === i ? "cp selected" : "cp", "data-cp": i };
+  }), "rect");
 }
 
-// The circles of layer g at `list` ([attrs, ...]): kept and changed only where an attribute
-// differs when their number is the same (a drag moves one point and one knot), else rebuilt.
-function circlesAt(g, list) {
+// The marks (`tag` elements) of layer g at `list` ([attrs, ...]): kept and changed only where an
+// attribute differs when their number is the same (a drag moves one point, one knot or one
+// control point), else rebuilt.
+function marksAt(g, list, tag = "circle") {
   if (g.childElementCount !== list.length) {
     g.replaceChildren();
-    for (const a of list) svgEl("circle", a, g);
+    for (const a of list) svgEl(tag, a, g);
     return;
   }
   const kids = g.children;
@@ -341,7 +340,7 @@ export function drawPoints() {
   const gaps = scr.slice(1).map((p, i) => Math.hypot(p[0] - scr[i][0], p[1] - scr[i][1])).sort((a, b) => a - b);
   const gap = gaps.length ? gaps[gaps.length >> 1] : 100;
   const r = Math.max(2.5, Math.min(5.5, gap / 3));
-  circlesAt(g, scr.map(([sx, sy], i) => ({ cx: sx.toFixed(1), cy: sy.toFixed(1), r, class: state.selected === i ? "point selected" : "point", "data-index": i })));
+  marksAt(g, scr.map(([sx, sy], i) => ({ cx: sx.toFixed(1), cy: sy.toFixed(1), r, class: state.selected === i ? "point selected" : "point", "data-index": i })));
 }
 
 export function drawHandles() {
