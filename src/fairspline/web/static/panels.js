@@ -29,10 +29,18 @@ function modificationRows(compare) {
   ];
 }
 
+// What the report table shows now: a drag's redraws keep the same report (the server's last,
+// until it confirms the page's curve), and rebuilding the table would cost a layout each move.
+let reportShown = null;
+
 export function drawReport(rep) {
   const t = $("report-table");
-  t.replaceChildren();
   const { design, compare } = state;
+  // (a comparison's rows follow its running result: always redrawn)
+  const key = compare || !rep ? null : [rep, design.curve ? design.curveLabel || "" : null];
+  if (key && reportShown && key.every((v, i) => v === reportShown[i])) return;
+  reportShown = key;
+  t.replaceChildren();
   const badge = $("report-system");
   const label = design.curveLabel || "modified curve";
   if (!rep && !compare) { badge.textContent = design.curve ? label : ""; badge.className = "badge"; return; }
@@ -57,9 +65,9 @@ export function drawReport(rep) {
 
 export function drawLiveSystem() {
   const { eq, unknowns, kind } = liveSystem();
-  const b = $("system-live");
-  b.textContent = `${kind}: ${eq} equations, ${unknowns} unknowns`;
-  b.className = `badge ${kind}`;
+  const b = $("system-live"), text = `${kind}: ${eq} equations, ${unknowns} unknowns`;
+  if (b.textContent !== text) b.textContent = text;  // unchanged while a point is dragged
+  if (b.className !== `badge ${kind}`) b.className = `badge ${kind}`;
 }
 
 // ------------------------------------------------------------------ fairness figures
