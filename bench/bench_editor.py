@@ -15,18 +15,21 @@ loopback port, opens it in Debian Chromium through Playwright and measures
   stopped, no run left).
 
 Measured on the project's 2-core machine with ``--pin`` (this script and the server on CPU 0,
-Chromium on CPU 1), 100 points, 120 moves at 60 Hz, p50 / p95:
+Chromium on CPU 1), 100 points, 120 moves at 60 Hz, p50 / p95, the same load for both rows
+(runs alternated, 1-minute load average 6-9 from other work on the machine):
 
-==========================  ===============================  ==============================
-                            point mode                       control-point mode
-==========================  ===============================  ==============================
-server solve (before)       39.8 / 67.0 ms (load 0.4-1.1)    15.5 / 27.1 ms
-solved in the page (after)  AFTER_POINT                      AFTER_CP
-==========================  ===============================  ==============================
+==========================  ============================  =============================
+                            point mode                    control-point mode
+==========================  ============================  =============================
+waiting for the server      57-76 / 83-135 ms             16-20 / 24-32 ms
+solved in the page          8-11 / 15-24 ms               7-12 / 12-23 ms
+==========================  ============================  =============================
 
-The page's solve takes 0.3 ms at 100 points, sampling 0.8 ms (it was 4-9 ms before the
-span polynomials); the rest is drawing: SVG paths and the κ graph, and Chromium's own style,
-layout and paint, which is what load on the machine stretches.
+At load 0.4-1.1 the server-waiting editor measured 39.8 / 67.0 ms (control points
+15.5 / 27.1 ms).  The page's solve takes 0.3-0.4 ms at 100 points and sampling 0.8-1.2 ms
+(4-9 ms before the span polynomials); the rest is drawing (SVG paths, the κ graph) and
+Chromium's own style, layout and paint, which the load on the machine stretches.  The page's
+control points differ from the server's by 6.4e-16 relative.
 
 Run:  .venv/bin/python bench/bench_editor.py [--repeat N] [--pin]
 """
