@@ -14,22 +14,24 @@ loopback port, opens it in Debian Chromium through Playwright and measures
   redrawn from a fairing toward the new target, and to the last one (the run converged or
   stopped, no run left).
 
-Measured on the project's 2-core machine with ``--pin`` (this script and the server on CPU 0,
-Chromium on CPU 1), 100 points, 120 moves at 60 Hz, p50 / p95, the same load for both rows
-(runs alternated, 1-minute load average 6-9 from other work on the machine):
+Measured on the project's 2-core machine, 100 points, 120 moves at 60 Hz, p50 / p95 in ms;
+runs of the editor before (waiting for the server) and after (solved in the page) alternated,
+so that both rows saw the same load (1-minute load average from other work on the machine):
 
-==========================  ============================  =============================
-                            point mode                    control-point mode
-==========================  ============================  =============================
-waiting for the server      57-76 / 83-135 ms             16-20 / 24-32 ms
-solved in the page          8-11 / 15-24 ms               7-12 / 12-23 ms
-==========================  ============================  =============================
+================================  ====================  ====================  =================
+                                  load 1.1-3.7 --pin    load 3.3-3.9          load 6-9 --pin
+================================  ====================  ====================  =================
+point, waiting for the server     36-50 / 79-103        41.6 / 66.1           57-76 / 83-135
+point, solved in the page         8.3-8.7 / 14.7-18.2   7.2 / 10.1            8-11 / 15-24
+control points, before            13-15 / 23-30         10.8 / 16.6           16-20 / 24-32
+control points, after             5.9-6.3 / 10.3-11.1   5.7 / 8.5             7-12 / 12-23
+================================  ====================  ====================  =================
 
-At load 0.4-1.1 the server-waiting editor measured 39.8 / 67.0 ms (control points
-15.5 / 27.1 ms).  The page's solve takes 0.3-0.4 ms at 100 points and sampling 0.8-1.2 ms
-(4-9 ms before the span polynomials); the rest is drawing (SVG paths, the κ graph) and
-Chromium's own style, layout and paint, which the load on the machine stretches.  The page's
-control points differ from the server's by 6.4e-16 relative.
+(``--pin``: this script and the server on CPU 0, Chromium on CPU 1.)  The page's solve takes
+0.3-0.4 ms at 100 points and sampling 0.8-1.2 ms (4-9 ms before the span polynomials); the
+rest is drawing (SVG paths, the κ graph) and Chromium's own style, layout and paint, which the
+load on the machine stretches.  The page's control points differ from the server's by 6.4e-16
+relative.
 
 Run:  .venv/bin/python bench/bench_editor.py [--repeat N] [--pin]
 """
