@@ -46,6 +46,7 @@ export async function regenerate() {
   if (!local.doc) {
     // the page does not reproduce this system (interp.js says why): the server's answer only
     g.localWhy = local.why;
+    g.local = null;  // nothing of the page's to check against this answer
     return serverSolve();
   }
   g.localWhy = null;
