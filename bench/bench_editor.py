@@ -5,13 +5,35 @@ loopback port, opens it in Debian Chromium through Playwright and measures
 
 * drag-to-redrawn-comb at 100 points: the time from a pointer move to the frame after the comb
   that reflects it is drawn (the page's own ``drag-to-comb`` performance measures), in point
-  mode (each move solves the curve on the server) and in control-point mode after a fairing
-  (the page samples the edited curve itself);
+  mode (the page solves the curve itself, ``static/interp.js``, and the server's answer
+  confirms it once the pointer rests) and in control-point mode after a fairing (the page
+  samples the edited curve itself); after each, the medians of the parts of a redraw (solve,
+  sample, draw; ``request`` is the server's confirmation) and the largest relative difference
+  between the page's control points and the server's;
 * graph-handle drag: the time from moving a target handle on the κ graph to the first curve
   redrawn from a fairing toward the new target, and to the last one (the run converged or
   stopped, no run left).
 
-Run:  .venv/bin/python bench/bench_editor.py [--repeat N]
+Measured on the project's 2-core machine, 100 points, 120 moves at 60 Hz, p50 / p95 in ms;
+runs of the editor before (waiting for the server) and after (solved in the page) alternated,
+so that both rows saw the same load (1-minute load average from other work on the machine):
+
+================================  ====================  ====================  =================
+                                  load 1.1-3.7 --pin    load 3.3-3.9          load 6-9 --pin
+================================  ====================  ====================  =================
+point, waiting for the server     36-50 / 79-103        41.6 / 66.1           57-76 / 83-135
+point, solved in the page         8.3-8.7 / 14.7-18.2   7.2 / 10.1            8-11 / 15-24
+control points, before            13-15 / 23-30         10.8 / 16.6           16-20 / 24-32
+control points, after             5.9-6.3 / 10.3-11.1   5.7 / 8.5             7-12 / 12-23
+================================  ====================  ====================  =================
+
+(``--pin``: this script and the server on CPU 0, Chromium on CPU 1.)  The page's solve takes
+0.3-0.4 ms at 100 points and sampling 0.8-1.2 ms (4-9 ms before the span polynomials); the
+rest is drawing (SVG paths, the κ graph) and Chromium's own style, layout and paint, which the
+load on the machine stretches.  The page's control points differ from the server's by 6.4e-16
+relative.
+
+Run:  .venv/bin/python bench/bench_editor.py [--repeat N] [--pin]
 """
 
 from __future__ import annotations
@@ -53,7 +75,8 @@ def centre(page, selector):
 
 
 def drag_latency(page, selector, moves=120):
-    page.evaluate("() => { window.B.state.metrics.latency.length = 0; }")
+    page.evaluate("""() => { const m = window.B.state.metrics; m.latency.length = 0; m.localCheck.length = 0;
+                             for (const k in m.timings) m.timings[k].length = 0; }""")
     x, y = centre(page, selector)
     page.mouse.move(x, y)
     page.mouse.down()
@@ -66,18 +89,43 @@ def drag_latency(page, selector, moves=120):
     return np.array(page.evaluate("() => Array.from(window.B.state.metrics.latency)"))
 
 
+def parts(page):
+    """Medians of the parts of a redraw during the last drag, and the page's check on itself."""
+    m = page.evaluate("() => window.B.state.metrics")
+    out = "   medians: " + ", ".join(f"{k} {np.median(v):.2f} ms" for k, v in m["timings"].items() if v)
+    if m["localCheck"]:
+        out += f"; page vs server control points: max relative difference {max(m['localCheck']):.1e}"
+    print(out)
+
+
 def stats(name, ms):
     print(f"{name:<44} n={ms.size:<4} p50 {np.median(ms):7.1f} ms   p95 {np.percentile(ms, 95):7.1f} ms   max {ms.max():7.1f} ms")
+
+
+def pinned_chromium(cpu: int) -> str:
+    """A wrapper that starts Chromium (and so all its processes) on one CPU."""
+    import tempfile
+
+    path = os.path.join(tempfile.mkdtemp(prefix="bench-editor-"), "chromium")
+    with open(path, "w") as f:
+        f.write(f'#!/bin/sh\nexec taskset -c {cpu} "{CHROMIUM}" "$@"\n')
+    os.chmod(path, 0o755)
+    return path
 
 
 def main() -> None:
     repeat = int(sys.argv[sys.argv.index("--repeat") + 1]) if "--repeat" in sys.argv else 8
     from playwright.sync_api import sync_playwright
 
+    executable = CHROMIUM
+    if "--pin" in sys.argv and (os.cpu_count() or 1) >= 2:
+        os.sched_setaffinity(0, {0})  # this script and the server (its thread) on CPU 0
+        executable = pinned_chromium(1)
     url, server = serve()
-    print(f"load average (1 min) {os.getloadavg()[0]:.2f}, {os.cpu_count()} CPUs")
+    print(f"load average (1 min) {os.getloadavg()[0]:.2f}, {os.cpu_count()} CPUs"
+          + (", Chromium on CPU 1, the server on CPU 0" if executable != CHROMIUM else ""))
     with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=["--no-sandbox", "--disable-gpu"])
+        browser = pw.chromium.launch(executable_path=executable, headless=True, args=["--no-sandbox", "--disable-gpu"])
         page = browser.new_page(viewport={"width": 1440, "height": 860})
         page.goto(url)
         page.evaluate(HANDLE)
@@ -89,7 +137,8 @@ def main() -> None:
                          f.loadDesign({name: 'hundred', points: pts, method: 'natural'}); }""", pts.tolist())
         page.wait_for_function("() => window.B.state.current && window.B.state.current.c.breaks.length === 100 && window.B.idle()")
         page.wait_for_timeout(300)
-        stats("drag-to-redrawn-comb, 100 points (server)", drag_latency(page, '#layer-points circle[data-index="50"]'))
+        stats("drag-to-redrawn-comb, 100 points", drag_latency(page, '#layer-points circle[data-index="50"]'))
+        parts(page)
         # --- control-point mode after a fairing
         page.fill("#auto-tolerance", "0.5")
         page.click("#btn-auto-fair")
@@ -98,6 +147,7 @@ def main() -> None:
         page.wait_for_function(IDLE)
         page.click("#btn-fit-view")
         stats("drag-to-redrawn-comb, 104 control points", drag_latency(page, '#layer-cps rect[data-cp="52"]'))
+        parts(page)
         # --- graph-handle drag on a spiral with a met linear curvature target
         a = np.linspace(0.0, 1.2, 24)
         pts = np.c_[20 * np.exp(0.3 * a) * np.cos(a), 20 * np.exp(0.3 * a) * np.sin(a)]
@@ -139,6 +189,7 @@ def main() -> None:
         print(f"rms relative radius error of the final curves: max {100 * max(rms):.3f} %")
         browser.close()
     server.should_exit = True
+    print(f"load average (1 min) at the end {os.getloadavg()[0]:.2f}")
 
 
 if __name__ == "__main__":

@@ -295,18 +295,18 @@ function drawDeviation() {
 
 function drawKnots(s) {
   const gk = $("layer-knots");
-  gk.replaceChildren();
-  if (!s || !shown("show-knots")) return;
-  for (const k of s.knots) {
+  if (!s || !shown("show-knots")) { gk.replaceChildren(); return; }
+  marksAt(gk, s.knots.map((k) => {
     const [sx, sy] = toScreen(k.x, k.y);
-    svgEl("circle", { cx: sx.toFixed(1), cy: sy.toFixed(1), r: 2.6, class: "knot" }, gk);
-  }
+    return { cx: sx.toFixed(1), cy: sy.toFixed(1), r: 2.6, class: "knot" };
+  }));
 }
 
 export function drawAll() {
   if (applyMode()) { draw3d(); drawGraph(); drawLegend3d(); return; }
   state.view.size = null;
   size();
+  drawGraph();  // first: its size is read before this view's changes would force a layout
   drawGrid();
   drawGlyph();
   const s = state.current && state.current.samples;
@@ -318,7 +318,6 @@ export function drawAll() {
   drawPoints();
   drawControlPoints();
   drawMode();
-  drawGraph();
   drawCurveCursor();
   drawLegend();
   updateUndoButtons();  // the design shown may now equal a snapshot: then that step is none
@@ -371,39 +370,54 @@ function drawMode() {
 // An accepted (or imported) curve is the design: its control points are what one drags.
 export function drawControlPoints() {
   const g = $("layer-cps");
-  g.replaceChildren();
   const { design } = state;
-  if (!design.curve || state.compare) return;
+  if (!design.curve || state.compare) { g.replaceChildren(); return; }
   // a glyph's run has many control points close together: smaller marks keep its curve visible
   const r = state.glyph ? 2.5 : 4;
-  design.curve.control_points.forEach(([x, y], i) => {
+  marksAt(g, design.curve.control_points.map(([x, y], i) => {
     const [sx, sy] = toScreen(x, y);
-    const c = svgEl("rect", { x: (sx - r).toFixed(1), y: (sy - r).toFixed(1), width: 2 * r, height: 2 * r, class: "cp", "data-cp": i }, g);
-    if (state.selectedCp === i) c.classList.add("selected");
-  });
+    return { x: (sx - r).toFixed(1), y: (sy - r).toFixed(1), width: 2 * r, height: 2 * r, class: state.selectedCp === i ? "cp selected" : "cp", "data-cp": i };
+  }), "rect");
+}
+
+// The marks (`tag` elements) of layer g at `list` ([attrs, ...]): kept and changed only where an
+// attribute differs when their number is the same (a drag moves one point, one knot or one
+// control point), else rebuilt.
+function marksAt(g, list, tag = "circle") {
+  if (g.childElementCount !== list.length) {
+    g.replaceChildren();
+    for (const a of list) svgEl(tag, a, g);
+    return;
+  }
+  const kids = g.children;
+  for (let i = 0; i < list.length; i++) {
+    const e = kids[i], a = list[i];
+    for (const k in a) { const v = String(a[k]); if (e.getAttribute(k) !== v) e.setAttribute(k, v); }
+  }
 }
 
 export function drawPoints() {
   const g = $("layer-points");
-  g.replaceChildren();
   // in control-point mode the given points no longer describe the curve
-  if (state.design.curve) return;
+  if (state.design.curve) { g.replaceChildren(); return; }
   const scr = state.design.points.map(([x, y]) => toScreen(x, y));
   const { every, r, gap } = markerSpacing(scr);
   const n = scr.length;
-  const top = [];
+  const marks = [], top = [];
   scr.forEach(([sx, sy], i) => {
     // crowded points: every k-th (and the ends) as a small mark, the selected and hovered in
     // full; the others are unpainted circles, still there to be grabbed (and then shown)
     const full = state.selected === i || state.hoverPoint === i;
     const ghost = !full && i % every && i !== n - 1;
-    const cls = ghost ? "point ghost" : every > 1 ? "point thin" : "point";
-    const c = svgEl("circle", { cx: sx.toFixed(1), cy: sy.toFixed(1), r: full ? Math.max(r, 5) : ghost ? Math.max(2.5, Math.min(5, gap / 2)) : r, class: cls, "data-index": i }, g);
-    if (state.selected === i) c.classList.add("selected");
-    if (state.hoverPoint === i) c.classList.add("hover");
-    if (full) top.push(c);
+    let cls = ghost ? "point ghost" : every > 1 ? "point thin" : "point";
+    if (state.selected === i) cls += " selected";
+    if (state.hoverPoint === i) cls += " hover";
+    const a = { cx: sx.toFixed(1), cy: sy.toFixed(1), r: full ? Math.max(r, 5) : ghost ? Math.max(2.5, Math.min(5, gap / 2)) : r, class: cls, "data-index": i };
+    (full ? top : marks).push(a);
   });
-  for (const c of top) g.appendChild(c);  // over their neighbours' (unpainted) circles
+  // the full ones last, over their neighbours' (unpainted) circles; a drag's redraw keeps the
+  // circles and changes only what moved (marksAt)
+  marksAt(g, marks.concat(top));
 }
 
 // How the given points are marked: all of them at a radius following their median spacing on
