@@ -415,9 +415,14 @@ export function drawPoints() {
     const a = { cx: sx.toFixed(1), cy: sy.toFixed(1), r: full ? Math.max(r, 5) : ghost ? Math.max(2.5, Math.min(5, gap / 2)) : r, class: cls, "data-index": i };
     (full ? top : marks).push(a);
   });
-  // the full ones last, over their neighbours' (unpainted) circles; a drag's redraw keeps the
-  // circles and changes only what moved (marksAt)
-  marksAt(g, marks.concat(top));
+  // the full ones last, over their neighbours' (unpainted) circles.  A drag's redraw keeps the
+  // circles and changes only what moved (marksAt: the order, and so each circle's point, stays
+  // the same while dragging); otherwise they are drawn anew, so that a circle under the pointer
+  // keeps its point when the hovered one moves to the top
+  const list = marks.concat(top);
+  if (state.dragging) { marksAt(g, list); return; }
+  g.replaceChildren();
+  for (const a of list) svgEl("circle", a, g);
 }
 
 // How the given points are marked: all of them at a radius following their median spacing on
