@@ -27,6 +27,11 @@ control points, before            13-15 / 23-30         10.8 / 16.6           16
 control points, after             5.9-6.3 / 10.3-11.1   5.7 / 8.5             7-12 / 12-23
 ================================  ====================  ====================  =================
 
+With the graph's readout, zoom and handles added, the distribution graph took 4 ms of a
+drag's redraw (p95 19 ms at load 1.3); it is now drawn just after the frame that shows the
+moved curve and comb, and the same run reads point 5.2 / 11.5, control points 4.3 / 7.3 ms
+at load 0.9 --pin.
+
 (``--pin``: this script and the server on CPU 0, Chromium on CPU 1.)  The page's solve takes
 0.3-0.4 ms at 100 points and sampling 0.8-1.2 ms (4-9 ms before the span polynomials); the
 rest is drawing (SVG paths, the κ graph) and Chromium's own style, layout and paint, which the

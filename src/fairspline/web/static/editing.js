@@ -4,7 +4,7 @@ import { api } from "/static/api.js";
 import { evaluate, makeCurve, nearestParam } from "/static/curvemath.js";
 import { leaveCompare, markFairStale } from "/static/fair.js";
 import { confirmNow, markDragEvent, regenerate, showDesignCurve } from "/static/generation.js";
-import { dropHistory, pushHistory } from "/static/history.js";
+import { dropHistory, pushHistory, updateUndoButtons } from "/static/history.js";
 import { drawLiveSystem, syncControls } from "/static/panels.js";
 import { gradientList, resolvedIndices, state } from "/static/state.js";
 import { $, fieldMessage, setStatus } from "/static/util.js";
@@ -226,6 +226,7 @@ function onPointerUp(ev) {
   if (!d) return;
   state.dragging = null;
   svg.classList.remove("panning");
+  updateUndoButtons();  // skipped while the drag lasted (view.js drawAll)
   confirmNow();  // the server's answer for the page's last solve of the drag
   if (d.kind === "pan" && !d.moved) {
     if (state.design.curve) { state.selectedCp = null; showNumeric(); drawControlPoints(); } else addPointAt(...svgPoint(ev));

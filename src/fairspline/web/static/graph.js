@@ -132,10 +132,11 @@ function symlogTicks(map, lo, hi) {
 }
 
 export function drawGraph() {
+  // the size first: read after the old graph is removed it would force a layout on every redraw
+  const r = gsvg.getBoundingClientRect();
   gsvg.replaceChildren();
   const { current, compare, targetInfo } = state;
   if (!current) return;
-  const r = gsvg.getBoundingClientRect();
   const q = $("graph-quantity").value;
   if (q === "lcg") { state.graphGeometry = null; state.reach = null; drawLcg(gsvg, drawGraph); drawTorsionGraph(); return; }
   const map = q === "symlog" ? symlog(current.samples.kappa) : null;
@@ -352,11 +353,11 @@ export function wireGraph(redrawCurveCursor) {
 // helix), with the original while comparing and the target's torsion when it has one.
 function drawTorsionGraph() {
   const tsvg = $("graph-tau-svg");
-  tsvg.replaceChildren();
   state.tauGeometry = null;
   const { current, compare, targetInfo } = state;
-  if (!state.space || !current || current.samples.dim !== 3) return;
-  const r = tsvg.getBoundingClientRect();
+  if (!state.space || !current || current.samples.dim !== 3) { if (tsvg.firstChild) tsvg.replaceChildren(); return; }
+  const r = tsvg.getBoundingClientRect();  // before the old graph goes: no forced layout
+  tsvg.replaceChildren();
   const series = [];
   if (compare && compare.original.samples.dim === 3) series.push({ s: compare.original.samples, cls: "original", v: compare.original.samples.tau });
   series.push({ s: current.samples, cls: "current", v: current.samples.tau });

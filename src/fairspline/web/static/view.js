@@ -302,11 +302,21 @@ function drawKnots(s) {
   }));
 }
 
+let graphPending = false;
+function graphAfterFrame() {
+  if (graphPending) return;
+  graphPending = true;
+  requestAnimationFrame(() => setTimeout(() => { graphPending = false; drawGraph(); }, 0));
+}
+
 export function drawAll() {
   if (applyMode()) { draw3d(); drawGraph(); drawLegend3d(); return; }
   state.view.size = null;
   size();
-  drawGraph();  // first: its size is read before this view's changes would force a layout
+  // first: its size is read before this view's changes would force a layout.  While a point or
+  // control point is dragged the graph is drawn just after the frame that shows the moved curve
+  // and its comb (the view under the pointer follows at once, the graph one frame later)
+  if (state.dragging) graphAfterFrame(); else drawGraph();
   drawGrid();
   drawGlyph();
   const s = state.current && state.current.samples;
@@ -320,7 +330,9 @@ export function drawAll() {
   drawMode();
   drawCurveCursor();
   drawLegend();
-  updateUndoButtons();  // the design shown may now equal a snapshot: then that step is none
+  // the design shown may now equal a snapshot: then that step is none (compared as JSON: not on
+  // every move of a drag, whose end updates them)
+  if (!state.dragging) updateUndoButtons();
 }
 
 // The graph's cursor on the curve: the point at the s̄ the graph is hovered at (or the curve
