@@ -135,6 +135,8 @@ def test_a_long_warning_keeps_the_toolbar_one_row_and_fairing_needs_no_scroll(pa
     # its tooltip, at most two lines high
     warn = page.locator("#view-warning")
     assert warn.is_visible() and "points are very unevenly spaced for uniform knots" in warn.inner_text()
+    # in the page's words: the Knots menu, not the Python keyword
+    assert "chord in the Knots menu" in warn.inner_text() and "parametrization=" not in warn.inner_text()
     assert "points are very unevenly spaced" in warn.get_attribute("title")
     wb, vb = warn.bounding_box(), _svg_box(page)
     assert wb["height"] < 46 and vb["y"] <= wb["y"] and wb["x"] + wb["width"] <= vb["x"] + vb["width"]

@@ -6,6 +6,7 @@ const GUI_WORDS = [
   [/\bspace\s*=\s*['"](\w+)['"]/g, (_, v) => `${v} in the Space menu`],
   [/\bends\s*=\s*['"]([\w-]+)['"]/g, (_, v) => `${v} in the Ends menu`],
   [/\btolerance\s*=\s*([\w.+-]+)/g, (_, v) => `a tolerance of ${v}`],
+  [/\bparametrization\s*=\s*['"](\w+)['"]/g, (_, v) => `${v} in the Knots menu`],
   [/\bradius_limit\b/g, () => "the radius limit"],
   [/\bmax_iterations\s*=\s*(\d+)/g, (_, v) => `${v} iterations (Max iterations)`],
   [/\bmax_iterations\b/g, () => "Max iterations"],

@@ -1,6 +1,7 @@
 // fairspline editor: the curve view — world/screen transform and drawing of the curve, its
 // curvature comb, radius plot, derivative vectors, control polygon, knots, points and handles.
 // A space curve is shown in the 3D view instead (view3d.js), with the torsion graph beside.
+import { guiWords } from "/static/api.js";
 import { sample } from "/static/curvemath.js";
 import { drawGraph, setCursor, stationAt } from "/static/graph.js";
 import { drawGlyph, glyphBox } from "/static/glyph.js";
@@ -19,8 +20,9 @@ export const HANDLE = 1 / 3;
 export function showWarnings(list) {
   const el = $("view-warning");
   el.hidden = !list.length;
-  el.textContent = list.length ? `⚠ ${list.join(" · ")}` : "";
-  el.title = list.join("\n");
+  const said = list.map(guiWords);  // the library's words as the page's controls name them
+  el.textContent = said.length ? `⚠ ${said.join(" · ")}` : "";
+  el.title = said.join("\n");
 }
 
 // ------------------------------------------------------------------ transform
