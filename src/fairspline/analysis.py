@@ -717,7 +717,7 @@ def log_curvature_graph(
     >>> fy, fx = fresnel(s / np.sqrt(np.pi))
     >>> tangent = np.c_[np.cos(s**2 / 2), np.sin(s**2 / 2)] * (s[1] - s[0])  # dR/dt, uniform t
     >>> ends = {i: tangent[i] for i in (0, 1, -2, -1)}  # exact end gradients, Eq. (15)
-    >>> c = fs.interpolate(np.sqrt(np.pi) * np.c_[fx, fy], gradients=ends).curve
+    >>> c = fs.interpolate(np.sqrt(np.pi) * np.c_[fx, fy], gradients=ends, parametrization="uniform").curve
     >>> round(log_curvature_graph(c)[2], 4)
     -1.0
     """

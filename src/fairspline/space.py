@@ -78,7 +78,7 @@ def torsion(curve: BSpline, t: Any) -> np.ndarray | float:
     >>> import numpy as np
     >>> import fairspline as fs
     >>> u = np.linspace(0, 4 * np.pi, 80)
-    >>> helix = fs.interpolate(np.c_[np.cos(u), np.sin(u), 0.5 * u]).curve  # tau = 0.5 / 1.25
+    >>> helix = fs.interpolate(np.c_[np.cos(u), np.sin(u), 0.5 * u], parametrization="uniform").curve  # tau = 0.5 / 1.25
     >>> round(float(fs.torsion(helix, 40.0)), 4)
     0.4
     """
