@@ -31,7 +31,7 @@ protein backbones), interpolated with chord parametrization and put through
 [0.05, 0.95] before and after, ∫τ² ds before and after (and the truth's), the deviation / δ, and the time.
 Until the library fairs space curves automatically it prints that and stops.
 
-Paths: ``default`` takes every library default (uniform knots, a quadratic fit in the
+Paths: ``default`` takes every library default (chord-length knots, a quadratic fit in the
 space ``"auto"`` picks, ``fair`` with its default ends and the tolerance); ``baseline`` interpolates with chord parametrization, fits a cubic curvature target
 (``targets.polynomial_fit(curve, 3, space="curvature")``) and fairs toward it with
 ``ends="G0", tolerance=δ``; ``auto`` calls ``fs.fair(curve, tolerance=δ, ends="G0")`` with no

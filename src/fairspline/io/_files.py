@@ -116,6 +116,7 @@ class PointSet:
     def has_all_gradients(self) -> bool:
         return self.gradients is not None and all(g is not None for g in self.gradients)
 
+
 #: The knot spacings a points file may name for its gradients (PointSet.parametrization).
 PARAMETRIZATIONS = ("uniform", "chord", "centripetal")
 _NAMED_PARAMETRIZATION = re.compile(r"\bparametrization\s*[=:]\s*\"?([A-Za-z_]+)")
